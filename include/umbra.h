@@ -1,0 +1,296 @@
+/*
+ * umbra.h -- the whole public API of libumbra, a volume renderer with
+ * volumetric shadows.
+ *
+ * The optical model, the conventions and the command-line contract are in
+ * DESIGN.md (kept beside the project as ../shared/DESIGN.md). In short:
+ *
+ *   - a volume is a 3D grid of scalars, x fastest, kept in its native type;
+ *     voxel (i,j,k) sits at world position origin + (i*sx, j*sy, k*sz);
+ *   - it is sampled with exact trilinear interpolation; outside [0,n-1] on
+ *     any axis there is nothing;
+ *   - a transfer function maps a value to colour and to the opacity of a
+ *     segment of reference length d_ref; samples at spacing d use
+ *     a = 1 - (1 - a_ref)^(d / d_ref);
+ *   - samples are shaded by one directional light, whose light may be
+ *     attenuated on its way in (shadows), and composited front to back.
+ *
+ * Errors: every function that can fail returns NULL or non-zero, leaves its
+ * outputs untouched, and records one sentence that umbra_error() returns
+ * (per thread). The function that detects the problem writes the message;
+ * callers only pass the failure on.
+ *
+ * Sizes: every voxel count and byte size is int64_t or size_t.
+ */
+#ifndef UMBRA_H
+#define UMBRA_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define UMBRA_VERSION "0.1.0"
+
+/* ------------------------------------------------------------------ errors */
+
+/* The message of the last failure in the calling thread ("" if none). */
+const char *umbra_error(void);
+
+/* Record a failure message (printf-style); returns -1 for convenience.
+ * Meant for the library's own modules and for readers added from outside. */
+int umbra_error_set(const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 1, 2)))
+#endif
+    ;
+
+/* ----------------------------------------------------------------- volumes */
+
+typedef enum {
+    UMBRA_UINT8, UMBRA_INT8, UMBRA_UINT16, UMBRA_INT16,
+    UMBRA_UINT32, UMBRA_INT32, UMBRA_FLOAT32, UMBRA_FLOAT64,
+    UMBRA_TYPE_COUNT
+} umbra_type;
+
+/* Bytes per value of a type (0 for an invalid type). */
+size_t umbra_type_size(umbra_type type);
+/* "uint8", "int16", "float32", ... */
+const char *umbra_type_name(umbra_type type);
+/* Parse a type name (also accepts uchar, short, float, double, ...).
+ * Returns 0 and sets *type, or -1. */
+int umbra_type_parse(const char *name, umbra_type *type);
+
+typedef struct umbra_volume {
+    umbra_type type;
+    int64_t dims[3];        /* nx, ny, nz, each >= 1 */
+    double spacing[3];      /* world units between voxel centres, > 0 */
+    double origin[3];       /* world position of voxel (0,0,0) */
+    /* Index-to-world axis directions (unit columns), as the file states
+     * them; identity when it states none. Rendering uses spacing and origin
+     * only (the volume's own frame); umbra info reports the full matrix. */
+    double directions[3][3];
+    void *data;             /* nx*ny*nz values, x fastest, native type */
+
+    /* Statistics, filled by umbra_volume_stats(). */
+    int have_stats;
+    double min, max, mean;
+    double p01, p99;        /* 1st and 99th percentile */
+} umbra_volume;
+
+/* A zero-filled volume of the given type and dims, spacing 1, origin 0.
+ * Fails (NULL) when a dim is < 1, the byte count overflows, or it would
+ * not fit in memory. */
+umbra_volume *umbra_volume_new(umbra_type type, const int64_t dims[3]);
+void umbra_volume_free(umbra_volume *vol);
+
+/* nx*ny*nz. */
+int64_t umbra_volume_count(const umbra_volume *vol);
+/* Bytes of voxel data. */
+size_t umbra_volume_bytes(const umbra_volume *vol);
+/* The value of voxel (i,j,k), converted to double; indices must be inside. */
+double umbra_volume_get(const umbra_volume *vol, int64_t i, int64_t j, int64_t k);
+/* Set voxel (i,j,k) (value converted to the volume's type, rounded and
+ * clamped for integer types). */
+void umbra_volume_set(umbra_volume *vol, int64_t i, int64_t j, int64_t k, double value);
+
+/* Trilinearly interpolated value at index coordinates (x,y,z) (DESIGN 1).
+ * Returns 1 and sets *value when the point is inside [0,n-1]^3, else 0. */
+int umbra_volume_sample(const umbra_volume *vol, double x, double y, double z,
+                        double *value);
+/* Gradient of the interpolated field at index coordinates, in data units per
+ * world unit: central differences one voxel each way, positions clamped to
+ * the volume (one-sided at the borders). */
+void umbra_volume_gradient(const umbra_volume *vol, double x, double y, double z,
+                           double grad[3]);
+
+/* Compute min, max, mean and the 1st/99th percentiles (one pass plus a
+ * histogram). Returns 0, or -1 on failure. */
+int umbra_volume_stats(umbra_volume *vol);
+
+/* ------------------------------------------------------------------ loading */
+
+typedef struct {
+    /* Headerless raw input: set raw to 1 and give dims and type. */
+    int raw;
+    int64_t raw_dims[3];
+    umbra_type raw_type;
+    int raw_big_endian;
+    /* Override (or, for raw, give) spacing and origin. */
+    int have_spacing;
+    double spacing[3];
+    int have_origin;
+    double origin[3];
+    /* For formats with several arrays (VTK): which one; NULL = the active
+     * scalars or the first. */
+    const char *array;
+    /* Print warnings (e.g. a header that disagrees with its file) to stderr. */
+    int quiet;
+} umbra_load_options;
+
+/* Options with nothing set. */
+void umbra_load_options_default(umbra_load_options *opt);
+
+/* Load a volume, choosing the reader by options and file name:
+ * raw (opt->raw), .nrrd/.nhdr (Teem), .mhd/.mha (MetaImage).
+ * Statistics are computed. NULL on failure, with a message naming the file. */
+umbra_volume *umbra_volume_load(const char *path, const umbra_load_options *opt);
+
+/* Write a volume as raw bytes in native (little-endian) order. */
+int umbra_volume_save_raw(const umbra_volume *vol, const char *path);
+
+/* The built-in procedural cloud: fractal noise in a soft-edged shape
+ * (fixed seed, so always the same), float32 values in [0,1], n^3 voxels. */
+umbra_volume *umbra_demo_cloud(int n);
+
+/* -------------------------------------------------------- transfer functions */
+
+typedef struct { double x, r, g, b; } umbra_tf_color_point;
+/* ParaView's opacity points: midpoint 0.5 and sharpness 0 mean linear. */
+typedef struct { double x, a, midpoint, sharpness; } umbra_tf_opacity_point;
+
+typedef struct umbra_tf {
+    char name[64];
+    int ncolor;
+    umbra_tf_color_point *color;     /* sorted by x */
+    int nopacity;
+    umbra_tf_opacity_point *opacity; /* sorted by x */
+} umbra_tf;
+
+/* A transfer function from colour and opacity points (copied, sorted). */
+umbra_tf *umbra_tf_new(const umbra_tf_color_point *color, int ncolor,
+                       const umbra_tf_opacity_point *opacity, int nopacity);
+/* Read a ParaView colour-map JSON file (DESIGN 7). */
+umbra_tf *umbra_tf_load(const char *path);
+/* Parse ParaView colour-map JSON from memory; 'what' names it in errors. */
+umbra_tf *umbra_tf_parse(const char *json, size_t len, const char *what);
+/* A named preset. Data-relative presets ("gray") need the volume's
+ * statistics; the others are in the data's units (CT presets in Hounsfield
+ * units). NULL if there is no such preset. */
+umbra_tf *umbra_tf_preset(const char *name, const umbra_volume *vol);
+/* Name and one-line description of preset i; NULL past the end. */
+const char *umbra_tf_preset_name(int i);
+const char *umbra_tf_preset_description(int i);
+/* A preset name, else a file. */
+umbra_tf *umbra_tf_from_arg(const char *preset_or_file, const umbra_volume *vol);
+void umbra_tf_free(umbra_tf *tf);
+/* Colour (linear RGB) and reference opacity at data value s (clamped to
+ * the end points outside their range). */
+void umbra_tf_eval(const umbra_tf *tf, double s, double rgb[3], double *opacity);
+
+/* ------------------------------------------------------------------ images */
+
+/* Linear float RGBA, premultiplied, no background: pixel (x,y) with y = 0
+ * the top row is rgba[4*(y*width + x) + c]. */
+typedef struct umbra_image {
+    int width, height;
+    float *rgba;
+} umbra_image;
+
+umbra_image *umbra_image_new(int width, int height);
+void umbra_image_free(umbra_image *img);
+/* Write PNG (8-bit sRGB; with alpha: straight alpha, else over background)
+ * or PFM (linear float RGB over background), chosen by extension. The file
+ * is written to a temporary name beside it and renamed, so an existing
+ * file is never left half-written. */
+int umbra_image_write(const umbra_image *img, const char *path,
+                      const double background[3], int alpha);
+
+/* --------------------------------------------------------------- rendering */
+
+typedef enum {
+    UMBRA_SHADOWS_NONE, UMBRA_SHADOWS_HALFANGLE,
+    UMBRA_SHADOWS_LIGHTVOLUME, UMBRA_SHADOWS_RAYMARCH
+} umbra_shadows;
+
+typedef enum {
+    UMBRA_SHADING_ISOTROPIC, UMBRA_SHADING_PHONG,
+    UMBRA_SHADING_HYBRID, UMBRA_SHADING_PHASE
+} umbra_shading;
+
+const char *umbra_shadows_name(umbra_shadows s);
+int umbra_shadows_parse(const char *name, umbra_shadows *s);
+const char *umbra_shading_name(umbra_shading s);
+int umbra_shading_parse(const char *name, umbra_shading *s);
+
+typedef struct umbra_render_options {
+    int width, height;                /* image size (default 512x512) */
+
+    /* Camera (DESIGN 6): orthographic, looking at the volume's centre,
+     * from -y rotated by azimuth (about +z, counter-clockwise seen from
+     * above) and elevation (upwards); or along view_dir. */
+    double azimuth, elevation;        /* degrees */
+    int have_view_dir;
+    double view_dir[3];               /* direction the camera looks */
+    double up[3];                     /* default 0,0,1 */
+    double parallel_scale;            /* half image height, world; 0 = fit */
+    double perspective_fov;           /* vertical degrees; 0 = orthographic */
+    double zoom;                      /* >1 magnifies (default 1) */
+
+    /* Light at infinity: by default 45 degrees above the view direction. */
+    double light_elevation, light_azimuth;   /* degrees, relative to view */
+    int have_light_dir;
+    double light_dir[3];              /* world, towards the light */
+    double light_color[3];            /* default 1,1,1 */
+    double light_intensity;           /* default 1 */
+
+    /* Shading (DESIGN 3). */
+    umbra_shading shading;            /* default phong */
+    double ambient, diffuse, specular, shininess;
+    int two_sided;                    /* light both faces (phong) */
+    double gradient_scale;            /* hybrid: w = |grad| * scale; 0 = auto */
+    double density_scale;             /* >0: physical mode (DESIGN 2) */
+    double phase_g;                   /* Henyey-Greenstein g for phase */
+
+    /* Shadows (DESIGN 5). */
+    umbra_shadows shadows;            /* default halfangle */
+    int light_buffer;                 /* halfangle light buffer side; 0 = image */
+    double light_blur;                /* halfangle forward-scattering blur, texels */
+    int chromatic;                    /* per-channel light extinction */
+    int light_volume_scale_down;      /* lightvolume grid: 1 = volume res */
+
+    /* Sampling and compositing (DESIGN 4). */
+    double step;                      /* in units of the min spacing (0.5) */
+    double opacity_unit;              /* d_ref in world units; 0 = min spacing */
+    double ert_threshold;             /* early ray termination (0.99) */
+
+    int threads;                      /* 0 = all cores */
+} umbra_render_options;
+
+/* The defaults of DESIGN 6/7. */
+void umbra_render_options_default(umbra_render_options *opt);
+
+typedef struct umbra_stats {
+    int threads;
+    double ms_setup;        /* classification tables, camera */
+    double ms_light;        /* lightvolume pass 1 (0 when cached) */
+    double ms_render;       /* compositing */
+    double ms_total;
+    int64_t rays;           /* view rays that hit the volume */
+    int64_t samples;        /* view-ray samples taken */
+    int64_t light_samples;  /* shadow-ray / light-buffer / light-grid samples */
+    size_t light_bytes;     /* memory of the light grid or buffers */
+    int light_cached;       /* 1 if the light grid was reused */
+} umbra_stats;
+
+/* A renderer keeps state between frames (thread pool, cached light grid). */
+typedef struct umbra_renderer umbra_renderer;
+
+umbra_renderer *umbra_renderer_new(void);
+void umbra_renderer_free(umbra_renderer *r);
+
+/* Render vol through tf into img (whose size must match opt). stats may be
+ * NULL. Returns 0, or -1 with a message. */
+int umbra_render(umbra_renderer *r, const umbra_volume *vol, const umbra_tf *tf,
+                 const umbra_render_options *opt, umbra_image *img,
+                 umbra_stats *stats);
+
+/* Number of online CPU cores. */
+int umbra_cpu_count(void);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

@@ -1,0 +1,124 @@
+/* camera.c -- cameras, rays and the light direction (DESIGN 6). */
+#include "render.h"
+
+#include <math.h>
+#include <string.h>
+
+static double rad(double deg) { return deg * UMBRA_PI / 180.0; }
+
+static void volume_bounds(const umbra_volume *vol, double centre[3], double *radius)
+{
+    double r2 = 0;
+    for (int a = 0; a < 3; a++) {
+        double ext = (double)(vol->dims[a] - 1) * vol->spacing[a];
+        centre[a] = vol->origin[a] + 0.5 * ext;
+        r2 += 0.25 * ext * ext;
+    }
+    *radius = sqrt(r2) > 0 ? sqrt(r2) : 1.0;
+}
+
+int umbra_camera_setup(umbra_camera *cam, const umbra_render_options *opt,
+                       const umbra_volume *vol)
+{
+    double centre[3], radius;
+    memset(cam, 0, sizeof *cam);
+    cam->width = opt->width;
+    cam->height = opt->height;
+    volume_bounds(vol, centre, &radius);
+
+    if (opt->have_view_dir) {
+        double f[3] = {opt->view_dir[0], opt->view_dir[1], opt->view_dir[2]};
+        double up[3] = {opt->up[0], opt->up[1], opt->up[2]};
+        if (v3_normalize(f) == 0) return umbra_error_set("the view direction is the zero vector");
+        if (v3_normalize(up) == 0) return umbra_error_set("the up vector is the zero vector");
+        v3_cross(f, up, cam->right);
+        if (v3_normalize(cam->right) < 1e-9)
+            return umbra_error_set("the up vector is parallel to the view direction");
+        v3_cross(cam->right, f, cam->up);
+        memcpy(cam->forward, f, sizeof f);
+    } else {
+        /* From -y looking +y with +z up; tilt by elevation about the right
+         * axis, then turn everything by azimuth about +z. */
+        double el = rad(opt->elevation), az = rad(opt->azimuth);
+        double f0[3] = {0, cos(el), -sin(el)}, u0[3] = {0, sin(el), cos(el)}, r0[3] = {1, 0, 0};
+        double ca = cos(az), sa = sin(az);
+        double *out[3] = {cam->forward, cam->up, cam->right};
+        double *in[3] = {f0, u0, r0};
+        for (int i = 0; i < 3; i++) {
+            out[i][0] = ca * in[i][0] - sa * in[i][1];
+            out[i][1] = sa * in[i][0] + ca * in[i][1];
+            out[i][2] = in[i][2];
+        }
+    }
+
+    double aspect = (double)opt->width / (double)opt->height;
+    double zoom = opt->zoom > 0 ? opt->zoom : 1.0;
+    if (opt->perspective_fov > 0) {
+        if (opt->perspective_fov >= 180)
+            return umbra_error_set("the perspective field of view must be below 180 degrees");
+        double half = rad(opt->perspective_fov) / 2;
+        double dist = radius / sin(half) / zoom;
+        cam->perspective = 1;
+        for (int a = 0; a < 3; a++) cam->eye[a] = centre[a] - cam->forward[a] * dist;
+        cam->half_h = tan(half);
+    } else {
+        double scale = opt->parallel_scale > 0 ? opt->parallel_scale : radius;
+        for (int a = 0; a < 3; a++) cam->eye[a] = centre[a] - cam->forward[a] * 2 * radius;
+        cam->half_h = scale / zoom;
+    }
+    cam->half_w = cam->half_h * aspect;
+    return 0;
+}
+
+void umbra_camera_ray(const umbra_camera *cam, double px, double py, double org[3], double dir[3])
+{
+    double u = (2.0 * px / cam->width - 1.0) * cam->half_w;
+    double v = (1.0 - 2.0 * py / cam->height) * cam->half_h;
+    if (cam->perspective) {
+        for (int a = 0; a < 3; a++) {
+            org[a] = cam->eye[a];
+            dir[a] = cam->forward[a] + u * cam->right[a] + v * cam->up[a];
+        }
+        v3_normalize(dir);
+    } else {
+        for (int a = 0; a < 3; a++) {
+            org[a] = cam->eye[a] + u * cam->right[a] + v * cam->up[a];
+            dir[a] = cam->forward[a];
+        }
+    }
+}
+
+void umbra_light_direction(const umbra_camera *cam, const umbra_render_options *opt, double l[3])
+{
+    if (opt->have_light_dir) {
+        for (int a = 0; a < 3; a++) l[a] = opt->light_dir[a];
+        if (v3_normalize(l) > 0) return;
+    }
+    /* Rotate the direction towards the viewer up by the elevation and to
+     * the right by the azimuth. */
+    double el = rad(opt->light_elevation), az = rad(opt->light_azimuth);
+    for (int a = 0; a < 3; a++)
+        l[a] = cos(el) * (-cos(az) * cam->forward[a] + sin(az) * cam->right[a]) + sin(el) * cam->up[a];
+    v3_normalize(l);
+}
+
+int umbra_box_clip(const umbra_volume *vol, const double org[3], const double dir[3],
+                   double tmin, double *t0, double *t1)
+{
+    double lo = tmin, hi = INFINITY;
+    for (int a = 0; a < 3; a++) {
+        double b0 = vol->origin[a], b1 = vol->origin[a] + (double)(vol->dims[a] - 1) * vol->spacing[a];
+        if (fabs(dir[a]) < 1e-300) {
+            if (org[a] < b0 || org[a] > b1) return 0;
+            continue;
+        }
+        double ta = (b0 - org[a]) / dir[a], tb = (b1 - org[a]) / dir[a];
+        if (ta > tb) { double t = ta; ta = tb; tb = t; }
+        if (ta > lo) lo = ta;
+        if (tb < hi) hi = tb;
+    }
+    if (!(lo < hi)) return 0;
+    *t0 = lo;
+    *t1 = hi;
+    return 1;
+}

@@ -1,0 +1,215 @@
+/* image.c -- framebuffers and their output: PNG (libpng, 8-bit sRGB) and
+ * PFM (linear float), always through a temporary file and a rename. */
+#define _GNU_SOURCE
+#include "internal.h"
+
+#include <errno.h>
+#include <math.h>
+#include <png.h>
+#include <pthread.h>
+#include <setjmp.h>
+#include <stdlib.h>
+#include <string.h>
+#include <strings.h>
+#include <unistd.h>
+
+umbra_image *umbra_image_new(int width, int height)
+{
+    if (width < 1 || height < 1 || width > 65536 || height > 65536) {
+        umbra_error_set("image size %dx%d is not possible", width, height);
+        return NULL;
+    }
+    uint64_t bytes = (uint64_t)width * (uint64_t)height * 4u * sizeof(float);
+    char what[64];
+    snprintf(what, sizeof what, "a %dx%d image", width, height);
+    if (umbra_check_alloc(bytes, what)) return NULL;
+    umbra_image *img = calloc(1, sizeof *img);
+    if (img) img->rgba = calloc((size_t)width * height * 4, sizeof(float));
+    if (!img || !img->rgba) {
+        free(img);
+        umbra_error_set("out of memory for %s", what);
+        return NULL;
+    }
+    img->width = width;
+    img->height = height;
+    return img;
+}
+
+void umbra_image_free(umbra_image *img)
+{
+    if (!img) return;
+    free(img->rgba);
+    free(img);
+}
+
+/* ---- temporary files, removed on failure (and by signal handlers) ---- */
+
+enum { MAX_OPEN_TMP = 16 };
+static char *open_tmp[MAX_OPEN_TMP];
+static pthread_mutex_t tmp_mu = PTHREAD_MUTEX_INITIALIZER;
+
+static void tmp_register(char *name, int add)
+{
+    pthread_mutex_lock(&tmp_mu);
+    for (int i = 0; i < MAX_OPEN_TMP; i++) {
+        if (add && !open_tmp[i]) { open_tmp[i] = name; break; }
+        if (!add && open_tmp[i] == name) { open_tmp[i] = NULL; break; }
+    }
+    pthread_mutex_unlock(&tmp_mu);
+}
+
+void umbra_atomic_cleanup_all(void)
+{
+    /* Async-signal-safe: unlink only, no locks. */
+    for (int i = 0; i < MAX_OPEN_TMP; i++)
+        if (open_tmp[i]) unlink(open_tmp[i]);
+}
+
+int umbra_atomic_open(umbra_atomic_file *af, const char *path)
+{
+    memset(af, 0, sizeof *af);
+    size_t n = strlen(path) + 16;
+    af->tmp = malloc(n);
+    af->path = strdup(path);
+    if (!af->tmp || !af->path) { free(af->tmp); free(af->path); return umbra_error_set("out of memory"); }
+    snprintf(af->tmp, n, "%s.tmp-XXXXXX", path);
+    int fd = mkstemp(af->tmp);
+    if (fd < 0) {
+        umbra_error_set("cannot write '%s': %s", path, strerror(errno));
+        free(af->tmp); free(af->path);
+        return -1;
+    }
+    tmp_register(af->tmp, 1);
+    af->f = fdopen(fd, "wb");
+    if (!af->f) {
+        close(fd);
+        umbra_atomic_abort(af);
+        return umbra_error_set("cannot write '%s': %s", path, strerror(errno));
+    }
+    return 0;
+}
+
+void umbra_atomic_abort(umbra_atomic_file *af)
+{
+    if (af->f) fclose(af->f);
+    if (af->tmp) { unlink(af->tmp); tmp_register(af->tmp, 0); }
+    free(af->tmp);
+    free(af->path);
+    memset(af, 0, sizeof *af);
+}
+
+int umbra_atomic_commit(umbra_atomic_file *af)
+{
+    int bad = ferror(af->f);
+    if (fflush(af->f) != 0) bad = 1;
+    if (fsync(fileno(af->f)) != 0 && errno != EINVAL) bad = 1;
+    if (fclose(af->f) != 0) bad = 1;
+    af->f = NULL;
+    if (bad) {
+        umbra_error_set("cannot write '%s': %s", af->path, strerror(errno ? errno : EIO));
+        umbra_atomic_abort(af);
+        return -1;
+    }
+    if (rename(af->tmp, af->path) != 0) {
+        umbra_error_set("cannot replace '%s': %s", af->path, strerror(errno));
+        umbra_atomic_abort(af);
+        return -1;
+    }
+    tmp_register(af->tmp, 0);
+    free(af->tmp);
+    free(af->path);
+    memset(af, 0, sizeof *af);
+    return 0;
+}
+
+/* ---- pixel conversion ---- */
+
+static float srgb_encode(float v)
+{
+    if (!(v > 0.f)) return 0.f;
+    if (v >= 1.f) return 1.f;
+    return v <= 0.0031308f ? 12.92f * v : 1.055f * powf(v, 1.f / 2.4f) - 0.055f;
+}
+
+/* Colour of pixel i: over the background, or straight (un-premultiplied). */
+static void pixel_rgb(const umbra_image *img, size_t i, const double bg[3], int straight, float out[4])
+{
+    const float *p = img->rgba + 4 * i;
+    float a = p[3] > 1.f ? 1.f : p[3] < 0.f ? 0.f : p[3];
+    for (int c = 0; c < 3; c++)
+        out[c] = straight ? (a > 0.f ? p[c] / a : 0.f) : p[c] + (1.f - a) * (float)bg[c];
+    out[3] = a;
+}
+
+static int write_png(const umbra_image *img, FILE *f, const double bg[3], int alpha, const char *path)
+{
+    png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, NULL, NULL, NULL);
+    png_infop info = png ? png_create_info_struct(png) : NULL;
+    int nc = alpha ? 4 : 3;
+    unsigned char *row = malloc((size_t)img->width * nc);
+    if (!png || !info || !row) {
+        png_destroy_write_struct(&png, &info);
+        free(row);
+        return umbra_error_set("out of memory writing '%s'", path);
+    }
+    if (setjmp(png_jmpbuf(png))) {
+        png_destroy_write_struct(&png, &info);
+        free(row);
+        return umbra_error_set("cannot write PNG '%s'", path);
+    }
+    png_init_io(png, f);
+    png_set_IHDR(png, info, (png_uint_32)img->width, (png_uint_32)img->height, 8,
+                 alpha ? PNG_COLOR_TYPE_RGB_ALPHA : PNG_COLOR_TYPE_RGB,
+                 PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+    png_set_sRGB(png, info, PNG_sRGB_INTENT_PERCEPTUAL);
+    png_write_info(png, info);
+    for (int y = 0; y < img->height; y++) {
+        for (int x = 0; x < img->width; x++) {
+            float px[4];
+            pixel_rgb(img, (size_t)y * img->width + x, bg, alpha, px);
+            for (int c = 0; c < 3; c++)
+                row[(size_t)x * nc + c] = (unsigned char)lrintf(srgb_encode(px[c]) * 255.f);
+            if (alpha) row[(size_t)x * nc + 3] = (unsigned char)lrintf(px[3] * 255.f);
+        }
+        png_write_row(png, row);
+    }
+    png_write_end(png, info);
+    png_destroy_write_struct(&png, &info);
+    free(row);
+    return 0;
+}
+
+/* PFM: "PF", width height, scale (negative = little endian), rows bottom
+ * to top, linear float RGB. */
+static int write_pfm(const umbra_image *img, FILE *f, const double bg[3])
+{
+    float *row = malloc((size_t)img->width * 3 * sizeof(float));
+    if (!row) return umbra_error_set("out of memory writing a PFM image");
+    fprintf(f, "PF\n%d %d\n%s\n", img->width, img->height, umbra_host_is_big_endian() ? "1.0" : "-1.0");
+    for (int y = img->height - 1; y >= 0; y--) {
+        for (int x = 0; x < img->width; x++) {
+            float px[4];
+            pixel_rgb(img, (size_t)y * img->width + x, bg, 0, px);
+            memcpy(row + 3 * (size_t)x, px, 3 * sizeof(float));
+        }
+        fwrite(row, sizeof(float), (size_t)img->width * 3, f);
+    }
+    free(row);
+    return 0;
+}
+
+int umbra_image_write(const umbra_image *img, const char *path, const double background[3], int alpha)
+{
+    static const double black[3] = {0, 0, 0};
+    const char *ext = strrchr(path, '.');
+    int pfm;
+    if (ext && !strcasecmp(ext, ".png")) pfm = 0;
+    else if (ext && !strcasecmp(ext, ".pfm")) pfm = 1;
+    else return umbra_error_set("'%s': the output must end in .png or .pfm", path);
+    umbra_atomic_file af;
+    if (umbra_atomic_open(&af, path)) return -1;
+    int rc = pfm ? write_pfm(img, af.f, background ? background : black)
+                 : write_png(img, af.f, background ? background : black, alpha, path);
+    if (rc) { umbra_atomic_abort(&af); return -1; }
+    return umbra_atomic_commit(&af);
+}

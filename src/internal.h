@@ -1,0 +1,65 @@
+/* internal.h -- declarations shared by libumbra's modules, not public. */
+#ifndef UMBRA_INTERNAL_H
+#define UMBRA_INTERNAL_H
+
+#include "umbra.h"
+#include <stdio.h>
+
+#define UMBRA_PI 3.14159265358979323846
+
+/* Put "prefix: " in front of the current error message. */
+void umbra_error_prefix(const char *prefix);
+
+/* ---- small vector helpers ---- */
+static inline double v3_dot(const double a[3], const double b[3])
+{ return a[0]*b[0] + a[1]*b[1] + a[2]*b[2]; }
+static inline void v3_cross(const double a[3], const double b[3], double o[3])
+{ double t[3] = { a[1]*b[2]-a[2]*b[1], a[2]*b[0]-a[0]*b[2], a[0]*b[1]-a[1]*b[0] };
+  o[0] = t[0]; o[1] = t[1]; o[2] = t[2]; }
+double v3_normalize(double a[3]);       /* returns the old length */
+
+/* ---- memory ---- */
+/* Bytes of memory the machine has available (MemAvailable), or 0 if unknown. */
+uint64_t umbra_mem_available(void);
+/* Fails with a message naming 'what' if bytes cannot sensibly be allocated. */
+int umbra_check_alloc(uint64_t bytes, const char *what);
+/* a*b with overflow check; returns 0 on overflow. */
+int umbra_mul_u64(uint64_t a, uint64_t b, uint64_t *out);
+
+/* ---- time ---- */
+double umbra_now_ms(void);
+
+/* ---- thread pool ---- */
+typedef struct umbra_pool umbra_pool;
+umbra_pool *umbra_pool_new(int threads);
+void umbra_pool_free(umbra_pool *p);
+int umbra_pool_threads(const umbra_pool *p);
+/* Run fn(ctx, task, worker) for task = 0..ntasks-1 on all workers (the
+ * caller is worker 0); returns when all are done. Tasks are taken in order
+ * from a shared counter, so which worker runs a task varies, and results
+ * must not depend on it. */
+void umbra_pool_run(umbra_pool *p, int64_t ntasks,
+                    void (*fn)(void *ctx, int64_t task, int worker), void *ctx);
+
+/* ---- files ---- */
+/* Read a whole file into a malloc'd buffer (plus a NUL byte). limit: refuse
+ * files larger than this (0 = no limit beyond memory). */
+int umbra_read_file(const char *path, uint64_t limit, char **data, size_t *len);
+/* Open path.tmp-XXXXXX beside path for writing; commit renames it. */
+typedef struct { FILE *f; char *tmp; char *path; } umbra_atomic_file;
+int umbra_atomic_open(umbra_atomic_file *af, const char *path);
+int umbra_atomic_commit(umbra_atomic_file *af);   /* closes, renames */
+void umbra_atomic_abort(umbra_atomic_file *af);   /* closes, removes tmp */
+/* Remove every temporary file still open (for signal handlers). */
+void umbra_atomic_cleanup_all(void);
+
+/* ---- volume access for the renderers (volume.c) ---- */
+/* Value of the flat voxel index converted to float. */
+typedef float (*umbra_fetch_fn)(const void *data, int64_t index);
+umbra_fetch_fn umbra_fetch_for(umbra_type type);
+
+/* Byte-swap n values of the given size in place. */
+void umbra_swap_bytes(void *data, int64_t n, size_t size);
+int umbra_host_is_big_endian(void);
+
+#endif

@@ -1,0 +1,180 @@
+/* load.c -- choose a reader by options and file name; shared reader
+ * helpers (file sizes, exact reads, inflate). */
+#include "io.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <strings.h>
+#include <sys/stat.h>
+#include <zlib.h>
+
+void umbra_load_options_default(umbra_load_options *opt)
+{
+    memset(opt, 0, sizeof *opt);
+    opt->raw_type = UMBRA_UINT8;
+}
+
+static int ends_with(const char *s, const char *suffix)
+{
+    size_t n = strlen(s), m = strlen(suffix);
+    return n >= m && !strcasecmp(s + n - m, suffix);
+}
+
+int64_t umbra_file_size(const char *path)
+{
+    struct stat st;
+    if (stat(path, &st) != 0) {
+        umbra_error_set("cannot open '%s': %s", path, strerror(errno));
+        return -1;
+    }
+    if (S_ISDIR(st.st_mode)) {
+        umbra_error_set("'%s' is a folder, not a volume file", path);
+        return -1;
+    }
+    return (int64_t)st.st_size;
+}
+
+int umbra_read_file(const char *path, uint64_t limit, char **data, size_t *len)
+{
+    int64_t size = umbra_file_size(path);
+    if (size < 0) return -1;
+    if (limit && (uint64_t)size > limit)
+        return umbra_error_set("'%s' is %lld bytes, more than the %llu this kind of file may have",
+                               path, (long long)size, (unsigned long long)limit);
+    if (umbra_check_alloc((uint64_t)size + 1, path)) return -1;
+    FILE *f = fopen(path, "rb");
+    if (!f) return umbra_error_set("cannot open '%s': %s", path, strerror(errno));
+    char *buf = malloc((size_t)size + 1);
+    if (!buf) { fclose(f); return umbra_error_set("out of memory reading '%s'", path); }
+    size_t got = fread(buf, 1, (size_t)size, f);
+    int err = ferror(f);
+    fclose(f);
+    if (err || got != (size_t)size) {
+        free(buf);
+        return umbra_error_set("cannot read '%s'", path);
+    }
+    buf[size] = '\0';
+    *data = buf;
+    *len = (size_t)size;
+    return 0;
+}
+
+int64_t umbra_io_volume_bytes(const char *path, const int64_t dims[3], umbra_type type)
+{
+    uint64_t n = 1;
+    if ((unsigned)type >= UMBRA_TYPE_COUNT) {
+        umbra_error_set("'%s': unsupported voxel type", path);
+        return -1;
+    }
+    for (int a = 0; a < 3; a++) {
+        if (dims[a] < 1) {
+            umbra_error_set("'%s': dimension %c is %lld; every dimension must be at least 1",
+                            path, "xyz"[a], (long long)dims[a]);
+            return -1;
+        }
+        if (!umbra_mul_u64(n, (uint64_t)dims[a], &n) || n > (uint64_t)INT64_MAX / 8) {
+            umbra_error_set("'%s': dimensions %lld x %lld x %lld are absurdly large", path,
+                            (long long)dims[0], (long long)dims[1], (long long)dims[2]);
+            return -1;
+        }
+    }
+    return (int64_t)(n * umbra_type_size(type));
+}
+
+int umbra_io_read_exact(FILE *f, const char *path, int64_t offset, void *buf, size_t n)
+{
+    if (fseeko(f, (off_t)offset, SEEK_SET) != 0)
+        return umbra_error_set("'%s': cannot seek to byte %lld", path, (long long)offset);
+    size_t got = fread(buf, 1, n, f);
+    if (got != n) {
+        if (ferror(f)) return umbra_error_set("'%s': read error: %s", path, strerror(errno));
+        return umbra_error_set("'%s' is truncated: expected %zu bytes of voxel data at byte %lld, found %zu",
+                               path, n, (long long)offset, got);
+    }
+    return 0;
+}
+
+int umbra_io_inflate(const char *path, const void *in, size_t in_len, void *out, size_t out_len)
+{
+    z_stream zs;
+    memset(&zs, 0, sizeof zs);
+    if (inflateInit2(&zs, 15 + 32) != Z_OK)     /* 32: detect zlib or gzip */
+        return umbra_error_set("'%s': cannot start zlib", path);
+    const unsigned char *src = in;
+    unsigned char *dst = out;
+    size_t done_in = 0, done_out = 0;
+    int rc = Z_OK;
+    /* z_stream counts in uInt: feed large buffers in chunks. */
+    while (rc == Z_OK) {
+        if (zs.avail_in == 0 && done_in < in_len) {
+            size_t chunk = in_len - done_in > (1u << 30) ? (1u << 30) : in_len - done_in;
+            zs.next_in = (unsigned char *)src + done_in;
+            zs.avail_in = (uInt)chunk;
+            done_in += chunk;
+        }
+        if (zs.avail_out == 0) {
+            if (done_out >= out_len) {
+                /* Output full: the stream must end here. */
+                unsigned char extra;
+                zs.next_out = &extra;
+                zs.avail_out = 1;
+                rc = inflate(&zs, Z_NO_FLUSH);
+                if (rc == Z_STREAM_END && zs.avail_out == 1) break;
+                inflateEnd(&zs);
+                return umbra_error_set("'%s': the compressed data holds more than the %zu bytes the header gives",
+                                       path, out_len);
+            }
+            size_t chunk = out_len - done_out > (1u << 30) ? (1u << 30) : out_len - done_out;
+            zs.next_out = dst + done_out;
+            zs.avail_out = (uInt)chunk;
+            done_out += chunk;
+        }
+        rc = inflate(&zs, Z_NO_FLUSH);
+        if (rc == Z_BUF_ERROR && zs.avail_in == 0 && done_in >= in_len) break;
+        if (rc == Z_BUF_ERROR && zs.avail_out == 0) rc = Z_OK;
+    }
+    size_t produced = done_out - zs.avail_out;
+    inflateEnd(&zs);
+    if (rc == Z_STREAM_END && produced == out_len) return 0;
+    if (rc == Z_STREAM_END || rc == Z_BUF_ERROR || rc == Z_OK)
+        return umbra_error_set("'%s': the compressed data ends after %zu of the %zu bytes the header gives",
+                               path, produced, out_len);
+    return umbra_error_set("'%s': the compressed data is corrupt (%s)", path, zs.msg ? zs.msg : "zlib error");
+}
+
+umbra_volume *umbra_volume_load(const char *path, const umbra_load_options *opt)
+{
+    umbra_load_options defaults;
+    if (!opt) { umbra_load_options_default(&defaults); opt = &defaults; }
+    umbra_volume *vol;
+    if (opt->raw) vol = umbra_read_raw(path, opt);
+    else if (ends_with(path, ".nrrd") || ends_with(path, ".nhdr")) vol = umbra_read_nrrd(path, opt);
+    else if (ends_with(path, ".mhd") || ends_with(path, ".mha")) vol = umbra_read_mhd(path, opt);
+    else if (ends_with(path, ".raw")) {
+        umbra_error_set("'%s' is a headerless raw file: give its layout with --raw NX,NY,NZ,TYPE", path);
+        return NULL;
+    } else {
+        if (umbra_file_size(path) < 0) return NULL;
+        umbra_error_set("'%s': unknown volume format (umbra reads .nrrd, .nhdr, .mhd, .mha, and raw with --raw)", path);
+        return NULL;
+    }
+    if (!vol) return NULL;
+    for (int a = 0; a < 3; a++) {
+        if (opt->have_spacing) vol->spacing[a] = opt->spacing[a];
+        if (opt->have_origin) vol->origin[a] = opt->origin[a];
+        if (!(vol->spacing[a] > 0) || !isfinite(vol->spacing[a])) {
+            umbra_error_set("'%s': spacing %g along %c is not a positive number", path, vol->spacing[a], "xyz"[a]);
+            umbra_volume_free(vol);
+            return NULL;
+        }
+        if (!isfinite(vol->origin[a])) {
+            umbra_error_set("'%s': the origin is not finite", path);
+            umbra_volume_free(vol);
+            return NULL;
+        }
+    }
+    if (umbra_volume_stats(vol)) { umbra_volume_free(vol); return NULL; }
+    return vol;
+}

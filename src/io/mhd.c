@@ -1,0 +1,8 @@
+/* mhd.c -- placeholder until the reader lands. */
+#include "io.h"
+umbra_volume *umbra_read_mhd(const char *path, const umbra_load_options *opt)
+{
+    (void)opt;
+    umbra_error_set("'%s': this reader is not written yet", path);
+    return NULL;
+}

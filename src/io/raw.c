@@ -1,0 +1,54 @@
+/* raw.c -- headerless raw volumes: the layout comes from the options. */
+#include "io.h"
+
+#include <errno.h>
+#include <string.h>
+
+umbra_volume *umbra_read_raw(const char *path, const umbra_load_options *opt)
+{
+    int64_t bytes = umbra_io_volume_bytes(path, opt->raw_dims, opt->raw_type);
+    if (bytes < 0) return NULL;
+    int64_t size = umbra_file_size(path);
+    if (size < 0) return NULL;
+    if (size < bytes) {
+        umbra_error_set("'%s' is truncated: %lld x %lld x %lld %s needs %lld bytes but the file has %lld",
+                        path, (long long)opt->raw_dims[0], (long long)opt->raw_dims[1],
+                        (long long)opt->raw_dims[2], umbra_type_name(opt->raw_type),
+                        (long long)bytes, (long long)size);
+        return NULL;
+    }
+    if (size > bytes && !opt->quiet)
+        fprintf(stderr, "umbra: warning: '%s' has %lld bytes after the %lld the volume needs; they are ignored\n",
+                path, (long long)(size - bytes), (long long)bytes);
+    FILE *f = fopen(path, "rb");
+    if (!f) { umbra_error_set("cannot open '%s': %s", path, strerror(errno)); return NULL; }
+    umbra_volume *vol = umbra_volume_new(opt->raw_type, opt->raw_dims);
+    if (!vol) {
+        fclose(f);
+        umbra_error_prefix(path);
+        return NULL;
+    }
+    int rc = umbra_io_read_exact(f, path, 0, vol->data, (size_t)bytes);
+    fclose(f);
+    if (rc) { umbra_volume_free(vol); return NULL; }
+    if (opt->raw_big_endian != umbra_host_is_big_endian())
+        umbra_swap_bytes(vol->data, umbra_volume_count(vol), umbra_type_size(vol->type));
+    return vol;
+}
+
+int umbra_volume_save_raw(const umbra_volume *vol, const char *path)
+{
+    umbra_atomic_file af;
+    if (umbra_atomic_open(&af, path)) return -1;
+    size_t n = umbra_volume_bytes(vol);
+    if (fwrite(vol->data, 1, n, af.f) != n) {
+        umbra_error_set("cannot write '%s': %s", path, strerror(errno));
+        umbra_atomic_abort(&af);
+        return -1;
+    }
+    if (umbra_host_is_big_endian()) {
+        umbra_atomic_abort(&af);
+        return umbra_error_set("writing raw on a big-endian host is not supported");
+    }
+    return umbra_atomic_commit(&af);
+}

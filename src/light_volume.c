@@ -1,0 +1,193 @@
+/* light_volume.c -- pass 1 of the two-pass method (DESIGN 5): sweep the
+ * grid in layers from the light side. The light at a node is the light at
+ * the point one layer nearer the light along l (bilinear in that layer,
+ * 1 outside the grid), attenuated over the segment between them, marched
+ * at the view step so the result converges as the step shrinks. */
+#include "light_volume.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+static uint64_t fnv(uint64_t h, const void *data, size_t n)
+{
+    const unsigned char *p = data;
+    for (size_t i = 0; i < n; i++) { h ^= p[i]; h *= 1099511628211ull; }
+    return h;
+}
+
+static void grid_dims(const umbra_frame *fr, int64_t n[3])
+{
+    int f = fr->opt->light_volume_scale_down > 1 ? fr->opt->light_volume_scale_down : 1;
+    for (int a = 0; a < 3; a++) {
+        int64_t d = fr->vol->dims[a];
+        n[a] = d <= 1 ? 1 : (d - 2) / f + 2;
+    }
+}
+
+uint64_t umbra_light_grid_key(const umbra_frame *fr)
+{
+    uint64_t h = 14695981039346656037ull;
+    int64_t n[3];
+    grid_dims(fr, n);
+    h = fnv(h, &fr->vol->data, sizeof fr->vol->data);
+    h = fnv(h, fr->vol->dims, sizeof fr->vol->dims);
+    h = fnv(h, fr->vol->spacing, sizeof fr->vol->spacing);
+    h = fnv(h, n, sizeof n);
+    h = fnv(h, fr->l, sizeof fr->l);
+    h = fnv(h, &fr->dt, sizeof fr->dt);
+    h = fnv(h, &fr->lut.lo, sizeof fr->lut.lo);
+    h = fnv(h, &fr->lut.scale, sizeof fr->lut.scale);
+    h = fnv(h, fr->lut.sigma, (size_t)fr->lut.n * sizeof(float));
+    if (fr->lut.chroma) h = fnv(h, fr->lut.chroma, 3 * (size_t)fr->lut.n * sizeof(float));
+    return h;
+}
+
+void umbra_light_grid_free(umbra_light_grid *g)
+{
+    if (!g) return;
+    free(g->T);
+    free(g);
+}
+
+size_t umbra_light_grid_bytes(const umbra_light_grid *g)
+{
+    return (size_t)(g->n[0] * g->n[1] * g->n[2]) * (size_t)g->channels * sizeof(float);
+}
+
+typedef struct {
+    const umbra_frame *fr;
+    umbra_light_grid *g;
+    int m, u, w;             /* sweep axis and the two layer axes */
+    int64_t layer, prev;     /* current layer and the one nearer the light */
+    float lg[3];             /* l in grid units per world unit */
+    float seg;               /* world length from a node to the previous layer */
+    int nsub;
+    int64_t *counts;
+} sweep;
+
+static int64_t node(const umbra_light_grid *g, int64_t i, int64_t j, int64_t k)
+{
+    return (i + g->n[0] * (j + g->n[1] * k)) * g->channels;
+}
+
+/* Light in layer sw->prev at layer coordinates (cu, cw): bilinear, and 1
+ * (unattenuated) outside the grid, where nothing has absorbed it. */
+static void prev_light(const sweep *sw, float cu, float cw, float T[3])
+{
+    const umbra_light_grid *g = sw->g;
+    int64_t nu = g->n[sw->u], nw = g->n[sw->w];
+    T[0] = T[1] = T[2] = 1.f;
+    if (!(cu >= 0.f && cw >= 0.f && cu <= (float)(nu - 1) && cw <= (float)(nw - 1))) return;
+    int64_t iu = (int64_t)cu, iw = (int64_t)cw;
+    if (iu > nu - 2) iu = nu - 2 < 0 ? 0 : nu - 2;
+    if (iw > nw - 2) iw = nw - 2 < 0 ? 0 : nw - 2;
+    float fu = nu > 1 ? cu - (float)iu : 0.f, fw = nw > 1 ? cw - (float)iw : 0.f;
+    int64_t idx[3];
+    idx[sw->m] = sw->prev;
+    float acc[3] = {0, 0, 0};
+    for (int corner = 0; corner < 4; corner++) {
+        int du = corner & 1, dw = corner >> 1;
+        float wgt = (du ? fu : 1.f - fu) * (dw ? fw : 1.f - fw);
+        if (wgt == 0.f) continue;
+        idx[sw->u] = iu + (nu > 1 ? du : 0);
+        idx[sw->w] = iw + (nw > 1 ? dw : 0);
+        const float *t = g->T + node(g, idx[0], idx[1], idx[2]);
+        for (int c = 0; c < g->channels; c++) acc[c] += wgt * t[c];
+    }
+    for (int c = 0; c < g->channels; c++) T[c] = acc[c];
+    if (g->channels == 1) T[1] = T[2] = T[0];
+}
+
+static void sweep_row(void *ctx, int64_t iw, int worker)
+{
+    sweep *sw = ctx;
+    const umbra_frame *fr = sw->fr;
+    const umbra_sampler *s = &fr->smp;
+    umbra_light_grid *g = sw->g;
+    int64_t nu = g->n[sw->u], count = 0;
+    float sub = sw->seg / (float)sw->nsub;
+    for (int64_t iu = 0; iu < nu; iu++) {
+        int64_t idx[3];
+        idx[sw->m] = sw->layer;
+        idx[sw->u] = iu;
+        idx[sw->w] = iw;
+        float *out = g->T + node(g, idx[0], idx[1], idx[2]);
+        float gp[3] = {(float)idx[0], (float)idx[1], (float)idx[2]};
+        float T[3];
+        prev_light(sw, gp[sw->u] + sw->lg[sw->u] * sw->seg, gp[sw->w] + sw->lg[sw->w] * sw->seg, T);
+        float tau[3] = {0, 0, 0};
+        for (int k = 0; k < sw->nsub; k++) {
+            float t = ((float)k + 0.5f) * sub, p[3];
+            int inside = 1;
+            for (int a = 0; a < 3; a++) {
+                p[a] = (gp[a] + sw->lg[a] * t) / g->to_grid[a];
+                if (!(p[a] >= 0.f && p[a] <= s->hi[a])) inside = 0;
+            }
+            if (!inside) continue;
+            float v = s->sample(s, p[0], p[1], p[2]), kc[3];
+            umbra_class c;
+            umbra_lut_lookup(&fr->lut, v, &c);
+            umbra_lut_chroma(&fr->lut, v, kc);
+            for (int ch = 0; ch < 3; ch++) tau[ch] += c.sigma * kc[ch] * sub;
+            count++;
+        }
+        for (int ch = 0; ch < g->channels; ch++) out[ch] = T[ch] * expf(-tau[ch]);
+    }
+    sw->counts[worker] += count;
+}
+
+umbra_light_grid *umbra_light_grid_build(const umbra_frame *fr, int64_t *nsamples)
+{
+    const umbra_volume *vol = fr->vol;
+    umbra_light_grid *g = calloc(1, sizeof *g);
+    if (!g) { umbra_error_set("out of memory for the light grid"); return NULL; }
+    grid_dims(fr, g->n);
+    g->channels = fr->lut.chroma ? 3 : 1;
+    uint64_t bytes = (uint64_t)(g->n[0] * g->n[1] * g->n[2]) * (uint64_t)g->channels * sizeof(float);
+    char what[96];
+    snprintf(what, sizeof what, "the %lld x %lld x %lld light grid",
+             (long long)g->n[0], (long long)g->n[1], (long long)g->n[2]);
+    if (umbra_check_alloc(bytes, what) || !(g->T = malloc(bytes))) {
+        if (g->T == NULL && umbra_error()[0] == '\0') umbra_error_set("out of memory for %s", what);
+        free(g);
+        return NULL;
+    }
+    g->key = umbra_light_grid_key(fr);
+
+    sweep sw = {.fr = fr, .g = g};
+    double best = -1;
+    for (int a = 0; a < 3; a++) {
+        g->to_grid[a] = vol->dims[a] > 1 ? (float)(g->n[a] - 1) / (float)(vol->dims[a] - 1) : 1.f;
+        sw.lg[a] = (float)(fr->l[a] / vol->spacing[a]) * g->to_grid[a];
+        if (g->n[a] > 1 && fabs(sw.lg[a]) > best) { best = fabs(sw.lg[a]); sw.m = a; }
+    }
+    sw.u = (sw.m + 1) % 3;
+    sw.w = (sw.m + 2) % 3;
+    int64_t nm = g->n[sw.m];
+    int towards = sw.lg[sw.m] > 0 ? 1 : -1;        /* the light is towards +m */
+    sw.seg = 1.f / fabsf(sw.lg[sw.m]);
+    sw.nsub = (int)ceil(sw.seg / fr->dt - 1e-6);
+    if (sw.nsub < 1) sw.nsub = 1;
+    int nworkers = umbra_pool_threads(fr->pool);
+    int64_t counts[64] = {0};
+    sw.counts = counts;
+    if (nworkers > 64) nworkers = 64;
+
+    /* The layer nearest the light receives it unattenuated. */
+    int64_t first = towards > 0 ? nm - 1 : 0;
+    for (int64_t iw = 0; iw < g->n[sw.w]; iw++)
+        for (int64_t iu = 0; iu < g->n[sw.u]; iu++) {
+            int64_t idx[3];
+            idx[sw.m] = first; idx[sw.u] = iu; idx[sw.w] = iw;
+            float *t = g->T + node(g, idx[0], idx[1], idx[2]);
+            for (int c = 0; c < g->channels; c++) t[c] = 1.f;
+        }
+    for (int64_t step = 1; step < nm; step++) {
+        sw.layer = towards > 0 ? nm - 1 - step : step;
+        sw.prev = sw.layer + towards;
+        umbra_pool_run(fr->pool, g->n[sw.w], sweep_row, &sw);
+    }
+    for (int i = 0; i < 64; i++) *nsamples += counts[i];
+    return g;
+}

@@ -1,0 +1,163 @@
+/* render.h -- the sampling, classification, camera and shading core that
+ * every renderer (ray caster, half-angle slicer, light volume) shares. */
+#ifndef UMBRA_RENDER_H
+#define UMBRA_RENDER_H
+
+#include "internal.h"
+#include <math.h>
+
+/* ---- camera (camera.c) ---- */
+typedef struct {
+    int perspective;
+    int width, height;
+    double eye[3];          /* perspective: eye; ortho: centre of a plane behind the volume */
+    double forward[3];      /* look direction (unit) */
+    double right[3], up[3]; /* image axes (unit) */
+    double half_h, half_w;  /* ortho: world half extents; persp: tan(fov/2) and *aspect */
+} umbra_camera;
+
+/* Build the camera of DESIGN 6 for this volume. */
+int umbra_camera_setup(umbra_camera *cam, const umbra_render_options *opt,
+                       const umbra_volume *vol);
+/* Ray through image point (px,py) (pixel units, y down): world origin and
+ * unit direction. */
+void umbra_camera_ray(const umbra_camera *cam, double px, double py,
+                      double org[3], double dir[3]);
+/* Light direction (unit, world, towards the light) for these options. */
+void umbra_light_direction(const umbra_camera *cam, const umbra_render_options *opt,
+                           double l[3]);
+
+/* Intersect a ray with the volume's box [origin, origin+(n-1)*spacing]:
+ * returns 1 and the entry and exit parameters (t0 < t1, t0 >= tmin). */
+int umbra_box_clip(const umbra_volume *vol, const double org[3], const double dir[3],
+                   double tmin, double *t0, double *t1);
+
+/* ---- sampling (sampler.c) ---- */
+typedef struct umbra_sampler {
+    const void *data;
+    int64_t n[3];                 /* dims */
+    int64_t stride[3];            /* 1, nx, nx*ny */
+    float hi[3];                  /* n-1 per axis */
+    float inv_spacing[3];
+    /* Trilinear value at index coords inside [0,n-1]^3 (not checked). */
+    float (*sample)(const struct umbra_sampler *s, float x, float y, float z);
+} umbra_sampler;
+
+void umbra_sampler_init(umbra_sampler *s, const umbra_volume *vol);
+/* Gradient in data units per world unit (DESIGN 1), at index coords inside. */
+void umbra_sampler_gradient(const umbra_sampler *s, float x, float y, float z, float g[3]);
+
+static inline int umbra_sampler_inside(const umbra_sampler *s, float x, float y, float z)
+{
+    return x >= 0.f && y >= 0.f && z >= 0.f && x <= s->hi[0] && y <= s->hi[1] && z <= s->hi[2];
+}
+
+/* ---- classification (classify.c) ---- */
+/* The transfer function baked into a table over data values, with the
+ * opacity correction of DESIGN 2 applied for one nominal segment length. */
+typedef struct {
+    int n;
+    float lo, scale;        /* entry = (s - lo) * scale, clamped to [0, n-1] */
+    float *rgb;             /* n*3: colour (albedo in phase mode) */
+    float *sigma;           /* n: extinction per world unit */
+    float *alpha;           /* n: opacity of a segment of length d */
+    float *chroma;          /* n*3 or NULL: per-channel extinction factors
+                               (chromatic attenuation of the light) */
+    float d;                /* nominal segment length, world units */
+    int all_clear;          /* no value has any opacity */
+} umbra_lut;
+
+int umbra_lut_build(umbra_lut *lut, const umbra_tf *tf, const umbra_volume *vol,
+                    const umbra_render_options *opt, double d);
+void umbra_lut_free(umbra_lut *lut);
+/* Change the nominal segment length (recomputes alpha from sigma). */
+void umbra_lut_set_length(umbra_lut *lut, double d);
+
+typedef struct { float rgb[3]; float alpha; float sigma; } umbra_class;
+
+/* Per-channel extinction factors of the light at value s (1,1,1 unless
+ * chromatic attenuation is on). */
+static inline void umbra_lut_chroma(const umbra_lut *lut, float s, float k[3])
+{
+    if (!lut->chroma) { k[0] = k[1] = k[2] = 1.f; return; }
+    float u = (s - lut->lo) * lut->scale;
+    if (!(u > 0.f)) u = 0.f;
+    if (u > (float)(lut->n - 1)) u = (float)(lut->n - 1);
+    int i = (int)(u + 0.5f);
+    k[0] = lut->chroma[3 * i]; k[1] = lut->chroma[3 * i + 1]; k[2] = lut->chroma[3 * i + 2];
+}
+
+static inline void umbra_lut_lookup(const umbra_lut *lut, float s, umbra_class *c)
+{
+    float u = (s - lut->lo) * lut->scale;
+    if (!(u > 0.f)) u = 0.f;                      /* also catches NaN */
+    if (u > (float)(lut->n - 1)) u = (float)(lut->n - 1);
+    int i = (int)u;
+    if (i > lut->n - 2) i = lut->n - 2;
+    float f = u - (float)i, g = 1.f - f;
+    const float *a = lut->rgb + 3 * i;
+    c->rgb[0] = a[0] * g + a[3] * f;
+    c->rgb[1] = a[1] * g + a[4] * f;
+    c->rgb[2] = a[2] * g + a[5] * f;
+    c->alpha = lut->alpha[i] * g + lut->alpha[i + 1] * f;
+    c->sigma = lut->sigma[i] * g + lut->sigma[i + 1] * f;
+}
+
+/* Opacity of a segment of length len given extinction sigma. */
+static inline float umbra_alpha_for(float sigma, float len)
+{
+    return 1.f - expf(-sigma * len);
+}
+
+/* ---- shading (shade.c) ---- */
+typedef struct {
+    umbra_shading mode;
+    float ka, kd, ks, shininess;
+    int two_sided;
+    float light[3];         /* light colour * intensity */
+    float l[3];             /* towards the light */
+    float gscale;           /* hybrid weight per unit gradient magnitude */
+    float gmin;             /* |grad| below this: no normal, isotropic */
+    float hg_g;             /* phase: Henyey-Greenstein g */
+    int needs_gradient;
+} umbra_shader;
+
+void umbra_shader_init(umbra_shader *sh, const umbra_render_options *opt,
+                       const umbra_volume *vol, const double l[3]);
+/* Phase function value for view direction v (towards the viewer). */
+float umbra_shader_phase(const umbra_shader *sh, const float v[3]);
+/* Shaded colour of a sample: c the TF colour, grad its gradient (only read
+ * when sh->needs_gradient), T the light transmittance per channel, v the
+ * direction towards the viewer, phase = umbra_shader_phase(sh, v). */
+void umbra_shade(const umbra_shader *sh, const float c[3], const float grad[3],
+                 const float T[3], const float v[3], float phase, float out[3]);
+
+/* ---- the renderers ---- */
+/* Everything a renderer needs for one frame, set up once by umbra_render. */
+typedef struct umbra_frame {
+    const umbra_volume *vol;
+    const umbra_render_options *opt;
+    umbra_camera cam;
+    umbra_sampler smp;
+    umbra_lut lut;           /* for view-ray spacing dt */
+    umbra_shader sh;
+    double l[3];             /* light direction (world, unit) */
+    double dt;               /* view-ray sample spacing (world) */
+    double min_spacing;
+    float ert;               /* stop when A >= ert */
+    umbra_pool *pool;
+    struct umbra_light_grid *grid;   /* lightvolume only */
+    /* per-worker counters, summed into the stats */
+    int64_t *rays, *samples, *light_samples;
+} umbra_frame;
+
+/* Ray caster for none / raymarch / lightvolume (render_ray.c). */
+int umbra_render_rays(umbra_frame *fr, umbra_image *img);
+/* Half-angle slicing (render_slice.c). */
+int umbra_render_slices(umbra_frame *fr, umbra_image *img, umbra_stats *st);
+
+/* Transmittance from index point p towards the light to the volume
+ * boundary, by marching a shadow ray (render_ray.c); light per channel. */
+void umbra_shadow_ray(const umbra_frame *fr, const float p[3], float T[3], int64_t *nsamples);
+
+#endif

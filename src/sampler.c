@@ -1,0 +1,69 @@
+/* sampler.c -- the renderers' trilinear sampler: one function per voxel
+ * type, so the hot loop makes one indirect call per sample and the eight
+ * voxel reads are direct loads of the native type. */
+#include "render.h"
+
+static inline void split(float x, int64_t n, int64_t *i, float *f)
+{
+    int64_t c = (int64_t)x;            /* x >= 0: truncation is floor */
+    if (c > n - 2) c = n - 2;
+    if (c < 0) c = 0;
+    *i = c;
+    *f = n > 1 ? x - (float)c : 0.f;
+}
+
+#define SAMPLER(T, NAME)                                                          \
+    static float NAME(const umbra_sampler *s, float x, float y, float z)          \
+    {                                                                             \
+        int64_t i, j, k;                                                          \
+        float fx, fy, fz;                                                         \
+        split(x, s->n[0], &i, &fx);                                               \
+        split(y, s->n[1], &j, &fy);                                               \
+        split(z, s->n[2], &k, &fz);                                               \
+        int64_t dx = s->n[0] > 1 ? 1 : 0;                                         \
+        int64_t dy = s->n[1] > 1 ? s->stride[1] : 0;                              \
+        int64_t dz = s->n[2] > 1 ? s->stride[2] : 0;                              \
+        const T *p = (const T *)s->data + i + j * s->stride[1] + k * s->stride[2]; \
+        float c00 = (float)p[0] + fx * ((float)p[dx] - (float)p[0]);              \
+        float c10 = (float)p[dy] + fx * ((float)p[dy + dx] - (float)p[dy]);       \
+        float c01 = (float)p[dz] + fx * ((float)p[dz + dx] - (float)p[dz]);       \
+        float c11 = (float)p[dz + dy] + fx * ((float)p[dz + dy + dx] - (float)p[dz + dy]); \
+        float c0 = c00 + fy * (c10 - c00), c1 = c01 + fy * (c11 - c01);           \
+        return c0 + fz * (c1 - c0);                                               \
+    }
+
+SAMPLER(uint8_t, sample_u8)   SAMPLER(int8_t, sample_i8)
+SAMPLER(uint16_t, sample_u16) SAMPLER(int16_t, sample_i16)
+SAMPLER(uint32_t, sample_u32) SAMPLER(int32_t, sample_i32)
+SAMPLER(float, sample_f32)    SAMPLER(double, sample_f64)
+
+void umbra_sampler_init(umbra_sampler *s, const umbra_volume *vol)
+{
+    static float (*const fns[UMBRA_TYPE_COUNT])(const umbra_sampler *, float, float, float) = {
+        sample_u8, sample_i8, sample_u16, sample_i16, sample_u32, sample_i32, sample_f32, sample_f64 };
+    s->data = vol->data;
+    for (int a = 0; a < 3; a++) {
+        s->n[a] = vol->dims[a];
+        s->hi[a] = (float)(vol->dims[a] - 1);
+        s->inv_spacing[a] = (float)(1.0 / vol->spacing[a]);
+    }
+    s->stride[0] = 1;
+    s->stride[1] = vol->dims[0];
+    s->stride[2] = vol->dims[0] * vol->dims[1];
+    s->sample = fns[vol->type];
+}
+
+void umbra_sampler_gradient(const umbra_sampler *s, float x, float y, float z, float g[3])
+{
+    const float p[3] = {x, y, z};
+    for (int a = 0; a < 3; a++) {
+        float q0[3] = {x, y, z}, q1[3] = {x, y, z};
+        q0[a] = p[a] - 1.f < 0.f ? 0.f : p[a] - 1.f;
+        q1[a] = p[a] + 1.f > s->hi[a] ? s->hi[a] : p[a] + 1.f;
+        float h = q1[a] - q0[a];
+        if (h <= 0.f) { g[a] = 0.f; continue; }
+        float v1 = s->sample(s, q1[0], q1[1], q1[2]);
+        float v0 = s->sample(s, q0[0], q0[1], q0[2]);
+        g[a] = (v1 - v0) / h * s->inv_spacing[a];
+    }
+}

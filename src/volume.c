@@ -1,0 +1,258 @@
+/* volume.c -- volume storage in native types, trilinear sampling,
+ * gradients and statistics (DESIGN 1 and 6). */
+#include "internal.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <strings.h>
+
+static const struct { const char *name; size_t size; } type_info[UMBRA_TYPE_COUNT] = {
+    [UMBRA_UINT8] = {"uint8", 1},   [UMBRA_INT8] = {"int8", 1},
+    [UMBRA_UINT16] = {"uint16", 2}, [UMBRA_INT16] = {"int16", 2},
+    [UMBRA_UINT32] = {"uint32", 4}, [UMBRA_INT32] = {"int32", 4},
+    [UMBRA_FLOAT32] = {"float32", 4}, [UMBRA_FLOAT64] = {"float64", 8},
+};
+
+size_t umbra_type_size(umbra_type t)
+{
+    return (unsigned)t < UMBRA_TYPE_COUNT ? type_info[t].size : 0;
+}
+
+const char *umbra_type_name(umbra_type t)
+{
+    return (unsigned)t < UMBRA_TYPE_COUNT ? type_info[t].name : "invalid";
+}
+
+int umbra_type_parse(const char *name, umbra_type *type)
+{
+    static const struct { const char *alias; umbra_type t; } aliases[] = {
+        {"uchar", UMBRA_UINT8}, {"u8", UMBRA_UINT8}, {"char", UMBRA_INT8},
+        {"i8", UMBRA_INT8}, {"ushort", UMBRA_UINT16}, {"u16", UMBRA_UINT16},
+        {"short", UMBRA_INT16}, {"i16", UMBRA_INT16}, {"uint", UMBRA_UINT32},
+        {"u32", UMBRA_UINT32}, {"int", UMBRA_INT32}, {"i32", UMBRA_INT32},
+        {"float", UMBRA_FLOAT32}, {"f32", UMBRA_FLOAT32},
+        {"double", UMBRA_FLOAT64}, {"f64", UMBRA_FLOAT64},
+    };
+    for (int t = 0; t < UMBRA_TYPE_COUNT; t++)
+        if (!strcasecmp(name, type_info[t].name)) { *type = (umbra_type)t; return 0; }
+    for (size_t i = 0; i < sizeof aliases / sizeof aliases[0]; i++)
+        if (!strcasecmp(name, aliases[i].alias)) { *type = aliases[i].t; return 0; }
+    return -1;
+}
+
+umbra_volume *umbra_volume_new(umbra_type type, const int64_t dims[3])
+{
+    uint64_t count = 1, bytes;
+    if ((unsigned)type >= UMBRA_TYPE_COUNT) {
+        umbra_error_set("invalid voxel type %d", (int)type);
+        return NULL;
+    }
+    for (int a = 0; a < 3; a++) {
+        if (dims[a] < 1) {
+            umbra_error_set("volume dimension %c is %lld; it must be at least 1",
+                            "xyz"[a], (long long)dims[a]);
+            return NULL;
+        }
+        if (!umbra_mul_u64(count, (uint64_t)dims[a], &count)) count = UINT64_MAX;
+    }
+    if (!umbra_mul_u64(count, type_info[type].size, &bytes)) {
+        umbra_error_set("a volume of %lld x %lld x %lld voxels is too large to address",
+                        (long long)dims[0], (long long)dims[1], (long long)dims[2]);
+        return NULL;
+    }
+    char what[128];
+    snprintf(what, sizeof what, "a %lld x %lld x %lld %s volume",
+             (long long)dims[0], (long long)dims[1], (long long)dims[2], type_info[type].name);
+    if (umbra_check_alloc(bytes, what)) return NULL;
+
+    umbra_volume *vol = calloc(1, sizeof *vol);
+    if (!vol) { umbra_error_set("out of memory"); return NULL; }
+    vol->data = calloc(count, type_info[type].size);
+    if (!vol->data) {
+        free(vol);
+        umbra_error_set("out of memory allocating %s", what);
+        return NULL;
+    }
+    vol->type = type;
+    for (int a = 0; a < 3; a++) {
+        vol->dims[a] = dims[a];
+        vol->spacing[a] = 1.0;
+        vol->directions[a][a] = 1.0;
+    }
+    return vol;
+}
+
+void umbra_volume_free(umbra_volume *vol)
+{
+    if (!vol) return;
+    free(vol->data);
+    free(vol);
+}
+
+int64_t umbra_volume_count(const umbra_volume *vol)
+{
+    return vol->dims[0] * vol->dims[1] * vol->dims[2];
+}
+
+size_t umbra_volume_bytes(const umbra_volume *vol)
+{
+    return (size_t)umbra_volume_count(vol) * umbra_type_size(vol->type);
+}
+
+/* One fetch function per type, so hot loops switch on the type once. */
+#define FETCH(T, NAME) \
+    static float NAME(const void *d, int64_t i) { return (float)((const T *)d)[i]; }
+FETCH(uint8_t, fetch_u8)   FETCH(int8_t, fetch_i8)
+FETCH(uint16_t, fetch_u16) FETCH(int16_t, fetch_i16)
+FETCH(uint32_t, fetch_u32) FETCH(int32_t, fetch_i32)
+FETCH(float, fetch_f32)    FETCH(double, fetch_f64)
+
+umbra_fetch_fn umbra_fetch_for(umbra_type t)
+{
+    static const umbra_fetch_fn fns[UMBRA_TYPE_COUNT] = {
+        fetch_u8, fetch_i8, fetch_u16, fetch_i16, fetch_u32, fetch_i32, fetch_f32, fetch_f64 };
+    return fns[t];
+}
+
+static double get_flat(const umbra_volume *vol, int64_t i)
+{
+    const void *d = vol->data;
+    switch (vol->type) {
+    case UMBRA_UINT8: return ((const uint8_t *)d)[i];
+    case UMBRA_INT8: return ((const int8_t *)d)[i];
+    case UMBRA_UINT16: return ((const uint16_t *)d)[i];
+    case UMBRA_INT16: return ((const int16_t *)d)[i];
+    case UMBRA_UINT32: return ((const uint32_t *)d)[i];
+    case UMBRA_INT32: return ((const int32_t *)d)[i];
+    case UMBRA_FLOAT32: return ((const float *)d)[i];
+    case UMBRA_FLOAT64: return ((const double *)d)[i];
+    default: return 0;
+    }
+}
+
+double umbra_volume_get(const umbra_volume *vol, int64_t i, int64_t j, int64_t k)
+{
+    return get_flat(vol, i + vol->dims[0] * (j + vol->dims[1] * k));
+}
+
+static double clamp_round(double v, double lo, double hi)
+{
+    v = nearbyint(v);
+    return v < lo ? lo : v > hi ? hi : v;
+}
+
+void umbra_volume_set(umbra_volume *vol, int64_t i, int64_t j, int64_t k, double v)
+{
+    int64_t n = i + vol->dims[0] * (j + vol->dims[1] * k);
+    void *d = vol->data;
+    switch (vol->type) {
+    case UMBRA_UINT8: ((uint8_t *)d)[n] = (uint8_t)clamp_round(v, 0, 255); break;
+    case UMBRA_INT8: ((int8_t *)d)[n] = (int8_t)clamp_round(v, -128, 127); break;
+    case UMBRA_UINT16: ((uint16_t *)d)[n] = (uint16_t)clamp_round(v, 0, 65535); break;
+    case UMBRA_INT16: ((int16_t *)d)[n] = (int16_t)clamp_round(v, -32768, 32767); break;
+    case UMBRA_UINT32: ((uint32_t *)d)[n] = (uint32_t)clamp_round(v, 0, 4294967295.0); break;
+    case UMBRA_INT32: ((int32_t *)d)[n] = (int32_t)clamp_round(v, -2147483648.0, 2147483647.0); break;
+    case UMBRA_FLOAT32: ((float *)d)[n] = (float)v; break;
+    case UMBRA_FLOAT64: ((double *)d)[n] = v; break;
+    default: break;
+    }
+}
+
+/* Split an index coordinate into cell index and fraction. A point on the
+ * last node uses the last cell with fraction 1; a one-voxel axis has a
+ * single node (next index = same index). */
+static void cell_of(double x, int64_t n, int64_t *i0, int64_t *i1, double *f)
+{
+    int64_t i = (int64_t)floor(x);
+    if (i > n - 2) i = n - 2;
+    if (i < 0) i = 0;
+    *i0 = i;
+    *i1 = n > 1 ? i + 1 : i;
+    *f = n > 1 ? x - (double)i : 0.0;
+}
+
+int umbra_volume_sample(const umbra_volume *vol, double x, double y, double z, double *value)
+{
+    const double p[3] = {x, y, z};
+    for (int a = 0; a < 3; a++)
+        if (!(p[a] >= 0.0 && p[a] <= (double)(vol->dims[a] - 1))) return 0;
+    int64_t i0, i1, j0, j1, k0, k1;
+    double fx, fy, fz;
+    cell_of(x, vol->dims[0], &i0, &i1, &fx);
+    cell_of(y, vol->dims[1], &j0, &j1, &fy);
+    cell_of(z, vol->dims[2], &k0, &k1, &fz);
+    /* lerp in x, then y, then z (DESIGN 1) */
+    double c00 = umbra_volume_get(vol, i0, j0, k0) * (1 - fx) + umbra_volume_get(vol, i1, j0, k0) * fx;
+    double c10 = umbra_volume_get(vol, i0, j1, k0) * (1 - fx) + umbra_volume_get(vol, i1, j1, k0) * fx;
+    double c01 = umbra_volume_get(vol, i0, j0, k1) * (1 - fx) + umbra_volume_get(vol, i1, j0, k1) * fx;
+    double c11 = umbra_volume_get(vol, i0, j1, k1) * (1 - fx) + umbra_volume_get(vol, i1, j1, k1) * fx;
+    double c0 = c00 * (1 - fy) + c10 * fy, c1 = c01 * (1 - fy) + c11 * fy;
+    *value = c0 * (1 - fz) + c1 * fz;
+    return 1;
+}
+
+void umbra_volume_gradient(const umbra_volume *vol, double x, double y, double z, double g[3])
+{
+    const double p[3] = {x, y, z};
+    for (int a = 0; a < 3; a++) {
+        double hi = (double)(vol->dims[a] - 1);
+        double q0[3] = {x, y, z}, q1[3] = {x, y, z}, v0 = 0, v1 = 0;
+        q0[a] = fmax(p[a] - 1.0, 0.0);
+        q1[a] = fmin(p[a] + 1.0, hi);
+        if (q1[a] <= q0[a]) { g[a] = 0; continue; }
+        umbra_volume_sample(vol, q0[0], q0[1], q0[2], &v0);
+        umbra_volume_sample(vol, q1[0], q1[1], q1[2], &v1);
+        g[a] = (v1 - v0) / ((q1[a] - q0[a]) * vol->spacing[a]);
+    }
+}
+
+/* Percentiles come from a histogram: exact for 8- and 16-bit types (one
+ * bin per value), to 1/65536 of the range for the others. */
+int umbra_volume_stats(umbra_volume *vol)
+{
+    enum { BINS = 65536 };
+    int64_t n = umbra_volume_count(vol);
+    double lo = INFINITY, hi = -INFINITY, sum = 0;
+    int64_t finite = 0;
+    for (int64_t i = 0; i < n; i++) {
+        double v = get_flat(vol, i);
+        if (!isfinite(v)) continue;
+        if (v < lo) lo = v;
+        if (v > hi) hi = v;
+        sum += v;
+        finite++;
+    }
+    if (finite == 0) { lo = hi = 0; }
+    vol->min = lo;
+    vol->max = hi;
+    vol->mean = finite ? sum / (double)finite : 0;
+
+    int64_t *hist = calloc(BINS, sizeof *hist);
+    if (!hist) return umbra_error_set("out of memory computing volume statistics");
+    int exact = umbra_type_size(vol->type) <= 2 && vol->type != UMBRA_FLOAT32;
+    double base = exact ? (vol->type == UMBRA_INT8 ? -128 : vol->type == UMBRA_INT16 ? -32768 : 0) : lo;
+    double scale = exact ? 1.0 : (hi > lo ? (BINS - 1) / (hi - lo) : 0.0);
+    for (int64_t i = 0; i < n; i++) {
+        double v = get_flat(vol, i);
+        if (!isfinite(v)) continue;
+        int64_t b = (int64_t)((v - base) * scale);
+        if (b < 0) b = 0;
+        if (b >= BINS) b = BINS - 1;
+        hist[b]++;
+    }
+    int64_t want01 = (int64_t)ceil(0.01 * finite), want99 = (int64_t)ceil(0.99 * finite), acc = 0;
+    double p01 = lo, p99 = hi;
+    int got01 = 0;
+    for (int b = 0; b < BINS; b++) {
+        acc += hist[b];
+        double v = base + (scale > 0 ? b / scale : 0);
+        if (!got01 && acc >= want01 && acc > 0) { p01 = v; got01 = 1; }
+        if (acc >= want99 && acc > 0) { p99 = v; break; }
+    }
+    free(hist);
+    vol->p01 = fmax(p01, lo);
+    vol->p99 = fmin(p99, hi);
+    vol->have_stats = 1;
+    return 0;
+}

@@ -1,0 +1,468 @@
+/* umbra.c -- the command-line tool (DESIGN 7): render, info, probe, demo,
+ * presets. Every failure prints one sentence to stderr and exits 1; an
+ * output file is only ever replaced whole. */
+#include "umbra.h"
+
+#include <errno.h>
+#include <stdarg.h>
+#include <math.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+/* From the library (not public API): remove temporary output files. */
+void umbra_atomic_cleanup_all(void);
+
+static const char *usage_text =
+"umbra " UMBRA_VERSION " -- a volume renderer with volumetric shadows\n"
+"\n"
+"usage:\n"
+"  umbra render INPUT -o OUT.png|OUT.pfm [options]   render a volume\n"
+"  umbra info INPUT [--json] [input options]        dims, type, spacing, range, mean\n"
+"  umbra probe INPUT X Y Z [input options]          trilinear value at index coords\n"
+"  umbra demo [-o OUT.png] [options]                render the built-in procedural cloud\n"
+"  umbra presets                                    list the transfer-function presets\n"
+"  umbra help | --help | --version\n"
+"\n"
+"Input formats: .nrrd/.nhdr (NRRD, via Teem), .mhd/.mha (MetaImage), raw.\n"
+"\n"
+"input options:\n"
+"  --raw NX,NY,NZ,TYPE[,little|big]  headerless raw input; TYPE is one of uint8 int8\n"
+"                           uint16 int16 uint32 int32 float32 float64 (default little)\n"
+"  --spacing SX,SY,SZ       voxel spacing (overrides the file's)\n"
+"  --origin X,Y,Z           world position of voxel 0,0,0 (overrides the file's)\n"
+"\n"
+"render options:\n"
+"  -o, --output FILE        output image: .png (8-bit sRGB) or .pfm (linear float)\n"
+"  --tf PRESET|FILE         transfer function: a preset (umbra presets) or a ParaView\n"
+"                           colour-map JSON file (default gray)\n"
+"  --shadows none|halfangle|lightvolume|raymarch   (default halfangle)\n"
+"  --shading isotropic|phong|hybrid|phase          (default phong; demo: isotropic)\n"
+"  --ambient KA --diffuse KD --specular KS --shininess P   (default 0.2 0.8 0.3 32)\n"
+"  --two-sided              light both sides of surfaces (phong, hybrid)\n"
+"  --gradient-scale G       hybrid: weight of phong = |gradient| * G (default: 1 at a\n"
+"                           gradient of a tenth of the data range per voxel)\n"
+"  --size WxH               image size (default 512x512; at most 32768 a side)\n"
+"  --step S                 view-ray sample spacing in voxels (default 0.5)\n"
+"  --opacity-unit D         the TF's reference length d_ref, world units\n"
+"                           (default: the smallest voxel spacing)\n"
+"  --ert A                  early ray termination opacity (default 0.99)\n"
+"  --view AZ,EL             camera azimuth,elevation in degrees (default 0,0 = from -y)\n"
+"  --view-dir X,Y,Z         or: the direction the camera looks (eye into the scene)\n"
+"  --up X,Y,Z               the camera's up vector (default 0,0,1)\n"
+"  --parallel-scale S       orthographic: half the image height in world units\n"
+"                           (default: half the bounding-box diagonal)\n"
+"  --zoom Z                 magnify by Z (default 1)\n"
+"  --perspective FOV        perspective camera with this vertical field of view\n"
+"  --light-elevation DEG    light angle above the view direction (default 45)\n"
+"  --light-azimuth DEG      light angle to the right of the view direction (default 0)\n"
+"  --light-dir X,Y,Z        or: world direction towards the light\n"
+"  --light-intensity I      (default 1)\n"
+"  --light-color R,G,B      (default 1,1,1)\n"
+"  --density-scale S        physical mode: the TF opacity is a density, extinction\n"
+"                           S * density per world unit\n"
+"  --phase-g G              Henyey-Greenstein g for --shading phase (default 0)\n"
+"  --light-buffer N         halfangle: light buffer size (default: the image's)\n"
+"  --light-blur R           halfangle: forward-scattering blur, texels (default 0)\n"
+"  --chromatic              coloured light attenuation (light takes the medium's hue)\n"
+"  --light-grid-scale F     lightvolume: grid at 1/F of the volume's resolution (1)\n"
+"  --background R,G,B       (default 0,0,0)\n"
+"  --alpha                  PNG with an alpha channel instead of the background\n"
+"  --threads N              (default: all cores; at most 64)\n"
+"  --stats                  print one JSON line of timings and counts\n"
+"  --quiet                  no warnings or progress on stderr\n";
+
+static const char *prog_cmd = "umbra";
+
+static int fail(const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 1, 2)))
+#endif
+    ;
+
+static int fail(const char *fmt, ...)
+{
+    va_list ap;
+    fprintf(stderr, "%s: ", prog_cmd);
+    va_start(ap, fmt);
+    vfprintf(stderr, fmt, ap);
+    va_end(ap);
+    fputc('\n', stderr);
+    return 1;
+}
+
+static void on_signal(int sig)
+{
+    umbra_atomic_cleanup_all();
+    signal(sig, SIG_DFL);
+    raise(sig);
+}
+
+/* ---- argument parsing ---- */
+
+static int parse_number(const char *opt, const char *s, double *out)
+{
+    char *end;
+    errno = 0;
+    double v = strtod(s, &end);
+    if (end == s || *end != '\0' || errno == ERANGE || !isfinite(v))
+        return fail("%s expects a number, not '%s'", opt, s);
+    *out = v;
+    return 0;
+}
+
+static int parse_list(const char *opt, const char *s, double *out, int n)
+{
+    char buf[256], *save = NULL;
+    snprintf(buf, sizeof buf, "%s", s);
+    int i = 0;
+    for (char *tok = strtok_r(buf, ",", &save); tok; tok = strtok_r(NULL, ",", &save)) {
+        if (i == n) break;
+        char *end;
+        double v = strtod(tok, &end);
+        if (end == tok || *end != '\0' || !isfinite(v)) break;
+        out[i++] = v;
+        if (i == n && strtok_r(NULL, ",", &save) == NULL) return 0;
+    }
+    return fail("%s expects %d comma-separated numbers, not '%s'", opt, n, s);
+}
+
+static int parse_int(const char *opt, const char *s, int lo, int hi, int *out)
+{
+    double v;
+    if (parse_number(opt, s, &v)) return 1;
+    if (v != floor(v) || v < lo || v > hi) return fail("%s expects a whole number from %d to %d, not '%s'", opt, lo, hi, s);
+    *out = (int)v;
+    return 0;
+}
+
+static int parse_raw(const char *s, umbra_load_options *lo)
+{
+    char buf[256], *parts[5] = {0}, *save = NULL;
+    int n = 0;
+    snprintf(buf, sizeof buf, "%s", s);
+    for (char *tok = strtok_r(buf, ",", &save); tok && n < 5; tok = strtok_r(NULL, ",", &save)) parts[n++] = tok;
+    if (n < 4 || n > 5) return fail("--raw expects NX,NY,NZ,TYPE[,little|big], not '%s'", s);
+    for (int a = 0; a < 3; a++) {
+        char *end;
+        long long v = strtoll(parts[a], &end, 10);
+        if (end == parts[a] || *end || v < 1) return fail("--raw: dimension '%s' is not a positive whole number", parts[a]);
+        lo->raw_dims[a] = v;
+    }
+    if (umbra_type_parse(parts[3], &lo->raw_type))
+        return fail("--raw: unknown type '%s' (uint8 int8 uint16 int16 uint32 int32 float32 float64)", parts[3]);
+    if (n == 5) {
+        if (!strcmp(parts[4], "big")) lo->raw_big_endian = 1;
+        else if (strcmp(parts[4], "little")) return fail("--raw: byte order must be little or big, not '%s'", parts[4]);
+    }
+    lo->raw = 1;
+    return 0;
+}
+
+typedef struct {
+    const char *input, *output, *tf;
+    umbra_load_options load;
+    umbra_render_options ro;
+    double background[3];
+    int alpha, stats, json, quiet;
+    int positional_count;
+    const char *positional[4];
+} cli;
+
+/* Parse one option at argv[*i]; returns 0, 1 on error, or -1 if unknown. */
+static int parse_option(cli *c, int argc, char **argv, int *i)
+{
+    const char *o = argv[*i];
+#define NEXT() ((*i + 1 < argc) ? argv[++*i] : (fail("%s needs a value", o), (char *)NULL))
+    const char *v;
+    umbra_render_options *r = &c->ro;
+    if (!strcmp(o, "--raw")) { if (!(v = NEXT())) return 1; return parse_raw(v, &c->load); }
+    if (!strcmp(o, "--spacing")) {
+        if (!(v = NEXT()) || parse_list(o, v, c->load.spacing, 3)) return 1;
+        for (int a = 0; a < 3; a++)
+            if (!(c->load.spacing[a] > 0)) return fail("--spacing values must be positive");
+        c->load.have_spacing = 1;
+        return 0;
+    }
+    if (!strcmp(o, "--origin")) { if (!(v = NEXT()) || parse_list(o, v, c->load.origin, 3)) return 1; c->load.have_origin = 1; return 0; }
+    if (!strcmp(o, "--quiet")) { c->quiet = c->load.quiet = 1; return 0; }
+    if (!strcmp(o, "--json")) { c->json = 1; return 0; }
+    if (!strcmp(o, "-o") || !strcmp(o, "--output")) { if (!(c->output = NEXT())) return 1; return 0; }
+    if (!strcmp(o, "--tf")) { if (!(c->tf = NEXT())) return 1; return 0; }
+    if (!strcmp(o, "--shadows")) {
+        if (!(v = NEXT())) return 1;
+        if (umbra_shadows_parse(v, &r->shadows)) return fail("--shadows must be none, halfangle, lightvolume or raymarch, not '%s'", v);
+        return 0;
+    }
+    if (!strcmp(o, "--shading")) {
+        if (!(v = NEXT())) return 1;
+        if (umbra_shading_parse(v, &r->shading)) return fail("--shading must be isotropic, phong, hybrid or phase, not '%s'", v);
+        return 0;
+    }
+    struct { const char *name; double *dst; double lo, hi; } nums[] = {
+        {"--ambient", &r->ambient, 0, 1e6}, {"--diffuse", &r->diffuse, 0, 1e6},
+        {"--specular", &r->specular, 0, 1e6}, {"--shininess", &r->shininess, 0, 1e6},
+        {"--gradient-scale", &r->gradient_scale, 0, 1e30}, {"--step", &r->step, 1e-3, 1e6},
+        {"--opacity-unit", &r->opacity_unit, 1e-30, 1e30}, {"--ert", &r->ert_threshold, 1e-6, 1},
+        {"--parallel-scale", &r->parallel_scale, 1e-30, 1e30}, {"--zoom", &r->zoom, 1e-6, 1e6},
+        {"--perspective", &r->perspective_fov, 1e-3, 179}, {"--light-elevation", &r->light_elevation, -360, 360},
+        {"--light-azimuth", &r->light_azimuth, -360, 360}, {"--light-intensity", &r->light_intensity, 0, 1e6},
+        {"--density-scale", &r->density_scale, 1e-30, 1e30}, {"--phase-g", &r->phase_g, -0.999, 0.999},
+        {"--light-blur", &r->light_blur, 0, 1000},
+    };
+    for (size_t k = 0; k < sizeof nums / sizeof nums[0]; k++) {
+        if (strcmp(o, nums[k].name)) continue;
+        if (!(v = NEXT()) || parse_number(o, v, nums[k].dst)) return 1;
+        if (*nums[k].dst < nums[k].lo || *nums[k].dst > nums[k].hi)
+            return fail("%s must be between %g and %g, not %s", o, nums[k].lo, nums[k].hi, v);
+        return 0;
+    }
+    struct { const char *name; double *dst; int *flag; } vecs[] = {
+        {"--view-dir", r->view_dir, &r->have_view_dir}, {"--up", r->up, NULL},
+        {"--light-dir", r->light_dir, &r->have_light_dir}, {"--light-color", r->light_color, NULL},
+        {"--background", c->background, NULL},
+    };
+    for (size_t k = 0; k < sizeof vecs / sizeof vecs[0]; k++) {
+        if (strcmp(o, vecs[k].name)) continue;
+        if (!(v = NEXT()) || parse_list(o, v, vecs[k].dst, 3)) return 1;
+        if (vecs[k].flag) {
+            *vecs[k].flag = 1;
+            if (vecs[k].dst[0] == 0 && vecs[k].dst[1] == 0 && vecs[k].dst[2] == 0) return fail("%s must not be the zero vector", o);
+        }
+        return 0;
+    }
+    if (!strcmp(o, "--view")) {
+        double ae[2];
+        if (!(v = NEXT()) || parse_list(o, v, ae, 2)) return 1;
+        r->azimuth = ae[0];
+        r->elevation = ae[1];
+        return 0;
+    }
+    if (!strcmp(o, "--size")) {
+        int w, h;
+        char extra;
+        if (!(v = NEXT())) return 1;
+        if (sscanf(v, "%dx%d%c", &w, &h, &extra) != 2 || w < 1 || h < 1 || w > 32768 || h > 32768)
+            return fail("--size expects WxH with each side from 1 to 32768, not '%s'", v);
+        r->width = w;
+        r->height = h;
+        return 0;
+    }
+    if (!strcmp(o, "--threads")) { if (!(v = NEXT())) return 1; return parse_int(o, v, 1, 64, &r->threads); }
+    if (!strcmp(o, "--light-buffer")) { if (!(v = NEXT())) return 1; return parse_int(o, v, 2, 32768, &r->light_buffer); }
+    if (!strcmp(o, "--light-grid-scale")) { if (!(v = NEXT())) return 1; return parse_int(o, v, 1, 64, &r->light_volume_scale_down); }
+    if (!strcmp(o, "--two-sided")) { r->two_sided = 1; return 0; }
+    if (!strcmp(o, "--chromatic")) { r->chromatic = 1; return 0; }
+    if (!strcmp(o, "--alpha")) { c->alpha = 1; return 0; }
+    if (!strcmp(o, "--stats")) { c->stats = 1; return 0; }
+    return -1;
+#undef NEXT
+}
+
+static int parse_args(cli *c, int argc, char **argv, int first)
+{
+    for (int i = first; i < argc; i++) {
+        const char *a = argv[i];
+        if (a[0] == '-' && a[1] != '\0' && !(a[1] >= '0' && a[1] <= '9') && a[1] != '.') {
+            int rc = parse_option(c, argc, argv, &i);
+            if (rc > 0) return 1;
+            if (rc < 0) return fail("unknown option '%s' (see umbra --help)", a);
+        } else {
+            if (c->positional_count == 4) return fail("too many arguments ('%s')", a);
+            c->positional[c->positional_count++] = a;
+        }
+    }
+    return 0;
+}
+
+static void cli_init(cli *c)
+{
+    memset(c, 0, sizeof *c);
+    umbra_load_options_default(&c->load);
+    umbra_render_options_default(&c->ro);
+}
+
+static umbra_volume *load_input(cli *c)
+{
+    umbra_volume *vol = umbra_volume_load(c->input, &c->load);
+    if (!vol) fail("%s", umbra_error());
+    return vol;
+}
+
+/* ---- commands ---- */
+
+static void print_stats(const umbra_volume *vol, const umbra_render_options *ro, const umbra_stats *st)
+{
+    double secs = st->ms_render > 0 ? st->ms_render / 1e3 : 1e-9;
+    printf("{\"dims\":[%lld,%lld,%lld],\"type\":\"%s\",\"size\":[%d,%d],\"shadows\":\"%s\","
+           "\"shading\":\"%s\",\"step\":%g,\"threads\":%d,"
+           "\"ms_setup\":%.3f,\"ms_light\":%.3f,\"ms_render\":%.3f,\"ms_total\":%.3f,"
+           "\"rays\":%lld,\"samples\":%lld,\"light_samples\":%lld,\"samples_per_second\":%.4g,"
+           "\"light_bytes\":%zu,\"light_cached\":%s}\n",
+           (long long)vol->dims[0], (long long)vol->dims[1], (long long)vol->dims[2],
+           umbra_type_name(vol->type), ro->width, ro->height, umbra_shadows_name(ro->shadows),
+           umbra_shading_name(ro->shading), ro->step, st->threads,
+           st->ms_setup, st->ms_light, st->ms_render, st->ms_total,
+           (long long)st->rays, (long long)st->samples, (long long)st->light_samples,
+           (double)(st->samples + st->light_samples) / secs, st->light_bytes,
+           st->light_cached ? "true" : "false");
+}
+
+static int render_and_write(cli *c, const umbra_volume *vol, const char *tfname)
+{
+    umbra_tf *tf = umbra_tf_from_arg(tfname, vol);
+    if (!tf) return fail("%s", umbra_error());
+    umbra_image *img = umbra_image_new(c->ro.width, c->ro.height);
+    umbra_renderer *r = umbra_renderer_new();
+    umbra_stats st;
+    int rc = 1;
+    if (!img || !r) { fail("%s", umbra_error()); goto done; }
+    if (umbra_render(r, vol, tf, &c->ro, img, &st)) { fail("%s", umbra_error()); goto done; }
+    if (umbra_image_write(img, c->output, c->background, c->alpha)) { fail("%s", umbra_error()); goto done; }
+    if (c->stats) { print_stats(vol, &c->ro, &st); fflush(stdout); }
+    rc = 0;
+done:
+    umbra_renderer_free(r);
+    umbra_image_free(img);
+    umbra_tf_free(tf);
+    return rc;
+}
+
+static int cmd_render(int argc, char **argv)
+{
+    cli c;
+    cli_init(&c);
+    if (parse_args(&c, argc, argv, 2)) return 1;
+    if (c.positional_count != 1) return fail("render needs one INPUT (usage: umbra render INPUT -o OUT.png)");
+    if (!c.output) return fail("render needs an output: -o OUT.png or -o OUT.pfm");
+    c.input = c.positional[0];
+    umbra_volume *vol = load_input(&c);
+    if (!vol) return 1;
+    int rc = render_and_write(&c, vol, c.tf ? c.tf : "gray");
+    umbra_volume_free(vol);
+    return rc;
+}
+
+static int cmd_demo(int argc, char **argv)
+{
+    cli c;
+    cli_init(&c);
+    c.ro.shading = UMBRA_SHADING_ISOTROPIC;
+    c.ro.ambient = 0.25;
+    c.ro.diffuse = 0.95;
+    c.ro.light_elevation = 50;
+    c.ro.light_azimuth = -35;
+    c.ro.elevation = 12;
+    c.ro.light_blur = 0;
+    c.background[0] = 0.32; c.background[1] = 0.50; c.background[2] = 0.78;
+    if (parse_args(&c, argc, argv, 2)) return 1;
+    if (c.positional_count) return fail("demo takes no input file (it makes its own)");
+    if (!c.output) c.output = "umbra-demo.png";
+    umbra_volume *vol = umbra_demo_cloud(160);
+    if (!vol) return fail("%s", umbra_error());
+    vol->spacing[0] = vol->spacing[1] = vol->spacing[2] = 1.0 / 159;
+    int rc = render_and_write(&c, vol, c.tf ? c.tf : "cloud");
+    if (!rc && !c.quiet) fprintf(stderr, "umbra: wrote %s\n", c.output);
+    umbra_volume_free(vol);
+    return rc;
+}
+
+static int cmd_info(int argc, char **argv)
+{
+    cli c;
+    cli_init(&c);
+    if (parse_args(&c, argc, argv, 2)) return 1;
+    if (c.positional_count != 1) return fail("info needs one INPUT");
+    c.input = c.positional[0];
+    umbra_volume *vol = load_input(&c);
+    if (!vol) return 1;
+    const double *s = vol->spacing, *o = vol->origin;
+    if (c.json) {
+        printf("{\"file\":\"");
+        for (const char *p = c.input; *p; p++) {
+            if (*p == '"' || *p == '\\') putchar('\\');
+            if ((unsigned char)*p >= 0x20) putchar(*p);
+        }
+        printf("\",\"dims\":[%lld,%lld,%lld],\"type\":\"%s\",\"spacing\":[%.9g,%.9g,%.9g],"
+               "\"origin\":[%.9g,%.9g,%.9g],\"range\":[%.9g,%.9g],\"mean\":%.9g,"
+               "\"percentiles\":{\"p01\":%.9g,\"p99\":%.9g},\"bytes\":%zu,\"index_to_world\":[",
+               (long long)vol->dims[0], (long long)vol->dims[1], (long long)vol->dims[2],
+               umbra_type_name(vol->type), s[0], s[1], s[2], o[0], o[1], o[2],
+               vol->min, vol->max, vol->mean, vol->p01, vol->p99, umbra_volume_bytes(vol));
+        for (int r = 0; r < 4; r++)
+            printf("%s[%.9g,%.9g,%.9g,%.9g]", r ? "," : "",
+                   r < 3 ? vol->directions[r][0] * s[0] : 0, r < 3 ? vol->directions[r][1] * s[1] : 0,
+                   r < 3 ? vol->directions[r][2] * s[2] : 0, r < 3 ? o[r] : 1);
+        printf("]}\n");
+    } else {
+        printf("file:     %s\n", c.input);
+        printf("dims:     %lld x %lld x %lld\n", (long long)vol->dims[0], (long long)vol->dims[1], (long long)vol->dims[2]);
+        printf("type:     %s (%zu bytes)\n", umbra_type_name(vol->type), umbra_volume_bytes(vol));
+        printf("spacing:  %.9g %.9g %.9g\n", s[0], s[1], s[2]);
+        printf("origin:   %.9g %.9g %.9g\n", o[0], o[1], o[2]);
+        printf("range:    %.9g .. %.9g\n", vol->min, vol->max);
+        printf("mean:     %.9g\n", vol->mean);
+        printf("p01..p99: %.9g .. %.9g\n", vol->p01, vol->p99);
+        printf("index to world:\n");
+        for (int r = 0; r < 3; r++)
+            printf("  %12.6g %12.6g %12.6g %12.6g\n", vol->directions[r][0] * s[0],
+                   vol->directions[r][1] * s[1], vol->directions[r][2] * s[2], o[r]);
+    }
+    umbra_volume_free(vol);
+    return 0;
+}
+
+static int cmd_probe(int argc, char **argv)
+{
+    cli c;
+    cli_init(&c);
+    if (parse_args(&c, argc, argv, 2)) return 1;
+    if (c.positional_count != 4) return fail("probe needs INPUT X Y Z (index coordinates)");
+    c.input = c.positional[0];
+    double p[3];
+    for (int a = 0; a < 3; a++)
+        if (parse_number("probe", c.positional[1 + a], &p[a])) return 1;
+    umbra_volume *vol = load_input(&c);
+    if (!vol) return 1;
+    double value;
+    int inside = umbra_volume_sample(vol, p[0], p[1], p[2], &value);
+    int rc = 0;
+    if (inside) printf("%.9g\n", value);
+    else rc = fail("point (%g, %g, %g) is outside the volume (index range 0..%lld, 0..%lld, 0..%lld)",
+                   p[0], p[1], p[2], (long long)vol->dims[0] - 1, (long long)vol->dims[1] - 1,
+                   (long long)vol->dims[2] - 1);
+    umbra_volume_free(vol);
+    return rc;
+}
+
+static int cmd_presets(void)
+{
+    for (int i = 0; umbra_tf_preset_name(i); i++)
+        printf("%-16s %s\n", umbra_tf_preset_name(i), umbra_tf_preset_description(i));
+    return 0;
+}
+
+int main(int argc, char **argv)
+{
+    signal(SIGINT, on_signal);
+    signal(SIGTERM, on_signal);
+    signal(SIGHUP, on_signal);
+    if (argc < 2) { fputs(usage_text, stderr); return 1; }
+    const char *cmd = argv[1];
+    for (int i = 2; i < argc; i++)
+        if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) { fputs(usage_text, stdout); return 0; }
+    if (!strcmp(cmd, "--help") || !strcmp(cmd, "-h") || !strcmp(cmd, "help")) { fputs(usage_text, stdout); return 0; }
+    if (!strcmp(cmd, "--version")) { printf("umbra %s\n", UMBRA_VERSION); return 0; }
+    static char name[64];
+    snprintf(name, sizeof name, "umbra %s", cmd);
+    prog_cmd = name;
+    if (!strcmp(cmd, "render")) return cmd_render(argc, argv);
+    if (!strcmp(cmd, "demo")) return cmd_demo(argc, argv);
+    if (!strcmp(cmd, "info")) return cmd_info(argc, argv);
+    if (!strcmp(cmd, "probe")) return cmd_probe(argc, argv);
+    if (!strcmp(cmd, "presets")) return cmd_presets();
+    prog_cmd = "umbra";
+    return fail("unknown command '%s' (render, info, probe, demo, presets; see umbra --help)", cmd);
+}
