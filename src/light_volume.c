@@ -1,8 +1,15 @@
 /* light_volume.c -- pass 1 of the two-pass method (DESIGN 5): sweep the
  * grid in layers from the light side. The light at a node is the light at
- * the point one layer nearer the light along l (bilinear in that layer,
+ * the point `hop` layers nearer the light along l (bilinear in that layer,
  * 1 outside the grid), attenuated over the segment between them, marched
- * at the view step so the result converges as the step shrinks. */
+ * at the view step.
+ *
+ * Why hops of several layers: every bilinear lookup smears the light a
+ * little (numerical diffusion), an error proportional to the number of
+ * lookups along a light path. Hopping k layers costs k times the samples
+ * per node but divides that error by k; tying k to 1/step makes the grid
+ * converge to the shadow-ray reference as the step shrinks, at a cost far
+ * below refining the grid (8x the nodes per halving). */
 #include "light_volume.h"
 
 #include <math.h>
@@ -18,10 +25,11 @@ static uint64_t fnv(uint64_t h, const void *data, size_t n)
 
 static void grid_dims(const umbra_frame *fr, int64_t n[3])
 {
-    int f = fr->opt->light_volume_scale_down > 1 ? fr->opt->light_volume_scale_down : 1;
+    double f = fr->opt->light_grid_scale;
     for (int a = 0; a < 3; a++) {
         int64_t d = fr->vol->dims[a];
-        n[a] = d <= 1 ? 1 : (d - 2) / f + 2;
+        n[a] = d <= 1 ? 1 : (int64_t)llround((double)(d - 1) * f) + 1;
+        if (n[a] < 2 && d > 1) n[a] = 2;
     }
 }
 
@@ -59,9 +67,9 @@ typedef struct {
     const umbra_frame *fr;
     umbra_light_grid *g;
     int m, u, w;             /* sweep axis and the two layer axes */
-    int64_t layer, prev;     /* current layer and the one nearer the light */
+    int64_t layer, prev;     /* current layer and the one it reads, nearer the light */
     float lg[3];             /* l in grid units per world unit */
-    float seg;               /* world length from a node to the previous layer */
+    float seg;               /* world length from a node to layer prev */
     int nsub;
     int64_t *counts;
 } sweep;
@@ -166,9 +174,8 @@ umbra_light_grid *umbra_light_grid_build(const umbra_frame *fr, int64_t *nsample
     sw.w = (sw.m + 2) % 3;
     int64_t nm = g->n[sw.m];
     int towards = sw.lg[sw.m] > 0 ? 1 : -1;        /* the light is towards +m */
-    sw.seg = 1.f / fabsf(sw.lg[sw.m]);
-    sw.nsub = (int)ceil(sw.seg / fr->dt - 1e-6);
-    if (sw.nsub < 1) sw.nsub = 1;
+    int64_t hop = (int64_t)llround(1.0 / fr->opt->step);
+    if (hop < 1) hop = 1;
     int nworkers = umbra_pool_threads(fr->pool);
     int64_t counts[64] = {0};
     sw.counts = counts;
@@ -183,9 +190,13 @@ umbra_light_grid *umbra_light_grid_build(const umbra_frame *fr, int64_t *nsample
             float *t = g->T + node(g, idx[0], idx[1], idx[2]);
             for (int c = 0; c < g->channels; c++) t[c] = 1.f;
         }
-    for (int64_t step = 1; step < nm; step++) {
-        sw.layer = towards > 0 ? nm - 1 - step : step;
-        sw.prev = sw.layer + towards;
+    for (int64_t done = 1; done < nm; done++) {
+        int64_t k = done < hop ? done : hop;      /* never past the first layer */
+        sw.layer = towards > 0 ? nm - 1 - done : done;
+        sw.prev = sw.layer + towards * k;
+        sw.seg = (float)k / fabsf(sw.lg[sw.m]);
+        sw.nsub = (int)ceil(sw.seg / fr->dt - 1e-6);
+        if (sw.nsub < 1) sw.nsub = 1;
         umbra_pool_run(fr->pool, g->n[sw.w], sweep_row, &sw);
     }
     for (int i = 0; i < 64; i++) *nsamples += counts[i];

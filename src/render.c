@@ -50,7 +50,7 @@ void umbra_render_options_default(umbra_render_options *o)
     o->specular = 0.3;
     o->shininess = 32;
     o->shadows = UMBRA_SHADOWS_HALFANGLE;
-    o->light_volume_scale_down = 1;
+    o->light_grid_scale = 1;
     o->step = 0.5;
     o->ert_threshold = 0.99;
 }
@@ -86,6 +86,8 @@ static int check_options(const umbra_render_options *o, const umbra_image *img)
     if (!(o->phase_g > -1 && o->phase_g < 1)) return umbra_error_set("the Henyey-Greenstein g must be in (-1,1)");
     if (o->light_blur < 0 || o->light_blur > 1000) return umbra_error_set("the light blur radius must be between 0 and 1000 texels");
     if (o->light_buffer < 0 || o->light_buffer > MAX_IMAGE_SIDE) return umbra_error_set("the light buffer size must be at most %d", MAX_IMAGE_SIDE);
+    if (!(o->light_grid_scale >= 0.01 && o->light_grid_scale <= 8))
+        return umbra_error_set("the light grid scale must be between 0.01 and 8");
     if (o->threads < 0) return umbra_error_set("the thread count must be positive");
     if ((unsigned)o->shadows > UMBRA_SHADOWS_RAYMARCH) return umbra_error_set("unknown shadow method");
     if ((unsigned)o->shading > UMBRA_SHADING_PHASE) return umbra_error_set("unknown shading mode");

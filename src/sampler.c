@@ -24,12 +24,15 @@ static inline void split(float x, int64_t n, int64_t *i, float *f)
         int64_t dy = s->n[1] > 1 ? s->stride[1] : 0;                              \
         int64_t dz = s->n[2] > 1 ? s->stride[2] : 0;                              \
         const T *p = (const T *)s->data + i + j * s->stride[1] + k * s->stride[2]; \
-        float c00 = (float)p[0] + fx * ((float)p[dx] - (float)p[0]);              \
-        float c10 = (float)p[dy] + fx * ((float)p[dy + dx] - (float)p[dy]);       \
-        float c01 = (float)p[dz] + fx * ((float)p[dz + dx] - (float)p[dz]);       \
-        float c11 = (float)p[dz + dy] + fx * ((float)p[dz + dy + dx] - (float)p[dz + dy]); \
-        float c0 = c00 + fy * (c10 - c00), c1 = c01 + fy * (c11 - c01);           \
-        return c0 + fz * (c1 - c0);                                               \
+        /* (1-f)a + f b rather than a + f(b-a): exact at both ends, so   \
+         * voxel values are reproduced on every node, the last included. */ \
+        float gx = 1.f - fx, gy = 1.f - fy;                                       \
+        float c00 = gx * (float)p[0] + fx * (float)p[dx];                         \
+        float c10 = gx * (float)p[dy] + fx * (float)p[dy + dx];                   \
+        float c01 = gx * (float)p[dz] + fx * (float)p[dz + dx];                   \
+        float c11 = gx * (float)p[dz + dy] + fx * (float)p[dz + dy + dx];         \
+        float c0 = gy * c00 + fy * c10, c1 = gy * c01 + fy * c11;                 \
+        return (1.f - fz) * c0 + fz * c1;                                               \
     }
 
 SAMPLER(uint8_t, sample_u8)   SAMPLER(int8_t, sample_i8)

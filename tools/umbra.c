@@ -67,7 +67,8 @@ static const char *usage_text =
 "  --light-buffer N         halfangle: light buffer size (default: the image's)\n"
 "  --light-blur R           halfangle: forward-scattering blur, texels (default 0)\n"
 "  --chromatic              coloured light attenuation (light takes the medium's hue)\n"
-"  --light-grid-scale F     lightvolume: grid at 1/F of the volume's resolution (1)\n"
+"  --light-grid-scale F     lightvolume: light grid nodes per voxel (default 1;\n"
+"                           0.5 halves the resolution, 2 doubles it)\n"
 "  --background R,G,B       (default 0,0,0)\n"
 "  --alpha                  PNG with an alpha channel instead of the background\n"
 "  --threads N              (default: all cores; at most 64)\n"
@@ -210,7 +211,7 @@ static int parse_option(cli *c, int argc, char **argv, int *i)
         {"--perspective", &r->perspective_fov, 1e-3, 179}, {"--light-elevation", &r->light_elevation, -360, 360},
         {"--light-azimuth", &r->light_azimuth, -360, 360}, {"--light-intensity", &r->light_intensity, 0, 1e6},
         {"--density-scale", &r->density_scale, 1e-30, 1e30}, {"--phase-g", &r->phase_g, -0.999, 0.999},
-        {"--light-blur", &r->light_blur, 0, 1000},
+        {"--light-blur", &r->light_blur, 0, 1000}, {"--light-grid-scale", &r->light_grid_scale, 0.01, 8},
     };
     for (size_t k = 0; k < sizeof nums / sizeof nums[0]; k++) {
         if (strcmp(o, nums[k].name)) continue;
@@ -252,7 +253,6 @@ static int parse_option(cli *c, int argc, char **argv, int *i)
     }
     if (!strcmp(o, "--threads")) { if (!(v = NEXT())) return 1; return parse_int(o, v, 1, 64, &r->threads); }
     if (!strcmp(o, "--light-buffer")) { if (!(v = NEXT())) return 1; return parse_int(o, v, 2, 32768, &r->light_buffer); }
-    if (!strcmp(o, "--light-grid-scale")) { if (!(v = NEXT())) return 1; return parse_int(o, v, 1, 64, &r->light_volume_scale_down); }
     if (!strcmp(o, "--two-sided")) { r->two_sided = 1; return 0; }
     if (!strcmp(o, "--chromatic")) { r->chromatic = 1; return 0; }
     if (!strcmp(o, "--alpha")) { c->alpha = 1; return 0; }

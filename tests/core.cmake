@@ -1,0 +1,4 @@
+umbra_c_test(test_sampling)
+umbra_c_test(test_render)
+umbra_c_test(test_tf)
+add_test(NAME test_cli COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_cli.sh $<TARGET_FILE:umbra_tool>)

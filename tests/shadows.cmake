@@ -1,0 +1,1 @@
+umbra_c_test(test_shadows)

@@ -1,0 +1,69 @@
+#!/bin/sh
+# test_cli.sh UMBRA -- the command-line contract of DESIGN 7: probe, info,
+# presets, help, and clean failures (one line on stderr, exit 1, no output).
+umbra="$1"
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+fails=0; checks=0
+ok() { checks=$((checks+1)); if ! eval "$1"; then fails=$((fails+1)); echo "FAILED: $2" >&2; fi; }
+
+# A 3x2x2 uint8 raw volume with values 0..11.
+printf '\000\001\002\003\004\005\006\007\010\011\012\013' > "$tmp/v.raw"
+r="--raw 3,2,2,uint8"
+ok '[ "$("$umbra" probe "$tmp/v.raw" 0.5 0 0 $r)" = "0.5" ]' "probe between voxels 0 and 1"
+ok '[ "$("$umbra" probe "$tmp/v.raw" 2 1 1 $r)" = "11" ]' "probe at the far corner"
+ok '[ "$("$umbra" probe "$tmp/v.raw" 1 0.5 0.5 $r)" = "5.5" ]' "probe in the middle"
+"$umbra" probe "$tmp/v.raw" 3 0 0 $r > "$tmp/out" 2> "$tmp/err"; rc=$?
+ok '[ $rc -eq 1 ] && grep -q outside "$tmp/err" && [ ! -s "$tmp/out" ]' "probe outside says so and fails"
+
+"$umbra" info "$tmp/v.raw" $r --json > "$tmp/info.json"
+ok 'grep -q "\"dims\":\[3,2,2\]" "$tmp/info.json"' "info --json dims"
+ok 'grep -q "\"type\":\"uint8\"" "$tmp/info.json"' "info --json type"
+ok 'grep -q "\"range\":\[0,11\]" "$tmp/info.json"' "info --json range"
+ok 'grep -q "\"mean\":5.5" "$tmp/info.json"' "info --json mean"
+ok 'grep -q "\"spacing\":\[1,1,1\]" "$tmp/info.json" && grep -q "\"origin\":\[0,0,0\]" "$tmp/info.json"' "info --json spacing, origin"
+ok 'python3 -c "import json,sys; json.load(open(sys.argv[1]))" "$tmp/info.json"' "info --json is valid JSON"
+"$umbra" info "$tmp/v.raw" $r --spacing 2,3,4 --origin 1,2,3 --json > "$tmp/info2.json"
+ok 'grep -q "\"spacing\":\[2,3,4\]" "$tmp/info2.json" && grep -q "\"origin\":\[1,2,3\]" "$tmp/info2.json"' "--spacing/--origin"
+
+for p in gray ct-bone ct-soft-tissue ct-skin mr-default cloud; do
+  ok '"$umbra" presets | grep -q "^$p "' "preset $p listed"
+done
+"$umbra" --help > "$tmp/help"
+for o in --tf --shadows --shading --ambient --diffuse --specular --shininess --size --step --opacity-unit \
+         --view --view-dir --up --parallel-scale --perspective --light-elevation --light-azimuth --light-dir \
+         --light-intensity --light-color --density-scale --phase-g --background --threads --stats --raw; do
+  ok 'grep -q -- "$o" "$tmp/help"' "--help documents $o"
+done
+
+# Rendering works and --stats is one JSON line.
+"$umbra" render "$tmp/v.raw" $r -o "$tmp/a.png" --size 32x24 --stats > "$tmp/stats" 2> "$tmp/err"
+ok '[ -s "$tmp/a.png" ] && [ $(wc -l < "$tmp/stats") -eq 1 ]' "render writes a PNG and one stats line"
+ok 'python3 -c "import json,sys; d=json.load(open(sys.argv[1])); assert d[\"samples\"]>0 and \"ms_render\" in d" "$tmp/stats"' "stats JSON"
+ok 'python3 -c "import sys; d=open(sys.argv[1],\"rb\").read(); assert d[:8]==b\"\\x89PNG\\r\\n\\x1a\\n\"" "$tmp/a.png"' "PNG signature"
+"$umbra" render "$tmp/v.raw" $r -o "$tmp/a.pfm" --size 32x24
+ok '[ "$(head -c 2 "$tmp/a.pfm")" = "PF" ] && [ $(stat -c %s "$tmp/a.pfm") -eq $((14 + 32*24*12)) ]' "PFM size"
+
+# Failures: one line naming the problem, exit 1, no output, an existing file untouched.
+cp "$tmp/a.png" "$tmp/keep.png"
+check_fail() {  # description, then the command
+  desc="$1"; shift
+  "$@" > /dev/null 2> "$tmp/err"; rc=$?
+  ok '[ $rc -eq 1 ] && [ $(wc -l < "$tmp/err") -eq 1 ]' "$desc: exit $rc, stderr: $(cat "$tmp/err")"
+}
+check_fail "missing input" "$umbra" render "$tmp/nope.nrrd" -o "$tmp/keep.png"
+ok 'grep -q "nope.nrrd" "$tmp/err"' "the error names the file"
+check_fail "unknown option" "$umbra" render "$tmp/v.raw" $r -o "$tmp/keep.png" --bogus
+check_fail "bad step" "$umbra" render "$tmp/v.raw" $r -o "$tmp/keep.png" --step -1
+check_fail "bad size" "$umbra" render "$tmp/v.raw" $r -o "$tmp/keep.png" --size 0x10
+check_fail "bad shadows" "$umbra" render "$tmp/v.raw" $r -o "$tmp/keep.png" --shadows soft
+check_fail "bad tf" "$umbra" render "$tmp/v.raw" $r -o "$tmp/keep.png" --tf nosuchpreset
+check_fail "bad extension" "$umbra" render "$tmp/v.raw" $r -o "$tmp/x.jpg"
+check_fail "raw too short" "$umbra" render "$tmp/v.raw" --raw 4,4,4,uint16 -o "$tmp/keep.png"
+check_fail "unknown command" "$umbra" frobnicate
+check_fail "unwritable output" "$umbra" render "$tmp/v.raw" $r -o "$tmp/no/such/dir/x.png"
+ok 'cmp -s "$tmp/a.png" "$tmp/keep.png"' "an existing output survives failed renders"
+ok '[ ! -e "$tmp/x.jpg" ] && [ -z "$(ls "$tmp" | grep tmp-)" ]' "no partial or temporary files left"
+
+echo "test_cli: $checks checks, $fails failed"
+[ $fails -eq 0 ]

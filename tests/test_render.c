@@ -1,0 +1,180 @@
+/* test_render.c -- the ray caster against DESIGN 2-4: the analytic slab,
+ * convergence of the opacity correction, an independent reference
+ * compositor, thread-count determinism and the demo. */
+#include "testutil.h"
+
+static double one(double x, double y, double z) { (void)x; (void)y; (void)z; return 1.0; }
+
+static double blobs(double x, double y, double z)
+{
+    double a = exp(-((x - 20) * (x - 20) + (y - 24) * (y - 24) + (z - 30) * (z - 30)) / 120.0);
+    double b = exp(-((x - 42) * (x - 42) + (y - 36) * (y - 36) + (z - 26) * (z - 26)) / 60.0);
+    double c = exp(-((x - 32) * (x - 32) + (y - 30) * (y - 30) + (z - 44) * (z - 44)) / 40.0);
+    return 100 * (a + 0.9 * b + 0.8 * c);
+}
+
+/* DESIGN 5, shadows none: a homogeneous slab of thickness L viewed head-on
+ * gives (ka + kd) c (1 - e^(-sigma L)) at the centre. */
+static void test_slab_none(void)
+{
+    umbra_volume *v = make_volume(64, 16, 64, one);
+    const double a_ref = 0.1, L = 15.0, sigma = -log(1 - a_ref);
+    const double c[3] = {0.8, 0.6, 0.4};
+    umbra_tf *tf = constant_tf(a_ref, c[0], c[1], c[2]);
+    umbra_render_options o;
+    umbra_render_options_default(&o);
+    o.width = o.height = 33;
+    o.shadows = UMBRA_SHADOWS_NONE;
+    o.shading = UMBRA_SHADING_ISOTROPIC;
+    o.ambient = 0.3;
+    o.diffuse = 0.6;
+    const double steps[] = {1.0, 0.5, 0.3, 0.25, 0.7};
+    for (size_t s = 0; s < sizeof steps / sizeof steps[0]; s++) {
+        o.step = steps[s];
+        umbra_image *img = render(v, tf, &o, NULL);
+        const float *p = pixel(img, 16, 16);
+        for (int ch = 0; ch < 3; ch++) {
+            double want = (o.ambient + o.diffuse) * c[ch] * (1 - exp(-sigma * L));
+            CHECK(fabs(p[ch] - want) <= 0.005 * want, "step %g channel %d: %g, want %g", o.step, ch, p[ch], want);
+        }
+        CHECK(fabs(p[3] - (1 - exp(-sigma * L))) < 1e-4, "step %g: alpha %g", o.step, p[3]);
+        umbra_image_free(img);
+    }
+    umbra_tf_free(tf);
+    umbra_volume_free(v);
+}
+
+/* The opacity correction makes images converge as the step shrinks. */
+static void test_step_convergence(void)
+{
+    umbra_volume *v = make_volume(64, 64, 64, blobs);
+    umbra_tf *tf = ramp_tf(10, 90, 0.6, 0.9, 0.7, 0.5);
+    umbra_render_options o;
+    umbra_render_options_default(&o);
+    o.width = o.height = 96;
+    o.shadows = UMBRA_SHADOWS_NONE;
+    o.shading = UMBRA_SHADING_PHONG;
+    o.view_dir[0] = 0.3; o.view_dir[1] = 1; o.view_dir[2] = -0.2;
+    o.have_view_dir = 1;
+    o.step = 1;    umbra_image *i1 = render(v, tf, &o, NULL);
+    o.step = 0.5;  umbra_image *i2 = render(v, tf, &o, NULL);
+    o.step = 0.25; umbra_image *i4 = render(v, tf, &o, NULL);
+    o.step = 0.125; umbra_image *i8 = render(v, tf, &o, NULL);
+    double d12 = rel_rmse(i1, i2), d24 = rel_rmse(i2, i4), d48 = rel_rmse(i4, i8);
+    printf("step convergence: |1-0.5| %.5f  |0.5-0.25| %.5f  |0.25-0.125| %.5f\n", d12, d24, d48);
+    CHECK(d24 < d12 && d48 < d24, "differences must shrink: %g %g %g", d12, d24, d48);
+    CHECK(d24 < 0.01, "0.5 vs 0.25 differs by %g relative RMSE", d24);
+    umbra_image_free(i1); umbra_image_free(i2); umbra_image_free(i4); umbra_image_free(i8);
+    umbra_tf_free(tf);
+    umbra_volume_free(v);
+}
+
+/* An independent, obvious implementation of DESIGN 1-4 for one pixel of an
+ * orthographic head-on view (rays along +y): isotropic shading, no shadows.
+ * Samples at segment midpoints from the entry face, the last segment cut
+ * at the exit face. */
+static void reference_pixel(const umbra_volume *v, const umbra_tf *tf, double x, double z, double dt,
+                            double ka, double kd, double out[4])
+{
+    double C[3] = {0, 0, 0}, A = 0, L = (double)(v->dims[1] - 1);
+    for (double a = 0; a < L - 1e-12; a += dt) {
+        double b = fmin(a + dt, L), val, rgb[3], aref;
+        umbra_volume_sample(v, x, 0.5 * (a + b), z, &val);
+        umbra_tf_eval(tf, val, rgb, &aref);
+        double alpha = 1 - pow(1 - aref, (b - a) / 1.0);
+        for (int c = 0; c < 3; c++) C[c] += (1 - A) * alpha * rgb[c] * (ka + kd);
+        A += (1 - A) * alpha;
+        if (A >= 0.99) break;
+    }
+    out[0] = C[0]; out[1] = C[1]; out[2] = C[2]; out[3] = A;
+}
+
+static void test_reference_compositing(void)
+{
+    umbra_volume *v = make_volume(64, 64, 64, blobs);
+    umbra_tf_color_point c[3] = {{0, 0.2, 0.3, 0.9}, {50, 0.9, 0.5, 0.2}, {100, 1, 1, 1}};
+    umbra_tf_opacity_point op[3] = {{5, 0, 0.5, 0}, {40, 0.15, 0.5, 0}, {100, 0.5, 0.5, 0}};
+    umbra_tf *tf = umbra_tf_new(c, 3, op, 3);
+    umbra_render_options o;
+    umbra_render_options_default(&o);
+    /* Parallel scale 32 over 64 pixels: pixel centres at x = i + 0.5 - 32 + 31.5. */
+    o.width = o.height = 64;
+    o.parallel_scale = 32;
+    o.shadows = UMBRA_SHADOWS_NONE;
+    o.shading = UMBRA_SHADING_ISOTROPIC;
+    o.ambient = 0.25; o.diffuse = 0.5;
+    o.step = 0.5;
+    umbra_image *img = render(v, tf, &o, NULL);
+    double worst = 0;
+    for (int py = 4; py < 64; py += 7)
+        for (int px = 3; px < 64; px += 6) {
+            double x = px + 0.5 - 32 + 31.5, z = 31.5 - (py + 0.5 - 32), want[4];
+            reference_pixel(v, tf, x, z, 0.5, o.ambient, o.diffuse, want);
+            const float *p = pixel(img, px, py);
+            for (int ch = 0; ch < 4; ch++) worst = fmax(worst, fabs(p[ch] - want[ch]));
+        }
+    CHECK(worst < 2e-3, "renderer differs from the reference compositor by %g", worst);
+    umbra_image_free(img);
+    umbra_tf_free(tf);
+    umbra_volume_free(v);
+}
+
+static void test_determinism(void)
+{
+    umbra_volume *v = umbra_demo_cloud(48);
+    umbra_tf *tf = umbra_tf_preset("cloud", v);
+    umbra_render_options o;
+    umbra_render_options_default(&o);
+    o.width = 80; o.height = 61;
+    for (int m = 0; m < 4; m++) {
+        o.shadows = (umbra_shadows)m;
+        o.shading = m == 2 ? UMBRA_SHADING_HYBRID : UMBRA_SHADING_PHONG;
+        o.threads = 1; umbra_image *a = render(v, tf, &o, NULL);
+        o.threads = 2; umbra_image *b = render(v, tf, &o, NULL);
+        o.threads = 3; umbra_image *c = render(v, tf, &o, NULL);
+        CHECK(images_identical(a, b) && images_identical(a, c),
+              "%s: images differ between 1, 2 and 3 threads", umbra_shadows_name(o.shadows));
+        umbra_image_free(a); umbra_image_free(b); umbra_image_free(c);
+    }
+    umbra_tf_free(tf);
+    umbra_volume_free(v);
+}
+
+static void test_demo(void)
+{
+    umbra_volume *v = umbra_demo_cloud(64);
+    CHECK(v && v->min >= 0 && v->max <= 1 && v->max > 0.5 && v->mean > 0.005 && v->mean < 0.5,
+          "demo cloud values: %g..%g mean %g", v->min, v->max, v->mean);
+    umbra_tf *tf = umbra_tf_preset("cloud", v);
+    umbra_render_options o;
+    umbra_render_options_default(&o);
+    o.width = o.height = 64;
+    o.shading = UMBRA_SHADING_ISOTROPIC;
+    umbra_stats st;
+    umbra_image *img = render(v, tf, &o, &st);
+    int covered = 0;
+    double lo = 1e9, hi = -1e9;
+    for (int i = 0; i < 64 * 64; i++)
+        if (img->rgba[4 * i + 3] > 0.5) {
+            covered++;
+            lo = fmin(lo, img->rgba[4 * i]);
+            hi = fmax(hi, img->rgba[4 * i]);
+        }
+    CHECK(covered > 64 * 64 / 20, "the demo covers only %d pixels", covered);
+    /* Lit tops and shadowed undersides: a real spread of brightness. */
+    CHECK(hi - lo > 0.25, "demo brightness spread %g..%g", lo, hi);
+    CHECK(st.samples > 0 && st.rays > 0, "stats count samples and rays");
+    umbra_image_free(img);
+    umbra_tf_free(tf);
+    umbra_volume_free(v);
+}
+
+int main(void)
+{
+    test_slab_none();
+    test_step_convergence();
+    test_reference_compositing();
+    test_determinism();
+    test_demo();
+    return check_finish("test_render");
+}
