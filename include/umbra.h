@@ -249,7 +249,8 @@ typedef struct umbra_render_options {
     int light_buffer;                 /* halfangle light buffer side; 0 = image */
     double light_blur;                /* halfangle forward-scattering blur, texels */
     int chromatic;                    /* per-channel light extinction */
-    int light_volume_scale_down;      /* lightvolume grid: 1 = volume res */
+    double light_grid_scale;          /* lightvolume grid nodes per voxel per
+                                         axis (default 1; 0.5 halves it) */
 
     /* Sampling and compositing (DESIGN 4). */
     double step;                      /* in units of the min spacing (0.5) */
