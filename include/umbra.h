@@ -134,12 +134,38 @@ typedef struct {
 void umbra_load_options_default(umbra_load_options *opt);
 
 /* Load a volume, choosing the reader by options and file name:
- * raw (opt->raw), .nrrd/.nhdr (Teem), .mhd/.mha (MetaImage).
+ *   raw (opt->raw); .nrrd/.nhdr (Teem); .mhd/.mha (MetaImage);
+ *   .nii, .nii.gz, .hdr/.img (NIfTI-1/-2, niftilib; either byte order);
+ *   .vti (VTK XML ImageData: ascii, base64, appended raw/base64, zlib);
+ *   .vtk (VTK legacy STRUCTURED_POINTS, ASCII or BINARY);
+ *   .tif/.tiff, or a folder of TIFFs (a stack, natural name order);
+ *   .vvd (Voreen) and .dat (Voreen/Inviwo text header) with a raw file;
+ *   DICOM: a folder, or any one file of a series (.dcm, or any file with
+ *   the DICM magic), through GDCM.
+ * opt->array picks the array of a .vti/.vtk by name (default: the active
+ * scalars, else the first).
+ * Values: NIfTI scl_slope/scl_inter are applied; when slope is 0 ("not
+ * set") or slope 1 and inter 0, the type stays native, otherwise the
+ * volume becomes float32 (slope*v + inter). DICOM RescaleSlope/Intercept
+ * are applied likewise (Hounsfield units for CT), giving int16 when all
+ * slopes and intercepts are integers and the results fit, else float32.
+ * Orientation: the directions are NRRD's space directions normalised
+ * (spacing: their lengths), NIfTI's sform if sform_code > 0 else its qform
+ * (spacing from pixdim), DICOM's ImageOrientationPatient row/column
+ * cosines and their cross product (slices sorted along it; spacing from
+ * PixelSpacing and the median slice step), VTK's Direction; each in the
+ * file's own world frame (NIfTI RAS+, DICOM LPS).
  * Statistics are computed. NULL on failure, with a message naming the file. */
 umbra_volume *umbra_volume_load(const char *path, const umbra_load_options *opt);
 
 /* Write a volume as raw bytes in native (little-endian) order. */
 int umbra_volume_save_raw(const umbra_volume *vol, const char *path);
+
+/* Write a volume as an attached NRRD (raw encoding, Teem): type, dims,
+ * spacing, origin and directions ("space directions", "space origin") are
+ * kept, so Teem, 3D Slicer, ITK and ParaView read it as it is. Written to a
+ * temporary file and renamed. Returns 0, or -1 with a message. */
+int umbra_volume_save_nrrd(const umbra_volume *vol, const char *path);
 
 /* The built-in procedural cloud: fractal noise in a soft-edged shape
  * (fixed seed, so always the same), float32 values in [0,1], n^3 voxels. */
@@ -283,7 +309,10 @@ umbra_renderer *umbra_renderer_new(void);
 void umbra_renderer_free(umbra_renderer *r);
 
 /* Render vol through tf into img (whose size must match opt). stats may be
- * NULL. Returns 0, or -1 with a message. */
+ * NULL. Returns 0, or -1 with a message. The renderer caches what depends
+ * only on the volume (empty-space cells) or on volume, TF and light (the
+ * light grid), keyed on the volume's data pointer: after changing voxel
+ * values in place, render with a new renderer. */
 int umbra_render(umbra_renderer *r, const umbra_volume *vol, const umbra_tf *tf,
                  const umbra_render_options *opt, umbra_image *img,
                  umbra_stats *stats);

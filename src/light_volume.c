@@ -11,6 +11,7 @@
  * converge to the shadow-ray reference as the step shrinks, at a cost far
  * below refining the grid (8x the nodes per halving). */
 #include "light_volume.h"
+#include "macrocell.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -71,39 +72,44 @@ typedef struct {
     float lg[3];             /* l in grid units per world unit */
     float seg;               /* world length from a node to layer prev */
     int nsub;
+    int64_t stride[3];       /* floats between neighbouring nodes per axis */
+    /* Per layer: every node reads layer prev at the same fractional offset,
+     * so the bilinear weights are the same for all of them. */
+    int64_t off_u, off_w;    /* integer part of the offset, in nodes */
+    float fu, fw;            /* fractional part */
+    float dp[3];             /* volume index coords per unit of t along l */
     int64_t *counts;
 } sweep;
 
-static int64_t node(const umbra_light_grid *g, int64_t i, int64_t j, int64_t k)
+static void layer_setup(sweep *sw)
 {
-    return (i + g->n[0] * (j + g->n[1] * k)) * g->channels;
+    float du = sw->lg[sw->u] * sw->seg, dw = sw->lg[sw->w] * sw->seg;
+    sw->off_u = (int64_t)floorf(du);
+    sw->off_w = (int64_t)floorf(dw);
+    sw->fu = du - (float)sw->off_u;
+    sw->fw = dw - (float)sw->off_w;
+    for (int a = 0; a < 3; a++) sw->dp[a] = sw->lg[a] / sw->g->to_grid[a];
 }
 
-/* Light in layer sw->prev at layer coordinates (cu, cw): bilinear, and 1
- * (unattenuated) outside the grid, where nothing has absorbed it. */
-static void prev_light(const sweep *sw, float cu, float cw, float T[3])
+/* Light arriving at node (iu, iw) of layer prev's neighbourhood: bilinear
+ * at (iu + du, iw + dw), and 1 (unattenuated) where that point is off the
+ * grid, where nothing has absorbed it. */
+static void prev_light(const sweep *sw, int64_t iu, int64_t iw, float T[3])
 {
     const umbra_light_grid *g = sw->g;
     int64_t nu = g->n[sw->u], nw = g->n[sw->w];
+    int64_t u0 = iu + sw->off_u, w0 = iw + sw->off_w;
+    int64_t u1 = u0 + (sw->fu > 0.f), w1 = w0 + (sw->fw > 0.f);
     T[0] = T[1] = T[2] = 1.f;
-    if (!(cu >= 0.f && cw >= 0.f && cu <= (float)(nu - 1) && cw <= (float)(nw - 1))) return;
-    int64_t iu = (int64_t)cu, iw = (int64_t)cw;
-    if (iu > nu - 2) iu = nu - 2 < 0 ? 0 : nu - 2;
-    if (iw > nw - 2) iw = nw - 2 < 0 ? 0 : nw - 2;
-    float fu = nu > 1 ? cu - (float)iu : 0.f, fw = nw > 1 ? cw - (float)iw : 0.f;
-    int64_t idx[3];
-    idx[sw->m] = sw->prev;
-    float acc[3] = {0, 0, 0};
-    for (int corner = 0; corner < 4; corner++) {
-        int du = corner & 1, dw = corner >> 1;
-        float wgt = (du ? fu : 1.f - fu) * (dw ? fw : 1.f - fw);
-        if (wgt == 0.f) continue;
-        idx[sw->u] = iu + (nu > 1 ? du : 0);
-        idx[sw->w] = iw + (nw > 1 ? dw : 0);
-        const float *t = g->T + node(g, idx[0], idx[1], idx[2]);
-        for (int c = 0; c < g->channels; c++) acc[c] += wgt * t[c];
+    if (u0 < 0 || w0 < 0 || u1 > nu - 1 || w1 > nw - 1) return;
+    const float *b = g->T + sw->prev * sw->stride[sw->m] + u0 * sw->stride[sw->u] + w0 * sw->stride[sw->w];
+    int64_t su = (u1 - u0) * sw->stride[sw->u], sv = (w1 - w0) * sw->stride[sw->w];
+    float fu = sw->fu, fw = sw->fw;
+    for (int c = 0; c < g->channels; c++) {
+        float a0 = (1.f - fu) * b[c] + fu * b[c + su];
+        float a1 = (1.f - fu) * b[c + sv] + fu * b[c + sv + su];
+        T[c] = (1.f - fw) * a0 + fw * a1;
     }
-    for (int c = 0; c < g->channels; c++) T[c] = acc[c];
     if (g->channels == 1) T[1] = T[2] = T[0];
 }
 
@@ -120,19 +126,18 @@ static void sweep_row(void *ctx, int64_t iw, int worker)
         idx[sw->m] = sw->layer;
         idx[sw->u] = iu;
         idx[sw->w] = iw;
-        float *out = g->T + node(g, idx[0], idx[1], idx[2]);
-        float gp[3] = {(float)idx[0], (float)idx[1], (float)idx[2]};
-        float T[3];
-        prev_light(sw, gp[sw->u] + sw->lg[sw->u] * sw->seg, gp[sw->w] + sw->lg[sw->w] * sw->seg, T);
-        float tau[3] = {0, 0, 0};
+        float *out = g->T + idx[0] * sw->stride[0] + idx[1] * sw->stride[1] + idx[2] * sw->stride[2];
+        float p0[3], T[3], tau[3] = {0, 0, 0};
+        for (int a = 0; a < 3; a++) p0[a] = (float)idx[a] / g->to_grid[a];
+        prev_light(sw, iu, iw, T);
         for (int k = 0; k < sw->nsub; k++) {
             float t = ((float)k + 0.5f) * sub, p[3];
             int inside = 1;
             for (int a = 0; a < 3; a++) {
-                p[a] = (gp[a] + sw->lg[a] * t) / g->to_grid[a];
+                p[a] = p0[a] + sw->dp[a] * t;
                 if (!(p[a] >= 0.f && p[a] <= s->hi[a])) inside = 0;
             }
-            if (!inside) continue;
+            if (!inside || umbra_macrocell_empty(fr->mc, p)) continue;
             float v = s->sample(s, p[0], p[1], p[2]), kc[3];
             umbra_class c;
             umbra_lut_lookup(&fr->lut, v, &c);
@@ -140,7 +145,10 @@ static void sweep_row(void *ctx, int64_t iw, int worker)
             for (int ch = 0; ch < 3; ch++) tau[ch] += c.sigma * kc[ch] * sub;
             count++;
         }
-        for (int ch = 0; ch < g->channels; ch++) out[ch] = T[ch] * expf(-tau[ch]);
+        if (tau[0] == 0.f && tau[1] == 0.f && tau[2] == 0.f)
+            for (int ch = 0; ch < g->channels; ch++) out[ch] = T[ch];
+        else
+            for (int ch = 0; ch < g->channels; ch++) out[ch] = T[ch] * expf(-tau[ch]);
     }
     sw->counts[worker] += count;
 }
@@ -172,6 +180,9 @@ umbra_light_grid *umbra_light_grid_build(const umbra_frame *fr, int64_t *nsample
     }
     sw.u = (sw.m + 1) % 3;
     sw.w = (sw.m + 2) % 3;
+    sw.stride[0] = g->channels;
+    sw.stride[1] = g->n[0] * g->channels;
+    sw.stride[2] = g->n[0] * g->n[1] * g->channels;
     int64_t nm = g->n[sw.m];
     int towards = sw.lg[sw.m] > 0 ? 1 : -1;        /* the light is towards +m */
     int64_t hop = (int64_t)llround(1.0 / fr->opt->step);
@@ -187,7 +198,7 @@ umbra_light_grid *umbra_light_grid_build(const umbra_frame *fr, int64_t *nsample
         for (int64_t iu = 0; iu < g->n[sw.u]; iu++) {
             int64_t idx[3];
             idx[sw.m] = first; idx[sw.u] = iu; idx[sw.w] = iw;
-            float *t = g->T + node(g, idx[0], idx[1], idx[2]);
+            float *t = g->T + idx[0] * sw.stride[0] + idx[1] * sw.stride[1] + idx[2] * sw.stride[2];
             for (int c = 0; c < g->channels; c++) t[c] = 1.f;
         }
     for (int64_t done = 1; done < nm; done++) {
@@ -197,6 +208,7 @@ umbra_light_grid *umbra_light_grid_build(const umbra_frame *fr, int64_t *nsample
         sw.seg = (float)k / fabsf(sw.lg[sw.m]);
         sw.nsub = (int)ceil(sw.seg / fr->dt - 1e-6);
         if (sw.nsub < 1) sw.nsub = 1;
+        layer_setup(&sw);
         umbra_pool_run(fr->pool, g->n[sw.w], sweep_row, &sw);
     }
     for (int i = 0; i < 64; i++) *nsamples += counts[i];

@@ -3,6 +3,7 @@
  * renderer of the chosen shadow method. */
 #include "render.h"
 #include "light_volume.h"
+#include "macrocell.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -13,6 +14,7 @@ enum { MAX_IMAGE_SIDE = 32768, MAX_THREADS = 64 };
 struct umbra_renderer {
     umbra_pool *pool;
     umbra_light_grid *grid;     /* cached between frames */
+    umbra_macrocells *cells;    /* cached while the volume stays the same */
 };
 
 static const char *const shadow_names[] = {"none", "halfangle", "lightvolume", "raymarch"};
@@ -67,6 +69,7 @@ void umbra_renderer_free(umbra_renderer *r)
     if (!r) return;
     umbra_pool_free(r->pool);
     umbra_light_grid_free(r->grid);
+    umbra_macrocells_free(r->cells);
     free(r);
 }
 
@@ -122,6 +125,12 @@ int umbra_render(umbra_renderer *r, const umbra_volume *vol, const umbra_tf *tf,
     umbra_sampler_init(&fr.smp, vol);
     if (umbra_lut_build(&fr.lut, tf, vol, opt, fr.dt)) return -1;
     umbra_shader_init(&fr.sh, opt, vol, fr.l);
+    if (!umbra_macrocells_match(r->cells, vol)) {
+        umbra_macrocells_free(r->cells);
+        if (!(r->cells = umbra_macrocells_build(vol, r->pool))) { umbra_lut_free(&fr.lut); return -1; }
+    }
+    umbra_macrocells_classify(r->cells, &fr.lut);
+    fr.mc = r->cells;
     int nw = umbra_pool_threads(r->pool);
     int64_t *counters = calloc(3 * (size_t)nw, sizeof *counters);
     if (!counters) { umbra_error_set("out of memory"); goto done; }

@@ -147,6 +147,7 @@ typedef struct umbra_frame {
     float ert;               /* stop when A >= ert */
     umbra_pool *pool;
     struct umbra_light_grid *grid;   /* lightvolume only */
+    const struct umbra_macrocells *mc; /* empty-space skipping */
     /* per-worker counters, summed into the stats */
     int64_t *rays, *samples, *light_samples;
 } umbra_frame;

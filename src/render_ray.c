@@ -4,6 +4,7 @@
  * its own ray, so the image is the same for any number of threads. */
 #include "render.h"
 #include "light_volume.h"
+#include "macrocell.h"
 
 #include <math.h>
 #include <string.h>
@@ -32,14 +33,15 @@ void umbra_shadow_ray(const umbra_frame *fr, const float p[3], float T[3], int64
     for (float a = 0.f; a < tmax && tau[0] + tau[1] + tau[2] < 36.f; a += dl) {
         float b = fminf(a + dl, tmax), m = 0.5f * (a + b);
         float x = p[0] + step[0] * m, y = p[1] + step[1] * m, z = p[2] + step[2] * m;
-        x = fminf(fmaxf(x, 0.f), s->hi[0]);
-        y = fminf(fmaxf(y, 0.f), s->hi[1]);
-        z = fminf(fmaxf(z, 0.f), s->hi[2]);
-        float value = s->sample(s, x, y, z);
+        float q[3] = {x < 0.f ? 0.f : x > s->hi[0] ? s->hi[0] : x,
+                      y < 0.f ? 0.f : y > s->hi[1] ? s->hi[1] : y,
+                      z < 0.f ? 0.f : z > s->hi[2] ? s->hi[2] : z};
+        n++;
+        if (umbra_macrocell_empty(fr->mc, q)) continue;
+        float value = s->sample(s, q[0], q[1], q[2]);
         umbra_lut_lookup(&fr->lut, value, &c);
         umbra_lut_chroma(&fr->lut, value, k);
         for (int ch = 0; ch < 3; ch++) tau[ch] += c.sigma * k[ch] * (b - a);
-        n++;
     }
     *nsamples += n;
     for (int ch = 0; ch < 3; ch++) T[ch] = expf(-tau[ch]);
@@ -51,6 +53,21 @@ typedef struct {
     int tiles_x;
 } ray_job;
 
+/* Parameter (world units along the ray) at which it leaves the macrocell
+ * containing index point p. */
+static double cell_exit(const umbra_macrocells *mc, const float p[3], const float base[3],
+                        const float step[3])
+{
+    int64_t c[3];
+    umbra_macrocell_index(mc, p, c);
+    double t = INFINITY;
+    for (int a = 0; a < 3; a++) {
+        if (step[a] > 0.f) t = fmin(t, ((double)((c[a] + 1) << UMBRA_CELL_SHIFT) - base[a]) / step[a]);
+        else if (step[a] < 0.f) t = fmin(t, ((double)(c[a] << UMBRA_CELL_SHIFT) - base[a]) / step[a]);
+    }
+    return t;
+}
+
 static void cast_ray(umbra_frame *fr, int px, int py, float out[4], int worker)
 {
     const umbra_sampler *s = &fr->smp;
@@ -61,7 +78,7 @@ static void cast_ray(umbra_frame *fr, int px, int py, float out[4], int worker)
     if (!umbra_box_clip(vol, org, dir, 0.0, &t0, &t1)) return;
     fr->rays[worker]++;
 
-    /* March in index space: p(t) = base + t * step. */
+    /* March in index space: p(t) = base + t * step, t in world units. */
     float base[3], step[3], v[3];
     for (int a = 0; a < 3; a++) {
         base[a] = (float)((org[a] - vol->origin[a]) / vol->spacing[a]);
@@ -76,18 +93,27 @@ static void cast_ray(umbra_frame *fr, int px, int py, float out[4], int worker)
     int64_t nsamples = 0, nlight = 0;
     umbra_class c;
 
+    /* Segment k spans [t0 + k dt, t0 + (k+1) dt], the last one cut at t1;
+     * its sample sits at its midpoint. */
     for (int64_t k = 0; k < nseg; k++) {
-        double a = t0 + (double)k * dt, b = fmin(a + dt, t1);
-        double m = 0.5 * (a + b);
-        float p[3];
+        double a = t0 + (double)k * dt, b = k == nseg - 1 ? t1 : a + dt;
+        float m = (float)(0.5 * (a + b)), p[3];
         for (int ax = 0; ax < 3; ax++) {
-            p[ax] = base[ax] + step[ax] * (float)m;
-            p[ax] = fminf(fmaxf(p[ax], 0.f), s->hi[ax]);
+            float q = base[ax] + step[ax] * m;
+            p[ax] = q < 0.f ? 0.f : q > s->hi[ax] ? s->hi[ax] : q;
+        }
+        if (umbra_macrocell_empty(fr->mc, p)) {
+            /* Leap to the last sample still in this cell; the next one is
+             * checked normally, so no sample outside it is ever skipped. */
+            double te = cell_exit(fr->mc, p, base, step);
+            int64_t next = (int64_t)ceil((te - t0) / dt - 0.5) - 1;
+            if (next > k) k = next;
+            continue;
         }
         nsamples++;
         umbra_lut_lookup(&fr->lut, s->sample(s, p[0], p[1], p[2]), &c);
         if (c.sigma <= 0.f) continue;
-        float alpha = (b - a) < dt * 0.999999 ? umbra_alpha_for(c.sigma, (float)(b - a)) : c.alpha;
+        float alpha = k == nseg - 1 ? umbra_alpha_for(c.sigma, (float)(b - a)) : c.alpha;
 
         float grad[3] = {0, 0, 0}, T[3] = {1, 1, 1}, rgb[3];
         if (fr->sh.needs_gradient) umbra_sampler_gradient(s, p[0], p[1], p[2], grad);

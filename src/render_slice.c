@@ -7,6 +7,7 @@
  * front to back when the light is on the viewer's side (v.l >= 0), back to
  * front otherwise. Threads split each slice; slices stay in order. */
 #include "render.h"
+#include "macrocell.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -14,49 +15,168 @@
 
 enum { ROWS_PER_TASK = 4 };
 
+/* One ray, eye or light, with everything the slice loop needs as linear
+ * functions of its parameter t (world units): computed once per frame. */
+typedef struct {
+    float base[3], step[3];   /* index-space position: base + step * t */
+    float t0, t1;             /* where it is inside the volume's box */
+    float tk0, dtk;           /* slice k's plane is crossed at t = tk0 + k dtk */
+    float seg;                /* length of one slice's segment on this ray */
+    int32_t kf, kl;           /* the slices whose segments overlap [t0, t1] */
+    float ub, us, vb, vs;     /* eye rays: light-buffer texel coords at t */
+} slice_ray;
+
+/* Per row, the rays a slice has to visit: rays enter in the order of their
+ * first slice and leave after their last (or when their pixel is opaque),
+ * so each slice costs what it samples, not the size of the image. */
+typedef struct {
+    int width;
+    int32_t *order;           /* per row: x sorted by first slice */
+    int32_t *entered;         /* per row: how many of order[] have entered */
+    int32_t *active;          /* per row: the x of the rays now inside */
+    int32_t *nactive;
+} active_rows;
+
 typedef struct {
     umbra_frame *fr;
     umbra_image *img;
-    float s[3];              /* slice normal */
+    double s[3];             /* slice normal */
     int front;               /* eye front to back */
     double d;                /* slice spacing along s (world) */
     double c_top;            /* s.x of the first slice */
-    int64_t k;               /* current slice */
-    /* eye: per pixel s.org, s.dir and the ray's box range */
-    float *sorg, *sdir, *t0, *t1;
+    int32_t k;               /* current slice */
+    slice_ray *eye;          /* per pixel */
+    int32_t *eye_row_kf, *eye_row_kl;
+    active_rows eye_act, light_act;
     /* light buffer */
     int lw, lh, channels;
-    double lu[3], lv[3], lbase[3];  /* texel (i,j) centre: lbase + i*ts*lu + j*ts*lv */
+    double lu[3], lv[3], lbase[3];  /* texel (i,j) centre: lbase + ts (i lu + j lv) */
     double ts;                      /* texel size (world) */
-    float *L, *tmp;                 /* light per texel (channels each), blur scratch */
-    float *ls, *la, *lb;            /* per texel: s.base, light-ray box range */
     float sl;                       /* s.l */
+    float *L, *tmp;                 /* light per texel (channels each), blur scratch */
+    slice_ray *light;               /* per texel */
+    int32_t *light_row_kf, *light_row_kl;
     float *kernel;
     int kradius;
 } slicer;
 
-/* Light buffer bilinear lookup at world point x (clamped to the buffer,
- * which covers the whole projected volume). */
-static void light_at(const slicer *sl, const double x[3], float T[3])
+/* Fill r for a ray org + t dir crossing slices c_k = c_top - k d. */
+static void ray_setup(const slicer *sl, const double org[3], const double dir[3], double t0, double t1,
+                      int hit, int32_t nslices, slice_ray *r)
 {
-    double rel[3] = {x[0] - sl->lbase[0], x[1] - sl->lbase[1], x[2] - sl->lbase[2]};
-    float u = (float)(v3_dot(rel, sl->lu) / sl->ts), v = (float)(v3_dot(rel, sl->lv) / sl->ts);
-    if (u < 0.f) u = 0.f;
-    if (v < 0.f) v = 0.f;
-    if (u > (float)(sl->lw - 1)) u = (float)(sl->lw - 1);
-    if (v > (float)(sl->lh - 1)) v = (float)(sl->lh - 1);
-    int i = (int)u, j = (int)v;
-    if (i > sl->lw - 2) i = sl->lw - 2 < 0 ? 0 : sl->lw - 2;
-    if (j > sl->lh - 2) j = sl->lh - 2 < 0 ? 0 : sl->lh - 2;
-    float fu = sl->lw > 1 ? u - (float)i : 0.f, fv = sl->lh > 1 ? v - (float)j : 0.f;
-    int di = sl->lw > 1 ? sl->channels : 0, dj = sl->lh > 1 ? sl->lw * sl->channels : 0;
-    const float *p = sl->L + ((size_t)j * sl->lw + i) * sl->channels;
-    for (int c = 0; c < sl->channels; c++) {
-        float a = p[c] + fu * (p[c + di] - p[c]);
-        float b = p[c + dj] + fu * (p[c + dj + di] - p[c + dj]);
-        T[c] = a + fv * (b - a);
+    const umbra_volume *vol = sl->fr->vol;
+    double so = v3_dot(org, sl->s), sd = v3_dot(dir, sl->s);
+    for (int a = 0; a < 3; a++) {
+        r->base[a] = (float)((org[a] - vol->origin[a]) / vol->spacing[a]);
+        r->step[a] = (float)(dir[a] / vol->spacing[a]);
     }
-    if (sl->channels == 1) T[1] = T[2] = T[0];
+    r->kf = 1;
+    r->kl = 0;
+    if (!hit || fabs(sd) < 1e-9) return;
+    /* Slices are visited only where the ray passes non-empty cells; the
+     * segments keep their geometry (clipped to the box, not to the cells). */
+    float ta, tb;
+    if (!umbra_macrocell_ray_range(sl->fr->mc, r->base, r->step, (float)t0, (float)t1, &ta, &tb)) return;
+    double tk0 = (sl->c_top - so) / sd, dtk = -sl->d / sd, seg = fabs(dtk);
+    r->t0 = (float)t0;
+    r->t1 = (float)t1;
+    r->tk0 = (float)tk0;
+    r->dtk = (float)dtk;
+    r->seg = (float)seg;
+    /* Slices whose segment [t_k - seg/2, t_k + seg/2] can meet [t0, t1];
+     * one extra each way, the exact overlap is checked per sample. */
+    double ka = (ta - 0.5 * seg - tk0) / dtk, kb = (tb + 0.5 * seg - tk0) / dtk;
+    double lo = floor(fmin(ka, kb)) - 1, hi = ceil(fmax(ka, kb)) + 1;
+    r->kf = (int32_t)fmax(lo, 0);
+    r->kl = (int32_t)fmin(hi, nslices - 1);
+}
+
+/* Light buffer bilinear lookup at texel coordinates (u, v), clamped to the
+ * buffer, which covers the whole projected volume plus a margin. */
+static void light_at(const slicer *sl, float u, float v, float T[3])
+{
+    float umax = (float)(sl->lw - 1), vmax = (float)(sl->lh - 1);
+    u = u < 0.f ? 0.f : u > umax ? umax : u;
+    v = v < 0.f ? 0.f : v > vmax ? vmax : v;
+    int i = (int)u, j = (int)v;
+    if (i > sl->lw - 2) i = sl->lw - 2;
+    if (j > sl->lh - 2) j = sl->lh - 2;
+    float fu = u - (float)i, fv = v - (float)j;
+    int nc = sl->channels, dj = sl->lw * nc;
+    const float *p = sl->L + ((size_t)j * sl->lw + i) * nc;
+    for (int c = 0; c < nc; c++) {
+        float a = (1.f - fu) * p[c] + fu * p[c + nc];
+        float b = (1.f - fu) * p[c + dj] + fu * p[c + dj + nc];
+        T[c] = (1.f - fv) * a + fv * b;
+    }
+    if (nc == 1) T[1] = T[2] = T[0];
+}
+
+/* The sample of ray r on slice k: its clipped segment [a, b] and index
+ * position. Returns 0 when the segment misses the volume or the sample
+ * lies in an empty cell (it would contribute nothing). */
+static int slice_sample(const slicer *sl, const slice_ray *r, int32_t k, float *a, float *b, float *m, float p[3])
+{
+    const umbra_sampler *smp = &sl->fr->smp;
+    float tk = r->tk0 + (float)k * r->dtk;
+    float lo = tk - 0.5f * r->seg, hi = tk + 0.5f * r->seg;
+    *a = lo > r->t0 ? lo : r->t0;
+    *b = hi < r->t1 ? hi : r->t1;
+    if (!(*b > *a)) return 0;
+    *m = 0.5f * (*a + *b);
+    for (int ax = 0; ax < 3; ax++) {
+        float q = r->base[ax] + r->step[ax] * *m;
+        p[ax] = q < 0.f ? 0.f : q > smp->hi[ax] ? smp->hi[ax] : q;
+    }
+    return !umbra_macrocell_empty(sl->fr->mc, p);
+}
+
+static const slice_ray *sort_rays;          /* qsort's context: one row */
+static int sort_by_first(const void *a, const void *b)
+{
+    int32_t ka = sort_rays[*(const int32_t *)a].kf, kb = sort_rays[*(const int32_t *)b].kf;
+    return (ka > kb) - (ka < kb);
+}
+
+static int active_init(active_rows *ar, const slice_ray *rays, int w, int h)
+{
+    size_t n = (size_t)w * h;
+    ar->width = w;
+    ar->order = malloc(n * sizeof(int32_t));
+    ar->active = malloc(n * sizeof(int32_t));
+    ar->entered = calloc((size_t)h, sizeof(int32_t));
+    ar->nactive = calloc((size_t)h, sizeof(int32_t));
+    if (!ar->order || !ar->active || !ar->entered || !ar->nactive)
+        return umbra_error_set("out of memory for the slicer");
+    for (int y = 0; y < h; y++) {
+        int32_t *o = ar->order + (size_t)y * w;
+        for (int x = 0; x < w; x++) o[x] = x;
+        sort_rays = rays + (size_t)y * w;
+        qsort(o, (size_t)w, sizeof *o, sort_by_first);
+    }
+    return 0;
+}
+
+static void active_free(active_rows *ar)
+{
+    free(ar->order); free(ar->active); free(ar->entered); free(ar->nactive);
+}
+
+/* Add the rays of row y whose first slice is k; returns the row's list. */
+static int32_t *active_update(active_rows *ar, const slice_ray *rays, int y, int32_t k)
+{
+    int w = ar->width;
+    const int32_t *o = ar->order + (size_t)y * w;
+    const slice_ray *row = rays + (size_t)y * w;
+    int32_t *act = ar->active + (size_t)y * w;
+    int32_t e = ar->entered[y], n = ar->nactive[y];
+    while (e < w && row[o[e]].kf <= k) {
+        if (row[o[e]].kf <= row[o[e]].kl) act[n++] = o[e];
+        e++;
+    }
+    ar->entered[y] = e;
+    ar->nactive[y] = n;
+    return act;
 }
 
 static void eye_rows(void *ctx, int64_t task, int worker)
@@ -64,53 +184,47 @@ static void eye_rows(void *ctx, int64_t task, int worker)
     slicer *sl = ctx;
     umbra_frame *fr = sl->fr;
     const umbra_sampler *smp = &fr->smp;
-    const umbra_volume *vol = fr->vol;
     umbra_image *img = sl->img;
-    double ck = sl->c_top - (double)sl->k * sl->d;
+    const int32_t k = sl->k;
+    const float half_light = 0.5f * (float)(sl->d / sl->sl);
     int64_t nsamples = 0;
     int y1 = (int)(task + 1) * ROWS_PER_TASK;
     if (y1 > img->height) y1 = img->height;
-    for (int y = (int)task * ROWS_PER_TASK; y < y1; y++)
-        for (int x = 0; x < img->width; x++) {
+    for (int y = (int)task * ROWS_PER_TASK; y < y1; y++) {
+        if (k < sl->eye_row_kf[y] || k > sl->eye_row_kl[y]) continue;
+        int32_t *act = active_update(&sl->eye_act, sl->eye, y, k);
+        int32_t keep = 0, n = sl->eye_act.nactive[y];
+        for (int32_t q = 0; q < n; q++) {
+            int32_t x = act[q];
             size_t pix = (size_t)y * img->width + x;
+            const slice_ray *r = &sl->eye[pix];
             float *out = img->rgba + 4 * pix;
-            if (!(sl->t1[pix] > sl->t0[pix])) continue;
-            if (sl->front && out[3] >= fr->ert) continue;
-            double seg = sl->d / fabs(sl->sdir[pix]);
-            double tk = (ck - sl->sorg[pix]) / sl->sdir[pix];
-            double a = fmax(tk - 0.5 * seg, sl->t0[pix]), b = fmin(tk + 0.5 * seg, sl->t1[pix]);
-            if (!(b > a)) continue;
-            double org[3], dir[3], m = 0.5 * (a + b), w[3];
-            umbra_camera_ray(&fr->cam, x + 0.5, y + 0.5, org, dir);
-            float p[3], v[3];
-            for (int ax = 0; ax < 3; ax++) {
-                w[ax] = org[ax] + m * dir[ax];
-                p[ax] = (float)((w[ax] - vol->origin[ax]) / vol->spacing[ax]);
-                p[ax] = fminf(fmaxf(p[ax], 0.f), smp->hi[ax]);
-                v[ax] = (float)-dir[ax];
-            }
+            if (k > r->kl || (sl->front && out[3] >= fr->ert)) continue;   /* done: leaves the list */
+            act[keep++] = x;
+            float a, b, m, p[3];
+            if (!slice_sample(sl, r, k, &a, &b, &m, p)) continue;
             nsamples++;
             float value = smp->sample(smp, p[0], p[1], p[2]);
             umbra_class c;
             umbra_lut_lookup(&fr->lut, value, &c);
             if (c.sigma <= 0.f) continue;
-            float alpha = umbra_alpha_for(c.sigma, (float)(b - a));
+            float alpha = umbra_alpha_for(c.sigma, b - a);
             /* Light at the sample: the buffer holds the light that passed
              * the slices before this one; the sample sits half a light
              * segment inside its own slice. */
-            float T[3], kc[3], grad[3] = {0, 0, 0}, rgb[3];
-            light_at(sl, w, T);
+            float T[3], kc[3], grad[3] = {0, 0, 0}, rgb[3], v[3];
+            light_at(sl, r->ub + r->us * m, r->vb + r->vs * m, T);
             umbra_lut_chroma(&fr->lut, value, kc);
-            float half = 0.5f * (float)(sl->d / sl->sl);
-            for (int ch = 0; ch < 3; ch++) T[ch] *= expf(-c.sigma * kc[ch] * half);
+            for (int ch = 0; ch < 3; ch++) T[ch] *= expf(-c.sigma * kc[ch] * half_light);
             if (fr->sh.needs_gradient) umbra_sampler_gradient(smp, p[0], p[1], p[2], grad);
+            for (int ax = 0; ax < 3; ax++) v[ax] = (float)(-r->step[ax] * fr->vol->spacing[ax]);
             umbra_shade(&fr->sh, c.rgb, grad, T, v, umbra_shader_phase(&fr->sh, v), rgb);
             if (sl->front) {
-                float wgt = (1.f - out[3]) * alpha;
-                out[0] += wgt * rgb[0];
-                out[1] += wgt * rgb[1];
-                out[2] += wgt * rgb[2];
-                out[3] += wgt;
+                float w = (1.f - out[3]) * alpha;
+                out[0] += w * rgb[0];
+                out[1] += w * rgb[1];
+                out[2] += w * rgb[2];
+                out[3] += w;
             } else {
                 out[0] = alpha * rgb[0] + (1.f - alpha) * out[0];
                 out[1] = alpha * rgb[1] + (1.f - alpha) * out[1];
@@ -118,6 +232,8 @@ static void eye_rows(void *ctx, int64_t task, int worker)
                 out[3] = alpha + (1.f - alpha) * out[3];
             }
         }
+        sl->eye_act.nactive[y] = keep;
+    }
     fr->samples[worker] += nsamples;
 }
 
@@ -126,26 +242,22 @@ static void light_rows(void *ctx, int64_t task, int worker)
     slicer *sl = ctx;
     umbra_frame *fr = sl->fr;
     const umbra_sampler *smp = &fr->smp;
-    const umbra_volume *vol = fr->vol;
-    double ck = sl->c_top - (double)sl->k * sl->d;
-    double seg = sl->d / sl->sl;
+    const int32_t k = sl->k;
     int64_t nsamples = 0;
     int j1 = (int)(task + 1) * ROWS_PER_TASK;
     if (j1 > sl->lh) j1 = sl->lh;
-    for (int j = (int)task * ROWS_PER_TASK; j < j1; j++)
-        for (int i = 0; i < sl->lw; i++) {
+    for (int j = (int)task * ROWS_PER_TASK; j < j1; j++) {
+        if (k < sl->light_row_kf[j] || k > sl->light_row_kl[j]) continue;
+        int32_t *act = active_update(&sl->light_act, sl->light, j, k);
+        int32_t keep = 0, n = sl->light_act.nactive[j];
+        for (int32_t q = 0; q < n; q++) {
+            int32_t i = act[q];
             size_t t = (size_t)j * sl->lw + i;
-            if (!(sl->lb[t] > sl->la[t])) continue;
-            double tk = (ck - sl->ls[t]) / sl->sl;
-            double a = fmax(tk - 0.5 * seg, sl->la[t]), b = fmin(tk + 0.5 * seg, sl->lb[t]);
-            if (!(b > a)) continue;
-            double m = 0.5 * (a + b);
-            float p[3];
-            for (int ax = 0; ax < 3; ax++) {
-                double w = sl->lbase[ax] + sl->ts * (i * sl->lu[ax] + j * sl->lv[ax]) + m * fr->l[ax];
-                p[ax] = (float)((w - vol->origin[ax]) / vol->spacing[ax]);
-                p[ax] = fminf(fmaxf(p[ax], 0.f), smp->hi[ax]);
-            }
+            const slice_ray *r = &sl->light[t];
+            if (k > r->kl) continue;
+            act[keep++] = i;
+            float a, b, m, p[3];
+            if (!slice_sample(sl, r, k, &a, &b, &m, p)) continue;
             nsamples++;
             float value = smp->sample(smp, p[0], p[1], p[2]), kc[3];
             umbra_class c;
@@ -153,8 +265,10 @@ static void light_rows(void *ctx, int64_t task, int worker)
             if (c.sigma <= 0.f) continue;
             umbra_lut_chroma(&fr->lut, value, kc);
             float *L = sl->L + t * sl->channels;
-            for (int ch = 0; ch < sl->channels; ch++) L[ch] *= expf(-c.sigma * kc[ch] * (float)(b - a));
+            for (int ch = 0; ch < sl->channels; ch++) L[ch] *= expf(-c.sigma * kc[ch] * (b - a));
         }
+        sl->light_act.nactive[j] = keep;
+    }
     fr->light_samples[worker] += nsamples;
 }
 
@@ -196,9 +310,29 @@ static void blur_cols(void *ctx, int64_t i, int worker)
         }
 }
 
+/* Row-wise slice ranges, so whole rows a slice misses are skipped. */
+static int row_ranges(const slice_ray *rays, int w, int h, int32_t **kf, int32_t **kl)
+{
+    *kf = malloc((size_t)h * sizeof **kf);
+    *kl = malloc((size_t)h * sizeof **kl);
+    if (!*kf || !*kl) return umbra_error_set("out of memory for the slicer");
+    for (int y = 0; y < h; y++) {
+        int32_t lo = INT32_MAX, hi = -1;
+        for (int x = 0; x < w; x++) {
+            const slice_ray *r = &rays[(size_t)y * w + x];
+            if (r->kf > r->kl) continue;
+            if (r->kf < lo) lo = r->kf;
+            if (r->kl > hi) hi = r->kl;
+        }
+        (*kf)[y] = lo;
+        (*kl)[y] = hi;
+    }
+    return 0;
+}
+
 /* The light buffer: a plane perpendicular to l covering the projected
  * volume, texels square, the longer side light_buffer texels. */
-static int light_buffer_setup(slicer *sl)
+static int light_buffer_setup(slicer *sl, int32_t nslices)
 {
     umbra_frame *fr = sl->fr;
     const umbra_volume *vol = fr->vol;
@@ -229,25 +363,23 @@ static int light_buffer_setup(slicer *sl)
         sl->lbase[a] = (umin - sl->ts) * sl->lu[a] + (vmin - sl->ts) * sl->lv[a];
     sl->channels = fr->lut.chroma ? 3 : 1;
     size_t texels = (size_t)sl->lw * sl->lh;
-    if (umbra_check_alloc((uint64_t)texels * (sl->channels * 2 + 3) * sizeof(float), "the light buffer"))
-        return -1;
+    uint64_t bytes = (uint64_t)texels * (sizeof(slice_ray) + 2 * sl->channels * sizeof(float));
+    if (umbra_check_alloc(bytes, "the light buffer")) return -1;
     sl->L = malloc(texels * sl->channels * sizeof(float));
-    sl->ls = malloc(texels * sizeof(float));
-    sl->la = malloc(texels * sizeof(float));
-    sl->lb = malloc(texels * sizeof(float));
+    sl->light = malloc(texels * sizeof(slice_ray));
     if (fr->opt->light_blur > 0) sl->tmp = malloc(texels * sl->channels * sizeof(float));
-    if (!sl->L || !sl->ls || !sl->la || !sl->lb || (fr->opt->light_blur > 0 && !sl->tmp))
+    if (!sl->L || !sl->light || (fr->opt->light_blur > 0 && !sl->tmp))
         return umbra_error_set("out of memory for the light buffer");
     for (size_t t = 0; t < texels * sl->channels; t++) sl->L[t] = 1.f;
     for (int j = 0; j < sl->lh; j++)
         for (int i = 0; i < sl->lw; i++) {
-            size_t t = (size_t)j * sl->lw + i;
-            double base[3], t0, t1;
+            double base[3], t0 = 0, t1 = 0;
             for (int a = 0; a < 3; a++) base[a] = sl->lbase[a] + sl->ts * (i * sl->lu[a] + j * sl->lv[a]);
-            sl->ls[t] = (float)(sl->s[0] * base[0] + sl->s[1] * base[1] + sl->s[2] * base[2]);
-            if (umbra_box_clip(vol, base, l, -INFINITY, &t0, &t1)) { sl->la[t] = (float)t0; sl->lb[t] = (float)t1; }
-            else sl->la[t] = sl->lb[t] = 0.f;
+            int hit = umbra_box_clip(vol, base, l, -INFINITY, &t0, &t1);
+            ray_setup(sl, base, l, t0, t1, hit, nslices, &sl->light[(size_t)j * sl->lw + i]);
         }
+    if (row_ranges(sl->light, sl->lw, sl->lh, &sl->light_row_kf, &sl->light_row_kl)) return -1;
+    if (active_init(&sl->light_act, sl->light, sl->lw, sl->lh)) return -1;
     if (fr->opt->light_blur > 0) {
         double sigma = fr->opt->light_blur;
         sl->kradius = (int)ceil(3 * sigma);
@@ -267,52 +399,53 @@ int umbra_render_slices(umbra_frame *fr, umbra_image *img, umbra_stats *st)
     sl.fr = fr;
     sl.img = img;
     const umbra_volume *vol = fr->vol;
-    double v[3] = {-fr->cam.forward[0], -fr->cam.forward[1], -fr->cam.forward[2]}, s[3];
-    double vl = v3_dot(v, fr->l);
-    sl.front = vl >= 0;
-    for (int a = 0; a < 3; a++) s[a] = fr->l[a] + (sl.front ? v[a] : -v[a]);
-    if (v3_normalize(s) < 1e-9) for (int a = 0; a < 3; a++) s[a] = fr->l[a];  /* light exactly behind */
-    for (int a = 0; a < 3; a++) sl.s[a] = (float)s[a];
-    sl.sl = (float)v3_dot(s, fr->l);
-    double sv = fabs(v3_dot(s, v));
+    double v[3] = {-fr->cam.forward[0], -fr->cam.forward[1], -fr->cam.forward[2]};
+    sl.front = v3_dot(v, fr->l) >= 0;
+    for (int a = 0; a < 3; a++) sl.s[a] = fr->l[a] + (sl.front ? v[a] : -v[a]);
+    if (v3_normalize(sl.s) < 1e-9) for (int a = 0; a < 3; a++) sl.s[a] = fr->l[a];  /* light exactly behind */
+    sl.sl = (float)v3_dot(sl.s, fr->l);
     if (fr->cam.perspective && fr->opt->perspective_fov >= 90)
         return umbra_error_set("half-angle shadows need a perspective field of view below 90 degrees");
     /* Slice spacing: the view-ray spacing at the image centre is the step. */
-    sl.d = fr->dt * sv;
+    sl.d = fr->dt * fabs(v3_dot(sl.s, v));
 
     double cmin = INFINITY, cmax = -INFINITY;
     for (int corner = 0; corner < 8; corner++) {
         double x[3];
         for (int a = 0; a < 3; a++)
             x[a] = vol->origin[a] + ((corner >> a) & 1) * (double)(vol->dims[a] - 1) * vol->spacing[a];
-        double c = v3_dot(x, s);
+        double c = v3_dot(x, sl.s);
         cmin = fmin(cmin, c);
         cmax = fmax(cmax, c);
     }
     /* Slices at the centres of layers of thickness d, from the light side. */
-    int64_t nslices = (int64_t)ceil((cmax - cmin) / sl.d) + 1;
-    sl.c_top = cmax + 0.5 * ((double)(nslices) * sl.d - (cmax - cmin)) - 0.5 * sl.d;
+    double nsl = ceil((cmax - cmin) / sl.d) + 1;
+    if (nsl > 1e7) return umbra_error_set("the step is too small: %.3g slices", nsl);
+    int32_t nslices = (int32_t)nsl;
+    sl.c_top = cmax + 0.5 * ((double)nslices * sl.d - (cmax - cmin)) - 0.5 * sl.d;
 
+    if (light_buffer_setup(&sl, nslices)) goto done;
     size_t npix = (size_t)img->width * img->height;
-    sl.sorg = malloc(npix * sizeof(float));
-    sl.sdir = malloc(npix * sizeof(float));
-    sl.t0 = malloc(npix * sizeof(float));
-    sl.t1 = malloc(npix * sizeof(float));
-    if (!sl.sorg || !sl.sdir || !sl.t0 || !sl.t1) { umbra_error_set("out of memory for the eye buffer"); goto done; }
+    if (umbra_check_alloc((uint64_t)npix * sizeof(slice_ray), "the slicer's eye rays")) goto done;
+    sl.eye = malloc(npix * sizeof(slice_ray));
+    if (!sl.eye) { umbra_error_set("out of memory for the eye rays"); goto done; }
     for (int y = 0; y < img->height; y++)
         for (int x = 0; x < img->width; x++) {
-            size_t p = (size_t)y * img->width + x;
-            double org[3], dir[3], t0, t1;
+            slice_ray *r = &sl.eye[(size_t)y * img->width + x];
+            double org[3], dir[3], t0 = 0, t1 = 0, rel[3];
             umbra_camera_ray(&fr->cam, x + 0.5, y + 0.5, org, dir);
-            sl.sorg[p] = (float)v3_dot(org, s);
-            sl.sdir[p] = (float)v3_dot(dir, s);
-            if (umbra_box_clip(vol, org, dir, 0.0, &t0, &t1) && fabs(sl.sdir[p]) > 1e-6) {
-                sl.t0[p] = (float)t0; sl.t1[p] = (float)t1;
-                fr->rays[0]++;
-            } else sl.t0[p] = sl.t1[p] = 0.f;
+            int hit = umbra_box_clip(vol, org, dir, 0.0, &t0, &t1);
+            ray_setup(&sl, org, dir, t0, t1, hit, nslices, r);
+            if (r->kf <= r->kl) fr->rays[0]++;
+            for (int a = 0; a < 3; a++) rel[a] = org[a] - sl.lbase[a];
+            r->ub = (float)(v3_dot(rel, sl.lu) / sl.ts);
+            r->us = (float)(v3_dot(dir, sl.lu) / sl.ts);
+            r->vb = (float)(v3_dot(rel, sl.lv) / sl.ts);
+            r->vs = (float)(v3_dot(dir, sl.lv) / sl.ts);
         }
-    if (light_buffer_setup(&sl)) goto done;
-    st->light_bytes = (size_t)sl.lw * sl.lh * ((size_t)sl.channels * (sl.tmp ? 2 : 1) + 3) * sizeof(float);
+    if (row_ranges(sl.eye, img->width, img->height, &sl.eye_row_kf, &sl.eye_row_kl)) goto done;
+    if (active_init(&sl.eye_act, sl.eye, img->width, img->height)) goto done;
+    st->light_bytes = (size_t)sl.lw * sl.lh * (sizeof(slice_ray) + (size_t)sl.channels * (sl.tmp ? 2 : 1) * sizeof(float));
 
     int64_t eye_tasks = (img->height + ROWS_PER_TASK - 1) / ROWS_PER_TASK;
     int64_t light_tasks = (sl.lh + ROWS_PER_TASK - 1) / ROWS_PER_TASK;
@@ -326,7 +459,10 @@ int umbra_render_slices(umbra_frame *fr, umbra_image *img, umbra_stats *st)
     }
     rc = 0;
 done:
-    free(sl.sorg); free(sl.sdir); free(sl.t0); free(sl.t1);
-    free(sl.L); free(sl.tmp); free(sl.ls); free(sl.la); free(sl.lb); free(sl.kernel);
+    free(sl.eye); free(sl.eye_row_kf); free(sl.eye_row_kl);
+    free(sl.L); free(sl.tmp); free(sl.light); free(sl.light_row_kf); free(sl.light_row_kl);
+    free(sl.kernel);
+    active_free(&sl.eye_act);
+    active_free(&sl.light_act);
     return rc;
 }

@@ -1,0 +1,51 @@
+/* macrocell.h -- empty-space skipping: the volume is divided into cells of
+ * 8^3 voxels, each with the min and max of the voxels its samples can
+ * read. For a transfer function, a cell is empty when no value in its
+ * range has any opacity; every sample inside it then contributes exactly
+ * nothing, so skipping it leaves the image unchanged. */
+#ifndef UMBRA_MACROCELL_H
+#define UMBRA_MACROCELL_H
+
+#include "render.h"
+
+enum { UMBRA_CELL_SHIFT = 3 };       /* 8 voxels a side */
+
+typedef struct umbra_macrocells {
+    int64_t n[3];                    /* cells per axis */
+    int64_t vdims[3];                /* the volume's dims */
+    float *minmax;                   /* 2 per cell, x fastest */
+    uint8_t *empty;                  /* 1 per cell, for the current TF */
+    const void *data;                /* the volume it describes (cache key) */
+    umbra_type type;
+} umbra_macrocells;
+
+/* Min/max per cell (depends only on the volume). */
+umbra_macrocells *umbra_macrocells_build(const umbra_volume *vol, umbra_pool *pool);
+int umbra_macrocells_match(const umbra_macrocells *mc, const umbra_volume *vol);
+/* Mark the cells in which this table gives no opacity anywhere. */
+void umbra_macrocells_classify(umbra_macrocells *mc, const umbra_lut *lut);
+void umbra_macrocells_free(umbra_macrocells *mc);
+/* The part [ta, tb] of the segment [t0, t1] of the ray base + step t (index
+ * space) that passes non-empty cells, with a voxel of margin; 0 if none. */
+int umbra_macrocell_ray_range(const umbra_macrocells *mc, const float base[3], const float step[3],
+                              float t0, float t1, float *ta, float *tb);
+
+/* The cell of index point p, chosen as the sampler chooses its cell. */
+static inline int64_t umbra_macrocell_index(const umbra_macrocells *mc, const float p[3], int64_t c[3])
+{
+    for (int a = 0; a < 3; a++) {
+        int64_t i = (int64_t)p[a];
+        if (i > mc->vdims[a] - 2) i = mc->vdims[a] - 2;
+        if (i < 0) i = 0;
+        c[a] = i >> UMBRA_CELL_SHIFT;
+    }
+    return c[0] + mc->n[0] * (c[1] + mc->n[1] * c[2]);
+}
+
+static inline int umbra_macrocell_empty(const umbra_macrocells *mc, const float p[3])
+{
+    int64_t c[3];
+    return mc->empty[umbra_macrocell_index(mc, p, c)];
+}
+
+#endif
