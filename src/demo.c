@@ -72,10 +72,10 @@ umbra_volume *umbra_demo_cloud(int n)
                 /* A flat base, as cumulus clouds have at the condensation level. */
                 double base = (z - 0.24) / 0.06;
                 if (base < 1) shape -= (1 - (base < 0 ? 0 : base)) * 0.6;
-                /* v below needs shape > -0.275 to be positive at all. */
-                if (shape < -0.28) { d[i + n * (j + n * k)] = 0.f; continue; }
-                double noise = fbm(x * 6, y * 6, z * 6);
-                double v = (shape + 0.55 * (noise - 0.5)) * 3.0;
+                /* v below needs shape > -0.5 to be positive at all. */
+                if (shape < -0.5) { d[i + n * (j + n * k)] = 0.f; continue; }
+                double noise = fbm(x * 7, y * 7, z * 7);
+                double v = (shape + 1.0 * (noise - 0.5)) * 2.5;
                 d[i + n * (j + n * k)] = (float)(v < 0 ? 0 : v > 1 ? 1 : v);
             }
     if (umbra_volume_stats(vol)) { umbra_volume_free(vol); return NULL; }

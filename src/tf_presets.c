@@ -31,7 +31,7 @@ static const preset presets[] = {
      {{0.0, 0, .5, 0}, {0.15, 0, .5, 0}, {0.5, .3, .5, 0}, {1.0, .7, .5, 0}}},
     {"cloud", "white cloud: density 0..1 mapped to opacity, for the demo and fog-like data", 0,
      2, 3, {{0, 1, 1, 1}, {1, 1, 1, 1}},
-     {{0.0, 0, .5, 0}, {0.1, 0, .5, 0}, {1.0, 1, .5, 0}}},
+     {{0.0, 0, .5, 0}, {0.05, 0, .5, 0}, {1.0, 0.35, .5, 0}}},
 };
 
 enum { NPRESETS = sizeof presets / sizeof presets[0] };

@@ -349,13 +349,17 @@ static int cmd_demo(int argc, char **argv)
 {
     cli c;
     cli_init(&c);
+    /* A cumulus in the afternoon sun: warm light from the upper right, the
+     * sky's blue behind, shadowed undersides. */
     c.ro.shading = UMBRA_SHADING_ISOTROPIC;
     c.ro.ambient = 0.25;
-    c.ro.diffuse = 0.95;
-    c.ro.light_elevation = 50;
-    c.ro.light_azimuth = -35;
+    c.ro.diffuse = 1.0;
+    c.ro.light_elevation = 55;
+    c.ro.light_azimuth = 40;
+    c.ro.light_color[0] = 1.0; c.ro.light_color[1] = 0.95; c.ro.light_color[2] = 0.85;
+    c.ro.light_intensity = 1.15;
     c.ro.elevation = 12;
-    c.ro.light_blur = 0;
+    c.ro.zoom = 1.6;
     c.background[0] = 0.32; c.background[1] = 0.50; c.background[2] = 0.78;
     if (parse_args(&c, argc, argv, 2)) return 1;
     if (c.positional_count) return fail("demo takes no input file (it makes its own)");
