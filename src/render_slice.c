@@ -56,8 +56,11 @@ typedef struct {
     float *L, *tmp;                 /* light per texel (channels each), blur scratch */
     slice_ray *light;               /* per texel */
     int32_t *light_row_kf, *light_row_kl;
+    /* Forward-scattering blur: variance gained per slice, accumulated until
+     * worth a blur; rows [blur_j0, blur_j1) are blurred. */
+    double blur_var_per_slice, blur_var;
     float *kernel;
-    int kradius;
+    int kradius, blur_j0, blur_j1;
 } slicer;
 
 /* Fill r for a ray org + t dir crossing slices c_k = c_top - k d. */
@@ -272,12 +275,16 @@ static void light_rows(void *ctx, int64_t task, int worker)
     fr->light_samples[worker] += nsamples;
 }
 
-/* Forward scattering: a separable Gaussian blur of the light buffer after
- * each slice, so light spreads as it goes deeper (Kniss et al. 2003). */
-static void blur_rows(void *ctx, int64_t j, int worker)
+/* Forward scattering (Kniss et al. 2003): light spreads as it goes deeper.
+ * The spread is a diffusion, so blurs compose by adding variances: the
+ * variance owed per slice is accumulated and paid in one separable Gaussian
+ * blur once it reaches two texels^2 -- the same total spread as a blur per
+ * slice at a fraction of the cost. Only rows near the volume's footprint
+ * are blurred; elsewhere the buffer is uniform and a blur changes nothing. */
+static void blur_rows(void *ctx, int64_t task, int worker)
 {
     slicer *sl = ctx;
-    int nc = sl->channels, r = sl->kradius;
+    int nc = sl->channels, r = sl->kradius, j = sl->blur_j0 + (int)task;
     (void)worker;
     for (int i = 0; i < sl->lw; i++)
         for (int c = 0; c < nc; c++) {
@@ -297,17 +304,41 @@ static void blur_cols(void *ctx, int64_t i, int worker)
     slicer *sl = ctx;
     int nc = sl->channels, r = sl->kradius;
     (void)worker;
-    for (int j = 0; j < sl->lh; j++)
+    for (int j = sl->blur_j0; j < sl->blur_j1; j++)
         for (int c = 0; c < nc; c++) {
             float acc = 0.f, wsum = 0.f;
             for (int q = -r; q <= r; q++) {
                 int jj = j + q;
-                if (jj < 0 || jj >= sl->lh) continue;
+                if (jj < sl->blur_j0 || jj >= sl->blur_j1) continue;
                 acc += sl->kernel[q + r] * sl->tmp[((size_t)jj * sl->lw + i) * nc + c];
                 wsum += sl->kernel[q + r];
             }
             sl->L[((size_t)j * sl->lw + i) * nc + c] = acc / wsum;
         }
+}
+
+static int blur_light(slicer *sl, int last)
+{
+    sl->blur_var += sl->blur_var_per_slice;
+    if (sl->blur_var < 2.0 && !(last && sl->blur_var > 0)) return 0;
+    double sigma = sqrt(sl->blur_var);
+    sl->blur_var = 0;
+    sl->kradius = (int)ceil(3 * sigma);
+    free(sl->kernel);
+    sl->kernel = malloc((size_t)(2 * sl->kradius + 1) * sizeof(float));
+    if (!sl->kernel) return umbra_error_set("out of memory for the light blur");
+    for (int q = -sl->kradius; q <= sl->kradius; q++)
+        sl->kernel[q + sl->kradius] = (float)exp(-0.5 * q * q / (sigma * sigma));
+    /* Rows the light has met so far, plus the kernel's reach. */
+    int j0 = sl->lh, j1 = 0;
+    for (int j = 0; j < sl->lh; j++)
+        if (sl->light_row_kf[j] <= sl->k) { if (j < j0) j0 = j; j1 = j + 1; }
+    sl->blur_j0 = j0 - sl->kradius < 0 ? 0 : j0 - sl->kradius;
+    sl->blur_j1 = j1 + sl->kradius > sl->lh ? sl->lh : j1 + sl->kradius;
+    if (sl->blur_j1 <= sl->blur_j0) return 0;
+    umbra_pool_run(sl->fr->pool, sl->blur_j1 - sl->blur_j0, blur_rows, sl);
+    umbra_pool_run(sl->fr->pool, sl->lw, blur_cols, sl);
+    return 0;
 }
 
 /* Row-wise slice ranges, so whole rows a slice misses are skipped. */
@@ -380,14 +411,10 @@ static int light_buffer_setup(slicer *sl, int32_t nslices)
         }
     if (row_ranges(sl->light, sl->lw, sl->lh, &sl->light_row_kf, &sl->light_row_kl)) return -1;
     if (active_init(&sl->light_act, sl->light, sl->lw, sl->lh)) return -1;
-    if (fr->opt->light_blur > 0) {
-        double sigma = fr->opt->light_blur;
-        sl->kradius = (int)ceil(3 * sigma);
-        sl->kernel = malloc((size_t)(2 * sl->kradius + 1) * sizeof(float));
-        if (!sl->kernel) return umbra_error_set("out of memory for the light blur");
-        for (int q = -sl->kradius; q <= sl->kradius; q++)
-            sl->kernel[q + sl->kradius] = (float)exp(-0.5 * q * q / (sigma * sigma));
-    }
+    /* --light-blur R: R texels of spread (standard deviation) per voxel of
+     * depth the light travels; one slice is d / s.l of depth. */
+    double R = fr->opt->light_blur;
+    sl->blur_var_per_slice = R * R * (sl->d / sl->sl) / fr->min_spacing;
     return 0;
 }
 
@@ -452,10 +479,7 @@ int umbra_render_slices(umbra_frame *fr, umbra_image *img, umbra_stats *st)
     for (sl.k = 0; sl.k < nslices; sl.k++) {
         umbra_pool_run(fr->pool, eye_tasks, eye_rows, &sl);
         umbra_pool_run(fr->pool, light_tasks, light_rows, &sl);
-        if (sl.kradius > 0) {
-            umbra_pool_run(fr->pool, sl.lh, blur_rows, &sl);
-            umbra_pool_run(fr->pool, sl.lw, blur_cols, &sl);
-        }
+        if (sl.blur_var_per_slice > 0 && blur_light(&sl, sl.k == nslices - 1)) goto done;
     }
     rc = 0;
 done:
