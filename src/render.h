@@ -41,6 +41,8 @@ typedef struct umbra_sampler {
     float inv_spacing[3];
     /* Trilinear value at index coords inside [0,n-1]^3 (not checked). */
     float (*sample)(const struct umbra_sampler *s, float x, float y, float z);
+    /* Gradient where p +- 1 stays inside on every axis; returns 0 elsewhere. */
+    int (*gradient_interior)(const struct umbra_sampler *s, float x, float y, float z, float g[3]);
 } umbra_sampler;
 
 void umbra_sampler_init(umbra_sampler *s, const umbra_volume *vol);

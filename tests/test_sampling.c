@@ -92,6 +92,28 @@ static void test_linear_exact(void)
     umbra_volume_free(v);
 }
 
+/* The renderers' float gradient (fast interior path and clamped border
+ * path) against the public double one, on an anisotropic random volume. */
+static void test_gradients(void)
+{
+    umbra_volume *v = make_volume(12, 9, 10, random_field);
+    v->spacing[0] = 0.5; v->spacing[1] = 2; v->spacing[2] = 1.5;
+    umbra_sampler s;
+    umbra_sampler_init(&s, v);
+    double worst = 0;
+    for (int n = 0; n < 5000; n++) {
+        /* Half the points near the faces, where the clamped path runs. */
+        double x = n % 2 ? rnd() * 11 : (rnd() < 0.5 ? rnd() * 1.2 : 11 - rnd() * 1.2);
+        double y = rnd() * 8, z = rnd() * 9, want[3];
+        float got[3];
+        umbra_volume_gradient(v, x, y, z, want);
+        umbra_sampler_gradient(&s, (float)x, (float)y, (float)z, got);
+        for (int a = 0; a < 3; a++) worst = fmax(worst, fabs(got[a] - want[a]) / 400.0);
+    }
+    CHECK(worst < 1e-5, "float gradient differs from the double one by %g of the range per voxel", worst);
+    umbra_volume_free(v);
+}
+
 static void test_types(void)
 {
     /* Every type keeps its native storage and samples the same values. */
@@ -133,6 +155,7 @@ int main(void)
 {
     test_random_points();
     test_linear_exact();
+    test_gradients();
     test_types();
     test_stats();
     return check_finish("test_sampling");
