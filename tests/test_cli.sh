@@ -44,6 +44,31 @@ ok 'python3 -c "import sys; d=open(sys.argv[1],\"rb\").read(); assert d[:8]==b\"
 "$umbra" render "$tmp/v.raw" $r -o "$tmp/a.pfm" --size 32x24
 ok '[ "$(head -c 2 "$tmp/a.pfm")" = "PF" ] && [ $(stat -c %s "$tmp/a.pfm") -eq $((14 + 32*24*12)) ]' "PFM size"
 
+# Scene files: the same image as the options; relative paths from the scene's folder.
+mkdir -p "$tmp/scenes/data"
+cp "$tmp/v.raw" "$tmp/scenes/data/v.raw"
+"$umbra" render "$tmp/v.raw" $r -o "$tmp/direct.png" --size 20x16 --view 30,20 --tf ct-bone --shadows lightvolume --chromatic
+cat > "$tmp/scenes/s.json" <<JSON
+{"input": "data/v.raw", "raw": "3,2,2,uint8", "output": "out.png", "size": [20, 16],
+ "view": [30, 20], "tf": "ct-bone", "shadows": "lightvolume", "chromatic": true}
+JSON
+(cd / && "$umbra" render --scene "$tmp/scenes/s.json")
+ok 'cmp -s "$tmp/direct.png" "$tmp/scenes/out.png"' "a scene renders what its options render, paths relative to it"
+"$umbra" render "$tmp/v.raw" $r -o "$tmp/direct.png" --size 20x16 --view 30,20 --save-scene "$tmp/saved.json" > /dev/null
+rm -f "$tmp/direct2.png"
+"$umbra" render --scene "$tmp/saved.json" -o "$tmp/direct2.png"
+ok 'cmp -s "$tmp/direct.png" "$tmp/direct2.png"' "--save-scene then --scene gives the same image"
+ok 'python3 -c "import json,sys; d=json.load(open(sys.argv[1])); assert d[\"size\"]==[20,16] and d[\"view\"]==[30,20] and d[\"input\"].startswith(\"/\")" "$tmp/saved.json"' "saved scene content"
+echo '{"input": "x.raw", "scene": "y.json"}' > "$tmp/bad_scene.json"
+"$umbra" render --scene "$tmp/bad_scene.json" -o "$tmp/keep.png" 2> "$tmp/err"; rc=$?
+ok '[ $rc -eq 1 ] && grep -q bad_scene.json "$tmp/err"' "a scene cannot include a scene"
+
+# convert: raw -> NRRD keeps type, spacing, origin and values.
+"$umbra" convert "$tmp/v.raw" "$tmp/v.nrrd" $r --spacing 2,3,4 --origin 1,2,3
+"$umbra" info "$tmp/v.nrrd" --json > "$tmp/nrrd.json"
+ok 'grep -q "\"type\":\"uint8\"" "$tmp/nrrd.json" && grep -q "\"spacing\":\[2,3,4\]" "$tmp/nrrd.json" && grep -q "\"origin\":\[1,2,3\]" "$tmp/nrrd.json" && grep -q "\"range\":\[0,11\]" "$tmp/nrrd.json"' "convert to NRRD keeps type, spacing, origin, range"
+ok '[ "$("$umbra" probe "$tmp/v.nrrd" 1 0.5 0.5)" = "5.5" ]' "the NRRD holds the same values"
+
 # Failures: one line naming the problem, exit 1, no output, an existing file untouched.
 cp "$tmp/a.png" "$tmp/keep.png"
 check_fail() {  # description, then the command

@@ -2,6 +2,7 @@
  * presets. Every failure prints one sentence to stderr and exits 1; an
  * output file is only ever replaced whole. */
 #include "umbra.h"
+#include "scene.h"
 
 #include <errno.h>
 #include <stdarg.h>
@@ -23,6 +24,7 @@ static const char *usage_text =
 "  umbra info INPUT [--json] [input options]        dims, type, spacing, range, mean\n"
 "  umbra probe INPUT X Y Z [input options]          trilinear value at index coords\n"
 "  umbra demo [-o OUT.png] [options]                render the built-in procedural cloud\n"
+"  umbra convert INPUT OUT.nrrd [input options]     write any readable volume as NRRD\n"
 "  umbra presets                                    list the transfer-function presets\n"
 "  umbra help | --help | --version\n"
 "\n"
@@ -33,6 +35,7 @@ static const char *usage_text =
 "                           uint16 int16 uint32 int32 float32 float64 (default little)\n"
 "  --spacing SX,SY,SZ       voxel spacing (overrides the file's)\n"
 "  --origin X,Y,Z           world position of voxel 0,0,0 (overrides the file's)\n"
+"  --array NAME             the array to read from a file with several (VTK)\n"
 "\n"
 "render options:\n"
 "  -o, --output FILE        output image: .png (8-bit sRGB) or .pfm (linear float)\n"
@@ -74,7 +77,15 @@ static const char *usage_text =
 "  --alpha                  PNG with an alpha channel instead of the background\n"
 "  --threads N              (default: all cores; at most 64)\n"
 "  --stats                  print one JSON line of timings and counts\n"
-"  --quiet                  no warnings or progress on stderr\n";
+"  --quiet                  no warnings or progress on stderr\n"
+"  --scene FILE.json        read options from a scene file (keys are the option names\n"
+"                           without dashes, \"input\" the volume, \"output\" the image;\n"
+"                           its relative paths are relative to it); later options win\n"
+"  --save-scene FILE.json   write this command's options as a scene file\n"
+"\n"
+"Limits: images up to 32768 pixels a side; a volume or image that would not fit in\n"
+"the available memory is refused before anything is allocated; steps below 0.001\n"
+"voxels and more than 10 million half-angle slices are refused.\n";
 
 static const char *prog_cmd = "umbra";
 
@@ -189,6 +200,7 @@ static int parse_option(cli *c, int argc, char **argv, int *i)
         return 0;
     }
     if (!strcmp(o, "--origin")) { if (!(v = NEXT()) || parse_list(o, v, c->load.origin, 3)) return 1; c->load.have_origin = 1; return 0; }
+    if (!strcmp(o, "--array")) { if (!(c->load.array = NEXT())) return 1; return 0; }
     if (!strcmp(o, "--quiet")) { c->quiet = c->load.quiet = 1; return 0; }
     if (!strcmp(o, "--json")) { c->json = 1; return 0; }
     if (!strcmp(o, "-o") || !strcmp(o, "--output")) { if (!(c->output = NEXT())) return 1; return 0; }
@@ -285,6 +297,19 @@ static void cli_init(cli *c)
     umbra_render_options_default(&c->ro);
 }
 
+/* --save-scene: the expanded options of this command (set by main). */
+static const char *save_scene_path;
+static int scene_argc;
+static char **scene_argv;
+
+static int maybe_save_scene(void)
+{
+    char err[1024] = "";
+    if (save_scene_path && scene_save(save_scene_path, scene_argc, scene_argv, err, sizeof err))
+        return fail("%s", err);
+    return 0;
+}
+
 static umbra_volume *load_input(cli *c)
 {
     umbra_volume *vol = umbra_volume_load(c->input, &c->load);
@@ -339,6 +364,7 @@ static int cmd_render(int argc, char **argv)
     if (c.positional_count != 1) return fail("render needs one INPUT (usage: umbra render INPUT -o OUT.png)");
     if (!c.output) return fail("render needs an output: -o OUT.png or -o OUT.pfm");
     c.input = c.positional[0];
+    if (maybe_save_scene()) return 1;
     umbra_volume *vol = load_input(&c);
     if (!vol) return 1;
     int rc = render_and_write(&c, vol, c.tf ? c.tf : "gray");
@@ -365,6 +391,7 @@ static int cmd_demo(int argc, char **argv)
     if (parse_args(&c, argc, argv, 2)) return 1;
     if (c.positional_count) return fail("demo takes no input file (it makes its own)");
     if (!c.output) c.output = "umbra-demo.png";
+    if (maybe_save_scene()) return 1;
     umbra_volume *vol = umbra_demo_cloud(160);
     if (!vol) return fail("%s", umbra_error());
     vol->spacing[0] = vol->spacing[1] = vol->spacing[2] = 1.0 / 159;
@@ -442,12 +469,31 @@ static int cmd_probe(int argc, char **argv)
     return rc;
 }
 
+static int cmd_convert(int argc, char **argv)
+{
+    cli c;
+    cli_init(&c);
+    if (parse_args(&c, argc, argv, 2)) return 1;
+    if (c.positional_count != 2) return fail("convert needs INPUT and OUT.nrrd");
+    c.input = c.positional[0];
+    const char *out = c.positional[1];
+    size_t n = strlen(out);
+    if (n < 5 || strcmp(out + n - 5, ".nrrd") != 0) return fail("'%s': the output must end in .nrrd", out);
+    umbra_volume *vol = load_input(&c);
+    if (!vol) return 1;
+    int rc = umbra_volume_save_nrrd(vol, out) ? fail("%s", umbra_error()) : 0;
+    umbra_volume_free(vol);
+    return rc;
+}
+
 static int cmd_presets(void)
 {
     for (int i = 0; umbra_tf_preset_name(i); i++)
         printf("%-16s %s\n", umbra_tf_preset_name(i), umbra_tf_preset_description(i));
     return 0;
 }
+
+static int run_command(const char *cmd, int argc, char **argv);
 
 int main(int argc, char **argv)
 {
@@ -463,10 +509,39 @@ int main(int argc, char **argv)
     static char name[64];
     snprintf(name, sizeof name, "umbra %s", cmd);
     prog_cmd = name;
+
+    /* Expand --scene files in place and take --save-scene out. */
+    scene_args ex = {0};
+    char err[1024] = "";
+    int bad = 0;
+    for (int i = 0; i < argc && !bad; i++) {
+        if (i >= 2 && !strcmp(argv[i], "--scene")) {
+            if (i + 1 >= argc) { bad = fail("--scene needs a file"); break; }
+            if (scene_expand(argv[++i], &ex, err, sizeof err)) bad = fail("%s", err);
+        } else if (i >= 2 && !strcmp(argv[i], "--save-scene")) {
+            if (i + 1 >= argc) { bad = fail("--save-scene needs a file"); break; }
+            save_scene_path = argv[++i];
+        } else {
+            if (scene_args_push(&ex, argv[i])) bad = fail("out of memory");
+        }
+    }
+    if (bad) { scene_args_free(&ex); return 1; }
+    argc = ex.argc;
+    argv = ex.argv;
+    scene_argc = argc - 2;
+    scene_argv = argv + 2;
+    int rc = run_command(cmd, argc, argv);
+    scene_args_free(&ex);
+    return rc;
+}
+
+static int run_command(const char *cmd, int argc, char **argv)
+{
     if (!strcmp(cmd, "render")) return cmd_render(argc, argv);
     if (!strcmp(cmd, "demo")) return cmd_demo(argc, argv);
     if (!strcmp(cmd, "info")) return cmd_info(argc, argv);
     if (!strcmp(cmd, "probe")) return cmd_probe(argc, argv);
+    if (!strcmp(cmd, "convert")) return cmd_convert(argc, argv);
     if (!strcmp(cmd, "presets")) return cmd_presets();
     prog_cmd = "umbra";
     return fail("unknown command '%s' (render, info, probe, demo, presets; see umbra --help)", cmd);

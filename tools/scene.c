@@ -1,0 +1,242 @@
+/* scene.c -- scene files: a JSON object whose keys are the command-line
+ * options without their dashes ("input" for the volume, "output" for -o),
+ * so a scene holds exactly what the options hold and is parsed by the same
+ * code. Relative paths in a scene are relative to the scene file. */
+#define _DEFAULT_SOURCE
+#include "scene.h"
+#include "umbra.h"
+
+#include <cjson/cJSON.h>
+#include <errno.h>
+#include <limits.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* Options that are flags (no value). Everything else takes one value. */
+static const char *const flags[] = {"two-sided", "chromatic", "alpha", "stats", "quiet", "json", NULL};
+/* Options whose value is a path (resolved against the scene's folder). */
+static const char *const path_keys[] = {"input", "output", NULL};
+
+static int in_list(const char *const *list, const char *s)
+{
+    for (; *list; list++)
+        if (!strcmp(*list, s)) return 1;
+    return 0;
+}
+
+int scene_option_is_flag(const char *opt)
+{
+    return opt[0] == '-' && opt[1] == '-' && in_list(flags, opt + 2);
+}
+
+int scene_args_push(scene_args *a, const char *s)
+{
+    if (a->argc == a->cap) {
+        int cap = a->cap ? 2 * a->cap : 32;
+        char **v = realloc(a->argv, (size_t)cap * sizeof *v);
+        if (!v) return -1;
+        a->argv = v;
+        a->cap = cap;
+    }
+    if (!(a->argv[a->argc] = strdup(s))) return -1;
+    a->argc++;
+    return 0;
+}
+
+void scene_args_free(scene_args *a)
+{
+    for (int i = 0; i < a->argc; i++) free(a->argv[i]);
+    free(a->argv);
+    memset(a, 0, sizeof *a);
+}
+
+/* dir/rel unless rel is absolute. */
+static char *resolve(const char *dir, const char *rel)
+{
+    size_t n = strlen(dir) + strlen(rel) + 2;
+    char *out = malloc(n);
+    if (!out) return NULL;
+    if (rel[0] == '/' || !dir[0]) snprintf(out, n, "%s", rel);
+    else snprintf(out, n, "%s/%s", dir, rel);
+    return out;
+}
+
+/* A JSON value as one command-line token: numbers exactly, arrays of
+ * numbers comma-joined ("size" as WxH). */
+static int value_token(const char *key, const cJSON *v, char *buf, size_t n)
+{
+    if (cJSON_IsNumber(v)) { snprintf(buf, n, "%.17g", v->valuedouble); return 0; }
+    if (cJSON_IsString(v)) { snprintf(buf, n, "%s", v->valuestring); return 0; }
+    if (cJSON_IsArray(v)) {
+        size_t used = 0;
+        int i = 0;
+        const cJSON *e;
+        cJSON_ArrayForEach(e, v) {
+            if (!cJSON_IsNumber(e)) return -1;
+            const char *sep = i == 0 ? "" : !strcmp(key, "size") ? "x" : ",";
+            int w = snprintf(buf + used, n - used, "%s%.17g", sep, e->valuedouble);
+            if (w < 0 || (size_t)w >= n - used) return -1;
+            used += (size_t)w;
+            i++;
+        }
+        return i ? 0 : -1;
+    }
+    return -1;
+}
+
+int scene_expand(const char *path, scene_args *out, char *err, size_t errlen)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f) { snprintf(err, errlen, "cannot open scene '%s': %s", path, strerror(errno)); return -1; }
+    char *text = NULL;
+    size_t len = 0, cap = 0;
+    for (;;) {
+        if (len + 4096 > cap) {
+            if (cap > (16u << 20)) { fclose(f); free(text); snprintf(err, errlen, "scene '%s' is too large", path); return -1; }
+            cap = cap ? 2 * cap : 8192;
+            char *t = realloc(text, cap);
+            if (!t) { fclose(f); free(text); snprintf(err, errlen, "out of memory reading '%s'", path); return -1; }
+            text = t;
+        }
+        size_t got = fread(text + len, 1, cap - len - 1, f);
+        len += got;
+        if (got == 0) break;
+    }
+    fclose(f);
+    cJSON *root = cJSON_ParseWithLength(text, len);
+    free(text);
+    if (!cJSON_IsObject(root)) {
+        cJSON_Delete(root);
+        snprintf(err, errlen, "scene '%s' is not a JSON object", path);
+        return -1;
+    }
+    char dir[PATH_MAX];
+    snprintf(dir, sizeof dir, "%s", path);
+    char *slash = strrchr(dir, '/');
+    if (slash) *slash = '\0'; else dir[0] = '\0';
+
+    int rc = 0;
+    const cJSON *item;
+    cJSON_ArrayForEach(item, root) {
+        const char *key = item->string;
+        char tok[4096], opt[128];
+        if (!strcmp(key, "scene") || !strcmp(key, "save-scene")) {
+            snprintf(err, errlen, "scene '%s': \"%s\" cannot be set inside a scene", path, key);
+            rc = -1;
+            break;
+        }
+        snprintf(opt, sizeof opt, "--%s", key);
+        if (in_list(flags, key)) {
+            if (!cJSON_IsBool(item)) {
+                snprintf(err, errlen, "scene '%s': \"%s\" must be true or false", path, key);
+                rc = -1;
+                break;
+            }
+            if (cJSON_IsTrue(item) && scene_args_push(out, opt)) rc = -1;
+            continue;
+        }
+        if (value_token(key, item, tok, sizeof tok)) {
+            snprintf(err, errlen, "scene '%s': \"%s\" must be a number, a string or a list of numbers", path, key);
+            rc = -1;
+            break;
+        }
+        /* Paths: the input, the output, and a TF that is a file. */
+        int is_path = in_list(path_keys, key) ||
+                      (!strcmp(key, "tf") && (strchr(tok, '/') || strchr(tok, '.')));
+        char *value = is_path ? resolve(dir, tok) : strdup(tok);
+        if (!value) { rc = -1; break; }
+        if (!strcmp(key, "input")) rc = scene_args_push(out, value);
+        else if (scene_args_push(out, opt) || scene_args_push(out, value)) rc = -1;
+        free(value);
+        if (rc) break;
+    }
+    cJSON_Delete(root);
+    if (rc && !err[0]) snprintf(err, errlen, "out of memory reading scene '%s'", path);
+    return rc;
+}
+
+static char *absolute(const char *p)
+{
+    char *r = realpath(p, NULL);
+    if (r) return r;
+    /* A file that does not exist yet (the output): its folder's real path. */
+    char buf[PATH_MAX], *slash;
+    snprintf(buf, sizeof buf, "%s", p);
+    slash = strrchr(buf, '/');
+    const char *name = slash ? slash + 1 : p;
+    if (slash) *slash = '\0';
+    char *d = realpath(slash ? (buf[0] ? buf : "/") : ".", NULL);
+    if (!d) return strdup(p);
+    size_t n = strlen(d) + strlen(name) + 2;
+    char *out = malloc(n);
+    if (out) snprintf(out, n, "%s/%s", d, name);
+    free(d);
+    return out;
+}
+
+/* A token as JSON: a number, a list of numbers, or a string. */
+static cJSON *token_json(const char *key, const char *v)
+{
+    char *end;
+    double d = strtod(v, &end);
+    if (end != v && *end == '\0' && isfinite(d)) return cJSON_CreateNumber(d);
+    const char *sep = !strcmp(key, "size") ? "x" : ",";
+    if (strstr(v, sep)) {
+        cJSON *arr = cJSON_CreateArray();
+        const char *p = v;
+        for (;;) {
+            double x = strtod(p, &end);
+            if (end == p) { cJSON_Delete(arr); return cJSON_CreateString(v); }
+            cJSON_AddItemToArray(arr, cJSON_CreateNumber(x));
+            if (*end == '\0') return arr;
+            if (strncmp(end, sep, 1) != 0) { cJSON_Delete(arr); return cJSON_CreateString(v); }
+            p = end + 1;
+        }
+    }
+    return cJSON_CreateString(v);
+}
+
+int scene_save(const char *path, int argc, char **argv, char *err, size_t errlen)
+{
+    cJSON *root = cJSON_CreateObject();
+    for (int i = 0; i < argc; i++) {
+        const char *a = argv[i];
+        if (a[0] != '-' || !a[1] || (a[1] >= '0' && a[1] <= '9') || a[1] == '.') {
+            char *p = absolute(a);
+            cJSON_AddItemToObject(root, "input", cJSON_CreateString(p ? p : a));
+            free(p);
+            continue;
+        }
+        const char *key = !strcmp(a, "-o") ? "output" : a + 2;
+        cJSON_DeleteItemFromObjectCaseSensitive(root, key);    /* the last one wins, as on the command line */
+        if (scene_option_is_flag(a)) { cJSON_AddItemToObject(root, key, cJSON_CreateTrue()); continue; }
+        if (i + 1 >= argc) break;
+        const char *v = argv[++i];
+        int is_path = !strcmp(key, "output") || (!strcmp(key, "tf") && (strchr(v, '/') || strchr(v, '.')));
+        if (is_path) {
+            char *p = absolute(v);
+            cJSON_AddItemToObject(root, key, cJSON_CreateString(p ? p : v));
+            free(p);
+        } else {
+            cJSON_AddItemToObject(root, key, token_json(key, v));
+        }
+    }
+    char *text = cJSON_Print(root);
+    cJSON_Delete(root);
+    if (!text) { snprintf(err, errlen, "out of memory writing scene '%s'", path); return -1; }
+    /* Written beside its final name and renamed, like the images. */
+    char tmp[PATH_MAX];
+    snprintf(tmp, sizeof tmp, "%s.tmp", path);
+    FILE *f = fopen(tmp, "wb");
+    int ok = f && fputs(text, f) >= 0 && fputc('\n', f) != EOF;
+    if (f && fclose(f) != 0) ok = 0;
+    free(text);
+    if (!ok || rename(tmp, path) != 0) {
+        snprintf(err, errlen, "cannot write scene '%s': %s", path, strerror(errno));
+        remove(tmp);
+        return -1;
+    }
+    return 0;
+}
