@@ -183,15 +183,28 @@ typedef struct umbra_tf {
     umbra_tf_color_point *color;     /* sorted by x */
     int nopacity;
     umbra_tf_opacity_point *opacity; /* sorted by x */
+    /* 1 if the source (a 3D Slicer volume property) has a gradient-opacity
+     * function that is not 1 everywhere: umbra does not apply it. */
+    int ignored_gradient;
 } umbra_tf;
 
 /* A transfer function from colour and opacity points (copied, sorted). */
 umbra_tf *umbra_tf_new(const umbra_tf_color_point *color, int ncolor,
                        const umbra_tf_opacity_point *opacity, int nopacity);
-/* Read a ParaView colour-map JSON file (DESIGN 7). */
+/* Read a transfer-function file, by extension: .vp a 3D Slicer volume
+ * property; .xml (or .mrml) the first <VolumeProperty> of a Slicer
+ * presets.xml, or "presets.xml#CT-AAA" the one named CT-AAA; anything else
+ * ParaView colour-map JSON (DESIGN 7). */
 umbra_tf *umbra_tf_load(const char *path);
 /* Parse ParaView colour-map JSON from memory; 'what' names it in errors. */
 umbra_tf *umbra_tf_parse(const char *json, size_t len, const char *what);
+/* Parse a 3D Slicer volume property from memory: the text of a .vp file
+ * (nine lines; 7-9 are scalarOpacity, gradientOpacity, colorTransfer, each
+ * "N v1 ... vN"), or XML whose first <VolumeProperty> element has those
+ * attributes (one element or a whole presets.xml). Points are linear;
+ * shading settings are ignored; a gradient opacity that is not 1 sets
+ * ignored_gradient. 'what' names the text in errors. */
+umbra_tf *umbra_tf_parse_slicer(const char *text, size_t len, const char *what);
 /* A named preset. Data-relative presets ("gray") need the volume's
  * statistics; the others are in the data's units (CT presets in Hounsfield
  * units). NULL if there is no such preset. */
@@ -284,6 +297,11 @@ typedef struct umbra_render_options {
     double ert_threshold;             /* early ray termination (0.99) */
 
     int threads;                      /* 0 = all cores */
+
+    /* Progress: called now and then from the calling thread with the
+     * fraction done (0..1) of the current phase and its name. */
+    void (*progress)(void *user, const char *phase, double fraction);
+    void *progress_user;
 } umbra_render_options;
 
 /* The defaults of DESIGN 6/7. */

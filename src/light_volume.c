@@ -209,6 +209,7 @@ umbra_light_grid *umbra_light_grid_build(const umbra_frame *fr, int64_t *nsample
         sw.nsub = (int)ceil(sw.seg / fr->dt - 1e-6);
         if (sw.nsub < 1) sw.nsub = 1;
         layer_setup(&sw);
+        umbra_progress((umbra_frame *)fr, "light grid", done, nm, 0);
         umbra_pool_run(fr->pool, g->n[sw.w], sweep_row, &sw);
     }
     for (int i = 0; i < 64; i++) *nsamples += counts[i];

@@ -57,6 +57,12 @@ void umbra_render_options_default(umbra_render_options *o)
     o->ert_threshold = 0.99;
 }
 
+void umbra_progress(umbra_frame *fr, const char *phase, int64_t done, int64_t total, int worker)
+{
+    if (!fr->opt->progress || worker != 0 || total <= 0) return;
+    fr->opt->progress(fr->opt->progress_user, phase, (double)done / (double)total);
+}
+
 umbra_renderer *umbra_renderer_new(void)
 {
     umbra_renderer *r = calloc(1, sizeof *r);

@@ -150,9 +150,15 @@ typedef struct umbra_frame {
     umbra_pool *pool;
     struct umbra_light_grid *grid;   /* lightvolume only */
     const struct umbra_macrocells *mc; /* empty-space skipping */
+    /* progress over all tasks of the current phase (render.c) */
+    struct { const char *phase; int64_t total; int64_t done; } prog;
     /* per-worker counters, summed into the stats */
     int64_t *rays, *samples, *light_samples;
 } umbra_frame;
+
+/* Report progress of the current phase (only the calling thread, worker
+ * 0, reports; others' finished tasks count through the shared counter). */
+void umbra_progress(umbra_frame *fr, const char *phase, int64_t done, int64_t total, int worker);
 
 /* Ray caster for none / raymarch / lightvolume (render_ray.c). */
 int umbra_render_rays(umbra_frame *fr, umbra_image *img);

@@ -7,6 +7,7 @@
 #include "macrocell.h"
 
 #include <math.h>
+#include <stdatomic.h>
 #include <string.h>
 
 enum { TILE = 16 };
@@ -51,6 +52,8 @@ typedef struct {
     umbra_frame *fr;
     umbra_image *img;
     int tiles_x;
+    int64_t ntiles;
+    atomic_llong done;
 } ray_job;
 
 /* Parameter (world units along the ray) at which it leaves the macrocell
@@ -143,12 +146,15 @@ static void ray_tile(void *ctx, int64_t task, int worker)
     for (int y = ty * TILE; y < y1; y++)
         for (int x = tx * TILE; x < x1; x++)
             cast_ray(job->fr, x, y, img->rgba + 4 * ((size_t)y * img->width + x), worker);
+    int64_t done = atomic_fetch_add(&job->done, 1) + 1;
+    umbra_progress(job->fr, "rendering", done, job->ntiles, worker);
 }
 
 int umbra_render_rays(umbra_frame *fr, umbra_image *img)
 {
-    ray_job job = {fr, img, (img->width + TILE - 1) / TILE};
-    int64_t ntiles = (int64_t)job.tiles_x * ((img->height + TILE - 1) / TILE);
-    umbra_pool_run(fr->pool, ntiles, ray_tile, &job);
+    ray_job job = {.fr = fr, .img = img, .tiles_x = (img->width + TILE - 1) / TILE};
+    job.ntiles = (int64_t)job.tiles_x * ((img->height + TILE - 1) / TILE);
+    atomic_init(&job.done, 0);
+    umbra_pool_run(fr->pool, job.ntiles, ray_tile, &job);
     return 0;
 }

@@ -477,6 +477,7 @@ int umbra_render_slices(umbra_frame *fr, umbra_image *img, umbra_stats *st)
     int64_t eye_tasks = (img->height + ROWS_PER_TASK - 1) / ROWS_PER_TASK;
     int64_t light_tasks = (sl.lh + ROWS_PER_TASK - 1) / ROWS_PER_TASK;
     for (sl.k = 0; sl.k < nslices; sl.k++) {
+        umbra_progress(fr, "slicing", sl.k, nslices, 0);
         umbra_pool_run(fr->pool, eye_tasks, eye_rows, &sl);
         umbra_pool_run(fr->pool, light_tasks, light_rows, &sl);
         if (sl.blur_var_per_slice > 0 && blur_light(&sl, sl.k == nslices - 1)) goto done;

@@ -11,6 +11,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 #include <unistd.h>
 
 /* From the library (not public API): remove temporary output files. */
@@ -310,6 +311,27 @@ static int maybe_save_scene(void)
     return 0;
 }
 
+/* Progress on stderr for renders that take more than a second, when
+ * stderr is a terminal. */
+typedef struct { double start, last; int shown; } progress_state;
+
+static double now_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return ts.tv_sec + ts.tv_nsec * 1e-9;
+}
+
+static void show_progress(void *user, const char *phase, double fraction)
+{
+    progress_state *p = user;
+    double t = now_s();
+    if (t - p->start < 1.0 || t - p->last < 0.25) return;
+    p->last = t;
+    p->shown = 1;
+    fprintf(stderr, "\rumbra: %s %3.0f%%   ", phase, 100 * fraction);
+}
+
 static umbra_volume *load_input(cli *c)
 {
     umbra_volume *vol = umbra_volume_load(c->input, &c->load);
@@ -344,8 +366,15 @@ static int render_and_write(cli *c, const umbra_volume *vol, const char *tfname)
     umbra_renderer *r = umbra_renderer_new();
     umbra_stats st;
     int rc = 1;
+    progress_state prog = {now_s(), 0, 0};
+    if (!c->quiet && isatty(2)) {
+        c->ro.progress = show_progress;
+        c->ro.progress_user = &prog;
+    }
     if (!img || !r) { fail("%s", umbra_error()); goto done; }
-    if (umbra_render(r, vol, tf, &c->ro, img, &st)) { fail("%s", umbra_error()); goto done; }
+    int failed = umbra_render(r, vol, tf, &c->ro, img, &st);
+    if (prog.shown) fputs("\r                              \r", stderr);
+    if (failed) { fail("%s", umbra_error()); goto done; }
     if (umbra_image_write(img, c->output, c->background, c->alpha)) { fail("%s", umbra_error()); goto done; }
     if (c->stats) { print_stats(vol, &c->ro, &st); fflush(stdout); }
     rc = 0;
