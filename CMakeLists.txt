@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.16)
-project(umbra VERSION 0.1.0 LANGUAGES C)
+project(umbra VERSION 0.1.0 LANGUAGES C CXX)
 
 set(CMAKE_C_STANDARD 11)
 set(CMAKE_C_STANDARD_REQUIRED ON)
@@ -24,24 +24,42 @@ find_path(CJSON_INCLUDE_DIR cjson/cJSON.h REQUIRED)
 find_library(CJSON_LIBRARY cjson REQUIRED)
 find_path(TEEM_INCLUDE_DIR teem/nrrd.h REQUIRED)
 find_library(TEEM_LIBRARY teem REQUIRED)
+find_path(NIFTI_INCLUDE_DIR nifti2_io.h PATH_SUFFIXES nifti REQUIRED)
+find_library(NIFTI_LIBRARY nifti2 REQUIRED)
+find_library(ZNZ_LIBRARY znz REQUIRED)
+find_path(EXPAT_INCLUDE_DIR expat.h REQUIRED)
+find_library(EXPAT_LIBRARY expat REQUIRED)
+find_path(TIFF_INCLUDE_DIR tiffio.h REQUIRED)
+find_library(TIFF_LIBRARY tiff REQUIRED)
+find_path(GDCM_INCLUDE_DIR gdcmImageReader.h PATH_SUFFIXES gdcm-3.0 REQUIRED)
+find_library(GDCM_MSFF_LIBRARY gdcmMSFF REQUIRED)
+find_library(GDCM_DSED_LIBRARY gdcmDSED REQUIRED)
+find_library(GDCM_COMMON_LIBRARY gdcmCommon REQUIRED)
 
 add_library(umbra STATIC
-  src/util.c src/volume.c src/sampler.c src/tf.c src/tf_presets.c
+  src/util.c src/volume.c src/sampler.c src/tf.c src/tf_presets.c src/tf_slicer.c src/tf_slicer_presets.c
   src/classify.c src/camera.c src/shade.c src/parallel.c
-  src/render.c src/render_ray.c src/render_slice.c src/light_volume.c
+  src/macrocell.c src/render.c src/render_ray.c src/render_slice.c src/light_volume.c
   src/image.c src/demo.c
-  src/io/load.c src/io/raw.c src/io/nrrd.c src/io/mhd.c)
-target_include_directories(umbra PUBLIC include PRIVATE src ${CJSON_INCLUDE_DIR} ${TEEM_INCLUDE_DIR})
+  src/io/load.c src/io/raw.c src/io/nrrd.c src/io/mhd.c
+  src/io/helpers.c src/io/base64.c src/io/nifti.c src/io/vti.c src/io/vtk.c
+  src/io/dicom.cpp src/io/tiff.c src/io/vvd.c src/io/dat.c src/io/nrrd_write.c)
+target_include_directories(umbra PUBLIC include PRIVATE src ${CJSON_INCLUDE_DIR} ${TEEM_INCLUDE_DIR}
+                           ${NIFTI_INCLUDE_DIR} ${EXPAT_INCLUDE_DIR} ${TIFF_INCLUDE_DIR} ${GDCM_INCLUDE_DIR})
 target_link_libraries(umbra PRIVATE PNG::PNG ZLIB::ZLIB ${CJSON_LIBRARY} ${TEEM_LIBRARY}
+                      ${NIFTI_LIBRARY} ${ZNZ_LIBRARY} ${EXPAT_LIBRARY} ${TIFF_LIBRARY}
+                      ${GDCM_MSFF_LIBRARY} ${GDCM_DSED_LIBRARY} ${GDCM_COMMON_LIBRARY}
                       PUBLIC Threads::Threads m)
 target_compile_definitions(umbra PRIVATE _FILE_OFFSET_BITS=64 _POSIX_C_SOURCE=200809L)
 
-add_executable(umbra_tool tools/umbra.c)
+add_executable(umbra_tool tools/umbra.c tools/scene.c)
 set_target_properties(umbra_tool PROPERTIES OUTPUT_NAME umbra)
-target_link_libraries(umbra_tool PRIVATE umbra)
+target_link_libraries(umbra_tool PRIVATE umbra ${CJSON_LIBRARY})
+target_include_directories(umbra_tool PRIVATE ${CJSON_INCLUDE_DIR})
 target_compile_definitions(umbra_tool PRIVATE _POSIX_C_SOURCE=200809L)
 
 include(CTest)
 if(BUILD_TESTING)
   add_subdirectory(tests)
 endif()
+add_subdirectory(bench)

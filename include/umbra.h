@@ -295,6 +295,8 @@ typedef struct umbra_render_options {
     double step;                      /* in units of the min spacing (0.5) */
     double opacity_unit;              /* d_ref in world units; 0 = min spacing */
     double ert_threshold;             /* early ray termination (0.99) */
+    int no_empty_skip;                /* 1: sample empty space too (for tests and
+                                         benchmarks; the image is the same) */
 
     int threads;                      /* 0 = all cores */
 

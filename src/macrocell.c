@@ -3,6 +3,7 @@
 
 #include <math.h>
 #include <stdlib.h>
+#include <string.h>
 
 typedef struct { const umbra_volume *vol; umbra_macrocells *mc; } build_job;
 
@@ -66,6 +67,7 @@ umbra_macrocells *umbra_macrocells_build(const umbra_volume *vol, umbra_pool *po
         int64_t last = vol->dims[a] > 1 ? vol->dims[a] - 2 : 0;   /* highest cell index a sample uses */
         mc->n[a] = (last >> UMBRA_CELL_SHIFT) + 1;
         mc->vdims[a] = vol->dims[a];
+        mc->imax[a] = last;
         cells *= mc->n[a];
     }
     mc->minmax = malloc((size_t)cells * 2 * sizeof(float));
@@ -88,8 +90,12 @@ int umbra_macrocells_match(const umbra_macrocells *mc, const umbra_volume *vol)
            mc->vdims[1] == vol->dims[1] && mc->vdims[2] == vol->dims[2];
 }
 
-void umbra_macrocells_classify(umbra_macrocells *mc, const umbra_lut *lut)
+void umbra_macrocells_classify(umbra_macrocells *mc, const umbra_lut *lut, int none_empty)
 {
+    if (none_empty) {
+        memset(mc->empty, 0, (size_t)(mc->n[0] * mc->n[1] * mc->n[2]));
+        return;
+    }
     /* opaque[i] counts table entries < i with any opacity, so a range of
      * entries has opacity iff the count changes across it. */
     int n = lut->n;

@@ -13,6 +13,7 @@ enum { UMBRA_CELL_SHIFT = 3 };       /* 8 voxels a side */
 typedef struct umbra_macrocells {
     int64_t n[3];                    /* cells per axis */
     int64_t vdims[3];                /* the volume's dims */
+    int64_t imax[3];                 /* the sampler's last cell index: max(n-2, 0) */
     float *minmax;                   /* 2 per cell, x fastest */
     uint8_t *empty;                  /* 1 per cell, for the current TF */
     const void *data;                /* the volume it describes (cache key) */
@@ -23,20 +24,20 @@ typedef struct umbra_macrocells {
 umbra_macrocells *umbra_macrocells_build(const umbra_volume *vol, umbra_pool *pool);
 int umbra_macrocells_match(const umbra_macrocells *mc, const umbra_volume *vol);
 /* Mark the cells in which this table gives no opacity anywhere. */
-void umbra_macrocells_classify(umbra_macrocells *mc, const umbra_lut *lut);
+void umbra_macrocells_classify(umbra_macrocells *mc, const umbra_lut *lut, int none_empty);
 void umbra_macrocells_free(umbra_macrocells *mc);
 /* The part [ta, tb] of the segment [t0, t1] of the ray base + step t (index
  * space) that passes non-empty cells, with a voxel of margin; 0 if none. */
 int umbra_macrocell_ray_range(const umbra_macrocells *mc, const float base[3], const float step[3],
                               float t0, float t1, float *ta, float *tb);
 
-/* The cell of index point p, chosen as the sampler chooses its cell. */
+/* The cell of index point p (inside the volume), chosen as the sampler
+ * chooses its cell. */
 static inline int64_t umbra_macrocell_index(const umbra_macrocells *mc, const float p[3], int64_t c[3])
 {
     for (int a = 0; a < 3; a++) {
         int64_t i = (int64_t)p[a];
-        if (i > mc->vdims[a] - 2) i = mc->vdims[a] - 2;
-        if (i < 0) i = 0;
+        if (i > mc->imax[a]) i = mc->imax[a];
         c[a] = i >> UMBRA_CELL_SHIFT;
     }
     return c[0] + mc->n[0] * (c[1] + mc->n[1] * c[2]);

@@ -135,7 +135,7 @@ int umbra_render(umbra_renderer *r, const umbra_volume *vol, const umbra_tf *tf,
         umbra_macrocells_free(r->cells);
         if (!(r->cells = umbra_macrocells_build(vol, r->pool))) { umbra_lut_free(&fr.lut); return -1; }
     }
-    umbra_macrocells_classify(r->cells, &fr.lut);
+    umbra_macrocells_classify(r->cells, &fr.lut, opt->no_empty_skip);
     fr.mc = r->cells;
     int nw = umbra_pool_threads(r->pool);
     int64_t *counters = calloc(3 * (size_t)nw, sizeof *counters);

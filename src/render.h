@@ -38,6 +38,8 @@ typedef struct umbra_sampler {
     int64_t n[3];                 /* dims */
     int64_t stride[3];            /* 1, nx, nx*ny */
     float hi[3];                  /* n-1 per axis */
+    int64_t imax[3];              /* last cell index per axis: max(n-2, 0) */
+    int64_t d[3];                 /* offset to the next voxel per axis (0 if n = 1) */
     float inv_spacing[3];
     /* Trilinear value at index coords inside [0,n-1]^3 (not checked). */
     float (*sample)(const struct umbra_sampler *s, float x, float y, float z);
@@ -126,13 +128,20 @@ typedef struct {
 
 void umbra_shader_init(umbra_shader *sh, const umbra_render_options *opt,
                        const umbra_volume *vol, const double l[3]);
-/* Phase function value for view direction v (towards the viewer). */
-float umbra_shader_phase(const umbra_shader *sh, const float v[3]);
+
+/* What shading needs of the view direction, computed once per ray (once
+ * per frame for orthographic cameras). */
+typedef struct {
+    float v[3];             /* towards the viewer (unit) */
+    float h[3];             /* Blinn's half vector normalize(l + v) */
+    float phase;            /* phase function value for this v */
+} umbra_view;
+
+void umbra_view_init(const umbra_shader *sh, const float v[3], umbra_view *vw);
 /* Shaded colour of a sample: c the TF colour, grad its gradient (only read
- * when sh->needs_gradient), T the light transmittance per channel, v the
- * direction towards the viewer, phase = umbra_shader_phase(sh, v). */
-void umbra_shade(const umbra_shader *sh, const float c[3], const float grad[3],
-                 const float T[3], const float v[3], float phase, float out[3]);
+ * when sh->needs_gradient), T the light transmittance per channel. */
+void umbra_shade(const umbra_shader *sh, const umbra_view *vw, const float c[3],
+                 const float grad[3], const float T[3], float out[3]);
 
 /* ---- the renderers ---- */
 /* Everything a renderer needs for one frame, set up once by umbra_render. */

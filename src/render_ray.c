@@ -88,7 +88,8 @@ static void cast_ray(umbra_frame *fr, int px, int py, float out[4], int worker)
         step[a] = (float)(dir[a] / vol->spacing[a]);
         v[a] = (float)-dir[a];
     }
-    const float phase = umbra_shader_phase(&fr->sh, v);
+    umbra_view vw;
+    umbra_view_init(&fr->sh, v, &vw);
     const double dt = fr->dt;
     const int64_t nseg = (int64_t)ceil((t1 - t0) / dt - 1e-9);
     const umbra_shadows method = fr->opt->shadows;
@@ -97,32 +98,45 @@ static void cast_ray(umbra_frame *fr, int px, int py, float out[4], int worker)
     umbra_class c;
 
     /* Segment k spans [t0 + k dt, t0 + (k+1) dt], the last one cut at t1;
-     * its sample sits at its midpoint. */
-    for (int64_t k = 0; k < nseg; k++) {
-        double a = t0 + (double)k * dt, b = k == nseg - 1 ? t1 : a + dt;
-        float m = (float)(0.5 * (a + b)), p[3];
+     * its sample sits at its midpoint: p_k = p0 + k dp, except the last. */
+    float p0[3], dp[3];
+    for (int ax = 0; ax < 3; ax++) {
+        p0[ax] = base[ax] + step[ax] * (float)(t0 + 0.5 * dt);
+        dp[ax] = step[ax] * (float)dt;
+    }
+    const float last_len = (float)(t1 - (t0 + (double)(nseg - 1) * dt));
+    const float last_m = (float)(t1 - 0.5 * (double)last_len);
+    /* Only the stretch of the ray through non-empty cells is marched. */
+    float ta, tb;
+    if (!umbra_macrocell_ray_range(fr->mc, base, step, (float)t0, (float)t1, &ta, &tb)) return;
+    int64_t kfirst = (int64_t)floor((ta - t0) / dt - 0.5), klast = (int64_t)ceil((tb - t0) / dt - 0.5);
+    if (kfirst < 0) kfirst = 0;
+    if (klast > nseg - 1) klast = nseg - 1;
+    for (int64_t k = kfirst; k <= klast; k++) {
+        float p[3];
+        int last = k == nseg - 1;
         for (int ax = 0; ax < 3; ax++) {
-            float q = base[ax] + step[ax] * m;
+            float q = last ? base[ax] + step[ax] * last_m : p0[ax] + dp[ax] * (float)k;
             p[ax] = q < 0.f ? 0.f : q > s->hi[ax] ? s->hi[ax] : q;
         }
         if (umbra_macrocell_empty(fr->mc, p)) {
             /* Leap to the last sample still in this cell; the next one is
              * checked normally, so no sample outside it is ever skipped. */
             double te = cell_exit(fr->mc, p, base, step);
-            int64_t next = (int64_t)ceil((te - t0) / dt - 0.5) - 1;
+            int64_t next = (int64_t)((te - t0) / dt + 0.5) - 1;
             if (next > k) k = next;
             continue;
         }
         nsamples++;
         umbra_lut_lookup(&fr->lut, s->sample(s, p[0], p[1], p[2]), &c);
         if (c.sigma <= 0.f) continue;
-        float alpha = k == nseg - 1 ? umbra_alpha_for(c.sigma, (float)(b - a)) : c.alpha;
+        float alpha = last ? umbra_alpha_for(c.sigma, last_len) : c.alpha;
 
         float grad[3] = {0, 0, 0}, T[3] = {1, 1, 1}, rgb[3];
         if (fr->sh.needs_gradient) umbra_sampler_gradient(s, p[0], p[1], p[2], grad);
         if (method == UMBRA_SHADOWS_RAYMARCH) umbra_shadow_ray(fr, p, T, &nlight);
         else if (method == UMBRA_SHADOWS_LIGHTVOLUME) { umbra_light_grid_lookup(fr->grid, p, T); nlight++; }
-        umbra_shade(&fr->sh, c.rgb, grad, T, v, phase, rgb);
+        umbra_shade(&fr->sh, &vw, c.rgb, grad, T, rgb);
 
         float w = (1.f - A) * alpha;
         C[0] += w * rgb[0];

@@ -220,8 +220,10 @@ static void eye_rows(void *ctx, int64_t task, int worker)
             umbra_lut_chroma(&fr->lut, value, kc);
             for (int ch = 0; ch < 3; ch++) T[ch] *= expf(-c.sigma * kc[ch] * half_light);
             if (fr->sh.needs_gradient) umbra_sampler_gradient(smp, p[0], p[1], p[2], grad);
+            umbra_view vw;
             for (int ax = 0; ax < 3; ax++) v[ax] = (float)(-r->step[ax] * fr->vol->spacing[ax]);
-            umbra_shade(&fr->sh, c.rgb, grad, T, v, umbra_shader_phase(&fr->sh, v), rgb);
+            umbra_view_init(&fr->sh, v, &vw);
+            umbra_shade(&fr->sh, &vw, c.rgb, grad, T, rgb);
             if (sl->front) {
                 float w = (1.f - out[3]) * alpha;
                 out[0] += w * rgb[0];

@@ -27,27 +27,34 @@ void umbra_shader_init(umbra_shader *sh, const umbra_render_options *opt,
     sh->needs_gradient = opt->shading == UMBRA_SHADING_PHONG || opt->shading == UMBRA_SHADING_HYBRID;
 }
 
-float umbra_shader_phase(const umbra_shader *sh, const float v[3])
+void umbra_view_init(const umbra_shader *sh, const float v[3], umbra_view *vw)
 {
+    float h[3] = {sh->l[0] + v[0], sh->l[1] + v[1], sh->l[2] + v[2]};
+    float hn = sqrtf(h[0] * h[0] + h[1] * h[1] + h[2] * h[2]);
+    for (int k = 0; k < 3; k++) {
+        vw->v[k] = v[k];
+        vw->h[k] = hn > 0.f ? h[k] / hn : 0.f;
+    }
     /* cos(theta) between the light's travel (-l) and the way to the viewer (v). */
     float ct = -(sh->l[0] * v[0] + sh->l[1] * v[1] + sh->l[2] * v[2]);
     float g = sh->hg_g;
-    if (g == 0.f) return (float)(1.0 / (4.0 * UMBRA_PI));
-    float den = 1.f + g * g - 2.f * g * ct;
-    return (float)((1.0 - g * g) / (4.0 * UMBRA_PI * den * sqrtf(den)));
+    if (g == 0.f) {
+        vw->phase = (float)(1.0 / (4.0 * UMBRA_PI));
+    } else {
+        float den = 1.f + g * g - 2.f * g * ct;
+        vw->phase = (float)((1.0 - g * g) / (4.0 * UMBRA_PI * den * sqrtf(den)));
+    }
 }
 
 /* Blinn-Phong; returns 0 (and leaves out alone) where there is no normal. */
-static int phong(const umbra_shader *sh, const float c[3], const float grad[3],
-                 const float T[3], const float v[3], float mag, float out[3])
+static int phong(const umbra_shader *sh, const umbra_view *vw, const float c[3], const float grad[3],
+                 const float T[3], float mag, float out[3])
 {
     if (mag < sh->gmin) return 0;
     float inv = -1.f / mag;                          /* n = -grad / |grad| */
     float n[3] = {grad[0] * inv, grad[1] * inv, grad[2] * inv};
-    float h[3] = {sh->l[0] + v[0], sh->l[1] + v[1], sh->l[2] + v[2]};
-    float hn = sqrtf(h[0] * h[0] + h[1] * h[1] + h[2] * h[2]);
     float nl = n[0] * sh->l[0] + n[1] * sh->l[1] + n[2] * sh->l[2];
-    float nh = hn > 0.f ? (n[0] * h[0] + n[1] * h[1] + n[2] * h[2]) / hn : 0.f;
+    float nh = n[0] * vw->h[0] + n[1] * vw->h[1] + n[2] * vw->h[2];
     if (sh->two_sided && nl < 0.f) { nl = -nl; nh = -nh; }
     float diff = nl > 0.f ? nl : 0.f;
     float spec = nh > 0.f && sh->ks > 0.f ? powf(nh, sh->shininess) : 0.f;
@@ -57,12 +64,12 @@ static int phong(const umbra_shader *sh, const float c[3], const float grad[3],
     return 1;
 }
 
-void umbra_shade(const umbra_shader *sh, const float c[3], const float grad[3],
-                 const float T[3], const float v[3], float phase, float out[3])
+void umbra_shade(const umbra_shader *sh, const umbra_view *vw, const float c[3],
+                 const float grad[3], const float T[3], float out[3])
 {
     float iso[3];
     if (sh->mode == UMBRA_SHADING_PHASE) {
-        for (int k = 0; k < 3; k++) out[k] = c[k] * phase * sh->light[k] * T[k];
+        for (int k = 0; k < 3; k++) out[k] = c[k] * vw->phase * sh->light[k] * T[k];
         return;
     }
     for (int k = 0; k < 3; k++) iso[k] = c[k] * (sh->ka + sh->kd * sh->light[k] * T[k]);
@@ -72,7 +79,7 @@ void umbra_shade(const umbra_shader *sh, const float c[3], const float grad[3],
     }
     float mag = sqrtf(grad[0] * grad[0] + grad[1] * grad[1] + grad[2] * grad[2]);
     float ph[3];
-    if (!phong(sh, c, grad, T, v, mag, ph)) {
+    if (!phong(sh, vw, c, grad, T, mag, ph)) {
         for (int k = 0; k < 3; k++) out[k] = iso[k];
         return;
     }

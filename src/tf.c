@@ -191,6 +191,7 @@ done:
 
 umbra_tf *umbra_tf_load(const char *path)
 {
+    if (umbra_tf_is_slicer_path(path)) return umbra_tf_load_slicer(path);
     char *data;
     size_t len;
     if (umbra_read_file(path, 64u << 20, &data, &len)) return NULL;

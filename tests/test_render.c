@@ -140,6 +140,36 @@ static void test_determinism(void)
     umbra_volume_free(v);
 }
 
+/* Empty-space skipping leaves every image bit-identical, for every method,
+ * on a sparse scene whose TF hides most values. */
+static void test_empty_skip_identical(void)
+{
+    umbra_volume *v = umbra_demo_cloud(56);
+    umbra_tf *tf = ramp_tf(0.3, 0.9, 0.6, 1, 0.9, 0.8);
+    umbra_render_options o;
+    umbra_render_options_default(&o);
+    o.width = 72; o.height = 64;
+    o.azimuth = 25; o.elevation = 20;
+    for (int persp = 0; persp < 2; persp++)
+        for (int m = 0; m < 4; m++) {
+            o.perspective_fov = persp ? 40 : 0;
+            o.shadows = (umbra_shadows)m;
+            o.no_empty_skip = 0;
+            umbra_stats fast, slow;
+            umbra_image *a = render(v, tf, &o, &fast);
+            o.no_empty_skip = 1;
+            umbra_image *b = render(v, tf, &o, &slow);
+            CHECK(images_identical(a, b), "%s%s: skipping empty space changed the image",
+                  umbra_shadows_name(o.shadows), persp ? " (perspective)" : "");
+            CHECK(fast.samples < slow.samples, "%s: skipping took %lld samples, not fewer than %lld",
+                  umbra_shadows_name(o.shadows), (long long)fast.samples, (long long)slow.samples);
+            umbra_image_free(a);
+            umbra_image_free(b);
+        }
+    umbra_tf_free(tf);
+    umbra_volume_free(v);
+}
+
 static void test_demo(void)
 {
     umbra_volume *v = umbra_demo_cloud(64);
@@ -175,6 +205,7 @@ int main(void)
     test_step_convergence();
     test_reference_compositing();
     test_determinism();
+    test_empty_skip_identical();
     test_demo();
     return check_finish("test_render");
 }

@@ -9,6 +9,24 @@
 umbra_volume *umbra_read_raw(const char *path, const umbra_load_options *opt);
 umbra_volume *umbra_read_nrrd(const char *path, const umbra_load_options *opt);
 umbra_volume *umbra_read_mhd(const char *path, const umbra_load_options *opt);
+/* NIfTI-1/-2 (.nii, .nii.gz, .hdr/.img) through niftilib (nifti.c). */
+umbra_volume *umbra_read_nifti(const char *path, const umbra_load_options *opt);
+/* VTK XML ImageData .vti (vti.c) and legacy STRUCTURED_POINTS .vtk (vtk.c). */
+umbra_volume *umbra_read_vti(const char *path, const umbra_load_options *opt);
+umbra_volume *umbra_read_vtk(const char *path, const umbra_load_options *opt);
+/* A DICOM series through GDCM (dicom.cpp): path is a folder or any one
+ * file of the series. */
+umbra_volume *umbra_read_dicom(const char *path, const umbra_load_options *opt);
+/* A multi-page TIFF, or a folder of TIFFs in natural name order (tiff.c). */
+umbra_volume *umbra_read_tiff(const char *path, const umbra_load_options *opt);
+/* Number of .tif/.tiff files directly in folder path (0 if none or unreadable). */
+int umbra_tiff_folder_count(const char *path);
+/* Voreen .vvd (XML) and Voreen/Inviwo-style .dat text headers (vvd.c, dat.c). */
+umbra_volume *umbra_read_vvd(const char *path, const umbra_load_options *opt);
+umbra_volume *umbra_read_dat(const char *path, const umbra_load_options *opt);
+
+/* 1 if the file has the DICOM "DICM" magic at byte 128, else 0. */
+int umbra_is_dicom_file(const char *path);
 
 /* Size of a file in bytes, or -1 (with a message) if it cannot be read. */
 int64_t umbra_file_size(const char *path);
@@ -25,5 +43,45 @@ int umbra_io_read_exact(FILE *f, const char *path, int64_t offset, void *buf, si
  * must receive exactly out_len bytes. Extra input after the stream's end is
  * ignored; a short or corrupt stream is an error naming path. */
 int umbra_io_inflate(const char *path, const void *in, size_t in_len, void *out, size_t out_len);
+
+/* ---- helpers.c ---- */
+/* name resolved against the folder of header (unless name is absolute);
+ * malloc'd, NULL with a message on failure. */
+char *umbra_io_sibling_path(const char *header, const char *name);
+/* A headerless data file that a header describes: dims and type checked,
+ * the file must hold offset + the volume's bytes (more is a warning unless
+ * quiet), big-endian data swapped. Messages name 'header' and data_path. */
+umbra_volume *umbra_io_read_raw_file(const char *header, const char *data_path, int64_t offset,
+                                     const int64_t dims[3], umbra_type type, int big_endian,
+                                     int quiet);
+/* Map a whole file read-only (it must be a non-empty regular file). */
+int umbra_io_map_file(const char *path, const char **map, size_t *size);
+void umbra_io_unmap(const char *map, size_t size);
+/* Store value x as one value of type t at dst; -1 if t cannot hold it
+ * exactly (integer types: not an integer, or out of range). */
+int umbra_io_store_value(umbra_type t, double x, void *dst);
+/* Convert a volume to float32 with v*slope + inter; frees the input. */
+umbra_volume *umbra_io_rescale_float(umbra_volume *vol, double slope, double inter, const char *path);
+/* Make direction columns unit length; a zero or non-finite column makes the
+ * whole matrix identity (returns -1 then, 0 otherwise). */
+int umbra_io_normalize_directions(double dir[3][3]);
+
+/* ---- base64.c: strict base64 (RFC 4648 alphabet, '=' padding) ----
+ * Whitespace is skipped anywhere; any other character outside the alphabet,
+ * misplaced padding or non-zero padding bits are errors. A padded quad ends
+ * one encoded stream and another may follow directly (VTK encodes a
+ * compression header and its blocks as separate streams). */
+typedef struct {
+    const char *s;          /* text */
+    size_t len, pos;        /* length, next character */
+    unsigned char carry[3]; /* decoded bytes not yet handed out */
+    int ncarry, carry_at;
+} umbra_b64;
+void umbra_b64_init(umbra_b64 *b, const char *s, size_t len);
+/* Decode exactly n bytes into out; -1 (no message) if the text is invalid
+ * or ends first: *why says which ("bad character", ...). */
+int umbra_b64_read(umbra_b64 *b, void *out, size_t n, const char **why);
+/* 1 if only whitespace remains (and no decoded byte is left over). */
+int umbra_b64_at_end(const umbra_b64 *b);
 
 #endif

@@ -144,21 +144,66 @@ int umbra_io_inflate(const char *path, const void *in, size_t in_len, void *out,
     return umbra_error_set("'%s': the compressed data is corrupt (%s)", path, zs.msg ? zs.msg : "zlib error");
 }
 
+/* The first bytes of a file say what some formats are (files named
+ * without a known extension, e.g. DICOM slices named by number). */
+static int sniff(const char *path, unsigned char *buf, size_t cap)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f) return 0;
+    size_t n = fread(buf, 1, cap, f);
+    fclose(f);
+    return (int)n;
+}
+
+int umbra_is_dicom_file(const char *path)
+{
+    unsigned char b[132];
+    return sniff(path, b, sizeof b) == 132 && !memcmp(b + 128, "DICM", 4);
+}
+
 umbra_volume *umbra_volume_load(const char *path, const umbra_load_options *opt)
 {
     umbra_load_options defaults;
     if (!opt) { umbra_load_options_default(&defaults); opt = &defaults; }
     umbra_volume *vol;
+    struct stat st;
+    int is_dir = stat(path, &st) == 0 && S_ISDIR(st.st_mode);
     if (opt->raw) vol = umbra_read_raw(path, opt);
+    else if (is_dir) {
+        /* A folder: a TIFF stack if it holds TIFFs, else a DICOM series. */
+        if (umbra_tiff_folder_count(path) > 0) vol = umbra_read_tiff(path, opt);
+        else vol = umbra_read_dicom(path, opt);
+    }
     else if (ends_with(path, ".nrrd") || ends_with(path, ".nhdr")) vol = umbra_read_nrrd(path, opt);
     else if (ends_with(path, ".mhd") || ends_with(path, ".mha")) vol = umbra_read_mhd(path, opt);
+    else if (ends_with(path, ".nii") || ends_with(path, ".nii.gz") || ends_with(path, ".hdr") ||
+             ends_with(path, ".hdr.gz") || ends_with(path, ".img") || ends_with(path, ".img.gz"))
+        vol = umbra_read_nifti(path, opt);
+    else if (ends_with(path, ".vti")) vol = umbra_read_vti(path, opt);
+    else if (ends_with(path, ".vtk")) vol = umbra_read_vtk(path, opt);
+    else if (ends_with(path, ".tif") || ends_with(path, ".tiff")) vol = umbra_read_tiff(path, opt);
+    else if (ends_with(path, ".vvd")) vol = umbra_read_vvd(path, opt);
+    else if (ends_with(path, ".dat")) vol = umbra_read_dat(path, opt);
+    else if (ends_with(path, ".dcm") || ends_with(path, ".dicom") || ends_with(path, ".ima") ||
+             umbra_is_dicom_file(path))
+        vol = umbra_read_dicom(path, opt);
     else if (ends_with(path, ".raw")) {
         umbra_error_set("'%s' is a headerless raw file: give its layout with --raw NX,NY,NZ,TYPE", path);
         return NULL;
     } else {
         if (umbra_file_size(path) < 0) return NULL;
-        umbra_error_set("'%s': unknown volume format (umbra reads .nrrd, .nhdr, .mhd, .mha, and raw with --raw)", path);
-        return NULL;
+        unsigned char b[352];
+        int n = sniff(path, b, sizeof b);
+        if (n >= 4 && (!memcmp(b, "II*\0", 4) || !memcmp(b, "MM\0*", 4))) vol = umbra_read_tiff(path, opt);
+        else if (n >= 14 && !memcmp(b, "# vtk DataFile", 14)) vol = umbra_read_vtk(path, opt);
+        else if (n >= 348 && (!memcmp(b + 344, "n+1\0", 4) || !memcmp(b + 4, "n+2\0", 4)))
+            vol = umbra_read_nifti(path, opt);
+        else {
+            umbra_error_set("'%s': unknown volume format (umbra reads .nrrd, .nhdr, .mhd, .mha, .nii, .nii.gz, "
+                            ".hdr/.img, .vti, .vtk, .tif, .tiff, .vvd, .dat, DICOM files and folders, "
+                            "and raw with --raw)", path);
+            return NULL;
+        }
     }
     if (!vol) return NULL;
     for (int a = 0; a < 3; a++) {

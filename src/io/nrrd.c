@@ -1,8 +1,565 @@
-/* nrrd.c -- placeholder until the reader lands. */
+/* nrrd.c -- NRRD volumes (.nrrd with attached data, .nhdr with detached
+ * data files) read through Teem's nrrd library.
+ *
+ * Reading happens in three steps, so that a hostile or broken header
+ * cannot make us allocate or read anything unreasonable:
+ *   1. our own scan of the header text, for the few things Teem itself
+ *      handles unsafely (a "data file:" printf pattern is passed to
+ *      sprintf unchecked, "-" means standard input);
+ *   2. Teem parses the header alone (skipData): we check the dimension,
+ *      type and kinds, that the byte count does not overflow and fits in
+ *      memory, and, for raw data, that the data file(s) hold enough bytes;
+ *   3. only then Teem reads the data, straight into the buffer of a volume
+ *      made by umbra_volume_new (no second copy).
+ *
+ * Teem's error reports (biff) are global state, and so is its
+ * configuration: a mutex serialises the Teem calls. */
 #include "io.h"
+
+#include <ctype.h>
+#include <errno.h>
+#include <math.h>
+#include <pthread.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+#include <teem/nrrd.h>
+
+/* Real headers are a few hundred bytes; a LIST of thousands of slice files
+ * stays far below this. */
+#define NRRD_HEADER_MAX (1u << 20)
+/* More data files than this in a "data file: pattern min max step" line is
+ * not a volume but a mistake (and Teem would open every one of them). */
+#define NRRD_MAX_DATA_FILES 1000000
+
+static pthread_mutex_t teem_lock = PTHREAD_MUTEX_INITIALIZER;
+
+/* ------------------------------------------------------------ Teem errors */
+
+/* Copy s into out, collapsing every run of white space (newlines too) into
+ * one blank and dropping trailing blanks and '!'. */
+static void collapse_space(const char *s, size_t n, char *out, size_t cap)
+{
+    size_t o = 0;
+    int blank = 0;
+    for (size_t i = 0; i < n && s[i] && o + 1 < cap; i++) {
+        if (isspace((unsigned char)s[i])) { blank = o > 0; continue; }
+        if (blank && o + 2 < cap) out[o++] = ' ';
+        blank = 0;
+        out[o++] = s[i];
+    }
+    while (o > 0 && (out[o - 1] == '!' || out[o - 1] == ' ')) o--;
+    out[o] = '\0';
+}
+
+/* One biff line is "[nrrd] function: message"; return where the message
+ * starts (after the key in brackets and the function name). */
+static const char *biff_message_start(const char *line, const char *end)
+{
+    const char *p = line;
+    if (*p == '[') {
+        const char *q = memchr(p, ']', (size_t)(end - p));
+        if (q) p = q + 1;
+    }
+    while (p < end && *p == ' ') p++;
+    const char *q = p;
+    while (q < end && (isalnum((unsigned char)*q) || *q == '_')) q++;
+    if (q > p && q < end && *q == ':') p = q + 1;
+    while (p < end && *p == ' ') p++;
+    return p;
+}
+
+/* Teem stacks its report outermost first ("nrrdLoad: trouble reading",
+ * "nrrdRead: trouble", ...) and the innermost line says what is actually
+ * wrong. Keep the last line that says something, as one sentence. */
+static void biff_innermost(const char *err, char *out, size_t cap)
+{
+    out[0] = '\0';
+    const char *line = err;
+    while (*line) {
+        const char *end = strchr(line, '\n');
+        if (!end) end = line + strlen(line);
+        const char *msg = biff_message_start(line, end);
+        char tmp[512];
+        collapse_space(msg, (size_t)(end - msg), tmp, sizeof tmp);
+        if (tmp[0] && strcmp(tmp, "trouble") != 0) snprintf(out, cap, "%s", tmp);
+        line = *end ? end + 1 : end;
+    }
+}
+
+/* Turn Teem's pending error report into our one-sentence message;
+ * `doing` says which step failed. */
+static void set_teem_error(const char *path, const char *doing)
+{
+    char *err = biffGetDone(NRRD);
+    char msg[512];
+    biff_innermost(err ? err : "", msg, sizeof msg);
+    free(err);
+    umbra_error_set("'%s': %s: %s", path, doing, msg[0] ? msg : "Teem gave no reason");
+}
+
+/* ------------------------------------------------- our own header scan */
+
+/* The header ends at the first empty line ("\n\n" or "\n\r\n"); its
+ * length up to there, or n (and *ended = 0) if there is none. */
+static size_t header_length(const char *buf, size_t n, int *ended)
+{
+    *ended = 1;
+    for (size_t i = 0; i + 1 < n; i++) {
+        if (buf[i] != '\n') continue;
+        if (buf[i + 1] == '\n' || (buf[i + 1] == '\r' && i + 2 < n && buf[i + 2] == '\n')) return i + 1;
+    }
+    *ended = 0;
+    return n;
+}
+
+/* Read the header text: everything up to the blank line that ends it (the
+ * data follows in an attached .nrrd), or the whole file (a detached .nhdr).
+ * The result is NUL-terminated and malloc'd. */
+static int read_header_text(const char *path, char **text)
+{
+    int64_t size = umbra_file_size(path);
+    if (size < 0) return -1;
+    size_t want = size > NRRD_HEADER_MAX ? NRRD_HEADER_MAX : (size_t)size;
+    FILE *f = fopen(path, "rb");
+    if (!f) return umbra_error_set("cannot open '%s': %s", path, strerror(errno));
+    char *buf = malloc(want + 1);
+    if (!buf) { fclose(f); return umbra_error_set("out of memory reading '%s'", path); }
+    size_t got = fread(buf, 1, want, f);
+    fclose(f);
+    buf[got] = '\0';
+    int ended;
+    size_t hlen = header_length(buf, got, &ended);
+    if (!ended && (int64_t)got < size) {
+        free(buf);
+        return umbra_error_set("'%s': the NRRD header does not end within its first %u bytes",
+                               path, NRRD_HEADER_MAX);
+    }
+    if (memchr(buf, '\0', hlen)) {
+        free(buf);
+        return umbra_error_set("'%s': the NRRD header contains a NUL byte", path);
+    }
+    buf[hlen] = '\0';
+    *text = buf;
+    return 0;
+}
+
+/* Field names are matched as Teem does, loosely: "data file", "datafile". */
+static int field_is(const char *key, size_t n, const char *name)
+{
+    size_t j = 0;
+    for (size_t i = 0; i < n; i++) {
+        if (key[i] == ' ' || key[i] == '_' || key[i] == '\t') continue;
+        if (!name[j] || tolower((unsigned char)key[i]) != name[j]) return 0;
+        j++;
+    }
+    return name[j] == '\0';
+}
+
+/* A "data file: FORMAT MIN MAX STEP [DIM]" pattern goes to sprintf inside
+ * Teem with only its first conversion checked, into a buffer sized for
+ * ten digits. Accept exactly one %d with an optional 0 flag and a width of
+ * at most 10, and nothing else with a '%'. */
+static int check_pattern(const char *path, const char *fmt, size_t n)
+{
+    int conversions = 0;
+    for (size_t i = 0; i < n; i++) {
+        if (fmt[i] != '%') continue;
+        size_t j = i + 1;
+        if (j < n && fmt[j] == '0') j++;
+        int width = 0, digits = 0;
+        while (j < n && isdigit((unsigned char)fmt[j]) && digits < 3) {
+            width = width * 10 + (fmt[j] - '0');
+            j++;
+            digits++;
+        }
+        if (j >= n || fmt[j] != 'd' || width > 10 || ++conversions > 1)
+            return umbra_error_set("'%s': the data file pattern '%.*s' must contain exactly one %%d "
+                                   "(optionally %%0Nd with N at most 10) and no other '%%'",
+                                   path, (int)n, fmt);
+        i = j;
+    }
+    if (conversions != 1)
+        return umbra_error_set("'%s': the data file pattern '%.*s' must contain exactly one %%d",
+                               path, (int)n, fmt);
+    return 0;
+}
+
+/* How many files MIN..MAX in steps of STEP names, as Teem counts them (it
+ * loops while the index has not passed MAX). */
+static long pattern_count(long min, long max, long step)
+{
+    if (step == 0 || (step > 0 && max < min) || (step < 0 && max > min)) return 0;
+    return (max - min) / step + 1;
+}
+
+/* Check the MIN MAX STEP of a data file pattern: Teem counts with int
+ * arithmetic that would overflow near INT_MAX and open every file. */
+static int check_pattern_range(const char *path, const char *args)
+{
+    char *end;
+    long v[3];
+    const char *p = args;
+    for (int k = 0; k < 3; k++) {
+        errno = 0;
+        v[k] = strtol(p, &end, 10);
+        if (end == p || errno == ERANGE || v[k] < -1000000000L || v[k] > 1000000000L)
+            return umbra_error_set("'%s': the data file pattern needs MIN MAX STEP as whole numbers "
+                                   "of at most 10^9", path);
+        p = end;
+    }
+    long count = pattern_count(v[0], v[1], v[2]);
+    if (count < 1 || count > NRRD_MAX_DATA_FILES)
+        return umbra_error_set("'%s': the data file pattern from %ld to %ld in steps of %ld does not "
+                               "give between 1 and %d files", path, v[0], v[1], v[2], NRRD_MAX_DATA_FILES);
+    return 0;
+}
+
+/* The value of a "data file:" field: a name, "LIST [DIM]" (names follow on
+ * the next lines) or "PATTERN MIN MAX STEP [DIM]". Sets *is_list. */
+static int check_data_file(const char *path, const char *value, int *is_list)
+{
+    size_t first = strcspn(value, " \t");
+    *is_list = first == 4 && !strncmp(value, "LIST", 4);
+    if (*is_list) return 0;
+    if (first == 1 && value[0] == '-')
+        return umbra_error_set("'%s': 'data file: -' (voxel data from standard input) is not supported", path);
+    /* Teem takes the value as a pattern when it has a '%' followed by
+     * digits and 'd'; as a plain name otherwise (never through printf). */
+    const char *pct = strchr(value, '%');
+    if (!pct) return 0;
+    const char *q = pct + 1;
+    while (isdigit((unsigned char)*q)) q++;
+    if (*q != 'd' && !strchr(q, '%')) return 0;
+    if (check_pattern(path, value, first)) return -1;
+    return check_pattern_range(path, value + first);
+}
+
+/* "sizes:" values must be whole numbers >= 1 whose product (times 8 bytes)
+ * does not overflow; Teem reads "-4" as 0 and then reports a zero size,
+ * which is confusing. */
+static int check_sizes(const char *path, const char *value)
+{
+    const char *p = value;
+    uint64_t count = 1;
+    for (int axis = 0; *p; axis++) {
+        p += strspn(p, " \t");
+        if (!*p) break;
+        size_t n = strcspn(p, " \t");
+        int ok = 1;
+        for (size_t i = 0; i < n; i++) ok = ok && isdigit((unsigned char)p[i]);
+        errno = 0;
+        unsigned long long v = ok ? strtoull(p, NULL, 10) : 0;
+        if (!ok || v < 1)
+            return umbra_error_set("'%s': size '%.*s' of axis %d is not a whole number of at least 1",
+                                   path, (int)(n > 40 ? 40 : n), p, axis);
+        if (errno == ERANGE || !umbra_mul_u64(count, v, &count) || count > (uint64_t)INT64_MAX / 8)
+            return umbra_error_set("'%s': sizes %s are absurdly large", path, value);
+        p += n;
+    }
+    return 0;
+}
+
+/* One header line "field: value". */
+static int check_header_line(const char *path, char *line, int *in_list)
+{
+    size_t len = strlen(line);
+    if (len && line[len - 1] == '\r') line[--len] = '\0';
+    if (*in_list) {
+        /* Each line after "data file: LIST" names a data file. */
+        if (!strcmp(line, "-"))
+            return umbra_error_set("'%s': a data file named '-' (standard input) is not supported", path);
+        return 0;
+    }
+    if (line[0] == '#' || strstr(line, ":=")) return 0;    /* comment, key/value */
+    char *colon = strchr(line, ':');
+    if (!colon) return 0;       /* Teem will say what is wrong with it */
+    const char *value = colon + 1 + strspn(colon + 1, " \t");
+    size_t klen = (size_t)(colon - line);
+    if (field_is(line, klen, "datafile")) return check_data_file(path, value, in_list);
+    if (field_is(line, klen, "sizes")) return check_sizes(path, value);
+    return 0;
+}
+
+/* Step 1: our own look at the header, before Teem sees it. */
+static int prescan_header(const char *path)
+{
+    char *text = NULL;
+    if (read_header_text(path, &text)) return -1;
+    if (strncmp(text, "NRRD000", 7) || !isdigit((unsigned char)text[7])) {
+        free(text);
+        return umbra_error_set("'%s' is not a NRRD file (it does not start with NRRD000x)", path);
+    }
+    int rc = 0, in_list = 0;
+    char *save = NULL;
+    for (char *line = strtok_r(text, "\n", &save); line && !rc; line = strtok_r(NULL, "\n", &save))
+        rc = check_header_line(path, line, &in_list);
+    free(text);
+    return rc;
+}
+
+/* ------------------------------------------------ checks on Teem's header */
+
+static int map_type(const char *path, int t, umbra_type *out)
+{
+    switch (t) {
+    case nrrdTypeChar:   *out = UMBRA_INT8; return 0;
+    case nrrdTypeUChar:  *out = UMBRA_UINT8; return 0;
+    case nrrdTypeShort:  *out = UMBRA_INT16; return 0;
+    case nrrdTypeUShort: *out = UMBRA_UINT16; return 0;
+    case nrrdTypeInt:    *out = UMBRA_INT32; return 0;
+    case nrrdTypeUInt:   *out = UMBRA_UINT32; return 0;
+    case nrrdTypeFloat:  *out = UMBRA_FLOAT32; return 0;
+    case nrrdTypeDouble: *out = UMBRA_FLOAT64; return 0;
+    case nrrdTypeLLong:
+    case nrrdTypeULLong:
+        return umbra_error_set("'%s': 64-bit integer voxels (type %s) are not supported; "
+                               "convert them to double or to a 32-bit type", path, airEnumStr(nrrdType, t));
+    case nrrdTypeBlock:
+        return umbra_error_set("'%s': voxels of type 'block' (opaque records) are not supported", path);
+    default:
+        return umbra_error_set("'%s': unknown NRRD voxel type %d", path, t);
+    }
+}
+
+/* Only scalar volumes: 3D, or 2D taken as one slice (nz = 1). */
+static int check_shape(const char *path, const Nrrd *n, int64_t dims[3])
+{
+    if (n->dim < 2 || n->dim > 3) {
+        char sizes[160] = "";
+        for (unsigned a = 0; a < n->dim && strlen(sizes) < 120; a++)
+            snprintf(sizes + strlen(sizes), sizeof sizes - strlen(sizes), "%s%zu", a ? " " : "", n->axis[a].size);
+        return umbra_error_set("'%s' is %u-dimensional (sizes %s); umbra reads 3D scalar volumes "
+                               "(or a 2D image as one slice), not vector or multi-channel data",
+                               path, n->dim, sizes);
+    }
+    for (unsigned a = 0; a < n->dim; a++) {
+        int kind = n->axis[a].kind;
+        if (kind != nrrdKindUnknown && !nrrdKindIsDomain(kind))
+            return umbra_error_set("'%s': axis %u holds %s components, not positions; umbra reads "
+                                   "scalar volumes only", path, a, airEnumStr(nrrdKind, kind));
+        if (n->axis[a].size < 1 || n->axis[a].size > (size_t)INT64_MAX)
+            return umbra_error_set("'%s': axis %u has size %zu", path, a, n->axis[a].size);
+    }
+    for (int a = 0; a < 3; a++) dims[a] = a < (int)n->dim ? (int64_t)n->axis[a].size : 1;
+    return 0;
+}
+
+/* The i-th data file name of a detached header, header-relative unless
+ * absolute (as Teem resolves it). The pattern was checked by
+ * check_pattern, so only its one %d is expanded, by hand. */
+static void data_file_name(const NrrdIoState *nio, unsigned i, char *out, size_t cap)
+{
+    char name[4096];
+    if (nio->dataFNFormat) {
+        const char *fmt = nio->dataFNFormat, *pct = strchr(fmt, '%');
+        long num = (long)nio->dataFNMin + (long)i * nio->dataFNStep;
+        if (pct) {
+            int zero = pct[1] == '0';
+            const char *q = pct + 1 + zero;
+            int width = atoi(q);
+            while (isdigit((unsigned char)*q)) q++;
+            snprintf(name, sizeof name, zero ? "%.*s%0*ld%s" : "%.*s%*ld%s",
+                     (int)(pct - fmt), fmt, width, num, q + 1);
+        } else {
+            snprintf(name, sizeof name, "%s", fmt);
+        }
+    } else {
+        snprintf(name, sizeof name, "%s", nio->dataFN[i]);
+    }
+    if (name[0] == '/' || !nio->path) snprintf(out, cap, "%s", name);
+    else snprintf(out, cap, "%s/%s", nio->path, name);
+}
+
+static unsigned data_file_count(const NrrdIoState *nio)
+{
+    if (nio->dataFNFormat)
+        return (unsigned)pattern_count(nio->dataFNMin, nio->dataFNMax, nio->dataFNStep);
+    return nio->dataFNArr ? nio->dataFNArr->len : 0;
+}
+
+/* Raw data in one file (attached, or one detached file): Teem left it open
+ * at the first voxel byte (keepNrrdDataFileOpen), after any line and byte
+ * skips, so what remains must hold the whole volume. *extra: how many
+ * bytes more than that it holds (a header that may understate its sizes). */
+static int check_raw_single(const char *path, const NrrdIoState *nio, int64_t bytes, int64_t *extra)
+{
+    struct stat st;
+    off_t pos = ftello(nio->dataFile);
+    if (pos < 0 || fstat(fileno(nio->dataFile), &st) != 0)
+        return umbra_error_set("'%s': cannot find where the voxel data starts", path);
+    int64_t have = (int64_t)st.st_size - (int64_t)pos;
+    *extra = have - bytes;
+    if (have >= bytes) return 0;
+    char name[4200];
+    if (data_file_count(nio) == 0) snprintf(name, sizeof name, "%s", path);
+    else data_file_name(nio, 0, name, sizeof name);
+    return umbra_error_set("'%s' is truncated: the header gives %lld bytes of raw voxel data but '%s' "
+                           "holds only %lld after byte %lld", path, (long long)bytes, name,
+                           (long long)(have > 0 ? have : 0), (long long)pos);
+}
+
+/* Raw data spread over several files: each must hold its share of the
+ * volume after its skip (or, with byte skip -1, at its end). Line skips
+ * count as at least one byte per line. */
+static int check_raw_files(const char *path, const NrrdIoState *nio, int64_t bytes)
+{
+    unsigned count = data_file_count(nio);
+    if (count == 0 || bytes % count)
+        return umbra_error_set("'%s': %lld bytes of voxel data cannot be split evenly over %u data files",
+                               path, (long long)bytes, count);
+    int64_t share = bytes / count;
+    for (unsigned i = 0; i < count; i++) {
+        char name[4200];
+        data_file_name(nio, i, name, sizeof name);
+        long skip = nio->dataFSkip ? nio->dataFSkip[i] : nio->byteSkip;
+        int64_t need = share + (skip > 0 ? skip : 0) + (int64_t)nio->lineSkip;
+        int64_t size = umbra_file_size(name);
+        if (size < 0) {
+            char why[1024];
+            snprintf(why, sizeof why, "%s", umbra_error());
+            return umbra_error_set("'%s': %s", path, why);
+        }
+        if (size < need)
+            return umbra_error_set("'%s': data file '%s' (%u of %u) has %lld bytes but needs at least %lld",
+                                   path, name, i + 1, count, (long long)size, (long long)need);
+    }
+    return 0;
+}
+
+/* Step 2: Teem reads the header alone; we check it. On success *vol is a
+ * zero-filled volume of the right type and dims (its memory checked). */
+static int read_and_check_header(const char *path, Nrrd *n, umbra_volume **vol,
+                                 char *encoding, size_t cap, int64_t *extra)
+{
+    NrrdIoState *nio = nrrdIoStateNew();
+    if (!nio) return umbra_error_set("'%s': out of memory", path);
+    nio->skipData = AIR_TRUE;
+    nio->keepNrrdDataFileOpen = AIR_TRUE;   /* to see where the data starts */
+    int rc = -1;
+    if (nrrdLoad(n, path, nio)) { set_teem_error(path, "cannot read the NRRD header"); goto done; }
+    snprintf(encoding, cap, "%s", nio->encoding->name);
+    umbra_type type = UMBRA_UINT8;
+    int64_t dims[3];
+    if (map_type(path, n->type, &type) || check_shape(path, n, dims)) goto done;
+    int64_t bytes = umbra_io_volume_bytes(path, dims, type);
+    if (bytes < 0) goto done;
+    char what[4200];
+    snprintf(what, sizeof what, "'%s' (%lld x %lld x %lld %s)", path, (long long)dims[0],
+             (long long)dims[1], (long long)dims[2], umbra_type_name(type));
+    if (umbra_check_alloc((uint64_t)bytes, what)) goto done;
+    if (nio->encoding == nrrdEncodingRaw) {
+        if (nio->dataFile ? check_raw_single(path, nio, bytes, extra) : check_raw_files(path, nio, bytes))
+            goto done;
+    }
+    /* Teem will read into this buffer (step 3). */
+    *vol = umbra_volume_new(type, dims);
+    if (!*vol) { umbra_error_prefix(path); goto done; }
+    rc = 0;
+done:
+    if (nio->dataFile && nio->dataFile != stdin) fclose(nio->dataFile);
+    nio->dataFile = NULL;
+    nrrdIoStateNix(nio);
+    return rc;
+}
+
+/* ------------------------------------------------------ the volume frame */
+
+/* Spacing from "spacings" or the norm of "space directions"; unit
+ * directions as columns; origin from "space origin". */
+static int set_frame(const char *path, const Nrrd *n, umbra_volume *vol)
+{
+    unsigned sdim = n->spaceDim;
+    if (sdim > 3)
+        return umbra_error_set("'%s': a %u-dimensional world space is not supported", path, sdim);
+    for (unsigned a = 0; a < n->dim; a++) {
+        double spacing, dir[NRRD_SPACE_DIM_MAX];
+        int status = nrrdSpacingCalculate(n, a, &spacing, dir);
+        if (status == nrrdSpacingStatusDirection) {
+            vol->spacing[a] = spacing;
+            for (int r = 0; r < 3; r++) vol->directions[r][a] = r < (int)sdim ? dir[r] : 0.0;
+        } else if (status == nrrdSpacingStatusScalarNoSpace || status == nrrdSpacingStatusScalarWithSpace) {
+            vol->spacing[a] = spacing;
+        }
+        /* nrrdSpacingStatusNone: no spacing given, keep 1. */
+    }
+    /* A 2D slice placed in 3D space: its normal is the third axis. */
+    if (n->dim == 2 && sdim == 3) {
+        double c0[3], c1[3], c2[3];
+        for (int r = 0; r < 3; r++) { c0[r] = vol->directions[r][0]; c1[r] = vol->directions[r][1]; }
+        v3_cross(c0, c1, c2);
+        if (v3_normalize(c2) > 0)
+            for (int r = 0; r < 3; r++) vol->directions[r][2] = c2[r];
+    }
+    double origin[NRRD_SPACE_DIM_MAX];
+    if (nrrdSpaceOriginGet(n, origin) > 0)
+        for (unsigned r = 0; r < sdim; r++)
+            if (isfinite(origin[r])) vol->origin[r] = origin[r];
+    return 0;
+}
+
+/* Did Teem read what the header pass saw? (The file may change between
+ * the two reads.) */
+static int same_layout(const Nrrd *n, const umbra_volume *vol)
+{
+    umbra_type type;
+    int64_t dims[3];
+    if (map_type("", n->type, &type) || type != vol->type || check_shape("", n, dims)) return 0;
+    return dims[0] == vol->dims[0] && dims[1] == vol->dims[1] && dims[2] == vol->dims[2];
+}
+
+/* Step 3: Teem reads the voxels straight into the volume. nrrdLoad reuses
+ * the buffer a nrrd already points to when its size matches the header
+ * (nio->oldData), so there is never a second copy. If the file changed
+ * since step 2, Teem allocates its own buffer instead and, on success,
+ * frees ours (clearing nio->oldData): ownership is sorted out below. */
+static int read_data(const char *path, Nrrd *n, const char *encoding, umbra_volume *vol)
+{
+    NrrdIoState *nio = nrrdIoStateNew();
+    if (!nio) return umbra_error_set("'%s': out of memory", path);
+    void *buf = vol->data;
+    n->data = buf;                      /* n still holds step 2's sizes */
+    int failed = nrrdLoad(n, path, nio);
+    int used = n->data == buf;
+    if (used) n->data = NULL;           /* the volume owns it, not the nrrd */
+    else if (nio->oldData != buf) vol->data = NULL;     /* Teem freed it */
+    nrrdIoStateNix(nio);                /* never frees oldData */
+    if (failed) {
+        char doing[200];
+        snprintf(doing, sizeof doing, "cannot read its %s voxel data", encoding);
+        set_teem_error(path, doing);
+        return -1;
+    }
+    if (!used || !same_layout(n, vol)) return umbra_error_set("'%s' changed while it was being read", path);
+    return set_frame(path, n, vol);
+}
+
 umbra_volume *umbra_read_nrrd(const char *path, const umbra_load_options *opt)
 {
-    (void)opt;
-    umbra_error_set("'%s': this reader is not written yet", path);
-    return NULL;
+    if (prescan_header(path)) return NULL;
+    pthread_mutex_lock(&teem_lock);
+    /* Teem writes its own notes to stderr (e.g. "file not at EOF"); errors
+     * and warnings are ours to give, once. */
+    int verbose = nrrdStateVerboseIO;
+    nrrdStateVerboseIO = 0;
+    umbra_volume *vol = NULL;
+    char encoding[sizeof nrrdEncodingRaw->name];     /* "raw", "gzip", ... */
+    int64_t extra = 0;
+    Nrrd *header = nrrdNew();
+    if (!header) {
+        umbra_error_set("'%s': out of memory", path);
+    } else if (read_and_check_header(path, header, &vol, encoding, sizeof encoding, &extra) == 0 &&
+               read_data(path, header, encoding, vol) != 0) {
+        umbra_volume_free(vol);
+        vol = NULL;
+    }
+    nrrdNuke(header);
+    nrrdStateVerboseIO = verbose;
+    pthread_mutex_unlock(&teem_lock);
+    /* Warn only once the volume is read, so that a failure stays one line. */
+    if (vol && extra > 0 && !opt->quiet)
+        fprintf(stderr, "umbra: warning: '%s' has %lld bytes of raw data after the %lld its header gives; "
+                "they are ignored\n", path, (long long)extra, (long long)umbra_volume_bytes(vol));
+    return vol;
 }

@@ -38,6 +38,8 @@ umbra_volume *umbra_read_raw(const char *path, const umbra_load_options *opt)
 
 int umbra_volume_save_raw(const umbra_volume *vol, const char *path)
 {
+    if (umbra_host_is_big_endian())
+        return umbra_error_set("writing raw on a big-endian host is not supported");
     umbra_atomic_file af;
     if (umbra_atomic_open(&af, path)) return -1;
     size_t n = umbra_volume_bytes(vol);
@@ -45,10 +47,6 @@ int umbra_volume_save_raw(const umbra_volume *vol, const char *path)
         umbra_error_set("cannot write '%s': %s", path, strerror(errno));
         umbra_atomic_abort(&af);
         return -1;
-    }
-    if (umbra_host_is_big_endian()) {
-        umbra_atomic_abort(&af);
-        return umbra_error_set("writing raw on a big-endian host is not supported");
     }
     return umbra_atomic_commit(&af);
 }

@@ -1,0 +1,17 @@
+# The benchmark suite (see README.md). Its inputs are generated in memory;
+# only the optional B4 reads a real dataset from ../shared/data, in place.
+get_filename_component(UMBRA_BENCH_SHARED_DATA "${PROJECT_SOURCE_DIR}/../shared/data" ABSOLUTE)
+
+add_executable(umbra_bench bench.c)
+target_link_libraries(umbra_bench PRIVATE umbra m)
+# The roofline microbenchmark calls the renderers' internal sampler.
+target_include_directories(umbra_bench PRIVATE ${PROJECT_SOURCE_DIR}/src)
+target_compile_definitions(umbra_bench PRIVATE
+  _POSIX_C_SOURCE=200809L
+  UMBRA_SHARED_DATA="${UMBRA_BENCH_SHARED_DATA}"
+  UMBRA_BENCH_BUILD="$<IF:$<BOOL:$<CONFIG>>,$<CONFIG>,none>")
+
+# Smoke test: the bench compiles and runs. Timings are printed, never asserted.
+# (add_test is a no-op unless testing is enabled, as include(CTest) does.)
+add_test(NAME bench_smoke COMMAND umbra_bench --quick --scenes B1,B2,B3 --runs 1)
+set_tests_properties(bench_smoke PROPERTIES TIMEOUT 120)

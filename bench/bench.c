@@ -1,0 +1,855 @@
+/* bench.c -- umbra's benchmark suite (see bench/README.md).
+ *
+ * Every input is generated in memory (fixed seed, nothing read from disk
+ * except the optional real dataset of B4). Each timed row is one warm-up
+ * render followed by N timed renders; the table gives the median and the
+ * minimum wall time, the sample throughput from umbra_stats
+ * ((samples + light_samples) / median time) and the peak resident set of
+ * the scene (VmHWM, reset before every scene through /proc/self/clear_refs
+ * where the kernel allows it, else the process's lifetime ru_maxrss).
+ *
+ * Timings are not tests: nothing here fails because something is slow. The
+ * exit status is non-zero only when a render fails outright.
+ *
+ * The roofline microbenchmark uses the library's internal sampler
+ * (src/render.h), the exact function the renderers call per sample. */
+#include "render.h"
+#include "umbra.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/resource.h>
+#include <time.h>
+
+#ifndef UMBRA_SHARED_DATA
+#define UMBRA_SHARED_DATA "../shared/data"
+#endif
+#ifndef UMBRA_BENCH_BUILD
+#define UMBRA_BENCH_BUILD "unknown"
+#endif
+
+enum { MAX_THREAD_COUNTS = 8, MAX_RUNS = 1000 };
+#define BENCH_ELEVATION 30.0           /* camera elevation of every scene, degrees */
+
+/* ------------------------------------------------------------ options */
+
+typedef struct {
+    int runs;
+    int width, height;
+    int n;                        /* base volume side (256; 128 with --quick) */
+    int quick;
+    int nthreads;                 /* thread counts to run the scalable scenes at */
+    int threads[MAX_THREAD_COUNTS];
+    int max_threads;
+    char scenes[256];             /* comma-separated, or "all" */
+    const char *data_dir;
+} bench_options;
+
+static int scene_wanted(const bench_options *o, const char *name)
+{
+    if (!strcmp(o->scenes, "all")) return 1;
+    size_t len = strlen(name);
+    for (const char *p = o->scenes; *p;) {
+        const char *e = strchr(p, ',');
+        size_t n = e ? (size_t)(e - p) : strlen(p);
+        if (n == len && !strncmp(p, name, n)) return 1;
+        if (!e) break;
+        p = e + 1;
+    }
+    return 0;
+}
+
+/* -------------------------------------------------------------- timing */
+
+static double now_ms(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec * 1e3 + (double)ts.tv_nsec * 1e-6;
+}
+
+static int cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return x < y ? -1 : x > y;
+}
+
+static double median_of(const double *v, int n)
+{
+    double tmp[MAX_RUNS + 64];
+    if (n <= 0) return 0;
+    memcpy(tmp, v, (size_t)n * sizeof *v);
+    qsort(tmp, (size_t)n, sizeof *tmp, cmp_double);
+    return n % 2 ? tmp[n / 2] : 0.5 * (tmp[n / 2 - 1] + tmp[n / 2]);
+}
+
+static double min_of(const double *v, int n)
+{
+    double m = n > 0 ? v[0] : 0;
+    for (int i = 1; i < n; i++) if (v[i] < m) m = v[i];
+    return m;
+}
+
+/* CPU time of the process (all threads), ms. */
+static double cpu_ms(void)
+{
+    struct rusage ru;
+    getrusage(RUSAGE_SELF, &ru);
+    return (double)(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) * 1e3 +
+           (double)(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec) * 1e-3;
+}
+
+/* The timed regions of one row: wall and CPU time, so the table can say
+ * how much of the threads' time the process actually got (a shared machine
+ * steals cores; idle workers waiting at a barrier also lower it). */
+static struct { double wall, cpu, t0, c0; } meter;
+static void meter_reset(void) { meter.wall = meter.cpu = 0; }
+static void timed_begin(void) { meter.c0 = cpu_ms(); meter.t0 = now_ms(); }
+static double timed_end(void)
+{
+    double dt = now_ms() - meter.t0;
+    meter.wall += dt;
+    meter.cpu += cpu_ms() - meter.c0;
+    return dt;
+}
+
+/* -------------------------------------------------------------- memory */
+
+static int hwm_resettable = -1;   /* unknown until the first reset */
+
+static long status_kb(const char *key)
+{
+    FILE *f = fopen("/proc/self/status", "r");
+    char line[256];
+    long v = -1;
+    size_t kl = strlen(key);
+    if (!f) return -1;
+    while (fgets(line, sizeof line, f))
+        if (!strncmp(line, key, kl) && line[kl] == ':') { v = strtol(line + kl + 1, NULL, 10); break; }
+    fclose(f);
+    return v;
+}
+
+/* Start a new peak-RSS measurement (Linux: "5" > clear_refs resets VmHWM). */
+static void peak_reset(void)
+{
+    FILE *f = fopen("/proc/self/clear_refs", "w");
+    int ok = 0;
+    if (f) {
+        ok = fputs("5", f) >= 0;
+        ok = (fclose(f) == 0) && ok;
+    }
+    if (hwm_resettable < 0) hwm_resettable = ok;
+}
+
+/* Peak RSS in MiB since the last reset (or of the process). */
+static double peak_rss_mb(void)
+{
+    long kb = status_kb("VmHWM");
+    if (kb < 0) {
+        struct rusage ru;
+        getrusage(RUSAGE_SELF, &ru);
+        kb = ru.ru_maxrss;           /* kB on Linux */
+    }
+    return (double)kb / 1024.0;
+}
+
+static double rss_mb(void) { long kb = status_kb("VmRSS"); return kb < 0 ? 0 : (double)kb / 1024.0; }
+
+/* ------------------------------------------------------ synthetic volumes */
+
+static uint64_t rng = 0x9E3779B97F4A7C15ull;
+static double rnd(void)                    /* xorshift64*, uniform [0,1) */
+{
+    rng ^= rng >> 12; rng ^= rng << 25; rng ^= rng >> 27;
+    return (double)((rng * 2685821657736338717ull) >> 11) / 9007199254740992.0;
+}
+static double rnd_in(double a, double b) { return a + (b - a) * rnd(); }
+
+typedef struct { double c[3], sigma, amp; } blob;
+
+enum { SCENE_BLOBS, SCENE_SPARSE };
+
+/* The blobs of a scene in normalized coordinates [0,1]^3; always the same
+ * (the generator is reseeded), so every resolution shows the same shapes. */
+static int scene_blobs(int kind, blob *b)
+{
+    int nb = kind == SCENE_BLOBS ? 6 : 5;
+    rng = kind == SCENE_BLOBS ? 0x5EEDB10B5ull : 0x5AA45E5Eull;
+    for (int i = 0; i < nb; i++) {
+        if (kind == SCENE_BLOBS) {
+            b[i].sigma = rnd_in(0.03, 0.09);         /* soft blobs of different sizes */
+            b[i].c[0] = rnd_in(0.15, 0.85);
+            b[i].c[1] = rnd_in(0.15, 0.85);
+            b[i].c[2] = rnd_in(0.38, 0.78);          /* floating above the plate */
+            b[i].amp = rnd_in(0.85, 1.0);
+        } else {
+            b[i].sigma = rnd_in(0.018, 0.04);       /* small: >90% of the volume stays 0 */
+            b[i].c[0] = rnd_in(0.2, 0.8);
+            b[i].c[1] = rnd_in(0.2, 0.8);
+            b[i].c[2] = rnd_in(0.2, 0.8);
+            b[i].amp = rnd_in(0.9, 1.0);
+        }
+    }
+    return nb;
+}
+
+static double smoothstep01(double t)
+{
+    if (t <= 0) return 0;
+    if (t >= 1) return 1;
+    return t * t * (3 - 2 * t);
+}
+
+/* A box profile [a,b] with soft edges of width w. */
+static double soft_box(double u, double a, double b, double w)
+{
+    return smoothstep01((u - a) / w) * smoothstep01((b - u) / w);
+}
+
+/* n^3 voxels of the given type (uint8: 0..255, uint16: 0..65535). The field
+ * is separable per blob and for the plate, so it costs a few multiplies per
+ * voxel even at 512^3. Statistics are computed, as a loader would. */
+static umbra_volume *make_volume(int kind, int n, umbra_type type)
+{
+    int64_t dims[3] = {n, n, n};
+    umbra_volume *vol = umbra_volume_new(type, dims);
+    if (!vol) return NULL;
+    blob b[8];
+    int nb = scene_blobs(kind, b);
+    int plate = kind == SCENE_BLOBS;
+    double maxval = type == UMBRA_UINT16 ? 65535.0 : 255.0;
+    /* 1D factors: g[blob][axis][i], and the plate's profiles. */
+    float *g = malloc(sizeof(float) * (size_t)nb * 3 * (size_t)n);
+    float *pl = malloc(sizeof(float) * 3 * (size_t)n);
+    if (!g || !pl) { free(g); free(pl); umbra_volume_free(vol); fprintf(stderr, "out of memory\n"); return NULL; }
+    for (int i = 0; i < n; i++) {
+        double u = n > 1 ? (double)i / (n - 1) : 0.5;
+        for (int k = 0; k < nb; k++)
+            for (int a = 0; a < 3; a++) {
+                double d = (u - b[k].c[a]) / b[k].sigma;
+                double v = exp(-0.5 * d * d);
+                g[((size_t)k * 3 + a) * n + i] = v < 1e-7 ? 0.f : (float)v;
+            }
+        pl[i] = (float)soft_box(u, 0.06, 0.94, 0.02);
+        pl[n + i] = (float)soft_box(u, 0.06, 0.94, 0.02);
+        pl[2 * n + i] = (float)soft_box(u, 0.03, 0.13, 0.015);   /* thick plate near z = 0 */
+    }
+    uint8_t *d8 = vol->data;
+    uint16_t *d16 = vol->data;
+    for (int z = 0; z < n; z++) {
+        int act[8], na = 0;
+        float az[8];
+        for (int k = 0; k < nb; k++) {
+            float f = g[((size_t)k * 3 + 2) * n + z];
+            if (f > 0.f) { act[na] = k; az[na] = f * (float)b[k].amp; na++; }
+        }
+        float pz = plate ? 0.7f * pl[2 * n + z] : 0.f;
+        for (int y = 0; y < n; y++) {
+            float ay[8];
+            for (int q = 0; q < na; q++) ay[q] = az[q] * g[((size_t)act[q] * 3 + 1) * n + y];
+            float py = pz * pl[n + y];
+            size_t row = ((size_t)z * n + y) * n;
+            for (int x = 0; x < n; x++) {
+                float v = py * pl[x];
+                for (int q = 0; q < na; q++) v += ay[q] * g[((size_t)act[q] * 3) * n + x];
+                if (v > 1.f) v = 1.f;
+                float s = v * (float)maxval + 0.5f;
+                if (type == UMBRA_UINT16) d16[row + x] = (uint16_t)s;
+                else d8[row + x] = (uint8_t)s;
+            }
+        }
+    }
+    free(g);
+    free(pl);
+    if (umbra_volume_stats(vol)) { umbra_volume_free(vol); return NULL; }
+    return vol;
+}
+
+static double zero_fraction(const umbra_volume *vol)
+{
+    int64_t n = umbra_volume_count(vol), z = 0;
+    const uint8_t *d = vol->data;
+    if (vol->type != UMBRA_UINT8) return -1;
+    for (int64_t i = 0; i < n; i++) z += d[i] == 0;
+    return (double)z / (double)n;
+}
+
+/* Blobs and plate as opaque-ish warm surfaces: opacity ramps from value 40
+ * to 200 (in uint8 units; scaled for uint16) up to 0.8. */
+static umbra_tf *make_tf(double maxval)
+{
+    double k = maxval / 255.0;
+    umbra_tf_color_point c[] = {
+        {0 * k, 0.55, 0.25, 0.15}, {40 * k, 0.85, 0.45, 0.25}, {120 * k, 0.90, 0.75, 0.45},
+        {200 * k, 0.95, 0.92, 0.85}, {255 * k, 1.0, 1.0, 0.95}};
+    umbra_tf_opacity_point o[] = {
+        {0 * k, 0, 0.5, 0}, {40 * k, 0, 0.5, 0}, {200 * k, 0.8, 0.5, 0}, {255 * k, 0.8, 0.5, 0}};
+    umbra_tf *tf = umbra_tf_new(c, 5, o, 4);
+    if (tf) snprintf(tf->name, sizeof tf->name, "bench-ramp");
+    return tf;
+}
+
+/* ----------------------------------------------------------- the table */
+
+static int failures = 0;
+static const char *png_dir = NULL;     /* --png DIR: keep the last image of each row */
+
+static void save_png(const umbra_image *img, const char *scene, const char *method, int threads)
+{
+    if (!png_dir) return;
+    char path[1024], m[64];
+    snprintf(m, sizeof m, "%s", method);
+    for (char *c = m; *c; c++) if (*c == ' ' || *c == '(' || *c == ')') *c = '_';
+    snprintf(path, sizeof path, "%s/%s_%s_t%d.png", png_dir, scene, m, threads);
+    double bg[3] = {0, 0, 0};
+    if (umbra_image_write(img, path, bg, 0)) fprintf(stderr, "bench: %s\n", umbra_error());
+}
+
+static void print_header_row(void)
+{
+    printf("%-5s %-22s %3s %9s %4s %10s %10s %5s %11s %8s  %s\n",
+           "scene", "method", "thr", "image", "runs", "median_ms", "min_ms", "cpu%", "Msamples/s", "peakMiB", "notes");
+    printf("%-5s %-22s %3s %9s %4s %10s %10s %5s %11s %8s  %s\n",
+           "-----", "----------------------", "---", "---------", "----", "----------", "----------", "----",
+           "-----------", "-------", "-----");
+}
+
+static void print_row(const char *scene, const char *method, int threads, int w, int h, int runs,
+                      double med, double mn, double msps, double rss, const char *notes)
+{
+    char img[32];
+    snprintf(img, sizeof img, "%dx%d", w, h);
+    double cpu = meter.wall > 0 ? 100 * meter.cpu / (meter.wall * threads) : 0;
+    printf("%-5s %-22s %3d %9s %4d %10.1f %10.1f %5.0f %11.2f %8.1f  %s\n",
+           scene, method, threads, img, runs, med, mn, cpu, msps, rss, notes ? notes : "");
+    fflush(stdout);
+}
+
+typedef struct {
+    double med, min;           /* ms */
+    double msps;               /* million samples per second at the median */
+    umbra_stats last;
+    int cached;                /* frames whose light grid was reused */
+} series;
+
+/* Warm-up (if asked) and then runs timed renders with one renderer. */
+static int run_series(umbra_renderer *r, const umbra_volume *vol, const umbra_tf *tf,
+                      const umbra_render_options *opt, int runs, int warmup, series *out,
+                      const char *scene, const char *method)
+{
+    umbra_image *img = umbra_image_new(opt->width, opt->height);
+    double t[MAX_RUNS];
+    umbra_stats st;
+    memset(out, 0, sizeof *out);
+    if (!img) { fprintf(stderr, "bench: %s\n", umbra_error()); failures++; return -1; }
+    if (warmup && umbra_render(r, vol, tf, opt, img, &st)) goto fail;
+    meter_reset();
+    for (int i = 0; i < runs; i++) {
+        timed_begin();
+        int rc = umbra_render(r, vol, tf, opt, img, &st);
+        t[i] = timed_end();
+        if (rc) goto fail;
+        out->cached += st.light_cached;
+    }
+    out->med = median_of(t, runs);
+    out->min = min_of(t, runs);
+    out->last = st;
+    out->msps = out->med > 0 ? (double)(st.samples + st.light_samples) / (out->med * 1e3) : 0;
+    save_png(img, scene, method, opt->threads);
+    umbra_image_free(img);
+    return 0;
+fail:
+    fprintf(stderr, "bench: render failed: %s\n", umbra_error());
+    failures++;
+    umbra_image_free(img);
+    return -1;
+}
+
+static void base_options(umbra_render_options *opt, const bench_options *bo, umbra_shadows sh, int threads)
+{
+    umbra_render_options_default(opt);
+    opt->width = bo->width;
+    opt->height = bo->height;
+    opt->step = 0.5;
+    opt->elevation = BENCH_ELEVATION;    /* look down on the plate: the blobs' shadows fall on it */
+    opt->shading = UMBRA_SHADING_PHONG;
+    opt->shadows = sh;
+    opt->threads = threads;
+}
+
+/* One row: a fresh renderer, a warm-up render, runs timed renders. */
+static int bench_row(const char *scene, const char *method, const umbra_volume *vol, const umbra_tf *tf,
+                     const umbra_render_options *opt, int runs, series *s, const char *extra)
+{
+    umbra_renderer *r = umbra_renderer_new();
+    if (!r) { fprintf(stderr, "bench: %s\n", umbra_error()); failures++; return -1; }
+    int rc = run_series(r, vol, tf, opt, runs, 1, s, scene, method);
+    umbra_renderer_free(r);
+    if (rc) return rc;
+    char notes[256];
+    snprintf(notes, sizeof notes, "rays %lld, samples %lld, light %lld%s%s",
+             (long long)s->last.rays, (long long)s->last.samples, (long long)s->last.light_samples,
+             extra ? "; " : "", extra ? extra : "");
+    print_row(scene, method, opt->threads, opt->width, opt->height, runs, s->med, s->min, s->msps,
+              peak_rss_mb(), notes);
+    return 0;
+}
+
+/* ----------------------------------------------------- the roofline */
+
+typedef struct { double samples_per_s, shaded_per_s; } roofline_result;
+
+static volatile float roof_sink;
+
+/* Coherent parallel rays (an orthographic camera at azimuth 30, elevation
+ * 20, rays width/2 x height/2 over the bounding sphere) marched at step 0.5
+ * through the volume, single-threaded: 'grad' = 0 takes one trilinear
+ * sample per step, 'grad' = 1 also the central-difference gradient (the
+ * work of one phong-shaded sample: 7 trilinear samples). */
+static double roofline_pass(const umbra_sampler *smp, int nr, int grad, int64_t *count)
+{
+    double n[3] = {(double)smp->hi[0], (double)smp->hi[1], (double)smp->hi[2]};
+    double ctr[3] = {0.5 * n[0], 0.5 * n[1], 0.5 * n[2]};
+    double radius = 0.5 * sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    double az = 30 * UMBRA_PI / 180, el = 20 * UMBRA_PI / 180;
+    double f[3] = {sin(az) * cos(el), cos(az) * cos(el), -sin(el)};
+    double rt[3] = {cos(az), -sin(az), 0};
+    double up[3] = {f[1] * rt[2] - f[2] * rt[1], f[2] * rt[0] - f[0] * rt[2], f[0] * rt[1] - f[1] * rt[0]};
+    const float dt = 0.5f;
+    int64_t total = 0;
+    float acc = 0.f;
+    timed_begin();
+    for (int py = 0; py < nr; py++)
+        for (int px = 0; px < nr; px++) {
+            double u = (2.0 * (px + 0.5) / nr - 1.0) * radius, v = (1.0 - 2.0 * (py + 0.5) / nr) * radius;
+            double o[3], lo = -INFINITY, hi = INFINITY;
+            for (int a = 0; a < 3; a++) {
+                o[a] = ctr[a] + u * rt[a] + v * up[a] - 2 * radius * f[a];
+                if (fabs(f[a]) < 1e-12) { if (o[a] < 0 || o[a] > n[a]) { lo = 1; hi = 0; } continue; }
+                double ta = (0 - o[a]) / f[a], tb = (n[a] - o[a]) / f[a];
+                if (ta > tb) { double t = ta; ta = tb; tb = t; }
+                if (ta > lo) lo = ta;
+                if (tb < hi) hi = tb;
+            }
+            if (!(lo < hi)) continue;
+            float base[3] = {(float)(o[0] + lo * f[0]), (float)(o[1] + lo * f[1]), (float)(o[2] + lo * f[2])};
+            float st[3] = {(float)f[0], (float)f[1], (float)f[2]};
+            int64_t ns = (int64_t)((hi - lo) / dt);
+            float sum = 0.f;
+            for (int64_t k = 0; k < ns; k++) {
+                float m = ((float)k + 0.5f) * dt, p[3];
+                for (int a = 0; a < 3; a++) {      /* clamp as the renderers do (no libm call) */
+                    float q = base[a] + st[a] * m;
+                    p[a] = q < 0.f ? 0.f : q > smp->hi[a] ? smp->hi[a] : q;
+                }
+                sum += smp->sample(smp, p[0], p[1], p[2]);
+                if (grad) {
+                    float g[3];
+                    umbra_sampler_gradient(smp, p[0], p[1], p[2], g);
+                    sum += g[0] + g[1] + g[2];
+                }
+            }
+            acc += sum;
+            total += ns;
+        }
+    double ms = timed_end();
+    roof_sink = acc;
+    *count = total;
+    return ms;
+}
+
+static void roofline(const umbra_volume *vol, int runs, int nr, roofline_result *res)
+{
+    umbra_sampler smp;
+    umbra_sampler_init(&smp, vol);
+    double t[MAX_RUNS];
+    int64_t count = 0;
+    for (int g = 0; g < 2; g++) {
+        roofline_pass(&smp, nr, g, &count);                   /* warm-up */
+        meter_reset();
+        for (int i = 0; i < runs; i++) t[i] = roofline_pass(&smp, nr, g, &count);
+        double med = median_of(t, runs), mn = min_of(t, runs);
+        double rate = (double)count / (med * 1e-3);
+        char notes[200];
+        if (g == 0) {
+            res->samples_per_s = rate;
+            snprintf(notes, sizeof notes, "%d^2 coherent rays, step 0.5, %lld trilinear samples, no TF/compositing",
+                     nr, (long long)count);
+        } else {
+            res->shaded_per_s = rate;
+            snprintf(notes, sizeof notes, "same rays, sample + central-difference gradient (7 trilinear) per step");
+        }
+        print_row("roof", g ? "sample+gradient" : "trilinear sample", 1, nr, nr, runs, med, mn,
+                  rate * 1e-6, peak_rss_mb(), notes);
+    }
+}
+
+/* ------------------------------------------------------------- scenes */
+
+typedef struct { int threads; double msps; } b1_result;
+
+static void usage(FILE *f)
+{
+    fprintf(f,
+        "usage: umbra_bench [--scenes LIST] [--runs N] [--size WxH] [--threads LIST] [--quick] [--data DIR] [--png DIR]\n"
+        "  --scenes LIST   comma-separated: roof,B1,B2,B3,B3r,B4,B5,B6,B7 (default all)\n"
+        "  --runs N        timed renders per row after one warm-up (default 5; 3 with --quick)\n"
+        "  --size WxH      image size (default 512x512; 256x256 with --quick)\n"
+        "  --threads LIST  thread counts for the scaling rows (default 1 and all cores)\n"
+        "  --quick         smoke test: 128^3 volumes, 256x256, 3 runs\n"
+        "  --data DIR      the shared data folder (for B4; default %s)\n"
+        "  --png DIR       write the last image of each row to DIR (to check the scenes)\n", UMBRA_SHARED_DATA);
+}
+
+static int parse_threads(const char *s, bench_options *o)
+{
+    o->nthreads = 0;
+    while (*s && o->nthreads < MAX_THREAD_COUNTS) {
+        char *end;
+        long v = strtol(s, &end, 10);
+        if (end == s || v < 1 || v > 64) return -1;
+        o->threads[o->nthreads++] = (int)v;
+        if (*end == ',') end++;
+        else if (*end) return -1;
+        s = end;
+    }
+    return o->nthreads > 0 ? 0 : -1;
+}
+
+static void cpu_model(char *out, size_t n)
+{
+    FILE *f = fopen("/proc/cpuinfo", "r");
+    char line[512];
+    snprintf(out, n, "unknown");
+    if (!f) return;
+    while (fgets(line, sizeof line, f)) {
+        if (strncmp(line, "model name", 10)) continue;
+        char *c = strchr(line, ':');
+        if (!c) continue;
+        c++;
+        while (*c == ' ' || *c == '\t') c++;
+        c[strcspn(c, "\n")] = '\0';
+        snprintf(out, n, "%s", c);
+        break;
+    }
+    fclose(f);
+}
+
+int main(int argc, char **argv)
+{
+    bench_options bo;
+    memset(&bo, 0, sizeof bo);
+    int runs_set = 0, size_set = 0, threads_set = 0;
+    snprintf(bo.scenes, sizeof bo.scenes, "all");
+    bo.data_dir = UMBRA_SHARED_DATA;
+    for (int i = 1; i < argc; i++) {
+        const char *a = argv[i];
+        const char *val = i + 1 < argc ? argv[i + 1] : NULL;
+        if (!strcmp(a, "--help") || !strcmp(a, "-h")) { usage(stdout); return 0; }
+        else if (!strcmp(a, "--quick")) bo.quick = 1;
+        else if (!strcmp(a, "--scenes") && val) { snprintf(bo.scenes, sizeof bo.scenes, "%s", val); i++; }
+        else if (!strcmp(a, "--runs") && val) {
+            char *end;
+            long v = strtol(val, &end, 10);
+            if (*end || v < 1 || v > MAX_RUNS) { fprintf(stderr, "umbra_bench: --runs must be 1..%d\n", MAX_RUNS); return 2; }
+            bo.runs = (int)v; runs_set = 1; i++;
+        } else if (!strcmp(a, "--size") && val) {
+            if (sscanf(val, "%dx%d", &bo.width, &bo.height) != 2 || bo.width < 8 || bo.height < 8 ||
+                bo.width > 16384 || bo.height > 16384) {
+                fprintf(stderr, "umbra_bench: --size must be WxH, 8..16384 each\n");
+                return 2;
+            }
+            size_set = 1; i++;
+        } else if (!strcmp(a, "--threads") && val) {
+            if (parse_threads(val, &bo)) { fprintf(stderr, "umbra_bench: --threads must be a list like 1,2\n"); return 2; }
+            threads_set = 1; i++;
+        } else if (!strcmp(a, "--data") && val) { bo.data_dir = val; i++; }
+        else if (!strcmp(a, "--png") && val) { png_dir = val; i++; }
+        else { fprintf(stderr, "umbra_bench: unknown or incomplete option '%s'\n", a); usage(stderr); return 2; }
+    }
+    int cores = umbra_cpu_count();
+    bo.n = bo.quick ? 128 : 256;
+    if (!runs_set) bo.runs = bo.quick ? 3 : 5;
+    if (!size_set) bo.width = bo.height = bo.quick ? 256 : 512;
+    if (!threads_set) {
+        bo.nthreads = 0;
+        bo.threads[bo.nthreads++] = 1;
+        if (cores > 1) bo.threads[bo.nthreads++] = cores > 64 ? 64 : cores;
+    }
+    bo.max_threads = 1;
+    for (int i = 0; i < bo.nthreads; i++) if (bo.threads[i] > bo.max_threads) bo.max_threads = bo.threads[i];
+
+    char cpu[256], tl[64] = "";
+    cpu_model(cpu, sizeof cpu);
+    for (int i = 0; i < bo.nthreads; i++) {
+        size_t l = strlen(tl);
+        snprintf(tl + l, sizeof tl - l, "%s%d", i ? "," : "", bo.threads[i]);
+    }
+    printf("# umbra %s bench (%s build) | CPU: %s | %d online cores | threads: %s (max %d)\n",
+           UMBRA_VERSION, UMBRA_BENCH_BUILD, cpu, cores, tl, bo.max_threads);
+    printf("# volumes %d^3 (B5: %d^3 uint16), image %dx%d, step 0.5, phong, %d timed runs after 1 warm-up%s\n",
+           bo.n, bo.quick ? bo.n : 2 * bo.n, bo.width, bo.height, bo.runs, bo.quick ? " (--quick)" : "");
+    peak_reset();
+    printf("# RSS at start %.1f MiB (code, shared libraries); ", rss_mb());
+    printf("Msamples/s = (samples + light_samples) / median time; peakMiB = %s\n",
+           hwm_resettable ? "peak RSS of the scene (VmHWM, reset before each scene)"
+                          : "peak RSS of the process so far (VmHWM/ru_maxrss; no per-scene reset)");
+    printf("\n");
+    print_header_row();
+
+    umbra_tf *tf8 = make_tf(255.0);
+    if (!tf8) { fprintf(stderr, "bench: %s\n", umbra_error()); return 1; }
+
+    /* The B1 volume serves roof, B1, B2, B3, B3r and B7. */
+    int need_b1 = scene_wanted(&bo, "roof") || scene_wanted(&bo, "B1") || scene_wanted(&bo, "B2") ||
+                  scene_wanted(&bo, "B3") || scene_wanted(&bo, "B3r") || scene_wanted(&bo, "B7");
+    umbra_volume *v1 = NULL;
+    double t_gen = 0;
+    if (need_b1) {
+        double t0 = now_ms();
+        v1 = make_volume(SCENE_BLOBS, bo.n, UMBRA_UINT8);
+        t_gen = now_ms() - t0;
+        if (!v1) { fprintf(stderr, "bench: cannot make the B1 volume: %s\n", umbra_error()); return 1; }
+    }
+
+    roofline_result roof = {0, 0};
+    b1_result b1[MAX_THREAD_COUNTS];
+    int nb1 = 0;
+    series s;
+    umbra_render_options opt;
+
+    if (scene_wanted(&bo, "roof")) {
+        peak_reset();
+        roofline(v1, bo.runs, bo.width / 2, &roof);
+    }
+
+    if (scene_wanted(&bo, "B1")) {
+        peak_reset();
+        for (int i = 0; i < bo.nthreads; i++) {
+            base_options(&opt, &bo, UMBRA_SHADOWS_NONE, bo.threads[i]);
+            char extra[64];
+            snprintf(extra, sizeof extra, "volume made in %.0f ms", t_gen);
+            if (bench_row("B1", "none", v1, tf8, &opt, bo.runs, &s, i == 0 ? extra : NULL) == 0) {
+                b1[nb1].threads = bo.threads[i];
+                b1[nb1].msps = s.msps;
+                nb1++;
+            }
+        }
+    }
+
+    if (scene_wanted(&bo, "B2")) {
+        peak_reset();
+        for (int i = 0; i < bo.nthreads; i++) {
+            base_options(&opt, &bo, UMBRA_SHADOWS_HALFANGLE, bo.threads[i]);
+            bench_row("B2", "halfangle", v1, tf8, &opt, bo.runs, &s, NULL);
+        }
+    }
+
+    if (scene_wanted(&bo, "B3")) {
+        peak_reset();
+        for (int i = 0; i < bo.nthreads; i++) {
+            base_options(&opt, &bo, UMBRA_SHADOWS_LIGHTVOLUME, bo.threads[i]);
+            /* A fixed world light (the default light of azimuth 0), so that
+             * rotating the camera keeps the grid valid. */
+            {
+                double el = BENCH_ELEVATION * UMBRA_PI / 180, c45 = sqrt(0.5);
+                opt.have_light_dir = 1;     /* cos45 * (towards viewer) + sin45 * up */
+                opt.light_dir[0] = 0;
+                opt.light_dir[1] = c45 * (-cos(el) + sin(el));
+                opt.light_dir[2] = c45 * (sin(el) + cos(el));
+            }
+
+            /* First frames: a new renderer each time, so the grid is built. */
+            umbra_image *img = umbra_image_new(opt.width, opt.height);
+            double t[MAX_RUNS], tl_ms[MAX_RUNS];
+            umbra_stats st;
+            int ok = img != NULL;
+            for (int k = -1; ok && k < bo.runs; k++) {        /* k = -1: warm-up */
+                umbra_renderer *r = umbra_renderer_new();
+                if (k == 0) meter_reset();
+                timed_begin();
+                ok = r && umbra_render(r, v1, tf8, &opt, img, &st) == 0;
+                double dt = timed_end();
+                umbra_renderer_free(r);
+                if (ok && k >= 0) { t[k] = dt; tl_ms[k] = st.ms_light; }
+            }
+            umbra_image_free(img);
+            if (!ok) { fprintf(stderr, "bench: B3 render failed: %s\n", umbra_error()); failures++; continue; }
+            double med = median_of(t, bo.runs);
+            char notes[256];
+            snprintf(notes, sizeof notes, "builds the grid: ms_light median %.1f, grid %.1f MiB, light samples %lld",
+                     median_of(tl_ms, bo.runs), (double)st.light_bytes / (1 << 20), (long long)st.light_samples);
+            print_row("B3", "lightvolume first", opt.threads, opt.width, opt.height, bo.runs, med,
+                      min_of(t, bo.runs), (double)(st.samples + st.light_samples) / (med * 1e3),
+                      peak_rss_mb(), notes);
+
+            /* Cached frames: one renderer, camera turned 1 degree per frame. */
+            umbra_renderer *r = umbra_renderer_new();
+            img = umbra_image_new(opt.width, opt.height);
+            ok = r && img && umbra_render(r, v1, tf8, &opt, img, &st) == 0;     /* builds */
+            int cached = 0;
+            meter_reset();
+            for (int k = 0; ok && k < bo.runs; k++) {
+                opt.azimuth = k + 1;
+                timed_begin();
+                ok = umbra_render(r, v1, tf8, &opt, img, &st) == 0;
+                t[k] = timed_end();
+                tl_ms[k] = st.ms_light;
+                cached += st.light_cached;
+            }
+            if (ok) save_png(img, "B3", "lightvolume", opt.threads);
+            umbra_renderer_free(r);
+            umbra_image_free(img);
+            if (!ok) { fprintf(stderr, "bench: B3 render failed: %s\n", umbra_error()); failures++; continue; }
+            med = median_of(t, bo.runs);
+            snprintf(notes, sizeof notes, "grid reused in %d/%d frames%s (camera +1 deg/frame, fixed world light)",
+                     cached, bo.runs, cached == bo.runs ? "" : " -- EXPECTED ALL");
+            print_row("B3", "lightvolume cached", opt.threads, opt.width, opt.height, bo.runs, med,
+                      min_of(t, bo.runs), (double)(st.samples + st.light_samples) / (med * 1e3),
+                      peak_rss_mb(), notes);
+        }
+    }
+
+    if (scene_wanted(&bo, "B3r")) {
+        peak_reset();
+        base_options(&opt, &bo, UMBRA_SHADOWS_RAYMARCH, bo.max_threads);
+        opt.width = bo.width / 4 > 8 ? bo.width / 4 : 8;
+        opt.height = bo.height / 4 > 8 ? bo.height / 4 : 8;
+        umbra_renderer *r = umbra_renderer_new();
+        if (r && run_series(r, v1, tf8, &opt, 1, 0, &s, "B3r", "raymarch") == 0) {
+            char notes[200];
+            snprintf(notes, sizeof notes, "1 render, no warm-up; samples %lld, shadow-ray samples %lld (%.0f per view sample)",
+                     (long long)s.last.samples, (long long)s.last.light_samples,
+                     s.last.samples ? (double)s.last.light_samples / (double)s.last.samples : 0.0);
+            print_row("B3r", "raymarch", opt.threads, opt.width, opt.height, 1, s.med, s.min, s.msps,
+                      peak_rss_mb(), notes);
+        }
+        umbra_renderer_free(r);
+    }
+
+    if (scene_wanted(&bo, "B7")) {
+        peak_reset();
+        base_options(&opt, &bo, UMBRA_SHADOWS_HALFANGLE, bo.max_threads);
+        umbra_renderer *r = umbra_renderer_new();
+        umbra_image *img = umbra_image_new(opt.width, opt.height);
+        umbra_stats st;
+        double t[36];
+        int64_t samples = 0;
+        int ok = r && img && umbra_render(r, v1, tf8, &opt, img, &st) == 0;   /* warm-up */
+        double t_all = now_ms();
+        meter_reset();
+        for (int k = 0; ok && k < 36; k++) {
+            opt.azimuth = 10.0 * k;
+            timed_begin();
+            ok = umbra_render(r, v1, tf8, &opt, img, &st) == 0;
+            t[k] = timed_end();
+            samples += st.samples + st.light_samples;
+        }
+        t_all = now_ms() - t_all;
+        if (ok) {
+            char notes[200];
+            snprintf(notes, sizeof notes, "turntable az 0..350 step 10: total %.2f s, one renderer", t_all * 1e-3);
+            save_png(img, "B7", "turntable_az350", opt.threads);
+            print_row("B7", "halfangle turntable", opt.threads, opt.width, opt.height, 36, median_of(t, 36),
+                      min_of(t, 36), (double)samples / (t_all * 1e3), peak_rss_mb(), notes);
+        } else {
+            fprintf(stderr, "bench: B7 render failed: %s\n", umbra_error());
+            failures++;
+        }
+        umbra_image_free(img);
+        umbra_renderer_free(r);
+    }
+
+    umbra_volume_free(v1);
+    v1 = NULL;
+
+    if (scene_wanted(&bo, "B4")) {
+        peak_reset();
+        char path[1024];
+        snprintf(path, sizeof path, "%s/bonsai/bonsai.vti", bo.data_dir);
+        umbra_load_options lo;
+        umbra_load_options_default(&lo);
+        lo.quiet = 1;
+        umbra_volume *vb = umbra_volume_load(path, &lo);
+        if (!vb) {
+            printf("B4 skipped: %s\n", umbra_error());
+        } else {
+            umbra_tf *tfb = vb->type == UMBRA_UINT16 ? make_tf(65535.0) : make_tf(255.0);
+            char extra[160];
+            snprintf(extra, sizeof extra, "bonsai %lldx%lldx%lld %s", (long long)vb->dims[0],
+                     (long long)vb->dims[1], (long long)vb->dims[2], umbra_type_name(vb->type));
+            for (int m = 0; tfb && m < 2; m++) {
+                base_options(&opt, &bo, m ? UMBRA_SHADOWS_HALFANGLE : UMBRA_SHADOWS_NONE, bo.max_threads);
+                bench_row("B4", m ? "halfangle" : "none", vb, tfb, &opt, bo.runs, &s, extra);
+            }
+            umbra_tf_free(tfb);
+            umbra_volume_free(vb);
+        }
+    }
+
+    if (scene_wanted(&bo, "B6")) {
+        peak_reset();
+        umbra_volume *v6 = make_volume(SCENE_SPARSE, bo.n, UMBRA_UINT8);
+        if (!v6) { fprintf(stderr, "bench: cannot make the B6 volume: %s\n", umbra_error()); failures++; }
+        else {
+            char extra[96];
+            snprintf(extra, sizeof extra, "%.1f%% of voxels zero", 100 * zero_fraction(v6));
+            for (int m = 0; m < 2; m++)
+                for (int i = 0; i < bo.nthreads; i++) {
+                    base_options(&opt, &bo, m ? UMBRA_SHADOWS_HALFANGLE : UMBRA_SHADOWS_NONE, bo.threads[i]);
+                    bench_row("B6", m ? "halfangle" : "none", v6, tf8, &opt, bo.runs, &s, extra);
+                }
+            umbra_volume_free(v6);
+        }
+    }
+
+    if (scene_wanted(&bo, "B5")) {
+        /* Last, with everything else freed, so the peak is this scene's. */
+        peak_reset();
+        double rss0 = rss_mb();
+        int n5 = bo.quick ? bo.n : 2 * bo.n;
+        double t0 = now_ms();
+        umbra_volume *v5 = make_volume(SCENE_BLOBS, n5, UMBRA_UINT16);
+        double tg = now_ms() - t0;
+        umbra_tf *tf16 = make_tf(65535.0);
+        if (!v5 || !tf16) { fprintf(stderr, "bench: cannot make the B5 volume: %s\n", umbra_error()); failures++; }
+        else {
+            base_options(&opt, &bo, UMBRA_SHADOWS_NONE, bo.max_threads);
+            umbra_renderer *r = umbra_renderer_new();
+            if (r && run_series(r, v5, tf16, &opt, bo.runs, 1, &s, "B5", "none") == 0) {
+                double vol_mb = (double)umbra_volume_bytes(v5) / (1 << 20);
+                double img_mb = (double)opt.width * opt.height * 4 * sizeof(float) / (1 << 20);
+                double peak = peak_rss_mb();
+                char notes[256];
+                snprintf(notes, sizeof notes,
+                         "%d^3 uint16 made in %.0f ms; volume %.1f MiB + image %.1f MiB; peak/(vol+img) = %.3f, "
+                         "(peak - %.1f MiB before)/(vol+img) = %.3f",
+                         n5, tg, vol_mb, img_mb, peak / (vol_mb + img_mb), rss0,
+                         (peak - rss0) / (vol_mb + img_mb));
+                print_row("B5", "none (uint16)", opt.threads, opt.width, opt.height, bo.runs, s.med, s.min,
+                          s.msps, peak, notes);
+            }
+            umbra_renderer_free(r);
+        }
+        umbra_tf_free(tf16);
+        umbra_volume_free(v5);
+    }
+
+    if (roof.samples_per_s > 0 && nb1 > 0) {
+        printf("\n# B1 against the roofline (single-core trilinear samples/s of the same sampler)\n");
+        for (int i = 0; i < nb1; i++) {
+            double per_core = b1[i].msps * 1e6 / b1[i].threads;
+            printf("#   B1 none, %d thread%s: %.2f Msamples/s per core = %.1f%% of %.1f M trilinear/s, "
+                   "%.1f%% of %.1f M sample+gradient/s\n",
+                   b1[i].threads, b1[i].threads > 1 ? "s" : "", per_core * 1e-6,
+                   100 * per_core / roof.samples_per_s, roof.samples_per_s * 1e-6,
+                   100 * per_core / roof.shaded_per_s, roof.shaded_per_s * 1e-6);
+        }
+    }
+    umbra_tf_free(tf8);
+    if (failures) fprintf(stderr, "umbra_bench: %d render%s failed\n", failures, failures > 1 ? "s" : "");
+    return failures ? 1 : 0;
+}

@@ -1,0 +1,16 @@
+# Readers: NRRD (Teem), MetaImage and raw, on the shared data and on
+# synthetic files written by the test (zlib and bzip2 make the compressed
+# ones), plus the command-line tool on broken files.
+find_library(UMBRA_BZ2_LIBRARY bz2 REQUIRED)
+find_path(UMBRA_BZ2_INCLUDE_DIR bzlib.h REQUIRED)
+umbra_c_test(test_readers)
+target_include_directories(test_readers PRIVATE ${UMBRA_BZ2_INCLUDE_DIR})
+target_link_libraries(test_readers PRIVATE ZLIB::ZLIB ${UMBRA_BZ2_LIBRARY})
+# The tool is run by the test, so it must be built first.
+add_dependencies(test_readers umbra_tool)
+set_tests_properties(test_readers PROPERTIES LABELS readers TIMEOUT 300)
+if(UMBRA_SANITIZE)
+  # Full stacks, so that the suppressions (a leak inside Teem) can match.
+  set_tests_properties(test_readers PROPERTIES ENVIRONMENT
+    "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/test_readers.lsan.supp:fast_unwind_on_malloc=0:print_suppressions=0")
+endif()
