@@ -204,7 +204,8 @@ umbra_tf *umbra_tf_from_arg(const char *arg, const umbra_volume *vol)
 {
     umbra_tf *tf = umbra_tf_preset(arg, vol);
     if (tf) return tf;
-    if (access(arg, F_OK) != 0) {
+    /* file.xml#Name picks one of a Slicer presets file's properties. */
+    if (access(arg, F_OK) != 0 && !(strchr(arg, '#') && umbra_tf_is_slicer_path(arg))) {
         umbra_error_set("'%s' is neither a transfer-function preset (see 'umbra presets') nor a file", arg);
         return NULL;
     }

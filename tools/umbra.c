@@ -364,6 +364,8 @@ static int render_and_write(cli *c, const umbra_volume *vol, const char *tfname)
 {
     umbra_tf *tf = umbra_tf_from_arg(tfname, vol);
     if (!tf) return fail("%s", umbra_error());
+    if (tf->ignored_gradient && !c->quiet)
+        fprintf(stderr, "umbra: warning: '%s' has a gradient opacity, which umbra does not apply\n", tfname);
     umbra_image *img = umbra_image_new(c->ro.width, c->ro.height);
     umbra_renderer *r = umbra_renderer_new();
     umbra_stats st;
@@ -520,7 +522,7 @@ static int cmd_convert(int argc, char **argv)
 static int cmd_presets(void)
 {
     for (int i = 0; umbra_tf_preset_name(i); i++)
-        printf("%-16s %s\n", umbra_tf_preset_name(i), umbra_tf_preset_description(i));
+        printf("%-28s %s\n", umbra_tf_preset_name(i), umbra_tf_preset_description(i));
     return 0;
 }
 
