@@ -90,5 +90,26 @@ check_fail "unwritable output" "$umbra" render "$tmp/v.raw" $r -o "$tmp/no/such/
 ok 'cmp -s "$tmp/a.png" "$tmp/keep.png"' "an existing output survives failed renders"
 ok '[ ! -e "$tmp/x.jpg" ] && [ -z "$(ls "$tmp" | grep tmp-)" ]' "no partial or temporary files left"
 
+# Identical output bytes for any thread count, every method (PNG and PFM).
+for m in none halfangle lightvolume raymarch; do
+  for t in 1 2 7; do
+    "$umbra" render "$tmp/v.raw" $r -o "$tmp/t$t.pfm" --size 40x30 --view 20,30 --shadows $m --threads $t
+  done
+  ok 'cmp -s "$tmp/t1.pfm" "$tmp/t2.pfm" && cmp -s "$tmp/t1.pfm" "$tmp/t7.pfm"' "$m: same bytes for 1, 2 and 7 threads"
+done
+
+# Interrupted renders leave no partial output and keep an existing file intact.
+for sig in INT TERM; do
+  cp "$tmp/keep.png" "$tmp/sig.png"
+  "$umbra" render "$tmp/v.raw" $r -o "$tmp/sig.png" --size 3000x3000 --shadows raymarch --step 0.01 --quiet &
+  pid=$!
+  sleep 1
+  kill -$sig $pid
+  wait $pid; rc=$?
+  ok '[ $rc -gt 128 ]' "SIG$sig ends the render (status $rc)"
+  ok 'cmp -s "$tmp/sig.png" "$tmp/keep.png"' "SIG$sig: the existing output is untouched"
+  ok '[ -z "$(ls "$tmp" | grep tmp-)" ]' "SIG$sig: no temporary file left"
+done
+
 echo "test_cli: $checks checks, $fails failed"
 [ $fails -eq 0 ]

@@ -132,9 +132,10 @@ static void test_determinism(void)
         o.threads = 1; umbra_image *a = render(v, tf, &o, NULL);
         o.threads = 2; umbra_image *b = render(v, tf, &o, NULL);
         o.threads = 3; umbra_image *c = render(v, tf, &o, NULL);
-        CHECK(images_identical(a, b) && images_identical(a, c),
-              "%s: images differ between 1, 2 and 3 threads", umbra_shadows_name(o.shadows));
-        umbra_image_free(a); umbra_image_free(b); umbra_image_free(c);
+        o.threads = 7; umbra_image *d = render(v, tf, &o, NULL);
+        CHECK(images_identical(a, b) && images_identical(a, c) && images_identical(a, d),
+              "%s: images differ between 1, 2, 3 and 7 threads", umbra_shadows_name(o.shadows));
+        umbra_image_free(a); umbra_image_free(b); umbra_image_free(c); umbra_image_free(d);
     }
     umbra_tf_free(tf);
     umbra_volume_free(v);
