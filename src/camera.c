@@ -67,6 +67,12 @@ int umbra_camera_setup(umbra_camera *cam, const umbra_render_options *opt,
         cam->half_h = scale / zoom;
     }
     cam->half_w = cam->half_h * aspect;
+    /* Pan: move the eye in the image plane by pan * half the image height
+     * (for perspective, measured at the volume centre's distance). */
+    if (opt->pan[0] != 0 || opt->pan[1] != 0) {
+        double unit = cam->perspective ? cam->half_h * radius / sin(rad(opt->perspective_fov) / 2) / zoom : cam->half_h;
+        for (int a = 0; a < 3; a++) cam->eye[a] += unit * (opt->pan[0] * cam->right[a] + opt->pan[1] * cam->up[a]);
+    }
     return 0;
 }
 

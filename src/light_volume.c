@@ -78,6 +78,7 @@ typedef struct {
     int64_t off_u, off_w;    /* integer part of the offset, in nodes */
     float fu, fw;            /* fractional part */
     float dp[3];             /* volume index coords per unit of t along l */
+    float from_grid[3];      /* volume index coords per grid coord */
     int64_t *counts;
 } sweep;
 
@@ -88,7 +89,10 @@ static void layer_setup(sweep *sw)
     sw->off_w = (int64_t)floorf(dw);
     sw->fu = du - (float)sw->off_u;
     sw->fw = dw - (float)sw->off_w;
-    for (int a = 0; a < 3; a++) sw->dp[a] = sw->lg[a] / sw->g->to_grid[a];
+    for (int a = 0; a < 3; a++) {
+        sw->dp[a] = sw->lg[a] / sw->g->to_grid[a];
+        sw->from_grid[a] = 1.f / sw->g->to_grid[a];
+    }
 }
 
 /* Light arriving at node (iu, iw) of layer prev's neighbourhood: bilinear
@@ -121,34 +125,52 @@ static void sweep_row(void *ctx, int64_t iw, int worker)
     umbra_light_grid *g = sw->g;
     int64_t nu = g->n[sw->u], count = 0;
     float sub = sw->seg / (float)sw->nsub;
+    const int chroma = g->channels == 3;
     for (int64_t iu = 0; iu < nu; iu++) {
         int64_t idx[3];
         idx[sw->m] = sw->layer;
         idx[sw->u] = iu;
         idx[sw->w] = iw;
         float *out = g->T + idx[0] * sw->stride[0] + idx[1] * sw->stride[1] + idx[2] * sw->stride[2];
-        float p0[3], T[3], tau[3] = {0, 0, 0};
-        for (int a = 0; a < 3; a++) p0[a] = (float)idx[a] / g->to_grid[a];
+        float p0[3], p1[3], T[3], tau[3] = {0, 0, 0};
+        int inside = 1;
+        for (int a = 0; a < 3; a++) {
+            p0[a] = (float)idx[a] * sw->from_grid[a];
+            p1[a] = p0[a] + sw->dp[a] * sw->seg;
+            if (!(p1[a] >= 0.f && p1[a] <= s->hi[a])) inside = 0;
+        }
         prev_light(sw, iu, iw, T);
+        /* A segment that starts and ends in the same empty cell lies in it
+         * (cells are convex): nothing absorbs, the light passes as it is. */
+        int64_t c0[3], c1[3];
+        if (inside && umbra_macrocell_index(fr->mc, p0, c0) == umbra_macrocell_index(fr->mc, p1, c1) &&
+            umbra_macrocell_empty(fr->mc, p0)) {
+            out[0] = T[0];
+            if (chroma) { out[1] = T[1]; out[2] = T[2]; }
+            continue;
+        }
+        /* The segment is inside the box when its far end is (the box is
+         * convex and the node is inside): then no substep needs a check. */
         for (int k = 0; k < sw->nsub; k++) {
             float t = ((float)k + 0.5f) * sub, p[3];
-            int inside = 1;
-            for (int a = 0; a < 3; a++) {
-                p[a] = p0[a] + sw->dp[a] * t;
-                if (!(p[a] >= 0.f && p[a] <= s->hi[a])) inside = 0;
-            }
-            if (!inside || umbra_macrocell_empty(fr->mc, p)) continue;
-            float v = s->sample(s, p[0], p[1], p[2]), kc[3];
+            for (int a = 0; a < 3; a++) p[a] = p0[a] + sw->dp[a] * t;
+            if (!inside && !(p[0] >= 0.f && p[1] >= 0.f && p[2] >= 0.f &&
+                             p[0] <= s->hi[0] && p[1] <= s->hi[1] && p[2] <= s->hi[2])) continue;
+            if (umbra_macrocell_empty(fr->mc, p)) continue;
+            float v = s->sample(s, p[0], p[1], p[2]);
             umbra_class c;
             umbra_lut_lookup(&fr->lut, v, &c);
-            umbra_lut_chroma(&fr->lut, v, kc);
-            for (int ch = 0; ch < 3; ch++) tau[ch] += c.sigma * kc[ch] * sub;
             count++;
+            if (chroma) {
+                float kc[3];
+                umbra_lut_chroma(&fr->lut, v, kc);
+                for (int ch = 0; ch < 3; ch++) tau[ch] += c.sigma * kc[ch] * sub;
+            } else {
+                tau[0] += c.sigma * sub;
+            }
         }
-        if (tau[0] == 0.f && tau[1] == 0.f && tau[2] == 0.f)
-            for (int ch = 0; ch < g->channels; ch++) out[ch] = T[ch];
-        else
-            for (int ch = 0; ch < g->channels; ch++) out[ch] = T[ch] * expf(-tau[ch]);
+        if (!chroma) out[0] = tau[0] == 0.f ? T[0] : T[0] * expf(-tau[0]);
+        else for (int ch = 0; ch < 3; ch++) out[ch] = T[ch] * expf(-tau[ch]);
     }
     sw->counts[worker] += count;
 }

@@ -133,14 +133,25 @@ void umbra_macrocells_free(umbra_macrocells *mc)
     free(mc);
 }
 
-int umbra_macrocell_ray_range(const umbra_macrocells *mc, const float base[3], const float step[3],
-                              float t0, float t1, float *ta, float *tb)
+/* Merge the two neighbouring runs with the smallest gap between them. */
+static void merge_closest(float *ta, float *tb, int *n)
+{
+    int best = 0;
+    for (int i = 1; i + 1 < *n; i++)
+        if (ta[i + 1] - tb[i] < ta[best + 1] - tb[best]) best = i;
+    tb[best] = tb[best + 1];
+    for (int i = best + 1; i + 1 < *n; i++) { ta[i] = ta[i + 1]; tb[i] = tb[i + 1]; }
+    (*n)--;
+}
+
+int umbra_macrocell_ray_runs(const umbra_macrocells *mc, const float base[3], const float step[3],
+                             float t0, float t1, float *ta, float *tb, int max_runs)
 {
     /* 3D DDA over the cells the segment passes, in index space. */
     const float S = (float)(1 << UMBRA_CELL_SHIFT);
     int64_t c[3];
     float tnext[3], tdelta[3], p[3], smax = 0.f;
-    int dir[3];
+    int dir[3], n = 0, open = 0;
     for (int a = 0; a < 3; a++) {
         p[a] = base[a] + step[a] * t0;
         c[a] = (int64_t)floorf(p[a] / S);
@@ -152,24 +163,52 @@ int umbra_macrocell_ray_range(const umbra_macrocells *mc, const float base[3], c
         else if (step[a] < 0.f) { dir[a] = -1; tnext[a] = t0 + ((float)c[a] * S - p[a]) / step[a]; tdelta[a] = -S / step[a]; }
         else { dir[a] = 0; tnext[a] = INFINITY; tdelta[a] = INFINITY; }
     }
-    float t = t0, lo = INFINITY, hi = -INFINITY;
+    float t = t0;
     for (int guard = 0; t < t1 && guard < 1 << 20; guard++) {
         int a = tnext[0] < tnext[1] ? (tnext[0] < tnext[2] ? 0 : 2) : (tnext[1] < tnext[2] ? 1 : 2);
         float tn = tnext[a] < t1 ? tnext[a] : t1;
-        if (!mc->empty[c[0] + mc->n[0] * (c[1] + mc->n[1] * c[2])]) {
-            if (t < lo) lo = t;
-            hi = tn;
+        int full = !mc->empty[c[0] + mc->n[0] * (c[1] + mc->n[1] * c[2])];
+        if (full && !open) {
+            if (n == max_runs) merge_closest(ta, tb, &n);
+            ta[n] = t;
+            tb[n] = tn;
+            n++;
+            open = 1;
+        } else if (full) {
+            tb[n - 1] = tn;
+        } else {
+            open = 0;
         }
         c[a] += dir[a];
         if (c[a] < 0 || c[a] >= mc->n[a]) break;
         t = tnext[a];
         tnext[a] += tdelta[a];
     }
-    if (!(hi >= lo)) return 0;
     /* A voxel of margin: the DDA's float cell choice and the sampler's
      * clamped one may disagree right at a boundary. */
     float margin = smax > 0.f ? 1.f / smax : 0.f;
-    *ta = lo - margin > t0 ? lo - margin : t0;
-    *tb = hi + margin < t1 ? hi + margin : t1;
+    for (int i = 0; i < n; i++) {
+        ta[i] = ta[i] - margin > t0 ? ta[i] - margin : t0;
+        tb[i] = tb[i] + margin < t1 ? tb[i] + margin : t1;
+    }
+    /* Margins may make neighbours touch: merge them. */
+    int m = 0;
+    for (int i = 0; i < n; i++) {
+        if (m > 0 && ta[i] <= tb[m - 1]) { if (tb[i] > tb[m - 1]) tb[m - 1] = tb[i]; continue; }
+        ta[m] = ta[i];
+        tb[m] = tb[i];
+        m++;
+    }
+    return m;
+}
+
+int umbra_macrocell_ray_range(const umbra_macrocells *mc, const float base[3], const float step[3],
+                              float t0, float t1, float *ta, float *tb)
+{
+    float a[2], b[2];
+    int n = umbra_macrocell_ray_runs(mc, base, step, t0, t1, a, b, 2);
+    if (n == 0) return 0;
+    *ta = a[0];
+    *tb = b[n - 1];
     return 1;
 }

@@ -26,6 +26,11 @@ int umbra_macrocells_match(const umbra_macrocells *mc, const umbra_volume *vol);
 /* Mark the cells in which this table gives no opacity anywhere. */
 void umbra_macrocells_classify(umbra_macrocells *mc, const umbra_lut *lut, int none_empty);
 void umbra_macrocells_free(umbra_macrocells *mc);
+/* The runs [ta[i], tb[i]] of the segment [t0, t1] of the ray base + step t
+ * (index space) that pass non-empty cells, with a voxel of margin, in
+ * order; at most max_runs (the closest runs are merged). Returns the count. */
+int umbra_macrocell_ray_runs(const umbra_macrocells *mc, const float base[3], const float step[3],
+                             float t0, float t1, float *ta, float *tb, int max_runs);
 /* The part [ta, tb] of the segment [t0, t1] of the ray base + step t (index
  * space) that passes non-empty cells, with a voxel of margin; 0 if none. */
 int umbra_macrocell_ray_range(const umbra_macrocells *mc, const float base[3], const float step[3],

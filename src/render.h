@@ -117,6 +117,7 @@ static inline float umbra_alpha_for(float sigma, float len)
 typedef struct {
     umbra_shading mode;
     float ka, kd, ks, shininess;
+    int int_shininess;      /* the shininess if a whole number (else 0) */
     int two_sided;
     float light[3];         /* light colour * intensity */
     float l[3];             /* towards the light */

@@ -13,7 +13,11 @@
 #include <stdlib.h>
 #include <string.h>
 
-enum { ROWS_PER_TASK = 4 };
+enum { ROWS_PER_TASK = 4, SLICE_RUNS = 6 };
+
+/* Light below this is treated as gone (0.1%: well under what an 8-bit
+ * image shows, like early ray termination for the eye). */
+#define LIGHT_GONE 1e-3f
 
 /* One ray, eye or light, with everything the slice loop needs as linear
  * functions of its parameter t (world units): computed once per frame. */
@@ -22,18 +26,23 @@ typedef struct {
     float t0, t1;             /* where it is inside the volume's box */
     float tk0, dtk;           /* slice k's plane is crossed at t = tk0 + k dtk */
     float seg;                /* length of one slice's segment on this ray */
-    int32_t kf, kl;           /* the slices whose segments overlap [t0, t1] */
+    int32_t kf, kl;           /* first and last slice it visits (kf > kl: none) */
+    int32_t nrun;             /* slices visited: runs over non-empty cells */
+    int32_t run_kf[SLICE_RUNS], run_kl[SLICE_RUNS];
     float ub, us, vb, vs;     /* eye rays: light-buffer texel coords at t */
 } slice_ray;
 
-/* Per row, the rays a slice has to visit: rays enter in the order of their
+/* Per row, what a slice has to visit. Each run of a ray over non-empty
+ * cells is an event [kf, kl]; events enter the row's active list at their
  * first slice and leave after their last (or when their pixel is opaque),
- * so each slice costs what it samples, not the size of the image. */
+ * so a slice costs what it samples, not the size of the image. */
+typedef struct { int32_t x, kf, kl; } slice_event;
+
 typedef struct {
-    int width;
-    int32_t *order;           /* per row: x sorted by first slice */
-    int32_t *entered;         /* per row: how many of order[] have entered */
-    int32_t *active;          /* per row: the x of the rays now inside */
+    int64_t *start;           /* per row: its first event; start[h] = total */
+    slice_event *ev;          /* each row's events sorted by kf */
+    int32_t *entered;         /* per row: how many events have entered */
+    int32_t *active;          /* per event slot: the row-relative event index */
     int32_t *nactive;
 } active_rows;
 
@@ -59,6 +68,8 @@ typedef struct {
     /* Forward-scattering blur: variance gained per slice, accumulated until
      * worth a blur; rows [blur_j0, blur_j1) are blurred. */
     double blur_var_per_slice, blur_var;
+    umbra_view view;                /* orthographic: the same for every ray */
+    int light_is_nominal;           /* light segments have the table's length */
     float *kernel;
     int kradius, blur_j0, blur_j1;
 } slicer;
@@ -75,23 +86,46 @@ static void ray_setup(const slicer *sl, const double org[3], const double dir[3]
     }
     r->kf = 1;
     r->kl = 0;
+    r->nrun = 0;
     if (!hit || fabs(sd) < 1e-9) return;
     /* Slices are visited only where the ray passes non-empty cells; the
      * segments keep their geometry (clipped to the box, not to the cells). */
-    float ta, tb;
-    if (!umbra_macrocell_ray_range(sl->fr->mc, r->base, r->step, (float)t0, (float)t1, &ta, &tb)) return;
+    float ta[SLICE_RUNS], tb[SLICE_RUNS];
+    int n = umbra_macrocell_ray_runs(sl->fr->mc, r->base, r->step, (float)t0, (float)t1, ta, tb, SLICE_RUNS);
+    if (n == 0) return;
     double tk0 = (sl->c_top - so) / sd, dtk = -sl->d / sd, seg = fabs(dtk);
     r->t0 = (float)t0;
     r->t1 = (float)t1;
     r->tk0 = (float)tk0;
     r->dtk = (float)dtk;
     r->seg = (float)seg;
-    /* Slices whose segment [t_k - seg/2, t_k + seg/2] can meet [t0, t1];
-     * one extra each way, the exact overlap is checked per sample. */
-    double ka = (ta - 0.5 * seg - tk0) / dtk, kb = (tb + 0.5 * seg - tk0) / dtk;
-    double lo = floor(fmin(ka, kb)) - 1, hi = ceil(fmax(ka, kb)) + 1;
-    r->kf = (int32_t)fmax(lo, 0);
-    r->kl = (int32_t)fmin(hi, nslices - 1);
+    /* Slices whose segment [t_k - seg/2, t_k + seg/2] can meet each run;
+     * one extra each way, the exact overlap is checked per sample. Slice
+     * order runs against t when dtk < 0: store runs in slice order. */
+    r->kf = nslices;
+    r->kl = -1;
+    for (int i = 0; i < n; i++) {
+        double ka = (ta[i] - 0.5 * seg - tk0) / dtk, kb = (tb[i] + 0.5 * seg - tk0) / dtk;
+        int32_t lo = (int32_t)fmax(floor(fmin(ka, kb)) - 1, 0);
+        int32_t hi = (int32_t)fmin(ceil(fmax(ka, kb)) + 1, nslices - 1);
+        int slot = dtk > 0 ? i : n - 1 - i;
+        r->run_kf[slot] = lo;
+        r->run_kl[slot] = hi;
+        if (lo < r->kf) r->kf = lo;
+        if (hi > r->kl) r->kl = hi;
+    }
+    /* Neighbouring runs may overlap after the extra slices: merge them. */
+    int m = 0;
+    for (int i = 0; i < n; i++) {
+        if (m > 0 && r->run_kf[i] <= r->run_kl[m - 1] + 1) {
+            if (r->run_kl[i] > r->run_kl[m - 1]) r->run_kl[m - 1] = r->run_kl[i];
+            continue;
+        }
+        r->run_kf[m] = r->run_kf[i];
+        r->run_kl[m] = r->run_kl[i];
+        m++;
+    }
+    r->nrun = m;
 }
 
 /* Light buffer bilinear lookup at texel coordinates (u, v), clamped to the
@@ -134,49 +168,53 @@ static int slice_sample(const slicer *sl, const slice_ray *r, int32_t k, float *
     return !umbra_macrocell_empty(sl->fr->mc, p);
 }
 
-static const slice_ray *sort_rays;          /* qsort's context: one row */
-static int sort_by_first(const void *a, const void *b)
+static int by_first_slice(const void *a, const void *b)
 {
-    int32_t ka = sort_rays[*(const int32_t *)a].kf, kb = sort_rays[*(const int32_t *)b].kf;
+    int32_t ka = ((const slice_event *)a)->kf, kb = ((const slice_event *)b)->kf;
     return (ka > kb) - (ka < kb);
 }
 
 static int active_init(active_rows *ar, const slice_ray *rays, int w, int h)
 {
-    size_t n = (size_t)w * h;
-    ar->width = w;
-    ar->order = malloc(n * sizeof(int32_t));
-    ar->active = malloc(n * sizeof(int32_t));
+    int64_t total = 0;
+    ar->start = malloc(((size_t)h + 1) * sizeof(int64_t));
     ar->entered = calloc((size_t)h, sizeof(int32_t));
     ar->nactive = calloc((size_t)h, sizeof(int32_t));
-    if (!ar->order || !ar->active || !ar->entered || !ar->nactive)
-        return umbra_error_set("out of memory for the slicer");
+    if (!ar->start || !ar->entered || !ar->nactive) return umbra_error_set("out of memory for the slicer");
     for (int y = 0; y < h; y++) {
-        int32_t *o = ar->order + (size_t)y * w;
-        for (int x = 0; x < w; x++) o[x] = x;
-        sort_rays = rays + (size_t)y * w;
-        qsort(o, (size_t)w, sizeof *o, sort_by_first);
+        ar->start[y] = total;
+        for (int x = 0; x < w; x++) total += rays[(size_t)y * w + x].nrun;
+    }
+    ar->start[h] = total;
+    ar->ev = malloc((size_t)(total ? total : 1) * sizeof(slice_event));
+    ar->active = malloc((size_t)(total ? total : 1) * sizeof(int32_t));
+    if (!ar->ev || !ar->active) return umbra_error_set("out of memory for the slicer");
+    for (int y = 0; y < h; y++) {
+        slice_event *e = ar->ev + ar->start[y];
+        int n = 0;
+        for (int x = 0; x < w; x++) {
+            const slice_ray *r = &rays[(size_t)y * w + x];
+            for (int i = 0; i < r->nrun; i++) e[n++] = (slice_event){x, r->run_kf[i], r->run_kl[i]};
+        }
+        qsort(e, (size_t)n, sizeof *e, by_first_slice);
     }
     return 0;
 }
 
 static void active_free(active_rows *ar)
 {
-    free(ar->order); free(ar->active); free(ar->entered); free(ar->nactive);
+    free(ar->start); free(ar->ev); free(ar->active); free(ar->entered); free(ar->nactive);
 }
 
-/* Add the rays of row y whose first slice is k; returns the row's list. */
-static int32_t *active_update(active_rows *ar, const slice_ray *rays, int y, int32_t k)
+/* Add the events of row y whose first slice is k; returns the row's list
+ * (indices into ev + start[y]). */
+static int32_t *active_update(active_rows *ar, int y, int32_t k)
 {
-    int w = ar->width;
-    const int32_t *o = ar->order + (size_t)y * w;
-    const slice_ray *row = rays + (size_t)y * w;
-    int32_t *act = ar->active + (size_t)y * w;
+    const slice_event *ev = ar->ev + ar->start[y];
+    int32_t count = (int32_t)(ar->start[y + 1] - ar->start[y]);
+    int32_t *act = ar->active + ar->start[y];
     int32_t e = ar->entered[y], n = ar->nactive[y];
-    while (e < w && row[o[e]].kf <= k) {
-        if (row[o[e]].kf <= row[o[e]].kl) act[n++] = o[e];
-        e++;
-    }
+    while (e < count && ev[e].kf <= k) act[n++] = e++;
     ar->entered[y] = e;
     ar->nactive[y] = n;
     return act;
@@ -195,15 +233,16 @@ static void eye_rows(void *ctx, int64_t task, int worker)
     if (y1 > img->height) y1 = img->height;
     for (int y = (int)task * ROWS_PER_TASK; y < y1; y++) {
         if (k < sl->eye_row_kf[y] || k > sl->eye_row_kl[y]) continue;
-        int32_t *act = active_update(&sl->eye_act, sl->eye, y, k);
+        int32_t *act = active_update(&sl->eye_act, y, k);
+        const slice_event *ev = sl->eye_act.ev + sl->eye_act.start[y];
         int32_t keep = 0, n = sl->eye_act.nactive[y];
         for (int32_t q = 0; q < n; q++) {
-            int32_t x = act[q];
-            size_t pix = (size_t)y * img->width + x;
+            const slice_event *e = &ev[act[q]];
+            size_t pix = (size_t)y * img->width + e->x;
             const slice_ray *r = &sl->eye[pix];
             float *out = img->rgba + 4 * pix;
-            if (k > r->kl || (sl->front && out[3] >= fr->ert)) continue;   /* done: leaves the list */
-            act[keep++] = x;
+            if (k > e->kl || (sl->front && out[3] >= fr->ert)) continue;   /* done: leaves the list */
+            act[keep++] = act[q];
             float a, b, m, p[3];
             if (!slice_sample(sl, r, k, &a, &b, &m, p)) continue;
             nsamples++;
@@ -211,19 +250,31 @@ static void eye_rows(void *ctx, int64_t task, int worker)
             umbra_class c;
             umbra_lut_lookup(&fr->lut, value, &c);
             if (c.sigma <= 0.f) continue;
-            float alpha = umbra_alpha_for(c.sigma, b - a);
+            /* A whole segment of the nominal length has the table's opacity. */
+            float alpha = fabsf(b - a - fr->lut.d) < 1e-6f * fr->lut.d ? c.alpha : umbra_alpha_for(c.sigma, b - a);
             /* Light at the sample: the buffer holds the light that passed
              * the slices before this one; the sample sits half a light
              * segment inside its own slice. */
-            float T[3], kc[3], grad[3] = {0, 0, 0}, rgb[3], v[3];
+            float T[3], grad[3] = {0, 0, 0}, rgb[3];
             light_at(sl, r->ub + r->us * m, r->vb + r->vs * m, T);
-            umbra_lut_chroma(&fr->lut, value, kc);
-            for (int ch = 0; ch < 3; ch++) T[ch] *= expf(-c.sigma * kc[ch] * half_light);
+            if (fr->lut.chroma) {
+                float kc[3];
+                umbra_lut_chroma(&fr->lut, value, kc);
+                for (int ch = 0; ch < 3; ch++) T[ch] *= expf(-c.sigma * kc[ch] * half_light);
+            } else {
+                float own = sl->light_is_nominal ? sqrtf(1.f - c.alpha) : expf(-c.sigma * half_light);
+                T[0] *= own; T[1] *= own; T[2] *= own;
+            }
             if (fr->sh.needs_gradient) umbra_sampler_gradient(smp, p[0], p[1], p[2], grad);
-            umbra_view vw;
-            for (int ax = 0; ax < 3; ax++) v[ax] = (float)(-r->step[ax] * fr->vol->spacing[ax]);
-            umbra_view_init(&fr->sh, v, &vw);
-            umbra_shade(&fr->sh, &vw, c.rgb, grad, T, rgb);
+            umbra_view pv;
+            const umbra_view *vw = &sl->view;
+            if (fr->cam.perspective) {
+                float v[3];
+                for (int ax = 0; ax < 3; ax++) v[ax] = (float)(-r->step[ax] * fr->vol->spacing[ax]);
+                umbra_view_init(&fr->sh, v, &pv);
+                vw = &pv;
+            }
+            umbra_shade(&fr->sh, vw, c.rgb, grad, T, rgb);
             if (sl->front) {
                 float w = (1.f - out[3]) * alpha;
                 out[0] += w * rgb[0];
@@ -253,14 +304,15 @@ static void light_rows(void *ctx, int64_t task, int worker)
     if (j1 > sl->lh) j1 = sl->lh;
     for (int j = (int)task * ROWS_PER_TASK; j < j1; j++) {
         if (k < sl->light_row_kf[j] || k > sl->light_row_kl[j]) continue;
-        int32_t *act = active_update(&sl->light_act, sl->light, j, k);
+        int32_t *act = active_update(&sl->light_act, j, k);
+        const slice_event *ev = sl->light_act.ev + sl->light_act.start[j];
         int32_t keep = 0, n = sl->light_act.nactive[j];
         for (int32_t q = 0; q < n; q++) {
-            int32_t i = act[q];
-            size_t t = (size_t)j * sl->lw + i;
+            const slice_event *e = &ev[act[q]];
+            size_t t = (size_t)j * sl->lw + e->x;
             const slice_ray *r = &sl->light[t];
-            if (k > r->kl) continue;
-            act[keep++] = i;
+            if (k > e->kl) continue;
+            act[keep++] = act[q];
             float a, b, m, p[3];
             if (!slice_sample(sl, r, k, &a, &b, &m, p)) continue;
             nsamples++;
@@ -268,9 +320,19 @@ static void light_rows(void *ctx, int64_t task, int worker)
             umbra_class c;
             umbra_lut_lookup(&fr->lut, value, &c);
             if (c.sigma <= 0.f) continue;
-            umbra_lut_chroma(&fr->lut, value, kc);
             float *L = sl->L + t * sl->channels;
-            for (int ch = 0; ch < sl->channels; ch++) L[ch] *= expf(-c.sigma * kc[ch] * (b - a));
+            if (fr->lut.chroma) {
+                umbra_lut_chroma(&fr->lut, value, kc);
+                for (int ch = 0; ch < 3; ch++) L[ch] *= expf(-c.sigma * kc[ch] * (b - a));
+            } else {
+                L[0] *= sl->light_is_nominal && fabsf(b - a - fr->lut.d) < 1e-6f * fr->lut.d
+                      ? 1.f - c.alpha : expf(-c.sigma * (b - a));
+            }
+            /* Light that is (almost) gone stays gone: further slices could
+             * only dim it more. Not with the blur, which brings light back. */
+            if (sl->blur_var_per_slice == 0 && L[0] < LIGHT_GONE &&
+                (sl->channels == 1 || (L[1] < LIGHT_GONE && L[2] < LIGHT_GONE)))
+                keep--;
         }
         sl->light_act.nactive[j] = keep;
     }
@@ -435,8 +497,12 @@ int umbra_render_slices(umbra_frame *fr, umbra_image *img, umbra_stats *st)
     sl.sl = (float)v3_dot(sl.s, fr->l);
     if (fr->cam.perspective && fr->opt->perspective_fov >= 90)
         return umbra_error_set("half-angle shadows need a perspective field of view below 90 degrees");
-    /* Slice spacing: the view-ray spacing at the image centre is the step. */
+    /* Slice spacing: the view-ray spacing at the image centre is the step.
+     * Since |s.v| = s.l, light segments are then exactly dt long too. */
     sl.d = fr->dt * fabs(v3_dot(sl.s, v));
+    sl.light_is_nominal = fabs(sl.d / sl.sl - fr->dt) < 1e-6 * fr->dt;
+    float vf[3] = {(float)v[0], (float)v[1], (float)v[2]};
+    umbra_view_init(&fr->sh, vf, &sl.view);
 
     double cmin = INFINITY, cmax = -INFINITY;
     for (int corner = 0; corner < 8; corner++) {
@@ -465,7 +531,7 @@ int umbra_render_slices(umbra_frame *fr, umbra_image *img, umbra_stats *st)
             umbra_camera_ray(&fr->cam, x + 0.5, y + 0.5, org, dir);
             int hit = umbra_box_clip(vol, org, dir, 0.0, &t0, &t1);
             ray_setup(&sl, org, dir, t0, t1, hit, nslices, r);
-            if (r->kf <= r->kl) fr->rays[0]++;
+            if (hit) fr->rays[0]++;           /* as the ray caster counts: rays that meet the box */
             for (int a = 0; a < 3; a++) rel[a] = org[a] - sl.lbase[a];
             r->ub = (float)(v3_dot(rel, sl.lu) / sl.ts);
             r->us = (float)(v3_dot(dir, sl.lu) / sl.ts);

@@ -13,6 +13,8 @@ void umbra_shader_init(umbra_shader *sh, const umbra_render_options *opt,
     sh->kd = (float)opt->diffuse;
     sh->ks = (float)opt->specular;
     sh->shininess = (float)opt->shininess;
+    sh->int_shininess = opt->shininess == floor(opt->shininess) && opt->shininess >= 1 && opt->shininess <= 1024
+                      ? (int)opt->shininess : 0;
     sh->two_sided = opt->two_sided;
     for (int c = 0; c < 3; c++) {
         sh->light[c] = (float)(opt->light_color[c] * opt->light_intensity);
@@ -46,6 +48,19 @@ void umbra_view_init(const umbra_shader *sh, const float v[3], umbra_view *vw)
     }
 }
 
+/* x^n for a whole n by repeated squaring: the usual shininess values are
+ * whole numbers, and this is exact to rounding and far cheaper than powf. */
+static float ipow(float x, int n)
+{
+    float r = 1.f;
+    while (n) {
+        if (n & 1) r *= x;
+        x *= x;
+        n >>= 1;
+    }
+    return r;
+}
+
 /* Blinn-Phong; returns 0 (and leaves out alone) where there is no normal. */
 static int phong(const umbra_shader *sh, const umbra_view *vw, const float c[3], const float grad[3],
                  const float T[3], float mag, float out[3])
@@ -57,7 +72,7 @@ static int phong(const umbra_shader *sh, const umbra_view *vw, const float c[3],
     float nh = n[0] * vw->h[0] + n[1] * vw->h[1] + n[2] * vw->h[2];
     if (sh->two_sided && nl < 0.f) { nl = -nl; nh = -nh; }
     float diff = nl > 0.f ? nl : 0.f;
-    float spec = nh > 0.f && sh->ks > 0.f ? powf(nh, sh->shininess) : 0.f;
+    float spec = nh > 0.f && sh->ks > 0.f ? (sh->int_shininess ? ipow(nh, sh->int_shininess) : powf(nh, sh->shininess)) : 0.f;
     for (int k = 0; k < 3; k++)
         out[k] = c[k] * (sh->ka + sh->kd * sh->light[k] * T[k] * diff)
                + sh->ks * sh->light[k] * T[k] * spec;
