@@ -267,6 +267,10 @@ typedef struct umbra_render_options {
     double parallel_scale;            /* half image height, world; 0 = fit */
     double perspective_fov;           /* vertical degrees; 0 = orthographic */
     double zoom;                      /* >1 magnifies (default 1) */
+    double pan[2];                    /* image-plane offset of the eye along the camera's
+                                         right/up, in units of half the image height
+                                         (at the volume centre in perspective);
+                                         default 0,0 */
 
     /* Light at infinity: by default 45 degrees above the view direction. */
     double light_elevation, light_azimuth;   /* degrees, relative to view */
