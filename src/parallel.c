@@ -1,21 +1,34 @@
 /* parallel.c -- a small persistent thread pool. The caller hands out a
  * range of task indices; workers take them from one atomic counter. Each
  * task writes only its own output, so results never depend on which
- * worker ran what (bit-identical images for any thread count). */
+ * worker ran what (bit-identical images for any thread count).
+ *
+ * Half-angle slicing runs two short parallel phases per slice, a thousand
+ * or more per frame, so waiting is done by spinning briefly before
+ * sleeping on a condition variable: a wake-up through the kernel costs
+ * more than a slice's share of work. */
 #include "internal.h"
 
 #include <pthread.h>
 #include <stdatomic.h>
 #include <stdlib.h>
+#if defined(__x86_64__) || defined(__i386__)
+#include <immintrin.h>
+#define CPU_RELAX() _mm_pause()
+#else
+#define CPU_RELAX() ((void)0)
+#endif
+
+enum { SPIN = 4000 };
 
 struct umbra_pool {
     int nthreads;                  /* including the caller */
     pthread_t *threads;
     pthread_mutex_t mu;
     pthread_cond_t start, done;
-    unsigned long generation;      /* bumped for every run */
-    int busy;                      /* helpers still working on this run */
-    int quit;
+    atomic_ulong generation;       /* bumped for every run */
+    atomic_int busy;               /* helpers still working on this run */
+    atomic_int quit;
     void (*fn)(void *, int64_t, int);
     void *ctx;
     int64_t ntasks;
@@ -40,17 +53,22 @@ static void *worker_main(void *arg)
     int id = wa->id;
     unsigned long seen = 0;
     free(wa);
-    pthread_mutex_lock(&p->mu);
     for (;;) {
-        while (!p->quit && p->generation == seen) pthread_cond_wait(&p->start, &p->mu);
-        if (p->quit) break;
-        seen = p->generation;
-        pthread_mutex_unlock(&p->mu);
-        work(p, id);
+        for (int i = 0; i < SPIN && atomic_load(&p->generation) == seen && !atomic_load(&p->quit); i++)
+            CPU_RELAX();
         pthread_mutex_lock(&p->mu);
-        if (--p->busy == 0) pthread_cond_signal(&p->done);
+        while (!atomic_load(&p->quit) && atomic_load(&p->generation) == seen)
+            pthread_cond_wait(&p->start, &p->mu);
+        pthread_mutex_unlock(&p->mu);
+        if (atomic_load(&p->quit)) break;
+        seen = atomic_load(&p->generation);
+        work(p, id);
+        if (atomic_fetch_sub(&p->busy, 1) == 1) {
+            pthread_mutex_lock(&p->mu);
+            pthread_cond_signal(&p->done);
+            pthread_mutex_unlock(&p->mu);
+        }
     }
-    pthread_mutex_unlock(&p->mu);
     return NULL;
 }
 
@@ -63,6 +81,10 @@ umbra_pool *umbra_pool_new(int threads)
     pthread_mutex_init(&p->mu, NULL);
     pthread_cond_init(&p->start, NULL);
     pthread_cond_init(&p->done, NULL);
+    atomic_init(&p->generation, 0);
+    atomic_init(&p->busy, 0);
+    atomic_init(&p->quit, 0);
+    atomic_init(&p->next, 0);
     p->threads = calloc((size_t)threads, sizeof *p->threads);
     if (!p->threads) { free(p); umbra_error_set("out of memory creating threads"); return NULL; }
     for (int i = 1; i < threads; i++) {
@@ -80,7 +102,7 @@ void umbra_pool_free(umbra_pool *p)
 {
     if (!p) return;
     pthread_mutex_lock(&p->mu);
-    p->quit = 1;
+    atomic_store(&p->quit, 1);
     pthread_cond_broadcast(&p->start);
     pthread_mutex_unlock(&p->mu);
     for (int i = 1; i < p->nthreads; i++) pthread_join(p->threads[i], NULL);
@@ -100,17 +122,18 @@ void umbra_pool_run(umbra_pool *p, int64_t ntasks, void (*fn)(void *, int64_t, i
         for (int64_t t = 0; t < ntasks; t++) fn(ctx, t, 0);
         return;
     }
-    pthread_mutex_lock(&p->mu);
     p->fn = fn;
     p->ctx = ctx;
     p->ntasks = ntasks;
     atomic_store(&p->next, 0);
-    p->busy = p->nthreads - 1;
-    p->generation++;
+    atomic_store(&p->busy, p->nthreads - 1);
+    pthread_mutex_lock(&p->mu);
+    atomic_fetch_add(&p->generation, 1);      /* publishes fn, ctx, ntasks */
     pthread_cond_broadcast(&p->start);
     pthread_mutex_unlock(&p->mu);
     work(p, 0);
+    for (int i = 0; i < SPIN && atomic_load(&p->busy) > 0; i++) CPU_RELAX();
     pthread_mutex_lock(&p->mu);
-    while (p->busy > 0) pthread_cond_wait(&p->done, &p->mu);
+    while (atomic_load(&p->busy) > 0) pthread_cond_wait(&p->done, &p->mu);
     pthread_mutex_unlock(&p->mu);
 }
