@@ -11,6 +11,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 umbra_image *umbra_image_new(int width, int height)
@@ -80,6 +81,12 @@ int umbra_atomic_open(umbra_atomic_file *af, const char *path)
         return -1;
     }
     tmp_register(af->tmp, 1);
+    /* mkstemp makes the file private; give it the mode a new file would
+     * have (or the mode of the file it replaces). */
+    struct stat st;
+    mode_t mask = umask(0);
+    umask(mask);
+    fchmod(fd, stat(path, &st) == 0 ? (st.st_mode & 07777) : (0666 & ~mask));
     af->f = fdopen(fd, "wb");
     if (!af->f) {
         close(fd);
