@@ -3,15 +3,6 @@
  * compositor, thread-count determinism and the demo. */
 #include "testutil.h"
 
-static double one(double x, double y, double z) { (void)x; (void)y; (void)z; return 1.0; }
-
-static double blobs(double x, double y, double z)
-{
-    double a = exp(-((x - 20) * (x - 20) + (y - 24) * (y - 24) + (z - 30) * (z - 30)) / 120.0);
-    double b = exp(-((x - 42) * (x - 42) + (y - 36) * (y - 36) + (z - 26) * (z - 26)) / 60.0);
-    double c = exp(-((x - 32) * (x - 32) + (y - 30) * (y - 30) + (z - 44) * (z - 44)) / 40.0);
-    return 100 * (a + 0.9 * b + 0.8 * c);
-}
 
 /* DESIGN 5, shadows none: a homogeneous slab of thickness L viewed head-on
  * gives (ka + kd) c (1 - e^(-sigma L)) at the centre. */

@@ -7,15 +7,6 @@
 
 static const umbra_shadows methods[] = {UMBRA_SHADOWS_HALFANGLE, UMBRA_SHADOWS_LIGHTVOLUME, UMBRA_SHADOWS_RAYMARCH};
 
-static double one(double x, double y, double z) { (void)x; (void)y; (void)z; return 1.0; }
-
-static double blobs(double x, double y, double z)
-{
-    double a = exp(-((x - 20) * (x - 20) + (y - 24) * (y - 24) + (z - 30) * (z - 30)) / 120.0);
-    double b = exp(-((x - 42) * (x - 42) + (y - 36) * (y - 36) + (z - 26) * (z - 26)) / 60.0);
-    double c = exp(-((x - 32) * (x - 32) + (y - 30) * (y - 30) + (z - 44) * (z - 44)) / 40.0);
-    return 100 * (a + 0.9 * b + 0.8 * c);
-}
 
 /* DESIGN 5's analytic check: isotropic shading, light at theta = 45 degrees
  * on the viewer's side, a slab of thickness L viewed head-on. */

@@ -31,6 +31,18 @@ static umbra_volume *make_volume(int nx, int ny, int nz, double (*f)(double, dou
     return v;
 }
 
+/* Fields for make_volume: constant 1 (slabs), and three soft blobs in a
+ * 64^3 box (smooth, overlapping, values 0..~100). */
+static double one(double x, double y, double z) { (void)x; (void)y; (void)z; return 1.0; }
+
+static double blobs(double x, double y, double z)
+{
+    double a = exp(-((x - 20) * (x - 20) + (y - 24) * (y - 24) + (z - 30) * (z - 30)) / 120.0);
+    double b = exp(-((x - 42) * (x - 42) + (y - 36) * (y - 36) + (z - 26) * (z - 26)) / 60.0);
+    double c = exp(-((x - 32) * (x - 32) + (y - 30) * (y - 30) + (z - 44) * (z - 44)) / 40.0);
+    return 100 * (a + 0.9 * b + 0.8 * c);
+}
+
 /* A TF of one colour and an opacity ramp 0 -> amax over [x0, x1]. */
 static umbra_tf *ramp_tf(double x0, double x1, double amax, double r, double g, double b)
 {
