@@ -20,7 +20,9 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <errno.h>
 #include <sys/resource.h>
+#include <sys/stat.h>
 #include <time.h>
 
 #ifndef UMBRA_SHARED_DATA
@@ -398,6 +400,92 @@ static int bench_row(const char *scene, const char *method, const umbra_volume *
     return 0;
 }
 
+/* ------------------------------------------------- --dump (for peers) */
+
+/* Write the B1 volume, its transfer function and its render options to
+ * DIR, so that another renderer (bench/peers/) renders exactly what B1
+ * renders: DIR/b1.raw (n^3 uint8, x fastest, spacing 1, origin 0),
+ * DIR/b1_tf.json (ParaView colour-map JSON of tf8) and DIR/b1_camera.json
+ * (the options of a B1 row and the camera and light umbra derives from
+ * them). Returns 0, or 1 with a message. */
+static int dump_b1(const bench_options *bo, const char *dir)
+{
+    char path[1024];
+    int rc = 1;
+    FILE *f = NULL;
+    umbra_volume *vol = make_volume(SCENE_BLOBS, bo->n, UMBRA_UINT8);
+    umbra_tf *tf = make_tf(255.0);
+    if (!vol || !tf) { fprintf(stderr, "umbra_bench: %s\n", umbra_error()); goto done; }
+    if (mkdir(dir, 0777) && errno != EEXIST) { fprintf(stderr, "umbra_bench: cannot create %s\n", dir); goto done; }
+    snprintf(path, sizeof path, "%s/b1.raw", dir);
+    if (umbra_volume_save_raw(vol, path)) { fprintf(stderr, "umbra_bench: %s\n", umbra_error()); goto done; }
+
+    snprintf(path, sizeof path, "%s/b1_tf.json", dir);
+    if (!(f = fopen(path, "w"))) { fprintf(stderr, "umbra_bench: cannot write %s\n", path); goto done; }
+    fprintf(f, "[\n  {\n    \"Name\": \"%s\",\n    \"ColorSpace\": \"RGB\",\n    \"RGBPoints\": [", tf->name);
+    for (int i = 0; i < tf->ncolor; i++)
+        fprintf(f, "%s\n      %.17g, %.17g, %.17g, %.17g", i ? "," : "", tf->color[i].x, tf->color[i].r,
+                tf->color[i].g, tf->color[i].b);
+    fprintf(f, "\n    ],\n    \"Points\": [");
+    for (int i = 0; i < tf->nopacity; i++)
+        fprintf(f, "%s\n      %.17g, %.17g, %.17g, %.17g", i ? "," : "", tf->opacity[i].x, tf->opacity[i].a,
+                tf->opacity[i].midpoint, tf->opacity[i].sharpness);
+    fprintf(f, "\n    ]\n  }\n]\n");
+    if (fclose(f)) { f = NULL; fprintf(stderr, "umbra_bench: cannot write %s\n", path); goto done; }
+    f = NULL;
+
+    umbra_render_options opt;
+    umbra_camera cam;
+    double l[3];
+    base_options(&opt, bo, UMBRA_SHADOWS_NONE, bo->max_threads);
+    if (umbra_camera_setup(&cam, &opt, vol)) { fprintf(stderr, "umbra_bench: %s\n", umbra_error()); goto done; }
+    umbra_light_direction(&cam, &opt, l);
+    double minsp = fmin(vol->spacing[0], fmin(vol->spacing[1], vol->spacing[2])), centre[3];
+    for (int a = 0; a < 3; a++) centre[a] = vol->origin[a] + 0.5 * (double)(vol->dims[a] - 1) * vol->spacing[a];
+    snprintf(path, sizeof path, "%s/b1_camera.json", dir);
+    if (!(f = fopen(path, "w"))) { fprintf(stderr, "umbra_bench: cannot write %s\n", path); goto done; }
+#define V3(v) (v)[0], (v)[1], (v)[2]
+    fprintf(f,
+            "{\n"
+            "  \"scene\": \"B1\",\n"
+            "  \"volume\": {\"file\": \"b1.raw\", \"dims\": [%lld, %lld, %lld], \"type\": \"uint8\", "
+            "\"spacing\": [%.17g, %.17g, %.17g], \"origin\": [%.17g, %.17g, %.17g]},\n"
+            "  \"tf\": \"b1_tf.json\",\n"
+            "  \"width\": %d, \"height\": %d,\n"
+            "  \"azimuth\": %.17g, \"elevation\": %.17g,\n"
+            "  \"projection\": \"orthographic\",\n"
+            "  \"view_dir\": [%.17g, %.17g, %.17g],\n"
+            "  \"up\": [%.17g, %.17g, %.17g],\n"
+            "  \"right\": [%.17g, %.17g, %.17g],\n"
+            "  \"focal_point\": [%.17g, %.17g, %.17g],\n"
+            "  \"parallel_scale\": %.17g,\n"
+            "  \"step\": %.17g, \"sample_distance\": %.17g, \"opacity_unit\": %.17g,\n"
+            "  \"shading\": \"%s\", \"ambient\": %.17g, \"diffuse\": %.17g, \"specular\": %.17g, \"shininess\": %.17g,\n"
+            "  \"two_sided\": %d,\n"
+            "  \"light_dir\": [%.17g, %.17g, %.17g],\n"
+            "  \"light_color\": [%.17g, %.17g, %.17g], \"light_intensity\": %.17g,\n"
+            "  \"shadows\": \"%s\", \"ert_threshold\": %.17g, \"background\": [0, 0, 0],\n"
+            "  \"threads\": %d\n"
+            "}\n",
+            (long long)vol->dims[0], (long long)vol->dims[1], (long long)vol->dims[2], V3(vol->spacing),
+            V3(vol->origin), opt.width, opt.height, opt.azimuth, opt.elevation, V3(cam.forward), V3(cam.up),
+            V3(cam.right), V3(centre), cam.half_h, opt.step, opt.step * minsp, minsp,
+            umbra_shading_name(opt.shading), opt.ambient, opt.diffuse, opt.specular, opt.shininess,
+            opt.two_sided, V3(l), V3(opt.light_color), opt.light_intensity, umbra_shadows_name(opt.shadows),
+            opt.ert_threshold, opt.threads);
+#undef V3
+    if (fclose(f)) { f = NULL; fprintf(stderr, "umbra_bench: cannot write %s\n", path); goto done; }
+    f = NULL;
+    printf("umbra_bench: wrote %s/b1.raw (%lld^3 uint8), %s/b1_tf.json, %s/b1_camera.json\n", dir,
+           (long long)bo->n, dir, dir);
+    rc = 0;
+done:
+    if (f) fclose(f);
+    umbra_tf_free(tf);
+    umbra_volume_free(vol);
+    return rc;
+}
+
 /* ----------------------------------------------------- the roofline */
 
 typedef struct { double samples_per_s, shaded_per_s; } roofline_result;
@@ -495,13 +583,16 @@ static void usage(FILE *f)
 {
     fprintf(f,
         "usage: umbra_bench [--scenes LIST] [--runs N] [--size WxH] [--threads LIST] [--quick] [--data DIR] [--png DIR]\n"
+        "                   [--dump DIR]\n"
         "  --scenes LIST   comma-separated: roof,B1,B2,B3,B3r,B4,B5,B6,B7 (default all)\n"
         "  --runs N        timed renders per row after one warm-up (default 5; 3 with --quick)\n"
         "  --size WxH      image size (default 512x512; 256x256 with --quick)\n"
         "  --threads LIST  thread counts for the scaling rows (default 1 and all cores)\n"
         "  --quick         smoke test: 128^3 volumes, 256x256, 3 runs\n"
         "  --data DIR      the shared data folder (for B4; default %s)\n"
-        "  --png DIR       write the last image of each row to DIR (to check the scenes)\n", UMBRA_SHARED_DATA);
+        "  --png DIR       write the last image of each row to DIR (to check the scenes)\n"
+        "  --dump DIR      write B1's volume, transfer function and render options to DIR\n"
+        "                  (b1.raw, b1_tf.json, b1_camera.json; for bench/peers/) and exit\n", UMBRA_SHARED_DATA);
 }
 
 static int parse_threads(const char *s, bench_options *o)
@@ -543,6 +634,7 @@ int main(int argc, char **argv)
     bench_options bo;
     memset(&bo, 0, sizeof bo);
     int runs_set = 0, size_set = 0, threads_set = 0;
+    const char *dump_dir = NULL;
     snprintf(bo.scenes, sizeof bo.scenes, "all");
     bo.data_dir = UMBRA_SHARED_DATA;
     for (int i = 1; i < argc; i++) {
@@ -568,6 +660,7 @@ int main(int argc, char **argv)
             threads_set = 1; i++;
         } else if (!strcmp(a, "--data") && val) { bo.data_dir = val; i++; }
         else if (!strcmp(a, "--png") && val) { png_dir = val; i++; }
+        else if (!strcmp(a, "--dump") && val) { dump_dir = val; i++; }
         else { fprintf(stderr, "umbra_bench: unknown or incomplete option '%s'\n", a); usage(stderr); return 2; }
     }
     int cores = umbra_cpu_count();
@@ -581,6 +674,7 @@ int main(int argc, char **argv)
     }
     bo.max_threads = 1;
     for (int i = 0; i < bo.nthreads; i++) if (bo.threads[i] > bo.max_threads) bo.max_threads = bo.threads[i];
+    if (dump_dir) return dump_b1(&bo, dump_dir);
 
     char cpu[256], tl[64] = "";
     cpu_model(cpu, sizeof cpu);
@@ -802,6 +896,13 @@ int main(int argc, char **argv)
                     base_options(&opt, &bo, m ? UMBRA_SHADOWS_HALFANGLE : UMBRA_SHADOWS_NONE, bo.threads[i]);
                     bench_row("B6", m ? "halfangle" : "none", v6, tf8, &opt, bo.runs, &s, extra);
                 }
+            /* What empty-space skipping saves: the same, sampling everything. */
+            for (int m = 0; m < 2; m++) {
+                base_options(&opt, &bo, m ? UMBRA_SHADOWS_HALFANGLE : UMBRA_SHADOWS_NONE, bo.max_threads);
+                opt.no_empty_skip = 1;
+                bench_row("B6", m ? "halfangle, no skip" : "none, no skip", v6, tf8, &opt, bo.runs, &s,
+                          "no_empty_skip = 1");
+            }
             umbra_volume_free(v6);
         }
     }
