@@ -95,6 +95,12 @@ static void test_convergence_synthetic(void)
     o.light_elevation = 90;                   /* light at 90 degrees to the view */
     o.light_azimuth = 0;
     convergence("blobs, light at 90deg", v, tf, o, 1);
+    /* The edge cases of the half-angle vector: light along the view (s = v)
+     * and light straight from behind (s = l = -v). */
+    o.light_elevation = 0;
+    convergence("blobs, light along the view", v, tf, o, 0);
+    o.light_elevation = 180;
+    convergence("blobs, light from behind", v, tf, o, 0);
     o.light_elevation = 40;
     o.perspective_fov = 30;
     o.shading = UMBRA_SHADING_ISOTROPIC;
