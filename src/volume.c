@@ -236,9 +236,10 @@ int umbra_volume_stats(umbra_volume *vol)
     for (int64_t i = 0; i < n; i++) {
         double v = get_flat(vol, i);
         if (!isfinite(v)) continue;
-        int64_t b = (int64_t)((v - base) * scale);
-        if (b < 0) b = 0;
-        if (b >= BINS) b = BINS - 1;
+        /* Clamped before the cast: with a range of a few denormals the
+         * scale is infinite (and the cast of inf undefined). */
+        double fb = (v - base) * scale;
+        int64_t b = fb >= BINS - 1 ? BINS - 1 : fb > 0 ? (int64_t)fb : 0;
         hist[b]++;
     }
     int64_t want01 = (int64_t)ceil(0.01 * finite), want99 = (int64_t)ceil(0.99 * finite), acc = 0;

@@ -12,7 +12,7 @@ function(umbra_c_test name)
 endfunction()
 
 # Each group of tests lives in its own file.
-foreach(group core shadows readers formats)
+foreach(group core shadows readers formats fuzz viewer)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${group}.cmake)
     include(${CMAKE_CURRENT_SOURCE_DIR}/${group}.cmake)
   endif()

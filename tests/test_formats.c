@@ -297,6 +297,23 @@ static void elem(buf *b, unsigned g, unsigned e, const char *vr, const void *val
 static void str_elem(buf *b, unsigned g, unsigned e, const char *vr, const char *s) { elem(b, g, e, vr, s, strlen(s)); }
 static void us_elem(buf *b, unsigned g, unsigned e, unsigned v) { unsigned char x[2] = {(unsigned char)v, (unsigned char)(v >> 8)}; elem(b, g, e, "US", x, 2); }
 
+/* Set to write RLE Lossless (an encapsulated, compressed transfer syntax
+ * that GDCM decodes) instead of Explicit VR Little Endian. */
+static int dicom_rle;
+
+/* PackBits of n bytes, as literal runs of up to 128 bytes (RLE Lossless
+ * allows this; it is what a naive encoder writes). */
+static void packbits(const unsigned char *d, size_t n, buf *out)
+{
+    for (size_t i = 0; i < n; i += 128) {
+        size_t k = n - i < 128 ? n - i : 128;
+        unsigned char h = (unsigned char)(k - 1);
+        put(out, &h, 1);
+        put(out, d + i, k);
+    }
+    if (out->n % 2) put(out, "\x80", 1);     /* a no-op byte pads the segment */
+}
+
 /* One CT slice, rows x cols uint16 pixels; pixel_len < 0 writes the true
  * length, else that (wrong) length with truncated data. */
 static void write_dicom(const char *name, const char *series, int instance, double z, int rows, int cols,
@@ -313,7 +330,7 @@ static void write_dicom(const char *name, const char *series, int instance, doub
     elem(&meta, 0x0002, 0x0001, "OB", ver, 2);
     str_elem(&meta, 0x0002, 0x0002, "UI", "1.2.840.10008.5.1.4.1.1.2");
     str_elem(&meta, 0x0002, 0x0003, "UI", sop);
-    str_elem(&meta, 0x0002, 0x0010, "UI", "1.2.840.10008.1.2.1");
+    str_elem(&meta, 0x0002, 0x0010, "UI", dicom_rle ? "1.2.840.10008.1.2.5" : "1.2.840.10008.1.2.1");
     str_elem(&meta, 0x0002, 0x0012, "UI", "1.2.826.0.1.3680043.2.1125.1");
     uint32_t glen = (uint32_t)meta.n;
     unsigned char gl[4] = {(unsigned char)glen, (unsigned char)(glen >> 8), (unsigned char)(glen >> 16), (unsigned char)(glen >> 24)};
@@ -344,7 +361,28 @@ static void write_dicom(const char *name, const char *series, int instance, doub
     if (inter) str_elem(&b, 0x0028, 0x1052, "DS", inter);
     if (slope) str_elem(&b, 0x0028, 0x1053, "DS", slope);
     size_t n = (size_t)rows * (size_t)cols * 2;
-    if (pixel_len < 0) elem(&b, 0x7fe0, 0x0010, "OW", pix, n);
+    if (dicom_rle) {
+        /* Encapsulated: an empty offset table item, one fragment holding
+         * the RLE header and two segments (high bytes, then low bytes). */
+        size_t np = n / 2;
+        unsigned char *hi = malloc(np), *lo = malloc(np);
+        for (size_t i = 0; i < np; i++) { hi[i] = (unsigned char)(pix[i] >> 8); lo[i] = (unsigned char)pix[i]; }
+        buf s1 = {0}, s2 = {0}, frag = {0};
+        packbits(hi, np, &s1);
+        packbits(lo, np, &s2);
+        put32(&frag, 2);
+        put32(&frag, 64);
+        put32(&frag, (uint32_t)(64 + s1.n));
+        for (int i = 0; i < 13; i++) put32(&frag, 0);
+        put(&frag, s1.p, s1.n);
+        put(&frag, s2.p, s2.n);
+        put16(&b, 0x7fe0); put16(&b, 0x0010); put(&b, "OB", 2); put16(&b, 0); put32(&b, 0xffffffffu);
+        put16(&b, 0xfffe); put16(&b, 0xe000); put32(&b, 0);
+        put16(&b, 0xfffe); put16(&b, 0xe000); put32(&b, (uint32_t)frag.n);
+        put(&b, frag.p, frag.n);
+        put16(&b, 0xfffe); put16(&b, 0xe0dd); put32(&b, 0);
+        free(hi); free(lo); free(s1.p); free(s2.p); free(frag.p);
+    } else if (pixel_len < 0) elem(&b, 0x7fe0, 0x0010, "OW", pix, n);
     else {
         put16(&b, 0x7fe0); put16(&b, 0x0010); put(&b, "OW", 2); put16(&b, 0); put32(&b, (uint32_t)pixel_len);
         put(&b, pix, n / 2);
@@ -412,6 +450,21 @@ static void test_dicom(void)
         for (int k = 0; k < 2; k++)
             for (int i = 0; i < R * C; i++) want[k * R * C + i] = pix[k][i] * 0.5 - 1000;
         check_values("CT with slope 0.5", v, want, 2 * R * C);
+        umbra_volume_free(v);
+    }
+    /* RLE Lossless: compressed pixel data that GDCM decodes. */
+    dicom_rle = 1;
+    make_dir("rle");
+    write_dicom("rle/1.dcm", "1.2.3.4.5.4", 1, -4, R, C, pix[0], "1", "-1024", -1);
+    write_dicom("rle/2.dcm", "1.2.3.4.5.4", 2, -2, R, C, pix[1], "1", "-1024", -1);
+    dicom_rle = 0;
+    v = load(tmp_path("rle"), NULL);
+    CHECK(v && v->type == UMBRA_INT16 && v->dims[2] == 2 && near(v->spacing[2], 2, 1e-9), "RLE Lossless series");
+    if (v) {
+        double want[2 * R * C];
+        for (int k = 0; k < 2; k++)
+            for (int i = 0; i < R * C; i++) want[k * R * C + i] = pix[k][i] - 1024.0;
+        check_values("RLE Lossless series", v, want, 2 * R * C);
         umbra_volume_free(v);
     }
     v = load(tmp_path("ct2/t1.dcm"), NULL);

@@ -3,6 +3,7 @@
  * output file is only ever replaced whole. */
 #include "umbra.h"
 #include "scene.h"
+#include "view.h"
 
 #include <errno.h>
 #include <stdarg.h>
@@ -22,6 +23,7 @@ static const char *usage_text =
 "\n"
 "usage:\n"
 "  umbra render INPUT -o OUT.png|OUT.pfm [options]   render a volume\n"
+"  umbra view INPUT [options]                       interactive viewer (an SDL2 window)\n"
 "  umbra info INPUT [--json] [input options]        dims, type, spacing, range, mean\n"
 "  umbra probe INPUT X Y Z [input options]          trilinear value at index coords\n"
 "  umbra demo [-o OUT.png] [options]                render the built-in procedural cloud\n"
@@ -84,6 +86,15 @@ static const char *usage_text =
 "                           without dashes, \"input\" the volume, \"output\" the image;\n"
 "                           its relative paths are relative to it); later options win\n"
 "  --save-scene FILE.json   write this command's options as a scene file\n"
+"\n"
+"view options (umbra view takes every input and render option; --size is the image):\n"
+"  --script FILE            replay events from FILE (lines: drag|pan|light X0 Y0 X1 Y1 STEPS [MS],\n"
+"                           wheel N, key K, wait MS, refine [MS], screenshot OUT.png, mark TEXT,\n"
+"                           quit)\n"
+"  --frame-log              print one JSON line per frame shown (size, level, ms) on stdout\n"
+"  in the window: left drag orbit, right drag pan, wheel zoom, shift+drag the light;\n"
+"  keys s shadows, m shading, t TF preset, p screenshot (umbra-view-NNN.png), r reset,\n"
+"  h help, q/Esc quit; drag the opacity points in the TF strip at the bottom\n"
 "\n"
 "Limits: images up to 32768 pixels a side; a volume or image that would not fit in\n"
 "the available memory is refused before anything is allocated; steps below 0.001\n"
@@ -300,6 +311,18 @@ static void cli_init(cli *c)
     umbra_render_options_default(&c->ro);
 }
 
+#ifdef UMBRA_NO_MAIN
+/* For tests without exec (fuzz/fuzz_cli.c compiles this file with
+ * -DUMBRA_NO_MAIN): parse argv[first..] as the commands do; 0, or 1 after
+ * printing the error. */
+int umbra_cli_parse(int argc, char **argv, int first)
+{
+    cli c;
+    cli_init(&c);
+    return parse_args(&c, argc, argv, first);
+}
+#endif
+
 /* --save-scene: the expanded options of this command (set by main). */
 static const char *save_scene_path;
 static int scene_argc;
@@ -403,6 +426,26 @@ static int cmd_render(int argc, char **argv)
     int rc = render_and_write(&c, vol, c.tf ? c.tf : "gray");
     umbra_volume_free(vol);
     return rc;
+}
+
+/* For umbra view (tools/view.c, see view.h): parse and load as cmd_render. */
+int cli_view_setup(int argc, char **argv, view_args *va, umbra_volume **vol)
+{
+    cli c;
+    cli_init(&c);
+    if (parse_args(&c, argc, argv, 2)) return 1;
+    if (c.positional_count != 1) return fail("view needs one INPUT (usage: umbra view INPUT [options])");
+    c.input = c.positional[0];
+    if (maybe_save_scene()) return 1;
+    if (!(*vol = load_input(&c))) return 1;
+    va->input = c.input;
+    va->tf = c.tf ? c.tf : "gray";
+    va->load = c.load;
+    va->ro = c.ro;
+    memcpy(va->background, c.background, sizeof va->background);
+    va->alpha = c.alpha;
+    va->quiet = c.quiet;
+    return 0;
 }
 
 static int cmd_demo(int argc, char **argv)
@@ -528,6 +571,9 @@ static int cmd_presets(void)
 
 static int run_command(const char *cmd, int argc, char **argv);
 
+#ifdef UMBRA_NO_MAIN
+#define main umbra_cli_main      /* compiled, but not the program's main */
+#endif
 int main(int argc, char **argv)
 {
     signal(SIGINT, on_signal);
@@ -571,6 +617,7 @@ int main(int argc, char **argv)
 static int run_command(const char *cmd, int argc, char **argv)
 {
     if (!strcmp(cmd, "render")) return cmd_render(argc, argv);
+    if (!strcmp(cmd, "view")) return cmd_view(argc, argv);
     if (!strcmp(cmd, "demo")) return cmd_demo(argc, argv);
     if (!strcmp(cmd, "info")) return cmd_info(argc, argv);
     if (!strcmp(cmd, "probe")) return cmd_probe(argc, argv);

@@ -363,7 +363,7 @@ umbra_volume *read_series(const char *path, const umbra_load_options *opt, std::
             if (f == spelled || f == given) { f = given; found = true; }
         if (!found) files.push_back(given);
     }
-    if (files.empty()) throw failure(fmt("folder '%s' holds no DICOM files (.dcm, or files with the DICM magic)", path));
+    if (files.empty()) throw failure(fmt("folder '%s' holds no DICOM files (.dcm, or files with the DICM magic) and no TIFF files", path));
 
     gdcm::Scanner scanner;
     const gdcm::Tag tags[] = {T_SERIES, T_IPP, T_IOP, T_SPACING, T_INTERCEPT, T_SLOPE, T_FRAMES, T_THICKNESS, T_BETWEEN};

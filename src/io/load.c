@@ -2,6 +2,7 @@
  * helpers (file sizes, exact reads, inflate). */
 #include "io.h"
 
+#include <dirent.h>
 #include <errno.h>
 #include <math.h>
 #include <stdlib.h>
@@ -161,6 +162,28 @@ int umbra_is_dicom_file(const char *path)
     return sniff(path, b, sizeof b) == 132 && !memcmp(b + 128, "DICM", 4);
 }
 
+/* DICOM files directly in a folder (by extension or magic). */
+static int dicom_folder_count(const char *path)
+{
+    DIR *d = opendir(path);
+    if (!d) return 0;
+    int n = 0;
+    struct dirent *e;
+    size_t pl = strlen(path);
+    while ((e = readdir(d))) {
+        if (e->d_name[0] == '.') continue;
+        if (ends_with(e->d_name, ".dcm") || ends_with(e->d_name, ".dicom") || ends_with(e->d_name, ".ima")) { n++; continue; }
+        size_t fl = strlen(e->d_name);
+        char *f = malloc(pl + fl + 2);
+        if (!f) break;
+        snprintf(f, pl + fl + 2, "%s/%s", path, e->d_name);
+        n += umbra_is_dicom_file(f);
+        free(f);
+    }
+    closedir(d);
+    return n;
+}
+
 umbra_volume *umbra_volume_load(const char *path, const umbra_load_options *opt)
 {
     umbra_load_options defaults;
@@ -170,8 +193,10 @@ umbra_volume *umbra_volume_load(const char *path, const umbra_load_options *opt)
     int is_dir = stat(path, &st) == 0 && S_ISDIR(st.st_mode);
     if (opt->raw) vol = umbra_read_raw(path, opt);
     else if (is_dir) {
-        /* A folder: a TIFF stack if it holds TIFFs, else a DICOM series. */
-        if (umbra_tiff_folder_count(path) > 0) vol = umbra_read_tiff(path, opt);
+        /* A folder: a DICOM series, or a TIFF stack if it holds more TIFFs
+         * than DICOM files. */
+        int tiffs = umbra_tiff_folder_count(path);
+        if (tiffs > 0 && tiffs > dicom_folder_count(path)) vol = umbra_read_tiff(path, opt);
         else vol = umbra_read_dicom(path, opt);
     }
     else if (ends_with(path, ".nrrd") || ends_with(path, ".nhdr")) vol = umbra_read_nrrd(path, opt);

@@ -481,6 +481,11 @@ static int check_files(const mhd *h, int64_t share, int64_t *max_packed, char *w
         if (data_file_name(h, i, name, sizeof name) || locate_data(h, name, share, &offset, &len, &extra))
             return -1;
         if (h->compressed && len > *max_packed) *max_packed = len;
+        /* zlib inflates at most 1032:1: a claim beyond that is refused
+         * before the volume is allocated. */
+        if (h->compressed && (uint64_t)share > 1032 * (uint64_t)len + 1024)
+            return umbra_error_set("'%s': %lld bytes of compressed data in '%s' cannot hold the %lld bytes of "
+                                   "voxel data the header gives", h->path, (long long)len, name, (long long)share);
         /* One compressed file: CompressedDataSize should be what it holds. */
         if (h->compressed && h->nfiles == 1 && h->compressed_size >= 0 && h->compressed_size != len)
             snprintf(warning, cap, "'%s' says CompressedDataSize = %lld but the file holds %lld bytes of "

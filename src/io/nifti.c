@@ -194,6 +194,30 @@ static int check_header(const char *path, int64_t dims[3], int64_t *volumes, umb
     else if (ends_with(iname, ".gz") && vox_offset + (double)all > 1100.0 * (double)fsize + 65536)
         rc = umbra_error_set("'%s': the header gives %lld bytes of data at byte %.0f, more than the compressed '%s' can hold",
                              path, (long long)all, vox_offset, iname);
+    else if (ends_with(iname, ".gz")) {
+        /* niftilib prints its own complaint when a gzip stream is corrupt
+         * or short: inflate the first volume's bytes once here first (into
+         * a scratch buffer) to find out. */
+        uint64_t need = (uint64_t)vox_offset + (uint64_t)bytes, have = 0;
+        gzFile g = gzopen(iname, "rb");
+        unsigned char *scratch = malloc(1 << 18);
+        int n = 0;
+        if (g && scratch) {
+            gzbuffer(g, 1 << 17);
+            while (have < need) {
+                uint64_t want = need - have < (1u << 18) ? need - have : (1u << 18);
+                n = gzread(g, scratch, (unsigned)want);
+                if (n <= 0) break;
+                have += (uint64_t)n;
+            }
+        }
+        if (!g || !scratch) rc = umbra_error_set("cannot read '%s'", iname);
+        else if (have < need)
+            rc = umbra_error_set("'%s' is %s: its compressed data end after %llu of the %llu bytes the header gives",
+                                 iname, n < 0 ? "corrupt" : "truncated", (unsigned long long)have, (unsigned long long)need);
+        free(scratch);
+        if (g) gzclose(g);
+    }
     free(iname);
     return rc;
 }

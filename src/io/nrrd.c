@@ -400,6 +400,25 @@ static int check_raw_single(const char *path, const NrrdIoState *nio, int64_t by
                            (long long)(have > 0 ? have : 0), (long long)pos);
 }
 
+/* Gzip, hex or ascii data in one file: what is left of it after the header
+ * bounds what it can decode to (zlib inflates at most 1032:1, hex takes two
+ * characters a byte, ascii at least two a value), so that a small file
+ * claiming a large volume is refused before the volume is allocated. */
+static int check_coded_single(const char *path, const NrrdIoState *nio, int64_t bytes, size_t vsize)
+{
+    struct stat st;
+    off_t pos = ftello(nio->dataFile);
+    if (pos < 0 || fstat(fileno(nio->dataFile), &st) != 0) return 0;
+    uint64_t have = st.st_size > pos ? (uint64_t)(st.st_size - pos) : 0, most;
+    if (nio->encoding == nrrdEncodingGzip) most = have * 1032 + 1024;
+    else if (nio->encoding == nrrdEncodingHex) most = have / 2;
+    else if (nio->encoding == nrrdEncodingAscii) most = (have + 1) / 2 * vsize;
+    else return 0;
+    if ((uint64_t)bytes <= most) return 0;
+    return umbra_error_set("'%s' is truncated: its %llu bytes of %s data cannot hold the %lld bytes of voxels "
+                           "the header gives", path, (unsigned long long)have, nio->encoding->name, (long long)bytes);
+}
+
 /* Raw data spread over several files: each must hold its share of the
  * volume after its skip (or, with byte skip -1, at its end). Line skips
  * count as at least one byte per line. */
@@ -452,6 +471,8 @@ static int read_and_check_header(const char *path, Nrrd *n, umbra_volume **vol,
     if (nio->encoding == nrrdEncodingRaw) {
         if (nio->dataFile ? check_raw_single(path, nio, bytes, extra) : check_raw_files(path, nio, bytes))
             goto done;
+    } else if (nio->dataFile && check_coded_single(path, nio, bytes, umbra_type_size(type))) {
+        goto done;
     }
     /* Teem will read into this buffer (step 3). */
     *vol = umbra_volume_new(type, dims);

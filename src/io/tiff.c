@@ -140,18 +140,44 @@ static int read_page(TIFF *t, const char *path, int index, const page_info *p, u
     return 0;
 }
 
+/* How many bytes of image one byte of the current page's data can hold at
+ * most: uncompressed 1, PackBits 64, Deflate 1032 (zlib's limit), LZW 4096
+ * (a 12-bit code per dictionary string); others are not bounded here. */
+static double max_ratio(TIFF *t)
+{
+    uint16_t c = COMPRESSION_NONE;
+    TIFFGetFieldDefaulted(t, TIFFTAG_COMPRESSION, &c);
+    switch (c) {
+    case COMPRESSION_NONE: return 1;
+    case COMPRESSION_PACKBITS: return 64;
+    case COMPRESSION_DEFLATE: case COMPRESSION_ADOBE_DEFLATE: return 1032;
+    case COMPRESSION_LZW: return 4096;
+    default: return 1e300;
+    }
+}
+
 /* Count the usable pages of a file and check they agree with *first (set
- * from the first usable page when *have is 0). */
+ * from the first usable page when *have is 0), and that the file is large
+ * enough to hold them (before anything is allocated for them). */
 static int scan_file(const char *path, page_info *first, int *have, int64_t *pages)
 {
+    int64_t fsize = umbra_file_size(path);
+    if (fsize < 0) return -1;
     TIFF *t = open_tiff(path);
     if (!t) return -1;
     int index = 0, rc = 0;
+    double need = 0;            /* the least bytes of data the pages need */
     do {
         page_info p;
         int r = page(t, path, index, &p);
         if (r < 0) { rc = -1; break; }
         if (r == 0) {
+            need += (double)p.width * p.height * (double)umbra_type_size(p.type) / max_ratio(t);
+            if (need > (double)fsize) {
+                rc = umbra_error_set("'%s' is truncated: its image data up to page %d needs at least %.0f bytes "
+                                     "but the file has %lld", path, index + 1, need, (long long)fsize);
+                break;
+            }
             if (!*have) { *first = p; *have = 1; }
             else if (p.width != first->width || p.height != first->height || p.type != first->type) {
                 rc = umbra_error_set("'%s': page %d is %u x %u %s, unlike the stack's %u x %u %s", path, index + 1,

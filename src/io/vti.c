@@ -540,6 +540,36 @@ static int decode_array(vti *v, const vti_array *a, unsigned char *out, int64_t 
     return rc;
 }
 
+/* The most bytes array a could decode to, from the size of its data in
+ * the file (zlib inflates at most 1032:1), so that an extent the data
+ * cannot fill is refused before the volume is allocated. */
+static uint64_t max_decoded(const vti *v, const vti_array *a)
+{
+    uint64_t len;
+    if (a->format == FMT_ASCII)         /* a value and a separator each */
+        return ((uint64_t)(a->text_end - a->text_begin) + 1) / 2 * umbra_type_size(a->type);
+    if (a->format == FMT_BINARY) len = (a->text_end - a->text_begin) / 4 * 3 + 3;
+    else if (!v->have_appended || a->offset > v->size - v->appended_base) return 0;
+    else {
+        len = v->size - v->appended_base - a->offset;
+        if (v->appended_base64) len = len / 4 * 3 + 3;
+    }
+    return v->compressed ? (len > UINT64_MAX / 1032 ? UINT64_MAX : len * 1032 + 1024) : len;
+}
+
+/* The number of values of piece p (cell: the grid of cells), and where it
+ * starts in the whole extent. */
+static int64_t piece_size(const vti *v, int p, int cell, const int64_t points[3], int64_t pd[3], int64_t po[3])
+{
+    for (int k = 0; k < 3; k++) {
+        int64_t n = v->extents[p][2 * k + 1] - v->extents[p][2 * k] + 1;
+        pd[k] = cell && points[k] > 1 ? n - 1 : n;
+        po[k] = v->extents[p][2 * k] - v->whole[2 * k];
+        if (pd[k] < 1) pd[k] = 0;
+    }
+    return pd[0] * pd[1] * pd[2];
+}
+
 /* The arrays' names, for a message. */
 static void list_names(const vti *v, char *buf, size_t cap)
 {
@@ -656,9 +686,26 @@ umbra_volume *umbra_read_vti(const char *path, const umbra_load_options *opt)
         lo[k] = v.whole[2 * k];
     }
     if (umbra_io_volume_bytes(path, dims, type) < 0) goto done;
+    size_t vsize = umbra_type_size(type);
+    for (int p = 0; p < v.npieces; p++) {
+        const vti_array *pa = find_array(&v, p, cell, name);
+        int64_t pd[3], po[3], count = piece_size(&v, p, cell, points, pd, po);
+        if (!pa || !pa->type_ok || pa->type != type || (uint64_t)count * vsize <= max_decoded(&v, pa)) continue;
+        if (pa->format == FMT_APPENDED && !v.have_appended)
+            fail(&v, "array '%s' is appended, but the file has no AppendedData", name);
+        else if (pa->format == FMT_APPENDED && pa->offset > v.size - v.appended_base)
+            fail(&v, "array '%s' is truncated: its offset %llu is past the end of the file", name,
+                 (unsigned long long)pa->offset);
+        else if (pa->format == FMT_ASCII)
+            fail(&v, "array '%s' has at most %llu values, but the extent needs %lld", name,
+                 (unsigned long long)(max_decoded(&v, pa) / vsize), (long long)count);
+        else
+            fail(&v, "array '%s' is truncated: its data holds at most %llu bytes, but the extent and type need %llu",
+                 name, (unsigned long long)max_decoded(&v, pa), (unsigned long long)count * vsize);
+        goto done;
+    }
     vol = umbra_volume_new(type, dims);
     if (!vol) { umbra_error_prefix(path); goto done; }
-    size_t vsize = umbra_type_size(type);
     for (int p = 0; p < v.npieces; p++) {
         const vti_array *pa = find_array(&v, p, cell, name);
         if (!pa) { fail(&v, "piece %d has no array '%s'", p, name); goto fail_vol; }
@@ -666,14 +713,7 @@ umbra_volume *umbra_read_vti(const char *path, const umbra_load_options *opt)
             fail(&v, "array '%s' has different types in different pieces", name);
             goto fail_vol;
         }
-        int64_t pd[3], po[3];
-        for (int k = 0; k < 3; k++) {
-            int64_t n = v.extents[p][2 * k + 1] - v.extents[p][2 * k] + 1;
-            pd[k] = cell && points[k] > 1 ? n - 1 : n;
-            po[k] = v.extents[p][2 * k] - lo[k];
-            if (pd[k] < 1) pd[k] = 0;
-        }
-        int64_t count = pd[0] * pd[1] * pd[2];
+        int64_t pd[3], po[3], count = piece_size(&v, p, cell, points, pd, po);
         if (count == 0) continue;
         if (v.npieces == 1 && pd[0] == dims[0] && pd[1] == dims[1] && pd[2] == dims[2]) {
             if (decode_array(&v, pa, vol->data, count)) goto fail_vol;

@@ -1,0 +1,170 @@
+/* fuzz_common.c -- see fuzz_common.h. */
+#define _DEFAULT_SOURCE
+#include "fuzz_common.h"
+#include "umbra.h"
+
+#include <dirent.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+#include <zlib.h>
+
+static char dir[512];
+static char path_buf[1024];
+
+static void remove_tree(const char *d)
+{
+    DIR *dh = opendir(d);
+    if (!dh) return;
+    struct dirent *e;
+    char p[1024];
+    while ((e = readdir(dh))) {
+        if (!strcmp(e->d_name, ".") || !strcmp(e->d_name, "..")) continue;
+        snprintf(p, sizeof p, "%s/%s", d, e->d_name);
+        struct stat st;
+        if (lstat(p, &st) == 0 && S_ISDIR(st.st_mode)) remove_tree(p);
+        else unlink(p);
+    }
+    closedir(dh);
+    rmdir(d);
+}
+
+static void cleanup(void)
+{
+    if (dir[0]) remove_tree(dir);
+}
+
+static void put(const char *name, const void *data, size_t n)
+{
+    char p[1024];
+    snprintf(p, sizeof p, "%s/%s", dir, name);
+    FILE *f = fopen(p, "wb");
+    if (!f) { perror(p); abort(); }
+    if (n && fwrite(data, 1, n, f) != n) { perror(p); abort(); }
+    fclose(f);
+}
+
+static void make_fixed_files(void)
+{
+    unsigned char buf[4096];
+    for (size_t i = 0; i < sizeof buf; i++) buf[i] = (unsigned char)i;
+    put("d.raw", buf, sizeof buf);
+    put("in.img", buf, sizeof buf);
+    for (int k = 0; k < 8; k++) {
+        char name[32];
+        snprintf(name, sizeof name, "s%d.raw", k);
+        put(name, buf + 512 * k, 512);
+    }
+    char p[1024];
+    snprintf(p, sizeof p, "%s/d.raw.gz", dir);
+    gzFile gz = gzopen(p, "wb");
+    if (!gz || gzwrite(gz, buf, sizeof buf) != (int)sizeof buf) abort();
+    gzclose(gz);
+}
+
+const char *fuzz_dir(void)
+{
+    if (dir[0]) return dir;
+    const char *base = NULL;
+    struct stat st;
+    if (stat("/dev/shm", &st) == 0 && S_ISDIR(st.st_mode) && access("/dev/shm", W_OK) == 0) base = "/dev/shm";
+    else if (!(base = getenv("TMPDIR")) || !base[0]) base = "/tmp";
+    snprintf(dir, sizeof dir, "%s/umbra-fuzz-XXXXXX", base);
+    if (!mkdtemp(dir)) { perror(dir); abort(); }
+    atexit(cleanup);
+    make_fixed_files();
+    return dir;
+}
+
+const char *fuzz_write(const char *name, const uint8_t *data, size_t size)
+{
+    snprintf(path_buf, sizeof path_buf, "%s/%s", fuzz_dir(), name);
+    FILE *f = fopen(path_buf, "wb");
+    if (!f) return NULL;
+    int ok = size == 0 || fwrite(data, 1, size, f) == size;
+    if (fclose(f) != 0) ok = 0;
+    return ok ? path_buf : NULL;
+}
+
+static const uint8_t *find(const uint8_t *data, size_t size, const char *s)
+{
+    size_t n = strlen(s);
+    for (size_t i = 0; i + n <= size; i++)
+        if (data[i] == (uint8_t)s[0] && !memcmp(data + i, s, n)) return data + i;
+    return NULL;
+}
+
+const char *fuzz_write_folder(const char *sub, const char *ext, const uint8_t *data, size_t size, int *nfiles)
+{
+    static char folder[1024];
+    snprintf(folder, sizeof folder, "%s/%s", fuzz_dir(), sub);
+    remove_tree(folder);
+    if (mkdir(folder, 0700) != 0) return NULL;
+    const size_t sep = strlen(FUZZ_NEXT_FILE);
+    int n = 0;
+    for (;;) {
+        const uint8_t *next = n < 7 ? find(data, size, FUZZ_NEXT_FILE) : NULL;
+        size_t len = next ? (size_t)(next - data) : size;
+        char p[1100];
+        snprintf(p, sizeof p, "%s/%d.%s", folder, n, ext);
+        FILE *f = fopen(p, "wb");
+        if (!f) return NULL;
+        int ok = len == 0 || fwrite(data, 1, len, f) == len;
+        if (fclose(f) != 0 || !ok) return NULL;
+        n++;
+        if (!next) break;
+        data = next + sep;
+        size -= len + sep;
+    }
+    *nfiles = n;
+    return folder;
+}
+
+void fuzz_remove(const char *name)
+{
+    char p[1024];
+    snprintf(p, sizeof p, "%s/%s", fuzz_dir(), name);
+    unlink(p);
+}
+
+int fuzz_contains(const uint8_t *data, size_t size, const char *s)
+{
+    size_t n = strlen(s);
+    if (n == 0) return 1;
+    for (size_t i = 0; i + n <= size; i++)
+        if (data[i] == (uint8_t)s[0] && !memcmp(data + i, s, n)) return 1;
+    return 0;
+}
+
+void fuzz_load(const char *path)
+{
+    umbra_load_options opt;
+    umbra_load_options_default(&opt);
+    opt.quiet = 1;
+    umbra_volume *vol = umbra_volume_load(path, &opt);
+    static int verbose = -1;
+    if (verbose < 0) verbose = getenv("UMBRA_FUZZ_VERBOSE") != NULL;
+    if (!vol) {
+        if (verbose) fprintf(stderr, "fuzz: refused: %s\n", umbra_error());
+        /* A failure must say why. */
+        if (!umbra_error()[0]) abort();
+        return;
+    }
+    if (verbose)
+        fprintf(stderr, "fuzz: loaded %lld x %lld x %lld %s\n", (long long)vol->dims[0], (long long)vol->dims[1],
+                (long long)vol->dims[2], umbra_type_name(vol->type));
+    /* Touch the corners and the centre: every voxel the dims promise must be there. */
+    double v, g[3];
+    const int64_t *d = vol->dims;
+    if (d[0] < 1 || d[1] < 1 || d[2] < 1 || !vol->data) abort();
+    umbra_volume_get(vol, 0, 0, 0);
+    umbra_volume_get(vol, d[0] - 1, d[1] - 1, d[2] - 1);
+    umbra_volume_sample(vol, 0.5 * (double)(d[0] - 1), 0.5 * (double)(d[1] - 1), 0.5 * (double)(d[2] - 1), &v);
+    umbra_volume_gradient(vol, 0.25 * (double)d[0], 0.5 * (double)d[1], 0.75 * (double)d[2], g);
+    if (!vol->have_stats || vol->min > vol->max) abort();
+    for (int a = 0; a < 3; a++)
+        if (!(vol->spacing[a] > 0)) abort();
+    umbra_volume_free(vol);
+}

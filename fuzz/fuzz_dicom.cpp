@@ -1,0 +1,84 @@
+/* fuzz_dicom.cpp -- DICOM through GDCM. The input is one DICOM file, or
+ * several separated by FUZZ_NEXT_FILE (a series); they are written into a
+ * folder of their own and loaded (the file, or the folder for a series).
+ *
+ * The real reader (src/io/dicom.cpp) runs GDCM in a child process, so that
+ * GDCM's assertions and crashes become error messages; a fuzzer cannot see
+ * coverage or memory errors in a child. So this target compiles dicom.cpp
+ * into itself and replaces umbra_read_dicom with an in-process call of the
+ * same read_series() the child runs. A GDCM assertion (abort) is what the
+ * isolation exists for: it is counted and the input treated as refused
+ * (run this target with -detect_leaks=0: such an escape leaks GDCM's
+ * objects). Any other crash or sanitizer report is a finding. */
+#define umbra_read_dicom umbra_read_dicom_isolated
+#include "../src/io/dicom.cpp"
+#undef umbra_read_dicom
+
+#include "fuzz_common.h"
+
+#include <csetjmp>
+#include <csignal>
+
+extern "C" umbra_volume *umbra_read_dicom(const char *path, const umbra_load_options *opt);
+
+extern "C" umbra_volume *umbra_read_dicom(const char *path, const umbra_load_options *opt)
+{
+    std::vector<std::string> warnings;
+    try {
+        umbra_volume *vol = read_series(path, opt, warnings);
+        if (!vol && !umbra_error()[0]) umbra_error_set("'%s': no volume and no reason", path);
+        return vol;
+    } catch (const failure &e) {
+        umbra_error_set("%s", e.what());
+    } catch (const std::bad_alloc &) {
+        umbra_error_set("out of memory reading '%s'", path);
+    } catch (const std::exception &e) {
+        umbra_error_set("'%s': %s", path, e.what());
+    } catch (...) {
+        umbra_error_set("'%s': GDCM failed to read the series", path);
+    }
+    return NULL;
+}
+
+static sigjmp_buf escape;
+static volatile sig_atomic_t armed;
+static unsigned long gdcm_aborts;
+
+static void on_abort(int sig)
+{
+    if (armed) { armed = 0; siglongjmp(escape, 1); }
+    signal(sig, SIG_DFL);
+    raise(sig);
+}
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
+{
+    static bool quiet = false;
+    if (!quiet) {
+        gdcm::Trace::SetDebug(false);
+        gdcm::Trace::SetWarning(false);
+        gdcm::Trace::SetError(false);
+        quiet = true;
+    }
+    int n = 0;
+    const char *folder = fuzz_write_folder("dcm", "dcm", data, size, &n);
+    if (!folder) return 0;
+    static char path[1200];
+    if (n == 1) snprintf(path, sizeof path, "%s/0.dcm", folder);
+    else snprintf(path, sizeof path, "%s", folder);
+    struct sigaction sa, old;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_abort;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGABRT, &sa, &old);
+    if (sigsetjmp(escape, 1) == 0) {
+        armed = 1;
+        fuzz_load(path);
+        armed = 0;
+    } else {
+        gdcm_aborts++;
+        if (getenv("UMBRA_FUZZ_VERBOSE")) fprintf(stderr, "fuzz_dicom: GDCM aborted (%lu so far)\n", gdcm_aborts);
+    }
+    sigaction(SIGABRT, &old, NULL);
+    return 0;
+}

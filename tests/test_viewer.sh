@@ -1,0 +1,184 @@
+#!/bin/sh
+# test_viewer.sh UMBRA HAVE_SDL2 -- umbra view under a virtual X server:
+# the window shows a non-blank image; a mouse drag (xdotool) changes it;
+# the screenshot key writes the next free umbra-view-NNN.png (never over an
+# existing one) and that PNG is byte for byte what umbra render writes with
+# the options the viewer prints; the window shows those very pixels; q
+# closes it with exit status 0. Also a scripted run (--script, --frame-log)
+# and the load error. Exits 77 (skipped) without SDL2 or without Xvfb,
+# xdotool, ImageMagick or python3.
+umbra="$1"
+have_sdl="$2"
+skip() { echo "test_viewer: SKIP: $1"; exit 77; }
+[ "$have_sdl" = ON ] || skip "umbra was built without SDL2 (install libsdl2-dev and rebuild)"
+for t in Xvfb xdotool import compare convert python3; do
+  command -v "$t" >/dev/null 2>&1 || skip "$t is not installed (apt-get install xvfb xdotool imagemagick)"
+done
+
+tmp=$(mktemp -d)
+xvfb=""; viewer=""
+cleanup() {
+  [ -n "$viewer" ] && kill "$viewer" 2>/dev/null
+  [ -n "$xvfb" ] && kill "$xvfb" 2>/dev/null
+  wait 2>/dev/null
+  rm -rf "$tmp"
+}
+trap cleanup EXIT
+fails=0; checks=0
+ok() { checks=$((checks+1)); if ! eval "$1"; then fails=$((fails+1)); echo "FAILED: $2" >&2; fi; }
+gt() { python3 -c "import sys; sys.exit(not float(sys.argv[1]) > float(sys.argv[2]))" "$1" "$2" 2>/dev/null; }
+
+# A synthetic volume: a soft ball above a soft slab (so it casts a shadow),
+# 64x56x48 uint8, spacing 1,1,1.2.
+python3 - "$tmp/vol.raw" <<'EOF'
+import math, sys
+nx, ny, nz = 64, 56, 48
+def soft(d, w): return min(1.0, max(0.0, 0.5 - d / w))
+out = bytearray(nx * ny * nz)
+i = 0
+for z in range(nz):
+    for y in range(ny):
+        for x in range(nx):
+            ball = soft(math.sqrt((x - 30) ** 2 + (y - 26) ** 2 + ((z - 32) * 1.2) ** 2) - 11, 3)
+            slab = soft(max(abs(x - 32) - 24, abs(y - 28) - 20, abs(z - 9) - 4), 2)
+            out[i] = int(round(255 * max(ball, 0.7 * slab)))
+            i += 1
+open(sys.argv[1], "wb").write(out)
+EOF
+vol="$tmp/vol.raw"
+raw="--raw 64,56,48,uint8 --spacing 1,1,1.2"
+
+# The load error is umbra render's, word for word, and needs no display.
+"$umbra" view "$tmp/missing.nrrd" > "$tmp/out" 2> "$tmp/err_view"; rc=$?
+"$umbra" render "$tmp/missing.nrrd" -o "$tmp/x.png" 2> "$tmp/err_render"
+ok '[ $rc -eq 1 ] && [ "$(wc -l < "$tmp/err_view")" -eq 1 ] && [ ! -s "$tmp/out" ]' "a missing file: one line on stderr, exit 1"
+ok '[ "$(sed "s/^umbra view: //" "$tmp/err_view")" = "$(sed "s/^umbra render: //" "$tmp/err_render")" ]' \
+   "the load error is umbra render's"
+
+# A virtual X server on a free display (Xvfb picks it: -displayfd).
+Xvfb -displayfd 3 -screen 0 640x480x24 -nolisten tcp 3> "$tmp/display" > "$tmp/xvfb.log" 2>&1 &
+xvfb=$!
+i=0
+while [ ! -s "$tmp/display" ] && [ $i -lt 100 ]; do sleep 0.1; i=$((i+1)); done
+[ -s "$tmp/display" ] || { cat "$tmp/xvfb.log" >&2; skip "Xvfb did not start"; }
+DISPLAY=":$(head -n 1 "$tmp/display")"
+export DISPLAY
+# The software renderer (no OpenGL: nothing to leak, nothing to differ).
+SDL_RENDER_DRIVER=software
+export SDL_RENDER_DRIVER
+
+W=256; H=192
+size="--size ${W}x${H}"
+view0="20,15"
+
+# ---- interactive: xdotool drives the window.
+mkdir "$tmp/run"
+printf 'not a png: must survive\n' > "$tmp/run/umbra-view-000.png"
+cp "$tmp/run/umbra-view-000.png" "$tmp/keep.png"
+(cd "$tmp/run" && exec "$umbra" view "$vol" $raw $size --view $view0) > "$tmp/stdout" 2> "$tmp/stderr" &
+viewer=$!
+
+wid=""
+i=0
+while [ -z "$wid" ] && [ $i -lt 150 ]; do
+  wid=$(xdotool search --name '^umbra view' 2>/dev/null | head -n 1)
+  [ -z "$wid" ] && sleep 0.1
+  i=$((i+1))
+done
+ok '[ -n "$wid" ]' "the window opens"
+[ -n "$wid" ] || { cat "$tmp/stderr" >&2; echo "test_viewer: $fails of $checks checks failed" >&2; exit 1; }
+
+title() { xdotool getwindowname "$wid" 2>/dev/null; }
+# Wait for the full-resolution frame whose title matches $1 (a case pattern).
+wait_title() {
+  i=0
+  while [ $i -lt 600 ]; do
+    # shellcheck disable=SC2254
+    case "$(title)" in $1) return 0 ;; esac
+    sleep 0.1; i=$((i+1))
+  done
+  echo "test_viewer: timed out; the title is '$(title)'" >&2
+  return 1
+}
+full="* - ${W}x${H} step 0.5 | *"
+# Pixels of the image area away from the overlay text (top lines, bottom message).
+centre() { convert "$1" -crop "${W}x$((H - 70))+0+36" +repage "$2"; }
+
+ok 'wait_title "* - view 20,15 - ${W}x${H} step 0.5 | *"' "the full-resolution frame comes"
+import -window "$wid" "$tmp/c1.png"
+ok '[ "$(identify -format %wx%h "$tmp/c1.png")" = "${W}x$((H + 112))" ]' "the window is the image plus the TF strip"
+centre "$tmp/c1.png" "$tmp/c1c.png"
+sd=$(convert "$tmp/c1c.png" -colorspace gray -format '%[fx:standard_deviation]' info:)
+ok 'gt "$sd" 0.05' "the window shows a non-blank image (sd $sd)"
+
+# Orbit: drag with the left button.
+xdotool mousemove --window "$wid" 100 90 mousedown 1
+for x in 110 120 130 140 150 160 170 180; do xdotool mousemove --window "$wid" $x 100; sleep 0.03; done
+xdotool mouseup 1
+ok 'wait_title "$full"' "a full frame after the drag"
+case "$(title)" in *"view 20,15 "*) moved=0 ;; *) moved=1 ;; esac
+ok '[ $moved -eq 1 ]' "the drag turned the camera ($(title))"
+import -window "$wid" "$tmp/c2.png"
+centre "$tmp/c2.png" "$tmp/c2c.png"
+changed=$(compare -metric AE "$tmp/c1c.png" "$tmp/c2c.png" null: 2>&1)
+ok 'gt "$changed" 500' "the image changed with the drag ($changed pixels)"
+
+# Screenshot: p writes the next free name and says what it is.
+xdotool windowfocus --sync "$wid" 2>/dev/null || xdotool windowfocus "$wid"
+xdotool key p
+i=0
+while ! grep -q '^umbra view: saved ' "$tmp/stdout" && [ $i -lt 300 ]; do sleep 0.1; i=$((i+1)); done
+ok 'grep -q "^umbra view: saved umbra-view-001.png$" "$tmp/stdout"' "p saves umbra-view-001.png (000 exists)"
+ok 'cmp -s "$tmp/run/umbra-view-000.png" "$tmp/keep.png"' "an existing umbra-view-000.png is not touched"
+cmdline=$(sed -n 's/^umbra view: the same image: umbra //p' "$tmp/stdout" | head -n 1)
+ok '[ -n "$cmdline" ]' "the viewer prints the equivalent umbra render command"
+(cd "$tmp/run" && eval "\"$umbra\" $cmdline -o ../ref.png")
+# The viewer renders the same options through the same library calls, and
+# images are bit-identical for any thread count: exact equality is expected.
+ok 'cmp -s "$tmp/ref.png" "$tmp/run/umbra-view-001.png"' "the screenshot is byte for byte what umbra render writes"
+import -window "$wid" "$tmp/c3.png"
+centre "$tmp/c3.png" "$tmp/c3c.png"
+centre "$tmp/ref.png" "$tmp/refc.png"
+shown=$(compare -metric AE "$tmp/c3c.png" "$tmp/refc.png" null: 2>&1)
+ok '! gt "$shown" 0 && [ -n "$shown" ]' "the window shows exactly the screenshot's pixels ($shown differ)"
+
+# Quit.
+xdotool key q
+i=0
+while kill -0 "$viewer" 2>/dev/null && [ $i -lt 300 ]; do sleep 0.1; i=$((i+1)); done
+wait "$viewer"; rc=$?
+viewer=""
+ok '[ $rc -eq 0 ]' "q closes the window with exit status 0 (got $rc)"
+ok '! grep -q "Sanitizer" "$tmp/stderr"' "no sanitizer reports"
+[ $rc -eq 0 ] || cat "$tmp/stderr" >&2
+
+# ---- scripted: --script and --frame-log.
+cat > "$tmp/script" <<'EOF'
+# from the full frame: a drag, wait for the full frame again, save it, quit
+refine 60000
+drag 60 60 160 90 12 20
+refine 60000
+screenshot scripted.png
+quit
+EOF
+(cd "$tmp/run" && exec "$umbra" view "$vol" $raw $size --shadows lightvolume --script "$tmp/script" --frame-log) \
+  > "$tmp/stdout2" 2> "$tmp/stderr2"
+rc=$?
+ok '[ $rc -eq 0 ]' "a scripted run exits 0 (got $rc)"
+ok '! grep -q "Sanitizer" "$tmp/stderr2"' "no sanitizer reports in the scripted run"
+ok 'python3 - "$tmp/stdout2" <<EOF
+import json, sys
+frames = [json.loads(l) for l in open(sys.argv[1]) if l.startswith("{")]
+drag = [f for f in frames if f["dragging"] and f["current"]]
+full = [f for f in frames if f["level"] == 2 and f["current"]]
+assert drag and all(f["level"] == 0 and f["width"] < $W for f in drag), "previews while dragging"
+assert full and full[-1]["width"] == $W and full[-1]["height"] == $H, "a full frame at the end"
+EOF' "the frame log: reduced previews while dragging, the full frame after"
+cmdline=$(sed -n 's/^umbra view: the same image: umbra //p' "$tmp/stdout2" | head -n 1)
+(cd "$tmp/run" && eval "\"$umbra\" $cmdline -o ../ref2.png")
+ok 'cmp -s "$tmp/ref2.png" "$tmp/run/scripted.png"' "the scripted screenshot (lightvolume, light fixed while orbiting) is umbra render's"
+ok 'grep -q -- "--light-dir" "$tmp/stdout2"' "orbiting with lightvolume keeps the light fixed in the world"
+
+[ $fails -eq 0 ] || { echo "--- viewer stderr:" >&2; cat "$tmp/stderr" "$tmp/stderr2" >&2; }
+echo "test_viewer: $((checks - fails)) of $checks checks passed"
+[ $fails -eq 0 ]

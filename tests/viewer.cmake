@@ -1,0 +1,13 @@
+# The interactive viewer (umbra view, issue 7) under a virtual X server
+# (Xvfb), driven by xdotool and checked with ImageMagick: a non-blank
+# window, a drag that changes it, a screenshot identical to umbra render's,
+# a clean exit. Skipped (77) when umbra was built without SDL2 or the X
+# tools are missing. With -DUMBRA_SANITIZE=ON it runs under ASan/LSan; the
+# suppressions cover the leaks of SDL's and X11's own libraries only.
+add_test(NAME test_viewer COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_viewer.sh
+         $<TARGET_FILE:umbra_tool> ${UMBRA_HAVE_SDL2})
+set_tests_properties(test_viewer PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 LABELS viewer)
+if(UMBRA_SANITIZE)
+  set_tests_properties(test_viewer PROPERTIES ENVIRONMENT
+    "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/viewer.lsan.supp:fast_unwind_on_malloc=0:print_suppressions=0")
+endif()

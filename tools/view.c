@@ -1,0 +1,1335 @@
+/* view.c -- umbra view INPUT [options]: an interactive viewer in an SDL2
+ * window. The UI thread only handles events and presents the newest
+ * finished frame; rendering happens on the workers of view_render.c
+ * (previews at a reduced size while the user moves, then the full-quality
+ * frame). Everything in the window (frame, overlay text in a built-in 5x8
+ * font, the transfer-function strip) is drawn into one buffer on the CPU
+ * and shown through one streaming texture.
+ *
+ * Without SDL2 at build time the command only says so. */
+#include "view.h"
+
+#ifndef UMBRA_HAVE_SDL2
+
+#include <stdio.h>
+
+int cmd_view(int argc, char **argv)
+{
+    (void)argc;
+    (void)argv;
+    fputs("umbra view: built without SDL2; install libsdl2-dev and rebuild\n", stderr);
+    return 1;
+}
+
+#else
+
+#define SDL_MAIN_HANDLED
+#include <SDL.h>
+
+#include "view_render.h"
+
+#include <errno.h>
+#include <fcntl.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+
+#define PI 3.14159265358979323846
+enum { STRIP_H = 112, FONT_W = 6, LINE_H = 11 };
+/* The user is taken to have stopped after this long without input (the
+ * wheel), or this long holding the button still. */
+#define SETTLE_S 0.15
+#define SETTLE_HELD_S 0.4
+
+/* ------------------------------------------------------------------ font */
+
+/* 5x8 glyphs for ASCII 32..126, one byte per column, bit 0 the top row. */
+static const unsigned char font5x8[95][5] = {
+    {0x00, 0x00, 0x00, 0x00, 0x00}, {0x00, 0x00, 0x5F, 0x00, 0x00}, {0x00, 0x07, 0x00, 0x07, 0x00},
+    {0x14, 0x7F, 0x14, 0x7F, 0x14}, {0x24, 0x2A, 0x7F, 0x2A, 0x12}, {0x23, 0x13, 0x08, 0x64, 0x62},
+    {0x36, 0x49, 0x56, 0x20, 0x50}, {0x00, 0x05, 0x03, 0x00, 0x00}, {0x00, 0x1C, 0x22, 0x41, 0x00},
+    {0x00, 0x41, 0x22, 0x1C, 0x00}, {0x2A, 0x1C, 0x7F, 0x1C, 0x2A}, {0x08, 0x08, 0x3E, 0x08, 0x08},
+    {0x00, 0x50, 0x30, 0x00, 0x00}, {0x08, 0x08, 0x08, 0x08, 0x08}, {0x00, 0x60, 0x60, 0x00, 0x00},
+    {0x20, 0x10, 0x08, 0x04, 0x02}, {0x3E, 0x51, 0x49, 0x45, 0x3E}, {0x00, 0x42, 0x7F, 0x40, 0x00},
+    {0x42, 0x61, 0x51, 0x49, 0x46}, {0x21, 0x41, 0x45, 0x4B, 0x31}, {0x18, 0x14, 0x12, 0x7F, 0x10},
+    {0x27, 0x45, 0x45, 0x45, 0x39}, {0x3C, 0x4A, 0x49, 0x49, 0x30}, {0x01, 0x71, 0x09, 0x05, 0x03},
+    {0x36, 0x49, 0x49, 0x49, 0x36}, {0x06, 0x49, 0x49, 0x29, 0x1E}, {0x00, 0x36, 0x36, 0x00, 0x00},
+    {0x00, 0x56, 0x36, 0x00, 0x00}, {0x08, 0x14, 0x22, 0x41, 0x00}, {0x14, 0x14, 0x14, 0x14, 0x14},
+    {0x00, 0x41, 0x22, 0x14, 0x08}, {0x02, 0x01, 0x51, 0x09, 0x06}, {0x32, 0x49, 0x79, 0x41, 0x3E},
+    {0x7E, 0x11, 0x11, 0x11, 0x7E}, {0x7F, 0x49, 0x49, 0x49, 0x36}, {0x3E, 0x41, 0x41, 0x41, 0x22},
+    {0x7F, 0x41, 0x41, 0x22, 0x1C}, {0x7F, 0x49, 0x49, 0x49, 0x41}, {0x7F, 0x09, 0x09, 0x09, 0x01},
+    {0x3E, 0x41, 0x49, 0x49, 0x7A}, {0x7F, 0x08, 0x08, 0x08, 0x7F}, {0x00, 0x41, 0x7F, 0x41, 0x00},
+    {0x20, 0x40, 0x41, 0x3F, 0x01}, {0x7F, 0x08, 0x14, 0x22, 0x41}, {0x7F, 0x40, 0x40, 0x40, 0x40},
+    {0x7F, 0x02, 0x0C, 0x02, 0x7F}, {0x7F, 0x04, 0x08, 0x10, 0x7F}, {0x3E, 0x41, 0x41, 0x41, 0x3E},
+    {0x7F, 0x09, 0x09, 0x09, 0x06}, {0x3E, 0x41, 0x51, 0x21, 0x5E}, {0x7F, 0x09, 0x19, 0x29, 0x46},
+    {0x46, 0x49, 0x49, 0x49, 0x31}, {0x01, 0x01, 0x7F, 0x01, 0x01}, {0x3F, 0x40, 0x40, 0x40, 0x3F},
+    {0x1F, 0x20, 0x40, 0x20, 0x1F}, {0x3F, 0x40, 0x38, 0x40, 0x3F}, {0x63, 0x14, 0x08, 0x14, 0x63},
+    {0x07, 0x08, 0x70, 0x08, 0x07}, {0x61, 0x51, 0x49, 0x45, 0x43}, {0x00, 0x7F, 0x41, 0x41, 0x00},
+    {0x02, 0x04, 0x08, 0x10, 0x20}, {0x00, 0x41, 0x41, 0x7F, 0x00}, {0x04, 0x02, 0x01, 0x02, 0x04},
+    {0x40, 0x40, 0x40, 0x40, 0x40}, {0x00, 0x01, 0x02, 0x04, 0x00}, {0x20, 0x54, 0x54, 0x54, 0x78},
+    {0x7F, 0x48, 0x44, 0x44, 0x38}, {0x38, 0x44, 0x44, 0x44, 0x20}, {0x38, 0x44, 0x44, 0x48, 0x7F},
+    {0x38, 0x54, 0x54, 0x54, 0x18}, {0x08, 0x7E, 0x09, 0x01, 0x02}, {0x18, 0xA4, 0xA4, 0xA4, 0x7C},
+    {0x7F, 0x08, 0x04, 0x04, 0x78}, {0x00, 0x44, 0x7D, 0x40, 0x00}, {0x40, 0x80, 0x84, 0x7D, 0x00},
+    {0x7F, 0x10, 0x28, 0x44, 0x00}, {0x00, 0x41, 0x7F, 0x40, 0x00}, {0x7C, 0x04, 0x18, 0x04, 0x78},
+    {0x7C, 0x08, 0x04, 0x04, 0x78}, {0x38, 0x44, 0x44, 0x44, 0x38}, {0xFC, 0x24, 0x24, 0x24, 0x18},
+    {0x18, 0x24, 0x24, 0x18, 0xFC}, {0x7C, 0x08, 0x04, 0x04, 0x08}, {0x48, 0x54, 0x54, 0x54, 0x20},
+    {0x04, 0x3F, 0x44, 0x40, 0x20}, {0x3C, 0x40, 0x40, 0x20, 0x7C}, {0x1C, 0x20, 0x40, 0x20, 0x1C},
+    {0x3C, 0x40, 0x30, 0x40, 0x3C}, {0x44, 0x28, 0x10, 0x28, 0x44}, {0x1C, 0xA0, 0xA0, 0xA0, 0x7C},
+    {0x44, 0x64, 0x54, 0x4C, 0x44}, {0x00, 0x08, 0x36, 0x41, 0x00}, {0x00, 0x00, 0x7F, 0x00, 0x00},
+    {0x00, 0x41, 0x36, 0x08, 0x00}, {0x08, 0x04, 0x08, 0x10, 0x08},
+};
+
+/* ---------------------------------------------------------------- script */
+
+typedef enum { S_WAIT, S_DRAG, S_PAN, S_LIGHT, S_WHEEL, S_KEY, S_REFINE, S_SHOT, S_MARK, S_QUIT } script_op;
+
+typedef struct {
+    script_op op;
+    double a[6];
+    char *s;
+    int line;
+} script_cmd;
+
+typedef struct {
+    const char *file;
+    script_cmd *cmd;
+    int n;
+    int pc, sub;                /* the command running and its step */
+    double next;                /* seconds: when it continues */
+    double deadline;            /* refine's timeout */
+    int started;                /* the first frame has been shown */
+    int failed;
+} script;
+
+static int script_load(script *sc, const char *path)
+{
+    FILE *f = fopen(path, "r");
+    if (!f) {
+        fprintf(stderr, "umbra view: cannot read the script '%s': %s\n", path, strerror(errno));
+        return 1;
+    }
+    sc->file = path;
+    char line[1024];
+    int lineno = 0, cap = 0;
+    while (fgets(line, sizeof line, f)) {
+        lineno++;
+        char *tok[8], *save = NULL;
+        int nt = 0;
+        char *hash = strchr(line, '#');
+        if (hash) *hash = '\0';
+        for (char *t = strtok_r(line, " \t\r\n", &save); t && nt < 8; t = strtok_r(NULL, " \t\r\n", &save))
+            tok[nt++] = t;
+        if (nt == 0) continue;
+        script_cmd c;
+        memset(&c, 0, sizeof c);
+        c.line = lineno;
+        int want_min = 0, want_max = 0, numbers = 1;
+        const char *w = tok[0];
+        if (!strcmp(w, "wait")) { c.op = S_WAIT; want_min = want_max = 1; }
+        else if (!strcmp(w, "drag")) { c.op = S_DRAG; want_min = 5; want_max = 6; }
+        else if (!strcmp(w, "pan")) { c.op = S_PAN; want_min = 5; want_max = 6; }
+        else if (!strcmp(w, "light")) { c.op = S_LIGHT; want_min = 5; want_max = 6; }
+        else if (!strcmp(w, "wheel")) { c.op = S_WHEEL; want_min = want_max = 1; }
+        else if (!strcmp(w, "key")) { c.op = S_KEY; want_min = want_max = 1; numbers = 0; }
+        else if (!strcmp(w, "refine")) { c.op = S_REFINE; want_min = 0; want_max = 1; }
+        else if (!strcmp(w, "screenshot")) { c.op = S_SHOT; want_min = want_max = 1; numbers = 0; }
+        else if (!strcmp(w, "mark")) { c.op = S_MARK; want_min = want_max = 1; numbers = 0; }
+        else if (!strcmp(w, "quit")) { c.op = S_QUIT; }
+        else {
+            fprintf(stderr, "umbra view: %s:%d: unknown command '%s' (wait, drag, pan, light, wheel, key, "
+                    "refine, screenshot, mark, quit)\n", path, lineno, w);
+            fclose(f);
+            return 1;
+        }
+        if (nt - 1 < want_min || nt - 1 > want_max) {
+            fprintf(stderr, "umbra view: %s:%d: '%s' takes %d%s argument%s\n", path, lineno, w, want_min,
+                    want_max > want_min ? " or more" : "", want_max == 1 ? "" : "s");
+            fclose(f);
+            return 1;
+        }
+        c.a[5] = 16;                       /* drag: ms per step */
+        if (c.op == S_REFINE) c.a[0] = 30000;
+        for (int i = 1; i < nt; i++) {
+            if (!numbers) { c.s = strdup(tok[i]); continue; }
+            char *end;
+            double v = strtod(tok[i], &end);
+            if (end == tok[i] || *end || !isfinite(v) || (c.op != S_WHEEL && v < 0) ||
+                ((c.op == S_DRAG || c.op == S_PAN || c.op == S_LIGHT) && i == 5 && v < 1)) {
+                fprintf(stderr, "umbra view: %s:%d: '%s' is not a valid number here\n", path, lineno, tok[i]);
+                fclose(f);
+                return 1;
+            }
+            c.a[i - 1] = v;
+        }
+        if (c.op == S_KEY && SDL_GetKeyFromName(c.s) == SDLK_UNKNOWN) {
+            fprintf(stderr, "umbra view: %s:%d: unknown key '%s'\n", path, lineno, c.s);
+            free(c.s);
+            fclose(f);
+            return 1;
+        }
+        if (sc->n == cap) {
+            cap = cap ? 2 * cap : 16;
+            script_cmd *m = realloc(sc->cmd, (size_t)cap * sizeof *m);
+            if (!m) { fclose(f); fputs("umbra view: out of memory\n", stderr); return 1; }
+            sc->cmd = m;
+        }
+        sc->cmd[sc->n++] = c;
+    }
+    fclose(f);
+    return 0;
+}
+
+static void script_free(script *sc)
+{
+    for (int i = 0; i < sc->n; i++) free(sc->cmd[i].s);
+    free(sc->cmd);
+}
+
+/* ---------------------------------------------------------------- viewer */
+
+typedef enum { DRAG_NONE, DRAG_ORBIT, DRAG_PAN, DRAG_LIGHT, DRAG_TF } drag_kind;
+
+typedef struct {
+    view_args *va;
+    const umbra_volume *vol;
+    view_renderer *vr;
+    int W, H, win_w, win_h;        /* image area; window */
+
+    umbra_render_options ro, ro0;  /* the view now; as it started (for r) */
+    umbra_tf *tf;
+    char tf_arg[1024];             /* --tf for the equivalent command */
+    int tf_edited, preset;
+    unsigned long gen;             /* the newest request */
+
+    drag_kind drag;
+    int last_x, last_y, tf_sel, shift_script;
+    double last_input;
+    int moving;                    /* the newest request is interactive */
+
+    view_frame *shown;
+    int help, dirty;
+    char message[512];
+    double message_until;
+    uint32_t *fb;
+    double hist[256];
+
+    int frame_log;
+    long frames;
+    double t0;
+    int next_shot, pending_shots, running, quitting, status;
+    char *shot_wait;               /* script: the screenshot it waits for */
+
+    SDL_Window *win;
+    SDL_Renderer *ren;
+    SDL_Texture *tex;
+    Uint32 wake_event;
+    script sc;
+    int have_script;
+} viewer;
+
+static double now_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return ts.tv_sec + ts.tv_nsec * 1e-9;
+}
+
+static double clampd(double v, double lo, double hi) { return v < lo ? lo : v > hi ? hi : v; }
+static double rad(double d) { return d * PI / 180.0; }
+static double deg(double r) { return r * 180.0 / PI; }
+
+static void set_message(viewer *v, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 2, 3)))
+#endif
+    ;
+static void set_message(viewer *v, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(v->message, sizeof v->message, fmt, ap);
+    va_end(ap);
+    v->message_until = now_s() + 4;
+    v->dirty = 1;
+}
+
+/* The camera frame of azimuth/elevation, as src/camera.c builds it. */
+static void camera_basis(const umbra_render_options *o, double f[3], double u[3], double r[3])
+{
+    double el = rad(o->elevation), az = rad(o->azimuth), ca = cos(az), sa = sin(az);
+    double f0[3] = {0, cos(el), -sin(el)}, u0[3] = {0, sin(el), cos(el)}, r0[3] = {1, 0, 0};
+    double *out[3] = {f, u, r}, *in[3] = {f0, u0, r0};
+    for (int i = 0; i < 3; i++) {
+        out[i][0] = ca * in[i][0] - sa * in[i][1];
+        out[i][1] = sa * in[i][0] + ca * in[i][1];
+        out[i][2] = in[i][2];
+    }
+}
+
+/* The world direction towards the light (src/camera.c's rule). */
+static void light_world(const umbra_render_options *o, double l[3])
+{
+    double f[3], u[3], r[3], n = 0;
+    camera_basis(o, f, u, r);
+    if (o->have_light_dir) {
+        for (int a = 0; a < 3; a++) n += o->light_dir[a] * o->light_dir[a];
+        if (n > 0) {
+            for (int a = 0; a < 3; a++) l[a] = o->light_dir[a] / sqrt(n);
+            return;
+        }
+    }
+    double el = rad(o->light_elevation), az = rad(o->light_azimuth);
+    for (int a = 0; a < 3; a++) l[a] = cos(el) * (-cos(az) * f[a] + sin(az) * r[a]) + sin(el) * u[a];
+}
+
+/* Light fixed in the world: the light grid is reused while only the camera moves. */
+static void light_freeze(umbra_render_options *o)
+{
+    if (o->have_light_dir) return;
+    light_world(o, o->light_dir);
+    o->have_light_dir = 1;
+}
+
+/* Light relative to the view again (light_elevation/azimuth), where it is now. */
+static void light_thaw(umbra_render_options *o)
+{
+    if (!o->have_light_dir) return;
+    double l[3], f[3], u[3], r[3];
+    light_world(o, l);
+    camera_basis(o, f, u, r);
+    double lu = l[0] * u[0] + l[1] * u[1] + l[2] * u[2];
+    double lr = l[0] * r[0] + l[1] * r[1] + l[2] * r[2];
+    double lf = l[0] * f[0] + l[1] * f[1] + l[2] * f[2];
+    o->light_elevation = deg(asin(clampd(lu, -1, 1)));
+    o->light_azimuth = deg(atan2(lr, -lf));
+    o->have_light_dir = 0;
+}
+
+static void request(viewer *v, int interactive)
+{
+    v->gen = view_renderer_submit(v->vr, &v->ro, v->tf, interactive);
+    v->last_input = now_s();
+    v->moving = interactive;
+    if (v->drag == DRAG_LIGHT || v->drag == DRAG_TF) v->dirty = 1;     /* the overlay shows them */
+}
+
+/* ------------------------------------------------------------ histogram */
+
+static void histogram(const umbra_volume *vol, double out[256])
+{
+    double count[256] = {0}, lo = vol->min, hi = vol->max;
+    int64_t n = umbra_volume_count(vol), stride = n > (1 << 24) ? n / (1 << 24) + 1 : 1;
+    double scale = hi > lo ? 256.0 / (hi - lo) : 0;
+#define HIST(T)                                                                   \
+    do {                                                                          \
+        const T *d = vol->data;                                                   \
+        for (int64_t i = 0; i < n; i += stride) {                                 \
+            double x = ((double)d[i] - lo) * scale;                               \
+            int b = x >= 255 ? 255 : x > 0 ? (int)x : 0;                          \
+            count[b]++;                                                           \
+        }                                                                         \
+    } while (0)
+    switch (vol->type) {
+    case UMBRA_UINT8: HIST(uint8_t); break;
+    case UMBRA_INT8: HIST(int8_t); break;
+    case UMBRA_UINT16: HIST(uint16_t); break;
+    case UMBRA_INT16: HIST(int16_t); break;
+    case UMBRA_UINT32: HIST(uint32_t); break;
+    case UMBRA_INT32: HIST(int32_t); break;
+    case UMBRA_FLOAT32: HIST(float); break;
+    default: HIST(double); break;
+    }
+#undef HIST
+    double mx = 0;
+    for (int b = 0; b < 256; b++) if (count[b] > mx) mx = count[b];
+    for (int b = 0; b < 256; b++) out[b] = mx > 0 ? log1p(count[b]) / log1p(mx) : 0;
+}
+
+/* -------------------------------------------------------------- drawing */
+
+static void put(viewer *v, int x, int y, uint32_t c)
+{
+    if (x >= 0 && y >= 0 && x < v->win_w && y < v->win_h) v->fb[(size_t)y * v->win_w + x] = c;
+}
+
+static uint32_t blend(uint32_t dst, uint32_t src, int a)     /* a in 0..256 */
+{
+    uint32_t out = 0xFF000000u;
+    for (int s = 0; s < 24; s += 8) {
+        int d = (int)(dst >> s & 255), c = (int)(src >> s & 255);
+        out |= (uint32_t)(d + ((c - d) * a >> 8)) << s;
+    }
+    return out;
+}
+
+static void fill(viewer *v, int x0, int y0, int w, int h, uint32_t c, int a)
+{
+    for (int y = y0 < 0 ? 0 : y0; y < y0 + h && y < v->win_h; y++)
+        for (int x = x0 < 0 ? 0 : x0; x < x0 + w && x < v->win_w; x++) {
+            uint32_t *p = &v->fb[(size_t)y * v->win_w + x];
+            *p = a >= 256 ? c : blend(*p, c, a);
+        }
+}
+
+static int text(viewer *v, int x, int y, uint32_t c, const char *s)
+{
+    for (; *s; s++, x += FONT_W) {
+        unsigned ch = (unsigned char)*s;
+        if (ch < 32 || ch > 126) ch = '?';
+        for (int col = 0; col < 5; col++)
+            for (int row = 0; row < 8; row++)
+                if (font5x8[ch - 32][col] >> row & 1) put(v, x + col, y + row, c);
+    }
+    return x;
+}
+
+/* Lines of text on a translucent box at (x, y). */
+static void text_box(viewer *v, int x, int y, const char *const *lines, int n, uint32_t c)
+{
+    int w = 0;
+    for (int i = 0; i < n; i++) {
+        int l = (int)strlen(lines[i]) * FONT_W;
+        if (l > w) w = l;
+    }
+    fill(v, x - 4, y - 3, w + 8, n * LINE_H + 4, 0x000000, 160);
+    for (int i = 0; i < n; i++) text(v, x, y + i * LINE_H, c, lines[i]);
+}
+
+/* The frame, scaled bilinearly to the image area. */
+static void draw_frame(viewer *v)
+{
+    const view_frame *f = v->shown;
+    if (!f) {
+        uint32_t bg = 0xFF000000u;
+        for (int k = 0; k < 3; k++)
+            bg |= (uint32_t)lrint(clampd(v->va->background[k], 0, 1) * 255) << (16 - 8 * k);
+        fill(v, 0, 0, v->W, v->H, bg, 256);
+        return;
+    }
+    if (f->width == v->W && f->height == v->H) {
+        for (int y = 0; y < v->H; y++)
+            memcpy(v->fb + (size_t)y * v->win_w, f->argb + (size_t)y * f->width, (size_t)v->W * 4);
+        return;
+    }
+    double sx = (double)f->width / v->W, sy = (double)f->height / v->H;
+    for (int y = 0; y < v->H; y++) {
+        double fy = clampd((y + 0.5) * sy - 0.5, 0, f->height - 1);
+        int y0 = (int)fy, y1 = y0 + 1 < f->height ? y0 + 1 : y0;
+        int wy = (int)((fy - y0) * 256);
+        const uint32_t *r0 = f->argb + (size_t)y0 * f->width, *r1 = f->argb + (size_t)y1 * f->width;
+        uint32_t *out = v->fb + (size_t)y * v->win_w;
+        for (int x = 0; x < v->W; x++) {
+            double fx = clampd((x + 0.5) * sx - 0.5, 0, f->width - 1);
+            int x0 = (int)fx, x1 = x0 + 1 < f->width ? x0 + 1 : x0;
+            int wx = (int)((fx - x0) * 256);
+            uint32_t top = blend(r0[x0], r0[x1], wx), bot = blend(r1[x0], r1[x1], wx);
+            out[x] = blend(top, bot, wy);
+        }
+    }
+}
+
+typedef struct { int x0, x1, y0, y1; double lo, hi; } strip_geom;
+
+static strip_geom strip(const viewer *v)
+{
+    strip_geom g = {10, v->win_w - 10, v->H + 10, v->H + STRIP_H - 20, v->vol->min, v->vol->max};
+    if (!(g.hi > g.lo)) { g.lo -= 0.5; g.hi += 0.5; }
+    if (g.x1 <= g.x0 + 1) g.x1 = g.x0 + 2;
+    return g;
+}
+static double strip_x(const strip_geom *g, double value) { return g->x0 + (value - g->lo) / (g->hi - g->lo) * (g->x1 - g->x0); }
+static double strip_value(const strip_geom *g, double x) { return g->lo + (x - g->x0) / (g->x1 - g->x0) * (g->hi - g->lo); }
+static double strip_y(const strip_geom *g, double a) { return g->y1 - a * (g->y1 - g->y0); }
+static double strip_a(const strip_geom *g, double y) { return clampd((g->y1 - y) / (g->y1 - g->y0), 0, 1); }
+
+static uint32_t rgb_to_argb(const double rgb[3])
+{
+    uint32_t c = 0xFF000000u;
+    for (int k = 0; k < 3; k++) {
+        double x = clampd(rgb[k], 0, 1);
+        x = x <= 0.0031308 ? 12.92 * x : 1.055 * pow(x, 1 / 2.4) - 0.055;
+        c |= (uint32_t)lrint(x * 255) << (16 - 8 * k);
+    }
+    return c;
+}
+
+/* The transfer-function strip: histogram (log counts), the TF's colour
+ * under its opacity curve, the opacity points as handles. */
+static void draw_strip(viewer *v)
+{
+    strip_geom g = strip(v);
+    fill(v, 0, v->H, v->win_w, STRIP_H, 0xFF1C1C1Cu, 256);
+    fill(v, g.x0, g.y0, g.x1 - g.x0, g.y1 - g.y0 + 1, 0xFF262626u, 256);
+    int prev_y = -1;
+    for (int x = g.x0; x < g.x1; x++) {
+        double s = strip_value(&g, x + 0.5), rgb[3], a;
+        int b = (int)clampd((s - v->vol->min) / (g.hi - g.lo) * 256, 0, 255);
+        int hh = (int)lrint(v->hist[b] * (g.y1 - g.y0));
+        fill(v, x, g.y1 - hh + 1, 1, hh, 0xFF5A5A5Au, 256);
+        umbra_tf_eval(v->tf, s, rgb, &a);
+        int y = (int)lrint(strip_y(&g, clampd(a, 0, 1)));
+        fill(v, x, y, 1, g.y1 - y + 1, rgb_to_argb(rgb), 110);
+        int ya = prev_y < 0 ? y : prev_y;
+        for (int yy = ya < y ? ya : y; yy <= (ya < y ? y : ya); yy++) put(v, x, yy, 0xFFF0F0F0u);
+        prev_y = y;
+    }
+    for (int i = 0; i < v->tf->nopacity; i++) {
+        const umbra_tf_opacity_point *p = &v->tf->opacity[i];
+        int outside = p->x < g.lo || p->x > g.hi;
+        int x = (int)lrint(clampd(strip_x(&g, p->x), g.x0, g.x1));
+        int y = (int)lrint(strip_y(&g, clampd(p->a, 0, 1)));
+        uint32_t c = i == v->tf_sel ? 0xFFFFD040u : outside ? 0xFF808080u : 0xFFFFFFFFu;
+        fill(v, x - 3, y - 3, 7, 7, 0xFF000000u, 256);
+        fill(v, x - 2, y - 2, 5, 5, c, 256);
+    }
+    char buf[256];
+    snprintf(buf, sizeof buf, "%.6g", g.lo);
+    text(v, g.x0, g.y1 + 6, 0xFFB0B0B0u, buf);
+    snprintf(buf, sizeof buf, "%.6g", g.hi);
+    text(v, g.x1 - (int)strlen(buf) * FONT_W, g.y1 + 6, 0xFFB0B0B0u, buf);
+    snprintf(buf, sizeof buf, "tf %s%s: drag the points, click to add, right-click to remove",
+             v->tf->name[0] ? v->tf->name : "?", v->tf_edited ? " (edited)" : "");
+    int w = (int)strlen(buf) * FONT_W;
+    if (w > g.x1 - g.x0 - 100) {
+        snprintf(buf, sizeof buf, "tf %s%s", v->tf->name[0] ? v->tf->name : "?", v->tf_edited ? " (edited)" : "");
+        w = (int)strlen(buf) * FONT_W;
+    }
+    text(v, (v->win_w - w) / 2, g.y1 + 6, 0xFFB0B0B0u, buf);
+}
+
+static const char *const help_lines[] = {
+    "umbra view",
+    "",
+    "left drag        orbit (azimuth, elevation)",
+    "right drag       pan",
+    "wheel            zoom",
+    "shift+drag       move the light (shadows follow)",
+    "s                shadows: none/halfangle/",
+    "                 lightvolume/raymarch",
+    "m                shading: isotropic/phong/",
+    "                 hybrid/phase",
+    "t                next transfer-function preset",
+    "p                screenshot (umbra-view-NNN.png)",
+    "r                reset the view",
+    "h                this help",
+    "q, Esc           quit",
+    "",
+    "TF strip: drag the opacity points; click to add one,",
+    "right-click to remove one",
+};
+
+static void frame_desc(const viewer *v, char *buf, size_t n)
+{
+    const view_frame *f = v->shown;
+    if (!f) { snprintf(buf, n, "rendering..."); return; }
+    snprintf(buf, n, "%dx%d step %g%s | %.0f ms", f->width, f->height, f->step,
+             f->level == VIEW_LEVEL_FULL ? "" : f->level == VIEW_LEVEL_HALF ? " (half)" : " (preview)",
+             f->render_ms);
+}
+
+static void compose(viewer *v)
+{
+    draw_frame(v);
+    char l1[256], l2[256], l3[256];
+    snprintf(l1, sizeof l1, "%s | %s | %s%s", umbra_shadows_name(v->ro.shadows), umbra_shading_name(v->ro.shading),
+             v->tf->name[0] ? v->tf->name : "tf", v->tf_edited ? " (edited)" : "");
+    frame_desc(v, l2, sizeof l2);
+    const char *lines[3] = {l1, l2, l3};
+    int n = 2;
+    if (v->drag == DRAG_LIGHT || v->ro.have_light_dir) {
+        if (v->ro.have_light_dir) {
+            double l[3];
+            light_world(&v->ro, l);
+            snprintf(l3, sizeof l3, "light fixed in the world: %.2f,%.2f,%.2f", l[0], l[1], l[2]);
+        } else {
+            snprintf(l3, sizeof l3, "light: elevation %.0f, azimuth %.0f", v->ro.light_elevation, v->ro.light_azimuth);
+        }
+        n = 3;
+    }
+    text_box(v, 8, 8, lines, n, 0xFFFFFFFFu);
+    if (v->help) {
+        int nl = (int)(sizeof help_lines / sizeof help_lines[0]), w = 0, h = nl * LINE_H;
+        for (int i = 0; i < nl; i++)
+            if ((int)strlen(help_lines[i]) * FONT_W > w) w = (int)strlen(help_lines[i]) * FONT_W;
+        text_box(v, (v->W - w) / 2 > 8 ? (v->W - w) / 2 : 8, (v->H - h) / 2 > 40 ? (v->H - h) / 2 : 40,
+                 help_lines, nl, 0xFFFFFFFFu);
+    } else {
+        const char *hint[1] = {"h: help"};
+        text_box(v, v->W - 7 * FONT_W - 8, 8, hint, 1, 0xFFC0C0C0u);
+    }
+    if (v->message[0] && now_s() < v->message_until) {
+        const char *m[1] = {v->message};
+        text_box(v, 8, v->H - LINE_H - 6, m, 1, 0xFFFFE080u);
+    }
+    draw_strip(v);
+}
+
+static void present(viewer *v)
+{
+    compose(v);
+    SDL_UpdateTexture(v->tex, NULL, v->fb, v->win_w * 4);
+    SDL_RenderClear(v->ren);
+    SDL_RenderCopy(v->ren, v->tex, NULL, NULL);
+    SDL_RenderPresent(v->ren);
+    v->dirty = 0;
+}
+
+static void update_title(viewer *v)
+{
+    char d[256], t[512];
+    frame_desc(v, d, sizeof d);
+    const char *name = strrchr(v->va->input, '/');
+    const umbra_render_options *o = v->shown ? &v->shown->ro : &v->ro;
+    snprintf(t, sizeof t, "umbra view - %s - %s, %s - view %.4g,%.4g - %s", name ? name + 1 : v->va->input,
+             umbra_shadows_name(o->shadows), umbra_shading_name(o->shading), o->azimuth, o->elevation, d);
+    SDL_SetWindowTitle(v->win, t);
+}
+
+/* ------------------------------------------- the equivalent command line */
+
+typedef struct { char *s; size_t n, cap; int oom; } sbuf;
+
+static void sb_add(sbuf *b, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 2, 3)))
+#endif
+    ;
+static void sb_add(sbuf *b, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    int k = vsnprintf(NULL, 0, fmt, ap);
+    va_end(ap);
+    if (k < 0 || b->oom) return;
+    if (b->n + (size_t)k + 1 > b->cap) {
+        size_t cap = 2 * (b->n + (size_t)k + 1);
+        char *s = realloc(b->s, cap);
+        if (!s) { b->oom = 1; return; }
+        b->s = s;
+        b->cap = cap;
+    }
+    va_start(ap, fmt);
+    vsnprintf(b->s + b->n, b->cap - b->n, fmt, ap);
+    va_end(ap);
+    b->n += (size_t)k;
+}
+
+/* One shell word: quoted when it holds anything but plain characters. */
+static void sb_word(sbuf *b, const char *w)
+{
+    int plain = *w != '\0';
+    for (const char *p = w; *p; p++)
+        if (!strchr("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_./,=:+-@%", *p)) plain = 0;
+    if (plain) { sb_add(b, " %s", w); return; }
+    sb_add(b, " '");
+    for (const char *p = w; *p; p++) {
+        if (*p == '\'') sb_add(b, "'\\''");
+        else sb_add(b, "%c", *p);
+    }
+    sb_add(b, "'");
+}
+
+static void sb_num(sbuf *b, const char *opt, double x) { sb_add(b, " %s %.17g", opt, x); }
+static void sb_vec(sbuf *b, const char *opt, const double *x, int n)
+{
+    sb_add(b, " %s %.17g", opt, x[0]);
+    for (int i = 1; i < n; i++) sb_add(b, ",%.17g", x[i]);
+}
+
+/* umbra render with every option that makes this view's full frame. */
+static char *render_command(const viewer *v, const umbra_render_options *o, const char *tfarg, const char *out)
+{
+    const umbra_load_options *lo = &v->va->load;
+    sbuf b = {0};
+    sb_add(&b, "umbra render");
+    sb_word(&b, v->va->input);
+    if (lo->raw) {
+        char raw[256];
+        snprintf(raw, sizeof raw, "%lld,%lld,%lld,%s,%s", (long long)lo->raw_dims[0], (long long)lo->raw_dims[1],
+                 (long long)lo->raw_dims[2], umbra_type_name(lo->raw_type), lo->raw_big_endian ? "big" : "little");
+        sb_add(&b, " --raw %s", raw);
+    }
+    if (lo->have_spacing) sb_vec(&b, "--spacing", lo->spacing, 3);
+    if (lo->have_origin) sb_vec(&b, "--origin", lo->origin, 3);
+    if (lo->array) { sb_add(&b, " --array"); sb_word(&b, lo->array); }
+    sb_add(&b, " --tf");
+    sb_word(&b, tfarg);
+    sb_add(&b, " --size %dx%d --shadows %s --shading %s", o->width, o->height, umbra_shadows_name(o->shadows),
+           umbra_shading_name(o->shading));
+    sb_num(&b, "--ambient", o->ambient);
+    sb_num(&b, "--diffuse", o->diffuse);
+    sb_num(&b, "--specular", o->specular);
+    sb_num(&b, "--shininess", o->shininess);
+    if (o->two_sided) sb_add(&b, " --two-sided");
+    if (o->gradient_scale > 0) sb_num(&b, "--gradient-scale", o->gradient_scale);
+    sb_num(&b, "--step", o->step);
+    if (o->opacity_unit > 0) sb_num(&b, "--opacity-unit", o->opacity_unit);
+    sb_num(&b, "--ert", o->ert_threshold);
+    if (o->no_empty_skip) sb_add(&b, " --no-empty-skip");
+    double ae[2] = {o->azimuth, o->elevation};
+    sb_vec(&b, "--view", ae, 2);
+    if (o->parallel_scale > 0) sb_num(&b, "--parallel-scale", o->parallel_scale);
+    sb_num(&b, "--zoom", o->zoom);
+    if (o->perspective_fov > 0) sb_num(&b, "--perspective", o->perspective_fov);
+    if (o->have_light_dir) {
+        sb_vec(&b, "--light-dir", o->light_dir, 3);
+    } else {
+        sb_num(&b, "--light-elevation", o->light_elevation);
+        sb_num(&b, "--light-azimuth", o->light_azimuth);
+    }
+    sb_num(&b, "--light-intensity", o->light_intensity);
+    sb_vec(&b, "--light-color", o->light_color, 3);
+    if (o->density_scale > 0) sb_num(&b, "--density-scale", o->density_scale);
+    sb_num(&b, "--phase-g", o->phase_g);
+    if (o->light_buffer > 0) sb_add(&b, " --light-buffer %d", o->light_buffer);
+    sb_num(&b, "--light-blur", o->light_blur);
+    if (o->chromatic) sb_add(&b, " --chromatic");
+    sb_num(&b, "--light-grid-scale", o->light_grid_scale);
+    sb_vec(&b, "--background", v->va->background, 3);
+    if (v->va->alpha) sb_add(&b, " --alpha");
+    sb_add(&b, " -o");
+    sb_word(&b, out);
+    if (b.oom) { free(b.s); return NULL; }
+    return b.s;
+}
+
+/* ParaView colour-map JSON of a TF (exact: %.17g). */
+static int write_tf_json(const umbra_tf *tf, const char *path)
+{
+    FILE *f = fopen(path, "wx");
+    if (!f) return -1;
+    fprintf(f, "[{\"Name\": \"%s\", \"ColorSpace\": \"RGB\",\n \"RGBPoints\": [", "umbra-view");
+    for (int i = 0; i < tf->ncolor; i++)
+        fprintf(f, "%s%.17g, %.17g, %.17g, %.17g", i ? ",\n   " : "", tf->color[i].x, tf->color[i].r,
+                tf->color[i].g, tf->color[i].b);
+    fprintf(f, "],\n \"Points\": [");
+    for (int i = 0; i < tf->nopacity; i++)
+        fprintf(f, "%s%.17g, %.17g, %.17g, %.17g", i ? ",\n   " : "", tf->opacity[i].x, tf->opacity[i].a,
+                tf->opacity[i].midpoint, tf->opacity[i].sharpness);
+    fprintf(f, "]}]\n");
+    return fclose(f) == 0 ? 0 : -1;
+}
+
+/* -------------------------------------------------------------- actions */
+
+/* Save the full-quality render of the view as path, or as the next free
+ * umbra-view-NNN.png (never overwriting); the workers write it. */
+static void screenshot(viewer *v, const char *path_given)
+{
+    char path[64], tfpath[1100];
+    const char *out = path_given;
+    const char *tfarg = v->tf_arg;
+    if (!out) {
+        int i;
+        for (i = v->next_shot; i < 100000; i++) {
+            snprintf(path, sizeof path, "umbra-view-%03d.png", i);
+            snprintf(tfpath, sizeof tfpath, "umbra-view-%03d-tf.json", i);
+            if (v->tf_edited && access(tfpath, F_OK) == 0) continue;
+            int fd = open(path, O_WRONLY | O_CREAT | O_EXCL, 0644);    /* reserve the name */
+            if (fd >= 0) { close(fd); break; }
+            if (errno != EEXIST) { i = 100000; break; }
+        }
+        if (i >= 100000) {
+            set_message(v, "cannot save a screenshot here: %s", strerror(errno));
+            fprintf(stderr, "umbra view: cannot save a screenshot in the current folder: %s\n", strerror(errno));
+            return;
+        }
+        v->next_shot = i + 1;
+        out = path;
+    } else {
+        const char *dot = strrchr(path_given, '.'), *slash = strrchr(path_given, '/');
+        int stem = dot && (!slash || dot > slash) ? (int)(dot - path_given) : (int)strlen(path_given);
+        snprintf(tfpath, sizeof tfpath, "%.*s-tf.json", stem > 1024 ? 1024 : stem, path_given);
+    }
+    if (v->tf_edited) {
+        if (write_tf_json(v->tf, tfpath)) {
+            fprintf(stderr, "umbra view: cannot write '%s': %s\n", tfpath, strerror(errno));
+            tfarg = "(edited transfer function not saved)";
+        } else {
+            tfarg = tfpath;
+        }
+    }
+    char *cmd = render_command(v, &v->ro, tfarg, out);
+    sbuf ann = {0};
+    sb_add(&ann, "umbra view: saved %s\numbra view: the same image: %s", out, cmd ? cmd : "(out of memory)");
+    if (v->ro.pan[0] != 0 || v->ro.pan[1] != 0)
+        sb_add(&ann, "\numbra view: (panned by %.4g,%.4g half-heights: umbra render has no pan option)",
+               v->ro.pan[0], v->ro.pan[1]);
+    free(cmd);
+    if (ann.oom || view_renderer_screenshot(v->vr, out, ann.s)) {
+        fprintf(stderr, "umbra view: cannot save %s: out of memory\n", out);
+        if (!path_given) remove(out);
+    } else {
+        v->pending_shots++;
+        set_message(v, "saving %s ...", out);
+    }
+    free(ann.s);
+}
+
+static void set_tf(viewer *v, umbra_tf *tf, const char *arg, int edited)
+{
+    umbra_tf_free(v->tf);
+    v->tf = tf;
+    v->tf_edited = edited;
+    if (arg) snprintf(v->tf_arg, sizeof v->tf_arg, "%s", arg);
+    v->dirty = 1;
+}
+
+static void next_preset(viewer *v)
+{
+    int count = 0;
+    while (umbra_tf_preset_name(count)) count++;
+    if (count == 0) return;
+    v->preset = (v->preset + 1) % count;
+    const char *name = umbra_tf_preset_name(v->preset);
+    umbra_tf *tf = umbra_tf_from_arg(name, v->vol);
+    if (!tf) { set_message(v, "%s", umbra_error()); return; }
+    set_tf(v, tf, name, 0);
+    set_message(v, "transfer function %s", name);
+    request(v, 0);
+}
+
+static void reset_view(viewer *v)
+{
+    umbra_render_options *o = &v->ro, *o0 = &v->ro0;
+    o->azimuth = o0->azimuth;
+    o->elevation = o0->elevation;
+    o->zoom = o0->zoom;
+    o->pan[0] = o0->pan[0];
+    o->pan[1] = o0->pan[1];
+    o->light_elevation = o0->light_elevation;
+    o->light_azimuth = o0->light_azimuth;
+    o->have_light_dir = o0->have_light_dir;
+    memcpy(o->light_dir, o0->light_dir, sizeof o->light_dir);
+    v->dirty = 1;
+    request(v, 0);
+}
+
+static void on_key(viewer *v, SDL_Keycode k)
+{
+    switch (k) {
+    case SDLK_s:
+        v->ro.shadows = (umbra_shadows)((v->ro.shadows + 1) % 4);
+        set_message(v, "shadows %s", umbra_shadows_name(v->ro.shadows));
+        request(v, 0);
+        break;
+    case SDLK_m:
+        v->ro.shading = (umbra_shading)((v->ro.shading + 1) % 4);
+        set_message(v, "shading %s", umbra_shading_name(v->ro.shading));
+        request(v, 0);
+        break;
+    case SDLK_t: next_preset(v); break;
+    case SDLK_p: screenshot(v, NULL); break;
+    case SDLK_r: reset_view(v); break;
+    case SDLK_h: v->help = !v->help; v->dirty = 1; break;
+    case SDLK_q:
+    case SDLK_ESCAPE: v->quitting = 1; break;
+    default: break;
+    }
+}
+
+/* TF editing: the opacity points as they are, with one changed. */
+static void tf_replace_points(viewer *v, const umbra_tf_opacity_point *pts, int n)
+{
+    umbra_tf *tf = umbra_tf_new(v->tf->color, v->tf->ncolor, pts, n);
+    if (!tf) { set_message(v, "%s", umbra_error()); return; }
+    memcpy(tf->name, v->tf->name, sizeof tf->name);
+    set_tf(v, tf, NULL, 1);
+}
+
+static int tf_pick(viewer *v, int x, int y)
+{
+    strip_geom g = strip(v);
+    int best = -1;
+    double bd = 8 * 8;
+    for (int i = 0; i < v->tf->nopacity; i++) {
+        const umbra_tf_opacity_point *p = &v->tf->opacity[i];
+        double dx = clampd(strip_x(&g, p->x), g.x0, g.x1) - x, dy = strip_y(&g, clampd(p->a, 0, 1)) - y;
+        if (dx * dx + dy * dy <= bd) { bd = dx * dx + dy * dy; best = i; }
+    }
+    return best;
+}
+
+static void tf_press(viewer *v, int button, int x, int y)
+{
+    strip_geom g = strip(v);
+    int i = tf_pick(v, x, y);
+    int n = v->tf->nopacity;
+    umbra_tf_opacity_point *pts = malloc(((size_t)n + 1) * sizeof *pts);
+    if (!pts) return;
+    memcpy(pts, v->tf->opacity, (size_t)n * sizeof *pts);
+    if (button == SDL_BUTTON_RIGHT) {
+        if (i >= 0 && n > 1) {
+            memmove(pts + i, pts + i + 1, (size_t)(n - i - 1) * sizeof *pts);
+            tf_replace_points(v, pts, n - 1);
+            request(v, 0);
+        }
+        free(pts);
+        return;
+    }
+    if (i < 0) {
+        if (x < g.x0 - 4 || x > g.x1 + 4 || y < g.y0 - 4 || y > g.y1 + 4) { free(pts); return; }
+        double s = strip_value(&g, clampd(x, g.x0, g.x1));
+        int k = 0;
+        while (k < n && pts[k].x < s) k++;
+        memmove(pts + k + 1, pts + k, (size_t)(n - k) * sizeof *pts);
+        pts[k] = (umbra_tf_opacity_point){s, strip_a(&g, y), 0.5, 0};
+        tf_replace_points(v, pts, n + 1);
+        i = k;
+        request(v, 1);
+    }
+    free(pts);
+    v->tf_sel = i;
+    v->drag = DRAG_TF;
+    v->dirty = 1;
+}
+
+static void tf_move(viewer *v, int x, int y)
+{
+    strip_geom g = strip(v);
+    int i = v->tf_sel, n = v->tf->nopacity;
+    if (i < 0 || i >= n) return;
+    umbra_tf_opacity_point *pts = malloc((size_t)n * sizeof *pts);
+    if (!pts) return;
+    memcpy(pts, v->tf->opacity, (size_t)n * sizeof *pts);
+    /* Between the neighbours (so the order and the selection stay). */
+    double eps = (g.hi - g.lo) * 1e-6, s = strip_value(&g, clampd(x, g.x0, g.x1));
+    if (i > 0 && s < pts[i - 1].x + eps) s = pts[i - 1].x + eps;
+    if (i + 1 < n && s > pts[i + 1].x - eps) s = pts[i + 1].x - eps;
+    pts[i].x = s;
+    pts[i].a = strip_a(&g, y);
+    tf_replace_points(v, pts, n);
+    free(pts);
+    request(v, 1);
+}
+
+static void on_press(viewer *v, int button, int x, int y)
+{
+    if (v->drag != DRAG_NONE) return;
+    v->last_x = x;
+    v->last_y = y;
+    if (y >= v->H) { tf_press(v, button, x, y); return; }
+    int shift = (SDL_GetModState() & KMOD_SHIFT) || v->shift_script;
+    v->shift_script = 0;               /* the script's shift holds for one press */
+    if (button == SDL_BUTTON_LEFT && shift) {
+        light_thaw(&v->ro);
+        v->drag = DRAG_LIGHT;
+    } else if (button == SDL_BUTTON_LEFT) {
+        /* The light stays where it is in the world while the camera turns
+         * around the volume, so the light grid is reused. */
+        if (v->ro.shadows == UMBRA_SHADOWS_LIGHTVOLUME) light_freeze(&v->ro);
+        v->drag = DRAG_ORBIT;
+    } else if (button == SDL_BUTTON_RIGHT || button == SDL_BUTTON_MIDDLE) {
+        v->drag = DRAG_PAN;
+    }
+    v->dirty = 1;
+}
+
+static void on_motion(viewer *v, int x, int y)
+{
+    int dx = x - v->last_x, dy = y - v->last_y;
+    if (v->drag == DRAG_NONE || (dx == 0 && dy == 0)) return;
+    v->last_x = x;
+    v->last_y = y;
+    double k = 250.0 / v->W;           /* degrees per pixel */
+    umbra_render_options *o = &v->ro;
+    switch (v->drag) {
+    case DRAG_ORBIT:
+        o->azimuth = fmod(o->azimuth - k * dx, 360.0);
+        o->elevation = clampd(o->elevation + k * dy, -90, 90);
+        break;
+    case DRAG_LIGHT:
+        o->light_azimuth = fmod(o->light_azimuth + k * dx + 540.0, 360.0) - 180.0;
+        o->light_elevation = clampd(o->light_elevation - k * dy, -90, 90);
+        break;
+    case DRAG_PAN:
+        o->pan[0] -= 2.0 * dx / v->H;
+        o->pan[1] += 2.0 * dy / v->H;
+        break;
+    case DRAG_TF: tf_move(v, x, y); return;
+    default: return;
+    }
+    request(v, 1);
+}
+
+static void on_release(viewer *v)
+{
+    if (v->drag == DRAG_NONE) return;
+    v->drag = DRAG_NONE;
+    v->dirty = 1;
+    if (v->moving) {
+        view_renderer_settle(v->vr);
+        v->moving = 0;
+    }
+}
+
+static void handle(viewer *v, const SDL_Event *e)
+{
+    switch (e->type) {
+    case SDL_QUIT: v->quitting = 1; break;
+    case SDL_KEYDOWN: if (!e->key.repeat) on_key(v, e->key.keysym.sym); break;
+    case SDL_MOUSEBUTTONDOWN: on_press(v, e->button.button, e->button.x, e->button.y); break;
+    case SDL_MOUSEBUTTONUP: on_release(v); break;
+    case SDL_MOUSEMOTION: on_motion(v, e->motion.x, e->motion.y); break;
+    case SDL_MOUSEWHEEL: {
+        int dy = e->wheel.direction == SDL_MOUSEWHEEL_FLIPPED ? -e->wheel.y : e->wheel.y;
+        if (dy == 0) break;
+        v->ro.zoom = clampd(v->ro.zoom * pow(1.15, dy), 1e-2, 1e2);
+        request(v, 1);
+        break;
+    }
+    case SDL_WINDOWEVENT:
+        if (e->window.event == SDL_WINDOWEVENT_EXPOSED) v->dirty = 1;
+        break;
+    default: break;
+    }
+}
+
+/* A frame from the workers: shown if it is newer than what is shown. */
+static void accept_frame(viewer *v, view_frame *f)
+{
+    const view_frame *s = v->shown;
+    if (s && (f->gen < s->gen || (f->gen == s->gen && f->level < s->level))) {
+        view_frame_free(f);
+        return;
+    }
+    view_frame_free(v->shown);
+    v->shown = f;
+    v->dirty = 1;
+    v->frames++;
+    update_title(v);
+    if (v->frame_log) {
+        double t = now_s();
+        printf("{\"frame\":%ld,\"t_ms\":%.1f,\"width\":%d,\"height\":%d,\"level\":%d,\"step\":%g,"
+               "\"render_ms\":%.2f,\"since_input_ms\":%.1f,\"current\":%s,\"moving\":%s,\"dragging\":%s,"
+               "\"shadows\":\"%s\",\"light_cached\":%s}\n",
+               v->frames, 1e3 * (t - v->t0), f->width, f->height, f->level, f->step, f->render_ms,
+               1e3 * (t - v->last_input), f->gen == v->gen ? "true" : "false", v->moving ? "true" : "false",
+               v->drag != DRAG_NONE ? "true" : "false", umbra_shadows_name(v->ro.shadows),
+               f->light_cached ? "true" : "false");
+        fflush(stdout);
+    }
+}
+
+static void drain_messages(viewer *v)
+{
+    int failed;
+    char *path, *m;
+    while ((m = view_renderer_message(v->vr, &failed, &path))) {
+        if (path) v->pending_shots--;
+        if (failed) {
+            fprintf(stderr, "umbra view: %s\n", m);
+            set_message(v, "%s", m);
+            if (path) {
+                FILE *f = fopen(path, "rb");      /* an unused reserved name: remove it */
+                if (f && fgetc(f) == EOF) remove(path);
+                if (f) fclose(f);
+                if (v->have_script) v->sc.failed = 1;
+            }
+        } else {
+            printf("%s\n", m);
+            fflush(stdout);
+            if (path) set_message(v, "saved %s", path);
+        }
+        if (path && v->shot_wait && !strcmp(path, v->shot_wait)) {
+            free(v->shot_wait);
+            v->shot_wait = NULL;
+        }
+        free(path);
+        free(m);
+    }
+}
+
+/* ------------------------------------------------------ script playback */
+
+static void push_button(viewer *v, int down, int button, int x, int y)
+{
+    SDL_Event e;
+    memset(&e, 0, sizeof e);
+    e.type = down ? SDL_MOUSEBUTTONDOWN : SDL_MOUSEBUTTONUP;
+    e.button.windowID = SDL_GetWindowID(v->win);
+    e.button.button = (Uint8)button;
+    e.button.state = down ? SDL_PRESSED : SDL_RELEASED;
+    e.button.clicks = 1;
+    e.button.x = x;
+    e.button.y = y;
+    SDL_PushEvent(&e);
+}
+
+static void push_motion(viewer *v, int x, int y, int button)
+{
+    SDL_Event e;
+    memset(&e, 0, sizeof e);
+    e.type = SDL_MOUSEMOTION;
+    e.motion.windowID = SDL_GetWindowID(v->win);
+    e.motion.state = SDL_BUTTON(button);
+    e.motion.x = x;
+    e.motion.y = y;
+    SDL_PushEvent(&e);
+}
+
+/* Run the script as far as it can go now (it never blocks the loop). */
+static void script_tick(viewer *v, double t)
+{
+    script *sc = &v->sc;
+    if (!sc->started) {
+        if (!v->shown) return;
+        sc->started = 1;
+        sc->next = t;
+    }
+    while (sc->pc < sc->n && t >= sc->next && !v->quitting) {
+        script_cmd *c = &sc->cmd[sc->pc];
+        switch (c->op) {
+        case S_WAIT:
+            if (sc->sub == 0) { sc->sub = 1; sc->next = t + c->a[0] / 1e3; continue; }
+            break;
+        case S_DRAG: case S_PAN: case S_LIGHT: {
+            int button = c->op == S_PAN ? SDL_BUTTON_RIGHT : SDL_BUTTON_LEFT, steps = (int)c->a[4];
+            if (sc->sub == 0) {
+                v->shift_script = c->op == S_LIGHT;
+                push_button(v, 1, button, (int)c->a[0], (int)c->a[1]);
+            } else {
+                double u = (double)sc->sub / steps;
+                push_motion(v, (int)lrint(c->a[0] + u * (c->a[2] - c->a[0])),
+                            (int)lrint(c->a[1] + u * (c->a[3] - c->a[1])), button);
+            }
+            if (sc->sub < steps) { sc->sub++; sc->next = t + c->a[5] / 1e3; return; }
+            push_button(v, 0, button, (int)c->a[2], (int)c->a[3]);
+            break;
+        }
+        case S_WHEEL: {
+            SDL_Event e;
+            memset(&e, 0, sizeof e);
+            e.type = SDL_MOUSEWHEEL;
+            e.wheel.windowID = SDL_GetWindowID(v->win);
+            e.wheel.y = (Sint32)c->a[0];
+            e.wheel.direction = SDL_MOUSEWHEEL_NORMAL;
+            SDL_PushEvent(&e);
+            break;
+        }
+        case S_KEY: {
+            SDL_Event e;
+            memset(&e, 0, sizeof e);
+            e.type = SDL_KEYDOWN;
+            e.key.windowID = SDL_GetWindowID(v->win);
+            e.key.state = SDL_PRESSED;
+            e.key.keysym.sym = SDL_GetKeyFromName(c->s);
+            e.key.keysym.scancode = SDL_GetScancodeFromKey(e.key.keysym.sym);
+            SDL_PushEvent(&e);
+            break;
+        }
+        case S_REFINE:
+            if (sc->sub == 0) { sc->sub = 1; sc->deadline = t + c->a[0] / 1e3; }
+            if (!(v->shown && v->shown->gen == v->gen && v->shown->level == VIEW_LEVEL_FULL && !v->moving &&
+                  v->drag == DRAG_NONE)) {
+                if (t < sc->deadline) return;
+                fprintf(stderr, "umbra view: %s:%d: no full-resolution frame within %g ms\n", sc->file, c->line,
+                        c->a[0]);
+                sc->failed = 1;
+            }
+            break;
+        case S_SHOT:
+            if (sc->sub == 0) {
+                sc->sub = 1;
+                free(v->shot_wait);
+                v->shot_wait = strdup(c->s);
+                screenshot(v, c->s);
+                return;
+            }
+            if (v->shot_wait) return;
+            break;
+        case S_MARK:
+            /* A label in the frame log (for benchmarks). */
+            if (v->frame_log) {
+                printf("{\"mark\":\"");
+                for (const char *p = c->s; *p; p++)
+                    if (*p != '"' && *p != '\\' && (unsigned char)*p >= 32) putchar(*p);
+                printf("\",\"t_ms\":%.1f}\n", 1e3 * (t - v->t0));
+                fflush(stdout);
+            }
+            break;
+        case S_QUIT: {
+            /* Through the queue, after the events pushed before it. */
+            SDL_Event e;
+            memset(&e, 0, sizeof e);
+            e.type = SDL_QUIT;
+            SDL_PushEvent(&e);
+            break;
+        }
+        }
+        sc->pc++;
+        sc->sub = 0;
+        if (c->op == S_DRAG || c->op == S_PAN || c->op == S_LIGHT) {
+            sc->next = t + c->a[5] / 1e3;
+            return;
+        }
+        /* Let the loop handle a pushed event before the next command (a
+         * refine after a key must see the request the key makes). */
+        if (c->op == S_KEY || c->op == S_WHEEL) return;
+    }
+}
+
+/* ------------------------------------------------------------- command */
+
+static void wake(void *user)
+{
+    viewer *v = user;
+    SDL_Event e;
+    memset(&e, 0, sizeof e);
+    e.type = v->wake_event;
+    SDL_PushEvent(&e);
+}
+
+/* The viewer's own options out of argv (the rest goes to the CLI parser). */
+static int take_view_options(int *argc, char **argv, const char **script_path, int *frame_log)
+{
+    int n = 0;
+    for (int i = 0; i < *argc; i++) {
+        if (i >= 2 && !strcmp(argv[i], "--script")) {
+            if (i + 1 >= *argc) { fputs("umbra view: --script needs a file\n", stderr); return 1; }
+            *script_path = argv[++i];
+        } else if (i >= 2 && !strcmp(argv[i], "--frame-log")) {
+            *frame_log = 1;
+        } else {
+            argv[n++] = argv[i];
+        }
+    }
+    *argc = n;
+    return 0;
+}
+
+int cmd_view(int argc, char **argv)
+{
+    viewer V, *v = &V;
+    view_args va;
+    memset(v, 0, sizeof *v);
+    memset(&va, 0, sizeof va);
+    const char *script_path = NULL;
+    char **args = malloc(((size_t)argc + 1) * sizeof *args);
+    if (!args) { fputs("umbra view: out of memory\n", stderr); return 1; }
+    memcpy(args, argv, (size_t)argc * sizeof *args);
+    args[argc] = NULL;
+    int status = 1;
+    umbra_volume *vol = NULL;
+    if (take_view_options(&argc, args, &script_path, &v->frame_log)) goto out;
+    if (script_path) {
+        if (script_load(&v->sc, script_path)) goto out;
+        v->have_script = 1;
+    }
+    if (cli_view_setup(argc, args, &va, &vol)) goto out;
+    v->va = &va;
+    v->vol = vol;
+    v->tf = umbra_tf_from_arg(va.tf, vol);
+    if (!v->tf) { fprintf(stderr, "umbra view: %s\n", umbra_error()); goto out; }
+    if (v->tf->ignored_gradient && !va.quiet)
+        fprintf(stderr, "umbra view: warning: '%s' has a gradient opacity, which umbra does not apply\n", va.tf);
+    snprintf(v->tf_arg, sizeof v->tf_arg, "%s", va.tf);
+    v->preset = -1;
+    for (int i = 0; umbra_tf_preset_name(i); i++)
+        if (!strcmp(umbra_tf_preset_name(i), va.tf)) v->preset = i;
+
+    v->ro = va.ro;
+    if (v->ro.have_view_dir) {
+        /* The viewer orbits by azimuth/elevation: the same direction as those
+         * (with +z up). */
+        double *d = v->ro.view_dir, n = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+        v->ro.elevation = deg(asin(clampd(-d[2] / n, -1, 1)));
+        v->ro.azimuth = deg(atan2(-d[0], d[1]));
+        v->ro.have_view_dir = 0;
+        if (!va.quiet) fprintf(stderr, "umbra view: --view-dir becomes --view %.6g,%.6g (up is +z)\n",
+                               v->ro.azimuth, v->ro.elevation);
+    }
+    v->ro0 = v->ro;
+    v->W = v->ro.width;
+    v->H = v->ro.height;
+    v->win_w = v->W;
+    v->win_h = v->H + STRIP_H;
+    v->tf_sel = -1;
+    histogram(vol, v->hist);
+
+    SDL_SetMainReady();
+    /* Everything is drawn on the CPU, so the software renderer on a plain
+     * X11 framebuffer is all it takes: no OpenGL is loaded (cheapest under
+     * Xvfb, nothing of Mesa's to leak). SDL_RENDER_DRIVER and
+     * SDL_FRAMEBUFFER_ACCELERATION in the environment override. */
+    SDL_SetHintWithPriority(SDL_HINT_RENDER_DRIVER, "software", SDL_HINT_DEFAULT);
+    SDL_SetHintWithPriority(SDL_HINT_FRAMEBUFFER_ACCELERATION, "0", SDL_HINT_DEFAULT);
+    if (SDL_Init(SDL_INIT_VIDEO) != 0) {
+        fprintf(stderr, "umbra view: cannot open a window: %s\n", SDL_GetError());
+        goto out;
+    }
+    /* SDL falls back to an invisible window when there is no display; only
+     * when asked for (SDL_VIDEODRIVER=offscreen) is that wanted. */
+    const char *driver = SDL_GetCurrentVideoDriver();
+    if (driver && (!strcmp(driver, "offscreen") || !strcmp(driver, "dummy")) && !getenv("SDL_VIDEODRIVER")) {
+        fputs("umbra view: cannot open a window: no display (is DISPLAY set?)\n", stderr);
+        goto quit_sdl;
+    }
+    v->wake_event = SDL_RegisterEvents(1);
+    v->win = SDL_CreateWindow("umbra view", SDL_WINDOWPOS_CENTERED, SDL_WINDOWPOS_CENTERED, v->win_w, v->win_h, 0);
+    if (v->win) v->ren = SDL_CreateRenderer(v->win, -1, 0);
+    if (v->win && !v->ren) v->ren = SDL_CreateRenderer(v->win, -1, SDL_RENDERER_SOFTWARE);
+    if (v->ren) v->tex = SDL_CreateTexture(v->ren, SDL_PIXELFORMAT_ARGB8888, SDL_TEXTUREACCESS_STREAMING,
+                                           v->win_w, v->win_h);
+    v->fb = malloc((size_t)v->win_w * v->win_h * sizeof *v->fb);
+    if (!v->win || !v->ren || !v->tex || !v->fb || v->wake_event == (Uint32)-1) {
+        fprintf(stderr, "umbra view: cannot open a %dx%d window: %s\n", v->win_w, v->win_h,
+                v->fb ? SDL_GetError() : "out of memory");
+        goto quit_sdl;
+    }
+    v->vr = view_renderer_start(vol, va.background, va.alpha, wake, v);
+    if (!v->vr) { fputs("umbra view: cannot start the render threads\n", stderr); goto quit_sdl; }
+
+    v->t0 = now_s();
+    request(v, 0);
+    present(v);
+    v->running = 1;
+    while (v->running) {
+        SDL_Event e;
+        if (SDL_WaitEventTimeout(&e, 10)) {
+            handle(v, &e);
+            while (SDL_PollEvent(&e)) handle(v, &e);
+        }
+        double t = now_s();
+        view_frame *f;
+        while ((f = view_renderer_take(v->vr))) accept_frame(v, f);
+        drain_messages(v);
+        if (v->moving && t - v->last_input > (v->drag != DRAG_NONE ? SETTLE_HELD_S : SETTLE_S)) {
+            view_renderer_settle(v->vr);
+            v->moving = 0;
+        }
+        if (v->have_script) script_tick(v, t);
+        if (v->message[0] && t >= v->message_until) { v->message[0] = '\0'; v->dirty = 1; }
+        if (v->quitting) {
+            /* Screenshots asked for are still written; the window goes first. */
+            if (v->pending_shots <= 0) v->running = 0;
+            else SDL_HideWindow(v->win);
+        }
+        if (v->dirty && v->running) present(v);
+    }
+    status = v->have_script && v->sc.failed ? 1 : 0;
+    SDL_DestroyWindow(v->win);
+    v->win = NULL;
+    view_renderer_stop(v->vr);
+    v->vr = NULL;
+quit_sdl:
+    if (v->tex) SDL_DestroyTexture(v->tex);
+    if (v->ren) SDL_DestroyRenderer(v->ren);
+    if (v->win) SDL_DestroyWindow(v->win);
+    SDL_Quit();
+out:
+    view_frame_free(v->shown);
+    free(v->fb);
+    free(v->shot_wait);
+    umbra_tf_free(v->tf);
+    umbra_volume_free(vol);
+    if (v->have_script) script_free(&v->sc);
+    free(args);
+    return status;
+}
+
+#endif /* UMBRA_HAVE_SDL2 */
