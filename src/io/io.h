@@ -28,6 +28,11 @@ umbra_volume *umbra_read_dat(const char *path, const umbra_load_options *opt);
 /* 1 if the file has the DICOM "DICM" magic at byte 128, else 0. */
 int umbra_is_dicom_file(const char *path);
 
+/* Teem keeps its error messages (biff) and settings in globals: every use
+ * of Teem holds this lock (nrrd.c, nrrd_write.c). */
+#include <pthread.h>
+extern pthread_mutex_t umbra_teem_lock;
+
 /* Size of a file in bytes, or -1 (with a message) if it cannot be read. */
 int64_t umbra_file_size(const char *path);
 

@@ -33,7 +33,7 @@
  * not a volume but a mistake (and Teem would open every one of them). */
 #define NRRD_MAX_DATA_FILES 1000000
 
-static pthread_mutex_t teem_lock = PTHREAD_MUTEX_INITIALIZER;
+pthread_mutex_t umbra_teem_lock = PTHREAD_MUTEX_INITIALIZER;
 
 /* ------------------------------------------------------------ Teem errors */
 
@@ -559,7 +559,7 @@ static int read_data(const char *path, Nrrd *n, const char *encoding, umbra_volu
 umbra_volume *umbra_read_nrrd(const char *path, const umbra_load_options *opt)
 {
     if (prescan_header(path)) return NULL;
-    pthread_mutex_lock(&teem_lock);
+    pthread_mutex_lock(&umbra_teem_lock);
     /* Teem writes its own notes to stderr (e.g. "file not at EOF"); errors
      * and warnings are ours to give, once. */
     int verbose = nrrdStateVerboseIO;
@@ -577,7 +577,7 @@ umbra_volume *umbra_read_nrrd(const char *path, const umbra_load_options *opt)
     }
     nrrdNuke(header);
     nrrdStateVerboseIO = verbose;
-    pthread_mutex_unlock(&teem_lock);
+    pthread_mutex_unlock(&umbra_teem_lock);
     /* Warn only once the volume is read, so that a failure stays one line. */
     if (vol && extra > 0 && !opt->quiet)
         fprintf(stderr, "umbra: warning: '%s' has %lld bytes of raw data after the %lld its header gives; "

@@ -56,11 +56,13 @@ int umbra_volume_save_nrrd(const umbra_volume *vol, const char *path)
         if (!(vol->spacing[a] > 0) || !isfinite(vol->spacing[a]) || !isfinite(vol->origin[a]))
             return umbra_error_set("cannot write '%s': the spacing or origin is not finite and positive", path);
     }
+    pthread_mutex_lock(&umbra_teem_lock);
     Nrrd *n = nrrdNew();
     NrrdIoState *nio = nrrdIoStateNew();
     if (!n || !nio) {
         nrrdNix(n);
         nrrdIoStateNix(nio);
+        pthread_mutex_unlock(&umbra_teem_lock);
         return umbra_error_set("out of memory writing '%s'", path);
     }
     int rc = -1;
@@ -90,5 +92,6 @@ int umbra_volume_save_nrrd(const umbra_volume *vol, const char *path)
 done:
     nrrdIoStateNix(nio);
     nrrdNix(n);     /* the data belong to vol */
+    pthread_mutex_unlock(&umbra_teem_lock);
     return rc;
 }
