@@ -29,6 +29,9 @@ static void test_slab(void)
             o.step = step;
             umbra_image *img = render(v, tf, &o, NULL);
             const float *p = pixel(img, 16, 16);
+            double want0 = col[0] * ka * (1 - exp(-sigma * L)) + col[0] * kd * I * (1 - exp(-sigma * L * k)) / k;
+            printf("slab %-11s step %-4g: %.5f, formula %.5f (%+.3f%%)\n", umbra_shadows_name(o.shadows), step,
+                   p[0], want0, 100 * (p[0] - want0) / want0);
             for (int ch = 0; ch < 3; ch++) {
                 double want = col[ch] * ka * (1 - exp(-sigma * L)) + col[ch] * kd * I * (1 - exp(-sigma * L * k)) / k;
                 CHECK(fabs(p[ch] - want) <= 0.01 * want, "slab, %s, step %g, channel %d: %.5f want %.5f (%.2f%%)",
