@@ -16,8 +16,10 @@ mkdir -p "$work/corpus" "$work/artifacts"
 dirs="$work/corpus $build/fuzz/corpus/$t"
 [ -d "$src/fuzz/regressions/$t" ] && dirs="$dirs $src/fuzz/regressions/$t"
 extra=""
-# A GDCM assertion is escaped from with longjmp (see fuzz_dicom.cpp), which leaks.
-[ "$t" = dicom ] && extra="-detect_leaks=0"
+# A GDCM assertion is escaped from with longjmp (see fuzz_dicom.cpp), which
+# leaks; and GDCM parses a misaligned file (no preamble) with gigabytes of
+# memory (in the real reader that happens in the child process).
+[ "$t" = dicom ] && extra="-detect_leaks=0 -rss_limit_mb=4096"
 cd "$work"
 rm -f fuzz-0.log
 export LSAN_OPTIONS="suppressions=$src/tests/test_readers.lsan.supp:print_suppressions=0"

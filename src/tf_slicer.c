@@ -42,6 +42,8 @@ static int is_space(char c) { return c == ' ' || c == '\t' || c == '\r' || c == 
 /* The next whitespace-separated token of *t, consuming it; 0 at the end. */
 static int next_token(span *t, span *tok)
 {
+    /* An empty span may have a NULL s (span_of(NULL)): no arithmetic on it. */
+    if (t->n == 0) { *tok = *t; return 0; }
     size_t i = 0;
     while (i < t->n && is_space(t->s[i])) i++;
     size_t j = i;

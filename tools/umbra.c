@@ -62,6 +62,8 @@ static const char *usage_text =
 "  --parallel-scale S       orthographic: half the image height in world units\n"
 "                           (default: half the bounding-box diagonal)\n"
 "  --zoom Z                 magnify by Z (default 1)\n"
+"  --pan X,Y                move the view along the image's right and up, in units of\n"
+"                           half the image height (default 0,0)\n"
 "  --perspective FOV        perspective camera with this vertical field of view\n"
 "  --light-elevation DEG    light angle above the view direction (default 45)\n"
 "  --light-azimuth DEG      light angle to the right of the view direction (default 0)\n"
@@ -98,7 +100,9 @@ static const char *usage_text =
 "\n"
 "Limits: images up to 32768 pixels a side; a volume or image that would not fit in\n"
 "the available memory is refused before anything is allocated; steps below 0.001\n"
-"voxels and more than 10 million half-angle slices are refused.\n";
+"voxels and more than 10 million half-angle slices are refused. A file whose data\n"
+"cannot hold what its header claims (raw data shorter than the volume, text with\n"
+"fewer values, compressed data beyond zlib's 1032:1) is refused before allocation.\n";
 
 static const char *prog_cmd = "umbra";
 
@@ -258,6 +262,10 @@ static int parse_option(cli *c, int argc, char **argv, int *i)
             *vecs[k].flag = 1;
             if (vecs[k].dst[0] == 0 && vecs[k].dst[1] == 0 && vecs[k].dst[2] == 0) return fail("%s must not be the zero vector", o);
         }
+        return 0;
+    }
+    if (!strcmp(o, "--pan")) {
+        if (!(v = NEXT()) || parse_list(o, v, r->pan, 2)) return 1;
         return 0;
     }
     if (!strcmp(o, "--view")) {

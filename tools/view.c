@@ -674,6 +674,7 @@ static char *render_command(const viewer *v, const umbra_render_options *o, cons
     sb_vec(&b, "--view", ae, 2);
     if (o->parallel_scale > 0) sb_num(&b, "--parallel-scale", o->parallel_scale);
     sb_num(&b, "--zoom", o->zoom);
+    if (o->pan[0] != 0 || o->pan[1] != 0) sb_vec(&b, "--pan", o->pan, 2);
     if (o->perspective_fov > 0) sb_num(&b, "--perspective", o->perspective_fov);
     if (o->have_light_dir) {
         sb_vec(&b, "--light-dir", o->light_dir, 3);
@@ -756,9 +757,6 @@ static void screenshot(viewer *v, const char *path_given)
     char *cmd = render_command(v, &v->ro, tfarg, out);
     sbuf ann = {0};
     sb_add(&ann, "umbra view: saved %s\numbra view: the same image: %s", out, cmd ? cmd : "(out of memory)");
-    if (v->ro.pan[0] != 0 || v->ro.pan[1] != 0)
-        sb_add(&ann, "\numbra view: (panned by %.4g,%.4g half-heights: umbra render has no pan option)",
-               v->ro.pan[0], v->ro.pan[1]);
     free(cmd);
     if (ann.oom || view_renderer_screenshot(v->vr, out, ann.s)) {
         fprintf(stderr, "umbra view: cannot save %s: out of memory\n", out);
@@ -1009,7 +1007,7 @@ static void accept_frame(viewer *v, view_frame *f)
                "\"shadows\":\"%s\",\"light_cached\":%s}\n",
                v->frames, 1e3 * (t - v->t0), f->width, f->height, f->level, f->step, f->render_ms,
                1e3 * (t - v->last_input), f->gen == v->gen ? "true" : "false", v->moving ? "true" : "false",
-               v->drag != DRAG_NONE ? "true" : "false", umbra_shadows_name(v->ro.shadows),
+               v->drag != DRAG_NONE ? "true" : "false", umbra_shadows_name(f->ro.shadows),
                f->light_cached ? "true" : "false");
         fflush(stdout);
     }
@@ -1175,6 +1173,8 @@ static void script_tick(viewer *v, double t)
 
 /* ------------------------------------------------------------- command */
 
+/* From the workers: something is ready (the loop polls; this only makes
+ * it look at once). */
 static void wake(void *user)
 {
     viewer *v = user;
@@ -1289,11 +1289,14 @@ int cmd_view(int argc, char **argv)
     present(v);
     v->running = 1;
     while (v->running) {
+        /* Polling, not SDL_WaitEventTimeout: SDL's wake-up of a waiting
+         * thread (an XSendEvent to the window from its own connection) can
+         * race with the window's destruction and kill the process with a
+         * BadWindow error at exit. A 4 ms nap costs nothing. */
         SDL_Event e;
-        if (SDL_WaitEventTimeout(&e, 10)) {
-            handle(v, &e);
-            while (SDL_PollEvent(&e)) handle(v, &e);
-        }
+        int any = 0;
+        while (SDL_PollEvent(&e)) { handle(v, &e); any = 1; }
+        if (!any && !v->dirty) SDL_Delay(4);
         double t = now_s();
         view_frame *f;
         while ((f = view_renderer_take(v->vr))) accept_frame(v, f);
@@ -1312,14 +1315,13 @@ int cmd_view(int argc, char **argv)
         if (v->dirty && v->running) present(v);
     }
     status = v->have_script && v->sc.failed ? 1 : 0;
-    SDL_DestroyWindow(v->win);
-    v->win = NULL;
-    view_renderer_stop(v->vr);
-    v->vr = NULL;
 quit_sdl:
+    /* The window goes at once (texture, renderer, window: in that order);
+     * the workers then finish the frames they are rendering. */
     if (v->tex) SDL_DestroyTexture(v->tex);
     if (v->ren) SDL_DestroyRenderer(v->ren);
     if (v->win) SDL_DestroyWindow(v->win);
+    view_renderer_stop(v->vr);
     SDL_Quit();
 out:
     view_frame_free(v->shown);

@@ -38,6 +38,7 @@ struct view_renderer {
     umbra_render_options ro;
     umbra_tf *tf;
     int interactive;
+    double hold_until;              /* ms (now_ms): no refinement before (a key may follow) */
 
     /* What the workers took on. */
     unsigned long preview_gen, half_gen, full_gen;
@@ -61,6 +62,11 @@ static const struct { int div; double step; } ladder[] = {
 enum { LADDER_START = 3, LADDER_TOP = 5 };
 #define PREVIEW_SLOW_MS 55.0
 #define PREVIEW_FAST_MS 20.0
+/* After a discrete change (a key) refinement waits this long, so that
+ * changes in quick succession (s s s through the shadow methods) do not
+ * start full renders that would be stale at once: a render cannot be
+ * stopped once started. */
+#define HOLD_MS 250.0
 /* A half-size frame first only when a full one takes longer than this
  * (it costs about a sixth of a full one, and delays it by that much). */
 #define HALF_WORTH_MS 1000.0
@@ -70,6 +76,19 @@ static double now_ms(void)
     struct timespec ts;
     clock_gettime(CLOCK_MONOTONIC, &ts);
     return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+}
+
+/* Wait for a change, or until the hold is over if one is on. */
+static void wait_change(view_renderer *vr, int held)
+{
+    if (!held) { pthread_cond_wait(&vr->cv, &vr->mu); return; }
+    double until = vr->hold_until;
+    struct timespec ts;
+    ts.tv_sec = (time_t)(until / 1e3);
+    ts.tv_nsec = (long)((until - (double)ts.tv_sec * 1e3) * 1e6);
+    if (ts.tv_nsec >= 1000000000L) { ts.tv_sec++; ts.tv_nsec -= 1000000000L; }
+    if (ts.tv_nsec < 0) ts.tv_nsec = 0;
+    pthread_cond_timedwait(&vr->cv, &vr->mu, &ts);
 }
 
 static umbra_tf *tf_copy(const umbra_tf *t)
@@ -205,13 +224,14 @@ static void *preview_main(void *arg)
     for (;;) {
         int level = -1;
         while (!vr->quit) {
+            int held = 0;
             if (vr->gen && vr->preview_gen != vr->gen) { level = VIEW_LEVEL_PREVIEW; break; }
             if (vr->gen && !vr->interactive && vr->half_gen != vr->gen &&
                 !(vr->last_full_ms > 0 && vr->last_full_ms < HALF_WORTH_MS) && vr->rung < LADDER_TOP) {
-                level = VIEW_LEVEL_HALF;
-                break;
+                if (now_ms() >= vr->hold_until) { level = VIEW_LEVEL_HALF; break; }
+                held = 1;
             }
-            pthread_cond_wait(&vr->cv, &vr->mu);
+            wait_change(vr, held);
         }
         if (vr->quit) break;
         unsigned long gen = vr->gen;
@@ -284,9 +304,13 @@ static void *refine_main(void *arg)
         shot *s = NULL;
         int full = 0;
         while (!vr->quit) {
+            int held = 0;
             if (vr->shots) { s = vr->shots; vr->shots = s->next; break; }
-            if (vr->gen && !vr->interactive && vr->full_gen != vr->gen) { full = 1; break; }
-            pthread_cond_wait(&vr->cv, &vr->mu);
+            if (vr->gen && !vr->interactive && vr->full_gen != vr->gen) {
+                if (now_ms() >= vr->hold_until) { full = 1; break; }
+                held = 1;
+            }
+            wait_change(vr, held);
         }
         if (vr->quit) break;
         umbra_render_options o;
@@ -359,7 +383,11 @@ view_renderer *view_renderer_start(const umbra_volume *vol, const double backgro
     vr->wake_user = wake_user;
     vr->rung = LADDER_START;
     pthread_mutex_init(&vr->mu, NULL);
-    pthread_cond_init(&vr->cv, NULL);
+    pthread_condattr_t ca;
+    pthread_condattr_init(&ca);
+    pthread_condattr_setclock(&ca, CLOCK_MONOTONIC);     /* as now_ms() */
+    pthread_cond_init(&vr->cv, &ca);
+    pthread_condattr_destroy(&ca);
     vr->have_preview = pthread_create(&vr->preview_thread, NULL, preview_main, vr) == 0;
     vr->have_refine = vr->have_preview && pthread_create(&vr->refine_thread, NULL, refine_main, vr) == 0;
     if (!vr->have_refine) {
@@ -414,6 +442,7 @@ unsigned long view_renderer_submit(view_renderer *vr, const umbra_render_options
         vr->tf = copy;
     }
     vr->interactive = interactive;
+    vr->hold_until = interactive || gen == 1 ? 0 : now_ms() + HOLD_MS;
     pthread_cond_broadcast(&vr->cv);
     pthread_mutex_unlock(&vr->mu);
     return gen;
@@ -423,6 +452,7 @@ void view_renderer_settle(view_renderer *vr)
 {
     pthread_mutex_lock(&vr->mu);
     vr->interactive = 0;
+    vr->hold_until = 0;            /* the user let go: refine now */
     pthread_cond_broadcast(&vr->cv);
     pthread_mutex_unlock(&vr->mu);
 }

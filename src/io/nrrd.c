@@ -287,9 +287,13 @@ static int prescan_header(const char *path)
 {
     char *text = NULL;
     if (read_header_text(path, &text)) return -1;
-    if (strncmp(text, "NRRD000", 7) || !isdigit((unsigned char)text[7])) {
+    /* The magic must be the whole first line: Teem reads a file whose first
+     * line is anything else ("NRRD0002nan") as another format (plain text
+     * numbers, PNM, ...), and leaks doing so. */
+    if (strncmp(text, "NRRD000", 7) || !isdigit((unsigned char)text[7]) ||
+        (text[8] != '\n' && !(text[8] == '\r' && text[9] == '\n'))) {
         free(text);
-        return umbra_error_set("'%s' is not a NRRD file (it does not start with NRRD000x)", path);
+        return umbra_error_set("'%s' is not a NRRD file (its first line is not NRRD000x)", path);
     }
     int rc = 0, in_list = 0;
     char *save = NULL;

@@ -419,6 +419,7 @@ def cross_cases():
          zlib.compress(bytes(1000)), "cannot hold")
     case("cross/mha-zlib-bomb.mha", b"NDims = 3\nDimSize = 2000 2000 2000\nElementType = MET_DOUBLE\nCompressedData = True\nElementDataFile = LOCAL\n" +
          zlib.compress(bytes(1000)), "")
+    case("cross/nrrd-magic-line.nrrd", b"NRRD0002nan\n\x08int8\x07", "first line is not NRRD000x")
     case("cross/nrrd-4d.nrrd", b"NRRD0004\ntype: uint8\ndimension: 4\nsizes: 2 2 2 2\nencoding: raw\n\n" + bytes(16), "4-dimensional")
     case("cross/nrrd-vector.nrrd", b"NRRD0004\ntype: uint8\ndimension: 3\nsizes: 3 2 2\nkinds: RGB-color domain domain\nencoding: raw\n\n" + bytes(12), "components")
 
