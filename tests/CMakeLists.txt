@@ -11,6 +11,14 @@ function(umbra_c_test name)
   add_test(NAME ${name} COMMAND ${name})
 endfunction()
 
+# Sanitizer builds run several times slower (and the readers' leak
+# suppressions need slow, full stack unwinding): give tests more time there.
+if(UMBRA_SANITIZE OR UMBRA_TSAN)
+  set(UMBRA_TEST_TIMEOUT 1500)
+else()
+  set(UMBRA_TEST_TIMEOUT 300)
+endif()
+
 # Each group of tests lives in its own file.
 foreach(group core shadows readers formats fuzz viewer)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${group}.cmake)

@@ -44,7 +44,7 @@ foreach(t ${UMBRA_FUZZ_TARGETS})
   umbra_fuzz_target(fuzz_replay_${t} ${t})
   add_dependencies(fuzz_replay_${t} umbra_fuzz_corpus)
   add_test(NAME fuzz_${t} COMMAND fuzz_replay_${t} ${UMBRA_FUZZ_CORPUS}/${t} ${UMBRA_FUZZ_DIR}/regressions/${t})
-  set_tests_properties(fuzz_${t} PROPERTIES LABELS fuzz TIMEOUT 300)
+  set_tests_properties(fuzz_${t} PROPERTIES LABELS fuzz TIMEOUT ${UMBRA_TEST_TIMEOUT})
   if(UMBRA_FUZZ)
     add_executable(fuzz_${t})
     umbra_fuzz_target(fuzz_${t} ${t})
@@ -63,7 +63,7 @@ endif()
 # The malformed-file corpus (tests/bad/make_bad.py): every case through the tool.
 add_test(NAME bad_inputs COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/bad/make_bad.py
          --check $<TARGET_FILE:umbra_tool> ${CMAKE_CURRENT_BINARY_DIR}/bad)
-set_tests_properties(bad_inputs PROPERTIES LABELS bad TIMEOUT 600)
+set_tests_properties(bad_inputs PROPERTIES LABELS bad TIMEOUT ${UMBRA_TEST_TIMEOUT})
 if(UMBRA_SANITIZE)
   set_tests_properties(bad_inputs PROPERTIES ENVIRONMENT
     "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/test_readers.lsan.supp:fast_unwind_on_malloc=0:print_suppressions=0")

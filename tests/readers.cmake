@@ -8,7 +8,7 @@ target_include_directories(test_readers PRIVATE ${UMBRA_BZ2_INCLUDE_DIR})
 target_link_libraries(test_readers PRIVATE ZLIB::ZLIB ${UMBRA_BZ2_LIBRARY})
 # The tool is run by the test, so it must be built first.
 add_dependencies(test_readers umbra_tool)
-set_tests_properties(test_readers PROPERTIES LABELS readers TIMEOUT 300)
+set_tests_properties(test_readers PROPERTIES LABELS readers TIMEOUT ${UMBRA_TEST_TIMEOUT})
 if(UMBRA_SANITIZE)
   # Full stacks, so that the suppressions (a leak inside Teem) can match.
   set_tests_properties(test_readers PROPERTIES ENVIRONMENT

@@ -6,7 +6,7 @@
 # suppressions cover the leaks of SDL's and X11's own libraries only.
 add_test(NAME test_viewer COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_viewer.sh
          $<TARGET_FILE:umbra_tool> ${UMBRA_HAVE_SDL2})
-set_tests_properties(test_viewer PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 LABELS viewer)
+set_tests_properties(test_viewer PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT ${UMBRA_TEST_TIMEOUT} LABELS viewer)
 if(UMBRA_SANITIZE)
   set_tests_properties(test_viewer PROPERTIES ENVIRONMENT
     "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/viewer.lsan.supp:fast_unwind_on_malloc=0:print_suppressions=0")
