@@ -40,6 +40,29 @@ extern "C" umbra_volume *umbra_read_dicom(const char *path, const umbra_load_opt
     return NULL;
 }
 
+/* The real reader's child has an address-space limit of memory_budget()
+ * (see limit_memory in dicom.cpp), which cannot be set under ASan; here
+ * the same budget bounds each allocation, so that a lying element length
+ * is refused as it is in the child, instead of being an out-of-memory
+ * report of libFuzzer. GDCM allocates through operator new. */
+static uint64_t budget = UINT64_MAX;
+
+void *operator new(size_t n)
+{
+    void *p = n <= budget ? malloc(n ? n : 1) : NULL;
+    if (!p) throw std::bad_alloc();
+    return p;
+}
+void *operator new[](size_t n) { return operator new(n); }
+void *operator new(size_t n, const std::nothrow_t &) noexcept { return n <= budget ? malloc(n ? n : 1) : NULL; }
+void *operator new[](size_t n, const std::nothrow_t &) noexcept { return n <= budget ? malloc(n ? n : 1) : NULL; }
+void operator delete(void *p) noexcept { free(p); }
+void operator delete[](void *p) noexcept { free(p); }
+void operator delete(void *p, size_t) noexcept { free(p); }
+void operator delete[](void *p, size_t) noexcept { free(p); }
+void operator delete(void *p, const std::nothrow_t &) noexcept { free(p); }
+void operator delete[](void *p, const std::nothrow_t &) noexcept { free(p); }
+
 static sigjmp_buf escape;
 static volatile sig_atomic_t armed;
 static unsigned long gdcm_aborts;
@@ -51,10 +74,16 @@ static void on_abort(int sig)
     raise(sig);
 }
 
+static void report_aborts(void)
+{
+    if (gdcm_aborts) fprintf(stderr, "fuzz_dicom: %lu GDCM assertions escaped\n", gdcm_aborts);
+}
+
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
     static bool quiet = false;
     if (!quiet) {
+        atexit(report_aborts);
         gdcm::Trace::SetDebug(false);
         gdcm::Trace::SetWarning(false);
         gdcm::Trace::SetError(false);
@@ -73,12 +102,14 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     sigaction(SIGABRT, &sa, &old);
     if (sigsetjmp(escape, 1) == 0) {
         armed = 1;
+        budget = memory_budget(path);
         fuzz_load(path);
         armed = 0;
     } else {
         gdcm_aborts++;
         if (getenv("UMBRA_FUZZ_VERBOSE")) fprintf(stderr, "fuzz_dicom: GDCM aborted (%lu so far)\n", gdcm_aborts);
     }
+    budget = UINT64_MAX;
     sigaction(SIGABRT, &old, NULL);
     return 0;
 }

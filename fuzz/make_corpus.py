@@ -425,7 +425,8 @@ SOP_CT = "1.2.840.10008.5.1.4.1.1.2"
 
 def dicom_file(rows, cols, pixels, bits=16, signed=True, ts="1.2.840.10008.1.2.1", ipp=(0, 0, 0),
                iop=(1, 0, 0, 0, 1, 0), slope=None, inter=None, series="1.2.3.4.5", instance=1,
-               frames=None, stored=None, encapsulated=None, spacing="0.5\\0.5", float_pixels=False):
+               frames=None, stored=None, encapsulated=None, spacing="0.5\\0.5", float_pixels=False,
+               spp=1, photometric="MONOCHROME2"):
     explicit = ts != "1.2.840.10008.1.2"
     big = ts == "1.2.840.10008.1.2.2"
     sop = "1.2.3.4.5.%d" % instance
@@ -442,7 +443,9 @@ def dicom_file(rows, cols, pixels, bits=16, signed=True, ts="1.2.840.10008.1.2.1
     ds += el((0x20, 0x13), "IS", str(instance))
     ds += el((0x20, 0x32), "DS", "\\".join("%g" % x for x in ipp))
     ds += el((0x20, 0x37), "DS", "\\".join("%g" % x for x in iop))
-    ds += el((0x28, 2), "US", us(1, big)) + el((0x28, 4), "CS", "MONOCHROME2")
+    ds += el((0x28, 2), "US", us(spp, big)) + el((0x28, 4), "CS", photometric)
+    if spp > 1:
+        ds += el((0x28, 6), "US", us(0, big))           # PlanarConfiguration
     if frames:
         ds += el((0x28, 8), "IS", str(frames))
     ds += el((0x28, 0x10), "US", us(rows, big)) + el((0x28, 0x11), "US", us(cols, big))

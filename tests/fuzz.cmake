@@ -53,20 +53,33 @@ foreach(t ${UMBRA_FUZZ_TARGETS})
   endif()
 endforeach()
 if(UMBRA_SANITIZE OR UMBRA_FUZZ)
-  # Teem's own leaks on corrupt gzip/bzip2 (see test_readers.lsan.supp).
+  # Teem's own leaks (see fuzz/lsan.supp).
   foreach(t nrrd)
     set_tests_properties(fuzz_${t} PROPERTIES ENVIRONMENT
-      "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/test_readers.lsan.supp:fast_unwind_on_malloc=0:print_suppressions=0")
+      "LSAN_OPTIONS=suppressions=${PROJECT_SOURCE_DIR}/fuzz/lsan.supp:fast_unwind_on_malloc=0:print_suppressions=0")
   endforeach()
 endif()
 
 # The malformed-file corpus (tests/bad/make_bad.py): every case through the tool.
 add_test(NAME bad_inputs COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/bad/make_bad.py
          --check $<TARGET_FILE:umbra_tool> ${CMAKE_CURRENT_BINARY_DIR}/bad)
-set_tests_properties(bad_inputs PROPERTIES LABELS bad TIMEOUT ${UMBRA_TEST_TIMEOUT})
+set_tests_properties(bad_inputs PROPERTIES LABELS bad TIMEOUT 600)
 if(UMBRA_SANITIZE)
   set_tests_properties(bad_inputs PROPERTIES ENVIRONMENT
-    "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/test_readers.lsan.supp:fast_unwind_on_malloc=0:print_suppressions=0")
+    "LSAN_OPTIONS=suppressions=${PROJECT_SOURCE_DIR}/fuzz/lsan.supp:fast_unwind_on_malloc=0:print_suppressions=0")
+endif()
+
+# The same corpus in-process (no process per case: the fast form for the
+# sanitizer builds, see .ci/run).
+add_executable(bad_load bad/bad_load.c ${PROJECT_SOURCE_DIR}/tools/scene.c)
+target_link_libraries(bad_load PRIVATE umbra ${CJSON_LIBRARY})
+target_include_directories(bad_load PRIVATE ${PROJECT_SOURCE_DIR}/tools ${CJSON_INCLUDE_DIR})
+target_compile_definitions(bad_load PRIVATE _POSIX_C_SOURCE=200809L)
+add_test(NAME bad_load COMMAND sh -c "'${Python3_EXECUTABLE}' '${CMAKE_CURRENT_SOURCE_DIR}/bad/make_bad.py' '${CMAKE_CURRENT_BINARY_DIR}/bad-lib' >/dev/null && '$<TARGET_FILE:bad_load>' '${CMAKE_CURRENT_BINARY_DIR}/bad-lib'")
+set_tests_properties(bad_load PROPERTIES LABELS bad TIMEOUT ${UMBRA_TEST_TIMEOUT})
+if(UMBRA_SANITIZE)
+  set_tests_properties(bad_load PROPERTIES ENVIRONMENT
+    "LSAN_OPTIONS=suppressions=${PROJECT_SOURCE_DIR}/fuzz/lsan.supp:fast_unwind_on_malloc=0:print_suppressions=0")
 endif()
 
 # The threaded renderers, for ThreadSanitizer (label tsan).

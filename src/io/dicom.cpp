@@ -40,10 +40,23 @@ extern "C" {
 #include <dirent.h>
 #include <fcntl.h>
 #include <signal.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 #include <strings.h>
 #include <sys/stat.h>
+
+/* Sanitizer runtimes reserve terabytes of address space (see limit_memory). */
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#define UNDER_SANITIZER 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
+#define UNDER_SANITIZER 1
+#endif
+#endif
+#ifndef UNDER_SANITIZER
+#define UNDER_SANITIZER 0
+#endif
 
 #include <algorithm>
 #include <cerrno>
@@ -289,6 +302,13 @@ void read_pixels(const std::string &file, unsigned rows, unsigned cols, unsigned
     if (len != expected_bytes)
         throw failure(fmt("'%s': its pixel data has %lu bytes, not the %zu that %u x %u x %u %s pixels need",
                           file.c_str(), len, expected_bytes, cols, rows, frames, umbra_type_name(t)));
+    /* Native pixel data shorter than the header's size (e.g. fewer frames
+     * than NumberOfFrames) is padded with zeros by GDCM: refuse it. */
+    const gdcm::ByteValue *native = img.GetDataElement().GetByteValue();
+    if (native && !img.GetDataElement().GetSequenceOfFragments() && native->GetLength() < expected_bytes)
+        throw failure(fmt("'%s' is truncated: its pixel data has %u bytes, not the %zu that %u x %u x %u %s pixels need",
+                          file.c_str(), (unsigned)native->GetLength(), expected_bytes, cols, rows, frames,
+                          umbra_type_name(t)));
     if (!img.GetBuffer(static_cast<char *>(out)))
         throw failure(fmt("'%s': GDCM cannot decode its pixel data (truncated, or a compression it does not support)",
                           file.c_str()));
@@ -606,6 +626,56 @@ bool send_frame(int fd, char kind, const void *a, size_t na, const void *b, size
            (!nb || write_all(fd, b, nb));
 }
 
+/* How much memory GDCM may take for the series at path: 1 GiB plus 32 times
+ * the bytes of the files it may read (compressed pixel data rarely exceeds
+ * 1:32). A malformed element length makes GDCM allocate (and zero) up to
+ * 4 GiB for a file of a few hundred bytes (found by fuzz_dicom); with this
+ * bound the allocation fails, and the series is refused, at once. */
+uint64_t memory_budget(const char *path)
+{
+    struct stat st;
+    if (stat(path, &st) != 0) return 0;
+    uint64_t bytes = 0;
+    std::string folder = path;
+    if (!S_ISDIR(st.st_mode)) {
+        bytes = (uint64_t)st.st_size;       /* counted twice if it is a candidate: harmless */
+        size_t s = folder.rfind('/');
+        folder = s == std::string::npos ? "." : s == 0 ? "/" : folder.substr(0, s);
+    }
+    try {
+        for (const auto &f : list_folder(folder))
+            if (stat(f.c_str(), &st) == 0) bytes += (uint64_t)st.st_size;
+    } catch (const failure &) {
+        /* read_series will say what is wrong with the folder */
+    }
+    const uint64_t gib = (uint64_t)1 << 30;
+    return bytes > (UINT64_MAX - gib) / 32 ? UINT64_MAX : gib + 32 * bytes;
+}
+
+/* Cap the child's address space at what it maps now plus the budget, so an
+ * absurd allocation fails (std::bad_alloc) instead of taking the machine's
+ * memory. Not under AddressSanitizer or ThreadSanitizer, whose shadow
+ * memory is terabytes of address space (the fuzz target applies the same
+ * budget to each allocation instead, see fuzz_dicom.cpp). */
+void limit_memory(const char *path)
+{
+#if !UNDER_SANITIZER
+    unsigned long pages = 0;
+    FILE *f = fopen("/proc/self/statm", "r");
+    if (!f) return;
+    int ok = fscanf(f, "%lu", &pages) == 1;
+    fclose(f);
+    uint64_t now = (uint64_t)pages * (uint64_t)sysconf(_SC_PAGESIZE), budget = memory_budget(path);
+    if (!ok || budget > RLIM_INFINITY - now) return;
+    struct rlimit r;
+    if (getrlimit(RLIMIT_AS, &r) != 0 || (r.rlim_max != RLIM_INFINITY && r.rlim_max < now + budget)) return;
+    r.rlim_cur = now + budget;
+    setrlimit(RLIMIT_AS, &r);
+#else
+    (void)path;
+#endif
+}
+
 [[noreturn]] void child(int fd, const char *path, const umbra_load_options *opt)
 {
     /* Leave the parent's signal handlers (which remove its temporary
@@ -619,6 +689,7 @@ bool send_frame(int fd, char kind, const void *a, size_t na, const void *b, size
     gdcm::Trace::SetDebug(false);
     gdcm::Trace::SetWarning(false);
     gdcm::Trace::SetError(false);
+    limit_memory(path);
     std::vector<std::string> warnings;
     std::string err;
     umbra_volume *vol = NULL;
@@ -628,7 +699,8 @@ bool send_frame(int fd, char kind, const void *a, size_t na, const void *b, size
     } catch (const failure &e) {
         err = e.what();
     } catch (const std::bad_alloc &) {
-        err = fmt("out of memory reading '%s'", path);
+        err = fmt("'%s': GDCM needs more than its memory budget of %.3g GB for the series "
+                  "(a file is malformed, or memory is short)", path, (double)memory_budget(path) / 1e9);
     } catch (const std::exception &e) {
         err = fmt("'%s': %s", path, e.what());
     } catch (...) {

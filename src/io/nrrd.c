@@ -117,7 +117,7 @@ static size_t header_length(const char *buf, size_t n, int *ended)
 /* Read the header text: everything up to the blank line that ends it (the
  * data follows in an attached .nrrd), or the whole file (a detached .nhdr).
  * The result is NUL-terminated and malloc'd. */
-static int read_header_text(const char *path, char **text)
+static int read_header_text(const char *path, char **text, size_t *got_out, int *whole)
 {
     int64_t size = umbra_file_size(path);
     if (size < 0) return -1;
@@ -142,6 +142,8 @@ static int read_header_text(const char *path, char **text)
     }
     buf[hlen] = '\0';
     *text = buf;
+    *got_out = got;             /* what follows the header stays in buf */
+    *whole = (int64_t)got == size;
     return 0;
 }
 
@@ -262,7 +264,7 @@ static int check_sizes(const char *path, const char *value)
 }
 
 /* One header line "field: value". */
-static int check_header_line(const char *path, char *line, int *in_list)
+static int check_header_line(const char *path, char *line, int *in_list, int *have_dim)
 {
     size_t len = strlen(line);
     if (len && line[len - 1] == '\r') line[--len] = '\0';
@@ -277,6 +279,11 @@ static int check_header_line(const char *path, char *line, int *in_list)
     if (!colon) return 0;       /* Teem will say what is wrong with it */
     const char *value = colon + 1 + strspn(colon + 1, " \t");
     size_t klen = (size_t)(colon - line);
+    if (field_is(line, klen, "dimension")) *have_dim = 1;
+    /* Teem refuses a data file before the dimension, and leaks its LIST
+     * when it does: refuse it first. */
+    if (field_is(line, klen, "datafile") && !*have_dim)
+        return umbra_error_set("'%s': the \"data file\" field comes before \"dimension\"", path);
     if (field_is(line, klen, "datafile")) return check_data_file(path, value, in_list);
     if (field_is(line, klen, "sizes")) return check_sizes(path, value);
     return 0;
@@ -286,7 +293,12 @@ static int check_header_line(const char *path, char *line, int *in_list)
 static int prescan_header(const char *path)
 {
     char *text = NULL;
-    if (read_header_text(path, &text)) return -1;
+    size_t got = 0;
+    int whole = 0;
+    if (read_header_text(path, &text, &got, &whole)) return -1;
+    size_t hlen = strlen(text);
+    /* (buf[hlen] was the newline of the blank line that ends the header.) */
+    int ends_with_newline = got > 0 && (got - 1 == hlen || text[got - 1] == '\n');
     /* The magic must be the whole first line: Teem reads a file whose first
      * line is anything else ("NRRD0002nan") as another format (plain text
      * numbers, PNM, ...), and leaks doing so. */
@@ -295,10 +307,25 @@ static int prescan_header(const char *path)
         free(text);
         return umbra_error_set("'%s' is not a NRRD file (its first line is not NRRD000x)", path);
     }
-    int rc = 0, in_list = 0;
+    int rc = 0, in_list = 0, have_dim = 0;
     char *save = NULL;
     for (char *line = strtok_r(text, "\n", &save); line && !rc; line = strtok_r(NULL, "\n", &save))
-        rc = check_header_line(path, line, &in_list);
+        rc = check_header_line(path, line, &in_list, &have_dim);
+    /* Teem reads the file names of a LIST to the end of the file, past the
+     * blank line: they must all be text (a NUL byte makes Teem read past
+     * its line buffer), and checked like the others. */
+    /* A LIST whose last line has no newline makes Teem read past that
+     * line's buffer (found by fuzz_nrrd). */
+    if (!rc && in_list && !ends_with_newline)
+        rc = umbra_error_set("'%s': the LIST of data files does not end with a newline", path);
+    if (!rc && in_list && hlen + 1 < got) {
+        if (!whole)
+            rc = umbra_error_set("'%s': the LIST of data files goes on past %u bytes", path, NRRD_HEADER_MAX);
+        else if (memchr(text + hlen + 1, '\0', got - hlen - 1))
+            rc = umbra_error_set("'%s': the LIST of data files contains a NUL byte", path);
+        for (char *line = strtok_r(text + hlen + 1, "\n", &save); line && !rc; line = strtok_r(NULL, "\n", &save))
+            rc = check_header_line(path, line, &in_list, &have_dim);
+    }
     free(text);
     return rc;
 }

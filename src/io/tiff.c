@@ -93,6 +93,8 @@ static int page(TIFF *t, const char *path, int index, page_info *p)
     return 0;
 }
 
+static double max_ratio(TIFF *t);
+
 /* Decode the current page into out (width*height values). */
 static int read_page(TIFF *t, const char *path, int index, const page_info *p, unsigned char *out)
 {
@@ -106,6 +108,13 @@ static int read_page(TIFF *t, const char *path, int index, const page_info *p, u
         tmsize_t tsize = TIFFTileSize(t);
         if (tsize <= 0 || (uint64_t)tsize != (uint64_t)tw * th * vs)
             return umbra_error_set("'%s': page %d has an inconsistent tile size", path, index + 1);
+        /* One tile's data must fit in the file too (a 5 x 4 page with a
+         * tile of gigabytes is a lie), before its buffer is allocated. */
+        int64_t fsize = umbra_file_size(path);
+        if (fsize < 0) return -1;
+        if ((double)tsize > max_ratio(t) * (double)fsize || umbra_check_alloc((uint64_t)tsize, path))
+            return umbra_error_set("'%s' is truncated: page %d has tiles of %u x %u (%lld bytes), more than the "
+                                   "file can hold", path, index + 1, tw, th, (long long)tsize);
         unsigned char *buf = malloc((size_t)tsize);
         if (!buf) return umbra_error_set("out of memory reading '%s'", path);
         for (uint32_t y = 0; y < p->height; y += th)
@@ -142,7 +151,8 @@ static int read_page(TIFF *t, const char *path, int index, const page_info *p, u
 
 /* How many bytes of image one byte of the current page's data can hold at
  * most: uncompressed 1, PackBits 64, Deflate 1032 (zlib's limit), LZW 4096
- * (a 12-bit code per dictionary string); others are not bounded here. */
+ * (a 12-bit code per dictionary string), any other 65536 (ZSTD's run-length
+ * blocks, the best of the others, stay below 32768). */
 static double max_ratio(TIFF *t)
 {
     uint16_t c = COMPRESSION_NONE;
@@ -152,7 +162,7 @@ static double max_ratio(TIFF *t)
     case COMPRESSION_PACKBITS: return 64;
     case COMPRESSION_DEFLATE: case COMPRESSION_ADOBE_DEFLATE: return 1032;
     case COMPRESSION_LZW: return 4096;
-    default: return 1e300;
+    default: return 65536;
     }
 }
 

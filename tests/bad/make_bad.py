@@ -101,15 +101,15 @@ def nifti_cases():
     b = bytearray(h2)
     struct.pack_into("<q", b, 168, -1)
     case("nifti/n2-negative-offset.nii", bytes(b[:-8]), "truncated")
-    case("nifti/gzip-corrupt.nii.gz", b"\x1f\x8b\x08\x00\0\0\0\0\0\x03" + bytes(range(200)), "")
-    case("nifti/gzip-cut.nii.gz", gz(good)[:40], "")
+    case("nifti/gzip-corrupt.nii.gz", b"\x1f\x8b\x08\x00\0\0\0\0\0\x03" + bytes(range(200)), "cannot read its header")
+    case("nifti/gzip-cut.nii.gz", gz(good)[:40], "truncated")
     big = mc.nifti1_header((200, 200, 200), "float64") + bytes(4)
     case("nifti/gzip-claims-more.nii.gz", gz(big + bytes(1000)), "more than the compressed")
     case("nifti/pair-no-img.hdr", mc.nifti1_header((4, 4, 4), "uint8", magic=b"ni1\0", vox_offset=0.0), "is missing")
     case("nifti/pair-short-img.hdr", {"nifti/pair-short-img.hdr": mc.nifti1_header((8, 8, 8), "uint8", magic=b"ni1\0", vox_offset=0.0),
                                       "nifti/pair-short-img.img": bytes(100)}, "truncated", target="nifti/pair-short-img.hdr")
     case("nifti/img-no-hdr.img", bytes(64), "cannot read its header")
-    case("nifti/empty.nii", b"", "")
+    case("nifti/empty.nii", b"", "not a NIfTI or ANALYZE file")
 
 
 # ------------------------------------------------------------------ VTK XML
@@ -143,7 +143,7 @@ def vti_cases():
     case("vti/five-extent.vti", doc(ok, extent="0 2 0 1 0"), "WholeExtent")
     case("vti/absurd-extent.vti", doc(ok, extent="0 2000000000000 0 2000000000000 0 2000000000000"), "WholeExtent")
     case("vti/overflow-extent.vti", doc(ok, extent="0 1099511627776 0 1099511627776 0 1099511627776"), "absurdly large")
-    case("vti/huge-extent.vti", doc(vti_piece(ascii_array(twelve), extent="0 99999 0 99999 0 99999"), extent="0 99999 0 99999 0 99999"), "")
+    case("vti/huge-extent.vti", doc(vti_piece(ascii_array(twelve), extent="0 99999 0 99999 0 99999"), extent="0 99999 0 99999 0 99999"), "has at most 13 values")
     case("vti/lying-extent.vti", doc(vti_piece(ascii_array(twelve), extent="0 999 0 999 0 999"), extent="0 999 0 999 0 999"), "has at most 13 values")
     case("vti/lying-extent-binary.vti", doc(vti_piece(binary_array(good64_12()), extent="0 999 0 999 0 999"), extent="0 999 0 999 0 999"), "truncated")
     case("vti/lying-extent-zlib.vti", doc(vti_piece(binary_array(good64_12()), extent="0 999 0 999 0 999"), extent="0 999 0 999 0 999",
@@ -163,7 +163,7 @@ def vti_cases():
     case("vti/base64-cut.vti", doc(vti_piece(binary_array(good64[:10]))), "truncated")
     case("vti/base64-cut-quad.vti", doc(vti_piece(binary_array(good64[:-1]))), "base64 text ends")
     case("vti/base64-misplaced-pad.vti", doc(vti_piece(binary_array("A=AA" + good64[4:]))), "padding")
-    case("vti/base64-pad-bits.vti", doc(vti_piece(binary_array(base64.b64encode(struct.pack("<I", 12) + raw).decode()[:-4] + "AAB="))), "")
+    case("vti/base64-pad-bits.vti", doc(vti_piece(binary_array(base64.b64encode(struct.pack("<I", 12) + raw).decode()[:-4] + "AAB="))), "non-zero padding bits")
     case("vti/binary-size-lies.vti", doc(vti_piece(binary_array(base64.b64encode(struct.pack("<I", 13) + raw + b"x").decode()))), "holds 13 bytes")
     case("vti/binary-extra.vti", doc(vti_piece(binary_array(good64 + "AAAA"))), "more data")
     data = bytes(range(64))
@@ -178,7 +178,7 @@ def vti_cases():
     case("vti/zlib-sizes-past-end.vti", doc(zpiece(base64.b64encode(big_csize).decode() + base64.b64encode(blocks).decode()),
                                             extent="0 3 0 3 0 3", compressor="vtkZLibDataCompressor"), "run past the end")
     case("vti/zlib-short.vti", doc(zpiece(base64.b64encode(hdr).decode() + base64.b64encode(blocks[:-6]).decode()),
-                                   extent="0 3 0 3 0 3", compressor="vtkZLibDataCompressor"), "")
+                                   extent="0 3 0 3 0 3", compressor="vtkZLibDataCompressor"), "run past the end")
     case("vti/lz4.vti", doc(ok, compressor="vtkLZ4DataCompressor"), "vtkLZ4DataCompressor")
     case("vti/byte-order.vti", doc(ok).replace(b"LittleEndian", b"MiddleEndian"), "byte_order")
     case("vti/header-type.vti", doc(ok, header64=True).replace(b"UInt64", b"UInt16"), "header_type")
@@ -240,16 +240,24 @@ def vtk_cases():
 
 def dicom_cases():
     px = mc.pack(mc.values(12, "int16"), "int16")
+
+    def case(name, files, expect, target=None):
+        """A single DICOM file is read with the rest of its folder (the
+        series): each such case gets a folder of its own."""
+        if isinstance(files, (bytes, str)):
+            stem = name[:-4]
+            files = {stem + "/" + os.path.basename(name): files}
+            target = stem + "/" + os.path.basename(name)
+        globals()["case"](name, files, expect, target=target)
     good = mc.dicom_file(4, 3, px)
-    case("dicom/pixels-cut.dcm", good[:-5], "")
-    case("dicom/header-only.dcm", good[:200], "")
-    case("dicom/zero-bytes.dcm", b"", "")
-    case("dicom/colour.dcm", mc.dicom_file(4, 3, px * 3).replace(
-        b"\x28\x00\x02\x00US\x02\x00\x01\x00", b"\x28\x00\x02\x00US\x02\x00\x03\x00"), "")
-    case("dicom/frames-missing.dcm", mc.dicom_file(4, 3, px * 3, frames=5), "")
-    case("dicom/rle-corrupt.dcm", mc.dicom_file(4, 3, None, ts="1.2.840.10008.1.2.5", encapsulated=[b"\x01\0\0\0\x40\0\0\0" + bytes(60) + b"\x80" * 10]), "")
+    case("dicom/pixels-cut.dcm", good[:-5], "truncated")
+    case("dicom/header-only.dcm", good[:200], "malformed")
+    case("dicom/zero-bytes.dcm", b"", "not a DICOM file that GDCM can read")
+    case("dicom/colour.dcm", mc.dicom_file(4, 3, bytes(36), bits=8, signed=False, spp=3, photometric="RGB"), "samples per pixel")
+    case("dicom/frames-missing.dcm", mc.dicom_file(4, 3, px * 3, frames=5), "truncated")
+    case("dicom/rle-corrupt.dcm", mc.dicom_file(4, 3, None, ts="1.2.840.10008.1.2.5", encapsulated=[b"\x01\0\0\0\x40\0\0\0" + bytes(60) + b"\x80" * 10]), "cannot decode its pixel data")
     co = mc.dicom_file(4, 3, px, ts="1.2.840.10008.1.2.1.99")
-    case("dicom/deflate-corrupt.dcm", co[:-20] + b"\xff" * 20, "")
+    case("dicom/deflate-corrupt.dcm", co[:-20] + b"\xff" * 20, "not a DICOM file that GDCM can read")
     same = {"dicom/same-position/%d.dcm" % k: mc.dicom_file(4, 3, px, ipp=(0, 0, 1), instance=k + 1) for k in range(2)}
     case("dicom/same-position", same, "same slice position", target="dicom/same-position")
     orient = {"dicom/orientations/0.dcm": mc.dicom_file(4, 3, px, ipp=(0, 0, 0), instance=1),
@@ -267,7 +275,13 @@ def dicom_cases():
              "dicom/mixed-frames/1.dcm": mc.dicom_file(4, 3, px * 2, frames=2, ipp=(0, 0, 1), instance=2)}
     case("dicom/mixed-frames", mixed, "multi-frame", target="dicom/mixed-frames")
     case("dicom/no-dicom-here", {"dicom/no-dicom-here/readme.txt": b"hello"}, "no DICOM files", target="dicom/no-dicom-here")
-    case("dicom/magic-only.dcm", bytes(128) + b"DICM", "")
+    case("dicom/magic-only.dcm", bytes(128) + b"DICM", "malformed")
+    # A private OB element claiming 3.75 GiB before the pixel data: GDCM
+    # allocates and zeroes what it claims, unless the reader's memory budget
+    # (1 GiB + 32 x the series' bytes) stops it.
+    at = good.index(b"\xe0\x7f\x10\x00")
+    case("dicom/huge-element.dcm", good[:at] + struct.pack("<HH2sHI", 0x0029, 0x1010, b"OB", 0, 0xF0000000) + good[at:],
+         "not a DICOM file that GDCM can read")
 
 
 # ------------------------------------------------------------------ TIFF
@@ -295,19 +309,23 @@ def tiff_cases():
     case("tiff/12-bit.tif", patch_tag(good, 258, 12), "12-bit")
     case("tiff/half-float.tif", patch_tag(patch_tag(good, 258, 16), 339, 3), "format 3")
     case("tiff/complex.tif", patch_tag(good, 339, 6), "format 6")
-    case("tiff/zero-width.tif", patch_tag(good, 256, 0), "")
+    case("tiff/zero-width.tif", patch_tag(good, 256, 0), "not a readable TIFF file")
     case("tiff/huge-page.tif", patch_tag(patch_tag(good, 256, 60000), 257, 60000), "truncated")
+    case("tiff/huge-tile.tif", mc.tiff_file([dict(pg, width=16, height=16, data=bytes(512), tile=(16, 16))]).replace(
+        struct.pack("<HHII", 323, 3, 1, 16), struct.pack("<HHII", 323, 4, 1, 0x7ff0)), "more than the file can hold")
     case("tiff/huge-deflate.tif", patch_tag(patch_tag(mc.tiff_file([dict(pg, compression=8)]), 256, 60000), 257, 60000), "truncated")
-    case("tiff/strip-offset-past.tif", patch_tag(good, 273, 10 ** 6), "")
-    case("tiff/deflate-corrupt.tif", mc.tiff_file([dict(pg, compression=8, data=bytes(40))]).replace(zlib.compress(bytes(40)), b"\x78\x9c\xff\xff\xff\xff\xff\xff"), "")
-    case("tiff/compression-unknown.tif", patch_tag(good, 259, 4242), "")
-    case("tiff/ifd-loop.tif", good[:4] + struct.pack("<I", 8) + good[8:], "")
-    case("tiff/empty.tif", b"", "")
-    case("tiff/png.tif", b"\x89PNG\r\n\x1a\n" + bytes(40), "")
+    case("tiff/strip-offset-past.tif", patch_tag(good, 273, 10 ** 6), "truncated or cannot be decoded")
+    z = zlib.compress(bytes(40))
+    case("tiff/deflate-corrupt.tif", mc.tiff_file([dict(pg, compression=8, data=bytes(40))]).replace(z, z[:2] + b"\xff" * (len(z) - 2)),
+         "cannot be decoded")
+    case("tiff/compression-unknown.tif", patch_tag(good, 259, 4242), "4242")
+    case("tiff/ifd-loop.tif", good[:4] + struct.pack("<I", 8) + good[8:], "not a readable TIFF file")
+    case("tiff/empty.tif", b"", "not a readable TIFF file")
+    case("tiff/png.tif", b"\x89PNG\r\n\x1a\n" + bytes(40), "bad magic number")
     two = {"tiff/stack-types/0.tif": good, "tiff/stack-types/1.tif": mc.tiff_file([dict(pg, tname="uint8", data=bytes(20))])}
     case("tiff/stack-types", two, "unlike", target="tiff/stack-types")
     bad = {"tiff/stack-broken/0.tif": good, "tiff/stack-broken/1.tif": good[:30]}
-    case("tiff/stack-broken", bad, "", target="tiff/stack-broken")
+    case("tiff/stack-broken", bad, "not a readable TIFF file", target="tiff/stack-broken")
 
 
 # ------------------------------------------------------------------ Voreen .vvd, .dat
@@ -391,34 +409,40 @@ def cross_cases():
     case("cross/vtk-as.vti", vtk, "not well-formed XML")
     case("cross/vti-as.vtk", vti, "not a VTK legacy file")
     case("cross/png-as.tif", png, "not a readable TIFF")
-    case("cross/nii-as.dcm", nii, "")
+    case("cross/nii-as.dcm", {"cross/nii-as/nii-as.dcm": nii}, "not a DICOM file that GDCM can read", target="cross/nii-as/nii-as.dcm")
     case("cross/vti-as.vvd", vti, "not a Voreen volume description")
     case("cross/vvd-as.dat", vvd_doc(), "Key: value")
-    case("cross/nrrd-as.dat", nrrd, "")
+    case("cross/nrrd-as.dat", nrrd, "holds binary data")
     case("cross/garbage.xyz", bytes(range(256)), "unknown volume format")
     case("cross/text-no-ext", "hello world\n", "unknown volume format")
     case("cross/headerless.raw", bytes(64), "headerless raw")
     case("cross/folder.nrrd", {"cross/folder.nrrd/x": b""}, "holds no DICOM files", target="cross/folder.nrrd")
     case("cross/empty-folder", {"cross/empty-folder/.keep": b""}, "no DICOM files", target="cross/empty-folder")
     for ext in ("nrrd", "nhdr", "mha", "mhd", "nii", "vti", "vtk", "tif", "vvd", "dat", "dcm"):
-        case("cross/missing.%s" % ext, {}, "", target="cross/missing.%s" % ext)
+        case("cross/missing.%s" % ext, {}, "cannot open", target="cross/missing.%s" % ext)
     for ext in ("nrrd", "mha", "dat", "vvd"):
-        case("cross/empty.%s" % ext, b"", "")
+        case("cross/empty.%s" % ext, b"", {"nrrd": "not a NRRD file", "mha": "no ElementDataFile", "dat": "not a raw-volume header",
+                                           "vvd": "not well-formed XML"}[ext])
     # Detached headers whose data file is missing, a folder, or itself a header.
     case("cross/nhdr-missing-data.nhdr", "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 2 2 2\nencoding: raw\ndata file: gone.raw\n", "gone.raw")
     case("cross/mhd-missing-data.mhd", "NDims = 3\nDimSize = 2 2 2\nElementType = MET_UCHAR\nElementDataFile = gone.raw\n", "gone.raw")
     case("cross/mhd-folder-data.mhd", {"cross/mhd-folder-data.mhd": "NDims = 3\nDimSize = 2 2 2\nElementType = MET_UCHAR\nElementDataFile = sub\n",
-                                       "cross/sub/x": b""}, "", target="cross/mhd-folder-data.mhd")
+                                       "cross/sub/x": b""}, "is a folder", target="cross/mhd-folder-data.mhd")
     case("cross/mhd-self-data.mhd", "NDims = 3\nDimSize = 64 64 64\nElementType = MET_UCHAR\nElementDataFile = mhd-self-data.mhd\n", "truncated")
     case("cross/nhdr-gzip-corrupt.nhdr", {"cross/nhdr-gzip-corrupt.nhdr": "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 2 2 2\nencoding: gzip\ndata file: corrupt.gz\n",
-                                          "cross/corrupt.gz": b"\x1f\x8b\x08\x00\0\0\0\0\0\x03" + bytes(range(40))}, "", target="cross/nhdr-gzip-corrupt.nhdr")
+                                          "cross/corrupt.gz": b"\x1f\x8b\x08\x00\0\0\0\0\0\x03" + bytes(range(40))}, "cannot read its gzip voxel data", target="cross/nhdr-gzip-corrupt.nhdr")
     case("cross/nrrd-gzip-bomb.nrrd", b"NRRD0004\ntype: double\ndimension: 3\nsizes: 500 500 500\nendian: little\nencoding: gzip\n\n" + gz(bytes(1000)), "cannot hold")
     case("cross/nrrd-hex-short.nrrd", b"NRRD0004\ntype: uint8\ndimension: 3\nsizes: 10 10 10\nencoding: hex\n\n" + b"00" * 400, "cannot hold")
     case("cross/nrrd-ascii-lie.nrrd", b"NRRD0004\ntype: float\ndimension: 3\nsizes: 1000 1000 1000\nencoding: ascii\n\n1 2 3\n", "cannot hold")
     case("cross/mha-zlib-lie.mha", b"NDims = 3\nDimSize = 1000 1000 100\nElementType = MET_UCHAR\nCompressedData = True\nElementDataFile = LOCAL\n" +
          zlib.compress(bytes(1000)), "cannot hold")
     case("cross/mha-zlib-bomb.mha", b"NDims = 3\nDimSize = 2000 2000 2000\nElementType = MET_DOUBLE\nCompressedData = True\nElementDataFile = LOCAL\n" +
-         zlib.compress(bytes(1000)), "")
+         zlib.compress(bytes(1000)), "cannot hold")
+    case("cross/nrrd-list-nul.nhdr", b"NRRD0004\ntype: uint8\ndimension: 3\nsizes: 16 32 2\nencoding: raw\ndata file: LIST\ns0.raw\n\n\0\1\2\n",
+         "LIST of data files contains a NUL byte")
+    case("cross/nrrd-list-no-newline.nhdr", "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 16 32 2\nencoding: raw\ndata file: LIST\ns0.raw\ns1.raw",
+         "does not end with a newline")
+    case("cross/nrrd-list-first.nhdr", "NRRD0004\ndata file: LIST\ns0.raw\ntype: uint8\ndimension: 3\n", "comes before \"dimension\"")
     case("cross/nrrd-magic-line.nrrd", b"NRRD0002nan\n\x08int8\x07", "first line is not NRRD000x")
     case("cross/nrrd-4d.nrrd", b"NRRD0004\ntype: uint8\ndimension: 4\nsizes: 2 2 2 2\nencoding: raw\n\n" + bytes(16), "4-dimensional")
     case("cross/nrrd-vector.nrrd", b"NRRD0004\ntype: uint8\ndimension: 3\nsizes: 3 2 2\nkinds: RGB-color domain domain\nencoding: raw\n\n" + bytes(12), "components")
@@ -443,14 +467,14 @@ def tf_cases():
     t("points-count.json", '{"RGBPoints": [0, 0, 0, 0], "Points": [0, 1]}', "multiple of 4")
     t("empty-list.json", "[]", "no colour-map object")
     t("empty.json", "", "not valid JSON")
-    t("short.vp", "1\n1\n0.9\n0.1\n", "")
+    t("short.vp", "1\n1\n0.9\n0.1\n", "has 9 lines")
     t("count-lies.vp", "1\n1\n0.9\n0.1\n0.2\n10\n8 0 0 1 1\n2 0 1\n8 0 0 0 0 1 1 1 1\n", "says 8 numbers follow but 4 do")
-    t("negative-count.vp", "1\n1\n0.9\n0.1\n0.2\n10\n-4 0 0 1 1\n2 0 1\n8 0 0 0 0 1 1 1 1\n", "")
+    t("negative-count.vp", "1\n1\n0.9\n0.1\n0.2\n10\n-4 0 0 1 1\n2 0 1\n8 0 0 0 0 1 1 1 1\n", "negative count")
     t("count-huge.vp", "1\n1\n0.9\n0.1\n0.2\n10\n99999999999999999999999 0 0\n2 0 1\n8 0 0 0 0 1 1 1 1\n", "impossibly large count")
     t("word.vp", "1\n1\n0.9\n0.1\n0.2\n10\n4 0 zero 1 1\n2 0 1\n8 0 0 0 0 1 1 1 1\n", "not a finite number")
-    t("no-property.xml", "<MRML><Other/></MRML>", "")
-    t("broken.xml", "<MRML><VolumeProperty scalarOpacity=\"4 0 0 1 1\"", "")
-    t("property-missing-attr.xml", '<VolumeProperty name="x" scalarOpacity="4 0 0 1 1"/>', "")
+    t("no-property.xml", "<MRML><Other/></MRML>", "no VolumeProperty")
+    t("broken.xml", "<MRML><VolumeProperty scalarOpacity=\"4 0 0 1 1\"", "not valid XML")
+    t("property-missing-attr.xml", '<VolumeProperty name="x" scalarOpacity="4 0 0 1 1"/>', "no colorTransfer")
     files = dict(volume)
     files["tf/presets.xml"] = '<MRML><VolumeProperty name="A" scalarOpacity="4 0 0 1 1" colorTransfer="8 0 0 0 0 1 1 1 1"/></MRML>'
     case("tf/presets-name", files, "no VolumeProperty named 'Nope'", target=vol, cmd="render", args=["--tf", "@tf/presets.xml#Nope"])
