@@ -41,6 +41,17 @@ int umbra_pool_threads(const umbra_pool *p);
 void umbra_pool_run(umbra_pool *p, int64_t ntasks,
                     void (*fn)(void *ctx, int64_t task, int worker), void *ctx);
 
+/* ---- scratch buffers kept between frames (util.c) ---- */
+/* A renderer keeps its per-frame work arrays (tens of megabytes for the
+ * slicer) from one frame to the next: fresh pages cost a page fault each,
+ * which was a tenth of a half-angle frame. Slots are the caller's; a slot
+ * grows when asked for more and keeps its (stale) contents otherwise. */
+enum { UMBRA_SCRATCH_SLOTS = 24 };
+typedef struct { void *p[UMBRA_SCRATCH_SLOTS]; size_t cap[UMBRA_SCRATCH_SLOTS]; } umbra_scratch;
+/* At least bytes (> 0) in slot; NULL (with the error set) if out of memory. */
+void *umbra_scratch_get(umbra_scratch *s, int slot, size_t bytes, const char *what);
+void umbra_scratch_free(umbra_scratch *s);
+
 /* ---- files ---- */
 /* Read a whole file into a malloc'd buffer (plus a NUL byte). limit: refuse
  * files larger than this (0 = no limit beyond memory). */

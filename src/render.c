@@ -15,6 +15,7 @@ struct umbra_renderer {
     umbra_pool *pool;
     umbra_light_grid *grid;     /* cached between frames */
     umbra_macrocells *cells;    /* cached while the volume stays the same */
+    umbra_scratch scratch;      /* per-frame work arrays, reused */
 };
 
 static const char *const shadow_names[] = {"none", "halfangle", "lightvolume", "raymarch"};
@@ -76,6 +77,7 @@ void umbra_renderer_free(umbra_renderer *r)
     umbra_pool_free(r->pool);
     umbra_light_grid_free(r->grid);
     umbra_macrocells_free(r->cells);
+    umbra_scratch_free(&r->scratch);
     free(r);
 }
 
@@ -137,6 +139,7 @@ int umbra_render(umbra_renderer *r, const umbra_volume *vol, const umbra_tf *tf,
     }
     umbra_macrocells_classify(r->cells, &fr.lut, opt->no_empty_skip);
     fr.mc = r->cells;
+    fr.scratch = &r->scratch;
     int nw = umbra_pool_threads(r->pool);
     int64_t *counters = calloc(3 * (size_t)nw, sizeof *counters);
     if (!counters) { umbra_error_set("out of memory"); goto done; }

@@ -160,6 +160,7 @@ typedef struct umbra_frame {
     umbra_pool *pool;
     struct umbra_light_grid *grid;   /* lightvolume only */
     const struct umbra_macrocells *mc; /* empty-space skipping */
+    umbra_scratch *scratch;  /* the renderer's work arrays, kept between frames */
     /* progress over all tasks of the current phase (render.c) */
     struct { const char *phase; int64_t total; int64_t done; } prog;
     /* per-worker counters, summed into the stats */

@@ -15,22 +15,40 @@
 
 enum { ROWS_PER_TASK = 4, SLICE_RUNS = 6 };
 
+/* The slicer's work arrays, in the renderer's scratch slots (kept between
+ * frames). Event lists take five slots each, from EYE_ACT and LIGHT_ACT. */
+enum { S_EYE, S_EYE_HOT, S_EYE_UV, S_EYE_ROW_KF, S_EYE_ROW_KL, S_LIGHT, S_LIGHT_HOT, S_LIGHT_ROW_KF,
+       S_LIGHT_ROW_KL, S_L, S_TMP, S_EYE_ACT, S_LIGHT_ACT = S_EYE_ACT + 5, S_END = S_LIGHT_ACT + 5 };
+
 /* Light below this is treated as gone (0.1%: well under what an 8-bit
  * image shows, like early ray termination for the eye). */
 #define LIGHT_GONE 1e-3f
 
 /* One ray, eye or light, with everything the slice loop needs as linear
- * functions of its parameter t (world units): computed once per frame. */
+ * functions of its parameter t (world units): computed once per frame.
+ * The slice loop reads each active ray once per slice, so what it needs on
+ * every slice is kept apart (slice_hot, 36 bytes): for the slices whose
+ * whole segment lies inside the box the sample position is p0 + k dp. The
+ * rest (slice_ray) is read only at the box's faces, where the segment is
+ * clipped, and to build the event lists. */
+typedef struct {
+    float p0[3], dp[3];       /* index-space sample position on slice k: p0 + k dp */
+    float seg;                /* length of one slice's segment on this ray */
+    int32_t kin, kout;        /* slices whose segment lies wholly inside the box */
+} slice_hot;
+
 typedef struct {
     float base[3], step[3];   /* index-space position: base + step * t */
     float t0, t1;             /* where it is inside the volume's box */
     float tk0, dtk;           /* slice k's plane is crossed at t = tk0 + k dtk */
-    float seg;                /* length of one slice's segment on this ray */
     int32_t kf, kl;           /* first and last slice it visits (kf > kl: none) */
     int32_t nrun;             /* slices visited: runs over non-empty cells */
     int32_t run_kf[SLICE_RUNS], run_kl[SLICE_RUNS];
     float ub, us, vb, vs;     /* eye rays: light-buffer texel coords at t */
 } slice_ray;
+
+/* Eye rays: light-buffer texel coords on slice k (interior slices). */
+typedef struct { float u0, du, v0, dv; } slice_uv;
 
 /* Per row, what a slice has to visit. Each run of a ray over non-empty
  * cells is an event [kf, kl]; events enter the row's active list at their
@@ -54,7 +72,10 @@ typedef struct {
     double d;                /* slice spacing along s (world) */
     double c_top;            /* s.x of the first slice */
     int32_t k;               /* current slice */
+    int32_t nslices;
     slice_ray *eye;          /* per pixel */
+    slice_hot *eye_hot;
+    slice_uv *eye_uv;
     int32_t *eye_row_kf, *eye_row_kl;
     active_rows eye_act, light_act;
     /* light buffer */
@@ -64,6 +85,7 @@ typedef struct {
     float sl;                       /* s.l */
     float *L, *tmp;                 /* light per texel (channels each), blur scratch */
     slice_ray *light;               /* per texel */
+    slice_hot *light_hot;
     int32_t *light_row_kf, *light_row_kl;
     /* Forward-scattering blur: variance gained per slice, accumulated until
      * worth a blur; rows [blur_j0, blur_j1) are blurred. */
@@ -76,7 +98,7 @@ typedef struct {
 
 /* Fill r for a ray org + t dir crossing slices c_k = c_top - k d. */
 static void ray_setup(const slicer *sl, const double org[3], const double dir[3], double t0, double t1,
-                      int hit, int32_t nslices, slice_ray *r)
+                      int hit, int32_t nslices, slice_ray *r, slice_hot *h)
 {
     const umbra_volume *vol = sl->fr->vol;
     double so = v3_dot(org, sl->s), sd = v3_dot(dir, sl->s);
@@ -87,6 +109,9 @@ static void ray_setup(const slicer *sl, const double org[3], const double dir[3]
     r->kf = 1;
     r->kl = 0;
     r->nrun = 0;
+    r->tk0 = r->dtk = 0.f;
+    h->kin = 1;
+    h->kout = 0;
     if (!hit || fabs(sd) < 1e-9) return;
     /* Slices are visited only where the ray passes non-empty cells; the
      * segments keep their geometry (clipped to the box, not to the cells). */
@@ -98,14 +123,25 @@ static void ray_setup(const slicer *sl, const double org[3], const double dir[3]
     r->t1 = (float)t1;
     r->tk0 = (float)tk0;
     r->dtk = (float)dtk;
-    r->seg = (float)seg;
+    h->seg = (float)seg;
+    for (int a = 0; a < 3; a++) {
+        h->p0[a] = (float)(r->base[a] + (double)r->step[a] * tk0);
+        h->dp[a] = (float)((double)r->step[a] * dtk);
+    }
+    /* Interior slices: t0 + seg/2 <= tk0 + k dtk <= t1 - seg/2, kept a
+     * hair inside so that rounding never counts a clipped segment whole. */
+    double ka = (t0 + 0.5 * seg - tk0) / dtk, kb = (t1 - 0.5 * seg - tk0) / dtk;
+    double klo = ceil(fmin(ka, kb) + 1e-4), khi = floor(fmax(ka, kb) - 1e-4);
+    h->kin = klo > nslices ? nslices : klo < 0 ? 0 : (int32_t)klo;
+    h->kout = khi < -1 ? -1 : khi > nslices - 1 ? nslices - 1 : (int32_t)khi;
     /* Slices whose segment [t_k - seg/2, t_k + seg/2] can meet each run;
      * one extra each way, the exact overlap is checked per sample. Slice
      * order runs against t when dtk < 0: store runs in slice order. */
     r->kf = nslices;
     r->kl = -1;
     for (int i = 0; i < n; i++) {
-        double ka = (ta[i] - 0.5 * seg - tk0) / dtk, kb = (tb[i] + 0.5 * seg - tk0) / dtk;
+        ka = (ta[i] - 0.5 * seg - tk0) / dtk;
+        kb = (tb[i] + 0.5 * seg - tk0) / dtk;
         int32_t lo = (int32_t)fmax(floor(fmin(ka, kb)) - 1, 0);
         int32_t hi = (int32_t)fmin(ceil(fmax(ka, kb)) + 1, nslices - 1);
         int slot = dtk > 0 ? i : n - 1 - i;
@@ -149,23 +185,32 @@ static void light_at(const slicer *sl, float u, float v, float T[3])
     if (nc == 1) T[1] = T[2] = T[0];
 }
 
-/* The sample of ray r on slice k: its clipped segment [a, b] and index
- * position. Returns 0 when the segment misses the volume or the sample
- * lies in an empty cell (it would contribute nothing). */
-static int slice_sample(const slicer *sl, const slice_ray *r, int32_t k, float *a, float *b, float *m, float p[3])
+/* The sample of ray h/r on slice k: the length of its segment (clipped to
+ * the box) and its index position. Returns 0 when the segment misses the
+ * volume or the sample lies in an empty cell (it would contribute
+ * nothing), 1 for a whole segment, 2 for a clipped one, whose midpoint
+ * (ray parameter) is then *m. */
+static inline int slice_sample(const slicer *sl, const slice_hot *h, const slice_ray *r, int32_t k,
+                               float *len, float *m, float p[3])
 {
     const umbra_sampler *smp = &sl->fr->smp;
-    float tk = r->tk0 + (float)k * r->dtk;
-    float lo = tk - 0.5f * r->seg, hi = tk + 0.5f * r->seg;
-    *a = lo > r->t0 ? lo : r->t0;
-    *b = hi < r->t1 ? hi : r->t1;
-    if (!(*b > *a)) return 0;
-    *m = 0.5f * (*a + *b);
-    for (int ax = 0; ax < 3; ax++) {
-        float q = r->base[ax] + r->step[ax] * *m;
-        p[ax] = q < 0.f ? 0.f : q > smp->hi[ax] ? smp->hi[ax] : q;
+    int whole = k >= h->kin && k <= h->kout;
+    float q[3];
+    if (whole) {
+        *len = h->seg;
+        for (int ax = 0; ax < 3; ax++) q[ax] = h->p0[ax] + (float)k * h->dp[ax];
+    } else {
+        float tk = r->tk0 + (float)k * r->dtk;
+        float lo = tk - 0.5f * h->seg, hi = tk + 0.5f * h->seg;
+        float a = lo > r->t0 ? lo : r->t0, b = hi < r->t1 ? hi : r->t1;
+        if (!(b > a)) return 0;
+        *len = b - a;
+        *m = 0.5f * (a + b);
+        for (int ax = 0; ax < 3; ax++) q[ax] = r->base[ax] + r->step[ax] * *m;
     }
-    return !umbra_macrocell_empty(sl->fr->mc, p);
+    for (int ax = 0; ax < 3; ax++) p[ax] = q[ax] < 0.f ? 0.f : q[ax] > smp->hi[ax] ? smp->hi[ax] : q[ax];
+    if (umbra_macrocell_empty(sl->fr->mc, p)) return 0;
+    return whole ? 1 : 2;
 }
 
 static int by_first_slice(const void *a, const void *b)
@@ -174,21 +219,24 @@ static int by_first_slice(const void *a, const void *b)
     return (ka > kb) - (ka < kb);
 }
 
-static int active_init(active_rows *ar, const slice_ray *rays, int w, int h)
+static int active_init(active_rows *ar, const slice_ray *rays, int w, int h, umbra_scratch *sc, int slot)
 {
     int64_t total = 0;
-    ar->start = malloc(((size_t)h + 1) * sizeof(int64_t));
-    ar->entered = calloc((size_t)h, sizeof(int32_t));
-    ar->nactive = calloc((size_t)h, sizeof(int32_t));
-    if (!ar->start || !ar->entered || !ar->nactive) return umbra_error_set("out of memory for the slicer");
+    const char *what = "the slicer's event lists";
+    ar->start = umbra_scratch_get(sc, slot, ((size_t)h + 1) * sizeof(int64_t), what);
+    ar->entered = umbra_scratch_get(sc, slot + 1, (size_t)h * sizeof(int32_t), what);
+    ar->nactive = umbra_scratch_get(sc, slot + 2, (size_t)h * sizeof(int32_t), what);
+    if (!ar->start || !ar->entered || !ar->nactive) return -1;
+    memset(ar->entered, 0, (size_t)h * sizeof(int32_t));
+    memset(ar->nactive, 0, (size_t)h * sizeof(int32_t));
     for (int y = 0; y < h; y++) {
         ar->start[y] = total;
         for (int x = 0; x < w; x++) total += rays[(size_t)y * w + x].nrun;
     }
     ar->start[h] = total;
-    ar->ev = malloc((size_t)(total ? total : 1) * sizeof(slice_event));
-    ar->active = malloc((size_t)(total ? total : 1) * sizeof(int32_t));
-    if (!ar->ev || !ar->active) return umbra_error_set("out of memory for the slicer");
+    ar->ev = umbra_scratch_get(sc, slot + 3, (size_t)total * sizeof(slice_event), what);
+    ar->active = umbra_scratch_get(sc, slot + 4, (size_t)total * sizeof(int32_t), what);
+    if (!ar->ev || !ar->active) return -1;
     for (int y = 0; y < h; y++) {
         slice_event *e = ar->ev + ar->start[y];
         int n = 0;
@@ -199,11 +247,6 @@ static int active_init(active_rows *ar, const slice_ray *rays, int w, int h)
         qsort(e, (size_t)n, sizeof *e, by_first_slice);
     }
     return 0;
-}
-
-static void active_free(active_rows *ar)
-{
-    free(ar->start); free(ar->ev); free(ar->active); free(ar->entered); free(ar->nactive);
 }
 
 /* Add the events of row y whose first slice is k; returns the row's list
@@ -243,20 +286,23 @@ static void eye_rows(void *ctx, int64_t task, int worker)
             float *out = img->rgba + 4 * pix;
             if (k > e->kl || (sl->front && out[3] >= fr->ert)) continue;   /* done: leaves the list */
             act[keep++] = act[q];
-            float a, b, m, p[3];
-            if (!slice_sample(sl, r, k, &a, &b, &m, p)) continue;
+            float len, m = 0.f, p[3];
+            int got = slice_sample(sl, &sl->eye_hot[pix], r, k, &len, &m, p);
+            if (!got) continue;
             nsamples++;
             float value = smp->sample(smp, p[0], p[1], p[2]);
             umbra_class c;
             umbra_lut_lookup(&fr->lut, value, &c);
             if (c.sigma <= 0.f) continue;
             /* A whole segment of the nominal length has the table's opacity. */
-            float alpha = fabsf(b - a - fr->lut.d) < 1e-6f * fr->lut.d ? c.alpha : umbra_alpha_for(c.sigma, b - a);
+            float alpha = fabsf(len - fr->lut.d) < 1e-6f * fr->lut.d ? c.alpha : umbra_alpha_for(c.sigma, len);
             /* Light at the sample: the buffer holds the light that passed
              * the slices before this one; the sample sits half a light
              * segment inside its own slice. */
             float T[3], grad[3] = {0, 0, 0}, rgb[3];
-            light_at(sl, r->ub + r->us * m, r->vb + r->vs * m, T);
+            const slice_uv *uv = &sl->eye_uv[pix];
+            if (got == 1) light_at(sl, uv->u0 + (float)k * uv->du, uv->v0 + (float)k * uv->dv, T);
+            else light_at(sl, r->ub + r->us * m, r->vb + r->vs * m, T);
             if (fr->lut.chroma) {
                 float kc[3];
                 umbra_lut_chroma(&fr->lut, value, kc);
@@ -310,11 +356,10 @@ static void light_rows(void *ctx, int64_t task, int worker)
         for (int32_t q = 0; q < n; q++) {
             const slice_event *e = &ev[act[q]];
             size_t t = (size_t)j * sl->lw + e->x;
-            const slice_ray *r = &sl->light[t];
             if (k > e->kl) continue;
             act[keep++] = act[q];
-            float a, b, m, p[3];
-            if (!slice_sample(sl, r, k, &a, &b, &m, p)) continue;
+            float len, m, p[3];
+            if (!slice_sample(sl, &sl->light_hot[t], &sl->light[t], k, &len, &m, p)) continue;
             nsamples++;
             float value = smp->sample(smp, p[0], p[1], p[2]), kc[3];
             umbra_class c;
@@ -323,10 +368,10 @@ static void light_rows(void *ctx, int64_t task, int worker)
             float *L = sl->L + t * sl->channels;
             if (fr->lut.chroma) {
                 umbra_lut_chroma(&fr->lut, value, kc);
-                for (int ch = 0; ch < 3; ch++) L[ch] *= expf(-c.sigma * kc[ch] * (b - a));
+                for (int ch = 0; ch < 3; ch++) L[ch] *= expf(-c.sigma * kc[ch] * len);
             } else {
-                L[0] *= sl->light_is_nominal && fabsf(b - a - fr->lut.d) < 1e-6f * fr->lut.d
-                      ? 1.f - c.alpha : expf(-c.sigma * (b - a));
+                L[0] *= sl->light_is_nominal && fabsf(len - fr->lut.d) < 1e-6f * fr->lut.d
+                      ? 1.f - c.alpha : expf(-c.sigma * len);
             }
             /* Light that is (almost) gone stays gone: further slices could
              * only dim it more. Not with the blur, which brings light back. */
@@ -406,11 +451,11 @@ static int blur_light(slicer *sl, int last)
 }
 
 /* Row-wise slice ranges, so whole rows a slice misses are skipped. */
-static int row_ranges(const slice_ray *rays, int w, int h, int32_t **kf, int32_t **kl)
+static int row_ranges(const slice_ray *rays, int w, int h, int32_t **kf, int32_t **kl, umbra_scratch *sc, int slot)
 {
-    *kf = malloc((size_t)h * sizeof **kf);
-    *kl = malloc((size_t)h * sizeof **kl);
-    if (!*kf || !*kl) return umbra_error_set("out of memory for the slicer");
+    *kf = umbra_scratch_get(sc, slot, (size_t)h * sizeof **kf, "the slicer's rows");
+    *kl = umbra_scratch_get(sc, slot + 1, (size_t)h * sizeof **kl, "the slicer's rows");
+    if (!*kf || !*kl) return -1;
     for (int y = 0; y < h; y++) {
         int32_t lo = INT32_MAX, hi = -1;
         for (int x = 0; x < w; x++) {
@@ -423,6 +468,46 @@ static int row_ranges(const slice_ray *rays, int w, int h, int32_t **kf, int32_t
         (*kl)[y] = hi;
     }
     return 0;
+}
+
+/* Set up light ray j's row of the light buffer (a pool task). */
+static void light_ray_row(void *ctx, int64_t j, int worker)
+{
+    slicer *sl = ctx;
+    (void)worker;
+    for (int i = 0; i < sl->lw; i++) {
+        double base[3], t0 = 0, t1 = 0;
+        for (int a = 0; a < 3; a++) base[a] = sl->lbase[a] + sl->ts * (i * sl->lu[a] + (double)j * sl->lv[a]);
+        int hit = umbra_box_clip(sl->fr->vol, base, sl->fr->l, -INFINITY, &t0, &t1);
+        size_t t = (size_t)j * sl->lw + i;
+        ray_setup(sl, base, sl->fr->l, t0, t1, hit, sl->nslices, &sl->light[t], &sl->light_hot[t]);
+    }
+}
+
+/* Set up the eye rays of image row y (a pool task). */
+static void eye_ray_row(void *ctx, int64_t y, int worker)
+{
+    slicer *sl = ctx;
+    umbra_frame *fr = sl->fr;
+    for (int x = 0; x < sl->img->width; x++) {
+        size_t pix = (size_t)y * sl->img->width + x;
+        slice_ray *r = &sl->eye[pix];
+        double org[3], dir[3], t0 = 0, t1 = 0, rel[3];
+        umbra_camera_ray(&fr->cam, x + 0.5, (double)y + 0.5, org, dir);
+        int hit = umbra_box_clip(fr->vol, org, dir, 0.0, &t0, &t1);
+        ray_setup(sl, org, dir, t0, t1, hit, sl->nslices, r, &sl->eye_hot[pix]);
+        if (hit) fr->rays[worker]++;      /* as the ray caster counts: rays that meet the box */
+        for (int a = 0; a < 3; a++) rel[a] = org[a] - sl->lbase[a];
+        r->ub = (float)(v3_dot(rel, sl->lu) / sl->ts);
+        r->us = (float)(v3_dot(dir, sl->lu) / sl->ts);
+        r->vb = (float)(v3_dot(rel, sl->lv) / sl->ts);
+        r->vs = (float)(v3_dot(dir, sl->lv) / sl->ts);
+        slice_uv *uv = &sl->eye_uv[pix];
+        uv->u0 = (float)(r->ub + (double)r->us * r->tk0);
+        uv->du = (float)((double)r->us * r->dtk);
+        uv->v0 = (float)(r->vb + (double)r->vs * r->tk0);
+        uv->dv = (float)((double)r->vs * r->dtk);
+    }
 }
 
 /* The light buffer: a plane perpendicular to l covering the projected
@@ -458,23 +543,19 @@ static int light_buffer_setup(slicer *sl, int32_t nslices)
         sl->lbase[a] = (umin - sl->ts) * sl->lu[a] + (vmin - sl->ts) * sl->lv[a];
     sl->channels = fr->lut.chroma ? 3 : 1;
     size_t texels = (size_t)sl->lw * sl->lh;
-    uint64_t bytes = (uint64_t)texels * (sizeof(slice_ray) + 2 * sl->channels * sizeof(float));
+    uint64_t bytes = (uint64_t)texels * (sizeof(slice_ray) + sizeof(slice_hot) + 2 * sl->channels * sizeof(float));
     if (umbra_check_alloc(bytes, "the light buffer")) return -1;
-    sl->L = malloc(texels * sl->channels * sizeof(float));
-    sl->light = malloc(texels * sizeof(slice_ray));
-    if (fr->opt->light_blur > 0) sl->tmp = malloc(texels * sl->channels * sizeof(float));
-    if (!sl->L || !sl->light || (fr->opt->light_blur > 0 && !sl->tmp))
-        return umbra_error_set("out of memory for the light buffer");
+    umbra_scratch *sc = fr->scratch;
+    const char *what = "the light buffer";
+    sl->L = umbra_scratch_get(sc, S_L, texels * sl->channels * sizeof(float), what);
+    sl->light = umbra_scratch_get(sc, S_LIGHT, texels * sizeof(slice_ray), what);
+    sl->light_hot = umbra_scratch_get(sc, S_LIGHT_HOT, texels * sizeof(slice_hot), what);
+    if (fr->opt->light_blur > 0) sl->tmp = umbra_scratch_get(sc, S_TMP, texels * sl->channels * sizeof(float), what);
+    if (!sl->L || !sl->light || !sl->light_hot || (fr->opt->light_blur > 0 && !sl->tmp)) return -1;
     for (size_t t = 0; t < texels * sl->channels; t++) sl->L[t] = 1.f;
-    for (int j = 0; j < sl->lh; j++)
-        for (int i = 0; i < sl->lw; i++) {
-            double base[3], t0 = 0, t1 = 0;
-            for (int a = 0; a < 3; a++) base[a] = sl->lbase[a] + sl->ts * (i * sl->lu[a] + j * sl->lv[a]);
-            int hit = umbra_box_clip(vol, base, l, -INFINITY, &t0, &t1);
-            ray_setup(sl, base, l, t0, t1, hit, nslices, &sl->light[(size_t)j * sl->lw + i]);
-        }
-    if (row_ranges(sl->light, sl->lw, sl->lh, &sl->light_row_kf, &sl->light_row_kl)) return -1;
-    if (active_init(&sl->light_act, sl->light, sl->lw, sl->lh)) return -1;
+    umbra_pool_run(fr->pool, sl->lh, light_ray_row, sl);
+    if (row_ranges(sl->light, sl->lw, sl->lh, &sl->light_row_kf, &sl->light_row_kl, sc, S_LIGHT_ROW_KF)) return -1;
+    if (active_init(&sl->light_act, sl->light, sl->lw, sl->lh, sc, S_LIGHT_ACT)) return -1;
     /* --light-blur R: R texels of spread (standard deviation) per voxel of
      * depth the light travels; one slice is d / s.l of depth. */
     double R = fr->opt->light_blur;
@@ -485,7 +566,6 @@ static int light_buffer_setup(slicer *sl, int32_t nslices)
 int umbra_render_slices(umbra_frame *fr, umbra_image *img, umbra_stats *st)
 {
     slicer sl;
-    int rc = -1;
     memset(&sl, 0, sizeof sl);
     sl.fr = fr;
     sl.img = img;
@@ -519,43 +599,31 @@ int umbra_render_slices(umbra_frame *fr, umbra_image *img, umbra_stats *st)
     int32_t nslices = (int32_t)nsl;
     sl.c_top = cmax + 0.5 * ((double)nslices * sl.d - (cmax - cmin)) - 0.5 * sl.d;
 
-    if (light_buffer_setup(&sl, nslices)) goto done;
+    sl.nslices = nslices;
+    if (light_buffer_setup(&sl, nslices)) return -1;
     size_t npix = (size_t)img->width * img->height;
-    if (umbra_check_alloc((uint64_t)npix * sizeof(slice_ray), "the slicer's eye rays")) goto done;
-    sl.eye = malloc(npix * sizeof(slice_ray));
-    if (!sl.eye) { umbra_error_set("out of memory for the eye rays"); goto done; }
-    for (int y = 0; y < img->height; y++)
-        for (int x = 0; x < img->width; x++) {
-            slice_ray *r = &sl.eye[(size_t)y * img->width + x];
-            double org[3], dir[3], t0 = 0, t1 = 0, rel[3];
-            umbra_camera_ray(&fr->cam, x + 0.5, y + 0.5, org, dir);
-            int hit = umbra_box_clip(vol, org, dir, 0.0, &t0, &t1);
-            ray_setup(&sl, org, dir, t0, t1, hit, nslices, r);
-            if (hit) fr->rays[0]++;           /* as the ray caster counts: rays that meet the box */
-            for (int a = 0; a < 3; a++) rel[a] = org[a] - sl.lbase[a];
-            r->ub = (float)(v3_dot(rel, sl.lu) / sl.ts);
-            r->us = (float)(v3_dot(dir, sl.lu) / sl.ts);
-            r->vb = (float)(v3_dot(rel, sl.lv) / sl.ts);
-            r->vs = (float)(v3_dot(dir, sl.lv) / sl.ts);
-        }
-    if (row_ranges(sl.eye, img->width, img->height, &sl.eye_row_kf, &sl.eye_row_kl)) goto done;
-    if (active_init(&sl.eye_act, sl.eye, img->width, img->height)) goto done;
-    st->light_bytes = (size_t)sl.lw * sl.lh * (sizeof(slice_ray) + (size_t)sl.channels * (sl.tmp ? 2 : 1) * sizeof(float));
+    size_t eye_bytes = sizeof(slice_ray) + sizeof(slice_hot) + sizeof(slice_uv);
+    if (umbra_check_alloc((uint64_t)npix * eye_bytes, "the slicer's eye rays")) return -1;
+    umbra_scratch *sc = fr->scratch;
+    sl.eye = umbra_scratch_get(sc, S_EYE, npix * sizeof(slice_ray), "the eye rays");
+    sl.eye_hot = umbra_scratch_get(sc, S_EYE_HOT, npix * sizeof(slice_hot), "the eye rays");
+    sl.eye_uv = umbra_scratch_get(sc, S_EYE_UV, npix * sizeof(slice_uv), "the eye rays");
+    if (!sl.eye || !sl.eye_hot || !sl.eye_uv) return -1;
+    umbra_pool_run(fr->pool, img->height, eye_ray_row, &sl);
+    if (row_ranges(sl.eye, img->width, img->height, &sl.eye_row_kf, &sl.eye_row_kl, sc, S_EYE_ROW_KF)) return -1;
+    if (active_init(&sl.eye_act, sl.eye, img->width, img->height, sc, S_EYE_ACT)) return -1;
+    st->light_bytes = (size_t)sl.lw * sl.lh * (sizeof(slice_ray) + sizeof(slice_hot) +
+                                               (size_t)sl.channels * (sl.tmp ? 2 : 1) * sizeof(float));
 
     int64_t eye_tasks = (img->height + ROWS_PER_TASK - 1) / ROWS_PER_TASK;
     int64_t light_tasks = (sl.lh + ROWS_PER_TASK - 1) / ROWS_PER_TASK;
-    for (sl.k = 0; sl.k < nslices; sl.k++) {
+    int rc = 0;
+    for (sl.k = 0; sl.k < nslices && !rc; sl.k++) {
         umbra_progress(fr, "slicing", sl.k, nslices, 0);
         umbra_pool_run(fr->pool, eye_tasks, eye_rows, &sl);
         umbra_pool_run(fr->pool, light_tasks, light_rows, &sl);
-        if (sl.blur_var_per_slice > 0 && blur_light(&sl, sl.k == nslices - 1)) goto done;
+        if (sl.blur_var_per_slice > 0) rc = blur_light(&sl, sl.k == nslices - 1);
     }
-    rc = 0;
-done:
-    free(sl.eye); free(sl.eye_row_kf); free(sl.eye_row_kl);
-    free(sl.L); free(sl.tmp); free(sl.light); free(sl.light_row_kf); free(sl.light_row_kl);
     free(sl.kernel);
-    active_free(&sl.eye_act);
-    active_free(&sl.light_act);
     return rc;
 }

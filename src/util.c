@@ -5,6 +5,7 @@
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #include <time.h>
 #include <unistd.h>
@@ -72,6 +73,27 @@ int umbra_check_alloc(uint64_t bytes, const char *what)
         return umbra_error_set("%s would need %.3g GB but only %.3g GB of memory is available",
                                what, (double)bytes / 1e9, (double)avail / 1e9);
     return 0;
+}
+
+void *umbra_scratch_get(umbra_scratch *s, int slot, size_t bytes, const char *what)
+{
+    if (bytes == 0) bytes = 1;
+    if (s->cap[slot] >= bytes) return s->p[slot];
+    if (umbra_check_alloc(bytes, what)) return NULL;
+    free(s->p[slot]);
+    s->cap[slot] = 0;
+    if (!(s->p[slot] = malloc(bytes))) {
+        umbra_error_set("out of memory for %s", what);
+        return NULL;
+    }
+    s->cap[slot] = bytes;
+    return s->p[slot];
+}
+
+void umbra_scratch_free(umbra_scratch *s)
+{
+    for (int i = 0; i < UMBRA_SCRATCH_SLOTS; i++) free(s->p[i]);
+    memset(s, 0, sizeof *s);
 }
 
 double umbra_now_ms(void)
