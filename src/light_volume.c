@@ -157,16 +157,14 @@ static void sweep_row(void *ctx, int64_t iw, int worker)
             if (!inside && !(p[0] >= 0.f && p[1] >= 0.f && p[2] >= 0.f &&
                              p[0] <= s->hi[0] && p[1] <= s->hi[1] && p[2] <= s->hi[2])) continue;
             if (umbra_macrocell_empty(fr->mc, p)) continue;
-            float v = s->sample(s, p[0], p[1], p[2]);
-            umbra_class c;
-            umbra_lut_lookup(&fr->lut, v, &c);
+            float v = s->sample(s, p[0], p[1], p[2]), sigma = umbra_lut_sigma(&fr->lut, v);
             count++;
             if (chroma) {
                 float kc[3];
                 umbra_lut_chroma(&fr->lut, v, kc);
-                for (int ch = 0; ch < 3; ch++) tau[ch] += c.sigma * kc[ch] * sub;
+                for (int ch = 0; ch < 3; ch++) tau[ch] += sigma * kc[ch] * sub;
             } else {
-                tau[0] += c.sigma * sub;
+                tau[0] += sigma * sub;
             }
         }
         if (!chroma) out[0] = tau[0] == 0.f ? T[0] : T[0] * expf(-tau[0]);

@@ -91,14 +91,23 @@ static inline void umbra_lut_chroma(const umbra_lut *lut, float s, float k[3])
     k[0] = lut->chroma[3 * i]; k[1] = lut->chroma[3 * i + 1]; k[2] = lut->chroma[3 * i + 2];
 }
 
-static inline void umbra_lut_lookup(const umbra_lut *lut, float s, umbra_class *c)
+/* Where value s falls in the table: entry i (0..n-2) and fraction f. */
+static inline int umbra_lut_pos(const umbra_lut *lut, float s, float *f)
 {
     float u = (s - lut->lo) * lut->scale;
     if (!(u > 0.f)) u = 0.f;                      /* also catches NaN */
     if (u > (float)(lut->n - 1)) u = (float)(lut->n - 1);
     int i = (int)u;
     if (i > lut->n - 2) i = lut->n - 2;
-    float f = u - (float)i, g = 1.f - f;
+    *f = u - (float)i;
+    return i;
+}
+
+static inline void umbra_lut_lookup(const umbra_lut *lut, float s, umbra_class *c)
+{
+    float f;
+    int i = umbra_lut_pos(lut, s, &f);
+    float g = 1.f - f;
     const float *a = lut->rgb + 3 * i;
     c->rgb[0] = a[0] * g + a[3] * f;
     c->rgb[1] = a[1] * g + a[4] * f;
@@ -107,7 +116,23 @@ static inline void umbra_lut_lookup(const umbra_lut *lut, float s, umbra_class *
     c->sigma = lut->sigma[i] * g + lut->sigma[i + 1] * f;
 }
 
-/* Opacity of a segment of length len given extinction sigma. */
+/* Only the extinction (the light passes need nothing else); the same
+ * value umbra_lut_lookup gives. */
+static inline float umbra_lut_sigma(const umbra_lut *lut, float s)
+{
+    float f;
+    int i = umbra_lut_pos(lut, s, &f);
+    return lut->sigma[i] * (1.f - f) + lut->sigma[i + 1] * f;
+}
+
+/* The opacity of a nominal segment, as umbra_lut_lookup gives it. */
+static inline float umbra_lut_alpha(const umbra_lut *lut, float s)
+{
+    float f;
+    int i = umbra_lut_pos(lut, s, &f);
+    return lut->alpha[i] * (1.f - f) + lut->alpha[i + 1] * f;
+}
+
 static inline float umbra_alpha_for(float sigma, float len)
 {
     return 1.f - expf(-sigma * len);

@@ -28,7 +28,6 @@ void umbra_shadow_ray(const umbra_frame *fr, const float p[3], float T[3], int64
     }
     float tau[3] = {0, 0, 0}, k[3];
     int64_t n = 0;
-    umbra_class c;
     /* Midpoint rule over segments of length dl, the last one cut at the
      * boundary; optical depth adds, so T = exp(-sum sigma*len). */
     for (float a = 0.f; a < tmax && tau[0] + tau[1] + tau[2] < 36.f; a += dl) {
@@ -39,10 +38,9 @@ void umbra_shadow_ray(const umbra_frame *fr, const float p[3], float T[3], int64
                       z < 0.f ? 0.f : z > s->hi[2] ? s->hi[2] : z};
         n++;
         if (umbra_macrocell_empty(fr->mc, q)) continue;
-        float value = s->sample(s, q[0], q[1], q[2]);
-        umbra_lut_lookup(&fr->lut, value, &c);
+        float value = s->sample(s, q[0], q[1], q[2]), sigma = umbra_lut_sigma(&fr->lut, value);
         umbra_lut_chroma(&fr->lut, value, k);
-        for (int ch = 0; ch < 3; ch++) tau[ch] += c.sigma * k[ch] * (b - a);
+        for (int ch = 0; ch < 3; ch++) tau[ch] += sigma * k[ch] * (b - a);
     }
     *nsamples += n;
     for (int ch = 0; ch < 3; ch++) T[ch] = expf(-tau[ch]);

@@ -362,16 +362,15 @@ static void light_rows(void *ctx, int64_t task, int worker)
             if (!slice_sample(sl, &sl->light_hot[t], &sl->light[t], k, &len, &m, p)) continue;
             nsamples++;
             float value = smp->sample(smp, p[0], p[1], p[2]), kc[3];
-            umbra_class c;
-            umbra_lut_lookup(&fr->lut, value, &c);
-            if (c.sigma <= 0.f) continue;
+            float sigma = umbra_lut_sigma(&fr->lut, value);
+            if (sigma <= 0.f) continue;
             float *L = sl->L + t * sl->channels;
             if (fr->lut.chroma) {
                 umbra_lut_chroma(&fr->lut, value, kc);
-                for (int ch = 0; ch < 3; ch++) L[ch] *= expf(-c.sigma * kc[ch] * len);
+                for (int ch = 0; ch < 3; ch++) L[ch] *= expf(-sigma * kc[ch] * len);
             } else {
                 L[0] *= sl->light_is_nominal && fabsf(len - fr->lut.d) < 1e-6f * fr->lut.d
-                      ? 1.f - c.alpha : expf(-c.sigma * len);
+                      ? 1.f - umbra_lut_alpha(&fr->lut, value) : expf(-sigma * len);
             }
             /* Light that is (almost) gone stays gone: further slices could
              * only dim it more. Not with the blur, which brings light back. */
