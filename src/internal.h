@@ -41,6 +41,14 @@ int umbra_pool_threads(const umbra_pool *p);
 void umbra_pool_run(umbra_pool *p, int64_t ntasks,
                     void (*fn)(void *ctx, int64_t task, int worker), void *ctx);
 
+/* ---- big buffers (util.c) ---- */
+/* malloc for buffers of megabytes (light grids, the slicer's arrays): 2 MiB
+ * aligned and marked for transparent huge pages, so that first touching
+ * them costs one page fault per 2 MiB instead of per 4 kB (Debian's default
+ * THP mode is "madvise"; this is where page faults were a fifth of a light
+ * grid's time). Release with free(). */
+void *umbra_alloc_big(size_t bytes);
+
 /* ---- scratch buffers kept between frames (util.c) ---- */
 /* A renderer keeps its per-frame work arrays (tens of megabytes for the
  * slicer) from one frame to the next: fresh pages cost a page fault each,

@@ -95,68 +95,87 @@ static void layer_setup(sweep *sw)
     }
 }
 
-/* Light arriving at node (iu, iw) of layer prev's neighbourhood: bilinear
- * at (iu + du, iw + dw), and 1 (unattenuated) where that point is off the
- * grid, where nothing has absorbed it. */
-static void prev_light(const sweep *sw, int64_t iu, int64_t iw, float T[3])
+/* The macrocell coordinate along axis a of index coordinate x >= 0, as
+ * umbra_macrocell_index chooses it. */
+static inline int64_t cell_of(const umbra_macrocells *mc, float x, int a)
 {
-    const umbra_light_grid *g = sw->g;
-    int64_t nu = g->n[sw->u], nw = g->n[sw->w];
-    int64_t u0 = iu + sw->off_u, w0 = iw + sw->off_w;
-    int64_t u1 = u0 + (sw->fu > 0.f), w1 = w0 + (sw->fw > 0.f);
-    T[0] = T[1] = T[2] = 1.f;
-    if (u0 < 0 || w0 < 0 || u1 > nu - 1 || w1 > nw - 1) return;
-    const float *b = g->T + sw->prev * sw->stride[sw->m] + u0 * sw->stride[sw->u] + w0 * sw->stride[sw->w];
-    int64_t su = (u1 - u0) * sw->stride[sw->u], sv = (w1 - w0) * sw->stride[sw->w];
-    float fu = sw->fu, fw = sw->fw;
-    for (int c = 0; c < g->channels; c++) {
-        float a0 = (1.f - fu) * b[c] + fu * b[c + su];
-        float a1 = (1.f - fu) * b[c + sv] + fu * b[c + sv + su];
-        T[c] = (1.f - fw) * a0 + fw * a1;
-    }
-    if (g->channels == 1) T[1] = T[2] = T[0];
+    int64_t i = (int64_t)x;
+    if (i > mc->imax[a]) i = mc->imax[a];
+    return i >> UMBRA_CELL_SHIFT;
 }
 
+/* One row of nodes (along u) of the current layer. Everything that is the
+ * same along the row is worked out once, and the sweep's fields are copied
+ * into locals: the compiler must otherwise reload them after every store
+ * into the grid (a float store may alias them), which made this loop
+ * several times slower. */
 static void sweep_row(void *ctx, int64_t iw, int worker)
 {
-    sweep *sw = ctx;
+    const sweep *sw = ctx;
     const umbra_frame *fr = sw->fr;
     const umbra_sampler *s = &fr->smp;
-    umbra_light_grid *g = sw->g;
-    int64_t nu = g->n[sw->u], count = 0;
-    float sub = sw->seg / (float)sw->nsub;
-    const int chroma = g->channels == 3;
-    for (int64_t iu = 0; iu < nu; iu++) {
-        int64_t idx[3];
-        idx[sw->m] = sw->layer;
-        idx[sw->u] = iu;
-        idx[sw->w] = iw;
-        float *out = g->T + idx[0] * sw->stride[0] + idx[1] * sw->stride[1] + idx[2] * sw->stride[2];
-        float p0[3], p1[3], T[3], tau[3] = {0, 0, 0};
-        int inside = 1;
-        for (int a = 0; a < 3; a++) {
-            p0[a] = (float)idx[a] * sw->from_grid[a];
-            p1[a] = p0[a] + sw->dp[a] * sw->seg;
-            if (!(p1[a] >= 0.f && p1[a] <= s->hi[a])) inside = 0;
+    const umbra_macrocells *mc = fr->mc;
+    const umbra_light_grid *g = sw->g;
+    const int m = sw->m, u = sw->u, w = sw->w, nc = g->channels, chroma = nc == 3, nsub = sw->nsub;
+    const int64_t nu = g->n[u], nw = g->n[w], stride_u = sw->stride[u];
+    const float seg = sw->seg, sub = seg / (float)nsub, fu = sw->fu, fw = sw->fw;
+    const float dp[3] = {sw->dp[0], sw->dp[1], sw->dp[2]}, hi[3] = {s->hi[0], s->hi[1], s->hi[2]};
+    const float from_u = sw->from_grid[u];
+    int64_t count = 0;
+
+    /* The nodes' and their segments' far ends' m and w coordinates. */
+    float p0[3], p1[3];
+    p0[m] = (float)sw->layer * sw->from_grid[m];
+    p0[w] = (float)iw * sw->from_grid[w];
+    p1[m] = p0[m] + dp[m] * seg;
+    p1[w] = p0[w] + dp[w] * seg;
+    const int row_inside = p1[m] >= 0.f && p1[m] <= hi[m] && p1[w] >= 0.f && p1[w] <= hi[w];
+    const int64_t cstride[3] = {1, mc->n[0], mc->n[0] * mc->n[1]};
+    const int64_t crow0 = cell_of(mc, p0[m], m) * cstride[m] + cell_of(mc, p0[w], w) * cstride[w];
+    const int64_t crow1 = row_inside ? cell_of(mc, p1[m], m) * cstride[m] + cell_of(mc, p1[w], w) * cstride[w] : 0;
+
+    /* Layer prev is read bilinearly at (iu + off_u + fu, iw + off_w + fw):
+     * two rows of it, and 1 (unattenuated) where that point is off the
+     * grid, where nothing has absorbed the light. */
+    const int64_t w0 = iw + sw->off_w, w1 = w0 + (fw > 0.f), du = fu > 0.f, su = du * stride_u;
+    const int prev_row_ok = w0 >= 0 && w1 <= nw - 1;
+    const float *prev = g->T + sw->prev * sw->stride[m];
+    const float *r0 = prev_row_ok ? prev + w0 * sw->stride[w] : prev, *r1 = prev_row_ok ? prev + w1 * sw->stride[w] : prev;
+
+    float *out = g->T + sw->layer * sw->stride[m] + iw * sw->stride[w];
+    for (int64_t iu = 0; iu < nu; iu++, out += stride_u) {
+        float T[3] = {1.f, 1.f, 1.f}, tau[3] = {0, 0, 0};
+        int64_t u0 = iu + sw->off_u;
+        if (prev_row_ok && u0 >= 0 && u0 + du <= nu - 1) {
+            const float *a = r0 + u0 * stride_u, *b = r1 + u0 * stride_u;
+            for (int c = 0; c < nc; c++) {
+                float a0 = (1.f - fu) * a[c] + fu * a[c + su];
+                float a1 = (1.f - fu) * b[c] + fu * b[c + su];
+                T[c] = (1.f - fw) * a0 + fw * a1;
+            }
+            if (!chroma) T[1] = T[2] = T[0];
         }
-        prev_light(sw, iu, iw, T);
-        /* A segment that starts and ends in the same empty cell lies in it
-         * (cells are convex): nothing absorbs, the light passes as it is. */
-        int64_t c0[3], c1[3];
-        if (inside && umbra_macrocell_index(fr->mc, p0, c0) == umbra_macrocell_index(fr->mc, p1, c1) &&
-            umbra_macrocell_empty(fr->mc, p0)) {
-            out[0] = T[0];
-            if (chroma) { out[1] = T[1]; out[2] = T[2]; }
-            continue;
-        }
+        p0[u] = (float)iu * from_u;
+        p1[u] = p0[u] + dp[u] * seg;
         /* The segment is inside the box when its far end is (the box is
          * convex and the node is inside): then no substep needs a check. */
-        for (int k = 0; k < sw->nsub; k++) {
+        const int inside = row_inside && p1[u] >= 0.f && p1[u] <= hi[u];
+        /* A segment that starts and ends in the same empty cell lies in it
+         * (cells are convex): nothing absorbs, the light passes as it is. */
+        if (inside) {
+            int64_t k0 = crow0 + cell_of(mc, p0[u], u) * cstride[u];
+            if (k0 == crow1 + cell_of(mc, p1[u], u) * cstride[u] && mc->empty[k0]) {
+                out[0] = T[0];
+                if (chroma) { out[1] = T[1]; out[2] = T[2]; }
+                continue;
+            }
+        }
+        for (int k = 0; k < nsub; k++) {
             float t = ((float)k + 0.5f) * sub, p[3];
-            for (int a = 0; a < 3; a++) p[a] = p0[a] + sw->dp[a] * t;
+            for (int a = 0; a < 3; a++) p[a] = p0[a] + dp[a] * t;
             if (!inside && !(p[0] >= 0.f && p[1] >= 0.f && p[2] >= 0.f &&
-                             p[0] <= s->hi[0] && p[1] <= s->hi[1] && p[2] <= s->hi[2])) continue;
-            if (umbra_macrocell_empty(fr->mc, p)) continue;
+                             p[0] <= hi[0] && p[1] <= hi[1] && p[2] <= hi[2])) continue;
+            if (umbra_macrocell_empty(mc, p)) continue;
             float v = s->sample(s, p[0], p[1], p[2]), sigma = umbra_lut_sigma(&fr->lut, v);
             count++;
             if (chroma) {
@@ -184,7 +203,7 @@ umbra_light_grid *umbra_light_grid_build(const umbra_frame *fr, int64_t *nsample
     char what[96];
     snprintf(what, sizeof what, "the %lld x %lld x %lld light grid",
              (long long)g->n[0], (long long)g->n[1], (long long)g->n[2]);
-    if (umbra_check_alloc(bytes, what) || !(g->T = malloc(bytes))) {
+    if (umbra_check_alloc(bytes, what) || !(g->T = umbra_alloc_big(bytes))) {
         if (g->T == NULL && umbra_error()[0] == '\0') umbra_error_set("out of memory for %s", what);
         free(g);
         return NULL;

@@ -8,6 +8,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+#include <sys/mman.h>
 #include <unistd.h>
 
 static _Thread_local char error_message[1024];
@@ -75,6 +76,20 @@ int umbra_check_alloc(uint64_t bytes, const char *what)
     return 0;
 }
 
+void *umbra_alloc_big(size_t bytes)
+{
+    const size_t huge = (size_t)2 << 20;
+    if (bytes < huge) return malloc(bytes ? bytes : 1);
+    if (bytes > SIZE_MAX - huge) return NULL;
+    size_t rounded = (bytes + huge - 1) & ~(huge - 1);
+    void *p = NULL;
+    if (posix_memalign(&p, huge, rounded) != 0) return NULL;
+#ifdef MADV_HUGEPAGE
+    madvise(p, rounded, MADV_HUGEPAGE);     /* advice only: failure is harmless */
+#endif
+    return p;
+}
+
 void *umbra_scratch_get(umbra_scratch *s, int slot, size_t bytes, const char *what)
 {
     if (bytes == 0) bytes = 1;
@@ -82,7 +97,7 @@ void *umbra_scratch_get(umbra_scratch *s, int slot, size_t bytes, const char *wh
     if (umbra_check_alloc(bytes, what)) return NULL;
     free(s->p[slot]);
     s->cap[slot] = 0;
-    if (!(s->p[slot] = malloc(bytes))) {
+    if (!(s->p[slot] = umbra_alloc_big(bytes))) {
         umbra_error_set("out of memory for %s", what);
         return NULL;
     }
