@@ -44,7 +44,8 @@ extern "C" umbra_volume *umbra_read_dicom(const char *path, const umbra_load_opt
  * (see limit_memory in dicom.cpp), which cannot be set under ASan; here
  * the same budget bounds each allocation, so that a lying element length
  * is refused as it is in the child, instead of being an out-of-memory
- * report of libFuzzer. GDCM allocates through operator new. */
+ * report of libFuzzer (a smaller one, see below). GDCM allocates through
+ * operator new. */
 static uint64_t budget = UINT64_MAX;
 
 void *operator new(size_t n)
@@ -102,7 +103,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     sigaction(SIGABRT, &sa, &old);
     if (sigsetjmp(escape, 1) == 0) {
         armed = 1;
-        budget = memory_budget(path);
+        /* At most 256 MiB here: the inputs are a few kB, and ASan zeroing
+         * (and quarantining) a budget of 1 GiB per input made the target
+         * run at 2 inputs a second and pass libFuzzer's RSS limit. */
+        budget = std::min<uint64_t>(memory_budget(path), (uint64_t)256 << 20);
         fuzz_load(path);
         armed = 0;
     } else {
