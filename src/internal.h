@@ -41,6 +41,20 @@ int umbra_pool_threads(const umbra_pool *p);
 void umbra_pool_run(umbra_pool *p, int64_t ntasks,
                     void (*fn)(void *ctx, int64_t task, int worker), void *ctx);
 
+/* 1 in a build with AddressSanitizer or ThreadSanitizer (gcc or clang),
+ * whose runtimes reserve terabytes of address space: no address-space
+ * limits then (see the DICOM reader). */
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#define UMBRA_UNDER_SANITIZER 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
+#define UMBRA_UNDER_SANITIZER 1
+#endif
+#endif
+#ifndef UMBRA_UNDER_SANITIZER
+#define UMBRA_UNDER_SANITIZER 0
+#endif
+
 /* ---- big buffers (util.c) ---- */
 /* malloc for buffers of megabytes (light grids, the slicer's arrays): 2 MiB
  * aligned and marked for transparent huge pages, so that first touching

@@ -31,12 +31,6 @@
         return (1.f - fz) * c0 + fz * c1;                                         \
     }
 
-/* Gradient by central differences in the interior (1 <= p < n-2 on every
- * axis), where p +- e_a lies in the neighbouring cell with the same
- * fractions. Along x, f(p+ex) - f(p-ex) is, at each of the cell's four
- * (y,z) corners, lerp_x(v[i+1], v[i+2]) - lerp_x(v[i-1], v[i]), then
- * bilinear in y and z: 16 voxels per axis, 32 distinct in all, instead of
- * six full trilinear evaluations. Elsewhere the generic clamped path runs. */
 /* One axis of the interior gradient: the central difference along stride
  * sa at the four corners spanned by strides sb and se, then bilinear. */
 #define AXIS_DIFF(T, c, sa, sb, se, fa, fb, fe, out)                              \

@@ -73,7 +73,7 @@ endif()
 # sanitizer builds, see .ci/run).
 add_executable(bad_load bad/bad_load.c ${PROJECT_SOURCE_DIR}/tools/scene.c)
 target_link_libraries(bad_load PRIVATE umbra ${CJSON_LIBRARY})
-target_include_directories(bad_load PRIVATE ${PROJECT_SOURCE_DIR}/tools ${CJSON_INCLUDE_DIR})
+target_include_directories(bad_load PRIVATE ${PROJECT_SOURCE_DIR}/tools ${PROJECT_SOURCE_DIR}/src ${CJSON_INCLUDE_DIR})
 target_compile_definitions(bad_load PRIVATE _POSIX_C_SOURCE=200809L)
 add_test(NAME bad_load COMMAND sh -c "'${Python3_EXECUTABLE}' '${CMAKE_CURRENT_SOURCE_DIR}/bad/make_bad.py' '${CMAKE_CURRENT_BINARY_DIR}/bad-lib' >/dev/null && '$<TARGET_FILE:bad_load>' '${CMAKE_CURRENT_BINARY_DIR}/bad-lib'")
 set_tests_properties(bad_load PROPERTIES LABELS bad TIMEOUT ${UMBRA_TEST_TIMEOUT})

@@ -46,17 +46,6 @@ extern "C" {
 #include <strings.h>
 #include <sys/stat.h>
 
-/* Sanitizer runtimes reserve terabytes of address space (see limit_memory). */
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
-#define UNDER_SANITIZER 1
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
-#define UNDER_SANITIZER 1
-#endif
-#endif
-#ifndef UNDER_SANITIZER
-#define UNDER_SANITIZER 0
-#endif
 
 #include <algorithm>
 #include <cerrno>
@@ -659,7 +648,7 @@ uint64_t memory_budget(const char *path)
  * budget to each allocation instead, see fuzz_dicom.cpp). */
 void limit_memory(const char *path)
 {
-#if !UNDER_SANITIZER
+#if !UMBRA_UNDER_SANITIZER
     unsigned long pages = 0;
     FILE *f = fopen("/proc/self/statm", "r");
     if (!f) return;

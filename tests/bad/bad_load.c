@@ -7,21 +7,11 @@
  * fast form for the sanitizer builds, where a process per case is slow. */
 #include "umbra.h"
 #include "scene.h"
+#include "internal.h"     /* UMBRA_UNDER_SANITIZER */
 
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
-#define UNDER_SANITIZER 1
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
-#define UNDER_SANITIZER 1
-#endif
-#endif
-#ifndef UNDER_SANITIZER
-#define UNDER_SANITIZER 0
-#endif
 
 static int parse_raw(const char *s, umbra_load_options *o)
 {
@@ -61,7 +51,7 @@ int main(int argc, char **argv)
          * child process, which is not set under the sanitizers (their
          * shadow memory needs terabytes of address space): there GDCM's
          * absurd allocation kills the child instead (also an error). */
-        if (UNDER_SANITIZER && strstr(name, "dicom/huge-element")) continue;
+        if (UMBRA_UNDER_SANITIZER && strstr(name, "dicom/huge-element")) continue;
         char file[4096], named[4096], msg[2048] = "";
         snprintf(file, sizeof file, "%s/%s", argv[1], target);
         snprintf(named, sizeof named, "%s", file);
