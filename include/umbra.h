@@ -289,7 +289,8 @@ typedef struct umbra_render_options {
 
     /* Shadows (DESIGN 5). */
     umbra_shadows shadows;            /* default halfangle */
-    int light_buffer;                 /* halfangle light buffer side; 0 = image */
+    int light_buffer;                 /* halfangle light buffer side; 0 = the image's, at
+                                         most 1.5 texels per voxel of the volume's extent */
     double light_blur;                /* halfangle forward-scattering blur, texels */
     int chromatic;                    /* per-channel light extinction */
     double light_grid_scale;          /* lightvolume grid nodes per voxel per

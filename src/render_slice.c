@@ -24,6 +24,9 @@ enum { S_EYE, S_EYE_HOT, S_EYE_UV, S_EYE_ROW_KF, S_EYE_ROW_KL, S_LIGHT, S_LIGHT_
  * image shows, like early ray termination for the eye). */
 #define LIGHT_GONE 1e-3f
 
+/* The default light buffer's finest resolution (see light_buffer_setup). */
+#define LIGHT_TEXELS_PER_VOXEL 1.5
+
 /* One ray, eye or light, with everything the slice loop needs as linear
  * functions of its parameter t (world units): computed once per frame.
  * The slice loop reads each active ray once per slice, so what it needs on
@@ -529,10 +532,21 @@ static int light_buffer_setup(slicer *sl, int32_t nslices)
         umin = fmin(umin, u); umax = fmax(umax, u);
         vmin = fmin(vmin, v); vmax = fmax(vmax, v);
     }
-    int n = fr->opt->light_buffer > 0 ? fr->opt->light_buffer
-          : (sl->img->width > sl->img->height ? sl->img->width : sl->img->height);
     double ext = fmax(umax - umin, vmax - vmin);
     if (!(ext > 0)) ext = 1;
+    /* Default: the image's size, but no finer than LIGHT_TEXELS_PER_VOXEL
+     * across the volume's projected extent: the light cannot vary faster
+     * than the (trilinear) volume it passes, and a small volume in a big
+     * image would otherwise pay for light samples that add nothing
+     * (measured on the walnut CT at 512^2: 4x fewer light samples, error
+     * to the shadow-ray reference 2.94 % -> 3.00 %). */
+    int n = fr->opt->light_buffer;
+    if (n <= 0) {
+        n = sl->img->width > sl->img->height ? sl->img->width : sl->img->height;
+        double cap = ceil(LIGHT_TEXELS_PER_VOXEL * ext / fr->min_spacing) + 1;
+        if (cap < n) n = (int)cap;
+        if (n < 2) n = 2;
+    }
     sl->ts = ext / (n > 1 ? n - 1 : 1);
     /* One texel of margin on each side so bilinear lookups at the edges
      * read light that has passed nothing. */
