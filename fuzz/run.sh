@@ -18,9 +18,14 @@ dirs="$work/corpus $build/fuzz/corpus/$t"
 [ -d "$src/fuzz/regressions/$t" ] && dirs="$dirs $src/fuzz/regressions/$t"
 extra=""
 # A GDCM assertion is escaped from with longjmp (see fuzz_dicom.cpp), which
-# leaks; GDCM's allocations are bounded by the reader's memory budget (1 GiB
-# for these small inputs), and a few of them together may pass 2 GB of RSS.
-[ "$t" = dicom ] && extra="-detect_leaks=0 -rss_limit_mb=${FUZZ_RSS:-4096} -malloc_limit_mb=${FUZZ_RSS:-4096}"
+# leaks GDCM's objects (~0.5 MB an escape: gigabytes within minutes), so the
+# DICOM target runs in libFuzzer's fork mode: jobs in child processes, one
+# that runs out of memory is replaced (GDCM's allocations themselves are
+# bounded by the budget in fuzz_dicom.cpp, so those are the leaks).
+if [ "$t" = dicom ]; then
+  extra="-fork=1 -ignore_ooms=1 -detect_leaks=0 -rss_limit_mb=4096 -malloc_limit_mb=1024"
+  export ASAN_OPTIONS="${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0"
+fi
 # Teem leaks its bzip2 reader (megabytes) on every corrupt stream (see
 # lsan.supp): over ten minutes that passes libFuzzer's default 2 GB.
 [ "$t" = nrrd ] && extra="-rss_limit_mb=${FUZZ_RSS:-8192} -malloc_limit_mb=2048"
@@ -33,6 +38,7 @@ export LSAN_OPTIONS="suppressions=$src/fuzz/lsan.supp:print_suppressions=0"
 log=$work/fuzz-0.log
 echo "== $t ($secs s)"
 grep -E "INITED|DONE" "$log" | tail -2 || true
+grep -E "^#[0-9]+: cov:" "$log" | tail -1 || true      # fork mode (dicom)
 grep -E "^stat::|^Done" "$log" || true
 grep -E "^==[0-9]+==ERROR|^SUMMARY|deadly signal|^==[0-9]+== ERROR: libFuzzer|runtime error" "$log" | head -5 || true
 ls "$work/artifacts" 2>/dev/null | sed 's/^/artifact: /' || true
