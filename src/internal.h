@@ -61,7 +61,7 @@ void umbra_pool_run(umbra_pool *p, int64_t ntasks,
  * them costs one page fault per 2 MiB instead of per 4 kB (Debian's default
  * THP mode is "madvise"; this is where page faults were a fifth of a light
  * grid's time). Release with free(). */
-void *umbra_alloc_big(size_t bytes);
+void *umbra_alloc_big(size_t bytes);   /* smaller ones: 64-byte aligned */
 
 /* ---- scratch buffers kept between frames (util.c) ---- */
 /* A renderer keeps its per-frame work arrays (tens of megabytes for the

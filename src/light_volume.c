@@ -79,7 +79,7 @@ typedef struct {
     float fu, fw;            /* fractional part */
     float dp[3];             /* volume index coords per unit of t along l */
     float from_grid[3];      /* volume index coords per grid coord */
-    int64_t *counts;
+    umbra_counters *counts;    /* per worker */
 } sweep;
 
 static void layer_setup(sweep *sw)
@@ -189,7 +189,7 @@ static void sweep_row(void *ctx, int64_t iw, int worker)
         if (!chroma) out[0] = tau[0] == 0.f ? T[0] : T[0] * expf(-tau[0]);
         else for (int ch = 0; ch < 3; ch++) out[ch] = T[ch] * expf(-tau[ch]);
     }
-    sw->counts[worker] += count;
+    sw->counts[worker].light_samples += count;
 }
 
 umbra_light_grid *umbra_light_grid_build(const umbra_frame *fr, int64_t *nsamples)
@@ -227,7 +227,8 @@ umbra_light_grid *umbra_light_grid_build(const umbra_frame *fr, int64_t *nsample
     int64_t hop = (int64_t)llround(1.0 / fr->opt->step);
     if (hop < 1) hop = 1;
     int nworkers = umbra_pool_threads(fr->pool);
-    int64_t counts[64] = {0};
+    umbra_counters counts[64];
+    memset(counts, 0, sizeof counts);
     sw.counts = counts;
     if (nworkers > 64) nworkers = 64;
 
@@ -251,6 +252,6 @@ umbra_light_grid *umbra_light_grid_build(const umbra_frame *fr, int64_t *nsample
         umbra_progress((umbra_frame *)fr, "light grid", done, nm, 0);
         umbra_pool_run(fr->pool, g->n[sw.w], sweep_row, &sw);
     }
-    for (int i = 0; i < 64; i++) *nsamples += counts[i];
+    for (int i = 0; i < 64; i++) *nsamples += counts[i].light_samples;
     return g;
 }

@@ -4,9 +4,17 @@
  * worker ran what (bit-identical images for any thread count).
  *
  * Half-angle slicing runs two short parallel phases per slice, a thousand
- * or more per frame, so waiting is done by spinning briefly before
- * sleeping on a condition variable: a wake-up through the kernel costs
- * more than a slice's share of work. */
+ * or more per frame, some of a few microseconds. So helpers wait by
+ * spinning briefly before sleeping on a condition variable, and the caller
+ * waits only for helpers that joined the run: a helper still asleep (a
+ * wake-up through the kernel takes longer than such a phase) is not waited
+ * for, and simply finds the work done, or joins a later run.
+ *
+ * The protocol: `generation` is odd while the caller sets a run up, even
+ * once it is published. A helper joins a published run by incrementing
+ * `active` and then checking the generation has not changed (else it backs
+ * off); the caller sets a run up only when `active` is 0 (no helper is in
+ * the previous one), and returns from it when `active` is 0 again. */
 #include "internal.h"
 
 #include <pthread.h>
@@ -26,8 +34,8 @@ struct umbra_pool {
     pthread_t *threads;
     pthread_mutex_t mu;
     pthread_cond_t start, done;
-    atomic_ulong generation;       /* bumped for every run */
-    atomic_int busy;               /* helpers still working on this run */
+    atomic_ulong generation;       /* odd: a run is being set up; even: published */
+    atomic_int active;             /* helpers inside the current run */
     atomic_int quit;
     void (*fn)(void *, int64_t, int);
     void *ctx;
@@ -46,6 +54,13 @@ static void work(umbra_pool *p, int id)
     }
 }
 
+/* A published run the helper has not joined yet. */
+static int new_run(umbra_pool *p, unsigned long seen)
+{
+    unsigned long g = atomic_load(&p->generation);
+    return g != seen && !(g & 1);
+}
+
 static void *worker_main(void *arg)
 {
     worker_arg *wa = arg;
@@ -54,22 +69,38 @@ static void *worker_main(void *arg)
     unsigned long seen = 0;
     free(wa);
     for (;;) {
-        for (int i = 0; i < SPIN && atomic_load(&p->generation) == seen && !atomic_load(&p->quit); i++)
-            CPU_RELAX();
-        pthread_mutex_lock(&p->mu);
-        while (!atomic_load(&p->quit) && atomic_load(&p->generation) == seen)
-            pthread_cond_wait(&p->start, &p->mu);
-        pthread_mutex_unlock(&p->mu);
+        for (int i = 0; i < SPIN && !new_run(p, seen) && !atomic_load(&p->quit); i++) CPU_RELAX();
+        if (!new_run(p, seen) && !atomic_load(&p->quit)) {
+            pthread_mutex_lock(&p->mu);
+            while (!atomic_load(&p->quit) && !new_run(p, seen)) pthread_cond_wait(&p->start, &p->mu);
+            pthread_mutex_unlock(&p->mu);
+        }
         if (atomic_load(&p->quit)) break;
-        seen = atomic_load(&p->generation);
+        unsigned long g = atomic_load(&p->generation);
+        atomic_fetch_add(&p->active, 1);
+        if (atomic_load(&p->generation) != g || (g & 1)) {     /* the run moved on: back off */
+            atomic_fetch_sub(&p->active, 1);
+            continue;
+        }
+        seen = g;
         work(p, id);
-        if (atomic_fetch_sub(&p->busy, 1) == 1) {
+        if (atomic_fetch_sub(&p->active, 1) == 1) {
             pthread_mutex_lock(&p->mu);
             pthread_cond_signal(&p->done);
             pthread_mutex_unlock(&p->mu);
         }
     }
     return NULL;
+}
+
+/* Wait until no helper is inside a run. */
+static void wait_idle(umbra_pool *p)
+{
+    for (int i = 0; i < SPIN && atomic_load(&p->active) > 0; i++) CPU_RELAX();
+    if (atomic_load(&p->active) == 0) return;
+    pthread_mutex_lock(&p->mu);
+    while (atomic_load(&p->active) > 0) pthread_cond_wait(&p->done, &p->mu);
+    pthread_mutex_unlock(&p->mu);
 }
 
 umbra_pool *umbra_pool_new(int threads)
@@ -82,7 +113,7 @@ umbra_pool *umbra_pool_new(int threads)
     pthread_cond_init(&p->start, NULL);
     pthread_cond_init(&p->done, NULL);
     atomic_init(&p->generation, 0);
-    atomic_init(&p->busy, 0);
+    atomic_init(&p->active, 0);
     atomic_init(&p->quit, 0);
     atomic_init(&p->next, 0);
     p->threads = calloc((size_t)threads, sizeof *p->threads);
@@ -122,18 +153,16 @@ void umbra_pool_run(umbra_pool *p, int64_t ntasks, void (*fn)(void *, int64_t, i
         for (int64_t t = 0; t < ntasks; t++) fn(ctx, t, 0);
         return;
     }
+    atomic_fetch_add(&p->generation, 1);      /* odd: setting up; late joiners back off */
+    wait_idle(p);
     p->fn = fn;
     p->ctx = ctx;
     p->ntasks = ntasks;
     atomic_store(&p->next, 0);
-    atomic_store(&p->busy, p->nthreads - 1);
     pthread_mutex_lock(&p->mu);
-    atomic_fetch_add(&p->generation, 1);      /* publishes fn, ctx, ntasks */
+    atomic_fetch_add(&p->generation, 1);      /* even: published */
     pthread_cond_broadcast(&p->start);
     pthread_mutex_unlock(&p->mu);
     work(p, 0);
-    for (int i = 0; i < SPIN && atomic_load(&p->busy) > 0; i++) CPU_RELAX();
-    pthread_mutex_lock(&p->mu);
-    while (atomic_load(&p->busy) > 0) pthread_cond_wait(&p->done, &p->mu);
-    pthread_mutex_unlock(&p->mu);
+    wait_idle(p);
 }

@@ -141,11 +141,10 @@ int umbra_render(umbra_renderer *r, const umbra_volume *vol, const umbra_tf *tf,
     fr.mc = r->cells;
     fr.scratch = &r->scratch;
     int nw = umbra_pool_threads(r->pool);
-    int64_t *counters = calloc(3 * (size_t)nw, sizeof *counters);
+    umbra_counters *counters = umbra_alloc_big((size_t)nw * sizeof *counters);
     if (!counters) { umbra_error_set("out of memory"); goto done; }
-    fr.rays = counters;
-    fr.samples = counters + nw;
-    fr.light_samples = counters + 2 * nw;
+    memset(counters, 0, (size_t)nw * sizeof *counters);
+    fr.count = counters;
     memset(img->rgba, 0, (size_t)img->width * img->height * 4 * sizeof(float));
     double t_setup = umbra_now_ms();
     st.ms_setup = t_setup - t_start;
@@ -174,9 +173,9 @@ int umbra_render(umbra_renderer *r, const umbra_volume *vol, const umbra_tf *tf,
     st.ms_render = umbra_now_ms() - t_light;
     st.threads = nw;
     for (int i = 0; i < nw; i++) {
-        st.rays += fr.rays[i];
-        st.samples += fr.samples[i];
-        st.light_samples += fr.light_samples[i];
+        st.rays += fr.count[i].rays;
+        st.samples += fr.count[i].samples;
+        st.light_samples += fr.count[i].light_samples;
     }
     st.ms_total = umbra_now_ms() - t_start;
     if (stats) *stats = st;

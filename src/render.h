@@ -171,6 +171,14 @@ void umbra_shade(const umbra_shader *sh, const umbra_view *vw, const float c[3],
 
 /* ---- the renderers ---- */
 /* Everything a renderer needs for one frame, set up once by umbra_render. */
+/* A worker's counters, a cache line each: workers add to them after every
+ * task, and counters sharing a line made the slicer's two threads no
+ * faster than one on sparse volumes (the line bounced on every task). */
+typedef struct {
+    _Alignas(64) int64_t rays;
+    int64_t samples, light_samples;
+} umbra_counters;
+
 typedef struct umbra_frame {
     const umbra_volume *vol;
     const umbra_render_options *opt;
@@ -188,8 +196,7 @@ typedef struct umbra_frame {
     umbra_scratch *scratch;  /* the renderer's work arrays, kept between frames */
     /* progress over all tasks of the current phase (render.c) */
     struct { const char *phase; int64_t total; int64_t done; } prog;
-    /* per-worker counters, summed into the stats */
-    int64_t *rays, *samples, *light_samples;
+    umbra_counters *count;   /* per worker, summed into the stats */
 } umbra_frame;
 
 /* Report progress of the current phase (only the calling thread, worker

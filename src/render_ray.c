@@ -77,7 +77,7 @@ static void cast_ray(umbra_frame *fr, int px, int py, float out[4], int worker)
     out[0] = out[1] = out[2] = out[3] = 0.f;
     umbra_camera_ray(&fr->cam, px + 0.5, py + 0.5, org, dir);
     if (!umbra_box_clip(vol, org, dir, 0.0, &t0, &t1)) return;
-    fr->rays[worker]++;
+    fr->count[worker].rays++;
 
     /* March in index space: p(t) = base + t * step, t in world units. */
     float base[3], step[3], v[3];
@@ -143,8 +143,8 @@ static void cast_ray(umbra_frame *fr, int px, int py, float out[4], int worker)
         A += w;
         if (A >= fr->ert) break;
     }
-    fr->samples[worker] += nsamples;
-    fr->light_samples[worker] += nlight;
+    fr->count[worker].samples += nsamples;
+    fr->count[worker].light_samples += nlight;
     out[0] = C[0]; out[1] = C[1]; out[2] = C[2]; out[3] = A;
 }
 

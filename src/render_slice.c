@@ -16,9 +16,10 @@
 enum { ROWS_PER_TASK = 4, SLICE_RUNS = 6 };
 
 /* The slicer's work arrays, in the renderer's scratch slots (kept between
- * frames). Event lists take five slots each, from EYE_ACT and LIGHT_ACT. */
+ * frames). Event lists take four slots each, from EYE_ACT and LIGHT_ACT. */
 enum { S_EYE, S_EYE_HOT, S_EYE_UV, S_EYE_ROW_KF, S_EYE_ROW_KL, S_LIGHT, S_LIGHT_HOT, S_LIGHT_ROW_KF,
-       S_LIGHT_ROW_KL, S_L, S_TMP, S_EYE_ACT, S_LIGHT_ACT = S_EYE_ACT + 5, S_END = S_LIGHT_ACT + 5 };
+       S_LIGHT_ROW_KL, S_L, S_TMP, S_EYE_ACT, S_LIGHT_ACT = S_EYE_ACT + 4, S_END = S_LIGHT_ACT + 4 };
+_Static_assert((int)S_END <= (int)UMBRA_SCRATCH_SLOTS, "the renderer has too few scratch slots");
 
 /* Light below this is treated as gone (0.1%: well under what an 8-bit
  * image shows, like early ray termination for the eye). */
@@ -59,12 +60,16 @@ typedef struct { float u0, du, v0, dv; } slice_uv;
  * so a slice costs what it samples, not the size of the image. */
 typedef struct { int32_t x, kf, kl; } slice_event;
 
+/* A row's progress through its events. 16 bytes, so that the rows of one
+ * task (ROWS_PER_TASK = 4) fill one cache line and two workers never
+ * write the same line. */
+typedef struct { int32_t entered, nactive, pad[2]; } row_state;
+
 typedef struct {
     int64_t *start;           /* per row: its first event; start[h] = total */
     slice_event *ev;          /* each row's events sorted by kf */
-    int32_t *entered;         /* per row: how many events have entered */
+    row_state *row;           /* per row: how many events have entered, are active */
     int32_t *active;          /* per event slot: the row-relative event index */
-    int32_t *nactive;
 } active_rows;
 
 typedef struct {
@@ -227,18 +232,16 @@ static int active_init(active_rows *ar, const slice_ray *rays, int w, int h, umb
     int64_t total = 0;
     const char *what = "the slicer's event lists";
     ar->start = umbra_scratch_get(sc, slot, ((size_t)h + 1) * sizeof(int64_t), what);
-    ar->entered = umbra_scratch_get(sc, slot + 1, (size_t)h * sizeof(int32_t), what);
-    ar->nactive = umbra_scratch_get(sc, slot + 2, (size_t)h * sizeof(int32_t), what);
-    if (!ar->start || !ar->entered || !ar->nactive) return -1;
-    memset(ar->entered, 0, (size_t)h * sizeof(int32_t));
-    memset(ar->nactive, 0, (size_t)h * sizeof(int32_t));
+    ar->row = umbra_scratch_get(sc, slot + 1, (size_t)h * sizeof(row_state), what);
+    if (!ar->start || !ar->row) return -1;
+    memset(ar->row, 0, (size_t)h * sizeof(row_state));
     for (int y = 0; y < h; y++) {
         ar->start[y] = total;
         for (int x = 0; x < w; x++) total += rays[(size_t)y * w + x].nrun;
     }
     ar->start[h] = total;
-    ar->ev = umbra_scratch_get(sc, slot + 3, (size_t)total * sizeof(slice_event), what);
-    ar->active = umbra_scratch_get(sc, slot + 4, (size_t)total * sizeof(int32_t), what);
+    ar->ev = umbra_scratch_get(sc, slot + 2, (size_t)total * sizeof(slice_event), what);
+    ar->active = umbra_scratch_get(sc, slot + 3, (size_t)total * sizeof(int32_t), what);
     if (!ar->ev || !ar->active) return -1;
     for (int y = 0; y < h; y++) {
         slice_event *e = ar->ev + ar->start[y];
@@ -259,10 +262,10 @@ static int32_t *active_update(active_rows *ar, int y, int32_t k)
     const slice_event *ev = ar->ev + ar->start[y];
     int32_t count = (int32_t)(ar->start[y + 1] - ar->start[y]);
     int32_t *act = ar->active + ar->start[y];
-    int32_t e = ar->entered[y], n = ar->nactive[y];
+    int32_t e = ar->row[y].entered, n = ar->row[y].nactive;
     while (e < count && ev[e].kf <= k) act[n++] = e++;
-    ar->entered[y] = e;
-    ar->nactive[y] = n;
+    ar->row[y].entered = e;
+    ar->row[y].nactive = n;
     return act;
 }
 
@@ -281,7 +284,7 @@ static void eye_rows(void *ctx, int64_t task, int worker)
         if (k < sl->eye_row_kf[y] || k > sl->eye_row_kl[y]) continue;
         int32_t *act = active_update(&sl->eye_act, y, k);
         const slice_event *ev = sl->eye_act.ev + sl->eye_act.start[y];
-        int32_t keep = 0, n = sl->eye_act.nactive[y];
+        int32_t keep = 0, n = sl->eye_act.row[y].nactive;
         for (int32_t q = 0; q < n; q++) {
             const slice_event *e = &ev[act[q]];
             size_t pix = (size_t)y * img->width + e->x;
@@ -337,9 +340,9 @@ static void eye_rows(void *ctx, int64_t task, int worker)
                 out[3] = alpha + (1.f - alpha) * out[3];
             }
         }
-        sl->eye_act.nactive[y] = keep;
+        sl->eye_act.row[y].nactive = keep;
     }
-    fr->samples[worker] += nsamples;
+    fr->count[worker].samples += nsamples;
 }
 
 static void light_rows(void *ctx, int64_t task, int worker)
@@ -355,7 +358,7 @@ static void light_rows(void *ctx, int64_t task, int worker)
         if (k < sl->light_row_kf[j] || k > sl->light_row_kl[j]) continue;
         int32_t *act = active_update(&sl->light_act, j, k);
         const slice_event *ev = sl->light_act.ev + sl->light_act.start[j];
-        int32_t keep = 0, n = sl->light_act.nactive[j];
+        int32_t keep = 0, n = sl->light_act.row[j].nactive;
         for (int32_t q = 0; q < n; q++) {
             const slice_event *e = &ev[act[q]];
             size_t t = (size_t)j * sl->lw + e->x;
@@ -381,9 +384,9 @@ static void light_rows(void *ctx, int64_t task, int worker)
                 (sl->channels == 1 || (L[1] < LIGHT_GONE && L[2] < LIGHT_GONE)))
                 keep--;
         }
-        sl->light_act.nactive[j] = keep;
+        sl->light_act.row[j].nactive = keep;
     }
-    fr->light_samples[worker] += nsamples;
+    fr->count[worker].light_samples += nsamples;
 }
 
 /* Forward scattering (Kniss et al. 2003): light spreads as it goes deeper.
@@ -498,7 +501,7 @@ static void eye_ray_row(void *ctx, int64_t y, int worker)
         umbra_camera_ray(&fr->cam, x + 0.5, (double)y + 0.5, org, dir);
         int hit = umbra_box_clip(fr->vol, org, dir, 0.0, &t0, &t1);
         ray_setup(sl, org, dir, t0, t1, hit, sl->nslices, r, &sl->eye_hot[pix]);
-        if (hit) fr->rays[worker]++;      /* as the ray caster counts: rays that meet the box */
+        if (hit) fr->count[worker].rays++;      /* as the ray caster counts: rays that meet the box */
         for (int a = 0; a < 3; a++) rel[a] = org[a] - sl->lbase[a];
         r->ub = (float)(v3_dot(rel, sl->lu) / sl->ts);
         r->us = (float)(v3_dot(dir, sl->lu) / sl->ts);

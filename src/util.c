@@ -79,10 +79,10 @@ int umbra_check_alloc(uint64_t bytes, const char *what)
 void *umbra_alloc_big(size_t bytes)
 {
     const size_t huge = (size_t)2 << 20;
-    if (bytes < huge) return malloc(bytes ? bytes : 1);
+    void *p = NULL;
+    if (bytes < huge) return posix_memalign(&p, 64, bytes ? bytes : 1) == 0 ? p : NULL;   /* cache lines */
     if (bytes > SIZE_MAX - huge) return NULL;
     size_t rounded = (bytes + huge - 1) & ~(huge - 1);
-    void *p = NULL;
     if (posix_memalign(&p, huge, rounded) != 0) return NULL;
 #ifdef MADV_HUGEPAGE
     madvise(p, rounded, MADV_HUGEPAGE);     /* advice only: failure is harmless */
