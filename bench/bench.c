@@ -21,6 +21,9 @@
 #include <stdlib.h>
 #include <string.h>
 #include <errno.h>
+#ifdef __GLIBC__
+#include <malloc.h>
+#endif
 #include <sys/resource.h>
 #include <sys/stat.h>
 #include <time.h>
@@ -908,7 +911,12 @@ int main(int argc, char **argv)
     }
 
     if (scene_wanted(&bo, "B5")) {
-        /* Last, with everything else freed, so the peak is this scene's. */
+        /* Last, with everything else freed, so the peak is this scene's.
+         * glibc keeps freed heap (the earlier scenes' renderers' arrays)
+         * mapped: hand it back first, or it counts towards this peak. */
+#ifdef __GLIBC__
+        malloc_trim(0);
+#endif
         peak_reset();
         double rss0 = rss_mb();
         int n5 = bo.quick ? bo.n : 2 * bo.n;
