@@ -106,7 +106,9 @@ static const char *usage_text =
 "the available memory is refused before anything is allocated; steps below 0.001\n"
 "voxels and more than 10 million half-angle slices are refused. A file whose data\n"
 "cannot hold what its header claims (raw data shorter than the volume, text with\n"
-"fewer values, compressed data beyond zlib's 1032:1) is refused before allocation.\n";
+"fewer values, compressed data beyond zlib's 1032:1) is refused before allocation.\n"
+"DICOM is decoded by GDCM in a child process limited to 1 GiB plus 32 times the\n"
+"series' bytes of memory.\n";
 
 static const char *prog_cmd = "umbra";
 
