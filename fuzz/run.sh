@@ -1,8 +1,8 @@
 #!/bin/sh
 # run.sh BUILD TARGET [SECONDS] -- run one libFuzzer target of a
 # -DUMBRA_FUZZ=ON build (see README.md) on one core: new inputs go to
-# BUILD/fuzz/work/TARGET/corpus, crashes to BUILD/fuzz/work/TARGET/artifacts,
-# libFuzzer's log to BUILD/fuzz/work/TARGET/fuzz-0.log; the summary (exec/s,
+# BUILD/fuzz/runs/TARGET/corpus, crashes to BUILD/fuzz/runs/TARGET/artifacts,
+# libFuzzer's log to BUILD/fuzz/runs/TARGET/fuzz-0.log; the summary (exec/s,
 # cov, ft, crashes) is printed at the end. FUZZ_TIMEOUT: seconds before an
 # input counts as a hang (default 10; DICOM needs more, see README.md).
 set -eu
@@ -11,7 +11,7 @@ build=$(cd "$1" && pwd)
 t=$2
 secs=${3:-600}
 bin=$build/fuzz/fuzz_$t
-work=$build/fuzz/work/$t
+work=$build/fuzz/runs/$t
 [ -x "$bin" ] || { echo "run.sh: no $bin (configure with -DUMBRA_FUZZ=ON, CC=clang-14)" >&2; exit 2; }
 mkdir -p "$work/corpus" "$work/artifacts"
 dirs="$work/corpus $build/fuzz/corpus/$t"

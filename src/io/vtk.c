@@ -113,6 +113,20 @@ static void skip_line(vtk *v)
     if (v->pos < v->size) v->pos++;
 }
 
+/* A METADATA block (after its keyword): it ends at an empty line. */
+static void skip_metadata(vtk *v)
+{
+    skip_line(v);
+    while (v->pos < v->size) {
+        size_t s = v->pos;
+        skip_line(v);
+        int blank = 1;
+        for (size_t k = s; k < v->pos; k++)
+            if (!is_ws(v->map[k])) blank = 0;
+        if (blank) break;
+    }
+}
+
 /* Bytes of one value of a legacy type name; 0 if unknown. Sets *t when
  * umbra can hold it. 'bit' is 1 here and handled by the caller. */
 static size_t type_size(const char *name, umbra_type *t, int *ok)
@@ -232,18 +246,8 @@ static int read_field(vtk *v, int section, int64_t count)
         }
         /* An array may be followed by its METADATA block. */
         size_t save = v->pos;
-        if (!word(v, w, sizeof w) && !strcasecmp(w, "METADATA")) {
-            /* Ends at an empty line. */
-            skip_line(v);
-            while (v->pos < v->size) {
-                size_t s = v->pos;
-                skip_line(v);
-                int blank = 1;
-                for (size_t k = s; k < v->pos; k++)
-                    if (!is_ws(v->map[k])) blank = 0;
-                if (blank) break;
-            }
-        } else v->pos = save;
+        if (!word(v, w, sizeof w) && !strcasecmp(w, "METADATA")) skip_metadata(v);
+        else v->pos = save;
     }
     return 0;
 }
@@ -296,15 +300,7 @@ static int scan(vtk *v, int64_t dims[3], double spacing[3], double origin[3])
         } else if (!strcasecmp(w, "FIELD")) {
             if (read_field(v, section, count)) return -1;
         } else if (!strcasecmp(w, "METADATA")) {
-            skip_line(v);
-            while (v->pos < v->size) {
-                size_t s = v->pos;
-                skip_line(v);
-                int blank = 1;
-                for (size_t k = s; k < v->pos; k++)
-                    if (!is_ws(v->map[k])) blank = 0;
-                if (blank) break;
-            }
+            skip_metadata(v);
         } else if (section < 0) {
             return fail(v, "unexpected '%s' in the STRUCTURED_POINTS header", w);
         } else {
