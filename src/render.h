@@ -133,6 +133,7 @@ static inline float umbra_lut_alpha(const umbra_lut *lut, float s)
     return lut->alpha[i] * (1.f - f) + lut->alpha[i + 1] * f;
 }
 
+/* Opacity of a segment of length len given extinction sigma. */
 static inline float umbra_alpha_for(float sigma, float len)
 {
     return 1.f - expf(-sigma * len);
@@ -170,7 +171,6 @@ void umbra_shade(const umbra_shader *sh, const umbra_view *vw, const float c[3],
                  const float grad[3], const float T[3], float out[3]);
 
 /* ---- the renderers ---- */
-/* Everything a renderer needs for one frame, set up once by umbra_render. */
 /* A worker's counters, a cache line each: workers add to them after every
  * task, and counters sharing a line made the slicer's two threads no
  * faster than one on sparse volumes (the line bounced on every task). */
@@ -179,6 +179,7 @@ typedef struct {
     int64_t samples, light_samples;
 } umbra_counters;
 
+/* Everything a renderer needs for one frame, set up once by umbra_render. */
 typedef struct umbra_frame {
     const umbra_volume *vol;
     const umbra_render_options *opt;
