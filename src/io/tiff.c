@@ -93,7 +93,22 @@ static int page(TIFF *t, const char *path, int index, page_info *p)
     return 0;
 }
 
-static double max_ratio(TIFF *t);
+/* How many bytes of image one byte of the current page's data can hold at
+ * most: uncompressed 1, PackBits 64, Deflate 1032 (zlib's limit), LZW 4096
+ * (a 12-bit code per dictionary string), any other 65536 (ZSTD's run-length
+ * blocks, the best of the others, stay below 32768). */
+static double max_ratio(TIFF *t)
+{
+    uint16_t c = COMPRESSION_NONE;
+    TIFFGetFieldDefaulted(t, TIFFTAG_COMPRESSION, &c);
+    switch (c) {
+    case COMPRESSION_NONE: return 1;
+    case COMPRESSION_PACKBITS: return 64;
+    case COMPRESSION_DEFLATE: case COMPRESSION_ADOBE_DEFLATE: return 1032;
+    case COMPRESSION_LZW: return 4096;
+    default: return 65536;
+    }
+}
 
 /* Decode the current page into out (width*height values). */
 static int read_page(TIFF *t, const char *path, int index, const page_info *p, unsigned char *out)
@@ -112,9 +127,10 @@ static int read_page(TIFF *t, const char *path, int index, const page_info *p, u
          * tile of gigabytes is a lie), before its buffer is allocated. */
         int64_t fsize = umbra_file_size(path);
         if (fsize < 0) return -1;
-        if ((double)tsize > max_ratio(t) * (double)fsize || umbra_check_alloc((uint64_t)tsize, path))
+        if ((double)tsize > max_ratio(t) * (double)fsize)
             return umbra_error_set("'%s' is truncated: page %d has tiles of %u x %u (%lld bytes), more than the "
                                    "file can hold", path, index + 1, tw, th, (long long)tsize);
+        if (umbra_check_alloc((uint64_t)tsize, path)) return -1;
         unsigned char *buf = malloc((size_t)tsize);
         if (!buf) return umbra_error_set("out of memory reading '%s'", path);
         for (uint32_t y = 0; y < p->height; y += th)
@@ -149,22 +165,6 @@ static int read_page(TIFF *t, const char *path, int index, const page_info *p, u
     return 0;
 }
 
-/* How many bytes of image one byte of the current page's data can hold at
- * most: uncompressed 1, PackBits 64, Deflate 1032 (zlib's limit), LZW 4096
- * (a 12-bit code per dictionary string), any other 65536 (ZSTD's run-length
- * blocks, the best of the others, stay below 32768). */
-static double max_ratio(TIFF *t)
-{
-    uint16_t c = COMPRESSION_NONE;
-    TIFFGetFieldDefaulted(t, TIFFTAG_COMPRESSION, &c);
-    switch (c) {
-    case COMPRESSION_NONE: return 1;
-    case COMPRESSION_PACKBITS: return 64;
-    case COMPRESSION_DEFLATE: case COMPRESSION_ADOBE_DEFLATE: return 1032;
-    case COMPRESSION_LZW: return 4096;
-    default: return 65536;
-    }
-}
 
 /* Count the usable pages of a file and check they agree with *first (set
  * from the first usable page when *have is 0), and that the file is large
