@@ -162,6 +162,63 @@ static void test_empty_skip_identical(void)
     umbra_volume_free(v);
 }
 
+/* One renderer reused across frames (it keeps its work arrays) gives the
+ * images of fresh renderers, for every method, also after a bigger frame
+ * and with the camera and threads changing in between. */
+static void test_renderer_reuse(void)
+{
+    umbra_volume *v = umbra_demo_cloud(40);
+    umbra_tf *tf = umbra_tf_preset("cloud", v);
+    umbra_renderer *r = umbra_renderer_new();
+    const int sizes[4][2] = {{64, 48}, {96, 80}, {64, 48}, {33, 70}};
+    for (int m = 0; m < 4; m++)
+        for (int f = 0; f < 4; f++) {
+            umbra_render_options o;
+            umbra_render_options_default(&o);
+            o.shadows = (umbra_shadows)m;
+            o.width = sizes[f][0];
+            o.height = sizes[f][1];
+            o.azimuth = 30 * f;
+            o.threads = 1 + f % 3;
+            umbra_image *fresh = render(v, tf, &o, NULL), *img = umbra_image_new(o.width, o.height);
+            CHECK(img && umbra_render(r, v, tf, &o, img, NULL) == 0 && images_identical(fresh, img),
+                  "%s, frame %d: a reused renderer's image differs from a fresh one's",
+                  umbra_shadows_name(o.shadows), f);
+            umbra_image_free(fresh);
+            umbra_image_free(img);
+        }
+    umbra_renderer_free(r);
+    umbra_tf_free(tf);
+    umbra_volume_free(v);
+}
+
+/* The default half-angle light buffer stops at 1.5 texels per voxel: for a
+ * small volume in a big image it takes far fewer light samples than a
+ * buffer of the image's size, for an image that differs little. */
+static void test_light_buffer_default(void)
+{
+    umbra_volume *v = umbra_demo_cloud(32);
+    umbra_tf *tf = umbra_tf_preset("cloud", v);
+    umbra_render_options o;
+    umbra_render_options_default(&o);
+    o.width = o.height = 256;
+    umbra_stats capped, full;
+    umbra_image *a = render(v, tf, &o, &capped);
+    o.light_buffer = 256;
+    umbra_image *b = render(v, tf, &o, &full);
+    CHECK(capped.light_samples * 4 < full.light_samples,
+          "default light buffer: %lld light samples, not under a quarter of the image-sized buffer's %lld",
+          (long long)capped.light_samples, (long long)full.light_samples);
+    double e = rel_rmse(a, b);
+    CHECK(e < 0.01, "default light buffer: image differs by %.4f from the image-sized buffer's", e);
+    printf("light buffer default: %lld vs %lld light samples, images %.3f%% apart\n",
+           (long long)capped.light_samples, (long long)full.light_samples, 100 * e);
+    umbra_image_free(a);
+    umbra_image_free(b);
+    umbra_tf_free(tf);
+    umbra_volume_free(v);
+}
+
 static void test_demo(void)
 {
     umbra_volume *v = umbra_demo_cloud(64);
@@ -198,6 +255,8 @@ int main(void)
     test_reference_compositing();
     test_determinism();
     test_empty_skip_identical();
+    test_renderer_reuse();
+    test_light_buffer_default();
     test_demo();
     return check_finish("test_render");
 }
