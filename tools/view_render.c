@@ -151,6 +151,24 @@ static void publish(view_renderer *vr, view_frame *f)
     vr->wake(vr->wake_user);
 }
 
+/* Publish img as a frame of the given level, with what it was rendered
+ * from (ro, without its progress hook); nothing if memory is short. */
+static void publish_image(view_renderer *vr, const umbra_image *img, int level, unsigned long gen, double step,
+                          double ms, int light_cached, const umbra_render_options *ro)
+{
+    view_frame *f = make_frame(img, vr->background);
+    if (!f) return;
+    f->level = level;
+    f->gen = gen;
+    f->step = step;
+    f->render_ms = ms;
+    f->light_cached = light_cached;
+    f->ro = *ro;
+    f->ro.progress = NULL;
+    f->ro.progress_user = NULL;
+    publish(vr, f);
+}
+
 static void post(view_renderer *vr, const char *text, const char *path, int failed)
 {
     msg *m = calloc(1, sizeof *m);
@@ -260,16 +278,7 @@ static void *preview_main(void *arg)
         pthread_cond_broadcast(&vr->cv);
         pthread_mutex_unlock(&vr->mu);
         if (rc == 0) {
-            view_frame *f = make_frame(img, vr->background);
-            if (f) {
-                f->level = level;
-                f->gen = gen;
-                f->step = o.step;
-                f->render_ms = ms;
-                f->light_cached = st.light_cached;
-                f->ro = req;
-                publish(vr, f);
-            }
+            publish_image(vr, img, level, gen, o.step, ms, st.light_cached, &req);
         }
         pthread_mutex_lock(&vr->mu);
     }
@@ -338,18 +347,7 @@ static void *refine_main(void *arg)
                 pthread_mutex_lock(&vr->mu);
                 vr->last_full_ms = ms;
                 pthread_mutex_unlock(&vr->mu);
-                view_frame *f = make_frame(img, vr->background);
-                if (f) {
-                    f->level = VIEW_LEVEL_FULL;
-                    f->gen = gen;
-                    f->step = o.step;
-                    f->render_ms = ms;
-                    f->light_cached = st.light_cached;
-                    f->ro = o;
-                    f->ro.progress = NULL;
-                    f->ro.progress_user = NULL;
-                    publish(vr, f);
-                }
+                publish_image(vr, img, VIEW_LEVEL_FULL, gen, o.step, ms, st.light_cached, &o);
             }
         }
         if (s) {
