@@ -87,18 +87,24 @@ NRRD_TYPES = {"uint8": "uchar", "int8": "signed char", "uint16": "ushort", "int1
               "uint32": "uint", "int32": "int", "float32": "float", "float64": "double"}
 
 
+def type_orders(names):
+    """(type name, big-endian) for every type of names in both byte orders,
+    one for the one-byte types."""
+    for tname in names:
+        for big in (False, True):
+            if not (big and TYPES[TYPE_INDEX[tname]][2] == 1):
+                yield tname, big
+
+
 def nrrd(c):
     sizes = (3, 2, 2)
     n = 12
-    for tname in NRRD_TYPES:
-        for big in (False, True):
-            if TYPES[TYPE_INDEX[tname]][2] == 1 and big:
-                continue
-            hdr = "NRRD0004\ntype: %s\ndimension: 3\nsizes: 3 2 2\nencoding: raw\n" % NRRD_TYPES[tname]
-            if TYPES[TYPE_INDEX[tname]][2] > 1:
-                hdr += "endian: %s\n" % ("big" if big else "little")
-            c.add("nrrd", "raw-%s-%s.nrrd" % (tname, "big" if big else "little"),
-                  hdr.encode() + b"\n" + pack(values(n, tname), tname, big))
+    for tname, big in type_orders(NRRD_TYPES):
+        hdr = "NRRD0004\ntype: %s\ndimension: 3\nsizes: 3 2 2\nencoding: raw\n" % NRRD_TYPES[tname]
+        if TYPES[TYPE_INDEX[tname]][2] > 1:
+            hdr += "endian: %s\n" % ("big" if big else "little")
+        c.add("nrrd", "raw-%s-%s.nrrd" % (tname, "big" if big else "little"),
+              hdr.encode() + b"\n" + pack(values(n, tname), tname, big))
     body = pack(values(n, "int16"), "int16")
     base = "NRRD0004\ntype: short\ndimension: 3\nsizes: 3 2 2\nendian: little\n"
     c.add("nrrd", "gzip.nrrd", (base + "encoding: gzip\n\n").encode() + gz(body))
@@ -143,13 +149,11 @@ MET = {"uint8": "MET_UCHAR", "int8": "MET_CHAR", "uint16": "MET_USHORT", "int16"
 
 def mhd(c):
     n = 12
-    for tname, met in MET.items():
-        for big in (False, True):
-            if TYPES[TYPE_INDEX[tname]][2] == 1 and big:
-                continue
-            hdr = ("ObjectType = Image\nNDims = 3\nDimSize = 3 2 2\nElementType = %s\n"
-                   "BinaryData = True\nBinaryDataByteOrderMSB = %s\nElementDataFile = LOCAL\n") % (met, "True" if big else "False")
-            c.add("mhd", "local-%s-%s.mha" % (tname, "big" if big else "little"), hdr.encode() + pack(values(n, tname), tname, big))
+    for tname, big in type_orders(MET):
+        met = MET[tname]
+        hdr = ("ObjectType = Image\nNDims = 3\nDimSize = 3 2 2\nElementType = %s\n"
+               "BinaryData = True\nBinaryDataByteOrderMSB = %s\nElementDataFile = LOCAL\n") % (met, "True" if big else "False")
+        c.add("mhd", "local-%s-%s.mha" % (tname, "big" if big else "little"), hdr.encode() + pack(values(n, tname), tname, big))
     body = pack(values(n, "int16"), "int16")
     packed = zlib.compress(body)
     c.add("mhd", "compressed.mha", ("ObjectType = Image\nNDims = 3\nDimSize = 3 2 2\nElementType = MET_SHORT\n"
@@ -230,12 +234,9 @@ def nifti2_header(dims, tname, big=False, vox_offset=544, slope=0.0, inter=0.0, 
 def nifti(c):
     dims = (3, 2, 2)
     n = 12
-    for tname in NIFTI_DT:
-        for big in (False, True):
-            if TYPES[TYPE_INDEX[tname]][2] == 1 and big:
-                continue
-            tag = "%s-%s" % (tname, "big" if big else "little")
-            c.add("nifti", "n1-%s.nii" % tag, nifti1_header(dims, tname, big) + b"\0" * 4 + pack(values(n, tname), tname, big))
+    for tname, big in type_orders(NIFTI_DT):
+        tag = "%s-%s" % (tname, "big" if big else "little")
+        c.add("nifti", "n1-%s.nii" % tag, nifti1_header(dims, tname, big) + b"\0" * 4 + pack(values(n, tname), tname, big))
     body = pack(values(n, "int16"), "int16")
     c.add("nifti", "n1-scaled.nii", nifti1_header(dims, "int16", slope=2.0, inter=-1.0) + b"\0" * 4 + body)
     c.add("nifti", "n1-slope1.nii", nifti1_header(dims, "int16", slope=1.0, inter=0.0) + b"\0" * 4 + body)
