@@ -335,15 +335,19 @@ def vvd_doc(raw='filename="d.raw" format="uint8" x="4" y="4" z="4"', meta=""):
             '<MetaData>%s</MetaData></Volume></Volumes></VoreenData>\n' % (raw, meta))
 
 
-def vvd_cases():
-    d = {"vvd/d.raw": bytes(range(64))}
-
-    def v(name, doc, expect, extra=None):
-        files = dict(d)
-        files["vvd/" + name] = doc
+def data_case(folder):
+    """A case writer for folder/name, a header beside the 64-byte data file
+    folder/d.raw (plus any extra files)."""
+    def v(name, text, expect, extra=None):
+        files = {folder + "/d.raw": bytes(range(64)), folder + "/" + name: text}
         if extra:
             files.update(extra)
-        case("vvd/" + name, files, expect, target="vvd/" + name)
+        case(folder + "/" + name, files, expect, target=folder + "/" + name)
+    return v
+
+
+def vvd_cases():
+    v = data_case("vvd")
     v("root.vvd", '<VoreenVolume><Volumes/></VoreenVolume>', "not a Voreen volume description")
     v("no-rawdata.vvd", '<VoreenData><Volumes><Volume/></Volumes></VoreenData>', "no Volume with a RawData")
     v("zero-dim.vvd", vvd_doc('filename="d.raw" format="uint8" x="0" y="4" z="4"'), "invalid dimension 0")
@@ -365,14 +369,7 @@ def vvd_cases():
 
 
 def dat_cases():
-    d = {"dat/d.raw": bytes(range(64))}
-
-    def v(name, text, expect, extra=None):
-        files = dict(d)
-        files["dat/" + name] = text
-        if extra:
-            files.update(extra)
-        case("dat/" + name, files, expect, target="dat/" + name)
+    v = data_case("dat")
     base = "ObjectFileName: d.raw\nResolution: 4 4 4\nFormat: UCHAR\n"
     v("zero-res.dat", base.replace("4 4 4", "0 4 4"), "not three positive integers")
     v("negative-res.dat", base.replace("4 4 4", "4 -4 4"), "not three positive integers")
