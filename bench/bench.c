@@ -735,6 +735,11 @@ int main(int argc, char **argv)
                 nb1++;
             }
         }
+        /* The portable scalar code on the same scene: what the AVX2
+         * marcher gains (the images are identical). */
+        base_options(&opt, &bo, UMBRA_SHADOWS_NONE, bo.threads[0]);
+        opt.no_simd = 1;
+        bench_row("B1", "none --no-simd", v1, tf8, &opt, bo.runs, &s, "scalar ray caster");
     }
 
     if (scene_wanted(&bo, "B2")) {

@@ -302,6 +302,9 @@ typedef struct umbra_render_options {
     double ert_threshold;             /* early ray termination (0.99) */
     int no_empty_skip;                /* 1: sample empty space too (for tests and
                                          benchmarks; the image is the same) */
+    int no_simd;                      /* 1: only the portable scalar code, not the
+                                         AVX2 ray caster chosen at run time (for
+                                         tests and benchmarks; the same image) */
 
     int threads;                      /* 0 = all cores */
 
@@ -344,6 +347,9 @@ int umbra_render(umbra_renderer *r, const umbra_volume *vol, const umbra_tf *tf,
 
 /* Number of online CPU cores. */
 int umbra_cpu_count(void);
+/* The vector code the ray caster runs on this CPU for volumes whose type
+ * it has it for: "avx2", or "scalar" where the CPU lacks AVX2. */
+const char *umbra_simd_name(void);
 
 #ifdef __cplusplus
 }

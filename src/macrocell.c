@@ -71,7 +71,7 @@ umbra_macrocells *umbra_macrocells_build(const umbra_volume *vol, umbra_pool *po
         cells *= mc->n[a];
     }
     mc->minmax = malloc((size_t)cells * 2 * sizeof(float));
-    mc->empty = calloc((size_t)cells, 1);
+    mc->empty = calloc((size_t)cells + 3, 1);   /* + 3: the AVX2 marcher reads 4 bytes at a cell */
     if (!mc->minmax || !mc->empty) {
         umbra_macrocells_free(mc);
         umbra_error_set("out of memory for the empty-space cells");
@@ -144,49 +144,80 @@ static void merge_closest(float *ta, float *tb, int *n)
     (*n)--;
 }
 
-int umbra_macrocell_ray_runs(const umbra_macrocells *mc, const float base[3], const float step[3],
-                             float t0, float t1, float *ta, float *tb, int max_runs)
+/* A 3D DDA over the cells the segment [t0, t1] of the ray base + step t
+ * (index space) passes. With max_runs > 0 it records the runs of
+ * non-empty cells as umbra_macrocell_ray_runs does; with max_runs = 0 it
+ * stops at the first non-empty cell and returns 1 with ta[0] = where the
+ * segment enters it. The state is in scalars, not arrays indexed by the
+ * axis, so that it stays in registers (with arrays every step waited for
+ * a store to reach the next load: a third of a B1 frame). */
+static int walk(const umbra_macrocells *mc, const float base[3], const float step[3], float t0,
+                float t1, float *ta, float *tb, int max_runs, float *margin)
 {
-    /* 3D DDA over the cells the segment passes, in index space. */
     const float S = (float)(1 << UMBRA_CELL_SHIFT);
-    int64_t c[3];
-    float tnext[3], tdelta[3], p[3], smax = 0.f;
-    int dir[3], n = 0, open = 0;
+    int64_t c[3], inc[3];
+    float tnext[3], tdelta[3], smax = 0.f;
     for (int a = 0; a < 3; a++) {
-        p[a] = base[a] + step[a] * t0;
-        c[a] = (int64_t)floorf(p[a] / S);
+        float p = base[a] + step[a] * t0;
+        c[a] = (int64_t)floorf(p / S);
         if (c[a] < 0) c[a] = 0;
         if (c[a] > mc->n[a] - 1) c[a] = mc->n[a] - 1;
         float as = fabsf(step[a]);
         if (as > smax) smax = as;
-        if (step[a] > 0.f) { dir[a] = 1; tnext[a] = t0 + ((float)(c[a] + 1) * S - p[a]) / step[a]; tdelta[a] = S / step[a]; }
-        else if (step[a] < 0.f) { dir[a] = -1; tnext[a] = t0 + ((float)c[a] * S - p[a]) / step[a]; tdelta[a] = -S / step[a]; }
-        else { dir[a] = 0; tnext[a] = INFINITY; tdelta[a] = INFINITY; }
+        if (step[a] > 0.f) { inc[a] = 1; tnext[a] = t0 + ((float)(c[a] + 1) * S - p) / step[a]; tdelta[a] = S / step[a]; }
+        else if (step[a] < 0.f) { inc[a] = -1; tnext[a] = t0 + ((float)c[a] * S - p) / step[a]; tdelta[a] = -S / step[a]; }
+        else { inc[a] = 0; tnext[a] = INFINITY; tdelta[a] = INFINITY; }
     }
+    /* The DDA's float cell choice and the sampler's clamped one may
+     * disagree right at a boundary: what is found is widened by a voxel. */
+    *margin = smax > 0.f ? 1.f / smax : 0.f;
+    int64_t cx = c[0], cy = c[1], cz = c[2];
+    const int64_t nx = mc->n[0], ny = mc->n[1], nz = mc->n[2];
+    const int64_t ix = inc[0], iy = inc[1] * nx, iz = inc[2] * nx * ny;
+    float tx = tnext[0], ty = tnext[1], tz = tnext[2];
+    const float dx = tdelta[0], dy = tdelta[1], dz = tdelta[2];
+    const uint8_t *empty = mc->empty;
+    int64_t cell = cx + nx * (cy + ny * cz);
     float t = t0;
+    int n = 0, open = 0;
     for (int guard = 0; t < t1 && guard < 1 << 20; guard++) {
-        int a = tnext[0] < tnext[1] ? (tnext[0] < tnext[2] ? 0 : 2) : (tnext[1] < tnext[2] ? 1 : 2);
-        float tn = tnext[a] < t1 ? tnext[a] : t1;
-        int full = !mc->empty[c[0] + mc->n[0] * (c[1] + mc->n[1] * c[2])];
-        if (full && !open) {
-            if (n == max_runs) merge_closest(ta, tb, &n);
-            ta[n] = t;
-            tb[n] = tn;
-            n++;
-            open = 1;
-        } else if (full) {
+        int a = tx < ty ? (tx < tz ? 0 : 2) : (ty < tz ? 1 : 2);
+        float tn = a == 0 ? tx : a == 1 ? ty : tz;
+        if (tn > t1) tn = t1;
+        if (!empty[cell]) {
+            if (max_runs == 0) { ta[0] = t; return 1; }
+            if (!open) {
+                if (n == max_runs) merge_closest(ta, tb, &n);
+                ta[n] = t;
+                n++;
+                open = 1;
+            }
             tb[n - 1] = tn;
         } else {
             open = 0;
         }
-        c[a] += dir[a];
-        if (c[a] < 0 || c[a] >= mc->n[a]) break;
-        t = tnext[a];
-        tnext[a] += tdelta[a];
+        if (a == 0) {
+            cx += inc[0];
+            if (cx < 0 || cx >= nx) break;
+            cell += ix; t = tx; tx += dx;
+        } else if (a == 1) {
+            cy += inc[1];
+            if (cy < 0 || cy >= ny) break;
+            cell += iy; t = ty; ty += dy;
+        } else {
+            cz += inc[2];
+            if (cz < 0 || cz >= nz) break;
+            cell += iz; t = tz; tz += dz;
+        }
     }
-    /* A voxel of margin: the DDA's float cell choice and the sampler's
-     * clamped one may disagree right at a boundary. */
-    float margin = smax > 0.f ? 1.f / smax : 0.f;
+    return n;
+}
+
+int umbra_macrocell_ray_runs(const umbra_macrocells *mc, const float base[3], const float step[3],
+                             float t0, float t1, float *ta, float *tb, int max_runs)
+{
+    float margin;
+    int n = walk(mc, base, step, t0, t1, ta, tb, max_runs, &margin);
     for (int i = 0; i < n; i++) {
         ta[i] = ta[i] - margin > t0 ? ta[i] - margin : t0;
         tb[i] = tb[i] + margin < t1 ? tb[i] + margin : t1;
@@ -202,13 +233,33 @@ int umbra_macrocell_ray_runs(const umbra_macrocells *mc, const float base[3], co
     return m;
 }
 
+/* Where the segment [t0, t1] first enters a non-empty cell, less the
+ * margin; 0 if it never does. */
+static int first_full(const umbra_macrocells *mc, const float base[3], const float step[3],
+                      float t0, float t1, float *t)
+{
+    float margin, enter;
+    if (!walk(mc, base, step, t0, t1, &enter, NULL, 0, &margin)) return 0;
+    *t = enter - margin > t0 ? enter - margin : t0;
+    return 1;
+}
+
+/* The first and the last non-empty cell, each found by walking in from
+ * its end of the segment: the cells in between are not visited (a ray
+ * through a dense middle visits a few cells, not all). */
 int umbra_macrocell_ray_range(const umbra_macrocells *mc, const float base[3], const float step[3],
                               float t0, float t1, float *ta, float *tb)
 {
-    float a[2], b[2];
-    int n = umbra_macrocell_ray_runs(mc, base, step, t0, t1, a, b, 2);
-    if (n == 0) return 0;
-    *ta = a[0];
-    *tb = b[n - 1];
+    if (!first_full(mc, base, step, t0, t1, ta)) return 0;
+    /* The same segment backwards: s = t0 + t1 - t. */
+    float rbase[3], rstep[3], s;
+    for (int a = 0; a < 3; a++) {
+        rbase[a] = base[a] + step[a] * (t0 + t1);
+        rstep[a] = -step[a];
+    }
+    if (!first_full(mc, rbase, rstep, t0, t1, &s)) s = t0;
+    float b = t0 + t1 - s;
+    *tb = b < t1 ? b : t1;
+    if (*tb < *ta) *tb = *ta;
     return 1;
 }

@@ -15,7 +15,7 @@ typedef struct umbra_macrocells {
     int64_t vdims[3];                /* the volume's dims */
     int64_t imax[3];                 /* the sampler's last cell index: max(n-2, 0) */
     float *minmax;                   /* 2 per cell, x fastest */
-    uint8_t *empty;                  /* 1 per cell, for the current TF */
+    uint8_t *empty;                  /* 1 per cell, for the current TF (3 bytes more allocated) */
     const void *data;                /* the volume it describes (cache key) */
     umbra_type type;
 } umbra_macrocells;

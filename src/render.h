@@ -204,6 +204,26 @@ typedef struct umbra_frame {
  * 0, reports; others' finished tasks count through the shared counter). */
 void umbra_progress(umbra_frame *fr, const char *phase, int64_t done, int64_t total, int worker);
 
+/* One view ray of the ray caster while it is marched: segment k spans
+ * [t0 + k dt, t0 + (k+1) dt] and its sample sits at p0 + k dp (index
+ * space), except the last, cut segment's; C and A are composited so far. */
+typedef struct {
+    float base[3], step[3];  /* p(t) = base + t step, t in world units */
+    float p0[3], dp[3];
+    umbra_view vw;
+    float C[3], A;
+    int64_t nsamples, nlight;
+} umbra_ray;
+
+/* The AVX2 marcher (render_ray_avx2.c): 1 if it can march this frame
+ * (the CPU has AVX2, the volume's type is one it reads, no_simd unset). */
+int umbra_march_avx2_usable(const umbra_frame *fr);
+/* March samples k .. kend-1 of a ray, none of them its last, cut one,
+ * eight at a time, exactly as the scalar loop does: stops at the first
+ * sample in an empty cell and returns its index (the caller leaps), or
+ * kend, or -1 when the ray terminated early. */
+int64_t umbra_march_avx2(const umbra_frame *fr, umbra_ray *ray, int64_t k, int64_t kend);
+
 /* Ray caster for none / raymarch / lightvolume (render_ray.c). */
 int umbra_render_rays(umbra_frame *fr, umbra_image *img);
 /* Half-angle slicing (render_slice.c). */

@@ -51,6 +51,8 @@ typedef struct {
     umbra_image *img;
     int tiles_x;
     int64_t ntiles;
+    int simd;                  /* march with umbra_march_avx2 */
+    umbra_view ortho_view;     /* every ray's, with an orthographic camera */
     atomic_llong done;
 } ray_job;
 
@@ -69,7 +71,33 @@ static double cell_exit(const umbra_macrocells *mc, const float p[3], const floa
     return t;
 }
 
-static void cast_ray(umbra_frame *fr, int px, int py, float out[4], int worker)
+/* Sample k of the ray at index point p (inside the volume): classify,
+ * shade and composite it; returns 1 when the ray may stop. */
+static int add_sample(umbra_frame *fr, umbra_ray *r, const float p[3], float len, int last)
+{
+    const umbra_sampler *s = &fr->smp;
+    umbra_class c;
+    r->nsamples++;
+    umbra_lut_lookup(&fr->lut, s->sample(s, p[0], p[1], p[2]), &c);
+    if (c.sigma <= 0.f) return 0;
+    float alpha = last ? umbra_alpha_for(c.sigma, len) : c.alpha;
+
+    float grad[3] = {0, 0, 0}, T[3] = {1, 1, 1}, rgb[3];
+    if (fr->sh.needs_gradient) umbra_sampler_gradient(s, p[0], p[1], p[2], grad);
+    if (fr->opt->shadows == UMBRA_SHADOWS_RAYMARCH) umbra_shadow_ray(fr, p, T, &r->nlight);
+    else if (fr->opt->shadows == UMBRA_SHADOWS_LIGHTVOLUME) { umbra_light_grid_lookup(fr->grid, p, T); r->nlight++; }
+    umbra_shade(&fr->sh, &r->vw, c.rgb, grad, T, rgb);
+
+    float w = (1.f - r->A) * alpha;
+    r->C[0] += w * rgb[0];
+    r->C[1] += w * rgb[1];
+    r->C[2] += w * rgb[2];
+    r->A += w;
+    return r->A >= fr->ert;
+}
+
+static void cast_ray(umbra_frame *fr, int px, int py, float out[4], int worker, int simd,
+                     const umbra_view *ortho_view)
 {
     const umbra_sampler *s = &fr->smp;
     const umbra_volume *vol = fr->vol;
@@ -80,72 +108,59 @@ static void cast_ray(umbra_frame *fr, int px, int py, float out[4], int worker)
     fr->count[worker].rays++;
 
     /* March in index space: p(t) = base + t * step, t in world units. */
-    float base[3], step[3], v[3];
+    umbra_ray r;
+    memset(&r, 0, sizeof r);
+    float v[3];
     for (int a = 0; a < 3; a++) {
-        base[a] = (float)((org[a] - vol->origin[a]) / vol->spacing[a]);
-        step[a] = (float)(dir[a] / vol->spacing[a]);
+        r.base[a] = (float)((org[a] - vol->origin[a]) / vol->spacing[a]);
+        r.step[a] = (float)(dir[a] / vol->spacing[a]);
         v[a] = (float)-dir[a];
     }
-    umbra_view vw;
-    umbra_view_init(&fr->sh, v, &vw);
+    if (ortho_view) r.vw = *ortho_view;
+    else umbra_view_init(&fr->sh, v, &r.vw);
     const double dt = fr->dt;
     const int64_t nseg = (int64_t)ceil((t1 - t0) / dt - 1e-9);
-    const umbra_shadows method = fr->opt->shadows;
-    float C[3] = {0, 0, 0}, A = 0.f;
-    int64_t nsamples = 0, nlight = 0;
-    umbra_class c;
 
     /* Segment k spans [t0 + k dt, t0 + (k+1) dt], the last one cut at t1;
      * its sample sits at its midpoint: p_k = p0 + k dp, except the last. */
-    float p0[3], dp[3];
     for (int ax = 0; ax < 3; ax++) {
-        p0[ax] = base[ax] + step[ax] * (float)(t0 + 0.5 * dt);
-        dp[ax] = step[ax] * (float)dt;
+        r.p0[ax] = r.base[ax] + r.step[ax] * (float)(t0 + 0.5 * dt);
+        r.dp[ax] = r.step[ax] * (float)dt;
     }
     const float last_len = (float)(t1 - (t0 + (double)(nseg - 1) * dt));
     const float last_m = (float)(t1 - 0.5 * (double)last_len);
     /* Only the stretch of the ray through non-empty cells is marched. */
     float ta, tb;
-    if (!umbra_macrocell_ray_range(fr->mc, base, step, (float)t0, (float)t1, &ta, &tb)) return;
+    if (!umbra_macrocell_ray_range(fr->mc, r.base, r.step, (float)t0, (float)t1, &ta, &tb)) return;
     int64_t kfirst = (int64_t)floor((ta - t0) / dt - 0.5), klast = (int64_t)ceil((tb - t0) / dt - 0.5);
     if (kfirst < 0) kfirst = 0;
     if (klast > nseg - 1) klast = nseg - 1;
+    /* The vector marcher takes every sample but the last, cut one. */
+    const int64_t kvec = klast < nseg - 1 ? klast + 1 : nseg - 1;
     for (int64_t k = kfirst; k <= klast; k++) {
+        if (simd && k < kvec) {
+            k = umbra_march_avx2(fr, &r, k, kvec);
+            if (k < 0 || k > klast) break;
+        }
         float p[3];
         int last = k == nseg - 1;
         for (int ax = 0; ax < 3; ax++) {
-            float q = last ? base[ax] + step[ax] * last_m : p0[ax] + dp[ax] * (float)k;
+            float q = last ? r.base[ax] + r.step[ax] * last_m : r.p0[ax] + r.dp[ax] * (float)k;
             p[ax] = q < 0.f ? 0.f : q > s->hi[ax] ? s->hi[ax] : q;
         }
         if (umbra_macrocell_empty(fr->mc, p)) {
             /* Leap to the last sample still in this cell; the next one is
              * checked normally, so no sample outside it is ever skipped. */
-            double te = cell_exit(fr->mc, p, base, step);
+            double te = cell_exit(fr->mc, p, r.base, r.step);
             int64_t next = (int64_t)((te - t0) / dt + 0.5) - 1;
             if (next > k) k = next;
             continue;
         }
-        nsamples++;
-        umbra_lut_lookup(&fr->lut, s->sample(s, p[0], p[1], p[2]), &c);
-        if (c.sigma <= 0.f) continue;
-        float alpha = last ? umbra_alpha_for(c.sigma, last_len) : c.alpha;
-
-        float grad[3] = {0, 0, 0}, T[3] = {1, 1, 1}, rgb[3];
-        if (fr->sh.needs_gradient) umbra_sampler_gradient(s, p[0], p[1], p[2], grad);
-        if (method == UMBRA_SHADOWS_RAYMARCH) umbra_shadow_ray(fr, p, T, &nlight);
-        else if (method == UMBRA_SHADOWS_LIGHTVOLUME) { umbra_light_grid_lookup(fr->grid, p, T); nlight++; }
-        umbra_shade(&fr->sh, &vw, c.rgb, grad, T, rgb);
-
-        float w = (1.f - A) * alpha;
-        C[0] += w * rgb[0];
-        C[1] += w * rgb[1];
-        C[2] += w * rgb[2];
-        A += w;
-        if (A >= fr->ert) break;
+        if (add_sample(fr, &r, p, last_len, last)) break;
     }
-    fr->count[worker].samples += nsamples;
-    fr->count[worker].light_samples += nlight;
-    out[0] = C[0]; out[1] = C[1]; out[2] = C[2]; out[3] = A;
+    fr->count[worker].samples += r.nsamples;
+    fr->count[worker].light_samples += r.nlight;
+    out[0] = r.C[0]; out[1] = r.C[1]; out[2] = r.C[2]; out[3] = r.A;
 }
 
 static void ray_tile(void *ctx, int64_t task, int worker)
@@ -157,15 +172,19 @@ static void ray_tile(void *ctx, int64_t task, int worker)
     int y1 = (ty + 1) * TILE < img->height ? (ty + 1) * TILE : img->height;
     for (int y = ty * TILE; y < y1; y++)
         for (int x = tx * TILE; x < x1; x++)
-            cast_ray(job->fr, x, y, img->rgba + 4 * ((size_t)y * img->width + x), worker);
+            cast_ray(job->fr, x, y, img->rgba + 4 * ((size_t)y * img->width + x), worker, job->simd,
+                     job->fr->cam.perspective ? NULL : &job->ortho_view);
     int64_t done = atomic_fetch_add(&job->done, 1) + 1;
     umbra_progress(job->fr, "rendering", done, job->ntiles, worker);
 }
 
 int umbra_render_rays(umbra_frame *fr, umbra_image *img)
 {
-    ray_job job = {.fr = fr, .img = img, .tiles_x = (img->width + TILE - 1) / TILE};
+    ray_job job = {.fr = fr, .img = img, .tiles_x = (img->width + TILE - 1) / TILE,
+                   .simd = umbra_march_avx2_usable(fr)};
     job.ntiles = (int64_t)job.tiles_x * ((img->height + TILE - 1) / TILE);
+    const float v[3] = {(float)-fr->cam.forward[0], (float)-fr->cam.forward[1], (float)-fr->cam.forward[2]};
+    umbra_view_init(&fr->sh, v, &job.ortho_view);
     atomic_init(&job.done, 0);
     umbra_pool_run(fr->pool, job.ntiles, ray_tile, &job);
     return 0;

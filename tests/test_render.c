@@ -162,6 +162,68 @@ static void test_empty_skip_identical(void)
     umbra_volume_free(v);
 }
 
+/* blobs() rescaled to 0..255 with a plate on the z = 0 face, so that
+ * samples lie near every border (where the AVX2 marcher hands lanes to
+ * the scalar sampler). */
+static umbra_volume *blobs_u8(int nx, int ny, int nz)
+{
+    int64_t dims[3] = {nx, ny, nz};
+    umbra_volume *v = umbra_volume_new(UMBRA_UINT8, dims);
+    if (!v) { fprintf(stderr, "blobs_u8: %s\n", umbra_error()); exit(2); }
+    for (int k = 0; k < nz; k++)
+        for (int j = 0; j < ny; j++)
+            for (int i = 0; i < nx; i++) {
+                double f = 2.4 * blobs(i * 64.0 / nx, j * 64.0 / ny, k * 64.0 / nz) + (k < 2 ? 140 : 0);
+                umbra_volume_set(v, i, j, k, f > 255 ? 255 : f);
+            }
+    umbra_volume_stats(v);
+    return v;
+}
+
+/* The AVX2 marcher gives the scalar ray caster's images bit for bit, and
+ * the same sample counts: every ray-cast shadow method, every shading
+ * mode, both cameras, one- and two-sided, a shininess that is not a whole
+ * number, early termination at every lane. */
+static void test_simd_identical(void)
+{
+    umbra_volume *v = blobs_u8(45, 38, 33);
+    umbra_tf *tf = ramp_tf(60, 200, 0.9, 0.9, 0.7, 0.5);
+    int cases = 0;
+    for (int m = 0; m < 4; m++) {
+        if (m == UMBRA_SHADOWS_HALFANGLE) continue;
+        for (int shading = 0; shading < 4; shading++)
+            for (int variant = 0; variant < 3; variant++) {
+                umbra_render_options o;
+                umbra_render_options_default(&o);
+                o.width = 61; o.height = 47;
+                o.azimuth = 20 + 40 * variant; o.elevation = 25;
+                o.shadows = (umbra_shadows)m;
+                o.shading = (umbra_shading)shading;
+                o.perspective_fov = variant == 1 ? 35 : 0;
+                o.two_sided = variant == 2;
+                o.shininess = variant == 2 ? 12.5 : 32;
+                o.chromatic = variant == 2;
+                o.threads = 2;
+                umbra_stats fast, slow;
+                umbra_image *a = render(v, tf, &o, &fast);
+                o.no_simd = 1;
+                umbra_image *b = render(v, tf, &o, &slow);
+                CHECK(images_identical(a, b) && fast.samples == slow.samples &&
+                      fast.light_samples == slow.light_samples,
+                      "%s, %s, variant %d: the %s marcher's image or counts differ from the scalar one's "
+                      "(samples %lld / %lld, light %lld / %lld)", umbra_shadows_name(o.shadows),
+                      umbra_shading_name(o.shading), variant, umbra_simd_name(), (long long)fast.samples,
+                      (long long)slow.samples, (long long)fast.light_samples, (long long)slow.light_samples);
+                umbra_image_free(a);
+                umbra_image_free(b);
+                cases++;
+            }
+    }
+    printf("simd: %d cases, %s marcher against the scalar one\n", cases, umbra_simd_name());
+    umbra_tf_free(tf);
+    umbra_volume_free(v);
+}
+
 /* One renderer reused across frames (it keeps its work arrays) gives the
  * images of fresh renderers, for every method, also after a bigger frame
  * and with the camera and threads changing in between. */
@@ -256,6 +318,7 @@ int main(void)
     test_determinism();
     test_empty_skip_identical();
     test_renderer_reuse();
+    test_simd_identical();
     test_light_buffer_default();
     test_demo();
     return check_finish("test_render");

@@ -59,6 +59,8 @@ static const char *usage_text =
 "                           (default: the smallest voxel spacing)\n"
 "  --ert A                  early ray termination opacity (default 0.99)\n"
 "  --no-empty-skip          sample empty space too (slower; the same image)\n"
+"  --no-simd                only the portable scalar code, not the AVX2 ray caster\n"
+"                           chosen on CPUs that have it (slower; the same image)\n"
 "  --view AZ,EL             camera azimuth,elevation in degrees (default 0,0 = from -y)\n"
 "  --view-dir X,Y,Z         or: the direction the camera looks (eye into the scene)\n"
 "  --up X,Y,Z               the camera's up vector (default 0,0,1)\n"
@@ -295,6 +297,7 @@ static int parse_option(cli *c, int argc, char **argv, int *i)
     if (!strcmp(o, "--light-buffer")) { if (!(v = NEXT())) return 1; return parse_int(o, v, 2, 32768, &r->light_buffer); }
     if (!strcmp(o, "--two-sided")) { r->two_sided = 1; return 0; }
     if (!strcmp(o, "--no-empty-skip")) { r->no_empty_skip = 1; return 0; }
+    if (!strcmp(o, "--no-simd")) { r->no_simd = 1; return 0; }
     if (!strcmp(o, "--chromatic")) { r->chromatic = 1; return 0; }
     if (!strcmp(o, "--alpha")) { c->alpha = 1; return 0; }
     if (!strcmp(o, "--stats")) { c->stats = 1; return 0; }

@@ -1,0 +1,376 @@
+/* render_ray_avx2.c -- the ray caster's marching loop, eight consecutive
+ * samples of a ray at a time, with AVX2 (chosen at run time: only this
+ * file is compiled with -mavx2). It does the scalar code's arithmetic
+ * operation for operation -- the same products and sums in the same
+ * order, and no FMA, so that each is rounded as the scalar code rounds
+ * it -- and so gives bit-identical images (test_render compares them).
+ *
+ * Where the gain comes from: the sample, the gradient, the
+ * classification and the shading are done for eight samples at once. The
+ * voxels of a uint8 volume come four at a time: one 32-bit gather at
+ * (x-1, y, z) reads the voxels x-1 .. x+2 of a row, and twelve such rows
+ * hold the 8 voxels of the sample and the 32 of its gradient. */
+#include "render.h"
+#include "light_volume.h"
+#include "macrocell.h"
+
+#if defined(__AVX2__)
+#include <immintrin.h>
+#include <math.h>
+
+#if defined(__FMA__)
+#error "render_ray_avx2.c must be compiled without FMA: its results must round as the scalar code's"
+#endif
+
+enum { LANES = 8 };
+
+static int cpu_has_avx2(void)
+{
+    return __builtin_cpu_supports("avx2");
+}
+
+const char *umbra_simd_name(void) { return cpu_has_avx2() ? "avx2" : "scalar"; }
+
+int umbra_march_avx2_usable(const umbra_frame *fr)
+{
+    const umbra_volume *vol = fr->vol;
+    /* Voxel offsets and sample numbers must fit the gathers' int32. */
+    return !fr->opt->no_simd && cpu_has_avx2() && vol->type == UMBRA_UINT8 &&
+           umbra_volume_count(vol) < ((int64_t)1 << 31) - 1;
+}
+
+#define SPLAT(x) _mm256_set1_ps(x)
+#define ADD(a, b) _mm256_add_ps(a, b)
+#define SUB(a, b) _mm256_sub_ps(a, b)
+#define MUL(a, b) _mm256_mul_ps(a, b)
+#define LT(a, b) _mm256_cmp_ps(a, b, _CMP_LT_OQ)
+#define GT(a, b) _mm256_cmp_ps(a, b, _CMP_GT_OQ)
+#define GE(a, b) _mm256_cmp_ps(a, b, _CMP_GE_OQ)
+#define SELECT(mask, yes, no) _mm256_blendv_ps(no, yes, mask)
+/* g a + f b, as sampler.c's LERP */
+#define LERP(g, f, a, b) ADD(MUL(g, a), MUL(f, b))
+/* Byte n of each 32-bit lane, as a float (a macro: the shift must be a
+ * constant even in unoptimised builds). */
+#define BYTE(w, n) _mm256_cvtepi32_ps(_mm256_and_si256(_mm256_srli_epi32(w, 8 * (n)), _mm256_set1_epi32(0xff)))
+
+typedef struct { __m256 x, y, z; } vec3;
+
+/* q < 0 ? 0 : q > hi ? hi : q, as the scalar loop clamps. */
+static inline __m256 clamp_to(__m256 q, float hi)
+{
+    q = SELECT(LT(q, SPLAT(0.f)), SPLAT(0.f), q);
+    return SELECT(GT(q, SPLAT(hi)), SPLAT(hi), q);
+}
+
+/* The rows x-1 .. x+2 of the twelve (y, z) lines a sample and its
+ * gradient read, in lanes where `inside` is set. */
+typedef struct { __m256i r00, r10, r01, r11, rm0, r20, rm1, r21, r0m, r02, r1m, r12; } rows;
+
+static inline __m256i row_at(const uint8_t *data, __m256i c, int32_t off, __m256i inside)
+{
+    __m256i idx = _mm256_add_epi32(c, _mm256_set1_epi32(off - 1));
+    return _mm256_mask_i32gather_epi32(_mm256_setzero_si256(), (const int *)(const void *)data, idx, inside, 1);
+}
+
+/* One axis of the interior gradient as sampler.c's AXIS_DIFF: at each of
+ * the four corners (a_lo .. a_hi hold the voxels at -1, 0, +1, +2 along
+ * the axis), lerp(+1, +2) - lerp(-1, 0), then bilinear over (fb, fe). */
+static inline __m256 axis_diff(__m256 fa, __m256 fb, __m256 fe, const __m256 m1[4], const __m256 z0[4],
+                               const __m256 p1[4], const __m256 p2[4])
+{
+    __m256 ga = SUB(SPLAT(1.f), fa), d[4];
+    for (int c = 0; c < 4; c++) d[c] = SUB(LERP(ga, fa, p1[c], p2[c]), LERP(ga, fa, m1[c], z0[c]));
+    __m256 gb = SUB(SPLAT(1.f), fb);
+    __m256 e0 = ADD(MUL(gb, d[0]), MUL(fb, d[1])), e1 = ADD(MUL(gb, d[2]), MUL(fb, d[3]));
+    return ADD(MUL(SUB(SPLAT(1.f), fe), e0), MUL(fe, e1));
+}
+
+/* Trilinear value and (if wanted) gradient of a uint8 volume at the lanes'
+ * points, for lanes inside the gradient's interior (the others are filled
+ * in by the caller). */
+static void sample_u8(const umbra_sampler *s, vec3 p, __m256 inside, int want_grad, __m256 *value, vec3 *grad)
+{
+    const uint8_t *data = s->data;
+    const int32_t sy = (int32_t)s->stride[1], sz = (int32_t)s->stride[2];
+    __m256i in = _mm256_castps_si256(inside);
+    __m256i i = _mm256_cvttps_epi32(p.x), j = _mm256_cvttps_epi32(p.y), k = _mm256_cvttps_epi32(p.z);
+    __m256 fx = SUB(p.x, _mm256_cvtepi32_ps(i)), fy = SUB(p.y, _mm256_cvtepi32_ps(j)),
+           fz = SUB(p.z, _mm256_cvtepi32_ps(k));
+    __m256i c = _mm256_add_epi32(i, _mm256_add_epi32(_mm256_mullo_epi32(j, _mm256_set1_epi32(sy)),
+                                                     _mm256_mullo_epi32(k, _mm256_set1_epi32(sz))));
+    rows r;
+    r.r00 = row_at(data, c, 0, in);
+    r.r10 = row_at(data, c, sy, in);
+    r.r01 = row_at(data, c, sz, in);
+    r.r11 = row_at(data, c, sy + sz, in);
+
+    /* sampler.c's SAMPLER: lerp in x, then y, then z */
+    __m256 gx = SUB(SPLAT(1.f), fx), gy = SUB(SPLAT(1.f), fy);
+    __m256 c00 = LERP(gx, fx, BYTE(r.r00, 1), BYTE(r.r00, 2));
+    __m256 c10 = LERP(gx, fx, BYTE(r.r10, 1), BYTE(r.r10, 2));
+    __m256 c01 = LERP(gx, fx, BYTE(r.r01, 1), BYTE(r.r01, 2));
+    __m256 c11 = LERP(gx, fx, BYTE(r.r11, 1), BYTE(r.r11, 2));
+    __m256 c0 = ADD(MUL(gy, c00), MUL(fy, c10)), c1 = ADD(MUL(gy, c01), MUL(fy, c11));
+    *value = ADD(MUL(SUB(SPLAT(1.f), fz), c0), MUL(fz, c1));
+    if (!want_grad) return;
+
+    r.rm0 = row_at(data, c, -sy, in);
+    r.r20 = row_at(data, c, 2 * sy, in);
+    r.rm1 = row_at(data, c, sz - sy, in);
+    r.r21 = row_at(data, c, sz + 2 * sy, in);
+    r.r0m = row_at(data, c, -sz, in);
+    r.r02 = row_at(data, c, 2 * sz, in);
+    r.r1m = row_at(data, c, sy - sz, in);
+    r.r12 = row_at(data, c, sy + 2 * sz, in);
+
+    /* x: corners (y,z) = 00, 10, 01, 11; bytes 0..3 are x-1 .. x+2 */
+    const __m256 xm[4] = {BYTE(r.r00, 0), BYTE(r.r10, 0), BYTE(r.r01, 0), BYTE(r.r11, 0)};
+    const __m256 x0[4] = {BYTE(r.r00, 1), BYTE(r.r10, 1), BYTE(r.r01, 1), BYTE(r.r11, 1)};
+    const __m256 x1[4] = {BYTE(r.r00, 2), BYTE(r.r10, 2), BYTE(r.r01, 2), BYTE(r.r11, 2)};
+    const __m256 x2[4] = {BYTE(r.r00, 3), BYTE(r.r10, 3), BYTE(r.r01, 3), BYTE(r.r11, 3)};
+    /* y: corners (x,z) = 00, 10, 01, 11 */
+    const __m256 ym[4] = {BYTE(r.rm0, 1), BYTE(r.rm0, 2), BYTE(r.rm1, 1), BYTE(r.rm1, 2)};
+    const __m256 y0[4] = {x0[0], x1[0], x0[2], x1[2]};
+    const __m256 y1[4] = {x0[1], x1[1], x0[3], x1[3]};
+    const __m256 y2[4] = {BYTE(r.r20, 1), BYTE(r.r20, 2), BYTE(r.r21, 1), BYTE(r.r21, 2)};
+    /* z: corners (x,y) = 00, 10, 01, 11 */
+    const __m256 zm[4] = {BYTE(r.r0m, 1), BYTE(r.r0m, 2), BYTE(r.r1m, 1), BYTE(r.r1m, 2)};
+    const __m256 z0[4] = {x0[0], x1[0], x0[1], x1[1]};
+    const __m256 z1[4] = {x0[2], x1[2], x0[3], x1[3]};
+    const __m256 z2[4] = {BYTE(r.r02, 1), BYTE(r.r02, 2), BYTE(r.r12, 1), BYTE(r.r12, 2)};
+    grad->x = MUL(MUL(axis_diff(fx, fy, fz, xm, x0, x1, x2), SPLAT(0.5f)), SPLAT(s->inv_spacing[0]));
+    grad->y = MUL(MUL(axis_diff(fy, fx, fz, ym, y0, y1, y2), SPLAT(0.5f)), SPLAT(s->inv_spacing[1]));
+    grad->z = MUL(MUL(axis_diff(fz, fx, fy, zm, z0, z1, z2), SPLAT(0.5f)), SPLAT(s->inv_spacing[2]));
+}
+
+/* umbra_lut_lookup for eight values. */
+typedef struct { __m256 r, g, b, alpha, sigma; } classes;
+
+static inline __m256 gather_lerp(const float *t, __m256i i, int32_t off, __m256 g, __m256 f)
+{
+    __m256 a = _mm256_i32gather_ps(t, _mm256_add_epi32(i, _mm256_set1_epi32(off)), 4);
+    __m256 b = _mm256_i32gather_ps(t, _mm256_add_epi32(i, _mm256_set1_epi32(off + 3)), 4);
+    return ADD(MUL(a, g), MUL(b, f));
+}
+
+static void classify(const umbra_lut *lut, __m256 s, classes *c)
+{
+    __m256 u = MUL(SUB(s, SPLAT(lut->lo)), SPLAT(lut->scale));
+    u = _mm256_and_ps(u, GT(u, SPLAT(0.f)));              /* !(u > 0) -> 0, NaN too */
+    const float top = (float)(lut->n - 1);
+    u = SELECT(GT(u, SPLAT(top)), SPLAT(top), u);
+    __m256i i = _mm256_min_epi32(_mm256_cvttps_epi32(u), _mm256_set1_epi32(lut->n - 2));
+    __m256 f = SUB(u, _mm256_cvtepi32_ps(i)), g = SUB(SPLAT(1.f), f);
+    __m256i i3 = _mm256_mullo_epi32(i, _mm256_set1_epi32(3));
+    c->r = gather_lerp(lut->rgb, i3, 0, g, f);
+    c->g = gather_lerp(lut->rgb, i3, 1, g, f);
+    c->b = gather_lerp(lut->rgb, i3, 2, g, f);
+    __m256 a0 = _mm256_i32gather_ps(lut->alpha, i, 4);
+    __m256 a1 = _mm256_i32gather_ps(lut->alpha, _mm256_add_epi32(i, _mm256_set1_epi32(1)), 4);
+    c->alpha = ADD(MUL(a0, g), MUL(a1, f));
+    __m256 s0 = _mm256_i32gather_ps(lut->sigma, i, 4);
+    __m256 s1 = _mm256_i32gather_ps(lut->sigma, _mm256_add_epi32(i, _mm256_set1_epi32(1)), 4);
+    c->sigma = ADD(MUL(s0, g), MUL(s1, f));
+}
+
+/* x^n as shade.c's ipow, lane by lane the same products. */
+static inline __m256 ipow8(__m256 x, int n)
+{
+    __m256 r = SPLAT(1.f);
+    while (n) {
+        if (n & 1) r = MUL(r, x);
+        x = MUL(x, x);
+        n >>= 1;
+    }
+    return r;
+}
+
+/* umbra_shade for eight samples: colour (c.r, c.g, c.b), gradient g, light
+ * transmittance T; out gets the shaded colour. */
+static void shade8(const umbra_shader *sh, const umbra_view *vw, const classes *c, const vec3 *g,
+                   const __m256 T[3], __m256 out[3])
+{
+    const __m256 col[3] = {c->r, c->g, c->b};
+    if (sh->mode == UMBRA_SHADING_PHASE) {
+        for (int k = 0; k < 3; k++) out[k] = MUL(MUL(MUL(col[k], SPLAT(vw->phase)), SPLAT(sh->light[k])), T[k]);
+        return;
+    }
+    __m256 iso[3];
+    for (int k = 0; k < 3; k++)
+        iso[k] = MUL(col[k], ADD(SPLAT(sh->ka), MUL(SPLAT(sh->kd * sh->light[k]), T[k])));
+    if (sh->mode == UMBRA_SHADING_ISOTROPIC) {
+        for (int k = 0; k < 3; k++) out[k] = iso[k];
+        return;
+    }
+    __m256 mag = _mm256_sqrt_ps(ADD(ADD(MUL(g->x, g->x), MUL(g->y, g->y)), MUL(g->z, g->z)));
+    __m256 no_normal = LT(mag, SPLAT(sh->gmin));
+    __m256 inv = _mm256_div_ps(SPLAT(-1.f), mag);
+    __m256 nx = MUL(g->x, inv), ny = MUL(g->y, inv), nz = MUL(g->z, inv);
+    __m256 nl = ADD(ADD(MUL(nx, SPLAT(sh->l[0])), MUL(ny, SPLAT(sh->l[1]))), MUL(nz, SPLAT(sh->l[2])));
+    __m256 nh = ADD(ADD(MUL(nx, SPLAT(vw->h[0])), MUL(ny, SPLAT(vw->h[1]))), MUL(nz, SPLAT(vw->h[2])));
+    if (sh->two_sided) {
+        __m256 flip = _mm256_and_ps(LT(nl, SPLAT(0.f)), SPLAT(-0.f));
+        nl = _mm256_xor_ps(nl, flip);
+        nh = _mm256_xor_ps(nh, flip);
+    }
+    __m256 diff = _mm256_and_ps(nl, GT(nl, SPLAT(0.f)));
+    __m256 spec = _mm256_setzero_ps();
+    if (sh->ks > 0.f) {
+        __m256 lit = GT(nh, SPLAT(0.f));
+        if (sh->int_shininess) {
+            spec = _mm256_and_ps(ipow8(nh, sh->int_shininess), lit);
+        } else if (_mm256_movemask_ps(lit)) {
+            float h[LANES], o[LANES];
+            _mm256_storeu_ps(h, nh);
+            for (int j = 0; j < LANES; j++) o[j] = h[j] > 0.f ? powf(h[j], sh->shininess) : 0.f;
+            spec = _mm256_loadu_ps(o);
+        }
+    }
+    __m256 w = MUL(mag, SPLAT(sh->gscale));
+    w = SELECT(GT(w, SPLAT(1.f)), SPLAT(1.f), w);
+    for (int k = 0; k < 3; k++) {
+        __m256 ph = ADD(MUL(col[k], ADD(SPLAT(sh->ka), MUL(MUL(SPLAT(sh->kd * sh->light[k]), T[k]), diff))),
+                        MUL(MUL(SPLAT(sh->ks * sh->light[k]), T[k]), spec));
+        if (sh->mode == UMBRA_SHADING_HYBRID) ph = ADD(MUL(w, ph), MUL(SUB(SPLAT(1.f), w), iso[k]));
+        out[k] = SELECT(no_normal, iso[k], ph);
+    }
+}
+
+/* Bit j set where lane j's point lies in an empty cell, the cell chosen
+ * as umbra_macrocell_index chooses it. */
+static inline int empty_cells(const umbra_macrocells *mc, vec3 p)
+{
+    __m256i c[3];
+    const __m256 q[3] = {p.x, p.y, p.z};
+    for (int a = 0; a < 3; a++)
+        c[a] = _mm256_srli_epi32(_mm256_min_epi32(_mm256_cvttps_epi32(q[a]), _mm256_set1_epi32((int32_t)mc->imax[a])),
+                                 UMBRA_CELL_SHIFT);
+    __m256i idx = _mm256_add_epi32(c[0], _mm256_mullo_epi32(_mm256_set1_epi32((int32_t)mc->n[0]),
+                  _mm256_add_epi32(c[1], _mm256_mullo_epi32(_mm256_set1_epi32((int32_t)mc->n[1]), c[2]))));
+    __m256i e = _mm256_and_si256(_mm256_i32gather_epi32((const int *)(const void *)mc->empty, idx, 1),
+                                 _mm256_set1_epi32(0xff));
+    __m256i none = _mm256_cmpeq_epi32(e, _mm256_setzero_si256());
+    return ~_mm256_movemask_ps(_mm256_castsi256_ps(none)) & 0xff;
+}
+
+int64_t umbra_march_avx2(const umbra_frame *fr, umbra_ray *ray, int64_t k, int64_t kend)
+{
+    const umbra_sampler *s = &fr->smp;
+    const umbra_shader *sh = &fr->sh;
+    const umbra_shadows method = fr->opt->shadows;
+    const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+    const __m256 lo1 = SPLAT(1.f);
+    const __m256 hix = SPLAT(s->hi[0] - 1.f), hiy = SPLAT(s->hi[1] - 1.f), hiz = SPLAT(s->hi[2] - 1.f);
+    while (k < kend) {
+        /* The samples k .. k+7, clamped into the box as the scalar loop does. */
+        __m256 kf = _mm256_cvtepi32_ps(_mm256_add_epi32(_mm256_set1_epi32((int32_t)k), lane));
+        vec3 p = {clamp_to(ADD(SPLAT(ray->p0[0]), MUL(SPLAT(ray->dp[0]), kf)), s->hi[0]),
+                  clamp_to(ADD(SPLAT(ray->p0[1]), MUL(SPLAT(ray->dp[1]), kf)), s->hi[1]),
+                  clamp_to(ADD(SPLAT(ray->p0[2]), MUL(SPLAT(ray->dp[2]), kf)), s->hi[2])};
+        /* The run of samples before the first one in an empty cell: the
+         * caller leaps over empty cells exactly as the scalar loop does. */
+        int n = kend - k < LANES ? (int)(kend - k) : LANES;
+        int empty = empty_cells(fr->mc, p) & ((1 << n) - 1);
+        if (empty) n = __builtin_ctz((unsigned)empty);
+        if (n == 0) return k;
+        float px[LANES], py[LANES], pz[LANES];
+        _mm256_storeu_ps(px, p.x);
+        _mm256_storeu_ps(py, p.y);
+        _mm256_storeu_ps(pz, p.z);
+
+        __m256 inside = _mm256_and_ps(_mm256_and_ps(GE(p.x, lo1), GE(p.y, lo1)), GE(p.z, lo1));
+        inside = _mm256_and_ps(inside, _mm256_and_ps(_mm256_and_ps(LT(p.x, hix), LT(p.y, hiy)), LT(p.z, hiz)));
+        __m256 value;
+        vec3 grad = {_mm256_setzero_ps(), _mm256_setzero_ps(), _mm256_setzero_ps()};
+        sample_u8(s, p, inside, sh->needs_gradient, &value, &grad);
+        int in_mask = _mm256_movemask_ps(inside);
+        if ((in_mask & ((1 << n) - 1)) != (1 << n) - 1) {
+            /* Lanes near the border: the scalar sampler and gradient. */
+            float v[LANES], gx[LANES], gy[LANES], gz[LANES];
+            _mm256_storeu_ps(v, value);
+            _mm256_storeu_ps(gx, grad.x);
+            _mm256_storeu_ps(gy, grad.y);
+            _mm256_storeu_ps(gz, grad.z);
+            for (int j = 0; j < n; j++) {
+                if (in_mask >> j & 1) continue;
+                v[j] = s->sample(s, px[j], py[j], pz[j]);
+                if (sh->needs_gradient) {
+                    float g[3];
+                    umbra_sampler_gradient(s, px[j], py[j], pz[j], g);
+                    gx[j] = g[0]; gy[j] = g[1]; gz[j] = g[2];
+                }
+            }
+            value = _mm256_loadu_ps(v);
+            grad = (vec3){_mm256_loadu_ps(gx), _mm256_loadu_ps(gy), _mm256_loadu_ps(gz)};
+        }
+        classes c;
+        classify(&fr->lut, value, &c);
+        float sigma[LANES], alpha[LANES];
+        _mm256_storeu_ps(sigma, c.sigma);
+        _mm256_storeu_ps(alpha, c.alpha);
+        int visible = _mm256_movemask_ps(GT(c.sigma, SPLAT(0.f))) & ((1 << n) - 1);
+
+        if (method == UMBRA_SHADOWS_RAYMARCH) {
+            /* A shadow ray per sample costs far more than all the rest:
+             * cast them lane by lane, only until the ray terminates. */
+            float cr[LANES], cg[LANES], cb[LANES], gx[LANES], gy[LANES], gz[LANES];
+            _mm256_storeu_ps(cr, c.r); _mm256_storeu_ps(cg, c.g); _mm256_storeu_ps(cb, c.b);
+            _mm256_storeu_ps(gx, grad.x); _mm256_storeu_ps(gy, grad.y); _mm256_storeu_ps(gz, grad.z);
+            for (int j = 0; j < n; j++) {
+                ray->nsamples++;
+                if (!(visible >> j & 1)) continue;
+                float q[3] = {px[j], py[j], pz[j]}, T[3], rgb[3];
+                umbra_shadow_ray(fr, q, T, &ray->nlight);
+                umbra_shade(sh, &ray->vw, (const float[3]){cr[j], cg[j], cb[j]},
+                            (const float[3]){gx[j], gy[j], gz[j]}, T, rgb);
+                float w = (1.f - ray->A) * alpha[j];
+                ray->C[0] += w * rgb[0]; ray->C[1] += w * rgb[1]; ray->C[2] += w * rgb[2];
+                ray->A += w;
+                if (ray->A >= fr->ert) return -1;
+            }
+            k += n;
+            continue;
+        }
+
+        __m256 T[3] = {lo1, lo1, lo1};
+        if (method == UMBRA_SHADOWS_LIGHTVOLUME) {
+            float t[3][LANES];
+            for (int j = 0; j < LANES; j++) {
+                float q[3] = {px[j], py[j], pz[j]}, tj[3] = {1.f, 1.f, 1.f};
+                if (visible >> j & 1) umbra_light_grid_lookup(fr->grid, q, tj);
+                t[0][j] = tj[0]; t[1][j] = tj[1]; t[2][j] = tj[2];
+            }
+            for (int ch = 0; ch < 3; ch++) T[ch] = _mm256_loadu_ps(t[ch]);
+        }
+        __m256 out[3];
+        shade8(sh, &ray->vw, &c, &grad, T, out);
+        float rgb[3][LANES];
+        for (int ch = 0; ch < 3; ch++) _mm256_storeu_ps(rgb[ch], out[ch]);
+        /* Front-to-back compositing, sample by sample as the scalar loop. */
+        for (int j = 0; j < n; j++) {
+            ray->nsamples++;
+            if (!(visible >> j & 1)) continue;
+            if (method == UMBRA_SHADOWS_LIGHTVOLUME) ray->nlight++;
+            float w = (1.f - ray->A) * alpha[j];
+            ray->C[0] += w * rgb[0][j];
+            ray->C[1] += w * rgb[1][j];
+            ray->C[2] += w * rgb[2][j];
+            ray->A += w;
+            if (ray->A >= fr->ert) return -1;
+        }
+        k += n;
+    }
+    return k;
+}
+
+#else /* no AVX2 in this compiler or on this architecture */
+
+const char *umbra_simd_name(void) { return "scalar"; }
+int umbra_march_avx2_usable(const umbra_frame *fr) { (void)fr; return 0; }
+int64_t umbra_march_avx2(const umbra_frame *fr, umbra_ray *ray, int64_t k, int64_t kend)
+{
+    (void)fr; (void)ray; (void)kend;
+    return k;
+}
+
+#endif
