@@ -224,6 +224,29 @@ int umbra_march_avx2_usable(const umbra_frame *fr);
  * kend, or -1 when the ray terminated early. */
 int64_t umbra_march_avx2(const umbra_frame *fr, umbra_ray *ray, int64_t k, int64_t kend);
 
+/* Up to eight independent samples for the AVX2 kernels, in plain arrays
+ * so that code compiled without AVX2 fills and reads them: the slicer
+ * gathers the samples of one slice into batches. */
+enum { UMBRA_BATCH = 8 };
+typedef struct {
+    int n;
+    float p[3][UMBRA_BATCH];          /* index-space points inside the volume */
+    float value[UMBRA_BATCH];         /* out: the trilinear value */
+    float sigma[UMBRA_BATCH], alpha[UMBRA_BATCH];
+    float rgb[3][UMBRA_BATCH];        /* out (eye batches): the TF colour */
+    float grad[3][UMBRA_BATCH];       /* out (eye batches, when shading needs it) */
+    float T[3][UMBRA_BATCH];          /* in for shading: the light at each sample */
+    float out[3][UMBRA_BATCH];        /* out: the shaded colour */
+} umbra_batch;
+
+/* Value, extinction and opacity of a batch's samples (light batches), or
+ * also colour and gradient (eye batches): what the scalar sampler,
+ * umbra_lut_lookup and umbra_sampler_gradient give, bit for bit. Only
+ * where umbra_march_avx2_usable. */
+void umbra_batch_classify_avx2(const umbra_frame *fr, umbra_batch *b, int eye);
+/* umbra_shade of an eye batch, bit for bit. */
+void umbra_batch_shade_avx2(const umbra_frame *fr, const umbra_view *vw, umbra_batch *b);
+
 /* Ray caster for none / raymarch / lightvolume (render_ray.c). */
 int umbra_render_rays(umbra_frame *fr, umbra_image *img);
 /* Half-angle slicing (render_slice.c). */

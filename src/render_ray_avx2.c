@@ -253,14 +253,71 @@ static inline int empty_cells(const umbra_macrocells *mc, vec3 p)
     return ~_mm256_movemask_ps(_mm256_castsi256_ps(none)) & 0xff;
 }
 
+/* The value, class and (if wanted) gradient at eight points, lanes near
+ * the border by the scalar sampler; lanes from n on are not needed. */
+static void sample_classify(const umbra_frame *fr, vec3 p, int n, int want_grad, __m256 *value,
+                            vec3 *grad, classes *c)
+{
+    const umbra_sampler *s = &fr->smp;
+    const __m256 one = SPLAT(1.f);
+    const __m256 hix = SPLAT(s->hi[0] - 1.f), hiy = SPLAT(s->hi[1] - 1.f), hiz = SPLAT(s->hi[2] - 1.f);
+    __m256 inside = _mm256_and_ps(_mm256_and_ps(GE(p.x, one), GE(p.y, one)), GE(p.z, one));
+    inside = _mm256_and_ps(inside, _mm256_and_ps(_mm256_and_ps(LT(p.x, hix), LT(p.y, hiy)), LT(p.z, hiz)));
+    *grad = (vec3){_mm256_setzero_ps(), _mm256_setzero_ps(), _mm256_setzero_ps()};
+    sample_u8(s, p, inside, want_grad, value, grad);
+    int in_mask = _mm256_movemask_ps(inside), need = (1 << n) - 1;
+    if ((in_mask & need) != need) {
+        /* Lanes near the border: the scalar sampler and gradient. */
+        float px[LANES], py[LANES], pz[LANES], v[LANES], gx[LANES], gy[LANES], gz[LANES];
+        _mm256_storeu_ps(px, p.x); _mm256_storeu_ps(py, p.y); _mm256_storeu_ps(pz, p.z);
+        _mm256_storeu_ps(v, *value);
+        _mm256_storeu_ps(gx, grad->x); _mm256_storeu_ps(gy, grad->y); _mm256_storeu_ps(gz, grad->z);
+        for (int j = 0; j < n; j++) {
+            if (in_mask >> j & 1) continue;
+            v[j] = s->sample(s, px[j], py[j], pz[j]);
+            if (want_grad) {
+                float g[3];
+                umbra_sampler_gradient(s, px[j], py[j], pz[j], g);
+                gx[j] = g[0]; gy[j] = g[1]; gz[j] = g[2];
+            }
+        }
+        *value = _mm256_loadu_ps(v);
+        *grad = (vec3){_mm256_loadu_ps(gx), _mm256_loadu_ps(gy), _mm256_loadu_ps(gz)};
+    }
+    classify(&fr->lut, *value, c);
+}
+
+void umbra_batch_classify_avx2(const umbra_frame *fr, umbra_batch *b, int eye)
+{
+    vec3 p = {_mm256_loadu_ps(b->p[0]), _mm256_loadu_ps(b->p[1]), _mm256_loadu_ps(b->p[2])};
+    __m256 value;
+    vec3 grad;
+    classes c;
+    sample_classify(fr, p, b->n, eye && fr->sh.needs_gradient, &value, &grad, &c);
+    _mm256_storeu_ps(b->value, value);
+    _mm256_storeu_ps(b->sigma, c.sigma);
+    _mm256_storeu_ps(b->alpha, c.alpha);
+    if (!eye) return;
+    _mm256_storeu_ps(b->rgb[0], c.r); _mm256_storeu_ps(b->rgb[1], c.g); _mm256_storeu_ps(b->rgb[2], c.b);
+    _mm256_storeu_ps(b->grad[0], grad.x); _mm256_storeu_ps(b->grad[1], grad.y); _mm256_storeu_ps(b->grad[2], grad.z);
+}
+
+void umbra_batch_shade_avx2(const umbra_frame *fr, const umbra_view *vw, umbra_batch *b)
+{
+    classes c = {.r = _mm256_loadu_ps(b->rgb[0]), .g = _mm256_loadu_ps(b->rgb[1]), .b = _mm256_loadu_ps(b->rgb[2])};
+    vec3 g = {_mm256_loadu_ps(b->grad[0]), _mm256_loadu_ps(b->grad[1]), _mm256_loadu_ps(b->grad[2])};
+    __m256 T[3] = {_mm256_loadu_ps(b->T[0]), _mm256_loadu_ps(b->T[1]), _mm256_loadu_ps(b->T[2])}, out[3];
+    shade8(&fr->sh, vw, &c, &g, T, out);
+    for (int ch = 0; ch < 3; ch++) _mm256_storeu_ps(b->out[ch], out[ch]);
+}
+
 int64_t umbra_march_avx2(const umbra_frame *fr, umbra_ray *ray, int64_t k, int64_t kend)
 {
     const umbra_sampler *s = &fr->smp;
     const umbra_shader *sh = &fr->sh;
     const umbra_shadows method = fr->opt->shadows;
     const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
-    const __m256 lo1 = SPLAT(1.f);
-    const __m256 hix = SPLAT(s->hi[0] - 1.f), hiy = SPLAT(s->hi[1] - 1.f), hiz = SPLAT(s->hi[2] - 1.f);
+    const __m256 one = SPLAT(1.f);
     while (k < kend) {
         /* The samples k .. k+7, clamped into the box as the scalar loop does. */
         __m256 kf = _mm256_cvtepi32_ps(_mm256_add_epi32(_mm256_set1_epi32((int32_t)k), lane));
@@ -278,33 +335,10 @@ int64_t umbra_march_avx2(const umbra_frame *fr, umbra_ray *ray, int64_t k, int64
         _mm256_storeu_ps(py, p.y);
         _mm256_storeu_ps(pz, p.z);
 
-        __m256 inside = _mm256_and_ps(_mm256_and_ps(GE(p.x, lo1), GE(p.y, lo1)), GE(p.z, lo1));
-        inside = _mm256_and_ps(inside, _mm256_and_ps(_mm256_and_ps(LT(p.x, hix), LT(p.y, hiy)), LT(p.z, hiz)));
         __m256 value;
-        vec3 grad = {_mm256_setzero_ps(), _mm256_setzero_ps(), _mm256_setzero_ps()};
-        sample_u8(s, p, inside, sh->needs_gradient, &value, &grad);
-        int in_mask = _mm256_movemask_ps(inside);
-        if ((in_mask & ((1 << n) - 1)) != (1 << n) - 1) {
-            /* Lanes near the border: the scalar sampler and gradient. */
-            float v[LANES], gx[LANES], gy[LANES], gz[LANES];
-            _mm256_storeu_ps(v, value);
-            _mm256_storeu_ps(gx, grad.x);
-            _mm256_storeu_ps(gy, grad.y);
-            _mm256_storeu_ps(gz, grad.z);
-            for (int j = 0; j < n; j++) {
-                if (in_mask >> j & 1) continue;
-                v[j] = s->sample(s, px[j], py[j], pz[j]);
-                if (sh->needs_gradient) {
-                    float g[3];
-                    umbra_sampler_gradient(s, px[j], py[j], pz[j], g);
-                    gx[j] = g[0]; gy[j] = g[1]; gz[j] = g[2];
-                }
-            }
-            value = _mm256_loadu_ps(v);
-            grad = (vec3){_mm256_loadu_ps(gx), _mm256_loadu_ps(gy), _mm256_loadu_ps(gz)};
-        }
+        vec3 grad;
         classes c;
-        classify(&fr->lut, value, &c);
+        sample_classify(fr, p, n, sh->needs_gradient, &value, &grad, &c);
         float sigma[LANES], alpha[LANES];
         _mm256_storeu_ps(sigma, c.sigma);
         _mm256_storeu_ps(alpha, c.alpha);
@@ -332,7 +366,7 @@ int64_t umbra_march_avx2(const umbra_frame *fr, umbra_ray *ray, int64_t k, int64
             continue;
         }
 
-        __m256 T[3] = {lo1, lo1, lo1};
+        __m256 T[3] = {one, one, one};
         if (method == UMBRA_SHADOWS_LIGHTVOLUME) {
             float t[3][LANES];
             for (int j = 0; j < LANES; j++) {
@@ -366,6 +400,11 @@ int64_t umbra_march_avx2(const umbra_frame *fr, umbra_ray *ray, int64_t k, int64
 #else /* no AVX2 in this compiler or on this architecture */
 
 const char *umbra_simd_name(void) { return "scalar"; }
+void umbra_batch_classify_avx2(const umbra_frame *fr, umbra_batch *b, int eye) { (void)fr; (void)b; (void)eye; }
+void umbra_batch_shade_avx2(const umbra_frame *fr, const umbra_view *vw, umbra_batch *b)
+{
+    (void)fr; (void)vw; (void)b;
+}
 int umbra_march_avx2_usable(const umbra_frame *fr) { (void)fr; return 0; }
 int64_t umbra_march_avx2(const umbra_frame *fr, umbra_ray *ray, int64_t k, int64_t kend)
 {

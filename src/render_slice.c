@@ -99,6 +99,7 @@ typedef struct {
      * worth a blur; rows [blur_j0, blur_j1) are blurred. */
     double blur_var_per_slice, blur_var;
     umbra_view view;                /* orthographic: the same for every ray */
+    int simd;                       /* sample, classify and shade with the AVX2 batch kernels */
     int light_is_nominal;           /* light segments have the table's length */
     float *kernel;
     int kradius, blur_j0, blur_j1;
@@ -269,15 +270,126 @@ static int32_t *active_update(active_rows *ar, int y, int32_t k)
     return act;
 }
 
+/* One slice's samples, gathered from the active lists for the batch
+ * kernels, with what compositing them needs. */
+typedef struct {
+    umbra_batch b;
+    int got[UMBRA_BATCH];             /* slice_sample's answer: 1 whole, 2 clipped */
+    float len[UMBRA_BATCH], m[UMBRA_BATCH];
+    size_t at[UMBRA_BATCH];           /* pixel or texel */
+} slice_batch;
+
+static void batch_add(slice_batch *bt, const float p[3], int got, float len, float m, size_t at)
+{
+    int j = bt->b.n++;
+    for (int ax = 0; ax < 3; ax++) bt->b.p[ax][j] = p[ax];
+    bt->got[j] = got;
+    bt->len[j] = len;
+    bt->m[j] = m;
+    bt->at[j] = at;
+}
+
+/* Value and class of a batch's samples (and, for the eye, gradient). */
+static void batch_classify(const slicer *sl, umbra_batch *b, int eye)
+{
+    const umbra_frame *fr = sl->fr;
+    const umbra_sampler *smp = &fr->smp;
+    if (sl->simd) { umbra_batch_classify_avx2(fr, b, eye); return; }
+    for (int j = 0; j < b->n; j++) {
+        float p[3] = {b->p[0][j], b->p[1][j], b->p[2][j]}, grad[3] = {0, 0, 0};
+        umbra_class c;
+        b->value[j] = smp->sample(smp, p[0], p[1], p[2]);
+        umbra_lut_lookup(&fr->lut, b->value[j], &c);
+        b->sigma[j] = c.sigma;
+        b->alpha[j] = c.alpha;
+        if (!eye) continue;
+        if (fr->sh.needs_gradient && c.sigma > 0.f) umbra_sampler_gradient(smp, p[0], p[1], p[2], grad);
+        for (int ch = 0; ch < 3; ch++) {
+            b->rgb[ch][j] = c.rgb[ch];
+            b->grad[ch][j] = grad[ch];
+        }
+    }
+}
+
+/* Shade and composite the eye samples of a batch into their pixels. */
+static void eye_flush(const slicer *sl, slice_batch *bt)
+{
+    const umbra_frame *fr = sl->fr;
+    umbra_batch *b = &bt->b;
+    const int32_t k = sl->k;
+    const float half_light = 0.5f * (float)(sl->d / sl->sl);
+    batch_classify(sl, b, 1);
+    for (int j = 0; j < b->n; j++) {
+        float sigma = b->sigma[j], T[3];
+        if (!(sigma > 0.f)) { b->T[0][j] = b->T[1][j] = b->T[2][j] = 1.f; continue; }
+        /* A whole segment of the nominal length has the table's opacity. */
+        float len = bt->len[j], own_alpha = b->alpha[j];
+        if (!(fabsf(len - fr->lut.d) < 1e-6f * fr->lut.d)) b->alpha[j] = umbra_alpha_for(sigma, len);
+        /* Light at the sample: the buffer holds the light that passed
+         * the slices before this one; the sample sits half a light
+         * segment inside its own slice. */
+        size_t pix = bt->at[j];
+        const slice_ray *r = &sl->eye[pix];
+        const slice_uv *uv = &sl->eye_uv[pix];
+        if (bt->got[j] == 1) light_at(sl, uv->u0 + (float)k * uv->du, uv->v0 + (float)k * uv->dv, T);
+        else light_at(sl, r->ub + r->us * bt->m[j], r->vb + r->vs * bt->m[j], T);
+        if (fr->lut.chroma) {
+            float kc[3];
+            umbra_lut_chroma(&fr->lut, b->value[j], kc);
+            for (int ch = 0; ch < 3; ch++) T[ch] *= expf(-sigma * kc[ch] * half_light);
+        } else {
+            float own = sl->light_is_nominal ? sqrtf(1.f - own_alpha) : expf(-sigma * half_light);
+            T[0] *= own; T[1] *= own; T[2] *= own;
+        }
+        for (int ch = 0; ch < 3; ch++) b->T[ch][j] = T[ch];
+    }
+    if (sl->simd && !fr->cam.perspective) umbra_batch_shade_avx2(fr, &sl->view, b);
+    else
+        for (int j = 0; j < b->n; j++) {
+            if (!(b->sigma[j] > 0.f)) continue;
+            umbra_view pv;
+            const umbra_view *vw = &sl->view;
+            if (fr->cam.perspective) {
+                const slice_ray *r = &sl->eye[bt->at[j]];
+                float v[3];
+                for (int ax = 0; ax < 3; ax++) v[ax] = (float)(-r->step[ax] * fr->vol->spacing[ax]);
+                umbra_view_init(&fr->sh, v, &pv);
+                vw = &pv;
+            }
+            float rgb[3], c[3] = {b->rgb[0][j], b->rgb[1][j], b->rgb[2][j]};
+            float g[3] = {b->grad[0][j], b->grad[1][j], b->grad[2][j]}, T[3] = {b->T[0][j], b->T[1][j], b->T[2][j]};
+            umbra_shade(&fr->sh, vw, c, g, T, rgb);
+            for (int ch = 0; ch < 3; ch++) b->out[ch][j] = rgb[ch];
+        }
+    for (int j = 0; j < b->n; j++) {
+        if (!(b->sigma[j] > 0.f)) continue;
+        float *out = sl->img->rgba + 4 * bt->at[j], alpha = b->alpha[j];
+        float rgb[3] = {b->out[0][j], b->out[1][j], b->out[2][j]};
+        if (sl->front) {
+            float w = (1.f - out[3]) * alpha;
+            out[0] += w * rgb[0];
+            out[1] += w * rgb[1];
+            out[2] += w * rgb[2];
+            out[3] += w;
+        } else {
+            out[0] = alpha * rgb[0] + (1.f - alpha) * out[0];
+            out[1] = alpha * rgb[1] + (1.f - alpha) * out[1];
+            out[2] = alpha * rgb[2] + (1.f - alpha) * out[2];
+            out[3] = alpha + (1.f - alpha) * out[3];
+        }
+    }
+    b->n = 0;
+}
+
 static void eye_rows(void *ctx, int64_t task, int worker)
 {
     slicer *sl = ctx;
     umbra_frame *fr = sl->fr;
-    const umbra_sampler *smp = &fr->smp;
     umbra_image *img = sl->img;
     const int32_t k = sl->k;
-    const float half_light = 0.5f * (float)(sl->d / sl->sl);
     int64_t nsamples = 0;
+    slice_batch bt;
+    memset(&bt, 0, sizeof bt);
     int y1 = (int)(task + 1) * ROWS_PER_TASK;
     if (y1 > img->height) y1 = img->height;
     for (int y = (int)task * ROWS_PER_TASK; y < y1; y++) {
@@ -288,70 +400,51 @@ static void eye_rows(void *ctx, int64_t task, int worker)
         for (int32_t q = 0; q < n; q++) {
             const slice_event *e = &ev[act[q]];
             size_t pix = (size_t)y * img->width + e->x;
-            const slice_ray *r = &sl->eye[pix];
-            float *out = img->rgba + 4 * pix;
-            if (k > e->kl || (sl->front && out[3] >= fr->ert)) continue;   /* done: leaves the list */
+            if (k > e->kl || (sl->front && img->rgba[4 * pix + 3] >= fr->ert)) continue;  /* done: leaves the list */
             act[keep++] = act[q];
             float len, m = 0.f, p[3];
-            int got = slice_sample(sl, &sl->eye_hot[pix], r, k, &len, &m, p);
+            int got = slice_sample(sl, &sl->eye_hot[pix], &sl->eye[pix], k, &len, &m, p);
             if (!got) continue;
             nsamples++;
-            float value = smp->sample(smp, p[0], p[1], p[2]);
-            umbra_class c;
-            umbra_lut_lookup(&fr->lut, value, &c);
-            if (c.sigma <= 0.f) continue;
-            /* A whole segment of the nominal length has the table's opacity. */
-            float alpha = fabsf(len - fr->lut.d) < 1e-6f * fr->lut.d ? c.alpha : umbra_alpha_for(c.sigma, len);
-            /* Light at the sample: the buffer holds the light that passed
-             * the slices before this one; the sample sits half a light
-             * segment inside its own slice. */
-            float T[3], grad[3] = {0, 0, 0}, rgb[3];
-            const slice_uv *uv = &sl->eye_uv[pix];
-            if (got == 1) light_at(sl, uv->u0 + (float)k * uv->du, uv->v0 + (float)k * uv->dv, T);
-            else light_at(sl, r->ub + r->us * m, r->vb + r->vs * m, T);
-            if (fr->lut.chroma) {
-                float kc[3];
-                umbra_lut_chroma(&fr->lut, value, kc);
-                for (int ch = 0; ch < 3; ch++) T[ch] *= expf(-c.sigma * kc[ch] * half_light);
-            } else {
-                float own = sl->light_is_nominal ? sqrtf(1.f - c.alpha) : expf(-c.sigma * half_light);
-                T[0] *= own; T[1] *= own; T[2] *= own;
-            }
-            if (fr->sh.needs_gradient) umbra_sampler_gradient(smp, p[0], p[1], p[2], grad);
-            umbra_view pv;
-            const umbra_view *vw = &sl->view;
-            if (fr->cam.perspective) {
-                float v[3];
-                for (int ax = 0; ax < 3; ax++) v[ax] = (float)(-r->step[ax] * fr->vol->spacing[ax]);
-                umbra_view_init(&fr->sh, v, &pv);
-                vw = &pv;
-            }
-            umbra_shade(&fr->sh, vw, c.rgb, grad, T, rgb);
-            if (sl->front) {
-                float w = (1.f - out[3]) * alpha;
-                out[0] += w * rgb[0];
-                out[1] += w * rgb[1];
-                out[2] += w * rgb[2];
-                out[3] += w;
-            } else {
-                out[0] = alpha * rgb[0] + (1.f - alpha) * out[0];
-                out[1] = alpha * rgb[1] + (1.f - alpha) * out[1];
-                out[2] = alpha * rgb[2] + (1.f - alpha) * out[2];
-                out[3] = alpha + (1.f - alpha) * out[3];
-            }
+            batch_add(&bt, p, got, len, m, pix);
+            if (bt.b.n == UMBRA_BATCH) eye_flush(sl, &bt);
         }
         sl->eye_act.row[y].nactive = keep;
     }
+    if (bt.b.n) eye_flush(sl, &bt);
     fr->count[worker].samples += nsamples;
+}
+
+/* Attenuate the light of a batch's texels by their samples. */
+static void light_flush(const slicer *sl, slice_batch *bt)
+{
+    const umbra_frame *fr = sl->fr;
+    umbra_batch *b = &bt->b;
+    batch_classify(sl, b, 0);
+    for (int j = 0; j < b->n; j++) {
+        float sigma = b->sigma[j], len = bt->len[j], kc[3];
+        if (!(sigma > 0.f)) continue;
+        float *L = sl->L + bt->at[j] * sl->channels;
+        if (fr->lut.chroma) {
+            umbra_lut_chroma(&fr->lut, b->value[j], kc);
+            for (int ch = 0; ch < 3; ch++) L[ch] *= expf(-sigma * kc[ch] * len);
+        } else {
+            L[0] *= sl->light_is_nominal && fabsf(len - fr->lut.d) < 1e-6f * fr->lut.d
+                  ? 1.f - b->alpha[j] : expf(-sigma * len);
+        }
+    }
+    b->n = 0;
 }
 
 static void light_rows(void *ctx, int64_t task, int worker)
 {
     slicer *sl = ctx;
     umbra_frame *fr = sl->fr;
-    const umbra_sampler *smp = &fr->smp;
     const int32_t k = sl->k;
+    const int fading = sl->blur_var_per_slice == 0;
     int64_t nsamples = 0;
+    slice_batch bt;
+    memset(&bt, 0, sizeof bt);
     int j1 = (int)(task + 1) * ROWS_PER_TASK;
     if (j1 > sl->lh) j1 = sl->lh;
     for (int j = (int)task * ROWS_PER_TASK; j < j1; j++) {
@@ -363,29 +456,21 @@ static void light_rows(void *ctx, int64_t task, int worker)
             const slice_event *e = &ev[act[q]];
             size_t t = (size_t)j * sl->lw + e->x;
             if (k > e->kl) continue;
+            /* Light that is (almost) gone stays gone: further slices could
+             * only dim it more. Not with the blur, which brings light back. */
+            const float *L = sl->L + t * sl->channels;
+            if (fading && L[0] < LIGHT_GONE && (sl->channels == 1 || (L[1] < LIGHT_GONE && L[2] < LIGHT_GONE)))
+                continue;
             act[keep++] = act[q];
             float len, m, p[3];
             if (!slice_sample(sl, &sl->light_hot[t], &sl->light[t], k, &len, &m, p)) continue;
             nsamples++;
-            float value = smp->sample(smp, p[0], p[1], p[2]), kc[3];
-            float sigma = umbra_lut_sigma(&fr->lut, value);
-            if (sigma <= 0.f) continue;
-            float *L = sl->L + t * sl->channels;
-            if (fr->lut.chroma) {
-                umbra_lut_chroma(&fr->lut, value, kc);
-                for (int ch = 0; ch < 3; ch++) L[ch] *= expf(-sigma * kc[ch] * len);
-            } else {
-                L[0] *= sl->light_is_nominal && fabsf(len - fr->lut.d) < 1e-6f * fr->lut.d
-                      ? 1.f - umbra_lut_alpha(&fr->lut, value) : expf(-sigma * len);
-            }
-            /* Light that is (almost) gone stays gone: further slices could
-             * only dim it more. Not with the blur, which brings light back. */
-            if (sl->blur_var_per_slice == 0 && L[0] < LIGHT_GONE &&
-                (sl->channels == 1 || (L[1] < LIGHT_GONE && L[2] < LIGHT_GONE)))
-                keep--;
+            batch_add(&bt, p, 1, len, m, t);
+            if (bt.b.n == UMBRA_BATCH) light_flush(sl, &bt);
         }
         sl->light_act.row[j].nactive = keep;
     }
+    if (bt.b.n) light_flush(sl, &bt);
     fr->count[worker].light_samples += nsamples;
 }
 
@@ -599,6 +684,7 @@ int umbra_render_slices(umbra_frame *fr, umbra_image *img, umbra_stats *st)
     sl.light_is_nominal = fabs(sl.d / sl.sl - fr->dt) < 1e-6 * fr->dt;
     float vf[3] = {(float)v[0], (float)v[1], (float)v[2]};
     umbra_view_init(&fr->sh, vf, &sl.view);
+    sl.simd = umbra_march_avx2_usable(fr);
 
     double cmin = INFINITY, cmax = -INFINITY;
     for (int corner = 0; corner < 8; corner++) {

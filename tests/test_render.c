@@ -180,17 +180,17 @@ static umbra_volume *blobs_u8(int nx, int ny, int nz)
     return v;
 }
 
-/* The AVX2 marcher gives the scalar ray caster's images bit for bit, and
- * the same sample counts: every ray-cast shadow method, every shading
- * mode, both cameras, one- and two-sided, a shininess that is not a whole
- * number, early termination at every lane. */
+/* The AVX2 code (the ray caster's marcher, the slicer's batches) gives
+ * the scalar code's images bit for bit, and the same sample counts: every
+ * shadow method, every shading mode, both cameras, one- and two-sided, a
+ * shininess that is not a whole number, chromatic light, light from
+ * behind, blurred light, early termination at every lane. */
 static void test_simd_identical(void)
 {
     umbra_volume *v = blobs_u8(45, 38, 33);
     umbra_tf *tf = ramp_tf(60, 200, 0.9, 0.9, 0.7, 0.5);
     int cases = 0;
     for (int m = 0; m < 4; m++) {
-        if (m == UMBRA_SHADOWS_HALFANGLE) continue;
         for (int shading = 0; shading < 4; shading++)
             for (int variant = 0; variant < 3; variant++) {
                 umbra_render_options o;
@@ -203,6 +203,8 @@ static void test_simd_identical(void)
                 o.two_sided = variant == 2;
                 o.shininess = variant == 2 ? 12.5 : 32;
                 o.chromatic = variant == 2;
+                o.light_azimuth = variant == 2 ? 160 : 0;     /* light behind: back to front */
+                o.light_blur = variant == 1 ? 1.5 : 0;
                 o.threads = 2;
                 umbra_stats fast, slow;
                 umbra_image *a = render(v, tf, &o, &fast);
@@ -210,7 +212,7 @@ static void test_simd_identical(void)
                 umbra_image *b = render(v, tf, &o, &slow);
                 CHECK(images_identical(a, b) && fast.samples == slow.samples &&
                       fast.light_samples == slow.light_samples,
-                      "%s, %s, variant %d: the %s marcher's image or counts differ from the scalar one's "
+                      "%s, %s, variant %d: the %s code's image or counts differ from the scalar code's "
                       "(samples %lld / %lld, light %lld / %lld)", umbra_shadows_name(o.shadows),
                       umbra_shading_name(o.shading), variant, umbra_simd_name(), (long long)fast.samples,
                       (long long)slow.samples, (long long)fast.light_samples, (long long)slow.light_samples);
@@ -219,7 +221,7 @@ static void test_simd_identical(void)
                 cases++;
             }
     }
-    printf("simd: %d cases, %s marcher against the scalar one\n", cases, umbra_simd_name());
+    printf("simd: %d cases, %s code against the scalar code\n", cases, umbra_simd_name());
     umbra_tf_free(tf);
     umbra_volume_free(v);
 }
