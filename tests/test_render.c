@@ -163,18 +163,18 @@ static void test_empty_skip_identical(void)
 }
 
 /* blobs() rescaled to 0..255 with a plate on the z = 0 face, so that
- * samples lie near every border (where the AVX2 marcher hands lanes to
- * the scalar sampler). */
-static umbra_volume *blobs_u8(int nx, int ny, int nz)
+ * samples lie near every border (where the AVX2 code hands lanes to the
+ * scalar sampler), stored as type as a * v + b. */
+static umbra_volume *blobs_typed(umbra_type type, double a, double b, int nx, int ny, int nz)
 {
     int64_t dims[3] = {nx, ny, nz};
-    umbra_volume *v = umbra_volume_new(UMBRA_UINT8, dims);
-    if (!v) { fprintf(stderr, "blobs_u8: %s\n", umbra_error()); exit(2); }
+    umbra_volume *v = umbra_volume_new(type, dims);
+    if (!v) { fprintf(stderr, "blobs_typed: %s\n", umbra_error()); exit(2); }
     for (int k = 0; k < nz; k++)
         for (int j = 0; j < ny; j++)
             for (int i = 0; i < nx; i++) {
                 double f = 2.4 * blobs(i * 64.0 / nx, j * 64.0 / ny, k * 64.0 / nz) + (k < 2 ? 140 : 0);
-                umbra_volume_set(v, i, j, k, f > 255 ? 255 : f);
+                umbra_volume_set(v, i, j, k, a * floor(f > 255 ? 255 : f) + b);
             }
     umbra_volume_stats(v);
     return v;
@@ -182,48 +182,57 @@ static umbra_volume *blobs_u8(int nx, int ny, int nz)
 
 /* The AVX2 code (the ray caster's marcher, the slicer's batches) gives
  * the scalar code's images bit for bit, and the same sample counts: every
+ * voxel type it reads (and one it leaves to the scalar code), every
  * shadow method, every shading mode, both cameras, one- and two-sided, a
  * shininess that is not a whole number, chromatic light, light from
  * behind, blurred light, early termination at every lane. */
 static void test_simd_identical(void)
 {
-    umbra_volume *v = blobs_u8(45, 38, 33);
-    umbra_tf *tf = ramp_tf(60, 200, 0.9, 0.9, 0.7, 0.5);
+    const struct { umbra_type type; double a, b; } types[] = {
+        {UMBRA_UINT8, 1, 0}, {UMBRA_INT8, 1, -128}, {UMBRA_UINT16, 250, 3}, {UMBRA_INT16, 100, -15000},
+        {UMBRA_FLOAT32, 0.01, -0.7}, {UMBRA_INT32, 1000, -50000}};
     int cases = 0;
-    for (int m = 0; m < 4; m++) {
-        for (int shading = 0; shading < 4; shading++)
-            for (int variant = 0; variant < 3; variant++) {
-                umbra_render_options o;
-                umbra_render_options_default(&o);
-                o.width = 61; o.height = 47;
-                o.azimuth = 20 + 40 * variant; o.elevation = 25;
-                o.shadows = (umbra_shadows)m;
-                o.shading = (umbra_shading)shading;
-                o.perspective_fov = variant == 1 ? 35 : 0;
-                o.two_sided = variant == 2;
-                o.shininess = variant == 2 ? 12.5 : 32;
-                o.chromatic = variant == 2;
-                o.light_azimuth = variant == 2 ? 160 : 0;     /* light behind: back to front */
-                o.light_blur = variant == 1 ? 1.5 : 0;
-                o.threads = 2;
-                umbra_stats fast, slow;
-                umbra_image *a = render(v, tf, &o, &fast);
-                o.no_simd = 1;
-                umbra_image *b = render(v, tf, &o, &slow);
-                CHECK(images_identical(a, b) && fast.samples == slow.samples &&
-                      fast.light_samples == slow.light_samples,
-                      "%s, %s, variant %d: the %s code's image or counts differ from the scalar code's "
-                      "(samples %lld / %lld, light %lld / %lld)", umbra_shadows_name(o.shadows),
-                      umbra_shading_name(o.shading), variant, umbra_simd_name(), (long long)fast.samples,
-                      (long long)slow.samples, (long long)fast.light_samples, (long long)slow.light_samples);
-                umbra_image_free(a);
-                umbra_image_free(b);
-                cases++;
-            }
+    for (size_t t = 0; t < sizeof types / sizeof types[0]; t++) {
+        umbra_volume *v = blobs_typed(types[t].type, types[t].a, types[t].b, 45, 38, 33);
+        umbra_tf *tf = ramp_tf(60 * types[t].a + types[t].b, 200 * types[t].a + types[t].b, 0.9, 0.9, 0.7, 0.5);
+        /* every combination on 8-bit voxels; the other types share all but
+         * the voxel reads, so phong and isotropic without shadows suffice */
+        int full = t == 0;
+        for (int m = 0; m < (full ? 4 : 1); m++)
+            for (int shading = 0; shading < (full ? 4 : 2); shading++)
+                for (int variant = 0; variant < 3; variant++) {
+                    umbra_render_options o;
+                    umbra_render_options_default(&o);
+                    o.width = 61; o.height = 47;
+                    o.azimuth = 20 + 40 * variant; o.elevation = 25;
+                    o.shadows = (umbra_shadows)m;
+                    o.shading = (umbra_shading)shading;
+                    o.perspective_fov = variant == 1 ? 35 : 0;
+                    o.two_sided = variant == 2;
+                    o.shininess = variant == 2 ? 12.5 : 32;
+                    o.chromatic = variant == 2;
+                    o.light_azimuth = variant == 2 ? 160 : 0;     /* light behind: back to front */
+                    o.light_blur = variant == 1 ? 1.5 : 0;
+                    o.threads = 2;
+                    umbra_stats fast, slow;
+                    umbra_image *a = render(v, tf, &o, &fast);
+                    o.no_simd = 1;
+                    umbra_image *b = render(v, tf, &o, &slow);
+                    CHECK(images_identical(a, b) && fast.samples == slow.samples &&
+                          fast.light_samples == slow.light_samples,
+                          "%s voxels, %s, %s, variant %d: the %s code's image or counts differ from the scalar "
+                          "code's (samples %lld / %lld, light %lld / %lld)", umbra_type_name(types[t].type),
+                          umbra_shadows_name(o.shadows), umbra_shading_name(o.shading), variant, umbra_simd_name(),
+                          (long long)fast.samples, (long long)slow.samples, (long long)fast.light_samples,
+                          (long long)slow.light_samples);
+                    umbra_image_free(a);
+                    umbra_image_free(b);
+                    cases++;
+                }
+        umbra_tf_free(tf);
+        umbra_volume_free(v);
     }
     printf("simd: %d cases, %s code against the scalar code\n", cases, umbra_simd_name());
-    umbra_tf_free(tf);
-    umbra_volume_free(v);
 }
 
 /* One renderer reused across frames (it keeps its work arrays) gives the
