@@ -64,25 +64,8 @@ size_t umbra_light_grid_bytes(const umbra_light_grid *g)
     return (size_t)(g->n[0] * g->n[1] * g->n[2]) * (size_t)g->channels * sizeof(float);
 }
 
-typedef struct {
-    const umbra_frame *fr;
-    umbra_light_grid *g;
-    int m, u, w;             /* sweep axis and the two layer axes */
-    int64_t layer, prev;     /* current layer and the one it reads, nearer the light */
-    float lg[3];             /* l in grid units per world unit */
-    float seg;               /* world length from a node to layer prev */
-    int nsub;
-    int64_t stride[3];       /* floats between neighbouring nodes per axis */
-    /* Per layer: every node reads layer prev at the same fractional offset,
-     * so the bilinear weights are the same for all of them. */
-    int64_t off_u, off_w;    /* integer part of the offset, in nodes */
-    float fu, fw;            /* fractional part */
-    float dp[3];             /* volume index coords per unit of t along l */
-    float from_grid[3];      /* volume index coords per grid coord */
-    umbra_counters *counts;    /* per worker */
-} sweep;
 
-static void layer_setup(sweep *sw)
+static void layer_setup(umbra_sweep *sw)
 {
     float du = sw->lg[sw->u] * sw->seg, dw = sw->lg[sw->w] * sw->seg;
     sw->off_u = (int64_t)floorf(du);
@@ -104,6 +87,37 @@ static inline int64_t cell_of(const umbra_macrocells *mc, float x, int a)
     return i >> UMBRA_CELL_SHIFT;
 }
 
+void umbra_sweep_row_setup(const umbra_sweep *sw, int64_t iw, umbra_sweep_row *r)
+{
+    const umbra_frame *fr = sw->fr;
+    const umbra_sampler *s = &fr->smp;
+    const umbra_macrocells *mc = fr->mc;
+    const umbra_light_grid *g = sw->g;
+    const int m = sw->m, u = sw->u, w = sw->w;
+    const float *dp = sw->dp;
+    r->p0[m] = (float)sw->layer * sw->from_grid[m];
+    r->p0[w] = (float)iw * sw->from_grid[w];
+    r->p1[m] = r->p0[m] + dp[m] * sw->seg;
+    r->p1[w] = r->p0[w] + dp[w] * sw->seg;
+    r->p0[u] = r->p1[u] = 0.f;
+    r->row_inside = r->p1[m] >= 0.f && r->p1[m] <= s->hi[m] && r->p1[w] >= 0.f && r->p1[w] <= s->hi[w];
+    const int64_t cstride[3] = {1, mc->n[0], mc->n[0] * mc->n[1]};
+    r->cstride_u = cstride[u];
+    r->crow0 = cell_of(mc, r->p0[m], m) * cstride[m] + cell_of(mc, r->p0[w], w) * cstride[w];
+    r->crow1 = r->row_inside ? cell_of(mc, r->p1[m], m) * cstride[m] + cell_of(mc, r->p1[w], w) * cstride[w] : 0;
+    /* Layer prev is read bilinearly at (iu + off_u + fu, iw + off_w + fw):
+     * two rows of it, and 1 (unattenuated) where that point is off the
+     * grid, where nothing has absorbed the light. */
+    const int64_t w0 = iw + sw->off_w, w1 = w0 + (sw->fw > 0.f);
+    r->du = sw->fu > 0.f;
+    r->su = r->du * sw->stride[u];
+    r->prev_row_ok = w0 >= 0 && w1 <= g->n[w] - 1;
+    const float *prev = g->T + sw->prev * sw->stride[m];
+    r->r0 = r->prev_row_ok ? prev + w0 * sw->stride[w] : prev;
+    r->r1 = r->prev_row_ok ? prev + w1 * sw->stride[w] : prev;
+    r->out = g->T + sw->layer * sw->stride[m] + iw * sw->stride[w];
+}
+
 /* One row of nodes (along u) of the current layer. Everything that is the
  * same along the row is worked out once, and the sweep's fields are copied
  * into locals: the compiler must otherwise reload them after every store
@@ -111,38 +125,29 @@ static inline int64_t cell_of(const umbra_macrocells *mc, float x, int a)
  * several times slower. */
 static void sweep_row(void *ctx, int64_t iw, int worker)
 {
-    const sweep *sw = ctx;
+    const umbra_sweep *sw = ctx;
+    umbra_sweep_row row;
+    umbra_sweep_row_setup(sw, iw, &row);
+    if (sw->simd) {
+        sw->counts[worker].light_samples += umbra_sweep_row_avx2(sw, &row);
+        return;
+    }
     const umbra_frame *fr = sw->fr;
     const umbra_sampler *s = &fr->smp;
     const umbra_macrocells *mc = fr->mc;
     const umbra_light_grid *g = sw->g;
-    const int m = sw->m, u = sw->u, w = sw->w, nc = g->channels, chroma = nc == 3, nsub = sw->nsub;
-    const int64_t nu = g->n[u], nw = g->n[w], stride_u = sw->stride[u];
+    const int u = sw->u, nc = g->channels, chroma = nc == 3, nsub = sw->nsub;
+    const int64_t nu = g->n[u], stride_u = sw->stride[u];
     const float seg = sw->seg, sub = seg / (float)nsub, fu = sw->fu, fw = sw->fw;
     const float dp[3] = {sw->dp[0], sw->dp[1], sw->dp[2]}, hi[3] = {s->hi[0], s->hi[1], s->hi[2]};
     const float from_u = sw->from_grid[u];
+    float p0[3] = {row.p0[0], row.p0[1], row.p0[2]}, p1[3] = {row.p1[0], row.p1[1], row.p1[2]};
+    const int row_inside = row.row_inside, prev_row_ok = row.prev_row_ok;
+    const int64_t crow0 = row.crow0, crow1 = row.crow1, cstride_u = row.cstride_u, du = row.du, su = row.su;
+    const float *r0 = row.r0, *r1 = row.r1;
     int64_t count = 0;
 
-    /* The nodes' and their segments' far ends' m and w coordinates. */
-    float p0[3], p1[3];
-    p0[m] = (float)sw->layer * sw->from_grid[m];
-    p0[w] = (float)iw * sw->from_grid[w];
-    p1[m] = p0[m] + dp[m] * seg;
-    p1[w] = p0[w] + dp[w] * seg;
-    const int row_inside = p1[m] >= 0.f && p1[m] <= hi[m] && p1[w] >= 0.f && p1[w] <= hi[w];
-    const int64_t cstride[3] = {1, mc->n[0], mc->n[0] * mc->n[1]};
-    const int64_t crow0 = cell_of(mc, p0[m], m) * cstride[m] + cell_of(mc, p0[w], w) * cstride[w];
-    const int64_t crow1 = row_inside ? cell_of(mc, p1[m], m) * cstride[m] + cell_of(mc, p1[w], w) * cstride[w] : 0;
-
-    /* Layer prev is read bilinearly at (iu + off_u + fu, iw + off_w + fw):
-     * two rows of it, and 1 (unattenuated) where that point is off the
-     * grid, where nothing has absorbed the light. */
-    const int64_t w0 = iw + sw->off_w, w1 = w0 + (fw > 0.f), du = fu > 0.f, su = du * stride_u;
-    const int prev_row_ok = w0 >= 0 && w1 <= nw - 1;
-    const float *prev = g->T + sw->prev * sw->stride[m];
-    const float *r0 = prev_row_ok ? prev + w0 * sw->stride[w] : prev, *r1 = prev_row_ok ? prev + w1 * sw->stride[w] : prev;
-
-    float *out = g->T + sw->layer * sw->stride[m] + iw * sw->stride[w];
+    float *out = row.out;
     for (int64_t iu = 0; iu < nu; iu++, out += stride_u) {
         float T[3] = {1.f, 1.f, 1.f}, tau[3] = {0, 0, 0};
         int64_t u0 = iu + sw->off_u;
@@ -163,8 +168,8 @@ static void sweep_row(void *ctx, int64_t iw, int worker)
         /* A segment that starts and ends in the same empty cell lies in it
          * (cells are convex): nothing absorbs, the light passes as it is. */
         if (inside) {
-            int64_t k0 = crow0 + cell_of(mc, p0[u], u) * cstride[u];
-            if (k0 == crow1 + cell_of(mc, p1[u], u) * cstride[u] && mc->empty[k0]) {
+            int64_t k0 = crow0 + cell_of(mc, p0[u], u) * cstride_u;
+            if (k0 == crow1 + cell_of(mc, p1[u], u) * cstride_u && mc->empty[k0]) {
                 out[0] = T[0];
                 if (chroma) { out[1] = T[1]; out[2] = T[2]; }
                 continue;
@@ -210,7 +215,10 @@ umbra_light_grid *umbra_light_grid_build(const umbra_frame *fr, int64_t *nsample
     }
     g->key = umbra_light_grid_key(fr);
 
-    sweep sw = {.fr = fr, .g = g};
+    /* The AVX2 rows: one channel, and node offsets within int32. */
+    umbra_sweep sw = {.fr = fr, .g = g,
+                      .simd = !fr->lut.chroma && umbra_avx2_usable(fr) &&
+                              (double)g->n[0] * (double)g->n[1] * (double)g->n[2] < 2147483647.0};
     double best = -1;
     for (int a = 0; a < 3; a++) {
         g->to_grid[a] = vol->dims[a] > 1 ? (float)(g->n[a] - 1) / (float)(vol->dims[a] - 1) : 1.f;

@@ -51,4 +51,42 @@ static inline void umbra_light_grid_lookup(const umbra_light_grid *g, const floa
     if (g->channels == 1) T[1] = T[2] = T[0];
 }
 
+/* ---- the sweep of pass 1 (light_volume.c), shared with its AVX2 rows
+ * (light_volume_avx2.c) ---- */
+typedef struct {
+    const umbra_frame *fr;
+    umbra_light_grid *g;
+    int m, u, w;             /* sweep axis and the two layer axes */
+    int64_t layer, prev;     /* current layer and the one it reads, nearer the light */
+    float lg[3];             /* l in grid units per world unit */
+    float seg;               /* world length from a node to layer prev */
+    int nsub;
+    int64_t stride[3];       /* floats between neighbouring nodes per axis */
+    /* Per layer: every node reads layer prev at the same fractional offset,
+     * so the bilinear weights are the same for all of them. */
+    int64_t off_u, off_w;    /* integer part of the offset, in nodes */
+    float fu, fw;            /* fractional part */
+    float dp[3];             /* volume index coords per unit of t along l */
+    float from_grid[3];      /* volume index coords per grid coord */
+    umbra_counters *counts;  /* per worker */
+    int simd;                /* rows by umbra_sweep_row_avx2 */
+} umbra_sweep;
+
+/* What is the same for every node of a row (along u) of the layer. */
+typedef struct {
+    float p0[3], p1[3];      /* m and w coordinates of the nodes and of their segments' far ends */
+    int row_inside;          /* the far ends' m and w lie inside the box */
+    int64_t crow0, crow1;    /* the m and w parts of the near and far ends' cells */
+    int64_t cstride_u;       /* cells per cell step along u */
+    int prev_row_ok;         /* the two rows of layer prev it reads exist */
+    int64_t du, su;          /* whether the bilinear read needs a second node along u; its offset */
+    const float *r0, *r1;    /* those two rows */
+    float *out;              /* the row's first node */
+} umbra_sweep_row;
+
+void umbra_sweep_row_setup(const umbra_sweep *sw, int64_t iw, umbra_sweep_row *r);
+/* The row's nodes, eight at a time, exactly as sweep_row computes them
+ * (one channel only); returns the light samples taken. */
+int64_t umbra_sweep_row_avx2(const umbra_sweep *sw, const umbra_sweep_row *r);
+
 #endif

@@ -215,9 +215,10 @@ typedef struct {
     int64_t nsamples, nlight;
 } umbra_ray;
 
-/* The AVX2 marcher (render_ray_avx2.c): 1 if it can march this frame
- * (the CPU has AVX2, the volume's type is one it reads, no_simd unset). */
-int umbra_march_avx2_usable(const umbra_frame *fr);
+/* 1 if the AVX2 code (render_ray_avx2.c, light_volume_avx2.c) can render
+ * this frame: the CPU has AVX2, the volume's type is one it reads, and
+ * no_simd is unset. */
+int umbra_avx2_usable(const umbra_frame *fr);
 /* March samples k .. kend-1 of a ray, none of them its last, cut one,
  * eight at a time, exactly as the scalar loop does: stops at the first
  * sample in an empty cell and returns its index (the caller leaps), or
@@ -242,7 +243,7 @@ typedef struct {
 /* Value, extinction and opacity of a batch's samples (light batches), or
  * also colour and gradient (eye batches): what the scalar sampler,
  * umbra_lut_lookup and umbra_sampler_gradient give, bit for bit. Only
- * where umbra_march_avx2_usable. */
+ * where umbra_avx2_usable. */
 void umbra_batch_classify_avx2(const umbra_frame *fr, umbra_batch *b, int eye);
 /* umbra_shade of an eye batch, bit for bit. */
 void umbra_batch_shade_avx2(const umbra_frame *fr, const umbra_view *vw, umbra_batch *b);

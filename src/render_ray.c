@@ -181,7 +181,7 @@ static void ray_tile(void *ctx, int64_t task, int worker)
 int umbra_render_rays(umbra_frame *fr, umbra_image *img)
 {
     ray_job job = {.fr = fr, .img = img, .tiles_x = (img->width + TILE - 1) / TILE,
-                   .simd = umbra_march_avx2_usable(fr)};
+                   .simd = umbra_avx2_usable(fr)};
     job.ntiles = (int64_t)job.tiles_x * ((img->height + TILE - 1) / TILE);
     const float v[3] = {(float)-fr->cam.forward[0], (float)-fr->cam.forward[1], (float)-fr->cam.forward[2]};
     umbra_view_init(&fr->sh, v, &job.ortho_view);

@@ -684,7 +684,7 @@ int umbra_render_slices(umbra_frame *fr, umbra_image *img, umbra_stats *st)
     sl.light_is_nominal = fabs(sl.d / sl.sl - fr->dt) < 1e-6 * fr->dt;
     float vf[3] = {(float)v[0], (float)v[1], (float)v[2]};
     umbra_view_init(&fr->sh, vf, &sl.view);
-    sl.simd = umbra_march_avx2_usable(fr);
+    sl.simd = umbra_avx2_usable(fr);
 
     double cmin = INFINITY, cmax = -INFINITY;
     for (int corner = 0; corner < 8; corner++) {
