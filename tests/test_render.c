@@ -232,6 +232,33 @@ static void test_simd_identical(void)
         umbra_tf_free(tf);
         umbra_volume_free(v);
     }
+    /* The light grid's sweep runs along the light's dominant axis, both
+     * ways: every axis and sign, and a grid coarser than the volume. */
+    umbra_volume *v = blobs_typed(UMBRA_INT16, 100, -15000, 45, 38, 33);
+    umbra_tf *tf = ramp_tf(-9000, 5000, 0.9, 0.9, 0.7, 0.5);
+    const double dirs[6][3] = {{1, 0.3, 0.2}, {-1, 0.2, -0.4}, {0.3, 1, 0.1}, {-0.2, -1, 0.5}, {0.4, 0.2, 1}, {0.1, -0.3, -1}};
+    for (int d = 0; d < 6; d++) {
+        umbra_render_options o;
+        umbra_render_options_default(&o);
+        o.width = 53; o.height = 41;
+        o.shadows = UMBRA_SHADOWS_LIGHTVOLUME;
+        o.have_light_dir = 1;
+        for (int a = 0; a < 3; a++) o.light_dir[a] = dirs[d][a];
+        o.light_grid_scale = d % 2 ? 0.6 : 1;
+        umbra_stats fast, slow;
+        umbra_image *a = render(v, tf, &o, &fast);
+        o.no_simd = 1;
+        umbra_image *b = render(v, tf, &o, &slow);
+        CHECK(images_identical(a, b) && fast.light_samples == slow.light_samples,
+              "light grid towards (%g, %g, %g): the %s sweep differs from the scalar one (light samples %lld / %lld)",
+              dirs[d][0], dirs[d][1], dirs[d][2], umbra_simd_name(), (long long)fast.light_samples,
+              (long long)slow.light_samples);
+        umbra_image_free(a);
+        umbra_image_free(b);
+        cases++;
+    }
+    umbra_tf_free(tf);
+    umbra_volume_free(v);
     printf("simd: %d cases, %s code against the scalar code\n", cases, umbra_simd_name());
 }
 
