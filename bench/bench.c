@@ -11,9 +11,11 @@
  * Timings are not tests: nothing here fails because something is slow. The
  * exit status is non-zero only when a render fails outright.
  *
- * The roofline microbenchmark uses the library's internal sampler
- * (src/render.h), the exact function the renderers call per sample. */
+ * The roofline microbenchmark uses the library's internal samplers
+ * (src/render.h), the exact functions the renderers call: the scalar one
+ * per sample and, where the CPU has AVX2, the vector one per eight. */
 #include "render.h"
+#include "roof_avx2.h"
 #include "umbra.h"
 
 #include <math.h>
@@ -491,7 +493,8 @@ done:
 
 /* ----------------------------------------------------- the roofline */
 
-typedef struct { double samples_per_s, shaded_per_s; } roofline_result;
+/* Rates of the scalar sampler and, where the CPU has it, the AVX2 one. */
+typedef struct { double samples_per_s, shaded_per_s, simd_samples_per_s, simd_shaded_per_s; } roofline_result;
 
 static volatile float roof_sink;
 
@@ -499,8 +502,11 @@ static volatile float roof_sink;
  * 20, rays width/2 x height/2 over the bounding sphere) marched at step 0.5
  * through the volume, single-threaded: 'grad' = 0 takes one trilinear
  * sample per step, 'grad' = 1 also the central-difference gradient (the
- * work of one phong-shaded sample: 7 trilinear samples). */
-static double roofline_pass(const umbra_sampler *smp, int nr, int grad, int64_t *count)
+ * work of one phong-shaded sample: 7 trilinear samples). With type >= 0
+ * (the volume's type) the AVX2 code takes the ray's samples eight at a
+ * time (roof_avx2.c), as the renderers do where the CPU has AVX2; else
+ * the scalar sampler takes them one by one. */
+static double roofline_pass(const umbra_sampler *smp, int type, int nr, int grad, int64_t *count)
 {
     double n[3] = {(double)smp->hi[0], (double)smp->hi[1], (double)smp->hi[2]};
     double ctr[3] = {0.5 * n[0], 0.5 * n[1], 0.5 * n[2]};
@@ -530,6 +536,11 @@ static double roofline_pass(const umbra_sampler *smp, int nr, int grad, int64_t 
             float st[3] = {(float)f[0], (float)f[1], (float)f[2]};
             int64_t ns = (int64_t)((hi - lo) / dt);
             float sum = 0.f;
+            if (type >= 0) {
+                acc += roof_ray_avx2(smp, (umbra_type)type, base, st, dt, ns, grad);
+                total += ns;
+                continue;
+            }
             for (int64_t k = 0; k < ns; k++) {
                 float m = ((float)k + 0.5f) * dt, p[3];
                 for (int a = 0; a < 3; a++) {      /* clamp as the renderers do (no libm call) */
@@ -558,23 +569,27 @@ static void roofline(const umbra_volume *vol, int runs, int nr, roofline_result 
     umbra_sampler_init(&smp, vol);
     double t[MAX_RUNS];
     int64_t count = 0;
-    for (int g = 0; g < 2; g++) {
-        roofline_pass(&smp, nr, g, &count);                   /* warm-up */
+    const int simd = !strcmp(umbra_simd_name(), "avx2");
+    for (int pass = 0; pass < (simd ? 4 : 2); pass++) {
+        int g = pass & 1, type = pass >= 2 ? (int)vol->type : -1;
+        roofline_pass(&smp, type, nr, g, &count);             /* warm-up */
         meter_reset();
-        for (int i = 0; i < runs; i++) t[i] = roofline_pass(&smp, nr, g, &count);
+        for (int i = 0; i < runs; i++) t[i] = roofline_pass(&smp, type, nr, g, &count);
         double med = median_of(t, runs), mn = min_of(t, runs);
         double rate = (double)count / (med * 1e-3);
         char notes[200];
         if (g == 0) {
-            res->samples_per_s = rate;
-            snprintf(notes, sizeof notes, "%d^2 coherent rays, step 0.5, %lld trilinear samples, no TF/compositing",
-                     nr, (long long)count);
+            *(type < 0 ? &res->samples_per_s : &res->simd_samples_per_s) = rate;
+            snprintf(notes, sizeof notes, "%d^2 coherent rays, step 0.5, %lld trilinear samples, no TF/compositing%s",
+                     nr, (long long)count, type < 0 ? "" : "; AVX2, 8 at a time");
         } else {
-            res->shaded_per_s = rate;
-            snprintf(notes, sizeof notes, "same rays, sample + central-difference gradient (7 trilinear) per step");
+            *(type < 0 ? &res->shaded_per_s : &res->simd_shaded_per_s) = rate;
+            snprintf(notes, sizeof notes, "same rays, sample + central-difference gradient (7 trilinear) per step%s",
+                     type < 0 ? "" : "; AVX2");
         }
-        print_row("roof", g ? "sample+gradient" : "trilinear sample", 1, nr, nr, runs, med, mn,
-                  rate * 1e-6, peak_rss_mb(), notes);
+        print_row("roof", g ? (type < 0 ? "sample+gradient" : "sample+gradient avx2")
+                            : (type < 0 ? "trilinear sample" : "trilinear avx2"),
+                  1, nr, nr, runs, med, mn, rate * 1e-6, peak_rss_mb(), notes);
     }
 }
 
@@ -712,7 +727,7 @@ int main(int argc, char **argv)
         if (!v1) { fprintf(stderr, "bench: cannot make the B1 volume: %s\n", umbra_error()); return 1; }
     }
 
-    roofline_result roof = {0, 0};
+    roofline_result roof = {0, 0, 0, 0};
     b1_result b1[MAX_THREAD_COUNTS];
     int nb1 = 0;
     series s;
@@ -953,14 +968,19 @@ int main(int argc, char **argv)
     }
 
     if (roof.samples_per_s > 0 && nb1 > 0) {
-        printf("\n# B1 against the roofline (single-core trilinear samples/s of the same sampler)\n");
+        /* Against the fastest sampler this CPU runs: the AVX2 one where it
+         * has AVX2 (the renderer's own), else the scalar one. */
+        const int simd = roof.simd_samples_per_s > 0;
+        const double tri = simd ? roof.simd_samples_per_s : roof.samples_per_s;
+        const double shaded = simd ? roof.simd_shaded_per_s : roof.shaded_per_s;
+        printf("\n# B1 against the roofline (single-core samples/s of the %s sampler, the renderer's own)\n",
+               simd ? "AVX2" : "scalar");
         for (int i = 0; i < nb1; i++) {
             double per_core = b1[i].msps * 1e6 / b1[i].threads;
             printf("#   B1 none, %d thread%s: %.2f Msamples/s per core = %.1f%% of %.1f M trilinear/s, "
                    "%.1f%% of %.1f M sample+gradient/s\n",
                    b1[i].threads, b1[i].threads > 1 ? "s" : "", per_core * 1e-6,
-                   100 * per_core / roof.samples_per_s, roof.samples_per_s * 1e-6,
-                   100 * per_core / roof.shaded_per_s, roof.shaded_per_s * 1e-6);
+                   100 * per_core / tri, tri * 1e-6, 100 * per_core / shaded, shaded * 1e-6);
         }
     }
     umbra_tf_free(tf8);

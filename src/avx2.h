@@ -165,6 +165,17 @@ ALWAYS_INLINE vec3 gradient_typed(umbra_type type, const umbra_sampler *s, const
                   MUL(MUL(axis_diff(fz, fx, fy, zm, z0, z1, z2), SPLAT(0.5f)), SPLAT(s->inv_spacing[2]))};
 }
 
+/* Lanes whose points lie inside the gradient's interior (1 <= p < n-2 on
+ * every axis), where the vector stages read; the scalar sampler does the
+ * rest. */
+static inline __m256 interior(const umbra_sampler *s, vec3 p)
+{
+    const __m256 one = SPLAT(1.f);
+    __m256 in = _mm256_and_ps(_mm256_and_ps(GE(p.x, one), GE(p.y, one)), GE(p.z, one));
+    return _mm256_and_ps(in, _mm256_and_ps(_mm256_and_ps(LT(p.x, SPLAT(s->hi[0] - 1.f)), LT(p.y, SPLAT(s->hi[1] - 1.f))),
+                                           LT(p.z, SPLAT(s->hi[2] - 1.f))));
+}
+
 /* The two stages for each type they read, the type a constant in each. */
 typedef struct {
     __m256 (*value)(const umbra_sampler *, vec3, __m256, int, cell8 *);

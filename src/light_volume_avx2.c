@@ -47,7 +47,7 @@ int64_t umbra_sweep_row_avx2(const umbra_sweep *sw, const umbra_sweep_row *r)
     const float seg = sw->seg, sub = seg / (float)nsub, from_u = sw->from_grid[u];
     const float *dp = sw->dp, *hi = s->hi;
     const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7), all = _mm256_set1_epi32(-1);
-    const __m256 one = SPLAT(1.f), zero = _mm256_setzero_ps();
+    const __m256 zero = _mm256_setzero_ps();
     int64_t count = 0;
 
     for (int64_t i0 = 0; i0 < nu; i0 += LANES) {
@@ -57,7 +57,7 @@ int64_t umbra_sweep_row_avx2(const umbra_sweep *sw, const umbra_sweep_row *r)
         /* The light arriving from layer prev. */
         __m256i u0 = _mm256_add_epi32(iu, _mm256_set1_epi32((int32_t)sw->off_u));
         __m256i ok = _mm256_and_si256(real, _mm256_cmpgt_epi32(u0, _mm256_set1_epi32(-1)));
-        ok = _mm256_and_si256(ok, _mm256_cmpgt_epi32(_mm256_set1_epi32((int32_t)(nu - 1 - r->du + 1)), u0));
+        ok = _mm256_and_si256(ok, _mm256_cmpgt_epi32(_mm256_set1_epi32((int32_t)(nu - r->du)), u0));
         if (!r->prev_row_ok) ok = _mm256_setzero_si256();
         const __m256 T = prev_light(sw, r, iu, ok);
 
@@ -98,13 +98,10 @@ int64_t umbra_sweep_row_avx2(const umbra_sweep *sw, const umbra_sweep_row *r)
             count += __builtin_popcount((unsigned)lm);
             /* the value: lanes inside the gradient's interior by gathers,
              * the others (near the border) by the scalar sampler */
-            __m256 interior = _mm256_and_ps(_mm256_and_ps(GE(p.x, one), GE(p.y, one)), GE(p.z, one));
-            interior = _mm256_and_ps(interior, _mm256_and_ps(_mm256_and_ps(LT(p.x, SPLAT(hi[0] - 1.f)),
-                                                                           LT(p.y, SPLAT(hi[1] - 1.f))),
-                                                             LT(p.z, SPLAT(hi[2] - 1.f))));
-            const int border = lm & ~_mm256_movemask_ps(interior);
+            const __m256 in = interior(s, p);
+            const int border = lm & ~_mm256_movemask_ps(in);
             cell8 cq;
-            __m256 value = fn->value(s, p, _mm256_and_ps(interior, _mm256_castsi256_ps(live)), 0, &cq);
+            __m256 value = fn->value(s, p, _mm256_and_ps(in, _mm256_castsi256_ps(live)), 0, &cq);
             if (border) {
                 float v[LANES], px[LANES], py[LANES], pz[LANES];
                 _mm256_storeu_ps(v, value);

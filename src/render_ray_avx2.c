@@ -132,10 +132,7 @@ static int sample_classify(const umbra_frame *fr, vec3 p, int n, int want_grad, 
 {
     const umbra_sampler *s = &fr->smp;
     const sampler8 *fn = sampler_for(fr->vol->type);
-    const __m256 one = SPLAT(1.f);
-    const __m256 hix = SPLAT(s->hi[0] - 1.f), hiy = SPLAT(s->hi[1] - 1.f), hiz = SPLAT(s->hi[2] - 1.f);
-    __m256 inside = _mm256_and_ps(_mm256_and_ps(GE(p.x, one), GE(p.y, one)), GE(p.z, one));
-    inside = _mm256_and_ps(inside, _mm256_and_ps(_mm256_and_ps(LT(p.x, hix), LT(p.y, hiy)), LT(p.z, hiz)));
+    const __m256 inside = interior(s, p);
     const int need = (1 << n) - 1, border = ~_mm256_movemask_ps(inside) & need;
     float px[LANES], py[LANES], pz[LANES];
     if (border) { _mm256_storeu_ps(px, p.x); _mm256_storeu_ps(py, p.y); _mm256_storeu_ps(pz, p.z); }
