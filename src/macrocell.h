@@ -48,10 +48,20 @@ static inline int64_t umbra_macrocell_index(const umbra_macrocells *mc, const fl
     return c[0] + mc->n[0] * (c[1] + mc->n[1] * c[2]);
 }
 
+/* Whether index point (x, y, z) lies in an empty cell; written out per
+ * axis, which the compiler keeps in registers (the slicer's samples). */
+static inline int umbra_macrocell_empty_at(const umbra_macrocells *mc, float x, float y, float z)
+{
+    int64_t i = (int64_t)x, j = (int64_t)y, k = (int64_t)z;
+    if (i > mc->imax[0]) i = mc->imax[0];
+    if (j > mc->imax[1]) j = mc->imax[1];
+    if (k > mc->imax[2]) k = mc->imax[2];
+    return mc->empty[(i >> UMBRA_CELL_SHIFT) + mc->n[0] * ((j >> UMBRA_CELL_SHIFT) + mc->n[1] * (k >> UMBRA_CELL_SHIFT))];
+}
+
 static inline int umbra_macrocell_empty(const umbra_macrocells *mc, const float p[3])
 {
-    int64_t c[3];
-    return mc->empty[umbra_macrocell_index(mc, p, c)];
+    return umbra_macrocell_empty_at(mc, p[0], p[1], p[2]);
 }
 
 #endif

@@ -203,11 +203,16 @@ static inline int slice_sample(const slicer *sl, const slice_hot *h, const slice
                                float *len, float *m, float p[3])
 {
     const umbra_sampler *smp = &sl->fr->smp;
-    int whole = k >= h->kin && k <= h->kout;
-    float q[3];
+    const int whole = k >= h->kin && k <= h->kout;
+    float x, y, z;
+    /* Written out per axis: with loops over small arrays the compiler kept
+     * everything in memory, and this ran at a quarter of the slicer's time. */
     if (whole) {
+        const float kf = (float)k;
         *len = h->seg;
-        for (int ax = 0; ax < 3; ax++) q[ax] = h->p0[ax] + (float)k * h->dp[ax];
+        x = h->p0[0] + kf * h->dp[0];
+        y = h->p0[1] + kf * h->dp[1];
+        z = h->p0[2] + kf * h->dp[2];
     } else {
         float tk = r->tk0 + (float)k * r->dtk;
         float lo = tk - 0.5f * h->seg, hi = tk + 0.5f * h->seg;
@@ -215,10 +220,15 @@ static inline int slice_sample(const slicer *sl, const slice_hot *h, const slice
         if (!(b > a)) return 0;
         *len = b - a;
         *m = 0.5f * (a + b);
-        for (int ax = 0; ax < 3; ax++) q[ax] = r->base[ax] + r->step[ax] * *m;
+        x = r->base[0] + r->step[0] * *m;
+        y = r->base[1] + r->step[1] * *m;
+        z = r->base[2] + r->step[2] * *m;
     }
-    for (int ax = 0; ax < 3; ax++) p[ax] = q[ax] < 0.f ? 0.f : q[ax] > smp->hi[ax] ? smp->hi[ax] : q[ax];
-    if (umbra_macrocell_empty(sl->fr->mc, p)) return 0;
+    x = x < 0.f ? 0.f : x > smp->hi[0] ? smp->hi[0] : x;
+    y = y < 0.f ? 0.f : y > smp->hi[1] ? smp->hi[1] : y;
+    z = z < 0.f ? 0.f : z > smp->hi[2] ? smp->hi[2] : z;
+    p[0] = x; p[1] = y; p[2] = z;
+    if (umbra_macrocell_empty_at(sl->fr->mc, x, y, z)) return 0;
     return whole ? 1 : 2;
 }
 
