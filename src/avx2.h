@@ -17,7 +17,6 @@
 
 enum { LANES = 8 };
 
-
 #define SPLAT(x) _mm256_set1_ps(x)
 #define ADD(a, b) _mm256_add_ps(a, b)
 #define SUB(a, b) _mm256_sub_ps(a, b)
@@ -232,16 +231,20 @@ static inline __m256 classify_sigma(const umbra_lut *lut, const lut_pos *q)
     return ADD(MUL(s0, q->g), MUL(s1, q->f));
 }
 
+/* The macrocell coordinate along axis a of index coordinates x >= 0, as
+ * umbra_macrocell_index chooses it. */
+static inline __m256i cells_of(const umbra_macrocells *mc, __m256 x, int a)
+{
+    return _mm256_srli_epi32(_mm256_min_epi32(_mm256_cvttps_epi32(x), _mm256_set1_epi32((int32_t)mc->imax[a])),
+                             UMBRA_CELL_SHIFT);
+}
+
 /* Bit j set where lane j's point lies in an empty cell, the cell chosen
  * as umbra_macrocell_index chooses it; only lanes in `live` are looked at
  * (their points inside the volume), the others read as empty. */
 static inline int empty_cells(const umbra_macrocells *mc, vec3 p, __m256i live)
 {
-    __m256i c[3];
-    const __m256 q[3] = {p.x, p.y, p.z};
-    for (int a = 0; a < 3; a++)
-        c[a] = _mm256_srli_epi32(_mm256_min_epi32(_mm256_cvttps_epi32(q[a]), _mm256_set1_epi32((int32_t)mc->imax[a])),
-                                 UMBRA_CELL_SHIFT);
+    const __m256i c[3] = {cells_of(mc, p.x, 0), cells_of(mc, p.y, 1), cells_of(mc, p.z, 2)};
     __m256i idx = _mm256_add_epi32(c[0], _mm256_mullo_epi32(_mm256_set1_epi32((int32_t)mc->n[0]),
                   _mm256_add_epi32(c[1], _mm256_mullo_epi32(_mm256_set1_epi32((int32_t)mc->n[1]), c[2]))));
     __m256i e = _mm256_mask_i32gather_epi32(_mm256_set1_epi32(1), (const int *)(const void *)mc->empty, idx, live, 1);

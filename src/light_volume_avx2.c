@@ -28,14 +28,6 @@ static __m256 prev_light(const umbra_sweep *sw, const umbra_sweep_row *r, __m256
     return SELECT(okf, T, SPLAT(1.f));
 }
 
-/* The macrocell coordinate along axis a of index coordinates x >= 0, as
- * light_volume.c's cell_of. */
-static inline __m256i cells_of(const umbra_macrocells *mc, __m256 x, int a)
-{
-    return _mm256_srli_epi32(_mm256_min_epi32(_mm256_cvttps_epi32(x), _mm256_set1_epi32((int32_t)mc->imax[a])),
-                             UMBRA_CELL_SHIFT);
-}
-
 int64_t umbra_sweep_row_avx2(const umbra_sweep *sw, const umbra_sweep_row *r)
 {
     const umbra_frame *fr = sw->fr;

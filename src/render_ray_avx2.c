@@ -1,6 +1,7 @@
 /* render_ray_avx2.c -- the ray caster's marching loop, eight consecutive
- * samples of a ray at a time, with AVX2 (chosen at run time: only this
- * file is compiled with -mavx2). It does the scalar code's arithmetic
+ * samples of a ray at a time, and the slicer's batches of eight samples
+ * of one slice, with AVX2 (chosen at run time: only this file, the light
+ * sweep's and the bench's roofline are compiled with -mavx2). It does the scalar code's arithmetic
  * operation for operation -- the same products and sums in the same
  * order, and no FMA, so that each is rounded as the scalar code rounds
  * it -- and so gives bit-identical images (test_render compares them).
@@ -9,9 +10,9 @@
  * classification and the shading are done for eight samples at once. The
  * 8 voxels of a sample and the 32 of its gradient lie on twelve rows
  * along x, and a 32-bit gather reads four bytes of each: the voxels
- * x-1 .. x+2 of an 8-bit volume at once, two of a 16-bit one. Volumes of
- * 8-bit, 16-bit and float voxels are read so; other types (32-bit
- * integers, doubles) take the scalar path. */
+ * x-1 .. x+2 of an 8-bit volume at once, two of a 16-bit one (avx2.h).
+ * Volumes of 8-bit, 16-bit and float voxels are read so; other types
+ * (32-bit integers, doubles) take the scalar path. */
 #include "render.h"
 #include "light_volume.h"
 #include "macrocell.h"
@@ -45,7 +46,6 @@ static inline __m256 gather_lerp(const float *t, __m256i i, int32_t off, __m256 
     __m256 b = _mm256_i32gather_ps(t, _mm256_add_epi32(i, _mm256_set1_epi32(off + 3)), 4);
     return ADD(MUL(a, g), MUL(b, f));
 }
-
 
 /* Colour and opacity, as umbra_lut_lookup. */
 static void classify_rest(const umbra_lut *lut, const lut_pos *q, classes *c)
@@ -121,7 +121,6 @@ static void shade8(const umbra_shader *sh, const umbra_view *vw, const classes *
         out[k] = SELECT(no_normal, iso[k], ph);
     }
 }
-
 
 /* The value and extinction at eight points and, where any lane is
  * visible (has extinction), the rest of the class and the gradient (if

@@ -180,7 +180,27 @@ static umbra_volume *blobs_typed(umbra_type type, double a, double b, int nx, in
     return v;
 }
 
-/* The AVX2 code (the ray caster's marcher, the slicer's batches) gives
+/* Render with the vector code and with the scalar code: the images and
+ * the sample counts must be the same. */
+static void check_simd_same(const umbra_volume *v, const umbra_tf *tf, const umbra_render_options *opt,
+                            const char *what)
+{
+    umbra_render_options o = *opt;
+    umbra_stats fast, slow;
+    o.no_simd = 0;
+    umbra_image *a = render(v, tf, &o, &fast);
+    o.no_simd = 1;
+    umbra_image *b = render(v, tf, &o, &slow);
+    CHECK(images_identical(a, b) && fast.samples == slow.samples && fast.light_samples == slow.light_samples,
+          "%s: the %s code's image or counts differ from the scalar code's (samples %lld / %lld, light %lld / %lld)",
+          what, umbra_simd_name(), (long long)fast.samples, (long long)slow.samples,
+          (long long)fast.light_samples, (long long)slow.light_samples);
+    umbra_image_free(a);
+    umbra_image_free(b);
+}
+
+/* The AVX2 code (the ray caster's marcher, the slicer's batches, the
+ * light grid's sweep) gives
  * the scalar code's images bit for bit, and the same sample counts: every
  * voxel type it reads (and one it leaves to the scalar code), every
  * shadow method, every shading mode, both cameras, one- and two-sided, a
@@ -214,19 +234,10 @@ static void test_simd_identical(void)
                     o.light_azimuth = variant == 2 ? 160 : 0;     /* light behind: back to front */
                     o.light_blur = variant == 1 ? 1.5 : 0;
                     o.threads = 2;
-                    umbra_stats fast, slow;
-                    umbra_image *a = render(v, tf, &o, &fast);
-                    o.no_simd = 1;
-                    umbra_image *b = render(v, tf, &o, &slow);
-                    CHECK(images_identical(a, b) && fast.samples == slow.samples &&
-                          fast.light_samples == slow.light_samples,
-                          "%s voxels, %s, %s, variant %d: the %s code's image or counts differ from the scalar "
-                          "code's (samples %lld / %lld, light %lld / %lld)", umbra_type_name(types[t].type),
-                          umbra_shadows_name(o.shadows), umbra_shading_name(o.shading), variant, umbra_simd_name(),
-                          (long long)fast.samples, (long long)slow.samples, (long long)fast.light_samples,
-                          (long long)slow.light_samples);
-                    umbra_image_free(a);
-                    umbra_image_free(b);
+                    char what[160];
+                    snprintf(what, sizeof what, "%s voxels, %s, %s, variant %d", umbra_type_name(types[t].type),
+                             umbra_shadows_name(o.shadows), umbra_shading_name(o.shading), variant);
+                    check_simd_same(v, tf, &o, what);
                     cases++;
                 }
         umbra_tf_free(tf);
@@ -245,16 +256,9 @@ static void test_simd_identical(void)
         o.have_light_dir = 1;
         for (int a = 0; a < 3; a++) o.light_dir[a] = dirs[d][a];
         o.light_grid_scale = d % 2 ? 0.6 : 1;
-        umbra_stats fast, slow;
-        umbra_image *a = render(v, tf, &o, &fast);
-        o.no_simd = 1;
-        umbra_image *b = render(v, tf, &o, &slow);
-        CHECK(images_identical(a, b) && fast.light_samples == slow.light_samples,
-              "light grid towards (%g, %g, %g): the %s sweep differs from the scalar one (light samples %lld / %lld)",
-              dirs[d][0], dirs[d][1], dirs[d][2], umbra_simd_name(), (long long)fast.light_samples,
-              (long long)slow.light_samples);
-        umbra_image_free(a);
-        umbra_image_free(b);
+        char what[160];
+        snprintf(what, sizeof what, "light grid towards (%g, %g, %g)", dirs[d][0], dirs[d][1], dirs[d][2]);
+        check_simd_same(v, tf, &o, what);
         cases++;
     }
     umbra_tf_free(tf);
