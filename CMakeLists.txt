@@ -51,7 +51,8 @@ find_library(GDCM_COMMON_LIBRARY gdcmCommon REQUIRED)
 add_library(umbra STATIC
   src/util.c src/volume.c src/sampler.c src/tf.c src/tf_presets.c src/tf_slicer.c src/tf_slicer_presets.c
   src/classify.c src/camera.c src/shade.c src/parallel.c
-  src/macrocell.c src/render.c src/render_ray.c src/render_ray_avx2.c src/render_slice.c src/light_volume.c src/light_volume_avx2.c
+  src/macrocell.c src/render.c src/render_ray.c src/render_slice.c src/light_volume.c
+  src/simd.c src/simd_avx2.c src/simd_avx512.c
   src/image.c src/demo.c
   src/io/load.c src/io/raw.c src/io/nrrd.c src/io/mhd.c
   src/io/helpers.c src/io/base64.c src/io/nifti.c src/io/vti.c src/io/vtk.c
@@ -63,11 +64,12 @@ target_link_libraries(umbra PRIVATE PNG::PNG ZLIB::ZLIB ${CJSON_LIBRARY} ${TEEM_
                       ${GDCM_MSFF_LIBRARY} ${GDCM_DSED_LIBRARY} ${GDCM_COMMON_LIBRARY}
                       PUBLIC Threads::Threads m)
 target_compile_definitions(umbra PRIVATE _FILE_OFFSET_BITS=64 _POSIX_C_SOURCE=200809L)
-# The AVX2 files alone are compiled for AVX2 (and never FMA, so that they
-# round as the scalar code does); they run only where the CPU has AVX2.
+# The vector kernels alone are compiled for AVX2 and AVX-512F (never with
+# FMA or contraction, so that they round as the scalar code does); they
+# run only where the CPU has the instructions (src/simd.c).
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
-  set_source_files_properties(src/render_ray_avx2.c src/light_volume_avx2.c
-                              PROPERTIES COMPILE_OPTIONS "-mavx2;-mno-fma")
+  set_source_files_properties(src/simd_avx2.c PROPERTIES COMPILE_OPTIONS "-mavx2;-mno-fma;-ffp-contract=off")
+  set_source_files_properties(src/simd_avx512.c PROPERTIES COMPILE_OPTIONS "-mavx512f;-mno-fma;-ffp-contract=off")
 endif()
 
 add_executable(umbra_tool tools/umbra.c tools/scene.c)

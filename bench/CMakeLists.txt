@@ -2,10 +2,7 @@
 # only the optional B4 reads a real dataset from ../shared/data, in place.
 get_filename_component(UMBRA_BENCH_SHARED_DATA "${PROJECT_SOURCE_DIR}/../shared/data" ABSOLUTE)
 
-add_executable(umbra_bench bench.c roof_avx2.c)
-if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
-  set_source_files_properties(roof_avx2.c PROPERTIES COMPILE_OPTIONS "-mavx2;-mno-fma")
-endif()
+add_executable(umbra_bench bench.c)
 target_link_libraries(umbra_bench PRIVATE umbra m)
 # The roofline microbenchmark calls the renderers' internal sampler.
 target_include_directories(umbra_bench PRIVATE ${PROJECT_SOURCE_DIR}/src)

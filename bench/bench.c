@@ -13,9 +13,8 @@
  *
  * The roofline microbenchmark uses the library's internal samplers
  * (src/render.h), the exact functions the renderers call: the scalar one
- * per sample and, where the CPU has AVX2, the vector one per eight. */
+ * per sample and, where the CPU has them, the vector kernels. */
 #include "render.h"
-#include "roof_avx2.h"
 #include "umbra.h"
 
 #include <math.h>
@@ -494,7 +493,10 @@ done:
 /* ----------------------------------------------------- the roofline */
 
 /* Rates of the scalar sampler and, where the CPU has it, the AVX2 one. */
-typedef struct { double samples_per_s, shaded_per_s, simd_samples_per_s, simd_shaded_per_s; } roofline_result;
+typedef struct {
+    double samples_per_s, shaded_per_s, simd_samples_per_s, simd_shaded_per_s;
+    const char *simd_name;
+} roofline_result;
 
 static volatile float roof_sink;
 
@@ -502,11 +504,12 @@ static volatile float roof_sink;
  * 20, rays width/2 x height/2 over the bounding sphere) marched at step 0.5
  * through the volume, single-threaded: 'grad' = 0 takes one trilinear
  * sample per step, 'grad' = 1 also the central-difference gradient (the
- * work of one phong-shaded sample: 7 trilinear samples). With type >= 0
- * (the volume's type) the AVX2 code takes the ray's samples eight at a
- * time (roof_avx2.c), as the renderers do where the CPU has AVX2; else
- * the scalar sampler takes them one by one. */
-static double roofline_pass(const umbra_sampler *smp, int type, int nr, int grad, int64_t *count)
+ * work of one phong-shaded sample: 7 trilinear samples). With simd its
+ * kernels take the ray's samples `lanes` at a time, as the renderers do
+ * where the CPU has the instructions; else the scalar sampler takes them
+ * one by one. */
+static double roofline_pass(const umbra_sampler *smp, const umbra_simd *simd, umbra_type type, int nr, int grad,
+                            int64_t *count)
 {
     double n[3] = {(double)smp->hi[0], (double)smp->hi[1], (double)smp->hi[2]};
     double ctr[3] = {0.5 * n[0], 0.5 * n[1], 0.5 * n[2]};
@@ -536,8 +539,8 @@ static double roofline_pass(const umbra_sampler *smp, int type, int nr, int grad
             float st[3] = {(float)f[0], (float)f[1], (float)f[2]};
             int64_t ns = (int64_t)((hi - lo) / dt);
             float sum = 0.f;
-            if (type >= 0) {
-                acc += roof_ray_avx2(smp, (umbra_type)type, base, st, dt, ns, grad);
+            if (simd) {
+                acc += simd->roof_ray(smp, type, base, st, dt, ns, grad);
                 total += ns;
                 continue;
             }
@@ -569,28 +572,30 @@ static void roofline(const umbra_volume *vol, int runs, int nr, roofline_result 
     umbra_sampler_init(&smp, vol);
     double t[MAX_RUNS];
     int64_t count = 0;
-    const int simd = !strcmp(umbra_simd_name(), "avx2");
-    for (int pass = 0; pass < (simd ? 4 : 2); pass++) {
-        int g = pass & 1, type = pass >= 2 ? (int)vol->type : -1;
-        roofline_pass(&smp, type, nr, g, &count);             /* warm-up */
+    const umbra_simd *best = umbra_simd_for(vol, UMBRA_SIMD_AUTO);
+    for (int pass = 0; pass < (best ? 4 : 2); pass++) {
+        int g = pass & 1;
+        const umbra_simd *simd = pass >= 2 ? best : NULL;
+        roofline_pass(&smp, simd, vol->type, nr, g, &count);             /* warm-up */
         meter_reset();
-        for (int i = 0; i < runs; i++) t[i] = roofline_pass(&smp, type, nr, g, &count);
+        for (int i = 0; i < runs; i++) t[i] = roofline_pass(&smp, simd, vol->type, nr, g, &count);
         double med = median_of(t, runs), mn = min_of(t, runs);
         double rate = (double)count / (med * 1e-3);
-        char notes[200];
+        char method[64], notes[200];
+        snprintf(method, sizeof method, "%s%s%s", g ? "sample+gradient" : "trilinear", simd ? " " : "",
+                 simd ? simd->name : "");
         if (g == 0) {
-            *(type < 0 ? &res->samples_per_s : &res->simd_samples_per_s) = rate;
+            *(simd ? &res->simd_samples_per_s : &res->samples_per_s) = rate;
             snprintf(notes, sizeof notes, "%d^2 coherent rays, step 0.5, %lld trilinear samples, no TF/compositing%s",
-                     nr, (long long)count, type < 0 ? "" : "; AVX2, 8 at a time");
+                     nr, (long long)count, simd ? ", vector kernels" : "");
         } else {
-            *(type < 0 ? &res->shaded_per_s : &res->simd_shaded_per_s) = rate;
+            *(simd ? &res->simd_shaded_per_s : &res->shaded_per_s) = rate;
             snprintf(notes, sizeof notes, "same rays, sample + central-difference gradient (7 trilinear) per step%s",
-                     type < 0 ? "" : "; AVX2");
+                     simd ? ", vector kernels" : "");
         }
-        print_row("roof", g ? (type < 0 ? "sample+gradient" : "sample+gradient avx2")
-                            : (type < 0 ? "trilinear sample" : "trilinear avx2"),
-                  1, nr, nr, runs, med, mn, rate * 1e-6, peak_rss_mb(), notes);
+        print_row("roof", method, 1, nr, nr, runs, med, mn, rate * 1e-6, peak_rss_mb(), notes);
     }
+    res->simd_name = best ? best->name : "scalar";
 }
 
 /* ------------------------------------------------------------- scenes */
@@ -727,7 +732,7 @@ int main(int argc, char **argv)
         if (!v1) { fprintf(stderr, "bench: cannot make the B1 volume: %s\n", umbra_error()); return 1; }
     }
 
-    roofline_result roof = {0, 0, 0, 0};
+    roofline_result roof = {0, 0, 0, 0, "scalar"};
     b1_result b1[MAX_THREAD_COUNTS];
     int nb1 = 0;
     series s;
@@ -750,11 +755,19 @@ int main(int argc, char **argv)
                 nb1++;
             }
         }
-        /* The portable scalar code on the same scene: what the AVX2
-         * marcher gains (the images are identical). */
-        base_options(&opt, &bo, UMBRA_SHADOWS_NONE, bo.threads[0]);
-        opt.no_simd = 1;
-        bench_row("B1", "none --no-simd", v1, tf8, &opt, bo.runs, &s, "scalar ray caster");
+        /* Narrower vector code on the same scene: what each width gains
+         * (the images are identical). */
+        const umbra_simd_level narrower[2] = {UMBRA_SIMD_AVX2, UMBRA_SIMD_SCALAR};
+        const char *best = umbra_simd_name();
+        for (int i = 0; i < 2; i++) {
+            if (i == 0 && strcmp(best, "avx512")) continue;        /* avx2 is already the best */
+            if (i == 1 && !strcmp(best, "scalar")) continue;
+            base_options(&opt, &bo, UMBRA_SHADOWS_NONE, bo.threads[0]);
+            opt.simd = narrower[i];
+            char method[64];
+            snprintf(method, sizeof method, "none --simd %s", umbra_simd_level_name(narrower[i]));
+            bench_row("B1", method, v1, tf8, &opt, bo.runs, &s, i ? "the portable scalar code" : "8 lanes");
+        }
     }
 
     if (scene_wanted(&bo, "B2")) {
@@ -974,7 +987,7 @@ int main(int argc, char **argv)
         const double tri = simd ? roof.simd_samples_per_s : roof.samples_per_s;
         const double shaded = simd ? roof.simd_shaded_per_s : roof.shaded_per_s;
         printf("\n# B1 against the roofline (single-core samples/s of the %s sampler, the renderer's own)\n",
-               simd ? "AVX2" : "scalar");
+               roof.simd_name);
         for (int i = 0; i < nb1; i++) {
             double per_core = b1[i].msps * 1e6 / b1[i].threads;
             printf("#   B1 none, %d thread%s: %.2f Msamples/s per core = %.1f%% of %.1f M trilinear/s, "

@@ -254,6 +254,20 @@ int umbra_shadows_parse(const char *name, umbra_shadows *s);
 const char *umbra_shading_name(umbra_shading s);
 int umbra_shading_parse(const char *name, umbra_shading *s);
 
+/* Vector code: the renderers' inner loops come in a portable scalar form
+ * and, chosen at run time, in AVX2 (8 lanes) and AVX-512F (16 lanes)
+ * forms that give the same images bit for bit. */
+typedef enum {
+    UMBRA_SIMD_AUTO,                  /* the widest this CPU has */
+    UMBRA_SIMD_SCALAR,                /* the portable code only */
+    UMBRA_SIMD_AVX2,                  /* at most AVX2 */
+    UMBRA_SIMD_AVX512                 /* at most AVX-512F */
+} umbra_simd_level;
+
+/* "auto", "scalar", "avx2", "avx512". */
+const char *umbra_simd_level_name(umbra_simd_level level);
+int umbra_simd_level_parse(const char *name, umbra_simd_level *level);
+
 typedef struct umbra_render_options {
     int width, height;                /* image size (default 512x512) */
 
@@ -302,9 +316,8 @@ typedef struct umbra_render_options {
     double ert_threshold;             /* early ray termination (0.99) */
     int no_empty_skip;                /* 1: sample empty space too (for tests and
                                          benchmarks; the image is the same) */
-    int no_simd;                      /* 1: only the portable scalar code, not the
-                                         AVX2 ray caster chosen at run time (for
-                                         tests and benchmarks; the same image) */
+    umbra_simd_level simd;            /* the widest vector code to use (default: the
+                                         best this CPU has); the image is the same */
 
     int threads;                      /* 0 = all cores */
 
@@ -328,6 +341,7 @@ typedef struct umbra_stats {
     int64_t light_samples;  /* shadow-ray / light-buffer / light-grid samples */
     size_t light_bytes;     /* memory of the light grid or buffers */
     int light_cached;       /* 1 if the light grid was reused */
+    const char *simd;       /* the vector code that ran: "avx512", "avx2" or "scalar" */
 } umbra_stats;
 
 /* A renderer keeps state between frames (thread pool, cached light grid). */
@@ -347,8 +361,7 @@ int umbra_render(umbra_renderer *r, const umbra_volume *vol, const umbra_tf *tf,
 
 /* Number of online CPU cores. */
 int umbra_cpu_count(void);
-/* The vector code the ray caster runs on this CPU for volumes whose type
- * it has it for: "avx2", or "scalar" where the CPU lacks AVX2. */
+/* The widest vector code this CPU runs: "avx512", "avx2" or "scalar". */
 const char *umbra_simd_name(void);
 
 #ifdef __cplusplus

@@ -129,7 +129,7 @@ static void sweep_row(void *ctx, int64_t iw, int worker)
     umbra_sweep_row row;
     umbra_sweep_row_setup(sw, iw, &row);
     if (sw->simd) {
-        sw->counts[worker].light_samples += umbra_sweep_row_avx2(sw, &row);
+        sw->counts[worker].light_samples += sw->simd->sweep_row(sw, &row);
         return;
     }
     const umbra_frame *fr = sw->fr;
@@ -215,10 +215,9 @@ umbra_light_grid *umbra_light_grid_build(const umbra_frame *fr, int64_t *nsample
     }
     g->key = umbra_light_grid_key(fr);
 
-    /* The AVX2 rows: one channel, and node offsets within int32. */
-    umbra_sweep sw = {.fr = fr, .g = g,
-                      .simd = !fr->lut.chroma && umbra_avx2_usable(fr) &&
-                              (double)g->n[0] * (double)g->n[1] * (double)g->n[2] < 2147483647.0};
+    /* The vector rows: one channel, and node offsets within int32. */
+    int simd_rows = fr->simd && !fr->lut.chroma && (double)g->n[0] * (double)g->n[1] * (double)g->n[2] < 2147483647.0;
+    umbra_sweep sw = {.fr = fr, .g = g, .simd = simd_rows ? fr->simd : NULL};
     double best = -1;
     for (int a = 0; a < 3; a++) {
         g->to_grid[a] = vol->dims[a] > 1 ? (float)(g->n[a] - 1) / (float)(vol->dims[a] - 1) : 1.f;

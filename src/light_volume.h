@@ -51,9 +51,9 @@ static inline void umbra_light_grid_lookup(const umbra_light_grid *g, const floa
     if (g->channels == 1) T[1] = T[2] = T[0];
 }
 
-/* ---- the sweep of pass 1 (light_volume.c), shared with its AVX2 rows
- * (light_volume_avx2.c) ---- */
-typedef struct {
+/* ---- the sweep of pass 1 (light_volume.c), shared with its vector rows
+ * (simd_kernels.h) ---- */
+typedef struct umbra_sweep {
     const umbra_frame *fr;
     umbra_light_grid *g;
     int m, u, w;             /* sweep axis and the two layer axes */
@@ -69,11 +69,11 @@ typedef struct {
     float dp[3];             /* volume index coords per unit of t along l */
     float from_grid[3];      /* volume index coords per grid coord */
     umbra_counters *counts;  /* per worker */
-    int simd;                /* rows by umbra_sweep_row_avx2 */
+    const umbra_simd *simd;  /* rows by its sweep_row, NULL: the scalar rows */
 } umbra_sweep;
 
 /* What is the same for every node of a row (along u) of the layer. */
-typedef struct {
+typedef struct umbra_sweep_row {
     float p0[3], p1[3];      /* m and w coordinates of the nodes and of their segments' far ends */
     int row_inside;          /* the far ends' m and w lie inside the box */
     int64_t crow0, crow1;    /* the m and w parts of the near and far ends' cells */
@@ -85,8 +85,5 @@ typedef struct {
 } umbra_sweep_row;
 
 void umbra_sweep_row_setup(const umbra_sweep *sw, int64_t iw, umbra_sweep_row *r);
-/* The row's nodes, eight at a time, exactly as sweep_row computes them
- * (one channel only); returns the light samples taken. */
-int64_t umbra_sweep_row_avx2(const umbra_sweep *sw, const umbra_sweep_row *r);
 
 #endif

@@ -102,6 +102,7 @@ static int check_options(const umbra_render_options *o, const umbra_image *img)
     if (o->threads < 0) return umbra_error_set("the thread count must be positive");
     if ((unsigned)o->shadows > UMBRA_SHADOWS_RAYMARCH) return umbra_error_set("unknown shadow method");
     if ((unsigned)o->shading > UMBRA_SHADING_PHASE) return umbra_error_set("unknown shading mode");
+    if ((unsigned)o->simd > UMBRA_SIMD_AVX512) return umbra_error_set("unknown vector code level");
     return 0;
 }
 
@@ -140,6 +141,7 @@ int umbra_render(umbra_renderer *r, const umbra_volume *vol, const umbra_tf *tf,
     umbra_macrocells_classify(r->cells, &fr.lut, opt->no_empty_skip);
     fr.mc = r->cells;
     fr.scratch = &r->scratch;
+    fr.simd = umbra_simd_for(vol, opt->simd);
     int nw = umbra_pool_threads(r->pool);
     umbra_counters *counters = umbra_alloc_big((size_t)nw * sizeof *counters);
     if (!counters) { umbra_error_set("out of memory"); goto done; }
@@ -172,6 +174,7 @@ int umbra_render(umbra_renderer *r, const umbra_volume *vol, const umbra_tf *tf,
 
     st.ms_render = umbra_now_ms() - t_light;
     st.threads = nw;
+    st.simd = fr.simd ? fr.simd->name : "scalar";
     for (int i = 0; i < nw; i++) {
         st.rays += fr.count[i].rays;
         st.samples += fr.count[i].samples;

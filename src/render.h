@@ -198,6 +198,7 @@ typedef struct umbra_frame {
     /* progress over all tasks of the current phase (render.c) */
     struct { const char *phase; int64_t total; int64_t done; } prog;
     umbra_counters *count;   /* per worker, summed into the stats */
+    const struct umbra_simd *simd;   /* the vector kernels, NULL: the scalar code */
 } umbra_frame;
 
 /* Report progress of the current phase (only the calling thread, worker
@@ -215,20 +216,11 @@ typedef struct {
     int64_t nsamples, nlight;
 } umbra_ray;
 
-/* 1 if the AVX2 code (render_ray_avx2.c, light_volume_avx2.c) can render
- * this frame: the CPU has AVX2, the volume's type is one it reads, and
- * no_simd is unset. */
-int umbra_avx2_usable(const umbra_frame *fr);
-/* March samples k .. kend-1 of a ray, none of them its last, cut one,
- * eight at a time, exactly as the scalar loop does: stops at the first
- * sample in an empty cell and returns its index (the caller leaps), or
- * kend, or -1 when the ray terminated early. */
-int64_t umbra_march_avx2(const umbra_frame *fr, umbra_ray *ray, int64_t k, int64_t kend);
-
-/* Up to eight independent samples for the AVX2 kernels, in plain arrays
- * so that code compiled without AVX2 fills and reads them: the slicer
- * gathers the samples of one slice into batches. */
-enum { UMBRA_BATCH = 8 };
+/* Up to UMBRA_BATCH independent samples for the vector kernels, in plain
+ * arrays so that code compiled without vector instructions fills and
+ * reads them: the slicer gathers the samples of one slice into batches
+ * of the kernels' width. */
+enum { UMBRA_BATCH = 16 };
 typedef struct {
     int n;
     float p[3][UMBRA_BATCH];          /* index-space points inside the volume */
@@ -240,13 +232,43 @@ typedef struct {
     float out[3][UMBRA_BATCH];        /* out: the shaded colour */
 } umbra_batch;
 
-/* Value, extinction and opacity of a batch's samples (light batches), or
- * also colour and gradient (eye batches): what the scalar sampler,
- * umbra_lut_lookup and umbra_sampler_gradient give, bit for bit. Only
- * where umbra_avx2_usable. */
-void umbra_batch_classify_avx2(const umbra_frame *fr, umbra_batch *b, int eye);
-/* umbra_shade of an eye batch, bit for bit. */
-void umbra_batch_shade_avx2(const umbra_frame *fr, const umbra_view *vw, umbra_batch *b);
+struct umbra_sweep;
+struct umbra_sweep_row;
+
+/* The vector kernels at one width (simd_kernels.h, compiled per width in
+ * simd_avx2.c and simd_avx512.c). Each gives the scalar code's results
+ * bit for bit. */
+typedef struct umbra_simd {
+    const char *name;                 /* "avx2", "avx512" */
+    int lanes;                        /* 8, 16 */
+    int (*reads)(umbra_type type);    /* 1 for the voxel types it samples */
+    /* March samples k .. kend-1 of a ray, none of them its last, cut one,
+     * `lanes` at a time, exactly as the scalar loop does: stops at the
+     * first sample in an empty cell and returns its index (the caller
+     * leaps), or kend, or -1 when the ray terminated early. */
+    int64_t (*march)(const umbra_frame *fr, umbra_ray *ray, int64_t k, int64_t kend);
+    /* Value, extinction and opacity of a batch's samples (at most `lanes`;
+     * light batches), or also colour and gradient (eye batches), as the
+     * scalar sampler, umbra_lut_lookup and umbra_sampler_gradient give
+     * them (colour and opacity only where the extinction is not 0). */
+    void (*batch_classify)(const umbra_frame *fr, umbra_batch *b, int eye);
+    /* umbra_shade of an eye batch. */
+    void (*batch_shade)(const umbra_frame *fr, const umbra_view *vw, umbra_batch *b);
+    /* A row of the light grid's sweep (one channel), as light_volume.c's
+     * sweep_row; returns the light samples taken. */
+    int64_t (*sweep_row)(const struct umbra_sweep *sw, const struct umbra_sweep_row *r);
+    /* The bench's roofline: the sum of the values (and gradients) of the
+     * ns samples base + st (k + 1/2) dt of a ray. */
+    float (*roof_ray)(const umbra_sampler *s, umbra_type type, const float base[3], const float st[3], float dt,
+                      int64_t ns, int grad);
+} umbra_simd;
+
+/* Each width's kernels, NULL where the compiler cannot build them. */
+const umbra_simd *umbra_simd_avx2(void);
+const umbra_simd *umbra_simd_avx512(void);
+/* The widest kernels this CPU runs, at most `level`, that read this
+ * volume (simd.c); NULL for the scalar code. */
+const umbra_simd *umbra_simd_for(const umbra_volume *vol, umbra_simd_level level);
 
 /* Ray caster for none / raymarch / lightvolume (render_ray.c). */
 int umbra_render_rays(umbra_frame *fr, umbra_image *img);

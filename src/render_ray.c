@@ -51,7 +51,6 @@ typedef struct {
     umbra_image *img;
     int tiles_x;
     int64_t ntiles;
-    int simd;                  /* march with umbra_march_avx2 */
     umbra_view ortho_view;     /* every ray's, with an orthographic camera */
     atomic_llong done;
 } ray_job;
@@ -96,8 +95,7 @@ static int add_sample(umbra_frame *fr, umbra_ray *r, const float p[3], float len
     return r->A >= fr->ert;
 }
 
-static void cast_ray(umbra_frame *fr, int px, int py, float out[4], int worker, int simd,
-                     const umbra_view *ortho_view)
+static void cast_ray(umbra_frame *fr, int px, int py, float out[4], int worker, const umbra_view *ortho_view)
 {
     const umbra_sampler *s = &fr->smp;
     const umbra_volume *vol = fr->vol;
@@ -138,8 +136,8 @@ static void cast_ray(umbra_frame *fr, int px, int py, float out[4], int worker, 
     /* The vector marcher takes every sample but the last, cut one. */
     const int64_t kvec = klast < nseg - 1 ? klast + 1 : nseg - 1;
     for (int64_t k = kfirst; k <= klast; k++) {
-        if (simd && k < kvec) {
-            k = umbra_march_avx2(fr, &r, k, kvec);
+        if (fr->simd && k < kvec) {
+            k = fr->simd->march(fr, &r, k, kvec);
             if (k < 0 || k > klast) break;
         }
         float p[3];
@@ -172,7 +170,7 @@ static void ray_tile(void *ctx, int64_t task, int worker)
     int y1 = (ty + 1) * TILE < img->height ? (ty + 1) * TILE : img->height;
     for (int y = ty * TILE; y < y1; y++)
         for (int x = tx * TILE; x < x1; x++)
-            cast_ray(job->fr, x, y, img->rgba + 4 * ((size_t)y * img->width + x), worker, job->simd,
+            cast_ray(job->fr, x, y, img->rgba + 4 * ((size_t)y * img->width + x), worker,
                      job->fr->cam.perspective ? NULL : &job->ortho_view);
     int64_t done = atomic_fetch_add(&job->done, 1) + 1;
     umbra_progress(job->fr, "rendering", done, job->ntiles, worker);
@@ -180,8 +178,7 @@ static void ray_tile(void *ctx, int64_t task, int worker)
 
 int umbra_render_rays(umbra_frame *fr, umbra_image *img)
 {
-    ray_job job = {.fr = fr, .img = img, .tiles_x = (img->width + TILE - 1) / TILE,
-                   .simd = umbra_avx2_usable(fr)};
+    ray_job job = {.fr = fr, .img = img, .tiles_x = (img->width + TILE - 1) / TILE};
     job.ntiles = (int64_t)job.tiles_x * ((img->height + TILE - 1) / TILE);
     const float v[3] = {(float)-fr->cam.forward[0], (float)-fr->cam.forward[1], (float)-fr->cam.forward[2]};
     umbra_view_init(&fr->sh, v, &job.ortho_view);

@@ -99,7 +99,7 @@ typedef struct {
      * worth a blur; rows [blur_j0, blur_j1) are blurred. */
     double blur_var_per_slice, blur_var;
     umbra_view view;                /* orthographic: the same for every ray */
-    int simd;                       /* sample, classify and shade with the AVX2 batch kernels */
+    int batch;                      /* samples per batch: the vector kernels' lanes */
     int light_is_nominal;           /* light segments have the table's length */
     float *kernel;
     int kradius, blur_j0, blur_j1;
@@ -304,7 +304,7 @@ static void batch_classify(const slicer *sl, umbra_batch *b, int eye)
 {
     const umbra_frame *fr = sl->fr;
     const umbra_sampler *smp = &fr->smp;
-    if (sl->simd) { umbra_batch_classify_avx2(fr, b, eye); return; }
+    if (fr->simd) { fr->simd->batch_classify(fr, b, eye); return; }
     for (int j = 0; j < b->n; j++) {
         float p[3] = {b->p[0][j], b->p[1][j], b->p[2][j]}, grad[3] = {0, 0, 0};
         umbra_class c;
@@ -353,7 +353,7 @@ static void eye_flush(const slicer *sl, slice_batch *bt)
         }
         for (int ch = 0; ch < 3; ch++) b->T[ch][j] = T[ch];
     }
-    if (sl->simd && !fr->cam.perspective) umbra_batch_shade_avx2(fr, &sl->view, b);
+    if (fr->simd && !fr->cam.perspective) fr->simd->batch_shade(fr, &sl->view, b);
     else
         for (int j = 0; j < b->n; j++) {
             if (!(b->sigma[j] > 0.f)) continue;
@@ -417,7 +417,7 @@ static void eye_rows(void *ctx, int64_t task, int worker)
             if (!got) continue;
             nsamples++;
             batch_add(&bt, p, got, len, m, pix);
-            if (bt.b.n == UMBRA_BATCH) eye_flush(sl, &bt);
+            if (bt.b.n == sl->batch) eye_flush(sl, &bt);
         }
         sl->eye_act.row[y].nactive = keep;
     }
@@ -476,7 +476,7 @@ static void light_rows(void *ctx, int64_t task, int worker)
             if (!slice_sample(sl, &sl->light_hot[t], &sl->light[t], k, &len, &m, p)) continue;
             nsamples++;
             batch_add(&bt, p, 1, len, m, t);
-            if (bt.b.n == UMBRA_BATCH) light_flush(sl, &bt);
+            if (bt.b.n == sl->batch) light_flush(sl, &bt);
         }
         sl->light_act.row[j].nactive = keep;
     }
@@ -694,7 +694,7 @@ int umbra_render_slices(umbra_frame *fr, umbra_image *img, umbra_stats *st)
     sl.light_is_nominal = fabs(sl.d / sl.sl - fr->dt) < 1e-6 * fr->dt;
     float vf[3] = {(float)v[0], (float)v[1], (float)v[2]};
     umbra_view_init(&fr->sh, vf, &sl.view);
-    sl.simd = umbra_avx2_usable(fr);
+    sl.batch = fr->simd ? fr->simd->lanes : UMBRA_BATCH;
 
     double cmin = INFINITY, cmax = -INFINITY;
     for (int corner = 0; corner < 8; corner++) {

@@ -180,23 +180,27 @@ static umbra_volume *blobs_typed(umbra_type type, double a, double b, int nx, in
     return v;
 }
 
-/* Render with the vector code and with the scalar code: the images and
- * the sample counts must be the same. */
+/* Render with each vector width this CPU runs and with the scalar code:
+ * the images and the sample counts must be the same. */
 static void check_simd_same(const umbra_volume *v, const umbra_tf *tf, const umbra_render_options *opt,
                             const char *what)
 {
     umbra_render_options o = *opt;
-    umbra_stats fast, slow;
-    o.no_simd = 0;
-    umbra_image *a = render(v, tf, &o, &fast);
-    o.no_simd = 1;
-    umbra_image *b = render(v, tf, &o, &slow);
-    CHECK(images_identical(a, b) && fast.samples == slow.samples && fast.light_samples == slow.light_samples,
-          "%s: the %s code's image or counts differ from the scalar code's (samples %lld / %lld, light %lld / %lld)",
-          what, umbra_simd_name(), (long long)fast.samples, (long long)slow.samples,
-          (long long)fast.light_samples, (long long)slow.light_samples);
-    umbra_image_free(a);
-    umbra_image_free(b);
+    umbra_stats slow;
+    o.simd = UMBRA_SIMD_SCALAR;
+    umbra_image *ref = render(v, tf, &o, &slow);
+    const umbra_simd_level levels[2] = {UMBRA_SIMD_AVX512, UMBRA_SIMD_AVX2};
+    for (int i = 0; i < 2; i++) {
+        umbra_stats fast;
+        o.simd = levels[i];
+        umbra_image *a = render(v, tf, &o, &fast);
+        CHECK(images_identical(a, ref) && fast.samples == slow.samples && fast.light_samples == slow.light_samples,
+              "%s: the %s code's image or counts differ from the scalar code's (samples %lld / %lld, light %lld / %lld)",
+              what, fast.simd, (long long)fast.samples, (long long)slow.samples, (long long)fast.light_samples,
+              (long long)slow.light_samples);
+        umbra_image_free(a);
+    }
+    umbra_image_free(ref);
 }
 
 /* The AVX2 code (the ray caster's marcher, the slicer's batches, the
@@ -243,6 +247,27 @@ static void test_simd_identical(void)
         umbra_tf_free(tf);
         umbra_volume_free(v);
     }
+    /* Each level runs what it names, where the CPU has it. */
+    {
+        umbra_volume *v = blobs_typed(UMBRA_UINT8, 1, 0, 20, 20, 20);
+        umbra_tf *tf = ramp_tf(60, 200, 0.9, 0.9, 0.7, 0.5);
+        const char *best = umbra_simd_name();
+        const struct { umbra_simd_level level; const char *expect; } runs[] = {
+            {UMBRA_SIMD_AUTO, best}, {UMBRA_SIMD_SCALAR, "scalar"},
+            {UMBRA_SIMD_AVX2, strcmp(best, "scalar") ? "avx2" : "scalar"}, {UMBRA_SIMD_AVX512, best}};
+        for (int i = 0; i < 4; i++) {
+            umbra_render_options o;
+            umbra_render_options_default(&o);
+            o.width = o.height = 16;
+            o.simd = runs[i].level;
+            umbra_stats st;
+            umbra_image_free(render(v, tf, &o, &st));
+            CHECK(!strcmp(st.simd, runs[i].expect), "--simd %s ran %s, not %s", umbra_simd_level_name(runs[i].level),
+                  st.simd, runs[i].expect);
+        }
+        umbra_tf_free(tf);
+        umbra_volume_free(v);
+    }
     /* The light grid's sweep runs along the light's dominant axis, both
      * ways: every axis and sign, and a grid coarser than the volume. */
     umbra_volume *v = blobs_typed(UMBRA_INT16, 100, -15000, 45, 38, 33);
@@ -263,7 +288,8 @@ static void test_simd_identical(void)
     }
     umbra_tf_free(tf);
     umbra_volume_free(v);
-    printf("simd: %d cases, %s code against the scalar code\n", cases, umbra_simd_name());
+    printf("simd: %d cases, each with avx512 and avx2 (at most; this CPU: %s) against the scalar code\n", cases,
+           umbra_simd_name());
 }
 
 /* One renderer reused across frames (it keeps its work arrays) gives the

@@ -59,8 +59,9 @@ static const char *usage_text =
 "                           (default: the smallest voxel spacing)\n"
 "  --ert A                  early ray termination opacity (default 0.99)\n"
 "  --no-empty-skip          sample empty space too (slower; the same image)\n"
-"  --no-simd                only the portable scalar code, not the AVX2 ray caster\n"
-"                           chosen on CPUs that have it (slower; the same image)\n"
+"  --simd auto|scalar|avx2|avx512\n"
+"                           the widest vector code to use (default auto: the widest\n"
+"                           this CPU has); every level gives the same image\n"
 "  --view AZ,EL             camera azimuth,elevation in degrees (default 0,0 = from -y)\n"
 "  --view-dir X,Y,Z         or: the direction the camera looks (eye into the scene)\n"
 "  --up X,Y,Z               the camera's up vector (default 0,0,1)\n"
@@ -297,7 +298,11 @@ static int parse_option(cli *c, int argc, char **argv, int *i)
     if (!strcmp(o, "--light-buffer")) { if (!(v = NEXT())) return 1; return parse_int(o, v, 2, 32768, &r->light_buffer); }
     if (!strcmp(o, "--two-sided")) { r->two_sided = 1; return 0; }
     if (!strcmp(o, "--no-empty-skip")) { r->no_empty_skip = 1; return 0; }
-    if (!strcmp(o, "--no-simd")) { r->no_simd = 1; return 0; }
+    if (!strcmp(o, "--simd")) {
+        if (!(v = NEXT())) return 1;
+        if (umbra_simd_level_parse(v, &r->simd)) return fail("--simd must be auto, scalar, avx2 or avx512, not '%s'", v);
+        return 0;
+    }
     if (!strcmp(o, "--chromatic")) { r->chromatic = 1; return 0; }
     if (!strcmp(o, "--alpha")) { c->alpha = 1; return 0; }
     if (!strcmp(o, "--stats")) { c->stats = 1; return 0; }
@@ -390,14 +395,14 @@ static void print_stats(const umbra_volume *vol, const umbra_render_options *ro,
            "\"shading\":\"%s\",\"step\":%g,\"threads\":%d,"
            "\"ms_setup\":%.3f,\"ms_light\":%.3f,\"ms_render\":%.3f,\"ms_total\":%.3f,"
            "\"rays\":%lld,\"samples\":%lld,\"light_samples\":%lld,\"samples_per_second\":%.4g,"
-           "\"light_bytes\":%zu,\"light_cached\":%s}\n",
+           "\"light_bytes\":%zu,\"light_cached\":%s,\"simd\":\"%s\"}\n",
            (long long)vol->dims[0], (long long)vol->dims[1], (long long)vol->dims[2],
            umbra_type_name(vol->type), ro->width, ro->height, umbra_shadows_name(ro->shadows),
            umbra_shading_name(ro->shading), ro->step, st->threads,
            st->ms_setup, st->ms_light, st->ms_render, st->ms_total,
            (long long)st->rays, (long long)st->samples, (long long)st->light_samples,
            (double)(st->samples + st->light_samples) / secs, st->light_bytes,
-           st->light_cached ? "true" : "false");
+           st->light_cached ? "true" : "false", st->simd ? st->simd : "scalar");
 }
 
 static int render_and_write(cli *c, const umbra_volume *vol, const char *tfname)

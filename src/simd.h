@@ -1,0 +1,137 @@
+/* simd.h -- one vocabulary for the vector code at two widths: eight lanes
+ * with AVX2 (SIMD_WIDTH 8) or sixteen with AVX-512F (SIMD_WIDTH 16). The
+ * kernels (simd_kernels.h) are written once in these words and compiled
+ * once per width (simd_avx2.c, simd_avx512.c), each file alone with its
+ * instruction set, never with FMA: every product and sum rounds as the
+ * scalar code's does, so results are bit-identical.
+ *
+ * VF is a vector of floats, VI of int32, VM a lane mask (a vector of
+ * all-ones lanes for AVX2, a bit mask for AVX-512). */
+#ifndef UMBRA_SIMD_H
+#define UMBRA_SIMD_H
+
+#include <immintrin.h>
+
+#if defined(__FMA__)
+#error "the vector code must be compiled without FMA: its results must round as the scalar code's"
+#endif
+
+#if SIMD_WIDTH == 8
+#if !defined(__AVX2__)
+#error "SIMD_WIDTH 8 needs -mavx2"
+#endif
+typedef __m256 VF;
+typedef __m256i VI;
+typedef __m256 VM;
+#define W 8
+#define SPLAT(x) _mm256_set1_ps(x)
+#define FZERO() _mm256_setzero_ps()
+#define ADD(a, b) _mm256_add_ps(a, b)
+#define SUB(a, b) _mm256_sub_ps(a, b)
+#define MUL(a, b) _mm256_mul_ps(a, b)
+#define DIV(a, b) _mm256_div_ps(a, b)
+#define SQRT(a) _mm256_sqrt_ps(a)
+#define LT(a, b) _mm256_cmp_ps(a, b, _CMP_LT_OQ)
+#define LE(a, b) _mm256_cmp_ps(a, b, _CMP_LE_OQ)
+#define GT(a, b) _mm256_cmp_ps(a, b, _CMP_GT_OQ)
+#define GE(a, b) _mm256_cmp_ps(a, b, _CMP_GE_OQ)
+#define SELECT(m, yes, no) _mm256_blendv_ps(no, yes, m)
+#define ZERO_UNLESS(m, x) _mm256_and_ps(x, m)
+#define M_AND(a, b) _mm256_and_ps(a, b)
+#define M_OR(a, b) _mm256_or_ps(a, b)
+#define M_ANDNOT(a, b) _mm256_andnot_ps(b, a)   /* a and not b */
+#define M_BITS(m) _mm256_movemask_ps(m)
+#define M_NONE() _mm256_setzero_ps()
+#define M_ALL() _mm256_castsi256_ps(_mm256_set1_epi32(-1))
+#define LOADU(p) _mm256_loadu_ps(p)
+#define STOREU(p, v) _mm256_storeu_ps(p, v)
+#define ISPLAT(x) _mm256_set1_epi32(x)
+#define IZERO() _mm256_setzero_si256()
+#define IADD(a, b) _mm256_add_epi32(a, b)
+#define IMUL(a, b) _mm256_mullo_epi32(a, b)
+#define IMIN(a, b) _mm256_min_epi32(a, b)
+#define IMAX(a, b) _mm256_max_epi32(a, b)
+#define IAND(a, b) _mm256_and_si256(a, b)
+#define IXOR(a, b) _mm256_xor_si256(a, b)
+#define ISRL(a, n) _mm256_srli_epi32(a, n)
+#define ISRA(a, n) _mm256_srai_epi32(a, n)
+#define ISLL(a, n) _mm256_slli_epi32(a, n)
+#define IGT(a, b) _mm256_castsi256_ps(_mm256_cmpgt_epi32(a, b))
+#define IEQ(a, b) _mm256_castsi256_ps(_mm256_cmpeq_epi32(a, b))
+#define CVTT(a) _mm256_cvttps_epi32(a)
+#define CVT(a) _mm256_cvtepi32_ps(a)
+#define AS_F(a) _mm256_castsi256_ps(a)
+#define AS_I(a) _mm256_castps_si256(a)
+#define IOTA() _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7)
+/* Gathers: lanes outside m read nothing and give 0; scale is the element
+ * size in bytes (a constant). */
+#define GATHER_I(base, idx, m, scale) \
+    _mm256_mask_i32gather_epi32(_mm256_setzero_si256(), (const int *)(const void *)(base), idx, _mm256_castps_si256(m), scale)
+#define GATHER_F(base, idx, m) _mm256_mask_i32gather_ps(_mm256_setzero_ps(), base, idx, m, 4)
+#define GATHER_F_ALL(base, idx) _mm256_i32gather_ps(base, idx, 4)
+/* The lanes whose bit is set in `bits`. */
+#define M_FROM_BITS(bits) IGT(IAND(ISPLAT(bits), _mm256_sllv_epi32(ISPLAT(1), IOTA())), IZERO())
+
+#elif SIMD_WIDTH == 16
+#if !defined(__AVX512F__)
+#error "SIMD_WIDTH 16 needs -mavx512f"
+#endif
+typedef __m512 VF;
+typedef __m512i VI;
+typedef __mmask16 VM;
+#define W 16
+#define SPLAT(x) _mm512_set1_ps(x)
+#define FZERO() _mm512_setzero_ps()
+#define ADD(a, b) _mm512_add_ps(a, b)
+#define SUB(a, b) _mm512_sub_ps(a, b)
+#define MUL(a, b) _mm512_mul_ps(a, b)
+#define DIV(a, b) _mm512_div_ps(a, b)
+#define SQRT(a) _mm512_sqrt_ps(a)
+#define LT(a, b) _mm512_cmp_ps_mask(a, b, _CMP_LT_OQ)
+#define LE(a, b) _mm512_cmp_ps_mask(a, b, _CMP_LE_OQ)
+#define GT(a, b) _mm512_cmp_ps_mask(a, b, _CMP_GT_OQ)
+#define GE(a, b) _mm512_cmp_ps_mask(a, b, _CMP_GE_OQ)
+#define SELECT(m, yes, no) _mm512_mask_blend_ps(m, no, yes)
+#define ZERO_UNLESS(m, x) _mm512_maskz_mov_ps(m, x)
+#define M_AND(a, b) ((__mmask16)((a) & (b)))
+#define M_OR(a, b) ((__mmask16)((a) | (b)))
+#define M_ANDNOT(a, b) ((__mmask16)((a) & ~(b)))
+#define M_BITS(m) ((int)(m))
+#define M_NONE() ((__mmask16)0)
+#define M_ALL() ((__mmask16)0xffff)
+#define LOADU(p) _mm512_loadu_ps(p)
+#define STOREU(p, v) _mm512_storeu_ps(p, v)
+#define ISPLAT(x) _mm512_set1_epi32(x)
+#define IZERO() _mm512_setzero_si512()
+#define IADD(a, b) _mm512_add_epi32(a, b)
+#define IMUL(a, b) _mm512_mullo_epi32(a, b)
+#define IMIN(a, b) _mm512_min_epi32(a, b)
+#define IMAX(a, b) _mm512_max_epi32(a, b)
+#define IAND(a, b) _mm512_and_si512(a, b)
+#define IXOR(a, b) _mm512_xor_si512(a, b)
+#define ISRL(a, n) _mm512_srli_epi32(a, n)
+#define ISRA(a, n) _mm512_srai_epi32(a, n)
+#define ISLL(a, n) _mm512_slli_epi32(a, n)
+#define IGT(a, b) _mm512_cmpgt_epi32_mask(a, b)
+#define IEQ(a, b) _mm512_cmpeq_epi32_mask(a, b)
+#define CVTT(a) _mm512_cvttps_epi32(a)
+#define CVT(a) _mm512_cvtepi32_ps(a)
+#define AS_F(a) _mm512_castsi512_ps(a)
+#define AS_I(a) _mm512_castps_si512(a)
+#define IOTA() _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15)
+#define GATHER_I(base, idx, m, scale) \
+    _mm512_mask_i32gather_epi32(_mm512_setzero_si512(), m, idx, (const void *)(base), scale)
+#define GATHER_F(base, idx, m) _mm512_mask_i32gather_ps(_mm512_setzero_ps(), m, idx, (const void *)(base), 4)
+#define GATHER_F_ALL(base, idx) _mm512_i32gather_ps(idx, (const void *)(base), 4)
+#define M_FROM_BITS(bits) ((__mmask16)(bits))
+
+#else
+#error "SIMD_WIDTH must be 8 or 16"
+#endif
+
+/* g a + f b, as sampler.c's LERP */
+#define LERP(g, f, a, b) ADD(MUL(g, a), MUL(f, b))
+/* -x where m is set (an exact sign flip, as the scalar -x) */
+#define NEG_WHERE(m, x) SELECT(m, AS_F(IXOR(AS_I(x), ISPLAT((int)0x80000000u))), x)
+
+#endif

@@ -1,0 +1,638 @@
+/* simd_kernels.h -- the vector kernels, written once in simd.h's words and
+ * included once per width by simd_avx2.c and simd_avx512.c (which define
+ * SIMD_WIDTH and SIMD_TABLE, the umbra_simd they export):
+ *
+ *   - the ray caster's marching loop, W consecutive samples of a ray;
+ *   - the slicer's batches, W samples of one slice;
+ *   - rows of the light grid's sweep, W neighbouring nodes;
+ *   - the bench's roofline ray.
+ *
+ * Each does the scalar code's arithmetic operation for operation (the same
+ * products and sums in the same order, no FMA), and hands to the scalar
+ * functions whatever the scalar code branches on (samples near a face, a
+ * shininess that is not whole, shadow rays), so images and sample counts
+ * are bit-identical to the scalar code's (test_render compares them).
+ *
+ * The voxels: the 8 of a sample and the 32 of its gradient lie on twelve
+ * rows along x, and a 32-bit gather reads four bytes of each, the voxels
+ * x-1 .. x+2 of an 8-bit row at once, two of a 16-bit one. */
+#ifndef UMBRA_SIMD_KERNELS_H
+#define UMBRA_SIMD_KERNELS_H
+
+#include "render.h"
+#include "light_volume.h"
+#include "macrocell.h"
+#include "simd.h"
+
+#include <math.h>
+
+#define ALWAYS_INLINE static inline __attribute__((always_inline))
+
+typedef struct { VF x, y, z; } vec3;
+
+/* q < 0 ? 0 : q > hi ? hi : q, as the scalar loop clamps. */
+static inline VF clamp_to(VF q, float hi)
+{
+    q = SELECT(LT(q, FZERO()), FZERO(), q);
+    return SELECT(GT(q, SPLAT(hi)), SPLAT(hi), q);
+}
+
+/* Lanes whose points lie inside the gradient's interior (1 <= p < n-2 on
+ * every axis), where the vector sampler reads; the scalar one does the
+ * rest. */
+static inline VM interior(const umbra_sampler *s, vec3 p)
+{
+    const VF one = SPLAT(1.f);
+    VM in = M_AND(M_AND(GE(p.x, one), GE(p.y, one)), GE(p.z, one));
+    return M_AND(in, M_AND(M_AND(LT(p.x, SPLAT(s->hi[0] - 1.f)), LT(p.y, SPLAT(s->hi[1] - 1.f))),
+                           LT(p.z, SPLAT(s->hi[2] - 1.f))));
+}
+
+/* ---- voxels ---- */
+
+/* Parts of 32-bit lanes as floats (macros: shift counts must be constants
+ * even in unoptimised builds): byte n unsigned / signed, half n likewise. */
+#define U8_AT(w, n) CVT(IAND(ISRL(w, 8 * (n)), ISPLAT(0xff)))
+#define I8_AT(w, n) CVT(ISRA(ISLL(w, 24 - 8 * (n)), 24))
+#define U16_AT(w, n) CVT(IAND(ISRL(w, 16 * (n)), ISPLAT(0xffff)))
+#define I16_AT(w, n) CVT(ISRA(ISLL(w, 16 - 16 * (n)), 16))
+
+/* The voxels x-1, x, x+1, x+2 (v[0..3]) of the row `off` elements from
+ * index c, in lanes where `in` is set (others 0); with full = 0 only x
+ * and x+1 are needed. A row costs one gather for 8-bit voxels, one or two
+ * for 16-bit, two or four for float; none reads outside the gradient's
+ * interior, where the callers use them. */
+ALWAYS_INLINE void load_row(umbra_type type, const void *data, VI c, int32_t off, VM in, int full, VF v[4])
+{
+    const VI at = IADD(c, ISPLAT(off)), m1 = IADD(at, ISPLAT(-1)), p1 = IADD(at, ISPLAT(1));
+    if (type == UMBRA_UINT8 || type == UMBRA_INT8) {
+        VI w = GATHER_I(data, m1, in, 1);
+        if (type == UMBRA_UINT8) { v[0] = U8_AT(w, 0); v[1] = U8_AT(w, 1); v[2] = U8_AT(w, 2); v[3] = U8_AT(w, 3); }
+        else { v[0] = I8_AT(w, 0); v[1] = I8_AT(w, 1); v[2] = I8_AT(w, 2); v[3] = I8_AT(w, 3); }
+    } else if (type == UMBRA_UINT16 || type == UMBRA_INT16) {
+        if (full) {
+            VI lo = GATHER_I(data, m1, in, 2), hi = GATHER_I(data, p1, in, 2);
+            if (type == UMBRA_UINT16) { v[0] = U16_AT(lo, 0); v[1] = U16_AT(lo, 1); v[2] = U16_AT(hi, 0); v[3] = U16_AT(hi, 1); }
+            else { v[0] = I16_AT(lo, 0); v[1] = I16_AT(lo, 1); v[2] = I16_AT(hi, 0); v[3] = I16_AT(hi, 1); }
+        } else {
+            VI w = GATHER_I(data, at, in, 2);
+            if (type == UMBRA_UINT16) { v[1] = U16_AT(w, 0); v[2] = U16_AT(w, 1); }
+            else { v[1] = I16_AT(w, 0); v[2] = I16_AT(w, 1); }
+        }
+    } else {                                                   /* float32 */
+        const float *f = (const float *)data;
+        v[1] = GATHER_F(f, at, in);
+        v[2] = GATHER_F(f, p1, in);
+        if (full) {
+            v[0] = GATHER_F(f, m1, in);
+            v[3] = GATHER_F(f, IADD(at, ISPLAT(2)), in);
+        }
+    }
+}
+
+/* One axis of the interior gradient as sampler.c's AXIS_DIFF: at each of
+ * the four corners (m1, z0, p1, p2 hold the voxels at -1, 0, +1, +2 along
+ * the axis), lerp(+1, +2) - lerp(-1, 0), then bilinear over (fb, fe). */
+static inline VF axis_diff(VF fa, VF fb, VF fe, const VF m1[4], const VF z0[4], const VF p1[4], const VF p2[4])
+{
+    VF ga = SUB(SPLAT(1.f), fa), d[4];
+    for (int c = 0; c < 4; c++) d[c] = SUB(LERP(ga, fa, p1[c], p2[c]), LERP(ga, fa, m1[c], z0[c]));
+    VF gb = SUB(SPLAT(1.f), fb);
+    VF e0 = ADD(MUL(gb, d[0]), MUL(fb, d[1])), e1 = ADD(MUL(gb, d[2]), MUL(fb, d[3]));
+    return ADD(MUL(SUB(SPLAT(1.f), fe), e0), MUL(fe, e1));
+}
+
+/* What the gradient stage needs of the value stage: the cell, the
+ * fractions and the four rows of the cell's corners. */
+typedef struct {
+    VI c;
+    VM in;
+    VF fx, fy, fz;
+    VF r00[4], r10[4], r01[4], r11[4];   /* rows (y, z) = 00, 10, 01, 11 of the cell */
+} cellv;
+
+/* Trilinear value at the lanes' points, for lanes inside the gradient's
+ * interior (the caller fills in the others). With full the rows are read
+ * whole (x-1 .. x+2), for the gradient stage. */
+ALWAYS_INLINE VF value_typed(umbra_type type, const umbra_sampler *s, vec3 p, VM inside, int full, cellv *q)
+{
+    const int32_t sy = (int32_t)s->stride[1], sz = (int32_t)s->stride[2];
+    q->in = inside;
+    VI i = CVTT(p.x), j = CVTT(p.y), k = CVTT(p.z);
+    q->fx = SUB(p.x, CVT(i));
+    q->fy = SUB(p.y, CVT(j));
+    q->fz = SUB(p.z, CVT(k));
+    q->c = IADD(i, IADD(IMUL(j, ISPLAT(sy)), IMUL(k, ISPLAT(sz))));
+    load_row(type, s->data, q->c, 0, inside, full, q->r00);
+    load_row(type, s->data, q->c, sy, inside, full, q->r10);
+    load_row(type, s->data, q->c, sz, inside, full, q->r01);
+    load_row(type, s->data, q->c, sy + sz, inside, full, q->r11);
+    /* sampler.c's SAMPLER: lerp in x, then y, then z */
+    const VF fx = q->fx, fy = q->fy, fz = q->fz;
+    VF gx = SUB(SPLAT(1.f), fx), gy = SUB(SPLAT(1.f), fy);
+    VF c00 = LERP(gx, fx, q->r00[1], q->r00[2]);
+    VF c10 = LERP(gx, fx, q->r10[1], q->r10[2]);
+    VF c01 = LERP(gx, fx, q->r01[1], q->r01[2]);
+    VF c11 = LERP(gx, fx, q->r11[1], q->r11[2]);
+    VF c0 = ADD(MUL(gy, c00), MUL(fy, c10)), c1 = ADD(MUL(gy, c01), MUL(fy, c11));
+    return ADD(MUL(SUB(SPLAT(1.f), fz), c0), MUL(fz, c1));
+}
+
+/* The gradient as sampler.c's GRADIENT, from the value stage's (full)
+ * rows and eight more. */
+ALWAYS_INLINE vec3 gradient_typed(umbra_type type, const umbra_sampler *s, const cellv *q)
+{
+    const int32_t sy = (int32_t)s->stride[1], sz = (int32_t)s->stride[2];
+    const VI c = q->c;
+    const VM in = q->in;
+    /* rows -1 and +2 in y (m0, 20, m1, 21) and in z (0m, 02, 1m, 12) */
+    VF rm0[4], r20[4], rm1[4], r21[4], r0m[4], r02[4], r1m[4], r12[4];
+    load_row(type, s->data, c, -sy, in, 0, rm0);
+    load_row(type, s->data, c, 2 * sy, in, 0, r20);
+    load_row(type, s->data, c, sz - sy, in, 0, rm1);
+    load_row(type, s->data, c, sz + 2 * sy, in, 0, r21);
+    load_row(type, s->data, c, -sz, in, 0, r0m);
+    load_row(type, s->data, c, 2 * sz, in, 0, r02);
+    load_row(type, s->data, c, sy - sz, in, 0, r1m);
+    load_row(type, s->data, c, sy + 2 * sz, in, 0, r12);
+    const VF *r00 = q->r00, *r10 = q->r10, *r01 = q->r01, *r11 = q->r11;
+    /* x: corners (y,z) = 00, 10, 01, 11 */
+    const VF xm[4] = {r00[0], r10[0], r01[0], r11[0]}, x0[4] = {r00[1], r10[1], r01[1], r11[1]};
+    const VF x1[4] = {r00[2], r10[2], r01[2], r11[2]}, x2[4] = {r00[3], r10[3], r01[3], r11[3]};
+    /* y: corners (x,z) = 00, 10, 01, 11 */
+    const VF ym[4] = {rm0[1], rm0[2], rm1[1], rm1[2]}, y0[4] = {r00[1], r00[2], r01[1], r01[2]};
+    const VF y1[4] = {r10[1], r10[2], r11[1], r11[2]}, y2[4] = {r20[1], r20[2], r21[1], r21[2]};
+    /* z: corners (x,y) = 00, 10, 01, 11 */
+    const VF zm[4] = {r0m[1], r0m[2], r1m[1], r1m[2]}, z0[4] = {r00[1], r00[2], r10[1], r10[2]};
+    const VF z1[4] = {r01[1], r01[2], r11[1], r11[2]}, z2[4] = {r02[1], r02[2], r12[1], r12[2]};
+    const VF fx = q->fx, fy = q->fy, fz = q->fz;
+    return (vec3){MUL(MUL(axis_diff(fx, fy, fz, xm, x0, x1, x2), SPLAT(0.5f)), SPLAT(s->inv_spacing[0])),
+                  MUL(MUL(axis_diff(fy, fx, fz, ym, y0, y1, y2), SPLAT(0.5f)), SPLAT(s->inv_spacing[1])),
+                  MUL(MUL(axis_diff(fz, fx, fy, zm, z0, z1, z2), SPLAT(0.5f)), SPLAT(s->inv_spacing[2]))};
+}
+
+/* The two stages for each type they read, the type a constant in each. */
+typedef struct {
+    VF (*value)(const umbra_sampler *, vec3, VM, int, cellv *);
+    vec3 (*gradient)(const umbra_sampler *, const cellv *);
+} samplerv;
+#define SAMPLERV(NAME, TYPE)                                                                          \
+    static VF NAME##_value(const umbra_sampler *s, vec3 p, VM inside, int full, cellv *q)             \
+    {                                                                                                 \
+        return value_typed(TYPE, s, p, inside, full, q);                                              \
+    }                                                                                                 \
+    static vec3 NAME##_gradient(const umbra_sampler *s, const cellv *q) { return gradient_typed(TYPE, s, q); }
+SAMPLERV(u8, UMBRA_UINT8)
+SAMPLERV(i8, UMBRA_INT8)
+SAMPLERV(u16, UMBRA_UINT16)
+SAMPLERV(i16, UMBRA_INT16)
+SAMPLERV(f32, UMBRA_FLOAT32)
+
+static const samplerv *sampler_for(umbra_type type)
+{
+    static const samplerv fns[] = {{u8_value, u8_gradient}, {i8_value, i8_gradient}, {u16_value, u16_gradient},
+                                   {i16_value, i16_gradient}, {f32_value, f32_gradient}};
+    switch (type) {
+    case UMBRA_UINT8: return &fns[0];
+    case UMBRA_INT8: return &fns[1];
+    case UMBRA_UINT16: return &fns[2];
+    case UMBRA_INT16: return &fns[3];
+    case UMBRA_FLOAT32: return &fns[4];
+    default: return NULL;
+    }
+}
+
+static int reads_type(umbra_type type) { return sampler_for(type) != NULL; }
+
+/* ---- classification ---- */
+
+/* Where the values fall in the table, as umbra_lut_pos. */
+typedef struct { VI i; VF f, g; } lut_pos;
+
+static inline lut_pos lut_pos_of(const umbra_lut *lut, VF s)
+{
+    VF u = MUL(SUB(s, SPLAT(lut->lo)), SPLAT(lut->scale));
+    u = ZERO_UNLESS(GT(u, FZERO()), u);                   /* !(u > 0) -> 0, NaN too */
+    const float top = (float)(lut->n - 1);
+    u = SELECT(GT(u, SPLAT(top)), SPLAT(top), u);
+    lut_pos q;
+    q.i = IMIN(CVTT(u), ISPLAT(lut->n - 2));
+    q.f = SUB(u, CVT(q.i));
+    q.g = SUB(SPLAT(1.f), q.f);
+    return q;
+}
+
+/* The extinction first: most samples of a sparse volume have none, and
+ * then need nothing else. */
+static inline VF classify_sigma(const umbra_lut *lut, const lut_pos *q)
+{
+    VF s0 = GATHER_F_ALL(lut->sigma, q->i), s1 = GATHER_F_ALL(lut->sigma, IADD(q->i, ISPLAT(1)));
+    return ADD(MUL(s0, q->g), MUL(s1, q->f));
+}
+
+typedef struct { VF r, g, b, alpha, sigma; } classes;
+
+static inline VF gather_lerp(const float *t, VI i, int32_t off, VF g, VF f)
+{
+    VF a = GATHER_F_ALL(t, IADD(i, ISPLAT(off))), b = GATHER_F_ALL(t, IADD(i, ISPLAT(off + 3)));
+    return ADD(MUL(a, g), MUL(b, f));
+}
+
+/* Colour and opacity, as umbra_lut_lookup. */
+static void classify_rest(const umbra_lut *lut, const lut_pos *q, classes *c)
+{
+    VI i3 = IMUL(q->i, ISPLAT(3));
+    c->r = gather_lerp(lut->rgb, i3, 0, q->g, q->f);
+    c->g = gather_lerp(lut->rgb, i3, 1, q->g, q->f);
+    c->b = gather_lerp(lut->rgb, i3, 2, q->g, q->f);
+    VF a0 = GATHER_F_ALL(lut->alpha, q->i), a1 = GATHER_F_ALL(lut->alpha, IADD(q->i, ISPLAT(1)));
+    c->alpha = ADD(MUL(a0, q->g), MUL(a1, q->f));
+}
+
+/* The macrocell coordinate along axis a of index coordinates x >= 0, as
+ * umbra_macrocell_index chooses it. */
+static inline VI cells_of(const umbra_macrocells *mc, VF x, int a)
+{
+    return ISRL(IMIN(CVTT(x), ISPLAT((int32_t)mc->imax[a])), UMBRA_CELL_SHIFT);
+}
+
+/* Bit j set where lane j's point lies in an empty cell, the cell chosen
+ * as umbra_macrocell_index chooses it; only lanes in `live` are looked at
+ * (their points inside the volume), the others read as empty. */
+static inline int empty_cells(const umbra_macrocells *mc, vec3 p, VM live)
+{
+    const VI cx = cells_of(mc, p.x, 0), cy = cells_of(mc, p.y, 1), cz = cells_of(mc, p.z, 2);
+    VI idx = IADD(cx, IMUL(ISPLAT((int32_t)mc->n[0]), IADD(cy, IMUL(ISPLAT((int32_t)mc->n[1]), cz))));
+    VI e = IAND(GATHER_I(mc->empty, idx, live, 1), ISPLAT(0xff));   /* mc->empty has 3 bytes to spare */
+    return (~M_BITS(M_AND(IEQ(e, IZERO()), live))) & ((1 << W) - 1);
+}
+
+/* The value, extinction and, where any lane is visible (has extinction),
+ * the rest of the class and the gradient (if wanted), at W points: lanes
+ * near the border by the scalar sampler; lanes from n on are not needed.
+ * Returns the visible lanes. */
+static int sample_classify(const umbra_frame *fr, vec3 p, int n, int want_grad, VF *value, vec3 *grad, classes *c)
+{
+    const umbra_sampler *s = &fr->smp;
+    const samplerv *fn = sampler_for(fr->vol->type);
+    const VM inside = interior(s, p);
+    const int need = (1 << n) - 1, border = ~M_BITS(inside) & need;
+    float px[W], py[W], pz[W];
+    if (border) { STOREU(px, p.x); STOREU(py, p.y); STOREU(pz, p.z); }
+
+    cellv q;
+    *value = fn->value(s, p, inside, want_grad, &q);
+    if (border) {
+        float v[W];
+        STOREU(v, *value);
+        for (int j = 0; j < n; j++)
+            if (border >> j & 1) v[j] = s->sample(s, px[j], py[j], pz[j]);
+        *value = LOADU(v);
+    }
+    lut_pos lp = lut_pos_of(&fr->lut, *value);
+    c->sigma = classify_sigma(&fr->lut, &lp);
+    const int visible = M_BITS(GT(c->sigma, FZERO())) & need;
+    *grad = (vec3){FZERO(), FZERO(), FZERO()};
+    if (!visible) {                       /* the rest is never read */
+        c->r = c->g = c->b = c->alpha = FZERO();
+        return 0;
+    }
+    classify_rest(&fr->lut, &lp, c);
+    if (!want_grad) return visible;
+    *grad = fn->gradient(s, &q);
+    if (border & visible) {
+        float gx[W], gy[W], gz[W];
+        STOREU(gx, grad->x); STOREU(gy, grad->y); STOREU(gz, grad->z);
+        for (int j = 0; j < n; j++) {
+            if (!((border & visible) >> j & 1)) continue;
+            float g[3];
+            umbra_sampler_gradient(s, px[j], py[j], pz[j], g);
+            gx[j] = g[0]; gy[j] = g[1]; gz[j] = g[2];
+        }
+        *grad = (vec3){LOADU(gx), LOADU(gy), LOADU(gz)};
+    }
+    return visible;
+}
+
+/* ---- shading ---- */
+
+/* x^n as shade.c's ipow, lane by lane the same products. */
+static inline VF ipow_v(VF x, int n)
+{
+    VF r = SPLAT(1.f);
+    while (n) {
+        if (n & 1) r = MUL(r, x);
+        x = MUL(x, x);
+        n >>= 1;
+    }
+    return r;
+}
+
+/* umbra_shade for W samples: colour (c.r, c.g, c.b), gradient g, light
+ * transmittance T; out gets the shaded colour. */
+static void shade_v(const umbra_shader *sh, const umbra_view *vw, const classes *c, const vec3 *g, const VF T[3],
+                    VF out[3])
+{
+    const VF col[3] = {c->r, c->g, c->b};
+    if (sh->mode == UMBRA_SHADING_PHASE) {
+        for (int k = 0; k < 3; k++) out[k] = MUL(MUL(MUL(col[k], SPLAT(vw->phase)), SPLAT(sh->light[k])), T[k]);
+        return;
+    }
+    VF iso[3];
+    for (int k = 0; k < 3; k++) iso[k] = MUL(col[k], ADD(SPLAT(sh->ka), MUL(SPLAT(sh->kd * sh->light[k]), T[k])));
+    if (sh->mode == UMBRA_SHADING_ISOTROPIC) {
+        for (int k = 0; k < 3; k++) out[k] = iso[k];
+        return;
+    }
+    VF mag = SQRT(ADD(ADD(MUL(g->x, g->x), MUL(g->y, g->y)), MUL(g->z, g->z)));
+    VM no_normal = LT(mag, SPLAT(sh->gmin));
+    VF inv = DIV(SPLAT(-1.f), mag);
+    VF nx = MUL(g->x, inv), ny = MUL(g->y, inv), nz = MUL(g->z, inv);
+    VF nl = ADD(ADD(MUL(nx, SPLAT(sh->l[0])), MUL(ny, SPLAT(sh->l[1]))), MUL(nz, SPLAT(sh->l[2])));
+    VF nh = ADD(ADD(MUL(nx, SPLAT(vw->h[0])), MUL(ny, SPLAT(vw->h[1]))), MUL(nz, SPLAT(vw->h[2])));
+    if (sh->two_sided) {
+        VM flip = LT(nl, FZERO());
+        nl = NEG_WHERE(flip, nl);
+        nh = NEG_WHERE(flip, nh);
+    }
+    VF diff = ZERO_UNLESS(GT(nl, FZERO()), nl), spec = FZERO();
+    if (sh->ks > 0.f) {
+        VM lit = GT(nh, FZERO());
+        if (sh->int_shininess) {
+            spec = ZERO_UNLESS(lit, ipow_v(nh, sh->int_shininess));
+        } else if (M_BITS(lit)) {
+            float h[W], o[W];
+            STOREU(h, nh);
+            for (int j = 0; j < W; j++) o[j] = h[j] > 0.f ? powf(h[j], sh->shininess) : 0.f;
+            spec = LOADU(o);
+        }
+    }
+    VF w = MUL(mag, SPLAT(sh->gscale));
+    w = SELECT(GT(w, SPLAT(1.f)), SPLAT(1.f), w);
+    for (int k = 0; k < 3; k++) {
+        VF ph = ADD(MUL(col[k], ADD(SPLAT(sh->ka), MUL(MUL(SPLAT(sh->kd * sh->light[k]), T[k]), diff))),
+                    MUL(MUL(SPLAT(sh->ks * sh->light[k]), T[k]), spec));
+        if (sh->mode == UMBRA_SHADING_HYBRID) ph = ADD(MUL(w, ph), MUL(SUB(SPLAT(1.f), w), iso[k]));
+        out[k] = SELECT(no_normal, iso[k], ph);
+    }
+}
+
+/* ---- the ray caster ---- */
+
+static int64_t march(const umbra_frame *fr, umbra_ray *ray, int64_t k, int64_t kend)
+{
+    const umbra_sampler *s = &fr->smp;
+    const umbra_shader *sh = &fr->sh;
+    const umbra_shadows method = fr->opt->shadows;
+    const VF one = SPLAT(1.f);
+    while (k < kend) {
+        /* The samples k .. k+W-1, clamped into the box as the scalar loop does. */
+        VF kf = CVT(IADD(ISPLAT((int32_t)k), IOTA()));
+        vec3 p = {clamp_to(ADD(SPLAT(ray->p0[0]), MUL(SPLAT(ray->dp[0]), kf)), s->hi[0]),
+                  clamp_to(ADD(SPLAT(ray->p0[1]), MUL(SPLAT(ray->dp[1]), kf)), s->hi[1]),
+                  clamp_to(ADD(SPLAT(ray->p0[2]), MUL(SPLAT(ray->dp[2]), kf)), s->hi[2])};
+        /* The run of samples before the first one in an empty cell: the
+         * caller leaps over empty cells exactly as the scalar loop does. */
+        int n = kend - k < W ? (int)(kend - k) : W;
+        int empty = empty_cells(fr->mc, p, M_ALL()) & ((1 << n) - 1);
+        if (empty) n = __builtin_ctz((unsigned)empty);
+        if (n == 0) return k;
+
+        VF value;
+        vec3 grad;
+        classes c;
+        const int visible = sample_classify(fr, p, n, sh->needs_gradient, &value, &grad, &c);
+        if (!visible) {                   /* nothing to shade or composite */
+            ray->nsamples += n;
+            k += n;
+            continue;
+        }
+        float px[W], py[W], pz[W], alpha[W];
+        STOREU(px, p.x); STOREU(py, p.y); STOREU(pz, p.z);
+        STOREU(alpha, c.alpha);
+
+        if (method == UMBRA_SHADOWS_RAYMARCH) {
+            /* A shadow ray per sample costs far more than all the rest:
+             * cast them lane by lane, only until the ray terminates. */
+            float cr[W], cg[W], cb[W], gx[W], gy[W], gz[W];
+            STOREU(cr, c.r); STOREU(cg, c.g); STOREU(cb, c.b);
+            STOREU(gx, grad.x); STOREU(gy, grad.y); STOREU(gz, grad.z);
+            for (int j = 0; j < n; j++) {
+                ray->nsamples++;
+                if (!(visible >> j & 1)) continue;
+                float q[3] = {px[j], py[j], pz[j]}, T[3], rgb[3];
+                umbra_shadow_ray(fr, q, T, &ray->nlight);
+                umbra_shade(sh, &ray->vw, (const float[3]){cr[j], cg[j], cb[j]}, (const float[3]){gx[j], gy[j], gz[j]},
+                            T, rgb);
+                float w = (1.f - ray->A) * alpha[j];
+                ray->C[0] += w * rgb[0]; ray->C[1] += w * rgb[1]; ray->C[2] += w * rgb[2];
+                ray->A += w;
+                if (ray->A >= fr->ert) return -1;
+            }
+            k += n;
+            continue;
+        }
+
+        VF T[3] = {one, one, one};
+        if (method == UMBRA_SHADOWS_LIGHTVOLUME) {
+            /* gathered, these lookups were slower: the grid is large */
+            float t[3][W];
+            for (int j = 0; j < W; j++) {
+                float q[3] = {px[j], py[j], pz[j]}, tj[3] = {1.f, 1.f, 1.f};
+                if (visible >> j & 1) umbra_light_grid_lookup(fr->grid, q, tj);
+                t[0][j] = tj[0]; t[1][j] = tj[1]; t[2][j] = tj[2];
+            }
+            for (int ch = 0; ch < 3; ch++) T[ch] = LOADU(t[ch]);
+        }
+        VF out[3];
+        shade_v(sh, &ray->vw, &c, &grad, T, out);
+        float rgb[3][W];
+        for (int ch = 0; ch < 3; ch++) STOREU(rgb[ch], out[ch]);
+        /* Front-to-back compositing, sample by sample as the scalar loop. */
+        for (int j = 0; j < n; j++) {
+            ray->nsamples++;
+            if (!(visible >> j & 1)) continue;
+            if (method == UMBRA_SHADOWS_LIGHTVOLUME) ray->nlight++;
+            float w = (1.f - ray->A) * alpha[j];
+            ray->C[0] += w * rgb[0][j];
+            ray->C[1] += w * rgb[1][j];
+            ray->C[2] += w * rgb[2][j];
+            ray->A += w;
+            if (ray->A >= fr->ert) return -1;
+        }
+        k += n;
+    }
+    return k;
+}
+
+/* ---- the slicer's batches ---- */
+
+static void batch_classify(const umbra_frame *fr, umbra_batch *b, int eye)
+{
+    vec3 p = {LOADU(b->p[0]), LOADU(b->p[1]), LOADU(b->p[2])};
+    VF value;
+    vec3 grad;
+    classes c;
+    (void)sample_classify(fr, p, b->n, eye && fr->sh.needs_gradient, &value, &grad, &c);
+    STOREU(b->value, value);
+    STOREU(b->sigma, c.sigma);
+    STOREU(b->alpha, c.alpha);
+    if (!eye) return;
+    STOREU(b->rgb[0], c.r); STOREU(b->rgb[1], c.g); STOREU(b->rgb[2], c.b);
+    STOREU(b->grad[0], grad.x); STOREU(b->grad[1], grad.y); STOREU(b->grad[2], grad.z);
+}
+
+static void batch_shade(const umbra_frame *fr, const umbra_view *vw, umbra_batch *b)
+{
+    classes c = {.r = LOADU(b->rgb[0]), .g = LOADU(b->rgb[1]), .b = LOADU(b->rgb[2])};
+    vec3 g = {LOADU(b->grad[0]), LOADU(b->grad[1]), LOADU(b->grad[2])};
+    VF T[3] = {LOADU(b->T[0]), LOADU(b->T[1]), LOADU(b->T[2])}, out[3];
+    shade_v(&fr->sh, vw, &c, &g, T, out);
+    for (int ch = 0; ch < 3; ch++) STOREU(b->out[ch], out[ch]);
+}
+
+/* ---- the light grid's sweep ---- */
+
+/* Layer prev read bilinearly at the lanes' nodes, as sweep_row reads it;
+ * 1 where the point is off the grid (lanes not in `ok`). */
+static VF prev_light(const umbra_sweep *sw, const umbra_sweep_row *r, VI iu, VM ok)
+{
+    const int32_t stride_u = (int32_t)sw->stride[sw->u], su = (int32_t)r->su;
+    const VF fu = SPLAT(sw->fu), fw = SPLAT(sw->fw);
+    VI idx = IMUL(IADD(iu, ISPLAT((int32_t)sw->off_u)), ISPLAT(stride_u)), idx1 = IADD(idx, ISPLAT(su));
+    VF a = GATHER_F(r->r0, idx, ok), as = GATHER_F(r->r0, idx1, ok);
+    VF b = GATHER_F(r->r1, idx, ok), bs = GATHER_F(r->r1, idx1, ok);
+    VF a0 = ADD(MUL(SUB(SPLAT(1.f), fu), a), MUL(fu, as));
+    VF a1 = ADD(MUL(SUB(SPLAT(1.f), fu), b), MUL(fu, bs));
+    VF T = ADD(MUL(SUB(SPLAT(1.f), fw), a0), MUL(fw, a1));
+    return SELECT(ok, T, SPLAT(1.f));
+}
+
+/* The row's nodes, W at a time, as light_volume.c's sweep_row: each
+ * marches its own segment, the W in step, substep by substep. */
+static int64_t sweep_row(const umbra_sweep *sw, const umbra_sweep_row *r)
+{
+    const umbra_frame *fr = sw->fr;
+    const umbra_sampler *s = &fr->smp;
+    const umbra_macrocells *mc = fr->mc;
+    const samplerv *fn = sampler_for(fr->vol->type);
+    const int m = sw->m, u = sw->u, w = sw->w, nsub = sw->nsub;
+    const int64_t nu = sw->g->n[u], stride_u = sw->stride[u];
+    const float seg = sw->seg, sub = seg / (float)nsub, from_u = sw->from_grid[u];
+    const float *dp = sw->dp, *hi = s->hi;
+    int64_t count = 0;
+
+    for (int64_t i0 = 0; i0 < nu; i0 += W) {
+        const int nl = nu - i0 < W ? (int)(nu - i0) : W;
+        const VI iu = IADD(ISPLAT((int32_t)i0), IOTA());
+        const VM real = IGT(ISPLAT(nl), IOTA());
+        /* The light arriving from layer prev, where that point is on the grid. */
+        VI u0 = IADD(iu, ISPLAT((int32_t)sw->off_u));
+        VM ok = M_AND(M_AND(real, IGT(u0, ISPLAT(-1))), IGT(ISPLAT((int32_t)(nu - r->du)), u0));
+        if (!r->prev_row_ok) ok = M_NONE();
+        const VF T = prev_light(sw, r, iu, ok);
+
+        /* Each node's segment: inside the box when its far end is; in one
+         * empty cell when both ends are (then the light passes as it is). */
+        const VF p0u = MUL(CVT(iu), SPLAT(from_u));
+        const VF p1u = ADD(p0u, MUL(SPLAT(dp[u]), SPLAT(seg)));
+        VM inside = r->row_inside ? M_AND(M_AND(GE(p1u, FZERO()), LE(p1u, SPLAT(hi[u]))), real) : M_NONE();
+        VI k0 = IADD(ISPLAT((int32_t)r->crow0), IMUL(cells_of(mc, p0u, u), ISPLAT((int32_t)r->cstride_u)));
+        VI k1 = IADD(ISPLAT((int32_t)r->crow1), IMUL(cells_of(mc, p1u, u), ISPLAT((int32_t)r->cstride_u)));
+        VI e0 = IAND(GATHER_I(mc->empty, k0, inside, 1), ISPLAT(0xff));
+        VM passes = M_ANDNOT(M_AND(inside, IEQ(k0, k1)), IEQ(e0, IZERO()));
+        const VM marching = M_ANDNOT(real, passes);
+
+        VF tau = FZERO();
+        for (int k = 0; k < nsub && M_BITS(marching); k++) {
+            float t = ((float)k + 0.5f) * sub;
+            VF q[3];
+            q[u] = ADD(p0u, MUL(SPLAT(dp[u]), SPLAT(t)));
+            q[m] = SPLAT(r->p0[m] + dp[m] * t);
+            q[w] = SPLAT(r->p0[w] + dp[w] * t);
+            vec3 p = {q[0], q[1], q[2]};
+            VM inbox = M_AND(M_AND(GE(p.x, FZERO()), GE(p.y, FZERO())), GE(p.z, FZERO()));
+            inbox = M_AND(inbox, M_AND(M_AND(LE(p.x, SPLAT(hi[0])), LE(p.y, SPLAT(hi[1]))), LE(p.z, SPLAT(hi[2]))));
+            VM live = M_AND(marching, M_OR(inside, inbox));
+            int lm = M_BITS(live) & ~empty_cells(mc, p, live);
+            if (!lm) continue;
+            count += __builtin_popcount((unsigned)lm);
+            /* the value: lanes inside the gradient's interior by gathers,
+             * the others (near the border) by the scalar sampler */
+            const VM in = interior(s, p);
+            const int border = lm & ~M_BITS(in);
+            cellv cq;
+            VF value = fn->value(s, p, M_AND(in, live), 0, &cq);
+            if (border) {
+                float v[W], px[W], py[W], pz[W];
+                STOREU(v, value);
+                STOREU(px, p.x); STOREU(py, p.y); STOREU(pz, p.z);
+                for (int j = 0; j < W; j++)
+                    if (border >> j & 1) v[j] = s->sample(s, px[j], py[j], pz[j]);
+                value = LOADU(v);
+            }
+            lut_pos lp = lut_pos_of(&fr->lut, value);
+            VF sigma = classify_sigma(&fr->lut, &lp);
+            /* tau += sigma sub where a sample was taken (+0 elsewhere: exact) */
+            tau = ADD(tau, ZERO_UNLESS(M_FROM_BITS(lm), MUL(sigma, SPLAT(sub))));
+        }
+        float Tv[W], tv[W];
+        STOREU(Tv, T);
+        STOREU(tv, tau);
+        float *out = r->out + i0 * stride_u;
+        for (int j = 0; j < nl; j++, out += stride_u) out[0] = tv[j] == 0.f ? Tv[j] : Tv[j] * expf(-tv[j]);
+    }
+    return count;
+}
+
+/* ---- the bench's roofline ---- */
+
+/* The sum of the values (and gradients, with grad) of the ns samples
+ * base + st (k + 1/2) dt of a ray, W at a time, as the marcher takes them
+ * but without classification or compositing. */
+static float roof_ray(const umbra_sampler *s, umbra_type type, const float base[3], const float st[3], float dt,
+                      int64_t ns, int grad)
+{
+    const samplerv *fn = sampler_for(type);
+    VF acc = FZERO();
+    for (int64_t k = 0; k < ns; k += W) {
+        const int n = ns - k < W ? (int)(ns - k) : W;
+        VF m = MUL(ADD(CVT(IADD(ISPLAT((int32_t)k), IOTA())), SPLAT(0.5f)), SPLAT(dt));
+        vec3 p = {clamp_to(ADD(SPLAT(base[0]), MUL(SPLAT(st[0]), m)), s->hi[0]),
+                  clamp_to(ADD(SPLAT(base[1]), MUL(SPLAT(st[1]), m)), s->hi[1]),
+                  clamp_to(ADD(SPLAT(base[2]), MUL(SPLAT(st[2]), m)), s->hi[2])};
+        const VM in = interior(s, p);
+        cellv q;
+        VF v = fn->value(s, p, in, grad, &q);
+        if (grad) {
+            vec3 g = fn->gradient(s, &q);
+            v = ADD(v, ADD(ADD(g.x, g.y), g.z));
+        }
+        const int border = ~M_BITS(in) & ((1 << n) - 1);
+        if (border || n < W) {
+            float vv[W], px[W], py[W], pz[W];
+            STOREU(vv, v);
+            STOREU(px, p.x); STOREU(py, p.y); STOREU(pz, p.z);
+            for (int j = 0; j < W; j++) {
+                if (j >= n) { vv[j] = 0.f; continue; }
+                if (!(border >> j & 1)) continue;
+                vv[j] = s->sample(s, px[j], py[j], pz[j]);
+                if (grad) {
+                    float g[3];
+                    umbra_sampler_gradient(s, px[j], py[j], pz[j], g);
+                    vv[j] += g[0] + g[1] + g[2];
+                }
+            }
+            v = LOADU(vv);
+        }
+        acc = ADD(acc, v);
+    }
+    float a[W], sum = 0.f;
+    STOREU(a, acc);
+    for (int j = 0; j < W; j++) sum += a[j];
+    return sum;
+}
+
+static const umbra_simd SIMD_TABLE = {SIMD_NAME, W, reads_type, march, batch_classify, batch_shade, sweep_row, roof_ray};
+
+#endif
