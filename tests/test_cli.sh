@@ -32,7 +32,7 @@ done
 "$umbra" --help > "$tmp/help"
 for o in --tf --shadows --shading --ambient --diffuse --specular --shininess --size --step --opacity-unit \
          --view --view-dir --up --parallel-scale --perspective --light-elevation --light-azimuth --light-dir \
-         --light-intensity --light-color --density-scale --phase-g --background --threads --stats --raw; do
+         --light-intensity --light-color --density-scale --phase-g --background --threads --stats --raw --simd; do
   ok 'grep -q -- "$o" "$tmp/help"' "--help documents $o"
 done
 
@@ -43,6 +43,14 @@ ok 'python3 -c "import json,sys; d=json.load(open(sys.argv[1])); assert d[\"samp
 ok 'python3 -c "import sys; d=open(sys.argv[1],\"rb\").read(); assert d[:8]==b\"\\x89PNG\\r\\n\\x1a\\n\"" "$tmp/a.png"' "PNG signature"
 "$umbra" render "$tmp/v.raw" $r -o "$tmp/a.pfm" --size 32x24
 ok '[ "$(head -c 2 "$tmp/a.pfm")" = "PF" ] && [ $(stat -c %s "$tmp/a.pfm") -eq $((14 + 32*24*12)) ]' "PFM size"
+
+# Every level of vector code gives the same image; --stats says which ran.
+for level in scalar avx2 avx512; do
+  "$umbra" render "$tmp/v.raw" $r -o "$tmp/simd_$level.png" --size 32x24 --simd $level --stats > "$tmp/simd_stats"
+  ok 'cmp -s "$tmp/a.png" "$tmp/simd_$level.png"' "--simd $level renders the default image"
+  ok 'grep -q "\"simd\":\"[a-z0-9]*\"" "$tmp/simd_stats"' "--stats names the vector code (--simd $level)"
+done
+ok '! "$umbra" render "$tmp/v.raw" $r -o "$tmp/x.png" --simd sse9 2> "$tmp/err" && grep -q "simd must be" "$tmp/err" && [ ! -e "$tmp/x.png" ]' "--simd rejects an unknown level"
 
 # Scene files: the same image as the options; relative paths from the scene's folder.
 mkdir -p "$tmp/scenes/data"

@@ -670,6 +670,7 @@ static char *render_command(const viewer *v, const umbra_render_options *o, cons
     if (o->opacity_unit > 0) sb_num(&b, "--opacity-unit", o->opacity_unit);
     sb_num(&b, "--ert", o->ert_threshold);
     if (o->no_empty_skip) sb_add(&b, " --no-empty-skip");
+    if (o->simd != UMBRA_SIMD_AUTO) sb_add(&b, " --simd %s", umbra_simd_level_name(o->simd));
     double ae[2] = {o->azimuth, o->elevation};
     sb_vec(&b, "--view", ae, 2);
     if (o->parallel_scale > 0) sb_num(&b, "--parallel-scale", o->parallel_scale);
