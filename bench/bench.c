@@ -492,7 +492,7 @@ done:
 
 /* ----------------------------------------------------- the roofline */
 
-/* Rates of the scalar sampler and, where the CPU has it, the AVX2 one. */
+/* Rates of the scalar sampler and, where the CPU has them, the vector kernels. */
 typedef struct {
     double samples_per_s, shaded_per_s, simd_samples_per_s, simd_shaded_per_s;
     const char *simd_name;
@@ -981,8 +981,8 @@ int main(int argc, char **argv)
     }
 
     if (roof.samples_per_s > 0 && nb1 > 0) {
-        /* Against the fastest sampler this CPU runs: the AVX2 one where it
-         * has AVX2 (the renderer's own), else the scalar one. */
+        /* Against the fastest sampler this CPU runs (the renderer's own):
+         * the widest vector kernels, else the scalar one. */
         const int simd = roof.simd_samples_per_s > 0;
         const double tri = simd ? roof.simd_samples_per_s : roof.samples_per_s;
         const double shaded = simd ? roof.simd_shaded_per_s : roof.shaded_per_s;

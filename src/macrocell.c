@@ -71,7 +71,7 @@ umbra_macrocells *umbra_macrocells_build(const umbra_volume *vol, umbra_pool *po
         cells *= mc->n[a];
     }
     mc->minmax = malloc((size_t)cells * 2 * sizeof(float));
-    mc->empty = calloc((size_t)cells + 3, 1);   /* + 3: the AVX2 marcher reads 4 bytes at a cell */
+    mc->empty = calloc((size_t)cells + 3, 1);   /* + 3: the vector kernels read 4 bytes at a cell */
     if (!mc->minmax || !mc->empty) {
         umbra_macrocells_free(mc);
         umbra_error_set("out of memory for the empty-space cells");
