@@ -379,6 +379,42 @@ static void shade_v(const umbra_shader *sh, const umbra_view *vw, const classes 
 
 /* ---- the ray caster ---- */
 
+/* umbra_light_grid_lookup at the lanes in `m` (the others read nothing
+ * and get 1), the same arithmetic. Only the visible lanes read: gathering
+ * every lane's nodes of a grid four times the volume's bytes made cached
+ * light-volume frames slower, not faster. */
+static void light_lookup_v(const umbra_light_grid *g, vec3 p, VM m, VF T[3])
+{
+    const VF q[3] = {MUL(p.x, SPLAT(g->to_grid[0])), MUL(p.y, SPLAT(g->to_grid[1])), MUL(p.z, SPLAT(g->to_grid[2]))};
+    VI i[3];
+    VF f[3];
+    for (int a = 0; a < 3; a++) {
+        i[a] = IMAX(IMIN(CVTT(q[a]), ISPLAT((int32_t)(g->n[a] - 2))), IZERO());
+        f[a] = g->n[a] > 1 ? SUB(q[a], CVT(i[a])) : FZERO();
+    }
+    const int32_t nc = g->channels, sx = g->n[0] > 1 ? nc : 0, sy = g->n[1] > 1 ? (int32_t)g->n[0] * nc : 0,
+                  sz = g->n[2] > 1 ? (int32_t)(g->n[0] * g->n[1]) * nc : 0;
+    const VI b = IMUL(IADD(i[0], IMUL(ISPLAT((int32_t)g->n[0]), IADD(i[1], IMUL(ISPLAT((int32_t)g->n[1]), i[2])))),
+                      ISPLAT(nc));
+    for (int c = 0; c < nc; c++) {
+#define AT(off) GATHER_F(g->T, IADD(b, ISPLAT(c + (off))), m)
+        VF p000 = AT(0), p100 = AT(sx), p010 = AT(sy), p110 = AT(sy + sx);
+        VF p001 = AT(sz), p101 = AT(sz + sx), p011 = AT(sz + sy), p111 = AT(sz + sy + sx);
+#undef AT
+        VF c00 = ADD(p000, MUL(f[0], SUB(p100, p000))), c10 = ADD(p010, MUL(f[0], SUB(p110, p010)));
+        VF c01 = ADD(p001, MUL(f[0], SUB(p101, p001))), c11 = ADD(p011, MUL(f[0], SUB(p111, p011)));
+        VF c0 = ADD(c00, MUL(f[1], SUB(c10, c00))), c1 = ADD(c01, MUL(f[1], SUB(c11, c01)));
+        T[c] = SELECT(m, ADD(c0, MUL(f[2], SUB(c1, c0))), SPLAT(1.f));
+    }
+    if (nc == 1) T[1] = T[2] = T[0];
+}
+
+/* Whether light_lookup_v's int32 offsets reach the whole grid. */
+static int grid_fits(const umbra_light_grid *g)
+{
+    return (double)g->n[0] * (double)g->n[1] * (double)g->n[2] * g->channels < 2147483647.0;
+}
+
 static int64_t march(const umbra_frame *fr, umbra_ray *ray, int64_t k, int64_t kend)
 {
     const umbra_sampler *s = &fr->smp;
@@ -434,8 +470,9 @@ static int64_t march(const umbra_frame *fr, umbra_ray *ray, int64_t k, int64_t k
         }
 
         VF T[3] = {one, one, one};
-        if (method == UMBRA_SHADOWS_LIGHTVOLUME) {
-            /* gathered, these lookups were slower: the grid is large */
+        if (method == UMBRA_SHADOWS_LIGHTVOLUME && grid_fits(fr->grid)) {
+            light_lookup_v(fr->grid, p, M_FROM_BITS(visible), T);
+        } else if (method == UMBRA_SHADOWS_LIGHTVOLUME) {
             float t[3][W];
             for (int j = 0; j < W; j++) {
                 float q[3] = {px[j], py[j], pz[j]}, tj[3] = {1.f, 1.f, 1.f};
