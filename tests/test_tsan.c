@@ -1,15 +1,49 @@
-/* test_tsan.c -- the multi-threaded renderers for ThreadSanitizer: every
- * shadow method (and every shading model once) with 2 and 3 threads on a
- * small cloud, rendering twice with the same renderer (so that the cached
- * light grid is reused), and the images must equal the single-thread one
- * bit for bit. Built in every build (it is quick); the point is the
+/* test_tsan.c -- the thread pool and the multi-threaded renderers for
+ * ThreadSanitizer. The pool: many short runs, every task exactly once. The
+ * renderers: every shadow method (and every shading model once) with 2
+ * and 3 threads on a small cloud, rendering twice with the same renderer
+ * (so that the cached light grid is reused), and the images must equal
+ * the single-thread one bit for bit. Built in every build (it is quick); the point is the
  * -DUMBRA_TSAN=ON build of .ci/run, where any data race fails it
  * (TSAN_OPTIONS=halt_on_error=1). */
 #include "check.h"
+#include "internal.h"
 #include "umbra.h"
 
+#include <stdatomic.h>
 #include <stdlib.h>
 #include <string.h>
+
+/* The thread pool itself: many short runs of a few tasks each (the
+ * slicer's pattern), on 2 and 7 threads; every task must run exactly
+ * once, whichever worker's share it was in. */
+enum { POOL_RUNS = 20000, MAX_TASKS = 37 };
+static atomic_int hits[MAX_TASKS];
+
+static void pool_task(void *ctx, int64_t t, int worker)
+{
+    (void)ctx;
+    (void)worker;
+    atomic_fetch_add(&hits[t], 1);
+}
+
+static void test_pool(void)
+{
+    for (int threads = 2; threads <= 7; threads += 5) {
+        umbra_pool *p = umbra_pool_new(threads);
+        CHECK(p != NULL, "a pool of %d threads: %s", threads, umbra_error());
+        if (!p) continue;
+        int wrong = 0;
+        for (int r = 0; r < POOL_RUNS; r++) {
+            int n = 1 + (r * 7919) % MAX_TASKS;
+            for (int i = 0; i < n; i++) atomic_init(&hits[i], 0);
+            umbra_pool_run(p, n, pool_task, NULL);
+            for (int i = 0; i < n; i++) wrong += atomic_load(&hits[i]) != 1;
+        }
+        CHECK(wrong == 0, "%d threads: %d tasks did not run exactly once in %d runs", threads, wrong, POOL_RUNS);
+        umbra_pool_free(p);
+    }
+}
 
 static umbra_image *render(umbra_renderer *r, const umbra_volume *vol, const umbra_tf *tf,
                            const umbra_render_options *o)
@@ -33,6 +67,7 @@ static int same(const umbra_image *a, const umbra_image *b)
 
 int main(void)
 {
+    test_pool();
     umbra_volume *vol = umbra_demo_cloud(24);
     umbra_tf *tf = vol ? umbra_tf_preset("cloud", vol) : NULL;
     CHECK(vol && tf, "demo cloud and TF: %s", umbra_error());
