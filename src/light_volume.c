@@ -64,7 +64,6 @@ size_t umbra_light_grid_bytes(const umbra_light_grid *g)
     return (size_t)(g->n[0] * g->n[1] * g->n[2]) * (size_t)g->channels * sizeof(float);
 }
 
-
 static void layer_setup(umbra_sweep *sw)
 {
     float du = sw->lg[sw->u] * sw->seg, dw = sw->lg[sw->w] * sw->seg;
@@ -76,15 +75,6 @@ static void layer_setup(umbra_sweep *sw)
         sw->dp[a] = sw->lg[a] / sw->g->to_grid[a];
         sw->from_grid[a] = 1.f / sw->g->to_grid[a];
     }
-}
-
-/* The macrocell coordinate along axis a of index coordinate x >= 0, as
- * umbra_macrocell_index chooses it. */
-static inline int64_t cell_of(const umbra_macrocells *mc, float x, int a)
-{
-    int64_t i = (int64_t)x;
-    if (i > mc->imax[a]) i = mc->imax[a];
-    return i >> UMBRA_CELL_SHIFT;
 }
 
 void umbra_sweep_row_setup(const umbra_sweep *sw, int64_t iw, umbra_sweep_row *r)
@@ -103,8 +93,8 @@ void umbra_sweep_row_setup(const umbra_sweep *sw, int64_t iw, umbra_sweep_row *r
     r->row_inside = r->p1[m] >= 0.f && r->p1[m] <= s->hi[m] && r->p1[w] >= 0.f && r->p1[w] <= s->hi[w];
     const int64_t cstride[3] = {1, mc->n[0], mc->n[0] * mc->n[1]};
     r->cstride_u = cstride[u];
-    r->crow0 = cell_of(mc, r->p0[m], m) * cstride[m] + cell_of(mc, r->p0[w], w) * cstride[w];
-    r->crow1 = r->row_inside ? cell_of(mc, r->p1[m], m) * cstride[m] + cell_of(mc, r->p1[w], w) * cstride[w] : 0;
+    r->crow0 = umbra_macrocell_coord(mc, r->p0[m], m) * cstride[m] + umbra_macrocell_coord(mc, r->p0[w], w) * cstride[w];
+    r->crow1 = r->row_inside ? umbra_macrocell_coord(mc, r->p1[m], m) * cstride[m] + umbra_macrocell_coord(mc, r->p1[w], w) * cstride[w] : 0;
     /* Layer prev is read bilinearly at (iu + off_u + fu, iw + off_w + fw):
      * two rows of it, and 1 (unattenuated) where that point is off the
      * grid, where nothing has absorbed the light. */
@@ -168,8 +158,8 @@ static void sweep_row(void *ctx, int64_t iw, int worker)
         /* A segment that starts and ends in the same empty cell lies in it
          * (cells are convex): nothing absorbs, the light passes as it is. */
         if (inside) {
-            int64_t k0 = crow0 + cell_of(mc, p0[u], u) * cstride_u;
-            if (k0 == crow1 + cell_of(mc, p1[u], u) * cstride_u && mc->empty[k0]) {
+            int64_t k0 = crow0 + umbra_macrocell_coord(mc, p0[u], u) * cstride_u;
+            if (k0 == crow1 + umbra_macrocell_coord(mc, p1[u], u) * cstride_u && mc->empty[k0]) {
                 out[0] = T[0];
                 if (chroma) { out[1] = T[1]; out[2] = T[2]; }
                 continue;
@@ -216,7 +206,7 @@ umbra_light_grid *umbra_light_grid_build(const umbra_frame *fr, int64_t *nsample
     g->key = umbra_light_grid_key(fr);
 
     /* The vector rows: one channel, and node offsets within int32. */
-    int simd_rows = fr->simd && !fr->lut.chroma && (double)g->n[0] * (double)g->n[1] * (double)g->n[2] < 2147483647.0;
+    int simd_rows = fr->simd && !fr->lut.chroma && umbra_light_grid_fits_int32(g);
     umbra_sweep sw = {.fr = fr, .g = g, .simd = simd_rows ? fr->simd : NULL};
     double best = -1;
     for (int a = 0; a < 3; a++) {

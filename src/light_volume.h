@@ -21,6 +21,13 @@ umbra_light_grid *umbra_light_grid_build(const umbra_frame *fr, int64_t *nsample
 void umbra_light_grid_free(umbra_light_grid *g);
 size_t umbra_light_grid_bytes(const umbra_light_grid *g);
 
+/* Whether every float of the grid has an int32 offset (the vector
+ * kernels' gathers). */
+static inline int umbra_light_grid_fits_int32(const umbra_light_grid *g)
+{
+    return (double)g->n[0] * (double)g->n[1] * (double)g->n[2] * g->channels < 2147483647.0;
+}
+
 /* Light transmittance at volume index coordinates p (trilinear). */
 static inline void umbra_light_grid_lookup(const umbra_light_grid *g, const float p[3], float T[3])
 {

@@ -36,15 +36,19 @@ int umbra_macrocell_ray_runs(const umbra_macrocells *mc, const float base[3], co
 int umbra_macrocell_ray_range(const umbra_macrocells *mc, const float base[3], const float step[3],
                               float t0, float t1, float *ta, float *tb);
 
-/* The cell of index point p (inside the volume), chosen as the sampler
- * chooses its cell. */
+/* The cell coordinate along axis a of index coordinate x >= 0, chosen as
+ * the sampler chooses its cell. */
+static inline int64_t umbra_macrocell_coord(const umbra_macrocells *mc, float x, int a)
+{
+    int64_t i = (int64_t)x;
+    if (i > mc->imax[a]) i = mc->imax[a];
+    return i >> UMBRA_CELL_SHIFT;
+}
+
+/* The cell of index point p (inside the volume). */
 static inline int64_t umbra_macrocell_index(const umbra_macrocells *mc, const float p[3], int64_t c[3])
 {
-    for (int a = 0; a < 3; a++) {
-        int64_t i = (int64_t)p[a];
-        if (i > mc->imax[a]) i = mc->imax[a];
-        c[a] = i >> UMBRA_CELL_SHIFT;
-    }
+    for (int a = 0; a < 3; a++) c[a] = umbra_macrocell_coord(mc, p[a], a);
     return c[0] + mc->n[0] * (c[1] + mc->n[1] * c[2]);
 }
 
@@ -52,11 +56,8 @@ static inline int64_t umbra_macrocell_index(const umbra_macrocells *mc, const fl
  * axis, which the compiler keeps in registers (the slicer's samples). */
 static inline int umbra_macrocell_empty_at(const umbra_macrocells *mc, float x, float y, float z)
 {
-    int64_t i = (int64_t)x, j = (int64_t)y, k = (int64_t)z;
-    if (i > mc->imax[0]) i = mc->imax[0];
-    if (j > mc->imax[1]) j = mc->imax[1];
-    if (k > mc->imax[2]) k = mc->imax[2];
-    return mc->empty[(i >> UMBRA_CELL_SHIFT) + mc->n[0] * ((j >> UMBRA_CELL_SHIFT) + mc->n[1] * (k >> UMBRA_CELL_SHIFT))];
+    return mc->empty[umbra_macrocell_coord(mc, x, 0) +
+                     mc->n[0] * (umbra_macrocell_coord(mc, y, 1) + mc->n[1] * umbra_macrocell_coord(mc, z, 2))];
 }
 
 static inline int umbra_macrocell_empty(const umbra_macrocells *mc, const float p[3])

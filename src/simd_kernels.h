@@ -409,12 +409,6 @@ static void light_lookup_v(const umbra_light_grid *g, vec3 p, VM m, VF T[3])
     if (nc == 1) T[1] = T[2] = T[0];
 }
 
-/* Whether light_lookup_v's int32 offsets reach the whole grid. */
-static int grid_fits(const umbra_light_grid *g)
-{
-    return (double)g->n[0] * (double)g->n[1] * (double)g->n[2] * g->channels < 2147483647.0;
-}
-
 static int64_t march(const umbra_frame *fr, umbra_ray *ray, int64_t k, int64_t kend)
 {
     const umbra_sampler *s = &fr->smp;
@@ -470,7 +464,7 @@ static int64_t march(const umbra_frame *fr, umbra_ray *ray, int64_t k, int64_t k
         }
 
         VF T[3] = {one, one, one};
-        if (method == UMBRA_SHADOWS_LIGHTVOLUME && grid_fits(fr->grid)) {
+        if (method == UMBRA_SHADOWS_LIGHTVOLUME && umbra_light_grid_fits_int32(fr->grid)) {
             light_lookup_v(fr->grid, p, M_FROM_BITS(visible), T);
         } else if (method == UMBRA_SHADOWS_LIGHTVOLUME) {
             float t[3][W];
