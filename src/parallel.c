@@ -77,6 +77,19 @@ static int new_run(umbra_pool *p, unsigned long seen)
     return g != seen && !(g & 1);
 }
 
+/* A helper leaves a run (or backs off from one it came too late for):
+ * the last one out wakes the caller, which may be asleep in wait_idle
+ * for exactly this. Backing off without it lost that wake-up, and the
+ * caller slept for ever (test_tsan's pool test found it under TSan). */
+static void leave(umbra_pool *p)
+{
+    if (atomic_fetch_sub(&p->active, 1) == 1) {
+        pthread_mutex_lock(&p->mu);
+        pthread_cond_signal(&p->done);
+        pthread_mutex_unlock(&p->mu);
+    }
+}
+
 static void *worker_main(void *arg)
 {
     worker_arg *wa = arg;
@@ -95,16 +108,12 @@ static void *worker_main(void *arg)
         unsigned long g = atomic_load(&p->generation);
         atomic_fetch_add(&p->active, 1);
         if (atomic_load(&p->generation) != g || (g & 1)) {     /* the run moved on: back off */
-            atomic_fetch_sub(&p->active, 1);
+            leave(p);
             continue;
         }
         seen = g;
         work(p, id);
-        if (atomic_fetch_sub(&p->active, 1) == 1) {
-            pthread_mutex_lock(&p->mu);
-            pthread_cond_signal(&p->done);
-            pthread_mutex_unlock(&p->mu);
-        }
+        leave(p);
     }
     return NULL;
 }
