@@ -235,6 +235,53 @@ typedef struct {
 struct umbra_sweep;
 struct umbra_sweep_row;
 
+/* One image row of the slicer on one slice, with an orthographic camera:
+ * the active pixels' rays take their samples there, shaded with the light
+ * buffer's light (one channel) and composited. A pixel's sample on a whole
+ * segment lies at base + x du (index space) and reads the light buffer at
+ * texel coordinates (u0 + x dudx, v0 + x dvdx). The kernels and
+ * render_slice.c's scalar loop do exactly the same arithmetic. */
+typedef struct {
+    float *rgba;              /* the image row */
+    int32_t *x, *kl;          /* active pixels and their last slices, compacted in place */
+    int32_t n;                /* in: active pixels; out: those still active */
+    int32_t k;                /* the slice */
+    float base[3], du[3];
+    float half[3];            /* |half a segment| per axis: the whole-segment test */
+    float hi[3];              /* the box, index space: [0, hi] */
+    float u0, dudx, v0, dvdx;
+    const float *L;           /* the light buffer, lw x lh texels */
+    int32_t lw, lh;
+    int front;                /* composite front to back (else back to front) */
+    const umbra_view *view;
+    int32_t *clipped;         /* out: active pixels whose segment the box clips (the caller's) */
+    int32_t nclipped;
+    int64_t samples;          /* out: samples taken (not counting the clipped) */
+} umbra_eye_row;
+
+/* The slicer's light below this is treated as gone (0.1%: well under what
+ * an 8-bit image shows, like early ray termination for the eye). */
+#define UMBRA_LIGHT_GONE 1e-3f
+
+/* One row of the slicer's light buffer on one slice (one channel): the
+ * active texels' light rays take their samples there. A texel's sample on
+ * a whole segment (one the box does not clip) lies at base + x du, index
+ * space. The kernels and render_slice.c's scalar loop do exactly the same
+ * arithmetic. */
+typedef struct {
+    float *L;                 /* the row's light */
+    int32_t *x, *kl;          /* active texels and their last slices, compacted in place */
+    int32_t n;                /* in: active texels; out: those still active */
+    int32_t k;                /* the slice */
+    float base[3], du[3];
+    float half[3];            /* |half a segment| per axis: the whole-segment test */
+    float hi[3];              /* the box, index space: [0, hi] */
+    int fading;               /* texels whose light is gone leave the list */
+    int32_t *clipped;         /* out: active texels whose segment the box clips (the caller's) */
+    int32_t nclipped;
+    int64_t samples;          /* out: light samples taken (not counting the clipped) */
+} umbra_light_row;
+
 /* The vector kernels at one width (simd_kernels.h, compiled per width in
  * simd_avx2.c and simd_avx512.c). Each gives the scalar code's results
  * bit for bit. */
@@ -254,6 +301,12 @@ typedef struct umbra_simd {
     void (*batch_classify)(const umbra_frame *fr, umbra_batch *b, int eye);
     /* umbra_shade of an eye batch. */
     void (*batch_shade)(const umbra_frame *fr, const umbra_view *vw, umbra_batch *b);
+    /* An image row of the slicer on one slice, as render_slice.c's eye_row
+     * (whole segments have the table's opacity). */
+    void (*eye_row)(const umbra_frame *fr, umbra_eye_row *er);
+    /* A row of the slicer's light buffer on one slice, as render_slice.c's
+     * light_row (the light at whole segments is multiplied by 1 - alpha). */
+    void (*light_row)(const umbra_frame *fr, umbra_light_row *lr);
     /* A row of the light grid's sweep (one channel), as light_volume.c's
      * sweep_row; returns the light samples taken. */
     int64_t (*sweep_row)(const struct umbra_sweep *sw, const struct umbra_sweep_row *r);

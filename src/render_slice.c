@@ -16,24 +16,22 @@
 enum { ROWS_PER_TASK = 4, SLICE_RUNS = 6 };
 
 /* The slicer's work arrays, in the renderer's scratch slots (kept between
- * frames). Event lists take four slots each, from EYE_ACT and LIGHT_ACT. */
-enum { S_EYE, S_EYE_HOT, S_EYE_UV, S_EYE_ROW_KF, S_EYE_ROW_KL, S_LIGHT, S_LIGHT_HOT, S_LIGHT_ROW_KF,
-       S_LIGHT_ROW_KL, S_L, S_TMP, S_EYE_ACT, S_LIGHT_ACT = S_EYE_ACT + 4, S_END = S_LIGHT_ACT + 4 };
+ * frames). Event lists take five slots each, from EYE_ACT and LIGHT_ACT. */
+enum { S_EYE, S_EYE_HOT, S_EYE_UV, S_EYE_ROW_KF, S_EYE_ROW_KL, S_LIGHT, S_LIGHT_ROW_KF, S_LIGHT_ROW_KL,
+       S_L, S_TMP, S_CLIPPED, S_EYE_ACT, S_LIGHT_ACT = S_EYE_ACT + 5, S_END = S_LIGHT_ACT + 5 };
 _Static_assert((int)S_END <= (int)UMBRA_SCRATCH_SLOTS, "the renderer has too few scratch slots");
-
-/* Light below this is treated as gone (0.1%: well under what an 8-bit
- * image shows, like early ray termination for the eye). */
-#define LIGHT_GONE 1e-3f
 
 /* The default light buffer's finest resolution (see light_buffer_setup). */
 #define LIGHT_TEXELS_PER_VOXEL 1.5
 
 /* One ray, eye or light, with everything the slice loop needs as linear
  * functions of its parameter t (world units): computed once per frame.
- * The slice loop reads each active ray once per slice, so what it needs on
- * every slice is kept apart (slice_hot, 36 bytes): for the slices whose
- * whole segment lies inside the box the sample position is p0 + k dp. The
- * rest (slice_ray) is read only at the box's faces, where the segment is
+ * The slice loop reads each active eye ray once per slice, so what it
+ * needs on every slice is kept apart (slice_hot, 36 bytes): for the slices
+ * whose whole segment lies inside the box the sample position is p0 + k dp.
+ * Light rays need no such record: they are parallel, and their samples on
+ * a slice lie evenly along each row of the light buffer. The rest
+ * (slice_ray) is read only at the box's faces, where the segment is
  * clipped, and to build the event lists. */
 typedef struct {
     float p0[3], dp[3];       /* index-space sample position on slice k: p0 + k dp */
@@ -69,7 +67,7 @@ typedef struct {
     int64_t *start;           /* per row: its first event; start[h] = total */
     slice_event *ev;          /* each row's events sorted by kf */
     row_state *row;           /* per row: how many events have entered, are active */
-    int32_t *active;          /* per event slot: the row-relative event index */
+    int32_t *x, *kl;          /* per active event: its pixel or texel in the row, its last slice */
 } active_rows;
 
 typedef struct {
@@ -93,7 +91,20 @@ typedef struct {
     float sl;                       /* s.l */
     float *L, *tmp;                 /* light per texel (channels each), blur scratch */
     slice_ray *light;               /* per texel */
-    slice_hot *light_hot;
+    /* Light ray (i, j)'s sample on slice k, where its segment is whole:
+     * light_p + i light_du + j light_dv + k light_dk (index space). */
+    double light_p[3], light_du[3], light_dv[3], light_dk[3];
+    float light_seg, light_half[3]; /* a light segment's length; |half of it| per axis */
+    int light_vector;               /* the vector kernels take the light rows */
+    /* Orthographic camera: eye ray (x, y)'s sample on slice k, where its
+     * segment is whole, is eye_p + x eye_du + y eye_dv + k eye_dk, and
+     * its light-buffer texel coordinates likewise (u, v in uv[2]). */
+    int eye_affine;                 /* eye_row takes the image rows */
+    double eye_p[3], eye_du[3], eye_dv[3], eye_dk[3];
+    double uv_p[2], uv_du[2], uv_dv[2], uv_dk[2];
+    float eye_half[3];
+    int32_t *clipped;               /* per worker, nclipped_max: light_row's and eye_row's clipped ones */
+    int32_t nclipped_max;           /* max(lw, image width) */
     int32_t *light_row_kf, *light_row_kl;
     /* Forward-scattering blur: variance gained per slice, accumulated until
      * worth a blur; rows [blur_j0, blur_j1) are blurred. */
@@ -194,9 +205,26 @@ static void light_at(const slicer *sl, float u, float v, float T[3])
     if (nc == 1) T[1] = T[2] = T[0];
 }
 
-/* The sample of ray h/r on slice k: the length of its segment (clipped to
- * the box) and its index position. Returns 0 when the segment misses the
- * volume or the sample lies in an empty cell (it would contribute
+/* The sample of ray r (segments seg long) on slice k where the box clips
+ * the segment: its length, midpoint (ray parameter) and index position,
+ * unclamped; 0 when the segment misses the box. */
+static int clipped_sample(const slice_ray *r, float seg, int32_t k, float *len, float *m, float p[3])
+{
+    float tk = r->tk0 + (float)k * r->dtk;
+    float lo = tk - 0.5f * seg, hi = tk + 0.5f * seg;
+    float a = lo > r->t0 ? lo : r->t0, b = hi < r->t1 ? hi : r->t1;
+    if (!(b > a)) return 0;
+    *len = b - a;
+    *m = 0.5f * (a + b);
+    p[0] = r->base[0] + r->step[0] * *m;
+    p[1] = r->base[1] + r->step[1] * *m;
+    p[2] = r->base[2] + r->step[2] * *m;
+    return 1;
+}
+
+/* The sample of eye ray h/r on slice k: the length of its segment (clipped
+ * to the box) and its index position. Returns 0 when the segment misses
+ * the volume or the sample lies in an empty cell (it would contribute
  * nothing), 1 for a whole segment, 2 for a clipped one, whose midpoint
  * (ray parameter) is then *m. */
 static inline int slice_sample(const slicer *sl, const slice_hot *h, const slice_ray *r, int32_t k,
@@ -214,15 +242,9 @@ static inline int slice_sample(const slicer *sl, const slice_hot *h, const slice
         y = h->p0[1] + kf * h->dp[1];
         z = h->p0[2] + kf * h->dp[2];
     } else {
-        float tk = r->tk0 + (float)k * r->dtk;
-        float lo = tk - 0.5f * h->seg, hi = tk + 0.5f * h->seg;
-        float a = lo > r->t0 ? lo : r->t0, b = hi < r->t1 ? hi : r->t1;
-        if (!(b > a)) return 0;
-        *len = b - a;
-        *m = 0.5f * (a + b);
-        x = r->base[0] + r->step[0] * *m;
-        y = r->base[1] + r->step[1] * *m;
-        z = r->base[2] + r->step[2] * *m;
+        float q[3];
+        if (!clipped_sample(r, h->seg, k, len, m, q)) return 0;
+        x = q[0]; y = q[1]; z = q[2];
     }
     x = x < 0.f ? 0.f : x > smp->hi[0] ? smp->hi[0] : x;
     y = y < 0.f ? 0.f : y > smp->hi[1] ? smp->hi[1] : y;
@@ -252,8 +274,9 @@ static int active_init(active_rows *ar, const slice_ray *rays, int w, int h, umb
     }
     ar->start[h] = total;
     ar->ev = umbra_scratch_get(sc, slot + 2, (size_t)total * sizeof(slice_event), what);
-    ar->active = umbra_scratch_get(sc, slot + 3, (size_t)total * sizeof(int32_t), what);
-    if (!ar->ev || !ar->active) return -1;
+    ar->x = umbra_scratch_get(sc, slot + 3, (size_t)total * sizeof(int32_t), what);
+    ar->kl = umbra_scratch_get(sc, slot + 4, (size_t)total * sizeof(int32_t), what);
+    if (!ar->ev || !ar->x || !ar->kl) return -1;
     for (int y = 0; y < h; y++) {
         slice_event *e = ar->ev + ar->start[y];
         int n = 0;
@@ -266,18 +289,21 @@ static int active_init(active_rows *ar, const slice_ray *rays, int w, int h, umb
     return 0;
 }
 
-/* Add the events of row y whose first slice is k; returns the row's list
- * (indices into ev + start[y]). */
-static int32_t *active_update(active_rows *ar, int y, int32_t k)
+/* Add the events of row y whose first slice is k to the row's list, which
+ * starts at x + start[y] and kl + start[y]; returns its length. */
+static int32_t active_update(active_rows *ar, int y, int32_t k)
 {
     const slice_event *ev = ar->ev + ar->start[y];
     int32_t count = (int32_t)(ar->start[y + 1] - ar->start[y]);
-    int32_t *act = ar->active + ar->start[y];
+    int32_t *x = ar->x + ar->start[y], *kl = ar->kl + ar->start[y];
     int32_t e = ar->row[y].entered, n = ar->row[y].nactive;
-    while (e < count && ev[e].kf <= k) act[n++] = e++;
+    for (; e < count && ev[e].kf <= k; e++, n++) {
+        x[n] = ev[e].x;
+        kl[n] = ev[e].kl;
+    }
     ar->row[y].entered = e;
     ar->row[y].nactive = n;
-    return act;
+    return n;
 }
 
 /* One slice's samples, gathered from the active lists for the batch
@@ -319,6 +345,64 @@ static void batch_classify(const slicer *sl, umbra_batch *b, int eye)
             b->grad[ch][j] = grad[ch];
         }
     }
+}
+
+/* Composite a sample of colour rgb and opacity alpha into pixel out. */
+static inline void composite(float out[4], const float rgb[3], float alpha, int front)
+{
+    if (front) {
+        float w = (1.f - out[3]) * alpha;
+        out[0] += w * rgb[0];
+        out[1] += w * rgb[1];
+        out[2] += w * rgb[2];
+        out[3] += w;
+    } else {
+        out[0] = alpha * rgb[0] + (1.f - alpha) * out[0];
+        out[1] = alpha * rgb[1] + (1.f - alpha) * out[1];
+        out[2] = alpha * rgb[2] + (1.f - alpha) * out[2];
+        out[3] = alpha + (1.f - alpha) * out[3];
+    }
+}
+
+/* The active pixels of one image row on one slice take their samples
+ * (umbra_eye_row; orthographic camera, one light channel, segments of the
+ * table's length); those whose segment the box clips are left to the
+ * caller. The vector kernels' eye_row does the same arithmetic. */
+static void eye_row(const slicer *sl, umbra_eye_row *er)
+{
+    const umbra_frame *fr = sl->fr;
+    const umbra_sampler *smp = &fr->smp;
+    int32_t keep = 0;
+    for (int32_t q = 0; q < er->n; q++) {
+        const int32_t x = er->x[q];
+        float *out = er->rgba + 4 * (size_t)x;
+        if (er->k > er->kl[q] || (er->front && out[3] >= fr->ert)) continue;   /* done: leaves the list */
+        er->x[keep] = x;
+        er->kl[keep++] = er->kl[q];
+        const float fx = (float)x;
+        float p[3] = {er->base[0] + fx * er->du[0], er->base[1] + fx * er->du[1], er->base[2] + fx * er->du[2]};
+        if (!(p[0] - er->half[0] >= 0.f && p[0] + er->half[0] <= er->hi[0] && p[1] - er->half[1] >= 0.f &&
+              p[1] + er->half[1] <= er->hi[1] && p[2] - er->half[2] >= 0.f && p[2] + er->half[2] <= er->hi[2])) {
+            er->clipped[er->nclipped++] = x;
+            continue;
+        }
+        for (int a = 0; a < 3; a++) p[a] = p[a] < 0.f ? 0.f : p[a] > er->hi[a] ? er->hi[a] : p[a];
+        if (umbra_macrocell_empty(fr->mc, p)) continue;
+        er->samples++;
+        umbra_class c;
+        umbra_lut_lookup(&fr->lut, smp->sample(smp, p[0], p[1], p[2]), &c);
+        if (!(c.sigma > 0.f)) continue;
+        float grad[3] = {0, 0, 0}, T[3], rgb[3];
+        if (fr->sh.needs_gradient) umbra_sampler_gradient(smp, p[0], p[1], p[2], grad);
+        /* The light that passed the slices before, dimmed by half this
+         * sample's own segment. */
+        light_at(sl, er->u0 + fx * er->dudx, er->v0 + fx * er->dvdx, T);
+        float own = sqrtf(1.f - c.alpha);
+        T[0] *= own; T[1] *= own; T[2] *= own;
+        umbra_shade(&fr->sh, er->view, c.rgb, grad, T, rgb);
+        composite(out, rgb, c.alpha, er->front);
+    }
+    er->n = keep;
 }
 
 /* Shade and composite the eye samples of a batch into their pixels. */
@@ -373,20 +457,8 @@ static void eye_flush(const slicer *sl, slice_batch *bt)
         }
     for (int j = 0; j < b->n; j++) {
         if (!(b->sigma[j] > 0.f)) continue;
-        float *out = sl->img->rgba + 4 * bt->at[j], alpha = b->alpha[j];
         float rgb[3] = {b->out[0][j], b->out[1][j], b->out[2][j]};
-        if (sl->front) {
-            float w = (1.f - out[3]) * alpha;
-            out[0] += w * rgb[0];
-            out[1] += w * rgb[1];
-            out[2] += w * rgb[2];
-            out[3] += w;
-        } else {
-            out[0] = alpha * rgb[0] + (1.f - alpha) * out[0];
-            out[1] = alpha * rgb[1] + (1.f - alpha) * out[1];
-            out[2] = alpha * rgb[2] + (1.f - alpha) * out[2];
-            out[3] = alpha + (1.f - alpha) * out[3];
-        }
+        composite(sl->img->rgba + 4 * bt->at[j], rgb, b->alpha[j], sl->front);
     }
     b->n = 0;
 }
@@ -404,14 +476,43 @@ static void eye_rows(void *ctx, int64_t task, int worker)
     if (y1 > img->height) y1 = img->height;
     for (int y = (int)task * ROWS_PER_TASK; y < y1; y++) {
         if (k < sl->eye_row_kf[y] || k > sl->eye_row_kl[y]) continue;
-        int32_t *act = active_update(&sl->eye_act, y, k);
-        const slice_event *ev = sl->eye_act.ev + sl->eye_act.start[y];
-        int32_t keep = 0, n = sl->eye_act.row[y].nactive;
+        int32_t n = active_update(&sl->eye_act, y, k), keep = 0;
+        int32_t *xs = sl->eye_act.x + sl->eye_act.start[y], *kls = sl->eye_act.kl + sl->eye_act.start[y];
+        if (sl->eye_affine) {
+            umbra_eye_row er = {.rgba = img->rgba + 4 * (size_t)y * img->width, .x = xs, .kl = kls, .n = n, .k = k,
+                                .L = sl->L, .lw = sl->lw, .lh = sl->lh, .front = sl->front, .view = &sl->view,
+                                .clipped = sl->clipped + (size_t)worker * sl->nclipped_max};
+            for (int a = 0; a < 3; a++) {
+                er.base[a] = (float)(sl->eye_p[a] + (double)y * sl->eye_dv[a] + (double)k * sl->eye_dk[a]);
+                er.du[a] = (float)sl->eye_du[a];
+                er.half[a] = sl->eye_half[a];
+                er.hi[a] = fr->smp.hi[a];
+            }
+            er.u0 = (float)(sl->uv_p[0] + (double)y * sl->uv_dv[0] + (double)k * sl->uv_dk[0]);
+            er.v0 = (float)(sl->uv_p[1] + (double)y * sl->uv_dv[1] + (double)k * sl->uv_dk[1]);
+            er.dudx = (float)sl->uv_du[0];
+            er.dvdx = (float)sl->uv_du[1];
+            if (fr->simd) fr->simd->eye_row(fr, &er);
+            else eye_row(sl, &er);
+            sl->eye_act.row[y].nactive = er.n;
+            nsamples += er.samples;
+            /* The clipped ones the general way. */
+            for (int32_t q = 0; q < er.nclipped; q++) {
+                size_t pix = (size_t)y * img->width + er.clipped[q];
+                float len, m = 0.f, p[3];
+                int got = slice_sample(sl, &sl->eye_hot[pix], &sl->eye[pix], k, &len, &m, p);
+                if (!got) continue;
+                nsamples++;
+                batch_add(&bt, p, got, len, m, pix);
+                if (bt.b.n == sl->batch) eye_flush(sl, &bt);
+            }
+            continue;
+        }
         for (int32_t q = 0; q < n; q++) {
-            const slice_event *e = &ev[act[q]];
-            size_t pix = (size_t)y * img->width + e->x;
-            if (k > e->kl || (sl->front && img->rgba[4 * pix + 3] >= fr->ert)) continue;  /* done: leaves the list */
-            act[keep++] = act[q];
+            size_t pix = (size_t)y * img->width + xs[q];
+            if (k > kls[q] || (sl->front && img->rgba[4 * pix + 3] >= fr->ert)) continue;  /* done: leaves the list */
+            xs[keep] = xs[q];
+            kls[keep++] = kls[q];
             float len, m = 0.f, p[3];
             int got = slice_sample(sl, &sl->eye_hot[pix], &sl->eye[pix], k, &len, &m, p);
             if (!got) continue;
@@ -425,25 +526,56 @@ static void eye_rows(void *ctx, int64_t task, int worker)
     fr->count[worker].samples += nsamples;
 }
 
-/* Attenuate the light of a batch's texels by their samples. */
-static void light_flush(const slicer *sl, slice_batch *bt)
+/* Dim the light L of a texel by its sample at index point p, len long. */
+static void light_sample(const slicer *sl, float *L, const float p[3], float len)
 {
     const umbra_frame *fr = sl->fr;
-    umbra_batch *b = &bt->b;
-    batch_classify(sl, b, 0);
-    for (int j = 0; j < b->n; j++) {
-        float sigma = b->sigma[j], len = bt->len[j], kc[3];
-        if (!(sigma > 0.f)) continue;
-        float *L = sl->L + bt->at[j] * sl->channels;
-        if (fr->lut.chroma) {
-            umbra_lut_chroma(&fr->lut, b->value[j], kc);
-            for (int ch = 0; ch < 3; ch++) L[ch] *= expf(-sigma * kc[ch] * len);
-        } else {
-            L[0] *= sl->light_is_nominal && fabsf(len - fr->lut.d) < 1e-6f * fr->lut.d
-                  ? 1.f - b->alpha[j] : expf(-sigma * len);
-        }
+    const umbra_sampler *smp = &fr->smp;
+    float value = smp->sample(smp, p[0], p[1], p[2]), kc[3];
+    umbra_class c;
+    umbra_lut_lookup(&fr->lut, value, &c);
+    if (!(c.sigma > 0.f)) return;
+    if (fr->lut.chroma) {
+        umbra_lut_chroma(&fr->lut, value, kc);
+        for (int ch = 0; ch < 3; ch++) L[ch] *= expf(-c.sigma * kc[ch] * len);
+    } else {
+        L[0] *= sl->light_is_nominal && fabsf(len - fr->lut.d) < 1e-6f * fr->lut.d ? 1.f - c.alpha
+                                                                                  : expf(-c.sigma * len);
     }
-    b->n = 0;
+}
+
+/* The active texels of one light row on one slice take their samples
+ * (umbra_light_row); those whose segment the box clips are left to the
+ * caller. The vector kernels' light_row does the same arithmetic. */
+static void light_row(const slicer *sl, umbra_light_row *lr)
+{
+    const umbra_macrocells *mc = sl->fr->mc;
+    const int nc = sl->channels;
+    int32_t keep = 0;
+    for (int32_t q = 0; q < lr->n; q++) {
+        const int32_t x = lr->x[q];
+        if (lr->k > lr->kl[q]) continue;
+        /* Light that is (almost) gone stays gone: further slices could
+         * only dim it more. Not with the blur, which brings light back. */
+        float *L = lr->L + (size_t)x * nc;
+        if (lr->fading && L[0] < UMBRA_LIGHT_GONE &&
+            (nc == 1 || (L[1] < UMBRA_LIGHT_GONE && L[2] < UMBRA_LIGHT_GONE)))
+            continue;
+        lr->x[keep] = x;
+        lr->kl[keep++] = lr->kl[q];
+        const float fx = (float)x;
+        float p[3] = {lr->base[0] + fx * lr->du[0], lr->base[1] + fx * lr->du[1], lr->base[2] + fx * lr->du[2]};
+        if (!(p[0] - lr->half[0] >= 0.f && p[0] + lr->half[0] <= lr->hi[0] && p[1] - lr->half[1] >= 0.f &&
+              p[1] + lr->half[1] <= lr->hi[1] && p[2] - lr->half[2] >= 0.f && p[2] + lr->half[2] <= lr->hi[2])) {
+            lr->clipped[lr->nclipped++] = x;
+            continue;
+        }
+        for (int a = 0; a < 3; a++) p[a] = p[a] < 0.f ? 0.f : p[a] > lr->hi[a] ? lr->hi[a] : p[a];
+        if (umbra_macrocell_empty(mc, p)) continue;
+        lr->samples++;
+        light_sample(sl, L, p, sl->light_seg);
+    }
+    lr->n = keep;
 }
 
 static void light_rows(void *ctx, int64_t task, int worker)
@@ -451,36 +583,37 @@ static void light_rows(void *ctx, int64_t task, int worker)
     slicer *sl = ctx;
     umbra_frame *fr = sl->fr;
     const int32_t k = sl->k;
-    const int fading = sl->blur_var_per_slice == 0;
+    const int nc = sl->channels;
     int64_t nsamples = 0;
-    slice_batch bt;
-    memset(&bt, 0, sizeof bt);
     int j1 = (int)(task + 1) * ROWS_PER_TASK;
     if (j1 > sl->lh) j1 = sl->lh;
     for (int j = (int)task * ROWS_PER_TASK; j < j1; j++) {
         if (k < sl->light_row_kf[j] || k > sl->light_row_kl[j]) continue;
-        int32_t *act = active_update(&sl->light_act, j, k);
-        const slice_event *ev = sl->light_act.ev + sl->light_act.start[j];
-        int32_t keep = 0, n = sl->light_act.row[j].nactive;
-        for (int32_t q = 0; q < n; q++) {
-            const slice_event *e = &ev[act[q]];
-            size_t t = (size_t)j * sl->lw + e->x;
-            if (k > e->kl) continue;
-            /* Light that is (almost) gone stays gone: further slices could
-             * only dim it more. Not with the blur, which brings light back. */
-            const float *L = sl->L + t * sl->channels;
-            if (fading && L[0] < LIGHT_GONE && (sl->channels == 1 || (L[1] < LIGHT_GONE && L[2] < LIGHT_GONE)))
-                continue;
-            act[keep++] = act[q];
-            float len, m, p[3];
-            if (!slice_sample(sl, &sl->light_hot[t], &sl->light[t], k, &len, &m, p)) continue;
-            nsamples++;
-            batch_add(&bt, p, 1, len, m, t);
-            if (bt.b.n == sl->batch) light_flush(sl, &bt);
+        umbra_light_row lr = {.L = sl->L + (size_t)j * sl->lw * nc, .k = k, .fading = sl->blur_var_per_slice == 0,
+                              .clipped = sl->clipped + (size_t)worker * sl->nclipped_max};
+        lr.n = active_update(&sl->light_act, j, k);
+        lr.x = sl->light_act.x + sl->light_act.start[j];
+        lr.kl = sl->light_act.kl + sl->light_act.start[j];
+        for (int a = 0; a < 3; a++) {
+            lr.base[a] = (float)(sl->light_p[a] + (double)j * sl->light_dv[a] + (double)k * sl->light_dk[a]);
+            lr.du[a] = (float)sl->light_du[a];
+            lr.half[a] = sl->light_half[a];
+            lr.hi[a] = fr->smp.hi[a];
         }
-        sl->light_act.row[j].nactive = keep;
+        if (sl->light_vector) fr->simd->light_row(fr, &lr);
+        else light_row(sl, &lr);
+        sl->light_act.row[j].nactive = lr.n;
+        nsamples += lr.samples;
+        for (int32_t q = 0; q < lr.nclipped; q++) {
+            size_t t = (size_t)j * sl->lw + lr.clipped[q];
+            float len, m, p[3];
+            if (!clipped_sample(&sl->light[t], sl->light_seg, k, &len, &m, p)) continue;
+            for (int a = 0; a < 3; a++) p[a] = p[a] < 0.f ? 0.f : p[a] > lr.hi[a] ? lr.hi[a] : p[a];
+            if (umbra_macrocell_empty(fr->mc, p)) continue;
+            nsamples++;
+            light_sample(sl, sl->L + t * nc, p, len);
+        }
     }
-    if (bt.b.n) light_flush(sl, &bt);
     fr->count[worker].light_samples += nsamples;
 }
 
@@ -579,8 +712,8 @@ static void light_ray_row(void *ctx, int64_t j, int worker)
         double base[3], t0 = 0, t1 = 0;
         for (int a = 0; a < 3; a++) base[a] = sl->lbase[a] + sl->ts * (i * sl->lu[a] + (double)j * sl->lv[a]);
         int hit = umbra_box_clip(sl->fr->vol, base, sl->fr->l, -INFINITY, &t0, &t1);
-        size_t t = (size_t)j * sl->lw + i;
-        ray_setup(sl, base, sl->fr->l, t0, t1, hit, sl->nslices, &sl->light[t], &sl->light_hot[t]);
+        slice_hot unused;   /* light rays' samples come from light_p... */
+        ray_setup(sl, base, sl->fr->l, t0, t1, hit, sl->nslices, &sl->light[(size_t)j * sl->lw + i], &unused);
     }
 }
 
@@ -608,6 +741,68 @@ static void eye_ray_row(void *ctx, int64_t y, int worker)
         uv->v0 = (float)(r->vb + (double)r->vs * r->tk0);
         uv->dv = (float)((double)r->vs * r->dtk);
     }
+}
+
+/* Where the light rays' samples lie: light ray (i, j) starts at texel
+ * (i, j)'s centre, lbase + ts (i lu + j lv), and crosses slice k at
+ * tk0 + k dtk (as ray_setup has it), so its sample there is affine in
+ * i, j and k. */
+static void light_geometry(slicer *sl)
+{
+    const umbra_volume *vol = sl->fr->vol;
+    const double *l = sl->fr->l;
+    double sd = v3_dot(l, sl->s), dtk = -sl->d / sd;
+    double lbs = v3_dot(sl->lbase, sl->s), lus = v3_dot(sl->lu, sl->s), lvs = v3_dot(sl->lv, sl->s);
+    sl->light_seg = (float)fabs(dtk);
+    for (int a = 0; a < 3; a++) {
+        double step = l[a] / vol->spacing[a];
+        sl->light_p[a] = (sl->lbase[a] - vol->origin[a]) / vol->spacing[a] + step * (sl->c_top - lbs) / sd;
+        sl->light_du[a] = sl->ts * (sl->lu[a] / vol->spacing[a] - step * lus / sd);
+        sl->light_dv[a] = sl->ts * (sl->lv[a] / vol->spacing[a] - step * lvs / sd);
+        sl->light_dk[a] = step * dtk;
+        sl->light_half[a] = (float)fabs(0.5 * sl->light_dk[a]);
+    }
+    /* The kernels take one channel, whole segments of the table's length. */
+    sl->light_vector = sl->fr->simd && sl->channels == 1 && sl->light_is_nominal &&
+                       fabsf(sl->light_seg - sl->fr->lut.d) < 1e-6f * sl->fr->lut.d;
+}
+
+/* With an orthographic camera the eye rays are parallel and start on a
+ * plane, so (as for the light rays) their samples and light-buffer
+ * coordinates are affine in x, y and k. The fast path takes one light
+ * channel and whole segments of the table's length. */
+static void eye_geometry(slicer *sl)
+{
+    umbra_frame *fr = sl->fr;
+    const umbra_volume *vol = fr->vol;
+    double org[3], dir[3], ox[3], oy[3];
+    umbra_camera_ray(&fr->cam, 0.5, 0.5, org, dir);
+    umbra_camera_ray(&fr->cam, 1.5, 0.5, ox, dir);
+    umbra_camera_ray(&fr->cam, 0.5, 1.5, oy, dir);
+    for (int a = 0; a < 3; a++) { ox[a] -= org[a]; oy[a] -= org[a]; }
+    double sd = v3_dot(dir, sl->s), dtk = -sl->d / sd, rel[3];
+    if (fr->cam.perspective || fabs(sd) < 1e-9) return;
+    double os = v3_dot(org, sl->s), oxs = v3_dot(ox, sl->s), oys = v3_dot(oy, sl->s);
+    for (int a = 0; a < 3; a++) {
+        double step = dir[a] / vol->spacing[a];
+        sl->eye_p[a] = (org[a] - vol->origin[a]) / vol->spacing[a] + step * (sl->c_top - os) / sd;
+        sl->eye_du[a] = ox[a] / vol->spacing[a] - step * oxs / sd;
+        sl->eye_dv[a] = oy[a] / vol->spacing[a] - step * oys / sd;
+        sl->eye_dk[a] = step * dtk;
+        sl->eye_half[a] = (float)fabs(0.5 * sl->eye_dk[a]);
+        rel[a] = org[a] - sl->lbase[a];
+    }
+    const double *axis[2] = {sl->lu, sl->lv};
+    for (int c = 0; c < 2; c++) {
+        double dl = v3_dot(dir, axis[c]) / sl->ts;
+        sl->uv_p[c] = v3_dot(rel, axis[c]) / sl->ts + dl * (sl->c_top - os) / sd;
+        sl->uv_du[c] = v3_dot(ox, axis[c]) / sl->ts - dl * oxs / sd;
+        sl->uv_dv[c] = v3_dot(oy, axis[c]) / sl->ts - dl * oys / sd;
+        sl->uv_dk[c] = dl * dtk;
+    }
+    float seg = (float)fabs(dtk);
+    sl->eye_affine = sl->channels == 1 && sl->light_is_nominal && fabsf(seg - fr->lut.d) < 1e-6f * fr->lut.d &&
+                     (uint64_t)sl->lw * sl->lh < (uint64_t)1 << 30 && (uint64_t)sl->img->width * 4 < (uint64_t)1 << 30;
 }
 
 /* The light buffer: a plane perpendicular to l covering the projected
@@ -654,16 +849,19 @@ static int light_buffer_setup(slicer *sl, int32_t nslices)
         sl->lbase[a] = (umin - sl->ts) * sl->lu[a] + (vmin - sl->ts) * sl->lv[a];
     sl->channels = fr->lut.chroma ? 3 : 1;
     size_t texels = (size_t)sl->lw * sl->lh;
-    uint64_t bytes = (uint64_t)texels * (sizeof(slice_ray) + sizeof(slice_hot) + 2 * sl->channels * sizeof(float));
+    uint64_t bytes = (uint64_t)texels * (sizeof(slice_ray) + 2 * sl->channels * sizeof(float));
     if (umbra_check_alloc(bytes, "the light buffer")) return -1;
     umbra_scratch *sc = fr->scratch;
     const char *what = "the light buffer";
     sl->L = umbra_scratch_get(sc, S_L, texels * sl->channels * sizeof(float), what);
     sl->light = umbra_scratch_get(sc, S_LIGHT, texels * sizeof(slice_ray), what);
-    sl->light_hot = umbra_scratch_get(sc, S_LIGHT_HOT, texels * sizeof(slice_hot), what);
+    sl->nclipped_max = sl->lw > sl->img->width ? sl->lw : sl->img->width;
+    sl->clipped = umbra_scratch_get(sc, S_CLIPPED, (size_t)umbra_pool_threads(fr->pool) * sl->nclipped_max * sizeof(int32_t), what);
     if (fr->opt->light_blur > 0) sl->tmp = umbra_scratch_get(sc, S_TMP, texels * sl->channels * sizeof(float), what);
-    if (!sl->L || !sl->light || !sl->light_hot || (fr->opt->light_blur > 0 && !sl->tmp)) return -1;
+    if (!sl->L || !sl->light || !sl->clipped || (fr->opt->light_blur > 0 && !sl->tmp)) return -1;
     for (size_t t = 0; t < texels * sl->channels; t++) sl->L[t] = 1.f;
+    light_geometry(sl);
+    eye_geometry(sl);
     umbra_pool_run(fr->pool, sl->lh, light_ray_row, sl);
     if (row_ranges(sl->light, sl->lw, sl->lh, &sl->light_row_kf, &sl->light_row_kl, sc, S_LIGHT_ROW_KF)) return -1;
     if (active_init(&sl->light_act, sl->light, sl->lw, sl->lh, sc, S_LIGHT_ACT)) return -1;
@@ -724,8 +922,7 @@ int umbra_render_slices(umbra_frame *fr, umbra_image *img, umbra_stats *st)
     umbra_pool_run(fr->pool, img->height, eye_ray_row, &sl);
     if (row_ranges(sl.eye, img->width, img->height, &sl.eye_row_kf, &sl.eye_row_kl, sc, S_EYE_ROW_KF)) return -1;
     if (active_init(&sl.eye_act, sl.eye, img->width, img->height, sc, S_EYE_ACT)) return -1;
-    st->light_bytes = (size_t)sl.lw * sl.lh * (sizeof(slice_ray) + sizeof(slice_hot) +
-                                               (size_t)sl.channels * (sl.tmp ? 2 : 1) * sizeof(float));
+    st->light_bytes = (size_t)sl.lw * sl.lh * (sizeof(slice_ray) + (size_t)sl.channels * (sl.tmp ? 2 : 1) * sizeof(float));
 
     int64_t eye_tasks = (img->height + ROWS_PER_TASK - 1) / ROWS_PER_TASK;
     int64_t light_tasks = (sl.lh + ROWS_PER_TASK - 1) / ROWS_PER_TASK;

@@ -11,6 +11,7 @@
 #define UMBRA_SIMD_H
 
 #include <immintrin.h>
+#include <stdint.h>
 
 #if defined(__FMA__)
 #error "the vector code must be compiled without FMA: its results must round as the scalar code's"
@@ -45,6 +46,28 @@ typedef __m256 VM;
 #define M_ALL() _mm256_castsi256_ps(_mm256_set1_epi32(-1))
 #define LOADU(p) _mm256_loadu_ps(p)
 #define STOREU(p, v) _mm256_storeu_ps(p, v)
+#define LOADU_I(p) _mm256_loadu_si256((const __m256i *)(const void *)(p))
+/* Store the lanes of v whose bit is set in `bits`, in order, at dst;
+ * returns how many (AVX2 has no compress: one lane at a time). */
+static inline int compress_store_i(int32_t *dst, int bits, __m256i v)
+{
+    int32_t t[8], n = 0;
+    _mm256_storeu_si256((__m256i *)(void *)t, v);
+    for (; bits; bits &= bits - 1) dst[n++] = t[__builtin_ctz((unsigned)bits)];
+    return n;
+}
+/* base[idx] = v in the lanes whose bit is set (no two lanes alike). */
+static inline void scatter_f(float *base, __m256i idx, int bits, __m256 v)
+{
+    int32_t i[8];
+    float f[8];
+    _mm256_storeu_si256((__m256i *)(void *)i, idx);
+    _mm256_storeu_ps(f, v);
+    for (; bits; bits &= bits - 1) {
+        int j = __builtin_ctz((unsigned)bits);
+        base[i[j]] = f[j];
+    }
+}
 #define ISPLAT(x) _mm256_set1_epi32(x)
 #define IZERO() _mm256_setzero_si256()
 #define IADD(a, b) _mm256_add_epi32(a, b)
@@ -101,6 +124,16 @@ typedef __mmask16 VM;
 #define M_ALL() ((__mmask16)0xffff)
 #define LOADU(p) _mm512_loadu_ps(p)
 #define STOREU(p, v) _mm512_storeu_ps(p, v)
+#define LOADU_I(p) _mm512_loadu_si512((const void *)(p))
+static inline int compress_store_i(int32_t *dst, int bits, __m512i v)
+{
+    _mm512_mask_compressstoreu_epi32(dst, (__mmask16)bits, v);
+    return __builtin_popcount((unsigned)bits);
+}
+static inline void scatter_f(float *base, __m512i idx, int bits, __m512 v)
+{
+    _mm512_mask_i32scatter_ps(base, (__mmask16)bits, idx, v, 4);
+}
 #define ISPLAT(x) _mm512_set1_epi32(x)
 #define IZERO() _mm512_setzero_si512()
 #define IADD(a, b) _mm512_add_epi32(a, b)

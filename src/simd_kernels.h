@@ -522,6 +522,152 @@ static void batch_shade(const umbra_frame *fr, const umbra_view *vw, umbra_batch
     for (int ch = 0; ch < 3; ch++) STOREU(b->out[ch], out[ch]);
 }
 
+/* ---- the slicer's light buffer ---- */
+
+/* render_slice.c's light_row, W texels at a time: the same tests and the
+ * same products. */
+static void light_row(const umbra_frame *fr, umbra_light_row *lr)
+{
+    const VF gone = SPLAT(UMBRA_LIGHT_GONE), one = SPLAT(1.f);
+    const VI kminus1 = ISPLAT(lr->k - 1);
+    int32_t keep = 0;
+    for (int32_t q = 0; q < lr->n; q += W) {
+        const int m = lr->n - q < W ? lr->n - q : W;
+        int32_t xs[W], kls[W];
+        const int32_t *xin = lr->x + q, *klin = lr->kl + q;
+        if (m < W) {               /* the list's tail: no reads past its end */
+            for (int j = 0; j < W; j++) {
+                xs[j] = j < m ? xin[j] : 0;
+                kls[j] = j < m ? klin[j] : -1;
+            }
+            xin = xs;
+            klin = kls;
+        }
+        const VI X = LOADU_I(xin), KL = LOADU_I(klin);
+        int alive = M_BITS(IGT(KL, kminus1)) & ((1 << m) - 1);
+        const VF L = GATHER_F(lr->L, X, M_FROM_BITS(alive));
+        if (lr->fading) alive &= ~M_BITS(LT(L, gone));
+        compress_store_i(lr->kl + keep, alive, KL);
+        keep += compress_store_i(lr->x + keep, alive, X);
+        const VF fx = CVT(X);
+        vec3 p = {ADD(SPLAT(lr->base[0]), MUL(fx, SPLAT(lr->du[0]))),
+                  ADD(SPLAT(lr->base[1]), MUL(fx, SPLAT(lr->du[1]))),
+                  ADD(SPLAT(lr->base[2]), MUL(fx, SPLAT(lr->du[2])))};
+        VM whole = M_AND(M_AND(GE(SUB(p.x, SPLAT(lr->half[0])), FZERO()), LE(ADD(p.x, SPLAT(lr->half[0])), SPLAT(lr->hi[0]))),
+                         M_AND(GE(SUB(p.y, SPLAT(lr->half[1])), FZERO()), LE(ADD(p.y, SPLAT(lr->half[1])), SPLAT(lr->hi[1]))));
+        whole = M_AND(whole, M_AND(GE(SUB(p.z, SPLAT(lr->half[2])), FZERO()), LE(ADD(p.z, SPLAT(lr->half[2])), SPLAT(lr->hi[2]))));
+        const int wb = M_BITS(whole);
+        lr->nclipped += compress_store_i(lr->clipped + lr->nclipped, alive & ~wb, X);
+        int work = alive & wb;
+        if (!work) continue;
+        /* Lanes without a sample read voxel (1, 1, 1), inside the volume
+         * and, where there is one, in the interior the vector sampler reads. */
+        VM wm = M_FROM_BITS(work);
+        p.x = SELECT(wm, clamp_to(p.x, lr->hi[0]), clamp_to(one, lr->hi[0]));
+        p.y = SELECT(wm, clamp_to(p.y, lr->hi[1]), clamp_to(one, lr->hi[1]));
+        p.z = SELECT(wm, clamp_to(p.z, lr->hi[2]), clamp_to(one, lr->hi[2]));
+        work &= ~empty_cells(fr->mc, p, wm);
+        if (!work) continue;
+        lr->samples += __builtin_popcount((unsigned)work);
+        VF value;
+        vec3 grad;
+        classes c;
+        const int visible = sample_classify(fr, p, W, 0, &value, &grad, &c) & work;
+        if (!visible) continue;
+        scatter_f(lr->L, X, visible, MUL(L, SUB(one, c.alpha)));
+    }
+    lr->n = keep;
+}
+
+/* The light buffer read bilinearly at texel coordinates (u, v), as
+ * render_slice.c's light_at (one channel). */
+static VF light_at_v(const umbra_eye_row *er, VF u, VF v, VM m)
+{
+    const VF one = SPLAT(1.f);
+    u = clamp_to(u, (float)(er->lw - 1));
+    v = clamp_to(v, (float)(er->lh - 1));
+    VI i = IMIN(CVTT(u), ISPLAT(er->lw - 2)), j = IMIN(CVTT(v), ISPLAT(er->lh - 2));
+    VF fu = SUB(u, CVT(i)), fv = SUB(v, CVT(j)), gu = SUB(one, fu);
+    VI t = IADD(IMUL(j, ISPLAT(er->lw)), i);
+    VF a = ADD(MUL(gu, GATHER_F(er->L, t, m)), MUL(fu, GATHER_F(er->L, IADD(t, ISPLAT(1)), m)));
+    t = IADD(t, ISPLAT(er->lw));
+    VF b = ADD(MUL(gu, GATHER_F(er->L, t, m)), MUL(fu, GATHER_F(er->L, IADD(t, ISPLAT(1)), m)));
+    return ADD(MUL(SUB(one, fv), a), MUL(fv, b));
+}
+
+/* render_slice.c's eye_row, W pixels at a time: the same tests and the
+ * same products. */
+static void eye_row(const umbra_frame *fr, umbra_eye_row *er)
+{
+    const VF one = SPLAT(1.f);
+    const VI kminus1 = ISPLAT(er->k - 1);
+    int32_t keep = 0;
+    for (int32_t q = 0; q < er->n; q += W) {
+        const int m = er->n - q < W ? er->n - q : W;
+        int32_t xs[W], kls[W];
+        const int32_t *xin = er->x + q, *klin = er->kl + q;
+        if (m < W) {               /* the list's tail: no reads past its end */
+            for (int j = 0; j < W; j++) {
+                xs[j] = j < m ? xin[j] : 0;
+                kls[j] = j < m ? klin[j] : -1;
+            }
+            xin = xs;
+            klin = kls;
+        }
+        const VI X = LOADU_I(xin), KL = LOADU_I(klin), X4 = IMUL(X, ISPLAT(4));
+        int alive = M_BITS(IGT(KL, kminus1)) & ((1 << m) - 1);
+        if (er->front) alive &= ~M_BITS(GE(GATHER_F(er->rgba, IADD(X4, ISPLAT(3)), M_FROM_BITS(alive)), SPLAT(fr->ert)));
+        compress_store_i(er->kl + keep, alive, KL);
+        keep += compress_store_i(er->x + keep, alive, X);
+        const VF fx = CVT(X);
+        vec3 p = {ADD(SPLAT(er->base[0]), MUL(fx, SPLAT(er->du[0]))),
+                  ADD(SPLAT(er->base[1]), MUL(fx, SPLAT(er->du[1]))),
+                  ADD(SPLAT(er->base[2]), MUL(fx, SPLAT(er->du[2])))};
+        VM whole = M_AND(M_AND(GE(SUB(p.x, SPLAT(er->half[0])), FZERO()), LE(ADD(p.x, SPLAT(er->half[0])), SPLAT(er->hi[0]))),
+                         M_AND(GE(SUB(p.y, SPLAT(er->half[1])), FZERO()), LE(ADD(p.y, SPLAT(er->half[1])), SPLAT(er->hi[1]))));
+        whole = M_AND(whole, M_AND(GE(SUB(p.z, SPLAT(er->half[2])), FZERO()), LE(ADD(p.z, SPLAT(er->half[2])), SPLAT(er->hi[2]))));
+        const int wb = M_BITS(whole);
+        er->nclipped += compress_store_i(er->clipped + er->nclipped, alive & ~wb, X);
+        int work = alive & wb;
+        if (!work) continue;
+        /* Lanes without a sample read voxel (1, 1, 1), inside the volume
+         * and, where there is one, in the interior the vector sampler reads. */
+        VM wm = M_FROM_BITS(work);
+        p.x = SELECT(wm, clamp_to(p.x, er->hi[0]), clamp_to(one, er->hi[0]));
+        p.y = SELECT(wm, clamp_to(p.y, er->hi[1]), clamp_to(one, er->hi[1]));
+        p.z = SELECT(wm, clamp_to(p.z, er->hi[2]), clamp_to(one, er->hi[2]));
+        work &= ~empty_cells(fr->mc, p, wm);
+        if (!work) continue;
+        er->samples += __builtin_popcount((unsigned)work);
+        VF value;
+        vec3 grad;
+        classes c;
+        const int visible = sample_classify(fr, p, W, fr->sh.needs_gradient, &value, &grad, &c) & work;
+        if (!visible) continue;
+        const VM vm = M_FROM_BITS(visible);
+        /* The light that passed the slices before, dimmed by half this
+         * sample's own segment. */
+        VF Tm = light_at_v(er, ADD(SPLAT(er->u0), MUL(fx, SPLAT(er->dudx))), ADD(SPLAT(er->v0), MUL(fx, SPLAT(er->dvdx))), vm);
+        Tm = MUL(Tm, SQRT(SUB(one, c.alpha)));
+        VF T[3] = {Tm, Tm, Tm}, rgb[3];
+        shade_v(&fr->sh, er->view, &c, &grad, T, rgb);
+        VF out[4];
+        for (int ch = 0; ch < 4; ch++) out[ch] = GATHER_F(er->rgba, IADD(X4, ISPLAT(ch)), vm);
+        const VF a = c.alpha;
+        if (er->front) {
+            VF w = MUL(SUB(one, out[3]), a);
+            for (int ch = 0; ch < 3; ch++) out[ch] = ADD(out[ch], MUL(w, rgb[ch]));
+            out[3] = ADD(out[3], w);
+        } else {
+            VF ga = SUB(one, a);
+            for (int ch = 0; ch < 3; ch++) out[ch] = ADD(MUL(a, rgb[ch]), MUL(ga, out[ch]));
+            out[3] = ADD(a, MUL(ga, out[3]));
+        }
+        for (int ch = 0; ch < 4; ch++) scatter_f(er->rgba, IADD(X4, ISPLAT(ch)), visible, out[ch]);
+    }
+    er->n = keep;
+}
+
 /* ---- the light grid's sweep ---- */
 
 /* Layer prev read bilinearly at the lanes' nodes, as sweep_row reads it;
@@ -664,6 +810,7 @@ static float roof_ray(const umbra_sampler *s, umbra_type type, const float base[
     return sum;
 }
 
-static const umbra_simd SIMD_TABLE = {SIMD_NAME, W, reads_type, march, batch_classify, batch_shade, sweep_row, roof_ray};
+static const umbra_simd SIMD_TABLE = {SIMD_NAME, W,         reads_type, march,     batch_classify, batch_shade,
+                                      eye_row,   light_row, sweep_row,  roof_ray};
 
 #endif

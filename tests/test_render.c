@@ -209,7 +209,8 @@ static void check_simd_same(const umbra_volume *v, const umbra_tf *tf, const umb
  * voxel type it reads (and one it leaves to the scalar code), every
  * shadow method, every shading mode, both cameras, one- and two-sided, a
  * shininess that is not a whole number, chromatic light, light from
- * behind, blurred light, early termination at every lane. */
+ * behind (with white light too), blurred light, early termination at every
+ * lane. */
 static void test_simd_identical(void)
 {
     const struct { umbra_type type; double a, b; } types[] = {
@@ -224,7 +225,7 @@ static void test_simd_identical(void)
         int full = t == 0;
         for (int m = 0; m < (full ? 4 : 1); m++)
             for (int shading = 0; shading < (full ? 4 : 2); shading++)
-                for (int variant = 0; variant < 3; variant++) {
+                for (int variant = 0; variant < 4; variant++) {
                     umbra_render_options o;
                     umbra_render_options_default(&o);
                     o.width = 61; o.height = 47;
@@ -235,7 +236,7 @@ static void test_simd_identical(void)
                     o.two_sided = variant == 2;
                     o.shininess = variant == 2 ? 12.5 : 32;
                     o.chromatic = variant == 2;
-                    o.light_azimuth = variant == 2 ? 160 : 0;     /* light behind: back to front */
+                    o.light_azimuth = variant >= 2 ? 160 : 0;     /* light behind: back to front */
                     o.light_blur = variant == 1 ? 1.5 : 0;
                     o.threads = 2;
                     char what[160];
