@@ -16,9 +16,9 @@
 enum { ROWS_PER_TASK = 4, SLICE_RUNS = 6 };
 
 /* The slicer's work arrays, in the renderer's scratch slots (kept between
- * frames). Event lists take five slots each, from EYE_ACT and LIGHT_ACT. */
-enum { S_EYE, S_EYE_HOT, S_EYE_UV, S_EYE_ROW_KF, S_EYE_ROW_KL, S_LIGHT, S_LIGHT_ROW_KF, S_LIGHT_ROW_KL,
-       S_L, S_TMP, S_CLIPPED, S_EYE_ACT, S_LIGHT_ACT = S_EYE_ACT + 5, S_END = S_LIGHT_ACT + 5 };
+ * frames). Event lists take six slots each, from EYE_ACT and LIGHT_ACT. */
+enum { S_EYE, S_EYE_HOT, S_EYE_UV, S_LIGHT, S_L, S_TMP, S_CLIPPED, S_EYE_ACT, S_LIGHT_ACT = S_EYE_ACT + 6,
+       S_END = S_LIGHT_ACT + 6 };
 _Static_assert((int)S_END <= (int)UMBRA_SCRATCH_SLOTS, "the renderer has too few scratch slots");
 
 /* The default light buffer's finest resolution (see light_buffer_setup). */
@@ -64,7 +64,11 @@ typedef struct { int32_t x, kf, kl; } slice_event;
 typedef struct { int32_t entered, nactive, pad[2]; } row_state;
 
 typedef struct {
+    const slice_ray *rays;    /* w per row, h rows */
+    int w, h;
     int64_t *start;           /* per row: its first event; start[h] = total */
+    int32_t *first;           /* per row: the first and last slice its events visit (so */
+    int32_t *last;            /* that slices skip the rows they miss), first > last: none */
     slice_event *ev;          /* each row's events sorted by kf */
     row_state *row;           /* per row: how many events have entered, are active */
     int32_t *x, *kl;          /* per active event: its pixel or texel in the row, its last slice */
@@ -82,7 +86,6 @@ typedef struct {
     slice_ray *eye;          /* per pixel */
     slice_hot *eye_hot;
     slice_uv *eye_uv;
-    int32_t *eye_row_kf, *eye_row_kl;
     active_rows eye_act, light_act;
     /* light buffer */
     int lw, lh, channels;
@@ -105,7 +108,6 @@ typedef struct {
     float eye_half[3];
     int32_t *clipped;               /* per worker, nclipped_max: light_row's and eye_row's clipped ones */
     int32_t nclipped_max;           /* max(lw, image width) */
-    int32_t *light_row_kf, *light_row_kl;
     /* Forward-scattering blur: variance gained per slice, accumulated until
      * worth a blur; rows [blur_j0, blur_j1) are blurred. */
     double blur_var_per_slice, blur_var;
@@ -260,32 +262,62 @@ static int by_first_slice(const void *a, const void *b)
     return (ka > kb) - (ka < kb);
 }
 
-static int active_init(active_rows *ar, const slice_ray *rays, int w, int h, umbra_scratch *sc, int slot)
+/* Row y's event count (in start[y + 1], for now) and slice range. */
+static void active_count_row(void *ctx, int64_t y, int worker)
 {
-    int64_t total = 0;
+    active_rows *ar = ctx;
+    int64_t n = 0;
+    int32_t lo = INT32_MAX, hi = -1;
+    (void)worker;
+    for (int x = 0; x < ar->w; x++) {
+        const slice_ray *r = &ar->rays[(size_t)y * ar->w + x];
+        n += r->nrun;
+        if (r->kf > r->kl) continue;
+        if (r->kf < lo) lo = r->kf;
+        if (r->kl > hi) hi = r->kl;
+    }
+    ar->start[y + 1] = n;
+    ar->first[y] = lo;
+    ar->last[y] = hi;
+}
+
+/* Row y's events, sorted by their first slice. */
+static void active_fill_row(void *ctx, int64_t y, int worker)
+{
+    active_rows *ar = ctx;
+    slice_event *e = ar->ev + ar->start[y];
+    int n = 0;
+    (void)worker;
+    for (int x = 0; x < ar->w; x++) {
+        const slice_ray *r = &ar->rays[(size_t)y * ar->w + x];
+        for (int i = 0; i < r->nrun; i++) e[n++] = (slice_event){x, r->run_kf[i], r->run_kl[i]};
+    }
+    qsort(e, (size_t)n, sizeof *e, by_first_slice);
+}
+
+/* The event lists of w x h rays (rows in parallel). */
+static int active_init(active_rows *ar, const slice_ray *rays, int w, int h, umbra_scratch *sc, int slot,
+                       umbra_pool *pool)
+{
     const char *what = "the slicer's event lists";
+    ar->rays = rays;
+    ar->w = w;
+    ar->h = h;
     ar->start = umbra_scratch_get(sc, slot, ((size_t)h + 1) * sizeof(int64_t), what);
     ar->row = umbra_scratch_get(sc, slot + 1, (size_t)h * sizeof(row_state), what);
-    if (!ar->start || !ar->row) return -1;
+    ar->first = umbra_scratch_get(sc, slot + 2, (size_t)h * 2 * sizeof(int32_t), what);
+    if (!ar->start || !ar->row || !ar->first) return -1;
+    ar->last = ar->first + h;
     memset(ar->row, 0, (size_t)h * sizeof(row_state));
-    for (int y = 0; y < h; y++) {
-        ar->start[y] = total;
-        for (int x = 0; x < w; x++) total += rays[(size_t)y * w + x].nrun;
-    }
-    ar->start[h] = total;
-    ar->ev = umbra_scratch_get(sc, slot + 2, (size_t)total * sizeof(slice_event), what);
-    ar->x = umbra_scratch_get(sc, slot + 3, (size_t)total * sizeof(int32_t), what);
-    ar->kl = umbra_scratch_get(sc, slot + 4, (size_t)total * sizeof(int32_t), what);
+    umbra_pool_run(pool, h, active_count_row, ar);
+    ar->start[0] = 0;
+    for (int y = 0; y < h; y++) ar->start[y + 1] += ar->start[y];
+    int64_t total = ar->start[h];
+    ar->ev = umbra_scratch_get(sc, slot + 3, (size_t)total * sizeof(slice_event), what);
+    ar->x = umbra_scratch_get(sc, slot + 4, (size_t)total * sizeof(int32_t), what);
+    ar->kl = umbra_scratch_get(sc, slot + 5, (size_t)total * sizeof(int32_t), what);
     if (!ar->ev || !ar->x || !ar->kl) return -1;
-    for (int y = 0; y < h; y++) {
-        slice_event *e = ar->ev + ar->start[y];
-        int n = 0;
-        for (int x = 0; x < w; x++) {
-            const slice_ray *r = &rays[(size_t)y * w + x];
-            for (int i = 0; i < r->nrun; i++) e[n++] = (slice_event){x, r->run_kf[i], r->run_kl[i]};
-        }
-        qsort(e, (size_t)n, sizeof *e, by_first_slice);
-    }
+    umbra_pool_run(pool, h, active_fill_row, ar);
     return 0;
 }
 
@@ -475,7 +507,7 @@ static void eye_rows(void *ctx, int64_t task, int worker)
     int y1 = (int)(task + 1) * ROWS_PER_TASK;
     if (y1 > img->height) y1 = img->height;
     for (int y = (int)task * ROWS_PER_TASK; y < y1; y++) {
-        if (k < sl->eye_row_kf[y] || k > sl->eye_row_kl[y]) continue;
+        if (k < sl->eye_act.first[y] || k > sl->eye_act.last[y]) continue;
         int32_t n = active_update(&sl->eye_act, y, k), keep = 0;
         int32_t *xs = sl->eye_act.x + sl->eye_act.start[y], *kls = sl->eye_act.kl + sl->eye_act.start[y];
         if (sl->eye_affine) {
@@ -588,7 +620,7 @@ static void light_rows(void *ctx, int64_t task, int worker)
     int j1 = (int)(task + 1) * ROWS_PER_TASK;
     if (j1 > sl->lh) j1 = sl->lh;
     for (int j = (int)task * ROWS_PER_TASK; j < j1; j++) {
-        if (k < sl->light_row_kf[j] || k > sl->light_row_kl[j]) continue;
+        if (k < sl->light_act.first[j] || k > sl->light_act.last[j]) continue;
         umbra_light_row lr = {.L = sl->L + (size_t)j * sl->lw * nc, .k = k, .fading = sl->blur_var_per_slice == 0,
                               .clipped = sl->clipped + (size_t)worker * sl->nclipped_max};
         lr.n = active_update(&sl->light_act, j, k);
@@ -674,32 +706,12 @@ static int blur_light(slicer *sl, int last)
     /* Rows the light has met so far, plus the kernel's reach. */
     int j0 = sl->lh, j1 = 0;
     for (int j = 0; j < sl->lh; j++)
-        if (sl->light_row_kf[j] <= sl->k) { if (j < j0) j0 = j; j1 = j + 1; }
+        if (sl->light_act.first[j] <= sl->k) { if (j < j0) j0 = j; j1 = j + 1; }
     sl->blur_j0 = j0 - sl->kradius < 0 ? 0 : j0 - sl->kradius;
     sl->blur_j1 = j1 + sl->kradius > sl->lh ? sl->lh : j1 + sl->kradius;
     if (sl->blur_j1 <= sl->blur_j0) return 0;
     umbra_pool_run(sl->fr->pool, sl->blur_j1 - sl->blur_j0, blur_rows, sl);
     umbra_pool_run(sl->fr->pool, sl->lw, blur_cols, sl);
-    return 0;
-}
-
-/* Row-wise slice ranges, so whole rows a slice misses are skipped. */
-static int row_ranges(const slice_ray *rays, int w, int h, int32_t **kf, int32_t **kl, umbra_scratch *sc, int slot)
-{
-    *kf = umbra_scratch_get(sc, slot, (size_t)h * sizeof **kf, "the slicer's rows");
-    *kl = umbra_scratch_get(sc, slot + 1, (size_t)h * sizeof **kl, "the slicer's rows");
-    if (!*kf || !*kl) return -1;
-    for (int y = 0; y < h; y++) {
-        int32_t lo = INT32_MAX, hi = -1;
-        for (int x = 0; x < w; x++) {
-            const slice_ray *r = &rays[(size_t)y * w + x];
-            if (r->kf > r->kl) continue;
-            if (r->kf < lo) lo = r->kf;
-            if (r->kl > hi) hi = r->kl;
-        }
-        (*kf)[y] = lo;
-        (*kl)[y] = hi;
-    }
     return 0;
 }
 
@@ -863,8 +875,7 @@ static int light_buffer_setup(slicer *sl, int32_t nslices)
     light_geometry(sl);
     eye_geometry(sl);
     umbra_pool_run(fr->pool, sl->lh, light_ray_row, sl);
-    if (row_ranges(sl->light, sl->lw, sl->lh, &sl->light_row_kf, &sl->light_row_kl, sc, S_LIGHT_ROW_KF)) return -1;
-    if (active_init(&sl->light_act, sl->light, sl->lw, sl->lh, sc, S_LIGHT_ACT)) return -1;
+    if (active_init(&sl->light_act, sl->light, sl->lw, sl->lh, sc, S_LIGHT_ACT, fr->pool)) return -1;
     /* --light-blur R: R texels of spread (standard deviation) per voxel of
      * depth the light travels; one slice is d / s.l of depth. */
     double R = fr->opt->light_blur;
@@ -920,8 +931,7 @@ int umbra_render_slices(umbra_frame *fr, umbra_image *img, umbra_stats *st)
     sl.eye_uv = umbra_scratch_get(sc, S_EYE_UV, npix * sizeof(slice_uv), "the eye rays");
     if (!sl.eye || !sl.eye_hot || !sl.eye_uv) return -1;
     umbra_pool_run(fr->pool, img->height, eye_ray_row, &sl);
-    if (row_ranges(sl.eye, img->width, img->height, &sl.eye_row_kf, &sl.eye_row_kl, sc, S_EYE_ROW_KF)) return -1;
-    if (active_init(&sl.eye_act, sl.eye, img->width, img->height, sc, S_EYE_ACT)) return -1;
+    if (active_init(&sl.eye_act, sl.eye, img->width, img->height, sc, S_EYE_ACT, fr->pool)) return -1;
     st->light_bytes = (size_t)sl.lw * sl.lh * (sizeof(slice_ray) + (size_t)sl.channels * (sl.tmp ? 2 : 1) * sizeof(float));
 
     int64_t eye_tasks = (img->height + ROWS_PER_TASK - 1) / ROWS_PER_TASK;
