@@ -226,8 +226,8 @@ typedef struct {
     float p[3][UMBRA_BATCH];          /* index-space points inside the volume */
     float value[UMBRA_BATCH];         /* out: the trilinear value */
     float sigma[UMBRA_BATCH], alpha[UMBRA_BATCH];
-    float rgb[3][UMBRA_BATCH];        /* out (eye batches): the TF colour */
-    float grad[3][UMBRA_BATCH];       /* out (eye batches, when shading needs it) */
+    float rgb[3][UMBRA_BATCH];        /* out: the TF colour */
+    float grad[3][UMBRA_BATCH];       /* out, when shading needs it */
     float T[3][UMBRA_BATCH];          /* in for shading: the light at each sample */
     float out[3][UMBRA_BATCH];        /* out: the shaded colour */
 } umbra_batch;
@@ -294,11 +294,11 @@ typedef struct umbra_simd {
      * first sample in an empty cell and returns its index (the caller
      * leaps), or kend, or -1 when the ray terminated early. */
     int64_t (*march)(const umbra_frame *fr, umbra_ray *ray, int64_t k, int64_t kend);
-    /* Value, extinction and opacity of a batch's samples (at most `lanes`;
-     * light batches), or also colour and gradient (eye batches), as the
-     * scalar sampler, umbra_lut_lookup and umbra_sampler_gradient give
-     * them (colour and opacity only where the extinction is not 0). */
-    void (*batch_classify)(const umbra_frame *fr, umbra_batch *b, int eye);
+    /* Value, class and gradient of a batch's samples (at most `lanes`), as
+     * the scalar sampler, umbra_lut_lookup and umbra_sampler_gradient give
+     * them (colour, opacity and gradient only where the extinction is not
+     * 0). */
+    void (*batch_classify)(const umbra_frame *fr, umbra_batch *b);
     /* umbra_shade of an eye batch. */
     void (*batch_shade)(const umbra_frame *fr, const umbra_view *vw, umbra_batch *b);
     /* An image row of the slicer on one slice, as render_slice.c's eye_row

@@ -357,12 +357,12 @@ static void batch_add(slice_batch *bt, const float p[3], int got, float len, flo
     bt->at[j] = at;
 }
 
-/* Value and class of a batch's samples (and, for the eye, gradient). */
-static void batch_classify(const slicer *sl, umbra_batch *b, int eye)
+/* Value, class and gradient of a batch's samples. */
+static void batch_classify(const slicer *sl, umbra_batch *b)
 {
     const umbra_frame *fr = sl->fr;
     const umbra_sampler *smp = &fr->smp;
-    if (fr->simd) { fr->simd->batch_classify(fr, b, eye); return; }
+    if (fr->simd) { fr->simd->batch_classify(fr, b); return; }
     for (int j = 0; j < b->n; j++) {
         float p[3] = {b->p[0][j], b->p[1][j], b->p[2][j]}, grad[3] = {0, 0, 0};
         umbra_class c;
@@ -370,7 +370,6 @@ static void batch_classify(const slicer *sl, umbra_batch *b, int eye)
         umbra_lut_lookup(&fr->lut, b->value[j], &c);
         b->sigma[j] = c.sigma;
         b->alpha[j] = c.alpha;
-        if (!eye) continue;
         if (fr->sh.needs_gradient && c.sigma > 0.f) umbra_sampler_gradient(smp, p[0], p[1], p[2], grad);
         for (int ch = 0; ch < 3; ch++) {
             b->rgb[ch][j] = c.rgb[ch];
@@ -444,7 +443,7 @@ static void eye_flush(const slicer *sl, slice_batch *bt)
     umbra_batch *b = &bt->b;
     const int32_t k = sl->k;
     const float half_light = 0.5f * (float)(sl->d / sl->sl);
-    batch_classify(sl, b, 1);
+    batch_classify(sl, b);
     for (int j = 0; j < b->n; j++) {
         float sigma = b->sigma[j], T[3];
         if (!(sigma > 0.f)) { b->T[0][j] = b->T[1][j] = b->T[2][j] = 1.f; continue; }

@@ -238,6 +238,13 @@ static inline VF gather_lerp(const float *t, VI i, int32_t off, VF g, VF f)
     return ADD(MUL(a, g), MUL(b, f));
 }
 
+/* Opacity, as umbra_lut_lookup. */
+static inline VF classify_alpha(const umbra_lut *lut, const lut_pos *q)
+{
+    VF a0 = GATHER_F_ALL(lut->alpha, q->i), a1 = GATHER_F_ALL(lut->alpha, IADD(q->i, ISPLAT(1)));
+    return ADD(MUL(a0, q->g), MUL(a1, q->f));
+}
+
 /* Colour and opacity, as umbra_lut_lookup. */
 static void classify_rest(const umbra_lut *lut, const lut_pos *q, classes *c)
 {
@@ -245,8 +252,7 @@ static void classify_rest(const umbra_lut *lut, const lut_pos *q, classes *c)
     c->r = gather_lerp(lut->rgb, i3, 0, q->g, q->f);
     c->g = gather_lerp(lut->rgb, i3, 1, q->g, q->f);
     c->b = gather_lerp(lut->rgb, i3, 2, q->g, q->f);
-    VF a0 = GATHER_F_ALL(lut->alpha, q->i), a1 = GATHER_F_ALL(lut->alpha, IADD(q->i, ISPLAT(1)));
-    c->alpha = ADD(MUL(a0, q->g), MUL(a1, q->f));
+    c->alpha = classify_alpha(lut, q);
 }
 
 /* The macrocell coordinate along axis a of index coordinates x >= 0, as
@@ -267,12 +273,16 @@ static inline int empty_cells(const umbra_macrocells *mc, vec3 p, VM live)
     return (~M_BITS(M_AND(IEQ(e, IZERO()), live))) & ((1 << W) - 1);
 }
 
+/* What sample_classify computes beyond the value and extinction. */
+enum { WANT_ALPHA, WANT_COLOUR, WANT_GRADIENT };
+
 /* The value, extinction and, where any lane is visible (has extinction),
- * the rest of the class and the gradient (if wanted), at W points: lanes
- * near the border by the scalar sampler; lanes from n on are not needed.
- * Returns the visible lanes. */
-static int sample_classify(const umbra_frame *fr, vec3 p, int n, int want_grad, VF *value, vec3 *grad, classes *c)
+ * the opacity, and with WANT_COLOUR the colour too, with WANT_GRADIENT
+ * also the gradient, at W points: lanes near the border by the scalar
+ * sampler; lanes from n on are not needed. Returns the visible lanes. */
+static int sample_classify(const umbra_frame *fr, vec3 p, int n, int want, VF *value, vec3 *grad, classes *c)
 {
+    const int want_grad = want == WANT_GRADIENT;
     const umbra_sampler *s = &fr->smp;
     const samplerv *fn = sampler_for(fr->vol->type);
     const VM inside = interior(s, p);
@@ -296,6 +306,11 @@ static int sample_classify(const umbra_frame *fr, vec3 p, int n, int want_grad, 
     if (!visible) {                       /* the rest is never read */
         c->r = c->g = c->b = c->alpha = FZERO();
         return 0;
+    }
+    if (want == WANT_ALPHA) {                      /* light samples: no colour */
+        c->r = c->g = c->b = FZERO();
+        c->alpha = classify_alpha(&fr->lut, &lp);
+        return visible;
     }
     classify_rest(&fr->lut, &lp, c);
     if (!want_grad) return visible;
@@ -431,7 +446,7 @@ static int64_t march(const umbra_frame *fr, umbra_ray *ray, int64_t k, int64_t k
         VF value;
         vec3 grad;
         classes c;
-        const int visible = sample_classify(fr, p, n, sh->needs_gradient, &value, &grad, &c);
+        const int visible = sample_classify(fr, p, n, sh->needs_gradient ? WANT_GRADIENT : WANT_COLOUR, &value, &grad, &c);
         if (!visible) {                   /* nothing to shade or composite */
             ray->nsamples += n;
             k += n;
@@ -498,17 +513,16 @@ static int64_t march(const umbra_frame *fr, umbra_ray *ray, int64_t k, int64_t k
 
 /* ---- the slicer's batches ---- */
 
-static void batch_classify(const umbra_frame *fr, umbra_batch *b, int eye)
+static void batch_classify(const umbra_frame *fr, umbra_batch *b)
 {
     vec3 p = {LOADU(b->p[0]), LOADU(b->p[1]), LOADU(b->p[2])};
     VF value;
     vec3 grad;
     classes c;
-    (void)sample_classify(fr, p, b->n, eye && fr->sh.needs_gradient, &value, &grad, &c);
+    (void)sample_classify(fr, p, b->n, fr->sh.needs_gradient ? WANT_GRADIENT : WANT_COLOUR, &value, &grad, &c);
     STOREU(b->value, value);
     STOREU(b->sigma, c.sigma);
     STOREU(b->alpha, c.alpha);
-    if (!eye) return;
     STOREU(b->rgb[0], c.r); STOREU(b->rgb[1], c.g); STOREU(b->rgb[2], c.b);
     STOREU(b->grad[0], grad.x); STOREU(b->grad[1], grad.y); STOREU(b->grad[2], grad.z);
 }
@@ -572,7 +586,7 @@ static void light_row(const umbra_frame *fr, umbra_light_row *lr)
         VF value;
         vec3 grad;
         classes c;
-        const int visible = sample_classify(fr, p, W, 0, &value, &grad, &c) & work;
+        const int visible = sample_classify(fr, p, W, WANT_ALPHA, &value, &grad, &c) & work;
         if (!visible) continue;
         scatter_f(lr->L, X, visible, MUL(L, SUB(one, c.alpha)));
     }
@@ -642,7 +656,8 @@ static void eye_row(const umbra_frame *fr, umbra_eye_row *er)
         VF value;
         vec3 grad;
         classes c;
-        const int visible = sample_classify(fr, p, W, fr->sh.needs_gradient, &value, &grad, &c) & work;
+        const int visible =
+            sample_classify(fr, p, W, fr->sh.needs_gradient ? WANT_GRADIENT : WANT_COLOUR, &value, &grad, &c) & work;
         if (!visible) continue;
         const VM vm = M_FROM_BITS(visible);
         /* The light that passed the slices before, dimmed by half this
