@@ -235,51 +235,45 @@ typedef struct {
 struct umbra_sweep;
 struct umbra_sweep_row;
 
-/* One image row of the slicer on one slice, with an orthographic camera:
- * the active pixels' rays take their samples there, shaded with the light
- * buffer's light (one channel) and composited. A pixel's sample on a whole
- * segment lies at base + x du (index space) and reads the light buffer at
- * texel coordinates (u0 + x dudx, v0 + x dvdx). The kernels and
- * render_slice.c's scalar loop do exactly the same arithmetic. */
+/* One row of the slicer (of the image or of the light buffer) on one
+ * slice: its active rays take their samples there. The rays are parallel,
+ * so a ray's sample on a whole segment (one the box does not clip) lies at
+ * base + x du (index space), x its pixel or texel in the row. The kernels
+ * and render_slice.c's scalar loops do exactly the same arithmetic. */
 typedef struct {
-    float *rgba;              /* the image row */
-    int32_t *x, *kl;          /* active pixels and their last slices, compacted in place */
-    int32_t n;                /* in: active pixels; out: those still active */
+    int32_t *x, *kl;          /* active rays and their last slices, compacted in place */
+    int32_t n;                /* in: active rays; out: those still active */
     int32_t k;                /* the slice */
     float base[3], du[3];
     float half[3];            /* |half a segment| per axis: the whole-segment test */
     float hi[3];              /* the box, index space: [0, hi] */
+    int32_t *clipped;         /* out: active rays whose segment the box clips (the caller's) */
+    int32_t nclipped;
+    int64_t samples;          /* out: samples taken (not counting the clipped) */
+} umbra_slice_row;
+
+/* An image row, orthographic camera: samples shaded with the light
+ * buffer's light (one channel), read at texel coordinates
+ * (u0 + x dudx, v0 + x dvdx), and composited. */
+typedef struct {
+    umbra_slice_row r;
+    float *rgba;              /* the image row */
     float u0, dudx, v0, dvdx;
     const float *L;           /* the light buffer, lw x lh texels */
     int32_t lw, lh;
     int front;                /* composite front to back (else back to front) */
     const umbra_view *view;
-    int32_t *clipped;         /* out: active pixels whose segment the box clips (the caller's) */
-    int32_t nclipped;
-    int64_t samples;          /* out: samples taken (not counting the clipped) */
 } umbra_eye_row;
 
 /* The slicer's light below this is treated as gone (0.1%: well under what
  * an 8-bit image shows, like early ray termination for the eye). */
 #define UMBRA_LIGHT_GONE 1e-3f
 
-/* One row of the slicer's light buffer on one slice (one channel): the
- * active texels' light rays take their samples there. A texel's sample on
- * a whole segment (one the box does not clip) lies at base + x du, index
- * space. The kernels and render_slice.c's scalar loop do exactly the same
- * arithmetic. */
+/* A row of the light buffer (one channel): samples dim the light. */
 typedef struct {
+    umbra_slice_row r;
     float *L;                 /* the row's light */
-    int32_t *x, *kl;          /* active texels and their last slices, compacted in place */
-    int32_t n;                /* in: active texels; out: those still active */
-    int32_t k;                /* the slice */
-    float base[3], du[3];
-    float half[3];            /* |half a segment| per axis: the whole-segment test */
-    float hi[3];              /* the box, index space: [0, hi] */
     int fading;               /* texels whose light is gone leave the list */
-    int32_t *clipped;         /* out: active texels whose segment the box clips (the caller's) */
-    int32_t nclipped;
-    int64_t samples;          /* out: light samples taken (not counting the clipped) */
 } umbra_light_row;
 
 /* The vector kernels at one width (simd_kernels.h, compiled per width in

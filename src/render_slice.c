@@ -64,8 +64,8 @@ typedef struct { int32_t x, kf, kl; } slice_event;
 typedef struct { int32_t entered, nactive, pad[2]; } row_state;
 
 typedef struct {
-    const slice_ray *rays;    /* w per row, h rows */
-    int w, h;
+    const slice_ray *rays;    /* w per row */
+    int w;
     int64_t *start;           /* per row: its first event; start[h] = total */
     int32_t *first;           /* per row: the first and last slice its events visit (so */
     int32_t *last;            /* that slices skip the rows they miss), first > last: none */
@@ -302,7 +302,6 @@ static int active_init(active_rows *ar, const slice_ray *rays, int w, int h, umb
     const char *what = "the slicer's event lists";
     ar->rays = rays;
     ar->w = w;
-    ar->h = h;
     ar->start = umbra_scratch_get(sc, slot, ((size_t)h + 1) * sizeof(int64_t), what);
     ar->row = umbra_scratch_get(sc, slot + 1, (size_t)h * sizeof(row_state), what);
     ar->first = umbra_scratch_get(sc, slot + 2, (size_t)h * 2 * sizeof(int32_t), what);
@@ -336,6 +335,23 @@ static int32_t active_update(active_rows *ar, int y, int32_t k)
     ar->row[y].entered = e;
     ar->row[y].nactive = n;
     return n;
+}
+
+/* A slicer row's list and geometry on slice k: row y of active list ar,
+ * whose sample of ray x lies at p + y dv + k dk + x du (whole segments). */
+static umbra_slice_row slice_row(const slicer *sl, active_rows *ar, int y, int32_t k, const double p[3],
+                                 const double du[3], const double dv[3], const double dk[3], const float half[3],
+                                 int worker)
+{
+    umbra_slice_row r = {.n = active_update(ar, y, k), .k = k, .x = ar->x + ar->start[y], .kl = ar->kl + ar->start[y],
+                         .clipped = sl->clipped + (size_t)worker * sl->nclipped_max};
+    for (int a = 0; a < 3; a++) {
+        r.base[a] = (float)(p[a] + (double)y * dv[a] + (double)k * dk[a]);
+        r.du[a] = (float)du[a];
+        r.half[a] = half[a];
+        r.hi[a] = sl->fr->smp.hi[a];
+    }
+    return r;
 }
 
 /* One slice's samples, gathered from the active lists for the batch
@@ -395,6 +411,28 @@ static inline void composite(float out[4], const float rgb[3], float alpha, int 
     }
 }
 
+/* Ray x's sample on a slicer row (r->k): 1 with its point p (clamped into
+ * the box) when its segment is whole and the point in a non-empty cell,
+ * 0 otherwise; a clipped segment goes to the row's clipped list. The
+ * vector kernels' row_points does the same. */
+static int row_point(const umbra_macrocells *mc, umbra_slice_row *r, int32_t x, float p[3])
+{
+    const float fx = (float)x;
+    int whole = 1;
+    for (int a = 0; a < 3; a++) {
+        p[a] = r->base[a] + fx * r->du[a];
+        whole &= p[a] - r->half[a] >= 0.f && p[a] + r->half[a] <= r->hi[a];
+    }
+    if (!whole) {
+        r->clipped[r->nclipped++] = x;
+        return 0;
+    }
+    for (int a = 0; a < 3; a++) p[a] = p[a] < 0.f ? 0.f : p[a] > r->hi[a] ? r->hi[a] : p[a];
+    if (umbra_macrocell_empty(mc, p)) return 0;
+    r->samples++;
+    return 1;
+}
+
 /* The active pixels of one image row on one slice take their samples
  * (umbra_eye_row; orthographic camera, one light channel, segments of the
  * table's length); those whose segment the box clips are left to the
@@ -403,23 +441,15 @@ static void eye_row(const slicer *sl, umbra_eye_row *er)
 {
     const umbra_frame *fr = sl->fr;
     const umbra_sampler *smp = &fr->smp;
+    umbra_slice_row *r = &er->r;
     int32_t keep = 0;
-    for (int32_t q = 0; q < er->n; q++) {
-        const int32_t x = er->x[q];
-        float *out = er->rgba + 4 * (size_t)x;
-        if (er->k > er->kl[q] || (er->front && out[3] >= fr->ert)) continue;   /* done: leaves the list */
-        er->x[keep] = x;
-        er->kl[keep++] = er->kl[q];
-        const float fx = (float)x;
-        float p[3] = {er->base[0] + fx * er->du[0], er->base[1] + fx * er->du[1], er->base[2] + fx * er->du[2]};
-        if (!(p[0] - er->half[0] >= 0.f && p[0] + er->half[0] <= er->hi[0] && p[1] - er->half[1] >= 0.f &&
-              p[1] + er->half[1] <= er->hi[1] && p[2] - er->half[2] >= 0.f && p[2] + er->half[2] <= er->hi[2])) {
-            er->clipped[er->nclipped++] = x;
-            continue;
-        }
-        for (int a = 0; a < 3; a++) p[a] = p[a] < 0.f ? 0.f : p[a] > er->hi[a] ? er->hi[a] : p[a];
-        if (umbra_macrocell_empty(fr->mc, p)) continue;
-        er->samples++;
+    for (int32_t q = 0; q < r->n; q++) {
+        const int32_t x = r->x[q];
+        float *out = er->rgba + 4 * (size_t)x, p[3];
+        if (r->k > r->kl[q] || (er->front && out[3] >= fr->ert)) continue;   /* done: leaves the list */
+        r->x[keep] = x;
+        r->kl[keep++] = r->kl[q];
+        if (!row_point(fr->mc, r, x, p)) continue;
         umbra_class c;
         umbra_lut_lookup(&fr->lut, smp->sample(smp, p[0], p[1], p[2]), &c);
         if (!(c.sigma > 0.f)) continue;
@@ -427,13 +457,13 @@ static void eye_row(const slicer *sl, umbra_eye_row *er)
         if (fr->sh.needs_gradient) umbra_sampler_gradient(smp, p[0], p[1], p[2], grad);
         /* The light that passed the slices before, dimmed by half this
          * sample's own segment. */
-        light_at(sl, er->u0 + fx * er->dudx, er->v0 + fx * er->dvdx, T);
+        light_at(sl, er->u0 + (float)x * er->dudx, er->v0 + (float)x * er->dvdx, T);
         float own = sqrtf(1.f - c.alpha);
         T[0] *= own; T[1] *= own; T[2] *= own;
         umbra_shade(&fr->sh, er->view, c.rgb, grad, T, rgb);
         composite(out, rgb, c.alpha, er->front);
     }
-    er->n = keep;
+    r->n = keep;
 }
 
 /* Shade and composite the eye samples of a batch into their pixels. */
@@ -494,6 +524,37 @@ static void eye_flush(const slicer *sl, slice_batch *bt)
     b->n = 0;
 }
 
+/* Image row y on the current slice with an orthographic camera: eye_row
+ * (the vector kernels' where there are), then the clipped segments the
+ * general way. Returns the samples taken. */
+static int64_t eye_row_affine(slicer *sl, int y, int worker, slice_batch *bt)
+{
+    umbra_frame *fr = sl->fr;
+    umbra_image *img = sl->img;
+    const int32_t k = sl->k;
+    umbra_eye_row er = {.rgba = img->rgba + 4 * (size_t)y * img->width, .L = sl->L, .lw = sl->lw, .lh = sl->lh,
+                        .front = sl->front, .view = &sl->view};
+    er.r = slice_row(sl, &sl->eye_act, y, k, sl->eye_p, sl->eye_du, sl->eye_dv, sl->eye_dk, sl->eye_half, worker);
+    er.u0 = (float)(sl->uv_p[0] + (double)y * sl->uv_dv[0] + (double)k * sl->uv_dk[0]);
+    er.v0 = (float)(sl->uv_p[1] + (double)y * sl->uv_dv[1] + (double)k * sl->uv_dk[1]);
+    er.dudx = (float)sl->uv_du[0];
+    er.dvdx = (float)sl->uv_du[1];
+    if (fr->simd) fr->simd->eye_row(fr, &er);
+    else eye_row(sl, &er);
+    sl->eye_act.row[y].nactive = er.r.n;
+    int64_t nsamples = er.r.samples;
+    for (int32_t q = 0; q < er.r.nclipped; q++) {
+        size_t pix = (size_t)y * img->width + er.r.clipped[q];
+        float len, m = 0.f, p[3];
+        int got = slice_sample(sl, &sl->eye_hot[pix], &sl->eye[pix], k, &len, &m, p);
+        if (!got) continue;
+        nsamples++;
+        batch_add(bt, p, got, len, m, pix);
+        if (bt->b.n == sl->batch) eye_flush(sl, bt);
+    }
+    return nsamples;
+}
+
 static void eye_rows(void *ctx, int64_t task, int worker)
 {
     slicer *sl = ctx;
@@ -507,38 +568,12 @@ static void eye_rows(void *ctx, int64_t task, int worker)
     if (y1 > img->height) y1 = img->height;
     for (int y = (int)task * ROWS_PER_TASK; y < y1; y++) {
         if (k < sl->eye_act.first[y] || k > sl->eye_act.last[y]) continue;
-        int32_t n = active_update(&sl->eye_act, y, k), keep = 0;
-        int32_t *xs = sl->eye_act.x + sl->eye_act.start[y], *kls = sl->eye_act.kl + sl->eye_act.start[y];
         if (sl->eye_affine) {
-            umbra_eye_row er = {.rgba = img->rgba + 4 * (size_t)y * img->width, .x = xs, .kl = kls, .n = n, .k = k,
-                                .L = sl->L, .lw = sl->lw, .lh = sl->lh, .front = sl->front, .view = &sl->view,
-                                .clipped = sl->clipped + (size_t)worker * sl->nclipped_max};
-            for (int a = 0; a < 3; a++) {
-                er.base[a] = (float)(sl->eye_p[a] + (double)y * sl->eye_dv[a] + (double)k * sl->eye_dk[a]);
-                er.du[a] = (float)sl->eye_du[a];
-                er.half[a] = sl->eye_half[a];
-                er.hi[a] = fr->smp.hi[a];
-            }
-            er.u0 = (float)(sl->uv_p[0] + (double)y * sl->uv_dv[0] + (double)k * sl->uv_dk[0]);
-            er.v0 = (float)(sl->uv_p[1] + (double)y * sl->uv_dv[1] + (double)k * sl->uv_dk[1]);
-            er.dudx = (float)sl->uv_du[0];
-            er.dvdx = (float)sl->uv_du[1];
-            if (fr->simd) fr->simd->eye_row(fr, &er);
-            else eye_row(sl, &er);
-            sl->eye_act.row[y].nactive = er.n;
-            nsamples += er.samples;
-            /* The clipped ones the general way. */
-            for (int32_t q = 0; q < er.nclipped; q++) {
-                size_t pix = (size_t)y * img->width + er.clipped[q];
-                float len, m = 0.f, p[3];
-                int got = slice_sample(sl, &sl->eye_hot[pix], &sl->eye[pix], k, &len, &m, p);
-                if (!got) continue;
-                nsamples++;
-                batch_add(&bt, p, got, len, m, pix);
-                if (bt.b.n == sl->batch) eye_flush(sl, &bt);
-            }
+            nsamples += eye_row_affine(sl, y, worker, &bt);
             continue;
         }
+        int32_t n = active_update(&sl->eye_act, y, k), keep = 0;
+        int32_t *xs = sl->eye_act.x + sl->eye_act.start[y], *kls = sl->eye_act.kl + sl->eye_act.start[y];
         for (int32_t q = 0; q < n; q++) {
             size_t pix = (size_t)y * img->width + xs[q];
             if (k > kls[q] || (sl->front && img->rgba[4 * pix + 3] >= fr->ert)) continue;  /* done: leaves the list */
@@ -580,33 +615,23 @@ static void light_sample(const slicer *sl, float *L, const float p[3], float len
  * caller. The vector kernels' light_row does the same arithmetic. */
 static void light_row(const slicer *sl, umbra_light_row *lr)
 {
-    const umbra_macrocells *mc = sl->fr->mc;
+    umbra_slice_row *r = &lr->r;
     const int nc = sl->channels;
     int32_t keep = 0;
-    for (int32_t q = 0; q < lr->n; q++) {
-        const int32_t x = lr->x[q];
-        if (lr->k > lr->kl[q]) continue;
+    for (int32_t q = 0; q < r->n; q++) {
+        const int32_t x = r->x[q];
+        if (r->k > r->kl[q]) continue;
         /* Light that is (almost) gone stays gone: further slices could
          * only dim it more. Not with the blur, which brings light back. */
-        float *L = lr->L + (size_t)x * nc;
+        float *L = lr->L + (size_t)x * nc, p[3];
         if (lr->fading && L[0] < UMBRA_LIGHT_GONE &&
             (nc == 1 || (L[1] < UMBRA_LIGHT_GONE && L[2] < UMBRA_LIGHT_GONE)))
             continue;
-        lr->x[keep] = x;
-        lr->kl[keep++] = lr->kl[q];
-        const float fx = (float)x;
-        float p[3] = {lr->base[0] + fx * lr->du[0], lr->base[1] + fx * lr->du[1], lr->base[2] + fx * lr->du[2]};
-        if (!(p[0] - lr->half[0] >= 0.f && p[0] + lr->half[0] <= lr->hi[0] && p[1] - lr->half[1] >= 0.f &&
-              p[1] + lr->half[1] <= lr->hi[1] && p[2] - lr->half[2] >= 0.f && p[2] + lr->half[2] <= lr->hi[2])) {
-            lr->clipped[lr->nclipped++] = x;
-            continue;
-        }
-        for (int a = 0; a < 3; a++) p[a] = p[a] < 0.f ? 0.f : p[a] > lr->hi[a] ? lr->hi[a] : p[a];
-        if (umbra_macrocell_empty(mc, p)) continue;
-        lr->samples++;
-        light_sample(sl, L, p, sl->light_seg);
+        r->x[keep] = x;
+        r->kl[keep++] = r->kl[q];
+        if (row_point(sl->fr->mc, r, x, p)) light_sample(sl, L, p, sl->light_seg);
     }
-    lr->n = keep;
+    r->n = keep;
 }
 
 static void light_rows(void *ctx, int64_t task, int worker)
@@ -620,26 +645,18 @@ static void light_rows(void *ctx, int64_t task, int worker)
     if (j1 > sl->lh) j1 = sl->lh;
     for (int j = (int)task * ROWS_PER_TASK; j < j1; j++) {
         if (k < sl->light_act.first[j] || k > sl->light_act.last[j]) continue;
-        umbra_light_row lr = {.L = sl->L + (size_t)j * sl->lw * nc, .k = k, .fading = sl->blur_var_per_slice == 0,
-                              .clipped = sl->clipped + (size_t)worker * sl->nclipped_max};
-        lr.n = active_update(&sl->light_act, j, k);
-        lr.x = sl->light_act.x + sl->light_act.start[j];
-        lr.kl = sl->light_act.kl + sl->light_act.start[j];
-        for (int a = 0; a < 3; a++) {
-            lr.base[a] = (float)(sl->light_p[a] + (double)j * sl->light_dv[a] + (double)k * sl->light_dk[a]);
-            lr.du[a] = (float)sl->light_du[a];
-            lr.half[a] = sl->light_half[a];
-            lr.hi[a] = fr->smp.hi[a];
-        }
+        umbra_light_row lr = {.L = sl->L + (size_t)j * sl->lw * nc, .fading = sl->blur_var_per_slice == 0};
+        lr.r = slice_row(sl, &sl->light_act, j, k, sl->light_p, sl->light_du, sl->light_dv, sl->light_dk,
+                         sl->light_half, worker);
         if (sl->light_vector) fr->simd->light_row(fr, &lr);
         else light_row(sl, &lr);
-        sl->light_act.row[j].nactive = lr.n;
-        nsamples += lr.samples;
-        for (int32_t q = 0; q < lr.nclipped; q++) {
-            size_t t = (size_t)j * sl->lw + lr.clipped[q];
+        sl->light_act.row[j].nactive = lr.r.n;
+        nsamples += lr.r.samples;
+        for (int32_t q = 0; q < lr.r.nclipped; q++) {
+            size_t t = (size_t)j * sl->lw + lr.r.clipped[q];
             float len, m, p[3];
             if (!clipped_sample(&sl->light[t], sl->light_seg, k, &len, &m, p)) continue;
-            for (int a = 0; a < 3; a++) p[a] = p[a] < 0.f ? 0.f : p[a] > lr.hi[a] ? lr.hi[a] : p[a];
+            for (int a = 0; a < 3; a++) p[a] = p[a] < 0.f ? 0.f : p[a] > lr.r.hi[a] ? lr.r.hi[a] : p[a];
             if (umbra_macrocell_empty(fr->mc, p)) continue;
             nsamples++;
             light_sample(sl, sl->L + t * nc, p, len);

@@ -536,61 +536,74 @@ static void batch_shade(const umbra_frame *fr, const umbra_view *vw, umbra_batch
     for (int ch = 0; ch < 3; ch++) STOREU(b->out[ch], out[ch]);
 }
 
-/* ---- the slicer's light buffer ---- */
+/* ---- the slicer's rows ---- */
 
-/* render_slice.c's light_row, W texels at a time: the same tests and the
- * same products. */
+/* Chunk q (W rays) of a slicer row: their x and last slices in X, KL;
+ * returns the lanes still on the slice. */
+static inline int row_chunk(const umbra_slice_row *r, int32_t q, VI *X, VI *KL)
+{
+    const int m = r->n - q < W ? r->n - q : W;
+    int32_t xs[W], kls[W];
+    for (int j = 0; j < W; j++) {          /* the list's tail: no reads past its end */
+        xs[j] = j < m ? r->x[q + j] : 0;
+        kls[j] = j < m ? r->kl[q + j] : -1;
+    }
+    *X = LOADU_I(xs);
+    *KL = LOADU_I(kls);
+    return M_BITS(IGT(*KL, ISPLAT(r->k - 1))) & ((1 << m) - 1);
+}
+
+/* The lanes `alive` stay in the row's list (at keep); their samples'
+ * points, as render_slice.c's row_point does it: returns the lanes whose whole
+ * segment has a sample in a non-empty cell (the clipped ones go to the
+ * row's clipped list), their points clamped into the box in p; lanes
+ * without a sample point at voxel (1, 1, 1), inside the volume and, where
+ * there is one, in the interior the vector sampler reads. */
+static inline int row_points(const umbra_frame *fr, umbra_slice_row *r, int alive, VI X, VI KL, int32_t *keep, vec3 *p)
+{
+    const VF one = SPLAT(1.f), fx = CVT(X);
+    compress_store_i(r->kl + *keep, alive, KL);
+    *keep += compress_store_i(r->x + *keep, alive, X);
+    VF q[3];
+    VM whole = M_ALL();
+    for (int a = 0; a < 3; a++) {
+        q[a] = ADD(SPLAT(r->base[a]), MUL(fx, SPLAT(r->du[a])));
+        whole = M_AND(whole, M_AND(GE(SUB(q[a], SPLAT(r->half[a])), FZERO()),
+                                   LE(ADD(q[a], SPLAT(r->half[a])), SPLAT(r->hi[a]))));
+    }
+    const int wb = M_BITS(whole);
+    r->nclipped += compress_store_i(r->clipped + r->nclipped, alive & ~wb, X);
+    int work = alive & wb;
+    if (!work) return 0;
+    const VM wm = M_FROM_BITS(work);
+    for (int a = 0; a < 3; a++) q[a] = SELECT(wm, clamp_to(q[a], r->hi[a]), clamp_to(one, r->hi[a]));
+    *p = (vec3){q[0], q[1], q[2]};
+    work &= ~empty_cells(fr->mc, *p, wm);
+    r->samples += __builtin_popcount((unsigned)work);
+    return work;
+}
+
+/* render_slice.c's light_row, W texels at a time. */
 static void light_row(const umbra_frame *fr, umbra_light_row *lr)
 {
+    umbra_slice_row *r = &lr->r;
     const VF gone = SPLAT(UMBRA_LIGHT_GONE), one = SPLAT(1.f);
-    const VI kminus1 = ISPLAT(lr->k - 1);
     int32_t keep = 0;
-    for (int32_t q = 0; q < lr->n; q += W) {
-        const int m = lr->n - q < W ? lr->n - q : W;
-        int32_t xs[W], kls[W];
-        const int32_t *xin = lr->x + q, *klin = lr->kl + q;
-        if (m < W) {               /* the list's tail: no reads past its end */
-            for (int j = 0; j < W; j++) {
-                xs[j] = j < m ? xin[j] : 0;
-                kls[j] = j < m ? klin[j] : -1;
-            }
-            xin = xs;
-            klin = kls;
-        }
-        const VI X = LOADU_I(xin), KL = LOADU_I(klin);
-        int alive = M_BITS(IGT(KL, kminus1)) & ((1 << m) - 1);
+    for (int32_t q = 0; q < r->n; q += W) {
+        VI X, KL;
+        int alive = row_chunk(r, q, &X, &KL);
         const VF L = GATHER_F(lr->L, X, M_FROM_BITS(alive));
         if (lr->fading) alive &= ~M_BITS(LT(L, gone));
-        compress_store_i(lr->kl + keep, alive, KL);
-        keep += compress_store_i(lr->x + keep, alive, X);
-        const VF fx = CVT(X);
-        vec3 p = {ADD(SPLAT(lr->base[0]), MUL(fx, SPLAT(lr->du[0]))),
-                  ADD(SPLAT(lr->base[1]), MUL(fx, SPLAT(lr->du[1]))),
-                  ADD(SPLAT(lr->base[2]), MUL(fx, SPLAT(lr->du[2])))};
-        VM whole = M_AND(M_AND(GE(SUB(p.x, SPLAT(lr->half[0])), FZERO()), LE(ADD(p.x, SPLAT(lr->half[0])), SPLAT(lr->hi[0]))),
-                         M_AND(GE(SUB(p.y, SPLAT(lr->half[1])), FZERO()), LE(ADD(p.y, SPLAT(lr->half[1])), SPLAT(lr->hi[1]))));
-        whole = M_AND(whole, M_AND(GE(SUB(p.z, SPLAT(lr->half[2])), FZERO()), LE(ADD(p.z, SPLAT(lr->half[2])), SPLAT(lr->hi[2]))));
-        const int wb = M_BITS(whole);
-        lr->nclipped += compress_store_i(lr->clipped + lr->nclipped, alive & ~wb, X);
-        int work = alive & wb;
+        vec3 p;
+        const int work = row_points(fr, r, alive, X, KL, &keep, &p);
         if (!work) continue;
-        /* Lanes without a sample read voxel (1, 1, 1), inside the volume
-         * and, where there is one, in the interior the vector sampler reads. */
-        VM wm = M_FROM_BITS(work);
-        p.x = SELECT(wm, clamp_to(p.x, lr->hi[0]), clamp_to(one, lr->hi[0]));
-        p.y = SELECT(wm, clamp_to(p.y, lr->hi[1]), clamp_to(one, lr->hi[1]));
-        p.z = SELECT(wm, clamp_to(p.z, lr->hi[2]), clamp_to(one, lr->hi[2]));
-        work &= ~empty_cells(fr->mc, p, wm);
-        if (!work) continue;
-        lr->samples += __builtin_popcount((unsigned)work);
         VF value;
         vec3 grad;
         classes c;
         const int visible = sample_classify(fr, p, W, WANT_ALPHA, &value, &grad, &c) & work;
-        if (!visible) continue;
-        scatter_f(lr->L, X, visible, MUL(L, SUB(one, c.alpha)));
+        if (visible) scatter_f(lr->L, X, visible, MUL(L, SUB(one, c.alpha)));
     }
-    lr->n = keep;
+    r->n = keep;
 }
 
 /* The light buffer read bilinearly at texel coordinates (u, v), as
@@ -609,50 +622,20 @@ static VF light_at_v(const umbra_eye_row *er, VF u, VF v, VM m)
     return ADD(MUL(SUB(one, fv), a), MUL(fv, b));
 }
 
-/* render_slice.c's eye_row, W pixels at a time: the same tests and the
- * same products. */
+/* render_slice.c's eye_row, W pixels at a time. */
 static void eye_row(const umbra_frame *fr, umbra_eye_row *er)
 {
+    umbra_slice_row *r = &er->r;
     const VF one = SPLAT(1.f);
-    const VI kminus1 = ISPLAT(er->k - 1);
     int32_t keep = 0;
-    for (int32_t q = 0; q < er->n; q += W) {
-        const int m = er->n - q < W ? er->n - q : W;
-        int32_t xs[W], kls[W];
-        const int32_t *xin = er->x + q, *klin = er->kl + q;
-        if (m < W) {               /* the list's tail: no reads past its end */
-            for (int j = 0; j < W; j++) {
-                xs[j] = j < m ? xin[j] : 0;
-                kls[j] = j < m ? klin[j] : -1;
-            }
-            xin = xs;
-            klin = kls;
-        }
-        const VI X = LOADU_I(xin), KL = LOADU_I(klin), X4 = IMUL(X, ISPLAT(4));
-        int alive = M_BITS(IGT(KL, kminus1)) & ((1 << m) - 1);
+    for (int32_t q = 0; q < r->n; q += W) {
+        VI X, KL;
+        int alive = row_chunk(r, q, &X, &KL);
+        const VI X4 = IMUL(X, ISPLAT(4));
         if (er->front) alive &= ~M_BITS(GE(GATHER_F(er->rgba, IADD(X4, ISPLAT(3)), M_FROM_BITS(alive)), SPLAT(fr->ert)));
-        compress_store_i(er->kl + keep, alive, KL);
-        keep += compress_store_i(er->x + keep, alive, X);
-        const VF fx = CVT(X);
-        vec3 p = {ADD(SPLAT(er->base[0]), MUL(fx, SPLAT(er->du[0]))),
-                  ADD(SPLAT(er->base[1]), MUL(fx, SPLAT(er->du[1]))),
-                  ADD(SPLAT(er->base[2]), MUL(fx, SPLAT(er->du[2])))};
-        VM whole = M_AND(M_AND(GE(SUB(p.x, SPLAT(er->half[0])), FZERO()), LE(ADD(p.x, SPLAT(er->half[0])), SPLAT(er->hi[0]))),
-                         M_AND(GE(SUB(p.y, SPLAT(er->half[1])), FZERO()), LE(ADD(p.y, SPLAT(er->half[1])), SPLAT(er->hi[1]))));
-        whole = M_AND(whole, M_AND(GE(SUB(p.z, SPLAT(er->half[2])), FZERO()), LE(ADD(p.z, SPLAT(er->half[2])), SPLAT(er->hi[2]))));
-        const int wb = M_BITS(whole);
-        er->nclipped += compress_store_i(er->clipped + er->nclipped, alive & ~wb, X);
-        int work = alive & wb;
+        vec3 p;
+        const int work = row_points(fr, r, alive, X, KL, &keep, &p);
         if (!work) continue;
-        /* Lanes without a sample read voxel (1, 1, 1), inside the volume
-         * and, where there is one, in the interior the vector sampler reads. */
-        VM wm = M_FROM_BITS(work);
-        p.x = SELECT(wm, clamp_to(p.x, er->hi[0]), clamp_to(one, er->hi[0]));
-        p.y = SELECT(wm, clamp_to(p.y, er->hi[1]), clamp_to(one, er->hi[1]));
-        p.z = SELECT(wm, clamp_to(p.z, er->hi[2]), clamp_to(one, er->hi[2]));
-        work &= ~empty_cells(fr->mc, p, wm);
-        if (!work) continue;
-        er->samples += __builtin_popcount((unsigned)work);
         VF value;
         vec3 grad;
         classes c;
@@ -662,6 +645,7 @@ static void eye_row(const umbra_frame *fr, umbra_eye_row *er)
         const VM vm = M_FROM_BITS(visible);
         /* The light that passed the slices before, dimmed by half this
          * sample's own segment. */
+        const VF fx = CVT(X);
         VF Tm = light_at_v(er, ADD(SPLAT(er->u0), MUL(fx, SPLAT(er->dudx))), ADD(SPLAT(er->v0), MUL(fx, SPLAT(er->dvdx))), vm);
         Tm = MUL(Tm, SQRT(SUB(one, c.alpha)));
         VF T[3] = {Tm, Tm, Tm}, rgb[3];
@@ -680,7 +664,7 @@ static void eye_row(const umbra_frame *fr, umbra_eye_row *er)
         }
         for (int ch = 0; ch < 4; ch++) scatter_f(er->rgba, IADD(X4, ISPLAT(ch)), visible, out[ch]);
     }
-    er->n = keep;
+    r->n = keep;
 }
 
 /* ---- the light grid's sweep ---- */
