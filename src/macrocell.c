@@ -133,8 +133,7 @@ void umbra_macrocells_free(umbra_macrocells *mc)
     free(mc);
 }
 
-/* Merge the two neighbouring runs with the smallest gap between them. */
-static void merge_closest(float *ta, float *tb, int *n)
+void umbra_macrocell_merge_closest(float *ta, float *tb, int *n)
 {
     int best = 0;
     for (int i = 1; i + 1 < *n; i++)
@@ -187,7 +186,7 @@ static int walk(const umbra_macrocells *mc, const float base[3], const float ste
         if (!empty[cell]) {
             if (max_runs == 0) { ta[0] = t; return 1; }
             if (!open) {
-                if (n == max_runs) merge_closest(ta, tb, &n);
+                if (n == max_runs) umbra_macrocell_merge_closest(ta, tb, &n);
                 ta[n] = t;
                 n++;
                 open = 1;
@@ -218,6 +217,15 @@ int umbra_macrocell_ray_runs(const umbra_macrocells *mc, const float base[3], co
 {
     float margin;
     int n = walk(mc, base, step, t0, t1, ta, tb, max_runs, &margin);
+    return umbra_macrocell_runs_widen(step, t0, t1, ta, tb, n);
+}
+
+int umbra_macrocell_runs_widen(const float step[3], float t0, float t1, float *ta, float *tb, int n)
+{
+    float smax = 0.f;
+    for (int a = 0; a < 3; a++)
+        if (fabsf(step[a]) > smax) smax = fabsf(step[a]);
+    const float margin = smax > 0.f ? 1.f / smax : 0.f;     /* as walk has it */
     for (int i = 0; i < n; i++) {
         ta[i] = ta[i] - margin > t0 ? ta[i] - margin : t0;
         tb[i] = tb[i] + margin < t1 ? tb[i] + margin : t1;

@@ -31,6 +31,13 @@ void umbra_macrocells_free(umbra_macrocells *mc);
  * order; at most max_runs (the closest runs are merged). Returns the count. */
 int umbra_macrocell_ray_runs(const umbra_macrocells *mc, const float base[3], const float step[3],
                              float t0, float t1, float *ta, float *tb, int max_runs);
+/* The second half of umbra_macrocell_ray_runs, for runs a vector walk
+ * found (as the DDA would): widen n runs by the margin, merge those that
+ * touch; returns the count. */
+int umbra_macrocell_runs_widen(const float step[3], float t0, float t1, float *ta, float *tb, int n);
+/* The DDA's bookkeeping when a ray has more runs than it keeps: merge the
+ * two neighbouring runs with the smallest gap between them. */
+void umbra_macrocell_merge_closest(float *ta, float *tb, int *n);
 /* The part [ta, tb] of the segment [t0, t1] of the ray base + step t (index
  * space) that passes non-empty cells, with a voxel of margin; 0 if none. */
 int umbra_macrocell_ray_range(const umbra_macrocells *mc, const float base[3], const float step[3],

@@ -301,6 +301,14 @@ typedef struct umbra_simd {
     /* A row of the slicer's light buffer on one slice, as render_slice.c's
      * light_row (the light at whole segments is multiplied by 1 - alpha). */
     void (*light_row)(const umbra_frame *fr, umbra_light_row *lr);
+    /* macrocell.c's walk over the cells of n <= UMBRA_BATCH rays of one
+     * direction, lane j from (bx, by, bz)[j] over [t0, t1][j] (index
+     * space), `lanes` at a time: each ray's runs of non-empty cells, not
+     * yet widened (umbra_macrocell_runs_widen), in ta/tb[j * max_runs ..],
+     * their count in nruns[j]. */
+    void (*walk_runs)(const struct umbra_macrocells *mc, const float step[3], const float *bx, const float *by,
+                      const float *bz, const float *t0, const float *t1, int n, int max_runs, float *ta, float *tb,
+                      int *nruns);
     /* A row of the light grid's sweep (one channel), as light_volume.c's
      * sweep_row; returns the light samples taken. */
     int64_t (*sweep_row)(const struct umbra_sweep *sw, const struct umbra_sweep_row *r);

@@ -118,9 +118,14 @@ typedef struct {
     int kradius, blur_j0, blur_j1;
 } slicer;
 
-/* Fill r for a ray org + t dir crossing slices c_k = c_top - k d. */
+/* A ray's runs of non-empty cells as the vector DDA found them, not yet
+ * widened. */
+typedef struct { const float *ta, *tb; int n; } raw_runs;
+
+/* Fill r for a ray org + t dir crossing slices c_k = c_top - k d; its
+ * runs of non-empty cells from pre, or (NULL) found here. */
 static void ray_setup(const slicer *sl, const double org[3], const double dir[3], double t0, double t1,
-                      int hit, int32_t nslices, slice_ray *r, slice_hot *h)
+                      int hit, int32_t nslices, slice_ray *r, slice_hot *h, const raw_runs *pre)
 {
     const umbra_volume *vol = sl->fr->vol;
     double so = v3_dot(org, sl->s), sd = v3_dot(dir, sl->s);
@@ -138,7 +143,14 @@ static void ray_setup(const slicer *sl, const double org[3], const double dir[3]
     /* Slices are visited only where the ray passes non-empty cells; the
      * segments keep their geometry (clipped to the box, not to the cells). */
     float ta[SLICE_RUNS], tb[SLICE_RUNS];
-    int n = umbra_macrocell_ray_runs(sl->fr->mc, r->base, r->step, (float)t0, (float)t1, ta, tb, SLICE_RUNS);
+    int n;
+    if (pre) {
+        memcpy(ta, pre->ta, (size_t)pre->n * sizeof *ta);
+        memcpy(tb, pre->tb, (size_t)pre->n * sizeof *tb);
+        n = umbra_macrocell_runs_widen(r->step, (float)t0, (float)t1, ta, tb, pre->n);
+    } else {
+        n = umbra_macrocell_ray_runs(sl->fr->mc, r->base, r->step, (float)t0, (float)t1, ta, tb, SLICE_RUNS);
+    }
     if (n == 0) return;
     double tk0 = (sl->c_top - so) / sd, dtk = -sl->d / sd, seg = fabs(dtk);
     r->t0 = (float)t0;
@@ -731,17 +743,67 @@ static int blur_light(slicer *sl, int last)
     return 0;
 }
 
+/* Up to UMBRA_BATCH rays of one direction: their origins, where they meet
+ * the box, and their runs. */
+typedef struct {
+    int n;
+    double org[UMBRA_BATCH][3], t0[UMBRA_BATCH], t1[UMBRA_BATCH];
+    int hit[UMBRA_BATCH];
+    int have_runs;                           /* the vector DDA found them */
+    float ta[UMBRA_BATCH * SLICE_RUNS], tb[UMBRA_BATCH * SLICE_RUNS];
+    int nruns[UMBRA_BATCH];
+} ray_batch;
+
+/* The batch's runs by the vector DDA, where there is one (ray_setup's
+ * scalar DDA finds them otherwise): the same runs, W rays at a time. */
+static void batch_runs(const slicer *sl, const double dir[3], ray_batch *rb)
+{
+    const umbra_frame *fr = sl->fr;
+    const umbra_volume *vol = fr->vol;
+    const umbra_macrocells *mc = fr->mc;
+    rb->have_runs = fr->simd && (double)mc->n[0] * (double)mc->n[1] * (double)mc->n[2] < 2147483647.0;
+    if (!rb->have_runs) return;
+    float step[3], b[3][UMBRA_BATCH] = {{0}}, t0[UMBRA_BATCH] = {0}, t1[UMBRA_BATCH] = {0};
+    const int crosses = !(fabs(v3_dot(dir, sl->s)) < 1e-9);   /* as ray_setup decides */
+    for (int a = 0; a < 3; a++) step[a] = (float)(dir[a] / vol->spacing[a]);
+    for (int q = 0; q < rb->n; q++) {
+        for (int a = 0; a < 3; a++) b[a][q] = (float)((rb->org[q][a] - vol->origin[a]) / vol->spacing[a]);
+        if (rb->hit[q] && crosses) {
+            t0[q] = (float)rb->t0[q];
+            t1[q] = (float)rb->t1[q];
+        }
+    }
+    fr->simd->walk_runs(mc, step, b[0], b[1], b[2], t0, t1, rb->n, SLICE_RUNS, rb->ta, rb->tb, rb->nruns);
+}
+
+/* ray_setup for ray q of the batch. */
+static void batch_ray_setup(const slicer *sl, const ray_batch *rb, int q, const double dir[3], slice_ray *r,
+                            slice_hot *h)
+{
+    raw_runs pre = {rb->ta + q * SLICE_RUNS, rb->tb + q * SLICE_RUNS, rb->nruns[q]};
+    ray_setup(sl, rb->org[q], dir, rb->t0[q], rb->t1[q], rb->hit[q], sl->nslices, r, h, rb->have_runs ? &pre : NULL);
+}
+
 /* Set up light ray j's row of the light buffer (a pool task). */
 static void light_ray_row(void *ctx, int64_t j, int worker)
 {
     slicer *sl = ctx;
+    const double *l = sl->fr->l;
+    ray_batch rb;
     (void)worker;
-    for (int i = 0; i < sl->lw; i++) {
-        double base[3], t0 = 0, t1 = 0;
-        for (int a = 0; a < 3; a++) base[a] = sl->lbase[a] + sl->ts * (i * sl->lu[a] + (double)j * sl->lv[a]);
-        int hit = umbra_box_clip(sl->fr->vol, base, sl->fr->l, -INFINITY, &t0, &t1);
-        slice_hot unused;   /* light rays' samples come from light_p... */
-        ray_setup(sl, base, sl->fr->l, t0, t1, hit, sl->nslices, &sl->light[(size_t)j * sl->lw + i], &unused);
+    for (int i0 = 0; i0 < sl->lw; i0 += UMBRA_BATCH) {
+        rb.n = sl->lw - i0 < UMBRA_BATCH ? sl->lw - i0 : UMBRA_BATCH;
+        for (int q = 0; q < rb.n; q++) {
+            for (int a = 0; a < 3; a++)
+                rb.org[q][a] = sl->lbase[a] + sl->ts * ((i0 + q) * sl->lu[a] + (double)j * sl->lv[a]);
+            rb.t0[q] = rb.t1[q] = 0;
+            rb.hit[q] = umbra_box_clip(sl->fr->vol, rb.org[q], l, -INFINITY, &rb.t0[q], &rb.t1[q]);
+        }
+        batch_runs(sl, l, &rb);
+        for (int q = 0; q < rb.n; q++) {
+            slice_hot unused;   /* light rays' samples come from light_p... */
+            batch_ray_setup(sl, &rb, q, l, &sl->light[(size_t)j * sl->lw + i0 + q], &unused);
+        }
     }
 }
 
@@ -750,24 +812,35 @@ static void eye_ray_row(void *ctx, int64_t y, int worker)
 {
     slicer *sl = ctx;
     umbra_frame *fr = sl->fr;
-    for (int x = 0; x < sl->img->width; x++) {
-        size_t pix = (size_t)y * sl->img->width + x;
-        slice_ray *r = &sl->eye[pix];
-        double org[3], dir[3], t0 = 0, t1 = 0, rel[3];
-        umbra_camera_ray(&fr->cam, x + 0.5, (double)y + 0.5, org, dir);
-        int hit = umbra_box_clip(fr->vol, org, dir, 0.0, &t0, &t1);
-        ray_setup(sl, org, dir, t0, t1, hit, sl->nslices, r, &sl->eye_hot[pix]);
-        if (hit) fr->count[worker].rays++;      /* as the ray caster counts: rays that meet the box */
-        for (int a = 0; a < 3; a++) rel[a] = org[a] - sl->lbase[a];
-        r->ub = (float)(v3_dot(rel, sl->lu) / sl->ts);
-        r->us = (float)(v3_dot(dir, sl->lu) / sl->ts);
-        r->vb = (float)(v3_dot(rel, sl->lv) / sl->ts);
-        r->vs = (float)(v3_dot(dir, sl->lv) / sl->ts);
-        slice_uv *uv = &sl->eye_uv[pix];
-        uv->u0 = (float)(r->ub + (double)r->us * r->tk0);
-        uv->du = (float)((double)r->us * r->dtk);
-        uv->v0 = (float)(r->vb + (double)r->vs * r->tk0);
-        uv->dv = (float)((double)r->vs * r->dtk);
+    ray_batch rb;
+    double dir[3];
+    for (int x0 = 0; x0 < sl->img->width; x0 += UMBRA_BATCH) {
+        rb.n = sl->img->width - x0 < UMBRA_BATCH ? sl->img->width - x0 : UMBRA_BATCH;
+        for (int q = 0; q < rb.n; q++) {
+            umbra_camera_ray(&fr->cam, x0 + q + 0.5, (double)y + 0.5, rb.org[q], dir);
+            rb.t0[q] = rb.t1[q] = 0;
+            rb.hit[q] = umbra_box_clip(fr->vol, rb.org[q], dir, 0.0, &rb.t0[q], &rb.t1[q]);
+            if (rb.hit[q]) fr->count[worker].rays++;      /* as the ray caster counts: rays that meet the box */
+        }
+        rb.have_runs = 0;
+        if (!fr->cam.perspective) batch_runs(sl, dir, &rb);   /* one direction for all */
+        for (int q = 0; q < rb.n; q++) {
+            size_t pix = (size_t)y * sl->img->width + x0 + q;
+            slice_ray *r = &sl->eye[pix];
+            double rel[3];
+            if (fr->cam.perspective) umbra_camera_ray(&fr->cam, x0 + q + 0.5, (double)y + 0.5, rb.org[q], dir);
+            batch_ray_setup(sl, &rb, q, dir, r, &sl->eye_hot[pix]);
+            for (int a = 0; a < 3; a++) rel[a] = rb.org[q][a] - sl->lbase[a];
+            r->ub = (float)(v3_dot(rel, sl->lu) / sl->ts);
+            r->us = (float)(v3_dot(dir, sl->lu) / sl->ts);
+            r->vb = (float)(v3_dot(rel, sl->lv) / sl->ts);
+            r->vs = (float)(v3_dot(dir, sl->lv) / sl->ts);
+            slice_uv *uv = &sl->eye_uv[pix];
+            uv->u0 = (float)(r->ub + (double)r->us * r->tk0);
+            uv->du = (float)((double)r->us * r->dtk);
+            uv->v0 = (float)(r->vb + (double)r->vs * r->tk0);
+            uv->dv = (float)((double)r->vs * r->dtk);
+        }
     }
 }
 

@@ -2,6 +2,7 @@
  * convergence of the opacity correction, an independent reference
  * compositor, thread-count determinism and the demo. */
 #include "testutil.h"
+#include "macrocell.h"
 
 
 /* DESIGN 5, shadows none: a homogeneous slab of thickness L viewed head-on
@@ -293,6 +294,55 @@ static void test_simd_identical(void)
            umbra_simd_name());
 }
 
+/* The vector DDA (the slicer's ray set-up) finds exactly the scalar DDA's
+ * runs of non-empty cells, bit for bit: random rays of random directions
+ * (some along an axis) through a random grid of cells, starting inside
+ * and outside it, more runs than a ray keeps. */
+static void test_simd_walk(void)
+{
+    int64_t d[3] = {60, 45, 52};
+    umbra_volume *v = umbra_volume_new(UMBRA_UINT8, d);
+    umbra_macrocells mc = {.n = {8, 6, 7}};
+    int64_t cells = mc.n[0] * mc.n[1] * mc.n[2];
+    mc.empty = calloc((size_t)cells + 3, 1);
+    srand(7);
+    for (int64_t c = 0; c < cells; c++) mc.empty[c] = rand() % 3 != 0;
+    const umbra_simd_level levels[2] = {UMBRA_SIMD_AVX2, UMBRA_SIMD_AVX512};
+    int tried = 0;
+    for (int lv = 0; lv < 2; lv++) {
+        const umbra_simd *simd = umbra_simd_for(v, levels[lv]);
+        if (!simd || (lv == 1 && simd->lanes != 16)) continue;   /* not on this CPU */
+        enum { N = UMBRA_BATCH, R = 4 };
+        for (int trial = 0; trial < 400; trial++) {
+            float step[3], b[3][N], t0[N], t1[N], ta[N * R], tb[N * R];
+            int nr[N], n = 1 + trial % N;
+            /* every other trial: round numbers, so that rays cross cell
+             * edges and corners exactly (ties between the axes) */
+            const int round = trial % 2, nice[6] = {-2, -1, 1, 2, 4, 0};
+            for (int a = 0; a < 3; a++)
+                step[a] = trial % 7 == a ? 0.f : round ? (float)nice[rand() % 6] * 0.5f : (float)(rand() % 2001 - 1000) / 731.f;
+            for (int q = 0; q < N; q++) {
+                for (int a = 0; a < 3; a++) b[a][q] = round ? (float)(rand() % 160 - 40) : (float)(rand() % 900 - 200) / 10.f;
+                t0[q] = (float)(rand() % 100) / 7.f;
+                t1[q] = t0[q] + (float)(rand() % 1000) / 9.f;
+            }
+            simd->walk_runs(&mc, step, b[0], b[1], b[2], t0, t1, n, R, ta, tb, nr);
+            for (int q = 0; q < n; q++) {
+                float sa[R], sb[R], base[3] = {b[0][q], b[1][q], b[2][q]};
+                int ns = umbra_macrocell_ray_runs(&mc, base, step, t0[q], t1[q], sa, sb, R);
+                int nv = umbra_macrocell_runs_widen(step, t0[q], t1[q], ta + q * R, tb + q * R, nr[q]);
+                int same = ns == nv;
+                for (int i = 0; same && i < ns; i++) same = sa[i] == ta[q * R + i] && sb[i] == tb[q * R + i];
+                CHECK(same, "%s DDA, trial %d ray %d: %d runs, the scalar DDA %d", simd->name, trial, q, nv, ns);
+                tried++;
+            }
+        }
+    }
+    printf("simd DDA: %d rays against the scalar DDA\n", tried);
+    free(mc.empty);
+    umbra_volume_free(v);
+}
+
 /* One renderer reused across frames (it keeps its work arrays) gives the
  * images of fresh renderers, for every method, also after a bigger frame
  * and with the camera and threads changing in between. */
@@ -388,6 +438,7 @@ int main(void)
     test_empty_skip_identical();
     test_renderer_reuse();
     test_simd_identical();
+    test_simd_walk();
     test_light_buffer_default();
     test_demo();
     return check_finish("test_render");
