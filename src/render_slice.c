@@ -293,18 +293,37 @@ static void active_count_row(void *ctx, int64_t y, int worker)
     ar->last[y] = hi;
 }
 
-/* Row y's events, sorted by their first slice. */
+/* Row y's events, sorted by their first slice: a counting sort over the
+ * row's range of slices, or qsort where that range is wide. */
 static void active_fill_row(void *ctx, int64_t y, int worker)
 {
+    enum { SPAN_MAX = 4096 };
     active_rows *ar = ctx;
     slice_event *e = ar->ev + ar->start[y];
-    int n = 0;
+    const slice_ray *rays = ar->rays + (size_t)y * ar->w;
+    int32_t lo = INT32_MAX, hi = INT32_MIN;
     (void)worker;
-    for (int x = 0; x < ar->w; x++) {
-        const slice_ray *r = &ar->rays[(size_t)y * ar->w + x];
-        for (int i = 0; i < r->nrun; i++) e[n++] = (slice_event){x, r->run_kf[i], r->run_kl[i]};
+    for (int x = 0; x < ar->w; x++)
+        for (int i = 0; i < rays[x].nrun; i++) {
+            if (rays[x].run_kf[i] < lo) lo = rays[x].run_kf[i];
+            if (rays[x].run_kf[i] > hi) hi = rays[x].run_kf[i];
+        }
+    if (lo > hi) return;                  /* no events */
+    const int64_t span = (int64_t)hi - lo + 1;
+    if (span > SPAN_MAX) {
+        int n = 0;
+        for (int x = 0; x < ar->w; x++)
+            for (int i = 0; i < rays[x].nrun; i++) e[n++] = (slice_event){x, rays[x].run_kf[i], rays[x].run_kl[i]};
+        qsort(e, (size_t)n, sizeof *e, by_first_slice);
+        return;
     }
-    qsort(e, (size_t)n, sizeof *e, by_first_slice);
+    int32_t at[SPAN_MAX + 1];
+    memset(at, 0, (size_t)(span + 1) * sizeof *at);
+    for (int x = 0; x < ar->w; x++)
+        for (int i = 0; i < rays[x].nrun; i++) at[rays[x].run_kf[i] - lo + 1]++;
+    for (int64_t k = 0; k < span; k++) at[k + 1] += at[k];
+    for (int x = 0; x < ar->w; x++)
+        for (int i = 0; i < rays[x].nrun; i++) e[at[rays[x].run_kf[i] - lo]++] = (slice_event){x, rays[x].run_kf[i], rays[x].run_kl[i]};
 }
 
 /* The event lists of w x h rays (rows in parallel). */
