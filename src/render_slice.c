@@ -5,7 +5,15 @@
  * 2D light buffer perpendicular to l and composited into the eye buffer;
  * then the light buffer is attenuated by the slice. Eye rays are composited
  * front to back when the light is on the viewer's side (v.l >= 0), back to
- * front otherwise. Threads split each slice; slices stay in order. */
+ * front otherwise. Threads split each slice; slices stay in order.
+ *
+ * Each slice visits only the rays active on it (event lists, per row).
+ * Light rays are parallel, and so are the eye rays of an orthographic
+ * camera: a row's samples on a slice are then affine in the ray's place
+ * in the row, and light_row / eye_row (vector kernels where the CPU has
+ * them) take them W at a time. The rest -- segments the box clips,
+ * perspective cameras, chromatic light -- goes through per-ray records
+ * and batches (slice_sample, eye_flush). */
 #include "render.h"
 #include "macrocell.h"
 
