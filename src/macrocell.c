@@ -143,6 +143,16 @@ void umbra_macrocell_merge_closest(float *ta, float *tb, int *n)
     (*n)--;
 }
 
+/* The DDA's float cell choice and the sampler's clamped one may disagree
+ * right at a boundary: what it finds is widened by a voxel, in units of t. */
+static float margin_of(const float step[3])
+{
+    float smax = 0.f;
+    for (int a = 0; a < 3; a++)
+        if (fabsf(step[a]) > smax) smax = fabsf(step[a]);
+    return smax > 0.f ? 1.f / smax : 0.f;
+}
+
 /* A 3D DDA over the cells the segment [t0, t1] of the ray base + step t
  * (index space) passes. With max_runs > 0 it records the runs of
  * non-empty cells as umbra_macrocell_ray_runs does; with max_runs = 0 it
@@ -151,25 +161,20 @@ void umbra_macrocell_merge_closest(float *ta, float *tb, int *n)
  * axis, so that it stays in registers (with arrays every step waited for
  * a store to reach the next load: a third of a B1 frame). */
 static int walk(const umbra_macrocells *mc, const float base[3], const float step[3], float t0,
-                float t1, float *ta, float *tb, int max_runs, float *margin)
+                float t1, float *ta, float *tb, int max_runs)
 {
     const float S = (float)(1 << UMBRA_CELL_SHIFT);
     int64_t c[3], inc[3];
-    float tnext[3], tdelta[3], smax = 0.f;
+    float tnext[3], tdelta[3];
     for (int a = 0; a < 3; a++) {
         float p = base[a] + step[a] * t0;
         c[a] = (int64_t)floorf(p / S);
         if (c[a] < 0) c[a] = 0;
         if (c[a] > mc->n[a] - 1) c[a] = mc->n[a] - 1;
-        float as = fabsf(step[a]);
-        if (as > smax) smax = as;
         if (step[a] > 0.f) { inc[a] = 1; tnext[a] = t0 + ((float)(c[a] + 1) * S - p) / step[a]; tdelta[a] = S / step[a]; }
         else if (step[a] < 0.f) { inc[a] = -1; tnext[a] = t0 + ((float)c[a] * S - p) / step[a]; tdelta[a] = -S / step[a]; }
         else { inc[a] = 0; tnext[a] = INFINITY; tdelta[a] = INFINITY; }
     }
-    /* The DDA's float cell choice and the sampler's clamped one may
-     * disagree right at a boundary: what is found is widened by a voxel. */
-    *margin = smax > 0.f ? 1.f / smax : 0.f;
     int64_t cx = c[0], cy = c[1], cz = c[2];
     const int64_t nx = mc->n[0], ny = mc->n[1], nz = mc->n[2];
     const int64_t ix = inc[0], iy = inc[1] * nx, iz = inc[2] * nx * ny;
@@ -215,17 +220,13 @@ static int walk(const umbra_macrocells *mc, const float base[3], const float ste
 int umbra_macrocell_ray_runs(const umbra_macrocells *mc, const float base[3], const float step[3],
                              float t0, float t1, float *ta, float *tb, int max_runs)
 {
-    float margin;
-    int n = walk(mc, base, step, t0, t1, ta, tb, max_runs, &margin);
+    int n = walk(mc, base, step, t0, t1, ta, tb, max_runs);
     return umbra_macrocell_runs_widen(step, t0, t1, ta, tb, n);
 }
 
 int umbra_macrocell_runs_widen(const float step[3], float t0, float t1, float *ta, float *tb, int n)
 {
-    float smax = 0.f;
-    for (int a = 0; a < 3; a++)
-        if (fabsf(step[a]) > smax) smax = fabsf(step[a]);
-    const float margin = smax > 0.f ? 1.f / smax : 0.f;     /* as walk has it */
+    const float margin = margin_of(step);
     for (int i = 0; i < n; i++) {
         ta[i] = ta[i] - margin > t0 ? ta[i] - margin : t0;
         tb[i] = tb[i] + margin < t1 ? tb[i] + margin : t1;
@@ -246,8 +247,8 @@ int umbra_macrocell_runs_widen(const float step[3], float t0, float t1, float *t
 static int first_full(const umbra_macrocells *mc, const float base[3], const float step[3],
                       float t0, float t1, float *t)
 {
-    float margin, enter;
-    if (!walk(mc, base, step, t0, t1, &enter, NULL, 0, &margin)) return 0;
+    float margin = margin_of(step), enter;
+    if (!walk(mc, base, step, t0, t1, &enter, NULL, 0)) return 0;
     *t = enter - margin > t0 ? enter - margin : t0;
     return 1;
 }
