@@ -51,7 +51,7 @@ find_library(GDCM_COMMON_LIBRARY gdcmCommon REQUIRED)
 add_library(umbra STATIC
   src/util.c src/volume.c src/sampler.c src/tf.c src/tf_presets.c src/tf_slicer.c src/tf_slicer_presets.c
   src/classify.c src/camera.c src/shade.c src/parallel.c
-  src/macrocell.c src/render.c src/render_ray.c src/render_slice.c src/light_volume.c
+  src/macrocell.c src/range_map.c src/render.c src/render_ray.c src/render_slice.c src/light_volume.c
   src/simd.c src/simd_avx2.c src/simd_avx512.c
   src/image.c src/demo.c
   src/io/load.c src/io/raw.c src/io/nrrd.c src/io/mhd.c

@@ -145,7 +145,7 @@ void umbra_macrocell_merge_closest(float *ta, float *tb, int *n)
 
 /* The DDA's float cell choice and the sampler's clamped one may disagree
  * right at a boundary: what it finds is widened by a voxel, in units of t. */
-static float margin_of(const float step[3])
+float umbra_macrocell_margin(const float step[3])
 {
     float smax = 0.f;
     for (int a = 0; a < 3; a++)
@@ -226,7 +226,7 @@ int umbra_macrocell_ray_runs(const umbra_macrocells *mc, const float base[3], co
 
 int umbra_macrocell_runs_widen(const float step[3], float t0, float t1, float *ta, float *tb, int n)
 {
-    const float margin = margin_of(step);
+    const float margin = umbra_macrocell_margin(step);
     for (int i = 0; i < n; i++) {
         ta[i] = ta[i] - margin > t0 ? ta[i] - margin : t0;
         tb[i] = tb[i] + margin < t1 ? tb[i] + margin : t1;
@@ -247,7 +247,7 @@ int umbra_macrocell_runs_widen(const float step[3], float t0, float t1, float *t
 static int first_full(const umbra_macrocells *mc, const float base[3], const float step[3],
                       float t0, float t1, float *t)
 {
-    float margin = margin_of(step), enter;
+    float margin = umbra_macrocell_margin(step), enter;
     if (!walk(mc, base, step, t0, t1, &enter, NULL, 0)) return 0;
     *t = enter - margin > t0 ? enter - margin : t0;
     return 1;

@@ -43,6 +43,15 @@ void umbra_macrocell_merge_closest(float *ta, float *tb, int *n);
 int umbra_macrocell_ray_range(const umbra_macrocells *mc, const float base[3], const float step[3],
                               float t0, float t1, float *ta, float *tb);
 
+/* The margin the ranges are widened by, in units of t. */
+float umbra_macrocell_margin(const float step[3]);
+/* For an orthographic camera, the same for every pixel's ray (as
+ * umbra_camera_ray gives it, t in world units) at once, unwidened:
+ * range[2 i] and range[2 i + 1] are where the ray of pixel i first enters
+ * a non-empty cell and last leaves one; +inf and -inf if it meets none.
+ * Writes width * height * 2 floats (range_map.c). */
+int umbra_range_map(const umbra_frame *fr, float *range);
+
 /* The cell coordinate along axis a of index coordinate x >= 0, chosen as
  * the sampler chooses its cell. */
 static inline int64_t umbra_macrocell_coord(const umbra_macrocells *mc, float x, int a)

@@ -179,6 +179,9 @@ typedef struct {
     int64_t samples, light_samples;
 } umbra_counters;
 
+/* The ray caster's scratch slot; the slicer's are below it. */
+enum { UMBRA_SCRATCH_RANGE = UMBRA_SCRATCH_SLOTS - 1 };
+
 /* Everything a renderer needs for one frame, set up once by umbra_render. */
 typedef struct umbra_frame {
     const umbra_volume *vol;
@@ -207,12 +210,15 @@ void umbra_progress(umbra_frame *fr, const char *phase, int64_t done, int64_t to
 
 /* One view ray of the ray caster while it is marched: segment k spans
  * [t0 + k dt, t0 + (k+1) dt] and its sample sits at p0 + k dp (index
- * space), except the last, cut segment's; C and A are composited so far. */
+ * space), except the last, cut segment's. C is composited so far and tr
+ * the transmittance, 1 - A: a sample adds tr alpha rgb to C and scales tr
+ * by 1 - alpha, a chain of one product per sample where A += (1 - A) alpha
+ * had three (a tenth of a B1 frame). */
 typedef struct {
     float base[3], step[3];  /* p(t) = base + t step, t in world units */
     float p0[3], dp[3];
     umbra_view vw;
-    float C[3], A;
+    float C[3], tr;
     int64_t nsamples, nlight;
 } umbra_ray;
 

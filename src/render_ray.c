@@ -52,6 +52,7 @@ typedef struct {
     int tiles_x;
     int64_t ntiles;
     umbra_view ortho_view;     /* every ray's, with an orthographic camera */
+    const float *range;        /* orthographic: umbra_range_map's, else NULL */
     atomic_llong done;
 } ray_job;
 
@@ -87,15 +88,18 @@ static int add_sample(umbra_frame *fr, umbra_ray *r, const float p[3], float len
     else if (fr->opt->shadows == UMBRA_SHADOWS_LIGHTVOLUME) { umbra_light_grid_lookup(fr->grid, p, T); r->nlight++; }
     umbra_shade(&fr->sh, &r->vw, c.rgb, grad, T, rgb);
 
-    float w = (1.f - r->A) * alpha;
+    float w = r->tr * alpha;
     r->C[0] += w * rgb[0];
     r->C[1] += w * rgb[1];
     r->C[2] += w * rgb[2];
-    r->A += w;
-    return r->A >= fr->ert;
+    r->tr *= 1.f - alpha;
+    return r->tr <= 1.f - fr->ert;
 }
 
-static void cast_ray(umbra_frame *fr, int px, int py, float out[4], int worker, const umbra_view *ortho_view)
+/* The ray of pixel (px, py); ortho_view and range (the pixel's two
+ * floats of the range map) are NULL for a perspective camera. */
+static void cast_ray(umbra_frame *fr, int px, int py, float out[4], int worker, const umbra_view *ortho_view,
+                     const float *range)
 {
     const umbra_sampler *s = &fr->smp;
     const umbra_volume *vol = fr->vol;
@@ -108,6 +112,7 @@ static void cast_ray(umbra_frame *fr, int px, int py, float out[4], int worker, 
     /* March in index space: p(t) = base + t * step, t in world units. */
     umbra_ray r;
     memset(&r, 0, sizeof r);
+    r.tr = 1.f;
     float v[3];
     for (int a = 0; a < 3; a++) {
         r.base[a] = (float)((org[a] - vol->origin[a]) / vol->spacing[a]);
@@ -127,9 +132,18 @@ static void cast_ray(umbra_frame *fr, int px, int py, float out[4], int worker, 
     }
     const float last_len = (float)(t1 - (t0 + (double)(nseg - 1) * dt));
     const float last_m = (float)(t1 - 0.5 * (double)last_len);
-    /* Only the stretch of the ray through non-empty cells is marched. */
+    /* Only the stretch of the ray through non-empty cells is marched;
+     * an orthographic camera's is in the range map, widened here by the
+     * DDA's margin. */
     float ta, tb;
-    if (!umbra_macrocell_ray_range(fr->mc, r.base, r.step, (float)t0, (float)t1, &ta, &tb)) return;
+    if (range) {
+        if (!(range[0] <= range[1])) return;
+        const float margin = umbra_macrocell_margin(r.step);
+        ta = fmaxf(range[0] - margin, (float)t0);
+        tb = fmaxf(fminf(range[1] + margin, (float)t1), ta);
+    } else if (!umbra_macrocell_ray_range(fr->mc, r.base, r.step, (float)t0, (float)t1, &ta, &tb)) {
+        return;
+    }
     int64_t kfirst = (int64_t)floor((ta - t0) / dt - 0.5), klast = (int64_t)ceil((tb - t0) / dt - 0.5);
     if (kfirst < 0) kfirst = 0;
     if (klast > nseg - 1) klast = nseg - 1;
@@ -158,7 +172,7 @@ static void cast_ray(umbra_frame *fr, int px, int py, float out[4], int worker, 
     }
     fr->count[worker].samples += r.nsamples;
     fr->count[worker].light_samples += r.nlight;
-    out[0] = r.C[0]; out[1] = r.C[1]; out[2] = r.C[2]; out[3] = r.A;
+    out[0] = r.C[0]; out[1] = r.C[1]; out[2] = r.C[2]; out[3] = 1.f - r.tr;
 }
 
 static void ray_tile(void *ctx, int64_t task, int worker)
@@ -168,10 +182,13 @@ static void ray_tile(void *ctx, int64_t task, int worker)
     int tx = (int)(task % job->tiles_x), ty = (int)(task / job->tiles_x);
     int x1 = (tx + 1) * TILE < img->width ? (tx + 1) * TILE : img->width;
     int y1 = (ty + 1) * TILE < img->height ? (ty + 1) * TILE : img->height;
+    const int ortho = !job->fr->cam.perspective;
     for (int y = ty * TILE; y < y1; y++)
-        for (int x = tx * TILE; x < x1; x++)
-            cast_ray(job->fr, x, y, img->rgba + 4 * ((size_t)y * img->width + x), worker,
-                     job->fr->cam.perspective ? NULL : &job->ortho_view);
+        for (int x = tx * TILE; x < x1; x++) {
+            size_t i = (size_t)y * img->width + x;
+            cast_ray(job->fr, x, y, img->rgba + 4 * i, worker, ortho ? &job->ortho_view : NULL,
+                     ortho ? job->range + 2 * i : NULL);
+        }
     int64_t done = atomic_fetch_add(&job->done, 1) + 1;
     umbra_progress(job->fr, "rendering", done, job->ntiles, worker);
 }
@@ -182,6 +199,12 @@ int umbra_render_rays(umbra_frame *fr, umbra_image *img)
     job.ntiles = (int64_t)job.tiles_x * ((img->height + TILE - 1) / TILE);
     const float v[3] = {(float)-fr->cam.forward[0], (float)-fr->cam.forward[1], (float)-fr->cam.forward[2]};
     umbra_view_init(&fr->sh, v, &job.ortho_view);
+    if (!fr->cam.perspective) {
+        float *range = umbra_scratch_get(fr->scratch, UMBRA_SCRATCH_RANGE,
+                                         (size_t)img->width * img->height * 2 * sizeof(float), "the ray ranges");
+        if (!range || umbra_range_map(fr, range)) return -1;
+        job.range = range;
+    }
     atomic_init(&job.done, 0);
     umbra_pool_run(fr->pool, job.ntiles, ray_tile, &job);
     return 0;

@@ -469,10 +469,10 @@ static int64_t march(const umbra_frame *fr, umbra_ray *ray, int64_t k, int64_t k
                 umbra_shadow_ray(fr, q, T, &ray->nlight);
                 umbra_shade(sh, &ray->vw, (const float[3]){cr[j], cg[j], cb[j]}, (const float[3]){gx[j], gy[j], gz[j]},
                             T, rgb);
-                float w = (1.f - ray->A) * alpha[j];
+                float w = ray->tr * alpha[j];
                 ray->C[0] += w * rgb[0]; ray->C[1] += w * rgb[1]; ray->C[2] += w * rgb[2];
-                ray->A += w;
-                if (ray->A >= fr->ert) return -1;
+                ray->tr *= 1.f - alpha[j];
+                if (ray->tr <= 1.f - fr->ert) return -1;
             }
             k += n;
             continue;
@@ -494,18 +494,28 @@ static int64_t march(const umbra_frame *fr, umbra_ray *ray, int64_t k, int64_t k
         shade_v(sh, &ray->vw, &c, &grad, T, out);
         float rgb[3][W];
         for (int ch = 0; ch < 3; ch++) STOREU(rgb[ch], out[ch]);
-        /* Front-to-back compositing, sample by sample as the scalar loop. */
-        for (int j = 0; j < n; j++) {
-            ray->nsamples++;
-            if (!(visible >> j & 1)) continue;
-            if (method == UMBRA_SHADOWS_LIGHTVOLUME) ray->nlight++;
-            float w = (1.f - ray->A) * alpha[j];
-            ray->C[0] += w * rgb[0][j];
-            ray->C[1] += w * rgb[1][j];
-            ray->C[2] += w * rgb[2][j];
-            ray->A += w;
-            if (ray->A >= fr->ert) return -1;
+        /* Front-to-back compositing, sample by sample as the scalar loop,
+         * in locals: through the ray's fields every sample waited for the
+         * last one's stores. */
+        const float tr_stop = 1.f - fr->ert;
+        float C0 = ray->C[0], C1 = ray->C[1], C2 = ray->C[2], tr = ray->tr, keep[W];
+        STOREU(keep, SUB(one, c.alpha));
+        int j = 0, stop = 0;
+        while (j < n && !stop) {
+            if (visible >> j & 1) {
+                float w = tr * alpha[j];
+                C0 += w * rgb[0][j];
+                C1 += w * rgb[1][j];
+                C2 += w * rgb[2][j];
+                tr *= keep[j];
+                stop = tr <= tr_stop;
+            }
+            j++;
         }
+        ray->C[0] = C0; ray->C[1] = C1; ray->C[2] = C2; ray->tr = tr;
+        ray->nsamples += j;
+        if (method == UMBRA_SHADOWS_LIGHTVOLUME) ray->nlight += __builtin_popcount((unsigned)visible & ((1u << j) - 1));
+        if (stop) return -1;
         k += n;
     }
     return k;

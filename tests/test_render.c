@@ -343,6 +343,105 @@ static void test_simd_walk(void)
     umbra_volume_free(v);
 }
 
+/* The range map (orthographic cameras' first and last non-empty cell per
+ * pixel, drawn box by box) holds every sample that lies in a non-empty
+ * cell, as the ray caster places its samples, and is as tight as the
+ * DDA's range: random grids of cells, random and axis-aligned views,
+ * anisotropic spacing, an offset origin, odd image sizes, pan and zoom. */
+static void test_range_map(void)
+{
+    int64_t d[3] = {60, 45, 52};
+    umbra_volume *v = umbra_volume_new(UMBRA_UINT8, d);
+    const double spacing[4][3] = {{1, 1, 1}, {0.7, 1.3, 2.1}, {2, 2, 0.5}, {1, 1, 1}};
+    umbra_macrocells mc = {.n = {8, 6, 7}};
+    for (int a = 0; a < 3; a++) { mc.vdims[a] = d[a]; mc.imax[a] = d[a] - 2; }
+    int64_t cells = mc.n[0] * mc.n[1] * mc.n[2];
+    mc.empty = calloc((size_t)cells, 1);
+    umbra_pool *pool = umbra_pool_new(2);
+    srand(11);
+    int64_t samples = 0, loose = 0, rays = 0;
+    for (int trial = 0; trial < 24; trial++) {
+        for (int64_t c = 0; c < cells; c++) mc.empty[c] = rand() % (trial % 3 + 2) != 0;
+        for (int a = 0; a < 3; a++) {
+            v->spacing[a] = spacing[trial % 4][a];
+            v->origin[a] = trial % 4 == 3 ? (double)(rand() % 21 - 10) : 0.0;
+        }
+        umbra_render_options o;
+        umbra_render_options_default(&o);
+        o.width = 37 + trial % 5;
+        o.height = 29 + trial % 3;
+        o.azimuth = rand() % 360;
+        o.elevation = rand() % 180 - 90;
+        if (trial % 6 == 1) { o.zoom = 1.7; o.pan[0] = 0.3; o.pan[1] = -0.2; }
+        if (trial % 6 >= 3) {                /* along axes and the diagonal */
+            const double dirs[3][3] = {{0, 1, 0}, {-1, 0, 0}, {1, 1, 1}}, ups[3][3] = {{0, 0, 1}, {0, 0, 1}, {0, 0, 1}};
+            o.have_view_dir = 1;
+            for (int a = 0; a < 3; a++) { o.view_dir[a] = dirs[trial % 6 - 3][a]; o.up[a] = ups[trial % 6 - 3][a]; }
+        }
+        umbra_frame fr;
+        memset(&fr, 0, sizeof fr);
+        fr.vol = v;
+        fr.mc = &mc;
+        fr.pool = pool;
+        CHECK(umbra_camera_setup(&fr.cam, &o, v) == 0, "camera: %s", umbra_error());
+        float *range = malloc((size_t)o.width * o.height * 2 * sizeof *range);
+        CHECK(umbra_range_map(&fr, range) == 0, "range map: %s", umbra_error());
+        const double dt = 0.5 * fmin(v->spacing[0], fmin(v->spacing[1], v->spacing[2]));
+        const float hi[3] = {(float)(d[0] - 1), (float)(d[1] - 1), (float)(d[2] - 1)};
+        for (int py = 0; py < o.height; py++)
+            for (int px = 0; px < o.width; px++) {
+                const float *r = range + 2 * ((size_t)py * o.width + px);
+                double org[3], dir[3], t0, t1;
+                umbra_camera_ray(&fr.cam, px + 0.5, py + 0.5, org, dir);
+                if (!umbra_box_clip(v, org, dir, 0.0, &t0, &t1)) continue;
+                float base[3], step[3], p0[3], dp[3];
+                for (int a = 0; a < 3; a++) {      /* as cast_ray places its samples */
+                    base[a] = (float)((org[a] - v->origin[a]) / v->spacing[a]);
+                    step[a] = (float)(dir[a] / v->spacing[a]);
+                    p0[a] = base[a] + step[a] * (float)(t0 + 0.5 * dt);
+                    dp[a] = step[a] * (float)dt;
+                }
+                const int64_t nseg = (int64_t)ceil((t1 - t0) / dt - 1e-9);
+                const float last_m = (float)(t1 - 0.5 * (t1 - (t0 + (double)(nseg - 1) * dt)));
+                int bad = 0;
+                for (int64_t k = 0; k < nseg && !bad; k++) {
+                    const int last = k == nseg - 1;    /* the cut segment's sample sits at its midpoint */
+                    float p[3];
+                    for (int a = 0; a < 3; a++) {
+                        float q = last ? base[a] + step[a] * last_m : p0[a] + dp[a] * (float)k;
+                        p[a] = q < 0.f ? 0.f : q > hi[a] ? hi[a] : q;
+                    }
+                    if (umbra_macrocell_empty(&mc, p)) continue;
+                    samples++;
+                    const double t = last ? last_m : t0 + (k + 0.5) * dt;
+                    bad = !(t >= r[0] && t <= r[1]);
+                    CHECK(!bad, "trial %d pixel %d,%d: sample %lld (t %.6f) in a non-empty cell outside the map's %g..%g",
+                          trial, px, py, (long long)k, t, r[0], r[1]);
+                }
+                /* As tight as the DDA's, but for rays that graze a cell
+                 * within the boxes' widening (1/64 voxel). */
+                float ta, tb;
+                rays++;
+                if (umbra_macrocell_ray_range(&mc, base, step, (float)t0, (float)t1, &ta, &tb)) {
+                    const float m = umbra_macrocell_margin(step);
+                    const float ra = fmaxf(r[0], (float)t0), rb = fminf(r[1], (float)t1);  /* as cast_ray clamps */
+                    loose += ra < ta - 1e-3f * m || rb > tb + 1e-3f * m;
+                } else {
+                    loose += r[0] <= r[1];
+                }
+            }
+        free(range);
+    }
+    CHECK(samples > 100000, "range map: only %lld samples in non-empty cells tried", (long long)samples);
+    CHECK(loose * 50 < rays, "range map: %lld of %lld rays have wider ranges than the DDA's", (long long)loose,
+          (long long)rays);
+    printf("range map: %lld samples in non-empty cells, all inside; %lld of %lld rays wider than the DDA's\n",
+           (long long)samples, (long long)loose, (long long)rays);
+    umbra_pool_free(pool);
+    free(mc.empty);
+    umbra_volume_free(v);
+}
+
 /* One renderer reused across frames (it keeps its work arrays) gives the
  * images of fresh renderers, for every method, also after a bigger frame
  * and with the camera and threads changing in between. */
@@ -439,6 +538,7 @@ int main(void)
     test_renderer_reuse();
     test_simd_identical();
     test_simd_walk();
+    test_range_map();
     test_light_buffer_default();
     test_demo();
     return check_finish("test_render");

@@ -1,0 +1,208 @@
+/* range_map.c -- for every ray of an orthographic camera at once, the
+ * stretch that passes non-empty cells (macrocell.h).
+ *
+ * Walking each ray through the cells to find its first and last non-empty
+ * one (umbra_macrocell_ray_range) was a sixth of a B1 frame. The first
+ * non-empty cell a ray meets is the one it enters first, the last the one
+ * it leaves last, so the stretch is the union over the non-empty cells of
+ * where the ray is inside them. Only cells on the surface of the
+ * non-empty region count: a ray reaches an inner cell (all six face
+ * neighbours non-empty) through a neighbour's closed box, at the same t
+ * or earlier, and leaves it the same way. A run of surface cells along x
+ * is one box. Each box is drawn into the pixels its projection covers,
+ * row by row, in double. */
+#include "macrocell.h"
+
+#include <math.h>
+#include <stdlib.h>
+
+typedef struct {
+    double lo[3], hi[3];       /* index space, widened by eps */
+    int x0, x1, y0, y1;        /* the pixels it may cover */
+} range_box;
+
+typedef struct {
+    const umbra_frame *fr;
+    range_box *box;
+    int64_t nbox;
+    double b00[3], bx[3], by[3];   /* ray base (index space) at pixel (x, y): b00 + x bx + y by */
+    double inv[3];                 /* 1 / step, 0 where the ray is parallel to the axis */
+    int rows;                      /* image rows per task */
+    float *range;
+} range_job;
+
+static int surface_cell(const umbra_macrocells *mc, int64_t x, int64_t y, int64_t z)
+{
+    const int64_t c[3] = {x, y, z};
+    for (int a = 0; a < 3; a++)
+        for (int d = -1; d <= 1; d += 2) {
+            int64_t q[3] = {c[0], c[1], c[2]};
+            q[a] += d;
+            if (q[a] < 0 || q[a] >= mc->n[a]) return 1;
+            if (mc->empty[q[0] + mc->n[0] * (q[1] + mc->n[1] * q[2])]) return 1;
+        }
+    return 0;
+}
+
+/* Pixel coordinates (x, y: pixel centres at integers) of index point q. */
+static void project(const umbra_frame *fr, const double q[3], double *x, double *y)
+{
+    const umbra_camera *cam = &fr->cam;
+    double p[3];
+    for (int a = 0; a < 3; a++) p[a] = fr->vol->origin[a] + q[a] * fr->vol->spacing[a] - cam->eye[a];
+    *x = (v3_dot(p, cam->right) / cam->half_w + 1.0) * 0.5 * cam->width - 0.5;
+    *y = (1.0 - v3_dot(p, cam->up) / cam->half_h) * 0.5 * cam->height - 0.5;
+}
+
+static void box_rect(const umbra_frame *fr, range_box *b)
+{
+    double xmin = INFINITY, xmax = -INFINITY, ymin = INFINITY, ymax = -INFINITY;
+    for (int i = 0; i < 8; i++) {
+        double q[3] = {i & 1 ? b->hi[0] : b->lo[0], i & 2 ? b->hi[1] : b->lo[1], i & 4 ? b->hi[2] : b->lo[2]}, x, y;
+        project(fr, q, &x, &y);
+        xmin = fmin(xmin, x); xmax = fmax(xmax, x);
+        ymin = fmin(ymin, y); ymax = fmax(ymax, y);
+    }
+    /* A pixel further out than this misses the box by far more than any
+     * rounding; clamp to the image (as doubles first: no int overflow). */
+    const double w = fr->cam.width, h = fr->cam.height;
+    b->x0 = (int)fmax(0.0, ceil(xmin - 1e-3));
+    b->x1 = (int)fmin(w - 1, floor(xmax + 1e-3));
+    b->y0 = (int)fmax(0.0, ceil(ymin - 1e-3));
+    b->y1 = (int)fmin(h - 1, floor(ymax + 1e-3));
+}
+
+/* The surface cells' x runs, as boxes; NULL if out of memory. */
+static range_box *surface_boxes(const umbra_frame *fr, int64_t *nbox)
+{
+    const umbra_macrocells *mc = fr->mc;
+    const double S = (double)(1 << UMBRA_CELL_SHIFT);
+    /* Positions differ from the caster's floats by rounding: the boxes
+     * are widened by far more than that. */
+    double dmax = 1;
+    for (int a = 0; a < 3; a++) dmax = fmax(dmax, (double)mc->vdims[a]);
+    const double eps = fmax(1.0 / 64, dmax / 4096);
+    int64_t cap = 64, n = 0;
+    range_box *box = malloc((size_t)cap * sizeof *box);
+    if (!box) return NULL;
+    for (int64_t z = 0; z < mc->n[2]; z++)
+        for (int64_t y = 0; y < mc->n[1]; y++)
+            for (int64_t x = 0; x < mc->n[0]; x++) {
+                if (mc->empty[x + mc->n[0] * (y + mc->n[1] * z)] || !surface_cell(mc, x, y, z)) continue;
+                int64_t x1 = x;
+                while (x1 + 1 < mc->n[0] && !mc->empty[x1 + 1 + mc->n[0] * (y + mc->n[1] * z)] &&
+                       surface_cell(mc, x1 + 1, y, z))
+                    x1++;
+                if (n == cap) {
+                    range_box *nb = realloc(box, (size_t)(cap *= 2) * sizeof *box);
+                    if (!nb) { free(box); return NULL; }
+                    box = nb;
+                }
+                range_box *b = &box[n++];
+                const int64_t c0[3] = {x, y, z}, c1[3] = {x1, y, z};
+                for (int a = 0; a < 3; a++) {   /* a cell's samples lie in [8c, 8c + 8], inside the volume */
+                    b->lo[a] = (double)c0[a] * S - eps;
+                    b->hi[a] = fmin((double)(c1[a] + 1) * S, (double)(mc->vdims[a] - 1)) + eps;
+                }
+                box_rect(fr, b);
+                x = x1;
+            }
+    *nbox = n;
+    return box;
+}
+
+/* Where the ray of pixel (x, y) is inside box b, for the x of one row y:
+ * along each axis a it is in the box's slab for t in [n_a(x), n_a(x) + w_a]
+ * with n_a(x) = c_a + x d_a (axes the ray is parallel to: x limits
+ * instead). The ray meets the box iff every slab's entry precedes every
+ * other's exit: linear conditions on x, so the row's pixels that meet the
+ * box are an interval, and the pixels in it need no test. */
+static void range_row(const range_job *job, const range_box *b, int y, float *row)
+{
+    double c[3], d[3], w[3], xlo = b->x0, xhi = b->x1;
+    for (int a = 0; a < 3; a++) {
+        const double base = job->b00[a] + y * job->by[a];    /* at x = 0 */
+        if (job->inv[a] == 0.0) {               /* lo <= base + x bx <= hi */
+            c[a] = -1e300; d[a] = 0.0; w[a] = 2e300;
+            const double bx = job->bx[a];
+            if (bx == 0.0) {
+                if (base < b->lo[a] || base > b->hi[a]) return;
+            } else {
+                const double xa = (b->lo[a] - base) / bx, xb = (b->hi[a] - base) / bx;
+                xlo = fmax(xlo, ceil(xa < xb ? xa : xb));
+                xhi = fmin(xhi, floor(xa < xb ? xb : xa));
+            }
+            continue;
+        }
+        const double near = job->inv[a] > 0 ? b->lo[a] : b->hi[a];
+        c[a] = (near - base) * job->inv[a];
+        d[a] = -job->bx[a] * job->inv[a];
+        w[a] = (b->hi[a] - b->lo[a]) * fabs(job->inv[a]);
+    }
+    for (int a = 0; a < 3; a++)         /* entry a before exit e: x k <= r */
+        for (int e = 0; e < 3; e++) {
+            if (a == e || job->inv[a] == 0.0 || job->inv[e] == 0.0) continue;
+            const double k = d[a] - d[e], r = c[e] + w[e] - c[a];
+            if (k > 0) xhi = fmin(xhi, floor(r / k));
+            else if (k < 0) xlo = fmax(xlo, ceil(r / k));
+            else if (r < 0) return;
+        }
+    for (int x = (int)xlo; x <= (int)xhi; x++) {
+        double n0 = c[0] + x * d[0], n1 = c[1] + x * d[1], n2 = c[2] + x * d[2];
+        double f0 = n0 + w[0], f1 = n1 + w[1], f2 = n2 + w[2];
+        double tin = n0 > n1 ? n0 : n1, tout = f0 < f1 ? f0 : f1;
+        tin = tin > n2 ? tin : n2;
+        tout = tout < f2 ? tout : f2;
+        if (tin < row[2 * x]) row[2 * x] = (float)tin;
+        if (tout > row[2 * x + 1]) row[2 * x + 1] = (float)tout;
+    }
+}
+
+static void range_rows(void *ctx, int64_t task, int worker)
+{
+    const range_job *job = ctx;
+    const int width = job->fr->cam.width, height = job->fr->cam.height;
+    const int ya = (int)task * job->rows, yb = ya + job->rows < height ? ya + job->rows : height;
+    float *range = job->range;
+    (void)worker;
+    for (size_t i = 2 * (size_t)ya * width; i < 2 * (size_t)yb * width; i += 2) {
+        range[i] = INFINITY;
+        range[i + 1] = -INFINITY;
+    }
+    for (int64_t i = 0; i < job->nbox; i++) {
+        const range_box *b = &job->box[i];
+        const int y0 = b->y0 > ya ? b->y0 : ya, y1 = b->y1 < yb - 1 ? b->y1 : yb - 1;
+        for (int y = y0; y <= y1; y++) range_row(job, b, y, range + 2 * (size_t)y * width);
+    }
+}
+
+int umbra_range_map(const umbra_frame *fr, float *range)
+{
+    const umbra_camera *cam = &fr->cam;
+    const umbra_volume *vol = fr->vol;
+    range_job job = {.fr = fr, .range = range, .rows = 16};
+    if (!(job.box = surface_boxes(fr, &job.nbox))) return umbra_error_set("out of memory for the ray ranges");
+    /* The ray through pixel (x, y) as umbra_camera_ray gives it, in index
+     * space: base(x, y) + step t. */
+    double t_far = 0;
+    for (int i = 0; i < 8; i++) {
+        double p[3];
+        for (int a = 0; a < 3; a++)
+            p[a] = vol->origin[a] + ((i >> a) & 1 ? (double)(vol->dims[a] - 1) * vol->spacing[a] : 0.0) - cam->eye[a];
+        t_far = fmax(t_far, v3_dot(p, cam->forward));
+    }
+    for (int a = 0; a < 3; a++) {
+        const double du = 2.0 / cam->width * cam->half_w, dv = -2.0 / cam->height * cam->half_h;
+        const double u0 = (1.0 / cam->width - 1.0) * cam->half_w, v0 = (1.0 - 1.0 / cam->height) * cam->half_h;
+        job.b00[a] = (cam->eye[a] + u0 * cam->right[a] + v0 * cam->up[a] - vol->origin[a]) / vol->spacing[a];
+        job.bx[a] = du * cam->right[a] / vol->spacing[a];
+        job.by[a] = dv * cam->up[a] / vol->spacing[a];
+        /* An axis the ray moves less along than a thousandth of a voxel,
+         * far less than the boxes' widening, is treated as parallel. */
+        const double step = cam->forward[a] / vol->spacing[a];
+        job.inv[a] = fabs(step) * t_far < 1e-3 ? 0.0 : 1.0 / step;
+    }
+    umbra_pool_run(fr->pool, (cam->height + job.rows - 1) / job.rows, range_rows, &job);
+    free(job.box);
+    return 0;
+}
