@@ -138,9 +138,10 @@ static void cast_ray(umbra_frame *fr, int px, int py, float out[4], int worker, 
     float ta, tb;
     if (range) {
         if (!(range[0] <= range[1])) return;
-        const float margin = umbra_macrocell_margin(r.step);
-        ta = fmaxf(range[0] - margin, (float)t0);
-        tb = fmaxf(fminf(range[1] + margin, (float)t1), ta);
+        const float margin = umbra_macrocell_margin(r.step), lo = (float)t0, hi = (float)t1;
+        ta = range[0] - margin > lo ? range[0] - margin : lo;
+        tb = range[1] + margin < hi ? range[1] + margin : hi;
+        if (tb < ta) tb = ta;
     } else if (!umbra_macrocell_ray_range(fr->mc, r.base, r.step, (float)t0, (float)t1, &ta, &tb)) {
         return;
     }

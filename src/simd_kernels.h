@@ -500,21 +500,19 @@ static int64_t march(const umbra_frame *fr, umbra_ray *ray, int64_t k, int64_t k
         const float tr_stop = 1.f - fr->ert;
         float C0 = ray->C[0], C1 = ray->C[1], C2 = ray->C[2], tr = ray->tr, keep[W];
         STOREU(keep, SUB(one, c.alpha));
-        int j = 0, stop = 0;
-        while (j < n && !stop) {
-            if (visible >> j & 1) {
-                float w = tr * alpha[j];
-                C0 += w * rgb[0][j];
-                C1 += w * rgb[1][j];
-                C2 += w * rgb[2][j];
-                tr *= keep[j];
-                stop = tr <= tr_stop;
-            }
-            j++;
+        int used = n, stop = 0;             /* samples up to and with the one that stops the ray */
+        for (unsigned m = (unsigned)visible; m; m &= m - 1) {
+            const int j = __builtin_ctz(m);
+            float w = tr * alpha[j];
+            C0 += w * rgb[0][j];
+            C1 += w * rgb[1][j];
+            C2 += w * rgb[2][j];
+            tr *= keep[j];
+            if (tr <= tr_stop) { used = j + 1; stop = 1; break; }
         }
         ray->C[0] = C0; ray->C[1] = C1; ray->C[2] = C2; ray->tr = tr;
-        ray->nsamples += j;
-        if (method == UMBRA_SHADOWS_LIGHTVOLUME) ray->nlight += __builtin_popcount((unsigned)visible & ((1u << j) - 1));
+        ray->nsamples += used;
+        if (method == UMBRA_SHADOWS_LIGHTVOLUME) ray->nlight += __builtin_popcount((unsigned)visible & ((1u << used) - 1));
         if (stop) return -1;
         k += n;
     }
