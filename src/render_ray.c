@@ -108,6 +108,7 @@ static void cast_ray(umbra_frame *fr, int px, int py, float out[4], int worker, 
     umbra_camera_ray(&fr->cam, px + 0.5, py + 0.5, org, dir);
     if (!umbra_box_clip(vol, org, dir, 0.0, &t0, &t1)) return;
     fr->count[worker].rays++;
+    if (range && !(range[0] <= range[1])) return;     /* meets no non-empty cell */
 
     /* March in index space: p(t) = base + t * step, t in world units. */
     umbra_ray r;
@@ -137,7 +138,6 @@ static void cast_ray(umbra_frame *fr, int px, int py, float out[4], int worker, 
      * DDA's margin. */
     float ta, tb;
     if (range) {
-        if (!(range[0] <= range[1])) return;
         const float margin = umbra_macrocell_margin(r.step), lo = (float)t0, hi = (float)t1;
         ta = range[0] - margin > lo ? range[0] - margin : lo;
         tb = range[1] + margin < hi ? range[1] + margin : hi;
