@@ -147,7 +147,8 @@ int umbra_render(umbra_renderer *r, const umbra_volume *vol, const umbra_tf *tf,
     if (!counters) { umbra_error_set("out of memory"); goto done; }
     memset(counters, 0, (size_t)nw * sizeof *counters);
     fr.count = counters;
-    memset(img->rgba, 0, (size_t)img->width * img->height * 4 * sizeof(float));
+    /* The slicer composites into the image; the ray caster writes every pixel. */
+    if (opt->shadows == UMBRA_SHADOWS_HALFANGLE) memset(img->rgba, 0, (size_t)img->width * img->height * 4 * sizeof(float));
     double t_setup = umbra_now_ms();
     st.ms_setup = t_setup - t_start;
 
