@@ -46,11 +46,16 @@ int umbra_macrocell_ray_range(const umbra_macrocells *mc, const float base[3], c
 /* The margin the ranges are widened by, in units of t. */
 float umbra_macrocell_margin(const float step[3]);
 /* For an orthographic camera, the same for every pixel's ray (as
- * umbra_camera_ray gives it, t in world units) at once, unwidened:
- * range[2 i] and range[2 i + 1] are where the ray of pixel i first enters
- * a non-empty cell and last leaves one; +inf and -inf if it meets none.
- * Writes width * height * 2 floats (range_map.c). */
-int umbra_range_map(const umbra_frame *fr, float *range);
+ * umbra_camera_ray gives it, t in world units) at once, unwidened
+ * (range_map.c). Built per frame for bands of band_rows image rows; then
+ * umbra_range_tile fills, for the w x h pixels from (x0, y0), range[2 i]
+ * and range[2 i + 1] (i = row-major in the tile): where pixel i's ray
+ * first enters a non-empty cell and last leaves one, +inf and -inf if it
+ * meets none. NULL (with the error set) if out of memory. */
+typedef struct umbra_range_map umbra_range_map;
+umbra_range_map *umbra_range_map_new(const umbra_frame *fr, int band_rows);
+void umbra_range_tile(const umbra_range_map *map, int x0, int y0, int w, int h, float *range);
+void umbra_range_map_free(umbra_range_map *map);
 
 /* The cell coordinate along axis a of index coordinate x >= 0, chosen as
  * the sampler chooses its cell. */

@@ -9,11 +9,13 @@
  * non-empty region count: a ray reaches an inner cell (all six face
  * neighbours non-empty) through a neighbour's closed box, at the same t
  * or earlier, and leaves it the same way. A run of surface cells along x
- * is one box. Each box is drawn into the pixels its projection covers,
- * row by row, in double. */
+ * is one box. The boxes are binned by the bands of image rows their
+ * projections cover, and each tile of the image draws its band's boxes
+ * into its pixels, row by row, in double. */
 #include "macrocell.h"
 
 #include <math.h>
+#include <stdint.h>
 #include <stdlib.h>
 
 typedef struct {
@@ -21,15 +23,15 @@ typedef struct {
     int x0, x1, y0, y1;        /* the pixels it may cover */
 } range_box;
 
-typedef struct {
-    const umbra_frame *fr;
+struct umbra_range_map {
     range_box *box;
     int64_t nbox;
+    int band_rows, nbands;
+    int64_t *band_start;           /* band b's boxes: band_box[band_start[b] .. band_start[b + 1]) */
+    int32_t *band_box;
     double b00[3], bx[3], by[3];   /* ray base (index space) at pixel (x, y): b00 + x bx + y by */
     double inv[3];                 /* 1 / step, 0 where the ray is parallel to the axis */
-    int rows;                      /* image rows per task */
-    float *range;
-} range_job;
+};
 
 static int surface_cell(const umbra_macrocells *mc, int64_t x, int64_t y, int64_t z)
 {
@@ -117,9 +119,9 @@ static range_box *surface_boxes(const umbra_frame *fr, int64_t *nbox)
  * instead). The ray meets the box iff every slab's entry precedes every
  * other's exit: linear conditions on x, so the row's pixels that meet the
  * box are an interval, and the pixels in it need no test. */
-static void range_row(const range_job *job, const range_box *b, int y, float *row)
+static void range_row(const umbra_range_map *job, const range_box *b, int y, int xa, int xb, float *row)
 {
-    double c[3], d[3], w[3], xlo = b->x0, xhi = b->x1;
+    double c[3], d[3], w[3], xlo = b->x0 > xa ? b->x0 : xa, xhi = b->x1 < xb ? b->x1 : xb;
     for (int a = 0; a < 3; a++) {
         const double base = job->b00[a] + y * job->by[a];    /* at x = 0 */
         if (job->inv[a] == 0.0) {               /* lo <= base + x bx <= hi */
@@ -153,35 +155,72 @@ static void range_row(const range_job *job, const range_box *b, int y, float *ro
         double tin = n0 > n1 ? n0 : n1, tout = f0 < f1 ? f0 : f1;
         tin = tin > n2 ? tin : n2;
         tout = tout < f2 ? tout : f2;
-        if (tin < row[2 * x]) row[2 * x] = (float)tin;
-        if (tout > row[2 * x + 1]) row[2 * x + 1] = (float)tout;
+        float *r = row + 2 * (x - xa);
+        if (tin < r[0]) r[0] = (float)tin;
+        if (tout > r[1]) r[1] = (float)tout;
     }
 }
 
-static void range_rows(void *ctx, int64_t task, int worker)
+void umbra_range_tile(const umbra_range_map *map, int x0, int y0, int w, int h, float *range)
 {
-    const range_job *job = ctx;
-    const int width = job->fr->cam.width, height = job->fr->cam.height;
-    const int ya = (int)task * job->rows, yb = ya + job->rows < height ? ya + job->rows : height;
-    float *range = job->range;
-    (void)worker;
-    for (size_t i = 2 * (size_t)ya * width; i < 2 * (size_t)yb * width; i += 2) {
+    for (int i = 0; i < 2 * w * h; i += 2) {
         range[i] = INFINITY;
         range[i + 1] = -INFINITY;
     }
-    for (int64_t i = 0; i < job->nbox; i++) {
-        const range_box *b = &job->box[i];
-        const int y0 = b->y0 > ya ? b->y0 : ya, y1 = b->y1 < yb - 1 ? b->y1 : yb - 1;
-        for (int y = y0; y <= y1; y++) range_row(job, b, y, range + 2 * (size_t)y * width);
-    }
+    for (int band = y0 / map->band_rows; band <= (y0 + h - 1) / map->band_rows && band < map->nbands; band++)
+        for (int64_t i = map->band_start[band]; i < map->band_start[band + 1]; i++) {
+            const range_box *b = &map->box[map->band_box[i]];
+            if (b->x1 < x0 || b->x0 > x0 + w - 1) continue;
+            const int ya = b->y0 > y0 ? b->y0 : y0, yb = b->y1 < y0 + h - 1 ? b->y1 : y0 + h - 1;
+            /* the band's boxes may start above it: each row once, in its own band */
+            const int ra = ya > band * map->band_rows ? ya : band * map->band_rows;
+            const int rb = yb < (band + 1) * map->band_rows - 1 ? yb : (band + 1) * map->band_rows - 1;
+            for (int y = ra; y <= rb; y++) range_row(map, b, y, x0, x0 + w - 1, range + 2 * (size_t)(y - y0) * w);
+        }
 }
 
-int umbra_range_map(const umbra_frame *fr, float *range)
+void umbra_range_map_free(umbra_range_map *map)
+{
+    if (!map) return;
+    free(map->box);
+    free(map->band_start);
+    free(map->band_box);
+    free(map);
+}
+
+/* Bin the boxes by the bands of rows they cover. */
+static int bin_boxes(umbra_range_map *map, int height)
+{
+    map->nbands = (height + map->band_rows - 1) / map->band_rows;
+    if (!(map->band_start = calloc((size_t)map->nbands + 1, sizeof *map->band_start))) return -1;
+    int64_t total = 0;
+    for (int64_t i = 0; i < map->nbox; i++)
+        if (map->box[i].y0 <= map->box[i].y1 && map->box[i].x0 <= map->box[i].x1)
+            for (int b = map->box[i].y0 / map->band_rows; b <= map->box[i].y1 / map->band_rows; b++) {
+                map->band_start[b + 1]++;
+                total++;
+            }
+    for (int b = 0; b < map->nbands; b++) map->band_start[b + 1] += map->band_start[b];
+    if (!(map->band_box = malloc((size_t)(total > 0 ? total : 1) * sizeof *map->band_box))) return -1;
+    int64_t *fill = malloc(((size_t)map->nbands + 1) * sizeof *fill);
+    if (!fill) return -1;
+    for (int b = 0; b <= map->nbands; b++) fill[b] = map->band_start[b];
+    for (int64_t i = 0; i < map->nbox; i++)
+        if (map->box[i].y0 <= map->box[i].y1 && map->box[i].x0 <= map->box[i].x1)
+            for (int b = map->box[i].y0 / map->band_rows; b <= map->box[i].y1 / map->band_rows; b++)
+                map->band_box[fill[b]++] = (int32_t)i;
+    free(fill);
+    return 0;
+}
+
+umbra_range_map *umbra_range_map_new(const umbra_frame *fr, int band_rows)
 {
     const umbra_camera *cam = &fr->cam;
     const umbra_volume *vol = fr->vol;
-    range_job job = {.fr = fr, .range = range, .rows = 16};
-    if (!(job.box = surface_boxes(fr, &job.nbox))) return umbra_error_set("out of memory for the ray ranges");
+    umbra_range_map *map = calloc(1, sizeof *map);
+    if (!map) goto oom;
+    map->band_rows = band_rows;
+    if (!(map->box = surface_boxes(fr, &map->nbox)) || map->nbox > INT32_MAX || bin_boxes(map, cam->height)) goto oom;
     /* The ray through pixel (x, y) as umbra_camera_ray gives it, in index
      * space: base(x, y) + step t. */
     double t_far = 0;
@@ -194,15 +233,17 @@ int umbra_range_map(const umbra_frame *fr, float *range)
     for (int a = 0; a < 3; a++) {
         const double du = 2.0 / cam->width * cam->half_w, dv = -2.0 / cam->height * cam->half_h;
         const double u0 = (1.0 / cam->width - 1.0) * cam->half_w, v0 = (1.0 - 1.0 / cam->height) * cam->half_h;
-        job.b00[a] = (cam->eye[a] + u0 * cam->right[a] + v0 * cam->up[a] - vol->origin[a]) / vol->spacing[a];
-        job.bx[a] = du * cam->right[a] / vol->spacing[a];
-        job.by[a] = dv * cam->up[a] / vol->spacing[a];
+        map->b00[a] = (cam->eye[a] + u0 * cam->right[a] + v0 * cam->up[a] - vol->origin[a]) / vol->spacing[a];
+        map->bx[a] = du * cam->right[a] / vol->spacing[a];
+        map->by[a] = dv * cam->up[a] / vol->spacing[a];
         /* An axis the ray moves less along than a thousandth of a voxel,
          * far less than the boxes' widening, is treated as parallel. */
         const double step = cam->forward[a] / vol->spacing[a];
-        job.inv[a] = fabs(step) * t_far < 1e-3 ? 0.0 : 1.0 / step;
+        map->inv[a] = fabs(step) * t_far < 1e-3 ? 0.0 : 1.0 / step;
     }
-    umbra_pool_run(fr->pool, (cam->height + job.rows - 1) / job.rows, range_rows, &job);
-    free(job.box);
-    return 0;
+    return map;
+oom:
+    umbra_range_map_free(map);
+    umbra_error_set("out of memory for the ray ranges");
+    return NULL;
 }

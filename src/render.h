@@ -179,9 +179,6 @@ typedef struct {
     int64_t samples, light_samples;
 } umbra_counters;
 
-/* The ray caster's scratch slot; the slicer's are below it. */
-enum { UMBRA_SCRATCH_RANGE = UMBRA_SCRATCH_SLOTS - 1 };
-
 /* Everything a renderer needs for one frame, set up once by umbra_render. */
 typedef struct umbra_frame {
     const umbra_volume *vol;

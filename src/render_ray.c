@@ -52,7 +52,7 @@ typedef struct {
     int tiles_x;
     int64_t ntiles;
     umbra_view ortho_view;     /* every ray's, with an orthographic camera */
-    const float *range;        /* orthographic: umbra_range_map's, else NULL */
+    umbra_range_map *ranges;   /* orthographic cameras: the rays' ranges; else NULL */
     atomic_llong done;
 } ray_job;
 
@@ -183,13 +183,13 @@ static void ray_tile(void *ctx, int64_t task, int worker)
     int tx = (int)(task % job->tiles_x), ty = (int)(task / job->tiles_x);
     int x1 = (tx + 1) * TILE < img->width ? (tx + 1) * TILE : img->width;
     int y1 = (ty + 1) * TILE < img->height ? (ty + 1) * TILE : img->height;
-    const int ortho = !job->fr->cam.perspective;
+    const int ortho = job->ranges != NULL, w = x1 - tx * TILE;
+    float range[2 * TILE * TILE];
+    if (ortho) umbra_range_tile(job->ranges, tx * TILE, ty * TILE, w, y1 - ty * TILE, range);
     for (int y = ty * TILE; y < y1; y++)
-        for (int x = tx * TILE; x < x1; x++) {
-            size_t i = (size_t)y * img->width + x;
-            cast_ray(job->fr, x, y, img->rgba + 4 * i, worker, ortho ? &job->ortho_view : NULL,
-                     ortho ? job->range + 2 * i : NULL);
-        }
+        for (int x = tx * TILE; x < x1; x++)
+            cast_ray(job->fr, x, y, img->rgba + 4 * ((size_t)y * img->width + x), worker,
+                     ortho ? &job->ortho_view : NULL, ortho ? range + 2 * ((y - ty * TILE) * w + x - tx * TILE) : NULL);
     int64_t done = atomic_fetch_add(&job->done, 1) + 1;
     umbra_progress(job->fr, "rendering", done, job->ntiles, worker);
 }
@@ -200,13 +200,9 @@ int umbra_render_rays(umbra_frame *fr, umbra_image *img)
     job.ntiles = (int64_t)job.tiles_x * ((img->height + TILE - 1) / TILE);
     const float v[3] = {(float)-fr->cam.forward[0], (float)-fr->cam.forward[1], (float)-fr->cam.forward[2]};
     umbra_view_init(&fr->sh, v, &job.ortho_view);
-    if (!fr->cam.perspective) {
-        float *range = umbra_scratch_get(fr->scratch, UMBRA_SCRATCH_RANGE,
-                                         (size_t)img->width * img->height * 2 * sizeof(float), "the ray ranges");
-        if (!range || umbra_range_map(fr, range)) return -1;
-        job.range = range;
-    }
+    if (!fr->cam.perspective && !(job.ranges = umbra_range_map_new(fr, TILE))) return -1;
     atomic_init(&job.done, 0);
     umbra_pool_run(fr->pool, job.ntiles, ray_tile, &job);
+    umbra_range_map_free(job.ranges);
     return 0;
 }

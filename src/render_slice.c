@@ -27,7 +27,7 @@ enum { ROWS_PER_TASK = 4, SLICE_RUNS = 6 };
  * frames). Event lists take six slots each, from EYE_ACT and LIGHT_ACT. */
 enum { S_EYE, S_EYE_HOT, S_EYE_UV, S_LIGHT, S_L, S_TMP, S_CLIPPED, S_EYE_ACT, S_LIGHT_ACT = S_EYE_ACT + 6,
        S_END = S_LIGHT_ACT + 6 };
-_Static_assert((int)S_END <= (int)UMBRA_SCRATCH_RANGE, "the renderer has too few scratch slots");
+_Static_assert((int)S_END <= (int)UMBRA_SCRATCH_SLOTS, "the renderer has too few scratch slots");
 
 /* The default light buffer's finest resolution (see light_buffer_setup). */
 #define LIGHT_TEXELS_PER_VOXEL 1.5

@@ -344,10 +344,11 @@ static void test_simd_walk(void)
 }
 
 /* The range map (orthographic cameras' first and last non-empty cell per
- * pixel, drawn box by box) holds every sample that lies in a non-empty
- * cell, as the ray caster places its samples, and is as tight as the
- * DDA's range: random grids of cells, random and axis-aligned views,
- * anisotropic spacing, an offset origin, odd image sizes, pan and zoom. */
+ * pixel, drawn box by box, tile by tile) holds every sample that lies in
+ * a non-empty cell, as the ray caster places its samples, and is as tight
+ * as the DDA's range: random grids of cells, random and axis-aligned
+ * views, anisotropic spacing, an offset origin, odd image sizes, pan and
+ * zoom, bands and tiles of odd sizes. */
 static void test_range_map(void)
 {
     int64_t d[3] = {60, 45, 52};
@@ -384,8 +385,21 @@ static void test_range_map(void)
         fr.mc = &mc;
         fr.pool = pool;
         CHECK(umbra_camera_setup(&fr.cam, &o, v) == 0, "camera: %s", umbra_error());
-        float *range = malloc((size_t)o.width * o.height * 2 * sizeof *range);
-        CHECK(umbra_range_map(&fr, range) == 0, "range map: %s", umbra_error());
+        /* bands and tiles of odd sizes, that do not line up */
+        umbra_range_map *map = umbra_range_map_new(&fr, 3 + trial % 5);
+        CHECK(map != NULL, "range map: %s", umbra_error());
+        float *range = malloc((size_t)o.width * o.height * 2 * sizeof *range), tile[2 * 9 * 11];
+        const int tw = 1 + trial % 9, th = 1 + trial * 7 % 11;
+        for (int ty = 0; map && ty < o.height; ty += th)
+            for (int tx = 0; tx < o.width; tx += tw) {
+                const int cw = tw < o.width - tx ? tw : o.width - tx, ch = th < o.height - ty ? th : o.height - ty;
+                umbra_range_tile(map, tx, ty, cw, ch, tile);
+                for (int y = 0; y < ch; y++)
+                    for (int x = 0; x < cw; x++)
+                        for (int e = 0; e < 2; e++)
+                            range[2 * ((size_t)(ty + y) * o.width + tx + x) + e] = tile[2 * (y * cw + x) + e];
+            }
+        umbra_range_map_free(map);
         const double dt = 0.5 * fmin(v->spacing[0], fmin(v->spacing[1], v->spacing[2]));
         const float hi[3] = {(float)(d[0] - 1), (float)(d[1] - 1), (float)(d[2] - 1)};
         for (int py = 0; py < o.height; py++)
