@@ -939,11 +939,23 @@ static int light_buffer_setup(slicer *sl, int32_t nslices)
 {
     umbra_frame *fr = sl->fr;
     const umbra_volume *vol = fr->vol;
-    double *l = fr->l, helper[3] = {0, 0, 1};
-    if (fabs(l[2]) > 0.9) { helper[0] = 1; helper[2] = 0; }
-    v3_cross(l, helper, sl->lu);
-    v3_normalize(sl->lu);
+    double *l = fr->l;
+    /* The buffer's rows run along the image's (u along the camera's right,
+     * v down the image): the light an image row reads then lies in a few
+     * buffer rows, not across the buffer, and on several threads mostly
+     * in rows the same thread updates (the pool's shares fall alike for
+     * both). With the axes fixed to the world, B2 was 11% slower on one
+     * thread and 20% on two. */
+    const double rl = v3_dot(fr->cam.right, l);
+    for (int a = 0; a < 3; a++) sl->lu[a] = fr->cam.right[a] - rl * l[a];
+    if (v3_normalize(sl->lu) < 0.1) {            /* light (nearly) along the image's rows */
+        double helper[3] = {0, 0, 1};
+        if (fabs(l[2]) > 0.9) { helper[0] = 1; helper[2] = 0; }
+        v3_cross(l, helper, sl->lu);
+        v3_normalize(sl->lu);
+    }
     v3_cross(l, sl->lu, sl->lv);
+    if (v3_dot(sl->lv, fr->cam.up) > 0) for (int a = 0; a < 3; a++) sl->lv[a] = -sl->lv[a];
     double umin = INFINITY, umax = -INFINITY, vmin = INFINITY, vmax = -INFINITY;
     for (int corner = 0; corner < 8; corner++) {
         double x[3];
