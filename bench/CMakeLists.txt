@@ -15,3 +15,11 @@ target_compile_definitions(umbra_bench PRIVATE
 # (add_test is a no-op unless testing is enabled, as include(CTest) does.)
 add_test(NAME bench_smoke COMMAND umbra_bench --quick --scenes B1,B2,B3 --runs 1)
 set_tests_properties(bench_smoke PROPERTIES TIMEOUT 120)
+
+# An experiment (see the file): bricked vs linear volume reads with the
+# kernels' gather pattern. Needs AVX-512F to run; never run by CTest.
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
+  add_executable(umbra_brick_layout brick_layout.c)
+  target_compile_options(umbra_brick_layout PRIVATE -mavx512f)
+  target_compile_definitions(umbra_brick_layout PRIVATE _POSIX_C_SOURCE=200809L)
+endif()
