@@ -45,15 +45,22 @@ int umbra_macrocell_ray_range(const umbra_macrocells *mc, const float base[3], c
 
 /* The margin the ranges are widened by, in units of t. */
 float umbra_macrocell_margin(const float step[3]);
-/* For an orthographic camera, the same for every pixel's ray (as
- * umbra_camera_ray gives it, t in world units) at once, unwidened
- * (range_map.c). Built per frame for bands of band_rows image rows; then
- * umbra_range_tile fills, for the w x h pixels from (x0, y0), range[2 i]
- * and range[2 i + 1] (i = row-major in the tile): where pixel i's ray
- * first enters a non-empty cell and last leaves one, +inf and -inf if it
- * meets none. NULL (with the error set) if out of memory. */
+/* A grid of parallel rays: the ray of pixel (x, y) is o + x ox + y oy
+ * + t dir (world; dir a unit vector, ox, oy and dir perpendicular), for
+ * x < width, y < height. An orthographic camera's, as umbra_camera_ray
+ * gives its rays; the slicer's light buffer. */
+typedef struct { double o[3], ox[3], oy[3], dir[3]; int width, height; } umbra_ray_grid;
+void umbra_ray_grid_camera(const umbra_camera *cam, umbra_ray_grid *g);
+
+/* For a grid of parallel rays, what umbra_macrocell_ray_range gives, for
+ * every ray at once and unwidened (range_map.c). Built per frame for bands
+ * of band_rows rows; then umbra_range_tile fills, for the w x h pixels
+ * from (x0, y0), range[2 i] and range[2 i + 1] (i row-major in the tile):
+ * where pixel i's ray (t as the grid's) first enters a non-empty cell and
+ * last leaves one, +inf and -inf if it meets none. NULL (with the error
+ * set) if out of memory. */
 typedef struct umbra_range_map umbra_range_map;
-umbra_range_map *umbra_range_map_new(const umbra_frame *fr, int band_rows);
+umbra_range_map *umbra_range_map_new(const umbra_frame *fr, const umbra_ray_grid *g, int band_rows);
 void umbra_range_tile(const umbra_range_map *map, int x0, int y0, int w, int h, float *range);
 void umbra_range_map_free(umbra_range_map *map);
 

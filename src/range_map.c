@@ -46,28 +46,28 @@ static int surface_cell(const umbra_macrocells *mc, int64_t x, int64_t y, int64_
     return 0;
 }
 
-/* Pixel coordinates (x, y: pixel centres at integers) of index point q. */
-static void project(const umbra_frame *fr, const double q[3], double *x, double *y)
+/* The grid coordinates (x, y) of index point q: where a ray through it
+ * starts, in pixels. */
+static void project(const umbra_volume *vol, const umbra_ray_grid *g, const double q[3], double *x, double *y)
 {
-    const umbra_camera *cam = &fr->cam;
     double p[3];
-    for (int a = 0; a < 3; a++) p[a] = fr->vol->origin[a] + q[a] * fr->vol->spacing[a] - cam->eye[a];
-    *x = (v3_dot(p, cam->right) / cam->half_w + 1.0) * 0.5 * cam->width - 0.5;
-    *y = (1.0 - v3_dot(p, cam->up) / cam->half_h) * 0.5 * cam->height - 0.5;
+    for (int a = 0; a < 3; a++) p[a] = vol->origin[a] + q[a] * vol->spacing[a] - g->o[a];
+    *x = v3_dot(p, g->ox) / v3_dot(g->ox, g->ox);
+    *y = v3_dot(p, g->oy) / v3_dot(g->oy, g->oy);
 }
 
-static void box_rect(const umbra_frame *fr, range_box *b)
+static void box_rect(const umbra_volume *vol, const umbra_ray_grid *g, range_box *b)
 {
     double xmin = INFINITY, xmax = -INFINITY, ymin = INFINITY, ymax = -INFINITY;
     for (int i = 0; i < 8; i++) {
         double q[3] = {i & 1 ? b->hi[0] : b->lo[0], i & 2 ? b->hi[1] : b->lo[1], i & 4 ? b->hi[2] : b->lo[2]}, x, y;
-        project(fr, q, &x, &y);
+        project(vol, g, q, &x, &y);
         xmin = fmin(xmin, x); xmax = fmax(xmax, x);
         ymin = fmin(ymin, y); ymax = fmax(ymax, y);
     }
     /* A pixel further out than this misses the box by far more than any
      * rounding; clamp to the image (as doubles first: no int overflow). */
-    const double w = fr->cam.width, h = fr->cam.height;
+    const double w = g->width, h = g->height;
     b->x0 = (int)fmax(0.0, ceil(xmin - 1e-3));
     b->x1 = (int)fmin(w - 1, floor(xmax + 1e-3));
     b->y0 = (int)fmax(0.0, ceil(ymin - 1e-3));
@@ -75,7 +75,7 @@ static void box_rect(const umbra_frame *fr, range_box *b)
 }
 
 /* The surface cells' x runs, as boxes; NULL if out of memory. */
-static range_box *surface_boxes(const umbra_frame *fr, int64_t *nbox)
+static range_box *surface_boxes(const umbra_frame *fr, const umbra_ray_grid *g, int64_t *nbox)
 {
     const umbra_macrocells *mc = fr->mc;
     const double S = (double)(1 << UMBRA_CELL_SHIFT);
@@ -106,7 +106,7 @@ static range_box *surface_boxes(const umbra_frame *fr, int64_t *nbox)
                     b->lo[a] = (double)c0[a] * S - eps;
                     b->hi[a] = fmin((double)(c1[a] + 1) * S, (double)(mc->vdims[a] - 1)) + eps;
                 }
-                box_rect(fr, b);
+                box_rect(fr->vol, g, b);
                 x = x1;
             }
     *nbox = n;
@@ -213,32 +213,42 @@ static int bin_boxes(umbra_range_map *map, int height)
     return 0;
 }
 
-umbra_range_map *umbra_range_map_new(const umbra_frame *fr, int band_rows)
+void umbra_ray_grid_camera(const umbra_camera *cam, umbra_ray_grid *g)
 {
-    const umbra_camera *cam = &fr->cam;
+    const double du = 2.0 / cam->width * cam->half_w, dv = -2.0 / cam->height * cam->half_h;
+    const double u0 = (1.0 / cam->width - 1.0) * cam->half_w, v0 = (1.0 - 1.0 / cam->height) * cam->half_h;
+    for (int a = 0; a < 3; a++) {
+        g->o[a] = cam->eye[a] + u0 * cam->right[a] + v0 * cam->up[a];
+        g->ox[a] = du * cam->right[a];
+        g->oy[a] = dv * cam->up[a];
+        g->dir[a] = cam->forward[a];
+    }
+    g->width = cam->width;
+    g->height = cam->height;
+}
+
+umbra_range_map *umbra_range_map_new(const umbra_frame *fr, const umbra_ray_grid *g, int band_rows)
+{
     const umbra_volume *vol = fr->vol;
     umbra_range_map *map = calloc(1, sizeof *map);
     if (!map) goto oom;
     map->band_rows = band_rows;
-    if (!(map->box = surface_boxes(fr, &map->nbox)) || map->nbox > INT32_MAX || bin_boxes(map, cam->height)) goto oom;
-    /* The ray through pixel (x, y) as umbra_camera_ray gives it, in index
-     * space: base(x, y) + step t. */
+    if (!(map->box = surface_boxes(fr, g, &map->nbox)) || map->nbox > INT32_MAX || bin_boxes(map, g->height)) goto oom;
+    /* The ray of pixel (x, y) in index space: base(x, y) + step t. */
     double t_far = 0;
     for (int i = 0; i < 8; i++) {
         double p[3];
         for (int a = 0; a < 3; a++)
-            p[a] = vol->origin[a] + ((i >> a) & 1 ? (double)(vol->dims[a] - 1) * vol->spacing[a] : 0.0) - cam->eye[a];
-        t_far = fmax(t_far, v3_dot(p, cam->forward));
+            p[a] = vol->origin[a] + ((i >> a) & 1 ? (double)(vol->dims[a] - 1) * vol->spacing[a] : 0.0) - g->o[a];
+        t_far = fmax(t_far, fabs(v3_dot(p, g->dir)));
     }
     for (int a = 0; a < 3; a++) {
-        const double du = 2.0 / cam->width * cam->half_w, dv = -2.0 / cam->height * cam->half_h;
-        const double u0 = (1.0 / cam->width - 1.0) * cam->half_w, v0 = (1.0 - 1.0 / cam->height) * cam->half_h;
-        map->b00[a] = (cam->eye[a] + u0 * cam->right[a] + v0 * cam->up[a] - vol->origin[a]) / vol->spacing[a];
-        map->bx[a] = du * cam->right[a] / vol->spacing[a];
-        map->by[a] = dv * cam->up[a] / vol->spacing[a];
+        map->b00[a] = (g->o[a] - vol->origin[a]) / vol->spacing[a];
+        map->bx[a] = g->ox[a] / vol->spacing[a];
+        map->by[a] = g->oy[a] / vol->spacing[a];
         /* An axis the ray moves less along than a thousandth of a voxel,
          * far less than the boxes' widening, is treated as parallel. */
-        const double step = cam->forward[a] / vol->spacing[a];
+        const double step = g->dir[a] / vol->spacing[a];
         map->inv[a] = fabs(step) * t_far < 1e-3 ? 0.0 : 1.0 / step;
     }
     return map;

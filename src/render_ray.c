@@ -200,7 +200,11 @@ int umbra_render_rays(umbra_frame *fr, umbra_image *img)
     job.ntiles = (int64_t)job.tiles_x * ((img->height + TILE - 1) / TILE);
     const float v[3] = {(float)-fr->cam.forward[0], (float)-fr->cam.forward[1], (float)-fr->cam.forward[2]};
     umbra_view_init(&fr->sh, v, &job.ortho_view);
-    if (!fr->cam.perspective && !(job.ranges = umbra_range_map_new(fr, TILE))) return -1;
+    if (!fr->cam.perspective) {
+        umbra_ray_grid g;
+        umbra_ray_grid_camera(&fr->cam, &g);
+        if (!(job.ranges = umbra_range_map_new(fr, &g, TILE))) return -1;
+    }
     atomic_init(&job.done, 0);
     umbra_pool_run(fr->pool, job.ntiles, ray_tile, &job);
     umbra_range_map_free(job.ranges);

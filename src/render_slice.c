@@ -114,6 +114,7 @@ typedef struct {
     double eye_p[3], eye_du[3], eye_dv[3], eye_dk[3];
     double uv_p[2], uv_du[2], uv_dv[2], uv_dk[2];
     float eye_half[3];
+    umbra_range_map *light_ranges, *eye_ranges;  /* while the rays are set up (parallel rays, vector DDA) */
     int32_t *clipped;               /* per worker, nclipped_max: light_row's and eye_row's clipped ones */
     int32_t nclipped_max;           /* max(lw, image width) */
     /* Forward-scattering blur: variance gained per slice, accumulated until
@@ -779,10 +780,14 @@ typedef struct {
     int have_runs;                           /* the vector DDA found them */
     float ta[UMBRA_BATCH * SLICE_RUNS], tb[UMBRA_BATCH * SLICE_RUNS];
     int nruns[UMBRA_BATCH];
+    const float *range;                      /* the range map's for the batch's rays, or NULL */
 } ray_batch;
 
 /* The batch's runs by the vector DDA, where there is one (ray_setup's
- * scalar DDA finds them otherwise): the same runs, W rays at a time. */
+ * scalar DDA finds them otherwise): the same runs, W rays at a time.
+ * With a range map (ranges), each ray walks only the stretch between its
+ * first and last non-empty cell: a B2 frame's rays walked three times
+ * that, and a third of them met no such cell at all. */
 static void batch_runs(const slicer *sl, const double dir[3], ray_batch *rb)
 {
     const umbra_frame *fr = sl->fr;
@@ -793,12 +798,20 @@ static void batch_runs(const slicer *sl, const double dir[3], ray_batch *rb)
     float step[3], b[3][UMBRA_BATCH] = {{0}}, t0[UMBRA_BATCH] = {0}, t1[UMBRA_BATCH] = {0};
     const int crosses = !(fabs(v3_dot(dir, sl->s)) < 1e-9);   /* as ray_setup decides */
     for (int a = 0; a < 3; a++) step[a] = (float)(dir[a] / vol->spacing[a]);
+    const float margin = umbra_macrocell_margin(step);
     for (int q = 0; q < rb->n; q++) {
         for (int a = 0; a < 3; a++) b[a][q] = (float)((rb->org[q][a] - vol->origin[a]) / vol->spacing[a]);
-        if (rb->hit[q] && crosses) {
-            t0[q] = (float)rb->t0[q];
-            t1[q] = (float)rb->t1[q];
+        if (!rb->hit[q] || !crosses) continue;
+        float lo = (float)rb->t0[q], hi = (float)rb->t1[q];
+        if (rb->range) {           /* widened as umbra_macrocell_ray_range widens */
+            const float *r = rb->range + 2 * q;
+            if (!(r[0] <= r[1])) continue;
+            if (r[0] - margin > lo) lo = r[0] - margin;
+            if (r[1] + margin < hi) hi = r[1] + margin;
+            if (hi < lo) hi = lo;
         }
+        t0[q] = lo;
+        t1[q] = hi;
     }
     fr->simd->walk_runs(mc, step, b[0], b[1], b[2], t0, t1, rb->n, SLICE_RUNS, rb->ta, rb->tb, rb->nruns);
 }
@@ -811,12 +824,22 @@ static void batch_ray_setup(const slicer *sl, const ray_batch *rb, int q, const 
     ray_setup(sl, rb->org[q], dir, rb->t0[q], rb->t1[q], rb->hit[q], sl->nslices, r, h, rb->have_runs ? &pre : NULL);
 }
 
+/* Row y of a range map (2 floats a ray), malloc'd; NULL without a map or
+ * memory (the rays then walk all of the box). */
+static float *ranges_row(const umbra_range_map *map, int width, int y)
+{
+    float *r = map ? malloc((size_t)width * 2 * sizeof *r) : NULL;
+    if (r) umbra_range_tile(map, 0, y, width, 1, r);
+    return r;
+}
+
 /* Set up light ray j's row of the light buffer (a pool task). */
 static void light_ray_row(void *ctx, int64_t j, int worker)
 {
     slicer *sl = ctx;
     const double *l = sl->fr->l;
     ray_batch rb;
+    float *ranges = ranges_row(sl->light_ranges, sl->lw, (int)j);
     (void)worker;
     for (int i0 = 0; i0 < sl->lw; i0 += UMBRA_BATCH) {
         rb.n = sl->lw - i0 < UMBRA_BATCH ? sl->lw - i0 : UMBRA_BATCH;
@@ -826,12 +849,14 @@ static void light_ray_row(void *ctx, int64_t j, int worker)
             rb.t0[q] = rb.t1[q] = 0;
             rb.hit[q] = umbra_box_clip(sl->fr->vol, rb.org[q], l, -INFINITY, &rb.t0[q], &rb.t1[q]);
         }
+        rb.range = ranges ? ranges + 2 * i0 : NULL;
         batch_runs(sl, l, &rb);
         for (int q = 0; q < rb.n; q++) {
             slice_hot unused;   /* light rays' samples come from light_p... */
             batch_ray_setup(sl, &rb, q, l, &sl->light[(size_t)j * sl->lw + i0 + q], &unused);
         }
     }
+    free(ranges);
 }
 
 /* Set up the eye rays of image row y (a pool task). */
@@ -841,6 +866,7 @@ static void eye_ray_row(void *ctx, int64_t y, int worker)
     umbra_frame *fr = sl->fr;
     ray_batch rb;
     double dir[3];
+    float *ranges = ranges_row(sl->eye_ranges, sl->img->width, (int)y);
     for (int x0 = 0; x0 < sl->img->width; x0 += UMBRA_BATCH) {
         rb.n = sl->img->width - x0 < UMBRA_BATCH ? sl->img->width - x0 : UMBRA_BATCH;
         for (int q = 0; q < rb.n; q++) {
@@ -850,6 +876,7 @@ static void eye_ray_row(void *ctx, int64_t y, int worker)
             if (rb.hit[q]) fr->count[worker].rays++;      /* as the ray caster counts: rays that meet the box */
         }
         rb.have_runs = 0;
+        rb.range = ranges ? ranges + 2 * x0 : NULL;
         if (!fr->cam.perspective) batch_runs(sl, dir, &rb);   /* one direction for all */
         for (int q = 0; q < rb.n; q++) {
             size_t pix = (size_t)y * sl->img->width + x0 + q;
@@ -869,6 +896,7 @@ static void eye_ray_row(void *ctx, int64_t y, int worker)
             uv->dv = (float)((double)r->vs * r->dtk);
         }
     }
+    free(ranges);
 }
 
 /* Where the light rays' samples lie: light ray (i, j) starts at texel
@@ -1002,7 +1030,17 @@ static int light_buffer_setup(slicer *sl, int32_t nslices)
     for (size_t t = 0; t < texels * sl->channels; t++) sl->L[t] = 1.f;
     light_geometry(sl);
     eye_geometry(sl);
+    umbra_ray_grid g = {.width = sl->lw, .height = sl->lh};
+    for (int a = 0; a < 3; a++) {
+        g.o[a] = sl->lbase[a];
+        g.ox[a] = sl->ts * sl->lu[a];
+        g.oy[a] = sl->ts * sl->lv[a];
+        g.dir[a] = l[a];
+    }
+    if (fr->simd && !(sl->light_ranges = umbra_range_map_new(fr, &g, 1))) return -1;
     umbra_pool_run(fr->pool, sl->lh, light_ray_row, sl);
+    umbra_range_map_free(sl->light_ranges);
+    sl->light_ranges = NULL;
     if (active_init(&sl->light_act, sl->light, sl->lw, sl->lh, sc, S_LIGHT_ACT, fr->pool)) return -1;
     /* --light-blur R: R texels of spread (standard deviation) per voxel of
      * depth the light travels; one slice is d / s.l of depth. */
@@ -1058,7 +1096,14 @@ int umbra_render_slices(umbra_frame *fr, umbra_image *img, umbra_stats *st)
     sl.eye_hot = umbra_scratch_get(sc, S_EYE_HOT, npix * sizeof(slice_hot), "the eye rays");
     sl.eye_uv = umbra_scratch_get(sc, S_EYE_UV, npix * sizeof(slice_uv), "the eye rays");
     if (!sl.eye || !sl.eye_hot || !sl.eye_uv) return -1;
+    if (fr->simd && !fr->cam.perspective) {
+        umbra_ray_grid g;
+        umbra_ray_grid_camera(&fr->cam, &g);
+        if (!(sl.eye_ranges = umbra_range_map_new(fr, &g, 1))) return -1;
+    }
     umbra_pool_run(fr->pool, img->height, eye_ray_row, &sl);
+    umbra_range_map_free(sl.eye_ranges);
+    sl.eye_ranges = NULL;
     if (active_init(&sl.eye_act, sl.eye, img->width, img->height, sc, S_EYE_ACT, fr->pool)) return -1;
     st->light_bytes = (size_t)sl.lw * sl.lh * (sizeof(slice_ray) + (size_t)sl.channels * (sl.tmp ? 2 : 1) * sizeof(float));
 

@@ -386,7 +386,9 @@ static void test_range_map(void)
         fr.pool = pool;
         CHECK(umbra_camera_setup(&fr.cam, &o, v) == 0, "camera: %s", umbra_error());
         /* bands and tiles of odd sizes, that do not line up */
-        umbra_range_map *map = umbra_range_map_new(&fr, 3 + trial % 5);
+        umbra_ray_grid grid;
+        umbra_ray_grid_camera(&fr.cam, &grid);
+        umbra_range_map *map = umbra_range_map_new(&fr, &grid, 3 + trial % 5);
         CHECK(map != NULL, "range map: %s", umbra_error());
         float *range = malloc((size_t)o.width * o.height * 2 * sizeof *range), tile[2 * 9 * 11];
         const int tw = 1 + trial % 9, th = 1 + trial * 7 % 11;
