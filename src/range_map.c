@@ -149,6 +149,7 @@ static void range_row(const umbra_range_map *job, const range_box *b, int y, int
             else if (k < 0) xlo = fmax(xlo, ceil(r / k));
             else if (r < 0) return;
         }
+    if (!(xlo <= xhi)) return;           /* (before the conversions: either may be far out of int's range) */
     for (int x = (int)xlo; x <= (int)xhi; x++) {
         double n0 = c[0] + x * d[0], n1 = c[1] + x * d[1], n2 = c[2] + x * d[2];
         double f0 = n0 + w[0], f1 = n1 + w[1], f2 = n2 + w[2];

@@ -106,6 +106,13 @@ for m in none halfangle lightvolume raymarch; do
   ok 'cmp -s "$tmp/t1.pfm" "$tmp/t2.pfm" && cmp -s "$tmp/t1.pfm" "$tmp/t7.pfm"' "$m: same bytes for 1, 2 and 7 threads"
 done
 
+# The demo at whole quarter turns, where the trigonometry leaves components
+# of 1e-16 instead of 0: the light buffer's range map once wrote out of
+# bounds at azimuth 180 (found by the bench's turntable).
+for view in 0,-30 90,60 180,-30 180,60 270,0; do
+  ok '"$umbra" demo --view $view --size 96x80 --quiet -o "$tmp/q.png"' "demo at --view $view"
+done
+
 # Interrupted renders leave no partial output and keep an existing file intact.
 for sig in INT TERM; do
   cp "$tmp/keep.png" "$tmp/sig.png"

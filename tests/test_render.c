@@ -294,6 +294,31 @@ static void test_simd_identical(void)
            umbra_simd_name());
 }
 
+/* Views at whole quarter turns, where the trigonometry leaves components
+ * of 1e-16 instead of 0 (the light buffer's range map once wrote out of
+ * bounds at azimuth 180 from such a component; test_cli renders the demo
+ * there): every method, the vector code against the scalar code. */
+static void test_quarter_turns(void)
+{
+    umbra_volume *v = umbra_demo_cloud(64);
+    umbra_tf *tf = umbra_tf_preset("cloud", v);
+    for (int az = 0; az < 360; az += 90)
+        for (int el = -30; el <= 60; el += 30)
+            for (int m = 0; m < 3; m++) {
+                umbra_render_options o;
+                umbra_render_options_default(&o);
+                o.width = 64; o.height = 48;
+                o.azimuth = az; o.elevation = el;
+                o.shadows = (umbra_shadows)m;
+                o.threads = 2;
+                char what[96];
+                snprintf(what, sizeof what, "%s at azimuth %d, elevation %d", umbra_shadows_name(o.shadows), az, el);
+                check_simd_same(v, tf, &o, what);
+            }
+    umbra_tf_free(tf);
+    umbra_volume_free(v);
+}
+
 /* The vector DDA (the slicer's ray set-up) finds exactly the scalar DDA's
  * runs of non-empty cells, bit for bit: random rays of random directions
  * (some along an axis) through a random grid of cells, starting inside
@@ -348,7 +373,9 @@ static void test_simd_walk(void)
  * a non-empty cell, as the ray caster places its samples, and is as tight
  * as the DDA's range: random grids of cells, random and axis-aligned
  * views, anisotropic spacing, an offset origin, odd image sizes, pan and
- * zoom, bands and tiles of odd sizes. */
+ * zoom, bands and tiles of odd sizes; then grids of parallel rays of any
+ * direction, pitch and origin (as light buffers are; some rays start
+ * inside the volume). */
 static void test_range_map(void)
 {
     int64_t d[3] = {60, 45, 52};
@@ -361,7 +388,8 @@ static void test_range_map(void)
     umbra_pool *pool = umbra_pool_new(2);
     srand(11);
     int64_t samples = 0, loose = 0, rays = 0;
-    for (int trial = 0; trial < 24; trial++) {
+    for (int trial = 0; trial < 40; trial++) {
+        const int camera = trial < 24;       /* then: grids of any direction, origin and pitch (light buffers) */
         for (int64_t c = 0; c < cells; c++) mc.empty[c] = rand() % (trial % 3 + 2) != 0;
         for (int a = 0; a < 3; a++) {
             v->spacing[a] = spacing[trial % 4][a];
@@ -388,6 +416,33 @@ static void test_range_map(void)
         /* bands and tiles of odd sizes, that do not line up */
         umbra_ray_grid grid;
         umbra_ray_grid_camera(&fr.cam, &grid);
+        if (!camera) {
+            double dir[3], u[3], w[3], any[3] = {0.3, -0.8, 0.5};
+            for (int a = 0; a < 3; a++) dir[a] = (double)(rand() % 2001 - 1000);
+            if (trial % 4 == 0) dir[trial / 4 % 3] = 0;          /* parallel to an axis's planes */
+            if (v3_normalize(dir) == 0) dir[2] = 1;
+            v3_cross(dir, any, u);
+            v3_normalize(u);
+            if (trial % 4 == 1) {        /* the grid's x along an axis but for rounding (B7 at 180 degrees) */
+                const int k = trial / 4 % 3;
+                const double th = (rand() % 628) / 100.0;
+                for (int a = 0; a < 3; a++) {
+                    u[a] = a == k ? 1.0 : a == (k + 1) % 3 ? 1.2e-16 : 0.0;
+                    dir[a] = a == k ? 0.0 : a == (k + 1) % 3 ? cos(th) : sin(th);
+                }
+            }
+            v3_cross(dir, u, w);
+            const double pitch = 0.4 + (rand() % 100) / 40.0, shift = rand() % 301 - 150;
+            grid.width = o.width;
+            grid.height = o.height;
+            for (int a = 0; a < 3; a++) {
+                grid.dir[a] = dir[a];
+                grid.ox[a] = pitch * u[a];
+                grid.oy[a] = pitch * w[a];
+                grid.o[a] = v->origin[a] + 0.5 * (double)(d[a] - 1) * v->spacing[a] + shift * dir[a] -
+                            0.5 * o.width * grid.ox[a] - 0.5 * o.height * grid.oy[a];
+            }
+        }
         umbra_range_map *map = umbra_range_map_new(&fr, &grid, 3 + trial % 5);
         CHECK(map != NULL, "range map: %s", umbra_error());
         float *range = malloc((size_t)o.width * o.height * 2 * sizeof *range), tile[2 * 9 * 11];
@@ -408,8 +463,15 @@ static void test_range_map(void)
             for (int px = 0; px < o.width; px++) {
                 const float *r = range + 2 * ((size_t)py * o.width + px);
                 double org[3], dir[3], t0, t1;
-                umbra_camera_ray(&fr.cam, px + 0.5, py + 0.5, org, dir);
-                if (!umbra_box_clip(v, org, dir, 0.0, &t0, &t1)) continue;
+                if (camera) {
+                    umbra_camera_ray(&fr.cam, px + 0.5, py + 0.5, org, dir);
+                } else {
+                    for (int a = 0; a < 3; a++) {
+                        org[a] = grid.o[a] + px * grid.ox[a] + py * grid.oy[a];
+                        dir[a] = grid.dir[a];
+                    }
+                }
+                if (!umbra_box_clip(v, org, dir, camera ? 0.0 : -INFINITY, &t0, &t1)) continue;
                 float base[3], step[3], p0[3], dp[3];
                 for (int a = 0; a < 3; a++) {      /* as cast_ray places its samples */
                     base[a] = (float)((org[a] - v->origin[a]) / v->spacing[a]);
@@ -555,6 +617,7 @@ int main(void)
     test_simd_identical();
     test_simd_walk();
     test_range_map();
+    test_quarter_turns();
     test_light_buffer_default();
     test_demo();
     return check_finish("test_render");
