@@ -66,12 +66,13 @@ static void box_rect(const umbra_volume *vol, const umbra_ray_grid *g, range_box
         ymin = fmin(ymin, y); ymax = fmax(ymax, y);
     }
     /* A pixel further out than this misses the box by far more than any
-     * rounding; clamp to the image (as doubles first: no int overflow). */
+     * rounding; clamp to the image, as doubles first: the ends may be far
+     * out of int's range (x0 > x1: none). */
     const double w = g->width, h = g->height;
-    b->x0 = (int)fmax(0.0, ceil(xmin - 1e-3));
-    b->x1 = (int)fmin(w - 1, floor(xmax + 1e-3));
-    b->y0 = (int)fmax(0.0, ceil(ymin - 1e-3));
-    b->y1 = (int)fmin(h - 1, floor(ymax + 1e-3));
+    b->x0 = (int)fmin(fmax(0.0, ceil(xmin - 1e-3)), w);
+    b->x1 = (int)fmax(fmin(w - 1, floor(xmax + 1e-3)), -1.0);
+    b->y0 = (int)fmin(fmax(0.0, ceil(ymin - 1e-3)), h);
+    b->y1 = (int)fmax(fmin(h - 1, floor(ymax + 1e-3)), -1.0);
 }
 
 /* The surface cells' x runs, as boxes; NULL if out of memory. */
