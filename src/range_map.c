@@ -1,5 +1,6 @@
-/* range_map.c -- for every ray of an orthographic camera at once, the
- * stretch that passes non-empty cells (macrocell.h).
+/* range_map.c -- for every ray of a grid of parallel rays at once (an
+ * orthographic camera's, a light buffer's), the stretch that passes
+ * non-empty cells (macrocell.h).
  *
  * Walking each ray through the cells to find its first and last non-empty
  * one (umbra_macrocell_ray_range) was a sixth of a B1 frame. The first
@@ -9,8 +10,8 @@
  * non-empty region count: a ray reaches an inner cell (all six face
  * neighbours non-empty) through a neighbour's closed box, at the same t
  * or earlier, and leaves it the same way. A run of surface cells along x
- * is one box. The boxes are binned by the bands of image rows their
- * projections cover, and each tile of the image draws its band's boxes
+ * is one box. The boxes are binned by the bands of the grid's rows their
+ * projections cover, and each tile of the grid draws its band's boxes
  * into its pixels, row by row, in double. */
 #include "macrocell.h"
 
@@ -114,37 +115,38 @@ static range_box *surface_boxes(const umbra_frame *fr, const umbra_ray_grid *g, 
     return box;
 }
 
-/* Where the ray of pixel (x, y) is inside box b, for the x of one row y:
+/* Where the ray of pixel (x, y) is inside box b, for x in [xa, xb] of one
+ * row y (row[2 (x - xa)] and the next float: its range so far):
  * along each axis a it is in the box's slab for t in [n_a(x), n_a(x) + w_a]
  * with n_a(x) = c_a + x d_a (axes the ray is parallel to: x limits
  * instead). The ray meets the box iff every slab's entry precedes every
  * other's exit: linear conditions on x, so the row's pixels that meet the
  * box are an interval, and the pixels in it need no test. */
-static void range_row(const umbra_range_map *job, const range_box *b, int y, int xa, int xb, float *row)
+static void range_row(const umbra_range_map *map, const range_box *b, int y, int xa, int xb, float *row)
 {
     double c[3], d[3], w[3], xlo = b->x0 > xa ? b->x0 : xa, xhi = b->x1 < xb ? b->x1 : xb;
     for (int a = 0; a < 3; a++) {
-        const double base = job->b00[a] + y * job->by[a];    /* at x = 0 */
-        if (job->inv[a] == 0.0) {               /* lo <= base + x bx <= hi */
+        const double base = map->b00[a] + y * map->by[a];    /* at x = 0 */
+        if (map->inv[a] == 0.0) {               /* lo <= base + x bx <= hi */
             c[a] = -1e300; d[a] = 0.0; w[a] = 2e300;
-            const double bx = job->bx[a];
+            const double bx = map->bx[a];
             if (bx == 0.0) {
                 if (base < b->lo[a] || base > b->hi[a]) return;
             } else {
-                const double xa = (b->lo[a] - base) / bx, xb = (b->hi[a] - base) / bx;
-                xlo = fmax(xlo, ceil(xa < xb ? xa : xb));
-                xhi = fmin(xhi, floor(xa < xb ? xb : xa));
+                const double ea = (b->lo[a] - base) / bx, eb = (b->hi[a] - base) / bx;
+                xlo = fmax(xlo, ceil(ea < eb ? ea : eb));
+                xhi = fmin(xhi, floor(ea < eb ? eb : ea));
             }
             continue;
         }
-        const double near = job->inv[a] > 0 ? b->lo[a] : b->hi[a];
-        c[a] = (near - base) * job->inv[a];
-        d[a] = -job->bx[a] * job->inv[a];
-        w[a] = (b->hi[a] - b->lo[a]) * fabs(job->inv[a]);
+        const double near = map->inv[a] > 0 ? b->lo[a] : b->hi[a];
+        c[a] = (near - base) * map->inv[a];
+        d[a] = -map->bx[a] * map->inv[a];
+        w[a] = (b->hi[a] - b->lo[a]) * fabs(map->inv[a]);
     }
     for (int a = 0; a < 3; a++)         /* entry a before exit e: x k <= r */
         for (int e = 0; e < 3; e++) {
-            if (a == e || job->inv[a] == 0.0 || job->inv[e] == 0.0) continue;
+            if (a == e || map->inv[a] == 0.0 || map->inv[e] == 0.0) continue;
             const double k = d[a] - d[e], r = c[e] + w[e] - c[a];
             if (k > 0) xhi = fmin(xhi, floor(r / k));
             else if (k < 0) xlo = fmax(xlo, ceil(r / k));
