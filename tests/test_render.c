@@ -423,7 +423,7 @@ static void test_range_map(void)
             if (v3_normalize(dir) == 0) dir[2] = 1;
             v3_cross(dir, any, u);
             v3_normalize(u);
-            if (trial % 4 == 1) {        /* the grid's x along an axis but for rounding (B7 at 180 degrees) */
+            if (trial % 4 == 1) {        /* the grid's x along an axis but for rounding, as at azimuth 180 */
                 const int k = trial / 4 % 3;
                 const double th = (rand() % 628) / 100.0;
                 for (int a = 0; a < 3; a++) {
