@@ -60,6 +60,10 @@ void umbra_ray_grid_camera(const umbra_camera *cam, umbra_ray_grid *g);
  * last leaves one, +inf and -inf if it meets none. NULL (with the error
  * set) if out of memory. */
 typedef struct umbra_range_map umbra_range_map;
+/* One ray's range from the map, widened by the margin as
+ * umbra_macrocell_ray_range widens it and clipped to [t0, t1]; 0 if the
+ * ray meets no non-empty cell. */
+int umbra_range_widen(const float range[2], const float step[3], float t0, float t1, float *ta, float *tb);
 umbra_range_map *umbra_range_map_new(const umbra_frame *fr, const umbra_ray_grid *g, int band_rows);
 void umbra_range_tile(const umbra_range_map *map, int x0, int y0, int w, int h, float *range);
 void umbra_range_map_free(umbra_range_map *map);

@@ -183,6 +183,16 @@ void umbra_range_tile(const umbra_range_map *map, int x0, int y0, int w, int h, 
         }
 }
 
+int umbra_range_widen(const float range[2], const float step[3], float t0, float t1, float *ta, float *tb)
+{
+    if (!(range[0] <= range[1])) return 0;
+    const float margin = umbra_macrocell_margin(step);
+    *ta = range[0] - margin > t0 ? range[0] - margin : t0;
+    *tb = range[1] + margin < t1 ? range[1] + margin : t1;
+    if (*tb < *ta) *tb = *ta;
+    return 1;
+}
+
 void umbra_range_map_free(umbra_range_map *map)
 {
     if (!map) return;

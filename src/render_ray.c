@@ -138,10 +138,7 @@ static void cast_ray(umbra_frame *fr, int px, int py, float out[4], int worker, 
      * DDA's margin. */
     float ta, tb;
     if (range) {
-        const float margin = umbra_macrocell_margin(r.step), lo = (float)t0, hi = (float)t1;
-        ta = range[0] - margin > lo ? range[0] - margin : lo;
-        tb = range[1] + margin < hi ? range[1] + margin : hi;
-        if (tb < ta) tb = ta;
+        umbra_range_widen(range, r.step, (float)t0, (float)t1, &ta, &tb);   /* not empty: checked above */
     } else if (!umbra_macrocell_ray_range(fr->mc, r.base, r.step, (float)t0, (float)t1, &ta, &tb)) {
         return;
     }

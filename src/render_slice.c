@@ -798,20 +798,13 @@ static void batch_runs(const slicer *sl, const double dir[3], ray_batch *rb)
     float step[3], b[3][UMBRA_BATCH] = {{0}}, t0[UMBRA_BATCH] = {0}, t1[UMBRA_BATCH] = {0};
     const int crosses = !(fabs(v3_dot(dir, sl->s)) < 1e-9);   /* as ray_setup decides */
     for (int a = 0; a < 3; a++) step[a] = (float)(dir[a] / vol->spacing[a]);
-    const float margin = umbra_macrocell_margin(step);
     for (int q = 0; q < rb->n; q++) {
         for (int a = 0; a < 3; a++) b[a][q] = (float)((rb->org[q][a] - vol->origin[a]) / vol->spacing[a]);
         if (!rb->hit[q] || !crosses) continue;
-        float lo = (float)rb->t0[q], hi = (float)rb->t1[q];
-        if (rb->range) {           /* widened as umbra_macrocell_ray_range widens */
-            const float *r = rb->range + 2 * q;
-            if (!(r[0] <= r[1])) continue;
-            if (r[0] - margin > lo) lo = r[0] - margin;
-            if (r[1] + margin < hi) hi = r[1] + margin;
-            if (hi < lo) hi = lo;
-        }
-        t0[q] = lo;
-        t1[q] = hi;
+        t0[q] = (float)rb->t0[q];
+        t1[q] = (float)rb->t1[q];
+        if (rb->range && !umbra_range_widen(rb->range + 2 * q, step, t0[q], t1[q], &t0[q], &t1[q]))
+            t0[q] = t1[q] = 0.f;
     }
     fr->simd->walk_runs(mc, step, b[0], b[1], b[2], t0, t1, rb->n, SLICE_RUNS, rb->ta, rb->tb, rb->nruns);
 }
