@@ -127,6 +127,10 @@ typedef struct {
     int kradius, blur_j0, blur_j1;
 } slicer;
 
+/* fmin and fmax of numbers (never NaN here), without the library calls. */
+#define MIN2(a, b) ((a) < (b) ? (a) : (b))
+#define MAX2(a, b) ((a) > (b) ? (a) : (b))
+
 /* A ray's runs of non-empty cells as the vector DDA found them, not yet
  * widened. */
 typedef struct { const float *ta, *tb; int n; } raw_runs;
@@ -138,17 +142,18 @@ static void ray_setup(const slicer *sl, const double org[3], const double dir[3]
 {
     const umbra_volume *vol = sl->fr->vol;
     double so = v3_dot(org, sl->s), sd = v3_dot(dir, sl->s);
-    for (int a = 0; a < 3; a++) {
-        r->base[a] = (float)((org[a] - vol->origin[a]) / vol->spacing[a]);
-        r->step[a] = (float)(dir[a] / vol->spacing[a]);
-    }
     r->kf = 1;
     r->kl = 0;
     r->nrun = 0;
     r->tk0 = r->dtk = 0.f;
     h->kin = 1;
     h->kout = 0;
-    if (!hit || fabs(sd) < 1e-9) return;
+    /* A ray with no events is never read again: nothing more to set. */
+    if (!hit || fabs(sd) < 1e-9 || (pre && pre->n == 0)) return;
+    for (int a = 0; a < 3; a++) {
+        r->base[a] = (float)((org[a] - vol->origin[a]) / vol->spacing[a]);
+        r->step[a] = (float)(dir[a] / vol->spacing[a]);
+    }
     /* Slices are visited only where the ray passes non-empty cells; the
      * segments keep their geometry (clipped to the box, not to the cells). */
     float ta[SLICE_RUNS], tb[SLICE_RUNS];
@@ -174,7 +179,7 @@ static void ray_setup(const slicer *sl, const double org[3], const double dir[3]
     /* Interior slices: t0 + seg/2 <= tk0 + k dtk <= t1 - seg/2, kept a
      * hair inside so that rounding never counts a clipped segment whole. */
     double ka = (t0 + 0.5 * seg - tk0) / dtk, kb = (t1 - 0.5 * seg - tk0) / dtk;
-    double klo = ceil(fmin(ka, kb) + 1e-4), khi = floor(fmax(ka, kb) - 1e-4);
+    double klo = ceil(MIN2(ka, kb) + 1e-4), khi = floor(MAX2(ka, kb) - 1e-4);
     h->kin = klo > nslices ? nslices : klo < 0 ? 0 : (int32_t)klo;
     h->kout = khi < -1 ? -1 : khi > nslices - 1 ? nslices - 1 : (int32_t)khi;
     /* Slices whose segment [t_k - seg/2, t_k + seg/2] can meet each run;
@@ -185,8 +190,8 @@ static void ray_setup(const slicer *sl, const double org[3], const double dir[3]
     for (int i = 0; i < n; i++) {
         ka = (ta[i] - 0.5 * seg - tk0) / dtk;
         kb = (tb[i] + 0.5 * seg - tk0) / dtk;
-        int32_t lo = (int32_t)fmax(floor(fmin(ka, kb)) - 1, 0);
-        int32_t hi = (int32_t)fmin(ceil(fmax(ka, kb)) + 1, nslices - 1);
+        int32_t lo = (int32_t)MAX2(floor(MIN2(ka, kb)) - 1, 0);
+        int32_t hi = (int32_t)MIN2(ceil(MAX2(ka, kb)) + 1, nslices - 1);
         int slot = dtk > 0 ? i : n - 1 - i;
         r->run_kf[slot] = lo;
         r->run_kl[slot] = hi;
@@ -877,6 +882,7 @@ static void eye_ray_row(void *ctx, int64_t y, int worker)
             double rel[3];
             if (fr->cam.perspective) umbra_camera_ray(&fr->cam, x0 + q + 0.5, (double)y + 0.5, rb.org[q], dir);
             batch_ray_setup(sl, &rb, q, dir, r, &sl->eye_hot[pix]);
+            if (r->nrun == 0) continue;            /* never visited */
             for (int a = 0; a < 3; a++) rel[a] = rb.org[q][a] - sl->lbase[a];
             r->ub = (float)(v3_dot(rel, sl->lu) / sl->ts);
             r->us = (float)(v3_dot(dir, sl->lu) / sl->ts);
