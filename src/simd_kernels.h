@@ -222,15 +222,14 @@ static inline lut_pos lut_pos_of(const umbra_lut *lut, VF s)
     return q;
 }
 
-/* The extinction first: most samples of a sparse volume have none, and
- * then need nothing else. */
+/* Extinction, as umbra_lut_lookup. */
 static inline VF classify_sigma(const umbra_lut *lut, const lut_pos *q)
 {
     VF s0 = GATHER_F_ALL(lut->sigma, q->i), s1 = GATHER_F_ALL(lut->sigma, IADD(q->i, ISPLAT(1)));
     return ADD(MUL(s0, q->g), MUL(s1, q->f));
 }
 
-typedef struct { VF r, g, b, alpha, sigma; } classes;
+typedef struct { VF r, g, b, alpha; } classes;
 
 static inline VF gather_lerp(const float *t, VI i, int32_t off, VF g, VF f)
 {
@@ -245,14 +244,13 @@ static inline VF classify_alpha(const umbra_lut *lut, const lut_pos *q)
     return ADD(MUL(a0, q->g), MUL(a1, q->f));
 }
 
-/* Colour and opacity, as umbra_lut_lookup. */
-static void classify_rest(const umbra_lut *lut, const lut_pos *q, classes *c)
+/* Colour, as umbra_lut_lookup. */
+static void classify_colour(const umbra_lut *lut, const lut_pos *q, classes *c)
 {
     VI i3 = IMUL(q->i, ISPLAT(3));
     c->r = gather_lerp(lut->rgb, i3, 0, q->g, q->f);
     c->g = gather_lerp(lut->rgb, i3, 1, q->g, q->f);
     c->b = gather_lerp(lut->rgb, i3, 2, q->g, q->f);
-    c->alpha = classify_alpha(lut, q);
 }
 
 /* The macrocell coordinate along axis a of index coordinates x >= 0, as
@@ -273,13 +271,13 @@ static inline int empty_cells(const umbra_macrocells *mc, vec3 p, VM live)
     return (~M_BITS(M_AND(IEQ(e, IZERO()), live))) & ((1 << W) - 1);
 }
 
-/* What sample_classify computes beyond the value and extinction. */
+/* What sample_classify computes beyond the value and opacity. */
 enum { WANT_ALPHA, WANT_COLOUR, WANT_GRADIENT };
 
-/* The value, extinction and, where any lane is visible (has extinction),
- * the opacity, and with WANT_COLOUR the colour too, with WANT_GRADIENT
- * also the gradient, at W points: lanes near the border by the scalar
- * sampler; lanes from n on are not needed. Returns the visible lanes. */
+/* The value and opacity and, where any lane is visible (has opacity),
+ * with WANT_COLOUR the colour too, with WANT_GRADIENT also the gradient,
+ * at W points: lanes near the border by the scalar sampler; lanes from n
+ * on are not needed. Returns the visible lanes. */
 static int sample_classify(const umbra_frame *fr, vec3 p, int n, int want, VF *value, vec3 *grad, classes *c)
 {
     const int want_grad = want == WANT_GRADIENT;
@@ -299,20 +297,20 @@ static int sample_classify(const umbra_frame *fr, vec3 p, int n, int want, VF *v
             if (border >> j & 1) v[j] = s->sample(s, px[j], py[j], pz[j]);
         *value = LOADU(v);
     }
-    lut_pos lp = lut_pos_of(&fr->lut, *value);
-    c->sigma = classify_sigma(&fr->lut, &lp);
-    const int visible = M_BITS(GT(c->sigma, FZERO())) & need;
+    const lut_pos lp = lut_pos_of(&fr->lut, *value);
+    /* Visible: with opacity. The table's opacity is 1 - e^(-sigma d), so
+     * it is positive exactly where the extinction is (but for extinctions
+     * below 1e-45, whose samples add nothing either way): the scalar
+     * code's sigma > 0 picks the same samples, and the extinction is not
+     * needed here. */
+    c->alpha = classify_alpha(&fr->lut, &lp);
+    const int visible = M_BITS(GT(c->alpha, FZERO())) & need;
     *grad = (vec3){FZERO(), FZERO(), FZERO()};
-    if (!visible) {                       /* the rest is never read */
-        c->r = c->g = c->b = c->alpha = FZERO();
-        return 0;
-    }
-    if (want == WANT_ALPHA) {                      /* light samples: no colour */
+    if (!visible || want == WANT_ALPHA) {          /* light samples: no colour */
         c->r = c->g = c->b = FZERO();
-        c->alpha = classify_alpha(&fr->lut, &lp);
         return visible;
     }
-    classify_rest(&fr->lut, &lp, c);
+    classify_colour(&fr->lut, &lp, c);
     if (!want_grad) return visible;
     *grad = fn->gradient(s, &q);
     if (border & visible) {
@@ -528,8 +526,9 @@ static void batch_classify(const umbra_frame *fr, umbra_batch *b)
     vec3 grad;
     classes c;
     (void)sample_classify(fr, p, b->n, fr->sh.needs_gradient ? WANT_GRADIENT : WANT_COLOUR, &value, &grad, &c);
+    const lut_pos lp = lut_pos_of(&fr->lut, value);
     STOREU(b->value, value);
-    STOREU(b->sigma, c.sigma);
+    STOREU(b->sigma, classify_sigma(&fr->lut, &lp));
     STOREU(b->alpha, c.alpha);
     STOREU(b->rgb[0], c.r); STOREU(b->rgb[1], c.g); STOREU(b->rgb[2], c.b);
     STOREU(b->grad[0], grad.x); STOREU(b->grad[1], grad.y); STOREU(b->grad[2], grad.z);
