@@ -125,6 +125,7 @@ typedef struct {
     int light_is_nominal;           /* light segments have the table's length */
     float *kernel;
     int kradius, blur_j0, blur_j1;
+    int64_t eye_task0, light_task0; /* the current slice's first task with rows to visit */
 } slicer;
 
 /* fmin and fmax of numbers (never NaN here), without the library calls. */
@@ -603,6 +604,7 @@ static int64_t eye_row_affine(slicer *sl, int y, int worker, slice_batch *bt)
 static void eye_rows(void *ctx, int64_t task, int worker)
 {
     slicer *sl = ctx;
+    task += sl->eye_task0;
     umbra_frame *fr = sl->fr;
     umbra_image *img = sl->img;
     const int32_t k = sl->k;
@@ -682,6 +684,7 @@ static void light_row(const slicer *sl, umbra_light_row *lr)
 static void light_rows(void *ctx, int64_t task, int worker)
 {
     slicer *sl = ctx;
+    task += sl->light_task0;
     umbra_frame *fr = sl->fr;
     const int32_t k = sl->k;
     const int nc = sl->channels;
@@ -1048,6 +1051,23 @@ static int light_buffer_setup(slicer *sl, int32_t nslices)
     return 0;
 }
 
+/* The tasks (ROWS_PER_TASK rows each, of h) from the first to the last
+ * with a row that slice k visits: how many, the first in *first. The
+ * pool splits a run's tasks evenly between the threads, so the split
+ * follows the rows that have work (on two threads B2 ~3% faster than
+ * with all of the rows' tasks). */
+static int64_t slice_tasks(const active_rows *ar, int h, int32_t k, int64_t *first)
+{
+    int ya = -1, yb = -1;
+    for (int y = 0; y < h; y++)
+        if (k >= ar->first[y] && k <= ar->last[y]) {
+            if (ya < 0) ya = y;
+            yb = y;
+        }
+    *first = ya < 0 ? 0 : ya / ROWS_PER_TASK;
+    return ya < 0 ? 0 : yb / ROWS_PER_TASK - *first + 1;
+}
+
 int umbra_render_slices(umbra_frame *fr, umbra_image *img, umbra_stats *st)
 {
     slicer sl;
@@ -1106,13 +1126,11 @@ int umbra_render_slices(umbra_frame *fr, umbra_image *img, umbra_stats *st)
     if (active_init(&sl.eye_act, sl.eye, img->width, img->height, sc, S_EYE_ACT, fr->pool)) return -1;
     st->light_bytes = (size_t)sl.lw * sl.lh * (sizeof(slice_ray) + (size_t)sl.channels * (sl.tmp ? 2 : 1) * sizeof(float));
 
-    int64_t eye_tasks = (img->height + ROWS_PER_TASK - 1) / ROWS_PER_TASK;
-    int64_t light_tasks = (sl.lh + ROWS_PER_TASK - 1) / ROWS_PER_TASK;
     int rc = 0;
     for (sl.k = 0; sl.k < nslices && !rc; sl.k++) {
         umbra_progress(fr, "slicing", sl.k, nslices, 0);
-        umbra_pool_run(fr->pool, eye_tasks, eye_rows, &sl);
-        umbra_pool_run(fr->pool, light_tasks, light_rows, &sl);
+        umbra_pool_run(fr->pool, slice_tasks(&sl.eye_act, img->height, sl.k, &sl.eye_task0), eye_rows, &sl);
+        umbra_pool_run(fr->pool, slice_tasks(&sl.light_act, sl.lh, sl.k, &sl.light_task0), light_rows, &sl);
         if (sl.blur_var_per_slice > 0) rc = blur_light(&sl, sl.k == nslices - 1);
     }
     free(sl.kernel);
