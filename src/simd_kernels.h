@@ -171,38 +171,30 @@ ALWAYS_INLINE vec3 gradient_typed(umbra_type type, const umbra_sampler *s, const
                   MUL(MUL(axis_diff(fz, fx, fy, zm, z0, z1, z2), SPLAT(0.5f)), SPLAT(s->inv_spacing[2]))};
 }
 
-/* The two stages for each type they read, the type a constant in each. */
-typedef struct {
-    VF (*value)(const umbra_sampler *, vec3, VM, int, cellv *);
-    vec3 (*gradient)(const umbra_sampler *, const cellv *);
-} samplerv;
-#define SAMPLERV(NAME, TYPE)                                                                          \
-    static VF NAME##_value(const umbra_sampler *s, vec3 p, VM inside, int full, cellv *q)             \
-    {                                                                                                 \
-        return value_typed(TYPE, s, p, inside, full, q);                                              \
-    }                                                                                                 \
-    static vec3 NAME##_gradient(const umbra_sampler *s, const cellv *q) { return gradient_typed(TYPE, s, q); }
-SAMPLERV(u8, UMBRA_UINT8)
-SAMPLERV(i8, UMBRA_INT8)
-SAMPLERV(u16, UMBRA_UINT16)
-SAMPLERV(i16, UMBRA_INT16)
-SAMPLERV(f32, UMBRA_FLOAT32)
-
-static const samplerv *sampler_for(umbra_type type)
+/* The types the kernels read (the scalar code reads the others). */
+static int reads_type(umbra_type type)
 {
-    static const samplerv fns[] = {{u8_value, u8_gradient}, {i8_value, i8_gradient}, {u16_value, u16_gradient},
-                                   {i16_value, i16_gradient}, {f32_value, f32_gradient}};
-    switch (type) {
-    case UMBRA_UINT8: return &fns[0];
-    case UMBRA_INT8: return &fns[1];
-    case UMBRA_UINT16: return &fns[2];
-    case UMBRA_INT16: return &fns[3];
-    case UMBRA_FLOAT32: return &fns[4];
-    default: return NULL;
-    }
+    return type == UMBRA_UINT8 || type == UMBRA_INT8 || type == UMBRA_UINT16 || type == UMBRA_INT16 ||
+           type == UMBRA_FLOAT32;
 }
 
-static int reads_type(umbra_type type) { return sampler_for(type) != NULL; }
+/* The kernels that sample are written once for any of those types, which
+ * they take as their first argument, and compiled once per type: the
+ * dispatchers (BY_TYPE) switch on the volume's type and call them with a
+ * constant, so the sampler's stages inline and a chunk's voxel rows stay
+ * in registers. Called through a pointer per chunk, the stages passed the
+ * rows through memory: B1 took ~1.1x as long, B3 (cached) ~1.05x, B2
+ * ~1.04x. */
+#define RETURN_IT(call) return call
+#define DO_IT(call) do { call; return; } while (0)
+#define BY_TYPE(type, HOW, kernel, ...)                         \
+    switch (type) {                                             \
+    case UMBRA_UINT8: HOW(kernel(UMBRA_UINT8, __VA_ARGS__));    \
+    case UMBRA_INT8: HOW(kernel(UMBRA_INT8, __VA_ARGS__));      \
+    case UMBRA_UINT16: HOW(kernel(UMBRA_UINT16, __VA_ARGS__));  \
+    case UMBRA_INT16: HOW(kernel(UMBRA_INT16, __VA_ARGS__));    \
+    default: HOW(kernel(UMBRA_FLOAT32, __VA_ARGS__));           \
+    }                                          /* (reads_type admits no other) */
 
 /* ---- classification ---- */
 
@@ -278,18 +270,18 @@ enum { WANT_ALPHA, WANT_COLOUR, WANT_GRADIENT };
  * with WANT_COLOUR the colour too, with WANT_GRADIENT also the gradient,
  * at W points: lanes near the border by the scalar sampler; lanes from n
  * on are not needed. Returns the visible lanes. */
-static int sample_classify(const umbra_frame *fr, vec3 p, int n, int want, VF *value, vec3 *grad, classes *c)
+ALWAYS_INLINE int sample_classify(umbra_type type, const umbra_frame *fr, vec3 p, int n, int want, VF *value,
+                                  vec3 *grad, classes *c)
 {
     const int want_grad = want == WANT_GRADIENT;
     const umbra_sampler *s = &fr->smp;
-    const samplerv *fn = sampler_for(fr->vol->type);
     const VM inside = interior(s, p);
     const int need = (1 << n) - 1, border = ~M_BITS(inside) & need;
     float px[W], py[W], pz[W];
     if (border) { STOREU(px, p.x); STOREU(py, p.y); STOREU(pz, p.z); }
 
     cellv q;
-    *value = fn->value(s, p, inside, want_grad, &q);
+    *value = value_typed(type, s, p, inside, want_grad, &q);
     if (border) {
         float v[W];
         STOREU(v, *value);
@@ -312,7 +304,7 @@ static int sample_classify(const umbra_frame *fr, vec3 p, int n, int want, VF *v
     }
     classify_colour(&fr->lut, &lp, c);
     if (!want_grad) return visible;
-    *grad = fn->gradient(s, &q);
+    *grad = gradient_typed(type, s, &q);
     if (border & visible) {
         float gx[W], gy[W], gz[W];
         STOREU(gx, grad->x); STOREU(gy, grad->y); STOREU(gz, grad->z);
@@ -422,7 +414,7 @@ static void light_lookup_v(const umbra_light_grid *g, vec3 p, VM m, VF T[3])
     if (nc == 1) T[1] = T[2] = T[0];
 }
 
-static int64_t march(const umbra_frame *fr, umbra_ray *ray, int64_t k, int64_t kend)
+ALWAYS_INLINE int64_t march_typed(umbra_type type, const umbra_frame *fr, umbra_ray *ray, int64_t k, int64_t kend)
 {
     const umbra_sampler *s = &fr->smp;
     const umbra_shader *sh = &fr->sh;
@@ -444,7 +436,7 @@ static int64_t march(const umbra_frame *fr, umbra_ray *ray, int64_t k, int64_t k
         VF value;
         vec3 grad;
         classes c;
-        const int visible = sample_classify(fr, p, n, sh->needs_gradient ? WANT_GRADIENT : WANT_COLOUR, &value, &grad, &c);
+        const int visible = sample_classify(type, fr, p, n, sh->needs_gradient ? WANT_GRADIENT : WANT_COLOUR, &value, &grad, &c);
         if (!visible) {                   /* nothing to shade or composite */
             ray->nsamples += n;
             k += n;
@@ -517,21 +509,31 @@ static int64_t march(const umbra_frame *fr, umbra_ray *ray, int64_t k, int64_t k
     return k;
 }
 
+static int64_t march(const umbra_frame *fr, umbra_ray *ray, int64_t k, int64_t kend)
+{
+    BY_TYPE(fr->vol->type, RETURN_IT, march_typed, fr, ray, k, kend)
+}
+
 /* ---- the slicer's batches ---- */
 
-static void batch_classify(const umbra_frame *fr, umbra_batch *b)
+ALWAYS_INLINE void batch_classify_typed(umbra_type type, const umbra_frame *fr, umbra_batch *b)
 {
     vec3 p = {LOADU(b->p[0]), LOADU(b->p[1]), LOADU(b->p[2])};
     VF value;
     vec3 grad;
     classes c;
-    (void)sample_classify(fr, p, b->n, fr->sh.needs_gradient ? WANT_GRADIENT : WANT_COLOUR, &value, &grad, &c);
+    (void)sample_classify(type, fr, p, b->n, fr->sh.needs_gradient ? WANT_GRADIENT : WANT_COLOUR, &value, &grad, &c);
     const lut_pos lp = lut_pos_of(&fr->lut, value);
     STOREU(b->value, value);
     STOREU(b->sigma, classify_sigma(&fr->lut, &lp));
     STOREU(b->alpha, c.alpha);
     STOREU(b->rgb[0], c.r); STOREU(b->rgb[1], c.g); STOREU(b->rgb[2], c.b);
     STOREU(b->grad[0], grad.x); STOREU(b->grad[1], grad.y); STOREU(b->grad[2], grad.z);
+}
+
+static void batch_classify(const umbra_frame *fr, umbra_batch *b)
+{
+    BY_TYPE(fr->vol->type, DO_IT, batch_classify_typed, fr, b)
 }
 
 static void batch_shade(const umbra_frame *fr, const umbra_view *vw, umbra_batch *b)
@@ -591,7 +593,7 @@ static inline int row_points(const umbra_frame *fr, umbra_slice_row *r, int aliv
 }
 
 /* render_slice.c's light_row, W texels at a time. */
-static void light_row(const umbra_frame *fr, umbra_light_row *lr)
+ALWAYS_INLINE void light_row_typed(umbra_type type, const umbra_frame *fr, umbra_light_row *lr)
 {
     umbra_slice_row *r = &lr->r;
     const VF gone = SPLAT(UMBRA_LIGHT_GONE), one = SPLAT(1.f);
@@ -607,10 +609,15 @@ static void light_row(const umbra_frame *fr, umbra_light_row *lr)
         VF value;
         vec3 grad;
         classes c;
-        const int visible = sample_classify(fr, p, W, WANT_ALPHA, &value, &grad, &c) & work;
+        const int visible = sample_classify(type, fr, p, W, WANT_ALPHA, &value, &grad, &c) & work;
         if (visible) scatter_f(lr->L, X, visible, MUL(L, SUB(one, c.alpha)));
     }
     r->n = keep;
+}
+
+static void light_row(const umbra_frame *fr, umbra_light_row *lr)
+{
+    BY_TYPE(fr->vol->type, DO_IT, light_row_typed, fr, lr)
 }
 
 /* The light buffer read bilinearly at texel coordinates (u, v), as
@@ -630,7 +637,7 @@ static VF light_at_v(const umbra_eye_row *er, VF u, VF v, VM m)
 }
 
 /* render_slice.c's eye_row, W pixels at a time. */
-static void eye_row(const umbra_frame *fr, umbra_eye_row *er)
+ALWAYS_INLINE void eye_row_typed(umbra_type type, const umbra_frame *fr, umbra_eye_row *er)
 {
     umbra_slice_row *r = &er->r;
     const VF one = SPLAT(1.f);
@@ -647,7 +654,7 @@ static void eye_row(const umbra_frame *fr, umbra_eye_row *er)
         vec3 grad;
         classes c;
         const int visible =
-            sample_classify(fr, p, W, fr->sh.needs_gradient ? WANT_GRADIENT : WANT_COLOUR, &value, &grad, &c) & work;
+            sample_classify(type, fr, p, W, fr->sh.needs_gradient ? WANT_GRADIENT : WANT_COLOUR, &value, &grad, &c) & work;
         if (!visible) continue;
         const VM vm = M_FROM_BITS(visible);
         /* The light that passed the slices before, dimmed by half this
@@ -672,6 +679,11 @@ static void eye_row(const umbra_frame *fr, umbra_eye_row *er)
         for (int ch = 0; ch < 4; ch++) scatter_f(er->rgba, IADD(X4, ISPLAT(ch)), visible, out[ch]);
     }
     r->n = keep;
+}
+
+static void eye_row(const umbra_frame *fr, umbra_eye_row *er)
+{
+    BY_TYPE(fr->vol->type, DO_IT, eye_row_typed, fr, er)
 }
 
 /* ---- the macrocells' DDA ---- */
@@ -801,12 +813,11 @@ static VF prev_light(const umbra_sweep *sw, const umbra_sweep_row *r, VI iu, VM 
 
 /* The row's nodes, W at a time, as light_volume.c's sweep_row: each
  * marches its own segment, the W in step, substep by substep. */
-static int64_t sweep_row(const umbra_sweep *sw, const umbra_sweep_row *r)
+ALWAYS_INLINE int64_t sweep_row_typed(umbra_type type, const umbra_sweep *sw, const umbra_sweep_row *r)
 {
     const umbra_frame *fr = sw->fr;
     const umbra_sampler *s = &fr->smp;
     const umbra_macrocells *mc = fr->mc;
-    const samplerv *fn = sampler_for(fr->vol->type);
     const int m = sw->m, u = sw->u, w = sw->w, nsub = sw->nsub;
     const int64_t nu = sw->g->n[u], stride_u = sw->stride[u];
     const float seg = sw->seg, sub = seg / (float)nsub, from_u = sw->from_grid[u];
@@ -853,7 +864,7 @@ static int64_t sweep_row(const umbra_sweep *sw, const umbra_sweep_row *r)
             const VM in = interior(s, p);
             const int border = lm & ~M_BITS(in);
             cellv cq;
-            VF value = fn->value(s, p, M_AND(in, live), 0, &cq);
+            VF value = value_typed(type, s, p, M_AND(in, live), 0, &cq);
             if (border) {
                 float v[W], px[W], py[W], pz[W];
                 STOREU(v, value);
@@ -876,15 +887,19 @@ static int64_t sweep_row(const umbra_sweep *sw, const umbra_sweep_row *r)
     return count;
 }
 
+static int64_t sweep_row(const umbra_sweep *sw, const umbra_sweep_row *r)
+{
+    BY_TYPE(sw->fr->vol->type, RETURN_IT, sweep_row_typed, sw, r)
+}
+
 /* ---- the bench's roofline ---- */
 
 /* The sum of the values (and gradients, with grad) of the ns samples
  * base + st (k + 1/2) dt of a ray, W at a time, as the marcher takes them
  * but without classification or compositing. */
-static float roof_ray(const umbra_sampler *s, umbra_type type, const float base[3], const float st[3], float dt,
-                      int64_t ns, int grad)
+ALWAYS_INLINE float roof_ray_typed(umbra_type type, const umbra_sampler *s, const float base[3], const float st[3],
+                                   float dt, int64_t ns, int grad)
 {
-    const samplerv *fn = sampler_for(type);
     VF acc = FZERO();
     for (int64_t k = 0; k < ns; k += W) {
         const int n = ns - k < W ? (int)(ns - k) : W;
@@ -894,9 +909,9 @@ static float roof_ray(const umbra_sampler *s, umbra_type type, const float base[
                   clamp_to(ADD(SPLAT(base[2]), MUL(SPLAT(st[2]), m)), s->hi[2])};
         const VM in = interior(s, p);
         cellv q;
-        VF v = fn->value(s, p, in, grad, &q);
+        VF v = value_typed(type, s, p, in, grad, &q);
         if (grad) {
-            vec3 g = fn->gradient(s, &q);
+            vec3 g = gradient_typed(type, s, &q);
             v = ADD(v, ADD(ADD(g.x, g.y), g.z));
         }
         const int border = ~M_BITS(in) & ((1 << n) - 1);
@@ -922,6 +937,12 @@ static float roof_ray(const umbra_sampler *s, umbra_type type, const float base[
     STOREU(a, acc);
     for (int j = 0; j < W; j++) sum += a[j];
     return sum;
+}
+
+static float roof_ray(const umbra_sampler *s, umbra_type type, const float base[3], const float st[3], float dt,
+                      int64_t ns, int grad)
+{
+    BY_TYPE(type, RETURN_IT, roof_ray_typed, s, base, st, dt, ns, grad)
 }
 
 static const umbra_simd SIMD_TABLE = {SIMD_NAME,   W,       reads_type, march,     batch_classify, batch_shade,
