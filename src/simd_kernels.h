@@ -237,7 +237,7 @@ static inline VF classify_alpha(const umbra_lut *lut, const lut_pos *q)
 }
 
 /* Colour, as umbra_lut_lookup. */
-static void classify_colour(const umbra_lut *lut, const lut_pos *q, classes *c)
+ALWAYS_INLINE void classify_colour(const umbra_lut *lut, const lut_pos *q, classes *c)
 {
     VI i3 = IMUL(q->i, ISPLAT(3));
     c->r = gather_lerp(lut->rgb, i3, 0, q->g, q->f);
@@ -335,7 +335,7 @@ static inline VF ipow_v(VF x, int n)
 
 /* umbra_shade for W samples: colour (c.r, c.g, c.b), gradient g, light
  * transmittance T; out gets the shaded colour. */
-static void shade_v(const umbra_shader *sh, const umbra_view *vw, const classes *c, const vec3 *g, const VF T[3],
+ALWAYS_INLINE void shade_v(const umbra_shader *sh, const umbra_view *vw, const classes *c, const vec3 *g, const VF T[3],
                     VF out[3])
 {
     const VF col[3] = {c->r, c->g, c->b};
@@ -388,7 +388,7 @@ static void shade_v(const umbra_shader *sh, const umbra_view *vw, const classes 
  * and get 1), the same arithmetic. Only the visible lanes read: gathering
  * every lane's nodes of a grid four times the volume's bytes made cached
  * light-volume frames slower, not faster. */
-static void light_lookup_v(const umbra_light_grid *g, vec3 p, VM m, VF T[3])
+ALWAYS_INLINE void light_lookup_v(const umbra_light_grid *g, vec3 p, VM m, VF T[3])
 {
     const VF q[3] = {MUL(p.x, SPLAT(g->to_grid[0])), MUL(p.y, SPLAT(g->to_grid[1])), MUL(p.z, SPLAT(g->to_grid[2]))};
     VI i[3];
