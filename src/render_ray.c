@@ -65,8 +65,9 @@ static double cell_exit(const umbra_macrocells *mc, const float p[3], const floa
     umbra_macrocell_index(mc, p, c);
     double t = INFINITY;
     for (int a = 0; a < 3; a++) {
-        if (step[a] > 0.f) t = fmin(t, ((double)((c[a] + 1) << UMBRA_CELL_SHIFT) - base[a]) / step[a]);
-        else if (step[a] < 0.f) t = fmin(t, ((double)(c[a] << UMBRA_CELL_SHIFT) - base[a]) / step[a]);
+        if (step[a] == 0.f) continue;
+        const double face = (double)((c[a] + (step[a] > 0.f)) << UMBRA_CELL_SHIFT), e = (face - base[a]) / step[a];
+        if (e < t) t = e;             /* fmin without the library call */
     }
     return t;
 }
