@@ -552,13 +552,18 @@ static void batch_shade(const umbra_frame *fr, const umbra_view *vw, umbra_batch
 static inline int row_chunk(const umbra_slice_row *r, int32_t q, VI *X, VI *KL)
 {
     const int m = r->n - q < W ? r->n - q : W;
-    int32_t xs[W], kls[W];
-    for (int j = 0; j < W; j++) {          /* the list's tail: no reads past its end */
-        xs[j] = j < m ? r->x[q + j] : 0;
-        kls[j] = j < m ? r->kl[q + j] : -1;
+    if (m == W) {
+        *X = LOADU_I(r->x + q);
+        *KL = LOADU_I(r->kl + q);
+    } else {
+        int32_t xs[W], kls[W];
+        for (int j = 0; j < W; j++) {      /* the list's tail: no reads past its end */
+            xs[j] = j < m ? r->x[q + j] : 0;
+            kls[j] = j < m ? r->kl[q + j] : -1;
+        }
+        *X = LOADU_I(xs);
+        *KL = LOADU_I(kls);
     }
-    *X = LOADU_I(xs);
-    *KL = LOADU_I(kls);
     return M_BITS(IGT(*KL, ISPLAT(r->k - 1))) & ((1 << m) - 1);
 }
 
