@@ -567,34 +567,39 @@ static inline int row_chunk(const umbra_slice_row *r, int32_t q, VI *X, VI *KL)
     return M_BITS(IGT(*KL, ISPLAT(r->k - 1))) & ((1 << m) - 1);
 }
 
-/* The lanes `alive` stay in the row's list (at keep); their samples'
- * points, as render_slice.c's row_point does it: returns the lanes whose whole
- * segment has a sample in a non-empty cell (the clipped ones go to the
- * row's clipped list), their points clamped into the box in p; lanes
- * without a sample point at voxel (1, 1, 1), inside the volume and, where
- * there is one, in the interior the vector sampler reads. */
-static inline int row_points(const umbra_frame *fr, umbra_slice_row *r, int alive, VI X, VI KL, int32_t *keep, vec3 *p)
+/* The samples' points of the lanes `on` (rays on the slice), as
+ * render_slice.c's row_point does it: returns the lanes whose segment is
+ * whole and whose sample lies in a non-empty cell, their points clamped
+ * into the box in p (lanes without one at voxel (1, 1, 1), inside the
+ * volume and, where there is one, in the interior the vector sampler
+ * reads); *whole gets the lanes whose segment is whole. */
+static inline int row_points(const umbra_frame *fr, const umbra_slice_row *r, int on, VI X, vec3 *p, int *whole)
 {
     const VF one = SPLAT(1.f), fx = CVT(X);
-    compress_store_i(r->kl + *keep, alive, KL);
-    *keep += compress_store_i(r->x + *keep, alive, X);
     VF q[3];
-    VM whole = M_ALL();
+    VM in = M_ALL();
     for (int a = 0; a < 3; a++) {
         q[a] = ADD(SPLAT(r->base[a]), MUL(fx, SPLAT(r->du[a])));
-        whole = M_AND(whole, M_AND(GE(SUB(q[a], SPLAT(r->half[a])), FZERO()),
-                                   LE(ADD(q[a], SPLAT(r->half[a])), SPLAT(r->hi[a]))));
+        in = M_AND(in, M_AND(GE(SUB(q[a], SPLAT(r->half[a])), FZERO()), LE(ADD(q[a], SPLAT(r->half[a])), SPLAT(r->hi[a]))));
     }
-    const int wb = M_BITS(whole);
-    r->nclipped += compress_store_i(r->clipped + r->nclipped, alive & ~wb, X);
-    int work = alive & wb;
+    *whole = M_BITS(in);
+    const int work = on & *whole;
     if (!work) return 0;
     const VM wm = M_FROM_BITS(work);
     for (int a = 0; a < 3; a++) q[a] = SELECT(wm, clamp_to(q[a], r->hi[a]), clamp_to(one, r->hi[a]));
     *p = (vec3){q[0], q[1], q[2]};
-    work &= ~empty_cells(fr->mc, *p, wm);
+    return work & ~empty_cells(fr->mc, *p, wm);
+}
+
+/* The lanes `stay` stay in the row's list (at keep), and those of them
+ * whose segment is not whole go to the row's clipped list; `work` (of
+ * them) took their samples. */
+static inline void row_keep(umbra_slice_row *r, int stay, int whole, int work, VI X, VI KL, int32_t *keep)
+{
+    compress_store_i(r->kl + *keep, stay, KL);
+    *keep += compress_store_i(r->x + *keep, stay, X);
+    r->nclipped += compress_store_i(r->clipped + r->nclipped, stay & ~whole, X);
     r->samples += __builtin_popcount((unsigned)work);
-    return work;
 }
 
 /* render_slice.c's light_row, W texels at a time. */
@@ -605,16 +610,24 @@ ALWAYS_INLINE void light_row_typed(umbra_type type, const umbra_frame *fr, umbra
     int32_t keep = 0;
     for (int32_t q = 0; q < r->n; q += W) {
         VI X, KL;
-        int alive = row_chunk(r, q, &X, &KL);
-        const VF L = GATHER_F(lr->L, X, M_FROM_BITS(alive));
-        if (lr->fading) alive &= ~M_BITS(LT(L, gone));
+        int whole;
+        const int on = row_chunk(r, q, &X, &KL);
+        /* Light that is gone leaves the list; as in eye_row, the samples
+         * do not wait for the gather that tells. */
+        const VF L = GATHER_F(lr->L, X, M_FROM_BITS(on));
+        const int alive = lr->fading ? on & ~M_BITS(LT(L, gone)) : on;
         vec3 p;
-        const int work = row_points(fr, r, alive, X, KL, &keep, &p);
-        if (!work) continue;
+        const int sampled = row_points(fr, r, on, X, &p, &whole);
+        if (!sampled) {
+            row_keep(r, alive, whole, 0, X, KL, &keep);
+            continue;
+        }
         VF value;
         vec3 grad;
         classes c;
-        const int visible = sample_classify(type, fr, p, W, WANT_ALPHA, &value, &grad, &c) & work;
+        const int seen = sample_classify(type, fr, p, W, WANT_ALPHA, &value, &grad, &c);
+        const int work = sampled & alive, visible = seen & work;
+        row_keep(r, alive, whole, work, X, KL, &keep);
         if (visible) scatter_f(lr->L, X, visible, MUL(L, SUB(one, c.alpha)));
     }
     r->n = keep;
@@ -649,17 +662,28 @@ ALWAYS_INLINE void eye_row_typed(umbra_type type, const umbra_frame *fr, umbra_e
     int32_t keep = 0;
     for (int32_t q = 0; q < r->n; q += W) {
         VI X, KL;
-        int alive = row_chunk(r, q, &X, &KL);
+        int whole;
+        const int on = row_chunk(r, q, &X, &KL);
         const VI X4 = IMUL(X, ISPLAT(4));
-        if (er->front) alive &= ~M_BITS(GE(GATHER_F(er->rgba, IADD(X4, ISPLAT(3)), M_FROM_BITS(alive)), SPLAT(fr->ert)));
+        /* Front to back, the pixels' opacity decides early termination.
+         * The samples do not wait for its gather (they did, a sixth of
+         * this loop's time): a pixel that has just terminated takes one
+         * sample in vain, and leaves the list. */
+        const VF A = er->front ? GATHER_F(er->rgba, IADD(X4, ISPLAT(3)), M_FROM_BITS(on)) : FZERO();
+        const int alive = er->front ? on & ~M_BITS(GE(A, SPLAT(fr->ert))) : on;
         vec3 p;
-        const int work = row_points(fr, r, alive, X, KL, &keep, &p);
-        if (!work) continue;
+        const int sampled = row_points(fr, r, on, X, &p, &whole);
+        if (!sampled) {
+            row_keep(r, alive, whole, 0, X, KL, &keep);
+            continue;
+        }
         VF value;
         vec3 grad;
         classes c;
-        const int visible =
-            sample_classify(type, fr, p, W, fr->sh.needs_gradient ? WANT_GRADIENT : WANT_COLOUR, &value, &grad, &c) & work;
+        const int seen =
+            sample_classify(type, fr, p, W, fr->sh.needs_gradient ? WANT_GRADIENT : WANT_COLOUR, &value, &grad, &c);
+        const int work = sampled & alive, visible = seen & work;
+        row_keep(r, alive, whole, work, X, KL, &keep);
         if (!visible) continue;
         const VM vm = M_FROM_BITS(visible);
         /* The light that passed the slices before, dimmed by half this
