@@ -414,22 +414,31 @@ ALWAYS_INLINE void light_lookup_v(const umbra_light_grid *g, vec3 p, VM m, VF T[
     if (nc == 1) T[1] = T[2] = T[0];
 }
 
-ALWAYS_INLINE int64_t march_typed(umbra_type type, const umbra_frame *fr, umbra_ray *ray, int64_t k, int64_t kend)
+/* The points of samples k .. k+W-1 (k < kend), clamped into the box as
+ * the scalar loop does; returns those of the first kend - k in empty
+ * cells. */
+ALWAYS_INLINE int round_points(const umbra_frame *fr, const umbra_ray *ray, int64_t k, int64_t kend, vec3 *p)
 {
     const umbra_sampler *s = &fr->smp;
+    const VF kf = CVT(IADD(ISPLAT((int32_t)k), IOTA()));
+    *p = (vec3){clamp_to(ADD(SPLAT(ray->p0[0]), MUL(SPLAT(ray->dp[0]), kf)), s->hi[0]),
+                clamp_to(ADD(SPLAT(ray->p0[1]), MUL(SPLAT(ray->dp[1]), kf)), s->hi[1]),
+                clamp_to(ADD(SPLAT(ray->p0[2]), MUL(SPLAT(ray->dp[2]), kf)), s->hi[2])};
+    const int n = kend - k < W ? (int)(kend - k) : W;
+    return empty_cells(fr->mc, *p, M_ALL()) & ((1 << n) - 1);
+}
+
+ALWAYS_INLINE int64_t march_typed(umbra_type type, const umbra_frame *fr, umbra_ray *ray, int64_t k, int64_t kend)
+{
     const umbra_shader *sh = &fr->sh;
     const umbra_shadows method = fr->opt->shadows;
     const VF one = SPLAT(1.f);
+    vec3 p;
+    int empty = k < kend ? round_points(fr, ray, k, kend, &p) : 0;
     while (k < kend) {
-        /* The samples k .. k+W-1, clamped into the box as the scalar loop does. */
-        VF kf = CVT(IADD(ISPLAT((int32_t)k), IOTA()));
-        vec3 p = {clamp_to(ADD(SPLAT(ray->p0[0]), MUL(SPLAT(ray->dp[0]), kf)), s->hi[0]),
-                  clamp_to(ADD(SPLAT(ray->p0[1]), MUL(SPLAT(ray->dp[1]), kf)), s->hi[1]),
-                  clamp_to(ADD(SPLAT(ray->p0[2]), MUL(SPLAT(ray->dp[2]), kf)), s->hi[2])};
         /* The run of samples before the first one in an empty cell: the
          * caller leaps over empty cells exactly as the scalar loop does. */
         int n = kend - k < W ? (int)(kend - k) : W;
-        int empty = empty_cells(fr->mc, p, M_ALL()) & ((1 << n) - 1);
         if (empty) n = __builtin_ctz((unsigned)empty);
         if (n == 0) return k;
 
@@ -440,6 +449,7 @@ ALWAYS_INLINE int64_t march_typed(umbra_type type, const umbra_frame *fr, umbra_
         if (!visible) {                   /* nothing to shade or composite */
             ray->nsamples += n;
             k += n;
+            if (k < kend) empty = round_points(fr, ray, k, kend, &p);
             continue;
         }
         float px[W], py[W], pz[W], alpha[W];
@@ -465,6 +475,7 @@ ALWAYS_INLINE int64_t march_typed(umbra_type type, const umbra_frame *fr, umbra_
                 if (ray->tr <= 1.f - fr->ert) return -1;
             }
             k += n;
+            if (k < kend) empty = round_points(fr, ray, k, kend, &p);
             continue;
         }
 
@@ -484,6 +495,12 @@ ALWAYS_INLINE int64_t march_typed(umbra_type type, const umbra_frame *fr, umbra_
         shade_v(sh, &ray->vw, &c, &grad, T, out);
         float rgb[3][W];
         for (int ch = 0; ch < 3; ch++) STOREU(rgb[ch], out[ch]);
+        /* The next round's points and empty cells before the compositing:
+         * their gather then overlaps its chain of products, not follows it
+         * (the round's first wait, ~6% of B1). */
+        const int64_t knext = k + n;
+        vec3 pnext = p;
+        const int empty_next = knext < kend ? round_points(fr, ray, knext, kend, &pnext) : 0;
         /* Front-to-back compositing, sample by sample as the scalar loop,
          * in locals: through the ray's fields every sample waited for the
          * last one's stores. */
@@ -504,7 +521,9 @@ ALWAYS_INLINE int64_t march_typed(umbra_type type, const umbra_frame *fr, umbra_
         ray->nsamples += used;
         if (method == UMBRA_SHADOWS_LIGHTVOLUME) ray->nlight += __builtin_popcount((unsigned)visible & ((1u << used) - 1));
         if (stop) return -1;
-        k += n;
+        k = knext;
+        p = pnext;
+        empty = empty_next;
     }
     return k;
 }
