@@ -166,6 +166,23 @@ static inline void scatter_f(float *base, __m256i idx, int bits, __m256 v)
     _mm256_mask_i32gather_epi32(_mm256_setzero_si256(), (const int *)(const void *)(base), idx, _mm256_castps_si256(m), scale)
 #define GATHER_F(base, idx, m) _mm256_mask_i32gather_ps(_mm256_setzero_ps(), base, idx, m, 4)
 #define GATHER_F_ALL(base, idx) _mm256_i32gather_ps(base, idx, 4)
+/* base[idx] in *a and base[idx + 1] in *b, in the lanes of m (others 0):
+ * one 64-bit gather reads both, half the loads of two 32-bit gathers. */
+static inline void gather_pairs(const float *base, __m256i idx, __m256 m, __m256 *a, __m256 *b)
+{
+    const __m256i mi = _mm256_castps_si256(m);
+    const __m256i lo = _mm256_mask_i32gather_epi64(_mm256_setzero_si256(), (const long long *)(const void *)base,
+                                                   _mm256_castsi256_si128(idx),
+                                                   _mm256_cvtepi32_epi64(_mm256_castsi256_si128(mi)), 4);
+    const __m256i hi = _mm256_mask_i32gather_epi64(_mm256_setzero_si256(), (const long long *)(const void *)base,
+                                                   _mm256_extracti128_si256(idx, 1),
+                                                   _mm256_cvtepi32_epi64(_mm256_extracti128_si256(mi, 1)), 4);
+    const __m256i sel = _mm256_setr_epi32(0, 2, 4, 6, 1, 3, 5, 7);
+    const __m256 l = _mm256_permutevar8x32_ps(_mm256_castsi256_ps(lo), sel);   /* a0..a3 b0..b3 */
+    const __m256 h = _mm256_permutevar8x32_ps(_mm256_castsi256_ps(hi), sel);   /* a4..a7 b4..b7 */
+    *a = _mm256_permute2f128_ps(l, h, 0x20);
+    *b = _mm256_permute2f128_ps(l, h, 0x31);
+}
 /* The lanes whose bit is set in `bits`. */
 #define M_FROM_BITS(bits) IGT(IAND(ISPLAT(bits), _mm256_sllv_epi32(ISPLAT(1), IOTA())), IZERO())
 
@@ -233,6 +250,19 @@ static inline void scatter_f(float *base, __m512i idx, int bits, __m512 v)
 #define GATHER_F(base, idx, m) _mm512_mask_i32gather_ps(_mm512_setzero_ps(), m, idx, (const void *)(base), 4)
 #define GATHER_F_ALL(base, idx) _mm512_i32gather_ps(idx, (const void *)(base), 4)
 #define M_FROM_BITS(bits) ((__mmask16)(bits))
+/* base[idx] in *a and base[idx + 1] in *b, in the lanes of m (others 0):
+ * one 64-bit gather reads both, half the loads of two 32-bit gathers. */
+static inline void gather_pairs(const float *base, __m512i idx, __mmask16 m, __m512 *a, __m512 *b)
+{
+    const __m512i lo = _mm512_mask_i32gather_epi64(_mm512_setzero_si512(), (__mmask8)m, _mm512_castsi512_si256(idx),
+                                                   (const void *)base, 4);
+    const __m512i hi = _mm512_mask_i32gather_epi64(_mm512_setzero_si512(), (__mmask8)(m >> 8),
+                                                   _mm512_extracti64x4_epi64(idx, 1), (const void *)base, 4);
+    const __m512i even = _mm512_setr_epi32(0, 2, 4, 6, 8, 10, 12, 14, 16, 18, 20, 22, 24, 26, 28, 30);
+    *a = _mm512_permutex2var_ps(_mm512_castsi512_ps(lo), even, _mm512_castsi512_ps(hi));
+    *b = _mm512_permutex2var_ps(_mm512_castsi512_ps(lo), _mm512_add_epi32(even, _mm512_set1_epi32(1)),
+                                _mm512_castsi512_ps(hi));
+}
 
 #else
 #error "SIMD_WIDTH must be 8 or 16"

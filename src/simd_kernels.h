@@ -402,10 +402,18 @@ ALWAYS_INLINE void light_lookup_v(const umbra_light_grid *g, vec3 p, VM m, VF T[
     const VI b = IMUL(IADD(i[0], IMUL(ISPLAT((int32_t)g->n[0]), IADD(i[1], IMUL(ISPLAT((int32_t)g->n[1]), i[2])))),
                       ISPLAT(nc));
     for (int c = 0; c < nc; c++) {
+        VF p000, p100, p010, p110, p001, p101, p011, p111;
+        if (sx == 1) {        /* x neighbours side by side: one gather reads both */
+            gather_pairs(g->T, b, m, &p000, &p100);
+            gather_pairs(g->T, IADD(b, ISPLAT(sy)), m, &p010, &p110);
+            gather_pairs(g->T, IADD(b, ISPLAT(sz)), m, &p001, &p101);
+            gather_pairs(g->T, IADD(b, ISPLAT(sz + sy)), m, &p011, &p111);
+        } else {
 #define AT(off) GATHER_F(g->T, IADD(b, ISPLAT(c + (off))), m)
-        VF p000 = AT(0), p100 = AT(sx), p010 = AT(sy), p110 = AT(sy + sx);
-        VF p001 = AT(sz), p101 = AT(sz + sx), p011 = AT(sz + sy), p111 = AT(sz + sy + sx);
+            p000 = AT(0); p100 = AT(sx); p010 = AT(sy); p110 = AT(sy + sx);
+            p001 = AT(sz); p101 = AT(sz + sx); p011 = AT(sz + sy); p111 = AT(sz + sy + sx);
 #undef AT
+        }
         VF c00 = ADD(p000, MUL(f[0], SUB(p100, p000))), c10 = ADD(p010, MUL(f[0], SUB(p110, p010)));
         VF c01 = ADD(p001, MUL(f[0], SUB(p101, p001))), c11 = ADD(p011, MUL(f[0], SUB(p111, p011)));
         VF c0 = ADD(c00, MUL(f[1], SUB(c10, c00))), c1 = ADD(c01, MUL(f[1], SUB(c11, c01)));
