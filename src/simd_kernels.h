@@ -232,7 +232,8 @@ static inline VF gather_lerp(const float *t, VI i, int32_t off, VF g, VF f)
 /* Opacity, as umbra_lut_lookup. */
 static inline VF classify_alpha(const umbra_lut *lut, const lut_pos *q)
 {
-    VF a0 = GATHER_F_ALL(lut->alpha, q->i), a1 = GATHER_F_ALL(lut->alpha, IADD(q->i, ISPLAT(1)));
+    VF a0, a1;
+    gather_pairs(lut->alpha, q->i, M_ALL(), &a0, &a1);
     return ADD(MUL(a0, q->g), MUL(a1, q->f));
 }
 
@@ -674,10 +675,11 @@ static VF light_at_v(const umbra_eye_row *er, VF u, VF v, VM m)
     v = clamp_to(v, (float)(er->lh - 1));
     VI i = IMIN(CVTT(u), ISPLAT(er->lw - 2)), j = IMIN(CVTT(v), ISPLAT(er->lh - 2));
     VF fu = SUB(u, CVT(i)), fv = SUB(v, CVT(j)), gu = SUB(one, fu);
-    VI t = IADD(IMUL(j, ISPLAT(er->lw)), i);
-    VF a = ADD(MUL(gu, GATHER_F(er->L, t, m)), MUL(fu, GATHER_F(er->L, IADD(t, ISPLAT(1)), m)));
-    t = IADD(t, ISPLAT(er->lw));
-    VF b = ADD(MUL(gu, GATHER_F(er->L, t, m)), MUL(fu, GATHER_F(er->L, IADD(t, ISPLAT(1)), m)));
+    const VI t = IADD(IMUL(j, ISPLAT(er->lw)), i);
+    VF l00, l10, l01, l11;
+    gather_pairs(er->L, t, m, &l00, &l10);
+    gather_pairs(er->L, IADD(t, ISPLAT(er->lw)), m, &l01, &l11);
+    VF a = ADD(MUL(gu, l00), MUL(fu, l10)), b = ADD(MUL(gu, l01), MUL(fu, l11));
     return ADD(MUL(SUB(one, fv), a), MUL(fv, b));
 }
 
