@@ -217,17 +217,12 @@ static inline lut_pos lut_pos_of(const umbra_lut *lut, VF s)
 /* Extinction, as umbra_lut_lookup. */
 static inline VF classify_sigma(const umbra_lut *lut, const lut_pos *q)
 {
-    VF s0 = GATHER_F_ALL(lut->sigma, q->i), s1 = GATHER_F_ALL(lut->sigma, IADD(q->i, ISPLAT(1)));
+    VF s0, s1;
+    gather_pairs(lut->sigma, q->i, M_ALL(), &s0, &s1);
     return ADD(MUL(s0, q->g), MUL(s1, q->f));
 }
 
 typedef struct { VF r, g, b, alpha; } classes;
-
-static inline VF gather_lerp(const float *t, VI i, int32_t off, VF g, VF f)
-{
-    VF a = GATHER_F_ALL(t, IADD(i, ISPLAT(off))), b = GATHER_F_ALL(t, IADD(i, ISPLAT(off + 3)));
-    return ADD(MUL(a, g), MUL(b, f));
-}
 
 /* Opacity, as umbra_lut_lookup. */
 static inline VF classify_alpha(const umbra_lut *lut, const lut_pos *q)
@@ -237,13 +232,18 @@ static inline VF classify_alpha(const umbra_lut *lut, const lut_pos *q)
     return ADD(MUL(a0, q->g), MUL(a1, q->f));
 }
 
-/* Colour, as umbra_lut_lookup. */
+/* Colour, as umbra_lut_lookup. Entries i and i+1 are six floats side by
+ * side (r g b r g b): three pair gathers read them. */
 ALWAYS_INLINE void classify_colour(const umbra_lut *lut, const lut_pos *q, classes *c)
 {
-    VI i3 = IMUL(q->i, ISPLAT(3));
-    c->r = gather_lerp(lut->rgb, i3, 0, q->g, q->f);
-    c->g = gather_lerp(lut->rgb, i3, 1, q->g, q->f);
-    c->b = gather_lerp(lut->rgb, i3, 2, q->g, q->f);
+    const VI i3 = IMUL(q->i, ISPLAT(3));
+    VF r0, g0, b0, r1, g1, b1;
+    gather_pairs(lut->rgb, i3, M_ALL(), &r0, &g0);
+    gather_pairs(lut->rgb, IADD(i3, ISPLAT(2)), M_ALL(), &b0, &r1);
+    gather_pairs(lut->rgb, IADD(i3, ISPLAT(4)), M_ALL(), &g1, &b1);
+    c->r = ADD(MUL(r0, q->g), MUL(r1, q->f));
+    c->g = ADD(MUL(g0, q->g), MUL(g1, q->f));
+    c->b = ADD(MUL(b0, q->g), MUL(b1, q->f));
 }
 
 /* The macrocell coordinate along axis a of index coordinates x >= 0, as
