@@ -183,6 +183,21 @@ static inline void gather_pairs(const float *base, __m256i idx, __m256 m, __m256
     *a = _mm256_permute2f128_ps(l, h, 0x20);
     *b = _mm256_permute2f128_ps(l, h, 0x31);
 }
+/* base[idx] = a, base[idx + 1] = b in the lanes whose bit is set (no two
+ * lanes' pairs overlap). */
+static inline void scatter_pairs(float *base, __m256i idx, int bits, __m256 a, __m256 b)
+{
+    int32_t i[8];
+    float fa[8], fb[8];
+    _mm256_storeu_si256((__m256i *)(void *)i, idx);
+    _mm256_storeu_ps(fa, a);
+    _mm256_storeu_ps(fb, b);
+    for (; bits; bits &= bits - 1) {
+        const int j = __builtin_ctz((unsigned)bits);
+        base[i[j]] = fa[j];
+        base[i[j] + 1] = fb[j];
+    }
+}
 /* The lanes whose bit is set in `bits`. */
 #define M_FROM_BITS(bits) IGT(IAND(ISPLAT(bits), _mm256_sllv_epi32(ISPLAT(1), IOTA())), IZERO())
 
@@ -262,6 +277,17 @@ static inline void gather_pairs(const float *base, __m512i idx, __mmask16 m, __m
     *a = _mm512_permutex2var_ps(_mm512_castsi512_ps(lo), even, _mm512_castsi512_ps(hi));
     *b = _mm512_permutex2var_ps(_mm512_castsi512_ps(lo), _mm512_add_epi32(even, _mm512_set1_epi32(1)),
                                 _mm512_castsi512_ps(hi));
+}
+/* base[idx] = a, base[idx + 1] = b in the lanes whose bit is set (no two
+ * lanes' pairs overlap): one 64-bit scatter per eight lanes. */
+static inline void scatter_pairs(float *base, __m512i idx, int bits, __m512 a, __m512 b)
+{
+    const __m512i lo = _mm512_setr_epi32(0, 16, 1, 17, 2, 18, 3, 19, 4, 20, 5, 21, 6, 22, 7, 23);
+    const __m512i hi = _mm512_add_epi32(lo, _mm512_set1_epi32(8));
+    _mm512_mask_i32scatter_epi64(base, (__mmask8)bits, _mm512_castsi512_si256(idx),
+                                 _mm512_castps_si512(_mm512_permutex2var_ps(a, lo, b)), 4);
+    _mm512_mask_i32scatter_epi64(base, (__mmask8)(bits >> 8), _mm512_extracti64x4_epi64(idx, 1),
+                                 _mm512_castps_si512(_mm512_permutex2var_ps(a, hi, b)), 4);
 }
 
 #else

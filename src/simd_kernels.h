@@ -723,7 +723,8 @@ ALWAYS_INLINE void eye_row_typed(umbra_type type, const umbra_frame *fr, umbra_e
         VF T[3] = {Tm, Tm, Tm}, rgb[3];
         shade_v(&fr->sh, er->view, &c, &grad, T, rgb);
         VF out[4];
-        for (int ch = 0; ch < 4; ch++) out[ch] = GATHER_F(er->rgba, IADD(X4, ISPLAT(ch)), vm);
+        gather_pairs(er->rgba, X4, vm, &out[0], &out[1]);
+        gather_pairs(er->rgba, IADD(X4, ISPLAT(2)), vm, &out[2], &out[3]);
         const VF a = c.alpha;
         if (er->front) {
             VF w = MUL(SUB(one, out[3]), a);
@@ -734,7 +735,8 @@ ALWAYS_INLINE void eye_row_typed(umbra_type type, const umbra_frame *fr, umbra_e
             for (int ch = 0; ch < 3; ch++) out[ch] = ADD(MUL(a, rgb[ch]), MUL(ga, out[ch]));
             out[3] = ADD(a, MUL(ga, out[3]));
         }
-        for (int ch = 0; ch < 4; ch++) scatter_f(er->rgba, IADD(X4, ISPLAT(ch)), visible, out[ch]);
+        scatter_pairs(er->rgba, X4, visible, out[0], out[1]);
+        scatter_pairs(er->rgba, IADD(X4, ISPLAT(2)), visible, out[2], out[3]);
     }
     r->n = keep;
 }
