@@ -1054,7 +1054,7 @@ static int light_buffer_setup(slicer *sl, int32_t nslices)
 /* The tasks (ROWS_PER_TASK rows each, of h) from the first to the last
  * with a row that slice k visits: how many, the first in *first. The
  * pool splits a run's tasks evenly between the threads, so the split
- * follows the rows that have work (on two threads B2 ~3% faster than
+ * follows the rows that have work (on two threads B2 3-9% faster than
  * with all of the rows' tasks). */
 static int64_t slice_tasks(const active_rows *ar, int h, int32_t k, int64_t *first)
 {

@@ -165,7 +165,6 @@ static inline void scatter_f(float *base, __m256i idx, int bits, __m256 v)
 #define GATHER_I(base, idx, m, scale) \
     _mm256_mask_i32gather_epi32(_mm256_setzero_si256(), (const int *)(const void *)(base), idx, _mm256_castps_si256(m), scale)
 #define GATHER_F(base, idx, m) _mm256_mask_i32gather_ps(_mm256_setzero_ps(), base, idx, m, 4)
-#define GATHER_F_ALL(base, idx) _mm256_i32gather_ps(base, idx, 4)
 /* base[idx] in *a and base[idx + 1] in *b, in the lanes of m (others 0):
  * one 64-bit gather reads both, half the loads of two 32-bit gathers. */
 static inline void gather_pairs(const float *base, __m256i idx, __m256 m, __m256 *a, __m256 *b)
@@ -263,7 +262,6 @@ static inline void scatter_f(float *base, __m512i idx, int bits, __m512 v)
 #define GATHER_I(base, idx, m, scale) \
     _mm512_mask_i32gather_epi32(_mm512_setzero_si512(), m, idx, (const void *)(base), scale)
 #define GATHER_F(base, idx, m) _mm512_mask_i32gather_ps(_mm512_setzero_ps(), m, idx, (const void *)(base), 4)
-#define GATHER_F_ALL(base, idx) _mm512_i32gather_ps(idx, (const void *)(base), 4)
 #define M_FROM_BITS(bits) ((__mmask16)(bits))
 /* base[idx] in *a and base[idx + 1] in *b, in the lanes of m (others 0):
  * one 64-bit gather reads both, half the loads of two 32-bit gathers. */

@@ -336,8 +336,8 @@ static inline VF ipow_v(VF x, int n)
 
 /* umbra_shade for W samples: colour (c.r, c.g, c.b), gradient g, light
  * transmittance T; out gets the shaded colour. */
-ALWAYS_INLINE void shade_v(const umbra_shader *sh, const umbra_view *vw, const classes *c, const vec3 *g, const VF T[3],
-                    VF out[3])
+ALWAYS_INLINE void shade_v(const umbra_shader *sh, const umbra_view *vw, const classes *c, const vec3 *g,
+                           const VF T[3], VF out[3])
 {
     const VF col[3] = {c->r, c->g, c->b};
     if (sh->mode == UMBRA_SHADING_PHASE) {
@@ -454,7 +454,8 @@ ALWAYS_INLINE int64_t march_typed(umbra_type type, const umbra_frame *fr, umbra_
         VF value;
         vec3 grad;
         classes c;
-        const int visible = sample_classify(type, fr, p, n, sh->needs_gradient ? WANT_GRADIENT : WANT_COLOUR, &value, &grad, &c);
+        const int visible =
+            sample_classify(type, fr, p, n, sh->needs_gradient ? WANT_GRADIENT : WANT_COLOUR, &value, &grad, &c);
         if (!visible) {                   /* nothing to shade or composite */
             ray->nsamples += n;
             k += n;
@@ -608,7 +609,8 @@ static inline int row_points(const umbra_frame *fr, const umbra_slice_row *r, in
     VM in = M_ALL();
     for (int a = 0; a < 3; a++) {
         q[a] = ADD(SPLAT(r->base[a]), MUL(fx, SPLAT(r->du[a])));
-        in = M_AND(in, M_AND(GE(SUB(q[a], SPLAT(r->half[a])), FZERO()), LE(ADD(q[a], SPLAT(r->half[a])), SPLAT(r->hi[a]))));
+        in = M_AND(in, M_AND(GE(SUB(q[a], SPLAT(r->half[a])), FZERO()),
+                             LE(ADD(q[a], SPLAT(r->half[a])), SPLAT(r->hi[a]))));
     }
     *whole = M_BITS(in);
     const int work = on & *whole;
