@@ -165,22 +165,35 @@ static inline void scatter_f(float *base, __m256i idx, int bits, __m256 v)
 #define GATHER_I(base, idx, m, scale) \
     _mm256_mask_i32gather_epi32(_mm256_setzero_si256(), (const int *)(const void *)(base), idx, _mm256_castps_si256(m), scale)
 #define GATHER_F(base, idx, m) _mm256_mask_i32gather_ps(_mm256_setzero_ps(), base, idx, m, 4)
-/* base[idx] in *a and base[idx + 1] in *b, in the lanes of m (others 0):
- * one 64-bit gather reads both, half the loads of two 32-bit gathers. */
+/* 64-bit elements gathered for lanes 0-3 (lo) and 4-7 (hi): their first
+ * 32 bits in *a, their second in *b. */
+static inline void split_pairs(__m256i lo, __m256i hi, __m256i *a, __m256i *b)
+{
+    const __m256i sel = _mm256_setr_epi32(0, 2, 4, 6, 1, 3, 5, 7);
+    const __m256i l = _mm256_permutevar8x32_epi32(lo, sel), h = _mm256_permutevar8x32_epi32(hi, sel);
+    *a = _mm256_permute2x128_si256(l, h, 0x20);
+    *b = _mm256_permute2x128_si256(l, h, 0x31);
+}
+/* The 8 bytes at base + scale idx (scale a constant) in the lanes of m,
+ * others 0: the first 4 in *a, the next 4 in *b. One 64-bit gather reads
+ * what two 32-bit gathers did, with half the loads. */
+#define GATHER_PAIRS_I(base, idx, m, scale, a, b)                                                                  \
+    split_pairs(_mm256_mask_i32gather_epi64(_mm256_setzero_si256(), (const long long *)(const void *)(base),       \
+                                            _mm256_castsi256_si128(idx),                                           \
+                                            _mm256_cvtepi32_epi64(_mm256_castsi256_si128(_mm256_castps_si256(m))), \
+                                            scale),                                                                \
+                _mm256_mask_i32gather_epi64(_mm256_setzero_si256(), (const long long *)(const void *)(base),       \
+                                            _mm256_extracti128_si256(idx, 1),                                      \
+                                            _mm256_cvtepi32_epi64(_mm256_extracti128_si256(_mm256_castps_si256(m), 1)), \
+                                            scale),                                                                \
+                a, b)
+/* base[idx] in *a and base[idx + 1] in *b, in the lanes of m (others 0). */
 static inline void gather_pairs(const float *base, __m256i idx, __m256 m, __m256 *a, __m256 *b)
 {
-    const __m256i mi = _mm256_castps_si256(m);
-    const __m256i lo = _mm256_mask_i32gather_epi64(_mm256_setzero_si256(), (const long long *)(const void *)base,
-                                                   _mm256_castsi256_si128(idx),
-                                                   _mm256_cvtepi32_epi64(_mm256_castsi256_si128(mi)), 4);
-    const __m256i hi = _mm256_mask_i32gather_epi64(_mm256_setzero_si256(), (const long long *)(const void *)base,
-                                                   _mm256_extracti128_si256(idx, 1),
-                                                   _mm256_cvtepi32_epi64(_mm256_extracti128_si256(mi, 1)), 4);
-    const __m256i sel = _mm256_setr_epi32(0, 2, 4, 6, 1, 3, 5, 7);
-    const __m256 l = _mm256_permutevar8x32_ps(_mm256_castsi256_ps(lo), sel);   /* a0..a3 b0..b3 */
-    const __m256 h = _mm256_permutevar8x32_ps(_mm256_castsi256_ps(hi), sel);   /* a4..a7 b4..b7 */
-    *a = _mm256_permute2f128_ps(l, h, 0x20);
-    *b = _mm256_permute2f128_ps(l, h, 0x31);
+    __m256i ai, bi;
+    GATHER_PAIRS_I(base, idx, m, 4, &ai, &bi);
+    *a = _mm256_castsi256_ps(ai);
+    *b = _mm256_castsi256_ps(bi);
 }
 /* base[idx] = a, base[idx + 1] = b in the lanes whose bit is set (no two
  * lanes' pairs overlap). */
@@ -263,18 +276,30 @@ static inline void scatter_f(float *base, __m512i idx, int bits, __m512 v)
     _mm512_mask_i32gather_epi32(_mm512_setzero_si512(), m, idx, (const void *)(base), scale)
 #define GATHER_F(base, idx, m) _mm512_mask_i32gather_ps(_mm512_setzero_ps(), m, idx, (const void *)(base), 4)
 #define M_FROM_BITS(bits) ((__mmask16)(bits))
-/* base[idx] in *a and base[idx + 1] in *b, in the lanes of m (others 0):
- * one 64-bit gather reads both, half the loads of two 32-bit gathers. */
+/* 64-bit elements gathered for lanes 0-7 (lo) and 8-15 (hi): their first
+ * 32 bits in *a, their second in *b. */
+static inline void split_pairs(__m512i lo, __m512i hi, __m512i *a, __m512i *b)
+{
+    const __m512i even = _mm512_setr_epi32(0, 2, 4, 6, 8, 10, 12, 14, 16, 18, 20, 22, 24, 26, 28, 30);
+    *a = _mm512_permutex2var_epi32(lo, even, hi);
+    *b = _mm512_permutex2var_epi32(lo, _mm512_add_epi32(even, _mm512_set1_epi32(1)), hi);
+}
+/* The 8 bytes at base + scale idx (scale a constant) in the lanes of m,
+ * others 0: the first 4 in *a, the next 4 in *b. One 64-bit gather reads
+ * what two 32-bit gathers did, with half the loads. */
+#define GATHER_PAIRS_I(base, idx, m, scale, a, b)                                                               \
+    split_pairs(_mm512_mask_i32gather_epi64(_mm512_setzero_si512(), (__mmask8)(m), _mm512_castsi512_si256(idx), \
+                                            (const void *)(base), scale),                                       \
+                _mm512_mask_i32gather_epi64(_mm512_setzero_si512(), (__mmask8)((m) >> 8),                       \
+                                            _mm512_extracti64x4_epi64(idx, 1), (const void *)(base), scale),    \
+                a, b)
+/* base[idx] in *a and base[idx + 1] in *b, in the lanes of m (others 0). */
 static inline void gather_pairs(const float *base, __m512i idx, __mmask16 m, __m512 *a, __m512 *b)
 {
-    const __m512i lo = _mm512_mask_i32gather_epi64(_mm512_setzero_si512(), (__mmask8)m, _mm512_castsi512_si256(idx),
-                                                   (const void *)base, 4);
-    const __m512i hi = _mm512_mask_i32gather_epi64(_mm512_setzero_si512(), (__mmask8)(m >> 8),
-                                                   _mm512_extracti64x4_epi64(idx, 1), (const void *)base, 4);
-    const __m512i even = _mm512_setr_epi32(0, 2, 4, 6, 8, 10, 12, 14, 16, 18, 20, 22, 24, 26, 28, 30);
-    *a = _mm512_permutex2var_ps(_mm512_castsi512_ps(lo), even, _mm512_castsi512_ps(hi));
-    *b = _mm512_permutex2var_ps(_mm512_castsi512_ps(lo), _mm512_add_epi32(even, _mm512_set1_epi32(1)),
-                                _mm512_castsi512_ps(hi));
+    __m512i ai, bi;
+    GATHER_PAIRS_I(base, idx, m, 4, &ai, &bi);
+    *a = _mm512_castsi512_ps(ai);
+    *b = _mm512_castsi512_ps(bi);
 }
 /* base[idx] = a, base[idx + 1] = b in the lanes whose bit is set (no two
  * lanes' pairs overlap): one 64-bit scatter per eight lanes. */

@@ -59,9 +59,10 @@ static inline VM interior(const umbra_sampler *s, vec3 p)
 
 /* The voxels x-1, x, x+1, x+2 (v[0..3]) of the row `off` elements from
  * index c, in lanes where `in` is set (others 0); with full = 0 only x
- * and x+1 are needed. A row costs one gather for 8-bit voxels, one or two
- * for 16-bit, two or four for float; none reads outside the gradient's
- * interior, where the callers use them. */
+ * and x+1 are needed. A row costs one 32-bit gather for 8-bit voxels,
+ * one 32- or 64-bit gather for 16-bit, one or two 64-bit gathers for
+ * float; none reads outside the gradient's interior, where the callers
+ * use them. */
 ALWAYS_INLINE void load_row(umbra_type type, const void *data, VI c, int32_t off, VM in, int full, VF v[4])
 {
     const VI at = IADD(c, ISPLAT(off)), m1 = IADD(at, ISPLAT(-1)), p1 = IADD(at, ISPLAT(1));
@@ -71,7 +72,8 @@ ALWAYS_INLINE void load_row(umbra_type type, const void *data, VI c, int32_t off
         else { v[0] = I8_AT(w, 0); v[1] = I8_AT(w, 1); v[2] = I8_AT(w, 2); v[3] = I8_AT(w, 3); }
     } else if (type == UMBRA_UINT16 || type == UMBRA_INT16) {
         if (full) {
-            VI lo = GATHER_I(data, m1, in, 2), hi = GATHER_I(data, p1, in, 2);
+            VI lo, hi;                                         /* x-1, x and x+1, x+2 */
+            GATHER_PAIRS_I(data, m1, in, 2, &lo, &hi);
             if (type == UMBRA_UINT16) { v[0] = U16_AT(lo, 0); v[1] = U16_AT(lo, 1); v[2] = U16_AT(hi, 0); v[3] = U16_AT(hi, 1); }
             else { v[0] = I16_AT(lo, 0); v[1] = I16_AT(lo, 1); v[2] = I16_AT(hi, 0); v[3] = I16_AT(hi, 1); }
         } else {
@@ -81,11 +83,11 @@ ALWAYS_INLINE void load_row(umbra_type type, const void *data, VI c, int32_t off
         }
     } else {                                                   /* float32 */
         const float *f = (const float *)data;
-        v[1] = GATHER_F(f, at, in);
-        v[2] = GATHER_F(f, p1, in);
         if (full) {
-            v[0] = GATHER_F(f, m1, in);
-            v[3] = GATHER_F(f, IADD(at, ISPLAT(2)), in);
+            gather_pairs(f, m1, in, &v[0], &v[1]);
+            gather_pairs(f, p1, in, &v[2], &v[3]);
+        } else {
+            gather_pairs(f, at, in, &v[1], &v[2]);
         }
     }
 }
