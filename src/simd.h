@@ -187,14 +187,6 @@ static inline void split_pairs(__m256i lo, __m256i hi, __m256i *a, __m256i *b)
                                             _mm256_cvtepi32_epi64(_mm256_extracti128_si256(_mm256_castps_si256(m), 1)), \
                                             scale),                                                                \
                 a, b)
-/* base[idx] in *a and base[idx + 1] in *b, in the lanes of m (others 0). */
-static inline void gather_pairs(const float *base, __m256i idx, __m256 m, __m256 *a, __m256 *b)
-{
-    __m256i ai, bi;
-    GATHER_PAIRS_I(base, idx, m, 4, &ai, &bi);
-    *a = _mm256_castsi256_ps(ai);
-    *b = _mm256_castsi256_ps(bi);
-}
 /* base[idx] = a, base[idx + 1] = b in the lanes whose bit is set (no two
  * lanes' pairs overlap). */
 static inline void scatter_pairs(float *base, __m256i idx, int bits, __m256 a, __m256 b)
@@ -293,14 +285,6 @@ static inline void split_pairs(__m512i lo, __m512i hi, __m512i *a, __m512i *b)
                 _mm512_mask_i32gather_epi64(_mm512_setzero_si512(), (__mmask8)((m) >> 8),                       \
                                             _mm512_extracti64x4_epi64(idx, 1), (const void *)(base), scale),    \
                 a, b)
-/* base[idx] in *a and base[idx + 1] in *b, in the lanes of m (others 0). */
-static inline void gather_pairs(const float *base, __m512i idx, __mmask16 m, __m512 *a, __m512 *b)
-{
-    __m512i ai, bi;
-    GATHER_PAIRS_I(base, idx, m, 4, &ai, &bi);
-    *a = _mm512_castsi512_ps(ai);
-    *b = _mm512_castsi512_ps(bi);
-}
 /* base[idx] = a, base[idx + 1] = b in the lanes whose bit is set (no two
  * lanes' pairs overlap): one 64-bit scatter per eight lanes. */
 static inline void scatter_pairs(float *base, __m512i idx, int bits, __m512 a, __m512 b)
@@ -316,6 +300,15 @@ static inline void scatter_pairs(float *base, __m512i idx, int bits, __m512 a, _
 #else
 #error "SIMD_WIDTH must be 8 or 16"
 #endif
+
+/* base[idx] in *a and base[idx + 1] in *b, in the lanes of m (others 0). */
+static inline void gather_pairs(const float *base, VI idx, VM m, VF *a, VF *b)
+{
+    VI ai, bi;
+    GATHER_PAIRS_I(base, idx, m, 4, &ai, &bi);
+    *a = AS_F(ai);
+    *b = AS_F(bi);
+}
 
 /* g a + f b, as sampler.c's LERP */
 #define LERP(g, f, a, b) ADD(MUL(g, a), MUL(f, b))
