@@ -272,9 +272,10 @@ enum { WANT_ALPHA, WANT_COLOUR, WANT_GRADIENT };
 /* The value and opacity and, where any lane is visible (has opacity),
  * with WANT_COLOUR the colour too, with WANT_GRADIENT also the gradient,
  * at W points: lanes near the border by the scalar sampler; lanes from n
- * on are not needed. Returns the visible lanes. */
+ * on are not needed. Returns the visible lanes; `cell`, unless NULL, gets
+ * the value stage's cells (meaningful in the lanes of its `in`). */
 ALWAYS_INLINE int sample_classify(umbra_type type, const umbra_frame *fr, vec3 p, int n, int want, VF *value,
-                                  vec3 *grad, classes *c)
+                                  vec3 *grad, classes *c, cellv *cell)
 {
     const int want_grad = want == WANT_GRADIENT;
     const umbra_sampler *s = &fr->smp;
@@ -285,6 +286,7 @@ ALWAYS_INLINE int sample_classify(umbra_type type, const umbra_frame *fr, vec3 p
 
     cellv q;
     *value = value_typed(type, s, p, inside, want_grad, &q);
+    if (cell) *cell = q;
     if (border) {
         float v[W];
         STOREU(v, *value);
@@ -387,23 +389,13 @@ ALWAYS_INLINE void shade_v(const umbra_shader *sh, const umbra_view *vw, const c
 
 /* ---- the ray caster ---- */
 
-/* umbra_light_grid_lookup at the lanes in `m` (the others read nothing
- * and get 1), the same arithmetic. Only the visible lanes read: gathering
- * every lane's nodes of a grid four times the volume's bytes made cached
- * light-volume frames slower, not faster. */
-ALWAYS_INLINE void light_lookup_v(const umbra_light_grid *g, vec3 p, VM m, VF T[3])
+/* The trilinear light of the grid's nodes b (the first channel's offset)
+ * with fractions f, at the lanes in `m` (the others read nothing and get
+ * 1), as umbra_light_grid_lookup. */
+ALWAYS_INLINE void light_trilinear(const umbra_light_grid *g, VI b, const VF f[3], VM m, VF T[3])
 {
-    const VF q[3] = {MUL(p.x, SPLAT(g->to_grid[0])), MUL(p.y, SPLAT(g->to_grid[1])), MUL(p.z, SPLAT(g->to_grid[2]))};
-    VI i[3];
-    VF f[3];
-    for (int a = 0; a < 3; a++) {
-        i[a] = IMAX(IMIN(CVTT(q[a]), ISPLAT((int32_t)(g->n[a] - 2))), IZERO());
-        f[a] = g->n[a] > 1 ? SUB(q[a], CVT(i[a])) : FZERO();
-    }
     const int32_t nc = g->channels, sx = g->n[0] > 1 ? nc : 0, sy = g->n[1] > 1 ? (int32_t)g->n[0] * nc : 0,
                   sz = g->n[2] > 1 ? (int32_t)(g->n[0] * g->n[1]) * nc : 0;
-    const VI b = IMUL(IADD(i[0], IMUL(ISPLAT((int32_t)g->n[0]), IADD(i[1], IMUL(ISPLAT((int32_t)g->n[1]), i[2])))),
-                      ISPLAT(nc));
     for (int c = 0; c < nc; c++) {
         VF p000, p100, p010, p110, p001, p101, p011, p111;
         if (sx == 1) {        /* x neighbours side by side: one gather reads both */
@@ -425,6 +417,34 @@ ALWAYS_INLINE void light_lookup_v(const umbra_light_grid *g, vec3 p, VM m, VF T[
     if (nc == 1) T[1] = T[2] = T[0];
 }
 
+/* umbra_light_grid_lookup at the lanes in `m`, the same arithmetic. Only
+ * the visible lanes read: gathering every lane's nodes of a grid four
+ * times the volume's bytes made cached light-volume frames slower, not
+ * faster. */
+ALWAYS_INLINE void light_lookup_v(const umbra_light_grid *g, vec3 p, VM m, VF T[3])
+{
+    const VF q[3] = {MUL(p.x, SPLAT(g->to_grid[0])), MUL(p.y, SPLAT(g->to_grid[1])), MUL(p.z, SPLAT(g->to_grid[2]))};
+    VI i[3];
+    VF f[3];
+    for (int a = 0; a < 3; a++) {
+        i[a] = IMAX(IMIN(CVTT(q[a]), ISPLAT((int32_t)(g->n[a] - 2))), IZERO());
+        f[a] = g->n[a] > 1 ? SUB(q[a], CVT(i[a])) : FZERO();
+    }
+    const VI b = IMUL(IADD(i[0], IMUL(ISPLAT((int32_t)g->n[0]), IADD(i[1], IMUL(ISPLAT((int32_t)g->n[1]), i[2])))),
+                      ISPLAT(g->channels));
+    light_trilinear(g, b, f, m, T);
+}
+
+/* Whether the grid's nodes are the volume's voxels (one channel): then a
+ * sample's light has the value stage's cell and fractions, for lanes
+ * inside the gradient's interior (to_grid is 1, and the clamps to the
+ * grid do nothing there). */
+static inline int grid_on_voxels(const umbra_light_grid *g, const umbra_sampler *s)
+{
+    return g->channels == 1 && g->n[0] == s->n[0] && g->n[1] == s->n[1] && g->n[2] == s->n[2] && s->n[0] > 1 &&
+           s->n[1] > 1 && s->n[2] > 1;
+}
+
 /* The points of samples k .. k+W-1 (k < kend), clamped into the box as
  * the scalar loop does; returns those of the first kend - k in empty
  * cells. */
@@ -443,6 +463,8 @@ ALWAYS_INLINE int64_t march_typed(umbra_type type, const umbra_frame *fr, umbra_
 {
     const umbra_shader *sh = &fr->sh;
     const umbra_shadows method = fr->opt->shadows;
+    const int on_voxels = method == UMBRA_SHADOWS_LIGHTVOLUME && umbra_light_grid_fits_int32(fr->grid) &&
+                          grid_on_voxels(fr->grid, &fr->smp);
     const VF one = SPLAT(1.f);
     vec3 p;
     int empty = k < kend ? round_points(fr, ray, k, kend, &p) : 0;
@@ -456,8 +478,9 @@ ALWAYS_INLINE int64_t march_typed(umbra_type type, const umbra_frame *fr, umbra_
         VF value;
         vec3 grad;
         classes c;
+        cellv cell;
         const int visible =
-            sample_classify(type, fr, p, n, sh->needs_gradient ? WANT_GRADIENT : WANT_COLOUR, &value, &grad, &c);
+            sample_classify(type, fr, p, n, sh->needs_gradient ? WANT_GRADIENT : WANT_COLOUR, &value, &grad, &c, &cell);
         if (!visible) {                   /* nothing to shade or composite */
             ray->nsamples += n;
             k += n;
@@ -492,7 +515,10 @@ ALWAYS_INLINE int64_t march_typed(umbra_type type, const umbra_frame *fr, umbra_
         }
 
         VF T[3] = {one, one, one};
-        if (method == UMBRA_SHADOWS_LIGHTVOLUME && umbra_light_grid_fits_int32(fr->grid)) {
+        if (method == UMBRA_SHADOWS_LIGHTVOLUME && on_voxels && !(visible & ~M_BITS(cell.in))) {
+            const VF f[3] = {cell.fx, cell.fy, cell.fz};
+            light_trilinear(fr->grid, cell.c, f, M_FROM_BITS(visible), T);
+        } else if (method == UMBRA_SHADOWS_LIGHTVOLUME && umbra_light_grid_fits_int32(fr->grid)) {
             light_lookup_v(fr->grid, p, M_FROM_BITS(visible), T);
         } else if (method == UMBRA_SHADOWS_LIGHTVOLUME) {
             float t[3][W];
@@ -553,7 +579,7 @@ ALWAYS_INLINE void batch_classify_typed(umbra_type type, const umbra_frame *fr, 
     VF value;
     vec3 grad;
     classes c;
-    (void)sample_classify(type, fr, p, b->n, fr->sh.needs_gradient ? WANT_GRADIENT : WANT_COLOUR, &value, &grad, &c);
+    (void)sample_classify(type, fr, p, b->n, fr->sh.needs_gradient ? WANT_GRADIENT : WANT_COLOUR, &value, &grad, &c, NULL);
     const lut_pos lp = lut_pos_of(&fr->lut, value);
     STOREU(b->value, value);
     STOREU(b->sigma, classify_sigma(&fr->lut, &lp));
@@ -657,7 +683,7 @@ ALWAYS_INLINE void light_row_typed(umbra_type type, const umbra_frame *fr, umbra
         VF value;
         vec3 grad;
         classes c;
-        const int seen = sample_classify(type, fr, p, W, WANT_ALPHA, &value, &grad, &c);
+        const int seen = sample_classify(type, fr, p, W, WANT_ALPHA, &value, &grad, &c, NULL);
         const int work = sampled & alive, visible = seen & work;
         row_keep(r, alive, whole, work, X, KL, &keep);
         if (visible) scatter_f(lr->L, X, visible, MUL(L, SUB(one, c.alpha)));
@@ -714,7 +740,7 @@ ALWAYS_INLINE void eye_row_typed(umbra_type type, const umbra_frame *fr, umbra_e
         vec3 grad;
         classes c;
         const int seen =
-            sample_classify(type, fr, p, W, fr->sh.needs_gradient ? WANT_GRADIENT : WANT_COLOUR, &value, &grad, &c);
+            sample_classify(type, fr, p, W, fr->sh.needs_gradient ? WANT_GRADIENT : WANT_COLOUR, &value, &grad, &c, NULL);
         const int work = sampled & alive, visible = seen & work;
         row_keep(r, alive, whole, work, X, KL, &keep);
         if (!visible) continue;
@@ -867,8 +893,17 @@ static VF prev_light(const umbra_sweep *sw, const umbra_sweep_row *r, VI iu, VM 
     const int32_t stride_u = (int32_t)sw->stride[sw->u], su = (int32_t)r->su;
     const VF fu = SPLAT(sw->fu), fw = SPLAT(sw->fw);
     VI idx = IMUL(IADD(iu, ISPLAT((int32_t)sw->off_u)), ISPLAT(stride_u)), idx1 = IADD(idx, ISPLAT(su));
-    VF a = GATHER_F(r->r0, idx, ok), as = GATHER_F(r->r0, idx1, ok);
-    VF b = GATHER_F(r->r1, idx, ok), bs = GATHER_F(r->r1, idx1, ok);
+    VF a, as, b, bs;
+    if (su == 1) {            /* the two nodes side by side: one gather reads both */
+        gather_pairs(r->r0, idx, ok, &a, &as);
+        gather_pairs(r->r1, idx, ok, &b, &bs);
+    } else if (su == 0) {     /* one node: the bilinear read weighs it twice */
+        a = as = GATHER_F(r->r0, idx, ok);
+        b = bs = GATHER_F(r->r1, idx, ok);
+    } else {
+        a = GATHER_F(r->r0, idx, ok); as = GATHER_F(r->r0, idx1, ok);
+        b = GATHER_F(r->r1, idx, ok); bs = GATHER_F(r->r1, idx1, ok);
+    }
     VF a0 = ADD(MUL(SUB(SPLAT(1.f), fu), a), MUL(fu, as));
     VF a1 = ADD(MUL(SUB(SPLAT(1.f), fu), b), MUL(fu, bs));
     VF T = ADD(MUL(SUB(SPLAT(1.f), fw), a0), MUL(fw, a1));
@@ -946,6 +981,14 @@ ALWAYS_INLINE int64_t sweep_row_typed(umbra_type type, const umbra_sweep *sw, co
         STOREU(Tv, T);
         STOREU(tv, tau);
         float *out = r->out + i0 * stride_u;
+        if (stride_u == 1 && nl == W) {      /* a whole row of nodes side by side */
+            STOREU(out, T);
+            for (unsigned mt = (unsigned)M_BITS(GT(tau, FZERO())); mt; mt &= mt - 1) {
+                const int j = __builtin_ctz(mt);
+                out[j] = Tv[j] * expf(-tv[j]);
+            }
+            continue;
+        }
         for (int j = 0; j < nl; j++, out += stride_u) out[0] = tv[j] == 0.f ? Tv[j] : Tv[j] * expf(-tv[j]);
     }
     return count;
