@@ -92,7 +92,9 @@ void umbra_sweep_row_setup(const umbra_sweep *sw, int64_t iw, umbra_sweep_row *r
     r->p0[u] = r->p1[u] = 0.f;
     r->row_inside = r->p1[m] >= 0.f && r->p1[m] <= s->hi[m] && r->p1[w] >= 0.f && r->p1[w] <= s->hi[w];
     const int64_t cstride[3] = {1, mc->n[0], mc->n[0] * mc->n[1]};
+    r->cstride_m = cstride[m];
     r->cstride_u = cstride[u];
+    r->cstride_w = cstride[w];
     r->crow0 = umbra_macrocell_coord(mc, r->p0[m], m) * cstride[m] + umbra_macrocell_coord(mc, r->p0[w], w) * cstride[w];
     r->crow1 = r->row_inside ? umbra_macrocell_coord(mc, r->p1[m], m) * cstride[m] + umbra_macrocell_coord(mc, r->p1[w], w) * cstride[w] : 0;
     /* Layer prev is read bilinearly at (iu + off_u + fu, iw + off_w + fw):

@@ -84,7 +84,7 @@ typedef struct umbra_sweep_row {
     float p0[3], p1[3];      /* m and w coordinates of the nodes and of their segments' far ends */
     int row_inside;          /* the far ends' m and w lie inside the box */
     int64_t crow0, crow1;    /* the m and w parts of the near and far ends' cells */
-    int64_t cstride_u;       /* cells per cell step along u */
+    int64_t cstride_m, cstride_u, cstride_w;   /* cells per cell step along m, u, w */
     int prev_row_ok;         /* the two rows of layer prev it reads exist */
     int64_t du, su;          /* whether the bilinear read needs a second node along u; its offset */
     const float *r0, *r1;    /* those two rows */

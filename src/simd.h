@@ -49,6 +49,9 @@ typedef __m256 VM;
 #define LOADU(p) _mm256_loadu_ps(p)
 #define STOREU(p, v) _mm256_storeu_ps(p, v)
 #define LOADU_I(p) _mm256_loadu_si256((const __m256i *)(const void *)(p))
+#define STOREU_I(p, v) _mm256_storeu_si256((__m256i *)(void *)(p), v)
+/* lane j of the result: lane idx[j] of v */
+#define PERMUTE_I(v, idx) _mm256_permutevar8x32_epi32(v, idx)
 /* For each 8-bit mask, the lanes whose bit is set, in order, one byte
  * each (byte k: the k-th set bit's lane; the rest 0). */
 static const uint64_t compress_lanes[256] = {
@@ -237,6 +240,8 @@ typedef __mmask16 VM;
 #define LOADU(p) _mm512_loadu_ps(p)
 #define STOREU(p, v) _mm512_storeu_ps(p, v)
 #define LOADU_I(p) _mm512_loadu_si512((const void *)(p))
+#define STOREU_I(p, v) _mm512_storeu_si512((void *)(p), v)
+#define PERMUTE_I(v, idx) _mm512_permutexvar_epi32(idx, v)
 static inline int compress_store_i(int32_t *dst, int bits, __m512i v)
 {
     _mm512_mask_compressstoreu_epi32(dst, (__mmask16)bits, v);

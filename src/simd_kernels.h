@@ -266,6 +266,26 @@ static inline int empty_cells(const umbra_macrocells *mc, vec3 p, VM live)
     return (~M_BITS(M_AND(IEQ(e, IZERO()), live))) & ((1 << W) - 1);
 }
 
+/* The empty bytes of cells crow + c cstride (c per lane, cells along
+ * one axis) in the lanes of `live` (0 elsewhere), where c does not
+ * decrease from lane to lane: a row of the light grid's sweep, whose W
+ * lanes span a few cells. Those are read one by one and spread to the
+ * lanes by a permute, which costs less than a gather of W bytes. */
+static inline VI row_cell_bytes(const umbra_macrocells *mc, int64_t crow, int64_t cstride, VI c, VM live)
+{
+    const int bits = M_BITS(live);
+    if (!bits) return IZERO();
+    int32_t cs[W], tbl[W] = {0};
+    STOREU_I(cs, c);
+    const int32_t c0 = cs[__builtin_ctz((unsigned)bits)], span = cs[31 - __builtin_clz((unsigned)bits)] - c0;
+    if (span < 0 || span >= W) {
+        const VI idx = IADD(ISPLAT((int32_t)crow), IMUL(c, ISPLAT((int32_t)cstride)));
+        return IAND(GATHER_I(mc->empty, idx, live, 1), ISPLAT(0xff));   /* mc->empty has 3 bytes to spare */
+    }
+    for (int32_t j = 0; j <= span; j++) tbl[j] = mc->empty[crow + (int64_t)(c0 + j) * cstride];
+    return SELECT_I(live, PERMUTE_I(LOADU_I(tbl), IADD(c, ISPLAT(-c0))), IZERO());
+}
+
 /* What sample_classify computes beyond the value and opacity. */
 enum { WANT_ALPHA, WANT_COLOUR, WANT_GRADIENT };
 
@@ -938,9 +958,10 @@ ALWAYS_INLINE int64_t sweep_row_typed(umbra_type type, const umbra_sweep *sw, co
         const VF p0u = MUL(CVT(iu), SPLAT(from_u));
         const VF p1u = ADD(p0u, MUL(SPLAT(dp[u]), SPLAT(seg)));
         VM inside = r->row_inside ? M_AND(M_AND(GE(p1u, FZERO()), LE(p1u, SPLAT(hi[u]))), real) : M_NONE();
-        VI k0 = IADD(ISPLAT((int32_t)r->crow0), IMUL(cells_of(mc, p0u, u), ISPLAT((int32_t)r->cstride_u)));
+        const VI c0 = cells_of(mc, p0u, u);
+        VI k0 = IADD(ISPLAT((int32_t)r->crow0), IMUL(c0, ISPLAT((int32_t)r->cstride_u)));
         VI k1 = IADD(ISPLAT((int32_t)r->crow1), IMUL(cells_of(mc, p1u, u), ISPLAT((int32_t)r->cstride_u)));
-        VI e0 = IAND(GATHER_I(mc->empty, k0, inside, 1), ISPLAT(0xff));
+        VI e0 = row_cell_bytes(mc, r->crow0, r->cstride_u, c0, inside);
         VM passes = M_ANDNOT(M_AND(inside, IEQ(k0, k1)), IEQ(e0, IZERO()));
         const VM marching = M_ANDNOT(real, passes);
 
@@ -955,7 +976,12 @@ ALWAYS_INLINE int64_t sweep_row_typed(umbra_type type, const umbra_sweep *sw, co
             VM inbox = M_AND(M_AND(GE(p.x, FZERO()), GE(p.y, FZERO())), GE(p.z, FZERO()));
             inbox = M_AND(inbox, M_AND(M_AND(LE(p.x, SPLAT(hi[0])), LE(p.y, SPLAT(hi[1]))), LE(p.z, SPLAT(hi[2]))));
             VM live = M_AND(marching, M_OR(inside, inbox));
-            int lm = M_BITS(live) & ~empty_cells(mc, p, live);
+            if (!M_BITS(live)) continue;
+            /* the live lanes' points lie in the box; only their u differs */
+            const int64_t crow = umbra_macrocell_coord(mc, r->p0[m] + dp[m] * t, m) * r->cstride_m +
+                                 umbra_macrocell_coord(mc, r->p0[w] + dp[w] * t, w) * r->cstride_w;
+            const VI e = row_cell_bytes(mc, crow, r->cstride_u, cells_of(mc, q[u], u), live);
+            int lm = M_BITS(M_AND(live, IEQ(e, IZERO())));
             if (!lm) continue;
             count += __builtin_popcount((unsigned)lm);
             /* the value: lanes inside the gradient's interior by gathers,
