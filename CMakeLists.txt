@@ -71,6 +71,10 @@ if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
   set_source_files_properties(src/simd_avx2.c PROPERTIES COMPILE_OPTIONS "-mavx2;-mno-fma;-ffp-contract=off")
   set_source_files_properties(src/simd_avx512.c PROPERTIES COMPILE_OPTIONS "-mavx512f;-mno-fma;-ffp-contract=off")
 endif()
+# The empty-space cells' build folds whole rows of voxels into their min
+# and max; vectorised (SSE2 on any x86-64) it takes B1's volume in 5 ms
+# instead of 15.
+set_source_files_properties(src/macrocell.c PROPERTIES COMPILE_OPTIONS "-ftree-vectorize")
 
 add_executable(umbra_tool tools/umbra.c tools/scene.c)
 set_target_properties(umbra_tool PROPERTIES OUTPUT_NAME umbra)

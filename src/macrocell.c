@@ -5,57 +5,78 @@
 #include <stdlib.h>
 #include <string.h>
 
-typedef struct { const umbra_volume *vol; umbra_macrocells *mc; } build_job;
+typedef struct {
+    const umbra_volume *vol;
+    umbra_macrocells *mc;
+    float *rows;                /* per worker: the min and max of each voxel x over a row of cells */
+} build_job;
 
 /* Cell (ci,cj,ck) covers voxels [8c, 8c+8] on each axis: a sample whose
  * cell is c reads voxels up to 8c+8. */
-#define CELL_MINMAX(T)                                                              \
-    static void minmax_##T(const T *d, const int64_t *dims, const int64_t lo[3],    \
-                           const int64_t hi[3], float *out)                         \
-    {                                                                               \
-        float mn = INFINITY, mx = -INFINITY;                                        \
-        for (int64_t k = lo[2]; k <= hi[2]; k++)                                    \
-            for (int64_t j = lo[1]; j <= hi[1]; j++) {                              \
-                const T *row = d + dims[0] * (j + dims[1] * k);                     \
-                for (int64_t i = lo[0]; i <= hi[0]; i++) {                          \
-                    float v = (float)row[i];                                        \
-                    if (v < mn) mn = v;                                             \
-                    if (v > mx) mx = v;                                             \
-                }                                                                   \
-            }                                                                       \
-        out[0] = mn;                                                                \
-        out[1] = mx;                                                                \
-    }
-CELL_MINMAX(uint8_t) CELL_MINMAX(int8_t) CELL_MINMAX(uint16_t) CELL_MINMAX(int16_t)
-CELL_MINMAX(uint32_t) CELL_MINMAX(int32_t) CELL_MINMAX(float) CELL_MINMAX(double)
+static inline int64_t last_voxel(int64_t first, int64_t n)
+{
+    return first + (1 << UMBRA_CELL_SHIFT) < n - 1 ? first + (1 << UMBRA_CELL_SHIFT) : n - 1;
+}
 
+/* Folds a row's voxels into lo and hi, voxel by voxel (NaN voxels never
+ * count): the loop vectorises. */
+#define FOLD_ROW(T)                                                              \
+    static void fold_row_##T(const T *row, int64_t nx, float *lo, float *hi)     \
+    {                                                                            \
+        for (int64_t i = 0; i < nx; i++) {                                       \
+            const float v = (float)row[i];                                       \
+            lo[i] = v < lo[i] ? v : lo[i];                                       \
+            hi[i] = v > hi[i] ? v : hi[i];                                       \
+        }                                                                        \
+    }
+FOLD_ROW(uint8_t) FOLD_ROW(int8_t) FOLD_ROW(uint16_t) FOLD_ROW(int16_t)
+FOLD_ROW(uint32_t) FOLD_ROW(int32_t) FOLD_ROW(float) FOLD_ROW(double)
+
+static void fold_row(const umbra_volume *vol, int64_t y, int64_t z, float *lo, float *hi)
+{
+    const int64_t nx = vol->dims[0], at = nx * (y + vol->dims[1] * z);
+    const void *d = vol->data;
+    switch (vol->type) {
+    case UMBRA_UINT8: fold_row_uint8_t((const uint8_t *)d + at, nx, lo, hi); break;
+    case UMBRA_INT8: fold_row_int8_t((const int8_t *)d + at, nx, lo, hi); break;
+    case UMBRA_UINT16: fold_row_uint16_t((const uint16_t *)d + at, nx, lo, hi); break;
+    case UMBRA_INT16: fold_row_int16_t((const int16_t *)d + at, nx, lo, hi); break;
+    case UMBRA_UINT32: fold_row_uint32_t((const uint32_t *)d + at, nx, lo, hi); break;
+    case UMBRA_INT32: fold_row_int32_t((const int32_t *)d + at, nx, lo, hi); break;
+    case UMBRA_FLOAT32: fold_row_float((const float *)d + at, nx, lo, hi); break;
+    default: fold_row_double((const double *)d + at, nx, lo, hi); break;
+    }
+}
+
+/* The cells of layer ck, a row of cells (along x) at a time: the 9 x 9
+ * rows of voxels they cover folded voxel by voxel, then each cell's 9
+ * columns of the fold. Cell by cell, with a loop of 9 voxels innermost,
+ * B1's volume took 27 ms. */
 static void build_slab(void *ctx, int64_t ck, int worker)
 {
     build_job *job = ctx;
     const umbra_volume *vol = job->vol;
     umbra_macrocells *mc = job->mc;
-    (void)worker;
-    for (int64_t cj = 0; cj < mc->n[1]; cj++)
+    const int64_t nx = vol->dims[0];
+    float *lo = job->rows + (size_t)worker * (size_t)nx * 2, *hi = lo + nx;
+    const int64_t z0 = ck << UMBRA_CELL_SHIFT, z1 = last_voxel(z0, vol->dims[2]);
+    for (int64_t cj = 0; cj < mc->n[1]; cj++) {
+        const int64_t y0 = cj << UMBRA_CELL_SHIFT, y1 = last_voxel(y0, vol->dims[1]);
+        for (int64_t x = 0; x < nx; x++) { lo[x] = INFINITY; hi[x] = -INFINITY; }
+        for (int64_t z = z0; z <= z1; z++)
+            for (int64_t y = y0; y <= y1; y++) fold_row(vol, y, z, lo, hi);
+        float *out = mc->minmax + 2 * mc->n[0] * (cj + mc->n[1] * ck);
         for (int64_t ci = 0; ci < mc->n[0]; ci++) {
-            int64_t c[3] = {ci, cj, ck}, lo[3], hi[3];
-            for (int a = 0; a < 3; a++) {
-                lo[a] = c[a] << UMBRA_CELL_SHIFT;
-                hi[a] = lo[a] + (1 << UMBRA_CELL_SHIFT);
-                if (hi[a] > vol->dims[a] - 1) hi[a] = vol->dims[a] - 1;
+            const int64_t x0 = ci << UMBRA_CELL_SHIFT, x1 = last_voxel(x0, nx);
+            float mn = INFINITY, mx = -INFINITY;
+            for (int64_t x = x0; x <= x1; x++) {
+                if (lo[x] < mn) mn = lo[x];
+                if (hi[x] > mx) mx = hi[x];
             }
-            float *out = mc->minmax + 2 * (ci + mc->n[0] * (cj + mc->n[1] * ck));
-            const void *d = vol->data;
-            switch (vol->type) {
-            case UMBRA_UINT8: minmax_uint8_t(d, vol->dims, lo, hi, out); break;
-            case UMBRA_INT8: minmax_int8_t(d, vol->dims, lo, hi, out); break;
-            case UMBRA_UINT16: minmax_uint16_t(d, vol->dims, lo, hi, out); break;
-            case UMBRA_INT16: minmax_int16_t(d, vol->dims, lo, hi, out); break;
-            case UMBRA_UINT32: minmax_uint32_t(d, vol->dims, lo, hi, out); break;
-            case UMBRA_INT32: minmax_int32_t(d, vol->dims, lo, hi, out); break;
-            case UMBRA_FLOAT32: minmax_float(d, vol->dims, lo, hi, out); break;
-            default: minmax_double(d, vol->dims, lo, hi, out); break;
-            }
+            out[2 * ci] = mn;
+            out[2 * ci + 1] = mx;
         }
+    }
 }
 
 umbra_macrocells *umbra_macrocells_build(const umbra_volume *vol, umbra_pool *pool)
@@ -79,8 +100,14 @@ umbra_macrocells *umbra_macrocells_build(const umbra_volume *vol, umbra_pool *po
     }
     mc->data = vol->data;
     mc->type = vol->type;
-    build_job job = {vol, mc};
+    build_job job = {vol, mc, malloc((size_t)umbra_pool_threads(pool) * (size_t)vol->dims[0] * 2 * sizeof(float))};
+    if (!job.rows) {
+        umbra_macrocells_free(mc);
+        umbra_error_set("out of memory for the empty-space cells");
+        return NULL;
+    }
     umbra_pool_run(pool, mc->n[2], build_slab, &job);
+    free(job.rows);
     return mc;
 }
 

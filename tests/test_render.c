@@ -319,6 +319,69 @@ static void test_quarter_turns(void)
     umbra_volume_free(v);
 }
 
+/* The empty-space cells' min and max (folded row by row) against each
+ * cell's voxels one by one, for every voxel type, shapes with partial and
+ * single-voxel cells, NaN voxels (never counted) and 1 and 2 threads. */
+static double voxel_at(const umbra_volume *v, int64_t i)
+{
+    const void *d = v->data;
+    switch (v->type) {
+    case UMBRA_UINT8: return ((const uint8_t *)d)[i];
+    case UMBRA_INT8: return ((const int8_t *)d)[i];
+    case UMBRA_UINT16: return ((const uint16_t *)d)[i];
+    case UMBRA_INT16: return ((const int16_t *)d)[i];
+    case UMBRA_UINT32: return ((const uint32_t *)d)[i];
+    case UMBRA_INT32: return ((const int32_t *)d)[i];
+    case UMBRA_FLOAT32: return ((const float *)d)[i];
+    default: return ((const double *)d)[i];
+    }
+}
+
+static void test_macrocell_minmax(void)
+{
+    const int64_t shapes[4][3] = {{37, 21, 18}, {1, 9, 17}, {16, 1, 1}, {9, 8, 10}};
+    for (int t = 0; t < UMBRA_TYPE_COUNT; t++)
+        for (int sh = 0; sh < 4; sh++) {
+            const int64_t *d = shapes[sh];
+            umbra_volume *v = umbra_volume_new((umbra_type)t, d);
+            const int64_t n = d[0] * d[1] * d[2];
+            unsigned char *b = v->data;
+            for (size_t i = 0; i < (size_t)n * umbra_type_size(v->type); i++) b[i] = (unsigned char)((i * 2654435761u) >> 13);
+            for (int64_t i = 0; i < n; i++) {
+                if (v->type == UMBRA_FLOAT32) ((float *)v->data)[i] = i % 97 == 5 ? NAN : (float)((i * 37) % 1001) - 500.f;
+                if (v->type == UMBRA_FLOAT64) ((double *)v->data)[i] = (double)((i * 53) % 999) * 0.25;
+            }
+            umbra_pool *pool = umbra_pool_new(1 + sh % 2);
+            umbra_macrocells *mc = umbra_macrocells_build(v, pool);
+            int bad = 0;
+            for (int64_t ck = 0; mc && ck < mc->n[2]; ck++)
+                for (int64_t cj = 0; cj < mc->n[1]; cj++)
+                    for (int64_t ci = 0; ci < mc->n[0]; ci++) {
+                        const int64_t c[3] = {ci, cj, ck};
+                        int64_t lo[3], hi[3];
+                        for (int a = 0; a < 3; a++) {
+                            lo[a] = c[a] << UMBRA_CELL_SHIFT;
+                            hi[a] = lo[a] + (1 << UMBRA_CELL_SHIFT) < d[a] - 1 ? lo[a] + (1 << UMBRA_CELL_SHIFT) : d[a] - 1;
+                        }
+                        float mn = INFINITY, mx = -INFINITY;
+                        for (int64_t z = lo[2]; z <= hi[2]; z++)
+                            for (int64_t y = lo[1]; y <= hi[1]; y++)
+                                for (int64_t x = lo[0]; x <= hi[0]; x++) {
+                                    const float val = (float)voxel_at(v, x + d[0] * (y + d[1] * z));
+                                    if (val < mn) mn = val;
+                                    if (val > mx) mx = val;
+                                }
+                        const float *o = mc->minmax + 2 * (ci + mc->n[0] * (cj + mc->n[1] * ck));
+                        bad += o[0] != mn || o[1] != mx;
+                    }
+            CHECK(mc && bad == 0, "type %d, %lldx%lldx%lld: %d cells' min or max wrong", t, (long long)d[0],
+                  (long long)d[1], (long long)d[2], bad);
+            umbra_macrocells_free(mc);
+            umbra_pool_free(pool);
+            umbra_volume_free(v);
+        }
+}
+
 /* The vector DDA (the slicer's ray set-up) finds exactly the scalar DDA's
  * runs of non-empty cells, bit for bit: random rays of random directions
  * (some along an axis) through a random grid of cells, starting inside
@@ -615,6 +678,7 @@ int main(void)
     test_empty_skip_identical();
     test_renderer_reuse();
     test_simd_identical();
+    test_macrocell_minmax();
     test_simd_walk();
     test_range_map();
     test_quarter_turns();
