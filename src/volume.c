@@ -209,38 +209,113 @@ void umbra_volume_gradient(const umbra_volume *vol, double x, double y, double z
 
 /* Percentiles come from a histogram: exact for 8- and 16-bit types (one
  * bin per value), to 1/65536 of the range for the others. */
+/* The histogram of an 8- or 16-bit integer volume, a bin per value
+ * (value - base); every voxel is finite. One pass, no conversions; four
+ * histograms (`part` apart) take every fourth voxel, so that runs of one
+ * value (air) do not wait on one counter. */
+#define RAW_HIST(T)                                                                    \
+    static void raw_hist_##T(const T *d, int64_t n, int base, int64_t part, int64_t *h) \
+    {                                                                                  \
+        int64_t i = 0;                                                                 \
+        for (; i + 4 <= n; i += 4) {                                                   \
+            h[(int)d[i] - base]++;                                                     \
+            h[part + (int)d[i + 1] - base]++;                                          \
+            h[2 * part + (int)d[i + 2] - base]++;                                      \
+            h[3 * part + (int)d[i + 3] - base]++;                                      \
+        }                                                                              \
+        for (; i < n; i++) h[(int)d[i] - base]++;                                      \
+    }
+RAW_HIST(uint8_t) RAW_HIST(int8_t) RAW_HIST(uint16_t) RAW_HIST(int16_t)
+
+/* The other types in two passes, a loop per type (a call per voxel that
+ * switched on the type took B1's volume, as floats, ~100 ms): the finite
+ * voxels' range, sum and count; then their histogram over [base, base +
+ * (BINS-1)/scale]. */
+typedef struct { double lo, hi, sum; int64_t finite; } value_range;
+#define WIDE_PASSES(T)                                                                        \
+    static void range_##T(const T *d, int64_t n, value_range *r)                              \
+    {                                                                                         \
+        for (int64_t i = 0; i < n; i++) {                                                     \
+            const double v = (double)d[i];                                                    \
+            if (!isfinite(v)) continue;                                                       \
+            if (v < r->lo) r->lo = v;                                                         \
+            if (v > r->hi) r->hi = v;                                                         \
+            r->sum += v;                                                                      \
+            r->finite++;                                                                      \
+        }                                                                                     \
+    }                                                                                         \
+    static void hist_##T(const T *d, int64_t n, double base, double scale, int64_t *hist)    \
+    {                                                                                         \
+        for (int64_t i = 0; i < n; i++) {                                                     \
+            const double v = (double)d[i];                                                    \
+            if (!isfinite(v)) continue;                                                       \
+            /* Clamped before the cast: with a range of a few denormals the                   \
+             * scale is infinite (and the cast of inf undefined). */                          \
+            const double fb = (v - base) * scale;                                             \
+            hist[fb >= STATS_BINS - 1 ? STATS_BINS - 1 : fb > 0 ? (int64_t)fb : 0]++;        \
+        }                                                                                     \
+    }
+enum { STATS_BINS = 65536 };
+WIDE_PASSES(uint32_t) WIDE_PASSES(int32_t) WIDE_PASSES(float) WIDE_PASSES(double)
+
 int umbra_volume_stats(umbra_volume *vol)
 {
-    enum { BINS = 65536 };
+    enum { BINS = STATS_BINS };
     int64_t n = umbra_volume_count(vol);
     double lo = INFINITY, hi = -INFINITY, sum = 0;
     int64_t finite = 0;
-    for (int64_t i = 0; i < n; i++) {
-        double v = get_flat(vol, i);
-        if (!isfinite(v)) continue;
-        if (v < lo) lo = v;
-        if (v > hi) hi = v;
-        sum += v;
-        finite++;
+    int exact = umbra_type_size(vol->type) <= 2 && vol->type != UMBRA_FLOAT32;
+    double base = exact ? (vol->type == UMBRA_INT8 ? -128 : vol->type == UMBRA_INT16 ? -32768 : 0) : 0;
+    int64_t *hist = calloc(exact ? 4 * BINS : BINS, sizeof *hist);
+    if (!hist) return umbra_error_set("out of memory computing volume statistics");
+    if (exact) {
+        /* The range and sum from the histogram: the same numbers as the
+         * passes below give (a double sums integers exactly below 2^53,
+         * which 2^37 voxels of 16 bits do not reach). */
+        const void *d = vol->data;
+        switch (vol->type) {
+        case UMBRA_UINT8: raw_hist_uint8_t(d, n, 0, BINS, hist); break;
+        case UMBRA_INT8: raw_hist_int8_t(d, n, -128, BINS, hist); break;
+        case UMBRA_UINT16: raw_hist_uint16_t(d, n, 0, BINS, hist); break;
+        default: raw_hist_int16_t(d, n, -32768, BINS, hist); break;
+        }
+        int64_t isum = 0;
+        for (int b = 0; b < BINS; b++) {
+            hist[b] += hist[BINS + b] + hist[2 * BINS + b] + hist[3 * BINS + b];
+            if (!hist[b]) continue;
+            if (!finite) lo = base + b;
+            hi = base + b;
+            finite += hist[b];
+            isum += hist[b] * (int64_t)(b + (int)base);
+        }
+        sum = (double)isum;
+    } else {
+        value_range r = {INFINITY, -INFINITY, 0, 0};
+        switch (vol->type) {
+        case UMBRA_UINT32: range_uint32_t(vol->data, n, &r); break;
+        case UMBRA_INT32: range_int32_t(vol->data, n, &r); break;
+        case UMBRA_FLOAT32: range_float(vol->data, n, &r); break;
+        default: range_double(vol->data, n, &r); break;
+        }
+        lo = r.lo;
+        hi = r.hi;
+        sum = r.sum;
+        finite = r.finite;
     }
     if (finite == 0) { lo = hi = 0; }
     vol->min = lo;
     vol->max = hi;
     vol->mean = finite ? sum / (double)finite : 0;
 
-    int64_t *hist = calloc(BINS, sizeof *hist);
-    if (!hist) return umbra_error_set("out of memory computing volume statistics");
-    int exact = umbra_type_size(vol->type) <= 2 && vol->type != UMBRA_FLOAT32;
-    double base = exact ? (vol->type == UMBRA_INT8 ? -128 : vol->type == UMBRA_INT16 ? -32768 : 0) : lo;
     double scale = exact ? 1.0 : (hi > lo ? (BINS - 1) / (hi - lo) : 0.0);
-    for (int64_t i = 0; i < n; i++) {
-        double v = get_flat(vol, i);
-        if (!isfinite(v)) continue;
-        /* Clamped before the cast: with a range of a few denormals the
-         * scale is infinite (and the cast of inf undefined). */
-        double fb = (v - base) * scale;
-        int64_t b = fb >= BINS - 1 ? BINS - 1 : fb > 0 ? (int64_t)fb : 0;
-        hist[b]++;
+    if (!exact) {
+        base = lo;
+        switch (vol->type) {
+        case UMBRA_UINT32: hist_uint32_t(vol->data, n, base, scale, hist); break;
+        case UMBRA_INT32: hist_int32_t(vol->data, n, base, scale, hist); break;
+        case UMBRA_FLOAT32: hist_float(vol->data, n, base, scale, hist); break;
+        default: hist_double(vol->data, n, base, scale, hist); break;
+        }
     }
     int64_t want01 = (int64_t)ceil(0.01 * finite), want99 = (int64_t)ceil(0.99 * finite), acc = 0;
     double p01 = lo, p99 = hi;
