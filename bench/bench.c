@@ -490,6 +490,27 @@ done:
     return rc;
 }
 
+/* Renders with a new renderer each time (nothing cached), after one
+ * such warm-up: t[k] the wall times, tl_ms[k] the light phase's; 0, or
+ * -1 when a render failed. */
+static int first_frames(const umbra_volume *v, const umbra_tf *tf, const umbra_render_options *opt, int runs,
+                        double *t, double *tl_ms, umbra_stats *st)
+{
+    umbra_image *img = umbra_image_new(opt->width, opt->height);
+    int ok = img != NULL;
+    for (int k = -1; ok && k < runs; k++) {        /* k = -1: warm-up */
+        umbra_renderer *r = umbra_renderer_new();
+        if (k == 0) meter_reset();
+        timed_begin();
+        ok = r && umbra_render(r, v, tf, opt, img, st) == 0;
+        double dt = timed_end();
+        umbra_renderer_free(r);
+        if (ok && k >= 0) { t[k] = dt; tl_ms[k] = st->ms_light; }
+    }
+    umbra_image_free(img);
+    return ok ? 0 : -1;
+}
+
 /* ----------------------------------------------------- the roofline */
 
 /* Rates of the scalar sampler and, where the CPU has them, the vector kernels. */
@@ -755,6 +776,21 @@ int main(int argc, char **argv)
                 nb1++;
             }
         }
+        /* First frames, as one `umbra render` of a loaded volume pays
+         * them: a new renderer, so the empty-space cells are built too. */
+        for (int i = 0; i < bo.nthreads; i++) {
+            base_options(&opt, &bo, UMBRA_SHADOWS_NONE, bo.threads[i]);
+            double t[MAX_RUNS], tl_ms[MAX_RUNS];
+            umbra_stats st;
+            if (first_frames(v1, tf8, &opt, bo.runs, t, tl_ms, &st)) {
+                fprintf(stderr, "bench: B1 render failed: %s\n", umbra_error());
+                failures++;
+                continue;
+            }
+            const double med = median_of(t, bo.runs);
+            print_row("B1", "none, first frame", opt.threads, opt.width, opt.height, bo.runs, med, min_of(t, bo.runs),
+                      (double)st.samples / (med * 1e3), peak_rss_mb(), "a new renderer each frame: builds the cells");
+        }
         /* Narrower vector code on the same scene: what each width gains
          * (the images are identical). */
         const umbra_simd_level narrower[2] = {UMBRA_SIMD_AVX2, UMBRA_SIMD_SCALAR};
@@ -793,21 +829,13 @@ int main(int argc, char **argv)
             }
 
             /* First frames: a new renderer each time, so the grid is built. */
-            umbra_image *img = umbra_image_new(opt.width, opt.height);
             double t[MAX_RUNS], tl_ms[MAX_RUNS];
             umbra_stats st;
-            int ok = img != NULL;
-            for (int k = -1; ok && k < bo.runs; k++) {        /* k = -1: warm-up */
-                umbra_renderer *r = umbra_renderer_new();
-                if (k == 0) meter_reset();
-                timed_begin();
-                ok = r && umbra_render(r, v1, tf8, &opt, img, &st) == 0;
-                double dt = timed_end();
-                umbra_renderer_free(r);
-                if (ok && k >= 0) { t[k] = dt; tl_ms[k] = st.ms_light; }
+            if (first_frames(v1, tf8, &opt, bo.runs, t, tl_ms, &st)) {
+                fprintf(stderr, "bench: B3 render failed: %s\n", umbra_error());
+                failures++;
+                continue;
             }
-            umbra_image_free(img);
-            if (!ok) { fprintf(stderr, "bench: B3 render failed: %s\n", umbra_error()); failures++; continue; }
             double med = median_of(t, bo.runs);
             char notes[256];
             snprintf(notes, sizeof notes, "builds the grid: ms_light median %.1f, grid %.1f MiB, light samples %lld",
@@ -818,8 +846,8 @@ int main(int argc, char **argv)
 
             /* Cached frames: one renderer, camera turned 1 degree per frame. */
             umbra_renderer *r = umbra_renderer_new();
-            img = umbra_image_new(opt.width, opt.height);
-            ok = r && img && umbra_render(r, v1, tf8, &opt, img, &st) == 0;     /* builds */
+            umbra_image *img = umbra_image_new(opt.width, opt.height);
+            int ok = r && img && umbra_render(r, v1, tf8, &opt, img, &st) == 0;     /* builds */
             int cached = 0;
             meter_reset();
             for (int k = 0; ok && k < bo.runs; k++) {
