@@ -756,6 +756,7 @@ int main(int argc, char **argv)
     roofline_result roof = {0, 0, 0, 0, "scalar"};
     b1_result b1[MAX_THREAD_COUNTS];
     int nb1 = 0;
+    double ratio_ms[3][MAX_THREAD_COUNTS] = {{0}};   /* medians of B1, B2, B3 cached (B1's view) per --threads entry */
     series s;
     umbra_render_options opt;
 
@@ -771,6 +772,7 @@ int main(int argc, char **argv)
             char extra[64];
             snprintf(extra, sizeof extra, "volume made in %.0f ms", t_gen);
             if (bench_row("B1", "none", v1, tf8, &opt, bo.runs, &s, i == 0 ? extra : NULL) == 0) {
+                ratio_ms[0][i] = s.med;
                 b1[nb1].threads = bo.threads[i];
                 b1[nb1].msps = s.msps;
                 nb1++;
@@ -810,7 +812,7 @@ int main(int argc, char **argv)
         peak_reset();
         for (int i = 0; i < bo.nthreads; i++) {
             base_options(&opt, &bo, UMBRA_SHADOWS_HALFANGLE, bo.threads[i]);
-            bench_row("B2", "halfangle", v1, tf8, &opt, bo.runs, &s, NULL);
+            if (bench_row("B2", "halfangle", v1, tf8, &opt, bo.runs, &s, NULL) == 0) ratio_ms[1][i] = s.med;
         }
     }
 
@@ -844,30 +846,37 @@ int main(int argc, char **argv)
                       min_of(t, bo.runs), (double)(st.samples + st.light_samples) / (med * 1e3),
                       peak_rss_mb(), notes);
 
-            /* Cached frames: one renderer, camera turned 1 degree per frame. */
+            /* Cached frames, one renderer: first at B1's own view (so the
+             * ratio to B1 compares like with like: B1's view looks along
+             * a volume axis, and turned a few degrees the same frame
+             * takes ~6% longer), then with the camera turned 1 degree a
+             * frame, the grid still valid. */
             umbra_renderer *r = umbra_renderer_new();
             umbra_image *img = umbra_image_new(opt.width, opt.height);
             int ok = r && img && umbra_render(r, v1, tf8, &opt, img, &st) == 0;     /* builds */
-            int cached = 0;
-            meter_reset();
-            for (int k = 0; ok && k < bo.runs; k++) {
-                opt.azimuth = k + 1;
-                timed_begin();
-                ok = umbra_render(r, v1, tf8, &opt, img, &st) == 0;
-                t[k] = timed_end();
-                tl_ms[k] = st.ms_light;
-                cached += st.light_cached;
+            for (int turning = 0; ok && turning < 2; turning++) {
+                int cached = 0;
+                meter_reset();
+                for (int k = 0; ok && k < bo.runs; k++) {
+                    opt.azimuth = turning ? k + 1 : 0;
+                    timed_begin();
+                    ok = umbra_render(r, v1, tf8, &opt, img, &st) == 0;
+                    t[k] = timed_end();
+                    cached += st.light_cached;
+                }
+                if (!ok) break;
+                if (!turning) save_png(img, "B3", "lightvolume", opt.threads);
+                med = median_of(t, bo.runs);
+                if (!turning) ratio_ms[2][i] = med;
+                snprintf(notes, sizeof notes, "grid reused in %d/%d frames%s (%s, fixed world light)", cached, bo.runs,
+                         cached == bo.runs ? "" : " -- EXPECTED ALL", turning ? "camera +1 deg/frame" : "B1's view");
+                print_row("B3", turning ? "lightvolume turning" : "lightvolume cached", opt.threads,
+                          opt.width, opt.height, bo.runs, med, min_of(t, bo.runs),
+                          (double)(st.samples + st.light_samples) / (med * 1e3), peak_rss_mb(), notes);
             }
-            if (ok) save_png(img, "B3", "lightvolume", opt.threads);
             umbra_renderer_free(r);
             umbra_image_free(img);
             if (!ok) { fprintf(stderr, "bench: B3 render failed: %s\n", umbra_error()); failures++; continue; }
-            med = median_of(t, bo.runs);
-            snprintf(notes, sizeof notes, "grid reused in %d/%d frames%s (camera +1 deg/frame, fixed world light)",
-                     cached, bo.runs, cached == bo.runs ? "" : " -- EXPECTED ALL");
-            print_row("B3", "lightvolume cached", opt.threads, opt.width, opt.height, bo.runs, med,
-                      min_of(t, bo.runs), (double)(st.samples + st.light_samples) / (med * 1e3),
-                      peak_rss_mb(), notes);
         }
     }
 
@@ -1022,6 +1031,16 @@ int main(int argc, char **argv)
                    "%.1f%% of %.1f M sample+gradient/s\n",
                    b1[i].threads, b1[i].threads > 1 ? "s" : "", per_core * 1e-6,
                    100 * per_core / tri, tri * 1e-6, 100 * per_core / shaded, shaded * 1e-6);
+        }
+    }
+    if (ratio_ms[0][0] > 0 && (ratio_ms[1][0] > 0 || ratio_ms[2][0] > 0)) {
+        printf("\n# Shadows against B1 (the same view and thread count; medians of this run)\n");
+        for (int i = 0; i < bo.nthreads; i++) {
+            if (!(ratio_ms[0][i] > 0)) continue;
+            printf("#   %d thread%s:", bo.threads[i], bo.threads[i] > 1 ? "s" : "");
+            if (ratio_ms[1][i] > 0) printf(" B2 halfangle %.2fx", ratio_ms[1][i] / ratio_ms[0][i]);
+            if (ratio_ms[2][i] > 0) printf(" B3 lightvolume cached %.2fx", ratio_ms[2][i] / ratio_ms[0][i]);
+            printf("\n");
         }
     }
     umbra_tf_free(tf8);
