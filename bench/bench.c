@@ -492,9 +492,9 @@ done:
 
 /* Renders with a new renderer each time (nothing cached), after one
  * such warm-up: t[k] the wall times, tl_ms[k] the light phase's; 0, or
- * -1 when a render failed. */
-static int first_frames(const umbra_volume *v, const umbra_tf *tf, const umbra_render_options *opt, int runs,
-                        double *t, double *tl_ms, umbra_stats *st)
+ * -1 (said on stderr, for scene) when a render failed. */
+static int first_frames(const char *scene, const umbra_volume *v, const umbra_tf *tf,
+                        const umbra_render_options *opt, int runs, double *t, double *tl_ms, umbra_stats *st)
 {
     umbra_image *img = umbra_image_new(opt->width, opt->height);
     int ok = img != NULL;
@@ -508,6 +508,7 @@ static int first_frames(const umbra_volume *v, const umbra_tf *tf, const umbra_r
         if (ok && k >= 0) { t[k] = dt; tl_ms[k] = st->ms_light; }
     }
     umbra_image_free(img);
+    if (!ok) fprintf(stderr, "bench: %s render failed: %s\n", scene, umbra_error());
     return ok ? 0 : -1;
 }
 
@@ -784,8 +785,7 @@ int main(int argc, char **argv)
             base_options(&opt, &bo, UMBRA_SHADOWS_NONE, bo.threads[i]);
             double t[MAX_RUNS], tl_ms[MAX_RUNS];
             umbra_stats st;
-            if (first_frames(v1, tf8, &opt, bo.runs, t, tl_ms, &st)) {
-                fprintf(stderr, "bench: B1 render failed: %s\n", umbra_error());
+            if (first_frames("B1", v1, tf8, &opt, bo.runs, t, tl_ms, &st)) {
                 failures++;
                 continue;
             }
@@ -833,8 +833,7 @@ int main(int argc, char **argv)
             /* First frames: a new renderer each time, so the grid is built. */
             double t[MAX_RUNS], tl_ms[MAX_RUNS];
             umbra_stats st;
-            if (first_frames(v1, tf8, &opt, bo.runs, t, tl_ms, &st)) {
-                fprintf(stderr, "bench: B3 render failed: %s\n", umbra_error());
+            if (first_frames("B3", v1, tf8, &opt, bo.runs, t, tl_ms, &st)) {
                 failures++;
                 continue;
             }

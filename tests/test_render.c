@@ -322,21 +322,6 @@ static void test_quarter_turns(void)
 /* The empty-space cells' min and max (folded row by row) against each
  * cell's voxels one by one, for every voxel type, shapes with partial and
  * single-voxel cells, NaN voxels (never counted) and 1 and 2 threads. */
-static double voxel_at(const umbra_volume *v, int64_t i)
-{
-    const void *d = v->data;
-    switch (v->type) {
-    case UMBRA_UINT8: return ((const uint8_t *)d)[i];
-    case UMBRA_INT8: return ((const int8_t *)d)[i];
-    case UMBRA_UINT16: return ((const uint16_t *)d)[i];
-    case UMBRA_INT16: return ((const int16_t *)d)[i];
-    case UMBRA_UINT32: return ((const uint32_t *)d)[i];
-    case UMBRA_INT32: return ((const int32_t *)d)[i];
-    case UMBRA_FLOAT32: return ((const float *)d)[i];
-    default: return ((const double *)d)[i];
-    }
-}
-
 static void test_macrocell_minmax(void)
 {
     const int64_t shapes[4][3] = {{37, 21, 18}, {1, 9, 17}, {16, 1, 1}, {9, 8, 10}};
@@ -367,7 +352,7 @@ static void test_macrocell_minmax(void)
                         for (int64_t z = lo[2]; z <= hi[2]; z++)
                             for (int64_t y = lo[1]; y <= hi[1]; y++)
                                 for (int64_t x = lo[0]; x <= hi[0]; x++) {
-                                    const float val = (float)voxel_at(v, x + d[0] * (y + d[1] * z));
+                                    const float val = (float)umbra_volume_get(v, x, y, z);
                                     if (val < mn) mn = val;
                                     if (val > mx) mx = val;
                                 }
