@@ -209,6 +209,8 @@ void umbra_volume_gradient(const umbra_volume *vol, double x, double y, double z
 
 /* Percentiles come from a histogram: exact for 8- and 16-bit types (one
  * bin per value), to 1/65536 of the range for the others. */
+enum { STATS_BINS = 65536 };
+
 /* The histogram of an 8- or 16-bit integer volume, a bin per value
  * (value - base); every voxel is finite. One pass, no conversions; four
  * histograms (`part` apart) take every fourth voxel, so that runs of one
@@ -228,7 +230,7 @@ void umbra_volume_gradient(const umbra_volume *vol, double x, double y, double z
 RAW_HIST(uint8_t) RAW_HIST(int8_t) RAW_HIST(uint16_t) RAW_HIST(int16_t)
 
 /* The other types in two passes, a loop per type (a call per voxel that
- * switched on the type took B1's volume, as floats, ~100 ms): the finite
+ * switched on the type took B1's volume, as floats, 88 ms): the finite
  * voxels' range, sum and count; then their histogram over [base, base +
  * (BINS-1)/scale]. */
 typedef struct { double lo, hi, sum; int64_t finite; } value_range;
@@ -255,12 +257,11 @@ typedef struct { double lo, hi, sum; int64_t finite; } value_range;
             hist[fb >= STATS_BINS - 1 ? STATS_BINS - 1 : fb > 0 ? (int64_t)fb : 0]++;        \
         }                                                                                     \
     }
-enum { STATS_BINS = 65536 };
 WIDE_PASSES(uint32_t) WIDE_PASSES(int32_t) WIDE_PASSES(float) WIDE_PASSES(double)
 
 int umbra_volume_stats(umbra_volume *vol)
 {
-    enum { BINS = STATS_BINS };
+    enum { BINS = STATS_BINS };   /* 16-bit values exactly; the others binned over their range */
     int64_t n = umbra_volume_count(vol);
     double lo = INFINITY, hi = -INFINITY, sum = 0;
     int64_t finite = 0;
