@@ -635,7 +635,7 @@ static void usage(FILE *f)
         "  --threads LIST  thread counts for the scaling rows (default 1 and all cores)\n"
         "  --quick         smoke test: 128^3 volumes, 256x256, 3 runs\n"
         "  --data DIR      the shared data folder (for B4; default %s)\n"
-        "  --png DIR       write the last image of each row to DIR (to check the scenes)\n"
+        "  --png DIR       write the last image of each row to DIR, an existing folder (to check the scenes)\n"
         "  --dump DIR      write B1's volume, transfer function and render options to DIR\n"
         "                  (b1.raw, b1_tf.json, b1_camera.json; for bench/peers/) and exit\n", UMBRA_SHARED_DATA);
 }
@@ -707,6 +707,11 @@ int main(int argc, char **argv)
         else if (!strcmp(a, "--png") && val) { png_dir = val; i++; }
         else if (!strcmp(a, "--dump") && val) { dump_dir = val; i++; }
         else { fprintf(stderr, "umbra_bench: unknown or incomplete option '%s'\n", a); usage(stderr); return 2; }
+    }
+    struct stat png_st;
+    if (png_dir && (stat(png_dir, &png_st) != 0 || !S_ISDIR(png_st.st_mode))) {
+        fprintf(stderr, "umbra_bench: --png %s: not a folder (create it first)\n", png_dir);
+        return 2;
     }
     int cores = umbra_cpu_count();
     bo.n = bo.quick ? 128 : 256;
