@@ -491,8 +491,8 @@ done:
 }
 
 /* Renders with a new renderer each time (nothing cached), after one
- * such warm-up: t[k] the wall times, tl_ms[k] the light phase's; 0, or
- * -1 (said on stderr, for scene) when a render failed. */
+ * such warm-up: t[k] the wall times, tl_ms[k] (unless NULL) the light
+ * phase's; 0, or -1 (said on stderr, for scene) when a render failed. */
 static int first_frames(const char *scene, const umbra_volume *v, const umbra_tf *tf,
                         const umbra_render_options *opt, int runs, double *t, double *tl_ms, umbra_stats *st)
 {
@@ -505,7 +505,10 @@ static int first_frames(const char *scene, const umbra_volume *v, const umbra_tf
         ok = r && umbra_render(r, v, tf, opt, img, st) == 0;
         double dt = timed_end();
         umbra_renderer_free(r);
-        if (ok && k >= 0) { t[k] = dt; tl_ms[k] = st->ms_light; }
+        if (ok && k >= 0) {
+            t[k] = dt;
+            if (tl_ms) tl_ms[k] = st->ms_light;
+        }
     }
     umbra_image_free(img);
     if (!ok) fprintf(stderr, "bench: %s render failed: %s\n", scene, umbra_error());
@@ -788,9 +791,9 @@ int main(int argc, char **argv)
          * them: a new renderer, so the empty-space cells are built too. */
         for (int i = 0; i < bo.nthreads; i++) {
             base_options(&opt, &bo, UMBRA_SHADOWS_NONE, bo.threads[i]);
-            double t[MAX_RUNS], tl_ms[MAX_RUNS];
+            double t[MAX_RUNS];
             umbra_stats st;
-            if (first_frames("B1", v1, tf8, &opt, bo.runs, t, tl_ms, &st)) {
+            if (first_frames("B1", v1, tf8, &opt, bo.runs, t, NULL, &st)) {
                 failures++;
                 continue;
             }
