@@ -535,7 +535,7 @@ ALWAYS_INLINE int64_t march_typed(umbra_type type, const umbra_frame *fr, umbra_
         }
 
         VF T[3] = {one, one, one};
-        if (method == UMBRA_SHADOWS_LIGHTVOLUME && on_voxels && !(visible & ~M_BITS(cell.in))) {
+        if (on_voxels && !(visible & ~M_BITS(cell.in))) {      /* on_voxels: a light volume */
             const VF f[3] = {cell.fx, cell.fy, cell.fz};
             light_trilinear(fr->grid, cell.c, f, M_FROM_BITS(visible), T);
         } else if (method == UMBRA_SHADOWS_LIGHTVOLUME && umbra_light_grid_fits_int32(fr->grid)) {
