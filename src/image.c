@@ -25,7 +25,7 @@ umbra_image *umbra_image_new(int width, int height)
     snprintf(what, sizeof what, "a %dx%d image", width, height);
     if (umbra_check_alloc(bytes, what)) return NULL;
     umbra_image *img = calloc(1, sizeof *img);
-    if (img) img->rgba = calloc((size_t)width * height * 4, sizeof(float));
+    if (img) img->rgba = umbra_zalloc_big((size_t)bytes);
     if (!img || !img->rgba) {
         free(img);
         umbra_error_set("out of memory for %s", what);

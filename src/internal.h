@@ -62,6 +62,11 @@ void umbra_pool_run(umbra_pool *p, int64_t ntasks,
  * THP mode is "madvise"; this is where page faults were a fifth of a light
  * grid's time). Release with free(). */
 void *umbra_alloc_big(size_t bytes);   /* smaller ones: 64-byte aligned */
+/* umbra_alloc_big, zeroed (calloc's promise): the volumes' voxels and the
+ * images' pixels. A volume read into calloc'd 4 kB pages cost a one-shot
+ * `umbra render` of B1's 16 MiB volume a third of its time in page faults
+ * (0.23-0.26 -> 0.16-0.19 s wall). */
+void *umbra_zalloc_big(size_t bytes);
 
 /* ---- scratch buffers kept between frames (util.c) ---- */
 /* A renderer keeps its per-frame work arrays (tens of megabytes for the

@@ -90,6 +90,13 @@ void *umbra_alloc_big(size_t bytes)
     return p;
 }
 
+void *umbra_zalloc_big(size_t bytes)
+{
+    void *p = umbra_alloc_big(bytes);
+    if (p) memset(p, 0, bytes);
+    return p;
+}
+
 void *umbra_scratch_get(umbra_scratch *s, int slot, size_t bytes, const char *what)
 {
     if (bytes == 0) bytes = 1;

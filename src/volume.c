@@ -68,7 +68,7 @@ umbra_volume *umbra_volume_new(umbra_type type, const int64_t dims[3])
 
     umbra_volume *vol = calloc(1, sizeof *vol);
     if (!vol) { umbra_error_set("out of memory"); return NULL; }
-    vol->data = calloc(count, type_info[type].size);
+    vol->data = umbra_zalloc_big((size_t)bytes);
     if (!vol->data) {
         free(vol);
         umbra_error_set("out of memory allocating %s", what);
