@@ -18,6 +18,7 @@
 #include "macrocell.h"
 
 #include <math.h>
+#include <stdatomic.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -25,15 +26,16 @@ enum { ROWS_PER_TASK = 4, SLICE_RUNS = 6 };
 
 /* The slicer's work arrays, in the renderer's scratch slots (kept between
  * frames). Event lists take six slots each, from EYE_ACT and LIGHT_ACT. */
-enum { S_EYE, S_EYE_HOT, S_EYE_UV, S_LIGHT, S_L, S_TMP, S_CLIPPED, S_EYE_ACT, S_LIGHT_ACT = S_EYE_ACT + 6,
-       S_END = S_LIGHT_ACT + 6 };
+enum { S_EYE, S_EYE_HOT, S_EYE_UV, S_EYE_REC, S_EYE_ROWS, S_LIGHT, S_LIGHT_REC, S_LIGHT_ROWS, S_L, S_TMP,
+       S_CLIPPED, S_EYE_ACT, S_LIGHT_ACT = S_EYE_ACT + 6, S_END = S_LIGHT_ACT + 6 };
 _Static_assert((int)S_END <= (int)UMBRA_SCRATCH_SLOTS, "the renderer has too few scratch slots");
 
 /* The default light buffer's finest resolution (see light_buffer_setup). */
 #define LIGHT_TEXELS_PER_VOXEL 1.5
 
 /* One ray, eye or light, with everything the slice loop needs as linear
- * functions of its parameter t (world units): computed once per frame.
+ * functions of its parameter t (world units): computed once per frame,
+ * and kept only for the rays that may visit a slice (records).
  * The slice loop reads each active eye ray once per slice, so what it
  * needs on every slice is kept apart (slice_hot, 36 bytes): for the slices
  * whose whole segment lies inside the box the sample position is p0 + k dp.
@@ -55,7 +57,15 @@ typedef struct {
     int32_t nrun;             /* slices visited: runs over non-empty cells */
     int32_t run_kf[SLICE_RUNS], run_kl[SLICE_RUNS];
     float ub, us, vb, vs;     /* eye rays: light-buffer texel coords at t */
+    int32_t x;                /* its pixel or texel in its row */
 } slice_ray;
+
+/* The records of a row of rays: records first .. first + n - 1, in the
+ * order of their rays along the row. Only rays whose range (umbra_range_map)
+ * meets a non-empty cell have one (all rays, without a map): a frame
+ * first touches only those, where it touched a record for every ray. The
+ * rows are placed as their set-up tasks finish. */
+typedef struct { int64_t first; int32_t n, pad; } record_row;
 
 /* Eye rays: light-buffer texel coords on slice k (interior slices). */
 typedef struct { float u0, du, v0, dv; } slice_uv;
@@ -72,8 +82,8 @@ typedef struct { int32_t x, kf, kl; } slice_event;
 typedef struct { int32_t entered, nactive, pad[2]; } row_state;
 
 typedef struct {
-    const slice_ray *rays;    /* w per row */
-    int w;
+    const slice_ray *rays;    /* the records */
+    const record_row *rows;   /* per row: its records */
     int64_t *start;           /* per row: its first event; start[h] = total */
     int32_t *first;           /* per row: the first and last slice its events visit (so */
     int32_t *last;            /* that slices skip the rows they miss), first > last: none */
@@ -91,9 +101,12 @@ typedef struct {
     double c_top;            /* s.x of the first slice */
     int32_t k;               /* current slice */
     int32_t nslices;
-    slice_ray *eye;          /* per pixel */
+    slice_ray *eye;          /* records: eye_rec[pixel] (-1: none) */
     slice_hot *eye_hot;
     slice_uv *eye_uv;
+    int32_t *eye_rec;
+    record_row *eye_rows;
+    atomic_llong eye_used, light_used;  /* records placed so far */
     active_rows eye_act, light_act;
     /* light buffer */
     int lw, lh, channels;
@@ -101,7 +114,9 @@ typedef struct {
     double ts;                      /* texel size (world) */
     float sl;                       /* s.l */
     float *L, *tmp;                 /* light per texel (channels each), blur scratch */
-    slice_ray *light;               /* per texel */
+    slice_ray *light;               /* records: light_rec[texel] (-1: none) */
+    int32_t *light_rec;
+    record_row *light_rows;
     /* Light ray (i, j)'s sample on slice k, where its segment is whole:
      * light_p + i light_du + j light_dv + k light_dk (index space). */
     double light_p[3], light_du[3], light_dv[3], light_dk[3];
@@ -296,8 +311,9 @@ static void active_count_row(void *ctx, int64_t y, int worker)
     int64_t n = 0;
     int32_t lo = INT32_MAX, hi = -1;
     (void)worker;
-    for (int x = 0; x < ar->w; x++) {
-        const slice_ray *r = &ar->rays[(size_t)y * ar->w + x];
+    const slice_ray *rays = ar->rays + ar->rows[y].first;
+    for (int32_t q = 0; q < ar->rows[y].n; q++) {
+        const slice_ray *r = &rays[q];
         n += r->nrun;
         if (r->kf > r->kl) continue;
         if (r->kf < lo) lo = r->kf;
@@ -315,10 +331,11 @@ static void active_fill_row(void *ctx, int64_t y, int worker)
     enum { SPAN_MAX = 4096 };
     active_rows *ar = ctx;
     slice_event *e = ar->ev + ar->start[y];
-    const slice_ray *rays = ar->rays + (size_t)y * ar->w;
+    const slice_ray *rays = ar->rays + ar->rows[y].first;
+    const int32_t nr = ar->rows[y].n;
     int32_t lo = INT32_MAX, hi = INT32_MIN;
     (void)worker;
-    for (int x = 0; x < ar->w; x++)
+    for (int32_t x = 0; x < nr; x++)
         for (int i = 0; i < rays[x].nrun; i++) {
             if (rays[x].run_kf[i] < lo) lo = rays[x].run_kf[i];
             if (rays[x].run_kf[i] > hi) hi = rays[x].run_kf[i];
@@ -327,27 +344,29 @@ static void active_fill_row(void *ctx, int64_t y, int worker)
     const int64_t span = (int64_t)hi - lo + 1;
     if (span > SPAN_MAX) {
         int n = 0;
-        for (int x = 0; x < ar->w; x++)
-            for (int i = 0; i < rays[x].nrun; i++) e[n++] = (slice_event){x, rays[x].run_kf[i], rays[x].run_kl[i]};
+        for (int32_t x = 0; x < nr; x++)
+            for (int i = 0; i < rays[x].nrun; i++) e[n++] = (slice_event){rays[x].x, rays[x].run_kf[i], rays[x].run_kl[i]};
         qsort(e, (size_t)n, sizeof *e, by_first_slice);
         return;
     }
     int32_t at[SPAN_MAX + 1];
     memset(at, 0, (size_t)(span + 1) * sizeof *at);
-    for (int x = 0; x < ar->w; x++)
+    for (int32_t x = 0; x < nr; x++)
         for (int i = 0; i < rays[x].nrun; i++) at[rays[x].run_kf[i] - lo + 1]++;
     for (int64_t k = 0; k < span; k++) at[k + 1] += at[k];
-    for (int x = 0; x < ar->w; x++)
-        for (int i = 0; i < rays[x].nrun; i++) e[at[rays[x].run_kf[i] - lo]++] = (slice_event){x, rays[x].run_kf[i], rays[x].run_kl[i]};
+    for (int32_t x = 0; x < nr; x++)
+        for (int i = 0; i < rays[x].nrun; i++)
+            e[at[rays[x].run_kf[i] - lo]++] = (slice_event){rays[x].x, rays[x].run_kf[i], rays[x].run_kl[i]};
 }
 
-/* The event lists of w x h rays (rows in parallel). */
-static int active_init(active_rows *ar, const slice_ray *rays, int w, int h, umbra_scratch *sc, int slot,
-                       umbra_pool *pool)
+/* The event lists of h rows of rays, from their records (rows in
+ * parallel). */
+static int active_init(active_rows *ar, const slice_ray *rays, const record_row *rows, int h, umbra_scratch *sc,
+                       int slot, umbra_pool *pool)
 {
     const char *what = "the slicer's event lists";
     ar->rays = rays;
-    ar->w = w;
+    ar->rows = rows;
     ar->start = umbra_scratch_get(sc, slot, ((size_t)h + 1) * sizeof(int64_t), what);
     ar->row = umbra_scratch_get(sc, slot + 1, (size_t)h * sizeof(row_state), what);
     ar->first = umbra_scratch_get(sc, slot + 2, (size_t)h * 2 * sizeof(int32_t), what);
@@ -529,9 +548,9 @@ static void eye_flush(const slicer *sl, slice_batch *bt)
         /* Light at the sample: the buffer holds the light that passed
          * the slices before this one; the sample sits half a light
          * segment inside its own slice. */
-        size_t pix = bt->at[j];
-        const slice_ray *r = &sl->eye[pix];
-        const slice_uv *uv = &sl->eye_uv[pix];
+        const int32_t rec = sl->eye_rec[bt->at[j]];
+        const slice_ray *r = &sl->eye[rec];
+        const slice_uv *uv = &sl->eye_uv[rec];
         if (bt->got[j] == 1) light_at(sl, uv->u0 + (float)k * uv->du, uv->v0 + (float)k * uv->dv, T);
         else light_at(sl, r->ub + r->us * bt->m[j], r->vb + r->vs * bt->m[j], T);
         if (fr->lut.chroma) {
@@ -551,7 +570,7 @@ static void eye_flush(const slicer *sl, slice_batch *bt)
             umbra_view pv;
             const umbra_view *vw = &sl->view;
             if (fr->cam.perspective) {
-                const slice_ray *r = &sl->eye[bt->at[j]];
+                const slice_ray *r = &sl->eye[sl->eye_rec[bt->at[j]]];
                 float v[3];
                 for (int ax = 0; ax < 3; ax++) v[ax] = (float)(-r->step[ax] * fr->vol->spacing[ax]);
                 umbra_view_init(&fr->sh, v, &pv);
@@ -591,8 +610,9 @@ static int64_t eye_row_affine(slicer *sl, int y, int worker, slice_batch *bt)
     int64_t nsamples = er.r.samples;
     for (int32_t q = 0; q < er.r.nclipped; q++) {
         size_t pix = (size_t)y * img->width + er.r.clipped[q];
+        const int32_t rec = sl->eye_rec[pix];
         float len, m = 0.f, p[3];
-        int got = slice_sample(sl, &sl->eye_hot[pix], &sl->eye[pix], k, &len, &m, p);
+        int got = slice_sample(sl, &sl->eye_hot[rec], &sl->eye[rec], k, &len, &m, p);
         if (!got) continue;
         nsamples++;
         batch_add(bt, p, got, len, m, pix);
@@ -626,8 +646,9 @@ static void eye_rows(void *ctx, int64_t task, int worker)
             if (k > kls[q] || (sl->front && img->rgba[4 * pix + 3] >= fr->ert)) continue;  /* done: leaves the list */
             xs[keep] = xs[q];
             kls[keep++] = kls[q];
+            const int32_t rec = sl->eye_rec[pix];
             float len, m = 0.f, p[3];
-            int got = slice_sample(sl, &sl->eye_hot[pix], &sl->eye[pix], k, &len, &m, p);
+            int got = slice_sample(sl, &sl->eye_hot[rec], &sl->eye[rec], k, &len, &m, p);
             if (!got) continue;
             nsamples++;
             batch_add(&bt, p, got, len, m, pix);
@@ -703,7 +724,7 @@ static void light_rows(void *ctx, int64_t task, int worker)
         for (int32_t q = 0; q < lr.r.nclipped; q++) {
             size_t t = (size_t)j * sl->lw + lr.r.clipped[q];
             float len, m, p[3];
-            if (!clipped_sample(&sl->light[t], sl->light_seg, k, &len, &m, p)) continue;
+            if (!clipped_sample(&sl->light[sl->light_rec[t]], sl->light_seg, k, &len, &m, p)) continue;
             for (int a = 0; a < 3; a++) p[a] = p[a] < 0.f ? 0.f : p[a] > lr.r.hi[a] ? lr.r.hi[a] : p[a];
             if (umbra_macrocell_empty(fr->mc, p)) continue;
             nsamples++;
@@ -834,6 +855,25 @@ static float *ranges_row(const umbra_range_map *map, int width, int y)
     return r;
 }
 
+/* Whether a ray whose range (2 floats, or NULL: none known) is this may
+ * meet a non-empty cell. */
+static int may_meet(const float *range)
+{
+    return !range || range[0] <= range[1];
+}
+
+/* Place the records of a row of w rays, ranges as ranges_row gives them:
+ * rec[x] gets ray x's record, -1 for those that meet no non-empty cell. */
+static record_row place_records(atomic_llong *used, const float *ranges, int w, int32_t *rec)
+{
+    int32_t n = 0;
+    for (int x = 0; x < w; x++) n += may_meet(ranges ? ranges + 2 * x : NULL);
+    record_row row = {.first = atomic_fetch_add(used, n), .n = n};
+    int32_t at = (int32_t)row.first;
+    for (int x = 0; x < w; x++) rec[x] = may_meet(ranges ? ranges + 2 * x : NULL) ? at++ : -1;
+    return row;
+}
+
 /* Set up light ray j's row of the light buffer (a pool task). */
 static void light_ray_row(void *ctx, int64_t j, int worker)
 {
@@ -841,7 +881,9 @@ static void light_ray_row(void *ctx, int64_t j, int worker)
     const double *l = sl->fr->l;
     ray_batch rb;
     float *ranges = ranges_row(sl->light_ranges, sl->lw, (int)j);
+    int32_t *rec = sl->light_rec + (size_t)j * sl->lw;
     (void)worker;
+    sl->light_rows[j] = place_records(&sl->light_used, ranges, sl->lw, rec);
     for (int i0 = 0; i0 < sl->lw; i0 += UMBRA_BATCH) {
         rb.n = sl->lw - i0 < UMBRA_BATCH ? sl->lw - i0 : UMBRA_BATCH;
         for (int q = 0; q < rb.n; q++) {
@@ -853,8 +895,11 @@ static void light_ray_row(void *ctx, int64_t j, int worker)
         rb.range = ranges ? ranges + 2 * i0 : NULL;
         batch_runs(sl, l, &rb);
         for (int q = 0; q < rb.n; q++) {
+            if (rec[i0 + q] < 0) continue;
+            slice_ray *r = &sl->light[rec[i0 + q]];
             slice_hot unused;   /* light rays' samples come from light_p... */
-            batch_ray_setup(sl, &rb, q, l, &sl->light[(size_t)j * sl->lw + i0 + q], &unused);
+            batch_ray_setup(sl, &rb, q, l, r, &unused);
+            r->x = i0 + q;
         }
     }
     free(ranges);
@@ -868,6 +913,8 @@ static void eye_ray_row(void *ctx, int64_t y, int worker)
     ray_batch rb;
     double dir[3];
     float *ranges = ranges_row(sl->eye_ranges, sl->img->width, (int)y);
+    int32_t *rec = sl->eye_rec + (size_t)y * sl->img->width;
+    sl->eye_rows[y] = place_records(&sl->eye_used, ranges, sl->img->width, rec);
     for (int x0 = 0; x0 < sl->img->width; x0 += UMBRA_BATCH) {
         rb.n = sl->img->width - x0 < UMBRA_BATCH ? sl->img->width - x0 : UMBRA_BATCH;
         for (int q = 0; q < rb.n; q++) {
@@ -880,18 +927,20 @@ static void eye_ray_row(void *ctx, int64_t y, int worker)
         rb.range = ranges ? ranges + 2 * x0 : NULL;
         if (!fr->cam.perspective) batch_runs(sl, dir, &rb);   /* one direction for all */
         for (int q = 0; q < rb.n; q++) {
-            size_t pix = (size_t)y * sl->img->width + x0 + q;
-            slice_ray *r = &sl->eye[pix];
+            const int32_t at = rec[x0 + q];
+            if (at < 0) continue;
+            slice_ray *r = &sl->eye[at];
             double rel[3];
             if (fr->cam.perspective) umbra_camera_ray(&fr->cam, x0 + q + 0.5, (double)y + 0.5, rb.org[q], dir);
-            batch_ray_setup(sl, &rb, q, dir, r, &sl->eye_hot[pix]);
+            batch_ray_setup(sl, &rb, q, dir, r, &sl->eye_hot[at]);
+            r->x = x0 + q;
             if (r->nrun == 0) continue;            /* never visited */
             for (int a = 0; a < 3; a++) rel[a] = rb.org[q][a] - sl->lbase[a];
             r->ub = (float)(v3_dot(rel, sl->lu) / sl->ts);
             r->us = (float)(v3_dot(dir, sl->lu) / sl->ts);
             r->vb = (float)(v3_dot(rel, sl->lv) / sl->ts);
             r->vs = (float)(v3_dot(dir, sl->lv) / sl->ts);
-            slice_uv *uv = &sl->eye_uv[pix];
+            slice_uv *uv = &sl->eye_uv[at];
             uv->u0 = (float)(r->ub + (double)r->us * r->tk0);
             uv->du = (float)((double)r->us * r->dtk);
             uv->v0 = (float)(r->vb + (double)r->vs * r->tk0);
@@ -1019,16 +1068,20 @@ static int light_buffer_setup(slicer *sl, int32_t nslices)
         sl->lbase[a] = (umin - sl->ts) * sl->lu[a] + (vmin - sl->ts) * sl->lv[a];
     sl->channels = fr->lut.chroma ? 3 : 1;
     size_t texels = (size_t)sl->lw * sl->lh;
-    uint64_t bytes = (uint64_t)texels * (sizeof(slice_ray) + 2 * sl->channels * sizeof(float));
+    if (texels > INT32_MAX) return umbra_error_set("a light buffer of %d x %d texels is too large", sl->lw, sl->lh);
+    uint64_t bytes = (uint64_t)texels * (sizeof(slice_ray) + sizeof(int32_t) + 2 * sl->channels * sizeof(float));
     if (umbra_check_alloc(bytes, "the light buffer")) return -1;
     umbra_scratch *sc = fr->scratch;
     const char *what = "the light buffer";
     sl->L = umbra_scratch_get(sc, S_L, texels * sl->channels * sizeof(float), what);
     sl->light = umbra_scratch_get(sc, S_LIGHT, texels * sizeof(slice_ray), what);
+    sl->light_rec = umbra_scratch_get(sc, S_LIGHT_REC, texels * sizeof(int32_t), what);
+    sl->light_rows = umbra_scratch_get(sc, S_LIGHT_ROWS, (size_t)sl->lh * sizeof(record_row), what);
     sl->nclipped_max = sl->lw > sl->img->width ? sl->lw : sl->img->width;
     sl->clipped = umbra_scratch_get(sc, S_CLIPPED, (size_t)umbra_pool_threads(fr->pool) * sl->nclipped_max * sizeof(int32_t), what);
     if (fr->opt->light_blur > 0) sl->tmp = umbra_scratch_get(sc, S_TMP, texels * sl->channels * sizeof(float), what);
-    if (!sl->L || !sl->light || !sl->clipped || (fr->opt->light_blur > 0 && !sl->tmp)) return -1;
+    if (!sl->L || !sl->light || !sl->light_rec || !sl->light_rows || !sl->clipped || (fr->opt->light_blur > 0 && !sl->tmp))
+        return -1;
     for (size_t t = 0; t < texels * sl->channels; t++) sl->L[t] = 1.f;
     light_geometry(sl);
     eye_geometry(sl);
@@ -1043,7 +1096,7 @@ static int light_buffer_setup(slicer *sl, int32_t nslices)
     umbra_pool_run(fr->pool, sl->lh, light_ray_row, sl);
     umbra_range_map_free(sl->light_ranges);
     sl->light_ranges = NULL;
-    if (active_init(&sl->light_act, sl->light, sl->lw, sl->lh, sc, S_LIGHT_ACT, fr->pool)) return -1;
+    if (active_init(&sl->light_act, sl->light, sl->light_rows, sl->lh, sc, S_LIGHT_ACT, fr->pool)) return -1;
     /* --light-blur R: R texels of spread (standard deviation) per voxel of
      * depth the light travels; one slice is d / s.l of depth. */
     double R = fr->opt->light_blur;
@@ -1072,6 +1125,8 @@ int umbra_render_slices(umbra_frame *fr, umbra_image *img, umbra_stats *st)
 {
     slicer sl;
     memset(&sl, 0, sizeof sl);
+    atomic_init(&sl.eye_used, 0);
+    atomic_init(&sl.light_used, 0);
     sl.fr = fr;
     sl.img = img;
     const umbra_volume *vol = fr->vol;
@@ -1108,13 +1163,16 @@ int umbra_render_slices(umbra_frame *fr, umbra_image *img, umbra_stats *st)
     sl.nslices = nslices;
     if (light_buffer_setup(&sl, nslices)) return -1;
     size_t npix = (size_t)img->width * img->height;
-    size_t eye_bytes = sizeof(slice_ray) + sizeof(slice_hot) + sizeof(slice_uv);
+    size_t eye_bytes = sizeof(slice_ray) + sizeof(slice_hot) + sizeof(slice_uv) + sizeof(int32_t);
+    if (npix > INT32_MAX) return umbra_error_set("half-angle slicing takes at most %d pixels", INT32_MAX);
     if (umbra_check_alloc((uint64_t)npix * eye_bytes, "the slicer's eye rays")) return -1;
     umbra_scratch *sc = fr->scratch;
     sl.eye = umbra_scratch_get(sc, S_EYE, npix * sizeof(slice_ray), "the eye rays");
     sl.eye_hot = umbra_scratch_get(sc, S_EYE_HOT, npix * sizeof(slice_hot), "the eye rays");
     sl.eye_uv = umbra_scratch_get(sc, S_EYE_UV, npix * sizeof(slice_uv), "the eye rays");
-    if (!sl.eye || !sl.eye_hot || !sl.eye_uv) return -1;
+    sl.eye_rec = umbra_scratch_get(sc, S_EYE_REC, npix * sizeof(int32_t), "the eye rays");
+    sl.eye_rows = umbra_scratch_get(sc, S_EYE_ROWS, (size_t)img->height * sizeof(record_row), "the eye rays");
+    if (!sl.eye || !sl.eye_hot || !sl.eye_uv || !sl.eye_rec || !sl.eye_rows) return -1;
     if (fr->simd && !fr->cam.perspective) {
         umbra_ray_grid g;
         umbra_ray_grid_camera(&fr->cam, &g);
@@ -1123,7 +1181,7 @@ int umbra_render_slices(umbra_frame *fr, umbra_image *img, umbra_stats *st)
     umbra_pool_run(fr->pool, img->height, eye_ray_row, &sl);
     umbra_range_map_free(sl.eye_ranges);
     sl.eye_ranges = NULL;
-    if (active_init(&sl.eye_act, sl.eye, img->width, img->height, sc, S_EYE_ACT, fr->pool)) return -1;
+    if (active_init(&sl.eye_act, sl.eye, sl.eye_rows, img->height, sc, S_EYE_ACT, fr->pool)) return -1;
     st->light_bytes = (size_t)sl.lw * sl.lh * (sizeof(slice_ray) + (size_t)sl.channels * (sl.tmp ? 2 : 1) * sizeof(float));
 
     int rc = 0;
