@@ -56,14 +56,21 @@ add_library(umbra STATIC
   src/image.c src/demo.c
   src/io/load.c src/io/raw.c src/io/nrrd.c src/io/mhd.c
   src/io/helpers.c src/io/base64.c src/io/nifti.c src/io/vti.c src/io/vtk.c
-  src/io/dicom.cpp src/io/tiff.c src/io/vvd.c src/io/dat.c src/io/nrrd_write.c)
+  src/io/dicom_spawn.c src/io/tiff.c src/io/vvd.c src/io/dat.c src/io/nrrd_write.c)
 target_include_directories(umbra PUBLIC include PRIVATE src ${CJSON_INCLUDE_DIR} ${TEEM_INCLUDE_DIR}
-                           ${NIFTI_INCLUDE_DIR} ${EXPAT_INCLUDE_DIR} ${TIFF_INCLUDE_DIR} ${GDCM_INCLUDE_DIR})
+                           ${NIFTI_INCLUDE_DIR} ${EXPAT_INCLUDE_DIR} ${TIFF_INCLUDE_DIR})
 target_link_libraries(umbra PRIVATE PNG::PNG ZLIB::ZLIB ${CJSON_LIBRARY} ${TEEM_LIBRARY}
                       ${NIFTI_LIBRARY} ${ZNZ_LIBRARY} ${EXPAT_LIBRARY} ${TIFF_LIBRARY}
-                      ${GDCM_MSFF_LIBRARY} ${GDCM_DSED_LIBRARY} ${GDCM_COMMON_LIBRARY}
                       PUBLIC Threads::Threads m)
-target_compile_definitions(umbra PRIVATE _FILE_OFFSET_BITS=64 _POSIX_C_SOURCE=200809L)
+target_compile_definitions(umbra PRIVATE _FILE_OFFSET_BITS=64 _POSIX_C_SOURCE=200809L
+                           UMBRA_DICOM_READER_PATH="$<TARGET_FILE:umbra_dicom_reader>")
+# GDCM only in the DICOM reader program (src/io/dicom_wire.h says why):
+# linking it costs every process ~55 ms at start.
+add_executable(umbra_dicom_reader src/io/dicom_reader.c src/io/dicom.cpp)
+target_include_directories(umbra_dicom_reader PRIVATE src ${GDCM_INCLUDE_DIR})
+target_link_libraries(umbra_dicom_reader PRIVATE umbra ${GDCM_MSFF_LIBRARY} ${GDCM_DSED_LIBRARY}
+                      ${GDCM_COMMON_LIBRARY})
+target_compile_definitions(umbra_dicom_reader PRIVATE _FILE_OFFSET_BITS=64 _POSIX_C_SOURCE=200809L)
 # The vector kernels alone are compiled for AVX2 and AVX-512F (never with
 # FMA or contraction, so that they round as the scalar code does); they
 # run only where the CPU has the instructions (src/simd.c).
@@ -79,6 +86,7 @@ set_source_files_properties(src/macrocell.c PROPERTIES COMPILE_OPTIONS "-ftree-v
 add_executable(umbra_tool tools/umbra.c tools/scene.c)
 set_target_properties(umbra_tool PROPERTIES OUTPUT_NAME umbra)
 target_link_libraries(umbra_tool PRIVATE umbra ${CJSON_LIBRARY})
+add_dependencies(umbra_tool umbra_dicom_reader)   # umbra runs it to read DICOM
 target_include_directories(umbra_tool PRIVATE ${CJSON_INCLUDE_DIR})
 target_compile_definitions(umbra_tool PRIVATE _POSIX_C_SOURCE=200809L)
 # umbra view (tools/view*.c): with SDL2 (Debian's libsdl2-dev) the interactive

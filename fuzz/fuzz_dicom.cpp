@@ -2,11 +2,12 @@
  * several separated by FUZZ_NEXT_FILE (a series); they are written into a
  * folder of their own and loaded (the file, or the folder for a series).
  *
- * The real reader (src/io/dicom.cpp) runs GDCM in a child process, so that
- * GDCM's assertions and crashes become error messages; a fuzzer cannot see
- * coverage or memory errors in a child. So this target compiles dicom.cpp
- * into itself and replaces umbra_read_dicom with an in-process call of the
- * same read_series() the child runs. A GDCM assertion (abort) is what the
+ * The real reader runs GDCM in a program of its own (umbra_dicom_reader,
+ * src/io/dicom.cpp; see src/io/dicom_wire.h), so that GDCM's assertions and
+ * crashes become error messages; a fuzzer cannot see coverage or memory
+ * errors in a child process. So this target compiles dicom.cpp into itself
+ * and replaces umbra_read_dicom with an in-process call of the same
+ * read_series() the reader program runs. A GDCM assertion (abort) is what the
  * isolation exists for: it is counted and the input treated as refused
  * (run this target with -detect_leaks=0: such an escape leaks GDCM's
  * objects). Any other crash or sanitizer report is a finding. */

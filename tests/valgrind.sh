@@ -60,12 +60,17 @@ pass=0; fail=0
 run() {
   name=$1; shift
   start=$(date +%s)
+  rm -f "$tmp"/vg.*.log
+  # --trace-children: DICOM series are read by a program of umbra's own
+  # (umbra_dicom_reader), which memcheck then checks too (a log per pid;
+  # its exit status does not reach umbra's once it has answered).
   if valgrind -q --error-exitcode=99 --leak-check=full --errors-for-leak-kinds=definite,possible \
-       ${VALGRIND_ARGS:-} --log-file="$tmp/vg.log" "$umbra" "$@" -o "$tmp/out.png" --size 24x16 --threads 2 --quiet \
-       > "$tmp/stdout" 2> "$tmp/stderr"; then
+       --trace-children=yes ${VALGRIND_ARGS:-} --log-file="$tmp/vg.%p.log" \
+       "$umbra" "$@" -o "$tmp/out.png" --size 24x16 --threads 2 --quiet > "$tmp/stdout" 2> "$tmp/stderr" &&
+     ! grep -q . "$tmp"/vg.*.log; then           # -q: a log has lines only for errors
     pass=$((pass+1)); echo "ok   $name ($(( $(date +%s) - start )) s)"
   else
-    fail=$((fail+1)); echo "FAIL $name (exit $?)"; cat "$tmp/stderr" "$tmp/vg.log" | head -40
+    fail=$((fail+1)); echo "FAIL $name (exit $?)"; cat "$tmp/stderr" "$tmp"/vg.*.log | head -40
   fi
 }
 run raw render "$tmp/v.raw" --raw 4,3,2,uint8

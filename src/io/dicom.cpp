@@ -1,5 +1,5 @@
-/* dicom.cpp -- DICOM series through GDCM: the C++ bridge behind
- * umbra_read_dicom().
+/* dicom.cpp -- DICOM series through GDCM: the reader program's C++ part
+ * (umbra_dicom_serve; umbra_read_dicom runs the program, see dicom_wire.h).
  *
  * path is a folder, or any one file of the series (then its folder is
  * searched for the other slices of the same SeriesInstanceUID). Files are
@@ -20,6 +20,7 @@
  * A single multi-frame file is read as one volume with GDCM's geometry. */
 extern "C" {
 #include "io.h"
+#include "dicom_wire.h"
 }
 
 #if defined(__GNUC__)
@@ -39,9 +40,7 @@ extern "C" {
 
 #include <dirent.h>
 #include <fcntl.h>
-#include <signal.h>
 #include <sys/resource.h>
-#include <sys/wait.h>
 #include <unistd.h>
 #include <strings.h>
 #include <sys/stat.h>
@@ -566,19 +565,7 @@ umbra_volume *read_series(const char *path, const umbra_load_options *opt, std::
     return out;
 }
 
-/* ---- isolation ----
- * GDCM is built with assertions on (Debian's build), and its parsers and
- * codecs abort, or worse, on some malformed files. So the series is read
- * in a child process: a crash there becomes an error message here. The
- * child sends frames through a pipe: 'W' warning text, then 'V' (the
- * volume's header and voxels) or 'E' (the error message). */
-
-struct wire_header {
-    int32_t type;
-    int32_t pad;
-    int64_t dims[3];
-    double spacing[3], origin[3], directions[9];
-};
+/* ---- the answer (dicom_wire.h) ---- */
 
 bool write_all(int fd, const void *data, size_t n)
 {
@@ -591,21 +578,6 @@ bool write_all(int fd, const void *data, size_t n)
         n -= (size_t)w;
     }
     return true;
-}
-
-/* 1 all read, 0 end of file before any byte, -1 error or short. */
-int read_all(int fd, void *data, size_t n)
-{
-    char *p = static_cast<char *>(data);
-    size_t done = 0;
-    while (done < n) {
-        ssize_t r = read(fd, p + done, n - done > (1u << 30) ? (1u << 30) : n - done);
-        if (r < 0 && errno == EINTR) continue;
-        if (r < 0) return -1;
-        if (r == 0) return done ? -1 : 0;
-        done += (size_t)r;
-    }
-    return 1;
 }
 
 bool send_frame(int fd, char kind, const void *a, size_t na, const void *b, size_t nb)
@@ -665,14 +637,11 @@ void limit_memory(const char *path)
 #endif
 }
 
-[[noreturn]] void child(int fd, const char *path, const umbra_load_options *opt)
+} // namespace
+
+extern "C" void umbra_dicom_serve(int fd, const char *path, const umbra_load_options *opt)
 {
-    /* Leave the parent's signal handlers (which remove its temporary
-     * files) and its stderr alone; messages go through the pipe. */
-    signal(SIGINT, SIG_DFL);
-    signal(SIGTERM, SIG_DFL);
-    signal(SIGHUP, SIG_DFL);
-    signal(SIGPIPE, SIG_DFL);
+    /* Messages go through the pipe, GDCM's own nowhere. */
     int devnull = open("/dev/null", O_WRONLY);
     if (devnull >= 0) dup2(devnull, 2);
     gdcm::Trace::SetDebug(false);
@@ -697,7 +666,7 @@ void limit_memory(const char *path)
     }
     for (const auto &w : warnings) send_frame(fd, 'W', w.data(), w.size(), NULL, 0);
     if (vol) {
-        wire_header h;
+        dicom_wire_header h;
         memset(&h, 0, sizeof h);
         h.type = vol->type;
         for (int a = 0; a < 3; a++) {
@@ -711,88 +680,5 @@ void limit_memory(const char *path)
         send_frame(fd, 'E', err.data(), err.size(), NULL, 0);
     }
     close(fd);
-    _exit(0);       /* no atexit handlers: they belong to the parent */
-}
-
-umbra_volume *receive(int fd, const char *path, const umbra_load_options *opt, bool *got_answer)
-{
-    umbra_volume *vol = NULL;
-    for (;;) {
-        char kind;
-        uint64_t len;
-        int r = read_all(fd, &kind, 1);
-        if (r <= 0) break;
-        if (read_all(fd, &len, sizeof len) != 1) break;
-        if (kind == 'W' || kind == 'E') {
-            if (len > 65536) break;
-            std::string text(len, '\0');
-            if (len && read_all(fd, &text[0], len) != 1) break;
-            if (kind == 'W') {
-                if (!opt->quiet) fprintf(stderr, "umbra: warning: %s\n", text.c_str());
-            } else {
-                umbra_error_set("%s", text.c_str());
-                *got_answer = true;
-            }
-        } else if (kind == 'V' && !vol) {
-            wire_header h;
-            if (len < sizeof h || read_all(fd, &h, sizeof h) != 1) break;
-            if (h.type < 0 || h.type >= UMBRA_TYPE_COUNT) break;
-            int64_t bytes = umbra_io_volume_bytes(path, h.dims, (umbra_type)h.type);
-            if (bytes < 0 || len - sizeof h != (uint64_t)bytes) break;
-            vol = umbra_volume_new((umbra_type)h.type, h.dims);
-            if (!vol) { umbra_error_prefix(path); *got_answer = true; return NULL; }
-            if (read_all(fd, vol->data, (size_t)bytes) != 1) { umbra_volume_free(vol); vol = NULL; break; }
-            for (int a = 0; a < 3; a++) {
-                vol->spacing[a] = h.spacing[a];
-                vol->origin[a] = h.origin[a];
-                for (int c = 0; c < 3; c++) vol->directions[a][c] = h.directions[3 * a + c];
-            }
-            *got_answer = true;
-        } else break;
-    }
-    return vol;
-}
-
-} // namespace
-
-extern "C" umbra_volume *umbra_read_dicom(const char *path, const umbra_load_options *opt)
-{
-    int fds[2];
-    if (pipe(fds) != 0) {
-        umbra_error_set("'%s': cannot start the DICOM reader: %s", path, strerror(errno));
-        return NULL;
-    }
-    fflush(stdout);
-    fflush(stderr);
-    pid_t pid = fork();
-    if (pid < 0) {
-        close(fds[0]);
-        close(fds[1]);
-        umbra_error_set("'%s': cannot start the DICOM reader: %s", path, strerror(errno));
-        return NULL;
-    }
-    if (pid == 0) {
-        close(fds[0]);
-        child(fds[1], path, opt);
-    }
-    close(fds[1]);
-    bool answered = false;
-    umbra_volume *vol = NULL;
-    try {
-        vol = receive(fds[0], path, opt, &answered);
-    } catch (...) {
-        umbra_error_set("out of memory reading '%s'", path);
-        answered = true;
-    }
-    close(fds[0]);
-    int status = 0;
-    while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {}
-    if (!answered) {
-        if (WIFSIGNALED(status))
-            umbra_error_set("'%s': GDCM crashed reading the series (signal %d): one of its files is malformed",
-                            path, WTERMSIG(status));
-        else
-            umbra_error_set("'%s': the DICOM reader stopped without an answer", path);
-    }
-    return vol;
+    _exit(0);
 }

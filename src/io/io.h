@@ -14,9 +14,12 @@ umbra_volume *umbra_read_nifti(const char *path, const umbra_load_options *opt);
 /* VTK XML ImageData .vti (vti.c) and legacy STRUCTURED_POINTS .vtk (vtk.c). */
 umbra_volume *umbra_read_vti(const char *path, const umbra_load_options *opt);
 umbra_volume *umbra_read_vtk(const char *path, const umbra_load_options *opt);
-/* A DICOM series through GDCM (dicom.cpp): path is a folder or any one
- * file of the series. */
+/* A DICOM series through GDCM: path is a folder or any one file of the
+ * series. umbra_read_dicom (dicom_spawn.c) runs the reader program, whose
+ * umbra_dicom_serve (dicom.cpp) reads the series and answers on fd (see
+ * dicom_wire.h); it does not return. */
 umbra_volume *umbra_read_dicom(const char *path, const umbra_load_options *opt);
+void umbra_dicom_serve(int fd, const char *path, const umbra_load_options *opt);
 /* A multi-page TIFF, or a folder of TIFFs in natural name order (tiff.c). */
 umbra_volume *umbra_read_tiff(const char *path, const umbra_load_options *opt);
 /* Number of .tif/.tiff files directly in folder path (0 if none or unreadable). */

@@ -1,0 +1,23 @@
+/* dicom_reader.c -- umbra_dicom_reader, the program that reads DICOM
+ * series with GDCM for umbra_read_dicom (see dicom_wire.h): run as
+ * `umbra_dicom_reader PATH QUIET HAVE_SPACING`, it answers on its
+ * standard output. */
+#include "io.h"
+
+#include <stdio.h>
+#include <unistd.h>
+
+int main(int argc, char **argv)
+{
+    if (argc != 4) {
+        fprintf(stderr, "usage: umbra_dicom_reader PATH QUIET HAVE_SPACING\n"
+                        "(umbra runs it to read DICOM series; see src/io/dicom_wire.h)\n");
+        return 2;
+    }
+    umbra_load_options opt;
+    umbra_load_options_default(&opt);
+    opt.quiet = argv[2][0] == '1';
+    opt.have_spacing = argv[3][0] == '1';
+    umbra_dicom_serve(STDOUT_FILENO, argv[1], &opt);
+    return 0;
+}

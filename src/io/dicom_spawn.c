@@ -1,0 +1,155 @@
+/* dicom_spawn.c -- umbra_read_dicom: runs the DICOM reader program on the
+ * series (dicom.cpp, see dicom_wire.h for why it is a program of its own)
+ * and reads its answer. */
+#include "io.h"
+#include "dicom_wire.h"
+
+#include <errno.h>
+#include <limits.h>
+#include <spawn.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+extern char **environ;
+
+/* Where the build put the reader (CMake defines it). */
+#ifndef UMBRA_DICOM_READER_PATH
+#define UMBRA_DICOM_READER_PATH "umbra_dicom_reader"
+#endif
+
+enum { READER_PATH_MAX = PATH_MAX + 32 };
+
+/* The reader: $UMBRA_DICOM_READER, else umbra_dicom_reader beside the
+ * running program, else where the build put it. */
+static void reader_path(char out[READER_PATH_MAX])
+{
+    const char *env = getenv("UMBRA_DICOM_READER");
+    if (env && *env) {
+        snprintf(out, READER_PATH_MAX, "%s", env);
+        return;
+    }
+    char exe[PATH_MAX];
+    ssize_t n = readlink("/proc/self/exe", exe, sizeof exe - 1);
+    char *slash = n > 0 ? (exe[n] = '\0', strrchr(exe, '/')) : NULL;
+    if (slash) {
+        *slash = '\0';
+        snprintf(out, READER_PATH_MAX, "%s/umbra_dicom_reader", exe);
+        if (access(out, X_OK) == 0) return;
+    }
+    snprintf(out, READER_PATH_MAX, "%s", UMBRA_DICOM_READER_PATH);
+}
+
+/* 1 all read, 0 end of file before any byte, -1 error or short. */
+static int read_all(int fd, void *data, size_t n)
+{
+    char *p = data;
+    size_t done = 0;
+    while (done < n) {
+        ssize_t r = read(fd, p + done, n - done > (1u << 30) ? (1u << 30) : n - done);
+        if (r < 0 && errno == EINTR) continue;
+        if (r < 0) return -1;
+        if (r == 0) return done ? -1 : 0;
+        done += (size_t)r;
+    }
+    return 1;
+}
+
+/* The reader's frames: warnings printed (unless quiet), the volume, or its
+ * error message set. *answered: a volume or an error came. */
+static umbra_volume *receive(int fd, const char *path, const umbra_load_options *opt, int *answered)
+{
+    umbra_volume *vol = NULL;
+    char *text = NULL;
+    for (;;) {
+        char kind;
+        uint64_t len;
+        if (read_all(fd, &kind, 1) != 1 || read_all(fd, &len, sizeof len) != 1) break;
+        if (kind == 'W' || kind == 'E') {
+            if (len > DICOM_WIRE_TEXT_MAX) break;
+            if (!text && !(text = malloc(DICOM_WIRE_TEXT_MAX + 1))) break;
+            if (len && read_all(fd, text, (size_t)len) != 1) break;
+            text[len] = '\0';
+            if (kind == 'W') {
+                if (!opt->quiet) fprintf(stderr, "umbra: warning: %s\n", text);
+                continue;
+            }
+            umbra_error_set("%s", text);
+            *answered = 1;
+        } else if (kind == 'V' && !vol) {
+            dicom_wire_header h;
+            if (len < sizeof h || read_all(fd, &h, sizeof h) != 1) break;
+            if (h.type < 0 || h.type >= UMBRA_TYPE_COUNT) break;
+            int64_t bytes = umbra_io_volume_bytes(path, h.dims, (umbra_type)h.type);
+            if (bytes < 0 || len - sizeof h != (uint64_t)bytes) break;
+            if (!(vol = umbra_volume_new((umbra_type)h.type, h.dims))) {
+                umbra_error_prefix(path);
+                *answered = 1;
+                break;
+            }
+            if (read_all(fd, vol->data, (size_t)bytes) != 1) {
+                umbra_volume_free(vol);
+                vol = NULL;
+                break;
+            }
+            for (int a = 0; a < 3; a++) {
+                vol->spacing[a] = h.spacing[a];
+                vol->origin[a] = h.origin[a];
+                for (int c = 0; c < 3; c++) vol->directions[a][c] = h.directions[3 * a + c];
+            }
+            *answered = 1;
+        } else {
+            break;
+        }
+    }
+    free(text);
+    return vol;
+}
+
+umbra_volume *umbra_read_dicom(const char *path, const umbra_load_options *opt)
+{
+    char reader[READER_PATH_MAX];
+    reader_path(reader);
+    char quiet[] = "0", have_spacing[] = "1";
+    quiet[0] = opt->quiet ? '1' : '0';
+    have_spacing[0] = opt->have_spacing ? '1' : '0';
+    char *argv[] = {reader, (char *)path, quiet, have_spacing, NULL};
+
+    int fds[2];
+    if (pipe(fds) != 0) {
+        umbra_error_set("'%s': cannot start the DICOM reader: %s", path, strerror(errno));
+        return NULL;
+    }
+    posix_spawn_file_actions_t fa;
+    posix_spawn_file_actions_init(&fa);
+    posix_spawn_file_actions_addclose(&fa, fds[0]);
+    posix_spawn_file_actions_adddup2(&fa, fds[1], STDOUT_FILENO);
+    posix_spawn_file_actions_addclose(&fa, fds[1]);
+    fflush(stdout);
+    fflush(stderr);
+    pid_t pid;
+    int rc = posix_spawn(&pid, reader, &fa, NULL, argv, environ);
+    posix_spawn_file_actions_destroy(&fa);
+    close(fds[1]);
+    if (rc != 0) {
+        close(fds[0]);
+        umbra_error_set("'%s': cannot run the DICOM reader %s: %s (build it, or set UMBRA_DICOM_READER to its path)", path, reader,
+                        strerror(rc));
+        return NULL;
+    }
+    int answered = 0;
+    umbra_volume *vol = receive(fds[0], path, opt, &answered);
+    close(fds[0]);
+    int status = 0;
+    while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {}
+    if (!answered) {
+        if (WIFSIGNALED(status))
+            umbra_error_set("'%s': GDCM crashed reading the series (signal %d): one of its files is malformed", path,
+                            WTERMSIG(status));
+        else
+            umbra_error_set("'%s': the DICOM reader %s stopped without an answer", path, reader);
+    }
+    return vol;
+}
