@@ -83,23 +83,26 @@ endif()
 # instead of 15.
 set_source_files_properties(src/macrocell.c PROPERTIES COMPILE_OPTIONS "-ftree-vectorize")
 
-add_executable(umbra_tool tools/umbra.c tools/scene.c)
+add_executable(umbra_tool tools/umbra.c tools/scene.c tools/view.c)
 set_target_properties(umbra_tool PROPERTIES OUTPUT_NAME umbra)
 target_link_libraries(umbra_tool PRIVATE umbra ${CJSON_LIBRARY})
 add_dependencies(umbra_tool umbra_dicom_reader)   # umbra runs it to read DICOM
-target_include_directories(umbra_tool PRIVATE ${CJSON_INCLUDE_DIR})
+target_include_directories(umbra_tool PRIVATE src ${CJSON_INCLUDE_DIR})
 target_compile_definitions(umbra_tool PRIVATE _POSIX_C_SOURCE=200809L)
 # umbra view (tools/view*.c): with SDL2 (Debian's libsdl2-dev) the interactive
-# viewer, without it a command that says so.
-target_sources(umbra_tool PRIVATE tools/view.c)
+# viewer, a program of its own (umbra_viewer: the same command line, see
+# tools/view.h) that umbra view runs; without SDL2 a command that says so.
 find_package(PkgConfig QUIET)
 if(PKG_CONFIG_FOUND)
   pkg_check_modules(SDL2 QUIET IMPORTED_TARGET sdl2)
 endif()
 if(SDL2_FOUND)
-  target_sources(umbra_tool PRIVATE tools/view_render.c)
-  target_link_libraries(umbra_tool PRIVATE PkgConfig::SDL2)
-  target_compile_definitions(umbra_tool PRIVATE UMBRA_HAVE_SDL2)
+  add_executable(umbra_viewer tools/umbra.c tools/scene.c tools/view.c tools/view_render.c)
+  target_link_libraries(umbra_viewer PRIVATE umbra ${CJSON_LIBRARY} PkgConfig::SDL2)
+  target_include_directories(umbra_viewer PRIVATE src ${CJSON_INCLUDE_DIR})
+  target_compile_definitions(umbra_viewer PRIVATE _POSIX_C_SOURCE=200809L UMBRA_HAVE_SDL2)
+  target_compile_definitions(umbra_tool PRIVATE UMBRA_VIEWER_PATH="$<TARGET_FILE:umbra_viewer>")
+  add_dependencies(umbra_tool umbra_viewer)
   set(UMBRA_HAVE_SDL2 ON)
 else()
   message(STATUS "SDL2 not found: umbra view is left out (install libsdl2-dev)")

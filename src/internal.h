@@ -68,6 +68,12 @@ void *umbra_alloc_big(size_t bytes);   /* smaller ones: 64-byte aligned */
  * (0.23-0.26 -> 0.16-0.19 s wall). */
 void *umbra_zalloc_big(size_t bytes);
 
+/* ---- umbra's helper programs (util.c) ---- */
+/* Where helper program `name` is (the DICOM reader, the viewer: see
+ * src/io/dicom_wire.h, tools/view.h): $env if set, else `name` beside the
+ * running program, else `built` (the path the build gave it). */
+void umbra_find_program(const char *env, const char *name, const char *built, char *out, size_t n);
+
 /* ---- scratch buffers kept between frames (util.c) ---- */
 /* A renderer keeps its per-frame work arrays (tens of megabytes for the
  * slicer) from one frame to the next: fresh pages cost a page fault each,

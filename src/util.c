@@ -97,6 +97,24 @@ void *umbra_zalloc_big(size_t bytes)
     return p;
 }
 
+void umbra_find_program(const char *env, const char *name, const char *built, char *out, size_t n)
+{
+    const char *e = getenv(env);
+    if (e && *e) {
+        snprintf(out, n, "%s", e);
+        return;
+    }
+    char exe[4096];
+    ssize_t len = readlink("/proc/self/exe", exe, sizeof exe - 1);
+    char *slash = len > 0 ? (exe[len] = '\0', strrchr(exe, '/')) : NULL;
+    if (slash) {
+        *slash = '\0';
+        snprintf(out, n, "%s/%s", exe, name);
+        if (access(out, X_OK) == 0) return;
+    }
+    snprintf(out, n, "%s", built);
+}
+
 void *umbra_scratch_get(umbra_scratch *s, int slot, size_t bytes, const char *what)
 {
     if (bytes == 0) bytes = 1;

@@ -5,7 +5,7 @@
 # existing one) and that PNG is byte for byte what umbra render writes with
 # the options the viewer prints; the window shows those very pixels; q
 # closes it with exit status 0. Also a scripted run (--script, --frame-log)
-# and the load error. Exits 77 (skipped) without SDL2 or without Xvfb,
+# and the load error, and the error without the viewer program. Exits 77 (skipped) without SDL2 or without Xvfb,
 # xdotool, ImageMagick or python3.
 umbra="$1"
 have_sdl="$2"
@@ -54,6 +54,12 @@ raw="--raw 64,56,48,uint8 --spacing 1,1,1.2"
 ok '[ $rc -eq 1 ] && [ "$(wc -l < "$tmp/err_view")" -eq 1 ] && [ ! -s "$tmp/out" ]' "a missing file: one line on stderr, exit 1"
 ok '[ "$(sed "s/^umbra view: //" "$tmp/err_view")" = "$(sed "s/^umbra render: //" "$tmp/err_render")" ]' \
    "the load error is umbra render's"
+
+# The viewer is a program of its own that umbra view runs: without it, one
+# clear error.
+UMBRA_VIEWER=/nonexistent/umbra_viewer "$umbra" view "$vol" $raw > "$tmp/out" 2> "$tmp/err_noviewer"; rc=$?
+ok '[ $rc -eq 1 ] && [ "$(wc -l < "$tmp/err_noviewer")" -eq 1 ] && grep -q "cannot run the viewer /nonexistent/umbra_viewer" "$tmp/err_noviewer"' \
+   "without its viewer program, umbra view says so in one line"
 
 # A virtual X server on a free display (Xvfb picks it: -displayfd).
 Xvfb -displayfd 3 -screen 0 640x480x24 -nolisten tcp 3> "$tmp/display" > "$tmp/xvfb.log" 2>&1 &

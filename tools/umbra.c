@@ -2,6 +2,7 @@
  * presets. Every failure prints one sentence to stderr and exits 1; an
  * output file is only ever replaced whole. */
 #include "umbra.h"
+#include "internal.h"   /* umbra_find_program */
 #include "scene.h"
 #include "view.h"
 
@@ -592,6 +593,9 @@ static int cmd_presets(void)
 }
 
 static int run_command(const char *cmd, int argc, char **argv);
+#ifdef UMBRA_VIEWER_PATH
+static int run_viewer(char **argv);
+#endif
 
 #ifdef UMBRA_NO_MAIN
 #define main umbra_cli_main      /* compiled, but not the program's main */
@@ -610,6 +614,9 @@ int main(int argc, char **argv)
     static char name[64];
     snprintf(name, sizeof name, "umbra %s", cmd);
     prog_cmd = name;
+#ifdef UMBRA_VIEWER_PATH
+    if (!strcmp(cmd, "view")) return run_viewer(argv);
+#endif
 
     /* Expand --scene files in place and take --save-scene out. */
     scene_args ex = {0};
@@ -635,6 +642,18 @@ int main(int argc, char **argv)
     scene_args_free(&ex);
     return rc;
 }
+
+#ifdef UMBRA_VIEWER_PATH
+/* umbra view: the viewer program in this one's place (see view.h). */
+static int run_viewer(char **argv)
+{
+    char path[4096 + 32];
+    umbra_find_program("UMBRA_VIEWER", "umbra_viewer", UMBRA_VIEWER_PATH, path, sizeof path);
+    argv[0] = path;
+    execv(path, argv);
+    return fail("cannot run the viewer %s: %s (build it, or set UMBRA_VIEWER to its path)", path, strerror(errno));
+}
+#endif
 
 static int run_command(const char *cmd, int argc, char **argv)
 {

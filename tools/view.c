@@ -6,7 +6,8 @@
  * font, the transfer-function strip) is drawn into one buffer on the CPU
  * and shown through one streaming texture.
  *
- * Without SDL2 at build time the command only says so. */
+ * Without SDL2 (the umbra program, see view.h; any build without
+ * libsdl2-dev) this is a command that says so. */
 #include "view.h"
 
 #ifndef UMBRA_HAVE_SDL2

@@ -2,7 +2,12 @@
  * events, overlay, TF strip; tools/view_render.c: the render workers).
  * The command line is parsed by tools/umbra.c exactly as umbra render
  * parses it (cli_view_setup); the viewer takes out its own options
- * (--script, --frame-log) first. */
+ * (--script, --frame-log) first.
+ *
+ * The viewer is a program of its own, umbra_viewer: tools/umbra.c built
+ * with these files and SDL2. The umbra program does not link SDL2 (it and
+ * the ~40 libraries it loads cost every process ~15 ms at start); its
+ * `umbra view` runs umbra_viewer in its place with the same arguments. */
 #ifndef UMBRA_VIEW_H
 #define UMBRA_VIEW_H
 

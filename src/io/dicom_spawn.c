@@ -22,26 +22,6 @@ extern char **environ;
 
 enum { READER_PATH_MAX = PATH_MAX + 32 };
 
-/* The reader: $UMBRA_DICOM_READER, else umbra_dicom_reader beside the
- * running program, else where the build put it. */
-static void reader_path(char out[READER_PATH_MAX])
-{
-    const char *env = getenv("UMBRA_DICOM_READER");
-    if (env && *env) {
-        snprintf(out, READER_PATH_MAX, "%s", env);
-        return;
-    }
-    char exe[PATH_MAX];
-    ssize_t n = readlink("/proc/self/exe", exe, sizeof exe - 1);
-    char *slash = n > 0 ? (exe[n] = '\0', strrchr(exe, '/')) : NULL;
-    if (slash) {
-        *slash = '\0';
-        snprintf(out, READER_PATH_MAX, "%s/umbra_dicom_reader", exe);
-        if (access(out, X_OK) == 0) return;
-    }
-    snprintf(out, READER_PATH_MAX, "%s", UMBRA_DICOM_READER_PATH);
-}
-
 /* 1 all read, 0 end of file before any byte, -1 error or short. */
 static int read_all(int fd, void *data, size_t n)
 {
@@ -111,7 +91,7 @@ static umbra_volume *receive(int fd, const char *path, const umbra_load_options 
 umbra_volume *umbra_read_dicom(const char *path, const umbra_load_options *opt)
 {
     char reader[READER_PATH_MAX];
-    reader_path(reader);
+    umbra_find_program("UMBRA_DICOM_READER", "umbra_dicom_reader", UMBRA_DICOM_READER_PATH, reader, sizeof reader);
     char quiet[] = "0", have_spacing[] = "1";
     quiet[0] = opt->quiet ? '1' : '0';
     have_spacing[0] = opt->have_spacing ? '1' : '0';
