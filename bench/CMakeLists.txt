@@ -9,7 +9,9 @@ target_include_directories(umbra_bench PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_compile_definitions(umbra_bench PRIVATE
   _POSIX_C_SOURCE=200809L
   UMBRA_SHARED_DATA="${UMBRA_BENCH_SHARED_DATA}"
-  UMBRA_BENCH_BUILD="$<IF:$<BOOL:$<CONFIG>>,$<CONFIG>,none>")
+  UMBRA_BENCH_BUILD="$<IF:$<BOOL:$<CONFIG>>,$<CONFIG>,none>"
+  UMBRA_BENCH_TOOL="$<TARGET_FILE:umbra_tool>")
+add_dependencies(umbra_bench umbra_tool)   # the cli scene runs it
 
 # Smoke test: the bench compiles and runs. Timings are printed, never asserted.
 # (add_test is a no-op unless testing is enabled, as include(CTest) does.)

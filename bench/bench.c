@@ -13,7 +13,12 @@
  *
  * The roofline microbenchmark uses the library's internal samplers
  * (src/render.h), the exact functions the renderers call: the scalar one
- * per sample and, where the CPU has them, the vector kernels. */
+ * per sample and, where the CPU has them, the vector kernels.
+ *
+ * The cli scene runs the umbra program itself, a process per render, on
+ * B1's scene written to a temporary folder: what one `umbra render` costs
+ * from start to PNG. */
+#define _DEFAULT_SOURCE        /* wait4: a child's own peak RSS */
 #include "render.h"
 #include "umbra.h"
 
@@ -25,15 +30,24 @@
 #ifdef __GLIBC__
 #include <malloc.h>
 #endif
+#include <fcntl.h>
+#include <spawn.h>
 #include <sys/resource.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
 #include <time.h>
+#include <unistd.h>
+
+extern char **environ;
 
 #ifndef UMBRA_SHARED_DATA
 #define UMBRA_SHARED_DATA "../shared/data"
 #endif
 #ifndef UMBRA_BENCH_BUILD
 #define UMBRA_BENCH_BUILD "unknown"
+#endif
+#ifndef UMBRA_BENCH_TOOL
+#define UMBRA_BENCH_TOOL "umbra"         /* the umbra program (CMake gives its path) */
 #endif
 
 enum { MAX_THREAD_COUNTS = 8, MAX_RUNS = 1000 };
@@ -412,7 +426,7 @@ static int bench_row(const char *scene, const char *method, const umbra_volume *
  * DIR/b1_tf.json (ParaView colour-map JSON of tf8) and DIR/b1_camera.json
  * (the options of a B1 row and the camera and light umbra derives from
  * them). Returns 0, or 1 with a message. */
-static int dump_b1(const bench_options *bo, const char *dir)
+static int dump_b1(const bench_options *bo, const char *dir, int quiet)
 {
     char path[1024];
     int rc = 1;
@@ -480,14 +494,101 @@ static int dump_b1(const bench_options *bo, const char *dir)
 #undef V3
     if (fclose(f)) { f = NULL; fprintf(stderr, "umbra_bench: cannot write %s\n", path); goto done; }
     f = NULL;
-    printf("umbra_bench: wrote %s/b1.raw (%lld^3 uint8), %s/b1_tf.json, %s/b1_camera.json\n", dir,
-           (long long)bo->n, dir, dir);
+    if (!quiet)
+        printf("umbra_bench: wrote %s/b1.raw (%lld^3 uint8), %s/b1_tf.json, %s/b1_camera.json\n", dir,
+               (long long)bo->n, dir, dir);
     rc = 0;
 done:
     if (f) fclose(f);
     umbra_tf_free(tf);
     umbra_volume_free(vol);
     return rc;
+}
+
+/* ------------------------------------- cli: one-shot umbra render runs */
+
+/* One run of the program argv[0] (its output to /dev/null): wall and CPU
+ * time (ms) and its peak RSS (MiB). 0, or -1 when it did not exit 0. */
+static int run_program(char *const argv[], double *wall, double *cpu, double *rss)
+{
+    posix_spawn_file_actions_t fa;
+    posix_spawn_file_actions_init(&fa);
+    posix_spawn_file_actions_addopen(&fa, STDOUT_FILENO, "/dev/null", O_WRONLY, 0);
+    posix_spawn_file_actions_addopen(&fa, STDERR_FILENO, "/dev/null", O_WRONLY, 0);
+    const double t0 = now_ms();
+    pid_t pid;
+    int rc = posix_spawn(&pid, argv[0], &fa, NULL, argv, environ);
+    posix_spawn_file_actions_destroy(&fa);
+    if (rc) return -1;
+    int status;
+    struct rusage ru;
+    while (wait4(pid, &status, 0, &ru) < 0)
+        if (errno != EINTR) return -1;
+    *wall = now_ms() - t0;
+    *cpu = (double)(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) * 1e3 +
+           (double)(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec) * 1e-3;
+    *rss = (double)ru.ru_maxrss / 1024.0;
+    return WIFEXITED(status) && WEXITSTATUS(status) == 0 ? 0 : -1;
+}
+
+/* Rows "cli": `umbra render` of B1's scene (written to a temporary folder
+ * as --dump writes it), a process per render after one warm-up run (the
+ * file then in the page cache), for each shadow method and thread count. */
+static void cli_scene(const bench_options *bo)
+{
+    if (access(UMBRA_BENCH_TOOL, X_OK) != 0) {
+        printf("cli   (skipped: no umbra program at %s)\n", UMBRA_BENCH_TOOL);
+        return;
+    }
+    const char *tmp = getenv("TMPDIR");
+    char dir[1024], vol[1100], tf[1100], out[1100], raw[64], size[64], view[64], threads[16];
+    snprintf(dir, sizeof dir, "%s/umbra-bench-XXXXXX", tmp && *tmp ? tmp : "/tmp");
+    if (!mkdtemp(dir)) { fprintf(stderr, "bench: cli: cannot make a temporary folder in %s\n", dir); failures++; return; }
+    snprintf(vol, sizeof vol, "%s/b1.raw", dir);
+    snprintf(tf, sizeof tf, "%s/b1_tf.json", dir);
+    snprintf(out, sizeof out, "%s/out.png", dir);
+    snprintf(raw, sizeof raw, "%d,%d,%d,uint8", bo->n, bo->n, bo->n);
+    snprintf(size, sizeof size, "%dx%d", bo->width, bo->height);
+    snprintf(view, sizeof view, "0,%g", BENCH_ELEVATION);
+    if (dump_b1(bo, dir, 1) == 0) {
+        static const char *methods[] = {"none", "halfangle", "lightvolume"};
+        for (int m = 0; m < 3; m++)
+            for (int i = 0; i < bo->nthreads; i++) {
+                snprintf(threads, sizeof threads, "%d", bo->threads[i]);
+                char *argv[] = {UMBRA_BENCH_TOOL, "render", vol, "--raw", raw, "--tf", tf, "--shadows",
+                                (char *)methods[m], "--shading", "phong", "--step", "0.5", "--view", view, "--size",
+                                size, "--threads", threads, "-o", out, NULL};
+                double t[MAX_RUNS], cpu = 0, peak = 0, c, r;
+                int ok = run_program(argv, &t[0], &c, &r) == 0;        /* warm-up */
+                meter_reset();
+                for (int k = 0; ok && k < bo->runs; k++) {
+                    ok = run_program(argv, &t[k], &c, &r) == 0;
+                    meter.wall += t[k];
+                    cpu += c;
+                    if (r > peak) peak = r;
+                }
+                meter.cpu = cpu;
+                char method[32];
+                snprintf(method, sizeof method, "%s, one-shot", methods[m]);
+                if (ok)
+                    print_row("cli", method, bo->threads[i], bo->width, bo->height, bo->runs, median_of(t, bo->runs),
+                              min_of(t, bo->runs), 0, peak,
+                              "a process per render: start, load, set up, render, write the PNG");
+                else {
+                    fprintf(stderr, "bench: cli: %s render %s failed\n", UMBRA_BENCH_TOOL, methods[m]);
+                    failures++;
+                }
+            }
+    } else {
+        failures++;
+    }
+    const char *names[] = {"b1.raw", "b1_tf.json", "b1_camera.json", "out.png"};
+    for (int k = 0; k < 4; k++) {
+        char f[1100];
+        snprintf(f, sizeof f, "%s/%s", dir, names[k]);
+        unlink(f);
+    }
+    rmdir(dir);
 }
 
 /* Renders with a new renderer each time (nothing cached), after one
@@ -632,7 +733,7 @@ static void usage(FILE *f)
     fprintf(f,
         "usage: umbra_bench [--scenes LIST] [--runs N] [--size WxH] [--threads LIST] [--quick] [--data DIR] [--png DIR]\n"
         "                   [--dump DIR]\n"
-        "  --scenes LIST   comma-separated: roof,B1,B2,B3,B3r,B4,B5,B6,B7 (default all)\n"
+        "  --scenes LIST   comma-separated: roof,B1,B2,B3,B3r,B4,B5,B6,B7,cli (default all)\n"
         "  --runs N        timed renders per row after one warm-up (default 5; 3 with --quick)\n"
         "  --size WxH      image size (default 512x512; 256x256 with --quick)\n"
         "  --threads LIST  thread counts for the scaling rows (default 1 and all cores)\n"
@@ -727,7 +828,7 @@ int main(int argc, char **argv)
     }
     bo.max_threads = 1;
     for (int i = 0; i < bo.nthreads; i++) if (bo.threads[i] > bo.max_threads) bo.max_threads = bo.threads[i];
-    if (dump_dir) return dump_b1(&bo, dump_dir);
+    if (dump_dir) return dump_b1(&bo, dump_dir, 0);
 
     char cpu[256], tl[64] = "";
     cpu_model(cpu, sizeof cpu);
@@ -1023,6 +1124,8 @@ int main(int argc, char **argv)
         umbra_tf_free(tf16);
         umbra_volume_free(v5);
     }
+
+    if (scene_wanted(&bo, "cli")) cli_scene(&bo);
 
     if (roof.samples_per_s > 0 && nb1 > 0) {
         /* Against the fastest sampler this CPU runs (the renderer's own):
