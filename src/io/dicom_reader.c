@@ -4,6 +4,7 @@
  * standard output. */
 #include "io.h"
 
+#include <fcntl.h>
 #include <stdio.h>
 #include <unistd.h>
 
@@ -18,6 +19,11 @@ int main(int argc, char **argv)
     umbra_load_options_default(&opt);
     opt.quiet = argv[2][0] == '1';
     opt.have_spacing = argv[3][0] == '1';
-    umbra_dicom_serve(STDOUT_FILENO, argv[1], &opt);
+    /* The frames go to what is standard output now; whatever a library
+     * prints there goes to /dev/null instead of into them. */
+    int fd = dup(STDOUT_FILENO), devnull = open("/dev/null", O_WRONLY);
+    if (fd < 0 || devnull < 0 || dup2(devnull, STDOUT_FILENO) < 0) return 1;
+    close(devnull);
+    umbra_dicom_serve(fd, argv[1], &opt);
     return 0;
 }
