@@ -26,8 +26,8 @@ enum { ROWS_PER_TASK = 4, SLICE_RUNS = 6 };
 
 /* The slicer's work arrays, in the renderer's scratch slots (kept between
  * frames). Event lists take six slots each, from EYE_ACT and LIGHT_ACT. */
-enum { S_EYE, S_EYE_HOT, S_EYE_UV, S_EYE_REC, S_EYE_ROWS, S_LIGHT, S_LIGHT_REC, S_LIGHT_ROWS, S_L, S_TMP,
-       S_CLIPPED, S_EYE_ACT, S_LIGHT_ACT = S_EYE_ACT + 6, S_END = S_LIGHT_ACT + 6 };
+enum { S_EYE, S_EYE_HOT, S_EYE_UV, S_EYE_REC, S_LIGHT, S_LIGHT_REC, S_L, S_TMP, S_CLIPPED, S_STAGE, S_EYE_ACT,
+       S_LIGHT_ACT = S_EYE_ACT + 6, S_END = S_LIGHT_ACT + 6 };
 _Static_assert((int)S_END <= (int)UMBRA_SCRATCH_SLOTS, "the renderer has too few scratch slots");
 
 /* The default light buffer's finest resolution (see light_buffer_setup). */
@@ -42,7 +42,8 @@ _Static_assert((int)S_END <= (int)UMBRA_SCRATCH_SLOTS, "the renderer has too few
  * Light rays need no such record: they are parallel, and their samples on
  * a slice lie evenly along each row of the light buffer. The rest
  * (slice_ray) is read only at the box's faces, where the segment is
- * clipped, and to build the event lists. */
+ * clipped. The rays' runs over non-empty cells go straight into the event
+ * lists. */
 typedef struct {
     float p0[3], dp[3];       /* index-space sample position on slice k: p0 + k dp */
     float seg;                /* length of one slice's segment on this ray */
@@ -53,19 +54,11 @@ typedef struct {
     float base[3], step[3];   /* index-space position: base + step * t */
     float t0, t1;             /* where it is inside the volume's box */
     float tk0, dtk;           /* slice k's plane is crossed at t = tk0 + k dtk */
-    int32_t kf, kl;           /* first and last slice it visits (kf > kl: none) */
-    int32_t nrun;             /* slices visited: runs over non-empty cells */
-    int32_t run_kf[SLICE_RUNS], run_kl[SLICE_RUNS];
     float ub, us, vb, vs;     /* eye rays: light-buffer texel coords at t */
-    int32_t x;                /* its pixel or texel in its row */
 } slice_ray;
 
-/* The records of a row of rays: records first .. first + n - 1, in the
- * order of their rays along the row. Only rays whose range (umbra_range_map)
- * meets a non-empty cell have one (all rays, without a map): a frame
- * first touches only those, where it touched a record for every ray. The
- * rows are placed as their set-up tasks finish. */
-typedef struct { int64_t first; int32_t n, pad; } record_row;
+/* A ray's runs of slices over non-empty cells, in slice order. */
+typedef struct { int n; int32_t kf[SLICE_RUNS], kl[SLICE_RUNS]; } slice_runs;
 
 /* Eye rays: light-buffer texel coords on slice k (interior slices). */
 typedef struct { float u0, du, v0, dv; } slice_uv;
@@ -76,19 +69,21 @@ typedef struct { float u0, du, v0, dv; } slice_uv;
  * so a slice costs what it samples, not the size of the image. */
 typedef struct { int32_t x, kf, kl; } slice_event;
 
-/* A row's progress through its events. 16 bytes, so that the rows of one
- * task (ROWS_PER_TASK = 4) fill one cache line and two workers never
- * write the same line. */
-typedef struct { int32_t entered, nactive, pad[2]; } row_state;
+/* A row's events and its progress through them. 16 bytes, so that the
+ * rows of one task (ROWS_PER_TASK = 4) fill one cache line and two workers
+ * never write the same line. */
+typedef struct { int32_t count, entered, nactive, pad; } row_state;
 
+/* The event lists. A row's set-up task places its events (start[y], as
+ * the tasks finish) and sorts them; only what is placed is touched. */
 typedef struct {
-    const slice_ray *rays;    /* the records */
-    const record_row *rows;   /* per row: its records */
-    int64_t *start;           /* per row: its first event; start[h] = total */
+    int64_t *start;           /* per row: its first event */
+    atomic_llong used;        /* events placed so far */
+    int64_t capacity;
     int32_t *first;           /* per row: the first and last slice its events visit (so */
     int32_t *last;            /* that slices skip the rows they miss), first > last: none */
     slice_event *ev;          /* each row's events sorted by kf */
-    row_state *row;           /* per row: how many events have entered, are active */
+    row_state *row;           /* per row: how many events it has, have entered, are active */
     int32_t *x, *kl;          /* per active event: its pixel or texel in the row, its last slice */
 } active_rows;
 
@@ -105,8 +100,9 @@ typedef struct {
     slice_hot *eye_hot;
     slice_uv *eye_uv;
     int32_t *eye_rec;
-    record_row *eye_rows;
     atomic_llong eye_used, light_used;  /* records placed so far */
+    slice_event *stage;             /* per worker stage_cap: a row's events before they are placed */
+    size_t stage_cap;
     active_rows eye_act, light_act;
     /* light buffer */
     int lw, lh, channels;
@@ -116,7 +112,6 @@ typedef struct {
     float *L, *tmp;                 /* light per texel (channels each), blur scratch */
     slice_ray *light;               /* records: light_rec[texel] (-1: none) */
     int32_t *light_rec;
-    record_row *light_rows;
     /* Light ray (i, j)'s sample on slice k, where its segment is whole:
      * light_p + i light_du + j light_dv + k light_dk (index space). */
     double light_p[3], light_du[3], light_dv[3], light_dk[3];
@@ -151,16 +146,15 @@ typedef struct {
  * widened. */
 typedef struct { const float *ta, *tb; int n; } raw_runs;
 
-/* Fill r for a ray org + t dir crossing slices c_k = c_top - k d; its
- * runs of non-empty cells from pre, or (NULL) found here. */
+/* Fill r for a ray org + t dir crossing slices c_k = c_top - k d, and
+ * its runs of slices (runs->n 0: it visits none); its runs of non-empty
+ * cells from pre, or (NULL) found here. */
 static void ray_setup(const slicer *sl, const double org[3], const double dir[3], double t0, double t1,
-                      int hit, int32_t nslices, slice_ray *r, slice_hot *h, const raw_runs *pre)
+                      int hit, int32_t nslices, slice_ray *r, slice_hot *h, const raw_runs *pre, slice_runs *runs)
 {
     const umbra_volume *vol = sl->fr->vol;
     double so = v3_dot(org, sl->s), sd = v3_dot(dir, sl->s);
-    r->kf = 1;
-    r->kl = 0;
-    r->nrun = 0;
+    runs->n = 0;
     r->tk0 = r->dtk = 0.f;
     h->kin = 1;
     h->kout = 0;
@@ -201,31 +195,25 @@ static void ray_setup(const slicer *sl, const double org[3], const double dir[3]
     /* Slices whose segment [t_k - seg/2, t_k + seg/2] can meet each run;
      * one extra each way, the exact overlap is checked per sample. Slice
      * order runs against t when dtk < 0: store runs in slice order. */
-    r->kf = nslices;
-    r->kl = -1;
+    int32_t kf[SLICE_RUNS], kl[SLICE_RUNS];
     for (int i = 0; i < n; i++) {
         ka = (ta[i] - 0.5 * seg - tk0) / dtk;
         kb = (tb[i] + 0.5 * seg - tk0) / dtk;
-        int32_t lo = (int32_t)MAX2(floor(MIN2(ka, kb)) - 1, 0);
-        int32_t hi = (int32_t)MIN2(ceil(MAX2(ka, kb)) + 1, nslices - 1);
         int slot = dtk > 0 ? i : n - 1 - i;
-        r->run_kf[slot] = lo;
-        r->run_kl[slot] = hi;
-        if (lo < r->kf) r->kf = lo;
-        if (hi > r->kl) r->kl = hi;
+        kf[slot] = (int32_t)MAX2(floor(MIN2(ka, kb)) - 1, 0);
+        kl[slot] = (int32_t)MIN2(ceil(MAX2(ka, kb)) + 1, nslices - 1);
     }
     /* Neighbouring runs may overlap after the extra slices: merge them. */
     int m = 0;
     for (int i = 0; i < n; i++) {
-        if (m > 0 && r->run_kf[i] <= r->run_kl[m - 1] + 1) {
-            if (r->run_kl[i] > r->run_kl[m - 1]) r->run_kl[m - 1] = r->run_kl[i];
+        if (m > 0 && kf[i] <= runs->kl[m - 1] + 1) {
+            if (kl[i] > runs->kl[m - 1]) runs->kl[m - 1] = kl[i];
             continue;
         }
-        r->run_kf[m] = r->run_kf[i];
-        r->run_kl[m] = r->run_kl[i];
-        m++;
+        runs->kf[m] = kf[i];
+        runs->kl[m++] = kl[i];
     }
-    r->nrun = m;
+    runs->n = m;
 }
 
 /* Light buffer bilinear lookup at texel coordinates (u, v), clamped to the
@@ -304,84 +292,54 @@ static int by_first_slice(const void *a, const void *b)
     return (ka > kb) - (ka < kb);
 }
 
-/* Row y's event count (in start[y + 1], for now) and slice range. */
-static void active_count_row(void *ctx, int64_t y, int worker)
-{
-    active_rows *ar = ctx;
-    int64_t n = 0;
-    int32_t lo = INT32_MAX, hi = -1;
-    (void)worker;
-    const slice_ray *rays = ar->rays + ar->rows[y].first;
-    for (int32_t q = 0; q < ar->rows[y].n; q++) {
-        const slice_ray *r = &rays[q];
-        n += r->nrun;
-        if (r->kf > r->kl) continue;
-        if (r->kf < lo) lo = r->kf;
-        if (r->kl > hi) hi = r->kl;
-    }
-    ar->start[y + 1] = n;
-    ar->first[y] = lo;
-    ar->last[y] = hi;
-}
-
-/* Row y's events, sorted by their first slice: a counting sort over the
- * row's range of slices, or qsort where that range is wide. */
-static void active_fill_row(void *ctx, int64_t y, int worker)
+/* Place row y's n events (stage, in any order; its set-up task's): sorted
+ * by their first slice, a counting sort over the row's range of slices,
+ * or qsort where that range is wide. */
+static void place_events(active_rows *ar, int64_t y, slice_event *stage, int32_t n)
 {
     enum { SPAN_MAX = 4096 };
-    active_rows *ar = ctx;
-    slice_event *e = ar->ev + ar->start[y];
-    const slice_ray *rays = ar->rays + ar->rows[y].first;
-    const int32_t nr = ar->rows[y].n;
-    int32_t lo = INT32_MAX, hi = INT32_MIN;
-    (void)worker;
-    for (int32_t x = 0; x < nr; x++)
-        for (int i = 0; i < rays[x].nrun; i++) {
-            if (rays[x].run_kf[i] < lo) lo = rays[x].run_kf[i];
-            if (rays[x].run_kf[i] > hi) hi = rays[x].run_kf[i];
-        }
-    if (lo > hi) return;                  /* no events */
+    int32_t lo = INT32_MAX, hi = INT32_MIN, last = -1;
+    for (int32_t i = 0; i < n; i++) {
+        if (stage[i].kf < lo) lo = stage[i].kf;
+        if (stage[i].kf > hi) hi = stage[i].kf;
+        if (stage[i].kl > last) last = stage[i].kl;
+    }
+    const int64_t at = atomic_fetch_add(&ar->used, n);
+    ar->start[y] = at;
+    ar->row[y] = (row_state){.count = n};
+    ar->first[y] = n ? lo : INT32_MAX;
+    ar->last[y] = last;
+    if (!n) return;
+    slice_event *e = ar->ev + at;
     const int64_t span = (int64_t)hi - lo + 1;
     if (span > SPAN_MAX) {
-        int n = 0;
-        for (int32_t x = 0; x < nr; x++)
-            for (int i = 0; i < rays[x].nrun; i++) e[n++] = (slice_event){rays[x].x, rays[x].run_kf[i], rays[x].run_kl[i]};
-        qsort(e, (size_t)n, sizeof *e, by_first_slice);
+        qsort(stage, (size_t)n, sizeof *stage, by_first_slice);
+        memcpy(e, stage, (size_t)n * sizeof *e);
         return;
     }
-    int32_t at[SPAN_MAX + 1];
-    memset(at, 0, (size_t)(span + 1) * sizeof *at);
-    for (int32_t x = 0; x < nr; x++)
-        for (int i = 0; i < rays[x].nrun; i++) at[rays[x].run_kf[i] - lo + 1]++;
-    for (int64_t k = 0; k < span; k++) at[k + 1] += at[k];
-    for (int32_t x = 0; x < nr; x++)
-        for (int i = 0; i < rays[x].nrun; i++)
-            e[at[rays[x].run_kf[i] - lo]++] = (slice_event){rays[x].x, rays[x].run_kf[i], rays[x].run_kl[i]};
+    int32_t pos[SPAN_MAX + 1];
+    memset(pos, 0, (size_t)(span + 1) * sizeof *pos);
+    for (int32_t i = 0; i < n; i++) pos[stage[i].kf - lo + 1]++;
+    for (int64_t k = 0; k < span; k++) pos[k + 1] += pos[k];
+    for (int32_t i = 0; i < n; i++) e[pos[stage[i].kf - lo]++] = stage[i];
 }
 
-/* The event lists of h rows of rays, from their records (rows in
- * parallel). */
-static int active_init(active_rows *ar, const slice_ray *rays, const record_row *rows, int h, umbra_scratch *sc,
-                       int slot, umbra_pool *pool)
+/* The event lists of h rows, for at most `capacity` events (their rows'
+ * set-up tasks place them). */
+static int active_alloc(active_rows *ar, int h, int64_t capacity, umbra_scratch *sc, int slot)
 {
     const char *what = "the slicer's event lists";
-    ar->rays = rays;
-    ar->rows = rows;
-    ar->start = umbra_scratch_get(sc, slot, ((size_t)h + 1) * sizeof(int64_t), what);
+    if (umbra_check_alloc((uint64_t)capacity * (sizeof(slice_event) + 2 * sizeof(int32_t)), what)) return -1;
+    ar->start = umbra_scratch_get(sc, slot, (size_t)h * sizeof(int64_t), what);
     ar->row = umbra_scratch_get(sc, slot + 1, (size_t)h * sizeof(row_state), what);
     ar->first = umbra_scratch_get(sc, slot + 2, (size_t)h * 2 * sizeof(int32_t), what);
-    if (!ar->start || !ar->row || !ar->first) return -1;
+    ar->ev = umbra_scratch_get(sc, slot + 3, (size_t)capacity * sizeof(slice_event), what);
+    ar->x = umbra_scratch_get(sc, slot + 4, (size_t)capacity * sizeof(int32_t), what);
+    ar->kl = umbra_scratch_get(sc, slot + 5, (size_t)capacity * sizeof(int32_t), what);
+    if (!ar->start || !ar->row || !ar->first || !ar->ev || !ar->x || !ar->kl) return -1;
     ar->last = ar->first + h;
-    memset(ar->row, 0, (size_t)h * sizeof(row_state));
-    umbra_pool_run(pool, h, active_count_row, ar);
-    ar->start[0] = 0;
-    for (int y = 0; y < h; y++) ar->start[y + 1] += ar->start[y];
-    int64_t total = ar->start[h];
-    ar->ev = umbra_scratch_get(sc, slot + 3, (size_t)total * sizeof(slice_event), what);
-    ar->x = umbra_scratch_get(sc, slot + 4, (size_t)total * sizeof(int32_t), what);
-    ar->kl = umbra_scratch_get(sc, slot + 5, (size_t)total * sizeof(int32_t), what);
-    if (!ar->ev || !ar->x || !ar->kl) return -1;
-    umbra_pool_run(pool, h, active_fill_row, ar);
+    ar->capacity = capacity;
+    atomic_init(&ar->used, 0);
     return 0;
 }
 
@@ -390,7 +348,7 @@ static int active_init(active_rows *ar, const slice_ray *rays, const record_row 
 static int32_t active_update(active_rows *ar, int y, int32_t k)
 {
     const slice_event *ev = ar->ev + ar->start[y];
-    int32_t count = (int32_t)(ar->start[y + 1] - ar->start[y]);
+    const int32_t count = ar->row[y].count;
     int32_t *x = ar->x + ar->start[y], *kl = ar->kl + ar->start[y];
     int32_t e = ar->row[y].entered, n = ar->row[y].nactive;
     for (; e < count && ev[e].kf <= k; e++, n++) {
@@ -838,12 +796,17 @@ static void batch_runs(const slicer *sl, const double dir[3], ray_batch *rb)
     fr->simd->walk_runs(mc, step, b[0], b[1], b[2], t0, t1, rb->n, SLICE_RUNS, rb->ta, rb->tb, rb->nruns);
 }
 
-/* ray_setup for ray q of the batch. */
-static void batch_ray_setup(const slicer *sl, const ray_batch *rb, int q, const double dir[3], slice_ray *r,
-                            slice_hot *h)
+/* ray_setup for ray q of the batch, ray x of its row: its runs become
+ * events at stage + *nev. Returns whether it has any. */
+static int batch_ray_setup(const slicer *sl, const ray_batch *rb, int q, const double dir[3], slice_ray *r,
+                           slice_hot *h, int32_t x, slice_event *stage, int32_t *nev)
 {
     raw_runs pre = {rb->ta + q * SLICE_RUNS, rb->tb + q * SLICE_RUNS, rb->nruns[q]};
-    ray_setup(sl, rb->org[q], dir, rb->t0[q], rb->t1[q], rb->hit[q], sl->nslices, r, h, rb->have_runs ? &pre : NULL);
+    slice_runs runs;
+    ray_setup(sl, rb->org[q], dir, rb->t0[q], rb->t1[q], rb->hit[q], sl->nslices, r, h, rb->have_runs ? &pre : NULL,
+              &runs);
+    for (int i = 0; i < runs.n; i++) stage[(*nev)++] = (slice_event){x, runs.kf[i], runs.kl[i]};
+    return runs.n > 0;
 }
 
 /* Row y of a range map (2 floats a ray), malloc'd; NULL without a map or
@@ -863,15 +826,16 @@ static int may_meet(const float *range)
 }
 
 /* Place the records of a row of w rays, ranges as ranges_row gives them:
- * rec[x] gets ray x's record, -1 for those that meet no non-empty cell. */
-static record_row place_records(atomic_llong *used, const float *ranges, int w, int32_t *rec)
+ * rec[x] gets ray x's record, -1 for those that meet no non-empty cell.
+ * Only rays with a record are set up: a frame first touches only those
+ * records (B2: 68 K of 262 K eye rays, 124 K of 182 K light rays), where
+ * it touched 65 MB of records for all of them. */
+static void place_records(atomic_llong *used, const float *ranges, int w, int32_t *rec)
 {
     int32_t n = 0;
     for (int x = 0; x < w; x++) n += may_meet(ranges ? ranges + 2 * x : NULL);
-    record_row row = {.first = atomic_fetch_add(used, n), .n = n};
-    int32_t at = (int32_t)row.first;
+    int32_t at = (int32_t)atomic_fetch_add(used, n);
     for (int x = 0; x < w; x++) rec[x] = may_meet(ranges ? ranges + 2 * x : NULL) ? at++ : -1;
-    return row;
 }
 
 /* Set up light ray j's row of the light buffer (a pool task). */
@@ -881,9 +845,9 @@ static void light_ray_row(void *ctx, int64_t j, int worker)
     const double *l = sl->fr->l;
     ray_batch rb;
     float *ranges = ranges_row(sl->light_ranges, sl->lw, (int)j);
-    int32_t *rec = sl->light_rec + (size_t)j * sl->lw;
-    (void)worker;
-    sl->light_rows[j] = place_records(&sl->light_used, ranges, sl->lw, rec);
+    int32_t *rec = sl->light_rec + (size_t)j * sl->lw, nev = 0;
+    slice_event *stage = sl->stage + (size_t)worker * sl->stage_cap;
+    place_records(&sl->light_used, ranges, sl->lw, rec);
     for (int i0 = 0; i0 < sl->lw; i0 += UMBRA_BATCH) {
         rb.n = sl->lw - i0 < UMBRA_BATCH ? sl->lw - i0 : UMBRA_BATCH;
         for (int q = 0; q < rb.n; q++) {
@@ -896,13 +860,12 @@ static void light_ray_row(void *ctx, int64_t j, int worker)
         batch_runs(sl, l, &rb);
         for (int q = 0; q < rb.n; q++) {
             if (rec[i0 + q] < 0) continue;
-            slice_ray *r = &sl->light[rec[i0 + q]];
             slice_hot unused;   /* light rays' samples come from light_p... */
-            batch_ray_setup(sl, &rb, q, l, r, &unused);
-            r->x = i0 + q;
+            batch_ray_setup(sl, &rb, q, l, &sl->light[rec[i0 + q]], &unused, i0 + q, stage, &nev);
         }
     }
     free(ranges);
+    place_events(&sl->light_act, j, stage, nev);
 }
 
 /* Set up the eye rays of image row y (a pool task). */
@@ -913,8 +876,9 @@ static void eye_ray_row(void *ctx, int64_t y, int worker)
     ray_batch rb;
     double dir[3];
     float *ranges = ranges_row(sl->eye_ranges, sl->img->width, (int)y);
-    int32_t *rec = sl->eye_rec + (size_t)y * sl->img->width;
-    sl->eye_rows[y] = place_records(&sl->eye_used, ranges, sl->img->width, rec);
+    int32_t *rec = sl->eye_rec + (size_t)y * sl->img->width, nev = 0;
+    slice_event *stage = sl->stage + (size_t)worker * sl->stage_cap;
+    place_records(&sl->eye_used, ranges, sl->img->width, rec);
     for (int x0 = 0; x0 < sl->img->width; x0 += UMBRA_BATCH) {
         rb.n = sl->img->width - x0 < UMBRA_BATCH ? sl->img->width - x0 : UMBRA_BATCH;
         for (int q = 0; q < rb.n; q++) {
@@ -932,9 +896,7 @@ static void eye_ray_row(void *ctx, int64_t y, int worker)
             slice_ray *r = &sl->eye[at];
             double rel[3];
             if (fr->cam.perspective) umbra_camera_ray(&fr->cam, x0 + q + 0.5, (double)y + 0.5, rb.org[q], dir);
-            batch_ray_setup(sl, &rb, q, dir, r, &sl->eye_hot[at]);
-            r->x = x0 + q;
-            if (r->nrun == 0) continue;            /* never visited */
+            if (!batch_ray_setup(sl, &rb, q, dir, r, &sl->eye_hot[at], x0 + q, stage, &nev)) continue;  /* never visited */
             for (int a = 0; a < 3; a++) rel[a] = rb.org[q][a] - sl->lbase[a];
             r->ub = (float)(v3_dot(rel, sl->lu) / sl->ts);
             r->us = (float)(v3_dot(dir, sl->lu) / sl->ts);
@@ -948,6 +910,7 @@ static void eye_ray_row(void *ctx, int64_t y, int worker)
         }
     }
     free(ranges);
+    place_events(&sl->eye_act, y, stage, nev);
 }
 
 /* Where the light rays' samples lie: light ray (i, j) starts at texel
@@ -1076,11 +1039,14 @@ static int light_buffer_setup(slicer *sl, int32_t nslices)
     sl->L = umbra_scratch_get(sc, S_L, texels * sl->channels * sizeof(float), what);
     sl->light = umbra_scratch_get(sc, S_LIGHT, texels * sizeof(slice_ray), what);
     sl->light_rec = umbra_scratch_get(sc, S_LIGHT_REC, texels * sizeof(int32_t), what);
-    sl->light_rows = umbra_scratch_get(sc, S_LIGHT_ROWS, (size_t)sl->lh * sizeof(record_row), what);
+    sl->stage_cap = (size_t)(sl->lw > sl->img->width ? sl->lw : sl->img->width) * SLICE_RUNS;
+    sl->stage = umbra_scratch_get(sc, S_STAGE, (size_t)umbra_pool_threads(fr->pool) * sl->stage_cap * sizeof(slice_event),
+                                  what);
     sl->nclipped_max = sl->lw > sl->img->width ? sl->lw : sl->img->width;
     sl->clipped = umbra_scratch_get(sc, S_CLIPPED, (size_t)umbra_pool_threads(fr->pool) * sl->nclipped_max * sizeof(int32_t), what);
     if (fr->opt->light_blur > 0) sl->tmp = umbra_scratch_get(sc, S_TMP, texels * sl->channels * sizeof(float), what);
-    if (!sl->L || !sl->light || !sl->light_rec || !sl->light_rows || !sl->clipped || (fr->opt->light_blur > 0 && !sl->tmp))
+    if (!sl->L || !sl->light || !sl->light_rec || !sl->stage || !sl->clipped || (fr->opt->light_blur > 0 && !sl->tmp) ||
+        active_alloc(&sl->light_act, sl->lh, (int64_t)texels * SLICE_RUNS, sc, S_LIGHT_ACT))
         return -1;
     for (size_t t = 0; t < texels * sl->channels; t++) sl->L[t] = 1.f;
     light_geometry(sl);
@@ -1096,7 +1062,6 @@ static int light_buffer_setup(slicer *sl, int32_t nslices)
     umbra_pool_run(fr->pool, sl->lh, light_ray_row, sl);
     umbra_range_map_free(sl->light_ranges);
     sl->light_ranges = NULL;
-    if (active_init(&sl->light_act, sl->light, sl->light_rows, sl->lh, sc, S_LIGHT_ACT, fr->pool)) return -1;
     /* --light-blur R: R texels of spread (standard deviation) per voxel of
      * depth the light travels; one slice is d / s.l of depth. */
     double R = fr->opt->light_blur;
@@ -1171,8 +1136,9 @@ int umbra_render_slices(umbra_frame *fr, umbra_image *img, umbra_stats *st)
     sl.eye_hot = umbra_scratch_get(sc, S_EYE_HOT, npix * sizeof(slice_hot), "the eye rays");
     sl.eye_uv = umbra_scratch_get(sc, S_EYE_UV, npix * sizeof(slice_uv), "the eye rays");
     sl.eye_rec = umbra_scratch_get(sc, S_EYE_REC, npix * sizeof(int32_t), "the eye rays");
-    sl.eye_rows = umbra_scratch_get(sc, S_EYE_ROWS, (size_t)img->height * sizeof(record_row), "the eye rays");
-    if (!sl.eye || !sl.eye_hot || !sl.eye_uv || !sl.eye_rec || !sl.eye_rows) return -1;
+    if (!sl.eye || !sl.eye_hot || !sl.eye_uv || !sl.eye_rec ||
+        active_alloc(&sl.eye_act, img->height, (int64_t)npix * SLICE_RUNS, sc, S_EYE_ACT))
+        return -1;
     if (fr->simd && !fr->cam.perspective) {
         umbra_ray_grid g;
         umbra_ray_grid_camera(&fr->cam, &g);
@@ -1181,7 +1147,6 @@ int umbra_render_slices(umbra_frame *fr, umbra_image *img, umbra_stats *st)
     umbra_pool_run(fr->pool, img->height, eye_ray_row, &sl);
     umbra_range_map_free(sl.eye_ranges);
     sl.eye_ranges = NULL;
-    if (active_init(&sl.eye_act, sl.eye, sl.eye_rows, img->height, sc, S_EYE_ACT, fr->pool)) return -1;
     st->light_bytes = (size_t)sl.lw * sl.lh * (sizeof(slice_ray) + (size_t)sl.channels * (sl.tmp ? 2 : 1) * sizeof(float));
 
     int rc = 0;
