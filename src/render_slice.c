@@ -79,7 +79,6 @@ typedef struct { int32_t count, entered, nactive, pad; } row_state;
 typedef struct {
     int64_t *start;           /* per row: its first event */
     atomic_llong used;        /* events placed so far */
-    int64_t capacity;
     int32_t *first;           /* per row: the first and last slice its events visit (so */
     int32_t *last;            /* that slices skip the rows they miss), first > last: none */
     slice_event *ev;          /* each row's events sorted by kf */
@@ -338,7 +337,6 @@ static int active_alloc(active_rows *ar, int h, int64_t capacity, umbra_scratch 
     ar->kl = umbra_scratch_get(sc, slot + 5, (size_t)capacity * sizeof(int32_t), what);
     if (!ar->start || !ar->row || !ar->first || !ar->ev || !ar->x || !ar->kl) return -1;
     ar->last = ar->first + h;
-    ar->capacity = capacity;
     atomic_init(&ar->used, 0);
     return 0;
 }
