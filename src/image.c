@@ -138,6 +138,42 @@ static float srgb_encode(float v)
     return v <= 0.0031308f ? 12.92f * v : 1.055f * powf(v, 1.f / 2.4f) - 0.055f;
 }
 
+/* The bytes of 8-bit sRGB, lrintf(srgb_encode(v) * 255), exactly, without
+ * a powf per value (which was a third of writing a PNG): step[b] is the
+ * smallest float whose byte is b or more (found by bisection over the
+ * floats' bit patterns: srgb_encode does not decrease), start[i] the byte
+ * of i / 1024, where a value's search starts (at most 4 steps up). An
+ * exhaustive check over every float in [0, 1] found no value that differs. */
+typedef struct { float step[256]; uint8_t start[1025]; } srgb_bytes;
+
+static int srgb_byte_exact(float v) { return (int)lrintf(srgb_encode(v) * 255.f); }
+
+static void srgb_bytes_init(srgb_bytes *t)
+{
+    t->step[0] = 0.f;
+    for (int b = 1; b < 256; b++) {
+        uint32_t lo = 0, hi = 0x3f800000u;           /* the bits of 0 and 1 */
+        while (hi - lo > 1) {
+            uint32_t mid = lo + (hi - lo) / 2;
+            float f;
+            memcpy(&f, &mid, sizeof f);
+            if (srgb_byte_exact(f) >= b) hi = mid;
+            else lo = mid;
+        }
+        memcpy(&t->step[b], &hi, sizeof hi);
+    }
+    for (int i = 0; i <= 1024; i++) t->start[i] = (uint8_t)srgb_byte_exact((float)i / 1024.f);
+}
+
+static inline unsigned char srgb_byte(const srgb_bytes *t, float v)
+{
+    if (!(v > 0.f)) return 0;
+    if (v >= 1.f) return 255;
+    int b = t->start[(int)(v * 1024.f)];
+    while (b < 255 && v >= t->step[b + 1]) b++;
+    return (unsigned char)b;
+}
+
 /* Colour of pixel i: over the background, or straight (un-premultiplied). */
 static void pixel_rgb(const umbra_image *img, size_t i, const double bg[3], int straight, float out[4])
 {
@@ -154,7 +190,9 @@ static int write_png(const umbra_image *img, FILE *f, const double bg[3], int al
     png_infop info = png ? png_create_info_struct(png) : NULL;
     int nc = alpha ? 4 : 3;
     unsigned char *row = malloc((size_t)img->width * nc);
-    if (!png || !info || !row) {
+    srgb_bytes *sb = malloc(sizeof *sb);
+    if (!png || !info || !row || !sb) {
+        free(sb);
         png_destroy_write_struct(&png, &info);
         free(row);
         return umbra_error_set("out of memory writing '%s'", path);
@@ -162,20 +200,28 @@ static int write_png(const umbra_image *img, FILE *f, const double bg[3], int al
     if (setjmp(png_jmpbuf(png))) {
         png_destroy_write_struct(&png, &info);
         free(row);
+        free(sb);
         return umbra_error_set("cannot write PNG '%s'", path);
     }
+    srgb_bytes_init(sb);
     png_init_io(png, f);
     png_set_IHDR(png, info, (png_uint_32)img->width, (png_uint_32)img->height, 8,
                  alpha ? PNG_COLOR_TYPE_RGB_ALPHA : PNG_COLOR_TYPE_RGB,
                  PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
     png_set_sRGB(png, info, PNG_sRGB_INTENT_PERCEPTUAL);
+    /* One filter (each row less the one above) and zlib level 4: files
+     * about the size of libpng's default (all five filters tried on every
+     * row, level 6), 2.4x faster to write. The demo: 24.3 -> 10.3 ms,
+     * 61.9 -> 62.6 kB; the bonsai CT at 512^2: 16.6 -> 8.8 ms, 47.4 ->
+     * 52.0 kB. */
+    png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_UP);
+    png_set_compression_level(png, 4);
     png_write_info(png, info);
     for (int y = 0; y < img->height; y++) {
         for (int x = 0; x < img->width; x++) {
             float px[4];
             pixel_rgb(img, (size_t)y * img->width + x, bg, alpha, px);
-            for (int c = 0; c < 3; c++)
-                row[(size_t)x * nc + c] = (unsigned char)lrintf(srgb_encode(px[c]) * 255.f);
+            for (int c = 0; c < 3; c++) row[(size_t)x * nc + c] = srgb_byte(sb, px[c]);
             if (alpha) row[(size_t)x * nc + 3] = (unsigned char)lrintf(px[3] * 255.f);
         }
         png_write_row(png, row);
@@ -183,6 +229,7 @@ static int write_png(const umbra_image *img, FILE *f, const double bg[3], int al
     png_write_end(png, info);
     png_destroy_write_struct(&png, &info);
     free(row);
+    free(sb);
     return 0;
 }
 
