@@ -21,6 +21,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <png.h>
 #include <teem/nrrd.h>
 #include <tiffio.h>
 #include <zlib.h>
@@ -1351,6 +1352,71 @@ static void test_bad_input(void)
     CHECK(rc == 0 && count_lines(err) == 1 && strstr(err, "missing"), "a missing slice is reported (rc %d): %s", rc, err);
 }
 
+/* ---------------------------------------------------------- PNG output */
+
+/* DESIGN's 8-bit sRGB of a linear value, as image.c had it (a powf per
+ * value) before it took the bytes from a table. */
+static int srgb_byte_formula(float v)
+{
+    if (!(v > 0.f)) return 0;
+    if (v >= 1.f) return 255;
+    float e = v <= 0.0031308f ? 12.92f * v : 1.055f * powf(v, 1.f / 2.4f) - 0.055f;
+    return (int)lrintf(e * 255.f);
+}
+
+/* A PNG's bytes are the formula's, at every value where a byte steps up
+ * and the floats on either side of it (found here by bisection), at
+ * values beyond [0, 1], NaN, and a dense ramp; read back with libpng. */
+static void test_png_srgb(void)
+{
+    enum { W = 256, H = 256 };
+    umbra_image *img = umbra_image_new(W, H);
+    CHECK(img != NULL, "an image: %s", umbra_error());
+    if (!img) return;
+    float *v = malloc(sizeof(float) * W * H * 3);
+    size_t n = 0;
+    const float special[] = {0.f, -0.f, -1.f, 1.f, 2.f, INFINITY, -INFINITY, NAN, 1e-30f, 0.0031308f, 0.999f};
+    for (size_t i = 0; i < sizeof special / sizeof *special; i++) v[n++] = special[i];
+    for (int b = 1; b < 256; b++) {
+        float lo = 0.f, hi = 1.f;
+        for (int it = 0; it < 64 && nextafterf(lo, 2.f) < hi; it++) {
+            float mid = 0.5f * (lo + hi);
+            if (mid <= lo || mid >= hi) break;
+            if (srgb_byte_formula(mid) >= b) hi = mid;
+            else lo = mid;
+        }
+        v[n++] = lo;
+        v[n++] = hi;
+        v[n++] = nextafterf(hi, 2.f);
+    }
+    for (size_t i = 0; n < (size_t)W * H * 3; i++) v[n++] = (float)i / (float)(W * H * 3) * 1.01f;
+    for (size_t p = 0; p < (size_t)W * H; p++) {
+        for (int c = 0; c < 3; c++) img->rgba[4 * p + c] = v[3 * p + c];
+        img->rgba[4 * p + 3] = 1.f;                      /* opaque: the value itself, over black */
+    }
+    const double black[3] = {0, 0, 0};
+    const char *path = tmp_path("srgb.png");
+    CHECK(umbra_image_write(img, path, black, 0) == 0, "write %s: %s", path, umbra_error());
+    png_image pi;
+    memset(&pi, 0, sizeof pi);
+    pi.version = PNG_IMAGE_VERSION;
+    unsigned char *px = NULL;
+    if (png_image_begin_read_from_file(&pi, path)) {
+        pi.format = PNG_FORMAT_RGB;
+        px = malloc(PNG_IMAGE_SIZE(pi));
+        if (!png_image_finish_read(&pi, NULL, px, 0, NULL)) { free(px); px = NULL; }
+    }
+    CHECK(px && pi.width == W && pi.height == H, "read %s back", path);
+    int bad = 0;
+    for (size_t i = 0; px && i < (size_t)W * H * 3; i++)
+        if (px[i] != srgb_byte_formula(v[i]) && bad++ < 5)
+            fprintf(stderr, "  value %a: byte %d, the formula's %d\n", v[i], px[i], srgb_byte_formula(v[i]));
+    CHECK(bad == 0, "PNG bytes are the sRGB formula's: %d of %d differ", bad, W * H * 3);
+    free(px);
+    free(v);
+    umbra_image_free(img);
+}
+
 int main(void)
 {
     snprintf(tmpdir, sizeof tmpdir, "/tmp/umbra-formats-XXXXXX");
@@ -1364,6 +1430,7 @@ int main(void)
     test_tiff();
     test_vvd_dat();
     test_nrrd_roundtrip();
+    test_png_srgb();
     test_bad_input();
     if (!check_failures && !getenv("UMBRA_KEEP_TEST_FILES")) remove_tree(tmpdir);
     else fprintf(stderr, "test files kept in %s\n", tmpdir);
