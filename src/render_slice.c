@@ -766,6 +766,7 @@ typedef struct {
     float ta[UMBRA_BATCH * SLICE_RUNS], tb[UMBRA_BATCH * SLICE_RUNS];
     int nruns[UMBRA_BATCH];
     const float *range;                      /* the range map's for the batch's rays, or NULL */
+    float ranges[2 * UMBRA_BATCH];           /* (where range points) */
 } ray_batch;
 
 /* The batch's runs by the vector DDA, where there is one (ray_setup's
@@ -836,6 +837,23 @@ static void place_records(atomic_llong *used, const float *ranges, int w, int32_
     for (int x = 0; x < w; x++) rec[x] = may_meet(ranges ? ranges + 2 * x : NULL) ? at++ : -1;
 }
 
+/* The next batch of a row's rays with records, from *x on: their x in
+ * xs (rb->n of them, 0 at the row's end), their ranges in the batch (from
+ * the row's ranges, or none). The rays passed over meet no non-empty
+ * cell: they are not walked or set up at all (B6's half-angle frames
+ * spent a fifth of their time on such rays). */
+static int next_batch(const int32_t *rec, const float *ranges, int w, int *x, ray_batch *rb, int32_t *xs)
+{
+    rb->n = 0;
+    for (; *x < w && rb->n < UMBRA_BATCH; (*x)++) {
+        if (rec[*x] < 0) continue;
+        if (ranges) memcpy(rb->ranges + 2 * rb->n, ranges + 2 * *x, 2 * sizeof(float));
+        xs[rb->n++] = *x;
+    }
+    rb->range = ranges ? rb->ranges : NULL;
+    return rb->n;
+}
+
 /* Set up light ray j's row of the light buffer (a pool task). */
 static void light_ray_row(void *ctx, int64_t j, int worker)
 {
@@ -846,20 +864,19 @@ static void light_ray_row(void *ctx, int64_t j, int worker)
     int32_t *rec = sl->light_rec + (size_t)j * sl->lw, nev = 0;
     slice_event *stage = sl->stage + (size_t)worker * sl->stage_cap;
     place_records(&sl->light_used, ranges, sl->lw, rec);
-    for (int i0 = 0; i0 < sl->lw; i0 += UMBRA_BATCH) {
-        rb.n = sl->lw - i0 < UMBRA_BATCH ? sl->lw - i0 : UMBRA_BATCH;
+    int32_t xs[UMBRA_BATCH];
+    for (int i = 0; i < sl->lw;) {
+        if (!next_batch(rec, ranges, sl->lw, &i, &rb, xs)) break;
         for (int q = 0; q < rb.n; q++) {
             for (int a = 0; a < 3; a++)
-                rb.org[q][a] = sl->lbase[a] + sl->ts * ((i0 + q) * sl->lu[a] + (double)j * sl->lv[a]);
+                rb.org[q][a] = sl->lbase[a] + sl->ts * (xs[q] * sl->lu[a] + (double)j * sl->lv[a]);
             rb.t0[q] = rb.t1[q] = 0;
             rb.hit[q] = umbra_box_clip(sl->fr->vol, rb.org[q], l, -INFINITY, &rb.t0[q], &rb.t1[q]);
         }
-        rb.range = ranges ? ranges + 2 * i0 : NULL;
         batch_runs(sl, l, &rb);
         for (int q = 0; q < rb.n; q++) {
-            if (rec[i0 + q] < 0) continue;
             slice_hot unused;   /* light rays' samples come from light_p... */
-            batch_ray_setup(sl, &rb, q, l, &sl->light[rec[i0 + q]], &unused, i0 + q, stage, &nev);
+            batch_ray_setup(sl, &rb, q, l, &sl->light[rec[xs[q]]], &unused, xs[q], stage, &nev);
         }
     }
     free(ranges);
@@ -877,24 +894,32 @@ static void eye_ray_row(void *ctx, int64_t y, int worker)
     int32_t *rec = sl->eye_rec + (size_t)y * sl->img->width, nev = 0;
     slice_event *stage = sl->stage + (size_t)worker * sl->stage_cap;
     place_records(&sl->eye_used, ranges, sl->img->width, rec);
-    for (int x0 = 0; x0 < sl->img->width; x0 += UMBRA_BATCH) {
-        rb.n = sl->img->width - x0 < UMBRA_BATCH ? sl->img->width - x0 : UMBRA_BATCH;
+    /* The rays that meet the box, as the ray caster counts them: those
+     * without a record only for the count. */
+    int64_t hits = 0;
+    for (int x = 0; x < sl->img->width; x++) {
+        if (rec[x] >= 0) continue;                    /* counted with their batch */
+        double org[3], t0, t1;
+        umbra_camera_ray(&fr->cam, x + 0.5, (double)y + 0.5, org, dir);
+        hits += umbra_box_clip(fr->vol, org, dir, 0.0, &t0, &t1);
+    }
+    int32_t xs[UMBRA_BATCH];
+    for (int x = 0; x < sl->img->width;) {
+        if (!next_batch(rec, ranges, sl->img->width, &x, &rb, xs)) break;
         for (int q = 0; q < rb.n; q++) {
-            umbra_camera_ray(&fr->cam, x0 + q + 0.5, (double)y + 0.5, rb.org[q], dir);
+            umbra_camera_ray(&fr->cam, xs[q] + 0.5, (double)y + 0.5, rb.org[q], dir);
             rb.t0[q] = rb.t1[q] = 0;
             rb.hit[q] = umbra_box_clip(fr->vol, rb.org[q], dir, 0.0, &rb.t0[q], &rb.t1[q]);
-            if (rb.hit[q]) fr->count[worker].rays++;      /* as the ray caster counts: rays that meet the box */
+            hits += rb.hit[q];
         }
         rb.have_runs = 0;
-        rb.range = ranges ? ranges + 2 * x0 : NULL;
         if (!fr->cam.perspective) batch_runs(sl, dir, &rb);   /* one direction for all */
         for (int q = 0; q < rb.n; q++) {
-            const int32_t at = rec[x0 + q];
-            if (at < 0) continue;
+            const int32_t at = rec[xs[q]];
             slice_ray *r = &sl->eye[at];
             double rel[3];
-            if (fr->cam.perspective) umbra_camera_ray(&fr->cam, x0 + q + 0.5, (double)y + 0.5, rb.org[q], dir);
-            if (!batch_ray_setup(sl, &rb, q, dir, r, &sl->eye_hot[at], x0 + q, stage, &nev)) continue;  /* never visited */
+            if (fr->cam.perspective) umbra_camera_ray(&fr->cam, xs[q] + 0.5, (double)y + 0.5, rb.org[q], dir);
+            if (!batch_ray_setup(sl, &rb, q, dir, r, &sl->eye_hot[at], xs[q], stage, &nev)) continue;  /* never visited */
             for (int a = 0; a < 3; a++) rel[a] = rb.org[q][a] - sl->lbase[a];
             r->ub = (float)(v3_dot(rel, sl->lu) / sl->ts);
             r->us = (float)(v3_dot(dir, sl->lu) / sl->ts);
@@ -908,6 +933,7 @@ static void eye_ray_row(void *ctx, int64_t y, int worker)
         }
     }
     free(ranges);
+    fr->count[worker].rays += hits;
     place_events(&sl->eye_act, y, stage, nev);
 }
 
