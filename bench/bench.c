@@ -507,13 +507,14 @@ done:
 
 /* ------------------------------------- cli: one-shot umbra render runs */
 
-/* One run of the program argv[0] (its output to /dev/null): wall and CPU
- * time (ms) and its peak RSS (MiB). 0, or -1 when it did not exit 0. */
-static int run_program(char *const argv[], double *wall, double *cpu, double *rss)
+/* One run of the program argv[0] (its standard output to the file out,
+ * its errors to /dev/null): wall and CPU time (ms). 0, or -1 when it did
+ * not exit 0. */
+static int run_program(char *const argv[], const char *out, double *wall, double *cpu)
 {
     posix_spawn_file_actions_t fa;
     posix_spawn_file_actions_init(&fa);
-    posix_spawn_file_actions_addopen(&fa, STDOUT_FILENO, "/dev/null", O_WRONLY, 0);
+    posix_spawn_file_actions_addopen(&fa, STDOUT_FILENO, out, O_WRONLY | O_CREAT | O_TRUNC, 0600);
     posix_spawn_file_actions_addopen(&fa, STDERR_FILENO, "/dev/null", O_WRONLY, 0);
     const double t0 = now_ms();
     pid_t pid;
@@ -527,8 +528,21 @@ static int run_program(char *const argv[], double *wall, double *cpu, double *rs
     *wall = now_ms() - t0;
     *cpu = (double)(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) * 1e3 +
            (double)(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec) * 1e-3;
-    *rss = (double)ru.ru_maxrss / 1024.0;
     return WIFEXITED(status) && WEXITSTATUS(status) == 0 ? 0 : -1;
+}
+
+/* "peak_rss_mib" of the umbra --stats line in file path, or -1. (The
+ * child's ru_maxrss would not do: after exec it counts the bench's own
+ * peak too.) */
+static double stats_peak_mib(const char *path)
+{
+    char text[4096];
+    FILE *f = fopen(path, "r");
+    size_t n = f ? fread(text, 1, sizeof text - 1, f) : 0;
+    if (f) fclose(f);
+    text[n] = '\0';
+    const char *p = strstr(text, "\"peak_rss_mib\":");
+    return p ? strtod(p + strlen("\"peak_rss_mib\":"), NULL) : -1;
 }
 
 /* Rows "cli": `umbra render` of B1's scene (written to a temporary folder
@@ -541,12 +555,13 @@ static void cli_scene(const bench_options *bo)
         return;
     }
     const char *tmp = getenv("TMPDIR");
-    char dir[1024], vol[1100], tf[1100], out[1100], raw[64], size[64], view[64], threads[16];
+    char dir[1024], vol[1100], tf[1100], out[1100], stats[1100], raw[64], size[64], view[64], threads[16];
     snprintf(dir, sizeof dir, "%s/umbra-bench-XXXXXX", tmp && *tmp ? tmp : "/tmp");
     if (!mkdtemp(dir)) { fprintf(stderr, "bench: cli: cannot make a temporary folder in %s\n", dir); failures++; return; }
     snprintf(vol, sizeof vol, "%s/b1.raw", dir);
     snprintf(tf, sizeof tf, "%s/b1_tf.json", dir);
     snprintf(out, sizeof out, "%s/out.png", dir);
+    snprintf(stats, sizeof stats, "%s/stats.json", dir);
     snprintf(raw, sizeof raw, "%d,%d,%d,uint8", bo->n, bo->n, bo->n);
     snprintf(size, sizeof size, "%dx%d", bo->width, bo->height);
     snprintf(view, sizeof view, "0,%g", BENCH_ELEVATION);
@@ -557,15 +572,16 @@ static void cli_scene(const bench_options *bo)
                 snprintf(threads, sizeof threads, "%d", bo->threads[i]);
                 char *argv[] = {UMBRA_BENCH_TOOL, "render", vol, "--raw", raw, "--tf", tf, "--shadows",
                                 (char *)methods[m], "--shading", "phong", "--step", "0.5", "--view", view, "--size",
-                                size, "--threads", threads, "-o", out, NULL};
-                double t[MAX_RUNS], cpu = 0, peak = 0, c, r;
-                int ok = run_program(argv, &t[0], &c, &r) == 0;        /* warm-up */
+                                size, "--threads", threads, "-o", out, "--stats", NULL};
+                double t[MAX_RUNS], cpu = 0, peak = 0, c;
+                int ok = run_program(argv, stats, &t[0], &c) == 0;        /* warm-up */
                 meter_reset();
                 for (int k = 0; ok && k < bo->runs; k++) {
-                    ok = run_program(argv, &t[k], &c, &r) == 0;
+                    ok = run_program(argv, stats, &t[k], &c) == 0;
                     meter.wall += t[k];
                     cpu += c;
-                    if (r > peak) peak = r;
+                    const double p = stats_peak_mib(stats);
+                    if (p > peak) peak = p;
                 }
                 meter.cpu = cpu;
                 char method[32];
@@ -582,8 +598,8 @@ static void cli_scene(const bench_options *bo)
     } else {
         failures++;
     }
-    const char *names[] = {"b1.raw", "b1_tf.json", "b1_camera.json", "out.png"};
-    for (int k = 0; k < 4; k++) {
+    const char *names[] = {"b1.raw", "b1_tf.json", "b1_camera.json", "out.png", "stats.json"};
+    for (int k = 0; k < 5; k++) {
         char f[1100];
         snprintf(f, sizeof f, "%s/%s", dir, names[k]);
         unlink(f);

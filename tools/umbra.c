@@ -90,7 +90,7 @@ static const char *usage_text =
 "  --background R,G,B       (default 0,0,0)\n"
 "  --alpha                  PNG with an alpha channel instead of the background\n"
 "  --threads N              (default: all cores; at most 64)\n"
-"  --stats                  print one JSON line of timings and counts\n"
+"  --stats                  print one JSON line of timings, counts and peak memory\n"
 "  --quiet                  no warnings or progress on stderr\n"
 "  --scene FILE.json        read options from a scene file (keys are the option names\n"
 "                           without dashes, \"input\" the volume, \"output\" the image;\n"
@@ -389,6 +389,19 @@ static umbra_volume *load_input(cli *c)
 
 /* ---- commands ---- */
 
+/* This process's peak resident set (VmHWM) in MiB, -1 where unknown. Not
+ * getrusage's ru_maxrss: after exec that also counts the parent's. */
+static double peak_rss_mib(void)
+{
+    FILE *f = fopen("/proc/self/status", "r");
+    char line[256];
+    double kb = -1;
+    while (f && fgets(line, sizeof line, f))
+        if (!strncmp(line, "VmHWM:", 6)) kb = strtod(line + 6, NULL);
+    if (f) fclose(f);
+    return kb < 0 ? -1 : kb / 1024.0;
+}
+
 static void print_stats(const umbra_volume *vol, const umbra_render_options *ro, const umbra_stats *st)
 {
     double secs = st->ms_render > 0 ? st->ms_render / 1e3 : 1e-9;
@@ -396,14 +409,14 @@ static void print_stats(const umbra_volume *vol, const umbra_render_options *ro,
            "\"shading\":\"%s\",\"step\":%g,\"threads\":%d,"
            "\"ms_setup\":%.3f,\"ms_light\":%.3f,\"ms_render\":%.3f,\"ms_total\":%.3f,"
            "\"rays\":%lld,\"samples\":%lld,\"light_samples\":%lld,\"samples_per_second\":%.4g,"
-           "\"light_bytes\":%zu,\"light_cached\":%s,\"simd\":\"%s\"}\n",
+           "\"light_bytes\":%zu,\"light_cached\":%s,\"simd\":\"%s\",\"peak_rss_mib\":%.1f}\n",
            (long long)vol->dims[0], (long long)vol->dims[1], (long long)vol->dims[2],
            umbra_type_name(vol->type), ro->width, ro->height, umbra_shadows_name(ro->shadows),
            umbra_shading_name(ro->shading), ro->step, st->threads,
            st->ms_setup, st->ms_light, st->ms_render, st->ms_total,
            (long long)st->rays, (long long)st->samples, (long long)st->light_samples,
            (double)(st->samples + st->light_samples) / secs, st->light_bytes,
-           st->light_cached ? "true" : "false", st->simd ? st->simd : "scalar");
+           st->light_cached ? "true" : "false", st->simd ? st->simd : "scalar", peak_rss_mib());
 }
 
 static int render_and_write(cli *c, const umbra_volume *vol, const char *tfname)
