@@ -4,9 +4,9 @@
 # the screenshot key writes the next free umbra-view-NNN.png (never over an
 # existing one) and that PNG is byte for byte what umbra render writes with
 # the options the viewer prints; the window shows those very pixels; q
-# closes it with exit status 0. Also a scripted run (--script, --frame-log)
-# and the load error, and the error without the viewer program. Exits 77 (skipped) without SDL2 or without Xvfb,
-# xdotool, ImageMagick or python3.
+# closes it with exit status 0. Also a scripted run (--script, --frame-log),
+# the load error, and the error without the viewer program. Exits 77
+# (skipped) without SDL2 or without Xvfb, xdotool, ImageMagick or python3.
 umbra="$1"
 have_sdl="$2"
 skip() { echo "test_viewer: SKIP: $1"; exit 77; }

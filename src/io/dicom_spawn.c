@@ -92,9 +92,7 @@ umbra_volume *umbra_read_dicom(const char *path, const umbra_load_options *opt)
 {
     char reader[READER_PATH_MAX];
     umbra_find_program("UMBRA_DICOM_READER", "umbra_dicom_reader", UMBRA_DICOM_READER_PATH, reader, sizeof reader);
-    char quiet[] = "0", have_spacing[] = "1";
-    quiet[0] = opt->quiet ? '1' : '0';
-    have_spacing[0] = opt->have_spacing ? '1' : '0';
+    char quiet[2] = {opt->quiet ? '1' : '0', '\0'}, have_spacing[2] = {opt->have_spacing ? '1' : '0', '\0'};
     char *argv[] = {reader, (char *)path, quiet, have_spacing, NULL};
 
     int fds[2];
@@ -115,8 +113,8 @@ umbra_volume *umbra_read_dicom(const char *path, const umbra_load_options *opt)
     close(fds[1]);
     if (rc != 0) {
         close(fds[0]);
-        umbra_error_set("'%s': cannot run the DICOM reader %s: %s (build it, or set UMBRA_DICOM_READER to its path)", path, reader,
-                        strerror(rc));
+        umbra_error_set("'%s': cannot run the DICOM reader %s: %s (build it, or set UMBRA_DICOM_READER to its path)",
+                        path, reader, strerror(rc));
         return NULL;
     }
     int answered = 0;
