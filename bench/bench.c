@@ -18,7 +18,7 @@
  * The cli scene runs the umbra program itself, a process per render, on
  * B1's scene written to a temporary folder: what one `umbra render` costs
  * from start to PNG. */
-#define _DEFAULT_SOURCE        /* wait4: a child's own peak RSS */
+#define _DEFAULT_SOURCE        /* wait4: a child's CPU time */
 #include "render.h"
 #include "umbra.h"
 
