@@ -261,13 +261,17 @@ WIDE_PASSES(uint32_t) WIDE_PASSES(int32_t) WIDE_PASSES(float) WIDE_PASSES(double
 
 int umbra_volume_stats(umbra_volume *vol)
 {
-    enum { BINS = STATS_BINS };   /* 16-bit values exactly; the others binned over their range */
     int64_t n = umbra_volume_count(vol);
     double lo = INFINITY, hi = -INFINITY, sum = 0;
     int64_t finite = 0;
     int exact = umbra_type_size(vol->type) <= 2 && vol->type != UMBRA_FLOAT32;
     double base = exact ? (vol->type == UMBRA_INT8 ? -128 : vol->type == UMBRA_INT16 ? -32768 : 0) : 0;
-    int64_t *hist = calloc(exact ? 4 * BINS : BINS, sizeof *hist);
+    /* 8- and 16-bit values exactly, a bin per value; the others binned
+     * over their range. 8-bit volumes take 256 bins: 65536 of them (four
+     * times, 2 MiB) cost a one-shot render of B1's volume 8 ms of first
+     * touches, in a pass of 9. */
+    const int BINS = umbra_type_size(vol->type) == 1 ? 256 : STATS_BINS;
+    int64_t *hist = calloc(exact ? 4 * (size_t)BINS : (size_t)BINS, sizeof *hist);
     if (!hist) return umbra_error_set("out of memory computing volume statistics");
     if (exact) {
         /* The range and sum from the histogram: the same numbers as the
