@@ -3,6 +3,7 @@
 #include "internal.h"
 
 #include <math.h>
+#include <pthread.h>
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
@@ -229,6 +230,60 @@ enum { STATS_BINS = 65536 };
     }
 RAW_HIST(uint8_t) RAW_HIST(int8_t) RAW_HIST(uint16_t) RAW_HIST(int16_t)
 
+/* Voxels begin .. end-1 of an 8- or 16-bit volume into hist (4 parts of
+ * bins), on a thread of its own: the counts are integers, so the threads'
+ * sums are the same numbers in any order. */
+typedef struct { const umbra_volume *vol; int64_t begin, end; int bins; int64_t *hist; } raw_hist_part;
+
+static void *raw_hist_run(void *arg)
+{
+    const raw_hist_part *p = arg;
+    const int64_t n = p->end - p->begin;
+    const char *d = (const char *)p->vol->data + (size_t)p->begin * umbra_type_size(p->vol->type);
+    switch (p->vol->type) {
+    case UMBRA_UINT8: raw_hist_uint8_t((const uint8_t *)d, n, 0, p->bins, p->hist); break;
+    case UMBRA_INT8: raw_hist_int8_t((const int8_t *)d, n, -128, p->bins, p->hist); break;
+    case UMBRA_UINT16: raw_hist_uint16_t((const uint16_t *)d, n, 0, p->bins, p->hist); break;
+    default: raw_hist_int16_t((const int16_t *)d, n, -32768, p->bins, p->hist); break;
+    }
+    return NULL;
+}
+
+/* The histogram of an 8- or 16-bit volume into hist[0 .. bins), on up to
+ * one thread per core: B1's volume 7.0 -> ~3.5 ms on two. The threads
+ * take ranges of at least 4 M voxels (8-bit) or 32 M (16-bit, whose
+ * histograms are 2 MiB a thread to clear and sum). 0, or -1 without
+ * memory. */
+static int raw_hist(const umbra_volume *vol, int64_t n, int bins, int64_t *hist)
+{
+    enum { MAX_THREADS = 8 };
+    const int64_t per = umbra_type_size(vol->type) == 1 ? (int64_t)1 << 22 : (int64_t)1 << 25;
+    int nt = umbra_cpu_count();
+    if (nt > MAX_THREADS) nt = MAX_THREADS;
+    if (nt > n / per) nt = (int)(n / per);
+    if (nt < 1) nt = 1;
+    int64_t *parts = calloc((size_t)nt * 4 * (size_t)bins, sizeof *parts);
+    if (!parts) return -1;
+    raw_hist_part job[MAX_THREADS];
+    pthread_t th[MAX_THREADS];
+    int started[MAX_THREADS] = {0};
+    for (int t = 0; t < nt; t++)
+        job[t] = (raw_hist_part){vol, n * t / nt, n * (t + 1) / nt, bins, parts + (size_t)t * 4 * bins};
+    for (int t = 1; t < nt; t++) started[t] = pthread_create(&th[t], NULL, raw_hist_run, &job[t]) == 0;
+    raw_hist_run(&job[0]);
+    for (int t = 1; t < nt; t++) {
+        if (started[t]) pthread_join(th[t], NULL);
+        else raw_hist_run(&job[t]);             /* no thread: here, then */
+    }
+    for (int b = 0; b < bins; b++) {
+        int64_t c = 0;
+        for (int k = 0; k < 4 * nt; k++) c += parts[(size_t)k * bins + b];
+        hist[b] = c;
+    }
+    free(parts);
+    return 0;
+}
+
 /* The other types in two passes, a loop per type (a call per voxel that
  * switched on the type took B1's volume, as floats, 88 ms): the finite
  * voxels' range, sum and count; then their histogram over [base, base +
@@ -271,22 +326,17 @@ int umbra_volume_stats(umbra_volume *vol)
      * times, 2 MiB) cost a one-shot render of B1's volume 8 ms of first
      * touches, in a pass of 9. */
     const int BINS = umbra_type_size(vol->type) == 1 ? 256 : STATS_BINS;
-    int64_t *hist = calloc(exact ? 4 * (size_t)BINS : (size_t)BINS, sizeof *hist);
-    if (!hist) return umbra_error_set("out of memory computing volume statistics");
+    int64_t *hist = calloc((size_t)BINS, sizeof *hist);
+    if (!hist || (exact && raw_hist(vol, n, BINS, hist))) {
+        free(hist);
+        return umbra_error_set("out of memory computing volume statistics");
+    }
     if (exact) {
         /* The range and sum from the histogram: the same numbers as the
          * passes below give (a double sums integers exactly below 2^53,
          * which 2^37 voxels of 16 bits do not reach). */
-        const void *d = vol->data;
-        switch (vol->type) {
-        case UMBRA_UINT8: raw_hist_uint8_t(d, n, 0, BINS, hist); break;
-        case UMBRA_INT8: raw_hist_int8_t(d, n, -128, BINS, hist); break;
-        case UMBRA_UINT16: raw_hist_uint16_t(d, n, 0, BINS, hist); break;
-        default: raw_hist_int16_t(d, n, -32768, BINS, hist); break;
-        }
         int64_t isum = 0;
         for (int b = 0; b < BINS; b++) {
-            hist[b] += hist[BINS + b] + hist[2 * BINS + b] + hist[3 * BINS + b];
             if (!hist[b]) continue;
             if (!finite) lo = base + b;
             hi = base + b;
