@@ -76,6 +76,81 @@ int umbra_camera_setup(umbra_camera *cam, const umbra_render_options *opt,
     return 0;
 }
 
+/* Whether pixel (x, y)'s ray meets the box, as the renderers decide it. */
+static int pixel_hits(const umbra_camera *cam, const umbra_volume *vol, int x, int y)
+{
+    double org[3], dir[3], t0, t1;
+    umbra_camera_ray(cam, x + 0.5, y + 0.5, org, dir);
+    return umbra_box_clip(vol, org, dir, 0.0, &t0, &t1);
+}
+
+void umbra_camera_row_hits(const umbra_camera *cam, const umbra_volume *vol, int y, int *xa, int *xb)
+{
+    *xa = 1;
+    *xb = 0;
+    /* Where the row's line crosses the box's projection: between the
+     * crossings of the segments between projected corners, widened by a
+     * pixel each way (and the line by a hair), so that the pixels outside
+     * miss the box by far more than rounding. */
+    const double vrow = (1.0 - 2.0 * (y + 0.5) / cam->height) * cam->half_h;
+    double pu[8], pv[8], vmin = INFINITY, vmax = -INFINITY;
+    for (int c = 0; c < 8; c++) {
+        double p[3];
+        for (int a = 0; a < 3; a++)
+            p[a] = vol->origin[a] + ((c >> a) & 1) * (double)(vol->dims[a] - 1) * vol->spacing[a] - cam->eye[a];
+        pu[c] = v3_dot(p, cam->right);
+        pv[c] = v3_dot(p, cam->up);
+        vmin = fmin(vmin, pv[c]);
+        vmax = fmax(vmax, pv[c]);
+    }
+    const double hair = 1e-9 * (vmax - vmin + cam->half_h);
+    if (vrow < vmin - hair || vrow > vmax + hair) return;
+    double umin = INFINITY, umax = -INFINITY;
+    for (int i = 0; i < 8; i++)
+        for (int j = i; j < 8; j++) {
+            double lo = fmin(pv[i], pv[j]) - hair, hi = fmax(pv[i], pv[j]) + hair;
+            if (vrow < lo || vrow > hi) continue;
+            double dv = pv[j] - pv[i], f = fabs(dv) > 1e-300 ? (vrow - pv[i]) / dv : 0.5;
+            f = f < 0 ? 0 : f > 1 ? 1 : f;
+            double u = pu[i] + f * (pu[j] - pu[i]);
+            umin = fmin(umin, u);
+            umax = fmax(umax, u);
+        }
+    const double to_px = 0.5 * cam->width / cam->half_w;
+    double fa = floor((umin + cam->half_w) * to_px - 0.5) - 1, fb = ceil((umax + cam->half_w) * to_px - 0.5) + 1;
+    int pa = fa < 0 ? 0 : fa > cam->width - 1 ? cam->width - 1 : (int)fa;
+    int pb = fb < 0 ? 0 : fb > cam->width - 1 ? cam->width - 1 : (int)fb;
+    if (!(umin <= umax) || pa > pb) return;
+    /* A pixel that hits: the middle, else (a crossing thinner than a pixel
+     * or two) any of them. */
+    int m = pa + (pb - pa) / 2;
+    if (!pixel_hits(cam, vol, m, y))
+        for (m = pa; m <= pb && !pixel_hits(cam, vol, m, y); m++) {}
+    if (m > pb) return;
+    /* The hits of a row are an interval (the box's projection is convex,
+     * and rounding can move only its end pixels, each decided by the same
+     * arithmetic): its ends by bisection. */
+    int lo = pa, hi = m;                 /* the first hit is in [lo, hi] */
+    if (!pixel_hits(cam, vol, lo, y))
+        while (hi - lo > 1) {
+            int mid = lo + (hi - lo) / 2;
+            if (pixel_hits(cam, vol, mid, y)) hi = mid;
+            else lo = mid;
+        }
+    else hi = lo;
+    *xa = hi;
+    lo = m;
+    hi = pb;                             /* the last hit is in [lo, hi] */
+    if (!pixel_hits(cam, vol, hi, y))
+        while (hi - lo > 1) {
+            int mid = lo + (hi - lo) / 2;
+            if (pixel_hits(cam, vol, mid, y)) lo = mid;
+            else hi = mid;
+        }
+    else lo = hi;
+    *xb = lo;
+}
+
 void umbra_light_direction(const umbra_camera *cam, const umbra_render_options *opt, double l[3])
 {
     if (opt->have_light_dir) {

@@ -39,6 +39,13 @@ static inline void umbra_camera_ray(const umbra_camera *cam, double px, double p
         }
     }
 }
+/* The pixels x of image row y whose rays meet the volume's box, for an
+ * orthographic camera: an interval [*xa, *xb] (*xa > *xb: none), found from
+ * the box's projection and a bisection with umbra_camera_ray and
+ * umbra_box_clip, so the very pixels a test of each finds (test_render
+ * compares them): the renderers count the rays that meet the box per row,
+ * and clip only the pixels whose rays may meet a non-empty cell. */
+void umbra_camera_row_hits(const umbra_camera *cam, const umbra_volume *vol, int y, int *xa, int *xb);
 /* Light direction (unit, world, towards the light) for these options. */
 void umbra_light_direction(const umbra_camera *cam, const umbra_render_options *opt,
                            double l[3]);

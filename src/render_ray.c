@@ -8,6 +8,7 @@
 
 #include <math.h>
 #include <stdatomic.h>
+#include <stdlib.h>
 #include <string.h>
 
 enum { TILE = 16 };
@@ -53,6 +54,7 @@ typedef struct {
     int64_t ntiles;
     umbra_view ortho_view;     /* every ray's, with an orthographic camera */
     umbra_range_map *ranges;   /* orthographic cameras: the rays' ranges; else NULL */
+    int *row_hits;             /* with ranges: per image row, its first and last pixel whose ray meets the box */
     atomic_llong done;
 } ray_job;
 
@@ -98,7 +100,9 @@ static int add_sample(umbra_frame *fr, umbra_ray *r, const float p[3], float len
 }
 
 /* The ray of pixel (px, py); ortho_view and range (the pixel's two
- * floats of the range map) are NULL for a perspective camera. */
+ * floats of the range map) are NULL for a perspective camera. An
+ * orthographic camera's rays are counted by rows (umbra_camera_row_hits),
+ * and those that meet no non-empty cell are not even clipped (B1 3.6%). */
 static void cast_ray(umbra_frame *fr, int px, int py, float out[4], int worker, const umbra_view *ortho_view,
                      const float *range)
 {
@@ -106,10 +110,10 @@ static void cast_ray(umbra_frame *fr, int px, int py, float out[4], int worker, 
     const umbra_volume *vol = fr->vol;
     double org[3], dir[3], t0, t1;
     out[0] = out[1] = out[2] = out[3] = 0.f;
+    if (range && !(range[0] <= range[1])) return;     /* meets no non-empty cell */
     umbra_camera_ray(&fr->cam, px + 0.5, py + 0.5, org, dir);
     if (!umbra_box_clip(vol, org, dir, 0.0, &t0, &t1)) return;
-    fr->count[worker].rays++;
-    if (range && !(range[0] <= range[1])) return;     /* meets no non-empty cell */
+    if (!range) fr->count[worker].rays++;
 
     /* March in index space: p(t) = base + t * step, t in world units. */
     umbra_ray r;
@@ -183,13 +187,30 @@ static void ray_tile(void *ctx, int64_t task, int worker)
     int y1 = (ty + 1) * TILE < img->height ? (ty + 1) * TILE : img->height;
     const int ortho = job->ranges != NULL, w = x1 - tx * TILE;
     float range[2 * TILE * TILE];
-    if (ortho) umbra_range_tile(job->ranges, tx * TILE, ty * TILE, w, y1 - ty * TILE, range);
+    if (ortho) {
+        umbra_range_tile(job->ranges, tx * TILE, ty * TILE, w, y1 - ty * TILE, range);
+        int64_t hits = 0;                /* the tile's rays that meet the box */
+        for (int y = ty * TILE; y < y1; y++) {
+            const int a = job->row_hits[2 * y] > tx * TILE ? job->row_hits[2 * y] : tx * TILE;
+            const int b = job->row_hits[2 * y + 1] < x1 - 1 ? job->row_hits[2 * y + 1] : x1 - 1;
+            if (b >= a) hits += b - a + 1;
+        }
+        job->fr->count[worker].rays += hits;
+    }
     for (int y = ty * TILE; y < y1; y++)
         for (int x = tx * TILE; x < x1; x++)
             cast_ray(job->fr, x, y, img->rgba + 4 * ((size_t)y * img->width + x), worker,
                      ortho ? &job->ortho_view : NULL, ortho ? range + 2 * ((y - ty * TILE) * w + x - tx * TILE) : NULL);
     int64_t done = atomic_fetch_add(&job->done, 1) + 1;
     umbra_progress(job->fr, "rendering", done, job->ntiles, worker);
+}
+
+/* Row y's rays that meet the box (a pool task). */
+static void row_hits(void *ctx, int64_t y, int worker)
+{
+    ray_job *job = ctx;
+    (void)worker;
+    umbra_camera_row_hits(&job->fr->cam, job->fr->vol, (int)y, &job->row_hits[2 * y], &job->row_hits[2 * y + 1]);
 }
 
 int umbra_render_rays(umbra_frame *fr, umbra_image *img)
@@ -202,9 +223,15 @@ int umbra_render_rays(umbra_frame *fr, umbra_image *img)
         umbra_ray_grid g;
         umbra_ray_grid_camera(&fr->cam, &g);
         if (!(job.ranges = umbra_range_map_new(fr, &g, TILE))) return -1;
+        if (!(job.row_hits = malloc((size_t)img->height * 2 * sizeof(int)))) {
+            umbra_range_map_free(job.ranges);
+            return umbra_error_set("out of memory for the image rows");
+        }
+        umbra_pool_run(fr->pool, img->height, row_hits, &job);
     }
     atomic_init(&job.done, 0);
     umbra_pool_run(fr->pool, job.ntiles, ray_tile, &job);
     umbra_range_map_free(job.ranges);
+    free(job.row_hits);
     return 0;
 }

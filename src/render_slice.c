@@ -894,14 +894,15 @@ static void eye_ray_row(void *ctx, int64_t y, int worker)
     int32_t *rec = sl->eye_rec + (size_t)y * sl->img->width, nev = 0;
     slice_event *stage = sl->stage + (size_t)worker * sl->stage_cap;
     place_records(&sl->eye_used, ranges, sl->img->width, rec);
-    /* The rays that meet the box, as the ray caster counts them: those
-     * without a record only for the count. */
+    /* The rays that meet the box, as the ray caster counts them: an
+     * orthographic camera's by the row (its rays without a record are not
+     * clipped at all), a perspective one's (all rays have records) by the
+     * batches. */
     int64_t hits = 0;
-    for (int x = 0; x < sl->img->width; x++) {
-        if (rec[x] >= 0) continue;                    /* counted with their batch */
-        double org[3], t0, t1;
-        umbra_camera_ray(&fr->cam, x + 0.5, (double)y + 0.5, org, dir);
-        hits += umbra_box_clip(fr->vol, org, dir, 0.0, &t0, &t1);
+    if (!fr->cam.perspective) {
+        int xa, xb;
+        umbra_camera_row_hits(&fr->cam, fr->vol, (int)y, &xa, &xb);
+        hits = xb >= xa ? xb - xa + 1 : 0;
     }
     int32_t xs[UMBRA_BATCH];
     for (int x = 0; x < sl->img->width;) {
@@ -910,7 +911,7 @@ static void eye_ray_row(void *ctx, int64_t y, int worker)
             umbra_camera_ray(&fr->cam, xs[q] + 0.5, (double)y + 0.5, rb.org[q], dir);
             rb.t0[q] = rb.t1[q] = 0;
             rb.hit[q] = umbra_box_clip(fr->vol, rb.org[q], dir, 0.0, &rb.t0[q], &rb.t1[q]);
-            hits += rb.hit[q];
+            if (fr->cam.perspective) hits += rb.hit[q];
         }
         rb.have_runs = 0;
         if (!fr->cam.perspective) batch_runs(sl, dir, &rb);   /* one direction for all */

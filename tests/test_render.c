@@ -654,6 +654,59 @@ static void test_demo(void)
     umbra_volume_free(v);
 }
 
+/* umbra_camera_row_hits against a test of every pixel: the same first and
+ * last pixel per row, and every pixel between them hits (the interval the
+ * renderers count), for views at random angles, zooms, pans and image
+ * sizes, along axes and diagonals (edges on pixel centres), boxes of
+ * uneven spacing, off the origin, and one voxel thin. */
+static void test_row_hits(void)
+{
+    const int64_t dims[4][3] = {{60, 45, 52}, {1, 30, 20}, {40, 1, 1}, {2, 2, 2}};
+    srand(5);
+    int64_t rows = 0, hits = 0, bad = 0;
+    for (int trial = 0; trial < 240; trial++) {
+        umbra_volume *v = umbra_volume_new(UMBRA_UINT8, dims[trial % 4]);
+        for (int a = 0; a < 3; a++) {
+            v->spacing[a] = trial % 3 ? 0.25 + (rand() % 100) / 40.0 : 1.0;
+            v->origin[a] = trial % 5 == 0 ? (double)(rand() % 41 - 20) : 0.0;
+        }
+        umbra_render_options o;
+        umbra_render_options_default(&o);
+        o.width = 16 + rand() % 90;
+        o.height = 16 + rand() % 70;
+        o.azimuth = trial % 8 < 2 ? 90.0 * (rand() % 4) : rand() % 3600 / 10.0;     /* quarter turns: edges on pixel centres */
+        o.elevation = trial % 8 < 2 ? 0.0 : rand() % 1800 / 10.0 - 90;
+        if (trial % 7 == 3) o.elevation = 90;
+        if (trial % 4 == 1) { o.zoom = 0.5 + rand() % 40 / 10.0; o.pan[0] = rand() % 21 / 10.0 - 1; o.pan[1] = rand() % 21 / 10.0 - 1; }
+        umbra_camera cam;
+        CHECK(umbra_camera_setup(&cam, &o, v) == 0, "camera: %s", umbra_error());
+        for (int y = 0; y < o.height; y++) {
+            int xa, xb, first = -1, last = -2, gap = 0;
+            umbra_camera_row_hits(&cam, v, y, &xa, &xb);
+            for (int x = 0; x < o.width; x++) {
+                double org[3], dir[3], t0, t1;
+                umbra_camera_ray(&cam, x + 0.5, y + 0.5, org, dir);
+                if (!umbra_box_clip(v, org, dir, 0.0, &t0, &t1)) { gap |= first >= 0; continue; }
+                if (first < 0) first = x;
+                else if (gap) gap = 2;               /* a hit after a miss after a hit */
+                last = x;
+            }
+            rows++;
+            hits += last - first + 1 > 0 ? last - first + 1 : 0;
+            const int same = first < 0 ? xa > xb : xa == first && xb == last;
+            if ((!same || gap == 2) && bad++ < 5)
+                fprintf(stderr, "  trial %d row %d: [%d, %d], each pixel [%d, %d]%s\n", trial, y, xa, xb, first, last,
+                        gap == 2 ? ", not an interval" : "");
+        }
+        umbra_volume_free(v);
+    }
+    CHECK(bad == 0, "row hits are the pixels whose rays meet the box: %lld of %lld rows differ", (long long)bad,
+          (long long)rows);
+    CHECK(hits > rows, "the views hit the box (%lld pixels in %lld rows)", (long long)hits, (long long)rows);
+    printf("row hits: %lld rows, %lld pixels that meet the box, all as a test of each finds them\n", (long long)rows,
+           (long long)hits);
+}
+
 int main(void)
 {
     test_slab_none();
@@ -666,6 +719,7 @@ int main(void)
     test_macrocell_minmax();
     test_simd_walk();
     test_range_map();
+    test_row_hits();
     test_quarter_turns();
     test_light_buffer_default();
     test_demo();
