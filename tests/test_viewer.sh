@@ -69,6 +69,10 @@ while [ ! -s "$tmp/display" ] && [ $i -lt 100 ]; do sleep 0.1; i=$((i+1)); done
 [ -s "$tmp/display" ] || { cat "$tmp/xvfb.log" >&2; skip "Xvfb did not start"; }
 DISPLAY=":$(head -n 1 "$tmp/display")"
 export DISPLAY
+# ... and answering: under load (CI's ASan run) the viewer once found no
+# display right after Xvfb had named it.
+i=0
+while ! xdotool getdisplaygeometry >/dev/null 2>&1 && [ $i -lt 100 ]; do sleep 0.1; i=$((i+1)); done
 # The software renderer (no OpenGL: nothing to leak, nothing to differ).
 SDL_RENDER_DRIVER=software
 export SDL_RENDER_DRIVER
