@@ -43,6 +43,8 @@ find_path(EXPAT_INCLUDE_DIR expat.h REQUIRED)
 find_library(EXPAT_LIBRARY expat REQUIRED)
 find_path(TIFF_INCLUDE_DIR tiffio.h REQUIRED)
 find_library(TIFF_LIBRARY tiff REQUIRED)
+find_path(DEFLATE_INCLUDE_DIR libdeflate.h REQUIRED)
+find_library(DEFLATE_LIBRARY deflate REQUIRED)
 find_path(GDCM_INCLUDE_DIR gdcmImageReader.h PATH_SUFFIXES gdcm-3.0 REQUIRED)
 find_library(GDCM_MSFF_LIBRARY gdcmMSFF REQUIRED)
 find_library(GDCM_DSED_LIBRARY gdcmDSED REQUIRED)
@@ -58,9 +60,9 @@ add_library(umbra STATIC
   src/io/helpers.c src/io/base64.c src/io/nifti.c src/io/vti.c src/io/vtk.c
   src/io/dicom_spawn.c src/io/tiff.c src/io/vvd.c src/io/dat.c src/io/nrrd_write.c)
 target_include_directories(umbra PUBLIC include PRIVATE src ${CJSON_INCLUDE_DIR} ${TEEM_INCLUDE_DIR}
-                           ${NIFTI_INCLUDE_DIR} ${EXPAT_INCLUDE_DIR} ${TIFF_INCLUDE_DIR})
+                           ${NIFTI_INCLUDE_DIR} ${EXPAT_INCLUDE_DIR} ${TIFF_INCLUDE_DIR} ${DEFLATE_INCLUDE_DIR})
 target_link_libraries(umbra PRIVATE PNG::PNG ZLIB::ZLIB ${CJSON_LIBRARY} ${TEEM_LIBRARY}
-                      ${NIFTI_LIBRARY} ${ZNZ_LIBRARY} ${EXPAT_LIBRARY} ${TIFF_LIBRARY}
+                      ${NIFTI_LIBRARY} ${ZNZ_LIBRARY} ${EXPAT_LIBRARY} ${TIFF_LIBRARY} ${DEFLATE_LIBRARY}
                       PUBLIC Threads::Threads m)
 target_compile_definitions(umbra PRIVATE _FILE_OFFSET_BITS=64 _POSIX_C_SOURCE=200809L
                            UMBRA_DICOM_READER_PATH="$<TARGET_FILE:umbra_dicom_reader>")

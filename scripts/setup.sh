@@ -8,7 +8,8 @@ set -eu
 cd "$(dirname "$0")/.."
 
 packages="build-essential cmake pkg-config python3 zlib1g-dev libbz2-dev libpng-dev libcjson-dev
-  libteem-dev libnifti2-dev libexpat1-dev libgdcm-dev libtiff-dev libsdl2-dev xvfb xdotool imagemagick valgrind"
+  libteem-dev libnifti2-dev libexpat1-dev libgdcm-dev libtiff-dev libdeflate-dev libsdl2-dev xvfb xdotool imagemagick
+  valgrind"
 
 missing=""
 for p in $packages; do
