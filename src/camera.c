@@ -2,6 +2,7 @@
 #include "render.h"
 
 #include <math.h>
+#include <stdlib.h>
 #include <string.h>
 
 static double rad(double deg) { return deg * UMBRA_PI / 180.0; }
@@ -84,6 +85,18 @@ static int pixel_hits(const umbra_camera *cam, const umbra_volume *vol, int x, i
     return umbra_box_clip(vol, org, dir, 0.0, &t0, &t1);
 }
 
+/* Along row y from pixel `hit` (whose ray meets the box) towards `miss`
+ * (whose ray does not), the last pixel that hits, by bisection. */
+static int last_hit(const umbra_camera *cam, const umbra_volume *vol, int y, int hit, int miss)
+{
+    while (abs(miss - hit) > 1) {
+        const int mid = hit + (miss - hit) / 2;
+        if (pixel_hits(cam, vol, mid, y)) hit = mid;
+        else miss = mid;
+    }
+    return hit;
+}
+
 void umbra_camera_row_hits(const umbra_camera *cam, const umbra_volume *vol, int y, int *xa, int *xb)
 {
     *xa = 1;
@@ -130,25 +143,8 @@ void umbra_camera_row_hits(const umbra_camera *cam, const umbra_volume *vol, int
     /* The hits of a row are an interval (the box's projection is convex,
      * and rounding can move only its end pixels, each decided by the same
      * arithmetic): its ends by bisection. */
-    int lo = pa, hi = m;                 /* the first hit is in [lo, hi] */
-    if (!pixel_hits(cam, vol, lo, y))
-        while (hi - lo > 1) {
-            int mid = lo + (hi - lo) / 2;
-            if (pixel_hits(cam, vol, mid, y)) hi = mid;
-            else lo = mid;
-        }
-    else hi = lo;
-    *xa = hi;
-    lo = m;
-    hi = pb;                             /* the last hit is in [lo, hi] */
-    if (!pixel_hits(cam, vol, hi, y))
-        while (hi - lo > 1) {
-            int mid = lo + (hi - lo) / 2;
-            if (pixel_hits(cam, vol, mid, y)) lo = mid;
-            else hi = mid;
-        }
-    else lo = hi;
-    *xb = lo;
+    *xa = pixel_hits(cam, vol, pa, y) ? pa : last_hit(cam, vol, y, m, pa);
+    *xb = pixel_hits(cam, vol, pb, y) ? pb : last_hit(cam, vol, y, m, pb);
 }
 
 void umbra_light_direction(const umbra_camera *cam, const umbra_render_options *opt, double l[3])

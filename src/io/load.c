@@ -100,26 +100,6 @@ int umbra_io_read_exact(FILE *f, const char *path, int64_t offset, void *buf, si
 
 /* zlib's inflate, for umbra_io_inflate: the exact messages of data that
  * is not what the header says. */
-static int inflate_zlib(const char *path, const void *in, size_t in_len, void *out, size_t out_len);
-
-/* libdeflate inflates a whole buffer of known size 2-3x faster than
- * zlib's stream (the bonsai's 16 MiB: see docs/NOTES.md); data it does not
- * take whole goes to zlib, which says what is wrong with it. */
-int umbra_io_inflate(const char *path, const void *in, size_t in_len, void *out, size_t out_len)
-{
-    const unsigned char *b = in;
-    struct libdeflate_decompressor *d = libdeflate_alloc_decompressor();
-    if (d) {
-        size_t used_in = 0, got = 0;
-        const int gzip = in_len >= 2 && b[0] == 0x1f && b[1] == 0x8b;
-        enum libdeflate_result r = gzip ? libdeflate_gzip_decompress_ex(d, in, in_len, out, out_len, &used_in, &got)
-                                        : libdeflate_zlib_decompress_ex(d, in, in_len, out, out_len, &used_in, &got);
-        libdeflate_free_decompressor(d);
-        if (r == LIBDEFLATE_SUCCESS && got == out_len) return 0;
-    }
-    return inflate_zlib(path, in, in_len, out, out_len);
-}
-
 static int inflate_zlib(const char *path, const void *in, size_t in_len, void *out, size_t out_len)
 {
     z_stream zs;
@@ -166,6 +146,24 @@ static int inflate_zlib(const char *path, const void *in, size_t in_len, void *o
         return umbra_error_set("'%s': the compressed data ends after %zu of the %zu bytes the header gives",
                                path, produced, out_len);
     return umbra_error_set("'%s': the compressed data is corrupt (%s)", path, zs.msg ? zs.msg : "zlib error");
+}
+
+/* libdeflate inflates a whole buffer of known size 2-3x faster than
+ * zlib's stream (the bonsai's 16 MiB: see docs/NOTES.md); data it does not
+ * take whole goes to zlib, which says what is wrong with it. */
+int umbra_io_inflate(const char *path, const void *in, size_t in_len, void *out, size_t out_len)
+{
+    const unsigned char *b = in;
+    struct libdeflate_decompressor *d = libdeflate_alloc_decompressor();
+    if (d) {
+        size_t used_in = 0, got = 0;
+        const int gzip = in_len >= 2 && b[0] == 0x1f && b[1] == 0x8b;
+        enum libdeflate_result r = gzip ? libdeflate_gzip_decompress_ex(d, in, in_len, out, out_len, &used_in, &got)
+                                        : libdeflate_zlib_decompress_ex(d, in, in_len, out, out_len, &used_in, &got);
+        libdeflate_free_decompressor(d);
+        if (r == LIBDEFLATE_SUCCESS && got == out_len) return 0;
+    }
+    return inflate_zlib(path, in, in_len, out, out_len);
 }
 
 /* The first bytes of a file say what some formats are (files named
