@@ -128,6 +128,8 @@ typedef struct {
     const char *array;
     /* Print warnings (e.g. a header that disagrees with its file) to stderr. */
     int quiet;
+    /* Threads the statistics may use (0 = one per core, as umbra_volume_stats). */
+    int threads;
 } umbra_load_options;
 
 /* Options with nothing set. */

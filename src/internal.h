@@ -104,6 +104,9 @@ umbra_fetch_fn umbra_fetch_for(umbra_type type);
 
 /* Byte-swap n values of the given size in place. */
 void umbra_swap_bytes(void *data, int64_t n, size_t size);
+
+/* umbra_volume_stats on at most `threads` threads (0 = one per core). */
+int umbra_volume_stats_threads(umbra_volume *vol, int threads);
 int umbra_host_is_big_endian(void);
 
 /* ---- 3D Slicer transfer functions (tf_slicer.c, tf_slicer_presets.c) ---- */

@@ -254,11 +254,11 @@ static void *raw_hist_run(void *arg)
  * take ranges of at least 4 M voxels (8-bit) or 32 M (16-bit, whose
  * histograms are 2 MiB a thread to clear and sum). 0, or -1 without
  * memory. */
-static int raw_hist(const umbra_volume *vol, int64_t n, int bins, int64_t *hist)
+static int raw_hist(const umbra_volume *vol, int64_t n, int bins, int threads, int64_t *hist)
 {
     enum { MAX_THREADS = 8 };
     const int64_t per = umbra_type_size(vol->type) == 1 ? (int64_t)1 << 22 : (int64_t)1 << 25;
-    int nt = umbra_cpu_count();
+    int nt = threads > 0 ? threads : umbra_cpu_count();
     if (nt > MAX_THREADS) nt = MAX_THREADS;
     if (nt > n / per) nt = (int)(n / per);
     if (nt < 1) nt = 1;
@@ -316,6 +316,11 @@ WIDE_PASSES(uint32_t) WIDE_PASSES(int32_t) WIDE_PASSES(float) WIDE_PASSES(double
 
 int umbra_volume_stats(umbra_volume *vol)
 {
+    return umbra_volume_stats_threads(vol, 0);
+}
+
+int umbra_volume_stats_threads(umbra_volume *vol, int threads)
+{
     int64_t n = umbra_volume_count(vol);
     double lo = INFINITY, hi = -INFINITY, sum = 0;
     int64_t finite = 0;
@@ -327,7 +332,7 @@ int umbra_volume_stats(umbra_volume *vol)
      * touches, in a pass of 9. */
     const int BINS = umbra_type_size(vol->type) == 1 ? 256 : STATS_BINS;
     int64_t *hist = calloc((size_t)BINS, sizeof *hist);
-    if (!hist || (exact && raw_hist(vol, n, BINS, hist))) {
+    if (!hist || (exact && raw_hist(vol, n, BINS, threads, hist))) {
         free(hist);
         return umbra_error_set("out of memory computing volume statistics");
     }

@@ -3,6 +3,10 @@
 #include "testutil.h"
 #include "render.h"
 
+#include <pthread.h>
+#include <stdlib.h>
+#include <unistd.h>
+
 static uint64_t rng = 0x9e3779b97f4a7c15ull;
 static double rnd(void)
 {
@@ -151,6 +155,52 @@ static void test_stats(void)
     umbra_volume_free(v);
 }
 
+/* The loader's statistics on the threads it is given (umbra render
+ * --threads N): the calls to pthread_create are counted by the linker's
+ * --wrap (tests/core.cmake). The histogram takes a thread per 4 M voxels
+ * of an 8-bit volume, so this one's 10.5 M could use two. */
+static int threads_created;
+int __real_pthread_create(pthread_t *t, const pthread_attr_t *a, void *(*fn)(void *), void *arg);
+int __wrap_pthread_create(pthread_t *t, const pthread_attr_t *a, void *(*fn)(void *), void *arg)
+{
+    threads_created++;
+    return __real_pthread_create(t, a, fn, arg);
+}
+
+static void test_stats_threads(void)
+{
+    enum { NX = 256, NY = 256, NZ = 160 };
+    char path[] = "/tmp/umbra-stats-XXXXXX";
+    int fd = mkstemp(path);
+    CHECK(fd >= 0, "mkstemp");
+    if (fd < 0) return;
+    unsigned char *d = malloc((size_t)NX * NY * NZ);
+    for (size_t i = 0; i < (size_t)NX * NY * NZ; i++) d[i] = (unsigned char)(rnd() * rnd() * 256);
+    FILE *f = fdopen(fd, "wb");
+    CHECK(f && fwrite(d, 1, (size_t)NX * NY * NZ, f) == (size_t)NX * NY * NZ && fclose(f) == 0, "write %s", path);
+    free(d);
+    double stats[3][5];
+    const int threads[3] = {1, 2, 0}, created[3] = {0, 1, umbra_cpu_count() > 1 ? 1 : 0};
+    for (int t = 0; t < 3; t++) {
+        umbra_load_options lo;
+        umbra_load_options_default(&lo);
+        lo.raw = 1;
+        lo.raw_dims[0] = NX; lo.raw_dims[1] = NY; lo.raw_dims[2] = NZ;
+        lo.threads = threads[t];
+        threads_created = 0;
+        umbra_volume *v = umbra_volume_load(path, &lo);
+        CHECK(v != NULL, "load %s: %s", path, umbra_error());
+        if (!v) continue;
+        CHECK(threads_created == created[t], "threads %d: the statistics started %d threads, not %d", threads[t],
+              threads_created, created[t]);
+        const double s[5] = {v->min, v->max, v->mean, v->p01, v->p99};
+        memcpy(stats[t], s, sizeof s);
+        if (t) CHECK(!memcmp(stats[t], stats[0], sizeof s), "threads %d: other statistics than on one", threads[t]);
+        umbra_volume_free(v);
+    }
+    remove(path);
+}
+
 int main(void)
 {
     test_random_points();
@@ -158,5 +208,6 @@ int main(void)
     test_gradients();
     test_types();
     test_stats();
+    test_stats_threads();
     return check_finish("test_sampling");
 }

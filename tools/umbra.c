@@ -89,7 +89,8 @@ static const char *usage_text =
 "                           0.5 halves the resolution, 2 doubles it)\n"
 "  --background R,G,B       (default 0,0,0)\n"
 "  --alpha                  PNG with an alpha channel instead of the background\n"
-"  --threads N              (default: all cores; at most 64)\n"
+"  --threads N              threads for the render and the loader's statistics\n"
+"                           (default: all cores; at most 64)\n"
 "  --stats                  print one JSON line of timings, counts and peak memory\n"
 "  --quiet                  no warnings or progress on stderr\n"
 "  --scene FILE.json        read options from a scene file (keys are the option names\n"
@@ -295,7 +296,12 @@ static int parse_option(cli *c, int argc, char **argv, int *i)
         r->height = h;
         return 0;
     }
-    if (!strcmp(o, "--threads")) { if (!(v = NEXT())) return 1; return parse_int(o, v, 1, 64, &r->threads); }
+    if (!strcmp(o, "--threads")) {     /* the render's, and the loader's statistics' */
+        if (!(v = NEXT())) return 1;
+        if (parse_int(o, v, 1, 64, &r->threads)) return 1;
+        c->load.threads = r->threads;
+        return 0;
+    }
     if (!strcmp(o, "--light-buffer")) { if (!(v = NEXT())) return 1; return parse_int(o, v, 2, 32768, &r->light_buffer); }
     if (!strcmp(o, "--two-sided")) { r->two_sided = 1; return 0; }
     if (!strcmp(o, "--no-empty-skip")) { r->no_empty_skip = 1; return 0; }

@@ -266,6 +266,6 @@ umbra_volume *umbra_volume_load(const char *path, const umbra_load_options *opt)
             return NULL;
         }
     }
-    if (umbra_volume_stats(vol)) { umbra_volume_free(vol); return NULL; }
+    if (umbra_volume_stats_threads(vol, opt->threads)) { umbra_volume_free(vol); return NULL; }
     return vol;
 }
