@@ -429,8 +429,12 @@ static void test_range_map(void)
     int64_t d[3] = {60, 45, 52};
     umbra_volume *v = umbra_volume_new(UMBRA_UINT8, d);
     const double spacing[4][3] = {{1, 1, 1}, {0.7, 1.3, 2.1}, {2, 2, 0.5}, {1, 1, 1}};
-    umbra_macrocells mc = {.n = {8, 6, 7}};
-    for (int a = 0; a < 3; a++) { mc.vdims[a] = d[a]; mc.imax[a] = d[a] - 2; }
+    umbra_macrocells mc = {0};
+    for (int a = 0; a < 3; a++) {    /* as umbra_macrocells_build sizes the grid */
+        mc.vdims[a] = d[a];
+        mc.imax[a] = d[a] - 2;
+        mc.n[a] = (mc.imax[a] >> UMBRA_CELL_SHIFT) + 1;
+    }
     int64_t cells = mc.n[0] * mc.n[1] * mc.n[2];
     mc.empty = calloc((size_t)cells, 1);
     umbra_pool *pool = umbra_pool_new(2);
