@@ -32,17 +32,10 @@ static char *trim(char *s)
     return s;
 }
 
+/* The header's numbers may be separated by commas. */
 static int numbers(const char *s, double *out, int n)
 {
-    char *end;
-    for (int i = 0; i < n; i++) {
-        errno = 0;
-        out[i] = strtod(s, &end);
-        if (end == s || errno == ERANGE || !isfinite(out[i])) return -1;
-        s = end;
-        while (*s == ' ' || *s == '\t' || *s == ',') s++;
-    }
-    return *s ? -1 : 0;
+    return umbra_io_parse_numbers(s, out, n, 1);
 }
 
 static int dat_type(const char *name, umbra_type *t)

@@ -129,6 +129,20 @@ void umbra_io_unmap(const char *map, size_t size)
     if (map) munmap((void *)map, size);
 }
 
+int umbra_io_parse_numbers(const char *s, double *out, int n, int commas)
+{
+    for (int i = 0; i < n; i++) {
+        char *end;
+        errno = 0;
+        out[i] = strtod(s, &end);       /* skips the white space before it */
+        if (end == s || errno == ERANGE || !isfinite(out[i])) return -1;
+        s = end;
+        while (commas && (*s == ' ' || *s == '\t' || *s == ',')) s++;
+    }
+    while (*s == ' ' || *s == '\t' || *s == '\n' || *s == '\r' || *s == '\v' || *s == '\f') s++;
+    return *s ? -1 : 0;
+}
+
 int umbra_io_store_value(umbra_type t, double x, void *dst)
 {
     static const double lo[] = {0, -128, 0, -32768, 0, -2147483648.0};

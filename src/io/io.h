@@ -65,6 +65,9 @@ umbra_volume *umbra_io_read_raw_file(const char *header, const char *data_path, 
 /* Map a whole file read-only (it must be a non-empty regular file). */
 int umbra_io_map_file(const char *path, const char **map, size_t *size);
 void umbra_io_unmap(const char *map, size_t size);
+/* Exactly n finite numbers in s, separated by white space (and, with
+ * commas, by commas too): 0, or -1 for anything else. */
+int umbra_io_parse_numbers(const char *s, double *out, int n, int commas);
 /* Store value x as one value of type t at dst; -1 if t cannot hold it
  * exactly (integer types: not an integer, or out of range). */
 int umbra_io_store_value(umbra_type t, double x, void *dst);

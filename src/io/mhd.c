@@ -159,17 +159,8 @@ static const mhd_field *find(const mhd *h, const char *key)
 /* Exactly n finite numbers. */
 static int get_doubles(const mhd *h, const mhd_field *f, double *out, int n)
 {
-    const char *p = f->value;
-    for (int i = 0; i < n; i++) {
-        char *end;
-        errno = 0;
-        out[i] = strtod(p, &end);
-        if (end == p || errno == ERANGE || !isfinite(out[i]))
-            return umbra_error_set("'%s': %s needs %d numbers, not '%s'", h->path, f->key, n, f->value);
-        p = end;
-    }
-    while (isspace((unsigned char)*p)) p++;
-    if (*p) return umbra_error_set("'%s': %s needs %d numbers, not '%s'", h->path, f->key, n, f->value);
+    if (umbra_io_parse_numbers(f->value, out, n, 0))
+        return umbra_error_set("'%s': %s needs %d numbers, not '%s'", h->path, f->key, n, f->value);
     return 0;
 }
 

@@ -97,20 +97,6 @@ static const char *attr(const char **atts, const char *name)
     return NULL;
 }
 
-/* Exactly n numbers separated by white space. */
-static int parse_doubles(const char *s, double *out, int n)
-{
-    char *end;
-    for (int i = 0; i < n; i++) {
-        errno = 0;
-        out[i] = strtod(s, &end);
-        if (end == s || errno == ERANGE || !isfinite(out[i])) return -1;
-        s = end;
-    }
-    while (*s == ' ' || *s == '\t' || *s == '\n' || *s == '\r') s++;
-    return *s ? -1 : 0;
-}
-
 static int parse_extent(const char *s, int64_t ext[6])
 {
     char *end;
@@ -181,11 +167,11 @@ static void on_imagedata(vti *v, const char **atts)
     if (!we) { fail(v, "ImageData has no WholeExtent"); return; }
     if (parse_extent(we, v->whole)) { fail(v, "WholeExtent \"%s\" is not six integers x0 x1 y0 y1 z0 z1 with x0 <= x1, ...", we); return; }
     v->have_whole = 1;
-    if (o && parse_doubles(o, v->origin, 3)) { fail(v, "Origin \"%s\" is not three numbers", o); return; }
-    if (s && parse_doubles(s, v->spacing, 3)) { fail(v, "Spacing \"%s\" is not three numbers", s); return; }
+    if (o && umbra_io_parse_numbers(o, v->origin, 3, 0)) { fail(v, "Origin \"%s\" is not three numbers", o); return; }
+    if (s && umbra_io_parse_numbers(s, v->spacing, 3, 0)) { fail(v, "Spacing \"%s\" is not three numbers", s); return; }
     if (d) {
         double m[9];
-        if (parse_doubles(d, m, 9)) { fail(v, "Direction \"%s\" is not nine numbers", d); return; }
+        if (umbra_io_parse_numbers(d, m, 9, 0)) { fail(v, "Direction \"%s\" is not nine numbers", d); return; }
         /* Row-major; the columns are the axes' directions. */
         for (int r = 0; r < 3; r++)
             for (int c = 0; c < 3; c++) v->dir[r][c] = m[3 * r + c];
