@@ -101,12 +101,11 @@ void umbra_atomic_cleanup_all(void);
 /* Value of the flat voxel index converted to float. */
 typedef float (*umbra_fetch_fn)(const void *data, int64_t index);
 umbra_fetch_fn umbra_fetch_for(umbra_type type);
+/* umbra_volume_stats on at most `threads` threads (0 = one per core). */
+int umbra_volume_stats_threads(umbra_volume *vol, int threads);
 
 /* Byte-swap n values of the given size in place. */
 void umbra_swap_bytes(void *data, int64_t n, size_t size);
-
-/* umbra_volume_stats on at most `threads` threads (0 = one per core). */
-int umbra_volume_stats_threads(umbra_volume *vol, int threads);
 int umbra_host_is_big_endian(void);
 
 /* ---- 3D Slicer transfer functions (tf_slicer.c, tf_slicer_presets.c) ---- */

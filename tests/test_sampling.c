@@ -5,7 +5,6 @@
 
 #include <pthread.h>
 #include <stdlib.h>
-#include <unistd.h>
 
 static uint64_t rng = 0x9e3779b97f4a7c15ull;
 static double rnd(void)
