@@ -11,6 +11,7 @@
 #include "check.h"
 #include "umbra.h"
 #include "io/io.h"
+#include "testfiles.h"
 
 #include <dirent.h>
 #include <math.h>
@@ -26,64 +27,11 @@
 #include <tiffio.h>
 #include <zlib.h>
 
-static char tmpdir[64];
-
 /* ---------------------------------------------------------------- files */
-
-static const char *tmp_path(const char *name)
-{
-    static char bufs[8][512];
-    static int next;
-    char *p = bufs[next++ % 8];
-    snprintf(p, sizeof bufs[0], "%s/%s", tmpdir, name);
-    return p;
-}
-
-static void write_bytes(const char *name, const void *data, size_t len)
-{
-    FILE *f = fopen(tmp_path(name), "wb");
-    if (!f) { perror(name); exit(2); }
-    if (len) fwrite(data, 1, len, f);
-    fclose(f);
-}
-
-static void write_text(const char *name, const char *text) { write_bytes(name, text, strlen(text)); }
-
-static char *read_whole(const char *path, size_t *len)
-{
-    FILE *f = fopen(path, "rb");
-    if (!f) return NULL;
-    fseek(f, 0, SEEK_END);
-    long n = ftell(f);
-    fseek(f, 0, SEEK_SET);
-    char *buf = malloc((size_t)n + 1);
-    size_t got = fread(buf, 1, (size_t)n, f);
-    fclose(f);
-    buf[got] = '\0';
-    if (len) *len = got;
-    return buf;
-}
 
 static void make_dir(const char *name)
 {
     if (mkdir(tmp_path(name), 0755) != 0) { perror(name); exit(2); }
-}
-
-static void remove_tree(const char *path)
-{
-    DIR *d = opendir(path);
-    if (!d) { unlink(path); return; }
-    struct dirent *e;
-    while ((e = readdir(d))) {
-        if (!strcmp(e->d_name, ".") || !strcmp(e->d_name, "..")) continue;
-        char p[1024];
-        snprintf(p, sizeof p, "%s/%s", path, e->d_name);
-        struct stat st;
-        if (lstat(p, &st) == 0 && S_ISDIR(st.st_mode)) remove_tree(p);
-        else unlink(p);
-    }
-    closedir(d);
-    rmdir(path);
 }
 
 /* ---------------------------------------------------------------- loading */
@@ -1263,12 +1211,6 @@ static int run_tool(const char *args, char *err, size_t cap)
     return WIFEXITED(rc) ? WEXITSTATUS(rc) : 128 + (WIFSIGNALED(rc) ? WTERMSIG(rc) : 0);
 }
 
-static int count_lines(const char *s)
-{
-    int n = 0;
-    for (; *s; s++) n += *s == '\n';
-    return n;
-}
 
 static void refuse(const char *name, const char *must_mention)
 {

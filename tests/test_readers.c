@@ -7,6 +7,7 @@
  *     leave no output image behind (nor touch an existing one). */
 #include "check.h"
 #include "umbra.h"
+#include "testfiles.h"
 
 #include <bzlib.h>
 #include <dirent.h>
@@ -19,57 +20,12 @@
 #include <unistd.h>
 #include <zlib.h>
 
-static char tmpdir[64];
-
 /* ---------------------------------------------------------------- files */
-
-/* tmpdir/name, in one of a few rotating buffers. */
-static const char *tmp_path(const char *name)
-{
-    static char bufs[8][512];
-    static int next;
-    char *p = bufs[next++ % 8];
-    snprintf(p, sizeof bufs[0], "%s/%s", tmpdir, name);
-    return p;
-}
-
-static void write_bytes(const char *name, const char *text, const void *data, size_t len)
-{
-    FILE *f = fopen(tmp_path(name), "wb");
-    if (!f) { perror(name); exit(2); }
-    if (text) fputs(text, f);
-    if (len) fwrite(data, 1, len, f);
-    fclose(f);
-}
-
-static void write_text(const char *name, const char *text) { write_bytes(name, text, NULL, 0); }
-
-static char *read_whole(const char *path, size_t *len)
-{
-    FILE *f = fopen(path, "rb");
-    if (!f) return NULL;
-    char *buf = malloc(1 << 20);
-    size_t n = fread(buf, 1, (1 << 20) - 1, f);
-    fclose(f);
-    buf[n] = '\0';
-    if (len) *len = n;
-    return buf;
-}
 
 static int file_exists(const char *path)
 {
     struct stat st;
     return stat(path, &st) == 0;
-}
-
-static void remove_tmpdir(void)
-{
-    DIR *d = opendir(tmpdir);
-    if (!d) return;
-    for (struct dirent *e; (e = readdir(d));)
-        if (strcmp(e->d_name, ".") && strcmp(e->d_name, "..")) unlink(tmp_path(e->d_name));
-    closedir(d);
-    rmdir(tmpdir);
 }
 
 /* Redirect our own stderr into a file (for warnings printed by a reader). */
@@ -90,12 +46,6 @@ static void stderr_back(int saved)
     close(saved);
 }
 
-static int count_lines(const char *s)
-{
-    int n = 0;
-    for (; *s; s++) n += *s == '\n';
-    return n;
-}
 
 /* ------------------------------------------------------ expected volumes */
 
@@ -316,7 +266,7 @@ static void write_nrrd(const char *name, umbra_type t, const char *encoding, con
     snprintf(header, sizeof header, "NRRD0004\n# written by test_readers\ntype: %s\ndimension: 3\n"
              "sizes: %lld %lld %lld\nencoding: %s\nendian: %s\n%s\n", nrrd_type_name(t),
              (long long)DIMS[0], (long long)DIMS[1], (long long)DIMS[2], encoding, endian, extra ? extra : "");
-    write_bytes(name, header, data, len);
+    write_parts(name, header, data, len);
 }
 
 static void nrrd_plain_cases(void)
@@ -363,7 +313,7 @@ static void nrrd_encoding_cases(void)
     free(z);
 
     /* Detached header, raw data beside it. */
-    write_bytes("detached.raw", NULL, b, len);
+    write_parts("detached.raw", NULL, b, len);
     write_text("detached.nhdr", "NRRD0004\ntype: short\ndimension: 3\nsizes: 5 4 3\nencoding: raw\n"
                "endian: little\ndata file: detached.raw\n");
     check_loads_free("nrrd detached", tmp_path("detached.nhdr"), UMBRA_INT16, DIMS);
@@ -373,13 +323,13 @@ static void nrrd_encoding_cases(void)
      * line skip instead). */
     void *bb = volume_bytes(want, 1, &len);
     z = gzip_bytes(bb, len, &zlen);
-    write_bytes("skip.gz", "first line to skip\nsecond line\n", z, zlen);
+    write_parts("skip.gz", "first line to skip\nsecond line\n", z, zlen);
     write_text("skip.nhdr", "NRRD0004\ntype: int16\ndimension: 3\nsizes: 5 4 3\nencoding: gz\n"
                "endian: big\nline skip: 2\ndata file: skip.gz\n");
     check_loads_free("nrrd detached gzip big-endian line skip", tmp_path("skip.nhdr"), UMBRA_INT16, DIMS);
     free(z);
 
-    write_bytes("tail.raw", "0123456789abcdef", b, len);
+    write_parts("tail.raw", "0123456789abcdef", b, len);
     write_text("tail.nhdr", "NRRD0004\ntype: short\ndimension: 3\nsizes: 5 4 3\nencoding: raw\n"
                "endian: little\nbyte skip: -1\ndata file: tail.raw\n");
     check_loads_free("nrrd byte skip -1", tmp_path("tail.nhdr"), UMBRA_INT16, DIMS);
@@ -402,9 +352,9 @@ static void nrrd_encoding_cases(void)
 
     /* Several data files: an explicit LIST, one z slice each. */
     size_t slice = len / 3;
-    write_bytes("list-a.raw", NULL, b, slice);
-    write_bytes("list-b.raw", NULL, (char *)b + slice, slice);
-    write_bytes("list-c.raw", NULL, (char *)b + 2 * slice, slice);
+    write_parts("list-a.raw", NULL, b, slice);
+    write_parts("list-b.raw", NULL, (char *)b + slice, slice);
+    write_parts("list-c.raw", NULL, (char *)b + 2 * slice, slice);
     write_text("list.nhdr", "NRRD0004\ntype: short\ndimension: 3\nsizes: 5 4 3\nencoding: raw\n"
                "endian: little\ndata file: LIST 2\nlist-a.raw\nlist-b.raw\nlist-c.raw\n");
     check_loads_free("nrrd data file LIST", tmp_path("list.nhdr"), UMBRA_INT16, DIMS);
@@ -446,7 +396,7 @@ static void nrrd_frame_cases(void)
     /* A 2D image is one slice. */
     const int64_t dims2[3] = { 5, 4, 1 };
     umbra_volume *want2 = expected_volume(UMBRA_UINT8, dims2);
-    write_bytes("image.nrrd", "NRRD0004\ntype: uchar\ndimension: 2\nsizes: 5 4\nencoding: raw\n\n",
+    write_parts("image.nrrd", "NRRD0004\ntype: uchar\ndimension: 2\nsizes: 5 4\nencoding: raw\n\n",
                 want2->data, umbra_volume_bytes(want2));
     check_loads_free("nrrd 2D", tmp_path("image.nrrd"), UMBRA_UINT8, dims2);
     umbra_volume_free(want2);
@@ -482,7 +432,7 @@ static void mhd_plain_cases(void)
         char name[64];
         snprintf(name, sizeof name, "type-%s.mha", umbra_type_name((umbra_type)t));
         mhd_header(header, sizeof header, (umbra_type)t, "BinaryData = True\n", "LOCAL");
-        write_bytes(name, header, b, len);
+        write_parts(name, header, b, len);
         check_loads_free(name, tmp_path(name), (umbra_type)t, DIMS);
         free(b);
         umbra_volume_free(want);
@@ -491,11 +441,11 @@ static void mhd_plain_cases(void)
     umbra_volume *want = expected_volume(UMBRA_INT32, DIMS);
     void *b = volume_bytes(want, 1, &len);
     mhd_header(header, sizeof header, UMBRA_INT32, "BinaryDataByteOrderMSB = True\n", "LOCAL");
-    write_bytes("msb.mha", header, b, len);
+    write_parts("msb.mha", header, b, len);
     check_loads_free("mha MSB", tmp_path("msb.mha"), UMBRA_INT32, DIMS);
     mhd_header(header, sizeof header, UMBRA_INT32, "ElementByteOrderMSB = True\n", "msb.raw");
     write_text("msb.mhd", header);
-    write_bytes("msb.raw", NULL, b, len);
+    write_parts("msb.raw", NULL, b, len);
     check_loads_free("mhd ElementByteOrderMSB", tmp_path("msb.mhd"), UMBRA_INT32, DIMS);
     free(b);
     umbra_volume_free(want);
@@ -507,7 +457,7 @@ static void mhd_plain_cases(void)
     unsigned char *longer = malloc(len + 5);
     memcpy(longer, b, len);
     memcpy(longer + len, "EXTRA", 5);
-    write_bytes("extra.mha", header, longer, len + 5);
+    write_parts("extra.mha", header, longer, len + 5);
     check_extra_bytes_warning("mha extra bytes", tmp_path("extra.mha"), UMBRA_UINT8);
     free(longer);
     free(b);
@@ -525,7 +475,7 @@ static void mhd_file_cases(void)
     mhd_header(header, sizeof header, UMBRA_FLOAT32, "ElementSpacing = 0.5 0.25 2\nOffset = 1 2 3\n"
                "TransformMatrix = 0 1 0 -1 0 0 0 0 1\n", "frame.raw");
     write_text("frame.mhd", header);
-    write_bytes("frame.raw", NULL, b, len);
+    write_parts("frame.raw", NULL, b, len);
     umbra_volume *vol = check_loads("mhd separate raw", tmp_path("frame.mhd"), UMBRA_FLOAT32, DIMS);
     if (vol) {
         CHECK(vol->spacing[0] == 0.5 && vol->spacing[1] == 0.25 && vol->spacing[2] == 2, "mhd spacing %g %g %g",
@@ -546,7 +496,7 @@ static void mhd_file_cases(void)
     umbra_volume_free(vol);
 
     /* HeaderSize: skip a foreign header; -1: the data is at the end. */
-    write_bytes("junk.raw", "JUNK HEADER OF 24 BYTES\n", b, len);
+    write_parts("junk.raw", "JUNK HEADER OF 24 BYTES\n", b, len);
     mhd_header(header, sizeof header, UMBRA_FLOAT32, "HeaderSize = 24\n", "junk.raw");
     write_text("hs.mhd", header);
     check_loads_free("mhd HeaderSize", tmp_path("hs.mhd"), UMBRA_FLOAT32, DIMS);
@@ -560,7 +510,7 @@ static void mhd_file_cases(void)
     snprintf(extra, sizeof extra, "CompressedData = True\nCompressedDataSize = %zu\n", zlen);
     mhd_header(header, sizeof header, UMBRA_FLOAT32, extra, "z.zraw");
     write_text("z.mhd", header);
-    write_bytes("z.zraw", NULL, z, zlen);
+    write_parts("z.zraw", NULL, z, zlen);
     int saved = stderr_to(tmp_path("z-stderr.txt"));
     umbra_volume *zv = umbra_volume_load(tmp_path("z.mhd"), NULL);
     stderr_back(saved);
@@ -571,7 +521,7 @@ static void mhd_file_cases(void)
     check_loads_free("mhd zlib", tmp_path("z.mhd"), UMBRA_FLOAT32, DIMS);
     /* zlib inside the .mha, no CompressedDataSize. */
     mhd_header(header, sizeof header, UMBRA_FLOAT32, "CompressedData = True\n", "LOCAL");
-    write_bytes("z.mha", header, z, zlen);
+    write_parts("z.mha", header, z, zlen);
     check_loads_free("mha zlib", tmp_path("z.mha"), UMBRA_FLOAT32, DIMS);
     free(z);
 
@@ -580,7 +530,7 @@ static void mhd_file_cases(void)
     for (int k = 0; k < 3; k++) {
         char name[32];
         snprintf(name, sizeof name, "sl%03d.raw", 2 * k + 1);
-        write_bytes(name, NULL, (char *)b + k * slice, slice);
+        write_parts(name, NULL, (char *)b + k * slice, slice);
     }
     mhd_header(header, sizeof header, UMBRA_FLOAT32, NULL, "sl%03d.raw 1 5 2 2");
     write_text("pattern.mhd", header);
@@ -592,7 +542,7 @@ static void mhd_file_cases(void)
     /* 2D. */
     const int64_t dims2[3] = { 5, 4, 1 };
     umbra_volume *want2 = expected_volume(UMBRA_UINT16, dims2);
-    write_bytes("image.mha", "NDims = 2\nDimSize = 5 4\nElementType = MET_USHORT\nElementDataFile = LOCAL\n",
+    write_parts("image.mha", "NDims = 2\nDimSize = 5 4\nElementType = MET_USHORT\nElementDataFile = LOCAL\n",
                 want2->data, umbra_volume_bytes(want2));
     check_loads_free("mha 2D", tmp_path("image.mha"), UMBRA_UINT16, dims2);
     umbra_volume_free(want2);
@@ -708,15 +658,15 @@ static void bad_nrrd(void)
     void *z = gzip_bytes(b, len, &len);
 
     snprintf(text, sizeof text, "%sdimension: 3\nsizes: 5 4 3\n\n", h);
-    write_bytes("trunc.nrrd", text, b, 100);                   /* 120 bytes needed */
+    write_parts("trunc.nrrd", text, b, 100);                   /* 120 bytes needed */
     expect_failure("nrrd truncated attached data", "trunc.nrrd", NULL, NULL);
-    write_bytes("short.raw", NULL, b, 100);
+    write_parts("short.raw", NULL, b, 100);
     write_text("lies.nhdr", "NRRD0004\ntype: short\ndimension: 3\nsizes: 50 40 30\nencoding: raw\n"
                "endian: little\ndata file: short.raw\n");
     expect_failure("nrrd header bigger than its data", "lies.nhdr", NULL, NULL);
     write_text("lies-list.nhdr", "NRRD0004\ntype: short\ndimension: 3\nsizes: 5 4 3\nencoding: raw\n"
                "endian: little\ndata file: LIST\nlist-a.raw\nlist-b.raw\nshort.raw\n");
-    write_bytes("short.raw", NULL, b, 10);
+    write_parts("short.raw", NULL, b, 10);
     expect_failure("nrrd LIST with a short slice file", "lies-list.nhdr", NULL, NULL);
 
     static const struct { const char *name, *fields, *what; } cases[] = {
@@ -737,7 +687,7 @@ static void bad_nrrd(void)
     };
     for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
         snprintf(text, sizeof text, "%s%s\n", h, cases[i].fields);
-        write_bytes(cases[i].name, text, b, 120);
+        write_parts(cases[i].name, text, b, 120);
         expect_failure(cases[i].what, cases[i].name, NULL, NULL);
     }
     static const struct { const char *name, *type, *what; } types[] = {
@@ -749,7 +699,7 @@ static void bad_nrrd(void)
         snprintf(text, sizeof text, "NRRD0004\ntype: %s\ndimension: 3\nsizes: 5 4 3\nencoding: raw\n"
                  "endian: little\n\n", types[i].type);
         static const char zeros[960];       /* enough for any of these types */
-        write_bytes(types[i].name, text, zeros, sizeof zeros);
+        write_parts(types[i].name, text, zeros, sizeof zeros);
         expect_failure(types[i].what, types[i].name, NULL, NULL);
     }
     /* gzip: a valid header, then damage; and a stream cut short. */
@@ -757,15 +707,15 @@ static void bad_nrrd(void)
     memcpy(bad, z, len);
     for (size_t i = 12; i < len; i++) bad[i] ^= 0x5a;
     snprintf(text, sizeof text, "NRRD0004\ntype: short\ndimension: 3\nsizes: 5 4 3\nencoding: gzip\nendian: little\n\n");
-    write_bytes("corrupt-gz.nrrd", text, bad, len);
+    write_parts("corrupt-gz.nrrd", text, bad, len);
     expect_failure("nrrd corrupt gzip", "corrupt-gz.nrrd", NULL, NULL);
-    write_bytes("cut-gz.nrrd", text, z, len / 2);
+    write_parts("cut-gz.nrrd", text, z, len / 2);
     expect_failure("nrrd gzip cut short", "cut-gz.nrrd", NULL, NULL);
     size_t bzlen;
     unsigned char *bz = bzip2_bytes(b, 120, &bzlen);
     for (size_t i = 10; i < bzlen; i++) bz[i] ^= 0x5a;     /* keep the "BZh9" magic */
     snprintf(text, sizeof text, "NRRD0004\ntype: short\ndimension: 3\nsizes: 5 4 3\nencoding: bzip2\nendian: little\n\n");
-    write_bytes("corrupt-bz2.nrrd", text, bz, bzlen);
+    write_parts("corrupt-bz2.nrrd", text, bz, bzlen);
     expect_failure("nrrd corrupt bzip2", "corrupt-bz2.nrrd", NULL, NULL);
     free(bz);
     snprintf(text, sizeof text, "NRRD0004\ntype: short\ndimension: 3\nsizes: 5 4 3\nencoding: ascii\n\n1 2 3 x 5\n");
@@ -789,9 +739,9 @@ static void bad_mhd(void)
     void *z = zlib_bytes(b, len, &zlen);
 
     mhd_header(text, sizeof text, UMBRA_INT16, NULL, "LOCAL");
-    write_bytes("trunc.mha", text, b, len - 1);
+    write_parts("trunc.mha", text, b, len - 1);
     expect_failure("mha truncated data", "trunc.mha", NULL, NULL);
-    write_bytes("short.raw", NULL, b, 100);
+    write_parts("short.raw", NULL, b, 100);
     mhd_header(text, sizeof text, UMBRA_INT16, NULL, "short.raw");
     write_text("lies.mhd", text);
     expect_failure("mhd header bigger than its data", "lies.mhd", NULL, NULL);
@@ -827,9 +777,9 @@ static void bad_mhd(void)
     for (size_t i = 4; i < zlen; i++) bad[i] ^= 0x33;
     snprintf(text, sizeof text, "NDims = 3\nDimSize = 5 4 3\nElementType = MET_SHORT\nCompressedData = True\n"
              "CompressedDataSize = %zu\nElementDataFile = LOCAL\n", zlen);
-    write_bytes("corrupt-z.mha", text, bad, zlen);
+    write_parts("corrupt-z.mha", text, bad, zlen);
     expect_failure("mha corrupt zlib", "corrupt-z.mha", NULL, NULL);
-    write_bytes("cut-z.zraw", NULL, z, zlen / 2);
+    write_parts("cut-z.zraw", NULL, z, zlen / 2);
     write_text("cut-z.mhd", "NDims = 3\nDimSize = 5 4 3\nElementType = MET_SHORT\nCompressedData = True\n"
                "ElementDataFile = cut-z.zraw\n");
     expect_failure("mhd zlib cut short", "cut-z.mhd", NULL, NULL);
@@ -842,7 +792,7 @@ static void bad_mhd(void)
 static void bad_raw(void)
 {
     char data[100] = { 0 };
-    write_bytes("x.raw", NULL, data, sizeof data);          /* 4*4*4 uint16 needs 128 */
+    write_parts("x.raw", NULL, data, sizeof data);          /* 4*4*4 uint16 needs 128 */
     expect_failure("raw too short for --raw 4,4,4,uint16", "x.raw", "--raw", "4,4,4,uint16");
 }
 
@@ -878,6 +828,6 @@ int main(void)
 
     int rc = check_finish("test_readers");
     if (rc) printf("files kept in %s\n", tmpdir);
-    else remove_tmpdir();
+    else remove_tree(tmpdir);
     return rc;
 }
