@@ -1211,7 +1211,6 @@ static int run_tool(const char *args, char *err, size_t cap)
     return WIFEXITED(rc) ? WEXITSTATUS(rc) : 128 + (WIFSIGNALED(rc) ? WTERMSIG(rc) : 0);
 }
 
-
 static void refuse(const char *name, const char *must_mention)
 {
     char args[1024], err[4096];

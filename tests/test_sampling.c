@@ -178,7 +178,7 @@ static void test_stats_threads(void)
     FILE *f = fdopen(fd, "wb");
     CHECK(f && fwrite(d, 1, (size_t)NX * NY * NZ, f) == (size_t)NX * NY * NZ && fclose(f) == 0, "write %s", path);
     free(d);
-    double stats[3][5];
+    double stats[3][5] = {{0}};
     const int threads[3] = {1, 2, 0}, created[3] = {0, 1, umbra_cpu_count() > 1 ? 1 : 0};
     for (int t = 0; t < 3; t++) {
         umbra_load_options lo;
@@ -192,9 +192,9 @@ static void test_stats_threads(void)
         if (!v) continue;
         CHECK(threads_created == created[t], "threads %d: the statistics started %d threads, not %d", threads[t],
               threads_created, created[t]);
-        const double s[5] = {v->min, v->max, v->mean, v->p01, v->p99};
-        memcpy(stats[t], s, sizeof s);
-        if (t) CHECK(!memcmp(stats[t], stats[0], sizeof s), "threads %d: other statistics than on one", threads[t]);
+        double *s = stats[t];
+        s[0] = v->min; s[1] = v->max; s[2] = v->mean; s[3] = v->p01; s[4] = v->p99;
+        if (t) CHECK(!memcmp(s, stats[0], sizeof stats[0]), "threads %d: other statistics than on one", threads[t]);
         umbra_volume_free(v);
     }
     remove(path);
