@@ -207,6 +207,34 @@ static inline void scatter_pairs(float *base, __m256i idx, int bits, __m256 a, _
 }
 /* The lanes whose bit is set in `bits`. */
 #define M_FROM_BITS(bits) IGT(IAND(ISPLAT(bits), _mm256_sllv_epi32(ISPLAT(1), IOTA())), IZERO())
+/* Eight RGBA pixels side by side from p on, as their r, g, b and a in
+ * c[0..3] (a 4x4 transpose in each half), and back: where the pixels of
+ * a chunk are neighbours, this replaces two pair gathers and a pair
+ * scatter, which AVX2 has to emulate lane by lane. */
+static inline void load_rgba_run(const float *p, __m256 c[4])
+{
+    const __m256 u0 = _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(p)), _mm_loadu_ps(p + 16), 1);
+    const __m256 u1 = _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(p + 4)), _mm_loadu_ps(p + 20), 1);
+    const __m256 u2 = _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(p + 8)), _mm_loadu_ps(p + 24), 1);
+    const __m256 u3 = _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(p + 12)), _mm_loadu_ps(p + 28), 1);
+    const __m256 t0 = _mm256_unpacklo_ps(u0, u1), t1 = _mm256_unpackhi_ps(u0, u1);   /* r r g g, b b a a */
+    const __m256 t2 = _mm256_unpacklo_ps(u2, u3), t3 = _mm256_unpackhi_ps(u2, u3);
+    c[0] = _mm256_shuffle_ps(t0, t2, 0x44);
+    c[1] = _mm256_shuffle_ps(t0, t2, 0xee);
+    c[2] = _mm256_shuffle_ps(t1, t3, 0x44);
+    c[3] = _mm256_shuffle_ps(t1, t3, 0xee);
+}
+static inline void store_rgba_run(float *p, const __m256 c[4])
+{
+    const __m256 t0 = _mm256_unpacklo_ps(c[0], c[1]), t1 = _mm256_unpackhi_ps(c[0], c[1]);   /* r g r g */
+    const __m256 t2 = _mm256_unpacklo_ps(c[2], c[3]), t3 = _mm256_unpackhi_ps(c[2], c[3]);   /* b a b a */
+    const __m256 u[4] = {_mm256_shuffle_ps(t0, t2, 0x44), _mm256_shuffle_ps(t0, t2, 0xee),
+                         _mm256_shuffle_ps(t1, t3, 0x44), _mm256_shuffle_ps(t1, t3, 0xee)};
+    for (int j = 0; j < 4; j++) {                /* pixels j and j + 4 */
+        _mm_storeu_ps(p + 4 * j, _mm256_castps256_ps128(u[j]));
+        _mm_storeu_ps(p + 16 + 4 * j, _mm256_extractf128_ps(u[j], 1));
+    }
+}
 
 #elif SIMD_WIDTH == 16
 #if !defined(__AVX512F__)

@@ -30,6 +30,9 @@
 
 typedef struct { VF x, y, z; } vec3;
 
+/* The bits of all W lanes. */
+#define ALL_LANES ((1 << W) - 1)
+
 /* q < 0 ? 0 : q > hi ? hi : q, as the scalar loop clamps. */
 static inline VF clamp_to(VF q, float hi)
 {
@@ -263,7 +266,7 @@ static inline int empty_cells(const umbra_macrocells *mc, vec3 p, VM live)
     const VI cx = cells_of(mc, p.x, 0), cy = cells_of(mc, p.y, 1), cz = cells_of(mc, p.z, 2);
     VI idx = IADD(cx, IMUL(ISPLAT((int32_t)mc->n[0]), IADD(cy, IMUL(ISPLAT((int32_t)mc->n[1]), cz))));
     VI e = IAND(GATHER_I(mc->empty, idx, live, 1), ISPLAT(0xff));   /* mc->empty has 3 bytes to spare */
-    return (~M_BITS(M_AND(IEQ(e, IZERO()), live))) & ((1 << W) - 1);
+    return (~M_BITS(M_AND(IEQ(e, IZERO()), live))) & ALL_LANES;
 }
 
 /* The empty bytes of cells crow + c cstride (c per lane, cells along
@@ -644,6 +647,16 @@ static inline int row_chunk(const umbra_slice_row *r, int32_t q, VI *X, VI *KL)
     return M_BITS(IGT(*KL, ISPLAT(r->k - 1))) & ((1 << m) - 1);
 }
 
+/* Whether chunk q of a slicer row holds W neighbouring rays in order
+ * (x, x+1, ...): their texels or pixels are then read and written as a
+ * whole vector, where a gather and a scatter (emulated with AVX2) cost
+ * far more. The chunk's rays are all the row's own, so writing back the
+ * values of the lanes it leaves alone changes nothing. */
+static inline int lanes_in_a_run(const umbra_slice_row *r, int32_t q, VI X)
+{
+    return r->n - q >= W && M_BITS(IEQ(X, IADD(ISPLAT(r->x[q]), IOTA()))) == ALL_LANES;
+}
+
 /* The samples' points of the lanes `on` (rays on the slice), as
  * render_slice.c's row_point does it: returns the lanes whose segment is
  * whole and whose sample lies in a non-empty cell, their points clamped
@@ -691,8 +704,11 @@ ALWAYS_INLINE void light_row_typed(umbra_type type, const umbra_frame *fr, umbra
         int whole;
         const int on = row_chunk(r, q, &X, &KL);
         /* Light that is gone leaves the list; as in eye_row, the samples
-         * do not wait for the gather that tells. */
-        const VF L = GATHER_F(lr->L, X, M_FROM_BITS(on));
+         * do not wait for the gather that tells. A run of neighbouring
+         * texels (most chunks) is read and written whole. */
+        const int run = lanes_in_a_run(r, q, X);
+        float *const Lrun = lr->L + r->x[q];      /* (row_keep below rewrites the list) */
+        const VF L = run ? LOADU(Lrun) : GATHER_F(lr->L, X, M_FROM_BITS(on));
         const int alive = lr->fading ? on & ~M_BITS(LT(L, gone)) : on;
         vec3 p;
         const int sampled = row_points(fr, r, on, X, &p, &whole);
@@ -706,7 +722,10 @@ ALWAYS_INLINE void light_row_typed(umbra_type type, const umbra_frame *fr, umbra
         const int seen = sample_classify(type, fr, p, W, WANT_ALPHA, &value, &grad, &c, NULL);
         const int work = sampled & alive, visible = seen & work;
         row_keep(r, alive, whole, work, X, KL, &keep);
-        if (visible) scatter_f(lr->L, X, visible, MUL(L, SUB(one, c.alpha)));
+        if (!visible) continue;
+        const VF dimmed = MUL(L, SUB(one, c.alpha));
+        if (run) STOREU(Lrun, SELECT(M_FROM_BITS(visible), dimmed, L));
+        else scatter_f(lr->L, X, visible, dimmed);
     }
     r->n = keep;
 }
@@ -733,6 +752,52 @@ static VF light_at_v(const umbra_eye_row *er, VF u, VF v, VM m)
     return ADD(MUL(SUB(one, fv), a), MUL(fv, b));
 }
 
+/* The colour (r g b a) of a chunk's pixels in the lanes of m (the others
+ * 0), and back in the lanes of `bits` (the others get `before`). Where
+ * the chunk's pixels are neighbours (run, at run_px), AVX2 reads and
+ * writes them whole, since it has to emulate a scatter lane by lane;
+ * AVX-512 gathers and scatters them itself. */
+ALWAYS_INLINE void pixels_get(const float *rgba, VI X4, VM m, const float *run_px, int run, VF px[4])
+{
+#if SIMD_WIDTH == 8
+    if (run) { load_rgba_run(run_px, px); return; }
+#else
+    (void)run_px; (void)run;
+#endif
+    gather_pairs(rgba, X4, m, &px[0], &px[1]);
+    gather_pairs(rgba, IADD(X4, ISPLAT(2)), m, &px[2], &px[3]);
+}
+
+ALWAYS_INLINE VF pixels_alpha(const float *rgba, VI X4, VM m, const float *run_px, int run)
+{
+#if SIMD_WIDTH == 8
+    if (run) {
+        VF px[4];
+        load_rgba_run(run_px, px);
+        return px[3];
+    }
+#else
+    (void)run_px; (void)run;
+#endif
+    return GATHER_F(rgba, IADD(X4, ISPLAT(3)), m);
+}
+
+ALWAYS_INLINE void pixels_put(float *rgba, VI X4, int bits, float *run_px, int run, const VF px[4], const VF before[4])
+{
+#if SIMD_WIDTH == 8
+    if (run) {
+        VF c[4];
+        for (int ch = 0; ch < 4; ch++) c[ch] = SELECT(M_FROM_BITS(bits), px[ch], before[ch]);
+        store_rgba_run(run_px, c);
+        return;
+    }
+#else
+    (void)run_px; (void)run; (void)before;
+#endif
+    scatter_pairs(rgba, X4, bits, px[0], px[1]);
+    scatter_pairs(rgba, IADD(X4, ISPLAT(2)), bits, px[2], px[3]);
+}
+
 /* render_slice.c's eye_row, W pixels at a time. */
 ALWAYS_INLINE void eye_row_typed(umbra_type type, const umbra_frame *fr, umbra_eye_row *er)
 {
@@ -744,11 +809,13 @@ ALWAYS_INLINE void eye_row_typed(umbra_type type, const umbra_frame *fr, umbra_e
         int whole;
         const int on = row_chunk(r, q, &X, &KL);
         const VI X4 = IMUL(X, ISPLAT(4));
+        const int run = lanes_in_a_run(r, q, X);
+        float *const run_px = er->rgba + 4 * (size_t)r->x[q];   /* (row_keep below rewrites the list) */
         /* Front to back, the pixels' opacity decides early termination.
          * The samples do not wait for its gather (they did, a sixth of
          * this loop's time): a pixel that has just terminated takes one
          * sample in vain, and leaves the list. */
-        const VF A = er->front ? GATHER_F(er->rgba, IADD(X4, ISPLAT(3)), M_FROM_BITS(on)) : FZERO();
+        const VF A = er->front ? pixels_alpha(er->rgba, X4, M_FROM_BITS(on), run_px, run) : FZERO();
         const int alive = er->front ? on & ~M_BITS(GE(A, SPLAT(fr->ert))) : on;
         vec3 p;
         const int sampled = row_points(fr, r, on, X, &p, &whole);
@@ -772,9 +839,9 @@ ALWAYS_INLINE void eye_row_typed(umbra_type type, const umbra_frame *fr, umbra_e
         Tm = MUL(Tm, SQRT(SUB(one, c.alpha)));
         VF T[3] = {Tm, Tm, Tm}, rgb[3];
         shade_v(&fr->sh, er->view, &c, &grad, T, rgb);
-        VF out[4];
-        gather_pairs(er->rgba, X4, vm, &out[0], &out[1]);
-        gather_pairs(er->rgba, IADD(X4, ISPLAT(2)), vm, &out[2], &out[3]);
+        VF before[4], out[4];
+        pixels_get(er->rgba, X4, vm, run_px, run, before);
+        for (int ch = 0; ch < 4; ch++) out[ch] = before[ch];
         const VF a = c.alpha;
         if (er->front) {
             VF w = MUL(SUB(one, out[3]), a);
@@ -785,8 +852,7 @@ ALWAYS_INLINE void eye_row_typed(umbra_type type, const umbra_frame *fr, umbra_e
             for (int ch = 0; ch < 3; ch++) out[ch] = ADD(MUL(a, rgb[ch]), MUL(ga, out[ch]));
             out[3] = ADD(a, MUL(ga, out[3]));
         }
-        scatter_pairs(er->rgba, X4, visible, out[0], out[1]);
-        scatter_pairs(er->rgba, IADD(X4, ISPLAT(2)), visible, out[2], out[3]);
+        pixels_put(er->rgba, X4, visible, run_px, run, out, before);
     }
     r->n = keep;
 }
