@@ -272,8 +272,11 @@ static inline int empty_cells(const umbra_macrocells *mc, vec3 p, VM live)
 /* The empty bytes of cells crow + c cstride (c per lane, cells along
  * one axis) in the lanes of `live` (0 elsewhere), where c does not
  * decrease from lane to lane: a row of the light grid's sweep, whose W
- * lanes span a few cells. Those are read one by one and spread to the
- * lanes by a permute, which costs less than a gather of W bytes. */
+ * lanes span a few cells. Those are read one by one, which costs less
+ * than a gather of W bytes, and spread to the lanes: one or two (most
+ * rows) by blends, more by a permute of a small table. (A table written
+ * lane by lane and then read as a vector waits for its stores to retire:
+ * the blends made the sweep ~20% faster.) */
 static inline VI row_cell_bytes(const umbra_macrocells *mc, int64_t crow, int64_t cstride, VI c, VM live)
 {
     const int bits = M_BITS(live);
@@ -284,6 +287,12 @@ static inline VI row_cell_bytes(const umbra_macrocells *mc, int64_t crow, int64_
     if (span < 0 || span >= W) {
         const VI idx = IADD(ISPLAT((int32_t)crow), IMUL(c, ISPLAT((int32_t)cstride)));
         return IAND(GATHER_I(mc->empty, idx, live, 1), ISPLAT(0xff));   /* mc->empty has 3 bytes to spare */
+    }
+    const VI e0 = ISPLAT(mc->empty[crow + (int64_t)c0 * cstride]);
+    if (span == 0) return SELECT_I(live, e0, IZERO());
+    if (span == 1) {
+        const VI e1 = ISPLAT(mc->empty[crow + (int64_t)(c0 + 1) * cstride]);
+        return SELECT_I(live, SELECT_I(IEQ(c, ISPLAT(c0)), e0, e1), IZERO());
     }
     for (int32_t j = 0; j <= span; j++) tbl[j] = mc->empty[crow + (int64_t)(c0 + j) * cstride];
     return SELECT_I(live, PERMUTE_I(LOADU_I(tbl), IADD(c, ISPLAT(-c0))), IZERO());
@@ -972,15 +981,21 @@ static void walk_runs(const umbra_macrocells *mc, const float step[3], const flo
 
 /* ---- the light grid's sweep ---- */
 
-/* Layer prev read bilinearly at the lanes' nodes, as sweep_row reads it;
- * 1 where the point is off the grid (lanes not in `ok`). */
-static VF prev_light(const umbra_sweep *sw, const umbra_sweep_row *r, VI iu, VM ok)
+/* Layer prev read bilinearly at the lanes' nodes iu = i0 + lane, as
+ * sweep_row reads it; 1 where the point is off the grid (lanes not in
+ * `ok`). */
+static VF prev_light(const umbra_sweep *sw, const umbra_sweep_row *r, int32_t i0, VI iu, VM ok)
 {
     const int32_t stride_u = (int32_t)sw->stride[sw->u], su = (int32_t)r->su;
     const VF fu = SPLAT(sw->fu), fw = SPLAT(sw->fw);
     VI idx = IMUL(IADD(iu, ISPLAT((int32_t)sw->off_u)), ISPLAT(stride_u)), idx1 = IADD(idx, ISPLAT(su));
     VF a, as, b, bs;
-    if (su == 1) {            /* the two nodes side by side: one gather reads both */
+    if (stride_u == 1 && (su == 0 || su == 1) && M_BITS(ok) == ALL_LANES) {
+        /* W nodes side by side, all on the grid (most rows): loads */
+        const int32_t at = i0 + (int32_t)sw->off_u;
+        a = LOADU(r->r0 + at); as = LOADU(r->r0 + at + su);
+        b = LOADU(r->r1 + at); bs = LOADU(r->r1 + at + su);
+    } else if (su == 1) {     /* the two nodes side by side: one gather reads both */
         gather_pairs(r->r0, idx, ok, &a, &as);
         gather_pairs(r->r1, idx, ok, &b, &bs);
     } else if (su == 0) {     /* one node: the bilinear read weighs it twice */
@@ -1017,7 +1032,7 @@ ALWAYS_INLINE int64_t sweep_row_typed(umbra_type type, const umbra_sweep *sw, co
         VI u0 = IADD(iu, ISPLAT((int32_t)sw->off_u));
         VM ok = M_AND(M_AND(real, IGT(u0, ISPLAT(-1))), IGT(ISPLAT((int32_t)(nu - r->du)), u0));
         if (!r->prev_row_ok) ok = M_NONE();
-        const VF T = prev_light(sw, r, iu, ok);
+        const VF T = prev_light(sw, r, (int32_t)i0, iu, ok);
 
         /* Each node's segment: inside the box when its far end is; in one
          * empty cell when both ends are (then the light passes as it is). */
