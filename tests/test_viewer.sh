@@ -69,10 +69,17 @@ while [ ! -s "$tmp/display" ] && [ $i -lt 100 ]; do sleep 0.1; i=$((i+1)); done
 [ -s "$tmp/display" ] || { cat "$tmp/xvfb.log" >&2; skip "Xvfb did not start"; }
 DISPLAY=":$(head -n 1 "$tmp/display")"
 export DISPLAY
-# ... and answering: under load (CI's ASan run) the viewer once found no
-# display right after Xvfb had named it.
-i=0
-while ! xdotool getdisplaygeometry >/dev/null 2>&1 && [ $i -lt 100 ]; do sleep 0.1; i=$((i+1)); done
+# ... and answering. Under load (CI's ASan run, a busy host) the viewer has
+# found no display right after Xvfb had named it, twice: so wait until the
+# server answers (up to 30 s), before each run of the viewer.
+display_up() {
+  i=0
+  while ! xdotool getdisplaygeometry >/dev/null 2>&1; do
+    [ $i -lt 300 ] || return 1
+    sleep 0.1; i=$((i+1))
+  done
+}
+display_up || { cat "$tmp/xvfb.log" >&2; skip "Xvfb did not answer in 30 s"; }
 # The software renderer (no OpenGL: nothing to leak, nothing to differ).
 SDL_RENDER_DRIVER=software
 export SDL_RENDER_DRIVER
@@ -85,16 +92,26 @@ view0="20,15"
 mkdir "$tmp/run"
 printf 'not a png: must survive\n' > "$tmp/run/umbra-view-000.png"
 cp "$tmp/run/umbra-view-000.png" "$tmp/keep.png"
-(cd "$tmp/run" && exec "$umbra" view "$vol" $raw $size --view $view0) > "$tmp/stdout" 2> "$tmp/stderr" &
-viewer=$!
-
-wid=""
-i=0
-while [ -z "$wid" ] && [ $i -lt 150 ]; do
-  wid=$(xdotool search --name '^umbra view' 2>/dev/null | head -n 1)
-  [ -z "$wid" ] && sleep 0.1
-  i=$((i+1))
-done
+# The viewer, and its window (wid) once it shows (up to 15 s).
+start_viewer() {
+  (cd "$tmp/run" && exec "$umbra" view "$vol" $raw $size --view $view0) > "$tmp/stdout" 2> "$tmp/stderr" &
+  viewer=$!
+  wid=""
+  i=0
+  while [ -z "$wid" ] && [ $i -lt 150 ] && kill -0 "$viewer" 2>/dev/null; do
+    wid=$(xdotool search --name '^umbra view' 2>/dev/null | head -n 1)
+    [ -z "$wid" ] && sleep 0.1
+    i=$((i+1))
+  done
+}
+start_viewer
+# A viewer that found no display although the server answered a moment
+# before: the server's hiccup, not the viewer's; once more.
+if [ -z "$wid" ] && grep -q "no display" "$tmp/stderr"; then
+  echo "test_viewer: the viewer found no display; once more" >&2
+  wait "$viewer" 2>/dev/null
+  display_up && start_viewer
+fi
 ok '[ -n "$wid" ]' "the window opens"
 [ -n "$wid" ] || { cat "$tmp/stderr" >&2; echo "test_viewer: $fails of $checks checks failed" >&2; exit 1; }
 
@@ -171,6 +188,7 @@ refine 60000
 screenshot scripted.png
 quit
 EOF
+display_up
 (cd "$tmp/run" && exec "$umbra" view "$vol" $raw $size --shadows lightvolume --script "$tmp/script" --frame-log) \
   > "$tmp/stdout2" 2> "$tmp/stderr2"
 rc=$?
