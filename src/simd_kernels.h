@@ -33,6 +33,18 @@ typedef struct { VF x, y, z; } vec3;
 /* The bits of all W lanes. */
 #define ALL_LANES ((1 << W) - 1)
 
+/* Lanes whose value stage reads inside the volume: its rows run from
+ * x-1 to x+2, y to y+1 and z to z+1, so 1 <= x < n-2 and 0 <= y, z < n-1
+ * (there the vector cells are the scalar sampler's, which clamps a cell
+ * only at n-1). Samples within a voxel of a face in y or z, common where
+ * a CT's noise reaches the faces, then need the scalar code only for
+ * their gradient, and only where they are visible. */
+static inline VM value_readable(const umbra_sampler *s, vec3 p)
+{
+    VM in = M_AND(M_AND(GE(p.x, SPLAT(1.f)), GE(p.y, FZERO())), GE(p.z, FZERO()));
+    return M_AND(in, M_AND(M_AND(LT(p.x, SPLAT(s->hi[0] - 1.f)), LT(p.y, SPLAT(s->hi[1]))), LT(p.z, SPLAT(s->hi[2]))));
+}
+
 /* q < 0 ? 0 : q > hi ? hi : q, as the scalar loop clamps. */
 static inline VF clamp_to(VF q, float hi)
 {
@@ -41,7 +53,7 @@ static inline VF clamp_to(VF q, float hi)
 }
 
 /* Lanes whose points lie inside the gradient's interior (1 <= p < n-2 on
- * every axis), where the vector sampler reads; the scalar one does the
+ * every axis), where the vector gradient reads; the scalar one does the
  * rest. */
 static inline VM interior(const umbra_sampler *s, vec3 p)
 {
@@ -311,19 +323,20 @@ ALWAYS_INLINE int sample_classify(umbra_type type, const umbra_frame *fr, vec3 p
 {
     const int want_grad = want == WANT_GRADIENT;
     const umbra_sampler *s = &fr->smp;
-    const VM inside = interior(s, p);
-    const int need = (1 << n) - 1, border = ~M_BITS(inside) & need;
+    const VM inside = interior(s, p), readable = value_readable(s, p);
+    const int need = (1 << n) - 1, border = ~M_BITS(inside) & need, unread = ~M_BITS(readable) & need;
     float px[W], py[W], pz[W];
     if (border) { STOREU(px, p.x); STOREU(py, p.y); STOREU(pz, p.z); }
 
     cellv q;
-    *value = value_typed(type, s, p, inside, want_grad, &q);
+    *value = value_typed(type, s, p, readable, want_grad, &q);
+    q.in = inside;                                  /* the gradient stage's lanes */
     if (cell) *cell = q;
-    if (border) {
+    if (unread) {
         float v[W];
         STOREU(v, *value);
         for (int j = 0; j < n; j++)
-            if (border >> j & 1) v[j] = s->sample(s, px[j], py[j], pz[j]);
+            if (unread >> j & 1) v[j] = s->sample(s, px[j], py[j], pz[j]);
         *value = LOADU(v);
     }
     const lut_pos lp = lut_pos_of(&fr->lut, *value);
@@ -1065,9 +1078,9 @@ ALWAYS_INLINE int64_t sweep_row_typed(umbra_type type, const umbra_sweep *sw, co
             int lm = M_BITS(M_AND(live, IEQ(e, IZERO())));
             if (!lm) continue;
             count += __builtin_popcount((unsigned)lm);
-            /* the value: lanes inside the gradient's interior by gathers,
-             * the others (near the border) by the scalar sampler */
-            const VM in = interior(s, p);
+            /* the value: lanes where its rows lie in the volume by
+             * gathers, the others (near a face) by the scalar sampler */
+            const VM in = value_readable(s, p);
             const int border = lm & ~M_BITS(in);
             cellv cq;
             VF value = value_typed(type, s, p, M_AND(in, live), 0, &cq);
