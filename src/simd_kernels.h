@@ -293,7 +293,7 @@ static inline VI row_cell_bytes(const umbra_macrocells *mc, int64_t crow, int64_
 {
     const int bits = M_BITS(live);
     if (!bits) return IZERO();
-    int32_t cs[W], tbl[W] = {0};
+    int32_t cs[W];
     STOREU_I(cs, c);
     const int32_t c0 = cs[__builtin_ctz((unsigned)bits)], span = cs[31 - __builtin_clz((unsigned)bits)] - c0;
     if (span < 0 || span >= W) {
@@ -306,6 +306,7 @@ static inline VI row_cell_bytes(const umbra_macrocells *mc, int64_t crow, int64_
         const VI e1 = ISPLAT(mc->empty[crow + (int64_t)(c0 + 1) * cstride]);
         return SELECT_I(live, SELECT_I(IEQ(c, ISPLAT(c0)), e0, e1), IZERO());
     }
+    int32_t tbl[W] = {0};
     for (int32_t j = 0; j <= span; j++) tbl[j] = mc->empty[crow + (int64_t)(c0 + j) * cstride];
     return SELECT_I(live, PERMUTE_I(LOADU_I(tbl), IADD(c, ISPLAT(-c0))), IZERO());
 }
@@ -792,15 +793,11 @@ ALWAYS_INLINE void pixels_get(const float *rgba, VI X4, VM m, const float *run_p
 
 ALWAYS_INLINE VF pixels_alpha(const float *rgba, VI X4, VM m, const float *run_px, int run)
 {
-#if SIMD_WIDTH == 8
     if (run) {
         VF px[4];
-        load_rgba_run(run_px, px);
+        pixels_get(rgba, X4, m, run_px, run, px);
         return px[3];
     }
-#else
-    (void)run_px; (void)run;
-#endif
     return GATHER_F(rgba, IADD(X4, ISPLAT(3)), m);
 }
 
@@ -831,7 +828,7 @@ ALWAYS_INLINE void eye_row_typed(umbra_type type, const umbra_frame *fr, umbra_e
         int whole;
         const int on = row_chunk(r, q, &X, &KL);
         const VI X4 = IMUL(X, ISPLAT(4));
-        const int run = lanes_in_a_run(r, q, X);
+        const int run = SIMD_WIDTH == 8 && lanes_in_a_run(r, q, X);   /* (see pixels_get) */
         float *const run_px = er->rgba + 4 * (size_t)r->x[q];   /* (row_keep below rewrites the list) */
         /* Front to back, the pixels' opacity decides early termination.
          * The samples do not wait for its gather (they did, a sixth of
