@@ -15,7 +15,7 @@ add_dependencies(umbra_bench umbra_tool)   # the cli scene runs it
 
 # Smoke test: the bench compiles and runs. Timings are printed, never asserted.
 # (add_test is a no-op unless testing is enabled, as include(CTest) does.)
-add_test(NAME bench_smoke COMMAND umbra_bench --quick --scenes B1,B2,B3 --runs 1)
+add_test(NAME bench_smoke COMMAND umbra_bench --quick --scenes B1,B2,B3,pairs --runs 1)
 set_tests_properties(bench_smoke PROPERTIES TIMEOUT 120)
 
 # An experiment (see the file): bricked vs linear volume reads with the

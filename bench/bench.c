@@ -400,6 +400,18 @@ static void base_options(umbra_render_options *opt, const bench_options *bo, umb
     opt->threads = threads;
 }
 
+/* B3's options: the light volume with a fixed world light (the default
+ * light of azimuth 0), so that turning the camera keeps the grid valid. */
+static void b3_options(umbra_render_options *opt, const bench_options *bo, int threads)
+{
+    base_options(opt, bo, UMBRA_SHADOWS_LIGHTVOLUME, threads);
+    double el = BENCH_ELEVATION * UMBRA_PI / 180, c45 = sqrt(0.5);
+    opt->have_light_dir = 1;     /* cos45 * (towards viewer) + sin45 * up */
+    opt->light_dir[0] = 0;
+    opt->light_dir[1] = c45 * (-cos(el) + sin(el));
+    opt->light_dir[2] = c45 * (sin(el) + cos(el));
+}
+
 /* One row: a fresh renderer, a warm-up render, runs timed renders. */
 static int bench_row(const char *scene, const char *method, const umbra_volume *vol, const umbra_tf *tf,
                      const umbra_render_options *opt, int runs, series *s, const char *extra)
@@ -632,6 +644,99 @@ static int first_frames(const char *scene, const umbra_volume *v, const umbra_tf
     return ok ? 0 : -1;
 }
 
+/* ---------------------------------------------------- paired rounds */
+
+/* The ratios issue 4's targets are stated in (B2 and B3 cached against
+ * B1, more threads against one), measured so that the machine's slow
+ * spells cancel: each round renders one frame of every configuration
+ * back to back, in an order that turns by one each round, and a ratio is
+ * the median over the rounds of each round's own ratio. The rows above
+ * come one after another, and on a shared machine two rows' medians can
+ * fall in spells 1.5x apart. The report is kept for the end of the
+ * table. */
+enum { PAIR_METHODS = 3 };
+static const char *const pair_names[PAIR_METHODS] = {"B1 none", "B2 halfangle", "B3 lightvolume cached"};
+
+typedef struct {
+    umbra_renderer *r;
+    umbra_image *img;
+    umbra_render_options opt;
+    int cached;                 /* frames whose light grid was reused */
+    double t[MAX_RUNS];
+} paired;
+
+static char pairs_report[4096];
+
+#define REPORT(...) snprintf(pairs_report + strlen(pairs_report), sizeof pairs_report - strlen(pairs_report), __VA_ARGS__)
+
+/* "what: median ratio a/b (quartiles)" over the rounds. */
+static void report_ratio(const char *what, const paired *a, const paired *b, int rounds)
+{
+    double q[MAX_RUNS];
+    for (int k = 0; k < rounds; k++) q[k] = a->t[k] / b->t[k];
+    qsort(q, (size_t)rounds, sizeof *q, cmp_double);
+    REPORT("#   %-44s %5.2fx   (quartiles %.2f-%.2f)\n", what, median_of(q, rounds), q[rounds / 4],
+           q[3 * rounds / 4]);
+}
+
+static void paired_rounds(const bench_options *bo, const umbra_volume *v, const umbra_tf *tf)
+{
+    const int rounds = 2 * bo->runs + 1 < MAX_RUNS ? 2 * bo->runs + 1 : MAX_RUNS;
+    const int n = bo->nthreads * PAIR_METHODS;
+    paired *c = calloc((size_t)n, sizeof *c);
+    umbra_stats st;
+    int ok = c != NULL;
+    for (int i = 0; ok && i < n; i++) {
+        const int threads = bo->threads[i / PAIR_METHODS], m = i % PAIR_METHODS;
+        if (m == 2) b3_options(&c[i].opt, bo, threads);
+        else base_options(&c[i].opt, bo, m ? UMBRA_SHADOWS_HALFANGLE : UMBRA_SHADOWS_NONE, threads);
+        c[i].r = umbra_renderer_new();
+        c[i].img = umbra_image_new(bo->width, bo->height);
+        /* The warm-up; B3's builds its grid. */
+        ok = c[i].r && c[i].img && umbra_render(c[i].r, v, tf, &c[i].opt, c[i].img, &st) == 0;
+    }
+    for (int k = 0; ok && k < rounds; k++)
+        for (int j = 0; ok && j < n; j++) {
+            paired *p = &c[(j + k) % n];
+            timed_begin();
+            ok = umbra_render(p->r, v, tf, &p->opt, p->img, &st) == 0;
+            p->t[k] = timed_end();
+            p->cached += st.light_cached;
+        }
+    if (ok) {
+        REPORT("\n# Paired rounds: %d rounds, each one frame of every configuration back to back (the order turning "
+               "each round); a ratio is the median of the rounds' own ratios\n", rounds);
+        for (int i = 0; i < n; i++) {
+            const paired *p = &c[i];
+            REPORT("#   %-22s %d thread%s: median %.1f ms, min %.1f", pair_names[i % PAIR_METHODS], p->opt.threads,
+                   p->opt.threads > 1 ? "s" : " ", median_of(p->t, rounds), min_of(p->t, rounds));
+            if (i % PAIR_METHODS == 2) REPORT(" (grid reused in %d/%d)", p->cached, rounds);
+            REPORT("\n");
+        }
+        char what[128];
+        for (int t = 0; t < bo->nthreads; t++)
+            for (int m = 1; m < PAIR_METHODS; m++) {
+                snprintf(what, sizeof what, "%s / B1, %d thread%s:", pair_names[m], bo->threads[t],
+                         bo->threads[t] > 1 ? "s" : "");
+                report_ratio(what, &c[t * PAIR_METHODS + m], &c[t * PAIR_METHODS], rounds);
+            }
+        for (int t = 1; t < bo->nthreads; t++)
+            for (int m = 0; m < PAIR_METHODS; m++) {
+                snprintf(what, sizeof what, "%s, %d thread%s / %d threads:", pair_names[m], bo->threads[0],
+                         bo->threads[0] > 1 ? "s" : "", bo->threads[t]);
+                report_ratio(what, &c[m], &c[t * PAIR_METHODS + m], rounds);
+            }
+    } else {
+        fprintf(stderr, "bench: paired rounds: a render failed: %s\n", umbra_error());
+        failures++;
+    }
+    for (int i = 0; c && i < n; i++) {
+        umbra_renderer_free(c[i].r);
+        umbra_image_free(c[i].img);
+    }
+    free(c);
+}
+
 /* ----------------------------------------------------- the roofline */
 
 /* Rates of the scalar sampler and, where the CPU has them, the vector kernels. */
@@ -749,7 +854,7 @@ static void usage(FILE *f)
     fprintf(f,
         "usage: umbra_bench [--scenes LIST] [--runs N] [--size WxH] [--threads LIST] [--quick] [--data DIR] [--png DIR]\n"
         "                   [--dump DIR]\n"
-        "  --scenes LIST   comma-separated: roof,B1,B2,B3,B3r,B4,B5,B6,B7,cli (default all)\n"
+        "  --scenes LIST   comma-separated: roof,B1,B2,B3,B3r,B4,B5,B6,B7,pairs,cli (default all)\n"
         "  --runs N        timed renders per row after one warm-up (default 5; 3 with --quick)\n"
         "  --size WxH      image size (default 512x512; 256x256 with --quick)\n"
         "  --threads LIST  thread counts for the scaling rows (default 1 and all cores)\n"
@@ -867,9 +972,10 @@ int main(int argc, char **argv)
     umbra_tf *tf8 = make_tf(255.0);
     if (!tf8) { fprintf(stderr, "bench: %s\n", umbra_error()); return 1; }
 
-    /* The B1 volume serves roof, B1, B2, B3, B3r and B7. */
+    /* The B1 volume serves roof, B1, B2, B3, B3r, B7 and pairs. */
     int need_b1 = scene_wanted(&bo, "roof") || scene_wanted(&bo, "B1") || scene_wanted(&bo, "B2") ||
-                  scene_wanted(&bo, "B3") || scene_wanted(&bo, "B3r") || scene_wanted(&bo, "B7");
+                  scene_wanted(&bo, "B3") || scene_wanted(&bo, "B3r") || scene_wanted(&bo, "B7") ||
+                  scene_wanted(&bo, "pairs");
     umbra_volume *v1 = NULL;
     double t_gen = 0;
     if (need_b1) {
@@ -944,16 +1050,7 @@ int main(int argc, char **argv)
     if (scene_wanted(&bo, "B3")) {
         peak_reset();
         for (int i = 0; i < bo.nthreads; i++) {
-            base_options(&opt, &bo, UMBRA_SHADOWS_LIGHTVOLUME, bo.threads[i]);
-            /* A fixed world light (the default light of azimuth 0), so that
-             * rotating the camera keeps the grid valid. */
-            {
-                double el = BENCH_ELEVATION * UMBRA_PI / 180, c45 = sqrt(0.5);
-                opt.have_light_dir = 1;     /* cos45 * (towards viewer) + sin45 * up */
-                opt.light_dir[0] = 0;
-                opt.light_dir[1] = c45 * (-cos(el) + sin(el));
-                opt.light_dir[2] = c45 * (sin(el) + cos(el));
-            }
+            b3_options(&opt, &bo, bo.threads[i]);
 
             /* First frames: a new renderer each time, so the grid is built. */
             double t[MAX_RUNS], tl_ms[MAX_RUNS];
@@ -1052,6 +1149,11 @@ int main(int argc, char **argv)
         }
         umbra_image_free(img);
         umbra_renderer_free(r);
+    }
+
+    if (scene_wanted(&bo, "pairs")) {
+        peak_reset();
+        paired_rounds(&bo, v1, tf8);
     }
 
     umbra_volume_free(v1);
@@ -1160,7 +1262,7 @@ int main(int argc, char **argv)
         }
     }
     if (ratio_ms[0][0] > 0 && (ratio_ms[1][0] > 0 || ratio_ms[2][0] > 0)) {
-        printf("\n# Shadows against B1 (the same view and thread count; medians of this run)\n");
+        printf("\n# Shadows against B1 (the same view and thread count; the rows' medians: see the paired rounds)\n");
         for (int i = 0; i < bo.nthreads; i++) {
             if (!(ratio_ms[0][i] > 0)) continue;
             printf("#   %d thread%s:", bo.threads[i], bo.threads[i] > 1 ? "s" : "");
@@ -1169,6 +1271,7 @@ int main(int argc, char **argv)
             printf("\n");
         }
     }
+    fputs(pairs_report, stdout);
     umbra_tf_free(tf8);
     if (failures) fprintf(stderr, "umbra_bench: %d render%s failed\n", failures, failures > 1 ? "s" : "");
     return failures ? 1 : 0;
