@@ -265,6 +265,7 @@ typedef struct {
  * reads them: the slicer gathers the samples of one slice into batches
  * of the kernels' width. */
 enum { UMBRA_BATCH = 16 };
+enum { UMBRA_MAX_LANES = 16 };        /* the widest kernels' lanes (AVX-512) */
 typedef struct {
     int n;
     float p[3][UMBRA_BATCH];          /* index-space points inside the volume */
@@ -291,7 +292,8 @@ typedef struct {
     float base[3], du[3];
     float half[3];            /* |half a segment| per axis: the whole-segment test */
     float hi[3];              /* the box, index space: [0, hi] */
-    int32_t *clipped;         /* out: active rays whose segment the box clips (the caller's) */
+    int32_t *clipped;         /* out: active rays whose segment the box clips (the caller's; room for
+                               * UMBRA_MAX_LANES more than the row has rays) */
     int32_t nclipped;
     int64_t samples;          /* out: samples taken (not counting the clipped) */
 } umbra_slice_row;

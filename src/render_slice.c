@@ -125,7 +125,7 @@ typedef struct {
     float eye_half[3];
     umbra_range_map *light_ranges, *eye_ranges;  /* while the rays are set up (parallel rays, vector DDA) */
     int32_t *clipped;               /* per worker, nclipped_max: light_row's and eye_row's clipped ones */
-    int32_t nclipped_max;           /* max(lw, image width) */
+    int32_t nclipped_max;           /* max(lw, image width) + UMBRA_MAX_LANES */
     /* Forward-scattering blur: variance gained per slice, accumulated until
      * worth a blur; rows [blur_j0, blur_j1) are blurred. */
     double blur_var_per_slice, blur_var;
@@ -1067,7 +1067,8 @@ static int light_buffer_setup(slicer *sl, int32_t nslices)
     sl->stage_cap = (size_t)(sl->lw > sl->img->width ? sl->lw : sl->img->width) * SLICE_RUNS;
     sl->stage = umbra_scratch_get(sc, S_STAGE, (size_t)umbra_pool_threads(fr->pool) * sl->stage_cap * sizeof(slice_event),
                                   what);
-    sl->nclipped_max = sl->lw > sl->img->width ? sl->lw : sl->img->width;
+    /* + UMBRA_MAX_LANES: the kernels store whole vectors at the list's end. */
+    sl->nclipped_max = (sl->lw > sl->img->width ? sl->lw : sl->img->width) + UMBRA_MAX_LANES;
     sl->clipped = umbra_scratch_get(sc, S_CLIPPED, (size_t)umbra_pool_threads(fr->pool) * sl->nclipped_max * sizeof(int32_t), what);
     if (fr->opt->light_blur > 0) sl->tmp = umbra_scratch_get(sc, S_TMP, texels * sl->channels * sizeof(float), what);
     if (!sl->L || !sl->light || !sl->light_rec || !sl->stage || !sl->clipped || (fr->opt->light_blur > 0 && !sl->tmp) ||

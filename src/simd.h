@@ -122,15 +122,22 @@ static const uint64_t compress_lanes[256] = {
 };
 /* Store the lanes of v whose bit is set in `bits`, in order, at dst;
  * returns how many. AVX2 has no compress: the lanes are permuted into
- * place (compress_lanes) and only the first n stored, so nothing past
- * them is written. Against a store per lane: B2's AVX2 frame 11% fewer
- * instructions, ~3% faster. */
-static inline int compress_store_i(int32_t *dst, int bits, __m256i v)
+ * place (compress_lanes). Where dst has room for W lanes (`room`), the
+ * whole vector is stored, whatever the lanes past the first n hold;
+ * else only the first n, by a masked store, which costs ~4x a plain one
+ * on Zen 3 (6.1 against 1.6 ns in a microbenchmark). Against a store per
+ * lane: B2's AVX2 frame 11% fewer instructions, ~3% faster. */
+static inline int compress_store_i(int32_t *dst, int bits, __m256i v, int room)
 {
     const int n = __builtin_popcount((unsigned)bits);
     const __m256i lanes = _mm256_cvtepu8_epi32(_mm_loadl_epi64((const __m128i *)(const void *)&compress_lanes[bits]));
-    const __m256i first_n = _mm256_cmpgt_epi32(_mm256_set1_epi32(n), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
-    _mm256_maskstore_epi32((int *)dst, first_n, _mm256_permutevar8x32_epi32(v, lanes));
+    const __m256i packed = _mm256_permutevar8x32_epi32(v, lanes);
+    if (room) {
+        _mm256_storeu_si256((__m256i *)(void *)dst, packed);
+    } else {
+        const __m256i first_n = _mm256_cmpgt_epi32(_mm256_set1_epi32(n), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
+        _mm256_maskstore_epi32((int *)dst, first_n, packed);
+    }
     return n;
 }
 /* base[idx] = v in the lanes whose bit is set (no two lanes alike). */
@@ -270,8 +277,9 @@ typedef __mmask16 VM;
 #define LOADU_I(p) _mm512_loadu_si512((const void *)(p))
 #define STOREU_I(p, v) _mm512_storeu_si512((void *)(p), v)
 #define PERMUTE_I(v, idx) _mm512_permutexvar_epi32(idx, v)
-static inline int compress_store_i(int32_t *dst, int bits, __m512i v)
+static inline int compress_store_i(int32_t *dst, int bits, __m512i v, int room)
 {
+    (void)room;   /* (the AVX2 version's plain store, untried here: no AVX-512 machine to time it on) */
     _mm512_mask_compressstoreu_epi32(dst, (__mmask16)bits, v);
     return __builtin_popcount((unsigned)bits);
 }

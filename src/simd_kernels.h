@@ -686,9 +686,9 @@ static inline int lanes_in_a_run(const umbra_slice_row *r, int32_t q, VI X)
  * into the box in p (lanes without one at voxel (1, 1, 1), inside the
  * volume and, where there is one, in the interior the vector sampler
  * reads); *whole gets the lanes whose segment is whole. */
-static inline int row_points(const umbra_frame *fr, const umbra_slice_row *r, int on, VI X, vec3 *p, int *whole)
+ALWAYS_INLINE int row_points(const umbra_frame *fr, const umbra_slice_row *r, int on, VI X, vec3 *p, int *whole)
 {
-    const VF one = SPLAT(1.f), fx = CVT(X);
+    const VF fx = CVT(X);
     VF q[3];
     VM in = M_ALL();
     for (int a = 0; a < 3; a++) {
@@ -699,20 +699,26 @@ static inline int row_points(const umbra_frame *fr, const umbra_slice_row *r, in
     *whole = M_BITS(in);
     const int work = on & *whole;
     if (!work) return 0;
+    /* A whole segment's point is in the box already (q - half >= 0 and
+     * q + half <= hi with half >= 0, rounding included): no clamp. The
+     * other lanes get a point the sampler reads safely. */
     const VM wm = M_FROM_BITS(work);
-    for (int a = 0; a < 3; a++) q[a] = SELECT(wm, clamp_to(q[a], r->hi[a]), clamp_to(one, r->hi[a]));
+    for (int a = 0; a < 3; a++) q[a] = SELECT(wm, q[a], SPLAT(1.f > r->hi[a] ? r->hi[a] : 1.f));
     *p = (vec3){q[0], q[1], q[2]};
     return work & ~empty_cells(fr->mc, *p, wm);
 }
 
 /* The lanes `stay` stay in the row's list (at keep), and those of them
  * whose segment is not whole go to the row's clipped list; `work` (of
- * them) took their samples. */
+ * them) took their samples. The list is compacted in place, keep <= q:
+ * W lanes stored at keep overwrite only entries already read, except past
+ * the list's end (its last chunk). The clipped list has W spare lanes. */
 static inline void row_keep(umbra_slice_row *r, int stay, int whole, int work, VI X, VI KL, int32_t *keep)
 {
-    compress_store_i(r->kl + *keep, stay, KL);
-    *keep += compress_store_i(r->x + *keep, stay, X);
-    r->nclipped += compress_store_i(r->clipped + r->nclipped, stay & ~whole, X);
+    const int room = *keep + W <= r->n, clip = stay & ~whole;
+    compress_store_i(r->kl + *keep, stay, KL, room);
+    *keep += compress_store_i(r->x + *keep, stay, X, room);
+    if (clip) r->nclipped += compress_store_i(r->clipped + r->nclipped, clip, X, 1);
     r->samples += __builtin_popcount((unsigned)work);
 }
 
