@@ -665,7 +665,7 @@ typedef struct {
     double t[MAX_RUNS];
 } paired;
 
-static char pairs_report[4096];
+static char pairs_report[16384];   /* up to 8 thread counts: ~70 lines */
 
 #define REPORT(...) snprintf(pairs_report + strlen(pairs_report), sizeof pairs_report - strlen(pairs_report), __VA_ARGS__)
 
@@ -727,7 +727,7 @@ static void paired_rounds(const bench_options *bo, const umbra_volume *v, const 
                 report_ratio(what, &c[m], &c[t * PAIR_METHODS + m], rounds);
             }
     } else {
-        fprintf(stderr, "bench: paired rounds: a render failed: %s\n", umbra_error());
+        fprintf(stderr, "bench: paired rounds: %s\n", c ? umbra_error() : "out of memory");
         failures++;
     }
     for (int i = 0; c && i < n; i++) {
