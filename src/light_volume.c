@@ -216,8 +216,10 @@ umbra_light_grid *umbra_light_grid_build(const umbra_frame *fr, int64_t *nsample
         sw.lg[a] = (float)(fr->l[a] / vol->spacing[a]) * g->to_grid[a];
         if (g->n[a] > 1 && fabs(sw.lg[a]) > best) { best = fabs(sw.lg[a]); sw.m = a; }
     }
-    sw.u = (sw.m + 1) % 3;
-    sw.w = (sw.m + 2) % 3;
+    /* Rows of nodes run along x unless the sweep does: the vector rows
+     * then read their voxels and nodes side by side (load_row_run). */
+    sw.u = sw.m == 0 ? 1 : 0;
+    sw.w = 3 - sw.m - sw.u;
     sw.stride[0] = g->channels;
     sw.stride[1] = g->n[0] * g->channels;
     sw.stride[2] = g->n[0] * g->n[1] * g->channels;

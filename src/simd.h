@@ -52,6 +52,7 @@ typedef __m256 VM;
 #define STOREU_I(p, v) _mm256_storeu_si256((__m256i *)(void *)(p), v)
 /* lane j of the result: lane idx[j] of v */
 #define PERMUTE_I(v, idx) _mm256_permutevar8x32_epi32(v, idx)
+#define LANE0_I(v) _mm256_cvtsi256_si32(v)
 /* For each 8-bit mask, the lanes whose bit is set, in order, one byte
  * each (byte k: the k-th set bit's lane; the rest 0). */
 static const uint64_t compress_lanes[256] = {
@@ -277,6 +278,7 @@ typedef __mmask16 VM;
 #define LOADU_I(p) _mm512_loadu_si512((const void *)(p))
 #define STOREU_I(p, v) _mm512_storeu_si512((void *)(p), v)
 #define PERMUTE_I(v, idx) _mm512_permutexvar_epi32(idx, v)
+#define LANE0_I(v) _mm512_cvtsi512_si32(v)
 static inline int compress_store_i(int32_t *dst, int bits, __m512i v, int room)
 {
     (void)room;   /* (the AVX2 version's plain store, untried here: no AVX-512 machine to time it on) */

@@ -107,6 +107,32 @@ ALWAYS_INLINE void load_row(umbra_type type, const void *data, VI c, int32_t off
     }
 }
 
+/* load_row's x and x+1 (v[1], v[2]) where the W lanes' cells are W
+ * neighbours along x (c, c+1, ...; cell c0 in lane 0) and all inside:
+ * the row's voxels then lie side by side, and two loads read what a
+ * gather does (the light grid's sweep, whose rows of nodes run along x).
+ * The same voxels and conversions as load_row's, so the same floats. */
+ALWAYS_INLINE void load_row_run(umbra_type type, const void *data, int32_t at, VF v[4])
+{
+#if SIMD_WIDTH == 8
+    v[0] = v[3] = FZERO();
+    for (int k = 1; k <= 2; k++) {            /* voxels at + j (v[1]) and at + j + 1 (v[2]) */
+        const int32_t i = at + k - 1;
+        if (type == UMBRA_UINT8 || type == UMBRA_INT8) {
+            const __m128i x = _mm_loadl_epi64((const __m128i *)(const void *)((const uint8_t *)data + i));
+            v[k] = CVT(type == UMBRA_UINT8 ? _mm256_cvtepu8_epi32(x) : _mm256_cvtepi8_epi32(x));
+        } else if (type == UMBRA_UINT16 || type == UMBRA_INT16) {
+            const __m128i x = _mm_loadu_si128((const __m128i *)(const void *)((const uint16_t *)data + i));
+            v[k] = CVT(type == UMBRA_UINT16 ? _mm256_cvtepu16_epi32(x) : _mm256_cvtepi16_epi32(x));
+        } else {                                                                    /* float32 */
+            v[k] = LOADU((const float *)data + i);
+        }
+    }
+#else
+    (void)type; (void)data; (void)at; (void)v;
+#endif
+}
+
 /* One axis of the interior gradient as sampler.c's AXIS_DIFF: at each of
  * the four corners (m1, z0, p1, p2 hold the voxels at -1, 0, +1, +2 along
  * the axis), lerp(+1, +2) - lerp(-1, 0), then bilinear over (fb, fe). */
@@ -130,8 +156,11 @@ typedef struct {
 
 /* Trilinear value at the lanes' points, for lanes inside the gradient's
  * interior (the caller fills in the others). With full the rows are read
- * whole (x-1 .. x+2), for the gradient stage. */
-ALWAYS_INLINE VF value_typed(umbra_type type, const umbra_sampler *s, vec3 p, VM inside, int full, cellv *q)
+ * whole (x-1 .. x+2), for the gradient stage. With along_x (AVX2, value
+ * only) lanes whose cells are neighbours along x read their rows by
+ * loads (load_row_run). */
+ALWAYS_INLINE VF value_typed(umbra_type type, const umbra_sampler *s, vec3 p, VM inside, int full, cellv *q,
+                             int along_x)
 {
     const int32_t sy = (int32_t)s->stride[1], sz = (int32_t)s->stride[2];
     q->in = inside;
@@ -140,10 +169,19 @@ ALWAYS_INLINE VF value_typed(umbra_type type, const umbra_sampler *s, vec3 p, VM
     q->fy = SUB(p.y, CVT(j));
     q->fz = SUB(p.z, CVT(k));
     q->c = IADD(i, IADD(IMUL(j, ISPLAT(sy)), IMUL(k, ISPLAT(sz))));
-    load_row(type, s->data, q->c, 0, inside, full, q->r00);
-    load_row(type, s->data, q->c, sy, inside, full, q->r10);
-    load_row(type, s->data, q->c, sz, inside, full, q->r01);
-    load_row(type, s->data, q->c, sy + sz, inside, full, q->r11);
+    int32_t cx;
+    if (SIMD_WIDTH == 8 && along_x && !full && M_BITS(inside) == ALL_LANES &&
+        M_BITS(IEQ(q->c, IADD(ISPLAT(cx = LANE0_I(q->c)), IOTA()))) == ALL_LANES) {
+        load_row_run(type, s->data, cx, q->r00);
+        load_row_run(type, s->data, cx + sy, q->r10);
+        load_row_run(type, s->data, cx + sz, q->r01);
+        load_row_run(type, s->data, cx + sy + sz, q->r11);
+    } else {
+        load_row(type, s->data, q->c, 0, inside, full, q->r00);
+        load_row(type, s->data, q->c, sy, inside, full, q->r10);
+        load_row(type, s->data, q->c, sz, inside, full, q->r01);
+        load_row(type, s->data, q->c, sy + sz, inside, full, q->r11);
+    }
     /* sampler.c's SAMPLER: lerp in x, then y, then z */
     const VF fx = q->fx, fy = q->fy, fz = q->fz;
     VF gx = SUB(SPLAT(1.f), fx), gy = SUB(SPLAT(1.f), fy);
@@ -330,7 +368,7 @@ ALWAYS_INLINE int sample_classify(umbra_type type, const umbra_frame *fr, vec3 p
     if (border) { STOREU(px, p.x); STOREU(py, p.y); STOREU(pz, p.z); }
 
     cellv q;
-    *value = value_typed(type, s, p, readable, want_grad, &q);
+    *value = value_typed(type, s, p, readable, want_grad, &q, 0);
     q.in = inside;                                  /* the gradient stage's lanes */
     if (cell) *cell = q;
     if (unread) {
@@ -1086,7 +1124,10 @@ ALWAYS_INLINE int64_t sweep_row_typed(umbra_type type, const umbra_sweep *sw, co
             const VM in = value_readable(s, p);
             const int border = lm & ~M_BITS(in);
             cellv cq;
-            VF value = value_typed(type, s, p, M_AND(in, live), 0, &cq);
+            /* With all lanes readable every lane reads (the others' values
+             * go unused), so that rows of nodes along x read by loads. */
+            const VM read = M_BITS(in) == ALL_LANES ? in : M_AND(in, live);
+            VF value = value_typed(type, s, p, read, 0, &cq, u == 0);
             if (border) {
                 float v[W], px[W], py[W], pz[W];
                 STOREU(v, value);
@@ -1139,7 +1180,7 @@ ALWAYS_INLINE float roof_ray_typed(umbra_type type, const umbra_sampler *s, cons
                   clamp_to(ADD(SPLAT(base[2]), MUL(SPLAT(st[2]), m)), s->hi[2])};
         const VM in = interior(s, p);
         cellv q;
-        VF v = value_typed(type, s, p, in, grad, &q);
+        VF v = value_typed(type, s, p, in, grad, &q, 0);
         if (grad) {
             vec3 g = gradient_typed(type, s, &q);
             v = ADD(v, ADD(ADD(g.x, g.y), g.z));

@@ -271,25 +271,29 @@ static void test_simd_identical(void)
         umbra_volume_free(v);
     }
     /* The light grid's sweep runs along the light's dominant axis, both
-     * ways: every axis and sign, and a grid coarser than the volume. */
-    umbra_volume *v = blobs_typed(UMBRA_INT16, 100, -15000, 45, 38, 33);
-    umbra_tf *tf = ramp_tf(-9000, 5000, 0.9, 0.9, 0.7, 0.5);
+     * ways: every axis and sign, and a grid coarser than the volume; with
+     * a grid on the voxels its rows read voxels by type (load_row_run). */
     const double dirs[6][3] = {{1, 0.3, 0.2}, {-1, 0.2, -0.4}, {0.3, 1, 0.1}, {-0.2, -1, 0.5}, {0.4, 0.2, 1}, {0.1, -0.3, -1}};
-    for (int d = 0; d < 6; d++) {
-        umbra_render_options o;
-        umbra_render_options_default(&o);
-        o.width = 53; o.height = 41;
-        o.shadows = UMBRA_SHADOWS_LIGHTVOLUME;
-        o.have_light_dir = 1;
-        for (int a = 0; a < 3; a++) o.light_dir[a] = dirs[d][a];
-        o.light_grid_scale = d % 2 ? 0.6 : 1;
-        char what[160];
-        snprintf(what, sizeof what, "light grid towards (%g, %g, %g)", dirs[d][0], dirs[d][1], dirs[d][2]);
-        check_simd_same(v, tf, &o, what);
-        cases++;
+    for (size_t t = 0; t < sizeof types / sizeof types[0]; t++) {
+        umbra_volume *v = blobs_typed(types[t].type, types[t].a, types[t].b, 45, 38, 33);
+        umbra_tf *tf = ramp_tf(60 * types[t].a + types[t].b, 200 * types[t].a + types[t].b, 0.9, 0.9, 0.7, 0.5);
+        for (int d = 0; d < 6; d++) {
+            umbra_render_options o;
+            umbra_render_options_default(&o);
+            o.width = 53; o.height = 41;
+            o.shadows = UMBRA_SHADOWS_LIGHTVOLUME;
+            o.have_light_dir = 1;
+            for (int a = 0; a < 3; a++) o.light_dir[a] = dirs[d][a];
+            o.light_grid_scale = d % 2 ? 0.6 : 1;
+            char what[160];
+            snprintf(what, sizeof what, "%s: light grid towards (%g, %g, %g)", umbra_type_name(types[t].type), dirs[d][0],
+                     dirs[d][1], dirs[d][2]);
+            check_simd_same(v, tf, &o, what);
+            cases++;
+        }
+        umbra_tf_free(tf);
+        umbra_volume_free(v);
     }
-    umbra_tf_free(tf);
-    umbra_volume_free(v);
     printf("simd: %d cases, each with avx512 and avx2 (at most; this CPU: %s) against the scalar code\n", cases,
            umbra_simd_name());
 }
