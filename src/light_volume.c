@@ -216,13 +216,17 @@ umbra_light_grid *umbra_light_grid_build(const umbra_frame *fr, int64_t *nsample
         sw.lg[a] = (float)(fr->l[a] / vol->spacing[a]) * g->to_grid[a];
         if (g->n[a] > 1 && fabs(sw.lg[a]) > best) { best = fabs(sw.lg[a]); sw.m = a; }
     }
-    /* Rows of nodes run along x unless the sweep does: the vector rows
-     * then read their voxels and nodes side by side (load_row_run). */
+    /* A layer's rows of nodes run along u, and lie side by side in the
+     * grid: u is x unless the sweep runs along x (the vector rows then
+     * read their voxels by loads, load_row_run); then u is y, and the grid
+     * is laid out y fastest, then z, then x (x fastest put every node of
+     * such a row a cache line apart, and the sweep took 3-4x as long). */
     sw.u = sw.m == 0 ? 1 : 0;
     sw.w = 3 - sw.m - sw.u;
-    sw.stride[0] = g->channels;
-    sw.stride[1] = g->n[0] * g->channels;
-    sw.stride[2] = g->n[0] * g->n[1] * g->channels;
+    const int order[3] = {sw.m == 0 ? 1 : 0, sw.m == 0 ? 2 : 1, sw.m == 0 ? 0 : 2};   /* fastest first */
+    int64_t s = g->channels;
+    for (int i = 0; i < 3; s *= g->n[order[i]], i++) g->stride[order[i]] = s;
+    for (int a = 0; a < 3; a++) sw.stride[a] = g->stride[a];
     int64_t nm = g->n[sw.m];
     int towards = sw.lg[sw.m] > 0 ? 1 : -1;        /* the light is towards +m */
     int64_t hop = (int64_t)llround(1.0 / fr->opt->step);

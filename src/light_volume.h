@@ -9,7 +9,11 @@ typedef struct umbra_light_grid {
     int64_t n[3];            /* grid nodes per axis */
     float to_grid[3];        /* grid coordinate per volume index coordinate */
     int channels;            /* 1, or 3 with chromatic attenuation */
-    float *T;                /* n[0]*n[1]*n[2]*channels, x fastest */
+    float *T;                /* n[0]*n[1]*n[2]*channels */
+    /* Floats from a node to its neighbour along each axis: x fastest, but
+     * y fastest (then z, then x) when the sweep runs along x, so that its
+     * rows of nodes lie side by side (see light_volume.c). */
+    int64_t stride[3];
     uint64_t key;            /* what it was computed from (see light_volume.c) */
 } umbra_light_grid;
 
@@ -42,10 +46,10 @@ static inline void umbra_light_grid_lookup(const umbra_light_grid *g, const floa
         i[a] = c;
         f[a] = g->n[a] > 1 ? q[a] - (float)c : 0.f;
     }
-    int64_t sx = g->n[0] > 1 ? g->channels : 0;
-    int64_t sy = g->n[1] > 1 ? g->n[0] * g->channels : 0;
-    int64_t sz = g->n[2] > 1 ? g->n[0] * g->n[1] * g->channels : 0;
-    const float *b = g->T + (i[0] + g->n[0] * (i[1] + g->n[1] * i[2])) * g->channels;
+    int64_t sx = g->n[0] > 1 ? g->stride[0] : 0;
+    int64_t sy = g->n[1] > 1 ? g->stride[1] : 0;
+    int64_t sz = g->n[2] > 1 ? g->stride[2] : 0;
+    const float *b = g->T + i[0] * g->stride[0] + i[1] * g->stride[1] + i[2] * g->stride[2];
     for (int c = 0; c < g->channels; c++) {
         const float *p0 = b + c;
         float c00 = p0[0] + f[0] * (p0[sx] - p0[0]);

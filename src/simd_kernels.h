@@ -478,15 +478,22 @@ ALWAYS_INLINE void shade_v(const umbra_shader *sh, const umbra_view *vw, const c
  * 1), as umbra_light_grid_lookup. */
 ALWAYS_INLINE void light_trilinear(const umbra_light_grid *g, VI b, const VF f[3], VM m, VF T[3])
 {
-    const int32_t nc = g->channels, sx = g->n[0] > 1 ? nc : 0, sy = g->n[1] > 1 ? (int32_t)g->n[0] * nc : 0,
-                  sz = g->n[2] > 1 ? (int32_t)(g->n[0] * g->n[1]) * nc : 0;
+    const int32_t nc = g->channels, sx = g->n[0] > 1 ? (int32_t)g->stride[0] : 0,
+                  sy = g->n[1] > 1 ? (int32_t)g->stride[1] : 0, sz = g->n[2] > 1 ? (int32_t)g->stride[2] : 0;
     for (int c = 0; c < nc; c++) {
         VF p000, p100, p010, p110, p001, p101, p011, p111;
-        if (sx == 1) {        /* x neighbours side by side: one gather reads both */
+        /* Neighbours side by side (along x, or along y in a grid laid out
+         * y fastest): one gather reads both. */
+        if (sx == 1) {
             gather_pairs(g->T, b, m, &p000, &p100);
             gather_pairs(g->T, IADD(b, ISPLAT(sy)), m, &p010, &p110);
             gather_pairs(g->T, IADD(b, ISPLAT(sz)), m, &p001, &p101);
             gather_pairs(g->T, IADD(b, ISPLAT(sz + sy)), m, &p011, &p111);
+        } else if (sy == 1) {
+            gather_pairs(g->T, b, m, &p000, &p010);
+            gather_pairs(g->T, IADD(b, ISPLAT(sx)), m, &p100, &p110);
+            gather_pairs(g->T, IADD(b, ISPLAT(sz)), m, &p001, &p011);
+            gather_pairs(g->T, IADD(b, ISPLAT(sz + sx)), m, &p101, &p111);
         } else {
 #define AT(off) GATHER_F(g->T, IADD(b, ISPLAT(c + (off))), m)
             p000 = AT(0); p100 = AT(sx); p010 = AT(sy); p110 = AT(sy + sx);
@@ -514,8 +521,8 @@ ALWAYS_INLINE void light_lookup_v(const umbra_light_grid *g, vec3 p, VM m, VF T[
         i[a] = IMAX(IMIN(CVTT(q[a]), ISPLAT((int32_t)(g->n[a] - 2))), IZERO());
         f[a] = g->n[a] > 1 ? SUB(q[a], CVT(i[a])) : FZERO();
     }
-    const VI b = IMUL(IADD(i[0], IMUL(ISPLAT((int32_t)g->n[0]), IADD(i[1], IMUL(ISPLAT((int32_t)g->n[1]), i[2])))),
-                      ISPLAT(g->channels));
+    const VI b = IADD(IMUL(i[0], ISPLAT((int32_t)g->stride[0])),
+                      IADD(IMUL(i[1], ISPLAT((int32_t)g->stride[1])), IMUL(i[2], ISPLAT((int32_t)g->stride[2]))));
     light_trilinear(g, b, f, m, T);
 }
 
@@ -527,6 +534,16 @@ static inline int grid_on_voxels(const umbra_light_grid *g, const umbra_sampler 
 {
     return g->channels == 1 && g->n[0] == s->n[0] && g->n[1] == s->n[1] && g->n[2] == s->n[2] && s->n[0] > 1 &&
            s->n[1] > 1 && s->n[2] > 1;
+}
+
+/* The node of the value stage's cell (p's integer part, inside the
+ * interior) in a grid on the voxels: the cell's own index where the grid
+ * is laid out as the volume is (x fastest). */
+static inline VI grid_node(const umbra_light_grid *g, vec3 p, VI cell)
+{
+    if (g->stride[0] == 1 && g->stride[1] == g->n[0]) return cell;
+    return IADD(IMUL(CVTT(p.x), ISPLAT((int32_t)g->stride[0])),
+                IADD(IMUL(CVTT(p.y), ISPLAT((int32_t)g->stride[1])), IMUL(CVTT(p.z), ISPLAT((int32_t)g->stride[2]))));
 }
 
 /* The points of samples k .. k+W-1 (k < kend), clamped into the box as
@@ -601,7 +618,7 @@ ALWAYS_INLINE int64_t march_typed(umbra_type type, const umbra_frame *fr, umbra_
         VF T[3] = {one, one, one};
         if (on_voxels && !(visible & ~M_BITS(cell.in))) {      /* on_voxels: a light volume */
             const VF f[3] = {cell.fx, cell.fy, cell.fz};
-            light_trilinear(fr->grid, cell.c, f, M_FROM_BITS(visible), T);
+            light_trilinear(fr->grid, grid_node(fr->grid, p, cell.c), f, M_FROM_BITS(visible), T);
         } else if (method == UMBRA_SHADOWS_LIGHTVOLUME && umbra_light_grid_fits_int32(fr->grid)) {
             light_lookup_v(fr->grid, p, M_FROM_BITS(visible), T);
         } else if (method == UMBRA_SHADOWS_LIGHTVOLUME) {
