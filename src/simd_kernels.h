@@ -475,9 +475,9 @@ ALWAYS_INLINE void shade_v(const umbra_shader *sh, const umbra_view *vw, const c
 
 /* The trilinear light of the grid's nodes b (the first channel's offset)
  * with fractions f, at the lanes in `m` (the others read nothing and get
- * 1), as umbra_light_grid_lookup. */
-/* std: the grid is laid out as the volume is, x fastest (a constant at
- * each call: the usual grid keeps the usual arithmetic). */
+ * 1), as umbra_light_grid_lookup. std: the grid is laid out as the volume
+ * is, x fastest (a constant at each call, so that the usual grid keeps
+ * the usual arithmetic). */
 ALWAYS_INLINE void light_trilinear(const umbra_light_grid *g, VI b, const VF f[3], VM m, VF T[3], int std)
 {
     const int32_t nc = g->channels;
