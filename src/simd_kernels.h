@@ -475,15 +475,13 @@ ALWAYS_INLINE void shade_v(const umbra_shader *sh, const umbra_view *vw, const c
 
 /* The trilinear light of the grid's nodes b (the first channel's offset)
  * with fractions f, at the lanes in `m` (the others read nothing and get
- * 1), as umbra_light_grid_lookup. std: the grid is laid out as the volume
- * is, x fastest (a constant at each call, so that the usual grid keeps
- * the usual arithmetic). */
-ALWAYS_INLINE void light_trilinear(const umbra_light_grid *g, VI b, const VF f[3], VM m, VF T[3], int std)
+ * 1), as umbra_light_grid_lookup. */
+ALWAYS_INLINE void light_trilinear(const umbra_light_grid *g, VI b, const VF f[3], VM m, VF T[3])
 {
     const int32_t nc = g->channels;
-    const int32_t sx = g->n[0] > 1 ? (std ? nc : (int32_t)g->stride[0]) : 0,
-                  sy = g->n[1] > 1 ? (std ? (int32_t)g->n[0] * nc : (int32_t)g->stride[1]) : 0,
-                  sz = g->n[2] > 1 ? (std ? (int32_t)(g->n[0] * g->n[1]) * nc : (int32_t)g->stride[2]) : 0;
+    const int32_t sx = g->n[0] > 1 ? (int32_t)g->stride[0] : 0,
+                  sy = g->n[1] > 1 ? (int32_t)g->stride[1] : 0,
+                  sz = g->n[2] > 1 ? (int32_t)g->stride[2] : 0;
     for (int c = 0; c < nc; c++) {
         VF p000, p100, p010, p110, p001, p101, p011, p111;
         /* Neighbours side by side (along x, or along y in a grid laid out
@@ -516,7 +514,7 @@ ALWAYS_INLINE void light_trilinear(const umbra_light_grid *g, VI b, const VF f[3
  * the visible lanes read: gathering every lane's nodes of a grid four
  * times the volume's bytes made cached light-volume frames slower, not
  * faster. */
-ALWAYS_INLINE void light_lookup_v(const umbra_light_grid *g, vec3 p, VM m, VF T[3], int std)
+ALWAYS_INLINE void light_lookup_v(const umbra_light_grid *g, vec3 p, VM m, VF T[3])
 {
     const VF q[3] = {MUL(p.x, SPLAT(g->to_grid[0])), MUL(p.y, SPLAT(g->to_grid[1])), MUL(p.z, SPLAT(g->to_grid[2]))};
     VI i[3];
@@ -525,11 +523,9 @@ ALWAYS_INLINE void light_lookup_v(const umbra_light_grid *g, vec3 p, VM m, VF T[
         i[a] = IMAX(IMIN(CVTT(q[a]), ISPLAT((int32_t)(g->n[a] - 2))), IZERO());
         f[a] = g->n[a] > 1 ? SUB(q[a], CVT(i[a])) : FZERO();
     }
-    const VI b = std ? IMUL(IADD(i[0], IMUL(ISPLAT((int32_t)g->n[0]), IADD(i[1], IMUL(ISPLAT((int32_t)g->n[1]), i[2])))),
-                            ISPLAT(g->channels))
-                     : IADD(IMUL(i[0], ISPLAT((int32_t)g->stride[0])),
-                            IADD(IMUL(i[1], ISPLAT((int32_t)g->stride[1])), IMUL(i[2], ISPLAT((int32_t)g->stride[2]))));
-    light_trilinear(g, b, f, m, T, std);
+    const VI b = IADD(IMUL(i[0], ISPLAT((int32_t)g->stride[0])),
+                      IADD(IMUL(i[1], ISPLAT((int32_t)g->stride[1])), IMUL(i[2], ISPLAT((int32_t)g->stride[2]))));
+    light_trilinear(g, b, f, m, T);
 }
 
 /* Whether the grid's nodes are the volume's voxels (one channel): then a
@@ -577,7 +573,7 @@ ALWAYS_INLINE int64_t march_typed(umbra_type type, const umbra_frame *fr, umbra_
     const umbra_shadows method = fr->opt->shadows;
     const int on_voxels = method == UMBRA_SHADOWS_LIGHTVOLUME && umbra_light_grid_fits_int32(fr->grid) &&
                           grid_on_voxels(fr->grid, &fr->smp),
-              std = method == UMBRA_SHADOWS_LIGHTVOLUME && grid_as_volume(fr->grid);
+              as_volume = on_voxels && grid_as_volume(fr->grid);
     const VF one = SPLAT(1.f);
     vec3 p;
     int empty = k < kend ? round_points(fr, ray, k, kend, &p) : 0;
@@ -630,11 +626,10 @@ ALWAYS_INLINE int64_t march_typed(umbra_type type, const umbra_frame *fr, umbra_
         VF T[3] = {one, one, one};
         if (on_voxels && !(visible & ~M_BITS(cell.in))) {      /* on_voxels: a light volume */
             const VF f[3] = {cell.fx, cell.fy, cell.fz};
-            if (std) light_trilinear(fr->grid, cell.c, f, M_FROM_BITS(visible), T, 1);
-            else light_trilinear(fr->grid, grid_node(fr->grid, p), f, M_FROM_BITS(visible), T, 0);
+            if (as_volume) light_trilinear(fr->grid, cell.c, f, M_FROM_BITS(visible), T);
+            else light_trilinear(fr->grid, grid_node(fr->grid, p), f, M_FROM_BITS(visible), T);
         } else if (method == UMBRA_SHADOWS_LIGHTVOLUME && umbra_light_grid_fits_int32(fr->grid)) {
-            if (std) light_lookup_v(fr->grid, p, M_FROM_BITS(visible), T, 1);
-            else light_lookup_v(fr->grid, p, M_FROM_BITS(visible), T, 0);
+            light_lookup_v(fr->grid, p, M_FROM_BITS(visible), T);
         } else if (method == UMBRA_SHADOWS_LIGHTVOLUME) {
             float t[3][W];
             for (int j = 0; j < W; j++) {
