@@ -102,12 +102,12 @@ void umbra_sweep_row_setup(const umbra_sweep *sw, int64_t iw, umbra_sweep_row *r
      * grid, where nothing has absorbed the light. */
     const int64_t w0 = iw + sw->off_w, w1 = w0 + (sw->fw > 0.f);
     r->du = sw->fu > 0.f;
-    r->su = r->du * sw->stride[u];
+    r->su = r->du * g->stride[u];
     r->prev_row_ok = w0 >= 0 && w1 <= g->n[w] - 1;
-    const float *prev = g->T + sw->prev * sw->stride[m];
-    r->r0 = r->prev_row_ok ? prev + w0 * sw->stride[w] : prev;
-    r->r1 = r->prev_row_ok ? prev + w1 * sw->stride[w] : prev;
-    r->out = g->T + sw->layer * sw->stride[m] + iw * sw->stride[w];
+    const float *prev = g->T + sw->prev * g->stride[m];
+    r->r0 = r->prev_row_ok ? prev + w0 * g->stride[w] : prev;
+    r->r1 = r->prev_row_ok ? prev + w1 * g->stride[w] : prev;
+    r->out = g->T + sw->layer * g->stride[m] + iw * g->stride[w];
 }
 
 /* One row of nodes (along u) of the current layer. Everything that is the
@@ -129,7 +129,7 @@ static void sweep_row(void *ctx, int64_t iw, int worker)
     const umbra_macrocells *mc = fr->mc;
     const umbra_light_grid *g = sw->g;
     const int u = sw->u, nc = g->channels, chroma = nc == 3, nsub = sw->nsub;
-    const int64_t nu = g->n[u], stride_u = sw->stride[u];
+    const int64_t nu = g->n[u], stride_u = g->stride[u];
     const float seg = sw->seg, sub = seg / (float)nsub, fu = sw->fu, fw = sw->fw;
     const float dp[3] = {sw->dp[0], sw->dp[1], sw->dp[2]}, hi[3] = {s->hi[0], s->hi[1], s->hi[2]};
     const float from_u = sw->from_grid[u];
@@ -223,10 +223,10 @@ umbra_light_grid *umbra_light_grid_build(const umbra_frame *fr, int64_t *nsample
      * such a row a cache line apart, and the sweep took 3-4x as long). */
     sw.u = sw.m == 0 ? 1 : 0;
     sw.w = 3 - sw.m - sw.u;
-    const int order[3] = {sw.m == 0 ? 1 : 0, sw.m == 0 ? 2 : 1, sw.m == 0 ? 0 : 2};   /* fastest first */
+    static const int x_fastest[3] = {0, 1, 2}, y_fastest[3] = {1, 2, 0};
+    const int *order = sw.m == 0 ? y_fastest : x_fastest;
     int64_t s = g->channels;
     for (int i = 0; i < 3; s *= g->n[order[i]], i++) g->stride[order[i]] = s;
-    for (int a = 0; a < 3; a++) sw.stride[a] = g->stride[a];
     int64_t nm = g->n[sw.m];
     int towards = sw.lg[sw.m] > 0 ? 1 : -1;        /* the light is towards +m */
     int64_t hop = (int64_t)llround(1.0 / fr->opt->step);
@@ -243,7 +243,7 @@ umbra_light_grid *umbra_light_grid_build(const umbra_frame *fr, int64_t *nsample
         for (int64_t iu = 0; iu < g->n[sw.u]; iu++) {
             int64_t idx[3];
             idx[sw.m] = first; idx[sw.u] = iu; idx[sw.w] = iw;
-            float *t = g->T + idx[0] * sw.stride[0] + idx[1] * sw.stride[1] + idx[2] * sw.stride[2];
+            float *t = g->T + idx[0] * g->stride[0] + idx[1] * g->stride[1] + idx[2] * g->stride[2];
             for (int c = 0; c < g->channels; c++) t[c] = 1.f;
         }
     for (int64_t done = 1; done < nm; done++) {

@@ -72,7 +72,6 @@ typedef struct umbra_sweep {
     float lg[3];             /* l in grid units per world unit */
     float seg;               /* world length from a node to layer prev */
     int nsub;
-    int64_t stride[3];       /* floats between neighbouring nodes per axis */
     /* Per layer: every node reads layer prev at the same fractional offset,
      * so the bilinear weights are the same for all of them. */
     int64_t off_u, off_w;    /* integer part of the offset, in nodes */

@@ -1066,7 +1066,7 @@ static void walk_runs(const umbra_macrocells *mc, const float step[3], const flo
  * `ok`). */
 static VF prev_light(const umbra_sweep *sw, const umbra_sweep_row *r, int32_t i0, VI iu, VM ok)
 {
-    const int32_t stride_u = (int32_t)sw->stride[sw->u], su = (int32_t)r->su;
+    const int32_t stride_u = (int32_t)sw->g->stride[sw->u], su = (int32_t)r->su;
     const VF fu = SPLAT(sw->fu), fw = SPLAT(sw->fw);
     VI idx = IMUL(IADD(iu, ISPLAT((int32_t)sw->off_u)), ISPLAT(stride_u)), idx1 = IADD(idx, ISPLAT(su));
     VF a, as, b, bs;
@@ -1099,7 +1099,7 @@ ALWAYS_INLINE int64_t sweep_row_typed(umbra_type type, const umbra_sweep *sw, co
     const umbra_sampler *s = &fr->smp;
     const umbra_macrocells *mc = fr->mc;
     const int m = sw->m, u = sw->u, w = sw->w, nsub = sw->nsub;
-    const int64_t nu = sw->g->n[u], stride_u = sw->stride[u];
+    const int64_t nu = sw->g->n[u], stride_u = sw->g->stride[u];
     const float seg = sw->seg, sub = seg / (float)nsub, from_u = sw->from_grid[u];
     const float *dp = sw->dp, *hi = s->hi;
     int64_t count = 0;
