@@ -51,14 +51,19 @@ find_library(GDCM_DSED_LIBRARY gdcmDSED REQUIRED)
 find_library(GDCM_COMMON_LIBRARY gdcmCommon REQUIRED)
 
 add_library(umbra STATIC
-  src/util.c src/volume.c src/sampler.c src/tf.c src/tf_presets.c src/tf_slicer.c src/tf_slicer_presets.c
-  src/classify.c src/camera.c src/shade.c src/parallel.c
-  src/macrocell.c src/range_map.c src/render.c src/render_ray.c src/render_slice.c src/light_volume.c
-  src/simd.c src/simd_avx2.c src/simd_avx512.c
-  src/image.c src/demo.c
+  src/base/error.c src/base/mem.c src/base/sys.c src/base/files.c src/base/pool.c
+  src/data/volume.c src/data/image.c src/data/demo.c
+  src/tf/tf.c src/tf/tf_paraview.c src/tf/tf_presets.c src/tf/tf_slicer.c src/tf/tf_slicer_presets.c src/tf/tf_load.c
   src/io/load.c src/io/raw.c src/io/nrrd.c src/io/mhd.c
   src/io/helpers.c src/io/base64.c src/io/nifti.c src/io/vti.c src/io/vtk.c
-  src/io/dicom_spawn.c src/io/tiff.c src/io/vvd.c src/io/dat.c src/io/nrrd_write.c)
+  src/io/dicom_spawn.c src/io/tiff.c src/io/vvd.c src/io/dat.c src/io/nrrd_write.c
+  src/render/core/camera.c src/render/core/sampler.c src/render/core/classify.c src/render/core/shade.c
+  src/render/skip/macrocell.c src/render/skip/range_map.c
+  src/render/frame/frame.c src/render/frame/transmittance.c
+  src/render/simd/level.c
+  src/render/ray/render_ray.c src/render/lightvol/light_volume.c src/render/slice/render_slice.c
+  src/render/kernels.c src/render/kernels_avx2.c src/render/kernels_avx512.c
+  src/render/render.c)
 target_include_directories(umbra PUBLIC include PRIVATE src ${CJSON_INCLUDE_DIR} ${TEEM_INCLUDE_DIR}
                            ${NIFTI_INCLUDE_DIR} ${EXPAT_INCLUDE_DIR} ${TIFF_INCLUDE_DIR} ${DEFLATE_INCLUDE_DIR})
 target_link_libraries(umbra PRIVATE PNG::PNG ZLIB::ZLIB ${CJSON_LIBRARY} ${TEEM_LIBRARY}
@@ -75,15 +80,15 @@ target_link_libraries(umbra_dicom_reader PRIVATE umbra ${GDCM_MSFF_LIBRARY} ${GD
 target_compile_definitions(umbra_dicom_reader PRIVATE _FILE_OFFSET_BITS=64 _POSIX_C_SOURCE=200809L)
 # The vector kernels alone are compiled for AVX2 and AVX-512F (never with
 # FMA or contraction, so that they round as the scalar code does); they
-# run only where the CPU has the instructions (src/simd.c).
+# run only where the CPU has the instructions (src/render/kernels.c).
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
-  set_source_files_properties(src/simd_avx2.c PROPERTIES COMPILE_OPTIONS "-mavx2;-mno-fma;-ffp-contract=off")
-  set_source_files_properties(src/simd_avx512.c PROPERTIES COMPILE_OPTIONS "-mavx512f;-mno-fma;-ffp-contract=off")
+  set_source_files_properties(src/render/kernels_avx2.c PROPERTIES COMPILE_OPTIONS "-mavx2;-mno-fma;-ffp-contract=off")
+  set_source_files_properties(src/render/kernels_avx512.c PROPERTIES COMPILE_OPTIONS "-mavx512f;-mno-fma;-ffp-contract=off")
 endif()
 # The empty-space cells' build folds whole rows of voxels into their min
 # and max; vectorised (SSE2 on any x86-64) it takes B1's volume in 5 ms
 # instead of 15.
-set_source_files_properties(src/macrocell.c PROPERTIES COMPILE_OPTIONS "-ftree-vectorize")
+set_source_files_properties(src/render/skip/macrocell.c PROPERTIES COMPILE_OPTIONS "-ftree-vectorize")
 
 add_executable(umbra_tool tools/umbra.c tools/scene.c tools/view.c)
 set_target_properties(umbra_tool PROPERTIES OUTPUT_NAME umbra)

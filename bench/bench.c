@@ -19,7 +19,12 @@
  * B1's scene written to a temporary folder: what one `umbra render` costs
  * from start to PNG. */
 #define _DEFAULT_SOURCE        /* wait4: a child's CPU time */
-#include "render.h"
+#include "base/vec3.h"
+#include "render/core/camera.h"
+#include "render/core/sampler.h"
+#include "render/simd/table.h"
+#include "roofline.h"
+#include "render/kernels.h"
 #include "umbra.h"
 
 #include <math.h>
@@ -755,7 +760,7 @@ static volatile float roof_sink;
  * kernels take the ray's samples `lanes` at a time, as the renderers do
  * where the CPU has the instructions; else the scalar sampler takes them
  * one by one. */
-static double roofline_pass(const umbra_sampler *smp, const umbra_simd *simd, umbra_type type, int nr, int grad,
+static double roofline_pass(const umbra_sampler *smp, bench_roof_ray_fn simd, umbra_type type, int nr, int grad,
                             int64_t *count)
 {
     double n[3] = {(double)smp->hi[0], (double)smp->hi[1], (double)smp->hi[2]};
@@ -787,7 +792,7 @@ static double roofline_pass(const umbra_sampler *smp, const umbra_simd *simd, um
             int64_t ns = (int64_t)((hi - lo) / dt);
             float sum = 0.f;
             if (simd) {
-                acc += simd->roof_ray(smp, type, base, st, dt, ns, grad);
+                acc += simd(smp, type, base, st, dt, ns, grad);
                 total += ns;
                 continue;
             }
@@ -822,7 +827,8 @@ static void roofline(const umbra_volume *vol, int runs, int nr, roofline_result 
     const umbra_simd *best = umbra_simd_for(vol, UMBRA_SIMD_AUTO);
     for (int pass = 0; pass < (best ? 4 : 2); pass++) {
         int g = pass & 1;
-        const umbra_simd *simd = pass >= 2 ? best : NULL;
+        bench_roof_ray_fn simd = NULL;
+        if (pass >= 2 && best) simd = !strcmp(best->name, "avx512") ? bench_roof_ray_avx512() : bench_roof_ray_avx2();
         roofline_pass(&smp, simd, vol->type, nr, g, &count);             /* warm-up */
         meter_reset();
         for (int i = 0; i < runs; i++) t[i] = roofline_pass(&smp, simd, vol->type, nr, g, &count);
@@ -830,7 +836,7 @@ static void roofline(const umbra_volume *vol, int runs, int nr, roofline_result 
         double rate = (double)count / (med * 1e-3);
         char method[64], notes[200];
         snprintf(method, sizeof method, "%s%s%s", g ? "sample+gradient" : "trilinear", simd ? " " : "",
-                 simd ? simd->name : "");
+                 simd ? best->name : "");
         if (g == 0) {
             *(simd ? &res->simd_samples_per_s : &res->samples_per_s) = rate;
             snprintf(notes, sizeof notes, "%d^2 coherent rays, step 0.5, %lld trilinear samples, no TF/compositing%s",

@@ -3,7 +3,7 @@
  * also the XML reader asked for a property by name), and every TF that
  * parses is evaluated over and between its points. */
 #include "fuzz_common.h"
-#include "internal.h"
+#include "tf/tf.h"
 
 #include <math.h>
 #include <stdio.h>

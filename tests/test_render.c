@@ -2,7 +2,15 @@
  * convergence of the opacity correction, an independent reference
  * compositor, thread-count determinism and the demo. */
 #include "testutil.h"
-#include "macrocell.h"
+#include "base/vec3.h"
+#include "base/pool.h"
+#include "render/core/camera.h"
+#include "render/frame/frame.h"
+#include "render/skip/macrocell.h"
+#include "render/skip/range_map.h"
+#include "render/slice/slice.h"
+#include "render/simd/table.h"
+#include "render/kernels.h"
 
 
 /* DESIGN 5, shadows none: a homogeneous slab of thickness L viewed head-on
@@ -499,7 +507,7 @@ static void test_range_map(void)
                             0.5 * o.width * grid.ox[a] - 0.5 * o.height * grid.oy[a];
             }
         }
-        umbra_range_map *map = umbra_range_map_new(&fr, &grid, 3 + trial % 5);
+        umbra_range_map *map = umbra_range_map_new(fr.vol, fr.mc, &grid, 3 + trial % 5);
         CHECK(map != NULL, "range map: %s", umbra_error());
         float *range = malloc((size_t)o.width * o.height * 2 * sizeof *range), tile[2 * 9 * 11];
         const int tw = 1 + trial % 9, th = 1 + trial * 7 % 11;

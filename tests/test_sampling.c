@@ -1,7 +1,7 @@
 /* test_sampling.c -- trilinear interpolation and gradients (DESIGN 1),
  * for the public double-precision sampler and the renderers' float one. */
 #include "testutil.h"
-#include "render.h"
+#include "render/core/sampler.h"
 
 #include <pthread.h>
 #include <stdlib.h>

@@ -1,7 +1,7 @@
 /* test_tf.c -- transfer functions: piecewise evaluation, ParaView JSON,
  * presets and the opacity correction of DESIGN 2. */
 #include "testutil.h"
-#include "render.h"
+#include "render/core/classify.h"
 
 static void test_eval(void)
 {

@@ -7,7 +7,7 @@
  * -DUMBRA_TSAN=ON build of .ci/run, where any data race fails it
  * (TSAN_OPTIONS=halt_on_error=1). */
 #include "check.h"
-#include "internal.h"
+#include "base/pool.h"
 #include "umbra.h"
 
 #include <stdatomic.h>

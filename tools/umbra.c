@@ -2,7 +2,8 @@
  * presets. Every failure prints one sentence to stderr and exits 1; an
  * output file is only ever replaced whole. */
 #include "umbra.h"
-#include "internal.h"   /* umbra_find_program */
+#include "base/sys.h"
+#include "base/files.h"
 #include "scene.h"
 #include "view.h"
 

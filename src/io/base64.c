@@ -1,6 +1,8 @@
 /* base64.c -- a small strict base64 decoder (for VTK XML's binary data). */
-#include "io.h"
+#include "io/io.h"
+#include "umbra.h"
 
+#include <stdio.h>
 #include <string.h>
 
 static int b64_value(unsigned char c)

@@ -15,8 +15,11 @@
  *
  * Other keys (TaggedFileName, ObjectType, ObjectModel, GridType, DataRange,
  * ...) are ignored, except that ObjectModel must be I (one channel). */
-#include "io.h"
+#include "base/files.h"
+#include "io/io.h"
+#include "umbra.h"
 
+#include <stdio.h>
 #include <ctype.h>
 #include <math.h>
 #include <stdlib.h>

@@ -19,8 +19,11 @@
  * transfer syntax GDCM decodes (JPEG, JPEG-LS, JPEG 2000, RLE, deflate).
  * A single multi-frame file is read as one volume with GDCM's geometry. */
 extern "C" {
-#include "io.h"
+#include "base/error.h"
+#include "base/sys.h"
+#include "io/io.h"
 #include "dicom_wire.h"
+#include "umbra.h"
 }
 
 #if defined(__GNUC__)
@@ -28,6 +31,7 @@ extern "C" {
 #pragma GCC diagnostic ignored "-Wunused-parameter"
 #pragma GCC diagnostic ignored "-Wextra"
 #endif
+#include <stdio.h>
 #include <gdcmImage.h>
 #include <gdcmImageReader.h>
 #include <gdcmReader.h>

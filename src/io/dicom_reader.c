@@ -2,7 +2,8 @@
  * series with GDCM for umbra_read_dicom (see dicom_wire.h): run as
  * `umbra_dicom_reader PATH QUIET HAVE_SPACING`, it answers on its
  * standard output. */
-#include "io.h"
+#include "io/io.h"
+#include "umbra.h"
 
 #include <fcntl.h>
 #include <stdio.h>

@@ -1,8 +1,11 @@
 /* dicom_spawn.c -- umbra_read_dicom: runs the DICOM reader program on the
  * series (dicom.cpp, see dicom_wire.h for why it is a program of its own)
  * and reads its answer. */
-#include "io.h"
+#include "base/error.h"
+#include "base/sys.h"
+#include "io/io.h"
 #include "dicom_wire.h"
+#include "umbra.h"
 
 #include <errno.h>
 #include <limits.h>

@@ -1,7 +1,12 @@
 /* helpers.c -- pieces shared by the readers of header + raw-file formats
  * (.vvd, .dat) and by the readers that rescale or orient their data. */
-#include "io.h"
+#include "base/error.h"
+#include "base/sys.h"
+#include "data/volume.h"
+#include "io/io.h"
+#include "umbra.h"
 
+#include <stdio.h>
 #include <errno.h>
 #include <math.h>
 #include <stdlib.h>

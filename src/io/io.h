@@ -2,7 +2,9 @@
 #ifndef UMBRA_IO_H
 #define UMBRA_IO_H
 
-#include "../internal.h"
+#include "umbra.h"
+#include "base/files.h"
+#include <stdio.h>
 
 /* Each reader returns a volume with dims, type, spacing, origin and data
  * set (no statistics), or NULL with a message that names the file. */
@@ -35,9 +37,6 @@ int umbra_is_dicom_file(const char *path);
  * of Teem holds this lock (nrrd.c, nrrd_write.c). */
 #include <pthread.h>
 extern pthread_mutex_t umbra_teem_lock;
-
-/* Size of a file in bytes, or -1 (with a message) if it cannot be read. */
-int64_t umbra_file_size(const char *path);
 
 /* Check dims (each >= 1, product * type size without overflow) and return
  * the byte count; -1 with a message naming 'path' otherwise. */

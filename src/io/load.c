@@ -1,7 +1,12 @@
 /* load.c -- choose a reader by options and file name; shared reader
  * helpers (file sizes, exact reads, inflate). */
-#include "io.h"
+#include "base/mem.h"
+#include "base/files.h"
+#include "data/volume.h"
+#include "io/io.h"
+#include "umbra.h"
 
+#include <stdio.h>
 #include <dirent.h>
 #include <errno.h>
 #include <math.h>
@@ -22,45 +27,6 @@ static int ends_with(const char *s, const char *suffix)
 {
     size_t n = strlen(s), m = strlen(suffix);
     return n >= m && !strcasecmp(s + n - m, suffix);
-}
-
-int64_t umbra_file_size(const char *path)
-{
-    struct stat st;
-    if (stat(path, &st) != 0) {
-        umbra_error_set("cannot open '%s': %s", path, strerror(errno));
-        return -1;
-    }
-    if (S_ISDIR(st.st_mode)) {
-        umbra_error_set("'%s' is a folder, not a volume file", path);
-        return -1;
-    }
-    return (int64_t)st.st_size;
-}
-
-int umbra_read_file(const char *path, uint64_t limit, char **data, size_t *len)
-{
-    int64_t size = umbra_file_size(path);
-    if (size < 0) return -1;
-    if (limit && (uint64_t)size > limit)
-        return umbra_error_set("'%s' is %lld bytes, more than the %llu this kind of file may have",
-                               path, (long long)size, (unsigned long long)limit);
-    if (umbra_check_alloc((uint64_t)size + 1, path)) return -1;
-    FILE *f = fopen(path, "rb");
-    if (!f) return umbra_error_set("cannot open '%s': %s", path, strerror(errno));
-    char *buf = malloc((size_t)size + 1);
-    if (!buf) { fclose(f); return umbra_error_set("out of memory reading '%s'", path); }
-    size_t got = fread(buf, 1, (size_t)size, f);
-    int err = ferror(f);
-    fclose(f);
-    if (err || got != (size_t)size) {
-        free(buf);
-        return umbra_error_set("cannot read '%s'", path);
-    }
-    buf[size] = '\0';
-    *data = buf;
-    *len = (size_t)size;
-    return 0;
 }
 
 int64_t umbra_io_volume_bytes(const char *path, const int64_t dims[3], umbra_type type)

@@ -7,8 +7,15 @@
  * header's folder), "LIST [dim]" followed by one name per line, or a
  * "pattern%d min max step [dim]". Everything the header says is checked
  * (counts, ranges, overflow, file sizes) before the volume is allocated. */
-#include "io.h"
+#include "base/error.h"
+#include "base/vec3.h"
+#include "base/mem.h"
+#include "base/sys.h"
+#include "base/files.h"
+#include "io/io.h"
+#include "umbra.h"
 
+#include <stdio.h>
 #include <ctype.h>
 #include <errno.h>
 #include <math.h>

@@ -16,8 +16,13 @@
  * translation the origin), else identity with origin 0. NIfTI's world is
  * RAS+ (x to the right, y anterior, z superior); the matrix is kept as the
  * file states it. A 4D file gives its first volume (with a warning). */
-#include "io.h"
+#include "base/error.h"
+#include "base/mem.h"
+#include "base/files.h"
+#include "io/io.h"
+#include "umbra.h"
 
+#include <stdio.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>

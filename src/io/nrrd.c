@@ -14,8 +14,14 @@
  *
  * Teem's error reports (biff) are global state, and so is its
  * configuration: a mutex serialises the Teem calls. */
-#include "io.h"
+#include "base/error.h"
+#include "base/vec3.h"
+#include "base/mem.h"
+#include "base/files.h"
+#include "io/io.h"
+#include "umbra.h"
 
+#include <stdio.h>
 #include <ctype.h>
 #include <errno.h>
 #include <math.h>

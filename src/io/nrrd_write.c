@@ -6,8 +6,11 @@
  * position of voxel 0), which Teem, 3D Slicer, ITK and ParaView read. The
  * file is written to a temporary name beside path and renamed, so an
  * existing file is never left half-written. */
-#include "io.h"
+#include "base/files.h"
+#include "io/io.h"
+#include "umbra.h"
 
+#include <stdio.h>
 #include <errno.h>
 #include <math.h>
 #include <stdlib.h>

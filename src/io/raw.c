@@ -1,6 +1,11 @@
 /* raw.c -- headerless raw volumes: the layout comes from the options. */
-#include "io.h"
+#include "base/error.h"
+#include "base/sys.h"
+#include "base/files.h"
+#include "io/io.h"
+#include "umbra.h"
 
+#include <stdio.h>
 #include <errno.h>
 #include <string.h>
 

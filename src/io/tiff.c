@@ -5,8 +5,13 @@
  * compression libtiff decodes; reduced-resolution pages (thumbnails,
  * pyramids) are skipped. TIFF holds no voxel spacing that umbra trusts:
  * spacing is 1 unless the options give it. */
-#include "io.h"
+#include "base/error.h"
+#include "base/mem.h"
+#include "base/files.h"
+#include "io/io.h"
+#include "umbra.h"
 
+#include <stdio.h>
 #include <dirent.h>
 #include <errno.h>
 #include <stdarg.h>

@@ -17,8 +17,12 @@
  * size of each block] precedes the zlib blocks. Inline, the header is
  * base64-encoded separately from the blocks (hydrogen.vti); the decoder
  * accepts one padded stream following another, which covers both layouts. */
-#include "io.h"
+#include "base/error.h"
+#include "base/sys.h"
+#include "io/io.h"
+#include "umbra.h"
 
+#include <stdio.h>
 #include <errno.h>
 #include <expat.h>
 #include <math.h>

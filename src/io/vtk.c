@@ -8,8 +8,13 @@
  * skipped by their size. Then the array is chosen: opt->array by name,
  * else the first point SCALARS, else the first cell SCALARS (a grid of cell
  * centres), else the first one-component point FIELD array. */
-#include "io.h"
+#include "base/error.h"
+#include "base/mem.h"
+#include "base/sys.h"
+#include "io/io.h"
+#include "umbra.h"
 
+#include <stdio.h>
 #include <ctype.h>
 #include <errno.h>
 #include <math.h>

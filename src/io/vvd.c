@@ -12,8 +12,11 @@
  * origin the Offset item (Voreen's position of voxel 0). A Transformation
  * item (Voreen's physical-to-world matrix) and RealWorldMapping are not
  * applied. */
-#include "io.h"
+#include "base/files.h"
+#include "io/io.h"
+#include "umbra.h"
 
+#include <stdio.h>
 #include <errno.h>
 #include <expat.h>
 #include <math.h>

@@ -7,7 +7,7 @@
  * fast form for the sanitizer builds, where a process per case is slow. */
 #include "umbra.h"
 #include "scene.h"
-#include "internal.h"     /* UMBRA_UNDER_SANITIZER */
+#include "base/sys.h"
 
 #include <stdio.h>
 #include <stdlib.h>

@@ -1,0 +1,35 @@
+/* mem.h -- allocation: size checks against the memory there is, big
+ * aligned buffers, and scratch buffers kept between frames. */
+#ifndef UMBRA_BASE_MEM_H
+#define UMBRA_BASE_MEM_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+/* Bytes of memory the machine has available (MemAvailable), or 0 if unknown. */
+uint64_t umbra_mem_available(void);
+/* Fails with a message naming 'what' if bytes cannot sensibly be allocated. */
+int umbra_check_alloc(uint64_t bytes, const char *what);
+/* a*b with overflow check; returns 0 on overflow. */
+int umbra_mul_u64(uint64_t a, uint64_t b, uint64_t *out);
+
+/* malloc for buffers of megabytes (light grids, the slicer's arrays): 2 MiB
+ * aligned and marked for transparent huge pages, so that first touching
+ * them costs one page fault per 2 MiB instead of per 4 kB (Debian's default
+ * THP mode is "madvise"). Smaller ones: 64-byte aligned. Release with free(). */
+void *umbra_alloc_big(size_t bytes);
+/* umbra_alloc_big, zeroed (calloc's promise): the volumes' voxels and the
+ * images' pixels. */
+void *umbra_zalloc_big(size_t bytes);
+
+/* A renderer keeps its per-frame work arrays (tens of megabytes for the
+ * slicer) from one frame to the next, since fresh pages cost a page fault
+ * each. Slots are the caller's; a slot grows when asked for more and keeps
+ * its (stale) contents otherwise. */
+enum { UMBRA_SCRATCH_SLOTS = 24 };
+typedef struct { void *p[UMBRA_SCRATCH_SLOTS]; size_t cap[UMBRA_SCRATCH_SLOTS]; } umbra_scratch;
+/* At least bytes (> 0) in slot; NULL (with the error set) if out of memory. */
+void *umbra_scratch_get(umbra_scratch *s, int slot, size_t bytes, const char *what);
+void umbra_scratch_free(umbra_scratch *s);
+
+#endif

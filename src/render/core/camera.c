@@ -1,0 +1,166 @@
+/* camera.c -- cameras, rays and the light direction (DESIGN 6). */
+#include "render/core/camera.h"
+#include "base/vec3.h"
+#include "umbra.h"
+
+#include <stdio.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+static double rad(double deg) { return deg * UMBRA_PI / 180.0; }
+
+static void volume_bounds(const umbra_volume *vol, double centre[3], double *radius)
+{
+    double r2 = 0;
+    for (int a = 0; a < 3; a++) {
+        double ext = (double)(vol->dims[a] - 1) * vol->spacing[a];
+        centre[a] = vol->origin[a] + 0.5 * ext;
+        r2 += 0.25 * ext * ext;
+    }
+    *radius = sqrt(r2) > 0 ? sqrt(r2) : 1.0;
+}
+
+int umbra_camera_setup(umbra_camera *cam, const umbra_render_options *opt,
+                       const umbra_volume *vol)
+{
+    double centre[3], radius;
+    memset(cam, 0, sizeof *cam);
+    cam->width = opt->width;
+    cam->height = opt->height;
+    volume_bounds(vol, centre, &radius);
+
+    if (opt->have_view_dir) {
+        double f[3] = {opt->view_dir[0], opt->view_dir[1], opt->view_dir[2]};
+        double up[3] = {opt->up[0], opt->up[1], opt->up[2]};
+        if (v3_normalize(f) == 0) return umbra_error_set("the view direction is the zero vector");
+        if (v3_normalize(up) == 0) return umbra_error_set("the up vector is the zero vector");
+        v3_cross(f, up, cam->right);
+        if (v3_normalize(cam->right) < 1e-9)
+            return umbra_error_set("the up vector is parallel to the view direction");
+        v3_cross(cam->right, f, cam->up);
+        memcpy(cam->forward, f, sizeof f);
+    } else {
+        /* From -y looking +y with +z up; tilt by elevation about the right
+         * axis, then turn everything by azimuth about +z. */
+        double el = rad(opt->elevation), az = rad(opt->azimuth);
+        double f0[3] = {0, cos(el), -sin(el)}, u0[3] = {0, sin(el), cos(el)}, r0[3] = {1, 0, 0};
+        double ca = cos(az), sa = sin(az);
+        double *out[3] = {cam->forward, cam->up, cam->right};
+        double *in[3] = {f0, u0, r0};
+        for (int i = 0; i < 3; i++) {
+            out[i][0] = ca * in[i][0] - sa * in[i][1];
+            out[i][1] = sa * in[i][0] + ca * in[i][1];
+            out[i][2] = in[i][2];
+        }
+    }
+
+    double aspect = (double)opt->width / (double)opt->height;
+    double zoom = opt->zoom > 0 ? opt->zoom : 1.0;
+    if (opt->perspective_fov > 0) {
+        if (opt->perspective_fov >= 180)
+            return umbra_error_set("the perspective field of view must be below 180 degrees");
+        double half = rad(opt->perspective_fov) / 2;
+        double dist = radius / sin(half) / zoom;
+        cam->perspective = 1;
+        for (int a = 0; a < 3; a++) cam->eye[a] = centre[a] - cam->forward[a] * dist;
+        cam->half_h = tan(half);
+    } else {
+        double scale = opt->parallel_scale > 0 ? opt->parallel_scale : radius;
+        for (int a = 0; a < 3; a++) cam->eye[a] = centre[a] - cam->forward[a] * 2 * radius;
+        cam->half_h = scale / zoom;
+    }
+    cam->half_w = cam->half_h * aspect;
+    /* Pan: move the eye in the image plane by pan * half the image height
+     * (for perspective, measured at the volume centre's distance). */
+    if (opt->pan[0] != 0 || opt->pan[1] != 0) {
+        double unit = cam->perspective ? cam->half_h * radius / sin(rad(opt->perspective_fov) / 2) / zoom : cam->half_h;
+        for (int a = 0; a < 3; a++) cam->eye[a] += unit * (opt->pan[0] * cam->right[a] + opt->pan[1] * cam->up[a]);
+    }
+    return 0;
+}
+
+/* Whether pixel (x, y)'s ray meets the box, as the renderers decide it. */
+static int pixel_hits(const umbra_camera *cam, const umbra_volume *vol, int x, int y)
+{
+    double org[3], dir[3], t0, t1;
+    umbra_camera_ray(cam, x + 0.5, y + 0.5, org, dir);
+    return umbra_box_clip(vol, org, dir, 0.0, &t0, &t1);
+}
+
+/* Along row y from pixel `hit` (whose ray meets the box) towards `miss`
+ * (whose ray does not), the last pixel that hits, by bisection. */
+static int last_hit(const umbra_camera *cam, const umbra_volume *vol, int y, int hit, int miss)
+{
+    while (abs(miss - hit) > 1) {
+        const int mid = hit + (miss - hit) / 2;
+        if (pixel_hits(cam, vol, mid, y)) hit = mid;
+        else miss = mid;
+    }
+    return hit;
+}
+
+void umbra_camera_row_hits(const umbra_camera *cam, const umbra_volume *vol, int y, int *xa, int *xb)
+{
+    *xa = 1;
+    *xb = 0;
+    /* Where the row's line crosses the box's projection: between the
+     * crossings of the segments between projected corners, widened by a
+     * pixel each way (and the line by a hair), so that the pixels outside
+     * miss the box by far more than rounding. */
+    const double vrow = (1.0 - 2.0 * (y + 0.5) / cam->height) * cam->half_h;
+    double pu[8], pv[8], vmin = INFINITY, vmax = -INFINITY;
+    for (int c = 0; c < 8; c++) {
+        double p[3];
+        for (int a = 0; a < 3; a++)
+            p[a] = vol->origin[a] + ((c >> a) & 1) * (double)(vol->dims[a] - 1) * vol->spacing[a] - cam->eye[a];
+        pu[c] = v3_dot(p, cam->right);
+        pv[c] = v3_dot(p, cam->up);
+        vmin = fmin(vmin, pv[c]);
+        vmax = fmax(vmax, pv[c]);
+    }
+    const double hair = 1e-9 * (vmax - vmin + cam->half_h);
+    if (vrow < vmin - hair || vrow > vmax + hair) return;
+    double umin = INFINITY, umax = -INFINITY;
+    for (int i = 0; i < 8; i++)
+        for (int j = i; j < 8; j++) {
+            double lo = fmin(pv[i], pv[j]) - hair, hi = fmax(pv[i], pv[j]) + hair;
+            if (vrow < lo || vrow > hi) continue;
+            double dv = pv[j] - pv[i], f = fabs(dv) > 1e-300 ? (vrow - pv[i]) / dv : 0.5;
+            f = f < 0 ? 0 : f > 1 ? 1 : f;
+            double u = pu[i] + f * (pu[j] - pu[i]);
+            umin = fmin(umin, u);
+            umax = fmax(umax, u);
+        }
+    const double to_px = 0.5 * cam->width / cam->half_w;
+    double fa = floor((umin + cam->half_w) * to_px - 0.5) - 1, fb = ceil((umax + cam->half_w) * to_px - 0.5) + 1;
+    int pa = fa < 0 ? 0 : fa > cam->width - 1 ? cam->width - 1 : (int)fa;
+    int pb = fb < 0 ? 0 : fb > cam->width - 1 ? cam->width - 1 : (int)fb;
+    if (!(umin <= umax) || pa > pb) return;
+    /* A pixel that hits: the middle, else (a crossing thinner than a pixel
+     * or two) any of them. */
+    int m = pa + (pb - pa) / 2;
+    if (!pixel_hits(cam, vol, m, y))
+        for (m = pa; m <= pb && !pixel_hits(cam, vol, m, y); m++) {}
+    if (m > pb) return;
+    /* The hits of a row are an interval (the box's projection is convex,
+     * and rounding can move only its end pixels, each decided by the same
+     * arithmetic): its ends by bisection. */
+    *xa = pixel_hits(cam, vol, pa, y) ? pa : last_hit(cam, vol, y, m, pa);
+    *xb = pixel_hits(cam, vol, pb, y) ? pb : last_hit(cam, vol, y, m, pb);
+}
+
+void umbra_light_direction(const umbra_camera *cam, const umbra_render_options *opt, double l[3])
+{
+    if (opt->have_light_dir) {
+        for (int a = 0; a < 3; a++) l[a] = opt->light_dir[a];
+        if (v3_normalize(l) > 0) return;
+    }
+    /* Rotate the direction towards the viewer up by the elevation and to
+     * the right by the azimuth. */
+    double el = rad(opt->light_elevation), az = rad(opt->light_azimuth);
+    for (int a = 0; a < 3; a++)
+        l[a] = cos(el) * (-cos(az) * cam->forward[a] + sin(az) * cam->right[a]) + sin(el) * cam->up[a];
+    v3_normalize(l);
+}
+

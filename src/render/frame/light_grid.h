@@ -1,0 +1,61 @@
+/* light_grid.h -- the light volume's 3D grid of light transmittance
+ * (built by lightvol/, read by the ray caster through trilinear lookup). */
+#ifndef UMBRA_RENDER_LIGHT_GRID_H
+#define UMBRA_RENDER_LIGHT_GRID_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+typedef struct umbra_light_grid {
+    int64_t n[3];            /* grid nodes per axis */
+    float to_grid[3];        /* grid coordinate per volume index coordinate */
+    int channels;            /* 1, or 3 with chromatic attenuation */
+    float *T;                /* n[0]*n[1]*n[2]*channels */
+    /* Floats from a node to its neighbour along each axis: x fastest, but
+     * y fastest (then z, then x) when the sweep runs along x, so that its
+     * rows of nodes lie side by side (see light_volume.c). */
+    int64_t stride[3];
+    uint64_t key;            /* what it was computed from (see light_volume.c) */
+} umbra_light_grid;
+
+void umbra_light_grid_free(umbra_light_grid *g);
+size_t umbra_light_grid_bytes(const umbra_light_grid *g);
+
+/* Whether every float of the grid has an int32 offset (the vector
+ * kernels' gathers). */
+static inline int umbra_light_grid_fits_int32(const umbra_light_grid *g)
+{
+    return (double)g->n[0] * (double)g->n[1] * (double)g->n[2] * g->channels < 2147483647.0;
+}
+
+/* Light transmittance at volume index coordinates p (trilinear). */
+static inline void umbra_light_grid_lookup(const umbra_light_grid *g, const float p[3], float T[3])
+{
+    float q[3];
+    int64_t i[3];
+    float f[3];
+    for (int a = 0; a < 3; a++) {
+        q[a] = p[a] * g->to_grid[a];
+        int64_t c = (int64_t)q[a];
+        if (c > g->n[a] - 2) c = g->n[a] - 2;
+        if (c < 0) c = 0;
+        i[a] = c;
+        f[a] = g->n[a] > 1 ? q[a] - (float)c : 0.f;
+    }
+    int64_t sx = g->n[0] > 1 ? g->stride[0] : 0;
+    int64_t sy = g->n[1] > 1 ? g->stride[1] : 0;
+    int64_t sz = g->n[2] > 1 ? g->stride[2] : 0;
+    const float *b = g->T + i[0] * g->stride[0] + i[1] * g->stride[1] + i[2] * g->stride[2];
+    for (int c = 0; c < g->channels; c++) {
+        const float *p0 = b + c;
+        float c00 = p0[0] + f[0] * (p0[sx] - p0[0]);
+        float c10 = p0[sy] + f[0] * (p0[sy + sx] - p0[sy]);
+        float c01 = p0[sz] + f[0] * (p0[sz + sx] - p0[sz]);
+        float c11 = p0[sz + sy] + f[0] * (p0[sz + sy + sx] - p0[sz + sy]);
+        float c0 = c00 + f[1] * (c10 - c00), c1 = c01 + f[1] * (c11 - c01);
+        T[c] = c0 + f[2] * (c1 - c0);
+    }
+    if (g->channels == 1) T[1] = T[2] = T[0];
+}
+
+#endif

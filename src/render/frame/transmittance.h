@@ -1,0 +1,14 @@
+/* transmittance.h -- the light reaching a sample: the one place every renderer
+ * asks for it. The shadow ray (raymarch) marches to the box; the light
+ * grid (lightvolume, light_grid.h) is read by trilinear lookup; the
+ * half-angle slicer carries its own light buffer (slice/). */
+#ifndef UMBRA_RENDER_TRANSMITTANCE_H
+#define UMBRA_RENDER_TRANSMITTANCE_H
+
+#include "render/frame/frame.h"
+
+/* Transmittance from index point p towards the light to the volume
+ * boundary, by marching a shadow ray (transmittance.c); light per channel. */
+void umbra_shadow_ray(const umbra_frame *fr, const float p[3], float T[3], int64_t *nsamples);
+
+#endif

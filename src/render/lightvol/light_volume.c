@@ -1,0 +1,252 @@
+/* light_volume.c -- pass 1 of the two-pass method (DESIGN 5): sweep the
+ * grid in layers from the light side. The light at a node is the light at
+ * the point `hop` layers nearer the light along l (bilinear in that layer,
+ * 1 outside the grid), attenuated over the segment between them, marched
+ * at the view step.
+ *
+ * Why hops of several layers: every bilinear lookup smears the light a
+ * little (numerical diffusion), an error proportional to the number of
+ * lookups along a light path. Hopping k layers costs k times the samples
+ * per node but divides that error by k; tying k to 1/step makes the grid
+ * converge to the shadow-ray reference as the step shrinks, at a cost far
+ * below refining the grid (8x the nodes per halving). */
+#include "render/lightvol/light_volume.h"
+#include "render/skip/macrocell.h"
+#include "umbra.h"
+
+#include <stdio.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+static uint64_t fnv(uint64_t h, const void *data, size_t n)
+{
+    const unsigned char *p = data;
+    for (size_t i = 0; i < n; i++) { h ^= p[i]; h *= 1099511628211ull; }
+    return h;
+}
+
+static void grid_dims(const umbra_frame *fr, int64_t n[3])
+{
+    double f = fr->opt->light_grid_scale;
+    for (int a = 0; a < 3; a++) {
+        int64_t d = fr->vol->dims[a];
+        n[a] = d <= 1 ? 1 : (int64_t)llround((double)(d - 1) * f) + 1;
+        if (n[a] < 2 && d > 1) n[a] = 2;
+    }
+}
+
+uint64_t umbra_light_grid_key(const umbra_frame *fr)
+{
+    uint64_t h = 14695981039346656037ull;
+    int64_t n[3];
+    grid_dims(fr, n);
+    h = fnv(h, &fr->vol->data, sizeof fr->vol->data);
+    h = fnv(h, fr->vol->dims, sizeof fr->vol->dims);
+    h = fnv(h, fr->vol->spacing, sizeof fr->vol->spacing);
+    h = fnv(h, n, sizeof n);
+    h = fnv(h, fr->l, sizeof fr->l);
+    h = fnv(h, &fr->dt, sizeof fr->dt);
+    h = fnv(h, &fr->lut.lo, sizeof fr->lut.lo);
+    h = fnv(h, &fr->lut.scale, sizeof fr->lut.scale);
+    h = fnv(h, fr->lut.sigma, (size_t)fr->lut.n * sizeof(float));
+    if (fr->lut.chroma) h = fnv(h, fr->lut.chroma, 3 * (size_t)fr->lut.n * sizeof(float));
+    return h;
+}
+
+static void layer_setup(umbra_sweep *sw)
+{
+    float du = sw->lg[sw->u] * sw->seg, dw = sw->lg[sw->w] * sw->seg;
+    sw->off_u = (int64_t)floorf(du);
+    sw->off_w = (int64_t)floorf(dw);
+    sw->fu = du - (float)sw->off_u;
+    sw->fw = dw - (float)sw->off_w;
+    for (int a = 0; a < 3; a++) {
+        sw->dp[a] = sw->lg[a] / sw->g->to_grid[a];
+        sw->from_grid[a] = 1.f / sw->g->to_grid[a];
+    }
+}
+
+void umbra_sweep_row_setup(const umbra_sweep *sw, int64_t iw, umbra_sweep_row *r)
+{
+    const umbra_frame *fr = sw->fr;
+    const umbra_sampler *s = &fr->smp;
+    const umbra_macrocells *mc = fr->mc;
+    const umbra_light_grid *g = sw->g;
+    const int m = sw->m, u = sw->u, w = sw->w;
+    const float *dp = sw->dp;
+    r->p0[m] = (float)sw->layer * sw->from_grid[m];
+    r->p0[w] = (float)iw * sw->from_grid[w];
+    r->p1[m] = r->p0[m] + dp[m] * sw->seg;
+    r->p1[w] = r->p0[w] + dp[w] * sw->seg;
+    r->p0[u] = r->p1[u] = 0.f;
+    r->row_inside = r->p1[m] >= 0.f && r->p1[m] <= s->hi[m] && r->p1[w] >= 0.f && r->p1[w] <= s->hi[w];
+    const int64_t cstride[3] = {1, mc->n[0], mc->n[0] * mc->n[1]};
+    r->cstride_m = cstride[m];
+    r->cstride_u = cstride[u];
+    r->cstride_w = cstride[w];
+    r->crow0 = umbra_macrocell_coord(mc, r->p0[m], m) * cstride[m] + umbra_macrocell_coord(mc, r->p0[w], w) * cstride[w];
+    r->crow1 = r->row_inside ? umbra_macrocell_coord(mc, r->p1[m], m) * cstride[m] + umbra_macrocell_coord(mc, r->p1[w], w) * cstride[w] : 0;
+    /* Layer prev is read bilinearly at (iu + off_u + fu, iw + off_w + fw):
+     * two rows of it, and 1 (unattenuated) where that point is off the
+     * grid, where nothing has absorbed the light. */
+    const int64_t w0 = iw + sw->off_w, w1 = w0 + (sw->fw > 0.f);
+    r->du = sw->fu > 0.f;
+    r->su = r->du * g->stride[u];
+    r->prev_row_ok = w0 >= 0 && w1 <= g->n[w] - 1;
+    const float *prev = g->T + sw->prev * g->stride[m];
+    r->r0 = r->prev_row_ok ? prev + w0 * g->stride[w] : prev;
+    r->r1 = r->prev_row_ok ? prev + w1 * g->stride[w] : prev;
+    r->out = g->T + sw->layer * g->stride[m] + iw * g->stride[w];
+}
+
+/* One row of nodes (along u) of the current layer. Everything that is the
+ * same along the row is worked out once, and the sweep's fields are copied
+ * into locals: the compiler must otherwise reload them after every store
+ * into the grid (a float store may alias them), which made this loop
+ * several times slower. */
+static void sweep_row(void *ctx, int64_t iw, int worker)
+{
+    const umbra_sweep *sw = ctx;
+    umbra_sweep_row row;
+    umbra_sweep_row_setup(sw, iw, &row);
+    if (sw->simd) {
+        sw->counts[worker].light_samples += sw->simd->sweep_row(sw, &row);
+        return;
+    }
+    const umbra_frame *fr = sw->fr;
+    const umbra_sampler *s = &fr->smp;
+    const umbra_macrocells *mc = fr->mc;
+    const umbra_light_grid *g = sw->g;
+    const int u = sw->u, nc = g->channels, chroma = nc == 3, nsub = sw->nsub;
+    const int64_t nu = g->n[u], stride_u = g->stride[u];
+    const float seg = sw->seg, sub = seg / (float)nsub, fu = sw->fu, fw = sw->fw;
+    const float dp[3] = {sw->dp[0], sw->dp[1], sw->dp[2]}, hi[3] = {s->hi[0], s->hi[1], s->hi[2]};
+    const float from_u = sw->from_grid[u];
+    float p0[3] = {row.p0[0], row.p0[1], row.p0[2]}, p1[3] = {row.p1[0], row.p1[1], row.p1[2]};
+    const int row_inside = row.row_inside, prev_row_ok = row.prev_row_ok;
+    const int64_t crow0 = row.crow0, crow1 = row.crow1, cstride_u = row.cstride_u, du = row.du, su = row.su;
+    const float *r0 = row.r0, *r1 = row.r1;
+    int64_t count = 0;
+
+    float *out = row.out;
+    for (int64_t iu = 0; iu < nu; iu++, out += stride_u) {
+        float T[3] = {1.f, 1.f, 1.f}, tau[3] = {0, 0, 0};
+        int64_t u0 = iu + sw->off_u;
+        if (prev_row_ok && u0 >= 0 && u0 + du <= nu - 1) {
+            const float *a = r0 + u0 * stride_u, *b = r1 + u0 * stride_u;
+            for (int c = 0; c < nc; c++) {
+                float a0 = (1.f - fu) * a[c] + fu * a[c + su];
+                float a1 = (1.f - fu) * b[c] + fu * b[c + su];
+                T[c] = (1.f - fw) * a0 + fw * a1;
+            }
+            if (!chroma) T[1] = T[2] = T[0];
+        }
+        p0[u] = (float)iu * from_u;
+        p1[u] = p0[u] + dp[u] * seg;
+        /* The segment is inside the box when its far end is (the box is
+         * convex and the node is inside): then no substep needs a check. */
+        const int inside = row_inside && p1[u] >= 0.f && p1[u] <= hi[u];
+        /* A segment that starts and ends in the same empty cell lies in it
+         * (cells are convex): nothing absorbs, the light passes as it is. */
+        if (inside) {
+            int64_t k0 = crow0 + umbra_macrocell_coord(mc, p0[u], u) * cstride_u;
+            if (k0 == crow1 + umbra_macrocell_coord(mc, p1[u], u) * cstride_u && mc->empty[k0]) {
+                out[0] = T[0];
+                if (chroma) { out[1] = T[1]; out[2] = T[2]; }
+                continue;
+            }
+        }
+        for (int k = 0; k < nsub; k++) {
+            float t = ((float)k + 0.5f) * sub, p[3];
+            for (int a = 0; a < 3; a++) p[a] = p0[a] + dp[a] * t;
+            if (!inside && !(p[0] >= 0.f && p[1] >= 0.f && p[2] >= 0.f &&
+                             p[0] <= hi[0] && p[1] <= hi[1] && p[2] <= hi[2])) continue;
+            if (umbra_macrocell_empty(mc, p)) continue;
+            float v = s->sample(s, p[0], p[1], p[2]), sigma = umbra_lut_sigma(&fr->lut, v);
+            count++;
+            if (chroma) {
+                float kc[3];
+                umbra_lut_chroma(&fr->lut, v, kc);
+                for (int ch = 0; ch < 3; ch++) tau[ch] += sigma * kc[ch] * sub;
+            } else {
+                tau[0] += sigma * sub;
+            }
+        }
+        if (!chroma) out[0] = tau[0] == 0.f ? T[0] : T[0] * expf(-tau[0]);
+        else for (int ch = 0; ch < 3; ch++) out[ch] = T[ch] * expf(-tau[ch]);
+    }
+    sw->counts[worker].light_samples += count;
+}
+
+umbra_light_grid *umbra_light_grid_build(const umbra_frame *fr, int64_t *nsamples)
+{
+    const umbra_volume *vol = fr->vol;
+    umbra_light_grid *g = calloc(1, sizeof *g);
+    if (!g) { umbra_error_set("out of memory for the light grid"); return NULL; }
+    grid_dims(fr, g->n);
+    g->channels = fr->lut.chroma ? 3 : 1;
+    uint64_t bytes = (uint64_t)(g->n[0] * g->n[1] * g->n[2]) * (uint64_t)g->channels * sizeof(float);
+    char what[96];
+    snprintf(what, sizeof what, "the %lld x %lld x %lld light grid",
+             (long long)g->n[0], (long long)g->n[1], (long long)g->n[2]);
+    if (umbra_check_alloc(bytes, what) || !(g->T = umbra_alloc_big(bytes))) {
+        if (g->T == NULL && umbra_error()[0] == '\0') umbra_error_set("out of memory for %s", what);
+        free(g);
+        return NULL;
+    }
+    g->key = umbra_light_grid_key(fr);
+
+    /* The vector rows: one channel, and node offsets within int32. */
+    int simd_rows = fr->simd && !fr->lut.chroma && umbra_light_grid_fits_int32(g);
+    umbra_sweep sw = {.fr = fr, .g = g, .simd = simd_rows ? fr->simd : NULL};
+    double best = -1;
+    for (int a = 0; a < 3; a++) {
+        g->to_grid[a] = vol->dims[a] > 1 ? (float)(g->n[a] - 1) / (float)(vol->dims[a] - 1) : 1.f;
+        sw.lg[a] = (float)(fr->l[a] / vol->spacing[a]) * g->to_grid[a];
+        if (g->n[a] > 1 && fabs(sw.lg[a]) > best) { best = fabs(sw.lg[a]); sw.m = a; }
+    }
+    /* A layer's rows of nodes run along u, and lie side by side in the
+     * grid: u is x unless the sweep runs along x (the vector rows then
+     * read their voxels by loads, load_row_run); then u is y, and the grid
+     * is laid out y fastest, then z, then x (x fastest put every node of
+     * such a row a cache line apart, and the sweep took 3-4x as long). */
+    sw.u = sw.m == 0 ? 1 : 0;
+    sw.w = 3 - sw.m - sw.u;
+    static const int x_fastest[3] = {0, 1, 2}, y_fastest[3] = {1, 2, 0};
+    const int *order = sw.m == 0 ? y_fastest : x_fastest;
+    int64_t s = g->channels;
+    for (int i = 0; i < 3; s *= g->n[order[i]], i++) g->stride[order[i]] = s;
+    int64_t nm = g->n[sw.m];
+    int towards = sw.lg[sw.m] > 0 ? 1 : -1;        /* the light is towards +m */
+    int64_t hop = (int64_t)llround(1.0 / fr->opt->step);
+    if (hop < 1) hop = 1;
+    int nworkers = umbra_pool_threads(fr->pool);
+    umbra_counters counts[64];
+    memset(counts, 0, sizeof counts);
+    sw.counts = counts;
+    if (nworkers > 64) nworkers = 64;
+
+    /* The layer nearest the light receives it unattenuated. */
+    int64_t first = towards > 0 ? nm - 1 : 0;
+    for (int64_t iw = 0; iw < g->n[sw.w]; iw++)
+        for (int64_t iu = 0; iu < g->n[sw.u]; iu++) {
+            int64_t idx[3];
+            idx[sw.m] = first; idx[sw.u] = iu; idx[sw.w] = iw;
+            float *t = g->T + idx[0] * g->stride[0] + idx[1] * g->stride[1] + idx[2] * g->stride[2];
+            for (int c = 0; c < g->channels; c++) t[c] = 1.f;
+        }
+    for (int64_t done = 1; done < nm; done++) {
+        int64_t k = done < hop ? done : hop;      /* never past the first layer */
+        sw.layer = towards > 0 ? nm - 1 - done : done;
+        sw.prev = sw.layer + towards * k;
+        sw.seg = (float)k / fabsf(sw.lg[sw.m]);
+        sw.nsub = (int)ceil(sw.seg / fr->dt - 1e-6);
+        if (sw.nsub < 1) sw.nsub = 1;
+        layer_setup(&sw);
+        umbra_progress((umbra_frame *)fr, "light grid", done, nm, 0);
+        umbra_pool_run(fr->pool, g->n[sw.w], sweep_row, &sw);
+    }
+    for (int i = 0; i < 64; i++) *nsamples += counts[i].light_samples;
+    return g;
+}

@@ -1,0 +1,139 @@
+/* sweep_simd.h -- the light grid sweep's vector rows, W neighbouring nodes:
+ * the twin of light_volume.c's sweep_row. */
+#ifndef UMBRA_SWEEP_SIMD_H
+#define UMBRA_SWEEP_SIMD_H
+
+#include "render/lightvol/light_volume.h"
+#include "render/simd/classify.h"
+
+/* ---- the light grid's sweep ---- */
+
+/* Layer prev read bilinearly at the lanes' nodes iu = i0 + lane, as
+ * sweep_row reads it; 1 where the point is off the grid (lanes not in
+ * `ok`). */
+static VF prev_light(const umbra_sweep *sw, const umbra_sweep_row *r, int32_t i0, VI iu, VM ok)
+{
+    const int32_t stride_u = (int32_t)sw->g->stride[sw->u], su = (int32_t)r->su;
+    const VF fu = SPLAT(sw->fu), fw = SPLAT(sw->fw);
+    VI idx = IMUL(IADD(iu, ISPLAT((int32_t)sw->off_u)), ISPLAT(stride_u)), idx1 = IADD(idx, ISPLAT(su));
+    VF a, as, b, bs;
+    if (stride_u == 1 && (su == 0 || su == 1) && M_BITS(ok) == ALL_LANES) {
+        /* W nodes side by side, all on the grid (most rows): loads */
+        const int32_t at = i0 + (int32_t)sw->off_u;
+        a = LOADU(r->r0 + at); as = LOADU(r->r0 + at + su);
+        b = LOADU(r->r1 + at); bs = LOADU(r->r1 + at + su);
+    } else if (su == 1) {     /* the two nodes side by side: one gather reads both */
+        gather_pairs(r->r0, idx, ok, &a, &as);
+        gather_pairs(r->r1, idx, ok, &b, &bs);
+    } else if (su == 0) {     /* one node: the bilinear read weighs it twice */
+        a = as = GATHER_F(r->r0, idx, ok);
+        b = bs = GATHER_F(r->r1, idx, ok);
+    } else {
+        a = GATHER_F(r->r0, idx, ok); as = GATHER_F(r->r0, idx1, ok);
+        b = GATHER_F(r->r1, idx, ok); bs = GATHER_F(r->r1, idx1, ok);
+    }
+    VF a0 = ADD(MUL(SUB(SPLAT(1.f), fu), a), MUL(fu, as));
+    VF a1 = ADD(MUL(SUB(SPLAT(1.f), fu), b), MUL(fu, bs));
+    VF T = ADD(MUL(SUB(SPLAT(1.f), fw), a0), MUL(fw, a1));
+    return SELECT(ok, T, SPLAT(1.f));
+}
+
+/* The row's nodes, W at a time, as light_volume.c's sweep_row: each
+ * marches its own segment, the W in step, substep by substep. */
+ALWAYS_INLINE int64_t sweep_row_typed(umbra_type type, const umbra_sweep *sw, const umbra_sweep_row *r)
+{
+    const umbra_frame *fr = sw->fr;
+    const umbra_sampler *s = &fr->smp;
+    const umbra_macrocells *mc = fr->mc;
+    const int m = sw->m, u = sw->u, w = sw->w, nsub = sw->nsub;
+    const int64_t nu = sw->g->n[u], stride_u = sw->g->stride[u];
+    const float seg = sw->seg, sub = seg / (float)nsub, from_u = sw->from_grid[u];
+    const float *dp = sw->dp, *hi = s->hi;
+    int64_t count = 0;
+
+    for (int64_t i0 = 0; i0 < nu; i0 += W) {
+        const int nl = nu - i0 < W ? (int)(nu - i0) : W;
+        const VI iu = IADD(ISPLAT((int32_t)i0), IOTA());
+        const VM real = IGT(ISPLAT(nl), IOTA());
+        /* The light arriving from layer prev, where that point is on the grid. */
+        VI u0 = IADD(iu, ISPLAT((int32_t)sw->off_u));
+        VM ok = M_AND(M_AND(real, IGT(u0, ISPLAT(-1))), IGT(ISPLAT((int32_t)(nu - r->du)), u0));
+        if (!r->prev_row_ok) ok = M_NONE();
+        const VF T = prev_light(sw, r, (int32_t)i0, iu, ok);
+
+        /* Each node's segment: inside the box when its far end is; in one
+         * empty cell when both ends are (then the light passes as it is). */
+        const VF p0u = MUL(CVT(iu), SPLAT(from_u));
+        const VF p1u = ADD(p0u, MUL(SPLAT(dp[u]), SPLAT(seg)));
+        VM inside = r->row_inside ? M_AND(M_AND(GE(p1u, FZERO()), LE(p1u, SPLAT(hi[u]))), real) : M_NONE();
+        const VI c0 = cells_of(mc, p0u, u);
+        VI k0 = IADD(ISPLAT((int32_t)r->crow0), IMUL(c0, ISPLAT((int32_t)r->cstride_u)));
+        VI k1 = IADD(ISPLAT((int32_t)r->crow1), IMUL(cells_of(mc, p1u, u), ISPLAT((int32_t)r->cstride_u)));
+        VI e0 = row_cell_bytes(mc, r->crow0, r->cstride_u, c0, inside);
+        VM passes = M_ANDNOT(M_AND(inside, IEQ(k0, k1)), IEQ(e0, IZERO()));
+        const VM marching = M_ANDNOT(real, passes);
+
+        VF tau = FZERO();
+        for (int k = 0; k < nsub && M_BITS(marching); k++) {
+            float t = ((float)k + 0.5f) * sub;
+            VF q[3];
+            q[u] = ADD(p0u, MUL(SPLAT(dp[u]), SPLAT(t)));
+            q[m] = SPLAT(r->p0[m] + dp[m] * t);
+            q[w] = SPLAT(r->p0[w] + dp[w] * t);
+            vec3 p = {q[0], q[1], q[2]};
+            VM inbox = M_AND(M_AND(GE(p.x, FZERO()), GE(p.y, FZERO())), GE(p.z, FZERO()));
+            inbox = M_AND(inbox, M_AND(M_AND(LE(p.x, SPLAT(hi[0])), LE(p.y, SPLAT(hi[1]))), LE(p.z, SPLAT(hi[2]))));
+            VM live = M_AND(marching, M_OR(inside, inbox));
+            if (!M_BITS(live)) continue;
+            /* the live lanes' points lie in the box; only their u differs */
+            const int64_t crow = umbra_macrocell_coord(mc, r->p0[m] + dp[m] * t, m) * r->cstride_m +
+                                 umbra_macrocell_coord(mc, r->p0[w] + dp[w] * t, w) * r->cstride_w;
+            const VI e = row_cell_bytes(mc, crow, r->cstride_u, cells_of(mc, q[u], u), live);
+            int lm = M_BITS(M_AND(live, IEQ(e, IZERO())));
+            if (!lm) continue;
+            count += __builtin_popcount((unsigned)lm);
+            /* the value: lanes where its rows lie in the volume by
+             * gathers, the others (near a face) by the scalar sampler */
+            const VM in = value_readable(s, p);
+            const int border = lm & ~M_BITS(in);
+            cellv cq;
+            /* With all lanes readable every lane reads (the others' values
+             * go unused), so that rows of nodes along x read by loads. */
+            const VM read = M_BITS(in) == ALL_LANES ? in : M_AND(in, live);
+            VF value = value_typed(type, s, p, read, 0, &cq, u == 0);
+            if (border) {
+                float v[W], px[W], py[W], pz[W];
+                STOREU(v, value);
+                STOREU(px, p.x); STOREU(py, p.y); STOREU(pz, p.z);
+                for (int j = 0; j < W; j++)
+                    if (border >> j & 1) v[j] = s->sample(s, px[j], py[j], pz[j]);
+                value = LOADU(v);
+            }
+            lut_pos lp = lut_pos_of(&fr->lut, value);
+            VF sigma = classify_sigma(&fr->lut, &lp);
+            /* tau += sigma sub where a sample was taken (+0 elsewhere: exact) */
+            tau = ADD(tau, ZERO_UNLESS(M_FROM_BITS(lm), MUL(sigma, SPLAT(sub))));
+        }
+        float Tv[W], tv[W];
+        STOREU(Tv, T);
+        STOREU(tv, tau);
+        float *out = r->out + i0 * stride_u;
+        if (stride_u == 1 && nl == W) {      /* a whole row of nodes side by side */
+            STOREU(out, T);
+            for (unsigned mt = (unsigned)M_BITS(GT(tau, FZERO())); mt; mt &= mt - 1) {
+                const int j = __builtin_ctz(mt);
+                out[j] = Tv[j] * expf(-tv[j]);
+            }
+            continue;
+        }
+        for (int j = 0; j < nl; j++, out += stride_u) out[0] = tv[j] == 0.f ? Tv[j] : Tv[j] * expf(-tv[j]);
+    }
+    return count;
+}
+
+static int64_t sweep_row(const umbra_sweep *sw, const umbra_sweep_row *r)
+{
+    BY_TYPE(sw->fr->vol->type, RETURN_IT, sweep_row_typed, sw, r)
+}
+
+#endif

@@ -1,0 +1,24 @@
+/* ray.h -- the ray caster (render_ray.c, its vector march in march_simd.h). */
+#ifndef UMBRA_RENDER_RAY_H
+#define UMBRA_RENDER_RAY_H
+
+#include "render/frame/frame.h"
+
+/* One view ray of the ray caster while it is marched: segment k spans
+ * [t0 + k dt, t0 + (k+1) dt] and its sample sits at p0 + k dp (index
+ * space), except the last, cut segment's. C is composited so far and tr
+ * the transmittance, 1 - A: a sample adds tr alpha rgb to C and scales tr
+ * by 1 - alpha, a chain of one product per sample where A += (1 - A) alpha
+ * had three (a tenth of a B1 frame). */
+typedef struct umbra_ray {
+    float base[3], step[3];  /* p(t) = base + t step, t in world units */
+    float p0[3], dp[3];
+    umbra_view vw;
+    float C[3], tr;
+    int64_t nsamples, nlight;
+} umbra_ray;
+
+/* Ray caster for none / raymarch / lightvolume (render_ray.c). */
+int umbra_render_rays(umbra_frame *fr, umbra_image *img);
+
+#endif

@@ -1,0 +1,214 @@
+/* render_ray.c -- ray casting with front-to-back compositing and early
+ * ray termination (DESIGN 4), for the shadow methods none, raymarch and
+ * lightvolume. Work is split into image tiles; each pixel depends only on
+ * its own ray, so the image is the same for any number of threads. */
+#include "base/pool.h"
+#include "render/core/camera.h"
+#include "render/core/sampler.h"
+#include "render/core/classify.h"
+#include "render/core/shade.h"
+#include "render/frame/frame.h"
+#include "render/frame/light_grid.h"
+#include "render/frame/transmittance.h"
+#include "render/skip/macrocell.h"
+#include "render/skip/range_map.h"
+#include "render/ray/ray.h"
+#include "render/simd/table.h"
+#include "umbra.h"
+
+#include <stdio.h>
+#include <math.h>
+#include <stdatomic.h>
+#include <stdlib.h>
+#include <string.h>
+
+enum { TILE = 16 };
+
+typedef struct {
+    umbra_frame *fr;
+    umbra_image *img;
+    int tiles_x;
+    int64_t ntiles;
+    umbra_view ortho_view;     /* every ray's, with an orthographic camera */
+    umbra_range_map *ranges;   /* orthographic cameras: the rays' ranges; else NULL */
+    int *row_hits;             /* with ranges: per image row, its first and last pixel whose ray meets the box */
+    atomic_llong done;
+} ray_job;
+
+/* Parameter (world units along the ray) at which it leaves the macrocell
+ * containing index point p. */
+static double cell_exit(const umbra_macrocells *mc, const float p[3], const float base[3],
+                        const float step[3])
+{
+    int64_t c[3];
+    umbra_macrocell_index(mc, p, c);
+    double t = INFINITY;
+    for (int a = 0; a < 3; a++) {
+        if (step[a] == 0.f) continue;
+        const double face = (double)((c[a] + (step[a] > 0.f)) << UMBRA_CELL_SHIFT), e = (face - base[a]) / step[a];
+        if (e < t) t = e;             /* fmin without the library call */
+    }
+    return t;
+}
+
+/* Sample k of the ray at index point p (inside the volume): classify,
+ * shade and composite it; returns 1 when the ray may stop. */
+static int add_sample(umbra_frame *fr, umbra_ray *r, const float p[3], float len, int last)
+{
+    const umbra_sampler *s = &fr->smp;
+    umbra_class c;
+    r->nsamples++;
+    umbra_lut_lookup(&fr->lut, s->sample(s, p[0], p[1], p[2]), &c);
+    if (c.sigma <= 0.f) return 0;
+    float alpha = last ? umbra_alpha_for(c.sigma, len) : c.alpha;
+
+    float grad[3] = {0, 0, 0}, T[3] = {1, 1, 1}, rgb[3];
+    if (fr->sh.needs_gradient) umbra_sampler_gradient(s, p[0], p[1], p[2], grad);
+    if (fr->opt->shadows == UMBRA_SHADOWS_RAYMARCH) umbra_shadow_ray(fr, p, T, &r->nlight);
+    else if (fr->opt->shadows == UMBRA_SHADOWS_LIGHTVOLUME) { umbra_light_grid_lookup(fr->grid, p, T); r->nlight++; }
+    umbra_shade(&fr->sh, &r->vw, c.rgb, grad, T, rgb);
+
+    float w = r->tr * alpha;
+    r->C[0] += w * rgb[0];
+    r->C[1] += w * rgb[1];
+    r->C[2] += w * rgb[2];
+    r->tr *= 1.f - alpha;
+    return r->tr <= 1.f - fr->ert;
+}
+
+/* The ray of pixel (px, py); ortho_view and range (the pixel's two
+ * floats of the range map) are NULL for a perspective camera. An
+ * orthographic camera's rays are counted by rows (umbra_camera_row_hits),
+ * and those that meet no non-empty cell are not even clipped (B1 3.6%). */
+static void cast_ray(umbra_frame *fr, int px, int py, float out[4], int worker, const umbra_view *ortho_view,
+                     const float *range)
+{
+    const umbra_sampler *s = &fr->smp;
+    const umbra_volume *vol = fr->vol;
+    double org[3], dir[3], t0, t1;
+    out[0] = out[1] = out[2] = out[3] = 0.f;
+    if (range && !(range[0] <= range[1])) return;     /* meets no non-empty cell */
+    umbra_camera_ray(&fr->cam, px + 0.5, py + 0.5, org, dir);
+    if (!umbra_box_clip(vol, org, dir, 0.0, &t0, &t1)) return;
+    if (!range) fr->count[worker].rays++;
+
+    /* March in index space: p(t) = base + t * step, t in world units. */
+    umbra_ray r;
+    memset(&r, 0, sizeof r);
+    r.tr = 1.f;
+    float v[3];
+    for (int a = 0; a < 3; a++) {
+        r.base[a] = (float)((org[a] - vol->origin[a]) / vol->spacing[a]);
+        r.step[a] = (float)(dir[a] / vol->spacing[a]);
+        v[a] = (float)-dir[a];
+    }
+    if (ortho_view) r.vw = *ortho_view;
+    else umbra_view_init(&fr->sh, v, &r.vw);
+    const double dt = fr->dt;
+    const int64_t nseg = (int64_t)ceil((t1 - t0) / dt - 1e-9);
+
+    /* Segment k spans [t0 + k dt, t0 + (k+1) dt], the last one cut at t1;
+     * its sample sits at its midpoint: p_k = p0 + k dp, except the last. */
+    for (int ax = 0; ax < 3; ax++) {
+        r.p0[ax] = r.base[ax] + r.step[ax] * (float)(t0 + 0.5 * dt);
+        r.dp[ax] = r.step[ax] * (float)dt;
+    }
+    const float last_len = (float)(t1 - (t0 + (double)(nseg - 1) * dt));
+    const float last_m = (float)(t1 - 0.5 * (double)last_len);
+    /* Only the stretch of the ray through non-empty cells is marched;
+     * an orthographic camera's is in the range map, widened here by the
+     * DDA's margin. */
+    float ta, tb;
+    if (range) {
+        umbra_range_widen(range, r.step, (float)t0, (float)t1, &ta, &tb);   /* not empty: checked above */
+    } else if (!umbra_macrocell_ray_range(fr->mc, r.base, r.step, (float)t0, (float)t1, &ta, &tb)) {
+        return;
+    }
+    int64_t kfirst = (int64_t)floor((ta - t0) / dt - 0.5), klast = (int64_t)ceil((tb - t0) / dt - 0.5);
+    if (kfirst < 0) kfirst = 0;
+    if (klast > nseg - 1) klast = nseg - 1;
+    /* The vector marcher takes every sample but the last, cut one. */
+    const int64_t kvec = klast < nseg - 1 ? klast + 1 : nseg - 1;
+    for (int64_t k = kfirst; k <= klast; k++) {
+        if (fr->simd && k < kvec) {
+            k = fr->simd->march(fr, &r, k, kvec);
+            if (k < 0 || k > klast) break;
+        }
+        float p[3];
+        int last = k == nseg - 1;
+        for (int ax = 0; ax < 3; ax++) {
+            float q = last ? r.base[ax] + r.step[ax] * last_m : r.p0[ax] + r.dp[ax] * (float)k;
+            p[ax] = q < 0.f ? 0.f : q > s->hi[ax] ? s->hi[ax] : q;
+        }
+        if (umbra_macrocell_empty(fr->mc, p)) {
+            /* Leap to the last sample still in this cell; the next one is
+             * checked normally, so no sample outside it is ever skipped. */
+            double te = cell_exit(fr->mc, p, r.base, r.step);
+            int64_t next = (int64_t)((te - t0) / dt + 0.5) - 1;
+            if (next > k) k = next;
+            continue;
+        }
+        if (add_sample(fr, &r, p, last_len, last)) break;
+    }
+    fr->count[worker].samples += r.nsamples;
+    fr->count[worker].light_samples += r.nlight;
+    out[0] = r.C[0]; out[1] = r.C[1]; out[2] = r.C[2]; out[3] = 1.f - r.tr;
+}
+
+static void ray_tile(void *ctx, int64_t task, int worker)
+{
+    ray_job *job = ctx;
+    umbra_image *img = job->img;
+    int tx = (int)(task % job->tiles_x), ty = (int)(task / job->tiles_x);
+    int x1 = (tx + 1) * TILE < img->width ? (tx + 1) * TILE : img->width;
+    int y1 = (ty + 1) * TILE < img->height ? (ty + 1) * TILE : img->height;
+    const int ortho = job->ranges != NULL, w = x1 - tx * TILE;
+    float range[2 * TILE * TILE];
+    if (ortho) {
+        umbra_range_tile(job->ranges, tx * TILE, ty * TILE, w, y1 - ty * TILE, range);
+        int64_t hits = 0;                /* the tile's rays that meet the box */
+        for (int y = ty * TILE; y < y1; y++) {
+            const int a = job->row_hits[2 * y] > tx * TILE ? job->row_hits[2 * y] : tx * TILE;
+            const int b = job->row_hits[2 * y + 1] < x1 - 1 ? job->row_hits[2 * y + 1] : x1 - 1;
+            if (b >= a) hits += b - a + 1;
+        }
+        job->fr->count[worker].rays += hits;
+    }
+    for (int y = ty * TILE; y < y1; y++)
+        for (int x = tx * TILE; x < x1; x++)
+            cast_ray(job->fr, x, y, img->rgba + 4 * ((size_t)y * img->width + x), worker,
+                     ortho ? &job->ortho_view : NULL, ortho ? range + 2 * ((y - ty * TILE) * w + x - tx * TILE) : NULL);
+    int64_t done = atomic_fetch_add(&job->done, 1) + 1;
+    umbra_progress(job->fr, "rendering", done, job->ntiles, worker);
+}
+
+/* Row y's rays that meet the box (a pool task). */
+static void row_hits(void *ctx, int64_t y, int worker)
+{
+    ray_job *job = ctx;
+    (void)worker;
+    umbra_camera_row_hits(&job->fr->cam, job->fr->vol, (int)y, &job->row_hits[2 * y], &job->row_hits[2 * y + 1]);
+}
+
+int umbra_render_rays(umbra_frame *fr, umbra_image *img)
+{
+    ray_job job = {.fr = fr, .img = img, .tiles_x = (img->width + TILE - 1) / TILE};
+    job.ntiles = (int64_t)job.tiles_x * ((img->height + TILE - 1) / TILE);
+    const float v[3] = {(float)-fr->cam.forward[0], (float)-fr->cam.forward[1], (float)-fr->cam.forward[2]};
+    umbra_view_init(&fr->sh, v, &job.ortho_view);
+    if (!fr->cam.perspective) {
+        umbra_ray_grid g;
+        umbra_ray_grid_camera(&fr->cam, &g);
+        if (!(job.ranges = umbra_range_map_new(fr->vol, fr->mc, &g, TILE))) return -1;
+        if (!(job.row_hits = malloc((size_t)img->height * 2 * sizeof(int)))) {
+            umbra_range_map_free(job.ranges);
+            return umbra_error_set("out of memory for the image rows");
+        }
+        umbra_pool_run(fr->pool, img->height, row_hits, &job);
+    }
+    atomic_init(&job.done, 0);
+    umbra_pool_run(fr->pool, job.ntiles, ray_tile, &job);
+    umbra_range_map_free(job.ranges);
+    free(job.row_hits);
+    return 0;
+}

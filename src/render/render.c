@@ -1,0 +1,197 @@
+/* render.c -- umbra_render: checks the options, sets up the shared frame
+ * (camera, light, sampler, classification, shader) and hands it to the
+ * renderer of the chosen shadow method. */
+#include "base/mem.h"
+#include "base/sys.h"
+#include "base/pool.h"
+#include "render/core/camera.h"
+#include "render/core/sampler.h"
+#include "render/core/classify.h"
+#include "render/core/shade.h"
+#include "render/frame/frame.h"
+#include "render/frame/light_grid.h"
+#include "render/skip/macrocell.h"
+#include "render/ray/ray.h"
+#include "render/slice/slice.h"
+#include "render/kernels.h"
+#include "render/lightvol/light_volume.h"
+#include "umbra.h"
+
+#include <stdio.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+enum { MAX_IMAGE_SIDE = 32768, MAX_THREADS = 64 };
+
+struct umbra_renderer {
+    umbra_pool *pool;
+    umbra_light_grid *grid;     /* cached between frames */
+    umbra_macrocells *cells;    /* cached while the volume stays the same */
+    umbra_scratch scratch;      /* per-frame work arrays, reused */
+};
+
+static const char *const shadow_names[] = {"none", "halfangle", "lightvolume", "raymarch"};
+static const char *const shading_names[] = {"isotropic", "phong", "hybrid", "phase"};
+
+const char *umbra_shadows_name(umbra_shadows s) { return (unsigned)s < 4 ? shadow_names[s] : "invalid"; }
+const char *umbra_shading_name(umbra_shading s) { return (unsigned)s < 4 ? shading_names[s] : "invalid"; }
+
+int umbra_shadows_parse(const char *name, umbra_shadows *s)
+{
+    for (int i = 0; i < 4; i++)
+        if (!strcmp(name, shadow_names[i])) { *s = (umbra_shadows)i; return 0; }
+    return -1;
+}
+
+int umbra_shading_parse(const char *name, umbra_shading *s)
+{
+    for (int i = 0; i < 4; i++)
+        if (!strcmp(name, shading_names[i])) { *s = (umbra_shading)i; return 0; }
+    return -1;
+}
+
+void umbra_render_options_default(umbra_render_options *o)
+{
+    memset(o, 0, sizeof *o);
+    o->width = o->height = 512;
+    o->up[2] = 1;
+    o->zoom = 1;
+    o->light_elevation = 45;
+    o->light_color[0] = o->light_color[1] = o->light_color[2] = 1;
+    o->light_intensity = 1;
+    o->shading = UMBRA_SHADING_PHONG;
+    o->ambient = 0.2;
+    o->diffuse = 0.8;
+    o->specular = 0.3;
+    o->shininess = 32;
+    o->shadows = UMBRA_SHADOWS_HALFANGLE;
+    o->light_grid_scale = 1;
+    o->step = 0.5;
+    o->ert_threshold = 0.99;
+}
+
+umbra_renderer *umbra_renderer_new(void)
+{
+    umbra_renderer *r = calloc(1, sizeof *r);
+    if (!r) umbra_error_set("out of memory creating a renderer");
+    return r;
+}
+
+void umbra_renderer_free(umbra_renderer *r)
+{
+    if (!r) return;
+    umbra_pool_free(r->pool);
+    umbra_light_grid_free(r->grid);
+    umbra_macrocells_free(r->cells);
+    umbra_scratch_free(&r->scratch);
+    free(r);
+}
+
+static int check_options(const umbra_render_options *o, const umbra_image *img)
+{
+    if (o->width < 1 || o->height < 1 || o->width > MAX_IMAGE_SIDE || o->height > MAX_IMAGE_SIDE)
+        return umbra_error_set("image size %dx%d is outside 1x1 .. %dx%d",
+                               o->width, o->height, MAX_IMAGE_SIDE, MAX_IMAGE_SIDE);
+    if (img->width != o->width || img->height != o->height)
+        return umbra_error_set("the image is %dx%d but the options ask for %dx%d",
+                               img->width, img->height, o->width, o->height);
+    if (!(o->step > 0) || o->step > 1e6) return umbra_error_set("the step must be a positive number of voxels");
+    if (!(o->step >= 1e-3)) return umbra_error_set("a step below 0.001 voxels would take forever");
+    if (o->opacity_unit < 0 || !isfinite(o->opacity_unit)) return umbra_error_set("the opacity unit must be positive");
+    if (!(o->ert_threshold > 0 && o->ert_threshold <= 1)) return umbra_error_set("the early-termination threshold must be in (0,1]");
+    if (o->density_scale < 0 || !isfinite(o->density_scale)) return umbra_error_set("the density scale must be positive");
+    if (!(o->phase_g > -1 && o->phase_g < 1)) return umbra_error_set("the Henyey-Greenstein g must be in (-1,1)");
+    if (o->light_blur < 0 || o->light_blur > 1000) return umbra_error_set("the light blur radius must be between 0 and 1000 texels");
+    if (o->light_buffer < 0 || o->light_buffer > MAX_IMAGE_SIDE) return umbra_error_set("the light buffer size must be at most %d", MAX_IMAGE_SIDE);
+    if (!(o->light_grid_scale >= 0.01 && o->light_grid_scale <= 8))
+        return umbra_error_set("the light grid scale must be between 0.01 and 8");
+    if (o->threads < 0) return umbra_error_set("the thread count must be positive");
+    if ((unsigned)o->shadows > UMBRA_SHADOWS_RAYMARCH) return umbra_error_set("unknown shadow method");
+    if ((unsigned)o->shading > UMBRA_SHADING_PHASE) return umbra_error_set("unknown shading mode");
+    if ((unsigned)o->simd > UMBRA_SIMD_AVX512) return umbra_error_set("unknown vector code level");
+    return 0;
+}
+
+int umbra_render(umbra_renderer *r, const umbra_volume *vol, const umbra_tf *tf,
+                 const umbra_render_options *opt, umbra_image *img, umbra_stats *stats)
+{
+    double t_start = umbra_now_ms();
+    umbra_frame fr;
+    umbra_stats st;
+    int rc = -1;
+    memset(&fr, 0, sizeof fr);
+    memset(&st, 0, sizeof st);
+    if (check_options(opt, img)) return -1;
+
+    int threads = opt->threads > 0 ? opt->threads : umbra_cpu_count();
+    if (threads > MAX_THREADS) threads = MAX_THREADS;
+    if (!r->pool || umbra_pool_threads(r->pool) != threads) {
+        umbra_pool_free(r->pool);
+        if (!(r->pool = umbra_pool_new(threads))) return -1;
+    }
+    fr.pool = r->pool;
+    fr.vol = vol;
+    fr.opt = opt;
+    fr.min_spacing = fmin(vol->spacing[0], fmin(vol->spacing[1], vol->spacing[2]));
+    fr.dt = opt->step * fr.min_spacing;
+    fr.ert = (float)opt->ert_threshold;
+    if (umbra_camera_setup(&fr.cam, opt, vol)) return -1;
+    umbra_light_direction(&fr.cam, opt, fr.l);
+    umbra_sampler_init(&fr.smp, vol);
+    if (umbra_lut_build(&fr.lut, tf, vol, opt, fr.dt)) return -1;
+    umbra_shader_init(&fr.sh, opt, vol, fr.l);
+    if (!umbra_macrocells_match(r->cells, vol)) {
+        umbra_macrocells_free(r->cells);
+        if (!(r->cells = umbra_macrocells_build(vol, r->pool))) { umbra_lut_free(&fr.lut); return -1; }
+    }
+    umbra_macrocells_classify(r->cells, &fr.lut, opt->no_empty_skip);
+    fr.mc = r->cells;
+    fr.scratch = &r->scratch;
+    fr.simd = umbra_simd_for(vol, opt->simd);
+    int nw = umbra_pool_threads(r->pool);
+    umbra_counters *counters = umbra_alloc_big((size_t)nw * sizeof *counters);
+    if (!counters) { umbra_error_set("out of memory"); goto done; }
+    memset(counters, 0, (size_t)nw * sizeof *counters);
+    fr.count = counters;
+    /* The slicer composites into the image; the ray caster writes every pixel. */
+    if (opt->shadows == UMBRA_SHADOWS_HALFANGLE) memset(img->rgba, 0, (size_t)img->width * img->height * 4 * sizeof(float));
+    double t_setup = umbra_now_ms();
+    st.ms_setup = t_setup - t_start;
+
+    if (opt->shadows == UMBRA_SHADOWS_LIGHTVOLUME) {
+        uint64_t key = umbra_light_grid_key(&fr);
+        if (r->grid && r->grid->key == key) {
+            st.light_cached = 1;
+        } else {
+            umbra_light_grid_free(r->grid);
+            r->grid = NULL;
+            int64_t n = 0;
+            if (!(r->grid = umbra_light_grid_build(&fr, &n))) goto done;
+            st.light_samples += n;
+        }
+        fr.grid = r->grid;
+        st.light_bytes = umbra_light_grid_bytes(r->grid);
+    }
+    double t_light = umbra_now_ms();
+    st.ms_light = t_light - t_setup;
+
+    if (opt->shadows == UMBRA_SHADOWS_HALFANGLE) rc = umbra_render_slices(&fr, img, &st);
+    else rc = umbra_render_rays(&fr, img);
+    if (rc) goto done;
+
+    st.ms_render = umbra_now_ms() - t_light;
+    st.threads = nw;
+    st.simd = fr.simd ? fr.simd->name : "scalar";
+    for (int i = 0; i < nw; i++) {
+        st.rays += fr.count[i].rays;
+        st.samples += fr.count[i].samples;
+        st.light_samples += fr.count[i].light_samples;
+    }
+    st.ms_total = umbra_now_ms() - t_start;
+    if (stats) *stats = st;
+done:
+    free(counters);
+    umbra_lut_free(&fr.lut);
+    return rc;
+}

@@ -1,0 +1,91 @@
+/* light_grid.h -- vector lookups of the light grid, the twin of
+ * render/frame/light_grid.h's umbra_light_grid_lookup. */
+#ifndef UMBRA_SIMD_LIGHT_GRID_H
+#define UMBRA_SIMD_LIGHT_GRID_H
+
+#include "render/simd/sample.h"
+#include "render/frame/light_grid.h"
+
+/* ---- the light grid ---- */
+
+/* The trilinear light of the grid's nodes b (the first channel's offset)
+ * with fractions f, at the lanes in `m` (the others read nothing and get
+ * 1), as umbra_light_grid_lookup. */
+ALWAYS_INLINE void light_trilinear(const umbra_light_grid *g, VI b, const VF f[3], VM m, VF T[3])
+{
+    const int32_t nc = g->channels;
+    const int32_t sx = g->n[0] > 1 ? (int32_t)g->stride[0] : 0,
+                  sy = g->n[1] > 1 ? (int32_t)g->stride[1] : 0,
+                  sz = g->n[2] > 1 ? (int32_t)g->stride[2] : 0;
+    for (int c = 0; c < nc; c++) {
+        VF p000, p100, p010, p110, p001, p101, p011, p111;
+        /* Neighbours side by side (along x, or along y in a grid laid out
+         * y fastest): one gather reads both. */
+        if (sx == 1) {
+            gather_pairs(g->T, b, m, &p000, &p100);
+            gather_pairs(g->T, IADD(b, ISPLAT(sy)), m, &p010, &p110);
+            gather_pairs(g->T, IADD(b, ISPLAT(sz)), m, &p001, &p101);
+            gather_pairs(g->T, IADD(b, ISPLAT(sz + sy)), m, &p011, &p111);
+        } else if (sy == 1) {
+            gather_pairs(g->T, b, m, &p000, &p010);
+            gather_pairs(g->T, IADD(b, ISPLAT(sx)), m, &p100, &p110);
+            gather_pairs(g->T, IADD(b, ISPLAT(sz)), m, &p001, &p011);
+            gather_pairs(g->T, IADD(b, ISPLAT(sz + sx)), m, &p101, &p111);
+        } else {
+#define AT(off) GATHER_F(g->T, IADD(b, ISPLAT(c + (off))), m)
+            p000 = AT(0); p100 = AT(sx); p010 = AT(sy); p110 = AT(sy + sx);
+            p001 = AT(sz); p101 = AT(sz + sx); p011 = AT(sz + sy); p111 = AT(sz + sy + sx);
+#undef AT
+        }
+        VF c00 = ADD(p000, MUL(f[0], SUB(p100, p000))), c10 = ADD(p010, MUL(f[0], SUB(p110, p010)));
+        VF c01 = ADD(p001, MUL(f[0], SUB(p101, p001))), c11 = ADD(p011, MUL(f[0], SUB(p111, p011)));
+        VF c0 = ADD(c00, MUL(f[1], SUB(c10, c00))), c1 = ADD(c01, MUL(f[1], SUB(c11, c01)));
+        T[c] = SELECT(m, ADD(c0, MUL(f[2], SUB(c1, c0))), SPLAT(1.f));
+    }
+    if (nc == 1) T[1] = T[2] = T[0];
+}
+
+/* umbra_light_grid_lookup at the lanes in `m`, the same arithmetic. Only
+ * the visible lanes read: gathering every lane's nodes of a grid four
+ * times the volume's bytes made cached light-volume frames slower, not
+ * faster. */
+ALWAYS_INLINE void light_lookup_v(const umbra_light_grid *g, vec3 p, VM m, VF T[3])
+{
+    const VF q[3] = {MUL(p.x, SPLAT(g->to_grid[0])), MUL(p.y, SPLAT(g->to_grid[1])), MUL(p.z, SPLAT(g->to_grid[2]))};
+    VI i[3];
+    VF f[3];
+    for (int a = 0; a < 3; a++) {
+        i[a] = IMAX(IMIN(CVTT(q[a]), ISPLAT((int32_t)(g->n[a] - 2))), IZERO());
+        f[a] = g->n[a] > 1 ? SUB(q[a], CVT(i[a])) : FZERO();
+    }
+    const VI b = IADD(IMUL(i[0], ISPLAT((int32_t)g->stride[0])),
+                      IADD(IMUL(i[1], ISPLAT((int32_t)g->stride[1])), IMUL(i[2], ISPLAT((int32_t)g->stride[2]))));
+    light_trilinear(g, b, f, m, T);
+}
+
+/* Whether the grid's nodes are the volume's voxels (one channel): then a
+ * sample's light has the value stage's cell and fractions, for lanes
+ * inside the gradient's interior (to_grid is 1, and the clamps to the
+ * grid do nothing there). */
+static inline int grid_on_voxels(const umbra_light_grid *g, const umbra_sampler *s)
+{
+    return g->channels == 1 && g->n[0] == s->n[0] && g->n[1] == s->n[1] && g->n[2] == s->n[2] && s->n[0] > 1 &&
+           s->n[1] > 1 && s->n[2] > 1;
+}
+
+/* Whether a grid is laid out as the volume is (x fastest): on the voxels,
+ * the value stage's cell is then its node's index too. */
+static inline int grid_as_volume(const umbra_light_grid *g)
+{
+    return g->stride[0] == g->channels && g->stride[1] == g->n[0] * g->channels;
+}
+
+/* The node of the value stage's cell (p's integer part) in a grid on the
+ * voxels laid out otherwise. */
+static inline VI grid_node(const umbra_light_grid *g, vec3 p)
+{
+    return IADD(IMUL(CVTT(p.x), ISPLAT((int32_t)g->stride[0])),
+                IADD(IMUL(CVTT(p.y), ISPLAT((int32_t)g->stride[1])), IMUL(CVTT(p.z), ISPLAT((int32_t)g->stride[2]))));
+}
+
+#endif

@@ -1,0 +1,280 @@
+/* slice_simd.h -- the slicer's vector kernels: batches of W samples of one
+ * slice and rows of W rays of one image or light-buffer row, the twins of
+ * render_slice.c's batch_classify, eye_row and light_row. */
+#ifndef UMBRA_SLICE_SIMD_H
+#define UMBRA_SLICE_SIMD_H
+
+#include "render/slice/slice.h"
+#include "render/simd/shade.h"
+
+/* ---- the slicer's batches ---- */
+
+ALWAYS_INLINE void batch_classify_typed(umbra_type type, const umbra_frame *fr, umbra_batch *b)
+{
+    vec3 p = {LOADU(b->p[0]), LOADU(b->p[1]), LOADU(b->p[2])};
+    VF value;
+    vec3 grad;
+    classes c;
+    (void)sample_classify(type, fr, p, b->n, fr->sh.needs_gradient ? WANT_GRADIENT : WANT_COLOUR, &value, &grad, &c, NULL);
+    const lut_pos lp = lut_pos_of(&fr->lut, value);
+    STOREU(b->value, value);
+    STOREU(b->sigma, classify_sigma(&fr->lut, &lp));
+    STOREU(b->alpha, c.alpha);
+    STOREU(b->rgb[0], c.r); STOREU(b->rgb[1], c.g); STOREU(b->rgb[2], c.b);
+    STOREU(b->grad[0], grad.x); STOREU(b->grad[1], grad.y); STOREU(b->grad[2], grad.z);
+}
+
+static void batch_classify(const umbra_frame *fr, umbra_batch *b)
+{
+    BY_TYPE(fr->vol->type, DO_IT, batch_classify_typed, fr, b)
+}
+
+static void batch_shade(const umbra_frame *fr, const umbra_view *vw, umbra_batch *b)
+{
+    classes c = {.r = LOADU(b->rgb[0]), .g = LOADU(b->rgb[1]), .b = LOADU(b->rgb[2])};
+    vec3 g = {LOADU(b->grad[0]), LOADU(b->grad[1]), LOADU(b->grad[2])};
+    VF T[3] = {LOADU(b->T[0]), LOADU(b->T[1]), LOADU(b->T[2])}, out[3];
+    shade_v(&fr->sh, vw, &c, &g, T, out);
+    for (int ch = 0; ch < 3; ch++) STOREU(b->out[ch], out[ch]);
+}
+
+/* ---- the slicer's rows ---- */
+
+/* Chunk q (W rays) of a slicer row: their x and last slices in X, KL;
+ * returns the lanes still on the slice. */
+static inline int row_chunk(const umbra_slice_row *r, int32_t q, VI *X, VI *KL)
+{
+    const int m = r->n - q < W ? r->n - q : W;
+    if (m == W) {
+        *X = LOADU_I(r->x + q);
+        *KL = LOADU_I(r->kl + q);
+    } else {
+        int32_t xs[W], kls[W];
+        for (int j = 0; j < W; j++) {      /* the list's tail: no reads past its end */
+            xs[j] = j < m ? r->x[q + j] : 0;
+            kls[j] = j < m ? r->kl[q + j] : -1;
+        }
+        *X = LOADU_I(xs);
+        *KL = LOADU_I(kls);
+    }
+    return M_BITS(IGT(*KL, ISPLAT(r->k - 1))) & ((1 << m) - 1);
+}
+
+/* Whether chunk q of a slicer row holds W neighbouring rays in order
+ * (x, x+1, ...): their texels or pixels are then read and written as a
+ * whole vector, where a gather and a scatter (emulated with AVX2) cost
+ * far more. The chunk's rays are all the row's own, so writing back the
+ * values of the lanes it leaves alone changes nothing. */
+static inline int lanes_in_a_run(const umbra_slice_row *r, int32_t q, VI X)
+{
+    return r->n - q >= W && M_BITS(IEQ(X, IADD(ISPLAT(r->x[q]), IOTA()))) == ALL_LANES;
+}
+
+/* The samples' points of the lanes `on` (rays on the slice), as
+ * render_slice.c's row_point does it: returns the lanes whose segment is
+ * whole and whose sample lies in a non-empty cell, their points clamped
+ * into the box in p (lanes without one at voxel (1, 1, 1), inside the
+ * volume and, where there is one, in the interior the vector sampler
+ * reads); *whole gets the lanes whose segment is whole. */
+ALWAYS_INLINE int row_points(const umbra_frame *fr, const umbra_slice_row *r, int on, VI X, vec3 *p, int *whole)
+{
+    const VF fx = CVT(X);
+    VF q[3];
+    VM in = M_ALL();
+    for (int a = 0; a < 3; a++) {
+        q[a] = ADD(SPLAT(r->base[a]), MUL(fx, SPLAT(r->du[a])));
+        in = M_AND(in, M_AND(GE(SUB(q[a], SPLAT(r->half[a])), FZERO()),
+                             LE(ADD(q[a], SPLAT(r->half[a])), SPLAT(r->hi[a]))));
+    }
+    *whole = M_BITS(in);
+    const int work = on & *whole;
+    if (!work) return 0;
+    /* A whole segment's point is in the box already (q - half >= 0 and
+     * q + half <= hi with half >= 0, rounding included): no clamp. The
+     * other lanes get a point the sampler reads safely. */
+    const VM wm = M_FROM_BITS(work);
+    for (int a = 0; a < 3; a++) q[a] = SELECT(wm, q[a], SPLAT(1.f > r->hi[a] ? r->hi[a] : 1.f));
+    *p = (vec3){q[0], q[1], q[2]};
+    return work & ~empty_cells(fr->mc, *p, wm);
+}
+
+/* The lanes `stay` stay in the row's list (at keep), and those of them
+ * whose segment is not whole go to the row's clipped list; `work` (of
+ * them) took their samples. The list is compacted in place, keep <= q:
+ * W lanes stored at keep overwrite only entries already read, except past
+ * the list's end (its last chunk). The clipped list has W spare lanes. */
+static inline void row_keep(umbra_slice_row *r, int stay, int whole, int work, VI X, VI KL, int32_t *keep)
+{
+    const int room = *keep + W <= r->n, clip = stay & ~whole;
+    compress_store_i(r->kl + *keep, stay, KL, room);
+    *keep += compress_store_i(r->x + *keep, stay, X, room);
+    if (clip) r->nclipped += compress_store_i(r->clipped + r->nclipped, clip, X, 1);
+    r->samples += __builtin_popcount((unsigned)work);
+}
+
+/* render_slice.c's light_row, W texels at a time. */
+ALWAYS_INLINE void light_row_typed(umbra_type type, const umbra_frame *fr, umbra_light_row *lr)
+{
+    umbra_slice_row *r = &lr->r;
+    const VF gone = SPLAT(UMBRA_LIGHT_GONE), one = SPLAT(1.f);
+    int32_t keep = 0;
+    for (int32_t q = 0; q < r->n; q += W) {
+        VI X, KL;
+        int whole;
+        const int on = row_chunk(r, q, &X, &KL);
+        /* Light that is gone leaves the list; as in eye_row, the samples
+         * do not wait for the gather that tells. A run of neighbouring
+         * texels (most chunks) is read and written whole. */
+        const int run = lanes_in_a_run(r, q, X);
+        float *const Lrun = lr->L + r->x[q];      /* (row_keep below rewrites the list) */
+        const VF L = run ? LOADU(Lrun) : GATHER_F(lr->L, X, M_FROM_BITS(on));
+        const int alive = lr->fading ? on & ~M_BITS(LT(L, gone)) : on;
+        vec3 p;
+        const int sampled = row_points(fr, r, on, X, &p, &whole);
+        if (!sampled) {
+            row_keep(r, alive, whole, 0, X, KL, &keep);
+            continue;
+        }
+        VF value;
+        vec3 grad;
+        classes c;
+        const int seen = sample_classify(type, fr, p, W, WANT_ALPHA, &value, &grad, &c, NULL);
+        const int work = sampled & alive, visible = seen & work;
+        row_keep(r, alive, whole, work, X, KL, &keep);
+        if (!visible) continue;
+        const VF dimmed = MUL(L, SUB(one, c.alpha));
+        if (run) STOREU(Lrun, SELECT(M_FROM_BITS(visible), dimmed, L));
+        else scatter_f(lr->L, X, visible, dimmed);
+    }
+    r->n = keep;
+}
+
+static void light_row(const umbra_frame *fr, umbra_light_row *lr)
+{
+    BY_TYPE(fr->vol->type, DO_IT, light_row_typed, fr, lr)
+}
+
+/* The light buffer read bilinearly at texel coordinates (u, v), as
+ * render_slice.c's light_at (one channel). */
+static VF light_at_v(const umbra_eye_row *er, VF u, VF v, VM m)
+{
+    const VF one = SPLAT(1.f);
+    u = clamp_to(u, (float)(er->lw - 1));
+    v = clamp_to(v, (float)(er->lh - 1));
+    VI i = IMIN(CVTT(u), ISPLAT(er->lw - 2)), j = IMIN(CVTT(v), ISPLAT(er->lh - 2));
+    VF fu = SUB(u, CVT(i)), fv = SUB(v, CVT(j)), gu = SUB(one, fu);
+    const VI t = IADD(IMUL(j, ISPLAT(er->lw)), i);
+    VF l00, l10, l01, l11;
+    gather_pairs(er->L, t, m, &l00, &l10);
+    gather_pairs(er->L, IADD(t, ISPLAT(er->lw)), m, &l01, &l11);
+    VF a = ADD(MUL(gu, l00), MUL(fu, l10)), b = ADD(MUL(gu, l01), MUL(fu, l11));
+    return ADD(MUL(SUB(one, fv), a), MUL(fv, b));
+}
+
+/* The colour (r g b a) of a chunk's pixels in the lanes of m (the others
+ * 0), and back in the lanes of `bits` (the others get `before`). Where
+ * the chunk's pixels are neighbours (run, at run_px), AVX2 reads and
+ * writes them whole, since it has to emulate a scatter lane by lane;
+ * AVX-512 gathers and scatters them itself. */
+ALWAYS_INLINE void pixels_get(const float *rgba, VI X4, VM m, const float *run_px, int run, VF px[4])
+{
+#if SIMD_WIDTH == 8
+    if (run) { load_rgba_run(run_px, px); return; }
+#else
+    (void)run_px; (void)run;
+#endif
+    gather_pairs(rgba, X4, m, &px[0], &px[1]);
+    gather_pairs(rgba, IADD(X4, ISPLAT(2)), m, &px[2], &px[3]);
+}
+
+ALWAYS_INLINE VF pixels_alpha(const float *rgba, VI X4, VM m, const float *run_px, int run)
+{
+    if (run) {
+        VF px[4];
+        pixels_get(rgba, X4, m, run_px, run, px);
+        return px[3];
+    }
+    return GATHER_F(rgba, IADD(X4, ISPLAT(3)), m);
+}
+
+ALWAYS_INLINE void pixels_put(float *rgba, VI X4, int bits, float *run_px, int run, const VF px[4], const VF before[4])
+{
+#if SIMD_WIDTH == 8
+    if (run) {
+        VF c[4];
+        for (int ch = 0; ch < 4; ch++) c[ch] = SELECT(M_FROM_BITS(bits), px[ch], before[ch]);
+        store_rgba_run(run_px, c);
+        return;
+    }
+#else
+    (void)run_px; (void)run; (void)before;
+#endif
+    scatter_pairs(rgba, X4, bits, px[0], px[1]);
+    scatter_pairs(rgba, IADD(X4, ISPLAT(2)), bits, px[2], px[3]);
+}
+
+/* render_slice.c's eye_row, W pixels at a time. */
+ALWAYS_INLINE void eye_row_typed(umbra_type type, const umbra_frame *fr, umbra_eye_row *er)
+{
+    umbra_slice_row *r = &er->r;
+    const VF one = SPLAT(1.f);
+    int32_t keep = 0;
+    for (int32_t q = 0; q < r->n; q += W) {
+        VI X, KL;
+        int whole;
+        const int on = row_chunk(r, q, &X, &KL);
+        const VI X4 = IMUL(X, ISPLAT(4));
+        const int run = SIMD_WIDTH == 8 && lanes_in_a_run(r, q, X);   /* (see pixels_get) */
+        float *const run_px = er->rgba + 4 * (size_t)r->x[q];   /* (row_keep below rewrites the list) */
+        /* Front to back, the pixels' opacity decides early termination.
+         * The samples do not wait for its gather (they did, a sixth of
+         * this loop's time): a pixel that has just terminated takes one
+         * sample in vain, and leaves the list. */
+        const VF A = er->front ? pixels_alpha(er->rgba, X4, M_FROM_BITS(on), run_px, run) : FZERO();
+        const int alive = er->front ? on & ~M_BITS(GE(A, SPLAT(fr->ert))) : on;
+        vec3 p;
+        const int sampled = row_points(fr, r, on, X, &p, &whole);
+        if (!sampled) {
+            row_keep(r, alive, whole, 0, X, KL, &keep);
+            continue;
+        }
+        VF value;
+        vec3 grad;
+        classes c;
+        const int seen =
+            sample_classify(type, fr, p, W, fr->sh.needs_gradient ? WANT_GRADIENT : WANT_COLOUR, &value, &grad, &c, NULL);
+        const int work = sampled & alive, visible = seen & work;
+        row_keep(r, alive, whole, work, X, KL, &keep);
+        if (!visible) continue;
+        const VM vm = M_FROM_BITS(visible);
+        /* The light that passed the slices before, dimmed by half this
+         * sample's own segment. */
+        const VF fx = CVT(X);
+        VF Tm = light_at_v(er, ADD(SPLAT(er->u0), MUL(fx, SPLAT(er->dudx))), ADD(SPLAT(er->v0), MUL(fx, SPLAT(er->dvdx))), vm);
+        Tm = MUL(Tm, SQRT(SUB(one, c.alpha)));
+        VF T[3] = {Tm, Tm, Tm}, rgb[3];
+        shade_v(&fr->sh, er->view, &c, &grad, T, rgb);
+        VF before[4], out[4];
+        pixels_get(er->rgba, X4, vm, run_px, run, before);
+        for (int ch = 0; ch < 4; ch++) out[ch] = before[ch];
+        const VF a = c.alpha;
+        if (er->front) {
+            VF w = MUL(SUB(one, out[3]), a);
+            for (int ch = 0; ch < 3; ch++) out[ch] = ADD(out[ch], MUL(w, rgb[ch]));
+            out[3] = ADD(out[3], w);
+        } else {
+            VF ga = SUB(one, a);
+            for (int ch = 0; ch < 3; ch++) out[ch] = ADD(MUL(a, rgb[ch]), MUL(ga, out[ch]));
+            out[3] = ADD(a, MUL(ga, out[3]));
+        }
+        pixels_put(er->rgba, X4, visible, run_px, run, out, before);
+    }
+    r->n = keep;
+}
+
+static void eye_row(const umbra_frame *fr, umbra_eye_row *er)
+{
+    BY_TYPE(fr->vol->type, DO_IT, eye_row_typed, fr, er)
+}
+
+#endif

@@ -1,0 +1,113 @@
+/* tf.c -- transfer functions: piecewise colour and opacity over data
+ * values, and their evaluation (DESIGN 7). */
+#include "tf.h"
+#include "umbra.h"
+
+#include <stdio.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+static int cmp_color(const void *a, const void *b)
+{
+    double x = ((const umbra_tf_color_point *)a)->x, y = ((const umbra_tf_color_point *)b)->x;
+    return (x > y) - (x < y);
+}
+
+static int cmp_opacity(const void *a, const void *b)
+{
+    double x = ((const umbra_tf_opacity_point *)a)->x, y = ((const umbra_tf_opacity_point *)b)->x;
+    return (x > y) - (x < y);
+}
+
+umbra_tf *umbra_tf_new(const umbra_tf_color_point *color, int ncolor,
+                       const umbra_tf_opacity_point *opacity, int nopacity)
+{
+    if (ncolor < 1 || nopacity < 1) {
+        umbra_error_set("a transfer function needs at least one colour point and one opacity point");
+        return NULL;
+    }
+    umbra_tf *tf = calloc(1, sizeof *tf);
+    if (!tf) goto oom;
+    tf->color = malloc((size_t)ncolor * sizeof *color);
+    tf->opacity = malloc((size_t)nopacity * sizeof *opacity);
+    if (!tf->color || !tf->opacity) goto oom;
+    memcpy(tf->color, color, (size_t)ncolor * sizeof *color);
+    memcpy(tf->opacity, opacity, (size_t)nopacity * sizeof *opacity);
+    tf->ncolor = ncolor;
+    tf->nopacity = nopacity;
+    /* Stable order matters for equal x (a step): qsort is not stable, so
+     * points with equal x keep their order only if we break ties by index.
+     * Inputs are nearly always sorted already; sort only when they are not. */
+    for (int i = 1; i < ncolor; i++)
+        if (tf->color[i].x < tf->color[i - 1].x) { qsort(tf->color, ncolor, sizeof *color, cmp_color); break; }
+    for (int i = 1; i < nopacity; i++)
+        if (tf->opacity[i].x < tf->opacity[i - 1].x) { qsort(tf->opacity, nopacity, sizeof *opacity, cmp_opacity); break; }
+    return tf;
+oom:
+    umbra_tf_free(tf);
+    umbra_error_set("out of memory creating a transfer function");
+    return NULL;
+}
+
+void umbra_tf_free(umbra_tf *tf)
+{
+    if (!tf) return;
+    free(tf->color);
+    free(tf->opacity);
+    free(tf);
+}
+
+static double clamp01(double v) { return v < 0 ? 0 : v > 1 ? 1 : v; }
+
+/* Between two opacity points, as vtkPiecewiseFunction does: the midpoint
+ * moves where the value is half-way, the sharpness bends linear (0) towards
+ * a step (1) through a Hermite curve. */
+static double opacity_between(const umbra_tf_opacity_point *p, const umbra_tf_opacity_point *q, double x)
+{
+    double s = (x - p->x) / (q->x - p->x);
+    double m = p->midpoint, sh = p->sharpness;
+    if (m < 1e-5) m = 1e-5;
+    if (m > 1 - 1e-5) m = 1 - 1e-5;
+    s = s < m ? 0.5 * s / m : 0.5 + 0.5 * (s - m) / (1 - m);
+    double v1 = p->a, v2 = q->a;
+    if (sh > 0.99) return s < 0.5 ? v1 : v2;
+    if (sh < 0.01) return (1 - s) * v1 + s * v2;
+    if (s < 0.5) s = 0.5 * pow(s * 2, 1 + 10 * sh);
+    else if (s > 0.5) s = 1 - 0.5 * pow((1 - s) * 2, 1 + 10 * sh);
+    double ss = s * s, sss = ss * s;
+    double h1 = 2 * sss - 3 * ss + 1, h2 = -2 * sss + 3 * ss, h3 = sss - 2 * ss + s, h4 = sss - ss;
+    double t = (1 - sh) * (v2 - v1);
+    double v = h1 * v1 + h2 * v2 + h3 * t + h4 * t;
+    double lo = fmin(v1, v2), hi = fmax(v1, v2);
+    return v < lo ? lo : v > hi ? hi : v;
+}
+
+void umbra_tf_eval(const umbra_tf *tf, double s, double rgb[3], double *opacity)
+{
+    const umbra_tf_color_point *c = tf->color;
+    int n = tf->ncolor, i = 0;
+    if (s <= c[0].x || n == 1) {
+        rgb[0] = c[0].r; rgb[1] = c[0].g; rgb[2] = c[0].b;
+    } else if (s >= c[n - 1].x) {
+        rgb[0] = c[n - 1].r; rgb[1] = c[n - 1].g; rgb[2] = c[n - 1].b;
+    } else {
+        while (i + 2 < n && c[i + 1].x <= s) i++;
+        double w = c[i + 1].x > c[i].x ? (s - c[i].x) / (c[i + 1].x - c[i].x) : 1.0;
+        rgb[0] = c[i].r + w * (c[i + 1].r - c[i].r);
+        rgb[1] = c[i].g + w * (c[i + 1].g - c[i].g);
+        rgb[2] = c[i].b + w * (c[i + 1].b - c[i].b);
+    }
+    for (int k = 0; k < 3; k++) rgb[k] = clamp01(rgb[k]);
+
+    const umbra_tf_opacity_point *o = tf->opacity;
+    n = tf->nopacity;
+    i = 0;
+    if (s <= o[0].x || n == 1) *opacity = o[0].a;
+    else if (s >= o[n - 1].x) *opacity = o[n - 1].a;
+    else {
+        while (i + 2 < n && o[i + 1].x <= s) i++;
+        *opacity = o[i + 1].x > o[i].x ? opacity_between(&o[i], &o[i + 1], s) : o[i + 1].a;
+    }
+    *opacity = clamp01(*opacity);
+}
