@@ -417,12 +417,17 @@ static void b3_options(umbra_render_options *opt, const bench_options *bo, int t
     opt->light_dir[2] = c45 * (sin(el) + cos(el));
 }
 
+/* How the next bench_row computes (vector width, skipping); reset after it. */
+static umbra_debug_options row_debug;
+
 /* One row: a fresh renderer, a warm-up render, runs timed renders. */
 static int bench_row(const char *scene, const char *method, const umbra_volume *vol, const umbra_tf *tf,
                      const umbra_render_options *opt, int runs, series *s, const char *extra)
 {
     umbra_renderer *r = umbra_renderer_new();
-    if (!r) { fprintf(stderr, "bench: %s\n", umbra_error()); failures++; return -1; }
+    int bad = !r || umbra_renderer_set_debug(r, &row_debug);
+    memset(&row_debug, 0, sizeof row_debug);
+    if (bad) { fprintf(stderr, "bench: %s\n", umbra_error()); failures++; umbra_renderer_free(r); return -1; }
     int rc = run_series(r, vol, tf, opt, runs, 1, s, scene, method);
     umbra_renderer_free(r);
     if (rc) return rc;
@@ -1038,7 +1043,7 @@ int main(int argc, char **argv)
             if (i == 0 && strcmp(best, "avx512")) continue;        /* avx2 is already the best */
             if (i == 1 && !strcmp(best, "scalar")) continue;
             base_options(&opt, &bo, UMBRA_SHADOWS_NONE, bo.threads[0]);
-            opt.simd = narrower[i];
+            row_debug.simd = narrower[i];
             char method[64];
             snprintf(method, sizeof method, "none --simd %s", umbra_simd_level_name(narrower[i]));
             bench_row("B1", method, v1, tf8, &opt, bo.runs, &s, i ? "the portable scalar code" : "8 lanes");
@@ -1204,9 +1209,9 @@ int main(int argc, char **argv)
             /* What empty-space skipping saves: the same, sampling everything. */
             for (int m = 0; m < 2; m++) {
                 base_options(&opt, &bo, m ? UMBRA_SHADOWS_HALFANGLE : UMBRA_SHADOWS_NONE, bo.max_threads);
-                opt.no_empty_skip = 1;
+                row_debug.no_empty_skip = 1;
                 bench_row("B6", m ? "halfangle, no skip" : "none, no skip", v6, tf8, &opt, bo.runs, &s,
-                          "no_empty_skip = 1");
+                          "umbra_debug_options.no_empty_skip = 1");
             }
             umbra_volume_free(v6);
         }

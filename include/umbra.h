@@ -316,11 +316,6 @@ typedef struct umbra_render_options {
     double step;                      /* in units of the min spacing (0.5) */
     double opacity_unit;              /* d_ref in world units; 0 = min spacing */
     double ert_threshold;             /* early ray termination (0.99) */
-    int no_empty_skip;                /* 1: sample empty space too (for tests and
-                                         benchmarks; the image is the same) */
-    umbra_simd_level simd;            /* the widest vector code to use (default: the
-                                         best this CPU has); the image is the same */
-
     int threads;                      /* 0 = all cores */
 
     /* Progress: called now and then from the calling thread with the
@@ -360,6 +355,20 @@ void umbra_renderer_free(umbra_renderer *r);
 int umbra_render(umbra_renderer *r, const umbra_volume *vol, const umbra_tf *tf,
                  const umbra_render_options *opt, umbra_image *img,
                  umbra_stats *stats);
+
+/* ---- For tests and benchmarks ----
+ * Choices that never change an image, only how it is computed: the tests
+ * compare the vector widths with the scalar code, and empty-space
+ * skipping on and off, through them; the benchmarks measure them. Not
+ * meant for applications. */
+typedef struct umbra_debug_options {
+    umbra_simd_level simd;            /* the widest vector code to use (default auto) */
+    int no_empty_skip;                /* 1: sample empty space too */
+} umbra_debug_options;
+
+/* Every later umbra_render of r runs this way; -1 with a message for an
+ * unknown level. NULL restores the defaults. */
+int umbra_renderer_set_debug(umbra_renderer *r, const umbra_debug_options *debug);
 
 /* Number of online CPU cores. */
 int umbra_cpu_count(void);

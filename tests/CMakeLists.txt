@@ -25,3 +25,6 @@ foreach(group core shadows readers formats fuzz viewer)
     include(${CMAKE_CURRENT_SOURCE_DIR}/${group}.cmake)
   endif()
 endforeach()
+
+# The layers of docs/ARCHITECTURE.md: no include goes upward, no circle.
+add_test(NAME layout COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/layout/check_layers.py ${PROJECT_SOURCE_DIR})

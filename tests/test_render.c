@@ -155,11 +155,10 @@ static void test_empty_skip_identical(void)
         for (int m = 0; m < 4; m++) {
             o.perspective_fov = persp ? 40 : 0;
             o.shadows = (umbra_shadows)m;
-            o.no_empty_skip = 0;
             umbra_stats fast, slow;
+            const umbra_debug_options no_skip = {UMBRA_SIMD_AUTO, 1};
             umbra_image *a = render(v, tf, &o, &fast);
-            o.no_empty_skip = 1;
-            umbra_image *b = render(v, tf, &o, &slow);
+            umbra_image *b = render_debug(v, tf, &o, &no_skip, &slow);
             CHECK(images_identical(a, b), "%s%s: skipping empty space changed the image",
                   umbra_shadows_name(o.shadows), persp ? " (perspective)" : "");
             CHECK(fast.samples < slow.samples, "%s: skipping took %lld samples, not fewer than %lld",
@@ -189,26 +188,31 @@ static umbra_volume *blobs_typed(umbra_type type, double a, double b, int nx, in
     return v;
 }
 
-/* Render with each vector width this CPU runs and with the scalar code:
- * the images and the sample counts must be the same. */
+/* The vector width the SIMD tests compare with the scalar code (main's
+ * argument), and how many comparisons they made. */
+static umbra_simd_level simd_under_test;
+static int simd_compared;
+
+/* Render with the vector width under test and with the scalar code: the
+ * images and the sample counts must be the same. */
 static void check_simd_same(const umbra_volume *v, const umbra_tf *tf, const umbra_render_options *opt,
                             const char *what)
 {
-    umbra_render_options o = *opt;
-    umbra_stats slow;
-    o.simd = UMBRA_SIMD_SCALAR;
-    umbra_image *ref = render(v, tf, &o, &slow);
-    const umbra_simd_level levels[2] = {UMBRA_SIMD_AVX512, UMBRA_SIMD_AVX2};
-    for (int i = 0; i < 2; i++) {
-        umbra_stats fast;
-        o.simd = levels[i];
-        umbra_image *a = render(v, tf, &o, &fast);
-        CHECK(images_identical(a, ref) && fast.samples == slow.samples && fast.light_samples == slow.light_samples,
-              "%s: the %s code's image or counts differ from the scalar code's (samples %lld / %lld, light %lld / %lld)",
-              what, fast.simd, (long long)fast.samples, (long long)slow.samples, (long long)fast.light_samples,
-              (long long)slow.light_samples);
-        umbra_image_free(a);
-    }
+    umbra_stats slow, fast;
+    umbra_debug_options d = {UMBRA_SIMD_SCALAR, 0};
+    umbra_image *ref = render_debug(v, tf, opt, &d, &slow);
+    d.simd = simd_under_test;
+    umbra_image *a = render_debug(v, tf, opt, &d, &fast);
+    /* (a voxel type the kernels do not read runs the scalar code) */
+    const char *expect = umbra_simd_for(v, simd_under_test) ? umbra_simd_level_name(simd_under_test) : "scalar";
+    CHECK(!strcmp(fast.simd, expect), "%s: asked for %s, %s ran", what, umbra_simd_level_name(simd_under_test),
+          fast.simd);
+    if (strcmp(fast.simd, "scalar")) simd_compared++;
+    CHECK(images_identical(a, ref) && fast.samples == slow.samples && fast.light_samples == slow.light_samples,
+          "%s: the %s code's image or counts differ from the scalar code's (samples %lld / %lld, light %lld / %lld)",
+          what, fast.simd, (long long)fast.samples, (long long)slow.samples, (long long)fast.light_samples,
+          (long long)slow.light_samples);
+    umbra_image_free(a);
     umbra_image_free(ref);
 }
 
@@ -269,9 +273,9 @@ static void test_simd_identical(void)
             umbra_render_options o;
             umbra_render_options_default(&o);
             o.width = o.height = 16;
-            o.simd = runs[i].level;
+            const umbra_debug_options d = {runs[i].level, 0};
             umbra_stats st;
-            umbra_image_free(render(v, tf, &o, &st));
+            umbra_image_free(render_debug(v, tf, &o, &d, &st));
             CHECK(!strcmp(st.simd, runs[i].expect), "--simd %s ran %s, not %s", umbra_simd_level_name(runs[i].level),
                   st.simd, runs[i].expect);
         }
@@ -302,8 +306,7 @@ static void test_simd_identical(void)
         umbra_tf_free(tf);
         umbra_volume_free(v);
     }
-    printf("simd: %d cases, each with avx512 and avx2 (at most; this CPU: %s) against the scalar code\n", cases,
-           umbra_simd_name());
+    printf("simd: %d cases, the %s code against the scalar code\n", cases, umbra_simd_level_name(simd_under_test));
 }
 
 /* Views at whole quarter turns, where the trigonometry leaves components
@@ -392,11 +395,12 @@ static void test_simd_walk(void)
     mc.empty = calloc((size_t)cells + 3, 1);
     srand(7);
     for (int64_t c = 0; c < cells; c++) mc.empty[c] = rand() % 3 != 0;
-    const umbra_simd_level levels[2] = {UMBRA_SIMD_AVX2, UMBRA_SIMD_AVX512};
     int tried = 0;
-    for (int lv = 0; lv < 2; lv++) {
-        const umbra_simd *simd = umbra_simd_for(v, levels[lv]);
-        if (!simd || (lv == 1 && simd->lanes != 16)) continue;   /* not on this CPU */
+    {
+        const umbra_simd *simd = umbra_simd_for(v, simd_under_test);
+        CHECK(simd && !strcmp(simd->name, umbra_simd_level_name(simd_under_test)), "no %s kernels to compare",
+              umbra_simd_level_name(simd_under_test));
+        if (!simd) return;
         enum { N = UMBRA_BATCH, R = 4 };
         for (int trial = 0; trial < 400; trial++) {
             float step[3], b[3][N], t0[N], t1[N], ta[N * R], tb[N * R];
@@ -723,20 +727,39 @@ static void test_row_hits(void)
            (long long)hits);
 }
 
-int main(void)
+/* test_render: everything but the vector code's equality.
+ * test_render --simd avx2|avx512: the vector code of that width against
+ * the scalar code; exits 77 (CTest's skip) where this CPU or build cannot
+ * run that width, so that a width never compared is never a pass. */
+int main(int argc, char **argv)
 {
+    if (argc == 3 && !strcmp(argv[1], "--simd")) {
+        if (umbra_simd_level_parse(argv[2], &simd_under_test) || simd_under_test < UMBRA_SIMD_AVX2) {
+            fprintf(stderr, "test_render: --simd takes avx2 or avx512\n");
+            return 2;
+        }
+        const char *best = umbra_simd_name();
+        if (!strcmp(best, "scalar") || (simd_under_test == UMBRA_SIMD_AVX512 && strcmp(best, "avx512"))) {
+            printf("test_render: SKIPPED: this CPU (or build) runs no %s code (its best: %s), so it is not compared\n",
+                   argv[2], best);
+            return 77;
+        }
+        test_simd_identical();
+        test_simd_walk();
+        test_quarter_turns();
+        printf("test_render: compared the %s code with the scalar code in %d renders (and the scalar code with itself\n"
+               "for the voxel types those kernels leave to it)\n", argv[2], simd_compared);
+        return check_finish("test_render --simd");
+    }
     test_slab_none();
     test_step_convergence();
     test_reference_compositing();
     test_determinism();
     test_empty_skip_identical();
     test_renderer_reuse();
-    test_simd_identical();
     test_macrocell_minmax();
-    test_simd_walk();
     test_range_map();
     test_row_hits();
-    test_quarter_turns();
     test_light_buffer_default();
     test_demo();
     return check_finish("test_render");

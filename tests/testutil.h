@@ -59,18 +59,26 @@ static umbra_tf *constant_tf(double a, double r, double g, double b)
     return umbra_tf_new(c, 1, o, 1);
 }
 
-/* Render and return the image (exits on failure). */
-static umbra_image *render(const umbra_volume *vol, const umbra_tf *tf, const umbra_render_options *o,
-                           umbra_stats *st)
+/* Render with the given testing choices (NULL: the defaults) and return
+ * the image (exits on failure). */
+static umbra_image *render_debug(const umbra_volume *vol, const umbra_tf *tf, const umbra_render_options *o,
+                                 const umbra_debug_options *debug, umbra_stats *st)
 {
     umbra_image *img = umbra_image_new(o->width, o->height);
     umbra_renderer *r = umbra_renderer_new();
-    if (!img || !r || umbra_render(r, vol, tf, o, img, st)) {
+    if (!img || !r || umbra_renderer_set_debug(r, debug) || umbra_render(r, vol, tf, o, img, st)) {
         fprintf(stderr, "render failed: %s\n", umbra_error());
         exit(2);
     }
     umbra_renderer_free(r);
     return img;
+}
+
+/* Render and return the image (exits on failure). */
+static umbra_image *render(const umbra_volume *vol, const umbra_tf *tf, const umbra_render_options *o,
+                           umbra_stats *st)
+{
+    return render_debug(vol, tf, o, NULL, st);
 }
 
 /* Relative RMSE of a against the reference b over the RGB channels. */

@@ -60,10 +60,10 @@ static const char *usage_text =
 "  --opacity-unit D         the TF's reference length d_ref, world units\n"
 "                           (default: the smallest voxel spacing)\n"
 "  --ert A                  early ray termination opacity (default 0.99)\n"
-"  --no-empty-skip          sample empty space too (slower; the same image)\n"
+"  --no-empty-skip          testing: sample empty space too (slower; the same image)\n"
 "  --simd auto|scalar|avx2|avx512\n"
-"                           the widest vector code to use (default auto: the widest\n"
-"                           this CPU has); every level gives the same image\n"
+"                           testing: the widest vector code to use (default auto: the\n"
+"                           widest this CPU has); every level gives the same image\n"
 "  --view AZ,EL             camera azimuth,elevation in degrees (default 0,0 = from -y)\n"
 "  --view-dir X,Y,Z         or: the direction the camera looks (eye into the scene)\n"
 "  --up X,Y,Z               the camera's up vector (default 0,0,1)\n"
@@ -207,6 +207,7 @@ typedef struct {
     const char *input, *output, *tf;
     umbra_load_options load;
     umbra_render_options ro;
+    umbra_debug_options debug;
     double background[3];
     int alpha, stats, json, quiet;
     int positional_count;
@@ -305,10 +306,10 @@ static int parse_option(cli *c, int argc, char **argv, int *i)
     }
     if (!strcmp(o, "--light-buffer")) { if (!(v = NEXT())) return 1; return parse_int(o, v, 2, 32768, &r->light_buffer); }
     if (!strcmp(o, "--two-sided")) { r->two_sided = 1; return 0; }
-    if (!strcmp(o, "--no-empty-skip")) { r->no_empty_skip = 1; return 0; }
+    if (!strcmp(o, "--no-empty-skip")) { c->debug.no_empty_skip = 1; return 0; }
     if (!strcmp(o, "--simd")) {
         if (!(v = NEXT())) return 1;
-        if (umbra_simd_level_parse(v, &r->simd)) return fail("--simd must be auto, scalar, avx2 or avx512, not '%s'", v);
+        if (umbra_simd_level_parse(v, &c->debug.simd)) return fail("--simd must be auto, scalar, avx2 or avx512, not '%s'", v);
         return 0;
     }
     if (!strcmp(o, "--chromatic")) { r->chromatic = 1; return 0; }
@@ -441,7 +442,7 @@ static int render_and_write(cli *c, const umbra_volume *vol, const char *tfname)
         c->ro.progress = show_progress;
         c->ro.progress_user = &prog;
     }
-    if (!img || !r) { fail("%s", umbra_error()); goto done; }
+    if (!img || !r || umbra_renderer_set_debug(r, &c->debug)) { fail("%s", umbra_error()); goto done; }
     int failed = umbra_render(r, vol, tf, &c->ro, img, &st);
     if (prog.shown) fputs("\r                              \r", stderr);
     if (failed) { fail("%s", umbra_error()); goto done; }
@@ -485,6 +486,7 @@ int cli_view_setup(int argc, char **argv, view_args *va, umbra_volume **vol)
     va->tf = c.tf ? c.tf : "gray";
     va->load = c.load;
     va->ro = c.ro;
+    va->debug = c.debug;
     memcpy(va->background, c.background, sizeof va->background);
     va->alpha = c.alpha;
     va->quiet = c.quiet;

@@ -670,8 +670,8 @@ static char *render_command(const viewer *v, const umbra_render_options *o, cons
     sb_num(&b, "--step", o->step);
     if (o->opacity_unit > 0) sb_num(&b, "--opacity-unit", o->opacity_unit);
     sb_num(&b, "--ert", o->ert_threshold);
-    if (o->no_empty_skip) sb_add(&b, " --no-empty-skip");
-    if (o->simd != UMBRA_SIMD_AUTO) sb_add(&b, " --simd %s", umbra_simd_level_name(o->simd));
+    if (v->va->debug.no_empty_skip) sb_add(&b, " --no-empty-skip");
+    if (v->va->debug.simd != UMBRA_SIMD_AUTO) sb_add(&b, " --simd %s", umbra_simd_level_name(v->va->debug.simd));
     double ae[2] = {o->azimuth, o->elevation};
     sb_vec(&b, "--view", ae, 2);
     if (o->parallel_scale > 0) sb_num(&b, "--parallel-scale", o->parallel_scale);
@@ -1283,7 +1283,7 @@ int cmd_view(int argc, char **argv)
                 v->fb ? SDL_GetError() : "out of memory");
         goto quit_sdl;
     }
-    v->vr = view_renderer_start(vol, va.background, va.alpha, wake, v);
+    v->vr = view_renderer_start(vol, va.background, va.alpha, &va.debug, wake, v);
     if (!v->vr) { fputs("umbra view: cannot start the render threads\n", stderr); goto quit_sdl; }
 
     v->t0 = now_s();

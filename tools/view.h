@@ -19,6 +19,7 @@ typedef struct {
     const char *tf;             /* --tf (default "gray") */
     umbra_load_options load;
     umbra_render_options ro;    /* width/height: the image area of the window */
+    umbra_debug_options debug;  /* --simd, --no-empty-skip */
     double background[3];
     int alpha, quiet;
 } view_args;

@@ -26,6 +26,7 @@ struct view_renderer {
     const umbra_volume *vol;
     double background[3];
     int alpha;
+    umbra_debug_options debug;      /* --simd, --no-empty-skip */
     void (*wake)(void *);
     void *wake_user;
 
@@ -236,6 +237,7 @@ static void *preview_main(void *arg)
 {
     view_renderer *vr = arg;
     umbra_renderer *r = umbra_renderer_new();
+    if (r) umbra_renderer_set_debug(r, &vr->debug);
     umbra_image *img = NULL;
     char last_error[512] = "";
     pthread_mutex_lock(&vr->mu);
@@ -305,6 +307,7 @@ static void *refine_main(void *arg)
 {
     view_renderer *vr = arg;
     umbra_renderer *r = umbra_renderer_new();
+    if (r) umbra_renderer_set_debug(r, &vr->debug);
     umbra_image *img = NULL;        /* the last full render ... */
     unsigned long img_gen = 0;      /* ... and its request */
     char last_error[512] = "";
@@ -370,11 +373,12 @@ static void *refine_main(void *arg)
 }
 
 view_renderer *view_renderer_start(const umbra_volume *vol, const double background[3], int alpha,
-                                   void (*wake)(void *user), void *wake_user)
+                                   const umbra_debug_options *debug, void (*wake)(void *user), void *wake_user)
 {
     view_renderer *vr = calloc(1, sizeof *vr);
     if (!vr) return NULL;
     vr->vol = vol;
+    vr->debug = *debug;
     memcpy(vr->background, background, sizeof vr->background);
     vr->alpha = alpha;
     vr->wake = wake;

@@ -39,6 +39,7 @@ typedef struct view_renderer view_renderer;
 /* Start the workers on vol (which must outlive them). background and alpha
  * are for the screenshots (and the background of the frames). */
 view_renderer *view_renderer_start(const umbra_volume *vol, const double background[3], int alpha,
+                                   const umbra_debug_options *debug,
                                    void (*wake)(void *user), void *wake_user);
 /* Stop the workers (each finishes the frame it is rendering) and free. */
 void view_renderer_stop(view_renderer *vr);

@@ -29,6 +29,7 @@ struct umbra_renderer {
     umbra_light_grid *grid;     /* cached between frames */
     umbra_macrocells *cells;    /* cached while the volume stays the same */
     umbra_scratch scratch;      /* per-frame work arrays, reused */
+    umbra_debug_options debug;  /* tests and benchmarks: vector width, skipping */
 };
 
 static const char *const shadow_names[] = {"none", "halfangle", "lightvolume", "raymarch"};
@@ -88,6 +89,14 @@ void umbra_renderer_free(umbra_renderer *r)
     free(r);
 }
 
+int umbra_renderer_set_debug(umbra_renderer *r, const umbra_debug_options *debug)
+{
+    if (debug && (unsigned)debug->simd > UMBRA_SIMD_AVX512) return umbra_error_set("unknown vector code level");
+    if (debug) r->debug = *debug;
+    else memset(&r->debug, 0, sizeof r->debug);
+    return 0;
+}
+
 static int check_options(const umbra_render_options *o, const umbra_image *img)
 {
     if (o->width < 1 || o->height < 1 || o->width > MAX_IMAGE_SIDE || o->height > MAX_IMAGE_SIDE)
@@ -109,7 +118,6 @@ static int check_options(const umbra_render_options *o, const umbra_image *img)
     if (o->threads < 0) return umbra_error_set("the thread count must be positive");
     if ((unsigned)o->shadows > UMBRA_SHADOWS_RAYMARCH) return umbra_error_set("unknown shadow method");
     if ((unsigned)o->shading > UMBRA_SHADING_PHASE) return umbra_error_set("unknown shading mode");
-    if ((unsigned)o->simd > UMBRA_SIMD_AVX512) return umbra_error_set("unknown vector code level");
     return 0;
 }
 
@@ -145,10 +153,10 @@ int umbra_render(umbra_renderer *r, const umbra_volume *vol, const umbra_tf *tf,
         umbra_macrocells_free(r->cells);
         if (!(r->cells = umbra_macrocells_build(vol, r->pool))) { umbra_lut_free(&fr.lut); return -1; }
     }
-    umbra_macrocells_classify(r->cells, &fr.lut, opt->no_empty_skip);
+    umbra_macrocells_classify(r->cells, &fr.lut, r->debug.no_empty_skip);
     fr.mc = r->cells;
     fr.scratch = &r->scratch;
-    fr.simd = umbra_simd_for(vol, opt->simd);
+    fr.simd = umbra_simd_for(vol, r->debug.simd);
     int nw = umbra_pool_threads(r->pool);
     umbra_counters *counters = umbra_alloc_big((size_t)nw * sizeof *counters);
     if (!counters) { umbra_error_set("out of memory"); goto done; }
