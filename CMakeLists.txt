@@ -12,9 +12,23 @@ set(CMAKE_C_FLAGS_RELEASE "-O2 -DNDEBUG")
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 
 option(UMBRA_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+# Float-to-int conversions out of range (a NaN or 1e30 spacing cast to an
+# index): GCC's -fsanitize=undefined leaves this check out, clang's has it;
+# naming it makes both compilers trap. -fsanitize=implicit-conversion (clang
+# only) adds integer truncation and sign changes, which are well defined and
+# mostly intended here (bytes from ints, hashes), so it has its own option.
+option(UMBRA_SANITIZE_FLOAT "Add -fsanitize=float-cast-overflow to UMBRA_SANITIZE/UMBRA_FUZZ" ON)
+option(UMBRA_SANITIZE_IMPLICIT "Add clang's -fsanitize=implicit-conversion (noisy)" OFF)
+set(umbra_extra_sanitizers "")
+if(UMBRA_SANITIZE_FLOAT)
+  string(APPEND umbra_extra_sanitizers ",float-cast-overflow")
+endif()
+if(UMBRA_SANITIZE_IMPLICIT AND CMAKE_C_COMPILER_ID MATCHES "Clang")
+  string(APPEND umbra_extra_sanitizers ",implicit-conversion")
+endif()
 if(UMBRA_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
-  add_link_options(-fsanitize=address,undefined)
+  add_compile_options(-fsanitize=address,undefined${umbra_extra_sanitizers} -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined${umbra_extra_sanitizers})
 endif()
 option(UMBRA_TSAN "Build with ThreadSanitizer" OFF)
 if(UMBRA_TSAN)
@@ -25,8 +39,8 @@ endif()
 # instrumented for coverage and built with ASan and UBSan.
 option(UMBRA_FUZZ "Build the libFuzzer targets of fuzz/ (clang)" OFF)
 if(UMBRA_FUZZ)
-  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all -g)
-  add_link_options(-fsanitize=address,undefined)
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined${umbra_extra_sanitizers} -fno-omit-frame-pointer -fno-sanitize-recover=all -g)
+  add_link_options(-fsanitize=address,undefined${umbra_extra_sanitizers})
 endif()
 
 find_package(PNG REQUIRED)

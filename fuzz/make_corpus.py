@@ -825,6 +825,64 @@ def cli(c):
     c.add("cli", "probe", "head.nhdr\n10.5\n20\n-30\n.5")
 
 
+# ---------------------------------------------------------------- long values
+
+def long_values(c):
+    """Headers with long values (kilobytes), which libFuzzer's default
+    4096-byte inputs and slow length growth never reach: a 5,000-character
+    data file name, a 2,000-character junk line, long keys and values, and a
+    header whose binary payload runs into it (no blank line, no newline).
+    run.sh gives the text targets -max_len=65536 so these stay whole."""
+    name = "d" * 4995 + ".raw"
+    junk = "x" * 2000
+    num = "1" * 3000
+    nrrd_base = "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 16 16 16\nencoding: raw\n"
+    c.add("nrrd", "long-datafile.nhdr", nrrd_base + "data file: %s\n" % name)
+    c.add("nrrd", "long-junk.nhdr", nrrd_base + junk + "\ndata file: d.raw\n")
+    c.add("nrrd", "long-key.nhdr", nrrd_base + "k" * 4000 + ":=" + "v" * 8000 + "\ndata file: d.raw\n")
+    c.add("nrrd", "long-sizes.nrrd", "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 2 2 %s\nencoding: raw\n\n" % num)
+    c.add("nrrd", "long-content.nhdr", nrrd_base + "content: " + "c" * 20000 + "\nspacings: " + "0." + "0" * 1000 + "1 1 1\ndata file: d.raw\n")
+    c.add("nrrd", "long-list.nhdr", "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 16 32 3\nencoding: raw\ndata file: LIST\n"
+          + "s0.raw\n" + "./" * 3000 + "s1.raw\ns2.raw\n")
+    c.add("nrrd", "merged-payload.nrrd", b"NRRD0004\ntype: uint8\ndimension: 3\nsizes: 16 16 16\nencoding: raw" + bytes(range(256)) * 16)
+    c.add("nrrd", "merged-gzip.nrrd", b"NRRD0004\ntype: uint8\ndimension: 3\nsizes: 16 16 16\nencoding: gzip\n" + gz(bytes(range(256)) * 16))
+    mhd_base = "ObjectType = Image\nNDims = 3\nDimSize = 16 16 16\nElementType = MET_UCHAR\n"
+    c.add("mhd", "long-datafile.mhd", mhd_base + "ElementDataFile = %s\n" % name)
+    c.add("mhd", "long-junk.mhd", mhd_base + junk + "\nElementDataFile = d.raw\n")
+    c.add("mhd", "long-key.mhd", mhd_base + "K" * 4000 + " = " + "v" * 8000 + "\nElementDataFile = d.raw\n")
+    c.add("mhd", "long-spacing.mhd", mhd_base + "ElementSpacing = %s 1 1\nElementDataFile = d.raw\n" % num)
+    c.add("mhd", "long-list.mhd", "NDims = 3\nDimSize = 16 32 3\nElementType = MET_UCHAR\nElementDataFile = LIST\ns0.raw\n"
+          + " " * 3000 + "s1.raw\ns2.raw\n")
+    c.add("mhd", "merged-payload.mha", b"NDims = 3\nDimSize = 16 16 16\nElementType = MET_UCHAR\nElementDataFile = LOCAL" + bytes(range(256)) * 16)
+    c.add("mhd", "merged-zlib.mha", b"NDims = 3\nDimSize = 16 16 16\nElementType = MET_UCHAR\nCompressedData = True\nElementDataFile = LOCAL\n"
+          + zlib.compress(bytes(range(256)) * 16))
+    vtk_head = "# vtk DataFile Version 3.0\n%s\nBINARY\nDATASET STRUCTURED_POINTS\nDIMENSIONS 16 16 16\n"
+    c.add("vtk", "long-title.vtk", (vtk_head % ("t" * 5000)) + "POINT_DATA 4096\nSCALARS v unsigned_char\nLOOKUP_TABLE default\n"
+          + "\0" * 4096)
+    c.add("vtk", "long-junk.vtk", (vtk_head % "t") + junk + "\nPOINT_DATA 4096\nSCALARS v unsigned_char\nLOOKUP_TABLE default\n" + "\0" * 4096)
+    c.add("vtk", "long-name.vtk", (vtk_head % "t") + "SPACING %s 1 1\nPOINT_DATA 4096\nSCALARS %s unsigned_char 1\nLOOKUP_TABLE %s\n"
+          % (num, "n" * 6000, "l" * 6000) + "\0" * 4096)
+    c.add("vtk", "merged-payload.vtk", ((vtk_head % "t") + "POINT_DATA 4096\nSCALARS v unsigned_char\nLOOKUP_TABLE default").encode()
+          + bytes(range(256)) * 16)
+    c.add("vvd", "long-filename.vvd", '<VoreenData><Volumes><Volume><RawData filename="%s" format="uint8" x="16" y="16" z="16"/>'
+          '</Volume></Volumes></VoreenData>' % name)
+    c.add("vvd", "long-attrs.vvd", '<VoreenData><Volumes><Volume><RawData filename="d.raw" format="%s" x="%s" y="16" z="16" %s="1"/>'
+          '<MetaData><MetaItem name="Spacing" type="Vec3MetaData"><value x="%s" y="1" z="1"/></MetaItem></MetaData>'
+          '</Volume></Volumes></VoreenData>' % ("u" * 3000, num, "a" * 3000, num))
+    c.add("dat", "long-objectfile.dat", "ObjectFileName: %s\nResolution: 16 16 16\nFormat: UCHAR\n" % name)
+    c.add("dat", "long-junk.dat", junk + "\nObjectFileName: d.raw\nResolution: 16 16 16\nFormat: UCHAR\n")
+    c.add("dat", "long-key.dat", "K" * 4000 + ": " + "v" * 8000 + "\nObjectFileName: d.raw\nResolution: 16 16 %s\nSliceThickness: %s 1 1\nFormat: UCHAR\n"
+          % (num, num))
+    c.add("dat", "merged-payload.dat", b"ObjectFileName: d.raw\nResolution: 16 16 16\nFormat: UCHAR" + bytes(range(256)) * 16)
+    c.add("vti", "long-attrs.vti", vti_doc('    <Piece Extent="0 2 0 1 0 1">\n      <PointData Scalars="%s">\n'
+          '        <DataArray type="UInt8" Name="%s" format="ascii">%s</DataArray>\n      </PointData>\n    </Piece>\n'
+          % ("s" * 5000, "s" * 5000, " ".join(["1"] * 12) + " " * 20000), extra=' Junk="%s"' % junk))
+    c.add("tf", "long-paraview.json", '{"Name": "%s", "RGBPoints": [0, 0, 0, 1, %s, 1, 0, 0]}' % ("n" * 5000, num))
+    c.add("tf", "long-slicer.vp", "1\n1\n0.9\n0.1\n0.2\n10\n4 0 0 %s 1\n4 0 1 255 1\n8 0 0 0 0 1 1 1 1\n" % num)
+    c.add("scene", "long-input.json", '{"input": "%s", "output": "%s.png", "tf": "%s"}' % (name, "o" * 5000, junk))
+    c.add("cli", "long-args", "\n".join([name, "-o", "o" * 5000 + ".png", "--size", num + "x" + num, "--view", num + "," + num]))
+
+
 def main():
     if len(sys.argv) != 2:
         sys.exit("usage: make_corpus.py OUTDIR")
@@ -833,7 +891,7 @@ def main():
         shutil.rmtree(root)
     os.makedirs(root)
     c = Corpus(root)
-    for gen in (raw, nrrd, mhd, nifti, vti, vtk_legacy, dicom, tiff, vvd, dat, tf, scene, cli):
+    for gen in (raw, nrrd, mhd, nifti, vti, vtk_legacy, dicom, tiff, vvd, dat, tf, scene, cli, long_values):
         gen(c)
     total = sum(os.path.getsize(os.path.join(d, f)) for d, _, fs in os.walk(root) for f in fs)
     print("make_corpus: %d files, %d bytes in %s" % (c.count, total, root))

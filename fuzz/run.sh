@@ -29,6 +29,14 @@ fi
 # Teem leaks its bzip2 reader (megabytes) on every corrupt stream (see
 # lsan.supp): over ten minutes that passes libFuzzer's default 2 GB.
 [ "$t" = nrrd ] && extra="-rss_limit_mb=${FUZZ_RSS:-8192} -malloc_limit_mb=2048"
+# Text headers break on long lines (a 5,000-character file name, a
+# kilobyte value), which libFuzzer's default -max_len of 4096, grown slowly
+# from small seeds, never reaches: the text targets get 64 kB at once
+# (-len_control=0), and the long seeds of make_corpus.py stay whole.
+# FUZZ_MAX_LEN overrides it.
+case $t in
+  nrrd|mhd|vtk|vvd|dat|vti|tf|scene|cli) extra="$extra -max_len=${FUZZ_MAX_LEN:-65536} -len_control=0" ;;
+esac
 cd "$work"
 rm -f fuzz-0.log
 export LSAN_OPTIONS="suppressions=$src/fuzz/lsan.supp:print_suppressions=0"
@@ -40,5 +48,8 @@ echo "== $t ($secs s)"
 grep -E "INITED|DONE" "$log" | tail -2 || true
 grep -E "^#[0-9]+: cov:" "$log" | tail -1 || true      # fork mode (dicom)
 grep -E "^stat::|^Done" "$log" || true
+# The longest input it kept (libFuzzer's -max_len is a bound, not a size).
+big=$(find "$work/corpus" -type f -printf '%s\n' 2>/dev/null | sort -n | tail -1)
+echo "longest kept input: ${big:-0} bytes"
 grep -E "^==[0-9]+==ERROR|^SUMMARY|deadly signal|^==[0-9]+== ERROR: libFuzzer|runtime error" "$log" | head -5 || true
 ls "$work/artifacts" 2>/dev/null | sed 's/^/artifact: /' || true
