@@ -14,3 +14,15 @@ if(UMBRA_SANITIZE)
   set_tests_properties(test_readers PROPERTIES ENVIRONMENT
     "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/test_readers.lsan.supp:fast_unwind_on_malloc=0:print_suppressions=0")
 endif()
+
+# Every reader against inputs and detached data files that are FIFOs,
+# folders, devices or the header itself, the DICOM reader dying without an
+# answer, and data files that shrink while they are read (tests/special).
+find_package(Python3 COMPONENTS Interpreter REQUIRED)
+add_test(NAME special_files COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/special/special_files.py
+         $<TARGET_FILE:umbra_tool> ${CMAKE_CURRENT_BINARY_DIR}/special)
+set_tests_properties(special_files PROPERTIES LABELS "readers;bad" TIMEOUT 600)
+if(UMBRA_SANITIZE)
+  set_tests_properties(special_files PROPERTIES ENVIRONMENT
+    "LSAN_OPTIONS=suppressions=${PROJECT_SOURCE_DIR}/fuzz/lsan.supp:fast_unwind_on_malloc=0:print_suppressions=0")
+endif()

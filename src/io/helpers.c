@@ -6,10 +6,6 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
-#include <fcntl.h>
-#include <sys/mman.h>
-#include <sys/stat.h>
-#include <unistd.h>
 
 char *umbra_io_sibling_path(const char *header, const char *name)
 {
@@ -34,16 +30,8 @@ umbra_volume *umbra_io_read_raw_file(const char *header, const char *data_path, 
         umbra_error_set("'%s': data offset %lld is not valid", header, (long long)offset);
         return NULL;
     }
-    struct stat st;
-    if (stat(data_path, &st) != 0) {
-        umbra_error_set("'%s': cannot open its data file '%s': %s", header, data_path, strerror(errno));
-        return NULL;
-    }
-    if (!S_ISREG(st.st_mode)) {
-        umbra_error_set("'%s': its data file '%s' is not a regular file", header, data_path);
-        return NULL;
-    }
-    int64_t size = (int64_t)st.st_size;
+    int64_t size = umbra_io_data_file_size(header, data_path);
+    if (size < 0) return NULL;
     if (size < offset + bytes) {
         umbra_error_set("'%s': data file '%s' is truncated: %lld x %lld x %lld %s needs %lld bytes%s but the file has %lld",
                         header, data_path, (long long)dims[0], (long long)dims[1], (long long)dims[2],
@@ -54,8 +42,8 @@ umbra_volume *umbra_io_read_raw_file(const char *header, const char *data_path, 
     if (size > offset + bytes && !quiet)
         fprintf(stderr, "umbra: warning: '%s': data file '%s' has %lld bytes after the %lld the volume needs; they are ignored\n",
                 header, data_path, (long long)(size - offset - bytes), (long long)bytes);
-    FILE *f = fopen(data_path, "rb");
-    if (!f) { umbra_error_set("'%s': cannot open data file '%s': %s", header, data_path, strerror(errno)); return NULL; }
+    FILE *f = umbra_io_open_regular(data_path);
+    if (!f) { umbra_io_blame(header); return NULL; }
     umbra_volume *vol = umbra_volume_new(type, dims);
     if (!vol) { fclose(f); umbra_error_prefix(header); return NULL; }
     int rc = umbra_io_read_exact(f, data_path, offset, vol->data, (size_t)bytes);
@@ -108,25 +96,25 @@ int umbra_io_normalize_directions(double dir[3][3])
 
 int umbra_io_map_file(const char *path, const char **map, size_t *size)
 {
-    int fd = open(path, O_RDONLY);
-    if (fd < 0) return umbra_error_set("cannot open '%s': %s", path, strerror(errno));
-    struct stat st;
-    if (fstat(fd, &st) != 0) { close(fd); return umbra_error_set("cannot read '%s': %s", path, strerror(errno)); }
-    if (S_ISDIR(st.st_mode)) { close(fd); return umbra_error_set("'%s' is a folder, not a volume file", path); }
-    if (!S_ISREG(st.st_mode)) { close(fd); return umbra_error_set("'%s' is not a regular file", path); }
-    if (st.st_size == 0) { close(fd); return umbra_error_set("'%s' is empty", path); }
-    if ((uint64_t)st.st_size > (uint64_t)PTRDIFF_MAX) { close(fd); return umbra_error_set("'%s' is too large", path); }
-    void *m = mmap(NULL, (size_t)st.st_size, PROT_READ, MAP_PRIVATE, fd, 0);
-    close(fd);
-    if (m == MAP_FAILED) return umbra_error_set("cannot read '%s': %s", path, strerror(errno));
-    *map = m;
-    *size = (size_t)st.st_size;
+    /* Read, not mmap'd: a mapped file that shrinks while it is parsed
+     * kills the process with SIGBUS at the first page past its new end. */
+    int64_t n = umbra_file_size(path);
+    if (n < 0) return -1;
+    if (n == 0) return umbra_error_set("'%s' is empty", path);
+    if ((uint64_t)n > (uint64_t)PTRDIFF_MAX) return umbra_error_set("'%s' is too large", path);
+    char *data;
+    size_t len;
+    if (umbra_read_file(path, 0, &data, &len)) return -1;
+    if (len == 0) { free(data); return umbra_error_set("'%s' is empty", path); }
+    *map = data;
+    *size = len;
     return 0;
 }
 
 void umbra_io_unmap(const char *map, size_t size)
 {
-    if (map) munmap((void *)map, size);
+    (void)size;
+    free((void *)map);
 }
 
 int umbra_io_parse_numbers(const char *s, double *out, int n, int commas)

@@ -36,8 +36,18 @@ int umbra_is_dicom_file(const char *path);
 #include <pthread.h>
 extern pthread_mutex_t umbra_teem_lock;
 
-/* Size of a file in bytes, or -1 (with a message) if it cannot be read. */
+/* Size of a regular file in bytes, or -1 with a message if it cannot be
+ * read or is not a regular file (a folder, FIFO, device or socket). */
 int64_t umbra_file_size(const char *path);
+/* The same for the data file `path` of a header: the message names both. */
+int64_t umbra_io_data_file_size(const char *header, const char *path);
+/* fopen(path, "rb") for regular files only: never blocks on a FIFO put in
+ * its place; NULL with a message. */
+#include <stdio.h>
+FILE *umbra_io_open_regular(const char *path);
+/* Put "'header': " before the pending message (about a file the header
+ * names); returns -1. */
+int umbra_io_blame(const char *header);
 
 /* Check dims (each >= 1, product * type size without overflow) and return
  * the byte count; -1 with a message naming 'path' otherwise. */
@@ -62,7 +72,8 @@ char *umbra_io_sibling_path(const char *header, const char *name);
 umbra_volume *umbra_io_read_raw_file(const char *header, const char *data_path, int64_t offset,
                                      const int64_t dims[3], umbra_type type, int big_endian,
                                      int quiet);
-/* Map a whole file read-only (it must be a non-empty regular file). */
+/* The whole of a non-empty regular file in memory (read, NUL-terminated,
+ * freed by umbra_io_unmap). */
 int umbra_io_map_file(const char *path, const char **map, size_t *size);
 void umbra_io_unmap(const char *map, size_t size);
 /* Exactly n finite numbers in s, separated by white space (and, with

@@ -4,11 +4,14 @@
 
 #include <dirent.h>
 #include <errno.h>
+#include <float.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
+#include <fcntl.h>
 #include <sys/stat.h>
+#include <unistd.h>
 #include <libdeflate.h>
 #include <zlib.h>
 
@@ -24,6 +27,20 @@ static int ends_with(const char *s, const char *suffix)
     return n >= m && !strcasecmp(s + n - m, suffix);
 }
 
+/* What a file that is not a regular file is, for messages. */
+static const char *file_kind(mode_t m)
+{
+    if (S_ISDIR(m)) return "a folder";
+    if (S_ISFIFO(m)) return "a FIFO (named pipe)";
+    if (S_ISCHR(m)) return "a character device";
+    if (S_ISBLK(m)) return "a block device";
+    if (S_ISSOCK(m)) return "a socket";
+    return "not a regular file";
+}
+
+/* Only regular files are read: a FIFO or a terminal would block the open
+ * or the read forever, and a device like /dev/zero has no size to check a
+ * header against. stat() itself never blocks. */
 int64_t umbra_file_size(const char *path)
 {
     struct stat st;
@@ -35,7 +52,51 @@ int64_t umbra_file_size(const char *path)
         umbra_error_set("'%s' is a folder, not a volume file", path);
         return -1;
     }
+    if (!S_ISREG(st.st_mode)) {
+        umbra_error_set("'%s' is %s, not a regular file", path, file_kind(st.st_mode));
+        return -1;
+    }
     return (int64_t)st.st_size;
+}
+
+int64_t umbra_io_data_file_size(const char *header, const char *path)
+{
+    struct stat st;
+    if (stat(path, &st) != 0) {
+        umbra_error_set("'%s': cannot open its data file '%s': %s", header, path, strerror(errno));
+        return -1;
+    }
+    if (!S_ISREG(st.st_mode)) {
+        umbra_error_set("'%s': its data file '%s' is %s, not a regular file", header, path, file_kind(st.st_mode));
+        return -1;
+    }
+    return (int64_t)st.st_size;
+}
+
+int umbra_io_blame(const char *header)
+{
+    char why[1024];
+    snprintf(why, sizeof why, "%s", umbra_error());
+    return umbra_error_set("'%s': %s", header, why);
+}
+
+FILE *umbra_io_open_regular(const char *path)
+{
+    /* O_NONBLOCK: opening a FIFO must not wait for a writer (it is
+     * refused just after); a regular file ignores the flag. */
+    int fd = open(path, O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+    if (fd < 0) { umbra_error_set("cannot open '%s': %s", path, strerror(errno)); return NULL; }
+    struct stat st;
+    if (fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+        close(fd);
+        if (umbra_file_size(path) >= 0) umbra_error_set("'%s' is not a regular file", path);
+        return NULL;
+    }
+    int flags = fcntl(fd, F_GETFL);
+    if (flags >= 0) fcntl(fd, F_SETFL, flags & ~O_NONBLOCK);
+    FILE *f = fdopen(fd, "rb");
+    if (!f) { close(fd); umbra_error_set("cannot open '%s': %s", path, strerror(errno)); }
+    return f;
 }
 
 int umbra_read_file(const char *path, uint64_t limit, char **data, size_t *len)
@@ -46,8 +107,8 @@ int umbra_read_file(const char *path, uint64_t limit, char **data, size_t *len)
         return umbra_error_set("'%s' is %lld bytes, more than the %llu this kind of file may have",
                                path, (long long)size, (unsigned long long)limit);
     if (umbra_check_alloc((uint64_t)size + 1, path)) return -1;
-    FILE *f = fopen(path, "rb");
-    if (!f) return umbra_error_set("cannot open '%s': %s", path, strerror(errno));
+    FILE *f = umbra_io_open_regular(path);
+    if (!f) return -1;
     char *buf = malloc((size_t)size + 1);
     if (!buf) { fclose(f); return umbra_error_set("out of memory reading '%s'", path); }
     size_t got = fread(buf, 1, (size_t)size, f);
@@ -55,7 +116,9 @@ int umbra_read_file(const char *path, uint64_t limit, char **data, size_t *len)
     fclose(f);
     if (err || got != (size_t)size) {
         free(buf);
-        return umbra_error_set("cannot read '%s'", path);
+        if (err) return umbra_error_set("cannot read '%s': %s", path, strerror(errno));
+        return umbra_error_set("'%s' is truncated: it shrank to %zu of its %lld bytes while it was being read",
+                               path, got, (long long)size);
     }
     buf[size] = '\0';
     *data = buf;
@@ -170,7 +233,9 @@ int umbra_io_inflate(const char *path, const void *in, size_t in_len, void *out,
  * without a known extension, e.g. DICOM slices named by number). */
 static int sniff(const char *path, unsigned char *buf, size_t cap)
 {
-    FILE *f = fopen(path, "rb");
+    struct stat st;
+    if (stat(path, &st) != 0 || !S_ISREG(st.st_mode)) return 0;
+    FILE *f = umbra_io_open_regular(path);
     if (!f) return 0;
     size_t n = fread(buf, 1, cap, f);
     fclose(f);
@@ -205,13 +270,41 @@ static int dicom_folder_count(const char *path)
     return n;
 }
 
+/* The renderer works in float: spacings and the volume's extent must be
+ * finite floats with room to spare. Spacing is refused below FLT_MIN (a
+ * subnormal float step overflows every count derived from it) and the
+ * box, origin plus dims * spacing along each axis, must stay within
+ * UMBRA_EXTENT_MAX, so that squared lengths of it still fit in a float. */
+#define UMBRA_EXTENT_MAX 1e18
+static int check_frame(const char *path, const umbra_volume *vol)
+{
+    for (int a = 0; a < 3; a++) {
+        double s = vol->spacing[a], o = vol->origin[a];
+        if (!(s > 0) || !isfinite(s))
+            return umbra_error_set("'%s': spacing %g along %c is not a positive number", path, s, "xyz"[a]);
+        if (s < FLT_MIN)
+            return umbra_error_set("'%s': spacing %g along %c is below %g, the smallest the renderer's "
+                                   "floats hold at full precision", path, s, "xyz"[a], (double)FLT_MIN);
+        if (!isfinite(o)) return umbra_error_set("'%s': the origin is not finite", path);
+        double extent = (double)vol->dims[a] * s;
+        if (!(extent <= UMBRA_EXTENT_MAX) || !(fabs(o) <= UMBRA_EXTENT_MAX - extent))
+            return umbra_error_set("'%s': the volume's extent along %c (origin %g, %lld voxels of spacing %g) "
+                                   "reaches beyond %g", path, "xyz"[a], o, (long long)vol->dims[a], s,
+                                   UMBRA_EXTENT_MAX);
+    }
+    return 0;
+}
+
 umbra_volume *umbra_volume_load(const char *path, const umbra_load_options *opt)
 {
     umbra_load_options defaults;
     if (!opt) { umbra_load_options_default(&defaults); opt = &defaults; }
     umbra_volume *vol;
     struct stat st;
-    int is_dir = stat(path, &st) == 0 && S_ISDIR(st.st_mode);
+    int exists = stat(path, &st) == 0, is_dir = exists && S_ISDIR(st.st_mode);
+    /* A FIFO, a device or a socket as the input: refused before any
+     * reader opens it (umbra_file_size says what it is). */
+    if (exists && !is_dir && !S_ISREG(st.st_mode) && umbra_file_size(path) < 0) return NULL;
     if (opt->raw) vol = umbra_read_raw(path, opt);
     else if (is_dir) {
         /* A folder: a DICOM series, or a TIFF stack if it holds more TIFFs
@@ -255,17 +348,8 @@ umbra_volume *umbra_volume_load(const char *path, const umbra_load_options *opt)
     for (int a = 0; a < 3; a++) {
         if (opt->have_spacing) vol->spacing[a] = opt->spacing[a];
         if (opt->have_origin) vol->origin[a] = opt->origin[a];
-        if (!(vol->spacing[a] > 0) || !isfinite(vol->spacing[a])) {
-            umbra_error_set("'%s': spacing %g along %c is not a positive number", path, vol->spacing[a], "xyz"[a]);
-            umbra_volume_free(vol);
-            return NULL;
-        }
-        if (!isfinite(vol->origin[a])) {
-            umbra_error_set("'%s': the origin is not finite", path);
-            umbra_volume_free(vol);
-            return NULL;
-        }
     }
+    if (check_frame(path, vol)) { umbra_volume_free(vol); return NULL; }
     if (umbra_volume_stats_threads(vol, opt->threads)) { umbra_volume_free(vol); return NULL; }
     return vol;
 }

@@ -109,8 +109,8 @@ static int read_header(mhd *h)
     int64_t size = umbra_file_size(h->path);
     if (size < 0) return -1;
     size_t want = size > MHD_HEADER_MAX ? MHD_HEADER_MAX : (size_t)size;
-    FILE *f = fopen(h->path, "rb");
-    if (!f) return umbra_error_set("cannot open '%s': %s", h->path, strerror(errno));
+    FILE *f = umbra_io_open_regular(h->path);
+    if (!f) return -1;
     h->text = malloc(want + 1);
     if (!h->text) { fclose(f); return umbra_error_set("out of memory reading '%s'", h->path); }
     size_t got = fread(h->text, 1, want, f);
@@ -441,8 +441,8 @@ static int locate_data(const mhd *h, const char *name, int64_t share, int64_t *o
 static int read_part(const mhd *h, const char *name, int64_t offset, int64_t len,
                      void *dst, int64_t share)
 {
-    FILE *f = fopen(name, "rb");
-    if (!f) return umbra_error_set("cannot open '%s': %s", name, strerror(errno));
+    FILE *f = umbra_io_open_regular(name);
+    if (!f) return -1;
     int rc;
     if (!h->compressed) {
         rc = umbra_io_read_exact(f, name, offset, dst, (size_t)share);

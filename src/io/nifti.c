@@ -22,6 +22,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
+#include <sys/stat.h>
 
 #include <nifti2_io.h>
 #include <zlib.h>
@@ -59,6 +60,12 @@ static int32_t get32(const unsigned char *p, int swap) { return (int32_t)(uint32
 static int64_t get64(const unsigned char *p, int swap) { return (int64_t)get_u(p, 8, swap); }
 static float getf(const unsigned char *p, int swap) { uint32_t u = (uint32_t)get_u(p, 4, swap); float f; memcpy(&f, &u, 4); return f; }
 
+static int exists(const char *path)
+{
+    struct stat st;
+    return stat(path, &st) == 0;
+}
+
 /* The header file of path: path itself, or for an .img (.img.gz) the
  * .hdr (.hdr.gz) beside it. malloc'd. */
 static char *header_name(const char *path)
@@ -71,10 +78,9 @@ static char *header_name(const char *path)
     if (ext) {
         memcpy(ext, ext[1] == 'I' ? ".HDR" : ".hdr", 4);
         if (ends_with(path, ".gz")) {
-            /* foo.img.gz may go with foo.hdr.gz or foo.hdr */
-            FILE *f = fopen(h, "rb");
-            if (f) fclose(f);
-            else ext[4] = '\0';
+            /* foo.img.gz may go with foo.hdr.gz or foo.hdr (probed with
+             * stat, which does not block on a FIFO as opening it would) */
+            if (!exists(h)) ext[4] = '\0';
         }
     }
     return h;
@@ -90,6 +96,14 @@ static int check_header(const char *path, int64_t dims[3], int64_t *volumes, umb
     unsigned char h[544];
     memset(h, 0, sizeof h);
     int got = -1;
+    /* Only a regular file is opened (a FIFO would block gzopen). */
+    struct stat st;
+    if (stat(hname, &st) == 0 && !S_ISREG(st.st_mode)) {
+        int rc = umbra_file_size(hname) < 0 ? -1 : umbra_error_set("'%s' is not a regular file", hname);
+        if (strcmp(hname, path)) umbra_io_blame(path);
+        free(hname);
+        return rc;
+    }
     gzFile gz = gzopen(hname, "rb");
     if (gz) {
         got = gzread(gz, h, sizeof h);
@@ -173,8 +187,7 @@ static int check_header(const char *path, int64_t dims[3], int64_t *volumes, umb
             if (!c) break;
             memcpy(c, hn, base);
             strcpy(c + base, cands[k]);
-            FILE *f = fopen(c, "rb");
-            if (f) { fclose(f); iname = c; }
+            if (exists(c)) iname = c;
             else free(c);
         }
         if (!iname) {
@@ -185,7 +198,7 @@ static int check_header(const char *path, int64_t dims[3], int64_t *volumes, umb
         free(hn);
     }
     if (!iname) return umbra_error_set("out of memory");
-    int64_t fsize = umbra_file_size(iname);
+    int64_t fsize = single ? umbra_file_size(iname) : umbra_io_data_file_size(path, iname);
     int rc = 0;
     if (fsize < 0) rc = -1;
     else if (!ends_with(iname, ".gz") && vox_offset + (double)all > (double)fsize)

@@ -20,8 +20,8 @@ umbra_volume *umbra_read_raw(const char *path, const umbra_load_options *opt)
     if (size > bytes && !opt->quiet)
         fprintf(stderr, "umbra: warning: '%s' has %lld bytes after the %lld the volume needs; they are ignored\n",
                 path, (long long)(size - bytes), (long long)bytes);
-    FILE *f = fopen(path, "rb");
-    if (!f) { umbra_error_set("cannot open '%s': %s", path, strerror(errno)); return NULL; }
+    FILE *f = umbra_io_open_regular(path);
+    if (!f) return NULL;
     umbra_volume *vol = umbra_volume_new(opt->raw_type, opt->raw_dims);
     if (!vol) {
         fclose(f);
