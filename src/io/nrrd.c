@@ -32,6 +32,14 @@
 /* More data files than this in a "data file: pattern min max step" line is
  * not a volume but a mistake (and Teem would open every one of them). */
 #define NRRD_MAX_DATA_FILES 1000000
+/* Teem's biffAddf formats its messages with vsprintf into a stack buffer
+ * of about a kilobyte, and many of them quote a header line, a field's
+ * value, the header's path or a data file's path: a longer one overflows
+ * it and aborts the process. So no header line may be longer than
+ * NRRD_LINE_MAX bytes and no path longer than NRRD_PATH_MAX: a message
+ * quoting both stays well below the buffer. */
+#define NRRD_LINE_MAX 512
+#define NRRD_PATH_MAX 384
 
 pthread_mutex_t umbra_teem_lock = PTHREAD_MUTEX_INITIALIZER;
 
@@ -122,8 +130,8 @@ static int read_header_text(const char *path, char **text, size_t *got_out, int 
     int64_t size = umbra_file_size(path);
     if (size < 0) return -1;
     size_t want = size > NRRD_HEADER_MAX ? NRRD_HEADER_MAX : (size_t)size;
-    FILE *f = fopen(path, "rb");
-    if (!f) return umbra_error_set("cannot open '%s': %s", path, strerror(errno));
+    FILE *f = umbra_io_open_regular(path);
+    if (!f) return -1;
     char *buf = malloc(want + 1);
     if (!buf) { fclose(f); return umbra_error_set("out of memory reading '%s'", path); }
     size_t got = fread(buf, 1, want, f);
@@ -188,6 +196,20 @@ static int check_pattern(const char *path, const char *fmt, size_t n)
     return 0;
 }
 
+/* The name a checked pattern (its first n bytes: exactly one %d, or %0Nd,
+ * see check_pattern) gives for number num, expanded by hand. */
+static void expand_pattern(const char *fmt, size_t n, long num, char *out, size_t cap)
+{
+    const char *pct = memchr(fmt, '%', n);
+    if (!pct) { snprintf(out, cap, "%.*s", (int)n, fmt); return; }
+    int zero = pct[1] == '0';
+    const char *q = pct + 1 + zero;
+    int width = 0;
+    while (isdigit((unsigned char)*q)) width = width * 10 + (*q++ - '0');
+    snprintf(out, cap, zero ? "%.*s%0*ld%.*s" : "%.*s%*ld%.*s", (int)(pct - fmt), fmt, width, num,
+             (int)(fmt + n - q - 1), q + 1);
+}
+
 /* How many files MIN..MAX in steps of STEP names, as Teem counts them (it
  * loops while the index has not passed MAX). */
 static long pattern_count(long min, long max, long step)
@@ -198,10 +220,9 @@ static long pattern_count(long min, long max, long step)
 
 /* Check the MIN MAX STEP of a data file pattern: Teem counts with int
  * arithmetic that would overflow near INT_MAX and open every file. */
-static int check_pattern_range(const char *path, const char *args)
+static int check_pattern_range(const char *path, const char *args, long v[3])
 {
     char *end;
-    long v[3];
     const char *p = args;
     for (int k = 0; k < 3; k++) {
         errno = 0;
@@ -218,6 +239,38 @@ static int check_pattern_range(const char *path, const char *args)
     return 0;
 }
 
+/* A data file name as Teem resolves it (relative to the header's folder)
+ * must be short enough for Teem to quote (NRRD_PATH_MAX), and, when it
+ * exists, a regular file: Teem's fopen of a FIFO would wait for a writer
+ * forever. A file that does not exist is left to Teem to report. */
+static int check_data_path(const char *path, const char *name)
+{
+    char *full = umbra_io_sibling_path(path, name);
+    if (!full) return -1;
+    int rc = 0;
+    struct stat st;
+    if (strlen(full) > NRRD_PATH_MAX)
+        rc = umbra_error_set("'%s': the data file name '%.60s...' is %zu bytes long with its folder; "
+                             "umbra reads NRRD data files whose paths are at most %d bytes",
+                             path, name, strlen(full), NRRD_PATH_MAX);
+    else if (stat(full, &st) == 0 && !S_ISREG(st.st_mode))
+        rc = (int)umbra_io_data_file_size(path, full);      /* -1, and says what it is */
+    free(full);
+    return rc;
+}
+
+/* Every file a data file pattern names (at most NRRD_MAX_DATA_FILES). */
+static int check_pattern_files(const char *path, const char *fmt, size_t n, const long v[3])
+{
+    long count = pattern_count(v[0], v[1], v[2]);
+    for (long i = 0; i < count; i++) {
+        char name[NRRD_PATH_MAX + 64];
+        expand_pattern(fmt, n, v[0] + i * v[2], name, sizeof name);
+        if (check_data_path(path, name)) return -1;
+    }
+    return 0;
+}
+
 /* The value of a "data file:" field: a name, "LIST [DIM]" (names follow on
  * the next lines) or "PATTERN MIN MAX STEP [DIM]". Sets *is_list. */
 static int check_data_file(const char *path, const char *value, int *is_list)
@@ -230,12 +283,12 @@ static int check_data_file(const char *path, const char *value, int *is_list)
     /* Teem takes the value as a pattern when it has a '%' followed by
      * digits and 'd'; as a plain name otherwise (never through printf). */
     const char *pct = strchr(value, '%');
-    if (!pct) return 0;
-    const char *q = pct + 1;
-    while (isdigit((unsigned char)*q)) q++;
-    if (*q != 'd' && !strchr(q, '%')) return 0;
-    if (check_pattern(path, value, first)) return -1;
-    return check_pattern_range(path, value + first);
+    const char *q = pct ? pct + 1 : NULL;
+    while (q && isdigit((unsigned char)*q)) q++;
+    if (!pct || (*q != 'd' && !strchr(q, '%'))) return check_data_path(path, value);
+    long range[3];
+    if (check_pattern(path, value, first) || check_pattern_range(path, value + first, range)) return -1;
+    return check_pattern_files(path, value, first, range);
 }
 
 /* "sizes:" values must be whole numbers >= 1 whose product (times 8 bytes)
@@ -268,11 +321,14 @@ static int check_header_line(const char *path, char *line, int *in_list, int *ha
 {
     size_t len = strlen(line);
     if (len && line[len - 1] == '\r') line[--len] = '\0';
+    if (len > NRRD_LINE_MAX)
+        return umbra_error_set("'%s': a NRRD header line is %zu bytes long (\"%.40s...\"); umbra reads "
+                               "lines of at most %d bytes", path, len, line, NRRD_LINE_MAX);
     if (*in_list) {
         /* Each line after "data file: LIST" names a data file. */
         if (!strcmp(line, "-"))
             return umbra_error_set("'%s': a data file named '-' (standard input) is not supported", path);
-        return 0;
+        return check_data_path(path, line);
     }
     if (line[0] == '#' || strstr(line, ":=")) return 0;    /* comment, key/value */
     char *colon = strchr(line, ':');
@@ -292,6 +348,9 @@ static int check_header_line(const char *path, char *line, int *in_list, int *ha
 /* Step 1: our own look at the header, before Teem sees it. */
 static int prescan_header(const char *path)
 {
+    if (strlen(path) > NRRD_PATH_MAX)
+        return umbra_error_set("'%.60s...': the path is %zu bytes long; umbra reads NRRD files whose paths "
+                               "are at most %d bytes", path, strlen(path), NRRD_PATH_MAX);
     char *text = NULL;
     size_t got = 0;
     int whole = 0;
@@ -384,18 +443,8 @@ static void data_file_name(const NrrdIoState *nio, unsigned i, char *out, size_t
 {
     char name[4096];
     if (nio->dataFNFormat) {
-        const char *fmt = nio->dataFNFormat, *pct = strchr(fmt, '%');
         long num = (long)nio->dataFNMin + (long)i * nio->dataFNStep;
-        if (pct) {
-            int zero = pct[1] == '0';
-            const char *q = pct + 1 + zero;
-            int width = atoi(q);
-            while (isdigit((unsigned char)*q)) q++;
-            snprintf(name, sizeof name, zero ? "%.*s%0*ld%s" : "%.*s%*ld%s",
-                     (int)(pct - fmt), fmt, width, num, q + 1);
-        } else {
-            snprintf(name, sizeof name, "%s", fmt);
-        }
+        expand_pattern(nio->dataFNFormat, strlen(nio->dataFNFormat), num, name, sizeof name);
     } else {
         snprintf(name, sizeof name, "%s", nio->dataFN[i]);
     }
@@ -488,7 +537,14 @@ static int read_and_check_header(const char *path, Nrrd *n, umbra_volume **vol,
     nio->skipData = AIR_TRUE;
     nio->keepNrrdDataFileOpen = AIR_TRUE;   /* to see where the data starts */
     int rc = -1;
-    if (nrrdLoad(n, path, nio)) { set_teem_error(path, "cannot read the NRRD header"); goto done; }
+    if (nrrdLoad(n, path, nio)) {
+        /* nrrdLoad closes the header's FILE when it fails; with attached
+         * data that FILE is nio->dataFile too, so it is not ours to close
+         * (a detached data file it opened is). */
+        if (nio->dataFile == nio->headerFile) nio->dataFile = NULL;
+        set_teem_error(path, "cannot read the NRRD header");
+        goto done;
+    }
     snprintf(encoding, cap, "%s", nio->encoding->name);
     umbra_type type = UMBRA_UINT8;
     int64_t dims[3];
