@@ -82,6 +82,10 @@ umbra_volume *umbra_read_dat(const char *path, const umbra_load_options *opt)
         char *key = trim(s), *val = trim(colon + 1);
         double d[3];
         if (!strcasecmp(key, "ObjectFileName") || !strcasecmp(key, "RawFile")) {
+            if (strlen(val) >= sizeof file) {
+                umbra_error_set("'%s', line %d: %s is longer than %zu characters", path, lineno, key, sizeof file - 1);
+                goto done;
+            }
             snprintf(file, sizeof file, "%s", val);
         } else if (!strcasecmp(key, "Resolution") || !strcasecmp(key, "Dimensions")) {
             if (numbers(val, d, 3)) { umbra_error_set("'%s', line %d: Resolution \"%s\" is not three numbers", path, lineno, val); goto done; }
@@ -97,6 +101,10 @@ umbra_volume *umbra_read_dat(const char *path, const umbra_load_options *opt)
             if (numbers(val, spacing, 3)) { umbra_error_set("'%s', line %d: %s \"%s\" is not three numbers", path, lineno, key, val); goto done; }
             have_spacing = 1;
         } else if (!strcasecmp(key, "Format")) {
+            if (strlen(val) >= sizeof format) {
+                umbra_error_set("'%s', line %d: Format '%.40s...' is not one umbra holds", path, lineno, val);
+                goto done;
+            }
             snprintf(format, sizeof format, "%s", val);
         } else if (!strcasecmp(key, "ByteOrder")) {
             if (!strcasecmp(val, "LittleEndian")) big = 0;

@@ -641,9 +641,9 @@ void limit_memory(const char *path)
 
 extern "C" void umbra_dicom_serve(int fd, const char *path, const umbra_load_options *opt)
 {
-    /* Messages go through the pipe, GDCM's own nowhere. */
-    int devnull = open("/dev/null", O_WRONLY);
-    if (devnull >= 0) dup2(devnull, 2);
+    /* Messages go through the pipe; GDCM's own are switched off, and what
+     * else reaches standard error (a sanitizer's report) is read by
+     * umbra_read_dicom only if no answer comes. */
     gdcm::Trace::SetDebug(false);
     gdcm::Trace::SetWarning(false);
     gdcm::Trace::SetError(false);

@@ -5,7 +5,9 @@
 #include "dicom_wire.h"
 
 #include <errno.h>
+#include <fcntl.h>
 #include <limits.h>
+#include <signal.h>
 #include <spawn.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -88,6 +90,71 @@ static umbra_volume *receive(int fd, const char *path, const umbra_load_options 
     return vol;
 }
 
+/* The last line the reader wrote to its standard error (a temporary
+ * file, read once it has exited), into out: a sanitizer's SUMMARY line if
+ * there is one (its last line only says it is aborting), else the last
+ * line that is not empty. */
+static void last_stderr_line(FILE *err, char *out, size_t cap)
+{
+    out[0] = '\0';
+    if (!err || fseeko(err, 0, SEEK_END) != 0) return;
+    off_t size = ftello(err);
+    char buf[4096];
+    off_t from = size > (off_t)sizeof buf - 1 ? size - (off_t)sizeof buf + 1 : 0;
+    if (size <= 0 || fseeko(err, from, SEEK_SET) != 0) return;
+    size_t n = fread(buf, 1, sizeof buf - 1, err);
+    buf[n] = '\0';
+    const char *best = NULL;
+    size_t best_len = 0;
+    int best_is_summary = 0;
+    for (char *line = buf; line < buf + n;) {
+        char *end = memchr(line, '\n', (size_t)(buf + n - line));
+        if (!end) end = buf + n;
+        size_t len = (size_t)(end - line);
+        while (len && (line[len - 1] == '\r' || line[len - 1] == ' ')) len--;
+        int summary = !strncmp(line, "SUMMARY:", 8);
+        if (len && memchr(line, '\0', len) == NULL && (summary || !best_is_summary)) {
+            best = line;
+            best_len = len;
+            best_is_summary = summary;
+        }
+        line = end + 1;
+    }
+    if (best) snprintf(out, cap, "%.*s", (int)(best_len > 300 ? 300 : best_len), best);
+}
+
+/* A signal's name, for the message. */
+static const char *signal_name(int sig)
+{
+    switch (sig) {
+    case SIGABRT: return "SIGABRT, an assertion or abort";
+    case SIGSEGV: return "SIGSEGV, a bad memory access";
+    case SIGBUS: return "SIGBUS";
+    case SIGFPE: return "SIGFPE";
+    case SIGILL: return "SIGILL";
+    case SIGKILL: return "SIGKILL";
+    case SIGTERM: return "SIGTERM";
+    default: return "a signal";
+    }
+}
+
+/* The message for a reader that stopped without an answer: what it did
+ * (its exit status or the signal that ended it) and its last word. */
+static void set_no_answer(const char *path, const char *reader, int status, FILE *err)
+{
+    char last[512], said[560] = "";
+    last_stderr_line(err, last, sizeof last);
+    if (last[0]) snprintf(said, sizeof said, "; its last message: %s", last);
+    if (WIFSIGNALED(status))
+        umbra_error_set("'%s': the DICOM reader (GDCM) was killed by signal %d (%s) reading the series: "
+                        "one of its files is malformed%s", path, WTERMSIG(status), signal_name(WTERMSIG(status)), said);
+    else if (WIFEXITED(status))
+        umbra_error_set("'%s': the DICOM reader %s exited with status %d without an answer%s", path, reader,
+                        WEXITSTATUS(status), said);
+    else
+        umbra_error_set("'%s': the DICOM reader %s stopped without an answer%s", path, reader, said);
+}
+
 umbra_volume *umbra_read_dicom(const char *path, const umbra_load_options *opt)
 {
     char reader[READER_PATH_MAX];
@@ -100,11 +167,17 @@ umbra_volume *umbra_read_dicom(const char *path, const umbra_load_options *opt)
         umbra_error_set("'%s': cannot start the DICOM reader: %s", path, strerror(errno));
         return NULL;
     }
+    /* The reader's standard error goes to a temporary file, not a pipe
+     * (a full pipe that nobody reads while the frames are read would
+     * stall it), so that a crash's last words can be quoted. */
+    FILE *err = tmpfile();
     posix_spawn_file_actions_t fa;
     posix_spawn_file_actions_init(&fa);
     posix_spawn_file_actions_addclose(&fa, fds[0]);
     posix_spawn_file_actions_adddup2(&fa, fds[1], STDOUT_FILENO);
     posix_spawn_file_actions_addclose(&fa, fds[1]);
+    if (err) posix_spawn_file_actions_adddup2(&fa, fileno(err), STDERR_FILENO);
+    else posix_spawn_file_actions_addopen(&fa, STDERR_FILENO, "/dev/null", O_WRONLY, 0);
     fflush(stdout);
     fflush(stderr);
     pid_t pid;
@@ -113,6 +186,7 @@ umbra_volume *umbra_read_dicom(const char *path, const umbra_load_options *opt)
     close(fds[1]);
     if (rc != 0) {
         close(fds[0]);
+        if (err) fclose(err);
         umbra_error_set("'%s': cannot run the DICOM reader %s: %s (build it, or set UMBRA_DICOM_READER to its path)",
                         path, reader, strerror(rc));
         return NULL;
@@ -122,12 +196,7 @@ umbra_volume *umbra_read_dicom(const char *path, const umbra_load_options *opt)
     close(fds[0]);
     int status = 0;
     while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {}
-    if (!answered) {
-        if (WIFSIGNALED(status))
-            umbra_error_set("'%s': GDCM crashed reading the series (signal %d): one of its files is malformed", path,
-                            WTERMSIG(status));
-        else
-            umbra_error_set("'%s': the DICOM reader %s stopped without an answer", path, reader);
-    }
+    if (!answered) set_no_answer(path, reader, status, err);
+    if (err) fclose(err);
     return vol;
 }

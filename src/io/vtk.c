@@ -63,23 +63,27 @@ static int fail(vtk *v, const char *fmt, ...)
 
 static int is_ws(char c) { return c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == '\f' || c == '\v'; }
 
-/* Next white-space separated word into buf; 0, or -1 at the end of the file. */
+/* Next white-space separated word into buf; 0, -1 at the end of the file,
+ * 1 if it does not fit in buf (a word is never silently cut: "2" and
+ * 70 more digits must not read as the 63 that fit). */
 static int word(vtk *v, char *buf, size_t cap)
 {
     while (v->pos < v->size && is_ws(v->map[v->pos])) v->pos++;
     if (v->pos >= v->size) return -1;
-    size_t n = 0;
+    size_t n = 0, start = v->pos;
     while (v->pos < v->size && !is_ws(v->map[v->pos])) {
         if (n + 1 < cap) buf[n++] = v->map[v->pos];
         v->pos++;
     }
     buf[n] = '\0';
-    return 0;
+    return v->pos - start >= cap ? 1 : 0;
 }
 
 static int need_word(vtk *v, char *buf, size_t cap, const char *what)
 {
-    if (word(v, buf, cap)) return fail(v, "the header ends where %s should be", what);
+    int rc = word(v, buf, cap);
+    if (rc < 0) return fail(v, "the header ends where %s should be", what);
+    if (rc > 0) return fail(v, "%s (\"%.40s...\") is longer than %zu characters", what, buf, cap - 1);
     return 0;
 }
 
@@ -237,7 +241,9 @@ static int read_field(vtk *v, int section, int64_t count)
         char what[300];
         snprintf(what, sizeof what, "FIELD array '%s'", name);
         size_t at;
-        if (skip_data(v, type, (uint64_t)nc * (uint64_t)nt, what, &at)) return -1;
+        uint64_t values;
+        if (!umbra_mul_u64((uint64_t)nc, (uint64_t)nt, &values)) return fail(v, "%s is absurdly large", what);
+        if (skip_data(v, type, values, what, &at)) return -1;
         if (section >= 0 && nc == 1 && nt == count) {
             vtk_array *a = add_array(v, name, type, nc, nt, section, 0);
             if (!a) return -1;
@@ -273,12 +279,21 @@ static int scan(vtk *v, int64_t dims[3], double spacing[3], double origin[3])
     int have_dims = 0;
     int section = -1;                   /* -1 geometry, 0 point data, 1 cell data */
     int64_t count = 0, npoints = 0, ncells = 0;
-    while (!word(v, w, sizeof w)) {
+    int more;
+    while ((more = word(v, w, sizeof w)) >= 0) {
+        if (more) return fail(v, "the header word \"%.40s...\" is longer than %zu characters", w, sizeof w - 1);
         if (!strcasecmp(w, "DIMENSIONS")) {
             for (int a = 0; a < 3; a++)
                 if (need_int(v, 1, (int64_t)1 << 31, &dims[a], "a DIMENSIONS value")) return -1;
             have_dims = 1;
-            npoints = dims[0] * dims[1] * dims[2];
+            /* Each value fits, their product need not (2^21 x 2^21 x 2^22
+             * is 2^64): bounded as every volume's voxel count is. */
+            uint64_t n = 1;
+            for (int a = 0; a < 3; a++)
+                if (!umbra_mul_u64(n, (uint64_t)dims[a], &n) || n > (uint64_t)INT64_MAX / 8)
+                    return fail(v, "DIMENSIONS %lld %lld %lld are absurdly large", (long long)dims[0],
+                                (long long)dims[1], (long long)dims[2]);
+            npoints = (int64_t)n;
             ncells = 1;
             for (int a = 0; a < 3; a++) ncells *= dims[a] > 1 ? dims[a] - 1 : 1;
         } else if (!strcasecmp(w, "SPACING") || !strcasecmp(w, "ASPECT_RATIO")) {
@@ -316,8 +331,10 @@ static int scan(vtk *v, int64_t dims[3], double spacing[3], double origin[3])
                 char t2[64];
                 if (need_word(v, t2, sizeof t2, "LOOKUP_TABLE")) return -1;
                 char *end;
+                errno = 0;
                 long long c = strtoll(t2, &end, 10);
                 if (end != t2 && !*end) {
+                    if (errno) c = 0;
                     if (c < 1 || c > 4) return fail(v, "SCALARS '%s' has %lld components (1 to 4)", name, c);
                     nc = c;
                     if (need_word(v, t2, sizeof t2, "LOOKUP_TABLE")) return -1;
@@ -444,6 +461,7 @@ umbra_volume *umbra_read_vtk(const char *path, const umbra_load_options *opt)
             char tok[64];
             size_t k = 0;
             while (p < v->size && is_ws(v->map[p])) p++;
+            size_t start = p;
             while (p < v->size && !is_ws(v->map[p])) {
                 if (k + 1 < sizeof tok) tok[k++] = v->map[p];
                 p++;
@@ -451,7 +469,8 @@ umbra_volume *umbra_read_vtk(const char *path, const umbra_load_options *opt)
             tok[k] = '\0';
             char *end;
             double x = strtod(tok, &end);
-            if (end == tok || *end || umbra_io_store_value(a->type, x, (unsigned char *)vol->data + (size_t)i * vs)) {
+            /* A token cut to fit in tok is not the number it spells. */
+            if (p - start >= sizeof tok || end == tok || *end || umbra_io_store_value(a->type, x, (unsigned char *)vol->data + (size_t)i * vs)) {
                 fail(v, "SCALARS '%s': value %lld (\"%.40s\") is not a valid %s", a->name, (long long)i, tok, a->type_name);
                 umbra_volume_free(vol);
                 vol = NULL;

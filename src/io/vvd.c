@@ -81,6 +81,10 @@ static void XMLCALL on_start(void *ud, const char *name, const char **atts)
         const char *f = attr(atts, "filename"), *fmt = attr(atts, "format");
         const char *xyz[3] = {attr(atts, "x"), attr(atts, "y"), attr(atts, "z")};
         if (!f || !fmt) { bad(v, "RawData needs filename and format attributes", NULL); return; }
+        if (strlen(f) >= sizeof v->filename || strlen(fmt) >= sizeof v->format) {
+            bad(v, "RawData has a filename or format attribute that is too long", NULL);
+            return;
+        }
         snprintf(v->filename, sizeof v->filename, "%s", f);
         snprintf(v->format, sizeof v->format, "%s", fmt);
         for (int a = 0; a < 3; a++) {

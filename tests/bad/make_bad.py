@@ -496,8 +496,49 @@ def scene_cases():
     case("scene/missing.json", volume, "cannot open scene", target="scene/missing.json", cmd="render-scene")
 
 
+# ------------------------------------------------------------------ hostile headers (long lines, wrapped sizes, spacings)
+
+def hostile_cases():
+    head = b"NRRD0004\ntype: uint8\ndimension: 3\nsizes: 2 2 2\n"
+    # Teem quotes header lines in its messages through a fixed buffer of
+    # about a kilobyte: a long line must be refused before Teem sees it.
+    case("nrrd/long-line.nrrd", head + b"x" * 2000 + b"\nencoding: raw\n\n" + bytes(8), "at most 512 bytes")
+    case("nrrd/long-content.nrrd", head + b"content: " + b"c" * 1200 + b"\nencoding: raw\n\n" + bytes(8), "at most 512 bytes")
+    case("nrrd/long-data-file.nhdr", head + b"encoding: raw\ndata file: " + b"a" * 5000 + b"\n", "at most 512 bytes")
+    case("nrrd/long-list-entry.nhdr", head + b"encoding: raw\ndata file: LIST\n" + b"s" * 3000 + b"\n", "at most 512 bytes")
+    case("nrrd/merged-payload.nrrd", head + b"encoding: raw\n" + bytes(range(11, 256)) * 8, "at most 512 bytes")
+    case("nrrd/long-data-path.nhdr", head + b"encoding: raw\ndata file: " + b"/".join([b"d" * 100] * 4) + b"/x.raw\n", "at most 384 bytes")
+    # "block size" on a type that is not block: Teem fails after it has
+    # closed the file that holds the attached data.
+    case("nrrd/block-size.nrrd", head + b"encoding: raw\nblock size: 7\n\n" + bytes(8), "not block")
+    case("nrrd/block-size-detached.nhdr", {"nrrd/block-size-detached.nhdr": head + b"encoding: raw\nblock size: 7\ndata file: bs.raw\n",
+                                           "nrrd/bs.raw": bytes(8)}, "not block", target="nrrd/block-size-detached.nhdr")
+    case("nrrd/spacing-subnormal.nrrd", head + b"spacings: 1e-45 1 1\nencoding: raw\n\n" + bytes(8), "below")
+    case("nrrd/spacing-huge.nrrd", head + b"spacings: 1e300 1 1\nencoding: raw\n\n" + bytes(8), "reaches beyond")
+    vtk = "# vtk DataFile Version 3.0\nx\nASCII\nDATASET STRUCTURED_POINTS\nDIMENSIONS %s\nSPACING %s\nPOINT_DATA 8\nSCALARS v float\nLOOKUP_TABLE default\n1 2 3 4 5 6 7 8\n"
+    case("vtk/dims-product-2-64.vtk", vtk % ("2097152 2097152 4194304", "1 1 1"), "absurdly large")
+    case("vtk/dims-product-2-93.vtk", vtk % ("2147483648 2147483648 2147483648", "1 1 1"), "absurdly large")
+    case("vtk/dims-long-word.vtk", vtk % ("2" + "0" * 70 + "x 2 2", "1 1 1"), "longer than")
+    case("vtk/spacing-minus-1e308.vtk", vtk % ("2 2 2", "-1e308 1 1"), "reaches beyond")
+    case("vtk/spacing-subnormal.vtk", vtk % ("2 2 2", "1e-45 1 1"), "below")
+    case("vtk/ascii-long-value.vtk", (vtk % ("2 2 2", "1 1 1")).replace("1 2 3 4", "1" + "0" * 80 + " 2 3 4"), "not a valid float")
+    case("vtk/field-values-wrap.vtk", (vtk % ("2 2 2", "1 1 1")).split("SCALARS")[0] + "FIELD f 1\na 1048576 1125899906842624 float\n1\n",
+         "absurdly large")
+    mhd = "NDims = 3\nDimSize = 2 2 2\nElementSpacing = %s\nElementType = MET_UCHAR\nElementDataFile = LOCAL\n"
+    case("mhd/spacing-subnormal.mha", (mhd % "1 1e-40 1").encode() + bytes(8), "below")
+    case("mhd/spacing-huge.mha", (mhd % "1 1 1e300").encode() + bytes(8), "reaches beyond")
+    case("mhd/dims-trailing-junk.mha", (mhd % "1 1 1").replace("DimSize = 2 2 2", "DimSize = 2 2 2x").encode() + bytes(8), "whole numbers")
+    case("mhd/dims-overflow.mha", (mhd % "1 1 1").replace("DimSize = 2 2 2", "DimSize = 2 2 99999999999999999999").encode() + bytes(8),
+         "absurdly large")
+    dat = "ObjectFileName: %s\nResolution: 2 2 2\nFormat: UCHAR\n"
+    case("dat/long-name.dat", dat % ("n" * 5000), "longer than")
+    case("dat/long-format.dat", {"dat/long-format.dat": (dat % "lf.raw").replace("UCHAR", "UCHAR" + "R" * 100), "dat/lf.raw": bytes(8)},
+         "not one umbra holds", target="dat/long-format.dat")
+    case("dat/resolution-overflow.dat", (dat % "x.raw").replace("2 2 2", "1e400 2 2"), "not three numbers")
+
+
 GENERATORS = (raw_cases, nifti_cases, vti_cases, vtk_cases, dicom_cases, tiff_cases, vvd_cases, dat_cases,
-              cross_cases, tf_cases, scene_cases)
+              cross_cases, hostile_cases, tf_cases, scene_cases)
 
 
 def write_all(root):
