@@ -323,7 +323,7 @@ static int parse_pattern(mhd *h, const char *value)
     for (int k = 0; k < 3; k++) {
         errno = 0;
         v[k] = strtol(p, &end, 10);
-        if (end == p || errno == ERANGE || labs(v[k]) > 1000000000L)
+        if (end == p || errno == ERANGE || (*end && !isspace((unsigned char)*end)) || labs(v[k]) > 1000000000L)
             return umbra_error_set("'%s': the ElementDataFile pattern needs MIN MAX STEP as whole numbers "
                                    "of at most 10^9", h->path);
         p = end;

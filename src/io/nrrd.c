@@ -227,7 +227,8 @@ static int check_pattern_range(const char *path, const char *args, long v[3])
     for (int k = 0; k < 3; k++) {
         errno = 0;
         v[k] = strtol(p, &end, 10);
-        if (end == p || errno == ERANGE || v[k] < -1000000000L || v[k] > 1000000000L)
+        if (end == p || errno == ERANGE || (*end && *end != ' ' && *end != '\t') ||
+            v[k] < -1000000000L || v[k] > 1000000000L)
             return umbra_error_set("'%s': the data file pattern needs MIN MAX STEP as whole numbers "
                                    "of at most 10^9", path);
         p = end;

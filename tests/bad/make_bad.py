@@ -530,6 +530,10 @@ def hostile_cases():
     case("mhd/dims-trailing-junk.mha", (mhd % "1 1 1").replace("DimSize = 2 2 2", "DimSize = 2 2 2x").encode() + bytes(8), "whole numbers")
     case("mhd/dims-overflow.mha", (mhd % "1 1 1").replace("DimSize = 2 2 2", "DimSize = 2 2 99999999999999999999").encode() + bytes(8),
          "absurdly large")
+    # Numbers are read whole: "1x" is not 1.
+    case("nrrd/pattern-step-junk.nhdr", head + b"encoding: raw\ndata file: p%d.raw 1 2 1x\n", "MIN MAX STEP")
+    case("mhd/pattern-step-junk.mhd", "NDims = 3\nDimSize = 2 2 2\nElementType = MET_UCHAR\nElementDataFile = p%d.raw 1 2 1x\n",
+         "MIN MAX STEP")
     dat = "ObjectFileName: %s\nResolution: 2 2 2\nFormat: UCHAR\n"
     case("dat/long-name.dat", dat % ("n" * 5000), "longer than")
     case("dat/long-format.dat", {"dat/long-format.dat": (dat % "lf.raw").replace("UCHAR", "UCHAR" + "R" * 100), "dat/lf.raw": bytes(8)},
