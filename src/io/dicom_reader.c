@@ -4,8 +4,10 @@
  * standard output. */
 #include "io.h"
 
+#include <errno.h>
 #include <fcntl.h>
 #include <stdio.h>
+#include <string.h>
 #include <unistd.h>
 
 int main(int argc, char **argv)
@@ -22,7 +24,10 @@ int main(int argc, char **argv)
     /* The frames go to what is standard output now; whatever a library
      * prints there goes to /dev/null instead of into them. */
     int fd = dup(STDOUT_FILENO), devnull = open("/dev/null", O_WRONLY);
-    if (fd < 0 || devnull < 0 || dup2(devnull, STDOUT_FILENO) < 0) return 1;
+    if (fd < 0 || devnull < 0 || dup2(devnull, STDOUT_FILENO) < 0) {
+        fprintf(stderr, "umbra_dicom_reader: cannot set up its output: %s\n", strerror(errno));
+        return 1;
+    }
     close(devnull);
     umbra_dicom_serve(fd, argv[1], &opt);
     return 0;

@@ -133,15 +133,16 @@ static int read_page(TIFF *t, const char *path, int index, const page_info *p, u
         if (umbra_check_alloc((uint64_t)tsize, path)) return -1;
         unsigned char *buf = malloc((size_t)tsize);
         if (!buf) return umbra_error_set("out of memory reading '%s'", path);
-        for (uint32_t y = 0; y < p->height; y += th)
-            for (uint32_t x = 0; x < p->width; x += tw) {
-                if (TIFFReadTile(t, buf, x, y, 0, 0) < 0) {
+        /* 64-bit steps: x + tw must not wrap past 2^32 back below the width. */
+        for (uint64_t y = 0; y < p->height; y += th)
+            for (uint64_t x = 0; x < p->width; x += tw) {
+                if (TIFFReadTile(t, buf, (uint32_t)x, (uint32_t)y, 0, 0) < 0) {
                     free(buf);
                     return umbra_error_set("'%s': page %d cannot be decoded%s%s", path, index + 1,
                                            tiff_msg[0] ? ": " : "", tiff_msg);
                 }
-                uint32_t w = p->width - x < tw ? p->width - x : tw;
-                uint32_t h = p->height - y < th ? p->height - y : th;
+                uint32_t w = p->width - x < tw ? (uint32_t)(p->width - x) : tw;
+                uint32_t h = p->height - y < th ? (uint32_t)(p->height - y) : th;
                 for (uint32_t r = 0; r < h; r++)
                     memcpy(out + (size_t)(y + r) * row + (size_t)x * vs, buf + (size_t)r * tw * vs, (size_t)w * vs);
             }
