@@ -49,6 +49,7 @@ foreach(t ${UMBRA_FUZZ_TARGETS})
     add_executable(fuzz_${t})
     umbra_fuzz_target(fuzz_${t} ${t})
     target_link_options(fuzz_${t} PRIVATE -fsanitize=fuzzer)
+    add_dependencies(fuzz_${t} umbra_fuzz_corpus)  # run.sh reads the seeds
     set_target_properties(fuzz_${t} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/fuzz)
     # The structure-aware mutator (fuzz/mutator.c) for the text headers,
     # with the way each one writes a field.
