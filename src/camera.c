@@ -7,6 +7,21 @@
 
 static double rad(double deg) { return deg * UMBRA_PI / 180.0; }
 
+/* v3_normalize, also for vectors whose squared length overflows or
+ * underflows (components like 1e300 or 1e-200): those are scaled by their
+ * largest component first. Others are normalized exactly as before. */
+static double normalize_any(double a[3])
+{
+    double m = fmax(fabs(a[0]), fmax(fabs(a[1]), fabs(a[2])));
+    double b[3] = {a[0], a[1], a[2]}, len = v3_normalize(b);
+    if (!(m > 0) || !isfinite(m)) return m > 0 ? INFINITY : 0;    /* zero, inf or NaN: not a direction */
+    if (!(len > 0) || !isfinite(len))
+        for (int i = 0; i < 3; i++) b[i] = a[i] / m;
+    if (!(len > 0) || !isfinite(len)) v3_normalize(b);
+    for (int i = 0; i < 3; i++) a[i] = b[i];
+    return len > 0 && isfinite(len) ? len : m;
+}
+
 static void volume_bounds(const umbra_volume *vol, double centre[3], double *radius)
 {
     double r2 = 0;
@@ -30,8 +45,9 @@ int umbra_camera_setup(umbra_camera *cam, const umbra_render_options *opt,
     if (opt->have_view_dir) {
         double f[3] = {opt->view_dir[0], opt->view_dir[1], opt->view_dir[2]};
         double up[3] = {opt->up[0], opt->up[1], opt->up[2]};
-        if (v3_normalize(f) == 0) return umbra_error_set("the view direction is the zero vector");
-        if (v3_normalize(up) == 0) return umbra_error_set("the up vector is the zero vector");
+        double lf = normalize_any(f), lu = normalize_any(up);
+        if (!(lf > 0 && isfinite(lf))) return umbra_error_set("the view direction is not a usable (nonzero, finite) vector");
+        if (!(lu > 0 && isfinite(lu))) return umbra_error_set("the up vector is not a usable (nonzero, finite) vector");
         v3_cross(f, up, cam->right);
         if (v3_normalize(cam->right) < 1e-9)
             return umbra_error_set("the up vector is parallel to the view direction");
@@ -131,9 +147,10 @@ void umbra_camera_row_hits(const umbra_camera *cam, const umbra_volume *vol, int
         }
     const double to_px = 0.5 * cam->width / cam->half_w;
     double fa = floor((umin + cam->half_w) * to_px - 0.5) - 1, fb = ceil((umax + cam->half_w) * to_px - 0.5) + 1;
+    if (!(umin <= umax) || !(fa <= fb)) return;      /* (before the conversions: NaN where nothing crosses) */
     int pa = fa < 0 ? 0 : fa > cam->width - 1 ? cam->width - 1 : (int)fa;
     int pb = fb < 0 ? 0 : fb > cam->width - 1 ? cam->width - 1 : (int)fb;
-    if (!(umin <= umax) || pa > pb) return;
+    if (pa > pb) return;
     /* A pixel that hits: the middle, else (a crossing thinner than a pixel
      * or two) any of them. */
     int m = pa + (pb - pa) / 2;
@@ -151,7 +168,8 @@ void umbra_light_direction(const umbra_camera *cam, const umbra_render_options *
 {
     if (opt->have_light_dir) {
         for (int a = 0; a < 3; a++) l[a] = opt->light_dir[a];
-        if (v3_normalize(l) > 0) return;
+        const double len = normalize_any(l);
+        if (len > 0 && isfinite(len)) return;
     }
     /* Rotate the direction towards the viewer up by the elevation and to
      * the right by the azimuth. */

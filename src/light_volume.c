@@ -251,8 +251,17 @@ umbra_light_grid *umbra_light_grid_build(const umbra_frame *fr, int64_t *nsample
         sw.layer = towards > 0 ? nm - 1 - done : done;
         sw.prev = sw.layer + towards * k;
         sw.seg = (float)k / fabsf(sw.lg[sw.m]);
-        sw.nsub = (int)ceil(sw.seg / fr->dt - 1e-6);
-        if (sw.nsub < 1) sw.nsub = 1;
+        /* Substeps per node: a node's segment crosses at most k layers on
+         * every axis, but over very anisotropic voxels that can still be
+         * more view steps than anything renders (or an int holds). */
+        const double nsub = ceil(sw.seg / fr->dt - 1e-6);
+        if (!(nsub <= 1e7)) {
+            umbra_error_set("the light grid would take %.3g samples per node (at most 1e7): the voxels are too "
+                            "anisotropic for this step", nsub);
+            umbra_light_grid_free(g);
+            return NULL;
+        }
+        sw.nsub = nsub < 1 ? 1 : (int)nsub;
         layer_setup(&sw);
         umbra_progress((umbra_frame *)fr, "light grid", done, nm, 0);
         umbra_pool_run(fr->pool, g->n[sw.w], sweep_row, &sw);

@@ -195,9 +195,9 @@ static int walk(const umbra_macrocells *mc, const float base[3], const float ste
     float tnext[3], tdelta[3];
     for (int a = 0; a < 3; a++) {
         float p = base[a] + step[a] * t0;
-        c[a] = (int64_t)floorf(p / S);
-        if (c[a] < 0) c[a] = 0;
-        if (c[a] > mc->n[a] - 1) c[a] = mc->n[a] - 1;
+        /* Clamped to the cells as a float, before the conversion (NaN: 0). */
+        const float f = floorf(p / S), last = (float)(mc->n[a] - 1);
+        c[a] = f > 0.f ? (f < last ? (int64_t)f : mc->n[a] - 1) : 0;
         if (step[a] > 0.f) { inc[a] = 1; tnext[a] = t0 + ((float)(c[a] + 1) * S - p) / step[a]; tdelta[a] = S / step[a]; }
         else if (step[a] < 0.f) { inc[a] = -1; tnext[a] = t0 + ((float)c[a] * S - p) / step[a]; tdelta[a] = -S / step[a]; }
         else { inc[a] = 0; tnext[a] = INFINITY; tdelta[a] = INFINITY; }

@@ -11,6 +11,23 @@
 
 enum { MAX_IMAGE_SIDE = 32768, MAX_THREADS = 64 };
 
+/* What the renderers' arithmetic holds. They work in float index space
+ * (positions in voxels) and in world units along rays (t, extinctions per
+ * world unit): with spacings and lengths between 1e-30 and 1e30 world
+ * units every such float stays finite and normal (FLT_MAX is 3.4e38, the
+ * smallest normal float 1.2e-38), the volume itself at most 1e35 long. Positions the rays start from stay
+ * within MAX_VOXELS_AWAY voxels of the volume (float keeps a millionth of
+ * that, far more than an image that far away needs), and a ray takes at
+ * most MAX_RAY_SAMPLES samples (the slicer as many slices): past those
+ * the step counts, cell and pixel indices and buffer sizes derived from
+ * them could overflow their integer types, and nothing could render in
+ * any reasonable time anyway. */
+#define MIN_WORLD_LENGTH 1e-30
+#define MAX_WORLD_LENGTH 1e30
+#define MAX_WORLD_EXTENT 1e35
+#define MAX_VOXELS_AWAY 1e12
+#define MAX_RAY_SAMPLES 1e7
+
 struct umbra_renderer {
     umbra_pool *pool;
     umbra_light_grid *grid;     /* cached between frames */
@@ -92,8 +109,13 @@ static int check_options(const umbra_render_options *o, const umbra_image *img)
     if (!(o->step > 0) || o->step > 1e6) return umbra_error_set("the step must be a positive number of voxels");
     if (!(o->step >= 1e-3)) return umbra_error_set("a step below 0.001 voxels would take forever");
     if (o->opacity_unit < 0 || !isfinite(o->opacity_unit)) return umbra_error_set("the opacity unit must be positive");
+    if (o->opacity_unit > 0 && !(o->opacity_unit >= MIN_WORLD_LENGTH && o->opacity_unit <= MAX_WORLD_LENGTH))
+        return umbra_error_set("the opacity unit %g is outside %g .. %g world units", o->opacity_unit,
+                               MIN_WORLD_LENGTH, MAX_WORLD_LENGTH);
     if (!(o->ert_threshold > 0 && o->ert_threshold <= 1)) return umbra_error_set("the early-termination threshold must be in (0,1]");
     if (o->density_scale < 0 || !isfinite(o->density_scale)) return umbra_error_set("the density scale must be positive");
+    if (o->density_scale > 1.0 / MIN_WORLD_LENGTH)
+        return umbra_error_set("the density scale %g is above %g per world unit", o->density_scale, 1.0 / MIN_WORLD_LENGTH);
     if (!(o->phase_g > -1 && o->phase_g < 1)) return umbra_error_set("the Henyey-Greenstein g must be in (-1,1)");
     if (o->light_blur < 0 || o->light_blur > 1000) return umbra_error_set("the light blur radius must be between 0 and 1000 texels");
     if (o->light_buffer < 0 || o->light_buffer > MAX_IMAGE_SIDE) return umbra_error_set("the light buffer size must be at most %d", MAX_IMAGE_SIDE);
@@ -106,6 +128,54 @@ static int check_options(const umbra_render_options *o, const umbra_image *img)
     return 0;
 }
 
+/* The volume's geometry, before anything is derived from it. */
+static int check_volume(const umbra_volume *vol, const umbra_render_options *o)
+{
+    double smin = INFINITY, diag2 = 0;
+    for (int a = 0; a < 3; a++) {
+        const double sp = vol->spacing[a], ext = (double)(vol->dims[a] - 1) * sp;
+        if (vol->dims[a] < 1) return umbra_error_set("the volume's size along axis %d is %lld", a, (long long)vol->dims[a]);
+        if (!(sp >= MIN_WORLD_LENGTH && sp <= MAX_WORLD_LENGTH))
+            return umbra_error_set("the voxel spacing %g along axis %d is outside what the renderer handles (%g .. %g)",
+                                   sp, a, MIN_WORLD_LENGTH, MAX_WORLD_LENGTH);
+        if (!(fabs(vol->origin[a]) <= 1e300)) return umbra_error_set("the volume's origin %g is not a usable number", vol->origin[a]);
+        if (!(ext <= MAX_WORLD_EXTENT)) return umbra_error_set("the volume is %g world units long, above %g", ext, MAX_WORLD_EXTENT);
+        smin = fmin(smin, sp);
+        diag2 += ext * ext;
+    }
+    /* The longest ray's samples: the box's diagonal over the step. */
+    const double samples = sqrt(diag2) / (o->step * smin);
+    if (!(samples <= MAX_RAY_SAMPLES))
+        return umbra_error_set("the step is too small for this volume's spacing: a ray across it would take %.3g samples "
+                               "(at most %g; the step is in units of the smallest spacing, %g)", samples, MAX_RAY_SAMPLES, smin);
+    return 0;
+}
+
+/* The camera and light, once set up: rays start within MAX_VOXELS_AWAY
+ * voxels of the volume, the light is a unit vector. */
+static int check_view(const umbra_frame *fr)
+{
+    const umbra_camera *cam = &fr->cam;
+    const umbra_volume *vol = fr->vol;
+    double away = 0, len2 = 0;
+    for (int a = 0; a < 3; a++) {
+        const double centre = vol->origin[a] + 0.5 * (double)(vol->dims[a] - 1) * vol->spacing[a];
+        away = fmax(away, fabs(cam->eye[a] - centre));
+        len2 += fr->l[a] * fr->l[a];
+    }
+    if (!cam->perspective) away = fmax(away, fmax(cam->half_w, cam->half_h));
+    away /= fr->min_spacing;
+    if (!(away <= MAX_VOXELS_AWAY))
+        return umbra_error_set("the camera is %.3g voxels from the volume (zoom, pan, field of view or parallel scale), "
+                               "more than the renderer handles (%g)", away, MAX_VOXELS_AWAY);
+    /* The image's half extents: a tangent (perspective) or world units. */
+    const double unit = cam->perspective ? 1.0 : fr->min_spacing, lo = fmin(cam->half_w, cam->half_h) / unit;
+    if (!(lo >= 1e-12 && fmax(cam->half_w, cam->half_h) / unit <= MAX_VOXELS_AWAY))
+        return umbra_error_set("the camera's view is %s for the renderer", lo >= 1e-12 ? "too wide" : "too narrow");
+    if (!(fabs(len2 - 1) < 1e-6)) return umbra_error_set("the light direction is not a usable direction");
+    return 0;
+}
+
 int umbra_render(umbra_renderer *r, const umbra_volume *vol, const umbra_tf *tf,
                  const umbra_render_options *opt, umbra_image *img, umbra_stats *stats)
 {
@@ -115,7 +185,7 @@ int umbra_render(umbra_renderer *r, const umbra_volume *vol, const umbra_tf *tf,
     int rc = -1;
     memset(&fr, 0, sizeof fr);
     memset(&st, 0, sizeof st);
-    if (check_options(opt, img)) return -1;
+    if (check_options(opt, img) || check_volume(vol, opt)) return -1;
 
     int threads = opt->threads > 0 ? opt->threads : umbra_cpu_count();
     if (threads > MAX_THREADS) threads = MAX_THREADS;
@@ -131,6 +201,7 @@ int umbra_render(umbra_renderer *r, const umbra_volume *vol, const umbra_tf *tf,
     fr.ert = (float)opt->ert_threshold;
     if (umbra_camera_setup(&fr.cam, opt, vol)) return -1;
     umbra_light_direction(&fr.cam, opt, fr.l);
+    if (check_view(&fr)) return -1;
     umbra_sampler_init(&fr.smp, vol);
     if (umbra_lut_build(&fr.lut, tf, vol, opt, fr.dt)) return -1;
     umbra_shader_init(&fr.sh, opt, vol, fr.l);

@@ -167,7 +167,9 @@ static void cast_ray(umbra_frame *fr, int px, int py, float out[4], int worker, 
             /* Leap to the last sample still in this cell; the next one is
              * checked normally, so no sample outside it is ever skipped. */
             double te = cell_exit(fr->mc, p, r.base, r.step);
-            int64_t next = (int64_t)((te - t0) / dt + 0.5) - 1;
+            double q = (te - t0) / dt + 0.5;        /* bounded before the conversion */
+            q = q > (double)nseg + 1 ? (double)nseg + 1 : q > 0 ? q : 0;
+            int64_t next = (int64_t)q - 1;
             if (next > k) k = next;
             continue;
         }

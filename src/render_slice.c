@@ -189,8 +189,9 @@ static void ray_setup(const slicer *sl, const double org[3], const double dir[3]
      * hair inside so that rounding never counts a clipped segment whole. */
     double ka = (t0 + 0.5 * seg - tk0) / dtk, kb = (t1 - 0.5 * seg - tk0) / dtk;
     double klo = ceil(MIN2(ka, kb) + 1e-4), khi = floor(MAX2(ka, kb) - 1e-4);
-    h->kin = klo > nslices ? nslices : klo < 0 ? 0 : (int32_t)klo;
-    h->kout = khi < -1 ? -1 : khi > nslices - 1 ? nslices - 1 : (int32_t)khi;
+    /* (NaN-proof: every bound is checked before a conversion) */
+    h->kin = !(klo < nslices) ? nslices : klo < 0 ? 0 : (int32_t)klo;
+    h->kout = !(khi > -1) ? -1 : khi > nslices - 1 ? nslices - 1 : (int32_t)khi;
     /* Slices whose segment [t_k - seg/2, t_k + seg/2] can meet each run;
      * one extra each way, the exact overlap is checked per sample. Slice
      * order runs against t when dtk < 0: store runs in slice order. */
@@ -199,8 +200,13 @@ static void ray_setup(const slicer *sl, const double org[3], const double dir[3]
         ka = (ta[i] - 0.5 * seg - tk0) / dtk;
         kb = (tb[i] + 0.5 * seg - tk0) / dtk;
         int slot = dtk > 0 ? i : n - 1 - i;
-        kf[slot] = (int32_t)MAX2(floor(MIN2(ka, kb)) - 1, 0);
-        kl[slot] = (int32_t)MIN2(ceil(MAX2(ka, kb)) + 1, nslices - 1);
+        /* Bounded on both sides before the conversions: a run past the
+         * slices (kf > nslices, kl < -1) stays past them, and merges with
+         * nothing, as it would unbounded. MAX2 and MIN2 take the bound
+         * for NaN. */
+        const double f = MAX2(floor(MIN2(ka, kb)) - 1, 0), g = MIN2(ceil(MAX2(ka, kb)) + 1, nslices - 1);
+        kf[slot] = f > nslices + 1.0 ? nslices + 1 : (int32_t)f;
+        kl[slot] = g < -2.0 ? -2 : (int32_t)g;
     }
     /* Neighbouring runs may overlap after the extra slices: merge them. */
     int m = 0;
@@ -220,8 +226,9 @@ static void ray_setup(const slicer *sl, const double org[3], const double dir[3]
 static void light_at(const slicer *sl, float u, float v, float T[3])
 {
     float umax = (float)(sl->lw - 1), vmax = (float)(sl->lh - 1);
-    u = u < 0.f ? 0.f : u > umax ? umax : u;
-    v = v < 0.f ? 0.f : v > vmax ? vmax : v;
+    /* Written so that NaN clamps to 0 (never reaches the conversions). */
+    u = u > 0.f ? (u < umax ? u : umax) : 0.f;
+    v = v > 0.f ? (v < vmax ? v : vmax) : 0.f;
     int i = (int)u, j = (int)v;
     if (i > sl->lw - 2) i = sl->lw - 2;
     if (j > sl->lh - 2) j = sl->lh - 2;
