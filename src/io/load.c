@@ -9,11 +9,14 @@
 #include <stdio.h>
 #include <dirent.h>
 #include <errno.h>
+#include <float.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
+#include <fcntl.h>
 #include <sys/stat.h>
+#include <unistd.h>
 #include <libdeflate.h>
 #include <zlib.h>
 
@@ -136,7 +139,9 @@ int umbra_io_inflate(const char *path, const void *in, size_t in_len, void *out,
  * without a known extension, e.g. DICOM slices named by number). */
 static int sniff(const char *path, unsigned char *buf, size_t cap)
 {
-    FILE *f = fopen(path, "rb");
+    struct stat st;
+    if (stat(path, &st) != 0 || !S_ISREG(st.st_mode)) return 0;
+    FILE *f = umbra_open_regular(path);
     if (!f) return 0;
     size_t n = fread(buf, 1, cap, f);
     fclose(f);
@@ -171,13 +176,41 @@ static int dicom_folder_count(const char *path)
     return n;
 }
 
+/* The renderer works in float: spacings and the volume's extent must be
+ * finite floats with room to spare. Spacing is refused below FLT_MIN (a
+ * subnormal float step overflows every count derived from it) and the
+ * box, origin plus dims * spacing along each axis, must stay within
+ * UMBRA_EXTENT_MAX, so that squared lengths of it still fit in a float. */
+#define UMBRA_EXTENT_MAX 1e18
+static int check_frame(const char *path, const umbra_volume *vol)
+{
+    for (int a = 0; a < 3; a++) {
+        double s = vol->spacing[a], o = vol->origin[a];
+        if (!(s > 0) || !isfinite(s))
+            return umbra_error_set("'%s': spacing %g along %c is not a positive number", path, s, "xyz"[a]);
+        if (s < FLT_MIN)
+            return umbra_error_set("'%s': spacing %g along %c is below %g, the smallest the renderer's "
+                                   "floats hold at full precision", path, s, "xyz"[a], (double)FLT_MIN);
+        if (!isfinite(o)) return umbra_error_set("'%s': the origin is not finite", path);
+        double extent = (double)vol->dims[a] * s;
+        if (!(extent <= UMBRA_EXTENT_MAX) || !(fabs(o) <= UMBRA_EXTENT_MAX - extent))
+            return umbra_error_set("'%s': the volume's extent along %c (origin %g, %lld voxels of spacing %g) "
+                                   "reaches beyond %g", path, "xyz"[a], o, (long long)vol->dims[a], s,
+                                   UMBRA_EXTENT_MAX);
+    }
+    return 0;
+}
+
 umbra_volume *umbra_volume_load(const char *path, const umbra_load_options *opt)
 {
     umbra_load_options defaults;
     if (!opt) { umbra_load_options_default(&defaults); opt = &defaults; }
     umbra_volume *vol;
     struct stat st;
-    int is_dir = stat(path, &st) == 0 && S_ISDIR(st.st_mode);
+    int exists = stat(path, &st) == 0, is_dir = exists && S_ISDIR(st.st_mode);
+    /* A FIFO, a device or a socket as the input: refused before any
+     * reader opens it (umbra_file_size says what it is). */
+    if (exists && !is_dir && !S_ISREG(st.st_mode) && umbra_file_size(path) < 0) return NULL;
     if (opt->raw) vol = umbra_read_raw(path, opt);
     else if (is_dir) {
         /* A folder: a DICOM series, or a TIFF stack if it holds more TIFFs
@@ -221,17 +254,8 @@ umbra_volume *umbra_volume_load(const char *path, const umbra_load_options *opt)
     for (int a = 0; a < 3; a++) {
         if (opt->have_spacing) vol->spacing[a] = opt->spacing[a];
         if (opt->have_origin) vol->origin[a] = opt->origin[a];
-        if (!(vol->spacing[a] > 0) || !isfinite(vol->spacing[a])) {
-            umbra_error_set("'%s': spacing %g along %c is not a positive number", path, vol->spacing[a], "xyz"[a]);
-            umbra_volume_free(vol);
-            return NULL;
-        }
-        if (!isfinite(vol->origin[a])) {
-            umbra_error_set("'%s': the origin is not finite", path);
-            umbra_volume_free(vol);
-            return NULL;
-        }
     }
+    if (check_frame(path, vol)) { umbra_volume_free(vol); return NULL; }
     if (umbra_volume_stats_threads(vol, opt->threads)) { umbra_volume_free(vol); return NULL; }
     return vol;
 }

@@ -116,8 +116,8 @@ static int read_header(mhd *h)
     int64_t size = umbra_file_size(h->path);
     if (size < 0) return -1;
     size_t want = size > MHD_HEADER_MAX ? MHD_HEADER_MAX : (size_t)size;
-    FILE *f = fopen(h->path, "rb");
-    if (!f) return umbra_error_set("cannot open '%s': %s", h->path, strerror(errno));
+    FILE *f = umbra_open_regular(h->path);
+    if (!f) return -1;
     h->text = malloc(want + 1);
     if (!h->text) { fclose(f); return umbra_error_set("out of memory reading '%s'", h->path); }
     size_t got = fread(h->text, 1, want, f);
@@ -330,7 +330,7 @@ static int parse_pattern(mhd *h, const char *value)
     for (int k = 0; k < 3; k++) {
         errno = 0;
         v[k] = strtol(p, &end, 10);
-        if (end == p || errno == ERANGE || labs(v[k]) > 1000000000L)
+        if (end == p || errno == ERANGE || (*end && !isspace((unsigned char)*end)) || labs(v[k]) > 1000000000L)
             return umbra_error_set("'%s': the ElementDataFile pattern needs MIN MAX STEP as whole numbers "
                                    "of at most 10^9", h->path);
         p = end;
@@ -448,8 +448,8 @@ static int locate_data(const mhd *h, const char *name, int64_t share, int64_t *o
 static int read_part(const mhd *h, const char *name, int64_t offset, int64_t len,
                      void *dst, int64_t share)
 {
-    FILE *f = fopen(name, "rb");
-    if (!f) return umbra_error_set("cannot open '%s': %s", name, strerror(errno));
+    FILE *f = umbra_open_regular(name);
+    if (!f) return -1;
     int rc;
     if (!h->compressed) {
         rc = umbra_io_read_exact(f, name, offset, dst, (size_t)share);
