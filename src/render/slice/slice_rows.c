@@ -1,0 +1,455 @@
+/* slice_rows.c -- half-angle slicing, one slice: the image rows shaded
+ * with the light buffer and composited, the light buffer's rows dimmed,
+ * and the light's forward-scattering blur. */
+#include "render/slice/slicer.h"
+
+/* Light buffer bilinear lookup at texel coordinates (u, v), clamped to the
+ * buffer, which covers the whole projected volume plus a margin. */
+static void light_at(const slicer *sl, float u, float v, float T[3])
+{
+    float umax = (float)(sl->lw - 1), vmax = (float)(sl->lh - 1);
+    /* Written so that NaN clamps to 0 (never reaches the conversions). */
+    u = u > 0.f ? (u < umax ? u : umax) : 0.f;
+    v = v > 0.f ? (v < vmax ? v : vmax) : 0.f;
+    int i = (int)u, j = (int)v;
+    if (i > sl->lw - 2) i = sl->lw - 2;
+    if (j > sl->lh - 2) j = sl->lh - 2;
+    float fu = u - (float)i, fv = v - (float)j;
+    int nc = sl->channels, dj = sl->lw * nc;
+    const float *p = sl->L + ((size_t)j * sl->lw + i) * nc;
+    for (int c = 0; c < nc; c++) {
+        float a = (1.f - fu) * p[c] + fu * p[c + nc];
+        float b = (1.f - fu) * p[c + dj] + fu * p[c + dj + nc];
+        T[c] = (1.f - fv) * a + fv * b;
+    }
+    if (nc == 1) T[1] = T[2] = T[0];
+}
+
+/* The sample of ray r (segments seg long) on slice k where the box clips
+ * the segment: its length, midpoint (ray parameter) and index position,
+ * unclamped; 0 when the segment misses the box. */
+static int clipped_sample(const slice_ray *r, float seg, int32_t k, float *len, float *m, float p[3])
+{
+    float tk = r->tk0 + (float)k * r->dtk;
+    float lo = tk - 0.5f * seg, hi = tk + 0.5f * seg;
+    float a = lo > r->t0 ? lo : r->t0, b = hi < r->t1 ? hi : r->t1;
+    if (!(b > a)) return 0;
+    *len = b - a;
+    *m = 0.5f * (a + b);
+    p[0] = r->base[0] + r->step[0] * *m;
+    p[1] = r->base[1] + r->step[1] * *m;
+    p[2] = r->base[2] + r->step[2] * *m;
+    return 1;
+}
+
+/* The sample of eye ray h/r on slice k: the length of its segment (clipped
+ * to the box) and its index position. Returns 0 when the segment misses
+ * the volume or the sample lies in an empty cell (it would contribute
+ * nothing), 1 for a whole segment, 2 for a clipped one, whose midpoint
+ * (ray parameter) is then *m. */
+static inline int slice_sample(const slicer *sl, const slice_hot *h, const slice_ray *r, int32_t k,
+                               float *len, float *m, float p[3])
+{
+    const umbra_sampler *smp = &sl->fr->smp;
+    const int whole = k >= h->kin && k <= h->kout;
+    float x, y, z;
+    /* Written out per axis: with loops over small arrays the compiler kept
+     * everything in memory, and this ran at a quarter of the slicer's time. */
+    if (whole) {
+        const float kf = (float)k;
+        *len = h->seg;
+        x = h->p0[0] + kf * h->dp[0];
+        y = h->p0[1] + kf * h->dp[1];
+        z = h->p0[2] + kf * h->dp[2];
+    } else {
+        float q[3];
+        if (!clipped_sample(r, h->seg, k, len, m, q)) return 0;
+        x = q[0]; y = q[1]; z = q[2];
+    }
+    x = x < 0.f ? 0.f : x > smp->hi[0] ? smp->hi[0] : x;
+    y = y < 0.f ? 0.f : y > smp->hi[1] ? smp->hi[1] : y;
+    z = z < 0.f ? 0.f : z > smp->hi[2] ? smp->hi[2] : z;
+    p[0] = x; p[1] = y; p[2] = z;
+    if (umbra_macrocell_empty_at(sl->fr->mc, x, y, z)) return 0;
+    return whole ? 1 : 2;
+}
+/* One slice's samples, gathered from the active lists for the batch
+ * kernels, with what compositing them needs. */
+typedef struct {
+    umbra_batch b;
+    int got[UMBRA_BATCH];             /* slice_sample's answer: 1 whole, 2 clipped */
+    float len[UMBRA_BATCH], m[UMBRA_BATCH];
+    size_t at[UMBRA_BATCH];           /* pixel or texel */
+} slice_batch;
+
+static void batch_add(slice_batch *bt, const float p[3], int got, float len, float m, size_t at)
+{
+    int j = bt->b.n++;
+    for (int ax = 0; ax < 3; ax++) bt->b.p[ax][j] = p[ax];
+    bt->got[j] = got;
+    bt->len[j] = len;
+    bt->m[j] = m;
+    bt->at[j] = at;
+}
+
+/* Value, class and gradient of a batch's samples. */
+static void batch_classify(const slicer *sl, umbra_batch *b)
+{
+    const umbra_frame *fr = sl->fr;
+    const umbra_sampler *smp = &fr->smp;
+    if (fr->simd) { fr->simd->batch_classify(fr, b); return; }
+    for (int j = 0; j < b->n; j++) {
+        float p[3] = {b->p[0][j], b->p[1][j], b->p[2][j]}, grad[3] = {0, 0, 0};
+        umbra_class c;
+        b->value[j] = smp->sample(smp, p[0], p[1], p[2]);
+        umbra_lut_lookup(&fr->lut, b->value[j], &c);
+        b->sigma[j] = c.sigma;
+        b->alpha[j] = c.alpha;
+        if (fr->sh.needs_gradient && c.sigma > 0.f) umbra_sampler_gradient(smp, p[0], p[1], p[2], grad);
+        for (int ch = 0; ch < 3; ch++) {
+            b->rgb[ch][j] = c.rgb[ch];
+            b->grad[ch][j] = grad[ch];
+        }
+    }
+}
+
+/* Composite a sample of colour rgb and opacity alpha into pixel out. */
+static inline void composite(float out[4], const float rgb[3], float alpha, int front)
+{
+    if (front) {
+        float w = (1.f - out[3]) * alpha;
+        out[0] += w * rgb[0];
+        out[1] += w * rgb[1];
+        out[2] += w * rgb[2];
+        out[3] += w;
+    } else {
+        out[0] = alpha * rgb[0] + (1.f - alpha) * out[0];
+        out[1] = alpha * rgb[1] + (1.f - alpha) * out[1];
+        out[2] = alpha * rgb[2] + (1.f - alpha) * out[2];
+        out[3] = alpha + (1.f - alpha) * out[3];
+    }
+}
+
+/* Ray x's sample on a slicer row (r->k): 1 with its point p (clamped into
+ * the box) when its segment is whole and the point in a non-empty cell,
+ * 0 otherwise; a clipped segment goes to the row's clipped list. The
+ * vector kernels' row_points does the same. */
+static int row_point(const umbra_macrocells *mc, umbra_slice_row *r, int32_t x, float p[3])
+{
+    const float fx = (float)x;
+    int whole = 1;
+    for (int a = 0; a < 3; a++) {
+        p[a] = r->base[a] + fx * r->du[a];
+        whole &= p[a] - r->half[a] >= 0.f && p[a] + r->half[a] <= r->hi[a];
+    }
+    if (!whole) {
+        r->clipped[r->nclipped++] = x;
+        return 0;
+    }
+    for (int a = 0; a < 3; a++) p[a] = p[a] < 0.f ? 0.f : p[a] > r->hi[a] ? r->hi[a] : p[a];
+    if (umbra_macrocell_empty(mc, p)) return 0;
+    r->samples++;
+    return 1;
+}
+
+/* The active pixels of one image row on one slice take their samples
+ * (umbra_eye_row; orthographic camera, one light channel, segments of the
+ * table's length); those whose segment the box clips are left to the
+ * caller. The vector kernels' eye_row does the same arithmetic. */
+static void eye_row(const slicer *sl, umbra_eye_row *er)
+{
+    const umbra_frame *fr = sl->fr;
+    const umbra_sampler *smp = &fr->smp;
+    umbra_slice_row *r = &er->r;
+    int32_t keep = 0;
+    for (int32_t q = 0; q < r->n; q++) {
+        const int32_t x = r->x[q];
+        float *out = er->rgba + 4 * (size_t)x, p[3];
+        if (r->k > r->kl[q] || (er->front && out[3] >= fr->ert)) continue;   /* done: leaves the list */
+        r->x[keep] = x;
+        r->kl[keep++] = r->kl[q];
+        if (!row_point(fr->mc, r, x, p)) continue;
+        umbra_class c;
+        umbra_lut_lookup(&fr->lut, smp->sample(smp, p[0], p[1], p[2]), &c);
+        if (!(c.sigma > 0.f)) continue;
+        float grad[3] = {0, 0, 0}, T[3], rgb[3];
+        if (fr->sh.needs_gradient) umbra_sampler_gradient(smp, p[0], p[1], p[2], grad);
+        /* The light that passed the slices before, dimmed by half this
+         * sample's own segment. */
+        light_at(sl, er->u0 + (float)x * er->dudx, er->v0 + (float)x * er->dvdx, T);
+        float own = sqrtf(1.f - c.alpha);
+        T[0] *= own; T[1] *= own; T[2] *= own;
+        umbra_shade(&fr->sh, er->view, c.rgb, grad, T, rgb);
+        composite(out, rgb, c.alpha, er->front);
+    }
+    r->n = keep;
+}
+
+/* Shade and composite the eye samples of a batch into their pixels. */
+static void eye_flush(const slicer *sl, slice_batch *bt)
+{
+    const umbra_frame *fr = sl->fr;
+    umbra_batch *b = &bt->b;
+    const int32_t k = sl->k;
+    const float half_light = 0.5f * (float)(sl->d / sl->sl);
+    batch_classify(sl, b);
+    for (int j = 0; j < b->n; j++) {
+        float sigma = b->sigma[j], T[3];
+        if (!(sigma > 0.f)) { b->T[0][j] = b->T[1][j] = b->T[2][j] = 1.f; continue; }
+        /* A whole segment of the nominal length has the table's opacity. */
+        float len = bt->len[j], own_alpha = b->alpha[j];
+        if (!(fabsf(len - fr->lut.d) < 1e-6f * fr->lut.d)) b->alpha[j] = umbra_alpha_for(sigma, len);
+        /* Light at the sample: the buffer holds the light that passed
+         * the slices before this one; the sample sits half a light
+         * segment inside its own slice. */
+        const int32_t rec = sl->eye_rec[bt->at[j]];
+        const slice_ray *r = &sl->eye[rec];
+        const slice_uv *uv = &sl->eye_uv[rec];
+        if (bt->got[j] == 1) light_at(sl, uv->u0 + (float)k * uv->du, uv->v0 + (float)k * uv->dv, T);
+        else light_at(sl, r->ub + r->us * bt->m[j], r->vb + r->vs * bt->m[j], T);
+        if (fr->lut.chroma) {
+            float kc[3];
+            umbra_lut_chroma(&fr->lut, b->value[j], kc);
+            for (int ch = 0; ch < 3; ch++) T[ch] *= expf(-sigma * kc[ch] * half_light);
+        } else {
+            float own = sl->light_is_nominal ? sqrtf(1.f - own_alpha) : expf(-sigma * half_light);
+            T[0] *= own; T[1] *= own; T[2] *= own;
+        }
+        for (int ch = 0; ch < 3; ch++) b->T[ch][j] = T[ch];
+    }
+    if (fr->simd && !fr->cam.perspective) fr->simd->batch_shade(fr, &sl->view, b);
+    else
+        for (int j = 0; j < b->n; j++) {
+            if (!(b->sigma[j] > 0.f)) continue;
+            umbra_view pv;
+            const umbra_view *vw = &sl->view;
+            if (fr->cam.perspective) {
+                const slice_ray *r = &sl->eye[sl->eye_rec[bt->at[j]]];
+                float v[3];
+                for (int ax = 0; ax < 3; ax++) v[ax] = (float)(-r->step[ax] * fr->vol->spacing[ax]);
+                umbra_view_init(&fr->sh, v, &pv);
+                vw = &pv;
+            }
+            float rgb[3], c[3] = {b->rgb[0][j], b->rgb[1][j], b->rgb[2][j]};
+            float g[3] = {b->grad[0][j], b->grad[1][j], b->grad[2][j]}, T[3] = {b->T[0][j], b->T[1][j], b->T[2][j]};
+            umbra_shade(&fr->sh, vw, c, g, T, rgb);
+            for (int ch = 0; ch < 3; ch++) b->out[ch][j] = rgb[ch];
+        }
+    for (int j = 0; j < b->n; j++) {
+        if (!(b->sigma[j] > 0.f)) continue;
+        float rgb[3] = {b->out[0][j], b->out[1][j], b->out[2][j]};
+        composite(sl->img->rgba + 4 * bt->at[j], rgb, b->alpha[j], sl->front);
+    }
+    b->n = 0;
+}
+
+/* Image row y on the current slice with an orthographic camera: eye_row
+ * (the vector kernels' where there are), then the clipped segments the
+ * general way. Returns the samples taken. */
+static int64_t eye_row_affine(slicer *sl, int y, int worker, slice_batch *bt)
+{
+    umbra_frame *fr = sl->fr;
+    umbra_image *img = sl->img;
+    const int32_t k = sl->k;
+    umbra_eye_row er = {.rgba = img->rgba + 4 * (size_t)y * img->width, .L = sl->L, .lw = sl->lw, .lh = sl->lh,
+                        .front = sl->front, .view = &sl->view};
+    er.r = umbra_slice_row_at(sl, &sl->eye_act, y, k, sl->eye_p, sl->eye_du, sl->eye_dv, sl->eye_dk, sl->eye_half, worker);
+    er.u0 = (float)(sl->uv_p[0] + (double)y * sl->uv_dv[0] + (double)k * sl->uv_dk[0]);
+    er.v0 = (float)(sl->uv_p[1] + (double)y * sl->uv_dv[1] + (double)k * sl->uv_dk[1]);
+    er.dudx = (float)sl->uv_du[0];
+    er.dvdx = (float)sl->uv_du[1];
+    if (fr->simd) fr->simd->eye_row(fr, &er);
+    else eye_row(sl, &er);
+    sl->eye_act.row[y].nactive = er.r.n;
+    int64_t nsamples = er.r.samples;
+    for (int32_t q = 0; q < er.r.nclipped; q++) {
+        size_t pix = (size_t)y * img->width + er.r.clipped[q];
+        const int32_t rec = sl->eye_rec[pix];
+        float len, m = 0.f, p[3];
+        int got = slice_sample(sl, &sl->eye_hot[rec], &sl->eye[rec], k, &len, &m, p);
+        if (!got) continue;
+        nsamples++;
+        batch_add(bt, p, got, len, m, pix);
+        if (bt->b.n == sl->batch) eye_flush(sl, bt);
+    }
+    return nsamples;
+}
+
+void umbra_slice_eye_rows(void *ctx, int64_t task, int worker)
+{
+    slicer *sl = ctx;
+    task += sl->eye_task0;
+    umbra_frame *fr = sl->fr;
+    umbra_image *img = sl->img;
+    const int32_t k = sl->k;
+    int64_t nsamples = 0;
+    slice_batch bt;
+    memset(&bt, 0, sizeof bt);
+    int y1 = (int)(task + 1) * ROWS_PER_TASK;
+    if (y1 > img->height) y1 = img->height;
+    for (int y = (int)task * ROWS_PER_TASK; y < y1; y++) {
+        if (k < sl->eye_act.first[y] || k > sl->eye_act.last[y]) continue;
+        if (sl->eye_affine) {
+            nsamples += eye_row_affine(sl, y, worker, &bt);
+            continue;
+        }
+        int32_t n = umbra_slice_active_update(&sl->eye_act, y, k), keep = 0;
+        int32_t *xs = sl->eye_act.x + sl->eye_act.start[y], *kls = sl->eye_act.kl + sl->eye_act.start[y];
+        for (int32_t q = 0; q < n; q++) {
+            size_t pix = (size_t)y * img->width + xs[q];
+            if (k > kls[q] || (sl->front && img->rgba[4 * pix + 3] >= fr->ert)) continue;  /* done: leaves the list */
+            xs[keep] = xs[q];
+            kls[keep++] = kls[q];
+            const int32_t rec = sl->eye_rec[pix];
+            float len, m = 0.f, p[3];
+            int got = slice_sample(sl, &sl->eye_hot[rec], &sl->eye[rec], k, &len, &m, p);
+            if (!got) continue;
+            nsamples++;
+            batch_add(&bt, p, got, len, m, pix);
+            if (bt.b.n == sl->batch) eye_flush(sl, &bt);
+        }
+        sl->eye_act.row[y].nactive = keep;
+    }
+    if (bt.b.n) eye_flush(sl, &bt);
+    fr->count[worker].samples += nsamples;
+}
+
+/* Dim the light L of a texel by its sample at index point p, len long. */
+static void light_sample(const slicer *sl, float *L, const float p[3], float len)
+{
+    const umbra_frame *fr = sl->fr;
+    const umbra_sampler *smp = &fr->smp;
+    float value = smp->sample(smp, p[0], p[1], p[2]), kc[3];
+    umbra_class c;
+    umbra_lut_lookup(&fr->lut, value, &c);
+    if (!(c.sigma > 0.f)) return;
+    if (fr->lut.chroma) {
+        umbra_lut_chroma(&fr->lut, value, kc);
+        for (int ch = 0; ch < 3; ch++) L[ch] *= expf(-c.sigma * kc[ch] * len);
+    } else {
+        L[0] *= sl->light_is_nominal && fabsf(len - fr->lut.d) < 1e-6f * fr->lut.d ? 1.f - c.alpha
+                                                                                  : expf(-c.sigma * len);
+    }
+}
+
+/* The active texels of one light row on one slice take their samples
+ * (umbra_light_row); those whose segment the box clips are left to the
+ * caller. The vector kernels' light_row does the same arithmetic. */
+static void light_row(const slicer *sl, umbra_light_row *lr)
+{
+    umbra_slice_row *r = &lr->r;
+    const int nc = sl->channels;
+    int32_t keep = 0;
+    for (int32_t q = 0; q < r->n; q++) {
+        const int32_t x = r->x[q];
+        if (r->k > r->kl[q]) continue;
+        /* Light that is (almost) gone stays gone: further slices could
+         * only dim it more. Not with the blur, which brings light back. */
+        float *L = lr->L + (size_t)x * nc, p[3];
+        if (lr->fading && L[0] < UMBRA_LIGHT_GONE &&
+            (nc == 1 || (L[1] < UMBRA_LIGHT_GONE && L[2] < UMBRA_LIGHT_GONE)))
+            continue;
+        r->x[keep] = x;
+        r->kl[keep++] = r->kl[q];
+        if (row_point(sl->fr->mc, r, x, p)) light_sample(sl, L, p, sl->light_seg);
+    }
+    r->n = keep;
+}
+
+void umbra_slice_light_rows(void *ctx, int64_t task, int worker)
+{
+    slicer *sl = ctx;
+    task += sl->light_task0;
+    umbra_frame *fr = sl->fr;
+    const int32_t k = sl->k;
+    const int nc = sl->channels;
+    int64_t nsamples = 0;
+    int j1 = (int)(task + 1) * ROWS_PER_TASK;
+    if (j1 > sl->lh) j1 = sl->lh;
+    for (int j = (int)task * ROWS_PER_TASK; j < j1; j++) {
+        if (k < sl->light_act.first[j] || k > sl->light_act.last[j]) continue;
+        umbra_light_row lr = {.L = sl->L + (size_t)j * sl->lw * nc, .fading = sl->blur_var_per_slice == 0};
+        lr.r = umbra_slice_row_at(sl, &sl->light_act, j, k, sl->light_p, sl->light_du, sl->light_dv, sl->light_dk,
+                         sl->light_half, worker);
+        if (sl->light_vector) fr->simd->light_row(fr, &lr);
+        else light_row(sl, &lr);
+        sl->light_act.row[j].nactive = lr.r.n;
+        nsamples += lr.r.samples;
+        for (int32_t q = 0; q < lr.r.nclipped; q++) {
+            size_t t = (size_t)j * sl->lw + lr.r.clipped[q];
+            float len, m, p[3];
+            if (!clipped_sample(&sl->light[sl->light_rec[t]], sl->light_seg, k, &len, &m, p)) continue;
+            for (int a = 0; a < 3; a++) p[a] = p[a] < 0.f ? 0.f : p[a] > lr.r.hi[a] ? lr.r.hi[a] : p[a];
+            if (umbra_macrocell_empty(fr->mc, p)) continue;
+            nsamples++;
+            light_sample(sl, sl->L + t * nc, p, len);
+        }
+    }
+    fr->count[worker].light_samples += nsamples;
+}
+
+/* Forward scattering (Kniss et al. 2003): light spreads as it goes deeper.
+ * The spread is a diffusion, so blurs compose by adding variances: the
+ * variance owed per slice is accumulated and paid in one separable Gaussian
+ * blur once it reaches two texels^2 -- the same total spread as a blur per
+ * slice at a fraction of the cost. Only rows near the volume's footprint
+ * are blurred; elsewhere the buffer is uniform and a blur changes nothing. */
+static void blur_rows(void *ctx, int64_t task, int worker)
+{
+    slicer *sl = ctx;
+    int nc = sl->channels, r = sl->kradius, j = sl->blur_j0 + (int)task;
+    (void)worker;
+    for (int i = 0; i < sl->lw; i++)
+        for (int c = 0; c < nc; c++) {
+            float acc = 0.f, wsum = 0.f;
+            for (int q = -r; q <= r; q++) {
+                int ii = i + q;
+                if (ii < 0 || ii >= sl->lw) continue;
+                acc += sl->kernel[q + r] * sl->L[((size_t)j * sl->lw + ii) * nc + c];
+                wsum += sl->kernel[q + r];
+            }
+            sl->tmp[((size_t)j * sl->lw + i) * nc + c] = acc / wsum;
+        }
+}
+
+static void blur_cols(void *ctx, int64_t i, int worker)
+{
+    slicer *sl = ctx;
+    int nc = sl->channels, r = sl->kradius;
+    (void)worker;
+    for (int j = sl->blur_j0; j < sl->blur_j1; j++)
+        for (int c = 0; c < nc; c++) {
+            float acc = 0.f, wsum = 0.f;
+            for (int q = -r; q <= r; q++) {
+                int jj = j + q;
+                if (jj < sl->blur_j0 || jj >= sl->blur_j1) continue;
+                acc += sl->kernel[q + r] * sl->tmp[((size_t)jj * sl->lw + i) * nc + c];
+                wsum += sl->kernel[q + r];
+            }
+            sl->L[((size_t)j * sl->lw + i) * nc + c] = acc / wsum;
+        }
+}
+
+int umbra_slice_blur_light(slicer *sl, int last)
+{
+    sl->blur_var += sl->blur_var_per_slice;
+    if (sl->blur_var < 2.0 && !(last && sl->blur_var > 0)) return 0;
+    double sigma = sqrt(sl->blur_var);
+    sl->blur_var = 0;
+    sl->kradius = (int)ceil(3 * sigma);
+    free(sl->kernel);
+    sl->kernel = malloc((size_t)(2 * sl->kradius + 1) * sizeof(float));
+    if (!sl->kernel) return umbra_error_set("out of memory for the light blur");
+    for (int q = -sl->kradius; q <= sl->kradius; q++)
+        sl->kernel[q + sl->kradius] = (float)exp(-0.5 * q * q / (sigma * sigma));
+    /* Rows the light has met so far, plus the kernel's reach. */
+    int j0 = sl->lh, j1 = 0;
+    for (int j = 0; j < sl->lh; j++)
+        if (sl->light_act.first[j] <= sl->k) { if (j < j0) j0 = j; j1 = j + 1; }
+    sl->blur_j0 = j0 - sl->kradius < 0 ? 0 : j0 - sl->kradius;
+    sl->blur_j1 = j1 + sl->kradius > sl->lh ? sl->lh : j1 + sl->kradius;
+    if (sl->blur_j1 <= sl->blur_j0) return 0;
+    umbra_pool_run(sl->fr->pool, sl->blur_j1 - sl->blur_j0, blur_rows, sl);
+    umbra_pool_run(sl->fr->pool, sl->lw, blur_cols, sl);
+    return 0;
+}
