@@ -1,6 +1,7 @@
 /* helpers.c -- pieces shared by the readers of header + raw-file formats
  * (.vvd, .dat) and by the readers that rescale or orient their data. */
 #include "base/error.h"
+#include "base/mem.h"
 #include "base/sys.h"
 #include "data/volume.h"
 #include "base/files.h"
@@ -12,6 +13,8 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <libdeflate.h>
+#include <zlib.h>
 #include <sys/stat.h>
 
 char *umbra_io_sibling_path(const char *header, const char *name)
@@ -176,4 +179,107 @@ int umbra_io_blame(const char *header)
     char why[1024];
     snprintf(why, sizeof why, "%s", umbra_error());
     return umbra_error_set("'%s': %s", header, why);
+}
+
+int64_t umbra_io_volume_bytes(const char *path, const int64_t dims[3], umbra_type type)
+{
+    uint64_t n = 1;
+    if ((unsigned)type >= UMBRA_TYPE_COUNT) {
+        umbra_error_set("'%s': unsupported voxel type", path);
+        return -1;
+    }
+    for (int a = 0; a < 3; a++) {
+        if (dims[a] < 1) {
+            umbra_error_set("'%s': dimension %c is %lld; every dimension must be at least 1",
+                            path, "xyz"[a], (long long)dims[a]);
+            return -1;
+        }
+        if (!umbra_mul_u64(n, (uint64_t)dims[a], &n) || n > (uint64_t)INT64_MAX / 8) {
+            umbra_error_set("'%s': dimensions %lld x %lld x %lld are absurdly large", path,
+                            (long long)dims[0], (long long)dims[1], (long long)dims[2]);
+            return -1;
+        }
+    }
+    return (int64_t)(n * umbra_type_size(type));
+}
+
+int umbra_io_read_exact(FILE *f, const char *path, int64_t offset, void *buf, size_t n)
+{
+    if (fseeko(f, (off_t)offset, SEEK_SET) != 0)
+        return umbra_error_set("'%s': cannot seek to byte %lld", path, (long long)offset);
+    size_t got = fread(buf, 1, n, f);
+    if (got != n) {
+        if (ferror(f)) return umbra_error_set("'%s': read error: %s", path, strerror(errno));
+        return umbra_error_set("'%s' is truncated: expected %zu bytes of voxel data at byte %lld, found %zu",
+                               path, n, (long long)offset, got);
+    }
+    return 0;
+}
+
+/* zlib's inflate, for umbra_io_inflate: the exact messages of data that
+ * is not what the header says. */
+static int inflate_zlib(const char *path, const void *in, size_t in_len, void *out, size_t out_len)
+{
+    z_stream zs;
+    memset(&zs, 0, sizeof zs);
+    if (inflateInit2(&zs, 15 + 32) != Z_OK)     /* 32: detect zlib or gzip */
+        return umbra_error_set("'%s': cannot start zlib", path);
+    const unsigned char *src = in;
+    unsigned char *dst = out;
+    size_t done_in = 0, done_out = 0;
+    int rc = Z_OK;
+    /* z_stream counts in uInt: feed large buffers in chunks. */
+    while (rc == Z_OK) {
+        if (zs.avail_in == 0 && done_in < in_len) {
+            size_t chunk = in_len - done_in > (1u << 30) ? (1u << 30) : in_len - done_in;
+            zs.next_in = (unsigned char *)src + done_in;
+            zs.avail_in = (uInt)chunk;
+            done_in += chunk;
+        }
+        if (zs.avail_out == 0) {
+            if (done_out >= out_len) {
+                /* Output full: the stream must end here. */
+                unsigned char extra;
+                zs.next_out = &extra;
+                zs.avail_out = 1;
+                rc = inflate(&zs, Z_NO_FLUSH);
+                if (rc == Z_STREAM_END && zs.avail_out == 1) break;
+                inflateEnd(&zs);
+                return umbra_error_set("'%s': the compressed data holds more than the %zu bytes the header gives",
+                                       path, out_len);
+            }
+            size_t chunk = out_len - done_out > (1u << 30) ? (1u << 30) : out_len - done_out;
+            zs.next_out = dst + done_out;
+            zs.avail_out = (uInt)chunk;
+            done_out += chunk;
+        }
+        rc = inflate(&zs, Z_NO_FLUSH);
+        if (rc == Z_BUF_ERROR && zs.avail_in == 0 && done_in >= in_len) break;
+        if (rc == Z_BUF_ERROR && zs.avail_out == 0) rc = Z_OK;
+    }
+    size_t produced = done_out - zs.avail_out;
+    inflateEnd(&zs);
+    if (rc == Z_STREAM_END && produced == out_len) return 0;
+    if (rc == Z_STREAM_END || rc == Z_BUF_ERROR || rc == Z_OK)
+        return umbra_error_set("'%s': the compressed data ends after %zu of the %zu bytes the header gives",
+                               path, produced, out_len);
+    return umbra_error_set("'%s': the compressed data is corrupt (%s)", path, zs.msg ? zs.msg : "zlib error");
+}
+
+/* libdeflate inflates a whole buffer of known size 2-3x faster than
+ * zlib's stream (the bonsai's 16 MiB: see docs/NOTES.md); data it does not
+ * take whole goes to zlib, which says what is wrong with it. */
+int umbra_io_inflate(const char *path, const void *in, size_t in_len, void *out, size_t out_len)
+{
+    const unsigned char *b = in;
+    struct libdeflate_decompressor *d = libdeflate_alloc_decompressor();
+    if (d) {
+        size_t used_in = 0, got = 0;
+        const int gzip = in_len >= 2 && b[0] == 0x1f && b[1] == 0x8b;
+        enum libdeflate_result r = gzip ? libdeflate_gzip_decompress_ex(d, in, in_len, out, out_len, &used_in, &got)
+                                        : libdeflate_zlib_decompress_ex(d, in, in_len, out, out_len, &used_in, &got);
+        libdeflate_free_decompressor(d);
+        if (r == LIBDEFLATE_SUCCESS && got == out_len) return 0;
+    }
+    return inflate_zlib(path, in, in_len, out, out_len);
 }

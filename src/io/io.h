@@ -32,6 +32,20 @@ umbra_volume *umbra_read_dat(const char *path, const umbra_load_options *opt);
 
 /* 1 if the file has the DICOM "DICM" magic at byte 128, else 0. */
 int umbra_is_dicom_file(const char *path);
+int umbra_is_dicom_magic(const unsigned char *head, size_t n);
+
+/* A format umbra reads (readers.c): the table umbra_volume_load walks,
+ * ended by a row whose name is NULL. A file goes to the first reader one
+ * of whose endings its name has, else to the first whose magic accepts
+ * its first UMBRA_MAGIC_BYTES bytes (magic NULL: by name only). */
+enum { UMBRA_MAGIC_BYTES = 352 };
+typedef struct {
+    const char *name;
+    const char *const *endings;
+    int (*magic)(const unsigned char *head, size_t n);
+    umbra_volume *(*read)(const char *path, const umbra_load_options *opt);
+} umbra_reader;
+extern const umbra_reader umbra_readers[];
 
 /* Teem keeps its error messages (biff) and settings in globals: every use
  * of Teem holds this lock (nrrd.c, nrrd_write.c). */

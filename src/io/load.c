@@ -1,5 +1,6 @@
-/* load.c -- choose a reader by options and file name; shared reader
- * helpers (file sizes, exact reads, inflate). */
+/* load.c -- umbra_volume_load: the reader by options, folder, file name
+ * or first bytes (the table in readers.c), then the checks every volume
+ * passes and its statistics. */
 #include "base/mem.h"
 #include "base/files.h"
 #include "data/volume.h"
@@ -32,109 +33,6 @@ static int ends_with(const char *s, const char *suffix)
     return n >= m && !strcasecmp(s + n - m, suffix);
 }
 
-int64_t umbra_io_volume_bytes(const char *path, const int64_t dims[3], umbra_type type)
-{
-    uint64_t n = 1;
-    if ((unsigned)type >= UMBRA_TYPE_COUNT) {
-        umbra_error_set("'%s': unsupported voxel type", path);
-        return -1;
-    }
-    for (int a = 0; a < 3; a++) {
-        if (dims[a] < 1) {
-            umbra_error_set("'%s': dimension %c is %lld; every dimension must be at least 1",
-                            path, "xyz"[a], (long long)dims[a]);
-            return -1;
-        }
-        if (!umbra_mul_u64(n, (uint64_t)dims[a], &n) || n > (uint64_t)INT64_MAX / 8) {
-            umbra_error_set("'%s': dimensions %lld x %lld x %lld are absurdly large", path,
-                            (long long)dims[0], (long long)dims[1], (long long)dims[2]);
-            return -1;
-        }
-    }
-    return (int64_t)(n * umbra_type_size(type));
-}
-
-int umbra_io_read_exact(FILE *f, const char *path, int64_t offset, void *buf, size_t n)
-{
-    if (fseeko(f, (off_t)offset, SEEK_SET) != 0)
-        return umbra_error_set("'%s': cannot seek to byte %lld", path, (long long)offset);
-    size_t got = fread(buf, 1, n, f);
-    if (got != n) {
-        if (ferror(f)) return umbra_error_set("'%s': read error: %s", path, strerror(errno));
-        return umbra_error_set("'%s' is truncated: expected %zu bytes of voxel data at byte %lld, found %zu",
-                               path, n, (long long)offset, got);
-    }
-    return 0;
-}
-
-/* zlib's inflate, for umbra_io_inflate: the exact messages of data that
- * is not what the header says. */
-static int inflate_zlib(const char *path, const void *in, size_t in_len, void *out, size_t out_len)
-{
-    z_stream zs;
-    memset(&zs, 0, sizeof zs);
-    if (inflateInit2(&zs, 15 + 32) != Z_OK)     /* 32: detect zlib or gzip */
-        return umbra_error_set("'%s': cannot start zlib", path);
-    const unsigned char *src = in;
-    unsigned char *dst = out;
-    size_t done_in = 0, done_out = 0;
-    int rc = Z_OK;
-    /* z_stream counts in uInt: feed large buffers in chunks. */
-    while (rc == Z_OK) {
-        if (zs.avail_in == 0 && done_in < in_len) {
-            size_t chunk = in_len - done_in > (1u << 30) ? (1u << 30) : in_len - done_in;
-            zs.next_in = (unsigned char *)src + done_in;
-            zs.avail_in = (uInt)chunk;
-            done_in += chunk;
-        }
-        if (zs.avail_out == 0) {
-            if (done_out >= out_len) {
-                /* Output full: the stream must end here. */
-                unsigned char extra;
-                zs.next_out = &extra;
-                zs.avail_out = 1;
-                rc = inflate(&zs, Z_NO_FLUSH);
-                if (rc == Z_STREAM_END && zs.avail_out == 1) break;
-                inflateEnd(&zs);
-                return umbra_error_set("'%s': the compressed data holds more than the %zu bytes the header gives",
-                                       path, out_len);
-            }
-            size_t chunk = out_len - done_out > (1u << 30) ? (1u << 30) : out_len - done_out;
-            zs.next_out = dst + done_out;
-            zs.avail_out = (uInt)chunk;
-            done_out += chunk;
-        }
-        rc = inflate(&zs, Z_NO_FLUSH);
-        if (rc == Z_BUF_ERROR && zs.avail_in == 0 && done_in >= in_len) break;
-        if (rc == Z_BUF_ERROR && zs.avail_out == 0) rc = Z_OK;
-    }
-    size_t produced = done_out - zs.avail_out;
-    inflateEnd(&zs);
-    if (rc == Z_STREAM_END && produced == out_len) return 0;
-    if (rc == Z_STREAM_END || rc == Z_BUF_ERROR || rc == Z_OK)
-        return umbra_error_set("'%s': the compressed data ends after %zu of the %zu bytes the header gives",
-                               path, produced, out_len);
-    return umbra_error_set("'%s': the compressed data is corrupt (%s)", path, zs.msg ? zs.msg : "zlib error");
-}
-
-/* libdeflate inflates a whole buffer of known size 2-3x faster than
- * zlib's stream (the bonsai's 16 MiB: see docs/NOTES.md); data it does not
- * take whole goes to zlib, which says what is wrong with it. */
-int umbra_io_inflate(const char *path, const void *in, size_t in_len, void *out, size_t out_len)
-{
-    const unsigned char *b = in;
-    struct libdeflate_decompressor *d = libdeflate_alloc_decompressor();
-    if (d) {
-        size_t used_in = 0, got = 0;
-        const int gzip = in_len >= 2 && b[0] == 0x1f && b[1] == 0x8b;
-        enum libdeflate_result r = gzip ? libdeflate_gzip_decompress_ex(d, in, in_len, out, out_len, &used_in, &got)
-                                        : libdeflate_zlib_decompress_ex(d, in, in_len, out, out_len, &used_in, &got);
-        libdeflate_free_decompressor(d);
-        if (r == LIBDEFLATE_SUCCESS && got == out_len) return 0;
-    }
-    return inflate_zlib(path, in, in_len, out, out_len);
-}
-
 /* The first bytes of a file say what some formats are (files named
  * without a known extension, e.g. DICOM slices named by number). */
 static int sniff(const char *path, unsigned char *buf, size_t cap)
@@ -151,7 +49,33 @@ static int sniff(const char *path, unsigned char *buf, size_t cap)
 int umbra_is_dicom_file(const char *path)
 {
     unsigned char b[132];
-    return sniff(path, b, sizeof b) == 132 && !memcmp(b + 128, "DICM", 4);
+    return umbra_is_dicom_magic(b, (size_t)sniff(path, b, sizeof b));
+}
+
+/* The reader of a file: by its name's ending, else by its first bytes;
+ * NULL with a message when no reader takes it. */
+static const umbra_reader *reader_for(const char *path)
+{
+    for (const umbra_reader *rd = umbra_readers; rd->name; rd++)
+        for (const char *const *e = rd->endings; e && *e; e++)
+            if (ends_with(path, *e)) return rd;
+    if (ends_with(path, ".raw")) {
+        umbra_error_set("'%s' is a headerless raw file: give its layout with --raw NX,NY,NZ,TYPE", path);
+        return NULL;
+    }
+    if (umbra_file_size(path) < 0) return NULL;
+    unsigned char head[UMBRA_MAGIC_BYTES];
+    size_t n = (size_t)sniff(path, head, sizeof head);
+    for (const umbra_reader *rd = umbra_readers; rd->name; rd++)
+        if (rd->magic && rd->magic(head, n)) return rd;
+    char known[512] = "";
+    size_t len = 0;
+    for (const umbra_reader *rd = umbra_readers; rd->name; rd++)
+        for (const char *const *e = rd->endings; e && *e; e++)
+            len += (size_t)snprintf(known + len, len < sizeof known ? sizeof known - len : 0, "%s ", *e);
+    umbra_error_set("'%s': unknown volume format (umbra reads %sfiles, DICOM files and folders, TIFF folders, "
+                    "and raw with --raw)", path, known);
+    return NULL;
 }
 
 /* DICOM files directly in a folder (by extension or magic). */
@@ -218,37 +142,10 @@ umbra_volume *umbra_volume_load(const char *path, const umbra_load_options *opt)
         int tiffs = umbra_tiff_folder_count(path);
         if (tiffs > 0 && tiffs > dicom_folder_count(path)) vol = umbra_read_tiff(path, opt);
         else vol = umbra_read_dicom(path, opt);
-    }
-    else if (ends_with(path, ".nrrd") || ends_with(path, ".nhdr")) vol = umbra_read_nrrd(path, opt);
-    else if (ends_with(path, ".mhd") || ends_with(path, ".mha")) vol = umbra_read_mhd(path, opt);
-    else if (ends_with(path, ".nii") || ends_with(path, ".nii.gz") || ends_with(path, ".hdr") ||
-             ends_with(path, ".hdr.gz") || ends_with(path, ".img") || ends_with(path, ".img.gz"))
-        vol = umbra_read_nifti(path, opt);
-    else if (ends_with(path, ".vti")) vol = umbra_read_vti(path, opt);
-    else if (ends_with(path, ".vtk")) vol = umbra_read_vtk(path, opt);
-    else if (ends_with(path, ".tif") || ends_with(path, ".tiff")) vol = umbra_read_tiff(path, opt);
-    else if (ends_with(path, ".vvd")) vol = umbra_read_vvd(path, opt);
-    else if (ends_with(path, ".dat")) vol = umbra_read_dat(path, opt);
-    else if (ends_with(path, ".dcm") || ends_with(path, ".dicom") || ends_with(path, ".ima") ||
-             umbra_is_dicom_file(path))
-        vol = umbra_read_dicom(path, opt);
-    else if (ends_with(path, ".raw")) {
-        umbra_error_set("'%s' is a headerless raw file: give its layout with --raw NX,NY,NZ,TYPE", path);
-        return NULL;
     } else {
-        if (umbra_file_size(path) < 0) return NULL;
-        unsigned char b[352];
-        int n = sniff(path, b, sizeof b);
-        if (n >= 4 && (!memcmp(b, "II*\0", 4) || !memcmp(b, "MM\0*", 4))) vol = umbra_read_tiff(path, opt);
-        else if (n >= 14 && !memcmp(b, "# vtk DataFile", 14)) vol = umbra_read_vtk(path, opt);
-        else if (n >= 348 && (!memcmp(b + 344, "n+1\0", 4) || !memcmp(b + 4, "n+2\0", 4)))
-            vol = umbra_read_nifti(path, opt);
-        else {
-            umbra_error_set("'%s': unknown volume format (umbra reads .nrrd, .nhdr, .mhd, .mha, .nii, .nii.gz, "
-                            ".hdr/.img, .vti, .vtk, .tif, .tiff, .vvd, .dat, DICOM files and folders, "
-                            "and raw with --raw)", path);
-            return NULL;
-        }
+        const umbra_reader *rd = reader_for(path);
+        if (!rd) return NULL;
+        vol = rd->read(path, opt);
     }
     if (!vol) return NULL;
     for (int a = 0; a < 3; a++) {
