@@ -1066,6 +1066,16 @@ static int light_buffer_setup(slicer *sl, int32_t nslices)
     if (texels > INT32_MAX) return umbra_error_set("a light buffer of %d x %d texels is too large", sl->lw, sl->lh);
     uint64_t bytes = (uint64_t)texels * (sizeof(slice_ray) + sizeof(int32_t) + 2 * sl->channels * sizeof(float));
     if (umbra_check_alloc(bytes, "the light buffer")) return -1;
+    /* Everything the slicer allocates, counted together (each array is
+     * also checked alone): the light buffer's records and light, the eye
+     * rays' records, both event lists at their capacity (SLICE_RUNS runs
+     * a ray). Only the records of rays that meet a non-empty cell and the
+     * events placed are touched (docs/NOTES.md, "What a half-angle frame
+     * holds"), but a dense volume touches nearly all of it. */
+    const uint64_t npix = (uint64_t)sl->img->width * sl->img->height, event = sizeof(slice_event) + 2 * sizeof(int32_t);
+    const uint64_t eye = sizeof(slice_ray) + sizeof(slice_hot) + sizeof(slice_uv) + sizeof(int32_t);
+    const uint64_t total = bytes + (uint64_t)texels * SLICE_RUNS * event + npix * (eye + SLICE_RUNS * event);
+    if (umbra_check_alloc(total, "half-angle slicing's light buffer, ray records and event lists")) return -1;
     umbra_scratch *sc = fr->scratch;
     const char *what = "the light buffer";
     sl->L = umbra_scratch_get(sc, S_L, texels * sl->channels * sizeof(float), what);
