@@ -107,6 +107,26 @@ static void test_spacing_scales(void)
         printf("%-20s %2d of 48 rendered\n", what, n);
         if (sp[i] >= 1e-20 && sp[i] <= 1e20) CHECK(n == 48, "%s: only %d of 48 renders worked", what, n);
     }
+    /* Rendered at another scale, the image is the same up to rounding
+     * (isotropic shading: Phong's gradient magnitudes, in data units per
+     * world unit, are squared in float and over- or underflow at these
+     * scales, so its normals are lost there). */
+    const double same[] = {1e-30, 1e-20, 1e20, 1e30};
+    o.shading = UMBRA_SHADING_ISOTROPIC;
+    for (int m = 0; m < 4; m++) {
+        o.shadows = (umbra_shadows)m;
+        for (int a = 0; a < 3; a++) v->spacing[a] = 1;
+        umbra_image *ref = render(v, tf, &o, NULL);
+        for (size_t i = 0; i < sizeof same / sizeof same[0]; i++) {
+            for (int a = 0; a < 3; a++) v->spacing[a] = same[i];
+            umbra_image *img = render(v, tf, &o, NULL);
+            double d = rel_rmse(img, ref);
+            CHECK(d < 1e-3, "%s, spacing %g: %g relative RMSE from the image at spacing 1", umbra_shadows_name(o.shadows),
+                  same[i], d);
+            umbra_image_free(img);
+        }
+        umbra_image_free(ref);
+    }
     umbra_tf_free(tf);
     umbra_volume_free(v);
 }
