@@ -1,13 +1,19 @@
 /* image.c -- framebuffers and their output: PNG (libpng, 8-bit sRGB) and
- * PFM (linear float), always through a temporary file and a rename. */
+ * PFM (linear float), always through a temporary file and a rename (the
+ * one writer of every output: images, scenes, NRRD). */
 #define _GNU_SOURCE
 #include "internal.h"
 
+#include <ctype.h>
+#include <dirent.h>
 #include <errno.h>
+#include <fcntl.h>
+#include <limits.h>
 #include <math.h>
 #include <png.h>
 #include <pthread.h>
 #include <setjmp.h>
+#include <signal.h>   /* kill: is a temporary file's writer alive */
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
@@ -43,9 +49,15 @@ void umbra_image_free(umbra_image *img)
     free(img);
 }
 
-/* ---- temporary files, removed on failure (and by signal handlers) ---- */
+/* ---- temporary files, removed on failure (and by signal handlers) ----
+ *
+ * An output is written to TARGET.tmp-PID-XXXXXX beside its target and
+ * renamed over it, so that it is replaced whole or not at all. That is
+ * only right for a regular file (or a name that does not exist yet): a
+ * symlink is followed and its target written (the link stays), and a
+ * folder, FIFO, socket or device is refused, never replaced by a file. */
 
-enum { MAX_OPEN_TMP = 16 };
+enum { MAX_OPEN_TMP = 16, MAX_LINKS = 40 };
 static char *open_tmp[MAX_OPEN_TMP];
 static pthread_mutex_t tmp_mu = PTHREAD_MUTEX_INITIALIZER;
 
@@ -66,48 +78,181 @@ void umbra_atomic_cleanup_all(void)
         if (open_tmp[i]) unlink(open_tmp[i]);
 }
 
+/* dir part of path ("." if none), malloc'd. */
+static char *dir_of(const char *path)
+{
+    const char *slash = strrchr(path, '/');
+    if (!slash) return strdup(".");
+    if (slash == path) return strdup("/");
+    return strndup(path, (size_t)(slash - path));
+}
+
+/* The contents of symlink path, malloc'd (NULL with errno set). */
+static char *read_link(const char *path)
+{
+    for (size_t cap = 256; cap <= (1u << 20); cap *= 2) {
+        char *buf = malloc(cap);
+        if (!buf) return NULL;
+        ssize_t n = readlink(path, buf, cap);
+        if (n < 0) { free(buf); return NULL; }
+        if ((size_t)n < cap) { buf[n] = '\0'; return buf; }
+        free(buf);
+    }
+    errno = ENAMETOOLONG;
+    return NULL;
+}
+
+/* The file that writing to path means: path, or the end of its chain of
+ * symlinks (which need not exist yet). Malloc'd; NULL with the error set. */
+static char *resolve_target(const char *path)
+{
+    char *cur = strdup(path);
+    for (int hops = 0; cur; hops++) {
+        struct stat st;
+        if (lstat(cur, &st) != 0 || !S_ISLNK(st.st_mode)) return cur;
+        if (hops == MAX_LINKS) { errno = ELOOP; break; }
+        char *link = read_link(cur);
+        if (!link) break;
+        char *next = link;
+        if (link[0] != '/') {
+            char *dir = dir_of(cur);
+            size_t n = dir ? strlen(dir) + strlen(link) + 2 : 0;
+            next = dir ? malloc(n) : NULL;
+            if (next) snprintf(next, n, "%s/%s", dir, link);
+            free(dir);
+            free(link);
+            if (!next) break;
+        }
+        free(cur);
+        cur = next;
+    }
+    umbra_error_set("cannot write '%s': %s", path, strerror(errno ? errno : ENOMEM));
+    free(cur);
+    return NULL;
+}
+
+static const char *file_kind(mode_t m)
+{
+    return S_ISDIR(m) ? "a folder" : S_ISFIFO(m) ? "a FIFO" : S_ISCHR(m) ? "a character device"
+         : S_ISBLK(m) ? "a block device" : S_ISSOCK(m) ? "a socket" : "not a regular file";
+}
+
+/* 0 if target may be replaced: a regular file, or nothing (yet). */
+static int check_replaceable(const char *path, const char *target)
+{
+    struct stat st;
+    if (stat(target, &st) != 0 || S_ISREG(st.st_mode)) return 0;   /* creating it will say why not */
+    if (strcmp(path, target))
+        return umbra_error_set("cannot write '%s': its target '%s' is %s, and umbra only writes "
+                               "regular files", path, target, file_kind(st.st_mode));
+    return umbra_error_set("cannot write '%s': it is %s, and umbra only writes regular files",
+                           path, file_kind(st.st_mode));
+}
+
+/* A name base.tmp-PID-XXXXXX (mkstemp's six letters and digits): the pid
+ * of the writer that made it, or 0 if the name is not one of ours. */
+static long tmp_owner(const char *name, const char *base)
+{
+    size_t nb = strlen(base);
+    if (strncmp(name, base, nb) || strncmp(name + nb, ".tmp-", 5)) return 0;
+    const char *p = name + nb + 5, *digits = p;
+    long pid = 0;
+    while (*p >= '0' && *p <= '9' && p - digits < 10) pid = pid * 10 + (*p++ - '0');
+    if (p == digits || *p != '-') return 0;
+    for (int i = 1; i <= 6; i++)
+        if (!isalnum((unsigned char)p[i])) return 0;
+    return p[7] == '\0' ? pid : 0;
+}
+
+/* Remove the temporary files that writers of target killed before they
+ * could (SIGKILL, a crash) left behind: only names of our own pattern,
+ * regular files of this user, whose writer's pid is no longer alive. */
+static void remove_stale_tmps(const char *target)
+{
+    char *dir = dir_of(target);
+    const char *slash = strrchr(target, '/'), *base = slash ? slash + 1 : target;
+    DIR *d = dir ? opendir(dir) : NULL;
+    struct dirent *e;
+    while (d && (e = readdir(d))) {
+        long pid = tmp_owner(e->d_name, base);
+        if (pid <= 0 || pid == (long)getpid() || pid > INT_MAX) continue;
+        if (kill((pid_t)pid, 0) == 0 || errno != ESRCH) continue;     /* alive (or not ours to ask) */
+        struct stat st;
+        if (fstatat(dirfd(d), e->d_name, &st, AT_SYMLINK_NOFOLLOW) == 0 && S_ISREG(st.st_mode) &&
+            st.st_uid == geteuid())
+            unlinkat(dirfd(d), e->d_name, 0);
+    }
+    if (d) closedir(d);
+    free(dir);
+}
+
+/* Create target.tmp-PID-XXXXXX, registered for the signal handlers
+ * before it exists: a signal may arrive on any thread at any moment, and
+ * unlinking a name with this pid in it that does not exist (yet, or any
+ * more) is harmless, as no other process makes such names. */
+static int create_tmp(umbra_atomic_file *af)
+{
+    size_t n = strlen(af->target) + 40;
+    if (!(af->tmp = malloc(n))) return umbra_error_set("out of memory");
+    snprintf(af->tmp, n, "%s.tmp-%ld-XXXXXX", af->target, (long)getpid());
+    tmp_register(af->tmp, 1);
+    int fd = mkstemp(af->tmp);
+    int err = errno;
+    if (fd < 0) {
+        tmp_register(af->tmp, 0);
+        free(af->tmp);
+        af->tmp = NULL;
+        return umbra_error_set("cannot write '%s': %s", af->path, strerror(err));
+    }
+    return fd;
+}
+
 int umbra_atomic_open(umbra_atomic_file *af, const char *path)
 {
     memset(af, 0, sizeof *af);
-    size_t n = strlen(path) + 16;
-    af->tmp = malloc(n);
-    af->path = strdup(path);
-    if (!af->tmp || !af->path) { free(af->tmp); free(af->path); return umbra_error_set("out of memory"); }
-    snprintf(af->tmp, n, "%s.tmp-XXXXXX", path);
-    int fd = mkstemp(af->tmp);
-    if (fd < 0) {
-        umbra_error_set("cannot write '%s': %s", path, strerror(errno));
-        free(af->tmp); free(af->path);
+    if (!(af->path = strdup(path))) return umbra_error_set("out of memory");
+    if (!(af->target = resolve_target(path)) || check_replaceable(path, af->target)) {
+        umbra_atomic_abort(af);
         return -1;
     }
-    tmp_register(af->tmp, 1);
+    remove_stale_tmps(af->target);
+    int fd = create_tmp(af);
+    if (fd < 0) { umbra_atomic_abort(af); return -1; }
     /* mkstemp makes the file private; give it the mode a new file would
      * have (or the mode of the file it replaces). */
     struct stat st;
     mode_t mask = umask(0);
     umask(mask);
-    fchmod(fd, stat(path, &st) == 0 ? (st.st_mode & 07777) : (0666 & ~mask));
+    fchmod(fd, stat(af->target, &st) == 0 ? (st.st_mode & 07777) : (0666 & ~mask));
     af->f = fdopen(fd, "wb");
     if (!af->f) {
+        int err = errno;
         close(fd);
         umbra_atomic_abort(af);
-        return umbra_error_set("cannot write '%s': %s", path, strerror(errno));
+        return umbra_error_set("cannot write '%s': %s", path, strerror(err));
     }
     return 0;
+}
+
+static void atomic_free(umbra_atomic_file *af)
+{
+    free(af->tmp);
+    free(af->target);
+    free(af->path);
+    memset(af, 0, sizeof *af);
 }
 
 void umbra_atomic_abort(umbra_atomic_file *af)
 {
     if (af->f) fclose(af->f);
     if (af->tmp) { unlink(af->tmp); tmp_register(af->tmp, 0); }
-    free(af->tmp);
-    free(af->path);
-    memset(af, 0, sizeof *af);
+    atomic_free(af);
 }
 
 int umbra_atomic_commit(umbra_atomic_file *af)
 {
     int bad = ferror(af->f);
+    errno = 0;
     if (fflush(af->f) != 0) bad = 1;
     if (fsync(fileno(af->f)) != 0 && errno != EINVAL) bad = 1;
     if (fclose(af->f) != 0) bad = 1;
@@ -117,15 +262,16 @@ int umbra_atomic_commit(umbra_atomic_file *af)
         umbra_atomic_abort(af);
         return -1;
     }
-    if (rename(af->tmp, af->path) != 0) {
-        umbra_error_set("cannot replace '%s': %s", af->path, strerror(errno));
+    /* What was a regular file when the write began may not be one now. */
+    if (check_replaceable(af->path, af->target)) { umbra_atomic_abort(af); return -1; }
+    int moved = rename(af->tmp, af->target) == 0, err = errno;
+    if (moved) tmp_register(af->tmp, 0);
+    if (!moved) {
+        umbra_error_set("cannot replace '%s': %s", af->path, strerror(err));
         umbra_atomic_abort(af);
         return -1;
     }
-    tmp_register(af->tmp, 0);
-    free(af->tmp);
-    free(af->path);
-    memset(af, 0, sizeof *af);
+    atomic_free(af);
     return 0;
 }
 

@@ -19,8 +19,14 @@ static inline void v3_cross(const double a[3], const double b[3], double o[3])
 double v3_normalize(double a[3]);       /* returns the old length */
 
 /* ---- memory ---- */
-/* Bytes of memory the machine has available (MemAvailable), or 0 if unknown. */
+/* Bytes of memory this process may still allocate, or 0 if unknown: the
+ * least of MemAvailable, the room under ulimit -v and -d, and the room
+ * under the cgroup memory limits (v1 and v2) above this process. */
 uint64_t umbra_mem_available(void);
+/* The room under the cgroup memory limits of the cgroups listed in
+ * self_cgroup (a /proc/PID/cgroup file) with the cgroup file systems
+ * mounted under root (/sys/fs/cgroup); UINT64_MAX if none limits it. */
+uint64_t umbra_cgroup_headroom(const char *self_cgroup, const char *root);
 /* Fails with a message naming 'what' if bytes cannot sensibly be allocated. */
 int umbra_check_alloc(uint64_t bytes, const char *what);
 /* a*b with overflow check; returns 0 on overflow. */
@@ -89,8 +95,11 @@ void umbra_scratch_free(umbra_scratch *s);
 /* Read a whole file into a malloc'd buffer (plus a NUL byte). limit: refuse
  * files larger than this (0 = no limit beyond memory). */
 int umbra_read_file(const char *path, uint64_t limit, char **data, size_t *len);
-/* Open path.tmp-XXXXXX beside path for writing; commit renames it. */
-typedef struct { FILE *f; char *tmp; char *path; } umbra_atomic_file;
+/* Write path whole or not at all: open writes target.tmp-PID-XXXXXX beside
+ * the target (path, or where its symlinks lead), commit renames it over
+ * the target. Only a regular file or a new name is written: a folder,
+ * FIFO, socket or device is refused with a message. */
+typedef struct { FILE *f; char *tmp; char *path; char *target; } umbra_atomic_file;
 int umbra_atomic_open(umbra_atomic_file *af, const char *path);
 int umbra_atomic_commit(umbra_atomic_file *af);   /* closes, renames */
 void umbra_atomic_abort(umbra_atomic_file *af);   /* closes, removes tmp */

@@ -5,6 +5,7 @@
 #define _DEFAULT_SOURCE
 #include "scene.h"
 #include "umbra.h"
+#include "internal.h"   /* umbra_atomic_* */
 
 #include <cjson/cJSON.h>
 #include <errno.h>
@@ -64,27 +65,52 @@ static char *resolve(const char *dir, const char *rel)
     return out;
 }
 
-/* A JSON value as one command-line token: numbers exactly, arrays of
- * numbers comma-joined ("size" as WxH). */
-static int value_token(const char *key, const cJSON *v, char *buf, size_t n)
+/* A growing string (NULL after a failed allocation). */
+typedef struct { char *s; size_t len, cap; } strbuf;
+
+static void sb_add(strbuf *b, const char *t)
 {
-    if (cJSON_IsNumber(v)) { snprintf(buf, n, "%.17g", v->valuedouble); return 0; }
-    if (cJSON_IsString(v)) { snprintf(buf, n, "%s", v->valuestring); return 0; }
-    if (cJSON_IsArray(v)) {
-        size_t used = 0;
-        int i = 0;
-        const cJSON *e;
-        cJSON_ArrayForEach(e, v) {
-            if (!cJSON_IsNumber(e)) return -1;
-            const char *sep = i == 0 ? "" : !strcmp(key, "size") ? "x" : ",";
-            int w = snprintf(buf + used, n - used, "%s%.17g", sep, e->valuedouble);
-            if (w < 0 || (size_t)w >= n - used) return -1;
-            used += (size_t)w;
-            i++;
-        }
-        return i ? 0 : -1;
+    size_t n = strlen(t);
+    if (b->len + n + 1 > b->cap) {
+        size_t cap = (b->len + n + 1) * 2;
+        char *s = b->s ? realloc(b->s, cap) : malloc(cap);
+        if (!s) { free(b->s); b->s = NULL; b->len = b->cap = 0; return; }
+        b->s = s;
+        b->cap = cap;
     }
-    return -1;
+    memcpy(b->s + b->len, t, n + 1);
+    b->len += n;
+}
+
+/* A JSON value as one command-line token, malloc'd, whole whatever its
+ * length: numbers exactly, arrays of numbers comma-joined ("size" as WxH).
+ * NULL: *bad says why (1: not a number, string or list of numbers; 2: a
+ * number out of a double's range, which cJSON reads as inf). */
+static char *value_token(const char *key, const cJSON *v, int *bad)
+{
+    char num[32];
+    *bad = 1;
+    if (cJSON_IsString(v)) return strdup(v->valuestring);
+    if (cJSON_IsNumber(v)) {
+        if (!isfinite(v->valuedouble)) { *bad = 2; return NULL; }
+        snprintf(num, sizeof num, "%.17g", v->valuedouble);
+        return strdup(num);
+    }
+    if (!cJSON_IsArray(v) || !cJSON_GetArraySize(v)) return NULL;
+    strbuf b = {0};
+    int i = 0;
+    const cJSON *e;
+    cJSON_ArrayForEach(e, v) {
+        if (!cJSON_IsNumber(e) || !isfinite(e->valuedouble)) {
+            *bad = cJSON_IsNumber(e) ? 2 : 1;
+            free(b.s);
+            return NULL;
+        }
+        snprintf(num, sizeof num, "%s%.17g", i++ == 0 ? "" : !strcmp(key, "size") ? "x" : ",", e->valuedouble);
+        sb_add(&b, num);
+    }
+    *bad = 0;
+    return b.s;
 }
 
 int scene_expand(const char *path, scene_args *out, char *err, size_t errlen)
@@ -113,8 +139,8 @@ int scene_expand(const char *path, scene_args *out, char *err, size_t errlen)
         snprintf(err, errlen, "scene '%s' is not a JSON object", path);
         return -1;
     }
-    char dir[PATH_MAX];
-    snprintf(dir, sizeof dir, "%s", path);
+    char *dir = strdup(path);
+    if (!dir) { cJSON_Delete(root); snprintf(err, errlen, "out of memory reading '%s'", path); return -1; }
     char *slash = strrchr(dir, '/');
     if (slash) *slash = '\0'; else dir[0] = '\0';
 
@@ -122,24 +148,31 @@ int scene_expand(const char *path, scene_args *out, char *err, size_t errlen)
     const cJSON *item;
     cJSON_ArrayForEach(item, root) {
         const char *key = item->string;
-        char tok[4096], opt[128];
+        char *tok = NULL, *opt = NULL;
         if (!strcmp(key, "scene") || !strcmp(key, "save-scene")) {
             snprintf(err, errlen, "scene '%s': \"%s\" cannot be set inside a scene", path, key);
             rc = -1;
             break;
         }
-        snprintf(opt, sizeof opt, "--%s", key);
+        size_t nopt = strlen(key) + 3;
+        if (!(opt = malloc(nopt))) { rc = -1; break; }
+        snprintf(opt, nopt, "--%s", key);
         if (in_list(flags, key)) {
             if (!cJSON_IsBool(item)) {
                 snprintf(err, errlen, "scene '%s': \"%s\" must be true or false", path, key);
                 rc = -1;
-                break;
+            } else if (cJSON_IsTrue(item) && scene_args_push(out, opt)) {
+                rc = -1;
             }
-            if (cJSON_IsTrue(item) && scene_args_push(out, opt)) rc = -1;
+            free(opt);
+            if (rc) break;
             continue;
         }
-        if (value_token(key, item, tok, sizeof tok)) {
-            snprintf(err, errlen, "scene '%s': \"%s\" must be a number, a string or a list of numbers", path, key);
+        int bad;
+        if (!(tok = value_token(key, item, &bad))) {
+            if (bad == 2) snprintf(err, errlen, "scene '%s': a number of \"%s\" is out of range", path, key);
+            else if (bad) snprintf(err, errlen, "scene '%s': \"%s\" must be a number, a string or a list of numbers", path, key);
+            free(opt);
             rc = -1;
             break;
         }
@@ -147,12 +180,18 @@ int scene_expand(const char *path, scene_args *out, char *err, size_t errlen)
         int is_path = in_list(path_keys, key) ||
                       (!strcmp(key, "tf") && (strchr(tok, '/') || strchr(tok, '.')));
         char *value = is_path ? resolve(dir, tok) : strdup(tok);
-        if (!value) { rc = -1; break; }
-        if (!strcmp(key, "input")) rc = scene_args_push(out, value);
-        else if (scene_args_push(out, opt) || scene_args_push(out, value)) rc = -1;
+        if (value) {
+            if (!strcmp(key, "input")) rc = scene_args_push(out, value);
+            else if (scene_args_push(out, opt) || scene_args_push(out, value)) rc = -1;
+        } else {
+            rc = -1;
+        }
         free(value);
+        free(tok);
+        free(opt);
         if (rc) break;
     }
+    free(dir);
     cJSON_Delete(root);
     if (rc && !err[0]) snprintf(err, errlen, "out of memory reading scene '%s'", path);
     return rc;
@@ -163,12 +202,13 @@ static char *absolute(const char *p)
     char *r = realpath(p, NULL);
     if (r) return r;
     /* A file that does not exist yet (the output): its folder's real path. */
-    char buf[PATH_MAX], *slash;
-    snprintf(buf, sizeof buf, "%s", p);
+    char *buf = strdup(p), *slash;
+    if (!buf) return NULL;
     slash = strrchr(buf, '/');
-    const char *name = slash ? slash + 1 : p;
+    const char *name = slash ? p + (slash - buf) + 1 : p;
     if (slash) *slash = '\0';
     char *d = realpath(slash ? (buf[0] ? buf : "/") : ".", NULL);
+    free(buf);
     if (!d) return strdup(p);
     size_t n = strlen(d) + strlen(name) + 2;
     char *out = malloc(n);
@@ -189,7 +229,7 @@ static cJSON *token_json(const char *key, const char *v)
         const char *p = v;
         for (;;) {
             double x = strtod(p, &end);
-            if (end == p) { cJSON_Delete(arr); return cJSON_CreateString(v); }
+            if (end == p || !isfinite(x)) { cJSON_Delete(arr); return cJSON_CreateString(v); }
             cJSON_AddItemToArray(arr, cJSON_CreateNumber(x));
             if (*end == '\0') return arr;
             if (strncmp(end, sep, 1) != 0) { cJSON_Delete(arr); return cJSON_CreateString(v); }
@@ -227,17 +267,17 @@ int scene_save(const char *path, int argc, char **argv, char *err, size_t errlen
     char *text = cJSON_Print(root);
     cJSON_Delete(root);
     if (!text) { snprintf(err, errlen, "out of memory writing scene '%s'", path); return -1; }
-    /* Written beside its final name and renamed, like the images. */
-    char tmp[PATH_MAX];
-    snprintf(tmp, sizeof tmp, "%s.tmp", path);
-    FILE *f = fopen(tmp, "wb");
-    int ok = f && fputs(text, f) >= 0 && fputc('\n', f) != EOF;
-    if (f && fclose(f) != 0) ok = 0;
-    free(text);
-    if (!ok || rename(tmp, path) != 0) {
-        snprintf(err, errlen, "cannot write scene '%s': %s", path, strerror(errno));
-        remove(tmp);
-        return -1;
+    /* Through the writer of the images: whole or not at all, regular files only. */
+    umbra_atomic_file af;
+    int rc = umbra_atomic_open(&af, path);
+    if (!rc && (fputs(text, af.f) < 0 || fputc('\n', af.f) == EOF)) {
+        umbra_error_set("cannot write '%s': %s", path, strerror(errno ? errno : EIO));
+        umbra_atomic_abort(&af);
+        rc = -1;
+    } else if (!rc) {
+        rc = umbra_atomic_commit(&af);
     }
-    return 0;
+    free(text);
+    if (rc) snprintf(err, errlen, "--save-scene: %s", umbra_error());
+    return rc ? -1 : 0;
 }
