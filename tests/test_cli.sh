@@ -114,9 +114,15 @@ for view in 0,-30 90,60 180,-30 180,60 270,0; do
 done
 
 # Interrupted renders leave no partial output and keep an existing file intact.
+# A shell starts a background job with SIGINT ignored, and umbra keeps an
+# inherited SIG_IGN: dfl, run as a background job (it execs), starts it
+# with the default actions instead.
+dfl() { exec python3 -c 'import os, signal, sys
+for s in (signal.SIGINT, signal.SIGQUIT, signal.SIGTERM, signal.SIGHUP): signal.signal(s, signal.SIG_DFL)
+os.execv(sys.argv[1], sys.argv[1:])' "$@"; }
 for sig in INT TERM; do
   cp "$tmp/keep.png" "$tmp/sig.png"
-  "$umbra" render "$tmp/v.raw" $r -o "$tmp/sig.png" --size 3000x3000 --shadows raymarch --step 0.01 --quiet &
+  dfl "$umbra" render "$tmp/v.raw" $r -o "$tmp/sig.png" --size 3000x3000 --shadows raymarch --step 0.01 --quiet &
   pid=$!
   sleep 1
   kill -$sig $pid

@@ -7,7 +7,9 @@
 #include "view.h"
 
 #include <errno.h>
+#include <float.h>
 #include <stdarg.h>
+#include <stdint.h>
 #include <math.h>
 #include <signal.h>
 #include <stdio.h>
@@ -107,11 +109,22 @@ static const char *usage_text =
 "  keys s shadows, m shading, t TF preset, p screenshot (umbra-view-NNN.png), r reset,\n"
 "  h help, q/Esc quit; drag the opacity points in the TF strip at the bottom\n"
 "\n"
+"Output files (images, --save-scene, convert): written whole or not at all, to\n"
+"NAME.tmp-PID-XXXXXX beside NAME and renamed over it; an interrupted umbra removes it,\n"
+"and one left by a killed umbra (whose PID is gone) is removed by the next umbra that\n"
+"writes NAME. A symlink is followed: its target is written and the link kept. Only\n"
+"regular files are written: a FIFO, device, socket or folder as the output is refused.\n"
+"\n"
+"Numbers: every value is read whole and must be a finite number within its option's\n"
+"range; one that overflows (or is inf or nan) is refused.\n"
+"\n"
 "Limits: images up to 32768 pixels a side; a volume or image that would not fit in\n"
-"the available memory is refused before anything is allocated; steps below 0.001\n"
-"voxels and more than 10 million half-angle slices are refused. A file whose data\n"
-"cannot hold what its header claims (raw data shorter than the volume, text with\n"
-"fewer values, compressed data beyond zlib's 1032:1) is refused before allocation.\n"
+"the available memory (the least of MemAvailable, the room under ulimit -v and -d,\n"
+"and the room under the cgroup's memory limit) is refused before anything is\n"
+"allocated; steps below 0.001 voxels and more than 10 million half-angle slices are\n"
+"refused. A file whose data cannot hold what its header claims (raw data shorter\n"
+"than the volume, text with fewer values, compressed data beyond zlib's 1032:1) is\n"
+"refused before allocation.\n"
 "DICOM is decoded by GDCM in a child process limited to 1 GiB plus 32 times the\n"
 "series' bytes of memory.\n";
 
@@ -134,40 +147,115 @@ static int fail(const char *fmt, ...)
     return 1;
 }
 
+/* Every signal whose default action ends the process and that a handler
+ * may catch (not the faults, which belong to the sanitizers): the
+ * temporary output file is removed first, then the signal kills as it
+ * would have. */
+static const int fatal_signals[] = {
+    SIGHUP, SIGINT, SIGQUIT, SIGTERM, SIGUSR1, SIGUSR2, SIGALRM, SIGPIPE, SIGVTALRM, SIGPROF,
+    SIGXCPU, SIGXFSZ,
+#ifdef SIGPWR
+    SIGPWR,
+#endif
+#ifdef SIGSTKFLT
+    SIGSTKFLT,
+#endif
+#ifdef SIGPOLL
+    SIGPOLL,
+#endif
+};
+
 static void on_signal(int sig)
 {
     umbra_atomic_cleanup_all();
     signal(sig, SIG_DFL);
-    raise(sig);
+    raise(sig);       /* delivered, by the default action, when the handler returns */
+}
+
+/* A signal ignored by whoever started umbra (nohup, a shell's background
+ * job) stays ignored. */
+static void catch_fatal_signals(void)
+{
+    for (size_t i = 0; i < sizeof fatal_signals / sizeof fatal_signals[0]; i++) {
+        struct sigaction old, sa;
+        if (sigaction(fatal_signals[i], NULL, &old) != 0 || old.sa_handler == SIG_IGN) continue;
+        memset(&sa, 0, sizeof sa);
+        sa.sa_handler = on_signal;
+        sigfillset(&sa.sa_mask);
+        sigaction(fatal_signals[i], &sa, NULL);
+    }
 }
 
 /* ---- argument parsing ---- */
 
+/* Numbers are read whole: no copy into a fixed buffer that could cut a
+ * long argument, no value that overflows (inf, or beyond a double's range)
+ * or is not a number, and each option's range is checked by its caller. */
+
+enum { NUM_OK, NUM_NONE, NUM_RANGE, NUM_INFINITE };
+
+/* One number at s, ending at *end: NUM_OK, NUM_NONE if there is none,
+ * NUM_RANGE if it overflows (or underflows) a double, NUM_INFINITE for inf
+ * and nan. */
+static int scan_double(const char *s, char **end, double *out)
+{
+    errno = 0;
+    double v = strtod(s, end);
+    if (*end == s) return NUM_NONE;
+    if (errno == ERANGE) return NUM_RANGE;
+    if (!isfinite(v)) return NUM_INFINITE;
+    *out = v;
+    return NUM_OK;
+}
+
+static const char *const num_problem[] = {"", "", "is out of range", "is not a finite number"};
+
 static int parse_number(const char *opt, const char *s, double *out)
 {
     char *end;
-    errno = 0;
-    double v = strtod(s, &end);
-    if (end == s || *end != '\0' || errno == ERANGE || !isfinite(v))
-        return fail("%s expects a number, not '%s'", opt, s);
-    *out = v;
-    return 0;
+    double v;
+    int st = scan_double(s, &end, &v);
+    if (st == NUM_OK && *end == '\0') { *out = v; return 0; }
+    if (st != NUM_NONE && *end == '\0') return fail("%s: '%s' %s", opt, s, num_problem[st]);
+    return fail("%s expects a number, not '%s'", opt, s);
+}
+
+/* Up to 60 characters of s, for messages about arguments of any length. */
+static const char *shown(const char *s, char buf[80])
+{
+    size_t n = strlen(s);
+    if (n <= 60) return s;
+    snprintf(buf, 80, "%.28s...%s (%zu characters)", s, s + n - 12, n);
+    return buf;
+}
+
+/* Exactly n comma-separated numbers, each within [lo, hi]. */
+static int parse_list_in(const char *opt, const char *s, double *out, int n, double lo, double hi)
+{
+    char show[80];
+    const char *p = s;
+    for (int i = 0; i < n; i++) {
+        char *end;
+        double v;
+        int st = scan_double(p, &end, &v);
+        if (st == NUM_NONE) break;
+        if (st != NUM_OK) {
+            if (*end != (i == n - 1 ? '\0' : ',')) break;
+            return fail("%s: value %d of '%s' %s", opt, i + 1, shown(s, show), num_problem[st]);
+        }
+        if (*end != (i == n - 1 ? '\0' : ',')) break;
+        if (v < lo || v > hi)
+            return fail("%s: value %d of '%s' must be between %g and %g", opt, i + 1, shown(s, show), lo, hi);
+        out[i] = v;
+        p = end + 1;
+        if (i == n - 1) return 0;
+    }
+    return fail("%s expects %d comma-separated numbers, not '%s'", opt, n, shown(s, show));
 }
 
 static int parse_list(const char *opt, const char *s, double *out, int n)
 {
-    char buf[256], *save = NULL;
-    snprintf(buf, sizeof buf, "%s", s);
-    int i = 0;
-    for (char *tok = strtok_r(buf, ",", &save); tok; tok = strtok_r(NULL, ",", &save)) {
-        if (i == n) break;
-        char *end;
-        double v = strtod(tok, &end);
-        if (end == tok || *end != '\0' || !isfinite(v)) break;
-        out[i++] = v;
-        if (i == n && strtok_r(NULL, ",", &save) == NULL) return 0;
-    }
-    return fail("%s expects %d comma-separated numbers, not '%s'", opt, n, s);
+    return parse_list_in(opt, s, out, n, -DBL_MAX, DBL_MAX);
 }
 
 static int parse_int(const char *opt, const char *s, int lo, int hi, int *out)
@@ -179,24 +267,60 @@ static int parse_int(const char *opt, const char *s, int lo, int hi, int *out)
     return 0;
 }
 
+/* Decimal digits only (no sign, no spaces), at most max; 0 or -1. */
+static int scan_count(const char *s, const char **end, long long max, long long *out)
+{
+    long long v = 0;
+    const char *p = s;
+    for (; *p >= '0' && *p <= '9'; p++) {
+        if (v > (max - (*p - '0')) / 10) v = max + 1;    /* saturate: out of range */
+        else v = v * 10 + (*p - '0');
+    }
+    *end = p;
+    if (p == s || v > max) return -1;
+    *out = v;
+    return 0;
+}
+
+/* WxH, each side from 1 to 32768. */
+static int parse_size(const char *s, int *w, int *h)
+{
+    char show[80];
+    const char *p;
+    long long a, b;
+    if (scan_count(s, &p, 32768, &a) || a < 1 || *p != 'x' ||
+        scan_count(p + 1, &p, 32768, &b) || b < 1 || *p != '\0')
+        return fail("--size expects WxH with each side from 1 to 32768, not '%s'", shown(s, show));
+    *w = (int)a;
+    *h = (int)b;
+    return 0;
+}
+
 static int parse_raw(const char *s, umbra_load_options *lo)
 {
-    char buf[256], *parts[5] = {0}, *save = NULL;
-    int n = 0;
-    snprintf(buf, sizeof buf, "%s", s);
-    for (char *tok = strtok_r(buf, ",", &save); tok && n < 5; tok = strtok_r(NULL, ",", &save)) parts[n++] = tok;
-    if (n < 4 || n > 5) return fail("--raw expects NX,NY,NZ,TYPE[,little|big], not '%s'", s);
+    char show[80];
+    const char *p = s;
     for (int a = 0; a < 3; a++) {
-        char *end;
-        long long v = strtoll(parts[a], &end, 10);
-        if (end == parts[a] || *end || v < 1) return fail("--raw: dimension '%s' is not a positive whole number", parts[a]);
+        long long v;
+        const char *end;
+        if (scan_count(p, &end, INT32_MAX, &v) || v < 1 || *end != ',') {
+            while (*end && *end != ',') end++;
+            return fail("--raw: dimension '%.*s' is not a whole number from 1 to %d (NX,NY,NZ,TYPE[,little|big])",
+                        (int)(end - p > 40 ? 40 : end - p), p, INT32_MAX);
+        }
         lo->raw_dims[a] = v;
+        p = end + 1;
     }
-    if (umbra_type_parse(parts[3], &lo->raw_type))
-        return fail("--raw: unknown type '%s' (uint8 int8 uint16 int16 uint32 int32 float32 float64)", parts[3]);
-    if (n == 5) {
-        if (!strcmp(parts[4], "big")) lo->raw_big_endian = 1;
-        else if (strcmp(parts[4], "little")) return fail("--raw: byte order must be little or big, not '%s'", parts[4]);
+    const char *comma = strchr(p, ',');
+    size_t nt = comma ? (size_t)(comma - p) : strlen(p);
+    char type[16];
+    if (nt >= sizeof type || (memcpy(type, p, nt), type[nt] = '\0', umbra_type_parse(type, &lo->raw_type)))
+        return fail("--raw: unknown type '%.*s' (uint8 int8 uint16 int16 uint32 int32 float32 float64)",
+                    (int)(nt > 40 ? 40 : nt), p);
+    if (comma) {
+        if (!strcmp(comma + 1, "big")) lo->raw_big_endian = 1;
+        else if (strcmp(comma + 1, "little"))
+            return fail("--raw: byte order must be little or big, not '%s'", shown(comma + 1, show));
     }
     lo->raw = 1;
     return 0;
@@ -261,37 +385,39 @@ static int parse_option(cli *c, int argc, char **argv, int *i)
             return fail("%s must be between %g and %g, not %s", o, nums[k].lo, nums[k].hi, v);
         return 0;
     }
-    struct { const char *name; double *dst; int *flag; } vecs[] = {
-        {"--view-dir", r->view_dir, &r->have_view_dir}, {"--up", r->up, NULL},
-        {"--light-dir", r->light_dir, &r->have_light_dir}, {"--light-color", r->light_color, NULL},
-        {"--background", c->background, NULL},
+    /* Directions: components whose squares and sums stay finite and
+     * normal, so that normalizing one can neither overflow nor divide by
+     * nothing. */
+    struct { const char *name; double *dst; int *flag; int direction; double lo, hi; } vecs[] = {
+        {"--view-dir", r->view_dir, &r->have_view_dir, 1, -1e100, 1e100},
+        {"--up", r->up, NULL, 1, -1e100, 1e100},
+        {"--light-dir", r->light_dir, &r->have_light_dir, 1, -1e100, 1e100},
+        {"--light-color", r->light_color, NULL, 0, 0, 1e6},
+        {"--background", c->background, NULL, 0, 0, 1e6},
     };
     for (size_t k = 0; k < sizeof vecs / sizeof vecs[0]; k++) {
         if (strcmp(o, vecs[k].name)) continue;
-        if (!(v = NEXT()) || parse_list(o, v, vecs[k].dst, 3)) return 1;
-        if (vecs[k].flag) {
-            *vecs[k].flag = 1;
-            if (vecs[k].dst[0] == 0 && vecs[k].dst[1] == 0 && vecs[k].dst[2] == 0) return fail("%s must not be the zero vector", o);
-        }
+        double *d = vecs[k].dst;
+        if (!(v = NEXT()) || parse_list_in(o, v, d, 3, vecs[k].lo, vecs[k].hi)) return 1;
+        if (vecs[k].flag) *vecs[k].flag = 1;
+        if (vecs[k].direction && !(d[0] * d[0] + d[1] * d[1] + d[2] * d[2] > 1e-200))
+            return fail("%s must not be the zero vector (or one too short to have a direction)", o);
         return 0;
     }
     if (!strcmp(o, "--pan")) {
-        if (!(v = NEXT()) || parse_list(o, v, r->pan, 2)) return 1;
+        if (!(v = NEXT()) || parse_list_in(o, v, r->pan, 2, -1e6, 1e6)) return 1;
         return 0;
     }
     if (!strcmp(o, "--view")) {
         double ae[2];
-        if (!(v = NEXT()) || parse_list(o, v, ae, 2)) return 1;
+        if (!(v = NEXT()) || parse_list_in(o, v, ae, 2, -1e6, 1e6)) return 1;
         r->azimuth = ae[0];
         r->elevation = ae[1];
         return 0;
     }
     if (!strcmp(o, "--size")) {
-        int w, h;
-        char extra;
-        if (!(v = NEXT())) return 1;
-        if (sscanf(v, "%dx%d%c", &w, &h, &extra) != 2 || w < 1 || h < 1 || w > 32768 || h > 32768)
-            return fail("--size expects WxH with each side from 1 to 32768, not '%s'", v);
+        int w = 0, h = 0;
+        if (!(v = NEXT()) || parse_size(v, &w, &h)) return 1;
         r->width = w;
         r->height = h;
         return 0;
@@ -621,9 +747,7 @@ static int run_viewer(char **argv);
 #endif
 int main(int argc, char **argv)
 {
-    signal(SIGINT, on_signal);
-    signal(SIGTERM, on_signal);
-    signal(SIGHUP, on_signal);
+    catch_fatal_signals();
     if (argc < 2) { fputs(usage_text, stderr); return 1; }
     const char *cmd = argv[1];
     for (int i = 2; i < argc; i++)

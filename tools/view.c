@@ -118,6 +118,12 @@ static int script_load(script *sc, const char *path)
     int lineno = 0, cap = 0;
     while (fgets(line, sizeof line, f)) {
         lineno++;
+        if (!strchr(line, '\n') && !feof(f)) {    /* never read the rest as a line of its own */
+            fprintf(stderr, "umbra view: %s:%d: the line is longer than %d characters\n", path, lineno,
+                    (int)sizeof line - 2);
+            fclose(f);
+            return 1;
+        }
         char *tok[8], *save = NULL;
         int nt = 0;
         char *hash = strchr(line, '#');
@@ -156,11 +162,18 @@ static int script_load(script *sc, const char *path)
         if (c.op == S_REFINE) c.a[0] = 30000;
         for (int i = 1; i < nt; i++) {
             if (!numbers) { c.s = strdup(tok[i]); continue; }
+            /* Pixels, steps and wheel clicks become ints, milliseconds a
+             * deadline: each within a range those hold exactly. */
+            int motion = c.op == S_DRAG || c.op == S_PAN || c.op == S_LIGHT;
+            double lo = c.op == S_WHEEL ? -1e6 : motion && i == 5 ? 1 : 0;
+            double hi = c.op == S_WAIT || c.op == S_REFINE ? 1e9 : 1e6;
             char *end;
+            errno = 0;
             double v = strtod(tok[i], &end);
-            if (end == tok[i] || *end || !isfinite(v) || (c.op != S_WHEEL && v < 0) ||
-                ((c.op == S_DRAG || c.op == S_PAN || c.op == S_LIGHT) && i == 5 && v < 1)) {
-                fprintf(stderr, "umbra view: %s:%d: '%s' is not a valid number here\n", path, lineno, tok[i]);
+            if (end == tok[i] || *end || errno == ERANGE || !isfinite(v) || v < lo || v > hi ||
+                (motion && i == 5 && v != floor(v))) {
+                fprintf(stderr, "umbra view: %s:%d: '%s' is not a valid number here (%s from %g to %g)\n",
+                        path, lineno, tok[i], motion && i == 5 ? "a whole number" : "a number", lo, hi);
                 fclose(f);
                 return 1;
             }
