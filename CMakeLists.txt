@@ -65,7 +65,7 @@ find_library(GDCM_DSED_LIBRARY gdcmDSED REQUIRED)
 find_library(GDCM_COMMON_LIBRARY gdcmCommon REQUIRED)
 
 add_library(umbra STATIC
-  src/base/error.c src/base/mem.c src/base/sys.c src/base/files.c src/base/pool.c
+  src/base/error.c src/base/mem.c src/base/sys.c src/base/files.c src/base/atomic.c src/base/pool.c
   src/data/volume.c src/data/image.c src/data/demo.c
   src/tf/tf.c src/tf/tf_paraview.c src/tf/tf_presets.c src/tf/tf_slicer.c src/tf/tf_slicer_presets.c src/tf/tf_load.c
   src/io/load.c src/io/readers.c src/io/raw.c src/io/nrrd.c src/io/mhd.c

@@ -114,11 +114,23 @@ for view in 0,-30 90,60 180,-30 180,60 270,0; do
 done
 
 # Interrupted renders leave no partial output and keep an existing file intact.
+# A shell starts a background job with SIGINT ignored, and umbra keeps an
+# inherited SIG_IGN: dfl, run as a background job (it execs), starts it
+# with the default actions instead.
+dfl() { exec python3 -c 'import os, signal, sys
+for s in (signal.SIGINT, signal.SIGQUIT, signal.SIGTERM, signal.SIGHUP): signal.signal(s, signal.SIG_DFL)
+os.execv(sys.argv[1], sys.argv[1:])' "$@"; }
 for sig in INT TERM; do
   cp "$tmp/keep.png" "$tmp/sig.png"
-  "$umbra" render "$tmp/v.raw" $r -o "$tmp/sig.png" --size 3000x3000 --shadows raymarch --step 0.01 --quiet &
+  dfl "$umbra" render "$tmp/v.raw" $r -o "$tmp/sig.png" --size 3000x3000 --shadows raymarch --step 0.01 --quiet &
   pid=$!
-  sleep 1
+  # Signal umbra itself, not the python that is still setting it up (which
+  # would ignore it and leave a render of many minutes running).
+  n=0
+  while [ "$(readlink "/proc/$pid/exe" 2>/dev/null)" != "$(readlink -f "$umbra")" ] && [ $n -lt 200 ]; do
+    sleep 0.1; n=$((n + 1))
+  done
+  sleep 0.5
   kill -$sig $pid
   wait $pid; rc=$?
   ok '[ $rc -gt 128 ]' "SIG$sig ends the render (status $rc)"

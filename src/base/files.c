@@ -1,5 +1,5 @@
-/* files.c -- reading whole files, and writing outputs through a temporary
- * file and a rename, so that an existing output is never left half-written. */
+/* files.c -- reading files: only regular ones (a FIFO or a device put in
+ * a file's place never blocks or fools a reader), whole or exactly. */
 #define _GNU_SOURCE
 #include "files.h"
 #include "mem.h"
@@ -8,7 +8,6 @@
 #include <stdio.h>
 #include <errno.h>
 #include <fcntl.h>
-#include <pthread.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
@@ -91,90 +90,3 @@ int umbra_read_file(const char *path, uint64_t limit, char **data, size_t *len)
     *len = (size_t)size;
     return 0;
 }
-
-/* ---- temporary files, removed on failure (and by signal handlers) ---- */
-
-enum { MAX_OPEN_TMP = 16 };
-static char *open_tmp[MAX_OPEN_TMP];
-static pthread_mutex_t tmp_mu = PTHREAD_MUTEX_INITIALIZER;
-
-static void tmp_register(char *name, int add)
-{
-    pthread_mutex_lock(&tmp_mu);
-    for (int i = 0; i < MAX_OPEN_TMP; i++) {
-        if (add && !open_tmp[i]) { open_tmp[i] = name; break; }
-        if (!add && open_tmp[i] == name) { open_tmp[i] = NULL; break; }
-    }
-    pthread_mutex_unlock(&tmp_mu);
-}
-
-void umbra_atomic_cleanup_all(void)
-{
-    /* Async-signal-safe: unlink only, no locks. */
-    for (int i = 0; i < MAX_OPEN_TMP; i++)
-        if (open_tmp[i]) unlink(open_tmp[i]);
-}
-
-int umbra_atomic_open(umbra_atomic_file *af, const char *path)
-{
-    memset(af, 0, sizeof *af);
-    size_t n = strlen(path) + 16;
-    af->tmp = malloc(n);
-    af->path = strdup(path);
-    if (!af->tmp || !af->path) { free(af->tmp); free(af->path); return umbra_error_set("out of memory"); }
-    snprintf(af->tmp, n, "%s.tmp-XXXXXX", path);
-    int fd = mkstemp(af->tmp);
-    if (fd < 0) {
-        umbra_error_set("cannot write '%s': %s", path, strerror(errno));
-        free(af->tmp); free(af->path);
-        return -1;
-    }
-    tmp_register(af->tmp, 1);
-    /* mkstemp makes the file private; give it the mode a new file would
-     * have (or the mode of the file it replaces). */
-    struct stat st;
-    mode_t mask = umask(0);
-    umask(mask);
-    fchmod(fd, stat(path, &st) == 0 ? (st.st_mode & 07777) : (0666 & ~mask));
-    af->f = fdopen(fd, "wb");
-    if (!af->f) {
-        close(fd);
-        umbra_atomic_abort(af);
-        return umbra_error_set("cannot write '%s': %s", path, strerror(errno));
-    }
-    return 0;
-}
-
-void umbra_atomic_abort(umbra_atomic_file *af)
-{
-    if (af->f) fclose(af->f);
-    if (af->tmp) { unlink(af->tmp); tmp_register(af->tmp, 0); }
-    free(af->tmp);
-    free(af->path);
-    memset(af, 0, sizeof *af);
-}
-
-int umbra_atomic_commit(umbra_atomic_file *af)
-{
-    int bad = ferror(af->f);
-    if (fflush(af->f) != 0) bad = 1;
-    if (fsync(fileno(af->f)) != 0 && errno != EINVAL) bad = 1;
-    if (fclose(af->f) != 0) bad = 1;
-    af->f = NULL;
-    if (bad) {
-        umbra_error_set("cannot write '%s': %s", af->path, strerror(errno ? errno : EIO));
-        umbra_atomic_abort(af);
-        return -1;
-    }
-    if (rename(af->tmp, af->path) != 0) {
-        umbra_error_set("cannot replace '%s': %s", af->path, strerror(errno));
-        umbra_atomic_abort(af);
-        return -1;
-    }
-    tmp_register(af->tmp, 0);
-    free(af->tmp);
-    free(af->path);
-    memset(af, 0, sizeof *af);
-    return 0;
-}
-

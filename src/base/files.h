@@ -1,4 +1,4 @@
-/* files.h -- reading whole files, and writing outputs atomically. */
+/* files.h -- reading files (files.c). */
 #ifndef UMBRA_BASE_FILES_H
 #define UMBRA_BASE_FILES_H
 
@@ -17,13 +17,5 @@ FILE *umbra_open_regular(const char *path);
 /* Read a whole file into a malloc'd buffer (plus a NUL byte). limit: refuse
  * files larger than this (0 = no limit beyond memory). */
 int umbra_read_file(const char *path, uint64_t limit, char **data, size_t *len);
-
-/* Open path.tmp-XXXXXX beside path for writing; commit renames it. */
-typedef struct { FILE *f; char *tmp; char *path; } umbra_atomic_file;
-int umbra_atomic_open(umbra_atomic_file *af, const char *path);
-int umbra_atomic_commit(umbra_atomic_file *af);   /* closes, renames */
-void umbra_atomic_abort(umbra_atomic_file *af);   /* closes, removes tmp */
-/* Remove every temporary file still open (for signal handlers). */
-void umbra_atomic_cleanup_all(void);
 
 #endif

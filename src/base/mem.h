@@ -6,8 +6,14 @@
 #include <stddef.h>
 #include <stdint.h>
 
-/* Bytes of memory the machine has available (MemAvailable), or 0 if unknown. */
+/* Bytes of memory this process may still allocate, or 0 if unknown: the
+ * least of MemAvailable, the room under ulimit -v and -d, and the room
+ * under the cgroup memory limits (v1 and v2) above this process. */
 uint64_t umbra_mem_available(void);
+/* The room under the cgroup memory limits of the cgroups listed in
+ * self_cgroup (a /proc/PID/cgroup file) with the cgroup file systems
+ * mounted under root (/sys/fs/cgroup); UINT64_MAX if none limits it. */
+uint64_t umbra_cgroup_headroom(const char *self_cgroup, const char *root);
 /* Fails with a message naming 'what' if bytes cannot sensibly be allocated. */
 int umbra_check_alloc(uint64_t bytes, const char *what);
 /* a*b with overflow check; returns 0 on overflow. */

@@ -1,16 +1,15 @@
 /* image.c -- framebuffers and their output: PNG (libpng, 8-bit sRGB) and
- * PFM (linear float), always through a temporary file and a rename. */
+ * PFM (linear float), always through a temporary file and a rename (the
+ * one writer of every output: images, scenes, NRRD). */
 #define _GNU_SOURCE
+#include "base/atomic.h"
 #include "base/mem.h"
 #include "base/sys.h"
-#include "base/files.h"
 #include "umbra.h"
 
-#include <stdio.h>
 #include <errno.h>
 #include <math.h>
 #include <png.h>
-#include <pthread.h>
 #include <setjmp.h>
 #include <stdlib.h>
 #include <string.h>
@@ -47,6 +46,7 @@ void umbra_image_free(umbra_image *img)
     free(img);
 }
 
+/* ---- pixel conversion ---- */
 
 static float srgb_encode(float v)
 {

@@ -1,4 +1,5 @@
 /* raw.c -- headerless raw volumes: the layout comes from the options. */
+#include "base/atomic.h"
 #include "base/error.h"
 #include "base/sys.h"
 #include "base/files.h"
