@@ -15,10 +15,12 @@ option(UMBRA_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 # Float-to-int conversions out of range (a NaN or 1e30 spacing cast to an
 # index): GCC's -fsanitize=undefined leaves this check out, clang's has it;
 # naming it makes both compilers trap. -fsanitize=implicit-conversion (clang
-# only) adds integer truncation and sign changes, which are well defined and
-# mostly intended here (bytes from ints, hashes), so it has its own option.
+# only) adds integer truncations and sign changes that have no cast: those
+# are defined, but here the intended ones are written as casts, and the
+# suite and the fuzz corpora run with it without one report, so a report
+# is a conversion nobody meant. GCC builds ignore it.
 option(UMBRA_SANITIZE_FLOAT "Add -fsanitize=float-cast-overflow to UMBRA_SANITIZE/UMBRA_FUZZ" ON)
-option(UMBRA_SANITIZE_IMPLICIT "Add clang's -fsanitize=implicit-conversion (noisy)" OFF)
+option(UMBRA_SANITIZE_IMPLICIT "Add clang's -fsanitize=implicit-conversion to UMBRA_SANITIZE/UMBRA_FUZZ" ON)
 set(umbra_extra_sanitizers "")
 if(UMBRA_SANITIZE_FLOAT)
   string(APPEND umbra_extra_sanitizers ",float-cast-overflow")
