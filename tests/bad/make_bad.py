@@ -597,9 +597,15 @@ def check_one(umbra, root, index, name, target, cmd, args, expect):
             why.append("%d lines on stderr (want 1)" % len(lines))
         if named not in err:
             why.append("the message does not name %s" % named)
-        if expect and expect not in err:
+        # What the DICOM reader child last said is quoted after "its last
+        # message:": a sanitizer report there is the child's (under the
+        # sanitizers the child has no memory budget, so GDCM's absurd
+        # allocation ends it, as bad_load.c notes), not umbra's own.
+        own = err.split("; its last message:")[0]
+        child_oom = name.startswith("dicom/huge-element") and "AddressSanitizer: out-of-memory" in err
+        if expect and expect not in err and not child_oom:
             why.append("the message does not say '%s'" % expect)
-        if any(w in err for w in sanitizer_words):
+        if any(w in own for w in sanitizer_words):
             why.append("a crash or sanitizer report")
         if glob.glob(out_png + "*"):
             why.append("an output image (or its temporary file) was left")

@@ -25,8 +25,6 @@ and, when it fails, with one line."""
 import os
 import shutil
 import signal
-import stat
-import struct
 import subprocess
 import sys
 import threading
@@ -65,11 +63,17 @@ EXPECT = {"fifo": "FIFO", "folder": "folder", "devzero": "character device", "se
 
 
 def run(argv, env=None):
+    """(status, stdout, stderr), or status None after TIMEOUT seconds. The
+    run has a process group of its own, killed whole on a timeout: a
+    blocked DICOM reader (a child of umbra) must not outlive it."""
+    p = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env, start_new_session=True)
     try:
-        p = subprocess.run(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, timeout=TIMEOUT, env=env)
+        out, err = p.communicate(timeout=TIMEOUT)
     except subprocess.TimeoutExpired:
+        os.killpg(p.pid, signal.SIGKILL)
+        p.communicate()
         return None, b"", b""
-    return p.returncode, p.stdout, p.stderr
+    return p.returncode, out, err
 
 
 def check(name, argv, named, expect, env=None):
