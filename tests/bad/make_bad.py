@@ -60,7 +60,7 @@ def set32f(b, off, v, e="<"):
 
 def raw_cases():
     case("raw/short.raw", bytes(10), "truncated", args=["--raw", "4,4,4,uint8"])
-    case("raw/overflow.raw", bytes(10), "absurdly large", args=["--raw", "4294967296,4294967296,4294967296,float64"])
+    case("raw/overflow.raw", bytes(10), "absurdly large", args=["--raw", "2147483647,2147483647,2147483647,float64"])
     case("raw/huge.raw", bytes(10), "truncated", args=["--raw", "100000,100000,100000,float64,big"])
     case("raw/folder.raw", {"raw/folder.raw/x": b""}, "is a folder", target="raw/folder.raw", args=["--raw", "1,1,1,uint8"])
     case("raw/no-layout.raw", bytes(64), "--raw NX,NY,NZ,TYPE")
