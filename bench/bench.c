@@ -410,7 +410,7 @@ static void base_options(umbra_render_options *opt, const bench_options *bo, umb
 static void b3_options(umbra_render_options *opt, const bench_options *bo, int threads)
 {
     base_options(opt, bo, UMBRA_SHADOWS_LIGHTVOLUME, threads);
-    double el = BENCH_ELEVATION * UMBRA_PI / 180, c45 = sqrt(0.5);
+    double el = BENCH_ELEVATION * UM_PI / 180, c45 = sqrt(0.5);
     opt->have_light_dir = 1;     /* cos45 * (towards viewer) + sin45 * up */
     opt->light_dir[0] = 0;
     opt->light_dir[1] = c45 * (-cos(el) + sin(el));
@@ -475,11 +475,11 @@ static int dump_b1(const bench_options *bo, const char *dir, int quiet)
     f = NULL;
 
     umbra_render_options opt;
-    umbra_camera cam;
+    um_camera cam;
     double l[3];
     base_options(&opt, bo, UMBRA_SHADOWS_NONE, bo->max_threads);
-    if (umbra_camera_setup(&cam, &opt, vol)) { fprintf(stderr, "umbra_bench: %s\n", umbra_error()); goto done; }
-    umbra_light_direction(&cam, &opt, l);
+    if (um_camera_setup(&cam, &opt, vol)) { fprintf(stderr, "umbra_bench: %s\n", umbra_error()); goto done; }
+    um_light_direction(&cam, &opt, l);
     double minsp = fmin(vol->spacing[0], fmin(vol->spacing[1], vol->spacing[2])), centre[3];
     for (int a = 0; a < 3; a++) centre[a] = vol->origin[a] + 0.5 * (double)(vol->dims[a] - 1) * vol->spacing[a];
     snprintf(path, sizeof path, "%s/b1_camera.json", dir);
@@ -765,13 +765,13 @@ static volatile float roof_sink;
  * kernels take the ray's samples `lanes` at a time, as the renderers do
  * where the CPU has the instructions; else the scalar sampler takes them
  * one by one. */
-static double roofline_pass(const umbra_sampler *smp, bench_roof_ray_fn simd, umbra_type type, int nr, int grad,
+static double roofline_pass(const um_sampler *smp, bench_roof_ray_fn simd, umbra_type type, int nr, int grad,
                             int64_t *count)
 {
     double n[3] = {(double)smp->hi[0], (double)smp->hi[1], (double)smp->hi[2]};
     double ctr[3] = {0.5 * n[0], 0.5 * n[1], 0.5 * n[2]};
     double radius = 0.5 * sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
-    double az = 30 * UMBRA_PI / 180, el = 20 * UMBRA_PI / 180;
+    double az = 30 * UM_PI / 180, el = 20 * UM_PI / 180;
     double f[3] = {sin(az) * cos(el), cos(az) * cos(el), -sin(el)};
     double rt[3] = {cos(az), -sin(az), 0};
     double up[3] = {f[1] * rt[2] - f[2] * rt[1], f[2] * rt[0] - f[0] * rt[2], f[0] * rt[1] - f[1] * rt[0]};
@@ -810,7 +810,7 @@ static double roofline_pass(const umbra_sampler *smp, bench_roof_ray_fn simd, um
                 sum += smp->sample(smp, p[0], p[1], p[2]);
                 if (grad) {
                     float g[3];
-                    umbra_sampler_gradient(smp, p[0], p[1], p[2], g);
+                    um_sampler_gradient(smp, p[0], p[1], p[2], g);
                     sum += g[0] + g[1] + g[2];
                 }
             }
@@ -825,11 +825,11 @@ static double roofline_pass(const umbra_sampler *smp, bench_roof_ray_fn simd, um
 
 static void roofline(const umbra_volume *vol, int runs, int nr, roofline_result *res)
 {
-    umbra_sampler smp;
-    umbra_sampler_init(&smp, vol);
+    um_sampler smp;
+    um_sampler_init(&smp, vol);
     double t[MAX_RUNS];
     int64_t count = 0;
-    const umbra_simd *best = umbra_simd_for(vol, UMBRA_SIMD_AUTO);
+    const um_simd *best = um_simd_for(vol, UMBRA_SIMD_AUTO);
     for (int pass = 0; pass < (best ? 4 : 2); pass++) {
         int g = pass & 1;
         bench_roof_ray_fn simd = NULL;

@@ -14,7 +14,7 @@
  * Without an apron a gather at a brick's edge would cross into the next
  * brick, so each row would need a gather per voxel (4x as many).
  *
- *   build/bench/umbra_brick_layout [N] [volume.raw]
+ *   build/bench/um_brick_layout [N] [volume.raw]
  *
  * N: the volume's size (default 256; a pseudo-random volume unless a raw
  * N^3 uint8 file is given, e.g. B1's from `umbra_bench --dump DIR`).

@@ -6,7 +6,7 @@
 /* The sum of the values (and gradients, with grad) of the ns samples
  * base + st (k + 1/2) dt of a ray, W at a time, as the marcher takes them
  * but without classification or compositing. */
-ALWAYS_INLINE float roof_ray_typed(umbra_type type, const umbra_sampler *s, const float base[3], const float st[3],
+ALWAYS_INLINE float roof_ray_typed(umbra_type type, const um_sampler *s, const float base[3], const float st[3],
                                    float dt, int64_t ns, int grad)
 {
     VF acc = FZERO();
@@ -34,7 +34,7 @@ ALWAYS_INLINE float roof_ray_typed(umbra_type type, const umbra_sampler *s, cons
                 vv[j] = s->sample(s, px[j], py[j], pz[j]);
                 if (grad) {
                     float g[3];
-                    umbra_sampler_gradient(s, px[j], py[j], pz[j], g);
+                    um_sampler_gradient(s, px[j], py[j], pz[j], g);
                     vv[j] += g[0] + g[1] + g[2];
                 }
             }
@@ -48,7 +48,7 @@ ALWAYS_INLINE float roof_ray_typed(umbra_type type, const umbra_sampler *s, cons
     return sum;
 }
 
-static float roof_ray(const umbra_sampler *s, umbra_type type, const float base[3], const float st[3], float dt,
+static float roof_ray(const um_sampler *s, umbra_type type, const float base[3], const float st[3], float dt,
                       int64_t ns, int grad)
 {
     BY_TYPE(type, RETURN_IT, roof_ray_typed, s, base, st, dt, ns, grad)

@@ -1,5 +1,5 @@
 /* fuzz_cli.c -- the command-line option parser of tools/umbra.c, compiled
- * into this target with -DUMBRA_NO_MAIN (which exposes umbra_cli_parse and
+ * into this target with -DUMBRA_NO_MAIN (which exposes um_cli_parse and
  * renames the tool's main). The input is the argument list: tokens
  * separated by NUL bytes or newlines (at most 64), after "umbra render". */
 #include "fuzz_common.h"
@@ -10,7 +10,7 @@
 #include <string.h>
 #include <unistd.h>
 
-int umbra_cli_parse(int argc, char **argv, int first);
+int um_cli_parse(int argc, char **argv, int first);
 
 /* The parser reports errors on stderr: hidden unless UMBRA_FUZZ_VERBOSE is
  * set (a crash report is then lost too: rerun the input with it set). */
@@ -59,7 +59,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     }
     argv[argc] = NULL;
     int saved = fuzz_quiet_begin();
-    umbra_cli_parse(argc, argv, 2);
+    um_cli_parse(argc, argv, 2);
     fuzz_quiet_end(saved);
     free(buf);
     return 0;

@@ -6,23 +6,23 @@
  * src/io/dicom.cpp; see src/io/dicom_wire.h), so that GDCM's assertions and
  * crashes become error messages; a fuzzer cannot see coverage or memory
  * errors in a child process. So this target compiles dicom.cpp into itself
- * and replaces umbra_read_dicom with an in-process call of the same
+ * and replaces um_read_dicom with an in-process call of the same
  * read_series() the reader program runs. A GDCM assertion (abort) is what the
  * isolation exists for: it is counted and the input treated as refused
  * (run this target with -detect_leaks=0: such an escape leaks GDCM's
  * objects). Any other crash or sanitizer report is a finding. */
-#define umbra_read_dicom umbra_read_dicom_isolated
+#define um_read_dicom um_read_dicom_isolated
 #include "../src/io/dicom.cpp"
-#undef umbra_read_dicom
+#undef um_read_dicom
 
 #include "fuzz_common.h"
 
 #include <csetjmp>
 #include <csignal>
 
-extern "C" umbra_volume *umbra_read_dicom(const char *path, const umbra_load_options *opt);
+extern "C" umbra_volume *um_read_dicom(const char *path, const umbra_load_options *opt);
 
-extern "C" umbra_volume *umbra_read_dicom(const char *path, const umbra_load_options *opt)
+extern "C" umbra_volume *um_read_dicom(const char *path, const umbra_load_options *opt)
 {
     std::vector<std::string> warnings;
     try {

@@ -1,6 +1,6 @@
 /* fuzz_scene.c -- scene files (tools/scene.c): the input is a scene's
  * JSON. It is expanded into command-line tokens, which go through the
- * tool's option parser (umbra_cli_parse, as in fuzz_cli.c) and are saved
+ * tool's option parser (um_cli_parse, as in fuzz_cli.c) and are saved
  * as a scene again (scene_save), which is expanded once more. */
 #define FUZZ_CLI_NO_ENTRY
 #include "fuzz_cli.c"
@@ -20,7 +20,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     if (scene_args_push(&args, "umbra") || scene_args_push(&args, "render")) abort();
     if (scene_expand(path, &args, err, sizeof err) == 0) {
         int q = fuzz_quiet_begin();
-        umbra_cli_parse(args.argc, args.argv, 2);
+        um_cli_parse(args.argc, args.argv, 2);
         fuzz_quiet_end(q);
         err[0] = '\0';
         if (scene_save(saved_path, args.argc - 2, args.argv + 2, err, sizeof err) == 0) {

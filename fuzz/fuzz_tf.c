@@ -43,7 +43,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     check(umbra_tf_parse_slicer((const char *)data, size, "fuzz.vp"));
     if (fuzz_contains(data, size, "<")) {
         umbra_error_set("%s", "");
-        check(umbra_tf_parse_slicer_xml((const char *)data, size, "fuzz.xml", "CT-AAA"));
+        check(um_tf_parse_slicer_xml((const char *)data, size, "fuzz.xml", "CT-AAA"));
         /* The file path way, with a property name after '#'. */
         const char *path = fuzz_write("in.xml", data, size);
         if (path) {

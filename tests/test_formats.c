@@ -453,16 +453,16 @@ static void test_base64(void)
 {
     const char *why;
     unsigned char out[16];
-    umbra_b64 b;
-    umbra_b64_init(&b, "TWFu\n  TWE=", 11);
-    CHECK(umbra_b64_read(&b, out, 5, &why) == 0 && !memcmp(out, "ManMa", 5) && umbra_b64_at_end(&b), "base64 with white space");
+    um_b64 b;
+    um_b64_init(&b, "TWFu\n  TWE=", 11);
+    CHECK(um_b64_read(&b, out, 5, &why) == 0 && !memcmp(out, "ManMa", 5) && um_b64_at_end(&b), "base64 with white space");
     /* Two padded streams back to back (VTK's header + blocks). */
-    umbra_b64_init(&b, "TQ==TWE=", 8);
-    CHECK(umbra_b64_read(&b, out, 3, &why) == 0 && !memcmp(out, "MMa", 3), "concatenated base64 streams");
+    um_b64_init(&b, "TQ==TWE=", 8);
+    CHECK(um_b64_read(&b, out, 3, &why) == 0 && !memcmp(out, "MMa", 3), "concatenated base64 streams");
     const char *bad[] = {"TW!u", "T===", "TW=u", "TWF", "TWF=", "TR=="};
     for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
-        umbra_b64_init(&b, bad[i], strlen(bad[i]));
-        CHECK(umbra_b64_read(&b, out, 2, &why) != 0, "bad base64 '%s' accepted", bad[i]);
+        um_b64_init(&b, bad[i], strlen(bad[i]));
+        CHECK(um_b64_read(&b, out, 2, &why) != 0, "bad base64 '%s' accepted", bad[i]);
     }
 }
 

@@ -204,7 +204,7 @@ static void check_simd_same(const umbra_volume *v, const umbra_tf *tf, const umb
     d.simd = simd_under_test;
     umbra_image *a = render_debug(v, tf, opt, &d, &fast);
     /* (a voxel type the kernels do not read runs the scalar code) */
-    const char *expect = umbra_simd_for(v, simd_under_test) ? umbra_simd_level_name(simd_under_test) : "scalar";
+    const char *expect = um_simd_for(v, simd_under_test) ? umbra_simd_level_name(simd_under_test) : "scalar";
     CHECK(!strcmp(fast.simd, expect), "%s: asked for %s, %s ran", what, umbra_simd_level_name(simd_under_test),
           fast.simd);
     if (strcmp(fast.simd, "scalar")) simd_compared++;
@@ -351,8 +351,8 @@ static void test_macrocell_minmax(void)
                 if (v->type == UMBRA_FLOAT32) ((float *)v->data)[i] = i % 97 == 5 ? NAN : (float)((i * 37) % 1001) - 500.f;
                 if (v->type == UMBRA_FLOAT64) ((double *)v->data)[i] = (double)((i * 53) % 999) * 0.25;
             }
-            umbra_pool *pool = umbra_pool_new(1 + sh % 2);
-            umbra_macrocells *mc = umbra_macrocells_build(v, pool);
+            um_pool *pool = um_pool_new(1 + sh % 2);
+            um_macrocells *mc = um_macrocells_build(v, pool);
             int bad = 0;
             for (int64_t ck = 0; mc && ck < mc->n[2]; ck++)
                 for (int64_t cj = 0; cj < mc->n[1]; cj++)
@@ -360,8 +360,8 @@ static void test_macrocell_minmax(void)
                         const int64_t c[3] = {ci, cj, ck};
                         int64_t lo[3], hi[3];
                         for (int a = 0; a < 3; a++) {
-                            lo[a] = c[a] << UMBRA_CELL_SHIFT;
-                            hi[a] = lo[a] + (1 << UMBRA_CELL_SHIFT) < d[a] - 1 ? lo[a] + (1 << UMBRA_CELL_SHIFT) : d[a] - 1;
+                            lo[a] = c[a] << UM_CELL_SHIFT;
+                            hi[a] = lo[a] + (1 << UM_CELL_SHIFT) < d[a] - 1 ? lo[a] + (1 << UM_CELL_SHIFT) : d[a] - 1;
                         }
                         float mn = INFINITY, mx = -INFINITY;
                         for (int64_t z = lo[2]; z <= hi[2]; z++)
@@ -376,8 +376,8 @@ static void test_macrocell_minmax(void)
                     }
             CHECK(mc && bad == 0, "type %d, %lldx%lldx%lld: %d cells' min or max wrong", t, (long long)d[0],
                   (long long)d[1], (long long)d[2], bad);
-            umbra_macrocells_free(mc);
-            umbra_pool_free(pool);
+            um_macrocells_free(mc);
+            um_pool_free(pool);
             umbra_volume_free(v);
         }
 }
@@ -390,18 +390,18 @@ static void test_simd_walk(void)
 {
     int64_t d[3] = {60, 45, 52};
     umbra_volume *v = umbra_volume_new(UMBRA_UINT8, d);
-    umbra_macrocells mc = {.n = {8, 6, 7}};
+    um_macrocells mc = {.n = {8, 6, 7}};
     int64_t cells = mc.n[0] * mc.n[1] * mc.n[2];
     mc.empty = calloc((size_t)cells + 3, 1);
     srand(7);
     for (int64_t c = 0; c < cells; c++) mc.empty[c] = rand() % 3 != 0;
     int tried = 0;
     {
-        const umbra_simd *simd = umbra_simd_for(v, simd_under_test);
+        const um_simd *simd = um_simd_for(v, simd_under_test);
         CHECK(simd && !strcmp(simd->name, umbra_simd_level_name(simd_under_test)), "no %s kernels to compare",
               umbra_simd_level_name(simd_under_test));
         if (!simd) return;
-        enum { N = UMBRA_BATCH, R = 4 };
+        enum { N = UM_BATCH, R = 4 };
         for (int trial = 0; trial < 400; trial++) {
             float step[3], b[3][N], t0[N], t1[N], ta[N * R], tb[N * R];
             int nr[N], n = 1 + trial % N;
@@ -418,8 +418,8 @@ static void test_simd_walk(void)
             simd->walk_runs(&mc, step, b[0], b[1], b[2], t0, t1, n, R, ta, tb, nr);
             for (int q = 0; q < n; q++) {
                 float sa[R], sb[R], base[3] = {b[0][q], b[1][q], b[2][q]};
-                int ns = umbra_macrocell_ray_runs(&mc, base, step, t0[q], t1[q], sa, sb, R);
-                int nv = umbra_macrocell_runs_widen(step, t0[q], t1[q], ta + q * R, tb + q * R, nr[q]);
+                int ns = um_macrocell_ray_runs(&mc, base, step, t0[q], t1[q], sa, sb, R);
+                int nv = um_macrocell_runs_widen(step, t0[q], t1[q], ta + q * R, tb + q * R, nr[q]);
                 int same = ns == nv;
                 for (int i = 0; same && i < ns; i++) same = sa[i] == ta[q * R + i] && sb[i] == tb[q * R + i];
                 CHECK(same, "%s DDA, trial %d ray %d: %d runs, the scalar DDA %d", simd->name, trial, q, nv, ns);
@@ -445,15 +445,15 @@ static void test_range_map(void)
     int64_t d[3] = {60, 45, 52};
     umbra_volume *v = umbra_volume_new(UMBRA_UINT8, d);
     const double spacing[4][3] = {{1, 1, 1}, {0.7, 1.3, 2.1}, {2, 2, 0.5}, {1, 1, 1}};
-    umbra_macrocells mc = {0};
-    for (int a = 0; a < 3; a++) {    /* as umbra_macrocells_build sizes the grid */
+    um_macrocells mc = {0};
+    for (int a = 0; a < 3; a++) {    /* as um_macrocells_build sizes the grid */
         mc.vdims[a] = d[a];
         mc.imax[a] = d[a] - 2;
-        mc.n[a] = (mc.imax[a] >> UMBRA_CELL_SHIFT) + 1;
+        mc.n[a] = (mc.imax[a] >> UM_CELL_SHIFT) + 1;
     }
     int64_t cells = mc.n[0] * mc.n[1] * mc.n[2];
     mc.empty = calloc((size_t)cells, 1);
-    umbra_pool *pool = umbra_pool_new(2);
+    um_pool *pool = um_pool_new(2);
     srand(11);
     int64_t samples = 0, loose = 0, rays = 0;
     for (int trial = 0; trial < 40; trial++) {
@@ -475,15 +475,15 @@ static void test_range_map(void)
             o.have_view_dir = 1;
             for (int a = 0; a < 3; a++) { o.view_dir[a] = dirs[trial % 6 - 3][a]; o.up[a] = ups[trial % 6 - 3][a]; }
         }
-        umbra_frame fr;
+        um_frame fr;
         memset(&fr, 0, sizeof fr);
         fr.vol = v;
         fr.mc = &mc;
         fr.pool = pool;
-        CHECK(umbra_camera_setup(&fr.cam, &o, v) == 0, "camera: %s", umbra_error());
+        CHECK(um_camera_setup(&fr.cam, &o, v) == 0, "camera: %s", umbra_error());
         /* bands and tiles of odd sizes, that do not line up */
-        umbra_ray_grid grid;
-        umbra_ray_grid_camera(&fr.cam, &grid);
+        um_ray_grid grid;
+        um_ray_grid_camera(&fr.cam, &grid);
         if (!camera) {
             double dir[3], u[3], w[3], any[3] = {0.3, -0.8, 0.5};
             for (int a = 0; a < 3; a++) dir[a] = (double)(rand() % 2001 - 1000);
@@ -511,20 +511,20 @@ static void test_range_map(void)
                             0.5 * o.width * grid.ox[a] - 0.5 * o.height * grid.oy[a];
             }
         }
-        umbra_range_map *map = umbra_range_map_new(fr.vol, fr.mc, &grid, 3 + trial % 5);
+        um_range_map *map = um_range_map_new(fr.vol, fr.mc, &grid, 3 + trial % 5);
         CHECK(map != NULL, "range map: %s", umbra_error());
         float *range = malloc((size_t)o.width * o.height * 2 * sizeof *range), tile[2 * 9 * 11];
         const int tw = 1 + trial % 9, th = 1 + trial * 7 % 11;
         for (int ty = 0; map && ty < o.height; ty += th)
             for (int tx = 0; tx < o.width; tx += tw) {
                 const int cw = tw < o.width - tx ? tw : o.width - tx, ch = th < o.height - ty ? th : o.height - ty;
-                umbra_range_tile(map, tx, ty, cw, ch, tile);
+                um_range_tile(map, tx, ty, cw, ch, tile);
                 for (int y = 0; y < ch; y++)
                     for (int x = 0; x < cw; x++)
                         for (int e = 0; e < 2; e++)
                             range[2 * ((size_t)(ty + y) * o.width + tx + x) + e] = tile[2 * (y * cw + x) + e];
             }
-        umbra_range_map_free(map);
+        um_range_map_free(map);
         const double dt = 0.5 * fmin(v->spacing[0], fmin(v->spacing[1], v->spacing[2]));
         const float hi[3] = {(float)(d[0] - 1), (float)(d[1] - 1), (float)(d[2] - 1)};
         for (int py = 0; py < o.height; py++)
@@ -532,14 +532,14 @@ static void test_range_map(void)
                 const float *r = range + 2 * ((size_t)py * o.width + px);
                 double org[3], dir[3], t0, t1;
                 if (camera) {
-                    umbra_camera_ray(&fr.cam, px + 0.5, py + 0.5, org, dir);
+                    um_camera_ray(&fr.cam, px + 0.5, py + 0.5, org, dir);
                 } else {
                     for (int a = 0; a < 3; a++) {
                         org[a] = grid.o[a] + px * grid.ox[a] + py * grid.oy[a];
                         dir[a] = grid.dir[a];
                     }
                 }
-                if (!umbra_box_clip(v, org, dir, camera ? 0.0 : -INFINITY, &t0, &t1)) continue;
+                if (!um_box_clip(v, org, dir, camera ? 0.0 : -INFINITY, &t0, &t1)) continue;
                 float base[3], step[3], p0[3], dp[3];
                 for (int a = 0; a < 3; a++) {      /* as cast_ray places its samples */
                     base[a] = (float)((org[a] - v->origin[a]) / v->spacing[a]);
@@ -557,7 +557,7 @@ static void test_range_map(void)
                         float q = last ? base[a] + step[a] * last_m : p0[a] + dp[a] * (float)k;
                         p[a] = q < 0.f ? 0.f : q > hi[a] ? hi[a] : q;
                     }
-                    if (umbra_macrocell_empty(&mc, p)) continue;
+                    if (um_macrocell_empty(&mc, p)) continue;
                     samples++;
                     const double t = last ? last_m : t0 + (k + 0.5) * dt;
                     bad = !(t >= r[0] && t <= r[1]);
@@ -568,8 +568,8 @@ static void test_range_map(void)
                  * within the boxes' widening (1/64 voxel). */
                 float ta, tb;
                 rays++;
-                if (umbra_macrocell_ray_range(&mc, base, step, (float)t0, (float)t1, &ta, &tb)) {
-                    const float m = umbra_macrocell_margin(step);
+                if (um_macrocell_ray_range(&mc, base, step, (float)t0, (float)t1, &ta, &tb)) {
+                    const float m = um_macrocell_margin(step);
                     const float ra = fmaxf(r[0], (float)t0), rb = fminf(r[1], (float)t1);  /* as cast_ray clamps */
                     loose += ra < ta - 1e-3f * m || rb > tb + 1e-3f * m;
                 } else {
@@ -583,7 +583,7 @@ static void test_range_map(void)
           (long long)rays);
     printf("range map: %lld samples in non-empty cells, all inside; %lld of %lld rays wider than the DDA's\n",
            (long long)samples, (long long)loose, (long long)rays);
-    umbra_pool_free(pool);
+    um_pool_free(pool);
     free(mc.empty);
     umbra_volume_free(v);
 }
@@ -674,7 +674,7 @@ static void test_demo(void)
     umbra_volume_free(v);
 }
 
-/* umbra_camera_row_hits against a test of every pixel: the same first and
+/* um_camera_row_hits against a test of every pixel: the same first and
  * last pixel per row, and every pixel between them hits (the interval the
  * renderers count), for views at random angles, zooms, pans and image
  * sizes, along axes and diagonals (edges on pixel centres), boxes of
@@ -698,15 +698,15 @@ static void test_row_hits(void)
         o.elevation = trial % 8 < 2 ? 0.0 : rand() % 1800 / 10.0 - 90;
         if (trial % 7 == 3) o.elevation = 90;
         if (trial % 4 == 1) { o.zoom = 0.5 + rand() % 40 / 10.0; o.pan[0] = rand() % 21 / 10.0 - 1; o.pan[1] = rand() % 21 / 10.0 - 1; }
-        umbra_camera cam;
-        CHECK(umbra_camera_setup(&cam, &o, v) == 0, "camera: %s", umbra_error());
+        um_camera cam;
+        CHECK(um_camera_setup(&cam, &o, v) == 0, "camera: %s", umbra_error());
         for (int y = 0; y < o.height; y++) {
             int xa, xb, first = -1, last = -2, gap = 0;
-            umbra_camera_row_hits(&cam, v, y, &xa, &xb);
+            um_camera_row_hits(&cam, v, y, &xa, &xb);
             for (int x = 0; x < o.width; x++) {
                 double org[3], dir[3], t0, t1;
-                umbra_camera_ray(&cam, x + 0.5, y + 0.5, org, dir);
-                if (!umbra_box_clip(v, org, dir, 0.0, &t0, &t1)) { gap |= first >= 0; continue; }
+                um_camera_ray(&cam, x + 0.5, y + 0.5, org, dir);
+                if (!um_box_clip(v, org, dir, 0.0, &t0, &t1)) { gap |= first >= 0; continue; }
                 if (first < 0) first = x;
                 else if (gap) gap = 2;               /* a hit after a miss after a hit */
                 last = x;

@@ -35,8 +35,8 @@ static double linear_field(double x, double y, double z) { return 0.5 * x - 1.25
 static void test_random_points(void)
 {
     umbra_volume *v = make_volume(17, 13, 11, random_field);
-    umbra_sampler s;
-    umbra_sampler_init(&s, v);
+    um_sampler s;
+    um_sampler_init(&s, v);
     double worst = 0, worst_float = 0;
     for (int n = 0; n < 10000; n++) {
         double x = rnd() * 16, y = rnd() * 12, z = rnd() * 10, got;
@@ -101,8 +101,8 @@ static void test_gradients(void)
 {
     umbra_volume *v = make_volume(12, 9, 10, random_field);
     v->spacing[0] = 0.5; v->spacing[1] = 2; v->spacing[2] = 1.5;
-    umbra_sampler s;
-    umbra_sampler_init(&s, v);
+    um_sampler s;
+    um_sampler_init(&s, v);
     double worst = 0;
     for (int n = 0; n < 5000; n++) {
         /* Half the points near the faces, where the clamped path runs. */
@@ -110,7 +110,7 @@ static void test_gradients(void)
         double y = rnd() * 8, z = rnd() * 9, want[3];
         float got[3];
         umbra_volume_gradient(v, x, y, z, want);
-        umbra_sampler_gradient(&s, (float)x, (float)y, (float)z, got);
+        um_sampler_gradient(&s, (float)x, (float)y, (float)z, got);
         for (int a = 0; a < 3; a++) worst = fmax(worst, fabs(got[a] - want[a]) / 400.0);
     }
     CHECK(worst < 1e-5, "float gradient differs from the double one by %g of the range per voxel", worst);

@@ -169,7 +169,7 @@ static void test_shadow_geometry(void)
     for (size_t m = 0; m < 3; m++) {
         o.shadows = methods[m];
         umbra_image *img = render(v, tf, &o, NULL);
-        /* Camera basis as umbra_camera_setup builds it. */
+        /* Camera basis as um_camera_setup builds it. */
         double f[3] = {0, 1, -1.2}, up[3] = {0, 0, 1}, right[3], cu[3];
         double fn = sqrt(f[1] * f[1] + f[2] * f[2]);
         f[1] /= fn; f[2] /= fn;

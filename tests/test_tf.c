@@ -93,24 +93,24 @@ static void test_opacity_correction(void)
     umbra_tf *tf = constant_tf(0.3, 1, 1, 1);
     umbra_render_options o;
     umbra_render_options_default(&o);
-    umbra_lut lut;
+    um_lut lut;
     const double ds[] = {0.1, 1, 2, 5};
     for (size_t i = 0; i < 4; i++) {
-        umbra_lut_build(&lut, tf, v, &o, ds[i]);
-        umbra_class c;
-        umbra_lut_lookup(&lut, 0, &c);
+        um_lut_build(&lut, tf, v, &o, ds[i]);
+        um_class c;
+        um_lut_lookup(&lut, 0, &c);
         double want = 1 - pow(0.7, ds[i] / 2.0);
         CHECK(fabs(c.alpha - want) < 1e-6, "d=%g: alpha %g want %g", ds[i], c.alpha, want);
-        umbra_lut_free(&lut);
+        um_lut_free(&lut);
     }
     o.opacity_unit = 0.5;
-    umbra_lut_build(&lut, tf, v, &o, 1.0);
+    um_lut_build(&lut, tf, v, &o, 1.0);
     CHECK(fabs(lut.alpha[0] - (1 - pow(0.7, 2.0))) < 1e-6, "opacity unit 0.5: %g", lut.alpha[0]);
-    umbra_lut_free(&lut);
+    um_lut_free(&lut);
     o.density_scale = 4;
-    umbra_lut_build(&lut, tf, v, &o, 0.25);
+    um_lut_build(&lut, tf, v, &o, 0.25);
     CHECK(fabs(lut.alpha[0] - (1 - exp(-4 * 0.3 * 0.25))) < 1e-6, "density mode: %g", lut.alpha[0]);
-    umbra_lut_free(&lut);
+    um_lut_free(&lut);
     umbra_tf_free(tf);
     umbra_volume_free(v);
 }

@@ -30,18 +30,18 @@ static void pool_task(void *ctx, int64_t t, int worker)
 static void test_pool(void)
 {
     for (int threads = 2; threads <= 7; threads += 5) {
-        umbra_pool *p = umbra_pool_new(threads);
+        um_pool *p = um_pool_new(threads);
         CHECK(p != NULL, "a pool of %d threads: %s", threads, umbra_error());
         if (!p) continue;
         int wrong = 0;
         for (int r = 0; r < POOL_RUNS; r++) {
             int n = 1 + (r * 7919) % MAX_TASKS;
             for (int i = 0; i < n; i++) atomic_init(&hits[i], 0);
-            umbra_pool_run(p, n, pool_task, NULL);
+            um_pool_run(p, n, pool_task, NULL);
             for (int i = 0; i < n; i++) wrong += atomic_load(&hits[i]) != 1;
         }
         CHECK(wrong == 0, "%d threads: %d tasks did not run exactly once in %d runs", threads, wrong, POOL_RUNS);
-        umbra_pool_free(p);
+        um_pool_free(p);
     }
 }
 

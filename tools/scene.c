@@ -269,14 +269,14 @@ int scene_save(const char *path, int argc, char **argv, char *err, size_t errlen
     cJSON_Delete(root);
     if (!text) { snprintf(err, errlen, "out of memory writing scene '%s'", path); return -1; }
     /* Through the writer of the images: whole or not at all, regular files only. */
-    umbra_atomic_file af;
-    int rc = umbra_atomic_open(&af, path);
+    um_atomic_file af;
+    int rc = um_atomic_open(&af, path);
     if (!rc && (fputs(text, af.f) < 0 || fputc('\n', af.f) == EOF)) {
         umbra_error_set("cannot write '%s': %s", path, strerror(errno ? errno : EIO));
-        umbra_atomic_abort(&af);
+        um_atomic_abort(&af);
         rc = -1;
     } else if (!rc) {
-        rc = umbra_atomic_commit(&af);
+        rc = um_atomic_commit(&af);
     }
     free(text);
     if (rc) snprintf(err, errlen, "--save-scene: %s", umbra_error());

@@ -21,7 +21,7 @@
 #include <unistd.h>
 
 /* From the library (not public API): remove temporary output files. */
-void umbra_atomic_cleanup_all(void);
+void um_atomic_cleanup_all(void);
 
 static const char *usage_text =
 "umbra " UMBRA_VERSION " -- a volume renderer with volumetric shadows\n"
@@ -169,7 +169,7 @@ static const int fatal_signals[] = {
 
 static void on_signal(int sig)
 {
-    umbra_atomic_cleanup_all();
+    um_atomic_cleanup_all();
     signal(sig, SIG_DFL);
     raise(sig);       /* delivered, by the default action, when the handler returns */
 }
@@ -473,7 +473,7 @@ static void cli_init(cli *c)
 /* For tests without exec (fuzz/fuzz_cli.c compiles this file with
  * -DUMBRA_NO_MAIN): parse argv[first..] as the commands do; 0, or 1 after
  * printing the error. */
-int umbra_cli_parse(int argc, char **argv, int first)
+int um_cli_parse(int argc, char **argv, int first)
 {
     cli c;
     cli_init(&c);
@@ -747,7 +747,7 @@ static int run_viewer(char **argv);
 #endif
 
 #ifdef UMBRA_NO_MAIN
-#define main umbra_cli_main      /* compiled, but not the program's main */
+#define main um_cli_main      /* compiled, but not the program's main */
 #endif
 int main(int argc, char **argv)
 {
@@ -795,7 +795,7 @@ int main(int argc, char **argv)
 static int run_viewer(char **argv)
 {
     char path[4096 + 32];
-    umbra_find_program("UMBRA_VIEWER", "umbra_viewer", UMBRA_VIEWER_PATH, path, sizeof path);
+    um_find_program("UMBRA_VIEWER", "umbra_viewer", UMBRA_VIEWER_PATH, path, sizeof path);
     argv[0] = path;
     execv(path, argv);
     return fail("cannot run the viewer %s: %s (build it, or set UMBRA_VIEWER to its path)", path, strerror(errno));

@@ -41,7 +41,7 @@ static void tmp_register(char *name, int add)
     pthread_mutex_unlock(&tmp_mu);
 }
 
-void umbra_atomic_cleanup_all(void)
+void um_atomic_cleanup_all(void)
 {
     /* Async-signal-safe: unlink only, no locks. */
     for (int i = 0; i < MAX_OPEN_TMP; i++)
@@ -108,9 +108,9 @@ static int check_replaceable(const char *path, const char *target)
     if (stat(target, &st) != 0 || S_ISREG(st.st_mode)) return 0;   /* creating it will say why not */
     if (strcmp(path, target))
         return umbra_error_set("cannot write '%s': its target '%s' is %s, and umbra only writes "
-                               "regular files", path, target, umbra_file_kind(st.st_mode));
+                               "regular files", path, target, um_file_kind(st.st_mode));
     return umbra_error_set("cannot write '%s': it is %s, and umbra only writes regular files",
-                           path, umbra_file_kind(st.st_mode));
+                           path, um_file_kind(st.st_mode));
 }
 
 /* A name base.tmp-PID-XXXXXX (mkstemp's six letters and digits): the pid
@@ -154,7 +154,7 @@ static void remove_stale_tmps(const char *target)
  * before it exists: a signal may arrive on any thread at any moment, and
  * unlinking a name with this pid in it that does not exist (yet, or any
  * more) is harmless, as no other process makes such names. */
-static int create_tmp(umbra_atomic_file *af)
+static int create_tmp(um_atomic_file *af)
 {
     size_t n = strlen(af->target) + 40;
     if (!(af->tmp = malloc(n))) return umbra_error_set("out of memory");
@@ -171,17 +171,17 @@ static int create_tmp(umbra_atomic_file *af)
     return fd;
 }
 
-int umbra_atomic_open(umbra_atomic_file *af, const char *path)
+int um_atomic_open(um_atomic_file *af, const char *path)
 {
     memset(af, 0, sizeof *af);
     if (!(af->path = strdup(path))) return umbra_error_set("out of memory");
     if (!(af->target = resolve_target(path)) || check_replaceable(path, af->target)) {
-        umbra_atomic_abort(af);
+        um_atomic_abort(af);
         return -1;
     }
     remove_stale_tmps(af->target);
     int fd = create_tmp(af);
-    if (fd < 0) { umbra_atomic_abort(af); return -1; }
+    if (fd < 0) { um_atomic_abort(af); return -1; }
     /* mkstemp makes the file private; give it the mode a new file would
      * have (or the mode of the file it replaces). */
     struct stat st;
@@ -192,13 +192,13 @@ int umbra_atomic_open(umbra_atomic_file *af, const char *path)
     if (!af->f) {
         int err = errno;
         close(fd);
-        umbra_atomic_abort(af);
+        um_atomic_abort(af);
         return umbra_error_set("cannot write '%s': %s", path, strerror(err));
     }
     return 0;
 }
 
-static void atomic_free(umbra_atomic_file *af)
+static void atomic_free(um_atomic_file *af)
 {
     free(af->tmp);
     free(af->target);
@@ -206,14 +206,14 @@ static void atomic_free(umbra_atomic_file *af)
     memset(af, 0, sizeof *af);
 }
 
-void umbra_atomic_abort(umbra_atomic_file *af)
+void um_atomic_abort(um_atomic_file *af)
 {
     if (af->f) fclose(af->f);
     if (af->tmp) { unlink(af->tmp); tmp_register(af->tmp, 0); }
     atomic_free(af);
 }
 
-int umbra_atomic_commit(umbra_atomic_file *af)
+int um_atomic_commit(um_atomic_file *af)
 {
     int bad = ferror(af->f);
     errno = 0;
@@ -223,16 +223,16 @@ int umbra_atomic_commit(umbra_atomic_file *af)
     af->f = NULL;
     if (bad) {
         umbra_error_set("cannot write '%s': %s", af->path, strerror(errno ? errno : EIO));
-        umbra_atomic_abort(af);
+        um_atomic_abort(af);
         return -1;
     }
     /* What was a regular file when the write began may not be one now. */
-    if (check_replaceable(af->path, af->target)) { umbra_atomic_abort(af); return -1; }
+    if (check_replaceable(af->path, af->target)) { um_atomic_abort(af); return -1; }
     int moved = rename(af->tmp, af->target) == 0, err = errno;
     if (moved) tmp_register(af->tmp, 0);
     if (!moved) {
         umbra_error_set("cannot replace '%s': %s", af->path, strerror(err));
-        umbra_atomic_abort(af);
+        um_atomic_abort(af);
         return -1;
     }
     atomic_free(af);

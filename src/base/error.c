@@ -20,7 +20,7 @@ int umbra_error_set(const char *fmt, ...)
     return -1;
 }
 
-void umbra_error_prefix(const char *prefix)
+void um_error_prefix(const char *prefix)
 {
     char old[sizeof error_message];
     size_t np = strlen(prefix), no = strlen(error_message);

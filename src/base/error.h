@@ -6,6 +6,6 @@
 #include "umbra.h"
 
 /* Put "prefix: " in front of the current error message. */
-void umbra_error_prefix(const char *prefix);
+void um_error_prefix(const char *prefix);
 
 #endif

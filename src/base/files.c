@@ -13,7 +13,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-const char *umbra_file_kind(unsigned mode)
+const char *um_file_kind(unsigned mode)
 {
     mode_t m = (mode_t)mode;
     if (S_ISDIR(m)) return "a folder";
@@ -27,7 +27,7 @@ const char *umbra_file_kind(unsigned mode)
 /* Only regular files are read: a FIFO or a terminal would block the open
  * or the read forever, and a device like /dev/zero has no size to check a
  * header against. stat() itself never blocks. */
-int64_t umbra_file_size(const char *path)
+int64_t um_file_size(const char *path)
 {
     struct stat st;
     if (stat(path, &st) != 0) {
@@ -39,13 +39,13 @@ int64_t umbra_file_size(const char *path)
         return -1;
     }
     if (!S_ISREG(st.st_mode)) {
-        umbra_error_set("'%s' is %s, not a regular file", path, umbra_file_kind(st.st_mode));
+        umbra_error_set("'%s' is %s, not a regular file", path, um_file_kind(st.st_mode));
         return -1;
     }
     return (int64_t)st.st_size;
 }
 
-FILE *umbra_open_regular(const char *path)
+FILE *um_open_regular(const char *path)
 {
     /* O_NONBLOCK: opening a FIFO must not wait for a writer (it is
      * refused just after); a regular file ignores the flag. */
@@ -54,7 +54,7 @@ FILE *umbra_open_regular(const char *path)
     struct stat st;
     if (fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
         close(fd);
-        if (umbra_file_size(path) >= 0) umbra_error_set("'%s' is not a regular file", path);
+        if (um_file_size(path) >= 0) umbra_error_set("'%s' is not a regular file", path);
         return NULL;
     }
     int flags = fcntl(fd, F_GETFL);
@@ -64,15 +64,15 @@ FILE *umbra_open_regular(const char *path)
     return f;
 }
 
-int umbra_read_file(const char *path, uint64_t limit, char **data, size_t *len)
+int um_read_file(const char *path, uint64_t limit, char **data, size_t *len)
 {
-    int64_t size = umbra_file_size(path);
+    int64_t size = um_file_size(path);
     if (size < 0) return -1;
     if (limit && (uint64_t)size > limit)
         return umbra_error_set("'%s' is %lld bytes, more than the %llu this kind of file may have",
                                path, (long long)size, (unsigned long long)limit);
-    if (umbra_check_alloc((uint64_t)size + 1, path)) return -1;
-    FILE *f = umbra_open_regular(path);
+    if (um_check_alloc((uint64_t)size + 1, path)) return -1;
+    FILE *f = um_open_regular(path);
     if (!f) return -1;
     char *buf = malloc((size_t)size + 1);
     if (!buf) { fclose(f); return umbra_error_set("out of memory reading '%s'", path); }

@@ -103,7 +103,7 @@ static uint64_t cgroup_dir_headroom(char *dir, size_t top, int v2)
     return best;
 }
 
-uint64_t umbra_cgroup_headroom(const char *self_cgroup, const char *root)
+uint64_t um_cgroup_headroom(const char *self_cgroup, const char *root)
 {
     FILE *f = fopen(self_cgroup, "r");
     char line[PATH_MAX + 256];
@@ -142,7 +142,7 @@ static uint64_t mem_available_why(const char **why)
     struct { uint64_t room; const char *name; } limits[] = {
         {rlimit_headroom(RLIMIT_AS, "VmSize"), "ulimit -v"},
         {rlimit_headroom(RLIMIT_DATA, "VmData"), "ulimit -d"},
-        {umbra_cgroup_headroom("/proc/self/cgroup", "/sys/fs/cgroup"), "the cgroup's memory limit"},
+        {um_cgroup_headroom("/proc/self/cgroup", "/sys/fs/cgroup"), "the cgroup's memory limit"},
     };
     for (size_t i = 0; i < sizeof limits / sizeof limits[0]; i++)
         if (limits[i].room < best) { best = limits[i].room; *why = limits[i].name; }
@@ -150,20 +150,20 @@ static uint64_t mem_available_why(const char **why)
     return best ? best : 1;      /* known, and nothing left: not "unknown" */
 }
 
-uint64_t umbra_mem_available(void)
+uint64_t um_mem_available(void)
 {
     const char *why;
     return mem_available_why(&why);
 }
 
-int umbra_mul_u64(uint64_t a, uint64_t b, uint64_t *out)
+int um_mul_u64(uint64_t a, uint64_t b, uint64_t *out)
 {
     if (a != 0 && b > UINT64_MAX / a) return 0;
     *out = a * b;
     return 1;
 }
 
-int umbra_check_alloc(uint64_t bytes, const char *what)
+int um_check_alloc(uint64_t bytes, const char *what)
 {
     const char *why;
     uint64_t avail = mem_available_why(&why);
@@ -177,7 +177,7 @@ int umbra_check_alloc(uint64_t bytes, const char *what)
     return 0;
 }
 
-void *umbra_alloc_big(size_t bytes)
+void *um_alloc_big(size_t bytes)
 {
     const size_t huge = (size_t)2 << 20;
     void *p = NULL;
@@ -191,21 +191,21 @@ void *umbra_alloc_big(size_t bytes)
     return p;
 }
 
-void *umbra_zalloc_big(size_t bytes)
+void *um_zalloc_big(size_t bytes)
 {
-    void *p = umbra_alloc_big(bytes);
+    void *p = um_alloc_big(bytes);
     if (p) memset(p, 0, bytes);
     return p;
 }
 
-void *umbra_scratch_get(umbra_scratch *s, int slot, size_t bytes, const char *what)
+void *um_scratch_get(um_scratch *s, int slot, size_t bytes, const char *what)
 {
     if (bytes == 0) bytes = 1;
     if (s->cap[slot] >= bytes) return s->p[slot];
-    if (umbra_check_alloc(bytes, what)) return NULL;
+    if (um_check_alloc(bytes, what)) return NULL;
     free(s->p[slot]);
     s->cap[slot] = 0;
-    if (!(s->p[slot] = umbra_alloc_big(bytes))) {
+    if (!(s->p[slot] = um_alloc_big(bytes))) {
         umbra_error_set("out of memory for %s", what);
         return NULL;
     }
@@ -213,8 +213,8 @@ void *umbra_scratch_get(umbra_scratch *s, int slot, size_t bytes, const char *wh
     return s->p[slot];
 }
 
-void umbra_scratch_free(umbra_scratch *s)
+void um_scratch_free(um_scratch *s)
 {
-    for (int i = 0; i < UMBRA_SCRATCH_SLOTS; i++) free(s->p[i]);
+    for (int i = 0; i < UM_SCRATCH_SLOTS; i++) free(s->p[i]);
     memset(s, 0, sizeof *s);
 }

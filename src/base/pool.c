@@ -43,7 +43,7 @@ typedef struct {
     int64_t end;
 } share;
 
-struct umbra_pool {
+struct um_pool {
     int nthreads;                  /* including the caller */
     pthread_t *threads;
     pthread_mutex_t mu;
@@ -57,10 +57,10 @@ struct umbra_pool {
     share *shares;                 /* nthreads of them */
 };
 
-typedef struct { umbra_pool *p; int id; } worker_arg;
+typedef struct { um_pool *p; int id; } worker_arg;
 
 /* Own share first, then the others' in turn. */
-static void work(umbra_pool *p, int id)
+static void work(um_pool *p, int id)
 {
     for (int k = 0; k < p->nthreads; k++) {
         share *sh = &p->shares[(id + k) % p->nthreads];
@@ -73,7 +73,7 @@ static void work(umbra_pool *p, int id)
 }
 
 /* A published run the helper has not joined yet. */
-static int new_run(umbra_pool *p, unsigned long seen)
+static int new_run(um_pool *p, unsigned long seen)
 {
     unsigned long g = atomic_load(&p->generation);
     return g != seen && !(g & 1);
@@ -83,7 +83,7 @@ static int new_run(umbra_pool *p, unsigned long seen)
  * the last one out wakes the caller, which may be asleep in wait_idle
  * for exactly this. Backing off without it lost that wake-up, and the
  * caller slept for ever (test_tsan's pool test found it under TSan). */
-static void leave(umbra_pool *p)
+static void leave(um_pool *p)
 {
     if (atomic_fetch_sub(&p->active, 1) == 1) {
         pthread_mutex_lock(&p->mu);
@@ -95,7 +95,7 @@ static void leave(umbra_pool *p)
 static void *worker_main(void *arg)
 {
     worker_arg *wa = arg;
-    umbra_pool *p = wa->p;
+    um_pool *p = wa->p;
     int id = wa->id;
     unsigned long seen = 0;
     free(wa);
@@ -121,7 +121,7 @@ static void *worker_main(void *arg)
 }
 
 /* Wait until no helper is inside a run. */
-static void wait_idle(umbra_pool *p)
+static void wait_idle(um_pool *p)
 {
     for (int i = 0; i < SPIN && atomic_load(&p->active) > 0; i++) CPU_RELAX();
     if (atomic_load(&p->active) == 0) return;
@@ -130,9 +130,9 @@ static void wait_idle(umbra_pool *p)
     pthread_mutex_unlock(&p->mu);
 }
 
-umbra_pool *umbra_pool_new(int threads)
+um_pool *um_pool_new(int threads)
 {
-    umbra_pool *p = calloc(1, sizeof *p);
+    um_pool *p = calloc(1, sizeof *p);
     if (!p) { umbra_error_set("out of memory creating threads"); return NULL; }
     if (threads < 1) threads = 1;
     if (threads > MAX_WORKERS) threads = MAX_WORKERS;
@@ -164,7 +164,7 @@ umbra_pool *umbra_pool_new(int threads)
     return p;
 }
 
-void umbra_pool_free(umbra_pool *p)
+void um_pool_free(um_pool *p)
 {
     if (!p) return;
     pthread_mutex_lock(&p->mu);
@@ -180,9 +180,9 @@ void umbra_pool_free(umbra_pool *p)
     free(p);
 }
 
-int umbra_pool_threads(const umbra_pool *p) { return p->nthreads; }
+int um_pool_threads(const um_pool *p) { return p->nthreads; }
 
-void umbra_pool_run(umbra_pool *p, int64_t ntasks, void (*fn)(void *, int64_t, int), void *ctx)
+void um_pool_run(um_pool *p, int64_t ntasks, void (*fn)(void *, int64_t, int), void *ctx)
 {
     if (ntasks <= 0) return;
     if (p->nthreads == 1 || ntasks == 1) {

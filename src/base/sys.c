@@ -10,7 +10,7 @@
 #include <time.h>
 #include <unistd.h>
 
-double umbra_now_ms(void)
+double um_now_ms(void)
 {
     struct timespec ts;
     clock_gettime(CLOCK_MONOTONIC, &ts);
@@ -23,13 +23,13 @@ int umbra_cpu_count(void)
     return n < 1 ? 1 : (int)n;
 }
 
-int umbra_host_is_big_endian(void)
+int um_host_is_big_endian(void)
 {
     const uint16_t one = 1;
     return *(const uint8_t *)&one == 0;
 }
 
-void umbra_swap_bytes(void *data, int64_t n, size_t size)
+void um_swap_bytes(void *data, int64_t n, size_t size)
 {
     uint8_t *p = data;
     if (size < 2) return;
@@ -39,7 +39,7 @@ void umbra_swap_bytes(void *data, int64_t n, size_t size)
         }
 }
 
-int umbra_cpu_has(const char *isa)
+int um_cpu_has(const char *isa)
 {
 #if defined(__x86_64__) || defined(__i386__)
     if (!strcmp(isa, "avx512")) return __builtin_cpu_supports("avx512f");
@@ -49,7 +49,7 @@ int umbra_cpu_has(const char *isa)
     return 0;
 }
 
-void umbra_find_program(const char *env, const char *name, const char *built, char *out, size_t n)
+void um_find_program(const char *env, const char *name, const char *built, char *out, size_t n)
 {
     const char *e = getenv(env);
     if (e && *e) {

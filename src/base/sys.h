@@ -5,32 +5,32 @@
 #include <stddef.h>
 #include <stdint.h>
 
-double umbra_now_ms(void);   /* a monotonic clock */
+double um_now_ms(void);   /* a monotonic clock */
 
 /* 1 if the CPU runs the instruction set "avx2" or "avx512" (AVX-512F). */
-int umbra_cpu_has(const char *isa);
+int um_cpu_has(const char *isa);
 
 /* Byte-swap n values of the given size in place. */
-void umbra_swap_bytes(void *data, int64_t n, size_t size);
-int umbra_host_is_big_endian(void);
+void um_swap_bytes(void *data, int64_t n, size_t size);
+int um_host_is_big_endian(void);
 
 /* Where helper program `name` is (the DICOM reader, the viewer: see
  * src/io/dicom_wire.h, tools/view.h): $env if set, else `name` beside the
  * running program, else `built` (the path the build gave it). */
-void umbra_find_program(const char *env, const char *name, const char *built, char *out, size_t n);
+void um_find_program(const char *env, const char *name, const char *built, char *out, size_t n);
 
 /* 1 in a build with AddressSanitizer or ThreadSanitizer (gcc or clang),
  * whose runtimes reserve terabytes of address space: no address-space
  * limits then (see the DICOM reader). */
 #if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
-#define UMBRA_UNDER_SANITIZER 1
+#define UM_UNDER_SANITIZER 1
 #elif defined(__has_feature)
 #if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
-#define UMBRA_UNDER_SANITIZER 1
+#define UM_UNDER_SANITIZER 1
 #endif
 #endif
-#ifndef UMBRA_UNDER_SANITIZER
-#define UMBRA_UNDER_SANITIZER 0
+#ifndef UM_UNDER_SANITIZER
+#define UM_UNDER_SANITIZER 0
 #endif
 
 #endif

@@ -4,7 +4,7 @@
 
 #include <math.h>
 
-#define UMBRA_PI 3.14159265358979323846
+#define UM_PI 3.14159265358979323846
 
 static inline double v3_dot(const double a[3], const double b[3])
 { return a[0]*b[0] + a[1]*b[1] + a[2]*b[2]; }

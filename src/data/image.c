@@ -26,9 +26,9 @@ umbra_image *umbra_image_new(int width, int height)
     uint64_t bytes = (uint64_t)width * (uint64_t)height * 4u * sizeof(float);
     char what[64];
     snprintf(what, sizeof what, "a %dx%d image", width, height);
-    if (umbra_check_alloc(bytes, what)) return NULL;
+    if (um_check_alloc(bytes, what)) return NULL;
     umbra_image *img = calloc(1, sizeof *img);
-    if (img) img->rgba = umbra_zalloc_big((size_t)bytes);
+    if (img) img->rgba = um_zalloc_big((size_t)bytes);
     if (!img || !img->rgba) {
         free(img);
         umbra_error_set("out of memory for %s", what);
@@ -156,7 +156,7 @@ static int write_pfm(const umbra_image *img, FILE *f, const double bg[3])
 {
     float *row = malloc((size_t)img->width * 3 * sizeof(float));
     if (!row) return umbra_error_set("out of memory writing a PFM image");
-    fprintf(f, "PF\n%d %d\n%s\n", img->width, img->height, umbra_host_is_big_endian() ? "1.0" : "-1.0");
+    fprintf(f, "PF\n%d %d\n%s\n", img->width, img->height, um_host_is_big_endian() ? "1.0" : "-1.0");
     for (int y = img->height - 1; y >= 0; y--) {
         for (int x = 0; x < img->width; x++) {
             float px[4];
@@ -177,10 +177,10 @@ int umbra_image_write(const umbra_image *img, const char *path, const double bac
     if (ext && !strcasecmp(ext, ".png")) pfm = 0;
     else if (ext && !strcasecmp(ext, ".pfm")) pfm = 1;
     else return umbra_error_set("'%s': the output must end in .png or .pfm", path);
-    umbra_atomic_file af;
-    if (umbra_atomic_open(&af, path)) return -1;
+    um_atomic_file af;
+    if (um_atomic_open(&af, path)) return -1;
     int rc = pfm ? write_pfm(img, af.f, background ? background : black)
                  : write_png(img, af.f, background ? background : black, alpha, path);
-    if (rc) { umbra_atomic_abort(&af); return -1; }
-    return umbra_atomic_commit(&af);
+    if (rc) { um_atomic_abort(&af); return -1; }
+    return um_atomic_commit(&af);
 }

@@ -58,9 +58,9 @@ umbra_volume *umbra_volume_new(umbra_type type, const int64_t dims[3])
                             "xyz"[a], (long long)dims[a]);
             return NULL;
         }
-        if (!umbra_mul_u64(count, (uint64_t)dims[a], &count)) count = UINT64_MAX;
+        if (!um_mul_u64(count, (uint64_t)dims[a], &count)) count = UINT64_MAX;
     }
-    if (!umbra_mul_u64(count, type_info[type].size, &bytes)) {
+    if (!um_mul_u64(count, type_info[type].size, &bytes)) {
         umbra_error_set("a volume of %lld x %lld x %lld voxels is too large to address",
                         (long long)dims[0], (long long)dims[1], (long long)dims[2]);
         return NULL;
@@ -68,11 +68,11 @@ umbra_volume *umbra_volume_new(umbra_type type, const int64_t dims[3])
     char what[128];
     snprintf(what, sizeof what, "a %lld x %lld x %lld %s volume",
              (long long)dims[0], (long long)dims[1], (long long)dims[2], type_info[type].name);
-    if (umbra_check_alloc(bytes, what)) return NULL;
+    if (um_check_alloc(bytes, what)) return NULL;
 
     umbra_volume *vol = calloc(1, sizeof *vol);
     if (!vol) { umbra_error_set("out of memory"); return NULL; }
-    vol->data = umbra_zalloc_big((size_t)bytes);
+    vol->data = um_zalloc_big((size_t)bytes);
     if (!vol->data) {
         free(vol);
         umbra_error_set("out of memory allocating %s", what);
@@ -112,9 +112,9 @@ FETCH(uint16_t, fetch_u16) FETCH(int16_t, fetch_i16)
 FETCH(uint32_t, fetch_u32) FETCH(int32_t, fetch_i32)
 FETCH(float, fetch_f32)    FETCH(double, fetch_f64)
 
-umbra_fetch_fn umbra_fetch_for(umbra_type t)
+um_fetch_fn um_fetch_for(umbra_type t)
 {
-    static const umbra_fetch_fn fns[UMBRA_TYPE_COUNT] = {
+    static const um_fetch_fn fns[UMBRA_TYPE_COUNT] = {
         fetch_u8, fetch_i8, fetch_u16, fetch_i16, fetch_u32, fetch_i32, fetch_f32, fetch_f64 };
     return fns[t];
 }
@@ -319,10 +319,10 @@ WIDE_PASSES(uint32_t) WIDE_PASSES(int32_t) WIDE_PASSES(float) WIDE_PASSES(double
 
 int umbra_volume_stats(umbra_volume *vol)
 {
-    return umbra_volume_stats_threads(vol, 0);
+    return um_volume_stats_threads(vol, 0);
 }
 
-int umbra_volume_stats_threads(umbra_volume *vol, int threads)
+int um_volume_stats_threads(umbra_volume *vol, int threads)
 {
     int64_t n = umbra_volume_count(vol);
     double lo = INFINITY, hi = -INFINITY, sum = 0;

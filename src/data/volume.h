@@ -6,9 +6,9 @@
 #include "umbra.h"
 
 /* Value of the flat voxel index converted to float. */
-typedef float (*umbra_fetch_fn)(const void *data, int64_t index);
-umbra_fetch_fn umbra_fetch_for(umbra_type type);
+typedef float (*um_fetch_fn)(const void *data, int64_t index);
+um_fetch_fn um_fetch_for(umbra_type type);
 /* umbra_volume_stats on at most `threads` threads (0 = one per core). */
-int umbra_volume_stats_threads(umbra_volume *vol, int threads);
+int um_volume_stats_threads(umbra_volume *vol, int threads);
 
 #endif

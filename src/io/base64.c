@@ -20,7 +20,7 @@ static int is_space(char c)
     return c == ' ' || c == '\t' || c == '\n' || c == '\r';
 }
 
-void umbra_b64_init(umbra_b64 *b, const char *s, size_t len)
+void um_b64_init(um_b64 *b, const char *s, size_t len)
 {
     memset(b, 0, sizeof *b);
     b->s = s;
@@ -28,7 +28,7 @@ void umbra_b64_init(umbra_b64 *b, const char *s, size_t len)
 }
 
 /* Decode the next quad into b->carry; 0, or -1 with *why. */
-static int next_quad(umbra_b64 *b, const char **why)
+static int next_quad(um_b64 *b, const char **why)
 {
     unsigned char q[4];
     int n = 0;
@@ -67,7 +67,7 @@ static int next_quad(umbra_b64 *b, const char **why)
     return 0;
 }
 
-int umbra_b64_read(umbra_b64 *b, void *out, size_t n, const char **why)
+int um_b64_read(um_b64 *b, void *out, size_t n, const char **why)
 {
     unsigned char *dst = out;
     static const char *dummy;
@@ -99,7 +99,7 @@ int umbra_b64_read(umbra_b64 *b, void *out, size_t n, const char **why)
     return 0;
 }
 
-int umbra_b64_at_end(const umbra_b64 *b)
+int um_b64_at_end(const um_b64 *b)
 {
     if (b->carry_at < b->ncarry) return 0;
     for (size_t i = b->pos; i < b->len; i++)

@@ -37,7 +37,7 @@ static char *trim(char *s)
 /* The header's numbers may be separated by commas. */
 static int numbers(const char *s, double *out, int n)
 {
-    return umbra_io_parse_numbers(s, out, n, 1);
+    return um_io_parse_numbers(s, out, n, 1);
 }
 
 static int dat_type(const char *name, umbra_type *t)
@@ -52,11 +52,11 @@ static int dat_type(const char *name, umbra_type *t)
     return umbra_type_parse(name, t);
 }
 
-umbra_volume *umbra_read_dat(const char *path, const umbra_load_options *opt)
+umbra_volume *um_read_dat(const char *path, const umbra_load_options *opt)
 {
     char *text;
     size_t len;
-    if (umbra_read_file(path, 1u << 20, &text, &len)) return NULL;
+    if (um_read_file(path, 1u << 20, &text, &len)) return NULL;
     if (memchr(text, '\0', len)) {
         free(text);
         umbra_error_set("'%s' is not a text header (it holds binary data)", path);
@@ -142,9 +142,9 @@ umbra_volume *umbra_read_dat(const char *path, const umbra_load_options *opt)
         umbra_error_set("'%s': Format '%s' is not one umbra holds (UCHAR, CHAR, USHORT, SHORT, UINT, INT, FLOAT, DOUBLE)", path, format);
         goto done;
     }
-    char *data = umbra_io_sibling_path(path, file);
+    char *data = um_io_sibling_path(path, file);
     if (!data) goto done;
-    vol = umbra_io_read_raw_file(path, data, byte_offset, dims, type, big, opt->quiet);
+    vol = um_io_read_raw_file(path, data, byte_offset, dims, type, big, opt->quiet);
     free(data);
     if (!vol) goto done;
     double dir[3][3];
@@ -154,7 +154,7 @@ umbra_volume *umbra_read_dat(const char *path, const umbra_load_options *opt)
             double n = sqrt(dir[0][a] * dir[0][a] + dir[1][a] * dir[1][a] + dir[2][a] * dir[2][a]);
             if (!have_spacing && n > 0 && isfinite(n)) spacing[a] = n / (double)dims[a];
         }
-        if (!umbra_io_normalize_directions(dir)) memcpy(vol->directions, dir, sizeof dir);
+        if (!um_io_normalize_directions(dir)) memcpy(vol->directions, dir, sizeof dir);
     }
     for (int a = 0; a < 3; a++) {
         vol->spacing[a] = spacing[a];

@@ -1,5 +1,5 @@
 /* dicom.cpp -- DICOM series through GDCM: the reader program's C++ part
- * (umbra_dicom_serve; umbra_read_dicom runs the program, see dicom_wire.h).
+ * (um_dicom_serve; um_read_dicom runs the program, see dicom_wire.h).
  *
  * path is a folder, or any one file of the series (then its folder is
  * searched for the other slices of the same SeriesInstanceUID). Files are
@@ -134,7 +134,7 @@ bool ends_with(const std::string &s, const char *suffix)
 bool candidate(const std::string &file)
 {
     return ends_with(file, ".dcm") || ends_with(file, ".dicom") || ends_with(file, ".ima") ||
-           umbra_is_dicom_file(file.c_str());
+           um_is_dicom_file(file.c_str());
 }
 
 std::vector<std::string> list_folder(const std::string &dir)
@@ -327,10 +327,10 @@ umbra_volume *read_multiframe(const std::string &file, const umbra_load_options 
         throw failure(fmt("'%s' has pixel type %s with %u samples per pixel; umbra reads grey-scale scalars",
                           file.c_str(), img.GetPixelFormat().GetScalarTypeAsString(),
                           (unsigned)img.GetPixelFormat().GetSamplesPerPixel()));
-    int64_t bytes = umbra_io_volume_bytes(file.c_str(), dims, t);
+    int64_t bytes = um_io_volume_bytes(file.c_str(), dims, t);
     if (bytes < 0) throw failure(umbra_error());
     umbra_volume *vol = umbra_volume_new(t, dims);
-    if (!vol) { umbra_error_prefix(file.c_str()); throw failure(umbra_error()); }
+    if (!vol) { um_error_prefix(file.c_str()); throw failure(umbra_error()); }
     try {
         read_pixels(file, (unsigned)dims[1], (unsigned)dims[0], (unsigned)dims[2], vol->data, (size_t)bytes, &t, false);
     } catch (...) {
@@ -346,11 +346,11 @@ umbra_volume *read_multiframe(const std::string &file, const umbra_load_options 
         double n[3], d[3][3];
         cross(dc, dc + 3, n);
         for (int rr = 0; rr < 3; rr++) { d[rr][0] = dc[rr]; d[rr][1] = dc[3 + rr]; d[rr][2] = n[rr]; }
-        umbra_io_normalize_directions(d);
+        um_io_normalize_directions(d);
         memcpy(vol->directions, d, sizeof d);
     }
     (void)opt;
-    if (slope != 1 || inter != 0) vol = umbra_io_rescale_float(vol, slope, inter, file.c_str());
+    if (slope != 1 || inter != 0) vol = um_io_rescale_float(vol, slope, inter, file.c_str());
     return vol;
 }
 
@@ -503,10 +503,10 @@ umbra_volume *read_series(const char *path, const umbra_load_options *opt, std::
                               img.GetPixelFormat().GetScalarTypeAsString()));
     }
     int64_t dims[3] = {cols, rows, (int64_t)slices.size()};
-    int64_t bytes = umbra_io_volume_bytes(path, dims, type);
+    int64_t bytes = um_io_volume_bytes(path, dims, type);
     if (bytes < 0) throw failure(umbra_error());
     umbra_volume *vol = umbra_volume_new(type, dims);
-    if (!vol) { umbra_error_prefix(path); throw failure(umbra_error()); }
+    if (!vol) { um_error_prefix(path); throw failure(umbra_error()); }
     size_t slice_bytes = (size_t)bytes / slices.size();
     try {
         for (size_t k = 0; k < slices.size(); k++)
@@ -525,7 +525,7 @@ umbra_volume *read_series(const char *path, const umbra_load_options *opt, std::
         vol->directions[r][2] = normal[r];
         vol->origin[r] = slices[0].have_ipp ? slices[0].ipp[r] : 0;
     }
-    umbra_io_normalize_directions(vol->directions);
+    um_io_normalize_directions(vol->directions);
 
     /* Modality rescaling, per slice. */
     bool identity = true, integral = true;
@@ -554,7 +554,7 @@ umbra_volume *read_series(const char *path, const umbra_load_options *opt, std::
             if (x < -32768 || x > 32767) { fits = false; break; }
         }
     umbra_volume *out = umbra_volume_new(fits ? UMBRA_INT16 : UMBRA_FLOAT32, dims);
-    if (!out) { umbra_error_prefix(path); umbra_volume_free(vol); throw failure(umbra_error()); }
+    if (!out) { um_error_prefix(path); umbra_volume_free(vol); throw failure(umbra_error()); }
     memcpy(out->spacing, vol->spacing, sizeof out->spacing);
     memcpy(out->origin, vol->origin, sizeof out->origin);
     memcpy(out->directions, vol->directions, sizeof out->directions);
@@ -624,7 +624,7 @@ uint64_t memory_budget(const char *path)
  * budget to each allocation instead, see fuzz_dicom.cpp). */
 void limit_memory(const char *path)
 {
-#if !UMBRA_UNDER_SANITIZER
+#if !UM_UNDER_SANITIZER
     unsigned long pages = 0;
     FILE *f = fopen("/proc/self/statm", "r");
     if (!f) return;
@@ -643,11 +643,11 @@ void limit_memory(const char *path)
 
 } // namespace
 
-extern "C" void umbra_dicom_serve(int fd, const char *path, const umbra_load_options *opt)
+extern "C" void um_dicom_serve(int fd, const char *path, const umbra_load_options *opt)
 {
     /* Messages go through the pipe; GDCM's own are switched off, and what
      * else reaches standard error (a sanitizer's report) is read by
-     * umbra_read_dicom only if no answer comes. */
+     * um_read_dicom only if no answer comes. */
     gdcm::Trace::SetDebug(false);
     gdcm::Trace::SetWarning(false);
     gdcm::Trace::SetError(false);

@@ -1,5 +1,5 @@
 /* dicom_reader.c -- umbra_dicom_reader, the program that reads DICOM
- * series with GDCM for umbra_read_dicom (see dicom_wire.h): run as
+ * series with GDCM for um_read_dicom (see dicom_wire.h): run as
  * `umbra_dicom_reader PATH QUIET HAVE_SPACING`, it answers on its
  * standard output. */
 #include "io/io.h"
@@ -30,6 +30,6 @@ int main(int argc, char **argv)
         return 1;
     }
     close(devnull);
-    umbra_dicom_serve(fd, argv[1], &opt);
+    um_dicom_serve(fd, argv[1], &opt);
     return 0;
 }

@@ -1,4 +1,4 @@
-/* dicom_spawn.c -- umbra_read_dicom: runs the DICOM reader program on the
+/* dicom_spawn.c -- um_read_dicom: runs the DICOM reader program on the
  * series (dicom.cpp, see dicom_wire.h for why it is a program of its own)
  * and reads its answer. */
 #include "base/error.h"
@@ -67,10 +67,10 @@ static umbra_volume *receive(int fd, const char *path, const umbra_load_options 
             dicom_wire_header h;
             if (len < sizeof h || read_all(fd, &h, sizeof h) != 1) break;
             if (h.type < 0 || h.type >= UMBRA_TYPE_COUNT) break;
-            int64_t bytes = umbra_io_volume_bytes(path, h.dims, (umbra_type)h.type);
+            int64_t bytes = um_io_volume_bytes(path, h.dims, (umbra_type)h.type);
             if (bytes < 0 || len - sizeof h != (uint64_t)bytes) break;
             if (!(vol = umbra_volume_new((umbra_type)h.type, h.dims))) {
-                umbra_error_prefix(path);
+                um_error_prefix(path);
                 *answered = 1;
                 break;
             }
@@ -158,10 +158,10 @@ static void set_no_answer(const char *path, const char *reader, int status, FILE
         umbra_error_set("'%s': the DICOM reader %s stopped without an answer%s", path, reader, said);
 }
 
-umbra_volume *umbra_read_dicom(const char *path, const umbra_load_options *opt)
+umbra_volume *um_read_dicom(const char *path, const umbra_load_options *opt)
 {
     char reader[READER_PATH_MAX];
-    umbra_find_program("UMBRA_DICOM_READER", "umbra_dicom_reader", UMBRA_DICOM_READER_PATH, reader, sizeof reader);
+    um_find_program("UMBRA_DICOM_READER", "umbra_dicom_reader", UMBRA_DICOM_READER_PATH, reader, sizeof reader);
     char quiet[2] = {opt->quiet ? '1' : '0', '\0'}, have_spacing[2] = {opt->have_spacing ? '1' : '0', '\0'};
     char *argv[] = {reader, (char *)path, quiet, have_spacing, NULL};
 

@@ -5,7 +5,7 @@
  * codecs abort, or worse, on some malformed files; and loading its
  * libraries builds its dictionaries, ~55 ms at the start of every process
  * that links them. So GDCM lives in a program of its own,
- * umbra_dicom_reader, which umbra_read_dicom runs for each series: a crash
+ * umbra_dicom_reader, which um_read_dicom runs for each series: a crash
  * there becomes an error message here, and only DICOM loads pay for GDCM.
  *
  * The reader is run as `umbra_dicom_reader PATH QUIET HAVE_SPACING` (the

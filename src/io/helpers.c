@@ -17,7 +17,7 @@
 #include <zlib.h>
 #include <sys/stat.h>
 
-char *umbra_io_sibling_path(const char *header, const char *name)
+char *um_io_sibling_path(const char *header, const char *name)
 {
     if (!name[0]) { umbra_error_set("'%s' names an empty data file", header); return NULL; }
     const char *slash = strrchr(header, '/');
@@ -30,17 +30,17 @@ char *umbra_io_sibling_path(const char *header, const char *name)
     return out;
 }
 
-umbra_volume *umbra_io_read_raw_file(const char *header, const char *data_path, int64_t offset,
+umbra_volume *um_io_read_raw_file(const char *header, const char *data_path, int64_t offset,
                                      const int64_t dims[3], umbra_type type, int big_endian,
                                      int quiet)
 {
-    int64_t bytes = umbra_io_volume_bytes(header, dims, type);
+    int64_t bytes = um_io_volume_bytes(header, dims, type);
     if (bytes < 0) return NULL;
     if (offset < 0 || offset > INT64_MAX - bytes) {
         umbra_error_set("'%s': data offset %lld is not valid", header, (long long)offset);
         return NULL;
     }
-    int64_t size = umbra_io_data_file_size(header, data_path);
+    int64_t size = um_io_data_file_size(header, data_path);
     if (size < 0) return NULL;
     if (size < offset + bytes) {
         umbra_error_set("'%s': data file '%s' is truncated: %lld x %lld x %lld %s needs %lld bytes%s but the file has %lld",
@@ -52,26 +52,26 @@ umbra_volume *umbra_io_read_raw_file(const char *header, const char *data_path, 
     if (size > offset + bytes && !quiet)
         fprintf(stderr, "umbra: warning: '%s': data file '%s' has %lld bytes after the %lld the volume needs; they are ignored\n",
                 header, data_path, (long long)(size - offset - bytes), (long long)bytes);
-    FILE *f = umbra_open_regular(data_path);
-    if (!f) { umbra_io_blame(header); return NULL; }
+    FILE *f = um_open_regular(data_path);
+    if (!f) { um_io_blame(header); return NULL; }
     umbra_volume *vol = umbra_volume_new(type, dims);
-    if (!vol) { fclose(f); umbra_error_prefix(header); return NULL; }
-    int rc = umbra_io_read_exact(f, data_path, offset, vol->data, (size_t)bytes);
+    if (!vol) { fclose(f); um_error_prefix(header); return NULL; }
+    int rc = um_io_read_exact(f, data_path, offset, vol->data, (size_t)bytes);
     fclose(f);
     if (rc) { umbra_volume_free(vol); return NULL; }
-    if (big_endian != umbra_host_is_big_endian())
-        umbra_swap_bytes(vol->data, umbra_volume_count(vol), umbra_type_size(type));
+    if (big_endian != um_host_is_big_endian())
+        um_swap_bytes(vol->data, umbra_volume_count(vol), umbra_type_size(type));
     return vol;
 }
 
-umbra_volume *umbra_io_rescale_float(umbra_volume *vol, double slope, double inter, const char *path)
+umbra_volume *um_io_rescale_float(umbra_volume *vol, double slope, double inter, const char *path)
 {
     umbra_volume *out = umbra_volume_new(UMBRA_FLOAT32, vol->dims);
-    if (!out) { umbra_error_prefix(path); umbra_volume_free(vol); return NULL; }
+    if (!out) { um_error_prefix(path); umbra_volume_free(vol); return NULL; }
     memcpy(out->spacing, vol->spacing, sizeof out->spacing);
     memcpy(out->origin, vol->origin, sizeof out->origin);
     memcpy(out->directions, vol->directions, sizeof out->directions);
-    umbra_fetch_fn fetch = umbra_fetch_for(vol->type);
+    um_fetch_fn fetch = um_fetch_for(vol->type);
     int64_t n = umbra_volume_count(vol);
     float *dst = out->data;
     if (vol->type == UMBRA_FLOAT64 || vol->type == UMBRA_INT32 || vol->type == UMBRA_UINT32) {
@@ -90,7 +90,7 @@ umbra_volume *umbra_io_rescale_float(umbra_volume *vol, double slope, double int
     return out;
 }
 
-int umbra_io_normalize_directions(double dir[3][3])
+int um_io_normalize_directions(double dir[3][3])
 {
     for (int a = 0; a < 3; a++) {
         double n = sqrt(dir[0][a] * dir[0][a] + dir[1][a] * dir[1][a] + dir[2][a] * dir[2][a]);
@@ -104,30 +104,30 @@ int umbra_io_normalize_directions(double dir[3][3])
     return 0;
 }
 
-int umbra_io_map_file(const char *path, const char **map, size_t *size)
+int um_io_map_file(const char *path, const char **map, size_t *size)
 {
     /* Read, not mmap'd: a mapped file that shrinks while it is parsed
      * kills the process with SIGBUS at the first page past its new end. */
-    int64_t n = umbra_file_size(path);
+    int64_t n = um_file_size(path);
     if (n < 0) return -1;
     if (n == 0) return umbra_error_set("'%s' is empty", path);
     if ((uint64_t)n > (uint64_t)PTRDIFF_MAX) return umbra_error_set("'%s' is too large", path);
     char *data;
     size_t len;
-    if (umbra_read_file(path, 0, &data, &len)) return -1;
+    if (um_read_file(path, 0, &data, &len)) return -1;
     if (len == 0) { free(data); return umbra_error_set("'%s' is empty", path); }
     *map = data;
     *size = len;
     return 0;
 }
 
-void umbra_io_unmap(const char *map, size_t size)
+void um_io_unmap(const char *map, size_t size)
 {
     (void)size;
     free((void *)map);
 }
 
-int umbra_io_parse_numbers(const char *s, double *out, int n, int commas)
+int um_io_parse_numbers(const char *s, double *out, int n, int commas)
 {
     for (int i = 0; i < n; i++) {
         char *end;
@@ -141,7 +141,7 @@ int umbra_io_parse_numbers(const char *s, double *out, int n, int commas)
     return *s ? -1 : 0;
 }
 
-int umbra_io_store_value(umbra_type t, double x, void *dst)
+int um_io_store_value(umbra_type t, double x, void *dst)
 {
     static const double lo[] = {0, -128, 0, -32768, 0, -2147483648.0};
     static const double hi[] = {255, 127, 65535, 32767, 4294967295.0, 2147483647.0};
@@ -160,7 +160,7 @@ int umbra_io_store_value(umbra_type t, double x, void *dst)
     return 0;
 }
 
-int64_t umbra_io_data_file_size(const char *header, const char *path)
+int64_t um_io_data_file_size(const char *header, const char *path)
 {
     struct stat st;
     if (stat(path, &st) != 0) {
@@ -168,20 +168,20 @@ int64_t umbra_io_data_file_size(const char *header, const char *path)
         return -1;
     }
     if (!S_ISREG(st.st_mode)) {
-        umbra_error_set("'%s': its data file '%s' is %s, not a regular file", header, path, umbra_file_kind(st.st_mode));
+        umbra_error_set("'%s': its data file '%s' is %s, not a regular file", header, path, um_file_kind(st.st_mode));
         return -1;
     }
     return (int64_t)st.st_size;
 }
 
-int umbra_io_blame(const char *header)
+int um_io_blame(const char *header)
 {
     char why[1024];
     snprintf(why, sizeof why, "%s", umbra_error());
     return umbra_error_set("'%s': %s", header, why);
 }
 
-int64_t umbra_io_volume_bytes(const char *path, const int64_t dims[3], umbra_type type)
+int64_t um_io_volume_bytes(const char *path, const int64_t dims[3], umbra_type type)
 {
     uint64_t n = 1;
     if ((unsigned)type >= UMBRA_TYPE_COUNT) {
@@ -194,7 +194,7 @@ int64_t umbra_io_volume_bytes(const char *path, const int64_t dims[3], umbra_typ
                             path, "xyz"[a], (long long)dims[a]);
             return -1;
         }
-        if (!umbra_mul_u64(n, (uint64_t)dims[a], &n) || n > (uint64_t)INT64_MAX / 8) {
+        if (!um_mul_u64(n, (uint64_t)dims[a], &n) || n > (uint64_t)INT64_MAX / 8) {
             umbra_error_set("'%s': dimensions %lld x %lld x %lld are absurdly large", path,
                             (long long)dims[0], (long long)dims[1], (long long)dims[2]);
             return -1;
@@ -203,7 +203,7 @@ int64_t umbra_io_volume_bytes(const char *path, const int64_t dims[3], umbra_typ
     return (int64_t)(n * umbra_type_size(type));
 }
 
-int umbra_io_read_exact(FILE *f, const char *path, int64_t offset, void *buf, size_t n)
+int um_io_read_exact(FILE *f, const char *path, int64_t offset, void *buf, size_t n)
 {
     if (fseeko(f, (off_t)offset, SEEK_SET) != 0)
         return umbra_error_set("'%s': cannot seek to byte %lld", path, (long long)offset);
@@ -216,7 +216,7 @@ int umbra_io_read_exact(FILE *f, const char *path, int64_t offset, void *buf, si
     return 0;
 }
 
-/* zlib's inflate, for umbra_io_inflate: the exact messages of data that
+/* zlib's inflate, for um_io_inflate: the exact messages of data that
  * is not what the header says. */
 static int inflate_zlib(const char *path, const void *in, size_t in_len, void *out, size_t out_len)
 {
@@ -269,7 +269,7 @@ static int inflate_zlib(const char *path, const void *in, size_t in_len, void *o
 /* libdeflate inflates a whole buffer of known size 2-3x faster than
  * zlib's stream (the bonsai's 16 MiB: see docs/NOTES.md); data it does not
  * take whole goes to zlib, which says what is wrong with it. */
-int umbra_io_inflate(const char *path, const void *in, size_t in_len, void *out, size_t out_len)
+int um_io_inflate(const char *path, const void *in, size_t in_len, void *out, size_t out_len)
 {
     const unsigned char *b = in;
     struct libdeflate_decompressor *d = libdeflate_alloc_decompressor();

@@ -8,94 +8,94 @@
 
 /* Each reader returns a volume with dims, type, spacing, origin and data
  * set (no statistics), or NULL with a message that names the file. */
-umbra_volume *umbra_read_raw(const char *path, const umbra_load_options *opt);
-umbra_volume *umbra_read_nrrd(const char *path, const umbra_load_options *opt);
-umbra_volume *umbra_read_mhd(const char *path, const umbra_load_options *opt);
+umbra_volume *um_read_raw(const char *path, const umbra_load_options *opt);
+umbra_volume *um_read_nrrd(const char *path, const umbra_load_options *opt);
+umbra_volume *um_read_mhd(const char *path, const umbra_load_options *opt);
 /* NIfTI-1/-2 (.nii, .nii.gz, .hdr/.img) through niftilib (nifti.c). */
-umbra_volume *umbra_read_nifti(const char *path, const umbra_load_options *opt);
+umbra_volume *um_read_nifti(const char *path, const umbra_load_options *opt);
 /* VTK XML ImageData .vti (vti.c) and legacy STRUCTURED_POINTS .vtk (vtk.c). */
-umbra_volume *umbra_read_vti(const char *path, const umbra_load_options *opt);
-umbra_volume *umbra_read_vtk(const char *path, const umbra_load_options *opt);
+umbra_volume *um_read_vti(const char *path, const umbra_load_options *opt);
+umbra_volume *um_read_vtk(const char *path, const umbra_load_options *opt);
 /* A DICOM series through GDCM: path is a folder or any one file of the
- * series. umbra_read_dicom (dicom_spawn.c) runs the reader program, whose
- * umbra_dicom_serve (dicom.cpp) reads the series and answers on fd (see
+ * series. um_read_dicom (dicom_spawn.c) runs the reader program, whose
+ * um_dicom_serve (dicom.cpp) reads the series and answers on fd (see
  * dicom_wire.h); it does not return. */
-umbra_volume *umbra_read_dicom(const char *path, const umbra_load_options *opt);
-void umbra_dicom_serve(int fd, const char *path, const umbra_load_options *opt);
+umbra_volume *um_read_dicom(const char *path, const umbra_load_options *opt);
+void um_dicom_serve(int fd, const char *path, const umbra_load_options *opt);
 /* A multi-page TIFF, or a folder of TIFFs in natural name order (tiff.c). */
-umbra_volume *umbra_read_tiff(const char *path, const umbra_load_options *opt);
+umbra_volume *um_read_tiff(const char *path, const umbra_load_options *opt);
 /* Number of .tif/.tiff files directly in folder path (0 if none or unreadable). */
-int umbra_tiff_folder_count(const char *path);
+int um_tiff_folder_count(const char *path);
 /* Voreen .vvd (XML) and Voreen/Inviwo-style .dat text headers (vvd.c, dat.c). */
-umbra_volume *umbra_read_vvd(const char *path, const umbra_load_options *opt);
-umbra_volume *umbra_read_dat(const char *path, const umbra_load_options *opt);
+umbra_volume *um_read_vvd(const char *path, const umbra_load_options *opt);
+umbra_volume *um_read_dat(const char *path, const umbra_load_options *opt);
 
 /* 1 if the file has the DICOM "DICM" magic at byte 128, else 0. */
-int umbra_is_dicom_file(const char *path);
-int umbra_is_dicom_magic(const unsigned char *head, size_t n);
+int um_is_dicom_file(const char *path);
+int um_is_dicom_magic(const unsigned char *head, size_t n);
 
 /* A format umbra reads (readers.c): the table umbra_volume_load walks,
  * ended by a row whose name is NULL. A file goes to the first reader one
  * of whose endings its name has, else to the first whose magic accepts
- * its first UMBRA_MAGIC_BYTES bytes (magic NULL: by name only). */
-enum { UMBRA_MAGIC_BYTES = 352 };
+ * its first UM_MAGIC_BYTES bytes (magic NULL: by name only). */
+enum { UM_MAGIC_BYTES = 352 };
 typedef struct {
     const char *name;
     const char *const *endings;
     int (*magic)(const unsigned char *head, size_t n);
     umbra_volume *(*read)(const char *path, const umbra_load_options *opt);
-} umbra_reader;
-extern const umbra_reader umbra_readers[];
+} um_reader;
+extern const um_reader um_readers[];
 
 /* Teem keeps its error messages (biff) and settings in globals: every use
  * of Teem holds this lock (nrrd.c, nrrd_write.c). */
 #include <pthread.h>
-extern pthread_mutex_t umbra_teem_lock;
+extern pthread_mutex_t um_teem_lock;
 
-/* umbra_file_size for the data file `path` of a header: the message names both. */
-int64_t umbra_io_data_file_size(const char *header, const char *path);
+/* um_file_size for the data file `path` of a header: the message names both. */
+int64_t um_io_data_file_size(const char *header, const char *path);
 /* Put "'header': " before the pending message (about a file the header
  * names); returns -1. */
-int umbra_io_blame(const char *header);
+int um_io_blame(const char *header);
 
 /* Check dims (each >= 1, product * type size without overflow) and return
  * the byte count; -1 with a message naming 'path' otherwise. */
-int64_t umbra_io_volume_bytes(const char *path, const int64_t dims[3], umbra_type type);
+int64_t um_io_volume_bytes(const char *path, const int64_t dims[3], umbra_type type);
 
 /* Read exactly n bytes at offset from an open file into buf; message names
  * path (truncated file, read error). */
-int umbra_io_read_exact(FILE *f, const char *path, int64_t offset, void *buf, size_t n);
+int um_io_read_exact(FILE *f, const char *path, int64_t offset, void *buf, size_t n);
 
 /* Inflate a zlib or gzip stream (detected) of in_len bytes into out, which
  * must receive exactly out_len bytes. Extra input after the stream's end is
  * ignored; a short or corrupt stream is an error naming path. */
-int umbra_io_inflate(const char *path, const void *in, size_t in_len, void *out, size_t out_len);
+int um_io_inflate(const char *path, const void *in, size_t in_len, void *out, size_t out_len);
 
 /* ---- helpers.c ---- */
 /* name resolved against the folder of header (unless name is absolute);
  * malloc'd, NULL with a message on failure. */
-char *umbra_io_sibling_path(const char *header, const char *name);
+char *um_io_sibling_path(const char *header, const char *name);
 /* A headerless data file that a header describes: dims and type checked,
  * the file must hold offset + the volume's bytes (more is a warning unless
  * quiet), big-endian data swapped. Messages name 'header' and data_path. */
-umbra_volume *umbra_io_read_raw_file(const char *header, const char *data_path, int64_t offset,
+umbra_volume *um_io_read_raw_file(const char *header, const char *data_path, int64_t offset,
                                      const int64_t dims[3], umbra_type type, int big_endian,
                                      int quiet);
 /* The whole of a non-empty regular file in memory (read, NUL-terminated,
- * freed by umbra_io_unmap). */
-int umbra_io_map_file(const char *path, const char **map, size_t *size);
-void umbra_io_unmap(const char *map, size_t size);
+ * freed by um_io_unmap). */
+int um_io_map_file(const char *path, const char **map, size_t *size);
+void um_io_unmap(const char *map, size_t size);
 /* Exactly n finite numbers in s, separated by white space (and, with
  * commas, by commas too): 0, or -1 for anything else. */
-int umbra_io_parse_numbers(const char *s, double *out, int n, int commas);
+int um_io_parse_numbers(const char *s, double *out, int n, int commas);
 /* Store value x as one value of type t at dst; -1 if t cannot hold it
  * exactly (integer types: not an integer, or out of range). */
-int umbra_io_store_value(umbra_type t, double x, void *dst);
+int um_io_store_value(umbra_type t, double x, void *dst);
 /* Convert a volume to float32 with v*slope + inter; frees the input. */
-umbra_volume *umbra_io_rescale_float(umbra_volume *vol, double slope, double inter, const char *path);
+umbra_volume *um_io_rescale_float(umbra_volume *vol, double slope, double inter, const char *path);
 /* Make direction columns unit length; a zero or non-finite column makes the
  * whole matrix identity (returns -1 then, 0 otherwise). */
-int umbra_io_normalize_directions(double dir[3][3]);
+int um_io_normalize_directions(double dir[3][3]);
 
 /* ---- base64.c: strict base64 (RFC 4648 alphabet, '=' padding) ----
  * Whitespace is skipped anywhere; any other character outside the alphabet,
@@ -107,12 +107,12 @@ typedef struct {
     size_t len, pos;        /* length, next character */
     unsigned char carry[3]; /* decoded bytes not yet handed out */
     int ncarry, carry_at;
-} umbra_b64;
-void umbra_b64_init(umbra_b64 *b, const char *s, size_t len);
+} um_b64;
+void um_b64_init(um_b64 *b, const char *s, size_t len);
 /* Decode exactly n bytes into out; -1 (no message) if the text is invalid
  * or ends first: *why says which ("bad character", ...). */
-int umbra_b64_read(umbra_b64 *b, void *out, size_t n, const char **why);
+int um_b64_read(um_b64 *b, void *out, size_t n, const char **why);
 /* 1 if only whitespace remains (and no decoded byte is left over). */
-int umbra_b64_at_end(const umbra_b64 *b);
+int um_b64_at_end(const um_b64 *b);
 
 #endif

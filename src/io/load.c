@@ -39,38 +39,38 @@ static int sniff(const char *path, unsigned char *buf, size_t cap)
 {
     struct stat st;
     if (stat(path, &st) != 0 || !S_ISREG(st.st_mode)) return 0;
-    FILE *f = umbra_open_regular(path);
+    FILE *f = um_open_regular(path);
     if (!f) return 0;
     size_t n = fread(buf, 1, cap, f);
     fclose(f);
     return (int)n;
 }
 
-int umbra_is_dicom_file(const char *path)
+int um_is_dicom_file(const char *path)
 {
     unsigned char b[132];
-    return umbra_is_dicom_magic(b, (size_t)sniff(path, b, sizeof b));
+    return um_is_dicom_magic(b, (size_t)sniff(path, b, sizeof b));
 }
 
 /* The reader of a file: by its name's ending, else by its first bytes;
  * NULL with a message when no reader takes it. */
-static const umbra_reader *reader_for(const char *path)
+static const um_reader *reader_for(const char *path)
 {
-    for (const umbra_reader *rd = umbra_readers; rd->name; rd++)
+    for (const um_reader *rd = um_readers; rd->name; rd++)
         for (const char *const *e = rd->endings; e && *e; e++)
             if (ends_with(path, *e)) return rd;
     if (ends_with(path, ".raw")) {
         umbra_error_set("'%s' is a headerless raw file: give its layout with --raw NX,NY,NZ,TYPE", path);
         return NULL;
     }
-    if (umbra_file_size(path) < 0) return NULL;
-    unsigned char head[UMBRA_MAGIC_BYTES];
+    if (um_file_size(path) < 0) return NULL;
+    unsigned char head[UM_MAGIC_BYTES];
     size_t n = (size_t)sniff(path, head, sizeof head);
-    for (const umbra_reader *rd = umbra_readers; rd->name; rd++)
+    for (const um_reader *rd = um_readers; rd->name; rd++)
         if (rd->magic && rd->magic(head, n)) return rd;
     char known[512] = "";
     size_t len = 0;
-    for (const umbra_reader *rd = umbra_readers; rd->name; rd++)
+    for (const um_reader *rd = um_readers; rd->name; rd++)
         for (const char *const *e = rd->endings; e && *e; e++)
             len += (size_t)snprintf(known + len, len < sizeof known ? sizeof known - len : 0, "%s ", *e);
     umbra_error_set("'%s': unknown volume format (umbra reads %sfiles, DICOM files and folders, TIFF folders, "
@@ -93,7 +93,7 @@ static int dicom_folder_count(const char *path)
         char *f = malloc(pl + fl + 2);
         if (!f) break;
         snprintf(f, pl + fl + 2, "%s/%s", path, e->d_name);
-        n += umbra_is_dicom_file(f);
+        n += um_is_dicom_file(f);
         free(f);
     }
     closedir(d);
@@ -104,8 +104,8 @@ static int dicom_folder_count(const char *path)
  * finite floats with room to spare. Spacing is refused below FLT_MIN (a
  * subnormal float step overflows every count derived from it) and the
  * box, origin plus dims * spacing along each axis, must stay within
- * UMBRA_EXTENT_MAX, so that squared lengths of it still fit in a float. */
-#define UMBRA_EXTENT_MAX 1e18
+ * UM_EXTENT_MAX, so that squared lengths of it still fit in a float. */
+#define UM_EXTENT_MAX 1e18
 static int check_frame(const char *path, const umbra_volume *vol)
 {
     for (int a = 0; a < 3; a++) {
@@ -117,10 +117,10 @@ static int check_frame(const char *path, const umbra_volume *vol)
                                    "floats hold at full precision", path, s, "xyz"[a], (double)FLT_MIN);
         if (!isfinite(o)) return umbra_error_set("'%s': the origin is not finite", path);
         double extent = (double)vol->dims[a] * s;
-        if (!(extent <= UMBRA_EXTENT_MAX) || !(fabs(o) <= UMBRA_EXTENT_MAX - extent))
+        if (!(extent <= UM_EXTENT_MAX) || !(fabs(o) <= UM_EXTENT_MAX - extent))
             return umbra_error_set("'%s': the volume's extent along %c (origin %g, %lld voxels of spacing %g) "
                                    "reaches beyond %g", path, "xyz"[a], o, (long long)vol->dims[a], s,
-                                   UMBRA_EXTENT_MAX);
+                                   UM_EXTENT_MAX);
     }
     return 0;
 }
@@ -133,17 +133,17 @@ umbra_volume *umbra_volume_load(const char *path, const umbra_load_options *opt)
     struct stat st;
     int exists = stat(path, &st) == 0, is_dir = exists && S_ISDIR(st.st_mode);
     /* A FIFO, a device or a socket as the input: refused before any
-     * reader opens it (umbra_file_size says what it is). */
-    if (exists && !is_dir && !S_ISREG(st.st_mode) && umbra_file_size(path) < 0) return NULL;
-    if (opt->raw) vol = umbra_read_raw(path, opt);
+     * reader opens it (um_file_size says what it is). */
+    if (exists && !is_dir && !S_ISREG(st.st_mode) && um_file_size(path) < 0) return NULL;
+    if (opt->raw) vol = um_read_raw(path, opt);
     else if (is_dir) {
         /* A folder: a DICOM series, or a TIFF stack if it holds more TIFFs
          * than DICOM files. */
-        int tiffs = umbra_tiff_folder_count(path);
-        if (tiffs > 0 && tiffs > dicom_folder_count(path)) vol = umbra_read_tiff(path, opt);
-        else vol = umbra_read_dicom(path, opt);
+        int tiffs = um_tiff_folder_count(path);
+        if (tiffs > 0 && tiffs > dicom_folder_count(path)) vol = um_read_tiff(path, opt);
+        else vol = um_read_dicom(path, opt);
     } else {
-        const umbra_reader *rd = reader_for(path);
+        const um_reader *rd = reader_for(path);
         if (!rd) return NULL;
         vol = rd->read(path, opt);
     }
@@ -153,6 +153,6 @@ umbra_volume *umbra_volume_load(const char *path, const umbra_load_options *opt)
         if (opt->have_origin) vol->origin[a] = opt->origin[a];
     }
     if (check_frame(path, vol)) { umbra_volume_free(vol); return NULL; }
-    if (umbra_volume_stats_threads(vol, opt->threads)) { umbra_volume_free(vol); return NULL; }
+    if (um_volume_stats_threads(vol, opt->threads)) { umbra_volume_free(vol); return NULL; }
     return vol;
 }

@@ -113,10 +113,10 @@ static int collect_list(mhd *h, char *rest)
  * fields; the voxel data of a .mha is not read here. */
 static int read_header(mhd *h)
 {
-    int64_t size = umbra_file_size(h->path);
+    int64_t size = um_file_size(h->path);
     if (size < 0) return -1;
     size_t want = size > MHD_HEADER_MAX ? MHD_HEADER_MAX : (size_t)size;
-    FILE *f = umbra_open_regular(h->path);
+    FILE *f = um_open_regular(h->path);
     if (!f) return -1;
     h->text = malloc(want + 1);
     if (!h->text) { fclose(f); return umbra_error_set("out of memory reading '%s'", h->path); }
@@ -166,7 +166,7 @@ static const mhd_field *find(const mhd *h, const char *key)
 /* Exactly n finite numbers. */
 static int get_doubles(const mhd *h, const mhd_field *f, double *out, int n)
 {
-    if (umbra_io_parse_numbers(f->value, out, n, 0))
+    if (um_io_parse_numbers(f->value, out, n, 0))
         return umbra_error_set("'%s': %s needs %d numbers, not '%s'", h->path, f->key, n, f->value);
     return 0;
 }
@@ -417,7 +417,7 @@ static int blame_header(const mhd *h)
 static int locate_data(const mhd *h, const char *name, int64_t share, int64_t *offset, int64_t *len,
                        int64_t *extra)
 {
-    int64_t size = umbra_file_size(name);
+    int64_t size = um_file_size(name);
     if (size < 0) return blame_header(h);
     int64_t start = h->local ? h->data_start : 0;
     if (h->header_size >= 0) start = h->header_size;
@@ -448,16 +448,16 @@ static int locate_data(const mhd *h, const char *name, int64_t share, int64_t *o
 static int read_part(const mhd *h, const char *name, int64_t offset, int64_t len,
                      void *dst, int64_t share)
 {
-    FILE *f = umbra_open_regular(name);
+    FILE *f = um_open_regular(name);
     if (!f) return -1;
     int rc;
     if (!h->compressed) {
-        rc = umbra_io_read_exact(f, name, offset, dst, (size_t)share);
+        rc = um_io_read_exact(f, name, offset, dst, (size_t)share);
     } else {
         void *packed = malloc((size_t)len);
-        rc = packed ? umbra_io_read_exact(f, name, offset, packed, (size_t)len)
+        rc = packed ? um_io_read_exact(f, name, offset, packed, (size_t)len)
                     : umbra_error_set("out of memory reading '%s'", name);
-        if (!rc) rc = umbra_io_inflate(name, packed, (size_t)len, dst, (size_t)share);
+        if (!rc) rc = um_io_inflate(name, packed, (size_t)len, dst, (size_t)share);
         free(packed);
     }
     fclose(f);
@@ -506,8 +506,8 @@ static int read_volume_data(const mhd *h, umbra_volume *vol, int64_t share)
         if (read_part(h, name, offset, len, (char *)vol->data + (size_t)i * (size_t)share, share))
             return blame_header(h);
     }
-    if (h->msb != umbra_host_is_big_endian())
-        umbra_swap_bytes(vol->data, umbra_volume_count(vol), umbra_type_size(vol->type));
+    if (h->msb != um_host_is_big_endian())
+        um_swap_bytes(vol->data, umbra_volume_count(vol), umbra_type_size(vol->type));
     return 0;
 }
 
@@ -539,7 +539,7 @@ static int parse_header(mhd *h)
     return 0;
 }
 
-umbra_volume *umbra_read_mhd(const char *path, const umbra_load_options *opt)
+umbra_volume *um_read_mhd(const char *path, const umbra_load_options *opt)
 {
     mhd *h = calloc(1, sizeof *h);
     if (!h) { umbra_error_set("out of memory reading '%s'", path); return NULL; }
@@ -548,7 +548,7 @@ umbra_volume *umbra_read_mhd(const char *path, const umbra_load_options *opt)
     int64_t bytes, packed;
     char warning[2 * MHD_NAME_MAX + 200];
     if (parse_header(h)) goto fail;
-    if ((bytes = umbra_io_volume_bytes(path, h->dims, h->type)) < 0) goto fail;
+    if ((bytes = um_io_volume_bytes(path, h->dims, h->type)) < 0) goto fail;
     if (bytes % h->nfiles) {
         umbra_error_set("'%s': %lld bytes of voxel data cannot be split evenly over %d data files",
                         path, (long long)bytes, h->nfiles);
@@ -559,8 +559,8 @@ umbra_volume *umbra_read_mhd(const char *path, const umbra_load_options *opt)
     char what[4200];
     snprintf(what, sizeof what, "'%s' (%lld x %lld x %lld %s)", path, (long long)h->dims[0],
              (long long)h->dims[1], (long long)h->dims[2], umbra_type_name(h->type));
-    if (umbra_check_alloc((uint64_t)bytes + (uint64_t)packed, what)) goto fail;
-    if (!(vol = umbra_volume_new(h->type, h->dims))) { umbra_error_prefix(path); goto fail; }
+    if (um_check_alloc((uint64_t)bytes + (uint64_t)packed, what)) goto fail;
+    if (!(vol = umbra_volume_new(h->type, h->dims))) { um_error_prefix(path); goto fail; }
     if (read_volume_data(h, vol, bytes / h->nfiles) || set_frame(h, vol)) goto fail;
     /* Warn only once the data has been read, so that a failure stays one line. */
     if (warning[0] && !opt->quiet) fprintf(stderr, "umbra: warning: %s\n", warning);

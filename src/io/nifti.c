@@ -104,8 +104,8 @@ static int check_header(const char *path, int64_t dims[3], int64_t *volumes, umb
     /* Only a regular file is opened (a FIFO would block gzopen). */
     struct stat st;
     if (stat(hname, &st) == 0 && !S_ISREG(st.st_mode)) {
-        int rc = umbra_file_size(hname) < 0 ? -1 : umbra_error_set("'%s' is not a regular file", hname);
-        if (strcmp(hname, path)) umbra_io_blame(path);
+        int rc = um_file_size(hname) < 0 ? -1 : umbra_error_set("'%s' is not a regular file", hname);
+        if (strcmp(hname, path)) um_io_blame(path);
         free(hname);
         return rc;
     }
@@ -161,16 +161,16 @@ static int check_header(const char *path, int64_t dims[3], int64_t *volumes, umb
     for (int a = 0; a < 3; a++) dims[a] = a + 1 <= dim[0] ? dim[a + 1] : 1;
     uint64_t vols = 1;
     for (int i = 4; i <= dim[0]; i++)
-        if (!umbra_mul_u64(vols, (uint64_t)dim[i], &vols) || vols > ((uint64_t)1 << 40))
+        if (!um_mul_u64(vols, (uint64_t)dim[i], &vols) || vols > ((uint64_t)1 << 40))
             return umbra_error_set("'%s': the header's dimensions are absurdly large", path);
     *volumes = (int64_t)vols;
     if (type_from_nifti(datatype, type))
         return umbra_error_set("'%s' has NIfTI datatype %d (%s), which umbra does not hold (it reads 8/16/32-bit integers and 32/64-bit floats)",
                                path, datatype, nifti_datatype_string(datatype));
-    int64_t bytes = umbra_io_volume_bytes(path, dims, *type);
+    int64_t bytes = um_io_volume_bytes(path, dims, *type);
     if (bytes < 0) return -1;
     uint64_t all;
-    if (!umbra_mul_u64((uint64_t)bytes, vols, &all) || all > (uint64_t)INT64_MAX / 2)
+    if (!um_mul_u64((uint64_t)bytes, vols, &all) || all > (uint64_t)INT64_MAX / 2)
         return umbra_error_set("'%s': the header's dimensions are absurdly large", path);
     if (!single) vox_offset = vox_offset > 0 ? vox_offset : 0;
     else if (vox_offset < (v2 ? 544 : 352)) vox_offset = v2 ? 544 : 352;      /* as niftilib does */
@@ -203,7 +203,7 @@ static int check_header(const char *path, int64_t dims[3], int64_t *volumes, umb
         free(hn);
     }
     if (!iname) return umbra_error_set("out of memory");
-    int64_t fsize = single ? umbra_file_size(iname) : umbra_io_data_file_size(path, iname);
+    int64_t fsize = single ? um_file_size(iname) : um_io_data_file_size(path, iname);
     int rc = 0;
     if (fsize < 0) rc = -1;
     else if (!ends_with(iname, ".gz") && vox_offset + (double)all > (double)fsize)
@@ -240,12 +240,12 @@ static int check_header(const char *path, int64_t dims[3], int64_t *volumes, umb
     return rc;
 }
 
-umbra_volume *umbra_read_nifti(const char *path, const umbra_load_options *opt)
+umbra_volume *um_read_nifti(const char *path, const umbra_load_options *opt)
 {
     /* niftilib reports problems on stderr unless told not to; umbra writes
      * its own one-line message. */
     nifti_set_debug_level(0);
-    if (umbra_file_size(path) < 0) return NULL;
+    if (um_file_size(path) < 0) return NULL;
     int64_t dims[3], volumes = 1;
     umbra_type type = UMBRA_UINT8;
     if (check_header(path, dims, &volumes, &type)) return NULL;
@@ -260,9 +260,9 @@ umbra_volume *umbra_read_nifti(const char *path, const umbra_load_options *opt)
         umbra_error_set("'%s': niftilib and the header disagree about the dimensions", path);
         goto done;
     }
-    int64_t bytes = umbra_io_volume_bytes(path, dims, type);
+    int64_t bytes = um_io_volume_bytes(path, dims, type);
     vol = umbra_volume_new(type, dims);
-    if (!vol) { umbra_error_prefix(path); goto done; }
+    if (!vol) { um_error_prefix(path); goto done; }
 
     /* The first 3D volume, read (and byte-swapped) by niftilib into a
      * buffer it allocates (it frees the buffer itself when reading fails,
@@ -307,14 +307,14 @@ umbra_volume *umbra_read_nifti(const char *path, const umbra_load_options *opt)
             finite &= isfinite(vol->origin[r]);
         }
         if (!finite) for (int r = 0; r < 3; r++) vol->origin[r] = 0;
-        umbra_io_normalize_directions(dir);     /* identity if degenerate */
+        um_io_normalize_directions(dir);     /* identity if degenerate */
         memcpy(vol->directions, dir, sizeof dir);
     }
 
     double slope = nim->scl_slope, inter = nim->scl_inter;
     if (!isfinite(slope)) slope = 0;
     if (!isfinite(inter)) inter = 0;
-    if (slope != 0 && !(slope == 1 && inter == 0)) vol = umbra_io_rescale_float(vol, slope, inter, path);
+    if (slope != 0 && !(slope == 1 && inter == 0)) vol = um_io_rescale_float(vol, slope, inter, path);
 done:
     nifti_image_free(nim);
     return vol;

@@ -47,7 +47,7 @@
 #define NRRD_LINE_MAX 512
 #define NRRD_PATH_MAX 384
 
-pthread_mutex_t umbra_teem_lock = PTHREAD_MUTEX_INITIALIZER;
+pthread_mutex_t um_teem_lock = PTHREAD_MUTEX_INITIALIZER;
 
 /* ------------------------------------------------------------ Teem errors */
 
@@ -133,10 +133,10 @@ static size_t header_length(const char *buf, size_t n, int *ended)
  * The result is NUL-terminated and malloc'd. */
 static int read_header_text(const char *path, char **text, size_t *got_out, int *whole)
 {
-    int64_t size = umbra_file_size(path);
+    int64_t size = um_file_size(path);
     if (size < 0) return -1;
     size_t want = size > NRRD_HEADER_MAX ? NRRD_HEADER_MAX : (size_t)size;
-    FILE *f = umbra_open_regular(path);
+    FILE *f = um_open_regular(path);
     if (!f) return -1;
     char *buf = malloc(want + 1);
     if (!buf) { fclose(f); return umbra_error_set("out of memory reading '%s'", path); }
@@ -252,7 +252,7 @@ static int check_pattern_range(const char *path, const char *args, long v[3])
  * forever. A file that does not exist is left to Teem to report. */
 static int check_data_path(const char *path, const char *name)
 {
-    char *full = umbra_io_sibling_path(path, name);
+    char *full = um_io_sibling_path(path, name);
     if (!full) return -1;
     int rc = 0;
     struct stat st;
@@ -261,7 +261,7 @@ static int check_data_path(const char *path, const char *name)
                              "umbra reads NRRD data files whose paths are at most %d bytes",
                              path, name, strlen(full), NRRD_PATH_MAX);
     else if (stat(full, &st) == 0 && !S_ISREG(st.st_mode))
-        rc = (int)umbra_io_data_file_size(path, full);      /* -1, and says what it is */
+        rc = (int)um_io_data_file_size(path, full);      /* -1, and says what it is */
     free(full);
     return rc;
 }
@@ -316,7 +316,7 @@ static int check_sizes(const char *path, const char *value)
         if (!ok || v < 1)
             return umbra_error_set("'%s': size '%.*s' of axis %d is not a whole number of at least 1",
                                    path, (int)(n > 40 ? 40 : n), p, axis);
-        if (errno == ERANGE || !umbra_mul_u64(count, v, &count) || count > (uint64_t)INT64_MAX / 8)
+        if (errno == ERANGE || !um_mul_u64(count, v, &count) || count > (uint64_t)INT64_MAX / 8)
             return umbra_error_set("'%s': sizes %s are absurdly large", path, value);
         p += n;
     }
@@ -521,7 +521,7 @@ static int check_raw_files(const char *path, const NrrdIoState *nio, int64_t byt
         data_file_name(nio, i, name, sizeof name);
         long skip = nio->dataFSkip ? nio->dataFSkip[i] : nio->byteSkip;
         int64_t need = share + (skip > 0 ? skip : 0) + (int64_t)nio->lineSkip;
-        int64_t size = umbra_file_size(name);
+        int64_t size = um_file_size(name);
         if (size < 0) {
             char why[1024];
             snprintf(why, sizeof why, "%s", umbra_error());
@@ -556,12 +556,12 @@ static int read_and_check_header(const char *path, Nrrd *n, umbra_volume **vol,
     umbra_type type = UMBRA_UINT8;
     int64_t dims[3];
     if (map_type(path, n->type, &type) || check_shape(path, n, dims)) goto done;
-    int64_t bytes = umbra_io_volume_bytes(path, dims, type);
+    int64_t bytes = um_io_volume_bytes(path, dims, type);
     if (bytes < 0) goto done;
     char what[4200];
     snprintf(what, sizeof what, "'%s' (%lld x %lld x %lld %s)", path, (long long)dims[0],
              (long long)dims[1], (long long)dims[2], umbra_type_name(type));
-    if (umbra_check_alloc((uint64_t)bytes, what)) goto done;
+    if (um_check_alloc((uint64_t)bytes, what)) goto done;
     if (nio->encoding == nrrdEncodingRaw) {
         if (nio->dataFile ? check_raw_single(path, nio, bytes, extra) : check_raw_files(path, nio, bytes))
             goto done;
@@ -570,7 +570,7 @@ static int read_and_check_header(const char *path, Nrrd *n, umbra_volume **vol,
     }
     /* Teem will read into this buffer (step 3). */
     *vol = umbra_volume_new(type, dims);
-    if (!*vol) { umbra_error_prefix(path); goto done; }
+    if (!*vol) { um_error_prefix(path); goto done; }
     rc = 0;
 done:
     if (nio->dataFile && nio->dataFile != stdin) fclose(nio->dataFile);
@@ -650,10 +650,10 @@ static int read_data(const char *path, Nrrd *n, const char *encoding, umbra_volu
     return set_frame(path, n, vol);
 }
 
-umbra_volume *umbra_read_nrrd(const char *path, const umbra_load_options *opt)
+umbra_volume *um_read_nrrd(const char *path, const umbra_load_options *opt)
 {
     if (prescan_header(path)) return NULL;
-    pthread_mutex_lock(&umbra_teem_lock);
+    pthread_mutex_lock(&um_teem_lock);
     /* Teem writes its own notes to stderr (e.g. "file not at EOF"); errors
      * and warnings are ours to give, once. */
     int verbose = nrrdStateVerboseIO;
@@ -671,7 +671,7 @@ umbra_volume *umbra_read_nrrd(const char *path, const umbra_load_options *opt)
     }
     nrrdNuke(header);
     nrrdStateVerboseIO = verbose;
-    pthread_mutex_unlock(&umbra_teem_lock);
+    pthread_mutex_unlock(&um_teem_lock);
     /* Warn only once the volume is read, so that a failure stays one line. */
     if (vol && extra > 0 && !opt->quiet)
         fprintf(stderr, "umbra: warning: '%s' has %lld bytes of raw data after the %lld its header gives; "

@@ -60,18 +60,18 @@ int umbra_volume_save_nrrd(const umbra_volume *vol, const char *path)
         if (!(vol->spacing[a] > 0) || !isfinite(vol->spacing[a]) || !isfinite(vol->origin[a]))
             return umbra_error_set("cannot write '%s': the spacing or origin is not finite and positive", path);
     }
-    pthread_mutex_lock(&umbra_teem_lock);
+    pthread_mutex_lock(&um_teem_lock);
     Nrrd *n = nrrdNew();
     NrrdIoState *nio = nrrdIoStateNew();
     if (!n || !nio) {
         nrrdNix(n);
         nrrdIoStateNix(nio);
-        pthread_mutex_unlock(&umbra_teem_lock);
+        pthread_mutex_unlock(&um_teem_lock);
         return umbra_error_set("out of memory writing '%s'", path);
     }
     int rc = -1;
     size_t size[3] = {(size_t)vol->dims[0], (size_t)vol->dims[1], (size_t)vol->dims[2]};
-    umbra_atomic_file af;
+    um_atomic_file af;
     if (nrrdWrap_nva(n, vol->data, type, 3, size) || nrrdSpaceDimensionSet(n, 3)) {
         teem_error(path);
         goto done;
@@ -86,16 +86,16 @@ int umbra_volume_save_nrrd(const umbra_volume *vol, const char *path)
     nio->encoding = nrrdEncodingRaw;
     nio->endian = airMyEndian();
     nio->detachedHeader = AIR_FALSE;
-    if (umbra_atomic_open(&af, path)) goto done;
+    if (um_atomic_open(&af, path)) goto done;
     if (nrrdWrite(af.f, n, nio)) {
         teem_error(path);
-        umbra_atomic_abort(&af);
+        um_atomic_abort(&af);
         goto done;
     }
-    rc = umbra_atomic_commit(&af);
+    rc = um_atomic_commit(&af);
 done:
     nrrdIoStateNix(nio);
     nrrdNix(n);     /* the data belong to vol */
-    pthread_mutex_unlock(&umbra_teem_lock);
+    pthread_mutex_unlock(&um_teem_lock);
     return rc;
 }

@@ -10,11 +10,11 @@
 #include <errno.h>
 #include <string.h>
 
-umbra_volume *umbra_read_raw(const char *path, const umbra_load_options *opt)
+umbra_volume *um_read_raw(const char *path, const umbra_load_options *opt)
 {
-    int64_t bytes = umbra_io_volume_bytes(path, opt->raw_dims, opt->raw_type);
+    int64_t bytes = um_io_volume_bytes(path, opt->raw_dims, opt->raw_type);
     if (bytes < 0) return NULL;
-    int64_t size = umbra_file_size(path);
+    int64_t size = um_file_size(path);
     if (size < 0) return NULL;
     if (size < bytes) {
         umbra_error_set("'%s' is truncated: %lld x %lld x %lld %s needs %lld bytes but the file has %lld",
@@ -26,33 +26,33 @@ umbra_volume *umbra_read_raw(const char *path, const umbra_load_options *opt)
     if (size > bytes && !opt->quiet)
         fprintf(stderr, "umbra: warning: '%s' has %lld bytes after the %lld the volume needs; they are ignored\n",
                 path, (long long)(size - bytes), (long long)bytes);
-    FILE *f = umbra_open_regular(path);
+    FILE *f = um_open_regular(path);
     if (!f) return NULL;
     umbra_volume *vol = umbra_volume_new(opt->raw_type, opt->raw_dims);
     if (!vol) {
         fclose(f);
-        umbra_error_prefix(path);
+        um_error_prefix(path);
         return NULL;
     }
-    int rc = umbra_io_read_exact(f, path, 0, vol->data, (size_t)bytes);
+    int rc = um_io_read_exact(f, path, 0, vol->data, (size_t)bytes);
     fclose(f);
     if (rc) { umbra_volume_free(vol); return NULL; }
-    if (opt->raw_big_endian != umbra_host_is_big_endian())
-        umbra_swap_bytes(vol->data, umbra_volume_count(vol), umbra_type_size(vol->type));
+    if (opt->raw_big_endian != um_host_is_big_endian())
+        um_swap_bytes(vol->data, umbra_volume_count(vol), umbra_type_size(vol->type));
     return vol;
 }
 
 int umbra_volume_save_raw(const umbra_volume *vol, const char *path)
 {
-    if (umbra_host_is_big_endian())
+    if (um_host_is_big_endian())
         return umbra_error_set("writing raw on a big-endian host is not supported");
-    umbra_atomic_file af;
-    if (umbra_atomic_open(&af, path)) return -1;
+    um_atomic_file af;
+    if (um_atomic_open(&af, path)) return -1;
     size_t n = umbra_volume_bytes(vol);
     if (fwrite(vol->data, 1, n, af.f) != n) {
         umbra_error_set("cannot write '%s': %s", path, strerror(errno));
-        umbra_atomic_abort(&af);
+        um_atomic_abort(&af);
         return -1;
     }
-    return umbra_atomic_commit(&af);
+    return um_atomic_commit(&af);
 }

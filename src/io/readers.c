@@ -28,17 +28,17 @@ static int dicom_magic(const unsigned char *b, size_t n)
 
 #define ENDINGS(...) ((const char *const[]){__VA_ARGS__, NULL})
 
-const umbra_reader umbra_readers[] = {
-    {"NRRD", ENDINGS(".nrrd", ".nhdr"), NULL, umbra_read_nrrd},
-    {"MetaImage", ENDINGS(".mhd", ".mha"), NULL, umbra_read_mhd},
-    {"NIfTI", ENDINGS(".nii", ".nii.gz", ".hdr", ".hdr.gz", ".img", ".img.gz"), nifti_magic, umbra_read_nifti},
-    {"VTK XML ImageData", ENDINGS(".vti"), NULL, umbra_read_vti},
-    {"VTK legacy", ENDINGS(".vtk"), vtk_magic, umbra_read_vtk},
-    {"TIFF", ENDINGS(".tif", ".tiff"), tiff_magic, umbra_read_tiff},
-    {"Voreen VVD", ENDINGS(".vvd"), NULL, umbra_read_vvd},
-    {"DAT raw header", ENDINGS(".dat"), NULL, umbra_read_dat},
-    {"DICOM", ENDINGS(".dcm", ".dicom", ".ima"), dicom_magic, umbra_read_dicom},
+const um_reader um_readers[] = {
+    {"NRRD", ENDINGS(".nrrd", ".nhdr"), NULL, um_read_nrrd},
+    {"MetaImage", ENDINGS(".mhd", ".mha"), NULL, um_read_mhd},
+    {"NIfTI", ENDINGS(".nii", ".nii.gz", ".hdr", ".hdr.gz", ".img", ".img.gz"), nifti_magic, um_read_nifti},
+    {"VTK XML ImageData", ENDINGS(".vti"), NULL, um_read_vti},
+    {"VTK legacy", ENDINGS(".vtk"), vtk_magic, um_read_vtk},
+    {"TIFF", ENDINGS(".tif", ".tiff"), tiff_magic, um_read_tiff},
+    {"Voreen VVD", ENDINGS(".vvd"), NULL, um_read_vvd},
+    {"DAT raw header", ENDINGS(".dat"), NULL, um_read_dat},
+    {"DICOM", ENDINGS(".dcm", ".dicom", ".ima"), dicom_magic, um_read_dicom},
     {NULL, NULL, NULL, NULL},
 };
 
-int umbra_is_dicom_magic(const unsigned char *head, size_t n) { return dicom_magic(head, n); }
+int um_is_dicom_magic(const unsigned char *head, size_t n) { return dicom_magic(head, n); }

@@ -130,12 +130,12 @@ static int read_page(TIFF *t, const char *path, int index, const page_info *p, u
             return umbra_error_set("'%s': page %d has an inconsistent tile size", path, index + 1);
         /* One tile's data must fit in the file too (a 5 x 4 page with a
          * tile of gigabytes is a lie), before its buffer is allocated. */
-        int64_t fsize = umbra_file_size(path);
+        int64_t fsize = um_file_size(path);
         if (fsize < 0) return -1;
         if ((double)tsize > max_ratio(t) * (double)fsize)
             return umbra_error_set("'%s' is truncated: page %d has tiles of %u x %u (%lld bytes), more than the "
                                    "file can hold", path, index + 1, tw, th, (long long)tsize);
-        if (umbra_check_alloc((uint64_t)tsize, path)) return -1;
+        if (um_check_alloc((uint64_t)tsize, path)) return -1;
         unsigned char *buf = malloc((size_t)tsize);
         if (!buf) return umbra_error_set("out of memory reading '%s'", path);
         /* 64-bit steps: x + tw must not wrap past 2^32 back below the width. */
@@ -177,7 +177,7 @@ static int read_page(TIFF *t, const char *path, int index, const page_info *p, u
  * enough to hold them (before anything is allocated for them). */
 static int scan_file(const char *path, page_info *first, int *have, int64_t *pages)
 {
-    int64_t fsize = umbra_file_size(path);
+    int64_t fsize = um_file_size(path);
     if (fsize < 0) return -1;
     TIFF *t = open_tiff(path);
     if (!t) return -1;
@@ -314,7 +314,7 @@ fail:
     return -1;
 }
 
-int umbra_tiff_folder_count(const char *path)
+int um_tiff_folder_count(const char *path)
 {
     DIR *d = opendir(path);
     if (!d) return 0;
@@ -326,7 +326,7 @@ int umbra_tiff_folder_count(const char *path)
     return n;
 }
 
-umbra_volume *umbra_read_tiff(const char *path, const umbra_load_options *opt)
+umbra_volume *um_read_tiff(const char *path, const umbra_load_options *opt)
 {
     (void)opt;
     struct stat st;
@@ -373,10 +373,10 @@ umbra_volume *umbra_read_tiff(const char *path, const umbra_load_options *opt)
         if (scan_file(files[i], &first, &have, &pages)) goto done;
     if (!have || !pages) { umbra_error_set("'%s' has no full-resolution image pages", path); goto done; }
     int64_t dims[3] = {first.width, first.height, pages};
-    int64_t bytes = umbra_io_volume_bytes(path, dims, first.type);
+    int64_t bytes = um_io_volume_bytes(path, dims, first.type);
     if (bytes < 0) goto done;
     vol = umbra_volume_new(first.type, dims);
-    if (!vol) { umbra_error_prefix(path); goto done; }
+    if (!vol) { um_error_prefix(path); goto done; }
     int64_t got = 0;
     size_t page_bytes = (size_t)bytes / (size_t)pages;
     for (int i = 0; i < nfiles; i++)

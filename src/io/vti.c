@@ -171,15 +171,15 @@ static void on_imagedata(vti *v, const char **atts)
     if (!we) { fail(v, "ImageData has no WholeExtent"); return; }
     if (parse_extent(we, v->whole)) { fail(v, "WholeExtent \"%s\" is not six integers x0 x1 y0 y1 z0 z1 with x0 <= x1, ...", we); return; }
     v->have_whole = 1;
-    if (o && umbra_io_parse_numbers(o, v->origin, 3, 0)) { fail(v, "Origin \"%s\" is not three numbers", o); return; }
-    if (s && umbra_io_parse_numbers(s, v->spacing, 3, 0)) { fail(v, "Spacing \"%s\" is not three numbers", s); return; }
+    if (o && um_io_parse_numbers(o, v->origin, 3, 0)) { fail(v, "Origin \"%s\" is not three numbers", o); return; }
+    if (s && um_io_parse_numbers(s, v->spacing, 3, 0)) { fail(v, "Spacing \"%s\" is not three numbers", s); return; }
     if (d) {
         double m[9];
-        if (umbra_io_parse_numbers(d, m, 9, 0)) { fail(v, "Direction \"%s\" is not nine numbers", d); return; }
+        if (um_io_parse_numbers(d, m, 9, 0)) { fail(v, "Direction \"%s\" is not nine numbers", d); return; }
         /* Row-major; the columns are the axes' directions. */
         for (int r = 0; r < 3; r++)
             for (int c = 0; c < 3; c++) v->dir[r][c] = m[3 * r + c];
-        if (umbra_io_normalize_directions(v->dir)) { fail(v, "Direction \"%s\" has a zero column", d); return; }
+        if (um_io_normalize_directions(v->dir)) { fail(v, "Direction \"%s\" has a zero column", d); return; }
     }
 }
 
@@ -340,7 +340,7 @@ typedef struct {
     int base64;
     const unsigned char *raw;
     size_t raw_len, raw_pos;
-    umbra_b64 b64;
+    um_b64 b64;
     const char *what;               /* array name, for messages */
 } source;
 
@@ -348,7 +348,7 @@ static int src_read(vti *v, source *s, void *out, size_t n)
 {
     if (s->base64) {
         const char *why;
-        if (umbra_b64_read(&s->b64, out, n, &why)) {
+        if (um_b64_read(&s->b64, out, n, &why)) {
             fail(v, "array '%s': %s", s->what, why);
             return -1;
         }
@@ -440,7 +440,7 @@ static int decode_binary(vti *v, source *s, unsigned char *out, size_t nbytes)
     size_t at = 0, out_at = 0;
     for (uint64_t b = 0; !rc && b < nb; b++) {
         size_t usize = (b + 1 < nb || !last) ? (size_t)bs : (size_t)last;
-        if (umbra_io_inflate(v->path, cdata + at, (size_t)csize[b], out + out_at, usize)) {
+        if (um_io_inflate(v->path, cdata + at, (size_t)csize[b], out + out_at, usize)) {
             char old[600];
             snprintf(old, sizeof old, "%s", umbra_error());
             const char *msg = strncmp(old, "'", 1) ? old : strstr(old, ": ") ? strstr(old, ": ") + 2 : old;
@@ -477,7 +477,7 @@ static int decode_ascii(vti *v, const vti_array *a, unsigned char *out, int64_t 
         errno = 0;
         double x = strtod(tok, &e);
         if (e == tok || *e) { fail(v, "array '%s': value %lld (\"%s\") is not a number", a->name, (long long)i, tok); return -1; }
-        if (umbra_io_store_value(a->type, x, out + (size_t)i * vsize)) {
+        if (um_io_store_value(a->type, x, out + (size_t)i * vsize)) {
             fail(v, "array '%s': value %lld (\"%s\") is not a valid %s", a->name, (long long)i, tok, a->type_name);
             return -1;
         }
@@ -501,9 +501,9 @@ static int decode_array(vti *v, const vti_array *a, unsigned char *out, int64_t 
     s.what = a->name;
     if (a->format == FMT_BINARY) {
         s.base64 = 1;
-        umbra_b64_init(&s.b64, v->map + a->text_begin, a->text_end - a->text_begin);
+        um_b64_init(&s.b64, v->map + a->text_begin, a->text_end - a->text_begin);
         rc = decode_binary(v, &s, out, nbytes);
-        if (!rc && !umbra_b64_at_end(&s.b64)) {
+        if (!rc && !um_b64_at_end(&s.b64)) {
             fail(v, "array '%s' has more data than its extent and type need", a->name);
             rc = -1;
         }
@@ -518,15 +518,15 @@ static int decode_array(vti *v, const vti_array *a, unsigned char *out, int64_t 
         size_t len = v->size - v->appended_base - (size_t)a->offset;
         if (v->appended_base64) {
             s.base64 = 1;
-            umbra_b64_init(&s.b64, start, len);
+            um_b64_init(&s.b64, start, len);
         } else {
             s.raw = (const unsigned char *)start;
             s.raw_len = len;
         }
         rc = decode_binary(v, &s, out, nbytes);
     }
-    if (!rc && v->big_endian != umbra_host_is_big_endian())
-        umbra_swap_bytes(out, count, umbra_type_size(a->type));
+    if (!rc && v->big_endian != um_host_is_big_endian())
+        um_swap_bytes(out, count, umbra_type_size(a->type));
     return rc;
 }
 
@@ -642,13 +642,13 @@ static int parse_xml(vti *v)
     return 0;
 }
 
-umbra_volume *umbra_read_vti(const char *path, const umbra_load_options *opt)
+umbra_volume *um_read_vti(const char *path, const umbra_load_options *opt)
 {
     vti v;
     memset(&v, 0, sizeof v);
     v.path = path;
     for (int a = 0; a < 3; a++) { v.spacing[a] = 1; v.dir[a][a] = 1; }
-    if (umbra_io_map_file(path, &v.map, &v.size)) return NULL;
+    if (um_io_map_file(path, &v.map, &v.size)) return NULL;
     umbra_volume *vol = NULL;
     unsigned char *tmp = NULL;
     if (parse_xml(&v)) goto done;
@@ -675,7 +675,7 @@ umbra_volume *umbra_read_vti(const char *path, const umbra_load_options *opt)
         dims[k] = cell && points[k] > 1 ? points[k] - 1 : points[k];
         lo[k] = v.whole[2 * k];
     }
-    if (umbra_io_volume_bytes(path, dims, type) < 0) goto done;
+    if (um_io_volume_bytes(path, dims, type) < 0) goto done;
     size_t vsize = umbra_type_size(type);
     for (int p = 0; p < v.npieces; p++) {
         const vti_array *pa = find_array(&v, p, cell, name);
@@ -695,7 +695,7 @@ umbra_volume *umbra_read_vti(const char *path, const umbra_load_options *opt)
         goto done;
     }
     vol = umbra_volume_new(type, dims);
-    if (!vol) { umbra_error_prefix(path); goto done; }
+    if (!vol) { um_error_prefix(path); goto done; }
     for (int p = 0; p < v.npieces; p++) {
         const vti_array *pa = find_array(&v, p, cell, name);
         if (!pa) { fail(&v, "piece %d has no array '%s'", p, name); goto fail_vol; }
@@ -744,6 +744,6 @@ done:
     free(tmp);
     free(v.arrays);
     free(v.extents);
-    umbra_io_unmap(v.map, v.size);
+    um_io_unmap(v.map, v.size);
     return vol;
 }

@@ -176,7 +176,7 @@ static int skip_data(vtk *v, const char *type, uint64_t n, const char *what, siz
         skip_line(v);
         uint64_t bytes;
         if (!strcasecmp(type, "bit")) bytes = n / 8 + (n % 8 != 0);
-        else if (!umbra_mul_u64(n, size, &bytes)) return fail(v, "%s is absurdly large", what);
+        else if (!um_mul_u64(n, size, &bytes)) return fail(v, "%s is absurdly large", what);
         *at = v->pos;
         if (bytes > v->size - v->pos)
             return fail(v, "is truncated: %s needs %llu bytes but the file ends %zu bytes after its start",
@@ -247,7 +247,7 @@ static int read_field(vtk *v, int section, int64_t count)
         snprintf(what, sizeof what, "FIELD array '%s'", name);
         size_t at;
         uint64_t values;
-        if (!umbra_mul_u64((uint64_t)nc, (uint64_t)nt, &values)) return fail(v, "%s is absurdly large", what);
+        if (!um_mul_u64((uint64_t)nc, (uint64_t)nt, &values)) return fail(v, "%s is absurdly large", what);
         if (skip_data(v, type, values, what, &at)) return -1;
         if (section >= 0 && nc == 1 && nt == count) {
             vtk_array *a = add_array(v, name, type, nc, nt, section, 0);
@@ -295,7 +295,7 @@ static int scan(vtk *v, int64_t dims[3], double spacing[3], double origin[3])
              * is 2^64): bounded as every volume's voxel count is. */
             uint64_t n = 1;
             for (int a = 0; a < 3; a++)
-                if (!umbra_mul_u64(n, (uint64_t)dims[a], &n) || n > (uint64_t)INT64_MAX / 8)
+                if (!um_mul_u64(n, (uint64_t)dims[a], &n) || n > (uint64_t)INT64_MAX / 8)
                     return fail(v, "DIMENSIONS %lld %lld %lld are absurdly large", (long long)dims[0],
                                 (long long)dims[1], (long long)dims[2]);
             npoints = (int64_t)n;
@@ -425,7 +425,7 @@ static const vtk_array *choose(vtk *v, const umbra_load_options *opt)
     return NULL;
 }
 
-umbra_volume *umbra_read_vtk(const char *path, const umbra_load_options *opt)
+umbra_volume *um_read_vtk(const char *path, const umbra_load_options *opt)
 {
     vtk *v = calloc(1, sizeof *v);
     if (!v) { umbra_error_set("out of memory"); return NULL; }
@@ -433,7 +433,7 @@ umbra_volume *umbra_read_vtk(const char *path, const umbra_load_options *opt)
     umbra_volume *vol = NULL;
     int64_t dims[3] = {0, 0, 0};
     double spacing[3] = {1, 1, 1}, origin[3] = {0, 0, 0};
-    if (umbra_io_map_file(path, &v->map, &v->size)) { free(v); return NULL; }
+    if (um_io_map_file(path, &v->map, &v->size)) { free(v); return NULL; }
     if (scan(v, dims, spacing, origin)) goto done;
     const vtk_array *a = choose(v, opt);
     if (!a) goto done;
@@ -452,14 +452,14 @@ umbra_volume *umbra_read_vtk(const char *path, const umbra_load_options *opt)
     }
     int64_t vd[3];
     for (int k = 0; k < 3; k++) vd[k] = a->cell && dims[k] > 1 ? dims[k] - 1 : dims[k];
-    if (umbra_io_volume_bytes(path, vd, a->type) < 0) goto done;
+    if (um_io_volume_bytes(path, vd, a->type) < 0) goto done;
     vol = umbra_volume_new(a->type, vd);
-    if (!vol) { umbra_error_prefix(path); goto done; }
+    if (!vol) { um_error_prefix(path); goto done; }
     int64_t n = umbra_volume_count(vol);
     size_t vs = umbra_type_size(a->type);
     if (v->binary) {
         memcpy(vol->data, v->map + a->offset, (size_t)n * vs);
-        if (!umbra_host_is_big_endian()) umbra_swap_bytes(vol->data, n, vs);
+        if (!um_host_is_big_endian()) um_swap_bytes(vol->data, n, vs);
     } else {
         size_t p = a->offset;
         for (int64_t i = 0; i < n; i++) {
@@ -475,7 +475,7 @@ umbra_volume *umbra_read_vtk(const char *path, const umbra_load_options *opt)
             char *end;
             double x = strtod(tok, &end);
             /* A token cut to fit in tok is not the number it spells. */
-            if (p - start >= sizeof tok || end == tok || *end || umbra_io_store_value(a->type, x, (unsigned char *)vol->data + (size_t)i * vs)) {
+            if (p - start >= sizeof tok || end == tok || *end || um_io_store_value(a->type, x, (unsigned char *)vol->data + (size_t)i * vs)) {
                 fail(v, "SCALARS '%s': value %lld (\"%.40s\") is not a valid %s", a->name, (long long)i, tok, a->type_name);
                 umbra_volume_free(vol);
                 vol = NULL;
@@ -489,7 +489,7 @@ umbra_volume *umbra_read_vtk(const char *path, const umbra_load_options *opt)
         vol->origin[k] = origin[k] + (a->cell && dims[k] > 1 ? 0.5 * spacing[k] : 0);
     }
 done:
-    umbra_io_unmap(v->map, v->size);
+    um_io_unmap(v->map, v->size);
     free(v);
     return vol;
 }

@@ -122,11 +122,11 @@ static void XMLCALL on_end(void *ud, const char *name)
     v->depth--;
 }
 
-umbra_volume *umbra_read_vvd(const char *path, const umbra_load_options *opt)
+umbra_volume *um_read_vvd(const char *path, const umbra_load_options *opt)
 {
     char *text;
     size_t len;
-    if (umbra_read_file(path, 64u << 20, &text, &len)) return NULL;
+    if (um_read_file(path, 64u << 20, &text, &len)) return NULL;
     vvd v;
     memset(&v, 0, sizeof v);
     v.path = path;
@@ -151,9 +151,9 @@ umbra_volume *umbra_read_vvd(const char *path, const umbra_load_options *opt)
                         path, v.format);
         return NULL;
     }
-    char *data = umbra_io_sibling_path(path, v.filename);
+    char *data = um_io_sibling_path(path, v.filename);
     if (!data) return NULL;
-    umbra_volume *vol = umbra_io_read_raw_file(path, data, 0, v.dims, type, 0, opt->quiet);
+    umbra_volume *vol = um_io_read_raw_file(path, data, 0, v.dims, type, 0, opt->quiet);
     free(data);
     if (!vol) return NULL;
     for (int a = 0; a < 3; a++) {

@@ -7,20 +7,20 @@
 
 const char *umbra_simd_name(void)
 {
-    if (umbra_simd_avx512() && umbra_cpu_has("avx512")) return "avx512";
-    if (umbra_simd_avx2() && umbra_cpu_has("avx2")) return "avx2";
+    if (um_simd_avx512() && um_cpu_has("avx512")) return "avx512";
+    if (um_simd_avx2() && um_cpu_has("avx2")) return "avx2";
     return "scalar";
 }
 
-const umbra_simd *umbra_simd_for(const umbra_volume *vol, umbra_simd_level level)
+const um_simd *um_simd_for(const umbra_volume *vol, umbra_simd_level level)
 {
     if (level == UMBRA_SIMD_SCALAR) return NULL;
     /* Voxel offsets and sample numbers must fit the gathers' int32. */
     if (umbra_volume_count(vol) >= ((int64_t)1 << 31) - 1) return NULL;
-    const umbra_simd *k;
-    if ((level == UMBRA_SIMD_AUTO || level == UMBRA_SIMD_AVX512) && (k = umbra_simd_avx512()) && umbra_cpu_has("avx512") &&
+    const um_simd *k;
+    if ((level == UMBRA_SIMD_AUTO || level == UMBRA_SIMD_AVX512) && (k = um_simd_avx512()) && um_cpu_has("avx512") &&
         k->reads(vol->type))
         return k;
-    if ((k = umbra_simd_avx2()) && umbra_cpu_has("avx2") && k->reads(vol->type)) return k;
+    if ((k = um_simd_avx2()) && um_cpu_has("avx2") && k->reads(vol->type)) return k;
     return NULL;
 }

@@ -6,10 +6,10 @@
 #include "render/simd/table.h"
 
 /* Each width's kernels, NULL where the compiler cannot build them. */
-const umbra_simd *umbra_simd_avx2(void);
-const umbra_simd *umbra_simd_avx512(void);
+const um_simd *um_simd_avx2(void);
+const um_simd *um_simd_avx512(void);
 /* The widest kernels this CPU runs, at most `level`, that read this
  * volume (simd.c); NULL for the scalar code. */
-const umbra_simd *umbra_simd_for(const umbra_volume *vol, umbra_simd_level level);
+const um_simd *um_simd_for(const umbra_volume *vol, umbra_simd_level level);
 
 #endif

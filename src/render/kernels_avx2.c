@@ -9,7 +9,7 @@
 #include "render/kernels_table.h"
 #include "umbra.h"
 
-const umbra_simd *umbra_simd_avx2(void) { return &avx2_kernels; }
+const um_simd *um_simd_avx2(void) { return &avx2_kernels; }
 #else
-const umbra_simd *umbra_simd_avx2(void) { return NULL; }
+const um_simd *um_simd_avx2(void) { return NULL; }
 #endif

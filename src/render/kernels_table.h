@@ -6,5 +6,5 @@
 #include "render/simd/walk.h"
 #include "render/slice/slice_simd.h"
 
-static const umbra_simd SIMD_TABLE = {SIMD_NAME, W,         reads_type, march,     batch_classify, batch_shade,
+static const um_simd SIMD_TABLE = {SIMD_NAME, W,         reads_type, march,     batch_classify, batch_shade,
                                       eye_row,   light_row, walk_runs,  sweep_row};

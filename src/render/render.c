@@ -42,10 +42,10 @@ enum { MAX_IMAGE_SIDE = 32768, MAX_THREADS = 64 };
 #define MAX_RAY_SAMPLES 1e7
 
 struct umbra_renderer {
-    umbra_pool *pool;
-    umbra_light_grid *grid;     /* cached between frames */
-    umbra_macrocells *cells;    /* cached while the volume stays the same */
-    umbra_scratch scratch;      /* per-frame work arrays, reused */
+    um_pool *pool;
+    um_light_grid *grid;     /* cached between frames */
+    um_macrocells *cells;    /* cached while the volume stays the same */
+    um_scratch scratch;      /* per-frame work arrays, reused */
     umbra_debug_options debug;  /* tests and benchmarks: vector width, skipping */
 };
 
@@ -99,10 +99,10 @@ umbra_renderer *umbra_renderer_new(void)
 void umbra_renderer_free(umbra_renderer *r)
 {
     if (!r) return;
-    umbra_pool_free(r->pool);
-    umbra_light_grid_free(r->grid);
-    umbra_macrocells_free(r->cells);
-    umbra_scratch_free(&r->scratch);
+    um_pool_free(r->pool);
+    um_light_grid_free(r->grid);
+    um_macrocells_free(r->cells);
+    um_scratch_free(&r->scratch);
     free(r);
 }
 
@@ -168,9 +168,9 @@ static int check_volume(const umbra_volume *vol, const umbra_render_options *o)
 
 /* The camera and light, once set up: rays start within MAX_VOXELS_AWAY
  * voxels of the volume, the light is a unit vector. */
-static int check_view(const umbra_frame *fr)
+static int check_view(const um_frame *fr)
 {
-    const umbra_camera *cam = &fr->cam;
+    const um_camera *cam = &fr->cam;
     const umbra_volume *vol = fr->vol;
     double away = 0, len2 = 0;
     for (int a = 0; a < 3; a++) {
@@ -194,8 +194,8 @@ static int check_view(const umbra_frame *fr)
 int umbra_render(umbra_renderer *r, const umbra_volume *vol, const umbra_tf *tf,
                  const umbra_render_options *opt, umbra_image *img, umbra_stats *stats)
 {
-    double t_start = umbra_now_ms();
-    umbra_frame fr;
+    double t_start = um_now_ms();
+    um_frame fr;
     umbra_stats st;
     int rc = -1;
     memset(&fr, 0, sizeof fr);
@@ -204,9 +204,9 @@ int umbra_render(umbra_renderer *r, const umbra_volume *vol, const umbra_tf *tf,
 
     int threads = opt->threads > 0 ? opt->threads : umbra_cpu_count();
     if (threads > MAX_THREADS) threads = MAX_THREADS;
-    if (!r->pool || umbra_pool_threads(r->pool) != threads) {
-        umbra_pool_free(r->pool);
-        if (!(r->pool = umbra_pool_new(threads))) return -1;
+    if (!r->pool || um_pool_threads(r->pool) != threads) {
+        um_pool_free(r->pool);
+        if (!(r->pool = um_pool_new(threads))) return -1;
     }
     fr.pool = r->pool;
     fr.vol = vol;
@@ -214,52 +214,52 @@ int umbra_render(umbra_renderer *r, const umbra_volume *vol, const umbra_tf *tf,
     fr.min_spacing = fmin(vol->spacing[0], fmin(vol->spacing[1], vol->spacing[2]));
     fr.dt = opt->step * fr.min_spacing;
     fr.ert = (float)opt->ert_threshold;
-    if (umbra_camera_setup(&fr.cam, opt, vol)) return -1;
-    umbra_light_direction(&fr.cam, opt, fr.l);
+    if (um_camera_setup(&fr.cam, opt, vol)) return -1;
+    um_light_direction(&fr.cam, opt, fr.l);
     if (check_view(&fr)) return -1;
-    umbra_sampler_init(&fr.smp, vol);
-    if (umbra_lut_build(&fr.lut, tf, vol, opt, fr.dt)) return -1;
-    umbra_shader_init(&fr.sh, opt, vol, fr.l);
-    if (!umbra_macrocells_match(r->cells, vol)) {
-        umbra_macrocells_free(r->cells);
-        if (!(r->cells = umbra_macrocells_build(vol, r->pool))) { umbra_lut_free(&fr.lut); return -1; }
+    um_sampler_init(&fr.smp, vol);
+    if (um_lut_build(&fr.lut, tf, vol, opt, fr.dt)) return -1;
+    um_shader_init(&fr.sh, opt, vol, fr.l);
+    if (!um_macrocells_match(r->cells, vol)) {
+        um_macrocells_free(r->cells);
+        if (!(r->cells = um_macrocells_build(vol, r->pool))) { um_lut_free(&fr.lut); return -1; }
     }
-    umbra_macrocells_classify(r->cells, &fr.lut, r->debug.no_empty_skip);
+    um_macrocells_classify(r->cells, &fr.lut, r->debug.no_empty_skip);
     fr.mc = r->cells;
     fr.scratch = &r->scratch;
-    fr.simd = umbra_simd_for(vol, r->debug.simd);
-    int nw = umbra_pool_threads(r->pool);
-    umbra_counters *counters = umbra_alloc_big((size_t)nw * sizeof *counters);
+    fr.simd = um_simd_for(vol, r->debug.simd);
+    int nw = um_pool_threads(r->pool);
+    um_counters *counters = um_alloc_big((size_t)nw * sizeof *counters);
     if (!counters) { umbra_error_set("out of memory"); goto done; }
     memset(counters, 0, (size_t)nw * sizeof *counters);
     fr.count = counters;
     /* The slicer composites into the image; the ray caster writes every pixel. */
     if (opt->shadows == UMBRA_SHADOWS_HALFANGLE) memset(img->rgba, 0, (size_t)img->width * img->height * 4 * sizeof(float));
-    double t_setup = umbra_now_ms();
+    double t_setup = um_now_ms();
     st.ms_setup = t_setup - t_start;
 
     if (opt->shadows == UMBRA_SHADOWS_LIGHTVOLUME) {
-        uint64_t key = umbra_light_grid_key(&fr);
+        uint64_t key = um_light_grid_key(&fr);
         if (r->grid && r->grid->key == key) {
             st.light_cached = 1;
         } else {
-            umbra_light_grid_free(r->grid);
+            um_light_grid_free(r->grid);
             r->grid = NULL;
             int64_t n = 0;
-            if (!(r->grid = umbra_light_grid_build(&fr, &n))) goto done;
+            if (!(r->grid = um_light_grid_build(&fr, &n))) goto done;
             st.light_samples += n;
         }
         fr.grid = r->grid;
-        st.light_bytes = umbra_light_grid_bytes(r->grid);
+        st.light_bytes = um_light_grid_bytes(r->grid);
     }
-    double t_light = umbra_now_ms();
+    double t_light = um_now_ms();
     st.ms_light = t_light - t_setup;
 
-    if (opt->shadows == UMBRA_SHADOWS_HALFANGLE) rc = umbra_render_slices(&fr, img, &st);
-    else rc = umbra_render_rays(&fr, img);
+    if (opt->shadows == UMBRA_SHADOWS_HALFANGLE) rc = um_render_slices(&fr, img, &st);
+    else rc = um_render_rays(&fr, img);
     if (rc) goto done;
 
-    st.ms_render = umbra_now_ms() - t_light;
+    st.ms_render = um_now_ms() - t_light;
     st.threads = nw;
     st.simd = fr.simd ? fr.simd->name : "scalar";
     for (int i = 0; i < nw; i++) {
@@ -267,10 +267,10 @@ int umbra_render(umbra_renderer *r, const umbra_volume *vol, const umbra_tf *tf,
         st.samples += fr.count[i].samples;
         st.light_samples += fr.count[i].light_samples;
     }
-    st.ms_total = umbra_now_ms() - t_start;
+    st.ms_total = um_now_ms() - t_start;
     if (stats) *stats = st;
 done:
     free(counters);
-    umbra_lut_free(&fr.lut);
+    um_lut_free(&fr.lut);
     return rc;
 }

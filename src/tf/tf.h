@@ -9,17 +9,17 @@
 
 /* A TF from Slicer's scalarOpacity, gradientOpacity (may be NULL) and
  * colorTransfer strings; 'what' names them in messages. */
-umbra_tf *umbra_tf_slicer_strings(const char *scalar_opacity, const char *gradient_opacity,
+umbra_tf *um_tf_slicer_strings(const char *scalar_opacity, const char *gradient_opacity,
                                   const char *color_transfer, const char *what);
 /* The VolumeProperty of an XML text called name= name (NULL: the first). */
-umbra_tf *umbra_tf_parse_slicer_xml(const char *text, size_t len, const char *what, const char *name);
+umbra_tf *um_tf_parse_slicer_xml(const char *text, size_t len, const char *what, const char *name);
 /* For umbra_tf_load: 1 for .vp, .xml, .mrml and "file.xml#Name" paths. */
-int umbra_tf_is_slicer_path(const char *path);
-umbra_tf *umbra_tf_load_slicer(const char *path);
+int um_tf_is_slicer_path(const char *path);
+umbra_tf *um_tf_load_slicer(const char *path);
 /* Slicer's presets (by umbra name, alias or Slicer name; NULL if none) and
  * their names and descriptions (NULL past the end). */
-umbra_tf *umbra_tf_slicer_preset(const char *name);
-const char *umbra_tf_slicer_preset_name(int i);
-const char *umbra_tf_slicer_preset_description(int i);
+umbra_tf *um_tf_slicer_preset(const char *name);
+const char *um_tf_slicer_preset_name(int i);
+const char *um_tf_slicer_preset_description(int i);
 
 #endif

@@ -11,10 +11,10 @@
 
 umbra_tf *umbra_tf_load(const char *path)
 {
-    if (umbra_tf_is_slicer_path(path)) return umbra_tf_load_slicer(path);
+    if (um_tf_is_slicer_path(path)) return um_tf_load_slicer(path);
     char *data;
     size_t len;
-    if (umbra_read_file(path, 64u << 20, &data, &len)) return NULL;
+    if (um_read_file(path, 64u << 20, &data, &len)) return NULL;
     umbra_tf *tf = umbra_tf_parse(data, len, path);
     free(data);
     return tf;
@@ -25,7 +25,7 @@ umbra_tf *umbra_tf_from_arg(const char *arg, const umbra_volume *vol)
     umbra_tf *tf = umbra_tf_preset(arg, vol);
     if (tf) return tf;
     /* file.xml#Name picks one of a Slicer presets file's properties. */
-    if (access(arg, F_OK) != 0 && !(strchr(arg, '#') && umbra_tf_is_slicer_path(arg))) {
+    if (access(arg, F_OK) != 0 && !(strchr(arg, '#') && um_tf_is_slicer_path(arg))) {
         umbra_error_set("'%s' is neither a transfer-function preset (see 'umbra presets') nor a file", arg);
         return NULL;
     }

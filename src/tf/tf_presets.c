@@ -41,13 +41,13 @@ enum { NPRESETS = sizeof presets / sizeof presets[0] };
 const char *umbra_tf_preset_name(int i)
 {
     return i >= 0 && i < NPRESETS ? presets[i].name
-         : i >= NPRESETS ? umbra_tf_slicer_preset_name(i - NPRESETS) : NULL;
+         : i >= NPRESETS ? um_tf_slicer_preset_name(i - NPRESETS) : NULL;
 }
 
 const char *umbra_tf_preset_description(int i)
 {
     return i >= 0 && i < NPRESETS ? presets[i].description
-         : i >= NPRESETS ? umbra_tf_slicer_preset_description(i - NPRESETS) : NULL;
+         : i >= NPRESETS ? um_tf_slicer_preset_description(i - NPRESETS) : NULL;
 }
 
 umbra_tf *umbra_tf_preset(const char *name, const umbra_volume *vol)
@@ -72,5 +72,5 @@ umbra_tf *umbra_tf_preset(const char *name, const umbra_volume *vol)
         if (tf) snprintf(tf->name, sizeof tf->name, "%s", p->name);
         return tf;
     }
-    return umbra_tf_slicer_preset(name);      /* 3D Slicer's, after umbra's own */
+    return um_tf_slicer_preset(name);      /* 3D Slicer's, after umbra's own */
 }

@@ -212,7 +212,7 @@ done:
     return tf;
 }
 
-umbra_tf *umbra_tf_slicer_strings(const char *scalar_opacity, const char *gradient_opacity,
+umbra_tf *um_tf_slicer_strings(const char *scalar_opacity, const char *gradient_opacity,
                                   const char *color_transfer, const char *what)
 {
     return build(span_of(scalar_opacity), span_of(gradient_opacity), span_of(color_transfer), what,
@@ -320,7 +320,7 @@ static void XMLCALL xml_start(void *ud, const XML_Char *el, const XML_Char **att
     XML_StopParser(st->parser, XML_FALSE);
 }
 
-umbra_tf *umbra_tf_parse_slicer_xml(const char *text, size_t len, const char *what, const char *name)
+umbra_tf *um_tf_parse_slicer_xml(const char *text, size_t len, const char *what, const char *name)
 {
     xml_state st;
     memset(&st, 0, sizeof st);
@@ -386,7 +386,7 @@ umbra_tf *umbra_tf_parse_slicer(const char *text, size_t len, const char *what)
         i = 3;                                     /* UTF-8 byte-order mark */
     size_t k = i;
     while (k < len && is_space(text[k])) k++;
-    if (k < len && text[k] == '<') return umbra_tf_parse_slicer_xml(text, len, what, NULL);
+    if (k < len && text[k] == '<') return um_tf_parse_slicer_xml(text, len, what, NULL);
     return parse_vp(text + i, len - i, what);
 }
 
@@ -412,13 +412,13 @@ static size_t selector_split(const char *path)
     return (size_t)(hash - path);
 }
 
-int umbra_tf_is_slicer_path(const char *path)
+int um_tf_is_slicer_path(const char *path)
 {
     size_t n = strlen(path);
     return ends_with(path, n, ".vp") || xml_ext(path, n) || selector_split(path) > 0;
 }
 
-umbra_tf *umbra_tf_load_slicer(const char *path)
+umbra_tf *um_tf_load_slicer(const char *path)
 {
     size_t n = strlen(path), cut = selector_split(path);
     char *file = NULL;
@@ -434,8 +434,8 @@ umbra_tf *umbra_tf_load_slicer(const char *path)
     char *data;
     size_t len;
     umbra_tf *tf = NULL;
-    if (umbra_read_file(fpath, 64u << 20, &data, &len) == 0) {
-        if (name || xml_ext(path, n)) tf = umbra_tf_parse_slicer_xml(data, len, fpath, name);
+    if (um_read_file(fpath, 64u << 20, &data, &len) == 0) {
+        if (name || xml_ext(path, n)) tf = um_tf_parse_slicer_xml(data, len, fpath, name);
         else tf = umbra_tf_parse_slicer(data, len, fpath);
         free(data);
     }

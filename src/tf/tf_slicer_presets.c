@@ -110,17 +110,17 @@ static const slicer_preset presets[] = {
 
 enum { NSLICER = sizeof presets / sizeof presets[0] };
 
-const char *umbra_tf_slicer_preset_name(int i)
+const char *um_tf_slicer_preset_name(int i)
 {
     return i >= 0 && i < NSLICER ? presets[i].name : NULL;
 }
 
-const char *umbra_tf_slicer_preset_description(int i)
+const char *um_tf_slicer_preset_description(int i)
 {
     return i >= 0 && i < NSLICER ? presets[i].description : NULL;
 }
 
-umbra_tf *umbra_tf_slicer_preset(const char *name)
+umbra_tf *um_tf_slicer_preset(const char *name)
 {
     for (int i = 0; i < NSLICER; i++) {
         const slicer_preset *p = &presets[i];
@@ -128,7 +128,7 @@ umbra_tf *umbra_tf_slicer_preset(const char *name)
             continue;
         char what[96];
         snprintf(what, sizeof what, "preset %s (3D Slicer %s)", p->name, p->slicer);
-        umbra_tf *tf = umbra_tf_slicer_strings(p->scalar_opacity, p->gradient_opacity, p->color_transfer, what);
+        umbra_tf *tf = um_tf_slicer_strings(p->scalar_opacity, p->gradient_opacity, p->color_transfer, what);
         if (tf) snprintf(tf->name, sizeof tf->name, "%s", p->name);
         return tf;
     }

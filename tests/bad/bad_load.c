@@ -51,7 +51,7 @@ int main(int argc, char **argv)
          * child process, which is not set under the sanitizers (their
          * shadow memory needs terabytes of address space): there GDCM's
          * absurd allocation kills the child instead (also an error). */
-        if (UMBRA_UNDER_SANITIZER && strstr(name, "dicom/huge-element")) continue;
+        if (UM_UNDER_SANITIZER && strstr(name, "dicom/huge-element")) continue;
         char file[4096], named[4096], msg[2048] = "";
         snprintf(file, sizeof file, "%s/%s", argv[1], target);
         snprintf(named, sizeof named, "%s", file);

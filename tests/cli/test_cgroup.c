@@ -1,10 +1,10 @@
 /* test_cgroup.c -- the memory check's cgroup limits (issue 26, item 8):
- * umbra_cgroup_headroom over fake cgroup trees, v2 (memory.max less
+ * um_cgroup_headroom over fake cgroup trees, v2 (memory.max less
  * memory.current, plus inactive_file, the least over the cgroup and its
  * parents, "max" meaning none) and v1 (memory.limit_in_bytes less
  * memory.usage_in_bytes, plus total_inactive_file), with the path
  * /proc/self/cgroup names, or the mount's top when that path is not there
- * (a container's own cgroup namespace). Also: umbra_mem_available is never
+ * (a container's own cgroup namespace). Also: um_mem_available is never
  * more than MemAvailable, and a cgroup or ulimit limit below it wins. */
 #include "base/mem.h"
 
@@ -54,7 +54,7 @@ static uint64_t headroom(const char *self)
     snprintf(cg, sizeof cg, "%s/self_cgroup", root);
     snprintf(sys, sizeof sys, "%s/sys", root);
     put(self, "%s", cg);
-    return umbra_cgroup_headroom(cg, sys);
+    return um_cgroup_headroom(cg, sys);
 }
 
 static void v2(void)
@@ -124,7 +124,7 @@ int main(void)
     snprintf(cmd, sizeof cmd, "rm -rf '%s/sys'", root);
     if (system(cmd) != 0) return 1;
     v1();
-    uint64_t mem = umbra_mem_available();
+    uint64_t mem = um_mem_available();
     FILE *f = fopen("/proc/meminfo", "r");
     char line[256];
     unsigned long long kb = 0;

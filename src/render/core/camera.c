@@ -8,7 +8,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-static double rad(double deg) { return deg * UMBRA_PI / 180.0; }
+static double rad(double deg) { return deg * UM_PI / 180.0; }
 
 /* v3_normalize, also for vectors whose squared length overflows or
  * underflows (components like 1e300 or 1e-200): those are scaled by their
@@ -36,7 +36,7 @@ static void volume_bounds(const umbra_volume *vol, double centre[3], double *rad
     *radius = sqrt(r2) > 0 ? sqrt(r2) : 1.0;
 }
 
-int umbra_camera_setup(umbra_camera *cam, const umbra_render_options *opt,
+int um_camera_setup(um_camera *cam, const umbra_render_options *opt,
                        const umbra_volume *vol)
 {
     double centre[3], radius;
@@ -97,16 +97,16 @@ int umbra_camera_setup(umbra_camera *cam, const umbra_render_options *opt,
 }
 
 /* Whether pixel (x, y)'s ray meets the box, as the renderers decide it. */
-static int pixel_hits(const umbra_camera *cam, const umbra_volume *vol, int x, int y)
+static int pixel_hits(const um_camera *cam, const umbra_volume *vol, int x, int y)
 {
     double org[3], dir[3], t0, t1;
-    umbra_camera_ray(cam, x + 0.5, y + 0.5, org, dir);
-    return umbra_box_clip(vol, org, dir, 0.0, &t0, &t1);
+    um_camera_ray(cam, x + 0.5, y + 0.5, org, dir);
+    return um_box_clip(vol, org, dir, 0.0, &t0, &t1);
 }
 
 /* Along row y from pixel `hit` (whose ray meets the box) towards `miss`
  * (whose ray does not), the last pixel that hits, by bisection. */
-static int last_hit(const umbra_camera *cam, const umbra_volume *vol, int y, int hit, int miss)
+static int last_hit(const um_camera *cam, const umbra_volume *vol, int y, int hit, int miss)
 {
     while (abs(miss - hit) > 1) {
         const int mid = hit + (miss - hit) / 2;
@@ -116,7 +116,7 @@ static int last_hit(const umbra_camera *cam, const umbra_volume *vol, int y, int
     return hit;
 }
 
-void umbra_camera_row_hits(const umbra_camera *cam, const umbra_volume *vol, int y, int *xa, int *xb)
+void um_camera_row_hits(const um_camera *cam, const umbra_volume *vol, int y, int *xa, int *xb)
 {
     *xa = 1;
     *xb = 0;
@@ -167,7 +167,7 @@ void umbra_camera_row_hits(const umbra_camera *cam, const umbra_volume *vol, int
     *xb = pixel_hits(cam, vol, pb, y) ? pb : last_hit(cam, vol, y, m, pb);
 }
 
-void umbra_light_direction(const umbra_camera *cam, const umbra_render_options *opt, double l[3])
+void um_light_direction(const um_camera *cam, const umbra_render_options *opt, double l[3])
 {
     if (opt->have_light_dir) {
         for (int a = 0; a < 3; a++) l[a] = opt->light_dir[a];

@@ -13,15 +13,15 @@ typedef struct {
     double forward[3];      /* look direction (unit) */
     double right[3], up[3]; /* image axes (unit) */
     double half_h, half_w;  /* ortho: world half extents; persp: tan(fov/2) and *aspect */
-} umbra_camera;
+} um_camera;
 
 /* Build the camera of DESIGN 6 for this volume. */
-int umbra_camera_setup(umbra_camera *cam, const umbra_render_options *opt,
+int um_camera_setup(um_camera *cam, const umbra_render_options *opt,
                        const umbra_volume *vol);
 /* Ray through image point (px,py) (pixel units, y down): world origin and
- * unit direction. Inline with umbra_box_clip: the ray caster calls both
+ * unit direction. Inline with um_box_clip: the ray caster calls both
  * for every pixel (B1 ~2% of its instructions in the calls). */
-static inline void umbra_camera_ray(const umbra_camera *cam, double px, double py, double org[3], double dir[3])
+static inline void um_camera_ray(const um_camera *cam, double px, double py, double org[3], double dir[3])
 {
     double u = (2.0 * px / cam->width - 1.0) * cam->half_w;
     double v = (1.0 - 2.0 * py / cam->height) * cam->half_h;
@@ -40,18 +40,18 @@ static inline void umbra_camera_ray(const umbra_camera *cam, double px, double p
 }
 /* The pixels x of image row y whose rays meet the volume's box, for an
  * orthographic camera: an interval [*xa, *xb] (*xa > *xb: none), found from
- * the box's projection and a bisection with umbra_camera_ray and
- * umbra_box_clip, so the very pixels a test of each finds (test_render
+ * the box's projection and a bisection with um_camera_ray and
+ * um_box_clip, so the very pixels a test of each finds (test_render
  * compares them): the renderers count the rays that meet the box per row,
  * and clip only the pixels whose rays may meet a non-empty cell. */
-void umbra_camera_row_hits(const umbra_camera *cam, const umbra_volume *vol, int y, int *xa, int *xb);
+void um_camera_row_hits(const um_camera *cam, const umbra_volume *vol, int y, int *xa, int *xb);
 /* Light direction (unit, world, towards the light) for these options. */
-void umbra_light_direction(const umbra_camera *cam, const umbra_render_options *opt,
+void um_light_direction(const um_camera *cam, const umbra_render_options *opt,
                            double l[3]);
 
 /* Intersect a ray with the volume's box [origin, origin+(n-1)*spacing]:
  * returns 1 and the entry and exit parameters (t0 < t1, t0 >= tmin). */
-static inline int umbra_box_clip(const umbra_volume *vol, const double org[3], const double dir[3],
+static inline int um_box_clip(const umbra_volume *vol, const double org[3], const double dir[3],
                                  double tmin, double *t0, double *t1)
 {
     double lo = tmin, hi = INFINITY;

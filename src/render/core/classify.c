@@ -9,7 +9,7 @@
 
 enum { LUT_ENTRIES = 4096 };
 
-int umbra_lut_build(umbra_lut *lut, const umbra_tf *tf, const umbra_volume *vol,
+int um_lut_build(um_lut *lut, const umbra_tf *tf, const umbra_volume *vol,
                     const umbra_render_options *opt, double d)
 {
     /* The table spans the TF's points, narrowed to the data's range where
@@ -34,12 +34,12 @@ int umbra_lut_build(umbra_lut *lut, const umbra_tf *tf, const umbra_volume *vol,
     lut->sigma = malloc(LUT_ENTRIES * sizeof(float));
     lut->alpha = malloc(LUT_ENTRIES * sizeof(float));
     if (!lut->rgb || !lut->sigma || !lut->alpha) {
-        umbra_lut_free(lut);
+        um_lut_free(lut);
         return umbra_error_set("out of memory building the transfer-function table");
     }
     lut->chroma = NULL;
     if (opt->chromatic && !(lut->chroma = malloc(3 * LUT_ENTRIES * sizeof(float)))) {
-        umbra_lut_free(lut);
+        um_lut_free(lut);
         return umbra_error_set("out of memory building the transfer-function table");
     }
     lut->all_clear = 1;
@@ -65,18 +65,18 @@ int umbra_lut_build(umbra_lut *lut, const umbra_tf *tf, const umbra_volume *vol,
         }
         if (sigma > 0) lut->all_clear = 0;
     }
-    umbra_lut_set_length(lut, d);
+    um_lut_set_length(lut, d);
     return 0;
 }
 
-void umbra_lut_set_length(umbra_lut *lut, double d)
+void um_lut_set_length(um_lut *lut, double d)
 {
     lut->d = (float)d;
     for (int i = 0; i < lut->n; i++)
         lut->alpha[i] = (float)-expm1(-(double)lut->sigma[i] * d);
 }
 
-void umbra_lut_free(umbra_lut *lut)
+void um_lut_free(um_lut *lut)
 {
     free(lut->rgb);
     free(lut->sigma);

@@ -17,19 +17,19 @@ typedef struct {
                                (chromatic attenuation of the light) */
     float d;                /* nominal segment length, world units */
     int all_clear;          /* no value has any opacity */
-} umbra_lut;
+} um_lut;
 
-int umbra_lut_build(umbra_lut *lut, const umbra_tf *tf, const umbra_volume *vol,
+int um_lut_build(um_lut *lut, const umbra_tf *tf, const umbra_volume *vol,
                     const umbra_render_options *opt, double d);
-void umbra_lut_free(umbra_lut *lut);
+void um_lut_free(um_lut *lut);
 /* Change the nominal segment length (recomputes alpha from sigma). */
-void umbra_lut_set_length(umbra_lut *lut, double d);
+void um_lut_set_length(um_lut *lut, double d);
 
-typedef struct { float rgb[3]; float alpha; float sigma; } umbra_class;
+typedef struct { float rgb[3]; float alpha; float sigma; } um_class;
 
 /* Per-channel extinction factors of the light at value s (1,1,1 unless
  * chromatic attenuation is on). */
-static inline void umbra_lut_chroma(const umbra_lut *lut, float s, float k[3])
+static inline void um_lut_chroma(const um_lut *lut, float s, float k[3])
 {
     if (!lut->chroma) { k[0] = k[1] = k[2] = 1.f; return; }
     float u = (s - lut->lo) * lut->scale;
@@ -40,7 +40,7 @@ static inline void umbra_lut_chroma(const umbra_lut *lut, float s, float k[3])
 }
 
 /* Where value s falls in the table: entry i (0..n-2) and fraction f. */
-static inline int umbra_lut_pos(const umbra_lut *lut, float s, float *f)
+static inline int um_lut_pos(const um_lut *lut, float s, float *f)
 {
     float u = (s - lut->lo) * lut->scale;
     if (!(u > 0.f)) u = 0.f;                      /* also catches NaN */
@@ -51,10 +51,10 @@ static inline int umbra_lut_pos(const umbra_lut *lut, float s, float *f)
     return i;
 }
 
-static inline void umbra_lut_lookup(const umbra_lut *lut, float s, umbra_class *c)
+static inline void um_lut_lookup(const um_lut *lut, float s, um_class *c)
 {
     float f;
-    int i = umbra_lut_pos(lut, s, &f);
+    int i = um_lut_pos(lut, s, &f);
     float g = 1.f - f;
     const float *a = lut->rgb + 3 * i;
     c->rgb[0] = a[0] * g + a[3] * f;
@@ -65,24 +65,24 @@ static inline void umbra_lut_lookup(const umbra_lut *lut, float s, umbra_class *
 }
 
 /* Only the extinction (the light passes need nothing else); the same
- * value umbra_lut_lookup gives. */
-static inline float umbra_lut_sigma(const umbra_lut *lut, float s)
+ * value um_lut_lookup gives. */
+static inline float um_lut_sigma(const um_lut *lut, float s)
 {
     float f;
-    int i = umbra_lut_pos(lut, s, &f);
+    int i = um_lut_pos(lut, s, &f);
     return lut->sigma[i] * (1.f - f) + lut->sigma[i + 1] * f;
 }
 
-/* The opacity of a nominal segment, as umbra_lut_lookup gives it. */
-static inline float umbra_lut_alpha(const umbra_lut *lut, float s)
+/* The opacity of a nominal segment, as um_lut_lookup gives it. */
+static inline float um_lut_alpha(const um_lut *lut, float s)
 {
     float f;
-    int i = umbra_lut_pos(lut, s, &f);
+    int i = um_lut_pos(lut, s, &f);
     return lut->alpha[i] * (1.f - f) + lut->alpha[i + 1] * f;
 }
 
 /* Opacity of a segment of length len given extinction sigma. */
-static inline float umbra_alpha_for(float sigma, float len)
+static inline float um_alpha_for(float sigma, float len)
 {
     return 1.f - expf(-sigma * len);
 }

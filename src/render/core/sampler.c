@@ -16,7 +16,7 @@
 #define LERP(g, f, a, b) ((g) * (float)(a) + (f) * (float)(b))
 
 #define SAMPLER(T, NAME)                                                          \
-    static float NAME(const umbra_sampler *s, float x, float y, float z)          \
+    static float NAME(const um_sampler *s, float x, float y, float z)          \
     {                                                                             \
         SPLIT(x, 0, i, fx);                                                       \
         SPLIT(y, 1, j, fy);                                                       \
@@ -53,7 +53,7 @@
  * bilinear in y and z: 16 voxels per axis, 32 distinct in all, instead of
  * six full trilinear evaluations. Elsewhere the generic clamped path runs. */
 #define GRADIENT(T, NAME)                                                         \
-    static int NAME(const umbra_sampler *s, float x, float y, float z, float g[3]) \
+    static int NAME(const um_sampler *s, float x, float y, float z, float g[3]) \
     {                                                                             \
         if (!(x >= 1.f && y >= 1.f && z >= 1.f && x < s->hi[0] - 1.f &&            \
               y < s->hi[1] - 1.f && z < s->hi[2] - 1.f)) return 0;                \
@@ -81,11 +81,11 @@ GRADIENT(uint16_t, grad_u16) GRADIENT(int16_t, grad_i16)
 GRADIENT(uint32_t, grad_u32) GRADIENT(int32_t, grad_i32)
 GRADIENT(float, grad_f32)    GRADIENT(double, grad_f64)
 
-void umbra_sampler_init(umbra_sampler *s, const umbra_volume *vol)
+void um_sampler_init(um_sampler *s, const umbra_volume *vol)
 {
-    static float (*const fns[UMBRA_TYPE_COUNT])(const umbra_sampler *, float, float, float) = {
+    static float (*const fns[UMBRA_TYPE_COUNT])(const um_sampler *, float, float, float) = {
         sample_u8, sample_i8, sample_u16, sample_i16, sample_u32, sample_i32, sample_f32, sample_f64 };
-    static int (*const grads[UMBRA_TYPE_COUNT])(const umbra_sampler *, float, float, float, float *) = {
+    static int (*const grads[UMBRA_TYPE_COUNT])(const um_sampler *, float, float, float, float *) = {
         grad_u8, grad_i8, grad_u16, grad_i16, grad_u32, grad_i32, grad_f32, grad_f64 };
     s->data = vol->data;
     s->stride[0] = 1;
@@ -102,7 +102,7 @@ void umbra_sampler_init(umbra_sampler *s, const umbra_volume *vol)
     s->gradient_interior = grads[vol->type];
 }
 
-void umbra_sampler_gradient(const umbra_sampler *s, float x, float y, float z, float g[3])
+void um_sampler_gradient(const um_sampler *s, float x, float y, float z, float g[3])
 {
     if (s->gradient_interior(s, x, y, z, g)) return;
     const float p[3] = {x, y, z};

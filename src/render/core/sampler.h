@@ -4,7 +4,7 @@
 
 #include "umbra.h"
 
-typedef struct umbra_sampler {
+typedef struct um_sampler {
     const void *data;
     int64_t n[3];                 /* dims */
     int64_t stride[3];            /* 1, nx, nx*ny */
@@ -13,16 +13,16 @@ typedef struct umbra_sampler {
     int64_t d[3];                 /* offset to the next voxel per axis (0 if n = 1) */
     float inv_spacing[3];
     /* Trilinear value at index coords inside [0,n-1]^3 (not checked). */
-    float (*sample)(const struct umbra_sampler *s, float x, float y, float z);
+    float (*sample)(const struct um_sampler *s, float x, float y, float z);
     /* Gradient where p +- 1 stays inside on every axis; returns 0 elsewhere. */
-    int (*gradient_interior)(const struct umbra_sampler *s, float x, float y, float z, float g[3]);
-} umbra_sampler;
+    int (*gradient_interior)(const struct um_sampler *s, float x, float y, float z, float g[3]);
+} um_sampler;
 
-void umbra_sampler_init(umbra_sampler *s, const umbra_volume *vol);
+void um_sampler_init(um_sampler *s, const umbra_volume *vol);
 /* Gradient in data units per world unit (DESIGN 1), at index coords inside. */
-void umbra_sampler_gradient(const umbra_sampler *s, float x, float y, float z, float g[3]);
+void um_sampler_gradient(const um_sampler *s, float x, float y, float z, float g[3]);
 
-static inline int umbra_sampler_inside(const umbra_sampler *s, float x, float y, float z)
+static inline int um_sampler_inside(const um_sampler *s, float x, float y, float z)
 {
     return x >= 0.f && y >= 0.f && z >= 0.f && x <= s->hi[0] && y <= s->hi[1] && z <= s->hi[2];
 }

@@ -6,7 +6,7 @@
 #include <stdio.h>
 #include <math.h>
 
-void umbra_shader_init(umbra_shader *sh, const umbra_render_options *opt,
+void um_shader_init(um_shader *sh, const umbra_render_options *opt,
                        const umbra_volume *vol, const double l[3])
 {
     double min_spacing = fmin(vol->spacing[0], fmin(vol->spacing[1], vol->spacing[2]));
@@ -32,7 +32,7 @@ void umbra_shader_init(umbra_shader *sh, const umbra_render_options *opt,
     sh->needs_gradient = opt->shading == UMBRA_SHADING_PHONG || opt->shading == UMBRA_SHADING_HYBRID;
 }
 
-void umbra_view_init(const umbra_shader *sh, const float v[3], umbra_view *vw)
+void um_view_init(const um_shader *sh, const float v[3], um_view *vw)
 {
     float h[3] = {sh->l[0] + v[0], sh->l[1] + v[1], sh->l[2] + v[2]};
     float hn = sqrtf(h[0] * h[0] + h[1] * h[1] + h[2] * h[2]);
@@ -44,10 +44,10 @@ void umbra_view_init(const umbra_shader *sh, const float v[3], umbra_view *vw)
     float ct = -(sh->l[0] * v[0] + sh->l[1] * v[1] + sh->l[2] * v[2]);
     float g = sh->hg_g;
     if (g == 0.f) {
-        vw->phase = (float)(1.0 / (4.0 * UMBRA_PI));
+        vw->phase = (float)(1.0 / (4.0 * UM_PI));
     } else {
         float den = 1.f + g * g - 2.f * g * ct;
-        vw->phase = (float)((1.0 - g * g) / (4.0 * UMBRA_PI * den * sqrtf(den)));
+        vw->phase = (float)((1.0 - g * g) / (4.0 * UM_PI * den * sqrtf(den)));
     }
 }
 
@@ -65,7 +65,7 @@ static float ipow(float x, int n)
 }
 
 /* Blinn-Phong; returns 0 (and leaves out alone) where there is no normal. */
-static int phong(const umbra_shader *sh, const umbra_view *vw, const float c[3], const float grad[3],
+static int phong(const um_shader *sh, const um_view *vw, const float c[3], const float grad[3],
                  const float T[3], float mag, float out[3])
 {
     if (mag < sh->gmin) return 0;
@@ -82,7 +82,7 @@ static int phong(const umbra_shader *sh, const umbra_view *vw, const float c[3],
     return 1;
 }
 
-void umbra_shade(const umbra_shader *sh, const umbra_view *vw, const float c[3],
+void um_shade(const um_shader *sh, const um_view *vw, const float c[3],
                  const float grad[3], const float T[3], float out[3])
 {
     float iso[3];

@@ -15,9 +15,9 @@ typedef struct {
     float gmin;             /* |grad| below this: no normal, isotropic */
     float hg_g;             /* phase: Henyey-Greenstein g */
     int needs_gradient;
-} umbra_shader;
+} um_shader;
 
-void umbra_shader_init(umbra_shader *sh, const umbra_render_options *opt,
+void um_shader_init(um_shader *sh, const umbra_render_options *opt,
                        const umbra_volume *vol, const double l[3]);
 
 /* What shading needs of the view direction, computed once per ray (once
@@ -26,12 +26,12 @@ typedef struct {
     float v[3];             /* towards the viewer (unit) */
     float h[3];             /* Blinn's half vector normalize(l + v) */
     float phase;            /* phase function value for this v */
-} umbra_view;
+} um_view;
 
-void umbra_view_init(const umbra_shader *sh, const float v[3], umbra_view *vw);
+void um_view_init(const um_shader *sh, const float v[3], um_view *vw);
 /* Shaded colour of a sample: c the TF colour, grad its gradient (only read
  * when sh->needs_gradient), T the light transmittance per channel. */
-void umbra_shade(const umbra_shader *sh, const umbra_view *vw, const float c[3],
+void um_shade(const um_shader *sh, const um_view *vw, const float c[3],
                  const float grad[3], const float T[3], float out[3]);
 
 #endif

@@ -6,7 +6,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
-typedef struct umbra_light_grid {
+typedef struct um_light_grid {
     int64_t n[3];            /* grid nodes per axis */
     float to_grid[3];        /* grid coordinate per volume index coordinate */
     int channels;            /* 1, or 3 with chromatic attenuation */
@@ -16,20 +16,20 @@ typedef struct umbra_light_grid {
      * rows of nodes lie side by side (see light_volume.c). */
     int64_t stride[3];
     uint64_t key;            /* what it was computed from (see light_volume.c) */
-} umbra_light_grid;
+} um_light_grid;
 
-void umbra_light_grid_free(umbra_light_grid *g);
-size_t umbra_light_grid_bytes(const umbra_light_grid *g);
+void um_light_grid_free(um_light_grid *g);
+size_t um_light_grid_bytes(const um_light_grid *g);
 
 /* Whether every float of the grid has an int32 offset (the vector
  * kernels' gathers). */
-static inline int umbra_light_grid_fits_int32(const umbra_light_grid *g)
+static inline int um_light_grid_fits_int32(const um_light_grid *g)
 {
     return (double)g->n[0] * (double)g->n[1] * (double)g->n[2] * g->channels < 2147483647.0;
 }
 
 /* Light transmittance at volume index coordinates p (trilinear). */
-static inline void umbra_light_grid_lookup(const umbra_light_grid *g, const float p[3], float T[3])
+static inline void um_light_grid_lookup(const um_light_grid *g, const float p[3], float T[3])
 {
     float q[3];
     int64_t i[3];

@@ -9,9 +9,9 @@
 #include <math.h>
 #include <stdlib.h>
 
-void umbra_shadow_ray(const umbra_frame *fr, const float p[3], float T[3], int64_t *nsamples)
+void um_shadow_ray(const um_frame *fr, const float p[3], float T[3], int64_t *nsamples)
 {
-    const umbra_sampler *s = &fr->smp;
+    const um_sampler *s = &fr->smp;
     const umbra_volume *vol = fr->vol;
     float dl = (float)fr->dt;
     /* Distance to the box boundary along l, in world units. */
@@ -34,23 +34,23 @@ void umbra_shadow_ray(const umbra_frame *fr, const float p[3], float T[3], int64
                       y < 0.f ? 0.f : y > s->hi[1] ? s->hi[1] : y,
                       z < 0.f ? 0.f : z > s->hi[2] ? s->hi[2] : z};
         n++;
-        if (umbra_macrocell_empty(fr->mc, q)) continue;
-        float value = s->sample(s, q[0], q[1], q[2]), sigma = umbra_lut_sigma(&fr->lut, value);
-        umbra_lut_chroma(&fr->lut, value, k);
+        if (um_macrocell_empty(fr->mc, q)) continue;
+        float value = s->sample(s, q[0], q[1], q[2]), sigma = um_lut_sigma(&fr->lut, value);
+        um_lut_chroma(&fr->lut, value, k);
         for (int ch = 0; ch < 3; ch++) tau[ch] += sigma * k[ch] * (b - a);
     }
     *nsamples += n;
     for (int ch = 0; ch < 3; ch++) T[ch] = expf(-tau[ch]);
 }
 
-void umbra_light_grid_free(umbra_light_grid *g)
+void um_light_grid_free(um_light_grid *g)
 {
     if (!g) return;
     free(g->T);
     free(g);
 }
 
-size_t umbra_light_grid_bytes(const umbra_light_grid *g)
+size_t um_light_grid_bytes(const um_light_grid *g)
 {
     return (size_t)(g->n[0] * g->n[1] * g->n[2]) * (size_t)g->channels * sizeof(float);
 }

@@ -9,6 +9,6 @@
 
 /* Transmittance from index point p towards the light to the volume
  * boundary, by marching a shadow ray (transmittance.c); light per channel. */
-void umbra_shadow_ray(const umbra_frame *fr, const float p[3], float T[3], int64_t *nsamples);
+void um_shadow_ray(const um_frame *fr, const float p[3], float T[3], int64_t *nsamples);
 
 #endif

@@ -26,7 +26,7 @@ static uint64_t fnv(uint64_t h, const void *data, size_t n)
     return h;
 }
 
-static void grid_dims(const umbra_frame *fr, int64_t n[3])
+static void grid_dims(const um_frame *fr, int64_t n[3])
 {
     double f = fr->opt->light_grid_scale;
     for (int a = 0; a < 3; a++) {
@@ -36,7 +36,7 @@ static void grid_dims(const umbra_frame *fr, int64_t n[3])
     }
 }
 
-uint64_t umbra_light_grid_key(const umbra_frame *fr)
+uint64_t um_light_grid_key(const um_frame *fr)
 {
     uint64_t h = 14695981039346656037ull;
     int64_t n[3];
@@ -54,7 +54,7 @@ uint64_t umbra_light_grid_key(const umbra_frame *fr)
     return h;
 }
 
-static void layer_setup(umbra_sweep *sw)
+static void layer_setup(um_sweep *sw)
 {
     float du = sw->lg[sw->u] * sw->seg, dw = sw->lg[sw->w] * sw->seg;
     sw->off_u = (int64_t)floorf(du);
@@ -67,12 +67,12 @@ static void layer_setup(umbra_sweep *sw)
     }
 }
 
-void umbra_sweep_row_setup(const umbra_sweep *sw, int64_t iw, umbra_sweep_row *r)
+void um_sweep_row_setup(const um_sweep *sw, int64_t iw, um_sweep_row *r)
 {
-    const umbra_frame *fr = sw->fr;
-    const umbra_sampler *s = &fr->smp;
-    const umbra_macrocells *mc = fr->mc;
-    const umbra_light_grid *g = sw->g;
+    const um_frame *fr = sw->fr;
+    const um_sampler *s = &fr->smp;
+    const um_macrocells *mc = fr->mc;
+    const um_light_grid *g = sw->g;
     const int m = sw->m, u = sw->u, w = sw->w;
     const float *dp = sw->dp;
     r->p0[m] = (float)sw->layer * sw->from_grid[m];
@@ -85,8 +85,8 @@ void umbra_sweep_row_setup(const umbra_sweep *sw, int64_t iw, umbra_sweep_row *r
     r->cstride_m = cstride[m];
     r->cstride_u = cstride[u];
     r->cstride_w = cstride[w];
-    r->crow0 = umbra_macrocell_coord(mc, r->p0[m], m) * cstride[m] + umbra_macrocell_coord(mc, r->p0[w], w) * cstride[w];
-    r->crow1 = r->row_inside ? umbra_macrocell_coord(mc, r->p1[m], m) * cstride[m] + umbra_macrocell_coord(mc, r->p1[w], w) * cstride[w] : 0;
+    r->crow0 = um_macrocell_coord(mc, r->p0[m], m) * cstride[m] + um_macrocell_coord(mc, r->p0[w], w) * cstride[w];
+    r->crow1 = r->row_inside ? um_macrocell_coord(mc, r->p1[m], m) * cstride[m] + um_macrocell_coord(mc, r->p1[w], w) * cstride[w] : 0;
     /* Layer prev is read bilinearly at (iu + off_u + fu, iw + off_w + fw):
      * two rows of it, and 1 (unattenuated) where that point is off the
      * grid, where nothing has absorbed the light. */
@@ -107,17 +107,17 @@ void umbra_sweep_row_setup(const umbra_sweep *sw, int64_t iw, umbra_sweep_row *r
  * several times slower. */
 static void sweep_row(void *ctx, int64_t iw, int worker)
 {
-    const umbra_sweep *sw = ctx;
-    umbra_sweep_row row;
-    umbra_sweep_row_setup(sw, iw, &row);
+    const um_sweep *sw = ctx;
+    um_sweep_row row;
+    um_sweep_row_setup(sw, iw, &row);
     if (sw->simd) {
         sw->counts[worker].light_samples += sw->simd->sweep_row(sw, &row);
         return;
     }
-    const umbra_frame *fr = sw->fr;
-    const umbra_sampler *s = &fr->smp;
-    const umbra_macrocells *mc = fr->mc;
-    const umbra_light_grid *g = sw->g;
+    const um_frame *fr = sw->fr;
+    const um_sampler *s = &fr->smp;
+    const um_macrocells *mc = fr->mc;
+    const um_light_grid *g = sw->g;
     const int u = sw->u, nc = g->channels, chroma = nc == 3, nsub = sw->nsub;
     const int64_t nu = g->n[u], stride_u = g->stride[u];
     const float seg = sw->seg, sub = seg / (float)nsub, fu = sw->fu, fw = sw->fw;
@@ -150,8 +150,8 @@ static void sweep_row(void *ctx, int64_t iw, int worker)
         /* A segment that starts and ends in the same empty cell lies in it
          * (cells are convex): nothing absorbs, the light passes as it is. */
         if (inside) {
-            int64_t k0 = crow0 + umbra_macrocell_coord(mc, p0[u], u) * cstride_u;
-            if (k0 == crow1 + umbra_macrocell_coord(mc, p1[u], u) * cstride_u && mc->empty[k0]) {
+            int64_t k0 = crow0 + um_macrocell_coord(mc, p0[u], u) * cstride_u;
+            if (k0 == crow1 + um_macrocell_coord(mc, p1[u], u) * cstride_u && mc->empty[k0]) {
                 out[0] = T[0];
                 if (chroma) { out[1] = T[1]; out[2] = T[2]; }
                 continue;
@@ -162,12 +162,12 @@ static void sweep_row(void *ctx, int64_t iw, int worker)
             for (int a = 0; a < 3; a++) p[a] = p0[a] + dp[a] * t;
             if (!inside && !(p[0] >= 0.f && p[1] >= 0.f && p[2] >= 0.f &&
                              p[0] <= hi[0] && p[1] <= hi[1] && p[2] <= hi[2])) continue;
-            if (umbra_macrocell_empty(mc, p)) continue;
-            float v = s->sample(s, p[0], p[1], p[2]), sigma = umbra_lut_sigma(&fr->lut, v);
+            if (um_macrocell_empty(mc, p)) continue;
+            float v = s->sample(s, p[0], p[1], p[2]), sigma = um_lut_sigma(&fr->lut, v);
             count++;
             if (chroma) {
                 float kc[3];
-                umbra_lut_chroma(&fr->lut, v, kc);
+                um_lut_chroma(&fr->lut, v, kc);
                 for (int ch = 0; ch < 3; ch++) tau[ch] += sigma * kc[ch] * sub;
             } else {
                 tau[0] += sigma * sub;
@@ -179,10 +179,10 @@ static void sweep_row(void *ctx, int64_t iw, int worker)
     sw->counts[worker].light_samples += count;
 }
 
-umbra_light_grid *umbra_light_grid_build(const umbra_frame *fr, int64_t *nsamples)
+um_light_grid *um_light_grid_build(const um_frame *fr, int64_t *nsamples)
 {
     const umbra_volume *vol = fr->vol;
-    umbra_light_grid *g = calloc(1, sizeof *g);
+    um_light_grid *g = calloc(1, sizeof *g);
     if (!g) { umbra_error_set("out of memory for the light grid"); return NULL; }
     grid_dims(fr, g->n);
     g->channels = fr->lut.chroma ? 3 : 1;
@@ -190,16 +190,16 @@ umbra_light_grid *umbra_light_grid_build(const umbra_frame *fr, int64_t *nsample
     char what[96];
     snprintf(what, sizeof what, "the %lld x %lld x %lld light grid",
              (long long)g->n[0], (long long)g->n[1], (long long)g->n[2]);
-    if (umbra_check_alloc(bytes, what) || !(g->T = umbra_alloc_big(bytes))) {
+    if (um_check_alloc(bytes, what) || !(g->T = um_alloc_big(bytes))) {
         if (g->T == NULL && umbra_error()[0] == '\0') umbra_error_set("out of memory for %s", what);
         free(g);
         return NULL;
     }
-    g->key = umbra_light_grid_key(fr);
+    g->key = um_light_grid_key(fr);
 
     /* The vector rows: one channel, and node offsets within int32. */
-    int simd_rows = fr->simd && !fr->lut.chroma && umbra_light_grid_fits_int32(g);
-    umbra_sweep sw = {.fr = fr, .g = g, .simd = simd_rows ? fr->simd : NULL};
+    int simd_rows = fr->simd && !fr->lut.chroma && um_light_grid_fits_int32(g);
+    um_sweep sw = {.fr = fr, .g = g, .simd = simd_rows ? fr->simd : NULL};
     double best = -1;
     for (int a = 0; a < 3; a++) {
         g->to_grid[a] = vol->dims[a] > 1 ? (float)(g->n[a] - 1) / (float)(vol->dims[a] - 1) : 1.f;
@@ -221,8 +221,8 @@ umbra_light_grid *umbra_light_grid_build(const umbra_frame *fr, int64_t *nsample
     int towards = sw.lg[sw.m] > 0 ? 1 : -1;        /* the light is towards +m */
     int64_t hop = (int64_t)llround(1.0 / fr->opt->step);
     if (hop < 1) hop = 1;
-    int nworkers = umbra_pool_threads(fr->pool);
-    umbra_counters counts[64];
+    int nworkers = um_pool_threads(fr->pool);
+    um_counters counts[64];
     memset(counts, 0, sizeof counts);
     sw.counts = counts;
     if (nworkers > 64) nworkers = 64;
@@ -248,13 +248,13 @@ umbra_light_grid *umbra_light_grid_build(const umbra_frame *fr, int64_t *nsample
         if (!(nsub <= 1e7)) {
             umbra_error_set("the light grid would take %.3g samples per node (at most 1e7): the voxels are too "
                             "anisotropic for this step", nsub);
-            umbra_light_grid_free(g);
+            um_light_grid_free(g);
             return NULL;
         }
         sw.nsub = nsub < 1 ? 1 : (int)nsub;
         layer_setup(&sw);
-        umbra_progress((umbra_frame *)fr, "light grid", done, nm, 0);
-        umbra_pool_run(fr->pool, g->n[sw.w], sweep_row, &sw);
+        um_progress((um_frame *)fr, "light grid", done, nm, 0);
+        um_pool_run(fr->pool, g->n[sw.w], sweep_row, &sw);
     }
     for (int i = 0; i < 64; i++) *nsamples += counts[i].light_samples;
     return g;

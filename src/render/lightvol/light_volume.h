@@ -8,14 +8,14 @@
 
 /* The key of the grid this frame needs: a hash of the volume, the
  * transfer-function table, the light direction, the step and the grid size. */
-uint64_t umbra_light_grid_key(const umbra_frame *fr);
+uint64_t um_light_grid_key(const um_frame *fr);
 /* Compute the grid for this frame (pass 1). */
-umbra_light_grid *umbra_light_grid_build(const umbra_frame *fr, int64_t *nsamples);
+um_light_grid *um_light_grid_build(const um_frame *fr, int64_t *nsamples);
 /* ---- the sweep of pass 1 (light_volume.c), shared with its vector rows
  * (sweep_simd.h) ---- */
-typedef struct umbra_sweep {
-    const umbra_frame *fr;
-    umbra_light_grid *g;
+typedef struct um_sweep {
+    const um_frame *fr;
+    um_light_grid *g;
     int m, u, w;             /* sweep axis and the two layer axes */
     int64_t layer, prev;     /* current layer and the one it reads, nearer the light */
     float lg[3];             /* l in grid units per world unit */
@@ -27,12 +27,12 @@ typedef struct umbra_sweep {
     float fu, fw;            /* fractional part */
     float dp[3];             /* volume index coords per unit of t along l */
     float from_grid[3];      /* volume index coords per grid coord */
-    umbra_counters *counts;  /* per worker */
-    const umbra_simd *simd;  /* rows by its sweep_row, NULL: the scalar rows */
-} umbra_sweep;
+    um_counters *counts;  /* per worker */
+    const um_simd *simd;  /* rows by its sweep_row, NULL: the scalar rows */
+} um_sweep;
 
 /* What is the same for every node of a row (along u) of the layer. */
-typedef struct umbra_sweep_row {
+typedef struct um_sweep_row {
     float p0[3], p1[3];      /* m and w coordinates of the nodes and of their segments' far ends */
     int row_inside;          /* the far ends' m and w lie inside the box */
     int64_t crow0, crow1;    /* the m and w parts of the near and far ends' cells */
@@ -41,8 +41,8 @@ typedef struct umbra_sweep_row {
     int64_t du, su;          /* whether the bilinear read needs a second node along u; its offset */
     const float *r0, *r1;    /* those two rows */
     float *out;              /* the row's first node */
-} umbra_sweep_row;
+} um_sweep_row;
 
-void umbra_sweep_row_setup(const umbra_sweep *sw, int64_t iw, umbra_sweep_row *r);
+void um_sweep_row_setup(const um_sweep *sw, int64_t iw, um_sweep_row *r);
 
 #endif

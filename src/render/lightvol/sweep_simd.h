@@ -11,7 +11,7 @@
 /* Layer prev read bilinearly at the lanes' nodes iu = i0 + lane, as
  * sweep_row reads it; 1 where the point is off the grid (lanes not in
  * `ok`). */
-static VF prev_light(const umbra_sweep *sw, const umbra_sweep_row *r, int32_t i0, VI iu, VM ok)
+static VF prev_light(const um_sweep *sw, const um_sweep_row *r, int32_t i0, VI iu, VM ok)
 {
     const int32_t stride_u = (int32_t)sw->g->stride[sw->u], su = (int32_t)r->su;
     const VF fu = SPLAT(sw->fu), fw = SPLAT(sw->fw);
@@ -40,11 +40,11 @@ static VF prev_light(const umbra_sweep *sw, const umbra_sweep_row *r, int32_t i0
 
 /* The row's nodes, W at a time, as light_volume.c's sweep_row: each
  * marches its own segment, the W in step, substep by substep. */
-ALWAYS_INLINE int64_t sweep_row_typed(umbra_type type, const umbra_sweep *sw, const umbra_sweep_row *r)
+ALWAYS_INLINE int64_t sweep_row_typed(umbra_type type, const um_sweep *sw, const um_sweep_row *r)
 {
-    const umbra_frame *fr = sw->fr;
-    const umbra_sampler *s = &fr->smp;
-    const umbra_macrocells *mc = fr->mc;
+    const um_frame *fr = sw->fr;
+    const um_sampler *s = &fr->smp;
+    const um_macrocells *mc = fr->mc;
     const int m = sw->m, u = sw->u, w = sw->w, nsub = sw->nsub;
     const int64_t nu = sw->g->n[u], stride_u = sw->g->stride[u];
     const float seg = sw->seg, sub = seg / (float)nsub, from_u = sw->from_grid[u];
@@ -86,8 +86,8 @@ ALWAYS_INLINE int64_t sweep_row_typed(umbra_type type, const umbra_sweep *sw, co
             VM live = M_AND(marching, M_OR(inside, inbox));
             if (!M_BITS(live)) continue;
             /* the live lanes' points lie in the box; only their u differs */
-            const int64_t crow = umbra_macrocell_coord(mc, r->p0[m] + dp[m] * t, m) * r->cstride_m +
-                                 umbra_macrocell_coord(mc, r->p0[w] + dp[w] * t, w) * r->cstride_w;
+            const int64_t crow = um_macrocell_coord(mc, r->p0[m] + dp[m] * t, m) * r->cstride_m +
+                                 um_macrocell_coord(mc, r->p0[w] + dp[w] * t, w) * r->cstride_w;
             const VI e = row_cell_bytes(mc, crow, r->cstride_u, cells_of(mc, q[u], u), live);
             int lm = M_BITS(M_AND(live, IEQ(e, IZERO())));
             if (!lm) continue;
@@ -131,7 +131,7 @@ ALWAYS_INLINE int64_t sweep_row_typed(umbra_type type, const umbra_sweep *sw, co
     return count;
 }
 
-static int64_t sweep_row(const umbra_sweep *sw, const umbra_sweep_row *r)
+static int64_t sweep_row(const um_sweep *sw, const um_sweep_row *r)
 {
     BY_TYPE(sw->fr->vol->type, RETURN_IT, sweep_row_typed, sw, r)
 }

@@ -11,9 +11,9 @@
 /* The points of samples k .. k+W-1 (k < kend), clamped into the box as
  * the scalar loop does; returns those of the first kend - k in empty
  * cells. */
-ALWAYS_INLINE int round_points(const umbra_frame *fr, const umbra_ray *ray, int64_t k, int64_t kend, vec3 *p)
+ALWAYS_INLINE int round_points(const um_frame *fr, const um_ray *ray, int64_t k, int64_t kend, vec3 *p)
 {
-    const umbra_sampler *s = &fr->smp;
+    const um_sampler *s = &fr->smp;
     const VF kf = CVT(IADD(ISPLAT((int32_t)k), IOTA()));
     *p = (vec3){clamp_to(ADD(SPLAT(ray->p0[0]), MUL(SPLAT(ray->dp[0]), kf)), s->hi[0]),
                 clamp_to(ADD(SPLAT(ray->p0[1]), MUL(SPLAT(ray->dp[1]), kf)), s->hi[1]),
@@ -22,11 +22,11 @@ ALWAYS_INLINE int round_points(const umbra_frame *fr, const umbra_ray *ray, int6
     return empty_cells(fr->mc, *p, M_ALL()) & ((1 << n) - 1);
 }
 
-ALWAYS_INLINE int64_t march_typed(umbra_type type, const umbra_frame *fr, umbra_ray *ray, int64_t k, int64_t kend)
+ALWAYS_INLINE int64_t march_typed(umbra_type type, const um_frame *fr, um_ray *ray, int64_t k, int64_t kend)
 {
-    const umbra_shader *sh = &fr->sh;
+    const um_shader *sh = &fr->sh;
     const umbra_shadows method = fr->opt->shadows;
-    const int on_voxels = method == UMBRA_SHADOWS_LIGHTVOLUME && umbra_light_grid_fits_int32(fr->grid) &&
+    const int on_voxels = method == UMBRA_SHADOWS_LIGHTVOLUME && um_light_grid_fits_int32(fr->grid) &&
                           grid_on_voxels(fr->grid, &fr->smp),
               as_volume = on_voxels && grid_as_volume(fr->grid);
     const VF one = SPLAT(1.f);
@@ -65,8 +65,8 @@ ALWAYS_INLINE int64_t march_typed(umbra_type type, const umbra_frame *fr, umbra_
                 ray->nsamples++;
                 if (!(visible >> j & 1)) continue;
                 float q[3] = {px[j], py[j], pz[j]}, T[3], rgb[3];
-                umbra_shadow_ray(fr, q, T, &ray->nlight);
-                umbra_shade(sh, &ray->vw, (const float[3]){cr[j], cg[j], cb[j]}, (const float[3]){gx[j], gy[j], gz[j]},
+                um_shadow_ray(fr, q, T, &ray->nlight);
+                um_shade(sh, &ray->vw, (const float[3]){cr[j], cg[j], cb[j]}, (const float[3]){gx[j], gy[j], gz[j]},
                             T, rgb);
                 float w = ray->tr * alpha[j];
                 ray->C[0] += w * rgb[0]; ray->C[1] += w * rgb[1]; ray->C[2] += w * rgb[2];
@@ -83,13 +83,13 @@ ALWAYS_INLINE int64_t march_typed(umbra_type type, const umbra_frame *fr, umbra_
             const VF f[3] = {cell.fx, cell.fy, cell.fz};
             if (as_volume) light_trilinear(fr->grid, cell.c, f, M_FROM_BITS(visible), T);
             else light_trilinear(fr->grid, grid_node(fr->grid, p), f, M_FROM_BITS(visible), T);
-        } else if (method == UMBRA_SHADOWS_LIGHTVOLUME && umbra_light_grid_fits_int32(fr->grid)) {
+        } else if (method == UMBRA_SHADOWS_LIGHTVOLUME && um_light_grid_fits_int32(fr->grid)) {
             light_lookup_v(fr->grid, p, M_FROM_BITS(visible), T);
         } else if (method == UMBRA_SHADOWS_LIGHTVOLUME) {
             float t[3][W];
             for (int j = 0; j < W; j++) {
                 float q[3] = {px[j], py[j], pz[j]}, tj[3] = {1.f, 1.f, 1.f};
-                if (visible >> j & 1) umbra_light_grid_lookup(fr->grid, q, tj);
+                if (visible >> j & 1) um_light_grid_lookup(fr->grid, q, tj);
                 t[0][j] = tj[0]; t[1][j] = tj[1]; t[2][j] = tj[2];
             }
             for (int ch = 0; ch < 3; ch++) T[ch] = LOADU(t[ch]);
@@ -131,7 +131,7 @@ ALWAYS_INLINE int64_t march_typed(umbra_type type, const umbra_frame *fr, umbra_
     return k;
 }
 
-static int64_t march(const umbra_frame *fr, umbra_ray *ray, int64_t k, int64_t kend)
+static int64_t march(const um_frame *fr, um_ray *ray, int64_t k, int64_t kend)
 {
     BY_TYPE(fr->vol->type, RETURN_IT, march_typed, fr, ray, k, kend)
 }

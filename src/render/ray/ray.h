@@ -10,15 +10,15 @@
  * the transmittance, 1 - A: a sample adds tr alpha rgb to C and scales tr
  * by 1 - alpha, a chain of one product per sample where A += (1 - A) alpha
  * had three (a tenth of a B1 frame). */
-typedef struct umbra_ray {
+typedef struct um_ray {
     float base[3], step[3];  /* p(t) = base + t step, t in world units */
     float p0[3], dp[3];
-    umbra_view vw;
+    um_view vw;
     float C[3], tr;
     int64_t nsamples, nlight;
-} umbra_ray;
+} um_ray;
 
 /* Ray caster for none / raymarch / lightvolume (render_ray.c). */
-int umbra_render_rays(umbra_frame *fr, umbra_image *img);
+int um_render_rays(um_frame *fr, umbra_image *img);
 
 #endif

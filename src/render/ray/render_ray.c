@@ -25,27 +25,27 @@
 enum { TILE = 16 };
 
 typedef struct {
-    umbra_frame *fr;
+    um_frame *fr;
     umbra_image *img;
     int tiles_x;
     int64_t ntiles;
-    umbra_view ortho_view;     /* every ray's, with an orthographic camera */
-    umbra_range_map *ranges;   /* orthographic cameras: the rays' ranges; else NULL */
+    um_view ortho_view;     /* every ray's, with an orthographic camera */
+    um_range_map *ranges;   /* orthographic cameras: the rays' ranges; else NULL */
     int *row_hits;             /* with ranges: per image row, its first and last pixel whose ray meets the box */
     atomic_llong done;
 } ray_job;
 
 /* Parameter (world units along the ray) at which it leaves the macrocell
  * containing index point p. */
-static double cell_exit(const umbra_macrocells *mc, const float p[3], const float base[3],
+static double cell_exit(const um_macrocells *mc, const float p[3], const float base[3],
                         const float step[3])
 {
     int64_t c[3];
-    umbra_macrocell_index(mc, p, c);
+    um_macrocell_index(mc, p, c);
     double t = INFINITY;
     for (int a = 0; a < 3; a++) {
         if (step[a] == 0.f) continue;
-        const double face = (double)((c[a] + (step[a] > 0.f)) << UMBRA_CELL_SHIFT), e = (face - base[a]) / step[a];
+        const double face = (double)((c[a] + (step[a] > 0.f)) << UM_CELL_SHIFT), e = (face - base[a]) / step[a];
         if (e < t) t = e;             /* fmin without the library call */
     }
     return t;
@@ -53,20 +53,20 @@ static double cell_exit(const umbra_macrocells *mc, const float p[3], const floa
 
 /* Sample k of the ray at index point p (inside the volume): classify,
  * shade and composite it; returns 1 when the ray may stop. */
-static int add_sample(umbra_frame *fr, umbra_ray *r, const float p[3], float len, int last)
+static int add_sample(um_frame *fr, um_ray *r, const float p[3], float len, int last)
 {
-    const umbra_sampler *s = &fr->smp;
-    umbra_class c;
+    const um_sampler *s = &fr->smp;
+    um_class c;
     r->nsamples++;
-    umbra_lut_lookup(&fr->lut, s->sample(s, p[0], p[1], p[2]), &c);
+    um_lut_lookup(&fr->lut, s->sample(s, p[0], p[1], p[2]), &c);
     if (c.sigma <= 0.f) return 0;
-    float alpha = last ? umbra_alpha_for(c.sigma, len) : c.alpha;
+    float alpha = last ? um_alpha_for(c.sigma, len) : c.alpha;
 
     float grad[3] = {0, 0, 0}, T[3] = {1, 1, 1}, rgb[3];
-    if (fr->sh.needs_gradient) umbra_sampler_gradient(s, p[0], p[1], p[2], grad);
-    if (fr->opt->shadows == UMBRA_SHADOWS_RAYMARCH) umbra_shadow_ray(fr, p, T, &r->nlight);
-    else if (fr->opt->shadows == UMBRA_SHADOWS_LIGHTVOLUME) { umbra_light_grid_lookup(fr->grid, p, T); r->nlight++; }
-    umbra_shade(&fr->sh, &r->vw, c.rgb, grad, T, rgb);
+    if (fr->sh.needs_gradient) um_sampler_gradient(s, p[0], p[1], p[2], grad);
+    if (fr->opt->shadows == UMBRA_SHADOWS_RAYMARCH) um_shadow_ray(fr, p, T, &r->nlight);
+    else if (fr->opt->shadows == UMBRA_SHADOWS_LIGHTVOLUME) { um_light_grid_lookup(fr->grid, p, T); r->nlight++; }
+    um_shade(&fr->sh, &r->vw, c.rgb, grad, T, rgb);
 
     float w = r->tr * alpha;
     r->C[0] += w * rgb[0];
@@ -78,22 +78,22 @@ static int add_sample(umbra_frame *fr, umbra_ray *r, const float p[3], float len
 
 /* The ray of pixel (px, py); ortho_view and range (the pixel's two
  * floats of the range map) are NULL for a perspective camera. An
- * orthographic camera's rays are counted by rows (umbra_camera_row_hits),
+ * orthographic camera's rays are counted by rows (um_camera_row_hits),
  * and those that meet no non-empty cell are not even clipped (B1 3.6%). */
-static void cast_ray(umbra_frame *fr, int px, int py, float out[4], int worker, const umbra_view *ortho_view,
+static void cast_ray(um_frame *fr, int px, int py, float out[4], int worker, const um_view *ortho_view,
                      const float *range)
 {
-    const umbra_sampler *s = &fr->smp;
+    const um_sampler *s = &fr->smp;
     const umbra_volume *vol = fr->vol;
     double org[3], dir[3], t0, t1;
     out[0] = out[1] = out[2] = out[3] = 0.f;
     if (range && !(range[0] <= range[1])) return;     /* meets no non-empty cell */
-    umbra_camera_ray(&fr->cam, px + 0.5, py + 0.5, org, dir);
-    if (!umbra_box_clip(vol, org, dir, 0.0, &t0, &t1)) return;
+    um_camera_ray(&fr->cam, px + 0.5, py + 0.5, org, dir);
+    if (!um_box_clip(vol, org, dir, 0.0, &t0, &t1)) return;
     if (!range) fr->count[worker].rays++;
 
     /* March in index space: p(t) = base + t * step, t in world units. */
-    umbra_ray r;
+    um_ray r;
     memset(&r, 0, sizeof r);
     r.tr = 1.f;
     float v[3];
@@ -103,7 +103,7 @@ static void cast_ray(umbra_frame *fr, int px, int py, float out[4], int worker, 
         v[a] = (float)-dir[a];
     }
     if (ortho_view) r.vw = *ortho_view;
-    else umbra_view_init(&fr->sh, v, &r.vw);
+    else um_view_init(&fr->sh, v, &r.vw);
     const double dt = fr->dt;
     const int64_t nseg = (int64_t)ceil((t1 - t0) / dt - 1e-9);
 
@@ -120,8 +120,8 @@ static void cast_ray(umbra_frame *fr, int px, int py, float out[4], int worker, 
      * DDA's margin. */
     float ta, tb;
     if (range) {
-        umbra_range_widen(range, r.step, (float)t0, (float)t1, &ta, &tb);   /* not empty: checked above */
-    } else if (!umbra_macrocell_ray_range(fr->mc, r.base, r.step, (float)t0, (float)t1, &ta, &tb)) {
+        um_range_widen(range, r.step, (float)t0, (float)t1, &ta, &tb);   /* not empty: checked above */
+    } else if (!um_macrocell_ray_range(fr->mc, r.base, r.step, (float)t0, (float)t1, &ta, &tb)) {
         return;
     }
     int64_t kfirst = (int64_t)floor((ta - t0) / dt - 0.5), klast = (int64_t)ceil((tb - t0) / dt - 0.5);
@@ -140,7 +140,7 @@ static void cast_ray(umbra_frame *fr, int px, int py, float out[4], int worker, 
             float q = last ? r.base[ax] + r.step[ax] * last_m : r.p0[ax] + r.dp[ax] * (float)k;
             p[ax] = q < 0.f ? 0.f : q > s->hi[ax] ? s->hi[ax] : q;
         }
-        if (umbra_macrocell_empty(fr->mc, p)) {
+        if (um_macrocell_empty(fr->mc, p)) {
             /* Leap to the last sample still in this cell; the next one is
              * checked normally, so no sample outside it is ever skipped. */
             double te = cell_exit(fr->mc, p, r.base, r.step);
@@ -167,7 +167,7 @@ static void ray_tile(void *ctx, int64_t task, int worker)
     const int ortho = job->ranges != NULL, w = x1 - tx * TILE;
     float range[2 * TILE * TILE];
     if (ortho) {
-        umbra_range_tile(job->ranges, tx * TILE, ty * TILE, w, y1 - ty * TILE, range);
+        um_range_tile(job->ranges, tx * TILE, ty * TILE, w, y1 - ty * TILE, range);
         int64_t hits = 0;                /* the tile's rays that meet the box */
         for (int y = ty * TILE; y < y1; y++) {
             const int a = job->row_hits[2 * y] > tx * TILE ? job->row_hits[2 * y] : tx * TILE;
@@ -181,7 +181,7 @@ static void ray_tile(void *ctx, int64_t task, int worker)
             cast_ray(job->fr, x, y, img->rgba + 4 * ((size_t)y * img->width + x), worker,
                      ortho ? &job->ortho_view : NULL, ortho ? range + 2 * ((y - ty * TILE) * w + x - tx * TILE) : NULL);
     int64_t done = atomic_fetch_add(&job->done, 1) + 1;
-    umbra_progress(job->fr, "rendering", done, job->ntiles, worker);
+    um_progress(job->fr, "rendering", done, job->ntiles, worker);
 }
 
 /* Row y's rays that meet the box (a pool task). */
@@ -189,28 +189,28 @@ static void row_hits(void *ctx, int64_t y, int worker)
 {
     ray_job *job = ctx;
     (void)worker;
-    umbra_camera_row_hits(&job->fr->cam, job->fr->vol, (int)y, &job->row_hits[2 * y], &job->row_hits[2 * y + 1]);
+    um_camera_row_hits(&job->fr->cam, job->fr->vol, (int)y, &job->row_hits[2 * y], &job->row_hits[2 * y + 1]);
 }
 
-int umbra_render_rays(umbra_frame *fr, umbra_image *img)
+int um_render_rays(um_frame *fr, umbra_image *img)
 {
     ray_job job = {.fr = fr, .img = img, .tiles_x = (img->width + TILE - 1) / TILE};
     job.ntiles = (int64_t)job.tiles_x * ((img->height + TILE - 1) / TILE);
     const float v[3] = {(float)-fr->cam.forward[0], (float)-fr->cam.forward[1], (float)-fr->cam.forward[2]};
-    umbra_view_init(&fr->sh, v, &job.ortho_view);
+    um_view_init(&fr->sh, v, &job.ortho_view);
     if (!fr->cam.perspective) {
-        umbra_ray_grid g;
-        umbra_ray_grid_camera(&fr->cam, &g);
-        if (!(job.ranges = umbra_range_map_new(fr->vol, fr->mc, &g, TILE))) return -1;
+        um_ray_grid g;
+        um_ray_grid_camera(&fr->cam, &g);
+        if (!(job.ranges = um_range_map_new(fr->vol, fr->mc, &g, TILE))) return -1;
         if (!(job.row_hits = malloc((size_t)img->height * 2 * sizeof(int)))) {
-            umbra_range_map_free(job.ranges);
+            um_range_map_free(job.ranges);
             return umbra_error_set("out of memory for the image rows");
         }
-        umbra_pool_run(fr->pool, img->height, row_hits, &job);
+        um_pool_run(fr->pool, img->height, row_hits, &job);
     }
     atomic_init(&job.done, 0);
-    umbra_pool_run(fr->pool, job.ntiles, ray_tile, &job);
-    umbra_range_map_free(job.ranges);
+    um_pool_run(fr->pool, job.ntiles, ray_tile, &job);
+    um_range_map_free(job.ranges);
     free(job.row_hits);
     return 0;
 }

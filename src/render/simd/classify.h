@@ -9,10 +9,10 @@
 
 /* ---- classification ---- */
 
-/* Where the values fall in the table, as umbra_lut_pos. */
+/* Where the values fall in the table, as um_lut_pos. */
 typedef struct { VI i; VF f, g; } lut_pos;
 
-static inline lut_pos lut_pos_of(const umbra_lut *lut, VF s)
+static inline lut_pos lut_pos_of(const um_lut *lut, VF s)
 {
     VF u = MUL(SUB(s, SPLAT(lut->lo)), SPLAT(lut->scale));
     u = ZERO_UNLESS(GT(u, FZERO()), u);                   /* !(u > 0) -> 0, NaN too */
@@ -25,8 +25,8 @@ static inline lut_pos lut_pos_of(const umbra_lut *lut, VF s)
     return q;
 }
 
-/* Extinction, as umbra_lut_lookup. */
-static inline VF classify_sigma(const umbra_lut *lut, const lut_pos *q)
+/* Extinction, as um_lut_lookup. */
+static inline VF classify_sigma(const um_lut *lut, const lut_pos *q)
 {
     VF s0, s1;
     gather_pairs(lut->sigma, q->i, M_ALL(), &s0, &s1);
@@ -35,17 +35,17 @@ static inline VF classify_sigma(const umbra_lut *lut, const lut_pos *q)
 
 typedef struct { VF r, g, b, alpha; } classes;
 
-/* Opacity, as umbra_lut_lookup. */
-static inline VF classify_alpha(const umbra_lut *lut, const lut_pos *q)
+/* Opacity, as um_lut_lookup. */
+static inline VF classify_alpha(const um_lut *lut, const lut_pos *q)
 {
     VF a0, a1;
     gather_pairs(lut->alpha, q->i, M_ALL(), &a0, &a1);
     return ADD(MUL(a0, q->g), MUL(a1, q->f));
 }
 
-/* Colour, as umbra_lut_lookup. Entries i and i+1 are six floats side by
+/* Colour, as um_lut_lookup. Entries i and i+1 are six floats side by
  * side (r g b r g b): three pair gathers read them. */
-ALWAYS_INLINE void classify_colour(const umbra_lut *lut, const lut_pos *q, classes *c)
+ALWAYS_INLINE void classify_colour(const um_lut *lut, const lut_pos *q, classes *c)
 {
     const VI i3 = IMUL(q->i, ISPLAT(3));
     VF r0, g0, b0, r1, g1, b1;
@@ -58,16 +58,16 @@ ALWAYS_INLINE void classify_colour(const umbra_lut *lut, const lut_pos *q, class
 }
 
 /* The macrocell coordinate along axis a of index coordinates x >= 0, as
- * umbra_macrocell_index chooses it. */
-static inline VI cells_of(const umbra_macrocells *mc, VF x, int a)
+ * um_macrocell_index chooses it. */
+static inline VI cells_of(const um_macrocells *mc, VF x, int a)
 {
-    return ISRL(IMIN(CVTT(x), ISPLAT((int32_t)mc->imax[a])), UMBRA_CELL_SHIFT);
+    return ISRL(IMIN(CVTT(x), ISPLAT((int32_t)mc->imax[a])), UM_CELL_SHIFT);
 }
 
 /* Bit j set where lane j's point lies in an empty cell, the cell chosen
- * as umbra_macrocell_index chooses it; only lanes in `live` are looked at
+ * as um_macrocell_index chooses it; only lanes in `live` are looked at
  * (their points inside the volume), the others read as empty. */
-static inline int empty_cells(const umbra_macrocells *mc, vec3 p, VM live)
+static inline int empty_cells(const um_macrocells *mc, vec3 p, VM live)
 {
     const VI cx = cells_of(mc, p.x, 0), cy = cells_of(mc, p.y, 1), cz = cells_of(mc, p.z, 2);
     VI idx = IADD(cx, IMUL(ISPLAT((int32_t)mc->n[0]), IADD(cy, IMUL(ISPLAT((int32_t)mc->n[1]), cz))));
@@ -83,7 +83,7 @@ static inline int empty_cells(const umbra_macrocells *mc, vec3 p, VM live)
  * rows) by blends, more by a permute of a small table. (A table written
  * lane by lane and then read as a vector waits for its stores to retire:
  * the blends made the sweep ~20% faster.) */
-static inline VI row_cell_bytes(const umbra_macrocells *mc, int64_t crow, int64_t cstride, VI c, VM live)
+static inline VI row_cell_bytes(const um_macrocells *mc, int64_t crow, int64_t cstride, VI c, VM live)
 {
     const int bits = M_BITS(live);
     if (!bits) return IZERO();
@@ -113,11 +113,11 @@ enum { WANT_ALPHA, WANT_COLOUR, WANT_GRADIENT };
  * at W points: lanes near the border by the scalar sampler; lanes from n
  * on are not needed. Returns the visible lanes; `cell`, unless NULL, gets
  * the value stage's cells (meaningful in the lanes of its `in`). */
-ALWAYS_INLINE int sample_classify(umbra_type type, const umbra_frame *fr, vec3 p, int n, int want, VF *value,
+ALWAYS_INLINE int sample_classify(umbra_type type, const um_frame *fr, vec3 p, int n, int want, VF *value,
                                   vec3 *grad, classes *c, cellv *cell)
 {
     const int want_grad = want == WANT_GRADIENT;
-    const umbra_sampler *s = &fr->smp;
+    const um_sampler *s = &fr->smp;
     const VM inside = interior(s, p), readable = value_readable(s, p);
     const int need = (1 << n) - 1, border = ~M_BITS(inside) & need, unread = ~M_BITS(readable) & need;
     float px[W], py[W], pz[W];
@@ -156,7 +156,7 @@ ALWAYS_INLINE int sample_classify(umbra_type type, const umbra_frame *fr, vec3 p
         for (int j = 0; j < n; j++) {
             if (!((border & visible) >> j & 1)) continue;
             float g[3];
-            umbra_sampler_gradient(s, px[j], py[j], pz[j], g);
+            um_sampler_gradient(s, px[j], py[j], pz[j], g);
             gx[j] = g[0]; gy[j] = g[1]; gz[j] = g[2];
         }
         *grad = (vec3){LOADU(gx), LOADU(gy), LOADU(gz)};

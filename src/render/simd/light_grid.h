@@ -1,5 +1,5 @@
 /* light_grid.h -- vector lookups of the light grid, the twin of
- * render/frame/light_grid.h's umbra_light_grid_lookup. */
+ * render/frame/light_grid.h's um_light_grid_lookup. */
 #ifndef UMBRA_SIMD_LIGHT_GRID_H
 #define UMBRA_SIMD_LIGHT_GRID_H
 
@@ -10,8 +10,8 @@
 
 /* The trilinear light of the grid's nodes b (the first channel's offset)
  * with fractions f, at the lanes in `m` (the others read nothing and get
- * 1), as umbra_light_grid_lookup. */
-ALWAYS_INLINE void light_trilinear(const umbra_light_grid *g, VI b, const VF f[3], VM m, VF T[3])
+ * 1), as um_light_grid_lookup. */
+ALWAYS_INLINE void light_trilinear(const um_light_grid *g, VI b, const VF f[3], VM m, VF T[3])
 {
     const int32_t nc = g->channels;
     const int32_t sx = g->n[0] > 1 ? (int32_t)g->stride[0] : 0,
@@ -45,11 +45,11 @@ ALWAYS_INLINE void light_trilinear(const umbra_light_grid *g, VI b, const VF f[3
     if (nc == 1) T[1] = T[2] = T[0];
 }
 
-/* umbra_light_grid_lookup at the lanes in `m`, the same arithmetic. Only
+/* um_light_grid_lookup at the lanes in `m`, the same arithmetic. Only
  * the visible lanes read: gathering every lane's nodes of a grid four
  * times the volume's bytes made cached light-volume frames slower, not
  * faster. */
-ALWAYS_INLINE void light_lookup_v(const umbra_light_grid *g, vec3 p, VM m, VF T[3])
+ALWAYS_INLINE void light_lookup_v(const um_light_grid *g, vec3 p, VM m, VF T[3])
 {
     const VF q[3] = {MUL(p.x, SPLAT(g->to_grid[0])), MUL(p.y, SPLAT(g->to_grid[1])), MUL(p.z, SPLAT(g->to_grid[2]))};
     VI i[3];
@@ -67,7 +67,7 @@ ALWAYS_INLINE void light_lookup_v(const umbra_light_grid *g, vec3 p, VM m, VF T[
  * sample's light has the value stage's cell and fractions, for lanes
  * inside the gradient's interior (to_grid is 1, and the clamps to the
  * grid do nothing there). */
-static inline int grid_on_voxels(const umbra_light_grid *g, const umbra_sampler *s)
+static inline int grid_on_voxels(const um_light_grid *g, const um_sampler *s)
 {
     return g->channels == 1 && g->n[0] == s->n[0] && g->n[1] == s->n[1] && g->n[2] == s->n[2] && s->n[0] > 1 &&
            s->n[1] > 1 && s->n[2] > 1;
@@ -75,14 +75,14 @@ static inline int grid_on_voxels(const umbra_light_grid *g, const umbra_sampler 
 
 /* Whether a grid is laid out as the volume is (x fastest): on the voxels,
  * the value stage's cell is then its node's index too. */
-static inline int grid_as_volume(const umbra_light_grid *g)
+static inline int grid_as_volume(const um_light_grid *g)
 {
     return g->stride[0] == g->channels && g->stride[1] == g->n[0] * g->channels;
 }
 
 /* The node of the value stage's cell (p's integer part) in a grid on the
  * voxels laid out otherwise. */
-static inline VI grid_node(const umbra_light_grid *g, vec3 p)
+static inline VI grid_node(const um_light_grid *g, vec3 p)
 {
     return IADD(IMUL(CVTT(p.x), ISPLAT((int32_t)g->stride[0])),
                 IADD(IMUL(CVTT(p.y), ISPLAT((int32_t)g->stride[1])), IMUL(CVTT(p.z), ISPLAT((int32_t)g->stride[2]))));

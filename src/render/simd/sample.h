@@ -32,7 +32,7 @@ typedef struct { VF x, y, z; } vec3;
  * only at n-1). Samples within a voxel of a face in y or z, common where
  * a CT's noise reaches the faces, then need the scalar code only for
  * their gradient, and only where they are visible. */
-static inline VM value_readable(const umbra_sampler *s, vec3 p)
+static inline VM value_readable(const um_sampler *s, vec3 p)
 {
     VM in = M_AND(M_AND(GE(p.x, SPLAT(1.f)), GE(p.y, FZERO())), GE(p.z, FZERO()));
     return M_AND(in, M_AND(M_AND(LT(p.x, SPLAT(s->hi[0] - 1.f)), LT(p.y, SPLAT(s->hi[1]))), LT(p.z, SPLAT(s->hi[2]))));
@@ -48,7 +48,7 @@ static inline VF clamp_to(VF q, float hi)
 /* Lanes whose points lie inside the gradient's interior (1 <= p < n-2 on
  * every axis), where the vector gradient reads; the scalar one does the
  * rest. */
-static inline VM interior(const umbra_sampler *s, vec3 p)
+static inline VM interior(const um_sampler *s, vec3 p)
 {
     const VF one = SPLAT(1.f);
     VM in = M_AND(M_AND(GE(p.x, one), GE(p.y, one)), GE(p.z, one));
@@ -152,7 +152,7 @@ typedef struct {
  * whole (x-1 .. x+2), for the gradient stage. With along_x (AVX2, value
  * only) lanes whose cells are neighbours along x read their rows by
  * loads (load_row_run). */
-ALWAYS_INLINE VF value_typed(umbra_type type, const umbra_sampler *s, vec3 p, VM inside, int full, cellv *q,
+ALWAYS_INLINE VF value_typed(umbra_type type, const um_sampler *s, vec3 p, VM inside, int full, cellv *q,
                              int along_x)
 {
     const int32_t sy = (int32_t)s->stride[1], sz = (int32_t)s->stride[2];
@@ -188,7 +188,7 @@ ALWAYS_INLINE VF value_typed(umbra_type type, const umbra_sampler *s, vec3 p, VM
 
 /* The gradient as sampler.c's GRADIENT, from the value stage's (full)
  * rows and eight more. */
-ALWAYS_INLINE vec3 gradient_typed(umbra_type type, const umbra_sampler *s, const cellv *q)
+ALWAYS_INLINE vec3 gradient_typed(umbra_type type, const um_sampler *s, const cellv *q)
 {
     const int32_t sy = (int32_t)s->stride[1], sz = (int32_t)s->stride[2];
     const VI c = q->c;

@@ -18,9 +18,9 @@ static inline VF ipow_v(VF x, int n)
     return r;
 }
 
-/* umbra_shade for W samples: colour (c.r, c.g, c.b), gradient g, light
+/* um_shade for W samples: colour (c.r, c.g, c.b), gradient g, light
  * transmittance T; out gets the shaded colour. */
-ALWAYS_INLINE void shade_v(const umbra_shader *sh, const umbra_view *vw, const classes *c, const vec3 *g,
+ALWAYS_INLINE void shade_v(const um_shader *sh, const um_view *vw, const classes *c, const vec3 *g,
                            const VF T[3], VF out[3])
 {
     const VF col[3] = {c->r, c->g, c->b};

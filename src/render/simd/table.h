@@ -7,19 +7,19 @@
 
 #include "render/frame/frame.h"
 
-enum { UMBRA_MAX_LANES = 16 };        /* the widest kernels' lanes (AVX-512) */
+enum { UM_MAX_LANES = 16 };        /* the widest kernels' lanes (AVX-512) */
 
-struct umbra_ray;
-struct umbra_batch;
-struct umbra_eye_row;
-struct umbra_light_row;
-struct umbra_sweep;
-struct umbra_sweep_row;
+struct um_ray;
+struct um_batch;
+struct um_eye_row;
+struct um_light_row;
+struct um_sweep;
+struct um_sweep_row;
 
 /* The vector kernels at one width (each renderer's *_simd.h, compiled per
  * width in render/kernels_avx2.c and kernels_avx512.c). Each gives the scalar code's results
  * bit for bit. */
-typedef struct umbra_simd {
+typedef struct um_simd {
     const char *name;                 /* "avx2", "avx512" */
     int lanes;                        /* 8, 16 */
     int (*reads)(umbra_type type);    /* 1 for the voxel types it samples */
@@ -27,31 +27,31 @@ typedef struct umbra_simd {
      * `lanes` at a time, exactly as the scalar loop does: stops at the
      * first sample in an empty cell and returns its index (the caller
      * leaps), or kend, or -1 when the ray terminated early. */
-    int64_t (*march)(const umbra_frame *fr, struct umbra_ray *ray, int64_t k, int64_t kend);
+    int64_t (*march)(const um_frame *fr, struct um_ray *ray, int64_t k, int64_t kend);
     /* Value, class and gradient of a batch's samples (at most `lanes`), as
-     * the scalar sampler, umbra_lut_lookup and umbra_sampler_gradient give
+     * the scalar sampler, um_lut_lookup and um_sampler_gradient give
      * them (colour, opacity and gradient only where the extinction is not
      * 0). */
-    void (*batch_classify)(const umbra_frame *fr, struct umbra_batch *b);
-    /* umbra_shade of an eye batch. */
-    void (*batch_shade)(const umbra_frame *fr, const umbra_view *vw, struct umbra_batch *b);
+    void (*batch_classify)(const um_frame *fr, struct um_batch *b);
+    /* um_shade of an eye batch. */
+    void (*batch_shade)(const um_frame *fr, const um_view *vw, struct um_batch *b);
     /* An image row of the slicer on one slice, as render_slice.c's eye_row
      * (whole segments have the table's opacity). */
-    void (*eye_row)(const umbra_frame *fr, struct umbra_eye_row *er);
+    void (*eye_row)(const um_frame *fr, struct um_eye_row *er);
     /* A row of the slicer's light buffer on one slice, as render_slice.c's
      * light_row (the light at whole segments is multiplied by 1 - alpha). */
-    void (*light_row)(const umbra_frame *fr, struct umbra_light_row *lr);
-    /* macrocell.c's walk over the cells of n <= UMBRA_BATCH rays of one
+    void (*light_row)(const um_frame *fr, struct um_light_row *lr);
+    /* macrocell.c's walk over the cells of n <= UM_BATCH rays of one
      * direction, lane j from (bx, by, bz)[j] over [t0, t1][j] (index
      * space), `lanes` at a time: each ray's runs of non-empty cells, not
-     * yet widened (umbra_macrocell_runs_widen), in ta/tb[j * max_runs ..],
+     * yet widened (um_macrocell_runs_widen), in ta/tb[j * max_runs ..],
      * their count in nruns[j]. */
-    void (*walk_runs)(const struct umbra_macrocells *mc, const float step[3], const float *bx, const float *by,
+    void (*walk_runs)(const struct um_macrocells *mc, const float step[3], const float *bx, const float *by,
                       const float *bz, const float *t0, const float *t1, int n, int max_runs, float *ta, float *tb,
                       int *nruns);
     /* A row of the light grid's sweep (one channel), as light_volume.c's
      * sweep_row; returns the light samples taken. */
-    int64_t (*sweep_row)(const struct umbra_sweep *sw, const struct umbra_sweep_row *r);
-} umbra_simd;
+    int64_t (*sweep_row)(const struct um_sweep *sw, const struct um_sweep_row *r);
+} um_simd;
 
 #endif

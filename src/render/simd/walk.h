@@ -11,10 +11,10 @@
 /* macrocell.c's walk (runs mode) for W rays in W lanes, each lane the
  * scalar loop's arithmetic step for step; a run's end stays in a register
  * while the run is open. */
-static void walk_lanes(const umbra_macrocells *mc, const float step[3], const float *bx, const float *by, const float *bz,
+static void walk_lanes(const um_macrocells *mc, const float step[3], const float *bx, const float *by, const float *bz,
                        const float *t0, const float *t1, int n, int max_runs, float *ta, float *tb, int *nruns)
 {
-    const float S = (float)(1 << UMBRA_CELL_SHIFT);
+    const float S = (float)(1 << UM_CELL_SHIFT);
     const VF T0 = LOADU(t0), T1 = LOADU(t1), B[3] = {LOADU(bx), LOADU(by), LOADU(bz)};
     VI C[3], inc[3], cstep[3], lim[3];
     VF tnext[3], tdelta[3];
@@ -64,7 +64,7 @@ static void walk_lanes(const umbra_macrocells *mc, const float step[3], const fl
             }
             for (int bits = starting; bits; bits &= bits - 1) {
                 int j = __builtin_ctz((unsigned)bits);
-                if (nr[j] == max_runs) umbra_macrocell_merge_closest(ta + j * max_runs, tb + j * max_runs, &nr[j]);
+                if (nr[j] == max_runs) um_macrocell_merge_closest(ta + j * max_runs, tb + j * max_runs, &nr[j]);
                 ta[j * max_runs + nr[j]++] = tl[j];
             }
             open = (open | starting) & ~closing;
@@ -105,7 +105,7 @@ static void walk_lanes(const umbra_macrocells *mc, const float step[3], const fl
     for (int j = 0; j < n; j++) nruns[j] = nr[j];
 }
 
-static void walk_runs(const umbra_macrocells *mc, const float step[3], const float *bx, const float *by,
+static void walk_runs(const um_macrocells *mc, const float step[3], const float *bx, const float *by,
                       const float *bz, const float *t0, const float *t1, int n, int max_runs, float *ta, float *tb,
                       int *nruns)
 {

@@ -11,7 +11,7 @@
 
 typedef struct {
     const umbra_volume *vol;
-    umbra_macrocells *mc;
+    um_macrocells *mc;
     float *rows;                /* per worker: the min and max of each voxel x over a row of cells */
 } build_job;
 
@@ -19,7 +19,7 @@ typedef struct {
  * cell is c reads voxels up to 8c+8. */
 static inline int64_t last_voxel(int64_t first, int64_t n)
 {
-    return first + (1 << UMBRA_CELL_SHIFT) < n - 1 ? first + (1 << UMBRA_CELL_SHIFT) : n - 1;
+    return first + (1 << UM_CELL_SHIFT) < n - 1 ? first + (1 << UM_CELL_SHIFT) : n - 1;
 }
 
 /* Folds a row's voxels into lo and hi, voxel by voxel (NaN voxels never
@@ -60,18 +60,18 @@ static void build_slab(void *ctx, int64_t ck, int worker)
 {
     build_job *job = ctx;
     const umbra_volume *vol = job->vol;
-    umbra_macrocells *mc = job->mc;
+    um_macrocells *mc = job->mc;
     const int64_t nx = vol->dims[0];
     float *lo = job->rows + (size_t)worker * (size_t)nx * 2, *hi = lo + nx;
-    const int64_t z0 = ck << UMBRA_CELL_SHIFT, z1 = last_voxel(z0, vol->dims[2]);
+    const int64_t z0 = ck << UM_CELL_SHIFT, z1 = last_voxel(z0, vol->dims[2]);
     for (int64_t cj = 0; cj < mc->n[1]; cj++) {
-        const int64_t y0 = cj << UMBRA_CELL_SHIFT, y1 = last_voxel(y0, vol->dims[1]);
+        const int64_t y0 = cj << UM_CELL_SHIFT, y1 = last_voxel(y0, vol->dims[1]);
         for (int64_t x = 0; x < nx; x++) { lo[x] = INFINITY; hi[x] = -INFINITY; }
         for (int64_t z = z0; z <= z1; z++)
             for (int64_t y = y0; y <= y1; y++) fold_row(vol, y, z, lo, hi);
         float *out = mc->minmax + 2 * mc->n[0] * (cj + mc->n[1] * ck);
         for (int64_t ci = 0; ci < mc->n[0]; ci++) {
-            const int64_t x0 = ci << UMBRA_CELL_SHIFT, x1 = last_voxel(x0, nx);
+            const int64_t x0 = ci << UM_CELL_SHIFT, x1 = last_voxel(x0, nx);
             float mn = INFINITY, mx = -INFINITY;
             for (int64_t x = x0; x <= x1; x++) {
                 if (lo[x] < mn) mn = lo[x];
@@ -83,14 +83,14 @@ static void build_slab(void *ctx, int64_t ck, int worker)
     }
 }
 
-umbra_macrocells *umbra_macrocells_build(const umbra_volume *vol, umbra_pool *pool)
+um_macrocells *um_macrocells_build(const umbra_volume *vol, um_pool *pool)
 {
-    umbra_macrocells *mc = calloc(1, sizeof *mc);
+    um_macrocells *mc = calloc(1, sizeof *mc);
     if (!mc) { umbra_error_set("out of memory for the empty-space cells"); return NULL; }
     int64_t cells = 1;
     for (int a = 0; a < 3; a++) {
         int64_t last = vol->dims[a] > 1 ? vol->dims[a] - 2 : 0;   /* highest cell index a sample uses */
-        mc->n[a] = (last >> UMBRA_CELL_SHIFT) + 1;
+        mc->n[a] = (last >> UM_CELL_SHIFT) + 1;
         mc->vdims[a] = vol->dims[a];
         mc->imax[a] = last;
         cells *= mc->n[a];
@@ -98,30 +98,30 @@ umbra_macrocells *umbra_macrocells_build(const umbra_volume *vol, umbra_pool *po
     mc->minmax = malloc((size_t)cells * 2 * sizeof(float));
     mc->empty = calloc((size_t)cells + 3, 1);   /* + 3: the vector kernels read 4 bytes at a cell */
     if (!mc->minmax || !mc->empty) {
-        umbra_macrocells_free(mc);
+        um_macrocells_free(mc);
         umbra_error_set("out of memory for the empty-space cells");
         return NULL;
     }
     mc->data = vol->data;
     mc->type = vol->type;
-    build_job job = {vol, mc, malloc((size_t)umbra_pool_threads(pool) * (size_t)vol->dims[0] * 2 * sizeof(float))};
+    build_job job = {vol, mc, malloc((size_t)um_pool_threads(pool) * (size_t)vol->dims[0] * 2 * sizeof(float))};
     if (!job.rows) {
-        umbra_macrocells_free(mc);
+        um_macrocells_free(mc);
         umbra_error_set("out of memory for the empty-space cells");
         return NULL;
     }
-    umbra_pool_run(pool, mc->n[2], build_slab, &job);
+    um_pool_run(pool, mc->n[2], build_slab, &job);
     free(job.rows);
     return mc;
 }
 
-int umbra_macrocells_match(const umbra_macrocells *mc, const umbra_volume *vol)
+int um_macrocells_match(const um_macrocells *mc, const umbra_volume *vol)
 {
     return mc && mc->data == vol->data && mc->type == vol->type && mc->vdims[0] == vol->dims[0] &&
            mc->vdims[1] == vol->dims[1] && mc->vdims[2] == vol->dims[2];
 }
 
-void umbra_macrocells_classify(umbra_macrocells *mc, const umbra_lut *lut, int none_empty)
+void um_macrocells_classify(um_macrocells *mc, const um_lut *lut, int none_empty)
 {
     if (none_empty) {
         memset(mc->empty, 0, (size_t)(mc->n[0] * mc->n[1] * mc->n[2]));
@@ -156,7 +156,7 @@ void umbra_macrocells_classify(umbra_macrocells *mc, const umbra_lut *lut, int n
     free(count);
 }
 
-void umbra_macrocells_free(umbra_macrocells *mc)
+void um_macrocells_free(um_macrocells *mc)
 {
     if (!mc) return;
     free(mc->minmax);
@@ -164,7 +164,7 @@ void umbra_macrocells_free(umbra_macrocells *mc)
     free(mc);
 }
 
-void umbra_macrocell_merge_closest(float *ta, float *tb, int *n)
+void um_macrocell_merge_closest(float *ta, float *tb, int *n)
 {
     int best = 0;
     for (int i = 1; i + 1 < *n; i++)
@@ -176,7 +176,7 @@ void umbra_macrocell_merge_closest(float *ta, float *tb, int *n)
 
 /* The DDA's float cell choice and the sampler's clamped one may disagree
  * right at a boundary: what it finds is widened by a voxel, in units of t. */
-float umbra_macrocell_margin(const float step[3])
+float um_macrocell_margin(const float step[3])
 {
     float smax = 0.f;
     for (int a = 0; a < 3; a++)
@@ -186,15 +186,15 @@ float umbra_macrocell_margin(const float step[3])
 
 /* A 3D DDA over the cells the segment [t0, t1] of the ray base + step t
  * (index space) passes. With max_runs > 0 it records the runs of
- * non-empty cells as umbra_macrocell_ray_runs does; with max_runs = 0 it
+ * non-empty cells as um_macrocell_ray_runs does; with max_runs = 0 it
  * stops at the first non-empty cell and returns 1 with ta[0] = where the
  * segment enters it. The state is in scalars, not arrays indexed by the
  * axis, so that it stays in registers (with arrays every step waited for
  * a store to reach the next load: a third of a B1 frame). */
-static int walk(const umbra_macrocells *mc, const float base[3], const float step[3], float t0,
+static int walk(const um_macrocells *mc, const float base[3], const float step[3], float t0,
                 float t1, float *ta, float *tb, int max_runs)
 {
-    const float S = (float)(1 << UMBRA_CELL_SHIFT);
+    const float S = (float)(1 << UM_CELL_SHIFT);
     int64_t c[3], inc[3];
     float tnext[3], tdelta[3];
     for (int a = 0; a < 3; a++) {
@@ -222,7 +222,7 @@ static int walk(const umbra_macrocells *mc, const float base[3], const float ste
         if (!empty[cell]) {
             if (max_runs == 0) { ta[0] = t; return 1; }
             if (!open) {
-                if (n == max_runs) umbra_macrocell_merge_closest(ta, tb, &n);
+                if (n == max_runs) um_macrocell_merge_closest(ta, tb, &n);
                 ta[n] = t;
                 n++;
                 open = 1;
@@ -248,16 +248,16 @@ static int walk(const umbra_macrocells *mc, const float base[3], const float ste
     return n;
 }
 
-int umbra_macrocell_ray_runs(const umbra_macrocells *mc, const float base[3], const float step[3],
+int um_macrocell_ray_runs(const um_macrocells *mc, const float base[3], const float step[3],
                              float t0, float t1, float *ta, float *tb, int max_runs)
 {
     int n = walk(mc, base, step, t0, t1, ta, tb, max_runs);
-    return umbra_macrocell_runs_widen(step, t0, t1, ta, tb, n);
+    return um_macrocell_runs_widen(step, t0, t1, ta, tb, n);
 }
 
-int umbra_macrocell_runs_widen(const float step[3], float t0, float t1, float *ta, float *tb, int n)
+int um_macrocell_runs_widen(const float step[3], float t0, float t1, float *ta, float *tb, int n)
 {
-    const float margin = umbra_macrocell_margin(step);
+    const float margin = um_macrocell_margin(step);
     for (int i = 0; i < n; i++) {
         ta[i] = ta[i] - margin > t0 ? ta[i] - margin : t0;
         tb[i] = tb[i] + margin < t1 ? tb[i] + margin : t1;
@@ -275,10 +275,10 @@ int umbra_macrocell_runs_widen(const float step[3], float t0, float t1, float *t
 
 /* Where the segment [t0, t1] first enters a non-empty cell, less the
  * margin; 0 if it never does. */
-static int first_full(const umbra_macrocells *mc, const float base[3], const float step[3],
+static int first_full(const um_macrocells *mc, const float base[3], const float step[3],
                       float t0, float t1, float *t)
 {
-    float margin = umbra_macrocell_margin(step), enter;
+    float margin = um_macrocell_margin(step), enter;
     if (!walk(mc, base, step, t0, t1, &enter, NULL, 0)) return 0;
     *t = enter - margin > t0 ? enter - margin : t0;
     return 1;
@@ -287,7 +287,7 @@ static int first_full(const umbra_macrocells *mc, const float base[3], const flo
 /* The first and the last non-empty cell, each found by walking in from
  * its end of the segment: the cells in between are not visited (a ray
  * through a dense middle visits a few cells, not all). */
-int umbra_macrocell_ray_range(const umbra_macrocells *mc, const float base[3], const float step[3],
+int um_macrocell_ray_range(const um_macrocells *mc, const float base[3], const float step[3],
                               float t0, float t1, float *ta, float *tb)
 {
     if (!first_full(mc, base, step, t0, t1, ta)) return 0;

@@ -3,7 +3,7 @@
  * non-empty cells (macrocell.h).
  *
  * Walking each ray through the cells to find its first and last non-empty
- * one (umbra_macrocell_ray_range) was a sixth of a B1 frame. The first
+ * one (um_macrocell_ray_range) was a sixth of a B1 frame. The first
  * non-empty cell a ray meets is the one it enters first, the last the one
  * it leaves last, so the stretch is the union over the non-empty cells of
  * where the ray is inside them. Only cells on the surface of the
@@ -29,7 +29,7 @@ typedef struct {
     int x0, x1, y0, y1;        /* the pixels it may cover */
 } range_box;
 
-struct umbra_range_map {
+struct um_range_map {
     range_box *box;
     int64_t nbox;
     int band_rows, nbands;
@@ -39,7 +39,7 @@ struct umbra_range_map {
     double inv[3];                 /* 1 / step, 0 where the ray is parallel to the axis */
 };
 
-static int surface_cell(const umbra_macrocells *mc, int64_t x, int64_t y, int64_t z)
+static int surface_cell(const um_macrocells *mc, int64_t x, int64_t y, int64_t z)
 {
     const int64_t c[3] = {x, y, z};
     for (int a = 0; a < 3; a++)
@@ -54,7 +54,7 @@ static int surface_cell(const umbra_macrocells *mc, int64_t x, int64_t y, int64_
 
 /* The grid coordinates (x, y) of index point q: where a ray through it
  * starts, in pixels. */
-static void project(const umbra_volume *vol, const umbra_ray_grid *g, const double q[3], double *x, double *y)
+static void project(const umbra_volume *vol, const um_ray_grid *g, const double q[3], double *x, double *y)
 {
     double p[3];
     for (int a = 0; a < 3; a++) p[a] = vol->origin[a] + q[a] * vol->spacing[a] - g->o[a];
@@ -62,7 +62,7 @@ static void project(const umbra_volume *vol, const umbra_ray_grid *g, const doub
     *y = v3_dot(p, g->oy) / v3_dot(g->oy, g->oy);
 }
 
-static void box_rect(const umbra_volume *vol, const umbra_ray_grid *g, range_box *b)
+static void box_rect(const umbra_volume *vol, const um_ray_grid *g, range_box *b)
 {
     double xmin = INFINITY, xmax = -INFINITY, ymin = INFINITY, ymax = -INFINITY;
     for (int i = 0; i < 8; i++) {
@@ -82,10 +82,10 @@ static void box_rect(const umbra_volume *vol, const umbra_ray_grid *g, range_box
 }
 
 /* The surface cells' x runs, as boxes; NULL if out of memory. */
-static range_box *surface_boxes(const umbra_volume *vol, const umbra_macrocells *mc, const umbra_ray_grid *g,
+static range_box *surface_boxes(const umbra_volume *vol, const um_macrocells *mc, const um_ray_grid *g,
                                 int64_t *nbox)
 {
-    const double S = (double)(1 << UMBRA_CELL_SHIFT);
+    const double S = (double)(1 << UM_CELL_SHIFT);
     /* Positions differ from the caster's floats by rounding: the boxes
      * are widened by far more than that. */
     double dmax = 1;
@@ -127,7 +127,7 @@ static range_box *surface_boxes(const umbra_volume *vol, const umbra_macrocells 
  * instead). The ray meets the box iff every slab's entry precedes every
  * other's exit: linear conditions on x, so the row's pixels that meet the
  * box are an interval, and the pixels in it need no test. */
-static void range_row(const umbra_range_map *map, const range_box *b, int y, int xa, int xb, float *row)
+static void range_row(const um_range_map *map, const range_box *b, int y, int xa, int xb, float *row)
 {
     double c[3], d[3], w[3], xlo = b->x0 > xa ? b->x0 : xa, xhi = b->x1 < xb ? b->x1 : xb;
     for (int a = 0; a < 3; a++) {
@@ -170,7 +170,7 @@ static void range_row(const umbra_range_map *map, const range_box *b, int y, int
     }
 }
 
-void umbra_range_tile(const umbra_range_map *map, int x0, int y0, int w, int h, float *range)
+void um_range_tile(const um_range_map *map, int x0, int y0, int w, int h, float *range)
 {
     for (int i = 0; i < 2 * w * h; i += 2) {
         range[i] = INFINITY;
@@ -188,17 +188,17 @@ void umbra_range_tile(const umbra_range_map *map, int x0, int y0, int w, int h, 
         }
 }
 
-int umbra_range_widen(const float range[2], const float step[3], float t0, float t1, float *ta, float *tb)
+int um_range_widen(const float range[2], const float step[3], float t0, float t1, float *ta, float *tb)
 {
     if (!(range[0] <= range[1])) return 0;
-    const float margin = umbra_macrocell_margin(step);
+    const float margin = um_macrocell_margin(step);
     *ta = range[0] - margin > t0 ? range[0] - margin : t0;
     *tb = range[1] + margin < t1 ? range[1] + margin : t1;
     if (*tb < *ta) *tb = *ta;
     return 1;
 }
 
-void umbra_range_map_free(umbra_range_map *map)
+void um_range_map_free(um_range_map *map)
 {
     if (!map) return;
     free(map->box);
@@ -208,7 +208,7 @@ void umbra_range_map_free(umbra_range_map *map)
 }
 
 /* Bin the boxes by the bands of rows they cover. */
-static int bin_boxes(umbra_range_map *map, int height)
+static int bin_boxes(um_range_map *map, int height)
 {
     map->nbands = (height + map->band_rows - 1) / map->band_rows;
     if (!(map->band_start = calloc((size_t)map->nbands + 1, sizeof *map->band_start))) return -1;
@@ -232,7 +232,7 @@ static int bin_boxes(umbra_range_map *map, int height)
     return 0;
 }
 
-void umbra_ray_grid_camera(const umbra_camera *cam, umbra_ray_grid *g)
+void um_ray_grid_camera(const um_camera *cam, um_ray_grid *g)
 {
     const double du = 2.0 / cam->width * cam->half_w, dv = -2.0 / cam->height * cam->half_h;
     const double u0 = (1.0 / cam->width - 1.0) * cam->half_w, v0 = (1.0 - 1.0 / cam->height) * cam->half_h;
@@ -246,10 +246,10 @@ void umbra_ray_grid_camera(const umbra_camera *cam, umbra_ray_grid *g)
     g->height = cam->height;
 }
 
-umbra_range_map *umbra_range_map_new(const umbra_volume *vol, const umbra_macrocells *mc, const umbra_ray_grid *g,
+um_range_map *um_range_map_new(const umbra_volume *vol, const um_macrocells *mc, const um_ray_grid *g,
                                      int band_rows)
 {
-    umbra_range_map *map = calloc(1, sizeof *map);
+    um_range_map *map = calloc(1, sizeof *map);
     if (!map) goto oom;
     map->band_rows = band_rows;
     if (!(map->box = surface_boxes(vol, mc, g, &map->nbox)) || map->nbox > INT32_MAX || bin_boxes(map, g->height)) goto oom;
@@ -272,7 +272,7 @@ umbra_range_map *umbra_range_map_new(const umbra_volume *vol, const umbra_macroc
     }
     return map;
 oom:
-    umbra_range_map_free(map);
+    um_range_map_free(map);
     umbra_error_set("out of memory for the ray ranges");
     return NULL;
 }

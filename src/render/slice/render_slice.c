@@ -46,12 +46,12 @@ static void light_geometry(slicer *sl)
  * channel and whole segments of the table's length. */
 static void eye_geometry(slicer *sl)
 {
-    umbra_frame *fr = sl->fr;
+    um_frame *fr = sl->fr;
     const umbra_volume *vol = fr->vol;
     double org[3], dir[3], ox[3], oy[3];
-    umbra_camera_ray(&fr->cam, 0.5, 0.5, org, dir);
-    umbra_camera_ray(&fr->cam, 1.5, 0.5, ox, dir);
-    umbra_camera_ray(&fr->cam, 0.5, 1.5, oy, dir);
+    um_camera_ray(&fr->cam, 0.5, 0.5, org, dir);
+    um_camera_ray(&fr->cam, 1.5, 0.5, ox, dir);
+    um_camera_ray(&fr->cam, 0.5, 1.5, oy, dir);
     for (int a = 0; a < 3; a++) { ox[a] -= org[a]; oy[a] -= org[a]; }
     double sd = v3_dot(dir, sl->s), dtk = -sl->d / sd, rel[3];
     if (fr->cam.perspective || fabs(sd) < 1e-9) return;
@@ -82,7 +82,7 @@ static void eye_geometry(slicer *sl)
  * volume, texels square, the longer side light_buffer texels. */
 static int light_buffer_setup(slicer *sl, int32_t nslices)
 {
-    umbra_frame *fr = sl->fr;
+    um_frame *fr = sl->fr;
     const umbra_volume *vol = fr->vol;
     double *l = fr->l;
     /* The buffer's rows run along the image's (u along the camera's right,
@@ -136,7 +136,7 @@ static int light_buffer_setup(slicer *sl, int32_t nslices)
     size_t texels = (size_t)sl->lw * sl->lh;
     if (texels > INT32_MAX) return umbra_error_set("a light buffer of %d x %d texels is too large", sl->lw, sl->lh);
     uint64_t bytes = (uint64_t)texels * (sizeof(slice_ray) + sizeof(int32_t) + 2 * sl->channels * sizeof(float));
-    if (umbra_check_alloc(bytes, "the light buffer")) return -1;
+    if (um_check_alloc(bytes, "the light buffer")) return -1;
     /* Everything the slicer allocates, counted together (each array is
      * also checked alone): the light buffer's records and light, the eye
      * rays' records, both event lists at their capacity (SLICE_RUNS runs
@@ -146,35 +146,35 @@ static int light_buffer_setup(slicer *sl, int32_t nslices)
     const uint64_t npix = (uint64_t)sl->img->width * sl->img->height, event = sizeof(slice_event) + 2 * sizeof(int32_t);
     const uint64_t eye = sizeof(slice_ray) + sizeof(slice_hot) + sizeof(slice_uv) + sizeof(int32_t);
     const uint64_t total = bytes + (uint64_t)texels * SLICE_RUNS * event + npix * (eye + SLICE_RUNS * event);
-    if (umbra_check_alloc(total, "half-angle slicing's light buffer, ray records and event lists")) return -1;
-    umbra_scratch *sc = fr->scratch;
+    if (um_check_alloc(total, "half-angle slicing's light buffer, ray records and event lists")) return -1;
+    um_scratch *sc = fr->scratch;
     const char *what = "the light buffer";
-    sl->L = umbra_scratch_get(sc, S_L, texels * sl->channels * sizeof(float), what);
-    sl->light = umbra_scratch_get(sc, S_LIGHT, texels * sizeof(slice_ray), what);
-    sl->light_rec = umbra_scratch_get(sc, S_LIGHT_REC, texels * sizeof(int32_t), what);
+    sl->L = um_scratch_get(sc, S_L, texels * sl->channels * sizeof(float), what);
+    sl->light = um_scratch_get(sc, S_LIGHT, texels * sizeof(slice_ray), what);
+    sl->light_rec = um_scratch_get(sc, S_LIGHT_REC, texels * sizeof(int32_t), what);
     sl->stage_cap = (size_t)(sl->lw > sl->img->width ? sl->lw : sl->img->width) * SLICE_RUNS;
-    sl->stage = umbra_scratch_get(sc, S_STAGE, (size_t)umbra_pool_threads(fr->pool) * sl->stage_cap * sizeof(slice_event),
+    sl->stage = um_scratch_get(sc, S_STAGE, (size_t)um_pool_threads(fr->pool) * sl->stage_cap * sizeof(slice_event),
                                   what);
-    /* + UMBRA_MAX_LANES: the kernels store whole vectors at the list's end. */
-    sl->nclipped_max = (sl->lw > sl->img->width ? sl->lw : sl->img->width) + UMBRA_MAX_LANES;
-    sl->clipped = umbra_scratch_get(sc, S_CLIPPED, (size_t)umbra_pool_threads(fr->pool) * sl->nclipped_max * sizeof(int32_t), what);
-    if (fr->opt->light_blur > 0) sl->tmp = umbra_scratch_get(sc, S_TMP, texels * sl->channels * sizeof(float), what);
+    /* + UM_MAX_LANES: the kernels store whole vectors at the list's end. */
+    sl->nclipped_max = (sl->lw > sl->img->width ? sl->lw : sl->img->width) + UM_MAX_LANES;
+    sl->clipped = um_scratch_get(sc, S_CLIPPED, (size_t)um_pool_threads(fr->pool) * sl->nclipped_max * sizeof(int32_t), what);
+    if (fr->opt->light_blur > 0) sl->tmp = um_scratch_get(sc, S_TMP, texels * sl->channels * sizeof(float), what);
     if (!sl->L || !sl->light || !sl->light_rec || !sl->stage || !sl->clipped || (fr->opt->light_blur > 0 && !sl->tmp) ||
-        umbra_slice_active_alloc(&sl->light_act, sl->lh, (int64_t)texels * SLICE_RUNS, sc, S_LIGHT_ACT))
+        um_slice_active_alloc(&sl->light_act, sl->lh, (int64_t)texels * SLICE_RUNS, sc, S_LIGHT_ACT))
         return -1;
     for (size_t t = 0; t < texels * sl->channels; t++) sl->L[t] = 1.f;
     light_geometry(sl);
     eye_geometry(sl);
-    umbra_ray_grid g = {.width = sl->lw, .height = sl->lh};
+    um_ray_grid g = {.width = sl->lw, .height = sl->lh};
     for (int a = 0; a < 3; a++) {
         g.o[a] = sl->lbase[a];
         g.ox[a] = sl->ts * sl->lu[a];
         g.oy[a] = sl->ts * sl->lv[a];
         g.dir[a] = l[a];
     }
-    if (fr->simd && !(sl->light_ranges = umbra_range_map_new(fr->vol, fr->mc, &g, 1))) return -1;
-    umbra_pool_run(fr->pool, sl->lh, umbra_slice_light_ray_row, sl);
-    umbra_range_map_free(sl->light_ranges);
+    if (fr->simd && !(sl->light_ranges = um_range_map_new(fr->vol, fr->mc, &g, 1))) return -1;
+    um_pool_run(fr->pool, sl->lh, um_slice_light_ray_row, sl);
+    um_range_map_free(sl->light_ranges);
     sl->light_ranges = NULL;
     /* --light-blur R: R texels of spread (standard deviation) per voxel of
      * depth the light travels; one slice is d / s.l of depth. */
@@ -200,7 +200,7 @@ static int64_t slice_tasks(const active_rows *ar, int h, int32_t k, int64_t *fir
     return ya < 0 ? 0 : yb / ROWS_PER_TASK - *first + 1;
 }
 
-int umbra_render_slices(umbra_frame *fr, umbra_image *img, umbra_stats *st)
+int um_render_slices(um_frame *fr, umbra_image *img, umbra_stats *st)
 {
     slicer sl;
     memset(&sl, 0, sizeof sl);
@@ -221,8 +221,8 @@ int umbra_render_slices(umbra_frame *fr, umbra_image *img, umbra_stats *st)
     sl.d = fr->dt * fabs(v3_dot(sl.s, v));
     sl.light_is_nominal = fabs(sl.d / sl.sl - fr->dt) < 1e-6 * fr->dt;
     float vf[3] = {(float)v[0], (float)v[1], (float)v[2]};
-    umbra_view_init(&fr->sh, vf, &sl.view);
-    sl.batch = fr->simd ? fr->simd->lanes : UMBRA_BATCH;
+    um_view_init(&fr->sh, vf, &sl.view);
+    sl.batch = fr->simd ? fr->simd->lanes : UM_BATCH;
 
     double cmin = INFINITY, cmax = -INFINITY;
     for (int corner = 0; corner < 8; corner++) {
@@ -244,31 +244,31 @@ int umbra_render_slices(umbra_frame *fr, umbra_image *img, umbra_stats *st)
     size_t npix = (size_t)img->width * img->height;
     size_t eye_bytes = sizeof(slice_ray) + sizeof(slice_hot) + sizeof(slice_uv) + sizeof(int32_t);
     if (npix > INT32_MAX) return umbra_error_set("half-angle slicing takes at most %d pixels", INT32_MAX);
-    if (umbra_check_alloc((uint64_t)npix * eye_bytes, "the slicer's eye rays")) return -1;
-    umbra_scratch *sc = fr->scratch;
-    sl.eye = umbra_scratch_get(sc, S_EYE, npix * sizeof(slice_ray), "the eye rays");
-    sl.eye_hot = umbra_scratch_get(sc, S_EYE_HOT, npix * sizeof(slice_hot), "the eye rays");
-    sl.eye_uv = umbra_scratch_get(sc, S_EYE_UV, npix * sizeof(slice_uv), "the eye rays");
-    sl.eye_rec = umbra_scratch_get(sc, S_EYE_REC, npix * sizeof(int32_t), "the eye rays");
+    if (um_check_alloc((uint64_t)npix * eye_bytes, "the slicer's eye rays")) return -1;
+    um_scratch *sc = fr->scratch;
+    sl.eye = um_scratch_get(sc, S_EYE, npix * sizeof(slice_ray), "the eye rays");
+    sl.eye_hot = um_scratch_get(sc, S_EYE_HOT, npix * sizeof(slice_hot), "the eye rays");
+    sl.eye_uv = um_scratch_get(sc, S_EYE_UV, npix * sizeof(slice_uv), "the eye rays");
+    sl.eye_rec = um_scratch_get(sc, S_EYE_REC, npix * sizeof(int32_t), "the eye rays");
     if (!sl.eye || !sl.eye_hot || !sl.eye_uv || !sl.eye_rec ||
-        umbra_slice_active_alloc(&sl.eye_act, img->height, (int64_t)npix * SLICE_RUNS, sc, S_EYE_ACT))
+        um_slice_active_alloc(&sl.eye_act, img->height, (int64_t)npix * SLICE_RUNS, sc, S_EYE_ACT))
         return -1;
     if (fr->simd && !fr->cam.perspective) {
-        umbra_ray_grid g;
-        umbra_ray_grid_camera(&fr->cam, &g);
-        if (!(sl.eye_ranges = umbra_range_map_new(fr->vol, fr->mc, &g, 1))) return -1;
+        um_ray_grid g;
+        um_ray_grid_camera(&fr->cam, &g);
+        if (!(sl.eye_ranges = um_range_map_new(fr->vol, fr->mc, &g, 1))) return -1;
     }
-    umbra_pool_run(fr->pool, img->height, umbra_slice_eye_ray_row, &sl);
-    umbra_range_map_free(sl.eye_ranges);
+    um_pool_run(fr->pool, img->height, um_slice_eye_ray_row, &sl);
+    um_range_map_free(sl.eye_ranges);
     sl.eye_ranges = NULL;
     st->light_bytes = (size_t)sl.lw * sl.lh * (sizeof(slice_ray) + (size_t)sl.channels * (sl.tmp ? 2 : 1) * sizeof(float));
 
     int rc = 0;
     for (sl.k = 0; sl.k < nslices && !rc; sl.k++) {
-        umbra_progress(fr, "slicing", sl.k, nslices, 0);
-        umbra_pool_run(fr->pool, slice_tasks(&sl.eye_act, img->height, sl.k, &sl.eye_task0), umbra_slice_eye_rows, &sl);
-        umbra_pool_run(fr->pool, slice_tasks(&sl.light_act, sl.lh, sl.k, &sl.light_task0), umbra_slice_light_rows, &sl);
-        if (sl.blur_var_per_slice > 0) rc = umbra_slice_blur_light(&sl, sl.k == nslices - 1);
+        um_progress(fr, "slicing", sl.k, nslices, 0);
+        um_pool_run(fr->pool, slice_tasks(&sl.eye_act, img->height, sl.k, &sl.eye_task0), um_slice_eye_rows, &sl);
+        um_pool_run(fr->pool, slice_tasks(&sl.light_act, sl.lh, sl.k, &sl.light_task0), um_slice_light_rows, &sl);
+        if (sl.blur_var_per_slice > 0) rc = um_slice_blur_light(&sl, sl.k == nslices - 1);
     }
     free(sl.kernel);
     return rc;

@@ -28,9 +28,9 @@ static void ray_setup(const slicer *sl, const double org[3], const double dir[3]
     if (pre) {
         memcpy(ta, pre->ta, (size_t)pre->n * sizeof *ta);
         memcpy(tb, pre->tb, (size_t)pre->n * sizeof *tb);
-        n = umbra_macrocell_runs_widen(r->step, (float)t0, (float)t1, ta, tb, pre->n);
+        n = um_macrocell_runs_widen(r->step, (float)t0, (float)t1, ta, tb, pre->n);
     } else {
-        n = umbra_macrocell_ray_runs(sl->fr->mc, r->base, r->step, (float)t0, (float)t1, ta, tb, SLICE_RUNS);
+        n = um_macrocell_ray_runs(sl->fr->mc, r->base, r->step, (float)t0, (float)t1, ta, tb, SLICE_RUNS);
     }
     if (n == 0) return;
     double tk0 = (sl->c_top - so) / sd, dtk = -sl->d / sd, seg = fabs(dtk);
@@ -120,16 +120,16 @@ static void place_events(active_rows *ar, int64_t y, slice_event *stage, int32_t
 
 /* The event lists of h rows, for at most `capacity` events (their rows'
  * set-up tasks place them). */
-int umbra_slice_active_alloc(active_rows *ar, int h, int64_t capacity, umbra_scratch *sc, int slot)
+int um_slice_active_alloc(active_rows *ar, int h, int64_t capacity, um_scratch *sc, int slot)
 {
     const char *what = "the slicer's event lists";
-    if (umbra_check_alloc((uint64_t)capacity * (sizeof(slice_event) + 2 * sizeof(int32_t)), what)) return -1;
-    ar->start = umbra_scratch_get(sc, slot, (size_t)h * sizeof(int64_t), what);
-    ar->row = umbra_scratch_get(sc, slot + 1, (size_t)h * sizeof(row_state), what);
-    ar->first = umbra_scratch_get(sc, slot + 2, (size_t)h * 2 * sizeof(int32_t), what);
-    ar->ev = umbra_scratch_get(sc, slot + 3, (size_t)capacity * sizeof(slice_event), what);
-    ar->x = umbra_scratch_get(sc, slot + 4, (size_t)capacity * sizeof(int32_t), what);
-    ar->kl = umbra_scratch_get(sc, slot + 5, (size_t)capacity * sizeof(int32_t), what);
+    if (um_check_alloc((uint64_t)capacity * (sizeof(slice_event) + 2 * sizeof(int32_t)), what)) return -1;
+    ar->start = um_scratch_get(sc, slot, (size_t)h * sizeof(int64_t), what);
+    ar->row = um_scratch_get(sc, slot + 1, (size_t)h * sizeof(row_state), what);
+    ar->first = um_scratch_get(sc, slot + 2, (size_t)h * 2 * sizeof(int32_t), what);
+    ar->ev = um_scratch_get(sc, slot + 3, (size_t)capacity * sizeof(slice_event), what);
+    ar->x = um_scratch_get(sc, slot + 4, (size_t)capacity * sizeof(int32_t), what);
+    ar->kl = um_scratch_get(sc, slot + 5, (size_t)capacity * sizeof(int32_t), what);
     if (!ar->start || !ar->row || !ar->first || !ar->ev || !ar->x || !ar->kl) return -1;
     ar->last = ar->first + h;
     atomic_init(&ar->used, 0);
@@ -138,7 +138,7 @@ int umbra_slice_active_alloc(active_rows *ar, int h, int64_t capacity, umbra_scr
 
 /* Add the events of row y whose first slice is k to the row's list, which
  * starts at x + start[y] and kl + start[y]; returns its length. */
-int32_t umbra_slice_active_update(active_rows *ar, int y, int32_t k)
+int32_t um_slice_active_update(active_rows *ar, int y, int32_t k)
 {
     const slice_event *ev = ar->ev + ar->start[y];
     const int32_t count = ar->row[y].count;
@@ -153,11 +153,11 @@ int32_t umbra_slice_active_update(active_rows *ar, int y, int32_t k)
     return n;
 }
 
-umbra_slice_row umbra_slice_row_at(const slicer *sl, active_rows *ar, int y, int32_t k, const double p[3],
+um_slice_row um_slice_row_at(const slicer *sl, active_rows *ar, int y, int32_t k, const double p[3],
                                    const double du[3], const double dv[3], const double dk[3], const float half[3],
                                    int worker)
 {
-    umbra_slice_row r = {.n = umbra_slice_active_update(ar, y, k), .k = k, .x = ar->x + ar->start[y],
+    um_slice_row r = {.n = um_slice_active_update(ar, y, k), .k = k, .x = ar->x + ar->start[y],
                          .kl = ar->kl + ar->start[y], .clipped = sl->clipped + (size_t)worker * sl->nclipped_max};
     for (int a = 0; a < 3; a++) {
         r.base[a] = (float)(p[a] + (double)y * dv[a] + (double)k * dk[a]);
@@ -168,17 +168,17 @@ umbra_slice_row umbra_slice_row_at(const slicer *sl, active_rows *ar, int y, int
     return r;
 }
 
-/* Up to UMBRA_BATCH rays of one direction: their origins, where they meet
+/* Up to UM_BATCH rays of one direction: their origins, where they meet
  * the box, and their runs. */
 typedef struct {
     int n;
-    double org[UMBRA_BATCH][3], t0[UMBRA_BATCH], t1[UMBRA_BATCH];
-    int hit[UMBRA_BATCH];
+    double org[UM_BATCH][3], t0[UM_BATCH], t1[UM_BATCH];
+    int hit[UM_BATCH];
     int have_runs;                           /* the vector DDA found them */
-    float ta[UMBRA_BATCH * SLICE_RUNS], tb[UMBRA_BATCH * SLICE_RUNS];
-    int nruns[UMBRA_BATCH];
+    float ta[UM_BATCH * SLICE_RUNS], tb[UM_BATCH * SLICE_RUNS];
+    int nruns[UM_BATCH];
     const float *range;                      /* the range map's for the batch's rays, or NULL */
-    float ranges[2 * UMBRA_BATCH];           /* (where range points) */
+    float ranges[2 * UM_BATCH];           /* (where range points) */
 } ray_batch;
 
 /* The batch's runs by the vector DDA, where there is one (ray_setup's
@@ -188,12 +188,12 @@ typedef struct {
  * that, and a third of them met no such cell at all. */
 static void batch_runs(const slicer *sl, const double dir[3], ray_batch *rb)
 {
-    const umbra_frame *fr = sl->fr;
+    const um_frame *fr = sl->fr;
     const umbra_volume *vol = fr->vol;
-    const umbra_macrocells *mc = fr->mc;
+    const um_macrocells *mc = fr->mc;
     rb->have_runs = fr->simd && (double)mc->n[0] * (double)mc->n[1] * (double)mc->n[2] < 2147483647.0;
     if (!rb->have_runs) return;
-    float step[3], b[3][UMBRA_BATCH] = {{0}}, t0[UMBRA_BATCH] = {0}, t1[UMBRA_BATCH] = {0};
+    float step[3], b[3][UM_BATCH] = {{0}}, t0[UM_BATCH] = {0}, t1[UM_BATCH] = {0};
     const int crosses = !(fabs(v3_dot(dir, sl->s)) < 1e-9);   /* as ray_setup decides */
     for (int a = 0; a < 3; a++) step[a] = (float)(dir[a] / vol->spacing[a]);
     for (int q = 0; q < rb->n; q++) {
@@ -201,7 +201,7 @@ static void batch_runs(const slicer *sl, const double dir[3], ray_batch *rb)
         if (!rb->hit[q] || !crosses) continue;
         t0[q] = (float)rb->t0[q];
         t1[q] = (float)rb->t1[q];
-        if (rb->range && !umbra_range_widen(rb->range + 2 * q, step, t0[q], t1[q], &t0[q], &t1[q]))
+        if (rb->range && !um_range_widen(rb->range + 2 * q, step, t0[q], t1[q], &t0[q], &t1[q]))
             t0[q] = t1[q] = 0.f;
     }
     fr->simd->walk_runs(mc, step, b[0], b[1], b[2], t0, t1, rb->n, SLICE_RUNS, rb->ta, rb->tb, rb->nruns);
@@ -222,10 +222,10 @@ static int batch_ray_setup(const slicer *sl, const ray_batch *rb, int q, const d
 
 /* Row y of a range map (2 floats a ray), malloc'd; NULL without a map or
  * memory (the rays then walk all of the box). */
-static float *ranges_row(const umbra_range_map *map, int width, int y)
+static float *ranges_row(const um_range_map *map, int width, int y)
 {
     float *r = map ? malloc((size_t)width * 2 * sizeof *r) : NULL;
-    if (r) umbra_range_tile(map, 0, y, width, 1, r);
+    if (r) um_range_tile(map, 0, y, width, 1, r);
     return r;
 }
 
@@ -257,7 +257,7 @@ static void place_records(atomic_llong *used, const float *ranges, int w, int32_
 static int next_batch(const int32_t *rec, const float *ranges, int w, int *x, ray_batch *rb, int32_t *xs)
 {
     rb->n = 0;
-    for (; *x < w && rb->n < UMBRA_BATCH; (*x)++) {
+    for (; *x < w && rb->n < UM_BATCH; (*x)++) {
         if (rec[*x] < 0) continue;
         if (ranges) memcpy(rb->ranges + 2 * rb->n, ranges + 2 * *x, 2 * sizeof(float));
         xs[rb->n++] = *x;
@@ -267,7 +267,7 @@ static int next_batch(const int32_t *rec, const float *ranges, int w, int *x, ra
 }
 
 /* Set up light ray j's row of the light buffer (a pool task). */
-void umbra_slice_light_ray_row(void *ctx, int64_t j, int worker)
+void um_slice_light_ray_row(void *ctx, int64_t j, int worker)
 {
     slicer *sl = ctx;
     const double *l = sl->fr->l;
@@ -276,14 +276,14 @@ void umbra_slice_light_ray_row(void *ctx, int64_t j, int worker)
     int32_t *rec = sl->light_rec + (size_t)j * sl->lw, nev = 0;
     slice_event *stage = sl->stage + (size_t)worker * sl->stage_cap;
     place_records(&sl->light_used, ranges, sl->lw, rec);
-    int32_t xs[UMBRA_BATCH];
+    int32_t xs[UM_BATCH];
     for (int i = 0; i < sl->lw;) {
         if (!next_batch(rec, ranges, sl->lw, &i, &rb, xs)) break;
         for (int q = 0; q < rb.n; q++) {
             for (int a = 0; a < 3; a++)
                 rb.org[q][a] = sl->lbase[a] + sl->ts * (xs[q] * sl->lu[a] + (double)j * sl->lv[a]);
             rb.t0[q] = rb.t1[q] = 0;
-            rb.hit[q] = umbra_box_clip(sl->fr->vol, rb.org[q], l, -INFINITY, &rb.t0[q], &rb.t1[q]);
+            rb.hit[q] = um_box_clip(sl->fr->vol, rb.org[q], l, -INFINITY, &rb.t0[q], &rb.t1[q]);
         }
         batch_runs(sl, l, &rb);
         for (int q = 0; q < rb.n; q++) {
@@ -296,10 +296,10 @@ void umbra_slice_light_ray_row(void *ctx, int64_t j, int worker)
 }
 
 /* Set up the eye rays of image row y (a pool task). */
-void umbra_slice_eye_ray_row(void *ctx, int64_t y, int worker)
+void um_slice_eye_ray_row(void *ctx, int64_t y, int worker)
 {
     slicer *sl = ctx;
-    umbra_frame *fr = sl->fr;
+    um_frame *fr = sl->fr;
     ray_batch rb;
     double dir[3];
     float *ranges = ranges_row(sl->eye_ranges, sl->img->width, (int)y);
@@ -313,16 +313,16 @@ void umbra_slice_eye_ray_row(void *ctx, int64_t y, int worker)
     int64_t hits = 0;
     if (!fr->cam.perspective) {
         int xa, xb;
-        umbra_camera_row_hits(&fr->cam, fr->vol, (int)y, &xa, &xb);
+        um_camera_row_hits(&fr->cam, fr->vol, (int)y, &xa, &xb);
         hits = xb >= xa ? xb - xa + 1 : 0;
     }
-    int32_t xs[UMBRA_BATCH];
+    int32_t xs[UM_BATCH];
     for (int x = 0; x < sl->img->width;) {
         if (!next_batch(rec, ranges, sl->img->width, &x, &rb, xs)) break;
         for (int q = 0; q < rb.n; q++) {
-            umbra_camera_ray(&fr->cam, xs[q] + 0.5, (double)y + 0.5, rb.org[q], dir);
+            um_camera_ray(&fr->cam, xs[q] + 0.5, (double)y + 0.5, rb.org[q], dir);
             rb.t0[q] = rb.t1[q] = 0;
-            rb.hit[q] = umbra_box_clip(fr->vol, rb.org[q], dir, 0.0, &rb.t0[q], &rb.t1[q]);
+            rb.hit[q] = um_box_clip(fr->vol, rb.org[q], dir, 0.0, &rb.t0[q], &rb.t1[q]);
             if (fr->cam.perspective) hits += rb.hit[q];
         }
         rb.have_runs = 0;
@@ -331,7 +331,7 @@ void umbra_slice_eye_ray_row(void *ctx, int64_t y, int worker)
             const int32_t at = rec[xs[q]];
             slice_ray *r = &sl->eye[at];
             double rel[3];
-            if (fr->cam.perspective) umbra_camera_ray(&fr->cam, xs[q] + 0.5, (double)y + 0.5, rb.org[q], dir);
+            if (fr->cam.perspective) um_camera_ray(&fr->cam, xs[q] + 0.5, (double)y + 0.5, rb.org[q], dir);
             if (!batch_ray_setup(sl, &rb, q, dir, r, &sl->eye_hot[at], xs[q], stage, &nev)) continue;  /* never visited */
             for (int a = 0; a < 3; a++) rel[a] = rb.org[q][a] - sl->lbase[a];
             r->ub = (float)(v3_dot(rel, sl->lu) / sl->ts);

@@ -50,7 +50,7 @@ static int clipped_sample(const slice_ray *r, float seg, int32_t k, float *len, 
 static inline int slice_sample(const slicer *sl, const slice_hot *h, const slice_ray *r, int32_t k,
                                float *len, float *m, float p[3])
 {
-    const umbra_sampler *smp = &sl->fr->smp;
+    const um_sampler *smp = &sl->fr->smp;
     const int whole = k >= h->kin && k <= h->kout;
     float x, y, z;
     /* Written out per axis: with loops over small arrays the compiler kept
@@ -70,16 +70,16 @@ static inline int slice_sample(const slicer *sl, const slice_hot *h, const slice
     y = y < 0.f ? 0.f : y > smp->hi[1] ? smp->hi[1] : y;
     z = z < 0.f ? 0.f : z > smp->hi[2] ? smp->hi[2] : z;
     p[0] = x; p[1] = y; p[2] = z;
-    if (umbra_macrocell_empty_at(sl->fr->mc, x, y, z)) return 0;
+    if (um_macrocell_empty_at(sl->fr->mc, x, y, z)) return 0;
     return whole ? 1 : 2;
 }
 /* One slice's samples, gathered from the active lists for the batch
  * kernels, with what compositing them needs. */
 typedef struct {
-    umbra_batch b;
-    int got[UMBRA_BATCH];             /* slice_sample's answer: 1 whole, 2 clipped */
-    float len[UMBRA_BATCH], m[UMBRA_BATCH];
-    size_t at[UMBRA_BATCH];           /* pixel or texel */
+    um_batch b;
+    int got[UM_BATCH];             /* slice_sample's answer: 1 whole, 2 clipped */
+    float len[UM_BATCH], m[UM_BATCH];
+    size_t at[UM_BATCH];           /* pixel or texel */
 } slice_batch;
 
 static void batch_add(slice_batch *bt, const float p[3], int got, float len, float m, size_t at)
@@ -93,19 +93,19 @@ static void batch_add(slice_batch *bt, const float p[3], int got, float len, flo
 }
 
 /* Value, class and gradient of a batch's samples. */
-static void batch_classify(const slicer *sl, umbra_batch *b)
+static void batch_classify(const slicer *sl, um_batch *b)
 {
-    const umbra_frame *fr = sl->fr;
-    const umbra_sampler *smp = &fr->smp;
+    const um_frame *fr = sl->fr;
+    const um_sampler *smp = &fr->smp;
     if (fr->simd) { fr->simd->batch_classify(fr, b); return; }
     for (int j = 0; j < b->n; j++) {
         float p[3] = {b->p[0][j], b->p[1][j], b->p[2][j]}, grad[3] = {0, 0, 0};
-        umbra_class c;
+        um_class c;
         b->value[j] = smp->sample(smp, p[0], p[1], p[2]);
-        umbra_lut_lookup(&fr->lut, b->value[j], &c);
+        um_lut_lookup(&fr->lut, b->value[j], &c);
         b->sigma[j] = c.sigma;
         b->alpha[j] = c.alpha;
-        if (fr->sh.needs_gradient && c.sigma > 0.f) umbra_sampler_gradient(smp, p[0], p[1], p[2], grad);
+        if (fr->sh.needs_gradient && c.sigma > 0.f) um_sampler_gradient(smp, p[0], p[1], p[2], grad);
         for (int ch = 0; ch < 3; ch++) {
             b->rgb[ch][j] = c.rgb[ch];
             b->grad[ch][j] = grad[ch];
@@ -134,7 +134,7 @@ static inline void composite(float out[4], const float rgb[3], float alpha, int 
  * the box) when its segment is whole and the point in a non-empty cell,
  * 0 otherwise; a clipped segment goes to the row's clipped list. The
  * vector kernels' row_points does the same. */
-static int row_point(const umbra_macrocells *mc, umbra_slice_row *r, int32_t x, float p[3])
+static int row_point(const um_macrocells *mc, um_slice_row *r, int32_t x, float p[3])
 {
     const float fx = (float)x;
     int whole = 1;
@@ -147,20 +147,20 @@ static int row_point(const umbra_macrocells *mc, umbra_slice_row *r, int32_t x, 
         return 0;
     }
     for (int a = 0; a < 3; a++) p[a] = p[a] < 0.f ? 0.f : p[a] > r->hi[a] ? r->hi[a] : p[a];
-    if (umbra_macrocell_empty(mc, p)) return 0;
+    if (um_macrocell_empty(mc, p)) return 0;
     r->samples++;
     return 1;
 }
 
 /* The active pixels of one image row on one slice take their samples
- * (umbra_eye_row; orthographic camera, one light channel, segments of the
+ * (um_eye_row; orthographic camera, one light channel, segments of the
  * table's length); those whose segment the box clips are left to the
  * caller. The vector kernels' eye_row does the same arithmetic. */
-static void eye_row(const slicer *sl, umbra_eye_row *er)
+static void eye_row(const slicer *sl, um_eye_row *er)
 {
-    const umbra_frame *fr = sl->fr;
-    const umbra_sampler *smp = &fr->smp;
-    umbra_slice_row *r = &er->r;
+    const um_frame *fr = sl->fr;
+    const um_sampler *smp = &fr->smp;
+    um_slice_row *r = &er->r;
     int32_t keep = 0;
     for (int32_t q = 0; q < r->n; q++) {
         const int32_t x = r->x[q];
@@ -169,17 +169,17 @@ static void eye_row(const slicer *sl, umbra_eye_row *er)
         r->x[keep] = x;
         r->kl[keep++] = r->kl[q];
         if (!row_point(fr->mc, r, x, p)) continue;
-        umbra_class c;
-        umbra_lut_lookup(&fr->lut, smp->sample(smp, p[0], p[1], p[2]), &c);
+        um_class c;
+        um_lut_lookup(&fr->lut, smp->sample(smp, p[0], p[1], p[2]), &c);
         if (!(c.sigma > 0.f)) continue;
         float grad[3] = {0, 0, 0}, T[3], rgb[3];
-        if (fr->sh.needs_gradient) umbra_sampler_gradient(smp, p[0], p[1], p[2], grad);
+        if (fr->sh.needs_gradient) um_sampler_gradient(smp, p[0], p[1], p[2], grad);
         /* The light that passed the slices before, dimmed by half this
          * sample's own segment. */
         light_at(sl, er->u0 + (float)x * er->dudx, er->v0 + (float)x * er->dvdx, T);
         float own = sqrtf(1.f - c.alpha);
         T[0] *= own; T[1] *= own; T[2] *= own;
-        umbra_shade(&fr->sh, er->view, c.rgb, grad, T, rgb);
+        um_shade(&fr->sh, er->view, c.rgb, grad, T, rgb);
         composite(out, rgb, c.alpha, er->front);
     }
     r->n = keep;
@@ -188,8 +188,8 @@ static void eye_row(const slicer *sl, umbra_eye_row *er)
 /* Shade and composite the eye samples of a batch into their pixels. */
 static void eye_flush(const slicer *sl, slice_batch *bt)
 {
-    const umbra_frame *fr = sl->fr;
-    umbra_batch *b = &bt->b;
+    const um_frame *fr = sl->fr;
+    um_batch *b = &bt->b;
     const int32_t k = sl->k;
     const float half_light = 0.5f * (float)(sl->d / sl->sl);
     batch_classify(sl, b);
@@ -198,7 +198,7 @@ static void eye_flush(const slicer *sl, slice_batch *bt)
         if (!(sigma > 0.f)) { b->T[0][j] = b->T[1][j] = b->T[2][j] = 1.f; continue; }
         /* A whole segment of the nominal length has the table's opacity. */
         float len = bt->len[j], own_alpha = b->alpha[j];
-        if (!(fabsf(len - fr->lut.d) < 1e-6f * fr->lut.d)) b->alpha[j] = umbra_alpha_for(sigma, len);
+        if (!(fabsf(len - fr->lut.d) < 1e-6f * fr->lut.d)) b->alpha[j] = um_alpha_for(sigma, len);
         /* Light at the sample: the buffer holds the light that passed
          * the slices before this one; the sample sits half a light
          * segment inside its own slice. */
@@ -209,7 +209,7 @@ static void eye_flush(const slicer *sl, slice_batch *bt)
         else light_at(sl, r->ub + r->us * bt->m[j], r->vb + r->vs * bt->m[j], T);
         if (fr->lut.chroma) {
             float kc[3];
-            umbra_lut_chroma(&fr->lut, b->value[j], kc);
+            um_lut_chroma(&fr->lut, b->value[j], kc);
             for (int ch = 0; ch < 3; ch++) T[ch] *= expf(-sigma * kc[ch] * half_light);
         } else {
             float own = sl->light_is_nominal ? sqrtf(1.f - own_alpha) : expf(-sigma * half_light);
@@ -221,18 +221,18 @@ static void eye_flush(const slicer *sl, slice_batch *bt)
     else
         for (int j = 0; j < b->n; j++) {
             if (!(b->sigma[j] > 0.f)) continue;
-            umbra_view pv;
-            const umbra_view *vw = &sl->view;
+            um_view pv;
+            const um_view *vw = &sl->view;
             if (fr->cam.perspective) {
                 const slice_ray *r = &sl->eye[sl->eye_rec[bt->at[j]]];
                 float v[3];
                 for (int ax = 0; ax < 3; ax++) v[ax] = (float)(-r->step[ax] * fr->vol->spacing[ax]);
-                umbra_view_init(&fr->sh, v, &pv);
+                um_view_init(&fr->sh, v, &pv);
                 vw = &pv;
             }
             float rgb[3], c[3] = {b->rgb[0][j], b->rgb[1][j], b->rgb[2][j]};
             float g[3] = {b->grad[0][j], b->grad[1][j], b->grad[2][j]}, T[3] = {b->T[0][j], b->T[1][j], b->T[2][j]};
-            umbra_shade(&fr->sh, vw, c, g, T, rgb);
+            um_shade(&fr->sh, vw, c, g, T, rgb);
             for (int ch = 0; ch < 3; ch++) b->out[ch][j] = rgb[ch];
         }
     for (int j = 0; j < b->n; j++) {
@@ -248,12 +248,12 @@ static void eye_flush(const slicer *sl, slice_batch *bt)
  * general way. Returns the samples taken. */
 static int64_t eye_row_affine(slicer *sl, int y, int worker, slice_batch *bt)
 {
-    umbra_frame *fr = sl->fr;
+    um_frame *fr = sl->fr;
     umbra_image *img = sl->img;
     const int32_t k = sl->k;
-    umbra_eye_row er = {.rgba = img->rgba + 4 * (size_t)y * img->width, .L = sl->L, .lw = sl->lw, .lh = sl->lh,
+    um_eye_row er = {.rgba = img->rgba + 4 * (size_t)y * img->width, .L = sl->L, .lw = sl->lw, .lh = sl->lh,
                         .front = sl->front, .view = &sl->view};
-    er.r = umbra_slice_row_at(sl, &sl->eye_act, y, k, sl->eye_p, sl->eye_du, sl->eye_dv, sl->eye_dk, sl->eye_half, worker);
+    er.r = um_slice_row_at(sl, &sl->eye_act, y, k, sl->eye_p, sl->eye_du, sl->eye_dv, sl->eye_dk, sl->eye_half, worker);
     er.u0 = (float)(sl->uv_p[0] + (double)y * sl->uv_dv[0] + (double)k * sl->uv_dk[0]);
     er.v0 = (float)(sl->uv_p[1] + (double)y * sl->uv_dv[1] + (double)k * sl->uv_dk[1]);
     er.dudx = (float)sl->uv_du[0];
@@ -275,11 +275,11 @@ static int64_t eye_row_affine(slicer *sl, int y, int worker, slice_batch *bt)
     return nsamples;
 }
 
-void umbra_slice_eye_rows(void *ctx, int64_t task, int worker)
+void um_slice_eye_rows(void *ctx, int64_t task, int worker)
 {
     slicer *sl = ctx;
     task += sl->eye_task0;
-    umbra_frame *fr = sl->fr;
+    um_frame *fr = sl->fr;
     umbra_image *img = sl->img;
     const int32_t k = sl->k;
     int64_t nsamples = 0;
@@ -293,7 +293,7 @@ void umbra_slice_eye_rows(void *ctx, int64_t task, int worker)
             nsamples += eye_row_affine(sl, y, worker, &bt);
             continue;
         }
-        int32_t n = umbra_slice_active_update(&sl->eye_act, y, k), keep = 0;
+        int32_t n = um_slice_active_update(&sl->eye_act, y, k), keep = 0;
         int32_t *xs = sl->eye_act.x + sl->eye_act.start[y], *kls = sl->eye_act.kl + sl->eye_act.start[y];
         for (int32_t q = 0; q < n; q++) {
             size_t pix = (size_t)y * img->width + xs[q];
@@ -317,14 +317,14 @@ void umbra_slice_eye_rows(void *ctx, int64_t task, int worker)
 /* Dim the light L of a texel by its sample at index point p, len long. */
 static void light_sample(const slicer *sl, float *L, const float p[3], float len)
 {
-    const umbra_frame *fr = sl->fr;
-    const umbra_sampler *smp = &fr->smp;
+    const um_frame *fr = sl->fr;
+    const um_sampler *smp = &fr->smp;
     float value = smp->sample(smp, p[0], p[1], p[2]), kc[3];
-    umbra_class c;
-    umbra_lut_lookup(&fr->lut, value, &c);
+    um_class c;
+    um_lut_lookup(&fr->lut, value, &c);
     if (!(c.sigma > 0.f)) return;
     if (fr->lut.chroma) {
-        umbra_lut_chroma(&fr->lut, value, kc);
+        um_lut_chroma(&fr->lut, value, kc);
         for (int ch = 0; ch < 3; ch++) L[ch] *= expf(-c.sigma * kc[ch] * len);
     } else {
         L[0] *= sl->light_is_nominal && fabsf(len - fr->lut.d) < 1e-6f * fr->lut.d ? 1.f - c.alpha
@@ -333,11 +333,11 @@ static void light_sample(const slicer *sl, float *L, const float p[3], float len
 }
 
 /* The active texels of one light row on one slice take their samples
- * (umbra_light_row); those whose segment the box clips are left to the
+ * (um_light_row); those whose segment the box clips are left to the
  * caller. The vector kernels' light_row does the same arithmetic. */
-static void light_row(const slicer *sl, umbra_light_row *lr)
+static void light_row(const slicer *sl, um_light_row *lr)
 {
-    umbra_slice_row *r = &lr->r;
+    um_slice_row *r = &lr->r;
     const int nc = sl->channels;
     int32_t keep = 0;
     for (int32_t q = 0; q < r->n; q++) {
@@ -346,8 +346,8 @@ static void light_row(const slicer *sl, umbra_light_row *lr)
         /* Light that is (almost) gone stays gone: further slices could
          * only dim it more. Not with the blur, which brings light back. */
         float *L = lr->L + (size_t)x * nc, p[3];
-        if (lr->fading && L[0] < UMBRA_LIGHT_GONE &&
-            (nc == 1 || (L[1] < UMBRA_LIGHT_GONE && L[2] < UMBRA_LIGHT_GONE)))
+        if (lr->fading && L[0] < UM_LIGHT_GONE &&
+            (nc == 1 || (L[1] < UM_LIGHT_GONE && L[2] < UM_LIGHT_GONE)))
             continue;
         r->x[keep] = x;
         r->kl[keep++] = r->kl[q];
@@ -356,11 +356,11 @@ static void light_row(const slicer *sl, umbra_light_row *lr)
     r->n = keep;
 }
 
-void umbra_slice_light_rows(void *ctx, int64_t task, int worker)
+void um_slice_light_rows(void *ctx, int64_t task, int worker)
 {
     slicer *sl = ctx;
     task += sl->light_task0;
-    umbra_frame *fr = sl->fr;
+    um_frame *fr = sl->fr;
     const int32_t k = sl->k;
     const int nc = sl->channels;
     int64_t nsamples = 0;
@@ -368,8 +368,8 @@ void umbra_slice_light_rows(void *ctx, int64_t task, int worker)
     if (j1 > sl->lh) j1 = sl->lh;
     for (int j = (int)task * ROWS_PER_TASK; j < j1; j++) {
         if (k < sl->light_act.first[j] || k > sl->light_act.last[j]) continue;
-        umbra_light_row lr = {.L = sl->L + (size_t)j * sl->lw * nc, .fading = sl->blur_var_per_slice == 0};
-        lr.r = umbra_slice_row_at(sl, &sl->light_act, j, k, sl->light_p, sl->light_du, sl->light_dv, sl->light_dk,
+        um_light_row lr = {.L = sl->L + (size_t)j * sl->lw * nc, .fading = sl->blur_var_per_slice == 0};
+        lr.r = um_slice_row_at(sl, &sl->light_act, j, k, sl->light_p, sl->light_du, sl->light_dv, sl->light_dk,
                          sl->light_half, worker);
         if (sl->light_vector) fr->simd->light_row(fr, &lr);
         else light_row(sl, &lr);
@@ -380,7 +380,7 @@ void umbra_slice_light_rows(void *ctx, int64_t task, int worker)
             float len, m, p[3];
             if (!clipped_sample(&sl->light[sl->light_rec[t]], sl->light_seg, k, &len, &m, p)) continue;
             for (int a = 0; a < 3; a++) p[a] = p[a] < 0.f ? 0.f : p[a] > lr.r.hi[a] ? lr.r.hi[a] : p[a];
-            if (umbra_macrocell_empty(fr->mc, p)) continue;
+            if (um_macrocell_empty(fr->mc, p)) continue;
             nsamples++;
             light_sample(sl, sl->L + t * nc, p, len);
         }
@@ -430,7 +430,7 @@ static void blur_cols(void *ctx, int64_t i, int worker)
         }
 }
 
-int umbra_slice_blur_light(slicer *sl, int last)
+int um_slice_blur_light(slicer *sl, int last)
 {
     sl->blur_var += sl->blur_var_per_slice;
     if (sl->blur_var < 2.0 && !(last && sl->blur_var > 0)) return 0;
@@ -449,7 +449,7 @@ int umbra_slice_blur_light(slicer *sl, int last)
     sl->blur_j0 = j0 - sl->kradius < 0 ? 0 : j0 - sl->kradius;
     sl->blur_j1 = j1 + sl->kradius > sl->lh ? sl->lh : j1 + sl->kradius;
     if (sl->blur_j1 <= sl->blur_j0) return 0;
-    umbra_pool_run(sl->fr->pool, sl->blur_j1 - sl->blur_j0, blur_rows, sl);
-    umbra_pool_run(sl->fr->pool, sl->lw, blur_cols, sl);
+    um_pool_run(sl->fr->pool, sl->blur_j1 - sl->blur_j0, blur_rows, sl);
+    um_pool_run(sl->fr->pool, sl->lw, blur_cols, sl);
     return 0;
 }

@@ -9,7 +9,7 @@
 
 /* ---- the slicer's batches ---- */
 
-ALWAYS_INLINE void batch_classify_typed(umbra_type type, const umbra_frame *fr, umbra_batch *b)
+ALWAYS_INLINE void batch_classify_typed(umbra_type type, const um_frame *fr, um_batch *b)
 {
     vec3 p = {LOADU(b->p[0]), LOADU(b->p[1]), LOADU(b->p[2])};
     VF value;
@@ -24,12 +24,12 @@ ALWAYS_INLINE void batch_classify_typed(umbra_type type, const umbra_frame *fr, 
     STOREU(b->grad[0], grad.x); STOREU(b->grad[1], grad.y); STOREU(b->grad[2], grad.z);
 }
 
-static void batch_classify(const umbra_frame *fr, umbra_batch *b)
+static void batch_classify(const um_frame *fr, um_batch *b)
 {
     BY_TYPE(fr->vol->type, DO_IT, batch_classify_typed, fr, b)
 }
 
-static void batch_shade(const umbra_frame *fr, const umbra_view *vw, umbra_batch *b)
+static void batch_shade(const um_frame *fr, const um_view *vw, um_batch *b)
 {
     classes c = {.r = LOADU(b->rgb[0]), .g = LOADU(b->rgb[1]), .b = LOADU(b->rgb[2])};
     vec3 g = {LOADU(b->grad[0]), LOADU(b->grad[1]), LOADU(b->grad[2])};
@@ -42,7 +42,7 @@ static void batch_shade(const umbra_frame *fr, const umbra_view *vw, umbra_batch
 
 /* Chunk q (W rays) of a slicer row: their x and last slices in X, KL;
  * returns the lanes still on the slice. */
-static inline int row_chunk(const umbra_slice_row *r, int32_t q, VI *X, VI *KL)
+static inline int row_chunk(const um_slice_row *r, int32_t q, VI *X, VI *KL)
 {
     const int m = r->n - q < W ? r->n - q : W;
     if (m == W) {
@@ -65,7 +65,7 @@ static inline int row_chunk(const umbra_slice_row *r, int32_t q, VI *X, VI *KL)
  * whole vector, where a gather and a scatter (emulated with AVX2) cost
  * far more. The chunk's rays are all the row's own, so writing back the
  * values of the lanes it leaves alone changes nothing. */
-static inline int lanes_in_a_run(const umbra_slice_row *r, int32_t q, VI X)
+static inline int lanes_in_a_run(const um_slice_row *r, int32_t q, VI X)
 {
     return r->n - q >= W && M_BITS(IEQ(X, IADD(ISPLAT(r->x[q]), IOTA()))) == ALL_LANES;
 }
@@ -76,7 +76,7 @@ static inline int lanes_in_a_run(const umbra_slice_row *r, int32_t q, VI X)
  * into the box in p (lanes without one at voxel (1, 1, 1), inside the
  * volume and, where there is one, in the interior the vector sampler
  * reads); *whole gets the lanes whose segment is whole. */
-ALWAYS_INLINE int row_points(const umbra_frame *fr, const umbra_slice_row *r, int on, VI X, vec3 *p, int *whole)
+ALWAYS_INLINE int row_points(const um_frame *fr, const um_slice_row *r, int on, VI X, vec3 *p, int *whole)
 {
     const VF fx = CVT(X);
     VF q[3];
@@ -103,7 +103,7 @@ ALWAYS_INLINE int row_points(const umbra_frame *fr, const umbra_slice_row *r, in
  * them) took their samples. The list is compacted in place, keep <= q:
  * W lanes stored at keep overwrite only entries already read, except past
  * the list's end (its last chunk). The clipped list has W spare lanes. */
-static inline void row_keep(umbra_slice_row *r, int stay, int whole, int work, VI X, VI KL, int32_t *keep)
+static inline void row_keep(um_slice_row *r, int stay, int whole, int work, VI X, VI KL, int32_t *keep)
 {
     const int room = *keep + W <= r->n, clip = stay & ~whole;
     compress_store_i(r->kl + *keep, stay, KL, room);
@@ -113,10 +113,10 @@ static inline void row_keep(umbra_slice_row *r, int stay, int whole, int work, V
 }
 
 /* render_slice.c's light_row, W texels at a time. */
-ALWAYS_INLINE void light_row_typed(umbra_type type, const umbra_frame *fr, umbra_light_row *lr)
+ALWAYS_INLINE void light_row_typed(umbra_type type, const um_frame *fr, um_light_row *lr)
 {
-    umbra_slice_row *r = &lr->r;
-    const VF gone = SPLAT(UMBRA_LIGHT_GONE), one = SPLAT(1.f);
+    um_slice_row *r = &lr->r;
+    const VF gone = SPLAT(UM_LIGHT_GONE), one = SPLAT(1.f);
     int32_t keep = 0;
     for (int32_t q = 0; q < r->n; q += W) {
         VI X, KL;
@@ -149,14 +149,14 @@ ALWAYS_INLINE void light_row_typed(umbra_type type, const umbra_frame *fr, umbra
     r->n = keep;
 }
 
-static void light_row(const umbra_frame *fr, umbra_light_row *lr)
+static void light_row(const um_frame *fr, um_light_row *lr)
 {
     BY_TYPE(fr->vol->type, DO_IT, light_row_typed, fr, lr)
 }
 
 /* The light buffer read bilinearly at texel coordinates (u, v), as
  * render_slice.c's light_at (one channel). */
-static VF light_at_v(const umbra_eye_row *er, VF u, VF v, VM m)
+static VF light_at_v(const um_eye_row *er, VF u, VF v, VM m)
 {
     const VF one = SPLAT(1.f);
     u = clamp_to(u, (float)(er->lw - 1));
@@ -214,9 +214,9 @@ ALWAYS_INLINE void pixels_put(float *rgba, VI X4, int bits, float *run_px, int r
 }
 
 /* render_slice.c's eye_row, W pixels at a time. */
-ALWAYS_INLINE void eye_row_typed(umbra_type type, const umbra_frame *fr, umbra_eye_row *er)
+ALWAYS_INLINE void eye_row_typed(umbra_type type, const um_frame *fr, um_eye_row *er)
 {
-    umbra_slice_row *r = &er->r;
+    um_slice_row *r = &er->r;
     const VF one = SPLAT(1.f);
     int32_t keep = 0;
     for (int32_t q = 0; q < r->n; q += W) {
@@ -272,7 +272,7 @@ ALWAYS_INLINE void eye_row_typed(umbra_type type, const umbra_frame *fr, umbra_e
     r->n = keep;
 }
 
-static void eye_row(const umbra_frame *fr, umbra_eye_row *er)
+static void eye_row(const um_frame *fr, um_eye_row *er)
 {
     BY_TYPE(fr->vol->type, DO_IT, eye_row_typed, fr, er)
 }

@@ -30,7 +30,7 @@ enum { ROWS_PER_TASK = 4, SLICE_RUNS = 6 };
  * frames). Event lists take six slots each, from EYE_ACT and LIGHT_ACT. */
 enum { S_EYE, S_EYE_HOT, S_EYE_UV, S_EYE_REC, S_LIGHT, S_LIGHT_REC, S_L, S_TMP, S_CLIPPED, S_STAGE, S_EYE_ACT,
        S_LIGHT_ACT = S_EYE_ACT + 6, S_END = S_LIGHT_ACT + 6 };
-_Static_assert((int)S_END <= (int)UMBRA_SCRATCH_SLOTS, "the renderer has too few scratch slots");
+_Static_assert((int)S_END <= (int)UM_SCRATCH_SLOTS, "the renderer has too few scratch slots");
 
 /* The default light buffer's finest resolution (see light_buffer_setup). */
 #define LIGHT_TEXELS_PER_VOXEL 1.5
@@ -89,7 +89,7 @@ typedef struct {
 } active_rows;
 
 typedef struct {
-    umbra_frame *fr;
+    um_frame *fr;
     umbra_image *img;
     double s[3];             /* slice normal */
     int front;               /* eye front to back */
@@ -125,13 +125,13 @@ typedef struct {
     double eye_p[3], eye_du[3], eye_dv[3], eye_dk[3];
     double uv_p[2], uv_du[2], uv_dv[2], uv_dk[2];
     float eye_half[3];
-    umbra_range_map *light_ranges, *eye_ranges;  /* while the rays are set up (parallel rays, vector DDA) */
+    um_range_map *light_ranges, *eye_ranges;  /* while the rays are set up (parallel rays, vector DDA) */
     int32_t *clipped;               /* per worker, nclipped_max: light_row's and eye_row's clipped ones */
-    int32_t nclipped_max;           /* max(lw, image width) + UMBRA_MAX_LANES */
+    int32_t nclipped_max;           /* max(lw, image width) + UM_MAX_LANES */
     /* Forward-scattering blur: variance gained per slice, accumulated until
      * worth a blur; rows [blur_j0, blur_j1) are blurred. */
     double blur_var_per_slice, blur_var;
-    umbra_view view;                /* orthographic: the same for every ray */
+    um_view view;                /* orthographic: the same for every ray */
     int batch;                      /* samples per batch: the vector kernels' lanes */
     int light_is_nominal;           /* light segments have the table's length */
     float *kernel;
@@ -148,24 +148,24 @@ typedef struct {
 typedef struct { const float *ta, *tb; int n; } raw_runs;
 
 /* ---- slice_rays.c: which rays visit which slices ---- */
-int umbra_slice_active_alloc(active_rows *ar, int h, int64_t capacity, umbra_scratch *sc, int slot);
+int um_slice_active_alloc(active_rows *ar, int h, int64_t capacity, um_scratch *sc, int slot);
 /* Advance row y's event list to slice k; returns the row's active rays. */
-int32_t umbra_slice_active_update(active_rows *ar, int y, int32_t k);
+int32_t um_slice_active_update(active_rows *ar, int y, int32_t k);
 /* A slicer row's list and geometry on slice k: row y of active list ar,
  * whose sample of ray x lies at p + y dv + k dk + x du (whole segments). */
-umbra_slice_row umbra_slice_row_at(const slicer *sl, active_rows *ar, int y, int32_t k, const double p[3],
+um_slice_row um_slice_row_at(const slicer *sl, active_rows *ar, int y, int32_t k, const double p[3],
                                    const double du[3], const double dv[3], const double dk[3], const float half[3],
                                    int worker);
 /* Pool tasks: set up the rays of light-buffer row j / image row y. */
-void umbra_slice_light_ray_row(void *ctx, int64_t j, int worker);
-void umbra_slice_eye_ray_row(void *ctx, int64_t y, int worker);
+void um_slice_light_ray_row(void *ctx, int64_t j, int worker);
+void um_slice_eye_ray_row(void *ctx, int64_t y, int worker);
 
 /* ---- slice_rows.c: one slice's work ---- */
 /* Pool tasks: the image rows and the light-buffer rows of the current slice. */
-void umbra_slice_eye_rows(void *ctx, int64_t task, int worker);
-void umbra_slice_light_rows(void *ctx, int64_t task, int worker);
+void um_slice_eye_rows(void *ctx, int64_t task, int worker);
+void um_slice_light_rows(void *ctx, int64_t task, int worker);
 /* The forward-scattering blur of the light buffer once it is owed (last:
  * the final slice). */
-int umbra_slice_blur_light(slicer *sl, int last);
+int um_slice_blur_light(slicer *sl, int last);
 
 #endif
