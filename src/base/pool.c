@@ -3,8 +3,8 @@
  * worker takes tasks from the front of its own share (one atomic counter
  * each) and then steals from the others'. The shares fall the same way in
  * every run, so the slicer's rows mostly stay on the core that holds
- * their data from the slice before (one counter for all made rows hop
- * between cores: half-angle frames 12% slower on 2 threads). Each task
+ * their data from the slice before (with one counter for all, rows hop
+ * between cores). Each task
  * writes only its own output, so results never depend on which worker
  * ran what (bit-identical images for any thread count).
  *

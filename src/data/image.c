@@ -128,9 +128,7 @@ static int write_png(const umbra_image *img, FILE *f, const double bg[3], int al
     png_set_sRGB(png, info, PNG_sRGB_INTENT_PERCEPTUAL);
     /* One filter (each row less the one above) and zlib level 4: files
      * about the size of libpng's default (all five filters tried on every
-     * row, level 6), 2.4x faster to write. The demo: 24.3 -> 10.3 ms,
-     * 61.9 -> 62.6 kB; the bonsai CT at 512^2: 16.6 -> 8.8 ms, 47.4 ->
-     * 52.0 kB. */
+     * row, level 6) in less than half the time (docs/perf-log.md). */
     png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_UP);
     png_set_compression_level(png, 4);
     png_write_info(png, info);

@@ -253,7 +253,7 @@ static void *raw_hist_run(void *arg)
 }
 
 /* The histogram of an 8- or 16-bit volume into hist[0 .. bins), on up to
- * one thread per core: B1's volume 7.0 -> ~3.5 ms on two. The threads
+ * one thread per core. The threads
  * take ranges of at least 4 M voxels (8-bit) or 32 M (16-bit, whose
  * histograms are 2 MiB a thread to clear and sum). 0, or -1 without
  * memory. */
@@ -287,8 +287,8 @@ static int raw_hist(const umbra_volume *vol, int64_t n, int bins, int threads, i
     return 0;
 }
 
-/* The other types in two passes, a loop per type (a call per voxel that
- * switched on the type took B1's volume, as floats, 88 ms): the finite
+/* The other types in two passes, a loop per type (not a call per voxel
+ * that switches on the type): the finite
  * voxels' range, sum and count; then their histogram over [base, base +
  * (BINS-1)/scale]. */
 typedef struct { double lo, hi, sum; int64_t finite; } value_range;
@@ -331,8 +331,8 @@ int um_volume_stats_threads(umbra_volume *vol, int threads)
     double base = exact ? (vol->type == UMBRA_INT8 ? -128 : vol->type == UMBRA_INT16 ? -32768 : 0) : 0;
     /* 8- and 16-bit values exactly, a bin per value; the others binned
      * over their range. 8-bit volumes take 256 bins: 65536 of them (four
-     * times, 2 MiB) cost a one-shot render of B1's volume 8 ms of first
-     * touches, in a pass of 9. */
+     * times, 2 MiB) cost a one-shot render more in first touches of the
+     * pages than the pass itself. */
     const int BINS = umbra_type_size(vol->type) == 1 ? 256 : STATS_BINS;
     int64_t *hist = calloc((size_t)BINS, sizeof *hist);
     if (!hist || (exact && raw_hist(vol, n, BINS, threads, hist))) {

@@ -3,8 +3,8 @@
  *
  * GDCM is built with assertions on (Debian's build), and its parsers and
  * codecs abort, or worse, on some malformed files; and loading its
- * libraries builds its dictionaries, ~55 ms at the start of every process
- * that links them. So GDCM lives in a program of its own,
+ * libraries builds its dictionaries at the start of every process that
+ * links them (tens of milliseconds). So GDCM lives in a program of its own,
  * umbra_dicom_reader, which um_read_dicom runs for each series: a crash
  * there becomes an error message here, and only DICOM loads pay for GDCM.
  *

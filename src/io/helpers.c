@@ -266,8 +266,8 @@ static int inflate_zlib(const char *path, const void *in, size_t in_len, void *o
     return umbra_error_set("'%s': the compressed data is corrupt (%s)", path, zs.msg ? zs.msg : "zlib error");
 }
 
-/* libdeflate inflates a whole buffer of known size 2-3x faster than
- * zlib's stream (the bonsai's 16 MiB: see docs/NOTES.md); data it does not
+/* libdeflate inflates a whole buffer of known size several times faster
+ * than zlib's stream (docs/perf-log.md, "Compressed inputs"); data it does not
  * take whole goes to zlib, which says what is wrong with it. */
 int um_io_inflate(const char *path, const void *in, size_t in_len, void *out, size_t out_len)
 {

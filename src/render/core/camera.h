@@ -20,7 +20,7 @@ int um_camera_setup(um_camera *cam, const umbra_render_options *opt,
                        const umbra_volume *vol);
 /* Ray through image point (px,py) (pixel units, y down): world origin and
  * unit direction. Inline with um_box_clip: the ray caster calls both
- * for every pixel (B1 ~2% of its instructions in the calls). */
+ * for every pixel. */
 static inline void um_camera_ray(const um_camera *cam, double px, double py, double org[3], double dir[3])
 {
     double u = (2.0 * px / cam->width - 1.0) * cam->half_w;

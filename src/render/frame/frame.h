@@ -17,8 +17,8 @@ struct um_macrocells;
 struct um_simd;
 
 /* A worker's counters, a cache line each: workers add to them after every
- * task, and counters sharing a line made the slicer's two threads no
- * faster than one on sparse volumes (the line bounced on every task). */
+ * task, and counters sharing a line would bounce it between the cores on
+ * every task. */
 typedef struct {
     _Alignas(64) int64_t rays;
     int64_t samples, light_samples;

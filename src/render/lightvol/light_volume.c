@@ -103,8 +103,7 @@ void um_sweep_row_setup(const um_sweep *sw, int64_t iw, um_sweep_row *r)
 /* One row of nodes (along u) of the current layer. Everything that is the
  * same along the row is worked out once, and the sweep's fields are copied
  * into locals: the compiler must otherwise reload them after every store
- * into the grid (a float store may alias them), which made this loop
- * several times slower. */
+ * into the grid (a float store may alias them). */
 static void sweep_row(void *ctx, int64_t iw, int worker)
 {
     const um_sweep *sw = ctx;

@@ -99,8 +99,7 @@ ALWAYS_INLINE int64_t march_typed(umbra_type type, const um_frame *fr, um_ray *r
         float rgb[3][W];
         for (int ch = 0; ch < 3; ch++) STOREU(rgb[ch], out[ch]);
         /* The next round's points and empty cells before the compositing:
-         * their gather then overlaps its chain of products, not follows it
-         * (the round's first wait, ~6% of B1). */
+         * their gather then overlaps its chain of products, not follows it. */
         const int64_t knext = k + n;
         vec3 pnext = p;
         const int empty_next = knext < kend ? round_points(fr, ray, knext, kend, &pnext) : 0;

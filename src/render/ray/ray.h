@@ -8,8 +8,8 @@
  * [t0 + k dt, t0 + (k+1) dt] and its sample sits at p0 + k dp (index
  * space), except the last, cut segment's. C is composited so far and tr
  * the transmittance, 1 - A: a sample adds tr alpha rgb to C and scales tr
- * by 1 - alpha, a chain of one product per sample where A += (1 - A) alpha
- * had three (a tenth of a B1 frame). */
+ * by 1 - alpha, a dependency chain of one product per sample where
+ * A += (1 - A) alpha has three. */
 typedef struct um_ray {
     float base[3], step[3];  /* p(t) = base + t step, t in world units */
     float p0[3], dp[3];

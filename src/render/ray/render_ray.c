@@ -79,7 +79,7 @@ static int add_sample(um_frame *fr, um_ray *r, const float p[3], float len, int 
 /* The ray of pixel (px, py); ortho_view and range (the pixel's two
  * floats of the range map) are NULL for a perspective camera. An
  * orthographic camera's rays are counted by rows (um_camera_row_hits),
- * and those that meet no non-empty cell are not even clipped (B1 3.6%). */
+ * and those that meet no non-empty cell are not even clipped. */
 static void cast_ray(um_frame *fr, int px, int py, float out[4], int worker, const um_view *ortho_view,
                      const float *range)
 {

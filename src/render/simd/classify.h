@@ -80,9 +80,8 @@ static inline int empty_cells(const um_macrocells *mc, vec3 p, VM live)
  * decrease from lane to lane: a row of the light grid's sweep, whose W
  * lanes span a few cells. Those are read one by one, which costs less
  * than a gather of W bytes, and spread to the lanes: one or two (most
- * rows) by blends, more by a permute of a small table. (A table written
- * lane by lane and then read as a vector waits for its stores to retire:
- * the blends made the sweep ~20% faster.) */
+ * rows) by blends, more by a permute of a small table (a table written
+ * lane by lane and then read as a vector waits for its stores to retire). */
 static inline VI row_cell_bytes(const um_macrocells *mc, int64_t crow, int64_t cstride, VI c, VM live)
 {
     const int bits = M_BITS(live);

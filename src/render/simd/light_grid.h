@@ -46,9 +46,8 @@ ALWAYS_INLINE void light_trilinear(const um_light_grid *g, VI b, const VF f[3], 
 }
 
 /* um_light_grid_lookup at the lanes in `m`, the same arithmetic. Only
- * the visible lanes read: gathering every lane's nodes of a grid four
- * times the volume's bytes made cached light-volume frames slower, not
- * faster. */
+ * the visible lanes read: the grid can be far larger than the caches, and
+ * a gather of lanes that contribute nothing still misses them. */
 ALWAYS_INLINE void light_lookup_v(const um_light_grid *g, vec3 p, VM m, VF T[3])
 {
     const VF q[3] = {MUL(p.x, SPLAT(g->to_grid[0])), MUL(p.y, SPLAT(g->to_grid[1])), MUL(p.z, SPLAT(g->to_grid[2]))};

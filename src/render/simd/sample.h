@@ -230,9 +230,8 @@ static inline int reads_type(umbra_type type)
  * they take as their first argument, and compiled once per type: the
  * dispatchers (BY_TYPE) switch on the volume's type and call them with a
  * constant, so the sampler's stages inline and a chunk's voxel rows stay
- * in registers. Called through a pointer per chunk, the stages passed the
- * rows through memory: B1 took ~1.1x as long, B3 (cached) ~1.05x, B2
- * ~1.04x. */
+ * in registers (called through a pointer per chunk, the stages would pass
+ * the rows through memory). */
 #define RETURN_IT(call) return call
 #define DO_IT(call) do { call; return; } while (0)
 #define BY_TYPE(type, HOW, kernel, ...)                         \

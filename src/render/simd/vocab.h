@@ -126,9 +126,8 @@ static const uint64_t compress_lanes[256] = {
  * returns how many. AVX2 has no compress: the lanes are permuted into
  * place (compress_lanes). Where dst has room for W lanes (`room`), the
  * whole vector is stored, whatever the lanes past the first n hold;
- * else only the first n, by a masked store, which costs ~4x a plain one
- * on Zen 3 (6.1 against 1.6 ns in a microbenchmark). Against a store per
- * lane: B2's AVX2 frame 11% fewer instructions, ~3% faster. */
+ * else only the first n, by a masked store, which costs several plain
+ * ones (docs/perf-log.md, "masked stores"). */
 static inline int compress_store_i(int32_t *dst, int bits, __m256i v, int room)
 {
     const int n = __builtin_popcount((unsigned)bits);

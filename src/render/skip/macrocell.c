@@ -54,8 +54,9 @@ static void fold_row(const umbra_volume *vol, int64_t y, int64_t z, float *lo, f
 
 /* The cells of layer ck, a row of cells (along x) at a time: the 9 x 9
  * rows of voxels they cover folded voxel by voxel, then each cell's 9
- * columns of the fold. Cell by cell, with a loop of 9 voxels innermost,
- * B1's volume took 27 ms. */
+ * columns of the fold: a loop the compiler vectorises, where a cell-by-cell
+ * fold (9 voxels innermost) reads every face twice and does not vectorise
+ * (docs/perf-log.md, "Empty-space skipping"). */
 static void build_slab(void *ctx, int64_t ck, int worker)
 {
     build_job *job = ctx;
@@ -189,8 +190,8 @@ float um_macrocell_margin(const float step[3])
  * non-empty cells as um_macrocell_ray_runs does; with max_runs = 0 it
  * stops at the first non-empty cell and returns 1 with ta[0] = where the
  * segment enters it. The state is in scalars, not arrays indexed by the
- * axis, so that it stays in registers (with arrays every step waited for
- * a store to reach the next load: a third of a B1 frame). */
+ * axis, so that it stays in registers (with arrays, every step waits for
+ * a store to reach the next load). */
 static int walk(const um_macrocells *mc, const float base[3], const float step[3], float t0,
                 float t1, float *ta, float *tb, int max_runs)
 {

@@ -3,7 +3,8 @@
  * non-empty cells (macrocell.h).
  *
  * Walking each ray through the cells to find its first and last non-empty
- * one (um_macrocell_ray_range) was a sixth of a B1 frame. The first
+ * one (um_macrocell_ray_range) costs a walk per ray; the map costs a pass
+ * over the surface cells per frame. The first
  * non-empty cell a ray meets is the one it enters first, the last the one
  * it leaves last, so the stretch is the union over the non-empty cells of
  * where the ray is inside them. Only cells on the surface of the

@@ -89,8 +89,7 @@ static int light_buffer_setup(slicer *sl, int32_t nslices)
      * v down the image): the light an image row reads then lies in a few
      * buffer rows, not across the buffer, and on several threads mostly
      * in rows the same thread updates (the pool's shares fall alike for
-     * both). With the axes fixed to the world, B2 was 11% slower on one
-     * thread and 20% on two. */
+     * both). */
     const double rl = v3_dot(fr->cam.right, l);
     for (int a = 0; a < 3; a++) sl->lu[a] = fr->cam.right[a] - rl * l[a];
     if (v3_normalize(sl->lu) < 0.1) {            /* light (nearly) along the image's rows */
@@ -116,8 +115,7 @@ static int light_buffer_setup(slicer *sl, int32_t nslices)
      * across the volume's projected extent: the light cannot vary faster
      * than the (trilinear) volume it passes, and a small volume in a big
      * image would otherwise pay for light samples that add nothing
-     * (measured on the walnut CT at 512^2: 4x fewer light samples, error
-     * to the shadow-ray reference 2.94 % -> 3.00 %). */
+     * (docs/NOTES.md, "The default light buffer"). */
     int n = fr->opt->light_buffer;
     if (n <= 0) {
         n = sl->img->width > sl->img->height ? sl->img->width : sl->img->height;
@@ -186,8 +184,7 @@ static int light_buffer_setup(slicer *sl, int32_t nslices)
 /* The tasks (ROWS_PER_TASK rows each, of h) from the first to the last
  * with a row that slice k visits: how many, the first in *first. The
  * pool splits a run's tasks evenly between the threads, so the split
- * follows the rows that have work (on two threads B2 3-9% faster than
- * with all of the rows' tasks). */
+ * follows the rows that have work, not the whole image's. */
 static int64_t slice_tasks(const active_rows *ar, int h, int32_t k, int64_t *first)
 {
     int ya = -1, yb = -1;

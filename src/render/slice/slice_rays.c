@@ -184,8 +184,7 @@ typedef struct {
 /* The batch's runs by the vector DDA, where there is one (ray_setup's
  * scalar DDA finds them otherwise): the same runs, W rays at a time.
  * With a range map (ranges), each ray walks only the stretch between its
- * first and last non-empty cell: a B2 frame's rays walked three times
- * that, and a third of them met no such cell at all. */
+ * first and last non-empty cell, and rays that meet none are not walked. */
 static void batch_runs(const slicer *sl, const double dir[3], ray_batch *rb)
 {
     const um_frame *fr = sl->fr;
@@ -238,9 +237,8 @@ static int may_meet(const float *range)
 
 /* Place the records of a row of w rays, ranges as ranges_row gives them:
  * rec[x] gets ray x's record, -1 for those that meet no non-empty cell.
- * Only rays with a record are set up: a frame first touches only those
- * records (B2: 68 K of 262 K eye rays, 124 K of 182 K light rays), where
- * it touched 65 MB of records for all of them. */
+ * Only rays with a record are set up, so a frame touches the records of
+ * the rays that can see something, not of every pixel. */
 static void place_records(atomic_llong *used, const float *ranges, int w, int32_t *rec)
 {
     int32_t n = 0;
@@ -252,8 +250,7 @@ static void place_records(atomic_llong *used, const float *ranges, int w, int32_
 /* The next batch of a row's rays with records, from *x on: their x in
  * xs (rb->n of them, 0 at the row's end), their ranges in the batch (from
  * the row's ranges, or none). The rays passed over meet no non-empty
- * cell: they are not walked or set up at all (B6's half-angle frames
- * spent a fifth of their time on such rays). */
+ * cell: they are not walked or set up at all (sparse volumes have many). */
 static int next_batch(const int32_t *rec, const float *ranges, int w, int *x, ray_batch *rb, int32_t *xs)
 {
     rb->n = 0;
