@@ -107,24 +107,31 @@ endif()
 # instead of 15.
 set_source_files_properties(src/render/skip/macrocell.c PROPERTIES COMPILE_OPTIONS "-ftree-vectorize")
 
-add_executable(umbra_tool tools/umbra.c tools/scene.c tools/view.c)
+# tools/cli: the command line both programs share (options, numbers, scene
+# files, the input, signals); the fuzz targets and tests/bad link it too.
+add_library(umbra_cli STATIC tools/cli/args.c tools/cli/fail.c tools/cli/input.c tools/cli/numbers.c
+            tools/cli/options.c tools/cli/scene.c tools/cli/signals.c tools/cli/usage.c)
+target_include_directories(umbra_cli PUBLIC tools src ${CJSON_INCLUDE_DIR})
+target_link_libraries(umbra_cli PUBLIC umbra ${CJSON_LIBRARY})
+target_compile_definitions(umbra_cli PRIVATE _POSIX_C_SOURCE=200809L)
+
+add_executable(umbra_tool tools/umbra/main.c tools/umbra/render.c tools/umbra/info.c)
 set_target_properties(umbra_tool PROPERTIES OUTPUT_NAME umbra)
-target_link_libraries(umbra_tool PRIVATE umbra ${CJSON_LIBRARY})
+target_link_libraries(umbra_tool PRIVATE umbra_cli umbra)
 add_dependencies(umbra_tool umbra_dicom_reader)   # umbra runs it to read DICOM
-target_include_directories(umbra_tool PRIVATE src ${CJSON_INCLUDE_DIR})
 target_compile_definitions(umbra_tool PRIVATE _POSIX_C_SOURCE=200809L)
-# umbra view (tools/view*.c): with SDL2 (Debian's libsdl2-dev) the interactive
+# umbra view (tools/viewer/): with SDL2 (Debian's libsdl2-dev) the interactive
 # viewer, a program of its own (umbra_viewer: the same command line, see
-# tools/view.h) that umbra view runs; without SDL2 a command that says so.
+# tools/viewer/view.h) that umbra view runs; without SDL2 a command that says so.
 find_package(PkgConfig QUIET)
 if(PKG_CONFIG_FOUND)
   pkg_check_modules(SDL2 QUIET IMPORTED_TARGET sdl2)
 endif()
 if(SDL2_FOUND)
-  add_executable(umbra_viewer tools/umbra.c tools/scene.c tools/view.c tools/view_render.c)
-  target_link_libraries(umbra_viewer PRIVATE umbra ${CJSON_LIBRARY} PkgConfig::SDL2)
-  target_include_directories(umbra_viewer PRIVATE src ${CJSON_INCLUDE_DIR})
-  target_compile_definitions(umbra_viewer PRIVATE _POSIX_C_SOURCE=200809L UMBRA_HAVE_SDL2)
+  add_executable(umbra_viewer tools/viewer/main.c tools/viewer/setup.c tools/viewer/view.c
+                 tools/viewer/script.c tools/viewer/view_render.c)
+  target_link_libraries(umbra_viewer PRIVATE umbra_cli umbra PkgConfig::SDL2)
+  target_compile_definitions(umbra_viewer PRIVATE _POSIX_C_SOURCE=200809L)
   target_compile_definitions(umbra_tool PRIVATE UMBRA_VIEWER_PATH="$<TARGET_FILE:umbra_viewer>")
   add_dependencies(umbra_tool umbra_viewer)
   set(UMBRA_HAVE_SDL2 ON)

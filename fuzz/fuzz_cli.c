@@ -1,8 +1,9 @@
-/* fuzz_cli.c -- the command-line option parser of tools/umbra.c, compiled
- * into this target with -DUMBRA_NO_MAIN (which exposes um_cli_parse and
- * renames the tool's main). The input is the argument list: tokens
- * separated by NUL bytes or newlines (at most 64), after "umbra render". */
+/* fuzz_cli.c -- the command-line option parser of both programs
+ * (tools/cli/options.c, linked as umbra_cli). The input is the argument
+ * list: tokens separated by NUL bytes or newlines (at most 64), after
+ * "umbra render". */
 #include "fuzz_common.h"
+#include "cli/options.h"
 
 #include <fcntl.h>
 #include <stdio.h>
@@ -10,7 +11,15 @@
 #include <string.h>
 #include <unistd.h>
 
-int um_cli_parse(int argc, char **argv, int first);
+/* Parse argv[first..] as the commands do. */
+int fuzz_cli_parse(int argc, char **argv, int first);
+
+int fuzz_cli_parse(int argc, char **argv, int first)
+{
+    um_cli c;
+    um_cli_init(&c);
+    return um_cli_parse(&c, argc, argv, first);
+}
 
 /* The parser reports errors on stderr: hidden unless UMBRA_FUZZ_VERBOSE is
  * set (a crash report is then lost too: rerun the input with it set). */
@@ -59,7 +68,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     }
     argv[argc] = NULL;
     int saved = fuzz_quiet_begin();
-    um_cli_parse(argc, argv, 2);
+    fuzz_cli_parse(argc, argv, 2);
     fuzz_quiet_end(saved);
     free(buf);
     return 0;

@@ -1,10 +1,10 @@
-/* fuzz_scene.c -- scene files (tools/scene.c): the input is a scene's
+/* fuzz_scene.c -- scene files (tools/cli/scene.c): the input is a scene's
  * JSON. It is expanded into command-line tokens, which go through the
- * tool's option parser (um_cli_parse, as in fuzz_cli.c) and are saved
- * as a scene again (scene_save), which is expanded once more. */
+ * programs' option parser (um_cli_parse, as in fuzz_cli.c) and are saved
+ * as a scene again (um_scene_save), which is expanded once more. */
 #define FUZZ_CLI_NO_ENTRY
 #include "fuzz_cli.c"
-#include "scene.h"
+#include "cli/scene.h"
 
 #include <stdio.h>
 
@@ -15,22 +15,22 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     char path[1100], saved_path[1100], err[1024] = "";
     snprintf(path, sizeof path, "%s", p);
     snprintf(saved_path, sizeof saved_path, "%s/saved.json", fuzz_dir());
-    scene_args args = {0};
+    um_scene_args args = {0};
     /* As main does: the program and the command first. */
-    if (scene_args_push(&args, "umbra") || scene_args_push(&args, "render")) abort();
-    if (scene_expand(path, &args, err, sizeof err) == 0) {
+    if (um_scene_args_push(&args, "umbra") || um_scene_args_push(&args, "render")) abort();
+    if (um_scene_expand(path, &args, err, sizeof err) == 0) {
         int q = fuzz_quiet_begin();
-        um_cli_parse(args.argc, args.argv, 2);
+        fuzz_cli_parse(args.argc, args.argv, 2);
         fuzz_quiet_end(q);
         err[0] = '\0';
-        if (scene_save(saved_path, args.argc - 2, args.argv + 2, err, sizeof err) == 0) {
-            scene_args again = {0};
-            scene_expand(saved_path, &again, err, sizeof err);
-            scene_args_free(&again);
+        if (um_scene_save(saved_path, args.argc - 2, args.argv + 2, err, sizeof err) == 0) {
+            um_scene_args again = {0};
+            um_scene_expand(saved_path, &again, err, sizeof err);
+            um_scene_args_free(&again);
         }
     } else if (!err[0]) {
         abort();        /* a failure must say why */
     }
-    scene_args_free(&args);
+    um_scene_args_free(&args);
     return 0;
 }

@@ -25,10 +25,8 @@ function(umbra_fuzz_target target t)
   endif()
   target_sources(${target} PRIVATE ${main} ${UMBRA_FUZZ_DIR}/fuzz_common.c)
   if(t STREQUAL "cli" OR t STREQUAL "scene")
-    # The tool's parser, without its main (see tools/umbra.c).
-    target_sources(${target} PRIVATE ${PROJECT_SOURCE_DIR}/tools/umbra.c ${PROJECT_SOURCE_DIR}/tools/scene.c)
-    target_compile_definitions(${target} PRIVATE UMBRA_NO_MAIN)
-    target_link_libraries(${target} PRIVATE ${CJSON_LIBRARY})
+    # The programs' parser and scene files (tools/cli).
+    target_link_libraries(${target} PRIVATE umbra_cli)
   endif()
   if(t STREQUAL "dicom")
     target_link_libraries(${target} PRIVATE ${GDCM_MSFF_LIBRARY} ${GDCM_DSED_LIBRARY} ${GDCM_COMMON_LIBRARY})
@@ -88,9 +86,9 @@ endif()
 
 # The same corpus in-process (no process per case: the fast form for the
 # sanitizer builds, see .ci/run).
-add_executable(bad_load bad/bad_load.c ${PROJECT_SOURCE_DIR}/tools/scene.c)
-target_link_libraries(bad_load PRIVATE umbra ${CJSON_LIBRARY})
-target_include_directories(bad_load PRIVATE ${PROJECT_SOURCE_DIR}/tools ${PROJECT_SOURCE_DIR}/src ${CJSON_INCLUDE_DIR})
+add_executable(bad_load bad/bad_load.c)
+target_link_libraries(bad_load PRIVATE umbra_cli umbra)
+target_include_directories(bad_load PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_compile_definitions(bad_load PRIVATE _POSIX_C_SOURCE=200809L)
 add_test(NAME bad_load COMMAND sh -c "'${Python3_EXECUTABLE}' '${CMAKE_CURRENT_SOURCE_DIR}/bad/make_bad.py' '${CMAKE_CURRENT_BINARY_DIR}/bad-lib' >/dev/null && '$<TARGET_FILE:bad_load>' '${CMAKE_CURRENT_BINARY_DIR}/bad-lib'")
 set_tests_properties(bad_load PROPERTIES LABELS bad TIMEOUT ${UMBRA_TEST_TIMEOUT})

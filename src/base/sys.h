@@ -15,7 +15,7 @@ void um_swap_bytes(void *data, int64_t n, size_t size);
 int um_host_is_big_endian(void);
 
 /* Where helper program `name` is (the DICOM reader, the viewer: see
- * src/io/dicom_wire.h, tools/view.h): $env if set, else `name` beside the
+ * src/io/dicom_wire.h, tools/viewer/view.h): $env if set, else `name` beside the
  * running program, else `built` (the path the build gave it). */
 void um_find_program(const char *env, const char *name, const char *built, char *out, size_t n);
 

@@ -1,12 +1,12 @@
 /* bad_load.c OUTDIR -- the malformed-file corpus of make_bad.py in-process:
  * every case of OUTDIR/cases.tsv is loaded through the library (volumes
  * with umbra_volume_load, transfer functions with umbra_tf_load, scenes
- * with scene_expand), which must fail with a message that names the file
+ * with um_scene_expand), which must fail with a message that names the file
  * and contains the expected text. The tool-level checks (exit status, one
  * line on stderr, no output left) are make_bad.py --check's; this is the
  * fast form for the sanitizer builds, where a process per case is slow. */
 #include "umbra.h"
-#include "scene.h"
+#include "cli/scene.h"
 #include "base/sys.h"
 
 #include <stdio.h>
@@ -81,9 +81,9 @@ int main(int argc, char **argv)
             /* A missing file is the tool's message (umbra_tf_from_arg). */
             if (strstr(expect, "neither a transfer-function preset")) continue;
         } else if (!strcmp(cmd, "render-scene")) {
-            scene_args a = {0};
-            failed_to_load = scene_expand(file, &a, msg, sizeof msg) != 0;
-            scene_args_free(&a);
+            um_scene_args a = {0};
+            failed_to_load = um_scene_expand(file, &a, msg, sizeof msg) != 0;
+            um_scene_args_free(&a);
         } else {
             continue;
         }

@@ -4,25 +4,10 @@
  * (previews at a reduced size while the user moves, then the full-quality
  * frame). Everything in the window (frame, overlay text in a built-in 5x8
  * font, the transfer-function strip) is drawn into one buffer on the CPU
- * and shown through one streaming texture.
- *
- * Without SDL2 (the umbra program, see view.h; any build without
- * libsdl2-dev) this is a command that says so. */
+ * and shown through one streaming texture. The --script files it replays
+ * are read by script.c. */
 #include "view.h"
-
-#ifndef UMBRA_HAVE_SDL2
-
-#include <stdio.h>
-
-int cmd_view(int argc, char **argv)
-{
-    (void)argc;
-    (void)argv;
-    fputs("umbra view: built without SDL2; install libsdl2-dev and rebuild\n", stderr);
-    return 1;
-}
-
-#else
+#include "script.h"
 
 #define SDL_MAIN_HANDLED
 #include <SDL.h>
@@ -84,133 +69,14 @@ static const unsigned char font5x8[95][5] = {
     {0x00, 0x41, 0x36, 0x08, 0x00}, {0x08, 0x04, 0x08, 0x10, 0x08},
 };
 
-/* ---------------------------------------------------------------- script */
-
-typedef enum { S_WAIT, S_DRAG, S_PAN, S_LIGHT, S_WHEEL, S_KEY, S_REFINE, S_SHOT, S_MARK, S_QUIT } script_op;
-
-typedef struct {
-    script_op op;
-    double a[6];
-    char *s;
-    int line;
-} script_cmd;
-
-typedef struct {
-    const char *file;
-    script_cmd *cmd;
-    int n;
-    int pc, sub;                /* the command running and its step */
-    double next;                /* seconds: when it continues */
-    double deadline;            /* refine's timeout */
-    int started;                /* the first frame has been shown */
-    int failed;
-} script;
-
-static int script_load(script *sc, const char *path)
-{
-    FILE *f = fopen(path, "r");
-    if (!f) {
-        fprintf(stderr, "umbra view: cannot read the script '%s': %s\n", path, strerror(errno));
-        return 1;
-    }
-    sc->file = path;
-    char line[1024];
-    int lineno = 0, cap = 0;
-    while (fgets(line, sizeof line, f)) {
-        lineno++;
-        if (!strchr(line, '\n') && !feof(f)) {    /* never read the rest as a line of its own */
-            fprintf(stderr, "umbra view: %s:%d: the line is longer than %d characters\n", path, lineno,
-                    (int)sizeof line - 2);
-            fclose(f);
-            return 1;
-        }
-        char *tok[8], *save = NULL;
-        int nt = 0;
-        char *hash = strchr(line, '#');
-        if (hash) *hash = '\0';
-        for (char *t = strtok_r(line, " \t\r\n", &save); t && nt < 8; t = strtok_r(NULL, " \t\r\n", &save))
-            tok[nt++] = t;
-        if (nt == 0) continue;
-        script_cmd c;
-        memset(&c, 0, sizeof c);
-        c.line = lineno;
-        int want_min = 0, want_max = 0, numbers = 1;
-        const char *w = tok[0];
-        if (!strcmp(w, "wait")) { c.op = S_WAIT; want_min = want_max = 1; }
-        else if (!strcmp(w, "drag")) { c.op = S_DRAG; want_min = 5; want_max = 6; }
-        else if (!strcmp(w, "pan")) { c.op = S_PAN; want_min = 5; want_max = 6; }
-        else if (!strcmp(w, "light")) { c.op = S_LIGHT; want_min = 5; want_max = 6; }
-        else if (!strcmp(w, "wheel")) { c.op = S_WHEEL; want_min = want_max = 1; }
-        else if (!strcmp(w, "key")) { c.op = S_KEY; want_min = want_max = 1; numbers = 0; }
-        else if (!strcmp(w, "refine")) { c.op = S_REFINE; want_min = 0; want_max = 1; }
-        else if (!strcmp(w, "screenshot")) { c.op = S_SHOT; want_min = want_max = 1; numbers = 0; }
-        else if (!strcmp(w, "mark")) { c.op = S_MARK; want_min = want_max = 1; numbers = 0; }
-        else if (!strcmp(w, "quit")) { c.op = S_QUIT; }
-        else {
-            fprintf(stderr, "umbra view: %s:%d: unknown command '%s' (wait, drag, pan, light, wheel, key, "
-                    "refine, screenshot, mark, quit)\n", path, lineno, w);
-            fclose(f);
-            return 1;
-        }
-        if (nt - 1 < want_min || nt - 1 > want_max) {
-            fprintf(stderr, "umbra view: %s:%d: '%s' takes %d%s argument%s\n", path, lineno, w, want_min,
-                    want_max > want_min ? " or more" : "", want_max == 1 ? "" : "s");
-            fclose(f);
-            return 1;
-        }
-        c.a[5] = 16;                       /* drag: ms per step */
-        if (c.op == S_REFINE) c.a[0] = 30000;
-        for (int i = 1; i < nt; i++) {
-            if (!numbers) { c.s = strdup(tok[i]); continue; }
-            /* Pixels, steps and wheel clicks become ints, milliseconds a
-             * deadline: each within a range those hold exactly. */
-            int motion = c.op == S_DRAG || c.op == S_PAN || c.op == S_LIGHT;
-            double lo = c.op == S_WHEEL ? -1e6 : motion && i == 5 ? 1 : 0;
-            double hi = c.op == S_WAIT || c.op == S_REFINE ? 1e9 : 1e6;
-            char *end;
-            errno = 0;
-            double v = strtod(tok[i], &end);
-            if (end == tok[i] || *end || errno == ERANGE || !isfinite(v) || v < lo || v > hi ||
-                (motion && i == 5 && v != floor(v))) {
-                fprintf(stderr, "umbra view: %s:%d: '%s' is not a valid number here (%s from %g to %g)\n",
-                        path, lineno, tok[i], motion && i == 5 ? "a whole number" : "a number", lo, hi);
-                fclose(f);
-                return 1;
-            }
-            c.a[i - 1] = v;
-        }
-        if (c.op == S_KEY && SDL_GetKeyFromName(c.s) == SDLK_UNKNOWN) {
-            fprintf(stderr, "umbra view: %s:%d: unknown key '%s'\n", path, lineno, c.s);
-            free(c.s);
-            fclose(f);
-            return 1;
-        }
-        if (sc->n == cap) {
-            cap = cap ? 2 * cap : 16;
-            script_cmd *m = realloc(sc->cmd, (size_t)cap * sizeof *m);
-            if (!m) { fclose(f); fputs("umbra view: out of memory\n", stderr); return 1; }
-            sc->cmd = m;
-        }
-        sc->cmd[sc->n++] = c;
-    }
-    fclose(f);
-    return 0;
-}
-
-static void script_free(script *sc)
-{
-    for (int i = 0; i < sc->n; i++) free(sc->cmd[i].s);
-    free(sc->cmd);
-}
-
 /* ---------------------------------------------------------------- viewer */
 
 typedef enum { DRAG_NONE, DRAG_ORBIT, DRAG_PAN, DRAG_LIGHT, DRAG_TF } drag_kind;
 
 typedef struct {
-    view_args *va;
+    um_viewer_args *va;
     const umbra_volume *vol;
-    view_renderer *vr;
+    um_viewer_renderer *vr;
     int W, H, win_w, win_h;        /* image area; window */
 
     umbra_render_options ro, ro0;  /* the view now; as it started (for r) */
@@ -224,7 +90,7 @@ typedef struct {
     double last_input;
     int moving;                    /* the newest request is interactive */
 
-    view_frame *shown;
+    um_viewer_frame *shown;
     int help, dirty;
     char message[512];
     double message_until;
@@ -241,7 +107,7 @@ typedef struct {
     SDL_Renderer *ren;
     SDL_Texture *tex;
     Uint32 wake_event;
-    script sc;
+    um_viewer_script sc;
     int have_script;
 } viewer;
 
@@ -325,7 +191,7 @@ static void light_thaw(umbra_render_options *o)
 
 static void request(viewer *v, int interactive)
 {
-    v->gen = view_renderer_submit(v->vr, &v->ro, v->tf, interactive);
+    v->gen = um_viewer_renderer_submit(v->vr, &v->ro, v->tf, interactive);
     v->last_input = now_s();
     v->moving = interactive;
     if (v->drag == DRAG_LIGHT || v->drag == DRAG_TF) v->dirty = 1;     /* the overlay shows them */
@@ -416,7 +282,7 @@ static void text_box(viewer *v, int x, int y, const char *const *lines, int n, u
 /* The frame, scaled bilinearly to the image area. */
 static void draw_frame(viewer *v)
 {
-    const view_frame *f = v->shown;
+    const um_viewer_frame *f = v->shown;
     if (!f) {
         uint32_t bg = 0xFF000000u;
         for (int k = 0; k < 3; k++)
@@ -538,10 +404,10 @@ static const char *const help_lines[] = {
 
 static void frame_desc(const viewer *v, char *buf, size_t n)
 {
-    const view_frame *f = v->shown;
+    const um_viewer_frame *f = v->shown;
     if (!f) { snprintf(buf, n, "rendering..."); return; }
     snprintf(buf, n, "%dx%d step %g%s | %.0f ms", f->width, f->height, f->step,
-             f->level == VIEW_LEVEL_FULL ? "" : f->level == VIEW_LEVEL_HALF ? " (half)" : " (preview)",
+             f->level == UM_VIEWER_LEVEL_FULL ? "" : f->level == UM_VIEWER_LEVEL_HALF ? " (half)" : " (preview)",
              f->render_ms);
 }
 
@@ -773,7 +639,7 @@ static void screenshot(viewer *v, const char *path_given)
     sbuf ann = {0};
     sb_add(&ann, "umbra view: saved %s\numbra view: the same image: %s", out, cmd ? cmd : "(out of memory)");
     free(cmd);
-    if (ann.oom || view_renderer_screenshot(v->vr, out, ann.s)) {
+    if (ann.oom || um_viewer_renderer_screenshot(v->vr, out, ann.s)) {
         fprintf(stderr, "umbra view: cannot save %s: out of memory\n", out);
         if (!path_given) remove(out);
     } else {
@@ -975,7 +841,7 @@ static void on_release(viewer *v)
     v->drag = DRAG_NONE;
     v->dirty = 1;
     if (v->moving) {
-        view_renderer_settle(v->vr);
+        um_viewer_renderer_settle(v->vr);
         v->moving = 0;
     }
 }
@@ -1003,14 +869,14 @@ static void handle(viewer *v, const SDL_Event *e)
 }
 
 /* A frame from the workers: shown if it is newer than what is shown. */
-static void accept_frame(viewer *v, view_frame *f)
+static void accept_frame(viewer *v, um_viewer_frame *f)
 {
-    const view_frame *s = v->shown;
+    const um_viewer_frame *s = v->shown;
     if (s && (f->gen < s->gen || (f->gen == s->gen && f->level < s->level))) {
-        view_frame_free(f);
+        um_viewer_frame_free(f);
         return;
     }
-    view_frame_free(v->shown);
+    um_viewer_frame_free(v->shown);
     v->shown = f;
     v->dirty = 1;
     v->frames++;
@@ -1032,7 +898,7 @@ static void drain_messages(viewer *v)
 {
     int failed;
     char *path, *m;
-    while ((m = view_renderer_message(v->vr, &failed, &path))) {
+    while ((m = um_viewer_renderer_message(v->vr, &failed, &path))) {
         if (path) v->pending_shots--;
         if (failed) {
             fprintf(stderr, "umbra view: %s\n", m);
@@ -1088,22 +954,22 @@ static void push_motion(viewer *v, int x, int y, int button)
 /* Run the script as far as it can go now (it never blocks the loop). */
 static void script_tick(viewer *v, double t)
 {
-    script *sc = &v->sc;
+    um_viewer_script *sc = &v->sc;
     if (!sc->started) {
         if (!v->shown) return;
         sc->started = 1;
         sc->next = t;
     }
     while (sc->pc < sc->n && t >= sc->next && !v->quitting) {
-        script_cmd *c = &sc->cmd[sc->pc];
+        um_viewer_script_cmd *c = &sc->cmd[sc->pc];
         switch (c->op) {
-        case S_WAIT:
+        case UM_SCRIPT_WAIT:
             if (sc->sub == 0) { sc->sub = 1; sc->next = t + c->a[0] / 1e3; continue; }
             break;
-        case S_DRAG: case S_PAN: case S_LIGHT: {
-            int button = c->op == S_PAN ? SDL_BUTTON_RIGHT : SDL_BUTTON_LEFT, steps = (int)c->a[4];
+        case UM_SCRIPT_DRAG: case UM_SCRIPT_PAN: case UM_SCRIPT_LIGHT: {
+            int button = c->op == UM_SCRIPT_PAN ? SDL_BUTTON_RIGHT : SDL_BUTTON_LEFT, steps = (int)c->a[4];
             if (sc->sub == 0) {
-                v->shift_script = c->op == S_LIGHT;
+                v->shift_script = c->op == UM_SCRIPT_LIGHT;
                 push_button(v, 1, button, (int)c->a[0], (int)c->a[1]);
             } else {
                 double u = (double)sc->sub / steps;
@@ -1114,7 +980,7 @@ static void script_tick(viewer *v, double t)
             push_button(v, 0, button, (int)c->a[2], (int)c->a[3]);
             break;
         }
-        case S_WHEEL: {
+        case UM_SCRIPT_WHEEL: {
             SDL_Event e;
             memset(&e, 0, sizeof e);
             e.type = SDL_MOUSEWHEEL;
@@ -1124,7 +990,7 @@ static void script_tick(viewer *v, double t)
             SDL_PushEvent(&e);
             break;
         }
-        case S_KEY: {
+        case UM_SCRIPT_KEY: {
             SDL_Event e;
             memset(&e, 0, sizeof e);
             e.type = SDL_KEYDOWN;
@@ -1135,9 +1001,9 @@ static void script_tick(viewer *v, double t)
             SDL_PushEvent(&e);
             break;
         }
-        case S_REFINE:
+        case UM_SCRIPT_REFINE:
             if (sc->sub == 0) { sc->sub = 1; sc->deadline = t + c->a[0] / 1e3; }
-            if (!(v->shown && v->shown->gen == v->gen && v->shown->level == VIEW_LEVEL_FULL && !v->moving &&
+            if (!(v->shown && v->shown->gen == v->gen && v->shown->level == UM_VIEWER_LEVEL_FULL && !v->moving &&
                   v->drag == DRAG_NONE)) {
                 if (t < sc->deadline) return;
                 fprintf(stderr, "umbra view: %s:%d: no full-resolution frame within %g ms\n", sc->file, c->line,
@@ -1145,7 +1011,7 @@ static void script_tick(viewer *v, double t)
                 sc->failed = 1;
             }
             break;
-        case S_SHOT:
+        case UM_SCRIPT_SHOT:
             if (sc->sub == 0) {
                 sc->sub = 1;
                 free(v->shot_wait);
@@ -1155,7 +1021,7 @@ static void script_tick(viewer *v, double t)
             }
             if (v->shot_wait) return;
             break;
-        case S_MARK:
+        case UM_SCRIPT_MARK:
             /* A label in the frame log (for benchmarks). */
             if (v->frame_log) {
                 printf("{\"mark\":\"");
@@ -1165,7 +1031,7 @@ static void script_tick(viewer *v, double t)
                 fflush(stdout);
             }
             break;
-        case S_QUIT: {
+        case UM_SCRIPT_QUIT: {
             /* Through the queue, after the events pushed before it. */
             SDL_Event e;
             memset(&e, 0, sizeof e);
@@ -1176,13 +1042,13 @@ static void script_tick(viewer *v, double t)
         }
         sc->pc++;
         sc->sub = 0;
-        if (c->op == S_DRAG || c->op == S_PAN || c->op == S_LIGHT) {
+        if (c->op == UM_SCRIPT_DRAG || c->op == UM_SCRIPT_PAN || c->op == UM_SCRIPT_LIGHT) {
             sc->next = t + c->a[5] / 1e3;
             return;
         }
         /* Let the loop handle a pushed event before the next command (a
          * refine after a key must see the request the key makes). */
-        if (c->op == S_KEY || c->op == S_WHEEL) return;
+        if (c->op == UM_SCRIPT_KEY || c->op == UM_SCRIPT_WHEEL) return;
     }
 }
 
@@ -1217,10 +1083,10 @@ static int take_view_options(int *argc, char **argv, const char **script_path, i
     return 0;
 }
 
-int cmd_view(int argc, char **argv)
+int um_viewer_main(int argc, char **argv)
 {
     viewer V, *v = &V;
-    view_args va;
+    um_viewer_args va;
     memset(v, 0, sizeof *v);
     memset(&va, 0, sizeof va);
     const char *script_path = NULL;
@@ -1232,10 +1098,10 @@ int cmd_view(int argc, char **argv)
     umbra_volume *vol = NULL;
     if (take_view_options(&argc, args, &script_path, &v->frame_log)) goto out;
     if (script_path) {
-        if (script_load(&v->sc, script_path)) goto out;
+        if (um_viewer_script_load(&v->sc, script_path)) goto out;
         v->have_script = 1;
     }
-    if (cli_view_setup(argc, args, &va, &vol)) goto out;
+    if (um_viewer_setup(argc, args, &va, &vol)) goto out;
     v->va = &va;
     v->vol = vol;
     v->tf = umbra_tf_from_arg(va.tf, vol);
@@ -1296,7 +1162,7 @@ int cmd_view(int argc, char **argv)
                 v->fb ? SDL_GetError() : "out of memory");
         goto quit_sdl;
     }
-    v->vr = view_renderer_start(vol, va.background, va.alpha, &va.debug, wake, v);
+    v->vr = um_viewer_renderer_start(vol, va.background, va.alpha, &va.debug, wake, v);
     if (!v->vr) { fputs("umbra view: cannot start the render threads\n", stderr); goto quit_sdl; }
 
     v->t0 = now_s();
@@ -1313,11 +1179,11 @@ int cmd_view(int argc, char **argv)
         while (SDL_PollEvent(&e)) { handle(v, &e); any = 1; }
         if (!any && !v->dirty) SDL_Delay(4);
         double t = now_s();
-        view_frame *f;
-        while ((f = view_renderer_take(v->vr))) accept_frame(v, f);
+        um_viewer_frame *f;
+        while ((f = um_viewer_renderer_take(v->vr))) accept_frame(v, f);
         drain_messages(v);
         if (v->moving && t - v->last_input > (v->drag != DRAG_NONE ? SETTLE_HELD_S : SETTLE_S)) {
-            view_renderer_settle(v->vr);
+            um_viewer_renderer_settle(v->vr);
             v->moving = 0;
         }
         if (v->have_script) script_tick(v, t);
@@ -1336,17 +1202,15 @@ quit_sdl:
     if (v->tex) SDL_DestroyTexture(v->tex);
     if (v->ren) SDL_DestroyRenderer(v->ren);
     if (v->win) SDL_DestroyWindow(v->win);
-    view_renderer_stop(v->vr);
+    um_viewer_renderer_stop(v->vr);
     SDL_Quit();
 out:
-    view_frame_free(v->shown);
+    um_viewer_frame_free(v->shown);
     free(v->fb);
     free(v->shot_wait);
     umbra_tf_free(v->tf);
     umbra_volume_free(vol);
-    if (v->have_script) script_free(&v->sc);
+    if (v->have_script) um_viewer_script_free(&v->sc);
     free(args);
     return status;
 }
-
-#endif /* UMBRA_HAVE_SDL2 */

@@ -21,48 +21,48 @@
 
 #include <stdint.h>
 
-enum { VIEW_LEVEL_PREVIEW = 0, VIEW_LEVEL_HALF = 1, VIEW_LEVEL_FULL = 2 };
+enum { UM_VIEWER_LEVEL_PREVIEW = 0, UM_VIEWER_LEVEL_HALF = 1, UM_VIEWER_LEVEL_FULL = 2 };
 
-typedef struct view_frame {
+typedef struct um_viewer_frame {
     int width, height;          /* pixels of this frame */
-    int level;                  /* VIEW_LEVEL_* */
+    int level;                  /* UM_VIEWER_LEVEL_* */
     unsigned long gen;          /* the request it shows */
     double step;                /* the step it was rendered with */
     double render_ms;           /* umbra_render's wall time */
     int light_cached;           /* lightvolume: the light grid was reused */
     umbra_render_options ro;    /* the request's (full-quality) options */
     uint32_t *argb;             /* 0xAARRGGBB, over the background, sRGB as the PNG */
-} view_frame;
+} um_viewer_frame;
 
-typedef struct view_renderer view_renderer;
+typedef struct um_viewer_renderer um_viewer_renderer;
 
 /* Start the workers on vol (which must outlive them). background and alpha
  * are for the screenshots (and the background of the frames). */
-view_renderer *view_renderer_start(const umbra_volume *vol, const double background[3], int alpha,
+um_viewer_renderer *um_viewer_renderer_start(const umbra_volume *vol, const double background[3], int alpha,
                                    const umbra_debug_options *debug,
                                    void (*wake)(void *user), void *wake_user);
 /* Stop the workers (each finishes the frame it is rendering) and free. */
-void view_renderer_stop(view_renderer *vr);
+void um_viewer_renderer_stop(um_viewer_renderer *vr);
 
 /* A new request (ro and tf are copied); returns its generation.
  * interactive: the user is still moving, so only previews are rendered
- * until view_renderer_settle(). */
-unsigned long view_renderer_submit(view_renderer *vr, const umbra_render_options *ro,
+ * until um_viewer_renderer_settle(). */
+unsigned long um_viewer_renderer_submit(um_viewer_renderer *vr, const umbra_render_options *ro,
                                    const umbra_tf *tf, int interactive);
 /* The user stopped: refine the newest request. */
-void view_renderer_settle(view_renderer *vr);
+void um_viewer_renderer_settle(um_viewer_renderer *vr);
 
 /* The best frame finished since the last call (newest request, highest
  * level), or NULL. The caller owns it. */
-view_frame *view_renderer_take(view_renderer *vr);
-void view_frame_free(view_frame *f);
+um_viewer_frame *um_viewer_renderer_take(um_viewer_renderer *vr);
+void um_viewer_frame_free(um_viewer_frame *f);
 
 /* Write the full-quality render of the newest request to path (PNG or
  * PFM) in the background; announce is printed on success. The outcome
- * arrives through view_renderer_message(). */
-int view_renderer_screenshot(view_renderer *vr, const char *path, const char *announce);
+ * arrives through um_viewer_renderer_message(). */
+int um_viewer_renderer_screenshot(um_viewer_renderer *vr, const char *path, const char *announce);
 /* The next message from the workers, or NULL; *failed says whether it is
  * an error, *path which screenshot it is about. The caller frees both. */
-char *view_renderer_message(view_renderer *vr, int *failed, char **path);
+char *um_viewer_renderer_message(um_viewer_renderer *vr, int *failed, char **path);
 
 #endif

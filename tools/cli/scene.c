@@ -29,12 +29,12 @@ static int in_list(const char *const *list, const char *s)
     return 0;
 }
 
-int scene_option_is_flag(const char *opt)
+int um_scene_option_is_flag(const char *opt)
 {
     return opt[0] == '-' && opt[1] == '-' && in_list(flags, opt + 2);
 }
 
-int scene_args_push(scene_args *a, const char *s)
+int um_scene_args_push(um_scene_args *a, const char *s)
 {
     if (a->argc == a->cap) {
         int cap = a->cap ? 2 * a->cap : 32;
@@ -48,7 +48,7 @@ int scene_args_push(scene_args *a, const char *s)
     return 0;
 }
 
-void scene_args_free(scene_args *a)
+void um_scene_args_free(um_scene_args *a)
 {
     for (int i = 0; i < a->argc; i++) free(a->argv[i]);
     free(a->argv);
@@ -114,7 +114,7 @@ static char *value_token(const char *key, const cJSON *v, int *bad)
     return b.s;
 }
 
-int scene_expand(const char *path, scene_args *out, char *err, size_t errlen)
+int um_scene_expand(const char *path, um_scene_args *out, char *err, size_t errlen)
 {
     FILE *f = fopen(path, "rb");
     if (!f) { snprintf(err, errlen, "cannot open scene '%s': %s", path, strerror(errno)); return -1; }
@@ -162,7 +162,7 @@ int scene_expand(const char *path, scene_args *out, char *err, size_t errlen)
             if (!cJSON_IsBool(item)) {
                 snprintf(err, errlen, "scene '%s': \"%s\" must be true or false", path, key);
                 rc = -1;
-            } else if (cJSON_IsTrue(item) && scene_args_push(out, opt)) {
+            } else if (cJSON_IsTrue(item) && um_scene_args_push(out, opt)) {
                 rc = -1;
             }
             free(opt);
@@ -182,8 +182,8 @@ int scene_expand(const char *path, scene_args *out, char *err, size_t errlen)
                       (!strcmp(key, "tf") && (strchr(tok, '/') || strchr(tok, '.')));
         char *value = is_path ? resolve(dir, tok) : strdup(tok);
         if (value) {
-            if (!strcmp(key, "input")) rc = scene_args_push(out, value);
-            else if (scene_args_push(out, opt) || scene_args_push(out, value)) rc = -1;
+            if (!strcmp(key, "input")) rc = um_scene_args_push(out, value);
+            else if (um_scene_args_push(out, opt) || um_scene_args_push(out, value)) rc = -1;
         } else {
             rc = -1;
         }
@@ -240,7 +240,7 @@ static cJSON *token_json(const char *key, const char *v)
     return cJSON_CreateString(v);
 }
 
-int scene_save(const char *path, int argc, char **argv, char *err, size_t errlen)
+int um_scene_save(const char *path, int argc, char **argv, char *err, size_t errlen)
 {
     cJSON *root = cJSON_CreateObject();
     for (int i = 0; i < argc; i++) {
@@ -253,7 +253,7 @@ int scene_save(const char *path, int argc, char **argv, char *err, size_t errlen
         }
         const char *key = !strcmp(a, "-o") ? "output" : a + 2;
         cJSON_DeleteItemFromObjectCaseSensitive(root, key);    /* the last one wins, as on the command line */
-        if (scene_option_is_flag(a)) { cJSON_AddItemToObject(root, key, cJSON_CreateTrue()); continue; }
+        if (um_scene_option_is_flag(a)) { cJSON_AddItemToObject(root, key, cJSON_CreateTrue()); continue; }
         if (i + 1 >= argc) break;
         const char *v = argv[++i];
         int is_path = !strcmp(key, "output") || (!strcmp(key, "tf") && (strchr(v, '/') || strchr(v, '.')));

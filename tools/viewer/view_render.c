@@ -22,7 +22,7 @@ typedef struct msg {
     struct msg *next;
 } msg;
 
-struct view_renderer {
+struct um_viewer_renderer {
     const umbra_volume *vol;
     double background[3];
     int alpha;
@@ -47,7 +47,7 @@ struct view_renderer {
     double last_full_ms;            /* the last full render's time (0: none yet) */
     int rung;                       /* preview quality (preview worker only) */
 
-    view_frame *ready;
+    um_viewer_frame *ready;
     shot *shots;
     msg *msgs;
 
@@ -80,7 +80,7 @@ static double now_ms(void)
 }
 
 /* Wait for a change, or until the hold is over if one is on. */
-static void wait_change(view_renderer *vr, int held)
+static void wait_change(um_viewer_renderer *vr, int held)
 {
     if (!held) { pthread_cond_wait(&vr->cv, &vr->mu); return; }
     double until = vr->hold_until;
@@ -102,7 +102,7 @@ static umbra_tf *tf_copy(const umbra_tf *t)
     return c;
 }
 
-void view_frame_free(view_frame *f)
+void um_viewer_frame_free(um_viewer_frame *f)
 {
     if (!f) return;
     free(f->argb);
@@ -118,9 +118,9 @@ static float srgb_encode(float v)
     return v <= 0.0031308f ? 12.92f * v : 1.055f * powf(v, 1.f / 2.4f) - 0.055f;
 }
 
-static view_frame *make_frame(const umbra_image *img, const double bg[3])
+static um_viewer_frame *make_frame(const umbra_image *img, const double bg[3])
 {
-    view_frame *f = calloc(1, sizeof *f);
+    um_viewer_frame *f = calloc(1, sizeof *f);
     size_t n = (size_t)img->width * img->height;
     if (!f || !(f->argb = malloc(n * sizeof *f->argb))) { free(f); return NULL; }
     f->width = img->width;
@@ -138,26 +138,26 @@ static view_frame *make_frame(const umbra_image *img, const double bg[3])
 
 /* Keep the better of the ready frame and f: a newer request, or the same
  * at a higher level. */
-static void publish(view_renderer *vr, view_frame *f)
+static void publish(um_viewer_renderer *vr, um_viewer_frame *f)
 {
     pthread_mutex_lock(&vr->mu);
-    view_frame *r = vr->ready;
+    um_viewer_frame *r = vr->ready;
     if (!r || f->gen > r->gen || (f->gen == r->gen && f->level >= r->level)) {
-        view_frame_free(r);
+        um_viewer_frame_free(r);
         vr->ready = f;
         f = NULL;
     }
     pthread_mutex_unlock(&vr->mu);
-    view_frame_free(f);
+    um_viewer_frame_free(f);
     vr->wake(vr->wake_user);
 }
 
 /* Publish img as a frame of the given level, with what it was rendered
  * from (ro, without its progress hook); nothing if memory is short. */
-static void publish_image(view_renderer *vr, const umbra_image *img, int level, unsigned long gen, double step,
+static void publish_image(um_viewer_renderer *vr, const umbra_image *img, int level, unsigned long gen, double step,
                           double ms, int light_cached, const umbra_render_options *ro)
 {
-    view_frame *f = make_frame(img, vr->background);
+    um_viewer_frame *f = make_frame(img, vr->background);
     if (!f) return;
     f->level = level;
     f->gen = gen;
@@ -170,7 +170,7 @@ static void publish_image(view_renderer *vr, const umbra_image *img, int level, 
     publish(vr, f);
 }
 
-static void post(view_renderer *vr, const char *text, const char *path, int failed)
+static void post(um_viewer_renderer *vr, const char *text, const char *path, int failed)
 {
     msg *m = calloc(1, sizeof *m);
     if (!m) return;
@@ -187,7 +187,7 @@ static void post(view_renderer *vr, const char *text, const char *path, int fail
 
 /* Render ro through tf into *img (reallocated to ro's size); the wall
  * time in *ms. Errors are posted, each different one once. */
-static int render(view_renderer *vr, umbra_renderer *r, umbra_image **img, const umbra_render_options *ro,
+static int render(um_viewer_renderer *vr, umbra_renderer *r, umbra_image **img, const umbra_render_options *ro,
                   const umbra_tf *tf, umbra_stats *st, double *ms, char *last_error, size_t errlen)
 {
     if (!*img || (*img)->width != ro->width || (*img)->height != ro->height) {
@@ -235,7 +235,7 @@ static void preview_options(umbra_render_options *o, const umbra_render_options 
 
 static void *preview_main(void *arg)
 {
-    view_renderer *vr = arg;
+    um_viewer_renderer *vr = arg;
     umbra_renderer *r = umbra_renderer_new();
     if (r) umbra_renderer_set_debug(r, &vr->debug);
     umbra_image *img = NULL;
@@ -245,10 +245,10 @@ static void *preview_main(void *arg)
         int level = -1;
         while (!vr->quit) {
             int held = 0;
-            if (vr->gen && vr->preview_gen != vr->gen) { level = VIEW_LEVEL_PREVIEW; break; }
+            if (vr->gen && vr->preview_gen != vr->gen) { level = UM_VIEWER_LEVEL_PREVIEW; break; }
             if (vr->gen && !vr->interactive && vr->half_gen != vr->gen &&
                 !(vr->last_full_ms > 0 && vr->last_full_ms < HALF_WORTH_MS) && vr->rung < LADDER_TOP) {
-                if (now_ms() >= vr->hold_until) { level = VIEW_LEVEL_HALF; break; }
+                if (now_ms() >= vr->hold_until) { level = UM_VIEWER_LEVEL_HALF; break; }
                 held = 1;
             }
             wait_change(vr, held);
@@ -257,11 +257,11 @@ static void *preview_main(void *arg)
         unsigned long gen = vr->gen;
         int interactive = vr->interactive;
         umbra_render_options o, req = vr->ro;
-        int div = level == VIEW_LEVEL_HALF ? 2 : ladder[vr->rung].div;
-        double step = level == VIEW_LEVEL_HALF ? 1.0 : ladder[vr->rung].step;
+        int div = level == UM_VIEWER_LEVEL_HALF ? 2 : ladder[vr->rung].div;
+        double step = level == UM_VIEWER_LEVEL_HALF ? 1.0 : ladder[vr->rung].step;
         preview_options(&o, &vr->ro, div, step);
         umbra_tf *tf = tf_copy(vr->tf);
-        if (level == VIEW_LEVEL_PREVIEW) vr->preview_gen = gen;
+        if (level == UM_VIEWER_LEVEL_PREVIEW) vr->preview_gen = gen;
         else vr->half_gen = gen;
         vr->preview_busy = 1;
         pthread_mutex_unlock(&vr->mu);
@@ -273,7 +273,7 @@ static void *preview_main(void *arg)
 
         pthread_mutex_lock(&vr->mu);
         vr->preview_busy = 0;
-        if (rc == 0 && level == VIEW_LEVEL_PREVIEW && interactive) {
+        if (rc == 0 && level == UM_VIEWER_LEVEL_PREVIEW && interactive) {
             if (ms > PREVIEW_SLOW_MS && vr->rung > 0) vr->rung--;
             else if (ms < PREVIEW_FAST_MS && vr->rung < LADDER_TOP) vr->rung++;
         }
@@ -295,7 +295,7 @@ static void *preview_main(void *arg)
  * between slices/layers from the rendering thread). */
 static void pause_for_preview(void *user, const char *phase, double fraction)
 {
-    view_renderer *vr = user;
+    um_viewer_renderer *vr = user;
     (void)phase;
     (void)fraction;
     pthread_mutex_lock(&vr->mu);
@@ -305,7 +305,7 @@ static void pause_for_preview(void *user, const char *phase, double fraction)
 
 static void *refine_main(void *arg)
 {
-    view_renderer *vr = arg;
+    um_viewer_renderer *vr = arg;
     umbra_renderer *r = umbra_renderer_new();
     if (r) umbra_renderer_set_debug(r, &vr->debug);
     umbra_image *img = NULL;        /* the last full render ... */
@@ -350,7 +350,7 @@ static void *refine_main(void *arg)
                 pthread_mutex_lock(&vr->mu);
                 vr->last_full_ms = ms;
                 pthread_mutex_unlock(&vr->mu);
-                publish_image(vr, img, VIEW_LEVEL_FULL, gen, o.step, ms, st.light_cached, &o);
+                publish_image(vr, img, UM_VIEWER_LEVEL_FULL, gen, o.step, ms, st.light_cached, &o);
             }
         }
         if (s) {
@@ -372,10 +372,10 @@ static void *refine_main(void *arg)
     return NULL;
 }
 
-view_renderer *view_renderer_start(const umbra_volume *vol, const double background[3], int alpha,
+um_viewer_renderer *um_viewer_renderer_start(const umbra_volume *vol, const double background[3], int alpha,
                                    const umbra_debug_options *debug, void (*wake)(void *user), void *wake_user)
 {
-    view_renderer *vr = calloc(1, sizeof *vr);
+    um_viewer_renderer *vr = calloc(1, sizeof *vr);
     if (!vr) return NULL;
     vr->vol = vol;
     vr->debug = *debug;
@@ -393,13 +393,13 @@ view_renderer *view_renderer_start(const umbra_volume *vol, const double backgro
     vr->have_preview = pthread_create(&vr->preview_thread, NULL, preview_main, vr) == 0;
     vr->have_refine = vr->have_preview && pthread_create(&vr->refine_thread, NULL, refine_main, vr) == 0;
     if (!vr->have_refine) {
-        view_renderer_stop(vr);
+        um_viewer_renderer_stop(vr);
         return NULL;
     }
     return vr;
 }
 
-void view_renderer_stop(view_renderer *vr)
+void um_viewer_renderer_stop(um_viewer_renderer *vr)
 {
     if (!vr) return;
     pthread_mutex_lock(&vr->mu);
@@ -408,7 +408,7 @@ void view_renderer_stop(view_renderer *vr)
     pthread_mutex_unlock(&vr->mu);
     if (vr->have_preview) pthread_join(vr->preview_thread, NULL);
     if (vr->have_refine) pthread_join(vr->refine_thread, NULL);
-    view_frame_free(vr->ready);
+    um_viewer_frame_free(vr->ready);
     while (vr->shots) {
         shot *s = vr->shots;
         vr->shots = s->next;
@@ -430,7 +430,7 @@ void view_renderer_stop(view_renderer *vr)
     free(vr);
 }
 
-unsigned long view_renderer_submit(view_renderer *vr, const umbra_render_options *ro,
+unsigned long um_viewer_renderer_submit(um_viewer_renderer *vr, const umbra_render_options *ro,
                                    const umbra_tf *tf, int interactive)
 {
     umbra_tf *copy = tf_copy(tf);
@@ -450,7 +450,7 @@ unsigned long view_renderer_submit(view_renderer *vr, const umbra_render_options
     return gen;
 }
 
-void view_renderer_settle(view_renderer *vr)
+void um_viewer_renderer_settle(um_viewer_renderer *vr)
 {
     pthread_mutex_lock(&vr->mu);
     vr->interactive = 0;
@@ -459,16 +459,16 @@ void view_renderer_settle(view_renderer *vr)
     pthread_mutex_unlock(&vr->mu);
 }
 
-view_frame *view_renderer_take(view_renderer *vr)
+um_viewer_frame *um_viewer_renderer_take(um_viewer_renderer *vr)
 {
     pthread_mutex_lock(&vr->mu);
-    view_frame *f = vr->ready;
+    um_viewer_frame *f = vr->ready;
     vr->ready = NULL;
     pthread_mutex_unlock(&vr->mu);
     return f;
 }
 
-int view_renderer_screenshot(view_renderer *vr, const char *path, const char *announce)
+int um_viewer_renderer_screenshot(um_viewer_renderer *vr, const char *path, const char *announce)
 {
     shot *s = calloc(1, sizeof *s);
     if (!s || !(s->path = strdup(path)) || !(s->announce = strdup(announce))) {
@@ -492,7 +492,7 @@ int view_renderer_screenshot(view_renderer *vr, const char *path, const char *an
     return 0;
 }
 
-char *view_renderer_message(view_renderer *vr, int *failed, char **path)
+char *um_viewer_renderer_message(um_viewer_renderer *vr, int *failed, char **path)
 {
     pthread_mutex_lock(&vr->mu);
     msg *m = vr->msgs;

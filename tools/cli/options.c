@@ -1,0 +1,138 @@
+/* options.c -- the command line of umbra and umbra_viewer (options.h). */
+#include "options.h"
+#include "fail.h"
+#include "numbers.h"
+
+#include <stdio.h>
+#include <string.h>
+
+/* Parse one option at argv[*i]; returns 0, 1 on error, or -1 if unknown. */
+static int parse_option(um_cli *c, int argc, char **argv, int *i)
+{
+    const char *o = argv[*i];
+#define NEXT() ((*i + 1 < argc) ? argv[++*i] : (um_cli_fail("%s needs a value", o), (char *)NULL))
+    const char *v;
+    umbra_render_options *r = &c->ro;
+    if (!strcmp(o, "--raw")) { if (!(v = NEXT())) return 1; return um_cli_parse_raw(v, &c->load); }
+    if (!strcmp(o, "--spacing")) {
+        if (!(v = NEXT()) || um_cli_parse_list(o, v, c->load.spacing, 3)) return 1;
+        for (int a = 0; a < 3; a++)
+            if (!(c->load.spacing[a] > 0)) return um_cli_fail("--spacing values must be positive");
+        c->load.have_spacing = 1;
+        return 0;
+    }
+    if (!strcmp(o, "--origin")) { if (!(v = NEXT()) || um_cli_parse_list(o, v, c->load.origin, 3)) return 1; c->load.have_origin = 1; return 0; }
+    if (!strcmp(o, "--array")) { if (!(c->load.array = NEXT())) return 1; return 0; }
+    if (!strcmp(o, "--quiet")) { c->quiet = c->load.quiet = 1; return 0; }
+    if (!strcmp(o, "--json")) { c->json = 1; return 0; }
+    if (!strcmp(o, "-o") || !strcmp(o, "--output")) { if (!(c->output = NEXT())) return 1; return 0; }
+    if (!strcmp(o, "--tf")) { if (!(c->tf = NEXT())) return 1; return 0; }
+    if (!strcmp(o, "--shadows")) {
+        if (!(v = NEXT())) return 1;
+        if (umbra_shadows_parse(v, &r->shadows)) return um_cli_fail("--shadows must be none, halfangle, lightvolume or raymarch, not '%s'", v);
+        return 0;
+    }
+    if (!strcmp(o, "--shading")) {
+        if (!(v = NEXT())) return 1;
+        if (umbra_shading_parse(v, &r->shading)) return um_cli_fail("--shading must be isotropic, phong, hybrid or phase, not '%s'", v);
+        return 0;
+    }
+    struct { const char *name; double *dst; double lo, hi; } nums[] = {
+        {"--ambient", &r->ambient, 0, 1e6}, {"--diffuse", &r->diffuse, 0, 1e6},
+        {"--specular", &r->specular, 0, 1e6}, {"--shininess", &r->shininess, 0, 1e6},
+        {"--gradient-scale", &r->gradient_scale, 0, 1e30}, {"--step", &r->step, 1e-3, 1e6},
+        {"--opacity-unit", &r->opacity_unit, 1e-30, 1e30}, {"--ert", &r->ert_threshold, 1e-6, 1},
+        {"--parallel-scale", &r->parallel_scale, 1e-30, 1e30}, {"--zoom", &r->zoom, 1e-6, 1e6},
+        {"--perspective", &r->perspective_fov, 1e-3, 179}, {"--light-elevation", &r->light_elevation, -360, 360},
+        {"--light-azimuth", &r->light_azimuth, -360, 360}, {"--light-intensity", &r->light_intensity, 0, 1e6},
+        {"--density-scale", &r->density_scale, 1e-30, 1e30}, {"--phase-g", &r->phase_g, -0.999, 0.999},
+        {"--light-blur", &r->light_blur, 0, 1000}, {"--light-grid-scale", &r->light_grid_scale, 0.01, 8},
+    };
+    for (size_t k = 0; k < sizeof nums / sizeof nums[0]; k++) {
+        if (strcmp(o, nums[k].name)) continue;
+        if (!(v = NEXT()) || um_cli_parse_number(o, v, nums[k].dst)) return 1;
+        if (*nums[k].dst < nums[k].lo || *nums[k].dst > nums[k].hi)
+            return um_cli_fail("%s must be between %g and %g, not %s", o, nums[k].lo, nums[k].hi, v);
+        return 0;
+    }
+    /* Directions: components whose squares and sums stay finite and
+     * normal, so that normalizing one can neither overflow nor divide by
+     * nothing. */
+    struct { const char *name; double *dst; int *flag; int direction; double lo, hi; } vecs[] = {
+        {"--view-dir", r->view_dir, &r->have_view_dir, 1, -1e100, 1e100},
+        {"--up", r->up, NULL, 1, -1e100, 1e100},
+        {"--light-dir", r->light_dir, &r->have_light_dir, 1, -1e100, 1e100},
+        {"--light-color", r->light_color, NULL, 0, 0, 1e6},
+        {"--background", c->background, NULL, 0, 0, 1e6},
+    };
+    for (size_t k = 0; k < sizeof vecs / sizeof vecs[0]; k++) {
+        if (strcmp(o, vecs[k].name)) continue;
+        double *d = vecs[k].dst;
+        if (!(v = NEXT()) || um_cli_parse_list_in(o, v, d, 3, vecs[k].lo, vecs[k].hi)) return 1;
+        if (vecs[k].flag) *vecs[k].flag = 1;
+        if (vecs[k].direction && !(d[0] * d[0] + d[1] * d[1] + d[2] * d[2] > 1e-200))
+            return um_cli_fail("%s must not be the zero vector (or one too short to have a direction)", o);
+        return 0;
+    }
+    if (!strcmp(o, "--pan")) {
+        if (!(v = NEXT()) || um_cli_parse_list_in(o, v, r->pan, 2, -1e6, 1e6)) return 1;
+        return 0;
+    }
+    if (!strcmp(o, "--view")) {
+        double ae[2];
+        if (!(v = NEXT()) || um_cli_parse_list_in(o, v, ae, 2, -1e6, 1e6)) return 1;
+        r->azimuth = ae[0];
+        r->elevation = ae[1];
+        return 0;
+    }
+    if (!strcmp(o, "--size")) {
+        int w = 0, h = 0;
+        if (!(v = NEXT()) || um_cli_parse_size(v, &w, &h)) return 1;
+        r->width = w;
+        r->height = h;
+        return 0;
+    }
+    if (!strcmp(o, "--threads")) {     /* the render's, and the loader's statistics' */
+        if (!(v = NEXT())) return 1;
+        if (um_cli_parse_int(o, v, 1, 64, &r->threads)) return 1;
+        c->load.threads = r->threads;
+        return 0;
+    }
+    if (!strcmp(o, "--light-buffer")) { if (!(v = NEXT())) return 1; return um_cli_parse_int(o, v, 2, 32768, &r->light_buffer); }
+    if (!strcmp(o, "--two-sided")) { r->two_sided = 1; return 0; }
+    if (!strcmp(o, "--no-empty-skip")) { c->debug.no_empty_skip = 1; return 0; }
+    if (!strcmp(o, "--simd")) {
+        if (!(v = NEXT())) return 1;
+        if (umbra_simd_level_parse(v, &c->debug.simd)) return um_cli_fail("--simd must be auto, scalar, avx2 or avx512, not '%s'", v);
+        return 0;
+    }
+    if (!strcmp(o, "--chromatic")) { r->chromatic = 1; return 0; }
+    if (!strcmp(o, "--alpha")) { c->alpha = 1; return 0; }
+    if (!strcmp(o, "--stats")) { c->stats = 1; return 0; }
+    return -1;
+#undef NEXT
+}
+
+int um_cli_parse(um_cli *c, int argc, char **argv, int first)
+{
+    for (int i = first; i < argc; i++) {
+        const char *a = argv[i];
+        if (a[0] == '-' && a[1] != '\0' && !(a[1] >= '0' && a[1] <= '9') && a[1] != '.') {
+            int rc = parse_option(c, argc, argv, &i);
+            if (rc > 0) return 1;
+            if (rc < 0) return um_cli_fail("unknown option '%s' (see umbra --help)", a);
+        } else {
+            if (c->positional_count == 4) return um_cli_fail("too many arguments ('%s')", a);
+            c->positional[c->positional_count++] = a;
+        }
+    }
+    return 0;
+}
+
+void um_cli_init(um_cli *c)
+{
+    memset(c, 0, sizeof *c);
+    umbra_load_options_default(&c->load);
+    umbra_render_options_default(&c->ro);
+}
+

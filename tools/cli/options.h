@@ -1,0 +1,26 @@
+/* options.h -- the command line of umbra and umbra_viewer (options.c):
+ * the input, load, render and debug options, the background and the
+ * flags, as DESIGN 7 and umbra --help give them. */
+#ifndef UM_CLI_OPTIONS_H
+#define UM_CLI_OPTIONS_H
+
+#include "umbra.h"
+
+typedef struct {
+    const char *input, *output, *tf;
+    umbra_load_options load;
+    umbra_render_options ro;
+    umbra_debug_options debug;
+    double background[3];
+    int alpha, stats, json, quiet;
+    int positional_count;
+    const char *positional[4];
+} um_cli;
+
+/* The defaults: the library's load and render options, nothing else set. */
+void um_cli_init(um_cli *c);
+/* Parse argv[first..] into c (options anywhere, up to 4 positional
+ * arguments); 0, or 1 after printing the error. */
+int um_cli_parse(um_cli *c, int argc, char **argv, int first);
+
+#endif

@@ -1,0 +1,29 @@
+/* setup.c -- the viewer's command line (see view.h): parsed and loaded
+ * by tools/cli as umbra render's is. */
+#include "view.h"
+#include "cli/args.h"
+#include "cli/fail.h"
+#include "cli/input.h"
+#include "cli/options.h"
+
+#include <string.h>
+
+int um_viewer_setup(int argc, char **argv, um_viewer_args *va, umbra_volume **vol)
+{
+    um_cli c;
+    um_cli_init(&c);
+    if (um_cli_parse(&c, argc, argv, 2)) return 1;
+    if (c.positional_count != 1) return um_cli_fail("view needs one INPUT (usage: umbra view INPUT [options])");
+    c.input = c.positional[0];
+    if (um_cli_save_scene()) return 1;
+    if (!(*vol = um_cli_load_input(&c))) return 1;
+    va->input = c.input;
+    va->tf = c.tf ? c.tf : "gray";
+    va->load = c.load;
+    va->ro = c.ro;
+    va->debug = c.debug;
+    memcpy(va->background, c.background, sizeof va->background);
+    va->alpha = c.alpha;
+    va->quiet = c.quiet;
+    return 0;
+}

@@ -1,0 +1,38 @@
+/* view.h -- umbra_viewer, the program behind umbra view: an interactive
+ * viewer in an SDL2 window (main.c: the program; setup.c: its command
+ * line through tools/cli, exactly as umbra render parses it; view.c:
+ * window, events, overlay, TF strip; script.c: --script files;
+ * view_render.c: the render workers).
+ *
+ * The umbra program does not link SDL2 (it and the ~40 libraries it loads
+ * cost every process ~15 ms at start); its `umbra view` runs umbra_viewer
+ * in its place with the same arguments. */
+#ifndef UM_VIEWER_VIEW_H
+#define UM_VIEWER_VIEW_H
+
+#include "umbra.h"
+
+/* What the command line gives the viewer. */
+typedef struct {
+    const char *input;          /* the INPUT argument */
+    const char *tf;             /* --tf (default "gray") */
+    umbra_load_options load;
+    umbra_render_options ro;    /* width/height: the image area of the window */
+    umbra_debug_options debug;  /* --simd, --no-empty-skip */
+    double background[3];
+    int alpha, quiet;
+} um_viewer_args;
+
+/* setup.c: parse argv[2..] as umbra render does (one INPUT; -o is not
+ * needed and ignored), write the --save-scene file and load the volume.
+ * argv is without the viewer's own options (--script, --frame-log), which
+ * view.c takes out first.
+ * Returns 0, or 1 after printing the error (the same one-line message as
+ * umbra render's). */
+int um_viewer_setup(int argc, char **argv, um_viewer_args *va, umbra_volume **vol);
+
+/* view.c: umbra view INPUT [options] (argv[1] is "view", --scene already
+ * expanded); the exit status. */
+int um_viewer_main(int argc, char **argv);
+
+#endif
