@@ -5,14 +5,10 @@
  * frame). Everything in the window (frame, overlay text in a built-in 5x8
  * font, the transfer-function strip) is drawn into one buffer on the CPU
  * and shown through one streaming texture. The --script files it replays
- * are read by script.c. */
-#include "view.h"
-#include "script.h"
-
-#define SDL_MAIN_HANDLED
-#include <SDL.h>
-
-#include "view_render.h"
+ * are read by script.c and played by replay.c. */
+#include "ui.h"
+#include "command.h"
+#include "font.h"
 
 #include <errno.h>
 #include <fcntl.h>
@@ -31,85 +27,7 @@ enum { STRIP_H = 112, FONT_W = 6, LINE_H = 11 };
 #define SETTLE_S 0.15
 #define SETTLE_HELD_S 0.4
 
-/* ------------------------------------------------------------------ font */
-
-/* 5x8 glyphs for ASCII 32..126, one byte per column, bit 0 the top row. */
-static const unsigned char font5x8[95][5] = {
-    {0x00, 0x00, 0x00, 0x00, 0x00}, {0x00, 0x00, 0x5F, 0x00, 0x00}, {0x00, 0x07, 0x00, 0x07, 0x00},
-    {0x14, 0x7F, 0x14, 0x7F, 0x14}, {0x24, 0x2A, 0x7F, 0x2A, 0x12}, {0x23, 0x13, 0x08, 0x64, 0x62},
-    {0x36, 0x49, 0x56, 0x20, 0x50}, {0x00, 0x05, 0x03, 0x00, 0x00}, {0x00, 0x1C, 0x22, 0x41, 0x00},
-    {0x00, 0x41, 0x22, 0x1C, 0x00}, {0x2A, 0x1C, 0x7F, 0x1C, 0x2A}, {0x08, 0x08, 0x3E, 0x08, 0x08},
-    {0x00, 0x50, 0x30, 0x00, 0x00}, {0x08, 0x08, 0x08, 0x08, 0x08}, {0x00, 0x60, 0x60, 0x00, 0x00},
-    {0x20, 0x10, 0x08, 0x04, 0x02}, {0x3E, 0x51, 0x49, 0x45, 0x3E}, {0x00, 0x42, 0x7F, 0x40, 0x00},
-    {0x42, 0x61, 0x51, 0x49, 0x46}, {0x21, 0x41, 0x45, 0x4B, 0x31}, {0x18, 0x14, 0x12, 0x7F, 0x10},
-    {0x27, 0x45, 0x45, 0x45, 0x39}, {0x3C, 0x4A, 0x49, 0x49, 0x30}, {0x01, 0x71, 0x09, 0x05, 0x03},
-    {0x36, 0x49, 0x49, 0x49, 0x36}, {0x06, 0x49, 0x49, 0x29, 0x1E}, {0x00, 0x36, 0x36, 0x00, 0x00},
-    {0x00, 0x56, 0x36, 0x00, 0x00}, {0x08, 0x14, 0x22, 0x41, 0x00}, {0x14, 0x14, 0x14, 0x14, 0x14},
-    {0x00, 0x41, 0x22, 0x14, 0x08}, {0x02, 0x01, 0x51, 0x09, 0x06}, {0x32, 0x49, 0x79, 0x41, 0x3E},
-    {0x7E, 0x11, 0x11, 0x11, 0x7E}, {0x7F, 0x49, 0x49, 0x49, 0x36}, {0x3E, 0x41, 0x41, 0x41, 0x22},
-    {0x7F, 0x41, 0x41, 0x22, 0x1C}, {0x7F, 0x49, 0x49, 0x49, 0x41}, {0x7F, 0x09, 0x09, 0x09, 0x01},
-    {0x3E, 0x41, 0x49, 0x49, 0x7A}, {0x7F, 0x08, 0x08, 0x08, 0x7F}, {0x00, 0x41, 0x7F, 0x41, 0x00},
-    {0x20, 0x40, 0x41, 0x3F, 0x01}, {0x7F, 0x08, 0x14, 0x22, 0x41}, {0x7F, 0x40, 0x40, 0x40, 0x40},
-    {0x7F, 0x02, 0x0C, 0x02, 0x7F}, {0x7F, 0x04, 0x08, 0x10, 0x7F}, {0x3E, 0x41, 0x41, 0x41, 0x3E},
-    {0x7F, 0x09, 0x09, 0x09, 0x06}, {0x3E, 0x41, 0x51, 0x21, 0x5E}, {0x7F, 0x09, 0x19, 0x29, 0x46},
-    {0x46, 0x49, 0x49, 0x49, 0x31}, {0x01, 0x01, 0x7F, 0x01, 0x01}, {0x3F, 0x40, 0x40, 0x40, 0x3F},
-    {0x1F, 0x20, 0x40, 0x20, 0x1F}, {0x3F, 0x40, 0x38, 0x40, 0x3F}, {0x63, 0x14, 0x08, 0x14, 0x63},
-    {0x07, 0x08, 0x70, 0x08, 0x07}, {0x61, 0x51, 0x49, 0x45, 0x43}, {0x00, 0x7F, 0x41, 0x41, 0x00},
-    {0x02, 0x04, 0x08, 0x10, 0x20}, {0x00, 0x41, 0x41, 0x7F, 0x00}, {0x04, 0x02, 0x01, 0x02, 0x04},
-    {0x40, 0x40, 0x40, 0x40, 0x40}, {0x00, 0x01, 0x02, 0x04, 0x00}, {0x20, 0x54, 0x54, 0x54, 0x78},
-    {0x7F, 0x48, 0x44, 0x44, 0x38}, {0x38, 0x44, 0x44, 0x44, 0x20}, {0x38, 0x44, 0x44, 0x48, 0x7F},
-    {0x38, 0x54, 0x54, 0x54, 0x18}, {0x08, 0x7E, 0x09, 0x01, 0x02}, {0x18, 0xA4, 0xA4, 0xA4, 0x7C},
-    {0x7F, 0x08, 0x04, 0x04, 0x78}, {0x00, 0x44, 0x7D, 0x40, 0x00}, {0x40, 0x80, 0x84, 0x7D, 0x00},
-    {0x7F, 0x10, 0x28, 0x44, 0x00}, {0x00, 0x41, 0x7F, 0x40, 0x00}, {0x7C, 0x04, 0x18, 0x04, 0x78},
-    {0x7C, 0x08, 0x04, 0x04, 0x78}, {0x38, 0x44, 0x44, 0x44, 0x38}, {0xFC, 0x24, 0x24, 0x24, 0x18},
-    {0x18, 0x24, 0x24, 0x18, 0xFC}, {0x7C, 0x08, 0x04, 0x04, 0x08}, {0x48, 0x54, 0x54, 0x54, 0x20},
-    {0x04, 0x3F, 0x44, 0x40, 0x20}, {0x3C, 0x40, 0x40, 0x20, 0x7C}, {0x1C, 0x20, 0x40, 0x20, 0x1C},
-    {0x3C, 0x40, 0x30, 0x40, 0x3C}, {0x44, 0x28, 0x10, 0x28, 0x44}, {0x1C, 0xA0, 0xA0, 0xA0, 0x7C},
-    {0x44, 0x64, 0x54, 0x4C, 0x44}, {0x00, 0x08, 0x36, 0x41, 0x00}, {0x00, 0x00, 0x7F, 0x00, 0x00},
-    {0x00, 0x41, 0x36, 0x08, 0x00}, {0x08, 0x04, 0x08, 0x10, 0x08},
-};
-
-/* ---------------------------------------------------------------- viewer */
-
-typedef enum { DRAG_NONE, DRAG_ORBIT, DRAG_PAN, DRAG_LIGHT, DRAG_TF } drag_kind;
-
-typedef struct {
-    um_viewer_args *va;
-    const umbra_volume *vol;
-    um_viewer_renderer *vr;
-    int W, H, win_w, win_h;        /* image area; window */
-
-    umbra_render_options ro, ro0;  /* the view now; as it started (for r) */
-    umbra_tf *tf;
-    char tf_arg[1024];             /* --tf for the equivalent command */
-    int tf_edited, preset;
-    unsigned long gen;             /* the newest request */
-
-    drag_kind drag;
-    int last_x, last_y, tf_sel, shift_script;
-    double last_input;
-    int moving;                    /* the newest request is interactive */
-
-    um_viewer_frame *shown;
-    int help, dirty;
-    char message[512];
-    double message_until;
-    uint32_t *fb;
-    double hist[256];
-
-    int frame_log;
-    long frames;
-    double t0;
-    int next_shot, pending_shots, running, quitting, status;
-    char *shot_wait;               /* script: the screenshot it waits for */
-
-    SDL_Window *win;
-    SDL_Renderer *ren;
-    SDL_Texture *tex;
-    Uint32 wake_event;
-    um_viewer_script sc;
-    int have_script;
-} viewer;
+/* ---------------------------------------------------------------- um_viewer */
 
 static double now_s(void)
 {
@@ -122,12 +40,12 @@ static double clampd(double v, double lo, double hi) { return v < lo ? lo : v > 
 static double rad(double d) { return d * PI / 180.0; }
 static double deg(double r) { return r * 180.0 / PI; }
 
-static void set_message(viewer *v, const char *fmt, ...)
+static void set_message(um_viewer *v, const char *fmt, ...)
 #if defined(__GNUC__)
     __attribute__((format(printf, 2, 3)))
 #endif
     ;
-static void set_message(viewer *v, const char *fmt, ...)
+static void set_message(um_viewer *v, const char *fmt, ...)
 {
     va_list ap;
     va_start(ap, fmt);
@@ -189,12 +107,12 @@ static void light_thaw(umbra_render_options *o)
     o->have_light_dir = 0;
 }
 
-static void request(viewer *v, int interactive)
+static void request(um_viewer *v, int interactive)
 {
     v->gen = um_viewer_renderer_submit(v->vr, &v->ro, v->tf, interactive);
     v->last_input = now_s();
     v->moving = interactive;
-    if (v->drag == DRAG_LIGHT || v->drag == DRAG_TF) v->dirty = 1;     /* the overlay shows them */
+    if (v->drag == UM_DRAG_LIGHT || v->drag == UM_DRAG_TF) v->dirty = 1;     /* the overlay shows them */
 }
 
 /* ------------------------------------------------------------ histogram */
@@ -231,7 +149,7 @@ static void histogram(const umbra_volume *vol, double out[256])
 
 /* -------------------------------------------------------------- drawing */
 
-static void put(viewer *v, int x, int y, uint32_t c)
+static void put(um_viewer *v, int x, int y, uint32_t c)
 {
     if (x >= 0 && y >= 0 && x < v->win_w && y < v->win_h) v->fb[(size_t)y * v->win_w + x] = c;
 }
@@ -246,7 +164,7 @@ static uint32_t blend(uint32_t dst, uint32_t src, int a)     /* a in 0..256 */
     return out;
 }
 
-static void fill(viewer *v, int x0, int y0, int w, int h, uint32_t c, int a)
+static void fill(um_viewer *v, int x0, int y0, int w, int h, uint32_t c, int a)
 {
     for (int y = y0 < 0 ? 0 : y0; y < y0 + h && y < v->win_h; y++)
         for (int x = x0 < 0 ? 0 : x0; x < x0 + w && x < v->win_w; x++) {
@@ -255,20 +173,20 @@ static void fill(viewer *v, int x0, int y0, int w, int h, uint32_t c, int a)
         }
 }
 
-static int text(viewer *v, int x, int y, uint32_t c, const char *s)
+static int text(um_viewer *v, int x, int y, uint32_t c, const char *s)
 {
     for (; *s; s++, x += FONT_W) {
         unsigned ch = (unsigned char)*s;
         if (ch < 32 || ch > 126) ch = '?';
         for (int col = 0; col < 5; col++)
             for (int row = 0; row < 8; row++)
-                if (font5x8[ch - 32][col] >> row & 1) put(v, x + col, y + row, c);
+                if (um_viewer_font5x8[ch - 32][col] >> row & 1) put(v, x + col, y + row, c);
     }
     return x;
 }
 
 /* Lines of text on a translucent box at (x, y). */
-static void text_box(viewer *v, int x, int y, const char *const *lines, int n, uint32_t c)
+static void text_box(um_viewer *v, int x, int y, const char *const *lines, int n, uint32_t c)
 {
     int w = 0;
     for (int i = 0; i < n; i++) {
@@ -280,7 +198,7 @@ static void text_box(viewer *v, int x, int y, const char *const *lines, int n, u
 }
 
 /* The frame, scaled bilinearly to the image area. */
-static void draw_frame(viewer *v)
+static void draw_frame(um_viewer *v)
 {
     const um_viewer_frame *f = v->shown;
     if (!f) {
@@ -314,7 +232,7 @@ static void draw_frame(viewer *v)
 
 typedef struct { int x0, x1, y0, y1; double lo, hi; } strip_geom;
 
-static strip_geom strip(const viewer *v)
+static strip_geom strip(const um_viewer *v)
 {
     strip_geom g = {10, v->win_w - 10, v->H + 10, v->H + STRIP_H - 20, v->vol->min, v->vol->max};
     if (!(g.hi > g.lo)) { g.lo -= 0.5; g.hi += 0.5; }
@@ -339,7 +257,7 @@ static uint32_t rgb_to_argb(const double rgb[3])
 
 /* The transfer-function strip: histogram (log counts), the TF's colour
  * under its opacity curve, the opacity points as handles. */
-static void draw_strip(viewer *v)
+static void draw_strip(um_viewer *v)
 {
     strip_geom g = strip(v);
     fill(v, 0, v->H, v->win_w, STRIP_H, 0xFF1C1C1Cu, 256);
@@ -402,7 +320,7 @@ static const char *const help_lines[] = {
     "right-click to remove one",
 };
 
-static void frame_desc(const viewer *v, char *buf, size_t n)
+static void frame_desc(const um_viewer *v, char *buf, size_t n)
 {
     const um_viewer_frame *f = v->shown;
     if (!f) { snprintf(buf, n, "rendering..."); return; }
@@ -411,7 +329,7 @@ static void frame_desc(const viewer *v, char *buf, size_t n)
              f->render_ms);
 }
 
-static void compose(viewer *v)
+static void compose(um_viewer *v)
 {
     draw_frame(v);
     char l1[256], l2[256], l3[256];
@@ -420,7 +338,7 @@ static void compose(viewer *v)
     frame_desc(v, l2, sizeof l2);
     const char *lines[3] = {l1, l2, l3};
     int n = 2;
-    if (v->drag == DRAG_LIGHT || v->ro.have_light_dir) {
+    if (v->drag == UM_DRAG_LIGHT || v->ro.have_light_dir) {
         if (v->ro.have_light_dir) {
             double l[3];
             light_world(&v->ro, l);
@@ -448,7 +366,7 @@ static void compose(viewer *v)
     draw_strip(v);
 }
 
-static void present(viewer *v)
+static void present(um_viewer *v)
 {
     compose(v);
     SDL_UpdateTexture(v->tex, NULL, v->fb, v->win_w * 4);
@@ -458,7 +376,7 @@ static void present(viewer *v)
     v->dirty = 0;
 }
 
-static void update_title(viewer *v)
+static void update_title(um_viewer *v)
 {
     char d[256], t[512];
     frame_desc(v, d, sizeof d);
@@ -469,138 +387,11 @@ static void update_title(viewer *v)
     SDL_SetWindowTitle(v->win, t);
 }
 
-/* ------------------------------------------- the equivalent command line */
-
-typedef struct { char *s; size_t n, cap; int oom; } sbuf;
-
-static void sb_add(sbuf *b, const char *fmt, ...)
-#if defined(__GNUC__)
-    __attribute__((format(printf, 2, 3)))
-#endif
-    ;
-static void sb_add(sbuf *b, const char *fmt, ...)
-{
-    va_list ap;
-    va_start(ap, fmt);
-    int k = vsnprintf(NULL, 0, fmt, ap);
-    va_end(ap);
-    if (k < 0 || b->oom) return;
-    if (b->n + (size_t)k + 1 > b->cap) {
-        size_t cap = 2 * (b->n + (size_t)k + 1);
-        char *s = realloc(b->s, cap);
-        if (!s) { b->oom = 1; return; }
-        b->s = s;
-        b->cap = cap;
-    }
-    va_start(ap, fmt);
-    vsnprintf(b->s + b->n, b->cap - b->n, fmt, ap);
-    va_end(ap);
-    b->n += (size_t)k;
-}
-
-/* One shell word: quoted when it holds anything but plain characters. */
-static void sb_word(sbuf *b, const char *w)
-{
-    int plain = *w != '\0';
-    for (const char *p = w; *p; p++)
-        if (!strchr("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_./,=:+-@%", *p)) plain = 0;
-    if (plain) { sb_add(b, " %s", w); return; }
-    sb_add(b, " '");
-    for (const char *p = w; *p; p++) {
-        if (*p == '\'') sb_add(b, "'\\''");
-        else sb_add(b, "%c", *p);
-    }
-    sb_add(b, "'");
-}
-
-static void sb_num(sbuf *b, const char *opt, double x) { sb_add(b, " %s %.17g", opt, x); }
-static void sb_vec(sbuf *b, const char *opt, const double *x, int n)
-{
-    sb_add(b, " %s %.17g", opt, x[0]);
-    for (int i = 1; i < n; i++) sb_add(b, ",%.17g", x[i]);
-}
-
-/* umbra render with every option that makes this view's full frame. */
-static char *render_command(const viewer *v, const umbra_render_options *o, const char *tfarg, const char *out)
-{
-    const umbra_load_options *lo = &v->va->load;
-    sbuf b = {0};
-    sb_add(&b, "umbra render");
-    sb_word(&b, v->va->input);
-    if (lo->raw) {
-        char raw[256];
-        snprintf(raw, sizeof raw, "%lld,%lld,%lld,%s,%s", (long long)lo->raw_dims[0], (long long)lo->raw_dims[1],
-                 (long long)lo->raw_dims[2], umbra_type_name(lo->raw_type), lo->raw_big_endian ? "big" : "little");
-        sb_add(&b, " --raw %s", raw);
-    }
-    if (lo->have_spacing) sb_vec(&b, "--spacing", lo->spacing, 3);
-    if (lo->have_origin) sb_vec(&b, "--origin", lo->origin, 3);
-    if (lo->array) { sb_add(&b, " --array"); sb_word(&b, lo->array); }
-    sb_add(&b, " --tf");
-    sb_word(&b, tfarg);
-    sb_add(&b, " --size %dx%d --shadows %s --shading %s", o->width, o->height, umbra_shadows_name(o->shadows),
-           umbra_shading_name(o->shading));
-    sb_num(&b, "--ambient", o->ambient);
-    sb_num(&b, "--diffuse", o->diffuse);
-    sb_num(&b, "--specular", o->specular);
-    sb_num(&b, "--shininess", o->shininess);
-    if (o->two_sided) sb_add(&b, " --two-sided");
-    if (o->gradient_scale > 0) sb_num(&b, "--gradient-scale", o->gradient_scale);
-    sb_num(&b, "--step", o->step);
-    if (o->opacity_unit > 0) sb_num(&b, "--opacity-unit", o->opacity_unit);
-    sb_num(&b, "--ert", o->ert_threshold);
-    if (v->va->debug.no_empty_skip) sb_add(&b, " --no-empty-skip");
-    if (v->va->debug.simd != UMBRA_SIMD_AUTO) sb_add(&b, " --simd %s", umbra_simd_level_name(v->va->debug.simd));
-    double ae[2] = {o->azimuth, o->elevation};
-    sb_vec(&b, "--view", ae, 2);
-    if (o->parallel_scale > 0) sb_num(&b, "--parallel-scale", o->parallel_scale);
-    sb_num(&b, "--zoom", o->zoom);
-    if (o->pan[0] != 0 || o->pan[1] != 0) sb_vec(&b, "--pan", o->pan, 2);
-    if (o->perspective_fov > 0) sb_num(&b, "--perspective", o->perspective_fov);
-    if (o->have_light_dir) {
-        sb_vec(&b, "--light-dir", o->light_dir, 3);
-    } else {
-        sb_num(&b, "--light-elevation", o->light_elevation);
-        sb_num(&b, "--light-azimuth", o->light_azimuth);
-    }
-    sb_num(&b, "--light-intensity", o->light_intensity);
-    sb_vec(&b, "--light-color", o->light_color, 3);
-    if (o->density_scale > 0) sb_num(&b, "--density-scale", o->density_scale);
-    sb_num(&b, "--phase-g", o->phase_g);
-    if (o->light_buffer > 0) sb_add(&b, " --light-buffer %d", o->light_buffer);
-    sb_num(&b, "--light-blur", o->light_blur);
-    if (o->chromatic) sb_add(&b, " --chromatic");
-    sb_num(&b, "--light-grid-scale", o->light_grid_scale);
-    sb_vec(&b, "--background", v->va->background, 3);
-    if (v->va->alpha) sb_add(&b, " --alpha");
-    sb_add(&b, " -o");
-    sb_word(&b, out);
-    if (b.oom) { free(b.s); return NULL; }
-    return b.s;
-}
-
-/* ParaView colour-map JSON of a TF (exact: %.17g). */
-static int write_tf_json(const umbra_tf *tf, const char *path)
-{
-    FILE *f = fopen(path, "wx");
-    if (!f) return -1;
-    fprintf(f, "[{\"Name\": \"%s\", \"ColorSpace\": \"RGB\",\n \"RGBPoints\": [", "umbra-view");
-    for (int i = 0; i < tf->ncolor; i++)
-        fprintf(f, "%s%.17g, %.17g, %.17g, %.17g", i ? ",\n   " : "", tf->color[i].x, tf->color[i].r,
-                tf->color[i].g, tf->color[i].b);
-    fprintf(f, "],\n \"Points\": [");
-    for (int i = 0; i < tf->nopacity; i++)
-        fprintf(f, "%s%.17g, %.17g, %.17g, %.17g", i ? ",\n   " : "", tf->opacity[i].x, tf->opacity[i].a,
-                tf->opacity[i].midpoint, tf->opacity[i].sharpness);
-    fprintf(f, "]}]\n");
-    return fclose(f) == 0 ? 0 : -1;
-}
-
 /* -------------------------------------------------------------- actions */
 
 /* Save the full-quality render of the view as path, or as the next free
  * umbra-view-NNN.png (never overwriting); the workers write it. */
-static void screenshot(viewer *v, const char *path_given)
+void um_viewer_screenshot(um_viewer *v, const char *path_given)
 {
     char path[64], tfpath[1100];
     const char *out = path_given;
@@ -628,28 +419,30 @@ static void screenshot(viewer *v, const char *path_given)
         snprintf(tfpath, sizeof tfpath, "%.*s-tf.json", stem > 1024 ? 1024 : stem, path_given);
     }
     if (v->tf_edited) {
-        if (write_tf_json(v->tf, tfpath)) {
+        if (um_viewer_write_tf_json(v->tf, tfpath)) {
             fprintf(stderr, "umbra view: cannot write '%s': %s\n", tfpath, strerror(errno));
             tfarg = "(edited transfer function not saved)";
         } else {
             tfarg = tfpath;
         }
     }
-    char *cmd = render_command(v, &v->ro, tfarg, out);
-    sbuf ann = {0};
-    sb_add(&ann, "umbra view: saved %s\numbra view: the same image: %s", out, cmd ? cmd : "(out of memory)");
+    char *cmd = um_viewer_render_command(v->va, &v->ro, tfarg, out);
+    const char *same = cmd ? cmd : "(out of memory)";
+    size_t n = strlen(out) + strlen(same) + 64;
+    char *ann = malloc(n);
+    if (ann) snprintf(ann, n, "umbra view: saved %s\numbra view: the same image: %s", out, same);
     free(cmd);
-    if (ann.oom || um_viewer_renderer_screenshot(v->vr, out, ann.s)) {
+    if (!ann || um_viewer_renderer_screenshot(v->vr, out, ann)) {
         fprintf(stderr, "umbra view: cannot save %s: out of memory\n", out);
         if (!path_given) remove(out);
     } else {
         v->pending_shots++;
         set_message(v, "saving %s ...", out);
     }
-    free(ann.s);
+    free(ann);
 }
 
-static void set_tf(viewer *v, umbra_tf *tf, const char *arg, int edited)
+static void set_tf(um_viewer *v, umbra_tf *tf, const char *arg, int edited)
 {
     umbra_tf_free(v->tf);
     v->tf = tf;
@@ -658,7 +451,7 @@ static void set_tf(viewer *v, umbra_tf *tf, const char *arg, int edited)
     v->dirty = 1;
 }
 
-static void next_preset(viewer *v)
+static void next_preset(um_viewer *v)
 {
     int count = 0;
     while (umbra_tf_preset_name(count)) count++;
@@ -672,7 +465,7 @@ static void next_preset(viewer *v)
     request(v, 0);
 }
 
-static void reset_view(viewer *v)
+static void reset_view(um_viewer *v)
 {
     umbra_render_options *o = &v->ro, *o0 = &v->ro0;
     o->azimuth = o0->azimuth;
@@ -688,7 +481,7 @@ static void reset_view(viewer *v)
     request(v, 0);
 }
 
-static void on_key(viewer *v, SDL_Keycode k)
+static void on_key(um_viewer *v, SDL_Keycode k)
 {
     switch (k) {
     case SDLK_s:
@@ -702,7 +495,7 @@ static void on_key(viewer *v, SDL_Keycode k)
         request(v, 0);
         break;
     case SDLK_t: next_preset(v); break;
-    case SDLK_p: screenshot(v, NULL); break;
+    case SDLK_p: um_viewer_screenshot(v, NULL); break;
     case SDLK_r: reset_view(v); break;
     case SDLK_h: v->help = !v->help; v->dirty = 1; break;
     case SDLK_q:
@@ -712,7 +505,7 @@ static void on_key(viewer *v, SDL_Keycode k)
 }
 
 /* TF editing: the opacity points as they are, with one changed. */
-static void tf_replace_points(viewer *v, const umbra_tf_opacity_point *pts, int n)
+static void tf_replace_points(um_viewer *v, const umbra_tf_opacity_point *pts, int n)
 {
     umbra_tf *tf = umbra_tf_new(v->tf->color, v->tf->ncolor, pts, n);
     if (!tf) { set_message(v, "%s", umbra_error()); return; }
@@ -720,7 +513,7 @@ static void tf_replace_points(viewer *v, const umbra_tf_opacity_point *pts, int 
     set_tf(v, tf, NULL, 1);
 }
 
-static int tf_pick(viewer *v, int x, int y)
+static int tf_pick(um_viewer *v, int x, int y)
 {
     strip_geom g = strip(v);
     int best = -1;
@@ -733,7 +526,7 @@ static int tf_pick(viewer *v, int x, int y)
     return best;
 }
 
-static void tf_press(viewer *v, int button, int x, int y)
+static void tf_press(um_viewer *v, int button, int x, int y)
 {
     strip_geom g = strip(v);
     int i = tf_pick(v, x, y);
@@ -763,11 +556,11 @@ static void tf_press(viewer *v, int button, int x, int y)
     }
     free(pts);
     v->tf_sel = i;
-    v->drag = DRAG_TF;
+    v->drag = UM_DRAG_TF;
     v->dirty = 1;
 }
 
-static void tf_move(viewer *v, int x, int y)
+static void tf_move(um_viewer *v, int x, int y)
 {
     strip_geom g = strip(v);
     int i = v->tf_sel, n = v->tf->nopacity;
@@ -786,9 +579,9 @@ static void tf_move(viewer *v, int x, int y)
     request(v, 1);
 }
 
-static void on_press(viewer *v, int button, int x, int y)
+static void on_press(um_viewer *v, int button, int x, int y)
 {
-    if (v->drag != DRAG_NONE) return;
+    if (v->drag != UM_DRAG_NONE) return;
     v->last_x = x;
     v->last_y = y;
     if (y >= v->H) { tf_press(v, button, x, y); return; }
@@ -796,49 +589,49 @@ static void on_press(viewer *v, int button, int x, int y)
     v->shift_script = 0;               /* the script's shift holds for one press */
     if (button == SDL_BUTTON_LEFT && shift) {
         light_thaw(&v->ro);
-        v->drag = DRAG_LIGHT;
+        v->drag = UM_DRAG_LIGHT;
     } else if (button == SDL_BUTTON_LEFT) {
         /* The light stays where it is in the world while the camera turns
          * around the volume, so the light grid is reused. */
         if (v->ro.shadows == UMBRA_SHADOWS_LIGHTVOLUME) light_freeze(&v->ro);
-        v->drag = DRAG_ORBIT;
+        v->drag = UM_DRAG_ORBIT;
     } else if (button == SDL_BUTTON_RIGHT || button == SDL_BUTTON_MIDDLE) {
-        v->drag = DRAG_PAN;
+        v->drag = UM_DRAG_PAN;
     }
     v->dirty = 1;
 }
 
-static void on_motion(viewer *v, int x, int y)
+static void on_motion(um_viewer *v, int x, int y)
 {
     int dx = x - v->last_x, dy = y - v->last_y;
-    if (v->drag == DRAG_NONE || (dx == 0 && dy == 0)) return;
+    if (v->drag == UM_DRAG_NONE || (dx == 0 && dy == 0)) return;
     v->last_x = x;
     v->last_y = y;
     double k = 250.0 / v->W;           /* degrees per pixel */
     umbra_render_options *o = &v->ro;
     switch (v->drag) {
-    case DRAG_ORBIT:
+    case UM_DRAG_ORBIT:
         o->azimuth = fmod(o->azimuth - k * dx, 360.0);
         o->elevation = clampd(o->elevation + k * dy, -90, 90);
         break;
-    case DRAG_LIGHT:
+    case UM_DRAG_LIGHT:
         o->light_azimuth = fmod(o->light_azimuth + k * dx + 540.0, 360.0) - 180.0;
         o->light_elevation = clampd(o->light_elevation - k * dy, -90, 90);
         break;
-    case DRAG_PAN:
+    case UM_DRAG_PAN:
         o->pan[0] -= 2.0 * dx / v->H;
         o->pan[1] += 2.0 * dy / v->H;
         break;
-    case DRAG_TF: tf_move(v, x, y); return;
+    case UM_DRAG_TF: tf_move(v, x, y); return;
     default: return;
     }
     request(v, 1);
 }
 
-static void on_release(viewer *v)
+static void on_release(um_viewer *v)
 {
-    if (v->drag == DRAG_NONE) return;
-    v->drag = DRAG_NONE;
+    if (v->drag == UM_DRAG_NONE) return;
+    v->drag = UM_DRAG_NONE;
     v->dirty = 1;
     if (v->moving) {
         um_viewer_renderer_settle(v->vr);
@@ -846,7 +639,7 @@ static void on_release(viewer *v)
     }
 }
 
-static void handle(viewer *v, const SDL_Event *e)
+static void handle(um_viewer *v, const SDL_Event *e)
 {
     switch (e->type) {
     case SDL_QUIT: v->quitting = 1; break;
@@ -869,7 +662,7 @@ static void handle(viewer *v, const SDL_Event *e)
 }
 
 /* A frame from the workers: shown if it is newer than what is shown. */
-static void accept_frame(viewer *v, um_viewer_frame *f)
+static void accept_frame(um_viewer *v, um_viewer_frame *f)
 {
     const um_viewer_frame *s = v->shown;
     if (s && (f->gen < s->gen || (f->gen == s->gen && f->level < s->level))) {
@@ -888,13 +681,13 @@ static void accept_frame(viewer *v, um_viewer_frame *f)
                "\"shadows\":\"%s\",\"light_cached\":%s}\n",
                v->frames, 1e3 * (t - v->t0), f->width, f->height, f->level, f->step, f->render_ms,
                1e3 * (t - v->last_input), f->gen == v->gen ? "true" : "false", v->moving ? "true" : "false",
-               v->drag != DRAG_NONE ? "true" : "false", umbra_shadows_name(f->ro.shadows),
+               v->drag != UM_DRAG_NONE ? "true" : "false", umbra_shadows_name(f->ro.shadows),
                f->light_cached ? "true" : "false");
         fflush(stdout);
     }
 }
 
-static void drain_messages(viewer *v)
+static void drain_messages(um_viewer *v)
 {
     int failed;
     char *path, *m;
@@ -923,142 +716,13 @@ static void drain_messages(viewer *v)
     }
 }
 
-/* ------------------------------------------------------ script playback */
-
-static void push_button(viewer *v, int down, int button, int x, int y)
-{
-    SDL_Event e;
-    memset(&e, 0, sizeof e);
-    e.type = down ? SDL_MOUSEBUTTONDOWN : SDL_MOUSEBUTTONUP;
-    e.button.windowID = SDL_GetWindowID(v->win);
-    e.button.button = (Uint8)button;
-    e.button.state = down ? SDL_PRESSED : SDL_RELEASED;
-    e.button.clicks = 1;
-    e.button.x = x;
-    e.button.y = y;
-    SDL_PushEvent(&e);
-}
-
-static void push_motion(viewer *v, int x, int y, int button)
-{
-    SDL_Event e;
-    memset(&e, 0, sizeof e);
-    e.type = SDL_MOUSEMOTION;
-    e.motion.windowID = SDL_GetWindowID(v->win);
-    e.motion.state = SDL_BUTTON(button);
-    e.motion.x = x;
-    e.motion.y = y;
-    SDL_PushEvent(&e);
-}
-
-/* Run the script as far as it can go now (it never blocks the loop). */
-static void script_tick(viewer *v, double t)
-{
-    um_viewer_script *sc = &v->sc;
-    if (!sc->started) {
-        if (!v->shown) return;
-        sc->started = 1;
-        sc->next = t;
-    }
-    while (sc->pc < sc->n && t >= sc->next && !v->quitting) {
-        um_viewer_script_cmd *c = &sc->cmd[sc->pc];
-        switch (c->op) {
-        case UM_SCRIPT_WAIT:
-            if (sc->sub == 0) { sc->sub = 1; sc->next = t + c->a[0] / 1e3; continue; }
-            break;
-        case UM_SCRIPT_DRAG: case UM_SCRIPT_PAN: case UM_SCRIPT_LIGHT: {
-            int button = c->op == UM_SCRIPT_PAN ? SDL_BUTTON_RIGHT : SDL_BUTTON_LEFT, steps = (int)c->a[4];
-            if (sc->sub == 0) {
-                v->shift_script = c->op == UM_SCRIPT_LIGHT;
-                push_button(v, 1, button, (int)c->a[0], (int)c->a[1]);
-            } else {
-                double u = (double)sc->sub / steps;
-                push_motion(v, (int)lrint(c->a[0] + u * (c->a[2] - c->a[0])),
-                            (int)lrint(c->a[1] + u * (c->a[3] - c->a[1])), button);
-            }
-            if (sc->sub < steps) { sc->sub++; sc->next = t + c->a[5] / 1e3; return; }
-            push_button(v, 0, button, (int)c->a[2], (int)c->a[3]);
-            break;
-        }
-        case UM_SCRIPT_WHEEL: {
-            SDL_Event e;
-            memset(&e, 0, sizeof e);
-            e.type = SDL_MOUSEWHEEL;
-            e.wheel.windowID = SDL_GetWindowID(v->win);
-            e.wheel.y = (Sint32)c->a[0];
-            e.wheel.direction = SDL_MOUSEWHEEL_NORMAL;
-            SDL_PushEvent(&e);
-            break;
-        }
-        case UM_SCRIPT_KEY: {
-            SDL_Event e;
-            memset(&e, 0, sizeof e);
-            e.type = SDL_KEYDOWN;
-            e.key.windowID = SDL_GetWindowID(v->win);
-            e.key.state = SDL_PRESSED;
-            e.key.keysym.sym = SDL_GetKeyFromName(c->s);
-            e.key.keysym.scancode = SDL_GetScancodeFromKey(e.key.keysym.sym);
-            SDL_PushEvent(&e);
-            break;
-        }
-        case UM_SCRIPT_REFINE:
-            if (sc->sub == 0) { sc->sub = 1; sc->deadline = t + c->a[0] / 1e3; }
-            if (!(v->shown && v->shown->gen == v->gen && v->shown->level == UM_VIEWER_LEVEL_FULL && !v->moving &&
-                  v->drag == DRAG_NONE)) {
-                if (t < sc->deadline) return;
-                fprintf(stderr, "umbra view: %s:%d: no full-resolution frame within %g ms\n", sc->file, c->line,
-                        c->a[0]);
-                sc->failed = 1;
-            }
-            break;
-        case UM_SCRIPT_SHOT:
-            if (sc->sub == 0) {
-                sc->sub = 1;
-                free(v->shot_wait);
-                v->shot_wait = strdup(c->s);
-                screenshot(v, c->s);
-                return;
-            }
-            if (v->shot_wait) return;
-            break;
-        case UM_SCRIPT_MARK:
-            /* A label in the frame log (for benchmarks). */
-            if (v->frame_log) {
-                printf("{\"mark\":\"");
-                for (const char *p = c->s; *p; p++)
-                    if (*p != '"' && *p != '\\' && (unsigned char)*p >= 32) putchar(*p);
-                printf("\",\"t_ms\":%.1f}\n", 1e3 * (t - v->t0));
-                fflush(stdout);
-            }
-            break;
-        case UM_SCRIPT_QUIT: {
-            /* Through the queue, after the events pushed before it. */
-            SDL_Event e;
-            memset(&e, 0, sizeof e);
-            e.type = SDL_QUIT;
-            SDL_PushEvent(&e);
-            break;
-        }
-        }
-        sc->pc++;
-        sc->sub = 0;
-        if (c->op == UM_SCRIPT_DRAG || c->op == UM_SCRIPT_PAN || c->op == UM_SCRIPT_LIGHT) {
-            sc->next = t + c->a[5] / 1e3;
-            return;
-        }
-        /* Let the loop handle a pushed event before the next command (a
-         * refine after a key must see the request the key makes). */
-        if (c->op == UM_SCRIPT_KEY || c->op == UM_SCRIPT_WHEEL) return;
-    }
-}
-
 /* ------------------------------------------------------------- command */
 
 /* From the workers: something is ready (the loop polls; this only makes
  * it look at once). */
 static void wake(void *user)
 {
-    viewer *v = user;
+    um_viewer *v = user;
     SDL_Event e;
     memset(&e, 0, sizeof e);
     e.type = v->wake_event;
@@ -1085,7 +749,7 @@ static int take_view_options(int *argc, char **argv, const char **script_path, i
 
 int um_viewer_main(int argc, char **argv)
 {
-    viewer V, *v = &V;
+    um_viewer V, *v = &V;
     um_viewer_args va;
     memset(v, 0, sizeof *v);
     memset(&va, 0, sizeof va);
@@ -1182,11 +846,11 @@ int um_viewer_main(int argc, char **argv)
         um_viewer_frame *f;
         while ((f = um_viewer_renderer_take(v->vr))) accept_frame(v, f);
         drain_messages(v);
-        if (v->moving && t - v->last_input > (v->drag != DRAG_NONE ? SETTLE_HELD_S : SETTLE_S)) {
+        if (v->moving && t - v->last_input > (v->drag != UM_DRAG_NONE ? SETTLE_HELD_S : SETTLE_S)) {
             um_viewer_renderer_settle(v->vr);
             v->moving = 0;
         }
-        if (v->have_script) script_tick(v, t);
+        if (v->have_script) um_viewer_script_tick(v, t);
         if (v->message[0] && t >= v->message_until) { v->message[0] = '\0'; v->dirty = 1; }
         if (v->quitting) {
             /* Screenshots asked for are still written; the window goes first. */

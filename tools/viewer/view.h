@@ -1,8 +1,14 @@
 /* view.h -- umbra_viewer, the program behind umbra view: an interactive
- * viewer in an SDL2 window (main.c: the program; setup.c: its command
- * line through tools/cli, exactly as umbra render parses it; view.c:
- * window, events, overlay, TF strip; script.c: --script files;
- * view_render.c: the render workers).
+ * viewer in an SDL2 window.
+ *   main.c         the program: signals, --help, --scene, then the viewer
+ *   setup.c        its command line, through tools/cli exactly as umbra
+ *                  render parses it, and the volume
+ *   view.c         window, events, drawing, the TF strip, the actions
+ *   ui.h           the window's state, shared by view.c and replay.c
+ *   script.c       reading --script files; replay.c plays them
+ *   command.c      the umbra render command and TF file of a screenshot
+ *   font.c         the overlay's glyphs
+ *   view_render.c  the render workers
  *
  * The umbra program does not link SDL2 (it and the ~40 libraries it loads
  * cost every process ~15 ms at start); its `umbra view` runs umbra_viewer

@@ -1,0 +1,64 @@
+/* ui.h -- the state of umbra view's window, shared by view.c (events,
+ * drawing, actions) and replay.c (the --script playback, which acts
+ * through the same events as the user). */
+#ifndef UM_VIEWER_UI_H
+#define UM_VIEWER_UI_H
+
+#define SDL_MAIN_HANDLED
+#include <SDL.h>
+
+#include "script.h"
+#include "view.h"
+#include "view_render.h"
+
+#include <stdint.h>
+
+typedef enum { UM_DRAG_NONE, UM_DRAG_ORBIT, UM_DRAG_PAN, UM_DRAG_LIGHT, UM_DRAG_TF } um_viewer_drag;
+
+typedef struct {
+    um_viewer_args *va;
+    const umbra_volume *vol;
+    um_viewer_renderer *vr;
+    int W, H, win_w, win_h;        /* image area; window */
+
+    umbra_render_options ro, ro0;  /* the view now; as it started (for r) */
+    umbra_tf *tf;
+    char tf_arg[1024];             /* --tf for the equivalent command */
+    int tf_edited, preset;
+    unsigned long gen;             /* the newest request */
+
+    um_viewer_drag drag;
+    int last_x, last_y, tf_sel, shift_script;
+    double last_input;
+    int moving;                    /* the newest request is interactive */
+
+    um_viewer_frame *shown;
+    int help, dirty;
+    char message[512];
+    double message_until;
+    uint32_t *fb;
+    double hist[256];
+
+    int frame_log;
+    long frames;
+    double t0;
+    int next_shot, pending_shots, running, quitting, status;
+    char *shot_wait;               /* script: the screenshot it waits for */
+
+    SDL_Window *win;
+    SDL_Renderer *ren;
+    SDL_Texture *tex;
+    Uint32 wake_event;
+    um_viewer_script sc;
+    int have_script;
+} um_viewer;
+
+/* view.c: write a screenshot of the full-quality frame to path_given, or
+ * (NULL) to the next free umbra-view-NNN.png, with the umbra render
+ * command that makes it. */
+void um_viewer_screenshot(um_viewer *v, const char *path_given);
+/* replay.c: run the script as far as it can go at time t (seconds; it
+ * never blocks the loop). */
+void um_viewer_script_tick(um_viewer *v, double t);
+
+#endif
