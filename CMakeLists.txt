@@ -16,9 +16,9 @@ option(UMBRA_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 # index): GCC's -fsanitize=undefined leaves this check out, clang's has it;
 # naming it makes both compilers trap. -fsanitize=implicit-conversion (clang
 # only) adds integer truncations and sign changes that have no cast: those
-# are defined, but here the intended ones are written as casts, and the
-# suite and the fuzz corpora run with it without one report, so a report
-# is a conversion nobody meant. GCC builds ignore it.
+# are defined, but here the intended ones are written as casts (the render,
+# reader and format tests and the fuzz corpora run with it without one
+# report), so a report is a conversion nobody meant. GCC ignores it.
 option(UMBRA_SANITIZE_FLOAT "Add -fsanitize=float-cast-overflow to UMBRA_SANITIZE/UMBRA_FUZZ" ON)
 option(UMBRA_SANITIZE_IMPLICIT "Add clang's -fsanitize=implicit-conversion to UMBRA_SANITIZE/UMBRA_FUZZ" ON)
 set(umbra_extra_sanitizers "")
