@@ -94,6 +94,7 @@ check_fail "bad tf" "$umbra" render "$tmp/v.raw" $r -o "$tmp/keep.png" --tf nosu
 check_fail "bad extension" "$umbra" render "$tmp/v.raw" $r -o "$tmp/x.jpg"
 check_fail "raw too short" "$umbra" render "$tmp/v.raw" --raw 4,4,4,uint16 -o "$tmp/keep.png"
 check_fail "unknown command" "$umbra" frobnicate
+ok '"$umbra" frobnicate 2>&1 | grep -q "render, view, info, probe, demo, convert, presets"' "the unknown-command message lists every command"
 check_fail "unwritable output" "$umbra" render "$tmp/v.raw" $r -o "$tmp/no/such/dir/x.png"
 ok 'cmp -s "$tmp/a.png" "$tmp/keep.png"' "an existing output survives failed renders"
 ok '[ ! -e "$tmp/x.jpg" ] && [ -z "$(ls "$tmp" | grep tmp-)" ]' "no partial or temporary files left"

@@ -43,15 +43,14 @@ static int cmd_view(int argc, char **argv)
 static const struct {
     const char *name;
     int (*run)(int argc, char **argv);
-    int listed;                 /* named in the unknown-command message */
 } commands[] = {
-    {"render", um_cmd_render, 1},
-    {"info", um_cmd_info, 1},
-    {"probe", um_cmd_probe, 1},
-    {"demo", um_cmd_demo, 1},
-    {"presets", um_cmd_presets, 1},
-    {"view", cmd_view, 0},
-    {"convert", um_cmd_convert, 0},
+    {"render", um_cmd_render},
+    {"view", cmd_view},
+    {"info", um_cmd_info},
+    {"probe", um_cmd_probe},
+    {"demo", um_cmd_demo},
+    {"convert", um_cmd_convert},
+    {"presets", um_cmd_presets},
 };
 
 static int run_command(const char *cmd, int argc, char **argv)
@@ -60,7 +59,7 @@ static int run_command(const char *cmd, int argc, char **argv)
     size_t n = 0;
     for (size_t i = 0; i < sizeof commands / sizeof commands[0]; i++) {
         if (!strcmp(cmd, commands[i].name)) return commands[i].run(argc, argv);
-        if (commands[i].listed && n < sizeof names)
+        if (n < sizeof names)
             n += (size_t)snprintf(names + n, sizeof names - n, "%s%s", n ? ", " : "", commands[i].name);
     }
     um_cli_set_command(NULL);
