@@ -226,7 +226,9 @@ def _vtk_pack(rng, plain, bsize, w, order):
     f = order + ("Q" if w == 8 else "I")
     if rng.random() < 0.2:
         bsize = rng.choice([1, 7, 4096, 1 << 20])
-    bsize = bsize or 32768
+    # At most 4096 blocks: a 16 MB volume in 1-byte blocks is a 285 MB
+    # file that takes a minute to make and to read, and tests nothing more.
+    bsize = max(bsize or 32768, len(plain) // 4096 + 1)
     parts = [plain[i:i + bsize] for i in range(0, len(plain), bsize)] or [b""]
     packed = [zlib.compress(p, 1) for p in parts]
     last = len(parts[-1]) if len(parts[-1]) != bsize else 0
