@@ -689,7 +689,7 @@ static void test_vti(void)
         umbra_volume_free(v);
         /* Truncated in the middle of the appended data. */
         write_bytes("truncated.vti", f.p, f.n - 40);
-        /* Header/size mismatch: the extent needs more than the data hold. */
+        /* Header/size mismatch: the whole extent is larger than its pieces. */
         char *big = strstr((char *)f.p, "WholeExtent=\"0 3 0 2 0 1\"");
         memcpy(big, "WholeExtent=\"0 3 0 3 0 1\"", 25);
         char *p1 = strstr((char *)f.p, "Extent=\"0 3 0 2 1 1\"");
@@ -1228,7 +1228,7 @@ static void test_bad_input(void)
     refuse("bad_base64.vti", "base64");
     refuse("broken.vti", "XML");
     refuse("truncated.vti", "truncated");
-    refuse("mismatch.vti", "need");
+    refuse("mismatch.vti", "cover 28 of the WholeExtent's 32 voxels");
     refuse("bad_zlib.vti", "block");
     refuse("ascii_short.vti", "values");
     refuse("not_image.vti", "PolyData");

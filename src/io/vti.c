@@ -694,18 +694,17 @@ umbra_volume *um_read_vti(const char *path, const umbra_load_options *opt)
                  name, (unsigned long long)max_decoded(&v, pa), (unsigned long long)count * vsize);
         goto done;
     }
-    /* The pieces that hold the array must together have at least as many
-     * voxels as the whole extent, or some of it has no data: refused
-     * before the whole extent is allocated (a header can claim 2^32 rows
-     * around one small piece). */
+    /* The pieces must together have at least as many voxels as the whole
+     * extent, or some of it has no data: refused before the whole extent
+     * is allocated (a header can claim 2^32 rows around one small piece). */
     uint64_t covered = 0;
     for (int p = 0; p < v.npieces; p++) {
         int64_t pd[3], po[3];
-        if (find_array(&v, p, cell, name)) covered += (uint64_t)piece_size(&v, p, cell, points, pd, po);
+        covered += (uint64_t)piece_size(&v, p, cell, points, pd, po);
     }
     const uint64_t whole = (uint64_t)dims[0] * (uint64_t)dims[1] * (uint64_t)dims[2];
     if (covered < whole) {
-        fail(&v, "the pieces holding array '%s' cover %llu of the WholeExtent's %llu voxels", name,
+        fail(&v, "its pieces' extents cover %llu of the WholeExtent's %llu voxels",
              (unsigned long long)covered, (unsigned long long)whole);
         goto done;
     }

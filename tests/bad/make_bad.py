@@ -145,8 +145,8 @@ def vti_cases():
     case("vti/overflow-extent.vti", doc(ok, extent="0 1099511627776 0 1099511627776 0 1099511627776"), "absurdly large")
     case("vti/huge-extent.vti", doc(vti_piece(ascii_array(twelve), extent="0 99999 0 99999 0 99999"), extent="0 99999 0 99999 0 99999"), "has at most 13 values")
     case("vti/lying-extent.vti", doc(vti_piece(ascii_array(twelve), extent="0 999 0 999 0 999"), extent="0 999 0 999 0 999"), "has at most 13 values")
-    case("vti/pieces-cover-little.vti", doc(ok, extent="0 4294967295 0 1 0 1"), "cover 12 of the WholeExtent")
-    case("vti/pieces-cover-little-rows.vti", doc(ok, extent="0 2 0 2147483649 0 1"), "cover 12 of the WholeExtent")
+    case("vti/pieces-cover-little.vti", doc(ok, extent="0 4294967295 0 1 0 1"), "cover 12 of the WholeExtent's")
+    case("vti/pieces-cover-little-rows.vti", doc(ok, extent="0 2 0 2147483649 0 1"), "cover 12 of the WholeExtent's")
     case("vti/lying-extent-binary.vti", doc(vti_piece(binary_array(good64_12()), extent="0 999 0 999 0 999"), extent="0 999 0 999 0 999"), "truncated")
     case("vti/lying-extent-zlib.vti", doc(vti_piece(binary_array(good64_12()), extent="0 999 0 999 0 999"), extent="0 999 0 999 0 999",
                                           compressor="vtkZLibDataCompressor"), "truncated")
