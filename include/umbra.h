@@ -78,6 +78,12 @@ typedef struct umbra_volume {
     int have_stats;
     double min, max, mean;
     double p01, p99;        /* 1st and 99th percentile */
+    /* The foreground: the voxels above the background, the large histogram
+     * peak at the range's low end (air, an angiogram's zeros, an MRI's dark
+     * noise; docs/NOTES.md). background is the highest value counted as
+     * background (below min when there is none); fg_lo, fg_hi the 1st and
+     * 99th percentile of the voxels above it (the default "gray" ramp). */
+    double background, fg_lo, fg_hi;
 } umbra_volume;
 
 /* A zero-filled volume of the given type and dims, spacing 1, origin 0.
@@ -106,8 +112,8 @@ int umbra_volume_sample(const umbra_volume *vol, double x, double y, double z,
 void umbra_volume_gradient(const umbra_volume *vol, double x, double y, double z,
                            double grad[3]);
 
-/* Compute min, max, mean and the 1st/99th percentiles (one pass plus a
- * histogram). Returns 0, or -1 on failure. */
+/* Compute min, max, mean, the 1st/99th percentiles and the foreground's
+ * (one pass plus a histogram). Returns 0, or -1 on failure. */
 int umbra_volume_stats(umbra_volume *vol);
 
 /* ------------------------------------------------------------------ loading */

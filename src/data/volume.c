@@ -317,6 +317,92 @@ typedef struct { double lo, hi, sum; int64_t finite; } value_range;
     }
 WIDE_PASSES(uint32_t) WIDE_PASSES(int32_t) WIDE_PASSES(float) WIDE_PASSES(double)
 
+/* The foreground's range (NOTES, "The default transfer function"): the
+ * histogram without its background, the large peak at the low end of the
+ * range (air around a scan, the zeros of a sparse angiogram, an MRI's dark
+ * noise). On a coarse histogram (at most COARSE bins; whole values for
+ * integer types) of the voxels not yet excluded: the peak is the fullest bin
+ * of the lowest quarter of their span, and it extends up to the first bin
+ * where the count (a 3-bin mean) stops falling or drops below 1/1000 of the
+ * peak. It is background when it holds at least 20% of those voxels and 1%
+ * of all. When that peak is one bin at the minimum with an empty bin after
+ * it (a CT's padding, -3024 or -2048 outside the scanner's field), the next
+ * peak (the air) is tried too, at most three in all. fg_lo, fg_hi are the 1st and 99th percentiles of the
+ * voxels above the excluded peaks; background is the highest value
+ * excluded (below min when none was). */
+enum { COARSE = 256 };
+
+static void foreground_range(umbra_volume *vol, const int64_t *hist, int bins, double base,
+                             double scale, double lo, double hi, int64_t finite, int exact)
+{
+    vol->background = lo - 1;
+    vol->fg_lo = lo;
+    vol->fg_hi = hi;
+    if (finite == 0 || !(hi > lo)) return;
+    /* Fine bin b holds values from base + b/scale; coarse bin c from
+     * lo + c*width. */
+    double width = (hi - lo) / COARSE;
+    if (exact) width = ceil((hi - lo + 1) / COARSE);
+    int nc = (int)ceil((hi - lo) / width + 1e-9) + 1;
+    if (nc > COARSE + 1) nc = COARSE + 1;
+    int64_t coarse[COARSE + 1] = {0};
+    for (int b = 0; b < bins; b++) {
+        if (!hist[b]) continue;
+        double v = base + (scale > 0 ? b / scale : 0);
+        int c = (int)((v - lo) / width);
+        coarse[c < 0 ? 0 : c >= nc ? nc - 1 : c] += hist[b];
+    }
+    int start = 0;                          /* first coarse bin kept */
+    int64_t left = finite;
+    for (int round = 0; round < 3; round++) {
+        while (start < nc && !coarse[start]) start++;
+        int end = nc - 1;
+        while (end > start && !coarse[end]) end--;
+        if (end <= start) break;
+        int peak = start;
+        for (int c = start; c <= start + (end - start) / 4; c++)
+            if (coarse[c] > coarse[peak]) peak = c;
+        int v = peak;
+        double prev = (double)coarse[peak];
+        while (v + 1 <= end) {
+            double m = 0;
+            int k = 0;
+            for (int d = 0; d <= 2 && v + d <= end; d++, k++) m += (double)coarse[v + d];
+            m /= k;
+            if (m >= prev && v > peak) break;
+            if ((double)coarse[v + 1] < 1e-3 * (double)coarse[peak]) { v++; break; }
+            prev = m;
+            v++;
+        }
+        int64_t mass = 0;
+        for (int c = start; c < v; c++) mass += coarse[c];
+        if (v <= start || mass * 5 < left || mass * 100 < finite || mass >= left) break;
+        left -= mass;
+        vol->background = lo + v * width - (exact ? 1 : 0);
+        /* Only padding (one value at the minimum, apart from the rest)
+         * lets the next peak be tried. */
+        if (v != start + 1 || coarse[v]) break;
+        start = v;
+    }
+    /* The percentiles of the voxels above the background, on the fine bins. */
+    int64_t above = 0, acc = 0;
+    int first = 0;
+    for (int b = 0; b < bins; b++)
+        if (base + (scale > 0 ? b / scale : 0) > vol->background) { first = b; break; }
+    for (int b = first; b < bins; b++) above += hist[b];
+    if (above == 0) return;
+    int64_t want01 = (int64_t)ceil(0.01 * (double)above), want99 = (int64_t)ceil(0.99 * (double)above);
+    int got01 = 0;
+    for (int b = first; b < bins; b++) {
+        acc += hist[b];
+        double x = base + (scale > 0 ? b / scale : 0);
+        if (!got01 && acc >= want01 && acc > 0) { vol->fg_lo = x; got01 = 1; }
+        if (acc >= want99 && acc > 0) { vol->fg_hi = x; break; }
+    }
+    vol->fg_lo = fmax(vol->fg_lo, lo);
+    vol->fg_hi = fmin(vol->fg_hi, hi);
+}
+
 int umbra_volume_stats(umbra_volume *vol)
 {
     return um_volume_stats_threads(vol, 0);
@@ -389,6 +475,7 @@ int um_volume_stats_threads(umbra_volume *vol, int threads)
         if (!got01 && acc >= want01 && acc > 0) { p01 = v; got01 = 1; }
         if (acc >= want99 && acc > 0) { p99 = v; break; }
     }
+    foreground_range(vol, hist, BINS, base, scale, lo, hi, finite, exact);
     free(hist);
     vol->p01 = fmax(p01, lo);
     vol->p99 = fmin(p99, hi);

@@ -1,6 +1,8 @@
 /* tf_presets.c -- the built-in transfer functions. CT presets are in
- * Hounsfield units; "relative" presets are in fractions of the data's
- * 1st..99th percentile range, so they suit any dataset. */
+ * Hounsfield units; "relative" presets are in fractions of a range taken
+ * from the data's histogram, so they suit any dataset: "gray" of the
+ * foreground's 1st..99th percentile (the voxels above the background peak,
+ * umbra_volume's fg_lo..fg_hi), mr-default of the whole volume's. */
 #include "tf/tf.h"
 #include "umbra.h"
 
@@ -9,14 +11,15 @@
 
 typedef struct {
     const char *name, *description;
-    int relative;                          /* x in [0,1] of p01..p99 */
+    int relative;                          /* x in [0,1] of: 1 p01..p99, 2 fg_lo..fg_hi */
     int ncolor, nopacity;
     umbra_tf_color_point color[8];
     umbra_tf_opacity_point opacity[8];
 } preset;
 
 static const preset presets[] = {
-    {"gray", "grey ramp over the data's 1st-99th percentile (the default; fits any data)", 1,
+    {"gray", "grey ramp over the 1st-99th percentile of the voxels above the background "
+             "(the histogram's peak at the low end: air, zeros); the default, fits any data", 2,
      2, 3, {{0, 0, 0, 0}, {1, 1, 1, 1}},
      {{0.0, 0, .5, 0}, {0.05, 0, .5, 0}, {1.0, 0.8, .5, 0}}},
     {"ct-bone", "CT, Hounsfield units: bone, ivory, soft tissue hidden", 0,
@@ -62,8 +65,10 @@ umbra_tf *umbra_tf_preset(const char *name, const umbra_volume *vol)
         if (p->relative) {
             double lo = 0, hi = 1;
             if (vol && vol->have_stats) {
-                lo = vol->p01;
-                hi = vol->p99 > vol->p01 ? vol->p99 : vol->max > vol->min ? vol->max : vol->min + 1;
+                const int fg = p->relative == 2;
+                const double a = fg ? vol->fg_lo : vol->p01, b = fg ? vol->fg_hi : vol->p99;
+                lo = a;
+                hi = b > a ? b : vol->max > a ? vol->max : a + 1;
             }
             for (int k = 0; k < p->ncolor; k++) c[k].x = lo + c[k].x * (hi - lo);
             for (int k = 0; k < p->nopacity; k++) o[k].x = lo + o[k].x * (hi - lo);
