@@ -194,6 +194,8 @@ typedef struct umbra_tf {
     /* 1 if the source (a 3D Slicer volume property) has a gradient-opacity
      * function that is not 1 everywhere: umbra does not apply it. */
     int ignored_gradient;
+    /* 1 for the presets in Hounsfield units (umbra's and 3D Slicer's ct-*). */
+    int hounsfield;
 } umbra_tf;
 
 /* A transfer function from colour and opacity points (copied, sorted). */
@@ -223,6 +225,18 @@ const char *umbra_tf_preset_description(int i);
 /* A preset name, else a file. */
 umbra_tf *umbra_tf_from_arg(const char *preset_or_file, const umbra_volume *vol);
 void umbra_tf_free(umbra_tf *tf);
+/* Whether tf can show vol's values; the library prints nothing, the caller
+ * (the CLI, on stderr unless --quiet) shows the warning. Writes a sentence
+ * (without "warning:" or a newline) into msg and returns 1 when
+ *  - tf is in Hounsfield units (tf->hounsfield) and vol's range cannot be:
+ *    it misses [-1024, 3071] entirely, or it has no value below 0 and none
+ *    from 2000 up (a CT in HU has air near -1000; unsigned data of
+ *    0..255 or 0..1 is not HU);
+ *  - none of tf's opacity points lies within vol's range [min, max]: over
+ *    the data the opacity is one ramp or a constant (a solid box or
+ *    nothing).
+ * Returns 0 (msg "") otherwise, and when vol has no statistics. */
+int umbra_tf_check(const umbra_tf *tf, const umbra_volume *vol, char *msg, size_t size);
 /* Colour (linear RGB) and reference opacity at data value s (clamped to
  * the end points outside their range). */
 void umbra_tf_eval(const umbra_tf *tf, double s, double rgb[3], double *opacity);

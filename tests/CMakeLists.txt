@@ -32,6 +32,7 @@ endforeach()
 set(UMBRA_CLI_TESTS ${CMAKE_CURRENT_SOURCE_DIR}/cli)
 add_test(NAME cli_outputs COMMAND sh ${UMBRA_CLI_TESTS}/test_outputs.sh $<TARGET_FILE:umbra_tool>)
 add_test(NAME cli_numbers COMMAND sh ${UMBRA_CLI_TESTS}/test_numbers.sh $<TARGET_FILE:umbra_tool>)
+add_test(NAME cli_defaults COMMAND sh ${UMBRA_CLI_TESTS}/test_defaults.sh $<TARGET_FILE:umbra_tool>)
 add_test(NAME cli_signals COMMAND python3 ${UMBRA_CLI_TESTS}/test_signals.py $<TARGET_FILE:umbra_tool>)
 add_test(NAME cli_memlimit COMMAND sh ${UMBRA_CLI_TESTS}/test_memlimit.sh $<TARGET_FILE:umbra_tool>
          $<OR:$<BOOL:${UMBRA_SANITIZE}>,$<BOOL:${UMBRA_TSAN}>>)

@@ -111,3 +111,31 @@ void umbra_tf_eval(const umbra_tf *tf, double s, double rgb[3], double *opacity)
     }
     *opacity = clamp01(*opacity);
 }
+
+int umbra_tf_check(const umbra_tf *tf, const umbra_volume *vol, char *msg, size_t size)
+{
+    if (size) msg[0] = 0;
+    if (!tf || !vol || !vol->have_stats || !size) return 0;
+    size_t len = 0;
+    const char *name = tf->name[0] ? tf->name : "the transfer function";
+    if (tf->hounsfield) {
+        const char *why = vol->max < -1024 || vol->min > 3071 ? "it does not meet -1024..3071 HU"
+                        : vol->min >= 0 && vol->max < 2000 ? "no value is below 0 (CT air is near -1000 HU) "
+                                                             "and none reaches 2000"
+                        : NULL;
+        if (why)
+            len += (size_t)snprintf(msg, size, "'%s' is in Hounsfield units, but the data (%s, range %.6g..%.6g) "
+                                    "cannot be: %s; try the default TF (gray)",
+                                    name, umbra_type_name(vol->type), vol->min, vol->max, why);
+    }
+    int inside = 0;
+    for (int k = 0; k < tf->nopacity; k++)
+        inside += tf->opacity[k].x >= vol->min && tf->opacity[k].x <= vol->max;
+    if (tf->nopacity && !inside && len < size)
+        len += (size_t)snprintf(msg + len, size - len,
+                                "%sno opacity point of '%s' (%.6g..%.6g) lies in the data's range %.6g..%.6g: "
+                                "over the data its opacity is one ramp or constant",
+                                len ? "; " : "", name, tf->opacity[0].x, tf->opacity[tf->nopacity - 1].x,
+                                vol->min, vol->max);
+    return msg[0] != 0;
+}

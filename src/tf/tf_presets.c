@@ -75,7 +75,10 @@ umbra_tf *umbra_tf_preset(const char *name, const umbra_volume *vol)
         }
         umbra_tf *tf = umbra_tf_new(c, p->ncolor, o, p->nopacity);
         if (tf) snprintf(tf->name, sizeof tf->name, "%s", p->name);
+        if (tf) tf->hounsfield = strncmp(p->name, "ct-", 3) == 0;
         return tf;
     }
-    return um_tf_slicer_preset(name);      /* 3D Slicer's, after umbra's own */
+    umbra_tf *tf = um_tf_slicer_preset(name);      /* 3D Slicer's, after umbra's own */
+    if (tf) tf->hounsfield = strncmp(tf->name, "ct-", 3) == 0;     /* Slicer's CT-* */
+    return tf;
 }

@@ -69,6 +69,9 @@ static int render_and_write(um_cli *c, const umbra_volume *vol, const char *tfna
     if (!tf) return um_cli_fail("%s", umbra_error());
     if (tf->ignored_gradient && !c->quiet)
         fprintf(stderr, "umbra: warning: '%s' has a gradient opacity, which umbra does not apply\n", tfname);
+    char warning[512];
+    if (!c->quiet && umbra_tf_check(tf, vol, warning, sizeof warning))
+        fprintf(stderr, "umbra: warning: %s\n", warning);
     umbra_image *img = umbra_image_new(c->ro.width, c->ro.height);
     umbra_renderer *r = umbra_renderer_new();
     umbra_stats st;
