@@ -177,6 +177,111 @@ static void test_ct_mri(void)
     umbra_volume_free(v);
 }
 
+/* Where the box's corners land, in units of the half image (-1..1 inside):
+ * the largest |x| and |y| of the projected corners. */
+static void projected_corners(const um_camera *cam, const umbra_volume *v, double *mx, double *my)
+{
+    *mx = *my = 0;
+    for (int c = 0; c < 8; c++) {
+        double p[3];
+        for (int a = 0; a < 3; a++)
+            p[a] = v->origin[a] + ((c >> a) & 1) * (double)(v->dims[a] - 1) * v->spacing[a] - cam->eye[a];
+        double u = v3_dot(p, cam->right), w = v3_dot(p, cam->up), d = v3_dot(p, cam->forward);
+        if (cam->perspective) { u /= d; w /= d; }
+        *mx = fmax(*mx, fabs(u) / cam->half_w);
+        *my = fmax(*my, fabs(w) / cam->half_h);
+    }
+}
+
+/* The default framing: the projected box fills 1/1.05 of the image on its
+ * tighter axis and stays inside on the other, for a cube, a slab and a rod,
+ * from several directions, orthographic and perspective, square and wide
+ * images; and in a rendered image the opaque box's pixels reach as far. */
+static void test_framing(void)
+{
+    const struct { int n[3]; double sp[3]; const char *what; } boxes[] = {
+        {{64, 64, 64}, {1, 1, 1}, "cube"},
+        {{128, 128, 8}, {1, 1, 1}, "flat slab"},
+        {{12, 16, 160}, {1, 1, 1}, "rod"},
+        {{40, 30, 20}, {0.5, 2, 7}, "anisotropic box"},
+    };
+    const double views[][2] = {{0, 0}, {90, 0}, {30, 20}, {-45, 60}, {0, 90}, {200, -35}};
+    const int sizes[][2] = {{128, 128}, {160, 96}, {90, 150}};
+    double worst_fill = 1, worst_out = 0, old_fill = 1;
+    for (size_t b = 0; b < sizeof boxes / sizeof boxes[0]; b++) {
+        int64_t dims[3] = {boxes[b].n[0], boxes[b].n[1], boxes[b].n[2]};
+        umbra_volume *v = umbra_volume_new(UMBRA_UINT8, dims);
+        for (int a = 0; a < 3; a++) { v->spacing[a] = boxes[b].sp[a]; v->origin[a] = 10 * a - 7; }
+        memset(v->data, 200, umbra_volume_bytes(v));
+        umbra_volume_stats(v);
+        for (size_t k = 0; k < sizeof views / sizeof views[0]; k++)
+            for (size_t z = 0; z < sizeof sizes / sizeof sizes[0]; z++)
+                for (int persp = 0; persp <= 1; persp++) {
+                    umbra_render_options o;
+                    umbra_render_options_default(&o);
+                    o.azimuth = views[k][0];
+                    o.elevation = views[k][1];
+                    if (views[k][1] == 90) { o.have_view_dir = 1; o.view_dir[0] = 0; o.view_dir[1] = 0; o.view_dir[2] = -1;
+                                             o.up[0] = 0; o.up[1] = 1; o.up[2] = 0; }
+                    o.width = sizes[z][0];
+                    o.height = sizes[z][1];
+                    if (persp) o.perspective_fov = 30;
+                    um_camera cam;
+                    CHECK(um_camera_setup(&cam, &o, v) == 0, "camera: %s", umbra_error());
+                    double mx, my;
+                    projected_corners(&cam, v, &mx, &my);
+                    double fill = fmax(mx, my);
+                    worst_fill = fmin(worst_fill, fill);
+                    worst_out = fmax(worst_out, fill);
+                    CHECK(fabs(fill - 1 / 1.05) < 1e-9, "%s, view %g,%g, %dx%d%s: the box reaches %.4f of the "
+                          "half image on its tighter axis (want %.4f)", boxes[b].what, views[k][0], views[k][1],
+                          o.width, o.height, persp ? ", perspective" : "", fill, 1 / 1.05);
+                    if (!persp) {
+                        /* The rule before: half the bounding-box diagonal. */
+                        o.parallel_scale = 0;
+                        double r2 = 0;
+                        for (int a = 0; a < 3; a++) r2 += 0.25 * pow((dims[a] - 1) * v->spacing[a], 2);
+                        old_fill = fmin(old_fill, fill * cam.half_h / sqrt(r2));
+                    }
+                    /* --parallel-scale still wins. */
+                    o.parallel_scale = 1000;
+                    o.perspective_fov = 0;
+                    um_camera_setup(&cam, &o, v);
+                    CHECK(cam.half_h == 1000, "--parallel-scale wins: half height %g", cam.half_h);
+                }
+        /* Rendered: the opaque box's pixels span the fitted extent, and the
+         * image's border stays empty. */
+        umbra_render_options o;
+        umbra_render_options_default(&o);
+        o.width = 160;
+        o.height = 96;
+        o.azimuth = 30;
+        o.elevation = 20;
+        o.shadows = UMBRA_SHADOWS_NONE;
+        umbra_tf *tf = constant_tf(1, 1, 1, 1);
+        umbra_image *img = render(v, tf, &o, NULL);
+        int x0 = o.width, x1 = -1, y0 = o.height, y1 = -1;
+        for (int y = 0; y < o.height; y++)
+            for (int x = 0; x < o.width; x++)
+                if (pixel(img, x, y)[3] > 0.5) {
+                    x0 = x < x0 ? x : x0; x1 = x > x1 ? x : x1;
+                    y0 = y < y0 ? y : y0; y1 = y > y1 ? y : y1;
+                }
+        double fx = (x1 - x0 + 1.0) / o.width, fy = (y1 - y0 + 1.0) / o.height;
+        printf("framing, %s from 30,20 in 160x96: the box covers %.3f of the width, %.3f of the height\n",
+               boxes[b].what, fx, fy);
+        CHECK(x0 > 0 && y0 > 0 && x1 < o.width - 1 && y1 < o.height - 1, "%s: the box stays off the border "
+              "(%d..%d, %d..%d)", boxes[b].what, x0, x1, y0, y1);
+        CHECK(fmax(fx, fy) > 1 / 1.05 - 3.0 / o.height, "%s: the box spans %.3f x %.3f of the image",
+              boxes[b].what, fx, fy);
+        umbra_image_free(img);
+        umbra_tf_free(tf);
+        umbra_volume_free(v);
+    }
+    printf("framing: the projected box reaches %.4f..%.4f of the half image (1/1.05 = %.4f); half the "
+           "diagonal gave as little as %.3f\n", worst_fill, worst_out, 1 / 1.05, old_fill);
+}
+
 static void print_files(int argc, char **argv)
 {
     for (int i = 1; i < argc; i++) {
@@ -197,5 +302,6 @@ int main(int argc, char **argv)
     if (argc > 1) { print_files(argc, argv); return 0; }
     test_angiogram();
     test_ct_mri();
+    test_framing();
     return check_finish("test_defaults");
 }

@@ -50,7 +50,7 @@ const char um_cli_usage[] =
 "  --view-dir X,Y,Z         or: the direction the camera looks (eye into the scene)\n"
 "  --up X,Y,Z               the camera's up vector (default 0,0,1)\n"
 "  --parallel-scale S       orthographic: half the image height in world units\n"
-"                           (default: half the bounding-box diagonal)\n"
+"                           (default: the volume's box, projected, fits with a 5% margin)\n"
 "  --zoom Z                 magnify by Z (default 1)\n"
 "  --pan X,Y                move the view along the image's right and up, in units of\n"
 "                           half the image height (default 0,0)\n"

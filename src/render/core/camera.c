@@ -73,16 +73,45 @@ int um_camera_setup(um_camera *cam, const umbra_render_options *opt,
 
     double aspect = (double)opt->width / (double)opt->height;
     double zoom = opt->zoom > 0 ? opt->zoom : 1.0;
+    /* The box's 8 corners relative to the centre, in the camera's frame:
+     * u right, v up, w along the view. */
+    double cu[8], cv[8], cw[8];
+    for (int c = 0; c < 8; c++) {
+        double p[3];
+        for (int a = 0; a < 3; a++)
+            p[a] = vol->origin[a] + ((c >> a) & 1) * (double)(vol->dims[a] - 1) * vol->spacing[a] - centre[a];
+        cu[c] = v3_dot(p, cam->right);
+        cv[c] = v3_dot(p, cam->up);
+        cw[c] = v3_dot(p, cam->forward);
+    }
+    double dist = 0;
     if (opt->perspective_fov > 0) {
         if (opt->perspective_fov >= 180)
             return umbra_error_set("the perspective field of view must be below 180 degrees");
-        double half = rad(opt->perspective_fov) / 2;
-        double dist = radius / sin(half) / zoom;
+        double half = rad(opt->perspective_fov) / 2, th = tan(half), tw = th * aspect;
+        /* The nearest eye from which every corner is inside the field of
+         * view shrunk by the margin: |u| <= tw/M (dist + w), |v| likewise;
+         * and at least a margin in front of the nearest corner. */
+        for (int c = 0; c < 8; c++) {
+            dist = fmax(dist, UM_FRAME_MARGIN * fabs(cu[c]) / tw - cw[c]);
+            dist = fmax(dist, UM_FRAME_MARGIN * fabs(cv[c]) / th - cw[c]);
+            dist = fmax(dist, -UM_FRAME_MARGIN * cw[c]);
+        }
+        if (!(dist > 0)) dist = radius / sin(half);      /* a box of one point */
+        dist /= zoom;
         cam->perspective = 1;
         for (int a = 0; a < 3; a++) cam->eye[a] = centre[a] - cam->forward[a] * dist;
-        cam->half_h = tan(half);
+        cam->half_h = th;
     } else {
-        double scale = opt->parallel_scale > 0 ? opt->parallel_scale : radius;
+        /* The projected box's half extents, the wider one over the aspect,
+         * times the margin. */
+        double hu = 0, hv = 0;
+        for (int c = 0; c < 8; c++) {
+            hu = fmax(hu, fabs(cu[c]));
+            hv = fmax(hv, fabs(cv[c]));
+        }
+        double fit = UM_FRAME_MARGIN * fmax(hv, hu / aspect);
+        double scale = opt->parallel_scale > 0 ? opt->parallel_scale : fit > 0 ? fit : radius;
         for (int a = 0; a < 3; a++) cam->eye[a] = centre[a] - cam->forward[a] * 2 * radius;
         cam->half_h = scale / zoom;
     }
@@ -90,7 +119,7 @@ int um_camera_setup(um_camera *cam, const umbra_render_options *opt,
     /* Pan: move the eye in the image plane by pan * half the image height
      * (for perspective, measured at the volume centre's distance). */
     if (opt->pan[0] != 0 || opt->pan[1] != 0) {
-        double unit = cam->perspective ? cam->half_h * radius / sin(rad(opt->perspective_fov) / 2) / zoom : cam->half_h;
+        double unit = cam->perspective ? cam->half_h * dist : cam->half_h;
         for (int a = 0; a < 3; a++) cam->eye[a] += unit * (opt->pan[0] * cam->right[a] + opt->pan[1] * cam->up[a]);
     }
     return 0;

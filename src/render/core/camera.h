@@ -15,6 +15,10 @@ typedef struct {
     double half_h, half_w;  /* ortho: world half extents; persp: tan(fov/2) and *aspect */
 } um_camera;
 
+/* The default framing's margin: the volume's box, projected, spans
+ * 1/UM_FRAME_MARGIN of the image on its tighter axis (NOTES, "Camera"). */
+#define UM_FRAME_MARGIN 1.05
+
 /* Build the camera of DESIGN 6 for this volume. */
 int um_camera_setup(um_camera *cam, const umbra_render_options *opt,
                        const umbra_volume *vol);
