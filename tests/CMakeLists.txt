@@ -32,6 +32,7 @@ endforeach()
 set(UMBRA_CLI_TESTS ${CMAKE_CURRENT_SOURCE_DIR}/cli)
 add_test(NAME cli_outputs COMMAND sh ${UMBRA_CLI_TESTS}/test_outputs.sh $<TARGET_FILE:umbra_tool>)
 add_test(NAME cli_numbers COMMAND sh ${UMBRA_CLI_TESTS}/test_numbers.sh $<TARGET_FILE:umbra_tool>)
+add_test(NAME cli_small COMMAND sh ${UMBRA_CLI_TESTS}/test_small.sh $<TARGET_FILE:umbra_tool>)
 add_test(NAME cli_defaults COMMAND sh ${UMBRA_CLI_TESTS}/test_defaults.sh $<TARGET_FILE:umbra_tool>)
 add_test(NAME cli_signals COMMAND python3 ${UMBRA_CLI_TESTS}/test_signals.py $<TARGET_FILE:umbra_tool>)
 add_test(NAME cli_memlimit COMMAND sh ${UMBRA_CLI_TESTS}/test_memlimit.sh $<TARGET_FILE:umbra_tool>
@@ -41,7 +42,7 @@ target_link_libraries(test_cgroup PRIVATE umbra m)
 target_include_directories(test_cgroup PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_compile_definitions(test_cgroup PRIVATE _POSIX_C_SOURCE=200809L)
 add_test(NAME cli_cgroup COMMAND test_cgroup)
-set_tests_properties(cli_outputs cli_numbers cli_signals cli_memlimit cli_cgroup PROPERTIES
+set_tests_properties(cli_outputs cli_numbers cli_small cli_signals cli_memlimit cli_cgroup PROPERTIES
                      LABELS cli TIMEOUT ${UMBRA_TEST_TIMEOUT})
 set_tests_properties(cli_memlimit PROPERTIES SKIP_RETURN_CODE 77)
 

@@ -171,11 +171,46 @@ static int create_tmp(um_atomic_file *af)
     return fd;
 }
 
+/* 0 if the folder that will hold target exists, is a folder and can take
+ * a new file (the temporary one); else the error, naming path. */
+static int check_folder(const char *path, const char *target)
+{
+    char *dir = dir_of(target);
+    if (!dir) return umbra_error_set("out of memory");
+    struct stat st;
+    int rc = 0;
+    if (stat(dir, &st) != 0)
+        rc = errno == ENOENT ? umbra_error_set("cannot write '%s': the folder '%s' does not exist", path, dir)
+                             : umbra_error_set("cannot write '%s': folder '%s': %s", path, dir, strerror(errno));
+    else if (!S_ISDIR(st.st_mode))
+        rc = umbra_error_set("cannot write '%s': '%s' is not a folder", path, dir);
+    else if (access(dir, W_OK | X_OK) != 0)
+        rc = umbra_error_set("cannot write '%s': the folder '%s' is not writable (%s)", path, dir, strerror(errno));
+    free(dir);
+    return rc;
+}
+
+/* The checks of um_atomic_open, on the resolved target: replaceable, and
+ * in a folder that can take the temporary file. */
+static int check_target(const char *path, const char *target)
+{
+    return check_replaceable(path, target) || check_folder(path, target) ? -1 : 0;
+}
+
+int um_atomic_check(const char *path)
+{
+    char *target = resolve_target(path);
+    if (!target) return -1;
+    int rc = check_target(path, target);
+    free(target);
+    return rc;
+}
+
 int um_atomic_open(um_atomic_file *af, const char *path)
 {
     memset(af, 0, sizeof *af);
     if (!(af->path = strdup(path))) return umbra_error_set("out of memory");
-    if (!(af->target = resolve_target(path)) || check_replaceable(path, af->target)) {
+    if (!(af->target = resolve_target(path)) || check_target(path, af->target)) {
         um_atomic_abort(af);
         return -1;
     }

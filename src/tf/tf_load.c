@@ -4,6 +4,7 @@
 #include "base/files.h"
 #include "umbra.h"
 
+#include <errno.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -26,7 +27,12 @@ umbra_tf *umbra_tf_from_arg(const char *arg, const umbra_volume *vol)
     if (tf) return tf;
     /* file.xml#Name picks one of a Slicer presets file's properties. */
     if (access(arg, F_OK) != 0 && !(strchr(arg, '#') && um_tf_is_slicer_path(arg))) {
-        umbra_error_set("'%s' is neither a transfer-function preset (see 'umbra presets') nor a file", arg);
+        /* No preset has a '.' or '/' in its name: such an argument is a
+         * file's path, and the message says why it cannot be read. */
+        if (strchr(arg, '/') || strchr(arg, '.'))
+            umbra_error_set("cannot open the transfer-function file '%s': %s", arg, strerror(errno));
+        else
+            umbra_error_set("'%s' is neither a transfer-function preset (see 'umbra presets') nor a file", arg);
         return NULL;
     }
     return umbra_tf_load(arg);

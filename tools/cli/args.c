@@ -2,6 +2,7 @@
  * taken out and written (args.h). */
 #include "args.h"
 #include "fail.h"
+#include "input.h"
 
 #include <string.h>
 
@@ -37,7 +38,9 @@ int um_cli_expand_args(int *argc_io, char ***argv_io, um_scene_args *ex)
 
 int um_cli_save_scene(void)
 {
+    static const char *const exts[] = {".json", NULL};
     char err[1024] = "";
+    if (save_scene_path && um_cli_check_output(save_scene_path, exts)) return 1;
     if (save_scene_path && um_scene_save(save_scene_path, scene_argc, scene_argv, err, sizeof err))
         return um_cli_fail("%s", err);
     return 0;

@@ -60,10 +60,11 @@ static int parse_option(um_cli *c, int argc, char **argv, int *i)
      * nothing. */
     struct { const char *name; double *dst; int *flag; int direction; double lo, hi; } vecs[] = {
         {"--view-dir", r->view_dir, &r->have_view_dir, 1, -1e100, 1e100},
-        {"--up", r->up, NULL, 1, -1e100, 1e100},
+        {"--up", r->up, &c->have_up, 1, -1e100, 1e100},
         {"--light-dir", r->light_dir, &r->have_light_dir, 1, -1e100, 1e100},
-        {"--light-color", r->light_color, NULL, 0, 0, 1e6},
-        {"--background", c->background, NULL, 0, 0, 1e6},
+        /* Colours: each channel in [0, 1]; brightness is --light-intensity. */
+        {"--light-color", r->light_color, NULL, 0, 0, 1},
+        {"--background", c->background, NULL, 0, 0, 1},
     };
     for (size_t k = 0; k < sizeof vecs / sizeof vecs[0]; k++) {
         if (strcmp(o, vecs[k].name)) continue;
@@ -126,6 +127,13 @@ int um_cli_parse(um_cli *c, int argc, char **argv, int first)
             c->positional[c->positional_count++] = a;
         }
     }
+    /* --view AZ,EL (and the default view, 0,0) turns the camera whose up
+     * is +z (DESIGN 6), so another up would be ignored: refuse it rather
+     * than draw something else than asked. +z itself is accepted. */
+    const double *u = c->ro.up;
+    if (c->have_up && !c->ro.have_view_dir && !(u[0] == 0 && u[1] == 0 && u[2] > 0))
+        return um_cli_fail("--up needs --view-dir: --view AZ,EL turns the camera about +z with +z up, "
+                           "so give the direction as --view-dir X,Y,Z with --up");
     return 0;
 }
 

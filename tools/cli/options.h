@@ -13,6 +13,7 @@ typedef struct {
     umbra_debug_options debug;
     double background[3];
     int alpha, stats, json, quiet;
+    int have_up;                /* --up was given */
     int positional_count;
     const char *positional[4];
 } um_cli;

@@ -86,8 +86,10 @@ int um_cmd_convert(int argc, char **argv)
     if (c.positional_count != 2) return um_cli_fail("convert needs INPUT and OUT.nrrd");
     c.input = c.positional[0];
     const char *out = c.positional[1];
-    size_t n = strlen(out);
-    if (n < 5 || strcmp(out + n - 5, ".nrrd") != 0) return um_cli_fail("'%s': the output must end in .nrrd", out);
+    /* Only .nrrd: the writer makes one attached file (header and data),
+     * which a .nhdr name would call a detached header. */
+    static const char *const exts[] = {".nrrd", NULL};
+    if (um_cli_check_output(out, exts)) return 1;
     umbra_volume *vol = um_cli_load_input(&c);
     if (!vol) return 1;
     int rc = umbra_volume_save_nrrd(vol, out) ? um_cli_fail("%s", umbra_error()) : 0;

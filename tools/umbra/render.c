@@ -63,6 +63,9 @@ static void print_stats(const umbra_volume *vol, const umbra_render_options *ro,
            st->light_cached ? "true" : "false", st->simd ? st->simd : "scalar", peak_rss_mib());
 }
 
+/* The outputs umbra_image_write knows, checked before the volume is loaded. */
+static const char *const image_exts[] = {".png", ".pfm", NULL};
+
 static int render_and_write(um_cli *c, const umbra_volume *vol, const char *tfname)
 {
     umbra_tf *tf = umbra_tf_from_arg(tfname, vol);
@@ -103,7 +106,7 @@ int um_cmd_render(int argc, char **argv)
     if (c.positional_count != 1) return um_cli_fail("render needs one INPUT (usage: umbra render INPUT -o OUT.png)");
     if (!c.output) return um_cli_fail("render needs an output: -o OUT.png or -o OUT.pfm");
     c.input = c.positional[0];
-    if (um_cli_save_scene()) return 1;
+    if (um_cli_check_output(c.output, image_exts) || um_cli_save_scene()) return 1;
     umbra_volume *vol = um_cli_load_input(&c);
     if (!vol) return 1;
     int rc = render_and_write(&c, vol, c.tf ? c.tf : "gray");
@@ -130,7 +133,7 @@ int um_cmd_demo(int argc, char **argv)
     if (um_cli_parse(&c, argc, argv, 2)) return 1;
     if (c.positional_count) return um_cli_fail("demo takes no input file (it makes its own)");
     if (!c.output) c.output = "umbra-demo.png";
-    if (um_cli_save_scene()) return 1;
+    if (um_cli_check_output(c.output, image_exts) || um_cli_save_scene()) return 1;
     umbra_volume *vol = umbra_demo_cloud(160);
     if (!vol) return um_cli_fail("%s", umbra_error());
     vol->spacing[0] = vol->spacing[1] = vol->spacing[2] = 1.0 / 159;
