@@ -1,5 +1,15 @@
 cmake_minimum_required(VERSION 3.16)
 project(umbra VERSION 0.1.0 LANGUAGES C CXX)
+# The version lives in two places: here and in include/umbra.h's
+# UMBRA_VERSION_MAJOR/MINOR/PATCH (the header is installed as it is, no
+# generated copy); configuring fails when they disagree.
+file(STRINGS include/umbra.h umbra_header_version REGEX "^#define UMBRA_VERSION_(MAJOR|MINOR|PATCH) ")
+string(REGEX REPLACE "[^;]*_(MAJOR|MINOR|PATCH) +([0-9]+)" "\\2" umbra_header_version "${umbra_header_version}")
+string(REPLACE ";" "." umbra_header_version "${umbra_header_version}")
+if(NOT umbra_header_version STREQUAL PROJECT_VERSION)
+  message(FATAL_ERROR "include/umbra.h says version ${umbra_header_version}, project() says ${PROJECT_VERSION}")
+endif()
+include(GNUInstallDirs)
 
 set(CMAKE_C_STANDARD 11)
 set(CMAKE_C_STANDARD_REQUIRED ON)
@@ -66,8 +76,13 @@ find_library(GDCM_MSFF_LIBRARY gdcmMSFF REQUIRED)
 find_library(GDCM_DSED_LIBRARY gdcmDSED REQUIRED)
 find_library(GDCM_COMMON_LIBRARY gdcmCommon REQUIRED)
 
-add_library(umbra STATIC
-  src/base/error.c src/base/mem.c src/base/sys.c src/base/files.c src/base/atomic.c src/base/pool.c
+# The library's objects, compiled once, position-independent and with
+# hidden visibility: they make both libumbra.a (target umbra, which the
+# programs, tests, benchmarks and fuzz targets link: they use internal um_
+# functions) and libumbra.so (target umbra_shared), which exports only
+# include/umbra.h's functions (those marked UMBRA_API).
+add_library(umbra_objects OBJECT
+  src/base/version.c src/base/error.c src/base/mem.c src/base/sys.c src/base/files.c src/base/atomic.c src/base/pool.c
   src/data/volume.c src/data/image.c src/data/demo.c
   src/tf/tf.c src/tf/tf_paraview.c src/tf/tf_presets.c src/tf/tf_slicer.c src/tf/tf_slicer_presets.c src/tf/tf_load.c
   src/io/load.c src/io/readers.c src/io/raw.c src/io/nrrd.c src/io/mhd.c
@@ -81,13 +96,37 @@ add_library(umbra STATIC
   src/render/slice/render_slice.c src/render/slice/slice_rays.c src/render/slice/slice_rows.c
   src/render/kernels.c src/render/kernels_avx2.c src/render/kernels_avx512.c
   src/render/render.c)
-target_include_directories(umbra PUBLIC include PRIVATE src ${CJSON_INCLUDE_DIR} ${TEEM_INCLUDE_DIR}
-                           ${NIFTI_INCLUDE_DIR} ${EXPAT_INCLUDE_DIR} ${TIFF_INCLUDE_DIR} ${DEFLATE_INCLUDE_DIR})
-target_link_libraries(umbra PRIVATE PNG::PNG ZLIB::ZLIB ${CJSON_LIBRARY} ${TEEM_LIBRARY}
-                      ${NIFTI_LIBRARY} ${ZNZ_LIBRARY} ${EXPAT_LIBRARY} ${TIFF_LIBRARY} ${DEFLATE_LIBRARY}
-                      PUBLIC Threads::Threads m)
-target_compile_definitions(umbra PRIVATE _FILE_OFFSET_BITS=64 _POSIX_C_SOURCE=200809L
-                           UMBRA_DICOM_READER_PATH="$<TARGET_FILE:umbra_dicom_reader>")
+set_target_properties(umbra_objects PROPERTIES POSITION_INDEPENDENT_CODE ON
+                      C_VISIBILITY_PRESET hidden CXX_VISIBILITY_PRESET hidden)
+target_include_directories(umbra_objects PUBLIC include PRIVATE src ${CJSON_INCLUDE_DIR} ${TEEM_INCLUDE_DIR}
+                           ${NIFTI_INCLUDE_DIR} ${EXPAT_INCLUDE_DIR} ${TIFF_INCLUDE_DIR} ${DEFLATE_INCLUDE_DIR}
+                           ${PNG_INCLUDE_DIRS} ${ZLIB_INCLUDE_DIRS})
+# Where the library looks for umbra_dicom_reader (um_find_program in
+# src/base/sys.c): beside the running program, then at the install layout's
+# bin/ relative to the library file (UMBRA_LIBDIR_TO_BINDIR, so that an
+# install to any --prefix finds its own), then the build tree's, then the
+# configured install prefix's.
+file(RELATIVE_PATH umbra_libdir_to_bindir "${CMAKE_INSTALL_FULL_LIBDIR}" "${CMAKE_INSTALL_FULL_BINDIR}")
+target_compile_definitions(umbra_objects PRIVATE _FILE_OFFSET_BITS=64 _POSIX_C_SOURCE=200809L
+                           UMBRA_DICOM_READER_PATH="$<TARGET_FILE:umbra_dicom_reader>"
+                           UMBRA_LIBDIR_TO_BINDIR="${umbra_libdir_to_bindir}"
+                           UMBRA_INSTALL_BINDIR="${CMAKE_INSTALL_FULL_BINDIR}")
+set(umbra_link_private PNG::PNG ZLIB::ZLIB ${CJSON_LIBRARY} ${TEEM_LIBRARY}
+    ${NIFTI_LIBRARY} ${ZNZ_LIBRARY} ${EXPAT_LIBRARY} ${TIFF_LIBRARY} ${DEFLATE_LIBRARY} ${CMAKE_DL_LIBS})
+add_library(umbra STATIC $<TARGET_OBJECTS:umbra_objects>)
+target_include_directories(umbra PUBLIC include)
+target_link_libraries(umbra PRIVATE ${umbra_link_private} PUBLIC Threads::Threads m)
+add_library(umbra_shared SHARED $<TARGET_OBJECTS:umbra_objects>)
+set_target_properties(umbra_shared PROPERTIES OUTPUT_NAME umbra EXPORT_NAME umbra
+                      VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
+target_include_directories(umbra_shared PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                           $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(umbra_shared PRIVATE ${umbra_link_private} Threads::Threads m)
+# Every symbol resolved at link time (not in sanitizer builds, whose
+# runtime the program brings).
+if(NOT (UMBRA_SANITIZE OR UMBRA_TSAN OR UMBRA_FUZZ))
+  target_link_options(umbra_shared PRIVATE -Wl,--no-undefined)
+endif()
 # GDCM only in the DICOM reader program (src/io/dicom_wire.h says why):
 # linking it costs every process ~55 ms at start.
 add_executable(umbra_dicom_reader src/io/dicom_reader.c src/io/dicom.cpp)
@@ -145,3 +184,5 @@ if(BUILD_TESTING)
   add_subdirectory(tests)
 endif()
 add_subdirectory(bench)
+# cmake --install: header, libraries, programs, umbra.pc, the CMake package.
+include(cmake/install.cmake)

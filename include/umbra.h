@@ -21,6 +21,42 @@
  * callers only pass the failure on.
  *
  * Sizes: every voxel count and byte size is int64_t or size_t.
+ *
+ * Ownership: an object a function returns (volume, TF, image, renderer)
+ * belongs to the caller, who frees it with its _free function (each
+ * accepts NULL). umbra_volume_free frees vol->data too: data must be
+ * malloc'ed memory the volume owns. Functions never keep a pointer to
+ * their arguments past their return: umbra_render reads the volume, TF and
+ * options only while it runs (the renderer's caches are copies, matched
+ * again by the keys below), and umbra_tf_new copies its points. Strings
+ * the library returns (names, umbra_error, umbra_version) are its own and
+ * stay valid: the names forever, umbra_error's until the thread's next
+ * failure.
+ *
+ * Threads: the library keeps no global state that changes, except the
+ * per-thread error message and a lock serialising the Teem (NRRD) calls,
+ * so any function may be called from any thread, and two threads may call
+ * umbra at once with these rules:
+ *   - an object being changed (a volume by umbra_volume_set or _stats, a
+ *     renderer by umbra_render or _set_debug, an image by umbra_render) is
+ *     used by that one thread until the call returns;
+ *   - a renderer is not thread-safe: one umbra_render at a time per
+ *     renderer. Distinct renderers may render at once, each into its own
+ *     image, from the same volumes and TFs: rendering only reads those;
+ *   - objects only read (volumes, TFs, options, images being written to a
+ *     file) may be read by any number of threads at once.
+ * umbra_render itself runs opt->threads worker threads (its renderer's
+ * pool) and joins them before it returns; the progress callback is called
+ * from the thread that called umbra_render.
+ *
+ * Caches: a renderer keeps, between frames, the empty-space cells of the
+ * last volume (keyed on vol->data, the type and dims) and lightvolume's
+ * light grid (keyed on vol->data, dims, spacing, the grid size, the light
+ * direction, the step and the TF as classified for the frame). Neither
+ * key sees the voxel values: after changing voxels in place, or freeing a
+ * volume and getting a new one at the same address, render with a new
+ * renderer. Statistics live in the volume (have_stats) and are recomputed
+ * only by umbra_volume_stats.
  */
 #ifndef UMBRA_H
 #define UMBRA_H
@@ -32,16 +68,42 @@
 extern "C" {
 #endif
 
+/* ----------------------------------------------------------------- version */
+
+/* The version of this header; umbra_version() and umbra_version_number()
+ * give the library's, which differ when a program runs against another
+ * build than it was compiled with. The major number changes when a
+ * program compiled against an older header may break (the SONAME is
+ * libumbra.so.MAJOR). CMakeLists.txt checks these against project(). */
+#define UMBRA_VERSION_MAJOR 0
+#define UMBRA_VERSION_MINOR 1
+#define UMBRA_VERSION_PATCH 0
 #define UMBRA_VERSION "0.1.0"
+/* MAJOR * 10000 + MINOR * 100 + PATCH, for #if. */
+#define UMBRA_VERSION_NUMBER \
+    (UMBRA_VERSION_MAJOR * 10000 + UMBRA_VERSION_MINOR * 100 + UMBRA_VERSION_PATCH)
+
+/* Every public function is marked UMBRA_API: libumbra.so is compiled with
+ * hidden visibility and exports only these. */
+#if defined(__GNUC__) && __GNUC__ >= 4
+#define UMBRA_API __attribute__((visibility("default")))
+#else
+#define UMBRA_API
+#endif
+
+/* The library's version, "MAJOR.MINOR.PATCH". */
+UMBRA_API const char *umbra_version(void);
+/* The library's UMBRA_VERSION_NUMBER. */
+UMBRA_API int umbra_version_number(void);
 
 /* ------------------------------------------------------------------ errors */
 
 /* The message of the last failure in the calling thread ("" if none). */
-const char *umbra_error(void);
+UMBRA_API const char *umbra_error(void);
 
 /* Record a failure message (printf-style); returns -1 for convenience.
  * Meant for the library's own modules and for readers added from outside. */
-int umbra_error_set(const char *fmt, ...)
+UMBRA_API int umbra_error_set(const char *fmt, ...)
 #if defined(__GNUC__)
     __attribute__((format(printf, 1, 2)))
 #endif
@@ -56,12 +118,12 @@ typedef enum {
 } umbra_type;
 
 /* Bytes per value of a type (0 for an invalid type). */
-size_t umbra_type_size(umbra_type type);
+UMBRA_API size_t umbra_type_size(umbra_type type);
 /* "uint8", "int16", "float32", ... */
-const char *umbra_type_name(umbra_type type);
+UMBRA_API const char *umbra_type_name(umbra_type type);
 /* Parse a type name (also accepts uchar, short, float, double, ...).
  * Returns 0 and sets *type, or -1. */
-int umbra_type_parse(const char *name, umbra_type *type);
+UMBRA_API int umbra_type_parse(const char *name, umbra_type *type);
 
 typedef struct umbra_volume {
     umbra_type type;
@@ -89,32 +151,32 @@ typedef struct umbra_volume {
 /* A zero-filled volume of the given type and dims, spacing 1, origin 0.
  * Fails (NULL) when a dim is < 1, the byte count overflows, or it would
  * not fit in memory. */
-umbra_volume *umbra_volume_new(umbra_type type, const int64_t dims[3]);
-void umbra_volume_free(umbra_volume *vol);
+UMBRA_API umbra_volume *umbra_volume_new(umbra_type type, const int64_t dims[3]);
+UMBRA_API void umbra_volume_free(umbra_volume *vol);
 
 /* nx*ny*nz. */
-int64_t umbra_volume_count(const umbra_volume *vol);
+UMBRA_API int64_t umbra_volume_count(const umbra_volume *vol);
 /* Bytes of voxel data. */
-size_t umbra_volume_bytes(const umbra_volume *vol);
+UMBRA_API size_t umbra_volume_bytes(const umbra_volume *vol);
 /* The value of voxel (i,j,k), converted to double; indices must be inside. */
-double umbra_volume_get(const umbra_volume *vol, int64_t i, int64_t j, int64_t k);
+UMBRA_API double umbra_volume_get(const umbra_volume *vol, int64_t i, int64_t j, int64_t k);
 /* Set voxel (i,j,k) (value converted to the volume's type, rounded and
  * clamped for integer types). */
-void umbra_volume_set(umbra_volume *vol, int64_t i, int64_t j, int64_t k, double value);
+UMBRA_API void umbra_volume_set(umbra_volume *vol, int64_t i, int64_t j, int64_t k, double value);
 
 /* Trilinearly interpolated value at index coordinates (x,y,z) (DESIGN 1).
  * Returns 1 and sets *value when the point is inside [0,n-1]^3, else 0. */
-int umbra_volume_sample(const umbra_volume *vol, double x, double y, double z,
+UMBRA_API int umbra_volume_sample(const umbra_volume *vol, double x, double y, double z,
                         double *value);
 /* Gradient of the interpolated field at index coordinates, in data units per
  * world unit: central differences one voxel each way, positions clamped to
  * the volume (one-sided at the borders). */
-void umbra_volume_gradient(const umbra_volume *vol, double x, double y, double z,
+UMBRA_API void umbra_volume_gradient(const umbra_volume *vol, double x, double y, double z,
                            double grad[3]);
 
 /* Compute min, max, mean, the 1st/99th percentiles and the foreground's
  * (one pass plus a histogram). Returns 0, or -1 on failure. */
-int umbra_volume_stats(umbra_volume *vol);
+UMBRA_API int umbra_volume_stats(umbra_volume *vol);
 
 /* ------------------------------------------------------------------ loading */
 
@@ -139,7 +201,7 @@ typedef struct {
 } umbra_load_options;
 
 /* Options with nothing set. */
-void umbra_load_options_default(umbra_load_options *opt);
+UMBRA_API void umbra_load_options_default(umbra_load_options *opt);
 
 /* Load a volume, choosing the reader by options and file name:
  *   raw (opt->raw); .nrrd/.nhdr (Teem); .mhd/.mha (MetaImage);
@@ -164,20 +226,20 @@ void umbra_load_options_default(umbra_load_options *opt);
  * PixelSpacing and the median slice step), VTK's Direction; each in the
  * file's own world frame (NIfTI RAS+, DICOM LPS).
  * Statistics are computed. NULL on failure, with a message naming the file. */
-umbra_volume *umbra_volume_load(const char *path, const umbra_load_options *opt);
+UMBRA_API umbra_volume *umbra_volume_load(const char *path, const umbra_load_options *opt);
 
 /* Write a volume as raw bytes in native (little-endian) order. */
-int umbra_volume_save_raw(const umbra_volume *vol, const char *path);
+UMBRA_API int umbra_volume_save_raw(const umbra_volume *vol, const char *path);
 
 /* Write a volume as an attached NRRD (raw encoding, Teem): type, dims,
  * spacing, origin and directions ("space directions", "space origin") are
  * kept, so Teem, 3D Slicer, ITK and ParaView read it as it is. Written to a
  * temporary file and renamed. Returns 0, or -1 with a message. */
-int umbra_volume_save_nrrd(const umbra_volume *vol, const char *path);
+UMBRA_API int umbra_volume_save_nrrd(const umbra_volume *vol, const char *path);
 
 /* The built-in procedural cloud: fractal noise in a soft-edged shape
  * (fixed seed, so always the same), float32 values in [0,1], n^3 voxels. */
-umbra_volume *umbra_demo_cloud(int n);
+UMBRA_API umbra_volume *umbra_demo_cloud(int n);
 
 /* -------------------------------------------------------- transfer functions */
 
@@ -199,32 +261,32 @@ typedef struct umbra_tf {
 } umbra_tf;
 
 /* A transfer function from colour and opacity points (copied, sorted). */
-umbra_tf *umbra_tf_new(const umbra_tf_color_point *color, int ncolor,
+UMBRA_API umbra_tf *umbra_tf_new(const umbra_tf_color_point *color, int ncolor,
                        const umbra_tf_opacity_point *opacity, int nopacity);
 /* Read a transfer-function file, by extension: .vp a 3D Slicer volume
  * property; .xml (or .mrml) the first <VolumeProperty> of a Slicer
  * presets.xml, or "presets.xml#CT-AAA" the one named CT-AAA; anything else
  * ParaView colour-map JSON (DESIGN 7). */
-umbra_tf *umbra_tf_load(const char *path);
+UMBRA_API umbra_tf *umbra_tf_load(const char *path);
 /* Parse ParaView colour-map JSON from memory; 'what' names it in errors. */
-umbra_tf *umbra_tf_parse(const char *json, size_t len, const char *what);
+UMBRA_API umbra_tf *umbra_tf_parse(const char *json, size_t len, const char *what);
 /* Parse a 3D Slicer volume property from memory: the text of a .vp file
  * (nine lines; 7-9 are scalarOpacity, gradientOpacity, colorTransfer, each
  * "N v1 ... vN"), or XML whose first <VolumeProperty> element has those
  * attributes (one element or a whole presets.xml). Points are linear;
  * shading settings are ignored; a gradient opacity that is not 1 sets
  * ignored_gradient. 'what' names the text in errors. */
-umbra_tf *umbra_tf_parse_slicer(const char *text, size_t len, const char *what);
+UMBRA_API umbra_tf *umbra_tf_parse_slicer(const char *text, size_t len, const char *what);
 /* A named preset. Data-relative presets ("gray") need the volume's
  * statistics; the others are in the data's units (CT presets in Hounsfield
  * units). NULL if there is no such preset. */
-umbra_tf *umbra_tf_preset(const char *name, const umbra_volume *vol);
+UMBRA_API umbra_tf *umbra_tf_preset(const char *name, const umbra_volume *vol);
 /* Name and one-line description of preset i; NULL past the end. */
-const char *umbra_tf_preset_name(int i);
-const char *umbra_tf_preset_description(int i);
+UMBRA_API const char *umbra_tf_preset_name(int i);
+UMBRA_API const char *umbra_tf_preset_description(int i);
 /* A preset name, else a file. */
-umbra_tf *umbra_tf_from_arg(const char *preset_or_file, const umbra_volume *vol);
-void umbra_tf_free(umbra_tf *tf);
+UMBRA_API umbra_tf *umbra_tf_from_arg(const char *preset_or_file, const umbra_volume *vol);
+UMBRA_API void umbra_tf_free(umbra_tf *tf);
 /* Whether tf can show vol's values; the library prints nothing, the caller
  * (the CLI, on stderr unless --quiet) shows the warning. Writes a sentence
  * (without "warning:" or a newline) into msg and returns 1 when
@@ -236,10 +298,10 @@ void umbra_tf_free(umbra_tf *tf);
  *    the data the opacity is one ramp or a constant (a solid box or
  *    nothing).
  * Returns 0 (msg "") otherwise, and when vol has no statistics. */
-int umbra_tf_check(const umbra_tf *tf, const umbra_volume *vol, char *msg, size_t size);
+UMBRA_API int umbra_tf_check(const umbra_tf *tf, const umbra_volume *vol, char *msg, size_t size);
 /* Colour (linear RGB) and reference opacity at data value s (clamped to
  * the end points outside their range). */
-void umbra_tf_eval(const umbra_tf *tf, double s, double rgb[3], double *opacity);
+UMBRA_API void umbra_tf_eval(const umbra_tf *tf, double s, double rgb[3], double *opacity);
 
 /* ------------------------------------------------------------------ images */
 
@@ -250,13 +312,13 @@ typedef struct umbra_image {
     float *rgba;
 } umbra_image;
 
-umbra_image *umbra_image_new(int width, int height);
-void umbra_image_free(umbra_image *img);
+UMBRA_API umbra_image *umbra_image_new(int width, int height);
+UMBRA_API void umbra_image_free(umbra_image *img);
 /* Write PNG (8-bit sRGB; with alpha: straight alpha, else over background)
  * or PFM (linear float RGB over background), chosen by extension. The file
  * is written to a temporary name beside it and renamed, so an existing
  * file is never left half-written. */
-int umbra_image_write(const umbra_image *img, const char *path,
+UMBRA_API int umbra_image_write(const umbra_image *img, const char *path,
                       const double background[3], int alpha);
 
 /* --------------------------------------------------------------- rendering */
@@ -271,10 +333,10 @@ typedef enum {
     UMBRA_SHADING_HYBRID, UMBRA_SHADING_PHASE
 } umbra_shading;
 
-const char *umbra_shadows_name(umbra_shadows s);
-int umbra_shadows_parse(const char *name, umbra_shadows *s);
-const char *umbra_shading_name(umbra_shading s);
-int umbra_shading_parse(const char *name, umbra_shading *s);
+UMBRA_API const char *umbra_shadows_name(umbra_shadows s);
+UMBRA_API int umbra_shadows_parse(const char *name, umbra_shadows *s);
+UMBRA_API const char *umbra_shading_name(umbra_shading s);
+UMBRA_API int umbra_shading_parse(const char *name, umbra_shading *s);
 
 /* Vector code: the renderers' inner loops come in a portable scalar form
  * and, chosen at run time, in AVX2 (8 lanes) and AVX-512F (16 lanes)
@@ -287,8 +349,8 @@ typedef enum {
 } umbra_simd_level;
 
 /* "auto", "scalar", "avx2", "avx512". */
-const char *umbra_simd_level_name(umbra_simd_level level);
-int umbra_simd_level_parse(const char *name, umbra_simd_level *level);
+UMBRA_API const char *umbra_simd_level_name(umbra_simd_level level);
+UMBRA_API int umbra_simd_level_parse(const char *name, umbra_simd_level *level);
 
 typedef struct umbra_render_options {
     int width, height;                /* image size (default 512x512) */
@@ -345,7 +407,7 @@ typedef struct umbra_render_options {
 } umbra_render_options;
 
 /* The defaults of DESIGN 6/7. */
-void umbra_render_options_default(umbra_render_options *opt);
+UMBRA_API void umbra_render_options_default(umbra_render_options *opt);
 
 typedef struct umbra_stats {
     int threads;
@@ -364,15 +426,15 @@ typedef struct umbra_stats {
 /* A renderer keeps state between frames (thread pool, cached light grid). */
 typedef struct umbra_renderer umbra_renderer;
 
-umbra_renderer *umbra_renderer_new(void);
-void umbra_renderer_free(umbra_renderer *r);
+UMBRA_API umbra_renderer *umbra_renderer_new(void);
+UMBRA_API void umbra_renderer_free(umbra_renderer *r);
 
 /* Render vol through tf into img (whose size must match opt). stats may be
  * NULL. Returns 0, or -1 with a message. The renderer caches what depends
  * only on the volume (empty-space cells) or on volume, TF and light (the
  * light grid), keyed on the volume's data pointer: after changing voxel
  * values in place, render with a new renderer. */
-int umbra_render(umbra_renderer *r, const umbra_volume *vol, const umbra_tf *tf,
+UMBRA_API int umbra_render(umbra_renderer *r, const umbra_volume *vol, const umbra_tf *tf,
                  const umbra_render_options *opt, umbra_image *img,
                  umbra_stats *stats);
 
@@ -388,12 +450,12 @@ typedef struct umbra_debug_options {
 
 /* Every later umbra_render of r runs this way; -1 with a message for an
  * unknown level. NULL restores the defaults. */
-int umbra_renderer_set_debug(umbra_renderer *r, const umbra_debug_options *debug);
+UMBRA_API int umbra_renderer_set_debug(umbra_renderer *r, const umbra_debug_options *debug);
 
 /* Number of online CPU cores. */
-int umbra_cpu_count(void);
+UMBRA_API int umbra_cpu_count(void);
 /* The widest vector code this CPU runs: "avx512", "avx2" or "scalar". */
-const char *umbra_simd_name(void);
+UMBRA_API const char *umbra_simd_name(void);
 
 #ifdef __cplusplus
 }

@@ -4,6 +4,7 @@
 #include "sys.h"
 #include "umbra.h"
 
+#include <dlfcn.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -49,6 +50,15 @@ int um_cpu_has(const char *isa)
     return 0;
 }
 
+/* The folder of the file `path` names, in place; 0 if it has none. */
+static int dir_of(char *path)
+{
+    char *slash = strrchr(path, '/');
+    if (!slash) return 0;
+    *slash = '\0';
+    return 1;
+}
+
 void um_find_program(const char *env, const char *name, const char *built, char *out, size_t n)
 {
     const char *e = getenv(env);
@@ -58,11 +68,32 @@ void um_find_program(const char *env, const char *name, const char *built, char 
     }
     char exe[4096];
     ssize_t len = readlink("/proc/self/exe", exe, sizeof exe - 1);
-    char *slash = len > 0 ? (exe[len] = '\0', strrchr(exe, '/')) : NULL;
-    if (slash) {
-        *slash = '\0';
+    int have_exe = len > 0 && (exe[len] = '\0', dir_of(exe));
+    if (have_exe) {
         snprintf(out, n, "%s/%s", exe, name);
         if (access(out, X_OK) == 0) return;
     }
+#ifdef UMBRA_LIBDIR_TO_BINDIR
+    /* The install layout: libumbra.so in lib/, the programs in bin/ of the
+     * same prefix, wherever it was installed to. (Linked statically, the
+     * object holding this function is the program: skipped.) */
+    Dl_info info;
+    char lib[4096];
+    if (dladdr((void *)um_find_program, &info) && info.dli_fname && info.dli_fname[0] == '/') {
+        snprintf(lib, sizeof lib, "%s", info.dli_fname);
+        if (dir_of(lib) && !(have_exe && !strcmp(lib, exe))) {
+            snprintf(out, n, "%s/%s/%s", lib, UMBRA_LIBDIR_TO_BINDIR, name);
+            if (access(out, X_OK) == 0) return;
+        }
+    }
+#endif
+#ifdef UMBRA_INSTALL_BINDIR
+    /* The build tree's program when it is there (in-tree runs), else the
+     * configured install prefix's. */
+    if (access(built, X_OK) != 0) {
+        snprintf(out, n, "%s/%s", UMBRA_INSTALL_BINDIR, name);
+        if (access(out, X_OK) == 0) return;
+    }
+#endif
     snprintf(out, n, "%s", built);
 }

@@ -16,7 +16,9 @@ int um_host_is_big_endian(void);
 
 /* Where helper program `name` is (the DICOM reader, the viewer: see
  * src/io/dicom_wire.h, tools/viewer/view.h): $env if set, else `name` beside the
- * running program, else `built` (the path the build gave it). */
+ * running program, else (in libumbra.so) in the bin/ of the prefix the
+ * library is installed in, else `built` (the path the build gave it) when
+ * it exists, else the configured install prefix's bin/, else `built`. */
 void um_find_program(const char *env, const char *name, const char *built, char *out, size_t n);
 
 /* 1 in a build with AddressSanitizer or ThreadSanitizer (gcc or clang),
