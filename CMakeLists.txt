@@ -184,5 +184,6 @@ if(BUILD_TESTING)
   add_subdirectory(tests)
 endif()
 add_subdirectory(bench)
+add_subdirectory(examples)
 # cmake --install: header, libraries, programs, umbra.pc, the CMake package.
 include(cmake/install.cmake)
