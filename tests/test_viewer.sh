@@ -207,6 +207,33 @@ cmdline=$(sed -n 's/^umbra view: the same image: umbra //p' "$tmp/stdout2" | hea
 ok 'cmp -s "$tmp/ref2.png" "$tmp/run/scripted.png"' "the scripted screenshot (lightvolume, light fixed while orbiting) is umbra render's"
 ok 'grep -q -- "--light-dir" "$tmp/stdout2"' "orbiting with lightvolume keeps the light fixed in the world"
 
-[ $fails -eq 0 ] || { echo "--- viewer stderr:" >&2; cat "$tmp/stderr" "$tmp/stderr2" >&2; }
+# ---- T (shift+t) steps the presets backwards, t forwards; the printed
+# command's numbers are the shortest that read back the same (0.2, not
+# 0.20000000000000001).
+cat > "$tmp/script3" <<'EOF'
+key T
+key T
+key t
+refine 60000
+screenshot back.png
+quit
+EOF
+display_up
+(cd "$tmp/run" && exec "$umbra" view "$vol" $raw $size --shadows none --tf gray --script "$tmp/script3") \
+  > "$tmp/stdout3" 2> "$tmp/stderr3"
+rc=$?
+"$umbra" presets | awk '{print $1}' > "$tmp/presets"
+want=$(python3 -c "import sys; p=open(sys.argv[1]).read().split(); print(p[(p.index('gray') - 1) % len(p)])" "$tmp/presets")
+cmdline3=$(sed -n 's/^umbra view: the same image: umbra //p' "$tmp/stdout3" | head -n 1)
+ok '[ $rc -eq 0 ] && printf "%s\n" "$cmdline3" | grep -q -- "--tf $want "' \
+   "T, T, t: the preset before gray ($want) (got: $(printf "%s" "$cmdline3" | grep -o -- "--tf [^ ]*"); $(cat "$tmp/stderr3"))"
+ok 'printf "%s\n" "$cmdline3" | grep -q -- "--ambient 0.2 " && ! printf "%s\n" "$cmdline3" | grep -q "00000000"' \
+   "the printed command's numbers are the shortest round trip ($cmdline3)"
+(cd "$tmp/run" && eval "\"$umbra\" $cmdline3 -o ../ref3.png")
+ok 'cmp -s "$tmp/ref3.png" "$tmp/run/back.png"' "the shortest-number command makes the viewer's image"
+"$umbra" --help > "$tmp/help"
+ok 'grep -q "t/T next/previous TF preset" "$tmp/help"' "--help lists T among the viewer keys"
+
+[ $fails -eq 0 ] || { echo "--- viewer stderr:" >&2; cat "$tmp/stderr" "$tmp/stderr2" "$tmp/stderr3" >&2; }
 echo "test_viewer: $((checks - fails)) of $checks checks passed"
 [ $fails -eq 0 ]

@@ -50,11 +50,28 @@ static void sb_word(sbuf *b, const char *w)
     sb_add(b, "'");
 }
 
-static void sb_num(sbuf *b, const char *opt, double x) { sb_add(b, " %s %.17g", opt, x); }
+const char *um_viewer_shortest(char buf[UM_SHORTEST_LEN], double x)
+{
+    /* %.15g first: 15 digits survive any double -> text -> double trip
+     * back, so most values people type come out as typed; more digits
+     * only where strtod would not give x back. */
+    for (int digits = 15; digits <= 17; digits++) {
+        snprintf(buf, UM_SHORTEST_LEN, "%.*g", digits, x);
+        if (digits == 17 || strtod(buf, NULL) == x) break;
+    }
+    return buf;
+}
+
+static void sb_num(sbuf *b, const char *opt, double x)
+{
+    char t[UM_SHORTEST_LEN];
+    sb_add(b, " %s %s", opt, um_viewer_shortest(t, x));
+}
 static void sb_vec(sbuf *b, const char *opt, const double *x, int n)
 {
-    sb_add(b, " %s %.17g", opt, x[0]);
-    for (int i = 1; i < n; i++) sb_add(b, ",%.17g", x[i]);
+    char t[UM_SHORTEST_LEN];
+    sb_add(b, " %s %s", opt, um_viewer_shortest(t, x[0]));
+    for (int i = 1; i < n; i++) sb_add(b, ",%s", um_viewer_shortest(t, x[i]));
 }
 
 /* umbra render with every option that makes this view's full frame. */

@@ -4,6 +4,11 @@
 
 #include "view.h"
 
+/* x as the shortest of %.15g, %.16g, %.17g that strtod reads back as x
+ * (0.2, not 0.20000000000000001), in buf; returns buf. */
+enum { UM_SHORTEST_LEN = 32 };
+const char *um_viewer_shortest(char buf[UM_SHORTEST_LEN], double x);
+
 /* umbra render with every option that makes this view's full frame (o,
  * the TF argument tfarg) into out, its words quoted for a POSIX shell;
  * NULL when out of memory. The caller frees it. */

@@ -81,6 +81,8 @@ void um_viewer_script_tick(um_viewer *v, double t)
             e.key.state = SDL_PRESSED;
             e.key.keysym.sym = SDL_GetKeyFromName(c->s);
             e.key.keysym.scancode = SDL_GetScancodeFromKey(e.key.keysym.sym);
+            /* One upper-case letter is that key with shift (key T). */
+            if (c->s[0] >= 'A' && c->s[0] <= 'Z' && c->s[1] == '\0') e.key.keysym.mod = KMOD_LSHIFT;
             SDL_PushEvent(&e);
             break;
         }

@@ -8,6 +8,7 @@
  * are read by script.c and played by replay.c. */
 #include "ui.h"
 #include "command.h"
+#include "strip.h"
 #include "font.h"
 
 #include <errno.h>
@@ -232,10 +233,11 @@ static void draw_frame(um_viewer *v)
 
 typedef struct { int x0, x1, y0, y1; double lo, hi; } strip_geom;
 
+/* The strip spans the data's range and the TF's points (strip.c). */
 static strip_geom strip(const um_viewer *v)
 {
-    strip_geom g = {10, v->win_w - 10, v->H + 10, v->H + STRIP_H - 20, v->vol->min, v->vol->max};
-    if (!(g.hi > g.lo)) { g.lo -= 0.5; g.hi += 0.5; }
+    strip_geom g = {10, v->win_w - 10, v->H + 10, v->H + STRIP_H - 20, 0, 1};
+    um_viewer_strip_range(v->vol->min, v->vol->max, v->tf, &g.lo, &g.hi);
     if (g.x1 <= g.x0 + 1) g.x1 = g.x0 + 2;
     return g;
 }
@@ -256,18 +258,24 @@ static uint32_t rgb_to_argb(const double rgb[3])
 }
 
 /* The transfer-function strip: histogram (log counts), the TF's colour
- * under its opacity curve, the opacity points as handles. */
+ * under its opacity curve, the opacity points as handles. Where the strip
+ * goes beyond the data's range (to show TF points outside it) its ground
+ * is darker, without histogram, and those points are grey. */
 static void draw_strip(um_viewer *v)
 {
     strip_geom g = strip(v);
+    const double dmin = v->vol->min, dmax = v->vol->max, dw = dmax > dmin ? dmax - dmin : 1;
     fill(v, 0, v->H, v->win_w, STRIP_H, 0xFF1C1C1Cu, 256);
-    fill(v, g.x0, g.y0, g.x1 - g.x0, g.y1 - g.y0 + 1, 0xFF262626u, 256);
     int prev_y = -1;
     for (int x = g.x0; x < g.x1; x++) {
         double s = strip_value(&g, x + 0.5), rgb[3], a;
-        int b = (int)clampd((s - v->vol->min) / (g.hi - g.lo) * 256, 0, 255);
-        int hh = (int)lrint(v->hist[b] * (g.y1 - g.y0));
-        fill(v, x, g.y1 - hh + 1, 1, hh, 0xFF5A5A5Au, 256);
+        int inside = s >= dmin - 0.5 * (g.hi - g.lo) / (g.x1 - g.x0) && s <= dmax + 0.5 * (g.hi - g.lo) / (g.x1 - g.x0);
+        fill(v, x, g.y0, 1, g.y1 - g.y0 + 1, inside ? 0xFF262626u : 0xFF141414u, 256);
+        if (inside) {
+            int b = (int)clampd((s - dmin) / dw * 256, 0, 255);
+            int hh = (int)lrint(v->hist[b] * (g.y1 - g.y0));
+            fill(v, x, g.y1 - hh + 1, 1, hh, 0xFF5A5A5Au, 256);
+        }
         umbra_tf_eval(v->tf, s, rgb, &a);
         int y = (int)lrint(strip_y(&g, clampd(a, 0, 1)));
         fill(v, x, y, 1, g.y1 - y + 1, rgb_to_argb(rgb), 110);
@@ -277,7 +285,7 @@ static void draw_strip(um_viewer *v)
     }
     for (int i = 0; i < v->tf->nopacity; i++) {
         const umbra_tf_opacity_point *p = &v->tf->opacity[i];
-        int outside = p->x < g.lo || p->x > g.hi;
+        int outside = p->x < dmin || p->x > dmax;
         int x = (int)lrint(clampd(strip_x(&g, p->x), g.x0, g.x1));
         int y = (int)lrint(strip_y(&g, clampd(p->a, 0, 1)));
         uint32_t c = i == v->tf_sel ? 0xFFFFD040u : outside ? 0xFF808080u : 0xFFFFFFFFu;
@@ -310,7 +318,8 @@ static const char *const help_lines[] = {
     "                 lightvolume/raymarch",
     "m                shading: isotropic/phong/",
     "                 hybrid/phase",
-    "t                next transfer-function preset",
+    "t, T             next, previous transfer-function",
+    "                 preset",
     "p                screenshot (umbra-view-NNN.png)",
     "r                reset the view",
     "h                this help",
@@ -451,12 +460,14 @@ static void set_tf(um_viewer *v, umbra_tf *tf, const char *arg, int edited)
     v->dirty = 1;
 }
 
-static void next_preset(um_viewer *v)
+/* The next preset (dir 1) or the previous one (dir -1); from a TF that
+ * is not a preset, the first or the last. */
+static void next_preset(um_viewer *v, int dir)
 {
     int count = 0;
     while (umbra_tf_preset_name(count)) count++;
     if (count == 0) return;
-    v->preset = (v->preset + 1) % count;
+    v->preset = v->preset < 0 ? (dir > 0 ? 0 : count - 1) : ((v->preset + dir) % count + count) % count;
     const char *name = umbra_tf_preset_name(v->preset);
     umbra_tf *tf = umbra_tf_from_arg(name, v->vol);
     if (!tf) { set_message(v, "%s", umbra_error()); return; }
@@ -481,7 +492,7 @@ static void reset_view(um_viewer *v)
     request(v, 0);
 }
 
-static void on_key(um_viewer *v, SDL_Keycode k)
+static void on_key(um_viewer *v, SDL_Keycode k, Uint16 mod)
 {
     switch (k) {
     case SDLK_s:
@@ -494,7 +505,7 @@ static void on_key(um_viewer *v, SDL_Keycode k)
         set_message(v, "shading %s", umbra_shading_name(v->ro.shading));
         request(v, 0);
         break;
-    case SDLK_t: next_preset(v); break;
+    case SDLK_t: next_preset(v, (mod & KMOD_SHIFT) ? -1 : 1); break;
     case SDLK_p: um_viewer_screenshot(v, NULL); break;
     case SDLK_r: reset_view(v); break;
     case SDLK_h: v->help = !v->help; v->dirty = 1; break;
@@ -545,13 +556,12 @@ static void tf_press(um_viewer *v, int button, int x, int y)
     }
     if (i < 0) {
         if (x < g.x0 - 4 || x > g.x1 + 4 || y < g.y0 - 4 || y > g.y1 + 4) { free(pts); return; }
-        double s = strip_value(&g, clampd(x, g.x0, g.x1));
-        int k = 0;
-        while (k < n && pts[k].x < s) k++;
-        memmove(pts + k + 1, pts + k, (size_t)(n - k) * sizeof *pts);
-        pts[k] = (umbra_tf_opacity_point){s, strip_a(&g, y), 0.5, 0};
-        tf_replace_points(v, pts, n + 1);
-        i = k;
+        double s = strip_value(&g, clampd(x, g.x0, g.x1)), half_px = 0.5 * (g.hi - g.lo) / (g.x1 - g.x0);
+        umbra_tf_opacity_point *out = malloc(((size_t)n + 1) * sizeof *out);
+        if (!out) { free(pts); return; }
+        int m = um_viewer_strip_insert(pts, n, s, strip_a(&g, y), half_px, out, &i);
+        tf_replace_points(v, out, m);
+        free(out);
         request(v, 1);
     }
     free(pts);
@@ -643,7 +653,7 @@ static void handle(um_viewer *v, const SDL_Event *e)
 {
     switch (e->type) {
     case SDL_QUIT: v->quitting = 1; break;
-    case SDL_KEYDOWN: if (!e->key.repeat) on_key(v, e->key.keysym.sym); break;
+    case SDL_KEYDOWN: if (!e->key.repeat) on_key(v, e->key.keysym.sym, e->key.keysym.mod); break;
     case SDL_MOUSEBUTTONDOWN: on_press(v, e->button.button, e->button.x, e->button.y); break;
     case SDL_MOUSEBUTTONUP: on_release(v); break;
     case SDL_MOUSEMOTION: on_motion(v, e->motion.x, e->motion.y); break;

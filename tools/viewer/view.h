@@ -7,6 +7,7 @@
  *   ui.h           the window's state, shared by view.c and replay.c
  *   script.c       reading --script files; replay.c plays them
  *   command.c      the umbra render command and TF file of a screenshot
+ *   strip.c        the TF strip's range and point insertion (no SDL)
  *   font.c         the overlay's glyphs
  *   view_render.c  the render workers
  *
