@@ -79,7 +79,7 @@ int main(int argc, char **argv)
             snprintf(msg, sizeof msg, "%s", umbra_error());
             umbra_tf_free(tf);
             /* A missing file is the tool's message (umbra_tf_from_arg). */
-            if (strstr(expect, "neither a transfer-function preset")) continue;
+            if (strstr(expect, "cannot open the transfer-function file")) continue;
         } else if (!strcmp(cmd, "render-scene")) {
             um_scene_args a = {0};
             failed_to_load = um_scene_expand(file, &a, msg, sizeof msg) != 0;

@@ -477,7 +477,7 @@ def tf_cases():
     files = dict(volume)
     files["tf/presets.xml"] = '<MRML><VolumeProperty name="A" scalarOpacity="4 0 0 1 1" colorTransfer="8 0 0 0 0 1 1 1 1"/></MRML>'
     case("tf/presets-name", files, "no VolumeProperty named 'Nope'", target=vol, cmd="render", args=["--tf", "@tf/presets.xml#Nope"])
-    case("tf/missing.json", volume, "neither a transfer-function preset", target=vol, cmd="render", args=["--tf", "@tf/missing.json"])
+    case("tf/missing.json", volume, "cannot open the transfer-function file", target=vol, cmd="render", args=["--tf", "@tf/missing.json"])
 
 
 def scene_cases():
