@@ -1,5 +1,8 @@
 /* usage.c -- the text of umbra --help (usage.h). */
 #include "usage.h"
+
+#include <stdio.h>
+#include <string.h>
 #include "umbra.h"
 
 const char um_cli_usage[] =
@@ -110,3 +113,14 @@ const char um_cli_usage[] =
 "refused before allocation.\n"
 "DICOM is decoded by GDCM in a child process limited to 1 GiB plus 32 times the\n"
 "series' bytes of memory.\n";
+
+int um_cli_usage_or_version(int argc, char **argv)
+{
+    if (argc < 2) { fputs(um_cli_usage, stderr); return 1; }
+    for (int i = 2; i < argc; i++)
+        if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) { fputs(um_cli_usage, stdout); return 0; }
+    const char *cmd = argv[1];
+    if (!strcmp(cmd, "--help") || !strcmp(cmd, "-h") || !strcmp(cmd, "help")) { fputs(um_cli_usage, stdout); return 0; }
+    if (!strcmp(cmd, "--version")) { printf("umbra %s\n", UMBRA_VERSION); return 0; }
+    return -1;
+}

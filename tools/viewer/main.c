@@ -14,12 +14,9 @@
 int main(int argc, char **argv)
 {
     um_cli_catch_fatal_signals();
-    if (argc < 2) { fputs(um_cli_usage, stderr); return 1; }
+    int status = um_cli_usage_or_version(argc, argv);
+    if (status >= 0) return status;
     const char *cmd = argv[1];
-    for (int i = 2; i < argc; i++)
-        if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) { fputs(um_cli_usage, stdout); return 0; }
-    if (!strcmp(cmd, "--help") || !strcmp(cmd, "-h") || !strcmp(cmd, "help")) { fputs(um_cli_usage, stdout); return 0; }
-    if (!strcmp(cmd, "--version")) { printf("umbra %s\n", UMBRA_VERSION); return 0; }
     um_cli_set_command(cmd);
     um_scene_args ex = {0};
     int rc;
