@@ -24,8 +24,10 @@
  *
  * Ownership: an object a function returns (volume, TF, image, renderer)
  * belongs to the caller, who frees it with its _free function (each
- * accepts NULL). umbra_volume_free frees vol->data too: data must be
- * malloc'ed memory the volume owns. Functions never keep a pointer to
+ * accepts NULL). umbra_volume_free frees vol->data too when the volume
+ * owns it (umbra_volume_new, _load, umbra_demo_cloud: malloc'ed memory);
+ * a volume made by umbra_volume_wrap borrows the caller's memory and
+ * frees it only through the caller's release function. Functions never keep a pointer to
  * their arguments past their return: umbra_render reads the volume, TF and
  * options only while it runs (the renderer's caches are copies, matched
  * again by the keys below), and umbra_tf_new copies its points. Strings
@@ -37,9 +39,10 @@
  * per-thread error message and a lock serialising the Teem (NRRD) calls,
  * so any function may be called from any thread, and two threads may call
  * umbra at once with these rules:
- *   - an object being changed (a volume by umbra_volume_set or _stats, a
- *     renderer by umbra_render or _set_debug, an image by umbra_render) is
- *     used by that one thread until the call returns;
+ *   - an object being changed (a volume by umbra_volume_set, _stats or
+ *     _modified, or by the caller writing its voxels; a renderer by
+ *     umbra_render or _set_debug, an image by umbra_render) is used by
+ *     that one thread until the change is done;
  *   - a renderer is not thread-safe: one umbra_render at a time per
  *     renderer. Distinct renderers may render at once, each into its own
  *     image, from the same volumes and TFs: rendering only reads those;
@@ -50,13 +53,17 @@
  * from the thread that called umbra_render.
  *
  * Caches: a renderer keeps, between frames, the empty-space cells of the
- * last volume (keyed on vol->data, the type and dims) and lightvolume's
- * light grid (keyed on vol->data, dims, spacing, the grid size, the light
- * direction, the step and the TF as classified for the frame). Neither
- * key sees the voxel values: after changing voxels in place, or freeing a
- * volume and getting a new one at the same address, render with a new
- * renderer. Statistics live in the volume (have_stats) and are recomputed
- * only by umbra_volume_stats.
+ * last volume (keyed on vol->data, vol->generation, the type and dims) and
+ * lightvolume's light grid (keyed on vol->data, vol->generation, dims,
+ * spacing, the grid size, the light direction, the step and the TF as
+ * classified for the frame). Neither key reads the voxel values: after
+ * changing voxels in place, call umbra_volume_modified, which gives the
+ * volume a new generation (and new statistics), so every cache built from
+ * the old values is rebuilt on the next render. Generations come from one
+ * counter for the whole process (the library's only other changing global
+ * state, an atomic), so a volume freed and another made at the same
+ * address never match either. Statistics live in the volume (have_stats)
+ * and are recomputed by umbra_volume_stats and umbra_volume_modified.
  */
 #ifndef UMBRA_H
 #define UMBRA_H
@@ -146,13 +153,58 @@ typedef struct umbra_volume {
      * background (below min when there is none); fg_lo, fg_hi the 1st and
      * 99th percentile of the voxels above it (the default "gray" ramp). */
     double background, fg_lo, fg_hi;
+
+    /* Set by the library; read them, do not write them. */
+    uint64_t generation;    /* the caches' key with data: new per volume and
+                               per umbra_volume_modified (0: never keyed) */
+    int borrowed;           /* 1: data is the caller's (umbra_volume_wrap) */
+    void (*release)(void *user, void *data);   /* borrowed: called by _free */
+    void *release_user;
 } umbra_volume;
+
+/* The memory order umbra_volume_wrap accepts. */
+enum {
+    /* x fastest, then y, then z, no gaps: voxel (i,j,k) is value
+     * i + nx*(j + ny*k). That is Fortran order of an (nx,ny,nz) array and
+     * numpy's C order of a (nz,ny,nx) array. */
+    UMBRA_ORDER_X_FASTEST = 0,
+    /* z fastest (C order of an (nx,ny,nz) array): refused, see _wrap. */
+    UMBRA_ORDER_Z_FASTEST = 1
+};
 
 /* A zero-filled volume of the given type and dims, spacing 1, origin 0.
  * Fails (NULL) when a dim is < 1, the byte count overflows, or it would
  * not fit in memory. */
 UMBRA_API umbra_volume *umbra_volume_new(umbra_type type, const int64_t dims[3]);
 UMBRA_API void umbra_volume_free(umbra_volume *vol);
+
+/* A volume over the caller's voxels, without a copy: nx*ny*nz values of
+ * type at data, in memory order 'order'. umbra reads voxels in place and
+ * its samplers assume x fastest and contiguous, so the only order
+ * accepted is UMBRA_ORDER_X_FASTEST; any other is refused with a message
+ * (transpose into a new array first; strides are not taken: a
+ * non-contiguous view has to be copied by the caller anyway). spacing,
+ * origin and directions (index-to-world unit columns, as umbra_volume
+ * keeps them) may each be NULL for 1, 0 and the identity. The statistics
+ * are computed here, as umbra_volume_load does (one pass over the data).
+ * The caller keeps ownership of data and keeps it alive and unmoved until
+ * umbra_volume_free; umbra_volume_free calls release(user, data) if
+ * release is not NULL, else leaves data alone. On failure (NULL, with a
+ * message) release is not called: data is still the caller's alone.
+ * After editing the voxels in place, call umbra_volume_modified. */
+UMBRA_API umbra_volume *umbra_volume_wrap(void *data, umbra_type type, const int64_t dims[3], int order,
+                                          const double spacing[3], const double origin[3],
+                                          const double directions[3][3],
+                                          void (*release)(void *user, void *data), void *user);
+
+/* Tell umbra that vol's voxels changed in place (through vol->data or
+ * umbra_volume_set): the volume gets a new generation, so every
+ * renderer's caches built from the old values (empty-space cells, light
+ * grid) are rebuilt on its next render, and the statistics are recomputed
+ * now when the volume had them. Returns 0, or -1 with a message when the
+ * statistics could not be computed (out of memory; have_stats is then 0;
+ * the generation is new either way). */
+UMBRA_API int umbra_volume_modified(umbra_volume *vol);
 
 /* nx*ny*nz. */
 UMBRA_API int64_t umbra_volume_count(const umbra_volume *vol);
@@ -353,6 +405,20 @@ UMBRA_API const char *umbra_simd_level_name(umbra_simd_level level);
 UMBRA_API int umbra_simd_level_parse(const char *name, umbra_simd_level *level);
 
 typedef struct umbra_render_options {
+    /* sizeof(umbra_render_options) of the header the caller compiled
+     * with, set by umbra_render_options_default: always start from it.
+     * umbra_render refuses options whose struct_size is not this
+     * library's sizeof (a program built against another header, or
+     * options not made by the default function), with a message, rather
+     * than read fields the caller never set or that lie past its struct.
+     * New options are added at the end, so a rebuilt program keeps
+     * compiling unchanged; a change of this size comes with a new minor
+     * version, and the SONAME's major number keeps old binaries on their
+     * own library. Exact match is the simple safe rule: accepting older,
+     * smaller structs would need a default for every later field, kept in
+     * step by hand. */
+    size_t struct_size;
+
     int width, height;                /* image size (default 512x512) */
 
     /* Camera (DESIGN 6): orthographic, looking at the volume's centre,
@@ -401,8 +467,15 @@ typedef struct umbra_render_options {
     int threads;                      /* 0 = all cores */
 
     /* Progress: called now and then from the calling thread with the
-     * fraction done (0..1) of the current phase and its name. */
-    void (*progress)(void *user, const char *phase, double fraction);
+     * fraction done (0..1) of the current phase and its name: at least
+     * once per image tile, slice or light-grid layer finished, so a frame
+     * can be stopped within milliseconds. Return 0 to go on; non-zero
+     * cancels the frame: umbra_render stops its workers at their next
+     * task and returns -1 with the message "cancelled". The image's
+     * contents are then undefined (partly rendered or cleared; do not use
+     * them), nothing half-built is cached (a cancelled light grid is
+     * dropped), and the renderer renders its next frame as usual. */
+    int (*progress)(void *user, const char *phase, double fraction);
     void *progress_user;
 } umbra_render_options;
 
@@ -429,11 +502,13 @@ typedef struct umbra_renderer umbra_renderer;
 UMBRA_API umbra_renderer *umbra_renderer_new(void);
 UMBRA_API void umbra_renderer_free(umbra_renderer *r);
 
-/* Render vol through tf into img (whose size must match opt). stats may be
- * NULL. Returns 0, or -1 with a message. The renderer caches what depends
- * only on the volume (empty-space cells) or on volume, TF and light (the
- * light grid), keyed on the volume's data pointer: after changing voxel
- * values in place, render with a new renderer. */
+/* Render vol through tf into img (whose size must match opt; opt made by
+ * umbra_render_options_default, see struct_size). stats may be NULL.
+ * Returns 0, or -1 with a message (also when the progress callback
+ * cancels). The renderer caches what depends only on the volume
+ * (empty-space cells) or on volume, TF and light (the light grid), keyed
+ * on the volume's data pointer and generation: after changing voxel
+ * values in place, call umbra_volume_modified. */
 UMBRA_API int umbra_render(umbra_renderer *r, const umbra_volume *vol, const umbra_tf *tf,
                  const umbra_render_options *opt, umbra_image *img,
                  umbra_stats *stats);

@@ -1,6 +1,7 @@
 umbra_c_test(test_sampling)
 target_link_options(test_sampling PRIVATE -Wl,--wrap=pthread_create)   # counts the loader's threads
 umbra_c_test(test_render)
+umbra_c_test(test_api)
 # The vector code against the scalar code, one width per test: a width this
 # CPU cannot run is reported as skipped, never as passed.
 foreach(width avx2 avx512)

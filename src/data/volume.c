@@ -7,6 +7,7 @@
 #include <stdio.h>
 #include <math.h>
 #include <pthread.h>
+#include <stdatomic.h>
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
@@ -45,26 +46,48 @@ int umbra_type_parse(const char *name, umbra_type *type)
     return -1;
 }
 
-umbra_volume *umbra_volume_new(umbra_type type, const int64_t dims[3])
+/* The caches' keys (umbra.h): one counter for the process, so no two
+ * volume states, even of volumes at the same address, share a number. */
+static atomic_uint_fast64_t generations = 1;
+
+static uint64_t next_generation(void)
 {
-    uint64_t count = 1, bytes;
-    if ((unsigned)type >= UMBRA_TYPE_COUNT) {
-        umbra_error_set("invalid voxel type %d", (int)type);
-        return NULL;
-    }
+    return (uint64_t)atomic_fetch_add(&generations, 1);
+}
+
+/* The byte count of a volume, checked: -1 with a message for an invalid
+ * type, a dim below 1 or a count that overflows. */
+static int checked_bytes(umbra_type type, const int64_t dims[3], uint64_t *bytes)
+{
+    uint64_t count = 1;
+    if ((unsigned)type >= UMBRA_TYPE_COUNT) return umbra_error_set("invalid voxel type %d", (int)type);
     for (int a = 0; a < 3; a++) {
-        if (dims[a] < 1) {
-            umbra_error_set("volume dimension %c is %lld; it must be at least 1",
-                            "xyz"[a], (long long)dims[a]);
-            return NULL;
-        }
+        if (dims[a] < 1)
+            return umbra_error_set("volume dimension %c is %lld; it must be at least 1",
+                                   "xyz"[a], (long long)dims[a]);
         if (!um_mul_u64(count, (uint64_t)dims[a], &count)) count = UINT64_MAX;
     }
-    if (!um_mul_u64(count, type_info[type].size, &bytes)) {
-        umbra_error_set("a volume of %lld x %lld x %lld voxels is too large to address",
-                        (long long)dims[0], (long long)dims[1], (long long)dims[2]);
-        return NULL;
+    if (!um_mul_u64(count, type_info[type].size, bytes) || *bytes > (uint64_t)SIZE_MAX)
+        return umbra_error_set("a volume of %lld x %lld x %lld voxels is too large to address",
+                               (long long)dims[0], (long long)dims[1], (long long)dims[2]);
+    return 0;
+}
+
+static void set_geometry(umbra_volume *vol, umbra_type type, const int64_t dims[3])
+{
+    vol->type = type;
+    for (int a = 0; a < 3; a++) {
+        vol->dims[a] = dims[a];
+        vol->spacing[a] = 1.0;
+        vol->directions[a][a] = 1.0;
     }
+    vol->generation = next_generation();
+}
+
+umbra_volume *umbra_volume_new(umbra_type type, const int64_t dims[3])
+{
+    uint64_t bytes;
+    if (checked_bytes(type, dims, &bytes)) return NULL;
     char what[128];
     snprintf(what, sizeof what, "a %lld x %lld x %lld %s volume",
              (long long)dims[0], (long long)dims[1], (long long)dims[2], type_info[type].name);
@@ -78,19 +101,61 @@ umbra_volume *umbra_volume_new(umbra_type type, const int64_t dims[3])
         umbra_error_set("out of memory allocating %s", what);
         return NULL;
     }
-    vol->type = type;
-    for (int a = 0; a < 3; a++) {
-        vol->dims[a] = dims[a];
-        vol->spacing[a] = 1.0;
-        vol->directions[a][a] = 1.0;
-    }
+    set_geometry(vol, type, dims);
     return vol;
+}
+
+umbra_volume *umbra_volume_wrap(void *data, umbra_type type, const int64_t dims[3], int order,
+                                const double spacing[3], const double origin[3],
+                                const double directions[3][3],
+                                void (*release)(void *user, void *data), void *user)
+{
+    uint64_t bytes;
+    if (!data || !dims) { umbra_error_set("umbra_volume_wrap needs the data and its dims"); return NULL; }
+    if (order != UMBRA_ORDER_X_FASTEST) {
+        umbra_error_set(order == UMBRA_ORDER_Z_FASTEST
+                            ? "umbra reads voxels x fastest in place: a z-fastest array (C order of (nx,ny,nz)) "
+                              "must be transposed into x-fastest memory (C order of (nz,ny,nx)) first"
+                            : "unknown memory order %d (umbra reads only UMBRA_ORDER_X_FASTEST)", order);
+        return NULL;
+    }
+    if (checked_bytes(type, dims, &bytes)) return NULL;
+    for (int a = 0; a < 3; a++)
+        if (spacing && !(spacing[a] > 0 && isfinite(spacing[a]))) {
+            umbra_error_set("the spacing along %c is %g; it must be a positive number", "xyz"[a], spacing[a]);
+            return NULL;
+        }
+    umbra_volume *vol = calloc(1, sizeof *vol);
+    if (!vol) { umbra_error_set("out of memory"); return NULL; }
+    set_geometry(vol, type, dims);
+    vol->data = data;
+    vol->borrowed = 1;
+    for (int a = 0; a < 3; a++) {
+        if (spacing) vol->spacing[a] = spacing[a];
+        if (origin) vol->origin[a] = origin[a];
+        if (directions)
+            for (int b = 0; b < 3; b++) vol->directions[a][b] = directions[a][b];
+    }
+    if (umbra_volume_stats(vol)) { free(vol); return NULL; }
+    /* Only now: a failed wrap leaves data the caller's alone. */
+    vol->release = release;
+    vol->release_user = user;
+    return vol;
+}
+
+int umbra_volume_modified(umbra_volume *vol)
+{
+    vol->generation = next_generation();
+    if (!vol->have_stats) return 0;
+    vol->have_stats = 0;
+    return umbra_volume_stats(vol);
 }
 
 void umbra_volume_free(umbra_volume *vol)
 {
     if (!vol) return;
-    free(vol->data);
+    if (!vol->borrowed) free(vol->data);
+    else if (vol->release) vol->release(vol->release_user, vol->data);
     free(vol);
 }
 

@@ -72,6 +72,7 @@ int umbra_shading_parse(const char *name, umbra_shading *s)
 void umbra_render_options_default(umbra_render_options *o)
 {
     memset(o, 0, sizeof *o);
+    o->struct_size = sizeof *o;
     o->width = o->height = 512;
     o->up[2] = 1;
     o->zoom = 1;
@@ -116,6 +117,10 @@ int umbra_renderer_set_debug(umbra_renderer *r, const umbra_debug_options *debug
 
 static int check_options(const umbra_render_options *o, const umbra_image *img)
 {
+    if (o->struct_size != sizeof *o)
+        return umbra_error_set("the render options have struct_size %zu but this library's are %zu bytes: set them up "
+                               "with umbra_render_options_default, and build against the umbra.h of the library "
+                               "the program runs with", o->struct_size, sizeof *o);
     if (o->width < 1 || o->height < 1 || o->width > MAX_IMAGE_SIDE || o->height > MAX_IMAGE_SIDE)
         return umbra_error_set("image size %dx%d is outside 1x1 .. %dx%d",
                                o->width, o->height, MAX_IMAGE_SIDE, MAX_IMAGE_SIDE);
@@ -200,6 +205,7 @@ int umbra_render(umbra_renderer *r, const umbra_volume *vol, const umbra_tf *tf,
     int rc = -1;
     memset(&fr, 0, sizeof fr);
     memset(&st, 0, sizeof st);
+    atomic_init(&fr.cancelled, 0);
     if (check_options(opt, img) || check_volume(vol, opt)) return -1;
 
     int threads = opt->threads > 0 ? opt->threads : umbra_cpu_count();

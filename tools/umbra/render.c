@@ -23,14 +23,16 @@ static double now_s(void)
     return ts.tv_sec + ts.tv_nsec * 1e-9;
 }
 
-static void show_progress(void *user, const char *phase, double fraction)
+/* Never cancels: the CLI renders every frame it is asked for. */
+static int show_progress(void *user, const char *phase, double fraction)
 {
     progress_state *p = user;
     double t = now_s();
-    if (t - p->start < 1.0 || t - p->last < 0.25) return;
+    if (t - p->start < 1.0 || t - p->last < 0.25) return 0;
     p->last = t;
     p->shown = 1;
     fprintf(stderr, "\rumbra: %s %3.0f%%   ", phase, 100 * fraction);
+    return 0;
 }
 
 /* This process's peak resident set (VmHWM) in MiB, -1 where unknown. Not

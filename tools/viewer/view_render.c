@@ -292,15 +292,18 @@ static void *preview_main(void *arg)
 
 /* The refine worker's progress callback: wait while a preview renders, so
  * that previews get the cores (halfangle and the light sweep call this
- * between slices/layers from the rendering thread). */
-static void pause_for_preview(void *user, const char *phase, double fraction)
+ * between slices/layers from the rendering thread); cancel the frame when
+ * the viewer quits, so closing the window does not wait for it. */
+static int pause_for_preview(void *user, const char *phase, double fraction)
 {
     um_viewer_renderer *vr = user;
     (void)phase;
     (void)fraction;
     pthread_mutex_lock(&vr->mu);
     while (vr->preview_busy && !vr->quit) pthread_cond_wait(&vr->cv, &vr->mu);
+    int quit = vr->quit;
     pthread_mutex_unlock(&vr->mu);
+    return quit;
 }
 
 static void *refine_main(void *arg)

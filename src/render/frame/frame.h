@@ -12,6 +12,8 @@
 #include "render/core/sampler.h"
 #include "render/core/shade.h"
 
+#include <stdatomic.h>
+
 struct um_light_grid;
 struct um_macrocells;
 struct um_simd;
@@ -42,12 +44,24 @@ typedef struct um_frame {
     um_scratch *scratch;  /* the renderer's work arrays, kept between frames */
     /* progress over all tasks of the current phase (render.c) */
     struct { const char *phase; int64_t total; int64_t done; } prog;
+    atomic_int cancelled;    /* set when the progress callback cancels */
     um_counters *count;   /* per worker, summed into the stats */
     const struct um_simd *simd;   /* the vector kernels, NULL: the scalar code */
 } um_frame;
 
 /* Report progress of the current phase (only the calling thread, worker
- * 0, reports; others' finished tasks count through the shared counter). */
-void um_progress(um_frame *fr, const char *phase, int64_t done, int64_t total, int worker);
+ * 0, reports; others' finished tasks count through the shared counter).
+ * Returns 1 when the frame is cancelled (by this call's callback or an
+ * earlier one): the renderer stops and fails with um_cancel_error(). */
+int um_progress(um_frame *fr, const char *phase, int64_t done, int64_t total, int worker);
+
+/* Whether the frame was cancelled: workers check it before each task. */
+static inline int um_cancelled(const um_frame *fr)
+{
+    return atomic_load_explicit(&((um_frame *)fr)->cancelled, memory_order_relaxed);
+}
+
+/* Record the cancel's message; returns -1. */
+int um_cancel_error(void);
 
 #endif

@@ -42,6 +42,7 @@ uint64_t um_light_grid_key(const um_frame *fr)
     int64_t n[3];
     grid_dims(fr, n);
     h = fnv(h, &fr->vol->data, sizeof fr->vol->data);
+    h = fnv(h, &fr->vol->generation, sizeof fr->vol->generation);
     h = fnv(h, fr->vol->dims, sizeof fr->vol->dims);
     h = fnv(h, fr->vol->spacing, sizeof fr->vol->spacing);
     h = fnv(h, n, sizeof n);
@@ -252,7 +253,11 @@ um_light_grid *um_light_grid_build(const um_frame *fr, int64_t *nsamples)
         }
         sw.nsub = nsub < 1 ? 1 : (int)nsub;
         layer_setup(&sw);
-        um_progress((um_frame *)fr, "light grid", done, nm, 0);
+        if (um_progress((um_frame *)fr, "light grid", done, nm, 0)) {
+            um_cancel_error();
+            um_light_grid_free(g);
+            return NULL;
+        }
         um_pool_run(fr->pool, g->n[sw.w], sweep_row, &sw);
     }
     for (int i = 0; i < 64; i++) *nsamples += counts[i].light_samples;

@@ -165,6 +165,7 @@ static void ray_tile(void *ctx, int64_t task, int worker)
     int x1 = (tx + 1) * TILE < img->width ? (tx + 1) * TILE : img->width;
     int y1 = (ty + 1) * TILE < img->height ? (ty + 1) * TILE : img->height;
     const int ortho = job->ranges != NULL, w = x1 - tx * TILE;
+    if (um_cancelled(job->fr)) return;
     float range[2 * TILE * TILE];
     if (ortho) {
         um_range_tile(job->ranges, tx * TILE, ty * TILE, w, y1 - ty * TILE, range);
@@ -212,5 +213,5 @@ int um_render_rays(um_frame *fr, umbra_image *img)
     um_pool_run(fr->pool, job.ntiles, ray_tile, &job);
     um_range_map_free(job.ranges);
     free(job.row_hits);
-    return 0;
+    return um_cancelled(fr) ? um_cancel_error() : 0;
 }

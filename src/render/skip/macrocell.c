@@ -104,6 +104,7 @@ um_macrocells *um_macrocells_build(const umbra_volume *vol, um_pool *pool)
         return NULL;
     }
     mc->data = vol->data;
+    mc->generation = vol->generation;
     mc->type = vol->type;
     build_job job = {vol, mc, malloc((size_t)um_pool_threads(pool) * (size_t)vol->dims[0] * 2 * sizeof(float))};
     if (!job.rows) {
@@ -118,7 +119,7 @@ um_macrocells *um_macrocells_build(const umbra_volume *vol, um_pool *pool)
 
 int um_macrocells_match(const um_macrocells *mc, const umbra_volume *vol)
 {
-    return mc && mc->data == vol->data && mc->type == vol->type && mc->vdims[0] == vol->dims[0] &&
+    return mc && mc->data == vol->data && mc->generation == vol->generation && mc->type == vol->type && mc->vdims[0] == vol->dims[0] &&
            mc->vdims[1] == vol->dims[1] && mc->vdims[2] == vol->dims[2];
 }
 

@@ -17,7 +17,8 @@ typedef struct um_macrocells {
     int64_t imax[3];                 /* the sampler's last cell index: max(n-2, 0) */
     float *minmax;                   /* 2 per cell, x fastest */
     uint8_t *empty;                  /* 1 per cell, for the current TF (3 bytes more allocated) */
-    const void *data;                /* the volume it describes (cache key) */
+    const void *data;                /* the volume it describes (cache key, */
+    uint64_t generation;             /* with its generation: umbra.h) */
     umbra_type type;
 } um_macrocells;
 

@@ -262,7 +262,7 @@ int um_render_slices(um_frame *fr, umbra_image *img, umbra_stats *st)
 
     int rc = 0;
     for (sl.k = 0; sl.k < nslices && !rc; sl.k++) {
-        um_progress(fr, "slicing", sl.k, nslices, 0);
+        if (um_progress(fr, "slicing", sl.k, nslices, 0)) { rc = um_cancel_error(); break; }
         um_pool_run(fr->pool, slice_tasks(&sl.eye_act, img->height, sl.k, &sl.eye_task0), um_slice_eye_rows, &sl);
         um_pool_run(fr->pool, slice_tasks(&sl.light_act, sl.lh, sl.k, &sl.light_task0), um_slice_light_rows, &sl);
         if (sl.blur_var_per_slice > 0) rc = um_slice_blur_light(&sl, sl.k == nslices - 1);
