@@ -94,6 +94,12 @@ check_fail "bad tf" "$umbra" render "$tmp/v.raw" $r -o "$tmp/keep.png" --tf nosu
 check_fail "bad extension" "$umbra" render "$tmp/v.raw" $r -o "$tmp/x.jpg"
 check_fail "raw too short" "$umbra" render "$tmp/v.raw" --raw 4,4,4,uint16 -o "$tmp/keep.png"
 check_fail "unknown command" "$umbra" frobnicate
+# Spacings a thousand times apart would sample the coarse axis thousands
+# of times per voxel (a NIfTI mutant with spacing 2,65536,2 rendered for
+# minutes): refused in a line.
+check_fail "extreme anisotropy" "$umbra" render "$tmp/v.raw" $r --spacing 1,2000,1 -o "$tmp/aniso.png" --quiet
+ok 'grep -q "differ by a factor" "$tmp/err"' "extreme anisotropy is named as such"
+ok '"$umbra" render "$tmp/v.raw" $r --spacing 1,500,1 -o "$tmp/aniso.png" --size 16x16 --quiet' "a factor of 500 still renders"
 ok '"$umbra" frobnicate 2>&1 | grep -q "render, view, info, probe, demo, convert, presets"' "the unknown-command message lists every command"
 check_fail "unwritable output" "$umbra" render "$tmp/v.raw" $r -o "$tmp/no/such/dir/x.png"
 ok 'cmp -s "$tmp/a.png" "$tmp/keep.png"' "an existing output survives failed renders"

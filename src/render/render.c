@@ -31,15 +31,19 @@ enum { MAX_IMAGE_SIDE = 32768, MAX_THREADS = 64 };
  * smallest normal float 1.2e-38), the volume itself at most 1e35 long. Positions the rays start from stay
  * within MAX_VOXELS_AWAY voxels of the volume (float keeps a millionth of
  * that, far more than an image that far away needs), and a ray takes at
- * most MAX_RAY_SAMPLES samples (the slicer as many slices): past those
- * the step counts, cell and pixel indices and buffer sizes derived from
- * them could overflow their integer types, and nothing could render in
- * any reasonable time anyway. */
+ * most MAX_RAY_SAMPLES samples (the slicer as many slices: a 4096^3
+ * volume's diagonal at step 0.01 takes 7e5): past those the step counts,
+ * cell and pixel indices and buffer sizes derived from them could
+ * overflow their integer types, and nothing could render in any
+ * reasonable time anyway. Spacings may differ by at most MAX_ANISOTROPY
+ * between axes: the step is in units of the smallest, so a coarser axis
+ * is sampled that many times per voxel (scans differ by tens at most). */
 #define MIN_WORLD_LENGTH 1e-30
 #define MAX_WORLD_LENGTH 1e30
 #define MAX_WORLD_EXTENT 1e35
 #define MAX_VOXELS_AWAY 1e12
-#define MAX_RAY_SAMPLES 1e7
+#define MAX_RAY_SAMPLES 1e6
+#define MAX_ANISOTROPY 1000.0
 
 struct umbra_renderer {
     um_pool *pool;
@@ -163,6 +167,11 @@ static int check_volume(const umbra_volume *vol, const umbra_render_options *o)
         smin = fmin(smin, sp);
         diag2 += ext * ext;
     }
+    double smax = fmax(vol->spacing[0], fmax(vol->spacing[1], vol->spacing[2]));
+    if (!(smax <= MAX_ANISOTROPY * smin))
+        return umbra_error_set("the voxel spacings %g, %g, %g differ by a factor of %.3g, more than the %g the renderer "
+                               "takes (the step is in units of the smallest spacing); give --spacing or resample",
+                               vol->spacing[0], vol->spacing[1], vol->spacing[2], smax / smin, MAX_ANISOTROPY);
     /* The longest ray's samples: the box's diagonal over the step. */
     const double samples = sqrt(diag2) / (o->step * smin);
     if (!(samples <= MAX_RAY_SAMPLES))
