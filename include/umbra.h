@@ -36,7 +36,8 @@
  * failure.
  *
  * Threads: the library keeps no global state that changes, except the
- * per-thread error message and a lock serialising the Teem (NRRD) calls,
+ * per-thread error message, a lock serialising the Teem (NRRD) calls and
+ * the atomic counter of volume generations (see Caches),
  * so any function may be called from any thread, and two threads may call
  * umbra at once with these rules:
  *   - an object being changed (a volume by umbra_volume_set, _stats or
@@ -60,9 +61,8 @@
  * changing voxels in place, call umbra_volume_modified, which gives the
  * volume a new generation (and new statistics), so every cache built from
  * the old values is rebuilt on the next render. Generations come from one
- * counter for the whole process (the library's only other changing global
- * state, an atomic), so a volume freed and another made at the same
- * address never match either. Statistics live in the volume (have_stats)
+ * counter for the whole process, so a volume freed and another made at
+ * the same address never match either. Statistics live in the volume (have_stats)
  * and are recomputed by umbra_volume_stats and umbra_volume_modified.
  */
 #ifndef UMBRA_H

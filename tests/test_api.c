@@ -229,6 +229,10 @@ static void test_cancel(void)
             umbra_image *img = umbra_image_new(W, H);
             o.progress = cancel_progress;
             o.progress_user = &cases[c];
+            /* Halfway through the rays: one worker, so that the calling
+             * thread, the one that reports, renders every tile (with two,
+             * the other may take the second half before it reports). */
+            o.threads = c == 1 ? 1 : 2;
             int rc = umbra_render(r, v, tf, &o, img, NULL);
             CHECK(rc == -1 && cases[c].cancelled && strstr(umbra_error(), "cancelled"),
                   "%s, cancel %d: -1 and \"cancelled\" (rc %d, %s)", name, c, rc, umbra_error());
