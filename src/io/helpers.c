@@ -176,9 +176,10 @@ int64_t um_io_data_file_size(const char *header, const char *path)
 
 int um_io_blame(const char *header)
 {
-    char why[1024];
-    snprintf(why, sizeof why, "%s", umbra_error());
-    return umbra_error_set("'%s': %s", header, why);
+    char quoted[520];
+    snprintf(quoted, sizeof quoted, "'%s'", header);
+    um_error_prefix(quoted);
+    return -1;
 }
 
 int64_t um_io_volume_bytes(const char *path, const int64_t dims[3], umbra_type type)
