@@ -390,6 +390,28 @@ UMBRA_API int umbra_shadows_parse(const char *name, umbra_shadows *s);
 UMBRA_API const char *umbra_shading_name(umbra_shading s);
 UMBRA_API int umbra_shading_parse(const char *name, umbra_shading *s);
 
+/* Named anatomical views (DESIGN 6), for a volume in a patient space
+ * (vol->space): the camera on the patient's named side, looking at the
+ * volume's centre, superior up (anterior up for superior and inferior). */
+typedef enum {
+    UMBRA_VIEW_NONE,                  /* azimuth/elevation or view_dir */
+    UMBRA_VIEW_ANTERIOR, UMBRA_VIEW_POSTERIOR, UMBRA_VIEW_LEFT,
+    UMBRA_VIEW_RIGHT, UMBRA_VIEW_SUPERIOR, UMBRA_VIEW_INFERIOR
+} umbra_view;
+
+/* How samples are classified by the TF. */
+typedef enum {
+    UMBRA_CLASSIFY_POST,              /* the TF at each sample's value */
+    UMBRA_CLASSIFY_PREINTEGRATED      /* the TF integrated over each segment
+                                         between two samples (Engel et al. 2001) */
+} umbra_classify;
+
+/* "none", "anterior", ...; "post", "preintegrated". */
+UMBRA_API const char *umbra_view_name(umbra_view v);
+UMBRA_API int umbra_view_parse(const char *name, umbra_view *v);
+UMBRA_API const char *umbra_classify_name(umbra_classify c);
+UMBRA_API int umbra_classify_parse(const char *name, umbra_classify *c);
+
 /* Vector code: the renderers' inner loops come in a portable scalar form
  * and, chosen at run time, in AVX2 (8 lanes) and AVX-512F (16 lanes)
  * forms that give the same images bit for bit. */
@@ -477,6 +499,22 @@ typedef struct umbra_render_options {
      * dropped), and the renderer renders its next frame as usual. */
     int (*progress)(void *user, const char *phase, double fraction);
     void *progress_user;
+
+    /* Placement (DESIGN 6). 0 (default): the volume lies in the world as
+     * its index-to-world matrix says (origin + directions * (index *
+     * spacing)), and the camera, light and view_dir are world directions.
+     * 1: the index grid scaled by spacing from the origin, directions
+     * ignored (--space index). */
+    int index_space;
+    umbra_view named_view;            /* default NONE; needs vol->space */
+    int orientation_marker;           /* 1: draw an L/R/A/P/S/I axis triad
+                                         in the image's lower left corner */
+
+    /* Ray casting (none, raymarch, lightvolume): offset each ray's samples
+     * by a deterministic per-pixel fraction of the step, which turns the
+     * contour rings of a coarse step into fine noise (default 1). */
+    int jitter;
+    umbra_classify classify;          /* default post */
 } umbra_render_options;
 
 /* The defaults of DESIGN 6/7. */

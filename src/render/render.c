@@ -73,6 +73,26 @@ int umbra_shading_parse(const char *name, umbra_shading *s)
     return -1;
 }
 
+static const char *const view_names[] = {"none", "anterior", "posterior", "left", "right", "superior", "inferior"};
+static const char *const classify_names[] = {"post", "preintegrated"};
+
+const char *umbra_view_name(umbra_view v) { return (unsigned)v < 7 ? view_names[v] : "invalid"; }
+const char *umbra_classify_name(umbra_classify c) { return (unsigned)c < 2 ? classify_names[c] : "invalid"; }
+
+int umbra_view_parse(const char *name, umbra_view *v)
+{
+    for (int i = 0; i < 7; i++)
+        if (!strcmp(name, view_names[i])) { *v = (umbra_view)i; return 0; }
+    return -1;
+}
+
+int umbra_classify_parse(const char *name, umbra_classify *c)
+{
+    for (int i = 0; i < 2; i++)
+        if (!strcmp(name, classify_names[i])) { *c = (umbra_classify)i; return 0; }
+    return -1;
+}
+
 void umbra_render_options_default(umbra_render_options *o)
 {
     memset(o, 0, sizeof *o);
@@ -92,6 +112,7 @@ void umbra_render_options_default(umbra_render_options *o)
     o->light_grid_scale = 1;
     o->step = 0.5;
     o->ert_threshold = 0.99;
+    o->jitter = 1;
 }
 
 umbra_renderer *umbra_renderer_new(void)
@@ -149,6 +170,8 @@ static int check_options(const umbra_render_options *o, const umbra_image *img)
     if (o->threads < 0) return umbra_error_set("the thread count must be positive");
     if ((unsigned)o->shadows > UMBRA_SHADOWS_RAYMARCH) return umbra_error_set("unknown shadow method");
     if ((unsigned)o->shading > UMBRA_SHADING_PHASE) return umbra_error_set("unknown shading mode");
+    if ((unsigned)o->named_view > UMBRA_VIEW_INFERIOR) return umbra_error_set("unknown named view");
+    if ((unsigned)o->classify > UMBRA_CLASSIFY_PREINTEGRATED) return umbra_error_set("unknown classification");
     return 0;
 }
 

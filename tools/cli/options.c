@@ -81,7 +81,14 @@ static int parse_option(um_cli *c, int argc, char **argv, int *i)
     }
     if (!strcmp(o, "--view")) {
         double ae[2];
-        if (!(v = NEXT()) || um_cli_parse_list_in(o, v, ae, 2, -1e6, 1e6)) return 1;
+        if (!(v = NEXT())) return 1;
+        if ((v[0] >= 'a' && v[0] <= 'z') || (v[0] >= 'A' && v[0] <= 'Z')) {
+            if (umbra_view_parse(v, &r->named_view) || r->named_view == UMBRA_VIEW_NONE)
+                return um_cli_fail("--view takes AZ,EL or anterior, posterior, left, right, superior or inferior, not '%s'", v);
+            return 0;
+        }
+        r->named_view = UMBRA_VIEW_NONE;
+        if (um_cli_parse_list_in(o, v, ae, 2, -1e6, 1e6)) return 1;
         r->azimuth = ae[0];
         r->elevation = ae[1];
         return 0;
@@ -108,6 +115,24 @@ static int parse_option(um_cli *c, int argc, char **argv, int *i)
         return 0;
     }
     if (!strcmp(o, "--chromatic")) { r->chromatic = 1; return 0; }
+    if (!strcmp(o, "--orientation-marker")) { r->orientation_marker = 1; return 0; }
+    if (!strcmp(o, "--space")) {
+        if (!(v = NEXT())) return 1;
+        if (strcmp(v, "world") && strcmp(v, "index")) return um_cli_fail("--space must be world or index, not '%s'", v);
+        r->index_space = !strcmp(v, "index");
+        return 0;
+    }
+    if (!strcmp(o, "--jitter")) {
+        if (!(v = NEXT())) return 1;
+        if (strcmp(v, "on") && strcmp(v, "off")) return um_cli_fail("--jitter must be on or off, not '%s'", v);
+        r->jitter = !strcmp(v, "on");
+        return 0;
+    }
+    if (!strcmp(o, "--classify")) {
+        if (!(v = NEXT())) return 1;
+        if (umbra_classify_parse(v, &r->classify)) return um_cli_fail("--classify must be post or preintegrated, not '%s'", v);
+        return 0;
+    }
     if (!strcmp(o, "--alpha")) { c->alpha = 1; return 0; }
     if (!strcmp(o, "--stats")) { c->stats = 1; return 0; }
     return -1;

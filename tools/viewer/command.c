@@ -107,7 +107,11 @@ char *um_viewer_render_command(const um_viewer_args *va, const umbra_render_opti
     if (va->debug.no_empty_skip) sb_add(&b, " --no-empty-skip");
     if (va->debug.simd != UMBRA_SIMD_AUTO) sb_add(&b, " --simd %s", umbra_simd_level_name(va->debug.simd));
     double ae[2] = {o->azimuth, o->elevation};
-    sb_vec(&b, "--view", ae, 2);
+    if (o->named_view != UMBRA_VIEW_NONE) sb_add(&b, " --view %s", umbra_view_name(o->named_view));
+    else sb_vec(&b, "--view", ae, 2);
+    if (o->index_space) sb_add(&b, " --space index");
+    if (!o->jitter) sb_add(&b, " --jitter off");
+    if (o->classify != UMBRA_CLASSIFY_POST) sb_add(&b, " --classify %s", umbra_classify_name(o->classify));
     if (o->parallel_scale > 0) sb_num(&b, "--parallel-scale", o->parallel_scale);
     sb_num(&b, "--zoom", o->zoom);
     if (o->pan[0] != 0 || o->pan[1] != 0) sb_vec(&b, "--pan", o->pan, 2);
@@ -127,6 +131,7 @@ char *um_viewer_render_command(const um_viewer_args *va, const umbra_render_opti
     if (o->chromatic) sb_add(&b, " --chromatic");
     sb_num(&b, "--light-grid-scale", o->light_grid_scale);
     sb_vec(&b, "--background", va->background, 3);
+    if (o->orientation_marker) sb_add(&b, " --orientation-marker");
     if (va->alpha) sb_add(&b, " --alpha");
     sb_add(&b, " -o");
     sb_word(&b, out);
