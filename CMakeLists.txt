@@ -43,6 +43,10 @@ if(UMBRA_SANITIZE)
   add_link_options(-fsanitize=address,undefined${umbra_extra_sanitizers})
 endif()
 option(UMBRA_TSAN "Build with ThreadSanitizer" OFF)
+# The Python package (python/): AUTO builds it when Python 3's headers are
+# found, and never in the sanitizer builds (their runtimes would have to be
+# preloaded into the interpreter).
+set(UMBRA_PYTHON AUTO CACHE STRING "Build the Python package: ON, OFF or AUTO")
 if(UMBRA_TSAN)
   add_compile_options(-fsanitize=thread -fno-omit-frame-pointer -g)
   add_link_options(-fsanitize=thread)
@@ -153,6 +157,7 @@ add_library(umbra_cli STATIC tools/cli/args.c tools/cli/fail.c tools/cli/input.c
 target_include_directories(umbra_cli PUBLIC tools src ${CJSON_INCLUDE_DIR})
 target_link_libraries(umbra_cli PUBLIC umbra ${CJSON_LIBRARY})
 target_compile_definitions(umbra_cli PRIVATE _POSIX_C_SOURCE=200809L)
+set_target_properties(umbra_cli PROPERTIES POSITION_INDEPENDENT_CODE ON)   # the Python module links it
 
 add_executable(umbra_tool tools/umbra/main.c tools/umbra/render.c tools/umbra/info.c)
 set_target_properties(umbra_tool PROPERTIES OUTPUT_NAME umbra)
@@ -186,5 +191,8 @@ if(BUILD_TESTING)
 endif()
 add_subdirectory(bench)
 add_subdirectory(examples)
+if(NOT UMBRA_PYTHON STREQUAL "OFF" AND NOT (UMBRA_SANITIZE OR UMBRA_TSAN OR UMBRA_FUZZ))
+  add_subdirectory(python)
+endif()
 # cmake --install: header, libraries, programs, umbra.pc, the CMake package.
 include(cmake/install.cmake)

@@ -372,6 +372,11 @@ UMBRA_API void umbra_image_free(umbra_image *img);
  * file is never left half-written. */
 UMBRA_API int umbra_image_write(const umbra_image *img, const char *path,
                       const double background[3], int alpha);
+/* The pixels as the PNG writer encodes them, top row first: width*height
+ * times R,G,B 8-bit sRGB over background (NULL: black), or with alpha
+ * R,G,B,A (straight alpha). Returns 0, or -1 out of memory. */
+UMBRA_API int umbra_image_to_bytes(const umbra_image *img, const double background[3], int alpha,
+                                   unsigned char *out);
 
 /* --------------------------------------------------------------- rendering */
 

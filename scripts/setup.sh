@@ -9,7 +9,7 @@ cd "$(dirname "$0")/.."
 
 packages="build-essential cmake pkg-config python3 zlib1g-dev libbz2-dev libpng-dev libcjson-dev
   libteem-dev libnifti2-dev libexpat1-dev libgdcm-dev libtiff-dev libdeflate-dev libsdl2-dev xvfb xdotool imagemagick
-  valgrind"
+  valgrind python3-dev python3-numpy python3-pytest"
 
 missing=""
 for p in $packages; do
@@ -29,6 +29,10 @@ if [ -n "$missing" ]; then
 fi
 
 build="${BUILD_DIR:-build}"
-cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release ${CMAKE_ARGS:-} >/dev/null
+# The Python package is built for Debian's python3, whose numpy and pytest
+# the packages above are (another python3 first on PATH has neither).
+python=""
+[ -x /usr/bin/python3 ] && python="-DPython3_EXECUTABLE=/usr/bin/python3"
+cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release $python ${CMAKE_ARGS:-} >/dev/null
 cmake --build "$build" -j "$(nproc)" >/dev/null
 echo "setup: built $build/umbra" >&2

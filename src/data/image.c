@@ -101,6 +101,31 @@ static void pixel_rgb(const umbra_image *img, size_t i, const double bg[3], int 
     out[3] = a;
 }
 
+/* Row y as 8-bit sRGB, RGB or (alpha) RGBA with straight alpha. */
+static void bytes_row(const umbra_image *img, int y, const double bg[3], int alpha, const srgb_bytes *sb,
+                      unsigned char *row)
+{
+    const int nc = alpha ? 4 : 3;
+    for (int x = 0; x < img->width; x++) {
+        float px[4];
+        pixel_rgb(img, (size_t)y * img->width + x, bg, alpha, px);
+        for (int c = 0; c < 3; c++) row[(size_t)x * nc + c] = srgb_byte(sb, px[c]);
+        if (alpha) row[(size_t)x * nc + 3] = (unsigned char)lrintf(px[3] * 255.f);
+    }
+}
+
+int umbra_image_to_bytes(const umbra_image *img, const double background[3], int alpha, unsigned char *out)
+{
+    static const double black[3] = {0, 0, 0};
+    srgb_bytes *sb = malloc(sizeof *sb);
+    if (!sb) return umbra_error_set("out of memory converting an image to bytes");
+    srgb_bytes_init(sb);
+    const size_t stride = (size_t)img->width * (alpha ? 4 : 3);
+    for (int y = 0; y < img->height; y++) bytes_row(img, y, background ? background : black, alpha, sb, out + y * stride);
+    free(sb);
+    return 0;
+}
+
 static int write_png(const umbra_image *img, FILE *f, const double bg[3], int alpha, const char *path)
 {
     png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, NULL, NULL, NULL);
@@ -133,12 +158,7 @@ static int write_png(const umbra_image *img, FILE *f, const double bg[3], int al
     png_set_compression_level(png, 4);
     png_write_info(png, info);
     for (int y = 0; y < img->height; y++) {
-        for (int x = 0; x < img->width; x++) {
-            float px[4];
-            pixel_rgb(img, (size_t)y * img->width + x, bg, alpha, px);
-            for (int c = 0; c < 3; c++) row[(size_t)x * nc + c] = srgb_byte(sb, px[c]);
-            if (alpha) row[(size_t)x * nc + 3] = (unsigned char)lrintf(px[3] * 255.f);
-        }
+        bytes_row(img, y, bg, alpha, sb, row);
         png_write_row(png, row);
     }
     png_write_end(png, info);

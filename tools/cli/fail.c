@@ -5,6 +5,8 @@
 #include <stdio.h>
 
 static const char *prog_cmd = "umbra";
+static char *capture;           /* um_cli_capture's buffer, or NULL: stderr */
+static size_t capture_size;
 
 void um_cli_set_command(const char *cmd)
 {
@@ -14,9 +16,22 @@ void um_cli_set_command(const char *cmd)
     prog_cmd = name;
 }
 
+void um_cli_capture(char *buf, size_t size)
+{
+    capture = size ? buf : NULL;
+    capture_size = size;
+    if (capture) capture[0] = '\0';
+}
+
 int um_cli_fail(const char *fmt, ...)
 {
     va_list ap;
+    if (capture) {
+        va_start(ap, fmt);
+        vsnprintf(capture, capture_size, fmt, ap);
+        va_end(ap);
+        return 1;
+    }
     fprintf(stderr, "%s: ", prog_cmd);
     va_start(ap, fmt);
     vfprintf(stderr, fmt, ap);
