@@ -5,7 +5,9 @@ import gc
 import os
 import struct
 import subprocess
+import sys
 import threading
+import time
 import zlib
 
 import numpy as np
@@ -298,3 +300,65 @@ def test_one_renderer_refuses_a_second_thread():
         errors.append(str(e))
     t.join()
     assert errors and "another thread" in errors[0]
+
+
+def test_threads_overlap_in_time():
+    v = umbra.Volume(blob((64, 64, 64)))
+    spans = [None, None]
+
+    def work(i):
+        r = umbra.Renderer()
+        t0 = time.perf_counter()
+        r.render(v, shadows="raymarch", size=(128, 128), threads=1, step=0.25)
+        spans[i] = (t0, time.perf_counter())
+
+    ts = [threading.Thread(target=work, args=(i,)) for i in range(2)]
+    for t in ts:
+        t.start()
+    for t in ts:
+        t.join()
+    (a0, a1), (b0, b1) = spans
+    assert max(a0, b0) < min(a1, b1), "the two renders ran one after the other: the GIL was held"
+
+
+def rss_kib():
+    with open("/proc/self/statm") as f:
+        return int(f.read().split()[1]) * os.sysconf("SC_PAGE_SIZE") // 1024
+
+
+def test_ten_thousand_calls_leak_nothing():
+    a = blob((16, 16, 16))
+    r = umbra.Renderer()
+    tf = umbra.TransferFunction(points=[(0, 1, 1, 1, 0), (1, 1, 1, 1, 1)])
+    rss = []
+    for i in range(10000):
+        v = umbra.Volume(a)
+        img = r.render(v, tf=tf if i % 2 else "gray", size=(8, 8), shadows="none" if i % 3 else "lightvolume",
+                       threads=1)
+        img.array.sum()
+        if i % 7 == 0:
+            try:
+                r.render(v, step=-1)
+            except umbra.Error:
+                pass
+        if i in (1000, 9999):
+            gc.collect()
+            rss.append(rss_kib())
+    assert rss[1] - rss[0] < 2048, "RSS grew by %d KiB over 9000 calls" % (rss[1] - rss[0])
+
+
+PEAK = r"""
+import resource, sys, numpy as np, umbra
+a = np.zeros((256, 256, 256), np.float32)
+a[64:192, 64:192, 64:192] = 1
+base = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+img = umbra.render(umbra.Volume(a), tf="gray", size=(256, 256), shadows="halfangle")
+print(base, resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)
+"""
+
+
+def test_no_copy_in_the_peak_memory_of_a_256_cubed_render():
+    out = subprocess.check_output([sys.executable, "-c", PEAK], env=dict(os.environ)).split()
+    base, peak = int(out[0]), int(out[1])
+    # the array is 64 MiB; a copy of it would add as much
+    assert peak - base < 32 * 1024, "rendering added %d KiB to the peak" % (peak - base)
