@@ -305,11 +305,14 @@ def test_one_renderer_refuses_a_second_thread():
 def test_threads_overlap_in_time():
     v = umbra.Volume(blob((64, 64, 64)))
     spans = [None, None]
+    both = threading.Barrier(2)
 
     def work(i):
         r = umbra.Renderer()
+        both.wait()
         t0 = time.perf_counter()
-        r.render(v, shadows="raymarch", size=(128, 128), threads=1, step=0.25)
+        # long enough (about half a second) that a late start still overlaps
+        r.render(v, shadows="raymarch", size=(192, 192), threads=1, step=0.1)
         spans[i] = (t0, time.perf_counter())
 
     ts = [threading.Thread(target=work, args=(i,)) for i in range(2)]
