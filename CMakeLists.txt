@@ -159,7 +159,7 @@ target_link_libraries(umbra_cli PUBLIC umbra ${CJSON_LIBRARY})
 target_compile_definitions(umbra_cli PRIVATE _POSIX_C_SOURCE=200809L)
 set_target_properties(umbra_cli PROPERTIES POSITION_INDEPENDENT_CODE ON)   # the Python module links it
 
-add_executable(umbra_tool tools/umbra/main.c tools/umbra/render.c tools/umbra/info.c)
+add_executable(umbra_tool tools/umbra/main.c tools/umbra/render.c tools/umbra/animate.c tools/umbra/info.c)
 set_target_properties(umbra_tool PROPERTIES OUTPUT_NAME umbra)
 target_link_libraries(umbra_tool PRIVATE umbra_cli umbra)
 add_dependencies(umbra_tool umbra_dicom_reader)   # umbra runs it to read DICOM

@@ -106,6 +106,13 @@ static int parse_option(um_cli *c, int argc, char **argv, int *i)
         c->load.threads = r->threads;
         return 0;
     }
+    if (!strcmp(o, "--turntable")) { if (!(v = NEXT())) return 1; return um_cli_parse_int(o, v, 1, 100000, &c->turntable); }
+    if (!strcmp(o, "--path")) { if (!(c->path = NEXT())) return 1; return 0; }
+    if (!strcmp(o, "--fps")) {
+        if (!(v = NEXT()) || um_cli_parse_number(o, v, &c->fps)) return 1;
+        if (!(c->fps >= 0.1 && c->fps <= 1000)) return um_cli_fail("--fps must be between 0.1 and 1000, not %s", v);
+        return 0;
+    }
     if (!strcmp(o, "--light-buffer")) { if (!(v = NEXT())) return 1; return um_cli_parse_int(o, v, 2, 32768, &r->light_buffer); }
     if (!strcmp(o, "--two-sided")) { r->two_sided = 1; return 0; }
     if (!strcmp(o, "--no-empty-skip")) { c->debug.no_empty_skip = 1; return 0; }
@@ -159,6 +166,7 @@ int um_cli_parse(um_cli *c, int argc, char **argv, int first)
     if (c->have_up && !c->ro.have_view_dir && !(u[0] == 0 && u[1] == 0 && u[2] > 0))
         return um_cli_fail("--up needs --view-dir: --view AZ,EL turns the camera about +z with +z up, "
                            "so give the direction as --view-dir X,Y,Z with --up");
+    if (c->turntable && c->path) return um_cli_fail("--turntable and --path both move the camera: give one");
     return 0;
 }
 
@@ -167,5 +175,6 @@ void um_cli_init(um_cli *c)
     memset(c, 0, sizeof *c);
     umbra_load_options_default(&c->load);
     umbra_render_options_default(&c->ro);
+    c->fps = 24;
 }
 

@@ -20,7 +20,7 @@
 static const char *const flags[] = {"two-sided", "chromatic", "alpha", "stats", "quiet", "json",
                                     "no-empty-skip", "frame-log", "orientation-marker", NULL};
 /* Options whose value is a path (resolved against the scene's folder). */
-static const char *const path_keys[] = {"input", "output", NULL};
+static const char *const path_keys[] = {"input", "output", "path", NULL};
 
 static int in_list(const char *const *list, const char *s)
 {

@@ -4,6 +4,7 @@
 #include "cli/fail.h"
 #include "cli/input.h"
 #include "cli/options.h"
+#include "animate.h"
 #include "umbra.h"
 
 #include <stdio.h>
@@ -68,7 +69,7 @@ static void print_stats(const umbra_volume *vol, const umbra_render_options *ro,
 /* The outputs umbra_image_write knows, checked before the volume is loaded. */
 static const char *const image_exts[] = {".png", ".pfm", NULL};
 
-static int render_and_write(um_cli *c, const umbra_volume *vol, const char *tfname)
+static int render_and_write(um_cli *c, const umbra_volume *vol, const char *tfname, um_path *path)
 {
     umbra_tf *tf = umbra_tf_from_arg(tfname, vol);
     if (!tf) return um_cli_fail("%s", umbra_error());
@@ -87,6 +88,12 @@ static int render_and_write(um_cli *c, const umbra_volume *vol, const char *tfna
         c->ro.progress_user = &prog;
     }
     if (!img || !r || umbra_renderer_set_debug(r, &c->debug)) { um_cli_fail("%s", umbra_error()); goto done; }
+    if (c->turntable || path) {
+        const um_animation an = {c->turntable, path, c->output, c->fps};
+        c->ro.progress = NULL;       /* animate shows frames done instead */
+        rc = um_animate(&an, vol, tf, r, &c->ro, c->background, c->alpha, c->quiet);
+        goto done;
+    }
     int failed = umbra_render(r, vol, tf, &c->ro, img, &st);
     if (prog.shown) fputs("\r                              \r", stderr);
     if (failed) { um_cli_fail("%s", umbra_error()); goto done; }
@@ -100,6 +107,19 @@ done:
     return rc;
 }
 
+/* Before loading anything: the key-frame path read, and every output
+ * writable (one image; the frames of --turntable or --path; a movie).
+ * 0, or 1 after printing the error. */
+static int check_outputs(um_cli *c, um_path **path)
+{
+    if (c->path && !(*path = um_path_load(c->path))) return 1;
+    int frames = *path ? um_path_frames(*path) : c->turntable;
+    if (frames) return um_animate_check(c->output, frames);
+    if (um_animate_is_movie(c->output))
+        return um_cli_fail("'%s': a movie needs frames: --turntable N or --path FILE", c->output);
+    return um_cli_check_output(c->output, image_exts);
+}
+
 int um_cmd_render(int argc, char **argv)
 {
     um_cli c;
@@ -108,11 +128,12 @@ int um_cmd_render(int argc, char **argv)
     if (c.positional_count != 1) return um_cli_fail("render needs one INPUT (usage: umbra render INPUT -o OUT.png)");
     if (!c.output) return um_cli_fail("render needs an output: -o OUT.png or -o OUT.pfm");
     c.input = c.positional[0];
-    if (um_cli_check_output(c.output, image_exts) || um_cli_save_scene()) return 1;
-    umbra_volume *vol = um_cli_load_input(&c);
-    if (!vol) return 1;
-    int rc = render_and_write(&c, vol, c.tf ? c.tf : "gray");
+    um_path *path = NULL;
+    umbra_volume *vol = NULL;
+    if (!check_outputs(&c, &path) && !um_cli_save_scene()) vol = um_cli_load_input(&c);
+    int rc = vol ? render_and_write(&c, vol, c.tf ? c.tf : "gray", path) : 1;
     umbra_volume_free(vol);
+    um_path_free(path);
     return rc;
 }
 
@@ -135,13 +156,15 @@ int um_cmd_demo(int argc, char **argv)
     if (um_cli_parse(&c, argc, argv, 2)) return 1;
     if (c.positional_count) return um_cli_fail("demo takes no input file (it makes its own)");
     if (!c.output) c.output = "umbra-demo.png";
-    if (um_cli_check_output(c.output, image_exts) || um_cli_save_scene()) return 1;
+    um_path *path = NULL;
+    if (check_outputs(&c, &path) || um_cli_save_scene()) { um_path_free(path); return 1; }
     umbra_volume *vol = umbra_demo_cloud(160);
-    if (!vol) return um_cli_fail("%s", umbra_error());
+    if (!vol) { um_path_free(path); return um_cli_fail("%s", umbra_error()); }
     vol->spacing[0] = vol->spacing[1] = vol->spacing[2] = 1.0 / 159;
-    int rc = render_and_write(&c, vol, c.tf ? c.tf : "cloud");
-    if (!rc && !c.quiet) fprintf(stderr, "umbra: wrote %s\n", c.output);
+    int rc = render_and_write(&c, vol, c.tf ? c.tf : "cloud", path);
+    if (!rc && !c.quiet && !path && !c.turntable) fprintf(stderr, "umbra: wrote %s\n", c.output);
     umbra_volume_free(vol);
+    um_path_free(path);
     return rc;
 }
 
