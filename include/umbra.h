@@ -132,15 +132,36 @@ UMBRA_API const char *umbra_type_name(umbra_type type);
  * Returns 0 and sets *type, or -1. */
 UMBRA_API int umbra_type_parse(const char *name, umbra_type *type);
 
+/* The world a volume's matrix is in (DESIGN 6). Patient data is kept in
+ * one convention, LPS (DICOM's and ITK's: +x towards the patient's left,
+ * +y posterior, +z superior): a file in another anatomical space (NIfTI's
+ * RAS, NRRD's right-anterior-superior, left-anterior-superior) has its
+ * matrix and origin converted when it is loaded. NONE: the file names no
+ * anatomical space (raw, TIFF, VTK, VTI, Voreen, a NRRD without "space:"
+ * or in scanner-xyz or 3D-right-handed, a MetaImage without
+ * AnatomicalOrientation); its matrix is the world as it stands. */
+typedef enum { UMBRA_SPACE_NONE, UMBRA_SPACE_LPS } umbra_space;
+/* "none", "LPS". */
+UMBRA_API const char *umbra_space_name(umbra_space s);
+
 typedef struct umbra_volume {
     umbra_type type;
     int64_t dims[3];        /* nx, ny, nz, each >= 1 */
     double spacing[3];      /* world units between voxel centres, > 0 */
     double origin[3];       /* world position of voxel (0,0,0) */
-    /* Index-to-world axis directions (unit columns), as the file states
-     * them; identity when it states none. Rendering uses spacing and origin
-     * only (the volume's own frame); umbra info reports the full matrix. */
+    /* Index-to-world axis directions (unit columns); identity when the
+     * file states none. Voxel (i,j,k) lies at world position
+     * origin + directions * (i*sx, j*sy, k*sz), which is where the
+     * renderer draws it (umbra_render_options.index_space: at
+     * origin + (i*sx, j*sy, k*sz)). The columns should be orthonormal; the
+     * renderer takes the nearest orthonormal matrix of sheared ones. */
     double directions[3][3];
+    /* The world of origin and directions: LPS (converted at loading from
+     * the file's space) or NONE. file_space is the file's own name for its
+     * space ("right-anterior-superior", "RAS (NIfTI sform)", ...; "" when
+     * it names none), which umbra info reports. */
+    umbra_space space;
+    char file_space[48];
     void *data;             /* nx*ny*nz values, x fastest, native type */
 
     /* Statistics, filled by umbra_volume_stats(). */
@@ -230,6 +251,11 @@ UMBRA_API void umbra_volume_gradient(const umbra_volume *vol, double x, double y
  * (one pass plus a histogram). Returns 0, or -1 on failure. */
 UMBRA_API int umbra_volume_stats(umbra_volume *vol);
 
+/* Whether vol->directions' columns are orthonormal within 1e-6 (1), else
+ * 0: sheared, which the renderer replaces by the nearest orthonormal
+ * matrix (its polar factor), drawing the volume unsheared. */
+UMBRA_API int umbra_volume_orthonormal(const umbra_volume *vol);
+
 /* ------------------------------------------------------------------ loading */
 
 typedef struct {
@@ -275,8 +301,13 @@ UMBRA_API void umbra_load_options_default(umbra_load_options *opt);
  * (spacing: their lengths), NIfTI's sform if sform_code > 0 else its qform
  * (spacing from pixdim), DICOM's ImageOrientationPatient row/column
  * cosines and their cross product (slices sorted along it; spacing from
- * PixelSpacing and the median slice step), VTK's Direction; each in the
- * file's own world frame (NIfTI RAS+, DICOM LPS).
+ * PixelSpacing and the median slice step), VTK's Direction, MetaImage's
+ * TransformMatrix. A file in an anatomical space (NRRD "space:" RAS, LAS,
+ * LPS and their -time forms; NIfTI's sform/qform, RAS; DICOM, LPS; a
+ * MetaImage with AnatomicalOrientation, LPS as ITK writes it) is
+ * converted to LPS (RAS: the matrix's x and y rows and the origin's x and
+ * y negated) and vol->space is LPS; other files keep their matrix, space
+ * NONE (see umbra_space).
  * Statistics are computed. NULL on failure, with a message naming the file. */
 UMBRA_API umbra_volume *umbra_volume_load(const char *path, const umbra_load_options *opt);
 
@@ -285,8 +316,10 @@ UMBRA_API int umbra_volume_save_raw(const umbra_volume *vol, const char *path);
 
 /* Write a volume as an attached NRRD (raw encoding, Teem): type, dims,
  * spacing, origin and directions ("space directions", "space origin") are
- * kept, so Teem, 3D Slicer, ITK and ParaView read it as it is. Written to a
- * temporary file and renamed. Returns 0, or -1 with a message. */
+ * kept, with "space: left-posterior-superior" for a volume in LPS and
+ * "space dimension: 3" for one without a space, so Teem, 3D Slicer, ITK
+ * and ParaView place every voxel where umbra does. Written to a temporary
+ * file and renamed. Returns 0, or -1 with a message. */
 UMBRA_API int umbra_volume_save_nrrd(const umbra_volume *vol, const char *path);
 
 /* The built-in procedural cloud: fractal noise in a soft-edged shape

@@ -173,18 +173,20 @@ static void test_real_data(void)
         CHECK(v->origin[0] == -1 && v->origin[1] == -0.75 && v->origin[2] == -0.890625, "walnut offset");
         umbra_volume_free(v);
     }
-    /* totalseg: sform only (nifti_tool: srow -1.5 0 0 71.658203 / 0 -1.5 0 255.658203 / 0 0 1.5 540.200012). */
+    /* totalseg: sform only (nifti_tool: srow -1.5 0 0 71.658203 / 0 -1.5 0 255.658203 / 0 0 1.5 540.200012),
+     * RAS, converted to LPS: the x and y rows negated. */
     v = load(UMBRA_SHARED_DATA "/totalseg_aorta_ct/ct_cropped.nii.gz", NULL);
     if (v) {
-        CHECK(v->directions[0][0] == -1 && v->directions[1][1] == -1 && v->directions[2][2] == 1, "totalseg directions");
-        CHECK(near(v->origin[0], 71.658203, 1e-4) && near(v->origin[1], 255.658203, 1e-4) && near(v->origin[2], 540.200012, 1e-4),
+        CHECK(v->directions[0][0] == 1 && v->directions[1][1] == 1 && v->directions[2][2] == 1, "totalseg directions");
+        CHECK(v->space == UMBRA_SPACE_LPS && !strcmp(v->file_space, "RAS (NIfTI sform)"), "totalseg space");
+        CHECK(near(v->origin[0], -71.658203, 1e-4) && near(v->origin[1], -255.658203, 1e-4) && near(v->origin[2], 540.200012, 1e-4),
               "totalseg origin %g %g %g", v->origin[0], v->origin[1], v->origin[2]);
         umbra_volume_free(v);
     }
-    /* avg152 (big-endian): sform code 4, sto_xyz diag(2,2,2), offset -90 -126 -72. */
+    /* avg152 (big-endian): sform code 4, sto_xyz diag(2,2,2), offset -90 -126 -72 (RAS; 90 126 -72 in LPS). */
     v = load(UMBRA_SHARED_DATA "/avg152T1_RL_nifti/avg152T1_RL_nifti.nii.gz", NULL);
     if (v) {
-        CHECK(v->origin[0] == -90 && v->origin[1] == -126 && v->origin[2] == -72, "avg152 origin");
+        CHECK(v->origin[0] == 90 && v->origin[1] == 126 && v->origin[2] == -72, "avg152 origin");
         umbra_volume_free(v);
     }
 }
@@ -850,8 +852,9 @@ static void test_nifti(void)
     if (v) {
         check_values("NIfTI pair", v, want, 24);
         CHECK(v->spacing[0] == 0.5 && v->spacing[1] == 0.75 && v->spacing[2] == 3, "NIfTI pixdim spacing");
-        CHECK(v->origin[0] == 5 && v->origin[1] == 6 && v->origin[2] == 7, "NIfTI sform origin");
-        CHECK(v->directions[1][0] == 1 && v->directions[0][1] == -1 && v->directions[2][2] == 1, "NIfTI sform directions");
+        /* (RAS, in LPS: the x and y rows negated) */
+        CHECK(v->origin[0] == -5 && v->origin[1] == -6 && v->origin[2] == 7, "NIfTI sform origin");
+        CHECK(v->directions[1][0] == -1 && v->directions[0][1] == 1 && v->directions[2][2] == 1, "NIfTI sform directions");
         umbra_volume_free(v);
     }
     v = load(tmp_path("pair.img"), NULL);
@@ -939,7 +942,7 @@ static void test_nifti(void)
     if (v) {
         check_values("NIfTI-2", v, d64, 8);
         CHECK(v->spacing[0] == 1.25 && v->spacing[2] == 4, "NIfTI-2 spacing");
-        CHECK(v->origin[0] == -10 && v->origin[1] == -20 && v->origin[2] == -30, "NIfTI-2 qform origin %g %g %g",
+        CHECK(v->origin[0] == 10 && v->origin[1] == 20 && v->origin[2] == -30, "NIfTI-2 qform origin (LPS) %g %g %g",
               v->origin[0], v->origin[1], v->origin[2]);
         umbra_volume_free(v);
     }

@@ -374,8 +374,11 @@ static void nrrd_frame_cases(void)
                "space origin: (10,-20,30.5)\n", b, len);
     umbra_volume *vol = check_loads("nrrd space directions", tmp_path("space.nrrd"), UMBRA_FLOAT32, DIMS);
     if (vol) {
-        const double sp[3] = { 1, 2, 3 }, org[3] = { 10, -20, 30.5 };
-        const double dir[3][3] = { { 0.6, -0.8, 0 }, { 0.8, 0.6, 0 }, { 0, 0, 1 } };   /* columns = axes */
+        /* right-anterior-superior, converted to LPS: x and y rows negated. */
+        const double sp[3] = { 1, 2, 3 }, org[3] = { -10, 20, 30.5 };
+        const double dir[3][3] = { { -0.6, 0.8, 0 }, { -0.8, -0.6, 0 }, { 0, 0, 1 } };   /* columns = axes */
+        CHECK(vol->space == UMBRA_SPACE_LPS && !strcmp(vol->file_space, "right-anterior-superior"),
+              "space: %s from '%s'", umbra_space_name(vol->space), vol->file_space);
         for (int a = 0; a < 3; a++) {
             CHECK(fabs(vol->spacing[a] - sp[a]) < 1e-12, "space: spacing[%d] = %.17g", a, vol->spacing[a]);
             CHECK(vol->origin[a] == org[a], "space: origin[%d] = %.17g", a, vol->origin[a]);

@@ -73,6 +73,61 @@ static int checked_bytes(umbra_type type, const int64_t dims[3], uint64_t *bytes
     return 0;
 }
 
+const char *umbra_space_name(umbra_space s)
+{
+    return s == UMBRA_SPACE_NONE ? "none" : s == UMBRA_SPACE_LPS ? "LPS" : "invalid";
+}
+
+/* The largest deviation of D^T D from the identity. */
+static double orthonormal_error(const double d[3][3])
+{
+    double e = 0;
+    for (int a = 0; a < 3; a++)
+        for (int b = 0; b < 3; b++) {
+            double dot = d[0][a] * d[0][b] + d[1][a] * d[1][b] + d[2][a] * d[2][b];
+            e = fmax(e, fabs(dot - (a == b)));
+        }
+    return isfinite(e) ? e : INFINITY;
+}
+
+int umbra_volume_orthonormal(const umbra_volume *vol)
+{
+    return orthonormal_error(vol->directions) <= 1e-6;
+}
+
+int um_volume_frame(const umbra_volume *vol, double d[3][3])
+{
+    int identity = 1;
+    for (int r = 0; r < 3; r++)
+        for (int c = 0; c < 3; c++) {
+            d[r][c] = vol->directions[r][c];
+            identity &= d[r][c] == (r == c);
+        }
+    if (identity) return 0;
+    if (orthonormal_error(d) <= 1e-12) return 1;
+    /* The polar factor by Newton's iteration X <- (X + X^-T) / 2, which
+     * keeps the sign of the determinant (a reflection stays one). */
+    for (int it = 0; it < 100; it++) {
+        double det = d[0][0] * (d[1][1] * d[2][2] - d[1][2] * d[2][1]) -
+                     d[0][1] * (d[1][0] * d[2][2] - d[1][2] * d[2][0]) +
+                     d[0][2] * (d[1][0] * d[2][1] - d[1][1] * d[2][0]);
+        if (!(fabs(det) > 1e-9) || !isfinite(det)) break;
+        double cof[3][3];       /* cofactors: X^-T = cof / det */
+        for (int r = 0; r < 3; r++)
+            for (int c = 0; c < 3; c++) {
+                int r1 = (r + 1) % 3, r2 = (r + 2) % 3, c1 = (c + 1) % 3, c2 = (c + 2) % 3;
+                cof[r][c] = d[r1][c1] * d[r2][c2] - d[r1][c2] * d[r2][c1];
+            }
+        for (int r = 0; r < 3; r++)
+            for (int c = 0; c < 3; c++) d[r][c] = 0.5 * (d[r][c] + cof[r][c] / det);
+        if (orthonormal_error(d) <= 1e-14) return 1;
+    }
+    if (orthonormal_error(d) <= 1e-9) return 1;
+    for (int r = 0; r < 3; r++)          /* degenerate (parallel axes): the index frame */
+        for (int c = 0; c < 3; c++) d[r][c] = r == c;
+    return 0;
+}
+
 static void set_geometry(umbra_volume *vol, umbra_type type, const int64_t dims[3])
 {
     vol->type = type;

@@ -84,6 +84,7 @@ static umbra_volume *receive(int fd, const char *path, const umbra_load_options 
                 vol->origin[a] = h.origin[a];
                 for (int c = 0; c < 3; c++) vol->directions[a][c] = h.directions[3 * a + c];
             }
+            um_io_set_space(vol, "LPS", "LPS (DICOM patient)");
             *answered = 1;
         } else {
             break;

@@ -90,6 +90,20 @@ umbra_volume *um_io_rescale_float(umbra_volume *vol, double slope, double inter,
     return out;
 }
 
+void um_io_set_space(umbra_volume *vol, const char *code, const char *file_space)
+{
+    static const char lps[3] = {'L', 'P', 'S'}, opposite[3] = {'R', 'A', 'I'};
+    for (int a = 0; a < 3; a++)
+        if (code[a] == opposite[a]) {
+            vol->origin[a] = 0.0 - vol->origin[a];        /* (0 - x: no -0) */
+            for (int c = 0; c < 3; c++) vol->directions[a][c] = 0.0 - vol->directions[a][c];
+        } else if (code[a] != lps[a]) {
+            return;     /* not an anatomical code: no space */
+        }
+    vol->space = UMBRA_SPACE_LPS;
+    snprintf(vol->file_space, sizeof vol->file_space, "%s", file_space);
+}
+
 int um_io_normalize_directions(double dir[3][3])
 {
     for (int a = 0; a < 3; a++) {

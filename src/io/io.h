@@ -96,6 +96,13 @@ umbra_volume *um_io_rescale_float(umbra_volume *vol, double slope, double inter,
 /* Make direction columns unit length; a zero or non-finite column makes the
  * whole matrix identity (returns -1 then, 0 otherwise). */
 int um_io_normalize_directions(double dir[3][3]);
+/* The file's matrix is in the anatomical space whose axes point towards
+ * code's letters ("RAS": +x right, +y anterior, +z superior; "LPS", "LAS",
+ * ...): negate the origin's and the directions' rows that point the other
+ * way from LPS, set vol->space to LPS and vol->file_space to file_space
+ * (the file's own name for it). Call it once the origin and directions are
+ * set, before any override of the origin. */
+void um_io_set_space(umbra_volume *vol, const char *code, const char *file_space);
 
 /* ---- base64.c: strict base64 (RFC 4648 alphabet, '=' padding) ----
  * Whitespace is skipped anywhere; any other character outside the alphabet,

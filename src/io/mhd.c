@@ -512,7 +512,8 @@ static int read_volume_data(const mhd *h, umbra_volume *vol, int64_t share)
 }
 
 /* TransformMatrix lists each axis's direction in turn (ITK's reading of
- * it); vol->directions holds them as unit columns. */
+ * it); vol->directions holds them as unit columns. AnatomicalOrientation
+ * makes the volume's space LPS. */
 static int set_frame(const mhd *h, umbra_volume *vol)
 {
     int n = h->ndims;
@@ -520,13 +521,22 @@ static int set_frame(const mhd *h, umbra_volume *vol)
         vol->spacing[a] = h->spacing[a];
         vol->origin[a] = h->origin[a];
     }
-    if (!h->have_matrix) return 0;
-    for (int a = 0; a < n; a++) {
-        double col[3] = { 0, 0, 0 };
-        for (int r = 0; r < n; r++) col[r] = h->matrix[a * n + r];
-        if (!(v3_normalize(col) > 0))
-            return umbra_error_set("'%s': TransformMatrix gives axis %c no direction", h->path, "xyz"[a]);
-        for (int r = 0; r < 3; r++) vol->directions[r][a] = col[r];
+    if (h->have_matrix)
+        for (int a = 0; a < n; a++) {
+            double col[3] = { 0, 0, 0 };
+            for (int r = 0; r < n; r++) col[r] = h->matrix[a * n + r];
+            if (!(v3_normalize(col) > 0))
+                return umbra_error_set("'%s': TransformMatrix gives axis %c no direction", h->path, "xyz"[a]);
+            for (int r = 0; r < 3; r++) vol->directions[r][a] = col[r];
+        }
+    /* ITK, which writes AnatomicalOrientation (the letters of the axes'
+     * directions, e.g. RAI), places MetaImages in LPS; without it the file
+     * names no space. */
+    const mhd_field *f = find(h, "AnatomicalOrientation");
+    if (f && strlen(f->value) >= (size_t)n && strspn(f->value, "LRAPSIlrapsi") >= (size_t)n) {
+        char name[48];
+        snprintf(name, sizeof name, "LPS (MetaImage, orientation %.8s)", f->value);
+        um_io_set_space(vol, "LPS", name);
     }
     return 0;
 }

@@ -14,8 +14,9 @@
  * index-to-world matrix is the sform when sform_code > 0, else the qform
  * when qform_code > 0 (its columns normalised into directions, its
  * translation the origin), else identity with origin 0. NIfTI's world is
- * RAS+ (x to the right, y anterior, z superior); the matrix is kept as the
- * file states it. A 4D file gives its first volume (with a warning). */
+ * RAS+ (x to the right, y anterior, z superior): the matrix is converted
+ * to LPS (um_io_set_space); without either form the volume has no space.
+ * A 4D file gives its first volume (with a warning). */
 #include "base/error.h"
 #include "base/mem.h"
 #include "base/files.h"
@@ -309,6 +310,7 @@ umbra_volume *um_read_nifti(const char *path, const umbra_load_options *opt)
         if (!finite) for (int r = 0; r < 3; r++) vol->origin[r] = 0;
         um_io_normalize_directions(dir);     /* identity if degenerate */
         memcpy(vol->directions, dir, sizeof dir);
+        um_io_set_space(vol, "RAS", nim->sform_code > 0 ? "RAS (NIfTI sform)" : "RAS (NIfTI qform)");
     }
 
     double slope = nim->scl_slope, inter = nim->scl_inter;

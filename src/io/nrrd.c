@@ -586,6 +586,27 @@ done:
 static int set_frame(const char *path, const Nrrd *n, umbra_volume *vol)
 {
     unsigned sdim = n->spaceDim;
+    /* The anatomical spaces (their -time forms too: a 3D volume at one
+     * time, whose directions' 4th component is 0) are converted to LPS;
+     * scanner-xyz and 3D-right/left-handed name no patient axes. */
+    const char *code = NULL;
+    int timed = 0;
+    switch (n->space) {
+    case nrrdSpaceRightAnteriorSuperiorTime: timed = 1; /* fall through */
+    case nrrdSpaceRightAnteriorSuperior: code = "RAS"; break;
+    case nrrdSpaceLeftAnteriorSuperiorTime: timed = 1; /* fall through */
+    case nrrdSpaceLeftAnteriorSuperior: code = "LAS"; break;
+    case nrrdSpaceLeftPosteriorSuperiorTime: timed = 1; /* fall through */
+    case nrrdSpaceLeftPosteriorSuperior: code = "LPS"; break;
+    default: break;
+    }
+    if (timed && sdim == 4) {
+        for (unsigned a = 0; a < n->dim; a++)
+            if (isfinite(n->axis[a].spaceDirection[3]) && n->axis[a].spaceDirection[3] != 0)
+                return umbra_error_set("'%s': axis %u moves in time (space %s): umbra reads one 3D volume", path, a,
+                                       airEnumStr(nrrdSpace, n->space));
+        sdim = 3;
+    }
     if (sdim > 3)
         return umbra_error_set("'%s': a %u-dimensional world space is not supported", path, sdim);
     for (unsigned a = 0; a < n->dim; a++) {
@@ -611,6 +632,7 @@ static int set_frame(const char *path, const Nrrd *n, umbra_volume *vol)
     if (nrrdSpaceOriginGet(n, origin) > 0)
         for (unsigned r = 0; r < sdim; r++)
             if (isfinite(origin[r])) vol->origin[r] = origin[r];
+    if (code) um_io_set_space(vol, code, airEnumStr(nrrdSpace, n->space));
     return 0;
 }
 

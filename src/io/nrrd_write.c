@@ -1,7 +1,8 @@
 /* nrrd_write.c -- write a volume as an attached NRRD through Teem.
  *
  * Raw encoding in the host's byte order (the header says which), the type
- * kept, and the geometry as "space dimension: 3", "space directions" (each
+ * kept, and the geometry as "space: left-posterior-superior" for a volume
+ * in LPS (else "space dimension: 3"), "space directions" (each
  * axis' unit direction times its spacing) and "space origin" (the world
  * position of voxel 0), which Teem, 3D Slicer, ITK and ParaView read. The
  * file is written to a temporary name beside path and renamed, so an
@@ -72,7 +73,10 @@ int umbra_volume_save_nrrd(const umbra_volume *vol, const char *path)
     int rc = -1;
     size_t size[3] = {(size_t)vol->dims[0], (size_t)vol->dims[1], (size_t)vol->dims[2]};
     um_atomic_file af;
-    if (nrrdWrap_nva(n, vol->data, type, 3, size) || nrrdSpaceDimensionSet(n, 3)) {
+    /* A volume in LPS says so (its matrix is in it); one without a space
+     * gives only the space's dimension, as its source did. */
+    if (nrrdWrap_nva(n, vol->data, type, 3, size) ||
+        (vol->space == UMBRA_SPACE_LPS ? nrrdSpaceSet(n, nrrdSpaceLeftPosteriorSuperior) : nrrdSpaceDimensionSet(n, 3))) {
         teem_error(path);
         goto done;
     }

@@ -253,6 +253,7 @@ int umbra_render(umbra_renderer *r, const umbra_volume *vol, const umbra_tf *tf,
     fr.dt = opt->step * fr.min_spacing;
     fr.ert = (float)opt->ert_threshold;
     if (um_camera_setup(&fr.cam, opt, vol)) return -1;
+    fr.space = opt->index_space ? UMBRA_SPACE_NONE : vol->space;
     um_light_direction(&fr.cam, opt, fr.l);
     if (check_view(&fr)) return -1;
     um_sampler_init(&fr.smp, vol);

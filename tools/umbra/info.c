@@ -36,7 +36,18 @@ int um_cmd_info(int argc, char **argv)
             printf("%s[%.9g,%.9g,%.9g,%.9g]", r ? "," : "",
                    r < 3 ? vol->directions[r][0] * s[0] : 0, r < 3 ? vol->directions[r][1] * s[1] : 0,
                    r < 3 ? vol->directions[r][2] * s[2] : 0, r < 3 ? o[r] : 1);
-        printf("]}\n");
+        printf("],\"space\":\"%s\",\"file_space\":", umbra_space_name(vol->space));
+        if (vol->file_space[0]) {
+            putchar('"');
+            for (const char *p = vol->file_space; *p; p++) {
+                if (*p == '"' || *p == '\\') putchar('\\');
+                if ((unsigned char)*p >= 0x20) putchar(*p);
+            }
+            putchar('"');
+        } else {
+            printf("null");
+        }
+        printf(",\"orthonormal\":%s}\n", umbra_volume_orthonormal(vol) ? "true" : "false");
     } else {
         printf("file:     %s\n", c.input);
         printf("dims:     %lld x %lld x %lld\n", (long long)vol->dims[0], (long long)vol->dims[1], (long long)vol->dims[2]);
@@ -46,7 +57,12 @@ int um_cmd_info(int argc, char **argv)
         printf("range:    %.9g .. %.9g\n", vol->min, vol->max);
         printf("mean:     %.9g\n", vol->mean);
         printf("p01..p99: %.9g .. %.9g\n", vol->p01, vol->p99);
-        printf("index to world:\n");
+        if (vol->space == UMBRA_SPACE_LPS)
+            printf("space:    LPS (+x left, +y posterior, +z superior), from the file's %s\n", vol->file_space);
+        else
+            printf("space:    none (the file names no anatomical space: the matrix is its own world)\n");
+        printf("index to world (%s%s):\n", vol->space == UMBRA_SPACE_LPS ? "LPS" : "the file's world",
+               umbra_volume_orthonormal(vol) ? "" : "; sheared: rendered with its nearest rotation");
         for (int r = 0; r < 3; r++)
             printf("  %12.6g %12.6g %12.6g %12.6g\n", vol->directions[r][0] * s[0],
                    vol->directions[r][1] * s[1], vol->directions[r][2] * s[2], o[r]);

@@ -77,6 +77,15 @@ static int render_and_write(um_cli *c, const umbra_volume *vol, const char *tfna
     char warning[512];
     if (!c->quiet && umbra_tf_check(tf, vol, warning, sizeof warning))
         fprintf(stderr, "umbra: warning: %s\n", warning);
+    if (c->ro.named_view != UMBRA_VIEW_NONE && !c->ro.index_space && vol->space == UMBRA_SPACE_NONE) {
+        umbra_tf_free(tf);
+        return um_cli_fail("'%s' names no anatomical space (as NRRD space:, NIfTI qform/sform, DICOM or MetaImage "
+                           "AnatomicalOrientation do), so it has no %s side: use --view AZ,EL", c->input,
+                           umbra_view_name(c->ro.named_view));
+    }
+    if (!c->quiet && !c->ro.index_space && !umbra_volume_orthonormal(vol))
+        fprintf(stderr, "umbra: warning: '%s': the axes' directions are not perpendicular (sheared); "
+                "drawing the volume unsheared, turned by their nearest rotation\n", c->input);
     umbra_image *img = umbra_image_new(c->ro.width, c->ro.height);
     umbra_renderer *r = umbra_renderer_new();
     umbra_stats st;

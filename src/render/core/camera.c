@@ -1,6 +1,7 @@
 /* camera.c -- cameras, rays and the light direction (DESIGN 6). */
 #include "render/core/camera.h"
 #include "base/vec3.h"
+#include "data/volume.h"
 #include "umbra.h"
 
 #include <stdio.h>
@@ -36,6 +37,76 @@ static void volume_bounds(const umbra_volume *vol, double centre[3], double *rad
     *radius = sqrt(r2) > 0 ? sqrt(r2) : 1.0;
 }
 
+/* The named views' cameras in LPS (DESIGN 6): forward and up; right is
+ * forward x up. */
+static const double named_axes[7][2][3] = {
+    [UMBRA_VIEW_ANTERIOR] = {{0, 1, 0}, {0, 0, 1}},
+    [UMBRA_VIEW_POSTERIOR] = {{0, -1, 0}, {0, 0, 1}},
+    [UMBRA_VIEW_LEFT] = {{-1, 0, 0}, {0, 0, 1}},
+    [UMBRA_VIEW_RIGHT] = {{1, 0, 0}, {0, 0, 1}},
+    [UMBRA_VIEW_SUPERIOR] = {{0, 0, -1}, {0, -1, 0}},
+    [UMBRA_VIEW_INFERIOR] = {{0, 0, 1}, {0, -1, 0}},
+};
+
+/* The camera's axes in the world. */
+static int world_axes(um_camera *cam, const umbra_render_options *opt, const umbra_volume *vol)
+{
+    double *f = cam->world_forward, *up = cam->world_up, *right = cam->world_right;
+    if (opt->named_view != UMBRA_VIEW_NONE) {
+        const char *name = umbra_view_name(opt->named_view);
+        if (opt->have_view_dir)
+            return umbra_error_set("the named view '%s' and a view direction both set the camera: give one", name);
+        if (opt->azimuth != 0 || opt->elevation != 0)
+            return umbra_error_set("the named view '%s' sets the camera itself: azimuth and elevation go with "
+                                   "--view AZ,EL only", name);
+        if (opt->index_space)
+            return umbra_error_set("the named view '%s' is a side of the patient, which the index frame "
+                                   "(--space index) does not know: use --view AZ,EL", name);
+        if (vol->space == UMBRA_SPACE_NONE)
+            return umbra_error_set("the volume has no anatomical space (its file names none), so it has no %s "
+                                   "side: use --view AZ,EL", name);
+        memcpy(f, named_axes[opt->named_view][0], sizeof(double[3]));
+        memcpy(up, named_axes[opt->named_view][1], sizeof(double[3]));
+        v3_cross(f, up, right);
+    } else if (opt->have_view_dir) {
+        double ff[3] = {opt->view_dir[0], opt->view_dir[1], opt->view_dir[2]};
+        double uu[3] = {opt->up[0], opt->up[1], opt->up[2]};
+        double lf = normalize_any(ff), lu = normalize_any(uu);
+        if (!(lf > 0 && isfinite(lf))) return umbra_error_set("the view direction is not a usable (nonzero, finite) vector");
+        if (!(lu > 0 && isfinite(lu))) return umbra_error_set("the up vector is not a usable (nonzero, finite) vector");
+        v3_cross(ff, uu, right);
+        if (v3_normalize(right) < 1e-9)
+            return umbra_error_set("the up vector is parallel to the view direction");
+        v3_cross(right, ff, up);
+        memcpy(f, ff, sizeof ff);
+    } else {
+        /* From -y looking +y with +z up; tilt by elevation about the right
+         * axis, then turn everything by azimuth about +z. */
+        double el = rad(opt->elevation), az = rad(opt->azimuth);
+        double f0[3] = {0, cos(el), -sin(el)}, u0[3] = {0, sin(el), cos(el)}, r0[3] = {1, 0, 0};
+        double ca = cos(az), sa = sin(az);
+        double *out[3] = {f, up, right};
+        double *in[3] = {f0, u0, r0};
+        for (int i = 0; i < 3; i++) {
+            out[i][0] = ca * in[i][0] - sa * in[i][1];
+            out[i][1] = sa * in[i][0] + ca * in[i][1];
+            out[i][2] = in[i][2];
+        }
+    }
+    return 0;
+}
+
+/* A world direction in the volume's own frame. */
+static void to_own(const um_camera *cam, const double w[3], double o[3])
+{
+    if (!cam->oriented) {
+        for (int a = 0; a < 3; a++) o[a] = w[a];
+        return;
+    }
+    for (int a = 0; a < 3; a++)
+        o[a] = cam->to_own[a][0] * w[0] + cam->to_own[a][1] * w[1] + cam->to_own[a][2] * w[2];
+}
+
 int um_camera_setup(um_camera *cam, const umbra_render_options *opt,
                        const umbra_volume *vol)
 {
@@ -44,32 +115,18 @@ int um_camera_setup(um_camera *cam, const umbra_render_options *opt,
     cam->width = opt->width;
     cam->height = opt->height;
     volume_bounds(vol, centre, &radius);
-
-    if (opt->have_view_dir) {
-        double f[3] = {opt->view_dir[0], opt->view_dir[1], opt->view_dir[2]};
-        double up[3] = {opt->up[0], opt->up[1], opt->up[2]};
-        double lf = normalize_any(f), lu = normalize_any(up);
-        if (!(lf > 0 && isfinite(lf))) return umbra_error_set("the view direction is not a usable (nonzero, finite) vector");
-        if (!(lu > 0 && isfinite(lu))) return umbra_error_set("the up vector is not a usable (nonzero, finite) vector");
-        v3_cross(f, up, cam->right);
-        if (v3_normalize(cam->right) < 1e-9)
-            return umbra_error_set("the up vector is parallel to the view direction");
-        v3_cross(cam->right, f, cam->up);
-        memcpy(cam->forward, f, sizeof f);
-    } else {
-        /* From -y looking +y with +z up; tilt by elevation about the right
-         * axis, then turn everything by azimuth about +z. */
-        double el = rad(opt->elevation), az = rad(opt->azimuth);
-        double f0[3] = {0, cos(el), -sin(el)}, u0[3] = {0, sin(el), cos(el)}, r0[3] = {1, 0, 0};
-        double ca = cos(az), sa = sin(az);
-        double *out[3] = {cam->forward, cam->up, cam->right};
-        double *in[3] = {f0, u0, r0};
-        for (int i = 0; i < 3; i++) {
-            out[i][0] = ca * in[i][0] - sa * in[i][1];
-            out[i][1] = sa * in[i][0] + ca * in[i][1];
-            out[i][2] = in[i][2];
-        }
-    }
+    if (world_axes(cam, opt, vol)) return -1;
+    /* Into the volume's own frame: forward, right and up are each taken
+     * over (not rebuilt by cross products), so a directions matrix that
+     * reflects gives a left-handed own-frame camera that draws the
+     * world's image. */
+    double d[3][3];
+    cam->oriented = !opt->index_space && um_volume_frame(vol, d);
+    for (int r = 0; r < 3; r++)
+        for (int c = 0; c < 3; c++) cam->to_own[r][c] = cam->oriented ? d[c][r] : r == c;
+    to_own(cam, cam->world_forward, cam->forward);
+    to_own(cam, cam->world_right, cam->right);
+    to_own(cam, cam->world_up, cam->up);
 
     double aspect = (double)opt->width / (double)opt->height;
     double zoom = opt->zoom > 0 ? opt->zoom : 1.0;
@@ -199,7 +256,8 @@ void um_camera_row_hits(const um_camera *cam, const umbra_volume *vol, int y, in
 void um_light_direction(const um_camera *cam, const umbra_render_options *opt, double l[3])
 {
     if (opt->have_light_dir) {
-        for (int a = 0; a < 3; a++) l[a] = opt->light_dir[a];
+        double w[3] = {opt->light_dir[0], opt->light_dir[1], opt->light_dir[2]};
+        to_own(cam, w, l);
         const double len = normalize_any(l);
         if (len > 0 && isfinite(len)) return;
     }

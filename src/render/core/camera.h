@@ -13,13 +13,27 @@ typedef struct {
     double forward[3];      /* look direction (unit) */
     double right[3], up[3]; /* image axes (unit) */
     double half_h, half_w;  /* ortho: world half extents; persp: tan(fov/2) and *aspect */
+    /* The renderers work in the volume's own frame, origin + index *
+     * spacing, where eye, forward, right and up above are given. The world
+     * (DESIGN 6) is that frame turned by the volume's directions D about
+     * the origin: p_world = origin + D (p_own - origin). oriented: D is not
+     * the identity (index_space 0 and a volume with directions); to_own is
+     * D^T, which maps world directions into the own frame. */
+    int oriented;
+    double to_own[3][3];
+    /* The camera's axes in world coordinates (for --orientation-marker:
+     * world_right, world_up give where the patient's axes point on the
+     * image); equal to forward, right, up when not oriented. */
+    double world_forward[3], world_right[3], world_up[3];
 } um_camera;
 
 /* The default framing's margin: the volume's box, projected, spans
  * 1/UM_FRAME_MARGIN of the image on its tighter axis (NOTES, "Camera"). */
 #define UM_FRAME_MARGIN 1.05
 
-/* Build the camera of DESIGN 6 for this volume. */
+/* Build the camera of DESIGN 6 for this volume: its axes in the world
+ * (view_dir and up, a named view, or azimuth and elevation), then taken
+ * into the volume's own frame. */
 int um_camera_setup(um_camera *cam, const umbra_render_options *opt,
                        const umbra_volume *vol);
 /* Ray through image point (px,py) (pixel units, y down): world origin and
@@ -49,7 +63,9 @@ static inline void um_camera_ray(const um_camera *cam, double px, double py, dou
  * compares them): the renderers count the rays that meet the box per row,
  * and clip only the pixels whose rays may meet a non-empty cell. */
 void um_camera_row_hits(const um_camera *cam, const umbra_volume *vol, int y, int *xa, int *xb);
-/* Light direction (unit, world, towards the light) for these options. */
+/* Light direction (unit, towards the light) for these options, in the
+ * volume's own frame as the camera is (opt->light_dir is a world
+ * direction). */
 void um_light_direction(const um_camera *cam, const umbra_render_options *opt,
                            double l[3]);
 

@@ -30,7 +30,10 @@ typedef struct {
 typedef struct um_frame {
     const umbra_volume *vol;
     const umbra_render_options *opt;
-    um_camera cam;
+    um_camera cam;           /* in the volume's own frame; cam.world_right and
+                                cam.world_up are the image's axes in the world */
+    umbra_space space;       /* the world's anatomical space: vol->space, NONE
+                                with index_space (for the orientation marker) */
     um_sampler smp;
     um_lut lut;           /* for view-ray spacing dt */
     um_shader sh;
