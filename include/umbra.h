@@ -6,7 +6,8 @@
  * DESIGN.md (kept beside the project as ../shared/DESIGN.md). In short:
  *
  *   - a volume is a 3D grid of scalars, x fastest, kept in its native type;
- *     voxel (i,j,k) sits at world position origin + (i*sx, j*sy, k*sz);
+ *     voxel (i,j,k) sits at world position origin + D (i*sx, j*sy, k*sz),
+ *     D the axes' directions (patient data in LPS, see umbra_space);
  *   - it is sampled with exact trilinear interpolation; outside [0,n-1] on
  *     any axis there is nothing;
  *   - a transfer function maps a value to colour and to the opacity of a
@@ -539,7 +540,12 @@ typedef struct umbra_render_options {
      * 1: the index grid scaled by spacing from the origin, directions
      * ignored (--space index). */
     int index_space;
-    umbra_view named_view;            /* default NONE; needs vol->space */
+    /* default NONE. A named view sets the whole camera (forward and up in
+     * LPS, DESIGN 6): it is refused with have_view_dir, with a nonzero
+     * azimuth or elevation, with index_space and for a volume whose space
+     * is NONE ("no anatomical space"). Directions not orthonormal are
+     * replaced by their nearest orthonormal matrix (umbra_volume_orthonormal). */
+    umbra_view named_view;
     int orientation_marker;           /* 1: draw an L/R/A/P/S/I axis triad
                                          in the image's lower left corner */
 

@@ -234,6 +234,31 @@ ok 'cmp -s "$tmp/ref3.png" "$tmp/run/back.png"' "the shortest-number command mak
 "$umbra" --help > "$tmp/help"
 ok 'grep -q "t/T next/previous TF preset" "$tmp/help"' "--help lists T among the viewer keys"
 
-[ $fails -eq 0 ] || { echo "--- viewer stderr:" >&2; cat "$tmp/stderr" "$tmp/stderr2" "$tmp/stderr3" >&2; }
+# ---- named views: on a volume in LPS, key 3 is --view left (the printed
+# command says so and makes the viewer's image); a drag then orbits from it.
+printf 'NRRD0004\ntype: uchar\ndimension: 3\nsizes: 64 56 48\nspace: left-posterior-superior\nspace directions: (1,0,0) (0,1,0) (0,0,1.2)\nspace origin: (0,0,0)\nencoding: raw\ndata file: vol.raw\n' > "$tmp/lps.nhdr"
+cat > "$tmp/script4" <<'EOF'
+key 3
+refine 60000
+screenshot left.png
+drag 60 60 100 60 4 20
+refine 60000
+screenshot orbit.png
+quit
+EOF
+display_up
+(cd "$tmp/run" && exec "$umbra" view "$tmp/lps.nhdr" $size --shadows none --script "$tmp/script4") \
+  > "$tmp/stdout4" 2> "$tmp/stderr4"
+rc=$?
+cmdline4=$(sed -n 's/^umbra view: the same image: umbra //p' "$tmp/stdout4" | head -n 1)
+ok '[ $rc -eq 0 ] && printf "%s\n" "$cmdline4" | grep -q -- "--view left "' "key 3 is the view from the left ($cmdline4; $(cat "$tmp/stderr4"))"
+(cd "$tmp/run" && eval "\"$umbra\" $cmdline4 -o ../ref4.png")
+ok 'cmp -s "$tmp/ref4.png" "$tmp/run/left.png"' "the viewer's left view is umbra render --view left's"
+cmdline5=$(sed -n 's/^umbra view: the same image: umbra //p' "$tmp/stdout4" | sed -n 2p)
+ok 'printf "%s\n" "$cmdline5" | grep -q -- "--view [0-9-]"' "a drag after a named view orbits in angles ($cmdline5)"
+"$umbra" --help > "$tmp/help"
+ok 'grep -q "1..6 view from anterior" "$tmp/help"' "--help lists the named-view keys"
+
+[ $fails -eq 0 ] || { echo "--- viewer stderr:" >&2; cat "$tmp/stderr" "$tmp/stderr2" "$tmp/stderr3" "$tmp/stderr4" >&2; }
 echo "test_viewer: $((checks - fails)) of $checks checks passed"
 [ $fails -eq 0 ]

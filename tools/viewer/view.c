@@ -56,9 +56,30 @@ static void set_message(um_viewer *v, const char *fmt, ...)
     v->dirty = 1;
 }
 
-/* The camera frame of azimuth/elevation, as src/camera.c builds it. */
+/* The azimuth and elevation of a named view's camera in LPS (up to
+ * rounding: the renderer builds the named views exactly). */
+static const double view_angles[7][2] = {
+    [UMBRA_VIEW_ANTERIOR] = {0, 0},    [UMBRA_VIEW_POSTERIOR] = {180, 0},
+    [UMBRA_VIEW_LEFT] = {90, 0},       [UMBRA_VIEW_RIGHT] = {-90, 0},
+    [UMBRA_VIEW_SUPERIOR] = {180, 90}, [UMBRA_VIEW_INFERIOR] = {0, -90},
+};
+
+/* A named view becomes its azimuth and elevation (to orbit from it). */
+static void unname_view(umbra_render_options *o)
+{
+    if (o->named_view == UMBRA_VIEW_NONE || (unsigned)o->named_view > UMBRA_VIEW_INFERIOR) return;
+    o->azimuth = view_angles[o->named_view][0];
+    o->elevation = view_angles[o->named_view][1];
+    o->named_view = UMBRA_VIEW_NONE;
+}
+
+/* The camera frame of azimuth/elevation (or the named view), as
+ * src/render/core/camera.c builds it. */
 static void camera_basis(const umbra_render_options *o, double f[3], double u[3], double r[3])
 {
+    umbra_render_options angles = *o;
+    unname_view(&angles);
+    o = &angles;
     double el = rad(o->elevation), az = rad(o->azimuth), ca = cos(az), sa = sin(az);
     double f0[3] = {0, cos(el), -sin(el)}, u0[3] = {0, sin(el), cos(el)}, r0[3] = {1, 0, 0};
     double *out[3] = {f, u, r}, *in[3] = {f0, u0, r0};
@@ -321,6 +342,8 @@ static const char *const help_lines[] = {
     "t, T             next, previous transfer-function",
     "                 preset",
     "p                screenshot (umbra-view-NNN.png)",
+    "1..6             view from anterior, posterior, left,",
+    "                 right, superior, inferior",
     "r                reset the view",
     "h                this help",
     "q, Esc           quit",
@@ -391,8 +414,11 @@ static void update_title(um_viewer *v)
     frame_desc(v, d, sizeof d);
     const char *name = strrchr(v->va->input, '/');
     const umbra_render_options *o = v->shown ? &v->shown->ro : &v->ro;
-    snprintf(t, sizeof t, "umbra view - %s - %s, %s - view %.4g,%.4g - %s", name ? name + 1 : v->va->input,
-             umbra_shadows_name(o->shadows), umbra_shading_name(o->shading), o->azimuth, o->elevation, d);
+    char view[64];
+    if (o->named_view != UMBRA_VIEW_NONE) snprintf(view, sizeof view, "%s", umbra_view_name(o->named_view));
+    else snprintf(view, sizeof view, "%.4g,%.4g", o->azimuth, o->elevation);
+    snprintf(t, sizeof t, "umbra view - %s - %s, %s - view %s - %s", name ? name + 1 : v->va->input,
+             umbra_shadows_name(o->shadows), umbra_shading_name(o->shading), view, d);
     SDL_SetWindowTitle(v->win, t);
 }
 
@@ -481,6 +507,7 @@ static void reset_view(um_viewer *v)
     umbra_render_options *o = &v->ro, *o0 = &v->ro0;
     o->azimuth = o0->azimuth;
     o->elevation = o0->elevation;
+    o->named_view = o0->named_view;
     o->zoom = o0->zoom;
     o->pan[0] = o0->pan[0];
     o->pan[1] = o0->pan[1];
@@ -492,8 +519,28 @@ static void reset_view(um_viewer *v)
     request(v, 0);
 }
 
+/* Keys 1..6: the named views, for a volume in a patient space. */
+static void named_view(um_viewer *v, umbra_view view)
+{
+    umbra_render_options *o = &v->ro;
+    if (v->vol->space == UMBRA_SPACE_NONE || o->index_space) {
+        set_message(v, "%s", o->index_space ? "named views need --space world"
+                                             : "the file names no anatomical space: no named views");
+        return;
+    }
+    o->named_view = view;
+    o->azimuth = o->elevation = 0;
+    o->have_view_dir = 0;
+    set_message(v, "view %s", umbra_view_name(view));
+    request(v, 0);
+}
+
 static void on_key(um_viewer *v, SDL_Keycode k, Uint16 mod)
 {
+    if (k >= SDLK_1 && k <= SDLK_6) {
+        named_view(v, (umbra_view)(UMBRA_VIEW_ANTERIOR + (k - SDLK_1)));
+        return;
+    }
     switch (k) {
     case SDLK_s:
         v->ro.shadows = (umbra_shadows)((v->ro.shadows + 1) % 4);
@@ -621,6 +668,7 @@ static void on_motion(um_viewer *v, int x, int y)
     umbra_render_options *o = &v->ro;
     switch (v->drag) {
     case UM_DRAG_ORBIT:
+        unname_view(o);
         o->azimuth = fmod(o->azimuth - k * dx, 360.0);
         o->elevation = clampd(o->elevation + k * dy, -90, 90);
         break;
