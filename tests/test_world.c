@@ -1,8 +1,8 @@
 /* test_world.c -- world space (DESIGN 6, issue #22 item 1): one asymmetric
  * phantom in patient space (LPS), stored as a NRRD in LPS, a NRRD in LPS
  * whose z axis is flipped (a reflection), a MetaImage with a flipping
- * TransformMatrix and AnatomicalOrientation, a NIfTI in RAS with an oblique
- * qform, and a DICOM series (GDCM, oblique in-plane), must render to the
+ * TransformMatrix and AnatomicalOrientation, an oblique NRRD in LPS, a
+ * NIfTI in RAS with an oblique qform, and a DICOM series (GDCM, oblique in-plane), must render to the
  * same image from each named view, with the phantom's parts where anatomy
  * says; --space index draws the index frame; info names the space; convert
  * writes a NRRD in left-posterior-superior whose corner voxels Teem places
@@ -200,6 +200,16 @@ static int write_dicom(const char *name, const placement *pl)
 
 static umbra_tf *tf;
 
+static umbra_image *render_with(const umbra_volume *v, const umbra_render_options *o, const char *what)
+{
+    umbra_image *img = umbra_image_new(o->width, o->height);
+    umbra_renderer *r = umbra_renderer_new();
+    int rc = umbra_render(r, v, tf, o, img, NULL);
+    CHECK(rc == 0, "%s: render: %s", what, umbra_error());
+    umbra_renderer_free(r);
+    return img;
+}
+
 static umbra_image *render_view(const umbra_volume *v, umbra_view view, int index_space, const char *what)
 {
     umbra_render_options o;
@@ -281,7 +291,22 @@ static void views(void)
     const double a = 20 * M_PI / 180;
     placement dcm = {{0}, {{cos(a), -sin(a), 0}, {sin(a), cos(a), 0}, {0, 0, 1}}};
     centre_on_c(&dcm);
+    /* An oblique NRRD in LPS: 25 degrees about (2,-1,1). */
+    placement obl;
+    {
+        const double ax[3] = {2 / sqrt(6.0), -1 / sqrt(6.0), 1 / sqrt(6.0)}, t = 25 * M_PI / 180, c = cos(t), s = sin(t);
+        for (int r = 0; r < 3; r++)
+            for (int k = 0; k < 3; k++) {
+                double cross = 0;         /* [ax]_x */
+                if (r == 0) cross = k == 1 ? -ax[2] : k == 2 ? ax[1] : 0;
+                if (r == 1) cross = k == 0 ? ax[2] : k == 2 ? -ax[0] : 0;
+                if (r == 2) cross = k == 0 ? -ax[1] : k == 1 ? ax[0] : 0;
+                obl.d[r][k] = c * (r == k) + s * cross + (1 - c) * ax[r] * ax[k];
+            }
+        centre_on_c(&obl);
+    }
     placement nii;
+    write_nrrd("oblique.nrrd", "left-posterior-superior", &obl);
     write_nrrd("ref.nrrd", "left-posterior-superior", &ref);
     write_nrrd("flipz.nrrd", "LPS", &flipz);
     write_mhd("flip.mhd", &flip, "RPS");
@@ -289,9 +314,9 @@ static void views(void)
     write_nifti("oblique.nii", 30 * M_PI / 180, axis, &nii);
     CHECK(write_dicom("dicom", &dcm) == 0, "the GDCM writer");
 
-    const char *names[] = {"ref.nrrd", "flipz.nrrd", "flip.mhd", "oblique.nii", "dicom"};
-    umbra_volume *vols[5];
-    for (int i = 0; i < 5; i++) {
+    const char *names[] = {"ref.nrrd", "flipz.nrrd", "flip.mhd", "oblique.nii", "dicom", "oblique.nrrd"};
+    umbra_volume *vols[6];
+    for (int i = 0; i < 6; i++) {
         vols[i] = load(names[i]);
         if (vols[i]) CHECK(vols[i]->space == UMBRA_SPACE_LPS, "%s is in LPS (%s)", names[i], umbra_space_name(vols[i]->space));
     }
@@ -304,7 +329,7 @@ static void views(void)
         printf("  %-10s centroid %+6.2f %+6.2f px\n", vn, cx, cy);
         CHECK(cx * expect[e].sx > 2 && cy * expect[e].sy > 2, "%s: the phantom's parts lie where anatomy says "
               "(centroid %.2f, %.2f; want signs %d, %d)", vn, cx, cy, expect[e].sx, expect[e].sy);
-        for (int i = 1; i < 5; i++) {
+        for (int i = 1; i < 6; i++) {
             if (!vols[i]) continue;
             umbra_image *got = render_view(vols[i], expect[e].view, 0, names[i]);
             double mean, max;
@@ -316,6 +341,40 @@ static void views(void)
         }
         umbra_image_free(want);
     }
+
+    /* Every shadow method, a perspective camera and a world light
+     * direction: the reflected (flipz), flipped and oblique grids give
+     * ref's image. (Perspective: only the grids with ref's box, since the
+     * default eye distance fits the box's corners.) */
+    for (int m = 0; m < 4; m++)
+        for (int persp = 0; persp < 2; persp++) {
+            umbra_render_options o;
+            umbra_render_options_default(&o);
+            o.width = o.height = 64;
+            o.shadows = (umbra_shadows)m;
+            o.named_view = persp ? UMBRA_VIEW_RIGHT : UMBRA_VIEW_NONE;
+            o.azimuth = persp ? 0 : 35;
+            o.elevation = persp ? 0 : 20;
+            o.perspective_fov = persp ? 30 : 0;
+            o.parallel_scale = persp ? 0 : 26;
+            o.have_light_dir = 1;
+            o.light_dir[0] = 0.3; o.light_dir[1] = -1; o.light_dir[2] = 0.6;
+            o.threads = 2;
+            char what[96];
+            snprintf(what, sizeof what, "%s, %s", umbra_shadows_name(o.shadows), persp ? "perspective, right" : "view 35,20");
+            umbra_image *want = render_with(vols[0], &o, what);
+            for (int i = 1; i < (persp ? 3 : 6); i++) {
+                if (!vols[i]) continue;
+                umbra_image *got = render_with(vols[i], &o, what);
+                double mean, max;
+                diff(want, got, &mean, &max);
+                printf("  %-30s %-12s mean |diff| %.5f, max %.4f\n", what, names[i], mean, max);
+                CHECK(mean < 0.001 && max < 0.06, "%s, %s: the image differs from ref.nrrd's (mean %.5f, max %.4f)",
+                      names[i], what, mean, max);
+                umbra_image_free(got);
+            }
+            umbra_image_free(want);
+        }
 
     /* --space index: the flipped MetaImage drawn as its index grid, as a
      * copy with identity directions draws it (and not as the world). */
@@ -343,7 +402,7 @@ static void views(void)
         umbra_image_free(refimg);
         umbra_volume_free(idv);
     }
-    for (int i = 0; i < 5; i++) umbra_volume_free(vols[i]);
+    for (int i = 0; i < 6; i++) umbra_volume_free(vols[i]);
 }
 
 /* Named views' refusals; a sheared matrix is drawn by its polar factor. */
