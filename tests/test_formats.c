@@ -855,6 +855,7 @@ static void test_nifti(void)
         /* (RAS, in LPS: the x and y rows negated) */
         CHECK(v->origin[0] == -5 && v->origin[1] == -6 && v->origin[2] == 7, "NIfTI sform origin");
         CHECK(v->directions[1][0] == -1 && v->directions[0][1] == 1 && v->directions[2][2] == 1, "NIfTI sform directions");
+        CHECK(v->space == UMBRA_SPACE_LPS, "a rescaled NIfTI keeps its space");
         umbra_volume_free(v);
     }
     v = load(tmp_path("pair.img"), NULL);

@@ -71,6 +71,8 @@ umbra_volume *um_io_rescale_float(umbra_volume *vol, double slope, double inter,
     memcpy(out->spacing, vol->spacing, sizeof out->spacing);
     memcpy(out->origin, vol->origin, sizeof out->origin);
     memcpy(out->directions, vol->directions, sizeof out->directions);
+    out->space = vol->space;
+    memcpy(out->file_space, vol->file_space, sizeof out->file_space);
     um_fetch_fn fetch = um_fetch_for(vol->type);
     int64_t n = umbra_volume_count(vol);
     float *dst = out->data;
