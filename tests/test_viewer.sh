@@ -55,6 +55,12 @@ ok '[ $rc -eq 1 ] && [ "$(wc -l < "$tmp/err_view")" -eq 1 ] && [ ! -s "$tmp/out"
 ok '[ "$(sed "s/^umbra view: //" "$tmp/err_view")" = "$(sed "s/^umbra render: //" "$tmp/err_render")" ]' \
    "the load error is umbra render's"
 
+# A named view of a file without anatomical space: refused before a window
+# opens, in umbra render's words.
+"$umbra" view "$vol" $raw --view anterior > "$tmp/out" 2> "$tmp/err_named"; rc=$?
+ok '[ $rc -eq 1 ] && grep -q "names no anatomical space.*--view AZ,EL" "$tmp/err_named"' \
+   "a named view without space is refused ($(cat "$tmp/err_named"))"
+
 # The viewer is a program of its own that umbra view runs: without it, one
 # clear error.
 UMBRA_VIEWER=/nonexistent/umbra_viewer "$umbra" view "$vol" $raw > "$tmp/out" 2> "$tmp/err_noviewer"; rc=$?

@@ -17,6 +17,13 @@ int um_viewer_setup(int argc, char **argv, um_viewer_args *va, umbra_volume **vo
     c.input = c.positional[0];
     if (um_cli_save_scene()) return 1;
     if (!(*vol = um_cli_load_input(&c))) return 1;
+    if (c.ro.named_view != UMBRA_VIEW_NONE && !c.ro.index_space && (*vol)->space == UMBRA_SPACE_NONE) {
+        umbra_volume_free(*vol);
+        *vol = NULL;
+        return um_cli_fail("'%s' names no anatomical space (as NRRD space:, NIfTI qform/sform, DICOM or MetaImage "
+                           "AnatomicalOrientation do), so it has no %s side: use --view AZ,EL", c.input,
+                           umbra_view_name(c.ro.named_view));
+    }
     va->input = c.input;
     va->tf = c.tf ? c.tf : "gray";
     va->load = c.load;
