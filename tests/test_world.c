@@ -488,6 +488,16 @@ static void info(void)
     snprintf(cmd, sizeof cmd, "'%s' info '%s' 2>&1", UMBRA_TOOL, path_of("flip.mhd"));
     CHECK(run(cmd, out, sizeof out) == 0 && strstr(out, "space:    LPS") && strstr(out, "index to world (LPS)"),
           "info names the space: %s", out);
+    /* Sheared directions: info says so, render warns and draws them by
+     * their nearest rotation. */
+    placement shear = {{0}, {{1, 0.3 / sqrt(1.09), 0}, {0, 1 / sqrt(1.09), 0}, {0, 0, 1}}};
+    centre_on_c(&shear);
+    write_nrrd("shear.nrrd", "left-posterior-superior", &shear);
+    snprintf(cmd, sizeof cmd, "'%s' info '%s' --json 2>&1", UMBRA_TOOL, path_of("shear.nrrd"));
+    CHECK(run(cmd, out, sizeof out) == 0 && strstr(out, "\"orthonormal\":false"), "info --json of a sheared file: %s", out);
+    snprintf(cmd, sizeof cmd, "'%s' render '%s' --size 16x16 -o '%s' 2>&1", UMBRA_TOOL, path_of("shear.nrrd"),
+             path_of("x.png"));
+    CHECK(run(cmd, out, sizeof out) == 0 && strstr(out, "not perpendicular (sheared)"), "render warns of a shear: %s", out);
     snprintf(cmd, sizeof cmd, "'%s' render '%s' --view anterior -o '%s' 2>&1", UMBRA_TOOL, path_of("nospace.nrrd"),
              path_of("x.png"));
     CHECK(run(cmd, out, sizeof out) != 0 && strstr(out, "nospace.nrrd' names no anatomical space") &&
