@@ -88,10 +88,10 @@ find_library(GDCM_COMMON_LIBRARY gdcmCommon REQUIRED)
 add_library(umbra_objects OBJECT
   src/base/version.c src/base/error.c src/base/mem.c src/base/sys.c src/base/files.c src/base/atomic.c src/base/pool.c
   src/data/volume.c src/data/image.c src/data/demo.c
-  src/tf/tf.c src/tf/tf_paraview.c src/tf/tf_presets.c src/tf/tf_slicer.c src/tf/tf_slicer_presets.c src/tf/tf_load.c
+  src/tf/tf.c src/tf/tf_paraview.c src/tf/tf_presets.c src/tf/tf_slicer.c src/tf/tf_slicer_presets.c src/tf/tf_load.c src/tf/labels.c
   src/io/load.c src/io/readers.c src/io/raw.c src/io/nrrd.c src/io/mhd.c
   src/io/helpers.c src/io/base64.c src/io/nifti.c src/io/vti.c src/io/vtk.c
-  src/io/dicom_spawn.c src/io/tiff.c src/io/vvd.c src/io/dat.c src/io/nrrd_write.c
+  src/io/dicom_spawn.c src/io/tiff.c src/io/vvd.c src/io/dat.c src/io/nrrd_write.c src/io/labels_file.c
   src/render/core/camera.c src/render/core/sampler.c src/render/core/classify.c src/render/core/shade.c
   src/render/skip/macrocell.c src/render/skip/range_map.c
   src/render/frame/frame.c src/render/frame/transmittance.c
@@ -159,7 +159,7 @@ target_link_libraries(umbra_cli PUBLIC umbra ${CJSON_LIBRARY})
 target_compile_definitions(umbra_cli PRIVATE _POSIX_C_SOURCE=200809L)
 set_target_properties(umbra_cli PROPERTIES POSITION_INDEPENDENT_CODE ON)   # the Python module links it
 
-add_executable(umbra_tool tools/umbra/main.c tools/umbra/render.c tools/umbra/animate.c tools/umbra/info.c)
+add_executable(umbra_tool tools/umbra/main.c tools/umbra/render.c tools/umbra/animate.c tools/umbra/info.c tools/umbra/labels.c)
 set_target_properties(umbra_tool PROPERTIES OUTPUT_NAME umbra)
 target_link_libraries(umbra_tool PRIVATE umbra_cli umbra)
 add_dependencies(umbra_tool umbra_dicom_reader)   # umbra runs it to read DICOM

@@ -389,6 +389,37 @@ UMBRA_API int umbra_tf_check(const umbra_tf *tf, const umbra_volume *vol, char *
  * the end points outside their range). */
 UMBRA_API void umbra_tf_eval(const umbra_tf *tf, double s, double rgb[3], double *opacity);
 
+/* ------------------------------------------------------------ label tables */
+
+/* A segmentation's labels: the value in the volume, its colour and
+ * opacity (each in [0,1]) and its name. */
+typedef struct {
+    int value;                      /* 0..65535 */
+    float rgba[4];
+    char name[64];
+} umbra_label;
+
+typedef struct umbra_labels {
+    int count;
+    umbra_label *label;             /* sorted by value, no value twice */
+} umbra_labels;
+
+/* A label table from a file: a 3D Slicer colour table (.ctbl, .txt:
+ * "value name r g b a", 0..255), an ITK-SNAP label description ("value r
+ * g b a vis mesh "name"", colours 0..255, a 0..1), JSON ({"1": [r, g, b,
+ * a, "name"]}, each in [0,1]), a NIfTI segmentation (.nii, .nii.gz,
+ * .hdr) with a Caret/Connectome Workbench XML <LabelTable> in a header
+ * extension (<Label Key="1" Red=".." Green=".." Blue=".." Alpha="..">
+ * name</Label>), or a 3D Slicer .seg.nrrd (its Segment<N>_LabelValue,
+ * _Color, _Name fields). NULL with a message naming the file. */
+UMBRA_API umbra_labels *umbra_labels_load(const char *path);
+/* The same from text in memory (JSON, XML or the line formats, told
+ * apart by their first character and quotes); 'what' names it. */
+UMBRA_API umbra_labels *umbra_labels_parse(const char *text, size_t len, const char *what);
+UMBRA_API void umbra_labels_free(umbra_labels *labels);
+/* The entry of a value, or NULL. */
+UMBRA_API const umbra_label *umbra_labels_find(const umbra_labels *labels, int value);
+
 /* ------------------------------------------------------------------ images */
 
 /* Linear float RGBA, premultiplied, no background: pixel (x,y) with y = 0

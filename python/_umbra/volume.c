@@ -214,6 +214,14 @@ static PyObject *volume_get(pyumbra_volume *v, void *what)
         return Py_BuildValue("{s:d,s:d,s:d,s:d,s:d}", "min", vol->min, "max", vol->max, "mean", vol->mean,
                              "p01", vol->p01, "p99", vol->p99);
     }
+    if (!strcmp(w, "space")) {
+        if (vol->space == UMBRA_SPACE_NONE) Py_RETURN_NONE;
+        return PyUnicode_FromString(umbra_space_name(vol->space));
+    }
+    if (!strcmp(w, "file_space")) {
+        if (!vol->file_space[0]) Py_RETURN_NONE;
+        return PyUnicode_FromString(vol->file_space);
+    }
     if (!strcmp(w, "generation")) return PyLong_FromUnsignedLongLong(vol->generation);
     Py_RETURN_NONE;
 }
@@ -244,6 +252,8 @@ static PyGetSetDef volume_getset[] = {
     {"origin", (getter)volume_get, NULL, "world position of voxel (0,0,0)", "origin"},
     {"direction", (getter)volume_get, NULL, "index-to-world unit columns, rows of a 3x3", "direction"},
     {"stats", (getter)volume_get, NULL, "min, max, mean, p01, p99 (or None)", "stats"},
+    {"space", (getter)volume_get, NULL, "the patient space of the world (\"LPS\") or None", "space"},
+    {"file_space", (getter)volume_get, NULL, "the file's own name for its space, or None", "file_space"},
     {"generation", (getter)volume_get, NULL, "the caches' key, new after modified()", "generation"},
     {NULL, NULL, NULL, NULL, NULL},
 };

@@ -120,6 +120,18 @@ def test_load_every_format(path):
     assert v.sample(1, 2, 3) == pytest.approx(float(v.array[3, 2, 1]))
 
 
+def test_space():
+    assert umbra.Volume(blob()).space is None
+    nii = umbra.load(data("avg152T1_RL_nifti/avg152T1_RL_nifti.nii.gz"))
+    assert nii.space == "LPS" and "RAS" in nii.file_space
+    # RAS to LPS: x and y of the matrix negated
+    m = nii.index_to_world
+    assert m[0, 0] < 0 or m[1, 1] < 0
+    assert umbra.render(nii, view="anterior", size=(32, 32)).array[..., 3].max() > 0
+    with pytest.raises(umbra.Error, match="space"):
+        umbra.render(umbra.Volume(blob()), view="anterior", size=(32, 32))
+
+
 def test_load_matches_info_json():
     if not UMBRA_BIN:
         pytest.skip("UMBRA_BIN not set")

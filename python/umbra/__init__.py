@@ -142,8 +142,14 @@ class Volume:
 
     @property
     def space(self):
-        """The patient space the world is in ("LPS"), or None for none."""
-        return getattr(self._handle, "space", None)
+        """The patient space the world is in: "LPS" for files that name an
+        anatomical space (converted at load), else None."""
+        return self._handle.space
+
+    @property
+    def file_space(self):
+        """The file's own name for its space (e.g. "RAS (NIfTI sform/qform)"), or None."""
+        return self._handle.file_space
 
     @property
     def range(self):

@@ -85,6 +85,7 @@ static int parse_option(um_cli *c, int argc, char **argv, int *i)
         if ((v[0] >= 'a' && v[0] <= 'z') || (v[0] >= 'A' && v[0] <= 'Z')) {
             if (umbra_view_parse(v, &r->named_view) || r->named_view == UMBRA_VIEW_NONE)
                 return um_cli_fail("--view takes AZ,EL or anterior, posterior, left, right, superior or inferior, not '%s'", v);
+            r->azimuth = r->elevation = 0;     /* the last --view wins */
             return 0;
         }
         r->named_view = UMBRA_VIEW_NONE;

@@ -16,6 +16,8 @@ const char um_cli_usage[] =
 "  umbra demo [-o OUT.png] [options]                render the built-in procedural cloud\n"
 "  umbra convert INPUT OUT.nrrd [input options]     write any readable volume as NRRD\n"
 "  umbra presets                                    list the transfer-function presets\n"
+"  umbra labels FILE [--json]                       a segmentation's label table (.ctbl,\n"
+"                                                   ITK-SNAP, JSON, NIfTI extension, .seg.nrrd)\n"
 "  umbra help | --help | --version\n"
 "\n"
 "Input formats: .nrrd/.nhdr (NRRD, Teem), .mhd/.mha (MetaImage), .nii/.nii.gz/.hdr (NIfTI,\n"

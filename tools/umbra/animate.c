@@ -287,6 +287,14 @@ static void rotate(double v[3], const double axis[3], double angle)
 static void turntable_apply(int n, int f, umbra_render_options *o)
 {
     double deg = 360.0 * f / n;
+    if (o->named_view != UMBRA_VIEW_NONE) {
+        /* A named view is this azimuth/elevation pair in LPS (NOTES.md),
+         * from which the turntable turns. */
+        static const double angles[][2] = {{0, 0}, {0, 0}, {180, 0}, {90, 0}, {-90, 0}, {180, 90}, {0, -90}};
+        o->azimuth = angles[o->named_view][0];
+        o->elevation = angles[o->named_view][1];
+        o->named_view = UMBRA_VIEW_NONE;
+    }
     if (!o->have_view_dir) {
         o->azimuth += deg;
         return;
@@ -301,6 +309,9 @@ int um_animate(const um_animation *an, const umbra_volume *vol, const umbra_tf *
                const umbra_render_options *base, const double background[3], int alpha, int quiet)
 {
     const int frames = an->path ? um_path_frames(an->path) : an->turntable;
+    if (base->named_view != UMBRA_VIEW_NONE && (vol->space == UMBRA_SPACE_NONE || base->index_space))
+        return um_cli_fail("--view %s needs a volume in a patient space, and this one has none: use --view AZ,EL",
+                           umbra_view_name(base->named_view));
     const int movie = is_movie(an->output), tty = !quiet && isatty(2);
     char dir[4096] = "";
     if (movie) {

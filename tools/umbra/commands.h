@@ -11,5 +11,6 @@ int um_cmd_info(int argc, char **argv);
 int um_cmd_probe(int argc, char **argv);
 int um_cmd_convert(int argc, char **argv);
 int um_cmd_presets(int argc, char **argv);
+int um_cmd_labels(int argc, char **argv);
 
 #endif

@@ -51,6 +51,7 @@ static const struct {
     {"demo", um_cmd_demo},
     {"convert", um_cmd_convert},
     {"presets", um_cmd_presets},
+    {"labels", um_cmd_labels},
 };
 
 static int run_command(const char *cmd, int argc, char **argv)
