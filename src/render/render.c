@@ -172,6 +172,9 @@ static int check_options(const umbra_render_options *o, const umbra_image *img)
     if ((unsigned)o->shading > UMBRA_SHADING_PHASE) return umbra_error_set("unknown shading mode");
     if ((unsigned)o->named_view > UMBRA_VIEW_INFERIOR) return umbra_error_set("unknown named view");
     if ((unsigned)o->classify > UMBRA_CLASSIFY_PREINTEGRATED) return umbra_error_set("unknown classification");
+    if (o->classify == UMBRA_CLASSIFY_PREINTEGRATED && o->shadows == UMBRA_SHADOWS_HALFANGLE)
+        return umbra_error_set("pre-integrated classification is for ray casting (shadows none, raymarch or "
+                               "lightvolume); half-angle slicing classifies each sample (classify post)");
     return 0;
 }
 

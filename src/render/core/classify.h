@@ -5,6 +5,19 @@
 #include "umbra.h"
 #include <math.h>
 
+/* Pre-integrated classification (Engel, Kraus and Ertl 2001): for a
+ * segment of the nominal length d whose value runs linearly from sf (its
+ * front) to sb (its back), the opacity 1 - exp(-d mean(sigma)) and the
+ * extinction-weighted mean colour, mean(c sigma) / mean(sigma), the means
+ * over the values from sf to sb; built from the 1D table's (piecewise
+ * linear) colour and extinction by their exact integrals. n x n entries
+ * over the 1D table's value range, bilinear between them. */
+typedef struct {
+    int n;
+    float scale;            /* entry = (s - lut->lo) * scale, clamped to [0, n-1] */
+    float *rgba;            /* n*n*4: [(front * n + back) * 4]: colour, opacity */
+} um_preint;
+
 /* The transfer function baked into a table over data values, with the
  * opacity correction of DESIGN 2 applied for one nominal segment length. */
 typedef struct {
@@ -17,13 +30,19 @@ typedef struct {
                                (chromatic attenuation of the light) */
     float d;                /* nominal segment length, world units */
     int all_clear;          /* no value has any opacity */
+    um_preint *pre;         /* classify preintegrated: the 2D table, else NULL */
+    float margin;           /* table entries the empty-space test widens a
+                               cell's range by beyond the 1D lookup's own:
+                               the 2D table's entry width, 0 without it */
 } um_lut;
 
+/* The 1D table, and the 2D one too when opt->classify is preintegrated. */
 int um_lut_build(um_lut *lut, const umbra_tf *tf, const umbra_volume *vol,
                     const umbra_render_options *opt, double d);
 void um_lut_free(um_lut *lut);
-/* Change the nominal segment length (recomputes alpha from sigma). */
-void um_lut_set_length(um_lut *lut, double d);
+/* Change the nominal segment length (recomputes alpha from sigma, and the
+ * 2D table where there is one; returns -1 if out of memory for it). */
+int um_lut_set_length(um_lut *lut, double d);
 
 typedef struct { float rgb[3]; float alpha; float sigma; } um_class;
 
@@ -79,6 +98,37 @@ static inline float um_lut_alpha(const um_lut *lut, float s)
     float f;
     int i = um_lut_pos(lut, s, &f);
     return lut->alpha[i] * (1.f - f) + lut->alpha[i + 1] * f;
+}
+
+/* The pre-integrated class of a segment from value sf to value sb, of
+ * the nominal length: colour and opacity (sigma is 1 where the opacity
+ * is positive, else 0: only its sign is meant). */
+static inline void um_preint_lookup(const um_lut *lut, float sf, float sb, um_class *c)
+{
+    const um_preint *t = lut->pre;
+    const float top = (float)(t->n - 1);
+    float u = (sf - lut->lo) * t->scale, v = (sb - lut->lo) * t->scale;
+    if (!(u > 0.f)) u = 0.f;                      /* also catches NaN */
+    if (u > top) u = top;
+    if (!(v > 0.f)) v = 0.f;
+    if (v > top) v = top;
+    int i = (int)u, j = (int)v;
+    if (i > t->n - 2) i = t->n - 2;
+    if (j > t->n - 2) j = t->n - 2;
+    const float fu = u - (float)i, fv = v - (float)j, gu = 1.f - fu, gv = 1.f - fv;
+    const float *a = t->rgba + 4 * ((size_t)i * t->n + j), *b = a + 4 * (size_t)t->n;
+    float out[4];
+    for (int k = 0; k < 4; k++) out[k] = (a[k] * gv + a[k + 4] * fv) * gu + (b[k] * gv + b[k + 4] * fv) * fu;
+    c->rgb[0] = out[0]; c->rgb[1] = out[1]; c->rgb[2] = out[2];
+    c->alpha = out[3];
+    c->sigma = out[3] > 0.f ? 1.f : 0.f;
+}
+
+/* The opacity of a part len of a segment of the nominal length d whose
+ * whole opacity is alpha: 1 - (1 - alpha)^(len / d). */
+static inline float um_alpha_part(float alpha, float len, float d)
+{
+    return alpha >= 1.f ? 1.f : -expm1f(log1pf(-alpha) * (len / d));
 }
 
 /* Opacity of a segment of length len given extinction sigma. */

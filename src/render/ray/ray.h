@@ -4,19 +4,34 @@
 
 #include "render/frame/frame.h"
 
+#include <math.h>
+
 /* One view ray of the ray caster while it is marched: segment k spans
- * [t0 + k dt, t0 + (k+1) dt] and its sample sits at p0 + k dp (index
- * space), except the last, cut segment's. C is composited so far and tr
+ * [tl + k dt, tl + (k+1) dt] (tl: the box entry t0 plus the jitter's
+ * offset) and its sample sits at p0 + k dp (index space), except the
+ * last, cut segment's; its front is at b0 + k dp. C is composited so far and tr
  * the transmittance, 1 - A: a sample adds tr alpha rgb to C and scales tr
  * by 1 - alpha, a dependency chain of one product per sample where
  * A += (1 - A) alpha has three. */
 typedef struct um_ray {
     float base[3], step[3];  /* p(t) = base + t step, t in world units */
-    float p0[3], dp[3];
+    float p0[3], dp[3], b0[3];
     um_view vw;
     float C[3], tr;
     int64_t nsamples, nlight;
 } um_ray;
+
+/* The jitter of pixel (px, py), in [0, 1): the R2 sequence's 2D dither
+ * (the plastic number's fractions 1/g and 1/g^2 along x and y), whose
+ * neighbouring pixels' offsets differ by about 0.75 and 0.57 of a step
+ * modulo 1: evenly spread, no low-frequency pattern. A function of the
+ * pixel only, so images are the same for every tiling and thread count,
+ * and the same for every ray-cast shadow method. */
+static inline double um_ray_jitter(int px, int py)
+{
+    const double a = 0.7548776662466927 * px + 0.5698402909980532 * py;
+    return a - floor(a);
+}
 
 /* Ray caster for none / raymarch / lightvolume (render_ray.c). */
 int um_render_rays(um_frame *fr, umbra_image *img);

@@ -51,22 +51,16 @@ static double cell_exit(const um_macrocells *mc, const float p[3], const float b
     return t;
 }
 
-/* Sample k of the ray at index point p (inside the volume): classify,
- * shade and composite it; returns 1 when the ray may stop. */
-static int add_sample(um_frame *fr, um_ray *r, const float p[3], float len, int last)
+/* Shade the sample at index point p with colour rgb and opacity alpha
+ * and composite it; returns 1 when the ray may stop. */
+static inline int composite(um_frame *fr, um_ray *r, const float p[3], const float rgb_in[3], float alpha)
 {
     const um_sampler *s = &fr->smp;
-    um_class c;
-    r->nsamples++;
-    um_lut_lookup(&fr->lut, s->sample(s, p[0], p[1], p[2]), &c);
-    if (c.sigma <= 0.f) return 0;
-    float alpha = last ? um_alpha_for(c.sigma, len) : c.alpha;
-
     float grad[3] = {0, 0, 0}, T[3] = {1, 1, 1}, rgb[3];
     if (fr->sh.needs_gradient) um_sampler_gradient(s, p[0], p[1], p[2], grad);
     if (fr->opt->shadows == UMBRA_SHADOWS_RAYMARCH) um_shadow_ray(fr, p, T, &r->nlight);
     else if (fr->opt->shadows == UMBRA_SHADOWS_LIGHTVOLUME) { um_light_grid_lookup(fr->grid, p, T); r->nlight++; }
-    um_shade(&fr->sh, &r->vw, c.rgb, grad, T, rgb);
+    um_shade(&fr->sh, &r->vw, rgb_in, grad, T, rgb);
 
     float w = r->tr * alpha;
     r->C[0] += w * rgb[0];
@@ -74,6 +68,125 @@ static int add_sample(um_frame *fr, um_ray *r, const float p[3], float len, int 
     r->C[2] += w * rgb[2];
     r->tr *= 1.f - alpha;
     return r->tr <= 1.f - fr->ert;
+}
+
+/* The sample at index point p (inside the volume) of a segment of length
+ * len (cut: not the nominal one): classify, shade and composite it;
+ * returns 1 when the ray may stop. */
+static int add_sample(um_frame *fr, um_ray *r, const float p[3], float len, int cut)
+{
+    const um_sampler *s = &fr->smp;
+    um_class c;
+    r->nsamples++;
+    um_lut_lookup(&fr->lut, s->sample(s, p[0], p[1], p[2]), &c);
+    if (c.sigma <= 0.f) return 0;
+    return composite(fr, r, p, c.rgb, cut ? um_alpha_for(c.sigma, len) : c.alpha);
+}
+
+/* p = base + step t, clamped into the box as every sample is. */
+static inline void ray_point(const um_sampler *s, const um_ray *r, double t, float p[3])
+{
+    for (int ax = 0; ax < 3; ax++) {
+        float q = r->base[ax] + r->step[ax] * (float)t;
+        p[ax] = q < 0.f ? 0.f : q > s->hi[ax] ? s->hi[ax] : q;
+    }
+}
+
+/* A ray's segments (render_ray.c's cast_ray): the head [t0, tl] (tl - t0
+ * = the jitter's offset, 0 without), then whole segments from tl, the
+ * last of them cut at t1. */
+typedef struct {
+    double t0, t1, tl, dt, head;
+    int64_t nseg;
+    float last_len, last_m;
+} ray_segs;
+
+/* With pre-integration: boundary m of the segments (-1: t0, the head's
+ * front; nseg: t1; else tl + m dt, the point b0 + m dp), clamped. */
+static inline void boundary(const um_frame *fr, const um_ray *r, const ray_segs *g, int64_t m, float p[3])
+{
+    if (m < 0 || m >= g->nseg) {
+        ray_point(&fr->smp, r, m < 0 ? g->t0 : g->t1, p);
+        return;
+    }
+    for (int ax = 0; ax < 3; ax++) {
+        float q = r->b0[ax] + r->dp[ax] * (float)m;
+        p[ax] = q < 0.f ? 0.f : q > fr->smp.hi[ax] ? fr->smp.hi[ax] : q;
+    }
+}
+
+/* Pre-integrated classification (um_preint): segment m, from boundary m
+ * to m + 1, is classified by the values at its two ends and shaded (its
+ * gradient, its light) at its midpoint, where post-classification puts
+ * its sample. A run of segments whose ends all lie in one empty cell adds
+ * exactly nothing (the cell's values, widened by lut->margin, have no
+ * opacity) and is leapt over; the segment leaving the cell is classified
+ * from the value at its front, sampled after the leap. Scalar code only. */
+static void march_preint(um_frame *fr, um_ray *r, const ray_segs *g, float ta, float tb)
+{
+    const um_sampler *s = &fr->smp;
+    const um_macrocells *mc = fr->mc;
+    const int64_t mlo = g->head > 0 ? -1 : 0, mhi = g->nseg - 1;
+    if (mhi < mlo) return;
+    /* The segments that meet [ta, tb] (one more each side for rounding);
+     * those outside lie in empty cells. */
+    int64_t m = ta < g->tl ? mlo : (int64_t)fmin(floor((ta - g->tl) / g->dt), (double)mhi) - 1;
+    int64_t mlast = tb < g->tl ? mlo : (int64_t)fmin(floor((tb - g->tl) / g->dt), (double)mhi) + 1;
+    if (m < mlo) m = mlo;
+    if (mlast > mhi) mlast = mhi;
+    float pf[3], pb[3];
+    boundary(fr, r, g, m, pf);
+    float vf = s->sample(s, pf[0], pf[1], pf[2]);
+    r->nsamples++;
+    int64_t cf[3], cb[3];
+    int64_t cell_f = um_macrocell_index(mc, pf, cf);
+    while (m <= mlast) {
+        boundary(fr, r, g, m + 1, pb);
+        const int64_t cell_b = um_macrocell_index(mc, pb, cb);
+        if (cell_b == cell_f && mc->empty[cell_b]) {
+            /* Leap to the last boundary still in this cell. */
+            double te = cell_exit(mc, pb, r->base, r->step);
+            double q = ceil((te - g->tl) / g->dt) - 1;      /* the last tl + j dt before te */
+            q = q > (double)g->nseg ? (double)g->nseg : q;
+            int64_t j = q > (double)(m + 1) ? (int64_t)q : m + 1;
+            for (; j > m + 1; j--) {
+                boundary(fr, r, g, j, pb);
+                if (um_macrocell_index(mc, pb, cb) == cell_b) break;
+            }
+            if (j == m + 1) boundary(fr, r, g, j, pb);
+            m = j;
+            memcpy(pf, pb, sizeof pf);
+            cell_f = cell_b;
+            if (m > mlast) break;
+            vf = s->sample(s, pf[0], pf[1], pf[2]);
+            r->nsamples++;
+            continue;
+        }
+        const float vb = s->sample(s, pb[0], pb[1], pb[2]);
+        r->nsamples++;
+        um_class c;
+        um_preint_lookup(&fr->lut, vf, vb, &c);
+        if (c.sigma > 0.f) {
+            float pm[3], alpha = c.alpha;
+            if (m < 0) {
+                ray_point(s, r, g->t0 + 0.5 * g->head, pm);
+                alpha = um_alpha_part(c.alpha, (float)g->head, fr->lut.d);
+            } else if (m == g->nseg - 1) {
+                ray_point(s, r, g->last_m, pm);
+                alpha = um_alpha_part(c.alpha, g->last_len, fr->lut.d);
+            } else {
+                for (int ax = 0; ax < 3; ax++) {
+                    float q = r->p0[ax] + r->dp[ax] * (float)m;
+                    pm[ax] = q < 0.f ? 0.f : q > s->hi[ax] ? s->hi[ax] : q;
+                }
+            }
+            if (composite(fr, r, pm, c.rgb, alpha)) return;
+        }
+        vf = vb;
+        memcpy(pf, pb, sizeof pf);
+        cell_f = cell_b;
+        m++;
+    }
 }
 
 /* The ray of pixel (px, py); ortho_view and range (the pixel's two
@@ -105,15 +218,22 @@ static void cast_ray(um_frame *fr, int px, int py, float out[4], int worker, con
     if (ortho_view) r.vw = *ortho_view;
     else um_view_init(&fr->sh, v, &r.vw);
     const double dt = fr->dt;
-    const int64_t nseg = (int64_t)ceil((t1 - t0) / dt - 1e-9);
+    /* Jitter: the lattice of whole segments starts a per-pixel fraction
+     * of a step after the box entry (um_ray_jitter), and the head before
+     * it, [t0, tl], is a cut segment of its own. Without jitter tl = t0
+     * and there is no head. */
+    const double off = fr->opt->jitter ? um_ray_jitter(px, py) * dt : 0.0, tl = t0 + off;
+    const int64_t nseg = t1 > tl ? (int64_t)ceil((t1 - tl) / dt - 1e-9) : 0;
+    const double head = off < t1 - t0 ? off : t1 - t0;
 
-    /* Segment k spans [t0 + k dt, t0 + (k+1) dt], the last one cut at t1;
+    /* Segment k spans [tl + k dt, tl + (k+1) dt], the last one cut at t1;
      * its sample sits at its midpoint: p_k = p0 + k dp, except the last. */
     for (int ax = 0; ax < 3; ax++) {
-        r.p0[ax] = r.base[ax] + r.step[ax] * (float)(t0 + 0.5 * dt);
+        r.p0[ax] = r.base[ax] + r.step[ax] * (float)(tl + 0.5 * dt);
+        r.b0[ax] = r.base[ax] + r.step[ax] * (float)tl;
         r.dp[ax] = r.step[ax] * (float)dt;
     }
-    const float last_len = (float)(t1 - (t0 + (double)(nseg - 1) * dt));
+    const float last_len = (float)(t1 - (tl + (double)(nseg - 1) * dt));
     const float last_m = (float)(t1 - 0.5 * (double)last_len);
     /* Only the stretch of the ray through non-empty cells is marched;
      * an orthographic camera's is in the range map, widened here by the
@@ -124,7 +244,17 @@ static void cast_ray(um_frame *fr, int px, int py, float out[4], int worker, con
     } else if (!um_macrocell_ray_range(fr->mc, r.base, r.step, (float)t0, (float)t1, &ta, &tb)) {
         return;
     }
-    int64_t kfirst = (int64_t)floor((ta - t0) / dt - 0.5), klast = (int64_t)ceil((tb - t0) / dt - 0.5);
+    if (fr->lut.pre) {
+        const ray_segs g = {t0, t1, tl, dt, head, nseg, last_len, last_m};
+        march_preint(fr, &r, &g, ta, tb);
+        goto done;
+    }
+    if (head > 0) {                       /* the head, cut, at its midpoint */
+        float p[3];
+        ray_point(s, &r, t0 + 0.5 * head, p);
+        if (!um_macrocell_empty(fr->mc, p) && add_sample(fr, &r, p, (float)head, 1)) goto done;
+    }
+    int64_t kfirst = (int64_t)floor((ta - tl) / dt - 0.5), klast = (int64_t)ceil((tb - tl) / dt - 0.5);
     if (kfirst < 0) kfirst = 0;
     if (klast > nseg - 1) klast = nseg - 1;
     /* The vector marcher takes every sample but the last, cut one. */
@@ -144,7 +274,7 @@ static void cast_ray(um_frame *fr, int px, int py, float out[4], int worker, con
             /* Leap to the last sample still in this cell; the next one is
              * checked normally, so no sample outside it is ever skipped. */
             double te = cell_exit(fr->mc, p, r.base, r.step);
-            double q = (te - t0) / dt + 0.5;        /* bounded before the conversion */
+            double q = (te - tl) / dt + 0.5;        /* bounded before the conversion */
             q = q > (double)nseg + 1 ? (double)nseg + 1 : q > 0 ? q : 0;
             int64_t next = (int64_t)q - 1;
             if (next > k) k = next;
@@ -152,6 +282,7 @@ static void cast_ray(um_frame *fr, int px, int py, float out[4], int worker, con
         }
         if (add_sample(fr, &r, p, last_len, last)) break;
     }
+done:
     fr->count[worker].samples += r.nsamples;
     fr->count[worker].light_samples += r.nlight;
     out[0] = r.C[0]; out[1] = r.C[1]; out[2] = r.C[2]; out[3] = 1.f - r.tr;

@@ -144,11 +144,12 @@ void um_macrocells_classify(um_macrocells *mc, const um_lut *lut, int none_empty
         float lo = (mc->minmax[2 * c] - lut->lo) * lut->scale;
         float hi = (mc->minmax[2 * c + 1] - lut->lo) * lut->scale;
         if (!(lo == lo) || !(hi == hi)) { mc->empty[c] = 0; continue; }   /* NaN data */
+        /* (lut->margin: the pre-integrated table's entries reach further) */
         lo = lo < -4.f ? -4.f : lo > (float)n ? (float)n : lo;
         hi = hi < -4.f ? -4.f : hi > (float)n ? (float)n : hi;
         /* Interpolation reads entries floor(u) and floor(u)+1; one more on
          * each side absorbs rounding in the sampler. */
-        int a = (int)floorf(lo) - 1, b = (int)floorf(hi) + 2;
+        int a = (int)floorf(lo - lut->margin) - 1, b = (int)floorf(hi + lut->margin) + 2;
         if (a < 0) a = 0;
         if (b > n - 1) b = n - 1;
         if (a > n - 1) a = n - 1;
