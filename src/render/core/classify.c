@@ -7,26 +7,30 @@
 #include <math.h>
 #include <stdlib.h>
 
-enum { LUT_ENTRIES = 4096, PREINT_ENTRIES = 512 };
+enum { LUT_ENTRIES = 4096, PREINT_ENTRIES = 256 };
 
-/* The 2D table of um_preint for the nominal length lut->d. Along the
- * 1D table's entries (unit u) colour and extinction are linear, so the
+/* The 2D table of um_preint for the nominal length d. Along the 1D
+ * table's entries (unit u) colour and extinction are linear, so the
  * integrals S(u) of sigma and K(u) of c sigma from entry 0 are exact sums
- * of each entry's integral plus the part of the last; a segment from u_f
- * to u_b then has mean(sigma) = (S(u_b) - S(u_f)) / (u_b - u_f) and mean
- * colour (K(u_b) - K(u_f)) / (S(u_b) - S(u_f)). Where sigma is 0 between
- * two values, both sums hold the same terms, so the opacity is exactly 0
- * (the empty-space test relies on it). */
+ * of each entry's integral plus the part of the last. The values between
+ * two 2D entries k and k+1 then have the mean extinction sigma_k =
+ * (S(u_k+1) - S(u_k)) / du and the mean colour c_k = (K(u_k+1) - K(u_k))
+ * / (S(u_k+1) - S(u_k)); a segment from entry i to entry j (m = |j - i|
+ * apart) passes them in order, each over d / m of its length, and is
+ * their front-to-back composite: the light of the segment's back is
+ * attenuated by its front, which for opaque TFs decides its colour.
+ * Where sigma is 0 between two values every part has opacity exactly 0
+ * (the empty-space test relies on it). O(n^3 / 3) products and sums. */
 static int preint_build(um_lut *lut, double d)
 {
     const int n = lut->n, N = PREINT_ENTRIES;
     um_preint *t = lut->pre;
-    if (!t && !(t = lut->pre = calloc(1, sizeof *t))) return -1;
     t->n = N;
-    t->scale = lut->scale * (float)(N - 1) / (float)(n - 1);
+    t->scale = (float)((N - 1) / ((double)t->hi - t->lo));
     if (!t->rgba && !(t->rgba = malloc((size_t)N * N * 4 * sizeof(float)))) return -1;
-    double *ps = malloc((size_t)(n + 4 * N) * 4 * sizeof(double));
-    if (!ps) return -1;
+    double *ps = malloc(((size_t)4 * n + 8 * N) * sizeof(double));
+    float *keep = malloc((size_t)N * N * sizeof(float));
+    if (!ps || !keep) { free(ps); free(keep); return -1; }
     double *pk = ps + n, *S = pk + 3 * (size_t)n, *K = S + N, *sig = K + 3 * (size_t)N, *col = sig + N;
     ps[0] = pk[0] = pk[1] = pk[2] = 0;
     for (int i = 0; i + 1 < n; i++) {
@@ -37,38 +41,90 @@ static int preint_build(um_lut *lut, double d)
             pk[3 * (i + 1) + c] = pk[3 * i + c] + (c0 * s0 + c1 * s1) / 3 + (c0 * s1 + c1 * s0) / 6;
         }
     }
-    const double du = (double)(n - 1) / (N - 1);
+    /* The 2D table spans the data's values, which may reach beyond the
+     * 1D table's (the TF's points): there the TF is its end points'. In
+     * 1D entries u from umin <= 0 to umax >= n - 1. */
+    const double umin = ((double)t->lo - lut->lo) * lut->scale, umax = ((double)t->hi - lut->lo) * lut->scale;
+    const double du = (umax - umin) / (N - 1);
+    const double S0 = -umin * lut->sigma[0];
+    double K0[3];
+    for (int c = 0; c < 3; c++) K0[c] = -umin * lut->rgb[c] * lut->sigma[0];
     for (int i = 0; i < N; i++) {
-        double u = i * du;
+        const double u = umin + i * du;
+        if (u <= 0 || u >= n - 1) {                /* beyond the TF's points */
+            const int e = u <= 0 ? 0 : n - 1;
+            const double se = lut->sigma[e], w = u <= 0 ? u - umin : u - (n - 1);
+            S[i] = (u <= 0 ? 0 : S0 + ps[n - 1]) + w * se;
+            sig[i] = se;
+            for (int c = 0; c < 3; c++) {
+                const double ce = lut->rgb[3 * e + c];
+                K[3 * i + c] = (u <= 0 ? 0 : K0[c] + pk[3 * (n - 1) + c]) + w * ce * se;
+                col[3 * i + c] = ce;
+            }
+            continue;
+        }
         int k = (int)u;
         if (k > n - 2) k = n - 2;
         const double f = u - k, s0 = lut->sigma[k], ds = lut->sigma[k + 1] - s0;
-        S[i] = ps[k] + s0 * f + ds * f * f / 2;
+        S[i] = S0 + ps[k] + s0 * f + ds * f * f / 2;
         sig[i] = s0 + ds * f;
         for (int c = 0; c < 3; c++) {
             const double c0 = lut->rgb[3 * k + c], dc = lut->rgb[3 * k + 3 + c] - c0;
-            K[3 * i + c] = pk[3 * k + c] + c0 * s0 * f + (c0 * ds + dc * s0) * f * f / 2 + dc * ds * f * f * f / 3;
+            K[3 * i + c] = K0[c] + pk[3 * k + c] + c0 * s0 * f +
+                           (c0 * ds + dc * s0) * f * f / 2 + dc * ds * f * f * f / 3;
             col[3 * i + c] = c0 + dc * f;
         }
     }
-    for (int i = 0; i < N; i++) {
-        float *row = t->rgba + 4 * (size_t)i * N;
-        for (int j = 0; j < N; j++) {
-            double mean, rgb[3];
-            const double dS = S[j] - S[i];
-            if (i == j) {
-                mean = sig[i];
-                for (int c = 0; c < 3; c++) rgb[c] = col[3 * i + c];
-            } else {
-                mean = dS / ((j - i) * du);
-                for (int c = 0; c < 3; c++)
-                    rgb[c] = dS != 0 ? (K[3 * j + c] - K[3 * i + c]) / dS : 0.5 * (col[3 * i + c] + col[3 * j + c]);
-            }
-            for (int c = 0; c < 3; c++) row[4 * j + c] = (float)(rgb[c] < 0 ? 0 : rgb[c] > 1 ? 1 : rgb[c]);
-            row[4 * j + 3] = mean > 0 ? (float)-expm1(-mean * d) : 0.f;
+    /* diag: the segments within one value (i = j); then the parts
+     * between entries k and k+1: mean extinction (per world unit) in
+     * sig[k] (the values at the entries are no longer needed) and colour
+     * pc; keep[m * N + k]: the transmittance of part k over d / m. */
+    float *pc = malloc((size_t)N * 3 * sizeof(float));
+    float *diag = malloc((size_t)N * 4 * sizeof(float));
+    if (!pc || !diag) { free(ps); free(keep); free(pc); free(diag); return -1; }
+    for (int k = 0; k < N; k++) {
+        for (int c = 0; c < 3; c++) diag[4 * k + c] = (float)col[3 * k + c];
+        diag[4 * k + 3] = sig[k] > 0 ? (float)-expm1(-sig[k] * d) : 0.f;
+    }
+    for (int k = 0; k + 1 < N; k++) {
+        const double dS = S[k + 1] - S[k];
+        sig[k] = dS / du;
+        for (int c = 0; c < 3; c++) {
+            const double v = dS != 0 ? (K[3 * (k + 1) + c] - K[3 * k + c]) / dS : 0;
+            pc[3 * k + c] = (float)(v < 0 ? 0 : v > 1 ? 1 : v);
         }
     }
+    for (int m = 1; m < N; m++)
+        for (int k = 0; k + 1 < N; k++) keep[(size_t)m * N + k] = sig[k] > 0 ? (float)exp(-sig[k] * d / m) : 1.f;
+    for (int i = 0; i < N; i++) {
+        float *row = t->rgba + 4 * (size_t)i * N;
+        for (int c = 0; c < 4; c++) row[4 * i + c] = diag[4 * i + c];
+        for (int dir = -1; dir <= 1; dir += 2)
+            for (int j = i + dir; j >= 0 && j < N; j += dir) {
+                const int m = dir > 0 ? j - i : i - j;
+                const float *kp = keep + (size_t)m * N;
+                float T = 1.f, C0 = 0.f, C1 = 0.f, C2 = 0.f;
+                /* parts i .. j-1 upwards, i-1 .. j downwards */
+                for (int k = dir > 0 ? i : i - 1; dir > 0 ? k < j : k >= j; k += dir) {
+                    const float w = T * (1.f - kp[k]);
+                    C0 += w * pc[3 * k];
+                    C1 += w * pc[3 * k + 1];
+                    C2 += w * pc[3 * k + 2];
+                    T *= kp[k];
+                }
+                const float a = 1.f - T;
+                float *e = row + 4 * j;
+                if (a > 0.f) { e[0] = C0 / a; e[1] = C1 / a; e[2] = C2 / a; }
+                else { e[0] = 0.5f * (diag[4 * i] + diag[4 * j]); e[1] = 0.5f * (diag[4 * i + 1] + diag[4 * j + 1]);
+                       e[2] = 0.5f * (diag[4 * i + 2] + diag[4 * j + 2]); }
+                for (int c = 0; c < 3; c++) e[c] = e[c] > 1.f ? 1.f : e[c];
+                e[3] = a;
+            }
+    }
     free(ps);
+    free(keep);
+    free(pc);
+    free(diag);
     /* A lookup reads 2D entries up to one beyond its values each way,
      * each du 1D entries wide; one more for rounding. */
     lut->margin = (float)du + 1.f;
@@ -133,9 +189,18 @@ int um_lut_build(um_lut *lut, const umbra_tf *tf, const umbra_volume *vol,
         }
         if (sigma > 0) lut->all_clear = 0;
     }
-    if (opt->classify == UMBRA_CLASSIFY_PREINTEGRATED && !(lut->pre = calloc(1, sizeof *lut->pre))) {
-        um_lut_free(lut);
-        return umbra_error_set("out of memory building the transfer-function table");
+    if (opt->classify == UMBRA_CLASSIFY_PREINTEGRATED) {
+        if (!(lut->pre = calloc(1, sizeof *lut->pre))) {
+            um_lut_free(lut);
+            return umbra_error_set("out of memory building the transfer-function table");
+        }
+        /* Segments run between the data's values, whatever the TF's. */
+        double plo = lo, phi = hi;
+        if (vol->have_stats && vol->min < plo) plo = vol->min;
+        if (vol->have_stats && vol->max > phi) phi = vol->max;
+        lut->pre->lo = (float)plo;
+        lut->pre->hi = (float)phi;
+        if (!(lut->pre->hi > lut->pre->lo)) lut->pre->hi = lut->pre->lo + 1.f;
     }
     if (um_lut_set_length(lut, d)) {
         um_lut_free(lut);

@@ -11,10 +11,12 @@
  * extinction-weighted mean colour, mean(c sigma) / mean(sigma), the means
  * over the values from sf to sb; built from the 1D table's (piecewise
  * linear) colour and extinction by their exact integrals. n x n entries
- * over the 1D table's value range, bilinear between them. */
+ * over the data's value range (beyond the TF's points the TF is its end
+ * points'), bilinear between them. */
 typedef struct {
     int n;
-    float scale;            /* entry = (s - lut->lo) * scale, clamped to [0, n-1] */
+    float lo, hi;           /* the values of entries 0 and n-1 */
+    float scale;            /* entry = (s - lo) * scale, clamped to [0, n-1] */
     float *rgba;            /* n*n*4: [(front * n + back) * 4]: colour, opacity */
 } um_preint;
 
@@ -107,7 +109,7 @@ static inline void um_preint_lookup(const um_lut *lut, float sf, float sb, um_cl
 {
     const um_preint *t = lut->pre;
     const float top = (float)(t->n - 1);
-    float u = (sf - lut->lo) * t->scale, v = (sb - lut->lo) * t->scale;
+    float u = (sf - t->lo) * t->scale, v = (sb - t->lo) * t->scale;
     if (!(u > 0.f)) u = 0.f;                      /* also catches NaN */
     if (u > top) u = top;
     if (!(v > 0.f)) v = 0.f;

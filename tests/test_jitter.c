@@ -1,0 +1,272 @@
+/* test_jitter.c -- wood-grain rings (issue #22): jittered ray starts and
+ * pre-integrated classification against post-classification, on a smooth
+ * phantom with an opaque TF, measured against a fine-step reference.
+ *
+ * The phantom: a sphere, f = 24 - r voxels from the centre of a 64^3
+ * volume, a TF whose opacity and colour ramp over f = 0..3 (red to white,
+ * opaque from 3 on), Phong shading, no shadows, seen along +y: the box
+ * face is perpendicular to the rays, so without jitter every ray's samples
+ * lie on the same planes y = const and the surface's crossings of them are
+ * concentric contour rings around the sphere's centre.
+ *
+ * Ring energy: the image's luminance error against the reference,
+ * averaged over annuli around the sphere's centre (bins of half a pixel
+ * of radius, from 0.15 to 0.9 of the disc's radius): rings are coherent
+ * along the annuli and survive the average, noise does not. Its
+ * high-pass (the profile minus its moving average over 21 bins, 10.5
+ * pixels) squared and averaged over the bins, times 1e6: the power of
+ * the error's radial high frequencies.
+ *
+ * `test_jitter --table` prints every step x method (RMSE, ring energy)
+ * for docs/NOTES.md; the test asserts the claims with a margin. */
+#include "testutil.h"
+
+#include <stdio.h>
+
+enum { SIZE = 160, N = 64 };
+static const double CENTRE = 31.5, RADIUS = 24.0;
+
+static double sphere(double x, double y, double z)
+{
+    double dx = x - CENTRE, dy = y - CENTRE, dz = z - CENTRE;
+    return RADIUS - sqrt(dx * dx + dy * dy + dz * dz);
+}
+
+static umbra_tf *opaque_tf(void)
+{
+    umbra_tf_color_point c[2] = {{0, 1, 0.25, 0.1}, {3, 1, 1, 1}};
+    umbra_tf_opacity_point o[3] = {{0, 0, 0.5, 0}, {3, 1, 0.5, 0}, {30, 1, 0.5, 0}};
+    return umbra_tf_new(c, 2, o, 3);
+}
+
+static void options(umbra_render_options *o, double step, int jitter, umbra_classify classify)
+{
+    umbra_render_options_default(o);
+    o->width = o->height = SIZE;
+    o->shadows = UMBRA_SHADOWS_NONE;
+    o->step = step;
+    o->jitter = jitter;
+    o->classify = classify;
+    /* No early termination: its cut at 0.99 drops what is left of a ray
+     * after the sample that crosses it, up to 1% of a pixel, and how much
+     * depends on where the samples fall, so it makes rings of its own
+     * (RMSE 0.007-0.01, ring energy 0.7-1 at every step and method). */
+    o->ert_threshold = 1;
+}
+
+static double luminance(const umbra_image *img, int x, int y)
+{
+    const float *p = pixel(img, x, y);
+    return (p[0] + p[1] + p[2]) / 3.0;
+}
+
+/* The sphere's centre and radius in the image, from its silhouette. */
+static void disc_of(const umbra_image *ref, double *cx, double *cy, double *rad)
+{
+    double sx = 0, sy = 0, n = 0;
+    for (int y = 0; y < ref->height; y++)
+        for (int x = 0; x < ref->width; x++)
+            if (pixel(ref, x, y)[3] > 0.5f) { sx += x; sy += y; n++; }
+    *cx = sx / n;
+    *cy = sy / n;
+    *rad = sqrt(n / M_PI);
+}
+
+static double ring_energy(const umbra_image *img, const umbra_image *ref)
+{
+    double cx, cy, rad;
+    disc_of(ref, &cx, &cy, &rad);
+    enum { MAXB = 512, HALF = 10 };
+    double sum[MAXB] = {0}, cnt[MAXB] = {0}, prof[MAXB];
+    const double r0 = 0.15 * rad, r1 = 0.9 * rad;
+    for (int y = 0; y < img->height; y++)
+        for (int x = 0; x < img->width; x++) {
+            const double r = hypot(x - cx, y - cy);
+            if (r < r0 || r >= r1) continue;
+            const int b = (int)((r - r0) * 2);
+            if (b >= MAXB) continue;
+            sum[b] += luminance(img, x, y) - luminance(ref, x, y);
+            cnt[b]++;
+        }
+    int nb = (int)((r1 - r0) * 2);
+    if (nb > MAXB) nb = MAXB;
+    for (int b = 0; b < nb; b++) prof[b] = cnt[b] > 0 ? sum[b] / cnt[b] : 0;
+    double e = 0;
+    int ne = 0;
+    for (int b = HALF; b + HALF < nb; b++) {
+        double ma = 0;
+        for (int k = -HALF; k <= HALF; k++) ma += prof[b + k];
+        ma /= 2 * HALF + 1;
+        e += (prof[b] - ma) * (prof[b] - ma);
+        ne++;
+    }
+    return ne ? 1e6 * e / ne : 0;
+}
+
+typedef struct { double rmse, ring; } score;
+
+static score measure(const umbra_volume *v, const umbra_tf *tf, const umbra_image *ref, double step, int jitter,
+                     umbra_classify classify)
+{
+    umbra_render_options o;
+    options(&o, step, jitter, classify);
+    umbra_image *img = render(v, tf, &o, NULL);
+    score s = {rel_rmse(img, ref), ring_energy(img, ref)};
+    umbra_image_free(img);
+    return s;
+}
+
+static void print_table(const umbra_volume *v, const umbra_tf *tf, const umbra_image *ref)
+{
+    const double steps[] = {0.25, 0.5, 1, 2};
+    const struct { int jitter; umbra_classify c; const char *name; } m[] = {
+        {0, UMBRA_CLASSIFY_POST, "post"}, {1, UMBRA_CLASSIFY_POST, "post+jitter"},
+        {0, UMBRA_CLASSIFY_PREINTEGRATED, "preint"}, {1, UMBRA_CLASSIFY_PREINTEGRATED, "preint+jitter"}};
+    printf("| step |");
+    for (int j = 0; j < 4; j++) printf(" %s |", m[j].name);
+    printf("\n| --- | --- | --- | --- | --- |\n");
+    for (int i = 0; i < 4; i++) {
+        printf("| %g |", steps[i]);
+        for (int j = 0; j < 4; j++) {
+            score s = measure(v, tf, ref, steps[i], m[j].jitter, m[j].c);
+            printf(" %.4f / %.3g |", s.rmse, s.ring);
+        }
+        printf("\n");
+    }
+}
+
+/* The images of print_table's scenes and their errors against the
+ * reference (|luminance error| times 20, grey) as PNGs in dir. */
+static void save_images(const umbra_volume *v, const umbra_tf *tf, const umbra_image *ref, const char *dir)
+{
+    const double bg[3] = {0, 0, 0}, steps[] = {0.5, 1, 2};
+    char path[512];
+    snprintf(path, sizeof path, "%s/ref.png", dir);
+    umbra_image_write(ref, path, bg, 0);
+    for (int i = 0; i < 3; i++)
+        for (int m = 0; m < 4; m++) {
+            umbra_render_options o;
+            options(&o, steps[i], m & 1, m >> 1 ? UMBRA_CLASSIFY_PREINTEGRATED : UMBRA_CLASSIFY_POST);
+            umbra_image *img = render(v, tf, &o, NULL), *err = umbra_image_new(SIZE, SIZE);
+            for (int y = 0; y < SIZE; y++)
+                for (int x = 0; x < SIZE; x++) {
+                    float *e = err->rgba + 4 * ((size_t)y * SIZE + x);
+                    e[0] = e[1] = e[2] = (float)fmin(1.0, 20 * fabs(luminance(img, x, y) - luminance(ref, x, y)));
+                    e[3] = 1;
+                }
+            const char *name = m >> 1 ? (m & 1 ? "preint_jitter" : "preint") : (m & 1 ? "post_jitter" : "post");
+            snprintf(path, sizeof path, "%s/%s_%g.png", dir, name, steps[i]);
+            umbra_image_write(img, path, bg, 0);
+            snprintf(path, sizeof path, "%s/%s_%g_err.png", dir, name, steps[i]);
+            umbra_image_write(err, path, bg, 0);
+            umbra_image_free(img);
+            umbra_image_free(err);
+        }
+}
+
+/* The claims of issue #22, with a margin over what is measured
+ * (docs/NOTES.md, "Wood-grain"). */
+static void test_rings(const umbra_volume *v, const umbra_tf *tf, const umbra_image *ref)
+{
+    const score post = measure(v, tf, ref, 0.5, 0, UMBRA_CLASSIFY_POST);
+    const score jit = measure(v, tf, ref, 0.5, 1, UMBRA_CLASSIFY_POST);
+    const score post1 = measure(v, tf, ref, 1, 0, UMBRA_CLASSIFY_POST);
+    const score pre1 = measure(v, tf, ref, 1, 0, UMBRA_CLASSIFY_PREINTEGRATED);
+    const score prej1 = measure(v, tf, ref, 1, 1, UMBRA_CLASSIFY_PREINTEGRATED);
+    const score pre05 = measure(v, tf, ref, 0.5, 1, UMBRA_CLASSIFY_PREINTEGRATED);
+    printf("step 0.5 post %.4f / %.3g, +jitter %.4f / %.3g; step 1 post %.4f / %.3g, preint %.4f / %.3g, "
+           "+jitter %.4f / %.3g; step 0.5 preint+jitter %.4f / %.3g (RMSE / ring energy)\n",
+           post.rmse, post.ring, jit.rmse, jit.ring, post1.rmse, post1.ring, pre1.rmse, pre1.ring, prej1.rmse,
+           prej1.ring, pre05.rmse, pre05.ring);
+    /* measured: 0.229 -> 0.0022; RMSE 0.0022 */
+    CHECK(jit.ring * 30 < post.ring, "jitter at step 0.5: ring energy %g against %g without", jit.ring, post.ring);
+    CHECK(jit.rmse < 0.004, "jitter at step 0.5: RMSE %g against the step-0.05 reference", jit.rmse);
+    /* measured: RMSE 0.0018 (post 0.0089), ring energy 0.0048 (post 6.35 at step 1, 0.229 at 0.5) */
+    CHECK(pre1.rmse < 0.003, "preintegrated at step 1: RMSE %g against the step-0.05 reference", pre1.rmse);
+    CHECK(pre1.rmse * 3 < post1.rmse, "preintegrated at step 1: RMSE %g, post %g", pre1.rmse, post1.rmse);
+    CHECK(pre1.ring * 20 < post.ring, "preintegrated at step 1: ring energy %g against post's %g at step 0.5",
+          pre1.ring, post.ring);
+    CHECK(pre1.ring * 300 < post1.ring, "preintegrated at step 1: ring energy %g against post's %g", pre1.ring,
+          post1.ring);
+    /* measured: 0.000175 */
+    CHECK(prej1.ring * 300 < post.ring, "preintegrated+jitter at step 1: ring energy %g", prej1.ring);
+}
+
+/* The jitter is the pixel's: the same for any thread count; skipping
+ * leaves pre-integrated images bit for bit as they are; every ray-cast
+ * shadow method takes both; half-angle slicing refuses preintegrated. */
+static void test_determinism(const umbra_volume *v, const umbra_tf *tf)
+{
+    umbra_render_options o;
+    options(&o, 0.7, 1, UMBRA_CLASSIFY_POST);
+    o.width = o.height = 64;
+    o.view_dir[0] = 0.3; o.view_dir[1] = 1; o.view_dir[2] = -0.4;
+    o.have_view_dir = 1;
+    for (int c = 0; c < 2; c++)
+        for (int pers = 0; pers < 2; pers++) {
+            o.classify = (umbra_classify)c;
+            o.perspective_fov = pers ? 30 : 0;
+            o.threads = 1;
+            umbra_image *a = render(v, tf, &o, NULL);
+            o.threads = 3;
+            umbra_image *b = render(v, tf, &o, NULL);
+            umbra_debug_options d = {0};
+            d.no_empty_skip = 1;
+            umbra_image *e = render_debug(v, tf, &o, &d, NULL);
+            CHECK(images_identical(a, b), "%s, perspective %d: 1 and 3 threads differ", umbra_classify_name(o.classify), pers);
+            CHECK(images_identical(a, e), "%s, perspective %d: empty-space skipping changes the image",
+                  umbra_classify_name(o.classify), pers);
+            umbra_image_free(a);
+            umbra_image_free(b);
+            umbra_image_free(e);
+        }
+
+    /* Every ray-cast method: preintegrated at step 1 near post at step 0.25. */
+    const umbra_shadows methods[] = {UMBRA_SHADOWS_NONE, UMBRA_SHADOWS_RAYMARCH, UMBRA_SHADOWS_LIGHTVOLUME};
+    const umbra_shading shadings[] = {UMBRA_SHADING_PHONG, UMBRA_SHADING_ISOTROPIC, UMBRA_SHADING_HYBRID};
+    for (int m = 0; m < 3; m++) {
+        options(&o, 0.25, 1, UMBRA_CLASSIFY_POST);
+        o.width = o.height = 48;
+        o.shadows = methods[m];
+        o.shading = shadings[m];
+        umbra_image *ref = render(v, tf, &o, NULL);
+        o.step = 1;
+        o.classify = UMBRA_CLASSIFY_PREINTEGRATED;
+        umbra_image *img = render(v, tf, &o, NULL);
+        const double e = rel_rmse(img, ref);
+        CHECK(e < 0.06, "%s, %s: preintegrated at step 1 is %g from post at step 0.25",
+              umbra_shadows_name(o.shadows), umbra_shading_name(o.shading), e);
+        umbra_image_free(ref);
+        umbra_image_free(img);
+    }
+
+    options(&o, 1, 1, UMBRA_CLASSIFY_PREINTEGRATED);
+    o.shadows = UMBRA_SHADOWS_HALFANGLE;
+    umbra_image *img = umbra_image_new(o.width, o.height);
+    umbra_renderer *r = umbra_renderer_new();
+    CHECK(umbra_render(r, v, tf, &o, img, NULL) != 0 && strstr(umbra_error(), "half-angle"),
+          "half-angle slicing takes preintegrated: %s", umbra_error());
+    umbra_renderer_free(r);
+    umbra_image_free(img);
+}
+
+int main(int argc, char **argv)
+{
+    umbra_volume *v = make_volume(N, N, N, sphere);
+    umbra_tf *tf = opaque_tf();
+    umbra_render_options o;
+    options(&o, 0.05, 0, UMBRA_CLASSIFY_POST);
+    umbra_image *ref = render(v, tf, &o, NULL);
+    if (argc > 1 && !strcmp(argv[1], "--table")) {
+        print_table(v, tf, ref);
+    } else if (argc > 2 && !strcmp(argv[1], "--save")) {
+        save_images(v, tf, ref, argv[2]);
+    } else {
+        test_rings(v, tf, ref);
+        test_determinism(v, tf);
+    }
+    umbra_image_free(ref);
+    umbra_tf_free(tf);
+    umbra_volume_free(v);
+    return check_finish("test_jitter");
+}
