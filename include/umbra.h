@@ -512,9 +512,15 @@ typedef struct umbra_render_options {
 
     /* Ray casting (none, raymarch, lightvolume): offset each ray's samples
      * by a deterministic per-pixel fraction of the step, which turns the
-     * contour rings of a coarse step into fine noise (default 1). */
+     * contour rings of a coarse step into fine noise (default 1). The
+     * offset depends on the pixel only (the same for any thread count,
+     * vector width and shadow method). Half-angle slicing has no per-ray
+     * start: it ignores jitter. */
     int jitter;
-    umbra_classify classify;          /* default post */
+    /* Default post. Preintegrated: ray casting only (none, raymarch,
+     * lightvolume; umbra_render refuses it with halfangle), in scalar
+     * code; each segment is shaded at its midpoint. */
+    umbra_classify classify;
 } umbra_render_options;
 
 /* The defaults of DESIGN 6/7. */

@@ -1,0 +1,21 @@
+#!/bin/sh
+# make_rings.sh [UMBRA] -- the wood-grain pictures of issue #22: the aorta CT
+# of ../shared/data with Slicer's CT-AAA, shadows none, zoomed 3x on the
+# heart, at the default step 0.5 before (no jitter, post-classification),
+# with jitter (the default), pre-integrated (at 0.5, and at step 1 with
+# jitter), and the step-0.05 reference. UMBRA defaults to build/umbra.
+set -eu
+here=$(cd "$(dirname "$0")" && pwd)
+top=$(cd "$here/../.." && pwd)
+umbra=${1:-$top/build/umbra}
+ct=$top/../shared/data/totalseg_aorta_ct/ct_cropped.nii.gz
+render() {  # name [options]
+  name=$1; shift
+  "$umbra" render "$ct" -o "$here/$name.png" --tf CT-AAA --shadows none --zoom 3 --size 288x288 --quiet "$@"
+  echo "gallery: $name.png"
+}
+render rings-post-step0.5          --jitter off --classify post
+render rings-jitter-step0.5        --jitter on --classify post
+render rings-preint-step0.5        --jitter off --classify preintegrated
+render rings-preint-jitter-step1   --jitter on --classify preintegrated --step 1
+render rings-reference-step0.05    --jitter off --classify post --step 0.05
