@@ -78,7 +78,7 @@ static int preint_build(um_lut *lut, double d)
     /* diag: the segments within one value (i = j); then the parts
      * between entries k and k+1: mean extinction (per world unit) in
      * sig[k] (the values at the entries are no longer needed) and colour
-     * pc; keep[m * N + k]: the transmittance of part k over d / m. */
+     * pc; keep[k * N + m]: the transmittance of part k over d / m. */
     float *pc = malloc((size_t)N * 3 * sizeof(float));
     float *diag = malloc((size_t)N * 4 * sizeof(float));
     if (!pc || !diag) { free(ps); free(keep); free(pc); free(diag); return -1; }
@@ -94,33 +94,45 @@ static int preint_build(um_lut *lut, double d)
             pc[3 * k + c] = (float)(v < 0 ? 0 : v > 1 ? 1 : v);
         }
     }
-    for (int m = 1; m < N; m++)
-        for (int k = 0; k + 1 < N; k++) keep[(size_t)m * N + k] = sig[k] > 0 ? (float)exp(-sig[k] * d / m) : 1.f;
+    for (int k = 0; k + 1 < N; k++)
+        for (int m = 1; m < N; m++) keep[(size_t)k * N + m] = sig[k] > 0 ? (float)exp(-sig[k] * d / m) : 1.f;
+    /* Row i (front i): every back j = i +- m at once, part by part from
+     * the front, so the inner loop runs over m (contiguous, vectorised);
+     * each entry still composites its parts in order. */
+    float *acc = malloc((size_t)N * 4 * sizeof(float));
+    if (!acc) { free(ps); free(keep); free(pc); free(diag); return -1; }
+    float *restrict T = acc, *restrict C0 = acc + N, *restrict C1 = acc + 2 * N, *restrict C2 = acc + 3 * N;
     for (int i = 0; i < N; i++) {
         float *row = t->rgba + 4 * (size_t)i * N;
         for (int c = 0; c < 4; c++) row[4 * i + c] = diag[4 * i + c];
-        for (int dir = -1; dir <= 1; dir += 2)
-            for (int j = i + dir; j >= 0 && j < N; j += dir) {
-                const int m = dir > 0 ? j - i : i - j;
-                const float *kp = keep + (size_t)m * N;
-                float T = 1.f, C0 = 0.f, C1 = 0.f, C2 = 0.f;
-                /* parts i .. j-1 upwards, i-1 .. j downwards */
-                for (int k = dir > 0 ? i : i - 1; dir > 0 ? k < j : k >= j; k += dir) {
-                    const float w = T * (1.f - kp[k]);
-                    C0 += w * pc[3 * k];
-                    C1 += w * pc[3 * k + 1];
-                    C2 += w * pc[3 * k + 2];
-                    T *= kp[k];
+        for (int dir = -1; dir <= 1; dir += 2) {
+            const int mmax = dir > 0 ? N - 1 - i : i;        /* backs j = i + dir m, m = 1 .. mmax */
+            for (int m = 1; m <= mmax; m++) { T[m] = 1.f; C0[m] = C1[m] = C2[m] = 0.f; }
+            /* parts i .. N-2 upwards (for j > k), i-1 .. 0 downwards (for j <= k) */
+            for (int q = 1; q <= mmax; q++) {
+                const int k = dir > 0 ? i + q - 1 : i - q;
+                const float *restrict kp = keep + (size_t)k * N;
+                const float r = pc[3 * k], g = pc[3 * k + 1], b = pc[3 * k + 2];
+                for (int m = q; m <= mmax; m++) {
+                    const float w = T[m] * (1.f - kp[m]);
+                    C0[m] += w * r;
+                    C1[m] += w * g;
+                    C2[m] += w * b;
+                    T[m] *= kp[m];
                 }
-                const float a = 1.f - T;
+            }
+            for (int m = 1; m <= mmax; m++) {
+                const int j = i + dir * m;
+                const float a = 1.f - T[m];
                 float *e = row + 4 * j;
-                if (a > 0.f) { e[0] = C0 / a; e[1] = C1 / a; e[2] = C2 / a; }
-                else { e[0] = 0.5f * (diag[4 * i] + diag[4 * j]); e[1] = 0.5f * (diag[4 * i + 1] + diag[4 * j + 1]);
-                       e[2] = 0.5f * (diag[4 * i + 2] + diag[4 * j + 2]); }
+                if (a > 0.f) { e[0] = C0[m] / a; e[1] = C1[m] / a; e[2] = C2[m] / a; }
+                else for (int c = 0; c < 3; c++) e[c] = 0.5f * (diag[4 * i + c] + diag[4 * j + c]);
                 for (int c = 0; c < 3; c++) e[c] = e[c] > 1.f ? 1.f : e[c];
                 e[3] = a;
             }
+        }
     }
+    free(acc);
     free(ps);
     free(keep);
     free(pc);
