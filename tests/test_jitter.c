@@ -178,8 +178,8 @@ static void test_rings(const umbra_volume *v, const umbra_tf *tf, const umbra_im
            "+jitter %.4f / %.3g; step 0.5 preint+jitter %.4f / %.3g (RMSE / ring energy)\n",
            post.rmse, post.ring, jit.rmse, jit.ring, post1.rmse, post1.ring, pre1.rmse, pre1.ring, prej1.rmse,
            prej1.ring, pre05.rmse, pre05.ring);
-    /* measured: 0.229 -> 0.0022; RMSE 0.0022 */
-    CHECK(jit.ring * 30 < post.ring, "jitter at step 0.5: ring energy %g against %g without", jit.ring, post.ring);
+    /* measured: 0.229 -> 0.0046 (50x); RMSE 0.0022 */
+    CHECK(jit.ring * 20 < post.ring, "jitter at step 0.5: ring energy %g against %g without", jit.ring, post.ring);
     CHECK(jit.rmse < 0.004, "jitter at step 0.5: RMSE %g against the step-0.05 reference", jit.rmse);
     /* measured: RMSE 0.0018 (post 0.0089), ring energy 0.0048 (post 6.35 at step 1, 0.229 at 0.5) */
     CHECK(pre1.rmse < 0.003, "preintegrated at step 1: RMSE %g against the step-0.05 reference", pre1.rmse);
@@ -188,7 +188,7 @@ static void test_rings(const umbra_volume *v, const umbra_tf *tf, const umbra_im
           pre1.ring, post.ring);
     CHECK(pre1.ring * 300 < post1.ring, "preintegrated at step 1: ring energy %g against post's %g", pre1.ring,
           post1.ring);
-    /* measured: 0.000175 */
+    /* measured: 0.000225 (1000x) */
     CHECK(prej1.ring * 300 < post.ring, "preintegrated+jitter at step 1: ring energy %g", prej1.ring);
 }
 

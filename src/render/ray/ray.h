@@ -4,7 +4,7 @@
 
 #include "render/frame/frame.h"
 
-#include <math.h>
+#include <stdint.h>
 
 /* One view ray of the ray caster while it is marched: segment k spans
  * [tl + k dt, tl + (k+1) dt] (tl: the box entry t0 plus the jitter's
@@ -21,16 +21,18 @@ typedef struct um_ray {
     int64_t nsamples, nlight;
 } um_ray;
 
-/* The jitter of pixel (px, py), in [0, 1): the R2 sequence's 2D dither
- * (the plastic number's fractions 1/g and 1/g^2 along x and y), whose
- * neighbouring pixels' offsets differ by about 0.75 and 0.57 of a step
- * modulo 1: evenly spread, no low-frequency pattern. A function of the
- * pixel only, so images are the same for every tiling and thread count,
- * and the same for every ray-cast shadow method. */
+/* A 64 x 64 blue-noise threshold map, each of 0 .. 4095 once
+ * (blue_noise.c, written by scripts/blue_noise.c). */
+extern const uint16_t um_blue_noise[64 * 64];
+
+/* The jitter of pixel (px, py), in (0, 1): the blue-noise map tiled over
+ * the image. Neighbouring pixels get offsets far apart and the pattern
+ * has no low frequencies, so the rings become fine, even grain. A
+ * function of the pixel only, so images are the same for every tiling
+ * and thread count, and the same for every ray-cast shadow method. */
 static inline double um_ray_jitter(int px, int py)
 {
-    const double a = 0.7548776662466927 * px + 0.5698402909980532 * py;
-    return a - floor(a);
+    return (um_blue_noise[(py & 63) * 64 + (px & 63)] + 0.5) / 4096.0;
 }
 
 /* Ray caster for none / raymarch / lightvolume (render_ray.c). */
