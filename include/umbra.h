@@ -476,6 +476,17 @@ typedef enum {
                                          between two samples (Engel et al. 2001) */
 } umbra_classify;
 
+/* What a pixel shows of the samples along its ray. */
+typedef enum {
+    UMBRA_MODE_COMPOSITE,             /* front-to-back emission and absorption, lit */
+    UMBRA_MODE_MIP,                   /* the maximum value along the ray */
+    UMBRA_MODE_MINIP,                 /* the minimum */
+    UMBRA_MODE_AVERAGE                /* the mean over the ray's length in the volume */
+} umbra_mode;
+
+UMBRA_API const char *umbra_mode_name(umbra_mode m);
+UMBRA_API int umbra_mode_parse(const char *name, umbra_mode *m);
+
 /* "none", "anterior", ...; "post", "preintegrated". */
 UMBRA_API const char *umbra_view_name(umbra_view v);
 UMBRA_API int umbra_view_parse(const char *name, umbra_view *v);
@@ -596,6 +607,12 @@ typedef struct umbra_render_options {
      * lightvolume; umbra_render refuses it with halfangle), in scalar
      * code; each segment is shaded at its midpoint. */
     umbra_classify classify;
+
+    /* Projections (MIP, MinIP, average) map the ray's value through the
+     * TF's colour and opacity (the opacity as a window: values the TF
+     * makes transparent do not show) and draw no light: they need shadows
+     * none, and shading is not used. */
+    umbra_mode mode;                  /* default composite */
 } umbra_render_options;
 
 /* The defaults of DESIGN 6/7. */

@@ -75,6 +75,16 @@ int umbra_shading_parse(const char *name, umbra_shading *s)
 
 static const char *const view_names[] = {"none", "anterior", "posterior", "left", "right", "superior", "inferior"};
 static const char *const classify_names[] = {"post", "preintegrated"};
+static const char *const mode_names[] = {"composite", "mip", "minip", "average"};
+
+const char *umbra_mode_name(umbra_mode m) { return (unsigned)m < 4 ? mode_names[m] : "invalid"; }
+
+int umbra_mode_parse(const char *name, umbra_mode *m)
+{
+    for (int i = 0; i < 4; i++)
+        if (!strcmp(name, mode_names[i])) { *m = (umbra_mode)i; return 0; }
+    return -1;
+}
 
 const char *umbra_view_name(umbra_view v) { return (unsigned)v < 7 ? view_names[v] : "invalid"; }
 const char *umbra_classify_name(umbra_classify c) { return (unsigned)c < 2 ? classify_names[c] : "invalid"; }
@@ -172,6 +182,9 @@ static int check_options(const umbra_render_options *o, const umbra_image *img)
     if ((unsigned)o->shading > UMBRA_SHADING_PHASE) return umbra_error_set("unknown shading mode");
     if ((unsigned)o->named_view > UMBRA_VIEW_INFERIOR) return umbra_error_set("unknown named view");
     if ((unsigned)o->classify > UMBRA_CLASSIFY_PREINTEGRATED) return umbra_error_set("unknown classification");
+    if ((unsigned)o->mode > UMBRA_MODE_AVERAGE) return umbra_error_set("unknown projection mode");
+    if (o->mode != UMBRA_MODE_COMPOSITE && o->shadows != UMBRA_SHADOWS_NONE)
+        return umbra_error_set("--mode %s draws no light, so it has no shadows: use --shadows none", umbra_mode_name(o->mode));
     if (o->classify == UMBRA_CLASSIFY_PREINTEGRATED && o->shadows == UMBRA_SHADOWS_HALFANGLE)
         return umbra_error_set("pre-integrated classification is for ray casting (shadows none, raymarch or "
                                "lightvolume); half-angle slicing classifies each sample (classify post)");
@@ -251,6 +264,7 @@ int umbra_render(umbra_renderer *r, const umbra_volume *vol, const umbra_tf *tf,
     }
     fr.pool = r->pool;
     fr.vol = vol;
+    fr.tf = tf;
     fr.opt = opt;
     fr.min_spacing = fmin(vol->spacing[0], fmin(vol->spacing[1], vol->spacing[2]));
     fr.dt = opt->step * fr.min_spacing;
@@ -297,7 +311,8 @@ int umbra_render(umbra_renderer *r, const umbra_volume *vol, const umbra_tf *tf,
     double t_light = um_now_ms();
     st.ms_light = t_light - t_setup;
 
-    if (opt->shadows == UMBRA_SHADOWS_HALFANGLE) rc = um_render_slices(&fr, img, &st);
+    if (opt->mode != UMBRA_MODE_COMPOSITE) rc = um_render_projection(&fr, img);
+    else if (opt->shadows == UMBRA_SHADOWS_HALFANGLE) rc = um_render_slices(&fr, img, &st);
     else rc = um_render_rays(&fr, img);
     if (rc) goto done;
 

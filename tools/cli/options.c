@@ -30,6 +30,12 @@ static int parse_option(um_cli *c, int argc, char **argv, int *i)
     if (!strcmp(o, "--shadows")) {
         if (!(v = NEXT())) return 1;
         if (umbra_shadows_parse(v, &r->shadows)) return um_cli_fail("--shadows must be none, halfangle, lightvolume or raymarch, not '%s'", v);
+        c->have_shadows = 1;
+        return 0;
+    }
+    if (!strcmp(o, "--mode")) {
+        if (!(v = NEXT())) return 1;
+        if (umbra_mode_parse(v, &r->mode)) return um_cli_fail("--mode must be composite, mip, minip or average, not '%s'", v);
         return 0;
     }
     if (!strcmp(o, "--shading")) {
@@ -168,6 +174,9 @@ int um_cli_parse(um_cli *c, int argc, char **argv, int first)
         return um_cli_fail("--up needs --view-dir: --view AZ,EL turns the camera about +z with +z up, "
                            "so give the direction as --view-dir X,Y,Z with --up");
     if (c->turntable && c->path) return um_cli_fail("--turntable and --path both move the camera: give one");
+    /* A projection draws no light: without --shadows it takes none (and
+     * umbra_render refuses one given). */
+    if (c->ro.mode != UMBRA_MODE_COMPOSITE && !c->have_shadows) c->ro.shadows = UMBRA_SHADOWS_NONE;
     return 0;
 }
 

@@ -14,6 +14,7 @@ typedef struct {
     double background[3];
     int alpha, stats, json, quiet;
     int have_up;                /* --up was given */
+    int have_shadows;           /* --shadows was given */
     int turntable;              /* --turntable N: frames around the up axis */
     const char *path;           /* --path FILE: key frames */
     double fps;                 /* --fps (movies; default 24) */

@@ -111,6 +111,7 @@ char *um_viewer_render_command(const um_viewer_args *va, const umbra_render_opti
     else sb_vec(&b, "--view", ae, 2);
     if (o->index_space) sb_add(&b, " --space index");
     if (!o->jitter) sb_add(&b, " --jitter off");
+    if (o->mode != UMBRA_MODE_COMPOSITE) sb_add(&b, " --mode %s", umbra_mode_name(o->mode));
     if (o->classify != UMBRA_CLASSIFY_POST) sb_add(&b, " --classify %s", umbra_classify_name(o->classify));
     if (o->parallel_scale > 0) sb_num(&b, "--parallel-scale", o->parallel_scale);
     sb_num(&b, "--zoom", o->zoom);

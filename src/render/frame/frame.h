@@ -30,6 +30,7 @@ typedef struct {
 typedef struct um_frame {
     const umbra_volume *vol;
     const umbra_render_options *opt;
+    const umbra_tf *tf;      /* the projections map their value through it */
     um_camera cam;           /* in the volume's own frame; cam.world_right and
                                 cam.world_up are the image's axes in the world */
     umbra_space space;       /* the world's anatomical space: vol->space, NONE
@@ -50,6 +51,8 @@ typedef struct um_frame {
     atomic_int cancelled;    /* set when the progress callback cancels */
     um_counters *count;   /* per worker, summed into the stats */
     const struct um_simd *simd;   /* the vector kernels, NULL: the scalar code */
+    void *projection_cells;  /* MIP/MinIP: each worker's projection_cap cells of a ray */
+    int projection_cap;
 } um_frame;
 
 /* Report progress of the current phase (only the calling thread, worker

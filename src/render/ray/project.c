@@ -1,0 +1,180 @@
+/* project.c -- the projection modes (--mode mip, minip, average): each
+ * pixel is the maximum, minimum or mean of the trilinear field along its
+ * ray inside the volume, mapped through the TF's colour and opacity
+ * (DESIGN 2's reference opacity: the TF's opacity works as a window that
+ * hides values it makes transparent). No light: shading and shadows do not
+ * apply. The average takes the view step's lattice. MIP and MinIP take
+ * the field where the ray crosses the voxel planes of the axis it runs
+ * most along (as shear-warp does; the step does not apply): in such a
+ * plane the field is bilinear, along an axis-aligned ray linear between
+ * two, so an axis-aligned ray through voxel centres meets the voxels'
+ * exact values. MIP visits the cells a ray crosses by their maximum,
+ * highest first, and stops at the first that cannot raise the maximum
+ * found (MinIP likewise with minima). */
+#include "base/pool.h"
+#include "render/core/camera.h"
+#include "render/core/sampler.h"
+#include "render/frame/frame.h"
+#include "render/ray/ray.h"
+#include "render/skip/macrocell.h"
+#include "umbra.h"
+
+#include <math.h>
+#include <stdatomic.h>
+#include <string.h>
+
+enum { TILE = 16 };
+
+typedef struct {
+    um_frame *fr;
+    umbra_image *img;
+    int tiles_x;
+    int64_t ntiles;
+    atomic_llong done;
+} project_job;
+
+/* A cell a ray crosses: its extreme value (the key it is visited by) and
+ * the stretch [te, tx] of the ray inside it. */
+typedef struct { float key; float te, tx; } crossing;
+
+/* The cells the ray base + t step crosses for t in [t0, t1], in order, with
+ * sign * their max (MIP) or -min (MinIP) as key; returns the count. */
+static int ray_cells(const um_macrocells *mc, const um_sampler *s, const float base[3], const float step[3],
+                     double t0, double t1, float sign, crossing *out, int cap)
+{
+    int n = 0;
+    double t = t0;
+    while (t < t1 && n < cap) {
+        float p[3];
+        for (int a = 0; a < 3; a++) {
+            float q = base[a] + step[a] * (float)(t + 1e-7 * (t1 - t0));
+            p[a] = q < 0.f ? 0.f : q > s->hi[a] ? s->hi[a] : q;
+        }
+        int64_t c[3];
+        const int64_t i = um_macrocell_index(mc, p, c);
+        double tx = t1;
+        for (int a = 0; a < 3; a++) {
+            if (step[a] == 0.f) continue;
+            /* the cell's faces along a, as um_macrocell_coord assigns voxels */
+            double face = step[a] > 0 ? (double)((c[a] + 1) << UM_CELL_SHIFT) : (double)(c[a] << UM_CELL_SHIFT);
+            if (step[a] > 0 && c[a] == mc->n[a] - 1) continue;      /* the last cell runs to the box's end */
+            if (step[a] < 0 && c[a] == 0) continue;
+            double e = (face - base[a]) / step[a];
+            if (e > t && e < tx) tx = e;
+        }
+        out[n].key = sign > 0 ? mc->minmax[2 * i + 1] : -mc->minmax[2 * i];
+        out[n].te = (float)t;
+        out[n].tx = (float)tx;
+        n++;
+        t = tx;
+    }
+    return n;
+}
+
+static void clamp_point(const um_sampler *s, const float base[3], const float step[3], double t, float p[3])
+{
+    for (int a = 0; a < 3; a++) {
+        float q = base[a] + step[a] * (float)t;
+        p[a] = q < 0.f ? 0.f : q > s->hi[a] ? s->hi[a] : q;
+    }
+}
+
+static void project_ray(um_frame *fr, int px, int py, float out[4], int worker)
+{
+    const umbra_volume *vol = fr->vol;
+    const um_sampler *s = &fr->smp;
+    const umbra_mode mode = fr->opt->mode;
+    double org[3], dir[3], t0, t1;
+    out[0] = out[1] = out[2] = out[3] = 0.f;
+    um_camera_ray(&fr->cam, px + 0.5, py + 0.5, org, dir);
+    if (!um_box_clip(vol, org, dir, 0.0, &t0, &t1)) return;
+    fr->count[worker].rays++;
+    float base[3], step[3];
+    for (int a = 0; a < 3; a++) {
+        base[a] = (float)((org[a] - vol->origin[a]) / vol->spacing[a]);
+        step[a] = (float)(dir[a] / vol->spacing[a]);
+    }
+    const double dt = fr->dt;
+    const int64_t nseg = (int64_t)ceil((t1 - t0) / dt - 1e-9);
+    double value;
+    int64_t taken;
+    float p[3];
+    if (mode == UMBRA_MODE_AVERAGE) {
+        /* The mean over the ray's length: each segment's midpoint weighs its length. */
+        double sum = 0, len = 0;
+        for (int64_t k = 0; k < nseg; k++) {
+            const double a = t0 + (double)k * dt, b = k == nseg - 1 ? t1 : a + dt;
+            clamp_point(s, base, step, 0.5 * (a + b), p);
+            sum += (b - a) * s->sample(s, p[0], p[1], p[2]);
+            len += b - a;
+        }
+        value = sum / len;
+        taken = nseg;
+    } else {
+        /* Cells by how far they could push the extreme; the samples of
+         * each, until no cell left can beat the extreme found. */
+        const float sign = mode == UMBRA_MODE_MIP ? 1.f : -1.f;
+        crossing *cells = fr->projection_cells + (size_t)worker * fr->projection_cap;
+        const int nc = ray_cells(fr->mc, s, base, step, t0, t1, sign, cells, fr->projection_cap);
+        int ax = 0;                                  /* the ray's main axis: its voxel planes */
+        for (int a = 1; a < 3; a++)
+            if (fabsf(step[a]) > fabsf(step[ax])) ax = a;
+        float best = -INFINITY;
+        taken = 0;
+        for (;;) {
+            /* The unvisited cell with the highest key: usually the first
+             * one or two visited hold the extreme, so choosing beats sorting. */
+            int ci = -1;
+            for (int i = 0; i < nc; i++)
+                if (cells[i].key > best && (ci < 0 || cells[i].key > cells[ci].key)) ci = i;
+            if (ci < 0) break;
+            cells[ci].key = -INFINITY;
+            const double te = cells[ci].te, tx = cells[ci].tx;
+            double ia = base[ax] + step[ax] * te, ib = base[ax] + step[ax] * tx;
+            if (ia > ib) { double x = ia; ia = ib; ib = x; }
+            for (double i = ceil(ia); i <= ib; i++) {      /* a plane on a face: in both cells, harmlessly */
+                clamp_point(s, base, step, (i - base[ax]) / step[ax], p);
+                p[ax] = (float)(i < 0 ? 0 : i > s->hi[ax] ? s->hi[ax] : i);
+                const float v = sign * s->sample(s, p[0], p[1], p[2]);
+                taken++;
+                if (v > best) best = v;
+            }
+        }
+        value = sign * best;
+    }
+    fr->count[worker].samples += taken;
+    double rgb[3], a;
+    umbra_tf_eval(fr->tf, value, rgb, &a);
+    a = a < 0 ? 0 : a > 1 ? 1 : a;
+    for (int c = 0; c < 3; c++) out[c] = (float)(rgb[c] * a);
+    out[3] = (float)a;
+}
+
+static void project_tile(void *ctx, int64_t task, int worker)
+{
+    project_job *job = ctx;
+    umbra_image *img = job->img;
+    if (um_cancelled(job->fr)) return;
+    const int tx = (int)(task % job->tiles_x), ty = (int)(task / job->tiles_x);
+    const int x1 = (tx + 1) * TILE < img->width ? (tx + 1) * TILE : img->width;
+    const int y1 = (ty + 1) * TILE < img->height ? (ty + 1) * TILE : img->height;
+    for (int y = ty * TILE; y < y1; y++)
+        for (int x = tx * TILE; x < x1; x++)
+            project_ray(job->fr, x, y, img->rgba + 4 * ((size_t)y * img->width + x), worker);
+    um_progress(job->fr, "projecting", atomic_fetch_add(&job->done, 1) + 1, job->ntiles, worker);
+}
+
+int um_render_projection(um_frame *fr, umbra_image *img)
+{
+    if (fr->opt->mode != UMBRA_MODE_AVERAGE) {
+        const um_macrocells *mc = fr->mc;
+        fr->projection_cap = (int)(mc->n[0] + mc->n[1] + mc->n[2] + 4);
+        const size_t bytes = (size_t)um_pool_threads(fr->pool) * (size_t)fr->projection_cap * sizeof(crossing);
+        if (!(fr->projection_cells = um_scratch_get(fr->scratch, UM_SCRATCH_SLOTS - 1, bytes, "the rays' cells"))) return -1;
+    }
+    project_job job = {.fr = fr, .img = img, .tiles_x = (img->width + TILE - 1) / TILE};
+    job.ntiles = (int64_t)job.tiles_x * ((img->height + TILE - 1) / TILE);
+    atomic_init(&job.done, 0);
+    um_pool_run(fr->pool, job.ntiles, project_tile, &job);
+    return um_cancelled(fr) ? um_cancel_error() : 0;
+}
