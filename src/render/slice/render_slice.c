@@ -62,6 +62,7 @@ static void eye_geometry(slicer *sl)
         sl->eye_du[a] = ox[a] / vol->spacing[a] - step * oxs / sd;
         sl->eye_dv[a] = oy[a] / vol->spacing[a] - step * oys / sd;
         sl->eye_dk[a] = step * dtk;
+        sl->eye_ds[a] = step;
         sl->eye_half[a] = (float)fabs(0.5 * sl->eye_dk[a]);
         rel[a] = org[a] - sl->lbase[a];
     }
@@ -72,10 +73,34 @@ static void eye_geometry(slicer *sl)
         sl->uv_du[c] = v3_dot(ox, axis[c]) / sl->ts - dl * oxs / sd;
         sl->uv_dv[c] = v3_dot(oy, axis[c]) / sl->ts - dl * oys / sd;
         sl->uv_dk[c] = dl * dtk;
+        sl->uv_ds[c] = dl;
     }
     float seg = (float)fabs(dtk);
     sl->eye_affine = sl->channels == 1 && sl->light_is_nominal && fabsf(seg - fr->lut.d) < 1e-6f * fr->lut.d &&
                      (uint64_t)sl->lw * sl->lh < (uint64_t)1 << 30 && (uint64_t)sl->img->width * 4 < (uint64_t)1 << 30;
+}
+
+/* The geometry of an eye sample's own light path (um_own_light): slice
+ * k's layer spans c_k - d/2 .. c_k + d/2 along s (c = x.s), the light
+ * side at c_k + d/2, and a light path of length t climbs t s.l in c. */
+static void own_light_setup(slicer *sl)
+{
+    const um_frame *fr = sl->fr;
+    const umbra_volume *vol = fr->vol;
+    const double sl_ = v3_dot(sl->s, fr->l), c_org = v3_dot(vol->origin, sl->s);
+    for (int a = 0; a < 3; a++) {
+        sl->own.tops[a] = (float)(sl->s[a] * vol->spacing[a] / sl_);
+        const double step = fr->l[a] / vol->spacing[a];   /* index units per unit of light path */
+        if (fabs(step) * fr->min_spacing < 1e-9) {
+            sl->own.exit[a] = 1e30f;
+            sl->own.inv[a] = 1.f;
+        } else {
+            sl->own.exit[a] = step > 0 ? fr->smp.hi[a] : 0.f;
+            sl->own.inv[a] = (float)(1.0 / step);
+        }
+    }
+    sl->own_top0 = (sl->c_top + 0.5 * sl->d - c_org) / sl_;
+    sl->own_dtop = -sl->d / sl_;
 }
 
 /* The light buffer: a plane perpendicular to l covering the projected
@@ -133,7 +158,7 @@ static int light_buffer_setup(slicer *sl, int32_t nslices)
     sl->channels = fr->lut.chroma ? 3 : 1;
     size_t texels = (size_t)sl->lw * sl->lh;
     if (texels > INT32_MAX) return umbra_error_set("a light buffer of %d x %d texels is too large", sl->lw, sl->lh);
-    uint64_t bytes = (uint64_t)texels * (sizeof(slice_ray) + sizeof(int32_t) + 2 * sl->channels * sizeof(float));
+    uint64_t bytes = (uint64_t)texels * (sizeof(slice_ray) + sizeof(int32_t) + (2 * sl->channels + 1) * sizeof(float));
     if (um_check_alloc(bytes, "the light buffer")) return -1;
     /* Everything the slicer allocates, counted together (each array is
      * also checked alone): the light buffer's records and light, the eye
@@ -142,12 +167,13 @@ static int light_buffer_setup(slicer *sl, int32_t nslices)
      * events placed are touched (docs/NOTES.md, "What a half-angle frame
      * holds"), but a dense volume touches nearly all of it. */
     const uint64_t npix = (uint64_t)sl->img->width * sl->img->height, event = sizeof(slice_event) + 2 * sizeof(int32_t);
-    const uint64_t eye = sizeof(slice_ray) + sizeof(slice_hot) + sizeof(slice_uv) + sizeof(int32_t);
+    const uint64_t eye = sizeof(slice_ray) + sizeof(slice_hot) + sizeof(slice_uv) + sizeof(int32_t) + sizeof(float);
     const uint64_t total = bytes + (uint64_t)texels * SLICE_RUNS * event + npix * (eye + SLICE_RUNS * event);
     if (um_check_alloc(total, "half-angle slicing's light buffer, ray records and event lists")) return -1;
     um_scratch *sc = fr->scratch;
     const char *what = "the light buffer";
-    sl->L = um_scratch_get(sc, S_L, texels * sl->channels * sizeof(float), what);
+    sl->tau = um_scratch_get(sc, S_L, texels * sl->channels * sizeof(float), what);
+    sl->entry = um_scratch_get(sc, S_ENTRY, texels * sizeof(float), what);
     sl->light = um_scratch_get(sc, S_LIGHT, texels * sizeof(slice_ray), what);
     sl->light_rec = um_scratch_get(sc, S_LIGHT_REC, texels * sizeof(int32_t), what);
     sl->stage_cap = (size_t)(sl->lw > sl->img->width ? sl->lw : sl->img->width) * SLICE_RUNS;
@@ -157,10 +183,10 @@ static int light_buffer_setup(slicer *sl, int32_t nslices)
     sl->nclipped_max = (sl->lw > sl->img->width ? sl->lw : sl->img->width) + UM_MAX_LANES;
     sl->clipped = um_scratch_get(sc, S_CLIPPED, (size_t)um_pool_threads(fr->pool) * sl->nclipped_max * sizeof(int32_t), what);
     if (fr->opt->light_blur > 0) sl->tmp = um_scratch_get(sc, S_TMP, texels * sl->channels * sizeof(float), what);
-    if (!sl->L || !sl->light || !sl->light_rec || !sl->stage || !sl->clipped || (fr->opt->light_blur > 0 && !sl->tmp) ||
+    if (!sl->tau || !sl->entry || !sl->light || !sl->light_rec || !sl->stage || !sl->clipped || (fr->opt->light_blur > 0 && !sl->tmp) ||
         um_slice_active_alloc(&sl->light_act, sl->lh, (int64_t)texels * SLICE_RUNS, sc, S_LIGHT_ACT))
         return -1;
-    for (size_t t = 0; t < texels * sl->channels; t++) sl->L[t] = 1.f;
+    for (size_t t = 0; t < texels * sl->channels; t++) sl->tau[t] = 0.f;
     light_geometry(sl);
     eye_geometry(sl);
     um_ray_grid g = {.width = sl->lw, .height = sl->lh};
@@ -237,9 +263,10 @@ int um_render_slices(um_frame *fr, umbra_image *img, umbra_stats *st)
     sl.c_top = cmax + 0.5 * ((double)nslices * sl.d - (cmax - cmin)) - 0.5 * sl.d;
 
     sl.nslices = nslices;
+    own_light_setup(&sl);
     if (light_buffer_setup(&sl, nslices)) return -1;
     size_t npix = (size_t)img->width * img->height;
-    size_t eye_bytes = sizeof(slice_ray) + sizeof(slice_hot) + sizeof(slice_uv) + sizeof(int32_t);
+    size_t eye_bytes = sizeof(slice_ray) + sizeof(slice_hot) + sizeof(slice_uv) + sizeof(int32_t) + sizeof(float);
     if (npix > INT32_MAX) return umbra_error_set("half-angle slicing takes at most %d pixels", INT32_MAX);
     if (um_check_alloc((uint64_t)npix * eye_bytes, "the slicer's eye rays")) return -1;
     um_scratch *sc = fr->scratch;
@@ -247,7 +274,8 @@ int um_render_slices(um_frame *fr, umbra_image *img, umbra_stats *st)
     sl.eye_hot = um_scratch_get(sc, S_EYE_HOT, npix * sizeof(slice_hot), "the eye rays");
     sl.eye_uv = um_scratch_get(sc, S_EYE_UV, npix * sizeof(slice_uv), "the eye rays");
     sl.eye_rec = um_scratch_get(sc, S_EYE_REC, npix * sizeof(int32_t), "the eye rays");
-    if (!sl.eye || !sl.eye_hot || !sl.eye_uv || !sl.eye_rec ||
+    sl.eye_shift = um_scratch_get(sc, S_EYE_SHIFT, npix * sizeof(float), "the eye rays");
+    if (!sl.eye || !sl.eye_hot || !sl.eye_uv || !sl.eye_rec || !sl.eye_shift ||
         um_slice_active_alloc(&sl.eye_act, img->height, (int64_t)npix * SLICE_RUNS, sc, S_EYE_ACT))
         return -1;
     if (fr->simd && !fr->cam.perspective) {
@@ -258,7 +286,7 @@ int um_render_slices(um_frame *fr, umbra_image *img, umbra_stats *st)
     um_pool_run(fr->pool, img->height, um_slice_eye_ray_row, &sl);
     um_range_map_free(sl.eye_ranges);
     sl.eye_ranges = NULL;
-    st->light_bytes = (size_t)sl.lw * sl.lh * (sizeof(slice_ray) + (size_t)sl.channels * (sl.tmp ? 2 : 1) * sizeof(float));
+    st->light_bytes = (size_t)sl.lw * sl.lh * (sizeof(slice_ray) + ((size_t)sl.channels * (sl.tmp ? 2 : 1) + 1) * sizeof(float));
 
     int rc = 0;
     for (sl.k = 0; sl.k < nslices && !rc; sl.k++) {

@@ -6,6 +6,9 @@
 #include "render/frame/frame.h"
 #include "render/simd/table.h"
 
+#include <math.h>
+#include <string.h>
+
 /* Up to UM_BATCH independent samples for the vector kernels, in plain
  * arrays so that code compiled without vector instructions fills and
  * reads them: the slicer gathers the samples of one slice into batches
@@ -32,6 +35,9 @@ typedef struct um_slice_row {
     int32_t n;                /* in: active rays; out: those still active */
     int32_t k;                /* the slice */
     float base[3], du[3];
+    const float *shift;       /* eye rows: ray x's sample lies shift[x] (ray parameter) off the
+                               * slice's plane, at base + x du + shift[x] ds; light rows: NULL */
+    float ds[3];
     float half[3];            /* |half a segment| per axis: the whole-segment test */
     float hi[3];              /* the box, index space: [0, hi] */
     int32_t *clipped;         /* out: active rays whose segment the box clips (the caller's; room for
@@ -40,6 +46,51 @@ typedef struct um_slice_row {
     int64_t samples;          /* out: samples taken (not counting the clipped) */
 } um_slice_row;
 
+/* The light at an eye sample is the light buffer's (the light that passed
+ * the slices before, stored as optical depth) dimmed by the sample's own extinction over the light
+ * path from the sample to its slice's top, cut where the light enters the
+ * box: own_light_path (index point p) = min(to the slice's top, to the
+ * box along the light). The slice's top is `top - (tops . p)` away, the
+ * box (exit[a] - p[a]) * inv[a] along axis a. */
+typedef struct um_own_light {
+    float top, tops[3];       /* top: slice k's (per slice) */
+    float exit[3], inv[3];    /* per axis: the face the light enters by, 1 / (light step, index/world);
+                               * an axis the light runs across: exit 1e30, inv 1 */
+} um_own_light;
+
+static inline float um_own_light_path(const um_own_light *o, float x, float y, float z)
+{
+    float t = o->top - (o->tops[0] * x + o->tops[1] * y + o->tops[2] * z);
+    float e0 = (o->exit[0] - x) * o->inv[0], e1 = (o->exit[1] - y) * o->inv[1], e2 = (o->exit[2] - z) * o->inv[2];
+    t = e0 < t ? e0 : t;
+    t = e1 < t ? e1 : t;
+    t = e2 < t ? e2 : t;
+    return t;
+}
+
+/* e^-x for the light's own path, in float operations the vector kernels
+ * repeat one for one (slice_simd.h's exp_neg_v): 2^-t = 2^-n e^(-f ln 2),
+ * n = round(t), |f| <= 1/2, Taylor to degree 6 (relative error ~2e-7).
+ * x <= 0 or NaN gives 1; large x 2^-126. */
+static inline float um_exp_neg(float x)
+{
+    float t = x * 1.44269504f;
+    t = t > 0.f ? t : 0.f;
+    t = t < 126.f ? t : 126.f;
+    const float n = floorf(t + 0.5f), h = (t - n) * -0.693147181f;
+    float e = 1.f / 720.f;
+    e = e * h + 1.f / 120.f;
+    e = e * h + 1.f / 24.f;
+    e = e * h + 1.f / 6.f;
+    e = e * h + 0.5f;
+    e = e * h + 1.f;
+    e = e * h + 1.f;
+    const int32_t bits = (int32_t)(127.f - n) << 23;
+    float scale;
+    memcpy(&scale, &bits, sizeof scale);
+    return e * scale;
+}
+
 /* An image row, orthographic camera: samples shaded with the light
  * buffer's light (one channel), read at texel coordinates
  * (u0 + x dudx, v0 + x dvdx), and composited. */
@@ -47,20 +98,31 @@ typedef struct um_eye_row {
     um_slice_row r;
     float *rgba;              /* the image row */
     float u0, dudx, v0, dvdx;
-    const float *L;           /* the light buffer, lw x lh texels */
+    float duds, dvds;         /* texel coordinates per unit of the ray's shift */
+    um_own_light own;         /* the light's path in the sample's own slice */
+    const float *tau;         /* the light buffer's optical depths, lw x lh texels */
+    const float *entry;       /* and where each texel's light ray enters the box */
     int32_t lw, lh;
     int front;                /* composite front to back (else back to front) */
     const um_view *view;
 } um_eye_row;
 
-/* The slicer's light below this is treated as gone (0.1%: well under what
- * an 8-bit image shows, like early ray termination for the eye). */
-#define UM_LIGHT_GONE 1e-3f
+/* The slicer's light below 0.1% (an optical depth above -ln 0.001) is
+ * treated as gone: well under what an 8-bit image shows, like early ray
+ * termination for the eye. */
+#define UM_LIGHT_GONE_DEPTH 6.9077553f
+/* A texel whose light is gone leaves the list with this depth, not the
+ * one it had, which would stay too low: where light grazes a face of the
+ * box, a lookup blends it with the texels beside it whose light has not
+ * entered yet (light_depth), and a depth frozen at 7 lit the face in
+ * speckles. */
+#define UM_LIGHT_DARK_DEPTH 1e4f
 
 /* A row of the light buffer (one channel): samples dim the light. */
 typedef struct um_light_row {
     um_slice_row r;
-    float *L;                 /* the row's light */
+    float *tau;               /* the row's optical depths (the light is e^-tau) */
+    float seg;                /* a light segment's length (world) */
     int fading;               /* texels whose light is gone leave the list */
 } um_light_row;
 

@@ -5,9 +5,13 @@
 
 /* Fill r for a ray org + t dir crossing slices c_k = c_top - k d, and
  * its runs of slices (runs->n 0: it visits none); its runs of non-empty
- * cells from pre, or (NULL) found here. */
+ * cells from pre, or (NULL) found here. With shift (eye rays), the
+ * samples move off the planes to where the ray caster takes them, t0 +
+ * (j + 1/2) seg, each in the layer of the slice that takes it: tk0 moves
+ * by *shift, |*shift| <= seg/2 (so every slice still takes one sample). */
 static void ray_setup(const slicer *sl, const double org[3], const double dir[3], double t0, double t1,
-                      int hit, int32_t nslices, slice_ray *r, slice_hot *h, const raw_runs *pre, slice_runs *runs)
+                      int hit, int32_t nslices, slice_ray *r, slice_hot *h, const raw_runs *pre, slice_runs *runs,
+                      float *shift)
 {
     const umbra_volume *vol = sl->fr->vol;
     double so = v3_dot(org, sl->s), sd = v3_dot(dir, sl->s);
@@ -34,6 +38,11 @@ static void ray_setup(const slicer *sl, const double org[3], const double dir[3]
     }
     if (n == 0) return;
     double tk0 = (sl->c_top - so) / sd, dtk = -sl->d / sd, seg = fabs(dtk);
+    if (shift) {
+        const double x = t0 + 0.5 * seg - tk0, dl = x - seg * floor(x / seg + 0.5);
+        *shift = (float)dl;
+        tk0 += dl;
+    }
     r->t0 = (float)t0;
     r->t1 = (float)t1;
     r->tk0 = (float)tk0;
@@ -209,12 +218,12 @@ static void batch_runs(const slicer *sl, const double dir[3], ray_batch *rb)
 /* ray_setup for ray q of the batch, ray x of its row: its runs become
  * events at stage + *nev. Returns whether it has any. */
 static int batch_ray_setup(const slicer *sl, const ray_batch *rb, int q, const double dir[3], slice_ray *r,
-                           slice_hot *h, int32_t x, slice_event *stage, int32_t *nev)
+                           slice_hot *h, int32_t x, slice_event *stage, int32_t *nev, float *shift)
 {
     raw_runs pre = {rb->ta + q * SLICE_RUNS, rb->tb + q * SLICE_RUNS, rb->nruns[q]};
     slice_runs runs;
     ray_setup(sl, rb->org[q], dir, rb->t0[q], rb->t1[q], rb->hit[q], sl->nslices, r, h, rb->have_runs ? &pre : NULL,
-              &runs);
+              &runs, shift);
     for (int i = 0; i < runs.n; i++) stage[(*nev)++] = (slice_event){x, runs.kf[i], runs.kl[i]};
     return runs.n > 0;
 }
@@ -273,6 +282,25 @@ void um_slice_light_ray_row(void *ctx, int64_t j, int worker)
     int32_t *rec = sl->light_rec + (size_t)j * sl->lw, nev = 0;
     slice_event *stage = sl->stage + (size_t)worker * sl->stage_cap;
     place_records(&sl->light_used, ranges, sl->lw, rec);
+    /* Where each texel's light ray enters the box (light_depth), as
+     * um_own_light's top measures it: (c - c_origin) / s.l where the ray
+     * leaves the last of the box's slabs towards the light. Rays that miss
+     * the box get the same (the faces' planes extended), so that the entry
+     * is linear across the texels of one face and continues past its edges. */
+    const umbra_volume *vol = sl->fr->vol;
+    const double c_org = v3_dot(vol->origin, sl->s), sl_ = v3_dot(sl->s, l);
+    for (int i = 0; i < sl->lw; i++) {
+        double org[3], t = INFINITY;
+        for (int a = 0; a < 3; a++) org[a] = sl->lbase[a] + sl->ts * (i * sl->lu[a] + (double)j * sl->lv[a]);
+        for (int a = 0; a < 3; a++) {
+            if (fabs(l[a]) < 1e-12) continue;
+            double b0 = vol->origin[a], b1 = vol->origin[a] + (double)(vol->dims[a] - 1) * vol->spacing[a];
+            double ta = (b0 - org[a]) / l[a], tb = (b1 - org[a]) / l[a];
+            t = fmin(t, fmax(ta, tb));
+        }
+        double x[3] = {org[0] + t * l[0], org[1] + t * l[1], org[2] + t * l[2]};
+        sl->entry[(size_t)j * sl->lw + i] = (float)((v3_dot(x, sl->s) - c_org) / sl_);
+    }
     int32_t xs[UM_BATCH];
     for (int i = 0; i < sl->lw;) {
         if (!next_batch(rec, ranges, sl->lw, &i, &rb, xs)) break;
@@ -285,7 +313,7 @@ void um_slice_light_ray_row(void *ctx, int64_t j, int worker)
         batch_runs(sl, l, &rb);
         for (int q = 0; q < rb.n; q++) {
             slice_hot unused;   /* light rays' samples come from light_p... */
-            batch_ray_setup(sl, &rb, q, l, &sl->light[rec[xs[q]]], &unused, xs[q], stage, &nev);
+            batch_ray_setup(sl, &rb, q, l, &sl->light[rec[xs[q]]], &unused, xs[q], stage, &nev, NULL);
         }
     }
     free(ranges);
@@ -303,6 +331,7 @@ void um_slice_eye_ray_row(void *ctx, int64_t y, int worker)
     int32_t *rec = sl->eye_rec + (size_t)y * sl->img->width, nev = 0;
     slice_event *stage = sl->stage + (size_t)worker * sl->stage_cap;
     place_records(&sl->eye_used, ranges, sl->img->width, rec);
+    memset(sl->eye_shift + (size_t)y * sl->img->width, 0, (size_t)sl->img->width * sizeof(float));
     /* The rays that meet the box, as the ray caster counts them: an
      * orthographic camera's by the row (its rays without a record are not
      * clipped at all), a perspective one's (all rays have records) by the
@@ -329,7 +358,9 @@ void um_slice_eye_ray_row(void *ctx, int64_t y, int worker)
             slice_ray *r = &sl->eye[at];
             double rel[3];
             if (fr->cam.perspective) um_camera_ray(&fr->cam, xs[q] + 0.5, (double)y + 0.5, rb.org[q], dir);
-            if (!batch_ray_setup(sl, &rb, q, dir, r, &sl->eye_hot[at], xs[q], stage, &nev)) continue;  /* never visited */
+            float *shift = sl->eye_shift + (size_t)y * sl->img->width + xs[q];
+            if (!batch_ray_setup(sl, &rb, q, dir, r, &sl->eye_hot[at], xs[q], stage, &nev, shift))
+                continue;  /* never visited */
             for (int a = 0; a < 3; a++) rel[a] = rb.org[q][a] - sl->lbase[a];
             r->ub = (float)(v3_dot(rel, sl->lu) / sl->ts);
             r->us = (float)(v3_dot(dir, sl->lu) / sl->ts);

@@ -3,9 +3,17 @@
  * and the light's forward-scattering blur. */
 #include "render/slice/slicer.h"
 
-/* Light buffer bilinear lookup at texel coordinates (u, v), clamped to the
- * buffer, which covers the whole projected volume plus a margin. */
-static void light_at(const slicer *sl, float u, float v, float T[3])
+/* The optical depth of the light at texel coordinates (u, v) above the
+ * top of the current slice, clamped to the buffer, which covers the whole
+ * projected volume plus a margin: bilinear in the texels' depths. A texel
+ * whose light ray enters the box below the slice's top (g = entry - top
+ * < 0) has met nothing yet; it counts as if the box went on with the
+ * sample's own extinction sig (per channel), -sig |g|, and the result is
+ * clamped at 0. So where a face of the box
+ * passes between the texels, the depth is as linear across it as the
+ * light's own path is, not bent at the face (which drew the slices' bands
+ * on flat opaque faces). */
+static void light_depth(const slicer *sl, const um_own_light *own, float u, float v, const float sig[3], float tau[3])
 {
     float umax = (float)(sl->lw - 1), vmax = (float)(sl->lh - 1);
     /* Written so that NaN clamps to 0 (never reaches the conversions). */
@@ -16,13 +24,17 @@ static void light_at(const slicer *sl, float u, float v, float T[3])
     if (j > sl->lh - 2) j = sl->lh - 2;
     float fu = u - (float)i, fv = v - (float)j;
     int nc = sl->channels, dj = sl->lw * nc;
-    const float *p = sl->L + ((size_t)j * sl->lw + i) * nc;
+    const float *p = sl->tau + ((size_t)j * sl->lw + i) * nc, *e = sl->entry + (size_t)j * sl->lw + i;
+    float g[4] = {e[0] - own->top, e[1] - own->top, e[sl->lw] - own->top, e[sl->lw + 1] - own->top};
     for (int c = 0; c < nc; c++) {
-        float a = (1.f - fu) * p[c] + fu * p[c + nc];
-        float b = (1.f - fu) * p[c + dj] + fu * p[c + dj + nc];
-        T[c] = (1.f - fv) * a + fv * b;
+        float t00 = g[0] > 0.f ? p[c] : sig[c] * g[0], t10 = g[1] > 0.f ? p[c + nc] : sig[c] * g[1];
+        float t01 = g[2] > 0.f ? p[c + dj] : sig[c] * g[2], t11 = g[3] > 0.f ? p[c + dj + nc] : sig[c] * g[3];
+        float a = (1.f - fu) * t00 + fu * t10;
+        float b = (1.f - fu) * t01 + fu * t11;
+        float t = (1.f - fv) * a + fv * b;
+        tau[c] = t > 0.f ? t : 0.f;
     }
-    if (nc == 1) T[1] = T[2] = T[0];
+    if (nc == 1) tau[1] = tau[2] = tau[0];
 }
 
 /* The sample of ray r (segments seg long) on slice k where the box clips
@@ -136,10 +148,10 @@ static inline void composite(float out[4], const float rgb[3], float alpha, int 
  * vector kernels' row_points does the same. */
 static int row_point(const um_macrocells *mc, um_slice_row *r, int32_t x, float p[3])
 {
-    const float fx = (float)x;
+    const float fx = (float)x, sh = r->shift ? r->shift[x] : 0.f;
     int whole = 1;
     for (int a = 0; a < 3; a++) {
-        p[a] = r->base[a] + fx * r->du[a];
+        p[a] = r->shift ? r->base[a] + fx * r->du[a] + sh * r->ds[a] : r->base[a] + fx * r->du[a];
         whole &= p[a] - r->half[a] >= 0.f && p[a] + r->half[a] <= r->hi[a];
     }
     if (!whole) {
@@ -174,11 +186,13 @@ static void eye_row(const slicer *sl, um_eye_row *er)
         if (!(c.sigma > 0.f)) continue;
         float grad[3] = {0, 0, 0}, T[3], rgb[3];
         if (fr->sh.needs_gradient) um_sampler_gradient(smp, p[0], p[1], p[2], grad);
-        /* The light that passed the slices before, dimmed by half this
-         * sample's own segment. */
-        light_at(sl, er->u0 + (float)x * er->dudx, er->v0 + (float)x * er->dvdx, T);
-        float own = sqrtf(1.f - c.alpha);
-        T[0] *= own; T[1] *= own; T[2] *= own;
+        /* The light that passed the slices before, dimmed by this
+         * sample's own extinction on the way from its slice's top. */
+        const float sh = r->shift[x], sig[3] = {c.sigma, c.sigma, c.sigma};
+        float tau[3];
+        light_depth(sl, &er->own, er->u0 + (float)x * er->dudx + sh * er->duds, er->v0 + (float)x * er->dvdx + sh * er->dvds,
+                    sig, tau);
+        T[0] = T[1] = T[2] = um_exp_neg(tau[0] + c.sigma * um_own_light_path(&er->own, p[0], p[1], p[2]));
         um_shade(&fr->sh, er->view, c.rgb, grad, T, rgb);
         composite(out, rgb, c.alpha, er->front);
     }
@@ -191,30 +205,32 @@ static void eye_flush(const slicer *sl, slice_batch *bt)
     const um_frame *fr = sl->fr;
     um_batch *b = &bt->b;
     const int32_t k = sl->k;
-    const float half_light = 0.5f * (float)(sl->d / sl->sl);
+    um_own_light own = sl->own;
+    own.top = (float)(sl->own_top0 + (double)k * sl->own_dtop);
     batch_classify(sl, b);
     for (int j = 0; j < b->n; j++) {
         float sigma = b->sigma[j], T[3];
         if (!(sigma > 0.f)) { b->T[0][j] = b->T[1][j] = b->T[2][j] = 1.f; continue; }
         /* A whole segment of the nominal length has the table's opacity. */
-        float len = bt->len[j], own_alpha = b->alpha[j];
+        float len = bt->len[j];
         if (!(fabsf(len - fr->lut.d) < 1e-6f * fr->lut.d)) b->alpha[j] = um_alpha_for(sigma, len);
         /* Light at the sample: the buffer holds the light that passed
-         * the slices before this one; the sample sits half a light
-         * segment inside its own slice. */
+         * the slices before this one, then the light crosses the
+         * sample's own slice from its top (or the box) to the sample. */
         const int32_t rec = sl->eye_rec[bt->at[j]];
         const slice_ray *r = &sl->eye[rec];
         const slice_uv *uv = &sl->eye_uv[rec];
-        if (bt->got[j] == 1) light_at(sl, uv->u0 + (float)k * uv->du, uv->v0 + (float)k * uv->dv, T);
-        else light_at(sl, r->ub + r->us * bt->m[j], r->vb + r->vs * bt->m[j], T);
+        float sig[3] = {sigma, sigma, sigma}, tau[3];
         if (fr->lut.chroma) {
             float kc[3];
             um_lut_chroma(&fr->lut, b->value[j], kc);
-            for (int ch = 0; ch < 3; ch++) T[ch] *= expf(-sigma * kc[ch] * half_light);
-        } else {
-            float own = sl->light_is_nominal ? sqrtf(1.f - own_alpha) : expf(-sigma * half_light);
-            T[0] *= own; T[1] *= own; T[2] *= own;
+            for (int ch = 0; ch < 3; ch++) sig[ch] = sigma * kc[ch];
         }
+        if (bt->got[j] == 1) light_depth(sl, &own, uv->u0 + (float)k * uv->du, uv->v0 + (float)k * uv->dv, sig, tau);
+        else light_depth(sl, &own, r->ub + r->us * bt->m[j], r->vb + r->vs * bt->m[j], sig, tau);
+        float path = um_own_light_path(&own, b->p[0][j], b->p[1][j], b->p[2][j]);
+        path = path > 0.f ? path : 0.f;
+        for (int ch = 0; ch < 3; ch++) T[ch] = fr->lut.chroma ? expf(-(tau[ch] + sig[ch] * path)) : um_exp_neg(tau[ch] + sig[ch] * path);
         for (int ch = 0; ch < 3; ch++) b->T[ch][j] = T[ch];
     }
     if (fr->simd && !fr->cam.perspective) fr->simd->batch_shade(fr, &sl->view, b);
@@ -251,13 +267,19 @@ static int64_t eye_row_affine(slicer *sl, int y, int worker, slice_batch *bt)
     um_frame *fr = sl->fr;
     umbra_image *img = sl->img;
     const int32_t k = sl->k;
-    um_eye_row er = {.rgba = img->rgba + 4 * (size_t)y * img->width, .L = sl->L, .lw = sl->lw, .lh = sl->lh,
+    um_eye_row er = {.rgba = img->rgba + 4 * (size_t)y * img->width, .tau = sl->tau, .entry = sl->entry, .lw = sl->lw, .lh = sl->lh,
                         .front = sl->front, .view = &sl->view};
     er.r = um_slice_row_at(sl, &sl->eye_act, y, k, sl->eye_p, sl->eye_du, sl->eye_dv, sl->eye_dk, sl->eye_half, worker);
     er.u0 = (float)(sl->uv_p[0] + (double)y * sl->uv_dv[0] + (double)k * sl->uv_dk[0]);
     er.v0 = (float)(sl->uv_p[1] + (double)y * sl->uv_dv[1] + (double)k * sl->uv_dk[1]);
     er.dudx = (float)sl->uv_du[0];
     er.dvdx = (float)sl->uv_du[1];
+    er.duds = (float)sl->uv_ds[0];
+    er.dvds = (float)sl->uv_ds[1];
+    er.r.shift = sl->eye_shift + (size_t)y * img->width;
+    for (int a = 0; a < 3; a++) er.r.ds[a] = (float)sl->eye_ds[a];
+    er.own = sl->own;
+    er.own.top = (float)(sl->own_top0 + (double)k * sl->own_dtop);
     if (fr->simd) fr->simd->eye_row(fr, &er);
     else eye_row(sl, &er);
     sl->eye_act.row[y].nactive = er.r.n;
@@ -314,8 +336,9 @@ void um_slice_eye_rows(void *ctx, int64_t task, int worker)
     fr->count[worker].samples += nsamples;
 }
 
-/* Dim the light L of a texel by its sample at index point p, len long. */
-static void light_sample(const slicer *sl, float *L, const float p[3], float len)
+/* Add the optical depth of a texel's sample at index point p, len long,
+ * to its depth tau (channels). */
+static void light_sample(const slicer *sl, float *tau, const float p[3], float len)
 {
     const um_frame *fr = sl->fr;
     const um_sampler *smp = &fr->smp;
@@ -325,10 +348,9 @@ static void light_sample(const slicer *sl, float *L, const float p[3], float len
     if (!(c.sigma > 0.f)) return;
     if (fr->lut.chroma) {
         um_lut_chroma(&fr->lut, value, kc);
-        for (int ch = 0; ch < 3; ch++) L[ch] *= expf(-c.sigma * kc[ch] * len);
+        for (int ch = 0; ch < 3; ch++) tau[ch] += c.sigma * kc[ch] * len;
     } else {
-        L[0] *= sl->light_is_nominal && fabsf(len - fr->lut.d) < 1e-6f * fr->lut.d ? 1.f - c.alpha
-                                                                                  : expf(-c.sigma * len);
+        tau[0] += c.sigma * len;
     }
 }
 
@@ -345,13 +367,15 @@ static void light_row(const slicer *sl, um_light_row *lr)
         if (r->k > r->kl[q]) continue;
         /* Light that is (almost) gone stays gone: further slices could
          * only dim it more. Not with the blur, which brings light back. */
-        float *L = lr->L + (size_t)x * nc, p[3];
-        if (lr->fading && L[0] < UM_LIGHT_GONE &&
-            (nc == 1 || (L[1] < UM_LIGHT_GONE && L[2] < UM_LIGHT_GONE)))
+        float *tau = lr->tau + (size_t)x * nc, p[3];
+        if (lr->fading && tau[0] > UM_LIGHT_GONE_DEPTH &&
+            (nc == 1 || (tau[1] > UM_LIGHT_GONE_DEPTH && tau[2] > UM_LIGHT_GONE_DEPTH))) {
+            for (int c = 0; c < nc; c++) tau[c] = UM_LIGHT_DARK_DEPTH;
             continue;
+        }
         r->x[keep] = x;
         r->kl[keep++] = r->kl[q];
-        if (row_point(sl->fr->mc, r, x, p)) light_sample(sl, L, p, sl->light_seg);
+        if (row_point(sl->fr->mc, r, x, p)) light_sample(sl, tau, p, lr->seg);
     }
     r->n = keep;
 }
@@ -368,7 +392,8 @@ void um_slice_light_rows(void *ctx, int64_t task, int worker)
     if (j1 > sl->lh) j1 = sl->lh;
     for (int j = (int)task * ROWS_PER_TASK; j < j1; j++) {
         if (k < sl->light_act.first[j] || k > sl->light_act.last[j]) continue;
-        um_light_row lr = {.L = sl->L + (size_t)j * sl->lw * nc, .fading = sl->blur_var_per_slice == 0};
+        um_light_row lr = {.tau = sl->tau + (size_t)j * sl->lw * nc, .seg = sl->light_seg,
+                           .fading = sl->blur_var_per_slice == 0};
         lr.r = um_slice_row_at(sl, &sl->light_act, j, k, sl->light_p, sl->light_du, sl->light_dv, sl->light_dk,
                          sl->light_half, worker);
         if (sl->light_vector) fr->simd->light_row(fr, &lr);
@@ -382,7 +407,7 @@ void um_slice_light_rows(void *ctx, int64_t task, int worker)
             for (int a = 0; a < 3; a++) p[a] = p[a] < 0.f ? 0.f : p[a] > lr.r.hi[a] ? lr.r.hi[a] : p[a];
             if (um_macrocell_empty(fr->mc, p)) continue;
             nsamples++;
-            light_sample(sl, sl->L + t * nc, p, len);
+            light_sample(sl, sl->tau + t * nc, p, len);
         }
     }
     fr->count[worker].light_samples += nsamples;
@@ -399,13 +424,17 @@ static void blur_rows(void *ctx, int64_t task, int worker)
     slicer *sl = ctx;
     int nc = sl->channels, r = sl->kradius, j = sl->blur_j0 + (int)task;
     (void)worker;
+    /* The light, not its optical depth, spreads: the row's depths become
+     * light in place (this task's row alone; blur_cols writes depths back). */
+    float *row = sl->tau + (size_t)j * sl->lw * nc;
+    for (int i = 0; i < sl->lw * nc; i++) row[i] = expf(-row[i]);
     for (int i = 0; i < sl->lw; i++)
         for (int c = 0; c < nc; c++) {
             float acc = 0.f, wsum = 0.f;
             for (int q = -r; q <= r; q++) {
                 int ii = i + q;
                 if (ii < 0 || ii >= sl->lw) continue;
-                acc += sl->kernel[q + r] * sl->L[((size_t)j * sl->lw + ii) * nc + c];
+                acc += sl->kernel[q + r] * row[(size_t)ii * nc + c];
                 wsum += sl->kernel[q + r];
             }
             sl->tmp[((size_t)j * sl->lw + i) * nc + c] = acc / wsum;
@@ -426,7 +455,8 @@ static void blur_cols(void *ctx, int64_t i, int worker)
                 acc += sl->kernel[q + r] * sl->tmp[((size_t)jj * sl->lw + i) * nc + c];
                 wsum += sl->kernel[q + r];
             }
-            sl->L[((size_t)j * sl->lw + i) * nc + c] = acc / wsum;
+            const float L = acc / wsum;
+            sl->tau[((size_t)j * sl->lw + i) * nc + c] = L > 1e-30f ? -logf(L) : 69.f;
         }
 }
 

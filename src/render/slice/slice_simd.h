@@ -76,13 +76,15 @@ static inline int lanes_in_a_run(const um_slice_row *r, int32_t q, VI X)
  * into the box in p (lanes without one at voxel (1, 1, 1), inside the
  * volume and, where there is one, in the interior the vector sampler
  * reads); *whole gets the lanes whose segment is whole. */
-ALWAYS_INLINE int row_points(const um_frame *fr, const um_slice_row *r, int on, VI X, vec3 *p, int *whole)
+ALWAYS_INLINE int row_points(const um_frame *fr, const um_slice_row *r, int on, VI X, const VF *shift, vec3 *p,
+                             int *whole)
 {
     const VF fx = CVT(X);
     VF q[3];
     VM in = M_ALL();
     for (int a = 0; a < 3; a++) {
         q[a] = ADD(SPLAT(r->base[a]), MUL(fx, SPLAT(r->du[a])));
+        if (shift) q[a] = ADD(q[a], MUL(*shift, SPLAT(r->ds[a])));
         in = M_AND(in, M_AND(GE(SUB(q[a], SPLAT(r->half[a])), FZERO()),
                              LE(ADD(q[a], SPLAT(r->half[a])), SPLAT(r->hi[a]))));
     }
@@ -116,7 +118,7 @@ static inline void row_keep(um_slice_row *r, int stay, int whole, int work, VI X
 ALWAYS_INLINE void light_row_typed(umbra_type type, const um_frame *fr, um_light_row *lr)
 {
     um_slice_row *r = &lr->r;
-    const VF gone = SPLAT(UM_LIGHT_GONE), one = SPLAT(1.f);
+    const VF gone = SPLAT(UM_LIGHT_GONE_DEPTH), seg = SPLAT(lr->seg);
     int32_t keep = 0;
     for (int32_t q = 0; q < r->n; q += W) {
         VI X, KL;
@@ -126,11 +128,16 @@ ALWAYS_INLINE void light_row_typed(umbra_type type, const um_frame *fr, um_light
          * do not wait for the gather that tells. A run of neighbouring
          * texels (most chunks) is read and written whole. */
         const int run = lanes_in_a_run(r, q, X);
-        float *const Lrun = lr->L + r->x[q];      /* (row_keep below rewrites the list) */
-        const VF L = run ? LOADU(Lrun) : GATHER_F(lr->L, X, M_FROM_BITS(on));
-        const int alive = lr->fading ? on & ~M_BITS(LT(L, gone)) : on;
+        float *const Lrun = lr->tau + r->x[q];      /* (row_keep below rewrites the list) */
+        VF L = run ? LOADU(Lrun) : GATHER_F(lr->tau, X, M_FROM_BITS(on));
+        const int dark = lr->fading ? on & M_BITS(GT(L, gone)) : 0, alive = on & ~dark;
+        if (dark) {       /* (see UM_LIGHT_DARK_DEPTH) */
+            L = SELECT(M_FROM_BITS(dark), SPLAT(UM_LIGHT_DARK_DEPTH), L);
+            if (run) STOREU(Lrun, L);
+            else scatter_f(lr->tau, X, dark, L);
+        }
         vec3 p;
-        const int sampled = row_points(fr, r, on, X, &p, &whole);
+        const int sampled = row_points(fr, r, on, X, NULL, &p, &whole);
         if (!sampled) {
             row_keep(r, alive, whole, 0, X, KL, &keep);
             continue;
@@ -142,9 +149,10 @@ ALWAYS_INLINE void light_row_typed(umbra_type type, const um_frame *fr, um_light
         const int work = sampled & alive, visible = seen & work;
         row_keep(r, alive, whole, work, X, KL, &keep);
         if (!visible) continue;
-        const VF dimmed = MUL(L, SUB(one, c.alpha));
+        const lut_pos lp = lut_pos_of(&fr->lut, value);
+        const VF dimmed = ADD(L, MUL(classify_sigma(&fr->lut, &lp), seg));
         if (run) STOREU(Lrun, SELECT(M_FROM_BITS(visible), dimmed, L));
-        else scatter_f(lr->L, X, visible, dimmed);
+        else scatter_f(lr->tau, X, visible, dimmed);
     }
     r->n = keep;
 }
@@ -154,21 +162,58 @@ static void light_row(const um_frame *fr, um_light_row *lr)
     BY_TYPE(fr->vol->type, DO_IT, light_row_typed, fr, lr)
 }
 
-/* The light buffer read bilinearly at texel coordinates (u, v), as
- * render_slice.c's light_at (one channel). */
-static VF light_at_v(const um_eye_row *er, VF u, VF v, VM m)
+/* slice.h's um_own_light_path and um_exp_neg, W lanes at a time. */
+static inline VF own_light_path_v(const um_own_light *o, vec3 p)
 {
-    const VF one = SPLAT(1.f);
+    VF t = SUB(SPLAT(o->top), ADD(ADD(MUL(SPLAT(o->tops[0]), p.x), MUL(SPLAT(o->tops[1]), p.y)),
+                                  MUL(SPLAT(o->tops[2]), p.z)));
+    const VF e0 = MUL(SUB(SPLAT(o->exit[0]), p.x), SPLAT(o->inv[0]));
+    const VF e1 = MUL(SUB(SPLAT(o->exit[1]), p.y), SPLAT(o->inv[1]));
+    const VF e2 = MUL(SUB(SPLAT(o->exit[2]), p.z), SPLAT(o->inv[2]));
+    t = SELECT(LT(e0, t), e0, t);
+    t = SELECT(LT(e1, t), e1, t);
+    return SELECT(LT(e2, t), e2, t);
+}
+
+static inline VF exp_neg_v(VF x)
+{
+    VF t = MUL(x, SPLAT(1.44269504f));
+    t = SELECT(GT(t, FZERO()), t, FZERO());
+    t = SELECT(LT(t, SPLAT(126.f)), t, SPLAT(126.f));
+    const VF n = FLOOR(ADD(t, SPLAT(0.5f))), h = MUL(SUB(t, n), SPLAT(-0.693147181f));
+    VF e = SPLAT(1.f / 720.f);
+    e = ADD(MUL(e, h), SPLAT(1.f / 120.f));
+    e = ADD(MUL(e, h), SPLAT(1.f / 24.f));
+    e = ADD(MUL(e, h), SPLAT(1.f / 6.f));
+    e = ADD(MUL(e, h), SPLAT(0.5f));
+    e = ADD(MUL(e, h), SPLAT(1.f));
+    e = ADD(MUL(e, h), SPLAT(1.f));
+    return MUL(e, AS_F(ISLL(CVTT(SUB(SPLAT(127.f), n)), 23)));
+}
+
+/* The light's optical depth at texel coordinates (u, v) above the slice's
+ * top, as render_slice.c's light_depth (one channel; sig: the samples'
+ * extinction). */
+static VF light_depth_v(const um_eye_row *er, VF u, VF v, VF sig, VM m)
+{
+    const VF one = SPLAT(1.f), top = SPLAT(er->own.top);
     u = clamp_to(u, (float)(er->lw - 1));
     v = clamp_to(v, (float)(er->lh - 1));
     VI i = IMIN(CVTT(u), ISPLAT(er->lw - 2)), j = IMIN(CVTT(v), ISPLAT(er->lh - 2));
     VF fu = SUB(u, CVT(i)), fv = SUB(v, CVT(j)), gu = SUB(one, fu);
-    const VI t = IADD(IMUL(j, ISPLAT(er->lw)), i);
-    VF l00, l10, l01, l11;
-    gather_pairs(er->L, t, m, &l00, &l10);
-    gather_pairs(er->L, IADD(t, ISPLAT(er->lw)), m, &l01, &l11);
-    VF a = ADD(MUL(gu, l00), MUL(fu, l10)), b = ADD(MUL(gu, l01), MUL(fu, l11));
-    return ADD(MUL(SUB(one, fv), a), MUL(fv, b));
+    const VI t = IADD(IMUL(j, ISPLAT(er->lw)), i), t1 = IADD(t, ISPLAT(er->lw));
+    VF l[4], g[4];
+    gather_pairs(er->tau, t, m, &l[0], &l[1]);
+    gather_pairs(er->tau, t1, m, &l[2], &l[3]);
+    gather_pairs(er->entry, t, m, &g[0], &g[1]);
+    gather_pairs(er->entry, t1, m, &g[2], &g[3]);
+    for (int q = 0; q < 4; q++) {
+        g[q] = SUB(g[q], top);
+        l[q] = SELECT(GT(g[q], FZERO()), l[q], MUL(sig, g[q]));
+    }
+    VF a = ADD(MUL(gu, l[0]), MUL(fu, l[1])), b = ADD(MUL(gu, l[2]), MUL(fu, l[3]));
+    const VF d = ADD(MUL(SUB(one, fv), a), MUL(fv, b));
+    return SELECT(GT(d, FZERO()), d, FZERO());
 }
 
 /* The colour (r g b a) of a chunk's pixels in the lanes of m (the others
@@ -232,8 +277,10 @@ ALWAYS_INLINE void eye_row_typed(umbra_type type, const um_frame *fr, um_eye_row
          * sample in vain, and leaves the list. */
         const VF A = er->front ? pixels_alpha(er->rgba, X4, M_FROM_BITS(on), run_px, run) : FZERO();
         const int alive = er->front ? on & ~M_BITS(GE(A, SPLAT(fr->ert))) : on;
+        /* Each ray's samples lie its shift off the slice's planes. */
+        const VF SH = lanes_in_a_run(r, q, X) ? LOADU(r->shift + r->x[q]) : GATHER_F(r->shift, X, M_FROM_BITS(on));
         vec3 p;
-        const int sampled = row_points(fr, r, on, X, &p, &whole);
+        const int sampled = row_points(fr, r, on, X, &SH, &p, &whole);
         if (!sampled) {
             row_keep(r, alive, whole, 0, X, KL, &keep);
             continue;
@@ -247,11 +294,14 @@ ALWAYS_INLINE void eye_row_typed(umbra_type type, const um_frame *fr, um_eye_row
         row_keep(r, alive, whole, work, X, KL, &keep);
         if (!visible) continue;
         const VM vm = M_FROM_BITS(visible);
-        /* The light that passed the slices before, dimmed by half this
-         * sample's own segment. */
+        /* The light that passed the slices before, dimmed by this
+         * sample's own extinction on the way from its slice's top. */
         const VF fx = CVT(X);
-        VF Tm = light_at_v(er, ADD(SPLAT(er->u0), MUL(fx, SPLAT(er->dudx))), ADD(SPLAT(er->v0), MUL(fx, SPLAT(er->dvdx))), vm);
-        Tm = MUL(Tm, SQRT(SUB(one, c.alpha)));
+        const VF u = ADD(ADD(SPLAT(er->u0), MUL(fx, SPLAT(er->dudx))), MUL(SH, SPLAT(er->duds)));
+        const VF v = ADD(ADD(SPLAT(er->v0), MUL(fx, SPLAT(er->dvdx))), MUL(SH, SPLAT(er->dvds)));
+        const lut_pos lp = lut_pos_of(&fr->lut, value);
+        const VF sigma = classify_sigma(&fr->lut, &lp);
+        const VF Tm = exp_neg_v(ADD(light_depth_v(er, u, v, sigma, vm), MUL(sigma, own_light_path_v(&er->own, p))));
         VF T[3] = {Tm, Tm, Tm}, rgb[3];
         shade_v(&fr->sh, er->view, &c, &grad, T, rgb);
         VF before[4], out[4];

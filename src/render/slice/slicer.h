@@ -28,7 +28,7 @@ enum { ROWS_PER_TASK = 4, SLICE_RUNS = 6 };
 
 /* The slicer's work arrays, in the renderer's scratch slots (kept between
  * frames). Event lists take six slots each, from EYE_ACT and LIGHT_ACT. */
-enum { S_EYE, S_EYE_HOT, S_EYE_UV, S_EYE_REC, S_LIGHT, S_LIGHT_REC, S_L, S_TMP, S_CLIPPED, S_STAGE, S_EYE_ACT,
+enum { S_EYE, S_EYE_HOT, S_EYE_UV, S_EYE_REC, S_LIGHT, S_LIGHT_REC, S_L, S_TMP, S_CLIPPED, S_STAGE, S_EYE_SHIFT, S_ENTRY, S_EYE_ACT,
        S_LIGHT_ACT = S_EYE_ACT + 6, S_END = S_LIGHT_ACT + 6 };
 _Static_assert((int)S_END <= (int)UM_SCRATCH_SLOTS, "the renderer has too few scratch slots");
 
@@ -101,6 +101,14 @@ typedef struct {
     slice_hot *eye_hot;
     slice_uv *eye_uv;
     int32_t *eye_rec;
+    /* Eye ray (x, y) takes the ray caster's samples, at its entry into the
+     * box + (j + 1/2) seg: its sample on slice k lies eye_shift[pixel]
+     * (ray parameter, |shift| <= seg/2) off the slice's plane, whose
+     * layer [t_k - seg/2, t_k + seg/2) holds it. Then a flat face is cut
+     * into the same segments on every ray, not at the slices' phase. */
+    float *eye_shift;
+    um_own_light own;               /* the own light's geometry (own.top: slice 0's) */
+    double own_top0, own_dtop;      /* own.top of slice k: own_top0 + k own_dtop */
     atomic_llong eye_used, light_used;  /* records placed so far */
     slice_event *stage;             /* per worker stage_cap: a row's events before they are placed */
     size_t stage_cap;
@@ -110,7 +118,9 @@ typedef struct {
     double lu[3], lv[3], lbase[3];  /* texel (i,j) centre: lbase + ts (i lu + j lv) */
     double ts;                      /* texel size (world) */
     float sl;                       /* s.l */
-    float *L, *tmp;                 /* light per texel (channels each), blur scratch */
+    float *tau, *tmp;               /* light per texel as optical depth (channels each), blur scratch */
+    float *entry;                   /* per texel: where its light ray enters the box, as own.top
+                                     * measures it (-1e30: never) */
     slice_ray *light;               /* records: light_rec[texel] (-1: none) */
     int32_t *light_rec;
     /* Light ray (i, j)'s sample on slice k, where its segment is whole:
@@ -122,8 +132,8 @@ typedef struct {
      * segment is whole, is eye_p + x eye_du + y eye_dv + k eye_dk, and
      * its light-buffer texel coordinates likewise (u, v in uv[2]). */
     int eye_affine;                 /* eye_row takes the image rows */
-    double eye_p[3], eye_du[3], eye_dv[3], eye_dk[3];
-    double uv_p[2], uv_du[2], uv_dv[2], uv_dk[2];
+    double eye_p[3], eye_du[3], eye_dv[3], eye_dk[3], eye_ds[3];   /* (ds: per unit of shift) */
+    double uv_p[2], uv_du[2], uv_dv[2], uv_dk[2], uv_ds[2];
     float eye_half[3];
     um_range_map *light_ranges, *eye_ranges;  /* while the rays are set up (parallel rays, vector DDA) */
     int32_t *clipped;               /* per worker, nclipped_max: light_row's and eye_row's clipped ones */
