@@ -15,6 +15,7 @@
 #include "render/slice/slice.h"
 #include "render/kernels.h"
 #include "render/lightvol/light_volume.h"
+#include "render/marker.h"
 #include "umbra.h"
 
 #include <stdio.h>
@@ -296,6 +297,10 @@ int umbra_render(umbra_renderer *r, const umbra_volume *vol, const umbra_tf *tf,
     if (opt->shadows == UMBRA_SHADOWS_HALFANGLE) rc = um_render_slices(&fr, img, &st);
     else rc = um_render_rays(&fr, img);
     if (rc) goto done;
+    /* The camera's basis in world coordinates, from the frame's camera
+     * (the volume's frame is the world until frame.h holds the world
+     * frame and the volume's space; anatomical letters wait for that). */
+    if (opt->orientation_marker) um_draw_orientation_marker(img, fr.cam.right, fr.cam.up, fr.cam.forward, 0);
 
     st.ms_render = um_now_ms() - t_light;
     st.threads = nw;
