@@ -3,12 +3,30 @@
  * slice which rays are active. */
 #include "render/slice/slicer.h"
 
+/* Whether ray r's sample at t (just inside the box) has extinction: the
+ * ray then meets a face of the box that shows. */
+static int entry_visible(const slicer *sl, const slice_ray *r, float t)
+{
+    const um_sampler *smp = &sl->fr->smp;
+    float q[3];
+    for (int a = 0; a < 3; a++) {
+        q[a] = r->base[a] + r->step[a] * t;
+        q[a] = q[a] > 0.f ? (q[a] < smp->hi[a] ? q[a] : smp->hi[a]) : 0.f;
+    }
+    return um_lut_sigma(&sl->fr->lut, smp->sample(smp, q[0], q[1], q[2])) > 0.f;
+}
+
 /* Fill r for a ray org + t dir crossing slices c_k = c_top - k d, and
  * its runs of slices (runs->n 0: it visits none); its runs of non-empty
- * cells from pre, or (NULL) found here. With shift (eye rays), the
- * samples move off the planes to where the ray caster takes them, t0 +
- * (j + 1/2) seg, each in the layer of the slice that takes it: tk0 moves
- * by *shift, |*shift| <= seg/2 (so every slice still takes one sample). */
+ * cells from pre, or (NULL) found here. With shift (eye rays), a ray
+ * whose first sample in the box is visible (it meets a face of the box
+ * that shows) takes its samples where the ray caster does, t0 + (j + 1/2)
+ * seg, each in the layer of the slice that takes it: tk0 moves by *shift,
+ * |*shift| <= seg/2 (so every slice still takes one sample). Other rays
+ * keep their samples on the planes, where the light buffer's are: a
+ * surface inside the volume is then cut at the same phase by the eye's
+ * samples and the light's, whose errors partly cancel (with the eye's
+ * samples moved off the planes, a CT's skin showed the slices' bands). */
 static void ray_setup(const slicer *sl, const double org[3], const double dir[3], double t0, double t1,
                       int hit, int32_t nslices, slice_ray *r, slice_hot *h, const raw_runs *pre, slice_runs *runs,
                       float *shift)
@@ -38,7 +56,7 @@ static void ray_setup(const slicer *sl, const double org[3], const double dir[3]
     }
     if (n == 0) return;
     double tk0 = (sl->c_top - so) / sd, dtk = -sl->d / sd, seg = fabs(dtk);
-    if (shift) {
+    if (shift && entry_visible(sl, r, (float)(t0 + 0.5 * seg))) {
         const double x = t0 + 0.5 * seg - tk0, dl = x - seg * floor(x / seg + 0.5);
         *shift = (float)dl;
         tk0 += dl;
