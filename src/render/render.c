@@ -15,6 +15,7 @@
 #include "render/slice/slice.h"
 #include "render/kernels.h"
 #include "render/lightvol/light_volume.h"
+#include "render/marker.h"
 #include "umbra.h"
 
 #include <stdio.h>
@@ -315,6 +316,10 @@ int umbra_render(umbra_renderer *r, const umbra_volume *vol, const umbra_tf *tf,
     else if (opt->shadows == UMBRA_SHADOWS_HALFANGLE) rc = um_render_slices(&fr, img, &st);
     else rc = um_render_rays(&fr, img);
     if (rc) goto done;
+    /* The world's axes as the camera sees them; patient letters for LPS. */
+    if (opt->orientation_marker)
+        um_draw_orientation_marker(img, fr.cam.world_right, fr.cam.world_up, fr.cam.world_forward,
+                                   fr.space == UMBRA_SPACE_LPS);
 
     st.ms_render = um_now_ms() - t_light;
     st.threads = nw;
