@@ -860,12 +860,114 @@ static void roofline(const umbra_volume *vol, int runs, int nr, roofline_result 
 
 typedef struct { int threads; double msps; } b1_result;
 
+/* ------------------------------------------- LV: the light volume's error */
+
+/* Relative RMSE of a against the reference b over the RGB channels. */
+static double rel_rmse(const umbra_image *a, const umbra_image *b)
+{
+    double num = 0, den = 0;
+    size_t n = (size_t)a->width * a->height;
+    for (size_t i = 0; i < n; i++)
+        for (int c = 0; c < 3; c++) {
+            double d = (double)a->rgba[4 * i + c] - b->rgba[4 * i + c];
+            num += d * d;
+            den += (double)b->rgba[4 * i + c] * b->rgba[4 * i + c];
+        }
+    return den > 0 ? sqrt(num / den) : sqrt(num);
+}
+
+/* Whether a scene was named in --scenes (LV is not part of "all": its
+ * ray-marched references take tens of seconds). */
+static int scene_named(const bench_options *o, const char *name)
+{
+    if (!strcmp(o->scenes, "all")) return 0;
+    return scene_wanted(o, name);
+}
+
+enum { LV_METHODS = 6 };
+
+/* One LV scene: the error of every shadow method and grid scale against
+ * raymarch at the same options, and the time of a frame whose light grid
+ * is rebuilt (the default light, which turns with the camera: every frame
+ * turns the camera by 0.25 degrees, back and forth, for every method
+ * alike), from interleaved rounds at the largest thread count. */
+static void lv_scene(const bench_options *bo, const char *scene, const umbra_volume *vol, const umbra_tf *tf,
+                     double el, const char *what)
+{
+    static const struct { umbra_shadows sh; double scale; const char *name; } m[LV_METHODS] = {
+        {UMBRA_SHADOWS_NONE, 1, "none"},
+        {UMBRA_SHADOWS_HALFANGLE, 1, "halfangle"},
+        {UMBRA_SHADOWS_LIGHTVOLUME, 1, "lightvolume 1"},
+        {UMBRA_SHADOWS_LIGHTVOLUME, 0.5, "lightvolume 0.5"},
+        {UMBRA_SHADOWS_LIGHTVOLUME, 0.25, "lightvolume 0.25"},
+        {UMBRA_SHADOWS_RAYMARCH, 1, "raymarch"},
+    };
+    umbra_render_options opt[LV_METHODS];
+    umbra_renderer *r[LV_METHODS] = {0};
+    umbra_image *img[LV_METHODS] = {0};
+    double err[LV_METHODS], first[LV_METHODS], ms_light[LV_METHODS], t[LV_METHODS][MAX_RUNS], ratio[LV_METHODS][MAX_RUNS];
+    size_t light_bytes[LV_METHODS];
+    umbra_stats st;
+    int ok = 1;
+    for (int i = 0; i < LV_METHODS && ok; i++) {
+        base_options(&opt[i], bo, m[i].sh, bo->max_threads);
+        opt[i].elevation = el;
+        opt[i].light_grid_scale = m[i].scale;
+        r[i] = umbra_renderer_new();
+        img[i] = umbra_image_new(opt[i].width, opt[i].height);
+        timed_begin();
+        ok = r[i] && img[i] && umbra_render(r[i], vol, tf, &opt[i], img[i], &st) == 0;
+        first[i] = timed_end();
+        ms_light[i] = st.ms_light;
+        light_bytes[i] = st.light_bytes;
+        if (ok) save_png(img[i], scene, m[i].name, opt[i].threads);
+    }
+    if (!ok) { fprintf(stderr, "bench: %s: %s\n", scene, umbra_error()); failures++; goto done; }
+    for (int i = 0; i < LV_METHODS; i++) err[i] = rel_rmse(img[i], img[LV_METHODS - 1]);
+    /* Rounds: every method but raymarch once, the order turning by one. */
+    const int rounds = 2 * bo->runs + 1;
+    for (int k = 0; k < rounds && ok; k++) {
+        for (int j = 0; j < LV_METHODS - 1 && ok; j++) {
+            int i = (j + k) % (LV_METHODS - 1);
+            opt[i].azimuth = k % 2 ? 0.0 : 0.25;     /* the first frames were at 0 */
+            timed_begin();
+            ok = umbra_render(r[i], vol, tf, &opt[i], img[i], &st) == 0;
+            t[i][k] = timed_end();
+            if (ok && m[i].sh == UMBRA_SHADOWS_LIGHTVOLUME && st.light_cached) {
+                fprintf(stderr, "bench: %s: the light grid was not rebuilt\n", scene);
+            }
+        }
+    }
+    if (!ok) { fprintf(stderr, "bench: %s: %s\n", scene, umbra_error()); failures++; goto done; }
+    for (int i = 0; i < LV_METHODS - 1; i++)
+        for (int k = 0; k < rounds; k++) ratio[i][k] = t[i][k] / t[0][k];
+    printf("\n# %s: %s; %d threads, %dx%d, step 0.5, phong, the default light; relative RMSE against raymarch\n"
+           "# (same options), frame ms (light grid rebuilt every frame) median of %d interleaved rounds\n",
+           scene, what, bo->max_threads, bo->width, bo->height, rounds);
+    printf("#   %-18s %9s %10s %10s %9s %10s\n", "method", "rmse%", "median_ms", "x none", "grid_ms", "grid_MiB");
+    for (int i = 0; i < LV_METHODS; i++) {
+        if (i == LV_METHODS - 1) {
+            printf("#   %-18s %9s %10.1f %10s\n", m[i].name, "ref", first[i], "(1 frame)");
+            continue;
+        }
+        printf("#   %-18s %9.2f %10.1f %10.2f", m[i].name, 100 * err[i], median_of(t[i], rounds),
+               median_of(ratio[i], rounds));
+        if (m[i].sh == UMBRA_SHADOWS_LIGHTVOLUME)
+            printf(" %9.1f %10.1f", ms_light[i], (double)light_bytes[i] / (1024.0 * 1024.0));
+        printf("\n");
+    }
+    fflush(stdout);
+done:
+    for (int i = 0; i < LV_METHODS; i++) { umbra_renderer_free(r[i]); umbra_image_free(img[i]); }
+}
+
 static void usage(FILE *f)
 {
     fprintf(f,
         "usage: umbra_bench [--scenes LIST] [--runs N] [--size WxH] [--threads LIST] [--quick] [--data DIR] [--png DIR]\n"
         "                   [--dump DIR]\n"
-        "  --scenes LIST   comma-separated: roof,B1,B2,B3,B3r,B4,B5,B6,B7,pairs,cli (default all)\n"
+        "  --scenes LIST   comma-separated: roof,B1,B2,B3,B3r,B4,B5,B6,B7,pairs,cli (default all),\n"
+        "                  and LV (named only: the light volume's error and time per grid scale)\n"
         "  --runs N        timed renders per row after one warm-up (default 5; 3 with --quick)\n"
         "  --size WxH      image size (default 512x512; 256x256 with --quick)\n"
         "  --threads LIST  thread counts for the scaling rows (default 1 and all cores)\n"
@@ -1192,6 +1294,31 @@ int main(int argc, char **argv)
             umbra_tf_free(tfb);
             umbra_volume_free(vb);
         }
+    }
+
+    if (scene_named(&bo, "LV")) {
+        peak_reset();
+        umbra_volume *vl = make_volume(SCENE_BLOBS, bo.n, UMBRA_UINT8);
+        char what[160];
+        snprintf(what, sizeof what, "B1's blobs over the floor, %d^3 uint8", bo.n);
+        if (vl) lv_scene(&bo, "LV-B1", vl, tf8, BENCH_ELEVATION, what);
+        umbra_volume_free(vl);
+        static const char *const ct_tf[] = {"ct-skin", "ct-bone"};
+        char path[1024];
+        snprintf(path, sizeof path, "%s/totalseg_aorta_ct/ct_cropped.nii.gz", bo.data_dir);
+        umbra_load_options lo;
+        umbra_load_options_default(&lo);
+        lo.quiet = 1;
+        umbra_volume *vc = umbra_volume_load(path, &lo);
+        if (!vc) printf("LV-CT skipped: %s\n", umbra_error());
+        for (int i = 0; vc && i < 2; i++) {
+            umbra_tf *tfc = umbra_tf_preset(ct_tf[i], vc);
+            snprintf(what, sizeof what, "totalseg_aorta_ct %lldx%lldx%lld int16, --tf %s", (long long)vc->dims[0],
+                     (long long)vc->dims[1], (long long)vc->dims[2], ct_tf[i]);
+            if (tfc) lv_scene(&bo, i ? "LV-CTb" : "LV-CTs", vc, tfc, BENCH_ELEVATION, what);
+            umbra_tf_free(tfc);
+        }
+        umbra_volume_free(vc);
     }
 
     if (scene_wanted(&bo, "B6")) {

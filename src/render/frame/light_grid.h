@@ -16,6 +16,13 @@ typedef struct um_light_grid {
      * rows of nodes lie side by side (see light_volume.c). */
     int64_t stride[3];
     uint64_t key;            /* what it was computed from (see light_volume.c) */
+    /* The lookup (um_light_volume_at): the grid is read `reach` world
+     * units nearer the light, and the light is attenuated over the segment
+     * between, marched with `nreach` samples. */
+    float reach;
+    int nreach;
+    float walk[3];           /* volume index units per world unit along l */
+    float exit_scale[3];     /* spacing / l per axis (0 where l is 0): world units to the box per index unit */
 } um_light_grid;
 
 void um_light_grid_free(um_light_grid *g);

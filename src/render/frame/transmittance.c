@@ -43,6 +43,56 @@ void um_shadow_ray(const um_frame *fr, const float p[3], float T[3], int64_t *ns
     for (int ch = 0; ch < 3; ch++) T[ch] = expf(-tau[ch]);
 }
 
+/* A node holds the light at its own point; between a lit node in front of
+ * an opaque surface and a dark one behind it the trilinear light is a
+ * blend of both, wherever in the cell the surface lies. So the grid is
+ * read `reach` (one node spacing along the sweep axis) nearer the light,
+ * where the nodes around the point lie in front of the surface, and the
+ * light is attenuated over the segment between by marching it through the
+ * volume itself (midpoints of nreach pieces): the surface's sub-voxel place
+ * comes from the trilinear field, not from the grid. Where the segment
+ * leaves the box it is cut there, and the light beyond is 1. */
+void um_light_volume_at(const um_frame *fr, const float p[3], float T[3])
+{
+    const um_sampler *s = &fr->smp;
+    const um_light_grid *g = fr->grid;
+    float tmax = INFINITY;
+    for (int a = 0; a < 3; a++) {
+        const float e = g->walk[a] > 0.f ? (s->hi[a] - p[a]) * g->exit_scale[a] : p[a] * g->exit_scale[a];
+        if (g->walk[a] != 0.f && e < tmax) tmax = e;
+    }
+    const int cut = !(tmax > g->reach);
+    const float len = cut ? tmax : g->reach, sub = len / (float)g->nreach;
+    float tau[3] = {0.f, 0.f, 0.f};
+    for (int k = 0; k < g->nreach; k++) {
+        const float t = ((float)k + 0.5f) * sub;
+        float q[3];
+        for (int a = 0; a < 3; a++) {
+            float x = p[a] + g->walk[a] * t;
+            q[a] = x < 0.f ? 0.f : x > s->hi[a] ? s->hi[a] : x;
+        }
+        const float v = s->sample(s, q[0], q[1], q[2]), sigma = um_lut_sigma(&fr->lut, v);
+        if (g->channels == 1) {
+            tau[0] += sigma * sub;
+        } else {
+            float kc[3];
+            um_lut_chroma(&fr->lut, v, kc);
+            for (int c = 0; c < 3; c++) tau[c] += sigma * kc[c] * sub;
+        }
+    }
+    float L[3] = {1.f, 1.f, 1.f};
+    if (!cut) {
+        float q[3];
+        for (int a = 0; a < 3; a++) {
+            float x = p[a] + g->walk[a] * len;
+            q[a] = x < 0.f ? 0.f : x > s->hi[a] ? s->hi[a] : x;
+        }
+        um_light_grid_lookup(g, q, L);
+    }
+    for (int c = 0; c < g->channels; c++) T[c] = L[c] * expf(-tau[c]);
+    if (g->channels == 1) T[1] = T[2] = T[0];
+}
+
 void um_light_grid_free(um_light_grid *g)
 {
     if (!g) return;

@@ -11,4 +11,9 @@
  * boundary, by marching a shadow ray (transmittance.c); light per channel. */
 void um_shadow_ray(const um_frame *fr, const float p[3], float T[3], int64_t *nsamples);
 
+/* The light volume's light at index point p (inside the volume): the grid
+ * read one node spacing nearer the light, attenuated over that segment by
+ * marching it (transmittance.c); light per channel. */
+void um_light_volume_at(const um_frame *fr, const float p[3], float T[3]);
+
 #endif

@@ -217,6 +217,16 @@ um_light_grid *um_light_grid_build(const um_frame *fr, int64_t *nsamples)
     const int *order = sw.m == 0 ? y_fastest : x_fastest;
     int64_t s = g->channels;
     for (int i = 0; i < 3; s *= g->n[order[i]], i++) g->stride[order[i]] = s;
+    /* The lookup's reach: one node spacing along the sweep axis, in world
+     * units along l, marched at the view step. */
+    g->reach = 1.f / fabsf(sw.lg[sw.m]);
+    g->nreach = (int)ceil(g->reach / fr->dt - 1e-6);
+    if (g->nreach < 1) g->nreach = 1;
+    for (int a = 0; a < 3; a++) {
+        g->walk[a] = (float)(fr->l[a] / vol->spacing[a]);
+        g->exit_scale[a] = g->walk[a] != 0.f ? 1.f / g->walk[a] : 0.f;
+        if (g->exit_scale[a] < 0.f) g->exit_scale[a] = -g->exit_scale[a];
+    }
     int64_t nm = g->n[sw.m];
     int towards = sw.lg[sw.m] > 0 ? 1 : -1;        /* the light is towards +m */
     int64_t hop = (int64_t)llround(1.0 / fr->opt->step);

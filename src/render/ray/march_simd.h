@@ -26,9 +26,6 @@ ALWAYS_INLINE int64_t march_typed(umbra_type type, const um_frame *fr, um_ray *r
 {
     const um_shader *sh = &fr->sh;
     const umbra_shadows method = fr->opt->shadows;
-    const int on_voxels = method == UMBRA_SHADOWS_LIGHTVOLUME && um_light_grid_fits_int32(fr->grid) &&
-                          grid_on_voxels(fr->grid, &fr->smp),
-              as_volume = on_voxels && grid_as_volume(fr->grid);
     const VF one = SPLAT(1.f);
     vec3 p;
     int empty = k < kend ? round_points(fr, ray, k, kend, &p) : 0;
@@ -79,21 +76,7 @@ ALWAYS_INLINE int64_t march_typed(umbra_type type, const um_frame *fr, um_ray *r
         }
 
         VF T[3] = {one, one, one};
-        if (on_voxels && !(visible & ~M_BITS(cell.in))) {      /* on_voxels: a light volume */
-            const VF f[3] = {cell.fx, cell.fy, cell.fz};
-            if (as_volume) light_trilinear(fr->grid, cell.c, f, M_FROM_BITS(visible), T);
-            else light_trilinear(fr->grid, grid_node(fr->grid, p), f, M_FROM_BITS(visible), T);
-        } else if (method == UMBRA_SHADOWS_LIGHTVOLUME && um_light_grid_fits_int32(fr->grid)) {
-            light_lookup_v(fr->grid, p, M_FROM_BITS(visible), T);
-        } else if (method == UMBRA_SHADOWS_LIGHTVOLUME) {
-            float t[3][W];
-            for (int j = 0; j < W; j++) {
-                float q[3] = {px[j], py[j], pz[j]}, tj[3] = {1.f, 1.f, 1.f};
-                if (visible >> j & 1) um_light_grid_lookup(fr->grid, q, tj);
-                t[0][j] = tj[0]; t[1][j] = tj[1]; t[2][j] = tj[2];
-            }
-            for (int ch = 0; ch < 3; ch++) T[ch] = LOADU(t[ch]);
-        }
+        if (method == UMBRA_SHADOWS_LIGHTVOLUME) grid_light_v(type, fr, p, M_FROM_BITS(visible), T);
         VF out[3];
         shade_v(sh, &ray->vw, &c, &grad, T, out);
         float rgb[3][W];

@@ -65,7 +65,7 @@ static int add_sample(um_frame *fr, um_ray *r, const float p[3], float len, int 
     float grad[3] = {0, 0, 0}, T[3] = {1, 1, 1}, rgb[3];
     if (fr->sh.needs_gradient) um_sampler_gradient(s, p[0], p[1], p[2], grad);
     if (fr->opt->shadows == UMBRA_SHADOWS_RAYMARCH) um_shadow_ray(fr, p, T, &r->nlight);
-    else if (fr->opt->shadows == UMBRA_SHADOWS_LIGHTVOLUME) { um_light_grid_lookup(fr->grid, p, T); r->nlight++; }
+    else if (fr->opt->shadows == UMBRA_SHADOWS_LIGHTVOLUME) { um_light_volume_at(fr, p, T); r->nlight++; }
     um_shade(&fr->sh, &r->vw, c.rgb, grad, T, rgb);
 
     float w = r->tr * alpha;

@@ -5,6 +5,8 @@
 
 #include "render/simd/sample.h"
 #include "render/frame/light_grid.h"
+#include "render/frame/transmittance.h"
+#include "render/simd/classify.h"
 
 /* ---- the light grid ---- */
 
@@ -60,6 +62,70 @@ ALWAYS_INLINE void light_lookup_v(const um_light_grid *g, vec3 p, VM m, VF T[3])
     const VI b = IADD(IMUL(i[0], ISPLAT((int32_t)g->stride[0])),
                       IADD(IMUL(i[1], ISPLAT((int32_t)g->stride[1])), IMUL(i[2], ISPLAT((int32_t)g->stride[2]))));
     light_trilinear(g, b, f, m, T);
+}
+
+/* um_light_volume_at (transmittance.c) at the lanes in `m`, the same
+ * arithmetic: the grid read `reach` nearer the light, times the
+ * attenuation of the segment between, marched. Chromatic grids, and
+ * grids too large for int32 gathers, go lane by lane to the scalar
+ * function. Lanes outside m get 1. */
+ALWAYS_INLINE void grid_light_v(umbra_type type, const um_frame *fr, vec3 p, VM m, VF T[3])
+{
+    const um_light_grid *g = fr->grid;
+    if (g->channels != 1 || !um_light_grid_fits_int32(g)) {
+        float px[W], py[W], pz[W], t[3][W];
+        STOREU(px, p.x); STOREU(py, p.y); STOREU(pz, p.z);
+        const int mb = M_BITS(m);
+        for (int j = 0; j < W; j++) {
+            float q[3] = {px[j], py[j], pz[j]}, tj[3] = {1.f, 1.f, 1.f};
+            if (mb >> j & 1) um_light_volume_at(fr, q, tj);
+            t[0][j] = tj[0]; t[1][j] = tj[1]; t[2][j] = tj[2];
+        }
+        for (int c = 0; c < 3; c++) T[c] = LOADU(t[c]);
+        return;
+    }
+    const um_sampler *s = &fr->smp;
+    const VF P[3] = {p.x, p.y, p.z};
+    VF tmax = SPLAT(INFINITY);
+    for (int a = 0; a < 3; a++) {
+        if (g->walk[a] == 0.f) continue;
+        const VF e = g->walk[a] > 0.f ? MUL(SUB(SPLAT(s->hi[a]), P[a]), SPLAT(g->exit_scale[a]))
+                                      : MUL(P[a], SPLAT(g->exit_scale[a]));
+        tmax = SELECT(LT(e, tmax), e, tmax);
+    }
+    const VM reach = GT(tmax, SPLAT(g->reach));         /* not cut at the box */
+    const VF len = SELECT(reach, SPLAT(g->reach), tmax), sub = DIV(len, SPLAT((float)g->nreach));
+    VF tau = FZERO();
+    for (int k = 0; k < g->nreach; k++) {
+        const VF t = MUL(SPLAT((float)k + 0.5f), sub);
+        vec3 q = {clamp_to(ADD(P[0], MUL(SPLAT(g->walk[0]), t)), s->hi[0]),
+                  clamp_to(ADD(P[1], MUL(SPLAT(g->walk[1]), t)), s->hi[1]),
+                  clamp_to(ADD(P[2], MUL(SPLAT(g->walk[2]), t)), s->hi[2])};
+        const VM in = M_AND(value_readable(s, q), m);
+        const int border = M_BITS(m) & ~M_BITS(in);
+        cellv cq;
+        VF value = value_typed(type, s, q, in, 0, &cq, 0);
+        if (border) {
+            float v[W], qx[W], qy[W], qz[W];
+            STOREU(v, value);
+            STOREU(qx, q.x); STOREU(qy, q.y); STOREU(qz, q.z);
+            for (int j = 0; j < W; j++)
+                if (border >> j & 1) v[j] = s->sample(s, qx[j], qy[j], qz[j]);
+            value = LOADU(v);
+        }
+        lut_pos lp = lut_pos_of(&fr->lut, value);
+        tau = ADD(tau, MUL(classify_sigma(&fr->lut, &lp), sub));
+    }
+    vec3 q = {clamp_to(ADD(P[0], MUL(SPLAT(g->walk[0]), len)), s->hi[0]),
+              clamp_to(ADD(P[1], MUL(SPLAT(g->walk[1]), len)), s->hi[1]),
+              clamp_to(ADD(P[2], MUL(SPLAT(g->walk[2]), len)), s->hi[2])};
+    VF L[3];
+    light_lookup_v(g, q, M_AND(m, reach), L);
+    float l0[W], tv[W];
+    STOREU(l0, L[0]);
+    STOREU(tv, tau);
+    for (int j = 0; j < W; j++) l0[j] = l0[j] * expf(-tv[j]);
+    T[0] = T[1] = T[2] = SELECT(m, LOADU(l0), SPLAT(1.f));
 }
 
 /* Whether the grid's nodes are the volume's voxels (one channel): then a
