@@ -338,7 +338,7 @@ static void test_light_grid_cache(void)
     umbra_image *img = umbra_image_new(32, 32);
     umbra_stats st;
     umbra_render(r, v, tf, &o, img, &st);
-    CHECK(!st.light_cached && st.light_bytes == 32 * 32 * 32 * sizeof(float), "first frame builds the grid");
+    CHECK(!st.light_cached && st.light_bytes == 32 * 32 * 32 * sizeof(uint16_t), "first frame builds the grid (16 bits a node)");
     o.azimuth = 40;
     umbra_render(r, v, tf, &o, img, &st);
     CHECK(st.light_cached, "a camera move reuses the grid");

@@ -10,8 +10,8 @@ typedef struct um_light_grid {
     int64_t n[3];            /* grid nodes per axis */
     float to_grid[3];        /* grid coordinate per volume index coordinate */
     int channels;            /* 1, or 3 with chromatic attenuation */
-    float *T;                /* n[0]*n[1]*n[2]*channels */
-    /* Floats from a node to its neighbour along each axis: x fastest, but
+    uint16_t *T;             /* n[0]*n[1]*n[2]*channels transmittances, in units of 1/65535 (um_light_q16) */
+    /* Values from a node to its neighbour along each axis: x fastest, but
      * y fastest (then z, then x) when the sweep runs along x, so that its
      * rows of nodes lie side by side (see light_volume.c). */
     int64_t stride[3];
@@ -28,7 +28,19 @@ typedef struct um_light_grid {
 void um_light_grid_free(um_light_grid *g);
 size_t um_light_grid_bytes(const um_light_grid *g);
 
-/* Whether every float of the grid has an int32 offset (the vector
+/* The grid stores transmittance in 16 bits: T in [0, 1] rounded to the
+ * nearest multiple of 1/65535 (an error of at most 7.6e-6, far below what
+ * the grid's resolution costs; perf-log.md). Half the bytes of floats, so
+ * half the memory and the sweep's and lookups' traffic. */
+#define UM_LIGHT_ONE 65535
+static inline uint16_t um_light_q16(float T)
+{
+    const float x = T * 65535.f + 0.5f;
+    return x >= 65535.f ? (uint16_t)UM_LIGHT_ONE : x > 0.f ? (uint16_t)x : (uint16_t)0;
+}
+static inline float um_light_unq(uint16_t v) { return (float)v * (1.f / 65535.f); }
+
+/* Whether every value of the grid has an int32 offset (the vector
  * kernels' gathers). */
 static inline int um_light_grid_fits_int32(const um_light_grid *g)
 {
@@ -52,13 +64,16 @@ static inline void um_light_grid_lookup(const um_light_grid *g, const float p[3]
     int64_t sx = g->n[0] > 1 ? g->stride[0] : 0;
     int64_t sy = g->n[1] > 1 ? g->stride[1] : 0;
     int64_t sz = g->n[2] > 1 ? g->stride[2] : 0;
-    const float *b = g->T + i[0] * g->stride[0] + i[1] * g->stride[1] + i[2] * g->stride[2];
+    const uint16_t *b = g->T + i[0] * g->stride[0] + i[1] * g->stride[1] + i[2] * g->stride[2];
     for (int c = 0; c < g->channels; c++) {
-        const float *p0 = b + c;
-        float c00 = p0[0] + f[0] * (p0[sx] - p0[0]);
-        float c10 = p0[sy] + f[0] * (p0[sy + sx] - p0[sy]);
-        float c01 = p0[sz] + f[0] * (p0[sz + sx] - p0[sz]);
-        float c11 = p0[sz + sy] + f[0] * (p0[sz + sy + sx] - p0[sz + sy]);
+        const uint16_t *p0 = b + c;
+        const float v000 = um_light_unq(p0[0]), v100 = um_light_unq(p0[sx]), v010 = um_light_unq(p0[sy]),
+                    v110 = um_light_unq(p0[sy + sx]), v001 = um_light_unq(p0[sz]), v101 = um_light_unq(p0[sz + sx]),
+                    v011 = um_light_unq(p0[sz + sy]), v111 = um_light_unq(p0[sz + sy + sx]);
+        float c00 = v000 + f[0] * (v100 - v000);
+        float c10 = v010 + f[0] * (v110 - v010);
+        float c01 = v001 + f[0] * (v101 - v001);
+        float c11 = v011 + f[0] * (v111 - v011);
         float c0 = c00 + f[1] * (c10 - c00), c1 = c01 + f[1] * (c11 - c01);
         T[c] = c0 + f[2] * (c1 - c0);
     }

@@ -102,5 +102,5 @@ void um_light_grid_free(um_light_grid *g)
 
 size_t um_light_grid_bytes(const um_light_grid *g)
 {
-    return (size_t)(g->n[0] * g->n[1] * g->n[2]) * (size_t)g->channels * sizeof(float);
+    return (size_t)(g->n[0] * g->n[1] * g->n[2]) * (size_t)g->channels * sizeof(uint16_t);
 }

@@ -95,7 +95,7 @@ void um_sweep_row_setup(const um_sweep *sw, int64_t iw, um_sweep_row *r)
     r->du = sw->fu > 0.f;
     r->su = r->du * g->stride[u];
     r->prev_row_ok = w0 >= 0 && w1 <= g->n[w] - 1;
-    const float *prev = g->T + sw->prev * g->stride[m];
+    const uint16_t *prev = g->T + sw->prev * g->stride[m];
     r->r0 = r->prev_row_ok ? prev + w0 * g->stride[w] : prev;
     r->r1 = r->prev_row_ok ? prev + w1 * g->stride[w] : prev;
     r->out = g->T + sw->layer * g->stride[m] + iw * g->stride[w];
@@ -126,18 +126,18 @@ static void sweep_row(void *ctx, int64_t iw, int worker)
     float p0[3] = {row.p0[0], row.p0[1], row.p0[2]}, p1[3] = {row.p1[0], row.p1[1], row.p1[2]};
     const int row_inside = row.row_inside, prev_row_ok = row.prev_row_ok;
     const int64_t crow0 = row.crow0, crow1 = row.crow1, cstride_u = row.cstride_u, du = row.du, su = row.su;
-    const float *r0 = row.r0, *r1 = row.r1;
+    const uint16_t *r0 = row.r0, *r1 = row.r1;
     int64_t count = 0;
 
-    float *out = row.out;
+    uint16_t *out = row.out;
     for (int64_t iu = 0; iu < nu; iu++, out += stride_u) {
         float T[3] = {1.f, 1.f, 1.f}, tau[3] = {0, 0, 0};
         int64_t u0 = iu + sw->off_u;
         if (prev_row_ok && u0 >= 0 && u0 + du <= nu - 1) {
-            const float *a = r0 + u0 * stride_u, *b = r1 + u0 * stride_u;
+            const uint16_t *a = r0 + u0 * stride_u, *b = r1 + u0 * stride_u;
             for (int c = 0; c < nc; c++) {
-                float a0 = (1.f - fu) * a[c] + fu * a[c + su];
-                float a1 = (1.f - fu) * b[c] + fu * b[c + su];
+                float a0 = (1.f - fu) * um_light_unq(a[c]) + fu * um_light_unq(a[c + su]);
+                float a1 = (1.f - fu) * um_light_unq(b[c]) + fu * um_light_unq(b[c + su]);
                 T[c] = (1.f - fw) * a0 + fw * a1;
             }
             if (!chroma) T[1] = T[2] = T[0];
@@ -152,8 +152,8 @@ static void sweep_row(void *ctx, int64_t iw, int worker)
         if (inside) {
             int64_t k0 = crow0 + um_macrocell_coord(mc, p0[u], u) * cstride_u;
             if (k0 == crow1 + um_macrocell_coord(mc, p1[u], u) * cstride_u && mc->empty[k0]) {
-                out[0] = T[0];
-                if (chroma) { out[1] = T[1]; out[2] = T[2]; }
+                out[0] = um_light_q16(T[0]);
+                if (chroma) { out[1] = um_light_q16(T[1]); out[2] = um_light_q16(T[2]); }
                 continue;
             }
         }
@@ -173,8 +173,8 @@ static void sweep_row(void *ctx, int64_t iw, int worker)
                 tau[0] += sigma * sub;
             }
         }
-        if (!chroma) out[0] = tau[0] == 0.f ? T[0] : T[0] * expf(-tau[0]);
-        else for (int ch = 0; ch < 3; ch++) out[ch] = T[ch] * expf(-tau[ch]);
+        if (!chroma) out[0] = um_light_q16(tau[0] == 0.f ? T[0] : T[0] * expf(-tau[0]));
+        else for (int ch = 0; ch < 3; ch++) out[ch] = um_light_q16(T[ch] * expf(-tau[ch]));
     }
     sw->counts[worker].light_samples += count;
 }
@@ -186,7 +186,9 @@ um_light_grid *um_light_grid_build(const um_frame *fr, int64_t *nsamples)
     if (!g) { umbra_error_set("out of memory for the light grid"); return NULL; }
     grid_dims(fr, g->n);
     g->channels = fr->lut.chroma ? 3 : 1;
-    uint64_t bytes = (uint64_t)(g->n[0] * g->n[1] * g->n[2]) * (uint64_t)g->channels * sizeof(float);
+    /* 16-bit values, and 8 bytes after the last: the vector lookups read
+     * two neighbours by one 32-bit gather. */
+    uint64_t bytes = (uint64_t)(g->n[0] * g->n[1] * g->n[2]) * (uint64_t)g->channels * sizeof(uint16_t) + 8;
     char what[96];
     snprintf(what, sizeof what, "the %lld x %lld x %lld light grid",
              (long long)g->n[0], (long long)g->n[1], (long long)g->n[2]);
@@ -243,8 +245,8 @@ um_light_grid *um_light_grid_build(const um_frame *fr, int64_t *nsamples)
         for (int64_t iu = 0; iu < g->n[sw.u]; iu++) {
             int64_t idx[3];
             idx[sw.m] = first; idx[sw.u] = iu; idx[sw.w] = iw;
-            float *t = g->T + idx[0] * g->stride[0] + idx[1] * g->stride[1] + idx[2] * g->stride[2];
-            for (int c = 0; c < g->channels; c++) t[c] = 1.f;
+            uint16_t *t = g->T + idx[0] * g->stride[0] + idx[1] * g->stride[1] + idx[2] * g->stride[2];
+            for (int c = 0; c < g->channels; c++) t[c] = UM_LIGHT_ONE;
         }
     for (int64_t done = 1; done < nm; done++) {
         int64_t k = done < hop ? done : hop;      /* never past the first layer */

@@ -39,8 +39,8 @@ typedef struct um_sweep_row {
     int64_t cstride_m, cstride_u, cstride_w;   /* cells per cell step along m, u, w */
     int prev_row_ok;         /* the two rows of layer prev it reads exist */
     int64_t du, su;          /* whether the bilinear read needs a second node along u; its offset */
-    const float *r0, *r1;    /* those two rows */
-    float *out;              /* the row's first node */
+    const uint16_t *r0, *r1; /* those two rows */
+    uint16_t *out;           /* the row's first node */
 } um_sweep_row;
 
 void um_sweep_row_setup(const um_sweep *sw, int64_t iw, um_sweep_row *r);

@@ -8,6 +8,16 @@
 
 /* ---- the light grid's sweep ---- */
 
+/* W consecutive 16-bit values as floats (exact). */
+static inline VF load_u16(const uint16_t *p)
+{
+#if SIMD_WIDTH == 8
+    return CVT(_mm256_cvtepu16_epi32(_mm_loadu_si128((const __m128i *)(const void *)p)));
+#else
+    return CVT(_mm512_cvtepu16_epi32(_mm256_loadu_si256((const __m256i *)(const void *)p)));
+#endif
+}
+
 /* Layer prev read bilinearly at the lanes' nodes iu = i0 + lane, as
  * sweep_row reads it; 1 where the point is off the grid (lanes not in
  * `ok`). */
@@ -16,21 +26,23 @@ static VF prev_light(const um_sweep *sw, const um_sweep_row *r, int32_t i0, VI i
     const int32_t stride_u = (int32_t)sw->g->stride[sw->u], su = (int32_t)r->su;
     const VF fu = SPLAT(sw->fu), fw = SPLAT(sw->fw);
     VI idx = IMUL(IADD(iu, ISPLAT((int32_t)sw->off_u)), ISPLAT(stride_u)), idx1 = IADD(idx, ISPLAT(su));
+    const VF unit = SPLAT(1.f / 65535.f);
     VF a, as, b, bs;
     if (stride_u == 1 && (su == 0 || su == 1) && M_BITS(ok) == ALL_LANES) {
         /* W nodes side by side, all on the grid (most rows): loads */
         const int32_t at = i0 + (int32_t)sw->off_u;
-        a = LOADU(r->r0 + at); as = LOADU(r->r0 + at + su);
-        b = LOADU(r->r1 + at); bs = LOADU(r->r1 + at + su);
-    } else if (su == 1) {     /* the two nodes side by side: one gather reads both */
-        gather_pairs(r->r0, idx, ok, &a, &as);
-        gather_pairs(r->r1, idx, ok, &b, &bs);
+        a = MUL(load_u16(r->r0 + at), unit); as = MUL(load_u16(r->r0 + at + su), unit);
+        b = MUL(load_u16(r->r1 + at), unit); bs = MUL(load_u16(r->r1 + at + su), unit);
+    } else if (su == 1) {     /* the two nodes side by side: one 32-bit gather reads both */
+        const VI wa = GATHER_I(r->r0, idx, ok, 2), wb = GATHER_I(r->r1, idx, ok, 2);
+        a = MUL(U16_AT(wa, 0), unit); as = MUL(U16_AT(wa, 1), unit);
+        b = MUL(U16_AT(wb, 0), unit); bs = MUL(U16_AT(wb, 1), unit);
     } else if (su == 0) {     /* one node: the bilinear read weighs it twice */
-        a = as = GATHER_F(r->r0, idx, ok);
-        b = bs = GATHER_F(r->r1, idx, ok);
+        a = as = MUL(U16_AT(GATHER_I(r->r0, idx, ok, 2), 0), unit);
+        b = bs = MUL(U16_AT(GATHER_I(r->r1, idx, ok, 2), 0), unit);
     } else {
-        a = GATHER_F(r->r0, idx, ok); as = GATHER_F(r->r0, idx1, ok);
-        b = GATHER_F(r->r1, idx, ok); bs = GATHER_F(r->r1, idx1, ok);
+        a = MUL(U16_AT(GATHER_I(r->r0, idx, ok, 2), 0), unit); as = MUL(U16_AT(GATHER_I(r->r0, idx1, ok, 2), 0), unit);
+        b = MUL(U16_AT(GATHER_I(r->r1, idx, ok, 2), 0), unit); bs = MUL(U16_AT(GATHER_I(r->r1, idx1, ok, 2), 0), unit);
     }
     VF a0 = ADD(MUL(SUB(SPLAT(1.f), fu), a), MUL(fu, as));
     VF a1 = ADD(MUL(SUB(SPLAT(1.f), fu), b), MUL(fu, bs));
@@ -117,16 +129,8 @@ ALWAYS_INLINE int64_t sweep_row_typed(umbra_type type, const um_sweep *sw, const
         float Tv[W], tv[W];
         STOREU(Tv, T);
         STOREU(tv, tau);
-        float *out = r->out + i0 * stride_u;
-        if (stride_u == 1 && nl == W) {      /* a whole row of nodes side by side */
-            STOREU(out, T);
-            for (unsigned mt = (unsigned)M_BITS(GT(tau, FZERO())); mt; mt &= mt - 1) {
-                const int j = __builtin_ctz(mt);
-                out[j] = Tv[j] * expf(-tv[j]);
-            }
-            continue;
-        }
-        for (int j = 0; j < nl; j++, out += stride_u) out[0] = tv[j] == 0.f ? Tv[j] : Tv[j] * expf(-tv[j]);
+        uint16_t *out = r->out + i0 * stride_u;
+        for (int j = 0; j < nl; j++, out += stride_u) out[0] = um_light_q16(tv[j] == 0.f ? Tv[j] : Tv[j] * expf(-tv[j]));
     }
     return count;
 }

@@ -22,23 +22,23 @@ ALWAYS_INLINE void light_trilinear(const um_light_grid *g, VI b, const VF f[3], 
     for (int c = 0; c < nc; c++) {
         VF p000, p100, p010, p110, p001, p101, p011, p111;
         /* Neighbours side by side (along x, or along y in a grid laid out
-         * y fastest): one gather reads both. */
+         * y fastest): one 32-bit gather reads both 16-bit values (the
+         * grid has 8 bytes of padding after its last value). */
+#define PAIR(off, a, b) do { const VI w_ = GATHER_I(g->T, IADD(b0, ISPLAT(off)), m, 2); \
+                             a = MUL(U16_AT(w_, 0), unit); b = MUL(U16_AT(w_, 1), unit); } while (0)
+#define AT(off) MUL(U16_AT(GATHER_I(g->T, IADD(b0, ISPLAT(off)), m, 2), 0), unit)
+        const VI b0 = IADD(b, ISPLAT(c));
+        const VF unit = SPLAT(1.f / 65535.f);
         if (sx == 1) {
-            gather_pairs(g->T, b, m, &p000, &p100);
-            gather_pairs(g->T, IADD(b, ISPLAT(sy)), m, &p010, &p110);
-            gather_pairs(g->T, IADD(b, ISPLAT(sz)), m, &p001, &p101);
-            gather_pairs(g->T, IADD(b, ISPLAT(sz + sy)), m, &p011, &p111);
+            PAIR(0, p000, p100); PAIR(sy, p010, p110); PAIR(sz, p001, p101); PAIR(sz + sy, p011, p111);
         } else if (sy == 1) {
-            gather_pairs(g->T, b, m, &p000, &p010);
-            gather_pairs(g->T, IADD(b, ISPLAT(sx)), m, &p100, &p110);
-            gather_pairs(g->T, IADD(b, ISPLAT(sz)), m, &p001, &p011);
-            gather_pairs(g->T, IADD(b, ISPLAT(sz + sx)), m, &p101, &p111);
+            PAIR(0, p000, p010); PAIR(sx, p100, p110); PAIR(sz, p001, p011); PAIR(sz + sx, p101, p111);
         } else {
-#define AT(off) GATHER_F(g->T, IADD(b, ISPLAT(c + (off))), m)
             p000 = AT(0); p100 = AT(sx); p010 = AT(sy); p110 = AT(sy + sx);
             p001 = AT(sz); p101 = AT(sz + sx); p011 = AT(sz + sy); p111 = AT(sz + sy + sx);
-#undef AT
         }
+#undef AT
+#undef PAIR
         VF c00 = ADD(p000, MUL(f[0], SUB(p100, p000))), c10 = ADD(p010, MUL(f[0], SUB(p110, p010)));
         VF c01 = ADD(p001, MUL(f[0], SUB(p101, p001))), c11 = ADD(p011, MUL(f[0], SUB(p111, p011)));
         VF c0 = ADD(c00, MUL(f[1], SUB(c10, c00))), c1 = ADD(c01, MUL(f[1], SUB(c11, c01)));
