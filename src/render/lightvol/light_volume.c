@@ -179,6 +179,31 @@ static void sweep_row(void *ctx, int64_t iw, int worker)
     sw->counts[worker].light_samples += count;
 }
 
+/* The hop, in layers: at least k0 = round(1/step) (see the top), and up
+ * to 2 k0 where a longer hop's offsets within layer prev lie nearer whole
+ * nodes. A bilinear read at fractions (fu, fw) spreads the light by a
+ * variance of fu(1 - fu) + fw(1 - fw) node spacings squared; per unit of
+ * depth that is D(k) / k. The hop with the least is taken, a longer one
+ * only where it gains at least a quarter (it costs in proportion). */
+static int64_t pick_hop(int64_t k0, const um_sweep *sw)
+{
+    if (k0 < 1) k0 = 1;
+    const float lm = fabsf(sw->lg[sw->m]);
+    int64_t best = k0;
+    double best_d = INFINITY;
+    for (int64_t k = k0; k <= 2 * k0; k++) {
+        double d = 0;
+        for (int i = 0; i < 2; i++) {
+            const int a = i ? sw->w : sw->u;
+            const double off = (double)sw->lg[a] / lm * (double)k, f = off - floor(off);
+            d += f * (1 - f);
+        }
+        d /= (double)k;
+        if (d < 0.75 * best_d) { best_d = d; best = k; }
+    }
+    return best;
+}
+
 um_light_grid *um_light_grid_build(const um_frame *fr, int64_t *nsamples)
 {
     const umbra_volume *vol = fr->vol;
@@ -231,8 +256,11 @@ um_light_grid *um_light_grid_build(const um_frame *fr, int64_t *nsamples)
     }
     int64_t nm = g->n[sw.m];
     int towards = sw.lg[sw.m] > 0 ? 1 : -1;        /* the light is towards +m */
-    int64_t hop = (int64_t)llround(1.0 / fr->opt->step);
-    if (hop < 1) hop = 1;
+    /* The sweep marches at the view step, or at half a node spacing where
+     * that is longer (coarse grids): what lies within a node spacing of a
+     * sample is marched at the view step by the lookup itself. */
+    const double light_step = fmax(fr->dt, 0.5 * (double)g->reach);
+    int64_t hop = pick_hop((int64_t)llround(1.0 / fr->opt->step), &sw);
     int nworkers = um_pool_threads(fr->pool);
     um_counters counts[64];
     memset(counts, 0, sizeof counts);
@@ -256,7 +284,7 @@ um_light_grid *um_light_grid_build(const um_frame *fr, int64_t *nsamples)
         /* Substeps per node: a node's segment crosses at most k layers on
          * every axis, but over very anisotropic voxels that can still be
          * more view steps than anything renders (or an int holds). */
-        const double nsub = ceil(sw.seg / fr->dt - 1e-6);
+        const double nsub = ceil(sw.seg / light_step - 1e-6);
         if (!(nsub <= 1e7)) {
             umbra_error_set("the light grid would take %.3g samples per node (at most 1e7): the voxels are too "
                             "anisotropic for this step", nsub);
