@@ -124,7 +124,11 @@ ALWAYS_INLINE void grid_light_v(umbra_type type, const um_frame *fr, vec3 p, VM 
     float l0[W], tv[W];
     STOREU(l0, L[0]);
     STOREU(tv, tau);
-    for (int j = 0; j < W; j++) l0[j] = l0[j] * expf(-tv[j]);
+    /* exp only where it changes something: e^-0 is 1 exactly */
+    for (unsigned mt = (unsigned)M_BITS(M_AND(m, GT(tau, FZERO()))); mt; mt &= mt - 1) {
+        const int j = __builtin_ctz(mt);
+        l0[j] = l0[j] * expf(-tv[j]);
+    }
     T[0] = T[1] = T[2] = SELECT(m, LOADU(l0), SPLAT(1.f));
 }
 
