@@ -1,5 +1,6 @@
-/* light_grid.h -- the light volume's 3D grid of light transmittance
- * (built by lightvol/, read by the ray caster through trilinear lookup). */
+/* light_grid.h -- the light volume's 3D grid of light transmittance, in
+ * 16 bits (built by lightvol/; read by trilinear lookup, which the ray
+ * caster's samples reach through um_light_volume_at, transmittance.c). */
 #ifndef UMBRA_RENDER_LIGHT_GRID_H
 #define UMBRA_RENDER_LIGHT_GRID_H
 

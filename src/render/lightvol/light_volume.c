@@ -2,14 +2,17 @@
  * grid in layers from the light side. The light at a node is the light at
  * the point `hop` layers nearer the light along l (bilinear in that layer,
  * 1 outside the grid), attenuated over the segment between them, marched
- * at the view step.
+ * at the view step (at half a node spacing on grids coarser than that).
+ * Nodes store it in 16 bits (light_grid.h, um_light_q16).
  *
  * Why hops of several layers: every bilinear lookup smears the light a
  * little (numerical diffusion), an error proportional to the number of
  * lookups along a light path. Hopping k layers costs k times the samples
  * per node but divides that error by k; tying k to 1/step makes the grid
  * converge to the shadow-ray reference as the step shrinks, at a cost far
- * below refining the grid (8x the nodes per halving). */
+ * below refining the grid (8x the nodes per halving). Up to twice that
+ * hop is taken where its offsets into the layer lie nearer whole nodes
+ * (pick_hop). */
 #include "render/lightvol/light_volume.h"
 #include "render/skip/macrocell.h"
 #include "umbra.h"

@@ -1,5 +1,6 @@
-/* light_grid.h -- vector lookups of the light grid, the twin of
- * render/frame/light_grid.h's um_light_grid_lookup. */
+/* light_grid.h -- vector lookups of the light grid, the twins of
+ * render/frame/light_grid.h's um_light_grid_lookup and transmittance.c's
+ * um_light_volume_at (the light the ray caster's samples get). */
 #ifndef UMBRA_SIMD_LIGHT_GRID_H
 #define UMBRA_SIMD_LIGHT_GRID_H
 
@@ -130,31 +131,6 @@ ALWAYS_INLINE void grid_light_v(umbra_type type, const um_frame *fr, vec3 p, VM 
         l0[j] = l0[j] * expf(-tv[j]);
     }
     T[0] = T[1] = T[2] = SELECT(m, LOADU(l0), SPLAT(1.f));
-}
-
-/* Whether the grid's nodes are the volume's voxels (one channel): then a
- * sample's light has the value stage's cell and fractions, for lanes
- * inside the gradient's interior (to_grid is 1, and the clamps to the
- * grid do nothing there). */
-static inline int grid_on_voxels(const um_light_grid *g, const um_sampler *s)
-{
-    return g->channels == 1 && g->n[0] == s->n[0] && g->n[1] == s->n[1] && g->n[2] == s->n[2] && s->n[0] > 1 &&
-           s->n[1] > 1 && s->n[2] > 1;
-}
-
-/* Whether a grid is laid out as the volume is (x fastest): on the voxels,
- * the value stage's cell is then its node's index too. */
-static inline int grid_as_volume(const um_light_grid *g)
-{
-    return g->stride[0] == g->channels && g->stride[1] == g->n[0] * g->channels;
-}
-
-/* The node of the value stage's cell (p's integer part) in a grid on the
- * voxels laid out otherwise. */
-static inline VI grid_node(const um_light_grid *g, vec3 p)
-{
-    return IADD(IMUL(CVTT(p.x), ISPLAT((int32_t)g->stride[0])),
-                IADD(IMUL(CVTT(p.y), ISPLAT((int32_t)g->stride[1])), IMUL(CVTT(p.z), ISPLAT((int32_t)g->stride[2]))));
 }
 
 #endif
