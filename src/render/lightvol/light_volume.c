@@ -2,14 +2,17 @@
  * grid in layers from the light side. The light at a node is the light at
  * the point `hop` layers nearer the light along l (bilinear in that layer,
  * 1 outside the grid), attenuated over the segment between them, marched
- * at the view step.
+ * at the view step (at half a node spacing on grids coarser than that).
+ * Nodes store it in 16 bits (light_grid.h, um_light_q16).
  *
  * Why hops of several layers: every bilinear lookup smears the light a
  * little (numerical diffusion), an error proportional to the number of
  * lookups along a light path. Hopping k layers costs k times the samples
  * per node but divides that error by k; tying k to 1/step makes the grid
  * converge to the shadow-ray reference as the step shrinks, at a cost far
- * below refining the grid (8x the nodes per halving). */
+ * below refining the grid (8x the nodes per halving). Up to twice that
+ * hop is taken where its offsets into the layer lie nearer whole nodes
+ * (pick_hop). */
 #include "render/lightvol/light_volume.h"
 #include "render/skip/macrocell.h"
 #include "umbra.h"
@@ -95,7 +98,7 @@ void um_sweep_row_setup(const um_sweep *sw, int64_t iw, um_sweep_row *r)
     r->du = sw->fu > 0.f;
     r->su = r->du * g->stride[u];
     r->prev_row_ok = w0 >= 0 && w1 <= g->n[w] - 1;
-    const float *prev = g->T + sw->prev * g->stride[m];
+    const uint16_t *prev = g->T + sw->prev * g->stride[m];
     r->r0 = r->prev_row_ok ? prev + w0 * g->stride[w] : prev;
     r->r1 = r->prev_row_ok ? prev + w1 * g->stride[w] : prev;
     r->out = g->T + sw->layer * g->stride[m] + iw * g->stride[w];
@@ -126,18 +129,18 @@ static void sweep_row(void *ctx, int64_t iw, int worker)
     float p0[3] = {row.p0[0], row.p0[1], row.p0[2]}, p1[3] = {row.p1[0], row.p1[1], row.p1[2]};
     const int row_inside = row.row_inside, prev_row_ok = row.prev_row_ok;
     const int64_t crow0 = row.crow0, crow1 = row.crow1, cstride_u = row.cstride_u, du = row.du, su = row.su;
-    const float *r0 = row.r0, *r1 = row.r1;
+    const uint16_t *r0 = row.r0, *r1 = row.r1;
     int64_t count = 0;
 
-    float *out = row.out;
+    uint16_t *out = row.out;
     for (int64_t iu = 0; iu < nu; iu++, out += stride_u) {
         float T[3] = {1.f, 1.f, 1.f}, tau[3] = {0, 0, 0};
         int64_t u0 = iu + sw->off_u;
         if (prev_row_ok && u0 >= 0 && u0 + du <= nu - 1) {
-            const float *a = r0 + u0 * stride_u, *b = r1 + u0 * stride_u;
+            const uint16_t *a = r0 + u0 * stride_u, *b = r1 + u0 * stride_u;
             for (int c = 0; c < nc; c++) {
-                float a0 = (1.f - fu) * a[c] + fu * a[c + su];
-                float a1 = (1.f - fu) * b[c] + fu * b[c + su];
+                float a0 = (1.f - fu) * um_light_unq(a[c]) + fu * um_light_unq(a[c + su]);
+                float a1 = (1.f - fu) * um_light_unq(b[c]) + fu * um_light_unq(b[c + su]);
                 T[c] = (1.f - fw) * a0 + fw * a1;
             }
             if (!chroma) T[1] = T[2] = T[0];
@@ -152,8 +155,8 @@ static void sweep_row(void *ctx, int64_t iw, int worker)
         if (inside) {
             int64_t k0 = crow0 + um_macrocell_coord(mc, p0[u], u) * cstride_u;
             if (k0 == crow1 + um_macrocell_coord(mc, p1[u], u) * cstride_u && mc->empty[k0]) {
-                out[0] = T[0];
-                if (chroma) { out[1] = T[1]; out[2] = T[2]; }
+                out[0] = um_light_q16(T[0]);
+                if (chroma) { out[1] = um_light_q16(T[1]); out[2] = um_light_q16(T[2]); }
                 continue;
             }
         }
@@ -173,10 +176,35 @@ static void sweep_row(void *ctx, int64_t iw, int worker)
                 tau[0] += sigma * sub;
             }
         }
-        if (!chroma) out[0] = tau[0] == 0.f ? T[0] : T[0] * expf(-tau[0]);
-        else for (int ch = 0; ch < 3; ch++) out[ch] = T[ch] * expf(-tau[ch]);
+        if (!chroma) out[0] = um_light_q16(tau[0] == 0.f ? T[0] : T[0] * expf(-tau[0]));
+        else for (int ch = 0; ch < 3; ch++) out[ch] = um_light_q16(T[ch] * expf(-tau[ch]));
     }
     sw->counts[worker].light_samples += count;
+}
+
+/* The hop, in layers: at least k0 = round(1/step) (see the top), and up
+ * to 2 k0 where a longer hop's offsets within layer prev lie nearer whole
+ * nodes. A bilinear read at fractions (fu, fw) spreads the light by a
+ * variance of fu(1 - fu) + fw(1 - fw) node spacings squared; per unit of
+ * depth that is D(k) / k. The hop with the least is taken, a longer one
+ * only where it gains at least a quarter (it costs in proportion). */
+static int64_t pick_hop(int64_t k0, const um_sweep *sw)
+{
+    if (k0 < 1) k0 = 1;
+    const float lm = fabsf(sw->lg[sw->m]);
+    int64_t best = k0;
+    double best_d = INFINITY;
+    for (int64_t k = k0; k <= 2 * k0; k++) {
+        double d = 0;
+        for (int i = 0; i < 2; i++) {
+            const int a = i ? sw->w : sw->u;
+            const double off = (double)sw->lg[a] / lm * (double)k, f = off - floor(off);
+            d += f * (1 - f);
+        }
+        d /= (double)k;
+        if (d < 0.75 * best_d) { best_d = d; best = k; }
+    }
+    return best;
 }
 
 um_light_grid *um_light_grid_build(const um_frame *fr, int64_t *nsamples)
@@ -186,7 +214,9 @@ um_light_grid *um_light_grid_build(const um_frame *fr, int64_t *nsamples)
     if (!g) { umbra_error_set("out of memory for the light grid"); return NULL; }
     grid_dims(fr, g->n);
     g->channels = fr->lut.chroma ? 3 : 1;
-    uint64_t bytes = (uint64_t)(g->n[0] * g->n[1] * g->n[2]) * (uint64_t)g->channels * sizeof(float);
+    /* 16-bit values, and 8 bytes after the last: the vector lookups read
+     * two neighbours by one 32-bit gather. */
+    uint64_t bytes = (uint64_t)(g->n[0] * g->n[1] * g->n[2]) * (uint64_t)g->channels * sizeof(uint16_t) + 8;
     char what[96];
     snprintf(what, sizeof what, "the %lld x %lld x %lld light grid",
              (long long)g->n[0], (long long)g->n[1], (long long)g->n[2]);
@@ -217,10 +247,23 @@ um_light_grid *um_light_grid_build(const um_frame *fr, int64_t *nsamples)
     const int *order = sw.m == 0 ? y_fastest : x_fastest;
     int64_t s = g->channels;
     for (int i = 0; i < 3; s *= g->n[order[i]], i++) g->stride[order[i]] = s;
+    /* The lookup's reach: one node spacing along the sweep axis, in world
+     * units along l, marched at the view step. */
+    g->reach = 1.f / fabsf(sw.lg[sw.m]);
+    g->nreach = (int)ceil(g->reach / fr->dt - 1e-6);
+    if (g->nreach < 1) g->nreach = 1;
+    for (int a = 0; a < 3; a++) {
+        g->walk[a] = (float)(fr->l[a] / vol->spacing[a]);
+        g->exit_scale[a] = g->walk[a] != 0.f ? 1.f / g->walk[a] : 0.f;
+        if (g->exit_scale[a] < 0.f) g->exit_scale[a] = -g->exit_scale[a];
+    }
     int64_t nm = g->n[sw.m];
     int towards = sw.lg[sw.m] > 0 ? 1 : -1;        /* the light is towards +m */
-    int64_t hop = (int64_t)llround(1.0 / fr->opt->step);
-    if (hop < 1) hop = 1;
+    /* The sweep marches at the view step, or at half a node spacing where
+     * that is longer (coarse grids): what lies within a node spacing of a
+     * sample is marched at the view step by the lookup itself. */
+    const double light_step = fmax(fr->dt, 0.5 * (double)g->reach);
+    int64_t hop = pick_hop((int64_t)llround(1.0 / fr->opt->step), &sw);
     int nworkers = um_pool_threads(fr->pool);
     um_counters counts[64];
     memset(counts, 0, sizeof counts);
@@ -233,8 +276,8 @@ um_light_grid *um_light_grid_build(const um_frame *fr, int64_t *nsamples)
         for (int64_t iu = 0; iu < g->n[sw.u]; iu++) {
             int64_t idx[3];
             idx[sw.m] = first; idx[sw.u] = iu; idx[sw.w] = iw;
-            float *t = g->T + idx[0] * g->stride[0] + idx[1] * g->stride[1] + idx[2] * g->stride[2];
-            for (int c = 0; c < g->channels; c++) t[c] = 1.f;
+            uint16_t *t = g->T + idx[0] * g->stride[0] + idx[1] * g->stride[1] + idx[2] * g->stride[2];
+            for (int c = 0; c < g->channels; c++) t[c] = UM_LIGHT_ONE;
         }
     for (int64_t done = 1; done < nm; done++) {
         int64_t k = done < hop ? done : hop;      /* never past the first layer */
@@ -244,7 +287,7 @@ um_light_grid *um_light_grid_build(const um_frame *fr, int64_t *nsamples)
         /* Substeps per node: a node's segment crosses at most k layers on
          * every axis, but over very anisotropic voxels that can still be
          * more view steps than anything renders (or an int holds). */
-        const double nsub = ceil(sw.seg / fr->dt - 1e-6);
+        const double nsub = ceil(sw.seg / light_step - 1e-6);
         if (!(nsub <= 1e7)) {
             umbra_error_set("the light grid would take %.3g samples per node (at most 1e7): the voxels are too "
                             "anisotropic for this step", nsub);

@@ -114,7 +114,7 @@ static void project_ray(um_frame *fr, int px, int py, float out[4], int worker)
         /* Cells by how far they could push the extreme; the samples of
          * each, until no cell left can beat the extreme found. */
         const float sign = mode == UMBRA_MODE_MIP ? 1.f : -1.f;
-        crossing *cells = fr->projection_cells + (size_t)worker * fr->projection_cap;
+        crossing *cells = (crossing *)fr->projection_cells + (size_t)worker * fr->projection_cap;
         const int nc = ray_cells(fr->mc, s, base, step, t0, t1, sign, cells, fr->projection_cap);
         int ax = 0;                                  /* the ray's main axis: its voxel planes */
         for (int a = 1; a < 3; a++)
@@ -132,7 +132,9 @@ static void project_ray(um_frame *fr, int px, int py, float out[4], int worker)
             const double te = cells[ci].te, tx = cells[ci].tx;
             double ia = base[ax] + step[ax] * te, ib = base[ax] + step[ax] * tx;
             if (ia > ib) { double x = ia; ia = ib; ib = x; }
-            for (double i = ceil(ia); i <= ib; i++) {      /* a plane on a face: in both cells, harmlessly */
+            /* A plane on a cell's face is taken in both cells, harmlessly;
+             * the margin keeps the box's own faces despite float rounding. */
+            for (double i = ceil(ia - 1e-4); i <= ib + 1e-4; i++) {
                 clamp_point(s, base, step, (i - base[ax]) / step[ax], p);
                 p[ax] = (float)(i < 0 ? 0 : i > s->hi[ax] ? s->hi[ax] : i);
                 const float v = sign * s->sample(s, p[0], p[1], p[2]);

@@ -1,10 +1,13 @@
-/* light_grid.h -- vector lookups of the light grid, the twin of
- * render/frame/light_grid.h's um_light_grid_lookup. */
+/* light_grid.h -- vector lookups of the light grid, the twins of
+ * render/frame/light_grid.h's um_light_grid_lookup and transmittance.c's
+ * um_light_volume_at (the light the ray caster's samples get). */
 #ifndef UMBRA_SIMD_LIGHT_GRID_H
 #define UMBRA_SIMD_LIGHT_GRID_H
 
 #include "render/simd/sample.h"
 #include "render/frame/light_grid.h"
+#include "render/frame/transmittance.h"
+#include "render/simd/classify.h"
 
 /* ---- the light grid ---- */
 
@@ -20,23 +23,23 @@ ALWAYS_INLINE void light_trilinear(const um_light_grid *g, VI b, const VF f[3], 
     for (int c = 0; c < nc; c++) {
         VF p000, p100, p010, p110, p001, p101, p011, p111;
         /* Neighbours side by side (along x, or along y in a grid laid out
-         * y fastest): one gather reads both. */
+         * y fastest): one 32-bit gather reads both 16-bit values (the
+         * grid has 8 bytes of padding after its last value). */
+#define PAIR(off, a, b) do { const VI w_ = GATHER_I(g->T, IADD(b0, ISPLAT(off)), m, 2); \
+                             a = MUL(U16_AT(w_, 0), unit); b = MUL(U16_AT(w_, 1), unit); } while (0)
+#define AT(off) MUL(U16_AT(GATHER_I(g->T, IADD(b0, ISPLAT(off)), m, 2), 0), unit)
+        const VI b0 = IADD(b, ISPLAT(c));
+        const VF unit = SPLAT(1.f / 65535.f);
         if (sx == 1) {
-            gather_pairs(g->T, b, m, &p000, &p100);
-            gather_pairs(g->T, IADD(b, ISPLAT(sy)), m, &p010, &p110);
-            gather_pairs(g->T, IADD(b, ISPLAT(sz)), m, &p001, &p101);
-            gather_pairs(g->T, IADD(b, ISPLAT(sz + sy)), m, &p011, &p111);
+            PAIR(0, p000, p100); PAIR(sy, p010, p110); PAIR(sz, p001, p101); PAIR(sz + sy, p011, p111);
         } else if (sy == 1) {
-            gather_pairs(g->T, b, m, &p000, &p010);
-            gather_pairs(g->T, IADD(b, ISPLAT(sx)), m, &p100, &p110);
-            gather_pairs(g->T, IADD(b, ISPLAT(sz)), m, &p001, &p011);
-            gather_pairs(g->T, IADD(b, ISPLAT(sz + sx)), m, &p101, &p111);
+            PAIR(0, p000, p010); PAIR(sx, p100, p110); PAIR(sz, p001, p011); PAIR(sz + sx, p101, p111);
         } else {
-#define AT(off) GATHER_F(g->T, IADD(b, ISPLAT(c + (off))), m)
             p000 = AT(0); p100 = AT(sx); p010 = AT(sy); p110 = AT(sy + sx);
             p001 = AT(sz); p101 = AT(sz + sx); p011 = AT(sz + sy); p111 = AT(sz + sy + sx);
-#undef AT
         }
+#undef AT
+#undef PAIR
         VF c00 = ADD(p000, MUL(f[0], SUB(p100, p000))), c10 = ADD(p010, MUL(f[0], SUB(p110, p010)));
         VF c01 = ADD(p001, MUL(f[0], SUB(p101, p001))), c11 = ADD(p011, MUL(f[0], SUB(p111, p011)));
         VF c0 = ADD(c00, MUL(f[1], SUB(c10, c00))), c1 = ADD(c01, MUL(f[1], SUB(c11, c01)));
@@ -62,29 +65,72 @@ ALWAYS_INLINE void light_lookup_v(const um_light_grid *g, vec3 p, VM m, VF T[3])
     light_trilinear(g, b, f, m, T);
 }
 
-/* Whether the grid's nodes are the volume's voxels (one channel): then a
- * sample's light has the value stage's cell and fractions, for lanes
- * inside the gradient's interior (to_grid is 1, and the clamps to the
- * grid do nothing there). */
-static inline int grid_on_voxels(const um_light_grid *g, const um_sampler *s)
+/* um_light_volume_at (transmittance.c) at the lanes in `m`, the same
+ * arithmetic: the grid read `reach` nearer the light, times the
+ * attenuation of the segment between, marched. Chromatic grids, and
+ * grids too large for int32 gathers, go lane by lane to the scalar
+ * function. Lanes outside m get 1. */
+ALWAYS_INLINE void grid_light_v(umbra_type type, const um_frame *fr, vec3 p, VM m, VF T[3])
 {
-    return g->channels == 1 && g->n[0] == s->n[0] && g->n[1] == s->n[1] && g->n[2] == s->n[2] && s->n[0] > 1 &&
-           s->n[1] > 1 && s->n[2] > 1;
-}
-
-/* Whether a grid is laid out as the volume is (x fastest): on the voxels,
- * the value stage's cell is then its node's index too. */
-static inline int grid_as_volume(const um_light_grid *g)
-{
-    return g->stride[0] == g->channels && g->stride[1] == g->n[0] * g->channels;
-}
-
-/* The node of the value stage's cell (p's integer part) in a grid on the
- * voxels laid out otherwise. */
-static inline VI grid_node(const um_light_grid *g, vec3 p)
-{
-    return IADD(IMUL(CVTT(p.x), ISPLAT((int32_t)g->stride[0])),
-                IADD(IMUL(CVTT(p.y), ISPLAT((int32_t)g->stride[1])), IMUL(CVTT(p.z), ISPLAT((int32_t)g->stride[2]))));
+    const um_light_grid *g = fr->grid;
+    if (g->channels != 1 || !um_light_grid_fits_int32(g)) {
+        float px[W], py[W], pz[W], t[3][W];
+        STOREU(px, p.x); STOREU(py, p.y); STOREU(pz, p.z);
+        const int mb = M_BITS(m);
+        for (int j = 0; j < W; j++) {
+            float q[3] = {px[j], py[j], pz[j]}, tj[3] = {1.f, 1.f, 1.f};
+            if (mb >> j & 1) um_light_volume_at(fr, q, tj);
+            t[0][j] = tj[0]; t[1][j] = tj[1]; t[2][j] = tj[2];
+        }
+        for (int c = 0; c < 3; c++) T[c] = LOADU(t[c]);
+        return;
+    }
+    const um_sampler *s = &fr->smp;
+    const VF P[3] = {p.x, p.y, p.z};
+    VF tmax = SPLAT(INFINITY);
+    for (int a = 0; a < 3; a++) {
+        if (g->walk[a] == 0.f) continue;
+        const VF e = g->walk[a] > 0.f ? MUL(SUB(SPLAT(s->hi[a]), P[a]), SPLAT(g->exit_scale[a]))
+                                      : MUL(P[a], SPLAT(g->exit_scale[a]));
+        tmax = SELECT(LT(e, tmax), e, tmax);
+    }
+    const VM reach = GT(tmax, SPLAT(g->reach));         /* not cut at the box */
+    const VF len = SELECT(reach, SPLAT(g->reach), tmax), sub = DIV(len, SPLAT((float)g->nreach));
+    VF tau = FZERO();
+    for (int k = 0; k < g->nreach; k++) {
+        const VF t = MUL(SPLAT((float)k + 0.5f), sub);
+        vec3 q = {clamp_to(ADD(P[0], MUL(SPLAT(g->walk[0]), t)), s->hi[0]),
+                  clamp_to(ADD(P[1], MUL(SPLAT(g->walk[1]), t)), s->hi[1]),
+                  clamp_to(ADD(P[2], MUL(SPLAT(g->walk[2]), t)), s->hi[2])};
+        const VM in = M_AND(value_readable(s, q), m);
+        const int border = M_BITS(m) & ~M_BITS(in);
+        cellv cq;
+        VF value = value_typed(type, s, q, in, 0, &cq, 0);
+        if (border) {
+            float v[W], qx[W], qy[W], qz[W];
+            STOREU(v, value);
+            STOREU(qx, q.x); STOREU(qy, q.y); STOREU(qz, q.z);
+            for (int j = 0; j < W; j++)
+                if (border >> j & 1) v[j] = s->sample(s, qx[j], qy[j], qz[j]);
+            value = LOADU(v);
+        }
+        lut_pos lp = lut_pos_of(&fr->lut, value);
+        tau = ADD(tau, MUL(classify_sigma(&fr->lut, &lp), sub));
+    }
+    vec3 q = {clamp_to(ADD(P[0], MUL(SPLAT(g->walk[0]), len)), s->hi[0]),
+              clamp_to(ADD(P[1], MUL(SPLAT(g->walk[1]), len)), s->hi[1]),
+              clamp_to(ADD(P[2], MUL(SPLAT(g->walk[2]), len)), s->hi[2])};
+    VF L[3];
+    light_lookup_v(g, q, M_AND(m, reach), L);
+    float l0[W], tv[W];
+    STOREU(l0, L[0]);
+    STOREU(tv, tau);
+    /* exp only where it changes something: e^-0 is 1 exactly */
+    for (unsigned mt = (unsigned)M_BITS(M_AND(m, GT(tau, FZERO()))); mt; mt &= mt - 1) {
+        const int j = __builtin_ctz(mt);
+        l0[j] = l0[j] * expf(-tv[j]);
+    }
+    T[0] = T[1] = T[2] = SELECT(m, LOADU(l0), SPLAT(1.f));
 }
 
 #endif
