@@ -613,6 +613,22 @@ typedef struct umbra_render_options {
      * makes transparent do not show) and draw no light: they need shadows
      * none, and shading is not used. */
     umbra_mode mode;                  /* default composite */
+
+    /* Clipping (every mode and shadow method): up to 6 planes, each
+     * keeping the world points x with n.x <= d (clip[i] = nx, ny, nz, d),
+     * and a crop box [x0,x1]x[y0,y1]x[z0,z1], world coordinates, or index
+     * coordinates with crop_index. clip_shadows: 1 (default) light passes
+     * through the removed matter, so shadows follow the cut; 0 the removed
+     * matter still casts its shadows. */
+    int nclip;
+    double clip[6][4];
+    int have_crop, crop_index;
+    double crop[6];
+    int clip_shadows;
+
+    /* Draw the TF's colour bar with the data's values in the image's
+     * right edge. */
+    int scalar_bar;
 } umbra_render_options;
 
 /* The defaults of DESIGN 6/7. */

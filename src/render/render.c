@@ -124,6 +124,7 @@ void umbra_render_options_default(umbra_render_options *o)
     o->step = 0.5;
     o->ert_threshold = 0.99;
     o->jitter = 1;
+    o->clip_shadows = 1;
 }
 
 umbra_renderer *umbra_renderer_new(void)

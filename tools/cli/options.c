@@ -130,6 +130,31 @@ static int parse_option(um_cli *c, int argc, char **argv, int *i)
     }
     if (!strcmp(o, "--chromatic")) { r->chromatic = 1; return 0; }
     if (!strcmp(o, "--orientation-marker")) { r->orientation_marker = 1; return 0; }
+    if (!strcmp(o, "--scalar-bar")) { r->scalar_bar = 1; return 0; }
+    if (!strcmp(o, "--clip")) {
+        if (r->nclip == 6) return um_cli_fail("--clip: at most 6 planes");
+        double *pl = r->clip[r->nclip];
+        if (!(v = NEXT()) || um_cli_parse_list_in(o, v, pl, 4, -1e30, 1e30)) return 1;
+        if (!(pl[0] * pl[0] + pl[1] * pl[1] + pl[2] * pl[2] > 1e-200))
+            return um_cli_fail("--clip NX,NY,NZ,D: the normal must not be the zero vector");
+        r->nclip++;
+        return 0;
+    }
+    if (!strcmp(o, "--crop") || !strcmp(o, "--crop-index")) {
+        if (!(v = NEXT()) || um_cli_parse_list_in(o, v, r->crop, 6, -1e30, 1e30)) return 1;
+        for (int a = 0; a < 3; a++)
+            if (!(r->crop[2 * a] < r->crop[2 * a + 1]))
+                return um_cli_fail("%s X0,X1,Y0,Y1,Z0,Z1: each low bound must be below its high bound", o);
+        r->have_crop = 1;
+        r->crop_index = !strcmp(o, "--crop-index");
+        return 0;
+    }
+    if (!strcmp(o, "--clip-shadows")) {
+        if (!(v = NEXT())) return 1;
+        if (strcmp(v, "cut") && strcmp(v, "keep")) return um_cli_fail("--clip-shadows must be cut or keep, not '%s'", v);
+        r->clip_shadows = !strcmp(v, "cut");
+        return 0;
+    }
     if (!strcmp(o, "--space")) {
         if (!(v = NEXT())) return 1;
         if (strcmp(v, "world") && strcmp(v, "index")) return um_cli_fail("--space must be world or index, not '%s'", v);
