@@ -4,11 +4,11 @@
  * (DESIGN 2's reference opacity: the TF's opacity works as a window that
  * hides values it makes transparent). No light: shading and shadows do not
  * apply. The average takes the view step's lattice. MIP and MinIP take
- * the field where the ray crosses the voxel planes of the axis it runs
- * most along (as shear-warp does; the step does not apply): in such a
- * plane the field is bilinear, along an axis-aligned ray linear between
- * two, so an axis-aligned ray through voxel centres meets the voxels'
- * exact values. MIP visits the cells a ray crosses by their maximum,
+ * the field where the ray crosses planes of the axis it runs most along,
+ * the step apart (made a whole fraction of a voxel, at most one), among
+ * them the voxels' own planes, where the field is bilinear: along an
+ * axis-aligned ray through voxel centres it is linear between them, so
+ * such a ray meets the voxels' exact values. MIP visits the cells a ray crosses by their maximum,
  * highest first, and stops at the first that cannot raise the maximum
  * found (MinIP likewise with minima). */
 #include "base/pool.h"
@@ -119,6 +119,10 @@ static void project_ray(um_frame *fr, int px, int py, float out[4], int worker)
         int ax = 0;                                  /* the ray's main axis: its voxel planes */
         for (int a = 1; a < 3; a++)
             if (fabsf(step[a]) > fabsf(step[ax])) ax = a;
+        /* The planes' spacing: the step, in voxels of the main axis, made a
+         * whole fraction of a voxel so that the voxels' own planes are
+         * among them (at most 1). */
+        const double h = 1.0 / ceil(1.0 / fmin(1.0, fr->opt->step) - 1e-9);
         float best = -INFINITY;
         taken = 0;
         for (;;) {
@@ -134,7 +138,7 @@ static void project_ray(um_frame *fr, int px, int py, float out[4], int worker)
             if (ia > ib) { double x = ia; ia = ib; ib = x; }
             /* A plane on a cell's face is taken in both cells, harmlessly;
              * the margin keeps the box's own faces despite float rounding. */
-            for (double i = ceil(ia - 1e-4); i <= ib + 1e-4; i++) {
+            for (double i = ceil(ia / h - 1e-4) * h; i <= ib + 1e-4; i += h) {
                 clamp_point(s, base, step, (i - base[ax]) / step[ax], p);
                 p[ax] = (float)(i < 0 ? 0 : i > s->hi[ax] ? s->hi[ax] : i);
                 const float v = sign * s->sample(s, p[0], p[1], p[2]);
