@@ -177,6 +177,17 @@ def test_render_options_by_their_cli_names():
         umbra.render(v, two_sided="yes")
 
 
+def test_projections():
+    a = blob()
+    v = umbra.Volume(a)
+    tf = umbra.TransferFunction(points=[(0, 0, 0, 0, 1), (1, 1, 1, 1, 1)])
+    mip = umbra.render(v, tf=tf, mode="mip", size=(64, 64)).array
+    # the blob's peak (about 1) shows at full grey somewhere, nothing brighter
+    assert 0.9 < mip[..., 0].max() <= 1.0
+    with pytest.raises(umbra.Error, match="shadows none"):
+        umbra.render(v, tf=tf, mode="mip", shadows="halfangle", size=(16, 16))
+
+
 def test_image_matches_the_command_line(tmp_path):
     if not UMBRA_BIN:
         pytest.skip("UMBRA_BIN not set")
