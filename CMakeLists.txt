@@ -99,7 +99,7 @@ add_library(umbra_objects OBJECT
   src/render/ray/render_ray.c src/render/ray/project.c src/render/ray/blue_noise.c src/render/lightvol/light_volume.c
   src/render/slice/render_slice.c src/render/slice/slice_rays.c src/render/slice/slice_rows.c
   src/render/kernels.c src/render/kernels_avx2.c src/render/kernels_avx512.c
-  src/render/render.c src/render/marker.c)
+  src/render/render.c src/render/marker.c src/render/font5x7.c src/render/scalar_bar.c)
 set_target_properties(umbra_objects PROPERTIES POSITION_INDEPENDENT_CODE ON
                       C_VISIBILITY_PRESET hidden CXX_VISIBILITY_PRESET hidden)
 target_include_directories(umbra_objects PUBLIC include PRIVATE src ${CJSON_INCLUDE_DIR} ${TEEM_INCLUDE_DIR}

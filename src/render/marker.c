@@ -1,30 +1,11 @@
 /* marker.c -- the orientation marker: the world's axes projected by the
  * camera's basis, drawn as lines from a centre in the image's lower left
- * corner, lettered at their ends from a tiny built-in bitmap font. */
+ * corner, lettered at their ends from the built-in 5 x 7 font (font5x7.c). */
 #include "render/marker.h"
+#include "render/font5x7.h"
 
 #include <math.h>
 #include <stdlib.h>
-
-/* 5 x 7 glyphs, rows top to bottom, bit 4 the leftmost column. */
-static const struct { char c; unsigned char row[7]; } glyphs[] = {
-    {'L', {0x10, 0x10, 0x10, 0x10, 0x10, 0x10, 0x1f}},
-    {'P', {0x1e, 0x11, 0x11, 0x1e, 0x10, 0x10, 0x10}},
-    {'S', {0x0f, 0x10, 0x10, 0x0e, 0x01, 0x01, 0x1e}},
-    {'R', {0x1e, 0x11, 0x11, 0x1e, 0x14, 0x12, 0x11}},
-    {'A', {0x0e, 0x11, 0x11, 0x1f, 0x11, 0x11, 0x11}},
-    {'I', {0x0e, 0x04, 0x04, 0x04, 0x04, 0x04, 0x0e}},
-    {'x', {0x00, 0x00, 0x11, 0x0a, 0x04, 0x0a, 0x11}},
-    {'y', {0x00, 0x00, 0x11, 0x11, 0x0f, 0x01, 0x0e}},
-    {'z', {0x00, 0x00, 0x1f, 0x02, 0x04, 0x08, 0x1f}},
-};
-
-static const unsigned char *glyph(char c)
-{
-    for (size_t i = 0; i < sizeof glyphs / sizeof glyphs[0]; i++)
-        if (glyphs[i].c == c) return glyphs[i].row;
-    return NULL;
-}
 
 /* The axes' colours, linear RGB: x red, y green, z blue. */
 static const float colours[3][3] = {{0.90f, 0.08f, 0.06f}, {0.10f, 0.75f, 0.10f}, {0.15f, 0.35f, 1.00f}};
@@ -117,7 +98,7 @@ static void line(umbra_image *img, const um_marker_layout *ly, double ax, double
  * one pixel wide so that it reads over any image. */
 static void letter(umbra_image *img, const um_marker_layout *ly, char ch, double cx, double cy, int s, const float c[3])
 {
-    const unsigned char *g = glyph(ch);
+    const unsigned char *g = um_font5x7_glyph(ch);
     if (!g) return;
     const int x0 = (int)lround(cx - 2.5 * s), y0 = (int)lround(cy - 3.5 * s);
     static const float dark[3] = {0, 0, 0};
