@@ -5,7 +5,8 @@
 # existing one) and that PNG is byte for byte what umbra render writes with
 # the options the viewer prints; the window shows those very pixels; q
 # closes it with exit status 0. Also a scripted run (--script, --frame-log),
-# the load error, and the error without the viewer program. Exits 77
+# the load error, the error without the viewer program, and the keys o, b
+# and c (marker, scalar bar, mode). Exits 77
 # (skipped) without SDL2 or without Xvfb, xdotool, ImageMagick or python3.
 umbra="$1"
 have_sdl="$2"
@@ -265,6 +266,61 @@ ok 'printf "%s\n" "$cmdline5" | grep -q -- "--view [0-9-]"' "a drag after a name
 "$umbra" --help > "$tmp/help"
 ok 'grep -q "1..6 view from anterior" "$tmp/help"' "--help lists the named-view keys"
 
-[ $fails -eq 0 ] || { echo "--- viewer stderr:" >&2; cat "$tmp/stderr" "$tmp/stderr2" "$tmp/stderr3" "$tmp/stderr4" >&2; }
+# ---- o, b, c: the orientation marker (on at start, o turns it off), the
+# scalar bar, the modes (c: composite, mip, minip, average; projections
+# without shadows, composite again with the method it had). Each screenshot's
+# printed command says so and makes the viewer's image.
+cat > "$tmp/script6" <<'EOF'
+refine 60000
+screenshot k0.png
+key o
+refine 60000
+screenshot k1.png
+key b
+refine 60000
+screenshot k2.png
+key c
+refine 60000
+screenshot k3.png
+key c
+refine 60000
+screenshot k4.png
+key c
+refine 60000
+screenshot k5.png
+key c
+refine 60000
+screenshot k6.png
+quit
+EOF
+display_up
+(cd "$tmp/run" && exec "$umbra" view "$vol" $raw $size --shadows lightvolume --script "$tmp/script6") \
+  > "$tmp/stdout6" 2> "$tmp/stderr6"
+rc=$?
+ok '[ $rc -eq 0 ]' "the o/b/c script exits 0 (got $rc; $(cat "$tmp/stderr6"))"
+sed -n 's/^umbra view: the same image: umbra //p' "$tmp/stdout6" > "$tmp/cmds6"
+cmd6() { sed -n "$1p" "$tmp/cmds6"; }
+has6() { cmd6 "$1" | grep -q -- "$2"; }
+ok '[ "$(wc -l < "$tmp/cmds6")" -eq 7 ]' "seven screenshots, seven commands"
+ok 'has6 1 "--orientation-marker"' "the marker is on at start ($(cmd6 1))"
+ok '! has6 2 "--orientation-marker" && ! has6 2 "--scalar-bar"' "o turns the marker off ($(cmd6 2))"
+ok 'has6 3 "--scalar-bar" && ! has6 1 "--scalar-bar"' "b turns the scalar bar on ($(cmd6 3))"
+ok 'has6 4 "--mode mip " && has6 4 "--shadows none "' "c: mip, without shadows ($(cmd6 4))"
+ok 'has6 5 "--mode minip " && has6 5 "--shadows none "' "c c: minip ($(cmd6 5))"
+ok 'has6 6 "--mode average " && has6 6 "--shadows none "' "c c c: average ($(cmd6 6))"
+ok '! has6 7 "--mode " && has6 7 "--shadows lightvolume "' "c x4: composite with lightvolume again ($(cmd6 7))"
+for k in 0 1 2 3 4 5 6; do
+  c=$(cmd6 $((k + 1)))
+  (cd "$tmp/run" && eval "\"$umbra\" $c -o ../refk$k.png")
+  ok 'cmp -s "$tmp/refk$k.png" "$tmp/run/k$k.png"' "screenshot k$k is umbra render's with the printed options"
+done
+ok '! cmp -s "$tmp/run/k0.png" "$tmp/run/k1.png" && ! cmp -s "$tmp/run/k1.png" "$tmp/run/k2.png"' \
+   "o and b change the image"
+ok 'cmp -s "$tmp/run/k2.png" "$tmp/run/k6.png"' "back in composite: the image before the modes"
+"$umbra" --help > "$tmp/help"
+ok 'grep -q "c mode composite/mip/minip/average" "$tmp/help" && grep -q "o orientation marker" "$tmp/help" && grep -q "b scalar bar" "$tmp/help"' \
+   "--help lists the c, o and b keys"
+
+[ $fails -eq 0 ] || { echo "--- viewer stderr:" >&2; cat "$tmp/stderr" "$tmp/stderr2" "$tmp/stderr3" "$tmp/stderr4" "$tmp/stderr6" >&2; }
 echo "test_viewer: $((checks - fails)) of $checks checks passed"
 [ $fails -eq 0 ]

@@ -133,6 +133,7 @@ char *um_viewer_render_command(const um_viewer_args *va, const umbra_render_opti
     sb_num(&b, "--light-grid-scale", o->light_grid_scale);
     sb_vec(&b, "--background", va->background, 3);
     if (o->orientation_marker) sb_add(&b, " --orientation-marker");
+    if (o->scalar_bar) sb_add(&b, " --scalar-bar");
     if (va->alpha) sb_add(&b, " --alpha");
     sb_add(&b, " -o");
     sb_word(&b, out);

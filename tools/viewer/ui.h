@@ -22,6 +22,7 @@ typedef struct {
     int W, H, win_w, win_h;        /* image area; window */
 
     umbra_render_options ro, ro0;  /* the view now; as it started (for r) */
+    umbra_shadows shadows;         /* the shadow method composite frames use (projections take none) */
     umbra_tf *tf;
     char tf_arg[1024];             /* --tf for the equivalent command */
     int tf_edited, preset;

@@ -341,6 +341,10 @@ static const char *const help_lines[] = {
     "                 hybrid/phase",
     "t, T             next, previous transfer-function",
     "                 preset",
+    "c                mode: composite/mip/minip/average",
+    "                 (projections without shadows)",
+    "o                orientation marker on/off",
+    "b                scalar bar (TF colours, values) on/off",
     "p                screenshot (umbra-view-NNN.png)",
     "1..6             view from anterior, posterior, left,",
     "                 right, superior, inferior",
@@ -543,8 +547,30 @@ static void on_key(um_viewer *v, SDL_Keycode k, Uint16 mod)
     }
     switch (k) {
     case SDLK_s:
-        v->ro.shadows = (umbra_shadows)((v->ro.shadows + 1) % 4);
+        if (v->ro.mode != UMBRA_MODE_COMPOSITE) {
+            set_message(v, "%s has no shadows (c: back to composite)", umbra_mode_name(v->ro.mode));
+            break;
+        }
+        v->ro.shadows = v->shadows = (umbra_shadows)((v->ro.shadows + 1) % 4);
         set_message(v, "shadows %s", umbra_shadows_name(v->ro.shadows));
+        request(v, 0);
+        break;
+    case SDLK_c:
+        /* composite, mip, minip, average; the projections render without
+         * shadows, composite again with the method it had. */
+        v->ro.mode = (umbra_mode)((v->ro.mode + 1) % 4);
+        v->ro.shadows = v->ro.mode == UMBRA_MODE_COMPOSITE ? v->shadows : UMBRA_SHADOWS_NONE;
+        set_message(v, "mode %s", umbra_mode_name(v->ro.mode));
+        request(v, 0);
+        break;
+    case SDLK_o:
+        v->ro.orientation_marker = !v->ro.orientation_marker;
+        set_message(v, "orientation marker %s", v->ro.orientation_marker ? "on" : "off");
+        request(v, 0);
+        break;
+    case SDLK_b:
+        v->ro.scalar_bar = !v->ro.scalar_bar;
+        set_message(v, "scalar bar %s", v->ro.scalar_bar ? "on" : "off");
         request(v, 0);
         break;
     case SDLK_m:
@@ -846,6 +872,9 @@ int um_viewer_main(int argc, char **argv)
         if (!va.quiet) fprintf(stderr, "umbra view: --view-dir becomes --view %.6g,%.6g (up is +z)\n",
                                v->ro.azimuth, v->ro.elevation);
     }
+    /* The orientation marker is on in the viewer (o turns it off). */
+    v->ro.orientation_marker = 1;
+    v->shadows = v->ro.shadows;
     v->ro0 = v->ro;
     v->W = v->ro.width;
     v->H = v->ro.height;
