@@ -47,8 +47,9 @@ void um_scalar_bar_layout_get(int w, int h, double lo, double hi, const char *na
     /* 5 ticks when their labels keep 4 pixels apart, else 3, else no bar. */
     ly->nticks = bh >= 4 * (th + 4) ? 5 : bh >= 2 * (th + 4) ? 3 : 0;
     if (ly->nticks == 0 || ly->x0 < 1 || ly->y0 < th / 2 + 2) return;
-    /* Labels: right-aligned 6 pixels left of the bar (a tick of 3 between). */
-    const int right = ly->x0 - 6;
+    /* Labels: right-aligned 9 pixels left of the bar; a tick of 3 pixels
+     * between, 4 pixels clear of the label (so it is not read as a minus). */
+    const int right = ly->x0 - 9;
     int left = right;
     for (int k = 0; k < ly->nticks; k++) {
         const double f = (double)k / (ly->nticks - 1);
