@@ -269,3 +269,49 @@ void um_light_direction(const um_camera *cam, const umbra_render_options *opt, d
     v3_normalize(l);
 }
 
+
+int um_clip_planes(const um_camera *cam, const umbra_volume *vol, const umbra_render_options *opt,
+                   double planes[UM_MAX_PLANES][4])
+{
+    int n = 0;
+    if (opt->nclip < 0 || opt->nclip > 6) return umbra_error_set("at most 6 clipping planes (got %d)", opt->nclip);
+    double world[12][4];
+    int nw = 0;
+    for (int i = 0; i < opt->nclip; i++) {
+        const double *c = opt->clip[i];
+        double len = sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]);
+        if (!(len > 0) || !isfinite(len) || !isfinite(c[3]))
+            return umbra_error_set("clipping plane %d (%g,%g,%g,%g) needs a nonzero normal and finite numbers", i + 1,
+                                   c[0], c[1], c[2], c[3]);
+        for (int a = 0; a < 4; a++) world[nw][a] = c[a] / len;
+        nw++;
+    }
+    if (opt->have_crop) {
+        for (int a = 0; a < 3; a++) {
+            const double lo = opt->crop[2 * a], hi = opt->crop[2 * a + 1];
+            if (!isfinite(lo) || !isfinite(hi) || !(lo <= hi))
+                return umbra_error_set("the crop box's range %g .. %g along axis %d is not an interval", lo, hi, a);
+            double (*dst)[4] = opt->crop_index ? planes : world;
+            int *k = opt->crop_index ? &n : &nw;
+            for (int s = 0; s < 2; s++) {
+                double *q = dst[(*k)++];
+                q[0] = q[1] = q[2] = 0.0;
+                q[a] = s ? 1.0 : -1.0;
+                q[3] = s ? hi : -lo;
+            }
+        }
+    }
+    for (int i = 0; i < nw; i++) {
+        const double *w = world[i];
+        double *q = planes[n++];
+        double e = w[3];
+        for (int a = 0; a < 3; a++) {
+            double na = 0;
+            for (int b = 0; b < 3; b++) na += cam->to_own[a][b] * w[b];
+            q[a] = na * vol->spacing[a];
+            e -= w[a] * vol->origin[a];
+        }
+        q[3] = e;
+    }
+    return n;
+}

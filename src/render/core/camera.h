@@ -36,6 +36,43 @@ typedef struct {
  * into the volume's own frame. */
 int um_camera_setup(um_camera *cam, const umbra_render_options *opt,
                        const umbra_volume *vol);
+/* Clipping (--clip, --crop): the kept region is the intersection of up to
+ * UM_MAX_PLANES half-spaces m.q <= e in INDEX coordinates q (p_own =
+ * origin + q spacing). A world plane n.x <= d becomes n' = D^T n (to_own),
+ * m = n' * spacing (per axis), e = d - n.origin: p_world = origin + D
+ * (p_own - origin) gives n.p_world = n.origin + n'.(p_own - origin). A
+ * world crop box is six such planes (an oriented box in the own frame),
+ * an index crop six axis planes. Returns the count (0: no clipping), -1
+ * with the error set for unusable numbers. */
+#define UM_MAX_PLANES 12
+int um_clip_planes(const um_camera *cam, const umbra_volume *vol, const umbra_render_options *opt,
+                   double planes[UM_MAX_PLANES][4]);
+
+/* Cut the ray q(t) = base + t step (index space) to the kept region:
+ * [*t0, *t1] shrinks to the planes' interval; *enter is the plane the ray
+ * enters through (-1: the box's face or none). Returns 0 when nothing of
+ * the ray is kept. */
+static inline int um_clip_ray(const double (*planes)[4], int n, const double base[3], const double step[3],
+                              double *t0, double *t1, int *enter)
+{
+    *enter = -1;
+    for (int i = 0; i < n; i++) {
+        const double *m = planes[i];
+        const double den = m[0] * step[0] + m[1] * step[1] + m[2] * step[2];
+        const double num = m[3] - (m[0] * base[0] + m[1] * base[1] + m[2] * base[2]);
+        if (den == 0.0) {
+            if (num < 0.0) return 0;
+        } else if (den > 0.0) {
+            const double t = num / den;
+            if (t < *t1) *t1 = t;
+        } else {
+            const double t = num / den;
+            if (t > *t0) { *t0 = t; *enter = i; }
+        }
+    }
+    return *t0 < *t1;
+}
+
 /* Ray through image point (px,py) (pixel units, y down): world origin and
  * unit direction. Inline with um_box_clip: the ray caster calls both
  * for every pixel. */

@@ -41,6 +41,8 @@ typedef struct um_frame {
     double l[3];             /* light direction (world, unit) */
     double dt;               /* view-ray sample spacing (world) */
     double min_spacing;
+    int nplanes;             /* the kept region (--clip, --crop): m.q <= e, index space */
+    double planes[UM_MAX_PLANES][4];
     float ert;               /* stop when A >= ert */
     um_pool *pool;
     struct um_light_grid *grid;   /* lightvolume only */

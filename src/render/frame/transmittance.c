@@ -23,6 +23,13 @@ void um_shadow_ray(const um_frame *fr, const float p[3], float T[3], int64_t *ns
         if (la > 0.f) tmax = fminf(tmax, (s->hi[a] - p[a]) * (float)vol->spacing[a] / la);
         else if (la < 0.f) tmax = fminf(tmax, -p[a] * (float)vol->spacing[a] / la);
     }
+    if (fr->nplanes && fr->opt->clip_shadows) {
+        /* --clip-shadows cut: what the planes remove is empty, so the
+         * shadow ray ends where it leaves the kept region. */
+        double qb[3] = {p[0], p[1], p[2]}, qs[3] = {step[0], step[1], step[2]}, t0 = 0.0, t1 = tmax;
+        int enter;
+        tmax = um_clip_ray((const double (*)[4])fr->planes, fr->nplanes, qb, qs, &t0, &t1, &enter) ? (float)t1 : 0.f;
+    }
     float tau[3] = {0, 0, 0}, k[3];
     int64_t n = 0;
     /* Midpoint rule over segments of length dl, the last one cut at the

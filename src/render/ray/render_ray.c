@@ -204,6 +204,16 @@ static void cast_ray(um_frame *fr, int px, int py, float out[4], int worker, con
     um_camera_ray(&fr->cam, px + 0.5, py + 0.5, org, dir);
     if (!um_box_clip(vol, org, dir, 0.0, &t0, &t1)) return;
     if (!range) fr->count[worker].rays++;
+    if (fr->nplanes) {
+        /* The kept region's interval: the ray starts and ends exactly at the planes. */
+        double qb[3], qs[3];
+        int enter;
+        for (int a = 0; a < 3; a++) {
+            qb[a] = (org[a] - vol->origin[a]) / vol->spacing[a];
+            qs[a] = dir[a] / vol->spacing[a];
+        }
+        if (!um_clip_ray((const double (*)[4])fr->planes, fr->nplanes, qb, qs, &t0, &t1, &enter)) return;
+    }
 
     /* March in index space: p(t) = base + t * step, t in world units. */
     um_ray r;
