@@ -62,6 +62,11 @@ def _argv(options):
             if value:
                 argv.append(opt)
             continue
+        if name == "clip" and len(value) and isinstance(value[0], (tuple, list, np.ndarray)):
+            # repeatable: clip=[(1, 0, 0, 5), (0, 1, 0, 3)] -> --clip 1,0,0,5 --clip 0,1,0,3
+            for plane in value:
+                argv += [opt, _format_value(name, plane)]
+            continue
         argv += [opt, _format_value(name, value)]
     return argv
 

@@ -169,6 +169,24 @@ int um_scene_expand(const char *path, um_scene_args *out, char *err, size_t errl
             if (rc) break;
             continue;
         }
+        if (!strcmp(key, "clip") && cJSON_IsArray(item) && cJSON_IsArray(cJSON_GetArrayItem(item, 0))) {
+            /* --clip repeats: a list of planes, each a list of 4 numbers */
+            const cJSON *pl;
+            int bad = 0;
+            cJSON_ArrayForEach(pl, item) {
+                char *t = cJSON_IsArray(pl) ? value_token(key, pl, &bad) : (bad = 1, NULL);
+                if (!t || um_scene_args_push(out, opt) || um_scene_args_push(out, t)) {
+                    if (!t) snprintf(err, errlen, "scene '%s': \"clip\" must be a plane [nx, ny, nz, d] or a list of them", path);
+                    free(t);
+                    rc = -1;
+                    break;
+                }
+                free(t);
+            }
+            free(opt);
+            if (rc) break;
+            continue;
+        }
         int bad;
         if (!(tok = value_token(key, item, &bad))) {
             if (bad == 2) snprintf(err, errlen, "scene '%s': a number of \"%s\" is out of range", path, key);
@@ -252,6 +270,13 @@ int um_scene_save(const char *path, int argc, char **argv, char *err, size_t err
             continue;
         }
         const char *key = !strcmp(a, "-o") ? "output" : a + 2;
+        if (!strcmp(key, "clip")) {          /* repeatable: every plane, as a list of planes */
+            if (i + 1 >= argc) break;
+            cJSON *planes = cJSON_GetObjectItemCaseSensitive(root, "clip");
+            if (!planes) cJSON_AddItemToObject(root, "clip", planes = cJSON_CreateArray());
+            cJSON_AddItemToArray(planes, token_json(key, argv[++i]));
+            continue;
+        }
         cJSON_DeleteItemFromObjectCaseSensitive(root, key);    /* the last one wins, as on the command line */
         if (um_scene_option_is_flag(a)) { cJSON_AddItemToObject(root, key, cJSON_CreateTrue()); continue; }
         if (i + 1 >= argc) break;
