@@ -104,6 +104,37 @@ int main(void)
         umbra_image_free(img);
     }
 
+    /* 2b. The cut face of an opaque slab is shaded with the plane's normal
+     * (phong, no jitter, opacity 1: each pixel is its first sample): with
+     * the light along the normal, every face pixel is ka + kd + ks (n.h)^s. */
+    {
+        umbra_tf *opaque = flat_tf(1.0);
+        base_opts(&o);
+        o.shading = UMBRA_SHADING_PHONG;
+        o.ambient = 0.2; o.diffuse = 0.8; o.specular = 0.3; o.shininess = 32;
+        o.jitter = 0;
+        const double n[3] = {0.37, -1, 0.21}, len = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+        o.nclip = 1;
+        o.clip[0][0] = n[0]; o.clip[0][1] = n[1]; o.clip[0][2] = n[2]; o.clip[0][3] = -4;
+        o.have_light_dir = 1;
+        for (int a = 0; a < 3; a++) o.light_dir[a] = n[a] / len;
+        umbra_image *img = render(v, opaque, &o, 1);
+        double h[3] = {n[0] / len, n[1] / len - 1, n[2] / len}, hl = sqrt(h[0] * h[0] + h[1] * h[1] + h[2] * h[2]);
+        const double nh = (n[0] * h[0] + n[1] * h[1] + n[2] * h[2]) / (len * hl), want = 0.2 + 0.8 + 0.3 * pow(nh, 32);
+        double worst = 0;
+        int face = 0;
+        for (int i = 2; i < N - 2; i++)
+            for (int k = 2; k < N - 2; k++) {
+                if (4 + 0.37 * i + 0.21 * k > 29) continue;
+                face++;
+                worst = fmax(worst, fabs(px(img, i, k)[0] - want));
+            }
+        printf("cut face: %d pixels, worst |colour - %.5f| = %.2e\n", face, want, worst);
+        CHECK(face > 200 && worst < 1e-3, "the cut face is not shaded with the plane's normal: off by %g", worst);
+        umbra_image_free(img);
+        umbra_tf_free(opaque);
+    }
+
     /* 3. A rotated volume (index x -> world y, index y -> world -x): the
      * world plane x <= -10 keeps index y >= 10, as the index crop does. */
     {
@@ -174,6 +205,42 @@ int main(void)
         CHECK(fabs(got / want - 1) < 1e-3, "keep / cut = %g, want %g", got, want);
         CHECK(px(img[1], 10, 10)[0] > 0.05f, "the lit cut face is dark: %g", px(img[1], 10, 10)[0]);
         umbra_image_free(img[0]); umbra_image_free(img[1]);
+    }
+
+    /* 4b. The vector march stays the scalar code's twin with clipping (the
+     * samples at the cut face, shaded with the plane's normal, are the
+     * scalar code's): same image bit for bit, same sample counts. */
+    {
+        umbra_volume *w = umbra_volume_new(UMBRA_UINT8, dims);
+        for (int k = 0; k < N; k++)
+            for (int j = 0; j < N; j++)
+                for (int i = 0; i < N; i++) umbra_volume_set(w, i, j, k, (uint8_t)((i * 37 + j * 11 + k * 5) % 200 + (i > 8 ? 50 : 0)));
+        umbra_volume_stats(w);
+        const umbra_shadows methods[3] = {UMBRA_SHADOWS_NONE, UMBRA_SHADOWS_RAYMARCH, UMBRA_SHADOWS_LIGHTVOLUME};
+        for (int mi = 0; mi < 3; mi++) {
+            base_opts(&o);
+            o.shading = UMBRA_SHADING_PHONG;
+            o.shadows = methods[mi];
+            o.clip_shadows = methods[mi] != UMBRA_SHADOWS_LIGHTVOLUME;
+            o.azimuth = 30; o.elevation = 20;
+            o.nclip = 2;
+            o.clip[0][0] = 0.37; o.clip[0][1] = -1; o.clip[0][2] = 0.21; o.clip[0][3] = -4;
+            o.clip[1][0] = 1; o.clip[1][1] = 0.2; o.clip[1][2] = 0; o.clip[1][3] = 25;
+            umbra_image *img[2];
+            umbra_stats st[2];
+            for (int q = 0; q < 2; q++) {
+                umbra_debug_options d = {q ? UMBRA_SIMD_AUTO : UMBRA_SIMD_SCALAR, 0};
+                umbra_renderer *r = umbra_renderer_new();
+                umbra_renderer_set_debug(r, &d);
+                img[q] = umbra_image_new(N, N);
+                CHECK(umbra_render(r, w, tf, &o, img[q], &st[q]) == 0, "simd render: %s", umbra_error());
+                umbra_renderer_free(r);
+            }
+            CHECK(!memcmp(img[0]->rgba, img[1]->rgba, sizeof(float) * 4 * N * N) && st[0].samples == st[1].samples,
+                  "shadows %d: %s differs from the scalar code with clipping", (int)methods[mi], st[1].simd);
+            umbra_image_free(img[0]); umbra_image_free(img[1]);
+        }
+        umbra_volume_free(w);
     }
 
     /* 5. Refusals: half-angle slicing; the light volume with cut shadows. */

@@ -53,11 +53,18 @@ static double cell_exit(const um_macrocells *mc, const float p[3], const float b
 
 /* Shade the sample at index point p with colour rgb and opacity alpha
  * and composite it; returns 1 when the ray may stop. */
-static inline int composite(um_frame *fr, um_ray *r, const float p[3], const float rgb_in[3], float alpha)
+static inline int composite(um_frame *fr, um_ray *r, const float p[3], const float rgb_in[3], float alpha,
+                            const float *cap)
 {
     const um_sampler *s = &fr->smp;
     float grad[3] = {0, 0, 0}, T[3] = {1, 1, 1}, rgb[3];
-    if (fr->sh.needs_gradient) um_sampler_gradient(s, p[0], p[1], p[2], grad);
+    if (cap) {
+        /* At a cut face: the plane's normal, as a gradient strong enough
+         * for full Phong (hybrid's weight 1), not the field's. */
+        for (int a = 0; a < 3; a++) grad[a] = cap[a];
+    } else if (fr->sh.needs_gradient) {
+        um_sampler_gradient(s, p[0], p[1], p[2], grad);
+    }
     if (fr->opt->shadows == UMBRA_SHADOWS_RAYMARCH) um_shadow_ray(fr, p, T, &r->nlight);
     else if (fr->opt->shadows == UMBRA_SHADOWS_LIGHTVOLUME) { um_light_volume_at(fr, p, T); r->nlight++; }
     um_shade(&fr->sh, &r->vw, rgb_in, grad, T, rgb);
@@ -73,14 +80,14 @@ static inline int composite(um_frame *fr, um_ray *r, const float p[3], const flo
 /* The sample at index point p (inside the volume) of a segment of length
  * len (cut: not the nominal one): classify, shade and composite it;
  * returns 1 when the ray may stop. */
-static int add_sample(um_frame *fr, um_ray *r, const float p[3], float len, int cut)
+static int add_sample(um_frame *fr, um_ray *r, const float p[3], float len, int cut, const float *cap)
 {
     const um_sampler *s = &fr->smp;
     um_class c;
     r->nsamples++;
     um_lut_lookup(&fr->lut, s->sample(s, p[0], p[1], p[2]), &c);
     if (c.sigma <= 0.f) return 0;
-    return composite(fr, r, p, c.rgb, cut ? um_alpha_for(c.sigma, len) : c.alpha);
+    return composite(fr, r, p, c.rgb, cut ? um_alpha_for(c.sigma, len) : c.alpha, cap);
 }
 
 /* p = base + step t, clamped into the box as every sample is. */
@@ -180,7 +187,7 @@ static void march_preint(um_frame *fr, um_ray *r, const ray_segs *g, float ta, f
                     pm[ax] = q < 0.f ? 0.f : q > s->hi[ax] ? s->hi[ax] : q;
                 }
             }
-            if (composite(fr, r, pm, c.rgb, alpha)) return;
+            if (composite(fr, r, pm, c.rgb, alpha, NULL)) return;
         }
         vf = vb;
         memcpy(pf, pb, sizeof pf);
@@ -204,10 +211,10 @@ static void cast_ray(um_frame *fr, int px, int py, float out[4], int worker, con
     um_camera_ray(&fr->cam, px + 0.5, py + 0.5, org, dir);
     if (!um_box_clip(vol, org, dir, 0.0, &t0, &t1)) return;
     if (!range) fr->count[worker].rays++;
+    int enter = -1;
     if (fr->nplanes) {
         /* The kept region's interval: the ray starts and ends exactly at the planes. */
         double qb[3], qs[3];
-        int enter;
         for (int a = 0; a < 3; a++) {
             qb[a] = (org[a] - vol->origin[a]) / vol->spacing[a];
             qs[a] = dir[a] / vol->spacing[a];
@@ -259,10 +266,30 @@ static void cast_ray(um_frame *fr, int px, int py, float out[4], int worker, con
         march_preint(fr, &r, &g, ta, tb);
         goto done;
     }
+    /* A ray that enters through a clipping plane: the samples within one
+     * step of the cut face (the head and segment 0 when its midpoint is)
+     * are shaded with the plane's normal, by the scalar code (so the
+     * vector march, which starts after them, stays the scalar's twin). */
+    float capv[3];
+    const float *cap = NULL;
+    int64_t ncap = 0;
+    if (enter >= 0 && fr->sh.needs_gradient) {
+        const double *m = fr->planes[enter];
+        float len = 0.f;
+        for (int a = 0; a < 3; a++) {
+            capv[a] = (float)(-m[a] / vol->spacing[a]);    /* grad = -n, n the own frame's outward normal */
+            len += capv[a] * capv[a];
+        }
+        len = sqrtf(len);
+        const float mag = fmaxf(fr->sh.gscale > 0.f ? 1.f / fr->sh.gscale : 1.f, 2.f * fr->sh.gmin);
+        for (int a = 0; a < 3; a++) capv[a] *= mag / len;
+        cap = capv;
+        ncap = off + 0.5 * dt < dt ? 1 : 0;
+    }
     if (head > 0) {                       /* the head, cut, at its midpoint */
         float p[3];
         ray_point(s, &r, t0 + 0.5 * head, p);
-        if (!um_macrocell_empty(fr->mc, p) && add_sample(fr, &r, p, (float)head, 1)) goto done;
+        if (!um_macrocell_empty(fr->mc, p) && add_sample(fr, &r, p, (float)head, 1, cap)) goto done;
     }
     int64_t kfirst = (int64_t)floor((ta - tl) / dt - 0.5), klast = (int64_t)ceil((tb - tl) / dt - 0.5);
     if (kfirst < 0) kfirst = 0;
@@ -270,7 +297,7 @@ static void cast_ray(um_frame *fr, int px, int py, float out[4], int worker, con
     /* The vector marcher takes every sample but the last, cut one. */
     const int64_t kvec = klast < nseg - 1 ? klast + 1 : nseg - 1;
     for (int64_t k = kfirst; k <= klast; k++) {
-        if (fr->simd && k < kvec) {
+        if (fr->simd && k < kvec && k >= ncap) {
             k = fr->simd->march(fr, &r, k, kvec);
             if (k < 0 || k > klast) break;
         }
@@ -290,7 +317,7 @@ static void cast_ray(um_frame *fr, int px, int py, float out[4], int worker, con
             if (next > k) k = next;
             continue;
         }
-        if (add_sample(fr, &r, p, last_len, last)) break;
+        if (add_sample(fr, &r, p, last_len, last, k < ncap ? cap : NULL)) break;
     }
 done:
     fr->count[worker].samples += r.nsamples;
