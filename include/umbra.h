@@ -332,6 +332,9 @@ UMBRA_API umbra_volume *umbra_demo_cloud(int n);
 typedef struct { double x, r, g, b; } umbra_tf_color_point;
 /* ParaView's opacity points: midpoint 0.5 and sharpness 0 mean linear. */
 typedef struct { double x, a, midpoint, sharpness; } umbra_tf_opacity_point;
+/* A gradient-opacity point: g a gradient magnitude (data units per world
+ * unit), a the opacity multiplier in [0,1] there. */
+typedef struct { double g, a; } umbra_tf_gradient_point;
 
 typedef struct umbra_tf {
     char name[64];
@@ -339,11 +342,17 @@ typedef struct umbra_tf {
     umbra_tf_color_point *color;     /* sorted by x */
     int nopacity;
     umbra_tf_opacity_point *opacity; /* sorted by x */
-    /* 1 if the source (a 3D Slicer volume property) has a gradient-opacity
-     * function that is not 1 everywhere: umbra does not apply it. */
+    /* 1 if the source has a gradient-opacity function umbra does not
+     * apply (0 for 3D Slicer's files: their gradient opacity is applied). */
     int ignored_gradient;
     /* 1 for the presets in Hounsfield units (umbra's and 3D Slicer's ct-*). */
     int hounsfield;
+    /* Gradient opacity: the sample's opacity multiplier, piecewise linear
+     * in the gradient magnitude |grad| (data units per world unit), the end
+     * points' beyond them; none (ngradient 0, the default) multiplies by 1.
+     * The renderers scale the sample's extinction by it (sigma' = sigma m). */
+    int ngradient;
+    umbra_tf_gradient_point *gradient; /* sorted by g */
 } umbra_tf;
 
 /* A transfer function from colour and opacity points (copied, sorted). */
@@ -354,14 +363,19 @@ UMBRA_API umbra_tf *umbra_tf_new(const umbra_tf_color_point *color, int ncolor,
  * presets.xml, or "presets.xml#CT-AAA" the one named CT-AAA; anything else
  * ParaView colour-map JSON (DESIGN 7). */
 UMBRA_API umbra_tf *umbra_tf_load(const char *path);
+/* Set tf's gradient opacity (points copied and sorted, multipliers clamped
+ * to [0,1]); n 0 removes it. Returns 0, or -1 with the error set. */
+UMBRA_API int umbra_tf_set_gradient_opacity(umbra_tf *tf, const umbra_tf_gradient_point *points, int n);
+/* The gradient-opacity multiplier at gradient magnitude g (1 without). */
+UMBRA_API double umbra_tf_gradient_eval(const umbra_tf *tf, double g);
 /* Parse ParaView colour-map JSON from memory; 'what' names it in errors. */
 UMBRA_API umbra_tf *umbra_tf_parse(const char *json, size_t len, const char *what);
 /* Parse a 3D Slicer volume property from memory: the text of a .vp file
  * (nine lines; 7-9 are scalarOpacity, gradientOpacity, colorTransfer, each
  * "N v1 ... vN"), or XML whose first <VolumeProperty> element has those
  * attributes (one element or a whole presets.xml). Points are linear;
- * shading settings are ignored; a gradient opacity that is not 1 sets
- * ignored_gradient. 'what' names the text in errors. */
+ * shading settings are ignored; a gradient opacity that is not 1 becomes
+ * the TF's gradient opacity. 'what' names the text in errors. */
 UMBRA_API umbra_tf *umbra_tf_parse_slicer(const char *text, size_t len, const char *what);
 /* A named preset. Data-relative presets ("gray") need the volume's
  * statistics; the others are in the data's units (CT presets in Hounsfield

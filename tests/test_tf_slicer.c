@@ -54,14 +54,14 @@ static void test_strings(void)
     for (size_t i = 0; i < sizeof grads / sizeof grads[0]; i++) {
         vp = vp_text("4 0 0 1 1", grads[i], "8 0 0 0 0 1 1 1 1");
         tf = umbra_tf_parse_slicer(vp, strlen(vp), "g.vp");
-        CHECK(tf && tf->ignored_gradient == 1, "gradient '%s' flagged", grads[i]);
+        CHECK(tf && tf->ngradient > 0 && tf->ignored_gradient == 0, "gradient '%s' applied", grads[i]);
         umbra_tf_free(tf);
     }
     const char *flat[] = {"", "0", "2 5 1", "4 -10 0 0 1", "6 0 1 985.12 1 988 1"};
     for (size_t i = 0; i < sizeof flat / sizeof flat[0]; i++) {
         vp = vp_text("4 0 0 1 1", flat[i], "8 0 0 0 0 1 1 1 1");
         tf = umbra_tf_parse_slicer(vp, strlen(vp), "g.vp");
-        CHECK(tf && tf->ignored_gradient == 0, "gradient '%s' not flagged: %s", flat[i], umbra_error());
+        CHECK(tf && tf->ngradient == 0 && tf->ignored_gradient == 0, "gradient '%s' not applied: %s", flat[i], umbra_error());
         umbra_tf_free(tf);
     }
 
@@ -85,7 +85,7 @@ static void test_strings(void)
     CHECK(tf != NULL, "XML element: %s", umbra_error());
     if (tf) {
         CHECK(!strcmp(tf->name, "A&B"), "XML name %s", tf->name);
-        CHECK(near(opacity_at(tf, 30), 0.3) && tf->ignored_gradient == 1, "XML eval and gradient flag");
+        CHECK(near(opacity_at(tf, 30), 0.3) && tf->ngradient > 0 && tf->ignored_gradient == 0, "XML eval and gradient applied");
         umbra_tf_free(tf);
     }
 }
@@ -292,7 +292,7 @@ static void test_same_image(void)
     CHECK(t_bad == NULL && strstr(umbra_error(), "CT-Nothing") && strstr(umbra_error(), "Other, CT-AAA"),
           "missing name: %s", umbra_error());
     umbra_tf_free(t_bad);
-    if (t_first) CHECK(!strcmp(t_first->name, "Other") && t_first->ignored_gradient == 1, "first of the XML");
+    if (t_first) CHECK(!strcmp(t_first->name, "Other") && t_first->ngradient > 0, "first of the XML");
     if (t_vp && t_js && t_sel && t_preset) {
         CHECK(!strcmp(t_vp->name, "CT-AAA") && !strcmp(t_sel->name, "CT-AAA"), "names %s %s", t_vp->name,
               t_sel->name);

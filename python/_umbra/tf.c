@@ -140,7 +140,42 @@ static PyObject *tf_check(pyumbra_tf *t, PyObject *args)
     return PyUnicode_FromString(msg);
 }
 
+/* tf.set_gradient_opacity([(g, a), ...]): the gradient opacity (an empty
+ * list removes it). */
+static PyObject *tf_set_gradient(pyumbra_tf *t, PyObject *args)
+{
+    PyObject *gl;
+    if (!PyArg_ParseTuple(args, "O", &gl)) return NULL;
+    Py_ssize_t n;
+    double *g = points(gl, 2, &n, "gradient-opacity points (g, a)");
+    if (!g) return NULL;
+    if (n > 1000000) { PyMem_Free(g); return PyErr_Format(PyExc_ValueError, "too many gradient-opacity points"); }
+    umbra_tf_gradient_point *gp = PyMem_Malloc((size_t)(n ? n : 1) * sizeof *gp);
+    if (!gp) { PyMem_Free(g); return PyErr_NoMemory(); }
+    for (Py_ssize_t i = 0; i < n; i++) gp[i] = (umbra_tf_gradient_point){g[2 * i], g[2 * i + 1]};
+    int rc = umbra_tf_set_gradient_opacity(t->tf, gp, (int)n);
+    PyMem_Free(gp);
+    PyMem_Free(g);
+    if (rc) return pyumbra_raise();
+    t->tf->ignored_gradient = 0;
+    Py_RETURN_NONE;
+}
+
+static PyObject *tf_get_gradient(pyumbra_tf *t, void *what)
+{
+    (void)what;
+    const umbra_tf *tf = t->tf;
+    PyObject *l = PyList_New(tf->ngradient);
+    for (int i = 0; l && i < tf->ngradient; i++) {
+        PyObject *o = Py_BuildValue("(dd)", tf->gradient[i].g, tf->gradient[i].a);
+        if (!o) { Py_DECREF(l); return NULL; }
+        PyList_SET_ITEM(l, i, o);
+    }
+    return l;
+}
+
 static PyGetSetDef tf_getset[] = {
+    {"gradient_opacity", (getter)tf_get_gradient, NULL, "[(gradient magnitude, opacity multiplier)]", NULL},
     {"name", (getter)tf_get, NULL, "the preset's or file's name", "n"},
     {"hounsfield", (getter)tf_get, NULL, "True for presets in Hounsfield units", "h"},
     {"colors", (getter)tf_get, NULL, "[(x, r, g, b)]", "c"},
@@ -151,6 +186,7 @@ static PyGetSetDef tf_getset[] = {
 static PyMethodDef tf_methods[] = {
     {"eval", (PyCFunction)tf_eval, METH_VARARGS, "(r, g, b, opacity) at a data value"},
     {"check", (PyCFunction)tf_check, METH_VARARGS, "a warning when the TF cannot show the volume, else None"},
+    {"set_gradient_opacity", (PyCFunction)tf_set_gradient, METH_VARARGS, "set the gradient opacity [(g, a)]"},
     {NULL, NULL, 0, NULL},
 };
 

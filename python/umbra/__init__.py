@@ -190,9 +190,11 @@ class TransferFunction:
     points), or colors=[(value, r, g, b)] with opacities=[(value, a)] or
     [(value, a, midpoint, sharpness)] (ParaView's). TransferFunction.preset
     and .load give the presets and ParaView/Slicer files.
+    gradient_opacity=[(g, a), ...]: the opacity multiplier a in [0, 1] at
+    gradient magnitude g (data units per world unit), linear between.
     """
 
-    def __init__(self, points=None, colors=None, opacities=None, _handle=None):
+    def __init__(self, points=None, colors=None, opacities=None, gradient_opacity=None, _handle=None):
         if _handle is not None:
             self._handle = _handle
             return
@@ -208,6 +210,8 @@ class TransferFunction:
             o = tuple(float(v) for v in o)
             ops.append(o + (0.5, 0.0) if len(o) == 2 else o)
         self._handle = _umbra.tf_points(colors, ops)
+        if gradient_opacity is not None:
+            self.gradient_opacity = gradient_opacity
 
     @classmethod
     def preset(cls, name, volume=None):
@@ -230,6 +234,15 @@ class TransferFunction:
     @property
     def opacities(self):
         return self._handle.opacities
+
+    @property
+    def gradient_opacity(self):
+        """[(gradient magnitude, opacity multiplier)]; [] when there is none."""
+        return self._handle.gradient_opacity
+
+    @gradient_opacity.setter
+    def gradient_opacity(self, points):
+        self._handle.set_gradient_opacity([tuple(float(v) for v in p) for p in (points or [])])
 
     def __call__(self, value):
         """(r, g, b, opacity) at a data value."""

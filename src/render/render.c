@@ -286,6 +286,7 @@ int umbra_render(umbra_renderer *r, const umbra_volume *vol, const umbra_tf *tf,
     fr.mc = r->cells;
     fr.scratch = &r->scratch;
     fr.simd = um_simd_for(vol, r->debug.simd);
+    if (fr.lut.ngrad > 0) fr.simd = NULL;   /* gradient opacity: the scalar code only */
     int nw = um_pool_threads(r->pool);
     um_counters *counters = um_alloc_big((size_t)nw * sizeof *counters);
     if (!counters) { umbra_error_set("out of memory"); goto done; }

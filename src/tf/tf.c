@@ -55,10 +55,47 @@ void umbra_tf_free(umbra_tf *tf)
     if (!tf) return;
     free(tf->color);
     free(tf->opacity);
+    free(tf->gradient);
     free(tf);
 }
 
 static double clamp01(double v) { return v < 0 ? 0 : v > 1 ? 1 : v; }
+
+int umbra_tf_set_gradient_opacity(umbra_tf *tf, const umbra_tf_gradient_point *points, int n)
+{
+    if (!tf || n < 0 || (n > 0 && !points)) return umbra_error_set("gradient opacity: bad arguments");
+    umbra_tf_gradient_point *g = NULL;
+    for (int i = 0; i < n; i++)
+        if (!isfinite(points[i].g) || !isfinite(points[i].a))
+            return umbra_error_set("gradient opacity: point %d is not finite", i + 1);
+    if (n > 0) {
+        if (!(g = malloc((size_t)n * sizeof *g))) return umbra_error_set("out of memory for a gradient opacity");
+        memcpy(g, points, (size_t)n * sizeof *g);
+        /* insertion sort: stable, so equal g (a step) keep their order */
+        for (int i = 1; i < n; i++)
+            for (int j = i; j > 0 && g[j].g < g[j - 1].g; j--) {
+                umbra_tf_gradient_point t = g[j]; g[j] = g[j - 1]; g[j - 1] = t;
+            }
+        for (int i = 0; i < n; i++) g[i].a = clamp01(g[i].a);
+    }
+    free(tf->gradient);
+    tf->gradient = g;
+    tf->ngradient = n;
+    return 0;
+}
+
+double umbra_tf_gradient_eval(const umbra_tf *tf, double g)
+{
+    const int n = tf->ngradient;
+    const umbra_tf_gradient_point *p = tf->gradient;
+    if (n < 1) return 1.0;
+    if (!(g > p[0].g)) return p[0].a;
+    if (g >= p[n - 1].g) return p[n - 1].a;
+    int i = 0;
+    while (i < n - 2 && g >= p[i + 1].g) i++;
+    const double w = p[i + 1].g - p[i].g;
+    return w > 0 ? p[i].a + (p[i + 1].a - p[i].a) * (g - p[i].g) / w : p[i + 1].a;
+}
 
 /* Between two opacity points, as vtkPiecewiseFunction does: the midpoint
  * moves where the value is half-way, the sharpness bends linear (0) towards

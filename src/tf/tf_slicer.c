@@ -18,8 +18,8 @@
  * raised to it, and an x equal to its predecessor becomes the next double
  * above it. Unlike Slicer we refuse malformed strings instead of reading
  * missing numbers as 0. Shading and interpolation settings are read past;
- * umbra has no gradient opacity, so a gradient-opacity function that is not
- * 1 for every gradient magnitude sets tf->ignored_gradient. */
+ * A gradient-opacity function that is not 1 for every gradient magnitude
+ * becomes the TF's gradient opacity (umbra_tf_set_gradient_opacity). */
 #include "base/files.h"
 #include "tf/tf.h"
 #include "umbra.h"
@@ -206,7 +206,13 @@ static umbra_tf *build(span scalar, span gradient, span color, const char *what,
     for (int i = 0; i < ns; i++)
         op[i] = (umbra_tf_opacity_point){sv[2 * (size_t)i], sv[2 * (size_t)i + 1], 0.5, 0};
     tf = umbra_tf_new(cp, nc, op, ns);
-    if (tf) tf->ignored_gradient = gradient_matters(gv, ng);
+    if (tf && gradient_matters(gv, ng)) {
+        umbra_tf_gradient_point *gp = malloc((size_t)ng * sizeof *gp);
+        if (!gp) { umbra_error_set("out of memory reading %s", what); umbra_tf_free(tf); tf = NULL; goto done; }
+        for (int i = 0; i < ng; i++) gp[i] = (umbra_tf_gradient_point){gv[2 * (size_t)i], gv[2 * (size_t)i + 1]};
+        if (umbra_tf_set_gradient_opacity(tf, gp, ng)) { umbra_tf_free(tf); tf = NULL; }
+        free(gp);
+    }
 done:
     free(sv); free(gv); free(cv); free(cp); free(op);
     return tf;

@@ -3,7 +3,9 @@
 #include "fail.h"
 #include "numbers.h"
 
+#include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 /* Parse one option at argv[*i]; returns 0, 1 on error, or -1 if unknown. */
@@ -131,6 +133,34 @@ static int parse_option(um_cli *c, int argc, char **argv, int *i)
     if (!strcmp(o, "--chromatic")) { r->chromatic = 1; return 0; }
     if (!strcmp(o, "--orientation-marker")) { r->orientation_marker = 1; return 0; }
     if (!strcmp(o, "--scalar-bar")) { r->scalar_bar = 1; return 0; }
+    if (!strcmp(o, "--gradient-opacity")) {
+        if (!(v = NEXT())) return 1;
+        double x[2 * UM_CLI_GRADIENT_MAX];
+        int n = 0;
+        const char *q = v;
+        for (;;) {
+            char *end;
+            if (n == 2 * UM_CLI_GRADIENT_MAX)
+                return um_cli_fail("--gradient-opacity: at most %d points", UM_CLI_GRADIENT_MAX);
+            x[n] = strtod(q, &end);
+            if (end == q || !isfinite(x[n]) || (*end && *end != ','))
+                return um_cli_fail("--gradient-opacity G0,A0,G1,A1,...: '%s' is not a list of numbers", v);
+            n++;
+            if (!*end) break;
+            q = end + 1;
+        }
+        if (n % 2) return um_cli_fail("--gradient-opacity G0,A0,G1,A1,...: pairs of gradient magnitude and opacity, not %d numbers", n);
+        for (int i = 0; i < n / 2; i++) {
+            if (x[2 * i] < 0) return um_cli_fail("--gradient-opacity: gradient magnitudes are not negative (%g)", x[2 * i]);
+            if (x[2 * i + 1] < 0 || x[2 * i + 1] > 1)
+                return um_cli_fail("--gradient-opacity: opacities are in [0,1] (%g)", x[2 * i + 1]);
+            if (i > 0 && x[2 * i] < x[2 * i - 2])
+                return um_cli_fail("--gradient-opacity: gradient magnitudes must not decrease");
+            c->gradient[i] = (umbra_tf_gradient_point){x[2 * i], x[2 * i + 1]};
+        }
+        c->ngradient = n / 2;
+        return 0;
+    }
     if (!strcmp(o, "--clip")) {
         if (r->nclip == 6) return um_cli_fail("--clip: at most 6 planes");
         double *pl = r->clip[r->nclip];

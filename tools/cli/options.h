@@ -6,6 +6,8 @@
 
 #include "umbra.h"
 
+enum { UM_CLI_GRADIENT_MAX = 64 };
+
 typedef struct {
     const char *input, *output, *tf;
     umbra_load_options load;
@@ -18,6 +20,8 @@ typedef struct {
     int turntable;              /* --turntable N: frames around the up axis */
     const char *path;           /* --path FILE: key frames */
     double fps;                 /* --fps (movies; default 24) */
+    int ngradient;              /* --gradient-opacity G0,A0,G1,A1,...: points, 0 if not given */
+    umbra_tf_gradient_point gradient[UM_CLI_GRADIENT_MAX];
     int positional_count;
     const char *positional[4];
 } um_cli;

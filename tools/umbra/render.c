@@ -73,6 +73,13 @@ static int render_and_write(um_cli *c, const umbra_volume *vol, const char *tfna
 {
     umbra_tf *tf = umbra_tf_from_arg(tfname, vol);
     if (!tf) return um_cli_fail("%s", umbra_error());
+    if (c->ngradient > 0) {
+        if (umbra_tf_set_gradient_opacity(tf, c->gradient, c->ngradient)) {
+            umbra_tf_free(tf);
+            return um_cli_fail("%s", umbra_error());
+        }
+        tf->ignored_gradient = 0;
+    }
     if (tf->ignored_gradient && !c->quiet)
         fprintf(stderr, "umbra: warning: '%s' has a gradient opacity, which umbra does not apply\n", tfname);
     char warning[512];

@@ -568,6 +568,7 @@ static void tf_replace_points(um_viewer *v, const umbra_tf_opacity_point *pts, i
     umbra_tf *tf = umbra_tf_new(v->tf->color, v->tf->ncolor, pts, n);
     if (!tf) { set_message(v, "%s", umbra_error()); return; }
     memcpy(tf->name, v->tf->name, sizeof tf->name);
+    if (v->tf->ngradient > 0) umbra_tf_set_gradient_opacity(tf, v->tf->gradient, v->tf->ngradient);
     set_tf(v, tf, NULL, 1);
 }
 

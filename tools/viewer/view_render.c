@@ -99,6 +99,7 @@ static umbra_tf *tf_copy(const umbra_tf *t)
     if (!c) return NULL;
     memcpy(c->name, t->name, sizeof c->name);
     c->ignored_gradient = t->ignored_gradient;
+    if (t->ngradient > 0 && umbra_tf_set_gradient_opacity(c, t->gradient, t->ngradient)) { umbra_tf_free(c); return NULL; }
     return c;
 }
 

@@ -163,6 +163,9 @@ int um_lut_build(um_lut *lut, const umbra_tf *tf, const umbra_volume *vol,
 
     lut->pre = NULL;
     lut->margin = 0.f;
+    lut->ngrad = 0;
+    lut->grad = NULL;
+    lut->rgb = lut->sigma = lut->alpha = lut->chroma = NULL;
     lut->n = LUT_ENTRIES;
     lut->lo = (float)lo;
     lut->scale = (float)((LUT_ENTRIES - 1) / (hi - lo));
@@ -201,6 +204,17 @@ int um_lut_build(um_lut *lut, const umbra_tf *tf, const umbra_volume *vol,
         }
         if (sigma > 0) lut->all_clear = 0;
     }
+    if (tf->ngradient > 0) {
+        if (!(lut->grad = malloc(2 * (size_t)tf->ngradient * sizeof(float)))) {
+            um_lut_free(lut);
+            return umbra_error_set("out of memory building the transfer-function table");
+        }
+        lut->ngrad = tf->ngradient;
+        for (int i = 0; i < tf->ngradient; i++) {
+            lut->grad[2 * i] = (float)tf->gradient[i].g;
+            lut->grad[2 * i + 1] = (float)tf->gradient[i].a;
+        }
+    }
     if (opt->classify == UMBRA_CLASSIFY_PREINTEGRATED) {
         if (!(lut->pre = calloc(1, sizeof *lut->pre))) {
             um_lut_free(lut);
@@ -235,6 +249,9 @@ void um_lut_free(um_lut *lut)
     free(lut->sigma);
     free(lut->alpha);
     free(lut->chroma);
+    free(lut->grad);
+    lut->grad = NULL;
+    lut->ngrad = 0;
     if (lut->pre) free(lut->pre->rgba);
     free(lut->pre);
     lut->pre = NULL;

@@ -3,6 +3,7 @@
 #define UMBRA_RENDER_CLASSIFY_H
 
 #include "umbra.h"
+#include "render/core/sampler.h"
 #include <math.h>
 
 /* Pre-integrated classification (Engel, Kraus and Ertl 2001): for a
@@ -36,6 +37,8 @@ typedef struct {
     float margin;           /* table entries the empty-space test widens a
                                cell's range by beyond the 1D lookup's own:
                                the 2D table's entry width, 0 without it */
+    int ngrad;              /* gradient-opacity points (0: none, multiplier 1) */
+    float *grad;            /* ngrad pairs (|grad|, multiplier), sorted */
 } um_lut;
 
 /* The 1D table, and the 2D one too when opt->classify is preintegrated. */
@@ -47,6 +50,33 @@ void um_lut_free(um_lut *lut);
 int um_lut_set_length(um_lut *lut, double d);
 
 typedef struct { float rgb[3]; float alpha; float sigma; } um_class;
+
+/* The gradient-opacity multiplier at gradient magnitude g (1 without
+ * points): the TF's piecewise linear function, its end points' beyond. */
+static inline float um_lut_gradop(const um_lut *lut, float g)
+{
+    const int n = lut->ngrad;
+    const float *q = lut->grad;
+    if (n < 1) return 1.f;
+    if (!(g > q[0])) return q[1];
+    if (g >= q[2 * (n - 1)]) return q[2 * (n - 1) + 1];
+    int i = 0;
+    while (i < n - 2 && g >= q[2 * (i + 1)]) i++;
+    const float w = q[2 * i + 2] - q[2 * i];
+    return w > 0.f ? q[2 * i + 1] + (q[2 * i + 3] - q[2 * i + 1]) * ((g - q[2 * i]) / w) : q[2 * i + 3];
+}
+
+/* The gradient-opacity multiplier of the sample at index point p (inside
+ * the box): um_lut_gradop at the magnitude of um_sampler_gradient. Every
+ * method scales the sample's extinction by it, sigma' = sigma m (so the
+ * opacity of a segment of length len is 1 - exp(-sigma m len)), on view
+ * rays and light paths alike. */
+static inline float um_lut_gradop_at(const um_lut *lut, const um_sampler *s, const float p[3])
+{
+    float g[3];
+    um_sampler_gradient(s, p[0], p[1], p[2], g);
+    return um_lut_gradop(lut, sqrtf(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]));
+}
 
 /* Per-channel extinction factors of the light at value s (1,1,1 unless
  * chromatic attenuation is on). */

@@ -36,6 +36,7 @@ void um_shadow_ray(const um_frame *fr, const float p[3], float T[3], int64_t *ns
         n++;
         if (um_macrocell_empty(fr->mc, q)) continue;
         float value = s->sample(s, q[0], q[1], q[2]), sigma = um_lut_sigma(&fr->lut, value);
+        if (fr->lut.ngrad > 0 && sigma > 0.f) sigma *= um_lut_gradop_at(&fr->lut, s, q);
         um_lut_chroma(&fr->lut, value, k);
         for (int ch = 0; ch < 3; ch++) tau[ch] += sigma * k[ch] * (b - a);
     }
@@ -71,7 +72,9 @@ void um_light_volume_at(const um_frame *fr, const float p[3], float T[3])
             float x = p[a] + g->walk[a] * t;
             q[a] = x < 0.f ? 0.f : x > s->hi[a] ? s->hi[a] : x;
         }
-        const float v = s->sample(s, q[0], q[1], q[2]), sigma = um_lut_sigma(&fr->lut, v);
+        const float v = s->sample(s, q[0], q[1], q[2]);
+        float sigma = um_lut_sigma(&fr->lut, v);
+        if (fr->lut.ngrad > 0 && sigma > 0.f) sigma *= um_lut_gradop_at(&fr->lut, s, q);
         if (g->channels == 1) {
             tau[0] += sigma * sub;
         } else {

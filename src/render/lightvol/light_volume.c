@@ -55,6 +55,8 @@ uint64_t um_light_grid_key(const um_frame *fr)
     h = fnv(h, &fr->lut.scale, sizeof fr->lut.scale);
     h = fnv(h, fr->lut.sigma, (size_t)fr->lut.n * sizeof(float));
     if (fr->lut.chroma) h = fnv(h, fr->lut.chroma, 3 * (size_t)fr->lut.n * sizeof(float));
+    h = fnv(h, &fr->lut.ngrad, sizeof fr->lut.ngrad);
+    if (fr->lut.ngrad > 0) h = fnv(h, fr->lut.grad, 2 * (size_t)fr->lut.ngrad * sizeof(float));
     return h;
 }
 
@@ -167,6 +169,7 @@ static void sweep_row(void *ctx, int64_t iw, int worker)
                              p[0] <= hi[0] && p[1] <= hi[1] && p[2] <= hi[2])) continue;
             if (um_macrocell_empty(mc, p)) continue;
             float v = s->sample(s, p[0], p[1], p[2]), sigma = um_lut_sigma(&fr->lut, v);
+            if (fr->lut.ngrad > 0 && sigma > 0.f) sigma *= um_lut_gradop_at(&fr->lut, s, p);   /* gradient opacity */
             count++;
             if (chroma) {
                 float kc[3];

@@ -80,6 +80,11 @@ static int add_sample(um_frame *fr, um_ray *r, const float p[3], float len, int 
     r->nsamples++;
     um_lut_lookup(&fr->lut, s->sample(s, p[0], p[1], p[2]), &c);
     if (c.sigma <= 0.f) return 0;
+    if (fr->lut.ngrad > 0) {          /* gradient opacity: sigma' = sigma m (scalar code only) */
+        const float m = um_lut_gradop_at(&fr->lut, s, p);
+        if (!(m > 0.f)) return 0;
+        return composite(fr, r, p, c.rgb, um_alpha_for(c.sigma * m, cut ? len : fr->lut.d));
+    }
     return composite(fr, r, p, c.rgb, cut ? um_alpha_for(c.sigma, len) : c.alpha);
 }
 
@@ -180,7 +185,12 @@ static void march_preint(um_frame *fr, um_ray *r, const ray_segs *g, float ta, f
                     pm[ax] = q < 0.f ? 0.f : q > s->hi[ax] ? s->hi[ax] : q;
                 }
             }
-            if (composite(fr, r, pm, c.rgb, alpha)) return;
+            if (fr->lut.ngrad > 0) {  /* gradient opacity: the extinction times m */
+                const float gm = um_lut_gradop_at(&fr->lut, s, pm), len = m < 0 ? (float)g->head
+                                 : m == g->nseg - 1 ? g->last_len : fr->lut.d;
+                alpha = gm > 0.f ? um_alpha_part(c.alpha, gm * len, fr->lut.d) : 0.f;
+            }
+            if (alpha > 0.f && composite(fr, r, pm, c.rgb, alpha)) return;
         }
         vf = vb;
         memcpy(pf, pb, sizeof pf);

@@ -115,6 +115,10 @@ static void batch_classify(const slicer *sl, um_batch *b)
         um_class c;
         b->value[j] = smp->sample(smp, p[0], p[1], p[2]);
         um_lut_lookup(&fr->lut, b->value[j], &c);
+        if (fr->lut.ngrad > 0 && c.sigma > 0.f) {      /* gradient opacity: sigma' = sigma m */
+            c.sigma *= um_lut_gradop_at(&fr->lut, smp, p);
+            c.alpha = um_alpha_for(c.sigma, fr->lut.d);
+        }
         b->sigma[j] = c.sigma;
         b->alpha[j] = c.alpha;
         if (fr->sh.needs_gradient && c.sigma > 0.f) um_sampler_gradient(smp, p[0], p[1], p[2], grad);
@@ -183,6 +187,10 @@ static void eye_row(const slicer *sl, um_eye_row *er)
         if (!row_point(fr->mc, r, x, p)) continue;
         um_class c;
         um_lut_lookup(&fr->lut, smp->sample(smp, p[0], p[1], p[2]), &c);
+        if (fr->lut.ngrad > 0 && c.sigma > 0.f) {      /* gradient opacity: sigma' = sigma m */
+            c.sigma *= um_lut_gradop_at(&fr->lut, smp, p);
+            c.alpha = um_alpha_for(c.sigma, fr->lut.d);
+        }
         if (!(c.sigma > 0.f)) continue;
         float grad[3] = {0, 0, 0}, T[3], rgb[3];
         if (fr->sh.needs_gradient) um_sampler_gradient(smp, p[0], p[1], p[2], grad);
@@ -346,6 +354,7 @@ static void light_sample(const slicer *sl, float *tau, const float p[3], float l
     um_class c;
     um_lut_lookup(&fr->lut, value, &c);
     if (!(c.sigma > 0.f)) return;
+    if (fr->lut.ngrad > 0) c.sigma *= um_lut_gradop_at(&fr->lut, smp, p);   /* gradient opacity */
     if (fr->lut.chroma) {
         um_lut_chroma(&fr->lut, value, kc);
         for (int ch = 0; ch < 3; ch++) tau[ch] += c.sigma * kc[ch] * len;
