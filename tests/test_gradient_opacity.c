@@ -144,6 +144,29 @@ static void test_step(void)
             umbra_image_free(img);
         }
         umbra_tf_free(vp);
+        /* The CLI applies it: no warning that the gradient opacity is not
+         * applied; --gradient-opacity parses. */
+        char nrrd[] = "/tmp/umbra_gradop_XXXXXX.nrrd", cmd[1024], err[4096] = "";
+        int nfd = mkstemps(nrrd, 5);
+        CHECK(nfd >= 0 && umbra_volume_save_nrrd(v, nrrd) == 0, "write the volume: %s", umbra_error());
+        if (nfd >= 0) close(nfd);
+        const char *extra[2] = {"", "--gradient-opacity 0.02,0,0.05,1"};
+        for (int k = 0; k < 2; k++) {
+            snprintf(cmd, sizeof cmd, "'%s' render '%s' -o '%s.png' --tf '%s' --size 32x32 %s 2>&1 >/dev/null",
+                     UMBRA_TOOL, nrrd, nrrd, path, extra[k]);
+            FILE *pp = popen(cmd, "r");
+            size_t got = pp ? fread(err, 1, sizeof err - 1, pp) : 0;
+            err[got] = 0;
+            CHECK(pp && pclose(pp) == 0 && !strstr(err, "gradient opacity"), "the CLI fails or warns: %s", err);
+        }
+        snprintf(cmd, sizeof cmd, "'%s' render '%s' -o /dev/null.png --size 8x8 --gradient-opacity 0,0,1 2>&1", UMBRA_TOOL, nrrd);
+        FILE *pp = popen(cmd, "r");
+        size_t got = pp ? fread(err, 1, sizeof err - 1, pp) : 0;
+        err[got] = 0;
+        CHECK(pp && pclose(pp) != 0 && strstr(err, "pairs"), "odd --gradient-opacity refused: %s", err);
+        snprintf(cmd, sizeof cmd, "%s.png", nrrd);
+        unlink(cmd);
+        unlink(nrrd);
         unlink(path);
     }
     umbra_image_free(ref);

@@ -6,6 +6,7 @@
 #include "cli/input.h"
 #include "cli/options.h"
 
+#include <stdio.h>
 #include <string.h>
 
 int um_viewer_setup(int argc, char **argv, um_viewer_args *va, umbra_volume **vol)
@@ -32,5 +33,7 @@ int um_viewer_setup(int argc, char **argv, um_viewer_args *va, umbra_volume **vo
     memcpy(va->background, c.background, sizeof va->background);
     va->alpha = c.alpha;
     va->quiet = c.quiet;
+    if (c.ngradient > 0 && !c.quiet)
+        fprintf(stderr, "umbra view: warning: --gradient-opacity is not applied by the viewer (a TF file's is)\n");
     return 0;
 }
