@@ -190,7 +190,7 @@ static void march_preint(um_frame *fr, um_ray *r, const ray_segs *g, float ta, f
                                  : m == g->nseg - 1 ? g->last_len : fr->lut.d;
                 alpha = gm > 0.f ? um_alpha_part(c.alpha, gm * len, fr->lut.d) : 0.f;
             }
-            if (alpha > 0.f && composite(fr, r, pm, c.rgb, alpha)) return;
+            if ((fr->lut.ngrad == 0 || alpha > 0.f) && composite(fr, r, pm, c.rgb, alpha)) return;
         }
         vf = vb;
         memcpy(pf, pb, sizeof pf);
