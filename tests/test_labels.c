@@ -72,7 +72,7 @@ static void text_formats(void)
                       "Segment0_Color:=1 0 0\nSegment0_LabelValue:=1\nSegment0_Name:=liver\nSegment0_Layer:=0\n"
                       "Segment1_Color:=0 0.5 0\nSegment1_LabelValue:=5\nSegment1_Name:=kidney left\n\n"
                       "\001\001\001\001\005\005\005\005";
-    t = umbra_labels_load(write_file("s.seg.nrrd", seg, strlen(seg) + 8));
+    t = umbra_labels_load(write_file("s.seg.nrrd", seg, strlen(seg)));   /* the 8 data bytes are not NUL */
     check_two(t, "seg.nrrd");
     umbra_labels_free(t);
 }
