@@ -680,6 +680,7 @@ extern "C" void um_dicom_serve(int fd, const char *path, const umbra_load_option
             for (int c = 0; c < 3; c++) h.directions[3 * a + c] = vol->directions[a][c];
         }
         send_frame(fd, 'V', &h, sizeof h, vol->data, umbra_volume_bytes(vol));
+        umbra_volume_free(vol);      /* before _exit, so memcheck sees nothing held */
     } else {
         send_frame(fd, 'E', err.data(), err.size(), NULL, 0);
     }
