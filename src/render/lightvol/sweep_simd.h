@@ -112,15 +112,7 @@ ALWAYS_INLINE int64_t sweep_row_typed(umbra_type type, const um_sweep *sw, const
             /* With all lanes readable every lane reads (the others' values
              * go unused), so that rows of nodes along x read by loads. */
             const VM read = M_BITS(in) == ALL_LANES ? in : M_AND(in, live);
-            VF value = value_typed(type, s, p, read, 0, &cq, u == 0);
-            if (border) {
-                float v[W], px[W], py[W], pz[W];
-                STOREU(v, value);
-                STOREU(px, p.x); STOREU(py, p.y); STOREU(pz, p.z);
-                for (int j = 0; j < W; j++)
-                    if (border >> j & 1) v[j] = s->sample(s, px[j], py[j], pz[j]);
-                value = LOADU(v);
-            }
+            const VF value = value_border_lanes(s, value_typed(type, s, p, read, 0, &cq, u == 0), p, border);
             lut_pos lp = lut_pos_of(&fr->lut, value);
             VF sigma = classify_sigma(&fr->lut, &lp);
             /* tau += sigma sub where a sample was taken (+0 elsewhere: exact) */

@@ -105,15 +105,7 @@ ALWAYS_INLINE void grid_light_v(umbra_type type, const um_frame *fr, vec3 p, VM 
         const VM in = M_AND(value_readable(s, q), m);
         const int border = M_BITS(m) & ~M_BITS(in);
         cellv cq;
-        VF value = value_typed(type, s, q, in, 0, &cq, 0);
-        if (border) {
-            float v[W], qx[W], qy[W], qz[W];
-            STOREU(v, value);
-            STOREU(qx, q.x); STOREU(qy, q.y); STOREU(qz, q.z);
-            for (int j = 0; j < W; j++)
-                if (border >> j & 1) v[j] = s->sample(s, qx[j], qy[j], qz[j]);
-            value = LOADU(v);
-        }
+        const VF value = value_border_lanes(s, value_typed(type, s, q, in, 0, &cq, 0), q, border);
         lut_pos lp = lut_pos_of(&fr->lut, value);
         tau = ADD(tau, MUL(classify_sigma(&fr->lut, &lp), sub));
     }

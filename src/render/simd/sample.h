@@ -38,6 +38,19 @@ static inline VM value_readable(const um_sampler *s, vec3 p)
     return M_AND(in, M_AND(M_AND(LT(p.x, SPLAT(s->hi[0] - 1.f)), LT(p.y, SPLAT(s->hi[1]))), LT(p.z, SPLAT(s->hi[2]))));
 }
 
+/* value with the lanes in border (readable by no gather: near a face)
+ * taken by the scalar sampler instead, at the same points. */
+static inline VF value_border_lanes(const um_sampler *s, VF value, vec3 q, int border)
+{
+    if (!border) return value;
+    float v[W], qx[W], qy[W], qz[W];
+    STOREU(v, value);
+    STOREU(qx, q.x); STOREU(qy, q.y); STOREU(qz, q.z);
+    for (int j = 0; j < W; j++)
+        if (border >> j & 1) v[j] = s->sample(s, qx[j], qy[j], qz[j]);
+    return LOADU(v);
+}
+
 /* q < 0 ? 0 : q > hi ? hi : q, as the scalar loop clamps. */
 static inline VF clamp_to(VF q, float hi)
 {
