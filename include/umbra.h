@@ -277,7 +277,18 @@ typedef struct {
     int quiet;
     /* Threads the statistics may use (0 = one per core, as umbra_volume_stats). */
     int threads;
+    /* Multi-component data (VTK VECTORS and multi-component arrays, a
+     * NRRD's vector or colour axis, MetaImage's ElementNumberOfChannels):
+     * without have_component it is refused with a message; with it,
+     * component k (0-based, in the data's type) or, for
+     * UMBRA_COMPONENT_MAGNITUDE, the Euclidean magnitude of each tuple
+     * (float32) becomes the volume. With have_component and no array
+     * named, a VTK file's first multi-component point array is read. */
+    int have_component;
+    int component;
 } umbra_load_options;
+
+enum { UMBRA_COMPONENT_MAGNITUDE = -1 };
 
 /* Options with nothing set. */
 UMBRA_API void umbra_load_options_default(umbra_load_options *opt);

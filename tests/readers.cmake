@@ -26,3 +26,8 @@ if(UMBRA_SANITIZE)
   set_tests_properties(special_files PROPERTIES ENVIRONMENT
     "LSAN_OPTIONS=suppressions=${PROJECT_SOURCE_DIR}/fuzz/lsan.supp:fast_unwind_on_malloc=0:print_suppressions=0")
 endif()
+
+# Multi-component data: VTK vectors and multi-component scalars, MetaImage
+# channels, the carotid's velocity (--component N|magnitude).
+umbra_c_test(test_components)
+set_tests_properties(test_components PROPERTIES LABELS readers TIMEOUT ${UMBRA_TEST_TIMEOUT})

@@ -104,6 +104,17 @@ int um_io_normalize_directions(double dir[3][3]);
  * set, before any override of the origin. */
 void um_io_set_space(umbra_volume *vol, const char *code, const char *file_space);
 
+/* ---- components.c ----
+ * A multi-component array (ncomp values per voxel, interleaved) is read
+ * only when the load options choose what to keep: check gives the one
+ * message for ncomp > 1 without --component, or a component it lacks
+ * (what names the array: "array 'velocity'"); volume makes the scalar
+ * volume (one component in type t, or the magnitude as float32) from
+ * src's tuples, each value byte-swapped first with swap. */
+int um_io_component_check(const char *path, const char *what, int64_t ncomp, const umbra_load_options *opt);
+umbra_volume *um_io_component_volume(const char *path, const void *src, umbra_type t, int64_t ncomp,
+                                        const int64_t dims[3], int swap, const umbra_load_options *opt);
+
 /* ---- base64.c: strict base64 (RFC 4648 alphabet, '=' padding) ----
  * Whitespace is skipped anywhere; any other character outside the alphabet,
  * misplaced padding or non-zero padding bits are errors. A padded quad ends

@@ -41,6 +41,7 @@ typedef struct {
 
     int ndims;
     int64_t dims[3];
+    int64_t channels;           /* ElementNumberOfChannels, interleaved */
     umbra_type type;
     double spacing[3], origin[3], matrix[9];
     int have_matrix, msb, compressed;
@@ -296,9 +297,9 @@ static int parse_encoding(mhd *h)
     }
     if ((f = find(h, "ElementNumberOfChannels"))) {
         if (get_ints(h, f, &v, 1)) return -1;
-        if (v != 1)
-            return umbra_error_set("'%s': ElementNumberOfChannels = %lld; umbra reads scalar volumes "
-                                   "(one channel) only", h->path, (long long)v);
+        if (v < 1 || v > 1024)
+            return umbra_error_set("'%s': ElementNumberOfChannels = %lld (1 to 1024)", h->path, (long long)v);
+        h->channels = v;
     }
     return 0;
 }
@@ -557,7 +558,17 @@ umbra_volume *um_read_mhd(const char *path, const umbra_load_options *opt)
     umbra_volume *vol = NULL;
     int64_t bytes, packed;
     char warning[2 * MHD_NAME_MAX + 200];
+    h->channels = 1;
     if (parse_header(h)) goto fail;
+    if (um_io_component_check(path, "its ElementNumberOfChannels", h->channels, opt)) goto fail;
+    /* The channels are interleaved: read as a volume channels times wider. */
+    const int64_t vd[3] = {h->dims[0], h->dims[1], h->dims[2]};
+    if (h->dims[0] > INT64_MAX / h->channels) {
+        umbra_error_set("'%s': DimSize %lld times %lld channels overflows", path, (long long)h->dims[0],
+                        (long long)h->channels);
+        goto fail;
+    }
+    h->dims[0] *= h->channels;
     if ((bytes = um_io_volume_bytes(path, h->dims, h->type)) < 0) goto fail;
     if (bytes % h->nfiles) {
         umbra_error_set("'%s': %lld bytes of voxel data cannot be split evenly over %d data files",
@@ -571,7 +582,14 @@ umbra_volume *um_read_mhd(const char *path, const umbra_load_options *opt)
              (long long)h->dims[1], (long long)h->dims[2], umbra_type_name(h->type));
     if (um_check_alloc((uint64_t)bytes + (uint64_t)packed, what)) goto fail;
     if (!(vol = umbra_volume_new(h->type, h->dims))) { um_error_prefix(path); goto fail; }
-    if (read_volume_data(h, vol, bytes / h->nfiles) || set_frame(h, vol)) goto fail;
+    if (read_volume_data(h, vol, bytes / h->nfiles)) goto fail;
+    if (h->channels > 1 || opt->have_component) {
+        umbra_volume *all = vol;
+        vol = um_io_component_volume(path, all->data, h->type, h->channels, vd, 0, opt);
+        umbra_volume_free(all);
+        if (!vol) goto fail;
+    }
+    if (set_frame(h, vol)) goto fail;
     /* Warn only once the data has been read, so that a failure stays one line. */
     if (warning[0] && !opt->quiet) fprintf(stderr, "umbra: warning: %s\n", warning);
     free(h->list);

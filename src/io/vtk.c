@@ -389,6 +389,7 @@ static int scan(vtk *v, int64_t dims[3], double spacing[3], double origin[3])
             if (strcasecmp(w, "LOOKUP_TABLE")) {
                 vtk_array *a = add_array(v, name, type, (int64_t)(n / (uint64_t)(count ? count : 1)), count, section, 0);
                 if (!a) return -1;
+                a->offset = at;
                 a->kind = !strcasecmp(w, "VECTORS") ? "VECTORS" : !strcasecmp(w, "NORMALS") ? "NORMALS"
                         : !strcasecmp(w, "COLOR_SCALARS") ? "COLOR_SCALARS" : !strcasecmp(w, "TEXTURE_COORDINATES") ? "TEXTURE_COORDINATES"
                         : !strcasecmp(w, "GLOBAL_IDS") ? "GLOBAL_IDS" : !strcasecmp(w, "PEDIGREE_IDS") ? "PEDIGREE_IDS" : "TENSORS";
@@ -416,11 +417,21 @@ static const vtk_array *choose(vtk *v, const umbra_load_options *opt)
         fail(v, "has no scalar array named '%s' (its arrays: %s)", opt->array, n ? names : "none");
         return NULL;
     }
+    if (opt->have_component)
+        for (int i = 0; i < v->narrays; i++)
+            if (v->arrays[i].cell == 0 && v->arrays[i].ncomp > 1) return &v->arrays[i];
     for (int cell = 0; cell < 2; cell++)
         for (int i = 0; i < v->narrays; i++)
             if (v->arrays[i].cell == cell && v->arrays[i].scalars) return &v->arrays[i];
     for (int i = 0; i < v->narrays; i++)
         if (v->arrays[i].cell == 0 && v->arrays[i].field) return &v->arrays[i];
+    for (int i = 0; i < v->narrays; i++)
+        if (v->arrays[i].ncomp > 1) {
+            fail(v, "has no one-component SCALARS data; its %s '%s' has %lld components: read one with "
+                 "--component N or their magnitude with --component magnitude",
+                 v->arrays[i].kind ? v->arrays[i].kind : "array", v->arrays[i].name, (long long)v->arrays[i].ncomp);
+            return NULL;
+        }
     fail(v, "has no SCALARS data");
     return NULL;
 }
@@ -437,23 +448,25 @@ umbra_volume *um_read_vtk(const char *path, const umbra_load_options *opt)
     if (scan(v, dims, spacing, origin)) goto done;
     const vtk_array *a = choose(v, opt);
     if (!a) goto done;
-    if (a->kind) {
-        fail(v, "'%s' is %s data with %lld components; umbra reads scalars (SCALARS, or one-component FIELD arrays)",
-             a->name, a->kind, (long long)a->ncomp);
+    if (a->kind && !opt->have_component) {
+        fail(v, "'%s' is %s data with %lld component%s; umbra reads scalars (SCALARS, or one-component FIELD "
+             "arrays), or this array with --component N or --component magnitude",
+             a->name, a->kind, (long long)a->ncomp, a->ncomp == 1 ? "" : "s");
         goto done;
     }
     if (!a->type_ok) {
         fail(v, "array '%s' has type %s, which umbra does not hold", a->name, a->type_name);
         goto done;
     }
-    if (a->ncomp != 1) {
-        fail(v, "SCALARS '%s' has %lld components; umbra reads one-component scalars", a->name, (long long)a->ncomp);
-        goto done;
-    }
-    int64_t vd[3];
-    for (int k = 0; k < 3; k++) vd[k] = a->cell && dims[k] > 1 ? dims[k] - 1 : dims[k];
-    if (um_io_volume_bytes(path, vd, a->type) < 0) goto done;
-    vol = umbra_volume_new(a->type, vd);
+    char what[300];
+    snprintf(what, sizeof what, "array '%s'", a->name);
+    if (um_io_component_check(path, what, a->ncomp, opt)) goto done;
+    int64_t vd[3], td[3];
+    for (int k = 0; k < 3; k++) vd[k] = td[k] = a->cell && dims[k] > 1 ? dims[k] - 1 : dims[k];
+    td[0] *= a->ncomp;                       /* the tuples' values, interleaved */
+    if (um_io_volume_bytes(path, td, a->type) < 0) goto done;
+    const int reduce = a->ncomp > 1 || opt->have_component;
+    vol = umbra_volume_new(a->type, td);
     if (!vol) { um_error_prefix(path); goto done; }
     int64_t n = umbra_volume_count(vol);
     size_t vs = umbra_type_size(a->type);
@@ -482,6 +495,12 @@ umbra_volume *um_read_vtk(const char *path, const umbra_load_options *opt)
                 goto done;
             }
         }
+    }
+    if (reduce) {
+        umbra_volume *all = vol;
+        vol = um_io_component_volume(path, all->data, a->type, a->ncomp, vd, 0, opt);
+        umbra_volume_free(all);
+        if (!vol) goto done;
     }
     for (int k = 0; k < 3; k++) {
         vol->spacing[k] = fabs(spacing[k]);

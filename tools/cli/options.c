@@ -25,6 +25,12 @@ static int parse_option(um_cli *c, int argc, char **argv, int *i)
     }
     if (!strcmp(o, "--origin")) { if (!(v = NEXT()) || um_cli_parse_list(o, v, c->load.origin, 3)) return 1; c->load.have_origin = 1; return 0; }
     if (!strcmp(o, "--array")) { if (!(c->load.array = NEXT())) return 1; return 0; }
+    if (!strcmp(o, "--component")) {
+        if (!(v = NEXT())) return 1;
+        c->load.have_component = 1;
+        if (!strcmp(v, "magnitude")) { c->load.component = UMBRA_COMPONENT_MAGNITUDE; return 0; }
+        return um_cli_parse_int(o, v, 0, 1000000, &c->load.component);
+    }
     if (!strcmp(o, "--quiet")) { c->quiet = c->load.quiet = 1; return 0; }
     if (!strcmp(o, "--json")) { c->json = 1; return 0; }
     if (!strcmp(o, "-o") || !strcmp(o, "--output")) { if (!(c->output = NEXT())) return 1; return 0; }
