@@ -427,7 +427,7 @@ static const vtk_array *choose(vtk *v, const umbra_load_options *opt)
         if (v->arrays[i].cell == 0 && v->arrays[i].field) return &v->arrays[i];
     for (int i = 0; i < v->narrays; i++)
         if (v->arrays[i].ncomp > 1) {
-            fail(v, "has no one-component SCALARS data; its %s '%s' has %lld components: read one with "
+            fail(v, "has no SCALARS data; its %s '%s' has %lld components: read one with "
                  "--component N or their magnitude with --component magnitude",
                  v->arrays[i].kind ? v->arrays[i].kind : "array", v->arrays[i].name, (long long)v->arrays[i].ncomp);
             return NULL;
