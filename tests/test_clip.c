@@ -5,7 +5,8 @@
  * plane on a rotated volume removes what the matching index crop removes;
  * with --clip-shadows cut the light reaches the cut face through the
  * removed matter, brighter than with keep by exactly exp(sigma * depth
- * removed); MIP clips the same interval; half-angle slicing is refused. */
+ * removed), in the ray caster and in half-angle slicing; MIP clips the
+ * same interval. */
 #include "check.h"
 #include "umbra.h"
 
@@ -243,12 +244,85 @@ int main(void)
         umbra_volume_free(w);
     }
 
-    /* 5. Refusals: half-angle slicing; the light volume with cut shadows. */
+    /* 5. Half-angle slicing clips its eye rays, and with cut its light
+     * rays too: the removed half is the background, the light through the
+     * cut brightens the face by the analytic factor, it agrees with
+     * raymarch on an oblique cut, and its vector code is the scalar's twin. */
+    {
+        base_opts(&o);
+        o.shadows = UMBRA_SHADOWS_HALFANGLE;
+        o.nclip = 1;
+        o.clip[0][0] = 1; o.clip[0][1] = 0; o.clip[0][2] = 0; o.clip[0][3] = 15.3;
+        umbra_image *img = render(v, tf, &o, 1);
+        int bad = 0, dark = 0;
+        for (int i = 0; img && i < N; i++)
+            for (int k = 0; k < N; k++) {
+                const float *p = px(img, i, k);
+                if (i >= 16 && (p[0] != 0.f || p[1] != 0.f || p[2] != 0.f || p[3] != 0.f)) bad++;
+                if (i <= 15 && !(p[3] > 0.5f)) dark++;
+            }
+        CHECK(img && bad == 0 && dark == 0, "half-angle: %d removed pixels not background, %d kept empty", bad, dark);
+        umbra_image_free(img);
+
+        umbra_image *h[2];
+        for (int cut = 0; cut < 2; cut++) {
+            base_opts(&o);
+            o.shadows = UMBRA_SHADOWS_HALFANGLE;
+            o.have_light_dir = 1;
+            o.light_dir[0] = 0.3; o.light_dir[1] = -1; o.light_dir[2] = 0.2;
+            o.clip_shadows = cut;
+            o.nclip = 1;
+            o.clip[0][0] = 0; o.clip[0][1] = -1; o.clip[0][2] = 0; o.clip[0][3] = -16;
+            h[cut] = render(v, tf, &o, 1);
+        }
+        /* The light reaches x (y >= 16) along -l: with keep it has crossed
+         * the removed part too, 16 |l| / |l_y| longer. */
+        const double ll = sqrt(0.3 * 0.3 + 1 + 0.2 * 0.2), want = exp(-16 * sigma * ll);
+        const double got = h[0] && h[1] ? px(h[0], 12, 12)[0] / px(h[1], 12, 12)[0] : 0;
+        printf("half-angle keep / cut brightness %.6f, analytic %.6f\n", got, want);
+        CHECK(fabs(got / want - 1) < 2e-2, "half-angle keep / cut = %g, want %g", got, want);
+        umbra_image_free(h[0]); umbra_image_free(h[1]);
+
+        umbra_volume *w = umbra_volume_new(UMBRA_UINT8, dims);
+        for (int k = 0; k < N; k++)
+            for (int j = 0; j < N; j++)
+                for (int i = 0; i < N; i++) umbra_volume_set(w, i, j, k, (uint8_t)((i - 16) * (i - 16) + (j - 16) * (j - 16) + (k - 16) * (k - 16) < 180 ? 200 : 0));
+        umbra_volume_stats(w);
+        umbra_image *r[3];
+        for (int q = 0; q < 3; q++) {
+            base_opts(&o);
+            o.shading = UMBRA_SHADING_ISOTROPIC;    /* half-angle does not cap the cut face */
+            o.ambient = 0.1;
+            o.shadows = q == 0 ? UMBRA_SHADOWS_RAYMARCH : UMBRA_SHADOWS_HALFANGLE;
+            o.azimuth = 30; o.elevation = 20;
+            o.jitter = 0;
+            o.nclip = 2;
+            o.clip[0][0] = 0.37; o.clip[0][1] = -1; o.clip[0][2] = 0.21; o.clip[0][3] = -12;
+            o.clip[1][0] = 1; o.clip[1][1] = 0.2; o.clip[1][2] = 0; o.clip[1][3] = 22;
+            umbra_debug_options d = {q == 2 ? UMBRA_SIMD_SCALAR : UMBRA_SIMD_AUTO, 0};
+            umbra_renderer *rr = umbra_renderer_new();
+            umbra_renderer_set_debug(rr, &d);
+            r[q] = umbra_image_new(N, N);
+            CHECK(umbra_render(rr, w, tf, &o, r[q], NULL) == 0, "half-angle clip render: %s", umbra_error());
+            umbra_renderer_free(rr);
+        }
+        double se = 0, sr = 0;
+        for (int q = 0; q < 4 * N * N; q += 4) {
+            se += (r[1]->rgba[q] - r[0]->rgba[q]) * (double)(r[1]->rgba[q] - r[0]->rgba[q]);
+            sr += r[0]->rgba[q] * (double)r[0]->rgba[q];
+        }
+        const double rel = sqrt(se / (sr > 0 ? sr : 1));
+        printf("half-angle vs raymarch, two oblique cuts: relative RMSE %.4f\n", rel);
+        CHECK(sr > 1 && rel < 0.03, "half-angle with clipping differs from raymarch by %.4f", rel);
+        CHECK(!memcmp(r[1]->rgba, r[2]->rgba, sizeof(float) * 4 * N * N), "half-angle clipping: vector code differs from scalar");
+        for (int q = 0; q < 3; q++) umbra_image_free(r[q]);
+        umbra_volume_free(w);
+    }
+
+    /* 6. Refusals: the light volume with cut shadows. */
     base_opts(&o);
     o.nclip = 1;
     o.clip[0][0] = 1; o.clip[0][3] = 10;
-    o.shadows = UMBRA_SHADOWS_HALFANGLE;
-    CHECK(render(v, tf, &o, 0) == NULL && strstr(umbra_error(), "raymarch"), "half-angle with clipping: %s", umbra_error());
     o.shadows = UMBRA_SHADOWS_LIGHTVOLUME;
     CHECK(render(v, tf, &o, 0) == NULL && strstr(umbra_error(), "keep"), "lightvolume with cut: %s", umbra_error());
     o.clip_shadows = 0;

@@ -274,9 +274,6 @@ int umbra_render(umbra_renderer *r, const umbra_volume *vol, const umbra_tf *tf,
     fr.ert = (float)opt->ert_threshold;
     if (um_camera_setup(&fr.cam, opt, vol)) return -1;
     if ((fr.nplanes = um_clip_planes(&fr.cam, vol, opt, fr.planes)) < 0) return -1;
-    if (fr.nplanes && opt->mode == UMBRA_MODE_COMPOSITE && opt->shadows == UMBRA_SHADOWS_HALFANGLE)
-        return umbra_error_set("--clip and --crop are not done by half-angle slicing: use --shadows raymarch, "
-                               "lightvolume (with --clip-shadows keep) or none");
     if (fr.nplanes && opt->mode == UMBRA_MODE_COMPOSITE && opt->shadows == UMBRA_SHADOWS_LIGHTVOLUME && opt->clip_shadows)
         return umbra_error_set("the light volume keeps the shadows of what --clip and --crop remove: use "
                                "--clip-shadows keep with it, or --shadows raymarch for light through the cut");

@@ -40,6 +40,12 @@ typedef struct um_slice_row {
     float ds[3];
     float half[3];            /* |half a segment| per axis: the whole-segment test */
     float hi[3];              /* the box, index space: [0, hi] */
+    /* The clipping planes this row honours (eye rows: all; light rows:
+     * all with clip_shadows cut, else none): a segment is whole only if
+     * it lies on the kept side of each, m.q <= e' with e' = e - |m.half
+     * segment|, so a segment a plane cuts goes to the clipped list. */
+    int nplanes;
+    float plane[UM_MAX_PLANES][4];
     int32_t *clipped;         /* out: active rays whose segment the box clips (the caller's; room for
                                * UM_MAX_LANES more than the row has rays) */
     int32_t nclipped;

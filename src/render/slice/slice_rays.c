@@ -16,6 +16,20 @@ static int entry_visible(const slicer *sl, const slice_ray *r, float t)
     return um_lut_sigma(&sl->fr->lut, smp->sample(smp, q[0], q[1], q[2])) > 0.f;
 }
 
+/* Narrow [t0, t1] of the ray org + t dir (the volume's own frame) to the
+ * region the clipping planes keep; 0 when none of it is kept. */
+static int clip_to_planes(const um_frame *fr, const double org[3], const double dir[3], double *t0, double *t1)
+{
+    if (!fr->nplanes) return 1;
+    double qb[3], qs[3];
+    int enter;
+    for (int a = 0; a < 3; a++) {
+        qb[a] = (org[a] - fr->vol->origin[a]) / fr->vol->spacing[a];
+        qs[a] = dir[a] / fr->vol->spacing[a];
+    }
+    return um_clip_ray((const double (*)[4])fr->planes, fr->nplanes, qb, qs, t0, t1, &enter);
+}
+
 /* Fill r for a ray org + t dir crossing slices c_k = c_top - k d, and
  * its runs of slices (runs->n 0: it visits none); its runs of non-empty
  * cells from pre, or (NULL) found here. With shift (eye rays), a ray
@@ -182,7 +196,7 @@ int32_t um_slice_active_update(active_rows *ar, int y, int32_t k)
 
 um_slice_row um_slice_row_at(const slicer *sl, active_rows *ar, int y, int32_t k, const double p[3],
                                    const double du[3], const double dv[3], const double dk[3], const float half[3],
-                                   int worker)
+                                   int planes, int worker)
 {
     um_slice_row r = {.n = um_slice_active_update(ar, y, k), .k = k, .x = ar->x + ar->start[y],
                          .kl = ar->kl + ar->start[y], .clipped = sl->clipped + (size_t)worker * sl->nclipped_max};
@@ -191,6 +205,16 @@ um_slice_row um_slice_row_at(const slicer *sl, active_rows *ar, int y, int32_t k
         r.du[a] = (float)du[a];
         r.half[a] = half[a];
         r.hi[a] = sl->fr->smp.hi[a];
+    }
+    r.nplanes = planes ? sl->fr->nplanes : 0;
+    for (int i = 0; i < r.nplanes; i++) {
+        const double *m = sl->fr->planes[i];
+        /* The margin takes the segment's half and float rounding of m.q:
+         * a segment that is not surely kept goes to the exact clipped path. */
+        const double mh = fabs(0.5 * (m[0] * dk[0] + m[1] * dk[1] + m[2] * dk[2]));
+        const double mq = fabs(m[0]) * sl->fr->smp.hi[0] + fabs(m[1]) * sl->fr->smp.hi[1] + fabs(m[2]) * sl->fr->smp.hi[2];
+        for (int a = 0; a < 3; a++) r.plane[i][a] = (float)m[a];
+        r.plane[i][3] = (float)(m[3] - mh - 1e-5 * (mq + fabs(m[3])));
     }
     return r;
 }
@@ -306,6 +330,7 @@ void um_slice_light_ray_row(void *ctx, int64_t j, int worker)
      * the box get the same (the faces' planes extended), so that the entry
      * is linear across the texels of one face and continues past its edges. */
     const umbra_volume *vol = sl->fr->vol;
+    const int cut = sl->fr->opt->clip_shadows;    /* light passes what the planes remove */
     const double c_org = v3_dot(vol->origin, sl->s), sl_ = v3_dot(sl->s, l);
     for (int i = 0; i < sl->lw; i++) {
         double org[3], t = INFINITY;
@@ -315,6 +340,18 @@ void um_slice_light_ray_row(void *ctx, int64_t j, int worker)
             double b0 = vol->origin[a], b1 = vol->origin[a] + (double)(vol->dims[a] - 1) * vol->spacing[a];
             double ta = (b0 - org[a]) / l[a], tb = (b1 - org[a]) / l[a];
             t = fmin(t, fmax(ta, tb));
+        }
+        /* With light through the cut, where the light enters the kept
+         * region: a plane m.q <= e (index space q = (x - origin) / spacing)
+         * the ray leaves towards the light ends it sooner. */
+        for (int k = 0; cut && k < sl->fr->nplanes; k++) {
+            const double *m = sl->fr->planes[k];
+            double nl = 0, nq = 0;
+            for (int a = 0; a < 3; a++) {
+                nl += m[a] / vol->spacing[a] * l[a];
+                nq += m[a] * (org[a] - vol->origin[a]) / vol->spacing[a];
+            }
+            if (nl > 1e-12) t = fmin(t, (m[3] - nq) / nl);
         }
         double x[3] = {org[0] + t * l[0], org[1] + t * l[1], org[2] + t * l[2]};
         sl->entry[(size_t)j * sl->lw + i] = (float)((v3_dot(x, sl->s) - c_org) / sl_);
@@ -326,7 +363,8 @@ void um_slice_light_ray_row(void *ctx, int64_t j, int worker)
             for (int a = 0; a < 3; a++)
                 rb.org[q][a] = sl->lbase[a] + sl->ts * (xs[q] * sl->lu[a] + (double)j * sl->lv[a]);
             rb.t0[q] = rb.t1[q] = 0;
-            rb.hit[q] = um_box_clip(sl->fr->vol, rb.org[q], l, -INFINITY, &rb.t0[q], &rb.t1[q]);
+            rb.hit[q] = um_box_clip(sl->fr->vol, rb.org[q], l, -INFINITY, &rb.t0[q], &rb.t1[q]) &&
+                        (!cut || clip_to_planes(sl->fr, rb.org[q], l, &rb.t0[q], &rb.t1[q]));
         }
         batch_runs(sl, l, &rb);
         for (int q = 0; q < rb.n; q++) {
@@ -366,7 +404,8 @@ void um_slice_eye_ray_row(void *ctx, int64_t y, int worker)
         for (int q = 0; q < rb.n; q++) {
             um_camera_ray(&fr->cam, xs[q] + 0.5, (double)y + 0.5, rb.org[q], dir);
             rb.t0[q] = rb.t1[q] = 0;
-            rb.hit[q] = um_box_clip(fr->vol, rb.org[q], dir, 0.0, &rb.t0[q], &rb.t1[q]);
+            rb.hit[q] = um_box_clip(fr->vol, rb.org[q], dir, 0.0, &rb.t0[q], &rb.t1[q]) &&
+                        clip_to_planes(fr, rb.org[q], dir, &rb.t0[q], &rb.t1[q]);
             if (fr->cam.perspective) hits += rb.hit[q];
         }
         rb.have_runs = 0;

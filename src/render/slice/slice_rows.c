@@ -158,6 +158,10 @@ static int row_point(const um_macrocells *mc, um_slice_row *r, int32_t x, float 
         p[a] = r->shift ? r->base[a] + fx * r->du[a] + sh * r->ds[a] : r->base[a] + fx * r->du[a];
         whole &= p[a] - r->half[a] >= 0.f && p[a] + r->half[a] <= r->hi[a];
     }
+    for (int i = 0; i < r->nplanes; i++) {
+        const float *m = r->plane[i];
+        whole &= m[0] * p[0] + m[1] * p[1] + m[2] * p[2] <= m[3];
+    }
     if (!whole) {
         r->clipped[r->nclipped++] = x;
         return 0;
@@ -277,7 +281,7 @@ static int64_t eye_row_affine(slicer *sl, int y, int worker, slice_batch *bt)
     const int32_t k = sl->k;
     um_eye_row er = {.rgba = img->rgba + 4 * (size_t)y * img->width, .tau = sl->tau, .entry = sl->entry, .lw = sl->lw, .lh = sl->lh,
                         .front = sl->front, .view = &sl->view};
-    er.r = um_slice_row_at(sl, &sl->eye_act, y, k, sl->eye_p, sl->eye_du, sl->eye_dv, sl->eye_dk, sl->eye_half, worker);
+    er.r = um_slice_row_at(sl, &sl->eye_act, y, k, sl->eye_p, sl->eye_du, sl->eye_dv, sl->eye_dk, sl->eye_half, 1, worker);
     er.u0 = (float)(sl->uv_p[0] + (double)y * sl->uv_dv[0] + (double)k * sl->uv_dk[0]);
     er.v0 = (float)(sl->uv_p[1] + (double)y * sl->uv_dv[1] + (double)k * sl->uv_dk[1]);
     er.dudx = (float)sl->uv_du[0];
@@ -404,7 +408,7 @@ void um_slice_light_rows(void *ctx, int64_t task, int worker)
         um_light_row lr = {.tau = sl->tau + (size_t)j * sl->lw * nc, .seg = sl->light_seg,
                            .fading = sl->blur_var_per_slice == 0};
         lr.r = um_slice_row_at(sl, &sl->light_act, j, k, sl->light_p, sl->light_du, sl->light_dv, sl->light_dk,
-                         sl->light_half, worker);
+                         sl->light_half, fr->opt->clip_shadows, worker);
         if (sl->light_vector) fr->simd->light_row(fr, &lr);
         else light_row(sl, &lr);
         sl->light_act.row[j].nactive = lr.r.n;

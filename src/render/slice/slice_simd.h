@@ -88,6 +88,11 @@ ALWAYS_INLINE int row_points(const um_frame *fr, const um_slice_row *r, int on, 
         in = M_AND(in, M_AND(GE(SUB(q[a], SPLAT(r->half[a])), FZERO()),
                              LE(ADD(q[a], SPLAT(r->half[a])), SPLAT(r->hi[a]))));
     }
+    for (int i = 0; i < r->nplanes; i++) {      /* row_point's plane test, op for op */
+        const float *m = r->plane[i];
+        const VF d = ADD(ADD(MUL(SPLAT(m[0]), q[0]), MUL(SPLAT(m[1]), q[1])), MUL(SPLAT(m[2]), q[2]));
+        in = M_AND(in, LE(d, SPLAT(m[3])));
+    }
     *whole = M_BITS(in);
     const int work = on & *whole;
     if (!work) return 0;

@@ -162,10 +162,11 @@ int um_slice_active_alloc(active_rows *ar, int h, int64_t capacity, um_scratch *
 /* Advance row y's event list to slice k; returns the row's active rays. */
 int32_t um_slice_active_update(active_rows *ar, int y, int32_t k);
 /* A slicer row's list and geometry on slice k: row y of active list ar,
- * whose sample of ray x lies at p + y dv + k dk + x du (whole segments). */
+ * whose sample of ray x lies at p + y dv + k dk + x du (whole segments);
+ * with planes, it honours the clipping planes (um_slice_row.plane). */
 um_slice_row um_slice_row_at(const slicer *sl, active_rows *ar, int y, int32_t k, const double p[3],
                                    const double du[3], const double dv[3], const double dk[3], const float half[3],
-                                   int worker);
+                                   int planes, int worker);
 /* Pool tasks: set up the rays of light-buffer row j / image row y. */
 void um_slice_light_ray_row(void *ctx, int64_t j, int worker);
 void um_slice_eye_ray_row(void *ctx, int64_t y, int worker);
