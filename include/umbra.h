@@ -644,8 +644,7 @@ typedef struct umbra_render_options {
      * and a crop box [x0,x1]x[y0,y1]x[z0,z1], world coordinates, or index
      * coordinates with crop_index. clip_shadows: 1 (default) light passes
      * through the removed matter, so shadows follow the cut; 0 the removed
-     * matter still casts its shadows. The light volume refuses 1 (its
-     * sweep attenuates through everything): use 0 with it. */
+     * matter still casts its shadows. */
     int nclip;
     double clip[6][4];
     int have_crop, crop_index;

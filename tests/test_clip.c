@@ -5,8 +5,8 @@
  * plane on a rotated volume removes what the matching index crop removes;
  * with --clip-shadows cut the light reaches the cut face through the
  * removed matter, brighter than with keep by exactly exp(sigma * depth
- * removed), in the ray caster and in half-angle slicing; MIP clips the
- * same interval. */
+ * removed), in the ray caster, half-angle slicing and the light volume;
+ * MIP clips the same interval. */
 #include "check.h"
 #include "umbra.h"
 
@@ -319,16 +319,35 @@ int main(void)
         umbra_volume_free(w);
     }
 
-    /* 6. Refusals: the light volume with cut shadows. */
+    /* 6. The light volume: with cut its sweep and lookup skip what the
+     * planes remove, so the light through the cut brightens the face by
+     * the analytic factor, as with raymarch; the grid is not reused
+     * across planes. */
+    {
+        umbra_image *lv[2];
+        umbra_renderer *rr = umbra_renderer_new();
+        umbra_stats st[2];
+        for (int cut = 0; cut < 2; cut++) {
+            base_opts(&o);
+            o.shadows = UMBRA_SHADOWS_LIGHTVOLUME;
+            o.have_light_dir = 1;
+            o.light_dir[0] = 0; o.light_dir[1] = -1; o.light_dir[2] = 0;
+            o.clip_shadows = cut;
+            o.nclip = 1;
+            o.clip[0][0] = 0; o.clip[0][1] = -1; o.clip[0][2] = 0; o.clip[0][3] = -16;
+            lv[cut] = umbra_image_new(N, N);
+            CHECK(umbra_render(rr, v, tf, &o, lv[cut], &st[cut]) == 0, "lightvolume clip: %s", umbra_error());
+        }
+        const double want = exp(-16 * sigma), got = px(lv[0], 10, 10)[0] / px(lv[1], 10, 10)[0];
+        printf("lightvolume keep / cut brightness %.6f, analytic %.6f\n", got, want);
+        CHECK(fabs(got / want - 1) < 1e-2, "lightvolume keep / cut = %g, want %g", got, want);
+        CHECK(!st[1].light_cached, "the keep grid was reused for cut");
+        umbra_image_free(lv[0]); umbra_image_free(lv[1]);
+        umbra_renderer_free(rr);
+    }
     base_opts(&o);
     o.nclip = 1;
-    o.clip[0][0] = 1; o.clip[0][3] = 10;
-    o.shadows = UMBRA_SHADOWS_LIGHTVOLUME;
-    CHECK(render(v, tf, &o, 0) == NULL && strstr(umbra_error(), "keep"), "lightvolume with cut: %s", umbra_error());
-    o.clip_shadows = 0;
-    umbra_image *lv = render(v, tf, &o, 1);
-    umbra_image_free(lv);
-    o.clip[0][0] = 0;
+    o.clip[0][0] = 0; o.clip[0][3] = 10;
     CHECK(render(v, tf, &o, 0) == NULL, "a zero normal is refused");
 
     umbra_image_free(full);

@@ -1,8 +1,8 @@
 #!/bin/sh
 # test_clip_cli.sh UMBRA -- --clip and --crop on the command line and in
 # scene files: a scene's "clip" list of planes renders what the repeated
-# option renders; --save-scene keeps every plane; half-angle clips; the light
-# volume with cut shadows is refused.
+# option renders; --save-scene keeps every plane; half-angle slicing and the
+# light volume clip too.
 umbra="$1"
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
@@ -28,8 +28,8 @@ ok 'cmp -s "$tmp/c.png" "$tmp/d.png"' "a scene's single plane"
 ok '[ -s "$tmp/e.png" ]' "--crop-index with --clip-shadows keep"
 "$umbra" render "$tmp/v.raw" --raw 16,16,16,uint8 --size 24x24 --shadows halfangle -o "$tmp/f.png" --clip 1,0,0,8
 ok '[ -s "$tmp/f.png" ]' "half-angle (the default method) with --clip"
-"$umbra" render "$tmp/v.raw" --raw 16,16,16,uint8 --size 24x24 --shadows lightvolume -o "$tmp/g.png" --clip 1,0,0,8 2> "$tmp/err"; rc=$?
-ok '[ $rc -eq 1 ] && grep -q keep "$tmp/err" && [ ! -e "$tmp/g.png" ]' "lightvolume with cut shadows is refused, naming keep"
+"$umbra" render "$tmp/v.raw" --raw 16,16,16,uint8 --size 24x24 --shadows lightvolume -o "$tmp/g.png" --clip 1,0,0,8
+ok '[ -s "$tmp/g.png" ]' "lightvolume with --clip (light through the cut)"
 ok '"$umbra" --help 2>&1 | grep -q -- "--clip-shadows"' "--help lists --clip-shadows"
 echo "test_clip_cli: $checks checks, $fails failed"
 [ $fails -eq 0 ]

@@ -274,9 +274,7 @@ int umbra_render(umbra_renderer *r, const umbra_volume *vol, const umbra_tf *tf,
     fr.ert = (float)opt->ert_threshold;
     if (um_camera_setup(&fr.cam, opt, vol)) return -1;
     if ((fr.nplanes = um_clip_planes(&fr.cam, vol, opt, fr.planes)) < 0) return -1;
-    if (fr.nplanes && opt->mode == UMBRA_MODE_COMPOSITE && opt->shadows == UMBRA_SHADOWS_LIGHTVOLUME && opt->clip_shadows)
-        return umbra_error_set("the light volume keeps the shadows of what --clip and --crop remove: use "
-                               "--clip-shadows keep with it, or --shadows raymarch for light through the cut");
+    fr.light_cut = fr.nplanes > 0 && opt->clip_shadows;
     fr.space = opt->index_space ? UMBRA_SPACE_NONE : vol->space;
     um_light_direction(&fr.cam, opt, fr.l);
     if (check_view(&fr)) return -1;
@@ -292,6 +290,9 @@ int umbra_render(umbra_renderer *r, const umbra_volume *vol, const umbra_tf *tf,
     fr.scratch = &r->scratch;
     fr.simd = um_simd_for(vol, r->debug.simd);
     if (fr.lut.ngrad > 0) fr.simd = NULL;   /* gradient opacity: the scalar code only */
+    /* The light volume's sweep and lookup skip what the planes remove in
+     * the scalar code only. */
+    if (fr.light_cut && opt->shadows == UMBRA_SHADOWS_LIGHTVOLUME) fr.simd = NULL;
     int nw = um_pool_threads(r->pool);
     um_counters *counters = um_alloc_big((size_t)nw * sizeof *counters);
     if (!counters) { umbra_error_set("out of memory"); goto done; }

@@ -43,6 +43,7 @@ typedef struct um_frame {
     double min_spacing;
     int nplanes;             /* the kept region (--clip, --crop): m.q <= e, index space */
     double planes[UM_MAX_PLANES][4];
+    int light_cut;           /* nplanes and clip_shadows cut: light passes what they remove */
     float ert;               /* stop when A >= ert */
     um_pool *pool;
     struct um_light_grid *grid;   /* lightvolume only */
@@ -56,6 +57,17 @@ typedef struct um_frame {
     void *projection_cells;  /* MIP/MinIP: each worker's projection_cap cells of a ray */
     int projection_cap;
 } um_frame;
+
+/* Whether index point p lies in what the clipping planes remove (the
+ * light passes there without loss when light_cut). */
+static inline int um_frame_removed(const um_frame *fr, const float p[3])
+{
+    for (int i = 0; i < fr->nplanes; i++) {
+        const double *m = fr->planes[i];
+        if (m[0] * p[0] + m[1] * p[1] + m[2] * p[2] > m[3]) return 1;
+    }
+    return 0;
+}
 
 /* Report progress of the current phase (only the calling thread, worker
  * 0, reports; others' finished tasks count through the shared counter).

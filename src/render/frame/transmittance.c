@@ -79,6 +79,7 @@ void um_light_volume_at(const um_frame *fr, const float p[3], float T[3])
             float x = p[a] + g->walk[a] * t;
             q[a] = x < 0.f ? 0.f : x > s->hi[a] ? s->hi[a] : x;
         }
+        if (fr->light_cut && um_frame_removed(fr, q)) continue;
         const float v = s->sample(s, q[0], q[1], q[2]);
         float sigma = um_lut_sigma(&fr->lut, v);
         if (fr->lut.ngrad > 0 && sigma > 0.f) sigma *= um_lut_gradop_at(&fr->lut, s, q);

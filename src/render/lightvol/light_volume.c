@@ -57,6 +57,8 @@ uint64_t um_light_grid_key(const um_frame *fr)
     if (fr->lut.chroma) h = fnv(h, fr->lut.chroma, 3 * (size_t)fr->lut.n * sizeof(float));
     h = fnv(h, &fr->lut.ngrad, sizeof fr->lut.ngrad);
     if (fr->lut.ngrad > 0) h = fnv(h, fr->lut.grad, 2 * (size_t)fr->lut.ngrad * sizeof(float));
+    h = fnv(h, &fr->light_cut, sizeof fr->light_cut);
+    if (fr->light_cut) h = fnv(h, fr->planes, (size_t)fr->nplanes * sizeof fr->planes[0]);
     return h;
 }
 
@@ -167,7 +169,7 @@ static void sweep_row(void *ctx, int64_t iw, int worker)
             for (int a = 0; a < 3; a++) p[a] = p0[a] + dp[a] * t;
             if (!inside && !(p[0] >= 0.f && p[1] >= 0.f && p[2] >= 0.f &&
                              p[0] <= hi[0] && p[1] <= hi[1] && p[2] <= hi[2])) continue;
-            if (um_macrocell_empty(mc, p)) continue;
+            if (um_macrocell_empty(mc, p) || (fr->light_cut && um_frame_removed(fr, p))) continue;
             float v = s->sample(s, p[0], p[1], p[2]), sigma = um_lut_sigma(&fr->lut, v);
             if (fr->lut.ngrad > 0 && sigma > 0.f) sigma *= um_lut_gradop_at(&fr->lut, s, p);   /* gradient opacity */
             count++;
