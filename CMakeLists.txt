@@ -99,7 +99,7 @@ add_library(umbra_objects OBJECT
   src/render/ray/render_ray.c src/render/ray/project.c src/render/ray/blue_noise.c src/render/lightvol/light_volume.c
   src/render/slice/render_slice.c src/render/slice/slice_rays.c src/render/slice/slice_rows.c
   src/render/kernels.c src/render/kernels_avx2.c src/render/kernels_avx512.c
-  src/render/render.c src/render/marker.c src/render/font5x7.c src/render/scalar_bar.c)
+  src/render/render.c src/render/project_point.c src/render/marker.c src/render/font5x7.c src/render/scalar_bar.c)
 set_target_properties(umbra_objects PROPERTIES POSITION_INDEPENDENT_CODE ON
                       C_VISIBILITY_PRESET hidden CXX_VISIBILITY_PRESET hidden)
 target_include_directories(umbra_objects PUBLIC include PRIVATE src ${CJSON_INCLUDE_DIR} ${TEEM_INCLUDE_DIR}
@@ -174,7 +174,7 @@ endif()
 if(SDL2_FOUND)
   add_executable(umbra_viewer tools/viewer/main.c tools/viewer/setup.c tools/viewer/view.c
                  tools/viewer/script.c tools/viewer/replay.c tools/viewer/command.c tools/viewer/font.c tools/viewer/view_render.c
-                 tools/viewer/strip.c)
+                 tools/viewer/strip.c tools/viewer/cropbox.c)
   target_link_libraries(umbra_viewer PRIVATE umbra_cli umbra PkgConfig::SDL2)
   target_compile_definitions(umbra_viewer PRIVATE _POSIX_C_SOURCE=200809L)
   target_compile_definitions(umbra_tool PRIVATE UMBRA_VIEWER_PATH="$<TARGET_FILE:umbra_viewer>")

@@ -659,6 +659,15 @@ typedef struct umbra_render_options {
 /* The defaults of DESIGN 6/7. */
 UMBRA_API void umbra_render_options_default(umbra_render_options *opt);
 
+/* Where umbra_render(vol, ..., opt) draws the point at voxel index
+ * coordinates index (continuous: voxel (i,j,k)'s centre is i,j,k): xy
+ * gets its image position in pixels, x to the right and y down from the
+ * top-left corner (pixel (x, y) spans [x, x+1) x [y, y+1)). For overlays
+ * on a rendered image (the viewer's crop box). Returns 0, or -1 with a
+ * message (bad options, a point behind a perspective eye). */
+UMBRA_API int umbra_project_index(const umbra_volume *vol, const umbra_render_options *opt,
+                                  const double index[3], double xy[2]);
+
 typedef struct umbra_stats {
     int threads;
     double ms_setup;        /* classification tables, camera */

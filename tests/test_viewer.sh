@@ -321,6 +321,36 @@ ok 'cmp -s "$tmp/run/k2.png" "$tmp/run/k6.png"' "back in composite: the image be
 ok 'grep -q "c mode composite/mip/minip/average" "$tmp/help" && grep -q "o orientation marker" "$tmp/help" && grep -q "b scalar bar" "$tmp/help"' \
    "--help lists the c, o and b keys"
 
-[ $fails -eq 0 ] || { echo "--- viewer stderr:" >&2; cat "$tmp/stderr" "$tmp/stderr2" "$tmp/stderr3" "$tmp/stderr4" "$tmp/stderr6" >&2; }
+# ---- x: the crop box. A drag from the x-high face's handle moves that
+# face in; the printed command has the box as --crop-index, and makes the
+# viewer's image (half-angle slicing, the default, clips).
+cat > "$tmp/script7" <<'EOF'
+key x
+refine 60000
+screenshot x0.png
+handle 1 -40 0 8
+refine 60000
+screenshot x1.png
+quit
+EOF
+display_up
+(cd "$tmp/run" && exec "$umbra" view "$vol" $raw $size --script "$tmp/script7") > "$tmp/stdout7" 2> "$tmp/stderr7"
+rc=$?
+ok '[ $rc -eq 0 ]' "the crop-box script exits 0 (got $rc; $(cat "$tmp/stderr7"))"
+sed -n 's/^umbra view: the same image: umbra //p' "$tmp/stdout7" > "$tmp/cmds7"
+cmd7() { sed -n "$1p" "$tmp/cmds7"; }
+ok 'cmd7 1 | grep -q -- "--crop-index 0,63,0,55,0,47 "' "x turns on the whole box ($(cmd7 1))"
+x1=$(cmd7 2 | sed -n 's/.*--crop-index 0,\([0-9.]*\),0,55,0,47 .*/\1/p')
+ok '[ -n "$x1" ] && gt 60 "$x1" && gt "$x1" 20' "the drag moved x1 in ($(cmd7 2))"
+for k in 0 1; do
+  c=$(cmd7 $((k + 1)))
+  (cd "$tmp/run" && eval "\"$umbra\" $c -o ../refx$k.png")
+  ok 'cmp -s "$tmp/refx$k.png" "$tmp/run/x$k.png"' "crop screenshot x$k is umbra render's with the printed options"
+done
+ok '! cmp -s "$tmp/run/x0.png" "$tmp/run/x1.png"' "the dragged face changes the image"
+"$umbra" --help > "$tmp/help"
+ok 'grep -q "x crop box" "$tmp/help"' "--help lists the x key"
+
+[ $fails -eq 0 ] || { echo "--- viewer stderr:" >&2; cat "$tmp/stderr" "$tmp/stderr2" "$tmp/stderr3" "$tmp/stderr4" "$tmp/stderr6" "$tmp/stderr7" >&2; }
 echo "test_viewer: $((checks - fails)) of $checks checks passed"
 [ $fails -eq 0 ]

@@ -1,8 +1,10 @@
 /* test_viewer_units.c -- the viewer's arithmetic without a window: the
  * shortest round-trip numbers of its printed command (command.c) and the
- * TF strip's range and point insertion (strip.c). */
+ * TF strip's range and point insertion (strip.c), the crop box's handles
+ * and dragging (cropbox.c). */
 #include "check.h"
 #include "command.h"
+#include "cropbox.h"
 #include "strip.h"
 
 #include <math.h>
@@ -87,9 +89,51 @@ static void test_strip(void)
           out[1].midpoint, out[1].sharpness);
 }
 
+static void test_cropbox(void)
+{
+    const int64_t dims[3] = {20, 30, 40};
+    umbra_volume *vol = umbra_volume_new(UMBRA_UINT8, dims);
+    umbra_render_options o;
+    umbra_render_options_default(&o);
+    o.width = o.height = 200;
+    double box[6], c[8][2], h[6][2];
+    um_cropbox_full(vol, box);
+    CHECK(box[0] == 0 && box[1] == 19 && box[3] == 29 && box[5] == 39, "the full box");
+    CHECK(um_cropbox_project(vol, &o, box, c, h) == 0, "project: %s", umbra_error());
+    /* Seen from -y with z up: +x runs right, +z up; the x-high face's
+     * handle is right of the x-low one's. */
+    CHECK(c[1][0] > c[0][0] + 10 && c[4][1] < c[0][1] - 10 && h[1][0] > h[0][0], "corners: x right, z up");
+    CHECK(um_cropbox_pick(vol, &o, box, h[1][0] + 2, h[1][1] - 2, 6) == 1, "the x-high handle is picked");
+    CHECK(um_cropbox_pick(vol, &o, box, 5, 5, 6) == -1, "nothing picked far from the handles");
+    /* Drag the x-high face left by 5 voxels' worth of pixels. */
+    const double px = c[1][0] - c[0][0], per = px / 19.0;
+    um_cropbox_drag(vol, &o, box, 1, -5 * per, 0);
+    CHECK(fabs(box[1] - 14) < 1e-9, "x1 moved by the drag to %g, want 14", box[1]);
+    um_cropbox_drag(vol, &o, box, 1, 0, 40);       /* across the axis: no motion */
+    CHECK(fabs(box[1] - 14) < 1e-9, "a drag across the axis moved x1 to %g", box[1]);
+    um_cropbox_drag(vol, &o, box, 1, -1000, 0);
+    CHECK(box[1] == 1, "x1 stops a voxel above x0: %g", box[1]);
+    um_cropbox_drag(vol, &o, box, 0, -1000, 0);
+    CHECK(box[0] == 0, "x0 stops at the volume: %g", box[0]);
+    um_cropbox_drag(vol, &o, box, 5, 0, -1e4);
+    CHECK(box[5] == 39, "z1 stops at the volume: %g", box[5]);
+    /* The printed command keeps the box. */
+    um_viewer_args va;
+    memset(&va, 0, sizeof va);
+    va.input = "v.nrrd";
+    umbra_load_options_default(&va.load);
+    o.have_crop = o.crop_index = 1;
+    memcpy(o.crop, box, sizeof box);
+    char *cmd = um_viewer_render_command(&va, &o, "gray", "out.png");
+    CHECK(cmd && strstr(cmd, " --crop-index 0,1,0,29,0,39 "), "the command keeps the crop: %s", cmd ? cmd : "(null)");
+    free(cmd);
+    umbra_volume_free(vol);
+}
+
 int main(void)
 {
     test_shortest();
     test_strip();
+    test_cropbox();
     return check_finish("test_viewer_units");
 }

@@ -91,6 +91,8 @@ char *um_viewer_render_command(const um_viewer_args *va, const umbra_render_opti
     if (lo->have_spacing) sb_vec(&b, "--spacing", lo->spacing, 3);
     if (lo->have_origin) sb_vec(&b, "--origin", lo->origin, 3);
     if (lo->array) { sb_add(&b, " --array"); sb_word(&b, lo->array); }
+    if (lo->have_component && lo->component < 0) sb_add(&b, " --component magnitude");
+    else if (lo->have_component) sb_add(&b, " --component %d", lo->component);
     sb_add(&b, " --tf");
     sb_word(&b, tfarg);
     sb_add(&b, " --size %dx%d --shadows %s --shading %s", o->width, o->height, umbra_shadows_name(o->shadows),
@@ -132,6 +134,9 @@ char *um_viewer_render_command(const um_viewer_args *va, const umbra_render_opti
     if (o->chromatic) sb_add(&b, " --chromatic");
     sb_num(&b, "--light-grid-scale", o->light_grid_scale);
     sb_vec(&b, "--background", va->background, 3);
+    for (int i = 0; i < o->nclip; i++) sb_vec(&b, "--clip", o->clip[i], 4);
+    if (o->have_crop) sb_vec(&b, o->crop_index ? "--crop-index" : "--crop", o->crop, 6);
+    if ((o->nclip || o->have_crop) && !o->clip_shadows) sb_add(&b, " --clip-shadows keep");
     if (o->orientation_marker) sb_add(&b, " --orientation-marker");
     if (o->scalar_bar) sb_add(&b, " --scalar-bar");
     if (va->alpha) sb_add(&b, " --alpha");

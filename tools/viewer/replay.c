@@ -2,6 +2,7 @@
  * becomes the SDL events a user would make, pushed on the queue the
  * window's own events go through. */
 #include "ui.h"
+#include "cropbox.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -49,6 +50,24 @@ void um_viewer_script_tick(um_viewer *v, double t)
         case UM_SCRIPT_WAIT:
             if (sc->sub == 0) { sc->sub = 1; sc->next = t + c->a[0] / 1e3; continue; }
             break;
+        case UM_SCRIPT_HANDLE: {
+            /* Becomes the left drag from where the handle is now. */
+            double h[6][2];
+            if (!v->ro.have_crop || !v->ro.crop_index ||
+                um_cropbox_project(v->vol, &v->ro, v->ro.crop, NULL, h)) {
+                fprintf(stderr, "umbra view: %s:%d: handle: the crop box is off (key x turns it on)\n", sc->file,
+                        c->line);
+                sc->failed = 1;
+                v->quitting = 1;
+                return;
+            }
+            const int f = (int)c->a[0];
+            const double x = floor(h[f][0]), y = floor(h[f][1]);
+            const double drag[6] = {x, y, x + c->a[1], y + c->a[2], c->a[3], c->a[4]};
+            memcpy(c->a, drag, sizeof drag);
+            c->op = UM_SCRIPT_DRAG;
+        }
+        /* fall through */
         case UM_SCRIPT_DRAG: case UM_SCRIPT_PAN: case UM_SCRIPT_LIGHT: {
             int button = c->op == UM_SCRIPT_PAN ? SDL_BUTTON_RIGHT : SDL_BUTTON_LEFT, steps = (int)c->a[4];
             if (sc->sub == 0) {

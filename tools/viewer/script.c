@@ -44,6 +44,7 @@ int um_viewer_script_load(um_viewer_script *sc, const char *path)
         else if (!strcmp(w, "drag")) { c.op = UM_SCRIPT_DRAG; want_min = 5; want_max = 6; }
         else if (!strcmp(w, "pan")) { c.op = UM_SCRIPT_PAN; want_min = 5; want_max = 6; }
         else if (!strcmp(w, "light")) { c.op = UM_SCRIPT_LIGHT; want_min = 5; want_max = 6; }
+        else if (!strcmp(w, "handle")) { c.op = UM_SCRIPT_HANDLE; want_min = 4; want_max = 5; }
         else if (!strcmp(w, "wheel")) { c.op = UM_SCRIPT_WHEEL; want_min = want_max = 1; }
         else if (!strcmp(w, "key")) { c.op = UM_SCRIPT_KEY; want_min = want_max = 1; numbers = 0; }
         else if (!strcmp(w, "refine")) { c.op = UM_SCRIPT_REFINE; want_min = 0; want_max = 1; }
@@ -51,7 +52,7 @@ int um_viewer_script_load(um_viewer_script *sc, const char *path)
         else if (!strcmp(w, "mark")) { c.op = UM_SCRIPT_MARK; want_min = want_max = 1; numbers = 0; }
         else if (!strcmp(w, "quit")) { c.op = UM_SCRIPT_QUIT; }
         else {
-            fprintf(stderr, "umbra view: %s:%d: unknown command '%s' (wait, drag, pan, light, wheel, key, "
+            fprintf(stderr, "umbra view: %s:%d: unknown command '%s' (wait, drag, pan, light, handle, wheel, key, "
                     "refine, screenshot, mark, quit)\n", path, lineno, w);
             fclose(f);
             return 1;
@@ -63,21 +64,23 @@ int um_viewer_script_load(um_viewer_script *sc, const char *path)
             return 1;
         }
         c.a[5] = 16;                       /* drag: ms per step */
+        if (c.op == UM_SCRIPT_HANDLE) c.a[4] = 16;
         if (c.op == UM_SCRIPT_REFINE) c.a[0] = 30000;
         for (int i = 1; i < nt; i++) {
             if (!numbers) { c.s = strdup(tok[i]); continue; }
             /* Pixels, steps and wheel clicks become ints, milliseconds a
              * deadline: each within a range those hold exactly. */
             int motion = c.op == UM_SCRIPT_DRAG || c.op == UM_SCRIPT_PAN || c.op == UM_SCRIPT_LIGHT;
-            double lo = c.op == UM_SCRIPT_WHEEL ? -1e6 : motion && i == 5 ? 1 : 0;
-            double hi = c.op == UM_SCRIPT_WAIT || c.op == UM_SCRIPT_REFINE ? 1e9 : 1e6;
+            const int handle = c.op == UM_SCRIPT_HANDLE, whole = (motion && i == 5) || (handle && (i == 1 || i == 4));
+            double lo = c.op == UM_SCRIPT_WHEEL || (handle && (i == 2 || i == 3)) ? -1e6 : whole && !(handle && i == 1) ? 1 : 0;
+            double hi = c.op == UM_SCRIPT_WAIT || c.op == UM_SCRIPT_REFINE ? 1e9 : handle && i == 1 ? 5 : 1e6;
             char *end;
             errno = 0;
             double v = strtod(tok[i], &end);
             if (end == tok[i] || *end || errno == ERANGE || !isfinite(v) || v < lo || v > hi ||
-                (motion && i == 5 && v != floor(v))) {
+                (whole && v != floor(v))) {
                 fprintf(stderr, "umbra view: %s:%d: '%s' is not a valid number here (%s from %g to %g)\n",
-                        path, lineno, tok[i], motion && i == 5 ? "a whole number" : "a number", lo, hi);
+                        path, lineno, tok[i], whole ? "a whole number" : "a number", lo, hi);
                 fclose(f);
                 return 1;
             }

@@ -1,13 +1,15 @@
 /* script.h -- the event scripts umbra view replays (--script FILE; read
  * by script.c, played by view.c): one command a line, drag|pan|light X0 Y0
- * X1 Y1 STEPS [MS], wheel N, key K, wait MS, refine [MS], screenshot
- * OUT.png, mark TEXT, quit; # starts a comment. */
+ * X1 Y1 STEPS [MS], handle FACE DX DY STEPS [MS] (a left drag from the
+ * crop box's handle of FACE, 0..5 = x0 x1 y0 y1 z0 z1, by DX DY pixels),
+ * wheel N, key K, wait MS, refine [MS], screenshot OUT.png, mark TEXT,
+ * quit; # starts a comment. */
 #ifndef UM_VIEWER_SCRIPT_H
 #define UM_VIEWER_SCRIPT_H
 
 typedef enum {
     UM_SCRIPT_WAIT, UM_SCRIPT_DRAG, UM_SCRIPT_PAN, UM_SCRIPT_LIGHT, UM_SCRIPT_WHEEL, UM_SCRIPT_KEY,
-    UM_SCRIPT_REFINE, UM_SCRIPT_SHOT, UM_SCRIPT_MARK, UM_SCRIPT_QUIT
+    UM_SCRIPT_REFINE, UM_SCRIPT_SHOT, UM_SCRIPT_MARK, UM_SCRIPT_QUIT, UM_SCRIPT_HANDLE
 } um_viewer_script_op;
 
 typedef struct {

@@ -13,7 +13,7 @@
 
 #include <stdint.h>
 
-typedef enum { UM_DRAG_NONE, UM_DRAG_ORBIT, UM_DRAG_PAN, UM_DRAG_LIGHT, UM_DRAG_TF } um_viewer_drag;
+typedef enum { UM_DRAG_NONE, UM_DRAG_ORBIT, UM_DRAG_PAN, UM_DRAG_LIGHT, UM_DRAG_TF, UM_DRAG_CROP } um_viewer_drag;
 
 typedef struct {
     um_viewer_args *va;
@@ -30,6 +30,7 @@ typedef struct {
 
     um_viewer_drag drag;
     int last_x, last_y, tf_sel, shift_script;
+    int crop_face;                 /* the crop box face being dragged (cropbox.h) */
     double last_input;
     int moving;                    /* the newest request is interactive */
 

@@ -8,6 +8,7 @@
  * are read by script.c and played by replay.c. */
 #include "ui.h"
 #include "command.h"
+#include "cropbox.h"
 #include "strip.h"
 #include "font.h"
 
@@ -207,6 +208,36 @@ static int text(um_viewer *v, int x, int y, uint32_t c, const char *s)
     return x;
 }
 
+/* A line in the image area (the crop box's edges). */
+static void line(um_viewer *v, double x0, double y0, double x1, double y1, uint32_t c)
+{
+    const double n = fmax(fabs(x1 - x0), fabs(y1 - y0));
+    if (!(n < 1e5)) return;                       /* far off (or NaN): not drawn */
+    for (int i = 0; i <= (int)n; i++) {
+        const double t = n > 0 ? i / n : 0;
+        const int x = (int)floor(x0 + t * (x1 - x0)), y = (int)floor(y0 + t * (y1 - y0));
+        if (y < v->H && x < v->W) put(v, x, y, c);
+    }
+}
+
+/* The crop box (x): its edges, and a handle at each face's centre, the
+ * one being dragged filled. */
+static void draw_cropbox(um_viewer *v)
+{
+    if (!v->ro.have_crop || !v->ro.crop_index) return;
+    double c[8][2], h[6][2];
+    if (um_cropbox_project(v->vol, &v->ro, v->ro.crop, c, h)) return;
+    for (int a = 0; a < 8; a++)
+        for (int bit = 1; bit < 8; bit <<= 1)
+            if (!(a & bit)) line(v, c[a][0], c[a][1], c[a | bit][0], c[a | bit][1], 0xFFFFD040u);
+    for (int f = 0; f < 6; f++) {
+        const int x = (int)floor(h[f][0]), y = (int)floor(h[f][1]);
+        const int on = v->drag == UM_DRAG_CROP && v->crop_face == f;
+        fill(v, x - 3, y - 3, 7, 7, 0xFF000000u, 256);
+        fill(v, x - 2, y - 2, 5, 5, on ? 0xFFFFFFFFu : 0xFFFFD040u, 256);
+    }
+}
+
 /* Lines of text on a translucent box at (x, y). */
 static void text_box(um_viewer *v, int x, int y, const char *const *lines, int n, uint32_t c)
 {
@@ -343,6 +374,8 @@ static const char *const help_lines[] = {
     "                 preset",
     "c                mode: composite/mip/minip/average",
     "                 (projections without shadows)",
+    "x                crop box on/off: drag a face's handle",
+    "                 to move it (--crop-index)",
     "o                orientation marker on/off",
     "b                scalar bar (TF colours, values) on/off",
     "p                screenshot (umbra-view-NNN.png)",
@@ -368,6 +401,7 @@ static void frame_desc(const um_viewer *v, char *buf, size_t n)
 static void compose(um_viewer *v)
 {
     draw_frame(v);
+    draw_cropbox(v);
     char l1[256], l2[256], l3[256];
     snprintf(l1, sizeof l1, "%s | %s | %s%s", umbra_shadows_name(v->ro.shadows), umbra_shading_name(v->ro.shading),
              v->tf->name[0] ? v->tf->name : "tf", v->tf_edited ? " (edited)" : "");
@@ -563,6 +597,17 @@ static void on_key(um_viewer *v, SDL_Keycode k, Uint16 mod)
         set_message(v, "mode %s", umbra_mode_name(v->ro.mode));
         request(v, 0);
         break;
+    case SDLK_x:
+        /* Off keeps the box, so x brings it back where it was. */
+        if (!v->ro.have_crop || !v->ro.crop_index) {
+            if (!v->ro.crop_index || !(v->ro.crop[1] > v->ro.crop[0])) um_cropbox_full(v->vol, v->ro.crop);
+            v->ro.have_crop = v->ro.crop_index = 1;
+        } else {
+            v->ro.have_crop = 0;
+        }
+        set_message(v, v->ro.have_crop ? "crop box on: drag a face's handle" : "crop box off");
+        request(v, 0);
+        break;
     case SDLK_o:
         v->ro.orientation_marker = !v->ro.orientation_marker;
         set_message(v, "orientation marker %s", v->ro.orientation_marker ? "on" : "off");
@@ -671,7 +716,12 @@ static void on_press(um_viewer *v, int button, int x, int y)
     if (y >= v->H) { tf_press(v, button, x, y); return; }
     int shift = (SDL_GetModState() & KMOD_SHIFT) || v->shift_script;
     v->shift_script = 0;               /* the script's shift holds for one press */
-    if (button == SDL_BUTTON_LEFT && shift) {
+    const int face = button == SDL_BUTTON_LEFT && !shift && v->ro.have_crop && v->ro.crop_index
+                         ? um_cropbox_pick(v->vol, &v->ro, v->ro.crop, x + 0.5, y + 0.5, 6.0) : -1;
+    if (face >= 0) {
+        v->crop_face = face;
+        v->drag = UM_DRAG_CROP;
+    } else if (button == SDL_BUTTON_LEFT && shift) {
         light_thaw(&v->ro);
         v->drag = UM_DRAG_LIGHT;
     } else if (button == SDL_BUTTON_LEFT) {
@@ -708,6 +758,7 @@ static void on_motion(um_viewer *v, int x, int y)
         o->pan[1] += 2.0 * dy / v->H;
         break;
     case UM_DRAG_TF: tf_move(v, x, y); return;
+    case UM_DRAG_CROP: um_cropbox_drag(v->vol, o, o->crop, v->crop_face, dx, dy); break;
     default: return;
     }
     request(v, 1);

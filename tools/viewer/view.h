@@ -8,6 +8,7 @@
  *   script.c       reading --script files; replay.c plays them
  *   command.c      the umbra render command and TF file of a screenshot
  *   strip.c        the TF strip's range and point insertion (no SDL)
+ *   cropbox.c      the crop box's corners, handles and dragging (no SDL)
  *   font.c         the overlay's glyphs
  *   view_render.c  the render workers
  *
