@@ -116,6 +116,22 @@ static score measure(const umbra_volume *v, const umbra_tf *tf, const umbra_imag
     return s;
 }
 
+/* Half-angle slicing's rings, against its own method at step 0.05. */
+static score halfangle_rings(const umbra_volume *v, const umbra_tf *tf, double step, double light_elevation)
+{
+    umbra_render_options o;
+    options(&o, 0.05, 0, UMBRA_CLASSIFY_POST);
+    o.shadows = UMBRA_SHADOWS_HALFANGLE;
+    o.light_elevation = light_elevation;
+    umbra_image *ref = render(v, tf, &o, NULL);
+    o.step = step;
+    umbra_image *img = render(v, tf, &o, NULL);
+    score s = {rel_rmse(img, ref), ring_energy(img, ref)};
+    umbra_image_free(img);
+    umbra_image_free(ref);
+    return s;
+}
+
 static void print_table(const umbra_volume *v, const umbra_tf *tf, const umbra_image *ref)
 {
     const double steps[] = {0.25, 0.5, 1, 2};
@@ -190,6 +206,18 @@ static void test_rings(const umbra_volume *v, const umbra_tf *tf, const umbra_im
           post1.ring);
     /* measured: 0.000225 (1000x) */
     CHECK(prej1.ring * 300 < post.ring, "preintegrated+jitter at step 1: ring energy %g", prej1.ring);
+    const score ha = halfangle_rings(v, tf, 0.5, 45), ha0 = halfangle_rings(v, tf, 0.5, 0);
+    /* Half-angle slicing has no jitter and needs none at the default
+     * light: its slices lie across the view rays at half the light's
+     * angle, so a ray's samples meet a surface at a phase that changes
+     * across the image, and rings do not form. With the light at the
+     * viewer the slices face the view and the rings come back: printed.
+     * (Moving each eye sample off its slice by the pixel's jitter put a
+     * -2.6% bias and sd 10.6 grey levels on test_bands' inside face.) */
+    printf("halfangle step 0.5: light 45 deg above %.4f / %.3g, light at the viewer %.4f / %.3g\n", ha.rmse, ha.ring,
+           ha0.rmse, ha0.ring);
+    CHECK(ha.ring * 20 < post.ring && ha.rmse < 0.015, "half-angle at step 0.5, default light: %g / %g",
+          ha.rmse, ha.ring);
 }
 
 /* The jitter is the pixel's: the same for any thread count; skipping
