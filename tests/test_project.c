@@ -2,7 +2,8 @@
  * few bright (dark) points seen along an axis through the voxel centres
  * gives each point's exact value at its projection, the column's maximum
  * (minimum) where two line up, and the mean along the ray computed here;
- * the TF maps it; shadows are refused; thread counts agree. */
+ * the TF maps it; shadows are refused; thread counts agree; a TF's
+ * transparent window skips cells without changing the image. */
 #include "check.h"
 #include "umbra.h"
 
@@ -44,8 +45,69 @@ static umbra_image *project(const umbra_volume *v, umbra_mode mode, int threads)
 
 static float grey(const umbra_image *img, int i, int k) { return img->rgba[4 * ((size_t)(N - 1 - k) * N + i)]; }
 
+/* A TF whose opacity hides the values up to lo (MIP) or from hi up
+ * (MinIP) lets a ray skip the cells that cannot leave that window; its
+ * colour is value / 255, so a visible pixel's colour / opacity is its
+ * extreme. Against the same colours without the window (opacity 1
+ * everywhere, every cell visited by its extreme): the same extreme where
+ * the window shows one, and nothing where the unwindowed extreme lies in
+ * the window. An odd-sized noisy volume from an oblique view, so rays
+ * cross the last, partial cells. */
+static void test_window(void)
+{
+    const int64_t dims[3] = {37, 29, 45};
+    umbra_volume *v = umbra_volume_new(UMBRA_UINT8, dims);
+    uint32_t seed = 12345;
+    for (int64_t i = 0; i < 37 * 29 * 45; i++) {
+        seed = seed * 1664525u + 1013904223u;
+        ((uint8_t *)v->data)[i] = (uint8_t)((seed >> 24) % 120 + ((i % 37) > 30 ? 120 : 0));
+    }
+    umbra_volume_stats(v);
+    umbra_tf_color_point c[2] = {{0, 0, 0, 0}, {255, 1, 1, 1}};
+    for (int m = 0; m < 2; m++) {
+        const umbra_mode mode = m ? UMBRA_MODE_MINIP : UMBRA_MODE_MIP;
+        const double edge = m ? 60 : 150;
+        /* MIP: transparent up to the edge; MinIP: from the edge up. */
+        umbra_tf_opacity_point win[3] = {{0, m ? 1 : 0, 0.5, 0}, {edge, 0, 0.5, 0}, {255, m ? 0 : 1, 0.5, 0}};
+        umbra_tf_opacity_point all[2] = {{0, 1, 0.5, 0}, {255, 1, 0.5, 0}};
+        umbra_tf *tw = umbra_tf_new(c, 2, win, 3), *ta = umbra_tf_new(c, 2, all, 2);
+        umbra_render_options o;
+        umbra_render_options_default(&o);
+        o.width = o.height = 80;
+        o.mode = mode;
+        o.shadows = UMBRA_SHADOWS_NONE;
+        o.azimuth = 41;
+        o.elevation = -27;
+        umbra_image *iw = umbra_image_new(80, 80), *ia = umbra_image_new(80, 80);
+        umbra_renderer *r = umbra_renderer_new();
+        umbra_stats sw, sa;
+        CHECK(umbra_render(r, v, tw, &o, iw, &sw) == 0 && umbra_render(r, v, ta, &o, ia, &sa) == 0, "%s", umbra_error());
+        int shown = 0, bad = 0;
+        for (int i = 0; i < 80 * 80; i++) {
+            const float *w = iw->rgba + 4 * i, *a = ia->rgba + 4 * i;
+            if (a[3] == 0) continue;                          /* misses the volume */
+            const float ext = a[0] / a[3];
+            const int in_window = m ? ext * 255 >= edge : ext * 255 <= edge;
+            if (in_window) { bad += w[3] != 0; continue; }
+            shown++;
+            bad += !(w[3] > 0) || fabsf(w[0] / w[3] - ext) > 1e-6f;
+        }
+        CHECK(shown > 500 && bad == 0, "%s with a transparent window: %d of %d pixels differ", umbra_mode_name(mode),
+              bad, shown);
+        CHECK(sw.samples < sa.samples, "%s: the window saves no samples (%lld, %lld)", umbra_mode_name(mode),
+              (long long)sw.samples, (long long)sa.samples);
+        umbra_image_free(iw);
+        umbra_image_free(ia);
+        umbra_renderer_free(r);
+        umbra_tf_free(tw);
+        umbra_tf_free(ta);
+    }
+    umbra_volume_free(v);
+}
+
 int main(void)
 {
+    test_window();
     const int64_t dims[3] = {N, N, N};
     umbra_volume *v = umbra_volume_new(UMBRA_UINT8, dims);
     /* bright points; two in the column x=20, z=5 (the larger shows) */

@@ -10,7 +10,8 @@
  * axis-aligned ray through voxel centres it is linear between them, so
  * such a ray meets the voxels' exact values. MIP visits the cells a ray crosses by their maximum,
  * highest first, and stops at the first that cannot raise the maximum
- * found (MinIP likewise with minima). */
+ * found, nor lift it out of the values the TF makes transparent
+ * (transparent_key); MinIP likewise with minima. */
 #include "base/pool.h"
 #include "render/core/camera.h"
 #include "render/core/sampler.h"
@@ -30,6 +31,7 @@ typedef struct {
     umbra_image *img;
     int tiles_x;
     int64_t ntiles;
+    float floor_key;        /* transparent_key: MIP and MinIP skip cells at or past it */
     atomic_llong done;
 } project_job;
 
@@ -38,35 +40,50 @@ typedef struct {
 typedef struct { float key; float te, tx; } crossing;
 
 /* The cells the ray base + t step crosses for t in [t0, t1], in order, with
- * sign * their max (MIP) or -min (MinIP) as key; returns the count. */
+ * sign * their max (MIP) or -min (MinIP) as key; returns the count. An
+ * incremental DDA: each axis's next face is its last one plus the cell's
+ * width in t (no division per cell). The faces are where um_macrocell_coord
+ * puts them, and the last cell it gives along an axis runs to the box's end. */
 static int ray_cells(const um_macrocells *mc, const um_sampler *s, const float base[3], const float step[3],
                      double t0, double t1, float sign, crossing *out, int cap)
 {
+    float p[3];
+    for (int a = 0; a < 3; a++) {
+        float q = base[a] + step[a] * (float)(t0 + 1e-7 * (t1 - t0));
+        p[a] = q < 0.f ? 0.f : q > s->hi[a] ? s->hi[a] : q;
+    }
+    int64_t c[3];
+    int64_t i = um_macrocell_index(mc, p, c);
+    const int64_t stride[3] = {1, mc->n[0], mc->n[0] * mc->n[1]};
+    double next[3], width[3];
+    int64_t last[3];                 /* the last cell um_macrocell_coord gives */
+    for (int a = 0; a < 3; a++) {
+        last[a] = mc->imax[a] >> UM_CELL_SHIFT;
+        next[a] = INFINITY;
+        width[a] = step[a] != 0.f ? (double)(1 << UM_CELL_SHIFT) / fabs((double)step[a]) : INFINITY;
+        if (step[a] > 0 && c[a] < last[a]) next[a] = ((double)((c[a] + 1) << UM_CELL_SHIFT) - base[a]) / step[a];
+        if (step[a] < 0 && c[a] > 0) next[a] = ((double)(c[a] << UM_CELL_SHIFT) - base[a]) / step[a];
+    }
     int n = 0;
     double t = t0;
-    while (t < t1 && n < cap) {
-        float p[3];
-        for (int a = 0; a < 3; a++) {
-            float q = base[a] + step[a] * (float)(t + 1e-7 * (t1 - t0));
-            p[a] = q < 0.f ? 0.f : q > s->hi[a] ? s->hi[a] : q;
-        }
-        int64_t c[3];
-        const int64_t i = um_macrocell_index(mc, p, c);
-        double tx = t1;
-        for (int a = 0; a < 3; a++) {
-            if (step[a] == 0.f) continue;
-            /* the cell's faces along a, as um_macrocell_coord assigns voxels */
-            double face = step[a] > 0 ? (double)((c[a] + 1) << UM_CELL_SHIFT) : (double)(c[a] << UM_CELL_SHIFT);
-            if (step[a] > 0 && c[a] == mc->n[a] - 1) continue;      /* the last cell runs to the box's end */
-            if (step[a] < 0 && c[a] == 0) continue;
-            double e = (face - base[a]) / step[a];
-            if (e > t && e < tx) tx = e;
-        }
+    while (n < cap) {
+        const int a = next[0] <= next[1] ? (next[0] <= next[2] ? 0 : 2) : (next[1] <= next[2] ? 1 : 2);
+        const double tx = next[a] < t1 ? next[a] : t1;
         out[n].key = sign > 0 ? mc->minmax[2 * i + 1] : -mc->minmax[2 * i];
         out[n].te = (float)t;
         out[n].tx = (float)tx;
         n++;
+        if (!(next[a] < t1)) break;
         t = tx;
+        if (step[a] > 0) {
+            c[a]++;
+            i += stride[a];
+            next[a] = c[a] < last[a] ? next[a] + width[a] : INFINITY;
+        } else {
+            c[a]--;
+            i -= stride[a];
+            next[a] = c[a] > 0 ? next[a] + width[a] : INFINITY;
+        }
     }
     return n;
 }
@@ -79,7 +96,28 @@ static void clamp_point(const um_sampler *s, const float base[3], const float st
     }
 }
 
-static void project_ray(um_frame *fr, int px, int py, float out[4], int worker)
+/* The values the TF makes transparent at the end MIP (sign 1: from below)
+ * or MinIP (sign -1: from above) looks away from: the key beyond which a
+ * cell's extreme can change the pixel. A ray whose extreme stays at or
+ * past it draws nothing whatever the extreme is, so its cells there need
+ * no samples. The TF's opacity is zero up to the last zero point before
+ * its first positive one (between two zero points the curve is zero,
+ * whatever the midpoint and sharpness), and below its first point it is
+ * the first point's: the key is sign times that point's value; -inf when
+ * no values are transparent at that end. */
+static float transparent_key(const umbra_tf *tf, float sign)
+{
+    const int n = tf->nopacity;
+    float key = -INFINITY;
+    for (int k = 0; k < n; k++) {
+        const umbra_tf_opacity_point *q = &tf->opacity[sign > 0 ? k : n - 1 - k];
+        if (q->a > 0) break;
+        key = (float)(sign * q->x);
+    }
+    return key;
+}
+
+static void project_ray(um_frame *fr, int px, int py, float out[4], int worker, float floor_key)
 {
     const umbra_volume *vol = fr->vol;
     const um_sampler *s = &fr->smp;
@@ -138,8 +176,9 @@ static void project_ray(um_frame *fr, int px, int py, float out[4], int worker)
             /* The unvisited cell with the highest key: usually the first
              * one or two visited hold the extreme, so choosing beats sorting. */
             int ci = -1;
+            const float beat = best > floor_key ? best : floor_key;
             for (int i = 0; i < nc; i++)
-                if (cells[i].key > best && (ci < 0 || cells[i].key > cells[ci].key)) ci = i;
+                if (cells[i].key > beat && (ci < 0 || cells[i].key > cells[ci].key)) ci = i;
             if (ci < 0) break;
             cells[ci].key = -INFINITY;
             const double te = cells[ci].te, tx = cells[ci].tx;
@@ -154,6 +193,10 @@ static void project_ray(um_frame *fr, int px, int py, float out[4], int worker)
                 taken++;
                 if (v > best) best = v;
             }
+        }
+        if (!(best > floor_key)) {          /* transparent, whatever the extreme */
+            fr->count[worker].samples += taken;
+            return;
         }
         value = sign * best;
     }
@@ -175,7 +218,7 @@ static void project_tile(void *ctx, int64_t task, int worker)
     const int y1 = (ty + 1) * TILE < img->height ? (ty + 1) * TILE : img->height;
     for (int y = ty * TILE; y < y1; y++)
         for (int x = tx * TILE; x < x1; x++)
-            project_ray(job->fr, x, y, img->rgba + 4 * ((size_t)y * img->width + x), worker);
+            project_ray(job->fr, x, y, img->rgba + 4 * ((size_t)y * img->width + x), worker, job->floor_key);
     um_progress(job->fr, "projecting", atomic_fetch_add(&job->done, 1) + 1, job->ntiles, worker);
 }
 
@@ -187,7 +230,9 @@ int um_render_projection(um_frame *fr, umbra_image *img)
         const size_t bytes = (size_t)um_pool_threads(fr->pool) * (size_t)fr->projection_cap * sizeof(crossing);
         if (!(fr->projection_cells = um_scratch_get(fr->scratch, UM_SCRATCH_SLOTS - 1, bytes, "the rays' cells"))) return -1;
     }
-    project_job job = {.fr = fr, .img = img, .tiles_x = (img->width + TILE - 1) / TILE};
+    project_job job = {.fr = fr, .img = img, .tiles_x = (img->width + TILE - 1) / TILE,
+                       .floor_key = fr->opt->mode == UMBRA_MODE_AVERAGE ? -INFINITY
+                                    : transparent_key(fr->tf, fr->opt->mode == UMBRA_MODE_MIP ? 1.f : -1.f)};
     job.ntiles = (int64_t)job.tiles_x * ((img->height + TILE - 1) / TILE);
     atomic_init(&job.done, 0);
     um_pool_run(fr->pool, job.ntiles, project_tile, &job);
