@@ -495,7 +495,8 @@ typedef enum {
     UMBRA_MODE_COMPOSITE,             /* front-to-back emission and absorption, lit */
     UMBRA_MODE_MIP,                   /* the maximum value along the ray */
     UMBRA_MODE_MINIP,                 /* the minimum */
-    UMBRA_MODE_AVERAGE                /* the mean over the ray's length in the volume */
+    UMBRA_MODE_AVERAGE,               /* the mean over the ray's length in the volume */
+    UMBRA_MODE_ISO                    /* isosurfaces at iso[0..niso-1], shaded and lit */
 } umbra_mode;
 
 UMBRA_API const char *umbra_mode_name(umbra_mode m);
@@ -622,7 +623,7 @@ typedef struct umbra_render_options {
      * code; each segment is shaded at its midpoint. */
     umbra_classify classify;
 
-    /* Projections (MIP, MinIP, average) map the ray's value through the
+    /* Projections (MIP, MinIP, average; iso below) map the ray's value through the
      * TF's colour and opacity (the opacity as a window: values the TF
      * makes transparent do not show) and draw no light: they need shadows
      * none, and shading is not used. */
@@ -643,6 +644,21 @@ typedef struct umbra_render_options {
     /* Draw the TF's colour bar with the data's values in the image's
      * right edge. */
     int scalar_bar;
+
+    /* Isosurfaces (mode UMBRA_MODE_ISO): 1 to 4 values in data units. A
+     * ray meets each value at its first crossing (a sign change of
+     * value - iso[i] between samples the view step apart, refined on the
+     * trilinear field to 1e-3 voxel), in either direction; the surfaces
+     * it meets are composited front to back, each with the TF's colour at
+     * its value and opacity iso_opacity[i] (default 1), shaded by the
+     * shading model with the field's gradient turned towards the viewer.
+     * Shadows: raymarch (a shadow ray per hit, the light through each
+     * surface it crosses scaled by 1 - its opacity) or none; halfangle
+     * and lightvolume are refused. niso must be 1..4 with mode iso and
+     * is 0..4 otherwise, where the values are not read. */
+    int niso;
+    double iso[4];
+    double iso_opacity[4];
 } umbra_render_options;
 
 /* The defaults of DESIGN 6/7. */

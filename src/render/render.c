@@ -12,6 +12,7 @@
 #include "render/frame/light_grid.h"
 #include "render/skip/macrocell.h"
 #include "render/ray/ray.h"
+#include "render/ray/iso.h"
 #include "render/slice/slice.h"
 #include "render/kernels.h"
 #include "render/lightvol/light_volume.h"
@@ -77,13 +78,13 @@ int umbra_shading_parse(const char *name, umbra_shading *s)
 
 static const char *const view_names[] = {"none", "anterior", "posterior", "left", "right", "superior", "inferior"};
 static const char *const classify_names[] = {"post", "preintegrated"};
-static const char *const mode_names[] = {"composite", "mip", "minip", "average"};
+static const char *const mode_names[] = {"composite", "mip", "minip", "average", "iso"};
 
-const char *umbra_mode_name(umbra_mode m) { return (unsigned)m < 4 ? mode_names[m] : "invalid"; }
+const char *umbra_mode_name(umbra_mode m) { return (unsigned)m < 5 ? mode_names[m] : "invalid"; }
 
 int umbra_mode_parse(const char *name, umbra_mode *m)
 {
-    for (int i = 0; i < 4; i++)
+    for (int i = 0; i < 5; i++)
         if (!strcmp(name, mode_names[i])) { *m = (umbra_mode)i; return 0; }
     return -1;
 }
@@ -126,6 +127,7 @@ void umbra_render_options_default(umbra_render_options *o)
     o->ert_threshold = 0.99;
     o->jitter = 1;
     o->clip_shadows = 1;
+    for (int i = 0; i < 4; i++) o->iso_opacity[i] = 1;
 }
 
 umbra_renderer *umbra_renderer_new(void)
@@ -150,6 +152,28 @@ int umbra_renderer_set_debug(umbra_renderer *r, const umbra_debug_options *debug
     if (debug && (unsigned)debug->simd > UMBRA_SIMD_AVX512) return umbra_error_set("unknown vector code level");
     if (debug) r->debug = *debug;
     else memset(&r->debug, 0, sizeof r->debug);
+    return 0;
+}
+
+/* Isosurfaces: the values and opacities, and the shadow methods that
+ * have surfaces to shadow (a shadow ray per hit; the light grid's and the
+ * slicer's sweeps are not done for surfaces). */
+static int check_iso(const umbra_render_options *o)
+{
+    if (o->niso < 0 || o->niso > 4) return umbra_error_set("--iso takes 1 to 4 values, not %d", o->niso);
+    if (o->mode != UMBRA_MODE_ISO) return 0;
+    if (o->niso == 0) return umbra_error_set("--mode iso needs the surfaces' values: --iso V[,V2...] (1 to 4)");
+    for (int i = 0; i < o->niso; i++) {
+        if (!isfinite(o->iso[i])) return umbra_error_set("the iso value %g is not a usable number", o->iso[i]);
+        if (!(o->iso_opacity[i] >= 0 && o->iso_opacity[i] <= 1))
+            return umbra_error_set("the iso opacity %g is outside [0,1]", o->iso_opacity[i]);
+    }
+    if (o->shadows == UMBRA_SHADOWS_HALFANGLE)
+        return umbra_error_set("--mode iso draws surfaces, which half-angle slicing does not: use --shadows raymarch "
+                               "(the default for iso) or none");
+    if (o->shadows == UMBRA_SHADOWS_LIGHTVOLUME)
+        return umbra_error_set("--mode iso does not build a light volume for surfaces: use --shadows raymarch "
+                               "(a shadow ray per surface hit, the default for iso) or none");
     return 0;
 }
 
@@ -185,8 +209,9 @@ static int check_options(const umbra_render_options *o, const umbra_image *img)
     if ((unsigned)o->shading > UMBRA_SHADING_PHASE) return umbra_error_set("unknown shading mode");
     if ((unsigned)o->named_view > UMBRA_VIEW_INFERIOR) return umbra_error_set("unknown named view");
     if ((unsigned)o->classify > UMBRA_CLASSIFY_PREINTEGRATED) return umbra_error_set("unknown classification");
-    if ((unsigned)o->mode > UMBRA_MODE_AVERAGE) return umbra_error_set("unknown projection mode");
-    if (o->mode != UMBRA_MODE_COMPOSITE && o->shadows != UMBRA_SHADOWS_NONE)
+    if ((unsigned)o->mode > UMBRA_MODE_ISO) return umbra_error_set("unknown projection mode");
+    if (check_iso(o)) return -1;
+    if (o->mode != UMBRA_MODE_COMPOSITE && o->mode != UMBRA_MODE_ISO && o->shadows != UMBRA_SHADOWS_NONE)
         return umbra_error_set("--mode %s draws no light, so it has no shadows: use --shadows none", umbra_mode_name(o->mode));
     if (o->classify == UMBRA_CLASSIFY_PREINTEGRATED && o->shadows == UMBRA_SHADOWS_HALFANGLE)
         return umbra_error_set("pre-integrated classification is for ray casting (shadows none, raymarch or "
@@ -322,7 +347,8 @@ int umbra_render(umbra_renderer *r, const umbra_volume *vol, const umbra_tf *tf,
     double t_light = um_now_ms();
     st.ms_light = t_light - t_setup;
 
-    if (opt->mode != UMBRA_MODE_COMPOSITE) rc = um_render_projection(&fr, img);
+    if (opt->mode == UMBRA_MODE_ISO) rc = um_render_iso(&fr, img, r->debug.no_empty_skip);
+    else if (opt->mode != UMBRA_MODE_COMPOSITE) rc = um_render_projection(&fr, img);
     else if (opt->shadows == UMBRA_SHADOWS_HALFANGLE) rc = um_render_slices(&fr, img, &st);
     else rc = um_render_rays(&fr, img);
     if (rc) goto done;

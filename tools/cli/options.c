@@ -8,6 +8,27 @@
 #include <stdlib.h>
 #include <string.h>
 
+/* --iso V[,V2...] and --iso-opacity A[,A2...]: 1 to 4 numbers (opacities
+ * in [0,1], lo = 0; values any finite number, lo = -inf). */
+static int parse_iso_list(const char *o, const char *v, double out[4], int *n, double lo)
+{
+    const char *q = v;
+    int k = 0;
+    for (;;) {
+        char *end;
+        if (k == 4) return um_cli_fail("%s takes at most 4 values ('%s')", o, v);
+        const double x = strtod(q, &end);
+        if (end == q || !isfinite(x) || (*end && *end != ','))
+            return um_cli_fail("%s takes a list of 1 to 4 numbers, not '%s'", o, v);
+        if (lo == 0.0 && !(x >= 0 && x <= 1)) return um_cli_fail("%s: opacities are in [0,1] (%g)", o, x);
+        out[k++] = x;
+        if (!*end) break;
+        q = end + 1;
+    }
+    *n = k;
+    return 0;
+}
+
 /* Parse one option at argv[*i]; returns 0, 1 on error, or -1 if unknown. */
 static int parse_option(um_cli *c, int argc, char **argv, int *i)
 {
@@ -37,8 +58,16 @@ static int parse_option(um_cli *c, int argc, char **argv, int *i)
     }
     if (!strcmp(o, "--mode")) {
         if (!(v = NEXT())) return 1;
-        if (umbra_mode_parse(v, &r->mode)) return um_cli_fail("--mode must be composite, mip, minip or average, not '%s'", v);
+        if (umbra_mode_parse(v, &r->mode)) return um_cli_fail("--mode must be composite, mip, minip, average or iso, not '%s'", v);
         return 0;
+    }
+    if (!strcmp(o, "--iso")) {
+        if (!(v = NEXT())) return 1;
+        return parse_iso_list(o, v, r->iso, &r->niso, -INFINITY);
+    }
+    if (!strcmp(o, "--iso-opacity")) {
+        if (!(v = NEXT())) return 1;
+        return parse_iso_list(o, v, r->iso_opacity, &c->niso_opacity, 0.0);
     }
     if (!strcmp(o, "--shading")) {
         if (!(v = NEXT())) return 1;
@@ -231,7 +260,18 @@ int um_cli_parse(um_cli *c, int argc, char **argv, int first)
     if (c->turntable && c->path) return um_cli_fail("--turntable and --path both move the camera: give one");
     /* A projection draws no light: without --shadows it takes none (and
      * umbra_render refuses one given). */
-    if (c->ro.mode != UMBRA_MODE_COMPOSITE && !c->have_shadows) c->ro.shadows = UMBRA_SHADOWS_NONE;
+    if (c->ro.mode != UMBRA_MODE_COMPOSITE && c->ro.mode != UMBRA_MODE_ISO && !c->have_shadows)
+        c->ro.shadows = UMBRA_SHADOWS_NONE;
+    /* Isosurfaces: the values go with the mode, one opacity per value;
+     * their shadows are a shadow ray per hit unless --shadows says else. */
+    if (c->ro.niso && c->ro.mode != UMBRA_MODE_ISO) return um_cli_fail("--iso needs --mode iso");
+    if (c->niso_opacity && !c->ro.niso) return um_cli_fail("--iso-opacity needs --mode iso with --iso");
+    if (c->ro.mode == UMBRA_MODE_ISO) {
+        if (!c->ro.niso) return um_cli_fail("--mode iso needs the surfaces' values: --iso V[,V2...] (1 to 4)");
+        if (c->niso_opacity && c->niso_opacity != c->ro.niso)
+            return um_cli_fail("--iso-opacity gives %d opacities for %d iso values: one per value", c->niso_opacity, c->ro.niso);
+        if (!c->have_shadows) c->ro.shadows = UMBRA_SHADOWS_RAYMARCH;
+    }
     return 0;
 }
 

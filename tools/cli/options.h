@@ -20,6 +20,7 @@ typedef struct {
     int turntable;              /* --turntable N: frames around the up axis */
     const char *path;           /* --path FILE: key frames */
     double fps;                 /* --fps (movies; default 24) */
+    int niso_opacity;           /* --iso-opacity: how many given, 0 if not */
     int ngradient;              /* --gradient-opacity G0,A0,G1,A1,...: points, 0 if not given */
     umbra_tf_gradient_point gradient[UM_CLI_GRADIENT_MAX];
     int positional_count;

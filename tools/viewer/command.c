@@ -112,6 +112,10 @@ char *um_viewer_render_command(const um_viewer_args *va, const umbra_render_opti
     if (o->index_space) sb_add(&b, " --space index");
     if (!o->jitter) sb_add(&b, " --jitter off");
     if (o->mode != UMBRA_MODE_COMPOSITE) sb_add(&b, " --mode %s", umbra_mode_name(o->mode));
+    if (o->mode == UMBRA_MODE_ISO) {
+        sb_vec(&b, "--iso", o->iso, o->niso);
+        sb_vec(&b, "--iso-opacity", o->iso_opacity, o->niso);
+    }
     if (o->classify != UMBRA_CLASSIFY_POST) sb_add(&b, " --classify %s", umbra_classify_name(o->classify));
     if (o->parallel_scale > 0) sb_num(&b, "--parallel-scale", o->parallel_scale);
     sb_num(&b, "--zoom", o->zoom);

@@ -342,7 +342,8 @@ static const char *const help_lines[] = {
     "t, T             next, previous transfer-function",
     "                 preset",
     "c                mode: composite/mip/minip/average",
-    "                 (projections without shadows)",
+    "                 (projections without shadows),",
+    "                 iso with --iso (s: raymarch/none)",
     "o                orientation marker on/off",
     "b                scalar bar (TF colours, values) on/off",
     "p                screenshot (umbra-view-NNN.png)",
@@ -547,6 +548,12 @@ static void on_key(um_viewer *v, SDL_Keycode k, Uint16 mod)
     }
     switch (k) {
     case SDLK_s:
+        if (v->ro.mode == UMBRA_MODE_ISO) {      /* surfaces: a shadow ray per hit, or none */
+            v->ro.shadows = v->ro.shadows == UMBRA_SHADOWS_RAYMARCH ? UMBRA_SHADOWS_NONE : UMBRA_SHADOWS_RAYMARCH;
+            set_message(v, "shadows %s", umbra_shadows_name(v->ro.shadows));
+            request(v, 0);
+            break;
+        }
         if (v->ro.mode != UMBRA_MODE_COMPOSITE) {
             set_message(v, "%s has no shadows (c: back to composite)", umbra_mode_name(v->ro.mode));
             break;
@@ -558,8 +565,10 @@ static void on_key(um_viewer *v, SDL_Keycode k, Uint16 mod)
     case SDLK_c:
         /* composite, mip, minip, average; the projections render without
          * shadows, composite again with the method it had. */
-        v->ro.mode = (umbra_mode)((v->ro.mode + 1) % 4);
-        v->ro.shadows = v->ro.mode == UMBRA_MODE_COMPOSITE ? v->shadows : UMBRA_SHADOWS_NONE;
+        /* iso among them when --iso gave values, with a shadow ray per hit. */
+        v->ro.mode = (umbra_mode)((v->ro.mode + 1) % (v->ro.niso ? 5 : 4));
+        v->ro.shadows = v->ro.mode == UMBRA_MODE_COMPOSITE ? v->shadows
+                      : v->ro.mode == UMBRA_MODE_ISO ? UMBRA_SHADOWS_RAYMARCH : UMBRA_SHADOWS_NONE;
         set_message(v, "mode %s", umbra_mode_name(v->ro.mode));
         request(v, 0);
         break;

@@ -1,0 +1,144 @@
+/* iso.c -- isosurfaces (--mode iso): each pixel composites, front to
+ * back, the first crossing of each iso value along its ray (iso_hit.c),
+ * each surface with the TF's colour at its value and its own opacity,
+ * shaded with the trilinear field's gradient turned towards the viewer
+ * and lit through a shadow ray (raymarch) that the surfaces between it
+ * and the light dim by 1 - their opacity. Scalar code only. */
+#include "base/pool.h"
+#include "render/core/camera.h"
+#include "render/core/sampler.h"
+#include "render/core/shade.h"
+#include "render/frame/frame.h"
+#include "render/ray/iso.h"
+#include "umbra.h"
+
+#include <math.h>
+#include <stdatomic.h>
+
+enum { TILE = 16 };
+
+typedef struct {
+    um_frame *fr;
+    umbra_image *img;
+    um_iso_field field;
+    float rgb[UM_ISO_MAX][3];     /* the TF's colour at each value */
+    int tiles_x;
+    int64_t ntiles;
+    atomic_llong done;
+} iso_job;
+
+/* The light reaching index point p: the surfaces the shadow ray crosses
+ * between a hundredth of a voxel off p (so that p's own surface does not
+ * shadow it) and the box, or the kept region with --clip-shadows cut. */
+static float shadow(const iso_job *job, const double p[3], int64_t *nsamples)
+{
+    const um_frame *fr = job->fr;
+    const um_sampler *s = &fr->smp;
+    double step[3], len = 0, t1 = INFINITY;
+    for (int a = 0; a < 3; a++) {
+        step[a] = fr->l[a] / fr->vol->spacing[a];    /* index units per world unit */
+        len += step[a] * step[a];
+        if (step[a] > 0) t1 = fmin(t1, (s->hi[a] - p[a]) / step[a]);
+        else if (step[a] < 0) t1 = fmin(t1, -p[a] / step[a]);
+    }
+    double t0 = 1e-2 / sqrt(len);
+    if (fr->nplanes && fr->opt->clip_shadows) {
+        int enter;
+        if (!um_clip_ray((const double (*)[4])fr->planes, fr->nplanes, p, step, &t0, &t1, &enter)) return 1.f;
+    }
+    if (!(t1 > t0)) return 1.f;
+    um_iso_hit hits[UM_ISO_MAX];
+    const int nh = um_iso_hits(&job->field, p, step, t0, t1, fr->dt, 0, 0.0, hits, nsamples);
+    double T = 1;
+    for (int i = 0; i < nh; i++) T *= 1 - job->field.opacity[hits[i].which];
+    return (float)T;
+}
+
+static void iso_ray(iso_job *job, int px, int py, float out[4], int worker)
+{
+    um_frame *fr = job->fr;
+    const umbra_volume *vol = fr->vol;
+    const um_sampler *s = &fr->smp;
+    double org[3], dir[3], t0, t1;
+    out[0] = out[1] = out[2] = out[3] = 0.f;
+    um_camera_ray(&fr->cam, px + 0.5, py + 0.5, org, dir);
+    if (!um_box_clip(vol, org, dir, 0.0, &t0, &t1)) return;
+    fr->count[worker].rays++;
+    double base[3], step[3];
+    for (int a = 0; a < 3; a++) {
+        base[a] = (org[a] - vol->origin[a]) / vol->spacing[a];
+        step[a] = dir[a] / vol->spacing[a];
+    }
+    if (fr->nplanes) {              /* the kept region's interval, as the ray caster */
+        int enter;
+        if (!um_clip_ray((const double (*)[4])fr->planes, fr->nplanes, base, step, &t0, &t1, &enter)) return;
+    }
+    um_iso_hit hits[UM_ISO_MAX];
+    int64_t nsamples = 0, nlight = 0;
+    const int nh = um_iso_hits(&job->field, base, step, t0, t1, fr->dt, 1, 1.0 - fr->ert, hits, &nsamples);
+    um_view vw;
+    const float v[3] = {(float)-dir[0], (float)-dir[1], (float)-dir[2]};
+    if (nh) um_view_init(&fr->sh, v, &vw);
+    float C[3] = {0, 0, 0}, tr = 1.f;
+    for (int i = 0; i < nh; i++) {
+        const int k = hits[i].which;
+        double q[3];
+        float p[3], grad[3] = {0, 0, 0}, rgb[3];
+        for (int a = 0; a < 3; a++) {
+            q[a] = base[a] + step[a] * hits[i].t;
+            q[a] = q[a] < 0 ? 0 : q[a] > s->hi[a] ? s->hi[a] : q[a];
+            p[a] = (float)q[a];
+        }
+        if (fr->sh.needs_gradient) {
+            /* The normal (-grad) faces the viewer: a surface is seen from
+             * whichever side the ray meets it. */
+            um_sampler_gradient(s, p[0], p[1], p[2], grad);
+            if (grad[0] * dir[0] + grad[1] * dir[1] + grad[2] * dir[2] < 0)
+                for (int a = 0; a < 3; a++) grad[a] = -grad[a];
+        }
+        float T = 1.f;
+        if (fr->opt->shadows == UMBRA_SHADOWS_RAYMARCH) { T = shadow(job, q, &nlight); nlight++; }
+        const float T3[3] = {T, T, T};
+        um_shade(&fr->sh, &vw, job->rgb[k], grad, T3, rgb);
+        const float w = tr * (float)job->field.opacity[k];
+        for (int c = 0; c < 3; c++) C[c] += w * rgb[c];
+        tr *= 1.f - (float)job->field.opacity[k];
+    }
+    fr->count[worker].samples += nsamples;
+    fr->count[worker].light_samples += nlight;
+    out[0] = C[0]; out[1] = C[1]; out[2] = C[2]; out[3] = 1.f - tr;
+}
+
+static void iso_tile(void *ctx, int64_t task, int worker)
+{
+    iso_job *job = ctx;
+    umbra_image *img = job->img;
+    if (um_cancelled(job->fr)) return;
+    const int tx = (int)(task % job->tiles_x), ty = (int)(task / job->tiles_x);
+    const int x1 = (tx + 1) * TILE < img->width ? (tx + 1) * TILE : img->width;
+    const int y1 = (ty + 1) * TILE < img->height ? (ty + 1) * TILE : img->height;
+    for (int y = ty * TILE; y < y1; y++)
+        for (int x = tx * TILE; x < x1; x++)
+            iso_ray(job, x, y, img->rgba + 4 * ((size_t)y * img->width + x), worker);
+    um_progress(job->fr, "isosurfaces", atomic_fetch_add(&job->done, 1) + 1, job->ntiles, worker);
+}
+
+int um_render_iso(um_frame *fr, umbra_image *img, int no_skip)
+{
+    const umbra_render_options *o = fr->opt;
+    iso_job job = {.fr = fr, .img = img, .tiles_x = (img->width + TILE - 1) / TILE};
+    job.field.s = &fr->smp;
+    job.field.mc = no_skip ? NULL : fr->mc;
+    job.field.n = o->niso;
+    for (int k = 0; k < o->niso; k++) {
+        double rgb[3], a;
+        umbra_tf_eval(fr->tf, o->iso[k], rgb, &a);
+        job.field.v[k] = o->iso[k];
+        job.field.opacity[k] = o->iso_opacity[k];
+        for (int c = 0; c < 3; c++) job.rgb[k][c] = (float)rgb[c];
+    }
+    job.ntiles = (int64_t)job.tiles_x * ((img->height + TILE - 1) / TILE);
+    atomic_init(&job.done, 0);
+    um_pool_run(fr->pool, job.ntiles, iso_tile, &job);
+    return um_cancelled(fr) ? um_cancel_error() : 0;
+}
