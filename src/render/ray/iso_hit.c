@@ -16,29 +16,60 @@ static double field_at(const um_sampler *s, const double base[3], const double s
     return s->sample(s, p[0], p[1], p[2]);
 }
 
-/* The macrocell q(t) lies in just after t (the cell the ray goes on in),
- * and the t at which the ray leaves it (t1 at the latest). */
-static int64_t cell_after(const um_macrocells *mc, const um_sampler *s, const double base[3], const double step[3],
-                          double t, double t1, double eps, double *tx)
+/* A walk through the macrocells along q(t) (Amanatides and Woo): the
+ * cell c, and per axis the t of its next face and the t between faces.
+ * The cells' faces are where um_macrocell_coord changes cell; the last
+ * cell along an axis runs to the box's end. */
+typedef struct {
+    int64_t c[3], n[3];
+    double next[3], delta[3];
+    int dir[3];
+} cell_walk;
+
+static void walk_face(cell_walk *w, const double base[3], const double step[3], int a)
+{
+    if (step[a] == 0 || (w->dir[a] > 0 && w->c[a] == w->n[a] - 1) || (w->dir[a] < 0 && w->c[a] == 0)) {
+        w->next[a] = INFINITY;
+        return;
+    }
+    w->next[a] = ((double)((w->c[a] + (w->dir[a] > 0)) << UM_CELL_SHIFT) - base[a]) / step[a];
+}
+
+/* The walk from the cell q(t) lies in just after t. */
+static void walk_init(cell_walk *w, const um_macrocells *mc, const um_sampler *s, const double base[3],
+                      const double step[3], double t)
 {
     float p[3];
     for (int a = 0; a < 3; a++) {
-        const double q = base[a] + step[a] * (t + eps);
+        const double q = base[a] + step[a] * t;
         p[a] = (float)(q < 0 ? 0 : q > s->hi[a] ? s->hi[a] : q);
     }
-    int64_t c[3];
-    const int64_t i = um_macrocell_index(mc, p, c);
-    double x = t1;
+    um_macrocell_index(mc, p, w->c);
     for (int a = 0; a < 3; a++) {
-        if (step[a] == 0) continue;
-        if (step[a] > 0 && c[a] == mc->n[a] - 1) continue;   /* the last cell runs to the box's end */
-        if (step[a] < 0 && c[a] == 0) continue;
-        /* the cell's faces along a, as um_macrocell_coord assigns voxels */
-        const double face = (double)((c[a] + (step[a] > 0)) << UM_CELL_SHIFT), e = (face - base[a]) / step[a];
-        if (e > t && e < x) x = e;
+        w->n[a] = mc->n[a];
+        w->dir[a] = step[a] > 0 ? 1 : step[a] < 0 ? -1 : 0;
+        w->delta[a] = step[a] != 0 ? (double)(1 << UM_CELL_SHIFT) / fabs(step[a]) : INFINITY;
+        walk_face(w, base, step, a);
     }
-    *tx = x > t ? x : t1;
-    return i;
+}
+
+static int64_t walk_cell(const cell_walk *w) { return w->c[0] + w->n[0] * (w->c[1] + w->n[1] * w->c[2]); }
+
+/* The t at which the walk leaves its cell. */
+static double walk_exit(const cell_walk *w)
+{
+    const double x = w->next[0] < w->next[1] ? w->next[0] : w->next[1];
+    return x < w->next[2] ? x : w->next[2];
+}
+
+/* On to the next cell. */
+static void walk_step(cell_walk *w, const double base[3], const double step[3])
+{
+    int a = 0;
+    if (w->next[1] < w->next[a]) a = 1;
+    if (w->next[2] < w->next[a]) a = 2;
+    w->c[a] += w->dir[a];
+    walk_face(w, base, step, a);
 }
 
 /* Whether cell i's range holds a value of the mask want: elsewhere the
@@ -66,64 +97,91 @@ static double refine(const um_sampler *s, const double base[3], const double ste
     return a + (b - a) * (ga / (ga - gb));
 }
 
+/* A search's state: the values still looked for, the hits so far and
+ * their transmittance. */
+typedef struct {
+    const um_iso_field *f;
+    const double *base, *step;
+    double t0, dt, len, tr_stop, tr;
+    int refine, nh;
+    unsigned want;
+    um_iso_hit *hits;
+    int64_t n;
+} search;
+
+/* The samples of the stretch [ra, rb]: at ra, the lattice t0 + k dt
+ * inside, and rb; returns 1 when the search is over. */
+static int march(search *q, double ra, double rb)
+{
+    const um_iso_field *f = q->f;
+    const um_sampler *s = f->s;
+    double ta = ra, g[UM_ISO_MAX];
+    const double fa = field_at(s, q->base, q->step, ta);
+    q->n++;
+    for (int k = 0; k < f->n; k++) g[k] = fa - f->v[k];
+    int64_t j = (int64_t)floor((ra - q->t0) / q->dt) + 1;
+    while (ta < rb) {
+        double tb = q->t0 + (double)j * q->dt;
+        j++;
+        if (tb <= ta) continue;
+        if (tb > rb) tb = rb;
+        const double fb = field_at(s, q->base, q->step, tb);
+        q->n++;
+        const int first = q->nh;
+        for (int k = 0; k < f->n; k++) {
+            const double gb = fb - f->v[k];
+            if ((q->want >> k & 1) && (g[k] >= 0) != (gb >= 0)) {
+                um_iso_hit *h = q->hits;
+                int m = q->nh++;
+                h[m].t = q->refine ? refine(s, q->base, q->step, f->v[k], ta, tb, g[k], gb, q->len, &q->n) : tb;
+                h[m].which = k;
+                for (; m > first && h[m].t < h[m - 1].t; m--) {    /* in ray order among this bracket's */
+                    const um_iso_hit x = h[m];
+                    h[m] = h[m - 1];
+                    h[m - 1] = x;
+                }
+                q->want &= ~(1u << k);
+                q->tr *= 1 - f->opacity[k];
+            }
+            g[k] = gb;
+        }
+        if (!q->want || q->tr <= q->tr_stop) return 1;
+        ta = tb;
+    }
+    return 0;
+}
+
 int um_iso_hits(const um_iso_field *f, const double base[3], const double step[3], double t0, double t1,
                 double dt, int refine_hits, double tr_stop, um_iso_hit hits[UM_ISO_MAX], int64_t *nsamples)
 {
-    const um_sampler *s = f->s;
-    const double len = sqrt(step[0] * step[0] + step[1] * step[1] + step[2] * step[2]);
-    const double eps = 1e-7 * (t1 - t0 > 0 ? t1 - t0 : 1);
-    unsigned want = (1u << f->n) - 1;
-    double tr = 1;
-    int nh = 0;
-    int64_t n = 0;
-    double t = t0;
-    while (t < t1 && want) {
-        /* The next stretch [ra, rb] of cells that may hold a crossing. */
-        double ra = t0, rb = t1;
-        if (f->mc) {
-            double tx;
-            while (t < t1 && !cell_holds(f, cell_after(f->mc, s, base, step, t, t1, eps, &tx), want)) t = tx;
-            if (t >= t1) break;
-            ra = t;
-            while (t < t1 && cell_holds(f, cell_after(f->mc, s, base, step, t, t1, eps, &tx), want)) t = tx;
-            rb = t < t1 ? t : t1;
-        }
-        t = rb;
-        /* Samples at ra, the lattice t0 + k dt inside, and rb. */
-        double ta = ra, g[UM_ISO_MAX];
-        const double fa = field_at(s, base, step, ta);
-        n++;
-        for (int k = 0; k < f->n; k++) g[k] = fa - f->v[k];
-        int64_t j = (int64_t)floor((ra - t0) / dt) + 1;
-        while (ta < rb && want) {
-            double tb = t0 + (double)j * dt;
-            if (tb <= ta) { j++; continue; }
-            if (tb > rb) tb = rb;
-            const double fb = field_at(s, base, step, tb);
-            n++;
-            const int first = nh;
-            for (int k = 0; k < f->n; k++) {
-                const double gb = fb - f->v[k];
-                if ((want >> k & 1) && (g[k] >= 0) != (gb >= 0)) {
-                    hits[nh].t = refine_hits ? refine(s, base, step, f->v[k], ta, tb, g[k], gb, len, &n) : tb;
-                    hits[nh].which = k;
-                    /* in ray order among this bracket's hits */
-                    for (int m = nh; m > first && hits[m].t < hits[m - 1].t; m--) {
-                        const um_iso_hit x = hits[m];
-                        hits[m] = hits[m - 1];
-                        hits[m - 1] = x;
-                    }
-                    nh++;
-                    want &= ~(1u << k);
-                    tr *= 1 - f->opacity[k];
-                }
-                g[k] = gb;
+    search q = {f, base, step, t0, dt, sqrt(step[0] * step[0] + step[1] * step[1] + step[2] * step[2]), tr_stop, 1,
+                refine_hits, 0, (1u << f->n) - 1, hits, 0};
+    if (!(t1 > t0)) return 0;
+    if (!f->mc) {
+        march(&q, t0, t1);
+    } else {
+        /* Stretches of cells whose range holds a value still looked for. */
+        cell_walk w;
+        walk_init(&w, f->mc, f->s, base, step, t0 + 1e-7 * (t1 - t0));
+        double t = t0, ra = 0;
+        int in = 0;
+        while (t < t1) {
+            const int holds = cell_holds(f, walk_cell(&w), q.want);
+            if (holds && !in) { ra = t; in = 1; }
+            else if (!holds && in) {
+                in = 0;
+                if (march(&q, ra, t)) break;
             }
-            if (tr <= tr_stop) { want = 0; break; }
-            ta = tb;
-            j++;
+            const double tx = walk_exit(&w);
+            if (!(tx < t1)) {
+                if (in && march(&q, ra, t1)) break;
+                in = 0;
+                break;
+            }
+            t = tx > t ? tx : t;
+            walk_step(&w, base, step);
         }
     }
-    *nsamples += n;
-    return nh;
+    *nsamples += q.n;
+    return q.nh;
 }
