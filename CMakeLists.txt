@@ -94,9 +94,9 @@ add_library(umbra_objects OBJECT
   src/io/dicom_spawn.c src/io/tiff.c src/io/vvd.c src/io/dat.c src/io/nrrd_write.c src/io/labels_file.c
   src/render/core/camera.c src/render/core/sampler.c src/render/core/classify.c src/render/core/shade.c
   src/render/skip/macrocell.c src/render/skip/range_map.c
-  src/render/frame/frame.c src/render/frame/transmittance.c
+  src/render/frame/frame.c src/render/frame/transmittance.c src/render/frame/iso_cross.c
   src/render/simd/level.c
-  src/render/ray/render_ray.c src/render/ray/project.c src/render/ray/iso.c src/render/ray/iso_hit.c src/render/ray/blue_noise.c src/render/lightvol/light_volume.c
+  src/render/ray/render_ray.c src/render/ray/project.c src/render/ray/iso.c src/render/ray/blue_noise.c src/render/lightvol/light_volume.c src/render/lightvol/iso_sweep.c
   src/render/slice/render_slice.c src/render/slice/slice_rays.c src/render/slice/slice_rows.c
   src/render/kernels.c src/render/kernels_avx2.c src/render/kernels_avx512.c
   src/render/render.c src/render/marker.c src/render/font5x7.c src/render/scalar_bar.c)

@@ -652,10 +652,11 @@ typedef struct umbra_render_options {
      * it meets are composited front to back, each with the TF's colour at
      * its value and opacity iso_opacity[i] (default 1), shaded by the
      * shading model with the field's gradient turned towards the viewer.
-     * Shadows: raymarch (a shadow ray per hit, the light through each
-     * surface it crosses scaled by 1 - its opacity) or none; halfangle
-     * and lightvolume are refused. niso must be 1..4 with mode iso and
-     * is 0..4 otherwise, where the values are not read. */
+     * Shadows: raymarch (a shadow ray per hit: the light is scaled by
+     * 1 - opacity at every crossing it meets on the way to the light),
+     * lightvolume (the light grid swept with the same crossings) or none;
+     * halfangle is refused. niso must be 1..4 with mode iso and is 0..4
+     * otherwise, where the values are not read. */
     int niso;
     double iso[4];
     double iso_opacity[4];

@@ -10,7 +10,7 @@
 #include "check.h"
 #include "base/pool.h"
 #include "render/core/sampler.h"
-#include "render/ray/iso.h"
+#include "render/frame/iso_cross.h"
 #include "render/skip/macrocell.h"
 #include "umbra.h"
 
@@ -312,8 +312,10 @@ static void test_shading(void)
 
 /* The shadow of a sphere on the plane z = z0 under the light l: the plane
  * point q is shadowed when the line q + s l (s > 0) passes within R of
- * the centre; its outline is where that distance is R. */
-static void test_shadow(void)
+ * the centre; its outline is where that distance is R. The shadow ray
+ * finds it within a pixel (half a voxel); the light grid, whose nodes
+ * are a voxel apart and read by trilinear lookup, within `tol` voxels. */
+static void test_shadow(umbra_shadows method, double tol)
 {
     enum { N = 64, W = 128 };
     const shape s = {{16, 32, 32}, 10, 12};
@@ -328,7 +330,7 @@ static void test_shadow(void)
     o.ambient = 0;
     o.diffuse = 1;
     o.specular = 0;
-    o.shadows = UMBRA_SHADOWS_RAYMARCH;
+    o.shadows = method;
     o.have_light_dir = 1;
     const double l[3] = {-1 / sqrt(2), 0, 1 / sqrt(2)};
     memcpy(o.light_dir, l, sizeof l);
@@ -350,13 +352,14 @@ static void test_shadow(void)
                 wrong++;
                 /* miss changes by at most 1 per unit of x or y: a pixel
                  * farther than one pixel from the outline is wrong. */
-                if (fabs(miss) > pix) far_wrong++;
+                if (fabs(miss) > tol) far_wrong++;
             }
         }
-    printf("shadow: %d shadowed pixels, %d on the wrong side of the outline, %d of them more than a pixel away\n",
-           shadowed, wrong, far_wrong);
+    printf("shadow %s: %d shadowed pixels, %d on the wrong side of the outline, %d of them more than %g voxel away\n",
+           umbra_shadows_name(method), shadowed, wrong, far_wrong, tol);
     CHECK(shadowed > 1000, "only %d shadowed pixels", shadowed);
-    CHECK(far_wrong == 0, "%d pixels more than a pixel off the shadow's outline", far_wrong);
+    CHECK(far_wrong == 0, "%s: %d pixels more than %g voxel off the shadow's outline", umbra_shadows_name(method),
+          far_wrong, tol);
     umbra_image_free(img);
     umbra_tf_free(tf);
     umbra_volume_free(v);
@@ -403,7 +406,7 @@ static void test_converge(void)
 /* Two concentric spheres seen through their centre, light from the
  * viewer: the outer (opacity 0.5) over the inner (opacity 1), each Phong
  * shaded with n = l = v (so n.l = n.h = 1): c (ka + kd T) + ks T. With
- * raymarch the inner is lit through the outer: T = 0.5. */
+ * raymarch and lightvolume the inner is lit through the outer: T = 0.5. */
 static void test_nested(void)
 {
     enum { N = 41, W = 33 };
@@ -421,8 +424,9 @@ static void test_nested(void)
     double c16[3], c8[3], a;
     umbra_tf_eval(tf, 16, c16, &a);
     umbra_tf_eval(tf, 8, c8, &a);
-    for (int sh = 0; sh < 2; sh++) {
-        o.shadows = sh ? UMBRA_SHADOWS_RAYMARCH : UMBRA_SHADOWS_NONE;
+    const umbra_shadows methods[3] = {UMBRA_SHADOWS_NONE, UMBRA_SHADOWS_RAYMARCH, UMBRA_SHADOWS_LIGHTVOLUME};
+    for (int sh = 0; sh < 3; sh++) {
+        o.shadows = methods[sh];
         umbra_image *img = render(v, tf, &o);
         const float *px = img->rgba + 4 * ((size_t)(W / 2) * W + W / 2);
         const double T = sh ? 0.5 : 1.0;
@@ -467,8 +471,6 @@ static void test_refused(void)
     o.iso[0] = 3;
     o.shadows = UMBRA_SHADOWS_HALFANGLE;
     refused(v, tf, &o, "raymarch", "halfangle under iso");
-    o.shadows = UMBRA_SHADOWS_LIGHTVOLUME;
-    refused(v, tf, &o, "raymarch", "lightvolume under iso");
     o.shadows = UMBRA_SHADOWS_RAYMARCH;
     o.iso_opacity[0] = 1.5;
     refused(v, tf, &o, "[0,1]", "an opacity above 1");
@@ -483,7 +485,8 @@ int main(void)
 {
     test_hits();
     test_shading();
-    test_shadow();
+    test_shadow(UMBRA_SHADOWS_RAYMARCH, 0.5);
+    test_shadow(UMBRA_SHADOWS_LIGHTVOLUME, 1.0);
     test_converge();
     test_nested();
     test_refused();

@@ -1,8 +1,8 @@
 #!/bin/sh
 # test_iso_cli.sh UMBRA -- --mode iso on the command line: it renders,
 # shadows default to raymarch, a saved scene keeps the mode, the values
-# and the opacities and renders the same image; bad combinations are
-# refused with a message; --help documents it.
+# and the opacities and renders the same image; lightvolume renders it;
+# bad combinations are refused with a message; --help documents it.
 umbra="$1"
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
@@ -33,7 +33,9 @@ refused "at most 4" --mode iso --iso 0.1,0.2,0.3,0.4,0.5
 refused "one per value" --mode iso --iso 0.1,0.2 --iso-opacity 0.5
 refused "\[0,1\]" --mode iso --iso 0.1 --iso-opacity 1.5
 refused "raymarch" --mode iso --iso 0.3 --shadows halfangle
-refused "raymarch" --mode iso --iso 0.3 --shadows lightvolume
+"$umbra" demo $d --mode iso --iso 0.3 --shadows lightvolume -o "$tmp/l.png" > /dev/null
+ok '[ -s "$tmp/l.png" ] && ! cmp -s "$tmp/l.png" "$tmp/n.png"' "lightvolume renders iso, with shadows"
+refused "clip-shadows keep" --mode iso --iso 0.3 --shadows lightvolume --clip 1,0,0,0
 ok '"$umbra" --help 2>&1 | grep -q -- "--iso-opacity"' "--help lists --iso-opacity"
 ok '"$umbra" --help 2>&1 | grep -q -- "--mode iso --iso"' "--help lists --mode iso"
 echo "test_iso_cli: $checks checks, $fails failed"

@@ -156,8 +156,8 @@ int umbra_renderer_set_debug(umbra_renderer *r, const umbra_debug_options *debug
 }
 
 /* Isosurfaces: the values and opacities, and the shadow methods that
- * have surfaces to shadow (a shadow ray per hit; the light grid's and the
- * slicer's sweeps are not done for surfaces). */
+ * shadow surfaces (a shadow ray per hit, or the light grid swept with the
+ * same crossings; the slicer composites slices, not surfaces). */
 static int check_iso(const umbra_render_options *o)
 {
     if (o->niso < 0 || o->niso > 4) return umbra_error_set("--iso takes 1 to 4 values, not %d", o->niso);
@@ -171,9 +171,6 @@ static int check_iso(const umbra_render_options *o)
     if (o->shadows == UMBRA_SHADOWS_HALFANGLE)
         return umbra_error_set("--mode iso draws surfaces, which half-angle slicing does not: use --shadows raymarch "
                                "(the default for iso) or none");
-    if (o->shadows == UMBRA_SHADOWS_LIGHTVOLUME)
-        return umbra_error_set("--mode iso does not build a light volume for surfaces: use --shadows raymarch "
-                               "(a shadow ray per surface hit, the default for iso) or none");
     return 0;
 }
 
@@ -302,7 +299,8 @@ int umbra_render(umbra_renderer *r, const umbra_volume *vol, const umbra_tf *tf,
     if (fr.nplanes && opt->mode == UMBRA_MODE_COMPOSITE && opt->shadows == UMBRA_SHADOWS_HALFANGLE)
         return umbra_error_set("--clip and --crop are not done by half-angle slicing: use --shadows raymarch, "
                                "lightvolume (with --clip-shadows keep) or none");
-    if (fr.nplanes && opt->mode == UMBRA_MODE_COMPOSITE && opt->shadows == UMBRA_SHADOWS_LIGHTVOLUME && opt->clip_shadows)
+    if (fr.nplanes && (opt->mode == UMBRA_MODE_COMPOSITE || opt->mode == UMBRA_MODE_ISO) &&
+        opt->shadows == UMBRA_SHADOWS_LIGHTVOLUME && opt->clip_shadows)
         return umbra_error_set("the light volume keeps the shadows of what --clip and --crop remove: use "
                                "--clip-shadows keep with it, or --shadows raymarch for light through the cut");
     fr.space = opt->index_space ? UMBRA_SPACE_NONE : vol->space;

@@ -343,7 +343,8 @@ static const char *const help_lines[] = {
     "                 preset",
     "c                mode: composite/mip/minip/average",
     "                 (projections without shadows),",
-    "                 iso with --iso (s: raymarch/none)",
+    "                 iso with --iso (s: none/raymarch/",
+    "                 lightvolume)",
     "o                orientation marker on/off",
     "b                scalar bar (TF colours, values) on/off",
     "p                screenshot (umbra-view-NNN.png)",
@@ -548,8 +549,9 @@ static void on_key(um_viewer *v, SDL_Keycode k, Uint16 mod)
     }
     switch (k) {
     case SDLK_s:
-        if (v->ro.mode == UMBRA_MODE_ISO) {      /* surfaces: a shadow ray per hit, or none */
-            v->ro.shadows = v->ro.shadows == UMBRA_SHADOWS_RAYMARCH ? UMBRA_SHADOWS_NONE : UMBRA_SHADOWS_RAYMARCH;
+        if (v->ro.mode == UMBRA_MODE_ISO) {      /* surfaces: none, raymarch, lightvolume (no half-angle) */
+            v->ro.shadows = v->ro.shadows == UMBRA_SHADOWS_NONE ? UMBRA_SHADOWS_RAYMARCH
+                          : v->ro.shadows == UMBRA_SHADOWS_RAYMARCH ? UMBRA_SHADOWS_LIGHTVOLUME : UMBRA_SHADOWS_NONE;
             set_message(v, "shadows %s", umbra_shadows_name(v->ro.shadows));
             request(v, 0);
             break;

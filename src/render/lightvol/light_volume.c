@@ -57,6 +57,12 @@ uint64_t um_light_grid_key(const um_frame *fr)
     if (fr->lut.chroma) h = fnv(h, fr->lut.chroma, 3 * (size_t)fr->lut.n * sizeof(float));
     h = fnv(h, &fr->lut.ngrad, sizeof fr->lut.ngrad);
     if (fr->lut.ngrad > 0) h = fnv(h, fr->lut.grad, 2 * (size_t)fr->lut.ngrad * sizeof(float));
+    if (fr->opt->mode == UMBRA_MODE_ISO) {       /* surfaces: their values and opacities */
+        h = fnv(h, &fr->opt->mode, sizeof fr->opt->mode);
+        h = fnv(h, &fr->opt->niso, sizeof fr->opt->niso);
+        h = fnv(h, fr->opt->iso, (size_t)fr->opt->niso * sizeof(double));
+        h = fnv(h, fr->opt->iso_opacity, (size_t)fr->opt->niso * sizeof(double));
+    }
     return h;
 }
 
@@ -216,7 +222,11 @@ um_light_grid *um_light_grid_build(const um_frame *fr, int64_t *nsamples)
     um_light_grid *g = calloc(1, sizeof *g);
     if (!g) { umbra_error_set("out of memory for the light grid"); return NULL; }
     grid_dims(fr, g->n);
-    g->channels = fr->lut.chroma ? 3 : 1;
+    /* --mode iso: the surfaces' light, one channel, by the scalar rows. */
+    const int iso = fr->opt->mode == UMBRA_MODE_ISO;
+    um_iso_field field;
+    if (iso) um_iso_field_init(&field, fr, 0);
+    g->channels = fr->lut.chroma && !iso ? 3 : 1;
     /* 16-bit values, and 8 bytes after the last: the vector lookups read
      * two neighbours by one 32-bit gather. */
     uint64_t bytes = (uint64_t)(g->n[0] * g->n[1] * g->n[2]) * (uint64_t)g->channels * sizeof(uint16_t) + 8;
@@ -231,8 +241,8 @@ um_light_grid *um_light_grid_build(const um_frame *fr, int64_t *nsamples)
     g->key = um_light_grid_key(fr);
 
     /* The vector rows: one channel, and node offsets within int32. */
-    int simd_rows = fr->simd && !fr->lut.chroma && um_light_grid_fits_int32(g);
-    um_sweep sw = {.fr = fr, .g = g, .simd = simd_rows ? fr->simd : NULL};
+    int simd_rows = fr->simd && !fr->lut.chroma && !iso && um_light_grid_fits_int32(g);
+    um_sweep sw = {.fr = fr, .g = g, .simd = simd_rows ? fr->simd : NULL, .iso = iso ? &field : NULL};
     double best = -1;
     for (int a = 0; a < 3; a++) {
         g->to_grid[a] = vol->dims[a] > 1 ? (float)(g->n[a] - 1) / (float)(vol->dims[a] - 1) : 1.f;
@@ -304,7 +314,7 @@ um_light_grid *um_light_grid_build(const um_frame *fr, int64_t *nsamples)
             um_light_grid_free(g);
             return NULL;
         }
-        um_pool_run(fr->pool, g->n[sw.w], sweep_row, &sw);
+        um_pool_run(fr->pool, g->n[sw.w], iso ? um_iso_sweep_row : sweep_row, &sw);
     }
     for (int i = 0; i < 64; i++) *nsamples += counts[i].light_samples;
     return g;

@@ -3,6 +3,7 @@
 #ifndef UMBRA_LIGHT_VOLUME_H
 #define UMBRA_LIGHT_VOLUME_H
 
+#include "render/frame/iso_cross.h"
 #include "render/frame/light_grid.h"
 #include "render/simd/table.h"
 
@@ -29,6 +30,7 @@ typedef struct um_sweep {
     float from_grid[3];      /* volume index coords per grid coord */
     um_counters *counts;  /* per worker */
     const um_simd *simd;  /* rows by its sweep_row, NULL: the scalar rows */
+    const um_iso_field *iso;  /* --mode iso: the surfaces (um_iso_sweep_row), else NULL */
 } um_sweep;
 
 /* What is the same for every node of a row (along u) of the layer. */
@@ -44,5 +46,7 @@ typedef struct um_sweep_row {
 } um_sweep_row;
 
 void um_sweep_row_setup(const um_sweep *sw, int64_t iw, um_sweep_row *r);
+/* Row iw of the layer for --mode iso (iso_sweep.c; a pool task over rows). */
+void um_iso_sweep_row(void *ctx, int64_t iw, int worker);
 
 #endif

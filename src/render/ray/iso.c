@@ -2,13 +2,15 @@
  * back, the first crossing of each iso value along its ray (iso_hit.c),
  * each surface with the TF's colour at its value and its own opacity,
  * shaded with the trilinear field's gradient turned towards the viewer
- * and lit through a shadow ray (raymarch) that the surfaces between it
- * and the light dim by 1 - their opacity. Scalar code only. */
+ * and lit through the surfaces between it and the light, each crossing
+ * dimming it by 1 - its opacity: by shadow ray (raymarch) or light grid
+ * (lightvolume; frame/iso_cross.c). Scalar code only. */
 #include "base/pool.h"
 #include "render/core/camera.h"
 #include "render/core/sampler.h"
 #include "render/core/shade.h"
 #include "render/frame/frame.h"
+#include "render/frame/iso_cross.h"
 #include "render/ray/iso.h"
 #include "umbra.h"
 
@@ -26,33 +28,6 @@ typedef struct {
     int64_t ntiles;
     atomic_llong done;
 } iso_job;
-
-/* The light reaching index point p: the surfaces the shadow ray crosses
- * between a hundredth of a voxel off p (so that p's own surface does not
- * shadow it) and the box, or the kept region with --clip-shadows cut. */
-static float shadow(const iso_job *job, const double p[3], int64_t *nsamples)
-{
-    const um_frame *fr = job->fr;
-    const um_sampler *s = &fr->smp;
-    double step[3], len = 0, t1 = INFINITY;
-    for (int a = 0; a < 3; a++) {
-        step[a] = fr->l[a] / fr->vol->spacing[a];    /* index units per world unit */
-        len += step[a] * step[a];
-        if (step[a] > 0) t1 = fmin(t1, (s->hi[a] - p[a]) / step[a]);
-        else if (step[a] < 0) t1 = fmin(t1, -p[a] / step[a]);
-    }
-    double t0 = 1e-2 / sqrt(len);
-    if (fr->nplanes && fr->opt->clip_shadows) {
-        int enter;
-        if (!um_clip_ray((const double (*)[4])fr->planes, fr->nplanes, p, step, &t0, &t1, &enter)) return 1.f;
-    }
-    if (!(t1 > t0)) return 1.f;
-    um_iso_hit hits[UM_ISO_MAX];
-    const int nh = um_iso_hits(&job->field, p, step, t0, t1, fr->dt, 0, 0.0, hits, nsamples);
-    double T = 1;
-    for (int i = 0; i < nh; i++) T *= 1 - job->field.opacity[hits[i].which];
-    return (float)T;
-}
 
 static void iso_ray(iso_job *job, int px, int py, float out[4], int worker)
 {
@@ -97,7 +72,8 @@ static void iso_ray(iso_job *job, int px, int py, float out[4], int worker)
                 for (int a = 0; a < 3; a++) grad[a] = -grad[a];
         }
         float T = 1.f;
-        if (fr->opt->shadows == UMBRA_SHADOWS_RAYMARCH) { T = shadow(job, q, &nlight); nlight++; }
+        if (fr->opt->shadows == UMBRA_SHADOWS_RAYMARCH) T = um_iso_shadow_ray(fr, &job->field, q, &nlight);
+        else if (fr->opt->shadows == UMBRA_SHADOWS_LIGHTVOLUME) T = um_iso_light_volume_at(fr, &job->field, q, &nlight);
         const float T3[3] = {T, T, T};
         um_shade(&fr->sh, &vw, job->rgb[k], grad, T3, rgb);
         const float w = tr * (float)job->field.opacity[k];
@@ -125,16 +101,11 @@ static void iso_tile(void *ctx, int64_t task, int worker)
 
 int um_render_iso(um_frame *fr, umbra_image *img, int no_skip)
 {
-    const umbra_render_options *o = fr->opt;
     iso_job job = {.fr = fr, .img = img, .tiles_x = (img->width + TILE - 1) / TILE};
-    job.field.s = &fr->smp;
-    job.field.mc = no_skip ? NULL : fr->mc;
-    job.field.n = o->niso;
-    for (int k = 0; k < o->niso; k++) {
+    um_iso_field_init(&job.field, fr, no_skip);
+    for (int k = 0; k < job.field.n; k++) {
         double rgb[3], a;
-        umbra_tf_eval(fr->tf, o->iso[k], rgb, &a);
-        job.field.v[k] = o->iso[k];
-        job.field.opacity[k] = o->iso_opacity[k];
+        umbra_tf_eval(fr->tf, job.field.v[k], rgb, &a);
         for (int c = 0; c < 3; c++) job.rgb[k][c] = (float)rgb[c];
     }
     job.ntiles = (int64_t)job.tiles_x * ((img->height + TILE - 1) / TILE);

@@ -1,7 +1,9 @@
-/* iso_hit.c -- the crossings of iso values along a ray (iso.h): sampled
- * at the view step, skipping the cells whose [min, max] holds no value
- * looked for, refined on the trilinear field. */
-#include "render/ray/iso.h"
+/* iso_cross.c -- the crossings of iso values along a ray (iso_cross.h):
+ * sampled at the view step, skipping the cells whose [min, max] holds no
+ * value looked for, refined on the trilinear field; and the light through
+ * them, by shadow ray or light grid. */
+#include "render/frame/iso_cross.h"
+#include "render/frame/light_grid.h"
 
 #include <math.h>
 
@@ -98,12 +100,13 @@ static double refine(const um_sampler *s, const double base[3], const double ste
 }
 
 /* A search's state: the values still looked for, the hits so far and
- * their transmittance. */
+ * their transmittance; with all, every crossing counts (and none is
+ * recorded). */
 typedef struct {
     const um_iso_field *f;
     const double *base, *step;
     double t0, dt, len, tr_stop, tr;
-    int refine, nh;
+    int refine, nh, all;
     unsigned want;
     um_iso_hit *hits;
     int64_t n;
@@ -130,7 +133,9 @@ static int march(search *q, double ra, double rb)
         const int first = q->nh;
         for (int k = 0; k < f->n; k++) {
             const double gb = fb - f->v[k];
-            if ((q->want >> k & 1) && (g[k] >= 0) != (gb >= 0)) {
+            if (q->all && (g[k] >= 0) != (gb >= 0)) {
+                q->tr *= 1 - f->opacity[k];
+            } else if ((q->want >> k & 1) && (g[k] >= 0) != (gb >= 0)) {
                 um_iso_hit *h = q->hits;
                 int m = q->nh++;
                 h[m].t = q->refine ? refine(s, q->base, q->step, f->v[k], ta, tb, g[k], gb, q->len, &q->n) : tb;
@@ -151,37 +156,112 @@ static int march(search *q, double ra, double rb)
     return 0;
 }
 
+/* Run search q over [t0, t1]. */
+static void run(search *q, double t0, double t1)
+{
+    const um_iso_field *f = q->f;
+    if (!(t1 > t0)) return;
+    if (!f->mc) {
+        march(q, t0, t1);
+        return;
+    }
+    /* Stretches of cells whose range holds a value still looked for. */
+    cell_walk w;
+    walk_init(&w, f->mc, f->s, q->base, q->step, t0 + 1e-7 * (t1 - t0));
+    double t = t0, ra = 0;
+    int in = 0;
+    while (t < t1) {
+        const int holds = cell_holds(f, walk_cell(&w), q->want);
+        if (holds && !in) { ra = t; in = 1; }
+        else if (!holds && in) {
+            in = 0;
+            if (march(q, ra, t)) return;
+        }
+        const double tx = walk_exit(&w);
+        if (!(tx < t1)) {
+            if (in) march(q, ra, t1);
+            return;
+        }
+        t = tx > t ? tx : t;
+        walk_step(&w, q->base, q->step);
+    }
+}
+
+static double norm3(const double v[3]) { return sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]); }
+
 int um_iso_hits(const um_iso_field *f, const double base[3], const double step[3], double t0, double t1,
                 double dt, int refine_hits, double tr_stop, um_iso_hit hits[UM_ISO_MAX], int64_t *nsamples)
 {
-    search q = {f, base, step, t0, dt, sqrt(step[0] * step[0] + step[1] * step[1] + step[2] * step[2]), tr_stop, 1,
-                refine_hits, 0, (1u << f->n) - 1, hits, 0};
-    if (!(t1 > t0)) return 0;
-    if (!f->mc) {
-        march(&q, t0, t1);
-    } else {
-        /* Stretches of cells whose range holds a value still looked for. */
-        cell_walk w;
-        walk_init(&w, f->mc, f->s, base, step, t0 + 1e-7 * (t1 - t0));
-        double t = t0, ra = 0;
-        int in = 0;
-        while (t < t1) {
-            const int holds = cell_holds(f, walk_cell(&w), q.want);
-            if (holds && !in) { ra = t; in = 1; }
-            else if (!holds && in) {
-                in = 0;
-                if (march(&q, ra, t)) break;
-            }
-            const double tx = walk_exit(&w);
-            if (!(tx < t1)) {
-                if (in && march(&q, ra, t1)) break;
-                in = 0;
-                break;
-            }
-            t = tx > t ? tx : t;
-            walk_step(&w, base, step);
-        }
-    }
+    search q = {f, base, step, t0, dt, norm3(step), tr_stop, 1, refine_hits, 0, 0, (1u << f->n) - 1, hits, 0};
+    run(&q, t0, t1);
     *nsamples += q.n;
     return q.nh;
+}
+
+float um_iso_transmittance(const um_iso_field *f, const double base[3], const double step[3], double t0, double t1,
+                           double dt, int64_t *nsamples)
+{
+    search q = {f, base, step, t0, dt, norm3(step), 0.0, 1, 0, 0, 1, (1u << f->n) - 1, NULL, 0};
+    run(&q, t0, t1);
+    *nsamples += q.n;
+    return (float)q.tr;
+}
+
+void um_iso_field_init(um_iso_field *f, const um_frame *fr, int no_skip)
+{
+    const umbra_render_options *o = fr->opt;
+    f->s = &fr->smp;
+    f->mc = no_skip ? NULL : fr->mc;
+    f->n = o->niso;
+    for (int k = 0; k < o->niso; k++) {
+        f->v[k] = o->iso[k];
+        f->opacity[k] = o->iso_opacity[k];
+    }
+}
+
+/* The shadow ray from p: its direction (index units per world unit), its
+ * start a hundredth of a voxel off p, its end at the box or, with
+ * --clip-shadows cut, where it leaves the kept region; 0 if empty. */
+static int light_ray(const um_frame *fr, const double p[3], double step[3], double *t0, double *t1)
+{
+    const um_sampler *s = &fr->smp;
+    *t1 = INFINITY;
+    for (int a = 0; a < 3; a++) {
+        step[a] = fr->l[a] / fr->vol->spacing[a];
+        if (step[a] > 0) *t1 = fmin(*t1, (s->hi[a] - p[a]) / step[a]);
+        else if (step[a] < 0) *t1 = fmin(*t1, -p[a] / step[a]);
+    }
+    *t0 = 1e-2 / norm3(step);
+    if (fr->nplanes && fr->opt->clip_shadows) {
+        int enter;
+        if (!um_clip_ray((const double (*)[4])fr->planes, fr->nplanes, p, step, t0, t1, &enter)) return 0;
+    }
+    return *t1 > *t0;
+}
+
+float um_iso_shadow_ray(const um_frame *fr, const um_iso_field *f, const double p[3], int64_t *nsamples)
+{
+    double step[3], t0, t1;
+    if (!light_ray(fr, p, step, &t0, &t1)) return 1.f;
+    return um_iso_transmittance(f, p, step, t0, t1, fr->dt, nsamples);
+}
+
+float um_iso_light_volume_at(const um_frame *fr, const um_iso_field *f, const double p[3], int64_t *nsamples)
+{
+    const um_light_grid *g = fr->grid;
+    double step[3], t0, t1;
+    if (!light_ray(fr, p, step, &t0, &t1)) return 1.f;
+    /* the grid one node spacing nearer the light (1 past the box) */
+    float L[3] = {1.f, 1.f, 1.f};
+    const double reach = g->reach;
+    if (reach < t1) {
+        float q[3];
+        for (int a = 0; a < 3; a++) {
+            const double x = p[a] + step[a] * reach;
+            q[a] = (float)(x < 0 ? 0 : x > f->s->hi[a] ? f->s->hi[a] : x);
+        }
+        um_light_grid_lookup(g, q, L);
+        t1 = reach;
+    }
+    return t1 > t0 ? L[0] * um_iso_transmittance(f, p, step, t0, t1, fr->dt, nsamples) : L[0];
 }
