@@ -6,7 +6,8 @@
  * follows its normal; a sphere's shadow on a plane has the analytic
  * outline within a pixel; the composite render of a sharp step TF
  * converges to the isosurface; two nested spheres composite as computed
- * here; bad options are refused; threads agree. */
+ * here, and a cut through them shows the inner one; bad options are
+ * refused; threads agree. */
 #include "check.h"
 #include "base/pool.h"
 #include "render/core/sampler.h"
@@ -406,7 +407,8 @@ static void test_converge(void)
 /* Two concentric spheres seen through their centre, light from the
  * viewer: the outer (opacity 0.5) over the inner (opacity 1), each Phong
  * shaded with n = l = v (so n.l = n.h = 1): c (ka + kd T) + ks T. With
- * raymarch and lightvolume the inner is lit through the outer: T = 0.5. */
+ * raymarch and lightvolume the inner is lit through the outer: T = 0.5.
+ * A shadow counts every crossing: a shell crossed twice dims twice. */
 static void test_nested(void)
 {
     enum { N = 41, W = 33 };
@@ -440,6 +442,66 @@ static void test_nested(void)
         CHECK(fabsf(px[3] - 1.f) < 1e-6f, "alpha %g", px[3]);
         umbra_image_free(img);
     }
+    /* Both at opacity 0.5, lit two-sided from straight behind (h = 0: no
+     * highlight): the outer's front is lit through the inner twice and the
+     * outer's back once, T = 1/8; the inner's front through its back and
+     * the outer's back, T = 1/4. */
+    o.iso_opacity[1] = 0.5;
+    o.two_sided = 1;
+    o.light_azimuth = 180;
+    for (int sh = 1; sh < 3; sh++) {
+        o.shadows = methods[sh];
+        umbra_image *img = render(v, tf, &o);
+        const float *px = img->rgba + 4 * ((size_t)(W / 2) * W + W / 2);
+        for (int ch = 0; ch < 3; ch++) {
+            const double want = 0.5 * c16[ch] * (o.ambient + o.diffuse / 8) + 0.25 * c8[ch] * (o.ambient + o.diffuse / 4);
+            CHECK(fabs(px[ch] - want) < 1e-3, "%s from behind: channel %d is %g, want %g", umbra_shadows_name(o.shadows),
+                  ch, px[ch], want);
+        }
+        CHECK(fabsf(px[3] - 0.75f) < 1e-6f, "alpha %g, want 0.75", px[3]);
+        umbra_image_free(img);
+    }
+    umbra_tf_free(tf);
+    umbra_volume_free(v);
+}
+
+/* The nested spheres cut by z <= 20 through their centre (a clip plane,
+ * or an index crop box): seen from above, the rays start inside the
+ * inner sphere and meet it from within, in its colour, not the outer's. */
+static void test_clip(void)
+{
+    enum { N = 41, W = 33 };
+    const shape sph = {{20, 20, 20}, 0, 0};
+    umbra_volume *v = make(N, f_dist, &sph);
+    umbra_tf *tf = flat_tf(NULL);
+    umbra_render_options o;
+    top_view(&o, W, 1);
+    o.niso = 2;
+    o.iso[0] = 16;
+    o.iso[1] = 8;
+    o.specular = 0;
+    double c16[3], c8[3], a;
+    umbra_tf_eval(tf, 16, c16, &a);
+    umbra_tf_eval(tf, 8, c8, &a);
+    umbra_image *img[3];
+    for (int k = 0; k < 3; k++) {
+        o.nclip = k == 1;
+        o.clip[0][0] = o.clip[0][1] = 0;
+        o.clip[0][2] = 1;
+        o.clip[0][3] = 20;
+        o.have_crop = o.crop_index = k == 2;
+        const double crop[6] = {0, 40, 0, 40, 0, 20};
+        memcpy(o.crop, crop, sizeof crop);
+        img[k] = render(v, tf, &o);
+        const float *px = img[k]->rgba + 4 * ((size_t)(W / 2) * W + W / 2);
+        const double *c = k ? c8 : c16;
+        CHECK(px[3] == 1.f && fabs(px[0] / px[2] - c[0] / c[2]) < 1e-3, "%s: the centre shows %g %g %g, want the "
+              "colour of %g", k == 0 ? "uncut" : k == 1 ? "clip" : "crop", px[0], px[1], px[2], k ? 8.0 : 16.0);
+    }
+    double d = 0;
+    for (size_t k = 0; k < (size_t)W * W * 4; k++) d = fmax(d, fabs(img[1]->rgba[k] - img[2]->rgba[k]));
+    CHECK(d < 1e-5, "the clip plane and the crop box differ by %g", d);
+    for (int k = 0; k < 3; k++) umbra_image_free(img[k]);
     umbra_tf_free(tf);
     umbra_volume_free(v);
 }
@@ -489,6 +551,7 @@ int main(void)
     test_shadow(UMBRA_SHADOWS_LIGHTVOLUME, 1.0);
     test_converge();
     test_nested();
+    test_clip();
     test_refused();
     return check_finish("test_iso");
 }
