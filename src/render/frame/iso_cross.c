@@ -156,6 +156,35 @@ static int march(search *q, double ra, double rb)
     return 0;
 }
 
+/* The cell coordinates of q(t), clamped into the box. */
+static void cell_of(const um_iso_field *f, const double base[3], const double step[3], double t, int64_t c[3])
+{
+    float p[3];
+    for (int a = 0; a < 3; a++) {
+        const double x = base[a] + step[a] * t;
+        p[a] = (float)(x < 0 ? 0 : x > f->s->hi[a] ? f->s->hi[a] : x);
+    }
+    um_macrocell_index(f->mc, p, c);
+}
+
+/* Whether a cell with coordinates between c0's and c1's on every axis
+ * (the cells a segment from c0 to c1 can pass: they are boxes) holds a
+ * value still looked for. */
+static int cells_hold(const um_iso_field *f, const int64_t c0[3], const int64_t c1[3], unsigned want)
+{
+    const um_macrocells *mc = f->mc;
+    int64_t lo[3], hi[3];
+    for (int a = 0; a < 3; a++) {
+        lo[a] = c0[a] < c1[a] ? c0[a] : c1[a];
+        hi[a] = c0[a] < c1[a] ? c1[a] : c0[a];
+    }
+    for (int64_t z = lo[2]; z <= hi[2]; z++)
+        for (int64_t y = lo[1]; y <= hi[1]; y++)
+            for (int64_t x = lo[0]; x <= hi[0]; x++)
+                if (cell_holds(f, x + mc->n[0] * (y + mc->n[1] * z), want)) return 1;
+    return 0;
+}
+
 /* Run search q over [t0, t1]. */
 static void run(search *q, double t0, double t1)
 {
@@ -163,6 +192,17 @@ static void run(search *q, double t0, double t1)
     if (!(t1 > t0)) return;
     if (!f->mc) {
         march(q, t0, t1);
+        return;
+    }
+    /* A segment shorter than a cell (the light grid's, and the light
+     * lookup's) passes at most the 2 x 2 x 2 cells between its ends' (it
+     * is marched whole if one of them may hold a crossing), cheaper than
+     * walking. */
+    if ((t1 - t0) * q->len <= (double)(1 << UM_CELL_SHIFT)) {
+        int64_t c0[3], c1[3];
+        cell_of(f, q->base, q->step, t0, c0);
+        cell_of(f, q->base, q->step, t1, c1);
+        if (cells_hold(f, c0, c1, q->want)) march(q, t0, t1);
         return;
     }
     /* Stretches of cells whose range holds a value still looked for. */
