@@ -188,6 +188,16 @@ def test_projections():
         umbra.render(v, tf=tf, mode="mip", shadows="halfangle", size=(16, 16))
 
 
+def test_isosurfaces():
+    # a distance field: value 10 is a sphere; iso and iso_opacity pass as lists
+    z, y, x = np.mgrid[0:32, 0:32, 0:32]
+    v = umbra.Volume(np.sqrt((x - 15.5) ** 2 + (y - 15.5) ** 2 + (z - 15.5) ** 2).astype(np.float32))
+    img = umbra.render(v, mode="iso", iso=[10, 5], iso_opacity=[0.5, 1], size=(32, 32)).array
+    assert img[16, 16, 3] == pytest.approx(1.0) and img[0, 0, 3] == 0
+    with pytest.raises(umbra.Error, match="--mode iso"):
+        umbra.render(v, iso=[10], size=(8, 8))
+
+
 def test_image_matches_the_command_line(tmp_path):
     if not UMBRA_BIN:
         pytest.skip("UMBRA_BIN not set")
