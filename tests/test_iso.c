@@ -501,6 +501,26 @@ static void test_clip(void)
     double d = 0;
     for (size_t k = 0; k < (size_t)W * W * 4; k++) d = fmax(d, fabs(img[1]->rgba[k] - img[2]->rgba[k]));
     CHECK(d < 1e-5, "the clip plane and the crop box differ by %g", d);
+    /* Lit from the viewer, the inner sphere's inside is lit through the
+     * cut (--clip-shadows cut: n.l = 1, c (ka + kd)) or shadowed by its
+     * removed half (keep: ambient only, c ka), by shadow ray and light
+     * grid alike. */
+    o.nclip = 1;
+    o.have_crop = 0;
+    o.light_elevation = 0;
+    for (int m = 0; m < 2; m++)
+        for (int cut = 0; cut < 2; cut++) {
+            o.shadows = m ? UMBRA_SHADOWS_LIGHTVOLUME : UMBRA_SHADOWS_RAYMARCH;
+            o.clip_shadows = cut;
+            umbra_image *sh = render(v, tf, &o);
+            const float *px = sh->rgba + 4 * ((size_t)(W / 2) * W + W / 2);
+            for (int ch = 0; ch < 3; ch += 2) {
+                const double want = c8[ch] * (cut ? o.ambient + o.diffuse : o.ambient);
+                CHECK(fabs(px[ch] - want) < 1e-3, "%s, clip-shadows %s: channel %d is %g, want %g",
+                      umbra_shadows_name(o.shadows), cut ? "cut" : "keep", ch, px[ch], want);
+            }
+            umbra_image_free(sh);
+        }
     for (int k = 0; k < 3; k++) umbra_image_free(img[k]);
     umbra_tf_free(tf);
     umbra_volume_free(v);

@@ -35,7 +35,8 @@ refused "\[0,1\]" --mode iso --iso 0.1 --iso-opacity 1.5
 refused "raymarch" --mode iso --iso 0.3 --shadows halfangle
 "$umbra" demo $d --mode iso --iso 0.3 --shadows lightvolume -o "$tmp/l.png" > /dev/null
 ok '[ -s "$tmp/l.png" ] && ! cmp -s "$tmp/l.png" "$tmp/n.png"' "lightvolume renders iso, with shadows"
-refused "clip-shadows keep" --mode iso --iso 0.3 --shadows lightvolume --clip 1,0,0,0
+"$umbra" demo $d --mode iso --iso 0.3 --shadows lightvolume --clip 1,0,0,0 -o "$tmp/lc.png" > /dev/null
+ok '[ -s "$tmp/lc.png" ]' "lightvolume with --clip under iso"
 ok '"$umbra" --help 2>&1 | grep -q -- "--iso-opacity"' "--help lists --iso-opacity"
 ok '"$umbra" --help 2>&1 | grep -q -- "--mode iso --iso"' "--help lists --mode iso"
 echo "test_iso_cli: $checks checks, $fails failed"

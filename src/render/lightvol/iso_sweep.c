@@ -2,7 +2,9 @@
  * structure, scalar code): a node's light is the light read in layer prev
  * (bilinear, 1 off the grid), times 1 - opacity for every crossing of an
  * iso value on the segment between (um_iso_transmittance: the crossing
- * rule of the view rays, sampled at the sweep's substep). */
+ * rule of the view rays, sampled at the sweep's substep; with
+ * --clip-shadows cut, on the part of it the planes keep). */
+#include "render/core/camera.h"
 #include "render/frame/iso_cross.h"
 #include "render/lightvol/light_volume.h"
 #include "umbra.h"
@@ -12,7 +14,8 @@ void um_iso_sweep_row(void *ctx, int64_t iw, int worker)
     const um_sweep *sw = ctx;
     um_sweep_row row;
     um_sweep_row_setup(sw, iw, &row);
-    const um_sampler *s = &sw->fr->smp;
+    const um_frame *fr = sw->fr;
+    const um_sampler *s = &fr->smp;
     const um_light_grid *g = sw->g;
     const int u = sw->u;
     const int64_t nu = g->n[u], stride_u = g->stride[u];
@@ -37,7 +40,11 @@ void um_iso_sweep_row(void *ctx, int64_t iw, int worker)
             if (step[a] > 0 && (s->hi[a] - p0[a]) / step[a] < t1) t1 = (s->hi[a] - p0[a]) / step[a];
             if (step[a] < 0 && -p0[a] / step[a] < t1) t1 = -p0[a] / step[a];
         }
-        if (T > 0.f && t1 > 0) T *= um_iso_transmittance(sw->iso, p0, step, 0.0, t1, sub, &count);
+        /* --clip-shadows cut: only the kept region (convex: one stretch) dims it. */
+        double t0 = 0.0;
+        int enter, kept = 1;
+        if (fr->light_cut) kept = um_clip_ray((const double (*)[4])fr->planes, fr->nplanes, p0, step, &t0, &t1, &enter);
+        if (T > 0.f && kept && t1 > t0) T *= um_iso_transmittance(sw->iso, p0, step, t0, t1, sub, &count);
         out[0] = um_light_q16(T);
     }
     sw->counts[worker].light_samples += count;
