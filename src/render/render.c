@@ -170,7 +170,7 @@ static int check_iso(const umbra_render_options *o)
     }
     if (o->shadows == UMBRA_SHADOWS_HALFANGLE)
         return umbra_error_set("--mode iso draws surfaces, which half-angle slicing does not: use --shadows raymarch "
-                               "(the default for iso) or none");
+                               "(the default for iso), lightvolume or none");
     return 0;
 }
 
