@@ -45,13 +45,29 @@ static void test_layout(void)
     um_scalar_bar_layout_get(500, 400, 0, 255, "gray", &ly);
     CHECK(ly.ok && ly.x1 == 490 && ly.x1 - ly.x0 == 20 && ly.y1 - ly.y0 == 240 && ly.y0 == 80,
           "500x400: bar [%d,%d) x [%d,%d)", ly.x0, ly.x1, ly.y0, ly.y1);
-    CHECK(ly.nticks == 5 && !strcmp(ly.label[0], "0") && !strcmp(ly.label[2], "127.5") && !strcmp(ly.label[4], "255"),
-          "ticks %d: %s %s %s", ly.nticks, ly.label[0], ly.label[2], ly.label[4]);
-    CHECK(ly.tick_y[0] == ly.y1 - 1 && ly.tick_y[4] == ly.y0, "ticks at the bar's ends: %d %d", ly.tick_y[0], ly.tick_y[4]);
+    /* The range's ends, and round values between them. */
+    CHECK(ly.nticks == 4 && !strcmp(ly.label[0], "0") && !strcmp(ly.label[1], "100") && !strcmp(ly.label[2], "200") &&
+          !strcmp(ly.label[3], "255"), "ticks %d: %s %s %s %s", ly.nticks, ly.label[0], ly.label[1], ly.label[2],
+          ly.label[3]);
+    CHECK(ly.tick_y[0] == ly.y1 - 1 && ly.tick_y[3] == ly.y0, "ticks at the bar's ends: %d %d", ly.tick_y[0], ly.tick_y[3]);
+    CHECK(abs(ly.tick_y[1] - (ly.y1 - 1 - (int)lround(100 / 255.0 * 239))) <= 0, "the tick of 100 where 100 is");
     CHECK(ly.has_name && !strcmp(ly.name, "GRAY") && ly.name_y >= ly.ay0, "name '%s'", ly.name);
     CHECK(ly.ax0 >= 0 && ly.ay0 >= 0 && ly.ax1 <= 500 && ly.ay1 <= 400 && ly.ax0 < ly.x0, "area [%d,%d) x [%d,%d)",
           ly.ax0, ly.ax1, ly.ay0, ly.ay1);
     CHECK(fabs(um_scalar_bar_value(&ly, ly.y0) - 255 * (239.5 / 240)) < 1e-9, "top row's value");
+    const struct { double lo, hi; const char *labels; } nice[] = {
+        {-1024, 3071, "-1024 0 1000 2000 3071"}, {0, 1, "0 0.5 1"}, {0.013, 0.0871, "0.013 0.05 0.0871"},
+        {-5e6, 5e6, "-5e+06 0 5e+06"}, {7, 7.5, "7 7.2 7.4 7.5"}, {0, 0.3, "0 0.1 0.2 0.3"}};
+    for (size_t i = 0; i < sizeof nice / sizeof nice[0]; i++) {
+        um_scalar_bar_layout_get(500, 400, nice[i].lo, nice[i].hi, "gray", &ly);
+        char got[200] = "";
+        for (int k = 0; k < ly.nticks; k++)
+            snprintf(got + strlen(got), sizeof got - strlen(got), "%s%s", k ? " " : "", ly.label[k]);
+        int apart = 1;
+        for (int k = 1; k < ly.nticks; k++) apart &= ly.tick_y[k - 1] - ly.tick_y[k] >= 11;
+        CHECK(ly.ok && !strcmp(got, nice[i].labels) && apart, "range %g..%g: ticks '%s', want '%s' (apart %d)",
+              nice[i].lo, nice[i].hi, got, nice[i].labels, apart);
+    }
     um_scalar_bar_layout_get(30, 30, 0, 255, "gray", &ly);
     CHECK(!ly.ok, "30x30: no room, skipped");
     um_scalar_bar_layout_get(40, 100, -1024, 3071, "gray", &ly);

@@ -28,6 +28,29 @@ void um_scalar_bar_format(double v, char *buf, size_t n)
 
 static int text_width(const char *s, int scale) { return s[0] ? (int)strlen(s) * 6 * scale - scale : 0; }
 
+/* The ticks: the range's ends, and between them the multiples of the
+ * least step 1, 2 or 5 x 10^k that gives at most max - 2 of them, each at
+ * least gap (a fraction of the range) from the others and from the ends;
+ * in ascending order into v, their count returned. */
+static int nice_ticks(double lo, double hi, int max, double gap, double *v)
+{
+    int n = 0;
+    v[n++] = lo;
+    const double range = hi - lo, mant[3] = {1, 2, 5}, g = gap * range;
+    double step = 0;
+    /* The least step at least g apart whose multiples inside fit. */
+    for (int e = (int)floor(log10(g)) - 1; step == 0 && e < 300; e++)
+        for (int m = 0; m < 3 && step == 0; m++) {
+            const double st = mant[m] * pow(10, e);
+            if (st >= g && floor((hi - g) / st) - ceil((lo + g) / st) + 1 <= max - 2) step = st;
+        }
+    if (step > 0 && isfinite(step))
+        for (double i = ceil((lo + g) / step); i <= floor((hi - g) / step) && n < max - 1; i++)
+            v[n++] = i * step == 0 ? 0 : i * step;      /* no -0 */
+    v[n++] = hi;
+    return n;
+}
+
 void um_scalar_bar_layout_get(int w, int h, double lo, double hi, const char *name, um_scalar_bar_layout *ly)
 {
     memset(ly, 0, sizeof *ly);
@@ -44,16 +67,16 @@ void um_scalar_bar_layout_get(int w, int h, double lo, double hi, const char *na
     ly->x0 = ly->x1 - bw;
     ly->y0 = (h - bh) / 2;
     ly->y1 = ly->y0 + bh;
-    /* 5 ticks when their labels keep 4 pixels apart, else 3, else no bar. */
+    /* Up to 5 ticks when their labels keep 4 pixels apart, else 3, else no bar. */
     ly->nticks = bh >= 4 * (th + 4) ? 5 : bh >= 2 * (th + 4) ? 3 : 0;
     if (ly->nticks == 0 || ly->x0 < 1 || ly->y0 < th / 2 + 2) return;
     /* Labels: right-aligned 9 pixels left of the bar; a tick of 3 pixels
      * between, 4 pixels clear of the label (so it is not read as a minus). */
     const int right = ly->x0 - 9;
     int left = right;
+    ly->nticks = nice_ticks(lo, hi, ly->nticks, (double)(th + 4) / (bh - 1), ly->tick_value);
     for (int k = 0; k < ly->nticks; k++) {
-        const double f = (double)k / (ly->nticks - 1);
-        ly->tick_value[k] = k == ly->nticks - 1 ? hi : lo + f * (hi - lo);
+        const double f = (ly->tick_value[k] - lo) / (hi - lo);
         um_scalar_bar_format(ly->tick_value[k], ly->label[k], sizeof ly->label[k]);
         ly->tick_y[k] = ly->y1 - 1 - (int)lround(f * (bh - 1));
         ly->label_x[k] = right - text_width(ly->label[k], s);
