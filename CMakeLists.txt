@@ -93,6 +93,7 @@ add_library(umbra_objects OBJECT
   src/io/helpers.c src/io/base64.c src/io/nifti.c src/io/vti.c src/io/vtk.c
   src/io/dicom_spawn.c src/io/tiff.c src/io/vvd.c src/io/dat.c src/io/nrrd_write.c src/io/labels_file.c
   src/render/core/camera.c src/render/core/sampler.c src/render/core/classify.c src/render/core/shade.c
+  src/render/core/label_field.c src/render/skip/label_cells.c
   src/render/skip/macrocell.c src/render/skip/range_map.c
   src/render/frame/frame.c src/render/frame/transmittance.c
   src/render/simd/level.c

@@ -643,6 +643,26 @@ typedef struct umbra_render_options {
     /* Draw the TF's colour bar with the data's values in the image's
      * right edge. */
     int scalar_bar;
+
+    /* Label maps (segmentations). labels: a volume of integer labels
+     * (uint8, uint16, uint32, int8, int16 or int32 data, values 0..65535)
+     * on the input's grid (the same dims and index-to-world placement),
+     * drawn as a medium of its own in the same space as the intensity
+     * TF's: at a point their extinctions add and their colours mix by
+     * extinction. Each label's colour and opacity come from label_table
+     * (values not in it are transparent; colours are sRGB, as tables
+     * give them) or, with NULL, from a fixed palette (docs/NOTES.md: every
+     * value >= 1 opaque, 0 transparent). A label's opacity is per opacity
+     * unit, as a TF point's, scaled by label_opacity (default 1, in
+     * [0,1]). Voxels are classified before they are interpolated, so a
+     * sample never shows a label that none of its voxels has. labels_only:
+     * the intensity volume's TF is not drawn (the volume still gives the
+     * grid and may be the label map itself). Composite mode only, post
+     * classification, no chromatic attenuation; the scalar code. */
+    const umbra_volume *labels;
+    const umbra_labels *label_table;
+    double label_opacity;
+    int labels_only;
 } umbra_render_options;
 
 /* The defaults of DESIGN 6/7. */

@@ -11,6 +11,8 @@
 #include "render/frame/frame.h"
 #include "render/frame/light_grid.h"
 #include "render/skip/macrocell.h"
+#include "render/skip/label_cells.h"
+#include "render/core/label_field.h"
 #include "render/ray/ray.h"
 #include "render/slice/slice.h"
 #include "render/kernels.h"
@@ -51,6 +53,7 @@ struct umbra_renderer {
     um_pool *pool;
     um_light_grid *grid;     /* cached between frames */
     um_macrocells *cells;    /* cached while the volume stays the same */
+    um_label_cells *label_cells;  /* the label map's values per cell, cached likewise */
     um_scratch scratch;      /* per-frame work arrays, reused */
     umbra_debug_options debug;  /* tests and benchmarks: vector width, skipping */
 };
@@ -126,6 +129,7 @@ void umbra_render_options_default(umbra_render_options *o)
     o->ert_threshold = 0.99;
     o->jitter = 1;
     o->clip_shadows = 1;
+    o->label_opacity = 1;
 }
 
 umbra_renderer *umbra_renderer_new(void)
@@ -141,6 +145,7 @@ void umbra_renderer_free(umbra_renderer *r)
     um_pool_free(r->pool);
     um_light_grid_free(r->grid);
     um_macrocells_free(r->cells);
+    um_label_cells_free(r->label_cells);
     um_scratch_free(&r->scratch);
     free(r);
 }
@@ -191,6 +196,43 @@ static int check_options(const umbra_render_options *o, const umbra_image *img)
     if (o->classify == UMBRA_CLASSIFY_PREINTEGRATED && o->shadows == UMBRA_SHADOWS_HALFANGLE)
         return umbra_error_set("pre-integrated classification is for ray casting (shadows none, raymarch or "
                                "lightvolume); half-angle slicing classifies each sample (classify post)");
+    if (!(o->label_opacity >= 0 && o->label_opacity <= 1)) return umbra_error_set("the label opacity must be in [0,1]");
+    if (o->labels_only && !o->labels) return umbra_error_set("labels_only needs a label map (labels)");
+    if (o->labels && o->mode != UMBRA_MODE_COMPOSITE)
+        return umbra_error_set("--mode %s projects the intensity values; a label map is drawn in composite mode "
+                               "only (--labels and --tf labels need --mode composite)", umbra_mode_name(o->mode));
+    if (o->labels && o->classify == UMBRA_CLASSIFY_PREINTEGRATED)
+        return umbra_error_set("label maps are classified voxel by voxel, not pre-integrated: use --classify post "
+                               "with --labels or --tf labels");
+    if (o->labels && o->chromatic)
+        return umbra_error_set("chromatic attenuation is not done with label maps: drop --chromatic or --labels");
+    return 0;
+}
+
+/* The label map lies on the volume's grid: the same dims and, within a
+ * small tolerance, the same index-to-world placement. */
+static int check_labels(const umbra_volume *vol, const umbra_volume *lab)
+{
+    if (lab == vol) return 0;
+    if (lab->dims[0] != vol->dims[0] || lab->dims[1] != vol->dims[1] || lab->dims[2] != vol->dims[2])
+        return umbra_error_set("the label map is %lld x %lld x %lld voxels but the volume %lld x %lld x %lld: "
+                               "they must share one grid", (long long)lab->dims[0], (long long)lab->dims[1],
+                               (long long)lab->dims[2], (long long)vol->dims[0], (long long)vol->dims[1],
+                               (long long)vol->dims[2]);
+    const double smin = fmin(vol->spacing[0], fmin(vol->spacing[1], vol->spacing[2]));
+    for (int a = 0; a < 3; a++) {
+        if (!(fabs(lab->spacing[a] - vol->spacing[a]) <= 1e-4 * vol->spacing[a]))
+            return umbra_error_set("the label map's voxel spacing along axis %d is %g but the volume's %g: they must "
+                                   "share one grid", a, lab->spacing[a], vol->spacing[a]);
+        if (!(fabs(lab->origin[a] - vol->origin[a]) <= 1e-2 * smin))
+            return umbra_error_set("the label map's origin is (%g, %g, %g) but the volume's (%g, %g, %g): they must "
+                                   "share one grid", lab->origin[0], lab->origin[1], lab->origin[2],
+                                   vol->origin[0], vol->origin[1], vol->origin[2]);
+        for (int b = 0; b < 3; b++)
+            if (!(fabs(lab->directions[a][b] - vol->directions[a][b]) <= 1e-4))
+                return umbra_error_set("the label map's axis directions differ from the volume's: they must share "
+                                       "one grid");
+    }
     return 0;
 }
 
@@ -258,6 +300,9 @@ int umbra_render(umbra_renderer *r, const umbra_volume *vol, const umbra_tf *tf,
     memset(&st, 0, sizeof st);
     atomic_init(&fr.cancelled, 0);
     if (check_options(opt, img) || check_volume(vol, opt)) return -1;
+    if (opt->labels && check_labels(vol, opt->labels)) return -1;
+    um_label_field labels;
+    memset(&labels, 0, sizeof labels);
 
     int threads = opt->threads > 0 ? opt->threads : umbra_cpu_count();
     if (threads > MAX_THREADS) threads = MAX_THREADS;
@@ -295,6 +340,25 @@ int umbra_render(umbra_renderer *r, const umbra_volume *vol, const umbra_tf *tf,
     fr.scratch = &r->scratch;
     fr.simd = um_simd_for(vol, r->debug.simd);
     if (fr.lut.ngrad > 0) fr.simd = NULL;   /* gradient opacity: the scalar code only */
+    if (opt->labels) {
+        /* The label map: its values per cell (cached), its table for this
+         * frame, and the cells its visible labels make non-empty. */
+        if (!um_label_cells_match(r->label_cells, opt->labels)) {
+            um_label_cells_free(r->label_cells);
+            if (!(r->label_cells = um_label_cells_build(opt->labels, r->pool))) { um_lut_free(&fr.lut); return -1; }
+        }
+        const double d_ref = opt->opacity_unit > 0 ? opt->opacity_unit : fr.min_spacing;
+        if (um_label_field_init(&labels, opt->labels, r->label_cells->maxval, opt->label_table, opt->label_opacity,
+                                opt->density_scale, d_ref, (float)(2.0 * fr.min_spacing / fr.sh.gscale))) {
+            um_lut_free(&fr.lut);
+            return -1;
+        }
+        labels.only = opt->labels_only;
+        if (!r->debug.no_empty_skip)
+            um_label_cells_mark(r->label_cells, labels.tab, labels.nvals, r->cells->empty, labels.only);
+        fr.labels = &labels;
+        fr.simd = NULL;                     /* labels: the scalar code only */
+    }
     int nw = um_pool_threads(r->pool);
     um_counters *counters = um_alloc_big((size_t)nw * sizeof *counters);
     if (!counters) { umbra_error_set("out of memory"); goto done; }
@@ -346,5 +410,6 @@ int umbra_render(umbra_renderer *r, const umbra_volume *vol, const umbra_tf *tf,
 done:
     free(counters);
     um_lut_free(&fr.lut);
+    um_label_field_free(&labels);
     return rc;
 }

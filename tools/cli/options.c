@@ -29,6 +29,8 @@ static int parse_option(um_cli *c, int argc, char **argv, int *i)
     if (!strcmp(o, "--json")) { c->json = 1; return 0; }
     if (!strcmp(o, "-o") || !strcmp(o, "--output")) { if (!(c->output = NEXT())) return 1; return 0; }
     if (!strcmp(o, "--tf")) { if (!(c->tf = NEXT())) return 1; return 0; }
+    if (!strcmp(o, "--labels")) { if (!(c->labels = NEXT())) return 1; return 0; }
+    if (!strcmp(o, "--label-table")) { if (!(c->label_table = NEXT())) return 1; return 0; }
     if (!strcmp(o, "--shadows")) {
         if (!(v = NEXT())) return 1;
         if (umbra_shadows_parse(v, &r->shadows)) return um_cli_fail("--shadows must be none, halfangle, lightvolume or raymarch, not '%s'", v);
@@ -55,6 +57,7 @@ static int parse_option(um_cli *c, int argc, char **argv, int *i)
         {"--light-azimuth", &r->light_azimuth, -360, 360}, {"--light-intensity", &r->light_intensity, 0, 1e6},
         {"--density-scale", &r->density_scale, 1e-30, 1e30}, {"--phase-g", &r->phase_g, -0.999, 0.999},
         {"--light-blur", &r->light_blur, 0, 1000}, {"--light-grid-scale", &r->light_grid_scale, 0.01, 8},
+        {"--label-opacity", &r->label_opacity, 0, 1},
     };
     for (size_t k = 0; k < sizeof nums / sizeof nums[0]; k++) {
         if (strcmp(o, nums[k].name)) continue;

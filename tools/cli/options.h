@@ -22,6 +22,8 @@ typedef struct {
     double fps;                 /* --fps (movies; default 24) */
     int ngradient;              /* --gradient-opacity G0,A0,G1,A1,...: points, 0 if not given */
     umbra_tf_gradient_point gradient[UM_CLI_GRADIENT_MAX];
+    const char *labels;         /* --labels FILE: a label map overlaid */
+    const char *label_table;    /* --label-table FILE */
     int positional_count;
     const char *positional[4];
 } um_cli;

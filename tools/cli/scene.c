@@ -20,7 +20,7 @@
 static const char *const flags[] = {"two-sided", "chromatic", "alpha", "stats", "quiet", "json",
                                     "no-empty-skip", "frame-log", "orientation-marker", "scalar-bar", NULL};
 /* Options whose value is a path (resolved against the scene's folder). */
-static const char *const path_keys[] = {"input", "output", "path", NULL};
+static const char *const path_keys[] = {"input", "output", "path", "labels", "label-table", NULL};
 
 static int in_list(const char *const *list, const char *s)
 {
@@ -281,7 +281,8 @@ int um_scene_save(const char *path, int argc, char **argv, char *err, size_t err
         if (um_scene_option_is_flag(a)) { cJSON_AddItemToObject(root, key, cJSON_CreateTrue()); continue; }
         if (i + 1 >= argc) break;
         const char *v = argv[++i];
-        int is_path = !strcmp(key, "output") || (!strcmp(key, "tf") && (strchr(v, '/') || strchr(v, '.')));
+        int is_path = !strcmp(key, "output") || !strcmp(key, "labels") || !strcmp(key, "label-table") ||
+                      (!strcmp(key, "tf") && (strchr(v, '/') || strchr(v, '.')));
         if (is_path) {
             char *p = absolute(v);
             cJSON_AddItemToObject(root, key, cJSON_CreateString(p ? p : v));

@@ -147,7 +147,10 @@ int um_cmd_render(int argc, char **argv)
     um_path *path = NULL;
     umbra_volume *vol = NULL;
     if (!check_outputs(&c, &path) && !um_cli_save_scene()) vol = um_cli_load_input(&c);
-    int rc = vol ? render_and_write(&c, vol, c.tf ? c.tf : "gray", path) : 1;
+    umbra_volume *lab = NULL;
+    umbra_labels *table = NULL;
+    int rc = vol && !um_cli_load_labels(&c, vol, &lab, &table) ? render_and_write(&c, vol, c.tf ? c.tf : "gray", path) : 1;
+    um_cli_labels_free(lab, table);
     umbra_volume_free(vol);
     um_path_free(path);
     return rc;

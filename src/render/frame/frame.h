@@ -17,6 +17,7 @@
 struct um_light_grid;
 struct um_macrocells;
 struct um_simd;
+struct um_label_field;
 
 /* A worker's counters, a cache line each: workers add to them after every
  * task, and counters sharing a line would bounce it between the cores on
@@ -55,6 +56,9 @@ typedef struct um_frame {
     const struct um_simd *simd;   /* the vector kernels, NULL: the scalar code */
     void *projection_cells;  /* MIP/MinIP: each worker's projection_cap cells of a ray */
     int projection_cap;
+    /* The label map (umbra_render_options.labels) with its table, NULL
+     * without; medium.h adds it to every sample. */
+    const struct um_label_field *labels;
 } um_frame;
 
 /* Report progress of the current phase (only the calling thread, worker

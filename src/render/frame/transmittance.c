@@ -2,6 +2,7 @@
  * storage: the light that reaches a sample. */
 #include "render/frame/transmittance.h"
 #include "render/frame/light_grid.h"
+#include "render/frame/medium.h"
 #include "render/skip/macrocell.h"
 #include "umbra.h"
 
@@ -42,8 +43,7 @@ void um_shadow_ray(const um_frame *fr, const float p[3], float T[3], int64_t *ns
                       z < 0.f ? 0.f : z > s->hi[2] ? s->hi[2] : z};
         n++;
         if (um_macrocell_empty(fr->mc, q)) continue;
-        float value = s->sample(s, q[0], q[1], q[2]), sigma = um_lut_sigma(&fr->lut, value);
-        if (fr->lut.ngrad > 0 && sigma > 0.f) sigma *= um_lut_gradop_at(&fr->lut, s, q);
+        float value, sigma = um_medium_sigma(fr, q, &value);
         um_lut_chroma(&fr->lut, value, k);
         for (int ch = 0; ch < 3; ch++) tau[ch] += sigma * k[ch] * (b - a);
     }
@@ -79,9 +79,8 @@ void um_light_volume_at(const um_frame *fr, const float p[3], float T[3])
             float x = p[a] + g->walk[a] * t;
             q[a] = x < 0.f ? 0.f : x > s->hi[a] ? s->hi[a] : x;
         }
-        const float v = s->sample(s, q[0], q[1], q[2]);
-        float sigma = um_lut_sigma(&fr->lut, v);
-        if (fr->lut.ngrad > 0 && sigma > 0.f) sigma *= um_lut_gradop_at(&fr->lut, s, q);
+        float v;
+        const float sigma = um_medium_sigma(fr, q, &v);
         if (g->channels == 1) {
             tau[0] += sigma * sub;
         } else {

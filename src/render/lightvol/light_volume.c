@@ -15,6 +15,7 @@
  * (pick_hop). */
 #include "render/lightvol/light_volume.h"
 #include "render/skip/macrocell.h"
+#include "render/frame/medium.h"
 #include "umbra.h"
 
 #include <stdio.h>
@@ -57,6 +58,13 @@ uint64_t um_light_grid_key(const um_frame *fr)
     if (fr->lut.chroma) h = fnv(h, fr->lut.chroma, 3 * (size_t)fr->lut.n * sizeof(float));
     h = fnv(h, &fr->lut.ngrad, sizeof fr->lut.ngrad);
     if (fr->lut.ngrad > 0) h = fnv(h, fr->lut.grad, 2 * (size_t)fr->lut.ngrad * sizeof(float));
+    if (fr->labels) {                 /* the label map and its table */
+        const um_label_field *L = fr->labels;
+        h = fnv(h, &L->data, sizeof L->data);
+        h = fnv(h, &L->generation, sizeof L->generation);
+        h = fnv(h, &L->only, sizeof L->only);
+        h = fnv(h, L->tab, 4 * (size_t)L->nvals * sizeof(float));
+    }
     return h;
 }
 
@@ -168,8 +176,7 @@ static void sweep_row(void *ctx, int64_t iw, int worker)
             if (!inside && !(p[0] >= 0.f && p[1] >= 0.f && p[2] >= 0.f &&
                              p[0] <= hi[0] && p[1] <= hi[1] && p[2] <= hi[2])) continue;
             if (um_macrocell_empty(mc, p)) continue;
-            float v = s->sample(s, p[0], p[1], p[2]), sigma = um_lut_sigma(&fr->lut, v);
-            if (fr->lut.ngrad > 0 && sigma > 0.f) sigma *= um_lut_gradop_at(&fr->lut, s, p);   /* gradient opacity */
+            float v, sigma = um_medium_sigma(fr, p, &v);
             count++;
             if (chroma) {
                 float kc[3];

@@ -9,6 +9,7 @@
 #include "render/core/shade.h"
 #include "render/frame/frame.h"
 #include "render/frame/light_grid.h"
+#include "render/frame/medium.h"
 #include "render/frame/transmittance.h"
 #include "render/skip/macrocell.h"
 #include "render/skip/range_map.h"
@@ -54,16 +55,15 @@ static double cell_exit(const um_macrocells *mc, const float p[3], const float b
 /* Shade the sample at index point p with colour rgb and opacity alpha
  * and composite it; returns 1 when the ray may stop. */
 static inline int composite(um_frame *fr, um_ray *r, const float p[3], const float rgb_in[3], float alpha,
-                            const float *cap)
+                            const float *cap, int labels_lead)
 {
-    const um_sampler *s = &fr->smp;
     float grad[3] = {0, 0, 0}, T[3] = {1, 1, 1}, rgb[3];
     if (cap) {
         /* At a cut face: the plane's normal, as a gradient strong enough
          * for full Phong (hybrid's weight 1), not the field's. */
         for (int a = 0; a < 3; a++) grad[a] = cap[a];
     } else if (fr->sh.needs_gradient) {
-        um_sampler_gradient(s, p[0], p[1], p[2], grad);
+        um_medium_gradient(fr, p, labels_lead, grad);
     }
     if (fr->opt->shadows == UMBRA_SHADOWS_RAYMARCH) um_shadow_ray(fr, p, T, &r->nlight);
     else if (fr->opt->shadows == UMBRA_SHADOWS_LIGHTVOLUME) { um_light_volume_at(fr, p, T); r->nlight++; }
@@ -82,17 +82,12 @@ static inline int composite(um_frame *fr, um_ray *r, const float p[3], const flo
  * returns 1 when the ray may stop. */
 static int add_sample(um_frame *fr, um_ray *r, const float p[3], float len, int cut, const float *cap)
 {
-    const um_sampler *s = &fr->smp;
     um_class c;
+    int lead;
     r->nsamples++;
-    um_lut_lookup(&fr->lut, s->sample(s, p[0], p[1], p[2]), &c);
-    if (c.sigma <= 0.f) return 0;
-    if (fr->lut.ngrad > 0) {          /* gradient opacity: sigma' = sigma m (scalar code only) */
-        const float m = um_lut_gradop_at(&fr->lut, s, p);
-        if (!(m > 0.f)) return 0;
-        return composite(fr, r, p, c.rgb, um_alpha_for(c.sigma * m, cut ? len : fr->lut.d), cap);
-    }
-    return composite(fr, r, p, c.rgb, cut ? um_alpha_for(c.sigma, len) : c.alpha, cap);
+    um_medium_class(fr, p, &c, &lead);
+    if (!(c.sigma > 0.f)) return 0;
+    return composite(fr, r, p, c.rgb, cut ? um_alpha_for(c.sigma, len) : c.alpha, cap, lead);
 }
 
 /* p = base + step t, clamped into the box as every sample is. */
@@ -197,7 +192,7 @@ static void march_preint(um_frame *fr, um_ray *r, const ray_segs *g, float ta, f
                                  : m == g->nseg - 1 ? g->last_len : fr->lut.d;
                 alpha = gm > 0.f ? um_alpha_part(c.alpha, gm * len, fr->lut.d) : 0.f;
             }
-            if ((fr->lut.ngrad == 0 || alpha > 0.f) && composite(fr, r, pm, c.rgb, alpha, NULL)) return;
+            if ((fr->lut.ngrad == 0 || alpha > 0.f) && composite(fr, r, pm, c.rgb, alpha, NULL, 0)) return;
         }
         vf = vb;
         memcpy(pf, pb, sizeof pf);

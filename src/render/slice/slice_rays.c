@@ -13,7 +13,7 @@ static int entry_visible(const slicer *sl, const slice_ray *r, float t)
         q[a] = r->base[a] + r->step[a] * t;
         q[a] = q[a] > 0.f ? (q[a] < smp->hi[a] ? q[a] : smp->hi[a]) : 0.f;
     }
-    return um_lut_sigma(&sl->fr->lut, smp->sample(smp, q[0], q[1], q[2])) > 0.f;
+    return um_medium_shows(sl->fr, q);
 }
 
 /* Fill r for a ray org + t dir crossing slices c_k = c_top - k d, and

@@ -108,20 +108,15 @@ static void batch_add(slice_batch *bt, const float p[3], int got, float len, flo
 static void batch_classify(const slicer *sl, um_batch *b)
 {
     const um_frame *fr = sl->fr;
-    const um_sampler *smp = &fr->smp;
     if (fr->simd) { fr->simd->batch_classify(fr, b); return; }
     for (int j = 0; j < b->n; j++) {
         float p[3] = {b->p[0][j], b->p[1][j], b->p[2][j]}, grad[3] = {0, 0, 0};
         um_class c;
-        b->value[j] = smp->sample(smp, p[0], p[1], p[2]);
-        um_lut_lookup(&fr->lut, b->value[j], &c);
-        if (fr->lut.ngrad > 0 && c.sigma > 0.f) {      /* gradient opacity: sigma' = sigma m */
-            c.sigma *= um_lut_gradop_at(&fr->lut, smp, p);
-            c.alpha = um_alpha_for(c.sigma, fr->lut.d);
-        }
+        int lead;
+        b->value[j] = um_medium_class(fr, p, &c, &lead);
         b->sigma[j] = c.sigma;
         b->alpha[j] = c.alpha;
-        if (fr->sh.needs_gradient && c.sigma > 0.f) um_sampler_gradient(smp, p[0], p[1], p[2], grad);
+        if (fr->sh.needs_gradient && c.sigma > 0.f) um_medium_gradient(fr, p, lead, grad);
         for (int ch = 0; ch < 3; ch++) {
             b->rgb[ch][j] = c.rgb[ch];
             b->grad[ch][j] = grad[ch];
@@ -175,7 +170,6 @@ static int row_point(const um_macrocells *mc, um_slice_row *r, int32_t x, float 
 static void eye_row(const slicer *sl, um_eye_row *er)
 {
     const um_frame *fr = sl->fr;
-    const um_sampler *smp = &fr->smp;
     um_slice_row *r = &er->r;
     int32_t keep = 0;
     for (int32_t q = 0; q < r->n; q++) {
@@ -186,14 +180,11 @@ static void eye_row(const slicer *sl, um_eye_row *er)
         r->kl[keep++] = r->kl[q];
         if (!row_point(fr->mc, r, x, p)) continue;
         um_class c;
-        um_lut_lookup(&fr->lut, smp->sample(smp, p[0], p[1], p[2]), &c);
-        if (fr->lut.ngrad > 0 && c.sigma > 0.f) {      /* gradient opacity: sigma' = sigma m */
-            c.sigma *= um_lut_gradop_at(&fr->lut, smp, p);
-            c.alpha = um_alpha_for(c.sigma, fr->lut.d);
-        }
+        int lead;
+        um_medium_class(fr, p, &c, &lead);
         if (!(c.sigma > 0.f)) continue;
         float grad[3] = {0, 0, 0}, T[3], rgb[3];
-        if (fr->sh.needs_gradient) um_sampler_gradient(smp, p[0], p[1], p[2], grad);
+        if (fr->sh.needs_gradient) um_medium_gradient(fr, p, lead, grad);
         /* The light that passed the slices before, dimmed by this
          * sample's own extinction on the way from its slice's top. */
         const float sh = r->shift[x], sig[3] = {c.sigma, c.sigma, c.sigma};
@@ -349,17 +340,14 @@ void um_slice_eye_rows(void *ctx, int64_t task, int worker)
 static void light_sample(const slicer *sl, float *tau, const float p[3], float len)
 {
     const um_frame *fr = sl->fr;
-    const um_sampler *smp = &fr->smp;
-    float value = smp->sample(smp, p[0], p[1], p[2]), kc[3];
-    um_class c;
-    um_lut_lookup(&fr->lut, value, &c);
-    if (!(c.sigma > 0.f)) return;
-    if (fr->lut.ngrad > 0) c.sigma *= um_lut_gradop_at(&fr->lut, smp, p);   /* gradient opacity */
+    float value, kc[3];
+    const float sigma = um_medium_sigma(fr, p, &value);
+    if (!(sigma > 0.f)) return;
     if (fr->lut.chroma) {
         um_lut_chroma(&fr->lut, value, kc);
-        for (int ch = 0; ch < 3; ch++) tau[ch] += c.sigma * kc[ch] * len;
+        for (int ch = 0; ch < 3; ch++) tau[ch] += sigma * kc[ch] * len;
     } else {
-        tau[0] += c.sigma * len;
+        tau[0] += sigma * len;
     }
 }
 

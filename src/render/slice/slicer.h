@@ -12,6 +12,7 @@
 #include "render/core/classify.h"
 #include "render/core/shade.h"
 #include "render/frame/frame.h"
+#include "render/frame/medium.h"
 #include "render/skip/macrocell.h"
 #include "render/skip/range_map.h"
 #include "render/slice/slice.h"

@@ -1,0 +1,147 @@
+/* label_field.h -- a label map classified voxel by voxel, then
+ * interpolated (label_field.c builds its table). */
+#ifndef UMBRA_RENDER_LABEL_FIELD_H
+#define UMBRA_RENDER_LABEL_FIELD_H
+
+#include "umbra.h"
+#include <stdint.h>
+
+/* A label volume on the intensity volume's grid, with per value
+ * (0..nvals-1) its extinction sigma_L and sigma_L times its linear colour.
+ * At a point the field is the trilinear interpolation of its voxels'
+ * entries: the extinction sum w_i sigma_i and the extinction-weighted
+ * colour sum w_i sigma_i c_i, which is the trilinear interpolation of
+ * each label's indicator function weighted by its extinction. So a point
+ * between label 1 and label 5 mixes their colours only, never those of
+ * the values between. */
+typedef struct um_label_field {
+    const void *data;
+    uint64_t generation;          /* the volume's (the light grid's cache key) */
+    umbra_type type;
+    int64_t stride[3];            /* 1, nx, nx*ny */
+    int64_t imax[3];              /* last cell index per axis: max(n-2, 0) */
+    int64_t d[3];                 /* offset to the next voxel per axis (0 if n = 1) */
+    float hi[3];                  /* n-1 per axis */
+    float inv_spacing[3];
+    int nvals;                    /* values 0..nvals-1 have entries */
+    float *tab;                   /* nvals*4: sigma, sigma r, sigma g, sigma b */
+    float gnorm;                  /* the shading gradient's scale (um_label_gradient) */
+    int only;                     /* the intensity TF is not drawn */
+    int any_visible;              /* some value has extinction */
+} um_label_field;
+
+/* The palette of label values without a table: value v >= 1 takes entry
+ * (v - 1) % UM_PALETTE_SIZE (sRGB bytes), opaque; 0 is transparent. */
+enum { UM_PALETTE_SIZE = 12 };
+extern const unsigned char um_label_palette[UM_PALETTE_SIZE][3];
+
+/* Set up the field of labels (values 0..maxval) with table (NULL: the
+ * palette), the opacity scale, and the TF's conversion of an opacity to
+ * an extinction (density_scale > 0: sigma = density_scale a; else
+ * -ln(1 - a) / d_ref). gnorm: see um_label_gradient. */
+int um_label_field_init(um_label_field *L, const umbra_volume *labels, int maxval, const umbra_labels *table,
+                        double opacity, double density_scale, double d_ref, float gnorm);
+void um_label_field_free(um_label_field *L);
+
+/* The eight voxels of the cell that index point (x, y, z) falls in, as
+ * the sampler chooses it, and the fractions. */
+#define UM_LABEL_CORNERS(T)                                                              \
+    static inline void um_label_corners_##T(const T *p, const int64_t d[3], int32_t v[8]) \
+    {                                                                                    \
+        v[0] = p[0];               v[1] = p[d[0]];                                       \
+        v[2] = p[d[1]];            v[3] = p[d[1] + d[0]];                                \
+        v[4] = p[d[2]];            v[5] = p[d[2] + d[0]];                                \
+        v[6] = p[d[2] + d[1]];     v[7] = p[d[2] + d[1] + d[0]];                         \
+    }
+UM_LABEL_CORNERS(uint8_t) UM_LABEL_CORNERS(int8_t) UM_LABEL_CORNERS(uint16_t)
+UM_LABEL_CORNERS(int16_t) UM_LABEL_CORNERS(uint32_t) UM_LABEL_CORNERS(int32_t)
+#undef UM_LABEL_CORNERS
+
+/* The corners' values and trilinear weights at index point p (inside). */
+static inline void um_label_cell(const um_label_field *L, const float p[3], int32_t v[8], float w[8])
+{
+    int64_t i[3];
+    float f[3];
+    for (int a = 0; a < 3; a++) {
+        int64_t c = (int64_t)p[a];
+        if (c > L->imax[a]) c = L->imax[a];
+        i[a] = c;
+        f[a] = p[a] - (float)c;
+    }
+    const int64_t at = i[0] + i[1] * L->stride[1] + i[2] * L->stride[2];
+    switch (L->type) {
+    case UMBRA_UINT8: um_label_corners_uint8_t((const uint8_t *)L->data + at, L->d, v); break;
+    case UMBRA_INT8: um_label_corners_int8_t((const int8_t *)L->data + at, L->d, v); break;
+    case UMBRA_UINT16: um_label_corners_uint16_t((const uint16_t *)L->data + at, L->d, v); break;
+    case UMBRA_INT16: um_label_corners_int16_t((const int16_t *)L->data + at, L->d, v); break;
+    case UMBRA_UINT32: um_label_corners_uint32_t((const uint32_t *)L->data + at, L->d, v); break;
+    default: um_label_corners_int32_t((const int32_t *)L->data + at, L->d, v); break;
+    }
+    const float gx = 1.f - f[0], gy = 1.f - f[1], gz = 1.f - f[2];
+    const float a00 = gy * gz, a10 = f[1] * gz, a01 = gy * f[2], a11 = f[1] * f[2];
+    w[0] = gx * a00; w[1] = f[0] * a00; w[2] = gx * a10; w[3] = f[0] * a10;
+    w[4] = gx * a01; w[5] = f[0] * a01; w[6] = gx * a11; w[7] = f[0] * a11;
+}
+
+/* The field at index point p (inside the box): out = the extinction and
+ * the extinction-weighted colour (sigma, sigma r, sigma g, sigma b). The
+ * voxels' values were checked to lie in 0..nvals-1 (label_cells.c). */
+static inline void um_label_sample(const um_label_field *L, const float p[3], float out[4])
+{
+    int32_t v[8];
+    float w[8];
+    um_label_cell(L, p, v, w);
+    out[0] = out[1] = out[2] = out[3] = 0.f;
+    for (int k = 0; k < 8; k++) {
+        const float *e = L->tab + 4 * (size_t)v[k];
+        if (!(e[0] > 0.f)) continue;
+        out[0] += w[k] * e[0];
+        out[1] += w[k] * e[1];
+        out[2] += w[k] * e[2];
+        out[3] += w[k] * e[3];
+    }
+}
+
+/* Only the extinction, the value um_label_sample gives. */
+static inline float um_label_sigma(const um_label_field *L, const float p[3])
+{
+    int32_t v[8];
+    float w[8], s = 0.f;
+    um_label_cell(L, p, v, w);
+    for (int k = 0; k < 8; k++) {
+        const float e = L->tab[4 * (size_t)v[k]];
+        if (e > 0.f) s += w[k] * e;
+    }
+    return s;
+}
+
+/* The shading gradient of the labels at index point p: the gradient of
+ * the interpolated extinction (central differences a voxel each way,
+ * clamped to the box, per world unit), divided by the largest extinction
+ * among the voxels of p's cell and times gnorm (the smallest spacing over
+ * the shader's gradient scale), so that a sharp edge between a label and
+ * the background (one voxel wide) has the magnitude of the shader's strong
+ * edge whatever the label's opacity; 0 where no voxel of the cell has any. */
+static inline void um_label_gradient(const um_label_field *L, const float p[3], float g[3])
+{
+    int32_t v[8];
+    float w[8], cmax = 0.f;
+    um_label_cell(L, p, v, w);
+    for (int k = 0; k < 8; k++) {
+        const float e = L->tab[4 * (size_t)v[k]];
+        if (e > cmax) cmax = e;
+    }
+    g[0] = g[1] = g[2] = 0.f;
+    if (!(cmax > 0.f)) return;
+    const float scale = L->gnorm / cmax;
+    for (int a = 0; a < 3; a++) {
+        float q0[3] = {p[0], p[1], p[2]}, q1[3] = {p[0], p[1], p[2]};
+        q0[a] = p[a] - 1.f < 0.f ? 0.f : p[a] - 1.f;
+        q1[a] = p[a] + 1.f > L->hi[a] ? L->hi[a] : p[a] + 1.f;
+        const float h = q1[a] - q0[a];
+        if (!(h > 0.f)) continue;
+        g[a] = (um_label_sigma(L, q1) - um_label_sigma(L, q0)) / h * L->inv_spacing[a] * scale;
+    }
+}
+
+#endif

@@ -1,0 +1,34 @@
+/* label_cells.h -- empty-space skipping for label maps: the distinct
+ * label values each macrocell's samples can read (label_cells.c). */
+#ifndef UMBRA_LABEL_CELLS_H
+#define UMBRA_LABEL_CELLS_H
+
+#include "base/pool.h"
+#include "render/skip/macrocell.h"
+
+/* Per macrocell (the same cells as macrocell.h: cell c reads voxels 8c ..
+ * 8c+8 on each axis) the sorted list of label values among those voxels.
+ * Depends on the label volume only; the renderer keeps it while the
+ * volume's data and generation stay the same. */
+typedef struct um_label_cells {
+    int64_t n[3];                    /* cells per axis */
+    int64_t vdims[3];
+    uint32_t *first;                 /* cells + 1: cell c's values are list[first[c] .. first[c+1]) */
+    uint16_t *list;
+    int maxval;                      /* the largest value in the volume */
+    const void *data;                /* the volume it describes (cache key, */
+    uint64_t generation;             /* with its generation) */
+    umbra_type type;
+} um_label_cells;
+
+/* NULL with a message when the volume's type is not an integer one or a
+ * value lies outside 0..65535. */
+um_label_cells *um_label_cells_build(const umbra_volume *labels, um_pool *pool);
+int um_label_cells_match(const um_label_cells *lc, const umbra_volume *labels);
+void um_label_cells_free(um_label_cells *lc);
+/* Mark the cells holding a value whose entry in tab (4 floats per value,
+ * extinction first, values 0..nvals-1) has extinction as not empty; with
+ * only, every other cell as empty (the intensity TF is not drawn). */
+void um_label_cells_mark(const um_label_cells *lc, const float *tab, int nvals, uint8_t *empty, int only);
+
+#endif
