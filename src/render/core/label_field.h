@@ -116,8 +116,9 @@ static inline float um_label_sigma(const um_label_field *L, const float p[3])
 }
 
 /* The shading gradient of the labels at index point p: the gradient of
- * the interpolated extinction (central differences a voxel each way,
- * clamped to the box, per world unit), divided by the largest extinction
+ * the interpolated extinction (central differences two voxels each way,
+ * clamped to the box, each end smoothed across the axis; per world unit),
+ * divided by the largest extinction
  * among the voxels of p's cell and times gnorm (the smallest spacing over
  * the shader's gradient scale), so that a sharp edge between a label and
  * the background (one voxel wide) has the magnitude of the shader's strong
@@ -135,12 +136,28 @@ static inline void um_label_gradient(const um_label_field *L, const float p[3], 
     if (!(cmax > 0.f)) return;
     const float scale = L->gnorm / cmax;
     for (int a = 0; a < 3; a++) {
-        float q0[3] = {p[0], p[1], p[2]}, q1[3] = {p[0], p[1], p[2]};
-        q0[a] = p[a] - 1.f < 0.f ? 0.f : p[a] - 1.f;
-        q1[a] = p[a] + 1.f > L->hi[a] ? L->hi[a] : p[a] + 1.f;
-        const float h = q1[a] - q0[a];
+        const int b = (a + 1) % 3, c = (a + 2) % 3;
+        float lo = p[a] - 2.f < 0.f ? 0.f : p[a] - 2.f, hi = p[a] + 2.f > L->hi[a] ? L->hi[a] : p[a] + 2.f;
+        const float h = hi - lo;
         if (!(h > 0.f)) continue;
-        g[a] = (um_label_sigma(L, q1) - um_label_sigma(L, q0)) / h * L->inv_spacing[a] * scale;
+        /* Two voxels each way, and each end averaged over four points
+         * half a voxel off across the axis (a [1 2 1] smoothing, as
+         * Sobel's): an opaque label's surface lies where its voxels'
+         * interpolated weight is small, and there a one-voxel difference
+         * showed every voxel in the normals (tests/test_label_render.c,
+         * the sphere: shading roughness 2.6x the smooth field's, 1.3x
+         * with these). */
+        float d = 0.f;
+        for (int k = 0; k < 4; k++) {
+            float q0[3], q1[3];
+            q0[a] = lo;
+            q1[a] = hi;
+            const float ob = p[b] + ((k & 1) ? 0.5f : -0.5f), oc = p[c] + ((k & 2) ? 0.5f : -0.5f);
+            q0[b] = q1[b] = ob < 0.f ? 0.f : ob > L->hi[b] ? L->hi[b] : ob;
+            q0[c] = q1[c] = oc < 0.f ? 0.f : oc > L->hi[c] ? L->hi[c] : oc;
+            d += um_label_sigma(L, q1) - um_label_sigma(L, q0);
+        }
+        g[a] = 0.25f * d / h * L->inv_spacing[a] * scale;
     }
 }
 
