@@ -1,0 +1,40 @@
+#!/bin/sh
+# label_cost.sh -- the time cost of --labels: the abdominal CT of
+# ../shared/data (TotalSegmentator's example, 122x101x30) with CT-bone,
+# alone and with its segmentation overlaid, on the same view, 512x512,
+# medians of RUNS renders per row (ms_render of `umbra render --stats`),
+# per shadow method. The overlay runs the scalar code (labels route there,
+# as gradient opacity does), so the CT alone is also timed with
+# --simd scalar to separate the labels' own cost from the vector code's.
+#   bench/label_cost.sh [UMBRA [RUNS [THREADS]]]
+UMBRA=${1:-build-labels/umbra}
+RUNS=${2:-5}
+THREADS=${3:-2}
+DATA=${UMBRA_SHARED_DATA:-$(dirname "$0")/../../shared/data}/totalseg_example
+OUT=${TMPDIR:-/tmp}/label_cost.$$.png
+trap 'rm -f "$OUT"' EXIT
+median() { sort -n | awk '{ v[NR] = $1 } END { print (NR % 2) ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2 }'; }
+field() { sed -n "s/.*\"$1\":\([0-9.e+-]*\).*/\1/p"; }
+printf '%-12s %-14s %10s %12s %8s\n' shadows case render_ms samples ratio
+for shadows in none raymarch lightvolume halfangle; do
+  base=""
+  for row in ct ct-scalar overlay; do
+    case $row in
+      ct) c="" ;;
+      ct-scalar) c="--simd scalar" ;;
+      overlay) c="--labels $DATA/example_seg.nii.gz" ;;
+    esac
+    stats=""
+    i=0
+    while [ $i -lt "$RUNS" ]; do
+      stats="$stats$("$UMBRA" render "$DATA/example_ct_sm.nii.gz" --tf ct-bone --view anterior --shadows $shadows $c \
+                    --threads "$THREADS" -o "$OUT" --stats --quiet)
+"
+      i=$((i + 1))
+    done
+    r=$(printf '%s' "$stats" | field ms_render | median)
+    n=$(printf '%s' "$stats" | field samples | tail -1)
+    [ -z "$base" ] && base=$r
+    printf '%-12s %-14s %10s %12s %8s\n' $shadows $row "$r" "$n" "$(awk -v a="$r" -v b="$base" 'BEGIN { printf "%.2f", a / b }')"
+  done
+done
