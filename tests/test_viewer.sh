@@ -5,8 +5,8 @@
 # existing one) and that PNG is byte for byte what umbra render writes with
 # the options the viewer prints; the window shows those very pixels; q
 # closes it with exit status 0. Also a scripted run (--script, --frame-log),
-# the load error, the error without the viewer program, and the keys o, b
-# and c (marker, scalar bar, mode). Exits 77
+# the load error, the error without the viewer program, and the keys o, b,
+# c and l (marker, scalar bar, mode, label overlay). Exits 77
 # (skipped) without SDL2 or without Xvfb, xdotool, ImageMagick or python3.
 umbra="$1"
 have_sdl="$2"
@@ -321,6 +321,40 @@ ok 'cmp -s "$tmp/run/k2.png" "$tmp/run/k6.png"' "back in composite: the image be
 ok 'grep -q "c mode composite/mip/minip/average" "$tmp/help" && grep -q "o orientation marker" "$tmp/help" && grep -q "b scalar bar" "$tmp/help"' \
    "--help lists the c, o and b keys"
 
-[ $fails -eq 0 ] || { echo "--- viewer stderr:" >&2; cat "$tmp/stderr" "$tmp/stderr2" "$tmp/stderr3" "$tmp/stderr4" "$tmp/stderr6" >&2; }
+# ---- l: the label overlay (--labels) off and on again; the screenshots'
+# commands carry --labels exactly while it is on.
+python3 -c "
+import sys
+d = open(sys.argv[1], 'rb').read()
+sys.stdout.buffer.write(bytes(1 if v > 128 else 0 for v in d))" "$vol" > "$tmp/lab.raw"
+cat > "$tmp/script7" <<'EOF'
+refine 60000
+screenshot l0.png
+key l
+refine 60000
+screenshot l1.png
+key l
+refine 60000
+screenshot l2.png
+quit
+EOF
+display_up
+(cd "$tmp/run" && exec "$umbra" view "$vol" $raw $size --shadows raymarch --labels "$tmp/lab.raw" --script "$tmp/script7") \
+  > "$tmp/stdout7" 2> "$tmp/stderr7"
+rc=$?
+ok '[ $rc -eq 0 ]' "the l script exits 0 (got $rc; $(cat "$tmp/stderr7"))"
+sed -n 's/^umbra view: the same image: umbra //p' "$tmp/stdout7" > "$tmp/cmds7"
+cmd7() { sed -n "$1p" "$tmp/cmds7"; }
+ok 'cmd7 1 | grep -q -- "--labels" && ! cmd7 2 | grep -q -- "--labels" && cmd7 3 | grep -q -- "--labels"' \
+   "l turns the overlay off and on ($(cmd7 2))"
+for k in 0 1 2; do
+  c=$(cmd7 $((k + 1)))
+  (cd "$tmp/run" && eval "\"$umbra\" $c -o ../refl$k.png")
+  ok 'cmp -s "$tmp/refl$k.png" "$tmp/run/l$k.png"' "screenshot l$k is umbra render's with the printed options"
+done
+ok '! cmp -s "$tmp/run/l0.png" "$tmp/run/l1.png" && cmp -s "$tmp/run/l0.png" "$tmp/run/l2.png"' "l changes the image and back"
+ok 'grep -q "l label overlay" "$tmp/help"' "--help lists the l key"
+
+[ $fails -eq 0 ] || { echo "--- viewer stderr:" >&2; cat "$tmp/stderr" "$tmp/stderr2" "$tmp/stderr3" "$tmp/stderr4" "$tmp/stderr6" "$tmp/stderr7" >&2; }
 echo "test_viewer: $((checks - fails)) of $checks checks passed"
 [ $fails -eq 0 ]

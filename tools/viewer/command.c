@@ -92,7 +92,10 @@ char *um_viewer_render_command(const um_viewer_args *va, const umbra_render_opti
     if (lo->have_origin) sb_vec(&b, "--origin", lo->origin, 3);
     if (lo->array) { sb_add(&b, " --array"); sb_word(&b, lo->array); }
     sb_add(&b, " --tf");
-    sb_word(&b, tfarg);
+    sb_word(&b, o->labels_only ? "labels" : tfarg);
+    if (o->labels && !o->labels_only && va->labels_path) { sb_add(&b, " --labels"); sb_word(&b, va->labels_path); }
+    if (o->labels && va->label_table_path) { sb_add(&b, " --label-table"); sb_word(&b, va->label_table_path); }
+    if (o->labels && o->label_opacity != 1) sb_num(&b, "--label-opacity", o->label_opacity);
     sb_add(&b, " --size %dx%d --shadows %s --shading %s", o->width, o->height, umbra_shadows_name(o->shadows),
            umbra_shading_name(o->shading));
     sb_num(&b, "--ambient", o->ambient);

@@ -25,6 +25,13 @@ int um_viewer_setup(int argc, char **argv, um_viewer_args *va, umbra_volume **vo
                            "AnatomicalOrientation do), so it has no %s side: use --view AZ,EL", c.input,
                            umbra_view_name(c.ro.named_view));
     }
+    if (um_cli_load_labels(&c, *vol, &va->labels, &va->label_table)) {
+        umbra_volume_free(*vol);
+        *vol = NULL;
+        return 1;
+    }
+    va->labels_path = c.labels;
+    va->label_table_path = c.label_table;
     va->input = c.input;
     va->tf = c.tf ? c.tf : "gray";
     va->load = c.load;
@@ -36,4 +43,11 @@ int um_viewer_setup(int argc, char **argv, um_viewer_args *va, umbra_volume **vo
     if (c.ngradient > 0 && !c.quiet)
         fprintf(stderr, "umbra view: warning: --gradient-opacity is not applied by the viewer (a TF file's is)\n");
     return 0;
+}
+
+void um_viewer_args_free(um_viewer_args *va)
+{
+    um_cli_labels_free(va->labels, va->label_table);
+    va->labels = NULL;
+    va->label_table = NULL;
 }

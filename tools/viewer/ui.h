@@ -23,6 +23,9 @@ typedef struct {
 
     umbra_render_options ro, ro0;  /* the view now; as it started (for r) */
     umbra_shadows shadows;         /* the shadow method composite frames use (projections take none) */
+    int labels_on;                 /* the label overlay is drawn (l; composite mode only) */
+    const umbra_volume *labels;    /* the label map of --labels or --tf labels, NULL without */
+    int labels_only;               /* --tf labels: the labels alone */
     umbra_tf *tf;
     char tf_arg[1024];             /* --tf for the equivalent command */
     int tf_edited, preset;

@@ -345,6 +345,8 @@ static const char *const help_lines[] = {
     "                 (projections without shadows)",
     "o                orientation marker on/off",
     "b                scalar bar (TF colours, values) on/off",
+    "l                label overlay on/off (--labels,",
+    "                 --tf labels)",
     "p                screenshot (umbra-view-NNN.png)",
     "1..6             view from anterior, posterior, left,",
     "                 right, superior, inferior",
@@ -539,6 +541,16 @@ static void named_view(um_viewer *v, umbra_view view)
     request(v, 0);
 }
 
+/* The label map into the render options while the overlay is on and the
+ * mode composite (projections refuse labels); off, --tf labels shows the
+ * volume through the default TF. */
+static void set_labels(um_viewer *v)
+{
+    const int on = v->labels && v->labels_on && v->ro.mode == UMBRA_MODE_COMPOSITE;
+    v->ro.labels = on ? v->labels : NULL;
+    v->ro.labels_only = on && v->labels_only;
+}
+
 static void on_key(um_viewer *v, SDL_Keycode k, Uint16 mod)
 {
     if (k >= SDLK_1 && k <= SDLK_6) {
@@ -557,9 +569,10 @@ static void on_key(um_viewer *v, SDL_Keycode k, Uint16 mod)
         break;
     case SDLK_c:
         /* composite, mip, minip, average; the projections render without
-         * shadows, composite again with the method it had. */
+         * shadows (and labels), composite again with the method it had. */
         v->ro.mode = (umbra_mode)((v->ro.mode + 1) % 4);
         v->ro.shadows = v->ro.mode == UMBRA_MODE_COMPOSITE ? v->shadows : UMBRA_SHADOWS_NONE;
+        set_labels(v);
         set_message(v, "mode %s", umbra_mode_name(v->ro.mode));
         request(v, 0);
         break;
@@ -571,6 +584,14 @@ static void on_key(um_viewer *v, SDL_Keycode k, Uint16 mod)
     case SDLK_b:
         v->ro.scalar_bar = !v->ro.scalar_bar;
         set_message(v, "scalar bar %s", v->ro.scalar_bar ? "on" : "off");
+        request(v, 0);
+        break;
+    case SDLK_l:
+        if (!v->labels) { set_message(v, "no label map (--labels FILE or --tf labels)"); break; }
+        v->labels_on = !v->labels_on;
+        set_labels(v);
+        set_message(v, "labels %s%s", v->labels_on ? "on" : "off",
+                    v->labels_on && v->ro.mode != UMBRA_MODE_COMPOSITE ? " (shown in composite mode)" : "");
         request(v, 0);
         break;
     case SDLK_m:
@@ -863,6 +884,9 @@ int um_viewer_main(int argc, char **argv)
         if (!strcmp(umbra_tf_preset_name(i), va.tf)) v->preset = i;
 
     v->ro = va.ro;
+    v->labels = va.ro.labels;
+    v->labels_only = va.ro.labels_only;
+    v->labels_on = v->labels != NULL;
     if (v->ro.have_view_dir) {
         /* The viewer orbits by azimuth/elevation: the same direction as those
          * (with +z up). */
@@ -961,6 +985,7 @@ out:
     free(v->fb);
     free(v->shot_wait);
     umbra_tf_free(v->tf);
+    um_viewer_args_free(&va);
     umbra_volume_free(vol);
     if (v->have_script) um_viewer_script_free(&v->sc);
     free(args);

@@ -28,6 +28,11 @@ typedef struct {
     umbra_debug_options debug;  /* --simd, --no-empty-skip */
     double background[3];
     int alpha, quiet;
+    /* --labels / --tf labels: the label map and its table (loaded by
+     * setup, kept for the whole session; freed by um_viewer_args_free). */
+    const char *labels_path, *label_table_path;
+    umbra_volume *labels;
+    umbra_labels *label_table;
 } um_viewer_args;
 
 /* setup.c: parse argv[2..] as umbra render does (one INPUT; -o is not
@@ -37,6 +42,8 @@ typedef struct {
  * Returns 0, or 1 after printing the error (the same one-line message as
  * umbra render's). */
 int um_viewer_setup(int argc, char **argv, um_viewer_args *va, umbra_volume **vol);
+
+void um_viewer_args_free(um_viewer_args *va);
 
 /* view.c: umbra view INPUT [options] (argv[1] is "view", --scene already
  * expanded); the exit status. */
