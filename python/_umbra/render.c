@@ -144,8 +144,14 @@ static PyObject *stats_dict(const umbra_stats *s)
 /* render(volume, tf or None, argv) -> (Image, stats dict) */
 static PyObject *renderer_render(pyumbra_renderer *self, PyObject *args)
 {
-    PyObject *vobj, *tobj, *list;
-    if (!PyArg_ParseTuple(args, "O!OO!", &pyumbra_volume_type, &vobj, &tobj, &PyList_Type, &list)) return NULL;
+    PyObject *vobj, *tobj, *list, *lobj = Py_None;
+    const char *table_path = NULL;
+    int labels_only = 0;
+    if (!PyArg_ParseTuple(args, "O!OO!|Ozp", &pyumbra_volume_type, &vobj, &tobj, &PyList_Type, &list, &lobj,
+                          &table_path, &labels_only))
+        return NULL;
+    if (lobj != Py_None && !PyObject_TypeCheck(lobj, &pyumbra_volume_type))
+        return PyErr_Format(PyExc_TypeError, "labels must be an umbra.Volume or None");
     if (tobj != Py_None && !PyObject_TypeCheck(tobj, &pyumbra_tf_type))
         return PyErr_Format(PyExc_TypeError, "tf must be a TransferFunction, a name or None");
     Py_ssize_t n = PyList_GET_SIZE(list);
@@ -169,14 +175,26 @@ static PyObject *renderer_render(pyumbra_renderer *self, PyObject *args)
         return PyErr_Format(pyumbra_error, "this Renderer is rendering in another thread: use one Renderer per thread");
 
     const umbra_volume *vol = ((pyumbra_volume *)vobj)->vol;
+    /* The label map (a Volume) and its table (a file; without one the
+     * palette), as --labels and --label-table give them. */
+    umbra_labels *table = NULL;
+    if (lobj != Py_None) {
+        if (table_path && !(table = umbra_labels_load(table_path))) return pyumbra_raise();
+        c.ro.labels = ((pyumbra_volume *)lobj)->vol;
+        c.ro.label_table = table;
+        c.ro.labels_only = labels_only;
+    } else if (table_path) {
+        return PyErr_Format(pyumbra_error, "label_table colours a label map: give labels=Volume");
+    }
     umbra_tf *own = NULL;
     const umbra_tf *tf = tobj != Py_None ? ((pyumbra_tf *)tobj)->tf : NULL;
-    if (!tf && !(tf = own = umbra_tf_from_arg(c.tf ? c.tf : "gray", vol))) return pyumbra_raise();
+    if (!tf && !(tf = own = umbra_tf_from_arg(c.tf ? c.tf : "gray", vol))) { umbra_labels_free(table); return pyumbra_raise(); }
     pyumbra_image *im = PyObject_New(pyumbra_image, &pyumbra_image_type);
-    if (!im) { umbra_tf_free(own); return NULL; }
+    if (!im) { umbra_tf_free(own); umbra_labels_free(table); return NULL; }
     if (!(im->img = umbra_image_new(c.ro.width, c.ro.height))) {
         Py_DECREF(im);
         umbra_tf_free(own);
+        umbra_labels_free(table);
         return pyumbra_raise();
     }
     memcpy(im->background, c.background, sizeof im->background);
@@ -193,6 +211,7 @@ static PyObject *renderer_render(pyumbra_renderer *self, PyObject *args)
     Py_END_ALLOW_THREADS
     self->busy = 0;
     umbra_tf_free(own);
+    umbra_labels_free(table);
     if (rc) { Py_DECREF(im); return pyumbra_raise(); }
     PyObject *sd = stats_dict(&st);
     if (!sd) { Py_DECREF(im); return NULL; }
@@ -212,7 +231,7 @@ static PyGetSetDef renderer_getset[] = {
 };
 
 static PyMethodDef renderer_methods[] = {
-    {"render", (PyCFunction)renderer_render, METH_VARARGS, "render(volume, tf, argv) -> (image, stats)"},
+    {"render", (PyCFunction)renderer_render, METH_VARARGS, "render(volume, tf, argv[, labels, label_table, labels_only]) -> (image, stats)"},
     {NULL, NULL, 0, NULL},
 };
 

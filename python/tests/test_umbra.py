@@ -388,3 +388,25 @@ def test_no_copy_in_the_peak_memory_of_a_256_cubed_render():
     base, peak = int(out[0]), int(out[1])
     # the array is 64 MiB; a copy of it would add as much
     assert peak - base < 32 * 1024, "rendering added %d KiB to the peak" % (peak - base)
+
+
+# ---- label maps
+def test_labels_overlay_and_alone(tmp_path):
+    v = umbra.Volume(blob())
+    lab = np.zeros(blob().shape, np.uint8)
+    lab[10:30, 15:35, 10:30] = 1
+    lab[10:30, 15:35, 30:50] = 5
+    lv = umbra.Volume(lab)
+    table = tmp_path / "t.json"
+    table.write_text('{"1": [1, 0, 0, 1, "red"], "5": [0, 0, 1, 1, "blue"]}')
+    plain = umbra.render(v, **SMALL).array
+    zero = umbra.render(v, labels=lv, label_table=table, label_opacity=0, **SMALL).array
+    assert np.abs(zero - plain).max() < 1e-6
+    over = umbra.render(v, labels=lv, label_table=table, **SMALL).array
+    assert np.abs(over - plain).max() > 0.1
+    alone = umbra.render(lv, tf="labels", label_table=table, specular=0, **SMALL).array  # no white highlight
+    assert alone[..., 0].max() > 0.1 and alone[..., 2].max() > 0.1 and alone[..., 1].max() == 0
+    with pytest.raises(umbra.Error, match="composite"):
+        umbra.render(v, labels=lv, mode="mip")
+    with pytest.raises(umbra.Error, match="integers"):
+        umbra.render(v, labels=v)

@@ -311,19 +311,32 @@ class Renderer:
     def __init__(self):
         self._handle = _umbra.Renderer()
 
-    def render(self, volume, tf=None, **options):
+    def render(self, volume, tf=None, labels=None, label_table=None, **options):
         """An Image of volume through tf (a TransferFunction, a preset name
-        or a file; default "gray"), with the command line's render options."""
+        or a file; default "gray"), with the command line's render options.
+        labels: a Volume of integer labels on volume's grid, overlaid (as
+        --labels); label_table: a label table file (as --label-table;
+        default the fixed palette); tf="labels": volume itself is the label
+        map, drawn alone (as --tf labels)."""
         if not isinstance(volume, Volume):
             raise TypeError("render takes an umbra.Volume (umbra.load or umbra.Volume(array))")
+        if labels is not None and not isinstance(labels, Volume):
+            raise TypeError("labels must be an umbra.Volume")
+        only = isinstance(tf, str) and tf == "labels"
+        if only:
+            if labels is not None:
+                raise Error("tf='labels' draws the volume as the label map and labels= overlays another: give one")
+            labels, tf = volume, None
         t = _tf_arg(tf, volume)
-        handle, stats = self._handle.render(volume._handle, t._handle if t else None, _argv(options))
+        table = os.fspath(label_table) if label_table is not None else None
+        handle, stats = self._handle.render(volume._handle, t._handle if t else None, _argv(options),
+                                            labels._handle if labels is not None else None, table, only)
         return Image(handle, stats)
 
 
-def render(volume, tf=None, **options):
+def render(volume, tf=None, labels=None, label_table=None, **options):
     """One frame with a new Renderer: see Renderer.render."""
-    return Renderer().render(volume, tf, **options)
+    return Renderer().render(volume, tf, labels=labels, label_table=label_table, **options)
 
 
 def presets():
