@@ -5,6 +5,7 @@
  * refused, and the TotalSegmentator example renders with its table. */
 #define _DEFAULT_SOURCE
 #include "testutil.h"
+#include "render/core/label_field.h"
 
 #include <stdio.h>
 
@@ -281,6 +282,35 @@ static void test_smooth_sphere(void)
     umbra_volume_free(lab);
 }
 
+/* The labels' gradient away from the faces (one weighted sum over the
+ * voxels) is its definition's (24 trilinear samples), to float rounding,
+ * at points of every fraction in a field of many labels. */
+static int speckle(int x, int y, int z) { return (x * 7 + y * 13 + z * 5) % 11 < 4 ? (x + y + z) % 6 : 0; }
+
+static void test_gradient_forms(void)
+{
+    umbra_volume *lab = label_volume(UMBRA_UINT16, 24, speckle);
+    um_label_field L;
+    if (um_label_field_init(&L, lab, 5, NULL, 0.7, 0, 1, 1.f)) { CHECK(0, "%s", umbra_error()); return; }
+    double worst = 0;
+    int n = 0;
+    unsigned seed = 12345;
+    for (int i = 0; i < 2000; i++) {
+        float p[3], a[3], b[3];
+        for (int k = 0; k < 3; k++) {
+            seed = seed * 1103515245u + 12345u;
+            p[k] = 2.5f + (float)(seed >> 8) / (float)(1u << 24) * 18.f;
+        }
+        if (!um_label_gradient_interior(&L, p, a)) continue;
+        um_label_gradient_generic(&L, p, b);
+        for (int k = 0; k < 3; k++) worst = fmax(worst, fabs(a[k] - b[k]));
+        n++;
+    }
+    CHECK(n > 1000 && worst < 1e-4, "%d interior points; the forms differ by %g", n, worst);
+    um_label_field_free(&L);
+    umbra_volume_free(lab);
+}
+
 static int render_fails(const umbra_volume *vol, const umbra_render_options *o, const char *words)
 {
     umbra_tf *tf = constant_tf(0.5, 1, 1, 1);
@@ -406,6 +436,7 @@ int main(void)
     test_overlay_limits();
     test_shadows_from_both();
     test_smooth_sphere();
+    test_gradient_forms();
     test_refused();
     test_totalseg();
     return check_finish("test_label_render");

@@ -115,14 +115,90 @@ static inline float um_label_sigma(const um_label_field *L, const float p[3])
     return s;
 }
 
+/* The extinction of the voxel at offset at. */
+static inline float um_label_ext(const um_label_field *L, int64_t at)
+{
+    int32_t v;
+    switch (L->type) {
+    case UMBRA_UINT8: v = ((const uint8_t *)L->data)[at]; break;
+    case UMBRA_INT8: v = ((const int8_t *)L->data)[at]; break;
+    case UMBRA_UINT16: v = ((const uint16_t *)L->data)[at]; break;
+    case UMBRA_INT16: v = ((const int16_t *)L->data)[at]; break;
+    case UMBRA_UINT32: v = (int32_t)((const uint32_t *)L->data)[at]; break;
+    default: v = ((const int32_t *)L->data)[at]; break;
+    }
+    return L->tab[4 * (size_t)v];
+}
+
+/* The labels' shading gradient (um_label_gradient) before its scale, by
+ * its definition: two voxels each way along the axis, each end the mean
+ * of four trilinear samples half a voxel off across it, clamped to the
+ * box. Two voxels each way and the smoothing across (a [1 2 1] filter, as
+ * Sobel's): an opaque label's surface lies where its voxels' interpolated
+ * weight is small, and there a one-voxel difference showed every voxel in
+ * the normals (tests/test_label_render.c, the sphere: shading roughness
+ * 2.6x the smooth field's, 1.3x with these). */
+static inline void um_label_gradient_generic(const um_label_field *L, const float p[3], float g[3])
+{
+    for (int a = 0; a < 3; a++) {
+        const int b = (a + 1) % 3, c = (a + 2) % 3;
+        float lo = p[a] - 2.f < 0.f ? 0.f : p[a] - 2.f, hi = p[a] + 2.f > L->hi[a] ? L->hi[a] : p[a] + 2.f;
+        const float h = hi - lo;
+        g[a] = 0.f;
+        if (!(h > 0.f)) continue;
+        float d = 0.f;
+        for (int k = 0; k < 4; k++) {
+            float q0[3], q1[3];
+            q0[a] = lo;
+            q1[a] = hi;
+            const float ob = p[b] + ((k & 1) ? 0.5f : -0.5f), oc = p[c] + ((k & 2) ? 0.5f : -0.5f);
+            q0[b] = q1[b] = ob < 0.f ? 0.f : ob > L->hi[b] ? L->hi[b] : ob;
+            q0[c] = q1[c] = oc < 0.f ? 0.f : oc > L->hi[c] ? L->hi[c] : oc;
+            d += um_label_sigma(L, q1) - um_label_sigma(L, q0);
+        }
+        g[a] = 0.25f * d / h * L->inv_spacing[a];
+    }
+}
+
+/* The same away from the box's faces (2.5 voxels and more inside on
+ * every axis: nothing is clamped), as one weighted sum per axis over the
+ * 4 x 3 x 3 voxels it reads: the mean of the trilinear weights of the
+ * four samples across is separable, (1-f)/2, 1/2, f/2 over three voxels
+ * on each cross axis. 108 voxels instead of the 24 samples' 192. Returns
+ * 0 elsewhere. */
+static inline int um_label_gradient_interior(const um_label_field *L, const float p[3], float g[3])
+{
+    for (int a = 0; a < 3; a++)
+        if (!(p[a] >= 2.5f && p[a] < L->hi[a] - 2.5f)) return 0;
+    for (int a = 0; a < 3; a++) {
+        const int b = (a + 1) % 3, c = (a + 2) % 3;
+        const float xl = p[a] - 2.f, xh = p[a] + 2.f, yb = p[b] - 0.5f, zc = p[c] - 0.5f;
+        const int64_t il = (int64_t)xl, ih = (int64_t)xh, jb = (int64_t)yb, kc = (int64_t)zc;
+        const float fl = xl - (float)il, fh = xh - (float)ih, fb = yb - (float)jb, fc = zc - (float)kc;
+        const float wb[3] = {0.5f * (1.f - fb), 0.5f, 0.5f * fb}, wc[3] = {0.5f * (1.f - fc), 0.5f, 0.5f * fc};
+        const int64_t sa = L->stride[a], sb = L->stride[b], sc = L->stride[c];
+        const int64_t base = jb * sb + kc * sc;
+        float d = 0.f;
+        for (int k = 0; k < 3; k++)
+            for (int j = 0; j < 3; j++) {
+                const int64_t at = base + j * sb + k * sc;
+                const float hi = (1.f - fh) * um_label_ext(L, at + ih * sa) + fh * um_label_ext(L, at + (ih + 1) * sa);
+                const float lo = (1.f - fl) * um_label_ext(L, at + il * sa) + fl * um_label_ext(L, at + (il + 1) * sa);
+                d += wb[j] * wc[k] * (hi - lo);
+            }
+        g[a] = 0.25f * d * L->inv_spacing[a];
+    }
+    return 1;
+}
+
 /* The shading gradient of the labels at index point p: the gradient of
- * the interpolated extinction (central differences two voxels each way,
- * clamped to the box, each end smoothed across the axis; per world unit),
- * divided by the largest extinction
- * among the voxels of p's cell and times gnorm (the smallest spacing over
- * the shader's gradient scale), so that a sharp edge between a label and
- * the background (one voxel wide) has the magnitude of the shader's strong
- * edge whatever the label's opacity; 0 where no voxel of the cell has any. */
+ * the interpolated extinction (um_label_gradient_generic: central
+ * differences two voxels each way, smoothed across; per world unit),
+ * divided by the largest extinction among the voxels of p's cell and
+ * times gnorm (the smallest spacing over the shader's gradient scale), so
+ * that a sharp edge between a label and the background has about the
+ * magnitude of the shader's strong edge whatever the label's opacity; 0
+ * where no voxel of the cell has any. */
 static inline void um_label_gradient(const um_label_field *L, const float p[3], float g[3])
 {
     int32_t v[8];
@@ -134,31 +210,9 @@ static inline void um_label_gradient(const um_label_field *L, const float p[3], 
     }
     g[0] = g[1] = g[2] = 0.f;
     if (!(cmax > 0.f)) return;
+    if (!um_label_gradient_interior(L, p, g)) um_label_gradient_generic(L, p, g);
     const float scale = L->gnorm / cmax;
-    for (int a = 0; a < 3; a++) {
-        const int b = (a + 1) % 3, c = (a + 2) % 3;
-        float lo = p[a] - 2.f < 0.f ? 0.f : p[a] - 2.f, hi = p[a] + 2.f > L->hi[a] ? L->hi[a] : p[a] + 2.f;
-        const float h = hi - lo;
-        if (!(h > 0.f)) continue;
-        /* Two voxels each way, and each end averaged over four points
-         * half a voxel off across the axis (a [1 2 1] smoothing, as
-         * Sobel's): an opaque label's surface lies where its voxels'
-         * interpolated weight is small, and there a one-voxel difference
-         * showed every voxel in the normals (tests/test_label_render.c,
-         * the sphere: shading roughness 2.6x the smooth field's, 1.3x
-         * with these). */
-        float d = 0.f;
-        for (int k = 0; k < 4; k++) {
-            float q0[3], q1[3];
-            q0[a] = lo;
-            q1[a] = hi;
-            const float ob = p[b] + ((k & 1) ? 0.5f : -0.5f), oc = p[c] + ((k & 2) ? 0.5f : -0.5f);
-            q0[b] = q1[b] = ob < 0.f ? 0.f : ob > L->hi[b] ? L->hi[b] : ob;
-            q0[c] = q1[c] = oc < 0.f ? 0.f : oc > L->hi[c] ? L->hi[c] : oc;
-            d += um_label_sigma(L, q1) - um_label_sigma(L, q0);
-        }
-        g[a] = 0.25f * d / h * L->inv_spacing[a] * scale;
-    }
+    for (int a = 0; a < 3; a++) g[a] *= scale;
 }
 
 #endif
