@@ -59,27 +59,32 @@ static void test_no_between_label(void)
     umbra_volume *lab = label_volume(UMBRA_UINT8, N, two_blocks);
     umbra_labels *t = rgb_table();
     for (int mi = 0; mi < 4; mi++)
-        for (int sh = 0; sh < 3; sh++) {
+        for (int sh = 0; sh < 4; sh++) {
             umbra_render_options o;
             options(&o, methods[mi]);
-            o.shading = sh == 0 ? UMBRA_SHADING_PHONG : sh == 1 ? UMBRA_SHADING_HYBRID : UMBRA_SHADING_ISOTROPIC;
+            o.shading = (umbra_shading)sh;
             o.labels = lab;
             o.label_table = t;
             o.labels_only = 1;
             o.label_opacity = 0.3;        /* translucent: rays pass both blocks */
             umbra_tf *tf = constant_tf(1, 1, 1, 1);
             umbra_image *img = render(lab, tf, &o, NULL);
-            double gmax = 0;
+            double gmax = 0, rmax = 0, bmax = 0;
             int red = 0, blue = 0, both = 0;
             for (int i = 0; i < o.width * o.height; i++) {
+                gmax = fmax(gmax, img->rgba[4 * i + 1]);
+                rmax = fmax(rmax, img->rgba[4 * i]);
+                bmax = fmax(bmax, img->rgba[4 * i + 2]);
+            }
+            for (int i = 0; i < o.width * o.height; i++) {    /* against the brightest: phase shading is dim */
                 const float *p = img->rgba + 4 * i;
-                gmax = fmax(gmax, p[1]);
-                red += p[0] > 0.05f;
-                blue += p[2] > 0.05f;
-                both += p[0] > 0.05f && p[2] > 0.05f;
+                red += p[0] > 0.1 * rmax;
+                blue += p[2] > 0.1 * bmax;
+                both += p[0] > 0.1 * rmax && p[2] > 0.1 * bmax;
             }
             CHECK(gmax == 0, "%s/%s: green %g where only labels 1 and 5 lie", umbra_shadows_name(methods[mi]),
                   umbra_shading_name(o.shading), gmax);
+            if (getenv("UMBRA_TEST_VERBOSE")) printf("%s/%s: red %d blue %d mixed %d\n", umbra_shadows_name(methods[mi]), umbra_shading_name(o.shading), red, blue, both);
             CHECK(red > 100 && blue > 100 && both > 20, "%s: red %d, blue %d, mixed %d pixels",
                   umbra_shadows_name(methods[mi]), red, blue, both);
             umbra_image_free(img);

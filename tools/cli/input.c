@@ -45,6 +45,19 @@ static int same_grid(const um_cli *c, const umbra_volume *vol, const umbra_volum
                        "volume's dims and placement", c->labels, c->input, why);
 }
 
+/* A label map's own table: the formats that carry one (a NIfTI's XML
+ * extension, a .seg.nrrd's segment fields); NULL otherwise or without. */
+static umbra_labels *own_table(const char *path)
+{
+    static const char *const exts[] = {".nii", ".nii.gz", ".hdr", ".nrrd", ".nhdr"};
+    const size_t n = strlen(path);
+    for (size_t i = 0; i < sizeof exts / sizeof exts[0]; i++) {
+        const size_t m = strlen(exts[i]);
+        if (n >= m && !strcasecmp(path + n - m, exts[i])) return umbra_labels_load(path);
+    }
+    return NULL;
+}
+
 int um_cli_load_labels(um_cli *c, const umbra_volume *vol, umbra_volume **lab, umbra_labels **table)
 {
     *lab = NULL;
@@ -61,7 +74,7 @@ int um_cli_load_labels(um_cli *c, const umbra_volume *vol, umbra_volume **lab, u
         c->tf = NULL;                 /* the TF is not drawn */
         c->ro.labels = vol;
         c->ro.labels_only = 1;
-        if (!*table) *table = umbra_labels_load(c->input);   /* its own table, if it has one */
+        if (!*table) *table = own_table(c->input);   /* its own table, if it has one */
     } else {
         if (!(*lab = umbra_volume_load(c->labels, &c->load))) {
             umbra_labels_free(*table);
@@ -74,7 +87,7 @@ int um_cli_load_labels(um_cli *c, const umbra_volume *vol, umbra_volume **lab, u
             *table = NULL;
             return 1;
         }
-        if (!*table) *table = umbra_labels_load(c->labels);
+        if (!*table) *table = own_table(c->labels);
         c->ro.labels = *lab;
     }
     umbra_error_set("%s", "");        /* a file without a table is no error: the palette */
