@@ -656,8 +656,8 @@ typedef struct umbra_render_options {
      * unit, as a TF point's, scaled by label_opacity (default 1, in
      * [0,1]). Voxels are classified before they are interpolated, so a
      * sample never shows a label that none of its voxels has. labels_only:
-     * the intensity volume's TF is not drawn (the volume still gives the
-     * grid and may be the label map itself). Composite mode only, post
+     * the intensity volume's TF is not drawn (nor its scalar bar; the
+     * volume still gives the grid and may be the label map itself). Composite mode only, post
      * classification, no chromatic attenuation; the scalar code. */
     const umbra_volume *labels;
     const umbra_labels *label_table;

@@ -394,8 +394,9 @@ int umbra_render(umbra_renderer *r, const umbra_volume *vol, const umbra_tf *tf,
     if (opt->orientation_marker)
         um_draw_orientation_marker(img, fr.cam.world_right, fr.cam.world_up, fr.cam.world_forward,
                                    fr.space == UMBRA_SPACE_LPS);
-    /* The TF's colours over the data's range, labelled, at the right edge. */
-    if (opt->scalar_bar) um_draw_scalar_bar(img, fr.tf, vol->min, vol->max);
+    /* The TF's colours over the data's range, labelled, at the right edge
+     * (not when the TF is not drawn: labels_only). */
+    if (opt->scalar_bar && !opt->labels_only) um_draw_scalar_bar(img, fr.tf, vol->min, vol->max);
 
     st.ms_render = um_now_ms() - t_light;
     st.threads = nw;
