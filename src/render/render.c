@@ -354,8 +354,18 @@ int umbra_render(umbra_renderer *r, const umbra_volume *vol, const umbra_tf *tf,
             return -1;
         }
         labels.only = opt->labels_only;
+        const size_t ncells = (size_t)(r->cells->n[0] * r->cells->n[1] * r->cells->n[2]);
+        if (!(labels.media = malloc(ncells))) {
+            um_label_field_free(&labels);
+            um_lut_free(&fr.lut);
+            return umbra_error_set("out of memory for the label cells");
+        }
+        /* Which medium each cell may show: medium.h samples only those
+         * (without skipping: both, everywhere). */
         if (!r->debug.no_empty_skip)
-            um_label_cells_mark(r->label_cells, labels.tab, labels.nvals, r->cells->empty, labels.only);
+            um_label_cells_mark(r->label_cells, labels.tab, labels.nvals, r->cells->empty, labels.only, labels.media);
+        else
+            memset(labels.media, labels.only ? UM_MEDIUM_LABELS : UM_MEDIUM_TF | UM_MEDIUM_LABELS, ncells);
         fr.labels = &labels;
         fr.simd = NULL;                     /* labels: the scalar code only */
     }

@@ -57,6 +57,11 @@ if [ -d "$data/totalseg_example" ] && [ -d "$data/frogtissue" ]; then
     ct="$data/totalseg_example/example_ct_sm.nii.gz"; seg="$data/totalseg_example/example_seg.nii.gz"
     "$umbra" render "$ct" --tf ct-bone --labels "$seg" --size 48x48 -o "$tmp/ct.png" --quiet
     ok '[ -s "$tmp/ct.png" ]' "the CT with its segmentation"
+    for m in none raymarch lightvolume halfangle; do
+        "$umbra" render "$ct" --tf ct-bone --labels "$seg" --size 48x48 --shadows $m -o "$tmp/s1.png" --quiet
+        "$umbra" render "$ct" --tf ct-bone --labels "$seg" --size 48x48 --shadows $m -o "$tmp/s2.png" --quiet --no-empty-skip
+        ok 'cmp -s "$tmp/s1.png" "$tmp/s2.png"' "$m: empty-space skipping with labels leaves the image as it is"
+    done
     "$umbra" render "$ct" --labels "$data/frogtissue/frogtissue.mhd" --size 48x48 -o "$tmp/bad5.png" --quiet 2> "$tmp/err"; rc=$?
     ok '[ $rc -eq 1 ] && grep -q "frogtissue.mhd" "$tmp/err" && grep -q "example_ct_sm" "$tmp/err" && [ $(wc -l < "$tmp/err") -eq 1 ]' \
        "a label map on another grid: one sentence naming both files"

@@ -10,6 +10,19 @@
 #include "render/core/classify.h"
 #include "render/core/label_field.h"
 #include "render/core/sampler.h"
+#include "render/skip/macrocell.h"
+
+/* Which media may be visible at index point p (inside the box): the
+ * macrocell's UM_MEDIUM_ bits. In a cell the TF leaves empty its class is
+ * exactly 0 (macrocell.c), in one without a visible label the labels'
+ * extinction is: so only the others are sampled, and the sums are the
+ * same. */
+static inline int um_medium_at(const um_frame *fr, const float p[3])
+{
+    return fr->labels->media[um_macrocell_coord(fr->mc, p[0], 0) +
+                             fr->mc->n[0] * (um_macrocell_coord(fr->mc, p[1], 1) +
+                                             fr->mc->n[1] * um_macrocell_coord(fr->mc, p[2], 2))];
+}
 
 /* The class of the sample at index point p (inside the box) for a
  * segment of the nominal length lut.d: c->sigma is the TF's extinction
@@ -26,7 +39,8 @@ static inline float um_medium_class(const um_frame *fr, const float p[3], um_cla
     const um_label_field *L = fr->labels;
     float value = 0.f;
     *labels_lead = 0;
-    if (L && L->only) {
+    const int media = L ? um_medium_at(fr, p) : UM_MEDIUM_TF;
+    if (!(media & UM_MEDIUM_TF)) {
         c->rgb[0] = c->rgb[1] = c->rgb[2] = 0.f;
         c->sigma = c->alpha = 0.f;
     } else {
@@ -37,7 +51,7 @@ static inline float um_medium_class(const um_frame *fr, const float p[3], um_cla
             c->alpha = um_alpha_for(c->sigma, fr->lut.d);
         }
     }
-    if (!L) return value;
+    if (!(media & UM_MEDIUM_LABELS)) return value;
     float q[4];
     um_label_sample(L, p, q);
     if (!(q[0] > 0.f)) return value;
@@ -57,12 +71,13 @@ static inline float um_medium_sigma(const um_frame *fr, const float p[3], float 
     const um_label_field *L = fr->labels;
     float sigma = 0.f;
     *value = 0.f;
-    if (!L || !L->only) {
+    const int media = L ? um_medium_at(fr, p) : UM_MEDIUM_TF;
+    if (media & UM_MEDIUM_TF) {
         *value = s->sample(s, p[0], p[1], p[2]);
         sigma = um_lut_sigma(&fr->lut, *value);
         if (fr->lut.ngrad > 0 && sigma > 0.f) sigma *= um_lut_gradop_at(&fr->lut, s, p);
     }
-    if (L) sigma += um_label_sigma(L, p);
+    if (media & UM_MEDIUM_LABELS) sigma += um_label_sigma(L, p);
     return sigma;
 }
 
@@ -72,8 +87,9 @@ static inline int um_medium_shows(const um_frame *fr, const float p[3])
 {
     const um_sampler *s = &fr->smp;
     const um_label_field *L = fr->labels;
-    if ((!L || !L->only) && um_lut_sigma(&fr->lut, s->sample(s, p[0], p[1], p[2])) > 0.f) return 1;
-    return L && um_label_sigma(L, p) > 0.f;
+    const int media = L ? um_medium_at(fr, p) : UM_MEDIUM_TF;
+    if ((media & UM_MEDIUM_TF) && um_lut_sigma(&fr->lut, s->sample(s, p[0], p[1], p[2])) > 0.f) return 1;
+    return (media & UM_MEDIUM_LABELS) && um_label_sigma(L, p) > 0.f;
 }
 
 /* The shading gradient of a sample: the labels' (um_label_gradient)

@@ -196,13 +196,15 @@ void um_label_cells_free(um_label_cells *lc)
     free(lc);
 }
 
-void um_label_cells_mark(const um_label_cells *lc, const float *tab, int nvals, uint8_t *empty, int only)
+void um_label_cells_mark(const um_label_cells *lc, const float *tab, int nvals, uint8_t *empty, int only,
+                         uint8_t *media)
 {
     const int64_t cells = lc->n[0] * lc->n[1] * lc->n[2];
     for (int64_t c = 0; c < cells; c++) {
         int visible = 0;
         for (uint32_t i = lc->first[c]; i < lc->first[c + 1] && !visible; i++)
             visible = lc->list[i] < nvals && tab[4 * (size_t)lc->list[i]] > 0.f;
+        media[c] = (uint8_t)((!only && !empty[c] ? UM_MEDIUM_TF : 0) | (visible ? UM_MEDIUM_LABELS : 0));
         if (visible) empty[c] = 0;
         else if (only) empty[c] = 1;
     }

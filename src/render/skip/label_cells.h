@@ -5,6 +5,7 @@
 
 #include "base/pool.h"
 #include "render/skip/macrocell.h"
+#include "render/core/label_field.h"
 
 /* Per macrocell (the same cells as macrocell.h: cell c reads voxels 8c ..
  * 8c+8 on each axis) the sorted list of label values among those voxels.
@@ -28,7 +29,11 @@ int um_label_cells_match(const um_label_cells *lc, const umbra_volume *labels);
 void um_label_cells_free(um_label_cells *lc);
 /* Mark the cells holding a value whose entry in tab (4 floats per value,
  * extinction first, values 0..nvals-1) has extinction as not empty; with
- * only, every other cell as empty (the intensity TF is not drawn). */
-void um_label_cells_mark(const um_label_cells *lc, const float *tab, int nvals, uint8_t *empty, int only);
+ * only, every other cell as empty (the intensity TF is not drawn). media
+ * (a byte per cell) gets what may be visible in each: UM_MEDIUM_TF where
+ * the cell was not empty for the TF (and not only), UM_MEDIUM_LABELS where
+ * it holds a visible label. */
+void um_label_cells_mark(const um_label_cells *lc, const float *tab, int nvals, uint8_t *empty, int only,
+                         uint8_t *media);
 
 #endif
