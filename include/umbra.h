@@ -277,7 +277,18 @@ typedef struct {
     int quiet;
     /* Threads the statistics may use (0 = one per core, as umbra_volume_stats). */
     int threads;
+    /* Multi-component data (VTK VECTORS and multi-component arrays, a
+     * NRRD's vector or colour axis, MetaImage's ElementNumberOfChannels):
+     * without have_component it is refused with a message; with it,
+     * component k (0-based, in the data's type) or, for
+     * UMBRA_COMPONENT_MAGNITUDE, the Euclidean magnitude of each tuple
+     * (float32) becomes the volume. With have_component and no array
+     * named, a VTK file's first multi-component point array is read. */
+    int have_component;
+    int component;
 } umbra_load_options;
+
+enum { UMBRA_COMPONENT_MAGNITUDE = -1 };
 
 /* Options with nothing set. */
 UMBRA_API void umbra_load_options_default(umbra_load_options *opt);
@@ -667,6 +678,15 @@ typedef struct umbra_render_options {
 
 /* The defaults of DESIGN 6/7. */
 UMBRA_API void umbra_render_options_default(umbra_render_options *opt);
+
+/* Where umbra_render(vol, ..., opt) draws the point at voxel index
+ * coordinates index (continuous: voxel (i,j,k)'s centre is i,j,k): xy
+ * gets its image position in pixels, x to the right and y down from the
+ * top-left corner (pixel (x, y) spans [x, x+1) x [y, y+1)). For overlays
+ * on a rendered image (the viewer's crop box). Returns 0, or -1 with a
+ * message (bad options, a point behind a perspective eye). */
+UMBRA_API int umbra_project_index(const umbra_volume *vol, const umbra_render_options *opt,
+                                  const double index[3], double xy[2]);
 
 typedef struct umbra_stats {
     int threads;

@@ -79,6 +79,7 @@ void um_light_volume_at(const um_frame *fr, const float p[3], float T[3])
             float x = p[a] + g->walk[a] * t;
             q[a] = x < 0.f ? 0.f : x > s->hi[a] ? s->hi[a] : x;
         }
+        if (fr->light_cut && um_frame_removed(fr, q)) continue;
         float v;
         const float sigma = um_medium_sigma(fr, q, &v);
         if (g->channels == 1) {

@@ -65,6 +65,8 @@ uint64_t um_light_grid_key(const um_frame *fr)
         h = fnv(h, &L->only, sizeof L->only);
         h = fnv(h, L->tab, 4 * (size_t)L->nvals * sizeof(float));
     }
+    h = fnv(h, &fr->light_cut, sizeof fr->light_cut);
+    if (fr->light_cut) h = fnv(h, fr->planes, (size_t)fr->nplanes * sizeof fr->planes[0]);
     return h;
 }
 
@@ -175,7 +177,7 @@ static void sweep_row(void *ctx, int64_t iw, int worker)
             for (int a = 0; a < 3; a++) p[a] = p0[a] + dp[a] * t;
             if (!inside && !(p[0] >= 0.f && p[1] >= 0.f && p[2] >= 0.f &&
                              p[0] <= hi[0] && p[1] <= hi[1] && p[2] <= hi[2])) continue;
-            if (um_macrocell_empty(mc, p)) continue;
+            if (um_macrocell_empty(mc, p) || (fr->light_cut && um_frame_removed(fr, p))) continue;
             float v, sigma = um_medium_sigma(fr, p, &v);
             count++;
             if (chroma) {
