@@ -13,7 +13,7 @@ static int entry_visible(const slicer *sl, const slice_ray *r, float t)
         q[a] = r->base[a] + r->step[a] * t;
         q[a] = q[a] > 0.f ? (q[a] < smp->hi[a] ? q[a] : smp->hi[a]) : 0.f;
     }
-    return um_lut_sigma(&sl->fr->lut, smp->sample(smp, q[0], q[1], q[2])) > 0.f;
+    return um_medium_shows(sl->fr, q);
 }
 
 /* Narrow [t0, t1] of the ray org + t dir (the volume's own frame) to the
