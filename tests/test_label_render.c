@@ -276,7 +276,9 @@ static void test_smooth_sphere(void)
     const double g0 = roughness(smooth, 0.8 * m0), g1 = roughness(img, 0.8 * m0);
     printf("sphere: silhouette radius %.2f px (label) vs %.2f (field), RMS %.3f vs %.3f px (%.2f px per voxel); "
            "shading roughness %.4f vs %.4f\n", m1, m0, r1, r0, ppv, g1, g0);
-    CHECK(fabs(m1 - m0) < 1.0 * ppv, "the labelled sphere's radius %g px is off the field's %g", m1, m0);
+    /* The surface at the nearest-label boundary (um_label_edge): measured
+     * 0.11 px off, 0.04 voxel (the plain interpolation: 1.6 px). */
+    CHECK(fabs(m1 - m0) < 0.2 * ppv, "the labelled sphere's radius %g px is off the field's %g", m1, m0);
     CHECK(r1 < 0.25 * ppv, "the labelled sphere's silhouette is a staircase: RMS %g px (%g px per voxel)", r1, ppv);
     CHECK(g1 < 1.6 * g0 + 0.002, "the labelled sphere's shading is rough: %g against the field's %g", g1, g0);
     umbra_image_free(img);

@@ -87,36 +87,67 @@ static inline void um_label_cell(const um_label_field *L, const float p[3], int3
     w[4] = gx * a01; w[5] = f[0] * a01; w[6] = gx * a11; w[7] = f[0] * a11;
 }
 
+/* Where the visible labels' surface lies: F, the interpolated weight of
+ * the cell's voxels that have extinction (the foreground's indicator),
+ * scales the field by um_label_edge(F) / F, a smoothstep from F = 0.4 to
+ * 0.6. So an opaque label's surface sits where its voxels and the
+ * background's weigh the same, the nearest-label boundary, as marching
+ * cubes puts it at 0.5 (the plain interpolation put it where F is small,
+ * 0.65 voxel outside, and its surfaces showed the voxels' corners); inside
+ * (F = 1) and between two labels the field is the plain interpolation,
+ * and a semi-transparent region keeps its amount of matter. */
+static inline float um_label_edge(float F)
+{
+    if (!(F > 0.4f)) return 0.f;
+    if (F >= 0.6f) return 1.f;
+    const float t = (F - 0.4f) * 5.f;
+    return t * t * (3.f - 2.f * t);
+}
+
 /* The field at index point p (inside the box): out = the extinction and
  * the extinction-weighted colour (sigma, sigma r, sigma g, sigma b). The
  * voxels' values were checked to lie in 0..nvals-1 (label_cells.c). */
 static inline void um_label_sample(const um_label_field *L, const float p[3], float out[4])
 {
     int32_t v[8];
-    float w[8];
+    float w[8], F = 0.f;
     um_label_cell(L, p, v, w);
     out[0] = out[1] = out[2] = out[3] = 0.f;
     for (int k = 0; k < 8; k++) {
         const float *e = L->tab + 4 * (size_t)v[k];
         if (!(e[0] > 0.f)) continue;
+        F += w[k];
         out[0] += w[k] * e[0];
         out[1] += w[k] * e[1];
         out[2] += w[k] * e[2];
         out[3] += w[k] * e[3];
     }
+    if (F < 1.f) {
+        const float k = F > 0.f ? um_label_edge(F) / F : 0.f;
+        for (int c = 0; c < 4; c++) out[c] *= k;
+    }
+}
+
+/* The plain interpolation of the voxels' extinction, and F. */
+static inline float um_label_sigma_plain(const um_label_field *L, const float p[3], float *F)
+{
+    int32_t v[8];
+    float w[8], s = 0.f;
+    um_label_cell(L, p, v, w);
+    *F = 0.f;
+    for (int k = 0; k < 8; k++) {
+        const float e = L->tab[4 * (size_t)v[k]];
+        if (e > 0.f) { s += w[k] * e; *F += w[k]; }
+    }
+    return s;
 }
 
 /* Only the extinction, the value um_label_sample gives. */
 static inline float um_label_sigma(const um_label_field *L, const float p[3])
 {
-    int32_t v[8];
-    float w[8], s = 0.f;
-    um_label_cell(L, p, v, w);
-    for (int k = 0; k < 8; k++) {
-        const float e = L->tab[4 * (size_t)v[k]];
-        if (e > 0.f) s += w[k] * e;
-    }
-    return s;
+    float F;
+    const float s = um_label_sigma_plain(L, p, &F);
+    return F < 1.f ? (F > 0.f ? s * (um_label_edge(F) / F) : 0.f) : s;
 }
 
 /* The extinction of the voxel at offset at. */
@@ -135,7 +166,8 @@ static inline float um_label_ext(const um_label_field *L, int64_t at)
 }
 
 /* The labels' shading gradient (um_label_gradient) before its scale, by
- * its definition: two voxels each way along the axis, each end the mean
+ * its definition (of the plain interpolation, whose direction is smooth
+ * where the edge's smoothstep is steep): two voxels each way along the axis, each end the mean
  * of four trilinear samples half a voxel off across it, clamped to the
  * box. Two voxels each way and the smoothing across (a [1 2 1] filter, as
  * Sobel's): an opaque label's surface lies where its voxels' interpolated
@@ -158,7 +190,8 @@ static inline void um_label_gradient_generic(const um_label_field *L, const floa
             const float ob = p[b] + ((k & 1) ? 0.5f : -0.5f), oc = p[c] + ((k & 2) ? 0.5f : -0.5f);
             q0[b] = q1[b] = ob < 0.f ? 0.f : ob > L->hi[b] ? L->hi[b] : ob;
             q0[c] = q1[c] = oc < 0.f ? 0.f : oc > L->hi[c] ? L->hi[c] : oc;
-            d += um_label_sigma(L, q1) - um_label_sigma(L, q0);
+            float F;
+            d += um_label_sigma_plain(L, q1, &F) - um_label_sigma_plain(L, q0, &F);
         }
         g[a] = 0.25f * d / h * L->inv_spacing[a];
     }
