@@ -12,25 +12,20 @@
 #include "render/frame/frame.h"
 #include "render/frame/iso_cross.h"
 #include "render/ray/iso.h"
+#include "render/ray/tiles.h"
 #include "umbra.h"
 
 #include <math.h>
-#include <stdatomic.h>
-
-enum { TILE = 16 };
 
 typedef struct {
     um_frame *fr;
-    umbra_image *img;
     um_iso_field field;
     float rgb[UM_ISO_MAX][3];     /* the TF's colour at each value */
-    int tiles_x;
-    int64_t ntiles;
-    atomic_llong done;
 } iso_job;
 
-static void iso_ray(iso_job *job, int px, int py, float out[4], int worker)
+static void iso_ray(void *ctx, int px, int py, float out[4], int worker)
 {
+    iso_job *job = ctx;
     um_frame *fr = job->fr;
     const umbra_volume *vol = fr->vol;
     const um_sampler *s = &fr->smp;
@@ -85,31 +80,14 @@ static void iso_ray(iso_job *job, int px, int py, float out[4], int worker)
     out[0] = C[0]; out[1] = C[1]; out[2] = C[2]; out[3] = 1.f - tr;
 }
 
-static void iso_tile(void *ctx, int64_t task, int worker)
-{
-    iso_job *job = ctx;
-    umbra_image *img = job->img;
-    if (um_cancelled(job->fr)) return;
-    const int tx = (int)(task % job->tiles_x), ty = (int)(task / job->tiles_x);
-    const int x1 = (tx + 1) * TILE < img->width ? (tx + 1) * TILE : img->width;
-    const int y1 = (ty + 1) * TILE < img->height ? (ty + 1) * TILE : img->height;
-    for (int y = ty * TILE; y < y1; y++)
-        for (int x = tx * TILE; x < x1; x++)
-            iso_ray(job, x, y, img->rgba + 4 * ((size_t)y * img->width + x), worker);
-    um_progress(job->fr, "isosurfaces", atomic_fetch_add(&job->done, 1) + 1, job->ntiles, worker);
-}
-
 int um_render_iso(um_frame *fr, umbra_image *img, int no_skip)
 {
-    iso_job job = {.fr = fr, .img = img, .tiles_x = (img->width + TILE - 1) / TILE};
+    iso_job job = {.fr = fr};
     um_iso_field_init(&job.field, fr, no_skip);
     for (int k = 0; k < job.field.n; k++) {
         double rgb[3], a;
         umbra_tf_eval(fr->tf, job.field.v[k], rgb, &a);
         for (int c = 0; c < 3; c++) job.rgb[k][c] = (float)rgb[c];
     }
-    job.ntiles = (int64_t)job.tiles_x * ((img->height + TILE - 1) / TILE);
-    atomic_init(&job.done, 0);
-    um_pool_run(fr->pool, job.ntiles, iso_tile, &job);
-    return um_cancelled(fr) ? um_cancel_error() : 0;
+    return um_render_tiles(fr, img, "isosurfaces", iso_ray, &job);
 }

@@ -17,22 +17,16 @@
 #include "render/core/sampler.h"
 #include "render/frame/frame.h"
 #include "render/ray/ray.h"
+#include "render/ray/tiles.h"
 #include "render/skip/macrocell.h"
 #include "umbra.h"
 
 #include <math.h>
-#include <stdatomic.h>
 #include <string.h>
-
-enum { TILE = 16 };
 
 typedef struct {
     um_frame *fr;
-    umbra_image *img;
-    int tiles_x;
-    int64_t ntiles;
     float floor_key;        /* transparent_key: MIP and MinIP skip cells at or past it */
-    atomic_llong done;
 } project_job;
 
 /* A cell a ray crosses: its extreme value (the key it is visited by) and
@@ -117,8 +111,11 @@ static float transparent_key(const umbra_tf *tf, float sign)
     return key;
 }
 
-static void project_ray(um_frame *fr, int px, int py, float out[4], int worker, float floor_key)
+static void project_ray(void *ctx, int px, int py, float out[4], int worker)
 {
+    const project_job *job = ctx;
+    um_frame *fr = job->fr;
+    const float floor_key = job->floor_key;
     const umbra_volume *vol = fr->vol;
     const um_sampler *s = &fr->smp;
     const umbra_mode mode = fr->opt->mode;
@@ -208,20 +205,6 @@ static void project_ray(um_frame *fr, int px, int py, float out[4], int worker, 
     out[3] = (float)a;
 }
 
-static void project_tile(void *ctx, int64_t task, int worker)
-{
-    project_job *job = ctx;
-    umbra_image *img = job->img;
-    if (um_cancelled(job->fr)) return;
-    const int tx = (int)(task % job->tiles_x), ty = (int)(task / job->tiles_x);
-    const int x1 = (tx + 1) * TILE < img->width ? (tx + 1) * TILE : img->width;
-    const int y1 = (ty + 1) * TILE < img->height ? (ty + 1) * TILE : img->height;
-    for (int y = ty * TILE; y < y1; y++)
-        for (int x = tx * TILE; x < x1; x++)
-            project_ray(job->fr, x, y, img->rgba + 4 * ((size_t)y * img->width + x), worker, job->floor_key);
-    um_progress(job->fr, "projecting", atomic_fetch_add(&job->done, 1) + 1, job->ntiles, worker);
-}
-
 int um_render_projection(um_frame *fr, umbra_image *img)
 {
     if (fr->opt->mode != UMBRA_MODE_AVERAGE) {
@@ -230,11 +213,7 @@ int um_render_projection(um_frame *fr, umbra_image *img)
         const size_t bytes = (size_t)um_pool_threads(fr->pool) * (size_t)fr->projection_cap * sizeof(crossing);
         if (!(fr->projection_cells = um_scratch_get(fr->scratch, UM_SCRATCH_SLOTS - 1, bytes, "the rays' cells"))) return -1;
     }
-    project_job job = {.fr = fr, .img = img, .tiles_x = (img->width + TILE - 1) / TILE,
-                       .floor_key = fr->opt->mode == UMBRA_MODE_AVERAGE ? -INFINITY
-                                    : transparent_key(fr->tf, fr->opt->mode == UMBRA_MODE_MIP ? 1.f : -1.f)};
-    job.ntiles = (int64_t)job.tiles_x * ((img->height + TILE - 1) / TILE);
-    atomic_init(&job.done, 0);
-    um_pool_run(fr->pool, job.ntiles, project_tile, &job);
-    return um_cancelled(fr) ? um_cancel_error() : 0;
+    project_job job = {.fr = fr, .floor_key = fr->opt->mode == UMBRA_MODE_AVERAGE ? -INFINITY
+                                              : transparent_key(fr->tf, fr->opt->mode == UMBRA_MODE_MIP ? 1.f : -1.f)};
+    return um_render_tiles(fr, img, "projecting", project_ray, &job);
 }
