@@ -99,7 +99,7 @@ add_library(umbra_objects OBJECT
   src/render/ray/render_ray.c src/render/ray/project.c src/render/ray/blue_noise.c src/render/lightvol/light_volume.c
   src/render/slice/render_slice.c src/render/slice/slice_rays.c src/render/slice/slice_rows.c
   src/render/kernels.c src/render/kernels_avx2.c src/render/kernels_avx512.c
-  src/render/render.c src/render/marker.c src/render/font5x7.c src/render/scalar_bar.c)
+  src/render/render.c src/render/brick.c src/render/marker.c src/render/font5x7.c src/render/scalar_bar.c)
 set_target_properties(umbra_objects PROPERTIES POSITION_INDEPENDENT_CODE ON
                       C_VISIBILITY_PRESET hidden CXX_VISIBILITY_PRESET hidden)
 target_include_directories(umbra_objects PUBLIC include PRIVATE src ${CJSON_INCLUDE_DIR} ${TEEM_INCLUDE_DIR}
@@ -183,6 +183,36 @@ if(SDL2_FOUND)
 else()
   message(STATUS "SDL2 not found: umbra view is left out (install libsdl2-dev)")
   set(UMBRA_HAVE_SDL2 OFF)
+endif()
+
+# umbra-mpi (tools/mpi/): sort-last distributed rendering, MPI ranks each
+# rendering a brick and IceT compositing their images (docs/NOTES.md,
+# "Distributed rendering"). A program of its own, so that umbra never links
+# MPI. AUTO builds it when MPI and IceT (cmake/FindIceT.cmake: Debian's
+# libopenmpi-dev and paraview-dev) are found; ON fails without them.
+set(UMBRA_MPI AUTO CACHE STRING "Build umbra-mpi, the distributed renderer (MPI and IceT): ON, OFF or AUTO")
+set(UMBRA_HAVE_MPI OFF)
+if(NOT UMBRA_MPI STREQUAL "OFF")
+  list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+  if(UMBRA_MPI STREQUAL "ON")
+    find_package(MPI REQUIRED COMPONENTS C)
+    find_package(IceT REQUIRED)
+  else()
+    find_package(MPI QUIET COMPONENTS C)
+    find_package(IceT QUIET)
+  endif()
+  if(MPI_C_FOUND AND IceT_FOUND)
+    add_executable(umbra_mpi tools/mpi/main.c tools/mpi/agree.c tools/mpi/decompose.c tools/mpi/brick_load.c
+                   tools/mpi/composite.c)
+    set_target_properties(umbra_mpi PROPERTIES OUTPUT_NAME umbra-mpi)
+    target_link_libraries(umbra_mpi PRIVATE umbra_cli umbra IceT::IceT MPI::MPI_C m)
+    target_compile_definitions(umbra_mpi PRIVATE _POSIX_C_SOURCE=200809L)
+    add_dependencies(umbra_mpi umbra_dicom_reader)
+    install(TARGETS umbra_mpi RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+    set(UMBRA_HAVE_MPI ON)
+  else()
+    message(STATUS "MPI or IceT not found: umbra-mpi is left out (install libopenmpi-dev openmpi-bin paraview-dev)")
+  endif()
 endif()
 
 include(CTest)

@@ -643,6 +643,31 @@ typedef struct umbra_render_options {
     /* Draw the TF's colour bar with the data's values in the image's
      * right edge. */
     int scalar_bar;
+
+    /* Distributed rendering (umbra-mpi, docs/NOTES.md "Distributed
+     * rendering"): with have_brick, vol holds only voxels brick_offset ..
+     * brick_offset + vol->dims - 1 (index coordinates) of a volume of
+     * whole_dims voxels, and vol's origin, spacing, directions, space and
+     * statistics are the whole volume's. The image is this brick's part of
+     * the whole volume's: the camera, framing, clipping and every ray's
+     * sample lattice (jitter included) are the whole's, and a ray takes
+     * exactly the samples whose point p (whole index coordinates, clamped
+     * into the whole box) lies in the own region: own_lo[a] <= p[a] <
+     * own_hi[a] on every axis, the end closed where own_hi[a] is the whole
+     * box's last index whole_dims[a] - 1. Own regions that partition
+     * [0, whole_dims - 1] make every sample taken by exactly one brick;
+     * composited front to back (premultiplied RGBA), the bricks' images
+     * give the whole volume's image up to rounding. The brick must hold
+     * the own region and one voxel more on each side (inside the whole),
+     * what trilinear sampling and central-difference gradients read.
+     * Early ray termination acts within the brick (a ray stops when its
+     * own opacity reaches ert_threshold): with ert_threshold 1 the
+     * composite equals the single-process image; below 1 a pixel differs
+     * by at most 1 - ert_threshold. Refused with a shadow method other
+     * than none, a mode other than composite, pre-integration, the
+     * orientation marker and the scalar bar. Scalar code only. */
+    int have_brick;
+    int64_t brick_offset[3], whole_dims[3], own_lo[3], own_hi[3];
 } umbra_render_options;
 
 /* The defaults of DESIGN 6/7. */

@@ -17,6 +17,7 @@
 #include "render/lightvol/light_volume.h"
 #include "render/marker.h"
 #include "render/scalar_bar.h"
+#include "render/brick.h"
 #include "umbra.h"
 
 #include <stdio.h>
@@ -224,10 +225,9 @@ static int check_volume(const umbra_volume *vol, const umbra_render_options *o)
 
 /* The camera and light, once set up: rays start within MAX_VOXELS_AWAY
  * voxels of the volume, the light is a unit vector. */
-static int check_view(const um_frame *fr)
+static int check_view(const um_frame *fr, const umbra_volume *vol)
 {
     const um_camera *cam = &fr->cam;
-    const umbra_volume *vol = fr->vol;
     double away = 0, len2 = 0;
     for (int a = 0; a < 3; a++) {
         const double centre = vol->origin[a] + 0.5 * (double)(vol->dims[a] - 1) * vol->spacing[a];
@@ -257,7 +257,16 @@ int umbra_render(umbra_renderer *r, const umbra_volume *vol, const umbra_tf *tf,
     memset(&fr, 0, sizeof fr);
     memset(&st, 0, sizeof st);
     atomic_init(&fr.cancelled, 0);
-    if (check_options(opt, img) || check_volume(vol, opt)) return -1;
+    if (check_options(opt, img)) return -1;
+    /* A brick render: the whole volume's box (its header, no data) sets
+     * the camera, the framing and the clipping; vol is sampled. */
+    umbra_volume whole;
+    const umbra_volume *box = vol;
+    if (opt->have_brick) {
+        if (um_brick_setup(&fr, opt, vol, &whole)) return -1;
+        box = &whole;
+    }
+    if (check_volume(box, opt)) return -1;
 
     int threads = opt->threads > 0 ? opt->threads : umbra_cpu_count();
     if (threads > MAX_THREADS) threads = MAX_THREADS;
@@ -272,8 +281,8 @@ int umbra_render(umbra_renderer *r, const umbra_volume *vol, const umbra_tf *tf,
     fr.min_spacing = fmin(vol->spacing[0], fmin(vol->spacing[1], vol->spacing[2]));
     fr.dt = opt->step * fr.min_spacing;
     fr.ert = (float)opt->ert_threshold;
-    if (um_camera_setup(&fr.cam, opt, vol)) return -1;
-    if ((fr.nplanes = um_clip_planes(&fr.cam, vol, opt, fr.planes)) < 0) return -1;
+    if (um_camera_setup(&fr.cam, opt, box)) return -1;
+    if ((fr.nplanes = um_clip_planes(&fr.cam, box, opt, fr.planes)) < 0) return -1;
     if (fr.nplanes && opt->mode == UMBRA_MODE_COMPOSITE && opt->shadows == UMBRA_SHADOWS_HALFANGLE)
         return umbra_error_set("--clip and --crop are not done by half-angle slicing: use --shadows raymarch, "
                                "lightvolume (with --clip-shadows keep) or none");
@@ -282,7 +291,7 @@ int umbra_render(umbra_renderer *r, const umbra_volume *vol, const umbra_tf *tf,
                                "--clip-shadows keep with it, or --shadows raymarch for light through the cut");
     fr.space = opt->index_space ? UMBRA_SPACE_NONE : vol->space;
     um_light_direction(&fr.cam, opt, fr.l);
-    if (check_view(&fr)) return -1;
+    if (check_view(&fr, box)) return -1;
     um_sampler_init(&fr.smp, vol);
     if (um_lut_build(&fr.lut, tf, vol, opt, fr.dt)) return -1;
     um_shader_init(&fr.sh, opt, vol, fr.l);
@@ -295,6 +304,7 @@ int umbra_render(umbra_renderer *r, const umbra_volume *vol, const umbra_tf *tf,
     fr.scratch = &r->scratch;
     fr.simd = um_simd_for(vol, r->debug.simd);
     if (fr.lut.ngrad > 0) fr.simd = NULL;   /* gradient opacity: the scalar code only */
+    if (fr.brick.on) fr.simd = NULL;        /* a brick render: the scalar code only */
     int nw = um_pool_threads(r->pool);
     um_counters *counters = um_alloc_big((size_t)nw * sizeof *counters);
     if (!counters) { umbra_error_set("out of memory"); goto done; }

@@ -55,6 +55,16 @@ typedef struct um_frame {
     const struct um_simd *simd;   /* the vector kernels, NULL: the scalar code */
     void *projection_cells;  /* MIP/MinIP: each worker's projection_cap cells of a ray */
     int projection_cap;
+    /* A brick render (umbra_render_options.have_brick): the whole volume
+     * (vol's header with whole_dims, no data) whose box the rays clip
+     * and clamp to, its last index per axis, the brick's offset and the
+     * own region, all in whole index coordinates. */
+    struct {
+        int on;
+        const umbra_volume *whole;
+        float hi[3], off[3], lo[3], own_hi[3];
+        int closed[3];
+    } brick;
 } um_frame;
 
 /* Report progress of the current phase (only the calling thread, worker

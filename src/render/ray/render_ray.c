@@ -335,6 +335,130 @@ done:
     out[0] = r.C[0]; out[1] = r.C[1]; out[2] = r.C[2]; out[3] = 1.f - r.tr;
 }
 
+/* The whole box's point base + step t of a brick render, clamped into the
+ * whole box as cast_ray clamps into the volume. */
+static inline void whole_point(const um_frame *fr, const um_ray *r, double t, float p[3])
+{
+    for (int ax = 0; ax < 3; ax++) {
+        float q = r->base[ax] + r->step[ax] * (float)t;
+        p[ax] = q < 0.f ? 0.f : q > fr->brick.hi[ax] ? fr->brick.hi[ax] : q;
+    }
+}
+
+/* Whether whole-box point p is in the brick's own region; if so, p moved
+ * into the brick's index coordinates (exact: see brick.c). */
+static inline int own_point(const um_frame *fr, float p[3])
+{
+    for (int ax = 0; ax < 3; ax++) {
+        const float q = p[ax];
+        if (!(q >= fr->brick.lo[ax] && (q < fr->brick.own_hi[ax] || (fr->brick.closed[ax] && q <= fr->brick.own_hi[ax]))))
+            return 0;
+    }
+    for (int ax = 0; ax < 3; ax++) p[ax] -= fr->brick.off[ax];
+    return 1;
+}
+
+/* A ray of a brick render (umbra_render_options.have_brick): cast_ray's
+ * ray, clipping, lattice, jitter and points, all in the whole box's index
+ * coordinates, taking only the samples in the own region (sampled at
+ * their points moved into the brick). Its loop runs over the segments
+ * whose samples can lie in the own region (its box widened by a voxel,
+ * for rounding), each checked; a sample in an empty cell of the brick's
+ * macrocells is passed (it adds nothing) without cast_ray's leap.
+ * Scalar code only, no pre-integration (brick.c refuses it). */
+static void cast_brick_ray(um_frame *fr, int px, int py, float out[4], int worker, const um_view *ortho_view)
+{
+    const umbra_volume *vol = fr->brick.whole;
+    double org[3], dir[3], t0, t1;
+    out[0] = out[1] = out[2] = out[3] = 0.f;
+    um_camera_ray(&fr->cam, px + 0.5, py + 0.5, org, dir);
+    if (!um_box_clip(vol, org, dir, 0.0, &t0, &t1)) return;
+    fr->count[worker].rays++;
+    int enter = -1;
+    if (fr->nplanes) {
+        double qb[3], qs[3];
+        for (int a = 0; a < 3; a++) {
+            qb[a] = (org[a] - vol->origin[a]) / vol->spacing[a];
+            qs[a] = dir[a] / vol->spacing[a];
+        }
+        if (!um_clip_ray((const double (*)[4])fr->planes, fr->nplanes, qb, qs, &t0, &t1, &enter)) return;
+    }
+    um_ray r;
+    memset(&r, 0, sizeof r);
+    r.tr = 1.f;
+    float v[3];
+    for (int a = 0; a < 3; a++) {
+        r.base[a] = (float)((org[a] - vol->origin[a]) / vol->spacing[a]);
+        r.step[a] = (float)(dir[a] / vol->spacing[a]);
+        v[a] = (float)-dir[a];
+    }
+    if (ortho_view) r.vw = *ortho_view;
+    else um_view_init(&fr->sh, v, &r.vw);
+    const double dt = fr->dt;
+    const double off = fr->opt->jitter ? um_ray_jitter(px, py) * dt : 0.0, tl = t0 + off;
+    const int64_t nseg = t1 > tl ? (int64_t)ceil((t1 - tl) / dt - 1e-9) : 0;
+    const double head = off < t1 - t0 ? off : t1 - t0;
+    for (int ax = 0; ax < 3; ax++) {
+        r.p0[ax] = r.base[ax] + r.step[ax] * (float)(tl + 0.5 * dt);
+        r.dp[ax] = r.step[ax] * (float)dt;
+    }
+    const float last_len = (float)(t1 - (tl + (double)(nseg - 1) * dt));
+    const float last_m = (float)(t1 - 0.5 * (double)last_len);
+    /* The stretch [ta, tb] of the ray within the own region widened by a
+     * voxel on each side. */
+    double ta = t0, tb = t1;
+    for (int a = 0; a < 3; a++) {
+        const double lo = fr->brick.lo[a] - 1.0, hi = fr->brick.own_hi[a] + 1.0, b = r.base[a], st = r.step[a];
+        if (st == 0.0) {
+            if (b < lo || b > hi) return;
+            continue;
+        }
+        double ea = (lo - b) / st, eb = (hi - b) / st;
+        if (ea > eb) { const double x = ea; ea = eb; eb = x; }
+        if (ea > ta) ta = ea;
+        if (eb < tb) tb = eb;
+    }
+    if (ta > tb) goto done;
+    float capv[3];
+    const float *cap = NULL;
+    int64_t ncap = 0;
+    if (enter >= 0 && fr->sh.needs_gradient) {
+        const double *m = fr->planes[enter];
+        float len = 0.f;
+        for (int a = 0; a < 3; a++) {
+            capv[a] = (float)(-m[a] / vol->spacing[a]);
+            len += capv[a] * capv[a];
+        }
+        len = sqrtf(len);
+        const float mag = fmaxf(fr->sh.gscale > 0.f ? 1.f / fr->sh.gscale : 1.f, 2.f * fr->sh.gmin);
+        for (int a = 0; a < 3; a++) capv[a] *= mag / len;
+        cap = capv;
+        ncap = off + 0.5 * dt < dt ? 1 : 0;
+    }
+    if (head > 0) {
+        float p[3];
+        whole_point(fr, &r, t0 + 0.5 * head, p);
+        if (own_point(fr, p) && !um_macrocell_empty(fr->mc, p) && add_sample(fr, &r, p, (float)head, 1, cap))
+            goto done;
+    }
+    int64_t kfirst = (int64_t)floor((ta - tl) / dt - 0.5) - 1, klast = (int64_t)ceil((tb - tl) / dt - 0.5) + 1;
+    if (kfirst < 0) kfirst = 0;
+    if (klast > nseg - 1) klast = nseg - 1;
+    for (int64_t k = kfirst; k <= klast; k++) {
+        float p[3];
+        const int last = k == nseg - 1;
+        for (int ax = 0; ax < 3; ax++) {
+            float q = last ? r.base[ax] + r.step[ax] * last_m : r.p0[ax] + r.dp[ax] * (float)k;
+            p[ax] = q < 0.f ? 0.f : q > fr->brick.hi[ax] ? fr->brick.hi[ax] : q;
+        }
+        if (!own_point(fr, p) || um_macrocell_empty(fr->mc, p)) continue;
+        if (add_sample(fr, &r, p, last_len, last, k < ncap ? cap : NULL)) break;
+    }
+done:
+    fr->count[worker].samples += r.nsamples;
+    out[0] = r.C[0]; out[1] = r.C[1]; out[2] = r.C[2]; out[3] = 1.f - r.tr;
+}
+
 static void ray_tile(void *ctx, int64_t task, int worker)
 {
     ray_job *job = ctx;
@@ -355,10 +479,14 @@ static void ray_tile(void *ctx, int64_t task, int worker)
         }
         job->fr->count[worker].rays += hits;
     }
+    const um_view *brick_view = job->fr->cam.perspective ? NULL : &job->ortho_view;
     for (int y = ty * TILE; y < y1; y++)
         for (int x = tx * TILE; x < x1; x++)
-            cast_ray(job->fr, x, y, img->rgba + 4 * ((size_t)y * img->width + x), worker,
-                     ortho ? &job->ortho_view : NULL, ortho ? range + 2 * ((y - ty * TILE) * w + x - tx * TILE) : NULL);
+            if (job->fr->brick.on)
+                cast_brick_ray(job->fr, x, y, img->rgba + 4 * ((size_t)y * img->width + x), worker, brick_view);
+            else
+                cast_ray(job->fr, x, y, img->rgba + 4 * ((size_t)y * img->width + x), worker,
+                         ortho ? &job->ortho_view : NULL, ortho ? range + 2 * ((y - ty * TILE) * w + x - tx * TILE) : NULL);
     int64_t done = atomic_fetch_add(&job->done, 1) + 1;
     um_progress(job->fr, "rendering", done, job->ntiles, worker);
 }
@@ -377,7 +505,7 @@ int um_render_rays(um_frame *fr, umbra_image *img)
     job.ntiles = (int64_t)job.tiles_x * ((img->height + TILE - 1) / TILE);
     const float v[3] = {(float)-fr->cam.forward[0], (float)-fr->cam.forward[1], (float)-fr->cam.forward[2]};
     um_view_init(&fr->sh, v, &job.ortho_view);
-    if (!fr->cam.perspective) {
+    if (!fr->cam.perspective && !fr->brick.on) {     /* a brick render's rays are clipped one by one */
         um_ray_grid g;
         um_ray_grid_camera(&fr->cam, &g);
         if (!(job.ranges = um_range_map_new(fr->vol, fr->mc, &g, TILE))) return -1;
