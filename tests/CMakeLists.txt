@@ -20,7 +20,7 @@ else()
 endif()
 
 # Each group of tests lives in its own file.
-foreach(group core shadows readers formats fuzz viewer world)
+foreach(group core shadows readers formats fuzz viewer world mpi)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${group}.cmake)
     include(${CMAKE_CURRENT_SOURCE_DIR}/${group}.cmake)
   endif()

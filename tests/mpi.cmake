@@ -1,0 +1,38 @@
+# umbra-mpi (tools/mpi/) against umbra render, under mpirun: only in a build
+# configured with -DUMBRA_MPI=ON (scripts/setup-mpi.sh, .ci/run), so that
+# the default suite stays as it is; label mpi (ctest -L mpi).
+if(UMBRA_HAVE_MPI AND UMBRA_MPI STREQUAL "ON")
+  set(mpi_dir ${CMAKE_CURRENT_SOURCE_DIR}/mpi)
+  set(mpi_out ${CMAKE_CURRENT_BINARY_DIR}/mpi_out)
+  # Every case: --ert 1 (early termination acts within each brick, so
+  # only without it is the composite the single image up to rounding),
+  # one thread per rank (the ranks share the machine's cores), a view off
+  # every axis so that rays cross bricks in every direction.
+  set(mpi_common --size 160x160 --threads 1 --ert 1)
+  set(mpi_cases
+    "bonsai|${UMBRA_SHARED_DATA}/bonsai/bonsai.vti|--view~30,20"
+    "engine|${UMBRA_SHARED_DATA}/engine/engine.vti|--view~-40,35~--perspective~35"
+    "aorta|${UMBRA_SHARED_DATA}/totalseg_aorta_ct/ct_cropped.nii.gz|--tf~ct-bone~--view~120,-25"
+    "headsq|${UMBRA_SHARED_DATA}/headsq_quarter/quarter.nhdr|--view~200,15~--shading~hybrid"
+    "hydrogen|${UMBRA_SHARED_DATA}/hydrogen/hydrogen.vti|--view~75,50~--zoom~1.4")
+  foreach(case ${mpi_cases})
+    string(REPLACE "~" ";" case "${case}")   # the options' separator: a list's ; would split the cases
+    string(REPLACE "|" ";" parts "${case}")
+    list(GET parts 0 name)
+    list(GET parts 1 input)
+    list(SUBLIST parts 2 -1 opts)
+    set(nps 1 2 3 4)
+    if(name STREQUAL "bonsai")
+      list(APPEND nps 8)
+    endif()
+    add_test(NAME mpi_ref_${name} COMMAND sh ${mpi_dir}/run_compare.sh $<TARGET_FILE:umbra_tool> $<TARGET_FILE:umbra_mpi>
+             ref ${input} ${mpi_out}/${name} ${mpi_common} ${opts})
+    set_tests_properties(mpi_ref_${name} PROPERTIES FIXTURES_SETUP mpi_${name} LABELS mpi TIMEOUT ${UMBRA_TEST_TIMEOUT})
+    foreach(np ${nps})
+      add_test(NAME mpi_${name}_np${np} COMMAND sh ${mpi_dir}/run_compare.sh $<TARGET_FILE:umbra_tool> $<TARGET_FILE:umbra_mpi>
+               ${np} ${input} ${mpi_out}/${name} ${mpi_common} ${opts})
+      set_tests_properties(mpi_${name}_np${np} PROPERTIES FIXTURES_REQUIRED mpi_${name} LABELS mpi
+                           TIMEOUT ${UMBRA_TEST_TIMEOUT})
+    endforeach()
+  endforeach()
+endif()

@@ -1,0 +1,21 @@
+#!/bin/sh
+# run_compare.sh UMBRA UMBRA_MPI NP INPUT DIR [render options]
+#
+# NP = ref: umbra render's images of the options (--shadows none) on a
+# black and a white background, into DIR (the fixture of the others).
+# NP a number: umbra-mpi render under mpirun -np NP, the same two images,
+# against the reference: relative RMSE at most 1e-4 and the same covered
+# pixels (compare_pfm.py).
+set -eu
+umbra=$1; umbra_mpi=$2; np=$3; input=$4; dir=$5
+shift 5
+here=$(dirname "$0")
+mkdir -p "$dir"
+if [ "$np" = ref ]; then
+    "$umbra" render "$input" -o "$dir/ref-black.pfm" --shadows none "$@"
+    exec "$umbra" render "$input" -o "$dir/ref-white.pfm" --shadows none --background 1,1,1 "$@"
+fi
+mpi="mpirun --oversubscribe --allow-run-as-root -np $np"
+$mpi "$umbra_mpi" render "$input" -o "$dir/np$np-black.pfm" "$@"
+$mpi "$umbra_mpi" render "$input" -o "$dir/np$np-white.pfm" --background 1,1,1 "$@"
+exec python3 "$here/compare_pfm.py" "$dir/ref-black.pfm" "$dir/np$np-black.pfm" "$dir/ref-white.pfm" "$dir/np$np-white.pfm"
