@@ -311,6 +311,24 @@ UMBRA_API void umbra_load_options_default(umbra_load_options *opt);
  * NONE (see umbra_space).
  * Statistics are computed. NULL on failure, with a message naming the file. */
 UMBRA_API umbra_volume *umbra_volume_load(const char *path, const umbra_load_options *opt);
+/* One box of a volume's voxels (distributed rendering: umbra-mpi, each
+ * rank its brick; docs/NOTES.md "Distributed rendering"). Once the file's
+ * dims are known, box(user, dims, lo, hi) sets the box, voxels lo .. hi
+ * (inclusive, inside dims); the volume returned holds only those, with
+ * the file's spacing, origin, directions and space unchanged (so voxel
+ * (0,0,0) of it is the file's voxel lo: umbra_render_options.have_brick
+ * takes it so, with brick_offset lo), and NO statistics (have_stats 0:
+ * the caller sets them for the whole volume before rendering). whole_dims
+ * receives the file's dims. Raw-encoded data -- headerless raw (--raw),
+ * MetaImage with one uncompressed data file, Voreen .vvd, .dat -- is read
+ * row by row, only the box's rows (*read_whole 0); every other format and
+ * encoding (compressed, NRRD, NIfTI, VTK, DICOM, TIFF) is loaded whole and
+ * the box cut out (*read_whole 1; read_whole may be NULL). NULL on
+ * failure, with a message naming the file. */
+UMBRA_API umbra_volume *umbra_volume_load_box(const char *path, const umbra_load_options *opt,
+                                              void (*box)(void *user, const int64_t dims[3], int64_t lo[3],
+                                                          int64_t hi[3]),
+                                              void *user, int64_t whole_dims[3], int *read_whole);
 
 /* Write a volume as raw bytes in native (little-endian) order. */
 UMBRA_API int umbra_volume_save_raw(const umbra_volume *vol, const char *path);

@@ -602,3 +602,112 @@ int um_volume_stats_threads(umbra_volume *vol, int threads)
     vol->have_stats = 1;
     return 0;
 }
+
+/* ---- Statistics of a volume held in parts (volume.h, um_stats_parts) ----
+ * The passes of um_volume_stats_threads over a box of each part, so that
+ * the combined numbers are the whole volume's. */
+int um_stats_parts_init(um_stats_parts *p, umbra_type type)
+{
+    memset(p, 0, sizeof *p);
+    p->type = type;
+    p->exact = umbra_type_size(type) <= 2 && type != UMBRA_FLOAT32;
+    p->bins = umbra_type_size(type) == 1 ? 256 : STATS_BINS;
+    p->base = p->exact ? (type == UMBRA_INT8 ? -128 : type == UMBRA_INT16 ? -32768 : 0) : 0;
+    p->lo = INFINITY;
+    p->hi = -INFINITY;
+    if (!(p->hist = calloc((size_t)p->bins, sizeof *p->hist)))
+        return umbra_error_set("out of memory computing volume statistics");
+    return 0;
+}
+
+void um_stats_parts_free(um_stats_parts *p)
+{
+    free(p->hist);
+    p->hist = NULL;
+}
+
+/* Row (y, z) of box lo .. hi of vol: its first voxel and length. */
+#define BOX_ROWS(vol, lo, hi, body)                                                            \
+    for (int64_t z = (lo)[2]; z <= (hi)[2]; z++)                                                \
+        for (int64_t y = (lo)[1]; y <= (hi)[1]; y++) {                                          \
+            const int64_t n = (hi)[0] - (lo)[0] + 1;                                            \
+            const char *row = (const char *)(vol)->data +                                       \
+                (size_t)((z * (vol)->dims[1] + y) * (vol)->dims[0] + (lo)[0]) * umbra_type_size((vol)->type); \
+            body;                                                                               \
+        }
+
+void um_stats_parts_range(um_stats_parts *p, const umbra_volume *vol, const int64_t lo[3], const int64_t hi[3])
+{
+    if (p->exact) return;
+    value_range r = {p->lo, p->hi, p->sum, p->finite};
+    BOX_ROWS(vol, lo, hi, {
+        switch (vol->type) {
+        case UMBRA_UINT32: range_uint32_t((const uint32_t *)row, n, &r); break;
+        case UMBRA_INT32: range_int32_t((const int32_t *)row, n, &r); break;
+        case UMBRA_FLOAT32: range_float((const float *)row, n, &r); break;
+        default: range_double((const double *)row, n, &r); break;
+        }
+    })
+    p->lo = r.lo;
+    p->hi = r.hi;
+    p->sum = r.sum;
+    p->finite = r.finite;
+}
+
+void um_stats_parts_hist(um_stats_parts *p, const umbra_volume *vol, const int64_t lo[3], const int64_t hi[3])
+{
+    if (!p->exact) {
+        if (p->finite == 0) { p->lo = p->hi = 0; }
+        p->base = p->lo;
+        p->scale = p->hi > p->lo ? (p->bins - 1) / (p->hi - p->lo) : 0.0;
+    }
+    const int base = (int)p->base;
+    BOX_ROWS(vol, lo, hi, {
+        switch (vol->type) {
+        case UMBRA_UINT8: raw_hist_uint8_t((const uint8_t *)row, n, base, 0, p->hist); break;
+        case UMBRA_INT8: raw_hist_int8_t((const int8_t *)row, n, base, 0, p->hist); break;
+        case UMBRA_UINT16: raw_hist_uint16_t((const uint16_t *)row, n, base, 0, p->hist); break;
+        case UMBRA_INT16: raw_hist_int16_t((const int16_t *)row, n, base, 0, p->hist); break;
+        case UMBRA_UINT32: hist_uint32_t((const uint32_t *)row, n, p->base, p->scale, p->hist); break;
+        case UMBRA_INT32: hist_int32_t((const int32_t *)row, n, p->base, p->scale, p->hist); break;
+        case UMBRA_FLOAT32: hist_float((const float *)row, n, p->base, p->scale, p->hist); break;
+        default: hist_double((const double *)row, n, p->base, p->scale, p->hist); break;
+        }
+    })
+}
+
+void um_stats_parts_finish(const um_stats_parts *p, umbra_volume *vol)
+{
+    double lo = p->lo, hi = p->hi, sum = p->sum;
+    int64_t finite = p->finite;
+    if (p->exact) {
+        int64_t isum = 0;
+        finite = 0;
+        for (int b = 0; b < p->bins; b++) {
+            if (!p->hist[b]) continue;
+            if (!finite) lo = p->base + b;
+            hi = p->base + b;
+            finite += p->hist[b];
+            isum += p->hist[b] * (int64_t)(b + (int)p->base);
+        }
+        sum = (double)isum;
+    }
+    if (finite == 0) { lo = hi = 0; }
+    vol->min = lo;
+    vol->max = hi;
+    vol->mean = finite ? sum / (double)finite : 0;
+    const double scale = p->exact ? 1.0 : p->scale, base = p->exact ? p->base : lo;
+    int64_t want01 = (int64_t)ceil(0.01 * finite), want99 = (int64_t)ceil(0.99 * finite), acc = 0;
+    double p01 = lo, p99 = hi;
+    int got01 = 0;
+    for (int b = 0; b < p->bins; b++) {
+        acc += p->hist[b];
+        double v = base + (scale > 0 ? b / scale : 0);
+        if (!got01 && acc >= want01 && acc > 0) { p01 = v; got01 = 1; }
+        if (acc >= want99 && acc > 0) { p99 = v; break; }
+    }
+    foreground_range(vol, p->hist, p->bins, base, scale, lo, hi, finite, p->exact);
+    vol->p01 = fmax(p01, lo);
+    vol->p99 = fmin(p99, hi);
+    vol->have_stats = 1;
+}

@@ -54,13 +54,8 @@ umbra_volume *um_io_read_raw_file(const char *header, const char *data_path, int
                 header, data_path, (long long)(size - offset - bytes), (long long)bytes);
     FILE *f = um_open_regular(data_path);
     if (!f) { um_io_blame(header); return NULL; }
-    umbra_volume *vol = umbra_volume_new(type, dims);
-    if (!vol) { fclose(f); um_error_prefix(header); return NULL; }
-    int rc = um_io_read_exact(f, data_path, offset, vol->data, (size_t)bytes);
+    umbra_volume *vol = um_io_read_volume(f, data_path, offset, dims, type, big_endian);
     fclose(f);
-    if (rc) { umbra_volume_free(vol); return NULL; }
-    if (big_endian != um_host_is_big_endian())
-        um_swap_bytes(vol->data, umbra_volume_count(vol), umbra_type_size(type));
     return vol;
 }
 

@@ -71,6 +71,27 @@ int um_io_read_exact(FILE *f, const char *path, int64_t offset, void *buf, size_
  * ignored; a short or corrupt stream is an error naming path. */
 int um_io_inflate(const char *path, const void *in, size_t in_len, void *out, size_t out_len);
 
+/* ---- box.c: one box of a volume (umbra_volume_load_box) ----
+ * The thread's pending request while umbra_volume_load_box runs (else
+ * NULL). A reader of raw-encoded data reads through um_io_read_volume,
+ * which, with a request not yet done, asks its callback for the box once
+ * the dims are known, reads only the box's rows into a volume of the box's
+ * dims and marks the request done; other readers return the whole volume
+ * and umbra_volume_load_box cuts the box out. */
+typedef struct {
+    void (*fn)(void *user, const int64_t dims[3], int64_t lo[3], int64_t hi[3]);
+    void *user;
+    int done;
+    int64_t whole[3], lo[3], hi[3];
+} um_io_box;
+um_io_box *um_io_box_pending(void);        /* the thread's request, NULL when none */
+void um_io_box_set(um_io_box *request);
+/* dims x type at byte offset of the open file f (path: in messages),
+ * big-endian data swapped on a little-endian host and the reverse: the
+ * whole volume, or the request's box (see above). NULL with a message. */
+umbra_volume *um_io_read_volume(FILE *f, const char *path, int64_t offset, const int64_t dims[3], umbra_type type,
+                                int big_endian);
+
 /* ---- helpers.c ---- */
 /* name resolved against the folder of header (unless name is absolute);
  * malloc'd, NULL with a message on failure. */

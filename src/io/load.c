@@ -1,6 +1,7 @@
 /* load.c -- umbra_volume_load: the reader by options, folder, file name
  * or first bytes (the table in readers.c), then the checks every volume
  * passes and its statistics. */
+#include "base/error.h"
 #include "base/mem.h"
 #include "base/files.h"
 #include "data/volume.h"
@@ -125,7 +126,8 @@ static int check_frame(const char *path, const umbra_volume *vol)
     return 0;
 }
 
-umbra_volume *umbra_volume_load(const char *path, const umbra_load_options *opt)
+/* The volume of path with its frame checked, no statistics. */
+static umbra_volume *load_unsummed(const char *path, const umbra_load_options *opt)
 {
     umbra_load_options defaults;
     if (!opt) { umbra_load_options_default(&defaults); opt = &defaults; }
@@ -153,6 +155,57 @@ umbra_volume *umbra_volume_load(const char *path, const umbra_load_options *opt)
         if (opt->have_origin) vol->origin[a] = opt->origin[a];
     }
     if (check_frame(path, vol)) { umbra_volume_free(vol); return NULL; }
-    if (um_volume_stats_threads(vol, opt->threads)) { umbra_volume_free(vol); return NULL; }
+    return vol;
+}
+
+umbra_volume *umbra_volume_load(const char *path, const umbra_load_options *opt)
+{
+    umbra_volume *vol = load_unsummed(path, opt);
+    if (vol && um_volume_stats_threads(vol, opt ? opt->threads : 0)) { umbra_volume_free(vol); return NULL; }
+    return vol;
+}
+
+/* The readers of raw-encoded data read the box alone (um_io_read_volume);
+ * from the others' whole volume it is cut out here. */
+umbra_volume *umbra_volume_load_box(const char *path, const umbra_load_options *opt,
+                                    void (*box)(void *user, const int64_t dims[3], int64_t lo[3], int64_t hi[3]),
+                                    void *user, int64_t whole_dims[3], int *read_whole)
+{
+    um_io_box req = {box, user, 0, {0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
+    um_io_box_set(&req);
+    umbra_volume *vol = load_unsummed(path, opt);
+    um_io_box_set(NULL);
+    if (!vol) return NULL;
+    if (read_whole) *read_whole = !req.done;
+    if (!req.done) {
+        /* Read whole: choose the box now and keep only its voxels. */
+        box(user, vol->dims, req.lo, req.hi);
+        for (int a = 0; a < 3; a++) {
+            req.whole[a] = vol->dims[a];
+            if (req.lo[a] < 0 || req.hi[a] < req.lo[a] || req.hi[a] >= vol->dims[a]) {
+                umbra_volume_free(vol);
+                umbra_error_set("'%s': the box %lld .. %lld along %c is not inside the volume's %lld voxels", path,
+                                (long long)req.lo[a], (long long)req.hi[a], "xyz"[a], (long long)req.whole[a]);
+                return NULL;
+            }
+        }
+        const int64_t bd[3] = {req.hi[0] - req.lo[0] + 1, req.hi[1] - req.lo[1] + 1, req.hi[2] - req.lo[2] + 1};
+        umbra_volume *part = umbra_volume_new(vol->type, bd);
+        if (!part) { umbra_volume_free(vol); um_error_prefix(path); return NULL; }
+        const size_t es = umbra_type_size(vol->type), row = (size_t)bd[0] * es;
+        char *dst = part->data;
+        for (int64_t z = req.lo[2]; z <= req.hi[2]; z++)
+            for (int64_t y = req.lo[1]; y <= req.hi[1]; y++, dst += row)
+                memcpy(dst, (const char *)vol->data + (size_t)((z * vol->dims[1] + y) * vol->dims[0] + req.lo[0]) * es,
+                       row);
+        memcpy(part->spacing, vol->spacing, sizeof part->spacing);
+        memcpy(part->origin, vol->origin, sizeof part->origin);
+        memcpy(part->directions, vol->directions, sizeof part->directions);
+        part->space = vol->space;
+        memcpy(part->file_space, vol->file_space, sizeof part->file_space);
+        umbra_volume_free(vol);
+        vol = part;
+    }
+    for (int a = 0; a < 3; a++) whole_dims[a] = req.whole[a];
     return vol;
 }

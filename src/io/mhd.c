@@ -511,6 +511,20 @@ static int read_volume_data(const mhd *h, umbra_volume *vol, int64_t share)
     return 0;
 }
 
+/* The box of the pending request (um_io_box_pending) from the one raw data file. */
+static umbra_volume *read_box(const mhd *h, int64_t bytes)
+{
+    char name[2 * MHD_NAME_MAX];
+    int64_t offset, len, extra;
+    if (data_file_name(h, 0, name, sizeof name) || locate_data(h, name, bytes, &offset, &len, &extra)) return NULL;
+    FILE *f = um_open_regular(name);
+    if (!f) { blame_header(h); return NULL; }
+    umbra_volume *vol = um_io_read_volume(f, name, offset, h->dims, h->type, h->msb);
+    fclose(f);
+    if (!vol) blame_header(h);
+    return vol;
+}
+
 /* TransformMatrix lists each axis's direction in turn (ITK's reading of
  * it); vol->directions holds them as unit columns. AnatomicalOrientation
  * makes the volume's space LPS. */
@@ -569,9 +583,14 @@ umbra_volume *um_read_mhd(const char *path, const umbra_load_options *opt)
     char what[4200];
     snprintf(what, sizeof what, "'%s' (%lld x %lld x %lld %s)", path, (long long)h->dims[0],
              (long long)h->dims[1], (long long)h->dims[2], umbra_type_name(h->type));
-    if (um_check_alloc((uint64_t)bytes + (uint64_t)packed, what)) goto fail;
-    if (!(vol = umbra_volume_new(h->type, h->dims))) { um_error_prefix(path); goto fail; }
-    if (read_volume_data(h, vol, bytes / h->nfiles) || set_frame(h, vol)) goto fail;
+    if (h->nfiles == 1 && !h->compressed && um_io_box_pending() && !um_io_box_pending()->done) {
+        /* One raw data file, for a box (umbra_volume_load_box): its rows only. */
+        if (!(vol = read_box(h, bytes)) || set_frame(h, vol)) goto fail;
+    } else {
+        if (um_check_alloc((uint64_t)bytes + (uint64_t)packed, what)) goto fail;
+        if (!(vol = umbra_volume_new(h->type, h->dims))) { um_error_prefix(path); goto fail; }
+        if (read_volume_data(h, vol, bytes / h->nfiles) || set_frame(h, vol)) goto fail;
+    }
     /* Warn only once the data has been read, so that a failure stays one line. */
     if (warning[0] && !opt->quiet) fprintf(stderr, "umbra: warning: %s\n", warning);
     free(h->list);

@@ -28,17 +28,8 @@ umbra_volume *um_read_raw(const char *path, const umbra_load_options *opt)
                 path, (long long)(size - bytes), (long long)bytes);
     FILE *f = um_open_regular(path);
     if (!f) return NULL;
-    umbra_volume *vol = umbra_volume_new(opt->raw_type, opt->raw_dims);
-    if (!vol) {
-        fclose(f);
-        um_error_prefix(path);
-        return NULL;
-    }
-    int rc = um_io_read_exact(f, path, 0, vol->data, (size_t)bytes);
+    umbra_volume *vol = um_io_read_volume(f, path, 0, opt->raw_dims, opt->raw_type, opt->raw_big_endian);
     fclose(f);
-    if (rc) { umbra_volume_free(vol); return NULL; }
-    if (opt->raw_big_endian != um_host_is_big_endian())
-        um_swap_bytes(vol->data, umbra_volume_count(vol), umbra_type_size(vol->type));
     return vol;
 }
 

@@ -16,6 +16,14 @@ if [ "$np" = ref ]; then
     exec "$umbra" render "$input" -o "$dir/ref-white.pfm" --shadows none --background 1,1,1 "$@"
 fi
 mpi="mpirun --oversubscribe --allow-run-as-root -np $np"
-$mpi "$umbra_mpi" render "$input" -o "$dir/np$np-black.pfm" "$@"
+$mpi "$umbra_mpi" render "$input" -o "$dir/np$np-black.pfm" --stats "$@" > "$dir/np$np-stats.json"
+# A MetaImage with one raw data file: every rank read only its brick's rows.
+case "$input" in
+*.mhd)
+    rows=$(grep -c '"read_whole":false' "$dir/np$np-stats.json" || true)
+    if [ "$rows" -ne "$np" ]; then
+        echo "FAIL: $rows of $np ranks read only their brick"; cat "$dir/np$np-stats.json"; exit 1
+    fi;;
+esac
 $mpi "$umbra_mpi" render "$input" -o "$dir/np$np-white.pfm" --background 1,1,1 "$@"
 exec python3 "$here/compare_pfm.py" "$dir/ref-black.pfm" "$dir/np$np-black.pfm" "$dir/ref-white.pfm" "$dir/np$np-white.pfm"

@@ -42,7 +42,9 @@ static const char usage[] =
 "                           differs from umbra render's by at most 1 - A; --ert 1:\n"
 "                           the same image up to rounding)\n"
 "  --stats                  one JSON line per rank: brick, times, peak memory\n"
-"Each rank loads the whole file and keeps its brick (this first cut).\n"
+"Each rank reads only its brick's rows of raw-encoded files (--raw, MetaImage\n"
+"with one uncompressed data file, .vvd, .dat); other files it loads whole and\n"
+"keeps its brick.\n"
 "umbra itself does not link MPI: this is the distributed program.\n"
 "Running as root needs mpirun --allow-run-as-root.\n";
 
@@ -101,6 +103,7 @@ typedef struct {
     umbra_renderer *r;
     umbra_image *img;
     int *order;
+    int read_whole;          /* the file was read whole, the brick cut out */
     char msg[1024];
 } run_state;
 
@@ -116,22 +119,21 @@ static int run(run_state *s, int argc, char **argv)
     if (um_mpi_agree(MPI_COMM_WORLD, failed, s->msg)) return 1;
 
     double t0 = MPI_Wtime();
-    umbra_volume *whole = um_cli_load_input(c);
-    failed = !whole;
-    if (whole && um_kd_build(&s->kd, whole->dims, s->size)) failed = um_cli_fail("out of memory for the bricks");
-    if (!failed && !(s->brick = um_brick_extract(whole, &s->kd.bricks[s->rank])))
-        failed = um_cli_fail("%s", umbra_error());
-    if (!failed) {
-        const um_brick *b = &s->kd.bricks[s->rank];
-        c->ro.have_brick = 1;
-        for (int a = 0; a < 3; a++) {
-            c->ro.whole_dims[a] = whole->dims[a];
-            c->ro.brick_offset[a] = b->lo[a];
-            c->ro.own_lo[a] = b->own_lo[a];
-            c->ro.own_hi[a] = b->own_hi[a];
-        }
+    int64_t whole_dims[3] = {0, 0, 0};
+    s->brick = um_brick_load(c->input, &c->load, s->rank, s->size, &s->kd, whole_dims, &s->read_whole);
+    failed = !s->brick && um_cli_fail("%s", umbra_error());
+    if (um_mpi_agree(MPI_COMM_WORLD, failed, s->msg)) return 1;
+    const um_brick *b = &s->kd.bricks[s->rank];
+    c->ro.have_brick = 1;
+    for (int a = 0; a < 3; a++) {
+        c->ro.whole_dims[a] = whole_dims[a];
+        c->ro.brick_offset[a] = b->lo[a];
+        c->ro.own_lo[a] = b->own_lo[a];
+        c->ro.own_hi[a] = b->own_hi[a];
     }
-    umbra_volume_free(whole);
+    /* The TF's defaults and the classification need the whole volume's
+     * statistics. */
+    if (um_brick_stats(MPI_COMM_WORLD, s->brick, b, s->msg, sizeof s->msg)) failed = 1;
     if (um_mpi_agree(MPI_COMM_WORLD, failed, s->msg)) return 1;
     double t_load = MPI_Wtime();
 
@@ -175,11 +177,11 @@ static int run(run_state *s, int argc, char **argv)
         const um_brick *b = &s->kd.bricks[s->rank];
         printf("{\"rank\":%d,\"ranks\":%d,\"brick_lo\":[%lld,%lld,%lld],\"brick_hi\":[%lld,%lld,%lld],"
                "\"ms_load\":%.3f,\"ms_render\":%.3f,\"ms_composite\":%.3f,\"ms_total\":%.3f,"
-               "\"icet_ms\":%.3f,\"icet_bytes_sent\":%.0f,\"samples\":%lld,\"peak_rss_mib\":%.1f}\n",
+               "\"icet_ms\":%.3f,\"icet_bytes_sent\":%.0f,\"samples\":%lld,\"read_whole\":%s,\"peak_rss_mib\":%.1f}\n",
                s->rank, s->size, (long long)b->lo[0], (long long)b->lo[1], (long long)b->lo[2],
                (long long)b->hi[0], (long long)b->hi[1], (long long)b->hi[2], (t_load - t0) * 1e3,
                (t_render - t_load) * 1e3, (t_end - t_render) * 1e3, (t_end - t0) * 1e3, cs.ms, cs.bytes,
-               (long long)st.samples, peak_rss_mib());
+               (long long)st.samples, s->read_whole ? "true" : "false", peak_rss_mib());
         fflush(stdout);
     }
     return 0;
