@@ -29,6 +29,7 @@ LAYERS = [
     ("tools/cli", 11),
     ("tools/umbra", 12),
     ("tools/viewer", 12),
+    ("tools/mpi", 12),
 ]
 INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]+)"', re.M)
 
