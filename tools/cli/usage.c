@@ -156,7 +156,12 @@ const char um_cli_usage[] =
 "than the volume, text with fewer values, compressed data beyond zlib's 1032:1) is\n"
 "refused before allocation.\n"
 "DICOM is decoded by GDCM in a child process limited to 1 GiB plus 32 times the\n"
-"series' bytes of memory.\n";
+"series' bytes of memory.\n"
+"\n"
+"Distributed rendering: umbra does not link MPI. A build configured with\n"
+"-DUMBRA_MPI=ON (scripts/setup-mpi.sh) adds umbra-mpi, the same render command over\n"
+"MPI ranks, one brick each, composited by IceT: mpirun -np N umbra-mpi render INPUT\n"
+"-o OUT.png [options] (--shadows none; umbra-mpi --help).\n";
 
 int um_cli_usage_or_version(int argc, char **argv)
 {
