@@ -320,10 +320,12 @@ UMBRA_API umbra_volume *umbra_volume_load(const char *path, const umbra_load_opt
  * takes it so, with brick_offset lo), and NO statistics (have_stats 0:
  * the caller sets them for the whole volume before rendering). whole_dims
  * receives the file's dims. Raw-encoded data -- headerless raw (--raw),
- * MetaImage with one uncompressed data file, Voreen .vvd, .dat -- is read
- * row by row, only the box's rows (*read_whole 0); every other format and
- * encoding (compressed, NRRD, NIfTI, VTK, DICOM, TIFF) is loaded whole and
- * the box cut out (*read_whole 1; read_whole may be NULL). NULL on
+ * NRRD with raw encoding in one file (no byte or line skip), MetaImage
+ * with one uncompressed data file, Voreen .vvd, .dat -- is read row by
+ * row, only the box's rows (*read_whole 0); every other format and
+ * encoding (compressed, several data files, NIfTI, VTK, DICOM, TIFF) is
+ * loaded whole and the box cut out (*read_whole 1; read_whole may be
+ * NULL). NULL on
  * failure, with a message naming the file. */
 UMBRA_API umbra_volume *umbra_volume_load_box(const char *path, const umbra_load_options *opt,
                                               void (*box)(void *user, const int64_t dims[3], int64_t lo[3],

@@ -537,7 +537,7 @@ static int check_raw_files(const char *path, const NrrdIoState *nio, int64_t byt
 /* Step 2: Teem reads the header alone; we check it. On success *vol is a
  * zero-filled volume of the right type and dims (its memory checked). */
 static int read_and_check_header(const char *path, Nrrd *n, umbra_volume **vol,
-                                 char *encoding, size_t cap, int64_t *extra)
+                                 char *encoding, size_t cap, int64_t *extra, int *boxed)
 {
     NrrdIoState *nio = nrrdIoStateNew();
     if (!nio) return umbra_error_set("'%s': out of memory", path);
@@ -558,6 +558,22 @@ static int read_and_check_header(const char *path, Nrrd *n, umbra_volume **vol,
     if (map_type(path, n->type, &type) || check_shape(path, n, dims)) goto done;
     int64_t bytes = um_io_volume_bytes(path, dims, type);
     if (bytes < 0) goto done;
+    /* For a box (umbra_volume_load_box): raw data in one file, from where
+     * the header leaves it, is read here, the box's rows only. */
+    um_io_box *box = um_io_box_pending();
+    if (box && !box->done && nio->encoding == nrrdEncodingRaw && nio->dataFile && nio->byteSkip == 0 &&
+        nio->lineSkip == 0) {
+        if (check_raw_single(path, nio, bytes, extra)) goto done;
+        char name[4200];
+        if (data_file_count(nio) == 0) snprintf(name, sizeof name, "%s", path);
+        else data_file_name(nio, 0, name, sizeof name);
+        const int big = umbra_type_size(type) > 1 && nio->endian == airEndianBig;
+        *vol = um_io_read_volume(nio->dataFile, name, (int64_t)ftello(nio->dataFile), dims, type, big);
+        if (!*vol) goto done;
+        *boxed = 1;
+        rc = 0;
+        goto done;
+    }
     char what[4200];
     snprintf(what, sizeof what, "'%s' (%lld x %lld x %lld %s)", path, (long long)dims[0],
              (long long)dims[1], (long long)dims[2], umbra_type_name(type));
@@ -686,10 +702,13 @@ umbra_volume *um_read_nrrd(const char *path, const umbra_load_options *opt)
     Nrrd *header = nrrdNew();
     if (!header) {
         umbra_error_set("'%s': out of memory", path);
-    } else if (read_and_check_header(path, header, &vol, encoding, sizeof encoding, &extra) == 0 &&
-               read_data(path, header, encoding, vol) != 0) {
-        umbra_volume_free(vol);
-        vol = NULL;
+    } else {
+        int boxed = 0;
+        if (read_and_check_header(path, header, &vol, encoding, sizeof encoding, &extra, &boxed) == 0 &&
+            (boxed ? set_frame(path, header, vol) : read_data(path, header, encoding, vol)) != 0) {
+            umbra_volume_free(vol);
+            vol = NULL;
+        }
     }
     nrrdNuke(header);
     nrrdStateVerboseIO = verbose;

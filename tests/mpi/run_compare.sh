@@ -17,9 +17,10 @@ if [ "$np" = ref ]; then
 fi
 mpi="mpirun --oversubscribe --allow-run-as-root -np $np"
 $mpi "$umbra_mpi" render "$input" -o "$dir/np$np-black.pfm" --stats "$@" > "$dir/np$np-stats.json"
-# A MetaImage with one raw data file: every rank read only its brick's rows.
+# The raw-encoded copies (make_raw_case.sh): every rank read only its
+# brick's rows.
 case "$input" in
-*.mhd)
+*/raw/*.mhd|*/raw/*.nrrd)
     rows=$(grep -c '"read_whole":false' "$dir/np$np-stats.json" || true)
     if [ "$rows" -ne "$np" ]; then
         echo "FAIL: $rows of $np ranks read only their brick"; cat "$dir/np$np-stats.json"; exit 1

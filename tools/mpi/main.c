@@ -42,9 +42,9 @@ static const char usage[] =
 "                           differs from umbra render's by at most 1 - A; --ert 1:\n"
 "                           the same image up to rounding)\n"
 "  --stats                  one JSON line per rank: brick, times, peak memory\n"
-"Each rank reads only its brick's rows of raw-encoded files (--raw, MetaImage\n"
-"with one uncompressed data file, .vvd, .dat); other files it loads whole and\n"
-"keeps its brick.\n"
+"Each rank reads only its brick's rows of raw-encoded files (--raw, NRRD and\n"
+"MetaImage raw in one file, .vvd, .dat); other files it loads whole and keeps\n"
+"its brick.\n"
 "umbra itself does not link MPI: this is the distributed program.\n"
 "Running as root needs mpirun --allow-run-as-root.\n";
 
