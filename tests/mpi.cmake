@@ -19,10 +19,16 @@ if(UMBRA_HAVE_MPI AND UMBRA_MPI STREQUAL "ON")
   # headers over it), which each rank reads row by row, only its brick.
   add_test(NAME mpi_make_raw COMMAND sh -c "sh ${mpi_dir}/make_raw_case.sh $<TARGET_FILE:umbra_tool> ${UMBRA_SHARED_DATA}/engine/engine.vti ${mpi_out}/raw engine && sh ${mpi_dir}/make_raw_case.sh $<TARGET_FILE:umbra_tool> ${UMBRA_SHARED_DATA}/totalseg_aorta_ct/ct_cropped.nii.gz ${mpi_out}/raw aorta")
   set_tests_properties(mpi_make_raw PROPERTIES FIXTURES_SETUP mpi_raw LABELS mpi)
+  # A 3 x 3 x 3 headerless raw volume: with 8 ranks, bricks of one voxel's
+  # span and ghosts clamped on every side.
+  add_test(NAME mpi_make_tiny COMMAND ${Python3_EXECUTABLE} -c
+           "import os; os.makedirs('${mpi_out}/raw', exist_ok=True); open('${mpi_out}/raw/tiny.raw', 'wb').write(bytes(range(0, 243, 9)))")
+  set_tests_properties(mpi_make_tiny PROPERTIES FIXTURES_SETUP mpi_raw LABELS mpi)
   list(APPEND mpi_cases
     "rawengine|${mpi_out}/raw/engine.mhd|--view~-40,35"
     "rawaorta|${mpi_out}/raw/aorta.mhd|--tf~ct-bone~--view~120,-25"
-    "nrrdaorta|${mpi_out}/raw/aorta.nrrd|--tf~ct-bone~--view~-60,40~--perspective~30")
+    "nrrdaorta|${mpi_out}/raw/aorta.nrrd|--tf~ct-bone~--view~-60,40~--perspective~30"
+    "rawtiny|${mpi_out}/raw/tiny.raw|--raw~3,3,3,uint8~--view~30,20~--zoom~0.8")
   foreach(case ${mpi_cases})
     string(REPLACE "~" ";" case "${case}")   # the options' separator: a list's ; would split the cases
     string(REPLACE "|" ";" parts "${case}")
@@ -30,7 +36,7 @@ if(UMBRA_HAVE_MPI AND UMBRA_MPI STREQUAL "ON")
     list(GET parts 1 input)
     list(SUBLIST parts 2 -1 opts)
     set(nps 1 2 3 4)
-    if(name STREQUAL "bonsai")
+    if(name STREQUAL "bonsai" OR name STREQUAL "rawtiny")
       list(APPEND nps 8)
     endif()
     add_test(NAME mpi_ref_${name} COMMAND sh ${mpi_dir}/run_compare.sh $<TARGET_FILE:umbra_tool> $<TARGET_FILE:umbra_mpi>
