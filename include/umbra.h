@@ -321,9 +321,9 @@ UMBRA_API umbra_volume *umbra_volume_load(const char *path, const umbra_load_opt
  * the caller sets them for the whole volume before rendering). whole_dims
  * receives the file's dims. Raw-encoded data -- headerless raw (--raw),
  * NRRD with raw encoding in one file (no byte or line skip), MetaImage
- * with one uncompressed data file, Voreen .vvd, .dat -- is read row by
- * row, only the box's rows (*read_whole 0); every other format and
- * encoding (compressed, several data files, NIfTI, VTK, DICOM, TIFF) is
+ * with one uncompressed data file, uncompressed NIfTI, Voreen .vvd, .dat
+ * -- is read row by row, only the box's rows (*read_whole 0); every other
+ * format and encoding (compressed, several data files, VTK, DICOM, TIFF) is
  * loaded whole and the box cut out (*read_whole 1; read_whole may be
  * NULL). NULL on
  * failure, with a message naming the file. */

@@ -15,9 +15,10 @@ if(UMBRA_HAVE_MPI AND UMBRA_MPI STREQUAL "ON")
     "aorta|${UMBRA_SHARED_DATA}/totalseg_aorta_ct/ct_cropped.nii.gz|--tf~ct-bone~--view~120,-25"
     "headsq|${UMBRA_SHARED_DATA}/headsq_quarter/quarter.nhdr|--view~200,15~--shading~hybrid"
     "hydrogen|${UMBRA_SHARED_DATA}/hydrogen/hydrogen.vti|--view~75,50~--zoom~1.4")
-  # Raw-encoded copies (umbra convert's NRRD, raw encoding, and MetaImage
-  # headers over it), which each rank reads row by row, only its brick.
-  add_test(NAME mpi_make_raw COMMAND sh -c "sh ${mpi_dir}/make_raw_case.sh $<TARGET_FILE:umbra_tool> ${UMBRA_SHARED_DATA}/engine/engine.vti ${mpi_out}/raw engine && sh ${mpi_dir}/make_raw_case.sh $<TARGET_FILE:umbra_tool> ${UMBRA_SHARED_DATA}/totalseg_aorta_ct/ct_cropped.nii.gz ${mpi_out}/raw aorta")
+  # Raw-encoded copies (umbra convert's NRRD, raw encoding, MetaImage
+  # headers over it, the CT's NIfTI uncompressed), which each rank reads
+  # row by row, only its brick.
+  add_test(NAME mpi_make_raw COMMAND sh -c "sh ${mpi_dir}/make_raw_case.sh $<TARGET_FILE:umbra_tool> ${UMBRA_SHARED_DATA}/engine/engine.vti ${mpi_out}/raw engine && sh ${mpi_dir}/make_raw_case.sh $<TARGET_FILE:umbra_tool> ${UMBRA_SHARED_DATA}/totalseg_aorta_ct/ct_cropped.nii.gz ${mpi_out}/raw aorta && gzip -dc ${UMBRA_SHARED_DATA}/totalseg_aorta_ct/ct_cropped.nii.gz > ${mpi_out}/raw/aorta.nii")
   set_tests_properties(mpi_make_raw PROPERTIES FIXTURES_SETUP mpi_raw LABELS mpi)
   # A 3 x 3 x 3 headerless raw volume: with 8 ranks, bricks of one voxel's
   # span and ghosts clamped on every side.
@@ -28,6 +29,7 @@ if(UMBRA_HAVE_MPI AND UMBRA_MPI STREQUAL "ON")
     "rawengine|${mpi_out}/raw/engine.mhd|--view~-40,35"
     "rawaorta|${mpi_out}/raw/aorta.mhd|--tf~ct-bone~--view~120,-25"
     "nrrdaorta|${mpi_out}/raw/aorta.nrrd|--tf~ct-bone~--view~-60,40~--perspective~30"
+    "niiaorta|${mpi_out}/raw/aorta.nii|--tf~ct-bone~--view~anterior"
     "rawtiny|${mpi_out}/raw/tiny.raw|--raw~3,3,3,uint8~--view~30,20~--zoom~0.8")
   foreach(case ${mpi_cases})
     string(REPLACE "~" ";" case "${case}")   # the options' separator: a list's ; would split the cases
@@ -42,7 +44,7 @@ if(UMBRA_HAVE_MPI AND UMBRA_MPI STREQUAL "ON")
     add_test(NAME mpi_ref_${name} COMMAND sh ${mpi_dir}/run_compare.sh $<TARGET_FILE:umbra_tool> $<TARGET_FILE:umbra_mpi>
              ref ${input} ${mpi_out}/${name} ${mpi_common} ${opts})
     set_tests_properties(mpi_ref_${name} PROPERTIES FIXTURES_SETUP mpi_${name} LABELS mpi TIMEOUT ${UMBRA_TEST_TIMEOUT})
-    if(name MATCHES "^(raw|nrrd)")
+    if(name MATCHES "^(raw|nrrd|nii)")
       set_tests_properties(mpi_ref_${name} PROPERTIES FIXTURES_REQUIRED mpi_raw)
     endif()
     foreach(np ${nps})

@@ -241,6 +241,25 @@ static int check_header(const char *path, int64_t dims[3], int64_t *volumes, umb
     return rc;
 }
 
+/* The pending box's rows of an uncompressed image (um_io_read_volume). */
+static umbra_volume *read_box(const char *path, const nifti_image *nim, const int64_t dims[3], umbra_type type,
+                              int64_t bytes)
+{
+    const int64_t size = um_file_size(nim->iname);
+    if (size < 0) return NULL;
+    if (size < (int64_t)nim->iname_offset + bytes) {
+        umbra_error_set("'%s' is truncated or unreadable: the header gives %lld bytes of voxel data, but fewer are "
+                        "there", path, (long long)bytes);
+        return NULL;
+    }
+    FILE *f = um_open_regular(nim->iname);
+    if (!f) return NULL;
+    umbra_volume *vol = um_io_read_volume(f, nim->iname, (int64_t)nim->iname_offset, dims, type,
+                                          umbra_type_size(type) > 1 && nim->byteorder == 2);   /* MSB_FIRST (niftilib keeps it private) */
+    fclose(f);
+    return vol;
+}
+
 umbra_volume *um_read_nifti(const char *path, const umbra_load_options *opt)
 {
     /* niftilib reports problems on stderr unless told not to; umbra writes
@@ -262,6 +281,12 @@ umbra_volume *um_read_nifti(const char *path, const umbra_load_options *opt)
         goto done;
     }
     int64_t bytes = um_io_volume_bytes(path, dims, type);
+    um_io_box *box = um_io_box_pending();
+    if (box && !box->done && nim->iname && !nifti_is_gzfile(nim->iname)) {
+        /* For a box (umbra_volume_load_box): uncompressed data, the box's
+         * rows only, from the image file at vox_offset. */
+        if (!(vol = read_box(path, nim, dims, type, bytes))) goto done;
+    } else {
     vol = umbra_volume_new(type, dims);
     if (!vol) { um_error_prefix(path); goto done; }
 
@@ -282,6 +307,7 @@ umbra_volume *um_read_nifti(const char *path, const umbra_load_options *opt)
     }
     free(vol->data);
     vol->data = data;
+    }
     if (volumes > 1 && !opt->quiet)
         fprintf(stderr, "umbra: warning: '%s' holds %lld volumes (4D or more); reading the first\n",
                 path, (long long)volumes);

@@ -20,7 +20,7 @@ $mpi "$umbra_mpi" render "$input" -o "$dir/np$np-black.pfm" --stats "$@" > "$dir
 # The raw-encoded copies (make_raw_case.sh): every rank read only its
 # brick's rows.
 case "$input" in
-*/raw/*.mhd|*/raw/*.nrrd|*/raw/*.raw)
+*/raw/*.mhd|*/raw/*.nrrd|*/raw/*.raw|*/raw/*.nii)
     rows=$(grep -c '"read_whole":false' "$dir/np$np-stats.json" || true)
     if [ "$rows" -ne "$np" ]; then
         echo "FAIL: $rows of $np ranks read only their brick"; cat "$dir/np$np-stats.json"; exit 1

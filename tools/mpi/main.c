@@ -43,8 +43,8 @@ static const char usage[] =
 "                           the same image up to rounding)\n"
 "  --stats                  one JSON line per rank: brick, times, peak memory\n"
 "Each rank reads only its brick's rows of raw-encoded files (--raw, NRRD and\n"
-"MetaImage raw in one file, .vvd, .dat); other files it loads whole and keeps\n"
-"its brick.\n"
+"MetaImage raw in one file, uncompressed NIfTI, .vvd, .dat); other files it\n"
+"loads whole and keeps its brick.\n"
 "umbra itself does not link MPI: this is the distributed program.\n"
 "Running as root needs mpirun --allow-run-as-root.\n";
 
