@@ -7,6 +7,9 @@
 # against the reference: relative RMSE at most 1e-4 and the same covered
 # pixels (compare_pfm.py).
 set -eu
+# hwloc's GL plugin (libhwloc-plugins) makes mpirun open the X displays it
+# finds: one that goes away meanwhile (the viewer tests' Xvfb) kills it.
+export HWLOC_COMPONENTS=-gl
 umbra=$1; umbra_mpi=$2; np=$3; input=$4; dir=$5
 shift 5
 here=$(dirname "$0")

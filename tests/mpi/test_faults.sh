@@ -7,6 +7,9 @@
 # every case exits non-zero within 10 s with exactly one message naming a
 # rank, and leaves nothing in the output folder.
 set -u
+# hwloc's GL plugin (libhwloc-plugins) makes mpirun open the X displays it
+# finds: one that goes away meanwhile (the viewer tests' Xvfb) kills it.
+export HWLOC_COMPONENTS=-gl
 umbra=$1; umbra_mpi=$2; data=$3; tmp=$4
 rm -rf "$tmp"; mkdir -p "$tmp/out"
 fail=0
