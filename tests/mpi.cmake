@@ -12,6 +12,7 @@ if(UMBRA_HAVE_MPI AND UMBRA_MPI STREQUAL "ON")
   set(mpi_cases
     "bonsai|${UMBRA_SHARED_DATA}/bonsai/bonsai.vti|--view~30,20"
     "engine|${UMBRA_SHARED_DATA}/engine/engine.vti|--view~-40,35~--perspective~35"
+    "engineopts|${UMBRA_SHARED_DATA}/engine/engine.vti|--view~35,25~--clip~1,0.3,0.2,140~--gradient-opacity~0,0,20,1~--shading~phase~--jitter~off"
     "aorta|${UMBRA_SHARED_DATA}/totalseg_aorta_ct/ct_cropped.nii.gz|--tf~ct-bone~--view~120,-25"
     "headsq|${UMBRA_SHARED_DATA}/headsq_quarter/quarter.nhdr|--view~200,15~--shading~hybrid"
     "hydrogen|${UMBRA_SHARED_DATA}/hydrogen/hydrogen.vti|--view~75,50~--zoom~1.4")
