@@ -363,8 +363,8 @@ static inline int own_point(const um_frame *fr, float p[3])
  * coordinates, taking only the samples in the own region (sampled at
  * their points moved into the brick). Its loop runs over the segments
  * whose samples can lie in the own region (its box widened by a voxel,
- * for rounding), each checked; a sample in an empty cell of the brick's
- * macrocells is passed (it adds nothing) without cast_ray's leap.
+ * for rounding) and in the brick's non-empty cells, each checked; from a
+ * sample in an empty cell it leaps as cast_ray does, one sample short.
  * Scalar code only, no pre-integration (brick.c refuses it). */
 static void cast_brick_ray(um_frame *fr, int px, int py, float out[4], int worker, const um_view *ortho_view)
 {
@@ -419,6 +419,14 @@ static void cast_brick_ray(um_frame *fr, int px, int py, float out[4], int worke
         if (eb < tb) tb = eb;
     }
     if (ta > tb) goto done;
+    /* Then only the stretch through the brick's non-empty cells (its DDA
+     * in the brick's coordinates, base - offset, which round differently
+     * from the whole's by far less than the sample of margin below). */
+    float bbase[3], fa, fb;
+    for (int a = 0; a < 3; a++) bbase[a] = r.base[a] - fr->brick.off[a];
+    if (!um_macrocell_ray_range(fr->mc, bbase, r.step, (float)ta, (float)tb, &fa, &fb)) goto done;
+    if (fa > ta) ta = fa;
+    if (fb < tb) tb = fb;
     float capv[3];
     const float *cap = NULL;
     int64_t ncap = 0;
@@ -451,7 +459,18 @@ static void cast_brick_ray(um_frame *fr, int px, int py, float out[4], int worke
             float q = last ? r.base[ax] + r.step[ax] * last_m : r.p0[ax] + r.dp[ax] * (float)k;
             p[ax] = q < 0.f ? 0.f : q > fr->brick.hi[ax] ? fr->brick.hi[ax] : q;
         }
-        if (!own_point(fr, p) || um_macrocell_empty(fr->mc, p)) continue;
+        if (!own_point(fr, p)) continue;
+        if (um_macrocell_empty(fr->mc, p)) {
+            /* cast_ray's leap to the last sample in this cell, one sample
+             * short (the cell's exit is found in the brick's coordinates):
+             * the samples after it are checked one by one. */
+            double te = cell_exit(fr->mc, p, bbase, r.step);
+            double q = (te - tl) / dt + 0.5;
+            q = q > (double)nseg + 1 ? (double)nseg + 1 : q > 0 ? q : 0;
+            int64_t next = (int64_t)q - 2;
+            if (next > k) k = next;
+            continue;
+        }
         if (add_sample(fr, &r, p, last_len, last, k < ncap ? cap : NULL)) break;
     }
 done:
