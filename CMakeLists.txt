@@ -90,16 +90,17 @@ add_library(umbra_objects OBJECT
   src/data/volume.c src/data/image.c src/data/demo.c
   src/tf/tf.c src/tf/tf_paraview.c src/tf/tf_presets.c src/tf/tf_slicer.c src/tf/tf_slicer_presets.c src/tf/tf_load.c src/tf/labels.c
   src/io/load.c src/io/box.c src/io/readers.c src/io/raw.c src/io/nrrd.c src/io/mhd.c
-  src/io/helpers.c src/io/base64.c src/io/nifti.c src/io/vti.c src/io/vtk.c
+  src/io/helpers.c src/io/components.c src/io/base64.c src/io/nifti.c src/io/vti.c src/io/vtk.c
   src/io/dicom_spawn.c src/io/tiff.c src/io/vvd.c src/io/dat.c src/io/nrrd_write.c src/io/labels_file.c
   src/render/core/camera.c src/render/core/sampler.c src/render/core/classify.c src/render/core/shade.c
+  src/render/core/label_field.c src/render/skip/label_cells.c
   src/render/skip/macrocell.c src/render/skip/range_map.c
-  src/render/frame/frame.c src/render/frame/transmittance.c
+  src/render/frame/frame.c src/render/frame/transmittance.c src/render/frame/iso_cross.c
   src/render/simd/level.c
-  src/render/ray/render_ray.c src/render/ray/project.c src/render/ray/blue_noise.c src/render/lightvol/light_volume.c
+  src/render/ray/render_ray.c src/render/ray/project.c src/render/ray/iso.c src/render/ray/blue_noise.c src/render/lightvol/light_volume.c src/render/lightvol/iso_sweep.c
   src/render/slice/render_slice.c src/render/slice/slice_rays.c src/render/slice/slice_rows.c
   src/render/kernels.c src/render/kernels_avx2.c src/render/kernels_avx512.c
-  src/render/render.c src/render/brick.c src/render/marker.c src/render/font5x7.c src/render/scalar_bar.c)
+  src/render/render.c src/render/brick.c src/render/project_point.c src/render/marker.c src/render/font5x7.c src/render/scalar_bar.c)
 set_target_properties(umbra_objects PROPERTIES POSITION_INDEPENDENT_CODE ON
                       C_VISIBILITY_PRESET hidden CXX_VISIBILITY_PRESET hidden)
 target_include_directories(umbra_objects PUBLIC include PRIVATE src ${CJSON_INCLUDE_DIR} ${TEEM_INCLUDE_DIR}
@@ -174,7 +175,7 @@ endif()
 if(SDL2_FOUND)
   add_executable(umbra_viewer tools/viewer/main.c tools/viewer/setup.c tools/viewer/view.c
                  tools/viewer/script.c tools/viewer/replay.c tools/viewer/command.c tools/viewer/font.c tools/viewer/view_render.c
-                 tools/viewer/strip.c)
+                 tools/viewer/strip.c tools/viewer/cropbox.c)
   target_link_libraries(umbra_viewer PRIVATE umbra_cli umbra PkgConfig::SDL2)
   target_compile_definitions(umbra_viewer PRIVATE _POSIX_C_SOURCE=200809L)
   target_compile_definitions(umbra_tool PRIVATE UMBRA_VIEWER_PATH="$<TARGET_FILE:umbra_viewer>")

@@ -277,7 +277,18 @@ typedef struct {
     int quiet;
     /* Threads the statistics may use (0 = one per core, as umbra_volume_stats). */
     int threads;
+    /* Multi-component data (VTK VECTORS and multi-component arrays, a
+     * NRRD's vector or colour axis, MetaImage's ElementNumberOfChannels):
+     * without have_component it is refused with a message; with it,
+     * component k (0-based, in the data's type) or, for
+     * UMBRA_COMPONENT_MAGNITUDE, the Euclidean magnitude of each tuple
+     * (float32) becomes the volume. With have_component and no array
+     * named, a VTK file's first multi-component point array is read. */
+    int have_component;
+    int component;
 } umbra_load_options;
+
+enum { UMBRA_COMPONENT_MAGNITUDE = -1 };
 
 /* Options with nothing set. */
 UMBRA_API void umbra_load_options_default(umbra_load_options *opt);
@@ -515,7 +526,8 @@ typedef enum {
     UMBRA_MODE_COMPOSITE,             /* front-to-back emission and absorption, lit */
     UMBRA_MODE_MIP,                   /* the maximum value along the ray */
     UMBRA_MODE_MINIP,                 /* the minimum */
-    UMBRA_MODE_AVERAGE                /* the mean over the ray's length in the volume */
+    UMBRA_MODE_AVERAGE,               /* the mean over the ray's length in the volume */
+    UMBRA_MODE_ISO                    /* isosurfaces at iso[0..niso-1], shaded and lit */
 } umbra_mode;
 
 UMBRA_API const char *umbra_mode_name(umbra_mode m);
@@ -642,7 +654,7 @@ typedef struct umbra_render_options {
      * code; each segment is shaded at its midpoint. */
     umbra_classify classify;
 
-    /* Projections (MIP, MinIP, average) map the ray's value through the
+    /* Projections (MIP, MinIP, average; iso below) map the ray's value through the
      * TF's colour and opacity (the opacity as a window: values the TF
      * makes transparent do not show) and draw no light: they need shadows
      * none, and shading is not used. */
@@ -664,6 +676,42 @@ typedef struct umbra_render_options {
      * right edge. */
     int scalar_bar;
 
+    /* Isosurfaces (mode UMBRA_MODE_ISO): 1 to 4 values in data units. A
+     * ray meets each value at its first crossing (a sign change of
+     * value - iso[i] between samples the view step apart, refined on the
+     * trilinear field to 1e-3 voxel), in either direction; the surfaces
+     * it meets are composited front to back, each with the TF's colour at
+     * its value and opacity iso_opacity[i] (default 1), shaded by the
+     * shading model with the field's gradient turned towards the viewer.
+     * Shadows: raymarch (a shadow ray per hit: the light is scaled by
+     * 1 - opacity at every crossing it meets on the way to the light),
+     * lightvolume (the light grid swept with the same crossings) or none;
+     * halfangle is refused. niso must be 1..4 with mode iso and is 0..4
+     * otherwise, where the values are not read. */
+    int niso;
+    double iso[4];
+    double iso_opacity[4];
+
+    /* Label maps (segmentations). labels: a volume of integer labels
+     * (uint8, uint16, uint32, int8, int16 or int32 data, values 0..65535)
+     * on the input's grid (the same dims and index-to-world placement),
+     * drawn as a medium of its own in the same space as the intensity
+     * TF's: at a point their extinctions add and their colours mix by
+     * extinction. Each label's colour and opacity come from label_table
+     * (values not in it are transparent; colours are sRGB, as tables
+     * give them) or, with NULL, from a fixed palette (docs/NOTES.md: every
+     * value >= 1 opaque, 0 transparent). A label's opacity is per opacity
+     * unit, as a TF point's, scaled by label_opacity (default 1, in
+     * [0,1]). Voxels are classified before they are interpolated, so a
+     * sample never shows a label that none of its voxels has. labels_only:
+     * the intensity volume's TF is not drawn (nor its scalar bar; the
+     * volume still gives the grid and may be the label map itself). Composite mode only, post
+     * classification, no chromatic attenuation; the scalar code. */
+    const umbra_volume *labels;
+    const umbra_labels *label_table;
+    double label_opacity;
+    int labels_only;
+
     /* Distributed rendering (umbra-mpi, docs/NOTES.md "Distributed
      * rendering"): with have_brick, vol holds only voxels brick_offset ..
      * brick_offset + vol->dims - 1 (index coordinates) of a volume of
@@ -684,14 +732,23 @@ typedef struct umbra_render_options {
      * own opacity reaches ert_threshold): with ert_threshold 1 the
      * composite equals the single-process image; below 1 a pixel differs
      * by at most 1 - ert_threshold. Refused with a shadow method other
-     * than none, a mode other than composite, pre-integration, the
-     * orientation marker and the scalar bar. Scalar code only. */
+     * than none, a mode other than composite, pre-integration, a label
+     * map, the orientation marker and the scalar bar. Scalar code only. */
     int have_brick;
     int64_t brick_offset[3], whole_dims[3], own_lo[3], own_hi[3];
 } umbra_render_options;
 
 /* The defaults of DESIGN 6/7. */
 UMBRA_API void umbra_render_options_default(umbra_render_options *opt);
+
+/* Where umbra_render(vol, ..., opt) draws the point at voxel index
+ * coordinates index (continuous: voxel (i,j,k)'s centre is i,j,k): xy
+ * gets its image position in pixels, x to the right and y down from the
+ * top-left corner (pixel (x, y) spans [x, x+1) x [y, y+1)). For overlays
+ * on a rendered image (the viewer's crop box). Returns 0, or -1 with a
+ * message (bad options, a point behind a perspective eye). */
+UMBRA_API int umbra_project_index(const umbra_volume *vol, const umbra_render_options *opt,
+                                  const double index[3], double xy[2]);
 
 typedef struct umbra_stats {
     int threads;

@@ -21,6 +21,9 @@ int um_brick_setup(um_frame *fr, const umbra_render_options *o, const umbra_volu
     if (o->classify != UMBRA_CLASSIFY_POST)
         return umbra_error_set("a brick of a distributed render takes --classify post only (a pre-integrated "
                                "segment can span two bricks)");
+    if (o->labels)
+        return umbra_error_set("a brick of a distributed render draws no label map (it would need the labels' "
+                               "brick too)");
     if (o->orientation_marker || o->scalar_bar)
         return umbra_error_set("a brick of a distributed render draws no orientation marker or scalar bar "
                                "(they belong on the composited image)");

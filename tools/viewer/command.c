@@ -91,8 +91,13 @@ char *um_viewer_render_command(const um_viewer_args *va, const umbra_render_opti
     if (lo->have_spacing) sb_vec(&b, "--spacing", lo->spacing, 3);
     if (lo->have_origin) sb_vec(&b, "--origin", lo->origin, 3);
     if (lo->array) { sb_add(&b, " --array"); sb_word(&b, lo->array); }
+    if (lo->have_component && lo->component < 0) sb_add(&b, " --component magnitude");
+    else if (lo->have_component) sb_add(&b, " --component %d", lo->component);
     sb_add(&b, " --tf");
-    sb_word(&b, tfarg);
+    sb_word(&b, o->labels_only ? "labels" : tfarg);
+    if (o->labels && !o->labels_only && va->labels_path) { sb_add(&b, " --labels"); sb_word(&b, va->labels_path); }
+    if (o->labels && va->label_table_path) { sb_add(&b, " --label-table"); sb_word(&b, va->label_table_path); }
+    if (o->labels && o->label_opacity != 1) sb_num(&b, "--label-opacity", o->label_opacity);
     sb_add(&b, " --size %dx%d --shadows %s --shading %s", o->width, o->height, umbra_shadows_name(o->shadows),
            umbra_shading_name(o->shading));
     sb_num(&b, "--ambient", o->ambient);
@@ -112,6 +117,10 @@ char *um_viewer_render_command(const um_viewer_args *va, const umbra_render_opti
     if (o->index_space) sb_add(&b, " --space index");
     if (!o->jitter) sb_add(&b, " --jitter off");
     if (o->mode != UMBRA_MODE_COMPOSITE) sb_add(&b, " --mode %s", umbra_mode_name(o->mode));
+    if (o->mode == UMBRA_MODE_ISO) {
+        sb_vec(&b, "--iso", o->iso, o->niso);
+        sb_vec(&b, "--iso-opacity", o->iso_opacity, o->niso);
+    }
     if (o->classify != UMBRA_CLASSIFY_POST) sb_add(&b, " --classify %s", umbra_classify_name(o->classify));
     if (o->parallel_scale > 0) sb_num(&b, "--parallel-scale", o->parallel_scale);
     sb_num(&b, "--zoom", o->zoom);
@@ -132,6 +141,9 @@ char *um_viewer_render_command(const um_viewer_args *va, const umbra_render_opti
     if (o->chromatic) sb_add(&b, " --chromatic");
     sb_num(&b, "--light-grid-scale", o->light_grid_scale);
     sb_vec(&b, "--background", va->background, 3);
+    for (int i = 0; i < o->nclip; i++) sb_vec(&b, "--clip", o->clip[i], 4);
+    if (o->have_crop) sb_vec(&b, o->crop_index ? "--crop-index" : "--crop", o->crop, 6);
+    if ((o->nclip || o->have_crop) && !o->clip_shadows) sb_add(&b, " --clip-shadows keep");
     if (o->orientation_marker) sb_add(&b, " --orientation-marker");
     if (o->scalar_bar) sb_add(&b, " --scalar-bar");
     if (va->alpha) sb_add(&b, " --alpha");

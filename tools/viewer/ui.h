@@ -13,7 +13,7 @@
 
 #include <stdint.h>
 
-typedef enum { UM_DRAG_NONE, UM_DRAG_ORBIT, UM_DRAG_PAN, UM_DRAG_LIGHT, UM_DRAG_TF } um_viewer_drag;
+typedef enum { UM_DRAG_NONE, UM_DRAG_ORBIT, UM_DRAG_PAN, UM_DRAG_LIGHT, UM_DRAG_TF, UM_DRAG_CROP } um_viewer_drag;
 
 typedef struct {
     um_viewer_args *va;
@@ -23,6 +23,9 @@ typedef struct {
 
     umbra_render_options ro, ro0;  /* the view now; as it started (for r) */
     umbra_shadows shadows;         /* the shadow method composite frames use (projections take none) */
+    int labels_on;                 /* the label overlay is drawn (l; composite mode only) */
+    const umbra_volume *labels;    /* the label map of --labels or --tf labels, NULL without */
+    int labels_only;               /* --tf labels: the labels alone */
     umbra_tf *tf;
     char tf_arg[1024];             /* --tf for the equivalent command */
     int tf_edited, preset;
@@ -30,6 +33,7 @@ typedef struct {
 
     um_viewer_drag drag;
     int last_x, last_y, tf_sel, shift_script;
+    int crop_face;                 /* the crop box face being dragged (cropbox.h) */
     double last_input;
     int moving;                    /* the newest request is interactive */
 

@@ -17,6 +17,7 @@
 struct um_light_grid;
 struct um_macrocells;
 struct um_simd;
+struct um_label_field;
 
 /* A worker's counters, a cache line each: workers add to them after every
  * task, and counters sharing a line would bounce it between the cores on
@@ -43,6 +44,7 @@ typedef struct um_frame {
     double min_spacing;
     int nplanes;             /* the kept region (--clip, --crop): m.q <= e, index space */
     double planes[UM_MAX_PLANES][4];
+    int light_cut;           /* nplanes and clip_shadows cut: light passes what they remove */
     float ert;               /* stop when A >= ert */
     um_pool *pool;
     struct um_light_grid *grid;   /* lightvolume only */
@@ -55,6 +57,9 @@ typedef struct um_frame {
     const struct um_simd *simd;   /* the vector kernels, NULL: the scalar code */
     void *projection_cells;  /* MIP/MinIP: each worker's projection_cap cells of a ray */
     int projection_cap;
+    /* The label map (umbra_render_options.labels) with its table, NULL
+     * without; medium.h adds it to every sample. */
+    const struct um_label_field *labels;
     /* A brick render (umbra_render_options.have_brick): the whole volume
      * (vol's header with whole_dims, no data) whose box the rays clip
      * and clamp to, its last index per axis, the brick's offset and the
@@ -66,6 +71,17 @@ typedef struct um_frame {
         int closed[3];
     } brick;
 } um_frame;
+
+/* Whether index point p lies in what the clipping planes remove (the
+ * light passes there without loss when light_cut). */
+static inline int um_frame_removed(const um_frame *fr, const float p[3])
+{
+    for (int i = 0; i < fr->nplanes; i++) {
+        const double *m = fr->planes[i];
+        if (m[0] * p[0] + m[1] * p[1] + m[2] * p[2] > m[3]) return 1;
+    }
+    return 0;
+}
 
 /* Report progress of the current phase (only the calling thread, worker
  * 0, reports; others' finished tasks count through the shared counter).

@@ -15,6 +15,7 @@
  * (pick_hop). */
 #include "render/lightvol/light_volume.h"
 #include "render/skip/macrocell.h"
+#include "render/frame/medium.h"
 #include "umbra.h"
 
 #include <stdio.h>
@@ -57,6 +58,21 @@ uint64_t um_light_grid_key(const um_frame *fr)
     if (fr->lut.chroma) h = fnv(h, fr->lut.chroma, 3 * (size_t)fr->lut.n * sizeof(float));
     h = fnv(h, &fr->lut.ngrad, sizeof fr->lut.ngrad);
     if (fr->lut.ngrad > 0) h = fnv(h, fr->lut.grad, 2 * (size_t)fr->lut.ngrad * sizeof(float));
+    if (fr->labels) {                 /* the label map and its table */
+        const um_label_field *L = fr->labels;
+        h = fnv(h, &L->data, sizeof L->data);
+        h = fnv(h, &L->generation, sizeof L->generation);
+        h = fnv(h, &L->only, sizeof L->only);
+        h = fnv(h, L->tab, 4 * (size_t)L->nvals * sizeof(float));
+    }
+    h = fnv(h, &fr->light_cut, sizeof fr->light_cut);
+    if (fr->light_cut) h = fnv(h, fr->planes, (size_t)fr->nplanes * sizeof fr->planes[0]);
+    if (fr->opt->mode == UMBRA_MODE_ISO) {       /* surfaces: their values and opacities */
+        h = fnv(h, &fr->opt->mode, sizeof fr->opt->mode);
+        h = fnv(h, &fr->opt->niso, sizeof fr->opt->niso);
+        h = fnv(h, fr->opt->iso, (size_t)fr->opt->niso * sizeof(double));
+        h = fnv(h, fr->opt->iso_opacity, (size_t)fr->opt->niso * sizeof(double));
+    }
     return h;
 }
 
@@ -167,9 +183,8 @@ static void sweep_row(void *ctx, int64_t iw, int worker)
             for (int a = 0; a < 3; a++) p[a] = p0[a] + dp[a] * t;
             if (!inside && !(p[0] >= 0.f && p[1] >= 0.f && p[2] >= 0.f &&
                              p[0] <= hi[0] && p[1] <= hi[1] && p[2] <= hi[2])) continue;
-            if (um_macrocell_empty(mc, p)) continue;
-            float v = s->sample(s, p[0], p[1], p[2]), sigma = um_lut_sigma(&fr->lut, v);
-            if (fr->lut.ngrad > 0 && sigma > 0.f) sigma *= um_lut_gradop_at(&fr->lut, s, p);   /* gradient opacity */
+            if (um_macrocell_empty(mc, p) || (fr->light_cut && um_frame_removed(fr, p))) continue;
+            float v, sigma = um_medium_sigma(fr, p, &v);
             count++;
             if (chroma) {
                 float kc[3];
@@ -216,7 +231,11 @@ um_light_grid *um_light_grid_build(const um_frame *fr, int64_t *nsamples)
     um_light_grid *g = calloc(1, sizeof *g);
     if (!g) { umbra_error_set("out of memory for the light grid"); return NULL; }
     grid_dims(fr, g->n);
-    g->channels = fr->lut.chroma ? 3 : 1;
+    /* --mode iso: the surfaces' light, one channel, by the scalar rows. */
+    const int iso = fr->opt->mode == UMBRA_MODE_ISO;
+    um_iso_field field;
+    if (iso) um_iso_field_init(&field, fr, 0);
+    g->channels = fr->lut.chroma && !iso ? 3 : 1;
     /* 16-bit values, and 8 bytes after the last: the vector lookups read
      * two neighbours by one 32-bit gather. */
     uint64_t bytes = (uint64_t)(g->n[0] * g->n[1] * g->n[2]) * (uint64_t)g->channels * sizeof(uint16_t) + 8;
@@ -231,8 +250,8 @@ um_light_grid *um_light_grid_build(const um_frame *fr, int64_t *nsamples)
     g->key = um_light_grid_key(fr);
 
     /* The vector rows: one channel, and node offsets within int32. */
-    int simd_rows = fr->simd && !fr->lut.chroma && um_light_grid_fits_int32(g);
-    um_sweep sw = {.fr = fr, .g = g, .simd = simd_rows ? fr->simd : NULL};
+    int simd_rows = fr->simd && !fr->lut.chroma && !iso && um_light_grid_fits_int32(g);
+    um_sweep sw = {.fr = fr, .g = g, .simd = simd_rows ? fr->simd : NULL, .iso = iso ? &field : NULL};
     double best = -1;
     for (int a = 0; a < 3; a++) {
         g->to_grid[a] = vol->dims[a] > 1 ? (float)(g->n[a] - 1) / (float)(vol->dims[a] - 1) : 1.f;
@@ -304,7 +323,7 @@ um_light_grid *um_light_grid_build(const um_frame *fr, int64_t *nsamples)
             um_light_grid_free(g);
             return NULL;
         }
-        um_pool_run(fr->pool, g->n[sw.w], sweep_row, &sw);
+        um_pool_run(fr->pool, g->n[sw.w], iso ? um_iso_sweep_row : sweep_row, &sw);
     }
     for (int i = 0; i < 64; i++) *nsamples += counts[i].light_samples;
     return g;

@@ -108,20 +108,15 @@ static void batch_add(slice_batch *bt, const float p[3], int got, float len, flo
 static void batch_classify(const slicer *sl, um_batch *b)
 {
     const um_frame *fr = sl->fr;
-    const um_sampler *smp = &fr->smp;
     if (fr->simd) { fr->simd->batch_classify(fr, b); return; }
     for (int j = 0; j < b->n; j++) {
         float p[3] = {b->p[0][j], b->p[1][j], b->p[2][j]}, grad[3] = {0, 0, 0};
         um_class c;
-        b->value[j] = smp->sample(smp, p[0], p[1], p[2]);
-        um_lut_lookup(&fr->lut, b->value[j], &c);
-        if (fr->lut.ngrad > 0 && c.sigma > 0.f) {      /* gradient opacity: sigma' = sigma m */
-            c.sigma *= um_lut_gradop_at(&fr->lut, smp, p);
-            c.alpha = um_alpha_for(c.sigma, fr->lut.d);
-        }
+        int lead;
+        b->value[j] = um_medium_class(fr, p, &c, &lead);
         b->sigma[j] = c.sigma;
         b->alpha[j] = c.alpha;
-        if (fr->sh.needs_gradient && c.sigma > 0.f) um_sampler_gradient(smp, p[0], p[1], p[2], grad);
+        if (fr->sh.needs_gradient && c.sigma > 0.f) um_medium_gradient(fr, p, lead, grad);
         for (int ch = 0; ch < 3; ch++) {
             b->rgb[ch][j] = c.rgb[ch];
             b->grad[ch][j] = grad[ch];
@@ -158,6 +153,10 @@ static int row_point(const um_macrocells *mc, um_slice_row *r, int32_t x, float 
         p[a] = r->shift ? r->base[a] + fx * r->du[a] + sh * r->ds[a] : r->base[a] + fx * r->du[a];
         whole &= p[a] - r->half[a] >= 0.f && p[a] + r->half[a] <= r->hi[a];
     }
+    for (int i = 0; i < r->nplanes; i++) {
+        const float *m = r->plane[i];
+        whole &= m[0] * p[0] + m[1] * p[1] + m[2] * p[2] <= m[3];
+    }
     if (!whole) {
         r->clipped[r->nclipped++] = x;
         return 0;
@@ -175,7 +174,6 @@ static int row_point(const um_macrocells *mc, um_slice_row *r, int32_t x, float 
 static void eye_row(const slicer *sl, um_eye_row *er)
 {
     const um_frame *fr = sl->fr;
-    const um_sampler *smp = &fr->smp;
     um_slice_row *r = &er->r;
     int32_t keep = 0;
     for (int32_t q = 0; q < r->n; q++) {
@@ -186,14 +184,11 @@ static void eye_row(const slicer *sl, um_eye_row *er)
         r->kl[keep++] = r->kl[q];
         if (!row_point(fr->mc, r, x, p)) continue;
         um_class c;
-        um_lut_lookup(&fr->lut, smp->sample(smp, p[0], p[1], p[2]), &c);
-        if (fr->lut.ngrad > 0 && c.sigma > 0.f) {      /* gradient opacity: sigma' = sigma m */
-            c.sigma *= um_lut_gradop_at(&fr->lut, smp, p);
-            c.alpha = um_alpha_for(c.sigma, fr->lut.d);
-        }
+        int lead;
+        um_medium_class(fr, p, &c, &lead);
         if (!(c.sigma > 0.f)) continue;
         float grad[3] = {0, 0, 0}, T[3], rgb[3];
-        if (fr->sh.needs_gradient) um_sampler_gradient(smp, p[0], p[1], p[2], grad);
+        if (fr->sh.needs_gradient) um_medium_gradient(fr, p, lead, grad);
         /* The light that passed the slices before, dimmed by this
          * sample's own extinction on the way from its slice's top. */
         const float sh = r->shift[x], sig[3] = {c.sigma, c.sigma, c.sigma};
@@ -277,7 +272,7 @@ static int64_t eye_row_affine(slicer *sl, int y, int worker, slice_batch *bt)
     const int32_t k = sl->k;
     um_eye_row er = {.rgba = img->rgba + 4 * (size_t)y * img->width, .tau = sl->tau, .entry = sl->entry, .lw = sl->lw, .lh = sl->lh,
                         .front = sl->front, .view = &sl->view};
-    er.r = um_slice_row_at(sl, &sl->eye_act, y, k, sl->eye_p, sl->eye_du, sl->eye_dv, sl->eye_dk, sl->eye_half, worker);
+    er.r = um_slice_row_at(sl, &sl->eye_act, y, k, sl->eye_p, sl->eye_du, sl->eye_dv, sl->eye_dk, sl->eye_half, 1, worker);
     er.u0 = (float)(sl->uv_p[0] + (double)y * sl->uv_dv[0] + (double)k * sl->uv_dk[0]);
     er.v0 = (float)(sl->uv_p[1] + (double)y * sl->uv_dv[1] + (double)k * sl->uv_dk[1]);
     er.dudx = (float)sl->uv_du[0];
@@ -349,17 +344,14 @@ void um_slice_eye_rows(void *ctx, int64_t task, int worker)
 static void light_sample(const slicer *sl, float *tau, const float p[3], float len)
 {
     const um_frame *fr = sl->fr;
-    const um_sampler *smp = &fr->smp;
-    float value = smp->sample(smp, p[0], p[1], p[2]), kc[3];
-    um_class c;
-    um_lut_lookup(&fr->lut, value, &c);
-    if (!(c.sigma > 0.f)) return;
-    if (fr->lut.ngrad > 0) c.sigma *= um_lut_gradop_at(&fr->lut, smp, p);   /* gradient opacity */
+    float value, kc[3];
+    const float sigma = um_medium_sigma(fr, p, &value);
+    if (!(sigma > 0.f)) return;
     if (fr->lut.chroma) {
         um_lut_chroma(&fr->lut, value, kc);
-        for (int ch = 0; ch < 3; ch++) tau[ch] += c.sigma * kc[ch] * len;
+        for (int ch = 0; ch < 3; ch++) tau[ch] += sigma * kc[ch] * len;
     } else {
-        tau[0] += c.sigma * len;
+        tau[0] += sigma * len;
     }
 }
 
@@ -404,7 +396,7 @@ void um_slice_light_rows(void *ctx, int64_t task, int worker)
         um_light_row lr = {.tau = sl->tau + (size_t)j * sl->lw * nc, .seg = sl->light_seg,
                            .fading = sl->blur_var_per_slice == 0};
         lr.r = um_slice_row_at(sl, &sl->light_act, j, k, sl->light_p, sl->light_du, sl->light_dv, sl->light_dk,
-                         sl->light_half, worker);
+                         sl->light_half, fr->opt->clip_shadows, worker);
         if (sl->light_vector) fr->simd->light_row(fr, &lr);
         else light_row(sl, &lr);
         sl->light_act.row[j].nactive = lr.r.n;

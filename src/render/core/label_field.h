@@ -1,0 +1,222 @@
+/* label_field.h -- a label map classified voxel by voxel, then
+ * interpolated (label_field.c builds its table). */
+#ifndef UMBRA_RENDER_LABEL_FIELD_H
+#define UMBRA_RENDER_LABEL_FIELD_H
+
+#include "umbra.h"
+#include <stdint.h>
+
+/* A label volume on the intensity volume's grid, with per value
+ * (0..nvals-1) its extinction sigma_L and sigma_L times its linear colour.
+ * At a point the field is the trilinear interpolation of its voxels'
+ * entries: the extinction sum w_i sigma_i and the extinction-weighted
+ * colour sum w_i sigma_i c_i, which is the trilinear interpolation of
+ * each label's indicator function weighted by its extinction. So a point
+ * between label 1 and label 5 mixes their colours only, never those of
+ * the values between. */
+typedef struct um_label_field {
+    const void *data;
+    uint64_t generation;          /* the volume's (the light grid's cache key) */
+    umbra_type type;
+    int64_t stride[3];            /* 1, nx, nx*ny */
+    int64_t imax[3];              /* last cell index per axis: max(n-2, 0) */
+    int64_t d[3];                 /* offset to the next voxel per axis (0 if n = 1) */
+    float hi[3];                  /* n-1 per axis */
+    float inv_spacing[3];
+    int nvals;                    /* values 0..nvals-1 have entries */
+    float *tab;                   /* nvals*4: sigma, sigma r, sigma g, sigma b */
+    float gnorm;                  /* the shading gradient's scale (um_label_gradient) */
+    int only;                     /* the intensity TF is not drawn */
+    uint8_t *media;               /* per macrocell: UM_MEDIUM_TF if the TF may be visible
+                                     in it, UM_MEDIUM_LABELS if a visible label lies in it */
+    int any_visible;              /* some value has extinction */
+} um_label_field;
+
+enum { UM_MEDIUM_TF = 1, UM_MEDIUM_LABELS = 2 };
+
+/* The palette of label values without a table: value v >= 1 takes entry
+ * (v - 1) % UM_PALETTE_SIZE (sRGB bytes), opaque; 0 is transparent. */
+enum { UM_PALETTE_SIZE = 12 };
+extern const unsigned char um_label_palette[UM_PALETTE_SIZE][3];
+
+/* Set up the field of labels (values 0..maxval) with table (NULL: the
+ * palette), the opacity scale, and the TF's conversion of an opacity to
+ * an extinction (density_scale > 0: sigma = density_scale a; else
+ * -ln(1 - a) / d_ref). gnorm: see um_label_gradient. */
+int um_label_field_init(um_label_field *L, const umbra_volume *labels, int maxval, const umbra_labels *table,
+                        double opacity, double density_scale, double d_ref, float gnorm);
+void um_label_field_free(um_label_field *L);
+
+/* The eight voxels of the cell that index point (x, y, z) falls in, as
+ * the sampler chooses it, and the fractions. */
+#define UM_LABEL_CORNERS(T)                                                              \
+    static inline void um_label_corners_##T(const T *p, const int64_t d[3], int32_t v[8]) \
+    {                                                                                    \
+        v[0] = p[0];               v[1] = p[d[0]];                                       \
+        v[2] = p[d[1]];            v[3] = p[d[1] + d[0]];                                \
+        v[4] = p[d[2]];            v[5] = p[d[2] + d[0]];                                \
+        v[6] = p[d[2] + d[1]];     v[7] = p[d[2] + d[1] + d[0]];                         \
+    }
+UM_LABEL_CORNERS(uint8_t) UM_LABEL_CORNERS(int8_t) UM_LABEL_CORNERS(uint16_t)
+UM_LABEL_CORNERS(int16_t) UM_LABEL_CORNERS(uint32_t) UM_LABEL_CORNERS(int32_t)
+#undef UM_LABEL_CORNERS
+
+/* The corners' values and trilinear weights at index point p (inside). */
+static inline void um_label_cell(const um_label_field *L, const float p[3], int32_t v[8], float w[8])
+{
+    int64_t i[3];
+    float f[3];
+    for (int a = 0; a < 3; a++) {
+        int64_t c = (int64_t)p[a];
+        if (c > L->imax[a]) c = L->imax[a];
+        i[a] = c;
+        f[a] = p[a] - (float)c;
+    }
+    const int64_t at = i[0] + i[1] * L->stride[1] + i[2] * L->stride[2];
+    switch (L->type) {
+    case UMBRA_UINT8: um_label_corners_uint8_t((const uint8_t *)L->data + at, L->d, v); break;
+    case UMBRA_INT8: um_label_corners_int8_t((const int8_t *)L->data + at, L->d, v); break;
+    case UMBRA_UINT16: um_label_corners_uint16_t((const uint16_t *)L->data + at, L->d, v); break;
+    case UMBRA_INT16: um_label_corners_int16_t((const int16_t *)L->data + at, L->d, v); break;
+    case UMBRA_UINT32: um_label_corners_uint32_t((const uint32_t *)L->data + at, L->d, v); break;
+    default: um_label_corners_int32_t((const int32_t *)L->data + at, L->d, v); break;
+    }
+    const float gx = 1.f - f[0], gy = 1.f - f[1], gz = 1.f - f[2];
+    const float a00 = gy * gz, a10 = f[1] * gz, a01 = gy * f[2], a11 = f[1] * f[2];
+    w[0] = gx * a00; w[1] = f[0] * a00; w[2] = gx * a10; w[3] = f[0] * a10;
+    w[4] = gx * a01; w[5] = f[0] * a01; w[6] = gx * a11; w[7] = f[0] * a11;
+}
+
+/* The field at index point p (inside the box): out = the extinction and
+ * the extinction-weighted colour (sigma, sigma r, sigma g, sigma b). The
+ * voxels' values were checked to lie in 0..nvals-1 (label_cells.c). */
+static inline void um_label_sample(const um_label_field *L, const float p[3], float out[4])
+{
+    int32_t v[8];
+    float w[8];
+    um_label_cell(L, p, v, w);
+    out[0] = out[1] = out[2] = out[3] = 0.f;
+    for (int k = 0; k < 8; k++) {
+        const float *e = L->tab + 4 * (size_t)v[k];
+        if (!(e[0] > 0.f)) continue;
+        out[0] += w[k] * e[0];
+        out[1] += w[k] * e[1];
+        out[2] += w[k] * e[2];
+        out[3] += w[k] * e[3];
+    }
+}
+
+/* Only the extinction, the value um_label_sample gives. */
+static inline float um_label_sigma(const um_label_field *L, const float p[3])
+{
+    int32_t v[8];
+    float w[8], s = 0.f;
+    um_label_cell(L, p, v, w);
+    for (int k = 0; k < 8; k++) {
+        const float e = L->tab[4 * (size_t)v[k]];
+        if (e > 0.f) s += w[k] * e;
+    }
+    return s;
+}
+
+/* The extinction of the voxel at offset at. */
+static inline float um_label_ext(const um_label_field *L, int64_t at)
+{
+    int32_t v;
+    switch (L->type) {
+    case UMBRA_UINT8: v = ((const uint8_t *)L->data)[at]; break;
+    case UMBRA_INT8: v = ((const int8_t *)L->data)[at]; break;
+    case UMBRA_UINT16: v = ((const uint16_t *)L->data)[at]; break;
+    case UMBRA_INT16: v = ((const int16_t *)L->data)[at]; break;
+    case UMBRA_UINT32: v = (int32_t)((const uint32_t *)L->data)[at]; break;
+    default: v = ((const int32_t *)L->data)[at]; break;
+    }
+    return L->tab[4 * (size_t)v];
+}
+
+/* The labels' shading gradient (um_label_gradient) before its scale, by
+ * its definition: two voxels each way along the axis, each end the mean
+ * of four trilinear samples half a voxel off across it, clamped to the
+ * box. Two voxels each way and the smoothing across (a [1 2 1] filter, as
+ * Sobel's): an opaque label's surface lies where its voxels' interpolated
+ * weight is small, and there a one-voxel difference showed every voxel in
+ * the normals (tests/test_label_render.c, the sphere: shading roughness
+ * 2.6x the smooth field's, 1.3x with these). */
+static inline void um_label_gradient_generic(const um_label_field *L, const float p[3], float g[3])
+{
+    for (int a = 0; a < 3; a++) {
+        const int b = (a + 1) % 3, c = (a + 2) % 3;
+        float lo = p[a] - 2.f < 0.f ? 0.f : p[a] - 2.f, hi = p[a] + 2.f > L->hi[a] ? L->hi[a] : p[a] + 2.f;
+        const float h = hi - lo;
+        g[a] = 0.f;
+        if (!(h > 0.f)) continue;
+        float d = 0.f;
+        for (int k = 0; k < 4; k++) {
+            float q0[3], q1[3];
+            q0[a] = lo;
+            q1[a] = hi;
+            const float ob = p[b] + ((k & 1) ? 0.5f : -0.5f), oc = p[c] + ((k & 2) ? 0.5f : -0.5f);
+            q0[b] = q1[b] = ob < 0.f ? 0.f : ob > L->hi[b] ? L->hi[b] : ob;
+            q0[c] = q1[c] = oc < 0.f ? 0.f : oc > L->hi[c] ? L->hi[c] : oc;
+            d += um_label_sigma(L, q1) - um_label_sigma(L, q0);
+        }
+        g[a] = 0.25f * d / h * L->inv_spacing[a];
+    }
+}
+
+/* The same away from the box's faces (2.5 voxels and more inside on
+ * every axis: nothing is clamped), as one weighted sum per axis over the
+ * 4 x 3 x 3 voxels it reads: the mean of the trilinear weights of the
+ * four samples across is separable, (1-f)/2, 1/2, f/2 over three voxels
+ * on each cross axis. 108 voxels instead of the 24 samples' 192. Returns
+ * 0 elsewhere. */
+static inline int um_label_gradient_interior(const um_label_field *L, const float p[3], float g[3])
+{
+    for (int a = 0; a < 3; a++)
+        if (!(p[a] >= 2.5f && p[a] < L->hi[a] - 2.5f)) return 0;
+    for (int a = 0; a < 3; a++) {
+        const int b = (a + 1) % 3, c = (a + 2) % 3;
+        const float xl = p[a] - 2.f, xh = p[a] + 2.f, yb = p[b] - 0.5f, zc = p[c] - 0.5f;
+        const int64_t il = (int64_t)xl, ih = (int64_t)xh, jb = (int64_t)yb, kc = (int64_t)zc;
+        const float fl = xl - (float)il, fh = xh - (float)ih, fb = yb - (float)jb, fc = zc - (float)kc;
+        const float wb[3] = {0.5f * (1.f - fb), 0.5f, 0.5f * fb}, wc[3] = {0.5f * (1.f - fc), 0.5f, 0.5f * fc};
+        const int64_t sa = L->stride[a], sb = L->stride[b], sc = L->stride[c];
+        const int64_t base = jb * sb + kc * sc;
+        float d = 0.f;
+        for (int k = 0; k < 3; k++)
+            for (int j = 0; j < 3; j++) {
+                const int64_t at = base + j * sb + k * sc;
+                const float hi = (1.f - fh) * um_label_ext(L, at + ih * sa) + fh * um_label_ext(L, at + (ih + 1) * sa);
+                const float lo = (1.f - fl) * um_label_ext(L, at + il * sa) + fl * um_label_ext(L, at + (il + 1) * sa);
+                d += wb[j] * wc[k] * (hi - lo);
+            }
+        g[a] = 0.25f * d * L->inv_spacing[a];
+    }
+    return 1;
+}
+
+/* The shading gradient of the labels at index point p: the gradient of
+ * the interpolated extinction (um_label_gradient_generic: central
+ * differences two voxels each way, smoothed across; per world unit),
+ * divided by the largest extinction among the voxels of p's cell and
+ * times gnorm (the smallest spacing over the shader's gradient scale), so
+ * that a sharp edge between a label and the background has about the
+ * magnitude of the shader's strong edge whatever the label's opacity; 0
+ * where no voxel of the cell has any. */
+static inline void um_label_gradient(const um_label_field *L, const float p[3], float g[3])
+{
+    int32_t v[8];
+    float w[8], cmax = 0.f;
+    um_label_cell(L, p, v, w);
+    for (int k = 0; k < 8; k++) {
+        const float e = L->tab[4 * (size_t)v[k]];
+        if (e > cmax) cmax = e;
+    }
+    g[0] = g[1] = g[2] = 0.f;
+    if (!(cmax > 0.f)) return;
+    if (!um_label_gradient_interior(L, p, g)) um_label_gradient_generic(L, p, g);
+    const float scale = L->gnorm / cmax;
+    for (int a = 0; a < 3; a++) g[a] *= scale;
+}
+
+#endif
