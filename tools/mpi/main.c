@@ -37,7 +37,7 @@ static const char usage[] =
 "  --shadows none           the only shadow method (the default here); halfangle,\n"
 "                           lightvolume and raymarch need light from other bricks\n"
 "  --mode composite, --classify post; no --orientation-marker, --scalar-bar,\n"
-"  --turntable or --path\n"
+"  --turntable, --path or label maps (--labels, --tf labels)\n"
 "  --ert A                  early termination acts within each brick (a pixel\n"
 "                           differs from umbra render's by at most 1 - A; --ert 1:\n"
 "                           the same image up to rounding)\n"
@@ -62,6 +62,9 @@ static int check_cli(um_cli *c)
         return um_cli_fail("--shadows %s is not done across ranks (it needs light from the other bricks): "
                            "umbra-mpi renders --shadows none", umbra_shadows_name(c->ro.shadows));
     if (c->turntable || c->path) return um_cli_fail("umbra-mpi renders one image: no --turntable or --path");
+    if (c->labels || c->label_table || (c->tf && !strcmp(c->tf, "labels")))
+        return um_cli_fail("umbra-mpi draws no label maps (--labels, --label-table, --tf labels): each rank would "
+                           "need the labels' brick too");
     return 0;
 }
 
