@@ -60,6 +60,16 @@ typedef struct um_frame {
     /* The label map (umbra_render_options.labels) with its table, NULL
      * without; medium.h adds it to every sample. */
     const struct um_label_field *labels;
+    /* A brick render (umbra_render_options.have_brick): the whole volume
+     * (vol's header with whole_dims, no data) whose box the rays clip
+     * and clamp to, its last index per axis, the brick's offset and the
+     * own region, all in whole index coordinates. */
+    struct {
+        int on;
+        const umbra_volume *whole;
+        float hi[3], off[3], lo[3], own_hi[3];
+        int closed[3];
+    } brick;
 } um_frame;
 
 /* Whether index point p lies in what the clipping planes remove (the
