@@ -188,9 +188,11 @@ ok '! grep -q "Sanitizer" "$tmp/stderr"' "no sanitizer reports"
 
 # ---- scripted: --script and --frame-log.
 cat > "$tmp/script" <<'EOF'
-# from the full frame: a drag, wait for the full frame again, save it, quit
+# from the full frame: a drag (about a second, so that a preview is shown
+# while it lasts even under a sanitizer on a busy machine), wait for the
+# full frame again, save it, quit
 refine 60000
-drag 60 60 160 90 12 20
+drag 60 60 160 90 12 80
 refine 60000
 screenshot scripted.png
 quit
