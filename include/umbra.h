@@ -414,6 +414,58 @@ UMBRA_API int umbra_tf_check(const umbra_tf *tf, const umbra_volume *vol, char *
  * the end points outside their range). */
 UMBRA_API void umbra_tf_eval(const umbra_tf *tf, double s, double rgb[3], double *opacity);
 
+/* ------------------------------------------------ 2D transfer functions */
+
+/* A 2D transfer function over (value, gradient magnitude) after Kniss,
+ * Kindlmann and Hansen (2002): a list of widgets, each a region of the
+ * (value, |grad|) plane with a colour (linear RGB) and an opacity per
+ * opacity unit, as a 1D TF point's. |grad| is in data units per world
+ * unit, as gradient opacity's. Where widgets overlap their extinctions
+ * add and their colours mix by extinction.
+ *  - UMBRA_TF2D_RECT: value[0] <= v <= value[1] and gradient[0] <= |grad|
+ *    <= gradient[1] (gradient[1] may be INFINITY). soft in [0, 0.5]: the
+ *    fraction of each finite side over which the opacity falls linearly
+ *    to 0 at the edge (0: a hard box); on an unbounded gradient side the
+ *    lower edge falls over soft x gradient[0].
+ *  - UMBRA_TF2D_TRIANGLE (Kniss's): apex at (value[0], 0), widening
+ *    linearly to the full width `width` at |grad| = gradient[1] (its top),
+ *    cut below gradient[0] (default 0); the opacity falls linearly from
+ *    the centre line v = value[0] to 0 at its sides. value[1] unused.
+ * Files (umbra_tf2d_load, docs/NOTES.md): JSON
+ *   {"tf2d": [{"type": "rect", "value": [v0, v1], "gradient": [g0, g1 or "inf"],
+ *              "color": [r, g, b], "opacity": a, "soft": s},
+ *             {"type": "triangle", "value": v, "width": w, "gradient_max": g1,
+ *              "gradient_min": g0, "color": [r, g, b], "opacity": a}]}
+ * ("gradient" defaults to [0, "inf"], "soft" and "gradient_min" to 0). */
+typedef enum { UMBRA_TF2D_RECT = 0, UMBRA_TF2D_TRIANGLE = 1 } umbra_tf2d_type;
+typedef struct {
+    umbra_tf2d_type type;
+    double value[2];
+    double gradient[2];
+    double width;           /* triangle: full width at gradient[1] */
+    double soft;            /* rect: edge fall-off fraction */
+    double color[3];
+    double opacity;         /* in [0,1], per opacity unit */
+} umbra_tf2d_widget;
+typedef struct umbra_tf2d {
+    int n;
+    umbra_tf2d_widget *w;
+} umbra_tf2d;
+
+/* A 2D TF of n widgets (copied, checked: finite numbers, opacity and
+ * colour in [0,1], value[0] <= value[1], 0 <= gradient[0] <= gradient[1],
+ * a triangle's width > 0 and gradient[1] > 0). NULL with the error set. */
+UMBRA_API umbra_tf2d *umbra_tf2d_new(const umbra_tf2d_widget *w, int n);
+/* Read the JSON above from a file; errors name the file and the widget. */
+UMBRA_API umbra_tf2d *umbra_tf2d_load(const char *path);
+/* The same from memory; 'what' names the text in errors. */
+UMBRA_API umbra_tf2d *umbra_tf2d_parse(const char *json, size_t len, const char *what);
+UMBRA_API void umbra_tf2d_free(umbra_tf2d *tf2d);
+/* Colour and opacity (per opacity unit) at (value, gradient magnitude):
+ * the widgets' opacities a_i combined as extinctions add,
+ * 1 - prod(1 - a_i), the colour their mean weighted by -log(1 - a_i). */
+UMBRA_API void umbra_tf2d_eval(const umbra_tf2d *tf2d, double value, double gradmag, double rgb[3], double *opacity);
+
 /* ------------------------------------------------------------ label tables */
 
 /* A segmentation's labels: the value in the volume, its colour and
@@ -691,6 +743,17 @@ typedef struct umbra_render_options {
     const umbra_labels *label_table;
     double label_opacity;
     int labels_only;
+
+    /* A 2D transfer function (umbra_tf2d) or NULL. When set it replaces
+     * the TF's classification (and its gradient opacity) on every sample
+     * of every shadow method: the class at (value, |grad|), baked per
+     * frame into a table of 256 values over the data's range x 256
+     * gradient magnitudes over [0, the largest central difference the
+     * data's range allows], bilinear between entries (beyond it: the top
+     * row). The umbra_tf passed to umbra_render still colours the scalar
+     * bar. Composite mode, post classification, without label maps or
+     * chromatic attenuation; the scalar code. */
+    const umbra_tf2d *tf2d;
 } umbra_render_options;
 
 /* The defaults of DESIGN 6/7. */

@@ -141,6 +141,9 @@ static PyObject *stats_dict(const umbra_stats *s)
                          "light_cached", s->light_cached ? Py_True : Py_False, "simd", s->simd ? s->simd : "");
 }
 
+static PyObject *render_parsed(pyumbra_renderer *self, PyObject *vobj, PyObject *tobj, PyObject *lobj,
+                               const char *table_path, int labels_only, um_cli *cp);
+
 /* render(volume, tf or None, argv) -> (Image, stats dict) */
 static PyObject *renderer_render(pyumbra_renderer *self, PyObject *args)
 {
@@ -169,7 +172,17 @@ static PyObject *renderer_render(pyumbra_renderer *self, PyObject *args)
     um_cli_capture(msg, sizeof msg);
     int bad = um_cli_parse(&c, (int)n + 1, argv, 1);
     um_cli_capture(NULL, 0);
-    if (bad) { PyErr_SetString(pyumbra_error, msg); return NULL; }
+    if (bad) { um_cli_free(&c); PyErr_SetString(pyumbra_error, msg); return NULL; }
+    PyObject *out = render_parsed(self, vobj, tobj, lobj, table_path, labels_only, &c);
+    um_cli_free(&c);                  /* the 2D TF of tf2d= */
+    return out;
+}
+
+/* renderer_render once the options are parsed into c. */
+static PyObject *render_parsed(pyumbra_renderer *self, PyObject *vobj, PyObject *tobj, PyObject *lobj,
+                               const char *table_path, int labels_only, um_cli *cp)
+{
+    um_cli c = *cp;
     if (c.positional_count) return PyErr_Format(pyumbra_error, "unexpected render argument '%s'", c.positional[0]);
     if (self->busy)
         return PyErr_Format(pyumbra_error, "this Renderer is rendering in another thread: use one Renderer per thread");

@@ -7,6 +7,7 @@
 #include "render/core/camera.h"
 #include "render/core/sampler.h"
 #include "render/core/classify.h"
+#include "render/core/tf2d_table.h"
 #include "render/core/shade.h"
 #include "render/frame/frame.h"
 #include "render/frame/light_grid.h"
@@ -179,6 +180,24 @@ static int check_iso(const umbra_render_options *o)
     return 0;
 }
 
+/* A 2D TF classifies composite rendering's samples, one by one. */
+static int check_tf2d(const umbra_render_options *o)
+{
+    if (o->mode != UMBRA_MODE_COMPOSITE)
+        return umbra_error_set("--mode %s projects the values through the 1D TF; a 2D transfer function (--tf2d) "
+                               "classifies composite rendering only", umbra_mode_name(o->mode));
+    if (o->labels)
+        return umbra_error_set("a 2D transfer function (--tf2d) is not combined with label maps: drop --tf2d or "
+                               "--labels");
+    if (o->classify == UMBRA_CLASSIFY_PREINTEGRATED)
+        return umbra_error_set("a 2D transfer function (--tf2d) classifies each sample, not segments: use --classify "
+                               "post");
+    if (o->chromatic)
+        return umbra_error_set("chromatic attenuation takes the 1D TF's colours, which a 2D transfer function "
+                               "(--tf2d) replaces: drop --chromatic or --tf2d");
+    return 0;
+}
+
 static int check_options(const umbra_render_options *o, const umbra_image *img)
 {
     if (o->struct_size != sizeof *o)
@@ -228,6 +247,7 @@ static int check_options(const umbra_render_options *o, const umbra_image *img)
                                "with --labels or --tf labels");
     if (o->labels && o->chromatic)
         return umbra_error_set("chromatic attenuation is not done with label maps: drop --chromatic or --labels");
+    if (o->tf2d && check_tf2d(o)) return -1;
     return 0;
 }
 
@@ -347,6 +367,7 @@ int umbra_render(umbra_renderer *r, const umbra_volume *vol, const umbra_tf *tf,
     if (check_view(&fr)) return -1;
     um_sampler_init(&fr.smp, vol);
     if (um_lut_build(&fr.lut, tf, vol, opt, fr.dt)) return -1;
+    if (opt->tf2d && um_tf2d_table_build(&fr.lut, opt->tf2d, vol, opt)) { um_lut_free(&fr.lut); return -1; }
     um_shader_init(&fr.sh, opt, vol, fr.l);
     if (!um_macrocells_match(r->cells, vol)) {
         um_macrocells_free(r->cells);
@@ -357,6 +378,7 @@ int umbra_render(umbra_renderer *r, const umbra_volume *vol, const umbra_tf *tf,
     fr.scratch = &r->scratch;
     fr.simd = um_simd_for(vol, r->debug.simd);
     if (fr.lut.ngrad > 0) fr.simd = NULL;   /* gradient opacity: the scalar code only */
+    if (fr.lut.tf2d) fr.simd = NULL;        /* a 2D TF: the scalar code only */
     /* The light volume's sweep and lookup skip what the planes remove in
      * the scalar code only. */
     if (fr.light_cut && opt->shadows == UMBRA_SHADOWS_LIGHTVOLUME) fr.simd = NULL;

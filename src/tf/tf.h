@@ -21,5 +21,8 @@ umbra_tf *um_tf_load_slicer(const char *path);
 umbra_tf *um_tf_slicer_preset(const char *name);
 const char *um_tf_slicer_preset_name(int i);
 const char *um_tf_slicer_preset_description(int i);
+/* One 2D-TF widget's opacity at value v and gradient magnitude g (tf2d.c),
+ * for the renderer's table. */
+double um_tf2d_widget_opacity(const umbra_tf2d_widget *w, double v, double g);
 
 #endif

@@ -58,6 +58,16 @@ static int parse_option(um_cli *c, int argc, char **argv, int *i)
     if (!strcmp(o, "--tf")) { if (!(c->tf = NEXT())) return 1; return 0; }
     if (!strcmp(o, "--labels")) { if (!(c->labels = NEXT())) return 1; return 0; }
     if (!strcmp(o, "--label-table")) { if (!(c->label_table = NEXT())) return 1; return 0; }
+    if (!strcmp(o, "--tf2d")) {
+        /* Loaded here, so every program that parses the options (and
+         * Python's render) gets it in c->ro; the last one given wins. */
+        if (!(v = NEXT())) return 1;
+        umbra_tf2d *t = umbra_tf2d_load(v);
+        if (!t) return um_cli_fail("--tf2d: %s", umbra_error());
+        umbra_tf2d_free((umbra_tf2d *)r->tf2d);
+        r->tf2d = t;
+        return 0;
+    }
     if (!strcmp(o, "--shadows")) {
         if (!(v = NEXT())) return 1;
         if (umbra_shadows_parse(v, &r->shadows)) return um_cli_fail("--shadows must be none, halfangle, lightvolume or raymarch, not '%s'", v);
@@ -282,6 +292,12 @@ int um_cli_parse(um_cli *c, int argc, char **argv, int first)
         if (!c->have_shadows) c->ro.shadows = UMBRA_SHADOWS_RAYMARCH;
     }
     return 0;
+}
+
+void um_cli_free(um_cli *c)
+{
+    umbra_tf2d_free((umbra_tf2d *)c->ro.tf2d);
+    c->ro.tf2d = NULL;
 }
 
 void um_cli_init(um_cli *c)

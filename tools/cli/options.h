@@ -31,6 +31,8 @@ typedef struct {
 
 /* The defaults: the library's load and render options, nothing else set. */
 void um_cli_init(um_cli *c);
+/* What parsing allocated (the 2D TF of --tf2d). */
+void um_cli_free(um_cli *c);
 /* Parse argv[first..] into c (options anywhere, up to 4 positional
  * arguments); 0, or 1 after printing the error. */
 int um_cli_parse(um_cli *c, int argc, char **argv, int first);

@@ -20,7 +20,7 @@
 static const char *const flags[] = {"two-sided", "chromatic", "alpha", "stats", "quiet", "json",
                                     "no-empty-skip", "frame-log", "orientation-marker", "scalar-bar", NULL};
 /* Options whose value is a path (resolved against the scene's folder). */
-static const char *const path_keys[] = {"input", "output", "path", "labels", "label-table", NULL};
+static const char *const path_keys[] = {"input", "output", "path", "labels", "label-table", "tf2d", NULL};
 
 static int in_list(const char *const *list, const char *s)
 {
@@ -282,6 +282,7 @@ int um_scene_save(const char *path, int argc, char **argv, char *err, size_t err
         if (i + 1 >= argc) break;
         const char *v = argv[++i];
         int is_path = !strcmp(key, "output") || !strcmp(key, "labels") || !strcmp(key, "label-table") ||
+                      !strcmp(key, "tf2d") ||
                       (!strcmp(key, "tf") && (strchr(v, '/') || strchr(v, '.')));
         if (is_path) {
             char *p = absolute(v);

@@ -153,6 +153,7 @@ int um_cmd_render(int argc, char **argv)
     um_cli_labels_free(lab, table);
     umbra_volume_free(vol);
     um_path_free(path);
+    um_cli_free(&c);
     return rc;
 }
 
@@ -184,6 +185,7 @@ int um_cmd_demo(int argc, char **argv)
     if (!rc && !c.quiet && !path && !c.turntable) fprintf(stderr, "umbra: wrote %s\n", c.output);
     umbra_volume_free(vol);
     um_path_free(path);
+    um_cli_free(&c);
     return rc;
 }
 

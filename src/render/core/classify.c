@@ -1,6 +1,7 @@
 /* classify.c -- the transfer function baked into a lookup table of colour,
  * extinction and corrected opacity (DESIGN 2), shared by every renderer. */
 #include "render/core/classify.h"
+#include "render/core/tf2d_table.h"
 #include "umbra.h"
 
 #include <stdio.h>
@@ -165,6 +166,7 @@ int um_lut_build(um_lut *lut, const umbra_tf *tf, const umbra_volume *vol,
     lut->margin = 0.f;
     lut->ngrad = 0;
     lut->grad = NULL;
+    lut->tf2d = NULL;
     lut->rgb = lut->sigma = lut->alpha = lut->chroma = NULL;
     lut->n = LUT_ENTRIES;
     lut->lo = (float)lo;
@@ -252,6 +254,8 @@ void um_lut_free(um_lut *lut)
     free(lut->grad);
     lut->grad = NULL;
     lut->ngrad = 0;
+    um_tf2d_table_free(lut->tf2d);
+    lut->tf2d = NULL;
     if (lut->pre) free(lut->pre->rgba);
     free(lut->pre);
     lut->pre = NULL;

@@ -39,6 +39,9 @@ typedef struct {
                                the 2D table's entry width, 0 without it */
     int ngrad;              /* gradient-opacity points (0: none, multiplier 1) */
     float *grad;            /* ngrad pairs (|grad|, multiplier), sorted */
+    /* A 2D TF's table (tf2d_table.h), which then classifies every sample;
+     * NULL without. */
+    struct um_tf2d_table *tf2d;
 } um_lut;
 
 /* The 1D table, and the 2D one too when opt->classify is preintegrated. */

@@ -9,6 +9,7 @@
 #include "render/frame/frame.h"
 #include "render/core/classify.h"
 #include "render/core/label_field.h"
+#include "render/core/tf2d_table.h"
 #include "render/core/sampler.h"
 #include "render/skip/macrocell.h"
 
@@ -45,7 +46,8 @@ static inline float um_medium_class(const um_frame *fr, const float p[3], um_cla
         c->sigma = c->alpha = 0.f;
     } else {
         value = s->sample(s, p[0], p[1], p[2]);
-        um_lut_lookup(&fr->lut, value, c);
+        if (fr->lut.tf2d) um_tf2d_class(fr->lut.tf2d, s, p, value, fr->lut.d, c);   /* 2D TF: (value, |grad|) */
+        else um_lut_lookup(&fr->lut, value, c);
         if (fr->lut.ngrad > 0 && c->sigma > 0.f) {      /* gradient opacity: sigma' = sigma m */
             c->sigma *= um_lut_gradop_at(&fr->lut, s, p);
             c->alpha = um_alpha_for(c->sigma, fr->lut.d);
@@ -74,7 +76,7 @@ static inline float um_medium_sigma(const um_frame *fr, const float p[3], float 
     const int media = L ? um_medium_at(fr, p) : UM_MEDIUM_TF;
     if (media & UM_MEDIUM_TF) {
         *value = s->sample(s, p[0], p[1], p[2]);
-        sigma = um_lut_sigma(&fr->lut, *value);
+        sigma = fr->lut.tf2d ? um_tf2d_sigma(fr->lut.tf2d, s, p, *value) : um_lut_sigma(&fr->lut, *value);
         if (fr->lut.ngrad > 0 && sigma > 0.f) sigma *= um_lut_gradop_at(&fr->lut, s, p);
     }
     if (media & UM_MEDIUM_LABELS) sigma += um_label_sigma(L, p);

@@ -14,6 +14,7 @@
  * hop is taken where its offsets into the layer lie nearer whole nodes
  * (pick_hop). */
 #include "render/lightvol/light_volume.h"
+#include "render/core/tf2d_table.h"
 #include "render/skip/macrocell.h"
 #include "render/frame/medium.h"
 #include "umbra.h"
@@ -58,6 +59,7 @@ uint64_t um_light_grid_key(const um_frame *fr)
     if (fr->lut.chroma) h = fnv(h, fr->lut.chroma, 3 * (size_t)fr->lut.n * sizeof(float));
     h = fnv(h, &fr->lut.ngrad, sizeof fr->lut.ngrad);
     if (fr->lut.ngrad > 0) h = fnv(h, fr->lut.grad, 2 * (size_t)fr->lut.ngrad * sizeof(float));
+    if (fr->lut.tf2d) h = fnv(h, fr->lut.tf2d->e, 4 * (size_t)fr->lut.tf2d->nv * fr->lut.tf2d->ng * sizeof(float));
     if (fr->labels) {                 /* the label map and its table */
         const um_label_field *L = fr->labels;
         h = fnv(h, &L->data, sizeof L->data);
