@@ -66,6 +66,7 @@ static int parse_option(um_cli *c, int argc, char **argv, int *i)
         if (!t) return um_cli_fail("--tf2d: %s", umbra_error());
         umbra_tf2d_free((umbra_tf2d *)r->tf2d);
         r->tf2d = t;
+        c->tf2d = v;
         return 0;
     }
     if (!strcmp(o, "--shadows")) {

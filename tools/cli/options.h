@@ -25,6 +25,7 @@ typedef struct {
     umbra_tf_gradient_point gradient[UM_CLI_GRADIENT_MAX];
     const char *labels;         /* --labels FILE: a label map overlaid */
     const char *label_table;    /* --label-table FILE */
+    const char *tf2d;           /* --tf2d FILE (loaded into ro.tf2d) */
     int positional_count;
     const char *positional[4];
 } um_cli;

@@ -98,6 +98,7 @@ char *um_viewer_render_command(const um_viewer_args *va, const umbra_render_opti
     if (o->labels && !o->labels_only && va->labels_path) { sb_add(&b, " --labels"); sb_word(&b, va->labels_path); }
     if (o->labels && va->label_table_path) { sb_add(&b, " --label-table"); sb_word(&b, va->label_table_path); }
     if (o->labels && o->label_opacity != 1) sb_num(&b, "--label-opacity", o->label_opacity);
+    if (o->tf2d && va->tf2d_path) { sb_add(&b, " --tf2d"); sb_word(&b, va->tf2d_path); }
     sb_add(&b, " --size %dx%d --shadows %s --shading %s", o->width, o->height, umbra_shadows_name(o->shadows),
            umbra_shading_name(o->shading));
     sb_num(&b, "--ambient", o->ambient);

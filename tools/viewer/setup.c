@@ -32,6 +32,7 @@ int um_viewer_setup(int argc, char **argv, um_viewer_args *va, umbra_volume **vo
     }
     va->labels_path = c.labels;
     va->label_table_path = c.label_table;
+    va->tf2d_path = c.tf2d;
     va->input = c.input;
     va->tf = c.tf ? c.tf : "gray";
     va->load = c.load;
@@ -42,12 +43,17 @@ int um_viewer_setup(int argc, char **argv, um_viewer_args *va, umbra_volume **vo
     va->quiet = c.quiet;
     if (c.ngradient > 0 && !c.quiet)
         fprintf(stderr, "umbra view: warning: --gradient-opacity is not applied by the viewer (a TF file's is)\n");
+    if (c.ro.tf2d && !c.quiet)
+        fprintf(stderr, "umbra view: note: --tf2d classifies composite frames; the strip edits the 1D TF, which "
+                        "colours the projections and the scalar bar\n");
     return 0;
 }
 
 void um_viewer_args_free(um_viewer_args *va)
 {
     um_cli_labels_free(va->labels, va->label_table);
+    umbra_tf2d_free((umbra_tf2d *)va->ro.tf2d);
+    va->ro.tf2d = NULL;
     va->labels = NULL;
     va->label_table = NULL;
 }

@@ -618,6 +618,7 @@ static void on_key(um_viewer *v, SDL_Keycode k, Uint16 mod)
         v->ro.shadows = v->ro.mode == UMBRA_MODE_COMPOSITE ? v->shadows
                       : v->ro.mode == UMBRA_MODE_ISO ? UMBRA_SHADOWS_RAYMARCH : UMBRA_SHADOWS_NONE;
         set_labels(v);
+        v->ro.tf2d = v->ro.mode == UMBRA_MODE_COMPOSITE ? v->tf2d : NULL;   /* projections refuse a 2D TF */
         set_message(v, "mode %s", umbra_mode_name(v->ro.mode));
         request(v, 0);
         break;
@@ -949,6 +950,7 @@ int um_viewer_main(int argc, char **argv)
     v->labels = va.ro.labels;
     v->labels_only = va.ro.labels_only;
     v->labels_on = v->labels != NULL;
+    v->tf2d = va.ro.tf2d;
     if (v->ro.have_view_dir) {
         /* The viewer orbits by azimuth/elevation: the same direction as those
          * (with +z up). */

@@ -34,6 +34,8 @@ typedef struct {
     const char *labels_path, *label_table_path;
     umbra_volume *labels;
     umbra_labels *label_table;
+    /* --tf2d: its file (ro.tf2d holds it, kept for the session). */
+    const char *tf2d_path;
 } um_viewer_args;
 
 /* setup.c: parse argv[2..] as umbra render does (one INPUT; -o is not
