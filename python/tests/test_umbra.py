@@ -420,3 +420,27 @@ def test_labels_overlay_and_alone(tmp_path):
         umbra.render(v, labels=lv, mode="mip")
     with pytest.raises(umbra.Error, match="integers"):
         umbra.render(v, labels=v)
+
+
+def test_tf2d_option(tmp_path):
+    # tf2d="file.json" goes through the command line's parser (--tf2d):
+    # a rectangle over every gradient is the constant 1D TF; a gradient
+    # threshold above the blob's gradients leaves nothing; a bad file is
+    # an umbra.Error naming it.
+    v = umbra.Volume(blob())
+    rect = '{"tf2d": [{"type": "rect", "value": [-1, 2], "gradient": [%s, "inf"], "color": [1, 0.5, 0.2], "opacity": 0.05}]}'
+    every, none = tmp_path / "every.json", tmp_path / "none.json"
+    every.write_text(rect % 0)
+    none.write_text(rect % 1e6)
+    tf = umbra.TransferFunction(colors=[(0, 1, 0.5, 0.2)], opacities=[(0, 0.05)])
+    plain = umbra.render(v, tf, simd="scalar", **SMALL).array
+    flat = umbra.render(v, tf, tf2d=str(every), **SMALL).array
+    assert plain[..., 3].max() > 0.3
+    assert np.abs(flat - plain).max() < 1e-5
+    assert umbra.render(v, tf, tf2d=str(none), **SMALL).array[..., 3].max() == 0
+    bad = tmp_path / "bad.json"
+    bad.write_text('{"tf2d": [{"type": "rect", "value": [1, 0], "color": [1, 1, 1], "opacity": 0.5}]}')
+    with pytest.raises(umbra.Error, match="bad.json.*inverted"):
+        umbra.render(v, tf, tf2d=str(bad), **SMALL)
+    with pytest.raises(umbra.Error, match="composite"):
+        umbra.render(v, tf, tf2d=str(every), mode="mip", **SMALL)
