@@ -176,7 +176,7 @@ endif()
 if(SDL2_FOUND)
   add_executable(umbra_viewer tools/viewer/main.c tools/viewer/setup.c tools/viewer/view.c
                  tools/viewer/script.c tools/viewer/replay.c tools/viewer/command.c tools/viewer/font.c tools/viewer/view_render.c
-                 tools/viewer/strip.c tools/viewer/cropbox.c)
+                 tools/viewer/strip.c tools/viewer/cropbox.c tools/viewer/tf2d_panel.c)
   target_link_libraries(umbra_viewer PRIVATE umbra_cli umbra PkgConfig::SDL2)
   target_compile_definitions(umbra_viewer PRIVATE _POSIX_C_SOURCE=200809L)
   target_compile_definitions(umbra_tool PRIVATE UMBRA_VIEWER_PATH="$<TARGET_FILE:umbra_viewer>")

@@ -1,15 +1,18 @@
 /* test_viewer_units.c -- the viewer's arithmetic without a window: the
  * shortest round-trip numbers of its printed command (command.c) and the
  * TF strip's range and point insertion (strip.c), the crop box's handles
- * and dragging (cropbox.c). */
+ * and dragging (cropbox.c), the 2D-TF panel's histogram, picking,
+ * dragging and file (tf2d_panel.c). */
 #include "check.h"
 #include "command.h"
 #include "cropbox.h"
 #include "strip.h"
+#include "tf2d_panel.h"
 
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 static double eval_a(const umbra_tf *tf, double s)
 {
@@ -130,10 +133,79 @@ static void test_cropbox(void)
     umbra_volume_free(vol);
 }
 
+/* A step along x: |grad| 0 in the flat parts, 0.5 per world unit
+ * (spacing 1, central differences) on the two voxels beside the step. */
+static void test_tf2d_panel(void)
+{
+    int64_t dims[3] = {16, 8, 8};
+    umbra_volume *vol = umbra_volume_new(UMBRA_FLOAT32, dims);
+    for (int k = 0; k < 8; k++)
+        for (int j = 0; j < 8; j++)
+            for (int i = 0; i < 16; i++) umbra_volume_set(vol, i, j, k, i >= 8 ? 1.0 : 0.0);
+    umbra_volume_stats(vol);
+    static um_tf2d_hist h;
+    um_viewer_tf2d_hist(vol, &h);
+    double total = 0, top_right = h.c[UM_TF2D_HIST_G - 1][UM_TF2D_HIST_V / 2 - 1];
+    for (int r = 1; r < UM_TF2D_HIST_G - 1; r++)
+        for (int b = 0; b < UM_TF2D_HIST_V; b++) total += h.c[r][b];
+    CHECK(fabs(h.gmax - 0.5) < 1e-12 && h.vlo == 0 && h.vhi == 1, "histogram range: |grad| to %g, values %g..%g",
+          h.gmax, h.vlo, h.vhi);
+    CHECK(total == 0 && h.c[0][0] == 1.f && h.c[0][UM_TF2D_HIST_V - 1] > 0.f && top_right == 0.f,
+          "the flat parts at |grad| 0, the step's voxels at the top: %g %g", total, top_right);
+    CHECK(h.c[UM_TF2D_HIST_G - 1][0] > 0.f && h.c[UM_TF2D_HIST_G - 1][UM_TF2D_HIST_V - 1] > 0.f,
+          "the voxels beside the step at |grad| 0.5");
+    umbra_volume_free(vol);
+
+    umbra_tf2d_widget w[2];
+    memset(w, 0, sizeof w);
+    w[0].type = UMBRA_TF2D_RECT;
+    w[0].value[0] = 10; w[0].value[1] = 20; w[0].gradient[0] = 1; w[0].gradient[1] = INFINITY;
+    w[0].opacity = 0.5; w[0].color[0] = 1;
+    w[1].type = UMBRA_TF2D_TRIANGLE;
+    w[1].value[0] = w[1].value[1] = 50; w[1].width = 10; w[1].gradient[1] = 4;
+    w[1].opacity = 1; w[1].color[2] = 1;
+    umbra_tf2d *t = umbra_tf2d_new(w, 2);
+    um_tf2d_handle hd;
+    CHECK(um_viewer_tf2d_pick(t, 5, 20.2, 5.1, 0.5, 0.2, &hd) == 0 && hd == UM_TF2D_C11, "the unbounded top corner at gmax");
+    CHECK(um_viewer_tf2d_pick(t, 5, 15, 3, 0.5, 0.2, &hd) == 0 && hd == UM_TF2D_MOVE, "inside the rectangle");
+    CHECK(um_viewer_tf2d_pick(t, 5, 50, 0, 0.5, 0.2, &hd) == 1 && hd == UM_TF2D_APEX, "the triangle's apex");
+    CHECK(um_viewer_tf2d_pick(t, 5, 55, 4, 0.5, 0.2, &hd) == 1 && hd == UM_TF2D_TOP, "the triangle's top right");
+    CHECK(um_viewer_tf2d_pick(t, 5, 30, 3, 0.5, 0.2, &hd) == -1, "nothing between them");
+    umbra_tf2d_widget d = w[0];
+    um_viewer_tf2d_drag(&d, UM_TF2D_C11, 2, -2, 5);
+    CHECK(d.value[1] == 22 && d.gradient[1] == 3, "the top corner down: bounded at 3 (%g)", d.gradient[1]);
+    um_viewer_tf2d_drag(&d, UM_TF2D_C11, 0, 3, 5);
+    CHECK(d.gradient[1] == INFINITY, "dragged to the top: unbounded again (%g)", d.gradient[1]);
+    d = w[0];
+    um_viewer_tf2d_drag(&d, UM_TF2D_C00, 15, -3, 5);
+    CHECK(d.value[0] == 20 && d.gradient[0] == 0, "ranges stay ordered, gradients non-negative: %g %g", d.value[0],
+          d.gradient[0]);
+    d = w[0];
+    um_viewer_tf2d_drag(&d, UM_TF2D_MOVE, -5, 1, 5);
+    CHECK(d.value[0] == 5 && d.value[1] == 15 && d.gradient[0] == 2 && d.gradient[1] == INFINITY, "moved");
+    d = w[1];
+    um_viewer_tf2d_drag(&d, UM_TF2D_TOP, 1, 1, 5);
+    CHECK(d.width == 12 && d.gradient[1] == 5, "the triangle's top: width %g at %g", d.width, d.gradient[1]);
+    /* The file reads back as the same widgets. */
+    char path[] = "/tmp/umbra_tf2d_panel_XXXXXX";
+    int fd = mkstemp(path);
+    if (fd >= 0) close(fd);
+    remove(path);
+    CHECK(um_viewer_write_tf2d_json(t, path) == 0, "write %s", path);
+    CHECK(um_viewer_write_tf2d_json(t, path) != 0, "never over an existing file");
+    umbra_tf2d *back = umbra_tf2d_load(path);
+    CHECK(back && back->n == 2 && !memcmp(back->w, t->w, sizeof w), "the file reads back exactly: %s",
+          back ? "" : umbra_error());
+    umbra_tf2d_free(back);
+    remove(path);
+    umbra_tf2d_free(t);
+}
+
 int main(void)
 {
     test_shortest();
     test_strip();
     test_cropbox();
+    test_tf2d_panel();
     return check_finish("test_viewer_units");
 }

@@ -15,7 +15,8 @@ endif()
 # The viewer's arithmetic without a window or SDL2: the shortest numbers of
 # its printed command, the TF strip's range and point insertion.
 add_executable(test_viewer_units test_viewer_units.c ${PROJECT_SOURCE_DIR}/tools/viewer/command.c
-               ${PROJECT_SOURCE_DIR}/tools/viewer/strip.c ${PROJECT_SOURCE_DIR}/tools/viewer/cropbox.c)
+               ${PROJECT_SOURCE_DIR}/tools/viewer/strip.c ${PROJECT_SOURCE_DIR}/tools/viewer/cropbox.c
+               ${PROJECT_SOURCE_DIR}/tools/viewer/tf2d_panel.c)
 target_link_libraries(test_viewer_units PRIVATE umbra m)
 target_include_directories(test_viewer_units PRIVATE ${PROJECT_SOURCE_DIR}/tools/viewer)
 target_compile_definitions(test_viewer_units PRIVATE _POSIX_C_SOURCE=200809L)

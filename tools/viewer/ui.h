@@ -8,12 +8,13 @@
 #include <SDL.h>
 
 #include "script.h"
+#include "tf2d_panel.h"
 #include "view.h"
 #include "view_render.h"
 
 #include <stdint.h>
 
-typedef enum { UM_DRAG_NONE, UM_DRAG_ORBIT, UM_DRAG_PAN, UM_DRAG_LIGHT, UM_DRAG_TF, UM_DRAG_CROP } um_viewer_drag;
+typedef enum { UM_DRAG_NONE, UM_DRAG_ORBIT, UM_DRAG_PAN, UM_DRAG_LIGHT, UM_DRAG_TF, UM_DRAG_CROP, UM_DRAG_TF2D } um_viewer_drag;
 
 typedef struct {
     um_viewer_args *va;
@@ -27,6 +28,18 @@ typedef struct {
     const umbra_volume *labels;    /* the label map of --labels or --tf labels, NULL without */
     int labels_only;               /* --tf labels: the labels alone */
     const umbra_tf2d *tf2d;        /* --tf2d, NULL without (composite mode only) */
+    /* Its panel (in the strip's place): the histogram, the widget and
+     * handle being dragged with the widget and point where the drag
+     * began; each edit makes a new 2D TF, and the old ones stay alive
+     * until the viewer ends (a request's options may still point at
+     * them; a widget is ~100 bytes). */
+    um_tf2d_hist *hist2d;
+    int tf2d_sel, tf2d_edited, ntf2d_old;
+    um_tf2d_handle tf2d_handle;
+    umbra_tf2d_widget tf2d_start;
+    double tf2d_v0, tf2d_g0;
+    umbra_tf2d **tf2d_old;
+    char tf2d_path[1100];          /* where a screenshot saved the edited 2D TF */
     umbra_tf *tf;
     char tf_arg[1024];             /* --tf for the equivalent command */
     int tf_edited, preset;

@@ -359,6 +359,90 @@ static void draw_strip(um_viewer *v)
     text(v, (v->win_w - w) / 2, g.y1 + 6, 0xFFB0B0B0u, buf);
 }
 
+/* The 2D-TF panel: value across (the data's range), gradient magnitude
+ * up (0 .. the data's largest), in the strip's place. */
+typedef struct { int x0, x1, y0, y1; double vlo, vhi, gmax; } panel_geom;
+
+static panel_geom panel(const um_viewer *v)
+{
+    strip_geom s = strip(v);
+    panel_geom g = {s.x0, s.x1, v->H + 4, s.y1, v->hist2d->vlo, v->hist2d->vhi, v->hist2d->gmax};
+    return g;
+}
+static double panel_x(const panel_geom *g, double val) { return g->x0 + (val - g->vlo) / (g->vhi - g->vlo) * (g->x1 - g->x0); }
+static double panel_y(const panel_geom *g, double gm) { return g->y1 - (gm < g->gmax ? gm : g->gmax) / g->gmax * (g->y1 - g->y0); }
+static double panel_value(const panel_geom *g, double x) { return g->vlo + (x - g->x0) / (g->x1 - g->x0) * (g->vhi - g->vlo); }
+static double panel_grad(const panel_geom *g, double y) { return (g->y1 - y) / (g->y1 - g->y0) * g->gmax; }
+
+/* A line in the panel (line() keeps to the image area). */
+static void panel_line(um_viewer *v, double xa, double ya, double xb, double yb, uint32_t c)
+{
+    const int n = (int)fmin(fmax(fabs(xb - xa), fabs(yb - ya)), 1e5) + 1;
+    for (int i = 0; i <= n; i++) {
+        const double t = (double)i / n;
+        put(v, (int)lrint(xa + (xb - xa) * t), (int)lrint(ya + (yb - ya) * t), c);
+    }
+}
+
+static void handle_box(um_viewer *v, double x, double y, uint32_t c)
+{
+    fill(v, (int)lrint(x) - 2, (int)lrint(y) - 2, 5, 5, 0xFF000000u, 256);
+    fill(v, (int)lrint(x) - 1, (int)lrint(y) - 1, 3, 3, c, 256);
+}
+
+/* The (value, |grad|) histogram (log counts), each widget's outline in its
+ * colour (the selected one yellow) with its handles. */
+static void draw_tf2d(um_viewer *v)
+{
+    panel_geom g = panel(v);
+    fill(v, 0, v->H, v->win_w, STRIP_H, 0xFF1C1C1Cu, 256);
+    for (int y = g.y0; y <= g.y1; y++) {
+        const double gm = panel_grad(&g, y + 0.5);
+        int r = (int)(gm / g.gmax * UM_TF2D_HIST_G);
+        r = r < 0 ? 0 : r > UM_TF2D_HIST_G - 1 ? UM_TF2D_HIST_G - 1 : r;
+        for (int x = g.x0; x < g.x1; x++) {
+            int b = (int)((panel_value(&g, x + 0.5) - g.vlo) / (g.vhi - g.vlo) * UM_TF2D_HIST_V);
+            b = b < 0 ? 0 : b > UM_TF2D_HIST_V - 1 ? UM_TF2D_HIST_V - 1 : b;
+            const uint32_t l = 0x20 + (uint32_t)lrint(v->hist2d->c[r][b] * 0xA0);
+            put(v, x, y, 0xFF000000u | l << 16 | l << 8 | l);
+        }
+    }
+    for (int k = 0; k < v->tf2d->n; k++) {
+        const umbra_tf2d_widget *w = &v->tf2d->w[k];
+        const uint32_t c = k == v->tf2d_sel ? 0xFFFFD040u : rgb_to_argb(w->color);
+        if (w->type == UMBRA_TF2D_RECT) {
+            const double xa = panel_x(&g, w->value[0]), xb = panel_x(&g, w->value[1]);
+            const double ya = panel_y(&g, w->gradient[0]), yb = panel_y(&g, w->gradient[1]);
+            panel_line(v, xa, ya, xb, ya, c); panel_line(v, xb, ya, xb, yb, c);
+            panel_line(v, xb, yb, xa, yb, c); panel_line(v, xa, yb, xa, ya, c);
+            handle_box(v, xa, ya, c); handle_box(v, xb, ya, c); handle_box(v, xa, yb, c); handle_box(v, xb, yb, c);
+        } else {
+            const double xc = panel_x(&g, w->value[0]), y0 = panel_y(&g, 0), yt = panel_y(&g, w->gradient[1]);
+            const double xl = panel_x(&g, w->value[0] - 0.5 * w->width), xr = panel_x(&g, w->value[0] + 0.5 * w->width);
+            panel_line(v, xc, y0, xl, yt, c); panel_line(v, xl, yt, xr, yt, c); panel_line(v, xr, yt, xc, y0, c);
+            if (w->gradient[0] > 0) {
+                const double f = w->gradient[0] / w->gradient[1], yc = panel_y(&g, w->gradient[0]);
+                panel_line(v, xc + (xl - xc) * f, yc, xc + (xr - xc) * f, yc, c);
+            }
+            handle_box(v, xc, y0, c);
+            handle_box(v, xr, yt, c);
+        }
+    }
+    char buf[256];
+    snprintf(buf, sizeof buf, "%.6g", g.vlo);
+    text(v, g.x0, g.y1 + 6, 0xFFB0B0B0u, buf);
+    snprintf(buf, sizeof buf, "%.6g", g.vhi);
+    text(v, g.x1 - (int)strlen(buf) * FONT_W, g.y1 + 6, 0xFFB0B0B0u, buf);
+    snprintf(buf, sizeof buf, "2D TF%s, |grad| up to %.3g: drag a widget or its corners", v->tf2d_edited ? " (edited)" : "",
+             g.gmax);
+    int w = (int)strlen(buf) * FONT_W;
+    if (w > g.x1 - g.x0 - 100) {
+        snprintf(buf, sizeof buf, "2D TF%s", v->tf2d_edited ? " (edited)" : "");
+        w = (int)strlen(buf) * FONT_W;
+    }
+    text(v, (v->win_w - w) / 2, g.y1 + 6, 0xFFB0B0B0u, buf);
+}
+
 static const char *const help_lines[] = {
     "umbra view",
     "",
@@ -391,6 +475,8 @@ static const char *const help_lines[] = {
     "",
     "TF strip: drag the opacity points; click to add one,",
     "right-click to remove one",
+    "2D TF panel (--tf2d): drag a widget to move it, a",
+    "corner (a triangle's apex, top right) to reshape it",
 };
 
 static void frame_desc(const um_viewer *v, char *buf, size_t n)
@@ -437,7 +523,8 @@ static void compose(um_viewer *v)
         const char *m[1] = {v->message};
         text_box(v, 8, v->H - LINE_H - 6, m, 1, 0xFFFFE080u);
     }
-    draw_strip(v);
+    if (v->tf2d) draw_tf2d(v);
+    else draw_strip(v);
 }
 
 static void present(um_viewer *v)
@@ -501,6 +588,20 @@ void um_viewer_screenshot(um_viewer *v, const char *path_given)
             tfarg = "(edited transfer function not saved)";
         } else {
             tfarg = tfpath;
+        }
+    }
+    if (v->tf2d_edited && v->ro.tf2d) {
+        /* The edited 2D TF beside the screenshot, for the command. */
+        const char *dot = strrchr(out, '.'), *slash = strrchr(out, '/');
+        int stem = dot && (!slash || dot > slash) ? (int)(dot - out) : (int)strlen(out);
+        char p2[1100];
+        snprintf(p2, sizeof p2, "%.*s-tf2d.json", stem > 1024 ? 1024 : stem, out);
+        if (um_viewer_write_tf2d_json(v->tf2d, p2)) {
+            fprintf(stderr, "umbra view: cannot write '%s': %s\n", p2, strerror(errno));
+            v->va->tf2d_path = "(edited 2D transfer function not saved)";
+        } else {
+            snprintf(v->tf2d_path, sizeof v->tf2d_path, "%s", p2);
+            v->va->tf2d_path = v->tf2d_path;
         }
     }
     char *cmd = um_viewer_render_command(v->va, &v->ro, tfarg, out);
@@ -741,12 +842,57 @@ static void tf_move(um_viewer *v, int x, int y)
     request(v, 1);
 }
 
+/* 2D-TF editing: press picks a widget's handle (or the widget), a drag
+ * reshapes (or moves) it; each step is a new 2D TF (v->tf2d_old keeps the
+ * earlier ones alive for the requests that hold them). */
+static void tf2d_press(um_viewer *v, int button, int x, int y)
+{
+    if (button != SDL_BUTTON_LEFT) return;
+    panel_geom g = panel(v);
+    const double tv = 4.0 * (g.vhi - g.vlo) / (g.x1 - g.x0), tg = 4.0 * g.gmax / (g.y1 - g.y0);
+    v->tf2d_v0 = panel_value(&g, x + 0.5);
+    v->tf2d_g0 = panel_grad(&g, y + 0.5);
+    v->tf2d_sel = um_viewer_tf2d_pick(v->tf2d, g.gmax, v->tf2d_v0, v->tf2d_g0, tv, tg, &v->tf2d_handle);
+    if (v->tf2d_sel >= 0) {
+        v->tf2d_start = v->tf2d->w[v->tf2d_sel];
+        v->drag = UM_DRAG_TF2D;
+    }
+    v->dirty = 1;
+}
+
+static void tf2d_move(um_viewer *v, int x, int y)
+{
+    panel_geom g = panel(v);
+    umbra_tf2d_widget w = v->tf2d_start;
+    um_viewer_tf2d_drag(&w, v->tf2d_handle, panel_value(&g, x + 0.5) - v->tf2d_v0,
+                        panel_grad(&g, y + 0.5) - v->tf2d_g0, g.gmax);
+    umbra_tf2d_widget *ws = malloc((size_t)v->tf2d->n * sizeof *ws);
+    umbra_tf2d **old = realloc(v->tf2d_old, ((size_t)v->ntf2d_old + 1) * sizeof *old);
+    if (!ws || !old) { free(ws); if (old) v->tf2d_old = old; return; }
+    v->tf2d_old = old;
+    memcpy(ws, v->tf2d->w, (size_t)v->tf2d->n * sizeof *ws);
+    ws[v->tf2d_sel] = w;
+    umbra_tf2d *t = umbra_tf2d_new(ws, v->tf2d->n);
+    free(ws);
+    if (!t) { set_message(v, "%s", umbra_error()); return; }
+    v->tf2d_old[v->ntf2d_old++] = t;
+    v->tf2d = t;
+    v->tf2d_edited = 1;
+    if (v->ro.mode == UMBRA_MODE_COMPOSITE) v->ro.tf2d = t;
+    v->dirty = 1;
+    request(v, 1);
+}
+
 static void on_press(um_viewer *v, int button, int x, int y)
 {
     if (v->drag != UM_DRAG_NONE) return;
     v->last_x = x;
     v->last_y = y;
-    if (y >= v->H) { tf_press(v, button, x, y); return; }
+    if (y >= v->H) {
+        if (v->tf2d) tf2d_press(v, button, x, y);
+        else tf_press(v, button, x, y);
+        return;
+    }
     int shift = (SDL_GetModState() & KMOD_SHIFT) || v->shift_script;
     v->shift_script = 0;               /* the script's shift holds for one press */
     const int face = button == SDL_BUTTON_LEFT && !shift && v->ro.have_crop && v->ro.crop_index
@@ -791,6 +937,7 @@ static void on_motion(um_viewer *v, int x, int y)
         o->pan[1] += 2.0 * dy / v->H;
         break;
     case UM_DRAG_TF: tf_move(v, x, y); return;
+    case UM_DRAG_TF2D: tf2d_move(v, x, y); return;
     case UM_DRAG_CROP: um_cropbox_drag(v->vol, o, o->crop, v->crop_face, dx, dy); break;
     default: return;
     }
@@ -971,6 +1118,9 @@ int um_viewer_main(int argc, char **argv)
     v->win_h = v->H + STRIP_H;
     v->tf_sel = -1;
     histogram(vol, v->hist);
+    v->tf2d_sel = -1;
+    if (v->tf2d && !(v->hist2d = malloc(sizeof *v->hist2d))) { fprintf(stderr, "umbra view: out of memory\n"); goto out; }
+    if (v->tf2d) um_viewer_tf2d_hist(vol, v->hist2d);
 
     SDL_SetMainReady();
     /* Everything is drawn on the CPU, so the software renderer on a plain
@@ -1049,6 +1199,9 @@ out:
     free(v->fb);
     free(v->shot_wait);
     umbra_tf_free(v->tf);
+    for (int i = 0; i < v->ntf2d_old; i++) umbra_tf2d_free(v->tf2d_old[i]);
+    free(v->tf2d_old);
+    free(v->hist2d);
     um_viewer_args_free(&va);
     umbra_volume_free(vol);
     if (v->have_script) um_viewer_script_free(&v->sc);
