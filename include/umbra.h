@@ -322,6 +322,26 @@ UMBRA_API void umbra_load_options_default(umbra_load_options *opt);
  * NONE (see umbra_space).
  * Statistics are computed. NULL on failure, with a message naming the file. */
 UMBRA_API umbra_volume *umbra_volume_load(const char *path, const umbra_load_options *opt);
+/* One box of a volume's voxels (distributed rendering: umbra-mpi, each
+ * rank its brick; docs/NOTES.md "Distributed rendering"). Once the file's
+ * dims are known, box(user, dims, lo, hi) sets the box, voxels lo .. hi
+ * (inclusive, inside dims); the volume returned holds only those, with
+ * the file's spacing, origin, directions and space unchanged (so voxel
+ * (0,0,0) of it is the file's voxel lo: umbra_render_options.have_brick
+ * takes it so, with brick_offset lo), and NO statistics (have_stats 0:
+ * the caller sets them for the whole volume before rendering). whole_dims
+ * receives the file's dims. Raw-encoded data -- headerless raw (--raw),
+ * NRRD with raw encoding in one file (no byte or line skip), MetaImage
+ * with one uncompressed data file, uncompressed NIfTI, Voreen .vvd, .dat
+ * -- is read row by row, only the box's rows (*read_whole 0); every other
+ * format and encoding (compressed, several data files, VTK, DICOM, TIFF) is
+ * loaded whole and the box cut out (*read_whole 1; read_whole may be
+ * NULL). NULL on
+ * failure, with a message naming the file. */
+UMBRA_API umbra_volume *umbra_volume_load_box(const char *path, const umbra_load_options *opt,
+                                              void (*box)(void *user, const int64_t dims[3], int64_t lo[3],
+                                                          int64_t hi[3]),
+                                              void *user, int64_t whole_dims[3], int *read_whole);
 
 /* Write a volume as raw bytes in native (little-endian) order. */
 UMBRA_API int umbra_volume_save_raw(const umbra_volume *vol, const char *path);
@@ -754,6 +774,31 @@ typedef struct umbra_render_options {
      * bar. Composite mode, post classification, without label maps or
      * chromatic attenuation; the scalar code. */
     const umbra_tf2d *tf2d;
+
+    /* Distributed rendering (umbra-mpi, docs/NOTES.md "Distributed
+     * rendering"): with have_brick, vol holds only voxels brick_offset ..
+     * brick_offset + vol->dims - 1 (index coordinates) of a volume of
+     * whole_dims voxels, and vol's origin, spacing, directions, space and
+     * statistics are the whole volume's. The image is this brick's part of
+     * the whole volume's: the camera, framing, clipping and every ray's
+     * sample lattice (jitter included) are the whole's, and a ray takes
+     * exactly the samples whose point p (whole index coordinates, clamped
+     * into the whole box) lies in the own region: own_lo[a] <= p[a] <
+     * own_hi[a] on every axis, the end closed where own_hi[a] is the whole
+     * box's last index whole_dims[a] - 1. Own regions that partition
+     * [0, whole_dims - 1] make every sample taken by exactly one brick;
+     * composited front to back (premultiplied RGBA), the bricks' images
+     * give the whole volume's image up to rounding. The brick must hold
+     * the own region and one voxel more on each side (inside the whole),
+     * what trilinear sampling and central-difference gradients read.
+     * Early ray termination acts within the brick (a ray stops when its
+     * own opacity reaches ert_threshold): with ert_threshold 1 the
+     * composite equals the single-process image; below 1 a pixel differs
+     * by at most 1 - ert_threshold. Refused with a shadow method other
+     * than none, a mode other than composite, pre-integration, a label
+     * map, the orientation marker and the scalar bar. Scalar code only. */
+    int have_brick;
+    int64_t brick_offset[3], whole_dims[3], own_lo[3], own_hi[3];
 } umbra_render_options;
 
 /* The defaults of DESIGN 6/7. */
