@@ -89,6 +89,7 @@ add_library(umbra_objects OBJECT
   src/base/version.c src/base/error.c src/base/mem.c src/base/sys.c src/base/files.c src/base/atomic.c src/base/pool.c
   src/data/volume.c src/data/image.c src/data/demo.c
   src/tf/tf.c src/tf/tf_paraview.c src/tf/tf_presets.c src/tf/tf_slicer.c src/tf/tf_slicer_presets.c src/tf/tf_load.c src/tf/labels.c
+  src/tf/tf2d.c src/render/core/tf2d_table.c
   src/io/load.c src/io/box.c src/io/readers.c src/io/raw.c src/io/nrrd.c src/io/mhd.c
   src/io/helpers.c src/io/components.c src/io/base64.c src/io/nifti.c src/io/vti.c src/io/vtk.c
   src/io/dicom_spawn.c src/io/tiff.c src/io/vvd.c src/io/dat.c src/io/nrrd_write.c src/io/labels_file.c
@@ -175,7 +176,7 @@ endif()
 if(SDL2_FOUND)
   add_executable(umbra_viewer tools/viewer/main.c tools/viewer/setup.c tools/viewer/view.c
                  tools/viewer/script.c tools/viewer/replay.c tools/viewer/command.c tools/viewer/font.c tools/viewer/view_render.c
-                 tools/viewer/strip.c tools/viewer/cropbox.c)
+                 tools/viewer/strip.c tools/viewer/cropbox.c tools/viewer/tf2d_panel.c)
   target_link_libraries(umbra_viewer PRIVATE umbra_cli umbra PkgConfig::SDL2)
   target_compile_definitions(umbra_viewer PRIVATE _POSIX_C_SOURCE=200809L)
   target_compile_definitions(umbra_tool PRIVATE UMBRA_VIEWER_PATH="$<TARGET_FILE:umbra_viewer>")

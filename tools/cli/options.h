@@ -25,12 +25,15 @@ typedef struct {
     umbra_tf_gradient_point gradient[UM_CLI_GRADIENT_MAX];
     const char *labels;         /* --labels FILE: a label map overlaid */
     const char *label_table;    /* --label-table FILE */
+    const char *tf2d;           /* --tf2d FILE (loaded into ro.tf2d) */
     int positional_count;
     const char *positional[4];
 } um_cli;
 
 /* The defaults: the library's load and render options, nothing else set. */
 void um_cli_init(um_cli *c);
+/* What parsing allocated (the 2D TF of --tf2d). */
+void um_cli_free(um_cli *c);
 /* Parse argv[first..] into c (options anywhere, up to 4 positional
  * arguments); 0, or 1 after printing the error. */
 int um_cli_parse(um_cli *c, int argc, char **argv, int first);
