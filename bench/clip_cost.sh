@@ -16,7 +16,7 @@ median() { sort -n | awk '{ v[NR] = $1 } END { print (NR % 2) ? v[(NR + 1) / 2] 
 field() { sed -n "s/.*\"$1\":\([0-9.e+-]*\).*/\1/p"; }
 six="--clip 1,0,0,1e5 --clip -1,0,0,1e5 --clip 0,1,0,1e5 --clip 0,-1,0,1e5 --clip 0,0,1,1e5 --clip 0,0,-1,1e5"
 printf '%-12s %-22s %10s %12s\n' shadows clipping render_ms samples
-for shadows in none raymarch; do
+for shadows in none raymarch halfangle lightvolume; do
   for row in none crop-index-all crop-world-all six-planes crop-index-half clip-half; do
     case $row in
       none) c="" ;;

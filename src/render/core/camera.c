@@ -313,5 +313,16 @@ int um_clip_planes(const um_camera *cam, const umbra_volume *vol, const umbra_re
         }
         q[3] = e;
     }
-    return n;
+    /* A plane on whose kept side the whole box lies removes nothing: it is
+     * dropped, so a crop box around the whole volume costs nothing (no
+     * per-sample tests, no scalar route). */
+    int kept = 0;
+    for (int i = 0; i < n; i++) {
+        double reach = 0;
+        for (int a = 0; a < 3; a++) reach += fmax(0.0, planes[i][a] * (double)(vol->dims[a] - 1));
+        if (reach <= planes[i][3]) continue;
+        if (kept != i) memcpy(planes[kept], planes[i], sizeof planes[0]);
+        kept++;
+    }
+    return kept;
 }
