@@ -691,6 +691,22 @@ typedef struct umbra_render_options {
     const umbra_labels *label_table;
     double label_opacity;
     int labels_only;
+
+    /* Channels (independent components, as VTK's): nchannels 0 (default:
+     * none) or 1 to 4 volumes on the input's grid (the same dims and
+     * index-to-world placement), each drawn through its own TF as a
+     * medium of its own: at a point their extinctions add and their
+     * colours mix by extinction, and every medium shadows every other
+     * (all shadow methods and shading models; the shading gradient is
+     * that of the medium with the largest extinction at the sample).
+     * Channel 0 is the volume and TF passed to umbra_render: channel[0]
+     * and channel_tf[0] must be those pointers or NULL. channel[1..] and
+     * channel_tf[1..] (nchannels - 1 of each) must be set. Composite mode
+     * only, post classification, no chromatic attenuation, not with
+     * labels_only; the scalar code. Labels may be overlaid as well. */
+    int nchannels;
+    const umbra_volume *channel[4];
+    const umbra_tf *channel_tf[4];
 } umbra_render_options;
 
 /* The defaults of DESIGN 6/7. */

@@ -55,6 +55,7 @@ struct umbra_renderer {
     um_light_grid *grid;     /* cached between frames */
     um_macrocells *cells;    /* cached while the volume stays the same */
     um_label_cells *label_cells;  /* the label map's values per cell, cached likewise */
+    um_macrocells *chan_cells[3]; /* the extra channels' min/max per cell, cached likewise */
     um_scratch scratch;      /* per-frame work arrays, reused */
     umbra_debug_options debug;  /* tests and benchmarks: vector width, skipping */
 };
@@ -148,6 +149,7 @@ void umbra_renderer_free(umbra_renderer *r)
     um_light_grid_free(r->grid);
     um_macrocells_free(r->cells);
     um_label_cells_free(r->label_cells);
+    for (int k = 0; k < 3; k++) um_macrocells_free(r->chan_cells[k]);
     um_scratch_free(&r->scratch);
     free(r);
 }
@@ -176,6 +178,28 @@ static int check_iso(const umbra_render_options *o)
     if (o->shadows == UMBRA_SHADOWS_HALFANGLE)
         return umbra_error_set("--mode iso draws surfaces, which half-angle slicing does not: use --shadows raymarch "
                                "(the default for iso), lightvolume or none");
+    return 0;
+}
+
+/* Channels: 1 to 4 independent media, composited in composite mode with
+ * post classification and grey light only. */
+static int check_channel_options(const umbra_render_options *o)
+{
+    if (o->nchannels == 0) return 0;
+    if (o->nchannels < 0 || o->nchannels > 4)
+        return umbra_error_set("there are 1 to 4 channels (--channel N:TF, up to 4 times), not %d", o->nchannels);
+    if (o->mode != UMBRA_MODE_COMPOSITE)
+        return umbra_error_set("--mode %s projects one value per ray; channels are composited in composite mode only "
+                               "(drop --mode or --channel)", umbra_mode_name(o->mode));
+    if (o->classify == UMBRA_CLASSIFY_PREINTEGRATED)
+        return umbra_error_set("channels are classified sample by sample, not pre-integrated: use --classify post "
+                               "with --channel");
+    if (o->chromatic)
+        return umbra_error_set("chromatic attenuation is not done with channels: drop --chromatic or --channel");
+    if (o->labels_only) return umbra_error_set("labels_only hides the first channel's TF: drop it with channels");
+    for (int k = 1; k < o->nchannels; k++)
+        if (!o->channel[k] || !o->channel_tf[k])
+            return umbra_error_set("channel %d has no %s", k, o->channel[k] ? "transfer function" : "volume");
     return 0;
 }
 
@@ -228,32 +252,50 @@ static int check_options(const umbra_render_options *o, const umbra_image *img)
                                "with --labels or --tf labels");
     if (o->labels && o->chromatic)
         return umbra_error_set("chromatic attenuation is not done with label maps: drop --chromatic or --labels");
+    if (check_channel_options(o)) return -1;
     return 0;
 }
 
-/* The label map lies on the volume's grid: the same dims and, within a
- * small tolerance, the same index-to-world placement. */
-static int check_labels(const umbra_volume *vol, const umbra_volume *lab)
+/* Another volume (what: "the label map", "channel 2") lies on the
+ * volume's grid: the same dims and, within a small tolerance, the same
+ * index-to-world placement. */
+static int check_grid(const umbra_volume *vol, const umbra_volume *lab, const char *what)
 {
     if (lab == vol) return 0;
     if (lab->dims[0] != vol->dims[0] || lab->dims[1] != vol->dims[1] || lab->dims[2] != vol->dims[2])
-        return umbra_error_set("the label map is %lld x %lld x %lld voxels but the volume %lld x %lld x %lld: "
-                               "they must share one grid", (long long)lab->dims[0], (long long)lab->dims[1],
+        return umbra_error_set("%s is %lld x %lld x %lld voxels but the volume %lld x %lld x %lld: "
+                               "they must share one grid", what, (long long)lab->dims[0], (long long)lab->dims[1],
                                (long long)lab->dims[2], (long long)vol->dims[0], (long long)vol->dims[1],
                                (long long)vol->dims[2]);
     const double smin = fmin(vol->spacing[0], fmin(vol->spacing[1], vol->spacing[2]));
     for (int a = 0; a < 3; a++) {
         if (!(fabs(lab->spacing[a] - vol->spacing[a]) <= 1e-4 * vol->spacing[a]))
-            return umbra_error_set("the label map's voxel spacing along axis %d is %g but the volume's %g: they must "
-                                   "share one grid", a, lab->spacing[a], vol->spacing[a]);
+            return umbra_error_set("%s's voxel spacing along axis %d is %g but the volume's %g: they must "
+                                   "share one grid", what, a, lab->spacing[a], vol->spacing[a]);
         if (!(fabs(lab->origin[a] - vol->origin[a]) <= 1e-2 * smin))
-            return umbra_error_set("the label map's origin is (%g, %g, %g) but the volume's (%g, %g, %g): they must "
-                                   "share one grid", lab->origin[0], lab->origin[1], lab->origin[2],
+            return umbra_error_set("%s's origin is (%g, %g, %g) but the volume's (%g, %g, %g): they must "
+                                   "share one grid", what, lab->origin[0], lab->origin[1], lab->origin[2],
                                    vol->origin[0], vol->origin[1], vol->origin[2]);
         for (int b = 0; b < 3; b++)
             if (!(fabs(lab->directions[a][b] - vol->directions[a][b]) <= 1e-4))
-                return umbra_error_set("the label map's axis directions differ from the volume's: they must share "
-                                       "one grid");
+                return umbra_error_set("%s's axis directions differ from the volume's: they must share "
+                                       "one grid", what);
+    }
+    return 0;
+}
+
+/* Channel 0 is the volume and TF umbra_render draws (or NULL for them);
+ * the others lie on its grid. */
+static int check_channels(const umbra_volume *vol, const umbra_tf *tf, const umbra_render_options *o)
+{
+    if (o->nchannels == 0) return 0;
+    if ((o->channel[0] && o->channel[0] != vol) || (o->channel_tf[0] && o->channel_tf[0] != tf))
+        return umbra_error_set("channel 0 is the volume and TF passed to umbra_render: set channel[0] and "
+                               "channel_tf[0] to them or to NULL");
+    for (int k = 1; k < o->nchannels; k++) {
+        char what[32];
+        snprintf(what, sizeof what, "channel %d", k);
+        if (check_grid(vol, o->channel[k], what)) return -1;
     }
     return 0;
 }
@@ -311,6 +353,42 @@ static int check_view(const um_frame *fr)
     return 0;
 }
 
+/* The extra channels (options channel[1..]): each one's sampler and
+ * table, its min/max cells (cached), and per macrocell the media that may
+ * show (*media, made here without labels); a cell is empty only where
+ * every medium is. The scalar code only. */
+static int setup_channels(umbra_renderer *r, um_frame *fr, um_channel chan[3], uint8_t **media)
+{
+    const umbra_render_options *opt = fr->opt;
+    const int64_t ncells = r->cells->n[0] * r->cells->n[1] * r->cells->n[2];
+    if (!*media) {
+        if (!(*media = malloc((size_t)ncells))) return umbra_error_set("out of memory for the channels' cells");
+        for (int64_t c = 0; c < ncells; c++) (*media)[c] = r->cells->empty[c] ? 0 : UM_MEDIUM_TF;
+    }
+    for (int k = 1; k < opt->nchannels; k++) {
+        um_channel *ch = &chan[k - 1];
+        const umbra_volume *v = opt->channel[k];
+        um_sampler_init(&ch->smp, v);
+        if (um_lut_build(&ch->lut, opt->channel_tf[k], v, opt, fr->dt)) return -1;
+        um_macrocells **mc = &r->chan_cells[k - 1];
+        if (!um_macrocells_match(*mc, v)) {
+            um_macrocells_free(*mc);
+            if (!(*mc = um_macrocells_build(v, r->pool))) return -1;
+        }
+        um_macrocells_classify(*mc, &ch->lut, r->debug.no_empty_skip);
+        for (int64_t c = 0; c < ncells; c++)
+            if (!(*mc)->empty[c]) {
+                (*media)[c] |= (uint8_t)(UM_MEDIUM_CHANNEL << (k - 1));
+                r->cells->empty[c] = 0;
+            }
+    }
+    fr->media = *media;
+    fr->chan = chan;
+    fr->nchan = opt->nchannels - 1;
+    fr->simd = NULL;                         /* channels: the scalar code only */
+    return 0;
+}
+
 int umbra_render(umbra_renderer *r, const umbra_volume *vol, const umbra_tf *tf,
                  const umbra_render_options *opt, umbra_image *img, umbra_stats *stats)
 {
@@ -322,9 +400,14 @@ int umbra_render(umbra_renderer *r, const umbra_volume *vol, const umbra_tf *tf,
     memset(&st, 0, sizeof st);
     atomic_init(&fr.cancelled, 0);
     if (check_options(opt, img) || check_volume(vol, opt)) return -1;
-    if (opt->labels && check_labels(vol, opt->labels)) return -1;
+    if (opt->labels && check_grid(vol, opt->labels, "the label map")) return -1;
+    if (check_channels(vol, tf, opt)) return -1;
     um_label_field labels;
     memset(&labels, 0, sizeof labels);
+    um_channel chan[3];
+    memset(chan, 0, sizeof chan);
+    uint8_t *media = NULL;
+    um_counters *counters = NULL;
 
     int threads = opt->threads > 0 ? opt->threads : umbra_cpu_count();
     if (threads > MAX_THREADS) threads = MAX_THREADS;
@@ -375,7 +458,7 @@ int umbra_render(umbra_renderer *r, const umbra_volume *vol, const umbra_tf *tf,
         }
         labels.only = opt->labels_only;
         const size_t ncells = (size_t)(r->cells->n[0] * r->cells->n[1] * r->cells->n[2]);
-        if (!(labels.media = malloc(ncells))) {
+        if (!(media = malloc(ncells))) {
             um_label_field_free(&labels);
             um_lut_free(&fr.lut);
             return umbra_error_set("out of memory for the label cells");
@@ -383,14 +466,16 @@ int umbra_render(umbra_renderer *r, const umbra_volume *vol, const umbra_tf *tf,
         /* Which medium each cell may show: medium.h samples only those
          * (without skipping: both, everywhere). */
         if (!r->debug.no_empty_skip)
-            um_label_cells_mark(r->label_cells, labels.tab, labels.nvals, r->cells->empty, labels.only, labels.media);
+            um_label_cells_mark(r->label_cells, labels.tab, labels.nvals, r->cells->empty, labels.only, media);
         else
-            memset(labels.media, labels.only ? UM_MEDIUM_LABELS : UM_MEDIUM_TF | UM_MEDIUM_LABELS, ncells);
+            memset(media, labels.only ? UM_MEDIUM_LABELS : UM_MEDIUM_TF | UM_MEDIUM_LABELS, ncells);
+        fr.media = media;
         fr.labels = &labels;
         fr.simd = NULL;                     /* labels: the scalar code only */
     }
+    if (opt->nchannels > 1 && setup_channels(r, &fr, chan, &media)) goto done;
     int nw = um_pool_threads(r->pool);
-    um_counters *counters = um_alloc_big((size_t)nw * sizeof *counters);
+    counters = um_alloc_big((size_t)nw * sizeof *counters);
     if (!counters) { umbra_error_set("out of memory"); goto done; }
     memset(counters, 0, (size_t)nw * sizeof *counters);
     fr.count = counters;
@@ -443,5 +528,7 @@ done:
     free(counters);
     um_lut_free(&fr.lut);
     um_label_field_free(&labels);
+    for (int k = 0; k < 3; k++) um_lut_free(&chan[k].lut);
+    free(media);
     return rc;
 }

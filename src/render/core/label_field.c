@@ -69,7 +69,5 @@ int um_label_field_init(um_label_field *L, const umbra_volume *labels, int maxva
 void um_label_field_free(um_label_field *L)
 {
     free(L->tab);
-    free(L->media);
     L->tab = NULL;
-    L->media = NULL;
 }

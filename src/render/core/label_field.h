@@ -27,12 +27,12 @@ typedef struct um_label_field {
     float *tab;                   /* nvals*4: sigma, sigma r, sigma g, sigma b */
     float gnorm;                  /* the shading gradient's scale (um_label_gradient) */
     int only;                     /* the intensity TF is not drawn */
-    uint8_t *media;               /* per macrocell: UM_MEDIUM_TF if the TF may be visible
-                                     in it, UM_MEDIUM_LABELS if a visible label lies in it */
     int any_visible;              /* some value has extinction */
 } um_label_field;
 
-enum { UM_MEDIUM_TF = 1, UM_MEDIUM_LABELS = 2 };
+/* The media of a point (um_frame.media): the TF's, the labels', and
+ * channel k's (k = 1..3) UM_MEDIUM_CHANNEL << (k - 1). */
+enum { UM_MEDIUM_TF = 1, UM_MEDIUM_LABELS = 2, UM_MEDIUM_CHANNEL = 4 };
 
 /* The palette of label values without a table: value v >= 1 takes entry
  * (v - 1) % UM_PALETTE_SIZE (sRGB bytes), opaque; 0 is transparent. */

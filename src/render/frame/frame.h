@@ -19,6 +19,13 @@ struct um_macrocells;
 struct um_simd;
 struct um_label_field;
 
+/* An extra channel (umbra_render_options.channel[1..]): its volume's
+ * sampler and its TF's table, for the view-ray spacing as um_frame.lut. */
+typedef struct um_channel {
+    um_sampler smp;
+    um_lut lut;
+} um_channel;
+
 /* A worker's counters, a cache line each: workers add to them after every
  * task, and counters sharing a line would bounce it between the cores on
  * every task. */
@@ -60,6 +67,13 @@ typedef struct um_frame {
     /* The label map (umbra_render_options.labels) with its table, NULL
      * without; medium.h adds it to every sample. */
     const struct um_label_field *labels;
+    /* The channels after the first (which is vol with tf), nchan of them,
+     * NULL without; medium.h adds them to every sample as the labels. */
+    int nchan;
+    const um_channel *chan;
+    /* Per macrocell the media that may be visible in it (UM_MEDIUM_ bits,
+     * label_field.h), with labels or channels; NULL: the TF alone. */
+    const uint8_t *media;
 } um_frame;
 
 /* Whether index point p lies in what the clipping planes remove (the

@@ -1,5 +1,6 @@
 /* medium.h -- what a sample holds: the intensity volume's class (its TF
- * and gradient opacity) and the label map's, two media in one point.
+ * and gradient opacity), the label map's and the extra channels', up to
+ * five media in one point.
  * Every renderer's samples (view rays, shadow rays, the light grid's
  * sweep and lookup, the slicer's eye and light rows) classify through
  * these functions. */
@@ -15,31 +16,50 @@
 /* Which media may be visible at index point p (inside the box): the
  * macrocell's UM_MEDIUM_ bits. In a cell the TF leaves empty its class is
  * exactly 0 (macrocell.c), in one without a visible label the labels'
- * extinction is: so only the others are sampled, and the sums are the
- * same. */
+ * extinction is, and likewise for a channel's TF in its own cells: so
+ * only the others are sampled, and the sums are the same. */
 static inline int um_medium_at(const um_frame *fr, const float p[3])
 {
-    return fr->labels->media[um_macrocell_coord(fr->mc, p[0], 0) +
-                             fr->mc->n[0] * (um_macrocell_coord(fr->mc, p[1], 1) +
-                                             fr->mc->n[1] * um_macrocell_coord(fr->mc, p[2], 2))];
+    return fr->media[um_macrocell_coord(fr->mc, p[0], 0) +
+                     fr->mc->n[0] * (um_macrocell_coord(fr->mc, p[1], 1) +
+                                     fr->mc->n[1] * um_macrocell_coord(fr->mc, p[2], 2))];
 }
+
+/* The class of extra channel ch at p: its TF's, with its gradient opacity. */
+static inline void um_channel_class(const um_channel *ch, const float p[3], um_class *c)
+{
+    const float v = ch->smp.sample(&ch->smp, p[0], p[1], p[2]);
+    um_lut_lookup(&ch->lut, v, c);
+    if (ch->lut.ngrad > 0 && c->sigma > 0.f) c->sigma *= um_lut_gradop_at(&ch->lut, &ch->smp, p);
+}
+
+static inline float um_channel_sigma(const um_channel *ch, const float p[3])
+{
+    float sigma = um_lut_sigma(&ch->lut, ch->smp.sample(&ch->smp, p[0], p[1], p[2]));
+    if (ch->lut.ngrad > 0 && sigma > 0.f) sigma *= um_lut_gradop_at(&ch->lut, &ch->smp, p);
+    return sigma;
+}
+
+/* Which medium shades a sample (um_medium_class's *lead): the TF's, the
+ * labels', or extra channel k's (UM_LEAD_CHANNEL + k - 1). */
+enum { UM_LEAD_TF = 0, UM_LEAD_LABELS = 1, UM_LEAD_CHANNEL = 2 };
 
 /* The class of the sample at index point p (inside the box) for a
  * segment of the nominal length lut.d: c->sigma is the TF's extinction
- * (times the gradient-opacity multiplier) plus the labels', c->rgb their
- * extinction-weighted mean colour (sigma_tf c_tf + sigma_lab c_lab) /
- * sigma, c->alpha the opacity of the segment. Without labels (or where
- * they have no extinction) it is exactly the TF's class. *labels_lead is
- * 1 where the labels' extinction is at least the TF's (their gradient
- * then shades the sample, um_medium_gradient). Returns the intensity
- * value sampled (0 with labels_only). */
-static inline float um_medium_class(const um_frame *fr, const float p[3], um_class *c, int *labels_lead)
+ * (times the gradient-opacity multiplier) plus the labels' and the extra
+ * channels', c->rgb their extinction-weighted mean colour (sum sigma_i
+ * c_i) / sigma, c->alpha the opacity of the segment. Where only the TF
+ * has extinction it is exactly the TF's class. *lead names the medium
+ * with the largest extinction (its gradient then shades the sample,
+ * um_medium_gradient; the labels lead at a tie with the TF). Returns the
+ * intensity value sampled (0 with labels_only). */
+static inline float um_medium_class(const um_frame *fr, const float p[3], um_class *c, int *lead)
 {
     const um_sampler *s = &fr->smp;
     const um_label_field *L = fr->labels;
     float value = 0.f;
-    *labels_lead = 0;
-    const int media = L ? um_medium_at(fr, p) : UM_MEDIUM_TF;
+    *lead = UM_LEAD_TF;
+    const int media = fr->media ? um_medium_at(fr, p) : UM_MEDIUM_TF;
     if (!(media & UM_MEDIUM_TF)) {
         c->rgb[0] = c->rgb[1] = c->rgb[2] = 0.f;
         c->sigma = c->alpha = 0.f;
@@ -51,33 +71,57 @@ static inline float um_medium_class(const um_frame *fr, const float p[3], um_cla
             c->alpha = um_alpha_for(c->sigma, fr->lut.d);
         }
     }
-    if (!(media & UM_MEDIUM_LABELS)) return value;
-    float q[4];
-    um_label_sample(L, p, q);
-    if (!(q[0] > 0.f)) return value;
-    const float st = c->sigma > 0.f ? c->sigma : 0.f, sum = st + q[0];
-    for (int k = 0; k < 3; k++) c->rgb[k] = (st * c->rgb[k] + q[1 + k]) / sum;
+    if (media == UM_MEDIUM_TF) return value;
+    /* The other media: their extinctions add, their colours mix by
+     * extinction. */
+    const float st = c->sigma > 0.f ? c->sigma : 0.f;
+    float sum = st, w[3] = {st * c->rgb[0], st * c->rgb[1], st * c->rgb[2]}, top = st;
+    int added = 0;
+    if (media & UM_MEDIUM_LABELS) {
+        float q[4];
+        um_label_sample(L, p, q);
+        if (q[0] > 0.f) {
+            sum += q[0];
+            for (int k = 0; k < 3; k++) w[k] += q[1 + k];
+            if (q[0] >= top) { top = q[0]; *lead = UM_LEAD_LABELS; }
+            added = 1;
+        }
+    }
+    for (int k = 0; k < fr->nchan; k++) {
+        if (!(media & (UM_MEDIUM_CHANNEL << k))) continue;
+        um_class q;
+        um_channel_class(&fr->chan[k], p, &q);
+        if (!(q.sigma > 0.f)) continue;
+        sum += q.sigma;
+        for (int j = 0; j < 3; j++) w[j] += q.sigma * q.rgb[j];
+        if (q.sigma > top) { top = q.sigma; *lead = UM_LEAD_CHANNEL + k; }
+        added = 1;
+    }
+    if (!added) return value;
+    for (int k = 0; k < 3; k++) c->rgb[k] = w[k] / sum;
     c->sigma = sum;
     c->alpha = um_alpha_for(sum, fr->lut.d);
-    *labels_lead = q[0] >= st;
     return value;
 }
 
 /* The extinction alone, for the light passes: the same sum. *value: the
- * intensity value (for the chromatic factors, which labels refuse). */
+ * intensity value (for the chromatic factors, which labels and channels
+ * refuse). */
 static inline float um_medium_sigma(const um_frame *fr, const float p[3], float *value)
 {
     const um_sampler *s = &fr->smp;
-    const um_label_field *L = fr->labels;
     float sigma = 0.f;
     *value = 0.f;
-    const int media = L ? um_medium_at(fr, p) : UM_MEDIUM_TF;
+    const int media = fr->media ? um_medium_at(fr, p) : UM_MEDIUM_TF;
     if (media & UM_MEDIUM_TF) {
         *value = s->sample(s, p[0], p[1], p[2]);
         sigma = um_lut_sigma(&fr->lut, *value);
         if (fr->lut.ngrad > 0 && sigma > 0.f) sigma *= um_lut_gradop_at(&fr->lut, s, p);
     }
-    if (media & UM_MEDIUM_LABELS) sigma += um_label_sigma(L, p);
+    if (media == UM_MEDIUM_TF) return sigma;
+    if (media & UM_MEDIUM_LABELS) sigma += um_label_sigma(fr->labels, p);
+    for (int k = 0; k < fr->nchan; k++)
+        if (media & (UM_MEDIUM_CHANNEL << k)) sigma += um_channel_sigma(&fr->chan[k], p);
     return sigma;
 }
 
@@ -86,17 +130,23 @@ static inline float um_medium_sigma(const um_frame *fr, const float p[3], float 
 static inline int um_medium_shows(const um_frame *fr, const float p[3])
 {
     const um_sampler *s = &fr->smp;
-    const um_label_field *L = fr->labels;
-    const int media = L ? um_medium_at(fr, p) : UM_MEDIUM_TF;
+    const int media = fr->media ? um_medium_at(fr, p) : UM_MEDIUM_TF;
     if ((media & UM_MEDIUM_TF) && um_lut_sigma(&fr->lut, s->sample(s, p[0], p[1], p[2])) > 0.f) return 1;
-    return (media & UM_MEDIUM_LABELS) && um_label_sigma(L, p) > 0.f;
+    if ((media & UM_MEDIUM_LABELS) && um_label_sigma(fr->labels, p) > 0.f) return 1;
+    for (int k = 0; k < fr->nchan; k++) {
+        const um_channel *ch = &fr->chan[k];
+        if ((media & (UM_MEDIUM_CHANNEL << k)) && um_lut_sigma(&ch->lut, ch->smp.sample(&ch->smp, p[0], p[1], p[2])) > 0.f)
+            return 1;
+    }
+    return 0;
 }
 
-/* The shading gradient of a sample: the labels' (um_label_gradient)
- * where they lead, else the intensity volume's. */
-static inline void um_medium_gradient(const um_frame *fr, const float p[3], int labels_lead, float g[3])
+/* The shading gradient of a sample: the leading medium's (the labels'
+ * um_label_gradient, a channel's volume's, else the intensity volume's). */
+static inline void um_medium_gradient(const um_frame *fr, const float p[3], int lead, float g[3])
 {
-    if (labels_lead) um_label_gradient(fr->labels, p, g);
+    if (lead == UM_LEAD_LABELS) um_label_gradient(fr->labels, p, g);
+    else if (lead >= UM_LEAD_CHANNEL) um_sampler_gradient(&fr->chan[lead - UM_LEAD_CHANNEL].smp, p[0], p[1], p[2], g);
     else um_sampler_gradient(&fr->smp, p[0], p[1], p[2], g);
 }
 

@@ -65,6 +65,16 @@ uint64_t um_light_grid_key(const um_frame *fr)
         h = fnv(h, &L->only, sizeof L->only);
         h = fnv(h, L->tab, 4 * (size_t)L->nvals * sizeof(float));
     }
+    for (int k = 0; k < fr->nchan; k++) {    /* the extra channels and their tables */
+        const um_channel *ch = &fr->chan[k];
+        h = fnv(h, &ch->smp.data, sizeof ch->smp.data);
+        h = fnv(h, &fr->opt->channel[k + 1]->generation, sizeof fr->opt->channel[k + 1]->generation);
+        h = fnv(h, &ch->lut.lo, sizeof ch->lut.lo);
+        h = fnv(h, &ch->lut.scale, sizeof ch->lut.scale);
+        h = fnv(h, ch->lut.sigma, (size_t)ch->lut.n * sizeof(float));
+        h = fnv(h, &ch->lut.ngrad, sizeof ch->lut.ngrad);
+        if (ch->lut.ngrad > 0) h = fnv(h, ch->lut.grad, 2 * (size_t)ch->lut.ngrad * sizeof(float));
+    }
     h = fnv(h, &fr->light_cut, sizeof fr->light_cut);
     if (fr->light_cut) h = fnv(h, fr->planes, (size_t)fr->nplanes * sizeof fr->planes[0]);
     if (fr->opt->mode == UMBRA_MODE_ISO) {       /* surfaces: their values and opacities */
