@@ -29,6 +29,28 @@ static int parse_iso_list(const char *o, const char *v, double out[4], int *n, d
     return 0;
 }
 
+/* --channel N:TF: component N (0-based) drawn through TF (a preset or a
+ * file, as --tf takes; not labels). */
+static int parse_channel(um_cli *c, const char *v)
+{
+    if (c->nchannels == 4) return um_cli_fail("--channel: at most 4 channels");
+    const char *colon = strchr(v, ':');
+    if (!colon || colon == v || !colon[1])
+        return um_cli_fail("--channel takes N:TF (a component and its transfer function), not '%s'", v);
+    char num[32];
+    const size_t n = (size_t)(colon - v);
+    if (n >= sizeof num) return um_cli_fail("--channel: '%.*s' is not a component number", (int)n, v);
+    memcpy(num, v, n);
+    num[n] = '\0';
+    int comp;
+    if (um_cli_parse_int("--channel", num, 0, 1000000, &comp)) return 1;
+    if (!strcmp(colon + 1, "labels"))
+        return um_cli_fail("--channel %s: a channel is drawn through a TF; overlay a label map with --labels", v);
+    c->channel_component[c->nchannels] = comp;
+    c->channel_tf[c->nchannels++] = colon + 1;
+    return 0;
+}
+
 /* Parse one option at argv[*i]; returns 0, 1 on error, or -1 if unknown. */
 static int parse_option(um_cli *c, int argc, char **argv, int *i)
 {
@@ -58,6 +80,7 @@ static int parse_option(um_cli *c, int argc, char **argv, int *i)
     if (!strcmp(o, "--tf")) { if (!(c->tf = NEXT())) return 1; return 0; }
     if (!strcmp(o, "--labels")) { if (!(c->labels = NEXT())) return 1; return 0; }
     if (!strcmp(o, "--label-table")) { if (!(c->label_table = NEXT())) return 1; return 0; }
+    if (!strcmp(o, "--channel")) { if (!(v = NEXT())) return 1; return parse_channel(c, v); }
     if (!strcmp(o, "--shadows")) {
         if (!(v = NEXT())) return 1;
         if (umbra_shadows_parse(v, &r->shadows)) return um_cli_fail("--shadows must be none, halfangle, lightvolume or raymarch, not '%s'", v);
@@ -280,6 +303,16 @@ int um_cli_parse(um_cli *c, int argc, char **argv, int first)
         if (c->niso_opacity && c->niso_opacity != c->ro.niso)
             return um_cli_fail("--iso-opacity gives %d opacities for %d iso values: one per value", c->niso_opacity, c->ro.niso);
         if (!c->have_shadows) c->ro.shadows = UMBRA_SHADOWS_RAYMARCH;
+    }
+    /* Channels choose the components and their TFs: the input is read as
+     * the first channel's component and drawn through its TF. */
+    if (c->nchannels) {
+        if (c->tf) return um_cli_fail("--tf with --channel: each channel has its own TF (--channel N:TF)");
+        if (c->load.have_component)
+            return um_cli_fail("--component with --channel: the channels choose the components (--channel N:TF)");
+        c->load.have_component = 1;
+        c->load.component = c->channel_component[0];
+        c->tf = c->channel_tf[0];
     }
     return 0;
 }

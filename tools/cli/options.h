@@ -25,6 +25,9 @@ typedef struct {
     umbra_tf_gradient_point gradient[UM_CLI_GRADIENT_MAX];
     const char *labels;         /* --labels FILE: a label map overlaid */
     const char *label_table;    /* --label-table FILE */
+    int nchannels;              /* --channel N:TF, up to 4 times: component N through TF */
+    int channel_component[4];
+    const char *channel_tf[4];
     int positional_count;
     const char *positional[4];
 } um_cli;

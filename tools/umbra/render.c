@@ -2,6 +2,7 @@
 #include "commands.h"
 #include "cli/args.h"
 #include "cli/fail.h"
+#include "cli/channels.h"
 #include "cli/input.h"
 #include "cli/options.h"
 #include "animate.h"
@@ -149,7 +150,12 @@ int um_cmd_render(int argc, char **argv)
     if (!check_outputs(&c, &path) && !um_cli_save_scene()) vol = um_cli_load_input(&c);
     umbra_volume *lab = NULL;
     umbra_labels *table = NULL;
-    int rc = vol && !um_cli_load_labels(&c, vol, &lab, &table) ? render_and_write(&c, vol, c.tf ? c.tf : "gray", path) : 1;
+    um_cli_channels chans;
+    memset(&chans, 0, sizeof chans);
+    int rc = vol && !um_cli_load_labels(&c, vol, &lab, &table) && !um_cli_load_channels(&c, &chans)
+                 ? render_and_write(&c, vol, c.tf ? c.tf : "gray", path)
+                 : 1;
+    um_cli_channels_free(&chans);
     um_cli_labels_free(lab, table);
     umbra_volume_free(vol);
     um_path_free(path);
