@@ -36,6 +36,7 @@ add_test(NAME cli_small COMMAND sh ${UMBRA_CLI_TESTS}/test_small.sh $<TARGET_FIL
 add_test(NAME cli_defaults COMMAND sh ${UMBRA_CLI_TESTS}/test_defaults.sh $<TARGET_FILE:umbra_tool>)
 add_test(NAME cli_animate COMMAND sh ${UMBRA_CLI_TESTS}/test_animate.sh $<TARGET_FILE:umbra_tool>)
 add_test(NAME cli_labels COMMAND sh ${UMBRA_CLI_TESTS}/test_labels_cli.sh $<TARGET_FILE:umbra_tool>)
+add_test(NAME cli_channels COMMAND sh ${UMBRA_CLI_TESTS}/test_channels_cli.sh $<TARGET_FILE:umbra_tool>)
 add_test(NAME cli_signals COMMAND python3 ${UMBRA_CLI_TESTS}/test_signals.py $<TARGET_FILE:umbra_tool>)
 add_test(NAME cli_memlimit COMMAND sh ${UMBRA_CLI_TESTS}/test_memlimit.sh $<TARGET_FILE:umbra_tool>
          $<OR:$<BOOL:${UMBRA_SANITIZE}>,$<BOOL:${UMBRA_TSAN}>>)

@@ -29,6 +29,26 @@ static int in_list(const char *const *list, const char *s)
     return 0;
 }
 
+/* A --channel N:TF value whose TF is a file: the offset of the TF in it
+ * (after the colon), else 0. */
+static size_t channel_tf_file(const char *v)
+{
+    const char *colon = strchr(v, ':');
+    if (!colon || (!strchr(colon + 1, '/') && !strchr(colon + 1, '.'))) return 0;
+    return (size_t)(colon + 1 - v);
+}
+
+/* v (N:TF) with its TF replaced by tf (taken: freed here). */
+static char *channel_with(const char *v, size_t at, char *tf)
+{
+    if (!tf) return NULL;
+    const size_t n = at + strlen(tf) + 1;
+    char *out = malloc(n);
+    if (out) snprintf(out, n, "%.*s%s", (int)at, v, tf);
+    free(tf);
+    return out;
+}
+
 int um_scene_option_is_flag(const char *opt)
 {
     return opt[0] == '-' && opt[1] == '-' && in_list(flags, opt + 2);
@@ -169,6 +189,26 @@ int um_scene_expand(const char *path, um_scene_args *out, char *err, size_t errl
             if (rc) break;
             continue;
         }
+        if (!strcmp(key, "channel")) {
+            /* --channel repeats: a list of "N:TF" strings (or one), a TF
+             * file relative to the scene */
+            const cJSON *one = cJSON_IsArray(item) ? item->child : item;
+            for (; one && !rc; one = cJSON_IsArray(item) ? one->next : NULL) {
+                if (!cJSON_IsString(one)) {
+                    snprintf(err, errlen, "scene '%s': \"channel\" must be \"N:TF\" or a list of them", path);
+                    rc = -1;
+                    break;
+                }
+                const char *v = one->valuestring;
+                const size_t at = channel_tf_file(v);
+                char *t = at ? channel_with(v, at, resolve(dir, v + at)) : strdup(v);
+                if (!t || um_scene_args_push(out, opt) || um_scene_args_push(out, t)) rc = -1;
+                free(t);
+            }
+            free(opt);
+            if (rc) break;
+            continue;
+        }
         if (!strcmp(key, "clip") && cJSON_IsArray(item) && cJSON_IsArray(cJSON_GetArrayItem(item, 0))) {
             /* --clip repeats: a list of planes, each a list of 4 numbers */
             const cJSON *pl;
@@ -275,6 +315,17 @@ int um_scene_save(const char *path, int argc, char **argv, char *err, size_t err
             cJSON *planes = cJSON_GetObjectItemCaseSensitive(root, "clip");
             if (!planes) cJSON_AddItemToObject(root, "clip", planes = cJSON_CreateArray());
             cJSON_AddItemToArray(planes, token_json(key, argv[++i]));
+            continue;
+        }
+        if (!strcmp(key, "channel")) {       /* repeatable: every channel, as a list of "N:TF" */
+            if (i + 1 >= argc) break;
+            const char *v = argv[++i];
+            cJSON *list = cJSON_GetObjectItemCaseSensitive(root, "channel");
+            if (!list) cJSON_AddItemToObject(root, "channel", list = cJSON_CreateArray());
+            const size_t at = channel_tf_file(v);
+            char *t = at ? channel_with(v, at, absolute(v + at)) : NULL;
+            cJSON_AddItemToArray(list, cJSON_CreateString(t ? t : v));
+            free(t);
             continue;
         }
         cJSON_DeleteItemFromObjectCaseSensitive(root, key);    /* the last one wins, as on the command line */

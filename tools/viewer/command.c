@@ -91,10 +91,19 @@ char *um_viewer_render_command(const um_viewer_args *va, const umbra_render_opti
     if (lo->have_spacing) sb_vec(&b, "--spacing", lo->spacing, 3);
     if (lo->have_origin) sb_vec(&b, "--origin", lo->origin, 3);
     if (lo->array) { sb_add(&b, " --array"); sb_word(&b, lo->array); }
-    if (lo->have_component && lo->component < 0) sb_add(&b, " --component magnitude");
-    else if (lo->have_component) sb_add(&b, " --component %d", lo->component);
-    sb_add(&b, " --tf");
-    sb_word(&b, o->labels_only ? "labels" : tfarg);
+    if (va->nchannels) {                /* the channels choose the components; the first takes the viewer's TF */
+        for (int k = 0; k < va->nchannels; k++) {
+            char spec[1200];
+            snprintf(spec, sizeof spec, "%d:%s", va->channel_component[k], k ? va->channel_tf[k] : tfarg);
+            sb_add(&b, " --channel");
+            sb_word(&b, spec);
+        }
+    } else {
+        if (lo->have_component && lo->component < 0) sb_add(&b, " --component magnitude");
+        else if (lo->have_component) sb_add(&b, " --component %d", lo->component);
+        sb_add(&b, " --tf");
+        sb_word(&b, o->labels_only ? "labels" : tfarg);
+    }
     if (o->labels && !o->labels_only && va->labels_path) { sb_add(&b, " --labels"); sb_word(&b, va->labels_path); }
     if (o->labels && va->label_table_path) { sb_add(&b, " --label-table"); sb_word(&b, va->label_table_path); }
     if (o->labels && o->label_opacity != 1) sb_num(&b, "--label-opacity", o->label_opacity);

@@ -2,6 +2,7 @@
  * by tools/cli as umbra render's is. */
 #include "view.h"
 #include "cli/args.h"
+#include "cli/channels.h"
 #include "cli/fail.h"
 #include "cli/input.h"
 #include "cli/options.h"
@@ -30,6 +31,19 @@ int um_viewer_setup(int argc, char **argv, um_viewer_args *va, umbra_volume **vo
         *vol = NULL;
         return 1;
     }
+    um_cli_channels ch;
+    const int failed = um_cli_load_channels(&c, &ch);
+    memcpy(va->channel_vol, ch.vol, sizeof ch.vol);
+    memcpy(va->channel_own_tf, ch.tf, sizeof ch.tf);
+    if (failed) {
+        um_viewer_args_free(va);
+        umbra_volume_free(*vol);
+        *vol = NULL;
+        return 1;
+    }
+    va->nchannels = c.nchannels;
+    memcpy(va->channel_component, c.channel_component, sizeof va->channel_component);
+    memcpy(va->channel_tf, c.channel_tf, sizeof va->channel_tf);
     va->labels_path = c.labels;
     va->label_table_path = c.label_table;
     va->input = c.input;
@@ -50,4 +64,10 @@ void um_viewer_args_free(um_viewer_args *va)
     um_cli_labels_free(va->labels, va->label_table);
     va->labels = NULL;
     va->label_table = NULL;
+    um_cli_channels ch;
+    memcpy(ch.vol, va->channel_vol, sizeof ch.vol);
+    memcpy(ch.tf, va->channel_own_tf, sizeof ch.tf);
+    um_cli_channels_free(&ch);
+    memset(va->channel_vol, 0, sizeof va->channel_vol);
+    memset(va->channel_own_tf, 0, sizeof va->channel_own_tf);
 }

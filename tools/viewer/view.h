@@ -34,6 +34,14 @@ typedef struct {
     const char *labels_path, *label_table_path;
     umbra_volume *labels;
     umbra_labels *label_table;
+    /* --channel N:TF: the components and TF names, and channels 1..'s
+     * volumes and TFs (set into ro; channel 0 is the input and the
+     * viewer's TF). */
+    int nchannels;
+    int channel_component[4];
+    const char *channel_tf[4];
+    umbra_volume *channel_vol[4];
+    umbra_tf *channel_own_tf[4];
 } um_viewer_args;
 
 /* setup.c: parse argv[2..] as umbra render does (one INPUT; -o is not
