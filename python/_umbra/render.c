@@ -141,15 +141,35 @@ static PyObject *stats_dict(const umbra_stats *s)
                          "light_cached", s->light_cached ? Py_True : Py_False, "simd", s->simd ? s->simd : "");
 }
 
-/* render(volume, tf or None, argv) -> (Image, stats dict) */
+/* render(volume, tf or None, argv[, labels, table, labels_only, channels])
+ * -> (Image, stats dict); channels: a list of up to 3 (Volume, TF) pairs
+ * drawn beside volume through tf. */
 static PyObject *renderer_render(pyumbra_renderer *self, PyObject *args)
 {
-    PyObject *vobj, *tobj, *list, *lobj = Py_None;
+    PyObject *vobj, *tobj, *list, *lobj = Py_None, *chobj = Py_None;
     const char *table_path = NULL;
     int labels_only = 0;
-    if (!PyArg_ParseTuple(args, "O!OO!|Ozp", &pyumbra_volume_type, &vobj, &tobj, &PyList_Type, &list, &lobj,
-                          &table_path, &labels_only))
+    if (!PyArg_ParseTuple(args, "O!OO!|OzpO", &pyumbra_volume_type, &vobj, &tobj, &PyList_Type, &list, &lobj,
+                          &table_path, &labels_only, &chobj))
         return NULL;
+    const umbra_volume *chvol[4] = {NULL};
+    const umbra_tf *chtf[4] = {NULL};
+    Py_ssize_t nch = 0;
+    if (chobj != Py_None) {
+        if (!PyList_Check(chobj)) return PyErr_Format(PyExc_TypeError, "channels must be a list of (Volume, tf) pairs");
+        nch = PyList_GET_SIZE(chobj);
+        if (nch > 3)
+            return PyErr_Format(pyumbra_error, "at most 4 channels: the volume and 3 more, not %zd more", nch);
+        for (Py_ssize_t k = 0; k < nch; k++) {
+            PyObject *p = PyList_GET_ITEM(chobj, k);
+            if (!PyTuple_Check(p) || PyTuple_GET_SIZE(p) != 2 ||
+                !PyObject_TypeCheck(PyTuple_GET_ITEM(p, 0), &pyumbra_volume_type) ||
+                !PyObject_TypeCheck(PyTuple_GET_ITEM(p, 1), &pyumbra_tf_type))
+                return PyErr_Format(PyExc_TypeError, "channel %zd must be a (Volume, TransferFunction) pair", k + 1);
+            chvol[k + 1] = ((pyumbra_volume *)PyTuple_GET_ITEM(p, 0))->vol;
+            chtf[k + 1] = ((pyumbra_tf *)PyTuple_GET_ITEM(p, 1))->tf;
+        }
+    }
     if (lobj != Py_None && !PyObject_TypeCheck(lobj, &pyumbra_volume_type))
         return PyErr_Format(PyExc_TypeError, "labels must be an umbra.Volume or None");
     if (tobj != Py_None && !PyObject_TypeCheck(tobj, &pyumbra_tf_type))
@@ -171,6 +191,14 @@ static PyObject *renderer_render(pyumbra_renderer *self, PyObject *args)
     um_cli_capture(NULL, 0);
     if (bad) { PyErr_SetString(pyumbra_error, msg); return NULL; }
     if (c.positional_count) return PyErr_Format(pyumbra_error, "unexpected render argument '%s'", c.positional[0]);
+    if (c.nchannels) return PyErr_Format(pyumbra_error, "channel: give channels=[(Volume, tf), ...] to render");
+    if (nch) {
+        c.ro.nchannels = (int)nch + 1;
+        for (int k = 1; k <= nch; k++) {
+            c.ro.channel[k] = chvol[k];
+            c.ro.channel_tf[k] = chtf[k];
+        }
+    }
     if (self->busy)
         return PyErr_Format(pyumbra_error, "this Renderer is rendering in another thread: use one Renderer per thread");
 

@@ -400,6 +400,27 @@ def test_no_copy_in_the_peak_memory_of_a_256_cubed_render():
     assert peak - base < 32 * 1024, "rendering added %d KiB to the peak" % (peak - base)
 
 
+# ---- channels
+def test_channels_add_as_media():
+    a = np.zeros((40, 40, 40), np.float32)
+    b = np.zeros((40, 40, 40), np.float32)
+    a[12:28, 12:28, 4:16] = 100          # apart along x, seen along y, lit along z: no ray meets both
+    b[12:28, 12:28, 24:36] = 100
+    va, vb = umbra.Volume(a), umbra.Volume(b)
+    red = umbra.TransferFunction(points=[(0, 1, 0, 0, 0), (100, 1, 0, 0, 0.8)])
+    blue = umbra.TransferFunction(points=[(0, 0, 0, 1, 0), (100, 0, 0, 1, 0.8)])
+    opts = dict(size="48x48", shadows="raymarch", view_dir=(0, 1, 0), up=(0, 0, 1), light_dir=(0, 0, 1))
+    one = umbra.render(va, red, **opts).array
+    two = umbra.render(vb, blue, **opts).array
+    both = umbra.render(va, red, channels=[(vb, blue)], **opts).array
+    assert one[..., 3].max() > 0.5 and two[..., 3].max() > 0.5
+    assert np.abs(both - (one + two)).max() < 1e-5
+    with pytest.raises(umbra.Error, match="composite"):
+        umbra.render(va, red, channels=[(vb, blue)], mode="mip")
+    with pytest.raises(TypeError):
+        umbra.render(va, red, channels=[vb])
+
+
 # ---- label maps
 def test_labels_overlay_and_alone(tmp_path):
     v = umbra.Volume(blob())

@@ -311,13 +311,16 @@ class Renderer:
     def __init__(self):
         self._handle = _umbra.Renderer()
 
-    def render(self, volume, tf=None, labels=None, label_table=None, **options):
+    def render(self, volume, tf=None, labels=None, label_table=None, channels=None, **options):
         """An Image of volume through tf (a TransferFunction, a preset name
         or a file; default "gray"), with the command line's render options.
         labels: a Volume of integer labels on volume's grid, overlaid (as
         --labels); label_table: a label table file (as --label-table;
         default the fixed palette); tf="labels": volume itself is the label
-        map, drawn alone (as --tf labels)."""
+        map, drawn alone (as --tf labels). channels: up to 3 more
+        (Volume, tf) pairs on volume's grid, each drawn through its own tf
+        beside volume through tf, in one pass (as --channel: independent
+        media whose extinctions add and colours mix by extinction)."""
         if not isinstance(volume, Volume):
             raise TypeError("render takes an umbra.Volume (umbra.load or umbra.Volume(array))")
         if labels is not None and not isinstance(labels, Volume):
@@ -329,14 +332,22 @@ class Renderer:
             labels, tf = volume, None
         t = _tf_arg(tf, volume)
         table = os.fspath(label_table) if label_table is not None else None
+        extra = None
+        if channels is not None:
+            extra = []
+            for pair in channels:
+                if not (isinstance(pair, (tuple, list)) and len(pair) == 2 and isinstance(pair[0], Volume)):
+                    raise TypeError("channels must be a list of (Volume, tf) pairs")
+                ct = _tf_arg(pair[1] if pair[1] is not None else "gray", pair[0])
+                extra.append((pair[0]._handle, ct._handle))
         handle, stats = self._handle.render(volume._handle, t._handle if t else None, _argv(options),
-                                            labels._handle if labels is not None else None, table, only)
+                                            labels._handle if labels is not None else None, table, only, extra)
         return Image(handle, stats)
 
 
-def render(volume, tf=None, labels=None, label_table=None, **options):
+def render(volume, tf=None, labels=None, label_table=None, channels=None, **options):
     """One frame with a new Renderer: see Renderer.render."""
-    return Renderer().render(volume, tf, labels=labels, label_table=label_table, **options)
+    return Renderer().render(volume, tf, labels=labels, label_table=label_table, channels=channels, **options)
 
 
 def presets():
