@@ -154,7 +154,7 @@ set_source_files_properties(src/render/skip/macrocell.c PROPERTIES COMPILE_OPTIO
 # tools/cli: the command line both programs share (options, numbers, scene
 # files, the input, signals); the fuzz targets and tests/bad link it too.
 add_library(umbra_cli STATIC tools/cli/args.c tools/cli/channels.c tools/cli/fail.c tools/cli/input.c tools/cli/numbers.c
-            tools/cli/options.c tools/cli/scene.c tools/cli/signals.c tools/cli/usage.c)
+            tools/cli/options.c tools/cli/rgba.c tools/cli/scene.c tools/cli/signals.c tools/cli/usage.c)
 target_include_directories(umbra_cli PUBLIC tools src ${CJSON_INCLUDE_DIR})
 target_link_libraries(umbra_cli PUBLIC umbra ${CJSON_LIBRARY})
 target_compile_definitions(umbra_cli PRIVATE _POSIX_C_SOURCE=200809L)

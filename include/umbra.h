@@ -707,6 +707,18 @@ typedef struct umbra_render_options {
     int nchannels;
     const umbra_volume *channel[4];
     const umbra_tf *channel_tf[4];
+
+    /* Colour from the data (RGB(A) volumes, --rgba): with color[0..2] set
+     * (three volumes on the input's grid: red, green, blue), the TF's
+     * medium takes each sample's colour from them, each interpolated
+     * trilinearly on its own, instead of from the TF; the opacity stays
+     * the TF's over the volume passed to umbra_render (the CLI passes the
+     * alpha component, or the colours' luminance). uint8 components are
+     * display (sRGB) values 0..255, decoded to linear after interpolation;
+     * other types are linear values, clamped to [0,1]. Composite mode
+     * only, post classification, no chromatic attenuation, not with
+     * channels; the scalar code. All three NULL (default): the TF's colour. */
+    const umbra_volume *color[3];
 } umbra_render_options;
 
 /* The defaults of DESIGN 6/7. */

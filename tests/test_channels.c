@@ -3,7 +3,8 @@
  * light) meets together render as the sum of their single renders; one
  * channel above another shadows it; a clear channel changes nothing;
  * a MetaImage's two channels and the carotid's three velocity components
- * render; bad channels are refused. */
+ * render; bad channels are refused. Colour from the data (options color,
+ * --rgba): constant colour volumes render as a TF of that colour. */
 #define _DEFAULT_SOURCE
 #include "testutil.h"
 #include "testfiles.h"
@@ -308,6 +309,60 @@ static void test_refusals(void)
     umbra_volume_free(small);
 }
 
+static umbra_volume *filled(umbra_type type, double value)
+{
+    int64_t dims[3] = {N, N, N};
+    umbra_volume *v = umbra_volume_new(type, dims);
+    if (!v) { fprintf(stderr, "%s\n", umbra_error()); exit(2); }
+    for (int k = 0; k < N; k++)
+        for (int j = 0; j < N; j++)
+            for (int i = 0; i < N; i++) umbra_volume_set(v, i, j, k, value);
+    umbra_volume_stats(v);
+    return v;
+}
+
+/* Colour volumes of constant values: the image of a TF whose colour is
+ * theirs (float: the values; uint8: 255 * sRGB, decoded), every method. */
+static void test_color(void)
+{
+    umbra_volume *a = make_volume(N, N, N, blobs);
+    const double lin[3] = {0.2, 0.5, 0.8}, bytes[3] = {128, 64, 230};
+    for (int t = 0; t < 2; t++) {
+        umbra_volume *col[3];
+        double want[3];
+        for (int k = 0; k < 3; k++) {
+            col[k] = t ? filled(UMBRA_UINT8, bytes[k]) : filled(UMBRA_FLOAT32, lin[k]);
+            const double c = bytes[k] / 255.0;
+            want[k] = t ? (c <= 0.04045 ? c / 12.92 : pow((c + 0.055) / 1.055, 2.4)) : lin[k];
+        }
+        umbra_tf *white = ramp_tf(20, 80, 0.5, 1, 1, 1), *same = ramp_tf(20, 80, 0.5, want[0], want[1], want[2]);
+        for (int mi = 0; mi < 4; mi++) {
+            umbra_render_options o;
+            options(&o, methods[mi]);
+            umbra_image *ref = render(a, same, &o, NULL);
+            for (int k = 0; k < 3; k++) o.color[k] = col[k];
+            umbra_image *img = render(a, white, &o, NULL);
+            const double d = max_diff(ref, img);
+            CHECK(d < 2e-4 && total(ref, 3) > 20, "%s colour volumes, %s: %g from the TF of their colour",
+                  t ? "uint8" : "float", umbra_shadows_name(methods[mi]), d);
+            umbra_image_free(ref);
+            umbra_image_free(img);
+        }
+        umbra_render_options o;
+        options(&o, UMBRA_SHADOWS_NONE);
+        for (int k = 0; k < 3; k++) o.color[k] = col[k];
+        o.mode = UMBRA_MODE_MIP;
+        refused(a, white, &o, "mip with colour volumes", "composite mode only");
+        o.mode = UMBRA_MODE_COMPOSITE;
+        o.color[2] = NULL;
+        refused(a, white, &o, "two colour volumes", "three volumes");
+        umbra_tf_free(white);
+        umbra_tf_free(same);
+        for (int k = 0; k < 3; k++) umbra_volume_free(col[k]);
+    }
+    umbra_volume_free(a);
+}
+
 int main(void)
 {
     snprintf(tmpdir, sizeof tmpdir, "/tmp/umbra-channels-XXXXXX");
@@ -318,6 +373,7 @@ int main(void)
     test_mhd();
     test_carotid();
     test_refusals();
+    test_color();
     if (!check_failures) remove_tree(tmpdir);
     return check_finish("test_channels");
 }

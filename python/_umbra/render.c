@@ -191,6 +191,7 @@ static PyObject *renderer_render(pyumbra_renderer *self, PyObject *args)
     um_cli_capture(NULL, 0);
     if (bad) { PyErr_SetString(pyumbra_error, msg); return NULL; }
     if (c.positional_count) return PyErr_Format(pyumbra_error, "unexpected render argument '%s'", c.positional[0]);
+    if (c.rgba) return PyErr_Format(pyumbra_error, "rgba: not taken by the Python package (umbra render --rgba)");
     if (c.nchannels) return PyErr_Format(pyumbra_error, "channel: give channels=[(Volume, tf), ...] to render");
     if (nch) {
         c.ro.nchannels = (int)nch + 1;

@@ -253,6 +253,17 @@ static int check_options(const umbra_render_options *o, const umbra_image *img)
     if (o->labels && o->chromatic)
         return umbra_error_set("chromatic attenuation is not done with label maps: drop --chromatic or --labels");
     if (check_channel_options(o)) return -1;
+    if (o->color[0] || o->color[1] || o->color[2]) {
+        if (!o->color[0] || !o->color[1] || !o->color[2])
+            return umbra_error_set("colour from the data takes three volumes (red, green, blue): color[0..2]");
+        if (o->mode != UMBRA_MODE_COMPOSITE)
+            return umbra_error_set("--mode %s maps one value through the TF; colour from the data (--rgba) is "
+                                   "drawn in composite mode only", umbra_mode_name(o->mode));
+        if (o->classify == UMBRA_CLASSIFY_PREINTEGRATED)
+            return umbra_error_set("colour from the data (--rgba) is not pre-integrated: use --classify post");
+        if (o->chromatic) return umbra_error_set("chromatic attenuation is not done with --rgba: drop --chromatic");
+        if (o->nchannels) return umbra_error_set("--rgba and --channel both choose the components: give one");
+    }
     return 0;
 }
 
@@ -389,6 +400,21 @@ static int setup_channels(umbra_renderer *r, um_frame *fr, um_channel chan[3], u
     return 0;
 }
 
+/* The colour volumes' samplers and scale (uint8: /255, sRGB decoded). */
+static um_color *setup_color(const umbra_render_options *opt)
+{
+    um_color *col = malloc(sizeof *col);
+    if (!col) { umbra_error_set("out of memory for the colour volumes"); return NULL; }
+    col->srgb = opt->color[0]->type == UMBRA_UINT8;
+    col->scale = col->srgb ? 1.f / 255.f : 1.f;
+    for (int k = 0; k < 3; k++) um_sampler_init(&col->smp[k], opt->color[k]);
+    for (int i = 0; i <= UM_COLOR_TABLE; i++) {
+        const double c = (double)i / UM_COLOR_TABLE;
+        col->decode[i] = (float)(c <= 0.04045 ? c / 12.92 : pow((c + 0.055) / 1.055, 2.4));
+    }
+    return col;
+}
+
 int umbra_render(umbra_renderer *r, const umbra_volume *vol, const umbra_tf *tf,
                  const umbra_render_options *opt, umbra_image *img, umbra_stats *stats)
 {
@@ -402,6 +428,10 @@ int umbra_render(umbra_renderer *r, const umbra_volume *vol, const umbra_tf *tf,
     if (check_options(opt, img) || check_volume(vol, opt)) return -1;
     if (opt->labels && check_grid(vol, opt->labels, "the label map")) return -1;
     if (check_channels(vol, tf, opt)) return -1;
+    static const char *const color_names[3] = {"the red volume", "the green volume", "the blue volume"};
+    for (int k = 0; k < 3; k++)
+        if (opt->color[k] && check_grid(vol, opt->color[k], color_names[k])) return -1;
+    um_color *color = NULL;
     um_label_field labels;
     memset(&labels, 0, sizeof labels);
     um_channel chan[3];
@@ -474,6 +504,11 @@ int umbra_render(umbra_renderer *r, const umbra_volume *vol, const umbra_tf *tf,
         fr.simd = NULL;                     /* labels: the scalar code only */
     }
     if (opt->nchannels > 1 && setup_channels(r, &fr, chan, &media)) goto done;
+    if (opt->color[0]) {
+        if (!(color = setup_color(opt))) goto done;
+        fr.color = color;
+        fr.simd = NULL;                     /* colour from the data: the scalar code only */
+    }
     int nw = um_pool_threads(r->pool);
     counters = um_alloc_big((size_t)nw * sizeof *counters);
     if (!counters) { umbra_error_set("out of memory"); goto done; }
@@ -530,5 +565,6 @@ done:
     um_label_field_free(&labels);
     for (int k = 0; k < 3; k++) um_lut_free(&chan[k].lut);
     free(media);
+    free(color);
     return rc;
 }

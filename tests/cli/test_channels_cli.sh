@@ -4,7 +4,8 @@
 # alone, a scene renders what its options render, the carotid's three
 # velocity components render as three channels, and 5 channels, a
 # component the file lacks, --tf or --component with --channel and a
-# projection are refused with one sentence.
+# projection are refused with one sentence. --rgba draws RGBA and RGB
+# MetaImages in their own colours and refuses other counts.
 umbra="$1"
 top="$(dirname "$0")/../.."
 data="$top/../shared/data"
@@ -61,6 +62,56 @@ refuse "--mode mip with channels" "composite mode only" --channel 0:gray --chann
 refuse "a channel without a TF" "N:TF" --channel 1
 refuse "--channel N:labels" "label map" --channel 0:labels
 ok '"$umbra" --help 2>&1 | grep -q -- "--channel N:TF"' "--help documents --channel"
+
+# --rgba: a 16^3 RGBA MetaImage, red in its low-x half, blue in its high,
+# opaque in a box; the same colours as RGB, its luminance (everywhere
+# above 10) through an opaque --tf.
+python3 -c "
+import sys
+for nc in (4, 3):
+    b = bytearray(nc * 16 ** 3)
+    for z in range(16):
+        for y in range(16):
+            for x in range(16):
+                i = nc * (x + 16 * (y + 16 * z))
+                inside = 3 <= x < 13 and 3 <= y < 13 and 3 <= z < 13
+                b[i:i + 3] = bytes((255, 0, 0) if x < 8 else (0, 0, 255))
+                if nc == 4: b[i + 3] = 255 if inside else 0
+    open(sys.argv[1] + ('rgba.raw' if nc == 4 else 'rgb.raw'), 'wb').write(bytes(b))" "$tmp/"
+for nc in 4 3; do
+    name=$([ $nc -eq 4 ] && echo rgba || echo rgb)
+    printf 'ObjectType = Image\nNDims = 3\nDimSize = 16 16 16\nElementType = MET_UCHAR\nElementNumberOfChannels = %d\nElementDataFile = %s.raw\n' $nc $name > "$tmp/$name.mhd"
+done
+echo '[{"Name":"a","RGBPoints":[0,1,1,1, 255,1,1,1],"Points":[0,0,0.5,0, 10,1,0.5,0, 255,1,0.5,0]}]' > "$tmp/opaque.json"
+"$umbra" render "$tmp/rgba.mhd" --rgba --size 32x32 --shadows none --shading isotropic -o "$tmp/rgba.pfm" --save-scene "$tmp/r.json"
+"$umbra" render "$tmp/rgb.mhd" --rgba --tf "$tmp/opaque.json" --quiet --size 32x32 --shadows none --shading isotropic -o "$tmp/rgb.pfm"
+colours() {  # the red-only and blue-only pixels of a PFM, and any green
+    python3 -c "
+import struct, sys
+d = open(sys.argv[1], 'rb').read()
+parts = d.split(b'\n', 3)
+w, h = map(int, parts[1].split())
+px = struct.unpack('<%df' % (3 * w * h), parts[3][:12 * w * h])
+red = sum(1 for i in range(w * h) if px[3 * i] > 0.3 and px[3 * i + 2] < 0.05)
+blue = sum(1 for i in range(w * h) if px[3 * i + 2] > 0.3 and px[3 * i] < 0.05)
+green = max(px[3 * i + 1] for i in range(w * h))
+print(red, blue, green)" "$1"
+}
+for f in rgba rgb; do
+    read red blue green <<EOF2
+$(colours "$tmp/$f.pfm")
+EOF2
+    ok '[ "$red" -gt 30 ] && [ "$blue" -gt 30 ] && [ "$green" = "0.0" ]' \
+       "--rgba ($f) draws the data's red and blue: $red red, $blue blue pixels, green up to $green"
+done
+ok 'python3 -c "import json,sys; assert json.load(open(sys.argv[1]))[\"rgba\"] is True" "$tmp/r.json"' "the scene keeps --rgba"
+"$umbra" render --scene "$tmp/r.json" -o "$tmp/rscene.pfm"
+ok 'cmp -s "$tmp/rgba.pfm" "$tmp/rscene.pfm"' "the --rgba scene renders what its options render"
+rm -f "$tmp/bad.png"
+"$umbra" render "$tmp/two.mhd" --rgba --size 32x32 -o "$tmp/bad.png" 2> "$tmp/err"; rc=$?
+ok '[ $rc -eq 1 ] && grep -q "3 or 4 components" "$tmp/err" && [ ! -e "$tmp/bad.png" ]' "--rgba on 2 components is refused ($(cat "$tmp/err"))"
+refuse "--rgba with --channel" "give one" --rgba --channel 0:gray
+refuse "--rgba with --component" "the colours are components" --rgba --component 0
 
 if [ -r "$data/carotid/carotid.vtk" ]; then
     tf="$top/docs/gallery/tf"

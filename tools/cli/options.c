@@ -264,6 +264,7 @@ static int parse_option(um_cli *c, int argc, char **argv, int *i)
         return 0;
     }
     if (!strcmp(o, "--alpha")) { c->alpha = 1; return 0; }
+    if (!strcmp(o, "--rgba")) { c->rgba = 1; return 0; }
     if (!strcmp(o, "--stats")) { c->stats = 1; return 0; }
     return -1;
 #undef NEXT
@@ -304,6 +305,11 @@ int um_cli_parse(um_cli *c, int argc, char **argv, int first)
             return um_cli_fail("--iso-opacity gives %d opacities for %d iso values: one per value", c->niso_opacity, c->ro.niso);
         if (!c->have_shadows) c->ro.shadows = UMBRA_SHADOWS_RAYMARCH;
     }
+    if (c->rgba && c->nchannels) return um_cli_fail("--rgba and --channel both choose the components: give one");
+    if (c->rgba && c->load.have_component)
+        return um_cli_fail("--component with --rgba: the colours are components 0, 1, 2 (and the alpha 3)");
+    if (c->rgba && (c->labels || (c->tf && !strcmp(c->tf, "labels"))))
+        return um_cli_fail("--rgba draws colours, not a label map: drop --labels or --tf labels");
     /* Channels choose the components and their TFs: the input is read as
      * the first channel's component and drawn through its TF. */
     if (c->nchannels) {

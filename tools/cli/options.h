@@ -28,6 +28,7 @@ typedef struct {
     int nchannels;              /* --channel N:TF, up to 4 times: component N through TF */
     int channel_component[4];
     const char *channel_tf[4];
+    int rgba;                   /* --rgba: 1; after loading, the count of components (3, 4) */
     int positional_count;
     const char *positional[4];
 } um_cli;

@@ -18,7 +18,7 @@
 
 /* Options that are flags (no value). Everything else takes one value. */
 static const char *const flags[] = {"two-sided", "chromatic", "alpha", "stats", "quiet", "json",
-                                    "no-empty-skip", "frame-log", "orientation-marker", "scalar-bar", NULL};
+                                    "no-empty-skip", "frame-log", "orientation-marker", "scalar-bar", "rgba", NULL};
 /* Options whose value is a path (resolved against the scene's folder). */
 static const char *const path_keys[] = {"input", "output", "path", "labels", "label-table", NULL};
 

@@ -4,6 +4,7 @@
 #include "cli/fail.h"
 #include "cli/channels.h"
 #include "cli/input.h"
+#include "cli/rgba.h"
 #include "cli/options.h"
 #include "animate.h"
 #include "umbra.h"
@@ -72,7 +73,8 @@ static const char *const image_exts[] = {".png", ".pfm", NULL};
 
 static int render_and_write(um_cli *c, const umbra_volume *vol, const char *tfname, um_path *path)
 {
-    umbra_tf *tf = umbra_tf_from_arg(tfname, vol);
+    /* --rgba with an alpha component and no --tf: the alpha is the opacity */
+    umbra_tf *tf = c->rgba == 4 && !c->tf ? um_cli_rgba_alpha_tf() : umbra_tf_from_arg(tfname, vol);
     if (!tf) return um_cli_fail("%s", umbra_error());
     if (c->ngradient > 0) {
         if (umbra_tf_set_gradient_opacity(tf, c->gradient, c->ngradient)) {
@@ -147,11 +149,12 @@ int um_cmd_render(int argc, char **argv)
     c.input = c.positional[0];
     um_path *path = NULL;
     umbra_volume *vol = NULL;
-    if (!check_outputs(&c, &path) && !um_cli_save_scene()) vol = um_cli_load_input(&c);
-    umbra_volume *lab = NULL;
-    umbra_labels *table = NULL;
     um_cli_channels chans;
     memset(&chans, 0, sizeof chans);
+    if (!check_outputs(&c, &path) && !um_cli_save_scene())
+        vol = c.rgba ? um_cli_load_rgba(&c, &chans) : um_cli_load_input(&c);
+    umbra_volume *lab = NULL;
+    umbra_labels *table = NULL;
     int rc = vol && !um_cli_load_labels(&c, vol, &lab, &table) && !um_cli_load_channels(&c, &chans)
                  ? render_and_write(&c, vol, c.tf ? c.tf : "gray", path)
                  : 1;

@@ -17,6 +17,7 @@ int um_viewer_setup(int argc, char **argv, um_viewer_args *va, umbra_volume **vo
     if (um_cli_parse(&c, argc, argv, 2)) return 1;
     if (c.positional_count != 1) return um_cli_fail("view needs one INPUT (usage: umbra view INPUT [options])");
     c.input = c.positional[0];
+    if (c.rgba) return um_cli_fail("the viewer does not take --rgba: render it with umbra render");
     if (um_cli_save_scene()) return 1;
     if (!(*vol = um_cli_load_input(&c))) return 1;
     if (c.ro.named_view != UMBRA_VIEW_NONE && !c.ro.index_space && (*vol)->space == UMBRA_SPACE_NONE) {

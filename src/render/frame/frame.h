@@ -26,6 +26,17 @@ typedef struct um_channel {
     um_lut lut;
 } um_channel;
 
+/* The colour volumes (umbra_render_options.color): their samplers, the
+ * factor from a value to [0,1], and with srgb the decoding table (value
+ * in [0,1] times UM_COLOR_TABLE, linear between entries). */
+enum { UM_COLOR_TABLE = 1024 };
+typedef struct um_color {
+    um_sampler smp[3];
+    float scale;
+    int srgb;
+    float decode[UM_COLOR_TABLE + 1];
+} um_color;
+
 /* A worker's counters, a cache line each: workers add to them after every
  * task, and counters sharing a line would bounce it between the cores on
  * every task. */
@@ -74,6 +85,8 @@ typedef struct um_frame {
     /* Per macrocell the media that may be visible in it (UM_MEDIUM_ bits,
      * label_field.h), with labels or channels; NULL: the TF alone. */
     const uint8_t *media;
+    /* The colour from the data (options color), NULL without. */
+    const um_color *color;
 } um_frame;
 
 /* Whether index point p lies in what the clipping planes remove (the

@@ -40,6 +40,25 @@ static inline float um_channel_sigma(const um_channel *ch, const float p[3])
     return sigma;
 }
 
+/* The colour of the data at p (options color): each component
+ * interpolated, scaled to [0,1], decoded from sRGB for uint8 data. */
+static inline void um_color_at(const um_color *col, const float p[3], float rgb[3])
+{
+    for (int k = 0; k < 3; k++) {
+        const um_sampler *s = &col->smp[k];
+        float v = s->sample(s, p[0], p[1], p[2]) * col->scale;
+        v = v > 0.f ? (v < 1.f ? v : 1.f) : 0.f;
+        if (col->srgb) {
+            const float u = v * (float)UM_COLOR_TABLE;
+            int i = (int)u;
+            if (i > UM_COLOR_TABLE - 1) i = UM_COLOR_TABLE - 1;
+            const float f = u - (float)i;
+            v = col->decode[i] + f * (col->decode[i + 1] - col->decode[i]);
+        }
+        rgb[k] = v;
+    }
+}
+
 /* Which medium shades a sample (um_medium_class's *lead): the TF's, the
  * labels', or extra channel k's (UM_LEAD_CHANNEL + k - 1). */
 enum { UM_LEAD_TF = 0, UM_LEAD_LABELS = 1, UM_LEAD_CHANNEL = 2 };
@@ -70,6 +89,7 @@ static inline float um_medium_class(const um_frame *fr, const float p[3], um_cla
             c->sigma *= um_lut_gradop_at(&fr->lut, s, p);
             c->alpha = um_alpha_for(c->sigma, fr->lut.d);
         }
+        if (fr->color && c->sigma > 0.f) um_color_at(fr->color, p, c->rgb);
     }
     if (media == UM_MEDIUM_TF) return value;
     /* The other media: their extinctions add, their colours mix by
