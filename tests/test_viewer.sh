@@ -6,7 +6,7 @@
 # the options the viewer prints; the window shows those very pixels; q
 # closes it with exit status 0. Also a scripted run (--script, --frame-log),
 # the load error, the error without the viewer program, and the keys o, b,
-# c and l (marker, scalar bar, mode, label overlay). Exits 77
+# c and l (marker, scalar bar, mode, label overlay), and --channel. Exits 77
 # (skipped) without SDL2 or without Xvfb, xdotool, ImageMagick or python3.
 umbra="$1"
 have_sdl="$2"
@@ -385,6 +385,40 @@ done
 ok '! cmp -s "$tmp/run/l0.png" "$tmp/run/l1.png" && cmp -s "$tmp/run/l0.png" "$tmp/run/l2.png"' "l changes the image and back"
 ok 'grep -q "l label overlay" "$tmp/help"' "--help lists the l key"
 
-[ $fails -eq 0 ] || { echo "--- viewer stderr:" >&2; cat "$tmp/stderr" "$tmp/stderr2" "$tmp/stderr3" "$tmp/stderr4" "$tmp/stderr6" "$tmp/stderr7" "$tmp/stderr8" >&2; }
+# ---- channels: a 2-channel MetaImage of the volume and its bright part;
+# the viewer draws both (its command carries both --channel options), c's
+# projection draws channel 0 alone, and each screenshot is umbra render's.
+python3 -c "
+import sys
+d = open(sys.argv[1], 'rb').read()
+out = bytearray(2 * len(d))
+out[0::2] = d
+out[1::2] = bytes(255 if v > 128 else 0 for v in d)
+open(sys.argv[2], 'wb').write(bytes(out))" "$vol" "$tmp/two.raw"
+printf 'ObjectType = Image\nNDims = 3\nDimSize = 64 56 48\nElementSpacing = 1 1 1.2\nElementType = MET_UCHAR\nElementNumberOfChannels = 2\nElementDataFile = two.raw\n' > "$tmp/two.mhd"
+cat > "$tmp/script9" <<'EOF'
+refine 60000
+screenshot k0.png
+key c
+refine 60000
+screenshot k1.png
+quit
+EOF
+display_up
+(cd "$tmp/run" && exec "$umbra" view "$tmp/two.mhd" $size --shadows raymarch --channel 0:gray --channel 1:ct-bone \
+  --script "$tmp/script9") > "$tmp/stdout9" 2> "$tmp/stderr9"
+rc=$?
+ok '[ $rc -eq 0 ]' "the channels script exits 0 (got $rc; $(cat "$tmp/stderr9"))"
+sed -n 's/^umbra view: the same image: umbra //p' "$tmp/stdout9" > "$tmp/cmds9"
+cmd9() { sed -n "$1p" "$tmp/cmds9"; }
+ok 'cmd9 1 | grep -q -- "--channel 0:gray --channel 1:ct-bone" && ! cmd9 2 | grep -q -- "--channel" && cmd9 2 | grep -q -- "--component 0"' \
+   "the channels' command keeps them, the projection's drops them ($(cmd9 1); $(cmd9 2))"
+for k in 0 1; do
+  c=$(cmd9 $((k + 1)))
+  (cd "$tmp/run" && eval "\"$umbra\" $c -o ../refk$k.png")
+  ok 'cmp -s "$tmp/refk$k.png" "$tmp/run/k$k.png"' "channels screenshot k$k is umbra render's with the printed options"
+done
+
+[ $fails -eq 0 ] || { echo "--- viewer stderr:" >&2; cat "$tmp/stderr" "$tmp/stderr2" "$tmp/stderr3" "$tmp/stderr4" "$tmp/stderr6" "$tmp/stderr7" "$tmp/stderr8" "$tmp/stderr9" >&2; }
 echo "test_viewer: $((checks - fails)) of $checks checks passed"
 [ $fails -eq 0 ]

@@ -91,7 +91,7 @@ char *um_viewer_render_command(const um_viewer_args *va, const umbra_render_opti
     if (lo->have_spacing) sb_vec(&b, "--spacing", lo->spacing, 3);
     if (lo->have_origin) sb_vec(&b, "--origin", lo->origin, 3);
     if (lo->array) { sb_add(&b, " --array"); sb_word(&b, lo->array); }
-    if (va->nchannels) {                /* the channels choose the components; the first takes the viewer's TF */
+    if (va->nchannels && o->nchannels) {   /* the channels choose the components; the first takes the viewer's TF */
         for (int k = 0; k < va->nchannels; k++) {
             char spec[1200];
             snprintf(spec, sizeof spec, "%d:%s", va->channel_component[k], k ? va->channel_tf[k] : tfarg);

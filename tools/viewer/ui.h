@@ -26,6 +26,7 @@ typedef struct {
     int labels_on;                 /* the label overlay is drawn (l; composite mode only) */
     const umbra_volume *labels;    /* the label map of --labels or --tf labels, NULL without */
     int labels_only;               /* --tf labels: the labels alone */
+    int nchannels;                 /* --channel: how many (drawn in composite mode only) */
     umbra_tf *tf;
     char tf_arg[1024];             /* --tf for the equivalent command */
     int tf_edited, preset;

@@ -579,12 +579,14 @@ static void named_view(um_viewer *v, umbra_view view)
 
 /* The label map into the render options while the overlay is on and the
  * mode composite (projections refuse labels); off, --tf labels shows the
- * volume through the default TF. */
+ * volume through the default TF. The channels likewise: the projections
+ * show channel 0 alone. */
 static void set_labels(um_viewer *v)
 {
     const int on = v->labels && v->labels_on && v->ro.mode == UMBRA_MODE_COMPOSITE;
     v->ro.labels = on ? v->labels : NULL;
     v->ro.labels_only = on && v->labels_only;
+    v->ro.nchannels = v->ro.mode == UMBRA_MODE_COMPOSITE ? v->nchannels : 0;
 }
 
 static void on_key(um_viewer *v, SDL_Keycode k, Uint16 mod)
@@ -949,6 +951,7 @@ int um_viewer_main(int argc, char **argv)
     v->labels = va.ro.labels;
     v->labels_only = va.ro.labels_only;
     v->labels_on = v->labels != NULL;
+    v->nchannels = va.ro.nchannels;
     if (v->ro.have_view_dir) {
         /* The viewer orbits by azimuth/elevation: the same direction as those
          * (with +z up). */
