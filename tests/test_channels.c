@@ -2,6 +2,7 @@
  * channel_tf) are independent media: two channels that no ray (view or
  * light) meets together render as the sum of their single renders; one
  * channel above another shadows it; a clear channel changes nothing;
+ * empty-space skipping changes nothing; labels overlay channels;
  * a MetaImage's two channels and the carotid's three velocity components
  * render; bad channels are refused. Colour from the data (options color,
  * --rgba): constant colour volumes render as a TF of that colour. */
@@ -160,6 +161,73 @@ static void test_clear(void)
     umbra_tf_free(clear);
     umbra_volume_free(a);
     umbra_volume_free(b);
+}
+
+/* Overlapping channels with empty-space skipping and without: the same
+ * image (a cell is skipped only where every medium is empty). */
+static void test_skipping(void)
+{
+    umbra_volume *a = make_volume(N, N, N, blobs), *b = make_volume(N, N, N, left), *t = make_volume(N, N, N, top);
+    umbra_tf *ta = ramp_tf(60, 90, 0.4, 0.9, 0.8, 0.6), *tb = ramp_tf(10, 90, 0.5, 0.2, 0.4, 1.0),
+             *tt = ramp_tf(10, 90, 0.5, 1.0, 0.4, 0.2);
+    const umbra_debug_options none = {.no_empty_skip = 1};
+    for (int mi = 0; mi < 4; mi++) {
+        umbra_render_options o;
+        options(&o, methods[mi]);
+        o.nchannels = 3;
+        o.channel[1] = b;
+        o.channel_tf[1] = tb;
+        o.channel[2] = t;
+        o.channel_tf[2] = tt;
+        umbra_image *skip = render(a, ta, &o, NULL), *all = render_debug(a, ta, &o, &none, NULL);
+        const double d = max_diff(skip, all);
+        CHECK(d < 1e-5 && total(skip, 3) > 20, "%s: 3 channels with and without skipping differ by %g",
+              umbra_shadows_name(methods[mi]), d);
+        umbra_image_free(skip);
+        umbra_image_free(all);
+    }
+    umbra_tf_free(ta);
+    umbra_tf_free(tb);
+    umbra_tf_free(tt);
+    umbra_volume_free(a);
+    umbra_volume_free(b);
+    umbra_volume_free(t);
+}
+
+/* A label map over two channels: at label opacity 0 the channels alone;
+ * opaque labels change the image. */
+static void test_with_labels(void)
+{
+    umbra_volume *a = make_volume(N, N, N, left), *b = make_volume(N, N, N, right);
+    int64_t dims[3] = {N, N, N};
+    umbra_volume *lab = umbra_volume_new(UMBRA_UINT8, dims);
+    if (!lab) { CHECK(0, "label volume"); return; }
+    for (int k = 0; k < N; k++)
+        for (int j = 0; j < N; j++)
+            for (int i = 0; i < N; i++) umbra_volume_set(lab, i, j, k, i >= 16 && i < 24 && k < 20);
+    umbra_volume_stats(lab);
+    umbra_tf *ta = ramp_tf(10, 90, 0.6, 1.0, 0.3, 0.2), *tb = ramp_tf(10, 90, 0.4, 0.2, 0.5, 1.0);
+    for (int mi = 0; mi < 4; mi++) {
+        umbra_render_options o;
+        options(&o, methods[mi]);
+        umbra_image *plain = render2(a, ta, b, tb, &o);
+        o.labels = lab;
+        o.label_opacity = 0;
+        umbra_image *zero = render2(a, ta, b, tb, &o);
+        o.label_opacity = 1;
+        umbra_image *over = render2(a, ta, b, tb, &o);
+        const double d0 = max_diff(plain, zero), d1 = max_diff(plain, over);
+        CHECK(d0 < 1e-6 && d1 > 0.1, "%s: labels at opacity 0 change the channels by %g, opaque by %g",
+              umbra_shadows_name(methods[mi]), d0, d1);
+        umbra_image_free(plain);
+        umbra_image_free(zero);
+        umbra_image_free(over);
+    }
+    umbra_tf_free(ta);
+    umbra_tf_free(tb);
+    umbra_volume_free(a);
+    umbra_volume_free(b);
+    umbra_volume_free(lab);
 }
 
 static umbra_volume *load(const char *path, int comp)
@@ -370,6 +438,8 @@ int main(void)
     test_sum();
     test_shadow();
     test_clear();
+    test_skipping();
+    test_with_labels();
     test_mhd();
     test_carotid();
     test_refusals();
