@@ -799,6 +799,34 @@ typedef struct umbra_render_options {
      * map, the orientation marker and the scalar bar. Scalar code only. */
     int have_brick;
     int64_t brick_offset[3], whole_dims[3], own_lo[3], own_hi[3];
+
+    /* Channels (independent components, as VTK's): nchannels 0 (default:
+     * none) or 1 to 4 volumes on the input's grid (the same dims and
+     * index-to-world placement), each drawn through its own TF as a
+     * medium of its own: at a point their extinctions add and their
+     * colours mix by extinction, and every medium shadows every other
+     * (all shadow methods and shading models; the shading gradient is
+     * that of the medium with the largest extinction at the sample).
+     * Channel 0 is the volume and TF passed to umbra_render: channel[0]
+     * and channel_tf[0] must be those pointers or NULL. channel[1..] and
+     * channel_tf[1..] (nchannels - 1 of each) must be set. Composite mode
+     * only, post classification, no chromatic attenuation, not with
+     * labels_only; the scalar code. Labels may be overlaid as well. */
+    int nchannels;
+    const umbra_volume *channel[4];
+    const umbra_tf *channel_tf[4];
+
+    /* Colour from the data (RGB(A) volumes, --rgba): with color[0..2] set
+     * (three volumes on the input's grid: red, green, blue), the TF's
+     * medium takes each sample's colour from them, each interpolated
+     * trilinearly on its own, instead of from the TF; the opacity stays
+     * the TF's over the volume passed to umbra_render (the CLI passes the
+     * alpha component, or the colours' luminance). uint8 components are
+     * display (sRGB) values 0..255, decoded to linear after interpolation;
+     * other types are linear values, clamped to [0,1]. Composite mode
+     * only, post classification, no chromatic attenuation, not with
+     * channels; the scalar code. All three NULL (default): the TF's colour. */
+    const umbra_volume *color[3];
 } umbra_render_options;
 
 /* The defaults of DESIGN 6/7. */

@@ -24,6 +24,9 @@ int um_brick_setup(um_frame *fr, const umbra_render_options *o, const umbra_volu
     if (o->labels)
         return umbra_error_set("a brick of a distributed render draws no label map (it would need the labels' "
                                "brick too)");
+    if (o->nchannels || o->color[0] || o->color[1] || o->color[2])
+        return umbra_error_set("a brick of a distributed render draws no channels or colour volumes (it would "
+                               "need their bricks too)");
     if (o->orientation_marker || o->scalar_bar)
         return umbra_error_set("a brick of a distributed render draws no orientation marker or scalar bar "
                                "(they belong on the composited image)");

@@ -26,6 +26,10 @@ typedef struct {
     const char *labels;         /* --labels FILE: a label map overlaid */
     const char *label_table;    /* --label-table FILE */
     const char *tf2d;           /* --tf2d FILE (loaded into ro.tf2d) */
+    int nchannels;              /* --channel N:TF, up to 4 times: component N through TF */
+    int channel_component[4];
+    const char *channel_tf[4];
+    int rgba;                   /* --rgba: 1; after loading, the count of components (3, 4) */
     int positional_count;
     const char *positional[4];
 } um_cli;

@@ -37,7 +37,7 @@ static const char usage[] =
 "  --shadows none           the only shadow method (the default here); halfangle,\n"
 "                           lightvolume and raymarch need light from other bricks\n"
 "  --mode composite, --classify post; no --orientation-marker, --scalar-bar,\n"
-"  --turntable, --path or label maps (--labels, --tf labels)\n"
+"  --turntable, --path, label maps (--labels, --tf labels), --channel or --rgba\n"
 "  --ert A                  early termination acts within each brick (a pixel\n"
 "                           differs from umbra render's by at most 1 - A; --ert 1:\n"
 "                           the same image up to rounding)\n"
@@ -65,6 +65,9 @@ static int check_cli(um_cli *c)
     if (c->labels || c->label_table || (c->tf && !strcmp(c->tf, "labels")))
         return um_cli_fail("umbra-mpi draws no label maps (--labels, --label-table, --tf labels): each rank would "
                            "need the labels' brick too");
+    if (c->nchannels || c->rgba)
+        return um_cli_fail("umbra-mpi draws no channels or colour volumes (--channel, --rgba): each rank would "
+                           "need their bricks too");
     return 0;
 }
 

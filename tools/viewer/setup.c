@@ -2,6 +2,7 @@
  * by tools/cli as umbra render's is. */
 #include "view.h"
 #include "cli/args.h"
+#include "cli/channels.h"
 #include "cli/fail.h"
 #include "cli/input.h"
 #include "cli/options.h"
@@ -16,6 +17,7 @@ int um_viewer_setup(int argc, char **argv, um_viewer_args *va, umbra_volume **vo
     if (um_cli_parse(&c, argc, argv, 2)) return 1;
     if (c.positional_count != 1) return um_cli_fail("view needs one INPUT (usage: umbra view INPUT [options])");
     c.input = c.positional[0];
+    if (c.rgba) return um_cli_fail("the viewer does not take --rgba: render it with umbra render");
     if (um_cli_save_scene()) return 1;
     if (!(*vol = um_cli_load_input(&c))) return 1;
     if (c.ro.named_view != UMBRA_VIEW_NONE && !c.ro.index_space && (*vol)->space == UMBRA_SPACE_NONE) {
@@ -30,6 +32,19 @@ int um_viewer_setup(int argc, char **argv, um_viewer_args *va, umbra_volume **vo
         *vol = NULL;
         return 1;
     }
+    um_cli_channels ch;
+    const int failed = um_cli_load_channels(&c, &ch);
+    memcpy(va->channel_vol, ch.vol, sizeof ch.vol);
+    memcpy(va->channel_own_tf, ch.tf, sizeof ch.tf);
+    if (failed) {
+        um_viewer_args_free(va);
+        umbra_volume_free(*vol);
+        *vol = NULL;
+        return 1;
+    }
+    va->nchannels = c.nchannels;
+    memcpy(va->channel_component, c.channel_component, sizeof va->channel_component);
+    memcpy(va->channel_tf, c.channel_tf, sizeof va->channel_tf);
     va->labels_path = c.labels;
     va->label_table_path = c.label_table;
     va->tf2d_path = c.tf2d;
@@ -56,4 +71,10 @@ void um_viewer_args_free(um_viewer_args *va)
     va->ro.tf2d = NULL;
     va->labels = NULL;
     va->label_table = NULL;
+    um_cli_channels ch;
+    memcpy(ch.vol, va->channel_vol, sizeof ch.vol);
+    memcpy(ch.tf, va->channel_own_tf, sizeof ch.tf);
+    um_cli_channels_free(&ch);
+    memset(va->channel_vol, 0, sizeof va->channel_vol);
+    memset(va->channel_own_tf, 0, sizeof va->channel_own_tf);
 }

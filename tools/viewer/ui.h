@@ -40,6 +40,7 @@ typedef struct {
     double tf2d_v0, tf2d_g0;
     umbra_tf2d **tf2d_old;
     char tf2d_path[1100];          /* where a screenshot saved the edited 2D TF */
+    int nchannels;                 /* --channel: how many (drawn in composite mode only) */
     umbra_tf *tf;
     char tf_arg[1024];             /* --tf for the equivalent command */
     int tf_edited, preset;

@@ -36,6 +36,14 @@ typedef struct {
     umbra_labels *label_table;
     /* --tf2d: its file (ro.tf2d holds it, kept for the session). */
     const char *tf2d_path;
+    /* --channel N:TF: the components and TF names, and channels 1..'s
+     * volumes and TFs (set into ro; channel 0 is the input and the
+     * viewer's TF). */
+    int nchannels;
+    int channel_component[4];
+    const char *channel_tf[4];
+    umbra_volume *channel_vol[4];
+    umbra_tf *channel_own_tf[4];
 } um_viewer_args;
 
 /* setup.c: parse argv[2..] as umbra render does (one INPUT; -o is not

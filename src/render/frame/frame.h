@@ -19,6 +19,24 @@ struct um_macrocells;
 struct um_simd;
 struct um_label_field;
 
+/* An extra channel (umbra_render_options.channel[1..]): its volume's
+ * sampler and its TF's table, for the view-ray spacing as um_frame.lut. */
+typedef struct um_channel {
+    um_sampler smp;
+    um_lut lut;
+} um_channel;
+
+/* The colour volumes (umbra_render_options.color): their samplers, the
+ * factor from a value to [0,1], and with srgb the decoding table (value
+ * in [0,1] times UM_COLOR_TABLE, linear between entries). */
+enum { UM_COLOR_TABLE = 1024 };
+typedef struct um_color {
+    um_sampler smp[3];
+    float scale;
+    int srgb;
+    float decode[UM_COLOR_TABLE + 1];
+} um_color;
+
 /* A worker's counters, a cache line each: workers add to them after every
  * task, and counters sharing a line would bounce it between the cores on
  * every task. */
@@ -70,6 +88,15 @@ typedef struct um_frame {
         float hi[3], off[3], lo[3], own_hi[3];
         int closed[3];
     } brick;
+    /* The channels after the first (which is vol with tf), nchan of them,
+     * NULL without; medium.h adds them to every sample as the labels. */
+    int nchan;
+    const um_channel *chan;
+    /* Per macrocell the media that may be visible in it (UM_MEDIUM_ bits,
+     * label_field.h), with labels or channels; NULL: the TF alone. */
+    const uint8_t *media;
+    /* The colour from the data (options color), NULL without. */
+    const um_color *color;
 } um_frame;
 
 /* Whether index point p lies in what the clipping planes remove (the
