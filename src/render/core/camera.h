@@ -76,6 +76,20 @@ static inline int um_clip_ray(const double (*planes)[4], int n, const double bas
 /* Ray through image point (px,py) (pixel units, y down): world origin and
  * unit direction. Inline with um_box_clip: the ray caster calls both
  * for every pixel. */
+/* um_clip_ray for the ray org + t dir of vol's own frame (t in world
+ * units), the planes being in vol's index space (um_clip_planes): 1 with
+ * [t0, t1] narrowed to the kept region, 0 when none of it is kept. */
+static inline int um_clip_ray_own(const double (*planes)[4], int n, const umbra_volume *vol, const double org[3],
+                                  const double dir[3], double *t0, double *t1, int *enter)
+{
+    double qb[3], qs[3];
+    for (int a = 0; a < 3; a++) {
+        qb[a] = (org[a] - vol->origin[a]) / vol->spacing[a];
+        qs[a] = dir[a] / vol->spacing[a];
+    }
+    return um_clip_ray(planes, n, qb, qs, t0, t1, enter);
+}
+
 static inline void um_camera_ray(const um_camera *cam, double px, double py, double org[3], double dir[3])
 {
     double u = (2.0 * px / cam->width - 1.0) * cam->half_w;

@@ -124,15 +124,9 @@ static void project_ray(void *ctx, int px, int py, float out[4], int worker)
     um_camera_ray(&fr->cam, px + 0.5, py + 0.5, org, dir);
     if (!um_box_clip(vol, org, dir, 0.0, &t0, &t1)) return;
     fr->count[worker].rays++;
-    if (fr->nplanes) {              /* the kept region's interval, as the ray caster */
-        double qb[3], qs[3];
-        int enter;
-        for (int a = 0; a < 3; a++) {
-            qb[a] = (org[a] - vol->origin[a]) / vol->spacing[a];
-            qs[a] = dir[a] / vol->spacing[a];
-        }
-        if (!um_clip_ray((const double (*)[4])fr->planes, fr->nplanes, qb, qs, &t0, &t1, &enter)) return;
-    }
+    int enter;                      /* the kept region's interval, as the ray caster */
+    if (fr->nplanes && !um_clip_ray_own((const double (*)[4])fr->planes, fr->nplanes, vol, org, dir, &t0, &t1, &enter))
+        return;
     float base[3], step[3];
     for (int a = 0; a < 3; a++) {
         base[a] = (float)((org[a] - vol->origin[a]) / vol->spacing[a]);

@@ -217,15 +217,9 @@ static void cast_ray(um_frame *fr, int px, int py, float out[4], int worker, con
     if (!um_box_clip(vol, org, dir, 0.0, &t0, &t1)) return;
     if (!range) fr->count[worker].rays++;
     int enter = -1;
-    if (fr->nplanes) {
-        /* The kept region's interval: the ray starts and ends exactly at the planes. */
-        double qb[3], qs[3];
-        for (int a = 0; a < 3; a++) {
-            qb[a] = (org[a] - vol->origin[a]) / vol->spacing[a];
-            qs[a] = dir[a] / vol->spacing[a];
-        }
-        if (!um_clip_ray((const double (*)[4])fr->planes, fr->nplanes, qb, qs, &t0, &t1, &enter)) return;
-    }
+    /* The kept region's interval: the ray starts and ends exactly at the planes. */
+    if (fr->nplanes && !um_clip_ray_own((const double (*)[4])fr->planes, fr->nplanes, vol, org, dir, &t0, &t1, &enter))
+        return;
 
     /* March in index space: p(t) = base + t * step, t in world units. */
     um_ray r;
@@ -370,14 +364,8 @@ static void cast_brick_ray(um_frame *fr, int px, int py, float out[4], int worke
     if (!um_box_clip(vol, org, dir, 0.0, &t0, &t1)) return;
     fr->count[worker].rays++;
     int enter = -1;
-    if (fr->nplanes) {
-        double qb[3], qs[3];
-        for (int a = 0; a < 3; a++) {
-            qb[a] = (org[a] - vol->origin[a]) / vol->spacing[a];
-            qs[a] = dir[a] / vol->spacing[a];
-        }
-        if (!um_clip_ray((const double (*)[4])fr->planes, fr->nplanes, qb, qs, &t0, &t1, &enter)) return;
-    }
+    if (fr->nplanes && !um_clip_ray_own((const double (*)[4])fr->planes, fr->nplanes, vol, org, dir, &t0, &t1, &enter))
+        return;
     um_ray r;
     memset(&r, 0, sizeof r);
     r.tr = 1.f;

@@ -20,14 +20,8 @@ static int entry_visible(const slicer *sl, const slice_ray *r, float t)
  * region the clipping planes keep; 0 when none of it is kept. */
 static int clip_to_planes(const um_frame *fr, const double org[3], const double dir[3], double *t0, double *t1)
 {
-    if (!fr->nplanes) return 1;
-    double qb[3], qs[3];
     int enter;
-    for (int a = 0; a < 3; a++) {
-        qb[a] = (org[a] - fr->vol->origin[a]) / fr->vol->spacing[a];
-        qs[a] = dir[a] / fr->vol->spacing[a];
-    }
-    return um_clip_ray((const double (*)[4])fr->planes, fr->nplanes, qb, qs, t0, t1, &enter);
+    return !fr->nplanes || um_clip_ray_own((const double (*)[4])fr->planes, fr->nplanes, fr->vol, org, dir, t0, t1, &enter);
 }
 
 /* Fill r for a ray org + t dir crossing slices c_k = c_top - k d, and
