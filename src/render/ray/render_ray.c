@@ -106,6 +106,7 @@ typedef struct {
     double t0, t1, tl, dt, head;
     int64_t nseg;
     float last_len, last_m;
+    double off;              /* the jitter's offset: tl = t0 + off */
 } ray_segs;
 
 /* With pre-integration: boundary m of the segments (-1: t0, the head's
@@ -201,6 +202,65 @@ static void march_preint(um_frame *fr, um_ray *r, const ray_segs *g, float ta, f
     }
 }
 
+/* The ray org + t dir (inside vol's box from t0 to t1) of pixel (px, py)
+ * set up in r for the march in index space, p(t) = base + t step (t in
+ * world units), and its segments. Jitter: the lattice of whole segments
+ * starts a per-pixel fraction of a step after the entry (um_ray_jitter),
+ * and the head before it, [t0, tl], is a cut segment of its own; without
+ * jitter tl = t0 and there is no head. Segment k spans [tl + k dt,
+ * tl + (k+1) dt], the last one cut at t1; its sample sits at its
+ * midpoint: p_k = p0 + k dp, except the last. */
+static ray_segs start_ray(um_frame *fr, const umbra_volume *vol, int px, int py, const double org[3],
+                          const double dir[3], double t0, double t1, const um_view *ortho_view, um_ray *r)
+{
+    memset(r, 0, sizeof *r);
+    r->tr = 1.f;
+    float v[3];
+    for (int a = 0; a < 3; a++) {
+        r->base[a] = (float)((org[a] - vol->origin[a]) / vol->spacing[a]);
+        r->step[a] = (float)(dir[a] / vol->spacing[a]);
+        v[a] = (float)-dir[a];
+    }
+    if (ortho_view) r->vw = *ortho_view;
+    else um_view_init(&fr->sh, v, &r->vw);
+    const double dt = fr->dt;
+    const double off = fr->opt->jitter ? um_ray_jitter(px, py) * dt : 0.0, tl = t0 + off;
+    const int64_t nseg = t1 > tl ? (int64_t)ceil((t1 - tl) / dt - 1e-9) : 0;
+    for (int ax = 0; ax < 3; ax++) {
+        r->p0[ax] = r->base[ax] + r->step[ax] * (float)(tl + 0.5 * dt);
+        r->b0[ax] = r->base[ax] + r->step[ax] * (float)tl;
+        r->dp[ax] = r->step[ax] * (float)dt;
+    }
+    const float last_len = (float)(t1 - (tl + (double)(nseg - 1) * dt));
+    const ray_segs g = {t0, t1, tl, dt, off < t1 - t0 ? off : t1 - t0, nseg, last_len,
+                        (float)(t1 - 0.5 * (double)last_len), off};
+    return g;
+}
+
+/* A ray that enters through clipping plane enter (-1: none): the samples
+ * within one step of the cut face (the head and segment 0 when its
+ * midpoint is) are shaded with the plane's normal, by the scalar code (so
+ * the vector march, which starts after them, stays the scalar's twin).
+ * Returns that normal in capv, as a gradient strong enough for full
+ * Phong, with *ncap the whole segments it shades; NULL without. */
+static const float *cap_normal(const um_frame *fr, const umbra_volume *vol, int enter, const ray_segs *g,
+                               float capv[3], int64_t *ncap)
+{
+    *ncap = 0;
+    if (enter < 0 || !fr->sh.needs_gradient) return NULL;
+    const double *m = fr->planes[enter];
+    float len = 0.f;
+    for (int a = 0; a < 3; a++) {
+        capv[a] = (float)(-m[a] / vol->spacing[a]);    /* grad = -n, n the own frame's outward normal */
+        len += capv[a] * capv[a];
+    }
+    len = sqrtf(len);
+    const float mag = fmaxf(fr->sh.gscale > 0.f ? 1.f / fr->sh.gscale : 1.f, 2.f * fr->sh.gmin);
+    for (int a = 0; a < 3; a++) capv[a] *= mag / len;
+    *ncap = g->off + 0.5 * g->dt < g->dt ? 1 : 0;
+    return capv;
+}
+
 /* The ray of pixel (px, py); ortho_view and range (the pixel's two
  * floats of the range map) are NULL for a perspective camera. An
  * orthographic camera's rays are counted by rows (um_camera_row_hits),
@@ -221,36 +281,11 @@ static void cast_ray(um_frame *fr, int px, int py, float out[4], int worker, con
     if (fr->nplanes && !um_clip_ray_own((const double (*)[4])fr->planes, fr->nplanes, vol, org, dir, &t0, &t1, &enter))
         return;
 
-    /* March in index space: p(t) = base + t * step, t in world units. */
     um_ray r;
-    memset(&r, 0, sizeof r);
-    r.tr = 1.f;
-    float v[3];
-    for (int a = 0; a < 3; a++) {
-        r.base[a] = (float)((org[a] - vol->origin[a]) / vol->spacing[a]);
-        r.step[a] = (float)(dir[a] / vol->spacing[a]);
-        v[a] = (float)-dir[a];
-    }
-    if (ortho_view) r.vw = *ortho_view;
-    else um_view_init(&fr->sh, v, &r.vw);
-    const double dt = fr->dt;
-    /* Jitter: the lattice of whole segments starts a per-pixel fraction
-     * of a step after the box entry (um_ray_jitter), and the head before
-     * it, [t0, tl], is a cut segment of its own. Without jitter tl = t0
-     * and there is no head. */
-    const double off = fr->opt->jitter ? um_ray_jitter(px, py) * dt : 0.0, tl = t0 + off;
-    const int64_t nseg = t1 > tl ? (int64_t)ceil((t1 - tl) / dt - 1e-9) : 0;
-    const double head = off < t1 - t0 ? off : t1 - t0;
-
-    /* Segment k spans [tl + k dt, tl + (k+1) dt], the last one cut at t1;
-     * its sample sits at its midpoint: p_k = p0 + k dp, except the last. */
-    for (int ax = 0; ax < 3; ax++) {
-        r.p0[ax] = r.base[ax] + r.step[ax] * (float)(tl + 0.5 * dt);
-        r.b0[ax] = r.base[ax] + r.step[ax] * (float)tl;
-        r.dp[ax] = r.step[ax] * (float)dt;
-    }
-    const float last_len = (float)(t1 - (tl + (double)(nseg - 1) * dt));
-    const float last_m = (float)(t1 - 0.5 * (double)last_len);
+    const ray_segs g = start_ray(fr, vol, px, py, org, dir, t0, t1, ortho_view, &r);
+    const double dt = g.dt, tl = g.tl, head = g.head;
+    const int64_t nseg = g.nseg;
+    const float last_len = g.last_len, last_m = g.last_m;
     /* Only the stretch of the ray through non-empty cells is marched;
      * an orthographic camera's is in the range map, widened here by the
      * DDA's margin. */
@@ -261,30 +296,12 @@ static void cast_ray(um_frame *fr, int px, int py, float out[4], int worker, con
         return;
     }
     if (fr->lut.pre) {
-        const ray_segs g = {t0, t1, tl, dt, head, nseg, last_len, last_m};
         march_preint(fr, &r, &g, ta, tb);
         goto done;
     }
-    /* A ray that enters through a clipping plane: the samples within one
-     * step of the cut face (the head and segment 0 when its midpoint is)
-     * are shaded with the plane's normal, by the scalar code (so the
-     * vector march, which starts after them, stays the scalar's twin). */
     float capv[3];
-    const float *cap = NULL;
-    int64_t ncap = 0;
-    if (enter >= 0 && fr->sh.needs_gradient) {
-        const double *m = fr->planes[enter];
-        float len = 0.f;
-        for (int a = 0; a < 3; a++) {
-            capv[a] = (float)(-m[a] / vol->spacing[a]);    /* grad = -n, n the own frame's outward normal */
-            len += capv[a] * capv[a];
-        }
-        len = sqrtf(len);
-        const float mag = fmaxf(fr->sh.gscale > 0.f ? 1.f / fr->sh.gscale : 1.f, 2.f * fr->sh.gmin);
-        for (int a = 0; a < 3; a++) capv[a] *= mag / len;
-        cap = capv;
-        ncap = off + 0.5 * dt < dt ? 1 : 0;
-    }
+    int64_t ncap;
+    const float *cap = cap_normal(fr, vol, enter, &g, capv, &ncap);
     if (head > 0) {                       /* the head, cut, at its midpoint */
         float p[3];
         ray_point(s, &r, t0 + 0.5 * head, p);
@@ -367,26 +384,10 @@ static void cast_brick_ray(um_frame *fr, int px, int py, float out[4], int worke
     if (fr->nplanes && !um_clip_ray_own((const double (*)[4])fr->planes, fr->nplanes, vol, org, dir, &t0, &t1, &enter))
         return;
     um_ray r;
-    memset(&r, 0, sizeof r);
-    r.tr = 1.f;
-    float v[3];
-    for (int a = 0; a < 3; a++) {
-        r.base[a] = (float)((org[a] - vol->origin[a]) / vol->spacing[a]);
-        r.step[a] = (float)(dir[a] / vol->spacing[a]);
-        v[a] = (float)-dir[a];
-    }
-    if (ortho_view) r.vw = *ortho_view;
-    else um_view_init(&fr->sh, v, &r.vw);
-    const double dt = fr->dt;
-    const double off = fr->opt->jitter ? um_ray_jitter(px, py) * dt : 0.0, tl = t0 + off;
-    const int64_t nseg = t1 > tl ? (int64_t)ceil((t1 - tl) / dt - 1e-9) : 0;
-    const double head = off < t1 - t0 ? off : t1 - t0;
-    for (int ax = 0; ax < 3; ax++) {
-        r.p0[ax] = r.base[ax] + r.step[ax] * (float)(tl + 0.5 * dt);
-        r.dp[ax] = r.step[ax] * (float)dt;
-    }
-    const float last_len = (float)(t1 - (tl + (double)(nseg - 1) * dt));
-    const float last_m = (float)(t1 - 0.5 * (double)last_len);
+    const ray_segs g = start_ray(fr, vol, px, py, org, dir, t0, t1, ortho_view, &r);
+    const double dt = g.dt, tl = g.tl, head = g.head;
+    const int64_t nseg = g.nseg;
+    const float last_len = g.last_len, last_m = g.last_m;
     /* The stretch [ta, tb] of the ray within the own region widened by a
      * voxel on each side. */
     double ta = t0, tb = t1;
@@ -411,21 +412,8 @@ static void cast_brick_ray(um_frame *fr, int px, int py, float out[4], int worke
     if (fa > ta) ta = fa;
     if (fb < tb) tb = fb;
     float capv[3];
-    const float *cap = NULL;
-    int64_t ncap = 0;
-    if (enter >= 0 && fr->sh.needs_gradient) {
-        const double *m = fr->planes[enter];
-        float len = 0.f;
-        for (int a = 0; a < 3; a++) {
-            capv[a] = (float)(-m[a] / vol->spacing[a]);
-            len += capv[a] * capv[a];
-        }
-        len = sqrtf(len);
-        const float mag = fmaxf(fr->sh.gscale > 0.f ? 1.f / fr->sh.gscale : 1.f, 2.f * fr->sh.gmin);
-        for (int a = 0; a < 3; a++) capv[a] *= mag / len;
-        cap = capv;
-        ncap = off + 0.5 * dt < dt ? 1 : 0;
-    }
+    int64_t ncap;
+    const float *cap = cap_normal(fr, vol, enter, &g, capv, &ncap);
     if (head > 0) {
         float p[3];
         whole_point(fr, &r, t0 + 0.5 * head, p);
