@@ -97,3 +97,14 @@ void um_find_program(const char *env, const char *name, const char *built, char 
 #endif
     snprintf(out, n, "%s", built);
 }
+
+double um_peak_rss_mib(void)
+{
+    FILE *f = fopen("/proc/self/status", "r");
+    char line[256];
+    double kb = -1;
+    while (f && fgets(line, sizeof line, f))
+        if (!strncmp(line, "VmHWM:", 6)) kb = strtod(line + 6, NULL);
+    if (f) fclose(f);
+    return kb < 0 ? -1 : kb / 1024.0;
+}

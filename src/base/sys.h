@@ -6,6 +6,9 @@
 #include <stdint.h>
 
 double um_now_ms(void);   /* a monotonic clock */
+/* This process's peak resident set (VmHWM) in MiB, -1 where unknown. Not
+ * getrusage's ru_maxrss: after exec that also counts the parent's. */
+double um_peak_rss_mib(void);
 
 /* 1 if the CPU runs the instruction set "avx2" or "avx512" (AVX-512F). */
 int um_cpu_has(const char *isa);

@@ -16,6 +16,7 @@
 #include "cli/input.h"
 #include "cli/options.h"
 #include "render/core/camera.h"
+#include "base/sys.h"
 #include "umbra.h"
 
 #include <mpi.h>
@@ -69,18 +70,6 @@ static int check_cli(um_cli *c)
         return um_cli_fail("umbra-mpi draws no channels or colour volumes (--channel, --rgba): each rank would "
                            "need their bricks too");
     return 0;
-}
-
-/* This process's peak resident set in MiB (VmHWM), -1 where unknown. */
-static double peak_rss_mib(void)
-{
-    FILE *f = fopen("/proc/self/status", "r");
-    char line[256];
-    double kb = -1;
-    while (f && fgets(line, sizeof line, f))
-        if (!strncmp(line, "VmHWM:", 6)) kb = strtod(line + 6, NULL);
-    if (f) fclose(f);
-    return kb < 0 ? -1 : kb / 1024.0;
 }
 
 /* The bricks' front-to-back order for this view. */
@@ -187,7 +176,7 @@ static int run(run_state *s, int argc, char **argv)
                s->rank, s->size, (long long)b->lo[0], (long long)b->lo[1], (long long)b->lo[2],
                (long long)b->hi[0], (long long)b->hi[1], (long long)b->hi[2], (t_load - t0) * 1e3,
                (t_render - t_load) * 1e3, (t_end - t_render) * 1e3, (t_end - t0) * 1e3, cs.ms, cs.bytes,
-               (long long)st.samples, s->read_whole ? "true" : "false", peak_rss_mib());
+               (long long)st.samples, s->read_whole ? "true" : "false", um_peak_rss_mib());
         fflush(stdout);
     }
     return 0;

@@ -7,6 +7,7 @@
 #include "cli/rgba.h"
 #include "cli/options.h"
 #include "animate.h"
+#include "base/sys.h"
 #include "umbra.h"
 
 #include <stdio.h>
@@ -38,19 +39,6 @@ static int show_progress(void *user, const char *phase, double fraction)
     return 0;
 }
 
-/* This process's peak resident set (VmHWM) in MiB, -1 where unknown. Not
- * getrusage's ru_maxrss: after exec that also counts the parent's. */
-static double peak_rss_mib(void)
-{
-    FILE *f = fopen("/proc/self/status", "r");
-    char line[256];
-    double kb = -1;
-    while (f && fgets(line, sizeof line, f))
-        if (!strncmp(line, "VmHWM:", 6)) kb = strtod(line + 6, NULL);
-    if (f) fclose(f);
-    return kb < 0 ? -1 : kb / 1024.0;
-}
-
 static void print_stats(const umbra_volume *vol, const umbra_render_options *ro, const umbra_stats *st)
 {
     double secs = st->ms_render > 0 ? st->ms_render / 1e3 : 1e-9;
@@ -65,7 +53,7 @@ static void print_stats(const umbra_volume *vol, const umbra_render_options *ro,
            st->ms_setup, st->ms_light, st->ms_render, st->ms_total,
            (long long)st->rays, (long long)st->samples, (long long)st->light_samples,
            (double)(st->samples + st->light_samples) / secs, st->light_bytes,
-           st->light_cached ? "true" : "false", st->simd ? st->simd : "scalar", peak_rss_mib());
+           st->light_cached ? "true" : "false", st->simd ? st->simd : "scalar", um_peak_rss_mib());
 }
 
 /* The outputs umbra_image_write knows, checked before the volume is loaded. */
