@@ -75,7 +75,10 @@ static void convergence(const char *scene, const umbra_volume *v, const umbra_tf
         if (m == 1 && !with_lightvolume) continue;
         const char *name = m == 0 ? "halfangle" : "lightvolume";
         printf("convergence %-28s %-11s step 1: %.4f  0.5: %.4f  0.25: %.4f\n", scene, name, err[m][0], err[m][1], err[m][2]);
-        CHECK(err[m][1] < err[m][0] && err[m][2] < err[m][1], "%s %s: error must decrease: %g %g %g",
+        /* At a fixed grid scale the light volume falls to the grid's own
+         * error, no lower: from step 0.5 on it may only stay there. */
+        const double floor_margin = m == 1 ? 1.02 : 1.0;
+        CHECK(err[m][1] < err[m][0] && err[m][2] < err[m][1] * floor_margin, "%s %s: error must decrease: %g %g %g",
               scene, name, err[m][0], err[m][1], err[m][2]);
         CHECK(err[m][2] < 0.02, "%s %s: error %g at step 0.25", scene, name, err[m][2]);
     }
@@ -455,18 +458,18 @@ static void test_light_volume_accuracy(void)
             for (int x = 0; x < 128; x++) d[((size_t)z * 128 + y) * 128 + x] = (uint8_t)(blobs_over_floor(x, y, z) + 0.5);
     umbra_volume_stats(v);
     umbra_tf *tf = lv_tf();
-    lv_accuracy("blobs over floor 128^3", v, tf, o, 0.025, 0.03);      /* 2.05%, 2.53% */
+    lv_accuracy("blobs over floor 128^3", v, tf, o, 0.015, 0.03);      /* 1.25%, 2.42% */
     umbra_tf_free(tf);
     umbra_volume_free(v);
 
     tf = ramp_tf(20, 60, 0.9, 0.9, 0.85, 0.8);
     v = make_volume(80, 48, 96, opaque_box);
-    lv_accuracy("opaque volume faces", v, tf, o, 0.015, 0.03);         /* 0.75%, 0.10% (was 19% brighter) */
+    lv_accuracy("opaque volume faces", v, tf, o, 0.015, 0.03);         /* 0.05%, 0.00% (was 19% brighter) */
     umbra_volume_free(v);
     v = make_volume(80, 80, 64, cube_over_floor);
     /* A binary cube's shadow edge is sharp, the grid's spans a node
      * spacing: the error is a rim along it (halfangle: 19.8%). */
-    lv_accuracy("opaque cube over a floor", v, tf, o, 0.08, 0.08);     /* 6.93%, 6.27% */
+    lv_accuracy("opaque cube over a floor", v, tf, o, 0.06, 0.06);     /* 5.36%, 5.26% */
     umbra_volume_free(v);
     umbra_tf_free(tf);
 
@@ -477,7 +480,7 @@ static void test_light_volume_accuracy(void)
     /* ct-skin: the cropped CT's faces are opaque skin-coloured tissue
      * (halfangle 16.6%); ct-muscle: muscle and bone surfaces inside. */
     const char *presets[] = {"ct-skin", "ct-muscle"};
-    const double max1[] = {0.06, 0.025}, max05[] = {0.06, 0.03};    /* 5.18/5.30%, 2.09/2.82% */
+    const double max1[] = {0.04, 0.015}, max05[] = {0.045, 0.025};  /* 3.48/4.07%, 1.42/1.90% */
     for (int i = 0; i < 2; i++) {
         tf = umbra_tf_preset(presets[i], v);
         char name[64];

@@ -281,9 +281,14 @@ um_light_grid *um_light_grid_build(const um_frame *fr, int64_t *nsamples)
     const int *order = sw.m == 0 ? y_fastest : x_fastest;
     int64_t s = g->channels;
     for (int i = 0; i < 3; s *= g->n[order[i]], i++) g->stride[order[i]] = s;
-    /* The lookup's reach: one node spacing along the sweep axis, in world
-     * units along l, marched at the view step. */
-    g->reach = 1.f / fabsf(sw.lg[sw.m]);
+    /* The lookup's reach: two node spacings along the sweep axis, in world
+     * units along l, marched at the view step. One is the least that keeps
+     * a surface's dark nodes out of its samples' lookups; two also marches
+     * exactly the occluders just in front of a surface, whose shadows are
+     * the sharpest (B1 at grid scale 1: 1.71% -> 1.06% RMSE against
+     * raymarch), and lets the sweep march at a node spacing (below), so a
+     * frame costs no more (NOTES.md, "lightvolume, the lookup"). */
+    g->reach = 2.f / fabsf(sw.lg[sw.m]);
     g->nreach = (int)ceil(g->reach / fr->dt - 1e-6);
     if (g->nreach < 1) g->nreach = 1;
     for (int a = 0; a < 3; a++) {
@@ -293,9 +298,9 @@ um_light_grid *um_light_grid_build(const um_frame *fr, int64_t *nsamples)
     }
     int64_t nm = g->n[sw.m];
     int towards = sw.lg[sw.m] > 0 ? 1 : -1;        /* the light is towards +m */
-    /* The sweep marches at the view step, or at half a node spacing where
-     * that is longer (coarse grids): what lies within a node spacing of a
-     * sample is marched at the view step by the lookup itself. */
+    /* The sweep marches at the view step, or at half the lookup's reach
+     * (a node spacing) where that is longer: what lies within the reach of
+     * a sample is marched at the view step by the lookup itself. */
     const double light_step = fmax(fr->dt, 0.5 * (double)g->reach);
     int64_t hop = pick_hop((int64_t)llround(1.0 / fr->opt->step), &sw);
     int nworkers = um_pool_threads(fr->pool);
