@@ -884,28 +884,34 @@ static int scene_named(const bench_options *o, const char *name)
     return scene_wanted(o, name);
 }
 
-enum { LV_METHODS = 6 };
+enum { LV_METHODS = 7, LV_TIMED = 5 };
 
 /* One LV scene: the error of every shadow method and grid scale against
- * raymarch at the same options, and the time of a frame whose light grid
+ * raymarch at the same options and against raymarch with its light
+ * converged (--shadow-step an eighth of the step: at the view step a
+ * shadow ray through opaque bone is itself some % off), and the time of a
+ * frame whose light grid
  * is rebuilt (the default light, which turns with the camera: every frame
  * turns the camera by 0.25 degrees, back and forth, for every method
  * alike), from interleaved rounds at the largest thread count. */
 static void lv_scene(const bench_options *bo, const char *scene, const umbra_volume *vol, const umbra_tf *tf,
                      double el, const char *what)
 {
-    static const struct { umbra_shadows sh; double scale; const char *name; } m[LV_METHODS] = {
-        {UMBRA_SHADOWS_NONE, 1, "none"},
-        {UMBRA_SHADOWS_HALFANGLE, 1, "halfangle"},
-        {UMBRA_SHADOWS_LIGHTVOLUME, 1, "lightvolume 1"},
-        {UMBRA_SHADOWS_LIGHTVOLUME, 0.5, "lightvolume 0.5"},
-        {UMBRA_SHADOWS_LIGHTVOLUME, 0.25, "lightvolume 0.25"},
-        {UMBRA_SHADOWS_RAYMARCH, 1, "raymarch"},
+    static const struct { umbra_shadows sh; double scale, shadow_step; const char *name; } m[LV_METHODS] = {
+        {UMBRA_SHADOWS_NONE, 1, 0, "none"},
+        {UMBRA_SHADOWS_HALFANGLE, 1, 0, "halfangle"},
+        {UMBRA_SHADOWS_LIGHTVOLUME, 1, 0, "lightvolume 1"},
+        {UMBRA_SHADOWS_LIGHTVOLUME, 0.5, 0, "lightvolume 0.5"},
+        {UMBRA_SHADOWS_LIGHTVOLUME, 0.25, 0, "lightvolume 0.25"},
+        {UMBRA_SHADOWS_RAYMARCH, 1, 0, "raymarch"},
+        {UMBRA_SHADOWS_RAYMARCH, 1, 0.5 / 8, "raymarch, light/8"},
     };
+    enum { REF = LV_METHODS - 2, CONVERGED = LV_METHODS - 1 };
     umbra_render_options opt[LV_METHODS];
     umbra_renderer *r[LV_METHODS] = {0};
     umbra_image *img[LV_METHODS] = {0};
-    double err[LV_METHODS], first[LV_METHODS], ms_light[LV_METHODS], t[LV_METHODS][MAX_RUNS], ratio[LV_METHODS][MAX_RUNS];
+    double err[LV_METHODS], err_conv[LV_METHODS], first[LV_METHODS], ms_light[LV_METHODS], t[LV_METHODS][MAX_RUNS],
+        ratio[LV_METHODS][MAX_RUNS];
     size_t light_bytes[LV_METHODS];
     umbra_stats st;
     int ok = 1;
@@ -913,6 +919,7 @@ static void lv_scene(const bench_options *bo, const char *scene, const umbra_vol
         base_options(&opt[i], bo, m[i].sh, bo->max_threads);
         opt[i].elevation = el;
         opt[i].light_grid_scale = m[i].scale;
+        opt[i].shadow_step = m[i].shadow_step;
         r[i] = umbra_renderer_new();
         img[i] = umbra_image_new(opt[i].width, opt[i].height);
         timed_begin();
@@ -923,12 +930,15 @@ static void lv_scene(const bench_options *bo, const char *scene, const umbra_vol
         if (ok) save_png(img[i], scene, m[i].name, opt[i].threads);
     }
     if (!ok) { fprintf(stderr, "bench: %s: %s\n", scene, umbra_error()); failures++; goto done; }
-    for (int i = 0; i < LV_METHODS; i++) err[i] = rel_rmse(img[i], img[LV_METHODS - 1]);
-    /* Rounds: every method but raymarch once, the order turning by one. */
+    for (int i = 0; i < LV_METHODS; i++) {
+        err[i] = rel_rmse(img[i], img[REF]);
+        err_conv[i] = rel_rmse(img[i], img[CONVERGED]);
+    }
+    /* Rounds: every method but the raymarches once, the order turning by one. */
     const int rounds = 2 * bo->runs + 1;
     for (int k = 0; k < rounds && ok; k++) {
-        for (int j = 0; j < LV_METHODS - 1 && ok; j++) {
-            int i = (j + k) % (LV_METHODS - 1);
+        for (int j = 0; j < LV_TIMED && ok; j++) {
+            int i = (j + k) % LV_TIMED;
             opt[i].azimuth = k % 2 ? 0.0 : 0.25;     /* the first frames were at 0 */
             timed_begin();
             ok = umbra_render(r[i], vol, tf, &opt[i], img[i], &st) == 0;
@@ -939,19 +949,22 @@ static void lv_scene(const bench_options *bo, const char *scene, const umbra_vol
         }
     }
     if (!ok) { fprintf(stderr, "bench: %s: %s\n", scene, umbra_error()); failures++; goto done; }
-    for (int i = 0; i < LV_METHODS - 1; i++)
+    for (int i = 0; i < LV_TIMED; i++)
         for (int k = 0; k < rounds; k++) ratio[i][k] = t[i][k] / t[0][k];
     printf("\n# %s: %s; %d threads, %dx%d, step 0.5, phong, the default light; relative RMSE against raymarch\n"
-           "# (same options), frame ms (light grid rebuilt every frame) median of %d interleaved rounds\n",
+           "# (same options) and against raymarch with --shadow-step 1/16 (conv%%), frame ms (light grid rebuilt\n"
+           "# every frame) median of %d interleaved rounds\n",
            scene, what, bo->max_threads, bo->width, bo->height, rounds);
-    printf("#   %-18s %9s %10s %10s %9s %10s\n", "method", "rmse%", "median_ms", "x none", "grid_ms", "grid_MiB");
+    printf("#   %-18s %9s %9s %10s %10s %9s %10s\n", "method", "rmse%", "conv%", "median_ms", "x none", "grid_ms",
+           "grid_MiB");
     for (int i = 0; i < LV_METHODS; i++) {
-        if (i == LV_METHODS - 1) {
-            printf("#   %-18s %9s %10.1f %10s\n", m[i].name, "ref", first[i], "(1 frame)");
+        if (i >= LV_TIMED) {
+            printf("#   %-18s %9s %9.2f %10.1f %10s\n", m[i].name, i == REF ? "ref" : "", 100 * err_conv[i], first[i],
+                   "(1 frame)");
             continue;
         }
-        printf("#   %-18s %9.2f %10.1f %10.2f", m[i].name, 100 * err[i], median_of(t[i], rounds),
-               median_of(ratio[i], rounds));
+        printf("#   %-18s %9.2f %9.2f %10.1f %10.2f", m[i].name, 100 * err[i], 100 * err_conv[i],
+               median_of(t[i], rounds), median_of(ratio[i], rounds));
         if (m[i].sh == UMBRA_SHADOWS_LIGHTVOLUME)
             printf(" %9.1f %10.1f", ms_light[i], (double)light_bytes[i] / (1024.0 * 1024.0));
         printf("\n");

@@ -663,6 +663,14 @@ typedef struct umbra_render_options {
 
     /* Sampling and compositing (DESIGN 4). */
     double step;                      /* in units of the min spacing (0.5) */
+    /* The light's sample spacing, in units of the min spacing: raymarch's
+     * shadow rays, the light volume's sweep and lookup marches, and the
+     * isosurfaces' shadows take their samples this far apart. 0 (default):
+     * the view step. A finer one converges the light on its own, as a
+     * reference (at the view step, a shadow ray through a CT's opaque
+     * bone is 1-4% off its converged light: docs/NOTES.md). Refused with
+     * halfangle, whose light advances a slice at a time with the view. */
+    double shadow_step;
     double opacity_unit;              /* d_ref in world units; 0 = min spacing */
     double ert_threshold;             /* early ray termination (0.99) */
     int threads;                      /* 0 = all cores */

@@ -491,6 +491,59 @@ static void test_light_volume_accuracy(void)
     umbra_volume_free(v);
 }
 
+/* --shadow-step: the light converges on its own, the view fixed. On the
+ * aorta CT's opaque bone a shadow ray at the view step (0.5) is visibly off
+ * its converged light; halving the light's step must bring raymarch
+ * nearer a reference at a sixteenth, each time; the light volume's grid
+ * depends on it (rebuilt); half-angle slicing refuses it. */
+static void test_shadow_step(void)
+{
+    const char *path = UMBRA_SHARED_DATA "/totalseg_aorta_ct/ct_cropped.nii.gz";
+    umbra_volume *v = umbra_volume_load(path, NULL);
+    CHECK(v != NULL, "cannot load %s: %s", path, umbra_error());
+    if (!v) return;
+    umbra_tf *tf = umbra_tf_preset("ct-bone", v);
+    umbra_render_options o;
+    umbra_render_options_default(&o);
+    o.width = o.height = 128;
+    o.shading = UMBRA_SHADING_PHONG;
+    o.elevation = 30;
+    o.shadows = UMBRA_SHADOWS_RAYMARCH;
+    o.shadow_step = 0.03125;
+    umbra_image *ref = render(v, tf, &o, NULL);
+    const double steps[3] = {0, 0.25, 0.125};
+    double e[3];
+    for (int i = 0; i < 3; i++) {
+        o.shadow_step = steps[i];
+        umbra_image *img = render(v, tf, &o, NULL);
+        e[i] = rel_rmse(img, ref);
+        umbra_image_free(img);
+    }
+    printf("shadow step, raymarch on the aorta CT (ct-bone) against 1/32: 0.5 (the view step) %.3f%%, 0.25 "
+           "%.3f%%, 0.125 %.3f%%\n", 100 * e[0], 100 * e[1], 100 * e[2]);
+    CHECK(e[0] > 0.005 && e[1] < 0.7 * e[0] && e[2] < 0.7 * e[1],
+          "raymarch must converge with the shadow step: %g %g %g", e[0], e[1], e[2]);
+    umbra_image_free(ref);
+
+    o.shadows = UMBRA_SHADOWS_LIGHTVOLUME;
+    o.shadow_step = 0;
+    umbra_renderer *r = umbra_renderer_new();
+    umbra_image *a = umbra_image_new(o.width, o.height), *b = umbra_image_new(o.width, o.height);
+    umbra_stats st;
+    CHECK(umbra_render(r, v, tf, &o, a, &st) == 0 && !st.light_cached, "lightvolume renders");
+    o.shadow_step = 0.125;
+    CHECK(umbra_render(r, v, tf, &o, b, &st) == 0 && !st.light_cached, "a new shadow step rebuilds the grid");
+    CHECK(rel_rmse(a, b) > 1e-4, "the light volume follows the shadow step (%g)", rel_rmse(a, b));
+    o.shadows = UMBRA_SHADOWS_HALFANGLE;
+    CHECK(umbra_render(r, v, tf, &o, b, &st) != 0 && strstr(umbra_error(), "shadow step"),
+          "halfangle refuses a shadow step: %s", umbra_error());
+    umbra_image_free(a);
+    umbra_image_free(b);
+    umbra_renderer_free(r);
+    umbra_tf_free(tf);
+    umbra_volume_free(v);
+}
+
 int main(void)
 {
     test_slab();
@@ -499,6 +552,7 @@ int main(void)
     test_chromatic();
     test_blur();
     test_light_grid_cache();
+    test_shadow_step();
     test_convergence_synthetic();
     test_convergence_ct();
     test_light_volume_accuracy();

@@ -240,6 +240,11 @@ static int check_options(const umbra_render_options *o, const umbra_image *img)
                                img->width, img->height, o->width, o->height);
     if (!(o->step > 0) || o->step > 1e6) return umbra_error_set("the step must be a positive number of voxels");
     if (!(o->step >= 1e-3)) return umbra_error_set("a step below 0.001 voxels would take forever");
+    if (!(o->shadow_step == 0 || (o->shadow_step >= 1e-3 && o->shadow_step <= 1e6)))
+        return umbra_error_set("the shadow step must be 0 (the view step) or 0.001 .. 1e6 voxels");
+    if (o->shadow_step > 0 && o->shadows == UMBRA_SHADOWS_HALFANGLE)
+        return umbra_error_set("a shadow step is for raymarch and lightvolume: half-angle slicing's light advances "
+                               "a slice at a time with the view (set the step instead)");
     if (o->opacity_unit < 0 || !isfinite(o->opacity_unit)) return umbra_error_set("the opacity unit must be positive");
     if (o->opacity_unit > 0 && !(o->opacity_unit >= MIN_WORLD_LENGTH && o->opacity_unit <= MAX_WORLD_LENGTH))
         return umbra_error_set("the opacity unit %g is outside %g .. %g world units", o->opacity_unit,
@@ -483,6 +488,7 @@ int umbra_render(umbra_renderer *r, const umbra_volume *vol, const umbra_tf *tf,
     fr.opt = opt;
     fr.min_spacing = fmin(vol->spacing[0], fmin(vol->spacing[1], vol->spacing[2]));
     fr.dt = opt->step * fr.min_spacing;
+    fr.dt_light = (opt->shadow_step > 0 ? opt->shadow_step : opt->step) * fr.min_spacing;
     fr.ert = (float)opt->ert_threshold;
     if (um_camera_setup(&fr.cam, opt, box)) return -1;
     if ((fr.nplanes = um_clip_planes(&fr.cam, box, opt, fr.planes)) < 0) return -1;

@@ -120,6 +120,7 @@ static int parse_option(um_cli *c, int argc, char **argv, int *i)
         {"--ambient", &r->ambient, 0, 1e6}, {"--diffuse", &r->diffuse, 0, 1e6},
         {"--specular", &r->specular, 0, 1e6}, {"--shininess", &r->shininess, 0, 1e6},
         {"--gradient-scale", &r->gradient_scale, 0, 1e30}, {"--step", &r->step, 1e-3, 1e6},
+        {"--shadow-step", &r->shadow_step, 1e-3, 1e6},
         {"--opacity-unit", &r->opacity_unit, 1e-30, 1e30}, {"--ert", &r->ert_threshold, 1e-6, 1},
         {"--parallel-scale", &r->parallel_scale, 1e-30, 1e30}, {"--zoom", &r->zoom, 1e-6, 1e6},
         {"--perspective", &r->perspective_fov, 1e-3, 179}, {"--light-elevation", &r->light_elevation, -360, 360},

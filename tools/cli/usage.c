@@ -140,6 +140,8 @@ const char um_cli_usage[] =
 "  --chromatic              coloured light attenuation (light takes the medium's hue)\n"
 "  --light-grid-scale F     lightvolume: light grid nodes per voxel (default 1;\n"
 "                           0.5 halves the resolution, 2 doubles it)\n"
+"  --shadow-step S          raymarch, lightvolume: the light's sample spacing in voxels\n"
+"                           (default: --step); finer converges the light alone\n"
 "  --space world|index      world: the volume as its header places it (origin,\n"
 "                           directions, spacing; patient data converted to LPS: +x\n"
 "                           left, +y posterior, +z superior); index: the index grid\n"

@@ -150,6 +150,7 @@ char *um_viewer_render_command(const um_viewer_args *va, const umbra_render_opti
     sb_num(&b, "--light-blur", o->light_blur);
     if (o->chromatic) sb_add(&b, " --chromatic");
     sb_num(&b, "--light-grid-scale", o->light_grid_scale);
+    if (o->shadow_step > 0) sb_num(&b, "--shadow-step", o->shadow_step);
     sb_vec(&b, "--background", va->background, 3);
     for (int i = 0; i < o->nclip; i++) sb_vec(&b, "--clip", o->clip[i], 4);
     if (o->have_crop) sb_vec(&b, o->crop_index ? "--crop-index" : "--crop", o->crop, 6);

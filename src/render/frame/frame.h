@@ -59,6 +59,7 @@ typedef struct um_frame {
     um_shader sh;
     double l[3];             /* light direction (world, unit) */
     double dt;               /* view-ray sample spacing (world) */
+    double dt_light;         /* the light's sample spacing (world): shadow rays, light-grid marches */
     double min_spacing;
     int nplanes;             /* the kept region (--clip, --crop): m.q <= e, index space */
     double planes[UM_MAX_PLANES][4];

@@ -283,7 +283,7 @@ float um_iso_shadow_ray(const um_frame *fr, const um_iso_field *f, const double 
 {
     double step[3], t0, t1;
     if (!light_ray(fr, p, step, &t0, &t1)) return 1.f;
-    return um_iso_transmittance(f, p, step, t0, t1, fr->dt, nsamples);
+    return um_iso_transmittance(f, p, step, t0, t1, fr->dt_light, nsamples);
 }
 
 float um_iso_light_volume_at(const um_frame *fr, const um_iso_field *f, const double p[3], int64_t *nsamples)
@@ -303,5 +303,5 @@ float um_iso_light_volume_at(const um_frame *fr, const um_iso_field *f, const do
         um_light_grid_lookup(g, q, L);
         t1 = reach;
     }
-    return t1 > t0 ? L[0] * um_iso_transmittance(f, p, step, t0, t1, fr->dt, nsamples) : L[0];
+    return t1 > t0 ? L[0] * um_iso_transmittance(f, p, step, t0, t1, fr->dt_light, nsamples) : L[0];
 }

@@ -14,7 +14,7 @@ void um_shadow_ray(const um_frame *fr, const float p[3], float T[3], int64_t *ns
 {
     const um_sampler *s = &fr->smp;
     const umbra_volume *vol = fr->vol;
-    float dl = (float)fr->dt;
+    float dl = (float)fr->dt_light;
     /* Distance to the box boundary along l, in world units. */
     float tmax = INFINITY;
     float step[3];

@@ -2,13 +2,14 @@
  * grid in layers from the light side. The light at a node is the light at
  * the point `hop` layers nearer the light along l (bilinear in that layer,
  * 1 outside the grid), attenuated over the segment between them, marched
- * at the view step (at half a node spacing on grids coarser than that).
+ * at the light step (the view step unless --shadow-step sets it; at half
+ * the lookup's reach on grids coarser than that).
  * Nodes store it in 16 bits (light_grid.h, um_light_q16).
  *
  * Why hops of several layers: every bilinear lookup smears the light a
  * little (numerical diffusion), an error proportional to the number of
  * lookups along a light path. Hopping k layers costs k times the samples
- * per node but divides that error by k; tying k to 1/step makes the grid
+ * per node but divides that error by k; tying k to 1/(light step) makes the grid
  * converge to the shadow-ray reference as the step shrinks, at a cost far
  * below refining the grid (8x the nodes per halving). Up to twice that
  * hop is taken where its offsets into the layer lie nearer whole nodes
@@ -52,7 +53,7 @@ uint64_t um_light_grid_key(const um_frame *fr)
     h = fnv(h, fr->vol->spacing, sizeof fr->vol->spacing);
     h = fnv(h, n, sizeof n);
     h = fnv(h, fr->l, sizeof fr->l);
-    h = fnv(h, &fr->dt, sizeof fr->dt);
+    h = fnv(h, &fr->dt_light, sizeof fr->dt_light);
     h = fnv(h, &fr->lut.lo, sizeof fr->lut.lo);
     h = fnv(h, &fr->lut.scale, sizeof fr->lut.scale);
     h = fnv(h, fr->lut.sigma, (size_t)fr->lut.n * sizeof(float));
@@ -282,14 +283,14 @@ um_light_grid *um_light_grid_build(const um_frame *fr, int64_t *nsamples)
     int64_t s = g->channels;
     for (int i = 0; i < 3; s *= g->n[order[i]], i++) g->stride[order[i]] = s;
     /* The lookup's reach: two node spacings along the sweep axis, in world
-     * units along l, marched at the view step. One is the least that keeps
+     * units along l, marched at the light step. One is the least that keeps
      * a surface's dark nodes out of its samples' lookups; two also marches
      * exactly the occluders just in front of a surface, whose shadows are
      * the sharpest (B1 at grid scale 1: 1.71% -> 1.06% RMSE against
      * raymarch), and lets the sweep march at a node spacing (below), so a
      * frame costs no more (NOTES.md, "lightvolume, the lookup"). */
     g->reach = 2.f / fabsf(sw.lg[sw.m]);
-    g->nreach = (int)ceil(g->reach / fr->dt - 1e-6);
+    g->nreach = (int)ceil(g->reach / fr->dt_light - 1e-6);
     if (g->nreach < 1) g->nreach = 1;
     for (int a = 0; a < 3; a++) {
         g->walk[a] = (float)(fr->l[a] / vol->spacing[a]);
@@ -298,11 +299,11 @@ um_light_grid *um_light_grid_build(const um_frame *fr, int64_t *nsamples)
     }
     int64_t nm = g->n[sw.m];
     int towards = sw.lg[sw.m] > 0 ? 1 : -1;        /* the light is towards +m */
-    /* The sweep marches at the view step, or at half the lookup's reach
+    /* The sweep marches at the light step, or at half the lookup's reach
      * (a node spacing) where that is longer: what lies within the reach of
-     * a sample is marched at the view step by the lookup itself. */
-    const double light_step = fmax(fr->dt, 0.5 * (double)g->reach);
-    int64_t hop = pick_hop((int64_t)llround(1.0 / fr->opt->step), &sw);
+     * a sample is marched at the light step by the lookup itself. */
+    const double light_step = fmax(fr->dt_light, 0.5 * (double)g->reach);
+    int64_t hop = pick_hop((int64_t)llround(1.0 / (fr->opt->shadow_step > 0 ? fr->opt->shadow_step : fr->opt->step)), &sw);
     int nworkers = um_pool_threads(fr->pool);
     um_counters counts[64];
     memset(counts, 0, sizeof counts);
