@@ -2,6 +2,7 @@
  * reduced to the one scalar a volume holds, as the load options ask:
  * one component in its own type, or the Euclidean magnitude as float32. */
 #include "base/error.h"
+#include "base/mem.h"
 #include "base/sys.h"
 #include "io/io.h"
 #include "umbra.h"
@@ -44,35 +45,71 @@ static double value_at(const unsigned char *src, umbra_type t, int64_t i)
     }
 }
 
-umbra_volume *um_io_component_volume(const char *path, const void *src, umbra_type t, int64_t ncomp,
-                                        const int64_t dims[3], int swap, const umbra_load_options *opt)
+int64_t um_io_tuple_bytes(const char *path, const int64_t dims[3], umbra_type t, int64_t ncomp)
 {
-    const int mag = opt->have_component && opt->component < 0;
-    const umbra_type out = mag ? UMBRA_FLOAT32 : t;
-    if (um_io_volume_bytes(path, dims, out) < 0) return NULL;
-    umbra_volume *vol = umbra_volume_new(out, dims);
-    if (!vol) { um_error_prefix(path); return NULL; }
-    const int64_t n = umbra_volume_count(vol);
+    const int64_t bytes = um_io_volume_bytes(path, dims, t);
+    if (bytes < 0) return -1;
+    uint64_t all;
+    if (ncomp < 1 || !um_mul_u64((uint64_t)bytes, (uint64_t)ncomp, &all) || all > (uint64_t)INT64_MAX / 2)
+        return umbra_error_set("'%s': %lld x %lld x %lld voxels of %lld %s components are absurdly many bytes", path,
+                               (long long)dims[0], (long long)dims[1], (long long)dims[2], (long long)ncomp,
+                               umbra_type_name(t));
+    return (int64_t)all;
+}
+
+umbra_type um_io_component_type(umbra_type t, const umbra_load_options *opt)
+{
+    return opt->have_component && opt->component < 0 ? UMBRA_FLOAT32 : t;
+}
+
+void um_io_component_reduce(const void *src, umbra_type t, int64_t ncomp, int64_t n, int64_t voxel_stride,
+                            int64_t comp_stride, int swap, int component, void *dst)
+{
     const size_t vs = umbra_type_size(t);
-    const int c = ncomp > 1 ? opt->component : 0;
-    unsigned char tuple[8];
+    const int c = ncomp > 1 ? component : 0;
     const unsigned char *s = src;
+    unsigned char tuple[8];
     for (int64_t i = 0; i < n; i++) {
-        const unsigned char *at = s + (size_t)i * (size_t)ncomp * vs;
-        if (!mag) {
-            unsigned char *d = (unsigned char *)vol->data + (size_t)i * vs;
-            memcpy(d, at + (size_t)c * vs, vs);
+        const unsigned char *at = s + (size_t)(i * voxel_stride) * vs;
+        if (component >= 0) {
+            unsigned char *d = (unsigned char *)dst + (size_t)i * vs;
+            memcpy(d, at + (size_t)(c * comp_stride) * vs, vs);
             if (swap) um_swap_bytes(d, 1, vs);
             continue;
         }
         double sum = 0;
         for (int64_t k = 0; k < ncomp; k++) {
-            memcpy(tuple, at + (size_t)k * vs, vs);
+            memcpy(tuple, at + (size_t)(k * comp_stride) * vs, vs);
             if (swap) um_swap_bytes(tuple, 1, vs);
             const double x = value_at(tuple, t, 0);
             sum += x * x;
         }
-        ((float *)vol->data)[i] = (float)sqrt(sum);
+        ((float *)dst)[i] = (float)sqrt(sum);
     }
+}
+
+/* The volume of dims from src's values, component k of voxel i at value
+ * i * voxel_stride + k * comp_stride. */
+static umbra_volume *strided(const char *path, const void *src, umbra_type t, int64_t ncomp, const int64_t dims[3],
+                             int64_t voxel_stride, int64_t comp_stride, int swap, const umbra_load_options *opt)
+{
+    const umbra_type out = um_io_component_type(t, opt);
+    if (um_io_volume_bytes(path, dims, out) < 0) return NULL;
+    umbra_volume *vol = umbra_volume_new(out, dims);
+    if (!vol) { um_error_prefix(path); return NULL; }
+    const int comp = opt->have_component ? opt->component : 0;
+    um_io_component_reduce(src, t, ncomp, umbra_volume_count(vol), voxel_stride, comp_stride, swap, comp, vol->data);
     return vol;
+}
+
+umbra_volume *um_io_component_volume(const char *path, const void *src, umbra_type t, int64_t ncomp,
+                                        const int64_t dims[3], int swap, const umbra_load_options *opt)
+{
+    return strided(path, src, t, ncomp, dims, ncomp, 1, swap, opt);
+}
+
+umbra_volume *um_io_component_planes(const char *path, const void *src, umbra_type t, int64_t ncomp,
+                                     const int64_t dims[3], int swap, const umbra_load_options *opt)
+{
+    return strided(path, src, t, ncomp, dims, 1, dims[0] * dims[1] * dims[2], swap, opt);
 }

@@ -135,6 +135,22 @@ void um_io_set_space(umbra_volume *vol, const char *code, const char *file_space
 int um_io_component_check(const char *path, const char *what, int64_t ncomp, const umbra_load_options *opt);
 umbra_volume *um_io_component_volume(const char *path, const void *src, umbra_type t, int64_t ncomp,
                                         const int64_t dims[3], int swap, const umbra_load_options *opt);
+/* The same from planar data: component k is the k-th block of the
+ * volume's voxels (NRRD's last axis, NIfTI's 5th dimension). */
+umbra_volume *um_io_component_planes(const char *path, const void *src, umbra_type t, int64_t ncomp,
+                                     const int64_t dims[3], int swap, const umbra_load_options *opt);
+/* The bytes of ncomp values of type t per voxel of dims, checked as
+ * um_io_volume_bytes checks one (-1 with a message naming path). */
+int64_t um_io_tuple_bytes(const char *path, const int64_t dims[3], umbra_type t, int64_t ncomp);
+/* The type the load options make of components of type t (float32 for
+ * the magnitude). */
+umbra_type um_io_component_type(umbra_type t, const umbra_load_options *opt);
+/* n voxels reduced into dst (of um_io_component_type): component
+ * `component` (-1: the magnitude) of voxel i, whose component k is value
+ * i * voxel_stride + k * comp_stride of src (for readers that reduce
+ * piece by piece, as TIFF's pages). */
+void um_io_component_reduce(const void *src, umbra_type t, int64_t ncomp, int64_t n, int64_t voxel_stride,
+                            int64_t comp_stride, int swap, int component, void *dst);
 
 /* ---- base64.c: strict base64 (RFC 4648 alphabet, '=' padding) ----
  * Whitespace is skipped anywhere; any other character outside the alphabet,

@@ -16,7 +16,12 @@
  * translation the origin), else identity with origin 0. NIfTI's world is
  * RAS+ (x to the right, y anterior, z superior): the matrix is converted
  * to LPS (um_io_set_space); without either form the volume has no space.
- * A 4D file gives its first volume (with a warning). */
+ * A 4D file gives its first volume (with a warning).
+ *
+ * Components (read as the load options choose, --component N or
+ * magnitude): DT_RGB24 / DT_RGBA32 voxels (3 or 4 interleaved uint8), or a
+ * 5th dimension (dim[0] >= 5, dim[5] > 1: NIfTI's vectors, intent 1007 or
+ * any other), stored as one 3D block per component. */
 #include "base/error.h"
 #include "base/mem.h"
 #include "base/files.h"
@@ -33,9 +38,14 @@
 #include <nifti2_io.h>
 #include <zlib.h>
 
-static int type_from_nifti(int dt, umbra_type *t)
+/* The type of a datatype's values and how many make a voxel (the RGB
+ * datatypes: 3 or 4 interleaved uint8 components). */
+static int type_from_nifti(int dt, umbra_type *t, int *per_voxel)
 {
+    *per_voxel = 1;
     switch (dt) {
+    case DT_RGB24: *t = UMBRA_UINT8; *per_voxel = 3; return 0;
+    case DT_RGBA32: *t = UMBRA_UINT8; *per_voxel = 4; return 0;
     case DT_UINT8: *t = UMBRA_UINT8; return 0;
     case DT_INT8: *t = UMBRA_INT8; return 0;
     case DT_UINT16: *t = UMBRA_UINT16; return 0;
@@ -95,7 +105,16 @@ static char *header_name(const char *path)
 /* Check the raw header (read here, both byte orders, plain or gzip) before
  * niftilib builds an image from it: niftilib prints its own complaints
  * about bad headers, and trusts the sizes it finds. */
-static int check_header(const char *path, int64_t dims[3], int64_t *volumes, umbra_type *type)
+/* The components of a voxel: the RGB datatypes' interleaved values, or
+ * the 5th dimension's planar 3D blocks (intent vector, or any). */
+typedef struct {
+    int64_t ncomp;
+    int planar;
+    char what[64];
+} nifti_components;
+
+static int check_header(const char *path, int64_t dims[3], int64_t *volumes, umbra_type *type,
+                        nifti_components *comp)
 {
     char *hname = header_name(path);
     if (!hname) return umbra_error_set("out of memory");
@@ -160,19 +179,40 @@ static int check_header(const char *path, int64_t dims[3], int64_t *volumes, umb
         if (dim[i] < 1 || dim[i] > ((int64_t)1 << 40))
             return umbra_error_set("'%s': the header's dim[%d] is %lld", path, i, (long long)dim[i]);
     for (int a = 0; a < 3; a++) dims[a] = a + 1 <= dim[0] ? dim[a + 1] : 1;
+    int per_voxel;
+    if (type_from_nifti(datatype, type, &per_voxel))
+        return umbra_error_set("'%s' has NIfTI datatype %d (%s), which umbra does not hold (it reads 8/16/32-bit "
+                               "integers, 32/64-bit floats, RGB24 and RGBA32)",
+                               path, datatype, nifti_datatype_string(datatype));
+    memset(comp, 0, sizeof *comp);
+    comp->ncomp = per_voxel;
+    if (per_voxel > 1) snprintf(comp->what, sizeof comp->what, "each %s voxel", nifti_datatype_string(datatype));
+    if (dim[0] >= 5 && dim[5] > 1) {
+        if (per_voxel > 1)
+            return umbra_error_set("'%s': %s voxels with a 5th dimension of %lld: umbra reads one kind of "
+                                   "components", path, nifti_datatype_string(datatype), (long long)dim[5]);
+        comp->ncomp = dim[5];
+        comp->planar = 1;
+        snprintf(comp->what, sizeof comp->what, "its 5th dimension (dim[5])");
+    }
+    /* Volumes beyond the first (dim[4], dim[6], dim[7]; dim[5] too when
+     * it is 1) are skipped. */
     uint64_t vols = 1;
     for (int i = 4; i <= dim[0]; i++)
-        if (!um_mul_u64(vols, (uint64_t)dim[i], &vols) || vols > ((uint64_t)1 << 40))
+        if ((i != 5 || !comp->planar) && (!um_mul_u64(vols, (uint64_t)dim[i], &vols) || vols > ((uint64_t)1 << 40)))
             return umbra_error_set("'%s': the header's dimensions are absurdly large", path);
     *volumes = (int64_t)vols;
-    if (type_from_nifti(datatype, type))
-        return umbra_error_set("'%s' has NIfTI datatype %d (%s), which umbra does not hold (it reads 8/16/32-bit integers and 32/64-bit floats)",
-                               path, datatype, nifti_datatype_string(datatype));
-    int64_t bytes = um_io_volume_bytes(path, dims, *type);
+    /* One 3D volume's bytes, every component of it, and all the data. */
+    int64_t bytes = um_io_tuple_bytes(path, dims, *type, per_voxel);
     if (bytes < 0) return -1;
     uint64_t all;
-    if (!um_mul_u64((uint64_t)bytes, vols, &all) || all > (uint64_t)INT64_MAX / 2)
+    if (!um_mul_u64((uint64_t)bytes, vols, &all) || (comp->planar && !um_mul_u64(all, (uint64_t)comp->ncomp, &all)) ||
+        all > (uint64_t)INT64_MAX / 2)
         return umbra_error_set("'%s': the header's dimensions are absurdly large", path);
+    /* The planar components of the first volume reach to the start of the
+     * last one's block plus one block. */
+    const uint64_t first = comp->planar ? (uint64_t)bytes * ((uint64_t)(comp->ncomp - 1) * (uint64_t)dim[4] + 1)
+                                        : (uint64_t)bytes;
     if (!single) vox_offset = vox_offset > 0 ? vox_offset : 0;
     else if (vox_offset < (v2 ? 544 : 352)) vox_offset = v2 ? 544 : 352;      /* as niftilib does */
     if (!(vox_offset >= 0) || vox_offset > 9e15 || vox_offset != floor(vox_offset))
@@ -217,7 +257,7 @@ static int check_header(const char *path, int64_t dims[3], int64_t *volumes, umb
         /* niftilib prints its own complaint when a gzip stream is corrupt
          * or short: inflate the first volume's bytes once here first (into
          * a scratch buffer) to find out. */
-        uint64_t need = (uint64_t)vox_offset + (uint64_t)bytes, have = 0;
+        uint64_t need = (uint64_t)vox_offset + first, have = 0;
         gzFile g = gzopen(iname, "rb");
         unsigned char *scratch = malloc(1 << 18);
         int n = 0;
@@ -260,6 +300,50 @@ static umbra_volume *read_box(const char *path, const nifti_image *nim, const in
     return vol;
 }
 
+/* The first 3D volume's components (bytes in all), read by niftilib into
+ * a buffer it allocates, then reduced as the options ask: interleaved RGB
+ * values as they are (NIfTI scales no RGB data), a 5th dimension's blocks
+ * rescaled to float32 first when scl_slope asks (as a scalar volume is). */
+static umbra_volume *read_components(const char *path, nifti_image *nim, const int64_t dims[3], umbra_type type,
+                                     const nifti_components *comp, int64_t bytes, const umbra_load_options *opt)
+{
+    int64_t pick[8] = {0, -1, -1, -1, 0, comp->planar ? -1 : 0, 0, 0};
+    void *data = NULL;
+    int64_t got = nifti_read_collapsed_image(nim, pick, &data);
+    if (got != bytes || !data) {
+        if (got >= 0) free(data);
+        umbra_error_set("'%s' is truncated or unreadable: the header gives %lld bytes of voxel data, %s", path,
+                        (long long)bytes, got < 0 ? "which could not be read (is the image file missing?)"
+                                                  : "but fewer are there");
+        return NULL;
+    }
+    if (!comp->planar) {
+        umbra_volume *vol = um_io_component_volume(path, data, type, comp->ncomp, dims, 0, opt);
+        free(data);
+        return vol;
+    }
+    double slope = nim->scl_slope, inter = nim->scl_inter;
+    if (!isfinite(slope)) slope = 0;
+    if (!isfinite(inter)) inter = 0;
+    if (slope != 0 && !(slope == 1 && inter == 0)) {
+        /* All the blocks as one volume of ncomp slices' worth, rescaled. */
+        const int64_t all[3] = {dims[0], dims[1], dims[2] * comp->ncomp};
+        umbra_volume *raw = umbra_volume_new(type, (const int64_t[3]){1, 1, 1});
+        if (!raw) { free(data); um_error_prefix(path); return NULL; }
+        free(raw->data);
+        raw->data = data;
+        memcpy(raw->dims, all, sizeof all);
+        umbra_volume *f = um_io_rescale_float(raw, slope, inter, path);
+        if (!f) return NULL;
+        umbra_volume *vol = um_io_component_planes(path, f->data, UMBRA_FLOAT32, comp->ncomp, dims, 0, opt);
+        umbra_volume_free(f);
+        return vol;
+    }
+    umbra_volume *vol = um_io_component_planes(path, data, type, comp->ncomp, dims, 0, opt);
+    free(data);
+    return vol;
+}
+
 umbra_volume *um_read_nifti(const char *path, const umbra_load_options *opt)
 {
     /* niftilib reports problems on stderr unless told not to; umbra writes
@@ -268,7 +352,9 @@ umbra_volume *um_read_nifti(const char *path, const umbra_load_options *opt)
     if (um_file_size(path) < 0) return NULL;
     int64_t dims[3], volumes = 1;
     umbra_type type = UMBRA_UINT8;
-    if (check_header(path, dims, &volumes, &type)) return NULL;
+    nifti_components comp;
+    if (check_header(path, dims, &volumes, &type, &comp)) return NULL;
+    if (um_io_component_check(path, comp.what, comp.ncomp, opt)) return NULL;
 
     nifti_image *nim = nifti_image_read(path, 0);
     if (!nim) {
@@ -276,13 +362,18 @@ umbra_volume *um_read_nifti(const char *path, const umbra_load_options *opt)
         return NULL;
     }
     umbra_volume *vol = NULL;
-    if (nim->nx != dims[0] || nim->ny != dims[1] || nim->nz != dims[2] || nim->nbyper != (int)umbra_type_size(type)) {
+    const int64_t per_voxel = comp.planar ? 1 : comp.ncomp;
+    if (nim->nx != dims[0] || nim->ny != dims[1] || nim->nz != dims[2] ||
+        nim->nbyper != (int)(umbra_type_size(type) * (size_t)per_voxel) || (comp.planar && nim->nu != comp.ncomp)) {
         umbra_error_set("'%s': niftilib and the header disagree about the dimensions", path);
         goto done;
     }
     int64_t bytes = um_io_volume_bytes(path, dims, type);
     um_io_box *box = um_io_box_pending();
-    if (box && !box->done && nim->iname && !nifti_is_gzfile(nim->iname)) {
+    if (comp.ncomp > 1) {
+        /* Components are read whole (umbra_volume_load_box cuts a box out). */
+        if (!(vol = read_components(path, nim, dims, type, &comp, bytes * comp.ncomp, opt))) goto done;
+    } else if (box && !box->done && nim->iname && !nifti_is_gzfile(nim->iname)) {
         /* For a box (umbra_volume_load_box): uncompressed data, the box's
          * rows only, from the image file at vox_offset. */
         if (!(vol = read_box(path, nim, dims, type, bytes))) goto done;
@@ -342,7 +433,7 @@ umbra_volume *um_read_nifti(const char *path, const umbra_load_options *opt)
     double slope = nim->scl_slope, inter = nim->scl_inter;
     if (!isfinite(slope)) slope = 0;
     if (!isfinite(inter)) inter = 0;
-    if (slope != 0 && !(slope == 1 && inter == 0)) vol = um_io_rescale_float(vol, slope, inter, path);
+    if (comp.ncomp == 1 && slope != 0 && !(slope == 1 && inter == 0)) vol = um_io_rescale_float(vol, slope, inter, path);
 done:
     nifti_image_free(nim);
     return vol;

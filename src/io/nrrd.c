@@ -420,26 +420,73 @@ static int map_type(const char *path, int t, umbra_type *out)
     }
 }
 
-/* Only scalar volumes: 3D, or 2D taken as one slice (nz = 1). */
-static int check_shape(const char *path, const Nrrd *n, int64_t dims[3])
+/* What the header's axes hold: up to three spatial axes (the volume's x,
+ * y, z; a 2D image is one slice) and at most one axis of components,
+ * first (interleaved tuples) or last (one block per component). */
+typedef struct {
+    int64_t dims[3];
+    int spatial[3];             /* the NRRD axis of x, y, z (-1: none, nz = 1) */
+    int comp_axis;              /* -1: scalar */
+    int64_t ncomp;              /* 1 when scalar */
+    char what[64];              /* the component axis, for messages */
+} nrrd_layout;
+
+static int component_kind(int kind) { return kind != nrrdKindUnknown && !nrrdKindIsDomain(kind); }
+
+/* No kind and no space direction: in a 4D NRRD such an axis of 2..8
+ * samples, first or last, holds components (as ITK writes vectors). */
+static int domainless(const Nrrd *n, unsigned a)
 {
-    if (n->dim < 2 || n->dim > 3) {
+    if (n->axis[a].kind != nrrdKindUnknown || n->axis[a].size < 2 || n->axis[a].size > 8) return 0;
+    for (unsigned r = 0; r < n->spaceDim && r < NRRD_SPACE_DIM_MAX; r++)
+        if (isfinite(n->axis[a].spaceDirection[r])) return 0;
+    return 1;
+}
+
+static int check_shape(const char *path, const Nrrd *n, nrrd_layout *l)
+{
+    memset(l, 0, sizeof *l);
+    l->comp_axis = -1;
+    l->ncomp = 1;
+    if (n->dim < 2 || n->dim > 4) {
         char sizes[160] = "";
         for (unsigned a = 0; a < n->dim && strlen(sizes) < 120; a++)
             snprintf(sizes + strlen(sizes), sizeof sizes - strlen(sizes), "%s%zu", a ? " " : "", n->axis[a].size);
-        return umbra_error_set("'%s' is %u-dimensional (sizes %s); umbra reads 3D scalar volumes "
-                               "(or a 2D image as one slice), not vector or multi-channel data",
+        return umbra_error_set("'%s' is %u-dimensional (sizes %s); umbra reads 3D volumes (or a 2D image as one "
+                               "slice), with at most one axis of components, first or last",
                                path, n->dim, sizes);
     }
+    const unsigned last = n->dim - 1;
+    if (n->dim >= 3) {
+        if (component_kind(n->axis[0].kind)) l->comp_axis = 0;
+        else if (component_kind(n->axis[last].kind)) l->comp_axis = (int)last;
+        else if (n->dim == 4 && domainless(n, 0)) l->comp_axis = 0;
+        else if (n->dim == 4 && domainless(n, last)) l->comp_axis = (int)last;
+        if (n->dim == 4 && l->comp_axis < 0)
+            return umbra_error_set("'%s' is 4-dimensional (sizes %zu %zu %zu %zu) and neither its first nor its last "
+                                   "axis holds components (a kind such as vector or RGB-color, or no kind and 2 to "
+                                   "8 samples); umbra reads one 3D volume", path, n->axis[0].size, n->axis[1].size,
+                                   n->axis[2].size, n->axis[3].size);
+    }
+    int ns = 0;
     for (unsigned a = 0; a < n->dim; a++) {
         int kind = n->axis[a].kind;
-        if (kind != nrrdKindUnknown && !nrrdKindIsDomain(kind))
-            return umbra_error_set("'%s': axis %u holds %s components, not positions; umbra reads "
-                                   "scalar volumes only", path, a, airEnumStr(nrrdKind, kind));
         if (n->axis[a].size < 1 || n->axis[a].size > (size_t)INT64_MAX)
             return umbra_error_set("'%s': axis %u has size %zu", path, a, n->axis[a].size);
+        if ((int)a == l->comp_axis) continue;
+        if (component_kind(kind))
+            return umbra_error_set("'%s': axis %u holds %s components, not positions; umbra reads components "
+                                   "from the first or the last axis only", path, a, airEnumStr(nrrdKind, kind));
+        l->spatial[ns] = (int)a;
+        l->dims[ns++] = (int64_t)n->axis[a].size;
     }
-    for (int a = 0; a < 3; a++) dims[a] = a < (int)n->dim ? (int64_t)n->axis[a].size : 1;
+    for (; ns < 3; ns++) { l->spatial[ns] = -1; l->dims[ns] = 1; }
+    if (l->comp_axis >= 0) {
+        const NrrdAxisInfo *ax = &n->axis[l->comp_axis];
+        l->ncomp = (int64_t)ax->size;
+        snprintf(l->what, sizeof l->what, "axis %d (%s)", l->comp_axis,
+                 ax->kind == nrrdKindUnknown ? "no kind" : airEnumStr(nrrdKind, ax->kind));
+    }
     return 0;
 }
 
@@ -535,9 +582,11 @@ static int check_raw_files(const char *path, const NrrdIoState *nio, int64_t byt
 }
 
 /* Step 2: Teem reads the header alone; we check it. On success *vol is a
- * zero-filled volume of the right type and dims (its memory checked). */
-static int read_and_check_header(const char *path, Nrrd *n, umbra_volume **vol,
-                                 char *encoding, size_t cap, int64_t *extra, int *boxed)
+ * zero-filled volume of the right type and dims (its memory checked), or,
+ * for components, *tuples a buffer for all of them. */
+static int read_and_check_header(const char *path, const umbra_load_options *opt, Nrrd *n, nrrd_layout *layout,
+                                 umbra_volume **vol, void **tuples, char *encoding, size_t cap, int64_t *extra,
+                                 int *boxed)
 {
     NrrdIoState *nio = nrrdIoStateNew();
     if (!nio) return umbra_error_set("'%s': out of memory", path);
@@ -554,15 +603,17 @@ static int read_and_check_header(const char *path, Nrrd *n, umbra_volume **vol,
     }
     snprintf(encoding, cap, "%s", nio->encoding->name);
     umbra_type type = UMBRA_UINT8;
-    int64_t dims[3];
-    if (map_type(path, n->type, &type) || check_shape(path, n, dims)) goto done;
-    int64_t bytes = um_io_volume_bytes(path, dims, type);
+    if (map_type(path, n->type, &type) || check_shape(path, n, layout)) goto done;
+    const int64_t *dims = layout->dims;
+    if (um_io_component_check(path, layout->what, layout->ncomp, opt)) goto done;
+    int64_t bytes = um_io_tuple_bytes(path, dims, type, layout->ncomp);
     if (bytes < 0) goto done;
-    /* For a box (umbra_volume_load_box): raw data in one file, from where
-     * the header leaves it, is read here, the box's rows only. */
+    /* For a box (umbra_volume_load_box): raw scalar data in one file, from
+     * where the header leaves it, is read here, the box's rows only (from
+     * components, umbra_volume_load_box cuts the box out of the whole). */
     um_io_box *box = um_io_box_pending();
-    if (box && !box->done && nio->encoding == nrrdEncodingRaw && nio->dataFile && nio->byteSkip == 0 &&
-        nio->lineSkip == 0) {
+    if (box && !box->done && layout->ncomp == 1 && nio->encoding == nrrdEncodingRaw && nio->dataFile &&
+        nio->byteSkip == 0 && nio->lineSkip == 0) {
         if (check_raw_single(path, nio, bytes, extra)) goto done;
         char name[4200];
         if (data_file_count(nio) == 0) snprintf(name, sizeof name, "%s", path);
@@ -575,8 +626,9 @@ static int read_and_check_header(const char *path, Nrrd *n, umbra_volume **vol,
         goto done;
     }
     char what[4200];
-    snprintf(what, sizeof what, "'%s' (%lld x %lld x %lld %s)", path, (long long)dims[0],
-             (long long)dims[1], (long long)dims[2], umbra_type_name(type));
+    snprintf(what, sizeof what, "'%s' (%lld x %lld x %lld %s%s)", path, (long long)dims[0],
+             (long long)dims[1], (long long)dims[2], umbra_type_name(type),
+             layout->ncomp > 1 ? " tuples" : "");
     if (um_check_alloc((uint64_t)bytes, what)) goto done;
     if (nio->encoding == nrrdEncodingRaw) {
         if (nio->dataFile ? check_raw_single(path, nio, bytes, extra) : check_raw_files(path, nio, bytes))
@@ -584,7 +636,13 @@ static int read_and_check_header(const char *path, Nrrd *n, umbra_volume **vol,
     } else if (nio->dataFile && check_coded_single(path, nio, bytes, umbra_type_size(type))) {
         goto done;
     }
-    /* Teem will read into this buffer (step 3). */
+    /* Teem will read into this buffer (step 3): the volume's, or, with
+     * components, one of all the tuples (malloc'd: Teem may free it). */
+    if (layout->ncomp > 1) {
+        if (!(*tuples = malloc((size_t)bytes))) { umbra_error_set("'%s': out of memory", path); goto done; }
+        rc = 0;
+        goto done;
+    }
     *vol = umbra_volume_new(type, dims);
     if (!*vol) { um_error_prefix(path); goto done; }
     rc = 0;
@@ -598,8 +656,8 @@ done:
 /* ------------------------------------------------------ the volume frame */
 
 /* Spacing from "spacings" or the norm of "space directions"; unit
- * directions as columns; origin from "space origin". */
-static int set_frame(const char *path, const Nrrd *n, umbra_volume *vol)
+ * directions as columns (of the spatial axes); origin from "space origin". */
+static int set_frame(const char *path, const Nrrd *n, const nrrd_layout *l, umbra_volume *vol)
 {
     unsigned sdim = n->spaceDim;
     /* The anatomical spaces (their -time forms too: a 3D volume at one
@@ -625,19 +683,20 @@ static int set_frame(const char *path, const Nrrd *n, umbra_volume *vol)
     }
     if (sdim > 3)
         return umbra_error_set("'%s': a %u-dimensional world space is not supported", path, sdim);
-    for (unsigned a = 0; a < n->dim; a++) {
+    for (int k = 0; k < 3 && l->spatial[k] >= 0; k++) {
+        const unsigned a = (unsigned)l->spatial[k];
         double spacing, dir[NRRD_SPACE_DIM_MAX];
         int status = nrrdSpacingCalculate(n, a, &spacing, dir);
         if (status == nrrdSpacingStatusDirection) {
-            vol->spacing[a] = spacing;
-            for (int r = 0; r < 3; r++) vol->directions[r][a] = r < (int)sdim ? dir[r] : 0.0;
+            vol->spacing[k] = spacing;
+            for (int r = 0; r < 3; r++) vol->directions[r][k] = r < (int)sdim ? dir[r] : 0.0;
         } else if (status == nrrdSpacingStatusScalarNoSpace || status == nrrdSpacingStatusScalarWithSpace) {
-            vol->spacing[a] = spacing;
+            vol->spacing[k] = spacing;
         }
         /* nrrdSpacingStatusNone: no spacing given, keep 1. */
     }
     /* A 2D slice placed in 3D space: its normal is the third axis. */
-    if (n->dim == 2 && sdim == 3) {
+    if (l->spatial[2] < 0 && sdim == 3) {
         double c0[3], c1[3], c2[3];
         for (int r = 0; r < 3; r++) { c0[r] = vol->directions[r][0]; c1[r] = vol->directions[r][1]; }
         v3_cross(c0, c1, c2);
@@ -654,29 +713,30 @@ static int set_frame(const char *path, const Nrrd *n, umbra_volume *vol)
 
 /* Did Teem read what the header pass saw? (The file may change between
  * the two reads.) */
-static int same_layout(const Nrrd *n, const umbra_volume *vol)
+static int same_layout(const Nrrd *n, const nrrd_layout *was, umbra_type type_was)
 {
     umbra_type type;
-    int64_t dims[3];
-    if (map_type("", n->type, &type) || type != vol->type || check_shape("", n, dims)) return 0;
-    return dims[0] == vol->dims[0] && dims[1] == vol->dims[1] && dims[2] == vol->dims[2];
+    nrrd_layout l;
+    if (map_type("", n->type, &type) || type != type_was || check_shape("", n, &l)) return 0;
+    return l.dims[0] == was->dims[0] && l.dims[1] == was->dims[1] && l.dims[2] == was->dims[2] &&
+           l.comp_axis == was->comp_axis && l.ncomp == was->ncomp;
 }
 
-/* Step 3: Teem reads the voxels straight into the volume. nrrdLoad reuses
- * the buffer a nrrd already points to when its size matches the header
- * (nio->oldData), so there is never a second copy. If the file changed
- * since step 2, Teem allocates its own buffer instead and, on success,
- * frees ours (clearing nio->oldData): ownership is sorted out below. */
-static int read_data(const char *path, Nrrd *n, const char *encoding, umbra_volume *vol)
+/* Step 3: Teem reads the voxels straight into buf (the volume's data, or
+ * the tuples' buffer). nrrdLoad reuses the buffer a nrrd already points
+ * to when its size matches the header (nio->oldData), so there is never a
+ * second copy. If the file changed since step 2, Teem allocates its own
+ * buffer instead and, on success, frees ours (clearing nio->oldData):
+ * ownership is sorted out below (*buf NULL once Teem freed it). */
+static int read_data(const char *path, Nrrd *n, const char *encoding, void **buf)
 {
     NrrdIoState *nio = nrrdIoStateNew();
     if (!nio) return umbra_error_set("'%s': out of memory", path);
-    void *buf = vol->data;
-    n->data = buf;                      /* n still holds step 2's sizes */
+    n->data = *buf;                     /* n still holds step 2's sizes */
     int failed = nrrdLoad(n, path, nio);
-    int used = n->data == buf;
-    if (used) n->data = NULL;           /* the volume owns it, not the nrrd */
-    else if (nio->oldData != buf) vol->data = NULL;     /* Teem freed it */
+    int used = n->data == *buf;
+    if (used) n->data = NULL;           /* ours, not the nrrd's */
+    else if (nio->oldData != *buf) *buf = NULL;     /* Teem freed it */
     nrrdIoStateNix(nio);                /* never frees oldData */
     if (failed) {
         char doing[200];
@@ -684,8 +744,41 @@ static int read_data(const char *path, Nrrd *n, const char *encoding, umbra_volu
         set_teem_error(path, doing);
         return -1;
     }
-    if (!used || !same_layout(n, vol)) return umbra_error_set("'%s' changed while it was being read", path);
-    return set_frame(path, n, vol);
+    if (!used) return umbra_error_set("'%s' changed while it was being read", path);
+    return 0;
+}
+
+/* Steps 2 and 3, and the frame: the volume, or NULL with a message. */
+static umbra_volume *read_nrrd(const char *path, const umbra_load_options *opt, Nrrd *header, char *encoding,
+                               size_t cap, int64_t *extra, int64_t *given)
+{
+    umbra_volume *vol = NULL;
+    void *tuples = NULL;
+    nrrd_layout l;
+    int boxed = 0;
+    if (read_and_check_header(path, opt, header, &l, &vol, &tuples, encoding, cap, extra, &boxed)) return NULL;
+    *given = (int64_t)(nrrdElementNumber(header) * nrrdElementSize(header));
+    if (boxed) {
+        if (set_frame(path, header, &l, vol)) { umbra_volume_free(vol); return NULL; }
+        return vol;
+    }
+    umbra_type type = vol ? vol->type : UMBRA_UINT8;
+    if (!vol) map_type(path, header->type, &type);
+    void *buf = vol ? vol->data : tuples;
+    int rc = read_data(path, header, encoding, &buf);
+    if (vol) vol->data = buf;
+    else tuples = buf;
+    if (!rc && !same_layout(header, &l, type)) rc = umbra_error_set("'%s' changed while it was being read", path);
+    if (!rc && !vol) {
+        /* Teem gives the values in the host's byte order. */
+        vol = l.comp_axis == 0 ? um_io_component_volume(path, tuples, type, l.ncomp, l.dims, 0, opt)
+                               : um_io_component_planes(path, tuples, type, l.ncomp, l.dims, 0, opt);
+        rc = vol ? 0 : -1;
+    }
+    free(tuples);
+    if (!rc) rc = set_frame(path, header, &l, vol);
+    if (rc) { umbra_volume_free(vol); return NULL; }
+    return vol;
 }
 
 umbra_volume *um_read_nrrd(const char *path, const umbra_load_options *opt)
@@ -698,24 +791,16 @@ umbra_volume *um_read_nrrd(const char *path, const umbra_load_options *opt)
     nrrdStateVerboseIO = 0;
     umbra_volume *vol = NULL;
     char encoding[sizeof nrrdEncodingRaw->name];     /* "raw", "gzip", ... */
-    int64_t extra = 0;
+    int64_t extra = 0, given = 0;
     Nrrd *header = nrrdNew();
-    if (!header) {
-        umbra_error_set("'%s': out of memory", path);
-    } else {
-        int boxed = 0;
-        if (read_and_check_header(path, header, &vol, encoding, sizeof encoding, &extra, &boxed) == 0 &&
-            (boxed ? set_frame(path, header, vol) : read_data(path, header, encoding, vol)) != 0) {
-            umbra_volume_free(vol);
-            vol = NULL;
-        }
-    }
+    if (!header) umbra_error_set("'%s': out of memory", path);
+    else vol = read_nrrd(path, opt, header, encoding, sizeof encoding, &extra, &given);
     nrrdNuke(header);
     nrrdStateVerboseIO = verbose;
     pthread_mutex_unlock(&um_teem_lock);
     /* Warn only once the volume is read, so that a failure stays one line. */
     if (vol && extra > 0 && !opt->quiet)
         fprintf(stderr, "umbra: warning: '%s' has %lld bytes of raw data after the %lld its header gives; "
-                "they are ignored\n", path, (long long)extra, (long long)umbra_volume_bytes(vol));
+                "they are ignored\n", path, (long long)extra, (long long)given);
     return vol;
 }

@@ -1,8 +1,10 @@
 /* tiff.c -- TIFF stacks through libtiff: one multi-page TIFF, or a folder
  * of TIFFs taken in natural name order (slice2 before slice10), each file
- * contributing all its pages. Pages are single-channel 8/16/32-bit
- * unsigned or signed integers or 32/64-bit floats, striped or tiled, any
- * compression libtiff decodes; reduced-resolution pages (thumbnails,
+ * contributing all its pages. Pages hold 8/16/32-bit unsigned or signed
+ * integers or 32/64-bit floats, striped or tiled, any compression libtiff
+ * decodes; several samples per pixel (chunky or separate planes) are
+ * components, read as the load options choose (--component N or
+ * magnitude), page by page; reduced-resolution pages (thumbnails,
  * pyramids) are skipped. TIFF holds no voxel spacing that umbra trusts:
  * spacing is 1 unless the options give it. */
 #include "base/error.h"
@@ -58,6 +60,8 @@ static TIFF *open_tiff(const char *path)
 typedef struct {
     uint32_t width, height;
     umbra_type type;
+    uint16_t spp;               /* samples (components) per pixel */
+    int separate;               /* PLANARCONFIG_SEPARATE: one plane per sample */
 } page_info;
 
 /* The current page's layout; 1 if it is to be skipped (reduced resolution),
@@ -73,9 +77,11 @@ static int page(TIFF *t, const char *path, int index, page_info *p)
     TIFFGetFieldDefaulted(t, TIFFTAG_SAMPLESPERPIXEL, &spp);
     TIFFGetFieldDefaulted(t, TIFFTAG_BITSPERSAMPLE, &bits);
     TIFFGetFieldDefaulted(t, TIFFTAG_SAMPLEFORMAT, &fmt);
-    if (spp != 1)
-        return umbra_error_set("'%s': page %d has %u channels; umbra reads single-channel (grey-scale) TIFFs",
-                               path, index + 1, (unsigned)spp);
+    uint16_t config = PLANARCONFIG_CONTIG;
+    TIFFGetFieldDefaulted(t, TIFFTAG_PLANARCONFIG, &config);
+    if (spp < 1) return umbra_error_set("'%s': page %d has 0 samples per pixel", path, index + 1);
+    p->spp = spp;
+    p->separate = spp > 1 && config == PLANARCONFIG_SEPARATE;
     int ok = 1;
     if (fmt == SAMPLEFORMAT_UINT || fmt == SAMPLEFORMAT_VOID) {
         if (bits == 8) p->type = UMBRA_UINT8;
@@ -115,11 +121,14 @@ static double max_ratio(TIFF *t)
     }
 }
 
-/* Decode the current page into out (width*height values). */
+/* Decode the current page into out: width*height pixels of spp samples,
+ * interleaved (chunky) or one plane after the other (separate). */
 static int read_page(TIFF *t, const char *path, int index, const page_info *p, unsigned char *out)
 {
-    size_t vs = umbra_type_size(p->type);
+    size_t vs = umbra_type_size(p->type) * (p->separate ? 1 : p->spp);   /* a pixel's bytes in a plane */
     size_t row = (size_t)p->width * vs;
+    const int planes = p->separate ? p->spp : 1;
+    const size_t plane = row * p->height;
     tiff_msg[0] = '\0';
     if (TIFFIsTiled(t)) {
         uint32_t tw = 0, th = 0;
@@ -139,9 +148,10 @@ static int read_page(TIFF *t, const char *path, int index, const page_info *p, u
         unsigned char *buf = malloc((size_t)tsize);
         if (!buf) return umbra_error_set("out of memory reading '%s'", path);
         /* 64-bit steps: x + tw must not wrap past 2^32 back below the width. */
+        for (int k = 0; k < planes; k++)
         for (uint64_t y = 0; y < p->height; y += th)
             for (uint64_t x = 0; x < p->width; x += tw) {
-                if (TIFFReadTile(t, buf, (uint32_t)x, (uint32_t)y, 0, 0) < 0) {
+                if (TIFFReadTile(t, buf, (uint32_t)x, (uint32_t)y, 0, (uint16_t)k) < 0) {
                     free(buf);
                     return umbra_error_set("'%s': page %d cannot be decoded%s%s", path, index + 1,
                                            tiff_msg[0] ? ": " : "", tiff_msg);
@@ -149,24 +159,28 @@ static int read_page(TIFF *t, const char *path, int index, const page_info *p, u
                 uint32_t w = p->width - x < tw ? (uint32_t)(p->width - x) : tw;
                 uint32_t h = p->height - y < th ? (uint32_t)(p->height - y) : th;
                 for (uint32_t r = 0; r < h; r++)
-                    memcpy(out + (size_t)(y + r) * row + (size_t)x * vs, buf + (size_t)r * tw * vs, (size_t)w * vs);
+                    memcpy(out + (size_t)k * plane + (size_t)(y + r) * row + (size_t)x * vs,
+                           buf + (size_t)r * tw * vs, (size_t)w * vs);
             }
         free(buf);
     } else {
         uint32_t rps = 0;
         TIFFGetFieldDefaulted(t, TIFFTAG_ROWSPERSTRIP, &rps);
         if (rps == 0 || rps > p->height) rps = p->height;
-        uint32_t nstrips = TIFFNumberOfStrips(t);
+        /* Separate planes: the strips of plane k follow those of plane k-1. */
+        uint32_t nstrips = TIFFNumberOfStrips(t) / (uint32_t)planes;
         if ((uint64_t)nstrips * rps < p->height)
             return umbra_error_set("'%s': page %d has too few strips for its height", path, index + 1);
-        for (uint32_t s = 0; s < nstrips && (uint64_t)s * rps < p->height; s++) {
-            uint32_t rows = p->height - s * rps < rps ? p->height - s * rps : rps;
-            tmsize_t want = (tmsize_t)((size_t)rows * row);
-            tmsize_t got = TIFFReadEncodedStrip(t, s, out + (size_t)s * rps * row, want);
-            if (got != want)
-                return umbra_error_set("'%s': page %d is truncated or cannot be decoded%s%s", path, index + 1,
-                                       tiff_msg[0] ? ": " : "", tiff_msg);
-        }
+        for (int k = 0; k < planes; k++)
+            for (uint32_t s = 0; s < nstrips && (uint64_t)s * rps < p->height; s++) {
+                uint32_t rows = p->height - s * rps < rps ? p->height - s * rps : rps;
+                tmsize_t want = (tmsize_t)((size_t)rows * row);
+                tmsize_t got = TIFFReadEncodedStrip(t, (uint32_t)k * nstrips + s,
+                                                    out + (size_t)k * plane + (size_t)s * rps * row, want);
+                if (got != want)
+                    return umbra_error_set("'%s': page %d is truncated or cannot be decoded%s%s", path, index + 1,
+                                           tiff_msg[0] ? ": " : "", tiff_msg);
+            }
     }
     return 0;
 }
@@ -188,17 +202,19 @@ static int scan_file(const char *path, page_info *first, int *have, int64_t *pag
         int r = page(t, path, index, &p);
         if (r < 0) { rc = -1; break; }
         if (r == 0) {
-            need += (double)p.width * p.height * (double)umbra_type_size(p.type) / max_ratio(t);
+            need += (double)p.width * p.height * p.spp * (double)umbra_type_size(p.type) / max_ratio(t);
             if (need > (double)fsize) {
                 rc = umbra_error_set("'%s' is truncated: its image data up to page %d needs at least %.0f bytes "
                                      "but the file has %lld", path, index + 1, need, (long long)fsize);
                 break;
             }
             if (!*have) { *first = p; *have = 1; }
-            else if (p.width != first->width || p.height != first->height || p.type != first->type) {
-                rc = umbra_error_set("'%s': page %d is %u x %u %s, unlike the stack's %u x %u %s", path, index + 1,
-                                     p.width, p.height, umbra_type_name(p.type), first->width, first->height,
-                                     umbra_type_name(first->type));
+            else if (p.width != first->width || p.height != first->height || p.type != first->type ||
+                     p.spp != first->spp) {
+                rc = umbra_error_set("'%s': page %d is %u x %u %s with %u samples per pixel, unlike the stack's "
+                                     "%u x %u %s with %u", path, index + 1, p.width, p.height, umbra_type_name(p.type),
+                                     (unsigned)p.spp, first->width, first->height, umbra_type_name(first->type),
+                                     (unsigned)first->spp);
                 break;
             }
             if (++*pages > TIFF_MAX_PAGES) { rc = umbra_error_set("'%s': more than %d pages", path, TIFF_MAX_PAGES); break; }
@@ -216,8 +232,11 @@ static int scan_file(const char *path, page_info *first, int *have, int64_t *pag
     return rc;
 }
 
+/* The pages of a file into out (page_bytes each, of the volume's type);
+ * pages of several samples go through pixels (a page's worth of them),
+ * reduced as the load options ask. */
 static int read_file(const char *path, const page_info *first, unsigned char *out, size_t page_bytes, int64_t *done,
-                     int64_t total)
+                     int64_t total, unsigned char *pixels, const umbra_load_options *opt)
 {
     TIFF *t = open_tiff(path);
     if (!t) return -1;
@@ -227,11 +246,18 @@ static int read_file(const char *path, const page_info *first, unsigned char *ou
         int r = page(t, path, index, &p);
         if (r < 0) { rc = -1; break; }
         if (r == 0) {
-            if (*done >= total || p.width != first->width || p.height != first->height || p.type != first->type) {
+            if (*done >= total || p.width != first->width || p.height != first->height || p.type != first->type ||
+                p.spp != first->spp || p.separate != first->separate) {
                 rc = umbra_error_set("'%s' changed while it was being read", path);
                 break;
             }
-            if (read_page(t, path, index, &p, out + (size_t)*done * page_bytes)) { rc = -1; break; }
+            unsigned char *dst = out + (size_t)*done * page_bytes;
+            if (read_page(t, path, index, &p, p.spp > 1 ? pixels : dst)) { rc = -1; break; }
+            if (p.spp > 1) {
+                const int64_t n = (int64_t)p.width * p.height;
+                um_io_component_reduce(pixels, p.type, p.spp, n, p.separate ? 1 : p.spp, p.separate ? n : 1, 0,
+                                       opt->component, dst);
+            }
             ++*done;
         }
         index++;
@@ -328,7 +354,6 @@ int um_tiff_folder_count(const char *path)
 
 umbra_volume *um_read_tiff(const char *path, const umbra_load_options *opt)
 {
-    (void)opt;
     struct stat st;
     if (stat(path, &st) != 0) { umbra_error_set("cannot open '%s': %s", path, strerror(errno)); return NULL; }
     char **files = NULL;
@@ -365,6 +390,7 @@ umbra_volume *um_read_tiff(const char *path, const umbra_load_options *opt)
     }
 
     umbra_volume *vol = NULL;
+    unsigned char *pixels = NULL;
     page_info first;
     memset(&first, 0, sizeof first);
     int have = 0;
@@ -373,14 +399,21 @@ umbra_volume *um_read_tiff(const char *path, const umbra_load_options *opt)
         if (scan_file(files[i], &first, &have, &pages)) goto done;
     if (!have || !pages) { umbra_error_set("'%s' has no full-resolution image pages", path); goto done; }
     int64_t dims[3] = {first.width, first.height, pages};
-    int64_t bytes = um_io_volume_bytes(path, dims, first.type);
+    if (um_io_component_check(path, "each pixel", first.spp, opt)) goto done;
+    if (um_io_tuple_bytes(path, dims, first.type, first.spp) < 0) goto done;
+    const umbra_type type = first.spp > 1 ? um_io_component_type(first.type, opt) : first.type;
+    int64_t bytes = um_io_volume_bytes(path, dims, type);
     if (bytes < 0) goto done;
-    vol = umbra_volume_new(first.type, dims);
+    const int64_t page_dims[3] = {first.width, first.height, 1};
+    const int64_t pixel_bytes = first.spp > 1 ? um_io_tuple_bytes(path, page_dims, first.type, first.spp) : 0;
+    if (pixel_bytes < 0) goto done;
+    if (first.spp > 1 && !(pixels = malloc((size_t)pixel_bytes))) { umbra_error_set("out of memory reading '%s'", path); goto done; }
+    vol = umbra_volume_new(type, dims);
     if (!vol) { um_error_prefix(path); goto done; }
     int64_t got = 0;
     size_t page_bytes = (size_t)bytes / (size_t)pages;
     for (int i = 0; i < nfiles; i++)
-        if (read_file(files[i], &first, vol->data, page_bytes, &got, pages)) {
+        if (read_file(files[i], &first, vol->data, page_bytes, &got, pages, pixels, opt)) {
             umbra_volume_free(vol);
             vol = NULL;
             goto done;
@@ -391,6 +424,7 @@ umbra_volume *um_read_tiff(const char *path, const umbra_load_options *opt)
         vol = NULL;
     }
 done:
+    free(pixels);
     if (files != single) {
         for (int i = 0; i < nfiles; i++) free(files[i]);
         free(files);

@@ -5,7 +5,9 @@
  * UInt64 header_type; LittleEndian and BigEndian byte_order; one or several
  * Pieces; point data (and cell data, as a grid of cell centres). The array
  * is opt->array by Name, else the PointData's active Scalars, else the first
- * point array (else the cell data's). It must have one component.
+ * point array (else the cell data's). An array of NumberOfComponents > 1
+ * is read as the load options choose (--component N or magnitude; with
+ * --component and no array named, the first point array with components).
  *
  * The file is mapped, not read: inline and appended data are decoded from
  * the mapping straight into the volume. Appended raw data is binary and not
@@ -596,6 +598,14 @@ static const vti_array *choose(vti *v, const umbra_load_options *opt)
         if (!a) fail(v, "has no array named '%s' (its arrays: %s)", opt->array, names[0] ? names : "none");
         return a;
     }
+    /* --component without an array: the active Scalars if they have
+     * components, else the first point array that has. */
+    if (opt->have_component) {
+        const vti_array *a = v->scalars[0][0] ? find_array(v, 0, 0, v->scalars[0]) : NULL;
+        if (a && a->ncomp > 1) return a;
+        for (int i = 0; i < v->narrays; i++)
+            if (v->arrays[i].piece == 0 && v->arrays[i].cell == 0 && v->arrays[i].ncomp > 1) return &v->arrays[i];
+    }
     for (int cell = 0; cell < 2; cell++) {
         if (v->scalars[cell][0]) {
             const vti_array *a = find_array(v, 0, cell, v->scalars[cell]);
@@ -650,7 +660,7 @@ umbra_volume *um_read_vti(const char *path, const umbra_load_options *opt)
     for (int a = 0; a < 3; a++) { v.spacing[a] = 1; v.dir[a][a] = 1; }
     if (um_io_map_file(path, &v.map, &v.size)) return NULL;
     umbra_volume *vol = NULL;
-    unsigned char *tmp = NULL;
+    unsigned char *tmp = NULL, *tuples = NULL;
     if (parse_xml(&v)) goto done;
 
     const vti_array *a = choose(&v, opt);
@@ -659,14 +669,13 @@ umbra_volume *um_read_vti(const char *path, const umbra_load_options *opt)
         fail(&v, "array '%s' has type %s, which umbra does not hold (Int8..UInt32, Float32, Float64)", a->name, a->type_name);
         goto done;
     }
-    if (a->ncomp != 1) {
-        fail(&v, "array '%s' has %lld components; umbra reads one-component scalars (choose another array)",
-             a->name, (long long)a->ncomp);
-        goto done;
-    }
+    char what[VTI_NAME + 16];
+    snprintf(what, sizeof what, "array '%s'", a->name);
+    if (um_io_component_check(path, what, a->ncomp, opt)) goto done;
     const char *name = a->name;
     int cell = a->cell;
     umbra_type type = a->type;
+    const int64_t ncomp = a->ncomp;
 
     /* Grid of points, or of cells (one fewer along every axis with more than one point). */
     int64_t dims[3], lo[3], points[3];
@@ -675,12 +684,16 @@ umbra_volume *um_read_vti(const char *path, const umbra_load_options *opt)
         dims[k] = cell && points[k] > 1 ? points[k] - 1 : points[k];
         lo[k] = v.whole[2 * k];
     }
-    if (um_io_volume_bytes(path, dims, type) < 0) goto done;
-    size_t vsize = umbra_type_size(type);
+    if (um_io_tuple_bytes(path, dims, type, ncomp) < 0) goto done;
+    /* A tuple's bytes: one value, or ncomp interleaved (a piece is no
+     * larger than the whole extent, whose tuples were checked above). */
+    size_t vsize = umbra_type_size(type) * (size_t)ncomp;
     for (int p = 0; p < v.npieces; p++) {
         const vti_array *pa = find_array(&v, p, cell, name);
         int64_t pd[3], po[3], count = piece_size(&v, p, cell, points, pd, po);
-        if (!pa || !pa->type_ok || pa->type != type || (uint64_t)count * vsize <= max_decoded(&v, pa)) continue;
+        if (!pa || !pa->type_ok || pa->type != type || pa->ncomp != ncomp ||
+            (uint64_t)count * vsize <= max_decoded(&v, pa))
+            continue;
         if (pa->format == FMT_APPENDED && !v.have_appended)
             fail(&v, "array '%s' is appended, but the file has no AppendedData", name);
         else if (pa->format == FMT_APPENDED && pa->offset > v.size - v.appended_base)
@@ -688,7 +701,7 @@ umbra_volume *um_read_vti(const char *path, const umbra_load_options *opt)
                  (unsigned long long)pa->offset);
         else if (pa->format == FMT_ASCII)
             fail(&v, "array '%s' has at most %llu values, but the extent needs %lld", name,
-                 (unsigned long long)(max_decoded(&v, pa) / vsize), (long long)count);
+                 (unsigned long long)(max_decoded(&v, pa) / umbra_type_size(type)), (long long)count * ncomp);
         else
             fail(&v, "array '%s' is truncated: its data holds at most %llu bytes, but the extent and type need %llu",
                  name, (unsigned long long)max_decoded(&v, pa), (unsigned long long)count * vsize);
@@ -708,33 +721,43 @@ umbra_volume *um_read_vti(const char *path, const umbra_load_options *opt)
              (unsigned long long)covered, (unsigned long long)whole);
         goto done;
     }
-    vol = umbra_volume_new(type, dims);
-    if (!vol) { um_error_prefix(path); goto done; }
+    /* Scalars are decoded into the volume; tuples into a buffer of them
+     * all, then reduced as the options ask. */
+    unsigned char *out;
+    if (ncomp == 1) {
+        vol = umbra_volume_new(type, dims);
+        if (!vol) { um_error_prefix(path); goto done; }
+        out = vol->data;
+    } else {
+        if (!(tuples = malloc((size_t)whole * vsize))) { fail(&v, "out of memory"); goto done; }
+        out = tuples;
+    }
     for (int p = 0; p < v.npieces; p++) {
         const vti_array *pa = find_array(&v, p, cell, name);
         if (!pa) { fail(&v, "piece %d has no array '%s'", p, name); goto fail_vol; }
-        if (!pa->type_ok || pa->type != type || pa->ncomp != 1) {
-            fail(&v, "array '%s' has different types in different pieces", name);
+        if (!pa->type_ok || pa->type != type || pa->ncomp != ncomp) {
+            fail(&v, "array '%s' has different types or components in different pieces", name);
             goto fail_vol;
         }
         int64_t pd[3], po[3], count = piece_size(&v, p, cell, points, pd, po);
         if (count == 0) continue;
         if (v.npieces == 1 && pd[0] == dims[0] && pd[1] == dims[1] && pd[2] == dims[2]) {
-            if (decode_array(&v, pa, vol->data, count)) goto fail_vol;
+            if (decode_array(&v, pa, out, count * ncomp)) goto fail_vol;
             continue;
         }
         tmp = malloc((size_t)count * vsize);
         if (!tmp) { fail(&v, "out of memory"); goto fail_vol; }
-        if (decode_array(&v, pa, tmp, count)) goto fail_vol;
+        if (decode_array(&v, pa, tmp, count * ncomp)) goto fail_vol;
         for (int64_t z = 0; z < pd[2]; z++)
             for (int64_t y = 0; y < pd[1]; y++) {
                 size_t src = (size_t)((z * pd[1] + y) * pd[0]) * vsize;
                 size_t dst = (size_t)(((z + po[2]) * dims[1] + (y + po[1])) * dims[0] + po[0]) * vsize;
-                memcpy((unsigned char *)vol->data + dst, tmp + src, (size_t)pd[0] * vsize);
+                memcpy(out + dst, tmp + src, (size_t)pd[0] * vsize);
             }
         free(tmp);
         tmp = NULL;
     }
+    if (ncomp > 1 && !(vol = um_io_component_volume(path, tuples, type, ncomp, dims, 0, opt))) goto done;
 
     /* World position of the first point (or cell centre). */
     for (int r = 0; r < 3; r++) {
@@ -756,6 +779,7 @@ fail_vol:
     vol = NULL;
 done:
     free(tmp);
+    free(tuples);
     free(v.arrays);
     free(v.extents);
     um_io_unmap(v.map, v.size);

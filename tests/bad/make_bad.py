@@ -78,7 +78,7 @@ def nifti_cases():
     case("nifti/dim0-nine.nii", set16(good, 40, 9), "dim[0] is 9")
     case("nifti/complex.nii", set16(good, 70, 32), "datatype 32")
     case("nifti/float128.nii", set16(good, 70, 1536), "datatype 1536")
-    case("nifti/rgb.nii", set16(good, 70, 128), "datatype 128")
+    case("nifti/rgb-cut.nii", set16(good, 70, 128), "truncated")
     case("nifti/unknown-type.nii", set16(good, 70, 12345), "datatype 12345")
     case("nifti/bad-sizeof.nii", b"\x7b\0\0\0" + good[4:], "not a NIfTI or ANALYZE file")
     case("nifti/data-cut.nii", good[:-7], "truncated")
@@ -307,7 +307,7 @@ def tiff_cases():
                     struct.pack_into("<I", b, at + 8, value)
                 return bytes(b)
         raise KeyError(tag)
-    case("tiff/rgb.tif", patch_tag(good, 277, 3), "3 channels")
+    case("tiff/rgb.tif", patch_tag(good, 277, 3), "3 components")
     case("tiff/12-bit.tif", patch_tag(good, 258, 12), "12-bit")
     case("tiff/half-float.tif", patch_tag(patch_tag(good, 258, 16), 339, 3), "format 3")
     case("tiff/complex.tif", patch_tag(good, 339, 6), "format 6")
@@ -443,7 +443,7 @@ def cross_cases():
          "does not end with a newline")
     case("cross/nrrd-list-first.nhdr", "NRRD0004\ndata file: LIST\ns0.raw\ntype: uint8\ndimension: 3\n", "comes before \"dimension\"")
     case("cross/nrrd-magic-line.nrrd", b"NRRD0002nan\n\x08int8\x07", "first line is not NRRD000x")
-    case("cross/nrrd-4d.nrrd", b"NRRD0004\ntype: uint8\ndimension: 4\nsizes: 2 2 2 2\nencoding: raw\n\n" + bytes(16), "4-dimensional")
+    case("cross/nrrd-4d.nrrd", b"NRRD0004\ntype: uint8\ndimension: 4\nsizes: 2 2 2 2\nencoding: raw\n\n" + bytes(16), "2 components")
     case("cross/nrrd-vector.nrrd", b"NRRD0004\ntype: uint8\ndimension: 3\nsizes: 3 2 2\nkinds: RGB-color domain domain\nencoding: raw\n\n" + bytes(12), "components")
 
 
