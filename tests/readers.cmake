@@ -31,3 +31,12 @@ endif()
 # channels, the carotid's velocity (--component N|magnitude).
 umbra_c_test(test_components)
 set_tests_properties(test_components PROPERTIES LABELS readers TIMEOUT ${UMBRA_TEST_TIMEOUT})
+
+# Multi-component data in the NRRD, VTI, NIfTI and TIFF readers (files
+# written by hand for NRRD and VTI, through niftilib and libtiff), and
+# `umbra render --rgba` equal across formats.
+umbra_c_test(test_components_formats)
+target_include_directories(test_components_formats PRIVATE ${NIFTI_INCLUDE_DIR} ${TIFF_INCLUDE_DIR})
+target_link_libraries(test_components_formats PRIVATE ${NIFTI_LIBRARY} ${ZNZ_LIBRARY} ${TIFF_LIBRARY} ZLIB::ZLIB)
+add_dependencies(test_components_formats umbra_tool)
+set_tests_properties(test_components_formats PROPERTIES LABELS readers TIMEOUT ${UMBRA_TEST_TIMEOUT})

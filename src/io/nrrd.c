@@ -462,6 +462,11 @@ static int check_shape(const char *path, const Nrrd *n, nrrd_layout *l)
         else if (component_kind(n->axis[last].kind)) l->comp_axis = (int)last;
         else if (n->dim == 4 && domainless(n, 0)) l->comp_axis = 0;
         else if (n->dim == 4 && domainless(n, last)) l->comp_axis = (int)last;
+        for (unsigned a = 1; n->dim == 4 && l->comp_axis < 0 && a < last; a++)
+            if (component_kind(n->axis[a].kind))
+                return umbra_error_set("'%s': axis %u holds %s components, not positions; umbra reads components "
+                                       "from the first or the last axis only", path, a,
+                                       airEnumStr(nrrdKind, n->axis[a].kind));
         if (n->dim == 4 && l->comp_axis < 0)
             return umbra_error_set("'%s' is 4-dimensional (sizes %zu %zu %zu %zu) and neither its first nor its last "
                                    "axis holds components (a kind such as vector or RGB-color, or no kind and 2 to "
