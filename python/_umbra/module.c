@@ -29,6 +29,7 @@ static PyObject *option_is_flag(PyObject *self, PyObject *args)
 
 static PyMethodDef module_functions[] = {
     {"load", pyumbra_load, METH_VARARGS, "load(path, argv) -> Volume"},
+    {"load_rgba", pyumbra_load_rgba, METH_VARARGS, "load_rgba(path, argv) -> (opacity, red, green, blue, count)"},
     {"wrap", pyumbra_wrap, METH_VARARGS, "wrap(buffer, order, spacing, origin, direction) -> Volume"},
     {"tf_points", pyumbra_tf_points, METH_VARARGS, "tf_points(colors, opacities) -> TF"},
     {"tf_named", pyumbra_tf_named, METH_VARARGS, "tf_named(preset or path, volume or None) -> TF"},

@@ -29,6 +29,7 @@ typedef struct {
 extern PyTypeObject pyumbra_volume_type, pyumbra_tf_type, pyumbra_image_type, pyumbra_renderer_type;
 
 PyObject *pyumbra_load(PyObject *self, PyObject *args);
+PyObject *pyumbra_load_rgba(PyObject *self, PyObject *args);
 PyObject *pyumbra_wrap(PyObject *self, PyObject *args);
 PyObject *pyumbra_tf_points(PyObject *self, PyObject *args);
 PyObject *pyumbra_tf_named(PyObject *self, PyObject *args);

@@ -11,6 +11,7 @@
 
 #include "cli/fail.h"
 #include "cli/options.h"
+#include "cli/rgba.h"
 
 typedef struct {
     PyObject_HEAD
@@ -141,21 +142,41 @@ static PyObject *stats_dict(const umbra_stats *s)
                          "light_cached", s->light_cached ? Py_True : Py_False, "simd", s->simd ? s->simd : "");
 }
 
+/* The colour of --rgba: three volumes, and the count of components (4:
+ * with no tf the opacity is the alpha's, through the CLI's alpha TF). */
+typedef struct {
+    const umbra_volume *vol[3];
+    int count;
+} rgba_arg;
+
 static PyObject *render_parsed(pyumbra_renderer *self, PyObject *vobj, PyObject *tobj, PyObject *lobj,
                                const char *table_path, int labels_only, const umbra_volume *const *chvol,
-                               const umbra_tf *const *chtf, Py_ssize_t nch, um_cli *cp);
+                               const umbra_tf *const *chtf, Py_ssize_t nch, const rgba_arg *rgba, um_cli *cp);
 
-/* render(volume, tf or None, argv[, labels, table, labels_only, channels])
- * -> (Image, stats dict); channels: a list of up to 3 (Volume, TF) pairs
- * drawn beside volume through tf. */
+/* render(volume, tf or None, argv[, labels, table, labels_only, channels,
+ * colour, count]) -> (Image, stats dict); channels: a list of up to 3
+ * (Volume, TF) pairs drawn beside volume through tf; colour: a tuple of 3
+ * Volumes (red, green, blue) drawn as --rgba draws them, volume giving
+ * the opacity, count 3 or 4 as the file had. */
 static PyObject *renderer_render(pyumbra_renderer *self, PyObject *args)
 {
-    PyObject *vobj, *tobj, *list, *lobj = Py_None, *chobj = Py_None;
+    PyObject *vobj, *tobj, *list, *lobj = Py_None, *chobj = Py_None, *colobj = Py_None;
     const char *table_path = NULL;
     int labels_only = 0;
-    if (!PyArg_ParseTuple(args, "O!OO!|OzpO", &pyumbra_volume_type, &vobj, &tobj, &PyList_Type, &list, &lobj,
-                          &table_path, &labels_only, &chobj))
+    rgba_arg rgba = {{NULL, NULL, NULL}, 0};
+    if (!PyArg_ParseTuple(args, "O!OO!|OzpOOi", &pyumbra_volume_type, &vobj, &tobj, &PyList_Type, &list, &lobj,
+                          &table_path, &labels_only, &chobj, &colobj, &rgba.count))
         return NULL;
+    if (colobj != Py_None) {
+        if (!PyTuple_Check(colobj) || PyTuple_GET_SIZE(colobj) != 3)
+            return PyErr_Format(PyExc_TypeError, "rgba colours must be three Volumes (red, green, blue)");
+        for (int k = 0; k < 3; k++) {
+            PyObject *o = PyTuple_GET_ITEM(colobj, k);
+            if (!PyObject_TypeCheck(o, &pyumbra_volume_type))
+                return PyErr_Format(PyExc_TypeError, "rgba colours must be three Volumes (red, green, blue)");
+            rgba.vol[k] = ((pyumbra_volume *)o)->vol;
+        }
+    }
     const umbra_volume *chvol[4] = {NULL};
     const umbra_tf *chtf[4] = {NULL};
     Py_ssize_t nch = 0;
@@ -194,7 +215,7 @@ static PyObject *renderer_render(pyumbra_renderer *self, PyObject *args)
     int bad = um_cli_parse(&c, (int)n + 1, argv, 1);
     um_cli_capture(NULL, 0);
     if (bad) { um_cli_free(&c); PyErr_SetString(pyumbra_error, msg); return NULL; }
-    PyObject *out = render_parsed(self, vobj, tobj, lobj, table_path, labels_only, chvol, chtf, nch, &c);
+    PyObject *out = render_parsed(self, vobj, tobj, lobj, table_path, labels_only, chvol, chtf, nch, &rgba, &c);
     um_cli_free(&c);                  /* the 2D TF of tf2d= */
     return out;
 }
@@ -202,11 +223,12 @@ static PyObject *renderer_render(pyumbra_renderer *self, PyObject *args)
 /* renderer_render once the options are parsed into c. */
 static PyObject *render_parsed(pyumbra_renderer *self, PyObject *vobj, PyObject *tobj, PyObject *lobj,
                                const char *table_path, int labels_only, const umbra_volume *const *chvol,
-                               const umbra_tf *const *chtf, Py_ssize_t nch, um_cli *cp)
+                               const umbra_tf *const *chtf, Py_ssize_t nch, const rgba_arg *rgba, um_cli *cp)
 {
     um_cli c = *cp;
     if (c.positional_count) return PyErr_Format(pyumbra_error, "unexpected render argument '%s'", c.positional[0]);
-    if (c.rgba) return PyErr_Format(pyumbra_error, "rgba: not taken by the Python package (umbra render --rgba)");
+    if (c.rgba) return PyErr_Format(pyumbra_error, "rgba: give render a colour volume (umbra.load_rgba(path))");
+    for (int k = 0; k < 3; k++) c.ro.color[k] = rgba->vol[k];
     if (c.nchannels) return PyErr_Format(pyumbra_error, "channel: give channels=[(Volume, tf), ...] to render");
     if (nch) {
         c.ro.nchannels = (int)nch + 1;
@@ -232,6 +254,11 @@ static PyObject *render_parsed(pyumbra_renderer *self, PyObject *vobj, PyObject 
     }
     umbra_tf *own = NULL;
     const umbra_tf *tf = tobj != Py_None ? ((pyumbra_tf *)tobj)->tf : NULL;
+    /* A colour volume with an alpha and no tf: the alpha is the opacity
+     * (as umbra render --rgba draws it). */
+    if (!tf && rgba->vol[0] && rgba->count == 4 && !c.tf) {
+        if (!(tf = own = um_cli_rgba_alpha_tf())) { umbra_labels_free(table); return pyumbra_raise(); }
+    }
     if (!tf && !(tf = own = umbra_tf_from_arg(c.tf ? c.tf : "gray", vol))) { umbra_labels_free(table); return pyumbra_raise(); }
     pyumbra_image *im = PyObject_New(pyumbra_image, &pyumbra_image_type);
     if (!im) { umbra_tf_free(own); umbra_labels_free(table); return NULL; }

@@ -8,6 +8,7 @@
 
 #include "cli/fail.h"
 #include "cli/options.h"
+#include "cli/rgba.h"
 
 /* Buffer-protocol format characters of umbra's types, native order. */
 static const char *const type_formats[UMBRA_TYPE_COUNT] = {"B", "b", "H", "h", "I", "i", "f", "d"};
@@ -100,6 +101,67 @@ PyObject *pyumbra_load(PyObject *self, PyObject *args)
     Py_END_ALLOW_THREADS
     if (!v->vol) { Py_DECREF(v); return pyumbra_raise(); }
     return (PyObject *)v;
+}
+
+/* _umbra.load_rgba(path, argv) -> (opacity, red, green, blue, count): a
+ * 3- or 4-component file as `umbra render --rgba` loads it (tools/cli's
+ * um_cli_load_rgba): the colour volumes, and the volume whose opacity is
+ * drawn (the alpha in [0,1], or the colours' luminance). */
+PyObject *pyumbra_load_rgba(PyObject *self, PyObject *args)
+{
+    (void)self;
+    const char *path;
+    PyObject *list;
+    if (!PyArg_ParseTuple(args, "sO!", &path, &PyList_Type, &list)) return NULL;
+    Py_ssize_t n = PyList_GET_SIZE(list);
+    if (n > 64) return PyErr_Format(PyExc_ValueError, "too many load options");
+    char *argv[66];
+    argv[0] = "load";
+    for (Py_ssize_t i = 0; i < n; i++) {
+        PyObject *o = PyList_GET_ITEM(list, i);
+        if (!PyUnicode_Check(o)) return PyErr_Format(PyExc_TypeError, "load options must be strings");
+        if (!(argv[i + 1] = (char *)PyUnicode_AsUTF8(o))) return NULL;
+    }
+    um_cli c;
+    um_cli_init(&c);
+    char msg[1024];
+    um_cli_capture(msg, sizeof msg);
+    int bad = um_cli_parse(&c, (int)n + 1, argv, 1) || c.positional_count;
+    um_cli_capture(NULL, 0);
+    if (bad) {
+        um_cli_free(&c);
+        PyErr_SetString(pyumbra_error, c.positional_count ? "unexpected load argument" : msg);
+        return NULL;
+    }
+    c.input = path;
+    pyumbra_volume *v[4];
+    for (int k = 0; k < 4; k++)
+        if (!(v[k] = new_volume())) {
+            for (int j = 0; j < k; j++) Py_DECREF(v[j]);
+            um_cli_free(&c);
+            return NULL;
+        }
+    um_cli_channels ch;
+    umbra_volume *op;
+    /* With the GIL held: the CLI's message capture is one buffer. */
+    um_cli_capture(msg, sizeof msg);
+    op = um_cli_load_rgba(&c, &ch);
+    um_cli_capture(NULL, 0);
+    const int count = c.rgba;
+    um_cli_free(&c);
+    if (!op) {
+        um_cli_channels_free(&ch);
+        for (int k = 0; k < 4; k++) Py_DECREF(v[k]);
+        PyErr_SetString(pyumbra_error, msg);
+        return NULL;
+    }
+    v[0]->vol = op;
+    for (int k = 1; k < 4; k++) {
+        v[k]->vol = ch.vol[k];
+        ch.vol[k] = NULL;
+    }
+    um_cli_channels_free(&ch);
+    return Py_BuildValue("(NNNNi)", (PyObject *)v[0], (PyObject *)v[1], (PyObject *)v[2], (PyObject *)v[3], count);
 }
 
 /* _umbra.wrap(buffer, order, spacing, origin, directions): order "C"

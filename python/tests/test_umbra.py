@@ -215,6 +215,66 @@ def test_image_matches_the_command_line(tmp_path):
     assert np.array_equal(img.array[..., :3], pfm)   # over a black background: the premultiplied colour
 
 
+def colour_ball(components, dtype=np.uint8):
+    """A ball of (z, y, x, components) colours by position, alpha falling off from the centre."""
+    z, y, x = np.mgrid[0:24, 0:24, 0:24].astype(np.float64)
+    r = np.sqrt((x - 11.5) ** 2 + (y - 11.5) ** 2 + (z - 11.5) ** 2)
+    c = [x / 23, y / 23, 1 - z / 23, np.where(r < 10, 1 - r / 12.75, 0)]
+    a = np.stack(c[:components], axis=-1)
+    return (a * 255).astype(np.uint8) if dtype == np.uint8 else a.astype(dtype)
+
+
+@pytest.mark.parametrize("components,dtype,opts", [(4, np.uint8, {}), (4, np.uint8, {"tf": "gray"}),
+                                                   (3, np.uint8, {"tf": "gray"}), (4, np.float32, {})])
+def test_rgba_matches_the_command_line(tmp_path, components, dtype, opts):
+    if not UMBRA_BIN:
+        pytest.skip("UMBRA_BIN not set")
+    a = colour_ball(components, dtype)
+    nrrd = tmp_path / "c.nrrd"
+    kind = "RGBA-color" if components == 4 else "RGB-color"
+    hdr = "NRRD0004\ntype: %s\ndimension: 4\nsizes: %d 24 24 24\nkinds: %s domain domain domain\n" \
+          "encoding: raw\nendian: little\n\n" % ("uchar" if dtype == np.uint8 else "float", components, kind)
+    nrrd.write_bytes(hdr.encode() + a.tobytes())
+    view = ["--view", "30,20", "--size", "64x48", "--shadows", "raymarch"]
+    tf = ["--tf", opts["tf"]] if "tf" in opts else []
+    cli = tmp_path / "cli.png"
+    subprocess.check_call([os.path.join(UMBRA_BIN, "umbra"), "render", str(nrrd), "--rgba", "-o", str(cli),
+                           "--quiet"] + view + tf)
+    col = umbra.load_rgba(nrrd)
+    assert col.components == components and col.dims == (24, 24, 24)
+    assert np.array_equal(col.green.array, a[..., 1])
+    py = tmp_path / "py.png"
+    umbra.render(col, opts.get("tf"), view=(30, 20), size=(64, 48), shadows="raymarch").save(py)
+    assert py.read_bytes() == cli.read_bytes()
+    # the same from the file's name, and from the colour Volumes given one by one
+    py2 = tmp_path / "py2.png"
+    umbra.render(nrrd, opts.get("tf"), rgba=True, view=(30, 20), size=(64, 48), shadows="raymarch").save(py2)
+    assert py2.read_bytes() == cli.read_bytes()
+    img = umbra.render(col.opacity, opts.get("tf") or umbra.TransferFunction(points=[(0, 1, 1, 1, 0), (1, 1, 1, 1, 1)]),
+                       rgba=(col.red, col.green, col.blue), view=(30, 20), size=(64, 48), shadows="raymarch")
+    if components == 3 or "tf" in opts:
+        assert np.array_equal(img.to_uint8(), png_pixels(cli))
+    assert img.array[..., 3].max() > 0.5
+
+
+def test_rgba_refusals(tmp_path):
+    two = tmp_path / "two.nrrd"
+    two.write_bytes(b"NRRD0004\ntype: uchar\ndimension: 4\nsizes: 2 4 4 4\nkinds: vector domain domain domain\n"
+                    b"encoding: raw\n\n" + bytes(128))
+    with pytest.raises(umbra.Error, match="no component 2"):
+        umbra.load_rgba(two)
+    with pytest.raises(umbra.Error, match="choose one with --component"):
+        umbra.load(two)
+    assert umbra.load(two, component=1).dims == (4, 4, 4)
+    v = umbra.Volume(blob())
+    with pytest.raises(umbra.Error, match="rgba=True draws a colour volume"):
+        umbra.render(v, rgba=True, size=(8, 8))
+    with pytest.raises(TypeError, match="three Volumes"):
+        umbra.render(v, rgba=(v, v), size=(8, 8))
+    with pytest.raises(umbra.Error, match="not a label map"):
+        umbra.render(v, rgba=(v, v, v), labels=v, size=(8, 8))
+
+
 def png_pixels(path):
     """The RGB bytes of an 8-bit PNG (filters none/sub/up, as umbra writes)."""
     b = open(path, "rb").read()

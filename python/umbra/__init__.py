@@ -34,7 +34,8 @@ from . import _umbra  # noqa: E402
 Error = _umbra.Error
 __version__ = _umbra.version()
 
-__all__ = ["Error", "Volume", "TransferFunction", "Image", "Renderer", "load", "render", "presets"]
+__all__ = ["Error", "Volume", "ColorVolume", "TransferFunction", "Image", "Renderer", "load", "load_rgba", "render",
+           "presets"]
 
 
 def _format_value(name, value):
@@ -188,6 +189,46 @@ def load(path, **options):
     return Volume._from_handle(_umbra.load(os.fspath(path), _argv(options)))
 
 
+class ColorVolume:
+    """An RGB or RGBA volume drawn in its own colours (as umbra render
+    --rgba draws it): umbra.load_rgba(path), or ColorVolume(red, green,
+    blue, opacity) from Volumes on one grid.
+
+    red, green, blue: the colour Volumes (uint8 as sRGB 0..255, float as
+    linear 0..1). opacity: the Volume whose opacity the TF draws: with 4
+    components the alpha in [0, 1] (drawn through a linear TF when render
+    gets no tf), with 3 the colours' luminance (through tf's opacity,
+    default "gray"). components: 3 or 4.
+    """
+
+    def __init__(self, red, green, blue, opacity, components=3):
+        for v in (red, green, blue, opacity):
+            if not isinstance(v, Volume):
+                raise TypeError("a ColorVolume is made of umbra.Volume objects")
+        if components not in (3, 4):
+            raise ValueError("a colour volume has 3 (RGB) or 4 (RGBA) components, not %r" % (components,))
+        self.red, self.green, self.blue, self.opacity = red, green, blue, opacity
+        self.components = components
+
+    @property
+    def dims(self):
+        return self.opacity.dims
+
+    def __repr__(self):
+        return "umbra.ColorVolume(dims=%s, components=%d, type=%s)" % (self.dims, self.components,
+                                                                       self.red._handle.type)
+
+
+def load_rgba(path, **options):
+    """A 3- or 4-component file (RGB or RGBA) as a ColorVolume, as
+    umbra render --rgba loads it; options as load's."""
+    if "raw" in options and isinstance(options["raw"], (tuple, list)):
+        options["raw"] = ",".join(str(v) for v in options["raw"])
+    opacity, r, g, b, count = _umbra.load_rgba(os.fspath(path), _argv(options))
+    return ColorVolume(Volume._from_handle(r), Volume._from_handle(g), Volume._from_handle(b),
+                       Volume._from_handle(opacity), count)
+
+
 class TransferFunction:
     """Colour and opacity as functions of the data value.
 
@@ -311,7 +352,7 @@ class Renderer:
     def __init__(self):
         self._handle = _umbra.Renderer()
 
-    def render(self, volume, tf=None, labels=None, label_table=None, channels=None, **options):
+    def render(self, volume, tf=None, labels=None, label_table=None, channels=None, rgba=None, **options):
         """An Image of volume through tf (a TransferFunction, a preset name
         or a file; default "gray"), with the command line's render options.
         labels: a Volume of integer labels on volume's grid, overlaid (as
@@ -320,9 +361,28 @@ class Renderer:
         map, drawn alone (as --tf labels). channels: up to 3 more
         (Volume, tf) pairs on volume's grid, each drawn through its own tf
         beside volume through tf, in one pass (as --channel: independent
-        media whose extinctions add and colours mix by extinction)."""
+        media whose extinctions add and colours mix by extinction).
+        volume may be a ColorVolume (umbra.load_rgba), drawn in its own
+        colours as --rgba draws it; rgba=True with a file name loads it so;
+        rgba=(red, green, blue) Volumes colour volume, whose opacity tf
+        draws."""
+        colour, count = None, 0
+        if rgba is True and isinstance(volume, (str, os.PathLike)):
+            volume = load_rgba(volume)
+        if isinstance(volume, ColorVolume):
+            if rgba not in (None, True):
+                raise Error("rgba: the ColorVolume holds the colours already")
+            colour, count, volume = (volume.red, volume.green, volume.blue), volume.components, volume.opacity
+        elif rgba is True:
+            raise Error("rgba=True draws a colour volume: give umbra.load_rgba(path) or the file's name")
+        elif rgba is not None and rgba is not False:
+            if not (isinstance(rgba, (tuple, list)) and len(rgba) == 3 and all(isinstance(v, Volume) for v in rgba)):
+                raise TypeError("rgba must be True or three Volumes (red, green, blue)")
+            colour, count = tuple(rgba), 3
         if not isinstance(volume, Volume):
-            raise TypeError("render takes an umbra.Volume (umbra.load or umbra.Volume(array))")
+            raise TypeError("render takes an umbra.Volume (umbra.load or umbra.Volume(array)) or a ColorVolume")
+        if colour is not None and (labels is not None or (isinstance(tf, str) and tf == "labels")):
+            raise Error("rgba draws colours, not a label map: drop labels or tf='labels'")
         if labels is not None and not isinstance(labels, Volume):
             raise TypeError("labels must be an umbra.Volume")
         only = isinstance(tf, str) and tf == "labels"
@@ -341,13 +401,15 @@ class Renderer:
                 ct = _tf_arg(pair[1] if pair[1] is not None else "gray", pair[0])
                 extra.append((pair[0]._handle, ct._handle))
         handle, stats = self._handle.render(volume._handle, t._handle if t else None, _argv(options),
-                                            labels._handle if labels is not None else None, table, only, extra)
+                                            labels._handle if labels is not None else None, table, only, extra,
+                                            tuple(v._handle for v in colour) if colour else None, count)
         return Image(handle, stats)
 
 
-def render(volume, tf=None, labels=None, label_table=None, channels=None, **options):
+def render(volume, tf=None, labels=None, label_table=None, channels=None, rgba=None, **options):
     """One frame with a new Renderer: see Renderer.render."""
-    return Renderer().render(volume, tf, labels=labels, label_table=label_table, channels=channels, **options)
+    return Renderer().render(volume, tf, labels=labels, label_table=label_table, channels=channels, rgba=rgba,
+                             **options)
 
 
 def presets():
