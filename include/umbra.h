@@ -278,12 +278,15 @@ typedef struct {
     /* Threads the statistics may use (0 = one per core, as umbra_volume_stats). */
     int threads;
     /* Multi-component data (VTK VECTORS and multi-component arrays, a
-     * NRRD's vector or colour axis, MetaImage's ElementNumberOfChannels):
-     * without have_component it is refused with a message; with it,
-     * component k (0-based, in the data's type) or, for
+     * VTI's NumberOfComponents, a NRRD's vector or colour axis first or
+     * last, NIfTI's 5th dimension and RGB24/RGBA32, TIFF's samples per
+     * pixel, MetaImage's ElementNumberOfChannels): without have_component
+     * it is refused with a message; with it, component k (0-based, in the
+     * data's type; a NIfTI with scl_slope: float32) or, for
      * UMBRA_COMPONENT_MAGNITUDE, the Euclidean magnitude of each tuple
      * (float32) becomes the volume. With have_component and no array
-     * named, a VTK file's first multi-component point array is read. */
+     * named, a VTK or VTI file's first multi-component point array is
+     * read (a VTI's active Scalars first, if they have components). */
     int have_component;
     int component;
 } umbra_load_options;
@@ -334,9 +337,9 @@ UMBRA_API umbra_volume *umbra_volume_load(const char *path, const umbra_load_opt
  * NRRD with raw encoding in one file (no byte or line skip), MetaImage
  * with one uncompressed data file, uncompressed NIfTI, Voreen .vvd, .dat
  * -- is read row by row, only the box's rows (*read_whole 0); every other
- * format and encoding (compressed, several data files, VTK, DICOM, TIFF) is
- * loaded whole and the box cut out (*read_whole 1; read_whole may be
- * NULL). NULL on
+ * format and encoding (compressed, several data files, VTK, DICOM, TIFF,
+ * multi-component data of any format) is loaded whole and the box cut out
+ * (*read_whole 1; read_whole may be NULL). NULL on
  * failure, with a message naming the file. */
 UMBRA_API umbra_volume *umbra_volume_load_box(const char *path, const umbra_load_options *opt,
                                               void (*box)(void *user, const int64_t dims[3], int64_t lo[3],
