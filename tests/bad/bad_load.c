@@ -63,6 +63,10 @@ int main(int argc, char **argv)
             o.quiet = 1;
             if (!strncmp(args, "--raw ", 6) && parse_raw(args + 6, &o)) continue;    /* the tool's parser refuses it */
             if (!strncmp(args, "--array ", 8)) o.array = args + 8;
+            if (!strncmp(args, "--component ", 12)) {
+                o.have_component = 1;
+                o.component = strcmp(args + 12, "magnitude") ? atoi(args + 12) : UMBRA_COMPONENT_MAGNITUDE;
+            }
             umbra_volume *v = umbra_volume_load(file, &o);
             failed_to_load = v == NULL;
             snprintf(msg, sizeof msg, "%s", umbra_error());

@@ -543,8 +543,46 @@ def hostile_cases():
     case("dat/resolution-overflow.dat", (dat % "x.raw").replace("2 2 2", "1e400 2 2"), "not three numbers")
 
 
+def component_cases():
+    """Multi-component files read with --component: too short for all
+    their components, absurd component counts, a components axis where
+    none may be."""
+    comp = ["--component", "0"]
+    nrrd = "NRRD0004\ntype: uint8\ndimension: 4\nsizes: %s\nkinds: %s\nencoding: raw\n\n"
+    case("components/nrrd-cut.nrrd", nrrd % ("3 4 4 4", "vector domain domain domain") + "x" * 100, "truncated",
+         args=comp)
+    case("components/nrrd-last-cut.nrrd", nrrd % ("4 4 4 3", "domain domain domain RGB-color") + "x" * 100,
+         "truncated", args=comp)
+    case("components/nrrd-middle.nrrd", nrrd % ("4 3 4 4", "domain vector domain domain") + "x" * 192,
+         "first or the last axis", args=comp)
+    case("components/nrrd-no-choice.nrrd", nrrd % ("3 4 4 4", "RGB-color domain domain domain") + "x" * 192,
+         "choose one with --component")
+    case("components/nrrd-huge.nrrd", nrrd % ("8 10000 10000 10000", "list domain domain domain") + "x" * 64,
+         "tuples", args=comp)
+    body = mc.pack(mc.values(12, "float32"), "float32")
+    vec = mc.nifti1_header((3, 2, 2, 1, 3), "float32") + bytes(4)
+    case("components/nifti-cut.nii", vec + body * 2, "truncated", args=comp)
+    case("components/nifti-no-choice.nii", vec + body * 3, "choose one with --component")
+    case("components/nifti-absurd.nii", mc.nifti1_header((32767, 32767, 32767, 1, 32767), "float64") + bytes(4) + body,
+         "absurdly large", args=comp)
+    case("components/nifti-range.nii", vec + body * 3, "--component 3 does not exist", args=["--component", "3"])
+    # a page of one sample per pixel relabelled as three: the file holds a third of the data
+    tiff = mc.tiff_file([{"width": 64, "height": 64, "tname": "uint16",
+                          "data": mc.pack(mc.values(4096, "uint16"), "uint16")}])
+    b = bytearray(tiff)
+    ifd = struct.unpack_from("<I", b, 4)[0]
+    for i in range(struct.unpack_from("<H", b, ifd)[0]):
+        if struct.unpack_from("<H", b, ifd + 2 + 12 * i)[0] == 277:
+            struct.pack_into("<H", b, ifd + 2 + 12 * i + 8, 3)
+    case("components/tiff-cut.tif", bytes(b), "truncated", args=comp)
+    vti = ('<?xml version="1.0"?>\n<VTKFile type="ImageData" version="1.0" byte_order="LittleEndian">\n'
+           '  <ImageData WholeExtent="0 2 0 1 0 1" Origin="0 0 0" Spacing="1 1 1">\n'
+           + vti_piece(ascii_array(list(range(24)), extra=' NumberOfComponents="3"')) + '  </ImageData>\n</VTKFile>\n')
+    case("components/vti-cut.vti", vti, "values", args=comp)
+
+
 GENERATORS = (raw_cases, nifti_cases, vti_cases, vtk_cases, dicom_cases, tiff_cases, vvd_cases, dat_cases,
-              cross_cases, hostile_cases, tf_cases, scene_cases)
+              cross_cases, component_cases, hostile_cases, tf_cases, scene_cases)
 
 
 def write_all(root):
