@@ -138,12 +138,29 @@ int fuzz_contains(const uint8_t *data, size_t size, const char *s)
     return 0;
 }
 
+static void load_with(const char *path, const umbra_load_options *opt);
+
 void fuzz_load(const char *path)
 {
     umbra_load_options opt;
     umbra_load_options_default(&opt);
     opt.quiet = 1;
-    umbra_volume *vol = umbra_volume_load(path, &opt);
+    load_with(path, &opt);
+    /* Multi-component data is refused without --component: read its
+     * magnitude and its component 1 too. */
+    if (strstr(umbra_error(), "--component")) {
+        opt.have_component = 1;
+        opt.component = UMBRA_COMPONENT_MAGNITUDE;
+        load_with(path, &opt);
+        opt.component = 1;
+        load_with(path, &opt);
+    }
+}
+
+static void load_with(const char *path, const umbra_load_options *opt)
+{
+    umbra_error_set("%s", "");
+    umbra_volume *vol = umbra_volume_load(path, opt);
     static int verbose = -1;
     if (verbose < 0) verbose = getenv("UMBRA_FUZZ_VERBOSE") != NULL;
     if (!vol) {

@@ -37,7 +37,9 @@ void fuzz_remove(const char *name);
 int fuzz_contains(const uint8_t *data, size_t size, const char *s);
 /* Load path with the default options (quietly) and free the volume; also
  * samples it a little when it loaded, so that a volume whose fields lie
- * (dims vs data) is caught here rather than in a renderer. */
+ * (dims vs data) is caught here rather than in a renderer. Data refused
+ * for its components is loaded again as their magnitude and as
+ * component 1. */
 void fuzz_load(const char *path);
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);

@@ -125,6 +125,17 @@ def nrrd(c):
     c.add("nrrd", "2d-space.nrrd", (
         "NRRD0004\ntype: uint8\ndimension: 2\nspace dimension: 3\nsizes: 4 3\n"
         "space directions: (1,0,0) (0,0,1)\nspace origin: (0,0,0)\nencoding: raw\n\n").encode() + bytes(range(12)))
+    # Components (fuzz_load reads them with --component): first and last axis, no kinds, gzip.
+    c.add("nrrd", "vector-first.nrrd", (
+        "NRRD0004\ntype: short\ndimension: 4\nsizes: 3 3 2 2\nkinds: vector domain domain domain\n"
+        "space: right-anterior-superior\nspace directions: none (1,0,0) (0,1,0) (0,0,1)\nendian: little\n"
+        "encoding: raw\n\n").encode() + pack(values(3 * n, "int16"), "int16"))
+    c.add("nrrd", "rgb-last.nrrd", ("NRRD0004\ntype: uchar\ndimension: 4\nsizes: 3 2 2 3\n"
+                                    "kinds: domain domain domain RGB-color\nencoding: raw\n\n").encode() + bytes(range(36)))
+    c.add("nrrd", "nokinds-gzip.nrrd", ("NRRD0004\ntype: float\ndimension: 4\nsizes: 2 3 2 2\nendian: little\n"
+                                        "encoding: gzip\n\n").encode() + gz(pack(values(2 * n, "float32"), "float32")))
+    c.add("nrrd", "rgba-slice.nrrd", "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 4 3 2\nkinds: RGBA-color domain domain\n"
+          "encoding: raw\n\n".encode() + bytes(range(24)))
     c.add("nrrd", "crlf.nrrd", b"NRRD0004\r\ntype: uint8\r\ndimension: 3\r\nsizes: 2 2 2\r\nencoding: raw\r\n\r\n" + bytes(range(8)))
     c.add("nrrd", "old-version.nrrd", "NRRD0001\ntype: uchar\ndimension: 3\nsizes: 2 2 2\nencoding: raw\n\n".encode() + bytes(range(8)))
     c.add("nrrd", "lineskip-byteskip.nrrd", (
@@ -244,6 +255,14 @@ def nifti(c):
     c.add("nifti", "n1-sform.nii", nifti1_header(dims, "int16", qform=1, sform=2) + b"\0" * 4 + body)
     c.add("nifti", "n1-pixdim0.nii", nifti1_header(dims, "int16", pixdim=(0, -1, 1)) + b"\0" * 4 + body)
     c.add("nifti", "n1-4d.nii", nifti1_header((3, 2, 2, 2), "int16") + b"\0" * 4 + body + body)
+    # Components: a 5th dimension (planar), RGB24 and RGBA32 (interleaved).
+    vec = nifti1_header((3, 2, 2, 1, 3), "float32") + b"\0" * 4 + pack(values(3 * n, "float32"), "float32")
+    c.add("nifti", "n1-vector.nii", vec[:30] + struct.pack("<h", 1007) + vec[32:])      # intent_code vector
+    rgb = bytearray(nifti1_header(dims, "uint8"))
+    struct.pack_into("<hh", rgb, 70, 128, 24)
+    c.add("nifti", "n1-rgb24.nii", bytes(rgb) + b"\0" * 4 + bytes(range(36)))
+    struct.pack_into("<hh", rgb, 70, 2304, 32)
+    c.add("nifti", "n1-rgba32.nii.gz", gz(bytes(rgb) + b"\0" * 4 + bytes(range(48))))
     c.add("nifti", "n1-2d.nii", nifti1_header((4, 3), "uint8") + b"\0" * 4 + bytes(range(12)))
     # An extension (esize 16, ecode 6 = comment) before the data at 368.
     ext = b"\x01\0\0\0" + struct.pack("<ii", 16, 6) + b"umbra\0\0\0"
@@ -293,6 +312,15 @@ def vti_blocks(data, block, big=False, header64=False):
 
 def vti(c):
     n = 12
+    # Components (fuzz_load reads them with --component): ascii and appended raw.
+    vec = pack(values(3 * n, "float32"), "float32")
+    piece = ('    <Piece Extent="0 2 0 1 0 1">\n      <PointData>\n'
+             '        <DataArray type="Float32" Name="v" NumberOfComponents="3" format="%s"%s</DataArray>\n'
+             '      </PointData>\n    </Piece>\n')
+    c.add("vti", "vector-ascii.vti", vti_doc(piece % ("ascii", ">" + " ".join(str(v) for v in values(3 * n, "float32")))))
+    c.add("vti", "vector-appended.vti", vti_doc(piece.replace("</DataArray>", "") % ("appended", ' offset="0"/>'),
+                                                appended=b'  <AppendedData encoding="raw">_' + struct.pack("<I", len(vec)) +
+                                                vec + b"\n  </AppendedData>\n"))
     for tname, vt in VTK_T.items():
         vals = values(n, tname)
         txt = " ".join(repr(v) if isinstance(v, float) else str(v) for v in vals)
@@ -606,7 +634,8 @@ def tiff_file(pages, big=False, bigtiff=False):
     for p in pages:
         w, h, tname = p["width"], p["height"], p["tname"]
         bits, fmt = TIFF_FMT[tname]
-        vs = bits // 8
+        spp = p.get("spp", 1)           # samples per pixel, chunky
+        vs = bits // 8 * spp
         comp = p.get("compression", 1)
         def encode(chunk):
             if comp == 1:
@@ -665,7 +694,7 @@ def tiff_file(pages, big=False, bigtiff=False):
         ent(262, SHORT, 1, 1)
         if "tile" not in p:
             ent(273, LONG8 if bigtiff else LONG, len(chunks), ("ptr", arr_off) if len(chunks) > 1 else offsets[0])
-        ent(277, SHORT, 1, 1)
+        ent(277, SHORT, 1, spp)
         if "tile" not in p:
             ent(278, LONG, 1, p.get("rows_per_strip", h))
             ent(279, LONG8 if bigtiff else LONG, len(chunks), ("ptr", arr_cnt) if len(chunks) > 1 else len(chunks[0]))
@@ -723,6 +752,10 @@ def tiff(c):
     c.add("tiff", "bigtiff.tif", tiff_file([pg, pg], bigtiff=True))
     c.add("tiff", "bigtiff-be-tiled.tif", tiff_file([dict(pg, width=16, height=16, data=pack(values(256, "uint16"), "uint16", True), tile=(16, 16))],
                                                  big=True, bigtiff=True))
+    # Several samples per pixel (components: fuzz_load reads them with --component).
+    c.add("tiff", "rgb.tif", tiff_file([dict(pg, spp=3, data=pack(values(3 * w * h, "uint16"), "uint16"), rows_per_strip=2)] * 2))
+    c.add("tiff", "rgb-tiled.tif", tiff_file([dict(pg, spp=2, width=16, height=16, data=pack(values(512, "uint16"), "uint16"),
+                                                  tile=(16, 16))]))
     # A stack of files (the target writes them into a folder).
     one = tiff_file([pg])
     c.add("tiff", "stack-3.tifs", NEXT_FILE.join([one, tiff_file([pg, pg]), one]))
