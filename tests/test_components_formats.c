@@ -3,9 +3,10 @@
  * layout written here (NRRD and VTI by hand, NIfTI through niftilib, TIFF
  * through libtiff), every component and the magnitude checked value by
  * value against the numbers written; the refusals name the file; a box of
- * a component equals the same part of the whole; and `umbra render
- * --rgba` draws the same PNG, byte for byte, from the same colours stored
- * as NRRD, VTI, TIFF and VTK legacy. */
+ * a component equals the same part of the whole; `umbra render --rgba`
+ * draws the same PNG, byte for byte, from the same colours stored as VTK
+ * legacy, NRRD, TIFF and NIfTI; and the carotid's velocity copied into a
+ * NRRD and a NIfTI reads back as the VTK reader reads it. */
 #include "check.h"
 #include "testfiles.h"
 #include "umbra.h"
@@ -560,6 +561,50 @@ static void test_rgba_cli(void)
     free(err);
 }
 
+/* The carotid's velocity (VTK legacy VECTORS) written as a NRRD vector
+ * axis and as a NIfTI 5th dimension: every component and the magnitude
+ * read from them equal the VTK reader's, value for value. */
+static void test_carotid(void)
+{
+    const char *path = UMBRA_SHARED_DATA "/carotid/carotid.vtk";
+    if (access(path, R_OK)) { printf("carotid: not found, skipped\n"); return; }
+    umbra_volume *c[3];
+    for (int k = 0; k < 3; k++) c[k] = load(path, 1, k);
+    if (!c[0] || !c[1] || !c[2]) { CHECK(0, "carotid's vectors load: %s", umbra_error()); return; }
+    const int64_t *d = c[0]->dims, n = d[0] * d[1] * d[2];
+    float *tuples = malloc((size_t)n * 12), *planes = malloc((size_t)n * 12);
+    for (int64_t i = 0; i < n; i++)
+        for (int k = 0; k < 3; k++) tuples[3 * i + k] = planes[k * n + i] = ((const float *)c[k]->data)[i];
+    char head[256];
+    snprintf(head, sizeof head, "NRRD0004\ntype: float\ndimension: 4\nsizes: 3 %lld %lld %lld\nkinds: vector "
+             "domain domain domain\nencoding: raw\nendian: little\n\n", (long long)d[0], (long long)d[1],
+             (long long)d[2]);
+    write_parts("carotid.nrrd", head, tuples, (size_t)n * 12);
+    int64_t nd[8] = {5, d[0], d[1], d[2], 1, 3, 1, 1};
+    nifti_image *nim = nifti_make_new_nim(nd, DT_FLOAT32, 0);
+    nim->data = planes;
+    nim->qform_code = nim->sform_code = 0;
+    nifti_set_filenames(nim, tmp_path("carotid.nii.gz"), 0, 1);
+    nifti_image_write(nim);
+    nim->data = NULL;
+    nifti_image_free(nim);
+    umbra_volume *m = load(path, 1, UMBRA_COMPONENT_MAGNITUDE);
+    const char *copies[] = {"carotid.nrrd", "carotid.nii.gz"};
+    for (int f = 0; f < 2; f++)
+        for (int k = -1; k < 3; k++) {
+            umbra_volume *v = load(tmp_path(copies[f]), 1, k < 0 ? UMBRA_COMPONENT_MAGNITUDE : k);
+            const umbra_volume *want = k < 0 ? m : c[k];
+            CHECK(v && want && v->dims[0] == d[0] && v->dims[1] == d[1] && v->dims[2] == d[2] &&
+                      !memcmp(v->data, want->data, (size_t)n * 4),
+                  "%s component %d equals carotid.vtk's: %s", copies[f], k, v ? "values differ" : umbra_error());
+            umbra_volume_free(v);
+        }
+    umbra_volume_free(m);
+    for (int k = 0; k < 3; k++) umbra_volume_free(c[k]);
+    free(tuples);
+    free(planes);
+}
+
 int main(void)
 {
     snprintf(tmpdir, sizeof tmpdir, "/tmp/umbra-compfmt-XXXXXX");
@@ -570,6 +615,7 @@ int main(void)
     test_tiff();
     test_box();
     test_rgba_cli();
+    test_carotid();
     if (!check_failures && !getenv("KEEP")) remove_tree(tmpdir);
     else printf("files kept in %s\n", tmpdir);
     return check_finish("test_components_formats");
