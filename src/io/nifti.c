@@ -307,6 +307,10 @@ static umbra_volume *read_box(const char *path, const nifti_image *nim, const in
 static umbra_volume *read_components(const char *path, nifti_image *nim, const int64_t dims[3], umbra_type type,
                                      const nifti_components *comp, int64_t bytes, const umbra_load_options *opt)
 {
+    char need[4200];
+    snprintf(need, sizeof need, "'%s' (%lld x %lld x %lld %s tuples of %lld)", path, (long long)dims[0],
+             (long long)dims[1], (long long)dims[2], umbra_type_name(type), (long long)comp->ncomp);
+    if (um_check_alloc((uint64_t)bytes, need)) return NULL;
     int64_t pick[8] = {0, -1, -1, -1, 0, comp->planar ? -1 : 0, 0, 0};
     void *data = NULL;
     int64_t got = nifti_read_collapsed_image(nim, pick, &data);

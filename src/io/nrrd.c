@@ -642,9 +642,10 @@ static int read_and_check_header(const char *path, const umbra_load_options *opt
         goto done;
     }
     /* Teem will read into this buffer (step 3): the volume's, or, with
-     * components, one of all the tuples (malloc'd: Teem may free it). */
+     * components, one of all the tuples (um_alloc_big's huge pages fault
+     * in far faster than malloc's; free() takes it, as Teem may). */
     if (layout->ncomp > 1) {
-        if (!(*tuples = malloc((size_t)bytes))) { umbra_error_set("'%s': out of memory", path); goto done; }
+        if (!(*tuples = um_alloc_big((size_t)bytes))) { umbra_error_set("'%s': out of memory", path); goto done; }
         rc = 0;
         goto done;
     }

@@ -20,6 +20,7 @@
  * base64-encoded separately from the blocks (hydrogen.vti); the decoder
  * accepts one padded stream following another, which covers both layouts. */
 #include "base/error.h"
+#include "base/mem.h"
 #include "base/sys.h"
 #include "io/io.h"
 #include "umbra.h"
@@ -729,7 +730,11 @@ umbra_volume *um_read_vti(const char *path, const umbra_load_options *opt)
         if (!vol) { um_error_prefix(path); goto done; }
         out = vol->data;
     } else {
-        if (!(tuples = malloc((size_t)whole * vsize))) { fail(&v, "out of memory"); goto done; }
+        char need[VTI_NAME + 4200];
+        snprintf(need, sizeof need, "'%s' (%lld x %lld x %lld %s tuples of %lld)", path, (long long)dims[0],
+                 (long long)dims[1], (long long)dims[2], umbra_type_name(type), (long long)ncomp);
+        if (um_check_alloc((uint64_t)whole * vsize, need)) goto done;
+        if (!(tuples = um_alloc_big((size_t)whole * vsize))) { fail(&v, "out of memory"); goto done; }
         out = tuples;
     }
     for (int p = 0; p < v.npieces; p++) {
