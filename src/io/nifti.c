@@ -307,11 +307,14 @@ static umbra_volume *read_box(const char *path, const nifti_image *nim, const in
 static umbra_volume *read_components(const char *path, nifti_image *nim, const int64_t dims[3], umbra_type type,
                                      const nifti_components *comp, int64_t bytes, const umbra_load_options *opt)
 {
+    /* One component of planar data is a 3D block of its own: read it alone. */
+    const int one = comp->planar && opt->component >= 0;
+    if (one) bytes /= comp->ncomp;
     char need[4200];
     snprintf(need, sizeof need, "'%s' (%lld x %lld x %lld %s tuples of %lld)", path, (long long)dims[0],
              (long long)dims[1], (long long)dims[2], umbra_type_name(type), (long long)comp->ncomp);
     if (um_check_alloc((uint64_t)bytes, need)) return NULL;
-    int64_t pick[8] = {0, -1, -1, -1, 0, comp->planar ? -1 : 0, 0, 0};
+    int64_t pick[8] = {0, -1, -1, -1, 0, comp->planar ? (one ? opt->component : -1) : 0, 0, 0};
     void *data = NULL;
     int64_t got = nifti_read_collapsed_image(nim, pick, &data);
     if (got != bytes || !data) {
@@ -329,7 +332,18 @@ static umbra_volume *read_components(const char *path, nifti_image *nim, const i
     double slope = nim->scl_slope, inter = nim->scl_inter;
     if (!isfinite(slope)) slope = 0;
     if (!isfinite(inter)) inter = 0;
-    if (slope != 0 && !(slope == 1 && inter == 0)) {
+    const int scaled = slope != 0 && !(slope == 1 && inter == 0);
+    if (one) {
+        /* The block is the volume (niftilib's malloc'd buffer, as in the
+         * scalar read), rescaled as a scalar volume is. */
+        umbra_volume *vol = umbra_volume_new(type, (const int64_t[3]){1, 1, 1});
+        if (!vol) { free(data); um_error_prefix(path); return NULL; }
+        free(vol->data);
+        vol->data = data;
+        memcpy(vol->dims, dims, sizeof vol->dims);
+        return scaled ? um_io_rescale_float(vol, slope, inter, path) : vol;
+    }
+    if (scaled) {
         /* All the blocks as one volume of ncomp slices' worth, rescaled. */
         const int64_t all[3] = {dims[0], dims[1], dims[2] * comp->ncomp};
         umbra_volume *raw = umbra_volume_new(type, (const int64_t[3]){1, 1, 1});
