@@ -399,6 +399,20 @@ static void test_nifti(void)
     /* scl_slope applies to every component before the magnitude. */
     write_nifti("scaled.nii", DT_INT16, 3, 2, -1);
     check_file("scaled.nii", UMBRA_FLOAT32, 3, 2, -1, dims);
+    /* Two time points of three components: the first time point's. */
+    {
+        int64_t nd[8] = {5, NX, NY, NZ, 2, 3, 1, 1};
+        nifti_image *nim = nifti_make_new_nim(nd, DT_INT16, 1);
+        nim->qform_code = nim->sform_code = 0;
+        int16_t *d = nim->data;
+        for (int u = 0; u < 3; u++)
+            for (int t = 0; t < 2; t++)
+                for (int64_t i = 0; i < N; i++) d[(u * 2 + t) * N + i] = (int16_t)(t ? -1 : value(u, i));
+        nifti_set_filenames(nim, tmp_path("timed.nii"), 0, 1);
+        nifti_image_write(nim);
+        nifti_image_free(nim);
+        check_file("timed.nii", UMBRA_INT16, 3, 1, 0, dims);
+    }
     write_nifti("rgb.nii", DT_RGB24, 1, 0, 0);
     check_file("rgb.nii", UMBRA_UINT8, 3, 1, 0, dims);
     write_nifti("rgba.nii.gz", DT_RGBA32, 1, 0, 0);
