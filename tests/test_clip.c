@@ -6,7 +6,9 @@
  * with --clip-shadows cut the light reaches the cut face through the
  * removed matter, brighter than with keep by exactly exp(sigma * depth
  * removed), in the ray caster, half-angle slicing and the light volume;
- * MIP clips the same interval. */
+ * the cut face is capped (shaded with the plane's normal) by the ray
+ * caster, post or pre-integrated, and by half-angle slicing, at the
+ * analytic grey level; MIP clips the same interval. */
 #include "check.h"
 #include "umbra.h"
 
@@ -107,10 +109,12 @@ int main(void)
 
     /* 2b. The cut face of an opaque slab is shaded with the plane's normal
      * (phong, no jitter, opacity 1: each pixel is its first sample): with
-     * the light along the normal, every face pixel is ka + kd + ks (n.h)^s. */
-    {
+     * the light along the normal, every face pixel is ka + kd + ks (n.h)^s,
+     * with post and pre-integrated classification alike. */
+    for (int pre = 0; pre < 2; pre++) {
         umbra_tf *opaque = flat_tf(1.0);
         base_opts(&o);
+        o.classify = pre ? UMBRA_CLASSIFY_PREINTEGRATED : UMBRA_CLASSIFY_POST;
         o.shading = UMBRA_SHADING_PHONG;
         o.ambient = 0.2; o.diffuse = 0.8; o.specular = 0.3; o.shininess = 32;
         o.jitter = 0;
@@ -130,8 +134,10 @@ int main(void)
                 face++;
                 worst = fmax(worst, fabs(px(img, i, k)[0] - want));
             }
-        printf("cut face: %d pixels, worst |colour - %.5f| = %.2e\n", face, want, worst);
-        CHECK(face > 200 && worst < 1e-3, "the cut face is not shaded with the plane's normal: off by %g", worst);
+        printf("cut face (%s): %d pixels, worst |colour - %.5f| = %.2e\n", pre ? "preintegrated" : "post", face, want,
+               worst);
+        CHECK(face > 200 && worst < 1e-3, "the cut face is not shaded with the plane's normal: off by %g (pre %d)",
+              worst, pre);
         umbra_image_free(img);
         umbra_tf_free(opaque);
     }
@@ -291,7 +297,7 @@ int main(void)
         umbra_image *r[3];
         for (int q = 0; q < 3; q++) {
             base_opts(&o);
-            o.shading = UMBRA_SHADING_ISOTROPIC;    /* half-angle does not cap the cut face */
+            o.shading = UMBRA_SHADING_ISOTROPIC;
             o.ambient = 0.1;
             o.shadows = q == 0 ? UMBRA_SHADOWS_RAYMARCH : UMBRA_SHADOWS_HALFANGLE;
             o.azimuth = 30; o.elevation = 20;
@@ -317,6 +323,74 @@ int main(void)
         CHECK(!memcmp(r[1]->rgba, r[2]->rgba, sizeof(float) * 4 * N * N), "half-angle clipping: vector code differs from scalar");
         for (int q = 0; q < 3; q++) umbra_image_free(r[q]);
         umbra_volume_free(w);
+    }
+
+    /* 5b. Capping under half-angle slicing: an opaque block (opacity 1 per
+     * voxel, sigma = -ln 1e-6) cut by an oblique plane seen at a grazing
+     * angle (n.v = 0.2), lit through the cut (n.l = 0.7), phong. The
+     * first sample (alpha 0.999) sits dt/2 behind the face along the view
+     * ray, (dt/2) n.v / n.l from the face along the light, so every face
+     * pixel is ka + T (kd n.l + ks (n.h)^p), T = exp(-sigma (dt/2) n.v / n.l),
+     * within the 1e-3 the later samples add (measured: 1.7e-4). The ray caster (raymarch) and
+     * half-angle slicing (vector and scalar code alike) both give it, on a
+     * uniform face. */
+    {
+        enum { W = 64 };
+        umbra_tf *opaque = flat_tf(1.0);
+        const double n[3] = {0.85, -0.2, 0.49}, nn = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]), d = 17.67;
+        double nh[3], t[3] = {-n[2], 0, n[0]}, tl = sqrt(n[2] * n[2] + n[0] * n[0]), l[3], h[3];
+        for (int a = 0; a < 3; a++) nh[a] = n[a] / nn;
+        for (int a = 0; a < 3; a++) l[a] = 0.7 * nh[a] + sqrt(1 - 0.49) * t[a] / tl;
+        const double vw[3] = {0, -1, 0}, nv = nh[1] * vw[1], nl = nh[0] * l[0] + nh[1] * l[1] + nh[2] * l[2];
+        double hl = 0, nhh = 0;
+        for (int a = 0; a < 3; a++) { h[a] = l[a] + vw[a]; hl += h[a] * h[a]; }
+        for (int a = 0; a < 3; a++) nhh += nh[a] * h[a] / sqrt(hl);
+        const double ka = 0.1, kd = 0.8, ks = 0.3, sig = -log(1e-6), T = exp(-sig * 0.25 * nv / nl);
+        const double want = ka + T * (kd * nl + ks * pow(nhh, 32));
+        const umbra_shadows methods[3] = {UMBRA_SHADOWS_RAYMARCH, UMBRA_SHADOWS_HALFANGLE, UMBRA_SHADOWS_HALFANGLE};
+        umbra_image *img[3];
+        for (int q = 0; q < 3; q++) {
+            base_opts(&o);
+            o.width = o.height = W;
+            o.shading = UMBRA_SHADING_PHONG;
+            o.shadows = methods[q];
+            o.ambient = ka; o.diffuse = kd; o.specular = ks; o.shininess = 32;
+            o.jitter = 0;
+            o.nclip = 1;
+            for (int a = 0; a < 3; a++) o.clip[0][a] = n[a];
+            o.clip[0][3] = d;
+            o.have_light_dir = 1;
+            memcpy(o.light_dir, l, sizeof l);
+            umbra_debug_options dbg = {q == 2 ? UMBRA_SIMD_SCALAR : UMBRA_SIMD_AUTO, 0};
+            umbra_renderer *rr = umbra_renderer_new();
+            umbra_renderer_set_debug(rr, &dbg);
+            img[q] = umbra_image_new(W, W);
+            CHECK(umbra_render(rr, v, opaque, &o, img[q], NULL) == 0, "capping render: %s", umbra_error());
+            umbra_renderer_free(rr);
+        }
+        for (int q = 0; q < 2; q++) {
+            double sum = 0, sum2 = 0, worst = 0;
+            int face = 0;
+            for (int j = 0; j < W; j++)
+                for (int i = 0; i < W; i++) {
+                    /* pixel (i, j) looks along +y down x = (i - 0.5) / 2, z = 15.5 - (j - 31.5) / 2 */
+                    const double x = 0.5 * i - 0.25, z = 15.5 - 0.5 * (j + 0.5 - W / 2.0);
+                    const double y0 = (n[0] * x + n[2] * z - d) / -n[1];
+                    if (x < 2 || x > N - 3 || z < 2 || z > N - 3 || y0 < 2 || y0 > N - 4) continue;
+                    const double g = img[q]->rgba[4 * ((size_t)j * W + i)];
+                    sum += g; sum2 += g * g; face++;
+                    worst = fmax(worst, fabs(g - want));
+                }
+            const double mean = sum / (face ? face : 1), sd = sqrt(fmax(0, sum2 / (face ? face : 1) - mean * mean));
+            printf("capped cut face, %s: %d pixels, mean %.5f (analytic %.5f), sd %.2e, worst %.2e\n",
+                   umbra_shadows_name(methods[q]), face, mean, want, sd, worst);
+            CHECK(face > 300 && worst < 1e-3 && sd < 1e-4, "%s: the capped cut face is off the analytic %g by %g "
+                  "(sd %g)", umbra_shadows_name(methods[q]), want, worst, sd);
+        }
+        CHECK(!memcmp(img[1]->rgba, img[2]->rgba, sizeof(float) * 4 * W * W), "half-angle capping: vector code "
+              "differs from scalar");
+        for (int q = 0; q < 3; q++) umbra_image_free(img[q]);
+        umbra_tf_free(opaque);
     }
 
     /* 6. The light volume: with cut its sweep and lookup skip what the

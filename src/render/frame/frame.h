@@ -12,6 +12,7 @@
 #include "render/core/sampler.h"
 #include "render/core/shade.h"
 
+#include <math.h>
 #include <stdatomic.h>
 
 struct um_light_grid;
@@ -108,6 +109,23 @@ static inline int um_frame_removed(const um_frame *fr, const float p[3])
         if (m[0] * p[0] + m[1] * p[1] + m[2] * p[2] > m[3]) return 1;
     }
     return 0;
+}
+
+/* The capping normal of clipping plane i (VTK-style capping: a sample at
+ * the cut face a ray enters through is shaded with the plane's normal, not
+ * the field's), as the gradient -n of vol's own frame, strong enough for
+ * full Phong (hybrid's weight 1). The ray caster and the slicer both ask. */
+static inline void um_frame_cap_gradient(const um_frame *fr, const umbra_volume *vol, int i, float g[3])
+{
+    const double *m = fr->planes[i];
+    float len = 0.f;
+    for (int a = 0; a < 3; a++) {
+        g[a] = (float)(-m[a] / vol->spacing[a]);    /* grad = -n, n the own frame's outward normal */
+        len += g[a] * g[a];
+    }
+    len = sqrtf(len);
+    const float mag = fmaxf(fr->sh.gscale > 0.f ? 1.f / fr->sh.gscale : 1.f, 2.f * fr->sh.gmin);
+    for (int a = 0; a < 3; a++) g[a] *= mag / len;
 }
 
 /* Report progress of the current phase (only the calling thread, worker

@@ -129,8 +129,11 @@ static inline void boundary(const um_frame *fr, const um_ray *r, const ray_segs 
  * its sample. A run of segments whose ends all lie in one empty cell adds
  * exactly nothing (the cell's values, widened by lut->margin, have no
  * opacity) and is leapt over; the segment leaving the cell is classified
- * from the value at its front, sampled after the leap. Scalar code only. */
-static void march_preint(um_frame *fr, um_ray *r, const ray_segs *g, float ta, float tb)
+ * from the value at its front, sampled after the leap. At a cut face the
+ * head and the first ncap segments are shaded with cap (cap_normal), as
+ * post-classification's samples there. Scalar code only. */
+static void march_preint(um_frame *fr, um_ray *r, const ray_segs *g, float ta, float tb, const float *cap,
+                         int64_t ncap)
 {
     const um_sampler *s = &fr->smp;
     const um_macrocells *mc = fr->mc;
@@ -193,7 +196,8 @@ static void march_preint(um_frame *fr, um_ray *r, const ray_segs *g, float ta, f
                                  : m == g->nseg - 1 ? g->last_len : fr->lut.d;
                 alpha = gm > 0.f ? um_alpha_part(c.alpha, gm * len, fr->lut.d) : 0.f;
             }
-            if ((fr->lut.ngrad == 0 || alpha > 0.f) && composite(fr, r, pm, c.rgb, alpha, NULL, 0)) return;
+            if ((fr->lut.ngrad == 0 || alpha > 0.f) && composite(fr, r, pm, c.rgb, alpha, m < ncap ? cap : NULL, 0))
+                return;
         }
         vf = vb;
         memcpy(pf, pb, sizeof pf);
@@ -248,15 +252,7 @@ static const float *cap_normal(const um_frame *fr, const umbra_volume *vol, int 
 {
     *ncap = 0;
     if (enter < 0 || !fr->sh.needs_gradient) return NULL;
-    const double *m = fr->planes[enter];
-    float len = 0.f;
-    for (int a = 0; a < 3; a++) {
-        capv[a] = (float)(-m[a] / vol->spacing[a]);    /* grad = -n, n the own frame's outward normal */
-        len += capv[a] * capv[a];
-    }
-    len = sqrtf(len);
-    const float mag = fmaxf(fr->sh.gscale > 0.f ? 1.f / fr->sh.gscale : 1.f, 2.f * fr->sh.gmin);
-    for (int a = 0; a < 3; a++) capv[a] *= mag / len;
+    um_frame_cap_gradient(fr, vol, enter, capv);
     *ncap = g->off + 0.5 * g->dt < g->dt ? 1 : 0;
     return capv;
 }
@@ -295,13 +291,13 @@ static void cast_ray(um_frame *fr, int px, int py, float out[4], int worker, con
     } else if (!um_macrocell_ray_range(fr->mc, r.base, r.step, (float)t0, (float)t1, &ta, &tb)) {
         return;
     }
-    if (fr->lut.pre) {
-        march_preint(fr, &r, &g, ta, tb);
-        goto done;
-    }
     float capv[3];
     int64_t ncap;
     const float *cap = cap_normal(fr, vol, enter, &g, capv, &ncap);
+    if (fr->lut.pre) {
+        march_preint(fr, &r, &g, ta, tb, cap, ncap);
+        goto done;
+    }
     if (head > 0) {                       /* the head, cut, at its midpoint */
         float p[3];
         ray_point(s, &r, t0 + 0.5 * head, p);

@@ -17,11 +17,13 @@ static int entry_visible(const slicer *sl, const slice_ray *r, float t)
 }
 
 /* Narrow [t0, t1] of the ray org + t dir (the volume's own frame) to the
- * region the clipping planes keep; 0 when none of it is kept. */
-static int clip_to_planes(const um_frame *fr, const double org[3], const double dir[3], double *t0, double *t1)
+ * region the clipping planes keep, *enter the plane it enters by (-1:
+ * none); 0 when none of it is kept. */
+static int clip_to_planes(const um_frame *fr, const double org[3], const double dir[3], double *t0, double *t1,
+                          int *enter)
 {
-    int enter;
-    return !fr->nplanes || um_clip_ray_own((const double (*)[4])fr->planes, fr->nplanes, fr->vol, org, dir, t0, t1, &enter);
+    *enter = -1;
+    return !fr->nplanes || um_clip_ray_own((const double (*)[4])fr->planes, fr->nplanes, fr->vol, org, dir, t0, t1, enter);
 }
 
 /* Fill r for a ray org + t dir crossing slices c_k = c_top - k d, and
@@ -204,8 +206,18 @@ um_slice_row um_slice_row_at(const slicer *sl, active_rows *ar, int y, int32_t k
     for (int i = 0; i < r.nplanes; i++) {
         const double *m = sl->fr->planes[i];
         /* The margin takes the segment's half and float rounding of m.q:
-         * a segment that is not surely kept goes to the exact clipped path. */
-        const double mh = fabs(0.5 * (m[0] * dk[0] + m[1] * dk[1] + m[2] * dk[2]));
+         * a segment that is not surely kept goes to the exact clipped path.
+         * With capping (planes 2) three halves: the samples within a
+         * segment of a cut face go there too, where eye_flush caps them. */
+        double mh = (planes == 2 ? 1.5 : 0.5) * fabs(m[0] * dk[0] + m[1] * dk[1] + m[2] * dk[2]);
+        /* Eye rows with light through the cut: also the samples whose own
+         * light path (at most d / s.l long) can leave the kept region by
+         * this plane (eye_flush ends it there). */
+        if (ar == &sl->eye_act && sl->fr->light_cut) {
+            const double *l = sl->fr->l, *sp = sl->fr->vol->spacing;
+            const double ml = m[0] * l[0] / sp[0] + m[1] * l[1] / sp[1] + m[2] * l[2] / sp[2];
+            if (ml > 0) mh += ml * sl->d / sl->sl;
+        }
         const double mq = fabs(m[0]) * sl->fr->smp.hi[0] + fabs(m[1]) * sl->fr->smp.hi[1] + fabs(m[2]) * sl->fr->smp.hi[2];
         for (int a = 0; a < 3; a++) r.plane[i][a] = (float)m[a];
         r.plane[i][3] = (float)(m[3] - mh - 1e-5 * (mq + fabs(m[3])));
@@ -218,7 +230,7 @@ um_slice_row um_slice_row_at(const slicer *sl, active_rows *ar, int y, int32_t k
 typedef struct {
     int n;
     double org[UM_BATCH][3], t0[UM_BATCH], t1[UM_BATCH];
-    int hit[UM_BATCH];
+    int hit[UM_BATCH], enter[UM_BATCH];
     int have_runs;                           /* the vector DDA found them */
     float ta[UM_BATCH * SLICE_RUNS], tb[UM_BATCH * SLICE_RUNS];
     int nruns[UM_BATCH];
@@ -358,7 +370,7 @@ void um_slice_light_ray_row(void *ctx, int64_t j, int worker)
                 rb.org[q][a] = sl->lbase[a] + sl->ts * (xs[q] * sl->lu[a] + (double)j * sl->lv[a]);
             rb.t0[q] = rb.t1[q] = 0;
             rb.hit[q] = um_box_clip(sl->fr->vol, rb.org[q], l, -INFINITY, &rb.t0[q], &rb.t1[q]) &&
-                        (!cut || clip_to_planes(sl->fr, rb.org[q], l, &rb.t0[q], &rb.t1[q]));
+                        (!cut || clip_to_planes(sl->fr, rb.org[q], l, &rb.t0[q], &rb.t1[q], &rb.enter[q]));
         }
         batch_runs(sl, l, &rb);
         for (int q = 0; q < rb.n; q++) {
@@ -399,7 +411,7 @@ void um_slice_eye_ray_row(void *ctx, int64_t y, int worker)
             um_camera_ray(&fr->cam, xs[q] + 0.5, (double)y + 0.5, rb.org[q], dir);
             rb.t0[q] = rb.t1[q] = 0;
             rb.hit[q] = um_box_clip(fr->vol, rb.org[q], dir, 0.0, &rb.t0[q], &rb.t1[q]) &&
-                        clip_to_planes(fr, rb.org[q], dir, &rb.t0[q], &rb.t1[q]);
+                        clip_to_planes(fr, rb.org[q], dir, &rb.t0[q], &rb.t1[q], &rb.enter[q]);
             if (fr->cam.perspective) hits += rb.hit[q];
         }
         rb.have_runs = 0;
@@ -412,6 +424,10 @@ void um_slice_eye_ray_row(void *ctx, int64_t y, int worker)
             float *shift = sl->eye_shift + (size_t)y * sl->img->width + xs[q];
             if (!batch_ray_setup(sl, &rb, q, dir, r, &sl->eye_hot[at], xs[q], stage, &nev, shift))
                 continue;  /* never visited */
+            /* Capping, as the ray caster's (cap_normal): phong and hybrid
+             * shade the samples at the cut face the ray enters by with the
+             * plane's normal. */
+            r->cap = fr->sh.needs_gradient && rb.hit[q] ? rb.enter[q] : -1;
             for (int a = 0; a < 3; a++) rel[a] = rb.org[q][a] - sl->lbase[a];
             r->ub = (float)(v3_dot(rel, sl->lu) / sl->ts);
             r->us = (float)(v3_dot(dir, sl->lu) / sl->ts);

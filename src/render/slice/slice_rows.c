@@ -202,6 +202,87 @@ static void eye_row(const slicer *sl, um_eye_row *er)
     r->n = keep;
 }
 
+/* Add the optical depth of a texel's sample at index point p, len long,
+ * to its depth tau (channels). */
+static void light_sample(const slicer *sl, float *tau, const float p[3], float len)
+{
+    const um_frame *fr = sl->fr;
+    float value, kc[3];
+    const float sigma = um_medium_sigma(fr, p, &value);
+    if (!(sigma > 0.f)) return;
+    if (fr->lut.chroma) {
+        um_lut_chroma(&fr->lut, value, kc);
+        for (int ch = 0; ch < 3; ch++) tau[ch] += sigma * kc[ch] * len;
+    } else {
+        tau[0] += sigma * len;
+    }
+}
+
+/* With --clip-shadows cut the light passes what the planes remove: an eye
+ * sample's own light path (um_own_light_path) ends where it leaves the
+ * kept region towards the light. The samples whose path can reach a plane
+ * come here: the rows' fast path leaves them to the clipped list
+ * (um_slice_row_at). */
+static float cut_light_path(const um_frame *fr, float x, float y, float z, float path)
+{
+    const double *l = fr->l, *sp = fr->vol->spacing;
+    for (int i = 0; i < fr->nplanes; i++) {
+        const double *m = fr->planes[i];
+        const double ml = m[0] * l[0] / sp[0] + m[1] * l[1] / sp[1] + m[2] * l[2] / sp[2];
+        if (!(ml > 1e-12)) continue;
+        const float t = (float)((m[3] - (m[0] * x + m[1] * y + m[2] * z)) / ml);
+        path = t < path ? t : path;
+    }
+    return path;
+}
+
+/* The light at an eye sample (x, y, z) near a cut face the light enters
+ * by (--clip-shadows cut): when its light ray leaves the kept region
+ * within its own layer's path and one light segment more, the buffer is
+ * not read (its texels beside the face hold light that has crossed the
+ * matter above the face, and with an opaque TF light gone dark, which the
+ * bilinear lookup would blend in); the optical depth tau is marched from
+ * the sample to where the light enters, at the light segment's length,
+ * as the shadow ray does (midpoints, the last segment cut). Returns 1
+ * when it did. */
+static int cut_light(const slicer *sl, const um_own_light *own, float x, float y, float z, float path, float tau[3])
+{
+    const um_frame *fr = sl->fr;
+    um_own_light box = *own;
+    box.top = 1e30f;
+    float end = cut_light_path(fr, x, y, z, um_own_light_path(&box, x, y, z));
+    if (!(end < path + sl->light_seg)) return 0;
+    end = end > 0.f ? end : 0.f;
+    float q[3], st[3];
+    for (int a = 0; a < 3; a++) st[a] = (float)(fr->l[a] / fr->vol->spacing[a]);
+    tau[0] = tau[1] = tau[2] = 0.f;
+    const int n = (int)ceilf(end / sl->light_seg);
+    for (int i = 0; i < n; i++) {
+        const float a0 = (float)i * sl->light_seg, a1 = i == n - 1 ? end : a0 + sl->light_seg, t = 0.5f * (a0 + a1);
+        const float p[3] = {x + st[0] * t, y + st[1] * t, z + st[2] * t};
+        for (int a = 0; a < 3; a++) q[a] = p[a] < 0.f ? 0.f : p[a] > fr->smp.hi[a] ? fr->smp.hi[a] : p[a];
+        light_sample(sl, tau, q, a1 - a0);
+    }
+    if (sl->channels == 1) tau[1] = tau[2] = tau[0];
+    return 1;
+}
+
+/* Capping (the ray caster's rule, cap_normal): a sample whose midpoint
+ * lies within one segment of the cut face its ray enters by is shaded
+ * with that plane's normal. Such samples all come here: the rows' fast
+ * path leaves them to the clipped list (um_slice_row_at, planes 2). */
+static void cap_sample(const slicer *sl, slice_batch *bt, int j, int32_t k)
+{
+    const int32_t rec = sl->eye_rec[bt->at[j]];
+    const slice_ray *r = &sl->eye[rec];
+    if (r->cap < 0) return;
+    const float m = bt->got[j] == 2 ? bt->m[j] : r->tk0 + (float)k * r->dtk;
+    if (!(m - r->t0 < sl->eye_hot[rec].seg)) return;
+    float g[3];
+    um_frame_cap_gradient(sl->fr, sl->fr->vol, r->cap, g);
+    for (int a = 0; a < 3; a++) bt->b.grad[a][j] = g[a];
+}
+
 /* Shade and composite the eye samples of a batch into their pixels. */
 static void eye_flush(const slicer *sl, slice_batch *bt)
 {
@@ -214,6 +295,7 @@ static void eye_flush(const slicer *sl, slice_batch *bt)
     for (int j = 0; j < b->n; j++) {
         float sigma = b->sigma[j], T[3];
         if (!(sigma > 0.f)) { b->T[0][j] = b->T[1][j] = b->T[2][j] = 1.f; continue; }
+        cap_sample(sl, bt, j, k);
         /* A whole segment of the nominal length has the table's opacity. */
         float len = bt->len[j];
         if (!(fabsf(len - fr->lut.d) < 1e-6f * fr->lut.d)) b->alpha[j] = um_alpha_for(sigma, len);
@@ -232,6 +314,7 @@ static void eye_flush(const slicer *sl, slice_batch *bt)
         if (bt->got[j] == 1) light_depth(sl, &own, uv->u0 + (float)k * uv->du, uv->v0 + (float)k * uv->dv, sig, tau);
         else light_depth(sl, &own, r->ub + r->us * bt->m[j], r->vb + r->vs * bt->m[j], sig, tau);
         float path = um_own_light_path(&own, b->p[0][j], b->p[1][j], b->p[2][j]);
+        if (fr->light_cut && cut_light(sl, &own, b->p[0][j], b->p[1][j], b->p[2][j], path, tau)) path = 0.f;
         path = path > 0.f ? path : 0.f;
         for (int ch = 0; ch < 3; ch++) T[ch] = fr->lut.chroma ? expf(-(tau[ch] + sig[ch] * path)) : um_exp_neg(tau[ch] + sig[ch] * path);
         for (int ch = 0; ch < 3; ch++) b->T[ch][j] = T[ch];
@@ -272,7 +355,8 @@ static int64_t eye_row_affine(slicer *sl, int y, int worker, slice_batch *bt)
     const int32_t k = sl->k;
     um_eye_row er = {.rgba = img->rgba + 4 * (size_t)y * img->width, .tau = sl->tau, .entry = sl->entry, .lw = sl->lw, .lh = sl->lh,
                         .front = sl->front, .view = &sl->view};
-    er.r = um_slice_row_at(sl, &sl->eye_act, y, k, sl->eye_p, sl->eye_du, sl->eye_dv, sl->eye_dk, sl->eye_half, 1, worker);
+    er.r = um_slice_row_at(sl, &sl->eye_act, y, k, sl->eye_p, sl->eye_du, sl->eye_dv, sl->eye_dk, sl->eye_half,
+                           fr->sh.needs_gradient ? 2 : 1, worker);
     er.u0 = (float)(sl->uv_p[0] + (double)y * sl->uv_dv[0] + (double)k * sl->uv_dk[0]);
     er.v0 = (float)(sl->uv_p[1] + (double)y * sl->uv_dv[1] + (double)k * sl->uv_dk[1]);
     er.dudx = (float)sl->uv_du[0];
@@ -337,22 +421,6 @@ void um_slice_eye_rows(void *ctx, int64_t task, int worker)
     }
     if (bt.b.n) eye_flush(sl, &bt);
     fr->count[worker].samples += nsamples;
-}
-
-/* Add the optical depth of a texel's sample at index point p, len long,
- * to its depth tau (channels). */
-static void light_sample(const slicer *sl, float *tau, const float p[3], float len)
-{
-    const um_frame *fr = sl->fr;
-    float value, kc[3];
-    const float sigma = um_medium_sigma(fr, p, &value);
-    if (!(sigma > 0.f)) return;
-    if (fr->lut.chroma) {
-        um_lut_chroma(&fr->lut, value, kc);
-        for (int ch = 0; ch < 3; ch++) tau[ch] += sigma * kc[ch] * len;
-    } else {
-        tau[0] += sigma * len;
-    }
 }
 
 /* The active texels of one light row on one slice take their samples

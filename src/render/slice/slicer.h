@@ -58,6 +58,8 @@ typedef struct {
     float t0, t1;             /* where it is inside the volume's box */
     float tk0, dtk;           /* slice k's plane is crossed at t = tk0 + k dtk */
     float ub, us, vb, vs;     /* eye rays: light-buffer texel coords at t */
+    int32_t cap;              /* eye rays: the clipping plane whose cut face the ray enters by, its
+                               * samples within a segment of t0 shaded with its normal; -1: none */
 } slice_ray;
 
 /* A ray's runs of slices over non-empty cells, in slice order. */
@@ -164,7 +166,9 @@ int um_slice_active_alloc(active_rows *ar, int h, int64_t capacity, um_scratch *
 int32_t um_slice_active_update(active_rows *ar, int y, int32_t k);
 /* A slicer row's list and geometry on slice k: row y of active list ar,
  * whose sample of ray x lies at p + y dv + k dk + x du (whole segments);
- * with planes, it honours the clipping planes (um_slice_row.plane). */
+ * with planes, it honours the clipping planes (um_slice_row.plane), and
+ * with planes 2 also sends the samples within a segment of a plane to the
+ * clipped list (capping). */
 um_slice_row um_slice_row_at(const slicer *sl, active_rows *ar, int y, int32_t k, const double p[3],
                                    const double du[3], const double dv[3], const double dk[3], const float half[3],
                                    int planes, int worker);
