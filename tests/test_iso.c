@@ -4,9 +4,12 @@
  * double, and against the analytic sphere within the interpolation's
  * error), with and without the macrocells; a rendered sphere's shading
  * follows its normal; a sphere's shadow on a plane has the analytic
- * outline within a pixel; the composite render of a sharp step TF
+ * outline within a pixel (shadow ray) or about a voxel (light grid,
+ * half-angle slicing, which is also held to raymarch's image by RMSE);
+ * the composite render of a sharp step TF
  * converges to the isosurface; two nested spheres composite as computed
- * here, and a cut through them shows the inner one; bad options are
+ * here under every shadow method, and a cut through them shows the
+ * inner one, lit through the cut or not; bad options are
  * refused; threads agree. */
 #include "check.h"
 #include "base/pool.h"
@@ -316,7 +319,7 @@ static void test_shading(void)
  * the centre; its outline is where that distance is R. The shadow ray
  * finds it within a pixel (half a voxel); the light grid, whose nodes
  * are a voxel apart and read by trilinear lookup, within `tol` voxels. */
-static void test_shadow(umbra_shadows method, double tol)
+static umbra_image *test_shadow(umbra_shadows method, double tol, int max_wrong)
 {
     enum { N = 64, W = 128 };
     const shape s = {{16, 32, 32}, 10, 12};
@@ -361,9 +364,40 @@ static void test_shadow(umbra_shadows method, double tol)
     CHECK(shadowed > 1000, "only %d shadowed pixels", shadowed);
     CHECK(far_wrong == 0, "%s: %d pixels more than %g voxel off the shadow's outline", umbra_shadows_name(method),
           far_wrong, tol);
-    umbra_image_free(img);
+    CHECK(max_wrong < 0 || wrong <= max_wrong, "%s: %d pixels on the wrong side of the outline (at most %d)",
+          umbra_shadows_name(method), wrong, max_wrong);
+    if (method == UMBRA_SHADOWS_HALFANGLE) {      /* the same image on one thread */
+        o.threads = 1;
+        umbra_image *one = render(v, tf, &o);
+        CHECK(!memcmp(one->rgba, img->rgba, (size_t)W * W * 4 * sizeof(float)), "half-angle iso: 1 and 2 threads differ");
+        umbra_image_free(one);
+    }
     umbra_tf_free(tf);
     umbra_volume_free(v);
+    return img;
+}
+
+/* The RMSE of two images' colour channels. */
+static double rmse3(const umbra_image *a, const umbra_image *b)
+{
+    double se = 0;
+    const size_t n = (size_t)a->width * a->height;
+    for (size_t k = 0; k < n; k++)
+        for (int ch = 0; ch < 3; ch++) se += pow(a->rgba[4 * k + ch] - b->rgba[4 * k + ch], 2);
+    return sqrt(se / (3.0 * n));
+}
+
+/* The same scene under half-angle slicing: its outline within `tol`
+ * voxels, as the light grid's, at most 64 pixels on its wrong side, and the whole image (sphere, plane and
+ * shadow) within `bound` RMSE of raymarch's (the light grid's is 0.037:
+ * both soften the outline over a texel or a node). */
+static void test_shadow_halfangle(const umbra_image *ray, double tol, double bound)
+{
+    umbra_image *img = test_shadow(UMBRA_SHADOWS_HALFANGLE, tol, 64);
+    const double rmse = rmse3(img, ray);
+    printf("shadow halfangle vs raymarch: RMSE %.4f\n", rmse);
+    CHECK(rmse < bound, "half-angle iso differs from raymarch by RMSE %g", rmse);
+    umbra_image_free(img);
 }
 
 /* A step TF, transparent below V and opaque above, composited at a fine
@@ -426,8 +460,9 @@ static void test_nested(void)
     double c16[3], c8[3], a;
     umbra_tf_eval(tf, 16, c16, &a);
     umbra_tf_eval(tf, 8, c8, &a);
-    const umbra_shadows methods[3] = {UMBRA_SHADOWS_NONE, UMBRA_SHADOWS_RAYMARCH, UMBRA_SHADOWS_LIGHTVOLUME};
-    for (int sh = 0; sh < 3; sh++) {
+    const umbra_shadows methods[4] = {UMBRA_SHADOWS_NONE, UMBRA_SHADOWS_RAYMARCH, UMBRA_SHADOWS_LIGHTVOLUME,
+                                      UMBRA_SHADOWS_HALFANGLE};
+    for (int sh = 0; sh < 4; sh++) {
         o.shadows = methods[sh];
         umbra_image *img = render(v, tf, &o);
         const float *px = img->rgba + 4 * ((size_t)(W / 2) * W + W / 2);
@@ -449,7 +484,7 @@ static void test_nested(void)
     o.iso_opacity[1] = 0.5;
     o.two_sided = 1;
     o.light_azimuth = 180;
-    for (int sh = 1; sh < 3; sh++) {
+    for (int sh = 1; sh < 4; sh++) {
         o.shadows = methods[sh];
         umbra_image *img = render(v, tf, &o);
         const float *px = img->rgba + 4 * ((size_t)(W / 2) * W + W / 2);
@@ -508,9 +543,10 @@ static void test_clip(void)
     o.nclip = 1;
     o.have_crop = 0;
     o.light_elevation = 0;
-    for (int m = 0; m < 2; m++)
+    const umbra_shadows lit[3] = {UMBRA_SHADOWS_RAYMARCH, UMBRA_SHADOWS_LIGHTVOLUME, UMBRA_SHADOWS_HALFANGLE};
+    for (int m = 0; m < 3; m++)
         for (int cut = 0; cut < 2; cut++) {
-            o.shadows = m ? UMBRA_SHADOWS_LIGHTVOLUME : UMBRA_SHADOWS_RAYMARCH;
+            o.shadows = lit[m];
             o.clip_shadows = cut;
             umbra_image *sh = render(v, tf, &o);
             const float *px = sh->rgba + 4 * ((size_t)(W / 2) * W + W / 2);
@@ -551,8 +587,6 @@ static void test_refused(void)
     refused(v, tf, &o, "1 to 4", "five values");
     o.niso = 1;
     o.iso[0] = 3;
-    o.shadows = UMBRA_SHADOWS_HALFANGLE;
-    refused(v, tf, &o, "raymarch", "halfangle under iso");
     o.shadows = UMBRA_SHADOWS_RAYMARCH;
     o.iso_opacity[0] = 1.5;
     refused(v, tf, &o, "[0,1]", "an opacity above 1");
@@ -567,8 +601,12 @@ int main(void)
 {
     test_hits();
     test_shading();
-    test_shadow(UMBRA_SHADOWS_RAYMARCH, 0.5);
-    test_shadow(UMBRA_SHADOWS_LIGHTVOLUME, 1.0);
+    umbra_image *ray = test_shadow(UMBRA_SHADOWS_RAYMARCH, 0.5, -1);
+    umbra_image *lv = test_shadow(UMBRA_SHADOWS_LIGHTVOLUME, 1.0, -1);
+    printf("shadow lightvolume vs raymarch: RMSE %.4f\n", rmse3(lv, ray));
+    umbra_image_free(lv);
+    test_shadow_halfangle(ray, 1.0, 0.035);
+    umbra_image_free(ray);
     test_converge();
     test_nested();
     test_clip();

@@ -32,7 +32,8 @@ refused "needs the surfaces' values" --mode iso
 refused "at most 4" --mode iso --iso 0.1,0.2,0.3,0.4,0.5
 refused "one per value" --mode iso --iso 0.1,0.2 --iso-opacity 0.5
 refused "\[0,1\]" --mode iso --iso 0.1 --iso-opacity 1.5
-refused "raymarch" --mode iso --iso 0.3 --shadows halfangle
+"$umbra" demo $d --mode iso --iso 0.3 --shadows halfangle -o "$tmp/h.png" > /dev/null
+ok '[ -s "$tmp/h.png" ] && ! cmp -s "$tmp/h.png" "$tmp/n.png"' "halfangle renders iso, with shadows"
 "$umbra" demo $d --mode iso --iso 0.3 --shadows lightvolume -o "$tmp/l.png" > /dev/null
 ok '[ -s "$tmp/l.png" ] && ! cmp -s "$tmp/l.png" "$tmp/n.png"' "lightvolume renders iso, with shadows"
 "$umbra" demo $d --mode iso --iso 0.3 --shadows lightvolume --clip 1,0,0,0 -o "$tmp/lc.png" > /dev/null

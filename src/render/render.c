@@ -164,9 +164,9 @@ int umbra_renderer_set_debug(umbra_renderer *r, const umbra_debug_options *debug
     return 0;
 }
 
-/* Isosurfaces: the values and opacities, and the shadow methods that
- * shadow surfaces (a shadow ray per hit, or the light grid swept with the
- * same crossings; the slicer composites slices, not surfaces). */
+/* Isosurfaces: the values and opacities (every shadow method shadows
+ * surfaces: a shadow ray per hit, the light grid swept with the same
+ * crossings, or the slicer's light buffer dimmed by them). */
 static int check_iso(const umbra_render_options *o)
 {
     if (o->niso < 0 || o->niso > 4) return umbra_error_set("--iso takes 1 to 4 values, not %d", o->niso);
@@ -177,9 +177,6 @@ static int check_iso(const umbra_render_options *o)
         if (!(o->iso_opacity[i] >= 0 && o->iso_opacity[i] <= 1))
             return umbra_error_set("the iso opacity %g is outside [0,1]", o->iso_opacity[i]);
     }
-    if (o->shadows == UMBRA_SHADOWS_HALFANGLE)
-        return umbra_error_set("--mode iso draws surfaces, which half-angle slicing does not: use --shadows raymarch "
-                               "(the default for iso), lightvolume or none");
     return 0;
 }
 
@@ -571,7 +568,9 @@ int umbra_render(umbra_renderer *r, const umbra_volume *vol, const umbra_tf *tf,
     double t_light = um_now_ms();
     st.ms_light = t_light - t_setup;
 
-    if (opt->mode == UMBRA_MODE_ISO) rc = um_render_iso(&fr, img, r->debug.no_empty_skip);
+    if (opt->mode == UMBRA_MODE_ISO && opt->shadows == UMBRA_SHADOWS_HALFANGLE)
+        rc = um_render_slice_iso(&fr, img, r->debug.no_empty_skip);
+    else if (opt->mode == UMBRA_MODE_ISO) rc = um_render_iso(&fr, img, r->debug.no_empty_skip);
     else if (opt->mode != UMBRA_MODE_COMPOSITE) rc = um_render_projection(&fr, img);
     else if (opt->shadows == UMBRA_SHADOWS_HALFANGLE) rc = um_render_slices(&fr, img, &st);
     else rc = um_render_rays(&fr, img);

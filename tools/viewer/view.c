@@ -459,7 +459,7 @@ static const char *const help_lines[] = {
     "c                mode: composite/mip/minip/average",
     "                 (projections without shadows),",
     "                 iso with --iso (s: none/raymarch/",
-    "                 lightvolume)",
+    "                 lightvolume/halfangle)",
     "x                crop box on/off: drag a face's handle",
     "                 to move it (--crop-index)",
     "o                orientation marker on/off",
@@ -698,9 +698,10 @@ static void on_key(um_viewer *v, SDL_Keycode k, Uint16 mod)
     }
     switch (k) {
     case SDLK_s:
-        if (v->ro.mode == UMBRA_MODE_ISO) {      /* surfaces: none, raymarch, lightvolume (no half-angle) */
+        if (v->ro.mode == UMBRA_MODE_ISO) {      /* surfaces: none, raymarch, lightvolume, halfangle */
             v->ro.shadows = v->ro.shadows == UMBRA_SHADOWS_NONE ? UMBRA_SHADOWS_RAYMARCH
-                          : v->ro.shadows == UMBRA_SHADOWS_RAYMARCH ? UMBRA_SHADOWS_LIGHTVOLUME : UMBRA_SHADOWS_NONE;
+                          : v->ro.shadows == UMBRA_SHADOWS_RAYMARCH ? UMBRA_SHADOWS_LIGHTVOLUME
+                          : v->ro.shadows == UMBRA_SHADOWS_LIGHTVOLUME ? UMBRA_SHADOWS_HALFANGLE : UMBRA_SHADOWS_NONE;
             set_message(v, "shadows %s", umbra_shadows_name(v->ro.shadows));
             request(v, 0);
             break;

@@ -103,34 +103,34 @@ static void own_light_setup(slicer *sl)
     sl->own_dtop = -sl->d / sl_;
 }
 
-/* The light buffer: a plane perpendicular to l covering the projected
- * volume, texels square, the longer side light_buffer texels. */
-static int light_buffer_setup(slicer *sl, int32_t nslices)
+/* The light buffer's plane (um_light_plane): perpendicular to l,
+ * covering the projected volume plus a texel of margin each side, texels
+ * square. */
+void um_slice_light_plane(const um_frame *fr, int width, int height, um_light_plane *lp)
 {
-    um_frame *fr = sl->fr;
     const umbra_volume *vol = fr->vol;
-    double *l = fr->l;
+    const double *l = fr->l;
     /* The buffer's rows run along the image's (u along the camera's right,
      * v down the image): the light an image row reads then lies in a few
      * buffer rows, not across the buffer, and on several threads mostly
      * in rows the same thread updates (the pool's shares fall alike for
      * both). */
     const double rl = v3_dot(fr->cam.right, l);
-    for (int a = 0; a < 3; a++) sl->lu[a] = fr->cam.right[a] - rl * l[a];
-    if (v3_normalize(sl->lu) < 0.1) {            /* light (nearly) along the image's rows */
+    for (int a = 0; a < 3; a++) lp->lu[a] = fr->cam.right[a] - rl * l[a];
+    if (v3_normalize(lp->lu) < 0.1) {            /* light (nearly) along the image's rows */
         double helper[3] = {0, 0, 1};
         if (fabs(l[2]) > 0.9) { helper[0] = 1; helper[2] = 0; }
-        v3_cross(l, helper, sl->lu);
-        v3_normalize(sl->lu);
+        v3_cross(l, helper, lp->lu);
+        v3_normalize(lp->lu);
     }
-    v3_cross(l, sl->lu, sl->lv);
-    if (v3_dot(sl->lv, fr->cam.up) > 0) for (int a = 0; a < 3; a++) sl->lv[a] = -sl->lv[a];
+    v3_cross(l, lp->lu, lp->lv);
+    if (v3_dot(lp->lv, fr->cam.up) > 0) for (int a = 0; a < 3; a++) lp->lv[a] = -lp->lv[a];
     double umin = INFINITY, umax = -INFINITY, vmin = INFINITY, vmax = -INFINITY;
     for (int corner = 0; corner < 8; corner++) {
         double x[3];
         for (int a = 0; a < 3; a++)
             x[a] = vol->origin[a] + ((corner >> a) & 1) * (double)(vol->dims[a] - 1) * vol->spacing[a];
-        double u = v3_dot(x, sl->lu), v = v3_dot(x, sl->lv);
+        double u = v3_dot(x, lp->lu), v = v3_dot(x, lp->lv);
         umin = fmin(umin, u); umax = fmax(umax, u);
         vmin = fmin(vmin, v); vmax = fmax(vmax, v);
     }
@@ -143,18 +143,34 @@ static int light_buffer_setup(slicer *sl, int32_t nslices)
      * (docs/NOTES.md, "The default light buffer"). */
     int n = fr->opt->light_buffer;
     if (n <= 0) {
-        n = sl->img->width > sl->img->height ? sl->img->width : sl->img->height;
+        n = width > height ? width : height;
         double cap = ceil(LIGHT_TEXELS_PER_VOXEL * ext / fr->min_spacing) + 1;
         if (cap < n) n = (int)cap;
         if (n < 2) n = 2;
     }
-    sl->ts = ext / (n > 1 ? n - 1 : 1);
+    lp->ts = ext / (n > 1 ? n - 1 : 1);
     /* One texel of margin on each side so bilinear lookups at the edges
      * read light that has passed nothing. */
-    sl->lw = (int)ceil((umax - umin) / sl->ts) + 3;
-    sl->lh = (int)ceil((vmax - vmin) / sl->ts) + 3;
+    lp->lw = (int)ceil((umax - umin) / lp->ts) + 3;
+    lp->lh = (int)ceil((vmax - vmin) / lp->ts) + 3;
     for (int a = 0; a < 3; a++)
-        sl->lbase[a] = (umin - sl->ts) * sl->lu[a] + (vmin - sl->ts) * sl->lv[a];
+        lp->lbase[a] = (umin - lp->ts) * lp->lu[a] + (vmin - lp->ts) * lp->lv[a];
+}
+
+/* The light buffer: a plane perpendicular to l covering the projected
+ * volume, texels square, the longer side light_buffer texels. */
+static int light_buffer_setup(slicer *sl, int32_t nslices)
+{
+    um_frame *fr = sl->fr;
+    double *l = fr->l;
+    um_light_plane lp;
+    um_slice_light_plane(fr, sl->img->width, sl->img->height, &lp);
+    memcpy(sl->lu, lp.lu, sizeof lp.lu);
+    memcpy(sl->lv, lp.lv, sizeof lp.lv);
+    memcpy(sl->lbase, lp.lbase, sizeof lp.lbase);
+    sl->ts = lp.ts;
+    sl->lw = lp.lw;
+    sl->lh = lp.lh;
     sl->channels = fr->lut.chroma ? 3 : 1;
     size_t texels = (size_t)sl->lw * sl->lh;
     if (texels > INT32_MAX) return umbra_error_set("a light buffer of %d x %d texels is too large", sl->lw, sl->lh);

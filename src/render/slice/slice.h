@@ -134,5 +134,8 @@ typedef struct um_light_row {
 
 /* Half-angle slicing (render_slice.c). */
 int um_render_slices(um_frame *fr, umbra_image *img, umbra_stats *st);
+/* Isosurfaces (--mode iso) under half-angle slicing (slice_iso.c); no_skip:
+ * without the macrocells. */
+int um_render_slice_iso(um_frame *fr, umbra_image *img, int no_skip);
 
 #endif

@@ -160,6 +160,12 @@ typedef struct {
  * widened. */
 typedef struct { const float *ta, *tb; int n; } raw_runs;
 
+/* ---- render_slice.c ---- */
+/* The light buffer's plane: texel (i, j)'s centre lbase + ts (i lu + j lv),
+ * lw x lh texels; its size as the options and the image ask. */
+typedef struct { double lu[3], lv[3], lbase[3], ts; int lw, lh; } um_light_plane;
+void um_slice_light_plane(const um_frame *fr, int width, int height, um_light_plane *lp);
+
 /* ---- slice_rays.c: which rays visit which slices ---- */
 int um_slice_active_alloc(active_rows *ar, int h, int64_t capacity, um_scratch *sc, int slot);
 /* Advance row y's event list to slice k; returns the row's active rays. */
