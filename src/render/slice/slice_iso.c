@@ -29,6 +29,8 @@
 
 /* A view ray's hit: the index point, its light-buffer coordinates, its
  * slab, which value, and once shaded its colour. */
+enum { ISO_REACH = 16 };
+
 typedef struct {
     float q[3], u, v;
     int32_t slab;
@@ -56,7 +58,11 @@ typedef struct {
     float *T, *ta, *tb;
     uint8_t *sign;
     int32_t *kf, *kl;
-    int32_t *row_kf, *row_kl;    /* per buffer row: its texels' first and last slab */
+    int32_t *wake;               /* the next slab that may change its light (see light_rows) */
+    float *qx;                   /* its centre in index space (3 a texel) */
+    double *tk0;                 /* slice k is crossed at tk0 + k d / s.l */
+    int32_t *row_kf, *row_kl;    /* per buffer row: its texels' first and last slab, */
+    int32_t *row_ia, *row_ib;    /* and the first and last texel that meets the box */
     double qs[3];                /* index units per unit of light travel (along -l) */
     int32_t k;                   /* the slab the light rows take */
 } iso_slicer;
@@ -68,10 +74,12 @@ static void texel_origin(const iso_slicer *is, int i, int j, double x[3])
 }
 
 /* The signs of f - v for every value at index point p: from the cell's
- * [min, max] where it holds none of them, else from the field. */
-static unsigned signs_at(const um_iso_field *f, const float p[3], int64_t *nsamples)
+ * [min, max] where it holds none of them (then *cell is its coordinates,
+ * else c[0] = -1), else from the field. */
+static unsigned signs_at(const um_iso_field *f, const float p[3], int64_t cell[3], int64_t *nsamples)
 {
     unsigned m = 0;
+    cell[0] = -1;
     if (f->mc) {
         int64_t c[3];
         const int64_t i = um_macrocell_index(f->mc, p, c);
@@ -81,7 +89,10 @@ static unsigned signs_at(const um_iso_field *f, const float p[3], int64_t *nsamp
             if (f->v[k] < lo) m |= 1u << k;
             else if (!(f->v[k] > hi)) need = 1;
         }
-        if (!need) return m;
+        if (!need) {
+            memcpy(cell, c, sizeof c);
+            return m;
+        }
         m = 0;
     }
     const double x = f->s->sample(f->s, p[0], p[1], p[2]);
@@ -91,8 +102,8 @@ static unsigned signs_at(const um_iso_field *f, const float p[3], int64_t *nsamp
     return m;
 }
 
-/* Index point of light ray origin x (world) after travelling t. */
-static void light_point(const iso_slicer *is, const double qx[3], double t, float p[3])
+/* Index point of light ray origin qx (index space) after travelling t. */
+static void light_point(const iso_slicer *is, const float qx[3], double t, float p[3])
 {
     const float *hi = is->fr->smp.hi;
     for (int a = 0; a < 3; a++) {
@@ -101,12 +112,28 @@ static void light_point(const iso_slicer *is, const double qx[3], double t, floa
     }
 }
 
+/* The distance light ray qx travels until it leaves macrocell c (the
+ * cell's faces as um_macrocell_coord draws them; the last cell along an
+ * axis runs to the box's end). */
+static double cell_exit(const iso_slicer *is, const float qx[3], const int64_t c[3])
+{
+    const um_macrocells *mc = is->field.mc;
+    double t = INFINITY;
+    for (int a = 0; a < 3; a++) {
+        const double st = is->qs[a];
+        if (st == 0 || (st > 0 && c[a] == mc->n[a] - 1) || (st < 0 && c[a] == 0)) continue;
+        const double face = (double)((c[a] + (st > 0)) << UM_CELL_SHIFT), e = (face - qx[a]) / st;
+        t = e < t ? e : t;
+    }
+    return t;
+}
+
 static void light_ray_rows(void *ctx, int64_t j, int worker)
 {
     iso_slicer *is = ctx;
     const um_frame *fr = is->fr;
     const double ml[3] = {-fr->l[0], -fr->l[1], -fr->l[2]};
-    int32_t rkf = INT32_MAX, rkl = -1;
+    int32_t rkf = INT32_MAX, rkl = -1, ia = is->lp.lw, ib = -1;
     (void)worker;
     for (int i = 0; i < is->lp.lw; i++) {
         const size_t t = (size_t)j * is->lp.lw + i;
@@ -121,6 +148,8 @@ static void light_ray_rows(void *ctx, int64_t j, int worker)
         if (!hit || !(tb > ta)) continue;
         /* slice k is crossed at t_k = (x.s - c0 + k d) / s.l */
         const double t0 = (v3_dot(x, is->s) - is->c0) / is->sl, dk = is->d / is->sl;
+        for (int a = 0; a < 3; a++) is->qx[3 * t + a] = (float)((x[a] - fr->vol->origin[a]) / fr->vol->spacing[a]);
+        is->tk0[t] = t0;
         double kf = floor((ta - t0) / dk) + 1, kl = ceil((tb - t0) / dk);
         kf = kf < 1 ? 1 : kf;
         kl = kl > is->nslabs ? is->nslabs : kl;
@@ -129,44 +158,55 @@ static void light_ray_rows(void *ctx, int64_t j, int worker)
         is->tb[t] = (float)tb;
         is->kf[t] = (int32_t)kf;
         is->kl[t] = (int32_t)kl;
+        is->wake[t] = is->kf[t];
+        if (i < ia) ia = i;
+        ib = i;
         if (is->kf[t] < rkf) rkf = is->kf[t];
         if (is->kl[t] > rkl) rkl = is->kl[t];
     }
     is->row_kf[j] = rkf;
     is->row_kl[j] = rkl;
+    is->row_ia[j] = ia;
+    is->row_ib[j] = ib;
 }
 
 /* Light row j through slab is->k: each texel's segment between the
  * slab's two slices (cut to its ray's [ta, tb]) dims its light by every
- * crossing, a sign change of f - v between the segment's ends. */
+ * crossing, a sign change of f - v between the segment's ends. Where a
+ * segment ends in a cell that holds no value, the signs stay the cell's
+ * until the ray leaves it: the texel sleeps until the slab that does
+ * (one early, for rounding). */
 static void light_rows(void *ctx, int64_t j, int worker)
 {
     iso_slicer *is = ctx;
     const um_frame *fr = is->fr;
     const int32_t k = is->k;
     if (k < is->row_kf[j] || k > is->row_kl[j]) return;
-    int64_t n = 0;
-    for (int i = 0; i < is->lp.lw; i++) {
+    const double dk = is->d / is->sl;
+    int64_t n = 0, cell[3];
+    for (int i = is->row_ia[j]; i <= is->row_ib[j]; i++) {
         const size_t t = (size_t)j * is->lp.lw + i;
-        if (k < is->kf[t] || k > is->kl[t] || !(is->T[t] > 0.f)) continue;
-        double x[3], qx[3];
-        texel_origin(is, i, (int)j, x);
-        for (int a = 0; a < 3; a++) qx[a] = (x[a] - fr->vol->origin[a]) / fr->vol->spacing[a];
-        const double t0 = (v3_dot(x, is->s) - is->c0) / is->sl, dk = is->d / is->sl;
+        if (k < is->wake[t] || k > is->kl[t] || !(is->T[t] > 0.f)) continue;
+        const float *qx = is->qx + 3 * t;
+        const double t0 = is->tk0[t];
         float p[3];
         unsigned m = is->sign[t];
         if (k == is->kf[t]) {            /* the ray enters the box (the kept region) in this slab */
             light_point(is, qx, is->ta[t], p);
-            m = signs_at(&is->field, p, &n);
+            m = signs_at(&is->field, p, cell, &n);
         }
         const double te = t0 + (double)k * dk, end = te < is->tb[t] ? te : is->tb[t];
         light_point(is, qx, end, p);
-        const unsigned m1 = signs_at(&is->field, p, &n), cross = m ^ m1;
+        const unsigned m1 = signs_at(&is->field, p, cell, &n), cross = m ^ m1;
         float T = is->T[t];
         for (int q = 0; q < is->field.n; q++)
             if (cross >> q & 1) T *= (float)(1.0 - is->field.opacity[q]);
         is->T[t] = T;
         is->sign[t] = (uint8_t)m1;
+        if (cell[0] >= 0) {
+            const double w = ceil((cell_exit(is, qx, cell) - t0) / dk) - 1;
+            is->wake[t] = w > k + 1 ? (w < is->kl[t] ? (int32_t)w : is->kl[t]) : k + 1;
+        }
     }
     fr->count[worker].light_samples += n;
 }
@@ -306,7 +346,8 @@ static void iso_free(iso_slicer *is)
 {
     free(is->nhit); free(is->hits); free(is->order); free(is->slab_start);
     free(is->T); free(is->ta); free(is->tb); free(is->sign); free(is->kf); free(is->kl);
-    free(is->row_kf); free(is->row_kl);
+    free(is->row_kf); free(is->row_kl); free(is->wake); free(is->qx); free(is->tk0);
+    free(is->row_ia); free(is->row_ib);
 }
 
 int um_render_slice_iso(um_frame *fr, umbra_image *img, int no_skip)
@@ -343,17 +384,21 @@ int um_render_slice_iso(um_frame *fr, umbra_image *img, int no_skip)
     is.nslabs = nsl < 1 ? 1 : (int32_t)nsl;
     is.c0 = cmax;
     um_slice_light_plane(fr, img->width, img->height, &is.lp);
-    /* The lag: the buffer is read at least two texels' worth of light
-     * path above a hit, so that a surface tilted up to 63 degrees from
-     * the light does not shadow itself through the neighbour texels. */
-    is.lag = (int)ceil(2.0 * is.lp.ts / fr->dt);
+    /* The lag: the buffer is read at least ISO_REACH texels' worth of
+     * light path above a hit, so that a surface at up to atan(ISO_REACH)
+     * from the light (86 degrees) does not shadow itself through the
+     * neighbour texels. On the demo cloud (perspective, a clip plane)
+     * reaches of 2, 4, 8, 16 and 32 texels gave RMSE 0.073, 0.052, 0.036,
+     * 0.021 and 0.016 against raymarch at about the same cost (the light
+     * grid's: 0.128). */
+    is.lag = (int)ceil(ISO_REACH * is.lp.ts / fr->dt);
     for (int a = 0; a < 3; a++) is.qs[a] = -fr->l[a] / vol->spacing[a];
 
     const size_t npix = (size_t)img->width * img->height, ntex = (size_t)is.lp.lw * is.lp.lh;
     const size_t nh = npix * (size_t)is.field.n;
     if (nh > INT32_MAX || ntex > INT32_MAX) return umbra_error_set("an iso frame of %zu hits and %zu texels is too large", nh, ntex);
     const uint64_t bytes = (uint64_t)nh * (sizeof(iso_hit) + sizeof(int32_t)) + npix +
-                           (uint64_t)ntex * (3 * sizeof(float) + 1 + 2 * sizeof(int32_t));
+                           (uint64_t)ntex * (6 * sizeof(float) + 1 + 3 * sizeof(int32_t) + sizeof(double));
     if (um_check_alloc(bytes, "half-angle isosurfaces' hits and light buffer")) return -1;
     is.nhit = malloc(npix);
     is.hits = malloc(nh * sizeof *is.hits);
@@ -367,8 +412,14 @@ int um_render_slice_iso(um_frame *fr, umbra_image *img, int no_skip)
     is.kl = malloc(ntex * sizeof *is.kl);
     is.row_kf = malloc((size_t)is.lp.lh * sizeof *is.row_kf);
     is.row_kl = malloc((size_t)is.lp.lh * sizeof *is.row_kl);
+    is.row_ia = malloc((size_t)is.lp.lh * sizeof *is.row_ia);
+    is.row_ib = malloc((size_t)is.lp.lh * sizeof *is.row_ib);
+    is.wake = malloc(ntex * sizeof *is.wake);
+    is.qx = malloc(3 * ntex * sizeof *is.qx);
+    is.tk0 = malloc(ntex * sizeof *is.tk0);
     if (!is.nhit || !is.hits || !is.order || !is.slab_start || !is.T || !is.ta || !is.tb || !is.sign || !is.kf ||
-        !is.kl || !is.row_kf || !is.row_kl) {
+        !is.kl || !is.row_kf || !is.row_kl || !is.wake || !is.qx || !is.tk0 ||
+        !is.row_ia || !is.row_ib) {
         iso_free(&is);
         return umbra_error_set("out of memory for half-angle isosurfaces");
     }
