@@ -737,8 +737,10 @@ typedef struct umbra_render_options {
      * shading model with the field's gradient turned towards the viewer.
      * Shadows: raymarch (a shadow ray per hit: the light is scaled by
      * 1 - opacity at every crossing it meets on the way to the light),
-     * lightvolume (the light grid swept with the same crossings) or none;
-     * halfangle is refused. niso must be 1..4 with mode iso and is 0..4
+     * lightvolume (the light grid swept with the same crossings),
+     * halfangle (the slicer's light buffer dimmed where its rays cross a
+     * surface, each hit lit from it and its own light ray's crossings
+     * nearby) or none. niso must be 1..4 with mode iso and is 0..4
      * otherwise, where the values are not read. */
     int niso;
     double iso[4];
