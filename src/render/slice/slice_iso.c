@@ -15,22 +15,23 @@
  *   (the crossing rule of iso_cross.c, every crossing counting, at the
  *   light segment's length, which is the view step);
  * - a hit in slab j is shaded with the trilinear gradient there and lit
- *   by the buffer as it stood LAG slabs nearer the light (bilinear in the
- *   texels' light), times the crossings on its own light ray from a
- *   hundredth of a voxel off the surface up to that slice (um_iso_transmittance,
- *   as the shadow ray). Reading the buffer right at the hit's slab would
- *   let its neighbour texels, whose rays meet the same tilted surface a
- *   little higher, shadow it (the light grid reads one node nearer the
- *   light for the same reason);
+ *   by the buffer as it stood ISO_REACH texels of light path nearer the
+ *   light (`lag` slabs; bilinear in the texels' light), times the
+ *   crossings on its own light ray from a hundredth of a voxel off the
+ *   surface up to that slice (um_iso_transmittance, as the shadow ray).
+ *   Reading the buffer right at the hit's slab would let its neighbour
+ *   texels, whose rays meet the same tilted surface a little higher,
+ *   shadow it (the light grid reads one node nearer the light for the
+ *   same reason);
  * - each pixel composites its hits front to back in ray order.
  * Scalar code only; the image is the same for any number of threads. */
 #include "render/slice/slicer.h"
 #include "render/frame/iso_cross.h"
 
-/* A view ray's hit: the index point, its light-buffer coordinates, its
- * slab, which value, and once shaded its colour. */
 enum { ISO_REACH = 16 };
 
+/* A view ray's hit: the index point, its light-buffer coordinates, its
+ * slab, which value, and once shaded its colour. */
 typedef struct {
     float q[3], u, v;
     int32_t slab;
@@ -140,7 +141,7 @@ static void light_ray_rows(void *ctx, int64_t j, int worker)
         double x[3], ta = 0, tb = 0;
         texel_origin(is, i, (int)j, x);
         is->T[t] = 1.f;
-        is->kf[t] = INT32_MAX;
+        is->kf[t] = is->wake[t] = INT32_MAX;
         is->kl[t] = -1;
         int enter, hit = um_box_clip(fr->vol, x, ml, -INFINITY, &ta, &tb);
         if (hit && fr->light_cut)
