@@ -19,6 +19,14 @@ umbra_c_test(test_jitter)
 umbra_c_test(test_marker)
 umbra_c_test(test_scalar_bar)
 umbra_c_test(test_project)
+# The projections' fast paths against brute force, and their vector
+# kernels against the scalar code, one width per test (skipped where the
+# CPU cannot run it).
+umbra_c_test(test_project_fast)
+foreach(width avx2 avx512)
+  add_test(NAME test_project_simd_${width} COMMAND test_project_fast --simd ${width})
+  set_tests_properties(test_project_simd_${width} PROPERTIES SKIP_RETURN_CODE 77)
+endforeach()
 umbra_c_test(test_project_point)
 umbra_c_test(test_clip)
 add_test(NAME test_clip_cli COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_clip_cli.sh $<TARGET_FILE:umbra_tool>)

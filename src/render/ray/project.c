@@ -8,87 +8,26 @@
  * the step apart (made a whole fraction of a voxel, at most one), among
  * them the voxels' own planes, where the field is bilinear: along an
  * axis-aligned ray through voxel centres it is linear between them, so
- * such a ray meets the voxels' exact values. MIP visits the cells a ray crosses by their maximum,
- * highest first, and stops at the first that cannot raise the maximum
- * found, nor lift it out of the values the TF makes transparent
- * (transparent_key); MinIP likewise with minima. */
+ * such a ray meets the voxels' exact values. The samples of a ray are a
+ * line of points (project_line.h); MIP visits the blocks of 4^3 cells and
+ * the cells its points fall in by their maximum, highest first, after the
+ * point where the neighbouring pixel found its maximum, and stops when none
+ * left can raise the maximum found, nor lift it out of the values the TF
+ * makes transparent (transparent_key); MinIP likewise with minima. The
+ * points' values come from the vector kernel where the frame has one. */
 #include "base/pool.h"
 #include "render/core/camera.h"
 #include "render/core/sampler.h"
 #include "render/frame/frame.h"
+#include "render/ray/project_line.h"
 #include "render/ray/ray.h"
 #include "render/ray/tiles.h"
+#include "render/simd/table.h"
 #include "render/skip/macrocell.h"
 #include "umbra.h"
 
 #include <math.h>
 #include <string.h>
-
-typedef struct {
-    um_frame *fr;
-    float floor_key;        /* transparent_key: MIP and MinIP skip cells at or past it */
-} project_job;
-
-/* A cell a ray crosses: its extreme value (the key it is visited by) and
- * the stretch [te, tx] of the ray inside it. */
-typedef struct { float key; float te, tx; } crossing;
-
-/* The cells the ray base + t step crosses for t in [t0, t1], in order, with
- * sign * their max (MIP) or -min (MinIP) as key; returns the count. An
- * incremental DDA: each axis's next face is its last one plus the cell's
- * width in t (no division per cell). The faces are where um_macrocell_coord
- * puts them, and the last cell it gives along an axis runs to the box's end. */
-static int ray_cells(const um_macrocells *mc, const um_sampler *s, const float base[3], const float step[3],
-                     double t0, double t1, float sign, crossing *out, int cap)
-{
-    float p[3];
-    for (int a = 0; a < 3; a++) {
-        float q = base[a] + step[a] * (float)(t0 + 1e-7 * (t1 - t0));
-        p[a] = q < 0.f ? 0.f : q > s->hi[a] ? s->hi[a] : q;
-    }
-    int64_t c[3];
-    int64_t i = um_macrocell_index(mc, p, c);
-    const int64_t stride[3] = {1, mc->n[0], mc->n[0] * mc->n[1]};
-    double next[3], width[3];
-    int64_t last[3];                 /* the last cell um_macrocell_coord gives */
-    for (int a = 0; a < 3; a++) {
-        last[a] = mc->imax[a] >> UM_CELL_SHIFT;
-        next[a] = INFINITY;
-        width[a] = step[a] != 0.f ? (double)(1 << UM_CELL_SHIFT) / fabs((double)step[a]) : INFINITY;
-        if (step[a] > 0 && c[a] < last[a]) next[a] = ((double)((c[a] + 1) << UM_CELL_SHIFT) - base[a]) / step[a];
-        if (step[a] < 0 && c[a] > 0) next[a] = ((double)(c[a] << UM_CELL_SHIFT) - base[a]) / step[a];
-    }
-    int n = 0;
-    double t = t0;
-    while (n < cap) {
-        const int a = next[0] <= next[1] ? (next[0] <= next[2] ? 0 : 2) : (next[1] <= next[2] ? 1 : 2);
-        const double tx = next[a] < t1 ? next[a] : t1;
-        out[n].key = sign > 0 ? mc->minmax[2 * i + 1] : -mc->minmax[2 * i];
-        out[n].te = (float)t;
-        out[n].tx = (float)tx;
-        n++;
-        if (!(next[a] < t1)) break;
-        t = tx;
-        if (step[a] > 0) {
-            c[a]++;
-            i += stride[a];
-            next[a] = c[a] < last[a] ? next[a] + width[a] : INFINITY;
-        } else {
-            c[a]--;
-            i -= stride[a];
-            next[a] = c[a] > 0 ? next[a] + width[a] : INFINITY;
-        }
-    }
-    return n;
-}
-
-static void clamp_point(const um_sampler *s, const float base[3], const float step[3], double t, float p[3])
-{
-    for (int a = 0; a < 3; a++) {
-        float q = base[a] + step[a] * (float)t;
-        p[a] = q < 0.f ? 0.f : q > s->hi[a] ? s->hi[a] : q;
-    }
-}
 
 /* The values the TF makes transparent at the end MIP (sign 1: from below)
  * or MinIP (sign -1: from above) looks away from: the key beyond which a
@@ -111,87 +50,85 @@ static float transparent_key(const umbra_tf *tf, float sign)
     return key;
 }
 
+/* Where a worker's last pixel and the first pixel of its current tile row
+ * found their extreme: the hint for the pixel right of the one and below
+ * the other, in the same tile (so the samples taken do not depend on
+ * which worker ran which tile). */
+typedef struct {
+    _Alignas(64) int x, y, xs, ys;
+    int64_t m, ms;
+} hint;
+
+typedef struct {
+    um_frame *fr;
+    um_extreme_ctx ex;
+    um_coarse_cells cc;
+    um_line_run *runs;       /* per worker, cap each */
+    int cap;
+    hint *hints;             /* per worker */
+} project_job;
+
+static void clamp_point(const um_sampler *s, const float base[3], const float step[3], double t, float p[3])
+{
+    for (int a = 0; a < 3; a++) {
+        float q = base[a] + step[a] * (float)t;
+        p[a] = q < 0.f ? 0.f : q > s->hi[a] ? s->hi[a] : q;
+    }
+}
+
 static void project_ray(void *ctx, int px, int py, float out[4], int worker)
 {
     const project_job *job = ctx;
     um_frame *fr = job->fr;
-    const float floor_key = job->floor_key;
     const umbra_volume *vol = fr->vol;
     const um_sampler *s = &fr->smp;
     const umbra_mode mode = fr->opt->mode;
     double org[3], dir[3], t0, t1;
     out[0] = out[1] = out[2] = out[3] = 0.f;
+    hint *hn = &job->hints[worker];
+    int64_t from = -1, found = -1;   /* the hint taken, the point found */
+    if (hn->x == px - 1 && hn->y == py && px % UM_TILE) from = hn->m;
+    else if (hn->xs == px && hn->ys == py - 1 && py % UM_TILE) from = hn->ms;
+    double value = 0;
+    int64_t taken = 0;
+    int shown = 0;
     um_camera_ray(&fr->cam, px + 0.5, py + 0.5, org, dir);
-    if (!um_box_clip(vol, org, dir, 0.0, &t0, &t1)) return;
-    fr->count[worker].rays++;
-    int enter;                      /* the kept region's interval, as the ray caster */
-    if (fr->nplanes && !um_clip_ray_own((const double (*)[4])fr->planes, fr->nplanes, vol, org, dir, &t0, &t1, &enter))
-        return;
-    float base[3], step[3];
-    for (int a = 0; a < 3; a++) {
-        base[a] = (float)((org[a] - vol->origin[a]) / vol->spacing[a]);
-        step[a] = (float)(dir[a] / vol->spacing[a]);
+    int hit = um_box_clip(vol, org, dir, 0.0, &t0, &t1), enter;
+    if (hit) fr->count[worker].rays++;
+    if (hit && fr->nplanes)         /* the kept region's interval, as the ray caster */
+        hit = um_clip_ray_own((const double (*)[4])fr->planes, fr->nplanes, vol, org, dir, &t0, &t1, &enter);
+    if (hit) {
+        float base[3], step[3];
+        for (int a = 0; a < 3; a++) {
+            base[a] = (float)((org[a] - vol->origin[a]) / vol->spacing[a]);
+            step[a] = (float)(dir[a] / vol->spacing[a]);
+        }
+        um_line l;
+        um_line_run *runs = job->runs + (size_t)worker * (size_t)job->cap;
+        if (mode == UMBRA_MODE_AVERAGE) {
+            /* The mean over the ray's length: each segment's midpoint weighs its length. */
+            const double dt = fr->dt;
+            int64_t nseg = (int64_t)ceil((t1 - t0) / dt - 1e-9);
+            if (nseg < 1) nseg = 1;
+            float q[3];
+            clamp_point(s, base, step, 0.5 * (t0 + (double)(nseg - 1) * dt + t1), q);
+            um_line_segments(base, step, t0, dt, nseg, &l);
+            value = um_line_average(&job->ex, &l, t0, t1, dt, q, runs, &taken);
+            shown = 1;
+        } else {
+            const float sign = mode == UMBRA_MODE_MIP ? 1.f : -1.f;
+            um_line_planes(base, step, t0, t1, fr->opt->step, &l);
+            const float best = um_line_extreme(&job->ex, &l, sign, from, runs, &found, &taken);
+            shown = best > -INFINITY;           /* else transparent, whatever the extreme */
+            value = sign * best;
+        }
     }
-    const double dt = fr->dt;
-    const int64_t nseg = (int64_t)ceil((t1 - t0) / dt - 1e-9);
-    double value;
-    int64_t taken;
-    float p[3];
-    if (mode == UMBRA_MODE_AVERAGE) {
-        /* The mean over the ray's length: each segment's midpoint weighs its length. */
-        double sum = 0, len = 0;
-        for (int64_t k = 0; k < nseg; k++) {
-            const double a = t0 + (double)k * dt, b = k == nseg - 1 ? t1 : a + dt;
-            clamp_point(s, base, step, 0.5 * (a + b), p);
-            sum += (b - a) * s->sample(s, p[0], p[1], p[2]);
-            len += b - a;
-        }
-        value = sum / len;
-        taken = nseg;
-    } else {
-        /* Cells by how far they could push the extreme; the samples of
-         * each, until no cell left can beat the extreme found. */
-        const float sign = mode == UMBRA_MODE_MIP ? 1.f : -1.f;
-        crossing *cells = (crossing *)fr->projection_cells + (size_t)worker * fr->projection_cap;
-        const int nc = ray_cells(fr->mc, s, base, step, t0, t1, sign, cells, fr->projection_cap);
-        int ax = 0;                                  /* the ray's main axis: its voxel planes */
-        for (int a = 1; a < 3; a++)
-            if (fabsf(step[a]) > fabsf(step[ax])) ax = a;
-        /* The planes' spacing: the step, in voxels of the main axis, made a
-         * whole fraction of a voxel so that the voxels' own planes are
-         * among them (at most 1). */
-        const double h = 1.0 / ceil(1.0 / fmin(1.0, fr->opt->step) - 1e-9);
-        float best = -INFINITY;
-        taken = 0;
-        for (;;) {
-            /* The unvisited cell with the highest key: usually the first
-             * one or two visited hold the extreme, so choosing beats sorting. */
-            int ci = -1;
-            const float beat = best > floor_key ? best : floor_key;
-            for (int i = 0; i < nc; i++)
-                if (cells[i].key > beat && (ci < 0 || cells[i].key > cells[ci].key)) ci = i;
-            if (ci < 0) break;
-            cells[ci].key = -INFINITY;
-            const double te = cells[ci].te, tx = cells[ci].tx;
-            double ia = base[ax] + step[ax] * te, ib = base[ax] + step[ax] * tx;
-            if (ia > ib) { double x = ia; ia = ib; ib = x; }
-            /* A plane on a cell's face is taken in both cells, harmlessly;
-             * the margin keeps the box's own faces despite float rounding. */
-            for (double i = ceil(ia / h - 1e-4) * h; i <= ib + 1e-4; i += h) {
-                clamp_point(s, base, step, (i - base[ax]) / step[ax], p);
-                p[ax] = (float)(i < 0 ? 0 : i > s->hi[ax] ? s->hi[ax] : i);
-                const float v = sign * s->sample(s, p[0], p[1], p[2]);
-                taken++;
-                if (v > best) best = v;
-            }
-        }
-        if (!(best > floor_key)) {          /* transparent, whatever the extreme */
-            fr->count[worker].samples += taken;
-            return;
-        }
-        value = sign * best;
-    }
+    if (hn->x != px - 1 || hn->y != py) { hn->xs = px; hn->ys = py; hn->ms = found; }
+    hn->x = px;
+    hn->y = py;
+    hn->m = found;
     fr->count[worker].samples += taken;
+    if (!shown) return;
     double rgb[3], a;
     umbra_tf_eval(fr->tf, value, rgb, &a);
     a = a < 0 ? 0 : a > 1 ? 1 : a;
@@ -199,15 +136,29 @@ static void project_ray(void *ctx, int px, int py, float out[4], int worker)
     out[3] = (float)a;
 }
 
+static size_t align64(size_t n) { return (n + 63) & ~(size_t)63; }
+
 int um_render_projection(um_frame *fr, umbra_image *img)
 {
-    if (fr->opt->mode != UMBRA_MODE_AVERAGE) {
-        const um_macrocells *mc = fr->mc;
-        fr->projection_cap = (int)(mc->n[0] + mc->n[1] + mc->n[2] + 4);
-        const size_t bytes = (size_t)um_pool_threads(fr->pool) * (size_t)fr->projection_cap * sizeof(crossing);
-        if (!(fr->projection_cells = um_scratch_get(fr->scratch, UM_SCRATCH_SLOTS - 1, bytes, "the rays' cells"))) return -1;
-    }
-    project_job job = {.fr = fr, .floor_key = fr->opt->mode == UMBRA_MODE_AVERAGE ? -INFINITY
-                                              : transparent_key(fr->tf, fr->opt->mode == UMBRA_MODE_MIP ? 1.f : -1.f)};
+    const um_macrocells *mc = fr->mc;
+    const int threads = um_pool_threads(fr->pool);
+    project_job job = {.fr = fr, .cap = um_line_run_cap(mc)};
+    const size_t coarse = align64((size_t)um_coarse_count(mc, job.cc.n) * 2 * sizeof(float));
+    const size_t runs = align64((size_t)threads * (size_t)job.cap * sizeof(um_line_run));
+    char *buf = um_scratch_get(fr->scratch, UM_SCRATCH_SLOTS - 1, coarse + runs + (size_t)threads * sizeof(hint) + 64,
+                               "the rays' cells");
+    if (!buf) return -1;
+    buf += (64 - (uintptr_t)buf % 64) % 64;
+    fr->projection_cells = buf;
+    fr->projection_cap = job.cap;
+    job.cc.minmax = (float *)(void *)buf;
+    job.runs = (um_line_run *)(void *)(buf + coarse);
+    job.hints = (hint *)(void *)(buf + coarse + runs);
+    for (int w = 0; w < threads; w++) job.hints[w] = (hint){.x = -2, .y = -2, .xs = -2, .ys = -2, .m = -1, .ms = -1};
+    um_coarse_build(mc, &job.cc);
+    job.ex = (um_extreme_ctx){.s = &fr->smp, .mc = mc, .cc = &job.cc, .type = fr->vol->type,
+                              .values = fr->simd ? fr->simd->line_values : um_line_values_scalar,
+                              .floor_key = fr->opt->mode == UMBRA_MODE_AVERAGE ? -INFINITY
+                                           : transparent_key(fr->tf, fr->opt->mode == UMBRA_MODE_MIP ? 1.f : -1.f)};
     return um_render_tiles(fr, img, "projecting", project_ray, &job);
 }

@@ -7,6 +7,9 @@
 #include "render/frame/frame.h"
 #include "umbra.h"
 
+/* The tiles' side: a tile's pixels run row by row on one worker. */
+enum { UM_TILE = 16 };
+
 /* The premultiplied colour of pixel (x, y) into out. */
 typedef void (*um_pixel_fn)(void *ctx, int x, int y, float out[4], int worker);
 

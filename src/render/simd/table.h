@@ -15,6 +15,7 @@ struct um_eye_row;
 struct um_light_row;
 struct um_sweep;
 struct um_sweep_row;
+struct um_line;
 
 /* The vector kernels at one width (each renderer's *_simd.h, compiled per
  * width in render/kernels_avx2.c and kernels_avx512.c). Each gives the scalar code's results
@@ -52,6 +53,10 @@ typedef struct um_simd {
     /* A row of the light grid's sweep (one channel), as light_volume.c's
      * sweep_row; returns the light samples taken. */
     int64_t (*sweep_row)(const struct um_sweep *sw, const struct um_sweep_row *r);
+    /* The trilinear values at points m0 .. m0+n-1 of a projection's line
+     * (n <= UM_LINE_CHUNK), as project_line.c's um_line_values_scalar. */
+    void (*line_values)(const um_sampler *s, umbra_type type, const struct um_line *l, int64_t m0, int n,
+                        float *out);
 } um_simd;
 
 #endif

@@ -1,0 +1,100 @@
+/* project_line.h -- the samples of a projection ray as a line of points
+ * p0 + m d, m = m0 .. m1 (index space, each coordinate clamped to the
+ * box), the cells those points fall in, and the extreme of the field over
+ * them (project_line.c): the fast path that visits cells by their extreme
+ * and the brute force it must equal bit for bit. The points are computed
+ * in float as written here by the scalar code and by the vector kernel
+ * (project_simd.h), so both sample the same points. */
+#ifndef UMBRA_RENDER_PROJECT_LINE_H
+#define UMBRA_RENDER_PROJECT_LINE_H
+
+#include "render/core/sampler.h"
+#include "render/skip/macrocell.h"
+
+#include <stdint.h>
+
+typedef struct um_line {
+    float p0[3], d[3];
+    int64_t m0, m1;          /* the points taken; none when m1 < m0 */
+} um_line;
+
+/* MIP's and MinIP's points: where the ray base + t step (index space),
+ * t in [t0, t1], crosses the planes m h of its main axis (the axis it
+ * runs most along), h the view step `step` (voxels) made a whole
+ * fraction of a voxel so that the voxels' own planes are among them (at
+ * most 1); the ends with a margin of 1e-4 so that float rounding keeps
+ * the box's faces. */
+void um_line_planes(const float base[3], const float step[3], double t0, double t1, double view_step, um_line *l);
+/* The average's points: the midpoints of the segments [t0 + k dt,
+ * t0 + (k+1) dt], k = 0 .. nseg-2 (the last, cut segment is sampled
+ * apart). */
+void um_line_segments(const float base[3], const float step[3], double t0, double dt, int64_t nseg, um_line *l);
+
+/* Point m of the line, as both samplers compute it. */
+static inline void um_line_point(const um_sampler *s, const um_line *l, int64_t m, float p[3])
+{
+    for (int a = 0; a < 3; a++) {
+        const float q = l->p0[a] + (float)m * l->d[a];
+        p[a] = q < 0.f ? 0.f : q > s->hi[a] ? s->hi[a] : q;
+    }
+}
+
+/* The trilinear values at points m0 .. m0 + n - 1 of the line into out
+ * (n <= UM_LINE_CHUNK): the scalar code, or a vector kernel's. */
+typedef void (*um_line_values_fn)(const um_sampler *s, umbra_type type, const um_line *l, int64_t m0, int n,
+                                  float *out);
+enum { UM_LINE_CHUNK = 64 };
+void um_line_values_scalar(const um_sampler *s, umbra_type type, const um_line *l, int64_t m0, int n, float *out);
+
+/* A coarse level over the macrocells: min and max of each block of 4^3
+ * cells (32^3 voxels), so that a ray steps over empty stretches in
+ * blocks and enters a block only when it may hold the extreme. */
+enum { UM_COARSE_SHIFT = 2 };
+typedef struct {
+    int64_t n[3];
+    float *minmax;           /* 2 per block, x fastest */
+} um_coarse_cells;
+int64_t um_coarse_count(const um_macrocells *mc, int64_t n[3]);
+void um_coarse_build(const um_macrocells *mc, um_coarse_cells *cc);
+
+/* What the extreme search reads. */
+typedef struct {
+    const um_sampler *s;
+    const um_macrocells *mc;
+    const um_coarse_cells *cc;
+    umbra_type type;         /* the volume's, for the kernel */
+    um_line_values_fn values;
+    float floor_key;         /* keys at or below it need no samples (project.c) */
+} um_extreme_ctx;
+
+/* A stretch of the line's points in one cell (or block), with sign times
+ * its max (MIP) or min (MinIP) as key. */
+typedef struct { float key; int level; int64_t ma, mb; } um_line_run;
+/* The runs a ray can hold: its cells along each axis, at both levels. */
+int um_line_run_cap(const um_macrocells *mc);
+
+/* The largest sign * f over the line's points (sign 1: MIP, -1: MinIP),
+ * or -inf when it is at or below floor_key (then it is not computed: the
+ * pixel is transparent whatever it is). Visits the blocks and cells by
+ * key, highest first, and stops when none left can beat the largest
+ * found; point `hint` (a neighbour's argmax, ignored outside m0 .. m1 or
+ * when negative) is taken first so that the bound rises early. *arg gets
+ * the first point holding the extreme (-1 without), *taken the samples
+ * taken. runs: um_line_run_cap of them. */
+float um_line_extreme(const um_extreme_ctx *x, const um_line *l, float sign, int64_t hint, um_line_run *runs,
+                      int64_t *arg, int64_t *taken);
+/* The same by sampling every point. */
+float um_line_extreme_brute(const um_sampler *s, const um_line *l, float sign, float floor_key);
+
+/* The length-weighted mean of --mode average: point k (k = 0 .. nseg-2)
+ * is segment k's midpoint, weight w(k) = (t0 + k dt + dt) - (t0 + k dt);
+ * the last segment, [t0 + (nseg-1) dt, t1], is sampled at its midpoint
+ * q_last with its length; the mean divides by t1 - t0. Points in cells
+ * whose voxels are all 0 are not sampled (their value is exactly 0, and
+ * adds exactly nothing to the sum). runs: um_line_run_cap of them. */
+double um_line_average(const um_extreme_ctx *x, const um_line *l, double t0, double t1, double dt,
+                       const float q_last[3], um_line_run *runs, int64_t *taken);
+double um_line_average_brute(const um_sampler *s, const um_line *l, double t0, double t1, double dt,
+                             const float q_last[3]);
+
+#endif

@@ -1,0 +1,43 @@
+/* project_simd.h -- the projections' vector sampler, the twin of
+ * project_line.c's um_line_values_scalar: W points of a line at a time,
+ * computed as um_line_point computes them (a float product and sum per
+ * coordinate, then the clamp), sampled by simd/sample.h's value stage;
+ * points next to a face go to the scalar sampler, as the march's do. */
+#ifndef UMBRA_RAY_PROJECT_SIMD_H
+#define UMBRA_RAY_PROJECT_SIMD_H
+
+#include "render/ray/project_line.h"
+#include "render/simd/sample.h"
+
+#include <string.h>
+
+ALWAYS_INLINE void line_values_typed(umbra_type type, const um_sampler *s, const um_line *l, int64_t m0, int n,
+                                     float *out)
+{
+    for (int k = 0; k < n; k += W) {
+        const int lanes = n - k < W ? n - k : W;
+        const int bits = lanes == W ? ALL_LANES : (1 << lanes) - 1;
+        const VF m = CVT(IADD(ISPLAT((int32_t)(m0 + k)), IOTA()));
+        const vec3 p = {clamp_to(ADD(SPLAT(l->p0[0]), MUL(m, SPLAT(l->d[0]))), s->hi[0]),
+                        clamp_to(ADD(SPLAT(l->p0[1]), MUL(m, SPLAT(l->d[1]))), s->hi[1]),
+                        clamp_to(ADD(SPLAT(l->p0[2]), MUL(m, SPLAT(l->d[2]))), s->hi[2])};
+        const VM in = M_AND(value_readable(s, p), M_FROM_BITS(bits));
+        cellv q;
+        VF v = value_typed(type, s, p, in, 0, &q, 1);
+        v = value_border_lanes(s, v, p, bits & ~M_BITS(in));
+        if (lanes == W) {
+            STOREU(out + k, v);
+        } else {
+            float t[W];
+            STOREU(t, v);
+            memcpy(out + k, t, (size_t)lanes * sizeof(float));
+        }
+    }
+}
+
+static void line_values(const um_sampler *s, umbra_type type, const um_line *l, int64_t m0, int n, float *out)
+{
+    BY_TYPE(type, DO_IT, line_values_typed, s, l, m0, n, out)
+}
+
+#endif

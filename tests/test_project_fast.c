@@ -1,0 +1,274 @@
+/* test_project_fast.c -- the projections' fast paths (issue 23) against
+ * brute force over the same points, bit for bit: MIP and MinIP visiting
+ * blocks and cells by their extreme (with and without the TF's
+ * transparent window, with neighbours' hints good, bad and absent) equal
+ * the maximum (minimum) over every point of the line; the average that
+ * skips cells of zeros equals the sum over every point. Noisy volumes of
+ * three voxel types and odd sizes (partial cells and blocks), rays from
+ * every direction, axis-aligned and nearly so among them, several view
+ * steps; each with the scalar sampler and every vector kernel this CPU
+ * runs.
+ *
+ * test_project_fast --simd avx2|avx512: the projections' images and
+ * sample counts with that width's kernels against the scalar code's
+ * (skipped, exit 77, where the CPU cannot run it). */
+#include "check.h"
+#include "base/pool.h"
+#include "base/sys.h"
+#include "render/kernels.h"
+#include "render/ray/project_line.h"
+#include "render/skip/macrocell.h"
+#include "umbra.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+static uint64_t rng = 0x9E3779B97F4A7C15ull;
+static double uniform(void)
+{
+    rng = rng * 6364136223846793005ull + 1442695040888963407ull;
+    return (double)(rng >> 11) / 9007199254740992.0;
+}
+
+/* Smooth blobs over noise, with a slab of zeros (cells the average skips
+ * and the MIP's window hides), as type t: v = 0 .. 250. */
+static umbra_volume *noisy(umbra_type t, int nx, int ny, int nz)
+{
+    const int64_t dims[3] = {nx, ny, nz};
+    umbra_volume *v = umbra_volume_new(t, dims);
+    const double c[3][4] = {{0.3, 0.4, 0.5, 0.18}, {0.7, 0.6, 0.3, 0.12}, {0.5, 0.8, 0.75, 0.1}};
+    for (int k = 0; k < nz; k++)
+        for (int j = 0; j < ny; j++)
+            for (int i = 0; i < nx; i++) {
+                double x = (double)i / nx, y = (double)j / ny, z = (double)k / nz, f = 0;
+                for (int b = 0; b < 3; b++) {
+                    const double r2 = (x - c[b][0]) * (x - c[b][0]) + (y - c[b][1]) * (y - c[b][1]) +
+                                      (z - c[b][2]) * (z - c[b][2]);
+                    f += 200 * exp(-r2 / (c[b][3] * c[b][3]));
+                }
+                f += 40 * uniform();
+                if (f > 250) f = 250;
+                if (z > 0.8 || (x < 0.15 && y < 0.3)) f = 0;          /* zeros */
+                umbra_volume_set(v, i, j, k, t == UMBRA_FLOAT32 ? f : floor(f));
+            }
+    umbra_volume_stats(v);
+    return v;
+}
+
+/* A ray towards a random point of the box (index space, spacing 1), from
+ * a random direction: one in five along an axis, one in five nearly so
+ * (a component of 1e-3 .. 1e-6); 0 when it misses. */
+static int random_ray(const umbra_volume *v, float base[3], float step[3], double *t0, double *t1)
+{
+    double dir[3], org[3], n = 0;
+    const double kind = uniform();
+    for (int a = 0; a < 3; a++) dir[a] = 2 * uniform() - 1;
+    if (kind < 0.4) {
+        const int ax = (int)(3 * uniform()) % 3;
+        for (int a = 0; a < 3; a++)
+            if (a != ax) dir[a] = kind < 0.2 ? 0 : dir[a] * pow(10, -3 - 3 * uniform());
+    }
+    for (int a = 0; a < 3; a++) n += dir[a] * dir[a];
+    n = sqrt(n);
+    for (int a = 0; a < 3; a++) {
+        dir[a] /= n;
+        org[a] = uniform() * (double)(v->dims[a] - 1) - 200 * dir[a];
+    }
+    double lo = -INFINITY, hi = INFINITY;
+    for (int a = 0; a < 3; a++) {
+        if (dir[a] == 0) {
+            if (org[a] < 0 || org[a] > v->dims[a] - 1) return 0;
+            continue;
+        }
+        double ta = (0 - org[a]) / dir[a], tb = ((double)(v->dims[a] - 1) - org[a]) / dir[a];
+        if (ta > tb) { const double x = ta; ta = tb; tb = x; }
+        lo = ta > lo ? ta : lo;
+        hi = tb < hi ? tb : hi;
+    }
+    if (!(hi > lo)) return 0;
+    /* sometimes a part of the ray only, as clipping planes make it */
+    if (uniform() < 0.3) lo += (hi - lo) * 0.5 * uniform();
+    if (uniform() < 0.3) hi -= (hi - lo) * 0.5 * uniform();
+    for (int a = 0; a < 3; a++) {
+        base[a] = (float)org[a];
+        step[a] = (float)dir[a];
+    }
+    *t0 = lo;
+    *t1 = hi;
+    return 1;
+}
+
+static int same_float(float a, float b) { return !memcmp(&a, &b, sizeof a); }
+static int same_double(double a, double b) { return !memcmp(&a, &b, sizeof a); }
+
+/* The samplers compared: the scalar code and the kernels this CPU runs. */
+typedef struct { const char *name; um_line_values_fn fn; } sampler_under_test;
+
+static int samplers(const umbra_volume *v, sampler_under_test *out)
+{
+    int n = 0;
+    out[n++] = (sampler_under_test){"scalar", um_line_values_scalar};
+    const umbra_simd_level levels[2] = {UMBRA_SIMD_AVX2, UMBRA_SIMD_AVX512};
+    for (int i = 0; i < 2; i++) {
+        const um_simd *k = um_simd_for(v, levels[i]);
+        if (k && !strcmp(k->name, umbra_simd_level_name(levels[i]))) out[n++] = (sampler_under_test){k->name, k->line_values};
+    }
+    return n;
+}
+
+static void test_lines(umbra_type type, int nx, int ny, int nz, int trials)
+{
+    umbra_volume *v = noisy(type, nx, ny, nz);
+    um_pool *pool = um_pool_new(1);
+    um_macrocells *mc = um_macrocells_build(v, pool);
+    um_coarse_cells cc;
+    cc.minmax = malloc((size_t)um_coarse_count(mc, cc.n) * 2 * sizeof(float));
+    um_coarse_build(mc, &cc);
+    um_sampler s;
+    um_sampler_init(&s, v);
+    um_line_run *runs = malloc((size_t)um_line_run_cap(mc) * sizeof *runs);
+    sampler_under_test sut[3];
+    const int ns = samplers(v, sut);
+    const double steps[5] = {0.5, 1, 0.3, 0.25, 0.7};
+    int rays = 0, bad = 0, bad_avg = 0, bad_count = 0, saved = 0;
+    for (int t = 0; t < trials; t++) {
+        float base[3], step[3];
+        double t0, t1;
+        if (!random_ray(v, base, step, &t0, &t1)) continue;
+        rays++;
+        const double vs = steps[t % 5];
+        um_line l;
+        um_line_planes(base, step, t0, t1, vs, &l);
+        for (int sg = 0; sg < 2; sg++) {
+            const float sign = sg ? -1.f : 1.f;
+            const double u = uniform();
+            const float floor_key = u < 0.4 ? -INFINITY : (float)(sign * 250 * uniform());
+            const double hu = uniform();
+            const int64_t hint = hu < 0.3 ? -1 : (int64_t)(l.m0 - 3 + (l.m1 - l.m0 + 7) * uniform());
+            const float want = um_line_extreme_brute(&s, &l, sign, floor_key);
+            int64_t taken0 = -1, arg0 = -2;
+            for (int k = 0; k < ns; k++) {
+                um_extreme_ctx x = {&s, mc, &cc, type, sut[k].fn, floor_key};
+                int64_t arg, taken;
+                const float got = um_line_extreme(&x, &l, sign, hint, runs, &arg, &taken);
+                if (!same_float(got, want)) {
+                    if (bad++ < 5)
+                        fprintf(stderr, "  %s %s ray %d: %.9g, brute force %.9g\n", sut[k].name, sg ? "MinIP" : "MIP", t,
+                                got, want);
+                }
+                if (k == 0) { taken0 = taken; arg0 = arg; saved += taken < l.m1 - l.m0 + 1; }
+                else bad_count += taken != taken0 || arg != arg0;
+            }
+        }
+        /* the average over the view step's lattice */
+        int64_t nseg = (int64_t)ceil((t1 - t0) / vs - 1e-9);
+        if (nseg < 1) nseg = 1;
+        um_line_segments(base, step, t0, vs, nseg, &l);
+        float q[3];
+        const double tq = 0.5 * (t0 + (double)(nseg - 1) * vs + t1);
+        for (int a = 0; a < 3; a++) {
+            const float p = base[a] + step[a] * (float)tq;
+            q[a] = p < 0.f ? 0.f : p > s.hi[a] ? s.hi[a] : p;
+        }
+        const double want = um_line_average_brute(&s, &l, t0, t1, vs, q);
+        for (int k = 0; k < ns; k++) {
+            um_extreme_ctx x = {&s, mc, &cc, type, sut[k].fn, -INFINITY};
+            int64_t taken;
+            const double got = um_line_average(&x, &l, t0, t1, vs, q, runs, &taken);
+            if (!same_double(got, want)) {
+                if (bad_avg++ < 5) fprintf(stderr, "  %s average ray %d: %.17g, brute force %.17g\n", sut[k].name, t, got, want);
+            }
+        }
+    }
+    CHECK(rays > trials / 2 && bad == 0 && bad_avg == 0,
+          "%s %dx%dx%d: of %d rays, %d extremes and %d means differ from brute force", umbra_type_name(type), nx, ny,
+          nz, rays, bad, bad_avg);
+    CHECK(bad_count == 0, "%s: %d rays took other samples with a vector kernel than with the scalar code",
+          umbra_type_name(type), bad_count);
+    CHECK(saved > rays / 2, "%s: only %d of %d rays skipped any point", umbra_type_name(type), saved, rays);
+    printf("%s %dx%dx%d: %d rays, MIP, MinIP and average equal brute force with %d sampler%s (", umbra_type_name(type),
+           nx, ny, nz, rays, ns, ns > 1 ? "s" : "");
+    for (int k = 0; k < ns; k++) printf("%s%s", k ? ", " : "", sut[k].name);
+    printf(")\n");
+    free(runs);
+    free(cc.minmax);
+    um_macrocells_free(mc);
+    um_pool_free(pool);
+    umbra_volume_free(v);
+}
+
+/* The projections' images and sample counts with the kernels of `level`
+ * against the scalar code's. */
+static int test_images(umbra_simd_level level)
+{
+    const umbra_type types[3] = {UMBRA_UINT8, UMBRA_INT16, UMBRA_FLOAT32};
+    const umbra_mode modes[3] = {UMBRA_MODE_MIP, UMBRA_MODE_MINIP, UMBRA_MODE_AVERAGE};
+    umbra_tf_color_point c[2] = {{0, 0.1, 0.2, 0.3}, {250, 1, 0.9, 0.8}};
+    umbra_tf_opacity_point o[3] = {{0, 0, 0.5, 0}, {60, 0, 0.5, 0}, {250, 1, 0.5, 0}};
+    umbra_tf *tf = umbra_tf_new(c, 2, o, 3);
+    int compared = 0;
+    for (int t = 0; t < 3; t++) {
+        umbra_volume *v = noisy(types[t], 45, 38, 33);
+        for (int m = 0; m < 3; m++)
+            for (int view = 0; view < 3; view++) {
+                umbra_render_options opt;
+                umbra_render_options_default(&opt);
+                opt.width = 61;
+                opt.height = 47;
+                opt.mode = modes[m];
+                opt.shadows = UMBRA_SHADOWS_NONE;
+                opt.azimuth = view == 0 ? 0 : 20 + 40 * view;
+                opt.elevation = view == 0 ? 0 : 25;
+                opt.perspective_fov = view == 2 ? 35 : 0;
+                opt.threads = 2;
+                umbra_stats st[2];
+                umbra_image *img[2];
+                for (int k = 0; k < 2; k++) {
+                    umbra_debug_options d = {k ? level : UMBRA_SIMD_SCALAR, 0};
+                    umbra_renderer *r = umbra_renderer_new();
+                    img[k] = umbra_image_new(opt.width, opt.height);
+                    CHECK(umbra_renderer_set_debug(r, &d) == 0 && umbra_render(r, v, tf, &opt, img[k], &st[k]) == 0,
+                          "%s", umbra_error());
+                    umbra_renderer_free(r);
+                }
+                const char *expect = um_simd_for(v, level) ? umbra_simd_level_name(level) : "scalar";
+                CHECK(!strcmp(st[1].simd, expect), "asked for %s, %s ran", umbra_simd_level_name(level), st[1].simd);
+                CHECK(!memcmp(img[0]->rgba, img[1]->rgba, sizeof(float) * 4 * (size_t)opt.width * opt.height) &&
+                          st[0].samples == st[1].samples,
+                      "%s %s view %d: the %s image or samples (%lld) differ from the scalar code's (%lld)",
+                      umbra_type_name(types[t]), umbra_mode_name(modes[m]), view, st[1].simd,
+                      (long long)st[1].samples, (long long)st[0].samples);
+                compared += strcmp(st[1].simd, "scalar") != 0;
+                umbra_image_free(img[0]);
+                umbra_image_free(img[1]);
+            }
+        umbra_volume_free(v);
+    }
+    umbra_tf_free(tf);
+    printf("projections: %d images of the %s code equal the scalar code's\n", compared, umbra_simd_level_name(level));
+    return compared;
+}
+
+int main(int argc, char **argv)
+{
+    if (argc == 3 && !strcmp(argv[1], "--simd")) {
+        umbra_simd_level level;
+        if (umbra_simd_level_parse(argv[2], &level) || level < UMBRA_SIMD_AVX2) {
+            fprintf(stderr, "test_project_fast: --simd takes avx2 or avx512\n");
+            return 2;
+        }
+        const char *best = umbra_simd_name();
+        if (!strcmp(best, "scalar") || (level == UMBRA_SIMD_AVX512 && strcmp(best, "avx512"))) {
+            printf("test_project_fast --simd %s: skipped, this CPU runs %s\n", argv[2], best);
+            return 77;
+        }
+        CHECK(test_images(level) > 0, "no image compared with the %s code", argv[2]);
+        return check_finish("test_project_fast --simd");
+    }
+    test_lines(UMBRA_UINT8, 37, 29, 45, 3000);
+    test_lines(UMBRA_INT16, 70, 41, 66, 1500);
+    test_lines(UMBRA_FLOAT32, 33, 64, 20, 1500);
+    return check_finish("test_project_fast");
+}
