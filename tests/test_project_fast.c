@@ -172,11 +172,11 @@ static void test_lines(umbra_type type, int nx, int ny, int nz, int trials)
             const float p = base[a] + step[a] * (float)tq;
             q[a] = p < 0.f ? 0.f : p > s.hi[a] ? s.hi[a] : p;
         }
-        const double want = um_line_average_brute(&s, &l, t0, t1, vs, q);
+        const double want = um_line_average_brute(&s, &l, t0, t1, vs, nseg, q);
         for (int k = 0; k < ns; k++) {
             um_extreme_ctx x = {&s, mc, &cc, type, sut[k].fn, -INFINITY};
             int64_t taken;
-            const double got = um_line_average(&x, &l, t0, t1, vs, q, runs, &taken);
+            const double got = um_line_average(&x, &l, t0, t1, vs, nseg, q, runs, &taken);
             if (!same_double(got, want)) {
                 if (bad_avg++ < 5) fprintf(stderr, "  %s average ray %d: %.17g, brute force %.17g\n", sut[k].name, t, got, want);
             }
@@ -197,6 +197,67 @@ static void test_lines(umbra_type type, int nx, int ny, int nz, int trials)
     um_macrocells_free(mc);
     um_pool_free(pool);
     umbra_volume_free(v);
+}
+
+/* Whole images: the renderer's projections (range map, blocks, cells,
+ * hints, kernels) against the same renderer sampling every point of every
+ * ray (umbra_debug_options.no_empty_skip), bit for bit, for each mode,
+ * with a TF that hides low values, one that hides high values and one
+ * that hides none, orthographic along an axis, oblique, perspective and
+ * cut by a clipping plane; and fewer samples. */
+static void test_images_brute(void)
+{
+    const umbra_mode modes[3] = {UMBRA_MODE_MIP, UMBRA_MODE_MINIP, UMBRA_MODE_AVERAGE};
+    umbra_tf_color_point c[2] = {{0, 0.1, 0.2, 0.3}, {250, 1, 0.9, 0.8}};
+    umbra_tf_opacity_point win[3][3] = {{{0, 0, 0.5, 0}, {60, 0, 0.5, 0}, {250, 1, 0.5, 0}},
+                                        {{0, 1, 0.5, 0}, {150, 0, 0.5, 0}, {250, 0, 0.5, 0}},
+                                        {{0, 0.5, 0.5, 0}, {120, 1, 0.5, 0}, {250, 0.7, 0.5, 0}}};
+    umbra_volume *v = noisy(UMBRA_UINT8, 57, 43, 61);
+    int compared = 0, bad = 0, fewer = 0;
+    for (int w = 0; w < 3; w++) {
+        umbra_tf *tf = umbra_tf_new(c, 2, win[w], 3);
+        for (int m = 0; m < 3; m++)
+            for (int view = 0; view < 4; view++) {
+                umbra_render_options opt;
+                umbra_render_options_default(&opt);
+                opt.width = 83;
+                opt.height = 71;
+                opt.mode = modes[m];
+                opt.shadows = UMBRA_SHADOWS_NONE;
+                opt.azimuth = view == 0 ? 0 : 17 + 50 * view;
+                opt.elevation = view == 0 ? 0 : -20 + 15 * view;
+                opt.perspective_fov = view == 2 ? 40 : 0;
+                opt.step = view == 3 ? 0.3 : 0.5;
+                if (view == 3) {
+                    opt.nclip = 1;
+                    opt.clip[0][0] = 1; opt.clip[0][1] = 0.3; opt.clip[0][2] = 0.2; opt.clip[0][3] = 30;
+                }
+                opt.threads = 2;
+                umbra_stats st[2];
+                umbra_image *img[2];
+                for (int k = 0; k < 2; k++) {
+                    umbra_debug_options d = {UMBRA_SIMD_AUTO, k};
+                    umbra_renderer *r = umbra_renderer_new();
+                    img[k] = umbra_image_new(opt.width, opt.height);
+                    CHECK(umbra_renderer_set_debug(r, &d) == 0 && umbra_render(r, v, tf, &opt, img[k], &st[k]) == 0,
+                          "%s", umbra_error());
+                    umbra_renderer_free(r);
+                }
+                const int same = !memcmp(img[0]->rgba, img[1]->rgba, sizeof(float) * 4 * (size_t)opt.width * opt.height);
+                if (!same && bad++ < 5)
+                    fprintf(stderr, "  %s, TF %d, view %d: the image differs from brute force\n", umbra_mode_name(modes[m]),
+                            w, view);
+                fewer += st[0].samples < st[1].samples;
+                compared++;
+                umbra_image_free(img[0]);
+                umbra_image_free(img[1]);
+            }
+        umbra_tf_free(tf);
+    }
+    umbra_volume_free(v);
+    CHECK(bad == 0, "%d of %d projection images differ from brute force", bad, compared);
+    CHECK(fewer == compared, "only %d of %d projections took fewer samples than brute force", fewer, compared);
+    printf("projections: %d images equal brute force, each with fewer samples\n", compared);
 }
 
 /* The projections' images and sample counts with the kernels of `level`
@@ -270,5 +331,6 @@ int main(int argc, char **argv)
     test_lines(UMBRA_UINT8, 37, 29, 45, 3000);
     test_lines(UMBRA_INT16, 70, 41, 66, 1500);
     test_lines(UMBRA_FLOAT32, 33, 64, 20, 1500);
+    test_images_brute();
     return check_finish("test_project_fast");
 }

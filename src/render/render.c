@@ -572,7 +572,7 @@ int umbra_render(umbra_renderer *r, const umbra_volume *vol, const umbra_tf *tf,
     st.ms_light = t_light - t_setup;
 
     if (opt->mode == UMBRA_MODE_ISO) rc = um_render_iso(&fr, img, r->debug.no_empty_skip);
-    else if (opt->mode != UMBRA_MODE_COMPOSITE) rc = um_render_projection(&fr, img);
+    else if (opt->mode != UMBRA_MODE_COMPOSITE) rc = um_render_projection(&fr, img, r->debug.no_empty_skip);
     else if (opt->shadows == UMBRA_SHADOWS_HALFANGLE) rc = um_render_slices(&fr, img, &st);
     else rc = um_render_rays(&fr, img);
     if (rc) goto done;

@@ -24,6 +24,7 @@
 #include "render/ray/tiles.h"
 #include "render/simd/table.h"
 #include "render/skip/macrocell.h"
+#include "render/skip/range_map.h"
 #include "umbra.h"
 
 #include <math.h>
@@ -57,6 +58,7 @@ static float transparent_key(const umbra_tf *tf, float sign)
 typedef struct {
     _Alignas(64) int x, y, xs, ys;
     int64_t m, ms;
+    float range[2 * UM_TILE * UM_TILE];   /* orthographic: the current tile's rays' ranges */
 } hint;
 
 typedef struct {
@@ -66,6 +68,12 @@ typedef struct {
     um_line_run *runs;       /* per worker, cap each */
     int cap;
     hint *hints;             /* per worker */
+    /* Orthographic cameras: where each ray meets the cells a sample of
+     * which can change its pixel (MIP: max above the transparent window;
+     * MinIP: min below it; average: not all zeros); else NULL. */
+    um_range_map *ranges;
+    int width, height;
+    int brute;               /* sample every point (umbra_debug_options.no_empty_skip) */
 } project_job;
 
 static void clamp_point(const um_sampler *s, const float base[3], const float step[3], double t, float p[3])
@@ -94,9 +102,30 @@ static void project_ray(void *ctx, int px, int py, float out[4], int worker)
     int shown = 0;
     um_camera_ray(&fr->cam, px + 0.5, py + 0.5, org, dir);
     int hit = um_box_clip(vol, org, dir, 0.0, &t0, &t1), enter;
+    double ra = -INFINITY, rb = INFINITY;    /* the average's stretch of cells not all zeros */
     if (hit) fr->count[worker].rays++;
     if (hit && fr->nplanes)         /* the kept region's interval, as the ray caster */
         hit = um_clip_ray_own((const double (*)[4])fr->planes, fr->nplanes, vol, org, dir, &t0, &t1, &enter);
+    const int x0 = px - px % UM_TILE, y0 = py - py % UM_TILE;     /* the tile's first pixel */
+    const int tw = job->width - x0 < UM_TILE ? job->width - x0 : UM_TILE;
+    if (job->ranges && px == x0 && py == y0)
+        um_range_tile(job->ranges, x0, y0, tw, job->height - y0 < UM_TILE ? job->height - y0 : UM_TILE, hn->range);
+    if (hit && job->ranges) {
+        /* The cells outside the range change nothing (the range map's
+         * margin of a voxel covers the points' rounding). */
+        const float *r = hn->range + 2 * ((py - y0) * tw + (px - x0));
+        float step[3], ta, tb;
+        for (int a = 0; a < 3; a++) step[a] = (float)(dir[a] / vol->spacing[a]);
+        if (!um_range_widen(r, step, (float)t0, (float)t1, &ta, &tb)) {
+            if (mode != UMBRA_MODE_AVERAGE) hit = 0;
+            ta = tb = (float)t1;
+        }
+        if (mode == UMBRA_MODE_AVERAGE) { ra = ta; rb = tb; }
+        else if (hit) {
+            t0 = ta > t0 ? ta : t0;
+            t1 = tb < t1 ? tb : t1;
+        }
+    }
     if (hit) {
         float base[3], step[3];
         for (int a = 0; a < 3; a++) {
@@ -113,12 +142,28 @@ static void project_ray(void *ctx, int px, int py, float out[4], int worker)
             float q[3];
             clamp_point(s, base, step, 0.5 * (t0 + (double)(nseg - 1) * dt + t1), q);
             um_line_segments(base, step, t0, dt, nseg, &l);
-            value = um_line_average(&job->ex, &l, t0, t1, dt, q, runs, &taken);
+            if (ra > -INFINITY) {           /* only the points whose segments meet the range */
+                const double ka = floor((ra - t0) / dt) - 1, kb = ceil((rb - t0) / dt) + 1;
+                if (ka > (double)l.m0) l.m0 = ka > (double)l.m1 ? l.m1 + 1 : (int64_t)ka;
+                if (kb < (double)l.m1) l.m1 = kb < (double)l.m0 ? l.m0 - 1 : (int64_t)kb;
+            }
+            if (job->brute) {
+                value = um_line_average_brute(s, &l, t0, t1, dt, nseg, q);
+                taken = l.m1 - l.m0 + 2;
+            } else {
+                value = um_line_average(&job->ex, &l, t0, t1, dt, nseg, q, runs, &taken);
+            }
             shown = 1;
         } else {
             const float sign = mode == UMBRA_MODE_MIP ? 1.f : -1.f;
             um_line_planes(base, step, t0, t1, fr->opt->step, &l);
-            const float best = um_line_extreme(&job->ex, &l, sign, from, runs, &found, &taken);
+            float best;
+            if (job->brute) {
+                best = um_line_extreme_brute(s, &l, sign, job->ex.floor_key);
+                taken = l.m1 - l.m0 + 1;
+            } else {
+                best = um_line_extreme(&job->ex, &l, sign, from, runs, &found, &taken);
+            }
             shown = best > -INFINITY;           /* else transparent, whatever the extreme */
             value = sign * best;
         }
@@ -138,15 +183,16 @@ static void project_ray(void *ctx, int px, int py, float out[4], int worker)
 
 static size_t align64(size_t n) { return (n + 63) & ~(size_t)63; }
 
-int um_render_projection(um_frame *fr, umbra_image *img)
+int um_render_projection(um_frame *fr, umbra_image *img, int brute)
 {
     const um_macrocells *mc = fr->mc;
     const int threads = um_pool_threads(fr->pool);
-    project_job job = {.fr = fr, .cap = um_line_run_cap(mc)};
+    project_job job = {.fr = fr, .cap = um_line_run_cap(mc), .brute = brute};
     const size_t coarse = align64((size_t)um_coarse_count(mc, job.cc.n) * 2 * sizeof(float));
     const size_t runs = align64((size_t)threads * (size_t)job.cap * sizeof(um_line_run));
-    char *buf = um_scratch_get(fr->scratch, UM_SCRATCH_SLOTS - 1, coarse + runs + (size_t)threads * sizeof(hint) + 64,
-                               "the rays' cells");
+    const size_t cells = (size_t)(mc->n[0] * mc->n[1] * mc->n[2]) + 3;
+    char *buf = um_scratch_get(fr->scratch, UM_SCRATCH_SLOTS - 1,
+                               coarse + runs + (size_t)threads * sizeof(hint) + cells + 64, "the rays' cells");
     if (!buf) return -1;
     buf += (64 - (uintptr_t)buf % 64) % 64;
     fr->projection_cells = buf;
@@ -155,10 +201,29 @@ int um_render_projection(um_frame *fr, umbra_image *img)
     job.runs = (um_line_run *)(void *)(buf + coarse);
     job.hints = (hint *)(void *)(buf + coarse + runs);
     for (int w = 0; w < threads; w++) job.hints[w] = (hint){.x = -2, .y = -2, .xs = -2, .ys = -2, .m = -1, .ms = -1};
-    um_coarse_build(mc, &job.cc);
     job.ex = (um_extreme_ctx){.s = &fr->smp, .mc = mc, .cc = &job.cc, .type = fr->vol->type,
                               .values = fr->simd ? fr->simd->line_values : um_line_values_scalar,
                               .floor_key = fr->opt->mode == UMBRA_MODE_AVERAGE ? -INFINITY
                                            : transparent_key(fr->tf, fr->opt->mode == UMBRA_MODE_MIP ? 1.f : -1.f)};
-    return um_render_tiles(fr, img, "projecting", project_ray, &job);
+    um_coarse_build(mc, &job.cc);
+    job.width = img->width;
+    job.height = img->height;
+    if (!fr->cam.perspective && !fr->brick.on && !brute) {
+        /* the range map of the cells that matter, marked in a copy of the cells */
+        um_macrocells keep = *mc;
+        keep.empty = (uint8_t *)(void *)(buf + coarse + runs + (size_t)threads * sizeof(hint));
+        const int64_t count = mc->n[0] * mc->n[1] * mc->n[2];
+        const float fk = job.ex.floor_key;
+        for (int64_t i = 0; i < count; i++) {
+            const float lo = mc->minmax[2 * i], hi = mc->minmax[2 * i + 1];
+            keep.empty[i] = fr->opt->mode == UMBRA_MODE_MIP ? !(hi > fk)
+                          : fr->opt->mode == UMBRA_MODE_MINIP ? !(-lo > fk) : lo == 0.f && hi == 0.f;
+        }
+        um_ray_grid g;
+        um_ray_grid_camera(&fr->cam, &g);
+        if (!(job.ranges = um_range_map_new(fr->vol, &keep, &g, UM_TILE))) return -1;
+    }
+    const int rc = um_render_tiles(fr, img, "projecting", project_ray, &job);
+    um_range_map_free(job.ranges);
+    return rc;
 }

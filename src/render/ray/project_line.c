@@ -26,6 +26,7 @@ void um_line_planes(const float base[3], const float step[3], double t0, double 
     for (int a = 0; a < 3; a++) {
         l->p0[a] = a == ax ? 0.f : (float)(base[a] - (double)step[a] * (base[ax] / (double)step[ax]));
         l->d[a] = a == ax ? (float)h : (float)((double)step[a] * h / (double)step[ax]);
+        l->inv_d[a] = l->d[a] != 0.f ? 1.0 / l->d[a] : 0.0;
     }
 }
 
@@ -36,6 +37,7 @@ void um_line_segments(const float base[3], const float step[3], double t0, doubl
     for (int a = 0; a < 3; a++) {
         l->p0[a] = (float)(base[a] + (double)step[a] * (t0 + 0.5 * dt));
         l->d[a] = (float)((double)step[a] * dt);
+        l->inv_d[a] = l->d[a] != 0.f ? 1.0 / l->d[a] : 0.0;
     }
 }
 
@@ -57,6 +59,8 @@ int64_t um_coarse_count(const um_macrocells *mc, int64_t n[3])
 
 void um_coarse_build(const um_macrocells *mc, um_coarse_cells *cc)
 {
+    cc->vmin = INFINITY;
+    cc->vmax = -INFINITY;
     const int64_t count = um_coarse_count(mc, cc->n);
     for (int64_t i = 0; i < count; i++) {
         cc->minmax[2 * i] = INFINITY;
@@ -70,6 +74,8 @@ void um_coarse_build(const um_macrocells *mc, um_coarse_cells *cc)
                 float *o = b + 2 * (i >> UM_COARSE_SHIFT);
                 if (f[2 * i] < o[0]) o[0] = f[2 * i];
                 if (f[2 * i + 1] > o[1]) o[1] = f[2 * i + 1];
+                if (f[2 * i] < cc->vmin) cc->vmin = f[2 * i];
+                if (f[2 * i + 1] > cc->vmax) cc->vmax = f[2 * i + 1];
             }
         }
 }
@@ -93,23 +99,29 @@ static inline int64_t coord(const um_extreme_ctx *x, const um_line *l, int a, in
 }
 
 /* The first point after m (up to mend) whose coordinate along a is not c,
- * or mend + 1. */
+ * with that coordinate in *cn; or mend + 1. */
 static int64_t first_change(const um_extreme_ctx *x, const um_line *l, int a, int64_t c, int64_t m, int64_t mend,
-                            int shift)
+                            int shift, int64_t *cn)
 {
     const float d = l->d[a];
     if (d == 0.f || m >= mend) return mend + 1;
     if (d > 0.f && ((c + 1) << shift) > x->mc->imax[a]) return mend + 1;     /* the last cell */
     if (d < 0.f && c == 0) return mend + 1;
     const double face = (double)((d > 0.f ? c + 1 : c) << shift);
-    const double guess = ceil((face - l->p0[a]) / d);
+    const double guess = (face - l->p0[a]) * l->inv_d[a];     /* where the line meets the face */
     int64_t lo = m, hi = mend + 1;          /* coord(lo) == c; hi changed, or past the end */
     int64_t g = guess <= (double)(lo + 1) ? lo + 1 : guess >= (double)hi ? hi : (int64_t)guess;
-    if (g == hi || coord(x, l, a, g, shift) != c) {
-        if (g - 1 == lo || coord(x, l, a, g - 1, shift) == c) return g;
+    if (g < hi && (double)g < guess) g++;   /* rounded up */
+    int64_t cg = c;
+    if (g == hi || (cg = coord(x, l, a, g, shift)) != c) {
+        if (g - 1 == lo || coord(x, l, a, g - 1, shift) == c) {
+            if (g < hi) *cn = cg;
+            return g;
+        }
         hi = g - 1;
     } else {
-        if (g + 1 == hi || coord(x, l, a, g + 1, shift) != c) return g + 1;
+        if (g + 1 == hi) return hi;
+        if ((cg = coord(x, l, a, g + 1, shift)) != c) { *cn = cg; return g + 1; }
         lo = g + 1;
     }
     while (hi - lo > 1) {
@@ -117,6 +129,7 @@ static int64_t first_change(const um_extreme_ctx *x, const um_line *l, int a, in
         if (coord(x, l, a, mid, shift) != c) hi = mid;
         else lo = mid;
     }
+    if (hi <= mend) *cn = coord(x, l, a, hi, shift);
     return hi;
 }
 
@@ -132,10 +145,10 @@ static int line_runs(const um_extreme_ctx *x, const um_line *l, int level, int64
     const int shift = UM_CELL_SHIFT + (level ? UM_COARSE_SHIFT : 0);
     const int64_t *ng = level ? x->cc->n : x->mc->n;
     const float *mm = level ? x->cc->minmax : x->mc->minmax;
-    int64_t c[3], next[3], m = ma;
+    int64_t c[3], next[3], cn[3], m = ma;
     for (int a = 0; a < 3; a++) {
         c[a] = coord(x, l, a, m, shift);
-        next[a] = first_change(x, l, a, c[a], m, mb, shift);
+        next[a] = first_change(x, l, a, c[a], m, mb, shift, &cn[a]);
     }
     for (;;) {
         const int64_t e = next[0] < next[1] ? (next[0] < next[2] ? next[0] : next[2])
@@ -148,8 +161,8 @@ static int line_runs(const um_extreme_ctx *x, const um_line *l, int level, int64
         m = e;
         for (int a = 0; a < 3; a++)
             if (next[a] == e) {
-                c[a] = coord(x, l, a, m, shift);
-                next[a] = first_change(x, l, a, c[a], m, mb, shift);
+                c[a] = cn[a];
+                next[a] = first_change(x, l, a, c[a], m, mb, shift, &cn[a]);
             }
     }
 }
@@ -161,15 +174,17 @@ float um_line_extreme(const um_extreme_ctx *x, const um_line *l, float sign, int
     *taken = 0;
     if (l->m1 < l->m0) return -INFINITY;
     const float floor_key = x->floor_key;
-    int n = line_runs(x, l, 1, l->m0, l->m1, sign, KEY_EXTREME, floor_key, runs, 0);
-    if (!n) return -INFINITY;
     float best = -INFINITY, vals[UM_LINE_CHUNK + 16];
     if (hint >= l->m0 && hint <= l->m1) {
         x->values(x->s, x->type, l, hint, 1, vals);
         best = sign * vals[0];
         *arg = hint;
         ++*taken;
+        /* nothing in the volume beats it: a background at the volume's
+         * extreme (MinIP of air) needs no walk */
+        if (best >= (sign > 0 ? x->cc->vmax : -x->cc->vmin)) return best > floor_key ? best : -INFINITY;
     }
+    int n = line_runs(x, l, 1, l->m0, l->m1, sign, KEY_EXTREME, best > floor_key ? best : floor_key, runs, 0);
     for (;;) {
         const float beat = best > floor_key ? best : floor_key;
         int ci = -1;
@@ -219,7 +234,7 @@ static double last_segment(const um_sampler *s, double t0, double t1, double dt,
     return (t1 - (t0 + (double)(nseg - 1) * dt)) * s->sample(s, q[0], q[1], q[2]);
 }
 
-double um_line_average(const um_extreme_ctx *x, const um_line *l, double t0, double t1, double dt,
+double um_line_average(const um_extreme_ctx *x, const um_line *l, double t0, double t1, double dt, int64_t nseg,
                        const float q_last[3], um_line_run *runs, int64_t *taken)
 {
     /* runs: the blocks first, then one block's cells at a time after them */
@@ -239,12 +254,12 @@ double um_line_average(const um_extreme_ctx *x, const um_line *l, double t0, dou
                 }
         }
     }
-    sum += last_segment(x->s, t0, t1, dt, l->m1 + 2, q_last);
+    sum += last_segment(x->s, t0, t1, dt, nseg, q_last);
     *taken = took;
     return sum / (t1 - t0);
 }
 
-double um_line_average_brute(const um_sampler *s, const um_line *l, double t0, double t1, double dt,
+double um_line_average_brute(const um_sampler *s, const um_line *l, double t0, double t1, double dt, int64_t nseg,
                              const float q_last[3])
 {
     double sum = 0;
@@ -253,6 +268,6 @@ double um_line_average_brute(const um_sampler *s, const um_line *l, double t0, d
         um_line_point(s, l, m, p);
         sum += seg_weight(t0, dt, m) * s->sample(s, p[0], p[1], p[2]);
     }
-    sum += last_segment(s, t0, t1, dt, l->m1 + 2, q_last);
+    sum += last_segment(s, t0, t1, dt, nseg, q_last);
     return sum / (t1 - t0);
 }

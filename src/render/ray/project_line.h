@@ -16,6 +16,7 @@
 typedef struct um_line {
     float p0[3], d[3];
     int64_t m0, m1;          /* the points taken; none when m1 < m0 */
+    double inv_d[3];         /* 1 / d (0 where d is): the cell walk's guesses */
 } um_line;
 
 /* MIP's and MinIP's points: where the ray base + t step (index space),
@@ -53,6 +54,7 @@ enum { UM_COARSE_SHIFT = 2 };
 typedef struct {
     int64_t n[3];
     float *minmax;           /* 2 per block, x fastest */
+    float vmin, vmax;        /* over all blocks */
 } um_coarse_cells;
 int64_t um_coarse_count(const um_macrocells *mc, int64_t n[3]);
 void um_coarse_build(const um_macrocells *mc, um_coarse_cells *cc);
@@ -86,15 +88,16 @@ float um_line_extreme(const um_extreme_ctx *x, const um_line *l, float sign, int
 /* The same by sampling every point. */
 float um_line_extreme_brute(const um_sampler *s, const um_line *l, float sign, float floor_key);
 
-/* The length-weighted mean of --mode average: point k (k = 0 .. nseg-2)
- * is segment k's midpoint, weight w(k) = (t0 + k dt + dt) - (t0 + k dt);
+/* The length-weighted mean of --mode average: point k is segment k's
+ * midpoint (the line's m0 .. m1 within 0 .. nseg-2: points left out are
+ * known to be 0), weight w(k) = (t0 + k dt + dt) - (t0 + k dt);
  * the last segment, [t0 + (nseg-1) dt, t1], is sampled at its midpoint
  * q_last with its length; the mean divides by t1 - t0. Points in cells
  * whose voxels are all 0 are not sampled (their value is exactly 0, and
  * adds exactly nothing to the sum). runs: um_line_run_cap of them. */
-double um_line_average(const um_extreme_ctx *x, const um_line *l, double t0, double t1, double dt,
+double um_line_average(const um_extreme_ctx *x, const um_line *l, double t0, double t1, double dt, int64_t nseg,
                        const float q_last[3], um_line_run *runs, int64_t *taken);
-double um_line_average_brute(const um_sampler *s, const um_line *l, double t0, double t1, double dt,
+double um_line_average_brute(const um_sampler *s, const um_line *l, double t0, double t1, double dt, int64_t nseg,
                              const float q_last[3]);
 
 #endif

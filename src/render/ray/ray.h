@@ -37,7 +37,8 @@ static inline double um_ray_jitter(int px, int py)
 
 /* Ray caster for none / raymarch / lightvolume (render_ray.c). */
 int um_render_rays(um_frame *fr, umbra_image *img);
-/* MIP, MinIP and average (project.c). */
-int um_render_projection(um_frame *fr, umbra_image *img);
+/* MIP, MinIP and average (project.c); with brute, every point of every
+ * ray is sampled (the reference the skipping must equal). */
+int um_render_projection(um_frame *fr, umbra_image *img, int brute);
 
 #endif
