@@ -104,16 +104,16 @@ static int same_float(float a, float b) { return !memcmp(&a, &b, sizeof a); }
 static int same_double(double a, double b) { return !memcmp(&a, &b, sizeof a); }
 
 /* The samplers compared: the scalar code and the kernels this CPU runs. */
-typedef struct { const char *name; um_line_values_fn fn; } sampler_under_test;
+typedef struct { const char *name; um_line_values_fn fn; um_line_extreme_fn ext; } sampler_under_test;
 
 static int samplers(const umbra_volume *v, sampler_under_test *out)
 {
     int n = 0;
-    out[n++] = (sampler_under_test){"scalar", um_line_values_scalar};
+    out[n++] = (sampler_under_test){"scalar", um_line_values_scalar, um_line_extreme_scalar};
     const umbra_simd_level levels[2] = {UMBRA_SIMD_AVX2, UMBRA_SIMD_AVX512};
     for (int i = 0; i < 2; i++) {
         const um_simd *k = um_simd_for(v, levels[i]);
-        if (k && !strcmp(k->name, umbra_simd_level_name(levels[i]))) out[n++] = (sampler_under_test){k->name, k->line_values};
+        if (k && !strcmp(k->name, umbra_simd_level_name(levels[i]))) out[n++] = (sampler_under_test){k->name, k->line_values, k->line_extreme};
     }
     return n;
 }
@@ -150,7 +150,7 @@ static void test_lines(umbra_type type, int nx, int ny, int nz, int trials)
             const float want = um_line_extreme_brute(&s, &l, sign, floor_key);
             int64_t taken0 = -1, arg0 = -2;
             for (int k = 0; k < ns; k++) {
-                um_extreme_ctx x = {&s, mc, &cc, type, sut[k].fn, floor_key};
+                um_extreme_ctx x = {&s, mc, &cc, type, sut[k].fn, sut[k].ext, floor_key};
                 int64_t arg, taken;
                 const float got = um_line_extreme(&x, &l, sign, hint, runs, &arg, &taken);
                 if (!same_float(got, want)) {
@@ -174,7 +174,7 @@ static void test_lines(umbra_type type, int nx, int ny, int nz, int trials)
         }
         const double want = um_line_average_brute(&s, &l, t0, t1, vs, nseg, q);
         for (int k = 0; k < ns; k++) {
-            um_extreme_ctx x = {&s, mc, &cc, type, sut[k].fn, -INFINITY};
+            um_extreme_ctx x = {&s, mc, &cc, type, sut[k].fn, sut[k].ext, -INFINITY};
             int64_t taken;
             const double got = um_line_average(&x, &l, t0, t1, vs, nseg, q, runs, &taken);
             if (!same_double(got, want)) {

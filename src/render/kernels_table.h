@@ -9,4 +9,4 @@
 
 static const um_simd SIMD_TABLE = {SIMD_NAME, W,         reads_type, march,     batch_classify, batch_shade,
                                       eye_row,   light_row, walk_runs,  sweep_row,
-                                      line_values};
+                                      line_values, line_extreme};

@@ -203,6 +203,7 @@ int um_render_projection(um_frame *fr, umbra_image *img, int brute)
     for (int w = 0; w < threads; w++) job.hints[w] = (hint){.x = -2, .y = -2, .xs = -2, .ys = -2, .m = -1, .ms = -1};
     job.ex = (um_extreme_ctx){.s = &fr->smp, .mc = mc, .cc = &job.cc, .type = fr->vol->type,
                               .values = fr->simd ? fr->simd->line_values : um_line_values_scalar,
+                              .extreme = fr->simd ? fr->simd->line_extreme : um_line_extreme_scalar,
                               .floor_key = fr->opt->mode == UMBRA_MODE_AVERAGE ? -INFINITY
                                            : transparent_key(fr->tf, fr->opt->mode == UMBRA_MODE_MIP ? 1.f : -1.f)};
     um_coarse_build(mc, &job.cc);

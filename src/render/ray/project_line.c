@@ -51,6 +51,19 @@ void um_line_values_scalar(const um_sampler *s, umbra_type type, const um_line *
     }
 }
 
+float um_line_extreme_scalar(const um_sampler *s, umbra_type type, const um_line *l, int64_t m0, int n, float sign,
+                             float best, int64_t *arg)
+{
+    (void)type;
+    for (int j = 0; j < n; j++) {
+        float p[3];
+        um_line_point(s, l, m0 + j, p);
+        const float v = sign * s->sample(s, p[0], p[1], p[2]);
+        if (v > best) { best = v; *arg = m0 + j; }
+    }
+    return best;
+}
+
 int64_t um_coarse_count(const um_macrocells *mc, int64_t n[3])
 {
     for (int a = 0; a < 3; a++) n[a] = ((mc->n[a] - 1) >> UM_COARSE_SHIFT) + 1;
@@ -199,12 +212,8 @@ float um_line_extreme(const um_extreme_ctx *x, const um_line *l, float sign, int
         }
         for (int64_t m = r.ma; m <= r.mb; m += UM_LINE_CHUNK) {
             const int k = r.mb - m + 1 < UM_LINE_CHUNK ? (int)(r.mb - m + 1) : UM_LINE_CHUNK;
-            x->values(x->s, x->type, l, m, k, vals);
+            best = x->extreme(x->s, x->type, l, m, k, sign, best, arg);
             *taken += k;
-            for (int j = 0; j < k; j++) {
-                const float v = sign * vals[j];
-                if (v > best) { best = v; *arg = m + j; }
-            }
         }
     }
     return best > floor_key ? best : -INFINITY;

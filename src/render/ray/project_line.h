@@ -46,6 +46,13 @@ typedef void (*um_line_values_fn)(const um_sampler *s, umbra_type type, const um
                                   float *out);
 enum { UM_LINE_CHUNK = 64 };
 void um_line_values_scalar(const um_sampler *s, umbra_type type, const um_line *l, int64_t m0, int n, float *out);
+/* The largest of best and sign * f at points m0 .. m0 + n - 1 (n <=
+ * UM_LINE_CHUNK), *arg moved to the first point that raised it: the
+ * scalar code, or a vector kernel's. */
+typedef float (*um_line_extreme_fn)(const um_sampler *s, umbra_type type, const um_line *l, int64_t m0, int n,
+                                    float sign, float best, int64_t *arg);
+float um_line_extreme_scalar(const um_sampler *s, umbra_type type, const um_line *l, int64_t m0, int n, float sign,
+                             float best, int64_t *arg);
 
 /* A coarse level over the macrocells: min and max of each block of 4^3
  * cells (32^3 voxels), so that a ray steps over empty stretches in
@@ -66,6 +73,7 @@ typedef struct {
     const um_coarse_cells *cc;
     umbra_type type;         /* the volume's, for the kernel */
     um_line_values_fn values;
+    um_line_extreme_fn extreme;
     float floor_key;         /* keys at or below it need no samples (project.c) */
 } um_extreme_ctx;
 

@@ -35,6 +35,37 @@ ALWAYS_INLINE void line_values_typed(umbra_type type, const um_sampler *s, const
     }
 }
 
+/* um_line_extreme_scalar's: the lanes' values, and the scalar code's
+ * comparisons in point order only in a chunk where some lane beats best. */
+ALWAYS_INLINE float line_extreme_typed(umbra_type type, const um_sampler *s, const um_line *l, int64_t m0, int n,
+                                       float sign, float best, int64_t *arg)
+{
+    for (int k = 0; k < n; k += W) {
+        const int lanes = n - k < W ? n - k : W;
+        const int bits = lanes == W ? ALL_LANES : (1 << lanes) - 1;
+        const VF m = CVT(IADD(ISPLAT((int32_t)(m0 + k)), IOTA()));
+        const vec3 p = {clamp_to(ADD(SPLAT(l->p0[0]), MUL(m, SPLAT(l->d[0]))), s->hi[0]),
+                        clamp_to(ADD(SPLAT(l->p0[1]), MUL(m, SPLAT(l->d[1]))), s->hi[1]),
+                        clamp_to(ADD(SPLAT(l->p0[2]), MUL(m, SPLAT(l->d[2]))), s->hi[2])};
+        const VM in = M_AND(value_readable(s, p), M_FROM_BITS(bits));
+        cellv q;
+        VF v = value_typed(type, s, p, in, 0, &q, 1);
+        v = MUL(SPLAT(sign), value_border_lanes(s, v, p, bits & ~M_BITS(in)));
+        if (!(M_BITS(GT(v, SPLAT(best))) & bits)) continue;
+        float t[W];
+        STOREU(t, v);
+        for (int j = 0; j < lanes; j++)
+            if (t[j] > best) { best = t[j]; *arg = m0 + k + j; }
+    }
+    return best;
+}
+
+static float line_extreme(const um_sampler *s, umbra_type type, const um_line *l, int64_t m0, int n, float sign,
+                          float best, int64_t *arg)
+{
+    BY_TYPE(type, RETURN_IT, line_extreme_typed, s, l, m0, n, sign, best, arg)
+}
+
 static void line_values(const um_sampler *s, umbra_type type, const um_line *l, int64_t m0, int n, float *out)
 {
     BY_TYPE(type, DO_IT, line_values_typed, s, l, m0, n, out)

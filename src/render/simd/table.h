@@ -57,6 +57,10 @@ typedef struct um_simd {
      * (n <= UM_LINE_CHUNK), as project_line.c's um_line_values_scalar. */
     void (*line_values)(const um_sampler *s, umbra_type type, const struct um_line *l, int64_t m0, int n,
                         float *out);
+    /* The largest of best and sign times those values, as project_line.c's
+     * um_line_extreme_scalar. */
+    float (*line_extreme)(const um_sampler *s, umbra_type type, const struct um_line *l, int64_t m0, int n,
+                          float sign, float best, int64_t *arg);
 } um_simd;
 
 #endif
