@@ -2,13 +2,15 @@
  * shortest round-trip numbers of its printed command (command.c) and the
  * TF strip's range and point insertion (strip.c), the crop box's handles
  * and dragging (cropbox.c), the 2D-TF panel's histogram, picking,
- * dragging and file (tf2d_panel.c). */
+ * dragging, file and editing (adding, deleting, changing widgets;
+ * tf2d_panel.c). */
 #include "check.h"
 #include "command.h"
 #include "cropbox.h"
 #include "strip.h"
 #include "tf2d_panel.h"
 
+#include <dirent.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -191,14 +193,108 @@ static void test_tf2d_panel(void)
     int fd = mkstemp(path);
     if (fd >= 0) close(fd);
     remove(path);
-    CHECK(um_viewer_write_tf2d_json(t, path) == 0, "write %s", path);
-    CHECK(um_viewer_write_tf2d_json(t, path) != 0, "never over an existing file");
+    CHECK(um_viewer_write_tf2d_json(t, path, 0) == 0, "write %s: %s", path, umbra_error());
+    CHECK(um_viewer_write_tf2d_json(t, path, 0) != 0 && strstr(umbra_error(), "exists"), "never over an existing file");
     umbra_tf2d *back = umbra_tf2d_load(path);
     CHECK(back && back->n == 2 && !memcmp(back->w, t->w, sizeof w), "the file reads back exactly: %s",
           back ? "" : umbra_error());
     umbra_tf2d_free(back);
+    /* replace: the file holds the newest 2D TF, and no temporary is left. */
+    umbra_tf2d *one = um_viewer_tf2d_edit(t, 0, NULL);
+    CHECK(one && um_viewer_write_tf2d_json(one, path, 1) == 0, "replace %s: %s", path, umbra_error());
+    back = umbra_tf2d_load(path);
+    CHECK(back && back->n == 1 && !memcmp(back->w, &w[1], sizeof w[1]), "the replaced file reads back exactly");
+    umbra_tf2d_free(back);
+    umbra_tf2d_free(one);
+    char tmpglob[64];
+    snprintf(tmpglob, sizeof tmpglob, "%s.tmp-", path);
+    int left = 0;
+    DIR *dir = opendir("/tmp");
+    for (struct dirent *e; dir && (e = readdir(dir));) left += !strncmp(e->d_name, tmpglob + 5, strlen(tmpglob) - 5);
+    if (dir) closedir(dir);
+    CHECK(left == 0, "no temporary file left beside %s (%d)", path, left);
     remove(path);
     umbra_tf2d_free(t);
+}
+
+/* Adding, deleting and changing widgets (tf2d_panel.c): each edit a new
+ * 2D TF that umbra_tf2d_new accepts, found again by picking. */
+static void test_tf2d_edit(void)
+{
+    const double vlo = 0, vhi = 80, gmax = 8, tv = 0.5, tg = 0.1;
+    umbra_tf2d_widget r = um_viewer_tf2d_default(UMBRA_TF2D_RECT, 40, 4, vlo, vhi, gmax, 0);
+    CHECK(r.value[0] == 35 && r.value[1] == 45 && r.gradient[0] == 3 && r.gradient[1] == 5 && r.opacity == 0.5,
+          "the default rectangle: [%g, %g] x [%g, %g], opacity %g", r.value[0], r.value[1], r.gradient[0],
+          r.gradient[1], r.opacity);
+    umbra_tf2d_widget low = um_viewer_tf2d_default(UMBRA_TF2D_RECT, 10, 0.2, vlo, vhi, gmax, 1);
+    CHECK(low.gradient[0] == 0 && low.gradient[1] == 2, "near |grad| 0 it starts at 0: [%g, %g]", low.gradient[0],
+          low.gradient[1]);
+    umbra_tf2d_widget tri = um_viewer_tf2d_default(UMBRA_TF2D_TRIANGLE, 60, 1, vlo, vhi, gmax, 2);
+    CHECK(tri.value[0] == 60 && tri.width == 10 && tri.gradient[0] == 0 && tri.gradient[1] == 2,
+          "the default triangle: apex %g, width %g, top %g", tri.value[0], tri.width, tri.gradient[1]);
+    double c0[3], c1[3];
+    um_viewer_tf2d_palette(0, c0);
+    um_viewer_tf2d_palette(1, c1);
+    CHECK(!memcmp(r.color, c0, sizeof c0) && !memcmp(low.color, c1, sizeof c1) && memcmp(c0, c1, sizeof c0),
+          "added widgets take the palette's colours in turn");
+    CHECK(um_viewer_tf2d_palette_next(c0) == 1 && um_viewer_tf2d_palette_next((double[3]){0.123, 0, 0}) == 0,
+          "f: the palette's next colour, the first after another colour");
+    um_viewer_tf2d_palette(UM_TF2D_PALETTE - 1, c1);
+    CHECK(um_viewer_tf2d_palette_next(c1) == 0, "the palette cycles");
+
+    /* Add: from nothing, then appended; each found where it was put. */
+    umbra_tf2d *t1 = um_viewer_tf2d_edit(NULL, 0, &r);
+    umbra_tf2d *t2 = t1 ? um_viewer_tf2d_edit(t1, t1->n, &tri) : NULL;
+    umbra_tf2d *t3 = t2 ? um_viewer_tf2d_edit(t2, t2->n, &low) : NULL;
+    CHECK(t1 && t2 && t3 && t1->n == 1 && t2->n == 2 && t3->n == 3, "added: %s", umbra_error());
+    if (!t3) { umbra_tf2d_free(t1); umbra_tf2d_free(t2); return; }
+    um_tf2d_handle hd;
+    CHECK(!memcmp(&t3->w[0], &r, sizeof r) && !memcmp(&t3->w[1], &tri, sizeof tri) && !memcmp(&t3->w[2], &low, sizeof low),
+          "appending keeps the widgets before, in order");
+    CHECK(um_viewer_tf2d_pick(t3, gmax, 40, 4, tv, tg, &hd) == 0 && hd == UM_TF2D_MOVE, "the rectangle at its centre");
+    CHECK(um_viewer_tf2d_pick(t3, gmax, 60, 1.5, tv, tg, &hd) == 1 && hd == UM_TF2D_MOVE, "the triangle inside");
+    CHECK(um_viewer_tf2d_pick(t3, gmax, 60, 0, tv, tg, &hd) == 1 && hd == UM_TF2D_APEX, "the triangle's apex");
+    CHECK(um_viewer_tf2d_pick(t3, gmax, 10, 1, tv, tg, &hd) == 2 && hd == UM_TF2D_MOVE, "the third at its centre");
+    CHECK(um_viewer_tf2d_pick(t3, gmax, 60, 1.9, tv, tg, &hd) == 1, "inside the triangle's top");
+    CHECK(um_viewer_tf2d_pick(t3, gmax, 52, 1.9, tv, tg, &hd) == -1, "beside the triangle's slope: nothing");
+    CHECK(um_viewer_tf2d_pick(t3, gmax, 40, 6, tv, tg, &hd) == -1, "above the rectangle: nothing");
+    /* Overlapping: the one added last (drawn on top) is picked. */
+    umbra_tf2d_widget over = um_viewer_tf2d_default(UMBRA_TF2D_RECT, 42, 4, vlo, vhi, gmax, 3);
+    umbra_tf2d *t4 = um_viewer_tf2d_edit(t3, t3->n, &over);
+    CHECK(t4 && um_viewer_tf2d_pick(t4, gmax, 41, 4, tv, tg, &hd) == 3, "overlapping: the last added");
+    umbra_tf2d_free(t4);
+
+    /* Delete: the others stay, in order; picking finds them at their new indices. */
+    umbra_tf2d *d = um_viewer_tf2d_edit(t3, 1, NULL);
+    CHECK(d && d->n == 2 && !memcmp(&d->w[0], &r, sizeof r) && !memcmp(&d->w[1], &low, sizeof low),
+          "deleting the second keeps the first and the third");
+    CHECK(d && um_viewer_tf2d_pick(d, gmax, 60, 1.5, tv, tg, &hd) == -1, "the deleted triangle is not found");
+    CHECK(d && um_viewer_tf2d_pick(d, gmax, 10, 1, tv, tg, &hd) == 1, "the third is now the second");
+    CHECK(t3->n == 3 && !memcmp(&t3->w[1], &tri, sizeof tri), "the 2D TF edited stays as it was");
+    umbra_tf2d *last = um_viewer_tf2d_edit(t1, 0, NULL);
+    CHECK(!last && strstr(umbra_error(), "one widget at least"), "the last widget is not deleted: %s", umbra_error());
+    umbra_tf2d_free(last);
+    CHECK(!um_viewer_tf2d_edit(t3, 3, NULL) && !um_viewer_tf2d_edit(t3, -1, &r) && !um_viewer_tf2d_edit(t3, 4, &r),
+          "no widget out of range");
+
+    /* Change: the opacity on a 0.05 grid within [0,1], the colour. */
+    CHECK(um_viewer_tf2d_opacity_step(0.5, 1) == 0.55 && um_viewer_tf2d_opacity_step(0.5, -1) == 0.45,
+          "opacity steps: %g %g", um_viewer_tf2d_opacity_step(0.5, 1), um_viewer_tf2d_opacity_step(0.5, -1));
+    CHECK(um_viewer_tf2d_opacity_step(1, 1) == 1 && um_viewer_tf2d_opacity_step(0.02, -1) == 0 &&
+          um_viewer_tf2d_opacity_step(0, -1) == 0 && um_viewer_tf2d_opacity_step(0.97, 1) == 1,
+          "opacity stays in [0,1]");
+    umbra_tf2d_widget w = t3->w[2];
+    w.opacity = um_viewer_tf2d_opacity_step(w.opacity, 1);
+    um_viewer_tf2d_palette(um_viewer_tf2d_palette_next(w.color), w.color);
+    umbra_tf2d *ch = um_viewer_tf2d_edit(t3, 2, &w);
+    CHECK(ch && ch->n == 3 && ch->w[2].opacity == 0.55 && !memcmp(&ch->w[0], &r, sizeof r), "widget 3 changed alone");
+    w.opacity = 1.5;
+    CHECK(!um_viewer_tf2d_edit(t3, 2, &w), "a bad widget is refused (umbra_tf2d_new's check)");
+    umbra_tf2d_free(ch);
+    umbra_tf2d_free(d);
+    umbra_tf2d_free(t1);
+    umbra_tf2d_free(t2);
+    umbra_tf2d_free(t3);
 }
 
 int main(void)
@@ -207,5 +303,6 @@ int main(void)
     test_strip();
     test_cropbox();
     test_tf2d_panel();
+    test_tf2d_edit();
     return check_finish("test_viewer_units");
 }

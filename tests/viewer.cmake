@@ -18,7 +18,7 @@ add_executable(test_viewer_units test_viewer_units.c ${PROJECT_SOURCE_DIR}/tools
                ${PROJECT_SOURCE_DIR}/tools/viewer/strip.c ${PROJECT_SOURCE_DIR}/tools/viewer/cropbox.c
                ${PROJECT_SOURCE_DIR}/tools/viewer/tf2d_panel.c)
 target_link_libraries(test_viewer_units PRIVATE umbra m)
-target_include_directories(test_viewer_units PRIVATE ${PROJECT_SOURCE_DIR}/tools/viewer)
+target_include_directories(test_viewer_units PRIVATE ${PROJECT_SOURCE_DIR}/tools/viewer ${PROJECT_SOURCE_DIR}/src)
 target_compile_definitions(test_viewer_units PRIVATE _POSIX_C_SOURCE=200809L)
 add_test(NAME test_viewer_units COMMAND test_viewer_units)
 set_tests_properties(test_viewer_units PROPERTIES LABELS viewer)

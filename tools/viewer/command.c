@@ -99,10 +99,13 @@ char *um_viewer_render_command(const um_viewer_args *va, const umbra_render_opti
             sb_word(&b, spec);
         }
     } else {
-        if (lo->have_component && lo->component < 0) sb_add(&b, " --component magnitude");
+        if (va->rgba && o->color[0]) sb_add(&b, " --rgba");
+        else if (lo->have_component && lo->component < 0) sb_add(&b, " --component magnitude");
         else if (lo->have_component) sb_add(&b, " --component %d", lo->component);
-        sb_add(&b, " --tf");
-        sb_word(&b, o->labels_only ? "labels" : tfarg);
+        if (o->labels_only || tfarg[0]) {      /* "": --rgba's alpha TF, which is umbra render's without --tf */
+            sb_add(&b, " --tf");
+            sb_word(&b, o->labels_only ? "labels" : tfarg);
+        }
     }
     if (o->labels && !o->labels_only && va->labels_path) { sb_add(&b, " --labels"); sb_word(&b, va->labels_path); }
     if (o->labels && va->label_table_path) { sb_add(&b, " --label-table"); sb_word(&b, va->label_table_path); }

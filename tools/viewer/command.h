@@ -10,7 +10,7 @@ enum { UM_SHORTEST_LEN = 32 };
 const char *um_viewer_shortest(char buf[UM_SHORTEST_LEN], double x);
 
 /* umbra render with every option that makes this view's full frame (o,
- * the TF argument tfarg) into out, its words quoted for a POSIX shell;
+ * the TF argument tfarg, "" for none) into out, its words quoted for a POSIX shell;
  * NULL when out of memory. The caller frees it. */
 char *um_viewer_render_command(const um_viewer_args *va, const umbra_render_options *o, const char *tfarg,
                                const char *out);

@@ -82,6 +82,26 @@ void um_viewer_script_tick(um_viewer *v, double t)
             push_button(v, 0, button, (int)c->a[2], (int)c->a[3]);
             break;
         }
+        case UM_SCRIPT_CLICK:
+            push_motion(v, (int)c->a[0], (int)c->a[1], 0);
+            push_button(v, 1, SDL_BUTTON_LEFT, (int)c->a[0], (int)c->a[1]);
+            push_button(v, 0, SDL_BUTTON_LEFT, (int)c->a[0], (int)c->a[1]);
+            break;
+        case UM_SCRIPT_TF2D_ADD: case UM_SCRIPT_TF2D_DELETE: {
+            /* What the keys do (a or A with the pointer at X Y; Delete),
+             * failing the script where a key would only say why. */
+            const int bad = c->op == UM_SCRIPT_TF2D_ADD
+                                ? um_viewer_tf2d_add(v, (umbra_tf2d_type)c->a[0], (int)c->a[1], (int)c->a[2])
+                                : um_viewer_tf2d_delete(v);
+            if (bad) {
+                fprintf(stderr, "umbra view: %s:%d: %s: %s\n", sc->file, c->line,
+                        c->op == UM_SCRIPT_TF2D_ADD ? "tf2d-add" : "tf2d-delete", v->message);
+                sc->failed = 1;
+                v->quitting = 1;
+                return;
+            }
+            break;
+        }
         case UM_SCRIPT_WHEEL: {
             SDL_Event e;
             memset(&e, 0, sizeof e);
@@ -152,6 +172,6 @@ void um_viewer_script_tick(um_viewer *v, double t)
         }
         /* Let the loop handle a pushed event before the next command (a
          * refine after a key must see the request the key makes). */
-        if (c->op == UM_SCRIPT_KEY || c->op == UM_SCRIPT_WHEEL) return;
+        if (c->op == UM_SCRIPT_KEY || c->op == UM_SCRIPT_WHEEL || c->op == UM_SCRIPT_CLICK) return;
     }
 }

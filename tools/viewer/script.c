@@ -1,5 +1,6 @@
 /* script.c -- reading the event scripts umbra view replays (script.h). */
 #include "script.h"
+#include "umbra.h"
 
 #define SDL_MAIN_HANDLED
 #include <SDL.h>
@@ -51,9 +52,12 @@ int um_viewer_script_load(um_viewer_script *sc, const char *path)
         else if (!strcmp(w, "screenshot")) { c.op = UM_SCRIPT_SHOT; want_min = want_max = 1; numbers = 0; }
         else if (!strcmp(w, "mark")) { c.op = UM_SCRIPT_MARK; want_min = want_max = 1; numbers = 0; }
         else if (!strcmp(w, "quit")) { c.op = UM_SCRIPT_QUIT; }
+        else if (!strcmp(w, "click")) { c.op = UM_SCRIPT_CLICK; want_min = want_max = 2; }
+        else if (!strcmp(w, "tf2d-add")) { c.op = UM_SCRIPT_TF2D_ADD; want_min = want_max = 3; }
+        else if (!strcmp(w, "tf2d-delete")) { c.op = UM_SCRIPT_TF2D_DELETE; }
         else {
-            fprintf(stderr, "umbra view: %s:%d: unknown command '%s' (wait, drag, pan, light, handle, wheel, key, "
-                    "refine, screenshot, mark, quit)\n", path, lineno, w);
+            fprintf(stderr, "umbra view: %s:%d: unknown command '%s' (wait, drag, pan, light, handle, click, wheel, "
+                    "key, refine, screenshot, mark, tf2d-add, tf2d-delete, quit)\n", path, lineno, w);
             fclose(f);
             return 1;
         }
@@ -66,7 +70,17 @@ int um_viewer_script_load(um_viewer_script *sc, const char *path)
         c.a[5] = 16;                       /* drag: ms per step */
         if (c.op == UM_SCRIPT_HANDLE) c.a[4] = 16;
         if (c.op == UM_SCRIPT_REFINE) c.a[0] = 30000;
-        for (int i = 1; i < nt; i++) {
+        int first = 1;
+        if (c.op == UM_SCRIPT_TF2D_ADD) {      /* the widget's type, then its place */
+            if (strcmp(tok[1], "rect") && strcmp(tok[1], "triangle")) {
+                fprintf(stderr, "umbra view: %s:%d: tf2d-add takes rect or triangle, not '%s'\n", path, lineno, tok[1]);
+                fclose(f);
+                return 1;
+            }
+            c.a[0] = strcmp(tok[1], "rect") ? UMBRA_TF2D_TRIANGLE : UMBRA_TF2D_RECT;
+            first = 2;
+        }
+        for (int i = first; i < nt; i++) {
             if (!numbers) { c.s = strdup(tok[i]); continue; }
             /* Pixels, steps and wheel clicks become ints, milliseconds a
              * deadline: each within a range those hold exactly. */

@@ -6,6 +6,7 @@
 #include "cli/fail.h"
 #include "cli/input.h"
 #include "cli/options.h"
+#include "cli/rgba.h"
 
 #include <stdio.h>
 #include <string.h>
@@ -17,10 +18,14 @@ int um_viewer_setup(int argc, char **argv, um_viewer_args *va, umbra_volume **vo
     if (um_cli_parse(&c, argc, argv, 2)) return 1;
     if (c.positional_count != 1) return um_cli_fail("view needs one INPUT (usage: umbra view INPUT [options])");
     c.input = c.positional[0];
-    if (c.rgba) return um_cli_fail("the viewer does not take --rgba: render it with umbra render");
     if (um_cli_save_scene()) return 1;
-    if (!(*vol = um_cli_load_input(&c))) return 1;
+    um_cli_channels rgb;
+    memset(&rgb, 0, sizeof rgb);
+    *vol = c.rgba ? um_cli_load_rgba(&c, &rgb) : um_cli_load_input(&c);
+    memcpy(va->channel_vol, rgb.vol, sizeof rgb.vol);      /* --rgba's colours, freed with the channels */
+    if (!*vol) { um_viewer_args_free(va); return 1; }
     if (c.ro.named_view != UMBRA_VIEW_NONE && !c.ro.index_space && (*vol)->space == UMBRA_SPACE_NONE) {
+        um_viewer_args_free(va);
         umbra_volume_free(*vol);
         *vol = NULL;
         return um_cli_fail("'%s' names no anatomical space (as NRRD space:, NIfTI qform/sform, DICOM or MetaImage "
@@ -28,14 +33,18 @@ int um_viewer_setup(int argc, char **argv, um_viewer_args *va, umbra_volume **vo
                            umbra_view_name(c.ro.named_view));
     }
     if (um_cli_load_labels(&c, *vol, &va->labels, &va->label_table)) {
+        um_viewer_args_free(va);
         umbra_volume_free(*vol);
         *vol = NULL;
         return 1;
     }
     um_cli_channels ch;
-    const int failed = um_cli_load_channels(&c, &ch);
-    memcpy(va->channel_vol, ch.vol, sizeof ch.vol);
-    memcpy(va->channel_own_tf, ch.tf, sizeof ch.tf);
+    memset(&ch, 0, sizeof ch);
+    const int failed = !c.rgba && um_cli_load_channels(&c, &ch);     /* the CLI refuses both together */
+    if (!c.rgba) {
+        memcpy(va->channel_vol, ch.vol, sizeof ch.vol);
+        memcpy(va->channel_own_tf, ch.tf, sizeof ch.tf);
+    }
     if (failed) {
         um_viewer_args_free(va);
         umbra_volume_free(*vol);
@@ -50,6 +59,8 @@ int um_viewer_setup(int argc, char **argv, um_viewer_args *va, umbra_volume **vo
     va->tf2d_path = c.tf2d;
     va->input = c.input;
     va->tf = c.tf ? c.tf : "gray";
+    va->rgba = c.rgba;
+    va->rgba_alpha_tf = c.rgba == 4 && !c.tf;
     va->load = c.load;
     va->ro = c.ro;
     va->debug = c.debug;
@@ -59,8 +70,8 @@ int um_viewer_setup(int argc, char **argv, um_viewer_args *va, umbra_volume **vo
     if (c.ngradient > 0 && !c.quiet)
         fprintf(stderr, "umbra view: warning: --gradient-opacity is not applied by the viewer (a TF file's is)\n");
     if (c.ro.tf2d && !c.quiet)
-        fprintf(stderr, "umbra view: note: --tf2d classifies composite frames; the strip edits the 1D TF, which "
-                        "colours the projections and the scalar bar\n");
+        fprintf(stderr, "umbra view: note: --tf2d classifies composite frames; the projections and the scalar bar "
+                        "take the 1D TF (g turns the 2D TF off and shows the 1D TF's strip)\n");
     return 0;
 }
 

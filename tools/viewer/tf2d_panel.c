@@ -1,10 +1,11 @@
 /* tf2d_panel.c -- the viewer's 2D-TF panel's arithmetic (tf2d_panel.h). */
 #include "tf2d_panel.h"
+#include "base/atomic.h"
 
 #include <errno.h>
-#include <fcntl.h>
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
 
@@ -109,12 +110,86 @@ void um_viewer_tf2d_drag(umbra_tf2d_widget *w, um_tf2d_handle handle, double dv,
     }
 }
 
-int um_viewer_write_tf2d_json(const umbra_tf2d *t, const char *path)
+static const double palette[UM_TF2D_PALETTE][3] = {
+    {1, 0.45, 0.1}, {0.15, 0.45, 1}, {0.2, 0.8, 0.2}, {0.9, 0.1, 0.1},
+    {1, 0.85, 0.1}, {0.8, 0.2, 0.9}, {1, 1, 1},      {0.1, 0.8, 0.8},
+};
+
+void um_viewer_tf2d_palette(int k, double rgb[3])
 {
-    int fd = open(path, O_WRONLY | O_CREAT | O_EXCL, 0644);
-    if (fd < 0) return -1;
-    FILE *f = fdopen(fd, "w");
-    if (!f) { close(fd); return -1; }
+    k = (k % UM_TF2D_PALETTE + UM_TF2D_PALETTE) % UM_TF2D_PALETTE;
+    memcpy(rgb, palette[k], sizeof palette[k]);
+}
+
+int um_viewer_tf2d_palette_next(const double rgb[3])
+{
+    for (int k = 0; k < UM_TF2D_PALETTE; k++)
+        if (rgb[0] == palette[k][0] && rgb[1] == palette[k][1] && rgb[2] == palette[k][2])
+            return (k + 1) % UM_TF2D_PALETTE;
+    return 0;
+}
+
+umbra_tf2d_widget um_viewer_tf2d_default(umbra_tf2d_type type, double v, double g, double vlo, double vhi, double gmax,
+                                         int k)
+{
+    umbra_tf2d_widget w;
+    memset(&w, 0, sizeof w);
+    const double dv = (vhi > vlo ? vhi - vlo : 1) / 8, gm = gmax > 0 ? gmax : 1;
+    w.type = type;
+    w.opacity = 0.5;
+    um_viewer_tf2d_palette(k, w.color);
+    if (type == UMBRA_TF2D_RECT) {
+        w.value[0] = v - 0.5 * dv;
+        w.value[1] = v + 0.5 * dv;
+        w.gradient[0] = fmax(g - gm / 8, 0);
+        w.gradient[1] = w.gradient[0] + gm / 4;
+    } else {
+        w.value[0] = w.value[1] = v;
+        w.width = dv;
+        w.gradient[1] = fmax(g, gm / 4);
+    }
+    return w;
+}
+
+umbra_tf2d *um_viewer_tf2d_edit(const umbra_tf2d *t, int k, const umbra_tf2d_widget *w)
+{
+    const int n = t ? t->n : 0;
+    if (k < 0 || k > n || (k == n && !w)) {
+        umbra_error_set("the 2D TF has no widget %d", k + 1);
+        return NULL;
+    }
+    if (!w && n == 1) {
+        umbra_error_set("a 2D TF keeps one widget at least (g turns it off)");
+        return NULL;
+    }
+    umbra_tf2d_widget *ws = malloc(((size_t)n + 1) * sizeof *ws);
+    if (!ws) { umbra_error_set("out of memory for a 2D transfer function"); return NULL; }
+    if (n) memcpy(ws, t->w, (size_t)n * sizeof *ws);
+    int m = n;
+    if (k == n) ws[m++] = *w;
+    else if (w) ws[k] = *w;
+    else memmove(ws + k, ws + k + 1, (size_t)(--m - k) * sizeof *ws);
+    umbra_tf2d *out = umbra_tf2d_new(ws, m);
+    free(ws);
+    return out;
+}
+
+double um_viewer_tf2d_opacity_step(double a, int dir)
+{
+    const double s = round(a * 20) + (dir > 0 ? 1 : -1);
+    return s <= 0 ? 0 : s >= 20 ? 1 : s / 20;
+}
+
+int um_viewer_write_tf2d_json(const umbra_tf2d *t, const char *path, int replace)
+{
+    if (!replace && access(path, F_OK) == 0) {
+        errno = EEXIST;
+        return umbra_error_set("'%s' exists: a 2D TF is never written over a file", path);
+    }
+    um_atomic_file af;
+    if (um_atomic_open(&af, path)) return -1;
+    FILE *f = af.f;
+    errno = 0;
     fprintf(f, "{\"tf2d\": [\n");
     for (int k = 0; k < t->n; k++) {
         const umbra_tf2d_widget *w = &t->w[k];
@@ -132,7 +207,10 @@ int um_viewer_write_tf2d_json(const umbra_tf2d *t, const char *path)
                 w->opacity, k + 1 < t->n ? "," : "");
     }
     fprintf(f, "]}\n");
-    const int bad = ferror(f);
-    if (fclose(f) || bad) { if (!errno) errno = EIO; return -1; }
-    return 0;
+    if (ferror(f)) {
+        umbra_error_set("cannot write '%s': %s", path, strerror(errno ? errno : EIO));
+        um_atomic_abort(&af);
+        return -1;
+    }
+    return um_atomic_commit(&af);
 }

@@ -11,6 +11,7 @@
 #include "cropbox.h"
 #include "strip.h"
 #include "font.h"
+#include "cli/rgba.h"
 
 #include <errno.h>
 #include <fcntl.h>
@@ -433,8 +434,8 @@ static void draw_tf2d(um_viewer *v)
     text(v, g.x0, g.y1 + 6, 0xFFB0B0B0u, buf);
     snprintf(buf, sizeof buf, "%.6g", g.vhi);
     text(v, g.x1 - (int)strlen(buf) * FONT_W, g.y1 + 6, 0xFFB0B0B0u, buf);
-    snprintf(buf, sizeof buf, "2D TF%s, |grad| up to %.3g: drag a widget or its corners", v->tf2d_edited ? " (edited)" : "",
-             g.gmax);
+    snprintf(buf, sizeof buf, "2D TF%s, |grad| to %.3g: click adds/selects, drag, Del, [ ] opacity, f colour",
+             v->tf2d_edited ? " (edited)" : "", g.gmax);
     int w = (int)strlen(buf) * FONT_W;
     if (w > g.x1 - g.x0 - 100) {
         snprintf(buf, sizeof buf, "2D TF%s", v->tf2d_edited ? " (edited)" : "");
@@ -466,6 +467,8 @@ static const char *const help_lines[] = {
     "b                scalar bar (TF colours, values) on/off",
     "l                label overlay on/off (--labels,",
     "                 --tf labels)",
+    "g                2D TF on/off (--tf2d starts it on):",
+    "                 its panel replaces the TF strip",
     "p                screenshot (umbra-view-NNN.png)",
     "1..6             view from anterior, posterior, left,",
     "                 right, superior, inferior",
@@ -475,9 +478,50 @@ static const char *const help_lines[] = {
     "",
     "TF strip: drag the opacity points; click to add one,",
     "right-click to remove one",
-    "2D TF panel (--tf2d): drag a widget to move it, a",
-    "corner (a triangle's apex, top right) to reshape it",
+    "2D TF panel (g): click a widget to select it, drag it",
+    "to move it, a corner (a triangle's apex, top right)",
+    "to reshape it; click empty space to add a rectangle",
+    "a, A             add a rectangle, a triangle at the",
+    "                 pointer",
+    "Del, Backspace   delete the selected widget (or",
+    "                 right-click it)",
+    "[, ] or wheel    its opacity down, up (steps of 0.05)",
+    "f                its colour: the next of 8",
+    "Tab              select the next widget",
 };
+
+/* The help over the whole window, in as many columns as its height
+ * needs (a column ends before a line that starts a key's entry), on
+ * pages of the columns that fit side by side (h turns them). */
+static void draw_help(um_viewer *v)
+{
+    const int nl = (int)(sizeof help_lines / sizeof help_lines[0]);
+    const int most = (v->win_h - 56) / LINE_H > 8 ? (v->win_h - 56) / LINE_H : 8, cols = (nl + most - 1) / most;
+    const int rows = (nl + cols - 1) / cols + 2 < most ? (nl + cols - 1) / cols + 2 : most;   /* balanced */
+    int w = 0, start[64], ncol = 0;
+    for (int i = 0; i < nl; i++)
+        if ((int)strlen(help_lines[i]) * FONT_W > w) w = (int)strlen(help_lines[i]) * FONT_W;
+    for (int i = 0; i < nl && ncol < 63; ncol++) {
+        start[ncol] = i;
+        int end = i + rows < nl ? i + rows : nl;
+        while (end < nl && end > i + 1 && help_lines[end][0] == ' ') end--;
+        i = end;
+    }
+    start[ncol] = nl;
+    const int fit = (v->win_w - 16 + 16) / (w + 16) > 1 ? (v->win_w - 16 + 16) / (w + 16) : 1;
+    v->help_pages = (ncol + fit - 1) / fit;
+    const int page = (v->help - 1) % v->help_pages, c0 = page * fit, c1 = c0 + fit < ncol ? c0 + fit : ncol;
+    const int total = (c1 - c0) * (w + 16) - 16, x0 = (v->win_w - total) / 2 > 8 ? (v->win_w - total) / 2 : 8;
+    const int h = (ncol > 1 ? rows : nl) * LINE_H, y0 = (v->win_h - h) / 2 > 40 ? (v->win_h - h) / 2 : 40;
+    for (int c = c0; c < c1; c++)
+        text_box(v, x0 + (c - c0) * (w + 16), y0, help_lines + start[c], start[c + 1] - start[c], 0xFFFFFFFFu);
+    char more[64];
+    if (v->help_pages > 1) snprintf(more, sizeof more, "help %d/%d, h: %s", page + 1, v->help_pages,
+                                    page + 1 < v->help_pages ? "more" : "close");
+    else snprintf(more, sizeof more, "h: close");
+    const char *m[1] = {more};
+    text_box(v, v->win_w - (int)strlen(more) * FONT_W - 8, 8, m, 1, 0xFFC0C0C0u);
+}
 
 static void frame_desc(const um_viewer *v, char *buf, size_t n)
 {
@@ -509,13 +553,7 @@ static void compose(um_viewer *v)
         n = 3;
     }
     text_box(v, 8, 8, lines, n, 0xFFFFFFFFu);
-    if (v->help) {
-        int nl = (int)(sizeof help_lines / sizeof help_lines[0]), w = 0, h = nl * LINE_H;
-        for (int i = 0; i < nl; i++)
-            if ((int)strlen(help_lines[i]) * FONT_W > w) w = (int)strlen(help_lines[i]) * FONT_W;
-        text_box(v, (v->W - w) / 2 > 8 ? (v->W - w) / 2 : 8, (v->H - h) / 2 > 40 ? (v->H - h) / 2 : 40,
-                 help_lines, nl, 0xFFFFFFFFu);
-    } else {
+    if (!v->help) {
         const char *hint[1] = {"h: help"};
         text_box(v, v->W - 7 * FONT_W - 8, 8, hint, 1, 0xFFC0C0C0u);
     }
@@ -523,8 +561,9 @@ static void compose(um_viewer *v)
         const char *m[1] = {v->message};
         text_box(v, 8, v->H - LINE_H - 6, m, 1, 0xFFFFE080u);
     }
-    if (v->tf2d) draw_tf2d(v);
+    if (v->tf2d_on) draw_tf2d(v);
     else draw_strip(v);
+    if (v->help) draw_help(v);
 }
 
 static void present(um_viewer *v)
@@ -566,6 +605,9 @@ void um_viewer_screenshot(um_viewer *v, const char *path_given)
             snprintf(path, sizeof path, "umbra-view-%03d.png", i);
             snprintf(tfpath, sizeof tfpath, "umbra-view-%03d-tf.json", i);
             if (v->tf_edited && access(tfpath, F_OK) == 0) continue;
+            char tf2dpath[64];
+            snprintf(tf2dpath, sizeof tf2dpath, "umbra-view-%03d-tf2d.json", i);
+            if (v->tf2d_edited && access(tf2dpath, F_OK) == 0) continue;
             int fd = open(path, O_WRONLY | O_CREAT | O_EXCL, 0644);    /* reserve the name */
             if (fd >= 0) { close(fd); break; }
             if (errno != EEXIST) { i = 100000; break; }
@@ -590,18 +632,24 @@ void um_viewer_screenshot(um_viewer *v, const char *path_given)
             tfarg = tfpath;
         }
     }
-    if (v->tf2d_edited && v->ro.tf2d) {
-        /* The edited 2D TF beside the screenshot, for the command. */
-        const char *dot = strrchr(out, '.'), *slash = strrchr(out, '/');
-        int stem = dot && (!slash || dot > slash) ? (int)(dot - out) : (int)strlen(out);
+    if (v->tf2d_edited && v->ro.tf2d && v->tf2d_saved != v->tf2d) {
+        /* The edited 2D TF for the command: to --save-tf2d's file (replaced),
+         * or beside the screenshot (a new file); once per edit. */
         char p2[1100];
-        snprintf(p2, sizeof p2, "%.*s-tf2d.json", stem > 1024 ? 1024 : stem, out);
-        if (um_viewer_write_tf2d_json(v->tf2d, p2)) {
-            fprintf(stderr, "umbra view: cannot write '%s': %s\n", p2, strerror(errno));
+        if (v->tf2d_out) {
+            snprintf(p2, sizeof p2, "%s", v->tf2d_out);
+        } else {
+            const char *dot = strrchr(out, '.'), *slash = strrchr(out, '/');
+            int stem = dot && (!slash || dot > slash) ? (int)(dot - out) : (int)strlen(out);
+            snprintf(p2, sizeof p2, "%.*s-tf2d.json", stem > 1024 ? 1024 : stem, out);
+        }
+        if (um_viewer_write_tf2d_json(v->tf2d, p2, v->tf2d_out != NULL)) {
+            fprintf(stderr, "umbra view: %s\n", umbra_error());
             v->va->tf2d_path = "(edited 2D transfer function not saved)";
         } else {
             snprintf(v->tf2d_path, sizeof v->tf2d_path, "%s", p2);
             v->va->tf2d_path = v->tf2d_path;
+            v->tf2d_saved = v->tf2d;
         }
     }
     char *cmd = um_viewer_render_command(v->va, &v->ro, tfarg, out);
@@ -690,6 +738,9 @@ static void set_labels(um_viewer *v)
     v->ro.nchannels = v->ro.mode == UMBRA_MODE_COMPOSITE ? v->nchannels : 0;
 }
 
+static void toggle_tf2d(um_viewer *v);
+static void tf2d_change(um_viewer *v, int opacity_dir, int next_colour, int interactive);
+
 static void on_key(um_viewer *v, SDL_Keycode k, Uint16 mod)
 {
     if (k >= SDLK_1 && k <= SDLK_6) {
@@ -714,6 +765,7 @@ static void on_key(um_viewer *v, SDL_Keycode k, Uint16 mod)
         request(v, 0);
         break;
     case SDLK_c:
+        if (v->ro.color[0]) { set_message(v, "--rgba colours are drawn in composite mode only"); break; }
         /* composite, mip, minip, average; the projections render without
          * shadows (and labels), composite again with the method it had;
          * iso among them when --iso gave values, with a shadow ray per hit. */
@@ -721,7 +773,7 @@ static void on_key(um_viewer *v, SDL_Keycode k, Uint16 mod)
         v->ro.shadows = v->ro.mode == UMBRA_MODE_COMPOSITE ? v->shadows
                       : v->ro.mode == UMBRA_MODE_ISO ? UMBRA_SHADOWS_RAYMARCH : UMBRA_SHADOWS_NONE;
         set_labels(v);
-        v->ro.tf2d = v->ro.mode == UMBRA_MODE_COMPOSITE ? v->tf2d : NULL;   /* projections refuse a 2D TF */
+        v->ro.tf2d = v->tf2d_on && v->ro.mode == UMBRA_MODE_COMPOSITE ? v->tf2d : NULL;   /* projections refuse a 2D TF */
         set_message(v, "mode %s", umbra_mode_name(v->ro.mode));
         request(v, 0);
         break;
@@ -748,6 +800,7 @@ static void on_key(um_viewer *v, SDL_Keycode k, Uint16 mod)
         break;
     case SDLK_l:
         if (!v->labels) { set_message(v, "no label map (--labels FILE or --tf labels)"); break; }
+        if (!v->labels_on && v->tf2d_on) { set_message(v, "a label map is not combined with a 2D TF (g turns it off)"); break; }
         v->labels_on = !v->labels_on;
         set_labels(v);
         set_message(v, "labels %s%s", v->labels_on ? "on" : "off",
@@ -760,9 +813,24 @@ static void on_key(um_viewer *v, SDL_Keycode k, Uint16 mod)
         request(v, 0);
         break;
     case SDLK_t: next_preset(v, (mod & KMOD_SHIFT) ? -1 : 1); break;
+    case SDLK_g: toggle_tf2d(v); break;
+    case SDLK_a:
+        um_viewer_tf2d_add(v, (mod & KMOD_SHIFT) ? UMBRA_TF2D_TRIANGLE : UMBRA_TF2D_RECT, v->mouse_x, v->mouse_y);
+        break;
+    case SDLK_DELETE:
+    case SDLK_BACKSPACE: um_viewer_tf2d_delete(v); break;
+    case SDLK_LEFTBRACKET: tf2d_change(v, -1, 0, 0); break;
+    case SDLK_RIGHTBRACKET: tf2d_change(v, 1, 0, 0); break;
+    case SDLK_f: tf2d_change(v, 0, 1, 0); break;
+    case SDLK_TAB:
+        if (v->tf2d_on) {
+            v->tf2d_sel = (v->tf2d_sel + 1) % v->tf2d->n;
+            set_message(v, "widget %d of %d", v->tf2d_sel + 1, v->tf2d->n);
+        }
+        break;
     case SDLK_p: um_viewer_screenshot(v, NULL); break;
     case SDLK_r: reset_view(v); break;
-    case SDLK_h: v->help = !v->help; v->dirty = 1; break;
+    case SDLK_h: v->help = v->help >= v->help_pages ? 0 : v->help + 1; v->dirty = 1; break;
     case SDLK_q:
     case SDLK_ESCAPE: v->quitting = 1; break;
     default: break;
@@ -844,45 +912,173 @@ static void tf_move(um_viewer *v, int x, int y)
     request(v, 1);
 }
 
-/* 2D-TF editing: press picks a widget's handle (or the widget), a drag
- * reshapes (or moves) it; each step is a new 2D TF (v->tf2d_old keeps the
- * earlier ones alive for the requests that hold them). */
+/* 2D-TF editing. A press picks a widget's handle (or the widget) and a
+ * drag reshapes (or moves) it; a press on empty space adds a rectangle
+ * there (and drags it); keys add, delete, change the selected widget.
+ * Each edit is a new 2D TF (v->tf2d_old keeps the earlier ones alive for
+ * the requests that hold them). */
+
+/* The (value, |grad|) histogram the panel shows, made when first needed. */
+static int ensure_hist2d(um_viewer *v)
+{
+    if (v->hist2d) return 0;
+    if (!(v->hist2d = malloc(sizeof *v->hist2d))) { set_message(v, "out of memory"); return -1; }
+    um_viewer_tf2d_hist(v->vol, v->hist2d);
+    return 0;
+}
+
+static int panel_inside(const panel_geom *g, int x, int y) { return x >= g->x0 && x <= g->x1 && y >= g->y0 && y <= g->y1; }
+
+/* An edit's new 2D TF in use (drawn in composite mode while it is on). */
+static void set_tf2d(um_viewer *v, umbra_tf2d *t, int interactive)
+{
+    umbra_tf2d **old = realloc(v->tf2d_old, ((size_t)v->ntf2d_old + 1) * sizeof *old);
+    if (!old) { umbra_tf2d_free(t); set_message(v, "out of memory"); return; }
+    v->tf2d_old = old;
+    v->tf2d_old[v->ntf2d_old++] = t;
+    v->tf2d = t;
+    v->tf2d_edited = 1;
+    v->ro.tf2d = v->tf2d_on && v->ro.mode == UMBRA_MODE_COMPOSITE ? t : NULL;
+    v->dirty = 1;
+    request(v, interactive);
+}
+
+/* Why a 2D TF cannot classify with the options now (umbra_render refuses
+ * these), or NULL. */
+static const char *tf2d_conflict(const um_viewer *v)
+{
+    if (v->nchannels) return "a 2D TF is not combined with channels (--channel)";
+    if (v->ro.color[0]) return "a 2D TF is not combined with colour volumes (--rgba)";
+    if (v->labels && v->labels_on) return "a 2D TF is not combined with a label map (l turns the overlay off)";
+    if (v->ro.classify == UMBRA_CLASSIFY_PREINTEGRATED) return "a 2D TF is not combined with --classify preintegrated";
+    if (v->ro.chromatic) return "a 2D TF is not combined with --chromatic";
+    return NULL;
+}
+
+/* g: the 2D TF on (a first rectangle in the panel's middle when there is
+ * none yet) or off (the 1D TF and its strip again; the widgets stay). */
+static void toggle_tf2d(um_viewer *v)
+{
+    if (v->tf2d_on) {
+        v->tf2d_on = 0;
+        v->ro.tf2d = NULL;
+        set_message(v, "2D TF off: the 1D TF classifies (g: on again)");
+        request(v, 0);
+        return;
+    }
+    const char *why = tf2d_conflict(v);
+    if (why) { set_message(v, "%s", why); return; }
+    if (ensure_hist2d(v)) return;
+    v->tf2d_on = 1;
+    if (!v->tf2d) {
+        const panel_geom g = panel(v);
+        const umbra_tf2d_widget w = um_viewer_tf2d_default(UMBRA_TF2D_RECT, 0.5 * (g.vlo + g.vhi), 0.5 * g.gmax, g.vlo,
+                                                           g.vhi, g.gmax, 0);
+        umbra_tf2d *t = um_viewer_tf2d_edit(NULL, 0, &w);
+        if (!t) { v->tf2d_on = 0; set_message(v, "%s", umbra_error()); return; }
+        v->tf2d_sel = 0;
+        set_tf2d(v, t, 0);
+    } else {
+        v->ro.tf2d = v->ro.mode == UMBRA_MODE_COMPOSITE ? v->tf2d : NULL;
+        request(v, 0);
+    }
+    set_message(v, "2D TF on%s: click to select or add, h for the keys",
+                v->ro.mode == UMBRA_MODE_COMPOSITE ? "" : " (drawn in composite mode)");
+}
+
+int um_viewer_tf2d_add(um_viewer *v, umbra_tf2d_type type, int x, int y)
+{
+    if (!v->tf2d_on) { set_message(v, "the 2D TF is off: g turns it on"); return -1; }
+    const panel_geom g = panel(v);
+    double val = 0.5 * (g.vlo + g.vhi), gm = 0.5 * g.gmax;
+    if (panel_inside(&g, x, y)) {
+        val = panel_value(&g, x + 0.5);
+        gm = fmax(panel_grad(&g, y + 0.5), 0);
+    }
+    const umbra_tf2d_widget w = um_viewer_tf2d_default(type, val, gm, g.vlo, g.vhi, g.gmax, v->tf2d->n);
+    umbra_tf2d *t = um_viewer_tf2d_edit(v->tf2d, v->tf2d->n, &w);
+    if (!t) { set_message(v, "%s", umbra_error()); return -1; }
+    v->tf2d_sel = t->n - 1;
+    set_tf2d(v, t, 0);
+    set_message(v, "widget %d: a new %s", t->n, type == UMBRA_TF2D_RECT ? "rectangle" : "triangle");
+    return 0;
+}
+
+/* The selected widget's index, or -1 after saying there is none. */
+static int tf2d_selected(um_viewer *v)
+{
+    if (!v->tf2d_on) { set_message(v, "the 2D TF is off: g turns it on"); return -1; }
+    if (v->tf2d_sel < 0 || v->tf2d_sel >= v->tf2d->n) { set_message(v, "no widget selected: click one (or Tab)"); return -1; }
+    return v->tf2d_sel;
+}
+
+int um_viewer_tf2d_delete(um_viewer *v)
+{
+    const int k = tf2d_selected(v);
+    if (k < 0) return -1;
+    umbra_tf2d *t = um_viewer_tf2d_edit(v->tf2d, k, NULL);
+    if (!t) { set_message(v, "%s", umbra_error()); return -1; }
+    v->tf2d_sel = -1;
+    set_tf2d(v, t, 0);
+    set_message(v, "widget %d deleted (%d left)", k + 1, t->n);
+    return 0;
+}
+
+/* The selected widget's opacity a step up or down ([ ], the wheel), or
+ * its colour the palette's next (f). */
+static void tf2d_change(um_viewer *v, int opacity_dir, int next_colour, int interactive)
+{
+    const int k = tf2d_selected(v);
+    if (k < 0) return;
+    umbra_tf2d_widget w = v->tf2d->w[k];
+    if (opacity_dir) w.opacity = um_viewer_tf2d_opacity_step(w.opacity, opacity_dir);
+    if (next_colour) um_viewer_tf2d_palette(um_viewer_tf2d_palette_next(w.color), w.color);
+    if (!next_colour && w.opacity == v->tf2d->w[k].opacity) return;      /* at 0 or 1 already */
+    umbra_tf2d *t = um_viewer_tf2d_edit(v->tf2d, k, &w);
+    if (!t) { set_message(v, "%s", umbra_error()); return; }
+    set_tf2d(v, t, interactive);
+    set_message(v, "widget %d: opacity %.2f, colour %.2f,%.2f,%.2f", k + 1, w.opacity, w.color[0], w.color[1],
+                w.color[2]);
+}
+
 static void tf2d_press(um_viewer *v, int button, int x, int y)
 {
-    if (button != SDL_BUTTON_LEFT) return;
     panel_geom g = panel(v);
     const double tv = 4.0 * (g.vhi - g.vlo) / (g.x1 - g.x0), tg = 4.0 * g.gmax / (g.y1 - g.y0);
     v->tf2d_v0 = panel_value(&g, x + 0.5);
     v->tf2d_g0 = panel_grad(&g, y + 0.5);
-    v->tf2d_sel = um_viewer_tf2d_pick(v->tf2d, g.gmax, v->tf2d_v0, v->tf2d_g0, tv, tg, &v->tf2d_handle);
-    if (v->tf2d_sel >= 0) {
-        v->tf2d_start = v->tf2d->w[v->tf2d_sel];
-        v->drag = UM_DRAG_TF2D;
+    um_tf2d_handle hd = UM_TF2D_MOVE;
+    const int k = um_viewer_tf2d_pick(v->tf2d, g.gmax, v->tf2d_v0, v->tf2d_g0, tv, tg, &hd);
+    if (button == SDL_BUTTON_RIGHT) {             /* as in the strip: right-click removes */
+        if (k >= 0) { v->tf2d_sel = k; um_viewer_tf2d_delete(v); }
+        return;
     }
+    if (button != SDL_BUTTON_LEFT) return;
+    if (k >= 0) {
+        v->tf2d_sel = k;
+        v->tf2d_handle = hd;
+    } else if (panel_inside(&g, x, y) && um_viewer_tf2d_add(v, UMBRA_TF2D_RECT, x, y) == 0) {
+        v->tf2d_handle = UM_TF2D_MOVE;            /* the new rectangle follows the drag */
+    } else {
+        v->tf2d_sel = -1;
+        v->dirty = 1;
+        return;
+    }
+    v->tf2d_start = v->tf2d->w[v->tf2d_sel];
+    v->drag = UM_DRAG_TF2D;
     v->dirty = 1;
 }
 
 static void tf2d_move(um_viewer *v, int x, int y)
 {
+    if (v->tf2d_sel < 0 || v->tf2d_sel >= v->tf2d->n) return;
     panel_geom g = panel(v);
     umbra_tf2d_widget w = v->tf2d_start;
     um_viewer_tf2d_drag(&w, v->tf2d_handle, panel_value(&g, x + 0.5) - v->tf2d_v0,
                         panel_grad(&g, y + 0.5) - v->tf2d_g0, g.gmax);
-    umbra_tf2d_widget *ws = malloc((size_t)v->tf2d->n * sizeof *ws);
-    umbra_tf2d **old = realloc(v->tf2d_old, ((size_t)v->ntf2d_old + 1) * sizeof *old);
-    if (!ws || !old) { free(ws); if (old) v->tf2d_old = old; return; }
-    v->tf2d_old = old;
-    memcpy(ws, v->tf2d->w, (size_t)v->tf2d->n * sizeof *ws);
-    ws[v->tf2d_sel] = w;
-    umbra_tf2d *t = umbra_tf2d_new(ws, v->tf2d->n);
-    free(ws);
+    umbra_tf2d *t = um_viewer_tf2d_edit(v->tf2d, v->tf2d_sel, &w);
     if (!t) { set_message(v, "%s", umbra_error()); return; }
-    v->tf2d_old[v->ntf2d_old++] = t;
-    v->tf2d = t;
-    v->tf2d_edited = 1;
-    if (v->ro.mode == UMBRA_MODE_COMPOSITE) v->ro.tf2d = t;
-    v->dirty = 1;
-    request(v, 1);
+    set_tf2d(v, t, 1);
 }
 
 static void on_press(um_viewer *v, int button, int x, int y)
@@ -891,7 +1087,7 @@ static void on_press(um_viewer *v, int button, int x, int y)
     v->last_x = x;
     v->last_y = y;
     if (y >= v->H) {
-        if (v->tf2d) tf2d_press(v, button, x, y);
+        if (v->tf2d_on) tf2d_press(v, button, x, y);
         else tf_press(v, button, x, y);
         return;
     }
@@ -962,12 +1158,24 @@ static void handle(um_viewer *v, const SDL_Event *e)
     switch (e->type) {
     case SDL_QUIT: v->quitting = 1; break;
     case SDL_KEYDOWN: if (!e->key.repeat) on_key(v, e->key.keysym.sym, e->key.keysym.mod); break;
-    case SDL_MOUSEBUTTONDOWN: on_press(v, e->button.button, e->button.x, e->button.y); break;
+    case SDL_MOUSEBUTTONDOWN:
+        v->mouse_x = e->button.x;
+        v->mouse_y = e->button.y;
+        on_press(v, e->button.button, e->button.x, e->button.y);
+        break;
     case SDL_MOUSEBUTTONUP: on_release(v); break;
-    case SDL_MOUSEMOTION: on_motion(v, e->motion.x, e->motion.y); break;
+    case SDL_MOUSEMOTION:
+        v->mouse_x = e->motion.x;
+        v->mouse_y = e->motion.y;
+        on_motion(v, e->motion.x, e->motion.y);
+        break;
     case SDL_MOUSEWHEEL: {
         int dy = e->wheel.direction == SDL_MOUSEWHEEL_FLIPPED ? -e->wheel.y : e->wheel.y;
         if (dy == 0) break;
+        if (v->tf2d_on && v->mouse_y >= v->H) {        /* over the 2D-TF panel: the selected widget's opacity */
+            for (int i = 0; i < abs(dy); i++) tf2d_change(v, dy > 0 ? 1 : -1, 0, 1);
+            break;
+        }
         v->ro.zoom = clampd(v->ro.zoom * pow(1.15, dy), 1e-2, 1e2);
         request(v, 1);
         break;
@@ -1048,13 +1256,16 @@ static void wake(void *user)
 }
 
 /* The viewer's own options out of argv (the rest goes to the CLI parser). */
-static int take_view_options(int *argc, char **argv, const char **script_path, int *frame_log)
+static int take_view_options(int *argc, char **argv, const char **script_path, int *frame_log, const char **tf2d_out)
 {
     int n = 0;
     for (int i = 0; i < *argc; i++) {
         if (i >= 2 && !strcmp(argv[i], "--script")) {
             if (i + 1 >= *argc) { fputs("umbra view: --script needs a file\n", stderr); return 1; }
             *script_path = argv[++i];
+        } else if (i >= 2 && !strcmp(argv[i], "--save-tf2d")) {
+            if (i + 1 >= *argc || !argv[i + 1][0]) { fputs("umbra view: --save-tf2d needs a file\n", stderr); return 1; }
+            *tf2d_out = argv[++i];
         } else if (i >= 2 && !strcmp(argv[i], "--frame-log")) {
             *frame_log = 1;
         } else {
@@ -1078,7 +1289,7 @@ int um_viewer_main(int argc, char **argv)
     args[argc] = NULL;
     int status = 1;
     umbra_volume *vol = NULL;
-    if (take_view_options(&argc, args, &script_path, &v->frame_log)) goto out;
+    if (take_view_options(&argc, args, &script_path, &v->frame_log, &v->tf2d_out)) goto out;
     if (script_path) {
         if (um_viewer_script_load(&v->sc, script_path)) goto out;
         v->have_script = 1;
@@ -1086,11 +1297,14 @@ int um_viewer_main(int argc, char **argv)
     if (um_viewer_setup(argc, args, &va, &vol)) goto out;
     v->va = &va;
     v->vol = vol;
-    v->tf = umbra_tf_from_arg(va.tf, vol);
+    /* --rgba with an alpha component and no --tf: the alpha is the opacity
+     * (as umbra render takes it; the command then has no --tf). */
+    v->tf = va.rgba_alpha_tf ? um_cli_rgba_alpha_tf() : umbra_tf_from_arg(va.tf, vol);
     if (!v->tf) { fprintf(stderr, "umbra view: %s\n", umbra_error()); goto out; }
+    if (va.rgba_alpha_tf) snprintf(v->tf->name, sizeof v->tf->name, "alpha");
     if (v->tf->ignored_gradient && !va.quiet)
         fprintf(stderr, "umbra view: warning: '%s' has a gradient opacity, which umbra does not apply\n", va.tf);
-    snprintf(v->tf_arg, sizeof v->tf_arg, "%s", va.tf);
+    snprintf(v->tf_arg, sizeof v->tf_arg, "%s", va.rgba_alpha_tf ? "" : va.tf);
     v->preset = -1;
     for (int i = 0; umbra_tf_preset_name(i); i++)
         if (!strcmp(umbra_tf_preset_name(i), va.tf)) v->preset = i;
@@ -1100,6 +1314,7 @@ int um_viewer_main(int argc, char **argv)
     v->labels_only = va.ro.labels_only;
     v->labels_on = v->labels != NULL;
     v->tf2d = va.ro.tf2d;
+    v->tf2d_on = v->tf2d != NULL;
     v->nchannels = va.ro.nchannels;
     if (v->ro.have_view_dir) {
         /* The viewer orbits by azimuth/elevation: the same direction as those
@@ -1120,10 +1335,10 @@ int um_viewer_main(int argc, char **argv)
     v->win_w = v->W;
     v->win_h = v->H + STRIP_H;
     v->tf_sel = -1;
+    v->help_pages = 1;                 /* until the help is drawn (draw_help counts them) */
     histogram(vol, v->hist);
     v->tf2d_sel = -1;
-    if (v->tf2d && !(v->hist2d = malloc(sizeof *v->hist2d))) { fprintf(stderr, "umbra view: out of memory\n"); goto out; }
-    if (v->tf2d) um_viewer_tf2d_hist(vol, v->hist2d);
+    if (v->tf2d && ensure_hist2d(v)) { fprintf(stderr, "umbra view: out of memory\n"); goto out; }
 
     SDL_SetMainReady();
     /* Everything is drawn on the CPU, so the software renderer on a plain
@@ -1189,6 +1404,15 @@ int um_viewer_main(int argc, char **argv)
         if (v->dirty && v->running) present(v);
     }
     status = v->have_script && v->sc.failed ? 1 : 0;
+    /* --save-tf2d: the 2D TF as the user left it. */
+    if (v->tf2d_out && v->tf2d_edited && v->tf2d_saved != v->tf2d) {
+        if (um_viewer_write_tf2d_json(v->tf2d, v->tf2d_out, 1)) {
+            fprintf(stderr, "umbra view: %s\n", umbra_error());
+            status = 1;
+        } else {
+            printf("umbra view: saved the 2D TF %s\n", v->tf2d_out);
+        }
+    }
 quit_sdl:
     /* The window goes at once (texture, renderer, window: in that order);
      * the workers then finish the frames they are rendering. */

@@ -44,6 +44,12 @@ typedef struct {
     const char *channel_tf[4];
     umbra_volume *channel_vol[4];
     umbra_tf *channel_own_tf[4];
+    /* --rgba: 3 or 4 (the input's components), 0 without; the colour
+     * volumes are channel_vol[1..3] (as um_cli_load_rgba keeps them, set
+     * into ro.color), the volume loaded the alpha or the luminance.
+     * rgba_alpha_tf: 4 components and no --tf, so the alpha is the
+     * opacity (um_cli_rgba_alpha_tf) and the command has no --tf. */
+    int rgba, rgba_alpha_tf;
 } um_viewer_args;
 
 /* setup.c: parse argv[2..] as umbra render does (one INPUT; -o is not
