@@ -6,7 +6,9 @@
 # the options the viewer prints; the window shows those very pixels; q
 # closes it with exit status 0. Also a scripted run (--script, --frame-log),
 # the load error, the error without the viewer program, and the keys o, b,
-# c and l (marker, scalar bar, mode, label overlay), and --channel. Exits 77
+# c and l (marker, scalar bar, mode, label overlay), --channel, 2D-TF
+# editing (the edited file read by the printed command), g and
+# --save-tf2d, and --rgba on a VTK colour volume. Exits 77
 # (skipped) without SDL2 or without Xvfb, xdotool, ImageMagick or python3.
 umbra="$1"
 have_sdl="$2"
@@ -421,6 +423,161 @@ for k in 0 1; do
   ok 'cmp -s "$tmp/refk$k.png" "$tmp/run/k$k.png"' "channels screenshot k$k is umbra render's with the printed options"
 done
 
-[ $fails -eq 0 ] || { echo "--- viewer stderr:" >&2; cat "$tmp/stderr" "$tmp/stderr2" "$tmp/stderr3" "$tmp/stderr4" "$tmp/stderr6" "$tmp/stderr7" "$tmp/stderr8" "$tmp/stderr9" >&2; }
+# ---- 2D TF editing: from a --tf2d file of two rectangles, tf2d-add puts
+# a triangle at a pixel of the panel, ] and f change its opacity and
+# colour, a click selects the first rectangle and tf2d-delete removes it.
+# The screenshot's command reads the edited 2D TF from t1-tf2d.json and
+# makes the viewer's image. Panel: x 10..246 over the values 0..255.
+cat > "$tmp/two.json" <<'JSON'
+{"tf2d": [{"type": "rect", "value": [20, 60], "gradient": [0, "inf"], "color": [1, 0.6, 0.3], "opacity": 0.5},
+          {"type": "rect", "value": [140, 250], "gradient": [0, "inf"], "color": [0.3, 0.5, 1], "opacity": 0.7}]}
+JSON
+cat > "$tmp/script10" <<'SCRIPT'
+refine 60000
+screenshot t0.png
+tf2d-add triangle 102 250
+key ]
+key f
+click 47 240
+tf2d-delete
+refine 60000
+screenshot t1.png
+quit
+SCRIPT
+display_up
+(cd "$tmp/run" && exec "$umbra" view "$vol" $raw $size --tf2d "$tmp/two.json" --script "$tmp/script10") \
+  > "$tmp/stdout10" 2> "$tmp/stderr10"
+rc=$?
+ok '[ $rc -eq 0 ]' "the 2D-TF editing script exits 0 (got $rc; $(cat "$tmp/stderr10"))"
+sed -n 's/^umbra view: the same image: umbra //p' "$tmp/stdout10" > "$tmp/cmds10"
+cmd10() { sed -n "$1p" "$tmp/cmds10"; }
+ok 'cmd10 1 | grep -q -- "--tf2d $tmp/two.json " && cmd10 2 | grep -q -- "--tf2d t1-tf2d.json "' \
+   "the command reads the file given, then the edited one ($(cmd10 2))"
+ok 'python3 - "$tmp/run/t1-tf2d.json" <<PY
+import json, sys
+w = json.load(open(sys.argv[1]))["tf2d"]
+assert len(w) == 2, w
+b = w[0]
+assert b["type"] == "rect" and b["value"] == [140, 250] and b["opacity"] == 0.7 and b["color"] == [0.3, 0.5, 1], b
+t = w[1]
+assert t["type"] == "triangle" and abs(t["value"] - 99.4) < 1.2, t
+assert abs(t["opacity"] - 0.55) < 1e-12 and t["color"] == [0.9, 0.1, 0.1], t
+PY' "t1-tf2d.json: the second rectangle as given, the added triangle at value ~99 with opacity 0.55 and the next colour"
+for k in 0 1; do
+  c=$(cmd10 $((k + 1)))
+  (cd "$tmp/run" && eval "\"$umbra\" $c -o ../reft$k.png")
+  ok 'cmp -s "$tmp/reft$k.png" "$tmp/run/t$k.png"' "2D-TF screenshot t$k is umbra render's with the printed options"
+done
+ok '! cmp -s "$tmp/run/t0.png" "$tmp/run/t1.png"' "the edits change the image"
+
+# ---- g without --tf2d: a first rectangle, A a triangle; --save-tf2d FILE
+# takes the edited 2D TF (the command reads FILE); g off again drops it
+# from the command; an edit after the last screenshot is written at exit.
+cat > "$tmp/script11" <<'SCRIPT'
+key g
+key A
+refine 60000
+screenshot g0.png
+key g
+refine 60000
+screenshot g1.png
+key g
+key [
+refine 60000
+quit
+SCRIPT
+display_up
+(cd "$tmp/run" && exec "$umbra" view "$vol" $raw $size --shadows none --save-tf2d "$tmp/edit.json" \
+  --script "$tmp/script11") > "$tmp/stdout11" 2> "$tmp/stderr11"
+rc=$?
+ok '[ $rc -eq 0 ]' "the g script exits 0 (got $rc; $(cat "$tmp/stderr11"))"
+sed -n 's/^umbra view: the same image: umbra //p' "$tmp/stdout11" > "$tmp/cmds11"
+cmd11() { sed -n "$1p" "$tmp/cmds11"; }
+ok 'cmd11 1 | grep -q -- "--tf2d $tmp/edit.json " && ! cmd11 2 | grep -q -- "--tf2d"' \
+   "g: the command reads --save-tf2d's file; g again: no 2D TF ($(cmd11 2))"
+ok '[ ! -e "$tmp/run/g0-tf2d.json" ] && grep -q "^umbra view: saved the 2D TF $tmp/edit.json$" "$tmp/stdout11"' \
+   "--save-tf2d: no file beside the screenshot, FILE written at exit"
+ok 'python3 - "$tmp/edit.json" <<PY
+import json, sys
+w = json.load(open(sys.argv[1]))["tf2d"]
+assert [x["type"] for x in w] == ["rect", "triangle"], w
+assert w[0]["opacity"] == 0.5 and abs(w[1]["opacity"] - 0.45) < 1e-12, w
+PY' "the file at exit: the first rectangle and the triangle, [ took its opacity to 0.45 ($(tr -d '\n' < "$tmp/edit.json"))"
+tmpleft=$(ls "$tmp" | grep -c "edit.json.tmp")
+ok '[ "$tmpleft" -eq 0 ]' "no temporary file left beside --save-tf2d's file"
+# g0's command read edit.json as it was then: the same widgets, the opacity before [.
+python3 -c "
+import json, sys
+d = json.load(open(sys.argv[1])); d['tf2d'][1]['opacity'] = 0.5
+json.dump(d, open(sys.argv[2], 'w'))" "$tmp/edit.json" "$tmp/edit0.json"
+c=$(cmd11 1 | sed "s|$tmp/edit.json|$tmp/edit0.json|")
+(cd "$tmp/run" && eval "\"$umbra\" $c -o ../refg0.png")
+ok 'cmp -s "$tmp/refg0.png" "$tmp/run/g0.png"' "g0 is umbra render's with its 2D TF"
+c=$(cmd11 2)
+(cd "$tmp/run" && eval "\"$umbra\" $c -o ../refg1.png")
+ok 'cmp -s "$tmp/refg1.png" "$tmp/run/g1.png" && ! cmp -s "$tmp/run/g0.png" "$tmp/run/g1.png"' \
+   "g1 (2D TF off) is umbra render's, and differs from g0"
+"$umbra" --help > "$tmp/help"
+ok 'grep -q "g 2D TF on/off" "$tmp/help" && grep -q -- "--save-tf2d FILE" "$tmp/help" && grep -q "tf2d-add rect|triangle" "$tmp/help"' \
+   "--help lists g, --save-tf2d and the tf2d script commands"
+
+# ---- --rgba: a VTK colour volume (COLOR_SCALARS, 4 components: a ball
+# coloured by position, its alpha soft at the edge). Without --tf the
+# alpha is the opacity and the command has no --tf; c is refused (colour
+# from the data is composite only); t takes a preset over the alpha. And
+# 3 components (RGB, the opacity the luminance through --tf gray).
+python3 - "$tmp" <<'PY'
+import math, sys
+nx, ny, nz = 48, 40, 32
+head = ("# vtk DataFile Version 3.0\ncolour\nBINARY\nDATASET STRUCTURED_POINTS\nDIMENSIONS %d %d %d\n"
+        "SPACING 1 1 1\nORIGIN 0 0 0\nPOINT_DATA %d\n" % (nx, ny, nz, nx * ny * nz)).encode()
+rgb, rgba = bytearray(), bytearray()
+for z in range(nz):
+    for y in range(ny):
+        for x in range(nx):
+            a = max(0.0, min(1.0, (13 - math.sqrt((x - 24) ** 2 + (y - 20) ** 2 + (z - 16) ** 2)) / 3))
+            c = (round(255 * x / (nx - 1)), round(255 * y / (ny - 1)), round(255 * (1 - z / (nz - 1))))
+            rgba += bytes(c + (round(255 * a),))
+            rgb += bytes(round(v * a) for v in c)
+open(sys.argv[1] + "/rgba.vtk", "wb").write(head + b"COLOR_SCALARS rgba 4\n" + bytes(rgba) + b"\n")
+open(sys.argv[1] + "/rgb.vtk", "wb").write(head + b"COLOR_SCALARS rgb 3\n" + bytes(rgb) + b"\n")
+PY
+cat > "$tmp/script12" <<'SCRIPT'
+refine 60000
+screenshot r0.png
+key c
+key t
+refine 60000
+screenshot r1.png
+quit
+SCRIPT
+printf 'refine 60000\nscreenshot r2.png\nquit\n' > "$tmp/script13"
+display_up
+(cd "$tmp/run" && exec "$umbra" view "$tmp/rgba.vtk" --rgba $size --shadows raymarch --script "$tmp/script12") \
+  > "$tmp/stdout12" 2> "$tmp/stderr12"
+rc=$?
+display_up
+(cd "$tmp/run" && exec "$umbra" view "$tmp/rgb.vtk" --rgba $size --script "$tmp/script13") \
+  > "$tmp/stdout13" 2> "$tmp/stderr13"
+rc13=$?
+ok '[ $rc -eq 0 ] && [ $rc13 -eq 0 ]' "the --rgba scripts exit 0 (got $rc, $rc13; $(cat "$tmp/stderr12" "$tmp/stderr13"))"
+sed -n 's/^umbra view: the same image: umbra //p' "$tmp/stdout12" "$tmp/stdout13" > "$tmp/cmds12"
+cmd12() { sed -n "$1p" "$tmp/cmds12"; }
+tf12=$(cmd12 2 | sed -n 's/.* --rgba --tf \([^ ]*\) .*/\1/p')
+ok 'cmd12 1 | grep -q -- " --rgba " && ! cmd12 1 | grep -q -- "--tf "' "RGBA: --rgba, the alpha as the opacity, no --tf ($(cmd12 1))"
+ok '[ -n "$tf12" ] && "$umbra" presets | awk "{print \$1}" | grep -qx -- "$tf12" && ! cmd12 2 | grep -q -- "--mode"' \
+   "c is refused (composite only), t a preset over the alpha ($(cmd12 2))"
+ok 'cmd12 3 | grep -q -- " --rgba --tf gray "' "RGB: --rgba with --tf gray ($(cmd12 3))"
+for k in 0 1 2; do
+  c=$(cmd12 $((k + 1)))
+  (cd "$tmp/run" && eval "\"$umbra\" $c -o ../refr$k.png")
+  ok 'cmp -s "$tmp/refr$k.png" "$tmp/run/r$k.png"' "--rgba screenshot r$k is umbra render's with the printed options"
+done
+centre "$tmp/run/r0.png" "$tmp/r0c.png"
+sat=$(convert "$tmp/r0c.png" -colorspace HSL -channel G -separate -format '%[fx:maxima]' info:)
+ok 'gt "$sat" 0.3' "the RGBA ball is coloured (the largest saturation $sat)"
+ok '! cmp -s "$tmp/run/r0.png" "$tmp/run/r1.png"' "t changes the RGBA image"
+
+[ $fails -eq 0 ] || { echo "--- viewer stderr:" >&2; cat "$tmp/stderr" "$tmp/stderr2" "$tmp/stderr3" "$tmp/stderr4" "$tmp/stderr6" "$tmp/stderr7" "$tmp/stderr8" "$tmp/stderr9" "$tmp/stderr10" "$tmp/stderr11" "$tmp/stderr12" "$tmp/stderr13" >&2; }
 echo "test_viewer: $((checks - fails)) of $checks checks passed"
 [ $fails -eq 0 ]

@@ -13,7 +13,8 @@ if(UMBRA_SANITIZE)
 endif()
 
 # The viewer's arithmetic without a window or SDL2: the shortest numbers of
-# its printed command, the TF strip's range and point insertion.
+# its printed command, the TF strip's range and point insertion, the crop box, the
+# 2D-TF panel (histogram, picking, dragging, adding and deleting widgets, its file).
 add_executable(test_viewer_units test_viewer_units.c ${PROJECT_SOURCE_DIR}/tools/viewer/command.c
                ${PROJECT_SOURCE_DIR}/tools/viewer/strip.c ${PROJECT_SOURCE_DIR}/tools/viewer/cropbox.c
                ${PROJECT_SOURCE_DIR}/tools/viewer/tf2d_panel.c)
