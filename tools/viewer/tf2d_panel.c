@@ -112,7 +112,7 @@ void um_viewer_tf2d_drag(umbra_tf2d_widget *w, um_tf2d_handle handle, double dv,
 
 static const double palette[UM_TF2D_PALETTE][3] = {
     {1, 0.45, 0.1}, {0.15, 0.45, 1}, {0.2, 0.8, 0.2}, {0.9, 0.1, 0.1},
-    {1, 0.85, 0.1}, {0.8, 0.2, 0.9}, {1, 1, 1},      {0.1, 0.8, 0.8},
+    {1, 0.4, 0.7},  {0.8, 0.2, 0.9}, {1, 1, 1},      {0.1, 0.8, 0.8},   /* no yellow: the selection's */
 };
 
 void um_viewer_tf2d_palette(int k, double rgb[3])
