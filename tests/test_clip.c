@@ -419,6 +419,45 @@ int main(void)
         umbra_image_free(lv[0]); umbra_image_free(lv[1]);
         umbra_renderer_free(rr);
     }
+    /* 6b. A cut through air only (a ball in an empty box, the plane
+     * cutting off a corner it does not reach) changes no light: the light
+     * volume's image equals the uncut one bit for bit, by the vector code
+     * (where the CPU has it); a cut through the ball takes the scalar
+     * route and changes the image. */
+    {
+        umbra_volume *w = umbra_volume_new(UMBRA_UINT8, dims);
+        for (int k = 0; k < N; k++)
+            for (int j = 0; j < N; j++)
+                for (int i = 0; i < N; i++)
+                    umbra_volume_set(w, i, j, k, (uint8_t)((i - 15) * (i - 15) + (j - 15) * (j - 15) + (k - 15) * (k - 15) < 81 ? 200 : 0));
+        umbra_volume_stats(w);
+        umbra_tf_color_point bc[2] = {{0, 1, 1, 1}, {255, 1, 1, 1}};
+        umbra_tf_opacity_point bo[3] = {{0, 0, 0.5, 0}, {100, 0, 0.5, 0}, {200, 0.3, 0.5, 0}};   /* air is empty */
+        umbra_tf *ball = umbra_tf_new(bc, 2, bo, 3);
+        const double planes[3][4] = {{0, 0, 0, 0}, {1, 1, 1, 75}, {1, 1, 1, 42}};   /* none, air, matter */
+        umbra_image *img[3];
+        umbra_stats st[3];
+        for (int q = 0; q < 3; q++) {
+            base_opts(&o);
+            o.shading = UMBRA_SHADING_PHONG;
+            o.shadows = UMBRA_SHADOWS_LIGHTVOLUME;
+            o.azimuth = 30; o.elevation = 20;
+            o.nclip = q > 0;
+            memcpy(o.clip[0], planes[q], sizeof planes[q]);
+            umbra_renderer *rr = umbra_renderer_new();
+            img[q] = umbra_image_new(N, N);
+            CHECK(umbra_render(rr, w, ball, &o, img[q], &st[q]) == 0, "lightvolume air cut: %s", umbra_error());
+            umbra_renderer_free(rr);
+        }
+        CHECK(!memcmp(img[0]->rgba, img[1]->rgba, sizeof(float) * 4 * N * N), "a cut through air changed the image");
+        CHECK(!strcmp(st[1].simd, st[0].simd), "a cut through air ran %s, the uncut frame %s", st[1].simd, st[0].simd);
+        CHECK(!strcmp(st[2].simd, "scalar") && memcmp(img[0]->rgba, img[2]->rgba, sizeof(float) * 4 * N * N),
+              "a cut through matter ran %s and %s the image", st[2].simd,
+              memcmp(img[0]->rgba, img[2]->rgba, sizeof(float) * 4 * N * N) ? "changed" : "did not change");
+        for (int q = 0; q < 3; q++) umbra_image_free(img[q]);
+        umbra_tf_free(ball);
+        umbra_volume_free(w);
+    }
     base_opts(&o);
     o.nclip = 1;
     o.clip[0][0] = 0; o.clip[0][3] = 10;
