@@ -605,6 +605,41 @@ typedef enum {
 UMBRA_API const char *umbra_simd_level_name(umbra_simd_level level);
 UMBRA_API int umbra_simd_level_parse(const char *name, umbra_simd_level *level);
 
+/* A distributed light volume (umbra_render_options.light_exchange; docs/NOTES.md
+ * "Distributed rendering"): a brick's part of the light grid. Node i (whole
+ * grid coordinates, 0 <= i[a] < n[a]) lies at volume index coordinate
+ * i[a] (whole_dims[a] - 1) / (n[a] - 1); the brick computes the nodes whose
+ * points lie in its own region, own_lo <= i < own_hi per axis, and holds
+ * box_lo <= i < box_hi (its nodes and a halo, inside the grid), each node's
+ * `channels` 16-bit values (transmittance times 65535) at T + sum over a of
+ * (i[a] - box_lo[a]) stride[a]. The sweep runs layer by layer along axis m
+ * (the layer nearest the light first; towards = +1: that is layer n[m] - 1,
+ * -1: layer 0). */
+typedef struct umbra_light_box {
+    int64_t n[3];
+    int64_t own_lo[3], own_hi[3];
+    int64_t box_lo[3], box_hi[3];
+    int m, towards, channels;
+    uint16_t *T;
+    int64_t stride[3];
+} umbra_light_box;
+
+/* The messages of a distributed light sweep, which the library leaves to
+ * its caller (umbra-mpi: tools/mpi/exchange.c). begin is called once, when
+ * the brick's grid is allocated and nothing in the frame can fail any more
+ * before the sweep ends (the place for every rank to agree that all
+ * succeeded): nonzero stops the render with an error. A failure before it
+ * returns from umbra_render without calling it. Then after each layer
+ * (every layer but the first, in sweep order, on every brick) the brick has
+ * computed its own nodes of it, and layer(user, L) must fill the box's
+ * other nodes of layer L (those owned by other bricks) and send them this
+ * brick's nodes that their boxes hold; nonzero stops the render. */
+typedef struct umbra_light_exchange {
+    int (*begin)(void *user, const umbra_light_box *box);
+    int (*layer)(void *user, int64_t layer);
+    void *user;
+} umbra_light_exchange;
+
 typedef struct umbra_render_options {
     /* sizeof(umbra_render_options) of the header the caller compiled
      * with, set by umbra_render_options_default: always start from it.
@@ -794,11 +829,20 @@ typedef struct umbra_render_options {
      * Early ray termination acts within the brick (a ray stops when its
      * own opacity reaches ert_threshold): with ert_threshold 1 the
      * composite equals the single-process image; below 1 a pixel differs
-     * by at most 1 - ert_threshold. Refused with a shadow method other
-     * than none, a mode other than composite, pre-integration, a label
-     * map, the orientation marker and the scalar bar. Scalar code only. */
+     * by at most 1 - ert_threshold. Shadows: none, or lightvolume with
+     * light_exchange set (below). Refused with a mode other than
+     * composite, pre-integration, a label map, the orientation marker and
+     * the scalar bar. Scalar code only. */
     int have_brick;
     int64_t brick_offset[3], whole_dims[3], own_lo[3], own_hi[3];
+    /* With have_brick and shadows lightvolume: the bricks sweep one light
+     * grid together, each computing its own nodes with exactly the single
+     * process's operations (so the image is the single process's up to the
+     * blend's rounding), exchanging every layer through these callbacks
+     * (umbra_light_exchange). The brick must then hold umbra_light_ghost
+     * voxels around its own region (inside the whole). Never cached
+     * between frames: every brick sweeps every frame. */
+    const umbra_light_exchange *light_exchange;
 
     /* Channels (independent components, as VTK's): nchannels 0 (default:
      * none) or 1 to 4 volumes on the input's grid (the same dims and
@@ -828,6 +872,13 @@ typedef struct umbra_render_options {
      * channels; the scalar code. All three NULL (default): the TF's colour. */
     const umbra_volume *color[3];
 } umbra_render_options;
+
+/* The ghost voxels a brick needs around its own region for a distributed
+ * light volume (umbra_render_options.light_exchange) of a volume of
+ * whole_dims voxels with o's step and light_grid_scale: what its light
+ * grid nodes' segments and its samples' lookups read towards the light,
+ * for any light direction. At least 2 (trilinear and gradient reads). */
+UMBRA_API int64_t umbra_light_ghost(const int64_t whole_dims[3], const umbra_render_options *o);
 
 /* The defaults of DESIGN 6/7. */
 UMBRA_API void umbra_render_options_default(umbra_render_options *opt);

@@ -12,9 +12,13 @@
 
 int um_brick_setup(um_frame *fr, const umbra_render_options *o, const umbra_volume *vol, umbra_volume *whole)
 {
-    if (o->shadows != UMBRA_SHADOWS_NONE)
-        return umbra_error_set("a brick of a distributed render takes --shadows none only (%s needs light from "
-                               "the other bricks)", umbra_shadows_name(o->shadows));
+    if (o->shadows != UMBRA_SHADOWS_NONE && o->shadows != UMBRA_SHADOWS_LIGHTVOLUME)
+        return umbra_error_set("a brick of a distributed render takes --shadows none or lightvolume only (%s "
+                               "needs light from the other bricks)", umbra_shadows_name(o->shadows));
+    if (o->shadows == UMBRA_SHADOWS_LIGHTVOLUME &&
+        (!o->light_exchange || !o->light_exchange->begin || !o->light_exchange->layer))
+        return umbra_error_set("a brick of a distributed render with --shadows lightvolume needs the light "
+                               "grid's exchange between the bricks (umbra_render_options.light_exchange)");
     if (o->mode != UMBRA_MODE_COMPOSITE)
         return umbra_error_set("a brick of a distributed render takes --mode composite only (its images are "
                                "blended front to back)");

@@ -556,7 +556,8 @@ int umbra_render(umbra_renderer *r, const umbra_volume *vol, const umbra_tf *tf,
 
     if (opt->shadows == UMBRA_SHADOWS_LIGHTVOLUME) {
         uint64_t key = um_light_grid_key(&fr);
-        if (r->grid && r->grid->key == key) {
+        /* A brick's grid is never reused: the bricks sweep together. */
+        if (r->grid && r->grid->key == key && !fr.brick.on) {
             st.light_cached = 1;
         } else {
             um_light_grid_free(r->grid);

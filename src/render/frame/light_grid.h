@@ -8,11 +8,17 @@
 #include <stdint.h>
 
 typedef struct um_light_grid {
-    int64_t n[3];            /* grid nodes per axis */
+    int64_t n[3];            /* grid nodes per axis (a brick's: the whole grid's) */
+    /* The nodes stored: org <= i < org + bn per axis (whole grid
+     * coordinates). The whole grid (org 0, bn = n) but in a brick render
+     * (umbra_render_options.light_exchange: the brick's node box). The
+     * boundary conditions use n; only the scalar code reads a box with
+     * org != 0 (a brick render has no vector kernels). */
+    int64_t org[3], bn[3];
     float to_grid[3];        /* grid coordinate per volume index coordinate */
     int channels;            /* 1, or 3 with chromatic attenuation */
     uint16_t *T;             /* n[0]*n[1]*n[2]*channels transmittances, in units of 1/65535 (um_light_q16) */
-    /* Values from a node to its neighbour along each axis: x fastest, but
+    /* Values from a node to its neighbour along each axis (in the box): x fastest, but
      * y fastest (then z, then x) when the sweep runs along x, so that its
      * rows of nodes lie side by side (see light_volume.c). */
     int64_t stride[3];
@@ -45,7 +51,7 @@ static inline float um_light_unq(uint16_t v) { return (float)v * (1.f / 65535.f)
  * kernels' gathers). */
 static inline int um_light_grid_fits_int32(const um_light_grid *g)
 {
-    return (double)g->n[0] * (double)g->n[1] * (double)g->n[2] * g->channels < 2147483647.0;
+    return (double)g->bn[0] * (double)g->bn[1] * (double)g->bn[2] * g->channels < 2147483647.0;
 }
 
 /* Light transmittance at volume index coordinates p (trilinear). */
@@ -65,7 +71,8 @@ static inline void um_light_grid_lookup(const um_light_grid *g, const float p[3]
     int64_t sx = g->n[0] > 1 ? g->stride[0] : 0;
     int64_t sy = g->n[1] > 1 ? g->stride[1] : 0;
     int64_t sz = g->n[2] > 1 ? g->stride[2] : 0;
-    const uint16_t *b = g->T + i[0] * g->stride[0] + i[1] * g->stride[1] + i[2] * g->stride[2];
+    const uint16_t *b = g->T + (i[0] - g->org[0]) * g->stride[0] + (i[1] - g->org[1]) * g->stride[1] +
+                        (i[2] - g->org[2]) * g->stride[2];
     for (int c = 0; c < g->channels; c++) {
         const uint16_t *p0 = b + c;
         const float v000 = um_light_unq(p0[0]), v100 = um_light_unq(p0[sx]), v010 = um_light_unq(p0[sy]),

@@ -59,14 +59,23 @@ void um_shadow_ray(const um_frame *fr, const float p[3], float T[3], int64_t *ns
  * light is attenuated over the segment between by marching it through the
  * volume itself (midpoints of nreach pieces): the surface's sub-voxel place
  * comes from the trilinear field, not from the grid. Where the segment
- * leaves the box it is cut there, and the light beyond is 1. */
-void um_light_volume_at(const um_frame *fr, const float p[3], float T[3])
+ * leaves the box it is cut there, and the light beyond is 1.
+ * A brick render (fr->brick.on) asks with p in the brick's coordinates:
+ * the march and the lookup run in the whole box's (p + off, exact, and
+ * back for sampling: brick.c), so they are the single process's, and the
+ * voxels read lie within the brick's ghost (umbra_light_ghost). */
+void um_light_volume_at(const um_frame *fr, const float p_in[3], float T[3])
 {
     const um_sampler *s = &fr->smp;
     const um_light_grid *g = fr->grid;
+    const int brick = fr->brick.on;
+    const float *hi = brick ? fr->brick.hi : s->hi;
+    float p[3] = {p_in[0], p_in[1], p_in[2]};
+    if (brick)
+        for (int a = 0; a < 3; a++) p[a] += fr->brick.off[a];
     float tmax = INFINITY;
     for (int a = 0; a < 3; a++) {
-        const float e = g->walk[a] > 0.f ? (s->hi[a] - p[a]) * g->exit_scale[a] : p[a] * g->exit_scale[a];
+        const float e = g->walk[a] > 0.f ? (hi[a] - p[a]) * g->exit_scale[a] : p[a] * g->exit_scale[a];
         if (g->walk[a] != 0.f && e < tmax) tmax = e;
     }
     const int cut = !(tmax > g->reach);
@@ -77,9 +86,11 @@ void um_light_volume_at(const um_frame *fr, const float p[3], float T[3])
         float q[3];
         for (int a = 0; a < 3; a++) {
             float x = p[a] + g->walk[a] * t;
-            q[a] = x < 0.f ? 0.f : x > s->hi[a] ? s->hi[a] : x;
+            q[a] = x < 0.f ? 0.f : x > hi[a] ? hi[a] : x;
         }
         if (fr->light_cut && um_frame_removed(fr, q)) continue;
+        if (brick)
+            for (int a = 0; a < 3; a++) q[a] -= fr->brick.off[a];
         float v;
         const float sigma = um_medium_sigma(fr, q, &v);
         if (g->channels == 1) {
@@ -95,7 +106,7 @@ void um_light_volume_at(const um_frame *fr, const float p[3], float T[3])
         float q[3];
         for (int a = 0; a < 3; a++) {
             float x = p[a] + g->walk[a] * len;
-            q[a] = x < 0.f ? 0.f : x > s->hi[a] ? s->hi[a] : x;
+            q[a] = x < 0.f ? 0.f : x > hi[a] ? hi[a] : x;
         }
         um_light_grid_lookup(g, q, L);
     }
@@ -112,5 +123,5 @@ void um_light_grid_free(um_light_grid *g)
 
 size_t um_light_grid_bytes(const um_light_grid *g)
 {
-    return (size_t)(g->n[0] * g->n[1] * g->n[2]) * (size_t)g->channels * sizeof(uint16_t);
+    return (size_t)(g->bn[0] * g->bn[1] * g->bn[2]) * (size_t)g->channels * sizeof(uint16_t);
 }

@@ -9,9 +9,10 @@
 #include "render/lightvol/light_volume.h"
 #include "umbra.h"
 
-void um_iso_sweep_row(void *ctx, int64_t iw, int worker)
+void um_iso_sweep_row(void *ctx, int64_t task, int worker)
 {
     const um_sweep *sw = ctx;
+    const int64_t iw = sw->wlo + task;     /* the whole grid's rows (no brick renders in iso mode) */
     um_sweep_row row;
     um_sweep_row_setup(sw, iw, &row);
     const um_frame *fr = sw->fr;

@@ -31,14 +31,48 @@ static uint64_t fnv(uint64_t h, const void *data, size_t n)
     return h;
 }
 
-static void grid_dims(const um_frame *fr, int64_t n[3])
+static void grid_dims_of(const int64_t dims[3], double f, int64_t n[3])
 {
-    double f = fr->opt->light_grid_scale;
     for (int a = 0; a < 3; a++) {
-        int64_t d = fr->vol->dims[a];
+        int64_t d = dims[a];
         n[a] = d <= 1 ? 1 : (int64_t)llround((double)(d - 1) * f) + 1;
         if (n[a] < 2 && d > 1) n[a] = 2;
     }
+}
+
+/* The volume whose box the grid covers: vol, or a brick render's whole. */
+static const umbra_volume *box_of(const um_frame *fr)
+{
+    return fr->brick.on ? fr->brick.whole : fr->vol;
+}
+
+static void grid_dims(const um_frame *fr, int64_t n[3])
+{
+    grid_dims_of(box_of(fr)->dims, fr->opt->light_grid_scale, n);
+}
+
+/* The voxels beyond a brick's own region that its nodes' segments (hop
+ * layers towards the light: at most hop / to_grid voxels along any axis,
+ * as the sweep axis is the one l crosses fastest in grid units) and its
+ * samples' lookups (one layer: 1 / to_grid) read, with the trilinear
+ * cell and the gradient's neighbours, and a voxel for rounding. */
+static int64_t ghost_voxels(int64_t hop, int64_t d, int64_t n)
+{
+    if (d <= 1 || n <= 1) return 2;
+    const double to_grid = (double)(n - 1) / (double)(d - 1);
+    return (int64_t)ceil((double)(hop + 2) / to_grid) + 2;
+}
+
+int64_t umbra_light_ghost(const int64_t whole_dims[3], const umbra_render_options *o)
+{
+    int64_t n[3], k0 = o->step > 0 ? (int64_t)llround(1.0 / o->step) : 1, g = 2;
+    if (k0 < 1) k0 = 1;
+    grid_dims_of(whole_dims, o->light_grid_scale, n);
+    for (int a = 0; a < 3; a++) {
+        const int64_t v = ghost_voxels(2 * k0, whole_dims[a], n[a]);    /* pick_hop takes at most 2 k0 */
+        if (v > g) g = v;
+    }
+    return g;
 }
 
 uint64_t um_light_grid_key(const um_frame *fr)
@@ -77,6 +111,7 @@ uint64_t um_light_grid_key(const um_frame *fr)
         h = fnv(h, &ch->lut.ngrad, sizeof ch->lut.ngrad);
         if (ch->lut.ngrad > 0) h = fnv(h, ch->lut.grad, 2 * (size_t)ch->lut.ngrad * sizeof(float));
     }
+    h = fnv(h, &fr->brick, sizeof fr->brick);     /* a brick's part of the grid */
     h = fnv(h, &fr->light_cut, sizeof fr->light_cut);
     if (fr->light_cut) h = fnv(h, fr->planes, (size_t)fr->nplanes * sizeof fr->planes[0]);
     if (fr->opt->mode == UMBRA_MODE_ISO) {       /* surfaces: their values and opacities */
@@ -104,7 +139,6 @@ static void layer_setup(um_sweep *sw)
 void um_sweep_row_setup(const um_sweep *sw, int64_t iw, um_sweep_row *r)
 {
     const um_frame *fr = sw->fr;
-    const um_sampler *s = &fr->smp;
     const um_macrocells *mc = fr->mc;
     const um_light_grid *g = sw->g;
     const int m = sw->m, u = sw->u, w = sw->w;
@@ -114,13 +148,16 @@ void um_sweep_row_setup(const um_sweep *sw, int64_t iw, um_sweep_row *r)
     r->p1[m] = r->p0[m] + dp[m] * sw->seg;
     r->p1[w] = r->p0[w] + dp[w] * sw->seg;
     r->p0[u] = r->p1[u] = 0.f;
-    r->row_inside = r->p1[m] >= 0.f && r->p1[m] <= s->hi[m] && r->p1[w] >= 0.f && r->p1[w] <= s->hi[w];
+    r->row_inside = r->p1[m] >= 0.f && r->p1[m] <= sw->hi[m] && r->p1[w] >= 0.f && r->p1[w] <= sw->hi[w];
     const int64_t cstride[3] = {1, mc->n[0], mc->n[0] * mc->n[1]};
     r->cstride_m = cstride[m];
     r->cstride_u = cstride[u];
     r->cstride_w = cstride[w];
-    r->crow0 = um_macrocell_coord(mc, r->p0[m], m) * cstride[m] + um_macrocell_coord(mc, r->p0[w], w) * cstride[w];
-    r->crow1 = r->row_inside ? um_macrocell_coord(mc, r->p1[m], m) * cstride[m] + um_macrocell_coord(mc, r->p1[w], w) * cstride[w] : 0;
+    const float *off = sw->off;
+    r->crow0 = um_macrocell_coord(mc, r->p0[m] - off[m], m) * cstride[m] +
+               um_macrocell_coord(mc, r->p0[w] - off[w], w) * cstride[w];
+    r->crow1 = r->row_inside ? um_macrocell_coord(mc, r->p1[m] - off[m], m) * cstride[m] +
+                               um_macrocell_coord(mc, r->p1[w] - off[w], w) * cstride[w] : 0;
     /* Layer prev is read bilinearly at (iu + off_u + fu, iw + off_w + fw):
      * two rows of it, and 1 (unattenuated) where that point is off the
      * grid, where nothing has absorbed the light. */
@@ -128,19 +165,21 @@ void um_sweep_row_setup(const um_sweep *sw, int64_t iw, um_sweep_row *r)
     r->du = sw->fu > 0.f;
     r->su = r->du * g->stride[u];
     r->prev_row_ok = w0 >= 0 && w1 <= g->n[w] - 1;
-    const uint16_t *prev = g->T + sw->prev * g->stride[m];
-    r->r0 = r->prev_row_ok ? prev + w0 * g->stride[w] : prev;
-    r->r1 = r->prev_row_ok ? prev + w1 * g->stride[w] : prev;
-    r->out = g->T + sw->layer * g->stride[m] + iw * g->stride[w];
+    const uint16_t *prev = g->T + (sw->prev - g->org[m]) * g->stride[m];
+    r->r0 = r->prev_row_ok ? prev + (w0 - g->org[w]) * g->stride[w] : prev;
+    r->r1 = r->prev_row_ok ? prev + (w1 - g->org[w]) * g->stride[w] : prev;
+    r->out = g->T + (sw->layer - g->org[m]) * g->stride[m] + (iw - g->org[w]) * g->stride[w] +
+             (sw->ulo - g->org[u]) * g->stride[u];
 }
 
 /* One row of nodes (along u) of the current layer. Everything that is the
  * same along the row is worked out once, and the sweep's fields are copied
  * into locals: the compiler must otherwise reload them after every store
  * into the grid (a float store may alias them). */
-static void sweep_row(void *ctx, int64_t iw, int worker)
+static void sweep_row(void *ctx, int64_t task, int worker)
 {
     const um_sweep *sw = ctx;
+    const int64_t iw = sw->wlo + task;
     um_sweep_row row;
     um_sweep_row_setup(sw, iw, &row);
     if (sw->simd) {
@@ -148,13 +187,13 @@ static void sweep_row(void *ctx, int64_t iw, int worker)
         return;
     }
     const um_frame *fr = sw->fr;
-    const um_sampler *s = &fr->smp;
     const um_macrocells *mc = fr->mc;
     const um_light_grid *g = sw->g;
     const int u = sw->u, nc = g->channels, chroma = nc == 3, nsub = sw->nsub;
-    const int64_t nu = g->n[u], stride_u = g->stride[u];
+    const int64_t nu = g->n[u], stride_u = g->stride[u], org_u = g->org[u];
     const float seg = sw->seg, sub = seg / (float)nsub, fu = sw->fu, fw = sw->fw;
-    const float dp[3] = {sw->dp[0], sw->dp[1], sw->dp[2]}, hi[3] = {s->hi[0], s->hi[1], s->hi[2]};
+    const float dp[3] = {sw->dp[0], sw->dp[1], sw->dp[2]}, hi[3] = {sw->hi[0], sw->hi[1], sw->hi[2]};
+    const float off[3] = {sw->off[0], sw->off[1], sw->off[2]};
     const float from_u = sw->from_grid[u];
     float p0[3] = {row.p0[0], row.p0[1], row.p0[2]}, p1[3] = {row.p1[0], row.p1[1], row.p1[2]};
     const int row_inside = row.row_inside, prev_row_ok = row.prev_row_ok;
@@ -163,11 +202,11 @@ static void sweep_row(void *ctx, int64_t iw, int worker)
     int64_t count = 0;
 
     uint16_t *out = row.out;
-    for (int64_t iu = 0; iu < nu; iu++, out += stride_u) {
+    for (int64_t iu = sw->ulo; iu < sw->uhi; iu++, out += stride_u) {
         float T[3] = {1.f, 1.f, 1.f}, tau[3] = {0, 0, 0};
         int64_t u0 = iu + sw->off_u;
         if (prev_row_ok && u0 >= 0 && u0 + du <= nu - 1) {
-            const uint16_t *a = r0 + u0 * stride_u, *b = r1 + u0 * stride_u;
+            const uint16_t *a = r0 + (u0 - org_u) * stride_u, *b = r1 + (u0 - org_u) * stride_u;
             for (int c = 0; c < nc; c++) {
                 float a0 = (1.f - fu) * um_light_unq(a[c]) + fu * um_light_unq(a[c + su]);
                 float a1 = (1.f - fu) * um_light_unq(b[c]) + fu * um_light_unq(b[c + su]);
@@ -181,10 +220,13 @@ static void sweep_row(void *ctx, int64_t iw, int worker)
          * convex and the node is inside): then no substep needs a check. */
         const int inside = row_inside && p1[u] >= 0.f && p1[u] <= hi[u];
         /* A segment that starts and ends in the same empty cell lies in it
-         * (cells are convex): nothing absorbs, the light passes as it is. */
+         * (cells are convex): nothing absorbs, the light passes as it is.
+         * (A brick's cells are its own, a lattice shifted from the whole's:
+         * in an empty cell sigma is exactly 0, so either lattice's
+         * decisions give the same sums.) */
         if (inside) {
-            int64_t k0 = crow0 + um_macrocell_coord(mc, p0[u], u) * cstride_u;
-            if (k0 == crow1 + um_macrocell_coord(mc, p1[u], u) * cstride_u && mc->empty[k0]) {
+            int64_t k0 = crow0 + um_macrocell_coord(mc, p0[u] - off[u], u) * cstride_u;
+            if (k0 == crow1 + um_macrocell_coord(mc, p1[u] - off[u], u) * cstride_u && mc->empty[k0]) {
                 out[0] = um_light_q16(T[0]);
                 if (chroma) { out[1] = um_light_q16(T[1]); out[2] = um_light_q16(T[2]); }
                 continue;
@@ -195,7 +237,9 @@ static void sweep_row(void *ctx, int64_t iw, int worker)
             for (int a = 0; a < 3; a++) p[a] = p0[a] + dp[a] * t;
             if (!inside && !(p[0] >= 0.f && p[1] >= 0.f && p[2] >= 0.f &&
                              p[0] <= hi[0] && p[1] <= hi[1] && p[2] <= hi[2])) continue;
-            if (um_macrocell_empty(mc, p) || (fr->light_cut && um_frame_removed(fr, p))) continue;
+            if (fr->light_cut && um_frame_removed(fr, p)) continue;
+            for (int a = 0; a < 3; a++) p[a] -= off[a];     /* exact: brick.c */
+            if (um_macrocell_empty(mc, p)) continue;
             float v, sigma = um_medium_sigma(fr, p, &v);
             count++;
             if (chroma) {
@@ -237,9 +281,59 @@ static int64_t pick_hop(int64_t k0, const um_sweep *sw)
     return best;
 }
 
+/* A brick's nodes along one axis (whole_dims W, n nodes, own region
+ * lo .. hi): those whose points i (W - 1) / (n - 1) lie in it, lo <= x <
+ * hi (closed at W - 1), as ilo <= i < ihi. In integers, so the bricks'
+ * node ranges partition the grid as their regions partition the box. */
+static void own_nodes(int64_t W, int64_t n, int64_t lo, int64_t hi, int64_t *ilo, int64_t *ihi)
+{
+    if (W <= 1 || n <= 1) { *ilo = 0; *ihi = n; return; }
+    const int64_t d = W - 1, k = n - 1;
+    *ilo = (lo * k + d - 1) / d;                     /* the least i with i d >= lo k */
+    *ihi = hi == W - 1 ? n : (hi * k + d - 1) / d;
+}
+
+/* A brick render's part of the grid (options light_exchange): its own
+ * nodes olo .. ohi - 1 and the box it stores, org .. org + bn - 1: those
+ * and a halo of hop + 3 nodes (what its nodes' bilinear reads, hop layers
+ * and at most hop + 1 nodes across away, and its samples' lookups, within
+ * 3 nodes, reach), inside the grid. Checks that the brick holds the
+ * voxels its segments and lookups sample (ghost_voxels). 0, or -1 with
+ * the error set. */
+static int brick_nodes(const um_frame *fr, um_light_grid *g, int64_t hop, int64_t olo[3], int64_t ohi[3])
+{
+    const umbra_render_options *o = fr->opt;
+    const umbra_volume *vol = fr->vol;
+    int empty = 0;
+    for (int a = 0; a < 3; a++) {
+        own_nodes(o->whole_dims[a], g->n[a], o->own_lo[a], o->own_hi[a], &olo[a], &ohi[a]);
+        empty |= olo[a] >= ohi[a];
+    }
+    const int64_t H = hop + 3;
+    for (int a = 0; a < 3; a++) {
+        const int64_t lo = empty ? olo[a] : olo[a] - H > 0 ? olo[a] - H : 0;
+        const int64_t hi = empty ? olo[a] : ohi[a] + H < g->n[a] ? ohi[a] + H : g->n[a];
+        g->org[a] = lo;
+        g->bn[a] = hi - lo;
+        if (empty) continue;
+        const int64_t W = o->whole_dims[a], need = ghost_voxels(hop, W, g->n[a]);
+        const int64_t vlo = o->own_lo[a] - need > 0 ? o->own_lo[a] - need : 0;
+        const int64_t vhi = o->own_hi[a] + need < W - 1 ? o->own_hi[a] + need : W - 1;
+        const int64_t off = o->brick_offset[a];
+        if (off > vlo || off + vol->dims[a] - 1 < vhi)
+            return umbra_error_set("the brick (voxels %lld .. %lld along axis %d) must hold its own region and %lld "
+                                   "voxels more each side for the light volume, %lld .. %lld (umbra_light_ghost)",
+                                   (long long)off, (long long)(off + vol->dims[a] - 1), a, (long long)need,
+                                   (long long)vlo, (long long)vhi);
+    }
+    return 0;
+}
+
 um_light_grid *um_light_grid_build(const um_frame *fr, int64_t *nsamples)
 {
-    const umbra_volume *vol = fr->vol;
+    const umbra_volume *vol = box_of(fr);
+    const int brick = fr->brick.on;
+    const umbra_light_exchange *ex = brick ? fr->opt->light_exchange : NULL;
     um_light_grid *g = calloc(1, sizeof *g);
     if (!g) { umbra_error_set("out of memory for the light grid"); return NULL; }
     grid_dims(fr, g->n);
@@ -248,22 +342,9 @@ um_light_grid *um_light_grid_build(const um_frame *fr, int64_t *nsamples)
     um_iso_field field;
     if (iso) um_iso_field_init(&field, fr, 0);
     g->channels = fr->lut.chroma && !iso ? 3 : 1;
-    /* 16-bit values, and 8 bytes after the last: the vector lookups read
-     * two neighbours by one 32-bit gather. */
-    uint64_t bytes = (uint64_t)(g->n[0] * g->n[1] * g->n[2]) * (uint64_t)g->channels * sizeof(uint16_t) + 8;
-    char what[96];
-    snprintf(what, sizeof what, "the %lld x %lld x %lld light grid",
-             (long long)g->n[0], (long long)g->n[1], (long long)g->n[2]);
-    if (um_check_alloc(bytes, what) || !(g->T = um_alloc_big(bytes))) {
-        if (g->T == NULL && umbra_error()[0] == '\0') umbra_error_set("out of memory for %s", what);
-        free(g);
-        return NULL;
-    }
     g->key = um_light_grid_key(fr);
 
-    /* The vector rows: one channel, and node offsets within int32. */
-    int simd_rows = fr->simd && !fr->lut.chroma && !iso && um_light_grid_fits_int32(g);
-    um_sweep sw = {.fr = fr, .g = g, .simd = simd_rows ? fr->simd : NULL, .iso = iso ? &field : NULL};
+    um_sweep sw = {.fr = fr, .g = g, .iso = iso ? &field : NULL};
     double best = -1;
     for (int a = 0; a < 3; a++) {
         g->to_grid[a] = vol->dims[a] > 1 ? (float)(g->n[a] - 1) / (float)(vol->dims[a] - 1) : 1.f;
@@ -277,10 +358,6 @@ um_light_grid *um_light_grid_build(const um_frame *fr, int64_t *nsamples)
      * such a row a cache line apart, and the sweep took 3-4x as long). */
     sw.u = sw.m == 0 ? 1 : 0;
     sw.w = 3 - sw.m - sw.u;
-    static const int x_fastest[3] = {0, 1, 2}, y_fastest[3] = {1, 2, 0};
-    const int *order = sw.m == 0 ? y_fastest : x_fastest;
-    int64_t s = g->channels;
-    for (int i = 0; i < 3; s *= g->n[order[i]], i++) g->stride[order[i]] = s;
     /* The lookup's reach: one node spacing along the sweep axis, in world
      * units along l, marched at the view step. */
     g->reach = 1.f / fabsf(sw.lg[sw.m]);
@@ -298,44 +375,106 @@ um_light_grid *um_light_grid_build(const um_frame *fr, int64_t *nsamples)
      * sample is marched at the view step by the lookup itself. */
     const double light_step = fmax(fr->dt, 0.5 * (double)g->reach);
     int64_t hop = pick_hop((int64_t)llround(1.0 / fr->opt->step), &sw);
+    /* Substeps per node: a node's segment crosses at most k layers on
+     * every axis, but over very anisotropic voxels that can still be
+     * more view steps than anything renders (or an int holds). Checked
+     * for the longest segment before anything is swept (so every brick
+     * of a distributed sweep fails alike, before its first message). */
+    if (nm > 1) {
+        const double nsub_max = ceil((float)(hop < nm - 1 ? hop : nm - 1) / fabsf(sw.lg[sw.m]) / light_step - 1e-6);
+        if (!(nsub_max <= 1e7)) {
+            umbra_error_set("the light grid would take %.3g samples per node (at most 1e7): the voxels are too "
+                            "anisotropic for this step", nsub_max);
+            free(g);
+            return NULL;
+        }
+    }
+
+    /* The nodes this frame computes (olo .. ohi - 1) and stores (org ..
+     * org + bn - 1): the whole grid, or a brick's part. */
+    int64_t olo[3] = {0, 0, 0}, ohi[3] = {g->n[0], g->n[1], g->n[2]};
+    for (int a = 0; a < 3; a++) g->bn[a] = g->n[a];
+    if (brick && brick_nodes(fr, g, hop, olo, ohi)) { free(g); return NULL; }
+    /* 16-bit values, and 8 bytes after the last: the vector lookups read
+     * two neighbours by one 32-bit gather. */
+    uint64_t bytes = (uint64_t)(g->bn[0] * g->bn[1] * g->bn[2]) * (uint64_t)g->channels * sizeof(uint16_t) + 8;
+    char what[96];
+    snprintf(what, sizeof what, "the %lld x %lld x %lld light grid",
+             (long long)g->bn[0], (long long)g->bn[1], (long long)g->bn[2]);
+    if (um_check_alloc(bytes, what) || !(g->T = um_alloc_big(bytes))) {
+        if (g->T == NULL && umbra_error()[0] == '\0') umbra_error_set("out of memory for %s", what);
+        free(g);
+        return NULL;
+    }
+    static const int x_fastest[3] = {0, 1, 2}, y_fastest[3] = {1, 2, 0};
+    const int *order = sw.m == 0 ? y_fastest : x_fastest;
+    int64_t s = g->channels;
+    for (int i = 0; i < 3; s *= g->bn[order[i]], i++) g->stride[order[i]] = s;
+    /* The vector rows: one channel, and node offsets within int32. */
+    const int simd_rows = fr->simd && !fr->lut.chroma && !iso && um_light_grid_fits_int32(g);
+    sw.simd = simd_rows ? fr->simd : NULL;
+    for (int a = 0; a < 3; a++) {
+        sw.hi[a] = brick ? fr->brick.hi[a] : fr->smp.hi[a];
+        sw.off[a] = brick ? fr->brick.off[a] : 0.f;
+    }
+    sw.wlo = olo[sw.w];
+    sw.ulo = olo[sw.u];
+    sw.uhi = ohi[sw.u];
     int nworkers = um_pool_threads(fr->pool);
     um_counters counts[64];
     memset(counts, 0, sizeof counts);
     sw.counts = counts;
     if (nworkers > 64) nworkers = 64;
 
-    /* The layer nearest the light receives it unattenuated. */
+    /* The layer nearest the light receives it unattenuated (the box's
+     * nodes of it: every brick sets its own and its halo alike). */
     int64_t first = towards > 0 ? nm - 1 : 0;
-    for (int64_t iw = 0; iw < g->n[sw.w]; iw++)
-        for (int64_t iu = 0; iu < g->n[sw.u]; iu++) {
-            int64_t idx[3];
-            idx[sw.m] = first; idx[sw.u] = iu; idx[sw.w] = iw;
-            uint16_t *t = g->T + idx[0] * g->stride[0] + idx[1] * g->stride[1] + idx[2] * g->stride[2];
-            for (int c = 0; c < g->channels; c++) t[c] = UM_LIGHT_ONE;
+    if (first >= g->org[sw.m] && first < g->org[sw.m] + g->bn[sw.m])
+        for (int64_t iw = 0; iw < g->bn[sw.w]; iw++)
+            for (int64_t iu = 0; iu < g->bn[sw.u]; iu++) {
+                uint16_t *t = g->T + (first - g->org[sw.m]) * g->stride[sw.m] + iu * g->stride[sw.u] +
+                              iw * g->stride[sw.w];
+                for (int c = 0; c < g->channels; c++) t[c] = UM_LIGHT_ONE;
+            }
+    if (ex) {
+        umbra_light_box b = {.m = sw.m, .towards = towards, .channels = g->channels, .T = g->T};
+        for (int a = 0; a < 3; a++) {
+            b.n[a] = g->n[a];
+            b.own_lo[a] = olo[a];
+            b.own_hi[a] = ohi[a];
+            b.box_lo[a] = g->org[a];
+            b.box_hi[a] = g->org[a] + g->bn[a];
+            b.stride[a] = g->stride[a];
         }
+        if (ex->begin(ex->user, &b)) {
+            umbra_error_set("the distributed light sweep did not start (another brick failed)");
+            um_light_grid_free(g);
+            return NULL;
+        }
+    }
+    const int own_m = olo[0] < ohi[0] && olo[1] < ohi[1] && olo[2] < ohi[2];
     for (int64_t done = 1; done < nm; done++) {
         int64_t k = done < hop ? done : hop;      /* never past the first layer */
         sw.layer = towards > 0 ? nm - 1 - done : done;
         sw.prev = sw.layer + towards * k;
         sw.seg = (float)k / fabsf(sw.lg[sw.m]);
-        /* Substeps per node: a node's segment crosses at most k layers on
-         * every axis, but over very anisotropic voxels that can still be
-         * more view steps than anything renders (or an int holds). */
         const double nsub = ceil(sw.seg / light_step - 1e-6);
-        if (!(nsub <= 1e7)) {
-            umbra_error_set("the light grid would take %.3g samples per node (at most 1e7): the voxels are too "
-                            "anisotropic for this step", nsub);
-            um_light_grid_free(g);
-            return NULL;
-        }
         sw.nsub = nsub < 1 ? 1 : (int)nsub;
         layer_setup(&sw);
-        if (um_progress((um_frame *)fr, "light grid", done, nm, 0)) {
+        /* A distributed sweep runs to its end on every brick (the others
+         * wait for its layers): a cancel stops the ray casting after it. */
+        if (um_progress((um_frame *)fr, "light grid", done, nm, 0) && !ex) {
             um_cancel_error();
             um_light_grid_free(g);
             return NULL;
         }
-        um_pool_run(fr->pool, g->n[sw.w], iso ? um_iso_sweep_row : sweep_row, &sw);
+        if (own_m && sw.layer >= olo[sw.m] && sw.layer < ohi[sw.m])
+            um_pool_run(fr->pool, ohi[sw.w] - olo[sw.w], iso ? um_iso_sweep_row : sweep_row, &sw);
+        if (ex && ex->layer(ex->user, sw.layer)) {
+            umbra_error_set("the distributed light sweep failed at layer %lld", (long long)sw.layer);
+            um_light_grid_free(g);
+            return NULL;
+        }
     }
     for (int i = 0; i < 64; i++) *nsamples += counts[i].light_samples;
     return g;

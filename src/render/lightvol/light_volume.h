@@ -28,6 +28,12 @@ typedef struct um_sweep {
     float fu, fw;            /* fractional part */
     float dp[3];             /* volume index coords per unit of t along l */
     float from_grid[3];      /* volume index coords per grid coord */
+    /* The box the segments are cut to (the sampler's; a brick render's:
+     * the whole box's last index) and the offset subtracted from a point
+     * to sample it (0; a brick's brick_offset). Row iw = wlo + task, its
+     * nodes ulo .. uhi - 1 (the whole grid; a brick's own nodes). */
+    float hi[3], off[3];
+    int64_t wlo, ulo, uhi;
     um_counters *counts;  /* per worker */
     const um_simd *simd;  /* rows by its sweep_row, NULL: the scalar rows */
     const um_iso_field *iso;  /* --mode iso: the surfaces (um_iso_sweep_row), else NULL */
@@ -41,12 +47,12 @@ typedef struct um_sweep_row {
     int64_t cstride_m, cstride_u, cstride_w;   /* cells per cell step along m, u, w */
     int prev_row_ok;         /* the two rows of layer prev it reads exist */
     int64_t du, su;          /* whether the bilinear read needs a second node along u; its offset */
-    const uint16_t *r0, *r1; /* those two rows */
-    uint16_t *out;           /* the row's first node */
+    const uint16_t *r0, *r1; /* those two rows (at the stored box's first u node, org[u]) */
+    uint16_t *out;           /* the row's first node computed (ulo) */
 } um_sweep_row;
 
 void um_sweep_row_setup(const um_sweep *sw, int64_t iw, um_sweep_row *r);
-/* Row iw of the layer for --mode iso (iso_sweep.c; a pool task over rows). */
-void um_iso_sweep_row(void *ctx, int64_t iw, int worker);
+/* Row wlo + task of the layer for --mode iso (iso_sweep.c; a pool task over rows). */
+void um_iso_sweep_row(void *ctx, int64_t task, int worker);
 
 #endif
