@@ -205,7 +205,7 @@ if(NOT UMBRA_MPI STREQUAL "OFF")
   endif()
   if(MPI_C_FOUND AND IceT_FOUND)
     add_executable(umbra_mpi tools/mpi/main.c tools/mpi/agree.c tools/mpi/decompose.c tools/mpi/brick_load.c
-                   tools/mpi/composite.c)
+                   tools/mpi/composite.c tools/mpi/exchange.c)
     set_target_properties(umbra_mpi PROPERTIES OUTPUT_NAME umbra-mpi)
     target_link_libraries(umbra_mpi PRIVATE umbra_cli umbra IceT::IceT MPI::MPI_C m)
     target_compile_definitions(umbra_mpi PRIVATE _POSIX_C_SOURCE=200809L)

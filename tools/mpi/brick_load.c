@@ -6,14 +6,16 @@
 #include <stdio.h>
 #include <string.h>
 
-typedef struct { int rank, ranks, failed; um_kd *kd; } choice;
+typedef struct { int rank, ranks, failed; um_kd *kd; const umbra_render_options *ro; } choice;
 
 /* The box of umbra_volume_load_box: the rank's brick of the k-d tree of
- * dims, built here (the first moment the dims are known). */
+ * dims, built here (the first moment the dims are known), with the ghost
+ * a light volume's sweep and lookups read where it is one. */
 static void choose_brick(void *user, const int64_t dims[3], int64_t lo[3], int64_t hi[3])
 {
     choice *c = user;
-    if (um_kd_build(c->kd, dims, c->ranks)) {
+    const int64_t ghost = c->ro->shadows == UMBRA_SHADOWS_LIGHTVOLUME ? umbra_light_ghost(dims, c->ro) : UM_GHOST;
+    if (um_kd_build(c->kd, dims, c->ranks, ghost)) {
         c->failed = 1;
         for (int a = 0; a < 3; a++) lo[a] = hi[a] = 0;
         return;
@@ -25,10 +27,10 @@ static void choose_brick(void *user, const int64_t dims[3], int64_t lo[3], int64
     }
 }
 
-umbra_volume *um_brick_load(const char *input, const umbra_load_options *lo, int rank, int ranks, um_kd *kd,
-                            int64_t whole_dims[3], int *read_whole)
+umbra_volume *um_brick_load(const char *input, const umbra_load_options *lo, const umbra_render_options *ro,
+                            int rank, int ranks, um_kd *kd, int64_t whole_dims[3], int *read_whole)
 {
-    choice c = {rank, ranks, 0, kd};
+    choice c = {rank, ranks, 0, kd, ro};
     umbra_volume *v = umbra_volume_load_box(input, lo, choose_brick, &c, whole_dims, read_whole);
     if (v && c.failed) {
         umbra_volume_free(v);

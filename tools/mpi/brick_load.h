@@ -9,11 +9,11 @@
 
 /* This rank's brick of input (umbra_volume_load_box): the k-d tree of the
  * file's dims over the communicator's ranks into *kd, the brick's voxels
- * (its own region and ghosts) with the file's header; raw-encoded files
+ * (its own region and ghosts: more for ro's light volume) with the file's header; raw-encoded files
  * are read only where the brick lies (*read_whole 0), others whole and
  * cut. No statistics yet (um_brick_stats). NULL with the error set. */
-umbra_volume *um_brick_load(const char *input, const umbra_load_options *lo, int rank, int ranks, um_kd *kd,
-                            int64_t whole_dims[3], int *read_whole);
+umbra_volume *um_brick_load(const char *input, const umbra_load_options *lo, const umbra_render_options *ro,
+                            int rank, int ranks, um_kd *kd, int64_t whole_dims[3], int *read_whole);
 
 /* The whole volume's statistics into every rank's brick, as
  * umbra_volume_stats gives them for the whole: each rank counts the voxels

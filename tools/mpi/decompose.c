@@ -18,8 +18,9 @@ static int build(builder *b, const int64_t lo[3], const int64_t hi[3], int first
         for (int a = 0; a < 3; a++) {
             br->own_lo[a] = lo[a];
             br->own_hi[a] = hi[a];
-            br->lo[a] = lo[a] - UM_GHOST > 0 ? lo[a] - UM_GHOST : 0;
-            br->hi[a] = hi[a] + UM_GHOST < b->dims[a] - 1 ? hi[a] + UM_GHOST : b->dims[a] - 1;
+            const int64_t G = b->kd->ghost;
+            br->lo[a] = lo[a] - G > 0 ? lo[a] - G : 0;
+            br->hi[a] = hi[a] + G < b->dims[a] - 1 ? hi[a] + G : b->dims[a] - 1;
         }
         *node = (um_kd_node){-1, first, {-1, -1}, 0};
         return id;
@@ -41,9 +42,10 @@ static int build(builder *b, const int64_t lo[3], const int64_t hi[3], int first
     return id;
 }
 
-int um_kd_build(um_kd *kd, const int64_t dims[3], int n)
+int um_kd_build(um_kd *kd, const int64_t dims[3], int n, int64_t ghost)
 {
     kd->nbricks = n;
+    kd->ghost = ghost > UM_GHOST ? ghost : UM_GHOST;
     kd->bricks = calloc((size_t)n, sizeof *kd->bricks);
     kd->nodes = calloc((size_t)(2 * n - 1), sizeof *kd->nodes);
     if (!kd->bricks || !kd->nodes) { um_kd_free(kd); return -1; }

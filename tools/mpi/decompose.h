@@ -8,8 +8,9 @@
 
 /* One brick: its own region (umbra_render_options.own_lo/own_hi: own_lo
  * <= p < own_hi per axis, closed at the whole box's last index) and the
- * voxels it holds, lo .. hi inclusive: the own region and UM_GHOST voxels
- * more each side, inside the volume. */
+ * voxels it holds, lo .. hi inclusive: the own region and the tree's
+ * ghost voxels more each side (UM_GHOST, or umbra_light_ghost's for a
+ * light volume), inside the volume. */
 typedef struct {
     int64_t own_lo[3], own_hi[3];
     int64_t lo[3], hi[3];
@@ -29,15 +30,17 @@ typedef struct {
 
 typedef struct {
     int nbricks;
+    int64_t ghost;
     um_brick *bricks;
     um_kd_node *nodes;    /* 2 nbricks - 1 */
 } um_kd;
 
 /* Split [0, dims - 1] into n bricks: each node cuts its region's longest
  * axis (the lowest of equals) at the point that gives its two halves
- * voxels in proportion to their ranks (n / 2 below, the rest above).
+ * voxels in proportion to their ranks (n / 2 below, the rest above); each
+ * brick holds ghost (>= UM_GHOST) voxels around its own region.
  * 0, or -1 (out of memory). */
-int um_kd_build(um_kd *kd, const int64_t dims[3], int n);
+int um_kd_build(um_kd *kd, const int64_t dims[3], int n, int64_t ghost);
 void um_kd_free(um_kd *kd);
 
 /* The bricks front to back: order[0] the nearest. Orthographic (eye NULL):

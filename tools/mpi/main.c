@@ -11,6 +11,7 @@
 #include "brick_load.h"
 #include "composite.h"
 #include "decompose.h"
+#include "exchange.h"
 #include "cli/args.h"
 #include "cli/fail.h"
 #include "cli/input.h"
@@ -35,14 +36,20 @@ static const char usage[] =
 "each side) with the whole volume's camera and sample positions; IceT\n"
 "blends the ranks' images front to back and rank 0 writes the image. The\n"
 "options are umbra render's (umbra --help), with these limits:\n"
-"  --shadows none           the only shadow method (the default here); halfangle,\n"
-"                           lightvolume and raymarch need light from other bricks\n"
+"  --shadows none           the default here\n"
+"  --shadows lightvolume    the light grid swept across the ranks in light order\n"
+"                           (each rank its own nodes, layers exchanged with its\n"
+"                           neighbours; bricks behind each other along the light\n"
+"                           wait for each other): umbra render's image\n"
+"                           halfangle and raymarch are refused (they need light\n"
+"                           from the other bricks ray by ray)\n"
 "  --mode composite, --classify post; no --orientation-marker, --scalar-bar,\n"
 "  --turntable, --path, label maps (--labels, --tf labels), --channel or --rgba\n"
 "  --ert A                  early termination acts within each brick (a pixel\n"
 "                           differs from umbra render's by at most 1 - A; --ert 1:\n"
 "                           the same image up to rounding)\n"
-"  --stats                  one JSON line per rank: brick, times, peak memory\n"
+"  --stats                  one JSON line per rank: brick, times (the light sweep's\n"
+"                           and its waiting), bytes sent, peak memory\n"
 "Each rank reads only its brick's rows of raw-encoded files (--raw, NRRD and\n"
 "MetaImage raw in one file, uncompressed NIfTI, .vvd, .dat); other files it\n"
 "loads whole and keeps its brick.\n"
@@ -59,9 +66,9 @@ static int check_cli(um_cli *c)
     if (!c->output) return um_cli_fail("render needs an output: -o OUT.png or -o OUT.pfm");
     c->input = c->positional[0];
     if (!c->have_shadows) c->ro.shadows = UMBRA_SHADOWS_NONE;
-    if (c->ro.shadows != UMBRA_SHADOWS_NONE)
+    if (c->ro.shadows != UMBRA_SHADOWS_NONE && c->ro.shadows != UMBRA_SHADOWS_LIGHTVOLUME)
         return um_cli_fail("--shadows %s is not done across ranks (it needs light from the other bricks): "
-                           "umbra-mpi renders --shadows none", umbra_shadows_name(c->ro.shadows));
+                           "umbra-mpi renders --shadows none or lightvolume", umbra_shadows_name(c->ro.shadows));
     if (c->turntable || c->path) return um_cli_fail("umbra-mpi renders one image: no --turntable or --path");
     if (c->labels || c->label_table || (c->tf && !strcmp(c->tf, "labels")))
         return um_cli_fail("umbra-mpi draws no label maps (--labels, --label-table, --tf labels): each rank would "
@@ -98,6 +105,8 @@ typedef struct {
     umbra_renderer *r;
     umbra_image *img;
     int *order;
+    um_light_ex lx;          /* lightvolume: the grid's layers between the ranks */
+    umbra_light_exchange lxo;
     int read_whole;          /* the file was read whole, the brick cut out */
     char msg[1024];
 } run_state;
@@ -115,7 +124,7 @@ static int run(run_state *s, int argc, char **argv)
 
     double t0 = MPI_Wtime();
     int64_t whole_dims[3] = {0, 0, 0};
-    s->brick = um_brick_load(c->input, &c->load, s->rank, s->size, &s->kd, whole_dims, &s->read_whole);
+    s->brick = um_brick_load(c->input, &c->load, &c->ro, s->rank, s->size, &s->kd, whole_dims, &s->read_whole);
     failed = !s->brick && um_cli_fail("%s", umbra_error());
     if (um_mpi_agree(MPI_COMM_WORLD, failed, s->msg)) return 1;
     const um_brick *b = &s->kd.bricks[s->rank];
@@ -155,9 +164,15 @@ static int run(run_state *s, int argc, char **argv)
     s->order = malloc((size_t)s->size * sizeof *s->order);
     umbra_stats st;
     memset(&st, 0, sizeof st);
+    um_light_ex_init(&s->lx, &s->lxo, MPI_COMM_WORLD, s->msg, sizeof s->msg);
+    if (c->ro.shadows == UMBRA_SHADOWS_LIGHTVOLUME) c->ro.light_exchange = &s->lxo;
     failed = !s->img || !s->r || !s->order || umbra_renderer_set_debug(s->r, &c->debug) ||
              umbra_render(s->r, s->brick, s->tf, &c->ro, s->img, &st) ||
              view_order(&s->kd, s->brick, &c->ro, s->order);
+    /* The light sweep's start is a verdict of its own (exchange.c): a rank
+     * that failed before it met the others there through this agree; when
+     * they agreed there on a failure, nothing collective follows. */
+    if (s->lx.agreed < 0) return 1;
     if (failed) um_cli_fail("%s", !s->order ? "out of memory" : umbra_error());
     if (um_mpi_agree(MPI_COMM_WORLD, failed, s->msg)) return 1;
     double t_render = MPI_Wtime();
@@ -172,11 +187,13 @@ static int run(run_state *s, int argc, char **argv)
         const um_brick *b = &s->kd.bricks[s->rank];
         printf("{\"rank\":%d,\"ranks\":%d,\"brick_lo\":[%lld,%lld,%lld],\"brick_hi\":[%lld,%lld,%lld],"
                "\"ms_load\":%.3f,\"ms_render\":%.3f,\"ms_composite\":%.3f,\"ms_total\":%.3f,"
-               "\"icet_ms\":%.3f,\"icet_bytes_sent\":%.0f,\"samples\":%lld,\"read_whole\":%s,\"peak_rss_mib\":%.1f}\n",
+               "\"icet_ms\":%.3f,\"icet_bytes_sent\":%.0f,\"samples\":%lld,\"ms_light\":%.3f,\"ms_light_wait\":%.3f,"
+               "\"light_bytes_sent\":%.0f,\"light_grid_bytes\":%zu,\"read_whole\":%s,\"peak_rss_mib\":%.1f}\n",
                s->rank, s->size, (long long)b->lo[0], (long long)b->lo[1], (long long)b->lo[2],
                (long long)b->hi[0], (long long)b->hi[1], (long long)b->hi[2], (t_load - t0) * 1e3,
                (t_render - t_load) * 1e3, (t_end - t_render) * 1e3, (t_end - t0) * 1e3, cs.ms, cs.bytes,
-               (long long)st.samples, s->read_whole ? "true" : "false", um_peak_rss_mib());
+               (long long)st.samples, st.ms_light, s->lx.ms_wait, s->lx.bytes_sent, st.light_bytes,
+               s->read_whole ? "true" : "false", um_peak_rss_mib());
         fflush(stdout);
     }
     return 0;
@@ -215,6 +232,7 @@ int main(int argc, char **argv)
     umbra_tf_free(s.tf);
     umbra_volume_free(s.brick);
     um_kd_free(&s.kd);
+    um_light_ex_free(&s.lx);
     free(s.order);
     MPI_Finalize();
     return rc;
