@@ -55,6 +55,49 @@ if(UMBRA_HAVE_MPI AND UMBRA_MPI STREQUAL "ON")
                            TIMEOUT ${UMBRA_TEST_TIMEOUT})
     endforeach()
   endforeach()
+  # --shadows lightvolume: the light grid swept across the ranks (exchange.c)
+  # against umbra render's lightvolume image. Lights along each axis both
+  # ways and diagonals, so that the sweep runs along every axis in both
+  # directions and crosses the bricks' faces of every orientation; grid
+  # scales 1 and 0.5 (its nodes then not on voxels); a float volume, an
+  # anisotropic CT, a CT read row by row, the engine with clipping,
+  # gradient opacity, chromatic light and a perspective camera. Cases:
+  # name|ranks (a comma list)|input|options.
+  set(mpi_lv_cases
+    "lvbonsai|1,2,3,4,8|${UMBRA_SHARED_DATA}/bonsai/bonsai.vti|--view~30,20"
+    "lvbonsai_half|2,4,8|${UMBRA_SHARED_DATA}/bonsai/bonsai.vti|--view~-50,30~--light-grid-scale~0.5~--light-dir~-1,1,-1"
+    "lvhydrogen_px|1,2,3,4|${UMBRA_SHARED_DATA}/hydrogen/hydrogen.vti|--view~30,20~--light-dir~1,0,0"
+    "lvhydrogen_nx|2,3,4|${UMBRA_SHARED_DATA}/hydrogen/hydrogen.vti|--view~30,20~--light-dir~-1,0,0"
+    "lvhydrogen_py|2,3,4|${UMBRA_SHARED_DATA}/hydrogen/hydrogen.vti|--view~30,20~--light-dir~0,1,0"
+    "lvhydrogen_ny|2,3,4|${UMBRA_SHARED_DATA}/hydrogen/hydrogen.vti|--view~30,20~--light-dir~0,-1,0~--light-grid-scale~0.5"
+    "lvhydrogen_pz|2,3,4,8|${UMBRA_SHARED_DATA}/hydrogen/hydrogen.vti|--view~30,20~--light-dir~0,0,1"
+    "lvhydrogen_nz|2,3,4|${UMBRA_SHARED_DATA}/hydrogen/hydrogen.vti|--view~30,20~--light-dir~0,0,-1~--light-grid-scale~0.5"
+    "lvheadsq|1,2,3,4|${UMBRA_SHARED_DATA}/headsq_quarter/quarter.nhdr|--view~200,15~--shading~hybrid~--light-dir~0.3,-0.4,1"
+    "lvheadsq_half|2,4,8|${UMBRA_SHARED_DATA}/headsq_quarter/quarter.nhdr|--view~200,15~--light-grid-scale~0.5~--light-dir~1,0,0"
+    "lvrawaorta|1,2,3,4|${mpi_out}/raw/aorta.mhd|--tf~ct-bone~--view~120,-25~--light-dir~0,0,-1"
+    "lvengine|3,4|${UMBRA_SHARED_DATA}/engine/engine.vti|--view~-40,35~--perspective~35~--clip~1,0.3,0.2,140~--gradient-opacity~0,0,20,1~--chromatic~--step~0.25~--light-dir~-1,0.3,0.2"
+    "lvtiny|2,8|${mpi_out}/raw/tiny.raw|--raw~3,3,3,uint8~--view~30,20~--zoom~0.8")
+  foreach(case ${mpi_lv_cases})
+    string(REPLACE "~" ";" case "${case}")
+    string(REPLACE "|" ";" parts "${case}")
+    list(GET parts 0 name)
+    list(GET parts 1 nps)
+    list(GET parts 2 input)
+    list(SUBLIST parts 3 -1 opts)
+    string(REPLACE "," ";" nps "${nps}")
+    add_test(NAME mpi_ref_${name} COMMAND sh ${mpi_dir}/run_compare.sh $<TARGET_FILE:umbra_tool> $<TARGET_FILE:umbra_mpi>
+             ref ${input} ${mpi_out}/${name} ${mpi_common} --shadows lightvolume ${opts})
+    set_tests_properties(mpi_ref_${name} PROPERTIES FIXTURES_SETUP mpi_${name} LABELS mpi TIMEOUT ${UMBRA_TEST_TIMEOUT})
+    if(name MATCHES "^lv(raw|tiny)")
+      set_tests_properties(mpi_ref_${name} PROPERTIES FIXTURES_REQUIRED mpi_raw)
+    endif()
+    foreach(np ${nps})
+      add_test(NAME mpi_${name}_np${np} COMMAND sh ${mpi_dir}/run_compare.sh $<TARGET_FILE:umbra_tool> $<TARGET_FILE:umbra_mpi>
+               ${np} ${input} ${mpi_out}/${name} ${mpi_common} --shadows lightvolume ${opts})
+      set_tests_properties(mpi_${name}_np${np} PROPERTIES FIXTURES_REQUIRED mpi_${name} LABELS mpi
+                           TIMEOUT ${UMBRA_TEST_TIMEOUT})
+    endforeach()
+  endforeach()
   # A missing file, a truncated file, options refused early and late: every
   # rank exits non-zero within 10 s, one message, no output.
   add_test(NAME mpi_faults COMMAND sh ${mpi_dir}/test_faults.sh $<TARGET_FILE:umbra_tool> $<TARGET_FILE:umbra_mpi>

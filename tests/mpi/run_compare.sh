@@ -1,8 +1,9 @@
 #!/bin/sh
 # run_compare.sh UMBRA UMBRA_MPI NP INPUT DIR [render options]
 #
-# NP = ref: umbra render's images of the options (--shadows none) on a
-# black and a white background, into DIR (the fixture of the others).
+# NP = ref: umbra render's images of the options (--shadows none unless
+# they name another) on a black and a white background, into DIR (the
+# fixture of the others).
 # NP a number: umbra-mpi render under mpirun -np NP, the same two images,
 # against the reference: relative RMSE at most 1e-4 and the same covered
 # pixels (compare_pfm.py).

@@ -3,9 +3,10 @@
 #
 # umbra-mpi under mpirun -np 3 with a missing file, a truncated file, an
 # option refused before loading and two found wrong after it (by umbra-mpi, by
-# the renderer):
-# every case exits non-zero within 10 s with exactly one message naming a
-# rank, and leaves nothing in the output folder.
+# the renderer), and a light volume whose grid one rank cannot allocate
+# (ulimit -v on rank 0 alone, mpirun's MPMD form) while the others enter
+# the sweep: every case exits non-zero within 10 s with exactly one message
+# naming a rank, and leaves nothing in the output folder.
 set -u
 # hwloc's GL plugin (libhwloc-plugins) makes mpirun open the X displays it
 # finds: one that goes away meanwhile (the viewer tests' Xvfb) kills it.
@@ -17,12 +18,26 @@ fail=0
 size=$(wc -c < "$tmp/h.nrrd")
 head -c $((size / 2)) "$tmp/h.nrrd" > "$tmp/truncated.nrrd"
 
+common="-o $tmp/out/img.png --size 64x64 --threads 1"
 check() {   # NAME EXPECT_IN_MESSAGE ARGS...
     name=$1; want=$2; shift 2
     start=$(date +%s)
-    timeout 10 mpirun --oversubscribe --allow-run-as-root -np 3 "$umbra_mpi" render "$@" -o "$tmp/out/img.png" \
-        --size 64x64 --threads 1 > "$tmp/stdout" 2> "$tmp/stderr"
-    rc=$?
+    timeout 10 mpirun --oversubscribe --allow-run-as-root -np 3 "$umbra_mpi" render "$@" $common \
+        > "$tmp/stdout" 2> "$tmp/stderr"
+    verdict "$name" "$want" $?
+}
+# Rank 0 under a 2 GB address-space limit, ranks 1 and 2 without: the
+# bonsai's grid at 8 nodes per voxel is 5.7 GB a rank (light along z: the
+# first layer, which each rank fills before the sweep, is contiguous).
+check_sweep() {   # NAME EXPECT_IN_MESSAGE ARGS...
+    name=$1; want=$2; shift 2
+    start=$(date +%s)
+    timeout 10 mpirun --oversubscribe --allow-run-as-root -np 1 sh -c "ulimit -v 2000000; exec $umbra_mpi render $* $common" \
+        : -np 2 "$umbra_mpi" render "$@" $common > "$tmp/stdout" 2> "$tmp/stderr"
+    verdict "$name" "$want" $?
+}
+verdict() {   # NAME EXPECT_IN_MESSAGE RC
+    name=$1; want=$2; rc=$3
     took=$(( $(date +%s) - start ))
     msgs=$(grep -c '^umbra-mpi: rank [0-9]*: ' "$tmp/stderr")
     left=$(ls -A "$tmp/out")
@@ -36,7 +51,9 @@ check() {   # NAME EXPECT_IN_MESSAGE ARGS...
 }
 check missing "does-not-exist" "$tmp/does-not-exist.nrrd"
 check truncated "truncated.nrrd" "$tmp/truncated.nrrd"
-check early-option "shadows none" "$data/hydrogen/hydrogen.vti" --shadows lightvolume
+check early-option "shadows none or lightvolume" "$data/hydrogen/hydrogen.vti" --shadows raymarch
 check late-view "anterior" "$data/hydrogen/hydrogen.vti" --view anterior
 check late-mode "composite" "$data/hydrogen/hydrogen.vti" --mode mip
+check_sweep sweep-grid "rank 0: the .* light grid would need" "$data/bonsai/bonsai.vti" --shadows lightvolume \
+    --light-grid-scale 8 --light-dir 0,0,1
 exit $fail
