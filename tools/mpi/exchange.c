@@ -7,13 +7,15 @@
  * both ends of every message compute the same rectangle: no negotiation.
  * Sends are MPI_Isend, all posted before any receive (a rank's nodes of
  * layer L read only layers nearer the light, which it already holds), so
- * no rank waits on another that waits on it. */
+ * no rank waits on another that waits on it; receives wait without
+ * spinning (wait_quietly). */
 #include "exchange.h"
 #include "agree.h"
 
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 enum { OWN_LO = 0, OWN_HI = 3, BOX_LO = 6, BOX_HI = 9, FIELDS = 12 };
 
@@ -50,6 +52,22 @@ static void copy_rect(const um_light_ex *ex, const int64_t lo[3], const int64_t 
                 if (to_buf) memcpy(buf, t, (size_t)nc * sizeof *t);
                 else memcpy(t, buf, (size_t)nc * sizeof *t);
             }
+}
+
+/* Wait for a receive without spinning: a rank behind others along the
+ * light waits for most of their sweep, and MPI_Recv's busy polling took
+ * the core from the ranks it waits for where ranks share cores (2.6x the
+ * sweep's time with 2 ranks on this machine's 2 cores). A poll every
+ * 50 us costs at most that per message. */
+static void wait_quietly(MPI_Request *req)
+{
+    int done = 0;
+    const struct timespec nap = {0, 50000};
+    for (int polls = 0;; polls++) {
+        MPI_Test(req, &done, MPI_STATUS_IGNORE);
+        if (done) return;
+        if (polls >= 8) nanosleep(&nap, NULL);
+    }
 }
 
 static int begin(void *user, const umbra_light_box *box)
@@ -109,7 +127,9 @@ static int layer(void *user, int64_t L)
     for (int r = 0; r < ex->size; r++) {
         if (r == ex->rank || !(n = rect(ex, r, OWN_LO, ex->rank, BOX_LO, L, lo, hi))) continue;
         const double t0 = MPI_Wtime();
-        MPI_Recv(ex->recv, (int)n, MPI_UINT16_T, r, 0, ex->comm, MPI_STATUS_IGNORE);
+        MPI_Request rq;
+        MPI_Irecv(ex->recv, (int)n, MPI_UINT16_T, r, 0, ex->comm, &rq);
+        wait_quietly(&rq);
         ex->ms_wait += (MPI_Wtime() - t0) * 1e3;
         copy_rect(ex, lo, hi, ex->recv, 0);
     }
