@@ -512,7 +512,7 @@ int umbra_render(umbra_renderer *r, const umbra_volume *vol, const umbra_tf *tf,
      * the scalar code only. Where they remove only empty cells (a cut
      * through air) that changes no light, and the planes are left to the
      * view rays: the same image, by the vector code. */
-    if (fr.light_cut && opt->shadows == UMBRA_SHADOWS_LIGHTVOLUME && opt->mode == UMBRA_MODE_COMPOSITE &&
+    if (fr.light_cut && opt->shadows == UMBRA_SHADOWS_LIGHTVOLUME && opt->mode == UMBRA_MODE_COMPOSITE && !fr.brick.on &&
         !opt->labels && opt->nchannels <= 1 && !um_macrocells_cut_by(fr.mc, (const double (*)[4])fr.planes, fr.nplanes))
         fr.light_cut = 0;
     if (fr.light_cut && opt->shadows == UMBRA_SHADOWS_LIGHTVOLUME) fr.simd = NULL;
@@ -564,7 +564,8 @@ int umbra_render(umbra_renderer *r, const umbra_volume *vol, const umbra_tf *tf,
 
     if (opt->shadows == UMBRA_SHADOWS_LIGHTVOLUME) {
         uint64_t key = um_light_grid_key(&fr);
-        if (r->grid && r->grid->key == key) {
+        /* A brick's grid is never reused: the bricks sweep together. */
+        if (r->grid && r->grid->key == key && !fr.brick.on) {
             st.light_cached = 1;
         } else {
             um_light_grid_free(r->grid);
