@@ -66,39 +66,55 @@ static pyumbra_volume *new_volume(void)
     return v;
 }
 
-/* _umbra.load(path, argv): argv the input options as the command line
- * spells them (--raw, --spacing, --origin, --array, --quiet). */
-PyObject *pyumbra_load(PyObject *self, PyObject *args)
+/* The (path, argv) of load and load_rgba: argv the input options as the
+ * command line spells them (--raw, --spacing, --origin, --array,
+ * --component, --quiet), parsed by the CLI's own parser into c. 0, or -1
+ * with the Python error set and c freed. */
+static int parse_load_args(PyObject *args, const char **path, um_cli *c)
 {
-    (void)self;
-    const char *path;
     PyObject *list;
-    if (!PyArg_ParseTuple(args, "sO!", &path, &PyList_Type, &list)) return NULL;
+    if (!PyArg_ParseTuple(args, "sO!", path, &PyList_Type, &list)) return -1;
     Py_ssize_t n = PyList_GET_SIZE(list);
-    if (n > 64) return PyErr_Format(PyExc_ValueError, "too many load options");
+    if (n > 64) {
+        PyErr_Format(PyExc_ValueError, "too many load options");
+        return -1;
+    }
     char *argv[66];
     argv[0] = "load";
     for (Py_ssize_t i = 0; i < n; i++) {
         PyObject *o = PyList_GET_ITEM(list, i);
-        if (!PyUnicode_Check(o)) return PyErr_Format(PyExc_TypeError, "load options must be strings");
-        argv[i + 1] = (char *)PyUnicode_AsUTF8(o);
-        if (!argv[i + 1]) return NULL;
+        if (!PyUnicode_Check(o)) {
+            PyErr_Format(PyExc_TypeError, "load options must be strings");
+            return -1;
+        }
+        if (!(argv[i + 1] = (char *)PyUnicode_AsUTF8(o))) return -1;
     }
-    um_cli c;
-    um_cli_init(&c);
+    um_cli_init(c);
     char msg[1024];
     um_cli_capture(msg, sizeof msg);
-    int bad = um_cli_parse(&c, (int)n + 1, argv, 1) || c.positional_count;
+    int bad = um_cli_parse(c, (int)n + 1, argv, 1) || c->positional_count;
     um_cli_capture(NULL, 0);
     if (bad) {
-        PyErr_SetString(pyumbra_error, c.positional_count ? "unexpected load argument" : msg);
-        return NULL;
+        PyErr_SetString(pyumbra_error, c->positional_count ? "unexpected load argument" : msg);
+        um_cli_free(c);
+        return -1;
     }
+    return 0;
+}
+
+/* _umbra.load(path, argv) */
+PyObject *pyumbra_load(PyObject *self, PyObject *args)
+{
+    (void)self;
+    const char *path;
+    um_cli c;
+    if (parse_load_args(args, &path, &c)) return NULL;
     pyumbra_volume *v = new_volume();
-    if (!v) return NULL;
+    if (!v) { um_cli_free(&c); return NULL; }
     Py_BEGIN_ALLOW_THREADS
     v->vol = umbra_volume_load(path, &c.load);
     Py_END_ALLOW_THREADS
+    um_cli_free(&c);
     if (!v->vol) { Py_DECREF(v); return pyumbra_raise(); }
     return (PyObject *)v;
 }
@@ -111,28 +127,8 @@ PyObject *pyumbra_load_rgba(PyObject *self, PyObject *args)
 {
     (void)self;
     const char *path;
-    PyObject *list;
-    if (!PyArg_ParseTuple(args, "sO!", &path, &PyList_Type, &list)) return NULL;
-    Py_ssize_t n = PyList_GET_SIZE(list);
-    if (n > 64) return PyErr_Format(PyExc_ValueError, "too many load options");
-    char *argv[66];
-    argv[0] = "load";
-    for (Py_ssize_t i = 0; i < n; i++) {
-        PyObject *o = PyList_GET_ITEM(list, i);
-        if (!PyUnicode_Check(o)) return PyErr_Format(PyExc_TypeError, "load options must be strings");
-        if (!(argv[i + 1] = (char *)PyUnicode_AsUTF8(o))) return NULL;
-    }
     um_cli c;
-    um_cli_init(&c);
-    char msg[1024];
-    um_cli_capture(msg, sizeof msg);
-    int bad = um_cli_parse(&c, (int)n + 1, argv, 1) || c.positional_count;
-    um_cli_capture(NULL, 0);
-    if (bad) {
-        um_cli_free(&c);
-        PyErr_SetString(pyumbra_error, c.positional_count ? "unexpected load argument" : msg);
-        return NULL;
-    }
+    if (parse_load_args(args, &path, &c)) return NULL;
     c.input = path;
     pyumbra_volume *v[4];
     for (int k = 0; k < 4; k++)
@@ -143,6 +139,7 @@ PyObject *pyumbra_load_rgba(PyObject *self, PyObject *args)
         }
     um_cli_channels ch;
     umbra_volume *op;
+    char msg[1024];
     /* With the GIL held: the CLI's message capture is one buffer. */
     um_cli_capture(msg, sizeof msg);
     op = um_cli_load_rgba(&c, &ch);

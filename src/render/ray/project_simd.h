@@ -11,20 +11,27 @@
 
 #include <string.h>
 
+/* The values at points m0 .. m0 + lanes - 1 of the line (the lanes given
+ * by bits; the others undefined). */
+ALWAYS_INLINE VF line_chunk_typed(umbra_type type, const um_sampler *s, const um_line *l, int64_t m0, int bits)
+{
+    const VF m = CVT(IADD(ISPLAT((int32_t)m0), IOTA()));
+    const vec3 p = {clamp_to(ADD(SPLAT(l->p0[0]), MUL(m, SPLAT(l->d[0]))), s->hi[0]),
+                    clamp_to(ADD(SPLAT(l->p0[1]), MUL(m, SPLAT(l->d[1]))), s->hi[1]),
+                    clamp_to(ADD(SPLAT(l->p0[2]), MUL(m, SPLAT(l->d[2]))), s->hi[2])};
+    const VM in = M_AND(value_readable(s, p), M_FROM_BITS(bits));
+    cellv q;
+    const VF v = value_typed(type, s, p, in, 0, &q, 1);
+    return value_border_lanes(s, v, p, bits & ~M_BITS(in));
+}
+
 ALWAYS_INLINE void line_values_typed(umbra_type type, const um_sampler *s, const um_line *l, int64_t m0, int n,
                                      float *out)
 {
     for (int k = 0; k < n; k += W) {
         const int lanes = n - k < W ? n - k : W;
         const int bits = lanes == W ? ALL_LANES : (1 << lanes) - 1;
-        const VF m = CVT(IADD(ISPLAT((int32_t)(m0 + k)), IOTA()));
-        const vec3 p = {clamp_to(ADD(SPLAT(l->p0[0]), MUL(m, SPLAT(l->d[0]))), s->hi[0]),
-                        clamp_to(ADD(SPLAT(l->p0[1]), MUL(m, SPLAT(l->d[1]))), s->hi[1]),
-                        clamp_to(ADD(SPLAT(l->p0[2]), MUL(m, SPLAT(l->d[2]))), s->hi[2])};
-        const VM in = M_AND(value_readable(s, p), M_FROM_BITS(bits));
-        cellv q;
-        VF v = value_typed(type, s, p, in, 0, &q, 1);
-        v = value_border_lanes(s, v, p, bits & ~M_BITS(in));
+        const VF v = line_chunk_typed(type, s, l, m0 + k, bits);
         if (lanes == W) {
             STOREU(out + k, v);
         } else {
@@ -43,14 +50,7 @@ ALWAYS_INLINE float line_extreme_typed(umbra_type type, const um_sampler *s, con
     for (int k = 0; k < n; k += W) {
         const int lanes = n - k < W ? n - k : W;
         const int bits = lanes == W ? ALL_LANES : (1 << lanes) - 1;
-        const VF m = CVT(IADD(ISPLAT((int32_t)(m0 + k)), IOTA()));
-        const vec3 p = {clamp_to(ADD(SPLAT(l->p0[0]), MUL(m, SPLAT(l->d[0]))), s->hi[0]),
-                        clamp_to(ADD(SPLAT(l->p0[1]), MUL(m, SPLAT(l->d[1]))), s->hi[1]),
-                        clamp_to(ADD(SPLAT(l->p0[2]), MUL(m, SPLAT(l->d[2]))), s->hi[2])};
-        const VM in = M_AND(value_readable(s, p), M_FROM_BITS(bits));
-        cellv q;
-        VF v = value_typed(type, s, p, in, 0, &q, 1);
-        v = MUL(SPLAT(sign), value_border_lanes(s, v, p, bits & ~M_BITS(in)));
+        const VF v = MUL(SPLAT(sign), line_chunk_typed(type, s, l, m0 + k, bits));
         if (!(M_BITS(GT(v, SPLAT(best))) & bits)) continue;
         float t[W];
         STOREU(t, v);
