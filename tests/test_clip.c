@@ -223,12 +223,13 @@ int main(void)
             for (int j = 0; j < N; j++)
                 for (int i = 0; i < N; i++) umbra_volume_set(w, i, j, k, (uint8_t)((i * 37 + j * 11 + k * 5) % 200 + (i > 8 ? 50 : 0)));
         umbra_volume_stats(w);
-        const umbra_shadows methods[3] = {UMBRA_SHADOWS_NONE, UMBRA_SHADOWS_RAYMARCH, UMBRA_SHADOWS_LIGHTVOLUME};
-        for (int mi = 0; mi < 3; mi++) {
+        const umbra_shadows methods[4] = {UMBRA_SHADOWS_NONE, UMBRA_SHADOWS_RAYMARCH, UMBRA_SHADOWS_LIGHTVOLUME,
+                                          UMBRA_SHADOWS_LIGHTVOLUME};
+        for (int mi = 0; mi < 4; mi++) {
             base_opts(&o);
             o.shading = UMBRA_SHADING_PHONG;
             o.shadows = methods[mi];
-            o.clip_shadows = methods[mi] != UMBRA_SHADOWS_LIGHTVOLUME;
+            o.clip_shadows = mi != 2;       /* the light volume with keep, then with cut */
             o.azimuth = 30; o.elevation = 20;
             o.nclip = 2;
             o.clip[0][0] = 0.37; o.clip[0][1] = -1; o.clip[0][2] = 0.21; o.clip[0][3] = -4;
@@ -243,8 +244,10 @@ int main(void)
                 CHECK(umbra_render(r, w, tf, &o, img[q], &st[q]) == 0, "simd render: %s", umbra_error());
                 umbra_renderer_free(r);
             }
-            CHECK(!memcmp(img[0]->rgba, img[1]->rgba, sizeof(float) * 4 * N * N) && st[0].samples == st[1].samples,
-                  "shadows %d: %s differs from the scalar code with clipping", (int)methods[mi], st[1].simd);
+            CHECK(!memcmp(img[0]->rgba, img[1]->rgba, sizeof(float) * 4 * N * N) && st[0].samples == st[1].samples &&
+                  st[0].light_samples == st[1].light_samples,
+                  "shadows %d (cut %d): %s differs from the scalar code with clipping", (int)methods[mi],
+                  o.clip_shadows, st[1].simd);
             umbra_image_free(img[0]); umbra_image_free(img[1]);
         }
         umbra_volume_free(w);
@@ -421,9 +424,8 @@ int main(void)
     }
     /* 6b. A cut through air only (a ball in an empty box, the plane
      * cutting off a corner it does not reach) changes no light: the light
-     * volume's image equals the uncut one bit for bit, by the vector code
-     * (where the CPU has it); a cut through the ball takes the scalar
-     * route and changes the image. */
+     * volume's image equals the uncut one bit for bit; a cut through the
+     * ball changes it; both by the vector code (where the CPU has it). */
     {
         umbra_volume *w = umbra_volume_new(UMBRA_UINT8, dims);
         for (int k = 0; k < N; k++)
@@ -451,7 +453,7 @@ int main(void)
         }
         CHECK(!memcmp(img[0]->rgba, img[1]->rgba, sizeof(float) * 4 * N * N), "a cut through air changed the image");
         CHECK(!strcmp(st[1].simd, st[0].simd), "a cut through air ran %s, the uncut frame %s", st[1].simd, st[0].simd);
-        CHECK(!strcmp(st[2].simd, "scalar") && memcmp(img[0]->rgba, img[2]->rgba, sizeof(float) * 4 * N * N),
+        CHECK(!strcmp(st[2].simd, st[0].simd) && memcmp(img[0]->rgba, img[2]->rgba, sizeof(float) * 4 * N * N),
               "a cut through matter ran %s and %s the image", st[2].simd,
               memcmp(img[0]->rgba, img[2]->rgba, sizeof(float) * 4 * N * N) ? "changed" : "did not change");
         for (int q = 0; q < 3; q++) umbra_image_free(img[q]);

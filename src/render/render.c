@@ -508,14 +508,6 @@ int umbra_render(umbra_renderer *r, const umbra_volume *vol, const umbra_tf *tf,
     if (fr.lut.ngrad > 0) fr.simd = NULL;   /* gradient opacity: the scalar code only */
     if (fr.lut.tf2d) fr.simd = NULL;        /* a 2D TF: the scalar code only */
     if (fr.brick.on) fr.simd = NULL;        /* a brick render: the scalar code only */
-    /* The light volume's sweep and lookup skip what the planes remove in
-     * the scalar code only. Where they remove only empty cells (a cut
-     * through air) that changes no light, and the planes are left to the
-     * view rays: the same image, by the vector code. */
-    if (fr.light_cut && opt->shadows == UMBRA_SHADOWS_LIGHTVOLUME && opt->mode == UMBRA_MODE_COMPOSITE && !fr.brick.on &&
-        !opt->labels && opt->nchannels <= 1 && !um_macrocells_cut_by(fr.mc, (const double (*)[4])fr.planes, fr.nplanes))
-        fr.light_cut = 0;
-    if (fr.light_cut && opt->shadows == UMBRA_SHADOWS_LIGHTVOLUME) fr.simd = NULL;
     if (opt->labels) {
         /* The label map: its values per cell (cached), its table for this
          * frame, and the cells its visible labels make non-empty. */

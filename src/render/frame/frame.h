@@ -102,12 +102,15 @@ typedef struct um_frame {
 } um_frame;
 
 /* Whether index point p lies in what the clipping planes remove (the
- * light passes there without loss when light_cut). */
+ * light passes there without loss when light_cut). In float, summed left
+ * to right: the light volume's vector kernels (simd/classify.h,
+ * removed_v) decide op for op alike. */
 static inline int um_frame_removed(const um_frame *fr, const float p[3])
 {
     for (int i = 0; i < fr->nplanes; i++) {
         const double *m = fr->planes[i];
-        if (m[0] * p[0] + m[1] * p[1] + m[2] * p[2] > m[3]) return 1;
+        const float d = (float)m[0] * p[0] + (float)m[1] * p[1] + (float)m[2] * p[2];
+        if (d > (float)m[3]) return 1;
     }
     return 0;
 }

@@ -102,6 +102,7 @@ ALWAYS_INLINE int64_t sweep_row_typed(umbra_type type, const um_sweep *sw, const
                                  um_macrocell_coord(mc, r->p0[w] + dp[w] * t, w) * r->cstride_w;
             const VI e = row_cell_bytes(mc, crow, r->cstride_u, cells_of(mc, q[u], u), live);
             int lm = M_BITS(M_AND(live, IEQ(e, IZERO())));
+            if (lm && fr->light_cut) lm &= ~removed_v(fr, p);    /* --clip-shadows cut */
             if (!lm) continue;
             count += __builtin_popcount((unsigned)lm);
             /* the value: lanes where its rows lie in the volume by

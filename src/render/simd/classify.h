@@ -163,4 +163,17 @@ ALWAYS_INLINE int sample_classify(umbra_type type, const um_frame *fr, vec3 p, i
     return visible;
 }
 
+/* um_frame_removed (frame.h) for W points, op for op: the lanes whose
+ * point the clipping planes remove. */
+ALWAYS_INLINE int removed_v(const um_frame *fr, vec3 p)
+{
+    VM r = M_NONE();
+    for (int i = 0; i < fr->nplanes; i++) {
+        const double *m = fr->planes[i];
+        const VF d = ADD(ADD(MUL(SPLAT((float)m[0]), p.x), MUL(SPLAT((float)m[1]), p.y)), MUL(SPLAT((float)m[2]), p.z));
+        r = M_OR(r, GT(d, SPLAT((float)m[3])));
+    }
+    return M_BITS(r);
+}
+
 #endif

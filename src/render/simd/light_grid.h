@@ -107,7 +107,9 @@ ALWAYS_INLINE void grid_light_v(umbra_type type, const um_frame *fr, vec3 p, VM 
         cellv cq;
         const VF value = value_border_lanes(s, value_typed(type, s, q, in, 0, &cq, 0), q, border);
         lut_pos lp = lut_pos_of(&fr->lut, value);
-        tau = ADD(tau, MUL(classify_sigma(&fr->lut, &lp), sub));
+        VF dtau = MUL(classify_sigma(&fr->lut, &lp), sub);
+        if (fr->light_cut) dtau = ZERO_UNLESS(M_FROM_BITS(ALL_LANES & ~removed_v(fr, q)), dtau);   /* +0: exact */
+        tau = ADD(tau, dtau);
     }
     vec3 q = {clamp_to(ADD(P[0], MUL(SPLAT(g->walk[0]), len)), s->hi[0]),
               clamp_to(ADD(P[1], MUL(SPLAT(g->walk[1]), len)), s->hi[1]),

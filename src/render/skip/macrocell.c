@@ -159,29 +159,6 @@ void um_macrocells_classify(um_macrocells *mc, const um_lut *lut, int none_empty
     free(count);
 }
 
-int um_macrocells_cut_by(const um_macrocells *mc, const double (*m)[4], int n)
-{
-    const int64_t side = (int64_t)1 << UM_CELL_SHIFT;
-    for (int64_t k = 0, c = 0; k < mc->n[2]; k++)
-        for (int64_t j = 0; j < mc->n[1]; j++)
-            for (int64_t i = 0; i < mc->n[0]; i++, c++) {
-                if (mc->empty[c]) continue;
-                const int64_t cell[3] = {i, j, k};
-                double lo[3], hi[3];      /* the points the sampler places in the cell */
-                for (int a = 0; a < 3; a++) {
-                    lo[a] = (double)(cell[a] * side);
-                    hi[a] = cell[a] == mc->imax[a] >> UM_CELL_SHIFT ? (double)(mc->vdims[a] - 1)
-                                                                   : (double)((cell[a] + 1) * side);
-                }
-                for (int p = 0; p < n; p++) {
-                    double far = -m[p][3];      /* the box corner furthest along the normal */
-                    for (int a = 0; a < 3; a++) far += m[p][a] * (m[p][a] > 0 ? hi[a] : lo[a]);
-                    if (far > 0) return 1;
-                }
-            }
-    return 0;
-}
-
 void um_macrocells_free(um_macrocells *mc)
 {
     if (!mc) return;

@@ -45,11 +45,6 @@ void um_macrocell_merge_closest(float *ta, float *tb, int *n);
 int um_macrocell_ray_range(const um_macrocells *mc, const float base[3], const float step[3],
                               float t0, float t1, float *ta, float *tb);
 
-/* Whether a non-empty cell reaches past one of the n planes m (index
- * space: the side m0 x + m1 y + m2 z > m3 is removed), i.e. whether the
- * planes remove anything the current table makes visible. */
-int um_macrocells_cut_by(const um_macrocells *mc, const double (*m)[4], int n);
-
 /* The margin the ranges are widened by, in units of t. */
 float um_macrocell_margin(const float step[3]);
 /* The cell coordinate along axis a of index coordinate x >= 0, chosen as
