@@ -14,7 +14,8 @@
 # times, the total, IceT's bytes sent summed over the ranks and the largest
 # peak RSS; for lightvolume also the slowest rank's light sweep, the longest
 # wait in it for the ranks nearer the light (MPI_Recv) and the sweep's bytes
-# sent summed over the ranks.
+# sent summed over the ranks. wall: the whole command's wall time (for
+# umbra render it adds the load; for mpirun, MPI's start-up and shut-down).
 #
 # usage: bench/mpi_scaling.sh [BUILD_DIR] [RUNS] [RUNS512]   (default build-mpi, 3, 1)
 set -eu
@@ -29,35 +30,49 @@ trap 'rm -rf "$tmp"' EXIT
 "$build/bench/umbra_bench" --dump "$tmp" >/dev/null
 n=$(python3 -c "import os; print(round(os.path.getsize('$tmp/b1.raw') ** (1/3)))")
 view="--size 512x512 --threads 1 --view 30,20 --quiet"
+# wall COMMAND...: the command's wall time in ms, a space, then its output
+cat >"$tmp/wall.py" <<'PY'
+import subprocess, sys, time
+t = time.perf_counter()
+out = subprocess.run(sys.argv[1:], stdout=subprocess.PIPE, check=True).stdout
+sys.stdout.write("%.1f %s" % ((time.perf_counter() - t) * 1000, out.decode()))
+PY
+wall="python3 $tmp/wall.py"
 
 single() {   # RUNS FILE LABEL OPTIONS...
   nr=$1 file=$2 label=$3; shift 3
   for r in $(seq "$nr"); do
-    "$build/umbra" render "$file" "$@" -o "$tmp/s.png" --stats |
-      python3 -c "import json,sys; d=json.load(sys.stdin); print(d['ms_total'], d['ms_light'], d['peak_rss_mib'])"
+    $wall "$build/umbra" render "$file" "$@" -o "$tmp/s.png" --stats |
+      python3 -c "
+import json, sys
+w, s = sys.stdin.read().split(' ', 1)
+d = json.loads(s)
+print(d['ms_total'], d['ms_light'], d['peak_rss_mib'], w)"
   done | python3 -c "
 import sys, statistics
 rows = [[float(v) for v in l.split()] for l in sys.stdin]
-print('%-17s total %8.1f ms  light %7.1f                                      peak %6.1f MiB' %
-      ('$label', statistics.median(r[0] for r in rows), statistics.median(r[1] for r in rows), max(r[2] for r in rows)))"
+print('%-17s total %8.1f ms  light %7.1f                                      peak %6.1f MiB  wall %7.1f ms' %
+      ('$label', statistics.median(r[0] for r in rows), statistics.median(r[1] for r in rows), max(r[2] for r in rows),
+       statistics.median(r[3] for r in rows)))"
 }
 
 distributed() {   # RUNS NP FILE SHADOWS OPTIONS...
   nr=$1 np=$2 file=$3 shadows=$4; shift 4
   for r in $(seq "$nr"); do
-    mpirun --oversubscribe --allow-run-as-root -np "$np" "$build/umbra-mpi" render "$file" "$@" \
+    $wall mpirun --oversubscribe --allow-run-as-root -np "$np" "$build/umbra-mpi" render "$file" "$@" \
       --shadows "$shadows" -o "$tmp/m.png" --stats | python3 -c "
 import json, sys
-d = [json.loads(l) for l in sys.stdin]
+w, s = sys.stdin.read().split(' ', 1)
+d = [json.loads(l) for l in s.splitlines() if l.strip()]
 print(max(x['ms_load'] for x in d), max(x['ms_render'] for x in d), max(x['ms_composite'] for x in d),
       max(x['ms_total'] for x in d), sum(x['icet_bytes_sent'] for x in d), max(x['peak_rss_mib'] for x in d),
-      max(x['ms_light'] for x in d), max(x['ms_light_wait'] for x in d), sum(x['light_bytes_sent'] for x in d))"
+      max(x['ms_light'] for x in d), max(x['ms_light_wait'] for x in d), sum(x['light_bytes_sent'] for x in d), w)"
   done | python3 -c "
 import sys, statistics
 rows = [[float(v) for v in l.split()] for l in sys.stdin]
-m = [statistics.median(r[i] for r in rows) for i in range(9)]
-line = ('umbra-mpi -np %-3s total %8.1f ms  load %6.1f  render %7.1f  composite %6.1f  IceT %7.2f MiB  peak %6.1f MiB'
-        % ('$np', m[3], m[0], m[1], m[2], m[4] / 2**20, max(r[5] for r in rows)))
+m = [statistics.median(r[i] for r in rows) for i in range(10)]
+line = ('umbra-mpi -np %-3s total %8.1f ms  load %6.1f  render %7.1f  composite %6.1f  IceT %7.2f MiB  peak %6.1f MiB  wall %7.1f ms'
+        % ('$np', m[3], m[0], m[1], m[2], m[4] / 2**20, max(r[5] for r in rows), m[9]))
 if '$shadows' == 'lightvolume':
     line += '  light %7.1f  wait %7.1f  sent %6.2f MiB' % (m[6], m[7], m[8] / 2**20)
 print(line)"
