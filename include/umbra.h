@@ -888,9 +888,10 @@ typedef struct umbra_render_options {
 
 /* The ghost voxels a brick needs around its own region for a distributed
  * light volume (umbra_render_options.light_exchange) of a volume of
- * whole_dims voxels with o's step and light_grid_scale: what its light
- * grid nodes' segments and its samples' lookups read towards the light,
- * for any light direction. At least 2 (trilinear and gradient reads). */
+ * whole_dims voxels with o's step (its shadow_step if set) and
+ * light_grid_scale: what its light grid nodes' segments and its samples'
+ * lookups read towards the light, for any light direction. At least 2
+ * (trilinear and gradient reads). */
 UMBRA_API int64_t umbra_light_ghost(const int64_t whole_dims[3], const umbra_render_options *o);
 
 /* The defaults of DESIGN 6/7. */
