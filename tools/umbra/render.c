@@ -143,7 +143,8 @@ int um_cmd_render(int argc, char **argv)
         vol = c.rgba ? um_cli_load_rgba(&c, &chans) : um_cli_load_input(&c);
     umbra_volume *lab = NULL;
     umbra_labels *table = NULL;
-    int rc = vol && !um_cli_load_labels(&c, vol, &lab, &table) && !um_cli_load_channels(&c, &chans)
+    /* (--rgba's colour volumes are in chans already; the CLI refuses it with --channel) */
+    int rc = vol && !um_cli_load_labels(&c, vol, &lab, &table) && (c.rgba || !um_cli_load_channels(&c, &chans))
                  ? render_and_write(&c, vol, c.tf ? c.tf : "gray", path)
                  : 1;
     um_cli_channels_free(&chans);

@@ -23,13 +23,14 @@ static void push_button(um_viewer *v, int down, int button, int x, int y)
     SDL_PushEvent(&e);
 }
 
+/* A pointer move with `button` held (0: none). */
 static void push_motion(um_viewer *v, int x, int y, int button)
 {
     SDL_Event e;
     memset(&e, 0, sizeof e);
     e.type = SDL_MOUSEMOTION;
     e.motion.windowID = SDL_GetWindowID(v->win);
-    e.motion.state = SDL_BUTTON(button);
+    e.motion.state = button ? SDL_BUTTON(button) : 0;
     e.motion.x = x;
     e.motion.y = y;
     SDL_PushEvent(&e);
