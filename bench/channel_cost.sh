@@ -15,8 +15,7 @@ DATA=${UMBRA_SHARED_DATA:-$HERE/../../shared/data}/carotid/carotid.vtk
 TF=$HERE/../docs/gallery/tf
 OUT=${TMPDIR:-/tmp}/channel_cost.$$.png
 trap 'rm -f "$OUT"' EXIT
-median() { sort -n | awk '{ v[NR] = $1 } END { print (NR % 2) ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2 }'; }
-field() { sed -n "s/.*\"$1\":\([0-9.e+-]*\).*/\1/p"; }
+. "$(cd "$(dirname "$0")" && pwd)/lib.sh"     # median, field
 printf '%-12s %-14s %10s %12s %8s\n' shadows case render_ms samples ratio
 for shadows in none raymarch lightvolume halfangle; do
   base=""

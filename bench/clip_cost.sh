@@ -26,7 +26,7 @@ THREADS=${3:-2}
 DATA=${UMBRA_SHARED_DATA:-$(dirname "$0")/../../shared/data}/totalseg_aorta_ct/ct_cropped.nii.gz
 TMP=$(mktemp -d)
 trap 'rm -rf "$TMP"' EXIT
-field() { sed -n "s/.*\"$1\":\([0-9.e+-]*\).*/\1/p"; }
+. "$(cd "$(dirname "$0")" && pwd)/lib.sh"     # median, field
 # the world box: x -71.66 .. 106.84, y -255.66 .. -68.16, z 540.2 .. 784.7 (mm)
 air1="--clip 1,1,1,799.38"
 air3="$air1 --clip 1,1,-1,-513.52 --clip -1,1,1,776.2"

@@ -11,8 +11,7 @@ THREADS=${3:-2}
 DATA=${UMBRA_SHARED_DATA:-$(dirname "$0")/../../shared/data}/totalseg_aorta_ct/ct_cropped.nii.gz
 OUT=${TMPDIR:-/tmp}/jitter_cost.$$.png
 trap 'rm -f "$OUT"' EXIT
-median() { sort -n | awk '{ v[NR] = $1 } END { print (NR % 2) ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2 }'; }
-field() { sed -n "s/.*\"$1\":\([0-9.e+-]*\).*/\1/p"; }
+. "$(cd "$(dirname "$0")" && pwd)/lib.sh"     # median, field
 printf '%-12s %-5s %-14s %-6s %10s %10s %12s\n' shadows step classify jitter render_ms setup_ms samples
 for shadows in none lightvolume; do
   for row in "0.5 post off" "0.5 post on" "0.5 preintegrated off" "0.5 preintegrated on" "1 post on" "1 preintegrated on"; do

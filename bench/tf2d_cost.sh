@@ -16,8 +16,7 @@ DATA=${UMBRA_SHARED_DATA:-$HERE/../../shared/data}/engine/engine.vti
 TF=$HERE/../docs/gallery/tf
 OUT=${TMPDIR:-/tmp}/tf2d_cost.$$.png
 trap 'rm -f "$OUT"' EXIT
-median() { sort -n | awk '{ v[NR] = $1 } END { print (NR % 2) ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2 }'; }
-field() { sed -n "s/.*\"$1\":\([0-9.e+-]*\).*/\1/p"; }
+. "$(cd "$(dirname "$0")" && pwd)/lib.sh"     # median, field
 printf '%-12s %-10s %10s %12s %12s %8s %14s\n' shadows case render_ms samples light_samp ratio ns_per_sample
 for shadows in none lightvolume halfangle; do
   base=""
