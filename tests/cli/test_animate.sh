@@ -71,11 +71,14 @@ if command -v ffmpeg >/dev/null && command -v ffprobe >/dev/null; then
   n=$(ffprobe -v error -count_frames -select_streams v:0 -show_entries stream=nb_read_frames -of csv=p=0 "$tmp/m.mp4")
   ok '[ "$n" = 6 ]' "the mp4 has 6 frames ($n)"
   ok '[ -z "$(ls "$tmp" | grep -e "tmp-" -e "^m_")" ]' "no frames or temporary files left beside the movie ($(ls "$tmp"))"
+  "$umbra" render $in -o "$tmp/m.webm" --turntable 4 --fps 12
+  n=$(ffprobe -v error -count_frames -select_streams v:0 -show_entries stream=nb_read_frames -of csv=p=0 "$tmp/m.webm")
+  ok '[ "$n" = 4 ]' "the webm has 4 frames ($n)"
 else
   echo "(ffmpeg not installed: the movie checks are skipped)"
-  PATH=/nonexistent "$umbra" render "$tmp/missing.nrrd" -o "$tmp/m.mp4" --turntable 3 2> "$tmp/err"
-  ok 'grep -q ffmpeg "$tmp/err"' "a movie without ffmpeg is refused ($(cat "$tmp/err"))"
 fi
+PATH=/nonexistent "$umbra" render "$tmp/missing.nrrd" -o "$tmp/m2.mp4" --turntable 3 2> "$tmp/err"
+ok 'grep -q ffmpeg "$tmp/err" && [ ! -e "$tmp/m2.mp4" ]' "a movie without ffmpeg on the PATH is refused, nothing written ($(cat "$tmp/err"))"
 
 echo "$checks checks, $fails failed"
 [ "$fails" -eq 0 ]
