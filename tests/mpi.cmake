@@ -98,6 +98,10 @@ if(UMBRA_HAVE_MPI AND UMBRA_MPI STREQUAL "ON")
                            TIMEOUT ${UMBRA_TEST_TIMEOUT})
     endforeach()
   endforeach()
+  # The brick renders' vector code against their scalar code, byte for byte.
+  add_test(NAME mpi_simd_twin COMMAND sh ${mpi_dir}/simd_twin.sh $<TARGET_FILE:umbra_mpi> ${UMBRA_SHARED_DATA}
+           ${mpi_out}/simd_twin)
+  set_tests_properties(mpi_simd_twin PROPERTIES LABELS mpi TIMEOUT ${UMBRA_TEST_TIMEOUT})
   # A missing file, a truncated file, options refused early and late: every
   # rank exits non-zero within 10 s, one message, no output.
   add_test(NAME mpi_faults COMMAND sh ${mpi_dir}/test_faults.sh $<TARGET_FILE:umbra_tool> $<TARGET_FILE:umbra_mpi>

@@ -507,7 +507,6 @@ int umbra_render(umbra_renderer *r, const umbra_volume *vol, const umbra_tf *tf,
     fr.simd = um_simd_for(vol, r->debug.simd);
     if (fr.lut.ngrad > 0) fr.simd = NULL;   /* gradient opacity: the scalar code only */
     if (fr.lut.tf2d) fr.simd = NULL;        /* a 2D TF: the scalar code only */
-    if (fr.brick.on) fr.simd = NULL;        /* a brick render: the scalar code only */
     if (opt->labels) {
         /* The label map: its values per cell (cached), its table for this
          * frame, and the cells its visible labels make non-empty. */

@@ -13,7 +13,7 @@ typedef struct um_light_grid {
      * coordinates). The whole grid (org 0, bn = n) but in a brick render
      * (umbra_render_options.light_exchange: the brick's node box). The
      * boundary conditions use n; only the scalar code reads a box with
-     * org != 0 (a brick render has no vector kernels). */
+     * org != 0 (a brick render's sweep and lookups are scalar code). */
     int64_t org[3], bn[3];
     float to_grid[3];        /* grid coordinate per volume index coordinate */
     int channels;            /* 1, or 3 with chromatic attenuation */

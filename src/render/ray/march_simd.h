@@ -15,6 +15,25 @@ ALWAYS_INLINE int round_points(const um_frame *fr, const um_ray *ray, int64_t k,
 {
     const um_sampler *s = &fr->smp;
     const VF kf = CVT(IADD(ISPLAT((int32_t)k), IOTA()));
+    if (fr->brick.on) {
+        /* A brick render's points, as cast_brick_ray computes them: in
+         * the whole box, clamped into it; only those in the brick's own
+         * region are its samples (moved into the brick's coordinates,
+         * exact: brick.c), the others read as empty, so the march stops
+         * before them and the scalar loop passes them by. */
+        VF q[3];
+        VM own = M_ALL();
+        for (int a = 0; a < 3; a++) {
+            q[a] = clamp_to(ADD(SPLAT(ray->p0[a]), MUL(SPLAT(ray->dp[a]), kf)), fr->brick.hi[a]);
+            const VF top = SPLAT(fr->brick.own_hi[a]);
+            own = M_AND(own, M_AND(GE(q[a], SPLAT(fr->brick.lo[a])), fr->brick.closed[a] ? LE(q[a], top) : LT(q[a], top)));
+        }
+        *p = (vec3){SELECT(own, SUB(q[0], SPLAT(fr->brick.off[0])), FZERO()),
+                    SELECT(own, SUB(q[1], SPLAT(fr->brick.off[1])), FZERO()),
+                    SELECT(own, SUB(q[2], SPLAT(fr->brick.off[2])), FZERO())};
+        const int n = kend - k < W ? (int)(kend - k) : W;
+        return empty_cells(fr->mc, *p, own) & ((1 << n) - 1);
+    }
     *p = (vec3){clamp_to(ADD(SPLAT(ray->p0[0]), MUL(SPLAT(ray->dp[0]), kf)), s->hi[0]),
                 clamp_to(ADD(SPLAT(ray->p0[1]), MUL(SPLAT(ray->dp[1]), kf)), s->hi[1]),
                 clamp_to(ADD(SPLAT(ray->p0[2]), MUL(SPLAT(ray->dp[2]), kf)), s->hi[2])};

@@ -367,7 +367,7 @@ static inline int own_point(const um_frame *fr, float p[3])
  * whose samples can lie in the own region (its box widened by a voxel,
  * for rounding) and in the brick's non-empty cells, each checked; from a
  * sample in an empty cell it leaps as cast_ray does, one sample short.
- * Scalar code only, no pre-integration (brick.c refuses it). */
+ * No pre-integration (brick.c refuses it). */
 static void cast_brick_ray(um_frame *fr, int px, int py, float out[4], int worker, const um_view *ortho_view)
 {
     const umbra_volume *vol = fr->brick.whole;
@@ -419,7 +419,14 @@ static void cast_brick_ray(um_frame *fr, int px, int py, float out[4], int worke
     int64_t kfirst = (int64_t)floor((ta - tl) / dt - 0.5) - 1, klast = (int64_t)ceil((tb - tl) / dt - 0.5) + 1;
     if (kfirst < 0) kfirst = 0;
     if (klast > nseg - 1) klast = nseg - 1;
+    /* The vector marcher takes the runs of own samples in non-empty cells
+     * (its points are this loop's: round_points), all but the last, cut one. */
+    const int64_t kvec = klast < nseg - 1 ? klast + 1 : nseg - 1;
     for (int64_t k = kfirst; k <= klast; k++) {
+        if (fr->simd && k < kvec && k >= ncap) {
+            k = fr->simd->march(fr, &r, k, kvec);
+            if (k < 0 || k > klast) break;
+        }
         float p[3];
         const int last = k == nseg - 1;
         for (int ax = 0; ax < 3; ax++) {

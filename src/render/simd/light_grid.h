@@ -67,13 +67,13 @@ ALWAYS_INLINE void light_lookup_v(const um_light_grid *g, vec3 p, VM m, VF T[3])
 
 /* um_light_volume_at (transmittance.c) at the lanes in `m`, the same
  * arithmetic: the grid read `reach` nearer the light, times the
- * attenuation of the segment between, marched. Chromatic grids, and
- * grids too large for int32 gathers, go lane by lane to the scalar
- * function. Lanes outside m get 1. */
+ * attenuation of the segment between, marched. Chromatic grids, grids
+ * too large for int32 gathers and a brick's part of a grid (its own
+ * coordinates and node box) go lane by lane to the scalar function. Lanes outside m get 1. */
 ALWAYS_INLINE void grid_light_v(umbra_type type, const um_frame *fr, vec3 p, VM m, VF T[3])
 {
     const um_light_grid *g = fr->grid;
-    if (g->channels != 1 || !um_light_grid_fits_int32(g)) {
+    if (g->channels != 1 || !um_light_grid_fits_int32(g) || fr->brick.on) {
         float px[W], py[W], pz[W], t[3][W];
         STOREU(px, p.x); STOREU(py, p.y); STOREU(pz, p.z);
         const int mb = M_BITS(m);
