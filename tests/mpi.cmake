@@ -98,6 +98,10 @@ if(UMBRA_HAVE_MPI AND UMBRA_MPI STREQUAL "ON")
                            TIMEOUT ${UMBRA_TEST_TIMEOUT})
     endforeach()
   endforeach()
+  # A rank's memory: its brick, not the volume (256^3 uint16, 4 ranks).
+  add_test(NAME mpi_memory COMMAND sh ${mpi_dir}/test_memory.sh $<TARGET_FILE:umbra_tool> $<TARGET_FILE:umbra_mpi>
+           ${mpi_out}/memory)
+  set_tests_properties(mpi_memory PROPERTIES LABELS mpi TIMEOUT ${UMBRA_TEST_TIMEOUT})
   # The brick renders' vector code against their scalar code, byte for byte.
   add_test(NAME mpi_simd_twin COMMAND sh ${mpi_dir}/simd_twin.sh $<TARGET_FILE:umbra_mpi> ${UMBRA_SHARED_DATA}
            ${mpi_out}/simd_twin)
