@@ -60,6 +60,8 @@ ALWAYS_INLINE void light_lookup_v(const um_light_grid *g, vec3 p, VM m, VF T[3])
         i[a] = IMAX(IMIN(CVTT(q[a]), ISPLAT((int32_t)(g->n[a] - 2))), IZERO());
         f[a] = g->n[a] > 1 ? SUB(q[a], CVT(i[a])) : FZERO();
     }
+    /* Offsets within the stored box (org: 0, or a brick's node box). */
+    for (int a = 0; a < 3; a++) i[a] = IADD(i[a], ISPLAT((int32_t)-g->org[a]));
     const VI b = IADD(IMUL(i[0], ISPLAT((int32_t)g->stride[0])),
                       IADD(IMUL(i[1], ISPLAT((int32_t)g->stride[1])), IMUL(i[2], ISPLAT((int32_t)g->stride[2]))));
     light_trilinear(g, b, f, m, T);
@@ -67,13 +69,15 @@ ALWAYS_INLINE void light_lookup_v(const um_light_grid *g, vec3 p, VM m, VF T[3])
 
 /* um_light_volume_at (transmittance.c) at the lanes in `m`, the same
  * arithmetic: the grid read `reach` nearer the light, times the
- * attenuation of the segment between, marched. Chromatic grids, grids
- * too large for int32 gathers and a brick's part of a grid (its own
- * coordinates and node box) go lane by lane to the scalar function. Lanes outside m get 1. */
+ * attenuation of the segment between, marched. Chromatic grids, and
+ * grids too large for int32 gathers, go lane by lane to the scalar
+ * function. A brick render's march and lookup run in the whole box's
+ * coordinates (p + off, exact: brick.c), its samples back in the brick's,
+ * as in the scalar function. Lanes outside m get 1. */
 ALWAYS_INLINE void grid_light_v(umbra_type type, const um_frame *fr, vec3 p, VM m, VF T[3])
 {
     const um_light_grid *g = fr->grid;
-    if (g->channels != 1 || !um_light_grid_fits_int32(g) || fr->brick.on) {
+    if (g->channels != 1 || !um_light_grid_fits_int32(g)) {
         float px[W], py[W], pz[W], t[3][W];
         STOREU(px, p.x); STOREU(py, p.y); STOREU(pz, p.z);
         const int mb = M_BITS(m);
@@ -86,11 +90,15 @@ ALWAYS_INLINE void grid_light_v(umbra_type type, const um_frame *fr, vec3 p, VM 
         return;
     }
     const um_sampler *s = &fr->smp;
-    const VF P[3] = {p.x, p.y, p.z};
+    const int brick = fr->brick.on;
+    const float *hi = brick ? fr->brick.hi : s->hi;
+    VF P[3] = {p.x, p.y, p.z};
+    if (brick)
+        for (int a = 0; a < 3; a++) P[a] = ADD(P[a], SPLAT(fr->brick.off[a]));
     VF tmax = SPLAT(INFINITY);
     for (int a = 0; a < 3; a++) {
         if (g->walk[a] == 0.f) continue;
-        const VF e = g->walk[a] > 0.f ? MUL(SUB(SPLAT(s->hi[a]), P[a]), SPLAT(g->exit_scale[a]))
+        const VF e = g->walk[a] > 0.f ? MUL(SUB(SPLAT(hi[a]), P[a]), SPLAT(g->exit_scale[a]))
                                       : MUL(P[a], SPLAT(g->exit_scale[a]));
         tmax = SELECT(LT(e, tmax), e, tmax);
     }
@@ -99,21 +107,24 @@ ALWAYS_INLINE void grid_light_v(umbra_type type, const um_frame *fr, vec3 p, VM 
     VF tau = FZERO();
     for (int k = 0; k < g->nreach; k++) {
         const VF t = MUL(SPLAT((float)k + 0.5f), sub);
-        vec3 q = {clamp_to(ADD(P[0], MUL(SPLAT(g->walk[0]), t)), s->hi[0]),
-                  clamp_to(ADD(P[1], MUL(SPLAT(g->walk[1]), t)), s->hi[1]),
-                  clamp_to(ADD(P[2], MUL(SPLAT(g->walk[2]), t)), s->hi[2])};
+        const vec3 qw = {clamp_to(ADD(P[0], MUL(SPLAT(g->walk[0]), t)), hi[0]),
+                         clamp_to(ADD(P[1], MUL(SPLAT(g->walk[1]), t)), hi[1]),
+                         clamp_to(ADD(P[2], MUL(SPLAT(g->walk[2]), t)), hi[2])};
+        const vec3 q = brick ? (vec3){SUB(qw.x, SPLAT(fr->brick.off[0])), SUB(qw.y, SPLAT(fr->brick.off[1])),
+                                      SUB(qw.z, SPLAT(fr->brick.off[2]))}
+                             : qw;
         const VM in = M_AND(value_readable(s, q), m);
         const int border = M_BITS(m) & ~M_BITS(in);
         cellv cq;
         const VF value = value_border_lanes(s, value_typed(type, s, q, in, 0, &cq, 0), q, border);
         lut_pos lp = lut_pos_of(&fr->lut, value);
         VF dtau = MUL(classify_sigma(&fr->lut, &lp), sub);
-        if (fr->light_cut) dtau = ZERO_UNLESS(M_FROM_BITS(ALL_LANES & ~removed_v(fr, q)), dtau);   /* +0: exact */
+        if (fr->light_cut) dtau = ZERO_UNLESS(M_FROM_BITS(ALL_LANES & ~removed_v(fr, qw)), dtau);   /* +0: exact */
         tau = ADD(tau, dtau);
     }
-    vec3 q = {clamp_to(ADD(P[0], MUL(SPLAT(g->walk[0]), len)), s->hi[0]),
-              clamp_to(ADD(P[1], MUL(SPLAT(g->walk[1]), len)), s->hi[1]),
-              clamp_to(ADD(P[2], MUL(SPLAT(g->walk[2]), len)), s->hi[2])};
+    vec3 q = {clamp_to(ADD(P[0], MUL(SPLAT(g->walk[0]), len)), hi[0]),
+              clamp_to(ADD(P[1], MUL(SPLAT(g->walk[1]), len)), hi[1]),
+              clamp_to(ADD(P[2], MUL(SPLAT(g->walk[2]), len)), hi[2])};
     VF L[3];
     light_lookup_v(g, q, M_AND(m, reach), L);
     float l0[W], tv[W];
