@@ -12,8 +12,7 @@ typedef struct um_light_grid {
     /* The nodes stored: org <= i < org + bn per axis (whole grid
      * coordinates). The whole grid (org 0, bn = n) but in a brick render
      * (umbra_render_options.light_exchange: the brick's node box). The
-     * boundary conditions use n; a box with org != 0 is swept by the
-     * scalar rows only. */
+     * boundary conditions use n. */
     int64_t org[3], bn[3];
     float to_grid[3];        /* grid coordinate per volume index coordinate */
     int channels;            /* 1, or 3 with chromatic attenuation */

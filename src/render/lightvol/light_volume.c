@@ -417,9 +417,8 @@ um_light_grid *um_light_grid_build(const um_frame *fr, int64_t *nsamples)
     const int *order = sw.m == 0 ? y_fastest : x_fastest;
     int64_t s = g->channels;
     for (int i = 0; i < 3; s *= g->bn[order[i]], i++) g->stride[order[i]] = s;
-    /* The vector rows: one channel, node offsets within int32, and the
-     * whole grid (a brick's part, org != 0, is swept by the scalar rows). */
-    const int simd_rows = fr->simd && !fr->brick.on && !fr->lut.chroma && !iso && um_light_grid_fits_int32(g);
+    /* The vector rows: one channel, and node offsets within int32. */
+    const int simd_rows = fr->simd && !fr->lut.chroma && !iso && um_light_grid_fits_int32(g);
     sw.simd = simd_rows ? fr->simd : NULL;
     for (int a = 0; a < 3; a++) {
         sw.hi[a] = brick ? fr->brick.hi[a] : fr->smp.hi[a];

@@ -20,17 +20,18 @@ static inline VF load_u16(const uint16_t *p)
 
 /* Layer prev read bilinearly at the lanes' nodes iu = i0 + lane, as
  * sweep_row reads it; 1 where the point is off the grid (lanes not in
- * `ok`). */
+ * `ok`). Rows r0 and r1 start at the stored box's first node along u. */
 static VF prev_light(const um_sweep *sw, const um_sweep_row *r, int32_t i0, VI iu, VM ok)
 {
     const int32_t stride_u = (int32_t)sw->g->stride[sw->u], su = (int32_t)r->su;
+    const int32_t shift = (int32_t)(sw->off_u - sw->g->org[sw->u]);
     const VF fu = SPLAT(sw->fu), fw = SPLAT(sw->fw);
-    VI idx = IMUL(IADD(iu, ISPLAT((int32_t)sw->off_u)), ISPLAT(stride_u)), idx1 = IADD(idx, ISPLAT(su));
+    VI idx = IMUL(IADD(iu, ISPLAT(shift)), ISPLAT(stride_u)), idx1 = IADD(idx, ISPLAT(su));
     const VF unit = SPLAT(1.f / 65535.f);
     VF a, as, b, bs;
     if (stride_u == 1 && (su == 0 || su == 1) && M_BITS(ok) == ALL_LANES) {
         /* W nodes side by side, all on the grid (most rows): loads */
-        const int32_t at = i0 + (int32_t)sw->off_u;
+        const int32_t at = i0 + shift;
         a = MUL(load_u16(r->r0 + at), unit); as = MUL(load_u16(r->r0 + at + su), unit);
         b = MUL(load_u16(r->r1 + at), unit); bs = MUL(load_u16(r->r1 + at + su), unit);
     } else if (su == 1) {     /* the two nodes side by side: one 32-bit gather reads both */
@@ -50,8 +51,10 @@ static VF prev_light(const um_sweep *sw, const um_sweep_row *r, int32_t i0, VI i
     return SELECT(ok, T, SPLAT(1.f));
 }
 
-/* The row's nodes, W at a time, as light_volume.c's sweep_row: each
- * marches its own segment, the W in step, substep by substep. */
+/* The row's nodes ulo .. uhi - 1, W at a time, as light_volume.c's
+ * sweep_row: each marches its own segment, the W in step, substep by
+ * substep. The segments run in the box of sw->hi and are sampled at
+ * their points minus sw->off (0, or a brick's offset: exact, brick.c). */
 ALWAYS_INLINE int64_t sweep_row_typed(umbra_type type, const um_sweep *sw, const um_sweep_row *r)
 {
     const um_frame *fr = sw->fr;
@@ -60,11 +63,11 @@ ALWAYS_INLINE int64_t sweep_row_typed(umbra_type type, const um_sweep *sw, const
     const int m = sw->m, u = sw->u, w = sw->w, nsub = sw->nsub;
     const int64_t nu = sw->g->n[u], stride_u = sw->g->stride[u];
     const float seg = sw->seg, sub = seg / (float)nsub, from_u = sw->from_grid[u];
-    const float *dp = sw->dp, *hi = s->hi;
+    const float *dp = sw->dp, *hi = sw->hi, *off = sw->off;
     int64_t count = 0;
 
-    for (int64_t i0 = 0; i0 < nu; i0 += W) {
-        const int nl = nu - i0 < W ? (int)(nu - i0) : W;
+    for (int64_t i0 = sw->ulo; i0 < sw->uhi; i0 += W) {
+        const int nl = sw->uhi - i0 < W ? (int)(sw->uhi - i0) : W;
         const VI iu = IADD(ISPLAT((int32_t)i0), IOTA());
         const VM real = IGT(ISPLAT(nl), IOTA());
         /* The light arriving from layer prev, where that point is on the grid. */
@@ -78,9 +81,9 @@ ALWAYS_INLINE int64_t sweep_row_typed(umbra_type type, const um_sweep *sw, const
         const VF p0u = MUL(CVT(iu), SPLAT(from_u));
         const VF p1u = ADD(p0u, MUL(SPLAT(dp[u]), SPLAT(seg)));
         VM inside = r->row_inside ? M_AND(M_AND(GE(p1u, FZERO()), LE(p1u, SPLAT(hi[u]))), real) : M_NONE();
-        const VI c0 = cells_of(mc, p0u, u);
+        const VI c0 = cells_of(mc, SUB(p0u, SPLAT(off[u])), u);
         VI k0 = IADD(ISPLAT((int32_t)r->crow0), IMUL(c0, ISPLAT((int32_t)r->cstride_u)));
-        VI k1 = IADD(ISPLAT((int32_t)r->crow1), IMUL(cells_of(mc, p1u, u), ISPLAT((int32_t)r->cstride_u)));
+        VI k1 = IADD(ISPLAT((int32_t)r->crow1), IMUL(cells_of(mc, SUB(p1u, SPLAT(off[u])), u), ISPLAT((int32_t)r->cstride_u)));
         VI e0 = row_cell_bytes(mc, r->crow0, r->cstride_u, c0, inside);
         VM passes = M_ANDNOT(M_AND(inside, IEQ(k0, k1)), IEQ(e0, IZERO()));
         const VM marching = M_ANDNOT(real, passes);
@@ -97,12 +100,16 @@ ALWAYS_INLINE int64_t sweep_row_typed(umbra_type type, const um_sweep *sw, const
             inbox = M_AND(inbox, M_AND(M_AND(LE(p.x, SPLAT(hi[0])), LE(p.y, SPLAT(hi[1]))), LE(p.z, SPLAT(hi[2]))));
             VM live = M_AND(marching, M_OR(inside, inbox));
             if (!M_BITS(live)) continue;
+            int lm = M_BITS(live);
+            if (fr->light_cut) lm &= ~removed_v(fr, p);    /* --clip-shadows cut */
+            if (!lm) continue;
             /* the live lanes' points lie in the box; only their u differs */
-            const int64_t crow = um_macrocell_coord(mc, r->p0[m] + dp[m] * t, m) * r->cstride_m +
-                                 um_macrocell_coord(mc, r->p0[w] + dp[w] * t, w) * r->cstride_w;
-            const VI e = row_cell_bytes(mc, crow, r->cstride_u, cells_of(mc, q[u], u), live);
-            int lm = M_BITS(M_AND(live, IEQ(e, IZERO())));
-            if (lm && fr->light_cut) lm &= ~removed_v(fr, p);    /* --clip-shadows cut */
+            p = (vec3){SUB(p.x, SPLAT(off[0])), SUB(p.y, SPLAT(off[1])), SUB(p.z, SPLAT(off[2]))};
+            const VF qu = u == 0 ? p.x : u == 1 ? p.y : p.z;
+            const int64_t crow = um_macrocell_coord(mc, r->p0[m] + dp[m] * t - off[m], m) * r->cstride_m +
+                                 um_macrocell_coord(mc, r->p0[w] + dp[w] * t - off[w], w) * r->cstride_w;
+            const VI e = row_cell_bytes(mc, crow, r->cstride_u, cells_of(mc, qu, u), M_FROM_BITS(lm));
+            lm &= M_BITS(IEQ(e, IZERO()));
             if (!lm) continue;
             count += __builtin_popcount((unsigned)lm);
             /* the value: lanes where its rows lie in the volume by
@@ -122,7 +129,7 @@ ALWAYS_INLINE int64_t sweep_row_typed(umbra_type type, const um_sweep *sw, const
         float Tv[W], tv[W];
         STOREU(Tv, T);
         STOREU(tv, tau);
-        uint16_t *out = r->out + i0 * stride_u;
+        uint16_t *out = r->out + (i0 - sw->ulo) * stride_u;
         for (int j = 0; j < nl; j++, out += stride_u) out[0] = um_light_q16(tv[j] == 0.f ? Tv[j] : Tv[j] * expf(-tv[j]));
     }
     return count;
