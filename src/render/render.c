@@ -264,9 +264,6 @@ static int check_options(const umbra_render_options *o, const umbra_image *img)
     if (check_iso(o)) return -1;
     if (o->mode != UMBRA_MODE_COMPOSITE && o->mode != UMBRA_MODE_ISO && o->shadows != UMBRA_SHADOWS_NONE)
         return umbra_error_set("--mode %s draws no light, so it has no shadows: use --shadows none", umbra_mode_name(o->mode));
-    if (o->classify == UMBRA_CLASSIFY_PREINTEGRATED && o->shadows == UMBRA_SHADOWS_HALFANGLE)
-        return umbra_error_set("pre-integrated classification is for ray casting (shadows none, raymarch or "
-                               "lightvolume); half-angle slicing classifies each sample (classify post)");
     if (!(o->label_opacity >= 0 && o->label_opacity <= 1)) return umbra_error_set("the label opacity must be in [0,1]");
     if (o->labels_only && !o->labels) return umbra_error_set("labels_only needs a label map (labels)");
     if (o->labels && o->mode != UMBRA_MODE_COMPOSITE)

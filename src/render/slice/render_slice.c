@@ -36,7 +36,7 @@ static void light_geometry(slicer *sl)
         sl->light_half[a] = (float)fabs(0.5 * sl->light_dk[a]);
     }
     /* The kernels take one channel, whole segments of the table's length. */
-    sl->light_vector = sl->fr->simd && sl->channels == 1 && sl->light_is_nominal &&
+    sl->light_vector = sl->fr->simd && sl->channels == 1 && sl->light_is_nominal && !sl->light_preint &&
                        fabsf(sl->light_seg - sl->fr->lut.d) < 1e-6f * sl->fr->lut.d;
 }
 
@@ -76,7 +76,8 @@ static void eye_geometry(slicer *sl)
         sl->uv_ds[c] = dl;
     }
     float seg = (float)fabs(dtk);
-    sl->eye_affine = sl->channels == 1 && sl->light_is_nominal && fabsf(seg - fr->lut.d) < 1e-6f * fr->lut.d &&
+    /* (Pre-integration takes the records' path: eye_rows_preint.) */
+    sl->eye_affine = !fr->lut.pre && sl->channels == 1 && sl->light_is_nominal && fabsf(seg - fr->lut.d) < 1e-6f * fr->lut.d &&
                      (uint64_t)sl->lw * sl->lh < (uint64_t)1 << 30 && (uint64_t)sl->img->width * 4 < (uint64_t)1 << 30;
 }
 
@@ -280,6 +281,10 @@ int um_render_slices(um_frame *fr, umbra_image *img, umbra_stats *st)
 
     sl.nslices = nslices;
     own_light_setup(&sl);
+    /* Pre-integration: the light buffer's segments too (on test_jitter's
+     * sphere at step 1, RMSE 0.0054 against 0.0142 with post-classified
+     * light; docs/NOTES.md). */
+    sl.light_preint = fr->lut.pre != NULL;
     if (light_buffer_setup(&sl, nslices)) return -1;
     size_t npix = (size_t)img->width * img->height;
     size_t eye_bytes = sizeof(slice_ray) + sizeof(slice_hot) + sizeof(slice_uv) + sizeof(int32_t) + sizeof(float);
@@ -304,6 +309,17 @@ int um_render_slices(um_frame *fr, umbra_image *img, umbra_stats *st)
     sl.eye_ranges = NULL;
     st->light_bytes = (size_t)sl.lw * sl.lh * (sizeof(slice_ray) + ((size_t)sl.channels * (sl.tmp ? 2 : 1) + 1) * sizeof(float));
 
+    if (fr->lut.pre) {
+        /* Zeroed: no ray has sampled an end yet (slice_prev). */
+        if (um_check_alloc((uint64_t)npix * sizeof(slice_prev), "the pre-integrated eye values")) return -1;
+        if (!(sl.eye_prev = calloc(npix, sizeof *sl.eye_prev)))
+            return umbra_error_set("out of memory for the pre-integrated eye values");
+        if (sl.light_preint && !(sl.light_prev = calloc((size_t)sl.lw * sl.lh, sizeof *sl.light_prev))) {
+            free(sl.eye_prev);
+            return umbra_error_set("out of memory for the pre-integrated light values");
+        }
+    }
+
     int rc = 0;
     for (sl.k = 0; sl.k < nslices && !rc; sl.k++) {
         if (um_progress(fr, "slicing", sl.k, nslices, 0)) { rc = um_cancel_error(); break; }
@@ -312,5 +328,7 @@ int um_render_slices(um_frame *fr, umbra_image *img, umbra_stats *st)
         if (sl.blur_var_per_slice > 0) rc = um_slice_blur_light(&sl, sl.k == nslices - 1);
     }
     free(sl.kernel);
+    free(sl.eye_prev);
+    free(sl.light_prev);
     return rc;
 }

@@ -91,6 +91,7 @@ typedef struct {
     um_batch b;
     int got[UM_BATCH];             /* slice_sample's answer: 1 whole, 2 clipped */
     float len[UM_BATCH], m[UM_BATCH];
+    float vf[UM_BATCH], vb[UM_BATCH];  /* pre-integration: the segment's front and back values */
     size_t at[UM_BATCH];           /* pixel or texel */
 } slice_batch;
 
@@ -283,42 +284,58 @@ static void cap_sample(const slicer *sl, slice_batch *bt, int j, int32_t k)
     for (int a = 0; a < 3; a++) bt->b.grad[a][j] = g[a];
 }
 
-/* Shade and composite the eye samples of a batch into their pixels. */
-static void eye_flush(const slicer *sl, slice_batch *bt)
+/* The light at eye sample j of a batch, whose extinction is sigma and
+ * value value (chromatic factors): the buffer holds the light that passed
+ * the slices before this one, then the light crosses the sample's own
+ * slice from its top (or the box) to the sample. Into b->T. */
+static void eye_light(const slicer *sl, slice_batch *bt, int j, const um_own_light *own, float sigma, float value,
+                      int preint_own)
 {
     const um_frame *fr = sl->fr;
     um_batch *b = &bt->b;
     const int32_t k = sl->k;
-    um_own_light own = sl->own;
-    own.top = (float)(sl->own_top0 + (double)k * sl->own_dtop);
-    batch_classify(sl, b);
-    for (int j = 0; j < b->n; j++) {
-        float sigma = b->sigma[j], T[3];
-        if (!(sigma > 0.f)) { b->T[0][j] = b->T[1][j] = b->T[2][j] = 1.f; continue; }
-        cap_sample(sl, bt, j, k);
-        /* A whole segment of the nominal length has the table's opacity. */
-        float len = bt->len[j];
-        if (!(fabsf(len - fr->lut.d) < 1e-6f * fr->lut.d)) b->alpha[j] = um_alpha_for(sigma, len);
-        /* Light at the sample: the buffer holds the light that passed
-         * the slices before this one, then the light crosses the
-         * sample's own slice from its top (or the box) to the sample. */
-        const int32_t rec = sl->eye_rec[bt->at[j]];
-        const slice_ray *r = &sl->eye[rec];
-        const slice_uv *uv = &sl->eye_uv[rec];
-        float sig[3] = {sigma, sigma, sigma}, tau[3];
-        if (fr->lut.chroma) {
-            float kc[3];
-            um_lut_chroma(&fr->lut, b->value[j], kc);
-            for (int ch = 0; ch < 3; ch++) sig[ch] = sigma * kc[ch];
-        }
-        if (bt->got[j] == 1) light_depth(sl, &own, uv->u0 + (float)k * uv->du, uv->v0 + (float)k * uv->dv, sig, tau);
-        else light_depth(sl, &own, r->ub + r->us * bt->m[j], r->vb + r->vs * bt->m[j], sig, tau);
-        float path = um_own_light_path(&own, b->p[0][j], b->p[1][j], b->p[2][j]);
-        if (fr->light_cut && cut_light(sl, &own, b->p[0][j], b->p[1][j], b->p[2][j], path, tau)) path = 0.f;
-        path = path > 0.f ? path : 0.f;
-        for (int ch = 0; ch < 3; ch++) T[ch] = fr->lut.chroma ? expf(-(tau[ch] + sig[ch] * path)) : um_exp_neg(tau[ch] + sig[ch] * path);
-        for (int ch = 0; ch < 3; ch++) b->T[ch][j] = T[ch];
+    const int32_t rec = sl->eye_rec[bt->at[j]];
+    const slice_ray *r = &sl->eye[rec];
+    const slice_uv *uv = &sl->eye_uv[rec];
+    float sig[3] = {sigma, sigma, sigma}, tau[3], T[3];
+    if (fr->lut.chroma) {
+        float kc[3];
+        um_lut_chroma(&fr->lut, value, kc);
+        for (int ch = 0; ch < 3; ch++) sig[ch] = sigma * kc[ch];
     }
+    if (bt->got[j] == 1) light_depth(sl, own, uv->u0 + (float)k * uv->du, uv->v0 + (float)k * uv->dv, sig, tau);
+    else light_depth(sl, own, r->ub + r->us * bt->m[j], r->vb + r->vs * bt->m[j], sig, tau);
+    const float x = b->p[0][j], y = b->p[1][j], z = b->p[2][j];
+    float path = um_own_light_path(own, x, y, z);
+    if (fr->light_cut && cut_light(sl, own, x, y, z, path, tau)) path = 0.f;
+    path = path > 0.f ? path : 0.f;
+    /* Pre-integration: the own path from the sample (value `value`) up to
+     * where it leaves the slice (value sampled there) is a segment of its
+     * own, its mean extinction the table's, -ln(1 - alpha) / d (with
+     * chromatic light, in the sample's proportions across the channels). */
+    if (preint_own && path > 0.f) {
+        const um_sampler *smp = &fr->smp;
+        float q[3];
+        for (int a = 0; a < 3; a++) {
+            q[a] = (a == 0 ? x : a == 1 ? y : z) + (float)(fr->l[a] / fr->vol->spacing[a]) * path;
+            q[a] = q[a] < 0.f ? 0.f : q[a] > smp->hi[a] ? smp->hi[a] : q[a];
+        }
+        um_class c;
+        um_preint_lookup(&fr->lut, smp->sample(smp, q[0], q[1], q[2]), value, &c);
+        const float a = c.alpha < 1.f - 6e-8f ? c.alpha : 1.f - 6e-8f;
+        const float depth = c.alpha > 0.f ? -log1pf(-a) / fr->lut.d : 0.f;
+        for (int ch = 0; ch < 3; ch++) sig[ch] = sigma > 0.f ? depth * sig[ch] / sigma : depth;
+    }
+    for (int ch = 0; ch < 3; ch++) T[ch] = fr->lut.chroma ? expf(-(tau[ch] + sig[ch] * path)) : um_exp_neg(tau[ch] + sig[ch] * path);
+    for (int ch = 0; ch < 3; ch++) b->T[ch][j] = T[ch];
+}
+
+/* Shade the batch's samples with positive sigma (b->rgb, b->grad, b->T)
+ * and composite them (b->alpha) into their pixels; empties the batch. */
+static void eye_shade_composite(const slicer *sl, slice_batch *bt)
+{
+    const um_frame *fr = sl->fr;
+    um_batch *b = &bt->b;
     if (fr->simd && !fr->cam.perspective) fr->simd->batch_shade(fr, &sl->view, b);
     else
         for (int j = 0; j < b->n; j++) {
@@ -343,6 +360,135 @@ static void eye_flush(const slicer *sl, slice_batch *bt)
         composite(sl->img->rgba + 4 * bt->at[j], rgb, b->alpha[j], sl->front);
     }
     b->n = 0;
+}
+
+/* Shade and composite the eye samples of a batch into their pixels. */
+static void eye_flush(const slicer *sl, slice_batch *bt)
+{
+    const um_frame *fr = sl->fr;
+    um_batch *b = &bt->b;
+    const int32_t k = sl->k;
+    um_own_light own = sl->own;
+    own.top = (float)(sl->own_top0 + (double)k * sl->own_dtop);
+    batch_classify(sl, b);
+    for (int j = 0; j < b->n; j++) {
+        float sigma = b->sigma[j];
+        if (!(sigma > 0.f)) { b->T[0][j] = b->T[1][j] = b->T[2][j] = 1.f; continue; }
+        cap_sample(sl, bt, j, k);
+        /* A whole segment of the nominal length has the table's opacity. */
+        float len = bt->len[j];
+        if (!(fabsf(len - fr->lut.d) < 1e-6f * fr->lut.d)) b->alpha[j] = um_alpha_for(sigma, len);
+        eye_light(sl, bt, j, &own, sigma, b->value[j], 0);
+    }
+    eye_shade_composite(sl, bt);
+}
+
+/* Pre-integrated classification: the segment of eye ray h/r on slice k
+ * (its layer [t_k - seg/2, t_k + seg/2], clipped to the box) runs from
+ * its end towards the previous slice, which the previous slice's segment
+ * sampled (prev, when that slice took one), to its end towards the next,
+ * sampled here and kept in prev. Its length and midpoint (p, clamped; *m
+ * the ray parameter when clipped), and its values at the front and back
+ * as the eye sees them (vf, vb). Returns 0 when the segment misses the
+ * box or both its ends lie in one empty cell (then it adds exactly
+ * nothing: the cells' ranges are widened by the table's entry width), 1
+ * for a whole segment, 2 for a clipped one; *nsamples counts the values
+ * sampled. */
+static int preint_sample(const slicer *sl, const slice_hot *h, const slice_ray *r, int32_t k, slice_prev *prev,
+                         float *len, float *m, float p[3], float *vf, float *vb, int64_t *nsamples)
+{
+    const um_sampler *smp = &sl->fr->smp;
+    const um_macrocells *mc = sl->fr->mc;
+    const int whole = k >= h->kin && k <= h->kout;
+    float pa[3], pb[3];                 /* its ends towards the previous slice and the next */
+    if (whole) {
+        const float kf = (float)k;
+        *len = h->seg;
+        for (int a = 0; a < 3; a++) {
+            p[a] = h->p0[a] + kf * h->dp[a];
+            pa[a] = p[a] - 0.5f * h->dp[a];
+            pb[a] = p[a] + 0.5f * h->dp[a];
+        }
+    } else {
+        const float tk = r->tk0 + (float)k * r->dtk, lo = tk - 0.5f * h->seg, hi = tk + 0.5f * h->seg;
+        const float ta = lo > r->t0 ? lo : r->t0, tb = hi < r->t1 ? hi : r->t1;
+        if (!(tb > ta)) return 0;
+        *len = tb - ta;
+        *m = 0.5f * (ta + tb);
+        const float t_prev = r->dtk > 0.f ? ta : tb, t_next = r->dtk > 0.f ? tb : ta;
+        for (int a = 0; a < 3; a++) {
+            p[a] = r->base[a] + r->step[a] * *m;
+            pa[a] = r->base[a] + r->step[a] * t_prev;
+            pb[a] = r->base[a] + r->step[a] * t_next;
+        }
+    }
+    for (int a = 0; a < 3; a++) {
+        const float hi = smp->hi[a];
+        p[a] = p[a] < 0.f ? 0.f : p[a] > hi ? hi : p[a];
+        pa[a] = pa[a] < 0.f ? 0.f : pa[a] > hi ? hi : pa[a];
+        pb[a] = pb[a] < 0.f ? 0.f : pb[a] > hi ? hi : pb[a];
+    }
+    int64_t ca[3], cb[3];
+    const int64_t ia = um_macrocell_index(mc, pa, ca), ib = um_macrocell_index(mc, pb, cb);
+    if (ia == ib && mc->empty[ia]) return 0;
+    float va;
+    if (prev->k == k + 1) {
+        va = prev->v;
+    } else {
+        va = smp->sample(smp, pa[0], pa[1], pa[2]);
+        (*nsamples)++;
+    }
+    const float vn = smp->sample(smp, pb[0], pb[1], pb[2]);
+    (*nsamples)++;
+    prev->v = vn;
+    prev->k = k + 2;
+    *vf = r->dtk > 0.f ? va : vn;
+    *vb = r->dtk > 0.f ? vn : va;
+    return whole ? 1 : 2;
+}
+
+/* The batch's pre-integrated segments (vf, vb: their ends' values):
+ * classified through the 2D table, the opacity for their length (and
+ * gradient opacity at the midpoint, as the ray caster's), shaded at their
+ * midpoints with the light there, composited. The light there: the
+ * buffer's (pre-integrated light segments), then the own path in the
+ * slice pre-integrated from the midpoint's value (sampled) to the value
+ * where the path leaves the slice (eye_light). With the own path's
+ * extinction taken at the midpoint, as post-classification does, the
+ * RMSE on test_jitter's sphere at step 1 was 0.034, pre-integrated 0.0054
+ * (docs/NOTES.md). */
+static void eye_flush_preint(const slicer *sl, slice_batch *bt)
+{
+    const um_frame *fr = sl->fr;
+    const um_sampler *smp = &fr->smp;
+    um_batch *b = &bt->b;
+    const int32_t k = sl->k;
+    um_own_light own = sl->own;
+    own.top = (float)(sl->own_top0 + (double)k * sl->own_dtop);
+    for (int j = 0; j < b->n; j++) {
+        const float p[3] = {b->p[0][j], b->p[1][j], b->p[2][j]}, len = bt->len[j];
+        um_class c;
+        um_preint_lookup(&fr->lut, bt->vf[j], bt->vb[j], &c);
+        float alpha = c.alpha;
+        if (alpha > 0.f && !(fabsf(len - fr->lut.d) < 1e-6f * fr->lut.d)) alpha = um_alpha_part(c.alpha, len, fr->lut.d);
+        if (alpha > 0.f && fr->lut.ngrad > 0) {
+            const float gm = um_lut_gradop_at(&fr->lut, smp, p);
+            alpha = gm > 0.f ? um_alpha_part(c.alpha, gm * len, fr->lut.d) : 0.f;
+        }
+        b->sigma[j] = alpha > 0.f ? 1.f : 0.f;
+        if (!(alpha > 0.f)) { b->T[0][j] = b->T[1][j] = b->T[2][j] = 1.f; continue; }
+        b->alpha[j] = alpha;
+        float grad[3] = {0, 0, 0}, value;
+        if (fr->sh.needs_gradient) um_sampler_gradient(smp, p[0], p[1], p[2], grad);
+        for (int ch = 0; ch < 3; ch++) {
+            b->rgb[ch][j] = c.rgb[ch];
+            b->grad[ch][j] = grad[ch];
+        }
+        cap_sample(sl, bt, j, k);
+        const float sigma = um_medium_sigma(fr, p, &value);
+        eye_light(sl, bt, j, &own, sigma, value, 1);
+    }
+    eye_shade_composite(sl, bt);
 }
 
 /* Image row y on the current slice with an orthographic camera: eye_row
@@ -411,6 +557,17 @@ void um_slice_eye_rows(void *ctx, int64_t task, int worker)
             kls[keep++] = kls[q];
             const int32_t rec = sl->eye_rec[pix];
             float len, m = 0.f, p[3];
+            if (sl->eye_prev) {
+                float vf, vb;
+                int got = preint_sample(sl, &sl->eye_hot[rec], &sl->eye[rec], k, &sl->eye_prev[pix], &len, &m, p, &vf,
+                                        &vb, &nsamples);
+                if (!got) continue;
+                bt.vf[bt.b.n] = vf;
+                bt.vb[bt.b.n] = vb;
+                batch_add(&bt, p, got, len, m, pix);
+                if (bt.b.n == sl->batch) eye_flush_preint(sl, &bt);
+                continue;
+            }
             int got = slice_sample(sl, &sl->eye_hot[rec], &sl->eye[rec], k, &len, &m, p);
             if (!got) continue;
             nsamples++;
@@ -419,7 +576,10 @@ void um_slice_eye_rows(void *ctx, int64_t task, int worker)
         }
         sl->eye_act.row[y].nactive = keep;
     }
-    if (bt.b.n) eye_flush(sl, &bt);
+    if (bt.b.n) {
+        if (sl->eye_prev) eye_flush_preint(sl, &bt);
+        else eye_flush(sl, &bt);
+    }
     fr->count[worker].samples += nsamples;
 }
 
@@ -449,6 +609,95 @@ static void light_row(const slicer *sl, um_light_row *lr)
     r->n = keep;
 }
 
+/* Pre-integrated light (sl->light_preint): the optical depth of a light
+ * segment len long from index point pa (its end towards the previous
+ * slice) to pb, added to tau (channels): the 2D table's opacity for the
+ * two ends' values as mean extinction over the nominal length,
+ * -ln(1 - alpha) / d, times len (and the gradient-opacity multiplier at
+ * the midpoint pm). prev keeps the value at pb for the next slice, as the
+ * eye's (preint_sample). Returns the values sampled. */
+static int light_preint_segment(const slicer *sl, float *tau, float pa[3], float pb[3], float pm[3], float len,
+                                slice_prev *prev, int32_t k)
+{
+    const um_frame *fr = sl->fr;
+    const um_sampler *smp = &fr->smp;
+    const um_macrocells *mc = fr->mc;
+    for (int a = 0; a < 3; a++) {
+        const float hi = smp->hi[a];
+        pa[a] = pa[a] < 0.f ? 0.f : pa[a] > hi ? hi : pa[a];
+        pb[a] = pb[a] < 0.f ? 0.f : pb[a] > hi ? hi : pb[a];
+        pm[a] = pm[a] < 0.f ? 0.f : pm[a] > hi ? hi : pm[a];
+    }
+    int64_t ca[3], cb[3];
+    const int64_t ia = um_macrocell_index(mc, pa, ca), ib = um_macrocell_index(mc, pb, cb);
+    if (ia == ib && mc->empty[ia]) return 0;
+    int n = 1;
+    float va;
+    if (prev->k == k + 1) va = prev->v;
+    else { va = smp->sample(smp, pa[0], pa[1], pa[2]); n++; }
+    const float vn = smp->sample(smp, pb[0], pb[1], pb[2]);
+    prev->v = vn;
+    prev->k = k + 2;
+    um_class c;
+    um_preint_lookup(&fr->lut, va, vn, &c);
+    if (!(c.alpha > 0.f)) return n;
+    const float a = c.alpha < 1.f - 6e-8f ? c.alpha : 1.f - 6e-8f;
+    float depth = -log1pf(-a) * (len / fr->lut.d);
+    if (fr->lut.ngrad > 0) depth *= um_lut_gradop_at(&fr->lut, smp, pm);
+    if (fr->lut.chroma) {
+        float kc[3];
+        um_lut_chroma(&fr->lut, 0.5f * (va + vn), kc);
+        for (int ch = 0; ch < 3; ch++) tau[ch] += depth * kc[ch];
+    } else {
+        tau[0] += depth;
+    }
+    return n;
+}
+
+/* light_row with pre-integration: each texel's whole segment, its
+ * midpoint base + x du, runs half a slice step (light_dk) each way; the
+ * clipped ones are left to the caller, as light_row's. Light row j. */
+static void light_row_preint(const slicer *sl, um_light_row *lr, int j)
+{
+    um_slice_row *r = &lr->r;
+    const int nc = sl->channels;
+    int32_t keep = 0;
+    float hk[3];
+    for (int a = 0; a < 3; a++) hk[a] = (float)(0.5 * sl->light_dk[a]);
+    for (int32_t q = 0; q < r->n; q++) {
+        const int32_t x = r->x[q];
+        if (r->k > r->kl[q]) continue;
+        float *tau = lr->tau + (size_t)x * nc;
+        if (lr->fading && tau[0] > UM_LIGHT_GONE_DEPTH &&
+            (nc == 1 || (tau[1] > UM_LIGHT_GONE_DEPTH && tau[2] > UM_LIGHT_GONE_DEPTH))) {
+            for (int c = 0; c < nc; c++) tau[c] = UM_LIGHT_DARK_DEPTH;
+            continue;
+        }
+        r->x[keep] = x;
+        r->kl[keep++] = r->kl[q];
+        float p[3], pa[3], pb[3];
+        int whole = 1;
+        for (int a = 0; a < 3; a++) {
+            p[a] = r->base[a] + (float)x * r->du[a];
+            whole &= p[a] - r->half[a] >= 0.f && p[a] + r->half[a] <= r->hi[a];
+        }
+        for (int i = 0; i < r->nplanes; i++) {
+            const float *m = r->plane[i];
+            whole &= m[0] * p[0] + m[1] * p[1] + m[2] * p[2] <= m[3];
+        }
+        if (!whole) {
+            r->clipped[r->nclipped++] = x;
+            continue;
+        }
+        for (int a = 0; a < 3; a++) {
+            pa[a] = p[a] - hk[a];
+            pb[a] = p[a] + hk[a];
+        }
+        r->samples += light_preint_segment(sl, tau, pa, pb, p, lr->seg, &sl->light_prev[(size_t)j * sl->lw + x], r->k);
+    }
+    r->n = keep;
+}
+
 void um_slice_light_rows(void *ctx, int64_t task, int worker)
 {
     slicer *sl = ctx;
@@ -465,13 +714,29 @@ void um_slice_light_rows(void *ctx, int64_t task, int worker)
                            .fading = sl->blur_var_per_slice == 0};
         lr.r = um_slice_row_at(sl, &sl->light_act, j, k, sl->light_p, sl->light_du, sl->light_dv, sl->light_dk,
                          sl->light_half, fr->opt->clip_shadows, worker);
-        if (sl->light_vector) fr->simd->light_row(fr, &lr);
+        if (sl->light_prev) light_row_preint(sl, &lr, j);
+        else if (sl->light_vector) fr->simd->light_row(fr, &lr);
         else light_row(sl, &lr);
         sl->light_act.row[j].nactive = lr.r.n;
         nsamples += lr.r.samples;
         for (int32_t q = 0; q < lr.r.nclipped; q++) {
             size_t t = (size_t)j * sl->lw + lr.r.clipped[q];
             float len, m, p[3];
+            if (sl->light_prev) {
+                const slice_ray *r = &sl->light[sl->light_rec[t]];
+                const float tk = r->tk0 + (float)k * r->dtk, lo = tk - 0.5f * sl->light_seg, hi = tk + 0.5f * sl->light_seg;
+                const float ta = lo > r->t0 ? lo : r->t0, tb = hi < r->t1 ? hi : r->t1;
+                if (!(tb > ta)) continue;
+                const float t_prev = r->dtk > 0.f ? ta : tb, t_next = r->dtk > 0.f ? tb : ta, tm = 0.5f * (ta + tb);
+                float pa[3], pb[3];
+                for (int a = 0; a < 3; a++) {
+                    pa[a] = r->base[a] + r->step[a] * t_prev;
+                    pb[a] = r->base[a] + r->step[a] * t_next;
+                    p[a] = r->base[a] + r->step[a] * tm;
+                }
+                nsamples += light_preint_segment(sl, sl->tau + t * nc, pa, pb, p, tb - ta, &sl->light_prev[t], k);
+                continue;
+            }
             if (!clipped_sample(&sl->light[sl->light_rec[t]], sl->light_seg, k, &len, &m, p)) continue;
             for (int a = 0; a < 3; a++) p[a] = p[a] < 0.f ? 0.f : p[a] > lr.r.hi[a] ? lr.r.hi[a] : p[a];
             if (um_macrocell_empty(fr->mc, p)) continue;

@@ -62,6 +62,13 @@ typedef struct {
                                * samples within a segment of t0 shaded with its normal; -1: none */
 } slice_ray;
 
+/* Pre-integrated classification (--classify preintegrated): per eye ray
+ * (pixel) or light ray (texel), the value it sampled at its segment's end
+ * towards the next slice, which is the next segment's end towards this
+ * one (Engel, Kraus and Ertl 2001); k is that slice + 2, so that zeroed
+ * memory (0) never matches a slice. */
+typedef struct { float v; int32_t k; } slice_prev;
+
 /* A ray's runs of slices over non-empty cells, in slice order. */
 typedef struct { int n; int32_t kf[SLICE_RUNS], kl[SLICE_RUNS]; } slice_runs;
 
@@ -147,6 +154,11 @@ typedef struct {
     um_view view;                /* orthographic: the same for every ray */
     int batch;                      /* samples per batch: the vector kernels' lanes */
     int light_is_nominal;           /* light segments have the table's length */
+    /* Pre-integration: eye segments are classified by their two ends
+     * through the 2D table (eye_prev per pixel); with light_preint the
+     * light buffer's segments too (light_prev per texel). NULL: post. */
+    slice_prev *eye_prev, *light_prev;
+    int light_preint;
     float *kernel;
     int kradius, blur_j0, blur_j1;
     int64_t eye_task0, light_task0; /* the current slice's first task with rows to visit */
