@@ -12,7 +12,9 @@
  * and faces inside the volume (a block surrounded by air, its face a
  * trilinear step): there the light
  * buffer's midpoint samples cross the surface at the slices' phase
- * (docs/NOTES.md). Options: --write (PNGs and a difference map per scene). */
+ * (docs/NOTES.md). Each scene also with --classify preintegrated, against
+ * raymarch pre-integrated (the same limits). Options: --write (PNGs and a
+ * difference map per scene). */
 #include "testutil.h"
 
 #include <stdio.h>
@@ -85,6 +87,7 @@ typedef struct {
     double step;
     umbra_shading shading;
     int held;              /* 0: measured only */
+    umbra_classify classify;   /* both methods' */
 } scene;
 
 static void run(const scene *sc, int write)
@@ -100,6 +103,7 @@ static void run(const scene *sc, int write)
     o.elevation = sc->elevation;
     o.step = sc->step;
     o.shading = sc->shading;
+    o.classify = sc->classify;
     o.shadows = UMBRA_SHADOWS_RAYMARCH;
     /* The reference on the step's lattice: jitter would turn its uniform
      * face into fine grain (each pixel's first segment a different length)
@@ -113,12 +117,14 @@ static void run(const scene *sc, int write)
     double mr, sr, mh, sh;
     int n = face_stats(ref, mask, &mr, &sr);
     face_stats(img, mask, &mh, &sh);
-    printf("bands %-16s step %-4g: %5d face pixels; raymarch mean %7.3f sd %5.3f; halfangle mean %7.3f "
-           "(%+.2f%%) sd %5.3f%s\n", sc->name, sc->step, n, mr, sr, mh, 100 * (mh - mr) / mr, sh,
+    printf("bands %-16s %-5s step %-4g: %5d face pixels; raymarch mean %7.3f sd %5.3f; halfangle mean %7.3f "
+           "(%+.2f%%) sd %5.3f%s\n", sc->name, sc->classify ? "preint" : "post", sc->step, n, mr, sr, mh,
+           100 * (mh - mr) / mr, sh,
            sc->held ? "" : "  (measured only)");
     if (write) {
         char path[256];
-        snprintf(path, sizeof path, "bands_%s_diff.pgm", sc->name);
+        const char *cl = sc->classify ? "_preint" : "";
+        snprintf(path, sizeof path, "bands_%s%s_step%g_diff.pgm", sc->name, cl, sc->step);
         FILE *f = fopen(path, "wb");
         fprintf(f, "P5 %d %d 255\n", o.width, o.height);
         for (int y = 0; y < o.height; y++)
@@ -128,16 +134,17 @@ static void run(const scene *sc, int write)
             }
         fclose(f);
         const double bg[3] = {0, 0, 0};
-        snprintf(path, sizeof path, "bands_%s_ref.png", sc->name);
+        snprintf(path, sizeof path, "bands_%s%s_step%g_ref.png", sc->name, cl, sc->step);
         umbra_image_write(ref, path, bg, 0);
-        snprintf(path, sizeof path, "bands_%s_half.png", sc->name);
+        snprintf(path, sizeof path, "bands_%s%s_step%g_half.png", sc->name, cl, sc->step);
         umbra_image_write(img, path, bg, 0);
     }
     CHECK(n > 1000, "%s: %d face pixels", sc->name, n);
     if (sc->held) {
-    CHECK(sh <= sr + 1, "%s step %g: halfangle's sd %.3f, raymarch's %.3f", sc->name, sc->step, sh, sr);
-    CHECK(fabs(mh - mr) <= 0.01 * mr, "%s step %g: halfangle's mean %.3f, raymarch's %.3f (%+.2f%%)", sc->name,
-          sc->step, mh, mr, 100 * (mh - mr) / mr);
+        const char *cl = umbra_classify_name(sc->classify);
+        CHECK(sh <= sr + 1, "%s %s step %g: halfangle's sd %.3f, raymarch's %.3f", sc->name, cl, sc->step, sh, sr);
+        CHECK(fabs(mh - mr) <= 0.01 * mr, "%s %s step %g: halfangle's mean %.3f, raymarch's %.3f (%+.2f%%)", sc->name,
+              cl, sc->step, mh, mr, 100 * (mh - mr) / mr);
     }
     free(mask);
     umbra_image_free(ref);
@@ -153,16 +160,26 @@ int main(int argc, char **argv)
     const double part_lo[3] = {6.4, 0, 5.6}, part_hi[3] = {41.3, 30.5, 40.7};   /* on the front face (y = 0) */
     const double in_lo[3] = {12.3, 12.3, 12.3}, in_hi[3] = {51.7, 51.7, 51.7};  /* in a 64^3 volume */
     const scene scenes[] = {
-        {"whole", 48, {0}, {0}, 0, 0, 0.5, UMBRA_SHADING_PHONG, 1},
-        {"whole", 48, {0}, {0}, 0, 0, 1, UMBRA_SHADING_PHONG, 1},
-        {"whole-tilted", 48, {0}, {0}, 0, 20, 0.5, UMBRA_SHADING_PHONG, 1},
-        {"whole-tilted", 48, {0}, {0}, 0, 30, 1, UMBRA_SHADING_PHONG, 1},
-        {"whole-grazing", 48, {0}, {0}, 10, 30, 1, UMBRA_SHADING_PHONG, 0},   /* with a side face the light grazes */
-        {"part", 48, {0}, {0}, 0, 0, 0.5, UMBRA_SHADING_PHONG, 1},
-        {"part-iso", 48, {0}, {0}, 0, 0, 0.5, UMBRA_SHADING_ISOTROPIC, 1},
-        {"part-tilted", 48, {0}, {0}, 5, 15, 0.5, UMBRA_SHADING_PHONG, 1},
-        {"inside", 64, {0}, {0}, 0, 0, 0.5, UMBRA_SHADING_PHONG, 0},
-        {"inside", 64, {0}, {0}, 0, 0, 1, UMBRA_SHADING_PHONG, 0},
+        {"whole", 48, {0}, {0}, 0, 0, 0.5, UMBRA_SHADING_PHONG, 1, UMBRA_CLASSIFY_POST},
+        {"whole", 48, {0}, {0}, 0, 0, 1, UMBRA_SHADING_PHONG, 1, UMBRA_CLASSIFY_POST},
+        {"whole-tilted", 48, {0}, {0}, 0, 20, 0.5, UMBRA_SHADING_PHONG, 1, UMBRA_CLASSIFY_POST},
+        {"whole-tilted", 48, {0}, {0}, 0, 30, 1, UMBRA_SHADING_PHONG, 1, UMBRA_CLASSIFY_POST},
+        {"whole-grazing", 48, {0}, {0}, 10, 30, 1, UMBRA_SHADING_PHONG, 0, UMBRA_CLASSIFY_POST},   /* with a side face the light grazes */
+        {"part", 48, {0}, {0}, 0, 0, 0.5, UMBRA_SHADING_PHONG, 1, UMBRA_CLASSIFY_POST},
+        {"part-iso", 48, {0}, {0}, 0, 0, 0.5, UMBRA_SHADING_ISOTROPIC, 1, UMBRA_CLASSIFY_POST},
+        {"part-tilted", 48, {0}, {0}, 5, 15, 0.5, UMBRA_SHADING_PHONG, 1, UMBRA_CLASSIFY_POST},
+        {"inside", 64, {0}, {0}, 0, 0, 0.5, UMBRA_SHADING_PHONG, 0, UMBRA_CLASSIFY_POST},
+        {"inside", 64, {0}, {0}, 0, 0, 1, UMBRA_SHADING_PHONG, 0, UMBRA_CLASSIFY_POST},
+        /* Pre-integrated, against raymarch pre-integrated. */
+        {"whole", 48, {0}, {0}, 0, 0, 0.5, UMBRA_SHADING_PHONG, 1, UMBRA_CLASSIFY_PREINTEGRATED},
+        {"whole", 48, {0}, {0}, 0, 0, 1, UMBRA_SHADING_PHONG, 1, UMBRA_CLASSIFY_PREINTEGRATED},
+        {"whole-tilted", 48, {0}, {0}, 0, 20, 0.5, UMBRA_SHADING_PHONG, 1, UMBRA_CLASSIFY_PREINTEGRATED},
+        {"whole-tilted", 48, {0}, {0}, 0, 30, 1, UMBRA_SHADING_PHONG, 1, UMBRA_CLASSIFY_PREINTEGRATED},
+        {"part", 48, {0}, {0}, 0, 0, 0.5, UMBRA_SHADING_PHONG, 1, UMBRA_CLASSIFY_PREINTEGRATED},
+        {"part-iso", 48, {0}, {0}, 0, 0, 0.5, UMBRA_SHADING_ISOTROPIC, 1, UMBRA_CLASSIFY_PREINTEGRATED},
+        {"part-tilted", 48, {0}, {0}, 5, 15, 0.5, UMBRA_SHADING_PHONG, 1, UMBRA_CLASSIFY_PREINTEGRATED},
+        {"inside", 64, {0}, {0}, 0, 0, 0.5, UMBRA_SHADING_PHONG, 0, UMBRA_CLASSIFY_PREINTEGRATED},
+        {"inside", 64, {0}, {0}, 0, 0, 1, UMBRA_SHADING_PHONG, 0, UMBRA_CLASSIFY_PREINTEGRATED},
     };
     for (size_t i = 0; i < sizeof scenes / sizeof scenes[0]; i++) {
         scene sc = scenes[i];

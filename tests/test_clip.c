@@ -336,7 +336,8 @@ int main(void)
      * pixel is ka + T (kd n.l + ks (n.h)^p), T = exp(-sigma (dt/2) n.v / n.l),
      * within the 1e-3 the later samples add (measured: 1.7e-4). The ray caster (raymarch) and
      * half-angle slicing (vector and scalar code alike) both give it, on a
-     * uniform face. */
+     * uniform face; and both with --classify preintegrated (a uniform block:
+     * each segment has the post sample's opacity, shaded at its midpoint). */
     {
         enum { W = 64 };
         umbra_tf *opaque = flat_tf(1.0);
@@ -350,13 +351,15 @@ int main(void)
         for (int a = 0; a < 3; a++) nhh += nh[a] * h[a] / sqrt(hl);
         const double ka = 0.1, kd = 0.8, ks = 0.3, sig = -log(1e-6), T = exp(-sig * 0.25 * nv / nl);
         const double want = ka + T * (kd * nl + ks * pow(nhh, 32));
-        const umbra_shadows methods[3] = {UMBRA_SHADOWS_RAYMARCH, UMBRA_SHADOWS_HALFANGLE, UMBRA_SHADOWS_HALFANGLE};
-        umbra_image *img[3];
-        for (int q = 0; q < 3; q++) {
+        const umbra_shadows methods[5] = {UMBRA_SHADOWS_RAYMARCH, UMBRA_SHADOWS_HALFANGLE, UMBRA_SHADOWS_HALFANGLE,
+                                          UMBRA_SHADOWS_RAYMARCH, UMBRA_SHADOWS_HALFANGLE};
+        umbra_image *img[5];
+        for (int q = 0; q < 5; q++) {
             base_opts(&o);
             o.width = o.height = W;
             o.shading = UMBRA_SHADING_PHONG;
             o.shadows = methods[q];
+            o.classify = q >= 3 ? UMBRA_CLASSIFY_PREINTEGRATED : UMBRA_CLASSIFY_POST;
             o.ambient = ka; o.diffuse = kd; o.specular = ks; o.shininess = 32;
             o.jitter = 0;
             o.nclip = 1;
@@ -371,7 +374,8 @@ int main(void)
             CHECK(umbra_render(rr, v, opaque, &o, img[q], NULL) == 0, "capping render: %s", umbra_error());
             umbra_renderer_free(rr);
         }
-        for (int q = 0; q < 2; q++) {
+        for (int q = 0; q < 5; q++) {
+            if (q == 2) continue;      /* the scalar twin of 1: compared bit for bit below */
             double sum = 0, sum2 = 0, worst = 0;
             int face = 0;
             for (int j = 0; j < W; j++)
@@ -385,14 +389,15 @@ int main(void)
                     worst = fmax(worst, fabs(g - want));
                 }
             const double mean = sum / (face ? face : 1), sd = sqrt(fmax(0, sum2 / (face ? face : 1) - mean * mean));
-            printf("capped cut face, %s: %d pixels, mean %.5f (analytic %.5f), sd %.2e, worst %.2e\n",
-                   umbra_shadows_name(methods[q]), face, mean, want, sd, worst);
-            CHECK(face > 300 && worst < 1e-3 && sd < 1e-4, "%s: the capped cut face is off the analytic %g by %g "
-                  "(sd %g)", umbra_shadows_name(methods[q]), want, worst, sd);
+            const char *cl = q >= 3 ? "preintegrated" : "post";
+            printf("capped cut face, %s %s: %d pixels, mean %.5f (analytic %.5f), sd %.2e, worst %.2e\n",
+                   umbra_shadows_name(methods[q]), cl, face, mean, want, sd, worst);
+            CHECK(face > 300 && worst < 1e-3 && sd < 1e-4, "%s %s: the capped cut face is off the analytic %g by %g "
+                  "(sd %g)", umbra_shadows_name(methods[q]), cl, want, worst, sd);
         }
         CHECK(!memcmp(img[1]->rgba, img[2]->rgba, sizeof(float) * 4 * W * W), "half-angle capping: vector code "
               "differs from scalar");
-        for (int q = 0; q < 3; q++) umbra_image_free(img[q]);
+        for (int q = 0; q < 5; q++) umbra_image_free(img[q]);
         umbra_tf_free(opaque);
     }
 

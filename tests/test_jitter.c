@@ -116,20 +116,59 @@ static score measure(const umbra_volume *v, const umbra_tf *tf, const umbra_imag
     return s;
 }
 
-/* Half-angle slicing's rings, against its own method at step 0.05. */
-static score halfangle_rings(const umbra_volume *v, const umbra_tf *tf, double step, double light_elevation)
+/* Half-angle slicing's reference for a light elevation: its own method
+ * at step 0.05, post-classified (at that step pre-integration is 0.2%
+ * from it, the 2D table's resolution: test_halfangle_preint). */
+static umbra_image *halfangle_ref(const umbra_volume *v, const umbra_tf *tf, double light_elevation)
 {
     umbra_render_options o;
     options(&o, 0.05, 0, UMBRA_CLASSIFY_POST);
     o.shadows = UMBRA_SHADOWS_HALFANGLE;
     o.light_elevation = light_elevation;
-    umbra_image *ref = render(v, tf, &o, NULL);
-    o.step = step;
+    return render(v, tf, &o, NULL);
+}
+
+/* Half-angle slicing's rings at a step, against ref (halfangle_ref). */
+static score halfangle_score(const umbra_volume *v, const umbra_tf *tf, const umbra_image *ref, double step,
+                             double light_elevation, umbra_classify classify)
+{
+    umbra_render_options o;
+    options(&o, step, 0, classify);
+    o.shadows = UMBRA_SHADOWS_HALFANGLE;
+    o.light_elevation = light_elevation;
     umbra_image *img = render(v, tf, &o, NULL);
     score s = {rel_rmse(img, ref), ring_energy(img, ref)};
     umbra_image_free(img);
+    return s;
+}
+
+static score halfangle_rings(const umbra_volume *v, const umbra_tf *tf, double step, double light_elevation)
+{
+    umbra_image *ref = halfangle_ref(v, tf, light_elevation);
+    score s = halfangle_score(v, tf, ref, step, light_elevation, UMBRA_CLASSIFY_POST);
     umbra_image_free(ref);
     return s;
+}
+
+/* The half-angle rows of --table: post and preintegrated at each step,
+ * the light 45 degrees above the view and at the viewer. */
+static void print_halfangle_table(const umbra_volume *v, const umbra_tf *tf, const double *steps, int nsteps)
+{
+    const double elev[2] = {45, 0};
+    printf("\n| halfangle step | post, light 45 | preint, light 45 | post, light at viewer | preint, light at viewer |\n");
+    printf("| --- | --- | --- | --- | --- |\n");
+    umbra_image *ref[2] = {halfangle_ref(v, tf, elev[0]), halfangle_ref(v, tf, elev[1])};
+    for (int i = 0; i < nsteps; i++) {
+        printf("| %g |", steps[i]);
+        for (int e = 0; e < 2; e++)
+            for (int c = 0; c < 2; c++) {
+                score s = halfangle_score(v, tf, ref[e], steps[i], elev[e], (umbra_classify)c);
+                printf(" %.4f / %.3g |", s.rmse, s.ring);
+            }
+        printf("\n");
+    }
+    umbra_image_free(ref[0]);
+    umbra_image_free(ref[1]);
 }
 
 static void print_table(const umbra_volume *v, const umbra_tf *tf, const umbra_image *ref)
@@ -149,6 +188,7 @@ static void print_table(const umbra_volume *v, const umbra_tf *tf, const umbra_i
         }
         printf("\n");
     }
+    print_halfangle_table(v, tf, steps, 4);
 }
 
 /* The images of print_table's scenes and their errors against the
@@ -222,7 +262,7 @@ static void test_rings(const umbra_volume *v, const umbra_tf *tf, const umbra_im
 
 /* The jitter is the pixel's: the same for any thread count; skipping
  * leaves pre-integrated images bit for bit as they are; every ray-cast
- * shadow method takes both; half-angle slicing refuses preintegrated. */
+ * shadow method takes both. */
 static void test_determinism(const umbra_volume *v, const umbra_tf *tf)
 {
     umbra_render_options o;
@@ -268,14 +308,144 @@ static void test_determinism(const umbra_volume *v, const umbra_tf *tf)
         umbra_image_free(img);
     }
 
-    options(&o, 1, 1, UMBRA_CLASSIFY_PREINTEGRATED);
-    o.shadows = UMBRA_SHADOWS_HALFANGLE;
-    umbra_image *img = umbra_image_new(o.width, o.height);
-    umbra_renderer *r = umbra_renderer_new();
-    CHECK(umbra_render(r, v, tf, &o, img, NULL) != 0 && strstr(umbra_error(), "half-angle"),
-          "half-angle slicing takes preintegrated: %s", umbra_error());
-    umbra_renderer_free(r);
-    umbra_image_free(img);
+}
+
+static double max_diff(const umbra_image *a, const umbra_image *b)
+{
+    double m = 0;
+    for (size_t i = 0; i < (size_t)a->width * a->height * 4; i++) m = fmax(m, fabs(a->rgba[i] - b->rgba[i]));
+    return m;
+}
+
+/* Half-angle slicing with pre-integration (docs/NOTES.md, "Pre-integrated
+ * classification"): against its own method at step 0.05, against
+ * post-classified half-angle at the same step, against raymarch
+ * pre-integrated (the same segments and shading; only the light's path
+ * differs), and the same image for any thread count, vector width and
+ * with empty-space skipping off. */
+static void test_halfangle_preint(const umbra_volume *v, const umbra_tf *tf)
+{
+    umbra_image *ref45 = halfangle_ref(v, tf, 45), *ref0 = halfangle_ref(v, tf, 0);
+    const score post05 = halfangle_score(v, tf, ref45, 0.5, 45, UMBRA_CLASSIFY_POST);
+    const score post1 = halfangle_score(v, tf, ref45, 1, 45, UMBRA_CLASSIFY_POST);
+    const score pre05 = halfangle_score(v, tf, ref45, 0.5, 45, UMBRA_CLASSIFY_PREINTEGRATED);
+    const score pre1 = halfangle_score(v, tf, ref45, 1, 45, UMBRA_CLASSIFY_PREINTEGRATED);
+    const score pre005 = halfangle_score(v, tf, ref45, 0.05, 45, UMBRA_CLASSIFY_PREINTEGRATED);
+    const score vpost1 = halfangle_score(v, tf, ref0, 1, 0, UMBRA_CLASSIFY_POST);
+    const score vpre1 = halfangle_score(v, tf, ref0, 1, 0, UMBRA_CLASSIFY_PREINTEGRATED);
+    const score vpost2 = halfangle_score(v, tf, ref0, 2, 0, UMBRA_CLASSIFY_POST);
+    const score vpre2 = halfangle_score(v, tf, ref0, 2, 0, UMBRA_CLASSIFY_PREINTEGRATED);
+    printf("halfangle, light 45 deg above: step 0.5 post %.4f / %.3g, preint %.4f / %.3g; step 1 post %.4f / %.3g, "
+           "preint %.4f / %.3g; step 0.05 preint %.4f\n", post05.rmse, post05.ring, pre05.rmse, pre05.ring, post1.rmse,
+           post1.ring, pre1.rmse, pre1.ring, pre005.rmse);
+    printf("halfangle, light at the viewer: step 1 post %.4f / %.3g, preint %.4f / %.3g; step 2 post %.4f / %.3g, "
+           "preint %.4f / %.3g\n", vpost1.rmse, vpost1.ring, vpre1.rmse, vpre1.ring, vpost2.rmse, vpost2.ring,
+           vpre2.rmse, vpre2.ring);
+    /* measured: step 0.05 0.0018 (the 2D table's 256 entries: the ray caster's preintegrated at step 0.25 is
+     * 0.0013 from its post reference) */
+    CHECK(pre005.rmse < 0.003, "halfangle preintegrated at step 0.05: RMSE %g against post", pre005.rmse);
+    /* measured: 0.0030 (post 0.0094) at step 0.5, 0.0054 (post 0.0363) at step 1 */
+    CHECK(pre05.rmse < 0.0045 && pre05.rmse * 2 < post05.rmse, "halfangle preintegrated at step 0.5: RMSE %g, post %g",
+          pre05.rmse, post05.rmse);
+    CHECK(pre1.rmse < 0.008 && pre1.rmse * 4 < post1.rmse, "halfangle preintegrated at step 1: RMSE %g, post %g",
+          pre1.rmse, post1.rmse);
+    /* measured ring energy: light 45 deg, step 1: 0.0074 against 0.041 (5.5x); light at the viewer, where the
+     * slices face the view: step 1 0.92 against 1.83 (2x), step 2 9.6 against 70 (7x) */
+    CHECK(pre1.ring * 3 < post1.ring, "halfangle preintegrated at step 1: ring energy %g, post %g", pre1.ring,
+          post1.ring);
+    CHECK(vpre1.ring * 1.5 < vpost1.ring && vpre2.ring * 4 < vpost2.ring,
+          "halfangle preintegrated, light at the viewer: ring energy %g (step 1), %g (step 2); post %g, %g", vpre1.ring,
+          vpre2.ring, vpost1.ring, vpost2.ring);
+    umbra_image_free(ref45);
+    umbra_image_free(ref0);
+
+    /* Convergence to raymarch pre-integrated at the same step. */
+    const double steps[3] = {1, 0.5, 0.25};
+    double conv[3][2];
+    for (int i = 0; i < 3; i++)
+        for (int c = 0; c < 2; c++) {
+            umbra_render_options o;
+            options(&o, steps[i], 0, (umbra_classify)c);
+            o.shadows = UMBRA_SHADOWS_RAYMARCH;
+            umbra_image *rm = render(v, tf, &o, NULL);
+            o.shadows = UMBRA_SHADOWS_HALFANGLE;
+            umbra_image *ha = render(v, tf, &o, NULL);
+            conv[i][c] = rel_rmse(ha, rm);
+            umbra_image_free(rm);
+            umbra_image_free(ha);
+        }
+    printf("halfangle against raymarch, same step and classification: step 1 post %.4f preint %.4f; 0.5 post %.4f "
+           "preint %.4f; 0.25 post %.4f preint %.4f\n", conv[0][0], conv[0][1], conv[1][0], conv[1][1], conv[2][0],
+           conv[2][1]);
+    CHECK(conv[2][1] < 0.01 && conv[2][1] < conv[1][1] && conv[1][1] < conv[0][1],
+          "halfangle preintegrated against raymarch preintegrated: %g, %g, %g at steps 1, 0.5, 0.25", conv[0][1],
+          conv[1][1], conv[2][1]);
+
+    /* The same image on 1 and 3 threads, vector and scalar code, and
+     * within float rounding without empty-space skipping (a segment after
+     * a skipped one samples its first end afresh, not from the previous
+     * slice). Orthographic and perspective, from the light's side and
+     * against it. */
+    for (int pers = 0; pers < 2; pers++)
+        for (int back = 0; back < 2; back++) {
+            umbra_render_options o;
+            options(&o, 0.7, 0, UMBRA_CLASSIFY_PREINTEGRATED);
+            o.width = o.height = 64;
+            o.shadows = UMBRA_SHADOWS_HALFANGLE;
+            o.view_dir[0] = 0.3; o.view_dir[1] = 1; o.view_dir[2] = -0.4;
+            o.have_view_dir = 1;
+            o.perspective_fov = pers ? 30 : 0;
+            o.light_azimuth = back ? 150 : 30;
+            o.threads = 1;
+            umbra_image *a = render(v, tf, &o, NULL);
+            o.threads = 3;
+            umbra_image *b = render(v, tf, &o, NULL);
+            umbra_debug_options d = {UMBRA_SIMD_SCALAR, 0};
+            umbra_image *sc = render_debug(v, tf, &o, &d, NULL);
+            d.simd = UMBRA_SIMD_AUTO;
+            d.no_empty_skip = 1;
+            umbra_image *e = render_debug(v, tf, &o, &d, NULL);
+            const double de = max_diff(a, e);
+            CHECK(images_identical(a, b), "halfangle preintegrated, perspective %d, back %d: 1 and 3 threads differ",
+                  pers, back);
+            CHECK(images_identical(a, sc), "halfangle preintegrated, perspective %d, back %d: scalar code differs",
+                  pers, back);
+            CHECK(de < 1e-4 && a->rgba[4 * (32 * 64 + 32) + 3] > 0.5f,
+                  "halfangle preintegrated, perspective %d, back %d: empty-space skipping changes the image by %g",
+                  pers, back, de);
+            umbra_image_free(a);
+            umbra_image_free(b);
+            umbra_image_free(sc);
+            umbra_image_free(e);
+        }
+
+    /* Every shading mode: at step 1, no further than post-classification
+     * from post at step 0.25 (measured: phong 0.020 against 0.033;
+     * isotropic, hybrid and phase within 3-7% of post's 0.034-0.057: at
+     * 48^2 the silhouette's pixels and the light at the segments'
+     * midpoints carry the error, which pre-integration leaves as it is). */
+    const umbra_shading shadings[] = {UMBRA_SHADING_PHONG, UMBRA_SHADING_ISOTROPIC, UMBRA_SHADING_HYBRID,
+                                      UMBRA_SHADING_PHASE};
+    for (int m = 0; m < 4; m++) {
+        umbra_render_options o;
+        options(&o, 0.25, 0, UMBRA_CLASSIFY_POST);
+        o.width = o.height = 48;
+        o.shadows = UMBRA_SHADOWS_HALFANGLE;
+        o.shading = shadings[m];
+        umbra_image *ref = render(v, tf, &o, NULL);
+        o.step = 1;
+        umbra_image *post = render(v, tf, &o, NULL);
+        o.classify = UMBRA_CLASSIFY_PREINTEGRATED;
+        umbra_image *img = render(v, tf, &o, NULL);
+        const double e = rel_rmse(img, ref), ep = rel_rmse(post, ref);
+        printf("halfangle %s at step 1, against post at step 0.25: preintegrated %.4f, post %.4f\n",
+               umbra_shading_name(o.shading), e, ep);
+        CHECK(e < 0.07 && e < ep && (m != 0 || e * 1.4 < ep), "halfangle, %s at step 1: preintegrated %g from post at step 0.25, post %g",
+              umbra_shading_name(o.shading), e, ep);
+        umbra_image_free(ref);
+        umbra_image_free(post);
+        umbra_image_free(img);
+    }
 }
 
 int main(int argc, char **argv)
@@ -292,6 +462,7 @@ int main(int argc, char **argv)
     } else {
         test_rings(v, tf, ref);
         test_determinism(v, tf);
+        test_halfangle_preint(v, tf);
     }
     umbra_image_free(ref);
     umbra_tf_free(tf);
