@@ -884,7 +884,7 @@ static int scene_named(const bench_options *o, const char *name)
     return scene_wanted(o, name);
 }
 
-enum { LV_METHODS = 7, LV_TIMED = 5 };
+enum { LV_METHODS = 8, LV_TIMED = 6 };
 
 /* One LV scene: the error of every shadow method and grid scale against
  * raymarch at the same options and against raymarch with its light
@@ -900,6 +900,7 @@ static void lv_scene(const bench_options *bo, const char *scene, const umbra_vol
     static const struct { umbra_shadows sh; double scale, shadow_step; const char *name; } m[LV_METHODS] = {
         {UMBRA_SHADOWS_NONE, 1, 0, "none"},
         {UMBRA_SHADOWS_HALFANGLE, 1, 0, "halfangle"},
+        {UMBRA_SHADOWS_HALFANGLE, 1, 0, "halfangle preint"},
         {UMBRA_SHADOWS_LIGHTVOLUME, 1, 0, "lightvolume 1"},
         {UMBRA_SHADOWS_LIGHTVOLUME, 0.5, 0, "lightvolume 0.5"},
         {UMBRA_SHADOWS_LIGHTVOLUME, 0.25, 0, "lightvolume 0.25"},
@@ -920,6 +921,8 @@ static void lv_scene(const bench_options *bo, const char *scene, const umbra_vol
         opt[i].elevation = el;
         opt[i].light_grid_scale = m[i].scale;
         opt[i].shadow_step = m[i].shadow_step;
+        /* (--classify preintegrated: the one row named so) */
+        if (strstr(m[i].name, "preint")) opt[i].classify = UMBRA_CLASSIFY_PREINTEGRATED;
         r[i] = umbra_renderer_new();
         img[i] = umbra_image_new(opt[i].width, opt[i].height);
         timed_begin();

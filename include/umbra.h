@@ -747,9 +747,11 @@ typedef struct umbra_render_options {
      * vector width and shadow method). Half-angle slicing has no per-ray
      * start: it ignores jitter. */
     int jitter;
-    /* Default post. Preintegrated: ray casting only (none, raymarch,
-     * lightvolume; umbra_render refuses it with halfangle), in scalar
-     * code; each segment is shaded at its midpoint. */
+    /* Default post. Preintegrated: every shadow method, in scalar code
+     * (half-angle slicing: its eye segments run between consecutive
+     * slices, and its light buffer's too); each segment is shaded at its
+     * midpoint. Refused with label maps, channels, --rgba, a 2D TF and
+     * brick renders. */
     umbra_classify classify;
 
     /* Projections (MIP, MinIP, average; iso below) map the ray's value through the

@@ -314,9 +314,20 @@ int um_render_slices(um_frame *fr, umbra_image *img, umbra_stats *st)
         if (um_check_alloc((uint64_t)npix * sizeof(slice_prev), "the pre-integrated eye values")) return -1;
         if (!(sl.eye_prev = calloc(npix, sizeof *sl.eye_prev)))
             return umbra_error_set("out of memory for the pre-integrated eye values");
-        if (sl.light_preint && !(sl.light_prev = calloc((size_t)sl.lw * sl.lh, sizeof *sl.light_prev))) {
+        const um_preint *t = fr->lut.pre;
+        sl.light_prev = calloc((size_t)sl.lw * sl.lh, sizeof *sl.light_prev);
+        sl.pre_sigma = malloc((size_t)t->n * t->n * sizeof *sl.pre_sigma);
+        if (!sl.light_prev || !sl.pre_sigma) {
             free(sl.eye_prev);
+            free(sl.light_prev);
+            free(sl.pre_sigma);
             return umbra_error_set("out of memory for the pre-integrated light values");
+        }
+        /* Opaque entries are held at alpha 1 - 6e-8 (depth 16.6 per d):
+         * far past UM_LIGHT_GONE_DEPTH, and finite. */
+        for (size_t e = 0; e < (size_t)t->n * t->n; e++) {
+            const double a = t->rgba[4 * e + 3];
+            sl.pre_sigma[e] = a > 0 ? (float)(-log1p(-fmin(a, 1 - 6e-8)) / fr->lut.d) : 0.f;
         }
     }
 
@@ -330,5 +341,6 @@ int um_render_slices(um_frame *fr, umbra_image *img, umbra_stats *st)
     free(sl.kernel);
     free(sl.eye_prev);
     free(sl.light_prev);
+    free(sl.pre_sigma);
     return rc;
 }

@@ -311,7 +311,7 @@ static void eye_light(const slicer *sl, slice_batch *bt, int j, const um_own_lig
     path = path > 0.f ? path : 0.f;
     /* Pre-integration: the own path from the sample (value `value`) up to
      * where it leaves the slice (value sampled there) is a segment of its
-     * own, its mean extinction the table's, -ln(1 - alpha) / d (with
+     * own, its mean extinction the table's (slice_preint_sigma; with
      * chromatic light, in the sample's proportions across the channels). */
     if (preint_own && path > 0.f) {
         const um_sampler *smp = &fr->smp;
@@ -320,11 +320,8 @@ static void eye_light(const slicer *sl, slice_batch *bt, int j, const um_own_lig
             q[a] = (a == 0 ? x : a == 1 ? y : z) + (float)(fr->l[a] / fr->vol->spacing[a]) * path;
             q[a] = q[a] < 0.f ? 0.f : q[a] > smp->hi[a] ? smp->hi[a] : q[a];
         }
-        um_class c;
-        um_preint_lookup(&fr->lut, smp->sample(smp, q[0], q[1], q[2]), value, &c);
-        const float a = c.alpha < 1.f - 6e-8f ? c.alpha : 1.f - 6e-8f;
-        const float depth = c.alpha > 0.f ? -log1pf(-a) / fr->lut.d : 0.f;
-        for (int ch = 0; ch < 3; ch++) sig[ch] = sigma > 0.f ? depth * sig[ch] / sigma : depth;
+        const float ps = slice_preint_sigma(sl, smp->sample(smp, q[0], q[1], q[2]), value);
+        for (int ch = 0; ch < 3; ch++) sig[ch] = sigma > 0.f ? ps * sig[ch] / sigma : ps;
     }
     for (int ch = 0; ch < 3; ch++) T[ch] = fr->lut.chroma ? expf(-(tau[ch] + sig[ch] * path)) : um_exp_neg(tau[ch] + sig[ch] * path);
     for (int ch = 0; ch < 3; ch++) b->T[ch][j] = T[ch];
@@ -611,9 +608,8 @@ static void light_row(const slicer *sl, um_light_row *lr)
 
 /* Pre-integrated light (sl->light_preint): the optical depth of a light
  * segment len long from index point pa (its end towards the previous
- * slice) to pb, added to tau (channels): the 2D table's opacity for the
- * two ends' values as mean extinction over the nominal length,
- * -ln(1 - alpha) / d, times len (and the gradient-opacity multiplier at
+ * slice) to pb, added to tau (channels): the 2D table's mean extinction
+ * for the two ends' values (slice_preint_sigma) times len (and the gradient-opacity multiplier at
  * the midpoint pm). prev keeps the value at pb for the next slice, as the
  * eye's (preint_sample). Returns the values sampled. */
 static int light_preint_segment(const slicer *sl, float *tau, float pa[3], float pb[3], float pm[3], float len,
@@ -638,11 +634,9 @@ static int light_preint_segment(const slicer *sl, float *tau, float pa[3], float
     const float vn = smp->sample(smp, pb[0], pb[1], pb[2]);
     prev->v = vn;
     prev->k = k + 2;
-    um_class c;
-    um_preint_lookup(&fr->lut, va, vn, &c);
-    if (!(c.alpha > 0.f)) return n;
-    const float a = c.alpha < 1.f - 6e-8f ? c.alpha : 1.f - 6e-8f;
-    float depth = -log1pf(-a) * (len / fr->lut.d);
+    float depth = slice_preint_sigma(sl, va, vn);
+    if (!(depth > 0.f)) return n;
+    depth *= len;
     if (fr->lut.ngrad > 0) depth *= um_lut_gradop_at(&fr->lut, smp, pm);
     if (fr->lut.chroma) {
         float kc[3];

@@ -159,10 +159,33 @@ typedef struct {
      * light buffer's segments too (light_prev per texel). NULL: post. */
     slice_prev *eye_prev, *light_prev;
     int light_preint;
+    /* The 2D table's mean extinction per entry, -ln(1 - alpha) / d (the
+     * light's segments and own paths; slice_preint_sigma). */
+    float *pre_sigma;
     float *kernel;
     int kradius, blur_j0, blur_j1;
     int64_t eye_task0, light_task0; /* the current slice's first task with rows to visit */
 } slicer;
+
+/* The mean extinction of a pre-integrated segment from value sf to sb
+ * (either order: it is symmetric): sl->pre_sigma bilinear, as
+ * um_preint_lookup reads its table. */
+static inline float slice_preint_sigma(const slicer *sl, float sf, float sb)
+{
+    const um_preint *t = sl->fr->lut.pre;
+    const float top = (float)(t->n - 1);
+    float u = (sf - t->lo) * t->scale, v = (sb - t->lo) * t->scale;
+    if (!(u > 0.f)) u = 0.f;                      /* also catches NaN */
+    if (u > top) u = top;
+    if (!(v > 0.f)) v = 0.f;
+    if (v > top) v = top;
+    int i = (int)u, j = (int)v;
+    if (i > t->n - 2) i = t->n - 2;
+    if (j > t->n - 2) j = t->n - 2;
+    const float fu = u - (float)i, fv = v - (float)j;
+    const float *a = sl->pre_sigma + (size_t)i * t->n + j, *b = a + t->n;
+    return (a[0] * (1.f - fv) + a[1] * fv) * (1.f - fu) + (b[0] * (1.f - fv) + b[1] * fv) * fu;
+}
 
 /* fmin and fmax of numbers (never NaN here), without the library calls. */
 #define MIN2(a, b) ((a) < (b) ? (a) : (b))
