@@ -13,7 +13,11 @@
  * in the row, and light_row / eye_row (vector kernels where the CPU has
  * them) take them W at a time. The rest -- segments the box clips,
  * perspective cameras, chromatic light -- goes through per-ray records
- * and batches (slice_sample, eye_flush). */
+ * and batches (slice_sample, eye_flush). With --classify preintegrated
+ * every eye sample takes that path (preint_sample, eye_flush_preint) and
+ * every light sample the scalar light_row_preint: a segment runs between
+ * consecutive slices, its end towards the previous one kept per pixel or
+ * texel (slice_prev). */
 #include "render/slice/slicer.h"
 
 /* Where the light rays' samples lie: light ray (i, j) starts at texel
