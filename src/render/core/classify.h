@@ -135,12 +135,10 @@ static inline float um_lut_alpha(const um_lut *lut, float s)
     return lut->alpha[i] * (1.f - f) + lut->alpha[i + 1] * f;
 }
 
-/* The pre-integrated class of a segment from value sf to value sb, of
- * the nominal length: colour and opacity (sigma is 1 where the opacity
- * is positive, else 0: only its sign is meant). */
-static inline void um_preint_lookup(const um_lut *lut, float sf, float sb, um_class *c)
+/* The pre-integrated table's cell (offset of its first entry, in entries)
+ * holding the segment from value sf to sb, and the fractions within it. */
+static inline size_t um_preint_cell(const um_preint *t, float sf, float sb, float *fu, float *fv)
 {
-    const um_preint *t = lut->pre;
     const float top = (float)(t->n - 1);
     float u = (sf - t->lo) * t->scale, v = (sb - t->lo) * t->scale;
     if (!(u > 0.f)) u = 0.f;                      /* also catches NaN */
@@ -150,8 +148,21 @@ static inline void um_preint_lookup(const um_lut *lut, float sf, float sb, um_cl
     int i = (int)u, j = (int)v;
     if (i > t->n - 2) i = t->n - 2;
     if (j > t->n - 2) j = t->n - 2;
-    const float fu = u - (float)i, fv = v - (float)j, gu = 1.f - fu, gv = 1.f - fv;
-    const float *a = t->rgba + 4 * ((size_t)i * t->n + j), *b = a + 4 * (size_t)t->n;
+    *fu = u - (float)i;
+    *fv = v - (float)j;
+    return (size_t)i * t->n + j;
+}
+
+/* The pre-integrated class of a segment from value sf to value sb, of
+ * the nominal length: colour and opacity (sigma is 1 where the opacity
+ * is positive, else 0: only its sign is meant). */
+static inline void um_preint_lookup(const um_lut *lut, float sf, float sb, um_class *c)
+{
+    const um_preint *t = lut->pre;
+    float fu, fv;
+    const size_t at = um_preint_cell(t, sf, sb, &fu, &fv);
+    const float gu = 1.f - fu, gv = 1.f - fv;
+    const float *a = t->rgba + 4 * at, *b = a + 4 * (size_t)t->n;
     float out[4];
     for (int k = 0; k < 4; k++) out[k] = (a[k] * gv + a[k + 4] * fv) * gu + (b[k] * gv + b[k + 4] * fv) * fu;
     c->rgb[0] = out[0]; c->rgb[1] = out[1]; c->rgb[2] = out[2];

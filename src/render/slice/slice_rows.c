@@ -380,6 +380,21 @@ static void eye_flush(const slicer *sl, slice_batch *bt)
     eye_shade_composite(sl, bt);
 }
 
+/* A pre-integrated segment's midpoint pm and ends pa, pb clamped into the
+ * box; whether both ends lie in one empty cell (then the segment, convex
+ * in a convex cell, absorbs nothing). */
+static int clamp_segment(const um_sampler *smp, const um_macrocells *mc, float pm[3], float pa[3], float pb[3])
+{
+    for (int a = 0; a < 3; a++) {
+        const float hi = smp->hi[a];
+        pm[a] = pm[a] < 0.f ? 0.f : pm[a] > hi ? hi : pm[a];
+        pa[a] = pa[a] < 0.f ? 0.f : pa[a] > hi ? hi : pa[a];
+        pb[a] = pb[a] < 0.f ? 0.f : pb[a] > hi ? hi : pb[a];
+    }
+    int64_t ca[3], cb[3];
+    const int64_t ia = um_macrocell_index(mc, pa, ca), ib = um_macrocell_index(mc, pb, cb);
+    return ia == ib && mc->empty[ia];
+}
 /* Pre-integrated classification: the segment of eye ray h/r on slice k
  * (its layer [t_k - seg/2, t_k + seg/2], clipped to the box) runs from
  * its end towards the previous slice, which the previous slice's segment
@@ -419,15 +434,7 @@ static int preint_sample(const slicer *sl, const slice_hot *h, const slice_ray *
             pb[a] = r->base[a] + r->step[a] * t_next;
         }
     }
-    for (int a = 0; a < 3; a++) {
-        const float hi = smp->hi[a];
-        p[a] = p[a] < 0.f ? 0.f : p[a] > hi ? hi : p[a];
-        pa[a] = pa[a] < 0.f ? 0.f : pa[a] > hi ? hi : pa[a];
-        pb[a] = pb[a] < 0.f ? 0.f : pb[a] > hi ? hi : pb[a];
-    }
-    int64_t ca[3], cb[3];
-    const int64_t ia = um_macrocell_index(mc, pa, ca), ib = um_macrocell_index(mc, pb, cb);
-    if (ia == ib && mc->empty[ia]) return 0;
+    if (clamp_segment(smp, mc, p, pa, pb)) return 0;
     float va;
     if (prev->k == k + 1) {
         va = prev->v;
@@ -618,15 +625,7 @@ static int light_preint_segment(const slicer *sl, float *tau, float pa[3], float
     const um_frame *fr = sl->fr;
     const um_sampler *smp = &fr->smp;
     const um_macrocells *mc = fr->mc;
-    for (int a = 0; a < 3; a++) {
-        const float hi = smp->hi[a];
-        pa[a] = pa[a] < 0.f ? 0.f : pa[a] > hi ? hi : pa[a];
-        pb[a] = pb[a] < 0.f ? 0.f : pb[a] > hi ? hi : pb[a];
-        pm[a] = pm[a] < 0.f ? 0.f : pm[a] > hi ? hi : pm[a];
-    }
-    int64_t ca[3], cb[3];
-    const int64_t ia = um_macrocell_index(mc, pa, ca), ib = um_macrocell_index(mc, pb, cb);
-    if (ia == ib && mc->empty[ia]) return 0;
+    if (clamp_segment(smp, mc, pm, pa, pb)) return 0;
     int n = 1;
     float va;
     if (prev->k == k + 1) va = prev->v;

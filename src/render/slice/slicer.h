@@ -173,17 +173,8 @@ typedef struct {
 static inline float slice_preint_sigma(const slicer *sl, float sf, float sb)
 {
     const um_preint *t = sl->fr->lut.pre;
-    const float top = (float)(t->n - 1);
-    float u = (sf - t->lo) * t->scale, v = (sb - t->lo) * t->scale;
-    if (!(u > 0.f)) u = 0.f;                      /* also catches NaN */
-    if (u > top) u = top;
-    if (!(v > 0.f)) v = 0.f;
-    if (v > top) v = top;
-    int i = (int)u, j = (int)v;
-    if (i > t->n - 2) i = t->n - 2;
-    if (j > t->n - 2) j = t->n - 2;
-    const float fu = u - (float)i, fv = v - (float)j;
-    const float *a = sl->pre_sigma + (size_t)i * t->n + j, *b = a + t->n;
+    float fu, fv;
+    const float *a = sl->pre_sigma + um_preint_cell(t, sf, sb, &fu, &fv), *b = a + t->n;
     return (a[0] * (1.f - fv) + a[1] * fv) * (1.f - fu) + (b[0] * (1.f - fv) + b[1] * fv) * fu;
 }
 
