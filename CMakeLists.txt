@@ -90,7 +90,7 @@ add_library(umbra_objects OBJECT
   src/data/volume.c src/data/image.c src/data/demo.c
   src/tf/tf.c src/tf/tf_paraview.c src/tf/tf_presets.c src/tf/tf_slicer.c src/tf/tf_slicer_presets.c src/tf/tf_load.c src/tf/labels.c
   src/tf/tf2d.c src/render/core/tf2d_table.c
-  src/io/load.c src/io/box.c src/io/readers.c src/io/raw.c src/io/nrrd.c src/io/mhd.c
+  src/io/load.c src/io/box.c src/io/inflate_box.c src/io/readers.c src/io/raw.c src/io/nrrd.c src/io/mhd.c
   src/io/helpers.c src/io/components.c src/io/base64.c src/io/nifti.c src/io/vti.c src/io/vtk.c
   src/io/dicom_spawn.c src/io/tiff.c src/io/vvd.c src/io/dat.c src/io/nrrd_write.c src/io/labels_file.c
   src/render/core/camera.c src/render/core/sampler.c src/render/core/classify.c src/render/core/shade.c

@@ -40,3 +40,10 @@ target_include_directories(test_components_formats PRIVATE ${NIFTI_INCLUDE_DIR} 
 target_link_libraries(test_components_formats PRIVATE ${NIFTI_LIBRARY} ${ZNZ_LIBRARY} ${TIFF_LIBRARY} ZLIB::ZLIB)
 add_dependencies(test_components_formats umbra_tool)
 set_tests_properties(test_components_formats PROPERTIES LABELS readers TIMEOUT ${UMBRA_TEST_TIMEOUT})
+
+# A box of a compressed volume (umbra-mpi's brick) inflated as a stream:
+# gzip NRRD, MetaImage CompressedData and .nii.gz, every box equal to the
+# whole load's part, truncated and corrupt streams refused (inflate_box.c).
+umbra_c_test(test_box_streams)
+target_link_libraries(test_box_streams PRIVATE ZLIB::ZLIB)
+set_tests_properties(test_box_streams PROPERTIES LABELS readers TIMEOUT ${UMBRA_TEST_TIMEOUT})

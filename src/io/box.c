@@ -13,8 +13,7 @@ static _Thread_local um_io_box *request;
 um_io_box *um_io_box_pending(void) { return request; }
 void um_io_box_set(um_io_box *r) { request = r; }
 
-/* The box for dims, chosen by the request's callback and checked. */
-static int choose_box(um_io_box *b, const char *path, const int64_t dims[3])
+int um_io_box_choose(um_io_box *b, const char *path, const int64_t dims[3])
 {
     b->fn(b->user, dims, b->lo, b->hi);
     for (int a = 0; a < 3; a++) {
@@ -38,7 +37,7 @@ umbra_volume *um_io_read_volume(FILE *f, const char *path, int64_t offset, const
         if (!(vol = umbra_volume_new(type, dims))) { um_error_prefix(path); return NULL; }
         if (um_io_read_exact(f, path, offset, vol->data, (size_t)bytes)) { umbra_volume_free(vol); return NULL; }
     } else {
-        if (choose_box(b, path, dims)) return NULL;
+        if (um_io_box_choose(b, path, dims)) return NULL;
         const int64_t bd[3] = {b->hi[0] - b->lo[0] + 1, b->hi[1] - b->lo[1] + 1, b->hi[2] - b->lo[2] + 1};
         if (!(vol = umbra_volume_new(type, bd))) { um_error_prefix(path); return NULL; }
         /* One read per row of the box: x runs fastest in file and volume. */

@@ -91,6 +91,25 @@ void um_io_box_set(um_io_box *request);
  * whole volume, or the request's box (see above). NULL with a message. */
 umbra_volume *um_io_read_volume(FILE *f, const char *path, int64_t offset, const int64_t dims[3], umbra_type type,
                                 int big_endian);
+/* Ask the request's callback for the box of dims and check it is inside
+ * (message naming path otherwise); sets b->whole, lo, hi. */
+int um_io_box_choose(um_io_box *b, const char *path, const int64_t dims[3]);
+
+/* ---- inflate_box.c: the request's box from a compressed stream ----
+ * The pending request's box (um_io_box_pending, not done) of dims x type,
+ * streamed out of the zlib or gzip stream (detected) that starts at byte
+ * offset of the open file f and runs len bytes (-1: to the file's end):
+ * `skip` inflated bytes come before the first voxel (a .nii.gz's header),
+ * then the voxels, x fastest. Inflation goes through a fixed-size buffer,
+ * the box's rows are copied out, and it stops after the box's last row,
+ * so memory is the box plus ~1.3 MiB whatever the volume's size. With
+ * members, a gzip member that ends early is followed by the next (as
+ * gzread does); otherwise the stream's end is the data's end. Data before
+ * the box's end that is short or corrupt is an error naming path; what
+ * follows the box is not inflated, so it is not checked either. Byte
+ * order as um_io_read_volume; marks the request done. */
+umbra_volume *um_io_inflate_box(FILE *f, const char *path, int64_t offset, int64_t len, int64_t skip,
+                                const int64_t dims[3], umbra_type type, int big_endian, int members);
 
 /* ---- helpers.c ---- */
 /* name resolved against the folder of header (unless name is absolute);

@@ -512,7 +512,8 @@ static int read_volume_data(const mhd *h, umbra_volume *vol, int64_t share)
     return 0;
 }
 
-/* The box of the pending request (um_io_box_pending) from the one raw data file. */
+/* The box of the pending request (um_io_box_pending) from the one data
+ * file: raw rows read, compressed data inflated as a stream. */
 static umbra_volume *read_box(const mhd *h, int64_t bytes)
 {
     char name[2 * MHD_NAME_MAX];
@@ -520,7 +521,8 @@ static umbra_volume *read_box(const mhd *h, int64_t bytes)
     if (data_file_name(h, 0, name, sizeof name) || locate_data(h, name, bytes, &offset, &len, &extra)) return NULL;
     FILE *f = um_open_regular(name);
     if (!f) { blame_header(h); return NULL; }
-    umbra_volume *vol = um_io_read_volume(f, name, offset, h->dims, h->type, h->msb);
+    umbra_volume *vol = h->compressed ? um_io_inflate_box(f, name, offset, len, 0, h->dims, h->type, h->msb, 0)
+                                      : um_io_read_volume(f, name, offset, h->dims, h->type, h->msb);
     fclose(f);
     if (!vol) blame_header(h);
     return vol;
@@ -597,6 +599,11 @@ umbra_volume *um_read_mhd(const char *path, const umbra_load_options *opt)
     if (h->nfiles == 1 && !h->compressed && h->channels <= 1 && !opt->have_component && um_io_box_pending() &&
         !um_io_box_pending()->done) {
         /* One raw data file of one channel, for a box (umbra_volume_load_box): its rows only. */
+        if (!(vol = read_box(h, bytes)) || set_frame(h, vol)) goto fail;
+    } else if (h->nfiles == 1 && h->compressed && h->channels <= 1 && !opt->have_component && um_io_box_pending() &&
+               !um_io_box_pending()->done) {
+        /* One compressed data file of one channel, for a box: inflated as
+         * a stream, the box's rows kept (um_io_inflate_box). */
         if (!(vol = read_box(h, bytes)) || set_frame(h, vol)) goto fail;
     } else {
         if (um_check_alloc((uint64_t)bytes + (uint64_t)packed, what)) goto fail;

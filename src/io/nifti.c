@@ -253,8 +253,10 @@ static int check_header(const char *path, int64_t dims[3], int64_t *volumes, umb
     else if (ends_with(iname, ".gz") && vox_offset + (double)all > 1100.0 * (double)fsize + 65536)
         rc = umbra_error_set("'%s': the header gives %lld bytes of data at byte %.0f, more than the compressed '%s' can hold",
                              path, (long long)all, vox_offset, iname);
-    else if (ends_with(iname, ".gz")) {
-        /* niftilib prints its own complaint when a gzip stream is corrupt
+    else if (ends_with(iname, ".gz") && !(comp->ncomp == 1 && um_io_box_pending() && !um_io_box_pending()->done)) {
+        /* (A box of scalar data is inflated by um_io_inflate_box, which
+         * says itself when the stream is short or corrupt.)
+         * niftilib prints its own complaint when a gzip stream is corrupt
          * or short: inflate the first volume's bytes once here first (into
          * a scratch buffer) to find out. */
         uint64_t need = (uint64_t)vox_offset + first, have = 0;
@@ -296,6 +298,18 @@ static umbra_volume *read_box(const char *path, const nifti_image *nim, const in
     if (!f) return NULL;
     umbra_volume *vol = um_io_read_volume(f, nim->iname, (int64_t)nim->iname_offset, dims, type,
                                           umbra_type_size(type) > 1 && nim->byteorder == 2);   /* MSB_FIRST (niftilib keeps it private) */
+    fclose(f);
+    return vol;
+}
+
+/* The pending box's rows of a gzipped image. */
+static umbra_volume *read_gz_box(const nifti_image *nim, const int64_t dims[3], umbra_type type)
+{
+    FILE *f = um_open_regular(nim->iname);
+    if (!f) return NULL;
+    /* gzread, which niftilib reads through, takes one member after another. */
+    umbra_volume *vol = um_io_inflate_box(f, nim->iname, 0, -1, (int64_t)nim->iname_offset, dims, type,
+                                          umbra_type_size(type) > 1 && nim->byteorder == 2, 1);
     fclose(f);
     return vol;
 }
@@ -395,6 +409,11 @@ umbra_volume *um_read_nifti(const char *path, const umbra_load_options *opt)
         /* For a box (umbra_volume_load_box): uncompressed data, the box's
          * rows only, from the image file at vox_offset. */
         if (!(vol = read_box(path, nim, dims, type, bytes))) goto done;
+    } else if (box && !box->done && nim->iname) {
+        /* For a box: gzipped data inflated as a stream from the file's
+         * start (header and extensions first: vox_offset inflated bytes),
+         * the box's rows kept (um_io_inflate_box). */
+        if (!(vol = read_gz_box(nim, dims, type))) goto done;
     } else {
     vol = umbra_volume_new(type, dims);
     if (!vol) { um_error_prefix(path); goto done; }

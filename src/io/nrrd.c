@@ -630,6 +630,22 @@ static int read_and_check_header(const char *path, const umbra_load_options *opt
         rc = 0;
         goto done;
     }
+    /* Gzip data in one file, for a box: inflated as a stream, the box's
+     * rows kept (um_io_inflate_box), never the whole volume in memory. */
+    if (box && !box->done && layout->ncomp == 1 && nio->encoding == nrrdEncodingGzip && nio->dataFile &&
+        data_file_count(nio) <= 1 && nio->byteSkip == 0 && nio->lineSkip == 0) {
+        if (check_coded_single(path, nio, bytes, umbra_type_size(type))) goto done;
+        char name[4200];
+        if (data_file_count(nio) == 0) snprintf(name, sizeof name, "%s", path);
+        else data_file_name(nio, 0, name, sizeof name);
+        const int big = umbra_type_size(type) > 1 && nio->endian == airEndianBig;
+        /* Teem's gzip reader takes one member after another (gzread). */
+        *vol = um_io_inflate_box(nio->dataFile, name, (int64_t)ftello(nio->dataFile), -1, 0, dims, type, big, 1);
+        if (!*vol) goto done;
+        *boxed = 1;
+        rc = 0;
+        goto done;
+    }
     char what[4200];
     snprintf(what, sizeof what, "'%s' (%lld x %lld x %lld %s%s)", path, (long long)dims[0],
              (long long)dims[1], (long long)dims[2], umbra_type_name(type),
