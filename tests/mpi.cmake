@@ -26,6 +26,14 @@ if(UMBRA_HAVE_MPI AND UMBRA_MPI STREQUAL "ON")
   add_test(NAME mpi_make_tiny COMMAND ${Python3_EXECUTABLE} -c
            "import os; os.makedirs('${mpi_out}/raw', exist_ok=True); open('${mpi_out}/raw/tiny.raw', 'wb').write(bytes(range(0, 243, 9)))")
   set_tests_properties(mpi_make_tiny PROPERTIES FIXTURES_SETUP mpi_raw LABELS mpi)
+  # Gzip-encoded NRRD copies (attached, and detached .nhdr with .raw.gz),
+  # whose bricks each rank inflates as a stream (src/io/inflate_box.c).
+  add_test(NAME mpi_make_gz COMMAND sh -c "${Python3_EXECUTABLE} ${mpi_dir}/make_gz_case.py copy ${mpi_out}/raw/engine.nrrd ${mpi_out}/gz engine && ${Python3_EXECUTABLE} ${mpi_dir}/make_gz_case.py copy ${mpi_out}/raw/aorta.nrrd ${mpi_out}/gz aorta")
+  set_tests_properties(mpi_make_gz PROPERTIES FIXTURES_SETUP mpi_gz FIXTURES_REQUIRED mpi_raw LABELS mpi)
+  list(APPEND mpi_cases
+    "gznrrdengine|${mpi_out}/gz/engine.nrrd|--view~-40,35~--perspective~35"
+    "gznhdraorta|${mpi_out}/gz/aorta.nhdr|--tf~ct-bone~--view~-60,40"
+    "zrawfrog|${UMBRA_SHARED_DATA}/frogtissue/frogtissue.mhd|--view~30,20~--zoom~1.2")
   list(APPEND mpi_cases
     "rawengine|${mpi_out}/raw/engine.mhd|--view~-40,35"
     "rawaorta|${mpi_out}/raw/aorta.mhd|--tf~ct-bone~--view~120,-25"
@@ -47,6 +55,9 @@ if(UMBRA_HAVE_MPI AND UMBRA_MPI STREQUAL "ON")
     set_tests_properties(mpi_ref_${name} PROPERTIES FIXTURES_SETUP mpi_${name} LABELS mpi TIMEOUT ${UMBRA_TEST_TIMEOUT})
     if(name MATCHES "^(raw|nrrd|nii)")
       set_tests_properties(mpi_ref_${name} PROPERTIES FIXTURES_REQUIRED mpi_raw)
+    endif()
+    if(name MATCHES "^gz")
+      set_tests_properties(mpi_ref_${name} PROPERTIES FIXTURES_REQUIRED "mpi_raw;mpi_gz")
     endif()
     foreach(np ${nps})
       add_test(NAME mpi_${name}_np${np} COMMAND sh ${mpi_dir}/run_compare.sh $<TARGET_FILE:umbra_tool> $<TARGET_FILE:umbra_mpi>
@@ -76,6 +87,7 @@ if(UMBRA_HAVE_MPI AND UMBRA_MPI STREQUAL "ON")
     "lvheadsq_half|2,4,8|${UMBRA_SHARED_DATA}/headsq_quarter/quarter.nhdr|--view~200,15~--light-grid-scale~0.5~--light-dir~1,0,0"
     "lvrawaorta|1,2,3,4|${mpi_out}/raw/aorta.mhd|--tf~ct-bone~--view~120,-25~--light-dir~0,0,-1"
     "lvengine|3,4|${UMBRA_SHARED_DATA}/engine/engine.vti|--view~-40,35~--perspective~35~--clip~1,0.3,0.2,140~--gradient-opacity~0,0,20,1~--chromatic~--step~0.25~--light-dir~-1,0.3,0.2"
+    "lvgzaorta|2,4|${mpi_out}/gz/aorta.nrrd|--tf~ct-bone~--view~120,-25~--light-dir~0.5,-1,0.3"
     "lvtiny|2,8|${mpi_out}/raw/tiny.raw|--raw~3,3,3,uint8~--view~30,20~--zoom~0.8")
   foreach(case ${mpi_lv_cases})
     string(REPLACE "~" ";" case "${case}")
@@ -91,6 +103,9 @@ if(UMBRA_HAVE_MPI AND UMBRA_MPI STREQUAL "ON")
     if(name MATCHES "^lv(raw|tiny)")
       set_tests_properties(mpi_ref_${name} PROPERTIES FIXTURES_REQUIRED mpi_raw)
     endif()
+    if(name MATCHES "^lvgz")
+      set_tests_properties(mpi_ref_${name} PROPERTIES FIXTURES_REQUIRED "mpi_raw;mpi_gz")
+    endif()
     foreach(np ${nps})
       add_test(NAME mpi_${name}_np${np} COMMAND sh ${mpi_dir}/run_compare.sh $<TARGET_FILE:umbra_tool> $<TARGET_FILE:umbra_mpi>
                ${np} ${input} ${mpi_out}/${name} ${mpi_common} --shadows lightvolume ${opts})
@@ -98,6 +113,9 @@ if(UMBRA_HAVE_MPI AND UMBRA_MPI STREQUAL "ON")
                            TIMEOUT ${UMBRA_TEST_TIMEOUT})
     endforeach()
   endforeach()
+  # Per-rank peak RSS of a streamed gzip brick: below the volume's bytes.
+  add_test(NAME mpi_gz_memory COMMAND sh ${mpi_dir}/test_gz_memory.sh $<TARGET_FILE:umbra_mpi> ${mpi_out}/gzbig)
+  set_tests_properties(mpi_gz_memory PROPERTIES LABELS mpi TIMEOUT ${UMBRA_TEST_TIMEOUT})
   # A missing file, a truncated file, options refused early and late: every
   # rank exits non-zero within 10 s, one message, no output.
   add_test(NAME mpi_faults COMMAND sh ${mpi_dir}/test_faults.sh $<TARGET_FILE:umbra_tool> $<TARGET_FILE:umbra_mpi>

@@ -3,7 +3,8 @@
  * rows kept (src/io/inflate_box.c): for gzip NRRD (attached, detached,
  * several gzip members), MetaImage CompressedData (attached, detached),
  * NIfTI .nii.gz (little- and big-endian, rescaled) written here and for
- * the shared data's compressed MetaImage and NIfTI files, every box --
+ * the shared data's compressed MetaImage, NIfTI and VTI files (VTI: only
+ * the zlib blocks that hold the box are inflated), every box --
  * the whole, the first and the last z slab, a one-voxel box at each
  * corner and inside, a box cut in x, y and z -- is read without the
  * whole (read_whole 0) and equals the whole load's part voxel by voxel;
@@ -147,18 +148,24 @@ static void check_boxes(const char *path)
     umbra_volume_free(w);
 }
 
-/* A box of path (the last slab, which needs the stream to its end) fails
- * with one message naming `names` and containing `says`. */
-static void check_refused(const char *path, const char *names, const char *says)
+/* A box of path (the last slab, which needs the stream to its end; the
+ * whole with whole) fails with one message naming `names` and containing
+ * `says`. */
+static void check_refused_box(const char *path, const char *names, const char *says, int whole_box)
 {
     umbra_load_options o;
     umbra_load_options_default(&o);
     o.quiet = 1;
     int64_t whole[3];
-    umbra_volume *b = umbra_volume_load_box(path, &o, pick, (void *)&boxes[2], whole, NULL);
+    umbra_volume *b = umbra_volume_load_box(path, &o, pick, (void *)&boxes[whole_box ? 0 : 2], whole, NULL);
     const char *e = umbra_error();
     CHECK(!b && strstr(e, names) && strstr(e, says) && !strchr(e, '\n'), "'%s' refused: %s", path, e);
     umbra_volume_free(b);
+}
+
+static void check_refused(const char *path, const char *names, const char *says)
+{
+    check_refused_box(path, names, says, 0);
 }
 
 /* A copy of name without its last `cut` bytes (or with byte `at` flipped). */
@@ -242,6 +249,20 @@ static void test_nifti(void)
     check_refused(tmp_path("short.nii.gz"), "short.nii.gz", "truncated");
 }
 
+/* The engine's blocks cut short, or one corrupted in the middle. */
+static void test_vti_damaged(void)
+{
+    size_t len = 0;
+    char *d = read_whole(UMBRA_SHARED_DATA "/engine/engine.vti", &len);
+    if (!d) { perror("engine.vti"); exit(2); }
+    write_bytes("short.vti", d, len - 5000);
+    check_refused(tmp_path("short.vti"), "short.vti", "truncated");
+    for (size_t i = len / 2; i < len / 2 + 64; i++) d[i] ^= 0x5a;
+    write_bytes("bad.vti", d, len);
+    check_refused_box(tmp_path("bad.vti"), "bad.vti", "block", 1);
+    free(d);
+}
+
 int main(void)
 {
     snprintf(tmpdir, sizeof tmpdir, "/tmp/umbra-boxstream-XXXXXX");
@@ -255,6 +276,12 @@ int main(void)
     check_boxes(UMBRA_SHARED_DATA "/totalseg_aorta_ct/ct_cropped.nii.gz");
     check_boxes(UMBRA_SHARED_DATA "/totalseg_example/example_seg.nii.gz");
     check_boxes(UMBRA_SHARED_DATA "/avg152T1_RL_nifti/avg152T1_RL_nifti.nii.gz");
+    /* VTI zlib blocks: appended raw (the engine, the bonsai), inline
+     * base64 (the hydrogen); only the blocks holding the box inflated. */
+    check_boxes(UMBRA_SHARED_DATA "/engine/engine.vti");
+    check_boxes(UMBRA_SHARED_DATA "/bonsai/bonsai.vti");
+    check_boxes(UMBRA_SHARED_DATA "/hydrogen/hydrogen.vti");
+    test_vti_damaged();
     if (!check_failures && !getenv("KEEP")) remove_tree(tmpdir);
     else printf("files kept in %s\n", tmpdir);
     return check_finish("test_box_streams");

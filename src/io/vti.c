@@ -76,7 +76,39 @@ typedef struct {
     size_t appended_base;
 
     int failed, stopped_for_appended;
+
+    /* A box (umbra_volume_load_box) of compressed scalars: decode_binary
+     * inflates only the blocks that hold its rows and copies them into
+     * box_vol (the whole volume is never decoded). */
+    const um_io_box *box;
+    const int64_t *box_dims;         /* the whole volume's dims */
+    umbra_volume *box_vol;
 } vti;
+
+/* Where the box's row k starts in the array's bytes. */
+static size_t box_row_start(const vti *v, int64_t k)
+{
+    const um_io_box *b = v->box;
+    const int64_t ny = b->hi[1] - b->lo[1] + 1, z = b->lo[2] + k / ny, y = b->lo[1] + k % ny;
+    return (size_t)((z * v->box_dims[1] + y) * v->box_dims[0] + b->lo[0]) * umbra_type_size(v->box_vol->type);
+}
+
+/* The box's rows (from row *k on) that the block decoded into blk, bytes
+ * at .. at + n of the array, holds; *k advances past the rows it ends. */
+static void box_copy(const vti *v, const unsigned char *blk, size_t at, size_t n, int64_t *k)
+{
+    umbra_volume *vol = v->box_vol;
+    const size_t row = (size_t)vol->dims[0] * umbra_type_size(vol->type);
+    const int64_t rows = vol->dims[1] * vol->dims[2];
+    while (*k < rows) {
+        const size_t start = box_row_start(v, *k), end = at + n;
+        if (start >= end) break;
+        const size_t a = start > at ? start : at, e = start + row < end ? start + row : end;
+        if (e > a) memcpy((unsigned char *)vol->data + (size_t)*k * row + (a - start), blk + (a - at), e - a);
+        if (start + row > end) break;
+        ++*k;
+    }
+}
 
 static void fail(vti *v, const char *fmt, ...)
 #if defined(__GNUC__)
@@ -441,9 +473,22 @@ static int decode_binary(vti *v, source *s, unsigned char *out, size_t nbytes)
         }
     }
     size_t at = 0, out_at = 0;
+    /* For a box: one block's scratch, and the box's bytes first .. end. */
+    unsigned char *blk = NULL;
+    size_t first = 0, end = 0;
+    int64_t k = 0;
+    if (!rc && v->box) {
+        const umbra_volume *bv = v->box_vol;
+        first = box_row_start(v, 0);
+        end = box_row_start(v, bv->dims[1] * bv->dims[2] - 1) + (size_t)bv->dims[0] * umbra_type_size(bv->type);
+        if (!(blk = malloc((size_t)bs + 1))) { fail(v, "out of memory"); rc = -1; }
+    }
     for (uint64_t b = 0; !rc && b < nb; b++) {
         size_t usize = (b + 1 < nb || !last) ? (size_t)bs : (size_t)last;
-        if (um_io_inflate(v->path, cdata + at, (size_t)csize[b], out + out_at, usize)) {
+        /* A box's blocks: those before it and after it are not inflated. */
+        const int skip = v->box && (out_at + usize <= first || out_at >= end);
+        unsigned char *dst = v->box ? blk : out + out_at;
+        if (!skip && um_io_inflate(v->path, cdata + at, (size_t)csize[b], dst, usize)) {
             char old[600];
             snprintf(old, sizeof old, "%s", umbra_error());
             const char *msg = strncmp(old, "'", 1) ? old : strstr(old, ": ") ? strstr(old, ": ") + 2 : old;
@@ -451,9 +496,11 @@ static int decode_binary(vti *v, source *s, unsigned char *out, size_t nbytes)
                  (unsigned long long)nb, msg);
             rc = -1;
         }
+        if (!rc && !skip && v->box) box_copy(v, blk, out_at, usize, &k);
         at += (size_t)csize[b];
         out_at += usize;
     }
+    free(blk);
     free(cbuf);
     free(csize);
     return rc;
@@ -528,8 +575,10 @@ static int decode_array(vti *v, const vti_array *a, unsigned char *out, int64_t 
         }
         rc = decode_binary(v, &s, out, nbytes);
     }
-    if (!rc && v->big_endian != um_host_is_big_endian())
-        um_swap_bytes(out, count, umbra_type_size(a->type));
+    if (!rc && v->big_endian != um_host_is_big_endian()) {
+        if (v->box) um_swap_bytes(v->box_vol->data, umbra_volume_count(v->box_vol), umbra_type_size(a->type));
+        else um_swap_bytes(out, count, umbra_type_size(a->type));
+    }
     return rc;
 }
 
@@ -723,8 +772,25 @@ umbra_volume *um_read_vti(const char *path, const umbra_load_options *opt)
         goto done;
     }
     /* Scalars are decoded into the volume; tuples into a buffer of them
-     * all, then reduced as the options ask. */
+     * all, then reduced as the options ask; a box of compressed scalars
+     * in one piece, block by block, only the blocks that hold it. */
     unsigned char *out;
+    um_io_box *box = um_io_box_pending();
+    const vti_array *pa0 = v.npieces == 1 ? find_array(&v, 0, cell, name) : NULL;
+    int64_t pd0[3], po0[3];
+    if (box && !box->done && ncomp == 1 && v.compressed && pa0 && pa0->format != FMT_ASCII &&
+        piece_size(&v, 0, cell, points, pd0, po0) == (int64_t)whole && pd0[0] == dims[0] && pd0[1] == dims[1] &&
+        pd0[2] == dims[2] && pa0->type_ok && pa0->type == type && pa0->ncomp == 1) {
+        if (um_io_box_choose(box, path, dims)) goto done;
+        const int64_t bd[3] = {box->hi[0] - box->lo[0] + 1, box->hi[1] - box->lo[1] + 1, box->hi[2] - box->lo[2] + 1};
+        if (!(vol = umbra_volume_new(type, bd))) { um_error_prefix(path); goto done; }
+        v.box = box;
+        v.box_dims = dims;
+        v.box_vol = vol;
+        if (decode_array(&v, pa0, NULL, (int64_t)whole)) goto fail_vol;
+        box->done = 1;
+        goto frame;
+    }
     if (ncomp == 1) {
         vol = umbra_volume_new(type, dims);
         if (!vol) { um_error_prefix(path); goto done; }
@@ -764,6 +830,7 @@ umbra_volume *um_read_vti(const char *path, const umbra_load_options *opt)
     }
     if (ncomp > 1 && !(vol = um_io_component_volume(path, tuples, type, ncomp, dims, 0, opt))) goto done;
 
+frame:
     /* World position of the first point (or cell centre). */
     for (int r = 0; r < 3; r++) {
         double o = v.origin[r];
