@@ -157,6 +157,42 @@ void fuzz_load(const char *path)
     }
 }
 
+/* The box of umbra_volume_load_box (umbra-mpi's brick): the upper half
+ * along z, and along y and x from voxel 1 where there are two or more. */
+static void upper_box(void *user, const int64_t dims[3], int64_t lo[3], int64_t hi[3])
+{
+    (void)user;
+    for (int a = 0; a < 3; a++) {
+        lo[a] = a == 2 ? dims[a] / 2 : dims[a] > 1;
+        hi[a] = dims[a] - 1;
+    }
+}
+
+/* A box of the file that loaded whole as vol (read by rows, inflated as a
+ * stream, or cut from the whole) is refused with a message or equals
+ * vol's part voxel by voxel (the file does not change in between). */
+static void load_box(const char *path, const umbra_load_options *opt, const umbra_volume *vol)
+{
+    if (umbra_volume_count(vol) > ((int64_t)1 << 22)) return;     /* keep the replay quick */
+    int64_t whole[3], lo[3], hi[3];
+    umbra_error_set("%s", "");
+    umbra_volume *b = umbra_volume_load_box(path, opt, upper_box, NULL, whole, NULL);
+    if (!b) {
+        if (!umbra_error()[0]) abort();
+        return;
+    }
+    upper_box(NULL, vol->dims, lo, hi);
+    for (int a = 0; a < 3; a++)
+        if (whole[a] != vol->dims[a] || b->dims[a] != hi[a] - lo[a] + 1) abort();
+    for (int64_t z = 0; z < b->dims[2]; z++)
+        for (int64_t y = 0; y < b->dims[1]; y++)
+            for (int64_t x = 0; x < b->dims[0]; x++) {
+                const double p = umbra_volume_get(b, x, y, z), q = umbra_volume_get(vol, x + lo[0], y + lo[1], z + lo[2]);
+                if (p != q && !(p != p && q != q)) abort();     /* NaN equals NaN here */
+            }
+    umbra_volume_free(b);
+}
+
 static void load_with(const char *path, const umbra_load_options *opt)
 {
     umbra_error_set("%s", "");
@@ -183,5 +219,6 @@ static void load_with(const char *path, const umbra_load_options *opt)
     if (!vol->have_stats || vol->min > vol->max) abort();
     for (int a = 0; a < 3; a++)
         if (!(vol->spacing[a] > 0)) abort();
+    load_box(path, opt, vol);
     umbra_volume_free(vol);
 }
