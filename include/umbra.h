@@ -336,8 +336,12 @@ UMBRA_API umbra_volume *umbra_volume_load(const char *path, const umbra_load_opt
  * receives the file's dims. Raw-encoded data -- headerless raw (--raw),
  * NRRD with raw encoding in one file (no byte or line skip), MetaImage
  * with one uncompressed data file, uncompressed NIfTI, Voreen .vvd, .dat
- * -- is read row by row, only the box's rows (*read_whole 0); every other
- * format and encoding (compressed, several data files, VTK, DICOM, TIFF,
+ * -- is read row by row, only the box's rows; compressed data -- gzip
+ * NRRD in one file (no skips), MetaImage CompressedData in one file,
+ * .nii.gz, VTI zlib blocks in one piece -- is inflated as a stream up to
+ * the box's end, only the box's rows kept (*read_whole 0 for both; a
+ * damaged stream after the box's end is not read, so not noticed); every
+ * other format and encoding (bzip2, several data files, VTK, DICOM, TIFF,
  * multi-component data of any format) is loaded whole and the box cut out
  * (*read_whole 1; read_whole may be NULL). NULL on
  * failure, with a message naming the file. */
