@@ -2,7 +2,8 @@
  * as umbra-mpi loads a rank's brick) is inflated as a stream, only its
  * rows kept (src/io/inflate_box.c): for gzip NRRD (attached, detached,
  * several gzip members), MetaImage CompressedData (attached, detached),
- * NIfTI .nii.gz (little- and big-endian, rescaled) written here and for
+ * NIfTI .nii.gz (little- and big-endian, rescaled, one not gzipped at
+ * all) written here and for
  * the shared data's compressed MetaImage, NIfTI and VTI files (VTI: only
  * the zlib blocks that hold the box are inflated), every box --
  * the whole, the first and the last z slab, a one-voxel box at each
@@ -240,6 +241,10 @@ static void test_nifti(void)
     f = nifti_file(1, 0, 0, &len);
     write_packed("be.nii.gz", NULL, f, len, 1, 200);           /* two members, split inside the header */
     check_boxes(tmp_path("be.nii.gz"));
+    free(f);
+    f = nifti_file(0, 0, 0, &len);
+    write_bytes("plain.nii.gz", f, len);                      /* not gzip at all: gzread reads it as it is */
+    check_boxes(tmp_path("plain.nii.gz"));
     free(f);
     f = nifti_file(0, 2.5f, -3, &len);
     write_packed("scaled.nii.gz", NULL, f, len, 1, 0);

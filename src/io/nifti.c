@@ -307,9 +307,13 @@ static umbra_volume *read_gz_box(const nifti_image *nim, const int64_t dims[3], 
 {
     FILE *f = um_open_regular(nim->iname);
     if (!f) return NULL;
-    /* gzread, which niftilib reads through, takes one member after another. */
-    umbra_volume *vol = um_io_inflate_box(f, nim->iname, 0, -1, (int64_t)nim->iname_offset, dims, type,
-                                          umbra_type_size(type) > 1 && nim->byteorder == 2, 1);
+    /* gzread, which niftilib reads through, takes one member after another,
+     * and reads a file that is not gzip (named .gz all the same) as it is. */
+    unsigned char magic[2] = {0, 0};
+    const int gz = fread(magic, 1, 2, f) == 2 && magic[0] == 0x1f && magic[1] == 0x8b;
+    const int big = umbra_type_size(type) > 1 && nim->byteorder == 2;     /* MSB_FIRST */
+    umbra_volume *vol = gz ? um_io_inflate_box(f, nim->iname, 0, -1, (int64_t)nim->iname_offset, dims, type, big, 1)
+                           : um_io_read_volume(f, nim->iname, (int64_t)nim->iname_offset, dims, type, big);
     fclose(f);
     return vol;
 }
