@@ -23,9 +23,10 @@ mpi="mpirun --oversubscribe --allow-run-as-root -np $np"
 $mpi "$umbra_mpi" render "$input" -o "$dir/np$np-black.pfm" --stats "$@" > "$dir/np$np-stats.json"
 # The raw-encoded copies (make_raw_case.sh): every rank read only its
 # brick's rows; the gzip NRRDs (make_gz_case.py), .nii.gz and zlib
-# MetaImage: every rank inflated only up to its brick's end.
+# MetaImage, the one-piece zlib VTIs: every rank inflated only up to its
+# brick's end (VTI: only its blocks).
 case "$input" in
-*/raw/*.mhd|*/raw/*.nrrd|*/raw/*.raw|*/raw/*.nii|*/gz/*.nrrd|*/gz/*.nhdr|*.nii.gz|*/frogtissue.mhd)
+*/raw/*.mhd|*/raw/*.nrrd|*/raw/*.raw|*/raw/*.nii|*/gz/*.nrrd|*/gz/*.nhdr|*.nii.gz|*/frogtissue.mhd|*.vti)
     rows=$(grep -c '"read_whole":false' "$dir/np$np-stats.json" || true)
     if [ "$rows" -ne "$np" ]; then
         echo "FAIL: $rows of $np ranks read only their brick"; cat "$dir/np$np-stats.json"; exit 1
