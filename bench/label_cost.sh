@@ -3,9 +3,10 @@
 # ../shared/data (TotalSegmentator's example, 122x101x30) with CT-bone,
 # alone and with its segmentation overlaid, on the same view, 512x512,
 # medians of RUNS renders per row (ms_render of `umbra render --stats`),
-# per shadow method. The overlay runs the scalar code (labels route there,
-# as gradient opacity does), so the CT alone is also timed with
-# --simd scalar to separate the labels' own cost from the vector code's.
+# per shadow method. The CT alone and the overlay are also timed with
+# --simd scalar (the vector code's share beside the labels' own cost);
+# halfangle's overlay runs the scalar code whatever --simd says (the
+# slicer's rows take no labels).
 #   bench/label_cost.sh [UMBRA [RUNS [THREADS]]]
 UMBRA=${1:-build-labels/umbra}
 RUNS=${2:-5}
@@ -17,11 +18,12 @@ trap 'rm -f "$OUT"' EXIT
 printf '%-12s %-14s %10s %12s %8s\n' shadows case render_ms samples ratio
 for shadows in none raymarch lightvolume halfangle; do
   base=""
-  for row in ct ct-scalar overlay; do
+  for row in ct ct-scalar overlay overlay-scalar; do
     case $row in
       ct) c="" ;;
       ct-scalar) c="--simd scalar" ;;
       overlay) c="--labels $DATA/example_seg.nii.gz" ;;
+      overlay-scalar) c="--labels $DATA/example_seg.nii.gz --simd scalar" ;;
     esac
     stats=""
     i=0

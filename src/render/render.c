@@ -522,8 +522,18 @@ int umbra_render(umbra_renderer *r, const umbra_volume *vol, const umbra_tf *tf,
             return -1;
         }
         labels.only = opt->labels_only;
+        /* The ray caster's and the light sweep's vector kernels take
+         * labels (simd/labels.h, with the cells' touch bits); the slicer's
+         * rows do not. */
+        if (opt->shadows == UMBRA_SHADOWS_HALFANGLE) fr.simd = NULL;
+        if (fr.simd &&
+            !(labels.touch = um_label_cells_touch(r->label_cells, opt->labels, labels.tab, labels.nvals, r->pool))) {
+            um_label_field_free(&labels);
+            um_lut_free(&fr.lut);
+            return -1;
+        }
         const size_t ncells = (size_t)(r->cells->n[0] * r->cells->n[1] * r->cells->n[2]);
-        if (!(media = malloc(ncells))) {
+        if (!(media = malloc(ncells + 3))) {   /* 3 to spare: the vector kernels read 4 bytes a lane */
             um_label_field_free(&labels);
             um_lut_free(&fr.lut);
             return umbra_error_set("out of memory for the label cells");
@@ -536,7 +546,6 @@ int umbra_render(umbra_renderer *r, const umbra_volume *vol, const umbra_tf *tf,
             memset(media, labels.only ? UM_MEDIUM_LABELS : UM_MEDIUM_TF | UM_MEDIUM_LABELS, ncells);
         fr.media = media;
         fr.labels = &labels;
-        fr.simd = NULL;                     /* labels: the scalar code only */
     }
     if (opt->nchannels > 1 && setup_channels(r, &fr, chan, &media)) goto done;
     if (opt->color[0]) {

@@ -27,6 +27,7 @@ typedef struct um_label_field {
     float *tab;                   /* nvals*4: sigma, sigma r, sigma g, sigma b */
     float gnorm;                  /* the shading gradient's scale (um_label_gradient) */
     int only;                     /* the intensity TF is not drawn */
+    const uint32_t *touch;        /* um_label_cells_touch's bits (the vector kernels' test) */
     int any_visible;              /* some value has extinction */
 } um_label_field;
 
@@ -61,11 +62,11 @@ UM_LABEL_CORNERS(uint8_t) UM_LABEL_CORNERS(int8_t) UM_LABEL_CORNERS(uint16_t)
 UM_LABEL_CORNERS(int16_t) UM_LABEL_CORNERS(uint32_t) UM_LABEL_CORNERS(int32_t)
 #undef UM_LABEL_CORNERS
 
-/* The corners' values and trilinear weights at index point p (inside). */
-static inline void um_label_cell(const um_label_field *L, const float p[3], int32_t v[8], float w[8])
+/* The corners' values of the cell of index point p (inside) and the
+ * fractions f within it. */
+static inline void um_label_corners(const um_label_field *L, const float p[3], int32_t v[8], float f[3])
 {
     int64_t i[3];
-    float f[3];
     for (int a = 0; a < 3; a++) {
         int64_t c = (int64_t)p[a];
         if (c > L->imax[a]) c = L->imax[a];
@@ -81,10 +82,33 @@ static inline void um_label_cell(const um_label_field *L, const float p[3], int3
     case UMBRA_UINT32: um_label_corners_uint32_t((const uint32_t *)L->data + at, L->d, v); break;
     default: um_label_corners_int32_t((const int32_t *)L->data + at, L->d, v); break;
     }
+}
+
+/* The trilinear weights of the eight corners for fractions f. */
+static inline void um_label_weights(const float f[3], float w[8])
+{
     const float gx = 1.f - f[0], gy = 1.f - f[1], gz = 1.f - f[2];
     const float a00 = gy * gz, a10 = f[1] * gz, a01 = gy * f[2], a11 = f[1] * f[2];
     w[0] = gx * a00; w[1] = f[0] * a00; w[2] = gx * a10; w[3] = f[0] * a10;
     w[4] = gx * a01; w[5] = f[0] * a01; w[6] = gx * a11; w[7] = f[0] * a11;
+}
+
+/* The corners' values and trilinear weights at index point p (inside). */
+static inline void um_label_cell(const um_label_field *L, const float p[3], int32_t v[8], float w[8])
+{
+    float f[3];
+    um_label_corners(L, p, v, f);
+    um_label_weights(f, w);
+}
+
+/* The one value of a cell whose eight corners hold it, else -1: there
+ * the field is that value's entry (its indicator is 1 all through the
+ * cell), read without the weights. */
+static inline int32_t um_label_uniform(const int32_t v[8])
+{
+    const int32_t v0 = v[0];
+    return (v[1] == v0) & (v[2] == v0) & (v[3] == v0) & (v[4] == v0) & (v[5] == v0) & (v[6] == v0) & (v[7] == v0)
+               ? v0 : -1;
 }
 
 /* Where the visible labels' surface lies: F, the interpolated weight of
@@ -110,8 +134,16 @@ static inline float um_label_edge(float F)
 static inline void um_label_sample(const um_label_field *L, const float p[3], float out[4])
 {
     int32_t v[8];
-    float w[8], F = 0.f;
-    um_label_cell(L, p, v, w);
+    float w[8], f[3], F = 0.f;
+    um_label_corners(L, p, v, f);
+    const int32_t one = um_label_uniform(v);
+    if (one >= 0) {                       /* a cell of one value: its entry (F = 1 or 0) */
+        const float *e = L->tab + 4 * (size_t)one;
+        if (e[0] > 0.f) { out[0] = e[0]; out[1] = e[1]; out[2] = e[2]; out[3] = e[3]; }
+        else out[0] = out[1] = out[2] = out[3] = 0.f;
+        return;
+    }
+    um_label_weights(f, w);
     out[0] = out[1] = out[2] = out[3] = 0.f;
     for (int k = 0; k < 8; k++) {
         const float *e = L->tab + 4 * (size_t)v[k];
@@ -145,24 +177,20 @@ static inline float um_label_sigma_plain(const um_label_field *L, const float p[
 /* Only the extinction, the value um_label_sample gives. */
 static inline float um_label_sigma(const um_label_field *L, const float p[3])
 {
-    float F;
-    const float s = um_label_sigma_plain(L, p, &F);
-    return F < 1.f ? (F > 0.f ? s * (um_label_edge(F) / F) : 0.f) : s;
-}
-
-/* The extinction of the voxel at offset at. */
-static inline float um_label_ext(const um_label_field *L, int64_t at)
-{
-    int32_t v;
-    switch (L->type) {
-    case UMBRA_UINT8: v = ((const uint8_t *)L->data)[at]; break;
-    case UMBRA_INT8: v = ((const int8_t *)L->data)[at]; break;
-    case UMBRA_UINT16: v = ((const uint16_t *)L->data)[at]; break;
-    case UMBRA_INT16: v = ((const int16_t *)L->data)[at]; break;
-    case UMBRA_UINT32: v = (int32_t)((const uint32_t *)L->data)[at]; break;
-    default: v = ((const int32_t *)L->data)[at]; break;
+    int32_t v[8];
+    float w[8], f[3], F = 0.f, s = 0.f;
+    um_label_corners(L, p, v, f);
+    const int32_t one = um_label_uniform(v);
+    if (one >= 0) {
+        const float e = L->tab[4 * (size_t)one];
+        return e > 0.f ? e : 0.f;
     }
-    return L->tab[4 * (size_t)v];
+    um_label_weights(f, w);
+    for (int k = 0; k < 8; k++) {
+        const float e = L->tab[4 * (size_t)v[k]];
+        if (e > 0.f) { s += w[k] * e; F += w[k]; }
+    }
+    return F < 1.f ? (F > 0.f ? s * (um_label_edge(F) / F) : 0.f) : s;
 }
 
 /* The labels' shading gradient (um_label_gradient) before its scale, by
@@ -203,27 +231,45 @@ static inline void um_label_gradient_generic(const um_label_field *L, const floa
  * four samples across is separable, (1-f)/2, 1/2, f/2 over three voxels
  * on each cross axis. 108 voxels instead of the 24 samples' 192. Returns
  * 0 elsewhere. */
+#define UM_LABEL_GRADIENT_INTERIOR(T)                                                                        \
+    static inline void um_label_gradient_interior_##T(const um_label_field *L, const T *data, const float p[3], \
+                                                      float g[3])                                           \
+    {                                                                                                        \
+        const float *tab = L->tab;                                                                           \
+        for (int a = 0; a < 3; a++) {                                                                        \
+            const int b = (a + 1) % 3, c = (a + 2) % 3;                                                      \
+            const float xl = p[a] - 2.f, xh = p[a] + 2.f, yb = p[b] - 0.5f, zc = p[c] - 0.5f;                \
+            const int64_t il = (int64_t)xl, ih = (int64_t)xh, jb = (int64_t)yb, kc = (int64_t)zc;            \
+            const float fl = xl - (float)il, fh = xh - (float)ih, fb = yb - (float)jb, fc = zc - (float)kc;  \
+            const float wb[3] = {0.5f * (1.f - fb), 0.5f, 0.5f * fb}, wc[3] = {0.5f * (1.f - fc), 0.5f, 0.5f * fc}; \
+            const int64_t sa = L->stride[a], sb = L->stride[b], sc = L->stride[c];                           \
+            const int64_t base = jb * sb + kc * sc;                                                          \
+            float d = 0.f;                                                                                   \
+            for (int k = 0; k < 3; k++)                                                                      \
+                for (int j = 0; j < 3; j++) {                                                                \
+                    const T *row = data + base + j * sb + k * sc;                                            \
+                    const float hi = (1.f - fh) * tab[4 * (size_t)row[ih * sa]] + fh * tab[4 * (size_t)row[(ih + 1) * sa]]; \
+                    const float lo = (1.f - fl) * tab[4 * (size_t)row[il * sa]] + fl * tab[4 * (size_t)row[(il + 1) * sa]]; \
+                    d += wb[j] * wc[k] * (hi - lo);                                                          \
+                }                                                                                            \
+            g[a] = 0.25f * d * L->inv_spacing[a];                                                            \
+        }                                                                                                    \
+    }
+UM_LABEL_GRADIENT_INTERIOR(uint8_t) UM_LABEL_GRADIENT_INTERIOR(int8_t) UM_LABEL_GRADIENT_INTERIOR(uint16_t)
+UM_LABEL_GRADIENT_INTERIOR(int16_t) UM_LABEL_GRADIENT_INTERIOR(uint32_t) UM_LABEL_GRADIENT_INTERIOR(int32_t)
+#undef UM_LABEL_GRADIENT_INTERIOR
+
 static inline int um_label_gradient_interior(const um_label_field *L, const float p[3], float g[3])
 {
     for (int a = 0; a < 3; a++)
         if (!(p[a] >= 2.5f && p[a] < L->hi[a] - 2.5f)) return 0;
-    for (int a = 0; a < 3; a++) {
-        const int b = (a + 1) % 3, c = (a + 2) % 3;
-        const float xl = p[a] - 2.f, xh = p[a] + 2.f, yb = p[b] - 0.5f, zc = p[c] - 0.5f;
-        const int64_t il = (int64_t)xl, ih = (int64_t)xh, jb = (int64_t)yb, kc = (int64_t)zc;
-        const float fl = xl - (float)il, fh = xh - (float)ih, fb = yb - (float)jb, fc = zc - (float)kc;
-        const float wb[3] = {0.5f * (1.f - fb), 0.5f, 0.5f * fb}, wc[3] = {0.5f * (1.f - fc), 0.5f, 0.5f * fc};
-        const int64_t sa = L->stride[a], sb = L->stride[b], sc = L->stride[c];
-        const int64_t base = jb * sb + kc * sc;
-        float d = 0.f;
-        for (int k = 0; k < 3; k++)
-            for (int j = 0; j < 3; j++) {
-                const int64_t at = base + j * sb + k * sc;
-                const float hi = (1.f - fh) * um_label_ext(L, at + ih * sa) + fh * um_label_ext(L, at + (ih + 1) * sa);
-                const float lo = (1.f - fl) * um_label_ext(L, at + il * sa) + fl * um_label_ext(L, at + (il + 1) * sa);
-                d += wb[j] * wc[k] * (hi - lo);
-            }
-        g[a] = 0.25f * d * L->inv_spacing[a];
+    switch (L->type) {     /* one switch per sample: the voxels are read by type */
+    case UMBRA_UINT8: um_label_gradient_interior_uint8_t(L, (const uint8_t *)L->data, p, g); break;
+    case UMBRA_INT8: um_label_gradient_interior_int8_t(L, (const int8_t *)L->data, p, g); break;
+    case UMBRA_UINT16: um_label_gradient_interior_uint16_t(L, (const uint16_t *)L->data, p, g); break;
+    case UMBRA_INT16: um_label_gradient_interior_int16_t(L, (const int16_t *)L->data, p, g); break;
+    case UMBRA_UINT32: um_label_gradient_interior_uint32_t(L, (const uint32_t *)L->data, p, g); break;
+    default: um_label_gradient_interior_int32_t(L, (const int32_t *)L->data, p, g); break;
     }
     return 1;
 }
@@ -239,8 +285,8 @@ static inline int um_label_gradient_interior(const um_label_field *L, const floa
 static inline void um_label_gradient(const um_label_field *L, const float p[3], float g[3])
 {
     int32_t v[8];
-    float w[8], cmax = 0.f;
-    um_label_cell(L, p, v, w);
+    float f[3], cmax = 0.f;
+    um_label_corners(L, p, v, f);
     for (int k = 0; k < 8; k++) {
         const float e = L->tab[4 * (size_t)v[k]];
         if (e > cmax) cmax = e;

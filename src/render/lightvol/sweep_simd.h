@@ -5,6 +5,7 @@
 
 #include "render/lightvol/light_volume.h"
 #include "render/simd/classify.h"
+#include "render/simd/labels.h"
 
 /* ---- the light grid's sweep ---- */
 
@@ -116,6 +117,7 @@ ALWAYS_INLINE int64_t sweep_row_typed(umbra_type type, const um_sweep *sw, const
             const VF value = value_border_lanes(s, value_typed(type, s, p, read, 0, &cq, u == 0), p, border);
             lut_pos lp = lut_pos_of(&fr->lut, value);
             VF sigma = classify_sigma(&fr->lut, &lp);
+            if (fr->labels) sigma = label_sigma_lanes(fr, p, lm, sigma);   /* the label cells (labels.h) */
             /* tau += sigma sub where a sample was taken (+0 elsewhere: exact) */
             tau = ADD(tau, ZERO_UNLESS(M_FROM_BITS(lm), MUL(sigma, SPLAT(sub))));
         }

@@ -7,6 +7,7 @@
 #include "render/frame/transmittance.h"
 #include "render/simd/light_grid.h"
 #include "render/simd/shade.h"
+#include "render/simd/labels.h"
 
 /* The points of samples k .. k+W-1 (k < kend), clamped into the box as
  * the scalar loop does; returns those of the first kend - k in empty
@@ -40,8 +41,11 @@ ALWAYS_INLINE int64_t march_typed(umbra_type type, const um_frame *fr, um_ray *r
         vec3 grad;
         classes c;
         cellv cell;
-        const int visible =
+        int visible =
             sample_classify(type, fr, p, n, sh->needs_gradient ? WANT_GRADIENT : WANT_COLOUR, &value, &grad, &c, &cell);
+        if (fr->labels)                   /* the label cells' lanes: the two-media class (labels.h) */
+            visible = label_lanes(fr, p, n, sh->needs_gradient ? WANT_GRADIENT : WANT_COLOUR, visible, value, ray->tr,
+                                  1.f - fr->ert, &c, &grad);
         if (!visible) {                   /* nothing to shade or composite */
             ray->nsamples += n;
             k += n;
@@ -76,7 +80,10 @@ ALWAYS_INLINE int64_t march_typed(umbra_type type, const um_frame *fr, um_ray *r
         }
 
         VF T[3] = {one, one, one};
-        if (method == UMBRA_SHADOWS_LIGHTVOLUME) grid_light_v(type, fr, p, M_FROM_BITS(visible), T);
+        if (method == UMBRA_SHADOWS_LIGHTVOLUME) {
+            if (fr->labels) label_light(fr, p, visible, T);   /* its near march reads the labels */
+            else grid_light_v(type, fr, p, M_FROM_BITS(visible), T);
+        }
         VF out[3];
         shade_v(sh, &ray->vw, &c, &grad, T, out);
         float rgb[3][W];

@@ -193,6 +193,8 @@ void um_label_cells_free(um_label_cells *lc)
     if (!lc) return;
     free(lc->first);
     free(lc->list);
+    free(lc->touch);
+    free(lc->touch_vis);
     free(lc);
 }
 
@@ -208,4 +210,90 @@ void um_label_cells_mark(const um_label_cells *lc, const float *tab, int nvals, 
         if (visible) empty[c] = 0;
         else if (only) empty[c] = 1;
     }
+}
+
+typedef struct {
+    const umbra_volume *vol;
+    const float *tab;
+    uint32_t *bits;
+} touch_job;
+
+/* The value of voxel at of the label volume (checked: 0..65535). */
+static inline int32_t label_at(const umbra_volume *vol, int64_t at)
+{
+    const void *d = vol->data;
+    switch (vol->type) {
+    case UMBRA_UINT8: return ((const uint8_t *)d)[at];
+    case UMBRA_INT8: return ((const int8_t *)d)[at];
+    case UMBRA_UINT16: return ((const uint16_t *)d)[at];
+    case UMBRA_INT16: return ((const int16_t *)d)[at];
+    case UMBRA_UINT32: return (int32_t)((const uint32_t *)d)[at];
+    default: return ((const int32_t *)d)[at];
+    }
+}
+
+/* Whether voxel at or one of its +y, +z, +y+z neighbours (dy, dz: 0 on a
+ * size-1 axis) has a visible value. */
+static inline int touch_column(const touch_job *job, int64_t at, int64_t dy, int64_t dz)
+{
+    const umbra_volume *vol = job->vol;
+    const float *tab = job->tab;
+    return tab[4 * (size_t)label_at(vol, at)] > 0.f || tab[4 * (size_t)label_at(vol, at + dy)] > 0.f ||
+           tab[4 * (size_t)label_at(vol, at + dz)] > 0.f || tab[4 * (size_t)label_at(vol, at + dy + dz)] > 0.f;
+}
+
+/* Layer z of the touch bits, row by row: each cell's two columns of
+ * four, the second carried over as the next cell's first. */
+static void touch_layer(void *ctx, int64_t z, int worker)
+{
+    (void)worker;
+    const touch_job *job = ctx;
+    const umbra_volume *vol = job->vol;
+    const int64_t nx = vol->dims[0], ny = vol->dims[1], nz = vol->dims[2];
+    const int64_t dy = ny > 1 ? nx : 0, dz = nz > 1 ? nx * ny : 0;
+    const int64_t zc = z < nz - 1 ? z : (nz > 1 ? nz - 2 : 0);   /* cells clamp at the last */
+    for (int64_t y = 0; y < ny; y++) {
+        const int64_t yc = y < ny - 1 ? y : (ny > 1 ? ny - 2 : 0);
+        const int64_t at = nx * (yc + ny * zc), out = nx * (y + ny * z);
+        if (nx == 1) {
+            if (touch_column(job, at, dy, dz)) __atomic_fetch_or(&job->bits[out >> 5], 1u << (out & 31), __ATOMIC_RELAXED);
+            continue;
+        }
+        int a = touch_column(job, at, dy, dz), t = 0;
+        for (int64_t x = 0; x < nx; x++) {
+            if (x < nx - 1) {
+                const int b = touch_column(job, at + x + 1, dy, dz);
+                t = a || b;
+                a = b;
+            }                            /* x = nx - 1: the cell at nx - 2's */
+            if (t) __atomic_fetch_or(&job->bits[(out + x) >> 5], 1u << ((out + x) & 31), __ATOMIC_RELAXED);
+        }
+    }
+}
+
+const uint32_t *um_label_cells_touch(um_label_cells *lc, const umbra_volume *vol, const float *tab, int nvals,
+                                     um_pool *pool)
+{
+    const size_t nwords = (size_t)((nvals + 63) / 64);
+    uint64_t *vis = calloc(nwords ? nwords : 1, sizeof *vis);
+    if (!vis) { umbra_error_set("out of memory for the label cells"); return NULL; }
+    for (int v = 0; v < nvals; v++)
+        if (tab[4 * (size_t)v] > 0.f) vis[v >> 6] |= 1ull << (v & 63);
+    if (lc->touch && lc->touch_nvals == nvals && !memcmp(vis, lc->touch_vis, nwords * sizeof *vis)) {
+        free(vis);
+        return lc->touch;
+    }
+    free(lc->touch);
+    free(lc->touch_vis);
+    lc->touch_vis = vis;
+    lc->touch_nvals = nvals;
+    const int64_t count = vol->dims[0] * vol->dims[1] * vol->dims[2];
+    lc->touch = calloc((size_t)(count >> 5) + 2, sizeof *lc->touch);
+    if (!lc->touch) {
+        umbra_error_set("out of memory for the label cells");
+        return NULL;
+    }
+    touch_job job = {.vol = vol, .tab = tab, .bits = lc->touch};
+    um_pool_run(pool, vol->dims[2], touch_layer, &job);
+    return lc->touch;
 }

@@ -20,6 +20,11 @@ typedef struct um_label_cells {
     const void *data;                /* the volume it describes (cache key, */
     uint64_t generation;             /* with its generation) */
     umbra_type type;
+    /* um_label_cells_touch's bits and the values' visibility they were
+     * made for (a bit per value 0..touch_nvals-1). */
+    uint32_t *touch;
+    uint64_t *touch_vis;
+    int touch_nvals;
 } um_label_cells;
 
 /* NULL with a message when the volume's type is not an integer one or a
@@ -35,5 +40,15 @@ void um_label_cells_free(um_label_cells *lc);
  * it holds a visible label. */
 void um_label_cells_mark(const um_label_cells *lc, const float *tab, int nvals, uint8_t *empty, int only,
                          uint8_t *media);
+
+/* A bit per voxel (bit i & 31 of word i >> 5, i = x + nx (y + ny z)):
+ * set where the cell whose first corner is that voxel (um_label_corners'
+ * cell: corners x..x+1, y..y+1, z..z+1, one voxel on a size-1 axis) has a
+ * corner whose value has extinction in tab. Where it is clear the labels'
+ * field is 0 all through the cell. Kept in lc while the values' visibility
+ * stays the same; the array has a word to spare. NULL when out of memory
+ * (with a message). */
+const uint32_t *um_label_cells_touch(um_label_cells *lc, const umbra_volume *labels, const float *tab, int nvals,
+                                     um_pool *pool);
 
 #endif

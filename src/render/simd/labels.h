@@ -1,0 +1,167 @@
+/* labels.h -- the label map in the vector kernels: the twin of
+ * frame/medium.h's two-media sample for the ray caster's march and the
+ * light grid's sweep rows.
+ *
+ * Per 8^3 macrocell um_frame.media says which media a sample there may
+ * read. Lanes in cells of the TF alone keep the vector TF class (exactly
+ * what um_medium_class computes there); the lanes of the other cells take
+ * the scalar medium functions at the same points, so every lane's class,
+ * gradient and light are the scalar code's and images stay bit-identical.
+ * The label cells are where the overlay costs: there the scalar label
+ * sample runs (label_field.h, with its per-cell shortcut), elsewhere the
+ * vector code. */
+#ifndef UMBRA_SIMD_LABELS_H
+#define UMBRA_SIMD_LABELS_H
+
+#include "render/simd/classify.h"
+#include "render/frame/medium.h"
+#include "render/frame/transmittance.h"
+
+/* The UM_MEDIUM_ bits of the lanes' cells (um_medium_at's cell) in the
+ * lanes of `live`, 0 elsewhere. fr->media has 3 bytes to spare (render.c). */
+static inline VI media_of(const um_frame *fr, vec3 p, VM live)
+{
+    const um_macrocells *mc = fr->mc;
+    const VI cx = cells_of(mc, p.x, 0), cy = cells_of(mc, p.y, 1), cz = cells_of(mc, p.z, 2);
+    const VI idx = IADD(cx, IMUL(ISPLAT((int32_t)mc->n[0]), IADD(cy, IMUL(ISPLAT((int32_t)mc->n[1]), cz))));
+    return IAND(GATHER_I(fr->media, idx, live, 1), ISPLAT(0xff));
+}
+
+#if SIMD_WIDTH == 8
+#define ISRLV(a, n) _mm256_srlv_epi32(a, n)
+#else
+#define ISRLV(a, n) _mm512_srlv_epi32(a, n)
+#endif
+
+/* The lanes of `lanes` at whose cell (um_label_corners' cell) some
+ * corner's label has extinction: the bit of the cell's first corner in
+ * L->touch (label_cells.h). Elsewhere the labels add nothing (F = 0:
+ * um_label_sample gives 0), and most samples of a label cell lie there:
+ * the background's voxels, labels the table leaves clear. */
+static inline int label_touch_lanes(const um_label_field *L, vec3 p, int lanes)
+{
+    if (!lanes) return 0;
+    const VM live = M_FROM_BITS(lanes);
+    const VI i = IMIN(CVTT(p.x), ISPLAT((int32_t)L->imax[0])), j = IMIN(CVTT(p.y), ISPLAT((int32_t)L->imax[1]));
+    const VI k = IMIN(CVTT(p.z), ISPLAT((int32_t)L->imax[2]));
+    const VI at = IADD(i, IADD(IMUL(j, ISPLAT((int32_t)L->stride[1])), IMUL(k, ISPLAT((int32_t)L->stride[2]))));
+    const VI word = GATHER_I(L->touch, ISRL(at, 5), live, 4);
+    const VI bit = IAND(ISRLV(word, IAND(at, ISPLAT(31))), ISPLAT(1));
+    return M_BITS(M_AND(IGT(bit, IZERO()), live)) & lanes;
+}
+
+/* After sample_classify (value: its values): the lanes among the first n
+ * whose cell holds labels (or lacks the TF) get um_medium_class's class,
+ * the TF's from the vector lookup and the labels' added lane by lane as
+ * medium.h adds them (the vector kernels run without channels, colour
+ * volumes, 2D TFs and gradient opacity: render.c). The lanes are taken in
+ * ray order with the compositing's transmittance (tr, from the ray's):
+ * from the one that stops the ray (tr <= tr_stop) on none is composited,
+ * so none after it is classified and their visible bits are cleared; with
+ * WANT_GRADIENT the label lanes get um_medium_gradient's gradient of the
+ * leading medium. Returns the visible lanes (the scalar code's sigma > 0). */
+ALWAYS_INLINE int label_lanes(const um_frame *fr, vec3 p, int n, int want, int visible, VF value, float tr,
+                              float tr_stop, classes *c, vec3 *grad)
+{
+    const int need = (1 << n) - 1;
+    const VM live = M_FROM_BITS(need);
+    const VI media = media_of(fr, p, live);
+    const int other = M_BITS(M_ANDNOT(live, IEQ(media, ISPLAT(UM_MEDIUM_TF)))) & need;
+    if (!other) return visible;
+    const lut_pos lp = lut_pos_of(&fr->lut, value);
+    classes tf;
+    classify_colour(&fr->lut, &lp, &tf);
+    float px[W], py[W], pz[W], a[W], r[W], g[W], b[W], sig[W];
+    int32_t md[W], lead[W];
+    STOREU(px, p.x); STOREU(py, p.y); STOREU(pz, p.z);
+    STOREU(a, c->alpha); STOREU(r, tf.r); STOREU(g, tf.g); STOREU(b, tf.b);
+    STOREU(sig, classify_sigma(&fr->lut, &lp));
+    STOREU_I(md, media);
+    const um_label_field *L = fr->labels;
+    int used = n;
+    const int touch = label_touch_lanes(L, p, other);
+    for (int j = 0; j < n; j++) {
+        if (other >> j & 1) {                 /* um_medium_class, its TF part from the lanes */
+            const int m = md[j];
+            float st = 0.f, rgb[3] = {0.f, 0.f, 0.f}, alpha = 0.f;
+            if (m & UM_MEDIUM_TF) { st = sig[j]; alpha = a[j]; rgb[0] = r[j]; rgb[1] = g[j]; rgb[2] = b[j]; }
+            float sigma = st;
+            lead[j] = UM_LEAD_TF;
+            if (!(st > 0.f)) st = 0.f;
+            if ((m & UM_MEDIUM_LABELS) && (touch >> j & 1)) {
+                float q[4];
+                um_label_sample(L, (const float[3]){px[j], py[j], pz[j]}, q);
+                if (q[0] > 0.f) {
+                    float sum = st, w[3] = {st * rgb[0], st * rgb[1], st * rgb[2]};
+                    sum += q[0];
+                    for (int k = 0; k < 3; k++) w[k] += q[1 + k];
+                    if (q[0] >= st) lead[j] = UM_LEAD_LABELS;
+                    for (int k = 0; k < 3; k++) rgb[k] = w[k] / sum;
+                    sigma = sum;
+                    alpha = um_alpha_for(sum, fr->lut.d);
+                }
+            }
+            if (sigma > 0.f) visible |= 1 << j;
+            else visible &= ~(1 << j);
+            a[j] = alpha; r[j] = rgb[0]; g[j] = rgb[1]; b[j] = rgb[2];
+        }
+        if (visible >> j & 1) {               /* the compositing's chain */
+            tr *= 1.f - a[j];
+            if (tr <= tr_stop) { used = j + 1; break; }
+        }
+    }
+    visible &= (1 << used) - 1;
+    c->alpha = LOADU(a); c->r = LOADU(r); c->g = LOADU(g); c->b = LOADU(b);
+    if (want == WANT_GRADIENT && (other & visible)) {
+        float gx[W], gy[W], gz[W];
+        STOREU(gx, grad->x); STOREU(gy, grad->y); STOREU(gz, grad->z);
+        for (unsigned m = (unsigned)(other & visible); m; m &= m - 1) {
+            const int j = __builtin_ctz(m);
+            float d[3];
+            um_medium_gradient(fr, (const float[3]){px[j], py[j], pz[j]}, lead[j], d);
+            gx[j] = d[0]; gy[j] = d[1]; gz[j] = d[2];
+        }
+        *grad = (vec3){LOADU(gx), LOADU(gy), LOADU(gz)};
+    }
+    return visible;
+}
+
+/* The sweep rows' extinction at the lanes of lm (sigma: the TF's), as
+ * um_medium_sigma: the TF's where its cell has the TF (else 0) plus the
+ * labels' where it has labels. */
+static inline VF label_sigma_lanes(const um_frame *fr, vec3 p, int lm, VF sigma)
+{
+    const VM live = M_FROM_BITS(lm);
+    const VI media = media_of(fr, p, live);
+    const int other = M_BITS(M_ANDNOT(live, IEQ(media, ISPLAT(UM_MEDIUM_TF)))) & lm;
+    if (!other) return sigma;
+    const int tf = M_BITS(IGT(IAND(media, ISPLAT(UM_MEDIUM_TF)), IZERO()));
+    const int lab = M_BITS(IGT(IAND(media, ISPLAT(UM_MEDIUM_LABELS)), IZERO()));
+    const int touch = label_touch_lanes(fr->labels, p, other & lab);
+    float s[W], px[W], py[W], pz[W];
+    STOREU(s, sigma);
+    STOREU(px, p.x); STOREU(py, p.y); STOREU(pz, p.z);
+    for (unsigned m = (unsigned)other; m; m &= m - 1) {
+        const int j = __builtin_ctz(m);
+        float v = tf >> j & 1 ? s[j] : 0.f;
+        if (touch >> j & 1) v += um_label_sigma(fr->labels, (const float[3]){px[j], py[j], pz[j]});
+        s[j] = v;
+    }
+    return LOADU(s);
+}
+
+/* The light of the lanes in m by the scalar lookup (um_light_volume_at,
+ * whose march near the sample reads the labels too); 1 elsewhere. */
+static inline void label_light(const um_frame *fr, vec3 p, int m, VF T[3])
+{
+    float px[W], py[W], pz[W], t[3][W];
+    STOREU(px, p.x); STOREU(py, p.y); STOREU(pz, p.z);
+    for (int j = 0; j < W; j++) {
+        float q[3] = {px[j], py[j], pz[j]}, tj[3] = {1.f, 1.f, 1.f};
+        if (m >> j & 1) um_light_volume_at(fr, q, tj);
+        t[0][j] = tj[0]; t[1][j] = tj[1]; t[2][j] = tj[2];
+    }
+    for (int c = 0; c < 3; c++) T[c] = LOADU(t[c]);
+}
+
+#endif
