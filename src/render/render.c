@@ -523,11 +523,9 @@ int umbra_render(umbra_renderer *r, const umbra_volume *vol, const umbra_tf *tf,
         }
         labels.only = opt->labels_only;
         /* The ray caster's and the light sweep's vector kernels take
-         * labels (simd/labels.h, with the cells' touch bits); the slicer's
-         * rows do not. */
+         * labels (simd/labels.h); the slicer's rows do not. */
         if (opt->shadows == UMBRA_SHADOWS_HALFANGLE) fr.simd = NULL;
-        if (fr.simd &&
-            !(labels.touch = um_label_cells_touch(r->label_cells, opt->labels, labels.tab, labels.nvals, r->pool))) {
+        if (!(labels.touch = um_label_cells_touch(r->label_cells, opt->labels, labels.tab, labels.nvals, r->pool))) {
             um_label_field_free(&labels);
             um_lut_free(&fr.lut);
             return -1;

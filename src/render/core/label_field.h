@@ -27,7 +27,7 @@ typedef struct um_label_field {
     float *tab;                   /* nvals*4: sigma, sigma r, sigma g, sigma b */
     float gnorm;                  /* the shading gradient's scale (um_label_gradient) */
     int only;                     /* the intensity TF is not drawn */
-    const uint32_t *touch;        /* um_label_cells_touch's bits (the vector kernels' test) */
+    const uint32_t *touch;        /* um_label_cells_touch's bits: where the field may not be 0 */
     int any_visible;              /* some value has extinction */
 } um_label_field;
 
@@ -62,9 +62,9 @@ UM_LABEL_CORNERS(uint8_t) UM_LABEL_CORNERS(int8_t) UM_LABEL_CORNERS(uint16_t)
 UM_LABEL_CORNERS(int16_t) UM_LABEL_CORNERS(uint32_t) UM_LABEL_CORNERS(int32_t)
 #undef UM_LABEL_CORNERS
 
-/* The corners' values of the cell of index point p (inside) and the
- * fractions f within it. */
-static inline void um_label_corners(const um_label_field *L, const float p[3], int32_t v[8], float f[3])
+/* The offset of the first corner of the cell of index point p (inside)
+ * and the fractions f within it. */
+static inline int64_t um_label_at(const um_label_field *L, const float p[3], float f[3])
 {
     int64_t i[3];
     for (int a = 0; a < 3; a++) {
@@ -73,7 +73,12 @@ static inline void um_label_corners(const um_label_field *L, const float p[3], i
         i[a] = c;
         f[a] = p[a] - (float)c;
     }
-    const int64_t at = i[0] + i[1] * L->stride[1] + i[2] * L->stride[2];
+    return i[0] + i[1] * L->stride[1] + i[2] * L->stride[2];
+}
+
+/* The eight corners' values of the cell whose first corner is at. */
+static inline void um_label_corners_at(const um_label_field *L, int64_t at, int32_t v[8])
+{
     switch (L->type) {
     case UMBRA_UINT8: um_label_corners_uint8_t((const uint8_t *)L->data + at, L->d, v); break;
     case UMBRA_INT8: um_label_corners_int8_t((const int8_t *)L->data + at, L->d, v); break;
@@ -82,6 +87,20 @@ static inline void um_label_corners(const um_label_field *L, const float p[3], i
     case UMBRA_UINT32: um_label_corners_uint32_t((const uint32_t *)L->data + at, L->d, v); break;
     default: um_label_corners_int32_t((const int32_t *)L->data + at, L->d, v); break;
     }
+}
+
+/* The corners' values of the cell of index point p (inside) and the
+ * fractions f within it. */
+static inline void um_label_corners(const um_label_field *L, const float p[3], int32_t v[8], float f[3])
+{
+    um_label_corners_at(L, um_label_at(L, p, f), v);
+}
+
+/* Whether some corner of the cell at has a visible value (L->touch's bit,
+ * label_cells.h; without the bits: yes). */
+static inline int um_label_touches(const um_label_field *L, int64_t at)
+{
+    return !L->touch || (L->touch[at >> 5] >> (at & 31) & 1u);
 }
 
 /* The trilinear weights of the eight corners for fractions f. */
@@ -135,7 +154,12 @@ static inline void um_label_sample(const um_label_field *L, const float p[3], fl
 {
     int32_t v[8];
     float w[8], f[3], F = 0.f;
-    um_label_corners(L, p, v, f);
+    const int64_t at = um_label_at(L, p, f);
+    if (!um_label_touches(L, at)) {       /* no corner visible: F = 0 */
+        out[0] = out[1] = out[2] = out[3] = 0.f;
+        return;
+    }
+    um_label_corners_at(L, at, v);
     const int32_t one = um_label_uniform(v);
     if (one >= 0) {                       /* a cell of one value: its entry (F = 1 or 0) */
         const float *e = L->tab + 4 * (size_t)one;
@@ -164,9 +188,12 @@ static inline void um_label_sample(const um_label_field *L, const float p[3], fl
 static inline float um_label_sigma_plain(const um_label_field *L, const float p[3], float *F)
 {
     int32_t v[8];
-    float w[8], s = 0.f;
-    um_label_cell(L, p, v, w);
+    float w[8], f[3], s = 0.f;
+    const int64_t at = um_label_at(L, p, f);
     *F = 0.f;
+    if (!um_label_touches(L, at)) return 0.f;
+    um_label_corners_at(L, at, v);
+    um_label_weights(f, w);
     for (int k = 0; k < 8; k++) {
         const float e = L->tab[4 * (size_t)v[k]];
         if (e > 0.f) { s += w[k] * e; *F += w[k]; }
@@ -179,7 +206,9 @@ static inline float um_label_sigma(const um_label_field *L, const float p[3])
 {
     int32_t v[8];
     float w[8], f[3], F = 0.f, s = 0.f;
-    um_label_corners(L, p, v, f);
+    const int64_t at = um_label_at(L, p, f);
+    if (!um_label_touches(L, at)) return 0.f;
+    um_label_corners_at(L, at, v);
     const int32_t one = um_label_uniform(v);
     if (one >= 0) {
         const float e = L->tab[4 * (size_t)one];

@@ -16,6 +16,7 @@
 #include "render/simd/classify.h"
 #include "render/frame/medium.h"
 #include "render/frame/transmittance.h"
+#include "render/simd/light_grid.h"
 
 /* The UM_MEDIUM_ bits of the lanes' cells (um_medium_at's cell) in the
  * lanes of `live`, 0 elsewhere. fr->media has 3 bytes to spare (render.c). */
@@ -68,6 +69,14 @@ ALWAYS_INLINE int label_lanes(const um_frame *fr, vec3 p, int n, int want, int v
     const VI media = media_of(fr, p, live);
     const int other = M_BITS(M_ANDNOT(live, IEQ(media, ISPLAT(UM_MEDIUM_TF)))) & need;
     if (!other) return visible;
+    const int lab = M_BITS(IGT(IAND(media, ISPLAT(UM_MEDIUM_LABELS)), IZERO()));
+    const int touch = label_touch_lanes(fr->labels, p, other & lab);
+    if (!touch) {
+        /* The labels add nothing here: the TF's class where the cell has
+         * the TF (the lanes' own), none where it lacks it. */
+        const int no_tf = other & ~M_BITS(IGT(IAND(media, ISPLAT(UM_MEDIUM_TF)), IZERO()));
+        return visible & ~no_tf;
+    }
     const lut_pos lp = lut_pos_of(&fr->lut, value);
     classes tf;
     classify_colour(&fr->lut, &lp, &tf);
@@ -79,7 +88,6 @@ ALWAYS_INLINE int label_lanes(const um_frame *fr, vec3 p, int n, int want, int v
     STOREU_I(md, media);
     const um_label_field *L = fr->labels;
     int used = n;
-    const int touch = label_touch_lanes(L, p, other);
     for (int j = 0; j < n; j++) {
         if (other >> j & 1) {                 /* um_medium_class, its TF part from the lanes */
             const int m = md[j];
@@ -150,18 +158,66 @@ static inline VF label_sigma_lanes(const um_frame *fr, vec3 p, int lm, VF sigma)
     return LOADU(s);
 }
 
-/* The light of the lanes in m by the scalar lookup (um_light_volume_at,
- * whose march near the sample reads the labels too); 1 elsewhere. */
-static inline void label_light(const um_frame *fr, vec3 p, int m, VF T[3])
+/* grid_light_v (simd/light_grid.h) with the labels: its march near the
+ * sample attenuates by um_medium_sigma's sum (label_sigma_lanes), as
+ * um_light_volume_at's does; otherwise the same arithmetic. Chromatic
+ * grids (refused with labels) and grids too large for int32 gathers go
+ * lane by lane to the scalar function. Lanes outside m get 1. */
+ALWAYS_INLINE void label_grid_light_v(umbra_type type, const um_frame *fr, vec3 p, VM m, VF T[3])
 {
-    float px[W], py[W], pz[W], t[3][W];
-    STOREU(px, p.x); STOREU(py, p.y); STOREU(pz, p.z);
-    for (int j = 0; j < W; j++) {
-        float q[3] = {px[j], py[j], pz[j]}, tj[3] = {1.f, 1.f, 1.f};
-        if (m >> j & 1) um_light_volume_at(fr, q, tj);
-        t[0][j] = tj[0]; t[1][j] = tj[1]; t[2][j] = tj[2];
+    const um_light_grid *g = fr->grid;
+    if (g->channels != 1 || !um_light_grid_fits_int32(g)) {
+        float px[W], py[W], pz[W], t[3][W];
+        STOREU(px, p.x); STOREU(py, p.y); STOREU(pz, p.z);
+        const int mb = M_BITS(m);
+        for (int j = 0; j < W; j++) {
+            float q[3] = {px[j], py[j], pz[j]}, tj[3] = {1.f, 1.f, 1.f};
+            if (mb >> j & 1) um_light_volume_at(fr, q, tj);
+            t[0][j] = tj[0]; t[1][j] = tj[1]; t[2][j] = tj[2];
+        }
+        for (int c = 0; c < 3; c++) T[c] = LOADU(t[c]);
+        return;
     }
-    for (int c = 0; c < 3; c++) T[c] = LOADU(t[c]);
+    const um_sampler *s = &fr->smp;
+    const VF P[3] = {p.x, p.y, p.z};
+    VF tmax = SPLAT(INFINITY);
+    for (int a = 0; a < 3; a++) {
+        if (g->walk[a] == 0.f) continue;
+        const VF e = g->walk[a] > 0.f ? MUL(SUB(SPLAT(s->hi[a]), P[a]), SPLAT(g->exit_scale[a]))
+                                      : MUL(P[a], SPLAT(g->exit_scale[a]));
+        tmax = SELECT(LT(e, tmax), e, tmax);
+    }
+    const VM reach = GT(tmax, SPLAT(g->reach));         /* not cut at the box */
+    const VF len = SELECT(reach, SPLAT(g->reach), tmax), sub = DIV(len, SPLAT((float)g->nreach));
+    VF tau = FZERO();
+    for (int k = 0; k < g->nreach; k++) {
+        const VF t = MUL(SPLAT((float)k + 0.5f), sub);
+        vec3 q = {clamp_to(ADD(P[0], MUL(SPLAT(g->walk[0]), t)), s->hi[0]),
+                  clamp_to(ADD(P[1], MUL(SPLAT(g->walk[1]), t)), s->hi[1]),
+                  clamp_to(ADD(P[2], MUL(SPLAT(g->walk[2]), t)), s->hi[2])};
+        const VM in = M_AND(value_readable(s, q), m);
+        const int border = M_BITS(m) & ~M_BITS(in);
+        cellv cq;
+        const VF value = value_border_lanes(s, value_typed(type, s, q, in, 0, &cq, 0), q, border);
+        lut_pos lp = lut_pos_of(&fr->lut, value);
+        const VF sigma = label_sigma_lanes(fr, q, M_BITS(m), classify_sigma(&fr->lut, &lp));
+        VF dtau = MUL(sigma, sub);
+        if (fr->light_cut) dtau = ZERO_UNLESS(M_FROM_BITS(ALL_LANES & ~removed_v(fr, q)), dtau);   /* +0: exact */
+        tau = ADD(tau, dtau);
+    }
+    vec3 q = {clamp_to(ADD(P[0], MUL(SPLAT(g->walk[0]), len)), s->hi[0]),
+              clamp_to(ADD(P[1], MUL(SPLAT(g->walk[1]), len)), s->hi[1]),
+              clamp_to(ADD(P[2], MUL(SPLAT(g->walk[2]), len)), s->hi[2])};
+    VF L[3];
+    light_lookup_v(g, q, M_AND(m, reach), L);
+    float l0[W], tv[W];
+    STOREU(l0, L[0]);
+    STOREU(tv, tau);
+    for (unsigned mt = (unsigned)M_BITS(M_AND(m, GT(tau, FZERO()))); mt; mt &= mt - 1) {
+        const int j = __builtin_ctz(mt);
+        l0[j] = l0[j] * expf(-tv[j]);
+    }
+    T[0] = T[1] = T[2] = SELECT(m, LOADU(l0), SPLAT(1.f));
 }
 
 #endif
