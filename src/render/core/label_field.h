@@ -231,27 +231,29 @@ static inline float um_label_sigma(const um_label_field *L, const float p[3])
  * weight is small, and there a one-voxel difference showed every voxel in
  * the normals (tests/test_label_render.c, the sphere: shading roughness
  * 2.6x the smooth field's, 1.3x with these). */
+static inline float um_label_gradient_generic_axis(const um_label_field *L, const float p[3], int a)
+{
+    const int b = (a + 1) % 3, c = (a + 2) % 3;
+    float lo = p[a] - 2.f < 0.f ? 0.f : p[a] - 2.f, hi = p[a] + 2.f > L->hi[a] ? L->hi[a] : p[a] + 2.f;
+    const float h = hi - lo;
+    if (!(h > 0.f)) return 0.f;
+    float d = 0.f;
+    for (int k = 0; k < 4; k++) {
+        float q0[3], q1[3];
+        q0[a] = lo;
+        q1[a] = hi;
+        const float ob = p[b] + ((k & 1) ? 0.5f : -0.5f), oc = p[c] + ((k & 2) ? 0.5f : -0.5f);
+        q0[b] = q1[b] = ob < 0.f ? 0.f : ob > L->hi[b] ? L->hi[b] : ob;
+        q0[c] = q1[c] = oc < 0.f ? 0.f : oc > L->hi[c] ? L->hi[c] : oc;
+        float F;
+        d += um_label_sigma_plain(L, q1, &F) - um_label_sigma_plain(L, q0, &F);
+    }
+    return 0.25f * d / h * L->inv_spacing[a];
+}
+
 static inline void um_label_gradient_generic(const um_label_field *L, const float p[3], float g[3])
 {
-    for (int a = 0; a < 3; a++) {
-        const int b = (a + 1) % 3, c = (a + 2) % 3;
-        float lo = p[a] - 2.f < 0.f ? 0.f : p[a] - 2.f, hi = p[a] + 2.f > L->hi[a] ? L->hi[a] : p[a] + 2.f;
-        const float h = hi - lo;
-        g[a] = 0.f;
-        if (!(h > 0.f)) continue;
-        float d = 0.f;
-        for (int k = 0; k < 4; k++) {
-            float q0[3], q1[3];
-            q0[a] = lo;
-            q1[a] = hi;
-            const float ob = p[b] + ((k & 1) ? 0.5f : -0.5f), oc = p[c] + ((k & 2) ? 0.5f : -0.5f);
-            q0[b] = q1[b] = ob < 0.f ? 0.f : ob > L->hi[b] ? L->hi[b] : ob;
-            q0[c] = q1[c] = oc < 0.f ? 0.f : oc > L->hi[c] ? L->hi[c] : oc;
-            float F;
-            d += um_label_sigma_plain(L, q1, &F) - um_label_sigma_plain(L, q0, &F);
-        }
-        g[a] = 0.25f * d / h * L->inv_spacing[a];
-    }
+    for (int a = 0; a < 3; a++) g[a] = um_label_gradient_generic_axis(L, p, a);
 }
 
 /* The same away from the box's faces (2.5 voxels and more inside on
@@ -261,45 +263,58 @@ static inline void um_label_gradient_generic(const um_label_field *L, const floa
  * on each cross axis. 108 voxels instead of the 24 samples' 192. Returns
  * 0 elsewhere. */
 #define UM_LABEL_GRADIENT_INTERIOR(T)                                                                        \
-    static inline void um_label_gradient_interior_##T(const um_label_field *L, const T *data, const float p[3], \
-                                                      float g[3])                                           \
+    static inline float um_label_gradient_axis_##T(const um_label_field *L, const T *data, const float p[3], int a) \
     {                                                                                                        \
         const float *tab = L->tab;                                                                           \
-        for (int a = 0; a < 3; a++) {                                                                        \
-            const int b = (a + 1) % 3, c = (a + 2) % 3;                                                      \
-            const float xl = p[a] - 2.f, xh = p[a] + 2.f, yb = p[b] - 0.5f, zc = p[c] - 0.5f;                \
-            const int64_t il = (int64_t)xl, ih = (int64_t)xh, jb = (int64_t)yb, kc = (int64_t)zc;            \
-            const float fl = xl - (float)il, fh = xh - (float)ih, fb = yb - (float)jb, fc = zc - (float)kc;  \
-            const float wb[3] = {0.5f * (1.f - fb), 0.5f, 0.5f * fb}, wc[3] = {0.5f * (1.f - fc), 0.5f, 0.5f * fc}; \
-            const int64_t sa = L->stride[a], sb = L->stride[b], sc = L->stride[c];                           \
-            const int64_t base = jb * sb + kc * sc;                                                          \
-            float d = 0.f;                                                                                   \
-            for (int k = 0; k < 3; k++)                                                                      \
-                for (int j = 0; j < 3; j++) {                                                                \
-                    const T *row = data + base + j * sb + k * sc;                                            \
-                    const float hi = (1.f - fh) * tab[4 * (size_t)row[ih * sa]] + fh * tab[4 * (size_t)row[(ih + 1) * sa]]; \
-                    const float lo = (1.f - fl) * tab[4 * (size_t)row[il * sa]] + fl * tab[4 * (size_t)row[(il + 1) * sa]]; \
-                    d += wb[j] * wc[k] * (hi - lo);                                                          \
-                }                                                                                            \
-            g[a] = 0.25f * d * L->inv_spacing[a];                                                            \
-        }                                                                                                    \
+        const int b = (a + 1) % 3, c = (a + 2) % 3;                                                          \
+        const float xl = p[a] - 2.f, xh = p[a] + 2.f, yb = p[b] - 0.5f, zc = p[c] - 0.5f;                    \
+        const int64_t il = (int64_t)xl, ih = (int64_t)xh, jb = (int64_t)yb, kc = (int64_t)zc;                \
+        const float fl = xl - (float)il, fh = xh - (float)ih, fb = yb - (float)jb, fc = zc - (float)kc;      \
+        const float wb[3] = {0.5f * (1.f - fb), 0.5f, 0.5f * fb}, wc[3] = {0.5f * (1.f - fc), 0.5f, 0.5f * fc}; \
+        const int64_t sa = L->stride[a], sb = L->stride[b], sc = L->stride[c];                               \
+        const int64_t base = jb * sb + kc * sc;                                                              \
+        float d = 0.f;                                                                                       \
+        for (int k = 0; k < 3; k++)                                                                          \
+            for (int j = 0; j < 3; j++) {                                                                    \
+                const T *row = data + base + j * sb + k * sc;                                                \
+                const float hi = (1.f - fh) * tab[4 * (size_t)row[ih * sa]] + fh * tab[4 * (size_t)row[(ih + 1) * sa]]; \
+                const float lo = (1.f - fl) * tab[4 * (size_t)row[il * sa]] + fl * tab[4 * (size_t)row[(il + 1) * sa]]; \
+                d += wb[j] * wc[k] * (hi - lo);                                                              \
+            }                                                                                                \
+        return 0.25f * d * L->inv_spacing[a];                                                                \
     }
 UM_LABEL_GRADIENT_INTERIOR(uint8_t) UM_LABEL_GRADIENT_INTERIOR(int8_t) UM_LABEL_GRADIENT_INTERIOR(uint16_t)
 UM_LABEL_GRADIENT_INTERIOR(int16_t) UM_LABEL_GRADIENT_INTERIOR(uint32_t) UM_LABEL_GRADIENT_INTERIOR(int32_t)
 #undef UM_LABEL_GRADIENT_INTERIOR
 
+/* Axis a of the gradient by that sum, where it reads no voxel outside the
+ * box and clamps nothing: 2 <= p[a] < n-3 along the axis (voxels
+ * floor(p-2) .. floor(p+2)+1) and 0.5 <= p < n-1.5 across it (voxels
+ * floor(p-0.5) .. +2); else 0 (a box face is near: the generic form). */
+static inline int um_label_gradient_axis(const um_label_field *L, const float p[3], int a, float *g)
+{
+    const int b = (a + 1) % 3, c = (a + 2) % 3;
+    if (!(p[a] >= 2.f && p[a] < L->hi[a] - 2.f && p[b] >= 0.5f && p[b] < L->hi[b] - 0.5f && p[c] >= 0.5f &&
+          p[c] < L->hi[c] - 0.5f))
+        return 0;
+    switch (L->type) {     /* the voxels are read by type */
+    case UMBRA_UINT8: *g = um_label_gradient_axis_uint8_t(L, (const uint8_t *)L->data, p, a); break;
+    case UMBRA_INT8: *g = um_label_gradient_axis_int8_t(L, (const int8_t *)L->data, p, a); break;
+    case UMBRA_UINT16: *g = um_label_gradient_axis_uint16_t(L, (const uint16_t *)L->data, p, a); break;
+    case UMBRA_INT16: *g = um_label_gradient_axis_int16_t(L, (const int16_t *)L->data, p, a); break;
+    case UMBRA_UINT32: *g = um_label_gradient_axis_uint32_t(L, (const uint32_t *)L->data, p, a); break;
+    default: *g = um_label_gradient_axis_int32_t(L, (const int32_t *)L->data, p, a); break;
+    }
+    return 1;
+}
+
+/* The whole gradient by that sum where every axis may (2.5 voxels and
+ * more inside every face), else 0. */
 static inline int um_label_gradient_interior(const um_label_field *L, const float p[3], float g[3])
 {
     for (int a = 0; a < 3; a++)
         if (!(p[a] >= 2.5f && p[a] < L->hi[a] - 2.5f)) return 0;
-    switch (L->type) {     /* one switch per sample: the voxels are read by type */
-    case UMBRA_UINT8: um_label_gradient_interior_uint8_t(L, (const uint8_t *)L->data, p, g); break;
-    case UMBRA_INT8: um_label_gradient_interior_int8_t(L, (const int8_t *)L->data, p, g); break;
-    case UMBRA_UINT16: um_label_gradient_interior_uint16_t(L, (const uint16_t *)L->data, p, g); break;
-    case UMBRA_INT16: um_label_gradient_interior_int16_t(L, (const int16_t *)L->data, p, g); break;
-    case UMBRA_UINT32: um_label_gradient_interior_uint32_t(L, (const uint32_t *)L->data, p, g); break;
-    default: um_label_gradient_interior_int32_t(L, (const int32_t *)L->data, p, g); break;
-    }
+    for (int a = 0; a < 3; a++) um_label_gradient_axis(L, p, a, &g[a]);
     return 1;
 }
 
@@ -322,7 +337,8 @@ static inline void um_label_gradient(const um_label_field *L, const float p[3], 
     }
     g[0] = g[1] = g[2] = 0.f;
     if (!(cmax > 0.f)) return;
-    if (!um_label_gradient_interior(L, p, g)) um_label_gradient_generic(L, p, g);
+    for (int a = 0; a < 3; a++)           /* each axis by the sum where it can, else the generic form */
+        if (!um_label_gradient_axis(L, p, a, &g[a])) g[a] = um_label_gradient_generic_axis(L, p, a);
     const float scale = L->gnorm / cmax;
     for (int a = 0; a < 3; a++) g[a] *= scale;
 }

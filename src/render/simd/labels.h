@@ -134,26 +134,27 @@ ALWAYS_INLINE int label_lanes(const um_frame *fr, vec3 p, int n, int want, int v
     return visible;
 }
 
-/* The sweep rows' extinction at the lanes of lm (sigma: the TF's), as
- * um_medium_sigma: the TF's where its cell has the TF (else 0) plus the
- * labels' where it has labels. */
+/* The light passes' extinction (the sweep's rows, the light lookup's
+ * near march) at the lanes of lm (sigma: the TF's), as um_medium_sigma:
+ * the TF's where the cell has the TF (else 0) plus the labels' where it
+ * has labels (and a corner with a visible one: elsewhere theirs is 0). */
 static inline VF label_sigma_lanes(const um_frame *fr, vec3 p, int lm, VF sigma)
 {
     const VM live = M_FROM_BITS(lm);
     const VI media = media_of(fr, p, live);
     const int other = M_BITS(M_ANDNOT(live, IEQ(media, ISPLAT(UM_MEDIUM_TF)))) & lm;
     if (!other) return sigma;
-    const int tf = M_BITS(IGT(IAND(media, ISPLAT(UM_MEDIUM_TF)), IZERO()));
+    const int no_tf = other & ~M_BITS(IGT(IAND(media, ISPLAT(UM_MEDIUM_TF)), IZERO()));
+    if (no_tf) sigma = ZERO_UNLESS(M_FROM_BITS(ALL_LANES & ~no_tf), sigma);
     const int lab = M_BITS(IGT(IAND(media, ISPLAT(UM_MEDIUM_LABELS)), IZERO()));
     const int touch = label_touch_lanes(fr->labels, p, other & lab);
+    if (!touch) return sigma;
     float s[W], px[W], py[W], pz[W];
     STOREU(s, sigma);
     STOREU(px, p.x); STOREU(py, p.y); STOREU(pz, p.z);
-    for (unsigned m = (unsigned)other; m; m &= m - 1) {
+    for (unsigned m = (unsigned)touch; m; m &= m - 1) {
         const int j = __builtin_ctz(m);
-        float v = tf >> j & 1 ? s[j] : 0.f;
-        if (touch >> j & 1) v += um_label_sigma(fr->labels, (const float[3]){px[j], py[j], pz[j]});
-        s[j] = v;
+        s[j] += um_label_sigma(fr->labels, (const float[3]){px[j], py[j], pz[j]});
     }
     return LOADU(s);
 }
