@@ -81,7 +81,7 @@ ALWAYS_INLINE int64_t march_typed(umbra_type type, const um_frame *fr, um_ray *r
 
         VF T[3] = {one, one, one};
         if (method == UMBRA_SHADOWS_LIGHTVOLUME) {
-            if (fr->labels) label_grid_light_v(type, fr, p, M_FROM_BITS(visible), T);   /* its near march reads the labels */
+            if (fr->labels) label_light(type, fr, p, visible, T);   /* its near march reads the labels */
             else grid_light_v(type, fr, p, M_FROM_BITS(visible), T);
         }
         VF out[3];

@@ -51,6 +51,23 @@ static inline int label_touch_lanes(const um_label_field *L, vec3 p, int lanes)
     return M_BITS(M_AND(IGT(bit, IZERO()), live)) & lanes;
 }
 
+/* The visible lanes up to and with the one whose sample stops the ray
+ * (the compositing's chain from tr: tr *= 1 - alpha, until tr <= tr_stop):
+ * those after it are never composited, so their light (the light
+ * lookup's march reads the labels lane by lane) is not needed. */
+static inline int stopped_lanes(int visible, VF alpha, float tr, float tr_stop)
+{
+    if (!visible) return 0;
+    float a[W];
+    STOREU(a, alpha);
+    for (unsigned m = (unsigned)visible; m; m &= m - 1) {
+        const int j = __builtin_ctz(m);
+        tr *= 1.f - a[j];
+        if (tr <= tr_stop) return visible & (int)((2u << j) - 1);
+    }
+    return visible;
+}
+
 /* After sample_classify (value: its values): the lanes among the first n
  * whose cell holds labels (or lacks the TF) get um_medium_class's class,
  * the TF's from the vector lookup and the labels' added lane by lane as
@@ -68,14 +85,13 @@ ALWAYS_INLINE int label_lanes(const um_frame *fr, vec3 p, int n, int want, int v
     const VM live = M_FROM_BITS(need);
     const VI media = media_of(fr, p, live);
     const int other = M_BITS(M_ANDNOT(live, IEQ(media, ISPLAT(UM_MEDIUM_TF)))) & need;
-    if (!other) return visible;
     const int lab = M_BITS(IGT(IAND(media, ISPLAT(UM_MEDIUM_LABELS)), IZERO()));
-    const int touch = label_touch_lanes(fr->labels, p, other & lab);
+    const int touch = other ? label_touch_lanes(fr->labels, p, other & lab) : 0;
     if (!touch) {
         /* The labels add nothing here: the TF's class where the cell has
          * the TF (the lanes' own), none where it lacks it. */
-        const int no_tf = other & ~M_BITS(IGT(IAND(media, ISPLAT(UM_MEDIUM_TF)), IZERO()));
-        return visible & ~no_tf;
+        visible &= ~(other & ~M_BITS(IGT(IAND(media, ISPLAT(UM_MEDIUM_TF)), IZERO())));
+        return stopped_lanes(visible, c->alpha, tr, tr_stop);
     }
     const lut_pos lp = lut_pos_of(&fr->lut, value);
     classes tf;
@@ -219,6 +235,28 @@ ALWAYS_INLINE void label_grid_light_v(umbra_type type, const um_frame *fr, vec3 
         l0[j] = l0[j] * expf(-tv[j]);
     }
     T[0] = T[1] = T[2] = SELECT(m, LOADU(l0), SPLAT(1.f));
+}
+
+/* The light of the visible lanes: a few (the common case where labels
+ * are opaque: a ray's last samples) lane by lane by the scalar lookup,
+ * whose every step the vector march would take at full width for them;
+ * more by label_grid_light_v. The same values either way. */
+ALWAYS_INLINE void label_light(umbra_type type, const um_frame *fr, vec3 p, int visible, VF T[3])
+{
+    if (__builtin_popcount((unsigned)visible) * 4 > W) {
+        label_grid_light_v(type, fr, p, M_FROM_BITS(visible), T);
+        return;
+    }
+    float px[W], py[W], pz[W], t[3][W];
+    STOREU(px, p.x); STOREU(py, p.y); STOREU(pz, p.z);
+    for (int j = 0; j < W; j++) t[0][j] = t[1][j] = t[2][j] = 1.f;
+    for (unsigned m = (unsigned)visible; m; m &= m - 1) {
+        const int j = __builtin_ctz(m);
+        float tj[3];
+        um_light_volume_at(fr, (const float[3]){px[j], py[j], pz[j]}, tj);
+        t[0][j] = tj[0]; t[1][j] = tj[1]; t[2][j] = tj[2];
+    }
+    for (int c = 0; c < 3; c++) T[c] = LOADU(t[c]);
 }
 
 #endif
