@@ -178,12 +178,14 @@ static inline VF label_sigma_lanes(const um_frame *fr, vec3 p, int lm, VF sigma)
 /* grid_light_v (simd/light_grid.h) with the labels: its march near the
  * sample attenuates by um_medium_sigma's sum (label_sigma_lanes), as
  * um_light_volume_at's does; otherwise the same arithmetic. Chromatic
- * grids (refused with labels) and grids too large for int32 gathers go
- * lane by lane to the scalar function. Lanes outside m get 1. */
+ * grids (refused with labels), grids too large for int32 gathers and
+ * brick renders go lane by lane to the scalar function. Lanes outside m
+ * get 1. */
 ALWAYS_INLINE void label_grid_light_v(umbra_type type, const um_frame *fr, vec3 p, VM m, VF T[3])
 {
     const um_light_grid *g = fr->grid;
-    if (g->channels != 1 || !um_light_grid_fits_int32(g)) {
+    /* (a brick render's lookup marches in the whole box: the scalar function's) */
+    if (g->channels != 1 || !um_light_grid_fits_int32(g) || fr->brick.on) {
         float px[W], py[W], pz[W], t[3][W];
         STOREU(px, p.x); STOREU(py, p.y); STOREU(pz, p.z);
         const int mb = M_BITS(m);
