@@ -16,7 +16,6 @@
 #include "render/simd/classify.h"
 #include "render/frame/medium.h"
 #include "render/frame/transmittance.h"
-#include "render/simd/light_grid.h"
 
 /* The UM_MEDIUM_ bits of the lanes' cells (um_medium_at's cell) in the
  * lanes of `live`, 0 elsewhere. fr->media has 3 bytes to spare (render.c). */
@@ -173,92 +172,6 @@ static inline VF label_sigma_lanes(const um_frame *fr, vec3 p, int lm, VF sigma)
         s[j] += um_label_sigma(fr->labels, (const float[3]){px[j], py[j], pz[j]});
     }
     return LOADU(s);
-}
-
-/* grid_light_v (simd/light_grid.h) with the labels: its march near the
- * sample attenuates by um_medium_sigma's sum (label_sigma_lanes), as
- * um_light_volume_at's does; otherwise the same arithmetic. Chromatic
- * grids (refused with labels), grids too large for int32 gathers and
- * brick renders go lane by lane to the scalar function. Lanes outside m
- * get 1. */
-ALWAYS_INLINE void label_grid_light_v(umbra_type type, const um_frame *fr, vec3 p, VM m, VF T[3])
-{
-    const um_light_grid *g = fr->grid;
-    /* (a brick render's lookup marches in the whole box: the scalar function's) */
-    if (g->channels != 1 || !um_light_grid_fits_int32(g) || fr->brick.on) {
-        float px[W], py[W], pz[W], t[3][W];
-        STOREU(px, p.x); STOREU(py, p.y); STOREU(pz, p.z);
-        const int mb = M_BITS(m);
-        for (int j = 0; j < W; j++) {
-            float q[3] = {px[j], py[j], pz[j]}, tj[3] = {1.f, 1.f, 1.f};
-            if (mb >> j & 1) um_light_volume_at(fr, q, tj);
-            t[0][j] = tj[0]; t[1][j] = tj[1]; t[2][j] = tj[2];
-        }
-        for (int c = 0; c < 3; c++) T[c] = LOADU(t[c]);
-        return;
-    }
-    const um_sampler *s = &fr->smp;
-    const VF P[3] = {p.x, p.y, p.z};
-    VF tmax = SPLAT(INFINITY);
-    for (int a = 0; a < 3; a++) {
-        if (g->walk[a] == 0.f) continue;
-        const VF e = g->walk[a] > 0.f ? MUL(SUB(SPLAT(s->hi[a]), P[a]), SPLAT(g->exit_scale[a]))
-                                      : MUL(P[a], SPLAT(g->exit_scale[a]));
-        tmax = SELECT(LT(e, tmax), e, tmax);
-    }
-    const VM reach = GT(tmax, SPLAT(g->reach));         /* not cut at the box */
-    const VF len = SELECT(reach, SPLAT(g->reach), tmax), sub = DIV(len, SPLAT((float)g->nreach));
-    VF tau = FZERO();
-    for (int k = 0; k < g->nreach; k++) {
-        const VF t = MUL(SPLAT((float)k + 0.5f), sub);
-        vec3 q = {clamp_to(ADD(P[0], MUL(SPLAT(g->walk[0]), t)), s->hi[0]),
-                  clamp_to(ADD(P[1], MUL(SPLAT(g->walk[1]), t)), s->hi[1]),
-                  clamp_to(ADD(P[2], MUL(SPLAT(g->walk[2]), t)), s->hi[2])};
-        const VM in = M_AND(value_readable(s, q), m);
-        const int border = M_BITS(m) & ~M_BITS(in);
-        cellv cq;
-        const VF value = value_border_lanes(s, value_typed(type, s, q, in, 0, &cq, 0), q, border);
-        lut_pos lp = lut_pos_of(&fr->lut, value);
-        const VF sigma = label_sigma_lanes(fr, q, M_BITS(m), classify_sigma(&fr->lut, &lp));
-        VF dtau = MUL(sigma, sub);
-        if (fr->light_cut) dtau = ZERO_UNLESS(M_FROM_BITS(ALL_LANES & ~removed_v(fr, q)), dtau);   /* +0: exact */
-        tau = ADD(tau, dtau);
-    }
-    vec3 q = {clamp_to(ADD(P[0], MUL(SPLAT(g->walk[0]), len)), s->hi[0]),
-              clamp_to(ADD(P[1], MUL(SPLAT(g->walk[1]), len)), s->hi[1]),
-              clamp_to(ADD(P[2], MUL(SPLAT(g->walk[2]), len)), s->hi[2])};
-    VF L[3];
-    light_lookup_v(g, q, M_AND(m, reach), L);
-    float l0[W], tv[W];
-    STOREU(l0, L[0]);
-    STOREU(tv, tau);
-    for (unsigned mt = (unsigned)M_BITS(M_AND(m, GT(tau, FZERO()))); mt; mt &= mt - 1) {
-        const int j = __builtin_ctz(mt);
-        l0[j] = l0[j] * expf(-tv[j]);
-    }
-    T[0] = T[1] = T[2] = SELECT(m, LOADU(l0), SPLAT(1.f));
-}
-
-/* The light of the visible lanes: a few (the common case where labels
- * are opaque: a ray's last samples) lane by lane by the scalar lookup,
- * whose every step the vector march would take at full width for them;
- * more by label_grid_light_v. The same values either way. */
-ALWAYS_INLINE void label_light(umbra_type type, const um_frame *fr, vec3 p, int visible, VF T[3])
-{
-    if (__builtin_popcount((unsigned)visible) * 4 > W) {
-        label_grid_light_v(type, fr, p, M_FROM_BITS(visible), T);
-        return;
-    }
-    float px[W], py[W], pz[W], t[3][W];
-    STOREU(px, p.x); STOREU(py, p.y); STOREU(pz, p.z);
-    for (int j = 0; j < W; j++) t[0][j] = t[1][j] = t[2][j] = 1.f;
-    for (unsigned m = (unsigned)visible; m; m &= m - 1) {
-        const int j = __builtin_ctz(m);
-        float tj[3];
-        um_light_volume_at(fr, (const float[3]){px[j], py[j], pz[j]}, tj);
-        t[0][j] = tj[0]; t[1][j] = tj[1]; t[2][j] = tj[2];
-    }
-    for (int c = 0; c < 3; c++) T[c] = LOADU(t[c]);
 }
 
 #endif

@@ -8,6 +8,7 @@
 #include "render/frame/light_grid.h"
 #include "render/frame/transmittance.h"
 #include "render/simd/classify.h"
+#include "render/simd/labels.h"
 
 /* ---- the light grid ---- */
 
@@ -118,7 +119,9 @@ ALWAYS_INLINE void grid_light_v(umbra_type type, const um_frame *fr, vec3 p, VM 
         cellv cq;
         const VF value = value_border_lanes(s, value_typed(type, s, q, in, 0, &cq, 0), q, border);
         lut_pos lp = lut_pos_of(&fr->lut, value);
-        VF dtau = MUL(classify_sigma(&fr->lut, &lp), sub);
+        VF sigma = classify_sigma(&fr->lut, &lp);
+        if (fr->labels) sigma = label_sigma_lanes(fr, q, M_BITS(m), sigma);   /* um_medium_sigma's sum */
+        VF dtau = MUL(sigma, sub);
         if (fr->light_cut) dtau = ZERO_UNLESS(M_FROM_BITS(ALL_LANES & ~removed_v(fr, qw)), dtau);   /* +0: exact */
         tau = ADD(tau, dtau);
     }
@@ -136,6 +139,28 @@ ALWAYS_INLINE void grid_light_v(umbra_type type, const um_frame *fr, vec3 p, VM 
         l0[j] = l0[j] * expf(-tv[j]);
     }
     T[0] = T[1] = T[2] = SELECT(m, LOADU(l0), SPLAT(1.f));
+}
+
+/* The light of the visible lanes: a few (the common case where labels
+ * are opaque: a ray's last samples) lane by lane by the scalar lookup,
+ * whose every step the vector march would take at full width for them;
+ * more by grid_light_v (which adds the labels). The same values either way. */
+ALWAYS_INLINE void label_light(umbra_type type, const um_frame *fr, vec3 p, int visible, VF T[3])
+{
+    if (__builtin_popcount((unsigned)visible) * 4 > W) {
+        grid_light_v(type, fr, p, M_FROM_BITS(visible), T);
+        return;
+    }
+    float px[W], py[W], pz[W], t[3][W];
+    STOREU(px, p.x); STOREU(py, p.y); STOREU(pz, p.z);
+    for (int j = 0; j < W; j++) t[0][j] = t[1][j] = t[2][j] = 1.f;
+    for (unsigned m = (unsigned)visible; m; m &= m - 1) {
+        const int j = __builtin_ctz(m);
+        float tj[3];
+        um_light_volume_at(fr, (const float[3]){px[j], py[j], pz[j]}, tj);
+        t[0][j] = tj[0]; t[1][j] = tj[1]; t[2][j] = tj[2];
+    }
+    for (int c = 0; c < 3; c++) T[c] = LOADU(t[c]);
 }
 
 #endif
