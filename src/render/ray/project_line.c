@@ -187,10 +187,13 @@ float um_line_extreme(const um_extreme_ctx *x, const um_line *l, float sign, int
     *taken = 0;
     if (l->m1 < l->m0) return -INFINITY;
     const float floor_key = x->floor_key;
-    float best = -INFINITY, vals[UM_LINE_CHUNK + 16];
+    float best = -INFINITY;
     if (hint >= l->m0 && hint <= l->m1) {
-        x->values(x->s, x->type, l, hint, 1, vals);
-        best = sign * vals[0];
+        /* one point: the scalar sampler (the vector kernel's twin) costs
+         * less than a vector call with one lane */
+        float p[3];
+        um_line_point(x->s, l, hint, p);
+        best = sign * x->s->sample(x->s, p[0], p[1], p[2]);
         *arg = hint;
         ++*taken;
         /* nothing in the volume beats it: a background at the volume's
@@ -206,14 +209,22 @@ float um_line_extreme(const um_extreme_ctx *x, const um_line *l, float sign, int
         if (ci < 0) break;
         const um_line_run r = runs[ci];
         runs[ci] = runs[--n];
-        if (r.level) {                       /* a block: its cells that may beat the bound */
-            n = line_runs(x, l, 0, r.ma, r.mb, sign, KEY_EXTREME, beat, runs, n);
-            continue;
-        }
-        for (int64_t m = r.ma; m <= r.mb; m += UM_LINE_CHUNK) {
-            const int k = r.mb - m + 1 < UM_LINE_CHUNK ? (int)(r.mb - m + 1) : UM_LINE_CHUNK;
-            best = x->extreme(x->s, x->type, l, m, k, sign, best, arg);
-            *taken += k;
+        /* a block: its cells that may beat the bound, in order, each
+         * stretch of such cells next to each other sampled in one go (the
+         * vector kernel's lanes stay full; a cell's run is often shorter
+         * than a vector), the bound rechecked before each stretch */
+        const int nc = line_runs(x, l, 0, r.ma, r.mb, sign, KEY_EXTREME, beat, runs, n);
+        for (int i = n; i < nc;) {
+            const float b = best > floor_key ? best : floor_key;
+            if (!(runs[i].key > b)) { i++; continue; }
+            const int64_t ma = runs[i].ma;
+            int64_t mb = runs[i].mb;
+            for (i++; i < nc && runs[i].ma == mb + 1 && runs[i].key > b; i++) mb = runs[i].mb;
+            for (int64_t m = ma; m <= mb; m += UM_LINE_CHUNK) {
+                const int k = mb - m + 1 < UM_LINE_CHUNK ? (int)(mb - m + 1) : UM_LINE_CHUNK;
+                best = x->extreme(x->s, x->type, l, m, k, sign, best, arg);
+                *taken += k;
+            }
         }
     }
     return best > floor_key ? best : -INFINITY;

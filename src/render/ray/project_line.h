@@ -85,9 +85,10 @@ int um_line_run_cap(const um_macrocells *mc);
 
 /* The largest sign * f over the line's points (sign 1: MIP, -1: MinIP),
  * or -inf when it is at or below floor_key (then it is not computed: the
- * pixel is transparent whatever it is). Visits the blocks and cells by
- * key, highest first, and stops when none left can beat the largest
- * found; point `hint` (a neighbour's argmax, ignored outside m0 .. m1 or
+ * pixel is transparent whatever it is). Visits the blocks by key, highest
+ * first, and a block's cells that can beat the largest found in order
+ * (neighbours sampled as one stretch), and stops when no block left can
+ * beat it; point `hint` (a neighbour's argmax, ignored outside m0 .. m1 or
  * when negative) is taken first so that the bound rises early. *arg gets
  * the first point holding the extreme (-1 without), *taken the samples
  * taken. runs: um_line_run_cap of them. */
