@@ -118,6 +118,66 @@ static int samplers(const umbra_volume *v, sampler_under_test *out)
     return n;
 }
 
+/* A ramp rising along +x, walked along x (and slightly obliquely) at a
+ * fine step, without a hint: every cell of the block holding the maximum
+ * beats the bound at the block's start, so the walk samples the block's
+ * cells as one stretch of more points than a chunk (UM_LINE_CHUNK), across
+ * cells and chunks; MIP must find the last point's value there and skip
+ * every other block, MinIP the first point's, both bit for bit as brute
+ * force, every sampler taking the same points. */
+static void test_ramp(void)
+{
+    const int64_t dims[3] = {129, 12, 10};
+    umbra_volume *v = umbra_volume_new(UMBRA_FLOAT32, dims);
+    for (int k = 0; k < dims[2]; k++)
+        for (int j = 0; j < dims[1]; j++)
+            for (int i = 0; i < dims[0]; i++) umbra_volume_set(v, i, j, k, 3.0 * i + 0.25 * j + 0.125 * k);
+    umbra_volume_stats(v);
+    um_pool *pool = um_pool_new(1);
+    um_macrocells *mc = um_macrocells_build(v, pool);
+    um_coarse_cells cc;
+    cc.minmax = malloc((size_t)um_coarse_count(mc, cc.n) * 2 * sizeof(float));
+    um_coarse_build(mc, &cc);
+    um_sampler s;
+    um_sampler_init(&s, v);
+    um_line_run *runs = malloc((size_t)um_line_run_cap(mc) * sizeof *runs);
+    sampler_under_test sut[3];
+    const int ns = samplers(v, sut);
+    int bad = 0, cases = 0;
+    const float slopes[3] = {0.f, 0.01f, -0.02f};
+    for (int o = 0; o < 3; o++)
+        for (int sg = 0; sg < 2; sg++) {
+            const float sign = sg ? -1.f : 1.f;
+            const float base[3] = {-5.f, 5.3f, 4.6f}, step[3] = {1.f, slopes[o], 0.5f * slopes[o]};
+            um_line l;
+            um_line_planes(base, step, 5.0, 133.0, 0.125, &l);
+            const float want = um_line_extreme_brute(&s, &l, sign, -INFINITY);
+            int64_t taken0 = -1;
+            for (int k = 0; k < ns; k++) {
+                um_extreme_ctx x = {&s, mc, &cc, UMBRA_FLOAT32, sut[k].fn, sut[k].ext, -INFINITY};
+                int64_t arg, taken;
+                const float got = um_line_extreme(&x, &l, sign, -1, runs, &arg, &taken);
+                const int64_t want_arg = sg ? l.m0 : l.m1;   /* the ramp's ends */
+                const int64_t block = 32 * 8;                /* a block's points at step 1/8 */
+                cases++;
+                if (!same_float(got, want) || arg != want_arg || taken > block + 1 || (k && taken != taken0)) {
+                    if (bad++ < 5)
+                        fprintf(stderr, "  %s %s slope %g: %.9g at %lld, %lld taken; brute force %.9g at %lld\n",
+                                sut[k].name, sg ? "MinIP" : "MIP", slopes[o], got, (long long)arg, (long long)taken,
+                                want, (long long)want_arg);
+                }
+                if (!k) taken0 = taken;
+            }
+        }
+    CHECK(bad == 0, "ramp: %d of %d walks differ from brute force or took other points", bad, cases);
+    printf("ramp: %d walks sample the extreme's block alone and equal brute force\n", cases);
+    free(runs);
+    free(cc.minmax);
+    um_macrocells_free(mc);
+    um_pool_free(pool);
+    umbra_volume_free(v);
+}
+
 static void test_lines(umbra_type type, int nx, int ny, int nz, int trials)
 {
     umbra_volume *v = noisy(type, nx, ny, nz);
@@ -328,6 +388,7 @@ int main(int argc, char **argv)
         CHECK(test_images(level) > 0, "no image compared with the %s code", argv[2]);
         return check_finish("test_project_fast --simd");
     }
+    test_ramp();
     test_lines(UMBRA_UINT8, 37, 29, 45, 3000);
     test_lines(UMBRA_INT16, 70, 41, 66, 1500);
     test_lines(UMBRA_FLOAT32, 33, 64, 20, 1500);
