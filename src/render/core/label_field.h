@@ -126,8 +126,9 @@ static inline void um_label_cell(const um_label_field *L, const float p[3], int3
 static inline int32_t um_label_uniform(const int32_t v[8])
 {
     const int32_t v0 = v[0];
-    return (v[1] == v0) & (v[2] == v0) & (v[3] == v0) & (v[4] == v0) & (v[5] == v0) & (v[6] == v0) & (v[7] == v0)
-               ? v0 : -1;
+    const int same = (v[1] == v0) & (v[2] == v0) & (v[3] == v0) & (v[4] == v0) & (v[5] == v0) & (v[6] == v0) &
+                     (v[7] == v0);
+    return same ? v0 : -1;
 }
 
 /* Where the visible labels' surface lies: F, the interpolated weight of
