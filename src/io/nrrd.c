@@ -613,34 +613,26 @@ static int read_and_check_header(const char *path, const umbra_load_options *opt
     if (um_io_component_check(path, layout->what, layout->ncomp, opt)) goto done;
     int64_t bytes = um_io_tuple_bytes(path, dims, type, layout->ncomp);
     if (bytes < 0) goto done;
-    /* For a box (umbra_volume_load_box): raw scalar data in one file, from
-     * where the header leaves it, is read here, the box's rows only (from
-     * components, umbra_volume_load_box cuts the box out of the whole). */
+    /* For a box (umbra_volume_load_box), scalar data in one file from where
+     * the header leaves it is read here, the box's rows only: raw data by
+     * rows, gzip data inflated as a stream (um_io_inflate_box), never the
+     * whole volume in memory (from components, umbra_volume_load_box cuts
+     * the box out of the whole). */
     um_io_box *box = um_io_box_pending();
-    if (box && !box->done && layout->ncomp == 1 && nio->encoding == nrrdEncodingRaw && nio->dataFile &&
-        nio->byteSkip == 0 && nio->lineSkip == 0) {
-        if (check_raw_single(path, nio, bytes, extra)) goto done;
+    const int plain = nio->byteSkip == 0 && nio->lineSkip == 0 && layout->ncomp == 1 && nio->dataFile;
+    const int raw = plain && nio->encoding == nrrdEncodingRaw,
+              gz = plain && nio->encoding == nrrdEncodingGzip && data_file_count(nio) <= 1;
+    if (box && !box->done && (raw || gz)) {
+        if (raw ? check_raw_single(path, nio, bytes, extra) : check_coded_single(path, nio, bytes, umbra_type_size(type)))
+            goto done;
         char name[4200];
         if (data_file_count(nio) == 0) snprintf(name, sizeof name, "%s", path);
         else data_file_name(nio, 0, name, sizeof name);
         const int big = umbra_type_size(type) > 1 && nio->endian == airEndianBig;
-        *vol = um_io_read_volume(nio->dataFile, name, (int64_t)ftello(nio->dataFile), dims, type, big);
-        if (!*vol) goto done;
-        *boxed = 1;
-        rc = 0;
-        goto done;
-    }
-    /* Gzip data in one file, for a box: inflated as a stream, the box's
-     * rows kept (um_io_inflate_box), never the whole volume in memory. */
-    if (box && !box->done && layout->ncomp == 1 && nio->encoding == nrrdEncodingGzip && nio->dataFile &&
-        data_file_count(nio) <= 1 && nio->byteSkip == 0 && nio->lineSkip == 0) {
-        if (check_coded_single(path, nio, bytes, umbra_type_size(type))) goto done;
-        char name[4200];
-        if (data_file_count(nio) == 0) snprintf(name, sizeof name, "%s", path);
-        else data_file_name(nio, 0, name, sizeof name);
-        const int big = umbra_type_size(type) > 1 && nio->endian == airEndianBig;
+        const int64_t at = (int64_t)ftello(nio->dataFile);
         /* Teem's gzip reader takes one member after another (gzread). */
-        *vol = um_io_inflate_box(nio->dataFile, name, (int64_t)ftello(nio->dataFile), -1, 0, dims, type, big, 1);
+        *vol = raw ? um_io_read_volume(nio->dataFile, name, at, dims, type, big)
+                   : um_io_inflate_box(nio->dataFile, name, at, -1, 0, dims, type, big, 1);
         if (!*vol) goto done;
         *boxed = 1;
         rc = 0;
