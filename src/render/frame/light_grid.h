@@ -26,7 +26,7 @@ typedef struct um_light_grid {
      * units nearer the light, and the light is attenuated over the segment
      * between, marched with `nreach` samples. */
     float reach;
-    int nreach;
+    int nreach;              /* at most UM_LIGHT_REACH_MAX */
     float walk[3];           /* volume index units per world unit along l */
     float exit_scale[3];     /* spacing / l per axis (0 where l is 0): world units to the box per index unit */
 } um_light_grid;
@@ -39,6 +39,7 @@ size_t um_light_grid_bytes(const um_light_grid *g);
  * the grid's resolution costs; perf-log.md). Half the bytes of floats, so
  * half the memory and the sweep's and lookups' traffic. */
 #define UM_LIGHT_ONE 65535
+#define UM_LIGHT_REACH_MAX 128
 static inline uint16_t um_light_q16(float T)
 {
     const float x = T * 65535.f + 0.5f;

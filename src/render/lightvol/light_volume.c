@@ -368,8 +368,11 @@ um_light_grid *um_light_grid_build(const um_frame *fr, int64_t *nsamples)
      * raymarch), and lets the sweep march at a node spacing (below), so a
      * frame costs no more (NOTES.md, "lightvolume, the lookup"). */
     g->reach = 2.f / fabsf(sw.lg[sw.m]);
-    g->nreach = (int)ceil(g->reach / fr->dt_light - 1e-6);
-    if (g->nreach < 1) g->nreach = 1;
+    /* At most UM_LIGHT_REACH_MAX samples: the midpoint rule's error over
+     * two node spacings is then far below the grid's own, and a very fine
+     * view step (0.001) costs O(1/step) per frame, not O(1/step^2). */
+    const double nreach = ceil(g->reach / fr->dt_light - 1e-6);
+    g->nreach = nreach < 1 ? 1 : nreach > UM_LIGHT_REACH_MAX ? UM_LIGHT_REACH_MAX : (int)nreach;
     for (int a = 0; a < 3; a++) {
         g->walk[a] = (float)(fr->l[a] / vol->spacing[a]);
         g->exit_scale[a] = g->walk[a] != 0.f ? 1.f / g->walk[a] : 0.f;
