@@ -1,9 +1,12 @@
 #!/bin/sh
-# make_rings.sh [UMBRA] -- the wood-grain pictures of issue #22: the aorta CT
-# of ../shared/data with Slicer's CT-AAA, shadows none, zoomed 3x on the
-# heart, at the default step 0.5 before (no jitter, post-classification),
+# make_rings.sh [UMBRA] -- the wood-grain pictures of issue #22, on the aorta
+# CT of ../shared/data. rings-*: Slicer's CT-AAA, shadows none, zoomed 3x on
+# the heart, at the default step 0.5 before (no jitter, post-classification),
 # with jitter (the default), pre-integrated (at 0.5, and at step 1 with
-# jitter), and the step-0.05 reference. UMBRA defaults to build/umbra.
+# jitter), and the step-0.05 reference. rings-halfangle-*: ct-skin under
+# half-angle slicing (the default shadow method), seen 30 degrees from above
+# (bench LV-CTs' view), post and pre-integrated at step 0.5 and the step-0.05
+# reference. UMBRA defaults to build/umbra.
 set -eu
 here=$(cd "$(dirname "$0")" && pwd)
 top=$(cd "$here/../.." && pwd)
@@ -11,11 +14,16 @@ umbra=${1:-$top/build/umbra}
 ct=$top/../shared/data/totalseg_aorta_ct/ct_cropped.nii.gz
 render() {  # name [options]
   name=$1; shift
-  "$umbra" render "$ct" -o "$here/$name.png" --tf CT-AAA --shadows none --zoom 3 --size 288x288 --quiet "$@"
+  "$umbra" render "$ct" -o "$here/$name.png" --quiet "$@"
   echo "gallery: $name.png"
 }
-render rings-post-step0.5          --jitter off --classify post
-render rings-jitter-step0.5        --jitter on --classify post
-render rings-preint-step0.5        --jitter off --classify preintegrated
-render rings-preint-jitter-step1   --jitter on --classify preintegrated --step 1
-render rings-reference-step0.05    --jitter off --classify post --step 0.05
+aaa="--tf CT-AAA --shadows none --zoom 3 --size 288x288"
+render rings-post-step0.5          $aaa --jitter off --classify post
+render rings-jitter-step0.5        $aaa --jitter on --classify post
+render rings-preint-step0.5        $aaa --jitter off --classify preintegrated
+render rings-preint-jitter-step1   $aaa --jitter on --classify preintegrated --step 1
+render rings-reference-step0.05    $aaa --jitter off --classify post --step 0.05
+skin="--tf ct-skin --shadows halfangle --view 0,30 --size 384x384"
+render rings-halfangle-post-step0.5       $skin --classify post
+render rings-halfangle-preint-step0.5     $skin --classify preintegrated
+render rings-halfangle-reference-step0.05 $skin --classify post --step 0.05
