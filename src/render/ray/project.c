@@ -13,12 +13,17 @@
  * the cells its points fall in by their maximum, highest first, after the
  * point where the neighbouring pixel found its maximum, and stops when none
  * left can raise the maximum found, nor lift it out of the values the TF
- * makes transparent (transparent_key); MinIP likewise with minima. The
+ * makes transparent (transparent_key); MinIP likewise with minima. With
+ * an orthographic camera the rays are parallel: a tile's MIP and MinIP
+ * rays go in bundles of neighbours that share one walk
+ * (project_bundle.h), the tile computed at its first pixel. The
  * points' values come from the vector kernel where the frame has one. */
 #include "base/pool.h"
 #include "render/core/camera.h"
 #include "render/core/sampler.h"
 #include "render/frame/frame.h"
+#include "render/ray/project_bundle.h"
+#include "render/ray/project_keep.h"
 #include "render/ray/project_line.h"
 #include "render/ray/ray.h"
 #include "render/ray/tiles.h"
@@ -28,7 +33,14 @@
 #include "umbra.h"
 
 #include <math.h>
+#include <stdlib.h>
 #include <string.h>
+
+/* The range map's cells: 2^KEEP_SHIFT voxels a side (finer cells cost more
+ * to build than their rays save on B1: bench/README.md). */
+enum { KEEP_SHIFT = UM_CELL_SHIFT };
+/* A bundle: BUNDLE_W x BUNDLE_H pixels of a tile. */
+enum { BUNDLE_W = 4, BUNDLE_H = 4 };
 
 /* The values the TF makes transparent at the end MIP (sign 1: from below)
  * or MinIP (sign -1: from above) looks away from: the key beyond which a
@@ -59,6 +71,9 @@ typedef struct {
     _Alignas(64) int x, y, xs, ys;
     int64_t m, ms;
     float range[2 * UM_TILE * UM_TILE];   /* orthographic: the current tile's rays' ranges */
+    /* bundles: the current tile's pixels and where each found its extreme */
+    float rgba[4 * UM_TILE * UM_TILE];
+    int64_t arg[UM_TILE * UM_TILE];
 } hint;
 
 typedef struct {
@@ -73,6 +88,8 @@ typedef struct {
      * MinIP: min below it; average: not all zeros); else NULL. */
     um_range_map *ranges;
     int width, height;
+    int bundles;             /* MIP and MinIP over parallel rays: a tile at a time, in bundles */
+    int bw, bh;              /* a bundle's pixels */
     int brute;               /* sample every point (umbra_debug_options.no_empty_skip) */
 } project_job;
 
@@ -84,54 +101,123 @@ static void clamp_point(const um_sampler *s, const float base[3], const float st
     }
 }
 
+/* Pixel (px, py)'s ray in index space (base + t step) and the stretch
+ * t0 .. t1 of it to sample; for the average, ra .. rb where it meets
+ * cells not all zeros (the range map's; else unbounded). 0 when there is
+ * nothing to sample. */
+static int ray_start(const project_job *job, int px, int py, int worker, float base[3], float step[3], double *t0,
+                     double *t1, double *ra, double *rb)
+{
+    um_frame *fr = job->fr;
+    const umbra_volume *vol = fr->vol;
+    const umbra_mode mode = fr->opt->mode;
+    const hint *hn = &job->hints[worker];
+    double org[3], dir[3];
+    *ra = -INFINITY;
+    *rb = INFINITY;
+    um_camera_ray(&fr->cam, px + 0.5, py + 0.5, org, dir);
+    int hit = um_box_clip(vol, org, dir, 0.0, t0, t1), enter;
+    if (hit) fr->count[worker].rays++;
+    if (hit && fr->nplanes)         /* the kept region's interval, as the ray caster */
+        hit = um_clip_ray_own((const double (*)[4])fr->planes, fr->nplanes, vol, org, dir, t0, t1, &enter);
+    for (int a = 0; a < 3; a++) {
+        base[a] = (float)((org[a] - vol->origin[a]) / vol->spacing[a]);
+        step[a] = (float)(dir[a] / vol->spacing[a]);
+    }
+    if (hit && job->ranges) {
+        /* The cells outside the range change nothing (the range map's
+         * margin of a voxel covers the points' rounding). */
+        const int x0 = px - px % UM_TILE, y0 = py - py % UM_TILE;
+        const int tw = job->width - x0 < UM_TILE ? job->width - x0 : UM_TILE;
+        const float *r = hn->range + 2 * ((py - y0) * tw + (px - x0));
+        float ta, tb;
+        if (!um_range_widen(r, step, (float)*t0, (float)*t1, &ta, &tb)) {
+            if (mode != UMBRA_MODE_AVERAGE) hit = 0;
+            ta = tb = (float)*t1;
+        }
+        if (mode == UMBRA_MODE_AVERAGE) { *ra = ta; *rb = tb; }
+        else if (hit) {
+            *t0 = ta > *t0 ? ta : *t0;
+            *t1 = tb < *t1 ? tb : *t1;
+        }
+    }
+    return hit;
+}
+
+/* The pixel's colour for its value (premultiplied), transparent unless shown. */
+static void pixel_colour(const um_frame *fr, int shown, double value, float out[4])
+{
+    out[0] = out[1] = out[2] = out[3] = 0.f;
+    if (!shown) return;
+    double rgb[3], a;
+    umbra_tf_eval(fr->tf, value, rgb, &a);
+    a = a < 0 ? 0 : a > 1 ? 1 : a;
+    for (int c = 0; c < 3; c++) out[c] = (float)(rgb[c] * a);
+    out[3] = (float)a;
+}
+
+/* Every pixel of the tile at (x0, y0), w x h of them, in bundles: a ray's
+ * hint is where the ray a bundle above found its extreme (the pixel above
+ * when bundles are one row), else the ray a bundle to the left. */
+static void project_tile(const project_job *job, int x0, int y0, int w, int h, int worker)
+{
+    um_frame *fr = job->fr;
+    hint *hn = &job->hints[worker];
+    const float sign = fr->opt->mode == UMBRA_MODE_MIP ? 1.f : -1.f;
+    um_line_run *runs = job->runs + (size_t)worker * (size_t)job->cap;
+    int64_t taken = 0;
+    for (int by = 0; by < h; by += job->bh)
+        for (int bx = 0; bx < w; bx += job->bw) {
+            um_bundle_ray r[UM_BUNDLE_MAX];
+            int at[UM_BUNDLE_MAX], n = 0;
+            for (int y = by; y < by + job->bh && y < h; y++)
+                for (int x = bx; x < bx + job->bw && x < w; x++) {
+                    const int i = y * UM_TILE + x;
+                    float base[3], step[3];
+                    double t0, t1, ra, rb;
+                    r[n].hint = y >= job->bh ? hn->arg[i - job->bh * UM_TILE] : x >= job->bw ? hn->arg[i - job->bw] : -1;
+                    if (ray_start(job, x0 + x, y0 + y, worker, base, step, &t0, &t1, &ra, &rb))
+                        um_line_planes(base, step, t0, t1, fr->opt->step, &r[n].l);
+                    else
+                        r[n].l.m0 = 0, r[n].l.m1 = -1;
+                    at[n++] = i;
+                }
+            um_bundle_extreme(&job->ex, r, n, sign, runs);
+            for (int k = 0; k < n; k++) {
+                hn->arg[at[k]] = r[k].arg;
+                taken += r[k].taken;
+                pixel_colour(fr, r[k].best > -INFINITY, sign * r[k].best, hn->rgba + 4 * at[k]);
+            }
+        }
+    fr->count[worker].samples += taken;
+}
+
 static void project_ray(void *ctx, int px, int py, float out[4], int worker)
 {
     const project_job *job = ctx;
     um_frame *fr = job->fr;
-    const umbra_volume *vol = fr->vol;
     const um_sampler *s = &fr->smp;
     const umbra_mode mode = fr->opt->mode;
-    double org[3], dir[3], t0, t1;
-    out[0] = out[1] = out[2] = out[3] = 0.f;
     hint *hn = &job->hints[worker];
+    const int x0 = px - px % UM_TILE, y0 = py - py % UM_TILE;     /* the tile's first pixel */
+    const int tw = job->width - x0 < UM_TILE ? job->width - x0 : UM_TILE;
+    const int th = job->height - y0 < UM_TILE ? job->height - y0 : UM_TILE;
+    if (job->ranges && px == x0 && py == y0) {
+        um_range_tile(job->ranges, x0, y0, tw, th, hn->range);
+        if (job->bundles) project_tile(job, x0, y0, tw, th, worker);
+    }
+    if (job->bundles) {
+        memcpy(out, hn->rgba + 4 * ((py - y0) * UM_TILE + (px - x0)), 4 * sizeof(float));
+        return;
+    }
     int64_t from = -1, found = -1;   /* the hint taken, the point found */
     if (hn->x == px - 1 && hn->y == py && px % UM_TILE) from = hn->m;
     else if (hn->xs == px && hn->ys == py - 1 && py % UM_TILE) from = hn->ms;
-    double value = 0;
+    double value = 0, t0, t1, ra, rb;
     int64_t taken = 0;
     int shown = 0;
-    um_camera_ray(&fr->cam, px + 0.5, py + 0.5, org, dir);
-    int hit = um_box_clip(vol, org, dir, 0.0, &t0, &t1), enter;
-    double ra = -INFINITY, rb = INFINITY;    /* the average's stretch of cells not all zeros */
-    if (hit) fr->count[worker].rays++;
-    if (hit && fr->nplanes)         /* the kept region's interval, as the ray caster */
-        hit = um_clip_ray_own((const double (*)[4])fr->planes, fr->nplanes, vol, org, dir, &t0, &t1, &enter);
-    const int x0 = px - px % UM_TILE, y0 = py - py % UM_TILE;     /* the tile's first pixel */
-    const int tw = job->width - x0 < UM_TILE ? job->width - x0 : UM_TILE;
-    if (job->ranges && px == x0 && py == y0)
-        um_range_tile(job->ranges, x0, y0, tw, job->height - y0 < UM_TILE ? job->height - y0 : UM_TILE, hn->range);
-    if (hit && job->ranges) {
-        /* The cells outside the range change nothing (the range map's
-         * margin of a voxel covers the points' rounding). */
-        const float *r = hn->range + 2 * ((py - y0) * tw + (px - x0));
-        float step[3], ta, tb;
-        for (int a = 0; a < 3; a++) step[a] = (float)(dir[a] / vol->spacing[a]);
-        if (!um_range_widen(r, step, (float)t0, (float)t1, &ta, &tb)) {
-            if (mode != UMBRA_MODE_AVERAGE) hit = 0;
-            ta = tb = (float)t1;
-        }
-        if (mode == UMBRA_MODE_AVERAGE) { ra = ta; rb = tb; }
-        else if (hit) {
-            t0 = ta > t0 ? ta : t0;
-            t1 = tb < t1 ? tb : t1;
-        }
-    }
-    if (hit) {
-        float base[3], step[3];
-        for (int a = 0; a < 3; a++) {
-            base[a] = (float)((org[a] - vol->origin[a]) / vol->spacing[a]);
-            step[a] = (float)(dir[a] / vol->spacing[a]);
-        }
+    float base[3], step[3];
+    if (ray_start(job, px, py, worker, base, step, &t0, &t1, &ra, &rb)) {
         um_line l;
         um_line_run *runs = job->runs + (size_t)worker * (size_t)job->cap;
         if (mode == UMBRA_MODE_AVERAGE) {
@@ -173,12 +259,7 @@ static void project_ray(void *ctx, int px, int py, float out[4], int worker)
     hn->y = py;
     hn->m = found;
     fr->count[worker].samples += taken;
-    if (!shown) return;
-    double rgb[3], a;
-    umbra_tf_eval(fr->tf, value, rgb, &a);
-    a = a < 0 ? 0 : a > 1 ? 1 : a;
-    for (int c = 0; c < 3; c++) out[c] = (float)(rgb[c] * a);
-    out[3] = (float)a;
+    pixel_colour(fr, shown, value, out);
 }
 
 static size_t align64(size_t n) { return (n + 63) & ~(size_t)63; }
@@ -187,12 +268,11 @@ int um_render_projection(um_frame *fr, umbra_image *img, int brute)
 {
     const um_macrocells *mc = fr->mc;
     const int threads = um_pool_threads(fr->pool);
-    project_job job = {.fr = fr, .cap = um_line_run_cap(mc), .brute = brute};
+    project_job job = {.fr = fr, .cap = um_bundle_run_cap(mc), .brute = brute};
     const size_t coarse = align64((size_t)um_coarse_count(mc, job.cc.n) * 2 * sizeof(float));
     const size_t runs = align64((size_t)threads * (size_t)job.cap * sizeof(um_line_run));
-    const size_t cells = (size_t)(mc->n[0] * mc->n[1] * mc->n[2]) + 3;
     char *buf = um_scratch_get(fr->scratch, UM_SCRATCH_SLOTS - 1,
-                               coarse + runs + (size_t)threads * sizeof(hint) + cells + 64, "the rays' cells");
+                               coarse + runs + (size_t)threads * sizeof(hint) + 64, "the rays' cells");
     if (!buf) return -1;
     buf += (64 - (uintptr_t)buf % 64) % 64;
     fr->projection_cells = buf;
@@ -210,19 +290,22 @@ int um_render_projection(um_frame *fr, umbra_image *img, int brute)
     job.width = img->width;
     job.height = img->height;
     if (!fr->cam.perspective && !fr->brick.on && !brute) {
-        /* the range map of the cells that matter, marked in a copy of the cells */
-        um_macrocells keep = *mc;
-        keep.empty = (uint8_t *)(void *)(buf + coarse + runs + (size_t)threads * sizeof(hint));
-        const int64_t count = mc->n[0] * mc->n[1] * mc->n[2];
-        const float fk = job.ex.floor_key;
-        for (int64_t i = 0; i < count; i++) {
-            const float lo = mc->minmax[2 * i], hi = mc->minmax[2 * i + 1];
-            keep.empty[i] = fr->opt->mode == UMBRA_MODE_MIP ? !(hi > fk)
-                          : fr->opt->mode == UMBRA_MODE_MINIP ? !(-lo > fk) : lo == 0.f && hi == 0.f;
-        }
+        /* the range map of the cells that matter (ray/project_keep.h) */
+        const um_keep_rule rule = {fr->opt->mode, job.ex.floor_key};
+        const char *e = getenv("UMBRA_KEEP_SHIFT");
+        const int shift = e ? atoi(e) : KEEP_SHIFT;
+        um_macrocells keep;
+        if (um_keep_cells(fr->vol, mc, &rule, shift, fr->pool, &keep)) return -1;
         um_ray_grid g;
         um_ray_grid_camera(&fr->cam, &g);
-        if (!(job.ranges = um_range_map_new(fr->vol, &keep, &g, UM_TILE))) return -1;
+        job.ranges = um_range_map_new_cells(fr->vol, &keep, shift, &g, UM_TILE);
+        free(keep.empty);
+        if (!job.ranges) return -1;
+        job.bundles = fr->opt->mode != UMBRA_MODE_AVERAGE;
+        const char *b = getenv("UMBRA_BUNDLE");
+        job.bw = BUNDLE_W;
+        job.bh = BUNDLE_H;
+        if (b) { job.bw = atoi(b); job.bh = atoi(strchr(b, 'x') + 1); job.bundles = job.bundles && job.bw * job.bh > 0; }
     }
     const int rc = um_render_tiles(fr, img, "projecting", project_ray, &job);
     um_range_map_free(job.ranges);

@@ -100,9 +100,7 @@ int um_line_run_cap(const um_macrocells *mc)
     return (int)(mc->n[0] + mc->n[1] + mc->n[2] + n[0] + n[1] + n[2] + 8);
 }
 
-/* The cell coordinate along axis a of point m at a level's shift (3:
- * cells, 5: blocks), as the sampler picks its cell. */
-static inline int64_t coord(const um_extreme_ctx *x, const um_line *l, int a, int64_t m, int shift)
+int64_t um_line_coord(const um_extreme_ctx *x, const um_line *l, int a, int64_t m, int shift)
 {
     float q = l->p0[a] + (float)m * l->d[a];
     q = q < 0.f ? 0.f : q > x->s->hi[a] ? x->s->hi[a] : q;
@@ -111,9 +109,7 @@ static inline int64_t coord(const um_extreme_ctx *x, const um_line *l, int a, in
     return i >> shift;
 }
 
-/* The first point after m (up to mend) whose coordinate along a is not c,
- * with that coordinate in *cn; or mend + 1. */
-static int64_t first_change(const um_extreme_ctx *x, const um_line *l, int a, int64_t c, int64_t m, int64_t mend,
+int64_t um_line_first_change(const um_extreme_ctx *x, const um_line *l, int a, int64_t c, int64_t m, int64_t mend,
                             int shift, int64_t *cn)
 {
     const float d = l->d[a];
@@ -126,33 +122,27 @@ static int64_t first_change(const um_extreme_ctx *x, const um_line *l, int a, in
     int64_t g = guess <= (double)(lo + 1) ? lo + 1 : guess >= (double)hi ? hi : (int64_t)guess;
     if (g < hi && (double)g < guess) g++;   /* rounded up */
     int64_t cg = c;
-    if (g == hi || (cg = coord(x, l, a, g, shift)) != c) {
-        if (g - 1 == lo || coord(x, l, a, g - 1, shift) == c) {
+    if (g == hi || (cg = um_line_coord(x, l, a, g, shift)) != c) {
+        if (g - 1 == lo || um_line_coord(x, l, a, g - 1, shift) == c) {
             if (g < hi) *cn = cg;
             return g;
         }
         hi = g - 1;
     } else {
         if (g + 1 == hi) return hi;
-        if ((cg = coord(x, l, a, g + 1, shift)) != c) { *cn = cg; return g + 1; }
+        if ((cg = um_line_coord(x, l, a, g + 1, shift)) != c) { *cn = cg; return g + 1; }
         lo = g + 1;
     }
     while (hi - lo > 1) {
         const int64_t mid = lo + (hi - lo) / 2;
-        if (coord(x, l, a, mid, shift) != c) hi = mid;
+        if (um_line_coord(x, l, a, mid, shift) != c) hi = mid;
         else lo = mid;
     }
-    if (hi <= mend) *cn = coord(x, l, a, hi, shift);
+    if (hi <= mend) *cn = um_line_coord(x, l, a, hi, shift);
     return hi;
 }
 
-enum { KEY_EXTREME, KEY_NONZERO };
-
-/* Appends to runs[n..] the runs of points ma .. mb at a level (0: cells,
- * 1: blocks) whose key beats `beat`, in order; returns the new count.
- * KEY_EXTREME: sign times the max (MIP) or -min (MinIP); KEY_NONZERO: +inf
- * unless every voxel is 0. */
-static int line_runs(const um_extreme_ctx *x, const um_line *l, int level, int64_t ma, int64_t mb, float sign,
+int um_line_runs(const um_extreme_ctx *x, const um_line *l, int level, int64_t ma, int64_t mb, float sign,
                      int how, float beat, um_line_run *runs, int n)
 {
     const int shift = UM_CELL_SHIFT + (level ? UM_COARSE_SHIFT : 0);
@@ -160,22 +150,22 @@ static int line_runs(const um_extreme_ctx *x, const um_line *l, int level, int64
     const float *mm = level ? x->cc->minmax : x->mc->minmax;
     int64_t c[3], next[3], cn[3], m = ma;
     for (int a = 0; a < 3; a++) {
-        c[a] = coord(x, l, a, m, shift);
-        next[a] = first_change(x, l, a, c[a], m, mb, shift, &cn[a]);
+        c[a] = um_line_coord(x, l, a, m, shift);
+        next[a] = um_line_first_change(x, l, a, c[a], m, mb, shift, &cn[a]);
     }
     for (;;) {
         const int64_t e = next[0] < next[1] ? (next[0] < next[2] ? next[0] : next[2])
                                             : (next[1] < next[2] ? next[1] : next[2]);
         const int64_t i = c[0] + ng[0] * (c[1] + ng[1] * c[2]);
-        const float key = how == KEY_EXTREME ? (sign > 0 ? mm[2 * i + 1] : -mm[2 * i])
+        const float key = how == UM_KEY_EXTREME ? (sign > 0 ? mm[2 * i + 1] : -mm[2 * i])
                                              : (mm[2 * i] == 0.f && mm[2 * i + 1] == 0.f ? -INFINITY : INFINITY);
-        if (key > beat) runs[n++] = (um_line_run){key, level, m, e - 1};
+        if (key > beat) runs[n++] = (um_line_run){key, level, 0, m, e - 1};
         if (e > mb) return n;
         m = e;
         for (int a = 0; a < 3; a++)
             if (next[a] == e) {
                 c[a] = cn[a];
-                next[a] = first_change(x, l, a, c[a], m, mb, shift, &cn[a]);
+                next[a] = um_line_first_change(x, l, a, c[a], m, mb, shift, &cn[a]);
             }
     }
 }
@@ -200,7 +190,7 @@ float um_line_extreme(const um_extreme_ctx *x, const um_line *l, float sign, int
          * extreme (MinIP of air) needs no walk */
         if (best >= (sign > 0 ? x->cc->vmax : -x->cc->vmin)) return best > floor_key ? best : -INFINITY;
     }
-    int n = line_runs(x, l, 1, l->m0, l->m1, sign, KEY_EXTREME, best > floor_key ? best : floor_key, runs, 0);
+    int n = um_line_runs(x, l, 1, l->m0, l->m1, sign, UM_KEY_EXTREME, best > floor_key ? best : floor_key, runs, 0);
     for (;;) {
         const float beat = best > floor_key ? best : floor_key;
         int ci = -1;
@@ -213,7 +203,7 @@ float um_line_extreme(const um_extreme_ctx *x, const um_line *l, float sign, int
          * stretch of such cells next to each other sampled in one go (the
          * vector kernel's lanes stay full; a cell's run is often shorter
          * than a vector), the bound rechecked before each stretch */
-        const int nc = line_runs(x, l, 0, r.ma, r.mb, sign, KEY_EXTREME, beat, runs, n);
+        const int nc = um_line_runs(x, l, 0, r.ma, r.mb, sign, UM_KEY_EXTREME, beat, runs, n);
         for (int i = n; i < nc;) {
             const float b = best > floor_key ? best : floor_key;
             if (!(runs[i].key > b)) { i++; continue; }
@@ -261,10 +251,10 @@ double um_line_average(const um_extreme_ctx *x, const um_line *l, double t0, dou
     double sum = 0;
     int64_t took = 1;
     if (l->m1 >= l->m0) {
-        const int nb = line_runs(x, l, 1, l->m0, l->m1, 1.f, KEY_NONZERO, -INFINITY, runs, 0);
+        const int nb = um_line_runs(x, l, 1, l->m0, l->m1, 1.f, UM_KEY_NONZERO, -INFINITY, runs, 0);
         float vals[UM_LINE_CHUNK + 16];
         for (int b = 0; b < nb; b++) {
-            const int nc = line_runs(x, l, 0, runs[b].ma, runs[b].mb, 1.f, KEY_NONZERO, -INFINITY, runs, nb);
+            const int nc = um_line_runs(x, l, 0, runs[b].ma, runs[b].mb, 1.f, UM_KEY_NONZERO, -INFINITY, runs, nb);
             for (int c = nb; c < nc; c++)
                 for (int64_t m = runs[c].ma; m <= runs[c].mb; m += UM_LINE_CHUNK) {
                     const int k = runs[c].mb - m + 1 < UM_LINE_CHUNK ? (int)(runs[c].mb - m + 1) : UM_LINE_CHUNK;

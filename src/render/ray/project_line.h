@@ -78,10 +78,27 @@ typedef struct {
 } um_extreme_ctx;
 
 /* A stretch of the line's points in one cell (or block), with sign times
- * its max (MIP) or min (MinIP) as key. */
-typedef struct { float key; int level; int64_t ma, mb; } um_line_run;
+ * its max (MIP) or min (MinIP) as key; for a bundle's walk, wide when its
+ * box holds more than one cell. */
+typedef struct { float key; int level, wide; int64_t ma, mb; } um_line_run;
 /* The runs a ray can hold: its cells along each axis, at both levels. */
 int um_line_run_cap(const um_macrocells *mc);
+
+/* The walk's parts, for the bundles' walk (project_bundle.c). The cell
+ * coordinate along axis a of point m at a level's shift (3: cells, 5:
+ * blocks), as the sampler picks its cell. */
+int64_t um_line_coord(const um_extreme_ctx *x, const um_line *l, int a, int64_t m, int shift);
+/* The first point after m (up to mend) whose coordinate along a is not c,
+ * with that coordinate in *cn; or mend + 1. */
+int64_t um_line_first_change(const um_extreme_ctx *x, const um_line *l, int a, int64_t c, int64_t m, int64_t mend,
+                             int shift, int64_t *cn);
+/* Appends to runs[n..] the runs of points ma .. mb at a level (0: cells,
+ * 1: blocks) whose key beats `beat`, in order; returns the new count.
+ * UM_KEY_EXTREME: sign times the max (MIP) or -min (MinIP);
+ * UM_KEY_NONZERO: +inf unless every voxel is 0. */
+enum { UM_KEY_EXTREME, UM_KEY_NONZERO };
+int um_line_runs(const um_extreme_ctx *x, const um_line *l, int level, int64_t ma, int64_t mb, float sign, int how,
+                 float beat, um_line_run *runs, int n);
 
 /* The largest sign * f over the line's points (sign 1: MIP, -1: MinIP),
  * or -inf when it is at or below floor_key (then it is not computed: the
