@@ -98,7 +98,7 @@ add_library(umbra_objects OBJECT
   src/render/skip/macrocell.c src/render/skip/range_map.c
   src/render/frame/frame.c src/render/frame/transmittance.c src/render/frame/iso_cross.c
   src/render/simd/level.c
-  src/render/ray/render_ray.c src/render/ray/project.c src/render/ray/project_line.c src/render/ray/project_keep.c src/render/ray/project_bundle.c src/render/ray/tiles.c src/render/ray/iso.c src/render/ray/blue_noise.c src/render/lightvol/light_volume.c src/render/lightvol/iso_sweep.c
+  src/render/ray/render_ray.c src/render/ray/project.c src/render/ray/project_line.c src/render/ray/project_bundle.c src/render/ray/tiles.c src/render/ray/iso.c src/render/ray/blue_noise.c src/render/lightvol/light_volume.c src/render/lightvol/iso_sweep.c
   src/render/slice/render_slice.c src/render/slice/slice_rays.c src/render/slice/slice_rows.c
   src/render/slice/slice_iso.c
   src/render/kernels.c src/render/kernels_avx2.c src/render/kernels_avx512.c

@@ -14,16 +14,16 @@
  * point where the neighbouring pixel found its maximum, and stops when none
  * left can raise the maximum found, nor lift it out of the values the TF
  * makes transparent (transparent_key); MinIP likewise with minima. With
- * an orthographic camera the rays are parallel: a tile's MIP and MinIP
- * rays go in bundles of neighbours that share one walk
- * (project_bundle.h), the tile computed at its first pixel. The
+ * an orthographic camera the rays are parallel: a tile's MIP rays go in
+ * bundles of 4 x 4 neighbours that share one walk (project_bundle.h), the
+ * tile computed at its first pixel (MinIP's rays, mostly one sample each,
+ * gain nothing from it). The
  * points' values come from the vector kernel where the frame has one. */
 #include "base/pool.h"
 #include "render/core/camera.h"
 #include "render/core/sampler.h"
 #include "render/frame/frame.h"
 #include "render/ray/project_bundle.h"
-#include "render/ray/project_keep.h"
 #include "render/ray/project_line.h"
 #include "render/ray/ray.h"
 #include "render/ray/tiles.h"
@@ -36,10 +36,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-/* The range map's cells: 2^KEEP_SHIFT voxels a side (finer cells cost more
- * to build than their rays save on B1: bench/README.md). */
-enum { KEEP_SHIFT = UM_CELL_SHIFT };
-/* A bundle: BUNDLE_W x BUNDLE_H pixels of a tile. */
+/* A bundle: BUNDLE_W x BUNDLE_H pixels of a tile (a square: on B1, 4 x 4
+ * took fewer instructions than 8 x 2, 4 x 2 or 16 x 1). */
 enum { BUNDLE_W = 4, BUNDLE_H = 4 };
 
 /* The values the TF makes transparent at the end MIP (sign 1: from below)
@@ -88,8 +86,8 @@ typedef struct {
      * MinIP: min below it; average: not all zeros); else NULL. */
     um_range_map *ranges;
     int width, height;
-    int bundles;             /* MIP and MinIP over parallel rays: a tile at a time, in bundles */
-    int bw, bh;              /* a bundle's pixels */
+    int bundles;             /* MIP over parallel rays: a tile at a time, in bundles */
+    int *row_hits;           /* bundles: each row's first and last pixel whose ray meets the box */
     int brute;               /* sample every point (umbra_debug_options.no_empty_skip) */
 } project_job;
 
@@ -106,7 +104,7 @@ static void clamp_point(const um_sampler *s, const float base[3], const float st
  * cells not all zeros (the range map's; else unbounded). 0 when there is
  * nothing to sample. */
 static int ray_start(const project_job *job, int px, int py, int worker, float base[3], float step[3], double *t0,
-                     double *t1, double *ra, double *rb)
+                     double *t1, double *ra, double *rb, int count)
 {
     um_frame *fr = job->fr;
     const umbra_volume *vol = fr->vol;
@@ -117,7 +115,7 @@ static int ray_start(const project_job *job, int px, int py, int worker, float b
     *rb = INFINITY;
     um_camera_ray(&fr->cam, px + 0.5, py + 0.5, org, dir);
     int hit = um_box_clip(vol, org, dir, 0.0, t0, t1), enter;
-    if (hit) fr->count[worker].rays++;
+    if (hit && count) fr->count[worker].rays++;
     if (hit && fr->nplanes)         /* the kept region's interval, as the ray caster */
         hit = um_clip_ray_own((const double (*)[4])fr->planes, fr->nplanes, vol, org, dir, t0, t1, &enter);
     for (int a = 0; a < 3; a++) {
@@ -156,39 +154,70 @@ static void pixel_colour(const um_frame *fr, int shown, double value, float out[
     out[3] = (float)a;
 }
 
-/* Every pixel of the tile at (x0, y0), w x h of them, in bundles: a ray's
- * hint is where the ray a bundle above found its extreme (the pixel above
- * when bundles are one row), else the ray a bundle to the left. */
-static void project_tile(const project_job *job, int x0, int y0, int w, int h, int worker)
+/* The tile's pixels at[0 .. n) (indices in the tile, UM_TILE a row), with
+ * hints from[k], as one bundle: their colours and extremes' points into
+ * the worker's tile; returns the samples taken. */
+static int64_t project_bundle(const project_job *job, int x0, int y0, int w, const int *at, const int64_t *from,
+                              int n, int worker)
 {
     um_frame *fr = job->fr;
     hint *hn = &job->hints[worker];
     const float sign = fr->opt->mode == UMBRA_MODE_MIP ? 1.f : -1.f;
-    um_line_run *runs = job->runs + (size_t)worker * (size_t)job->cap;
+    um_bundle_ray r[UM_BUNDLE_MAX];
+    for (int k = 0; k < n; k++) {
+        const int x = at[k] % UM_TILE, y = at[k] / UM_TILE;
+        const float *range = hn->range + 2 * (y * w + x);
+        float base[3], step[3];
+        double t0, t1, ra, rb;
+        r[k].hint = from[k];
+        if (range[0] <= range[1] && ray_start(job, x0 + x, y0 + y, worker, base, step, &t0, &t1, &ra, &rb, 0))
+            um_line_planes(base, step, t0, t1, fr->opt->step, &r[k].l);
+        else
+            r[k].l.m0 = 0, r[k].l.m1 = -1;
+    }
+    um_bundle_extreme(&job->ex, r, n, sign, job->runs + (size_t)worker * (size_t)job->cap);
     int64_t taken = 0;
-    for (int by = 0; by < h; by += job->bh)
-        for (int bx = 0; bx < w; bx += job->bw) {
-            um_bundle_ray r[UM_BUNDLE_MAX];
-            int at[UM_BUNDLE_MAX], n = 0;
-            for (int y = by; y < by + job->bh && y < h; y++)
-                for (int x = bx; x < bx + job->bw && x < w; x++) {
+    for (int k = 0; k < n; k++) {
+        hn->arg[at[k]] = r[k].arg;
+        taken += r[k].taken;
+        pixel_colour(fr, r[k].best > -INFINITY, sign * r[k].best, hn->rgba + 4 * at[k]);
+    }
+    return taken;
+}
+
+/* Every pixel of the tile at (x0, y0), w x h of them, in bundles after
+ * its first pixel alone: a ray's hint is where the nearer of the pixels
+ * done before it in its column and in its row (the bundle above's last
+ * row, the bundle to the left's last column) found its extreme, in the
+ * first bundle the first pixel's. The rays that meet the box are counted
+ * by rows (um_camera_row_hits), and those the range map gives nothing are
+ * not even clipped. */
+static void project_tile(const project_job *job, int x0, int y0, int w, int h, int worker)
+{
+    um_frame *fr = job->fr;
+    const hint *hn = &job->hints[worker];
+    int at[UM_BUNDLE_MAX] = {0};
+    int64_t hints[UM_BUNDLE_MAX] = {-1};
+    int64_t taken = project_bundle(job, x0, y0, w, at, hints, 1, worker);
+    for (int by = 0; by < h; by += BUNDLE_H)
+        for (int bx = 0; bx < w; bx += BUNDLE_W) {
+            int n = 0;
+            for (int y = by; y < by + BUNDLE_H && y < h; y++)
+                for (int x = bx; x < bx + BUNDLE_W && x < w; x++) {
                     const int i = y * UM_TILE + x;
-                    float base[3], step[3];
-                    double t0, t1, ra, rb;
-                    r[n].hint = y >= job->bh ? hn->arg[i - job->bh * UM_TILE] : x >= job->bw ? hn->arg[i - job->bw] : -1;
-                    if (ray_start(job, x0 + x, y0 + y, worker, base, step, &t0, &t1, &ra, &rb))
-                        um_line_planes(base, step, t0, t1, fr->opt->step, &r[n].l);
-                    else
-                        r[n].l.m0 = 0, r[n].l.m1 = -1;
+                    if (!i) continue;           /* the first pixel, done */
+                    const int up = by ? y - by + 1 : 0, left = bx ? x - bx + 1 : 0;    /* 0: none */
+                    hints[n] = up && (!left || up <= left) ? hn->arg[i - up * UM_TILE]
+                             : left ? hn->arg[i - left] : hn->arg[0];
                     at[n++] = i;
                 }
-            um_bundle_extreme(&job->ex, r, n, sign, runs);
-            for (int k = 0; k < n; k++) {
-                hn->arg[at[k]] = r[k].arg;
-                taken += r[k].taken;
-                pixel_colour(fr, r[k].best > -INFINITY, sign * r[k].best, hn->rgba + 4 * at[k]);
-            }
+            if (n) taken += project_bundle(job, x0, y0, w, at, hints, n, worker);
         }
+    for (int y = 0; y < h; y++) {
+        const int xa = job->row_hits[2 * (y0 + y)], xb = job->row_hits[2 * (y0 + y) + 1];
+        const int a = xa > x0 ? xa : x0, b = xb < x0 + w - 1 ? xb : x0 + w - 1;
+        if (b >= a) fr->count[worker].rays += b - a + 1;
+    }
     fr->count[worker].samples += taken;
 }
 
@@ -217,7 +246,7 @@ static void project_ray(void *ctx, int px, int py, float out[4], int worker)
     int64_t taken = 0;
     int shown = 0;
     float base[3], step[3];
-    if (ray_start(job, px, py, worker, base, step, &t0, &t1, &ra, &rb)) {
+    if (ray_start(job, px, py, worker, base, step, &t0, &t1, &ra, &rb, 1)) {
         um_line l;
         um_line_run *runs = job->runs + (size_t)worker * (size_t)job->cap;
         if (mode == UMBRA_MODE_AVERAGE) {
@@ -262,6 +291,14 @@ static void project_ray(void *ctx, int px, int py, float out[4], int worker)
     pixel_colour(fr, shown, value, out);
 }
 
+/* Row y's rays that meet the box (a pool task). */
+static void row_hits(void *ctx, int64_t y, int worker)
+{
+    project_job *job = ctx;
+    (void)worker;
+    um_camera_row_hits(&job->fr->cam, job->fr->vol, (int)y, &job->row_hits[2 * y], &job->row_hits[2 * y + 1]);
+}
+
 static size_t align64(size_t n) { return (n + 63) & ~(size_t)63; }
 
 int um_render_projection(um_frame *fr, umbra_image *img, int brute)
@@ -270,9 +307,10 @@ int um_render_projection(um_frame *fr, umbra_image *img, int brute)
     const int threads = um_pool_threads(fr->pool);
     project_job job = {.fr = fr, .cap = um_bundle_run_cap(mc), .brute = brute};
     const size_t coarse = align64((size_t)um_coarse_count(mc, job.cc.n) * 2 * sizeof(float));
+    const size_t cells = (size_t)(mc->n[0] * mc->n[1] * mc->n[2]) + 3;
     const size_t runs = align64((size_t)threads * (size_t)job.cap * sizeof(um_line_run));
     char *buf = um_scratch_get(fr->scratch, UM_SCRATCH_SLOTS - 1,
-                               coarse + runs + (size_t)threads * sizeof(hint) + 64, "the rays' cells");
+                               coarse + runs + (size_t)threads * sizeof(hint) + cells + 64, "the rays' cells");
     if (!buf) return -1;
     buf += (64 - (uintptr_t)buf % 64) % 64;
     fr->projection_cells = buf;
@@ -290,24 +328,31 @@ int um_render_projection(um_frame *fr, umbra_image *img, int brute)
     job.width = img->width;
     job.height = img->height;
     if (!fr->cam.perspective && !fr->brick.on && !brute) {
-        /* the range map of the cells that matter (ray/project_keep.h) */
-        const um_keep_rule rule = {fr->opt->mode, job.ex.floor_key};
-        const char *e = getenv("UMBRA_KEEP_SHIFT");
-        const int shift = e ? atoi(e) : KEEP_SHIFT;
-        um_macrocells keep;
-        if (um_keep_cells(fr->vol, mc, &rule, shift, fr->pool, &keep)) return -1;
+        /* the range map of the cells that matter, marked in a copy of the cells */
+        um_macrocells keep = *mc;
+        keep.empty = (uint8_t *)(void *)(buf + coarse + runs + (size_t)threads * sizeof(hint));
+        const int64_t count = mc->n[0] * mc->n[1] * mc->n[2];
+        const float fk = job.ex.floor_key;
+        for (int64_t i = 0; i < count; i++) {
+            const float lo = mc->minmax[2 * i], hi = mc->minmax[2 * i + 1];
+            keep.empty[i] = fr->opt->mode == UMBRA_MODE_MIP ? !(hi > fk)
+                          : fr->opt->mode == UMBRA_MODE_MINIP ? !(-lo > fk) : lo == 0.f && hi == 0.f;
+        }
         um_ray_grid g;
         um_ray_grid_camera(&fr->cam, &g);
-        job.ranges = um_range_map_new_cells(fr->vol, &keep, shift, &g, UM_TILE);
-        free(keep.empty);
-        if (!job.ranges) return -1;
-        job.bundles = fr->opt->mode != UMBRA_MODE_AVERAGE;
-        const char *b = getenv("UMBRA_BUNDLE");
-        job.bw = BUNDLE_W;
-        job.bh = BUNDLE_H;
-        if (b) { job.bw = atoi(b); job.bh = atoi(strchr(b, 'x') + 1); job.bundles = job.bundles && job.bw * job.bh > 0; }
+        if (!(job.ranges = um_range_map_new(fr->vol, &keep, &g, UM_TILE))) return -1;
+        job.bundles = fr->opt->mode == UMBRA_MODE_MIP;
+        if (job.bundles) {
+            if (!(job.row_hits = malloc(2 * sizeof(int) * (size_t)img->height))) {
+                um_range_map_free(job.ranges);
+                umbra_error_set("out of memory for the projection's rows");
+                return -1;
+            }
+            um_pool_run(fr->pool, img->height, row_hits, &job);
+        }
     }
     const int rc = um_render_tiles(fr, img, "projecting", project_ray, &job);
     um_range_map_free(job.ranges);
+    free(job.row_hits);
     return rc;
 }

@@ -52,10 +52,7 @@ static int box_runs(const um_extreme_ctx *x, const um_line *lo, const um_line *h
                     key = v > key ? v : key;
                 }
             }
-        if (key > beat) {
-            const int wide = c[0][0] != c[1][0] || c[0][1] != c[1][1] || c[0][2] != c[1][2];
-            runs[n++] = (um_line_run){key, level, wide, m, e - 1};
-        }
+        if (key > beat) runs[n++] = (um_line_run){key, level, m, e - 1};
         if (e > mb) return n;
         m = e;
         for (int a = 0; a < 3; a++) {
@@ -71,41 +68,17 @@ static int box_runs(const um_extreme_ctx *x, const um_line *lo, const um_line *h
 
 static int same_d(const um_line *a, const um_line *b) { return !memcmp(a->d, b->d, sizeof a->d); }
 
-/* Sign times the max (or -min) over the cells ray l's points ma .. mb
- * fall in: those from point ma's cell to point mb's on each axis. */
-static float own_key(const um_extreme_ctx *x, const um_line *l, int64_t ma, int64_t mb, float sign)
-{
-    int64_t c0[3], c1[3];
-    for (int a = 0; a < 3; a++) {
-        const int64_t u = um_line_coord(x, l, a, ma, UM_CELL_SHIFT), v = um_line_coord(x, l, a, mb, UM_CELL_SHIFT);
-        c0[a] = u < v ? u : v;
-        c1[a] = u < v ? v : u;
-    }
-    const int64_t *ng = x->mc->n;
-    const int off = sign > 0 ? 1 : 0;
-    float key = -INFINITY;
-    for (int64_t k = c0[2]; k <= c1[2]; k++)
-        for (int64_t j = c0[1]; j <= c1[1]; j++) {
-            const float *row = x->mc->minmax + 2 * ng[0] * (j + ng[1] * k);
-            for (int64_t i = c0[0]; i <= c1[0]; i++) {
-                const float v = sign * row[2 * i + off];
-                key = v > key ? v : key;
-            }
-        }
-    return key;
-}
-
-/* Whether ray l's points of run u (clipped to the ray) can beat b: the
- * box's key, or where the box is wide the ray's own cells'. */
-static int run_beats(const um_extreme_ctx *x, const um_line *l, const um_line_run *u, float sign, float b)
-{
-    if (u->mb < l->m0 || u->ma > l->m1 || !(u->key > b)) return 0;
-    if (!u->wide) return 1;
-    return own_key(x, l, u->ma > l->m0 ? u->ma : l->m0, u->mb < l->m1 ? u->mb : l->m1, sign) > b;
-}
-
 /* Samples ray r's points of the boxes runs[i0 .. i1) that beat its bound,
  * neighbours that do as one stretch, the bound rechecked before each. */
+static void sample_stretch(const um_extreme_ctx *x, um_bundle_ray *r, float sign, int64_t ma, int64_t mb, float top)
+{
+    for (int64_t m = ma; m <= mb && r->best < top; m += UM_LINE_CHUNK) {
+        const int k = mb - m + 1 < UM_LINE_CHUNK ? (int)(mb - m + 1) : UM_LINE_CHUNK;
+        r->best = x->extreme(x->s, x->type, &r->l, m, k, sign, r->best, &r->arg);
+        r->taken += k;
+    }
+}
+
 static void sample_runs(const um_extreme_ctx *x, um_bundle_ray *r, float sign, const um_line_run *runs, int i0,
                         int i1, float top)
 {
@@ -113,16 +86,11 @@ static void sample_runs(const um_extreme_ctx *x, um_bundle_ray *r, float sign, c
     const float fk = x->floor_key;
     for (int i = i0; i < i1 && r->best < top;) {
         const float b = r->best > fk ? r->best : fk;
-        if (!run_beats(x, l, &runs[i], sign, b)) { i++; continue; }
+        if (runs[i].mb < l->m0 || runs[i].ma > l->m1 || !(runs[i].key > b)) { i++; continue; }
         const int64_t ma = runs[i].ma > l->m0 ? runs[i].ma : l->m0;
         int64_t mb = runs[i].mb;
-        for (i++; i < i1 && runs[i].ma == mb + 1 && run_beats(x, l, &runs[i], sign, b); i++) mb = runs[i].mb;
-        if (mb > l->m1) mb = l->m1;
-        for (int64_t m = ma; m <= mb && r->best < top; m += UM_LINE_CHUNK) {
-            const int k = mb - m + 1 < UM_LINE_CHUNK ? (int)(mb - m + 1) : UM_LINE_CHUNK;
-            r->best = x->extreme(x->s, x->type, l, m, k, sign, r->best, &r->arg);
-            r->taken += k;
-        }
+        for (i++; i < i1 && runs[i].ma == mb + 1 && runs[i].ma <= l->m1 && runs[i].key > b; i++) mb = runs[i].mb;
+        sample_stretch(x, r, sign, ma, mb < l->m1 ? mb : l->m1, top);
     }
 }
 

@@ -159,7 +159,7 @@ int um_line_runs(const um_extreme_ctx *x, const um_line *l, int level, int64_t m
         const int64_t i = c[0] + ng[0] * (c[1] + ng[1] * c[2]);
         const float key = how == UM_KEY_EXTREME ? (sign > 0 ? mm[2 * i + 1] : -mm[2 * i])
                                              : (mm[2 * i] == 0.f && mm[2 * i + 1] == 0.f ? -INFINITY : INFINITY);
-        if (key > beat) runs[n++] = (um_line_run){key, level, 0, m, e - 1};
+        if (key > beat) runs[n++] = (um_line_run){key, level, m, e - 1};
         if (e > mb) return n;
         m = e;
         for (int a = 0; a < 3; a++)

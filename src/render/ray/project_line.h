@@ -78,9 +78,8 @@ typedef struct {
 } um_extreme_ctx;
 
 /* A stretch of the line's points in one cell (or block), with sign times
- * its max (MIP) or min (MinIP) as key; for a bundle's walk, wide when its
- * box holds more than one cell. */
-typedef struct { float key; int level, wide; int64_t ma, mb; } um_line_run;
+ * its max (MIP) or min (MinIP) as key. */
+typedef struct { float key; int level; int64_t ma, mb; } um_line_run;
 /* The runs a ray can hold: its cells along each axis, at both levels. */
 int um_line_run_cap(const um_macrocells *mc);
 

@@ -83,10 +83,10 @@ static void box_rect(const umbra_volume *vol, const um_ray_grid *g, range_box *b
 }
 
 /* The surface cells' x runs, as boxes; NULL if out of memory. */
-static range_box *surface_boxes(const umbra_volume *vol, const um_macrocells *mc, int shift, const um_ray_grid *g,
+static range_box *surface_boxes(const umbra_volume *vol, const um_macrocells *mc, const um_ray_grid *g,
                                 int64_t *nbox)
 {
-    const double S = (double)(1 << shift);
+    const double S = (double)(1 << UM_CELL_SHIFT);
     /* Positions differ from the caster's floats by rounding: the boxes
      * are widened by far more than that. */
     double dmax = 1;
@@ -110,7 +110,7 @@ static range_box *surface_boxes(const umbra_volume *vol, const um_macrocells *mc
                 }
                 range_box *b = &box[n++];
                 const int64_t c0[3] = {x, y, z}, c1[3] = {x1, y, z};
-                for (int a = 0; a < 3; a++) {   /* a cell's samples lie in [S c, S c + S], inside the volume */
+                for (int a = 0; a < 3; a++) {   /* a cell's samples lie in [8c, 8c + 8], inside the volume */
                     b->lo[a] = (double)c0[a] * S - eps;
                     b->hi[a] = fmin((double)(c1[a] + 1) * S, (double)(mc->vdims[a] - 1)) + eps;
                 }
@@ -250,16 +250,10 @@ void um_ray_grid_camera(const um_camera *cam, um_ray_grid *g)
 um_range_map *um_range_map_new(const umbra_volume *vol, const um_macrocells *mc, const um_ray_grid *g,
                                      int band_rows)
 {
-    return um_range_map_new_cells(vol, mc, UM_CELL_SHIFT, g, band_rows);
-}
-
-um_range_map *um_range_map_new_cells(const umbra_volume *vol, const um_macrocells *mc, int shift, const um_ray_grid *g,
-                                     int band_rows)
-{
     um_range_map *map = calloc(1, sizeof *map);
     if (!map) goto oom;
     map->band_rows = band_rows;
-    if (!(map->box = surface_boxes(vol, mc, shift, g, &map->nbox)) || map->nbox > INT32_MAX || bin_boxes(map, g->height)) goto oom;
+    if (!(map->box = surface_boxes(vol, mc, g, &map->nbox)) || map->nbox > INT32_MAX || bin_boxes(map, g->height)) goto oom;
     /* The ray of pixel (x, y) in index space: base(x, y) + step t. */
     double t_far = 0;
     for (int i = 0; i < 8; i++) {

@@ -26,11 +26,6 @@ typedef struct um_range_map um_range_map;
  * ray meets no non-empty cell. */
 int um_range_widen(const float range[2], const float step[3], float t0, float t1, float *ta, float *tb);
 um_range_map *um_range_map_new(const umbra_volume *vol, const um_macrocells *mc, const um_ray_grid *g, int band_rows);
-/* The same over cells of 2^shift voxels a side (mc->n and mc->empty for
- * them; cell c's samples read voxels [c 2^shift, c 2^shift + 2^shift]):
- * the projections' finer cells (ray/project_keep.h). */
-um_range_map *um_range_map_new_cells(const umbra_volume *vol, const um_macrocells *mc, int shift, const um_ray_grid *g,
-                                     int band_rows);
 void um_range_tile(const um_range_map *map, int x0, int y0, int w, int h, float *range);
 void um_range_map_free(um_range_map *map);
 
