@@ -7,7 +7,10 @@
  * three voxel types and odd sizes (partial cells and blocks), rays from
  * every direction, axis-aligned and nearly so among them, several view
  * steps; each with the scalar sampler and every vector kernel this CPU
- * runs.
+ * runs. Bundles of parallel rays sharing one walk (project_bundle.h)
+ * likewise, ray by ray: rays through a box's edges, rays that leave the
+ * box early or miss it, a ray not parallel to the others (each then walks
+ * alone).
  *
  * test_project_fast --simd avx2|avx512: the projections' images and
  * sample counts with that width's kernels against the scalar code's
@@ -16,6 +19,7 @@
 #include "base/pool.h"
 #include "base/sys.h"
 #include "render/kernels.h"
+#include "render/ray/project_bundle.h"
 #include "render/ray/project_line.h"
 #include "render/skip/macrocell.h"
 #include "umbra.h"
@@ -259,12 +263,143 @@ static void test_lines(umbra_type type, int nx, int ny, int nz, int trials)
     umbra_volume_free(v);
 }
 
+/* Bundles of parallel rays (one walk, project_bundle.h) against brute
+ * force ray by ray: n = 1 .. 16 rays on a grid across a random direction
+ * (one in five along an axis, one in five nearly so), spaced 0.1 to 4
+ * voxels (so that a bundle spans one cell or several), each clipped to
+ * the box on its own (rays through the box's edges leave early or miss
+ * it), some cut shorter still as clipping planes cut them; hints good,
+ * bad and absent; with and without a transparent window; sometimes one
+ * ray tilted off the others (then each ray walks alone). Each ray's value
+ * equals brute force bit for bit, with every sampler taking the same
+ * points and finding the same argmax. */
+static void test_bundles(umbra_type type, int nx, int ny, int nz, int trials)
+{
+    umbra_volume *v = noisy(type, nx, ny, nz);
+    um_pool *pool = um_pool_new(1);
+    um_macrocells *mc = um_macrocells_build(v, pool);
+    um_coarse_cells cc;
+    cc.minmax = malloc((size_t)um_coarse_count(mc, cc.n) * 2 * sizeof(float));
+    um_coarse_build(mc, &cc);
+    um_sampler s;
+    um_sampler_init(&s, v);
+    um_line_run *runs = malloc((size_t)um_bundle_run_cap(mc) * sizeof *runs);
+    sampler_under_test sut[3];
+    const int ns = samplers(v, sut);
+    const double steps[4] = {0.5, 1, 0.3, 0.25};
+    int bundles = 0, rays = 0, bad = 0, bad_count = 0, partial = 0, empty = 0, saved = 0;
+    for (int t = 0; t < trials; t++) {
+        double dir[3], n = 0, e1[3], e2[3];
+        const double kind = uniform();
+        for (int a = 0; a < 3; a++) dir[a] = 2 * uniform() - 1;
+        if (kind < 0.4) {
+            const int ax = (int)(3 * uniform()) % 3;
+            for (int a = 0; a < 3; a++)
+                if (a != ax) dir[a] = kind < 0.2 ? 0 : dir[a] * pow(10, -3 - 3 * uniform());
+        }
+        for (int a = 0; a < 3; a++) n += dir[a] * dir[a];
+        for (int a = 0; a < 3; a++) dir[a] /= sqrt(n);
+        /* two directions across the rays */
+        const int ax = fabs(dir[0]) < fabs(dir[1]) ? (fabs(dir[0]) < fabs(dir[2]) ? 0 : 2) : (fabs(dir[1]) < fabs(dir[2]) ? 1 : 2);
+        double u[3] = {0, 0, 0};
+        u[ax] = 1;
+        e1[0] = dir[1] * u[2] - dir[2] * u[1]; e1[1] = dir[2] * u[0] - dir[0] * u[2]; e1[2] = dir[0] * u[1] - dir[1] * u[0];
+        n = sqrt(e1[0] * e1[0] + e1[1] * e1[1] + e1[2] * e1[2]);
+        for (int a = 0; a < 3; a++) e1[a] /= n;
+        e2[0] = dir[1] * e1[2] - dir[2] * e1[1]; e2[1] = dir[2] * e1[0] - dir[0] * e1[2]; e2[2] = dir[0] * e1[1] - dir[1] * e1[0];
+        const int bw = 1 + (int)(4 * uniform()) % 4, bh = 1 + (int)(4 * uniform()) % 4;
+        const double spacing = 0.1 + 3.9 * uniform() * uniform(), vs = steps[t % 4];
+        double centre[3];
+        for (int a = 0; a < 3; a++) centre[a] = (uniform() * 1.2 - 0.1) * (double)(v->dims[a] - 1) - 300 * dir[a];
+        const int tilt = uniform() < 0.1 ? (int)(bw * bh * uniform()) : -1;
+        um_bundle_ray r[UM_BUNDLE_MAX];
+        int nr = 0;
+        for (int j = 0; j < bh; j++)
+            for (int i = 0; i < bw; i++) {
+                float base[3], step[3];
+                for (int a = 0; a < 3; a++) {
+                    base[a] = (float)(centre[a] + spacing * ((i - 1.5) * e1[a] + (j - 1.5) * e2[a]));
+                    step[a] = (float)dir[a];
+                }
+                if (nr == tilt) step[(ax + 1) % 3] += 0.01f;
+                /* the box, ray by ray, in double as the renderer clips */
+                double lo = -INFINITY, hi = INFINITY;
+                int miss = 0;
+                for (int a = 0; a < 3; a++) {
+                    if (step[a] == 0.f) {
+                        if (base[a] < 0 || base[a] > v->dims[a] - 1) miss = 1;
+                        continue;
+                    }
+                    double ta = (0 - base[a]) / (double)step[a], tb = ((double)(v->dims[a] - 1) - base[a]) / (double)step[a];
+                    if (ta > tb) { const double x = ta; ta = tb; tb = x; }
+                    lo = ta > lo ? ta : lo;
+                    hi = tb < hi ? tb : hi;
+                }
+                if (!miss && hi > lo && uniform() < 0.2) hi -= (hi - lo) * 0.7 * uniform();
+                if (miss || !(hi > lo)) {
+                    r[nr].l.m0 = 0;
+                    r[nr].l.m1 = -1;
+                } else {
+                    um_line_planes(base, step, lo, hi, vs, &r[nr].l);
+                }
+                nr++;
+            }
+        for (int sg = 0; sg < 2; sg++) {
+            const float sign = sg ? -1.f : 1.f;
+            const float floor_key = uniform() < 0.4 ? -INFINITY : (float)(sign * 250 * uniform());
+            float want[UM_BUNDLE_MAX];
+            int64_t hint[UM_BUNDLE_MAX], total = 0;
+            for (int k = 0; k < nr; k++) {
+                const um_line *l = &r[k].l;
+                want[k] = um_line_extreme_brute(&s, l, sign, floor_key);
+                const double hu = uniform();
+                hint[k] = hu < 0.3 || l->m1 < l->m0 ? -1 : (int64_t)(l->m0 - 3 + (l->m1 - l->m0 + 7) * uniform());
+                empty += l->m1 < l->m0;
+                partial += k && l->m1 >= l->m0 && r[0].l.m1 >= r[0].l.m0 && l->m1 != r[0].l.m1;
+                total += l->m1 >= l->m0 ? l->m1 - l->m0 + 1 : 0;
+            }
+            int64_t taken0[UM_BUNDLE_MAX], arg0[UM_BUNDLE_MAX], took = 0;
+            for (int q = 0; q < ns; q++) {
+                um_extreme_ctx x = {&s, mc, &cc, type, sut[q].fn, sut[q].ext, floor_key};
+                for (int k = 0; k < nr; k++) r[k].hint = hint[k];
+                um_bundle_extreme(&x, r, nr, sign, runs);
+                for (int k = 0; k < nr; k++) {
+                    if (!same_float(r[k].best, want[k]) && bad++ < 5)
+                        fprintf(stderr, "  %s %s bundle %d ray %d of %dx%d: %.9g, brute force %.9g\n", sut[q].name,
+                                sg ? "MinIP" : "MIP", t, k, bw, bh, r[k].best, want[k]);
+                    if (!q) { taken0[k] = r[k].taken; arg0[k] = r[k].arg; took += r[k].taken; }
+                    else bad_count += r[k].taken != taken0[k] || r[k].arg != arg0[k];
+                }
+            }
+            saved += took < total;
+            rays += nr;
+        }
+        bundles++;
+    }
+    CHECK(bad == 0, "%s: of %d rays in %d bundles, %d differ from brute force", umbra_type_name(type), rays, bundles, bad);
+    CHECK(bad_count == 0, "%s: %d bundle rays took other samples with a vector kernel than with the scalar code",
+          umbra_type_name(type), bad_count);
+    CHECK(partial > 0 && empty > 0, "%s: no bundle with rays that end apart (%d) or miss the box (%d)",
+          umbra_type_name(type), partial, empty);
+    CHECK(saved > bundles / 2, "%s: only %d of %d bundle walks skipped any point", umbra_type_name(type), saved,
+          2 * bundles);
+    printf("%s %dx%dx%d: %d bundles (%d rays; %d end apart from the first, %d miss the box) equal brute force ray "
+           "by ray\n", umbra_type_name(type), nx, ny, nz, bundles, rays, partial, empty);
+    free(runs);
+    free(cc.minmax);
+    um_macrocells_free(mc);
+    um_pool_free(pool);
+    umbra_volume_free(v);
+}
+
 /* Whole images: the renderer's projections (range map, blocks, cells,
  * hints, kernels) against the same renderer sampling every point of every
  * ray (umbra_debug_options.no_empty_skip), bit for bit, for each mode,
  * with a TF that hides low values, one that hides high values and one
- * that hides none, orthographic along an axis, oblique, perspective and
- * cut by a clipping plane; and fewer samples. */
+ * that hides none, orthographic along an axis, oblique, perspective (one
+ * ray at a time) and cut by a clipping plane (bundles whose rays end at
+ * the plane), at sizes that leave partial tiles and bundles (83 x 71: 3
+ * and 7 pixels over; 49 x 33: a tile of one pixel); and fewer samples. */
 static void test_images_brute(void)
 {
     const umbra_mode modes[3] = {UMBRA_MODE_MIP, UMBRA_MODE_MINIP, UMBRA_MODE_AVERAGE};
@@ -273,15 +408,16 @@ static void test_images_brute(void)
                                         {{0, 1, 0.5, 0}, {150, 0, 0.5, 0}, {250, 0, 0.5, 0}},
                                         {{0, 0.5, 0.5, 0}, {120, 1, 0.5, 0}, {250, 0.7, 0.5, 0}}};
     umbra_volume *v = noisy(UMBRA_UINT8, 57, 43, 61);
+    const int sizes[2][2] = {{83, 71}, {49, 33}};
     int compared = 0, bad = 0, fewer = 0;
-    for (int w = 0; w < 3; w++) {
-        umbra_tf *tf = umbra_tf_new(c, 2, win[w], 3);
+    for (int w = 0; w < 6; w++) {
+        umbra_tf *tf = umbra_tf_new(c, 2, win[w % 3], 3);
         for (int m = 0; m < 3; m++)
             for (int view = 0; view < 4; view++) {
                 umbra_render_options opt;
                 umbra_render_options_default(&opt);
-                opt.width = 83;
-                opt.height = 71;
+                opt.width = sizes[w / 3][0];
+                opt.height = sizes[w / 3][1];
                 opt.mode = modes[m];
                 opt.shadows = UMBRA_SHADOWS_NONE;
                 opt.azimuth = view == 0 ? 0 : 17 + 50 * view;
@@ -305,8 +441,8 @@ static void test_images_brute(void)
                 }
                 const int same = !memcmp(img[0]->rgba, img[1]->rgba, sizeof(float) * 4 * (size_t)opt.width * opt.height);
                 if (!same && bad++ < 5)
-                    fprintf(stderr, "  %s, TF %d, view %d: the image differs from brute force\n", umbra_mode_name(modes[m]),
-                            w, view);
+                    fprintf(stderr, "  %s, TF %d, %dx%d, view %d: the image differs from brute force\n",
+                            umbra_mode_name(modes[m]), w % 3, opt.width, opt.height, view);
                 fewer += st[0].samples < st[1].samples;
                 compared++;
                 umbra_image_free(img[0]);
@@ -392,6 +528,9 @@ int main(int argc, char **argv)
     test_lines(UMBRA_UINT8, 37, 29, 45, 3000);
     test_lines(UMBRA_INT16, 70, 41, 66, 1500);
     test_lines(UMBRA_FLOAT32, 33, 64, 20, 1500);
+    test_bundles(UMBRA_UINT8, 37, 29, 45, 1500);
+    test_bundles(UMBRA_INT16, 70, 41, 66, 700);
+    test_bundles(UMBRA_FLOAT32, 33, 64, 20, 700);
     test_images_brute();
     return check_finish("test_project_fast");
 }
