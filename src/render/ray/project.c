@@ -154,6 +154,9 @@ static void pixel_colour(const um_frame *fr, int shown, double value, float out[
     out[3] = (float)a;
 }
 
+/* The same float, bit for bit (so the same colour: a plateau's rays). */
+static int same_value(float a, float b) { return !memcmp(&a, &b, sizeof a); }
+
 /* The tile's pixels at[0 .. n) (indices in the tile, UM_TILE a row), with
  * hints from[k], as one bundle: their colours and extremes' points into
  * the worker's tile; returns the samples taken. */
@@ -180,7 +183,9 @@ static int64_t project_bundle(const project_job *job, int x0, int y0, int w, con
     for (int k = 0; k < n; k++) {
         hn->arg[at[k]] = r[k].arg;
         taken += r[k].taken;
-        pixel_colour(fr, r[k].best > -INFINITY, sign * r[k].best, hn->rgba + 4 * at[k]);
+        float *out = hn->rgba + 4 * at[k];
+        if (k && same_value(r[k].best, r[k - 1].best)) memcpy(out, hn->rgba + 4 * at[k - 1], 4 * sizeof(float));
+        else pixel_colour(fr, r[k].best > -INFINITY, sign * r[k].best, out);
     }
     return taken;
 }
