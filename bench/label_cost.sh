@@ -4,9 +4,7 @@
 # alone and with its segmentation overlaid, on the same view, 512x512,
 # medians of RUNS renders per row (ms_render of `umbra render --stats`),
 # per shadow method. The CT alone and the overlay are also timed with
-# --simd scalar (the vector code's share beside the labels' own cost);
-# halfangle's overlay runs the scalar code whatever --simd says (the
-# slicer's rows take no labels).
+# --simd scalar (the vector code's share beside the labels' own cost).
 #   bench/label_cost.sh [UMBRA [RUNS [THREADS]]]
 UMBRA=${1:-build-labels/umbra}
 RUNS=${2:-5}

@@ -1,6 +1,6 @@
 /* test_label_simd.c -- labelled renders in the vector kernels equal the
  * scalar code's bit for bit, with the same sample counts: the overlay and
- * the labels alone, shadows none, raymarch and lightvolume, with and
+ * the labels alone, shadows none, raymarch, lightvolume and halfangle, with and
  * without gradient shading, on the TotalSegmentator example and on
  * generated phantoms (two labels side by side, a semi-transparent label
  * over a sphere of intensity, each label voxel type, an oblique and a
@@ -15,10 +15,11 @@
 static umbra_simd_level level;
 static int compared;
 
-static const umbra_shadows methods[3] = {UMBRA_SHADOWS_NONE, UMBRA_SHADOWS_RAYMARCH, UMBRA_SHADOWS_LIGHTVOLUME};
+static const umbra_shadows methods[4] = {UMBRA_SHADOWS_NONE, UMBRA_SHADOWS_RAYMARCH, UMBRA_SHADOWS_LIGHTVOLUME,
+                                         UMBRA_SHADOWS_HALFANGLE};
 
 /* The render with `level` against the scalar one; also that the vector
- * code ran (labels no longer send the ray caster to the scalar code). */
+ * code ran (labels send no shadow method to the scalar code). */
 static void check_same(const umbra_volume *v, const umbra_tf *tf, const umbra_render_options *o, int skip,
                        const char *what)
 {
@@ -46,7 +47,7 @@ static void check_same(const umbra_volume *v, const umbra_tf *tf, const umbra_re
 static void check_methods(const umbra_volume *v, const umbra_tf *tf, umbra_render_options *o, int skip,
                           const char *what)
 {
-    for (int mi = 0; mi < 3; mi++)
+    for (int mi = 0; mi < 4; mi++)
         for (int sh = 0; sh < 2; sh++) {
             o->shadows = methods[mi];
             o->shading = sh ? UMBRA_SHADING_ISOTROPIC : UMBRA_SHADING_PHONG;
@@ -158,28 +159,6 @@ static void test_phantom(void)
     umbra_labels_free(t);
 }
 
-/* Half-angle slicing keeps its labels in the scalar code. */
-static void test_halfangle_scalar(void)
-{
-    umbra_volume *vol = umbra_volume_load(UMBRA_SHARED_DATA "/totalseg_example/example_ct_sm.nii.gz", NULL);
-    umbra_volume *lab = umbra_volume_load(UMBRA_SHARED_DATA "/totalseg_example/example_seg.nii.gz", NULL);
-    if (!vol || !lab) return;                 /* test_totalseg said so */
-    umbra_tf *tf = umbra_tf_preset("ct-bone", vol);
-    umbra_render_options o;
-    umbra_render_options_default(&o);
-    o.width = o.height = 48;
-    o.shadows = UMBRA_SHADOWS_HALFANGLE;
-    o.labels = lab;
-    umbra_stats st;
-    umbra_debug_options d = {level, 0};
-    umbra_image *img = render_debug(vol, tf, &o, &d, &st);
-    CHECK(!strcmp(st.simd, "scalar"), "halfangle with labels ran %s", st.simd);
-    umbra_image_free(img);
-    umbra_tf_free(tf);
-    umbra_volume_free(lab);
-    umbra_volume_free(vol);
-}
-
 int main(int argc, char **argv)
 {
     if (argc != 3 || strcmp(argv[1], "--simd") || umbra_simd_level_parse(argv[2], &level) ||
@@ -194,7 +173,6 @@ int main(int argc, char **argv)
     }
     test_totalseg();
     test_phantom();
-    test_halfangle_scalar();
     printf("test_label_simd: %d labelled renders of the %s code equal the scalar code's\n", compared, argv[2]);
     return check_finish("test_label_simd");
 }

@@ -518,9 +518,9 @@ int umbra_render(umbra_renderer *r, const umbra_volume *vol, const umbra_tf *tf,
             return -1;
         }
         labels.only = opt->labels_only;
-        /* The ray caster's and the light sweep's vector kernels take
-         * labels (simd/labels.h); the slicer's rows do not. */
-        if (opt->shadows == UMBRA_SHADOWS_HALFANGLE) fr.simd = NULL;
+        /* Every vector kernel takes labels: the ray caster's and the
+         * light sweep's (simd/labels.h), the slicer's rows and batches
+         * (slice/slice_labels_simd.h). */
         if (!(labels.touch = um_label_cells_touch(r->label_cells, opt->labels, labels.tab, labels.nvals, r->pool))) {
             um_label_field_free(&labels);
             um_lut_free(&fr.lut);

@@ -67,6 +67,35 @@ static inline int stopped_lanes(int visible, VF alpha, float tr, float tr_stop)
     return visible;
 }
 
+/* um_medium_class at point p of a lane whose cell (media m) holds labels
+ * or lacks the TF, its TF part from the lanes: in, *sigma, *alpha and
+ * *r, *g, *b are the TF's class there; out, the sample's (the TF's where
+ * the cell has it, else none, plus the labels' where touch says a corner
+ * is visible), *lead the medium that shades it. */
+static inline void label_lane(const um_frame *fr, const um_label_field *L, const float p[3], int m, int touch,
+                              float *sigma, float *alpha, float *r, float *g, float *b, int32_t *lead)
+{
+    float st = 0.f, rgb[3] = {0.f, 0.f, 0.f}, a = 0.f;
+    if (m & UM_MEDIUM_TF) { st = *sigma; a = *alpha; rgb[0] = *r; rgb[1] = *g; rgb[2] = *b; }
+    float s = st;
+    *lead = UM_LEAD_TF;
+    if (!(st > 0.f)) st = 0.f;
+    if ((m & UM_MEDIUM_LABELS) && touch) {
+        float q[4];
+        um_label_sample(L, p, q);
+        if (q[0] > 0.f) {
+            float sum = st, w[3] = {st * rgb[0], st * rgb[1], st * rgb[2]};
+            sum += q[0];
+            for (int k = 0; k < 3; k++) w[k] += q[1 + k];
+            if (q[0] >= st) *lead = UM_LEAD_LABELS;
+            for (int k = 0; k < 3; k++) rgb[k] = w[k] / sum;
+            s = sum;
+            a = um_alpha_for(sum, fr->lut.d);
+        }
+    }
+    *sigma = s; *alpha = a; *r = rgb[0]; *g = rgb[1]; *b = rgb[2];
+}
+
 /* After sample_classify (value: its values): the lanes among the first n
  * whose cell holds labels (or lacks the TF) get um_medium_class's class,
  * the TF's from the vector lookup and the labels' added lane by lane as
@@ -105,28 +134,10 @@ ALWAYS_INLINE int label_lanes(const um_frame *fr, vec3 p, int n, int want, int v
     int used = n;
     for (int j = 0; j < n; j++) {
         if (other >> j & 1) {                 /* um_medium_class, its TF part from the lanes */
-            const int m = md[j];
-            float st = 0.f, rgb[3] = {0.f, 0.f, 0.f}, alpha = 0.f;
-            if (m & UM_MEDIUM_TF) { st = sig[j]; alpha = a[j]; rgb[0] = r[j]; rgb[1] = g[j]; rgb[2] = b[j]; }
-            float sigma = st;
-            lead[j] = UM_LEAD_TF;
-            if (!(st > 0.f)) st = 0.f;
-            if ((m & UM_MEDIUM_LABELS) && (touch >> j & 1)) {
-                float q[4];
-                um_label_sample(L, (const float[3]){px[j], py[j], pz[j]}, q);
-                if (q[0] > 0.f) {
-                    float sum = st, w[3] = {st * rgb[0], st * rgb[1], st * rgb[2]};
-                    sum += q[0];
-                    for (int k = 0; k < 3; k++) w[k] += q[1 + k];
-                    if (q[0] >= st) lead[j] = UM_LEAD_LABELS;
-                    for (int k = 0; k < 3; k++) rgb[k] = w[k] / sum;
-                    sigma = sum;
-                    alpha = um_alpha_for(sum, fr->lut.d);
-                }
-            }
-            if (sigma > 0.f) visible |= 1 << j;
+            label_lane(fr, L, (const float[3]){px[j], py[j], pz[j]}, md[j], touch >> j & 1, &sig[j], &a[j], &r[j],
+                       &g[j], &b[j], &lead[j]);
+            if (sig[j] > 0.f) visible |= 1 << j;
             else visible &= ~(1 << j);
-            a[j] = alpha; r[j] = rgb[0]; g[j] = rgb[1]; b[j] = rgb[2];
         }
         if (visible >> j & 1) {               /* the compositing's chain */
             tr *= 1.f - a[j];

@@ -6,6 +6,7 @@
 
 #include "render/slice/slice.h"
 #include "render/simd/shade.h"
+#include "render/slice/slice_labels_simd.h"
 
 /* ---- the slicer's batches ---- */
 
@@ -15,10 +16,13 @@ ALWAYS_INLINE void batch_classify_typed(umbra_type type, const um_frame *fr, um_
     VF value;
     vec3 grad;
     classes c;
-    (void)sample_classify(type, fr, p, b->n, fr->sh.needs_gradient ? WANT_GRADIENT : WANT_COLOUR, &value, &grad, &c, NULL);
+    const int want = fr->sh.needs_gradient ? WANT_GRADIENT : WANT_COLOUR;
+    const int seen = sample_classify(type, fr, p, b->n, want, &value, &grad, &c, NULL);
     const lut_pos lp = lut_pos_of(&fr->lut, value);
+    VF sigma = classify_sigma(&fr->lut, &lp);
+    if (fr->labels) (void)slice_label_lanes(fr, p, (1 << b->n) - 1, seen, value, want, &c, &grad, &sigma);   /* slice_labels_simd.h */
     STOREU(b->value, value);
-    STOREU(b->sigma, classify_sigma(&fr->lut, &lp));
+    STOREU(b->sigma, sigma);
     STOREU(b->alpha, c.alpha);
     STOREU(b->rgb[0], c.r); STOREU(b->rgb[1], c.g); STOREU(b->rgb[2], c.b);
     STOREU(b->grad[0], grad.x); STOREU(b->grad[1], grad.y); STOREU(b->grad[2], grad.z);
@@ -151,11 +155,14 @@ ALWAYS_INLINE void light_row_typed(umbra_type type, const um_frame *fr, um_light
         vec3 grad;
         classes c;
         const int seen = sample_classify(type, fr, p, W, WANT_ALPHA, &value, &grad, &c, NULL);
-        const int work = sampled & alive, visible = seen & work;
+        const int work = sampled & alive;
+        int visible = seen & work;
         row_keep(r, alive, whole, work, X, KL, &keep);
+        VF sigma_l = FZERO();
+        if (fr->labels) visible = slice_label_sigma(fr, p, work, value, &sigma_l);   /* slice_labels_simd.h */
         if (!visible) continue;
         const lut_pos lp = lut_pos_of(&fr->lut, value);
-        const VF dimmed = ADD(L, MUL(classify_sigma(&fr->lut, &lp), seg));
+        const VF dimmed = ADD(L, MUL(fr->labels ? sigma_l : classify_sigma(&fr->lut, &lp), seg));
         if (run) STOREU(Lrun, SELECT(M_FROM_BITS(visible), dimmed, L));
         else scatter_f(lr->tau, X, visible, dimmed);
     }
@@ -295,8 +302,13 @@ ALWAYS_INLINE void eye_row_typed(umbra_type type, const um_frame *fr, um_eye_row
         classes c;
         const int seen =
             sample_classify(type, fr, p, W, fr->sh.needs_gradient ? WANT_GRADIENT : WANT_COLOUR, &value, &grad, &c, NULL);
-        const int work = sampled & alive, visible = seen & work;
+        const int work = sampled & alive;
+        int visible = seen & work;
         row_keep(r, alive, whole, work, X, KL, &keep);
+        VF sigma_l = FZERO();
+        if (fr->labels)                   /* slice_labels_simd.h */
+            visible = slice_label_lanes(fr, p, work, visible, value, fr->sh.needs_gradient ? WANT_GRADIENT : WANT_COLOUR,
+                                        &c, &grad, &sigma_l);
         if (!visible) continue;
         const VM vm = M_FROM_BITS(visible);
         /* The light that passed the slices before, dimmed by this
@@ -305,7 +317,7 @@ ALWAYS_INLINE void eye_row_typed(umbra_type type, const um_frame *fr, um_eye_row
         const VF u = ADD(ADD(SPLAT(er->u0), MUL(fx, SPLAT(er->dudx))), MUL(SH, SPLAT(er->duds)));
         const VF v = ADD(ADD(SPLAT(er->v0), MUL(fx, SPLAT(er->dvdx))), MUL(SH, SPLAT(er->dvds)));
         const lut_pos lp = lut_pos_of(&fr->lut, value);
-        const VF sigma = classify_sigma(&fr->lut, &lp);
+        const VF sigma = fr->labels ? sigma_l : classify_sigma(&fr->lut, &lp);
         const VF Tm = exp_neg_v(ADD(light_depth_v(er, u, v, sigma, vm), MUL(sigma, own_light_path_v(&er->own, p))));
         VF T[3] = {Tm, Tm, Tm}, rgb[3];
         shade_v(&fr->sh, er->view, &c, &grad, T, rgb);

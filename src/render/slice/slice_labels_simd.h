@@ -1,0 +1,86 @@
+/* slice_labels_simd.h -- the label map in the slicer's vector kernels: the
+ * twin of medium.h's two-media sample for slice_simd.h's batches, eye rows
+ * and light rows (slice_rows.c's batch_classify, eye_row and light_row
+ * take it through um_medium_class and um_medium_sigma).
+ *
+ * The lanes of a slicer row or batch are samples of different rays on one
+ * slice, so unlike the ray caster's march (simd/labels.h's label_lanes)
+ * there is no compositing chain across them: every sampled lane is
+ * classified. Lanes in cells of the TF alone keep the vector TF class;
+ * the others take label_lane (the TF's part from the lanes, the labels'
+ * added lane by lane as medium.h adds them), where the touch bits say a
+ * corner is visible; the light rows add the labels' extinction by
+ * label_sigma_lanes. So images and counts are the scalar slicer's. */
+#ifndef UMBRA_SLICE_LABELS_SIMD_H
+#define UMBRA_SLICE_LABELS_SIMD_H
+
+#include "render/simd/labels.h"
+
+/* After sample_classify (value, *c, *grad: its outputs; visible: its
+ * visible lanes among work): the lanes of `work` (the sampled ones) get
+ * um_medium_class's class, *sigma the sum of the media's extinctions (the
+ * scalar code's c.sigma, in every lane of work), and with WANT_GRADIENT
+ * the label cells' visible lanes um_medium_gradient's gradient. Returns
+ * the visible lanes of work (sigma > 0). */
+ALWAYS_INLINE int slice_label_lanes(const um_frame *fr, vec3 p, int work, int visible, VF value, int want,
+                                    classes *c, vec3 *grad, VF *sigma)
+{
+    const lut_pos lp = lut_pos_of(&fr->lut, value);
+    *sigma = classify_sigma(&fr->lut, &lp);
+    if (!work) return 0;
+    const VM live = M_FROM_BITS(work);
+    const VI media = media_of(fr, p, live);
+    const int other = M_BITS(M_ANDNOT(live, IEQ(media, ISPLAT(UM_MEDIUM_TF)))) & work;
+    if (!other) return visible;
+    const int has_tf = M_BITS(IGT(IAND(media, ISPLAT(UM_MEDIUM_TF)), IZERO()));
+    const int lab = M_BITS(IGT(IAND(media, ISPLAT(UM_MEDIUM_LABELS)), IZERO()));
+    const int touch = label_touch_lanes(fr->labels, p, other & lab);
+    if (!touch) {
+        /* The labels add nothing: the TF's class where the cell has the
+         * TF, none where it lacks it. */
+        const int no_tf = other & ~has_tf;
+        if (no_tf) *sigma = ZERO_UNLESS(M_FROM_BITS(ALL_LANES & ~no_tf), *sigma);
+        return visible & ~no_tf;
+    }
+    classes tf;
+    classify_colour(&fr->lut, &lp, &tf);
+    float px[W], py[W], pz[W], a[W], r[W], g[W], b[W], sig[W];
+    int32_t md[W], lead[W];
+    STOREU(px, p.x); STOREU(py, p.y); STOREU(pz, p.z);
+    STOREU(a, c->alpha); STOREU(r, tf.r); STOREU(g, tf.g); STOREU(b, tf.b);
+    STOREU(sig, *sigma);
+    STOREU_I(md, media);
+    for (unsigned m = (unsigned)other; m; m &= m - 1) {
+        const int j = __builtin_ctz(m);
+        label_lane(fr, fr->labels, (const float[3]){px[j], py[j], pz[j]}, md[j], touch >> j & 1, &sig[j], &a[j],
+                   &r[j], &g[j], &b[j], &lead[j]);
+        if (sig[j] > 0.f) visible |= 1 << j;
+        else visible &= ~(1 << j);
+    }
+    c->alpha = LOADU(a); c->r = LOADU(r); c->g = LOADU(g); c->b = LOADU(b);
+    *sigma = LOADU(sig);
+    if (want == WANT_GRADIENT && (other & visible)) {
+        float gx[W], gy[W], gz[W];
+        STOREU(gx, grad->x); STOREU(gy, grad->y); STOREU(gz, grad->z);
+        for (unsigned m = (unsigned)(other & visible); m; m &= m - 1) {
+            const int j = __builtin_ctz(m);
+            float d[3];
+            um_medium_gradient(fr, (const float[3]){px[j], py[j], pz[j]}, lead[j], d);
+            gx[j] = d[0]; gy[j] = d[1]; gz[j] = d[2];
+        }
+        *grad = (vec3){LOADU(gx), LOADU(gy), LOADU(gz)};
+    }
+    return visible;
+}
+
+/* The light rows' extinction (um_medium_sigma's sum) at the sampled lanes
+ * `work`, after sample_classify (value: its values): into *sigma; returns
+ * the lanes of work where it is positive (those light_sample adds). */
+ALWAYS_INLINE int slice_label_sigma(const um_frame *fr, vec3 p, int work, VF value, VF *sigma)
+{
+    const lut_pos lp = lut_pos_of(&fr->lut, value);
+    *sigma = label_sigma_lanes(fr, p, work, classify_sigma(&fr->lut, &lp));
+    return M_BITS(GT(*sigma, FZERO())) & work;
+}
+
+#endif
