@@ -195,6 +195,8 @@ void um_label_cells_free(um_label_cells *lc)
     free(lc->list);
     free(lc->touch);
     free(lc->touch_vis);
+    free(lc->sigma);
+    free(lc->sigma_of);
     free(lc);
 }
 
@@ -296,4 +298,47 @@ const uint32_t *um_label_cells_touch(um_label_cells *lc, const umbra_volume *vol
     touch_job job = {.vol = vol, .tab = tab, .bits = lc->touch};
     um_pool_run(pool, vol->dims[2], touch_layer, &job);
     return lc->touch;
+}
+
+typedef struct {
+    const umbra_volume *vol;
+    const float *tab;
+    float *sigma;
+} sigma_job;
+
+static void sigma_layer(void *ctx, int64_t z, int worker)
+{
+    (void)worker;
+    const sigma_job *job = ctx;
+    const umbra_volume *vol = job->vol;
+    const int64_t n = vol->dims[0] * vol->dims[1], at = n * z;
+    for (int64_t i = 0; i < n; i++) job->sigma[at + i] = job->tab[4 * (size_t)label_at(vol, at + i)];
+}
+
+const float *um_label_cells_sigma(um_label_cells *lc, const umbra_volume *vol, const float *tab, int nvals,
+                                  um_pool *pool)
+{
+    const int64_t count = vol->dims[0] * vol->dims[1] * vol->dims[2];
+    if (count > UM_LABEL_SIGMA_MAX_BYTES / (int64_t)sizeof(float)) return NULL;
+    if (lc->sigma && lc->sigma_nvals == nvals) {
+        int same = 1;
+        for (int v = 0; v < nvals && same; v++) same = lc->sigma_of[v] == tab[4 * (size_t)v];
+        if (same) return lc->sigma;
+    }
+    free(lc->sigma);
+    free(lc->sigma_of);
+    lc->sigma_nvals = 0;
+    lc->sigma_of = malloc((size_t)(nvals ? nvals : 1) * sizeof *lc->sigma_of);
+    lc->sigma = malloc((size_t)count * sizeof *lc->sigma);
+    if (!lc->sigma || !lc->sigma_of) {
+        free(lc->sigma);
+        free(lc->sigma_of);
+        lc->sigma = lc->sigma_of = NULL;
+        return NULL;
+    }
+    for (int v = 0; v < nvals; v++) lc->sigma_of[v] = tab[4 * (size_t)v];
+    lc->sigma_nvals = nvals;
+    sigma_job job = {.vol = vol, .tab = tab, .sigma = lc->sigma};
+    um_pool_run(pool, vol->dims[2], sigma_layer, &job);
+    return lc->sigma;
 }
