@@ -28,7 +28,7 @@ typedef struct um_label_field {
     float gnorm;                  /* the shading gradient's scale (um_label_gradient) */
     int only;                     /* the intensity TF is not drawn */
     const uint32_t *touch;        /* um_label_cells_touch's bits: where the field may not be 0 */
-    const float *sigma;           /* um_label_cells_sigma's extinction per voxel (NULL: none) */
+    const uint8_t *corners;       /* um_label_cells_corners' masks (NULL: none; the vector kernels' F) */
     int any_visible;              /* some value has extinction */
 } um_label_field;
 
@@ -171,10 +171,12 @@ static inline void um_label_sample(const um_label_field *L, const float p[3], fl
     }
     um_label_weights(f, w);
     out[0] = out[1] = out[2] = out[3] = 0.f;
+    for (int k = 0; k < 8; k++)           /* F first: where F <= 0.4 the field is 0 */
+        if (L->tab[4 * (size_t)v[k]] > 0.f) F += w[k];
+    if (!(F > 0.4f)) return;
     for (int k = 0; k < 8; k++) {
         const float *e = L->tab + 4 * (size_t)v[k];
         if (!(e[0] > 0.f)) continue;
-        F += w[k];
         out[0] += w[k] * e[0];
         out[1] += w[k] * e[1];
         out[2] += w[k] * e[2];
@@ -289,29 +291,6 @@ UM_LABEL_GRADIENT_INTERIOR(uint8_t) UM_LABEL_GRADIENT_INTERIOR(int8_t) UM_LABEL_
 UM_LABEL_GRADIENT_INTERIOR(int16_t) UM_LABEL_GRADIENT_INTERIOR(uint32_t) UM_LABEL_GRADIENT_INTERIOR(int32_t)
 #undef UM_LABEL_GRADIENT_INTERIOR
 
-/* The same sum over the extinction volume (L->sigma): each voxel one
- * read instead of its value's and then its entry's; the same floats in the
- * same order. */
-static inline float um_label_gradient_axis_sigma(const um_label_field *L, const float p[3], int a)
-{
-    const int b = (a + 1) % 3, c = (a + 2) % 3;
-    const float xl = p[a] - 2.f, xh = p[a] + 2.f, yb = p[b] - 0.5f, zc = p[c] - 0.5f;
-    const int64_t il = (int64_t)xl, ih = (int64_t)xh, jb = (int64_t)yb, kc = (int64_t)zc;
-    const float fl = xl - (float)il, fh = xh - (float)ih, fb = yb - (float)jb, fc = zc - (float)kc;
-    const float wb[3] = {0.5f * (1.f - fb), 0.5f, 0.5f * fb}, wc[3] = {0.5f * (1.f - fc), 0.5f, 0.5f * fc};
-    const int64_t sa = L->stride[a], sb = L->stride[b], sc = L->stride[c];
-    const float *base = L->sigma + jb * sb + kc * sc;
-    float d = 0.f;
-    for (int k = 0; k < 3; k++)
-        for (int j = 0; j < 3; j++) {
-            const float *row = base + j * sb + k * sc;
-            const float hi = (1.f - fh) * row[ih * sa] + fh * row[(ih + 1) * sa];
-            const float lo = (1.f - fl) * row[il * sa] + fl * row[(il + 1) * sa];
-            d += wb[j] * wc[k] * (hi - lo);
-        }
-    return 0.25f * d * L->inv_spacing[a];
-}
-
 /* Axis a of the gradient by that sum, where it reads no voxel outside the
  * box and clamps nothing: 2 <= p[a] < n-3 along the axis (voxels
  * floor(p-2) .. floor(p+2)+1) and 0.5 <= p < n-1.5 across it (voxels
@@ -322,7 +301,6 @@ static inline int um_label_gradient_axis(const um_label_field *L, const float p[
     if (!(p[a] >= 2.f && p[a] < L->hi[a] - 2.f && p[b] >= 0.5f && p[b] < L->hi[b] - 0.5f && p[c] >= 0.5f &&
           p[c] < L->hi[c] - 0.5f))
         return 0;
-    if (L->sigma) { *g = um_label_gradient_axis_sigma(L, p, a); return 1; }
     switch (L->type) {     /* the voxels are read by type */
     case UMBRA_UINT8: *g = um_label_gradient_axis_uint8_t(L, (const uint8_t *)L->data, p, a); break;
     case UMBRA_INT8: *g = um_label_gradient_axis_int8_t(L, (const int8_t *)L->data, p, a); break;

@@ -50,34 +50,34 @@ static inline int label_touch_lanes(const um_label_field *L, vec3 p, int lanes)
     return M_BITS(M_AND(IGT(bit, IZERO()), live)) & lanes;
 }
 
-/* The lanes of `lanes` (touch lanes: a corner is visible) where the
- * labels' field is not 0, by F, the interpolated weight of the visible
- * corners (um_label_sample's, op for op: each corner's weight added in
- * corner order where its extinction is positive, 0 elsewhere, which adds
- * exactly nothing): where F <= 0.4 the edge's smoothstep is 0 and the
- * field exactly 0 (um_label_edge), as in two thirds of the touch lanes of
- * the TotalSegmentator example (the samples before a surface), so their
- * scalar label sample is not needed. With L->sigma only (the corners'
- * extinctions in 8 gathers), else all of `lanes`. */
-static inline int label_weight_lanes(const um_label_field *L, vec3 p, int lanes)
+/* The lanes of `lanes` where the labels' field is not 0: a corner of the
+ * lane's cell is visible (the touch bit) and F, the trilinear weight of
+ * the visible corners, is above 0.4 (um_label_sample's F, op for op: each
+ * corner's weight added in corner order where it is visible, 0 elsewhere,
+ * which adds exactly nothing). Where F <= 0.4 the edge's smoothstep is 0
+ * and the field exactly 0 (um_label_edge), as in two thirds of the touch
+ * lanes of the TotalSegmentator example (the samples before a surface):
+ * their scalar label sample and the chunk's two-media class are not
+ * needed. One gather of the corner masks (L->corners) gives both; without
+ * them, the touch bits. */
+static inline int label_field_lanes(const um_label_field *L, vec3 p, int lanes)
 {
-    if (!lanes || !L->sigma) return lanes;
+    if (!lanes) return 0;
+    if (!L->corners) return label_touch_lanes(L, p, lanes);
     const VM live = M_FROM_BITS(lanes);
     const VI i = IMIN(CVTT(p.x), ISPLAT((int32_t)L->imax[0])), j = IMIN(CVTT(p.y), ISPLAT((int32_t)L->imax[1]));
     const VI k = IMIN(CVTT(p.z), ISPLAT((int32_t)L->imax[2]));
     const VI at = IADD(i, IADD(IMUL(j, ISPLAT((int32_t)L->stride[1])), IMUL(k, ISPLAT((int32_t)L->stride[2]))));
+    const VI mask = IAND(GATHER_I(L->corners, at, live, 1), ISPLAT(0xff));
+    lanes &= M_BITS(M_AND(IGT(mask, IZERO()), live));
+    if (!lanes) return 0;
     const VF one = SPLAT(1.f), f0 = SUB(p.x, CVT(i)), f1 = SUB(p.y, CVT(j)), f2 = SUB(p.z, CVT(k));
     const VF gx = SUB(one, f0), gy = SUB(one, f1), gz = SUB(one, f2);       /* um_label_weights */
     const VF a00 = MUL(gy, gz), a10 = MUL(f1, gz), a01 = MUL(gy, f2), a11 = MUL(f1, f2);
     const VF w[8] = {MUL(gx, a00), MUL(f0, a00), MUL(gx, a10), MUL(f0, a10),
                      MUL(gx, a01), MUL(f0, a01), MUL(gx, a11), MUL(f0, a11)};
-    const int32_t d0 = (int32_t)L->d[0], d1 = (int32_t)L->d[1], d2 = (int32_t)L->d[2];
-    const int32_t off[8] = {0, d0, d1, d1 + d0, d2, d2 + d0, d2 + d1, d2 + d1 + d0};   /* um_label_corners' order */
     VF F = FZERO();
-    for (int c = 0; c < 8; c++) {
-        const VF e = GATHER_F(L->sigma, IADD(at, ISPLAT(off[c])), live);
-        F = ADD(F, SELECT(GT(e, FZERO()), w[c], FZERO()));
-    }
+    for (int c = 0; c < 8; c++) F = ADD(F, SELECT(IGT(IAND(mask, ISPLAT(1 << c)), IZERO()), w[c], FZERO()));
     return M_BITS(GT(F, SPLAT(0.4f))) & lanes;
 }
 
@@ -145,7 +145,7 @@ ALWAYS_INLINE int label_lanes(const um_frame *fr, vec3 p, int n, int want, int v
     const VI media = media_of(fr, p, live);
     const int other = M_BITS(M_ANDNOT(live, IEQ(media, ISPLAT(UM_MEDIUM_TF)))) & need;
     const int lab = M_BITS(IGT(IAND(media, ISPLAT(UM_MEDIUM_LABELS)), IZERO()));
-    const int touch = other ? label_weight_lanes(fr->labels, p, label_touch_lanes(fr->labels, p, other & lab)) : 0;
+    const int touch = other ? label_field_lanes(fr->labels, p, other & lab) : 0;
     if (!touch) {
         /* The labels add nothing here: the TF's class where the cell has
          * the TF (the lanes' own), none where it lacks it. */
@@ -204,7 +204,7 @@ static inline VF label_sigma_lanes(const um_frame *fr, vec3 p, int lm, VF sigma)
     const int no_tf = other & ~M_BITS(IGT(IAND(media, ISPLAT(UM_MEDIUM_TF)), IZERO()));
     if (no_tf) sigma = ZERO_UNLESS(M_FROM_BITS(ALL_LANES & ~no_tf), sigma);
     const int lab = M_BITS(IGT(IAND(media, ISPLAT(UM_MEDIUM_LABELS)), IZERO()));
-    const int touch = label_weight_lanes(fr->labels, p, label_touch_lanes(fr->labels, p, other & lab));
+    const int touch = label_field_lanes(fr->labels, p, other & lab);
     if (!touch) return sigma;
     float s[W], px[W], py[W], pz[W];
     STOREU(s, sigma);

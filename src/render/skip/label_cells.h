@@ -25,11 +25,11 @@ typedef struct um_label_cells {
     uint32_t *touch;
     uint64_t *touch_vis;
     int touch_nvals;
-    /* um_label_cells_sigma's volume and the extinctions it was made for
-     * (sigma_nvals values). */
-    float *sigma;
-    float *sigma_of;
-    int sigma_nvals;
+    /* um_label_cells_corners' masks and the values' visibility they were
+     * made for. */
+    uint8_t *corners;
+    uint64_t *corners_vis;
+    int corners_nvals;
 } um_label_cells;
 
 /* NULL with a message when the volume's type is not an integer one or a
@@ -56,15 +56,15 @@ void um_label_cells_mark(const um_label_cells *lc, const float *tab, int nvals, 
 const uint32_t *um_label_cells_touch(um_label_cells *lc, const umbra_volume *labels, const float *tab, int nvals,
                                      um_pool *pool);
 
-/* The extinction of every voxel, tab's first column at its value (a
- * float per voxel, i as um_label_cells_touch's): the labels' shading
- * gradient reads its rows directly instead of each voxel's value and then
- * its entry (the same floats, so the same sums). Kept in lc while the
- * values' extinctions stay the same. NULL without a message where it
- * would take more than UM_LABEL_SIGMA_MAX_BYTES or memory is short (the
- * gradient then reads value and table). */
-#define UM_LABEL_SIGMA_MAX_BYTES ((int64_t)256 << 20)
-const float *um_label_cells_sigma(um_label_cells *lc, const umbra_volume *labels, const float *tab, int nvals,
-                                  um_pool *pool);
+/* A byte per voxel (i as um_label_cells_touch's, and 4 to spare): bit k
+ * set where corner k (um_label_corners' order) of the cell whose first
+ * corner is that voxel has a value with extinction in tab; 0 for the
+ * voxels no cell starts at (the last on an axis of two or more). One
+ * gather gives the vector kernels a lane's touch bit and F, the weight
+ * of its visible corners. Kept in lc while the values' visibility stays
+ * the same. NULL without a message where the volume has 2^31 - 4 voxels
+ * or more or memory is short. */
+const uint8_t *um_label_cells_corners(um_label_cells *lc, const umbra_volume *labels, const float *tab, int nvals,
+                                      um_pool *pool);
 
 #endif
