@@ -526,9 +526,6 @@ int umbra_render(umbra_renderer *r, const umbra_volume *vol, const umbra_tf *tf,
             um_lut_free(&fr.lut);
             return -1;
         }
-        /* (NULL, no error: too large or short of memory; the vector
-         * kernels then take every touch lane's label sample) */
-        labels.corners = um_label_cells_corners(r->label_cells, opt->labels, labels.tab, labels.nvals, r->pool);
         const size_t ncells = (size_t)(r->cells->n[0] * r->cells->n[1] * r->cells->n[2]);
         if (!(media = malloc(ncells + 3))) {   /* 3 to spare: the vector kernels read 4 bytes a lane */
             um_label_field_free(&labels);

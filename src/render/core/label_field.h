@@ -28,7 +28,6 @@ typedef struct um_label_field {
     float gnorm;                  /* the shading gradient's scale (um_label_gradient) */
     int only;                     /* the intensity TF is not drawn */
     const uint32_t *touch;        /* um_label_cells_touch's bits: where the field may not be 0 */
-    const uint8_t *corners;       /* um_label_cells_corners' masks (NULL: none; the vector kernels' F) */
     int any_visible;              /* some value has extinction */
 } um_label_field;
 
@@ -171,12 +170,10 @@ static inline void um_label_sample(const um_label_field *L, const float p[3], fl
     }
     um_label_weights(f, w);
     out[0] = out[1] = out[2] = out[3] = 0.f;
-    for (int k = 0; k < 8; k++)           /* F first: where F <= 0.4 the field is 0 */
-        if (L->tab[4 * (size_t)v[k]] > 0.f) F += w[k];
-    if (!(F > 0.4f)) return;
     for (int k = 0; k < 8; k++) {
         const float *e = L->tab + 4 * (size_t)v[k];
         if (!(e[0] > 0.f)) continue;
+        F += w[k];
         out[0] += w[k] * e[0];
         out[1] += w[k] * e[1];
         out[2] += w[k] * e[2];
@@ -312,51 +309,6 @@ static inline int um_label_gradient_axis(const um_label_field *L, const float p[
     return 1;
 }
 
-/* The three axes' sums at once where each may (um_label_gradient_axis's
- * test), each axis's terms added in its own order: the same sums, and
- * the three chains of additions overlap. */
-#define UM_LABEL_GRADIENT_THREE(T)                                                                           \
-    static inline void um_label_gradient_three_##T(const um_label_field *L, const T *data, const float p[3], float g[3]) \
-    {                                                                                                        \
-        const float *tab = L->tab;                                                                           \
-        int64_t il[3], ih[3], base[3], sa[3], sb[3], sc[3];                                                  \
-        float fl[3], fh[3], wb[3][3], wc[3][3], d[3] = {0.f, 0.f, 0.f};                                      \
-        for (int a = 0; a < 3; a++) {                                                                        \
-            const int b = (a + 1) % 3, c = (a + 2) % 3;                                                      \
-            const float xl = p[a] - 2.f, xh = p[a] + 2.f, yb = p[b] - 0.5f, zc = p[c] - 0.5f;                \
-            il[a] = (int64_t)xl; ih[a] = (int64_t)xh;                                                        \
-            const int64_t jb = (int64_t)yb, kc = (int64_t)zc;                                                \
-            fl[a] = xl - (float)il[a]; fh[a] = xh - (float)ih[a];                                            \
-            const float fb = yb - (float)jb, fc = zc - (float)kc;                                            \
-            wb[a][0] = 0.5f * (1.f - fb); wb[a][1] = 0.5f; wb[a][2] = 0.5f * fb;                             \
-            wc[a][0] = 0.5f * (1.f - fc); wc[a][1] = 0.5f; wc[a][2] = 0.5f * fc;                             \
-            sa[a] = L->stride[a]; sb[a] = L->stride[b]; sc[a] = L->stride[c];                                \
-            base[a] = jb * sb[a] + kc * sc[a];                                                               \
-        }                                                                                                    \
-        for (int k = 0; k < 3; k++)                                                                          \
-            for (int j = 0; j < 3; j++)                                                                      \
-                for (int a = 0; a < 3; a++) {                                                                \
-                    const T *row = data + base[a] + j * sb[a] + k * sc[a];                                   \
-                    const float hi = (1.f - fh[a]) * tab[4 * (size_t)row[ih[a] * sa[a]]] +                   \
-                                     fh[a] * tab[4 * (size_t)row[(ih[a] + 1) * sa[a]]];                      \
-                    const float lo = (1.f - fl[a]) * tab[4 * (size_t)row[il[a] * sa[a]]] +                   \
-                                     fl[a] * tab[4 * (size_t)row[(il[a] + 1) * sa[a]]];                      \
-                    d[a] += wb[a][j] * wc[a][k] * (hi - lo);                                                 \
-                }                                                                                            \
-        for (int a = 0; a < 3; a++) g[a] = 0.25f * d[a] * L->inv_spacing[a];                                 \
-    }
-UM_LABEL_GRADIENT_THREE(uint8_t) UM_LABEL_GRADIENT_THREE(int8_t) UM_LABEL_GRADIENT_THREE(uint16_t)
-UM_LABEL_GRADIENT_THREE(int16_t) UM_LABEL_GRADIENT_THREE(uint32_t) UM_LABEL_GRADIENT_THREE(int32_t)
-#undef UM_LABEL_GRADIENT_THREE
-
-/* Whether every axis of the gradient may take the sum at p. */
-static inline int um_label_gradient_inside(const um_label_field *L, const float p[3])
-{
-    for (int a = 0; a < 3; a++)
-        if (!(p[a] >= 2.f && p[a] < L->hi[a] - 2.f)) return 0;   /* (then 0.5 <= p < n-1.5 too) */
-    return 1;
-}
-
 /* The whole gradient by that sum where every axis may (2.5 voxels and
  * more inside every face), else 0. */
 static inline int um_label_gradient_interior(const um_label_field *L, const float p[3], float g[3])
@@ -386,19 +338,8 @@ static inline void um_label_gradient(const um_label_field *L, const float p[3], 
     }
     g[0] = g[1] = g[2] = 0.f;
     if (!(cmax > 0.f)) return;
-    if (um_label_gradient_inside(L, p)) {
-        switch (L->type) {
-        case UMBRA_UINT8: um_label_gradient_three_uint8_t(L, (const uint8_t *)L->data, p, g); break;
-        case UMBRA_INT8: um_label_gradient_three_int8_t(L, (const int8_t *)L->data, p, g); break;
-        case UMBRA_UINT16: um_label_gradient_three_uint16_t(L, (const uint16_t *)L->data, p, g); break;
-        case UMBRA_INT16: um_label_gradient_three_int16_t(L, (const int16_t *)L->data, p, g); break;
-        case UMBRA_UINT32: um_label_gradient_three_uint32_t(L, (const uint32_t *)L->data, p, g); break;
-        default: um_label_gradient_three_int32_t(L, (const int32_t *)L->data, p, g); break;
-        }
-    } else {
-        for (int a = 0; a < 3; a++)       /* each axis by the sum where it can, else the generic form */
-            if (!um_label_gradient_axis(L, p, a, &g[a])) g[a] = um_label_gradient_generic_axis(L, p, a);
-    }
+    for (int a = 0; a < 3; a++)           /* each axis by the sum where it can, else the generic form */
+        if (!um_label_gradient_axis(L, p, a, &g[a])) g[a] = um_label_gradient_generic_axis(L, p, a);
     const float scale = L->gnorm / cmax;
     for (int a = 0; a < 3; a++) g[a] *= scale;
 }

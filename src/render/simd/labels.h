@@ -50,37 +50,6 @@ static inline int label_touch_lanes(const um_label_field *L, vec3 p, int lanes)
     return M_BITS(M_AND(IGT(bit, IZERO()), live)) & lanes;
 }
 
-/* The lanes of `lanes` where the labels' field is not 0: a corner of the
- * lane's cell is visible (the touch bit) and F, the trilinear weight of
- * the visible corners, is above 0.4 (um_label_sample's F, op for op: each
- * corner's weight added in corner order where it is visible, 0 elsewhere,
- * which adds exactly nothing). Where F <= 0.4 the edge's smoothstep is 0
- * and the field exactly 0 (um_label_edge), as in two thirds of the touch
- * lanes of the TotalSegmentator example (the samples before a surface):
- * their scalar label sample and the chunk's two-media class are not
- * needed. One gather of the corner masks (L->corners) gives both; without
- * them, the touch bits. */
-static inline int label_field_lanes(const um_label_field *L, vec3 p, int lanes)
-{
-    if (!lanes) return 0;
-    if (!L->corners) return label_touch_lanes(L, p, lanes);
-    const VM live = M_FROM_BITS(lanes);
-    const VI i = IMIN(CVTT(p.x), ISPLAT((int32_t)L->imax[0])), j = IMIN(CVTT(p.y), ISPLAT((int32_t)L->imax[1]));
-    const VI k = IMIN(CVTT(p.z), ISPLAT((int32_t)L->imax[2]));
-    const VI at = IADD(i, IADD(IMUL(j, ISPLAT((int32_t)L->stride[1])), IMUL(k, ISPLAT((int32_t)L->stride[2]))));
-    const VI mask = IAND(GATHER_I(L->corners, at, live, 1), ISPLAT(0xff));
-    lanes &= M_BITS(M_AND(IGT(mask, IZERO()), live));
-    if (!lanes) return 0;
-    const VF one = SPLAT(1.f), f0 = SUB(p.x, CVT(i)), f1 = SUB(p.y, CVT(j)), f2 = SUB(p.z, CVT(k));
-    const VF gx = SUB(one, f0), gy = SUB(one, f1), gz = SUB(one, f2);       /* um_label_weights */
-    const VF a00 = MUL(gy, gz), a10 = MUL(f1, gz), a01 = MUL(gy, f2), a11 = MUL(f1, f2);
-    const VF w[8] = {MUL(gx, a00), MUL(f0, a00), MUL(gx, a10), MUL(f0, a10),
-                     MUL(gx, a01), MUL(f0, a01), MUL(gx, a11), MUL(f0, a11)};
-    VF F = FZERO();
-    for (int c = 0; c < 8; c++) F = ADD(F, SELECT(IGT(IAND(mask, ISPLAT(1 << c)), IZERO()), w[c], FZERO()));
-    return M_BITS(GT(F, SPLAT(0.4f))) & lanes;
-}
-
 /* The visible lanes up to and with the one whose sample stops the ray
  * (the compositing's chain from tr: tr *= 1 - alpha, until tr <= tr_stop):
  * those after it are never composited, so their light (the light
@@ -145,7 +114,7 @@ ALWAYS_INLINE int label_lanes(const um_frame *fr, vec3 p, int n, int want, int v
     const VI media = media_of(fr, p, live);
     const int other = M_BITS(M_ANDNOT(live, IEQ(media, ISPLAT(UM_MEDIUM_TF)))) & need;
     const int lab = M_BITS(IGT(IAND(media, ISPLAT(UM_MEDIUM_LABELS)), IZERO()));
-    const int touch = other ? label_field_lanes(fr->labels, p, other & lab) : 0;
+    const int touch = other ? label_touch_lanes(fr->labels, p, other & lab) : 0;
     if (!touch) {
         /* The labels add nothing here: the TF's class where the cell has
          * the TF (the lanes' own), none where it lacks it. */
@@ -204,7 +173,7 @@ static inline VF label_sigma_lanes(const um_frame *fr, vec3 p, int lm, VF sigma)
     const int no_tf = other & ~M_BITS(IGT(IAND(media, ISPLAT(UM_MEDIUM_TF)), IZERO()));
     if (no_tf) sigma = ZERO_UNLESS(M_FROM_BITS(ALL_LANES & ~no_tf), sigma);
     const int lab = M_BITS(IGT(IAND(media, ISPLAT(UM_MEDIUM_LABELS)), IZERO()));
-    const int touch = label_field_lanes(fr->labels, p, other & lab);
+    const int touch = label_touch_lanes(fr->labels, p, other & lab);
     if (!touch) return sigma;
     float s[W], px[W], py[W], pz[W];
     STOREU(s, sigma);

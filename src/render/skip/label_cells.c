@@ -195,8 +195,6 @@ void um_label_cells_free(um_label_cells *lc)
     free(lc->list);
     free(lc->touch);
     free(lc->touch_vis);
-    free(lc->corners);
-    free(lc->corners_vis);
     free(lc);
 }
 
@@ -298,55 +296,4 @@ const uint32_t *um_label_cells_touch(um_label_cells *lc, const umbra_volume *vol
     touch_job job = {.vol = vol, .tab = tab, .bits = lc->touch};
     um_pool_run(pool, vol->dims[2], touch_layer, &job);
     return lc->touch;
-}
-
-typedef struct {
-    const umbra_volume *vol;
-    const float *tab;
-    uint8_t *corners;
-} corners_job;
-
-/* Layer z of the corner masks. */
-static void corners_layer(void *ctx, int64_t z, int worker)
-{
-    (void)worker;
-    const corners_job *job = ctx;
-    const umbra_volume *vol = job->vol;
-    const float *tab = job->tab;
-    const int64_t nx = vol->dims[0], ny = vol->dims[1], nz = vol->dims[2];
-    const int64_t d0 = nx > 1, d1 = ny > 1 ? nx : 0, d2 = nz > 1 ? nx * ny : 0;
-    const int64_t off[8] = {0, d0, d1, d1 + d0, d2, d2 + d0, d2 + d1, d2 + d1 + d0};
-    const int64_t xe = nx > 1 ? nx - 1 : 1, ye = ny > 1 ? ny - 1 : 1;
-    if (nz > 1 && z == nz - 1) return;     /* no cell starts there (calloc'd: 0) */
-    for (int64_t y = 0; y < ye; y++)
-        for (int64_t x = 0; x < xe; x++) {
-            const int64_t at = x + nx * (y + ny * z);
-            unsigned m = 0;
-            for (int c = 0; c < 8; c++) m |= (unsigned)(tab[4 * (size_t)label_at(vol, at + off[c])] > 0.f) << c;
-            job->corners[at] = (uint8_t)m;
-        }
-}
-
-const uint8_t *um_label_cells_corners(um_label_cells *lc, const umbra_volume *vol, const float *tab, int nvals,
-                                      um_pool *pool)
-{
-    const int64_t count = vol->dims[0] * vol->dims[1] * vol->dims[2];
-    if (count >= ((int64_t)1 << 31) - 4) return NULL;
-    const size_t nwords = (size_t)((nvals + 63) / 64);
-    uint64_t *vis = calloc(nwords ? nwords : 1, sizeof *vis);
-    if (!vis) return NULL;
-    for (int v = 0; v < nvals; v++)
-        if (tab[4 * (size_t)v] > 0.f) vis[v >> 6] |= 1ull << (v & 63);
-    if (lc->corners && lc->corners_nvals == nvals && !memcmp(vis, lc->corners_vis, nwords * sizeof *vis)) {
-        free(vis);
-        return lc->corners;
-    }
-    free(lc->corners);
-    free(lc->corners_vis);
-    lc->corners_vis = vis;
-    lc->corners_nvals = nvals;
-    if (!(lc->corners = calloc((size_t)count + 4, 1))) return NULL;
-    corners_job job = {.vol = vol, .tab = tab, .corners = lc->corners};
-    um_pool_run(pool, vol->dims[2], corners_layer, &job);
-    return lc->corners;
 }

@@ -25,11 +25,6 @@ typedef struct um_label_cells {
     uint32_t *touch;
     uint64_t *touch_vis;
     int touch_nvals;
-    /* um_label_cells_corners' masks and the values' visibility they were
-     * made for. */
-    uint8_t *corners;
-    uint64_t *corners_vis;
-    int corners_nvals;
 } um_label_cells;
 
 /* NULL with a message when the volume's type is not an integer one or a
@@ -55,16 +50,5 @@ void um_label_cells_mark(const um_label_cells *lc, const float *tab, int nvals, 
  * (with a message). */
 const uint32_t *um_label_cells_touch(um_label_cells *lc, const umbra_volume *labels, const float *tab, int nvals,
                                      um_pool *pool);
-
-/* A byte per voxel (i as um_label_cells_touch's, and 4 to spare): bit k
- * set where corner k (um_label_corners' order) of the cell whose first
- * corner is that voxel has a value with extinction in tab; 0 for the
- * voxels no cell starts at (the last on an axis of two or more). One
- * gather gives the vector kernels a lane's touch bit and F, the weight
- * of its visible corners. Kept in lc while the values' visibility stays
- * the same. NULL without a message where the volume has 2^31 - 4 voxels
- * or more or memory is short. */
-const uint8_t *um_label_cells_corners(um_label_cells *lc, const umbra_volume *labels, const float *tab, int nvals,
-                                      um_pool *pool);
 
 #endif

@@ -34,7 +34,7 @@ ALWAYS_INLINE int slice_label_lanes(const um_frame *fr, vec3 p, int work, int vi
     if (!other) return visible;
     const int has_tf = M_BITS(IGT(IAND(media, ISPLAT(UM_MEDIUM_TF)), IZERO()));
     const int lab = M_BITS(IGT(IAND(media, ISPLAT(UM_MEDIUM_LABELS)), IZERO()));
-    const int touch = label_field_lanes(fr->labels, p, other & lab);
+    const int touch = label_touch_lanes(fr->labels, p, other & lab);
     if (!touch) {
         /* The labels add nothing: the TF's class where the cell has the
          * TF, none where it lacks it. */
