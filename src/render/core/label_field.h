@@ -5,6 +5,7 @@
 
 #include "umbra.h"
 #include <stdint.h>
+#include <string.h>
 
 /* A label volume on the intensity volume's grid, with per value
  * (0..nvals-1) its extinction sigma_L and sigma_L times its linear colour.
@@ -131,6 +132,18 @@ static inline int32_t um_label_uniform(const int32_t v[8])
     return same ? v0 : -1;
 }
 
+/* w where the corner's extinction e is positive, else +0, without a
+ * branch (the corners' visibility changes at every surface, and the
+ * branch mispredicted there): w's bits and a mask. */
+static inline float um_label_keep(float w, float e)
+{
+    uint32_t b;
+    memcpy(&b, &w, sizeof b);
+    b &= -(uint32_t)(e > 0.f);
+    memcpy(&w, &b, sizeof w);
+    return w;
+}
+
 /* Where the visible labels' surface lies: F, the interpolated weight of
  * the cell's voxels that have extinction (the foreground's indicator),
  * scales the field by um_label_edge(F) / F, a smoothstep from F = 0.4 to
@@ -170,14 +183,23 @@ static inline void um_label_sample(const um_label_field *L, const float p[3], fl
     }
     um_label_weights(f, w);
     out[0] = out[1] = out[2] = out[3] = 0.f;
+    /* A clear corner adds +0 (its entries are 0): the same sums, and no
+     * branch on the corners' visibility, which mispredicted at every
+     * surface. F first: where it is at most 0.4 the field is 0 (the
+     * edge's smoothstep), as at two thirds of the samples that come here
+     * in the TotalSegmentator example (those just before a surface). */
+    float wk[8];
+    for (int k = 0; k < 8; k++) {
+        wk[k] = um_label_keep(w[k], L->tab[4 * (size_t)v[k]]);
+        F += wk[k];
+    }
+    if (!(F > 0.4f)) return;
     for (int k = 0; k < 8; k++) {
         const float *e = L->tab + 4 * (size_t)v[k];
-        if (!(e[0] > 0.f)) continue;
-        F += w[k];
-        out[0] += w[k] * e[0];
-        out[1] += w[k] * e[1];
-        out[2] += w[k] * e[2];
-        out[3] += w[k] * e[3];
+        out[0] += wk[k] * e[0];
+        out[1] += wk[k] * e[1];
+        out[2] += wk[k] * e[2];
+        out[3] += wk[k] * e[3];
     }
     if (F < 1.f) {
         const float k = F > 0.f ? um_label_edge(F) / F : 0.f;
@@ -216,9 +238,10 @@ static inline float um_label_sigma(const um_label_field *L, const float p[3])
         return e > 0.f ? e : 0.f;
     }
     um_label_weights(f, w);
-    for (int k = 0; k < 8; k++) {
-        const float e = L->tab[4 * (size_t)v[k]];
-        if (e > 0.f) { s += w[k] * e; F += w[k]; }
+    for (int k = 0; k < 8; k++) {         /* (as um_label_sample: no branch per corner) */
+        const float e = L->tab[4 * (size_t)v[k]], wk = um_label_keep(w[k], e);
+        s += wk * e;
+        F += wk;
     }
     return F < 1.f ? (F > 0.f ? s * (um_label_edge(F) / F) : 0.f) : s;
 }
@@ -250,6 +273,58 @@ static inline float um_label_gradient_generic_axis(const um_label_field *L, cons
         d += um_label_sigma_plain(L, q1, &F) - um_label_sigma_plain(L, q0, &F);
     }
     return 0.25f * d / h * L->inv_spacing[a];
+}
+
+/* um_label_gradient_generic_axis with the voxels read by type: the same
+ * samples and sums (without the touch bits, whose clear cells give the
+ * same 0), at a quarter of the cost (each um_label_sigma_plain chose the
+ * type per sample and tested its cell). */
+#define UM_LABEL_GRADIENT_GENERIC(T)                                                                         \
+    static inline float um_label_plain_##T(const um_label_field *L, const T *data, const float q[3])         \
+    {                                                                                                        \
+        int32_t v[8];                                                                                        \
+        float w[8], f[3], s = 0.f;                                                                           \
+        um_label_corners_##T(data + um_label_at(L, q, f), L->d, v);                                          \
+        um_label_weights(f, w);                                                                              \
+        for (int k = 0; k < 8; k++) {      /* (+0 for a clear corner: the same sum, without branches) */   \
+            const float e = L->tab[4 * (size_t)v[k]];                                                        \
+            s += um_label_keep(w[k], e) * e;                                                                 \
+        }                                                                                                    \
+        return s;                                                                                            \
+    }                                                                                                        \
+    static inline float um_label_gradient_generic_axis_##T(const um_label_field *L, const T *data, const float p[3], int a) \
+    {                                                                                                        \
+        const int b = (a + 1) % 3, c = (a + 2) % 3;                                                          \
+        float lo = p[a] - 2.f < 0.f ? 0.f : p[a] - 2.f, hi = p[a] + 2.f > L->hi[a] ? L->hi[a] : p[a] + 2.f;  \
+        const float h = hi - lo;                                                                             \
+        if (!(h > 0.f)) return 0.f;                                                                          \
+        float d = 0.f;                                                                                       \
+        for (int k = 0; k < 4; k++) {                                                                        \
+            float q0[3], q1[3];                                                                              \
+            q0[a] = lo;                                                                                      \
+            q1[a] = hi;                                                                                      \
+            const float ob = p[b] + ((k & 1) ? 0.5f : -0.5f), oc = p[c] + ((k & 2) ? 0.5f : -0.5f);          \
+            q0[b] = q1[b] = ob < 0.f ? 0.f : ob > L->hi[b] ? L->hi[b] : ob;                                  \
+            q0[c] = q1[c] = oc < 0.f ? 0.f : oc > L->hi[c] ? L->hi[c] : oc;                                  \
+            d += um_label_plain_##T(L, data, q1) - um_label_plain_##T(L, data, q0);                          \
+        }                                                                                                    \
+        return 0.25f * d / h * L->inv_spacing[a];                                                            \
+    }
+UM_LABEL_GRADIENT_GENERIC(uint8_t) UM_LABEL_GRADIENT_GENERIC(int8_t) UM_LABEL_GRADIENT_GENERIC(uint16_t)
+UM_LABEL_GRADIENT_GENERIC(int16_t) UM_LABEL_GRADIENT_GENERIC(uint32_t) UM_LABEL_GRADIENT_GENERIC(int32_t)
+#undef UM_LABEL_GRADIENT_GENERIC
+
+/* Axis a of the gradient by its definition, the voxels read by type. */
+static inline float um_label_gradient_generic_typed(const um_label_field *L, const float p[3], int a)
+{
+    switch (L->type) {
+    case UMBRA_UINT8: return um_label_gradient_generic_axis_uint8_t(L, (const uint8_t *)L->data, p, a);
+    case UMBRA_INT8: return um_label_gradient_generic_axis_int8_t(L, (const int8_t *)L->data, p, a);
+    case UMBRA_UINT16: return um_label_gradient_generic_axis_uint16_t(L, (const uint16_t *)L->data, p, a);
+    case UMBRA_INT16: return um_label_gradient_generic_axis_int16_t(L, (const int16_t *)L->data, p, a);
+    case UMBRA_UINT32: return um_label_gradient_generic_axis_uint32_t(L, (const uint32_t *)L->data, p, a);
+    default: return um_label_gradient_generic_axis_int32_t(L, (const int32_t *)L->data, p, a);
+    }
 }
 
 static inline void um_label_gradient_generic(const um_label_field *L, const float p[3], float g[3])
@@ -339,7 +414,7 @@ static inline void um_label_gradient(const um_label_field *L, const float p[3], 
     g[0] = g[1] = g[2] = 0.f;
     if (!(cmax > 0.f)) return;
     for (int a = 0; a < 3; a++)           /* each axis by the sum where it can, else the generic form */
-        if (!um_label_gradient_axis(L, p, a, &g[a])) g[a] = um_label_gradient_generic_axis(L, p, a);
+        if (!um_label_gradient_axis(L, p, a, &g[a])) g[a] = um_label_gradient_generic_typed(L, p, a);
     const float scale = L->gnorm / cmax;
     for (int a = 0; a < 3; a++) g[a] *= scale;
 }
