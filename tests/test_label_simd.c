@@ -4,7 +4,8 @@
  * without gradient shading, on the TotalSegmentator example and on
  * generated phantoms (two labels side by side, a semi-transparent label
  * over a sphere of intensity, each label voxel type, an oblique and a
- * perspective camera, empty-space skipping off).
+ * perspective camera, empty-space skipping off, a crop box through the
+ * labels).
  *   test_label_simd --simd avx2|avx512 (exits 77 where the CPU or build
  *   runs no code of that width) */
 #define _DEFAULT_SOURCE
@@ -78,6 +79,13 @@ static void test_totalseg(void)
     o.label_opacity = 0.3;                /* rays go deeper: more label cells, more mixed samples */
     check_methods(vol, tf, &o, 1, "totalseg overlay, label opacity 0.3");
     o.label_opacity = 1;
+    /* A crop box through the labels: the cut faces' samples take the
+     * slicer's batches (capping) and its cut light. */
+    o.have_crop = o.crop_index = 1;
+    const double crop[6] = {20, 100, 0, 100, 4, 21};
+    memcpy(o.crop, crop, sizeof crop);
+    check_methods(vol, tf, &o, 1, "totalseg overlay, cropped");
+    o.have_crop = o.crop_index = 0;
     o.labels_only = 1;
     check_methods(vol, tf, &o, 1, "totalseg labels alone");
     umbra_tf_free(tf);
