@@ -7,13 +7,17 @@
  * face's pixels, the 8-bit grey's standard deviation under halfangle must
  * be within 1 of the shadow-ray reference's (raymarch) and its mean within
  * 1%. Before the fix: sd 2.1 (step 0.5) and 4.0 (step 1), mean +3.4%.
- * Measured and printed but not held to it: a view whose face mask also
- * takes in a side face that the light grazes (speckled up to 1 level),
- * and faces inside the volume (a block surrounded by air, its face a
- * trilinear step): there the light
- * buffer's midpoint samples cross the surface at the slices' phase
- * (docs/NOTES.md). Each scene also with --classify preintegrated, against
- * raymarch pre-integrated (the same limits). Options: --write (PNGs and a
+ * A face inside the volume (a block surrounded by air, its face a
+ * trilinear step) is held at step 0.5: before its fix (the eye samples on
+ * the ray caster's positions, the light buffer read one slice up, the own
+ * light path pre-integrated: docs/NOTES.md) sd 6.7 and 5.1 grey levels
+ * (post, preint), after 0.19 and 0.20, means +0.96% and +0.83%. At step 1
+ * its sd is 0.46 and 0.36 but its mean -2.4% and -2.7%: raymarch's own
+ * shadow rays at step 1 are 2% off their converged light there, and
+ * half-angle's sit on the other side (measured only). Measured only too: a
+ * view whose face mask also takes in a side face that the light grazes.
+ * Each scene also with --classify preintegrated, against raymarch
+ * pre-integrated (the same limits). Options: --write (PNGs and a
  * difference map per scene). */
 #include "testutil.h"
 
@@ -168,7 +172,7 @@ int main(int argc, char **argv)
         {"part", 48, {0}, {0}, 0, 0, 0.5, UMBRA_SHADING_PHONG, 1, UMBRA_CLASSIFY_POST},
         {"part-iso", 48, {0}, {0}, 0, 0, 0.5, UMBRA_SHADING_ISOTROPIC, 1, UMBRA_CLASSIFY_POST},
         {"part-tilted", 48, {0}, {0}, 5, 15, 0.5, UMBRA_SHADING_PHONG, 1, UMBRA_CLASSIFY_POST},
-        {"inside", 64, {0}, {0}, 0, 0, 0.5, UMBRA_SHADING_PHONG, 0, UMBRA_CLASSIFY_POST},
+        {"inside", 64, {0}, {0}, 0, 0, 0.5, UMBRA_SHADING_PHONG, 1, UMBRA_CLASSIFY_POST},
         {"inside", 64, {0}, {0}, 0, 0, 1, UMBRA_SHADING_PHONG, 0, UMBRA_CLASSIFY_POST},
         /* Pre-integrated, against raymarch pre-integrated. */
         {"whole", 48, {0}, {0}, 0, 0, 0.5, UMBRA_SHADING_PHONG, 1, UMBRA_CLASSIFY_PREINTEGRATED},
@@ -178,7 +182,7 @@ int main(int argc, char **argv)
         {"part", 48, {0}, {0}, 0, 0, 0.5, UMBRA_SHADING_PHONG, 1, UMBRA_CLASSIFY_PREINTEGRATED},
         {"part-iso", 48, {0}, {0}, 0, 0, 0.5, UMBRA_SHADING_ISOTROPIC, 1, UMBRA_CLASSIFY_PREINTEGRATED},
         {"part-tilted", 48, {0}, {0}, 5, 15, 0.5, UMBRA_SHADING_PHONG, 1, UMBRA_CLASSIFY_PREINTEGRATED},
-        {"inside", 64, {0}, {0}, 0, 0, 0.5, UMBRA_SHADING_PHONG, 0, UMBRA_CLASSIFY_PREINTEGRATED},
+        {"inside", 64, {0}, {0}, 0, 0, 0.5, UMBRA_SHADING_PHONG, 1, UMBRA_CLASSIFY_PREINTEGRATED},
         {"inside", 64, {0}, {0}, 0, 0, 1, UMBRA_SHADING_PHONG, 0, UMBRA_CLASSIFY_PREINTEGRATED},
     };
     for (size_t i = 0; i < sizeof scenes / sizeof scenes[0]; i++) {

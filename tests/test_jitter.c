@@ -128,12 +128,14 @@ static umbra_image *halfangle_ref(const umbra_volume *v, const umbra_tf *tf, dou
     return render(v, tf, &o, NULL);
 }
 
-/* Half-angle slicing's rings at a step, against ref (halfangle_ref). */
+/* Half-angle slicing's rings at a step, against ref (halfangle_ref), with
+ * the jitter (its eye samples lie where the ray caster's do, jittered
+ * alike). */
 static score halfangle_score(const umbra_volume *v, const umbra_tf *tf, const umbra_image *ref, double step,
                              double light_elevation, umbra_classify classify)
 {
     umbra_render_options o;
-    options(&o, step, 0, classify);
+    options(&o, step, 1, classify);
     o.shadows = UMBRA_SHADOWS_HALFANGLE;
     o.light_elevation = light_elevation;
     umbra_image *img = render(v, tf, &o, NULL);
@@ -247,13 +249,12 @@ static void test_rings(const umbra_volume *v, const umbra_tf *tf, const umbra_im
     /* measured: 0.000225 (1000x) */
     CHECK(prej1.ring * 300 < post.ring, "preintegrated+jitter at step 1: ring energy %g", prej1.ring);
     const score ha = halfangle_rings(v, tf, 0.5, 45), ha0 = halfangle_rings(v, tf, 0.5, 0);
-    /* Half-angle slicing has no jitter and needs none at the default
-     * light: its slices lie across the view rays at half the light's
-     * angle, so a ray's samples meet a surface at a phase that changes
-     * across the image, and rings do not form. With the light at the
-     * viewer the slices face the view and the rings come back: printed.
-     * (Moving each eye sample off its slice by the pixel's jitter put a
-     * -2.6% bias and sd 10.6 grey levels on test_bands' inside face.) */
+    /* Half-angle slicing's eye samples lie where the ray caster's do,
+     * jittered alike (their light does not depend on where the slices cut
+     * a surface: test_bands' inside face), so its rings fall as the ray
+     * caster's do. Measured: 0.0017 (0.0182 without the jitter; with the
+     * samples on the slices, whose phase changed across the image, 0.0035
+     * at RMSE 0.0094); with the light at the viewer 0.055 (printed). */
     printf("halfangle step 0.5: light 45 deg above %.4f / %.3g, light at the viewer %.4f / %.3g\n", ha.rmse, ha.ring,
            ha0.rmse, ha0.ring);
     CHECK(ha.ring * 20 < post.ring && ha.rmse < 0.015, "half-angle at step 0.5, default light: %g / %g",
@@ -344,16 +345,18 @@ static void test_halfangle_preint(const umbra_volume *v, const umbra_tf *tf)
     /* measured: step 0.05 0.0018 (the 2D table's 256 entries: the ray caster's preintegrated at step 0.25 is
      * 0.0013 from its post reference) */
     CHECK(pre005.rmse < 0.003, "halfangle preintegrated at step 0.05: RMSE %g against post", pre005.rmse);
-    /* measured: 0.0028 (post 0.0094) at step 0.5, 0.0051 (post 0.0363) at step 1 */
-    CHECK(pre05.rmse < 0.0045 && pre05.rmse * 2 < post05.rmse, "halfangle preintegrated at step 0.5: RMSE %g, post %g",
+    /* measured: 0.0037 (post 0.0036) at step 0.5, 0.0072 (post 0.0104) at step 1. Post-classified light is
+     * pre-integrated over each eye sample's own light path too (docs/NOTES.md), so post is as good as
+     * pre-integration at step 0.5 (before that: preint 0.0028, post 0.0094; 0.0051 and 0.0363 at step 1). */
+    CHECK(pre05.rmse < 0.0045 && post05.rmse < 0.0045, "halfangle at step 0.5: RMSE preintegrated %g, post %g",
           pre05.rmse, post05.rmse);
-    CHECK(pre1.rmse < 0.008 && pre1.rmse * 4 < post1.rmse, "halfangle preintegrated at step 1: RMSE %g, post %g",
+    CHECK(pre1.rmse < 0.008 && pre1.rmse * 1.3 < post1.rmse, "halfangle preintegrated at step 1: RMSE %g, post %g",
           pre1.rmse, post1.rmse);
-    /* measured ring energy: light 45 deg, step 1: 0.0088 against 0.041 (4.6x); light at the viewer, where the
-     * slices face the view: step 1 1.29 against 1.83 (1.4x), step 2 8.7 against 70 (8x) */
-    CHECK(pre1.ring * 3 < post1.ring, "halfangle preintegrated at step 1: ring energy %g, post %g", pre1.ring,
+    /* measured ring energy: light 45 deg, step 1: 0.0087 against 0.025 (2.8x); light at the viewer, where the
+     * slices face the view: step 1 0.045 against 0.90 (20x), step 2 0.42 against 1.53 (3.7x) */
+    CHECK(pre1.ring * 2 < post1.ring, "halfangle preintegrated at step 1: ring energy %g, post %g", pre1.ring,
           post1.ring);
-    CHECK(vpre1.ring * 1.2 < vpost1.ring && vpre2.ring * 4 < vpost2.ring,
+    CHECK(vpre1.ring * 1.2 < vpost1.ring && vpre2.ring * 3 < vpost2.ring,
           "halfangle preintegrated, light at the viewer: ring energy %g (step 1), %g (step 2); post %g, %g", vpre1.ring,
           vpre2.ring, vpost1.ring, vpost2.ring);
     umbra_image_free(ref45);
@@ -419,11 +422,12 @@ static void test_halfangle_preint(const umbra_volume *v, const umbra_tf *tf)
             umbra_image_free(e);
         }
 
-    /* Every shading mode: at step 1, no further than post-classification
-     * from post at step 0.25 (measured: phong 0.020 against 0.033;
-     * isotropic, hybrid and phase within 3-7% of post's 0.034-0.057: at
-     * 48^2 the silhouette's pixels and the light at the segments'
-     * midpoints carry the error, which pre-integration leaves as it is). */
+    /* Every shading mode: at step 1, about as far as post-classification
+     * from post at step 0.25 (measured: phong 0.031 against 0.030;
+     * isotropic, hybrid and phase 10-12% further than post's 0.044-0.075:
+     * at 48^2 the silhouette's pixels and the light carry the error, and
+     * post's light is pre-integrated over each sample's own light path as
+     * pre-integration's is). */
     const umbra_shading shadings[] = {UMBRA_SHADING_PHONG, UMBRA_SHADING_ISOTROPIC, UMBRA_SHADING_HYBRID,
                                       UMBRA_SHADING_PHASE};
     for (int m = 0; m < 4; m++) {
@@ -440,7 +444,7 @@ static void test_halfangle_preint(const umbra_volume *v, const umbra_tf *tf)
         const double e = rel_rmse(img, ref), ep = rel_rmse(post, ref);
         printf("halfangle %s at step 1, against post at step 0.25: preintegrated %.4f, post %.4f\n",
                umbra_shading_name(o.shading), e, ep);
-        CHECK(e < 0.07 && e < ep && (m != 0 || e * 1.4 < ep), "halfangle, %s at step 1: preintegrated %g from post at step 0.25, post %g",
+        CHECK(e < 0.09 && e < 1.2 * ep, "halfangle, %s at step 1: preintegrated %g from post at step 0.25, post %g",
               umbra_shading_name(o.shading), e, ep);
         umbra_image_free(ref);
         umbra_image_free(post);

@@ -87,7 +87,10 @@ static void eye_geometry(slicer *sl)
 
 /* The geometry of an eye sample's own light path (um_own_light): slice
  * k's layer spans c_k - d/2 .. c_k + d/2 along s (c = x.s), the light
- * side at c_k + d/2, and a light path of length t climbs t s.l in c. */
+ * side at c_k + d/2, and a light path of length t climbs t s.l in c. The
+ * eye samples of slice k read the light buffer as it was at the top of
+ * slice k - 1 (um_render_slices), so own.top of slice k is that top,
+ * c_k + 3d/2. */
 static void own_light_setup(slicer *sl)
 {
     const um_frame *fr = sl->fr;
@@ -96,6 +99,7 @@ static void own_light_setup(slicer *sl)
     for (int a = 0; a < 3; a++) {
         sl->own.tops[a] = (float)(sl->s[a] * vol->spacing[a] / sl_);
         const double step = fr->l[a] / vol->spacing[a];   /* index units per unit of light path */
+        sl->own.step[a] = (float)step;
         if (fabs(step) * fr->min_spacing < 1e-9) {
             sl->own.exit[a] = 1e30f;
             sl->own.inv[a] = 1.f;
@@ -104,7 +108,7 @@ static void own_light_setup(slicer *sl)
             sl->own.inv[a] = (float)(1.0 / step);
         }
     }
-    sl->own_top0 = (sl->c_top + 0.5 * sl->d - c_org) / sl_;
+    sl->own_top0 = (sl->c_top + 1.5 * sl->d - c_org) / sl_;
     sl->own_dtop = -sl->d / sl_;
 }
 
@@ -244,6 +248,22 @@ static int64_t slice_tasks(const active_rows *ar, int h, int32_t k, int64_t *fir
     return ya < 0 ? 0 : yb / ROWS_PER_TASK - *first + 1;
 }
 
+/* The extinction of lut integrated from entry 0 to each entry (the
+ * trapezoid of a piecewise linear function: exact), for um_own_sigma;
+ * NULL when out of memory. */
+static float *cum_table(const um_lut *lut)
+{
+    float *cum = malloc((size_t)lut->n * sizeof *cum);
+    if (!cum) return NULL;
+    double acc = 0;
+    cum[0] = 0.f;
+    for (int i = 1; i < lut->n; i++) {
+        acc += 0.5 * ((double)lut->sigma[i - 1] + lut->sigma[i]);
+        cum[i] = (float)acc;
+    }
+    return cum;
+}
+
 int um_render_slices(um_frame *fr, umbra_image *img, umbra_stats *st)
 {
     slicer sl;
@@ -335,14 +355,33 @@ int um_render_slices(um_frame *fr, umbra_image *img, umbra_stats *st)
         }
     }
 
+    /* The 1D tables' extinction integrated over their entries: the own
+     * light paths' mean extinction with post-classification (slice.h's
+     * um_own_sigma). */
     int rc = 0;
+    if (!fr->lut.pre) {
+        if (!fr->lut.tf2d) rc |= !(sl.cum = cum_table(&fr->lut));
+        for (int k = 0; k < fr->nchan && k < 4; k++) rc |= !(sl.cum_ch[k] = cum_table(&fr->chan[k].lut));
+        if (rc) rc = umbra_error_set("out of memory for the light's extinction tables");
+    }
+
+    /* Slice k's eye samples are taken before the light passes slice k - 1:
+     * they read the buffer at the top of slice k - 1 and cross the rest
+     * by their own light path, at least a slice long (docs/NOTES.md, "No
+     * slice bands on surfaces inside the volume"). The last slice's light
+     * pass would light nothing. */
     for (sl.k = 0; sl.k < nslices && !rc; sl.k++) {
         if (um_progress(fr, "slicing", sl.k, nslices, 0)) { rc = um_cancel_error(); break; }
         um_pool_run(fr->pool, slice_tasks(&sl.eye_act, img->height, sl.k, &sl.eye_task0), um_slice_eye_rows, &sl);
+        if (sl.k == 0) continue;
+        sl.k--;
         um_pool_run(fr->pool, slice_tasks(&sl.light_act, sl.lh, sl.k, &sl.light_task0), um_slice_light_rows, &sl);
-        if (sl.blur_var_per_slice > 0) rc = um_slice_blur_light(&sl, sl.k == nslices - 1);
+        if (sl.blur_var_per_slice > 0) rc = um_slice_blur_light(&sl, sl.k == nslices - 2);
+        sl.k++;
     }
     free(sl.kernel);
+    free(sl.cum);
+    for (int k = 0; k < 4; k++) free(sl.cum_ch[k]);
     free(sl.eye_prev);
     free(sl.light_prev);
     free(sl.pre_sigma);

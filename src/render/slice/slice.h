@@ -53,15 +53,19 @@ typedef struct um_slice_row {
 } um_slice_row;
 
 /* The light at an eye sample is the light buffer's (the light that passed
- * the slices before, stored as optical depth) dimmed by the sample's own extinction over the light
- * path from the sample to its slice's top, cut where the light enters the
- * box: own_light_path (index point p) = min(to the slice's top, to the
- * box along the light). The slice's top is `top - (tops . p)` away, the
- * box (exit[a] - p[a]) * inv[a] along axis a. */
+ * the slices above the previous one, stored as optical depth) dimmed over
+ * the sample's own light path, from the sample up to the previous slice's
+ * top, cut where the light enters the box: own_light_path (index point p)
+ * = min(to that top, to the box along the light). The top is `top -
+ * (tops . p)` away, the box (exit[a] - p[a]) * inv[a] along axis a. The
+ * path's extinction is pre-integrated between the values at its two ends
+ * (um_own_sigma), so that where it crosses a surface the light does not
+ * depend on where the slice planes cut that surface. */
 typedef struct um_own_light {
-    float top, tops[3];       /* top: slice k's (per slice) */
+    float top, tops[3];       /* top: the top of the slice before slice k (per slice) */
     float exit[3], inv[3];    /* per axis: the face the light enters by, 1 / (light step, index/world);
                                * an axis the light runs across: exit 1e30, inv 1 */
+    float step[3];            /* the light step, index units per unit of path */
 } um_own_light;
 
 static inline float um_own_light_path(const um_own_light *o, float x, float y, float z)
@@ -72,6 +76,31 @@ static inline float um_own_light_path(const um_own_light *o, float x, float y, f
     t = e1 < t ? e1 : t;
     t = e2 < t ? e2 : t;
     return t;
+}
+
+/* The 1D table's extinction integrated from entry 0 to table position u
+ * (cum: its integral at the entries; beyond the table the TF is its end
+ * entries'). Written so that the vector kernels repeat it op for op. */
+static inline float um_cum_at(const um_lut *lut, const float *cum, float u)
+{
+    const float top = (float)(lut->n - 1);
+    const float uc = u > 0.f ? (u < top ? u : top) : 0.f;
+    int i = (int)uc;
+    i = i < lut->n - 2 ? i : lut->n - 2;
+    const float f = uc - (float)i, s0 = lut->sigma[i], s1 = lut->sigma[i + 1];
+    const float beyond = u < 0.f ? lut->sigma[0] : lut->sigma[lut->n - 1];
+    return (cum[i] + f * (s0 + 0.5f * f * (s1 - s0))) + (u - uc) * beyond;
+}
+
+/* The mean extinction of a light path whose value runs linearly from va to
+ * vb: the 1D table's, integrated (pre-integration of the extinction alone;
+ * Engel, Kraus and Ertl 2001). Less than an entry apart, the table is
+ * linear between them and the mean is its value halfway. */
+static inline float um_own_sigma(const um_lut *lut, const float *cum, float va, float vb)
+{
+    const float ua = (va - lut->lo) * lut->scale, ub = (vb - lut->lo) * lut->scale, du = ub - ua;
+    if (du < 1.f && du > -1.f) return um_lut_sigma(lut, 0.5f * (va + vb));
+    return (um_cum_at(lut, cum, ub) - um_cum_at(lut, cum, ua)) / du;
 }
 
 /* e^-x for the light's own path, in float operations the vector kernels
@@ -105,7 +134,8 @@ typedef struct um_eye_row {
     float *rgba;              /* the image row */
     float u0, dudx, v0, dvdx;
     float duds, dvds;         /* texel coordinates per unit of the ray's shift */
-    um_own_light own;         /* the light's path in the sample's own slice */
+    um_own_light own;         /* the sample's own light path */
+    const float *cum;         /* the 1D table's integrated extinction (um_own_sigma) */
     const float *tau;         /* the light buffer's optical depths, lw x lh texels */
     const float *entry;       /* and where each texel's light ray enters the box */
     int32_t lw, lh;

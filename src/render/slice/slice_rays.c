@@ -2,19 +2,7 @@
  * slices (its record), and the event lists that tell each row on each
  * slice which rays are active. */
 #include "render/slice/slicer.h"
-
-/* Whether ray r's sample at t (just inside the box) has extinction: the
- * ray then meets a face of the box that shows. */
-static int entry_visible(const slicer *sl, const slice_ray *r, float t)
-{
-    const um_sampler *smp = &sl->fr->smp;
-    float q[3];
-    for (int a = 0; a < 3; a++) {
-        q[a] = r->base[a] + r->step[a] * t;
-        q[a] = q[a] > 0.f ? (q[a] < smp->hi[a] ? q[a] : smp->hi[a]) : 0.f;
-    }
-    return um_medium_shows(sl->fr, q);
-}
+#include "render/ray/ray.h"
 
 /* Narrow [t0, t1] of the ray org + t dir (the volume's own frame) to the
  * region the clipping planes keep, *enter the plane it enters by (-1:
@@ -28,21 +16,24 @@ static int clip_to_planes(const um_frame *fr, const double org[3], const double 
 
 /* Fill r for a ray org + t dir crossing slices c_k = c_top - k d, and
  * its runs of slices (runs->n 0: it visits none); its runs of non-empty
- * cells from pre, or (NULL) found here. With shift (eye rays), a ray
- * whose first sample in the box is visible (it meets a face of the box
- * that shows) takes its samples where the ray caster does, t0 + (j + 1/2)
- * seg, each in the layer of the slice that takes it: tk0 moves by *shift,
- * |*shift| <= seg/2 (so every slice still takes one sample). Other rays
- * keep their samples on the planes, where the light buffer's are: a
- * surface inside the volume is then cut at the same phase by the eye's
- * samples and the light's, whose errors partly cancel (with the eye's
- * samples moved off the planes, a CT's skin showed the slices' bands). */
+ * cells from pre, or (NULL) found here. With shift (eye rays), the ray
+ * takes its samples where the ray caster does, t0 + (j + 1/2 + f) seg
+ * (f = *shift on entry: the pixel's jitter, 0 without), each in the
+ * layer of the slice that takes it: tk0 moves by *shift (on return),
+ * |*shift| <= seg/2 (so every slice still takes one sample). Then a surface, a
+ * face of the box or one inside the volume, is cut at the same phase on
+ * every ray, not at the slices' (which vary across the image, since the
+ * slices are not perpendicular to the view); the light at each sample is
+ * then taken so that it does not depend on that phase either (the own
+ * light path, eye_light). */
 static void ray_setup(const slicer *sl, const double org[3], const double dir[3], double t0, double t1,
                       int hit, int32_t nslices, slice_ray *r, slice_hot *h, const raw_runs *pre, slice_runs *runs,
                       float *shift)
 {
     const umbra_volume *vol = sl->fr->vol;
     double so = v3_dot(org, sl->s), sd = v3_dot(dir, sl->s);
+    const double jitter = shift ? *shift : 0.0;
+    if (shift) *shift = 0.f;
     runs->n = 0;
     r->tk0 = r->dtk = 0.f;
     h->kin = 1;
@@ -66,8 +57,8 @@ static void ray_setup(const slicer *sl, const double org[3], const double dir[3]
     }
     if (n == 0) return;
     double tk0 = (sl->c_top - so) / sd, dtk = -sl->d / sd, seg = fabs(dtk);
-    if (shift && entry_visible(sl, r, (float)(t0 + 0.5 * seg))) {
-        const double x = t0 + 0.5 * seg - tk0, dl = x - seg * floor(x / seg + 0.5);
+    if (shift) {
+        const double x = t0 + (0.5 + jitter) * seg - tk0, dl = x - seg * floor(x / seg + 0.5);
         *shift = (float)dl;
         tk0 += dl;
     }
@@ -422,6 +413,7 @@ void um_slice_eye_ray_row(void *ctx, int64_t y, int worker)
             double rel[3];
             if (fr->cam.perspective) um_camera_ray(&fr->cam, xs[q] + 0.5, (double)y + 0.5, rb.org[q], dir);
             float *shift = sl->eye_shift + (size_t)y * sl->img->width + xs[q];
+            *shift = fr->opt->jitter ? (float)um_ray_jitter(xs[q], (int)y) : 0.f;   /* as the ray caster's */
             if (!batch_ray_setup(sl, &rb, q, dir, r, &sl->eye_hot[at], xs[q], stage, &nev, shift))
                 continue;  /* never visited */
             /* Capping, as the ray caster's (cap_normal): phong and hybrid

@@ -168,6 +168,64 @@ static int row_point(const um_macrocells *mc, um_slice_row *r, int32_t x, float 
     return 1;
 }
 
+/* The mean extinction over eye sample p's own light path, path long (one
+ * channel, before the chromatic factors; value and sigma: the sample's):
+ * pre-integrated between the value where the path ends, towards the
+ * light, and the sample's -- the 2D table's with pre-integration, the 1D
+ * table's integral otherwise (um_own_sigma, times the sample's
+ * gradient-opacity factor). A path that crosses a surface then takes the
+ * part of it that lies in the matter, wherever the slices cut the
+ * surface; the sample's own extinction times the path took it all or
+ * none, and the light on the surface banded at the slices' period. With
+ * gradient opacity or a 2D TF (no 1D table to integrate), and for labels:
+ * the trapezoid, the mean of the two ends' extinctions. The vector
+ * kernels' eye_row repeats the 1D case op for op. */
+static float own_path_sigma(const slicer *sl, const float p[3], float path, float value, float sigma)
+{
+    const um_frame *fr = sl->fr;
+    const um_sampler *smp = &fr->smp;
+    float q[3];
+    for (int a = 0; a < 3; a++) {
+        const float x = p[a] + sl->own.step[a] * path;
+        q[a] = x < 0.f ? 0.f : x > smp->hi[a] ? smp->hi[a] : x;
+    }
+    const float vq = smp->sample(smp, q[0], q[1], q[2]);
+    if (fr->lut.pre) return slice_preint_sigma(sl, vq, value);
+    float vm;
+    if (!fr->media) {
+        if (!sl->cum || fr->lut.ngrad > 0) return 0.5f * (um_medium_sigma(fr, q, &vm) + sigma);
+        return um_own_sigma(&fr->lut, sl->cum, vq, value);
+    }
+    /* Labels and channels: each medium by its own rule, so that one that
+     * adds nothing changes nothing (+0). */
+    float ps = 0.f;
+    if (!(fr->labels && fr->labels->only)) {
+        const float vx = smp->sample(smp, p[0], p[1], p[2]);
+        if (sl->cum && !(fr->lut.ngrad > 0)) {
+            ps += um_own_sigma(&fr->lut, sl->cum, vq, vx);
+        } else if (fr->lut.tf2d) {
+            ps += 0.5f * (um_tf2d_sigma(fr->lut.tf2d, smp, q, vq) + um_tf2d_sigma(fr->lut.tf2d, smp, p, vx));
+        } else {
+            float sq = um_lut_sigma(&fr->lut, vq), sx = um_lut_sigma(&fr->lut, vx);
+            if (fr->lut.ngrad > 0) {
+                if (sq > 0.f) sq *= um_lut_gradop_at(&fr->lut, smp, q);
+                if (sx > 0.f) sx *= um_lut_gradop_at(&fr->lut, smp, p);
+            }
+            ps += 0.5f * (sq + sx);
+        }
+    }
+    if (fr->labels) ps += 0.5f * (um_label_sigma(fr->labels, q) + um_label_sigma(fr->labels, p));
+    for (int k = 0; k < fr->nchan; k++) {
+        const um_channel *ch = &fr->chan[k];
+        if (sl->cum_ch[k] && !(ch->lut.ngrad > 0))
+            ps += um_own_sigma(&ch->lut, sl->cum_ch[k], ch->smp.sample(&ch->smp, q[0], q[1], q[2]),
+                               ch->smp.sample(&ch->smp, p[0], p[1], p[2]));
+        else
+            ps += 0.5f * (um_channel_sigma(ch, q) + um_channel_sigma(ch, p));
+    }
+    return ps;
+}
+
 /* The active pixels of one image row on one slice take their samples
  * (um_eye_row; orthographic camera, one light channel, segments of the
  * table's length); those whose segment the box clips are left to the
@@ -186,17 +244,18 @@ static void eye_row(const slicer *sl, um_eye_row *er)
         if (!row_point(fr->mc, r, x, p)) continue;
         um_class c;
         int lead;
-        um_medium_class(fr, p, &c, &lead);
+        const float value = um_medium_class(fr, p, &c, &lead);
         if (!(c.sigma > 0.f)) continue;
         float grad[3] = {0, 0, 0}, T[3], rgb[3];
         if (fr->sh.needs_gradient) um_medium_gradient(fr, p, lead, grad);
-        /* The light that passed the slices before, dimmed by this
-         * sample's own extinction on the way from its slice's top. */
+        /* The light that passed the slices above the previous one, dimmed
+         * over this sample's own light path. */
         const float sh = r->shift[x], sig[3] = {c.sigma, c.sigma, c.sigma};
         float tau[3];
         light_depth(sl, &er->own, er->u0 + (float)x * er->dudx + sh * er->duds, er->v0 + (float)x * er->dvdx + sh * er->dvds,
                     sig, tau);
-        T[0] = T[1] = T[2] = um_exp_neg(tau[0] + c.sigma * um_own_light_path(&er->own, p[0], p[1], p[2]));
+        const float path = um_own_light_path(&er->own, p[0], p[1], p[2]);
+        T[0] = T[1] = T[2] = um_exp_neg(tau[0] + own_path_sigma(sl, p, path, value, c.sigma) * path);
         um_shade(&fr->sh, er->view, c.rgb, grad, T, rgb);
         composite(out, rgb, c.alpha, er->front);
     }
@@ -288,8 +347,7 @@ static void cap_sample(const slicer *sl, slice_batch *bt, int j, int32_t k)
  * value value (chromatic factors): the buffer holds the light that passed
  * the slices before this one, then the light crosses the sample's own
  * slice from its top (or the box) to the sample. Into b->T. */
-static void eye_light(const slicer *sl, slice_batch *bt, int j, const um_own_light *own, float sigma, float value,
-                      int preint_own)
+static void eye_light(const slicer *sl, slice_batch *bt, int j, const um_own_light *own, float sigma, float value)
 {
     const um_frame *fr = sl->fr;
     um_batch *b = &bt->b;
@@ -309,18 +367,10 @@ static void eye_light(const slicer *sl, slice_batch *bt, int j, const um_own_lig
     float path = um_own_light_path(own, x, y, z);
     if (fr->light_cut && cut_light(sl, own, x, y, z, path, tau)) path = 0.f;
     path = path > 0.f ? path : 0.f;
-    /* Pre-integration: the own path from the sample (value `value`) up to
-     * where it leaves the slice (value sampled there) is a segment of its
-     * own, its mean extinction the table's (slice_preint_sigma; with
-     * chromatic light, in the sample's proportions across the channels). */
-    if (preint_own && path > 0.f) {
-        const um_sampler *smp = &fr->smp;
-        float q[3];
-        for (int a = 0; a < 3; a++) {
-            q[a] = (a == 0 ? x : a == 1 ? y : z) + (float)(fr->l[a] / fr->vol->spacing[a]) * path;
-            q[a] = q[a] < 0.f ? 0.f : q[a] > smp->hi[a] ? smp->hi[a] : q[a];
-        }
-        const float ps = slice_preint_sigma(sl, smp->sample(smp, q[0], q[1], q[2]), value);
+    /* The own path's mean extinction (own_path_sigma; with chromatic
+     * light, in the sample's proportions across the channels). */
+    if (path > 0.f) {
+        const float ps = own_path_sigma(sl, (const float[3]){x, y, z}, path, value, sigma);
         for (int ch = 0; ch < 3; ch++) sig[ch] = sigma > 0.f ? ps * sig[ch] / sigma : ps;
     }
     for (int ch = 0; ch < 3; ch++) T[ch] = fr->lut.chroma ? expf(-(tau[ch] + sig[ch] * path)) : um_exp_neg(tau[ch] + sig[ch] * path);
@@ -375,7 +425,7 @@ static void eye_flush(const slicer *sl, slice_batch *bt)
         /* A whole segment of the nominal length has the table's opacity. */
         float len = bt->len[j];
         if (!(fabsf(len - fr->lut.d) < 1e-6f * fr->lut.d)) b->alpha[j] = um_alpha_for(sigma, len);
-        eye_light(sl, bt, j, &own, sigma, b->value[j], 0);
+        eye_light(sl, bt, j, &own, sigma, b->value[j]);
     }
     eye_shade_composite(sl, bt);
 }
@@ -490,7 +540,7 @@ static void eye_flush_preint(const slicer *sl, slice_batch *bt)
         }
         cap_sample(sl, bt, j, k);
         const float sigma = um_medium_sigma(fr, p, &value);
-        eye_light(sl, bt, j, &own, sigma, value, 1);
+        eye_light(sl, bt, j, &own, sigma, value);
     }
     eye_shade_composite(sl, bt);
 }
@@ -517,6 +567,7 @@ static int64_t eye_row_affine(slicer *sl, int y, int worker, slice_batch *bt)
     for (int a = 0; a < 3; a++) er.r.ds[a] = (float)sl->eye_ds[a];
     er.own = sl->own;
     er.own.top = (float)(sl->own_top0 + (double)k * sl->own_dtop);
+    er.cum = sl->cum;
     if (fr->simd) fr->simd->eye_row(fr, &er);
     else eye_row(sl, &er);
     sl->eye_act.row[y].nactive = er.r.n;

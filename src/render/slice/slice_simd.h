@@ -196,6 +196,46 @@ static inline VF exp_neg_v(VF x)
     return MUL(e, AS_F(ISLL(CVTT(SUB(SPLAT(127.f), n)), 23)));
 }
 
+/* slice.h's um_cum_at and um_own_sigma, W lanes at a time. */
+static inline VF cum_at_v(const um_lut *lut, const float *cum, VF u)
+{
+    const VF top = SPLAT((float)(lut->n - 1));
+    const VF uc = SELECT(GT(u, FZERO()), SELECT(LT(u, top), u, top), FZERO());
+    const VI i = IMIN(CVTT(uc), ISPLAT(lut->n - 2));
+    const VF f = SUB(uc, CVT(i));
+    VF s0, s1;
+    gather_pairs(lut->sigma, i, M_ALL(), &s0, &s1);
+    const VF c = GATHER_F(cum, i, M_ALL());
+    const VF beyond = SELECT(LT(u, FZERO()), SPLAT(lut->sigma[0]), SPLAT(lut->sigma[lut->n - 1]));
+    return ADD(ADD(c, MUL(f, ADD(s0, MUL(MUL(SPLAT(0.5f), f), SUB(s1, s0))))), MUL(SUB(u, uc), beyond));
+}
+
+static inline VF own_sigma_v(const um_lut *lut, const float *cum, VF va, VF vb)
+{
+    const VF ua = MUL(SUB(va, SPLAT(lut->lo)), SPLAT(lut->scale)), ub = MUL(SUB(vb, SPLAT(lut->lo)), SPLAT(lut->scale));
+    const VF du = SUB(ub, ua);
+    const VM near = M_AND(LT(du, SPLAT(1.f)), GT(du, SPLAT(-1.f)));
+    const lut_pos mid = lut_pos_of(lut, MUL(SPLAT(0.5f), ADD(va, vb)));
+    const VF whole = DIV(SUB(cum_at_v(lut, cum, ub), cum_at_v(lut, cum, ua)), du);
+    return SELECT(near, classify_sigma(lut, &mid), whole);
+}
+
+/* slice_rows.c's own_path_sigma (the 1D table's case), for the lanes of
+ * m: the value at the end of each own path (path long) towards the light. */
+ALWAYS_INLINE VF own_path_sigma_v(umbra_type type, const um_frame *fr, const um_eye_row *er, vec3 p, VF path,
+                                  VF value, VM m)
+{
+    const um_sampler *s = &fr->smp;
+    const vec3 q = {clamp_to(ADD(p.x, MUL(SPLAT(er->own.step[0]), path)), s->hi[0]),
+                    clamp_to(ADD(p.y, MUL(SPLAT(er->own.step[1]), path)), s->hi[1]),
+                    clamp_to(ADD(p.z, MUL(SPLAT(er->own.step[2]), path)), s->hi[2])};
+    const VM in = M_AND(value_readable(s, q), m);
+    const int border = M_BITS(m) & ~M_BITS(in);
+    cellv cq;
+    const VF vq = value_border_lanes(s, value_typed(type, s, q, in, 0, &cq, 0), q, border);
+    return own_sigma_v(&fr->lut, er->cum, vq, value);
+}
+
 /* The light's optical depth at texel coordinates (u, v) above the slice's
  * top, as render_slice.c's light_depth (one channel; sig: the samples'
  * extinction). */
@@ -299,14 +339,16 @@ ALWAYS_INLINE void eye_row_typed(umbra_type type, const um_frame *fr, um_eye_row
         row_keep(r, alive, whole, work, X, KL, &keep);
         if (!visible) continue;
         const VM vm = M_FROM_BITS(visible);
-        /* The light that passed the slices before, dimmed by this
-         * sample's own extinction on the way from its slice's top. */
+        /* The light that passed the slices above the previous one, dimmed
+         * over this sample's own light path. */
         const VF fx = CVT(X);
         const VF u = ADD(ADD(SPLAT(er->u0), MUL(fx, SPLAT(er->dudx))), MUL(SH, SPLAT(er->duds)));
         const VF v = ADD(ADD(SPLAT(er->v0), MUL(fx, SPLAT(er->dvdx))), MUL(SH, SPLAT(er->dvds)));
         const lut_pos lp = lut_pos_of(&fr->lut, value);
         const VF sigma = classify_sigma(&fr->lut, &lp);
-        const VF Tm = exp_neg_v(ADD(light_depth_v(er, u, v, sigma, vm), MUL(sigma, own_light_path_v(&er->own, p))));
+        const VF path = own_light_path_v(&er->own, p);
+        const VF ps = own_path_sigma_v(type, fr, er, p, path, value, vm);
+        const VF Tm = exp_neg_v(ADD(light_depth_v(er, u, v, sigma, vm), MUL(ps, path)));
         VF T[3] = {Tm, Tm, Tm}, rgb[3];
         shade_v(&fr->sh, er->view, &c, &grad, T, rgb);
         VF before[4], out[4];

@@ -162,6 +162,10 @@ typedef struct {
     /* The 2D table's mean extinction per entry, -ln(1 - alpha) / d (the
      * light's segments and own paths; slice_preint_sigma). */
     float *pre_sigma;
+    /* Post-classification (not with a 2D TF): the 1D table's extinction
+     * integrated over its entries (um_own_sigma); NULL otherwise. */
+    float *cum;
+    float *cum_ch[4];     /* the same for the channels after the first (fr->chan) */
     float *kernel;
     int kradius, blur_j0, blur_j1;
     int64_t eye_task0, light_task0; /* the current slice's first task with rows to visit */
