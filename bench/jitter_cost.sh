@@ -2,7 +2,7 @@
 # jitter_cost.sh -- the time cost of jittered ray starts and of
 # pre-integrated classification against post-classification (issue #22):
 # the aorta CT of ../shared/data with Slicer's CT-AAA, shadows none and
-# lightvolume (and halfangle, which ignores the jitter), 512x512, medians of RUNS renders per row (ms_render and
+# lightvolume and halfangle, 512x512, medians of RUNS renders per row (ms_render and
 # ms_setup of `umbra render --stats`; ms_setup holds the tables' build).
 #   bench/jitter_cost.sh [UMBRA [RUNS [THREADS]]]
 UMBRA=${1:-build-jitter/umbra}
@@ -15,8 +15,6 @@ trap 'rm -f "$OUT" "$OUT.rows"' EXIT
 printf '%-12s %-5s %-14s %-6s %10s %10s %12s\n' shadows step classify jitter render_ms setup_ms samples
 for shadows in none lightvolume halfangle; do
   rows='0.5 post off|0.5 post on|0.5 preintegrated off|0.5 preintegrated on|1 post on|1 preintegrated on'
-  # half-angle slicing ignores the jitter
-  [ $shadows = halfangle ] && rows='0.5 post off|0.5 preintegrated off|1 post off|1 preintegrated off'
   printf '%s\n' "$rows" | tr '|' '\n' > "$OUT.rows"
   while read -r row; do
     set -- $row

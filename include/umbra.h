@@ -744,12 +744,12 @@ typedef struct umbra_render_options {
     int orientation_marker;           /* 1: draw an L/R/A/P/S/I axis triad
                                          in the image's lower left corner */
 
-    /* Ray casting (none, raymarch, lightvolume): offset each ray's samples
-     * by a deterministic per-pixel fraction of the step, which turns the
-     * contour rings of a coarse step into fine noise (default 1). The
-     * offset depends on the pixel only (the same for any thread count,
-     * vector width and shadow method). Half-angle slicing has no per-ray
-     * start: it ignores jitter. */
+    /* Offset each ray's samples by a deterministic per-pixel fraction of
+     * the step, which turns the contour rings of a coarse step into fine
+     * noise (default 1). The offset depends on the pixel only (the same for
+     * any thread count, vector width and shadow method; half-angle
+     * slicing's eye samples lie where the ray caster's do, jittered
+     * alike). */
     int jitter;
     /* Default post. Preintegrated: every shadow method, in scalar code
      * (half-angle slicing: its eye segments run between consecutive

@@ -3,6 +3,7 @@
 #define UMBRA_RENDER_RAY_H
 
 #include "render/frame/frame.h"
+#include "render/core/jitter.h"
 
 #include <stdint.h>
 
@@ -20,20 +21,6 @@ typedef struct um_ray {
     float C[3], tr;
     int64_t nsamples, nlight;
 } um_ray;
-
-/* A 64 x 64 blue-noise threshold map, each of 0 .. 4095 once
- * (blue_noise.c, written by scripts/blue_noise.c). */
-extern const uint16_t um_blue_noise[64 * 64];
-
-/* The jitter of pixel (px, py), in (0, 1): the blue-noise map tiled over
- * the image. Neighbouring pixels get offsets far apart and the pattern
- * has no low frequencies, so the rings become fine, even grain. A
- * function of the pixel only, so images are the same for every tiling
- * and thread count, and the same for every ray-cast shadow method. */
-static inline double um_ray_jitter(int px, int py)
-{
-    return (um_blue_noise[(py & 63) * 64 + (px & 63)] + 0.5) / 4096.0;
-}
 
 /* Ray caster for none / raymarch / lightvolume (render_ray.c). */
 int um_render_rays(um_frame *fr, umbra_image *img);

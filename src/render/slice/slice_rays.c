@@ -2,7 +2,7 @@
  * slices (its record), and the event lists that tell each row on each
  * slice which rays are active. */
 #include "render/slice/slicer.h"
-#include "render/ray/ray.h"
+#include "render/core/jitter.h"
 
 /* Narrow [t0, t1] of the ray org + t dir (the volume's own frame) to the
  * region the clipping planes keep, *enter the plane it enters by (-1:

@@ -371,7 +371,7 @@ static void eye_light(const slicer *sl, slice_batch *bt, int j, const um_own_lig
      * light, in the sample's proportions across the channels). */
     if (path > 0.f) {
         const float ps = own_path_sigma(sl, (const float[3]){x, y, z}, path, value, sigma);
-        for (int ch = 0; ch < 3; ch++) sig[ch] = sigma > 0.f ? ps * sig[ch] / sigma : ps;
+        for (int ch = 0; ch < 3; ch++) sig[ch] = sigma > 0.f ? ps * (sig[ch] / sigma) : ps;   /* (no overflow) */
     }
     for (int ch = 0; ch < 3; ch++) T[ch] = fr->lut.chroma ? expf(-(tau[ch] + sig[ch] * path)) : um_exp_neg(tau[ch] + sig[ch] * path);
     for (int ch = 0; ch < 3; ch++) b->T[ch][j] = T[ch];
