@@ -15,7 +15,10 @@
  * its sd is 0.46 and 0.36 but its mean -2.4% and -2.7%: raymarch's own
  * shadow rays at step 1 are 2% off their converged light there, and
  * half-angle's sit on the other side (measured only). Measured only too: a
- * view whose face mask also takes in a side face that the light grazes.
+ * view whose face mask also takes in a side face that the light grazes,
+ * and the inside face tilted (azimuth 5, elevation 15: sd 1.9 and 1.6,
+ * the light buffer's bilinear lookup near the surface; 0.3 with
+ * --light-buffer 640).
  * Each scene also with --classify preintegrated, against raymarch
  * pre-integrated (the same limits). Options: --write (PNGs and a
  * difference map per scene). */
@@ -174,6 +177,7 @@ int main(int argc, char **argv)
         {"part-tilted", 48, {0}, {0}, 5, 15, 0.5, UMBRA_SHADING_PHONG, 1, UMBRA_CLASSIFY_POST},
         {"inside", 64, {0}, {0}, 0, 0, 0.5, UMBRA_SHADING_PHONG, 1, UMBRA_CLASSIFY_POST},
         {"inside", 64, {0}, {0}, 0, 0, 1, UMBRA_SHADING_PHONG, 0, UMBRA_CLASSIFY_POST},
+        {"inside-tilted", 64, {0}, {0}, 5, 15, 0.5, UMBRA_SHADING_PHONG, 0, UMBRA_CLASSIFY_POST},
         /* Pre-integrated, against raymarch pre-integrated. */
         {"whole", 48, {0}, {0}, 0, 0, 0.5, UMBRA_SHADING_PHONG, 1, UMBRA_CLASSIFY_PREINTEGRATED},
         {"whole", 48, {0}, {0}, 0, 0, 1, UMBRA_SHADING_PHONG, 1, UMBRA_CLASSIFY_PREINTEGRATED},
@@ -184,6 +188,7 @@ int main(int argc, char **argv)
         {"part-tilted", 48, {0}, {0}, 5, 15, 0.5, UMBRA_SHADING_PHONG, 1, UMBRA_CLASSIFY_PREINTEGRATED},
         {"inside", 64, {0}, {0}, 0, 0, 0.5, UMBRA_SHADING_PHONG, 1, UMBRA_CLASSIFY_PREINTEGRATED},
         {"inside", 64, {0}, {0}, 0, 0, 1, UMBRA_SHADING_PHONG, 0, UMBRA_CLASSIFY_PREINTEGRATED},
+        {"inside-tilted", 64, {0}, {0}, 5, 15, 0.5, UMBRA_SHADING_PHONG, 0, UMBRA_CLASSIFY_PREINTEGRATED},
     };
     for (size_t i = 0; i < sizeof scenes / sizeof scenes[0]; i++) {
         scene sc = scenes[i];
