@@ -147,6 +147,16 @@ static void run(const scene *sc, int write)
         umbra_image_write(img, path, bg, 0);
     }
     CHECK(n > 1000, "%s: %d face pixels", sc->name, n);
+    /* The vector kernels are the scalar code's twins, jitter or not. */
+    const umbra_debug_options scalar = {.simd = UMBRA_SIMD_SCALAR};
+    for (int jit = 0; jit < 2; jit++) {
+        o.jitter = jit;
+        umbra_image *a = jit ? render(v, tf, &o, NULL) : img, *b = render_debug(v, tf, &o, &scalar, NULL);
+        CHECK(images_identical(a, b), "%s %s step %g, jitter %d: the vector code differs from the scalar", sc->name,
+              umbra_classify_name(sc->classify), sc->step, jit);
+        if (jit) umbra_image_free(a);
+        umbra_image_free(b);
+    }
     if (sc->held) {
         const char *cl = umbra_classify_name(sc->classify);
         CHECK(sh <= sr + 1, "%s %s step %g: halfangle's sd %.3f, raymarch's %.3f", sc->name, cl, sc->step, sh, sr);
