@@ -122,6 +122,37 @@ static int samplers(const umbra_volume *v, sampler_under_test *out)
     return n;
 }
 
+/* What the line tests share: a noisy volume, its cells and coarse level,
+ * a sampler and the samplers under test. */
+typedef struct {
+    umbra_volume *v;
+    um_pool *pool;
+    um_macrocells *mc;
+    um_coarse_cells cc;
+    um_sampler s;
+    sampler_under_test sut[3];
+    int ns;
+} lines_fixture;
+
+static void fixture_open(lines_fixture *f, umbra_type type, int nx, int ny, int nz)
+{
+    f->v = noisy(type, nx, ny, nz);
+    f->pool = um_pool_new(1);
+    f->mc = um_macrocells_build(f->v, f->pool);
+    f->cc.minmax = malloc((size_t)um_coarse_count(f->mc, f->cc.n) * 2 * sizeof(float));
+    um_coarse_build(f->mc, &f->cc);
+    um_sampler_init(&f->s, f->v);
+    f->ns = samplers(f->v, f->sut);
+}
+
+static void fixture_close(lines_fixture *f)
+{
+    free(f->cc.minmax);
+    um_macrocells_free(f->mc);
+    um_pool_free(f->pool);
+    umbra_volume_free(f->v);
+}
+
 /* A ramp rising along +x, walked along x (and slightly obliquely) at a
  * fine step, without a hint: every cell of the block holding the maximum
  * beats the bound at the block's start, so the walk samples the block's
@@ -184,23 +215,15 @@ static void test_ramp(void)
 
 static void test_lines(umbra_type type, int nx, int ny, int nz, int trials)
 {
-    umbra_volume *v = noisy(type, nx, ny, nz);
-    um_pool *pool = um_pool_new(1);
-    um_macrocells *mc = um_macrocells_build(v, pool);
-    um_coarse_cells cc;
-    cc.minmax = malloc((size_t)um_coarse_count(mc, cc.n) * 2 * sizeof(float));
-    um_coarse_build(mc, &cc);
-    um_sampler s;
-    um_sampler_init(&s, v);
-    um_line_run *runs = malloc((size_t)um_line_run_cap(mc) * sizeof *runs);
-    sampler_under_test sut[3];
-    const int ns = samplers(v, sut);
+    lines_fixture f;
+    fixture_open(&f, type, nx, ny, nz);
+    um_line_run *runs = malloc((size_t)um_line_run_cap(f.mc) * sizeof *runs);
     const double steps[5] = {0.5, 1, 0.3, 0.25, 0.7};
     int rays = 0, bad = 0, bad_avg = 0, bad_count = 0, saved = 0;
     for (int t = 0; t < trials; t++) {
         float base[3], step[3];
         double t0, t1;
-        if (!random_ray(v, base, step, &t0, &t1)) continue;
+        if (!random_ray(f.v, base, step, &t0, &t1)) continue;
         rays++;
         const double vs = steps[t % 5];
         um_line l;
@@ -211,15 +234,15 @@ static void test_lines(umbra_type type, int nx, int ny, int nz, int trials)
             const float floor_key = u < 0.4 ? -INFINITY : (float)(sign * 250 * uniform());
             const double hu = uniform();
             const int64_t hint = hu < 0.3 ? -1 : (int64_t)(l.m0 - 3 + (l.m1 - l.m0 + 7) * uniform());
-            const float want = um_line_extreme_brute(&s, &l, sign, floor_key);
+            const float want = um_line_extreme_brute(&f.s, &l, sign, floor_key);
             int64_t taken0 = -1, arg0 = -2;
-            for (int k = 0; k < ns; k++) {
-                um_extreme_ctx x = {&s, mc, &cc, type, sut[k].fn, sut[k].ext, floor_key};
+            for (int k = 0; k < f.ns; k++) {
+                um_extreme_ctx x = {&f.s, f.mc, &f.cc, type, f.sut[k].fn, f.sut[k].ext, floor_key};
                 int64_t arg, taken;
                 const float got = um_line_extreme(&x, &l, sign, hint, runs, &arg, &taken);
                 if (!same_float(got, want)) {
                     if (bad++ < 5)
-                        fprintf(stderr, "  %s %s ray %d: %.9g, brute force %.9g\n", sut[k].name, sg ? "MinIP" : "MIP", t,
+                        fprintf(stderr, "  %s %s ray %d: %.9g, brute force %.9g\n", f.sut[k].name, sg ? "MinIP" : "MIP", t,
                                 got, want);
                 }
                 if (k == 0) { taken0 = taken; arg0 = arg; saved += taken < l.m1 - l.m0 + 1; }
@@ -234,15 +257,15 @@ static void test_lines(umbra_type type, int nx, int ny, int nz, int trials)
         const double tq = 0.5 * (t0 + (double)(nseg - 1) * vs + t1);
         for (int a = 0; a < 3; a++) {
             const float p = base[a] + step[a] * (float)tq;
-            q[a] = p < 0.f ? 0.f : p > s.hi[a] ? s.hi[a] : p;
+            q[a] = p < 0.f ? 0.f : p > f.s.hi[a] ? f.s.hi[a] : p;
         }
-        const double want = um_line_average_brute(&s, &l, t0, t1, vs, nseg, q);
-        for (int k = 0; k < ns; k++) {
-            um_extreme_ctx x = {&s, mc, &cc, type, sut[k].fn, sut[k].ext, -INFINITY};
+        const double want = um_line_average_brute(&f.s, &l, t0, t1, vs, nseg, q);
+        for (int k = 0; k < f.ns; k++) {
+            um_extreme_ctx x = {&f.s, f.mc, &f.cc, type, f.sut[k].fn, f.sut[k].ext, -INFINITY};
             int64_t taken;
             const double got = um_line_average(&x, &l, t0, t1, vs, nseg, q, runs, &taken);
             if (!same_double(got, want)) {
-                if (bad_avg++ < 5) fprintf(stderr, "  %s average ray %d: %.17g, brute force %.17g\n", sut[k].name, t, got, want);
+                if (bad_avg++ < 5) fprintf(stderr, "  %s average ray %d: %.17g, brute force %.17g\n", f.sut[k].name, t, got, want);
             }
         }
     }
@@ -253,14 +276,11 @@ static void test_lines(umbra_type type, int nx, int ny, int nz, int trials)
           umbra_type_name(type), bad_count);
     CHECK(saved > rays / 2, "%s: only %d of %d rays skipped any point", umbra_type_name(type), saved, rays);
     printf("%s %dx%dx%d: %d rays, MIP, MinIP and average equal brute force with %d sampler%s (", umbra_type_name(type),
-           nx, ny, nz, rays, ns, ns > 1 ? "s" : "");
-    for (int k = 0; k < ns; k++) printf("%s%s", k ? ", " : "", sut[k].name);
+           nx, ny, nz, rays, f.ns, f.ns > 1 ? "s" : "");
+    for (int k = 0; k < f.ns; k++) printf("%s%s", k ? ", " : "", f.sut[k].name);
     printf(")\n");
     free(runs);
-    free(cc.minmax);
-    um_macrocells_free(mc);
-    um_pool_free(pool);
-    umbra_volume_free(v);
+    fixture_close(&f);
 }
 
 /* Bundles of parallel rays (one walk, project_bundle.h) against brute
@@ -275,17 +295,9 @@ static void test_lines(umbra_type type, int nx, int ny, int nz, int trials)
  * points and finding the same argmax. */
 static void test_bundles(umbra_type type, int nx, int ny, int nz, int trials)
 {
-    umbra_volume *v = noisy(type, nx, ny, nz);
-    um_pool *pool = um_pool_new(1);
-    um_macrocells *mc = um_macrocells_build(v, pool);
-    um_coarse_cells cc;
-    cc.minmax = malloc((size_t)um_coarse_count(mc, cc.n) * 2 * sizeof(float));
-    um_coarse_build(mc, &cc);
-    um_sampler s;
-    um_sampler_init(&s, v);
-    um_line_run *runs = malloc((size_t)um_bundle_run_cap(mc) * sizeof *runs);
-    sampler_under_test sut[3];
-    const int ns = samplers(v, sut);
+    lines_fixture f;
+    fixture_open(&f, type, nx, ny, nz);
+    um_line_run *runs = malloc((size_t)um_bundle_run_cap(f.mc) * sizeof *runs);
     const double steps[4] = {0.5, 1, 0.3, 0.25};
     int bundles = 0, rays = 0, bad = 0, bad_count = 0, partial = 0, empty = 0, saved = 0;
     for (int t = 0; t < trials; t++) {
@@ -310,7 +322,7 @@ static void test_bundles(umbra_type type, int nx, int ny, int nz, int trials)
         const int bw = 1 + (int)(4 * uniform()) % 4, bh = 1 + (int)(4 * uniform()) % 4;
         const double spacing = 0.1 + 3.9 * uniform() * uniform(), vs = steps[t % 4];
         double centre[3];
-        for (int a = 0; a < 3; a++) centre[a] = (uniform() * 1.2 - 0.1) * (double)(v->dims[a] - 1) - 300 * dir[a];
+        for (int a = 0; a < 3; a++) centre[a] = (uniform() * 1.2 - 0.1) * (double)(f.v->dims[a] - 1) - 300 * dir[a];
         const int tilt = uniform() < 0.1 ? (int)(bw * bh * uniform()) : -1;
         um_bundle_ray r[UM_BUNDLE_MAX];
         int nr = 0;
@@ -327,10 +339,10 @@ static void test_bundles(umbra_type type, int nx, int ny, int nz, int trials)
                 int miss = 0;
                 for (int a = 0; a < 3; a++) {
                     if (step[a] == 0.f) {
-                        if (base[a] < 0 || base[a] > v->dims[a] - 1) miss = 1;
+                        if (base[a] < 0 || base[a] > f.v->dims[a] - 1) miss = 1;
                         continue;
                     }
-                    double ta = (0 - base[a]) / (double)step[a], tb = ((double)(v->dims[a] - 1) - base[a]) / (double)step[a];
+                    double ta = (0 - base[a]) / (double)step[a], tb = ((double)(f.v->dims[a] - 1) - base[a]) / (double)step[a];
                     if (ta > tb) { const double x = ta; ta = tb; tb = x; }
                     lo = ta > lo ? ta : lo;
                     hi = tb < hi ? tb : hi;
@@ -351,7 +363,7 @@ static void test_bundles(umbra_type type, int nx, int ny, int nz, int trials)
             int64_t hint[UM_BUNDLE_MAX], total = 0;
             for (int k = 0; k < nr; k++) {
                 const um_line *l = &r[k].l;
-                want[k] = um_line_extreme_brute(&s, l, sign, floor_key);
+                want[k] = um_line_extreme_brute(&f.s, l, sign, floor_key);
                 const double hu = uniform();
                 hint[k] = hu < 0.3 || l->m1 < l->m0 ? -1 : (int64_t)(l->m0 - 3 + (l->m1 - l->m0 + 7) * uniform());
                 empty += l->m1 < l->m0;
@@ -359,13 +371,13 @@ static void test_bundles(umbra_type type, int nx, int ny, int nz, int trials)
                 total += l->m1 >= l->m0 ? l->m1 - l->m0 + 1 : 0;
             }
             int64_t taken0[UM_BUNDLE_MAX], arg0[UM_BUNDLE_MAX], took = 0;
-            for (int q = 0; q < ns; q++) {
-                um_extreme_ctx x = {&s, mc, &cc, type, sut[q].fn, sut[q].ext, floor_key};
+            for (int q = 0; q < f.ns; q++) {
+                um_extreme_ctx x = {&f.s, f.mc, &f.cc, type, f.sut[q].fn, f.sut[q].ext, floor_key};
                 for (int k = 0; k < nr; k++) r[k].hint = hint[k];
                 um_bundle_extreme(&x, r, nr, sign, runs);
                 for (int k = 0; k < nr; k++) {
                     if (!same_float(r[k].best, want[k]) && bad++ < 5)
-                        fprintf(stderr, "  %s %s bundle %d ray %d of %dx%d: %.9g, brute force %.9g\n", sut[q].name,
+                        fprintf(stderr, "  %s %s bundle %d ray %d of %dx%d: %.9g, brute force %.9g\n", f.sut[q].name,
                                 sg ? "MinIP" : "MIP", t, k, bw, bh, r[k].best, want[k]);
                     if (!q) { taken0[k] = r[k].taken; arg0[k] = r[k].arg; took += r[k].taken; }
                     else bad_count += r[k].taken != taken0[k] || r[k].arg != arg0[k];
@@ -386,10 +398,7 @@ static void test_bundles(umbra_type type, int nx, int ny, int nz, int trials)
     printf("%s %dx%dx%d: %d bundles (%d rays; %d end apart from the first, %d miss the box) equal brute force ray "
            "by ray\n", umbra_type_name(type), nx, ny, nz, bundles, rays, partial, empty);
     free(runs);
-    free(cc.minmax);
-    um_macrocells_free(mc);
-    um_pool_free(pool);
-    umbra_volume_free(v);
+    fixture_close(&f);
 }
 
 /* Whole images: the renderer's projections (range map, blocks, cells,

@@ -96,6 +96,22 @@ static inline void label_lane(const um_frame *fr, const um_label_field *L, const
     *sigma = s; *alpha = a; *r = rgb[0]; *g = rgb[1]; *b = rgb[2];
 }
 
+/* um_medium_gradient at the lanes of m (points px, py, pz; lead: each
+ * lane's leading medium from label_lane) into *grad, the other lanes kept. */
+static inline void label_gradient_lanes(const um_frame *fr, const float *px, const float *py, const float *pz,
+                                        const int32_t *lead, int m, vec3 *grad)
+{
+    float gx[W], gy[W], gz[W];
+    STOREU(gx, grad->x); STOREU(gy, grad->y); STOREU(gz, grad->z);
+    for (unsigned b = (unsigned)m; b; b &= b - 1) {
+        const int j = __builtin_ctz(b);
+        float d[3];
+        um_medium_gradient(fr, (const float[3]){px[j], py[j], pz[j]}, lead[j], d);
+        gx[j] = d[0]; gy[j] = d[1]; gz[j] = d[2];
+    }
+    *grad = (vec3){LOADU(gx), LOADU(gy), LOADU(gz)};
+}
+
 /* After sample_classify (value: its values): the lanes among the first n
  * whose cell holds labels (or lacks the TF) get um_medium_class's class,
  * the TF's from the vector lookup and the labels' added lane by lane as
@@ -146,17 +162,7 @@ ALWAYS_INLINE int label_lanes(const um_frame *fr, vec3 p, int n, int want, int v
     }
     visible &= (1 << used) - 1;
     c->alpha = LOADU(a); c->r = LOADU(r); c->g = LOADU(g); c->b = LOADU(b);
-    if (want == WANT_GRADIENT && (other & visible)) {
-        float gx[W], gy[W], gz[W];
-        STOREU(gx, grad->x); STOREU(gy, grad->y); STOREU(gz, grad->z);
-        for (unsigned m = (unsigned)(other & visible); m; m &= m - 1) {
-            const int j = __builtin_ctz(m);
-            float d[3];
-            um_medium_gradient(fr, (const float[3]){px[j], py[j], pz[j]}, lead[j], d);
-            gx[j] = d[0]; gy[j] = d[1]; gz[j] = d[2];
-        }
-        *grad = (vec3){LOADU(gx), LOADU(gy), LOADU(gz)};
-    }
+    if (want == WANT_GRADIENT && (other & visible)) label_gradient_lanes(fr, px, py, pz, lead, other & visible, grad);
     return visible;
 }
 

@@ -59,17 +59,7 @@ ALWAYS_INLINE int slice_label_lanes(const um_frame *fr, vec3 p, int work, int vi
     }
     c->alpha = LOADU(a); c->r = LOADU(r); c->g = LOADU(g); c->b = LOADU(b);
     *sigma = LOADU(sig);
-    if (want == WANT_GRADIENT && (other & visible)) {
-        float gx[W], gy[W], gz[W];
-        STOREU(gx, grad->x); STOREU(gy, grad->y); STOREU(gz, grad->z);
-        for (unsigned m = (unsigned)(other & visible); m; m &= m - 1) {
-            const int j = __builtin_ctz(m);
-            float d[3];
-            um_medium_gradient(fr, (const float[3]){px[j], py[j], pz[j]}, lead[j], d);
-            gx[j] = d[0]; gy[j] = d[1]; gz[j] = d[2];
-        }
-        *grad = (vec3){LOADU(gx), LOADU(gy), LOADU(gz)};
-    }
+    if (want == WANT_GRADIENT && (other & visible)) label_gradient_lanes(fr, px, py, pz, lead, other & visible, grad);
     return visible;
 }
 
