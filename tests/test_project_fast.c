@@ -61,12 +61,11 @@ static umbra_volume *noisy(umbra_type t, int nx, int ny, int nz)
     return v;
 }
 
-/* A ray towards a random point of the box (index space, spacing 1), from
- * a random direction: one in five along an axis, one in five nearly so
- * (a component of 1e-3 .. 1e-6); 0 when it misses. */
-static int random_ray(const umbra_volume *v, float base[3], float step[3], double *t0, double *t1)
+/* A random unit direction: one in five along an axis, one in five nearly
+ * so (a component of 1e-3 .. 1e-6). */
+static void random_direction(double dir[3])
 {
-    double dir[3], org[3], n = 0;
+    double n = 0;
     const double kind = uniform();
     for (int a = 0; a < 3; a++) dir[a] = 2 * uniform() - 1;
     if (kind < 0.4) {
@@ -76,8 +75,16 @@ static int random_ray(const umbra_volume *v, float base[3], float step[3], doubl
     }
     for (int a = 0; a < 3; a++) n += dir[a] * dir[a];
     n = sqrt(n);
+    for (int a = 0; a < 3; a++) dir[a] /= n;
+}
+
+/* A ray towards a random point of the box (index space, spacing 1), from
+ * a random direction (random_direction); 0 when it misses. */
+static int random_ray(const umbra_volume *v, float base[3], float step[3], double *t0, double *t1)
+{
+    double dir[3], org[3];
+    random_direction(dir);
     for (int a = 0; a < 3; a++) {
-        dir[a] /= n;
         org[a] = uniform() * (double)(v->dims[a] - 1) - 200 * dir[a];
     }
     double lo = -INFINITY, hi = INFINITY;
@@ -302,15 +309,7 @@ static void test_bundles(umbra_type type, int nx, int ny, int nz, int trials)
     int bundles = 0, rays = 0, bad = 0, bad_count = 0, partial = 0, empty = 0, saved = 0;
     for (int t = 0; t < trials; t++) {
         double dir[3], n = 0, e1[3], e2[3];
-        const double kind = uniform();
-        for (int a = 0; a < 3; a++) dir[a] = 2 * uniform() - 1;
-        if (kind < 0.4) {
-            const int ax = (int)(3 * uniform()) % 3;
-            for (int a = 0; a < 3; a++)
-                if (a != ax) dir[a] = kind < 0.2 ? 0 : dir[a] * pow(10, -3 - 3 * uniform());
-        }
-        for (int a = 0; a < 3; a++) n += dir[a] * dir[a];
-        for (int a = 0; a < 3; a++) dir[a] /= sqrt(n);
+        random_direction(dir);
         /* two directions across the rays */
         const int ax = fabs(dir[0]) < fabs(dir[1]) ? (fabs(dir[0]) < fabs(dir[2]) ? 0 : 2) : (fabs(dir[1]) < fabs(dir[2]) ? 1 : 2);
         double u[3] = {0, 0, 0};
