@@ -291,7 +291,8 @@ static void test_smooth_sphere(void)
 
 /* The labels' gradient away from the faces (one weighted sum over the
  * voxels) is its definition's (24 trilinear samples), to float rounding,
- * at points of every fraction in a field of many labels. */
+ * at points of every fraction in a field of many labels, and so is the
+ * form at the voxels that the shading interpolates. */
 static int speckle(int x, int y, int z) { return (x * 7 + y * 13 + z * 5) % 11 < 4 ? (x + y + z) % 6 : 0; }
 
 static void test_gradient_forms(void)
@@ -314,6 +315,19 @@ static void test_gradient_forms(void)
         n++;
     }
     CHECK(n > 1000 && worst < 1e-4, "%d interior points; the forms differ by %g", n, worst);
+    /* At the voxels (what um_label_gradient interpolates), faces included. */
+    double vworst = 0;
+    for (int64_t z = 0; z < 24; z++)
+        for (int64_t y = 0; y < 24; y++)
+            for (int64_t x = 0; x < 24; x++) {
+                const int64_t i[3] = {x, y, z};
+                const float p[3] = {(float)x, (float)y, (float)z};
+                float a[3], b[3];
+                um_label_gradient_voxel(&L, i, a);
+                um_label_gradient_generic(&L, p, b);
+                for (int k = 0; k < 3; k++) vworst = fmax(vworst, fabs(a[k] - b[k]));
+            }
+    CHECK(vworst < 1e-4, "at the voxels the forms differ by %g", vworst);
     um_label_field_free(&L);
     umbra_volume_free(lab);
 }

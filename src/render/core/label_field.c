@@ -63,11 +63,32 @@ int um_label_field_init(um_label_field *L, const umbra_volume *labels, int maxva
         for (int c = 0; c < 3; c++) t[1 + c] = (float)(sigma * srgb_decode(rgb[c]));
         L->any_visible = 1;
     }
+    for (int a = 0; a < 3; a++) L->nblk[a] = (labels->dims[a] + UM_LABEL_GBLK - 1) / UM_LABEL_GBLK;
+    if (!(L->gblk = calloc((size_t)(L->nblk[0] * L->nblk[1] * L->nblk[2]), sizeof *L->gblk))) {
+        um_label_field_free(L);
+        return umbra_error_set("out of memory for the label gradients");
+    }
     return 0;
+}
+
+um_label_gblock *um_label_gblock_get(const um_label_field *L, const int64_t i[3])
+{
+    const int64_t b = (i[0] >> 3) + L->nblk[0] * ((i[1] >> 3) + L->nblk[1] * (i[2] >> 3));
+    um_label_gblock *B = __atomic_load_n(&L->gblk[b], __ATOMIC_ACQUIRE), *fresh = NULL;
+    if (B) return B;
+    if (!(fresh = calloc(1, sizeof *fresh))) return NULL;
+    if (__atomic_compare_exchange_n(&L->gblk[b], &B, fresh, 0, __ATOMIC_ACQ_REL, __ATOMIC_ACQUIRE)) return fresh;
+    free(fresh);                           /* another thread made it first: B is its block */
+    return B;
 }
 
 void um_label_field_free(um_label_field *L)
 {
+    if (L->gblk) {
+        for (int64_t b = 0; b < L->nblk[0] * L->nblk[1] * L->nblk[2]; b++) free(L->gblk[b]);
+        free(L->gblk);
+        L->gblk = NULL;
+    }
     free(L->tab);
     L->tab = NULL;
 }

@@ -30,7 +30,18 @@ typedef struct um_label_field {
     int only;                     /* the intensity TF is not drawn */
     const uint32_t *touch;        /* um_label_cells_touch's bits: where the field may not be 0 */
     int any_visible;              /* some value has extinction */
+    int64_t nblk[3];              /* the gradient cache's blocks per axis (UM_LABEL_GBLK voxels a side) */
+    struct um_label_gblock **gblk; /* per block, filled as shading asks (um_label_gradient) */
 } um_label_field;
+
+/* The shading gradient at the voxels (um_label_gradient_voxel), cached per
+ * frame in blocks of 8^3 voxels made when a sample first needs one of
+ * theirs: per voxel its three components' bits and a fourth word, 1 once
+ * they are there. Threads that race on a voxel compute the same values. */
+enum { UM_LABEL_GBLK = 8 };
+typedef struct um_label_gblock {
+    uint32_t g[UM_LABEL_GBLK * UM_LABEL_GBLK * UM_LABEL_GBLK][4];
+} um_label_gblock;
 
 /* The media of a point (um_frame.media): the TF's, the labels', and
  * channel k's (k = 1..3) UM_MEDIUM_CHANNEL << (k - 1). */
@@ -395,29 +406,150 @@ static inline int um_label_gradient_interior(const um_label_field *L, const floa
     return 1;
 }
 
-/* The shading gradient of the labels at index point p: the gradient of
- * the interpolated extinction (um_label_gradient_generic: central
- * differences two voxels each way, smoothed across; per world unit),
- * divided by the largest extinction among the voxels of p's cell and
- * times gnorm (the smallest spacing over the shader's gradient scale), so
- * that a sharp edge between a label and the background has about the
- * magnitude of the shader's strong edge whatever the label's opacity; 0
- * where no voxel of the cell has any. */
+/* The labels' gradient at voxel i: um_label_gradient_generic at that
+ * point (two voxels each way along an axis, smoothed across by [1 2 1]/4
+ * on each cross axis). Where an axis reads inside the box (2 <= i < n-2
+ * along it, 1 <= i < n-1 across) as the 2 x 3 x 3 voxels it reads, else
+ * by the definition (clamped to the box). */
+#define UM_LABEL_GRADIENT_VOXEL(T)                                                                            \
+    static inline float um_label_gradient_voxel_##T(const um_label_field *L, const T *data, const int64_t i[3], int a) \
+    {                                                                                                          \
+        const float *tab = L->tab;                                                                             \
+        const int b = (a + 1) % 3, c = (a + 2) % 3;                                                            \
+        const int64_t sa = 2 * L->stride[a], sb = L->stride[b], sc = L->stride[c];                             \
+        const T *o = data + i[0] + i[1] * L->stride[1] + i[2] * L->stride[2];                                 \
+        static const float w[3] = {0.25f, 0.5f, 0.25f};                                                       \
+        float d = 0.f;                                                                                         \
+        for (int k = 0; k < 3; k++)                                                                            \
+            for (int j = 0; j < 3; j++) {                                                                      \
+                const T *q = o + (j - 1) * sb + (k - 1) * sc;                                                  \
+                d += w[j] * w[k] * (tab[4 * (size_t)q[sa]] - tab[4 * (size_t)q[-sa]]);                       \
+            }                                                                                                  \
+        return 0.25f * d * L->inv_spacing[a];                                                                  \
+    }
+UM_LABEL_GRADIENT_VOXEL(uint8_t) UM_LABEL_GRADIENT_VOXEL(int8_t) UM_LABEL_GRADIENT_VOXEL(uint16_t)
+UM_LABEL_GRADIENT_VOXEL(int16_t) UM_LABEL_GRADIENT_VOXEL(uint32_t) UM_LABEL_GRADIENT_VOXEL(int32_t)
+#undef UM_LABEL_GRADIENT_VOXEL
+
+static inline void um_label_gradient_voxel(const um_label_field *L, const int64_t i[3], float g[3])
+{
+    for (int a = 0; a < 3; a++) {
+        const int b = (a + 1) % 3, c = (a + 2) % 3;
+        if (i[a] >= 2 && (float)i[a] <= L->hi[a] - 2.f && i[b] >= 1 && (float)i[b] <= L->hi[b] - 1.f && i[c] >= 1 &&
+            (float)i[c] <= L->hi[c] - 1.f) {
+            switch (L->type) {     /* the voxels are read by type */
+            case UMBRA_UINT8: g[a] = um_label_gradient_voxel_uint8_t(L, (const uint8_t *)L->data, i, a); break;
+            case UMBRA_INT8: g[a] = um_label_gradient_voxel_int8_t(L, (const int8_t *)L->data, i, a); break;
+            case UMBRA_UINT16: g[a] = um_label_gradient_voxel_uint16_t(L, (const uint16_t *)L->data, i, a); break;
+            case UMBRA_INT16: g[a] = um_label_gradient_voxel_int16_t(L, (const int16_t *)L->data, i, a); break;
+            case UMBRA_UINT32: g[a] = um_label_gradient_voxel_uint32_t(L, (const uint32_t *)L->data, i, a); break;
+            default: g[a] = um_label_gradient_voxel_int32_t(L, (const int32_t *)L->data, i, a); break;
+            }
+        } else {
+            const float q[3] = {(float)i[0], (float)i[1], (float)i[2]};
+            g[a] = um_label_gradient_generic_typed(L, q, a);
+        }
+    }
+}
+
+/* The cache's block of voxel i (made here when missing; NULL when out of
+ * memory). */
+um_label_gblock *um_label_gblock_get(const um_label_field *L, const int64_t i[3]);
+
+/* Voxel i's gradient times w added to g (B: its block, NULL when none
+ * could be made; k: its place there), computed the first time it is
+ * asked for. The sums stay in registers (an array written by parts and
+ * read whole stalled the store forwarding). */
+static inline void um_label_gradient_add(const um_label_field *L, um_label_gblock *B, int k, const int64_t i[3],
+                                         float w, float *gx, float *gy, float *gz)
+{
+    float d0, d1, d2;
+    if (B && __atomic_load_n(&B->g[k][3], __ATOMIC_ACQUIRE)) {
+        const uint32_t u0 = __atomic_load_n(&B->g[k][0], __ATOMIC_RELAXED);
+        const uint32_t u1 = __atomic_load_n(&B->g[k][1], __ATOMIC_RELAXED);
+        const uint32_t u2 = __atomic_load_n(&B->g[k][2], __ATOMIC_RELAXED);
+        memcpy(&d0, &u0, 4); memcpy(&d1, &u1, 4); memcpy(&d2, &u2, 4);
+    } else {
+        float d[3];
+        um_label_gradient_voxel(L, i, d);
+        d0 = d[0]; d1 = d[1]; d2 = d[2];
+        if (B) {
+            uint32_t u0, u1, u2;
+            memcpy(&u0, &d0, 4); memcpy(&u1, &d1, 4); memcpy(&u2, &d2, 4);
+            __atomic_store_n(&B->g[k][0], u0, __ATOMIC_RELAXED);
+            __atomic_store_n(&B->g[k][1], u1, __ATOMIC_RELAXED);
+            __atomic_store_n(&B->g[k][2], u2, __ATOMIC_RELAXED);
+            __atomic_store_n(&B->g[k][3], 1u, __ATOMIC_RELEASE);
+        }
+    }
+    *gx += w * d0;
+    *gy += w * d1;
+    *gz += w * d2;
+}
+
+static inline um_label_gblock *um_label_gblock_of(const um_label_field *L, const int64_t i[3])
+{
+    const int64_t b = (i[0] >> 3) + L->nblk[0] * ((i[1] >> 3) + L->nblk[1] * (i[2] >> 3));
+    um_label_gblock *B = __atomic_load_n(&L->gblk[b], __ATOMIC_ACQUIRE);
+    return B ? B : um_label_gblock_get(L, i);
+}
+
+/* The shading gradient of the labels at index point p: the trilinear
+ * interpolation of the gradients at the eight voxels of p's cell
+ * (um_label_gradient_voxel: central differences two voxels each way,
+ * smoothed across; per world unit), divided by the largest extinction
+ * among those voxels and times gnorm (the smallest spacing over the
+ * shader's gradient scale), so that a sharp edge between a label and the
+ * background has about the magnitude of the shader's strong edge whatever
+ * the label's opacity; 0 where no voxel of the cell has any. A voxel's
+ * gradient is computed once a frame (the cache): about 16 rays of a
+ * 512x512 image of the TotalSegmentator example share a voxel, and the
+ * interpolated normals are smoother than the estimator taken at p (the
+ * sphere of tests/test_label_render.c: shading roughness 1.02x the
+ * smooth field's, 1.21x). */
 static inline void um_label_gradient(const um_label_field *L, const float p[3], float g[3])
 {
     int32_t v[8];
-    float f[3], cmax = 0.f;
-    um_label_corners(L, p, v, f);
+    float f[3], w[8], cmax = 0.f;
+    int64_t i[3];
+    for (int a = 0; a < 3; a++) {
+        int64_t c = (int64_t)p[a];
+        if (c > L->imax[a]) c = L->imax[a];
+        i[a] = c;
+        f[a] = p[a] - (float)c;
+    }
+    um_label_corners_at(L, i[0] + i[1] * L->stride[1] + i[2] * L->stride[2], v);
     for (int k = 0; k < 8; k++) {
         const float e = L->tab[4 * (size_t)v[k]];
         if (e > cmax) cmax = e;
     }
-    g[0] = g[1] = g[2] = 0.f;
-    if (!(cmax > 0.f)) return;
-    for (int a = 0; a < 3; a++)           /* each axis by the sum where it can, else the generic form */
-        if (!um_label_gradient_axis(L, p, a, &g[a])) g[a] = um_label_gradient_generic_typed(L, p, a);
+    if (!(cmax > 0.f)) {
+        g[0] = g[1] = g[2] = 0.f;
+        return;
+    }
+    um_label_weights(f, w);
+    float gx = 0.f, gy = 0.f, gz = 0.f;
+    if ((i[0] & 7) < 7 && (i[1] & 7) < 7 && (i[2] & 7) < 7 && L->d[0] && L->d[1] && L->d[2]) {
+        /* The cell's eight voxels in one block (two thirds of the cells). */
+        static const int8_t off[8] = {0, 1, 8, 9, 64, 65, 72, 73};
+        um_label_gblock *B = um_label_gblock_of(L, i);
+        const int k0 = (int)((i[0] & 7) | (i[1] & 7) << 3 | (i[2] & 7) << 6);
+        for (int k = 0; k < 8; k++) {
+            const int64_t c[3] = {i[0] + (k & 1), i[1] + (k >> 1 & 1), i[2] + (k >> 2)};
+            um_label_gradient_add(L, B, k0 + off[k], c, w[k], &gx, &gy, &gz);
+        }
+    } else {
+        const int64_t e[3] = {L->d[0] != 0, L->d[1] != 0, L->d[2] != 0};   /* the far corner per axis */
+        for (int k = 0; k < 8; k++) {
+            const int64_t c[3] = {i[0] + (k & 1 ? e[0] : 0), i[1] + (k & 2 ? e[1] : 0), i[2] + (k & 4 ? e[2] : 0)};
+            um_label_gradient_add(L, um_label_gblock_of(L, c), (int)((c[0] & 7) | (c[1] & 7) << 3 | (c[2] & 7) << 6),
+                                  c, w[k], &gx, &gy, &gz);
+        }
+    }
     const float scale = L->gnorm / cmax;
-    for (int a = 0; a < 3; a++) g[a] *= scale;
+    g[0] = gx * scale;
+    g[1] = gy * scale;
+    g[2] = gz * scale;
 }
 
 #endif
