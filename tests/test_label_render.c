@@ -289,10 +289,10 @@ static void test_smooth_sphere(void)
     umbra_volume_free(lab);
 }
 
-/* The labels' gradient away from the faces (one weighted sum over the
- * voxels) is its definition's (24 trilinear samples), to float rounding,
- * at points of every fraction in a field of many labels, and so is the
- * form at the voxels that the shading interpolates. */
+/* The labels' gradient at the voxels (one weighted sum over the voxels,
+ * what the shading interpolates) is its definition's (24 trilinear
+ * samples clamped to the box), to float rounding, at every voxel of a
+ * field of many labels, the faces' included. */
 static int speckle(int x, int y, int z) { return (x * 7 + y * 13 + z * 5) % 11 < 4 ? (x + y + z) % 6 : 0; }
 
 static void test_gradient_forms(void)
@@ -300,22 +300,6 @@ static void test_gradient_forms(void)
     umbra_volume *lab = label_volume(UMBRA_UINT16, 24, speckle);
     um_label_field L;
     if (um_label_field_init(&L, lab, 5, NULL, 0.7, 0, 1, 1.f)) { CHECK(0, "%s", umbra_error()); return; }
-    double worst = 0;
-    int n = 0;
-    unsigned seed = 12345;
-    for (int i = 0; i < 2000; i++) {
-        float p[3], a[3], b[3];
-        for (int k = 0; k < 3; k++) {
-            seed = seed * 1103515245u + 12345u;
-            p[k] = 2.5f + (float)(seed >> 8) / (float)(1u << 24) * 18.f;
-        }
-        if (!um_label_gradient_interior(&L, p, a)) continue;
-        um_label_gradient_generic(&L, p, b);
-        for (int k = 0; k < 3; k++) worst = fmax(worst, fabs(a[k] - b[k]));
-        n++;
-    }
-    CHECK(n > 1000 && worst < 1e-4, "%d interior points; the forms differ by %g", n, worst);
-    /* At the voxels (what um_label_gradient interpolates), faces included. */
     double vworst = 0;
     for (int64_t z = 0; z < 24; z++)
         for (int64_t y = 0; y < 24; y++)

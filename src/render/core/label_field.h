@@ -286,169 +286,59 @@ static inline float um_label_gradient_generic_axis(const um_label_field *L, cons
     return 0.25f * d / h * L->inv_spacing[a];
 }
 
-/* um_label_gradient_generic_axis with the voxels read by type and no
- * branch per corner: the same samples and sums (a clear corner adds +0;
- * without the touch bits, whose clear cells give the same 0). The
- * branches on the corners' visibility mispredicted at every surface: an
- * axis took 257 ns, now 120 (the example's surface points, alone). */
-#define UM_LABEL_GRADIENT_GENERIC(T)                                                                         \
-    static inline float um_label_plain_##T(const um_label_field *L, const T *data, const float q[3])         \
-    {                                                                                                        \
-        int32_t v[8];                                                                                        \
-        float w[8], f[3], s = 0.f;                                                                           \
-        um_label_corners_##T(data + um_label_at(L, q, f), L->d, v);                                          \
-        um_label_weights(f, w);                                                                              \
-        for (int k = 0; k < 8; k++) {      /* (+0 for a clear corner: the same sum, without branches) */   \
-            const float e = L->tab[4 * (size_t)v[k]];                                                        \
-            s += um_label_keep(w[k], e) * e;                                                                 \
-        }                                                                                                    \
-        return s;                                                                                            \
-    }                                                                                                        \
-    static inline float um_label_gradient_generic_axis_##T(const um_label_field *L, const T *data, const float p[3], int a) \
-    {                                                                                                        \
-        const int b = (a + 1) % 3, c = (a + 2) % 3;                                                          \
-        float lo = p[a] - 2.f < 0.f ? 0.f : p[a] - 2.f, hi = p[a] + 2.f > L->hi[a] ? L->hi[a] : p[a] + 2.f;  \
-        const float h = hi - lo;                                                                             \
-        if (!(h > 0.f)) return 0.f;                                                                          \
-        float d = 0.f;                                                                                       \
-        for (int k = 0; k < 4; k++) {                                                                        \
-            float q0[3], q1[3];                                                                              \
-            q0[a] = lo;                                                                                      \
-            q1[a] = hi;                                                                                      \
-            const float ob = p[b] + ((k & 1) ? 0.5f : -0.5f), oc = p[c] + ((k & 2) ? 0.5f : -0.5f);          \
-            q0[b] = q1[b] = ob < 0.f ? 0.f : ob > L->hi[b] ? L->hi[b] : ob;                                  \
-            q0[c] = q1[c] = oc < 0.f ? 0.f : oc > L->hi[c] ? L->hi[c] : oc;                                  \
-            d += um_label_plain_##T(L, data, q1) - um_label_plain_##T(L, data, q0);                          \
-        }                                                                                                    \
-        return 0.25f * d / h * L->inv_spacing[a];                                                            \
-    }
-UM_LABEL_GRADIENT_GENERIC(uint8_t) UM_LABEL_GRADIENT_GENERIC(int8_t) UM_LABEL_GRADIENT_GENERIC(uint16_t)
-UM_LABEL_GRADIENT_GENERIC(int16_t) UM_LABEL_GRADIENT_GENERIC(uint32_t) UM_LABEL_GRADIENT_GENERIC(int32_t)
-#undef UM_LABEL_GRADIENT_GENERIC
-
-/* Axis a of the gradient by its definition, the voxels read by type. */
-static inline float um_label_gradient_generic_typed(const um_label_field *L, const float p[3], int a)
-{
-    switch (L->type) {
-    case UMBRA_UINT8: return um_label_gradient_generic_axis_uint8_t(L, (const uint8_t *)L->data, p, a);
-    case UMBRA_INT8: return um_label_gradient_generic_axis_int8_t(L, (const int8_t *)L->data, p, a);
-    case UMBRA_UINT16: return um_label_gradient_generic_axis_uint16_t(L, (const uint16_t *)L->data, p, a);
-    case UMBRA_INT16: return um_label_gradient_generic_axis_int16_t(L, (const int16_t *)L->data, p, a);
-    case UMBRA_UINT32: return um_label_gradient_generic_axis_uint32_t(L, (const uint32_t *)L->data, p, a);
-    default: return um_label_gradient_generic_axis_int32_t(L, (const int32_t *)L->data, p, a);
-    }
-}
-
 static inline void um_label_gradient_generic(const um_label_field *L, const float p[3], float g[3])
 {
     for (int a = 0; a < 3; a++) g[a] = um_label_gradient_generic_axis(L, p, a);
 }
 
-/* The same away from the box's faces (2.5 voxels and more inside on
- * every axis: nothing is clamped), as one weighted sum per axis over the
- * 4 x 3 x 3 voxels it reads: the mean of the trilinear weights of the
- * four samples across is separable, (1-f)/2, 1/2, f/2 over three voxels
- * on each cross axis. 108 voxels instead of the 24 samples' 192. Returns
- * 0 elsewhere. */
-#define UM_LABEL_GRADIENT_INTERIOR(T)                                                                        \
-    static inline float um_label_gradient_axis_##T(const um_label_field *L, const T *data, const float p[3], int a) \
-    {                                                                                                        \
-        const float *tab = L->tab;                                                                           \
-        const int b = (a + 1) % 3, c = (a + 2) % 3;                                                          \
-        const float xl = p[a] - 2.f, xh = p[a] + 2.f, yb = p[b] - 0.5f, zc = p[c] - 0.5f;                    \
-        const int64_t il = (int64_t)xl, ih = (int64_t)xh, jb = (int64_t)yb, kc = (int64_t)zc;                \
-        const float fl = xl - (float)il, fh = xh - (float)ih, fb = yb - (float)jb, fc = zc - (float)kc;      \
-        const float wb[3] = {0.5f * (1.f - fb), 0.5f, 0.5f * fb}, wc[3] = {0.5f * (1.f - fc), 0.5f, 0.5f * fc}; \
-        const int64_t sa = L->stride[a], sb = L->stride[b], sc = L->stride[c];                               \
-        const int64_t base = jb * sb + kc * sc;                                                              \
-        float d = 0.f;                                                                                       \
-        for (int k = 0; k < 3; k++)                                                                          \
-            for (int j = 0; j < 3; j++) {                                                                    \
-                const T *row = data + base + j * sb + k * sc;                                                \
-                const float hi = (1.f - fh) * tab[4 * (size_t)row[ih * sa]] + fh * tab[4 * (size_t)row[(ih + 1) * sa]]; \
-                const float lo = (1.f - fl) * tab[4 * (size_t)row[il * sa]] + fl * tab[4 * (size_t)row[(il + 1) * sa]]; \
-                d += wb[j] * wc[k] * (hi - lo);                                                              \
-            }                                                                                                \
-        return 0.25f * d * L->inv_spacing[a];                                                                \
-    }
-UM_LABEL_GRADIENT_INTERIOR(uint8_t) UM_LABEL_GRADIENT_INTERIOR(int8_t) UM_LABEL_GRADIENT_INTERIOR(uint16_t)
-UM_LABEL_GRADIENT_INTERIOR(int16_t) UM_LABEL_GRADIENT_INTERIOR(uint32_t) UM_LABEL_GRADIENT_INTERIOR(int32_t)
-#undef UM_LABEL_GRADIENT_INTERIOR
-
-/* Axis a of the gradient by that sum, where it reads no voxel outside the
- * box and clamps nothing: 2 <= p[a] < n-3 along the axis (voxels
- * floor(p-2) .. floor(p+2)+1) and 0.5 <= p < n-1.5 across it (voxels
- * floor(p-0.5) .. +2); else 0 (a box face is near: the generic form). */
-static inline int um_label_gradient_axis(const um_label_field *L, const float p[3], int a, float *g)
-{
-    const int b = (a + 1) % 3, c = (a + 2) % 3;
-    if (!(p[a] >= 2.f && p[a] < L->hi[a] - 2.f && p[b] >= 0.5f && p[b] < L->hi[b] - 0.5f && p[c] >= 0.5f &&
-          p[c] < L->hi[c] - 0.5f))
-        return 0;
-    switch (L->type) {     /* the voxels are read by type */
-    case UMBRA_UINT8: *g = um_label_gradient_axis_uint8_t(L, (const uint8_t *)L->data, p, a); break;
-    case UMBRA_INT8: *g = um_label_gradient_axis_int8_t(L, (const int8_t *)L->data, p, a); break;
-    case UMBRA_UINT16: *g = um_label_gradient_axis_uint16_t(L, (const uint16_t *)L->data, p, a); break;
-    case UMBRA_INT16: *g = um_label_gradient_axis_int16_t(L, (const int16_t *)L->data, p, a); break;
-    case UMBRA_UINT32: *g = um_label_gradient_axis_uint32_t(L, (const uint32_t *)L->data, p, a); break;
-    default: *g = um_label_gradient_axis_int32_t(L, (const int32_t *)L->data, p, a); break;
-    }
-    return 1;
-}
-
-/* The whole gradient by that sum where every axis may (2.5 voxels and
- * more inside every face), else 0. */
-static inline int um_label_gradient_interior(const um_label_field *L, const float p[3], float g[3])
-{
-    for (int a = 0; a < 3; a++)
-        if (!(p[a] >= 2.5f && p[a] < L->hi[a] - 2.5f)) return 0;
-    for (int a = 0; a < 3; a++) um_label_gradient_axis(L, p, a, &g[a]);
-    return 1;
-}
-
 /* The labels' gradient at voxel i: um_label_gradient_generic at that
- * point (two voxels each way along an axis, smoothed across by [1 2 1]/4
- * on each cross axis). Where an axis reads inside the box (2 <= i < n-2
- * along it, 1 <= i < n-1 across) as the 2 x 3 x 3 voxels it reads, else
- * by the definition (clamped to the box). */
-#define UM_LABEL_GRADIENT_VOXEL(T)                                                                            \
-    static inline float um_label_gradient_voxel_##T(const um_label_field *L, const T *data, const int64_t i[3], int a) \
-    {                                                                                                          \
-        const float *tab = L->tab;                                                                             \
-        const int b = (a + 1) % 3, c = (a + 2) % 3;                                                            \
-        const int64_t sa = 2 * L->stride[a], sb = L->stride[b], sc = L->stride[c];                             \
-        const T *o = data + i[0] + i[1] * L->stride[1] + i[2] * L->stride[2];                                 \
-        static const float w[3] = {0.25f, 0.5f, 0.25f};                                                       \
-        float d = 0.f;                                                                                         \
-        for (int k = 0; k < 3; k++)                                                                            \
-            for (int j = 0; j < 3; j++) {                                                                      \
-                const T *q = o + (j - 1) * sb + (k - 1) * sc;                                                  \
-                d += w[j] * w[k] * (tab[4 * (size_t)q[sa]] - tab[4 * (size_t)q[-sa]]);                       \
-            }                                                                                                  \
-        return 0.25f * d * L->inv_spacing[a];                                                                  \
+ * point, as the 2 x 3 x 3 voxels each axis reads there: the ends two
+ * voxels each way along the axis, smoothed [1 2 1]/4 on both cross axes
+ * (the four samples half a voxel off across). Clamping the definition's
+ * points to the box is there clamping these voxels' indices (at a face
+ * the point half a voxel out is the face's voxel), and the ends' distance
+ * shrinks with them. */
+#define UM_LABEL_GRADIENT_VOXEL(T)                                                                           \
+    static inline void um_label_gradient_voxel_##T(const um_label_field *L, const T *data, const int64_t i[3], float g[3]) \
+    {                                                                                                         \
+        const float *tab = L->tab;                                                                            \
+        static const float w[3] = {0.25f, 0.5f, 0.25f};                                                      \
+        int64_t x[3][3], lo[3], hi[3];     /* per axis: the voxels across (i-1, i, i+1) and the ends */       \
+        for (int a = 0; a < 3; a++) {                                                                         \
+            const int64_t n1 = (int64_t)L->hi[a];                                                             \
+            x[a][0] = (i[a] > 0 ? i[a] - 1 : 0) * L->stride[a];                                               \
+            x[a][1] = i[a] * L->stride[a];                                                                    \
+            x[a][2] = (i[a] < n1 ? i[a] + 1 : n1) * L->stride[a];                                             \
+            lo[a] = i[a] > 2 ? i[a] - 2 : 0;                                                                  \
+            hi[a] = i[a] + 2 < n1 ? i[a] + 2 : n1;                                                            \
+        }                                                                                                     \
+        for (int a = 0; a < 3; a++) {                                                                         \
+            const int b = (a + 1) % 3, c = (a + 2) % 3;                                                       \
+            const int64_t h = hi[a] - lo[a];                                                                  \
+            if (h <= 0) { g[a] = 0.f; continue; }                                                             \
+            const T *pl = data + lo[a] * L->stride[a], *ph = data + hi[a] * L->stride[a];                     \
+            float d = 0.f;                                                                                    \
+            for (int k = 0; k < 3; k++)                                                                       \
+                for (int j = 0; j < 3; j++) {                                                                 \
+                    const int64_t o = x[b][j] + x[c][k];                                                      \
+                    d += w[j] * w[k] * (tab[4 * (size_t)ph[o]] - tab[4 * (size_t)pl[o]]);                   \
+                }                                                                                             \
+            g[a] = d / (float)h * L->inv_spacing[a];                                                          \
+        }                                                                                                     \
     }
 UM_LABEL_GRADIENT_VOXEL(uint8_t) UM_LABEL_GRADIENT_VOXEL(int8_t) UM_LABEL_GRADIENT_VOXEL(uint16_t)
 UM_LABEL_GRADIENT_VOXEL(int16_t) UM_LABEL_GRADIENT_VOXEL(uint32_t) UM_LABEL_GRADIENT_VOXEL(int32_t)
 #undef UM_LABEL_GRADIENT_VOXEL
 
-static inline void um_label_gradient_voxel(const um_label_field *L, const int64_t i[3], float g[3])
+__attribute__((noinline)) static void um_label_gradient_voxel(const um_label_field *L, const int64_t i[3], float g[3])
 {
-    for (int a = 0; a < 3; a++) {
-        const int b = (a + 1) % 3, c = (a + 2) % 3;
-        if (i[a] >= 2 && (float)i[a] <= L->hi[a] - 2.f && i[b] >= 1 && (float)i[b] <= L->hi[b] - 1.f && i[c] >= 1 &&
-            (float)i[c] <= L->hi[c] - 1.f) {
-            switch (L->type) {     /* the voxels are read by type */
-            case UMBRA_UINT8: g[a] = um_label_gradient_voxel_uint8_t(L, (const uint8_t *)L->data, i, a); break;
-            case UMBRA_INT8: g[a] = um_label_gradient_voxel_int8_t(L, (const int8_t *)L->data, i, a); break;
-            case UMBRA_UINT16: g[a] = um_label_gradient_voxel_uint16_t(L, (const uint16_t *)L->data, i, a); break;
-            case UMBRA_INT16: g[a] = um_label_gradient_voxel_int16_t(L, (const int16_t *)L->data, i, a); break;
-            case UMBRA_UINT32: g[a] = um_label_gradient_voxel_uint32_t(L, (const uint32_t *)L->data, i, a); break;
-            default: g[a] = um_label_gradient_voxel_int32_t(L, (const int32_t *)L->data, i, a); break;
-            }
-        } else {
-            const float q[3] = {(float)i[0], (float)i[1], (float)i[2]};
-            g[a] = um_label_gradient_generic_typed(L, q, a);
-        }
+    switch (L->type) {     /* the voxels are read by type */
+    case UMBRA_UINT8: um_label_gradient_voxel_uint8_t(L, (const uint8_t *)L->data, i, g); break;
+    case UMBRA_INT8: um_label_gradient_voxel_int8_t(L, (const int8_t *)L->data, i, g); break;
+    case UMBRA_UINT16: um_label_gradient_voxel_uint16_t(L, (const uint16_t *)L->data, i, g); break;
+    case UMBRA_INT16: um_label_gradient_voxel_int16_t(L, (const int16_t *)L->data, i, g); break;
+    case UMBRA_UINT32: um_label_gradient_voxel_uint32_t(L, (const uint32_t *)L->data, i, g); break;
+    default: um_label_gradient_voxel_int32_t(L, (const int32_t *)L->data, i, g); break;
     }
 }
 
@@ -460,7 +350,7 @@ um_label_gblock *um_label_gblock_get(const um_label_field *L, const int64_t i[3]
  * could be made; k: its place there), computed the first time it is
  * asked for. The sums stay in registers (an array written by parts and
  * read whole stalled the store forwarding). */
-static inline void um_label_gradient_add(const um_label_field *L, um_label_gblock *B, int k, const int64_t i[3],
+__attribute__((always_inline)) static inline void um_label_gradient_add(const um_label_field *L, um_label_gblock *B, int k, const int64_t i[3],
                                          float w, float *gx, float *gy, float *gz)
 {
     float d0, d1, d2;
