@@ -392,11 +392,12 @@ static inline um_label_gblock *um_label_gblock_of(const um_label_field *L, const
  * shader's gradient scale), so that a sharp edge between a label and the
  * background has about the magnitude of the shader's strong edge whatever
  * the label's opacity; 0 where no voxel of the cell has any. A voxel's
- * gradient is computed once a frame (the cache): about 16 rays of a
- * 512x512 image of the TotalSegmentator example share a voxel, and the
- * interpolated normals are smoother than the estimator taken at p (the
- * sphere of tests/test_label_render.c: shading roughness 1.02x the
- * smooth field's, 1.21x). */
+ * gradient is computed once a frame (the cache): in a 512x512 image of
+ * the TotalSegmentator example 66k shaded samples read 18.6k voxels'
+ * gradients, each about 28 times, and the interpolated normals are
+ * smoother than the estimator taken at p (the sphere of
+ * tests/test_label_render.c: shading roughness 1.02x the smooth field's,
+ * 1.21x taken at p). */
 static inline void um_label_gradient(const um_label_field *L, const float p[3], float g[3])
 {
     int32_t v[8];
