@@ -30,7 +30,18 @@ typedef struct um_label_field {
     int only;                     /* the intensity TF is not drawn */
     const uint32_t *touch;        /* um_label_cells_touch's bits: where the field may not be 0 */
     int any_visible;              /* some value has extinction */
+    int64_t nblk[3];              /* the gradient cache's blocks per axis (UM_LABEL_GBLK voxels a side) */
+    struct um_label_gblock **gblk; /* per block, filled as shading asks (um_label_gradient) */
 } um_label_field;
+
+/* The shading gradient at the voxels (um_label_gradient_voxel), cached per
+ * frame in blocks of 8^3 voxels made when a sample first needs one of
+ * theirs: per voxel its three components' bits and a fourth word, 1 once
+ * they are there. Threads that race on a voxel compute the same values. */
+enum { UM_LABEL_GBLK = 8 };
+typedef struct um_label_gblock {
+    uint32_t g[UM_LABEL_GBLK * UM_LABEL_GBLK * UM_LABEL_GBLK][4];
+} um_label_gblock;
 
 /* The media of a point (um_frame.media): the TF's, the labels', and
  * channel k's (k = 1..3) UM_MEDIUM_CHANNEL << (k - 1). */
@@ -275,149 +286,161 @@ static inline float um_label_gradient_generic_axis(const um_label_field *L, cons
     return 0.25f * d / h * L->inv_spacing[a];
 }
 
-/* um_label_gradient_generic_axis with the voxels read by type and no
- * branch per corner: the same samples and sums (a clear corner adds +0;
- * without the touch bits, whose clear cells give the same 0). The
- * branches on the corners' visibility mispredicted at every surface: an
- * axis took 257 ns, now 120 (the example's surface points, alone). */
-#define UM_LABEL_GRADIENT_GENERIC(T)                                                                         \
-    static inline float um_label_plain_##T(const um_label_field *L, const T *data, const float q[3])         \
-    {                                                                                                        \
-        int32_t v[8];                                                                                        \
-        float w[8], f[3], s = 0.f;                                                                           \
-        um_label_corners_##T(data + um_label_at(L, q, f), L->d, v);                                          \
-        um_label_weights(f, w);                                                                              \
-        for (int k = 0; k < 8; k++) {      /* (+0 for a clear corner: the same sum, without branches) */   \
-            const float e = L->tab[4 * (size_t)v[k]];                                                        \
-            s += um_label_keep(w[k], e) * e;                                                                 \
-        }                                                                                                    \
-        return s;                                                                                            \
-    }                                                                                                        \
-    static inline float um_label_gradient_generic_axis_##T(const um_label_field *L, const T *data, const float p[3], int a) \
-    {                                                                                                        \
-        const int b = (a + 1) % 3, c = (a + 2) % 3;                                                          \
-        float lo = p[a] - 2.f < 0.f ? 0.f : p[a] - 2.f, hi = p[a] + 2.f > L->hi[a] ? L->hi[a] : p[a] + 2.f;  \
-        const float h = hi - lo;                                                                             \
-        if (!(h > 0.f)) return 0.f;                                                                          \
-        float d = 0.f;                                                                                       \
-        for (int k = 0; k < 4; k++) {                                                                        \
-            float q0[3], q1[3];                                                                              \
-            q0[a] = lo;                                                                                      \
-            q1[a] = hi;                                                                                      \
-            const float ob = p[b] + ((k & 1) ? 0.5f : -0.5f), oc = p[c] + ((k & 2) ? 0.5f : -0.5f);          \
-            q0[b] = q1[b] = ob < 0.f ? 0.f : ob > L->hi[b] ? L->hi[b] : ob;                                  \
-            q0[c] = q1[c] = oc < 0.f ? 0.f : oc > L->hi[c] ? L->hi[c] : oc;                                  \
-            d += um_label_plain_##T(L, data, q1) - um_label_plain_##T(L, data, q0);                          \
-        }                                                                                                    \
-        return 0.25f * d / h * L->inv_spacing[a];                                                            \
-    }
-UM_LABEL_GRADIENT_GENERIC(uint8_t) UM_LABEL_GRADIENT_GENERIC(int8_t) UM_LABEL_GRADIENT_GENERIC(uint16_t)
-UM_LABEL_GRADIENT_GENERIC(int16_t) UM_LABEL_GRADIENT_GENERIC(uint32_t) UM_LABEL_GRADIENT_GENERIC(int32_t)
-#undef UM_LABEL_GRADIENT_GENERIC
-
-/* Axis a of the gradient by its definition, the voxels read by type. */
-static inline float um_label_gradient_generic_typed(const um_label_field *L, const float p[3], int a)
-{
-    switch (L->type) {
-    case UMBRA_UINT8: return um_label_gradient_generic_axis_uint8_t(L, (const uint8_t *)L->data, p, a);
-    case UMBRA_INT8: return um_label_gradient_generic_axis_int8_t(L, (const int8_t *)L->data, p, a);
-    case UMBRA_UINT16: return um_label_gradient_generic_axis_uint16_t(L, (const uint16_t *)L->data, p, a);
-    case UMBRA_INT16: return um_label_gradient_generic_axis_int16_t(L, (const int16_t *)L->data, p, a);
-    case UMBRA_UINT32: return um_label_gradient_generic_axis_uint32_t(L, (const uint32_t *)L->data, p, a);
-    default: return um_label_gradient_generic_axis_int32_t(L, (const int32_t *)L->data, p, a);
-    }
-}
-
 static inline void um_label_gradient_generic(const um_label_field *L, const float p[3], float g[3])
 {
     for (int a = 0; a < 3; a++) g[a] = um_label_gradient_generic_axis(L, p, a);
 }
 
-/* The same away from the box's faces (2.5 voxels and more inside on
- * every axis: nothing is clamped), as one weighted sum per axis over the
- * 4 x 3 x 3 voxels it reads: the mean of the trilinear weights of the
- * four samples across is separable, (1-f)/2, 1/2, f/2 over three voxels
- * on each cross axis. 108 voxels instead of the 24 samples' 192. Returns
- * 0 elsewhere. */
-#define UM_LABEL_GRADIENT_INTERIOR(T)                                                                        \
-    static inline float um_label_gradient_axis_##T(const um_label_field *L, const T *data, const float p[3], int a) \
-    {                                                                                                        \
-        const float *tab = L->tab;                                                                           \
-        const int b = (a + 1) % 3, c = (a + 2) % 3;                                                          \
-        const float xl = p[a] - 2.f, xh = p[a] + 2.f, yb = p[b] - 0.5f, zc = p[c] - 0.5f;                    \
-        const int64_t il = (int64_t)xl, ih = (int64_t)xh, jb = (int64_t)yb, kc = (int64_t)zc;                \
-        const float fl = xl - (float)il, fh = xh - (float)ih, fb = yb - (float)jb, fc = zc - (float)kc;      \
-        const float wb[3] = {0.5f * (1.f - fb), 0.5f, 0.5f * fb}, wc[3] = {0.5f * (1.f - fc), 0.5f, 0.5f * fc}; \
-        const int64_t sa = L->stride[a], sb = L->stride[b], sc = L->stride[c];                               \
-        const int64_t base = jb * sb + kc * sc;                                                              \
-        float d = 0.f;                                                                                       \
-        for (int k = 0; k < 3; k++)                                                                          \
-            for (int j = 0; j < 3; j++) {                                                                    \
-                const T *row = data + base + j * sb + k * sc;                                                \
-                const float hi = (1.f - fh) * tab[4 * (size_t)row[ih * sa]] + fh * tab[4 * (size_t)row[(ih + 1) * sa]]; \
-                const float lo = (1.f - fl) * tab[4 * (size_t)row[il * sa]] + fl * tab[4 * (size_t)row[(il + 1) * sa]]; \
-                d += wb[j] * wc[k] * (hi - lo);                                                              \
-            }                                                                                                \
-        return 0.25f * d * L->inv_spacing[a];                                                                \
+/* The labels' gradient at voxel i: um_label_gradient_generic at that
+ * point, as the 2 x 3 x 3 voxels each axis reads there: the ends two
+ * voxels each way along the axis, smoothed [1 2 1]/4 on both cross axes
+ * (the four samples half a voxel off across). Clamping the definition's
+ * points to the box is there clamping these voxels' indices (at a face
+ * the point half a voxel out is the face's voxel), and the ends' distance
+ * shrinks with them. */
+#define UM_LABEL_GRADIENT_VOXEL(T)                                                                           \
+    static inline void um_label_gradient_voxel_##T(const um_label_field *L, const T *data, const int64_t i[3], float g[3]) \
+    {                                                                                                         \
+        const float *tab = L->tab;                                                                            \
+        static const float w[3] = {0.25f, 0.5f, 0.25f};                                                      \
+        int64_t x[3][3], lo[3], hi[3];     /* per axis: the voxels across (i-1, i, i+1) and the ends */       \
+        for (int a = 0; a < 3; a++) {                                                                         \
+            const int64_t n1 = (int64_t)L->hi[a];                                                             \
+            x[a][0] = (i[a] > 0 ? i[a] - 1 : 0) * L->stride[a];                                               \
+            x[a][1] = i[a] * L->stride[a];                                                                    \
+            x[a][2] = (i[a] < n1 ? i[a] + 1 : n1) * L->stride[a];                                             \
+            lo[a] = i[a] > 2 ? i[a] - 2 : 0;                                                                  \
+            hi[a] = i[a] + 2 < n1 ? i[a] + 2 : n1;                                                            \
+        }                                                                                                     \
+        for (int a = 0; a < 3; a++) {                                                                         \
+            const int b = (a + 1) % 3, c = (a + 2) % 3;                                                       \
+            const int64_t h = hi[a] - lo[a];                                                                  \
+            if (h <= 0) { g[a] = 0.f; continue; }                                                             \
+            const T *pl = data + lo[a] * L->stride[a], *ph = data + hi[a] * L->stride[a];                     \
+            float d = 0.f;                                                                                    \
+            for (int k = 0; k < 3; k++)                                                                       \
+                for (int j = 0; j < 3; j++) {                                                                 \
+                    const int64_t o = x[b][j] + x[c][k];                                                      \
+                    d += w[j] * w[k] * (tab[4 * (size_t)ph[o]] - tab[4 * (size_t)pl[o]]);                   \
+                }                                                                                             \
+            g[a] = d / (float)h * L->inv_spacing[a];                                                          \
+        }                                                                                                     \
     }
-UM_LABEL_GRADIENT_INTERIOR(uint8_t) UM_LABEL_GRADIENT_INTERIOR(int8_t) UM_LABEL_GRADIENT_INTERIOR(uint16_t)
-UM_LABEL_GRADIENT_INTERIOR(int16_t) UM_LABEL_GRADIENT_INTERIOR(uint32_t) UM_LABEL_GRADIENT_INTERIOR(int32_t)
-#undef UM_LABEL_GRADIENT_INTERIOR
+UM_LABEL_GRADIENT_VOXEL(uint8_t) UM_LABEL_GRADIENT_VOXEL(int8_t) UM_LABEL_GRADIENT_VOXEL(uint16_t)
+UM_LABEL_GRADIENT_VOXEL(int16_t) UM_LABEL_GRADIENT_VOXEL(uint32_t) UM_LABEL_GRADIENT_VOXEL(int32_t)
+#undef UM_LABEL_GRADIENT_VOXEL
 
-/* Axis a of the gradient by that sum, where it reads no voxel outside the
- * box and clamps nothing: 2 <= p[a] < n-3 along the axis (voxels
- * floor(p-2) .. floor(p+2)+1) and 0.5 <= p < n-1.5 across it (voxels
- * floor(p-0.5) .. +2); else 0 (a box face is near: the generic form). */
-static inline int um_label_gradient_axis(const um_label_field *L, const float p[3], int a, float *g)
+__attribute__((noinline)) static void um_label_gradient_voxel(const um_label_field *L, const int64_t i[3], float g[3])
 {
-    const int b = (a + 1) % 3, c = (a + 2) % 3;
-    if (!(p[a] >= 2.f && p[a] < L->hi[a] - 2.f && p[b] >= 0.5f && p[b] < L->hi[b] - 0.5f && p[c] >= 0.5f &&
-          p[c] < L->hi[c] - 0.5f))
-        return 0;
     switch (L->type) {     /* the voxels are read by type */
-    case UMBRA_UINT8: *g = um_label_gradient_axis_uint8_t(L, (const uint8_t *)L->data, p, a); break;
-    case UMBRA_INT8: *g = um_label_gradient_axis_int8_t(L, (const int8_t *)L->data, p, a); break;
-    case UMBRA_UINT16: *g = um_label_gradient_axis_uint16_t(L, (const uint16_t *)L->data, p, a); break;
-    case UMBRA_INT16: *g = um_label_gradient_axis_int16_t(L, (const int16_t *)L->data, p, a); break;
-    case UMBRA_UINT32: *g = um_label_gradient_axis_uint32_t(L, (const uint32_t *)L->data, p, a); break;
-    default: *g = um_label_gradient_axis_int32_t(L, (const int32_t *)L->data, p, a); break;
+    case UMBRA_UINT8: um_label_gradient_voxel_uint8_t(L, (const uint8_t *)L->data, i, g); break;
+    case UMBRA_INT8: um_label_gradient_voxel_int8_t(L, (const int8_t *)L->data, i, g); break;
+    case UMBRA_UINT16: um_label_gradient_voxel_uint16_t(L, (const uint16_t *)L->data, i, g); break;
+    case UMBRA_INT16: um_label_gradient_voxel_int16_t(L, (const int16_t *)L->data, i, g); break;
+    case UMBRA_UINT32: um_label_gradient_voxel_uint32_t(L, (const uint32_t *)L->data, i, g); break;
+    default: um_label_gradient_voxel_int32_t(L, (const int32_t *)L->data, i, g); break;
     }
-    return 1;
 }
 
-/* The whole gradient by that sum where every axis may (2.5 voxels and
- * more inside every face), else 0. */
-static inline int um_label_gradient_interior(const um_label_field *L, const float p[3], float g[3])
+/* The cache's block of voxel i (made here when missing; NULL when out of
+ * memory). */
+um_label_gblock *um_label_gblock_get(const um_label_field *L, const int64_t i[3]);
+
+/* Voxel i's gradient times w added to g (B: its block, NULL when none
+ * could be made; k: its place there), computed the first time it is
+ * asked for. The sums stay in registers (an array written by parts and
+ * read whole stalled the store forwarding). */
+__attribute__((always_inline)) static inline void um_label_gradient_add(const um_label_field *L, um_label_gblock *B, int k, const int64_t i[3],
+                                         float w, float *gx, float *gy, float *gz)
 {
-    for (int a = 0; a < 3; a++)
-        if (!(p[a] >= 2.5f && p[a] < L->hi[a] - 2.5f)) return 0;
-    for (int a = 0; a < 3; a++) um_label_gradient_axis(L, p, a, &g[a]);
-    return 1;
+    float d0, d1, d2;
+    if (B && __atomic_load_n(&B->g[k][3], __ATOMIC_ACQUIRE)) {
+        const uint32_t u0 = __atomic_load_n(&B->g[k][0], __ATOMIC_RELAXED);
+        const uint32_t u1 = __atomic_load_n(&B->g[k][1], __ATOMIC_RELAXED);
+        const uint32_t u2 = __atomic_load_n(&B->g[k][2], __ATOMIC_RELAXED);
+        memcpy(&d0, &u0, 4); memcpy(&d1, &u1, 4); memcpy(&d2, &u2, 4);
+    } else {
+        float d[3];
+        um_label_gradient_voxel(L, i, d);
+        d0 = d[0]; d1 = d[1]; d2 = d[2];
+        if (B) {
+            uint32_t u0, u1, u2;
+            memcpy(&u0, &d0, 4); memcpy(&u1, &d1, 4); memcpy(&u2, &d2, 4);
+            __atomic_store_n(&B->g[k][0], u0, __ATOMIC_RELAXED);
+            __atomic_store_n(&B->g[k][1], u1, __ATOMIC_RELAXED);
+            __atomic_store_n(&B->g[k][2], u2, __ATOMIC_RELAXED);
+            __atomic_store_n(&B->g[k][3], 1u, __ATOMIC_RELEASE);
+        }
+    }
+    *gx += w * d0;
+    *gy += w * d1;
+    *gz += w * d2;
 }
 
-/* The shading gradient of the labels at index point p: the gradient of
- * the interpolated extinction (um_label_gradient_generic: central
- * differences two voxels each way, smoothed across; per world unit),
- * divided by the largest extinction among the voxels of p's cell and
- * times gnorm (the smallest spacing over the shader's gradient scale), so
- * that a sharp edge between a label and the background has about the
- * magnitude of the shader's strong edge whatever the label's opacity; 0
- * where no voxel of the cell has any. */
+static inline um_label_gblock *um_label_gblock_of(const um_label_field *L, const int64_t i[3])
+{
+    const int64_t b = (i[0] >> 3) + L->nblk[0] * ((i[1] >> 3) + L->nblk[1] * (i[2] >> 3));
+    um_label_gblock *B = __atomic_load_n(&L->gblk[b], __ATOMIC_ACQUIRE);
+    return B ? B : um_label_gblock_get(L, i);
+}
+
+/* The shading gradient of the labels at index point p: the trilinear
+ * interpolation of the gradients at the eight voxels of p's cell
+ * (um_label_gradient_voxel: central differences two voxels each way,
+ * smoothed across; per world unit), divided by the largest extinction
+ * among those voxels and times gnorm (the smallest spacing over the
+ * shader's gradient scale), so that a sharp edge between a label and the
+ * background has about the magnitude of the shader's strong edge whatever
+ * the label's opacity; 0 where no voxel of the cell has any. A voxel's
+ * gradient is computed once a frame (the cache): in a 512x512 image of
+ * the TotalSegmentator example 66k shaded samples read 18.6k voxels'
+ * gradients, each about 28 times, and the interpolated normals are
+ * smoother than the estimator taken at p (the sphere of
+ * tests/test_label_render.c: shading roughness 1.02x the smooth field's,
+ * 1.21x taken at p). */
 static inline void um_label_gradient(const um_label_field *L, const float p[3], float g[3])
 {
     int32_t v[8];
-    float f[3], cmax = 0.f;
-    um_label_corners(L, p, v, f);
+    float f[3], w[8], cmax = 0.f;
+    int64_t i[3];
+    for (int a = 0; a < 3; a++) {
+        int64_t c = (int64_t)p[a];
+        if (c > L->imax[a]) c = L->imax[a];
+        i[a] = c;
+        f[a] = p[a] - (float)c;
+    }
+    um_label_corners_at(L, i[0] + i[1] * L->stride[1] + i[2] * L->stride[2], v);
     for (int k = 0; k < 8; k++) {
         const float e = L->tab[4 * (size_t)v[k]];
         if (e > cmax) cmax = e;
     }
-    g[0] = g[1] = g[2] = 0.f;
-    if (!(cmax > 0.f)) return;
-    for (int a = 0; a < 3; a++)           /* each axis by the sum where it can, else the generic form */
-        if (!um_label_gradient_axis(L, p, a, &g[a])) g[a] = um_label_gradient_generic_typed(L, p, a);
+    if (!(cmax > 0.f)) {
+        g[0] = g[1] = g[2] = 0.f;
+        return;
+    }
+    um_label_weights(f, w);
+    float gx = 0.f, gy = 0.f, gz = 0.f;
+    if ((i[0] & 7) < 7 && (i[1] & 7) < 7 && (i[2] & 7) < 7 && L->d[0] && L->d[1] && L->d[2]) {
+        /* The cell's eight voxels in one block (two thirds of the cells). */
+        static const int8_t off[8] = {0, 1, 8, 9, 64, 65, 72, 73};
+        um_label_gblock *B = um_label_gblock_of(L, i);
+        const int k0 = (int)((i[0] & 7) | (i[1] & 7) << 3 | (i[2] & 7) << 6);
+        for (int k = 0; k < 8; k++) {
+            const int64_t c[3] = {i[0] + (k & 1), i[1] + (k >> 1 & 1), i[2] + (k >> 2)};
+            um_label_gradient_add(L, B, k0 + off[k], c, w[k], &gx, &gy, &gz);
+        }
+    } else {
+        const int64_t e[3] = {L->d[0] != 0, L->d[1] != 0, L->d[2] != 0};   /* the far corner per axis */
+        for (int k = 0; k < 8; k++) {
+            const int64_t c[3] = {i[0] + (k & 1 ? e[0] : 0), i[1] + (k & 2 ? e[1] : 0), i[2] + (k & 4 ? e[2] : 0)};
+            um_label_gradient_add(L, um_label_gblock_of(L, c), (int)((c[0] & 7) | (c[1] & 7) << 3 | (c[2] & 7) << 6),
+                                  c, w[k], &gx, &gy, &gz);
+        }
+    }
     const float scale = L->gnorm / cmax;
-    for (int a = 0; a < 3; a++) g[a] *= scale;
+    g[0] = gx * scale;
+    g[1] = gy * scale;
+    g[2] = gz * scale;
 }
 
 #endif
