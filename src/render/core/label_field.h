@@ -74,11 +74,10 @@ UM_LABEL_CORNERS(uint8_t) UM_LABEL_CORNERS(int8_t) UM_LABEL_CORNERS(uint16_t)
 UM_LABEL_CORNERS(int16_t) UM_LABEL_CORNERS(uint32_t) UM_LABEL_CORNERS(int32_t)
 #undef UM_LABEL_CORNERS
 
-/* The offset of the first corner of the cell of index point p (inside)
- * and the fractions f within it. */
-static inline int64_t um_label_at(const um_label_field *L, const float p[3], float f[3])
+/* The first corner i of the cell of index point p (inside), the
+ * fractions f within it, and that corner's offset (returned). */
+static inline int64_t um_label_corner(const um_label_field *L, const float p[3], int64_t i[3], float f[3])
 {
-    int64_t i[3];
     for (int a = 0; a < 3; a++) {
         int64_t c = (int64_t)p[a];
         if (c > L->imax[a]) c = L->imax[a];
@@ -86,6 +85,14 @@ static inline int64_t um_label_at(const um_label_field *L, const float p[3], flo
         f[a] = p[a] - (float)c;
     }
     return i[0] + i[1] * L->stride[1] + i[2] * L->stride[2];
+}
+
+/* The offset of the first corner of the cell of index point p (inside)
+ * and the fractions f within it. */
+static inline int64_t um_label_at(const um_label_field *L, const float p[3], float f[3])
+{
+    int64_t i[3];
+    return um_label_corner(L, p, i, f);
 }
 
 /* The eight corners' values of the cell whose first corner is at. */
@@ -403,13 +410,7 @@ static inline void um_label_gradient(const um_label_field *L, const float p[3], 
     int32_t v[8];
     float f[3], w[8], cmax = 0.f;
     int64_t i[3];
-    for (int a = 0; a < 3; a++) {
-        int64_t c = (int64_t)p[a];
-        if (c > L->imax[a]) c = L->imax[a];
-        i[a] = c;
-        f[a] = p[a] - (float)c;
-    }
-    um_label_corners_at(L, i[0] + i[1] * L->stride[1] + i[2] * L->stride[2], v);
+    um_label_corners_at(L, um_label_corner(L, p, i, f), v);
     for (int k = 0; k < 8; k++) {
         const float e = L->tab[4 * (size_t)v[k]];
         if (e > cmax) cmax = e;

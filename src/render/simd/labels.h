@@ -96,17 +96,44 @@ static inline void label_lane(const um_frame *fr, const um_label_field *L, const
     *sigma = s; *alpha = a; *r = rgb[0]; *g = rgb[1]; *b = rgb[2];
 }
 
-/* um_medium_gradient at the lanes of m (points px, py, pz; lead: each
- * lane's leading medium from label_lane) into *grad, the other lanes kept. */
-static inline void label_gradient_lanes(const um_frame *fr, const float *px, const float *py, const float *pz,
-                                        const int32_t *lead, int m, vec3 *grad)
+/* A chunk's lanes spilled for label_lane: the points, the class (the
+ * TF's colour, the lanes' alpha and extinction), the media, and each
+ * lane's leading medium (label_lane's output). */
+typedef struct {
+    float px[W], py[W], pz[W], a[W], r[W], g[W], b[W], sig[W];
+    int32_t md[W], lead[W];
+} label_spill;
+
+static inline void label_spill_in(label_spill *s, vec3 p, VF alpha, const classes *tf, VF sigma, VI media)
 {
+    STOREU(s->px, p.x); STOREU(s->py, p.y); STOREU(s->pz, p.z);
+    STOREU(s->a, alpha); STOREU(s->r, tf->r); STOREU(s->g, tf->g); STOREU(s->b, tf->b);
+    STOREU(s->sig, sigma);
+    STOREU_I(s->md, media);
+}
+
+/* um_medium_class at lane j (label_lane; touch: the lanes' touch bits);
+ * returns visible with lane j's bit set where its extinction is positive. */
+static inline int label_spill_lane(const um_frame *fr, label_spill *s, int j, int touch, int visible)
+{
+    label_lane(fr, fr->labels, (const float[3]){s->px[j], s->py[j], s->pz[j]}, s->md[j], touch >> j & 1, &s->sig[j],
+               &s->a[j], &s->r[j], &s->g[j], &s->b[j], &s->lead[j]);
+    return s->sig[j] > 0.f ? visible | 1 << j : visible & ~(1 << j);
+}
+
+/* The spilled class back into *c, and with WANT_GRADIENT the lanes of m
+ * (label lanes that show) um_medium_gradient's gradient of their leading
+ * medium into *grad, the other lanes kept. */
+static inline void label_spill_out(const um_frame *fr, const label_spill *s, int want, int m, classes *c, vec3 *grad)
+{
+    c->alpha = LOADU(s->a); c->r = LOADU(s->r); c->g = LOADU(s->g); c->b = LOADU(s->b);
+    if (want != WANT_GRADIENT || !m) return;
     float gx[W], gy[W], gz[W];
     STOREU(gx, grad->x); STOREU(gy, grad->y); STOREU(gz, grad->z);
     for (unsigned b = (unsigned)m; b; b &= b - 1) {
         const int j = __builtin_ctz(b);
         float d[3];
-        um_medium_gradient(fr, (const float[3]){px[j], py[j], pz[j]}, lead[j], d);
+        um_medium_gradient(fr, (const float[3]){s->px[j], s->py[j], s->pz[j]}, s->lead[j], d);
         gx[j] = d[0]; gy[j] = d[1]; gz[j] = d[2];
     }
     *grad = (vec3){LOADU(gx), LOADU(gy), LOADU(gz)};
@@ -140,29 +167,18 @@ ALWAYS_INLINE int label_lanes(const um_frame *fr, vec3 p, int n, int want, int v
     const lut_pos lp = lut_pos_of(&fr->lut, value);
     classes tf;
     classify_colour(&fr->lut, &lp, &tf);
-    float px[W], py[W], pz[W], a[W], r[W], g[W], b[W], sig[W];
-    int32_t md[W], lead[W];
-    STOREU(px, p.x); STOREU(py, p.y); STOREU(pz, p.z);
-    STOREU(a, c->alpha); STOREU(r, tf.r); STOREU(g, tf.g); STOREU(b, tf.b);
-    STOREU(sig, classify_sigma(&fr->lut, &lp));
-    STOREU_I(md, media);
-    const um_label_field *L = fr->labels;
+    label_spill s;
+    label_spill_in(&s, p, c->alpha, &tf, classify_sigma(&fr->lut, &lp), media);
     int used = n;
     for (int j = 0; j < n; j++) {
-        if (other >> j & 1) {                 /* um_medium_class, its TF part from the lanes */
-            label_lane(fr, L, (const float[3]){px[j], py[j], pz[j]}, md[j], touch >> j & 1, &sig[j], &a[j], &r[j],
-                       &g[j], &b[j], &lead[j]);
-            if (sig[j] > 0.f) visible |= 1 << j;
-            else visible &= ~(1 << j);
-        }
+        if (other >> j & 1) visible = label_spill_lane(fr, &s, j, touch, visible);   /* its TF part from the lanes */
         if (visible >> j & 1) {               /* the compositing's chain */
-            tr *= 1.f - a[j];
+            tr *= 1.f - s.a[j];
             if (tr <= tr_stop) { used = j + 1; break; }
         }
     }
     visible &= (1 << used) - 1;
-    c->alpha = LOADU(a); c->r = LOADU(r); c->g = LOADU(g); c->b = LOADU(b);
-    if (want == WANT_GRADIENT && (other & visible)) label_gradient_lanes(fr, px, py, pz, lead, other & visible, grad);
+    label_spill_out(fr, &s, want, other & visible, c, grad);
     return visible;
 }
 

@@ -44,22 +44,11 @@ ALWAYS_INLINE int slice_label_lanes(const um_frame *fr, vec3 p, int work, int vi
     }
     classes tf;
     classify_colour(&fr->lut, &lp, &tf);
-    float px[W], py[W], pz[W], a[W], r[W], g[W], b[W], sig[W];
-    int32_t md[W], lead[W];
-    STOREU(px, p.x); STOREU(py, p.y); STOREU(pz, p.z);
-    STOREU(a, c->alpha); STOREU(r, tf.r); STOREU(g, tf.g); STOREU(b, tf.b);
-    STOREU(sig, *sigma);
-    STOREU_I(md, media);
-    for (unsigned m = (unsigned)other; m; m &= m - 1) {
-        const int j = __builtin_ctz(m);
-        label_lane(fr, fr->labels, (const float[3]){px[j], py[j], pz[j]}, md[j], touch >> j & 1, &sig[j], &a[j],
-                   &r[j], &g[j], &b[j], &lead[j]);
-        if (sig[j] > 0.f) visible |= 1 << j;
-        else visible &= ~(1 << j);
-    }
-    c->alpha = LOADU(a); c->r = LOADU(r); c->g = LOADU(g); c->b = LOADU(b);
-    *sigma = LOADU(sig);
-    if (want == WANT_GRADIENT && (other & visible)) label_gradient_lanes(fr, px, py, pz, lead, other & visible, grad);
+    label_spill s;
+    label_spill_in(&s, p, c->alpha, &tf, *sigma, media);
+    for (unsigned m = (unsigned)other; m; m &= m - 1) visible = label_spill_lane(fr, &s, __builtin_ctz(m), touch, visible);
+    *sigma = LOADU(s.sig);
+    label_spill_out(fr, &s, want, other & visible, c, grad);
     return visible;
 }
 
