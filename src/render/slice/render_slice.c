@@ -370,14 +370,14 @@ int um_render_slices(um_frame *fr, umbra_image *img, umbra_stats *st)
      * by their own light path, at least a slice long (docs/NOTES.md, "No
      * slice bands on surfaces inside the volume"). The last slice's light
      * pass would light nothing. */
-    for (sl.k = 0; sl.k < nslices && !rc; sl.k++) {
-        if (um_progress(fr, "slicing", sl.k, nslices, 0)) { rc = um_cancel_error(); break; }
-        um_pool_run(fr->pool, slice_tasks(&sl.eye_act, img->height, sl.k, &sl.eye_task0), um_slice_eye_rows, &sl);
-        if (sl.k == 0) continue;
-        sl.k--;
-        um_pool_run(fr->pool, slice_tasks(&sl.light_act, sl.lh, sl.k, &sl.light_task0), um_slice_light_rows, &sl);
-        if (sl.blur_var_per_slice > 0) rc = um_slice_blur_light(&sl, sl.k == nslices - 2);
-        sl.k++;
+    for (int32_t k = 0; k < nslices && !rc; k++) {
+        if (um_progress(fr, "slicing", k, nslices, 0)) { rc = um_cancel_error(); break; }
+        sl.k = k;                       /* the slice the rows work on */
+        um_pool_run(fr->pool, slice_tasks(&sl.eye_act, img->height, k, &sl.eye_task0), um_slice_eye_rows, &sl);
+        if (k == 0) continue;
+        sl.k = k - 1;
+        um_pool_run(fr->pool, slice_tasks(&sl.light_act, sl.lh, k - 1, &sl.light_task0), um_slice_light_rows, &sl);
+        if (sl.blur_var_per_slice > 0) rc = um_slice_blur_light(&sl, k == nslices - 1);
     }
     free(sl.kernel);
     free(sl.cum);
