@@ -42,11 +42,109 @@ ALWAYS_INLINE void line_values_typed(umbra_type type, const um_sampler *s, const
     }
 }
 
+/* Lane j: entry idx[j] (0 .. 2W-1) of the 2W floats lo, hi. */
+static inline VF permute2(VF lo, VF hi, VI idx)
+{
+#if SIMD_WIDTH == 16
+    return _mm512_permutex2var_ps(lo, idx, hi);
+#else
+    const VF a = _mm256_permutevar8x32_ps(lo, idx), b = _mm256_permutevar8x32_ps(hi, idx);
+    return _mm256_blendv_ps(a, b, _mm256_castsi256_ps(_mm256_cmpgt_epi32(idx, _mm256_set1_epi32(7))));
+#endif
+}
+
+/* The most blocks of W layers a chunk's points read (UM_LINE_CHUNK points
+ * at most a voxel apart along the main axis, and the layer after). */
+enum { AXIS_BLOCKS = UM_LINE_CHUNK / W + 3 };
+
+/* line_extreme_typed's value for a chunk whose points keep x and the
+ * other axis o fixed (qx, qo: readable by a gather) and move along the
+ * main axis ax (y or z) at most a voxel a point. Every point then reads
+ * two rows along x in each of two layers of its cell along ax (ax = y:
+ * rows z = k and k + 1; ax = z: y = j and j + 1), and neighbouring points
+ * share layers: each layer's x lerps (and for ax = z its y lerp, whose
+ * fractions are fixed) are computed once, W layers a gather, and each
+ * point takes its two layers' by a permute. The same products and sums
+ * as value_typed, so the same floats. */
+ALWAYS_INLINE float line_extreme_axis(umbra_type type, const um_sampler *s, const um_line *l, int64_t m0, int n,
+                                      float sign, float best, int64_t *arg, int ax, float qx, float qo, float q_first,
+                                      float q_last)
+{
+    const int o = 3 - ax;
+    const int32_t sa = (int32_t)s->stride[ax], so = (int32_t)s->stride[o];
+    const int32_t i = (int32_t)qx, ko = (int32_t)qo, l0 = (int32_t)q_first;
+    const float fx = qx - (float)i, gx = 1.f - fx, fo = qo - (float)ko, go = 1.f - fo;
+    const int32_t base = i + ko * so, top = (int32_t)s->hi[ax];   /* the last layer */
+    const int nb = ((int32_t)q_last + 1 - l0) / W + 1;
+    VF lp[AXIS_BLOCKS + 1], lq[AXIS_BLOCKS + 1];   /* per layer: rows o = ko, ko + 1 (ax = z: their y lerp in lp) */
+    for (int b = 0; b < nb; b++) {
+        const int32_t first = l0 + b * W;
+        const int live = top - first + 1 < W ? top - first + 1 : W;
+        const VM in = M_FROM_BITS(live <= 0 ? 0 : live == W ? ALL_LANES : (1 << live) - 1);
+        const VI c = IADD(ISPLAT(base), IMUL(IADD(ISPLAT(first), IOTA()), ISPLAT(sa)));
+        VF r0[4], r1[4];
+        load_row(type, s->data, c, 0, in, 0, r0);
+        load_row(type, s->data, c, so, in, 0, r1);
+        const VF a = LERP(SPLAT(gx), SPLAT(fx), r0[1], r0[2]), q = LERP(SPLAT(gx), SPLAT(fx), r1[1], r1[2]);
+        if (ax == 2) lp[b] = ADD(MUL(SPLAT(go), a), MUL(SPLAT(fo), q));
+        else { lp[b] = a; lq[b] = q; }
+    }
+    lp[nb] = lq[nb] = FZERO();
+    const float p0 = l->p0[ax], d = l->d[ax], hi = s->hi[ax];
+    for (int k = 0; k < n; k += W) {
+        const int lanes = n - k < W ? n - k : W;
+        const int bits = lanes == W ? ALL_LANES : (1 << lanes) - 1;
+        const VF m = CVT(IADD(ISPLAT((int32_t)(m0 + k)), IOTA()));
+        const VF qa = clamp_to(ADD(SPLAT(p0), MUL(m, SPLAT(d))), hi);
+        const VM in = M_AND(LT(qa, SPLAT(hi)), M_FROM_BITS(bits));
+        const VI layer = CVTT(qa);
+        const VF f = SUB(qa, CVT(layer)), g = SUB(SPLAT(1.f), f);
+        const float q_lane0 = p0 + (float)(m0 + k) * d;
+        const int32_t bf = ((int32_t)(q_lane0 < 0.f ? 0.f : q_lane0 > hi ? hi : q_lane0) - l0) / W;
+        const VI at = IADD(layer, ISPLAT(-(l0 + bf * W))), at1 = IADD(at, ISPLAT(1));
+        VF v;
+        if (ax == 2) {
+            const VF c0 = permute2(lp[bf], lp[bf + 1], at), c1 = permute2(lp[bf], lp[bf + 1], at1);
+            v = ADD(MUL(g, c0), MUL(f, c1));
+        } else {
+            const VF c00 = permute2(lp[bf], lp[bf + 1], at), c10 = permute2(lp[bf], lp[bf + 1], at1);
+            const VF c01 = permute2(lq[bf], lq[bf + 1], at), c11 = permute2(lq[bf], lq[bf + 1], at1);
+            const VF c0 = ADD(MUL(g, c00), MUL(f, c10)), c1 = ADD(MUL(g, c01), MUL(f, c11));
+            v = ADD(MUL(SPLAT(go), c0), MUL(SPLAT(fo), c1));
+        }
+        const int border = bits & ~M_BITS(in);
+        if (border) {
+            const vec3 p = {SPLAT(qx), ax == 1 ? qa : SPLAT(qo), ax == 2 ? qa : SPLAT(qo)};
+            v = value_border_lanes(s, v, p, border);
+        }
+        v = MUL(SPLAT(sign), v);
+        if (!(M_BITS(GT(v, SPLAT(best))) & bits)) continue;
+        float t[W];
+        STOREU(t, v);
+        for (int j = 0; j < lanes; j++)
+            if (t[j] > best) { best = t[j]; *arg = m0 + k + j; }
+    }
+    return best;
+}
+
 /* um_line_extreme_scalar's: the lanes' values, and the scalar code's
- * comparisons in point order only in a chunk where some lane beats best. */
+ * comparisons in point order only in a chunk where some lane beats best.
+ * A chunk along y or z whose other coordinates stay fixed (a view along
+ * an axis) goes to line_extreme_axis. */
 ALWAYS_INLINE float line_extreme_typed(umbra_type type, const um_sampler *s, const um_line *l, int64_t m0, int n,
                                        float sign, float best, int64_t *arg)
 {
+    if (n > W) {
+        float qa[3], qb[3];
+        um_line_point(s, l, m0, qa);
+        um_line_point(s, l, m0 + n - 1, qb);
+        for (int ax = 1; ax <= 2; ax++) {
+            const int o = 3 - ax;
+            if (qa[0] == qb[0] && qa[o] == qb[o] && l->d[ax] > 0.f && l->d[ax] <= 1.f && qa[0] >= 1.f &&
+                qa[0] < s->hi[0] - 1.f && qa[o] >= 0.f && qa[o] < s->hi[o])
+                return line_extreme_axis(type, s, l, m0, n, sign, best, arg, ax, qa[0], qa[o], qa[ax], qb[ax]);
+        }
+    }
     for (int k = 0; k < n; k += W) {
         const int lanes = n - k < W ? n - k : W;
         const int bits = lanes == W ? ALL_LANES : (1 << lanes) - 1;
