@@ -220,6 +220,66 @@ static void test_ramp(void)
     umbra_volume_free(v);
 }
 
+/* Lines along each axis whose other coordinates stay fixed (a view along
+ * an axis: the vector kernels then take each layer's rows once, ray by
+ * ray, line_extreme_axis in project_simd.h), at fixed coordinates on and
+ * next to every face (where lanes go to the scalar sampler) and inside,
+ * with the other slopes 0, or too small to move a point, or just large
+ * enough to; their points run past both faces along the main axis (the
+ * clamped points at the faces). Every chunk of 1 .. UM_LINE_CHUNK points
+ * from anywhere on the line, with an incoming best below, inside or above
+ * its values, gives each kernel's extreme and argmax equal to the scalar
+ * code's bit for bit. */
+static void test_axis_lines(umbra_type type, int nx, int ny, int nz, int trials)
+{
+    lines_fixture f;
+    fixture_open(&f, type, nx, ny, nz);
+    const double steps[6] = {0.5, 1, 0.3, 0.25, 1.0 / 3, 0.125};
+    const float slopes[4] = {0.f, 1e-9f, -1e-9f, 3e-4f};
+    int bad = 0, chunks = 0;
+    for (int t = 0; t < trials; t++) {
+        const int ax = t % 3;
+        um_line l;
+        const double h = steps[(t / 3) % 6];
+        for (int a = 0; a < 3; a++) {
+            const float hi = f.s.hi[a];
+            const float spots[10] = {0.f, 0.25f, 1.f, 1.5f, hi - 2.f, hi - 1.f, hi - 0.75f, hi - 0.5f, hi,
+                                     (float)(uniform() * hi)};
+            l.p0[a] = a == ax ? 0.f : spots[(int)(10 * uniform()) % 10];
+            l.d[a] = a == ax ? (float)h : slopes[(int)(4 * uniform()) % 4];
+            l.inv_d[a] = l.d[a] != 0.f ? 1.0 / l.d[a] : 0.0;
+        }
+        l.m0 = (int64_t)floor(-3 / h);
+        l.m1 = (int64_t)ceil((f.s.hi[ax] + 3) / h);
+        for (int c = 0; c < 8; c++) {
+            const int n = 1 + (int)(uniform() * UM_LINE_CHUNK) % UM_LINE_CHUNK;
+            const int64_t m = l.m0 + (int64_t)(uniform() * (double)(l.m1 - l.m0 - n + 2));
+            for (int sg = 0; sg < 2; sg++) {
+                const float sign = sg ? -1.f : 1.f;
+                const double u = uniform();
+                const float best0 = u < 0.3 ? -INFINITY : (float)(sign * 250 * uniform());
+                int64_t want_arg = -1;
+                const float want = um_line_extreme_scalar(&f.s, type, &l, m, n, sign, best0, &want_arg);
+                for (int k = 1; k < f.ns; k++) {
+                    int64_t arg = -1;
+                    const float got = f.sut[k].ext(&f.s, type, &l, m, n, sign, best0, &arg);
+                    chunks++;
+                    if (!same_float(got, want) || arg != want_arg) {
+                        if (bad++ < 5)
+                            fprintf(stderr, "  %s axis %d p0 %g %g %g d %g %g %g, %d points from %lld: %.9g at %lld, "
+                                    "scalar %.9g at %lld\n", f.sut[k].name, ax, l.p0[0], l.p0[1], l.p0[2], l.d[0],
+                                    l.d[1], l.d[2], n, (long long)m, got, (long long)arg, want, (long long)want_arg);
+                    }
+                }
+            }
+        }
+    }
+    CHECK(bad == 0, "%s axis lines: %d of %d chunks differ from the scalar code", umbra_type_name(type), bad, chunks);
+    printf("%s %dx%dx%d: %d chunks of axis lines equal the scalar code with %d kernel%s\n", umbra_type_name(type), nx,
+           ny, nz, chunks, f.ns - 1, f.ns == 2 ? "" : "s");
+    fixture_close(&f);
+}
+
 static void test_lines(umbra_type type, int nx, int ny, int nz, int trials)
 {
     lines_fixture f;
@@ -533,6 +593,10 @@ int main(int argc, char **argv)
         return check_finish("test_project_fast --simd");
     }
     test_ramp();
+    test_axis_lines(UMBRA_UINT8, 37, 29, 45, 3000);
+    test_axis_lines(UMBRA_UINT16, 21, 70, 19, 1500);
+    test_axis_lines(UMBRA_INT16, 70, 41, 66, 1500);
+    test_axis_lines(UMBRA_FLOAT32, 33, 64, 20, 1500);
     test_lines(UMBRA_UINT8, 37, 29, 45, 3000);
     test_lines(UMBRA_INT16, 70, 41, 66, 1500);
     test_lines(UMBRA_FLOAT32, 33, 64, 20, 1500);
