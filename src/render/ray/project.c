@@ -89,6 +89,10 @@ typedef struct {
     int bundles;             /* MIP over parallel rays: a tile at a time, in bundles */
     int *row_hits;           /* bundles: each row's first and last pixel whose ray meets the box */
     int brute;               /* sample every point (umbra_debug_options.no_empty_skip) */
+    /* Orthographic cameras: every ray's step (index space), its margin in
+     * the range map and its line's shape (um_line_shape), computed once. */
+    float step[3], margin;
+    um_line_shape_t shape;
 } project_job;
 
 static void clamp_point(const um_sampler *s, const float base[3], const float step[3], double t, float p[3])
@@ -118,10 +122,11 @@ static int ray_start(const project_job *job, int px, int py, int worker, float b
     if (hit && count) fr->count[worker].rays++;
     if (hit && fr->nplanes)         /* the kept region's interval, as the ray caster */
         hit = um_clip_ray_own((const double (*)[4])fr->planes, fr->nplanes, vol, org, dir, t0, t1, &enter);
-    for (int a = 0; a < 3; a++) {
-        base[a] = (float)((org[a] - vol->origin[a]) / vol->spacing[a]);
-        step[a] = (float)(dir[a] / vol->spacing[a]);
-    }
+    for (int a = 0; a < 3; a++) base[a] = (float)((org[a] - vol->origin[a]) / vol->spacing[a]);
+    if (fr->cam.perspective)
+        for (int a = 0; a < 3; a++) step[a] = (float)(dir[a] / vol->spacing[a]);
+    else
+        memcpy(step, job->step, sizeof job->step);
     if (hit && job->ranges) {
         /* The cells outside the range change nothing (the range map's
          * margin of a voxel covers the points' rounding). */
@@ -129,7 +134,7 @@ static int ray_start(const project_job *job, int px, int py, int worker, float b
         const int tw = job->width - x0 < UM_TILE ? job->width - x0 : UM_TILE;
         const float *r = hn->range + 2 * ((py - y0) * tw + (px - x0));
         float ta, tb;
-        if (!um_range_widen(r, step, (float)*t0, (float)*t1, &ta, &tb)) {
+        if (!um_range_widen_by(r, job->margin, (float)*t0, (float)*t1, &ta, &tb)) {
             if (mode != UMBRA_MODE_AVERAGE) hit = 0;
             ta = tb = (float)*t1;
         }
@@ -174,7 +179,7 @@ static int64_t project_bundle(const project_job *job, int x0, int y0, int w, con
         double t0, t1, ra, rb;
         r[k].hint = from[k];
         if (range[0] <= range[1] && ray_start(job, x0 + x, y0 + y, worker, base, step, &t0, &t1, &ra, &rb, 0))
-            um_line_planes(base, step, t0, t1, fr->opt->step, &r[k].l);
+            um_line_place(&job->shape, base, step, t0, t1, &r[k].l);
         else
             r[k].l.m0 = 0, r[k].l.m1 = -1;
     }
@@ -226,6 +231,28 @@ static void project_tile(const project_job *job, int x0, int y0, int w, int h, i
     fr->count[worker].samples += taken;
 }
 
+/* The tile at (x0, y0)'s ranges, w x h pixels of them. */
+static void tile_ranges(const project_job *job, int x0, int y0, int worker, int *w, int *h)
+{
+    *w = job->width - x0 < UM_TILE ? job->width - x0 : UM_TILE;
+    *h = job->height - y0 < UM_TILE ? job->height - y0 : UM_TILE;
+    um_range_tile(job->ranges, x0, y0, *w, *h, job->hints[worker].range);
+}
+
+/* Bundles: the whole tile at its first pixel, then each pixel's colour. */
+static void project_ray_bundled(void *ctx, int px, int py, float out[4], int worker)
+{
+    const project_job *job = ctx;
+    const hint *hn = &job->hints[worker];
+    const unsigned x = (unsigned)px % UM_TILE, y = (unsigned)py % UM_TILE;
+    if (!(x | y)) {
+        int w, h;
+        tile_ranges(job, px, py, worker, &w, &h);
+        project_tile(job, px, py, w, h, worker);
+    }
+    memcpy(out, hn->rgba + 4 * (y * UM_TILE + x), 4 * sizeof(float));
+}
+
 static void project_ray(void *ctx, int px, int py, float out[4], int worker)
 {
     const project_job *job = ctx;
@@ -233,16 +260,9 @@ static void project_ray(void *ctx, int px, int py, float out[4], int worker)
     const um_sampler *s = &fr->smp;
     const umbra_mode mode = fr->opt->mode;
     hint *hn = &job->hints[worker];
-    const int x0 = px - px % UM_TILE, y0 = py - py % UM_TILE;     /* the tile's first pixel */
-    const int tw = job->width - x0 < UM_TILE ? job->width - x0 : UM_TILE;
-    const int th = job->height - y0 < UM_TILE ? job->height - y0 : UM_TILE;
-    if (job->ranges && px == x0 && py == y0) {
-        um_range_tile(job->ranges, x0, y0, tw, th, hn->range);
-        if (job->bundles) project_tile(job, x0, y0, tw, th, worker);
-    }
-    if (job->bundles) {
-        memcpy(out, hn->rgba + 4 * ((py - y0) * UM_TILE + (px - x0)), 4 * sizeof(float));
-        return;
+    if (job->ranges && px % UM_TILE == 0 && py % UM_TILE == 0) {
+        int w, h;
+        tile_ranges(job, px, py, worker, &w, &h);
     }
     int64_t from = -1, found = -1;   /* the hint taken, the point found */
     if (hn->x == px - 1 && hn->y == py && px % UM_TILE) from = hn->m;
@@ -276,7 +296,8 @@ static void project_ray(void *ctx, int px, int py, float out[4], int worker)
             shown = 1;
         } else {
             const float sign = mode == UMBRA_MODE_MIP ? 1.f : -1.f;
-            um_line_planes(base, step, t0, t1, fr->opt->step, &l);
+            if (fr->cam.perspective) um_line_planes(base, step, t0, t1, fr->opt->step, &l);
+            else um_line_place(&job->shape, base, step, t0, t1, &l);
             float best;
             if (job->brute) {
                 best = um_line_extreme_brute(s, &l, sign, job->ex.floor_key);
@@ -332,6 +353,11 @@ int um_render_projection(um_frame *fr, umbra_image *img, int brute)
     um_coarse_build(mc, &job.cc);
     job.width = img->width;
     job.height = img->height;
+    if (!fr->cam.perspective) {     /* the rays' direction: um_camera_ray's */
+        for (int a = 0; a < 3; a++) job.step[a] = (float)(fr->cam.forward[a] / fr->vol->spacing[a]);
+        job.margin = um_macrocell_margin(job.step);
+        um_line_shape(job.step, fr->opt->step, &job.shape);
+    }
     if (!fr->cam.perspective && !fr->brick.on && !brute) {
         /* the range map of the cells that matter, marked in a copy of the cells */
         um_macrocells keep = *mc;
@@ -356,7 +382,7 @@ int um_render_projection(um_frame *fr, umbra_image *img, int brute)
             um_pool_run(fr->pool, img->height, row_hits, &job);
         }
     }
-    const int rc = um_render_tiles(fr, img, "projecting", project_ray, &job);
+    const int rc = um_render_tiles(fr, img, "projecting", job.bundles ? project_ray_bundled : project_ray, &job);
     um_range_map_free(job.ranges);
     free(job.row_hits);
     return rc;

@@ -13,21 +13,42 @@
 
 #include <math.h>
 
-void um_line_planes(const float base[3], const float step[3], double t0, double t1, double view_step, um_line *l)
+void um_line_shape(const float step[3], double view_step, um_line_shape_t *sh)
 {
     int ax = 0;
     for (int a = 1; a < 3; a++)
         if (fabsf(step[a]) > fabsf(step[ax])) ax = a;
     const double h = 1.0 / ceil(1.0 / fmin(1.0, view_step) - 1e-9);
+    sh->ax = ax;
+    sh->h = h;
+    for (int a = 0; a < 3; a++) {
+        sh->d[a] = a == ax ? (float)h : (float)((double)step[a] * h / (double)step[ax]);
+        sh->inv_d[a] = sh->d[a] != 0.f ? 1.0 / sh->d[a] : 0.0;
+    }
+}
+
+void um_line_place(const um_line_shape_t *sh, const float base[3], const float step[3], double t0, double t1,
+                   um_line *l)
+{
+    const int ax = sh->ax;
+    const double h = sh->h;
     double ia = base[ax] + step[ax] * t0, ib = base[ax] + step[ax] * t1;
     if (ia > ib) { const double x = ia; ia = ib; ib = x; }
     l->m0 = (int64_t)ceil(ia / h - 1e-4);
     l->m1 = (int64_t)floor((ib + 1e-4) / h);
+    const double at = base[ax] / (double)step[ax];
     for (int a = 0; a < 3; a++) {
-        l->p0[a] = a == ax ? 0.f : (float)(base[a] - (double)step[a] * (base[ax] / (double)step[ax]));
-        l->d[a] = a == ax ? (float)h : (float)((double)step[a] * h / (double)step[ax]);
-        l->inv_d[a] = l->d[a] != 0.f ? 1.0 / l->d[a] : 0.0;
+        l->p0[a] = a == ax ? 0.f : (float)(base[a] - (double)step[a] * at);
+        l->d[a] = sh->d[a];
+        l->inv_d[a] = sh->inv_d[a];
     }
+}
+
+void um_line_planes(const float base[3], const float step[3], double t0, double t1, double view_step, um_line *l)
+{
+    um_line_shape_t sh;
+    um_line_shape(step, view_step, &sh);
+    um_line_place(&sh, base, step, t0, t1, l);
 }
 
 void um_line_segments(const float base[3], const float step[3], double t0, double dt, int64_t nseg, um_line *l)

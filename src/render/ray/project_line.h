@@ -26,6 +26,13 @@ typedef struct um_line {
  * most 1); the ends with a margin of 1e-4 so that float rounding keeps
  * the box's faces. */
 void um_line_planes(const float base[3], const float step[3], double t0, double t1, double view_step, um_line *l);
+/* um_line_planes in two parts: what depends on the direction and the step
+ * alone (the same for parallel rays), then each ray's p0, m0 and m1; the
+ * same line, bit for bit. */
+typedef struct { int ax; double h; float d[3]; double inv_d[3]; } um_line_shape_t;
+void um_line_shape(const float step[3], double view_step, um_line_shape_t *sh);
+void um_line_place(const um_line_shape_t *sh, const float base[3], const float step[3], double t0, double t1,
+                   um_line *l);
 /* The average's points: the midpoints of the segments [t0 + k dt,
  * t0 + (k+1) dt], k = 0 .. nseg-2 (the last, cut segment is sampled
  * apart). */

@@ -191,8 +191,12 @@ void um_range_tile(const um_range_map *map, int x0, int y0, int w, int h, float 
 
 int um_range_widen(const float range[2], const float step[3], float t0, float t1, float *ta, float *tb)
 {
+    return um_range_widen_by(range, um_macrocell_margin(step), t0, t1, ta, tb);
+}
+
+int um_range_widen_by(const float range[2], float margin, float t0, float t1, float *ta, float *tb)
+{
     if (!(range[0] <= range[1])) return 0;
-    const float margin = um_macrocell_margin(step);
     *ta = range[0] - margin > t0 ? range[0] - margin : t0;
     *tb = range[1] + margin < t1 ? range[1] + margin : t1;
     if (*tb < *ta) *tb = *ta;

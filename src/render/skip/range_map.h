@@ -25,6 +25,8 @@ typedef struct um_range_map um_range_map;
  * um_macrocell_ray_range widens it and clipped to [t0, t1]; 0 if the
  * ray meets no non-empty cell. */
 int um_range_widen(const float range[2], const float step[3], float t0, float t1, float *ta, float *tb);
+/* The same with the margin given (um_macrocell_margin of the step). */
+int um_range_widen_by(const float range[2], float margin, float t0, float t1, float *ta, float *tb);
 um_range_map *um_range_map_new(const umbra_volume *vol, const um_macrocells *mc, const um_ray_grid *g, int band_rows);
 void um_range_tile(const um_range_map *map, int x0, int y0, int w, int h, float *range);
 void um_range_map_free(um_range_map *map);
