@@ -159,15 +159,34 @@ static void range_row(const um_range_map *map, const range_box *b, int y, int xa
             else if (r < 0) return;
         }
     if (!(xlo <= xhi)) return;           /* (before the conversions: either may be far out of int's range) */
-    for (int x = (int)xlo; x <= (int)xhi; x++) {
+    /* Each pixel's float range takes the float of tin if tin is below it
+     * (then that float is at or below it too: rounding to nearest keeps
+     * the order with a float) and of tout if above: compared as floats,
+     * without a branch. */
+    float *r = row + 2 * ((int)xlo - xa);
+    const int n = (int)xhi - (int)xlo + 1;
+    if (d[0] == 0.0 && d[1] == 0.0 && d[2] == 0.0) {    /* the same at every pixel (a view along an axis) */
+        const double f0 = c[0] + w[0], f1 = c[1] + w[1], f2 = c[2] + w[2];
+        double tin = c[0] > c[1] ? c[0] : c[1], tout = f0 < f1 ? f0 : f1;
+        tin = tin > c[2] ? tin : c[2];
+        tout = tout < f2 ? tout : f2;
+        const float a = (float)tin, b = (float)tout;
+        for (int i = 0; i < n; i++) {
+            r[2 * i] = a < r[2 * i] ? a : r[2 * i];
+            r[2 * i + 1] = b > r[2 * i + 1] ? b : r[2 * i + 1];
+        }
+        return;
+    }
+    for (int i = 0; i < n; i++) {
+        const int x = (int)xlo + i;
         double n0 = c[0] + x * d[0], n1 = c[1] + x * d[1], n2 = c[2] + x * d[2];
         double f0 = n0 + w[0], f1 = n1 + w[1], f2 = n2 + w[2];
         double tin = n0 > n1 ? n0 : n1, tout = f0 < f1 ? f0 : f1;
         tin = tin > n2 ? tin : n2;
         tout = tout < f2 ? tout : f2;
-        float *r = row + 2 * (x - xa);
-        if (tin < r[0]) r[0] = (float)tin;
-        if (tout > r[1]) r[1] = (float)tout;
+        const float a = (float)tin, b = (float)tout;
+        r[2 * i] = a < r[2 * i] ? a : r[2 * i];
+        r[2 * i + 1] = b > r[2 * i + 1] ? b : r[2 * i + 1];
     }
 }
 
