@@ -134,16 +134,15 @@ ALWAYS_INLINE float line_extreme_axis(umbra_type type, const um_sampler *s, cons
 ALWAYS_INLINE float line_extreme_typed(umbra_type type, const um_sampler *s, const um_line *l, int64_t m0, int n,
                                        float sign, float best, int64_t *arg)
 {
-    if (n > W) {
-        float qa[3], qb[3];
-        um_line_point(s, l, m0, qa);
-        um_line_point(s, l, m0 + n - 1, qb);
-        for (int ax = 1; ax <= 2; ax++) {
-            const int o = 3 - ax;
-            if (qa[0] == qb[0] && qa[o] == qb[o] && l->d[ax] > 0.f && l->d[ax] <= 1.f && qa[0] >= 1.f &&
-                qa[0] < s->hi[0] - 1.f && qa[o] >= 0.f && qa[o] < s->hi[o])
-                return line_extreme_axis(type, s, l, m0, n, sign, best, arg, ax, qa[0], qa[o], qa[ax], qb[ax]);
-        }
+    /* the coordinates are monotone in m: equal at both ends, the same throughout */
+    float qa[3], qb[3];
+    um_line_point(s, l, m0, qa);
+    um_line_point(s, l, m0 + n - 1, qb);
+    for (int ax = 1; ax <= 2; ax++) {
+        const int o = 3 - ax;
+        if (qa[0] == qb[0] && qa[o] == qb[o] && l->d[ax] > 0.f && l->d[ax] <= 1.f && qa[0] >= 1.f &&
+            qa[0] < s->hi[0] - 1.f && qa[o] >= 0.f && qa[o] < s->hi[o])
+            return line_extreme_axis(type, s, l, m0, n, sign, best, arg, ax, qa[0], qa[o], qa[ax], qb[ax]);
     }
     for (int k = 0; k < n; k += W) {
         const int lanes = n - k < W ? n - k : W;
