@@ -127,10 +127,88 @@ ALWAYS_INLINE float line_extreme_axis(umbra_type type, const um_sampler *s, cons
     return best;
 }
 
+/* Voxels first .. first + W - 1 of the row at index `row` as floats, as
+ * load_row converts them; those past the row's last voxel `last` 0. */
+ALWAYS_INLINE VF row_block(umbra_type type, const void *data, int64_t row, int32_t first, int32_t last)
+{
+    const int64_t at = row + first;
+    if (first + W - 1 <= last) {
+        if (type == UMBRA_FLOAT32) return LOADU((const float *)data + at);
+#if SIMD_WIDTH == 16
+        if (type == UMBRA_UINT8) return CVT(_mm512_cvtepu8_epi32(_mm_loadu_si128((const __m128i *)(const void *)((const uint8_t *)data + at))));
+        if (type == UMBRA_INT8) return CVT(_mm512_cvtepi8_epi32(_mm_loadu_si128((const __m128i *)(const void *)((const int8_t *)data + at))));
+        if (type == UMBRA_UINT16) return CVT(_mm512_cvtepu16_epi32(_mm256_loadu_si256((const __m256i *)(const void *)((const uint16_t *)data + at))));
+        return CVT(_mm512_cvtepi16_epi32(_mm256_loadu_si256((const __m256i *)(const void *)((const int16_t *)data + at))));
+#else
+        if (type == UMBRA_UINT8) return CVT(_mm256_cvtepu8_epi32(_mm_loadl_epi64((const __m128i *)(const void *)((const uint8_t *)data + at))));
+        if (type == UMBRA_INT8) return CVT(_mm256_cvtepi8_epi32(_mm_loadl_epi64((const __m128i *)(const void *)((const int8_t *)data + at))));
+        if (type == UMBRA_UINT16) return CVT(_mm256_cvtepu16_epi32(_mm_loadu_si128((const __m128i *)(const void *)((const uint16_t *)data + at))));
+        return CVT(_mm256_cvtepi16_epi32(_mm_loadu_si128((const __m128i *)(const void *)((const int16_t *)data + at))));
+#endif
+    }
+    float v[W];
+    for (int t = 0; t < W; t++) {
+        const int64_t q = at + t;
+        v[t] = first + t > last ? 0.f
+             : type == UMBRA_UINT8 ? (float)((const uint8_t *)data)[q]
+             : type == UMBRA_INT8 ? (float)((const int8_t *)data)[q]
+             : type == UMBRA_UINT16 ? (float)((const uint16_t *)data)[q]
+             : type == UMBRA_INT16 ? (float)((const int16_t *)data)[q] : ((const float *)data)[q];
+    }
+    return LOADU(v);
+}
+
+/* line_extreme_axis's twin for chunks along x that keep y and z (qy, qz,
+ * each below its last voxel): the four rows of the points' cells lie along
+ * the line, so W voxels of each are one load, and each point takes its
+ * cell's voxels x and x + 1 of every row by a permute. */
+ALWAYS_INLINE float line_extreme_x(umbra_type type, const um_sampler *s, const um_line *l, int64_t m0, int n,
+                                   float sign, float best, int64_t *arg, float qy, float qz, float q_first,
+                                   float q_last)
+{
+    const int64_t sy = s->stride[1], sz = s->stride[2];
+    const int32_t j = (int32_t)qy, k = (int32_t)qz, l0 = (int32_t)q_first, top = (int32_t)s->hi[0];
+    const float fy = qy - (float)j, gy = 1.f - fy, fz = qz - (float)k, gz = 1.f - fz;
+    const int64_t row[4] = {j * sy + k * sz, (j + 1) * sy + k * sz, j * sy + (k + 1) * sz, (j + 1) * sy + (k + 1) * sz};
+    const int nb = ((int32_t)q_last + 1 - l0) / W + 1;
+    VF r[4][AXIS_BLOCKS + 1];    /* rows (y, z) = 00, 10, 01, 11 */
+    for (int b = 0; b < nb; b++)
+        for (int c = 0; c < 4; c++) r[c][b] = row_block(type, s->data, row[c], l0 + b * W, top);
+    for (int c = 0; c < 4; c++) r[c][nb] = FZERO();
+    const float d = l->d[0], hi = s->hi[0];
+    for (int kk = 0; kk < n; kk += W) {
+        const int lanes = n - kk < W ? n - kk : W;
+        const int bits = lanes == W ? ALL_LANES : (1 << lanes) - 1;
+        const VF m = CVT(IADD(ISPLAT((int32_t)(m0 + kk)), IOTA()));
+        const VF qa = clamp_to(ADD(SPLAT(l->p0[0]), MUL(m, SPLAT(d))), hi);
+        const VM in = M_AND(LT(qa, SPLAT(hi)), M_FROM_BITS(bits));
+        const VI cell = CVTT(qa);
+        const VF fx = SUB(qa, CVT(cell)), gx = SUB(SPLAT(1.f), fx);
+        const float q_lane0 = l->p0[0] + (float)(m0 + kk) * d;
+        const int32_t bf = ((int32_t)(q_lane0 < 0.f ? 0.f : q_lane0 > hi ? hi : q_lane0) - l0) / W;
+        const VI at = IADD(cell, ISPLAT(-(l0 + bf * W))), at1 = IADD(at, ISPLAT(1));
+        VF cc[4];
+        for (int c = 0; c < 4; c++)
+            cc[c] = LERP(gx, fx, permute2(r[c][bf], r[c][bf + 1], at), permute2(r[c][bf], r[c][bf + 1], at1));
+        const VF c0 = ADD(MUL(SPLAT(gy), cc[0]), MUL(SPLAT(fy), cc[1]));
+        const VF c1 = ADD(MUL(SPLAT(gy), cc[2]), MUL(SPLAT(fy), cc[3]));
+        VF v = ADD(MUL(SPLAT(gz), c0), MUL(SPLAT(fz), c1));
+        const int border = bits & ~M_BITS(in);
+        if (border) v = value_border_lanes(s, v, (vec3){qa, SPLAT(qy), SPLAT(qz)}, border);
+        v = MUL(SPLAT(sign), v);
+        if (!(M_BITS(GT(v, SPLAT(best))) & bits)) continue;
+        float t[W];
+        STOREU(t, v);
+        for (int jj = 0; jj < lanes; jj++)
+            if (t[jj] > best) { best = t[jj]; *arg = m0 + kk + jj; }
+    }
+    return best;
+}
+
 /* um_line_extreme_scalar's: the lanes' values, and the scalar code's
  * comparisons in point order only in a chunk where some lane beats best.
- * A chunk along y or z whose other coordinates stay fixed (a view along
- * an axis) goes to line_extreme_axis. */
+ * A chunk along an axis whose other coordinates stay fixed (a view along
+ * an axis) goes to line_extreme_x or line_extreme_axis. */
 ALWAYS_INLINE float line_extreme_typed(umbra_type type, const um_sampler *s, const um_line *l, int64_t m0, int n,
                                        float sign, float best, int64_t *arg)
 {
@@ -138,6 +216,9 @@ ALWAYS_INLINE float line_extreme_typed(umbra_type type, const um_sampler *s, con
     float qa[3], qb[3];
     um_line_point(s, l, m0, qa);
     um_line_point(s, l, m0 + n - 1, qb);
+    if (qa[1] == qb[1] && qa[2] == qb[2] && l->d[0] > 0.f && l->d[0] <= 1.f && qa[1] >= 0.f && qa[1] < s->hi[1] &&
+        qa[2] >= 0.f && qa[2] < s->hi[2])
+        return line_extreme_x(type, s, l, m0, n, sign, best, arg, qa[1], qa[2], qa[0], qb[0]);
     for (int ax = 1; ax <= 2; ax++) {
         const int o = 3 - ax;
         if (qa[0] == qb[0] && qa[o] == qb[o] && l->d[ax] > 0.f && l->d[ax] <= 1.f && qa[0] >= 1.f &&
