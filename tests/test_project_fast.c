@@ -226,10 +226,12 @@ static void test_ramp(void)
  * next to every face (where lanes go to the scalar sampler) and inside,
  * with the other slopes 0, or too small to move a point, or just large
  * enough to; their points run past both faces along the main axis (the
- * clamped points at the faces). Every chunk of 1 .. UM_LINE_CHUNK points
- * from anywhere on the line, with an incoming best below, inside or above
- * its values, gives each kernel's extreme and argmax equal to the scalar
- * code's bit for bit. */
+ * clamped points at the faces), forwards (the axis kernels) or, one in
+ * four, backwards (the general kernel), as the average's segments may.
+ * Every chunk of 1 .. UM_LINE_CHUNK points from anywhere on the line, with
+ * an incoming best below, inside or above its values, gives each kernel's
+ * extreme and argmax, and its values, equal to the scalar code's bit for
+ * bit. */
 static void test_axis_lines(umbra_type type, int nx, int ny, int nz, int trials)
 {
     lines_fixture f;
@@ -241,12 +243,13 @@ static void test_axis_lines(umbra_type type, int nx, int ny, int nz, int trials)
         const int ax = t % 3;
         um_line l;
         const double h = steps[(t / 3) % 6];
+        const int back = uniform() < 0.25;
         for (int a = 0; a < 3; a++) {
             const float hi = f.s.hi[a];
             const float spots[10] = {0.f, 0.25f, 1.f, 1.5f, hi - 2.f, hi - 1.f, hi - 0.75f, hi - 0.5f, hi,
                                      (float)(uniform() * hi)};
-            l.p0[a] = a == ax ? 0.f : spots[(int)(10 * uniform()) % 10];
-            l.d[a] = a == ax ? (float)h : slopes[(int)(4 * uniform()) % 4];
+            l.p0[a] = a == ax ? (back ? hi : 0.f) : spots[(int)(10 * uniform()) % 10];
+            l.d[a] = a == ax ? (float)(back ? -h : h) : slopes[(int)(4 * uniform()) % 4];
             l.inv_d[a] = l.d[a] != 0.f ? 1.0 / l.d[a] : 0.0;
         }
         l.m0 = (int64_t)floor(-3 / h);
@@ -254,6 +257,15 @@ static void test_axis_lines(umbra_type type, int nx, int ny, int nz, int trials)
         for (int c = 0; c < 8; c++) {
             const int n = 1 + (int)(uniform() * UM_LINE_CHUNK) % UM_LINE_CHUNK;
             const int64_t m = l.m0 + (int64_t)(uniform() * (double)(l.m1 - l.m0 - n + 2));
+            float want_v[UM_LINE_CHUNK], got_v[UM_LINE_CHUNK];
+            um_line_values_scalar(&f.s, type, &l, m, n, want_v);
+            for (int k = 1; k < f.ns; k++) {
+                f.sut[k].fn(&f.s, type, &l, m, n, got_v);
+                chunks++;
+                if (memcmp(got_v, want_v, (size_t)n * sizeof(float)) && bad++ < 5)
+                    fprintf(stderr, "  %s axis %d p0 %g %g %g d %g %g %g, %d points from %lld: values differ\n",
+                            f.sut[k].name, ax, l.p0[0], l.p0[1], l.p0[2], l.d[0], l.d[1], l.d[2], n, (long long)m);
+            }
             for (int sg = 0; sg < 2; sg++) {
                 const float sign = sg ? -1.f : 1.f;
                 const double u = uniform();

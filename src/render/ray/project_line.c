@@ -276,13 +276,18 @@ double um_line_average(const um_extreme_ctx *x, const um_line *l, double t0, dou
         float vals[UM_LINE_CHUNK + 16];
         for (int b = 0; b < nb; b++) {
             const int nc = um_line_runs(x, l, 0, runs[b].ma, runs[b].mb, 1.f, UM_KEY_NONZERO, -INFINITY, runs, nb);
-            for (int c = nb; c < nc; c++)
-                for (int64_t m = runs[c].ma; m <= runs[c].mb; m += UM_LINE_CHUNK) {
-                    const int k = runs[c].mb - m + 1 < UM_LINE_CHUNK ? (int)(runs[c].mb - m + 1) : UM_LINE_CHUNK;
+            for (int c = nb; c < nc;) {
+                /* neighbouring cells' runs as one stretch (the same points in the same order) */
+                const int64_t ma = runs[c].ma;
+                int64_t mb = runs[c].mb;
+                for (c++; c < nc && runs[c].ma == mb + 1; c++) mb = runs[c].mb;
+                for (int64_t m = ma; m <= mb; m += UM_LINE_CHUNK) {
+                    const int k = mb - m + 1 < UM_LINE_CHUNK ? (int)(mb - m + 1) : UM_LINE_CHUNK;
                     x->values(x->s, x->type, l, m, k, vals);
                     took += k;
                     for (int j = 0; j < k; j++) sum += seg_weight(t0, dt, m + j) * vals[j];
                 }
+            }
         }
     }
     sum += last_segment(x->s, t0, t1, dt, nseg, q_last);

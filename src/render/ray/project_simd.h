@@ -25,20 +25,15 @@ ALWAYS_INLINE VF line_chunk_typed(umbra_type type, const um_sampler *s, const um
     return value_border_lanes(s, v, p, bits & ~M_BITS(in));
 }
 
-ALWAYS_INLINE void line_values_typed(umbra_type type, const um_sampler *s, const um_line *l, int64_t m0, int n,
-                                     float *out)
+/* The first `lanes` lanes of v into out. */
+static inline void store_lanes(float *out, VF v, int lanes)
 {
-    for (int k = 0; k < n; k += W) {
-        const int lanes = n - k < W ? n - k : W;
-        const int bits = lanes == W ? ALL_LANES : (1 << lanes) - 1;
-        const VF v = line_chunk_typed(type, s, l, m0 + k, bits);
-        if (lanes == W) {
-            STOREU(out + k, v);
-        } else {
-            float t[W];
-            STOREU(t, v);
-            memcpy(out + k, t, (size_t)lanes * sizeof(float));
-        }
+    if (lanes == W) {
+        STOREU(out, v);
+    } else {
+        float t[W];
+        STOREU(t, v);
+        memcpy(out, t, (size_t)lanes * sizeof(float));
     }
 }
 
@@ -57,7 +52,8 @@ static inline VF permute2(VF lo, VF hi, VI idx)
  * at most a voxel apart along the main axis, and the layer after). */
 enum { AXIS_BLOCKS = UM_LINE_CHUNK / W + 3 };
 
-/* line_extreme_typed's value for a chunk whose points keep x and the
+/* line_extreme_typed's value (with out: the values, line_values_typed's)
+ * for a chunk whose points keep x and the
  * other axis o fixed (qx, qo: readable by a gather) and move along the
  * main axis ax (y or z) at most a voxel a point. Every point then reads
  * two rows along x in each of two layers of its cell along ax (ax = y:
@@ -68,7 +64,7 @@ enum { AXIS_BLOCKS = UM_LINE_CHUNK / W + 3 };
  * as value_typed, so the same floats. */
 ALWAYS_INLINE float line_extreme_axis(umbra_type type, const um_sampler *s, const um_line *l, int64_t m0, int n,
                                       float sign, float best, int64_t *arg, int ax, float qx, float qo, float q_first,
-                                      float q_last)
+                                      float q_last, float *out)
 {
     const int o = 3 - ax;
     const int32_t sa = (int32_t)s->stride[ax], so = (int32_t)s->stride[o];
@@ -117,6 +113,10 @@ ALWAYS_INLINE float line_extreme_axis(umbra_type type, const um_sampler *s, cons
             const vec3 p = {SPLAT(qx), ax == 1 ? qa : SPLAT(qo), ax == 2 ? qa : SPLAT(qo)};
             v = value_border_lanes(s, v, p, border);
         }
+        if (out) {              /* line_values_typed's */
+            store_lanes(out + k, v, lanes);
+            continue;
+        }
         v = MUL(SPLAT(sign), v);
         if (!(M_BITS(GT(v, SPLAT(best))) & bits)) continue;
         float t[W];
@@ -164,7 +164,7 @@ ALWAYS_INLINE VF row_block(umbra_type type, const void *data, int64_t row, int32
  * cell's voxels x and x + 1 of every row by a permute. */
 ALWAYS_INLINE float line_extreme_x(umbra_type type, const um_sampler *s, const um_line *l, int64_t m0, int n,
                                    float sign, float best, int64_t *arg, float qy, float qz, float q_first,
-                                   float q_last)
+                                   float q_last, float *out)
 {
     const int64_t sy = s->stride[1], sz = s->stride[2];
     const int32_t j = (int32_t)qy, k = (int32_t)qz, l0 = (int32_t)q_first, top = (int32_t)s->hi[0];
@@ -195,6 +195,10 @@ ALWAYS_INLINE float line_extreme_x(umbra_type type, const um_sampler *s, const u
         VF v = ADD(MUL(SPLAT(gz), c0), MUL(SPLAT(fz), c1));
         const int border = bits & ~M_BITS(in);
         if (border) v = value_border_lanes(s, v, (vec3){qa, SPLAT(qy), SPLAT(qz)}, border);
+        if (out) {
+            store_lanes(out + kk, v, lanes);
+            continue;
+        }
         v = MUL(SPLAT(sign), v);
         if (!(M_BITS(GT(v, SPLAT(best))) & bits)) continue;
         float t[W];
@@ -205,6 +209,48 @@ ALWAYS_INLINE float line_extreme_x(umbra_type type, const um_sampler *s, const u
     return best;
 }
 
+/* Which kernel the chunk m0 .. m0 + n - 1 of the line takes, with its
+ * first and last points in qa, qb: 1 along x with y and z fixed, 2 along y
+ * with x and z fixed, 3 along z with x and y fixed (each moving forwards
+ * at most a voxel a point, the fixed coordinates readable as the kernel
+ * reads them), 0 the general kernel. The coordinates are monotone in m:
+ * equal at both ends, the same throughout. */
+ALWAYS_INLINE int axis_chunk(const um_sampler *s, const um_line *l, int64_t m0, int n, float qa[3], float qb[3])
+{
+    um_line_point(s, l, m0, qa);
+    um_line_point(s, l, m0 + n - 1, qb);
+    if (qa[1] == qb[1] && qa[2] == qb[2] && l->d[0] > 0.f && l->d[0] <= 1.f && qa[1] >= 0.f && qa[1] < s->hi[1] &&
+        qa[2] >= 0.f && qa[2] < s->hi[2])
+        return 1;
+    for (int ax = 1; ax <= 2; ax++) {
+        const int o = 3 - ax;
+        if (qa[0] == qb[0] && qa[o] == qb[o] && l->d[ax] > 0.f && l->d[ax] <= 1.f && qa[0] >= 1.f &&
+            qa[0] < s->hi[0] - 1.f && qa[o] >= 0.f && qa[o] < s->hi[o])
+            return 1 + ax;
+    }
+    return 0;
+}
+
+/* The values at points m0 .. m0 + n - 1 (um_line_values_scalar's): a
+ * chunk along an axis that keeps its other coordinates by the axis
+ * kernels, which store the values with out. */
+ALWAYS_INLINE void line_values_typed(umbra_type type, const um_sampler *s, const um_line *l, int64_t m0, int n,
+                                     float *out)
+{
+    float qa[3], qb[3];
+    int64_t arg;
+    switch (axis_chunk(s, l, m0, n, qa, qb)) {
+    case 1: line_extreme_x(type, s, l, m0, n, 1.f, 0.f, &arg, qa[1], qa[2], qa[0], qb[0], out); return;
+    case 2: line_extreme_axis(type, s, l, m0, n, 1.f, 0.f, &arg, 1, qa[0], qa[2], qa[1], qb[1], out); return;
+    case 3: line_extreme_axis(type, s, l, m0, n, 1.f, 0.f, &arg, 2, qa[0], qa[1], qa[2], qb[2], out); return;
+    default: break;
+    }
+    for (int k = 0; k < n; k += W) {
+        const int lanes = n - k < W ? n - k : W;
+        store_lanes(out + k, line_chunk_typed(type, s, l, m0 + k, lanes == W ? ALL_LANES : (1 << lanes) - 1), lanes);
+    }
+}
+
 /* um_line_extreme_scalar's: the lanes' values, and the scalar code's
  * comparisons in point order only in a chunk where some lane beats best.
  * A chunk along an axis whose other coordinates stay fixed (a view along
@@ -212,18 +258,12 @@ ALWAYS_INLINE float line_extreme_x(umbra_type type, const um_sampler *s, const u
 ALWAYS_INLINE float line_extreme_typed(umbra_type type, const um_sampler *s, const um_line *l, int64_t m0, int n,
                                        float sign, float best, int64_t *arg)
 {
-    /* the coordinates are monotone in m: equal at both ends, the same throughout */
     float qa[3], qb[3];
-    um_line_point(s, l, m0, qa);
-    um_line_point(s, l, m0 + n - 1, qb);
-    if (qa[1] == qb[1] && qa[2] == qb[2] && l->d[0] > 0.f && l->d[0] <= 1.f && qa[1] >= 0.f && qa[1] < s->hi[1] &&
-        qa[2] >= 0.f && qa[2] < s->hi[2])
-        return line_extreme_x(type, s, l, m0, n, sign, best, arg, qa[1], qa[2], qa[0], qb[0]);
-    for (int ax = 1; ax <= 2; ax++) {
-        const int o = 3 - ax;
-        if (qa[0] == qb[0] && qa[o] == qb[o] && l->d[ax] > 0.f && l->d[ax] <= 1.f && qa[0] >= 1.f &&
-            qa[0] < s->hi[0] - 1.f && qa[o] >= 0.f && qa[o] < s->hi[o])
-            return line_extreme_axis(type, s, l, m0, n, sign, best, arg, ax, qa[0], qa[o], qa[ax], qb[ax]);
+    switch (axis_chunk(s, l, m0, n, qa, qb)) {
+    case 1: return line_extreme_x(type, s, l, m0, n, sign, best, arg, qa[1], qa[2], qa[0], qb[0], NULL);
+    case 2: return line_extreme_axis(type, s, l, m0, n, sign, best, arg, 1, qa[0], qa[2], qa[1], qb[1], NULL);
+    case 3: return line_extreme_axis(type, s, l, m0, n, sign, best, arg, 2, qa[0], qa[1], qa[2], qb[2], NULL);
+    default: break;
     }
     for (int k = 0; k < n; k += W) {
         const int lanes = n - k < W ? n - k : W;
