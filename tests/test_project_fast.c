@@ -10,7 +10,8 @@
  * runs. Bundles of parallel rays sharing one walk (project_bundle.h)
  * likewise, ray by ray: rays through a box's edges, rays that leave the
  * box early or miss it, a ray not parallel to the others (each then walks
- * alone).
+ * alone). Lines along each axis that keep their other coordinates (the
+ * vector kernels' axis paths), chunk by chunk against the scalar code.
  *
  * test_project_fast --simd avx2|avx512: the projections' images and
  * sample counts with that width's kernels against the scalar code's

@@ -2,7 +2,10 @@
  * project_line.c's um_line_values_scalar: W points of a line at a time,
  * computed as um_line_point computes them (a float product and sum per
  * coordinate, then the clamp), sampled by simd/sample.h's value stage;
- * points next to a face go to the scalar sampler, as the march's do. */
+ * points next to a face go to the scalar sampler, as the march's do.
+ * A chunk along an axis that keeps its other two coordinates (a view
+ * along an axis) reads each layer's or row's voxels once for all its
+ * points instead (axis_chunk), with the same arithmetic. */
 #ifndef UMBRA_RAY_PROJECT_SIMD_H
 #define UMBRA_RAY_PROJECT_SIMD_H
 
@@ -53,9 +56,9 @@ static inline VF permute2(VF lo, VF hi, VI idx)
 enum { AXIS_BLOCKS = UM_LINE_CHUNK / W + 3 };
 
 /* line_extreme_typed's value (with out: the values, line_values_typed's)
- * for a chunk whose points keep x and the
- * other axis o fixed (qx, qo: readable by a gather) and move along the
- * main axis ax (y or z) at most a voxel a point. Every point then reads
+ * for a chunk whose points keep x and the other axis o fixed (qx, qo:
+ * readable by a gather) and move along the main axis ax (y or z) at most
+ * a voxel a point. Every point then reads
  * two rows along x in each of two layers of its cell along ax (ax = y:
  * rows z = k and k + 1; ax = z: y = j and j + 1), and neighbouring points
  * share layers: each layer's x lerps (and for ax = z its y lerp, whose
