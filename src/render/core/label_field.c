@@ -73,7 +73,8 @@ int um_label_field_init(um_label_field *L, const umbra_volume *labels, int maxva
 
 um_label_gblock *um_label_gblock_get(const um_label_field *L, const int64_t i[3])
 {
-    const int64_t b = (i[0] >> 3) + L->nblk[0] * ((i[1] >> 3) + L->nblk[1] * (i[2] >> 3));
+    const int64_t b = (i[0] >> UM_LABEL_GBLK_LOG) +
+                      L->nblk[0] * ((i[1] >> UM_LABEL_GBLK_LOG) + L->nblk[1] * (i[2] >> UM_LABEL_GBLK_LOG));
     um_label_gblock *B = __atomic_load_n(&L->gblk[b], __ATOMIC_ACQUIRE), *fresh = NULL;
     if (B) return B;
     if (!(fresh = calloc(1, sizeof *fresh))) return NULL;

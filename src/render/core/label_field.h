@@ -38,7 +38,7 @@ typedef struct um_label_field {
  * frame in blocks of 8^3 voxels made when a sample first needs one of
  * theirs: per voxel its three components' bits and a fourth word, 1 once
  * they are there. Threads that race on a voxel compute the same values. */
-enum { UM_LABEL_GBLK = 8 };
+enum { UM_LABEL_GBLK_LOG = 2, UM_LABEL_GBLK = 1 << UM_LABEL_GBLK_LOG, UM_LABEL_GBLK_MASK = UM_LABEL_GBLK - 1 };
 typedef struct um_label_gblock {
     uint32_t g[UM_LABEL_GBLK * UM_LABEL_GBLK * UM_LABEL_GBLK][4];
 } um_label_gblock;
@@ -212,17 +212,21 @@ static inline void um_label_sample(const um_label_field *L, const float p[3], fl
         F += wk[k];
     }
     if (!(F > 0.4f)) return;
+    /* The sums in locals: summed into out[], every corner's add waited for
+     * the last one's store (a fifth of the label lanes' time). */
+    float s0 = 0.f, s1 = 0.f, s2 = 0.f, s3 = 0.f;
     for (int k = 0; k < 8; k++) {
         const float *e = L->tab + 4 * (size_t)v[k];
-        out[0] += wk[k] * e[0];
-        out[1] += wk[k] * e[1];
-        out[2] += wk[k] * e[2];
-        out[3] += wk[k] * e[3];
+        s0 += wk[k] * e[0];
+        s1 += wk[k] * e[1];
+        s2 += wk[k] * e[2];
+        s3 += wk[k] * e[3];
     }
     if (F < 1.f) {
         const float k = F > 0.f ? um_label_edge(F) / F : 0.f;
-        for (int c = 0; c < 4; c++) out[c] *= k;
+        s0 *= k; s1 *= k; s2 *= k; s3 *= k;
     }
+    out[0] = s0; out[1] = s1; out[2] = s2; out[3] = s3;
 }
 
 /* The plain interpolation of the voxels' extinction, and F. */
@@ -384,9 +388,17 @@ __attribute__((always_inline)) static inline void um_label_gradient_add(const um
     *gz += w * d2;
 }
 
+/* Voxel i's place in its block. */
+static inline int um_label_gblock_place(const int64_t i[3])
+{
+    return (int)((i[0] & UM_LABEL_GBLK_MASK) | (i[1] & UM_LABEL_GBLK_MASK) << UM_LABEL_GBLK_LOG |
+                 (i[2] & UM_LABEL_GBLK_MASK) << 2 * UM_LABEL_GBLK_LOG);
+}
+
 static inline um_label_gblock *um_label_gblock_of(const um_label_field *L, const int64_t i[3])
 {
-    const int64_t b = (i[0] >> 3) + L->nblk[0] * ((i[1] >> 3) + L->nblk[1] * (i[2] >> 3));
+    const int64_t b = (i[0] >> UM_LABEL_GBLK_LOG) +
+                      L->nblk[0] * ((i[1] >> UM_LABEL_GBLK_LOG) + L->nblk[1] * (i[2] >> UM_LABEL_GBLK_LOG));
     um_label_gblock *B = __atomic_load_n(&L->gblk[b], __ATOMIC_ACQUIRE);
     return B ? B : um_label_gblock_get(L, i);
 }
@@ -421,11 +433,13 @@ static inline void um_label_gradient(const um_label_field *L, const float p[3], 
     }
     um_label_weights(f, w);
     float gx = 0.f, gy = 0.f, gz = 0.f;
-    if ((i[0] & 7) < 7 && (i[1] & 7) < 7 && (i[2] & 7) < 7 && L->d[0] && L->d[1] && L->d[2]) {
+    if ((i[0] & UM_LABEL_GBLK_MASK) < UM_LABEL_GBLK_MASK && (i[1] & UM_LABEL_GBLK_MASK) < UM_LABEL_GBLK_MASK &&
+        (i[2] & UM_LABEL_GBLK_MASK) < UM_LABEL_GBLK_MASK && L->d[0] && L->d[1] && L->d[2]) {
         /* The cell's eight voxels in one block (two thirds of the cells). */
-        static const int8_t off[8] = {0, 1, 8, 9, 64, 65, 72, 73};
+        enum { GB = UM_LABEL_GBLK, GB2 = UM_LABEL_GBLK * UM_LABEL_GBLK };
+        static const int16_t off[8] = {0, 1, GB, GB + 1, GB2, GB2 + 1, GB2 + GB, GB2 + GB + 1};
         um_label_gblock *B = um_label_gblock_of(L, i);
-        const int k0 = (int)((i[0] & 7) | (i[1] & 7) << 3 | (i[2] & 7) << 6);
+        const int k0 = um_label_gblock_place(i);
         for (int k = 0; k < 8; k++) {
             const int64_t c[3] = {i[0] + (k & 1), i[1] + (k >> 1 & 1), i[2] + (k >> 2)};
             um_label_gradient_add(L, B, k0 + off[k], c, w[k], &gx, &gy, &gz);
@@ -434,7 +448,7 @@ static inline void um_label_gradient(const um_label_field *L, const float p[3], 
         const int64_t e[3] = {L->d[0] != 0, L->d[1] != 0, L->d[2] != 0};   /* the far corner per axis */
         for (int k = 0; k < 8; k++) {
             const int64_t c[3] = {i[0] + (k & 1 ? e[0] : 0), i[1] + (k & 2 ? e[1] : 0), i[2] + (k & 4 ? e[2] : 0)};
-            um_label_gradient_add(L, um_label_gblock_of(L, c), (int)((c[0] & 7) | (c[1] & 7) << 3 | (c[2] & 7) << 6),
+            um_label_gradient_add(L, um_label_gblock_of(L, c), um_label_gblock_place(c),
                                   c, w[k], &gx, &gy, &gz);
         }
     }

@@ -158,27 +158,34 @@ ALWAYS_INLINE int label_lanes(const um_frame *fr, vec3 p, int n, int want, int v
     const int other = M_BITS(M_ANDNOT(live, IEQ(media, ISPLAT(UM_MEDIUM_TF)))) & need;
     const int lab = M_BITS(IGT(IAND(media, ISPLAT(UM_MEDIUM_LABELS)), IZERO()));
     const int touch = other ? label_touch_lanes(fr->labels, p, other & lab) : 0;
-    if (!touch) {
-        /* The labels add nothing here: the TF's class where the cell has
-         * the TF (the lanes' own), none where it lacks it. */
-        visible &= ~(other & ~M_BITS(IGT(IAND(media, ISPLAT(UM_MEDIUM_TF)), IZERO())));
-        return stopped_lanes(visible, c->alpha, tr, tr_stop);
+    /* Where the labels add nothing (no touch), the TF's class where the
+     * cell has the TF (the lanes' own), none where it lacks it. */
+    const int no_tf = other & ~touch & ~M_BITS(IGT(IAND(media, ISPLAT(UM_MEDIUM_TF)), IZERO()));
+    if (no_tf) {
+        c->alpha = ZERO_UNLESS(M_FROM_BITS(ALL_LANES & ~no_tf), c->alpha);
+        visible &= ~no_tf;
     }
+    if (!touch) return stopped_lanes(visible, c->alpha, tr, tr_stop);
     const lut_pos lp = lut_pos_of(&fr->lut, value);
     classes tf;
     classify_colour(&fr->lut, &lp, &tf);
     label_spill s;
     label_spill_in(&s, p, c->alpha, &tf, classify_sigma(&fr->lut, &lp), media);
+    /* Only the touched lanes take label_lane (a third of the label
+     * cells' lanes in the TotalSegmentator example); the others keep
+     * their class (above). Lanes neither touched nor visible add nothing
+     * to the chain. */
     int used = n;
-    for (int j = 0; j < n; j++) {
-        if (other >> j & 1) visible = label_spill_lane(fr, &s, j, touch, visible);   /* its TF part from the lanes */
+    for (unsigned m = (unsigned)((visible | touch) & need); m; m &= m - 1) {
+        const int j = __builtin_ctz(m);
+        if (touch >> j & 1) visible = label_spill_lane(fr, &s, j, touch, visible);   /* its TF part from the lanes */
         if (visible >> j & 1) {               /* the compositing's chain */
             tr *= 1.f - s.a[j];
             if (tr <= tr_stop) { used = j + 1; break; }
         }
     }
     visible &= (1 << used) - 1;
-    label_spill_out(fr, &s, want, other & visible, c, grad);
+    label_spill_out(fr, &s, want, touch & visible, c, grad);
     return visible;
 }
 

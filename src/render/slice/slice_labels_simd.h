@@ -35,20 +35,23 @@ ALWAYS_INLINE int slice_label_lanes(const um_frame *fr, vec3 p, int work, int vi
     const int has_tf = M_BITS(IGT(IAND(media, ISPLAT(UM_MEDIUM_TF)), IZERO()));
     const int lab = M_BITS(IGT(IAND(media, ISPLAT(UM_MEDIUM_LABELS)), IZERO()));
     const int touch = label_touch_lanes(fr->labels, p, other & lab);
-    if (!touch) {
-        /* The labels add nothing: the TF's class where the cell has the
-         * TF, none where it lacks it. */
-        const int no_tf = other & ~has_tf;
-        if (no_tf) *sigma = ZERO_UNLESS(M_FROM_BITS(ALL_LANES & ~no_tf), *sigma);
-        return visible & ~no_tf;
+    /* Where the labels add nothing (no touch): the TF's class where the
+     * cell has the TF, none where it lacks it. */
+    const int no_tf = other & ~has_tf & ~touch;
+    if (no_tf) {
+        const VM keep = M_FROM_BITS(ALL_LANES & ~no_tf);
+        *sigma = ZERO_UNLESS(keep, *sigma);
+        c->alpha = ZERO_UNLESS(keep, c->alpha);
+        visible &= ~no_tf;
     }
+    if (!touch) return visible;
     classes tf;
     classify_colour(&fr->lut, &lp, &tf);
     label_spill s;
     label_spill_in(&s, p, c->alpha, &tf, *sigma, media);
-    for (unsigned m = (unsigned)other; m; m &= m - 1) visible = label_spill_lane(fr, &s, __builtin_ctz(m), touch, visible);
+    for (unsigned m = (unsigned)touch; m; m &= m - 1) visible = label_spill_lane(fr, &s, __builtin_ctz(m), touch, visible);
     *sigma = LOADU(s.sig);
-    label_spill_out(fr, &s, want, other & visible, c, grad);
+    label_spill_out(fr, &s, want, touch & visible, c, grad);
     return visible;
 }
 
