@@ -86,6 +86,17 @@ static void test_totalseg(void)
     memcpy(o.crop, crop, sizeof crop);
     check_methods(vol, tf, &o, 1, "totalseg overlay, cropped");
     o.have_crop = o.crop_index = 0;
+    /* The light volume's lookups with a march longer than a vector (a fine
+     * light step), and through a clip plane whose cut lets the light in. */
+    o.shadows = UMBRA_SHADOWS_LIGHTVOLUME;
+    o.shadow_step = 0.05;
+    check_same(vol, tf, &o, 1, "totalseg overlay, lightvolume, light step 0.05");
+    o.shadow_step = 0;
+    o.nclip = 1;
+    const double plane[4] = {0, 1, 0, -150};   /* world y runs -311 .. -11 */
+    memcpy(o.clip[0], plane, sizeof plane);
+    check_same(vol, tf, &o, 1, "totalseg overlay, lightvolume, clipped");
+    o.nclip = 0;
     o.labels_only = 1;
     check_methods(vol, tf, &o, 1, "totalseg labels alone");
     umbra_tf_free(tf);

@@ -141,10 +141,67 @@ ALWAYS_INLINE void grid_light_v(umbra_type type, const um_frame *fr, vec3 p, VM 
     T[0] = T[1] = T[2] = SELECT(m, LOADU(l0), SPLAT(1.f));
 }
 
+/* um_light_volume_at at one point (p) of a one-channel grid, the march's
+ * samples in the lanes, W at a time: a few lookups (a ray's last samples
+ * before opaque labels stop it) go one after another at full width instead
+ * of in a vector of mostly idle lanes or one sample at a time. The same
+ * arithmetic as the scalar function, the optical depth summed in its
+ * order. */
+ALWAYS_INLINE float point_light_v(umbra_type type, const um_frame *fr, const float p_in[3])
+{
+    const um_sampler *s = &fr->smp;
+    const um_light_grid *g = fr->grid;
+    const int brick = fr->brick.on;
+    const float *hi = brick ? fr->brick.hi : s->hi;
+    float p[3] = {p_in[0], p_in[1], p_in[2]};
+    if (brick)
+        for (int a = 0; a < 3; a++) p[a] += fr->brick.off[a];
+    float tmax = INFINITY;
+    for (int a = 0; a < 3; a++) {
+        const float e = g->walk[a] > 0.f ? (hi[a] - p[a]) * g->exit_scale[a] : p[a] * g->exit_scale[a];
+        if (g->walk[a] != 0.f && e < tmax) tmax = e;
+    }
+    const int cut = !(tmax > g->reach);
+    const float len = cut ? tmax : g->reach, sub = len / (float)g->nreach;
+    float tau = 0.f, dt[W];
+    for (int k0 = 0; k0 < g->nreach; k0 += W) {
+        const int n = g->nreach - k0 < W ? g->nreach - k0 : W;
+        const VM m = M_FROM_BITS((int)((1u << n) - 1));
+        const VF t = MUL(ADD(CVT(IADD(ISPLAT(k0), IOTA())), SPLAT(0.5f)), SPLAT(sub));
+        const vec3 qw = {clamp_to(ADD(SPLAT(p[0]), MUL(SPLAT(g->walk[0]), t)), hi[0]),
+                         clamp_to(ADD(SPLAT(p[1]), MUL(SPLAT(g->walk[1]), t)), hi[1]),
+                         clamp_to(ADD(SPLAT(p[2]), MUL(SPLAT(g->walk[2]), t)), hi[2])};
+        const vec3 q = brick ? (vec3){SUB(qw.x, SPLAT(fr->brick.off[0])), SUB(qw.y, SPLAT(fr->brick.off[1])),
+                                      SUB(qw.z, SPLAT(fr->brick.off[2]))}
+                             : qw;
+        const VM in = M_AND(value_readable(s, q), m);
+        const int border = M_BITS(m) & ~M_BITS(in);
+        cellv cq;
+        const VF value = value_border_lanes(s, value_typed(type, s, q, in, 0, &cq, 0), q, border);
+        lut_pos lp = lut_pos_of(&fr->lut, value);
+        VF sigma = classify_sigma(&fr->lut, &lp);
+        if (fr->labels) sigma = label_sigma_lanes(fr, q, M_BITS(m), sigma);   /* um_medium_sigma's sum */
+        VF dtau = MUL(sigma, SPLAT(sub));
+        if (fr->light_cut) dtau = ZERO_UNLESS(M_FROM_BITS(ALL_LANES & ~removed_v(fr, qw)), dtau);   /* +0: exact */
+        STOREU(dt, dtau);
+        for (int j = 0; j < n; j++) tau += dt[j];
+    }
+    float L[3] = {1.f, 1.f, 1.f};
+    if (!cut) {
+        float q[3];
+        for (int a = 0; a < 3; a++) {
+            const float x = p[a] + g->walk[a] * len;
+            q[a] = x < 0.f ? 0.f : x > hi[a] ? hi[a] : x;
+        }
+        um_light_grid_lookup(g, q, L);
+    }
+    return L[0] * expf(-tau);
+}
+
 /* The light of the visible lanes: a few (the common case where labels
- * are opaque: a ray's last samples) lane by lane by the scalar lookup,
- * whose every step the vector march would take at full width for them;
- * more by grid_light_v (which adds the labels). The same values either way. */
+ * are opaque: a ray's last samples) one after another, each lookup's march
+ * in the lanes (point_light_v; chromatic grids by the scalar lookup); more
+ * by grid_light_v (which adds the labels). The same values either way. */
 ALWAYS_INLINE void label_light(umbra_type type, const um_frame *fr, vec3 p, int visible, VF T[3])
 {
     if (__builtin_popcount((unsigned)visible) * 4 > W) {
@@ -154,10 +211,16 @@ ALWAYS_INLINE void label_light(umbra_type type, const um_frame *fr, vec3 p, int 
     float px[W], py[W], pz[W], t[3][W];
     STOREU(px, p.x); STOREU(py, p.y); STOREU(pz, p.z);
     for (int j = 0; j < W; j++) t[0][j] = t[1][j] = t[2][j] = 1.f;
+    const int one = fr->grid->channels == 1;
     for (unsigned m = (unsigned)visible; m; m &= m - 1) {
         const int j = __builtin_ctz(m);
+        const float q[3] = {px[j], py[j], pz[j]};
+        if (one) {
+            t[0][j] = t[1][j] = t[2][j] = point_light_v(type, fr, q);
+            continue;
+        }
         float tj[3];
-        um_light_volume_at(fr, (const float[3]){px[j], py[j], pz[j]}, tj);
+        um_light_volume_at(fr, q, tj);
         t[0][j] = tj[0]; t[1][j] = tj[1]; t[2][j] = tj[2];
     }
     for (int c = 0; c < 3; c++) T[c] = LOADU(t[c]);
