@@ -189,6 +189,77 @@ ALWAYS_INLINE int label_lanes(const um_frame *fr, vec3 p, int n, int want, int v
     return visible;
 }
 
+/* um_label_sigma in the lanes of `lanes` (cells that touch a visible
+ * label), +0 in the others, the same arithmetic in the same order. 8- and
+ * 16-bit labels whose x neighbours lie side by side: each pair of corners
+ * along x by one 32-bit gather (8-bit: from two voxels before the pair,
+ * so lanes whose cell starts at voxel 0 or 1 take the scalar function,
+ * as do 32-bit labels). */
+static inline VF label_sigma_v(const um_label_field *L, vec3 p, int lanes)
+{
+    const VM live = M_FROM_BITS(lanes);
+    const VI ix = IMIN(CVTT(p.x), ISPLAT((int32_t)L->imax[0])), iy = IMIN(CVTT(p.y), ISPLAT((int32_t)L->imax[1]));
+    const VI iz = IMIN(CVTT(p.z), ISPLAT((int32_t)L->imax[2]));
+    const VI at = IADD(ix, IADD(IMUL(iy, ISPLAT((int32_t)L->stride[1])), IMUL(iz, ISPLAT((int32_t)L->stride[2]))));
+    const int byte = L->type == UMBRA_UINT8 || L->type == UMBRA_INT8;
+    const int pairs = (byte || L->type == UMBRA_UINT16 || L->type == UMBRA_INT16) && L->d[0] == 1;
+    const int vec = pairs ? (byte ? M_BITS(M_AND(IGT(at, ISPLAT(1)), live)) & lanes : lanes) : 0;
+    float out[W];
+    STOREU(out, FZERO());
+    if (vec) {
+        const VM m = M_FROM_BITS(vec);
+        const int32_t d1 = (int32_t)L->d[1], d2 = (int32_t)L->d[2];
+        const int32_t off[4] = {0, d1, d2, d2 + d1};
+        VI v[8];
+        for (int k = 0; k < 4; k++) {
+            if (byte) {
+                const VI w = GATHER_I(L->data, IADD(at, ISPLAT(off[k] - 2)), m, 1);
+                v[2 * k] = IAND(ISRL(w, 16), ISPLAT(0xff));
+                v[2 * k + 1] = ISRL(w, 24);
+            } else {
+                const VI w = GATHER_I(L->data, IADD(at, ISPLAT(off[k])), m, 2);
+                v[2 * k] = IAND(w, ISPLAT(0xffff));
+                v[2 * k + 1] = ISRL(w, 16);
+            }
+        }
+        VF e[8];
+        VM same = M_ALL();
+        for (int k = 0; k < 8; k++) {
+            e[k] = GATHER_F(L->tab, ISLL(v[k], 2), m);
+            if (k) same = M_AND(same, IEQ(v[k], v[0]));
+        }
+        const VF fx = SUB(p.x, CVT(ix)), fy = SUB(p.y, CVT(iy)), fz = SUB(p.z, CVT(iz));
+        const VF one = SPLAT(1.f), gx = SUB(one, fx), gy = SUB(one, fy), gz = SUB(one, fz);
+        const VF a00 = MUL(gy, gz), a10 = MUL(fy, gz), a01 = MUL(gy, fz), a11 = MUL(fy, fz);
+        const VF w[8] = {MUL(gx, a00), MUL(fx, a00), MUL(gx, a10), MUL(fx, a10),
+                         MUL(gx, a01), MUL(fx, a01), MUL(gx, a11), MUL(fx, a11)};
+        VF sum = FZERO(), F = FZERO();
+        for (int k = 0; k < 8; k++) {
+            const VF wk = ZERO_UNLESS(GT(e[k], FZERO()), w[k]);
+            sum = ADD(sum, MUL(wk, e[k]));
+            F = ADD(F, wk);
+        }
+        /* um_label_edge(F) / F where 0 < F < 1 */
+        const VF t = MUL(SUB(F, SPLAT(0.4f)), SPLAT(5.f));
+        VF edge = MUL(MUL(t, t), SUB(SPLAT(3.f), MUL(SPLAT(2.f), t)));
+        edge = SELECT(GE(F, SPLAT(0.6f)), one, ZERO_UNLESS(GT(F, SPLAT(0.4f)), edge));
+        const VF scaled = ZERO_UNLESS(GT(F, FZERO()), MUL(sum, DIV(edge, F)));
+        VF r = SELECT(LT(F, one), scaled, sum);
+        r = SELECT(same, ZERO_UNLESS(GT(e[0], FZERO()), e[0]), r);     /* a cell of one value: its entry */
+        STOREU(out, ZERO_UNLESS(m, r));
+    }
+    const int rest = lanes & ~vec;
+    if (rest) {
+        float px[W], py[W], pz[W];
+        STOREU(px, p.x); STOREU(py, p.y); STOREU(pz, p.z);
+        for (unsigned b = (unsigned)rest; b; b &= b - 1) {
+            const int j = __builtin_ctz(b);
+            out[j] = um_label_sigma(L, (const float[3]){px[j], py[j], pz[j]});
+        }
+    }
+    return LOADU(out);
+}
+
 /* The light passes' extinction (the sweep's rows, the light lookup's
  * near march) at the lanes of lm (sigma: the TF's), as um_medium_sigma:
  * the TF's where the cell has the TF (else 0) plus the labels' where it
@@ -204,14 +275,7 @@ static inline VF label_sigma_lanes(const um_frame *fr, vec3 p, int lm, VF sigma)
     const int lab = M_BITS(IGT(IAND(media, ISPLAT(UM_MEDIUM_LABELS)), IZERO()));
     const int touch = label_touch_lanes(fr->labels, p, other & lab);
     if (!touch) return sigma;
-    float s[W], px[W], py[W], pz[W];
-    STOREU(s, sigma);
-    STOREU(px, p.x); STOREU(py, p.y); STOREU(pz, p.z);
-    for (unsigned m = (unsigned)touch; m; m &= m - 1) {
-        const int j = __builtin_ctz(m);
-        s[j] += um_label_sigma(fr->labels, (const float[3]){px[j], py[j], pz[j]});
-    }
-    return LOADU(s);
+    return ADD(sigma, label_sigma_v(fr->labels, p, touch));    /* +0 where not touched: exact */
 }
 
 #endif
