@@ -122,8 +122,9 @@ static inline int label_spill_lane(const um_frame *fr, label_spill *s, int j, in
 }
 
 /* The spilled class back into *c, and with WANT_GRADIENT the lanes of m
- * (label lanes that show) um_medium_gradient's gradient of their leading
- * medium into *grad, the other lanes kept. */
+ * (label lanes that show) where the labels lead um_label_gradient's
+ * gradient into *grad, the other lanes kept (where the TF leads the
+ * sample is the TF's to see, sigma > 0, and its gradient the lanes' own). */
 static inline void label_spill_out(const um_frame *fr, const label_spill *s, int want, int m, classes *c, vec3 *grad)
 {
     c->alpha = LOADU(s->a); c->r = LOADU(s->r); c->g = LOADU(s->g); c->b = LOADU(s->b);
@@ -132,8 +133,9 @@ static inline void label_spill_out(const um_frame *fr, const label_spill *s, int
     STOREU(gx, grad->x); STOREU(gy, grad->y); STOREU(gz, grad->z);
     for (unsigned b = (unsigned)m; b; b &= b - 1) {
         const int j = __builtin_ctz(b);
+        if (s->lead[j] != UM_LEAD_LABELS) continue;
         float d[3];
-        um_medium_gradient(fr, (const float[3]){s->px[j], s->py[j], s->pz[j]}, s->lead[j], d);
+        um_label_gradient(fr->labels, (const float[3]){s->px[j], s->py[j], s->pz[j]}, d);
         gx[j] = d[0]; gy[j] = d[1]; gz[j] = d[2];
     }
     *grad = (vec3){LOADU(gx), LOADU(gy), LOADU(gz)};
