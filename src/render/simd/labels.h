@@ -196,7 +196,9 @@ ALWAYS_INLINE int label_lanes(const um_frame *fr, vec3 p, int n, int want, int v
  * 16-bit labels whose x neighbours lie side by side: each pair of corners
  * along x by one 32-bit gather (8-bit: from two voxels before the pair,
  * so lanes whose cell starts at voxel 0 or 1 take the scalar function,
- * as do 32-bit labels). */
+ * as do 32-bit labels). Where every lane's cell holds one value (inside
+ * the labels, most of the light sweep's samples there) one table gather
+ * serves. */
 static inline VF label_sigma_v(const um_label_field *L, vec3 p, int lanes)
 {
     const VM live = M_FROM_BITS(lanes);
@@ -224,30 +226,33 @@ static inline VF label_sigma_v(const um_label_field *L, vec3 p, int lanes)
                 v[2 * k + 1] = ISRL(w, 16);
             }
         }
-        VF e[8];
         VM same = M_ALL();
-        for (int k = 0; k < 8; k++) {
-            e[k] = GATHER_F(L->tab, ISLL(v[k], 2), m);
-            if (k) same = M_AND(same, IEQ(v[k], v[0]));
+        for (int k = 1; k < 8; k++) same = M_AND(same, IEQ(v[k], v[0]));
+        /* a cell of one value: its entry (where visible) */
+        const VF e0 = GATHER_F(L->tab, ISLL(v[0], 2), m), one_value = ZERO_UNLESS(GT(e0, FZERO()), e0);
+        VF r = one_value;
+        if ((M_BITS(same) & vec) != vec) {     /* not every cell of one value, as inside a label */
+            VF e[8];
+            e[0] = e0;
+            for (int k = 1; k < 8; k++) e[k] = GATHER_F(L->tab, ISLL(v[k], 2), m);
+            const VF fx = SUB(p.x, CVT(ix)), fy = SUB(p.y, CVT(iy)), fz = SUB(p.z, CVT(iz));
+            const VF one = SPLAT(1.f), gx = SUB(one, fx), gy = SUB(one, fy), gz = SUB(one, fz);
+            const VF a00 = MUL(gy, gz), a10 = MUL(fy, gz), a01 = MUL(gy, fz), a11 = MUL(fy, fz);
+            const VF w[8] = {MUL(gx, a00), MUL(fx, a00), MUL(gx, a10), MUL(fx, a10),
+                             MUL(gx, a01), MUL(fx, a01), MUL(gx, a11), MUL(fx, a11)};
+            VF sum = FZERO(), F = FZERO();
+            for (int k = 0; k < 8; k++) {
+                const VF wk = ZERO_UNLESS(GT(e[k], FZERO()), w[k]);
+                sum = ADD(sum, MUL(wk, e[k]));
+                F = ADD(F, wk);
+            }
+            /* um_label_edge(F) / F where 0 < F < 1 */
+            const VF t = MUL(SUB(F, SPLAT(0.4f)), SPLAT(5.f));
+            VF edge = MUL(MUL(t, t), SUB(SPLAT(3.f), MUL(SPLAT(2.f), t)));
+            edge = SELECT(GE(F, SPLAT(0.6f)), one, ZERO_UNLESS(GT(F, SPLAT(0.4f)), edge));
+            const VF scaled = ZERO_UNLESS(GT(F, FZERO()), MUL(sum, DIV(edge, F)));
+            r = SELECT(same, one_value, SELECT(LT(F, one), scaled, sum));
         }
-        const VF fx = SUB(p.x, CVT(ix)), fy = SUB(p.y, CVT(iy)), fz = SUB(p.z, CVT(iz));
-        const VF one = SPLAT(1.f), gx = SUB(one, fx), gy = SUB(one, fy), gz = SUB(one, fz);
-        const VF a00 = MUL(gy, gz), a10 = MUL(fy, gz), a01 = MUL(gy, fz), a11 = MUL(fy, fz);
-        const VF w[8] = {MUL(gx, a00), MUL(fx, a00), MUL(gx, a10), MUL(fx, a10),
-                         MUL(gx, a01), MUL(fx, a01), MUL(gx, a11), MUL(fx, a11)};
-        VF sum = FZERO(), F = FZERO();
-        for (int k = 0; k < 8; k++) {
-            const VF wk = ZERO_UNLESS(GT(e[k], FZERO()), w[k]);
-            sum = ADD(sum, MUL(wk, e[k]));
-            F = ADD(F, wk);
-        }
-        /* um_label_edge(F) / F where 0 < F < 1 */
-        const VF t = MUL(SUB(F, SPLAT(0.4f)), SPLAT(5.f));
-        VF edge = MUL(MUL(t, t), SUB(SPLAT(3.f), MUL(SPLAT(2.f), t)));
-        edge = SELECT(GE(F, SPLAT(0.6f)), one, ZERO_UNLESS(GT(F, SPLAT(0.4f)), edge));
-        const VF scaled = ZERO_UNLESS(GT(F, FZERO()), MUL(sum, DIV(edge, F)));
-        VF r = SELECT(LT(F, one), scaled, sum);
-        r = SELECT(same, ZERO_UNLESS(GT(e[0], FZERO()), e[0]), r);     /* a cell of one value: its entry */
         STOREU(out, ZERO_UNLESS(m, r));
     }
     const int rest = lanes & ~vec;
