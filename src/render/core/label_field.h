@@ -35,9 +35,11 @@ typedef struct um_label_field {
 } um_label_field;
 
 /* The shading gradient at the voxels (um_label_gradient_voxel), cached per
- * frame in blocks of 8^3 voxels made when a sample first needs one of
+ * frame in blocks of 4^3 voxels made when a sample first needs one of
  * theirs: per voxel its three components' bits and a fourth word, 1 once
- * they are there. Threads that race on a voxel compute the same values. */
+ * they are there. Threads that race on a voxel compute the same values.
+ * 4^3 rather than 8^3: a surface touches a few voxels of each block, and
+ * zeroing 8 KiB blocks for them cost more than the extra block lookups. */
 enum { UM_LABEL_GBLK_LOG = 2, UM_LABEL_GBLK = 1 << UM_LABEL_GBLK_LOG, UM_LABEL_GBLK_MASK = UM_LABEL_GBLK - 1 };
 typedef struct um_label_gblock {
     uint32_t g[UM_LABEL_GBLK * UM_LABEL_GBLK * UM_LABEL_GBLK][4];
