@@ -30,6 +30,12 @@ typedef struct um_label_field {
     int only;                     /* the intensity TF is not drawn */
     const uint32_t *touch;        /* um_label_cells_touch's bits: where the field may not be 0 */
     int any_visible;              /* some value has extinction */
+    /* When every visible value has the same extinction (one label
+     * opacity, the usual case) and the values are below 512: that
+     * extinction, and a bit per value whether it is visible (the vector
+     * kernels' light passes then read no table). Else one_sigma is 0. */
+    float one_sigma;
+    uint32_t vis[16];
     int64_t nblk[3];              /* the gradient cache's blocks per axis (UM_LABEL_GBLK voxels a side) */
     struct um_label_gblock **gblk; /* per block, filled as shading asks (um_label_gradient) */
 } um_label_field;

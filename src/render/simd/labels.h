@@ -191,6 +191,20 @@ ALWAYS_INLINE int label_lanes(const um_frame *fr, vec3 p, int n, int want, int v
     return visible;
 }
 
+/* The extinction of the label values v at the lanes of m (others 0): by
+ * the visibility bits where every visible value has one extinction
+ * (L->one_sigma; values below 32 W, one word per lane), else from the
+ * table. The same floats either way. */
+static inline VF label_value_sigma(const um_label_field *L, VI v, VM m)
+{
+    if (L->one_sigma > 0.f && L->nvals <= 32 * W) {
+        const VI word = PERMUTE_I(LOADU_I(L->vis), ISRL(v, 5));
+        const VI bit = IAND(ISRLV(word, IAND(v, ISPLAT(31))), ISPLAT(1));
+        return ZERO_UNLESS(M_AND(m, IGT(bit, IZERO())), SPLAT(L->one_sigma));
+    }
+    return GATHER_F(L->tab, ISLL(v, 2), m);
+}
+
 /* um_label_sigma in the lanes of `lanes` (cells that touch a visible
  * label), +0 in the others, the same arithmetic in the same order. 8- and
  * 16-bit labels whose x neighbours lie side by side: each pair of corners
@@ -229,12 +243,12 @@ static inline VF label_sigma_v(const um_label_field *L, vec3 p, int lanes)
         VM same = M_ALL();
         for (int k = 1; k < 8; k++) same = M_AND(same, IEQ(v[k], v[0]));
         /* a cell of one value: its entry (where visible) */
-        const VF e0 = GATHER_F(L->tab, ISLL(v[0], 2), m), one_value = ZERO_UNLESS(GT(e0, FZERO()), e0);
+        const VF e0 = label_value_sigma(L, v[0], m), one_value = ZERO_UNLESS(GT(e0, FZERO()), e0);
         VF r = one_value;
         if ((M_BITS(same) & vec) != vec) {     /* not every cell of one value, as inside a label */
             VF e[8];
             e[0] = e0;
-            for (int k = 1; k < 8; k++) e[k] = GATHER_F(L->tab, ISLL(v[k], 2), m);
+            for (int k = 1; k < 8; k++) e[k] = label_value_sigma(L, v[k], m);
             const VF fx = SUB(p.x, CVT(ix)), fy = SUB(p.y, CVT(iy)), fz = SUB(p.z, CVT(iz));
             const VF one = SPLAT(1.f), gx = SUB(one, fx), gy = SUB(one, fy), gz = SUB(one, fz);
             const VF a00 = MUL(gy, gz), a10 = MUL(fy, gz), a01 = MUL(gy, fz), a11 = MUL(fy, fz);
