@@ -122,8 +122,9 @@ static inline int label_spill_lane(const um_frame *fr, label_spill *s, int j, in
 }
 
 /* The spilled class back into *c, and with WANT_GRADIENT the lanes of m
- * (label lanes that show) um_medium_gradient's gradient of their leading
- * medium into *grad, the other lanes kept. */
+ * (label lanes that show) where the labels lead um_label_gradient's
+ * gradient into *grad, the other lanes kept (where the TF leads the
+ * sample is the TF's to see, sigma > 0, and its gradient the lanes' own). */
 static inline void label_spill_out(const um_frame *fr, const label_spill *s, int want, int m, classes *c, vec3 *grad)
 {
     c->alpha = LOADU(s->a); c->r = LOADU(s->r); c->g = LOADU(s->g); c->b = LOADU(s->b);
@@ -132,8 +133,9 @@ static inline void label_spill_out(const um_frame *fr, const label_spill *s, int
     STOREU(gx, grad->x); STOREU(gy, grad->y); STOREU(gz, grad->z);
     for (unsigned b = (unsigned)m; b; b &= b - 1) {
         const int j = __builtin_ctz(b);
+        if (s->lead[j] != UM_LEAD_LABELS) continue;
         float d[3];
-        um_medium_gradient(fr, (const float[3]){s->px[j], s->py[j], s->pz[j]}, s->lead[j], d);
+        um_label_gradient(fr->labels, (const float[3]){s->px[j], s->py[j], s->pz[j]}, d);
         gx[j] = d[0]; gy[j] = d[1]; gz[j] = d[2];
     }
     *grad = (vec3){LOADU(gx), LOADU(gy), LOADU(gz)};
@@ -158,28 +160,125 @@ ALWAYS_INLINE int label_lanes(const um_frame *fr, vec3 p, int n, int want, int v
     const int other = M_BITS(M_ANDNOT(live, IEQ(media, ISPLAT(UM_MEDIUM_TF)))) & need;
     const int lab = M_BITS(IGT(IAND(media, ISPLAT(UM_MEDIUM_LABELS)), IZERO()));
     const int touch = other ? label_touch_lanes(fr->labels, p, other & lab) : 0;
-    if (!touch) {
-        /* The labels add nothing here: the TF's class where the cell has
-         * the TF (the lanes' own), none where it lacks it. */
-        visible &= ~(other & ~M_BITS(IGT(IAND(media, ISPLAT(UM_MEDIUM_TF)), IZERO())));
-        return stopped_lanes(visible, c->alpha, tr, tr_stop);
+    /* Where the labels add nothing (no touch), the TF's class where the
+     * cell has the TF (the lanes' own), none where it lacks it. */
+    const int no_tf = other & ~touch & ~M_BITS(IGT(IAND(media, ISPLAT(UM_MEDIUM_TF)), IZERO()));
+    if (no_tf) {
+        c->alpha = ZERO_UNLESS(M_FROM_BITS(ALL_LANES & ~no_tf), c->alpha);
+        visible &= ~no_tf;
     }
+    if (!touch) return stopped_lanes(visible, c->alpha, tr, tr_stop);
     const lut_pos lp = lut_pos_of(&fr->lut, value);
     classes tf;
     classify_colour(&fr->lut, &lp, &tf);
     label_spill s;
     label_spill_in(&s, p, c->alpha, &tf, classify_sigma(&fr->lut, &lp), media);
+    /* Only the touched lanes take label_lane (a third of the label
+     * cells' lanes in the TotalSegmentator example); the others keep
+     * their class (above). Lanes neither touched nor visible add nothing
+     * to the chain. */
     int used = n;
-    for (int j = 0; j < n; j++) {
-        if (other >> j & 1) visible = label_spill_lane(fr, &s, j, touch, visible);   /* its TF part from the lanes */
+    for (unsigned m = (unsigned)((visible | touch) & need); m; m &= m - 1) {
+        const int j = __builtin_ctz(m);
+        if (touch >> j & 1) visible = label_spill_lane(fr, &s, j, touch, visible);   /* its TF part from the lanes */
         if (visible >> j & 1) {               /* the compositing's chain */
             tr *= 1.f - s.a[j];
             if (tr <= tr_stop) { used = j + 1; break; }
         }
     }
     visible &= (1 << used) - 1;
-    label_spill_out(fr, &s, want, other & visible, c, grad);
+    label_spill_out(fr, &s, want, touch & visible, c, grad);
     return visible;
+}
+
+/* The extinction of the label values v at the lanes of m (others 0): by
+ * the visibility bits where every visible value has one extinction
+ * (L->one_sigma; values below 32 W, one word per lane), else from the
+ * table. The same floats either way. */
+static inline VF label_value_sigma(const um_label_field *L, VI v, VM m)
+{
+    if (L->one_sigma > 0.f && L->nvals <= 32 * W) {
+        const VI word = PERMUTE_I(LOADU_I(L->vis), ISRL(v, 5));
+        const VI bit = IAND(ISRLV(word, IAND(v, ISPLAT(31))), ISPLAT(1));
+        return ZERO_UNLESS(M_AND(m, IGT(bit, IZERO())), SPLAT(L->one_sigma));
+    }
+    return GATHER_F(L->tab, ISLL(v, 2), m);
+}
+
+/* um_label_sigma in the lanes of `lanes` (cells that touch a visible
+ * label), +0 in the others, the same arithmetic in the same order. 8- and
+ * 16-bit labels whose x neighbours lie side by side: each pair of corners
+ * along x by one 32-bit gather (8-bit: from two voxels before the pair,
+ * so lanes whose cell starts at voxel 0 or 1 take the scalar function,
+ * as do 32-bit labels). Where every lane's cell holds one value (inside
+ * the labels, most of the light sweep's samples there) one table gather
+ * serves. */
+static inline VF label_sigma_v(const um_label_field *L, vec3 p, int lanes)
+{
+    const VM live = M_FROM_BITS(lanes);
+    const VI ix = IMIN(CVTT(p.x), ISPLAT((int32_t)L->imax[0])), iy = IMIN(CVTT(p.y), ISPLAT((int32_t)L->imax[1]));
+    const VI iz = IMIN(CVTT(p.z), ISPLAT((int32_t)L->imax[2]));
+    const VI at = IADD(ix, IADD(IMUL(iy, ISPLAT((int32_t)L->stride[1])), IMUL(iz, ISPLAT((int32_t)L->stride[2]))));
+    const int byte = L->type == UMBRA_UINT8 || L->type == UMBRA_INT8;
+    const int pairs = (byte || L->type == UMBRA_UINT16 || L->type == UMBRA_INT16) && L->d[0] == 1;
+    const int vec = pairs ? (byte ? M_BITS(M_AND(IGT(at, ISPLAT(1)), live)) & lanes : lanes) : 0;
+    float out[W];
+    STOREU(out, FZERO());
+    if (vec) {
+        const VM m = M_FROM_BITS(vec);
+        const int32_t d1 = (int32_t)L->d[1], d2 = (int32_t)L->d[2];
+        const int32_t off[4] = {0, d1, d2, d2 + d1};
+        VI v[8];
+        for (int k = 0; k < 4; k++) {
+            if (byte) {
+                const VI w = GATHER_I(L->data, IADD(at, ISPLAT(off[k] - 2)), m, 1);
+                v[2 * k] = IAND(ISRL(w, 16), ISPLAT(0xff));
+                v[2 * k + 1] = ISRL(w, 24);
+            } else {
+                const VI w = GATHER_I(L->data, IADD(at, ISPLAT(off[k])), m, 2);
+                v[2 * k] = IAND(w, ISPLAT(0xffff));
+                v[2 * k + 1] = ISRL(w, 16);
+            }
+        }
+        VM same = M_ALL();
+        for (int k = 1; k < 8; k++) same = M_AND(same, IEQ(v[k], v[0]));
+        /* a cell of one value: its entry (where visible) */
+        const VF e0 = label_value_sigma(L, v[0], m), one_value = ZERO_UNLESS(GT(e0, FZERO()), e0);
+        VF r = one_value;
+        if ((M_BITS(same) & vec) != vec) {     /* not every cell of one value, as inside a label */
+            VF e[8];
+            e[0] = e0;
+            for (int k = 1; k < 8; k++) e[k] = label_value_sigma(L, v[k], m);
+            const VF fx = SUB(p.x, CVT(ix)), fy = SUB(p.y, CVT(iy)), fz = SUB(p.z, CVT(iz));
+            const VF one = SPLAT(1.f), gx = SUB(one, fx), gy = SUB(one, fy), gz = SUB(one, fz);
+            const VF a00 = MUL(gy, gz), a10 = MUL(fy, gz), a01 = MUL(gy, fz), a11 = MUL(fy, fz);
+            const VF w[8] = {MUL(gx, a00), MUL(fx, a00), MUL(gx, a10), MUL(fx, a10),
+                             MUL(gx, a01), MUL(fx, a01), MUL(gx, a11), MUL(fx, a11)};
+            VF sum = FZERO(), F = FZERO();
+            for (int k = 0; k < 8; k++) {
+                const VF wk = ZERO_UNLESS(GT(e[k], FZERO()), w[k]);
+                sum = ADD(sum, MUL(wk, e[k]));
+                F = ADD(F, wk);
+            }
+            /* um_label_edge(F) / F where 0 < F < 1 */
+            const VF t = MUL(SUB(F, SPLAT(0.4f)), SPLAT(5.f));
+            VF edge = MUL(MUL(t, t), SUB(SPLAT(3.f), MUL(SPLAT(2.f), t)));
+            edge = SELECT(GE(F, SPLAT(0.6f)), one, ZERO_UNLESS(GT(F, SPLAT(0.4f)), edge));
+            const VF scaled = ZERO_UNLESS(GT(F, FZERO()), MUL(sum, DIV(edge, F)));
+            r = SELECT(same, one_value, SELECT(LT(F, one), scaled, sum));
+        }
+        STOREU(out, ZERO_UNLESS(m, r));
+    }
+    const int rest = lanes & ~vec;
+    if (rest) {
+        float px[W], py[W], pz[W];
+        STOREU(px, p.x); STOREU(py, p.y); STOREU(pz, p.z);
+        for (unsigned b = (unsigned)rest; b; b &= b - 1) {
+            const int j = __builtin_ctz(b);
+            out[j] = um_label_sigma(L, (const float[3]){px[j], py[j], pz[j]});
+        }
+    }
+    return LOADU(out);
 }
 
 /* The light passes' extinction (the sweep's rows, the light lookup's
@@ -197,14 +296,7 @@ static inline VF label_sigma_lanes(const um_frame *fr, vec3 p, int lm, VF sigma)
     const int lab = M_BITS(IGT(IAND(media, ISPLAT(UM_MEDIUM_LABELS)), IZERO()));
     const int touch = label_touch_lanes(fr->labels, p, other & lab);
     if (!touch) return sigma;
-    float s[W], px[W], py[W], pz[W];
-    STOREU(s, sigma);
-    STOREU(px, p.x); STOREU(py, p.y); STOREU(pz, p.z);
-    for (unsigned m = (unsigned)touch; m; m &= m - 1) {
-        const int j = __builtin_ctz(m);
-        s[j] += um_label_sigma(fr->labels, (const float[3]){px[j], py[j], pz[j]});
-    }
-    return LOADU(s);
+    return ADD(sigma, label_sigma_v(fr->labels, p, touch));    /* +0 where not touched: exact */
 }
 
 #endif
