@@ -9,9 +9,8 @@ built once per volume), and the view turns a little every round, so the
 light, 45 degrees above the view, moves with it and the light grid is
 rebuilt every frame; the rows render in turn, so that they share the
 machine's load. Reported per row: the median over ROUNDS of the frame's
-time (the render's ms_total: set-up, light pass, ray casting; not the
-Python call around it, which loads the label table from its file each
-time) and the median of its ratios to the CT alone in the same round;
+time (the render's ms_total: set-up, light pass, ray casting) and the
+median of its ratios to the CT alone in the same round;
 with --scalar, the same with the scalar code beside.
 
   python3 bench/label_cost.py [--build DIR] [--rounds N] [--threads T] [--scalar]

@@ -7,7 +7,9 @@
  * the same messages. */
 #include "pyumbra.h"
 
+#include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 #include "cli/fail.h"
 #include "cli/options.h"
@@ -25,6 +27,12 @@ typedef struct {
     PyObject_HEAD
     umbra_renderer *r;
     int busy;                   /* a render runs (the GIL is released meanwhile) */
+    /* The last label table loaded, kept while its file is the same (path,
+     * size and modification time): a table given by a NIfTI or .seg.nrrd
+     * file is its header, read by reading the file, at every frame. */
+    char *table_path;
+    umbra_labels *table;
+    struct stat table_stat;
 } pyumbra_renderer;
 
 /* ------------------------------------------------------------------ Image */
@@ -129,8 +137,29 @@ static PyObject *renderer_new(PyTypeObject *type, PyObject *args, PyObject *kw)
 
 static void renderer_dealloc(pyumbra_renderer *r)
 {
+    umbra_labels_free(r->table);
+    free(r->table_path);
     umbra_renderer_free(r->r);
     Py_TYPE(r)->tp_free((PyObject *)r);
+}
+
+/* The label table of the file at path: the one kept if the file is the
+ * same, else loaded (and kept). NULL with umbra's error set. */
+static const umbra_labels *renderer_table(pyumbra_renderer *self, const char *path)
+{
+    struct stat st;
+    const int seen = stat(path, &st) == 0;
+    if (seen && self->table_path && !strcmp(self->table_path, path) && st.st_size == self->table_stat.st_size &&
+        st.st_mtim.tv_sec == self->table_stat.st_mtim.tv_sec && st.st_mtim.tv_nsec == self->table_stat.st_mtim.tv_nsec)
+        return self->table;
+    umbra_labels *t = umbra_labels_load(path);
+    if (!t) return NULL;
+    umbra_labels_free(self->table);
+    free(self->table_path);
+    self->table = t;
+    self->table_path = seen ? strdup(path) : NULL;     /* NULL: loaded again next time */
+    if (seen) self->table_stat = st;
+    return t;
 }
 
 static PyObject *stats_dict(const umbra_stats *s)
@@ -243,9 +272,9 @@ static PyObject *render_parsed(pyumbra_renderer *self, PyObject *vobj, PyObject 
     const umbra_volume *vol = ((pyumbra_volume *)vobj)->vol;
     /* The label map (a Volume) and its table (a file; without one the
      * palette), as --labels and --label-table give them. */
-    umbra_labels *table = NULL;
+    const umbra_labels *table = NULL;
     if (lobj != Py_None) {
-        if (table_path && !(table = umbra_labels_load(table_path))) return pyumbra_raise();
+        if (table_path && !(table = renderer_table(self, table_path))) return pyumbra_raise();
         c.ro.labels = ((pyumbra_volume *)lobj)->vol;
         c.ro.label_table = table;
         c.ro.labels_only = labels_only;
@@ -257,15 +286,14 @@ static PyObject *render_parsed(pyumbra_renderer *self, PyObject *vobj, PyObject 
     /* A colour volume with an alpha and no tf: the alpha is the opacity
      * (as umbra render --rgba draws it). */
     if (!tf && rgba->vol[0] && rgba->count == 4 && !c.tf) {
-        if (!(tf = own = um_cli_rgba_alpha_tf())) { umbra_labels_free(table); return pyumbra_raise(); }
+        if (!(tf = own = um_cli_rgba_alpha_tf())) return pyumbra_raise();
     }
-    if (!tf && !(tf = own = umbra_tf_from_arg(c.tf ? c.tf : "gray", vol))) { umbra_labels_free(table); return pyumbra_raise(); }
+    if (!tf && !(tf = own = umbra_tf_from_arg(c.tf ? c.tf : "gray", vol))) return pyumbra_raise();
     pyumbra_image *im = PyObject_New(pyumbra_image, &pyumbra_image_type);
-    if (!im) { umbra_tf_free(own); umbra_labels_free(table); return NULL; }
+    if (!im) { umbra_tf_free(own); return NULL; }
     if (!(im->img = umbra_image_new(c.ro.width, c.ro.height))) {
         Py_DECREF(im);
         umbra_tf_free(own);
-        umbra_labels_free(table);
         return pyumbra_raise();
     }
     memcpy(im->background, c.background, sizeof im->background);
@@ -282,7 +310,6 @@ static PyObject *render_parsed(pyumbra_renderer *self, PyObject *vobj, PyObject 
     Py_END_ALLOW_THREADS
     self->busy = 0;
     umbra_tf_free(own);
-    umbra_labels_free(table);
     if (rc) { Py_DECREF(im); return pyumbra_raise(); }
     PyObject *sd = stats_dict(&st);
     if (!sd) { Py_DECREF(im); return NULL; }

@@ -503,6 +503,27 @@ def test_labels_overlay_and_alone(tmp_path):
         umbra.render(v, labels=v)
 
 
+def test_label_table_kept_while_its_file_is_the_same(tmp_path):
+    # A Renderer keeps the table it loaded and loads it again when the
+    # file changes: the next frame shows the edited colour.
+    lab = np.zeros(blob().shape, np.uint8)
+    lab[10:30, 15:35, 10:30] = 1
+    lv = umbra.Volume(lab)
+    table = tmp_path / "t.json"
+    table.write_text('{"1": [1, 0, 0, 1, "red"]}')
+    r = umbra.Renderer()
+    opts = dict(tf="labels", label_table=table, specular=0, **SMALL)
+    red = r.render(lv, **opts).array
+    assert np.array_equal(red, r.render(lv, **opts).array)
+    table.write_text('{"1": [0, 0, 1, 1, "blue"]}   ')          # a new size, as an edit gives
+    blue = r.render(lv, **opts).array
+    assert red[..., 0].max() > 0.1 and red[..., 2].max() == 0
+    assert blue[..., 2].max() > 0.1 and blue[..., 0].max() == 0
+    table.unlink()
+    with pytest.raises(umbra.Error, match="t.json"):
+        r.render(lv, **opts)
+
+
 def test_tf2d_option(tmp_path):
     # tf2d="file.json" goes through the command line's parser (--tf2d):
     # a rectangle over every gradient is the constant 1D TF; a gradient

@@ -357,7 +357,8 @@ class Renderer:
         or a file; default "gray"), with the command line's render options.
         labels: a Volume of integer labels on volume's grid, overlaid (as
         --labels); label_table: a label table file (as --label-table;
-        default the fixed palette); tf="labels": volume itself is the label
+        default the fixed palette; the Renderer keeps it while the file
+        stays the same); tf="labels": volume itself is the label
         map, drawn alone (as --tf labels). channels: up to 3 more
         (Volume, tf) pairs on volume's grid, each drawn through its own tf
         beside volume through tf, in one pass (as --channel: independent
