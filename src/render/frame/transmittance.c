@@ -54,7 +54,7 @@ void um_shadow_ray(const um_frame *fr, const float p[3], float T[3], int64_t *ns
 /* A node holds the light at its own point; between a lit node in front of
  * an opaque surface and a dark one behind it the trilinear light is a
  * blend of both, wherever in the cell the surface lies. So the grid is
- * read `reach` (one node spacing along the sweep axis) nearer the light,
+ * read `reach` (two node spacings along the sweep axis) nearer the light,
  * where the nodes around the point lie in front of the surface, and the
  * light is attenuated over the segment between by marching it through the
  * volume itself (midpoints of nreach pieces): the surface's sub-voxel place
@@ -66,20 +66,10 @@ void um_shadow_ray(const um_frame *fr, const float p[3], float T[3], int64_t *ns
  * voxels read lie within the brick's ghost (umbra_light_ghost). */
 void um_light_volume_at(const um_frame *fr, const float p_in[3], float T[3])
 {
-    const um_sampler *s = &fr->smp;
     const um_light_grid *g = fr->grid;
-    const int brick = fr->brick.on;
-    const float *hi = brick ? fr->brick.hi : s->hi;
-    float p[3] = {p_in[0], p_in[1], p_in[2]};
-    if (brick)
-        for (int a = 0; a < 3; a++) p[a] += fr->brick.off[a];
-    float tmax = INFINITY;
-    for (int a = 0; a < 3; a++) {
-        const float e = g->walk[a] > 0.f ? (hi[a] - p[a]) * g->exit_scale[a] : p[a] * g->exit_scale[a];
-        if (g->walk[a] != 0.f && e < tmax) tmax = e;
-    }
-    const int cut = !(tmax > g->reach);
-    const float len = cut ? tmax : g->reach, sub = len / (float)g->nreach;
+    const float *hi = fr->brick.on ? fr->brick.hi : fr->smp.hi;
+    float p[3], len, sub;
+    const int cut = um_light_segment(fr, p_in, p, &len, &sub);
     float tau[3] = {0.f, 0.f, 0.f};
     for (int k = 0; k < g->nreach; k++) {
         const float t = ((float)k + 0.5f) * sub;
@@ -89,7 +79,7 @@ void um_light_volume_at(const um_frame *fr, const float p_in[3], float T[3])
             q[a] = x < 0.f ? 0.f : x > hi[a] ? hi[a] : x;
         }
         if (fr->light_cut && um_frame_removed(fr, q)) continue;
-        if (brick)
+        if (fr->brick.on)
             for (int a = 0; a < 3; a++) q[a] -= fr->brick.off[a];
         float v;
         const float sigma = um_medium_sigma(fr, q, &v);
@@ -101,15 +91,8 @@ void um_light_volume_at(const um_frame *fr, const float p_in[3], float T[3])
             for (int c = 0; c < 3; c++) tau[c] += sigma * kc[c] * sub;
         }
     }
-    float L[3] = {1.f, 1.f, 1.f};
-    if (!cut) {
-        float q[3];
-        for (int a = 0; a < 3; a++) {
-            float x = p[a] + g->walk[a] * len;
-            q[a] = x < 0.f ? 0.f : x > hi[a] ? hi[a] : x;
-        }
-        um_light_grid_lookup(g, q, L);
-    }
+    float L[3];
+    um_light_far(fr, p, len, cut, L);
     for (int c = 0; c < g->channels; c++) T[c] = L[c] * expf(-tau[c]);
     if (g->channels == 1) T[1] = T[2] = T[0];
 }

@@ -40,6 +40,26 @@ static inline void store_lanes(float *out, VF v, int lanes)
     }
 }
 
+/* A chunk's values v at points m .. m + lanes - 1: into out where the
+ * caller wants the values (line_values_typed's), else the extreme so far,
+ * best (with the point, *arg), where sign v beats it, compared in point
+ * order as the scalar code does. */
+ALWAYS_INLINE float chunk_result(VF v, int lanes, int64_t m, float sign, float best, int64_t *arg, float *out)
+{
+    if (out) {
+        store_lanes(out, v, lanes);
+        return best;
+    }
+    const int bits = lanes == W ? ALL_LANES : (1 << lanes) - 1;
+    v = MUL(SPLAT(sign), v);
+    if (!(M_BITS(GT(v, SPLAT(best))) & bits)) return best;
+    float t[W];
+    STOREU(t, v);
+    for (int j = 0; j < lanes; j++)
+        if (t[j] > best) { best = t[j]; *arg = m + j; }
+    return best;
+}
+
 /* Lane j: entry idx[j] (0 .. 2W-1) of the 2W floats lo, hi. */
 static inline VF permute2(VF lo, VF hi, VI idx)
 {
@@ -116,16 +136,7 @@ ALWAYS_INLINE float line_extreme_axis(umbra_type type, const um_sampler *s, cons
             const vec3 p = {SPLAT(qx), ax == 1 ? qa : SPLAT(qo), ax == 2 ? qa : SPLAT(qo)};
             v = value_border_lanes(s, v, p, border);
         }
-        if (out) {              /* line_values_typed's */
-            store_lanes(out + k, v, lanes);
-            continue;
-        }
-        v = MUL(SPLAT(sign), v);
-        if (!(M_BITS(GT(v, SPLAT(best))) & bits)) continue;
-        float t[W];
-        STOREU(t, v);
-        for (int j = 0; j < lanes; j++)
-            if (t[j] > best) { best = t[j]; *arg = m0 + k + j; }
+        best = chunk_result(v, lanes, m0 + k, sign, best, arg, out ? out + k : NULL);
     }
     return best;
 }
@@ -198,16 +209,7 @@ ALWAYS_INLINE float line_extreme_x(umbra_type type, const um_sampler *s, const u
         VF v = ADD(MUL(SPLAT(gz), c0), MUL(SPLAT(fz), c1));
         const int border = bits & ~M_BITS(in);
         if (border) v = value_border_lanes(s, v, (vec3){qa, SPLAT(qy), SPLAT(qz)}, border);
-        if (out) {
-            store_lanes(out + kk, v, lanes);
-            continue;
-        }
-        v = MUL(SPLAT(sign), v);
-        if (!(M_BITS(GT(v, SPLAT(best))) & bits)) continue;
-        float t[W];
-        STOREU(t, v);
-        for (int jj = 0; jj < lanes; jj++)
-            if (t[jj] > best) { best = t[jj]; *arg = m0 + kk + jj; }
+        best = chunk_result(v, lanes, m0 + kk, sign, best, arg, out ? out + kk : NULL);
     }
     return best;
 }
@@ -271,12 +273,7 @@ ALWAYS_INLINE float line_extreme_typed(umbra_type type, const um_sampler *s, con
     for (int k = 0; k < n; k += W) {
         const int lanes = n - k < W ? n - k : W;
         const int bits = lanes == W ? ALL_LANES : (1 << lanes) - 1;
-        const VF v = MUL(SPLAT(sign), line_chunk_typed(type, s, l, m0 + k, bits));
-        if (!(M_BITS(GT(v, SPLAT(best))) & bits)) continue;
-        float t[W];
-        STOREU(t, v);
-        for (int j = 0; j < lanes; j++)
-            if (t[j] > best) { best = t[j]; *arg = m0 + k + j; }
+        best = chunk_result(line_chunk_typed(type, s, l, m0 + k, bits), lanes, m0 + k, sign, best, arg, NULL);
     }
     return best;
 }

@@ -68,6 +68,33 @@ ALWAYS_INLINE void light_lookup_v(const um_light_grid *g, vec3 p, VM m, VF T[3])
     light_trilinear(g, b, f, m, T);
 }
 
+/* The optical depth of the light march's pieces of length sub centred at
+ * P + walk t (P in the whole box's coordinates; clamped into the box of
+ * hi; a brick's offset taken off for sampling) at the lanes of m, +0 in
+ * the others: um_light_volume_at's step, op for op. */
+ALWAYS_INLINE VF light_march_step(umbra_type type, const um_frame *fr, const VF P[3], VF t, VF sub, const float *hi,
+                                  VM m)
+{
+    const um_sampler *s = &fr->smp;
+    const um_light_grid *g = fr->grid;
+    const vec3 qw = {clamp_to(ADD(P[0], MUL(SPLAT(g->walk[0]), t)), hi[0]),
+                     clamp_to(ADD(P[1], MUL(SPLAT(g->walk[1]), t)), hi[1]),
+                     clamp_to(ADD(P[2], MUL(SPLAT(g->walk[2]), t)), hi[2])};
+    const vec3 q = fr->brick.on ? (vec3){SUB(qw.x, SPLAT(fr->brick.off[0])), SUB(qw.y, SPLAT(fr->brick.off[1])),
+                                         SUB(qw.z, SPLAT(fr->brick.off[2]))}
+                                : qw;
+    const VM in = M_AND(value_readable(s, q), m);
+    const int border = M_BITS(m) & ~M_BITS(in);
+    cellv cq;
+    const VF value = value_border_lanes(s, value_typed(type, s, q, in, 0, &cq, 0), q, border);
+    lut_pos lp = lut_pos_of(&fr->lut, value);
+    VF sigma = classify_sigma(&fr->lut, &lp);
+    if (fr->labels) sigma = label_sigma_lanes(fr, q, M_BITS(m), sigma);   /* um_medium_sigma's sum */
+    VF dtau = MUL(sigma, sub);
+    if (fr->light_cut) dtau = ZERO_UNLESS(M_FROM_BITS(ALL_LANES & ~removed_v(fr, qw)), dtau);   /* +0: exact */
+    return dtau;
+}
+
 /* um_light_volume_at (transmittance.c) at the lanes in `m`, the same
  * arithmetic: the grid read `reach` nearer the light, times the
  * attenuation of the segment between, marched. Chromatic grids, and
@@ -106,25 +133,8 @@ ALWAYS_INLINE void grid_light_v(umbra_type type, const um_frame *fr, vec3 p, VM 
     const VM reach = GT(tmax, SPLAT(g->reach));         /* not cut at the box */
     const VF len = SELECT(reach, SPLAT(g->reach), tmax), sub = DIV(len, SPLAT((float)g->nreach));
     VF tau = FZERO();
-    for (int k = 0; k < g->nreach; k++) {
-        const VF t = MUL(SPLAT((float)k + 0.5f), sub);
-        const vec3 qw = {clamp_to(ADD(P[0], MUL(SPLAT(g->walk[0]), t)), hi[0]),
-                         clamp_to(ADD(P[1], MUL(SPLAT(g->walk[1]), t)), hi[1]),
-                         clamp_to(ADD(P[2], MUL(SPLAT(g->walk[2]), t)), hi[2])};
-        const vec3 q = brick ? (vec3){SUB(qw.x, SPLAT(fr->brick.off[0])), SUB(qw.y, SPLAT(fr->brick.off[1])),
-                                      SUB(qw.z, SPLAT(fr->brick.off[2]))}
-                             : qw;
-        const VM in = M_AND(value_readable(s, q), m);
-        const int border = M_BITS(m) & ~M_BITS(in);
-        cellv cq;
-        const VF value = value_border_lanes(s, value_typed(type, s, q, in, 0, &cq, 0), q, border);
-        lut_pos lp = lut_pos_of(&fr->lut, value);
-        VF sigma = classify_sigma(&fr->lut, &lp);
-        if (fr->labels) sigma = label_sigma_lanes(fr, q, M_BITS(m), sigma);   /* um_medium_sigma's sum */
-        VF dtau = MUL(sigma, sub);
-        if (fr->light_cut) dtau = ZERO_UNLESS(M_FROM_BITS(ALL_LANES & ~removed_v(fr, qw)), dtau);   /* +0: exact */
-        tau = ADD(tau, dtau);
-    }
+    for (int k = 0; k < g->nreach; k++)
+        tau = ADD(tau, light_march_step(type, fr, P, MUL(SPLAT((float)k + 0.5f), sub), sub, hi, m));
     vec3 q = {clamp_to(ADD(P[0], MUL(SPLAT(g->walk[0]), len)), hi[0]),
               clamp_to(ADD(P[1], MUL(SPLAT(g->walk[1]), len)), hi[1]),
               clamp_to(ADD(P[2], MUL(SPLAT(g->walk[2]), len)), hi[2])};
@@ -149,52 +159,18 @@ ALWAYS_INLINE void grid_light_v(umbra_type type, const um_frame *fr, vec3 p, VM 
  * order. */
 ALWAYS_INLINE float point_light_v(umbra_type type, const um_frame *fr, const float p_in[3])
 {
-    const um_sampler *s = &fr->smp;
     const um_light_grid *g = fr->grid;
-    const int brick = fr->brick.on;
-    const float *hi = brick ? fr->brick.hi : s->hi;
-    float p[3] = {p_in[0], p_in[1], p_in[2]};
-    if (brick)
-        for (int a = 0; a < 3; a++) p[a] += fr->brick.off[a];
-    float tmax = INFINITY;
-    for (int a = 0; a < 3; a++) {
-        const float e = g->walk[a] > 0.f ? (hi[a] - p[a]) * g->exit_scale[a] : p[a] * g->exit_scale[a];
-        if (g->walk[a] != 0.f && e < tmax) tmax = e;
-    }
-    const int cut = !(tmax > g->reach);
-    const float len = cut ? tmax : g->reach, sub = len / (float)g->nreach;
-    float tau = 0.f, dt[W];
+    float p[3], len, sub, tau = 0.f, dt[W], L[3];
+    const int cut = um_light_segment(fr, p_in, p, &len, &sub);
+    const VF P[3] = {SPLAT(p[0]), SPLAT(p[1]), SPLAT(p[2])};
+    const float *hi = fr->brick.on ? fr->brick.hi : fr->smp.hi;
     for (int k0 = 0; k0 < g->nreach; k0 += W) {
         const int n = g->nreach - k0 < W ? g->nreach - k0 : W;
-        const VM m = M_FROM_BITS((int)((1u << n) - 1));
         const VF t = MUL(ADD(CVT(IADD(ISPLAT(k0), IOTA())), SPLAT(0.5f)), SPLAT(sub));
-        const vec3 qw = {clamp_to(ADD(SPLAT(p[0]), MUL(SPLAT(g->walk[0]), t)), hi[0]),
-                         clamp_to(ADD(SPLAT(p[1]), MUL(SPLAT(g->walk[1]), t)), hi[1]),
-                         clamp_to(ADD(SPLAT(p[2]), MUL(SPLAT(g->walk[2]), t)), hi[2])};
-        const vec3 q = brick ? (vec3){SUB(qw.x, SPLAT(fr->brick.off[0])), SUB(qw.y, SPLAT(fr->brick.off[1])),
-                                      SUB(qw.z, SPLAT(fr->brick.off[2]))}
-                             : qw;
-        const VM in = M_AND(value_readable(s, q), m);
-        const int border = M_BITS(m) & ~M_BITS(in);
-        cellv cq;
-        const VF value = value_border_lanes(s, value_typed(type, s, q, in, 0, &cq, 0), q, border);
-        lut_pos lp = lut_pos_of(&fr->lut, value);
-        VF sigma = classify_sigma(&fr->lut, &lp);
-        if (fr->labels) sigma = label_sigma_lanes(fr, q, M_BITS(m), sigma);   /* um_medium_sigma's sum */
-        VF dtau = MUL(sigma, SPLAT(sub));
-        if (fr->light_cut) dtau = ZERO_UNLESS(M_FROM_BITS(ALL_LANES & ~removed_v(fr, qw)), dtau);   /* +0: exact */
-        STOREU(dt, dtau);
+        STOREU(dt, light_march_step(type, fr, P, t, SPLAT(sub), hi, M_FROM_BITS((int)((1u << n) - 1))));
         for (int j = 0; j < n; j++) tau += dt[j];
     }
-    float L[3] = {1.f, 1.f, 1.f};
-    if (!cut) {
-        float q[3];
-        for (int a = 0; a < 3; a++) {
-            const float x = p[a] + g->walk[a] * len;
-            q[a] = x < 0.f ? 0.f : x > hi[a] ? hi[a] : x;
-        }
-        um_light_grid_lookup(g, q, L);
-    }
+    um_light_far(fr, p, len, cut, L);
     return L[0] * expf(-tau);
 }
 
