@@ -10,8 +10,10 @@ top=$(cd "$here/../.." && pwd)
 umbra=${1:-$top/build/umbra}
 data=$top/../shared/data
 # LPS: y runs from -311 (anterior) to -11; the plane keeps y >= -161, the
-# posterior half, so the cut face shows the organs' sections.
-"$umbra" render "$data/totalseg_example/example_ct_sm.nii.gz" --tf ct-bone \
+# posterior half, so the cut face shows the organs' sections. Label
+# opacity 0.8: at 1 the shadowed labels speckle at the default step
+# (docs/NOTES.md, "Weak: opaque labels under shadows").
+"$umbra" render "$data/totalseg_example/example_ct_sm.nii.gz" --tf ct-bone --label-opacity 0.8 \
     --labels "$data/totalseg_example/example_seg.nii.gz" --clip 0,-1,0,161 --shadows raymarch \
     --view -30,35 --zoom 1.2 --size 512x512 --quiet -o "$here/abdomen-labels.png"
 echo "gallery: abdomen-labels.png"
