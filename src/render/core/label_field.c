@@ -63,14 +63,14 @@ int um_label_field_init(um_label_field *L, const umbra_volume *labels, int maxva
         for (int c = 0; c < 3; c++) t[1 + c] = (float)(sigma * srgb_decode(rgb[c]));
         L->any_visible = 1;
     }
-    for (int v = 0; v < L->nvals; v++) {
+    float one = 0.f;                       /* the visible values' one extinction, -1 if they differ */
+    for (int v = 0; v < L->nvals && one >= 0.f; v++) {
         const float e = L->tab[4 * (size_t)v];
         if (!(e > 0.f)) continue;
-        if (v >= 512 || (L->one_sigma > 0.f && e != L->one_sigma)) { L->one_sigma = -1.f; break; }
-        L->one_sigma = e;
-        L->vis[v >> 5] |= 1u << (v & 31);
+        one = v < 512 && (one == 0.f || e == one) ? e : -1.f;
+        if (one > 0.f) L->vis[v >> 5] |= 1u << (v & 31);
     }
-    if (!(L->one_sigma > 0.f)) L->one_sigma = 0.f;
+    L->one_sigma = one > 0.f ? one : 0.f;
     for (int a = 0; a < 3; a++) L->nblk[a] = (labels->dims[a] + UM_LABEL_GBLK - 1) / UM_LABEL_GBLK;
     if (!(L->gblk = calloc((size_t)(L->nblk[0] * L->nblk[1] * L->nblk[2]), sizeof *L->gblk))) {
         um_label_field_free(L);
@@ -81,8 +81,7 @@ int um_label_field_init(um_label_field *L, const umbra_volume *labels, int maxva
 
 um_label_gblock *um_label_gblock_get(const um_label_field *L, const int64_t i[3])
 {
-    const int64_t b = (i[0] >> UM_LABEL_GBLK_LOG) +
-                      L->nblk[0] * ((i[1] >> UM_LABEL_GBLK_LOG) + L->nblk[1] * (i[2] >> UM_LABEL_GBLK_LOG));
+    const int64_t b = um_label_gblock_index(L, i);
     um_label_gblock *B = __atomic_load_n(&L->gblk[b], __ATOMIC_ACQUIRE), *fresh = NULL;
     if (B) return B;
     if (!(fresh = calloc(1, sizeof *fresh))) return NULL;

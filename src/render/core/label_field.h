@@ -396,6 +396,13 @@ __attribute__((always_inline)) static inline void um_label_gradient_add(const um
     *gz += w * d2;
 }
 
+/* The index of voxel i's block in L->gblk. */
+static inline int64_t um_label_gblock_index(const um_label_field *L, const int64_t i[3])
+{
+    return (i[0] >> UM_LABEL_GBLK_LOG) +
+           L->nblk[0] * ((i[1] >> UM_LABEL_GBLK_LOG) + L->nblk[1] * (i[2] >> UM_LABEL_GBLK_LOG));
+}
+
 /* Voxel i's place in its block. */
 static inline int um_label_gblock_place(const int64_t i[3])
 {
@@ -405,9 +412,7 @@ static inline int um_label_gblock_place(const int64_t i[3])
 
 static inline um_label_gblock *um_label_gblock_of(const um_label_field *L, const int64_t i[3])
 {
-    const int64_t b = (i[0] >> UM_LABEL_GBLK_LOG) +
-                      L->nblk[0] * ((i[1] >> UM_LABEL_GBLK_LOG) + L->nblk[1] * (i[2] >> UM_LABEL_GBLK_LOG));
-    um_label_gblock *B = __atomic_load_n(&L->gblk[b], __ATOMIC_ACQUIRE);
+    um_label_gblock *B = __atomic_load_n(&L->gblk[um_label_gblock_index(L, i)], __ATOMIC_ACQUIRE);
     return B ? B : um_label_gblock_get(L, i);
 }
 

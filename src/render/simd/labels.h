@@ -50,6 +50,23 @@ static inline int label_touch_lanes(const um_label_field *L, vec3 p, int lanes)
     return M_BITS(M_AND(IGT(bit, IZERO()), live)) & lanes;
 }
 
+/* The lanes of `lanes` by their cells' media (um_frame.media): *media,
+ * the lanes' media; *no_tf, the lanes whose cell holds something besides
+ * the TF but lacks the TF; returns the touched lanes, whose cell holds
+ * labels with a visible corner (label_touch_lanes): only there the labels
+ * add anything. */
+static inline int label_cells_lanes(const um_frame *fr, vec3 p, int lanes, VI *media, int *no_tf)
+{
+    const VM live = M_FROM_BITS(lanes);
+    *media = media_of(fr, p, live);
+    const int other = M_BITS(M_ANDNOT(live, IEQ(*media, ISPLAT(UM_MEDIUM_TF)))) & lanes;
+    *no_tf = 0;
+    if (!other) return 0;                  /* cells of the TF alone (the usual case) */
+    *no_tf = other & ~M_BITS(IGT(IAND(*media, ISPLAT(UM_MEDIUM_TF)), IZERO()));
+    const int lab = M_BITS(IGT(IAND(*media, ISPLAT(UM_MEDIUM_LABELS)), IZERO()));
+    return label_touch_lanes(fr->labels, p, other & lab);
+}
+
 /* The visible lanes up to and with the one whose sample stops the ray
  * (the compositing's chain from tr: tr *= 1 - alpha, until tr <= tr_stop):
  * those after it are never composited, so their light (the light
@@ -68,30 +85,28 @@ static inline int stopped_lanes(int visible, VF alpha, float tr, float tr_stop)
 }
 
 /* um_medium_class at point p of a lane whose cell (media m) holds labels
- * or lacks the TF, its TF part from the lanes: in, *sigma, *alpha and
- * *r, *g, *b are the TF's class there; out, the sample's (the TF's where
- * the cell has it, else none, plus the labels' where touch says a corner
- * is visible), *lead the medium that shades it. */
-static inline void label_lane(const um_frame *fr, const um_label_field *L, const float p[3], int m, int touch,
-                              float *sigma, float *alpha, float *r, float *g, float *b, int32_t *lead)
+ * with a visible corner (label_touch_lanes), its TF part from the lanes:
+ * in, *sigma, *alpha and *r, *g, *b are the TF's class there; out, the
+ * sample's (the TF's where the cell has it, else none, plus the labels'),
+ * *lead the medium that shades it. */
+static inline void label_lane(const um_frame *fr, const um_label_field *L, const float p[3], int m, float *sigma,
+                              float *alpha, float *r, float *g, float *b, int32_t *lead)
 {
     float st = 0.f, rgb[3] = {0.f, 0.f, 0.f}, a = 0.f;
     if (m & UM_MEDIUM_TF) { st = *sigma; a = *alpha; rgb[0] = *r; rgb[1] = *g; rgb[2] = *b; }
     float s = st;
     *lead = UM_LEAD_TF;
     if (!(st > 0.f)) st = 0.f;
-    if ((m & UM_MEDIUM_LABELS) && touch) {
-        float q[4];
-        um_label_sample(L, p, q);
-        if (q[0] > 0.f) {
-            float sum = st, w[3] = {st * rgb[0], st * rgb[1], st * rgb[2]};
-            sum += q[0];
-            for (int k = 0; k < 3; k++) w[k] += q[1 + k];
-            if (q[0] >= st) *lead = UM_LEAD_LABELS;
-            for (int k = 0; k < 3; k++) rgb[k] = w[k] / sum;
-            s = sum;
-            a = um_alpha_for(sum, fr->lut.d);
-        }
+    float q[4];
+    um_label_sample(L, p, q);
+    if (q[0] > 0.f) {
+        float sum = st, w[3] = {st * rgb[0], st * rgb[1], st * rgb[2]};
+        sum += q[0];
+        for (int k = 0; k < 3; k++) w[k] += q[1 + k];
+        if (q[0] >= st) *lead = UM_LEAD_LABELS;
+        for (int k = 0; k < 3; k++) rgb[k] = w[k] / sum;
+        s = sum;
+        a = um_alpha_for(sum, fr->lut.d);
     }
     *sigma = s; *alpha = a; *r = rgb[0]; *g = rgb[1]; *b = rgb[2];
 }
@@ -112,12 +127,12 @@ static inline void label_spill_in(label_spill *s, vec3 p, VF alpha, const classe
     STOREU_I(s->md, media);
 }
 
-/* um_medium_class at lane j (label_lane; touch: the lanes' touch bits);
- * returns visible with lane j's bit set where its extinction is positive. */
-static inline int label_spill_lane(const um_frame *fr, label_spill *s, int j, int touch, int visible)
+/* um_medium_class at touched lane j (label_lane); returns visible with
+ * lane j's bit set where its extinction is positive. */
+static inline int label_spill_lane(const um_frame *fr, label_spill *s, int j, int visible)
 {
-    label_lane(fr, fr->labels, (const float[3]){s->px[j], s->py[j], s->pz[j]}, s->md[j], touch >> j & 1, &s->sig[j],
-               &s->a[j], &s->r[j], &s->g[j], &s->b[j], &s->lead[j]);
+    label_lane(fr, fr->labels, (const float[3]){s->px[j], s->py[j], s->pz[j]}, s->md[j], &s->sig[j], &s->a[j],
+               &s->r[j], &s->g[j], &s->b[j], &s->lead[j]);
     return s->sig[j] > 0.f ? visible | 1 << j : visible & ~(1 << j);
 }
 
@@ -149,20 +164,19 @@ static inline void label_spill_out(const um_frame *fr, const label_spill *s, int
  * ray order with the compositing's transmittance (tr, from the ray's):
  * from the one that stops the ray (tr <= tr_stop) on none is composited,
  * so none after it is classified and their visible bits are cleared; with
- * WANT_GRADIENT the label lanes get um_medium_gradient's gradient of the
- * leading medium. Returns the visible lanes (the scalar code's sigma > 0). */
+ * WANT_GRADIENT the visible lanes where the labels lead get their gradient
+ * (label_spill_out). Returns the visible lanes (the scalar code's sigma >
+ * 0). */
 ALWAYS_INLINE int label_lanes(const um_frame *fr, vec3 p, int n, int want, int visible, VF value, float tr,
                               float tr_stop, classes *c, vec3 *grad)
 {
     const int need = (1 << n) - 1;
-    const VM live = M_FROM_BITS(need);
-    const VI media = media_of(fr, p, live);
-    const int other = M_BITS(M_ANDNOT(live, IEQ(media, ISPLAT(UM_MEDIUM_TF)))) & need;
-    const int lab = M_BITS(IGT(IAND(media, ISPLAT(UM_MEDIUM_LABELS)), IZERO()));
-    const int touch = other ? label_touch_lanes(fr->labels, p, other & lab) : 0;
+    VI media;
+    int no_tf;
+    const int touch = label_cells_lanes(fr, p, need, &media, &no_tf);
     /* Where the labels add nothing (no touch), the TF's class where the
      * cell has the TF (the lanes' own), none where it lacks it. */
-    const int no_tf = other & ~touch & ~M_BITS(IGT(IAND(media, ISPLAT(UM_MEDIUM_TF)), IZERO()));
+    no_tf &= ~touch;
     if (no_tf) {
         c->alpha = ZERO_UNLESS(M_FROM_BITS(ALL_LANES & ~no_tf), c->alpha);
         visible &= ~no_tf;
@@ -180,7 +194,7 @@ ALWAYS_INLINE int label_lanes(const um_frame *fr, vec3 p, int n, int want, int v
     int used = n;
     for (unsigned m = (unsigned)((visible | touch) & need); m; m &= m - 1) {
         const int j = __builtin_ctz(m);
-        if (touch >> j & 1) visible = label_spill_lane(fr, &s, j, touch, visible);   /* its TF part from the lanes */
+        if (touch >> j & 1) visible = label_spill_lane(fr, &s, j, visible);   /* its TF part from the lanes */
         if (visible >> j & 1) {               /* the compositing's chain */
             tr *= 1.f - s.a[j];
             if (tr <= tr_stop) { used = j + 1; break; }
@@ -287,14 +301,10 @@ static inline VF label_sigma_v(const um_label_field *L, vec3 p, int lanes)
  * has labels (and a corner with a visible one: elsewhere theirs is 0). */
 static inline VF label_sigma_lanes(const um_frame *fr, vec3 p, int lm, VF sigma)
 {
-    const VM live = M_FROM_BITS(lm);
-    const VI media = media_of(fr, p, live);
-    const int other = M_BITS(M_ANDNOT(live, IEQ(media, ISPLAT(UM_MEDIUM_TF)))) & lm;
-    if (!other) return sigma;
-    const int no_tf = other & ~M_BITS(IGT(IAND(media, ISPLAT(UM_MEDIUM_TF)), IZERO()));
+    VI media;
+    int no_tf;
+    const int touch = label_cells_lanes(fr, p, lm, &media, &no_tf);
     if (no_tf) sigma = ZERO_UNLESS(M_FROM_BITS(ALL_LANES & ~no_tf), sigma);
-    const int lab = M_BITS(IGT(IAND(media, ISPLAT(UM_MEDIUM_LABELS)), IZERO()));
-    const int touch = label_touch_lanes(fr->labels, p, other & lab);
     if (!touch) return sigma;
     return ADD(sigma, label_sigma_v(fr->labels, p, touch));    /* +0 where not touched: exact */
 }

@@ -28,16 +28,12 @@ ALWAYS_INLINE int slice_label_lanes(const um_frame *fr, vec3 p, int work, int vi
     const lut_pos lp = lut_pos_of(&fr->lut, value);
     *sigma = classify_sigma(&fr->lut, &lp);
     if (!work) return 0;
-    const VM live = M_FROM_BITS(work);
-    const VI media = media_of(fr, p, live);
-    const int other = M_BITS(M_ANDNOT(live, IEQ(media, ISPLAT(UM_MEDIUM_TF)))) & work;
-    if (!other) return visible;
-    const int has_tf = M_BITS(IGT(IAND(media, ISPLAT(UM_MEDIUM_TF)), IZERO()));
-    const int lab = M_BITS(IGT(IAND(media, ISPLAT(UM_MEDIUM_LABELS)), IZERO()));
-    const int touch = label_touch_lanes(fr->labels, p, other & lab);
+    VI media;
+    int no_tf;
+    const int touch = label_cells_lanes(fr, p, work, &media, &no_tf);
     /* Where the labels add nothing (no touch): the TF's class where the
      * cell has the TF, none where it lacks it. */
-    const int no_tf = other & ~has_tf & ~touch;
+    no_tf &= ~touch;
     if (no_tf) {
         const VM keep = M_FROM_BITS(ALL_LANES & ~no_tf);
         *sigma = ZERO_UNLESS(keep, *sigma);
@@ -49,7 +45,7 @@ ALWAYS_INLINE int slice_label_lanes(const um_frame *fr, vec3 p, int work, int vi
     classify_colour(&fr->lut, &lp, &tf);
     label_spill s;
     label_spill_in(&s, p, c->alpha, &tf, *sigma, media);
-    for (unsigned m = (unsigned)touch; m; m &= m - 1) visible = label_spill_lane(fr, &s, __builtin_ctz(m), touch, visible);
+    for (unsigned m = (unsigned)touch; m; m &= m - 1) visible = label_spill_lane(fr, &s, __builtin_ctz(m), visible);
     *sigma = LOADU(s.sig);
     label_spill_out(fr, &s, want, touch & visible, c, grad);
     return visible;
